@@ -1,0 +1,96 @@
+"""Base class of the project's pythonfmu slaves: registers a variable table, checks parameters,
+logs every failure through the FMI logger and keeps hidden state restorable."""
+from __future__ import annotations
+
+import copy
+import traceback
+from typing import Any, ClassVar
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu.enums import Fmi2Status
+
+from .variables import ParameterError, Variable, check_parameter
+
+_FMI_TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
+_CONVERT = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
+
+
+class TableSlave(Fmi2Slave):
+    """A slave whose interface is the class attribute ``VARIABLES``.
+
+    Subclasses implement :meth:`initialize_model` (parameters are checked and readable in
+    ``self.values``) and :meth:`advance` (one communication step; writes outputs into
+    ``self.values``).  Hidden state lives in the dict ``self.model_state``; it is deep-copied
+    by FMU state get/set so that a restored state is bit-identical.
+
+    pythonfmu turns a Python exception into a failed FMI call; before that happens, the
+    reason is logged with status error so that the host learns which parameter or which
+    step failed and why.
+    """
+
+    VARIABLES: ClassVar[tuple[Variable, ...]] = ()
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.values: dict[str, Any] = {v.name: v.start if v.start is not None else _CONVERT[v.type]()
+                                       for v in self.VARIABLES}
+        self.model_state: dict[str, Any] = {}
+        for variable in self.VARIABLES:
+            self.register_variable(self._fmi_variable(variable))
+
+    def _fmi_variable(self, variable: Variable):
+        name, convert = variable.name, _CONVERT[variable.type]
+
+        def getter():
+            return self.values[name]
+
+        def setter(value):
+            self.values[name] = convert(value)
+
+        variability = {"fixed": Fmi2Variability.fixed, "continuous": Fmi2Variability.continuous,
+                       "discrete": Fmi2Variability.discrete}[variable.variability]
+        return _FMI_TYPES[variable.type](
+            name, causality=getattr(Fmi2Causality, variable.causality), variability=variability,
+            description=variable.description, start=variable.start, getter=getter, setter=setter)
+
+    def parameters(self) -> dict[str, Any]:
+        """The current parameter values by name."""
+        return {v.name: self.values[v.name] for v in self.VARIABLES if v.causality == "parameter"}
+
+    def exit_initialization_mode(self):
+        try:
+            for variable in self.VARIABLES:
+                if variable.causality == "parameter":
+                    check_parameter(variable, self.values[variable.name])
+            self.initialize_model()
+        except ParameterError as error:
+            self.log(f"{self.modelName} '{self.instance_name}': {error}", Fmi2Status.error)
+            raise
+        except Exception as error:
+            self.log(f"{self.modelName} '{self.instance_name}': initialization failed: "
+                     f"{type(error).__name__}: {error}\n{traceback.format_exc()}", Fmi2Status.error)
+            raise
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        try:
+            if not step_size > 0.0:
+                raise ValueError(f"communication step size must be > 0 s, got {step_size!r}")
+            self.advance(current_time, step_size)
+        except Exception as error:
+            self.log(f"{self.modelName} '{self.instance_name}': step at t = {current_time:.6g} s "
+                     f"failed: {type(error).__name__}: {error}", Fmi2Status.error)
+            raise
+        return True
+
+    def initialize_model(self) -> None:
+        raise NotImplementedError
+
+    def advance(self, current_time: float, step_size: float) -> None:
+        raise NotImplementedError
+
+    def _get_fmu_state(self) -> dict[str, Any]:
+        return {"values": dict(self.values), "model_state": copy.deepcopy(self.model_state)}
+
+    def _set_fmu_state(self, state: dict[str, Any]) -> None:
+        self.values = dict(state["values"])
+        self.model_state = copy.deepcopy(state["model_state"])

@@ -1,0 +1,82 @@
+"""FMI variable tables.
+
+Each FMU declares its interface once, as a tuple of :class:`Variable`.  The slave registers
+its variables from it, validates parameters against it, and the build writes units, ranges
+and descriptions into ``modelDescription.xml`` from the same table.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+TYPES = ("Real", "Integer", "Boolean", "String")
+CAUSALITIES = ("parameter", "input", "output")
+
+
+class ParameterError(ValueError):
+    """A parameter value outside what the model accepts; the message names it and the range."""
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMI scalar variable.
+
+    ``minimum``/``maximum`` are inclusive bounds, ``above`` an exclusive lower bound (a length
+    must be > 0).  ``unit`` is an SI unit string as written into the model description.
+    """
+
+    name: str
+    type: str
+    causality: str
+    description: str
+    start: Any = None
+    unit: str = ""
+    minimum: float | None = None
+    maximum: float | None = None
+    above: float | None = None
+
+    def __post_init__(self):
+        if self.type not in TYPES:
+            raise ValueError(f"variable {self.name}: type {self.type!r} not in {TYPES}")
+        if self.causality not in CAUSALITIES:
+            raise ValueError(f"variable {self.name}: causality {self.causality!r} not in {CAUSALITIES}")
+        if self.causality in ("parameter", "input") and self.start is None:
+            raise ValueError(f"variable {self.name}: a {self.causality} needs a start value")
+
+    @property
+    def variability(self) -> str:
+        if self.causality == "parameter":
+            return "fixed"
+        return "continuous" if self.type == "Real" else "discrete"
+
+    def accepted(self) -> str:
+        """The accepted range in words, for error messages."""
+        if self.type == "Boolean":
+            return "true or false"
+        if self.type == "String":
+            return "see the parameter's description"
+        low = "-inf"
+        bracket = "["
+        if self.above is not None:
+            low, bracket = f"{self.above:g}", "("
+        elif self.minimum is not None:
+            low = f"{self.minimum:g}"
+        high = f"{self.maximum:g}]" if self.maximum is not None else "inf)"
+        if bracket == "[" and low == "-inf":
+            bracket = "("
+        unit = f" {self.unit}" if self.unit else ""
+        return f"{bracket}{low}, {high}{unit}"
+
+
+def check_parameter(variable: Variable, value: Any) -> None:
+    """Raise :class:`ParameterError` if ``value`` is not finite or lies outside the variable's range."""
+    if variable.type not in ("Real", "Integer"):
+        return
+    if not math.isfinite(value):
+        raise ParameterError(f"parameter '{variable.name}' = {value!r} is not a finite number; accepted: {variable.accepted()}")
+    too_low = (variable.minimum is not None and value < variable.minimum) or (
+        variable.above is not None and value <= variable.above)
+    too_high = variable.maximum is not None and value > variable.maximum
+    if too_low or too_high:
+        raise ParameterError(f"parameter '{variable.name}' = {value!r} is out of range; accepted: {variable.accepted()}")
