@@ -40,8 +40,9 @@ def laminar_annulus_friction_number(radius_ratio):
     (Bird, Stewart & Lightfoot, Transport Phenomena, eq. 2.4-17, with the Darcy friction
     factor on the hydraulic diameter d_h - d_s): 64 (1-k)^2 / (1 + k^2 - (1-k^2)/ln(1/k));
     64 for a pipe (k -> 0), 96 for a narrow slot (k -> 1)."""
-    kappa = np.clip(radius_ratio, 1e-9, 1.0 - 1e-9)
-    return 64.0 * (1.0 - kappa) ** 2 / (1.0 + kappa ** 2 - (1.0 - kappa ** 2) / np.log(1.0 / kappa))
+    gap = 1.0 - np.clip(radius_ratio, 1e-9, 1.0 - 1e-6)
+    log_ratio = -np.log1p(-gap)
+    return 64.0 * gap ** 2 / (2.0 - 2.0 * gap + gap ** 2 - gap * (2.0 - gap) / log_ratio)
 
 
 def pressure_drop(relative_velocity, length, hole_diameter, string_od, mud_density, mud_viscosity):

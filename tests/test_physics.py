@@ -1,0 +1,209 @@
+"""The physics sub-models against results derived by hand."""
+import math
+
+import numpy as np
+import pytest
+
+from fmu_base import ParameterError
+from hookload_physics import DEFAULTS, HookLoadModel
+from hookload_physics.drawworks import deadline_tension, indicated_hook_load
+from hookload_physics.fluid import buoyancy_factor, laminar_annulus_friction_number
+from hookload_physics.string_dynamics import solve_friction_step
+from hookload_physics.well import Annulus, Restrictions, Survey
+
+G = 9.81
+
+
+def pull(model, seconds, velocity, step=1e-3, flow=0.0):
+    for _ in range(round(seconds / step)):
+        model.advance(step, velocity, 0.0, flow)
+    return model.outputs()
+
+
+def hand_sliding_load(model, mu_pipe, mu_bha, beta=1.0):
+    """Sum over elements of w (cos(inc) + mu_k sin(inc)), straight hole, all elements in the hole."""
+    s = model.string
+    inc = math.radians(model.p["inclination"])
+    w = s.mass * G * beta
+    mu = np.where(s.is_bha, mu_bha, mu_pipe)
+    return float(np.sum(w * (math.cos(inc) + mu * math.sin(inc))))
+
+
+def long_hole(**extra):
+    """The rig's string in a hole long enough that no element leaves it during the test."""
+    return {**dict(string_top_md=1.0, hole_length=8.0, annulus_sections="", top_spring_damping=150.0), **extra}
+
+
+def test_steady_sliding_hook_load_is_weight_plus_kinetic_friction():
+    model = HookLoadModel(long_hole())
+    out = pull(model, 8.0, 0.12)
+    expected = hand_sliding_load(model, 0.30, 0.80)
+    assert out["stuck_element_count"] == 0
+    assert out["hook_load"] == pytest.approx(expected, rel=1e-6)
+    assert out["friction_force"] + out["weight_component"] == pytest.approx(expected, rel=1e-6)
+
+
+def test_steady_sliding_with_mud_adds_drag_and_buoyancy():
+    model = HookLoadModel(long_hole(annulus_filled=True))
+    out = pull(model, 8.0, 0.12)
+    beta = buoyancy_factor(1000.0, 7850.0)
+    expected = hand_sliding_load(model, 0.30, 0.80, beta)
+    s = model.string
+    gap = math.pi / 4 * (0.0545 ** 2 - s.od ** 2)
+    v_mud = -(math.pi / 4 * s.od ** 2) * 0.12 / gap          # eq. 33 with the displaced mud, no pump
+    drag = np.sum(math.pi * s.od * 0.001 * s.length / (0.0545 - s.od) * (0.12 - v_mud))   # eq. 9
+    assert out["fluid_drag_force"] == pytest.approx(drag, rel=1e-6)
+    assert out["hook_load"] == pytest.approx(expected + drag + out["flow_pressure_force"], rel=1e-6)
+    assert out["flow_pressure_force"] > 0.0   # swab: pulling against the mud drawn down the gap
+
+
+def test_buoyancy_at_rest_in_equilibrium():
+    model = HookLoadModel(dict(annulus_filled=True, initial_equilibrium=True, inclination=30.0))
+    out = pull(model, 0.2, 0.0)
+    beta = 1.0 - 1000.0 / 7850.0
+    assert out["string_stuck"]
+    assert out["hook_load"] == pytest.approx(model.string.mass.sum() * G * beta * math.cos(math.radians(30)), rel=1e-9)
+
+
+def test_pull_below_static_limit_does_not_move_the_string():
+    model = HookLoadModel({})
+    top_static = 0.4 * model.string.mass[0] * G * math.sin(math.radians(84))
+    stretch = 0.8 * top_static / 2730.0
+    pull(model, stretch / 0.01, 0.01)
+    out = pull(model, 0.5, 0.0)
+    assert out["string_travel"] == 0.0 and out["string_stuck"]
+    assert out["hook_load"] == pytest.approx(2730.0 * out["hook_position"], rel=1e-9)
+    assert out["hook_load"] < top_static
+
+
+def test_pull_beyond_static_limit_moves_the_string():
+    model = HookLoadModel({})
+    out = pull(model, 2.0, 0.12)
+    assert out["string_travel"] > 0.1 and not out["string_stuck"]
+
+
+def test_element_at_rest_breaks_free_only_above_static_bound():
+    diagonal, off = np.array([2.0]), np.array([])
+    v, impulse = solve_friction_step(off, diagonal, np.array([0.9]), np.array([1.0]), np.array([True]), np.zeros(1))
+    assert v[0] == 0.0 and impulse[0] == pytest.approx(-0.9)
+    v, impulse = solve_friction_step(off, diagonal, np.array([1.5]), np.array([1.0]), np.array([True]), np.zeros(1))
+    assert v[0] == pytest.approx(0.25) and impulse[0] == pytest.approx(-1.0)
+
+
+def test_friction_step_satisfies_coulomb_conditions_on_a_chain():
+    rng = np.random.default_rng(3)
+    n = 40
+    off = -rng.uniform(0.1, 1.0, n - 1)
+    diagonal = 1.0 + np.abs(np.concatenate([[0.0], off])) + np.abs(np.concatenate([off, [0.0]]))
+    rhs = rng.normal(0.0, 2.0, n)
+    bound = rng.uniform(0.0, 1.5, n)
+    v, impulse = solve_friction_step(off, diagonal, rhs, bound, rng.random(n) < 0.5, rng.normal(size=n))
+    product = diagonal * v
+    product[:-1] += off * v[1:]
+    product[1:] += off * v[:-1]
+    assert np.allclose(product - rhs, impulse, atol=1e-12)
+    assert np.all(np.abs(impulse) <= bound * (1 + 1e-9) + 1e-12)
+    sliding = v != 0
+    assert np.allclose(impulse[sliding], -bound[sliding] * np.sign(v[sliding]))
+
+
+def test_top_spring_goes_slack_and_cannot_push():
+    model = HookLoadModel(dict(initial_top_spring_stretch=-0.05))
+    out = pull(model, 0.3, 0.1)      # takes up 0.03 m of the 0.05 m slack
+    assert out["hook_load"] == 0.0 and out["top_spring_stretch"] == 0.0 and out["string_travel"] == 0.0
+    out = pull(model, 0.4, 0.1)      # 0.02 m beyond the slack
+    assert out["hook_load"] > 0.0
+    out = pull(model, 1.0, -0.1)     # block lowered: the spring cannot compress
+    assert out["hook_load"] == 0.0
+
+
+def test_restriction_holds_the_string_until_its_static_force_is_exceeded():
+    free = HookLoadModel(long_hole(top_spring_damping=0.0))
+    caught = HookLoadModel(long_hole(top_spring_damping=0.0, restrictions="4.0, 0.5, 60, 60, shoulder"))
+    # the BHA shoulder starts at MD 5.9 and reaches the zone [4.0, 4.5] after 1.4 m of travel
+    peak_free = max(pull(free, 0.05, 0.12)["hook_load"] for _ in range(300))
+    peak_caught = max(pull(caught, 0.05, 0.12)["hook_load"] for _ in range(300))
+    assert peak_caught > peak_free + 40.0
+
+
+def test_section_and_restriction_lookup_by_position():
+    annulus = Annulus.parse("3.21, 4.12, 0.052, 1.1; 5.0, 5.5, 0.082", 0.0545, 5.83)
+    assert annulus.diameter_at(1.0) == 0.0545
+    assert annulus.diameter_at(3.5) == 0.052
+    assert annulus.diameter_at(5.2) == 0.082
+    assert annulus.diameter_at(5.7) == 0.0545
+    overlap = annulus.overlap(np.array([3.0]), np.array([4.0]))
+    assert overlap.sum() == pytest.approx(1.0)
+    assert overlap[0, 1] == pytest.approx(0.79)
+    r = Restrictions.parse("1.0, 0.2, 50, 20, pipe; 2.0, 0.1, 30, 5, shoulder")
+    static, kinetic = r.forces(np.array([0.9, 2.05]), np.array([1.1, 2.9]), np.array([False, True]), 1)
+    assert static.tolist() == pytest.approx([25.0, 30.0])
+    assert kinetic.tolist() == pytest.approx([10.0, 5.0])
+
+
+def test_survey_interpolates_and_normal_force_feels_curvature():
+    survey = Survey.parse("0, 0; 100, 30; 200, 30, 10", 0.0)
+    assert math.degrees(survey.inclination_at(np.array([50.0]))[0]) == pytest.approx(15.0)
+    straight = HookLoadModel(dict(inclination=30.0, initial_equilibrium=True))
+    assert straight.survey.inclination_at(np.array([3.0]))[0] == pytest.approx(math.radians(30))
+
+
+@pytest.mark.parametrize("bad, name", [
+    (dict(pipe_length=5.0, hole_length=5.0), "hole_length"),
+    (dict(bha_od=0.06, annulus_sections=""), "hole_diameter"),
+    (dict(annulus_sections="3.21, 4.12, 0.045"), "annulus_sections"),
+    (dict(annulus_sections="3.21, x, 0.052"), "annulus_sections"),
+    (dict(annulus_sections="4.12, 3.21, 0.052"), "annulus_sections"),
+    (dict(restrictions="1, 0.1, 5, 10"), "restrictions"),
+    (dict(restrictions="1, 0.1, 5, 1, collar"), "restrictions"),
+    (dict(survey="0, 0; 0, 10"), "survey"),
+    (dict(bha_element_count=10), "bha_element_count"),
+    (dict(pipe_id=0.02), "pipe_id"),
+    (dict(no_such_thing=1.0), "unknown parameter"),
+])
+def test_bad_parameters_are_named(bad, name):
+    with pytest.raises(ParameterError, match=name):
+        HookLoadModel(bad)
+
+
+def test_deadline_tension():
+    assert deadline_tension(1000.0, 8, 1.0, 0.5) == pytest.approx(125.0)
+    hoisting = deadline_tension(1000.0, 8, 0.96, 0.5)
+    lowering = deadline_tension(1000.0, 8, 0.96, -0.5)
+    assert hoisting < 125.0 < lowering
+    k = 0.96
+    assert hoisting == pytest.approx(1000.0 * k ** 8 / sum(k ** i for i in range(1, 9)))
+    assert indicated_hook_load(125.0, 8) == 1000.0
+
+
+def test_laminar_annulus_limits():
+    assert laminar_annulus_friction_number(1e-7) == pytest.approx(64.0, rel=0.1)
+    assert laminar_annulus_friction_number(1 - 1e-3) == pytest.approx(96.0, rel=2e-3)
+    assert laminar_annulus_friction_number(0.5) == pytest.approx(95.25, rel=1e-3)
+
+
+def test_internal_step_convergence():
+    coarse = HookLoadModel(dict(max_internal_step=1e-3))
+    fine = HookLoadModel(dict(max_internal_step=1e-4))
+    a = [pull(coarse, 0.01, 0.12, step=0.01)["hook_load"] for _ in range(300)]
+    b = [pull(fine, 0.01, 0.12, step=0.01)["hook_load"] for _ in range(300)]
+    assert np.max(np.abs(np.array(a) - b)) < 0.01 * np.max(b)
+
+
+def test_steel_string_stable_at_ten_millisecond_steps():
+    model = HookLoadModel(dict(top_spring_enabled=False, max_internal_step=0.01, annulus_sections=""))
+    hook = [pull(model, 0.01, 0.12, step=0.01)["hook_load"] for _ in range(200)]
+    assert np.all(np.isfinite(hook)) and max(hook) < 1000.0
+    assert hook[-1] == pytest.approx(hand_sliding_load(model, 0.30, 0.80), rel=0.05)
+
+
+def test_same_seed_same_trace_and_noise_changes_it():
+    def trace(seed):
+        model = HookLoadModel(dict(friction_noise_amplitude=0.02, seed=seed))
+        return [pull(model, 0.05, 0.12)["hook_load"] for _ in range(60)]
+    assert trace(4) == trace(4)
+    assert trace(4) != trace(5)
+
+
+def test_defaults_cover_every_parameter():
+    assert set(DEFAULTS) == set(HookLoadModel({}).p)
