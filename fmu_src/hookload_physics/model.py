@@ -272,6 +272,7 @@ class HookLoadModel:
             "bit_depth": float(self.string.bottom0[-1] - st.displacement[-1]),
             "bit_velocity": float(st.velocity[-1]),
             "top_spring_stretch": max(stretch, 0.0) if self.p["top_spring_enabled"] else 0.0,
+            "top_spring_length": self.p["top_spring_free_length"] + max(stretch, 0.0),
             "friction_force": forces.friction,
             "fluid_drag_force": forces.drag,
             "flow_pressure_force": forces.pressure,

@@ -83,7 +83,7 @@ VARIABLES = (
     Variable("block_drive", "Integer", P,
              "1: integrate block_velocity; 2: follow block_position (extrapolated with block_velocity)", 1,
              minimum=1, maximum=2),
-    Variable("max_internal_step", "Real", P, "Largest internal integration step", 5e-4, "s", above=0.0),
+    Variable("max_internal_step", "Real", P, "Largest internal integration step", 1e-3, "s", above=0.0),
     Variable("theta", "Real", P, "Implicitness of the theta time-stepping scheme (0.5 to 1)", 0.6, "1",
              minimum=0.5, maximum=1.0),
     # inputs
@@ -105,6 +105,7 @@ VARIABLES = (
     Variable("bit_velocity", "Real", O, "Velocity of the bottom element toward the exit", unit="m/s"),
     Variable("top_spring_stretch", "Real", O, "Stretch of the top spring beyond its free length (0 when slack)",
              unit="m"),
+    Variable("top_spring_length", "Real", O, "Length of the top spring (its free length while slack)", unit="m"),
     Variable("friction_force", "Real", O, "Total Coulomb friction and restriction force, positive down-hole",
              unit="N"),
     Variable("fluid_drag_force", "Real", O, "Total viscous drag of the mud (eq. 9), positive down-hole",
