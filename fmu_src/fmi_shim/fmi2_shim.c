@@ -1,0 +1,372 @@
+/*
+ * FMI 2.0 co-simulation front library of a pythonfmu FMU.
+ *
+ * pythonfmu's library reports every Python exception as fmi2Fatal, although the exception
+ * leaves the other instances and the process intact.  This library loads the pythonfmu
+ * library shipped next to it (<Model>.so -> <Model>_pythonfmu.so), forwards every FMI call
+ * to it and reports fmi2Fatal as fmi2Error, in return values and in log messages, so that a
+ * bad parameter or a failed step is an error of that one instance.
+ *
+ * When pythonfmu reports fmi2Fatal it has already released the instance's Python objects, and
+ * it releases them again, with a crash, on any later call including fmi2FreeInstance.  A failed
+ * instance is therefore never passed on again: later calls return fmi2Error, and freeing it
+ * releases only this library's part.
+ *
+ * At process exit pythonfmu destroys its interpreter state twice (a static destructor, then a
+ * library destructor that assigns to the destroyed object), which corrupts the heap.  This
+ * library releases that state once, in an exit handler that runs before both.  It stays loaded
+ * for the rest of the process, as pythonfmu's library does, so that the handler stays valid.
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <pthread.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define FMI2_EXPORT __attribute__((visibility("default")))
+
+typedef void *fmi2Component;
+typedef void *fmi2ComponentEnvironment;
+typedef void *fmi2FMUstate;
+typedef unsigned int fmi2ValueReference;
+typedef double fmi2Real;
+typedef int fmi2Integer;
+typedef int fmi2Boolean;
+typedef char fmi2Char;
+typedef const fmi2Char *fmi2String;
+typedef char fmi2Byte;
+
+typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
+typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
+typedef enum { fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated } fmi2StatusKind;
+
+typedef struct {
+    void (*logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+    void *(*allocateMemory)(size_t, size_t);
+    void (*freeMemory)(void *);
+    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
+    fmi2ComponentEnvironment componentEnvironment;
+} fmi2CallbackFunctions;
+
+/* The FMI functions that return a status: name, parameter list, argument list. */
+#define FMI2_STATUS_FUNCTIONS(X) \
+    X(fmi2SetDebugLogging, (fmi2Component instance, fmi2Boolean loggingOn, size_t nCategories, const fmi2String categories[]), (c, loggingOn, nCategories, categories)) \
+    X(fmi2SetupExperiment, (fmi2Component instance, fmi2Boolean toleranceDefined, fmi2Real tolerance, fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime), (c, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime)) \
+    X(fmi2EnterInitializationMode, (fmi2Component instance), (c)) \
+    X(fmi2ExitInitializationMode, (fmi2Component instance), (c)) \
+    X(fmi2Terminate, (fmi2Component instance), (c)) \
+    X(fmi2Reset, (fmi2Component instance), (c)) \
+    X(fmi2GetReal, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]), (c, vr, nvr, value)) \
+    X(fmi2GetInteger, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]), (c, vr, nvr, value)) \
+    X(fmi2GetBoolean, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]), (c, vr, nvr, value)) \
+    X(fmi2GetString, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]), (c, vr, nvr, value)) \
+    X(fmi2SetReal, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]), (c, vr, nvr, value)) \
+    X(fmi2SetInteger, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]), (c, vr, nvr, value)) \
+    X(fmi2SetBoolean, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]), (c, vr, nvr, value)) \
+    X(fmi2SetString, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]), (c, vr, nvr, value)) \
+    X(fmi2GetFMUstate, (fmi2Component instance, fmi2FMUstate *state), (c, state)) \
+    X(fmi2SetFMUstate, (fmi2Component instance, fmi2FMUstate state), (c, state)) \
+    X(fmi2FreeFMUstate, (fmi2Component instance, fmi2FMUstate *state), (c, state)) \
+    X(fmi2SerializedFMUstateSize, (fmi2Component instance, fmi2FMUstate state, size_t *size), (c, state, size)) \
+    X(fmi2SerializeFMUstate, (fmi2Component instance, fmi2FMUstate state, fmi2Byte serializedState[], size_t size), (c, state, serializedState, size)) \
+    X(fmi2DeSerializeFMUstate, (fmi2Component instance, const fmi2Byte serializedState[], size_t size, fmi2FMUstate *state), (c, serializedState, size, state)) \
+    X(fmi2GetDirectionalDerivative, (fmi2Component instance, const fmi2ValueReference vUnknown_ref[], size_t nUnknown, const fmi2ValueReference vKnown_ref[], size_t nKnown, const fmi2Real dvKnown[], fmi2Real dvUnknown[]), (c, vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown)) \
+    X(fmi2SetRealInputDerivatives, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer order[], const fmi2Real value[]), (c, vr, nvr, order, value)) \
+    X(fmi2GetRealOutputDerivatives, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer order[], fmi2Real value[]), (c, vr, nvr, order, value)) \
+    X(fmi2DoStep, (fmi2Component instance, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint), (c, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint)) \
+    X(fmi2CancelStep, (fmi2Component instance), (c)) \
+    X(fmi2GetStatus, (fmi2Component instance, const fmi2StatusKind s, fmi2Status *value), (c, s, value)) \
+    X(fmi2GetRealStatus, (fmi2Component instance, const fmi2StatusKind s, fmi2Real *value), (c, s, value)) \
+    X(fmi2GetIntegerStatus, (fmi2Component instance, const fmi2StatusKind s, fmi2Integer *value), (c, s, value)) \
+    X(fmi2GetBooleanStatus, (fmi2Component instance, const fmi2StatusKind s, fmi2Boolean *value), (c, s, value)) \
+    X(fmi2GetStringStatus, (fmi2Component instance, const fmi2StatusKind s, fmi2String *value), (c, s, value))
+
+#define DECLARE_STATUS_TYPE(name, params, args) typedef fmi2Status (*name##_fn) params;
+FMI2_STATUS_FUNCTIONS(DECLARE_STATUS_TYPE)
+
+typedef const char *(*fmi2GetTypesPlatform_fn)(void);
+typedef const char *(*fmi2GetVersion_fn)(void);
+typedef fmi2Component (*fmi2Instantiate_fn)(fmi2String, fmi2Type, fmi2String, fmi2String,
+                                            const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean);
+typedef void (*fmi2FreeInstance_fn)(fmi2Component);
+
+#define DECLARE_STATUS_SLOT(name, params, args) name##_fn name;
+static struct {
+    void *handle;
+    fmi2GetTypesPlatform_fn fmi2GetTypesPlatform;
+    fmi2GetVersion_fn fmi2GetVersion;
+    fmi2Instantiate_fn fmi2Instantiate;
+    fmi2FreeInstance_fn fmi2FreeInstance;
+    FMI2_STATUS_FUNCTIONS(DECLARE_STATUS_SLOT)
+} pythonfmu;
+
+static pthread_once_t load_once = PTHREAD_ONCE_INIT;
+static char load_failure[8192];
+static void (*finalize_python_state)(void);
+
+extern int __cxa_atexit(void (*function)(void *), void *argument, void *library);
+
+/* This library's path, and this library kept loaded until the process exits. */
+static const char *pinned_own_path(void)
+{
+    Dl_info self;
+    if (!dladdr((void *)&pinned_own_path, &self) || !self.dli_fname ||
+        !dlopen(self.dli_fname, RTLD_LAZY | RTLD_NOLOAD | RTLD_NODELETE)) {
+        snprintf(load_failure, sizeof load_failure, "cannot locate the FMU binary in the file system");
+        return NULL;
+    }
+    return self.dli_fname;
+}
+
+/* The pythonfmu library's path: this library's path with "_pythonfmu" before the extension. */
+static int pythonfmu_library_path(char *path, size_t size)
+{
+    const char *own = pinned_own_path();
+    if (!own) {
+        return 0;
+    }
+    const char *slash = strrchr(own, '/');
+    const char *dot = strrchr(own, '.');
+    if (!dot || (slash && dot < slash)) {
+        dot = own + strlen(own);
+    }
+    int written = snprintf(path, size, "%.*s_pythonfmu%s", (int)(dot - own), own, dot);
+    if (written < 0 || (size_t)written >= size) {
+        snprintf(load_failure, sizeof load_failure, "path of the FMU binary too long: %s", own);
+        return 0;
+    }
+    return 1;
+}
+
+static void release_python_state(void *unused)
+{
+    (void)unused;
+    finalize_python_state();
+}
+
+static void *resolve(const char *symbol)
+{
+    void *address = dlsym(pythonfmu.handle, symbol);
+    if (!address && !load_failure[0]) {
+        snprintf(load_failure, sizeof load_failure, "pythonfmu library lacks %s", symbol);
+    }
+    return address;
+}
+
+static void load_pythonfmu(void)
+{
+    char path[4096];
+    if (!pythonfmu_library_path(path, sizeof path)) {
+        return;
+    }
+    pythonfmu.handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!pythonfmu.handle) {
+        snprintf(load_failure, sizeof load_failure, "cannot load %s: %s", path, dlerror());
+        return;
+    }
+    pythonfmu.fmi2GetTypesPlatform = (fmi2GetTypesPlatform_fn)resolve("fmi2GetTypesPlatform");
+    pythonfmu.fmi2GetVersion = (fmi2GetVersion_fn)resolve("fmi2GetVersion");
+    pythonfmu.fmi2Instantiate = (fmi2Instantiate_fn)resolve("fmi2Instantiate");
+    pythonfmu.fmi2FreeInstance = (fmi2FreeInstance_fn)resolve("fmi2FreeInstance");
+#define RESOLVE_STATUS(name, params, args) pythonfmu.name = (name##_fn)resolve(#name);
+    FMI2_STATUS_FUNCTIONS(RESOLVE_STATUS)
+    if (load_failure[0]) {
+        dlclose(pythonfmu.handle);
+        memset(&pythonfmu, 0, sizeof pythonfmu);
+        return;
+    }
+    finalize_python_state = (void (*)(void))dlsym(pythonfmu.handle, "finalizePythonInterpreter");
+    if (finalize_python_state) {
+        __cxa_atexit(release_python_state, NULL, NULL);
+    }
+}
+
+static int loaded(void)
+{
+    pthread_once(&load_once, load_pythonfmu);
+    return pythonfmu.handle != NULL;
+}
+
+/* An exception in one Python instance leaves the others usable: that is fmi2Error. */
+static fmi2Status instance_status(fmi2Status status)
+{
+    return status == fmi2Fatal ? fmi2Error : status;
+}
+
+/* One instance: pythonfmu's component and the host's callbacks, which pythonfmu reaches
+ * through `forwarded` with this instance as component environment. */
+struct shim_instance {
+    fmi2Component component;
+    char *name;
+    int failed;
+    fmi2CallbackFunctions host;
+    fmi2CallbackFunctions forwarded;
+};
+
+/* pythonfmu passes complete messages without format arguments; they are forwarded as they are. */
+static void forward_log(fmi2ComponentEnvironment environment, fmi2String instanceName, fmi2Status status,
+                        fmi2String category, fmi2String message, ...)
+{
+    const struct shim_instance *instance = environment;
+    if (!instance->host.logger) {
+        return;
+    }
+    if (status == fmi2Fatal && (!category || strcmp(category, "logStatusFatal") == 0)) {
+        category = "logStatusError";
+    }
+    instance->host.logger(instance->host.componentEnvironment, instanceName, instance_status(status),
+                          category, message);
+}
+
+static void forward_step_finished(fmi2ComponentEnvironment environment, fmi2Status status)
+{
+    const struct shim_instance *instance = environment;
+    instance->host.stepFinished(instance->host.componentEnvironment, instance_status(status));
+}
+
+/* pythonfmu dereferences a null slave class when its script is missing, so the script is
+ * looked for first, in the folder pythonfmu derives from the URI: "%20" as a space, without
+ * "file://".  Returns 0 and describes the problem otherwise. */
+static int slave_script_present(fmi2String location, char *problem, size_t size)
+{
+    char folder[4096] = "";
+    char path[4400];
+    char module[256] = "";
+    if (!location) {
+        snprintf(problem, size, "no resource location given");
+        return 0;
+    }
+    const char *source = strncmp(location, "file://", 7) == 0 ? location + 7 : location;
+    size_t length = 0;
+    while (*source && length + 1 < sizeof folder) {
+        if (strncmp(source, "%20", 3) == 0) {
+            folder[length++] = ' ';
+            source += 3;
+        } else {
+            folder[length++] = *source++;
+        }
+    }
+    folder[length] = '\0';
+    snprintf(path, sizeof path, "%s/slavemodule.txt", folder);
+    FILE *file = fopen(path, "r");
+    if (!file) {
+        snprintf(problem, size, "cannot read %s: the resource location is not this FMU's resources folder",
+                 path);
+        return 0;
+    }
+    if (!fgets(module, sizeof module, file)) {
+        module[0] = '\0';
+    }
+    fclose(file);
+    module[strcspn(module, "\r\n")] = '\0';
+    snprintf(path, sizeof path, "%s/%s.py", folder, module);
+    if (!module[0] || access(path, R_OK) != 0) {
+        snprintf(problem, size, "slave script %s is missing", path);
+        return 0;
+    }
+    return 1;
+}
+
+FMI2_EXPORT const char *fmi2GetTypesPlatform(void)
+{
+    return loaded() ? pythonfmu.fmi2GetTypesPlatform() : "default";
+}
+
+FMI2_EXPORT const char *fmi2GetVersion(void)
+{
+    return loaded() ? pythonfmu.fmi2GetVersion() : "2.0";
+}
+
+FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                                          fmi2String fmuResourceLocation,
+                                          const fmi2CallbackFunctions *functions, fmi2Boolean visible,
+                                          fmi2Boolean loggingOn)
+{
+    if (!loaded()) {
+        if (functions && functions->logger) {
+            functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
+                              load_failure);
+        }
+        return NULL;
+    }
+    char problem[8192];
+    if (!slave_script_present(fmuResourceLocation, problem, sizeof problem)) {
+        if (functions && functions->logger) {
+            functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
+                              problem);
+        }
+        return NULL;
+    }
+    struct shim_instance *instance = calloc(1, sizeof *instance);
+    if (!instance || !(instance->name = strdup(instanceName ? instanceName : ""))) {
+        free(instance);
+        return NULL;
+    }
+    if (functions) {
+        instance->host = *functions;
+    }
+    instance->forwarded = instance->host;
+    instance->forwarded.logger = forward_log;
+    instance->forwarded.stepFinished = instance->host.stepFinished ? forward_step_finished : NULL;
+    instance->forwarded.componentEnvironment = instance;
+    instance->component = pythonfmu.fmi2Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation,
+                                                    &instance->forwarded, visible, loggingOn);
+    if (!instance->component) {
+        free(instance->name);
+        free(instance);
+        return NULL;
+    }
+    return instance;
+}
+
+FMI2_EXPORT void fmi2FreeInstance(fmi2Component c)
+{
+    struct shim_instance *instance = c;
+    if (!instance) {
+        return;
+    }
+    if (!instance->failed) {
+        pythonfmu.fmi2FreeInstance(instance->component);
+    }
+    free(instance->name);
+    free(instance);
+}
+
+/* False, with a log message, for an instance that pythonfmu can no longer be called with. */
+static int usable(struct shim_instance *instance, const char *function)
+{
+    if (!instance) {
+        return 0;
+    }
+    if (instance->failed && instance->host.logger) {
+        char message[256];
+        snprintf(message, sizeof message, "%s refused: the instance failed in an earlier call and can "
+                 "only be freed", function);
+        instance->host.logger(instance->host.componentEnvironment, instance->name, fmi2Error,
+                              "logStatusError", message);
+    }
+    return !instance->failed;
+}
+
+static fmi2Status checked(struct shim_instance *instance, fmi2Status status)
+{
+    if (status == fmi2Fatal) {
+        instance->failed = 1;
+    }
+    return instance_status(status);
+}
+
+/* `args` names pythonfmu's component `c`: it is taken out of the shim instance first. */
+#define FORWARD_STATUS(name, params, args) \
+    FMI2_EXPORT fmi2Status name params \
+    { \
+        if (!usable(instance, #name)) { \
+            return fmi2Error; \
+        } \
+        fmi2Component c = ((struct shim_instance *)instance)->component; \
+        return checked(instance, pythonfmu.name args); \
+    }
+FMI2_STATUS_FUNCTIONS(FORWARD_STATUS)

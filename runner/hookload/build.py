@@ -1,0 +1,246 @@
+"""Building the project's FMUs (HookLoad, BlockMotion, Pump) from ``fmu_src/``.
+
+Each FMU is built with pythonfmu, its model description is completed from the slave's
+variable table, and on Linux its binary is fronted by the C library ``fmu_src/fmi_shim`` that
+reports a failed Python call as fmi2Error instead of fmi2Fatal.  A build key (a hash of
+every source that goes into the FMU) is stored in the model description, so that an FMU is
+rebuilt only when one of its sources has changed.
+"""
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import logging
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable
+
+from pythonfmu import FmuBuilder
+from pythonfmu import __version__ as PYTHONFMU_VERSION
+
+from . import model_description
+
+log = logging.getLogger(__name__)
+
+SOURCE_ROOT = Path(__file__).resolve().parents[2] / "fmu_src"
+SHIPPED_PACKAGES = ("fmu_base", "hookload_physics")
+SHIM_SOURCE = SOURCE_ROOT / "fmi_shim" / "fmi2_shim.c"
+SHIM_PLATFORM = "linux64"
+_BUILD_CODE = (Path(__file__), Path(model_description.__file__), SHIM_SOURCE)
+
+
+class FmuBuildError(RuntimeError):
+    """An FMU could not be built."""
+
+
+@dataclass(frozen=True)
+class FmuSource:
+    """One FMU: its model identifier (= slave class name) and slave script under ``fmu_src/``."""
+
+    model_name: str
+    script: str
+
+    @property
+    def script_path(self) -> Path:
+        return SOURCE_ROOT / self.script
+
+    def fmu_path(self, out_dir: Path) -> Path:
+        return Path(out_dir) / f"{self.model_name}.fmu"
+
+
+FMU_SOURCES = (
+    FmuSource("HookLoad", "hook_load/hook_load_slave.py"),
+    FmuSource("BlockMotion", "block_motion/block_motion_slave.py"),
+    FmuSource("Pump", "pump/pump_slave.py"),
+)
+
+
+def _shim_supported() -> bool:
+    return sys.platform.startswith("linux") and platform.machine() == "x86_64"
+
+
+def _compiler() -> str | None:
+    return shutil.which(os.environ.get("CC", "cc"))
+
+
+def _package_files() -> list[Path]:
+    files = []
+    for package in SHIPPED_PACKAGES:
+        root = SOURCE_ROOT / package
+        files += [path for path in root.rglob("*")
+                  if path.is_file() and "__pycache__" not in path.parts and path.suffix != ".pyc"]
+    return sorted(files)
+
+
+def build_key(source: FmuSource) -> str:
+    """SHA-256 over everything the FMU is made from: slave script, shipped packages, build code,
+    pythonfmu version and whether the error shim is compiled in."""
+    digest = hashlib.sha256()
+    shim = _shim_supported() and _compiler() is not None
+    digest.update(f"pythonfmu {PYTHONFMU_VERSION}; shim {shim}\n".encode())
+    for path in (source.script_path, *_package_files(), *_BUILD_CODE):
+        label = path.relative_to(SOURCE_ROOT) if path.is_relative_to(SOURCE_ROOT) else path.name
+        digest.update(f"{label}\0".encode() + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def stored_build_key(fmu: Path) -> str | None:
+    """The build key stored in an FMU, or None if the file is missing or not one of ours."""
+    try:
+        with zipfile.ZipFile(fmu) as archive:
+            return model_description.stored_build_key(archive.read("modelDescription.xml"))
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return None
+
+
+def is_current(source: FmuSource, out_dir: Path) -> bool:
+    """True if ``out_dir`` holds the FMU built from the present sources."""
+    return stored_build_key(source.fmu_path(out_dir)) == build_key(source)
+
+
+def _slave_class(source: FmuSource) -> type:
+    spec = importlib.util.spec_from_file_location(f"_slave_{source.script_path.stem}", source.script_path)
+    module = importlib.util.module_from_spec(spec)
+    try:
+        spec.loader.exec_module(module)
+    except Exception as error:
+        raise FmuBuildError(f"{source.script} does not import: {type(error).__name__}: {error}") from error
+    slave = getattr(module, source.model_name, None)
+    if slave is None or not getattr(slave, "VARIABLES", ()):
+        raise FmuBuildError(f"{source.script} defines no slave class {source.model_name} with a "
+                            "VARIABLES table")
+    return slave
+
+
+def compile_shim(work_dir: Path) -> Path | None:
+    """Compile the error shim into ``work_dir``; None (with a warning) where it cannot be built."""
+    if not _shim_supported():
+        log.warning("the fmi2Error shim is built for %s only; keeping pythonfmu's binaries, "
+                    "whose failures are reported as fmi2Fatal", SHIM_PLATFORM)
+        return None
+    compiler = _compiler()
+    if compiler is None:
+        log.warning("no C compiler 'cc' found; keeping pythonfmu's binaries, whose "
+                    "failures are reported as fmi2Fatal instead of fmi2Error")
+        return None
+    library = Path(work_dir) / "fmi2_shim.so"
+    command = [compiler, "-shared", "-fPIC", "-O2", "-std=gnu11", "-Wall", "-Wextra",
+               "-fvisibility=hidden", "-o", str(library), str(SHIM_SOURCE), "-ldl", "-pthread"]
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise FmuBuildError(f"compiling {SHIM_SOURCE} failed:\n{' '.join(command)}\n{result.stderr}")
+    return library
+
+
+def _run_pythonfmu(source: FmuSource, fmu: Path) -> None:
+    """pythonfmu's build, without leaving the slave module or its folder in this process."""
+    saved_path = list(sys.path)
+    try:
+        FmuBuilder.build_FMU(source.script_path, dest=fmu,
+                             project_files=[SOURCE_ROOT / package for package in SHIPPED_PACKAGES],
+                             canGetAndSetFMUstate=True)
+    except Exception as error:
+        raise FmuBuildError(f"pythonfmu could not build {source.script}: "
+                            f"{type(error).__name__}: {error}") from error
+    finally:
+        sys.path[:] = saved_path
+        sys.modules.pop(source.script_path.stem, None)
+
+
+def _completed(source: FmuSource, xml: bytes, slave: type, key: str) -> bytes:
+    try:
+        return model_description.complete_model_description(
+            xml, slave.VARIABLES, getattr(slave, "DEFAULT_EXPERIMENT", None), key)
+    except model_description.ModelDescriptionError as error:
+        raise FmuBuildError(f"{source.script}: {error}") from error
+
+
+def _build_one(source: FmuSource, out_dir: Path, shim: Path | None, work_dir: Path) -> Path:
+    slave = _slave_class(source)
+    stock = work_dir / f"{source.model_name}.fmu"
+    _run_pythonfmu(source, stock)
+    key = build_key(source)
+    binary = f"binaries/{SHIM_PLATFORM}/{source.model_name}.so"
+    finished = work_dir / f"{source.model_name}.complete.fmu"
+    with zipfile.ZipFile(stock) as built, zipfile.ZipFile(finished, "w", zipfile.ZIP_DEFLATED) as fmu:
+        for entry in built.infolist():
+            data = built.read(entry)
+            if entry.filename == "modelDescription.xml":
+                data = _completed(source, data, slave, key)
+            elif entry.filename == binary and shim is not None:
+                fmu.writestr(f"binaries/{SHIM_PLATFORM}/{source.model_name}_pythonfmu.so", data)
+                data = shim.read_bytes()
+            fmu.writestr(entry.filename, data)
+    target = source.fmu_path(out_dir)
+    os.replace(finished, target)
+    return target
+
+
+def _check_sources() -> None:
+    if not SOURCE_ROOT.is_dir():
+        raise FmuBuildError(f"FMU sources not found at {SOURCE_ROOT}; build from a source checkout "
+                            "installed with 'pip install -e'")
+    missing = [package for package in SHIPPED_PACKAGES if not (SOURCE_ROOT / package).is_dir()]
+    if missing:
+        raise FmuBuildError(f"shipped package folders missing under {SOURCE_ROOT}: {', '.join(missing)}")
+
+
+def _build(sources: list[FmuSource], out_dir: Path) -> None:
+    if not sources:
+        return
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="hookload_build_") as work:
+        shim = compile_shim(Path(work))
+        for source in sources:
+            log.info("%s: built", _build_one(source, out_dir, shim, Path(work)))
+
+
+def build_fmus(out_dir: str | Path = "build", *, force: bool = False) -> list[Path]:
+    """Build every FMU whose slave script exists into ``out_dir``; return their paths.
+
+    An FMU whose stored build key matches its sources is kept unless ``force`` is given.
+    A slave script that does not exist yet is skipped with a message.
+    """
+    out_dir = Path(out_dir)
+    _check_sources()
+    available, pending = [], []
+    for source in FMU_SOURCES:
+        if not source.script_path.is_file():
+            log.warning("%s.fmu skipped: slave script %s does not exist yet", source.model_name,
+                        source.script_path)
+            continue
+        available.append(source.fmu_path(out_dir))
+        if force or not is_current(source, out_dir):
+            pending.append(source)
+        else:
+            log.info("%s: up to date", source.fmu_path(out_dir))
+    _build(pending, out_dir)
+    return available
+
+
+def ensure_fmus(out_dir: str | Path = "build", names: Iterable[str] | None = None) -> dict[str, Path]:
+    """Make sure the FMUs ``names`` (model identifiers; default all) in ``out_dir`` are current.
+
+    Missing or stale FMUs are built; the others are left alone.  Returns a mapping from model
+    identifier to FMU path.  Raises :class:`FmuBuildError` if a requested FMU is unknown or has
+    no slave script yet.
+    """
+    out_dir = Path(out_dir)
+    _check_sources()
+    known = {source.model_name: source for source in FMU_SOURCES}
+    wanted = list(known) if names is None else list(names)
+    unknown = [name for name in wanted if name not in known]
+    if unknown:
+        raise FmuBuildError(f"unknown FMU {', '.join(unknown)}; known: {', '.join(known)}")
+    absent = [known[name].script for name in wanted if not known[name].script_path.is_file()]
+    if absent:
+        raise FmuBuildError(f"slave script missing under {SOURCE_ROOT}: {', '.join(absent)}")
+    _build([known[name] for name in wanted if not is_current(known[name], out_dir)], out_dir)
+    return {name: known[name].fmu_path(out_dir) for name in wanted}

@@ -1,0 +1,98 @@
+"""The ``hookload`` command line.
+
+Every subcommand is a :class:`Command` in :data:`COMMANDS`; adding a command means adding an
+entry there.  ``run`` receives the parsed arguments and returns the process exit status.
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+import textwrap
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from .build import FmuBuildError, build_fmus
+
+
+@dataclass(frozen=True)
+class Command:
+    """One subcommand: its name, one-line help, longer description and a usage example."""
+
+    name: str
+    help: str
+    description: str
+    example: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+def _build_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", type=Path, default=Path("build"), metavar="DIR",
+                        help="folder that receives the FMUs (default: %(default)s)")
+    parser.add_argument("--force", action="store_true",
+                        help="rebuild every FMU even if its sources are unchanged")
+
+
+def _build(args: argparse.Namespace) -> int:
+    for path in build_fmus(args.out, force=args.force):
+        print(path)
+    return 0
+
+
+BUILD = Command(
+    name="build",
+    help="build the FMUs HookLoad, BlockMotion and Pump",
+    description="Build HookLoad.fmu, BlockMotion.fmu and Pump.fmu (FMI 2.0 co-simulation) from "
+                "fmu_src/. An FMU whose sources are unchanged since its last build is kept; the "
+                "paths of the FMUs are printed.",
+    example="hookload build --out build",
+    add_arguments=_build_arguments,
+    run=_build,
+)
+
+COMMANDS: tuple[Command, ...] = (BUILD,)
+
+
+class _Console(logging.Handler):
+    """Log records on the current standard error, warnings and errors with their level in front."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        message = record.getMessage()
+        if record.levelno >= logging.WARNING:
+            message = f"{record.levelname.lower()}: {message}"
+        print(message, file=sys.stderr)
+
+
+def _log_to_console() -> logging.Logger:
+    log = logging.getLogger("hookload")
+    log.setLevel(logging.INFO)
+    if not any(isinstance(handler, _Console) for handler in log.handlers):
+        log.addHandler(_Console())
+    return log
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with one subparser per entry of :data:`COMMANDS`."""
+    parser = argparse.ArgumentParser(prog="hookload", description="Drill-string hook-load simulator.")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for command in COMMANDS:
+        sub = subparsers.add_parser(command.name, help=command.help,
+                                    description=textwrap.fill(command.description, width=79),
+                                    epilog=f"example:\n  {command.example}",
+                                    formatter_class=argparse.RawDescriptionHelpFormatter)
+        command.add_arguments(sub)
+        sub.set_defaults(run=command.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``hookload``; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    log = _log_to_console()
+    try:
+        return args.run(args)
+    except FmuBuildError as error:
+        log.error("%s", error)
+        return 1

@@ -1,0 +1,116 @@
+"""Shared fixtures: the FMUs, built once per test session, and fmpy instances that record
+their log messages."""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+from fmpy import calloc, extract, free, read_model_description
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+from hookload.build import build_fmus
+
+ERROR = 3
+
+
+class FmuInstance:
+    """One co-simulation instance of an FMU, driven through fmpy, with its log in ``messages``."""
+
+    def __init__(self, unzip_dir: Path, model_description, instance_name: str):
+        self.variables = {v.name: v for v in model_description.modelVariables}
+        self.messages: list[tuple[int, str]] = []
+        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = self._logger
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        self.slave = FMU2Slave(guid=model_description.guid, unzipDirectory=str(unzip_dir),
+                               modelIdentifier=model_description.coSimulation.modelIdentifier,
+                               instanceName=instance_name)
+        self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+        self.time = 0.0
+        self.alive = True
+
+    def _log(self, environment, instance_name, status, category, message):
+        self.messages.append((status, message.decode()))
+
+    def errors(self) -> str:
+        """Every message logged with status error or worse, one per line."""
+        return "\n".join(message for status, message in self.messages if status >= ERROR)
+
+    def set(self, **values) -> None:
+        for name, value in values.items():
+            variable = self.variables[name]
+            setter = {"Real": self.slave.setReal, "Integer": self.slave.setInteger,
+                      "Boolean": self.slave.setBoolean, "String": self.slave.setString}[variable.type]
+            setter([variable.valueReference], [value])
+
+    def get(self, *names: str) -> tuple[float, ...]:
+        return tuple(self.slave.getReal([self.variables[name].valueReference for name in names]))
+
+    def initialize(self, experiment_start: float = 0.0, **parameters) -> None:
+        self.slave.setupExperiment(startTime=experiment_start)
+        self.slave.enterInitializationMode()
+        self.set(**parameters)
+        self.slave.exitInitializationMode()
+        self.time = experiment_start
+
+    def step(self, step_size: float) -> None:
+        self.slave.doStep(self.time, step_size)
+        self.time += step_size
+
+    def trace(self, names: tuple[str, ...], step_size: float, steps: int) -> list[tuple[float, ...]]:
+        """(time, outputs...) at the end of each of ``steps`` steps."""
+        rows = []
+        for _ in range(steps):
+            self.step(step_size)
+            rows.append((self.time, *self.get(*names)))
+        return rows
+
+    def free(self) -> None:
+        if self.alive:
+            self.alive = False
+            self.slave.freeInstance()
+
+
+@pytest.fixture(scope="session")
+def fmu_dir(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("fmus")
+
+
+@pytest.fixture(scope="session")
+def built_fmus(fmu_dir) -> dict[str, Path]:
+    """Every FMU whose slave script exists, built once; model identifier -> path."""
+    return {path.stem: path for path in build_fmus(fmu_dir)}
+
+
+@pytest.fixture(scope="session")
+def unzipped(built_fmus, tmp_path_factory) -> dict[str, tuple[Path, object]]:
+    """Each built FMU extracted once: model identifier -> (folder, model description)."""
+    folders = {}
+    for name, path in built_fmus.items():
+        folder = Path(extract(str(path), unzipdir=str(tmp_path_factory.mktemp(name))))
+        folders[name] = (folder, read_model_description(str(path)))
+    yield folders
+    for folder, _ in folders.values():
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+@pytest.fixture
+def instantiate(unzipped):
+    """Factory of :class:`FmuInstance` by model identifier; instances are freed after the test."""
+    instances = []
+
+    def make(model: str, instance_name: str | None = None) -> FmuInstance:
+        if model not in unzipped:
+            pytest.skip(f"{model}.fmu was not built")
+        folder, description = unzipped[model]
+        instance = FmuInstance(folder, description, instance_name or f"{model}_{len(instances)}")
+        instances.append(instance)
+        return instance
+
+    yield make
+    for instance in instances:
+        instance.free()
