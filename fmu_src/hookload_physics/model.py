@@ -84,6 +84,10 @@ class HookLoadModel:
         self.string_area = math.pi / 4.0 * s.od ** 2
         self.hole_area = math.pi / 4.0 * self.annulus.diameter ** 2
         self.gap_area = fluid.annular_area(self.annulus.diameter[None, :], s.od[:, None])
+        self.constant_inclination = np.full(s.count, self.survey.inclination[0])
+        self.no_change = np.zeros(s.count)
+        self.mu_static_in = np.where(s.is_bha, p["mu_static_bha"], p["mu_static_pipe"])
+        self.mu_kinetic_in = np.where(s.is_bha, p["mu_kinetic_bha"], p["mu_kinetic_pipe"])
         self.top_damping = p["top_spring_damping"] if p["top_spring_enabled"] else 0.0
         self.top_spring = p["top_spring_stiffness"] if p["top_spring_enabled"] else 2.0 * s.axial_stiffness[0] / s.length[0]
         self.spring_offset, self.top_offset = self._initial_stretches()
@@ -99,7 +103,8 @@ class HookLoadModel:
         otherwise the springs are unstretched and the top spring has its initial stretch."""
         if not self.p["initial_equilibrium"]:
             return np.zeros(self.string.count - 1), self.p["initial_top_spring_stretch"]
-        weight, inclination = self._weight_and_inclination(np.zeros(self.string.count))
+        _, _, inside, inclination, _, _ = self.element_geometry(np.zeros(self.string.count))
+        weight = self.buoyed_weight(inside)
         below = np.cumsum((weight * np.cos(inclination))[::-1])[::-1]
         return below[1:] / self.string.spring_stiffness, below[0] / self.top_spring
 
@@ -113,17 +118,24 @@ class HookLoadModel:
         top = self.string.top0 - displacement
         return top, top + self.string.length
 
-    def _weight_and_inclination(self, displacement):
-        """Buoyed weight w = m g (1 - f rho_mud / rho_steel) of each element, N (thesis eqs. 2, 3,
-        on the immersed fraction f), and the inclination at its centre, rad."""
+    def element_geometry(self, displacement):
+        """Top and bottom MD (m), fraction in the hole, inclination at the centre (rad) and
+        inclination and azimuth change across each element (rad, upper minus lower end)."""
         top, bottom = self.element_extent(displacement)
-        inside = self._inside_fraction(top, bottom)
-        weight = self.mass * self.gravity * (1.0 - inside * self.mud_ratio)
-        return weight, self.survey.inclination_at(0.5 * (top + bottom))
-
-    def _inside_fraction(self, top, bottom):
         inside = np.clip(np.minimum(bottom, self.p["hole_length"]) - np.maximum(top, 0.0), 0.0, None)
-        return inside / self.string.length
+        inside /= self.string.length
+        if self.survey.md.size == 1:
+            return top, bottom, inside, self.constant_inclination, self.no_change, self.no_change
+        survey = self.survey
+        inclination = survey.inclination_at(0.5 * (top + bottom))
+        inclination_change = survey.inclination_at(top) - survey.inclination_at(bottom)
+        azimuth_change = survey.azimuth_at(top) - survey.azimuth_at(bottom)
+        return top, bottom, inside, inclination, inclination_change, azimuth_change
+
+    def buoyed_weight(self, inside):
+        """Buoyed weight w = m g (1 - f rho_mud / rho_steel) of each element, N (thesis eqs. 2, 3,
+        applied to the immersed fraction f of the element)."""
+        return self.mass * self.gravity * (1.0 - inside * self.mud_ratio)
 
     def spring_forces(self, displacement, hook_position):
         """Tension in the N-1 inner springs and in the hook connection, N (thesis eqs. 29, 32).
@@ -140,15 +152,12 @@ class HookLoadModel:
         the sections the element lies in, plus the fluctuation) and outside values, weighted
         by the fraction of the element in the hole."""
         p = self.p
-        bha = self.string.is_bha
-        mu_s_in = np.where(bha, p["mu_static_bha"], p["mu_static_pipe"])
-        mu_k_in = np.where(bha, p["mu_kinetic_bha"], p["mu_kinetic_pipe"])
         overlap = self.annulus.overlap(top, bottom)
         in_length = overlap.sum(axis=1)
         scale = np.where(in_length > 0, (overlap @ self.annulus.friction_scale) / np.where(in_length > 0, in_length, 1.0), 1.0)
         noise = self.state.friction_noise
-        mu_s = inside * np.maximum(mu_s_in * scale + noise, 0.0) + (1.0 - inside) * p["mu_static_outside"]
-        mu_k = inside * np.maximum(mu_k_in * scale + noise, 0.0) + (1.0 - inside) * p["mu_kinetic_outside"]
+        mu_s = inside * np.maximum(self.mu_static_in * scale + noise, 0.0) + (1.0 - inside) * p["mu_static_outside"]
+        mu_k = inside * np.maximum(self.mu_kinetic_in * scale + noise, 0.0) + (1.0 - inside) * p["mu_kinetic_outside"]
         return mu_s, mu_k, overlap
 
     def _fluid_forces(self, overlap, velocity, pump_flow_rate):
@@ -203,14 +212,11 @@ class HookLoadModel:
         theta = self.p["theta"]
         s = self.string
         x, v = st.displacement, st.velocity
-        top, bottom = self.element_extent(x)
-        inside = self._inside_fraction(top, bottom)
-        weight, inclination = self._weight_and_inclination(x)
+        top, bottom, inside, inclination, inclination_change, azimuth_change = self.element_geometry(x)
+        weight = self.buoyed_weight(inside)
         hook_theta = st.hook_position + theta * h * block_velocity
         inner, top_force = self.spring_forces(x, hook_theta)
         tension = 0.5 * (np.concatenate([[top_force], inner]) + np.concatenate([inner, [0.0]]))
-        inclination_change = self.survey.inclination_at(top) - self.survey.inclination_at(bottom)
-        azimuth_change = self.survey.azimuth_at(top) - self.survey.azimuth_at(bottom)
         normal = normal_force(weight, inclination, inclination_change, azimuth_change, tension)
         mu_s, mu_k, overlap = self._friction_coefficients(top, bottom, inside)
         r_static, r_kinetic = self.restrictions.forces(top, bottom, s.is_bha, s.shoulder_element)
