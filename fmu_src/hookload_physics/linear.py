@@ -1,0 +1,382 @@
+"""The string dynamics linearised about steady sliding at the block velocity.
+
+At steady sliding every element moves at the block velocity V and carries its kinetic
+friction: the force balance of each element (thesis eqs. 29-32) gives the tension profile,
+solved from the bit upward.  For a small perturbation about that state, with every element
+still sliding in the direction of V,
+
+    M dv/dt = -(K + G) y - (C_mud + C_top) v + c_top e_0 V_b + b_q q,    dy/dt = v - 1 V_b,
+
+where y is each element's displacement relative to the hook (m), v its velocity (m/s), V_b
+the block velocity and q the pump flow rate (small-signal parts), M the element masses (kg),
+K the chain stiffness with the top spring on element 0 (N/m), C_top the top spring's
+damping and C_mud the mud damping d(-F)/dv of :meth:`HookLoadModel._fluid_forces` at V
+(N s/m), and b_q the mud force per unit flow rate (N s/m^3).  Kinetic friction mu_k F_n is
+constant where the normal force does not depend on tension (a straight hole, eq. 6) and
+drops out; in a curved hole F_n depends on the tension (eq. 12) and its derivative enters
+G = sign(V) diag(mu_k dF_n/dT) T(y), T(y) the mean tension change over each element.
+Displacements relative to the hook remove the hook's own integrator, so the state matrix
+has no eigenvalue at zero.
+
+The stick state does not enter: every element is sliding at the operating point and stays
+so while its perturbed velocity keeps the sign of V.  Once an element stops, static friction
+holds it and the linear model no longer applies.  Geometry (inclination, immersed fraction,
+annulus sections, friction scale) is frozen at the operating point's position.
+
+This module needs numpy only; :meth:`LinearString.state_space` imports python-control.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fmu_base import ParameterError, check_parameter
+
+from . import drawworks, fluid
+from .friction import normal_force
+from .model import HookLoadModel
+from .parameters import VARIABLES
+
+_NEWTON_ITERATIONS = 50
+_GEOMETRY_PASSES = 20
+
+
+class OperatingPointError(ValueError):
+    """The string has no steady sliding state at the requested block velocity and flow."""
+
+
+@dataclass(frozen=True)
+class SlidingState:
+    """Steady sliding at the block velocity: the operating point of the linear model.
+
+    ``displacement`` (m, toward the exit) and ``hook_position`` (m) place the string and the
+    hook; ``tension`` is the axial force at the top of each element (N, element 0: the hook
+    connection); ``friction`` the kinetic friction and ``fluid_force`` the mud drag plus
+    pressure force on each element (N, toward the exit); ``hook_load`` the FMU's output (N).
+    """
+
+    block_velocity: float
+    pump_flow_rate: float
+    displacement: np.ndarray
+    hook_position: float
+    tension: np.ndarray
+    friction: np.ndarray
+    fluid_force: np.ndarray
+    hook_load: float
+
+    @property
+    def string_top_force(self) -> float:
+        """Force between hook and string top, N."""
+        return float(self.tension[0])
+
+
+@dataclass(frozen=True)
+class LinearString:
+    """The small-signal model dz/dt = A z + B u, w = C z + D u about a :class:`SlidingState`.
+
+    States are the N element displacements relative to the hook (m) and then the N element
+    velocities (m/s); inputs and outputs are named in ``input_names`` and ``output_names``.
+    ``mass`` (kg), ``stiffness`` K + G (N/m), ``top_damping`` and ``mud_damping`` (N s/m) are
+    the second-order matrices the state matrix is made of, ``top_spring`` k_top (N/m); ``parameters`` the model's
+    complete parameter set.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    state_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+    mass: np.ndarray
+    stiffness: np.ndarray
+    top_spring: float
+    top_damping: np.ndarray
+    mud_damping: np.ndarray
+    operating_point: SlidingState
+    is_bha: np.ndarray
+    element_top_md: np.ndarray
+    element_length: np.ndarray
+    parameters: dict
+
+    @property
+    def element_count(self) -> int:
+        return self.mass.shape[0]
+
+    def state_space(self):
+        """The model as a ``control.StateSpace`` with named states, inputs and outputs."""
+        import control
+
+        return control.ss(self.A, self.B, self.C, self.D, states=list(self.state_names),
+                          inputs=list(self.input_names), outputs=list(self.output_names),
+                          name="drill_string")
+
+
+def check_parameters(parameters: dict) -> None:
+    """Raise :class:`ParameterError` for a parameter outside the range the FMU accepts."""
+    variables = {v.name: v for v in VARIABLES if v.causality == "parameter"}
+    for name, value in parameters.items():
+        if name in variables:
+            check_parameter(variables[name], value)
+
+
+def steady_sliding(model: HookLoadModel, block_velocity: float, pump_flow_rate: float = 0.0,
+                   string_travel: float = 0.0) -> SlidingState:
+    """Steady sliding of every element at ``block_velocity`` (m/s) with ``pump_flow_rate``
+    (m^3/s), the string top ``string_travel`` (m) above its initial position.
+
+    Element i balances T_i - T_(i+1) - w_i cos(theta_i) + F_fluid,i - sign(V) (mu_k F_n(T) +
+    F_r) = 0 (thesis eqs. 29-32 at zero acceleration), solved from the bit up by Newton's
+    method on the tension T_i at its top; the geometry is re-evaluated at the resulting
+    displacements until they settle.  Raises :class:`OperatingPointError` if V = 0 or the
+    tension-only top spring would have to push.
+    """
+    if not math.isfinite(block_velocity) or block_velocity == 0.0:
+        raise OperatingPointError(
+            f"block_velocity = {block_velocity!r} m/s: the sliding linearisation needs a finite, "
+            "nonzero block velocity (at rest static friction holds the string and there is no "
+            "sliding operating point)")
+    for name, value in (("pump_flow_rate", pump_flow_rate), ("string_travel", string_travel)):
+        if not math.isfinite(value):
+            raise OperatingPointError(f"{name} = {value!r}: accepted a finite number")
+    direction = math.copysign(1.0, block_velocity)
+    s = model.string
+    displacement = np.full(s.count, float(string_travel))
+    for _ in range(_GEOMETRY_PASSES):
+        loads = _element_loads(model, displacement, block_velocity, pump_flow_rate)
+        tension, friction = _tension_profile(loads, direction)
+        stretch = tension[1:] / s.spring_stiffness - model.spring_offset
+        new = string_travel - np.concatenate([[0.0], np.cumsum(stretch)])
+        settled = np.max(np.abs(new - displacement)) <= 1e-12 * (1.0 + float(s.length.sum()))
+        displacement = new
+        if settled:
+            break
+    else:
+        raise OperatingPointError(
+            "the steady sliding state did not settle: the string's stretch moves elements across "
+            "changes of the well geometry; choose another string_travel")
+    top_force = float(tension[0])
+    if model.p["top_spring_enabled"] and top_force <= 0.0:
+        raise OperatingPointError(
+            f"block_velocity = {block_velocity:g} m/s: steady sliding would need a top-spring force of "
+            f"{top_force:.6g} N, but the top spring only pulls (the string cannot slide at this block "
+            "velocity: lowered, its weight does not overcome friction and mud forces)")
+    hook_position = float(displacement[0]) + top_force / model.top_spring - model.top_offset
+    hook_load = _deadline_gain(model, block_velocity) * (top_force + model.p["block_mass"] * model.gravity)
+    return SlidingState(float(block_velocity), float(pump_flow_rate), displacement, hook_position,
+                        tension, friction, loads.fluid, hook_load)
+
+
+def linearize(model: HookLoadModel | dict, block_velocity: float, pump_flow_rate: float = 0.0,
+              string_travel: float = 0.0, element_forces: bool = False) -> LinearString:
+    """Linearise the string about steady sliding (see the module docstring for the equations).
+
+    ``model`` is a :class:`HookLoadModel` or its parameter dict (checked against the FMU's
+    ranges).  Inputs: ``block_velocity`` (m/s); ``pump_flow_rate`` (m^3/s) when mud fills the
+    annulus; ``block_acceleration`` (m/s^2) when the block has mass.  Outputs: ``hook_load``
+    (N, thesis eq. 1 with the deadline factor of :func:`drawworks.deadline_tension`),
+    ``bit_velocity`` (m/s) and, with ``element_forces``, ``tension_i`` (N), the axial force at
+    the top of element i.
+    """
+    if isinstance(model, dict):
+        check_parameters(model)
+        model = HookLoadModel(model)
+    s = model.string
+    if not np.all(s.mass > 0.0):
+        raise ParameterError("every element needs a mass > 0 kg; check pipe_length, bha_length, "
+                             "pipe_linear_mass, bha_linear_mass and steel_density")
+    state = steady_sliding(model, block_velocity, pump_flow_rate, string_travel)
+    loads = _element_loads(model, state.displacement, block_velocity, pump_flow_rate)
+    n = s.count
+    k_top = model.top_spring
+    c_top = model.top_damping
+    above = _tension_map(s.spring_stiffness, k_top)
+    element_tension = _element_tension_map(above)
+    direction = math.copysign(1.0, block_velocity)
+    mean_tension = 0.5 * (state.tension + np.concatenate([state.tension[1:], [0.0]]))
+    slope = _normal_force_slope(loads.weight, loads.inclination, loads.inclination_change,
+                                loads.azimuth_change, mean_tension)
+    capstan = direction * (loads.mu_kinetic * slope)[:, None] * element_tension
+    stiffness = _chain_stiffness(s.spring_stiffness, k_top) + capstan
+    top_damping = np.zeros((n, n))
+    top_damping[0, 0] = c_top
+    mud_damping = np.diag(loads.damping)
+    inverse_mass = 1.0 / s.mass
+    A = np.block([[np.zeros((n, n)), np.eye(n)],
+                  [-inverse_mass[:, None] * stiffness, -inverse_mass[:, None] * (top_damping + mud_damping)]])
+
+    deadline_gain = _deadline_gain(model, block_velocity)
+    input_names = ["block_velocity"]
+    if model.p["annulus_filled"]:
+        input_names.append("pump_flow_rate")
+    if model.p["block_mass"] > 0.0:
+        input_names.append("block_acceleration")
+    B = np.zeros((2 * n, len(input_names)))
+    B[:n, 0] = -1.0
+    B[n, 0] = c_top * inverse_mass[0]
+    if "pump_flow_rate" in input_names:
+        B[n:, input_names.index("pump_flow_rate")] = inverse_mass * loads.flow_gain
+
+    first = np.eye(n)[0]
+    output_rows = {"hook_load": deadline_gain * np.concatenate([-k_top * first, -c_top * first]),
+                   "bit_velocity": np.concatenate([np.zeros(n), np.eye(n)[-1]])}
+    if element_forces:
+        for i in range(n):
+            output_rows[f"tension_{i}"] = np.concatenate([above[i], -c_top * first if i == 0 else np.zeros(n)])
+    output_names = list(output_rows)
+    C = np.vstack(list(output_rows.values()))
+    D = np.zeros((len(output_names), len(input_names)))
+    D[0, 0] = deadline_gain * c_top
+    if "block_acceleration" in input_names:
+        D[0, input_names.index("block_acceleration")] = deadline_gain * model.p["block_mass"]
+    if element_forces:
+        D[output_names.index("tension_0"), 0] = c_top
+
+    top, _ = model.element_extent(state.displacement)
+    states = tuple(f"relative_displacement_{i}" for i in range(n)) + tuple(f"velocity_{i}" for i in range(n))
+    return LinearString(A, B, C, D, states, tuple(input_names), tuple(output_names), s.mass.copy(), stiffness,
+                        k_top, top_damping, mud_damping, state, s.is_bha.copy(), top, s.length.copy(), dict(model.p))
+
+
+def _deadline_gain(model: HookLoadModel, block_velocity: float) -> float:
+    """d(hook load)/d(load on the hook): thesis eq. 1 on the deadline tension of
+    :func:`drawworks.deadline_tension`, linear in the load for a given direction of motion."""
+    lines = int(model.p["number_of_lines"])
+    deadline = drawworks.deadline_tension(1.0, lines, model.p["sheave_efficiency"], block_velocity)
+    return drawworks.indicated_hook_load(deadline, lines)
+
+
+# -- element loads at the operating point ----------------------------------------------------------
+@dataclass(frozen=True)
+class _ElementLoads:
+    axial_weight: np.ndarray     # N toward the exit, -w cos(theta)
+    fluid: np.ndarray            # N toward the exit, drag + pressure force
+    damping: np.ndarray          # N s/m, d(-F_fluid)/dv
+    flow_gain: np.ndarray        # N s/m^3, dF_fluid/dq
+    mu_kinetic: np.ndarray
+    restriction: np.ndarray      # N, kinetic restriction force
+    weight: np.ndarray           # N, buoyed weight
+    inclination: np.ndarray      # rad
+    inclination_change: np.ndarray
+    azimuth_change: np.ndarray
+
+
+def _element_loads(model: HookLoadModel, displacement, block_velocity, pump_flow_rate) -> _ElementLoads:
+    """Gravity, mud and friction data of every element at ``displacement``, all sliding at V."""
+    s = model.string
+    top, bottom, inside, inclination, inclination_change, azimuth_change = model.element_geometry(displacement)
+    weight = model.buoyed_weight(inside)
+    _, mu_kinetic, overlap = model._friction_coefficients(top, bottom, inside)
+    _, restriction = model.restrictions.forces(top, bottom, s.is_bha, s.shoulder_element)
+    velocity = np.full(s.count, float(block_velocity))
+    drag, pressure, damping = model._fluid_forces(overlap, velocity, pump_flow_rate)
+    return _ElementLoads(
+        axial_weight=-weight * np.cos(inclination), fluid=drag + pressure, damping=damping,
+        flow_gain=_flow_gain(model, overlap, block_velocity, pump_flow_rate), mu_kinetic=mu_kinetic,
+        restriction=restriction, weight=weight, inclination=inclination,
+        inclination_change=inclination_change, azimuth_change=azimuth_change)
+
+
+def _flow_gain(model: HookLoadModel, overlap, block_velocity, pump_flow_rate) -> np.ndarray:
+    """dF/dq (N s/m^3) of the mud force toward the exit: the gap velocity u = (q - A_hole V) /
+    A_gap (thesis eq. 33) grows by 1/A_gap per unit flow, and the drag (eq. 9) and the pressure
+    force A_string dp(u) with it."""
+    if not model.p["annulus_filled"]:
+        return np.zeros(model.string.count)
+    od = model.string.od[:, None]
+    diameter = model.annulus.diameter[None, :]
+    relative = (pump_flow_rate - block_velocity * model.hole_area[None, :]) / model.gap_area
+    drag_c = fluid.drag_coefficient(od, diameter, model.p["mud_viscosity"], overlap)
+    _, slope = fluid.pressure_drop(relative, overlap, diameter, od, model.p["mud_density"],
+                                   model.p["mud_viscosity"])
+    return ((drag_c + model.string_area[:, None] * slope) / model.gap_area).sum(axis=1)
+
+
+def _normal_force_slope(weight, inclination, inclination_change, azimuth_change, tension):
+    """dF_n/dT of thesis eq. 12, F_n = sqrt((T dphi sin theta)^2 + (w sin theta + T dtheta)^2)
+    (dimensionless); zero in a straight hole."""
+    sin_inc = np.sin(inclination)
+    lateral = tension * azimuth_change * sin_inc
+    vertical = weight * sin_inc + tension * inclination_change
+    norm = np.hypot(lateral, vertical)
+    safe = np.where(norm > 0.0, norm, 1.0)
+    return np.where(norm > 0.0, (lateral * azimuth_change * sin_inc + vertical * inclination_change) / safe,
+                    np.hypot(azimuth_change * sin_inc, inclination_change))
+
+
+def _tension_profile(loads: _ElementLoads, direction: float):
+    """Tension at the top of every element (N) and the kinetic friction (N, toward the exit),
+    element by element from the bit up: T_top = T_bottom - F_axial - F_fluid + sign(V) (mu_k
+    F_n((T_top + T_bottom)/2) + F_r) (thesis eq. 10), by Newton's method where F_n depends on
+    the tension."""
+    n = loads.weight.size
+    tension = np.zeros(n)
+    friction = np.zeros(n)
+
+    def bound(i, mean_tension):
+        normal = normal_force(loads.weight[i], loads.inclination[i], loads.inclination_change[i],
+                              loads.azimuth_change[i], mean_tension)
+        return float(loads.mu_kinetic[i] * normal + loads.restriction[i])
+
+    def bound_slope(i, mean_tension):
+        return float(loads.mu_kinetic[i] * _normal_force_slope(
+            loads.weight[i], loads.inclination[i], loads.inclination_change[i], loads.azimuth_change[i],
+            mean_tension))
+
+    below = 0.0
+    for i in range(n - 1, -1, -1):
+        balance = below - loads.axial_weight[i] - loads.fluid[i]
+        top = balance + direction * bound(i, below)
+        for _ in range(_NEWTON_ITERATIONS):
+            mean = 0.5 * (top + below)
+            derivative = 1.0 - 0.5 * direction * bound_slope(i, mean)
+            if derivative <= 0.0:
+                raise OperatingPointError(
+                    f"element {i}: its friction grows faster with tension than the tension itself "
+                    "(capstan lock-up in a tight bend); the string cannot slide steadily")
+            step = (top - balance - direction * bound(i, mean)) / derivative
+            top -= step
+            if abs(step) <= 1e-13 * (1.0 + abs(top)):
+                break
+        else:
+            raise OperatingPointError(f"element {i}: the steady tension did not converge")
+        tension[i] = top
+        friction[i] = -direction * bound(i, 0.5 * (top + below))
+        below = top
+    return tension, friction
+
+
+# -- matrices --------------------------------------------------------------------------------------
+def _chain_stiffness(springs, top_spring):
+    """Stiffness matrix of a chain hung from the hook: k_top on element 0, springs between
+    neighbours (N/m)."""
+    n = springs.size + 1
+    K = np.zeros((n, n))
+    K[0, 0] = top_spring
+    index = np.arange(n - 1)
+    K[index, index] += springs
+    K[index + 1, index + 1] += springs
+    K[index, index + 1] -= springs
+    K[index + 1, index] -= springs
+    return K
+
+
+def _tension_map(springs, top_spring):
+    """Rows map relative displacements y to the tension at each element's top: k_top (-y_0)
+    for the hook connection, k_j (y_j - y_(j+1)) for spring j (thesis eqs. 29, 32), N/m."""
+    n = springs.size + 1
+    T = np.zeros((n, n))
+    T[0, 0] = -top_spring
+    index = np.arange(1, n)
+    T[index, index - 1] = springs
+    T[index, index] = -springs
+    return T
+
+
+def _element_tension_map(above):
+    """Mean of the tensions at an element's top and bottom, the tension the normal force of
+    eq. 12 sees (zero below the bit)."""
+    below = np.vstack([above[1:], np.zeros((1, above.shape[1]))])
+    return 0.5 * (above + below)
