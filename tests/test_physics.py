@@ -160,6 +160,7 @@ def test_survey_interpolates_and_normal_force_feels_curvature():
     (dict(bha_element_count=10), "bha_element_count"),
     (dict(pipe_id=0.02), "pipe_id"),
     (dict(no_such_thing=1.0), "unknown parameter"),
+    (dict(mu_static_pipe=0.2), "mu_static_pipe"),
 ])
 def test_bad_parameters_are_named(bad, name):
     with pytest.raises(ParameterError, match=name):

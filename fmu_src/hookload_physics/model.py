@@ -62,6 +62,11 @@ class HookLoadModel:
             bha_id=p["bha_id"], bha_linear_mass=p["bha_linear_mass"], element_count=int(p["element_count"]),
             bha_element_count=int(p["bha_element_count"]), steel_density=p["steel_density"],
             youngs_modulus=p["youngs_modulus"], string_top_md=p["string_top_md"])
+        for part in ("pipe", "bha", "outside"):
+            if p[f"mu_static_{part}"] < p[f"mu_kinetic_{part}"]:
+                raise ParameterError(
+                    f"parameter 'mu_static_{part}' = {p[f'mu_static_{part}']:g}: accepted >= mu_kinetic_{part} "
+                    f"= {p[f'mu_kinetic_{part}']:g} (static friction is not below kinetic, thesis eq. 10)")
         self.survey = Survey.parse(p["survey"], p["inclination"])
         self.annulus = Annulus.parse(p["annulus_sections"], p["hole_diameter"], p["hole_length"])
         self.restrictions = Restrictions.parse(p["restrictions"])
