@@ -105,7 +105,8 @@ def is_current(source: FmuSource, out_dir: Path) -> bool:
     return stored_build_key(source.fmu_path(out_dir)) == build_key(source)
 
 
-def _slave_class(source: FmuSource) -> type:
+def slave_class(source: FmuSource) -> type:
+    """The slave class of an FMU, imported from its script (it carries the VARIABLES table)."""
     spec = importlib.util.spec_from_file_location(f"_slave_{source.script_path.stem}", source.script_path)
     module = importlib.util.module_from_spec(spec)
     try:
@@ -163,7 +164,7 @@ def _completed(source: FmuSource, xml: bytes, slave: type, key: str) -> bytes:
 
 
 def _build_one(source: FmuSource, out_dir: Path, shim: Path | None, work_dir: Path) -> Path:
-    slave = _slave_class(source)
+    slave = slave_class(source)
     stock = work_dir / f"{source.model_name}.fmu"
     _run_pythonfmu(source, stock)
     key = build_key(source)

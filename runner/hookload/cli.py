@@ -13,7 +13,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from . import commands, commands_linear
 from .build import FmuBuildError, build_fmus
+from .interface import markdown_tables
 
 
 @dataclass(frozen=True)
@@ -52,7 +54,22 @@ BUILD = Command(
     run=_build,
 )
 
-COMMANDS: tuple[Command, ...] = (BUILD,)
+def _variables(args: argparse.Namespace) -> int:
+    print(markdown_tables())
+    return 0
+
+
+VARIABLES = Command(
+    name="variables",
+    help="print every FMU's variables (name, causality, unit, start, range) as Markdown",
+    description="Print the variable table of HookLoad.fmu, BlockMotion.fmu and Pump.fmu, taken from the "
+                "same tables the FMUs are built from, as Markdown.",
+    example="hookload variables > variables.md",
+    add_arguments=lambda parser: None,
+    run=_variables,
+)
+
+COMMANDS: tuple[Command, ...] = (BUILD, VARIABLES)
 
 
 class _Console(logging.Handler):
@@ -84,6 +101,8 @@ def build_parser() -> argparse.ArgumentParser:
                                     formatter_class=argparse.RawDescriptionHelpFormatter)
         command.add_arguments(sub)
         sub.set_defaults(run=command.run)
+    commands.register(subparsers)
+    commands_linear.register(subparsers)
     return parser
 
 

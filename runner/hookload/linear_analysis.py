@@ -33,7 +33,7 @@ from hookload_physics.drive import cruise_velocity
 from hookload_physics.linear import LinearString, linearize
 
 from . import scenario as scenario_files
-from .build import FMU_SOURCES, _slave_class
+from .build import FMU_SOURCES, slave_class
 
 DEFAULT_PEAK_ERROR = 0.02
 RIG_LOG_INTERVAL = 1.0      # s, the position samples of the thesis's laboratory log
@@ -72,7 +72,7 @@ class ScenarioOperatingPoint:
 
 def _defaults(model: str) -> dict:
     source = next(s for s in FMU_SOURCES if s.model_name == model)
-    return {v.name: v.start for v in _slave_class(source).VARIABLES if v.causality == "parameter"}
+    return {v.name: v.start for v in slave_class(source).VARIABLES if v.causality == "parameter"}
 
 
 def _feeding(data: dict, target: str) -> tuple[str, str] | None:

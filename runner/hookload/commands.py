@@ -1,0 +1,193 @@
+"""The subcommands ``run``, ``batch`` and ``reference`` of the ``hookload`` command line.
+
+Exit status: 0 when every scenario passed (or every reference was written), 1 when a check
+failed or a run failed, 2 for bad input (a scenario file that does not validate; then nothing
+is run and nothing written), 130 when interrupted with Ctrl-C.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from tqdm import tqdm
+
+from . import references, runs
+from .build import ensure_fmus
+from .report import summary_table, write_page
+from .scenario import ScenarioError, parse, resolve, scenario_files
+
+OK, FAILED, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
+
+
+def _common_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--fmu-dir", type=Path, default=Path("build"), metavar="DIR",
+                        help="where the project's FMUs are built if missing or stale (default: %(default)s)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
+                        help="override a scenario key for this run, e.g. --set simulation.stop_time_s=5 or "
+                             "--set components.hookload.parameters.seed=3 (repeatable; VALUE is TOML)")
+    parser.add_argument("--stop-time", type=float, metavar="S",
+                        help="shorthand for --set simulation.stop_time_s=S")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _overrides(args: argparse.Namespace) -> list[str]:
+    extra = [f"simulation.stop_time_s={args.stop_time!r}"] if args.stop_time is not None else []
+    return [*args.overrides, *extra]
+
+
+def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path):
+    """Parse and validate every file before anything runs; raises ScenarioError with every line."""
+    parsed, lines = [], []
+    for path in files:
+        try:
+            parsed.append(parse(path, overrides))
+        except ScenarioError as error:
+            lines += error.lines
+    if lines:
+        raise ScenarioError(lines)
+    models = set().union(*(p.project_models for p in parsed)) if parsed else set()
+    fmu_paths = ensure_fmus(fmu_dir, sorted(models)) if models else {}
+    scenarios = []
+    for item in parsed:
+        try:
+            scenarios.append(resolve(item, fmu_paths))
+        except ScenarioError as error:
+            lines += error.lines
+    if lines:
+        raise ScenarioError(lines)
+    return scenarios, fmu_paths
+
+
+def _report_bad_input(error: ScenarioError) -> int:
+    for line in error.lines:
+        print(f"error: {line}", file=sys.stderr)
+    return BAD_INPUT
+
+
+def _run(args: argparse.Namespace) -> int:
+    try:
+        scenarios, _ = _load_all([Path(args.scenario)], _overrides(args), args.fmu_dir)
+    except ScenarioError as error:
+        return _report_bad_input(error)
+    scenario = scenarios[0]
+    total = scenario.stop_time - scenario.start_time
+    try:
+        with tqdm(total=round(total, 3), unit="s", desc=scenario.name, disable=args.no_progress, file=sys.stderr,
+                  bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]") as bar:
+            row = runs.run_scenario(scenario, args.out, lambda now: bar.update(now - scenario.start_time - bar.n))
+    except KeyboardInterrupt:
+        print("interrupted: no file is half written", file=sys.stderr)
+        return INTERRUPTED
+    for line in row["checks"]:
+        print(f"  {line}")
+    if row["error"]:
+        print(f"error: {row['error']}", file=sys.stderr)
+    print(f"{scenario.name}: {row['status']} ({row['wall_s']:.1f} s wall); results in "
+          f"{Path(args.out) / scenario.name}")
+    return OK if row["status"] == "pass" else FAILED
+
+
+def _tasks(scenarios, overrides, fmu_paths, out_dir: Path, action: str) -> list[runs.Task]:
+    tasks = []
+    for scenario in scenarios:
+        simulated = scenario.stop_time - scenario.start_time
+        if action == "reference":
+            simulated *= max(1, len(references.regression_names(scenario)))
+        tasks.append(runs.Task(scenario.path, overrides, {k: str(v) for k, v in fmu_paths.items()}, str(out_dir),
+                               action, simulated, scenario.name))
+    return tasks
+
+
+def _default_jobs(count: int) -> int:
+    return max(1, min(count, os.cpu_count() or 1))
+
+
+def _batch(args: argparse.Namespace) -> int:
+    try:
+        files = scenario_files(args.paths or ["scenarios"])
+        scenarios, fmu_paths = _load_all(files, _overrides(args), args.fmu_dir)
+    except ScenarioError as error:
+        return _report_bad_input(error)
+    tasks = _tasks(scenarios, _overrides(args), fmu_paths, args.out, "run")
+    try:
+        rows = runs.run_parallel(tasks, args.jobs or _default_jobs(len(tasks)), not args.no_progress)
+    except KeyboardInterrupt:
+        print("interrupted: the scenarios still running were stopped; finished ones are in "
+              f"{args.out}", file=sys.stderr)
+        return INTERRUPTED
+    print(summary_table(rows))
+    page = write_page(args.out, rows)
+    passed = sum(row["status"] == "pass" for row in rows)
+    print(f"{passed} of {len(rows)} scenarios passed; page: {page}")
+    return OK if passed == len(rows) else FAILED
+
+
+def _reference(args: argparse.Namespace) -> int:
+    try:
+        files = scenario_files(args.paths or ["scenarios"])
+        scenarios, fmu_paths = _load_all(files, _overrides(args), args.fmu_dir)
+    except ScenarioError as error:
+        return _report_bad_input(error)
+    with_references = [s for s in scenarios if references.regression_names(s)]
+    if not with_references:
+        print("none of the scenarios named has a reference of kind 'regression'", file=sys.stderr)
+        return OK
+    tasks = _tasks(with_references, _overrides(args), fmu_paths, ".", "reference")
+    try:
+        rows = runs.run_parallel(tasks, args.jobs or _default_jobs(len(tasks)), not args.no_progress, "reference")
+    except KeyboardInterrupt:
+        print("interrupted: the references still running were stopped; no file is half written",
+              file=sys.stderr)
+        return INTERRUPTED
+    for row in rows:
+        for path in row.get("written", []):
+            print(path)
+        if row.get("error"):
+            print(f"error: {row['scenario']}: {row['error']}", file=sys.stderr)
+    return OK if all(row["status"] == "pass" for row in rows) else FAILED
+
+
+def _add(subparsers, name: str, help_text: str, description: str, example: str) -> argparse.ArgumentParser:
+    return subparsers.add_parser(name, help=help_text, description=description, epilog=f"example:\n  {example}",
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
+def register(subparsers) -> None:
+    """Add ``run``, ``batch`` and ``reference`` to the ``hookload`` argument parser's subparsers."""
+    run = _add(subparsers, "run", "co-simulate one scenario and check it",
+               "Co-simulate one scenario file (TOML, see scenarios/README.md), compare it with its references "
+               "and write OUT/<scenario>/trace.csv, summary.json and plot.png. Exit 0 if every deciding check "
+               "passes, 1 if one fails or the run fails, 2 if the scenario is invalid.",
+               "hookload run scenarios/test01_20Hz.toml --stop-time 10")
+    run.add_argument("scenario", metavar="SCENARIO", help="a scenario .toml file")
+    run.add_argument("--out", type=Path, default=Path("results"), metavar="DIR",
+                     help="folder for the results (default: %(default)s)")
+    _common_arguments(run)
+    run.set_defaults(run=_run)
+
+    batch = _add(subparsers, "batch", "co-simulate many scenarios in parallel and check them",
+                 "Co-simulate every scenario named (a folder stands for its *.toml files), each in its own "
+                 "process, and print one table: scenario, pass/fail, worst check, wall time. Writes "
+                 "OUT/<scenario>/... per scenario and OUT/index.html with the table and every plot. Every file "
+                 "is validated before anything runs. Exit 0 if all pass, 1 if a check or a run failed, 2 for "
+                 "bad input.",
+                 "hookload batch scenarios --jobs 2")
+    batch.add_argument("paths", nargs="*", metavar="DIR|FILE", help="scenario folders or files (default: scenarios)")
+    batch.add_argument("--jobs", "-j", type=int, metavar="N", help="parallel processes (default: CPU count)")
+    batch.add_argument("--out", type=Path, default=Path("results"), metavar="DIR",
+                       help="folder for the results (default: %(default)s)")
+    _common_arguments(batch)
+    batch.set_defaults(run=_batch)
+
+    reference = _add(subparsers, "reference", "regenerate the regression reference traces",
+                     "Run every regression reference of the scenarios named (their [references.*] tables of "
+                     "kind 'regression': the same scenario at a smaller step and with the listed overrides) "
+                     "and write the CSV each names, with a header saying how and from which version it was "
+                     "made. This is the only way those files change, so that a physics change shows as a diff.",
+                     "hookload reference scenarios/test01_20Hz.toml")
+    reference.add_argument("paths", nargs="*", metavar="DIR|FILE", help="scenario folders or files (default: scenarios)")
+    reference.add_argument("--jobs", "-j", type=int, metavar="N", help="parallel processes (default: CPU count)")
+    _common_arguments(reference)
+    reference.set_defaults(run=_reference)

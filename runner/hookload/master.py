@@ -1,0 +1,392 @@
+"""Fixed-step co-simulation master over fmpy's FMI 2.0 co-simulation API.
+
+Scheme: by default Gauss-Seidel.  Components are ordered so that every component steps after
+the components feeding it (a topological order of the connection graph; a cycle is broken in
+the order the scenario lists its components, and the inputs closing the cycle then lag one
+step).  In one communication step t -> t + h each component in turn receives its inputs from
+the outputs its sources have *now* (at t + h for a source already stepped, at t for one
+closing a cycle) and steps.  With ``scheme = "jacobi"`` every component receives the outputs
+at t and all step from there.  Initialisation follows the same order: a component leaves
+initialisation mode after its sources have, with their initial outputs as inputs.
+
+Every value reference array and buffer is made once, so that a step costs one ``fmi2GetReal``
+per source, one ``fmi2SetReal`` per target and the ``fmi2DoStep`` calls.  The time spent inside
+``fmi2DoStep`` is measured per component, so that the master's overhead can be told apart.
+"""
+from __future__ import annotations
+
+import ctypes
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from fmpy import calloc, extract, free
+from fmpy.fmi1 import FMICallException
+from fmpy.logging import addLoggerProxy
+from fmpy.fmi2 import (FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Integer, fmi2Real,
+                       fmi2ValueReference)
+
+from .scenario import Component, Scenario
+
+_STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
+_BUFFER_TYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean, "Enumeration": fmi2Integer}
+_GETTERS = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Boolean": "fmi2GetBoolean",
+            "Enumeration": "fmi2GetInteger"}
+_SETTERS = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Boolean": "fmi2SetBoolean",
+            "Enumeration": "fmi2SetInteger"}
+# Log of every live instance by instance name.  Some FMUs (pythonfmu's) deliver a message
+# through the callbacks of whichever instance came last, so messages are filed by the
+# instance name they carry.
+_LOGS: dict[str, list[str]] = {}
+# Instances left alone after fmi2Fatal (see _Instance.close), kept referenced on purpose.
+_ABANDONED: list = []
+_CALLOC = fmi2CallbackAllocateMemoryTYPE(calloc)
+_FREE = fmi2CallbackFreeMemoryTYPE(free)
+
+
+class ComponentFailure(RuntimeError):
+    """A component's FMI call failed; names the component, the call, the time and the FMU's log."""
+
+    def __init__(self, component: str, call: str, time_s: float, status: str, log: list[str]):
+        self.component, self.call, self.time_s, self.status, self.log = component, call, time_s, status, log
+        last = log[-1] if log else "(the FMU logged nothing)"
+        super().__init__(f"component '{component}': {call} failed with status {status} at communication point "
+                         f"t = {time_s:.6g} s: {last}")
+
+
+@dataclass
+class Timings:
+    """Wall-clock seconds of one run: set-up, the stepping loop, and inside it the doStep calls."""
+
+    setup_s: float = 0.0
+    loop_s: float = 0.0
+    teardown_s: float = 0.0
+    do_step_s: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def do_step_total_s(self) -> float:
+        return sum(self.do_step_s.values())
+
+    @property
+    def overhead_ratio(self) -> float:
+        """Loop time over the bare doStep time: 1.0 means the master costs nothing."""
+        return self.loop_s / self.do_step_total_s if self.do_step_total_s > 0 else float("nan")
+
+    def as_dict(self) -> dict:
+        return {"setup_s": self.setup_s, "loop_s": self.loop_s, "teardown_s": self.teardown_s,
+                "do_step_s": dict(self.do_step_s), "do_step_total_s": self.do_step_total_s,
+                "overhead_ratio": self.overhead_ratio}
+
+
+@dataclass
+class RunResult:
+    """The recorded trace (time and one array per recorded signal), timings and a failure if any."""
+
+    time: np.ndarray
+    signals: dict[str, np.ndarray]
+    order: list[str]
+    timings: Timings
+    steps_done: int
+    failure: ComponentFailure | None = None
+    logs: dict[str, list[str]] = field(default_factory=dict)
+
+    @property
+    def simulated_s(self) -> float:
+        return float(self.time[-1] - self.time[0]) if self.time.size else 0.0
+
+
+def dependency_order(scenario: Scenario) -> list[str]:
+    """Components sorted so that a source steps before the components it feeds (Kahn's algorithm,
+    ties and cycles resolved in the scenario's order)."""
+    names = list(scenario.components)
+    sources = {name: {c.source for c in scenario.connections if c.target == name} for name in names}
+    order: list[str] = []
+    while len(order) < len(names):
+        ready = [n for n in names if n not in order and sources[n] <= set(order)]
+        order.append(ready[0] if ready else next(n for n in names if n not in order))
+    return order
+
+
+class _Buffer:
+    """A value-reference array and a value array for one type of one component."""
+
+    def __init__(self, value_type: str, references: list[int]):
+        self.type = value_type
+        self.count = len(references)
+        self.references = (fmi2ValueReference * self.count)(*references)
+        self.values = (_BUFFER_TYPES[value_type] * self.count)()
+
+
+class _Instance:
+    """One instantiated FMU with its log and its pre-made input and output buffers."""
+
+    def __init__(self, component: Component, work_dir: str):
+        self.component = component
+        self.name = component.name
+        self.log: list[str] = []
+        _LOGS[self.name] = self.log
+        self.unzipped = extract(str(component.fmu), unzipdir=tempfile.mkdtemp(prefix=f"{self.name}_", dir=work_dir))
+        self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=self.unzipped,
+                             modelIdentifier=component.model_identifier, instanceName=self.name)
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(self._on_log)
+        self.callbacks.allocateMemory = _CALLOC
+        self.callbacks.freeMemory = _FREE
+        addLoggerProxy(ctypes.byref(self.callbacks))
+        self.instantiated = False
+        self.initialized = False
+        self.outputs: list[_Buffer] = []
+        self.inputs: list[tuple[_Buffer, list[tuple[_Buffer, int]]]] = []
+
+    def _on_log(self, environment, instance_name, status, category, message):
+        text = message.decode("utf-8", "replace") if message else ""
+        label = _STATUS[status] if 0 <= status < len(_STATUS) else str(status)
+        sender = instance_name.decode("utf-8", "replace") if instance_name else self.name
+        _LOGS.get(sender, self.log).append(f"[{label}] {text}")
+
+    def instantiate(self) -> None:
+        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=True)
+        self.instantiated = True
+
+    def set_parameters(self) -> None:
+        grouped: dict[str, tuple[list[int], list]] = {}
+        for name, value in self.component.parameters.items():
+            variable = self.component.variables[name]
+            references, values = grouped.setdefault(variable.type, ([], []))
+            references.append(variable.value_reference)
+            values.append(value)
+        setters = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger, "Enumeration": self.fmu.setInteger,
+                   "Boolean": self.fmu.setBoolean, "String": self.fmu.setString}
+        for value_type, (references, values) in grouped.items():
+            setters[value_type](references, values)
+
+    def read(self, buffer: _Buffer) -> None:
+        getattr(self.fmu, _GETTERS[buffer.type])(self.fmu.component, buffer.references, buffer.count, buffer.values)
+
+    def write_inputs(self) -> None:
+        for target, sources in self.inputs:
+            values = target.values
+            for index, (source, position) in enumerate(sources):
+                values[index] = source.values[position]
+            getattr(self.fmu, _SETTERS[target.type])(self.fmu.component, target.references, target.count, values)
+
+    def read_outputs(self) -> None:
+        for buffer in self.outputs:
+            self.read(buffer)
+
+    def close(self, failed_status: str | None) -> None:
+        """Terminate (if initialised) and free.  After fmi2Fatal the FMI standard allows no
+        further call to any instance of that FMU, so its instance and library are left alone
+        (kept referenced, so that a late log message still finds its callback)."""
+        if failed_status == "fatal":
+            _ABANDONED.append(self)
+            self.log.append("[master] fmi2Fatal: instance abandoned without fmi2Terminate/fmi2FreeInstance, "
+                            "as the FMI standard requires")
+            return
+        if self.initialized:
+            try:
+                self.fmu.terminate()
+            except Exception as error:
+                self.log.append(f"[master] fmi2Terminate failed: {error}")
+        if self.instantiated:
+            try:
+                self.fmu.freeInstance()
+            except Exception as error:
+                self.log.append(f"[master] fmi2FreeInstance failed: {error}")
+        else:
+            self.fmu.freeLibrary()
+        _LOGS.pop(self.name, None)
+
+
+class _Recorder:
+    """Preallocated arrays of the recorded signals, filled every ``every`` steps."""
+
+    def __init__(self, scenario: Scenario, instances: dict[str, _Instance], rows: int):
+        self.time = np.full(rows, np.nan)
+        self.rows = 0
+        self.signals: dict[str, np.ndarray] = {}
+        self.readers: list[tuple[_Instance, _Buffer, list[tuple[int, np.ndarray]]]] = []
+        by_component: dict[tuple[str, str], list[tuple[int, str]]] = {}
+        for signal in scenario.recorded:
+            component, name = signal.split(".", 1)
+            variable = scenario.components[component].variables[name]
+            by_component.setdefault((component, variable.type), []).append((variable.value_reference, signal))
+        for (component, value_type), entries in by_component.items():
+            buffer = _Buffer(value_type, [reference for reference, _ in entries])
+            columns = []
+            for position, (_, signal) in enumerate(entries):
+                self.signals[signal] = np.full(rows, np.nan)
+                columns.append((position, self.signals[signal]))
+            self.readers.append((instances[component], buffer, columns))
+
+    def record(self, time_s: float) -> None:
+        row = self.rows
+        self.time[row] = time_s
+        for instance, buffer, columns in self.readers:
+            instance.read(buffer)
+            for position, column in columns:
+                column[row] = buffer.values[position]
+        self.rows += 1
+
+    def trimmed(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        return self.time[:self.rows].copy(), {s: v[:self.rows].copy() for s, v in self.signals.items()}
+
+
+def _wire(scenario: Scenario, instances: dict[str, _Instance]) -> None:
+    """Make the output buffers each source reads and the input buffers each target writes."""
+    outputs: dict[tuple[str, str], tuple[_Buffer, dict[str, int]]] = {}
+    for connection in scenario.connections:
+        variable = scenario.components[connection.source].variables[connection.output]
+        entry = outputs.setdefault((connection.source, variable.type), ([], {}))
+        if connection.output not in entry[1]:
+            entry[1][connection.output] = len(entry[0])
+            entry[0].append(variable.value_reference)
+    made = {}
+    for (source, value_type), (references, positions) in outputs.items():
+        buffer = _Buffer(value_type, references)
+        instances[source].outputs.append(buffer)
+        made[(source, value_type)] = (buffer, positions)
+    inputs: dict[tuple[str, str], list] = {}
+    for connection in scenario.connections:
+        variable = scenario.components[connection.target].variables[connection.input]
+        buffer, positions = made[(connection.source, variable.type)]
+        inputs.setdefault((connection.target, variable.type), []).append(
+            (variable.value_reference, buffer, positions[connection.output]))
+    for (target, value_type), entries in inputs.items():
+        buffer = _Buffer(value_type, [reference for reference, _, _ in entries])
+        instances[target].inputs.append((buffer, [(source, position) for _, source, position in entries]))
+
+
+@dataclass
+class _Cursor:
+    """Where the run is: the component and FMI call under way, the time and the steps done."""
+
+    component: str
+    call: str = "fmi2Instantiate"
+    time_s: float = 0.0
+    steps: int = 0
+
+
+def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None,
+             progress_every_s: float = 0.5) -> RunResult:
+    """Run the scenario from start to stop time; a failing component ends the run early and is
+    reported in :attr:`RunResult.failure`.  Every instance is terminated and freed in all cases.
+    ``progress`` is called with the simulated time now and then (about every ``progress_every_s``
+    of wall time)."""
+    timings = Timings()
+    started = time.perf_counter()
+    order = dependency_order(scenario)
+    work_dir = tempfile.mkdtemp(prefix="hookload_run_")
+    instances: dict[str, _Instance] = {}
+    steps = int(round((scenario.stop_time - scenario.start_time) / scenario.step))
+    every = max(1, int(round(scenario.record_interval / scenario.step)))
+    cursor = _Cursor(order[0], time_s=scenario.start_time)
+    failure: ComponentFailure | None = None
+    recorder = None
+    try:
+        for name in order:
+            cursor.component = name
+            instances[name] = _Instance(scenario.components[name], work_dir)
+        _wire(scenario, instances)
+        recorder = _Recorder(scenario, instances, steps // every + 1)
+        _initialize(scenario, order, instances, cursor)
+        recorder.record(scenario.start_time)
+        timings.setup_s = time.perf_counter() - started
+        _step_loop(scenario, order, instances, recorder, steps, every, timings, cursor, progress,
+                   progress_every_s)
+    except FMICallException as error:
+        status = _STATUS[error.status] if 0 <= error.status < len(_STATUS) else str(error.status)
+        failure = ComponentFailure(cursor.component, cursor.call, cursor.time_s, status,
+                                   list(instances[cursor.component].log) if cursor.component in instances else [])
+    except Exception as error:
+        log = list(instances[cursor.component].log) if cursor.component in instances else []
+        failure = ComponentFailure(cursor.component, cursor.call, cursor.time_s, "exception",
+                                   log + [f"{type(error).__name__}: {error}"])
+    finally:
+        closing = time.perf_counter()
+        for name in reversed(order):
+            if name in instances:
+                instances[name].close(failure.status if failure and failure.component == name else None)
+        shutil.rmtree(work_dir, ignore_errors=True)
+        timings.teardown_s = time.perf_counter() - closing
+    if failure is not None and timings.setup_s == 0.0:
+        timings.setup_s = time.perf_counter() - started
+    time_s, signals = recorder.trimmed() if recorder else (np.zeros(0), {})
+    return RunResult(time_s, signals, order, timings, cursor.steps, failure,
+                     {name: list(instance.log) for name, instance in instances.items()})
+
+
+def _initialize(scenario: Scenario, order: list[str], instances: dict[str, _Instance], cursor: _Cursor) -> None:
+    """Instantiate, set parameters, set up and enter initialisation in order; then leave
+    initialisation in order, each component with its sources' initial outputs as inputs."""
+    for name in order:
+        cursor.component = name
+        instance = instances[name]
+        cursor.call = "fmi2Instantiate"
+        instance.instantiate()
+        cursor.call = "setting parameters"
+        instance.set_parameters()
+        cursor.call = "fmi2SetupExperiment"
+        instance.fmu.setupExperiment(startTime=scenario.start_time, stopTime=scenario.stop_time)
+        cursor.call = "fmi2EnterInitializationMode"
+        instance.fmu.enterInitializationMode()
+        instance.initialized = True
+    for name in order:
+        cursor.component = name
+        cursor.call = "fmi2ExitInitializationMode"
+        instances[name].write_inputs()
+        instances[name].fmu.exitInitializationMode()
+        instances[name].read_outputs()
+
+
+def _step_loop(scenario: Scenario, order: list[str], instances: dict[str, _Instance], recorder: _Recorder,
+               steps: int, every: int, timings: Timings, cursor: _Cursor,
+               progress: Callable[[float], None] | None, progress_every_s: float) -> None:
+    """The stepping loop (see the module's description of the two schemes)."""
+    start, h = scenario.start_time, scenario.step
+    sequence = [instances[name] for name in order]
+    clock = time.perf_counter
+    spent = {name: 0.0 for name in order}
+    jacobi = scenario.scheme == "jacobi"
+    cursor.call = "fmi2DoStep"
+    loop_start = clock()
+    next_report = loop_start + progress_every_s
+    k, instance = 0, sequence[0]
+    try:
+        for k in range(steps):
+            current = start + k * h
+            if jacobi:
+                for instance in sequence:
+                    instance.write_inputs()
+            for instance in sequence:
+                if not jacobi:
+                    instance.write_inputs()
+                fmu = instance.fmu
+                before = clock()
+                fmu.fmi2DoStep(fmu.component, current, h, 1)
+                spent[instance.name] += clock() - before
+                if not jacobi:
+                    instance.read_outputs()
+            if jacobi:
+                for instance in sequence:
+                    instance.read_outputs()
+            if (k + 1) % every == 0:
+                recorder.record(start + (k + 1) * h)
+                if progress is not None and clock() >= next_report:
+                    progress(start + (k + 1) * h)
+                    next_report = clock() + progress_every_s
+        k = steps
+    except BaseException:
+        cursor.component, cursor.time_s = instance.name, start + k * h
+        raise
+    finally:
+        timings.loop_s = clock() - loop_start
+        timings.do_step_s = spent
+        cursor.steps = k
+    cursor.time_s = start + steps * h
+    if progress is not None:
+        progress(cursor.time_s)

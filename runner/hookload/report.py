@@ -1,0 +1,122 @@
+"""Outputs of a run: trace CSV, JSON summary, plot in the thesis's style, and the batch's table and page."""
+from __future__ import annotations
+
+import html
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from . import atomic  # noqa: E402
+
+TRACE_FILE, SUMMARY_FILE, PLOT_FILE = "trace.csv", "summary.json", "plot.png"
+PAGE_FILE = "index.html"
+_REFERENCE_STYLE = {"regression": dict(linestyle="--", linewidth=1.0, color="tab:orange"),
+                    "trace": dict(linestyle="-", linewidth=0.8, color="tab:green", alpha=0.8),
+                    "thesis_model": dict(linestyle="-", linewidth=1.0, marker="o", markersize=3, color="tab:red")}
+
+
+def write_trace(path: Path, scenario, time: np.ndarray, signals: dict[str, np.ndarray]) -> Path:
+    """The recorded trace as CSV: ``time_s`` and one column per signal, unit in the name."""
+    columns = {"time_s": time, **{scenario.column(signal): values for signal, values in signals.items()}}
+    table = pd.DataFrame(columns)
+    return atomic.write_with(path, lambda temporary: table.to_csv(temporary, index=False, float_format="%.9g",
+                                                                  lineterminator="\n"))
+
+
+def _scale(values: np.ndarray, unit: str) -> tuple[float, str]:
+    if unit == "N" and values.size and np.nanmax(np.abs(values)) > 2e4:
+        return 1e-3, "kN"
+    return 1.0, unit
+
+
+def write_plot(path: Path, scenario, time: np.ndarray, signals: dict[str, np.ndarray], references: dict,
+               status: str) -> Path | None:
+    """Hook load and string position against time, references overlaid (thesis figures 18-28)."""
+    load = scenario.plot.get("load")
+    position = scenario.plot.get("position")
+    if load is None or load not in signals or time.size == 0:
+        return None
+    figure, load_axis = plt.subplots(figsize=(9, 4.5), dpi=100)
+    factor, unit = _scale(signals[load], scenario.unit(load))
+    load_axis.plot(time, signals[load] * factor, color="tab:blue", linewidth=0.8, label="hook load (simulated)")
+    for name, reference in references.items():
+        if load in reference.signals:
+            load_axis.plot(reference.time, reference.signals[load] * factor,
+                           label=f"hook load: {name} ({reference.kind})", **_REFERENCE_STYLE[reference.kind])
+    load_axis.set_xlabel("time [s]")
+    load_axis.set_ylabel(f"hook load [{unit}]")
+    load_axis.grid(True, alpha=0.3)
+    handles, labels = load_axis.get_legend_handles_labels()
+    if position and position in signals:
+        position_axis = load_axis.twinx()
+        position_axis.plot(time, signals[position], color="black", linewidth=1.0, linestyle=":",
+                           label="string position")
+        position_axis.set_ylabel(f"string position [{scenario.unit(position)}]")
+        more_handles, more_labels = position_axis.get_legend_handles_labels()
+        handles, labels = handles + more_handles, labels + more_labels
+    load_axis.legend(handles, labels, loc="lower right", fontsize=7, framealpha=0.8)
+    load_axis.set_title(f"{scenario.plot.get('title', scenario.title)}  [{status}]", fontsize=10)
+    figure.tight_layout()
+    atomic.write_with(path, lambda temporary: figure.savefig(temporary, format="png"))
+    plt.close(figure)
+    return path
+
+
+def summary_table(rows: list[dict]) -> str:
+    """The batch's table: scenario, status, worst deciding check, wall time."""
+    header = ("scenario", "status", "worst check", "wall s")
+    lines = [(row["scenario"], row["status"].upper() if row["status"] != "pass" else "pass",
+              row.get("worst") or row.get("error") or "-", f"{row.get('wall_s', math.nan):.1f}") for row in rows]
+    widths = [max(len(header[i]), *(len(line[i]) for line in lines)) if lines else len(header[i]) for i in range(4)]
+    widths[2] = min(widths[2], 90)
+    text = [" | ".join(h.ljust(w) for h, w in zip(header, widths)), "-+-".join("-" * w for w in widths)]
+    for line in lines:
+        text.append(" | ".join((cell if len(cell) <= w else cell[:w - 3] + "...").ljust(w)
+                               for cell, w in zip(line, widths)))
+    return "\n".join(text)
+
+
+def write_page(out_dir: Path, rows: list[dict]) -> Path:
+    """One HTML page with the table and every scenario's plot side by side."""
+    cells = []
+    for row in rows:
+        name = html.escape(row["scenario"])
+        status = html.escape(row["status"])
+        worst = html.escape(row.get("worst") or row.get("error") or "-")
+        cells.append(f"<tr class='{status}'><td><a href='{name}/{SUMMARY_FILE}'>{name}</a></td><td>{status}</td>"
+                     f"<td>{worst}</td><td>{row.get('wall_s', math.nan):.1f}</td></tr>")
+    figures = []
+    for row in rows:
+        name = html.escape(row["scenario"])
+        if row.get("plot"):
+            figures.append(f"<figure><img src='{name}/{PLOT_FILE}' alt='{name}'>"
+                           f"<figcaption>{html.escape(row.get('title', row['scenario']))} - "
+                           f"{html.escape(row['status'])}</figcaption></figure>")
+        else:
+            figures.append(f"<figure><figcaption>{name}: no plot ({html.escape(row.get('error') or row['status'])})"
+                           "</figcaption></figure>")
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>hookload batch</title>
+<style>
+body {{ font-family: sans-serif; margin: 1em; }}
+table {{ border-collapse: collapse; }} td, th {{ border: 1px solid #ccc; padding: 2px 8px; text-align: left; }}
+tr.fail td, tr.error td {{ background: #fdd; }} tr.pass td {{ background: #efe; }}
+.grid {{ display: grid; grid-template-columns: repeat(3, 1fr); gap: 8px; }}
+figure {{ margin: 0; }} img {{ width: 100%; }} figcaption {{ font-size: 0.8em; }}
+</style></head><body>
+<h1>Hook-load scenarios</h1>
+<table><tr><th>scenario</th><th>status</th><th>worst deciding check</th><th>wall s</th></tr>
+{chr(10).join(cells)}
+</table>
+<h2>Hook load and string position</h2>
+<div class="grid">
+{chr(10).join(figures)}
+</div></body></html>
+"""
+    return atomic.write_text(Path(out_dir) / PAGE_FILE, page)
