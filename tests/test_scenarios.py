@@ -15,8 +15,8 @@ from hookload.scenario import ScenarioError, parse, resolve, scenario_files
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 TABLE_4 = {n: (f, e, c) for n, (f, e, c) in enumerate(
     ((f, e, c) for e in (0, 1, 2) for c in (False, True) for f in (20, 40, 60)), start=1)}
-SECTIONS = {0: "3.21, 4.12, 0.052", 1: "3.21, 4.17, 0.082",
-            2: "3.21, 3.27, 0.052; 3.27, 3.47, 0.082; 3.47, 4.12, 0.052"}
+SECTIONS = {0: "3.21, 4.12, 0.052, 1.0875", 1: "3.21, 4.17, 0.082",
+            2: "3.21, 3.27, 0.052, 1.0875; 3.27, 3.47, 0.082; 3.47, 4.12, 0.052, 1.0875"}
 
 
 def cli(*arguments: str) -> int:
@@ -48,17 +48,20 @@ def test_every_shipped_scenario_validates_and_the_matrix_mirrors_table_4(shipped
         assert hookload.get("annulus_sections", SECTIONS[0]) == SECTIONS[expansion]
         assert hookload.get("annulus_filled", False) is circulation
         assert pump["flow_rate_setpoint"] == (0.000617 if circulation else 0.0)
+        rig = "common/lab_circulating.toml" if circulation else "common/lab_rig.toml"
+        assert f'extends = "{rig}"' in scenario.path.read_text()
         if circulation:
-            assert (hookload["mu_kinetic_pipe"], hookload["mu_kinetic_bha"]) == (0.28, 0.75)
+            assert hookload["mu_kinetic_pipe"] == 0.28
         assert scenario.stop_time >= 1.0 + 2 * 1.7 + (4.9 - 0.006 * frequency * 1.7) / (0.006 * frequency)
 
 
 def test_rig_values_are_written_once():
     rig_keys = ("velocity_per_hz", "pull_distance", "step_s", "record_interval_s", "[[connections]]",
-                'model = "HookLoad"', "max_internal_step")
+                'model = "HookLoad"', "max_internal_step", "mu_kinetic_bha", "annulus_filled", "restrictions",
+                "top_spring_damping", "flow_rate_setpoint")
     for path in SCENARIOS.glob("test*.toml"):
         text = path.read_text()
-        assert 'extends = "common/lab_rig.toml"' in text
+        assert 'extends = "common/lab_' in text
         for key in rig_keys:
             assert key not in text, f"{path.name} repeats the rig's {key}"
 

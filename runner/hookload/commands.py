@@ -1,4 +1,4 @@
-"""The subcommands ``run``, ``batch`` and ``reference`` of the ``hookload`` command line.
+"""The subcommands ``run``, ``batch``, ``reference`` and ``validate`` of the ``hookload`` command line.
 
 Exit status: 0 when every scenario passed (or every reference was written), 1 when a check
 failed or a run failed, 2 for bad input (a scenario file that does not validate; then nothing
@@ -13,7 +13,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from . import references, runs
+from . import references, runs, validation
 from .build import ensure_fmus
 from .report import summary_table, write_page
 from .scenario import ScenarioError, parse, resolve, scenario_files
@@ -124,6 +124,30 @@ def _batch(args: argparse.Namespace) -> int:
     return OK if passed == len(rows) else FAILED
 
 
+def _validate(args: argparse.Namespace) -> int:
+    runs_dir = Path(args.out) / "runs"
+    try:
+        scenarios, fmu_paths = _load_all(scenario_files([args.scenarios]), [], args.fmu_dir)
+    except ScenarioError as error:
+        return _report_bad_input(error)
+    tasks = _tasks(scenarios, [], fmu_paths, runs_dir, "run")
+    try:
+        rows = runs.run_parallel(tasks, args.jobs or _default_jobs(len(tasks)), not args.no_progress)
+    except KeyboardInterrupt:
+        print("interrupted: no report was written", file=sys.stderr)
+        return INTERRUPTED
+    failed = [row["scenario"] for row in rows if row["status"] == "error"]
+    if failed:
+        print(f"error: the run of {', '.join(failed)} failed; no report was written", file=sys.stderr)
+        return FAILED
+    report = validation.build_report(runs_dir, args.out)
+    for row in report.rows:
+        print(f"{row.key:4} {'pass' if row.passed else 'FAIL':4}  {row.quantity}: {row.ours} ({row.thesis})")
+    passed = sum(row.passed for row in report.rows)
+    print(f"{passed} of {len(report.rows)} rows pass; report: {Path(args.out) / 'README.md'}")
+    return OK if passed == len(report.rows) else FAILED
+
+
 def _reference(args: argparse.Namespace) -> int:
     try:
         files = scenario_files(args.paths or ["scenarios"])
@@ -191,3 +215,20 @@ def register(subparsers) -> None:
     reference.add_argument("--jobs", "-j", type=int, metavar="N", help="parallel processes (default: CPU count)")
     _common_arguments(reference)
     reference.set_defaults(run=_reference)
+
+    validate = _add(subparsers, "validate", "measure the laboratory observations and targets on all 18 tests",
+                    "Run the 18 test scenarios and the field scenario (into OUT/runs), measure observations 1-9 "
+                    "of the thesis and the numeric targets on their traces, and write OUT/README.md with one "
+                    "row per observation and target (thesis value, ours, tolerance, pass/fail) and the figures. "
+                    "Exit 0 if every row passes, 1 if one fails (the report is written either way), 2 for bad "
+                    "input.",
+                    "hookload validate --out docs/validation")
+    validate.add_argument("--out", type=Path, default=Path("validation"), metavar="DIR",
+                          help="folder for the report and the runs (default: %(default)s)")
+    validate.add_argument("--scenarios", type=Path, default=Path("scenarios"), metavar="DIR",
+                          help="folder with the test scenarios (default: %(default)s)")
+    validate.add_argument("--jobs", "-j", type=int, metavar="N", help="parallel processes (default: CPU count)")
+    validate.add_argument("--fmu-dir", type=Path, default=Path("build"), metavar="DIR",
+                          help="where the FMUs are built if missing or stale (default: %(default)s)")
+    validate.add_argument("--no-progress", action="store_true", help="no progress bar")
+    validate.set_defaults(run=_validate)

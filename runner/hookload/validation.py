@@ -1,0 +1,369 @@
+"""Validation against the laboratory: the observations of the thesis (5.3) and the numeric
+targets derived from them, measured on the traces of the 18 test scenarios and the field case.
+
+Which observations calibrate and which validate is stated in ``scenarios/common/`` and in each
+row: the BHA's dry kinetic friction is fitted to target 1 on test 1 only, its wet friction to
+target 2 on test 4 only; every other row is a prediction.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from .atomic import write_text  # noqa: E402
+
+PEAK_POSITIONS_M = (1.03, 2.38, 3.07, 4.17)   # thesis table 6
+PEAK_SEARCH_M = 0.25          # half-width of the travel window searched for each peak
+PEAK_PROMINENCE_N = 5.0       # a peak must stand this far above the steady mean
+SLACK_MIN_S = 0.5             # target 8: a slack-wire interval lasts at least this long
+CIRCULATION_PAIRS = ((1, 4), (2, 5), (3, 6), (7, 10), (8, 11), (9, 12), (13, 16), (14, 17), (15, 18))
+SPEEDS_HZ = {1: 20, 2: 40, 3: 60}
+
+
+@dataclass
+class Trace:
+    """One test's recorded signals (SI units) from ``trace.csv``."""
+
+    test: int
+    time: np.ndarray
+    hook_load: np.ndarray
+    travel: np.ndarray
+    string_velocity: np.ndarray
+    block_velocity: np.ndarray
+    stretch: np.ndarray
+    friction: np.ndarray
+    drag: np.ndarray
+
+    @classmethod
+    def read(cls, test: int, path: Path) -> "Trace":
+        frame = pd.read_csv(path, comment="#")
+        column = lambda name: frame[name].to_numpy(dtype=float)  # noqa: E731
+        return cls(test, column("time_s"), column("hook_load_N"), column("string_travel_m"),
+                   column("string_top_velocity_m_per_s"), column("block_velocity_m_per_s"),
+                   column("top_spring_stretch_m"), column("friction_force_N"), column("fluid_drag_force_N"))
+
+    @property
+    def steady(self) -> np.ndarray:
+        """Samples at full pulling speed, string travel 0.3 to 4.6 m (the mean-hook-load window)."""
+        cruise = self.block_velocity.max()
+        return (self.block_velocity >= 0.99 * cruise) & (self.travel > 0.3) & (self.travel < 4.6)
+
+    def steady_mean(self) -> float:
+        return float(self.hook_load[self.steady].mean())
+
+    def travel_mean(self, low: float, high: float) -> float:
+        """Mean hook load while the string travel is within [low, high] m."""
+        window = (self.travel >= low) & (self.travel <= high)
+        return float(self.hook_load[window].mean())
+
+    def peaks(self) -> list[tuple[float, float, float]]:
+        """(travel m, time s, hook load N) of the highest hook load near each table-6 position."""
+        found = []
+        for position in PEAK_POSITIONS_M:
+            window = np.flatnonzero(np.abs(self.travel - position) <= PEAK_SEARCH_M)
+            best = window[np.argmax(self.hook_load[window])]
+            found.append((float(self.travel[best]), float(self.time[best]), float(self.hook_load[best])))
+        return found
+
+    def slack_intervals(self) -> list[float]:
+        """Durations (s) of intervals where the wire is slack and the string outruns the block."""
+        slack = (self.stretch <= 0.0) & (self.string_velocity > self.block_velocity) & (self.travel > 0.05)
+        dt = float(np.median(np.diff(self.time)))
+        durations, run = [], 0
+        for flag in slack:
+            if flag:
+                run += 1
+            elif run:
+                durations.append(run * dt)
+                run = 0
+        if run:
+            durations.append(run * dt)
+        return durations
+
+    def std_after_peak4(self) -> float:
+        """Standard deviation of the hook load in the 2 s after peak 4, N (target 7)."""
+        _, t4, _ = self.peaks()[3]
+        after = (self.time > t4) & (self.time <= t4 + 2.0)
+        return float(self.hook_load[after].std())
+
+
+@dataclass
+class Row:
+    """One line of the report: what the thesis says, what we get, the tolerance, the verdict."""
+
+    key: str
+    quantity: str
+    thesis: str
+    ours: str
+    tolerance: str
+    passed: bool
+    role: str = "validation"
+    note: str = ""
+
+
+@dataclass
+class Report:
+    rows: list[Row] = field(default_factory=list)
+    figures: list[str] = field(default_factory=list)
+
+    def row(self, key: str) -> Row:
+        return next(r for r in self.rows if r.key == key)
+
+
+def load_traces(runs_dir: Path) -> dict[int, Trace]:
+    """The 18 tests' traces from a batch's output folder (``runs_dir/testNN_*/trace.csv``)."""
+    traces = {}
+    for folder in sorted(Path(runs_dir).glob("test[0-9][0-9]_*")):
+        traces[int(folder.name[4:6])] = Trace.read(int(folder.name[4:6]), folder / "trace.csv")
+    missing = sorted(set(range(1, 19)) - set(traces))
+    if missing:
+        raise FileNotFoundError(f"{runs_dir}: no trace of test(s) {missing}")
+    return traces
+
+
+def _fmt(values, unit="N", digits=1) -> str:
+    return ", ".join(f"{v:.{digits}f}" for v in values) + (f" {unit}" if unit else "")
+
+
+def numeric_targets(t: dict[int, Trace]) -> list[Row]:
+    """Targets 1-11 of the validation issue, each measured on the traces."""
+    mean = {n: tr.steady_mean() for n, tr in t.items()}
+    rows = []
+    dry = [mean[1], mean[2], mean[3]]
+    rows.append(Row("T1", "mean steady hook load, tests 1, 2, 3", "140 N each", _fmt(dry), "+/- 5 N",
+                    all(abs(m - 140.0) <= 5.0 for m in dry), "calibration (test 1), validation (tests 2, 3)"))
+    rows.append(Row("T2", "mean steady hook load, test 4", "125-130 N", _fmt([mean[4]]), "+/- 3 N",
+                    122.0 <= mean[4] <= 133.0, "calibration"))
+    lowered = [mean[c] < mean[d] for d, c in CIRCULATION_PAIRS]
+    rows.append(Row("T3", "circulation lowers the mean (9 pairs)", "yes, all 9",
+                    f"{sum(lowered)} of 9 (" + ", ".join(f"{d}->{c}: {mean[c] - mean[d]:+.1f}" for d, c in CIRCULATION_PAIRS) + " N)",
+                    "all", all(lowered)))
+    rows.append(Row("T4", "test 5 mean above test 4; test 6 within 3 N of test 5", "yes",
+                    f"5-4: {mean[5] - mean[4]:+.1f} N, 6-5: {mean[6] - mean[5]:+.1f} N", "> 0; <= 3 N",
+                    mean[5] > mean[4] and abs(mean[6] - mean[5]) <= 3.0))
+    offsets, prominent = [], []
+    for n, tr in t.items():
+        for (position, _, load), target in zip(tr.peaks(), PEAK_POSITIONS_M):
+            offsets.append(abs(position - target))
+            prominent.append(load - mean[n] >= PEAK_PROMINENCE_N)
+    rows.append(Row("T5", "peaks at 1.03, 2.38, 3.07, 4.17 m, every test", "table 6",
+                    f"largest offset {max(offsets):.3f} m; {sum(prominent)} of 72 peaks >= {PEAK_PROMINENCE_N:g} N above the mean",
+                    "0.10 m", max(offsets) <= 0.10 and all(prominent),
+                    note="restriction positions are placed from table 6 (an input), heights assumed"))
+    release = []
+    for n, tr in t.items():
+        peaks = tr.peaks()
+        _, t4, load4 = peaks[3]
+        after = (tr.time > t4) & (tr.time <= t4 + 1.0)
+        release.append(load4 >= max(p[2] for p in peaks) and tr.hook_load[after].min() < mean[n])
+    rows.append(Row("T6", "peak 4 the highest, then below the mean within 1 s", "every test",
+                    f"{sum(release)} of 18 tests", "all", all(release)))
+    spread = {n: t[n].std_after_peak4() for n in (1, 2, 3, 7, 8, 9)}
+    growing = spread[1] < spread[2] < spread[3] and spread[7] < spread[8] < spread[9]
+    rows.append(Row("T7", "std of hook load 2 s after peak 4 grows with speed", "20 < 40 < 60 Hz",
+                    f"tests 1-3: {_fmt([spread[1], spread[2], spread[3]])}; 7-9: {_fmt([spread[7], spread[8], spread[9]])}",
+                    "strictly growing", growing))
+    slack = {n: max(tr.slack_intervals(), default=0.0) for n, tr in t.items()}
+    expected = {n: n in (4, 5) for n in t}
+    rows.append(Row("T8", f"slack-wire interval >= {SLACK_MIN_S} s", "in tests 4, 5 only",
+                    "longest: " + ", ".join(f"{n}: {slack[n]:.2f} s" for n in (4, 5, 6, 10, 16)),
+                    "as expected", all((slack[n] >= SLACK_MIN_S) == expected[n] for n in t)))
+    mid = {n: t[n].travel_mean(1.5, 2.6) for n in (1, 2, 3, 7, 8, 9)}
+    rows.append(Row("T9", "long washout, dry: mean over travel 1.5-2.6 m vs no washout",
+                    "8 < 2, 9 < 3; |7 - 1| <= 3 N",
+                    f"8-2: {mid[8] - mid[2]:+.1f}, 9-3: {mid[9] - mid[3]:+.1f}, 7-1: {mid[7] - mid[1]:+.1f} N",
+                    "as stated", mid[8] < mid[2] and mid[9] < mid[3] and abs(mid[7] - mid[1]) <= 3.0))
+    short = [mean[13] - mean[1], mean[14] - mean[2], mean[15] - mean[3]]
+    rows.append(Row("T10", "short washout, tests 13-15 vs 1-3", "within 3 N",
+                    _fmt(short), "3 N", all(abs(d) <= 3.0 for d in short)))
+    drag = float(t[4].drag[t[4].steady].mean())
+    friction = float(t[4].friction[t[4].steady].mean())
+    rows.append(Row("T11", "eq. 9 drag, test 4", "about -0.6 N, small next to friction",
+                    f"{drag:.3f} N (friction {friction:.1f} N)", "0.06-6 N in size; < 5 % of friction",
+                    0.06 <= abs(drag) <= 6.0 and abs(drag) < 0.05 * abs(friction)))
+    return rows
+
+
+def observations(t: dict[int, Trace], targets: list[Row]) -> list[Row]:
+    """Observations 1-9 of LAB_FACTS.md, each judged by the targets that measure it and, where a
+    target does not cover it, by its own measure."""
+    verdict = {r.key: r.passed for r in targets}
+    one = t[1]
+    start = one.time[np.argmax(one.block_velocity > 0)]
+    accelerating = (one.time >= start) & (one.time <= start + 3.0)
+    first_peak = float(one.hook_load[accelerating].max())
+    s = one.steady
+    correlation = float(np.corrcoef(one.hook_load[s], one.string_velocity[s])[0, 1])
+    no_first_peak = first_peak < one.peaks()[3][2]
+    four = t[4]
+    half = four.travel[four.steady].mean()
+    rising = four.hook_load[four.steady & (four.travel > half)].mean() > four.hook_load[four.steady & (four.travel <= half)].mean()
+    return [
+        Row("O1", "tests 1-3: ~140 N, no first high peak, load up when string slows",
+            "yes", f"T1; start-up max {first_peak:.0f} N < peak 4; corr(load, string velocity) = {correlation:+.2f}",
+            "T1 and both", verdict["T1"] and no_first_peak and correlation < 0, "calibration (test 1)"),
+        Row("O2", "four peaks at table-6 positions, peak 4 highest with a low after", "yes", "T5, T6",
+            "T5 and T6", verdict["T5"] and verdict["T6"]),
+        Row("O3", "faster pull, more oscillation after a peak", "yes", "T7", "T7", verdict["T7"]),
+        Row("O4", "circulation lowers the mean; 40 Hz a little above 20 Hz; rises during the pull", "yes",
+            f"T2, T3, T4; test 4 second half above first: {'yes' if rising else 'no'}", "all",
+            verdict["T2"] and verdict["T3"] and verdict["T4"] and rising, "calibration (test 4)"),
+        Row("O5", "20 Hz circulating: slack wire, string outruns the block", "yes (tests 4, 5)", "T8",
+            "T8", verdict["T8"]),
+        Row("O6", "expansion 1 circulating: no slack wire", "yes", "T8 (tests 10-12)", "T8",
+            all(max(t[n].slack_intervals(), default=0.0) < SLACK_MIN_S for n in (10, 11, 12))),
+        Row("O7", "expansion 1 dry: lower mean over 1.5-2.6 m at 40, 60 Hz, none at 20 Hz", "yes", "T9", "T9",
+            verdict["T9"]),
+        Row("O8", "expansion 2 has no visible effect", "yes", "T10", "T10", verdict["T10"]),
+        Row("O9", "eq. 9 drag tiny; the flow force on the BHA is missing", "yes", "T11", "T11", verdict["T11"]),
+    ]
+
+
+def field_signature(path: Path) -> tuple[Row, dict]:
+    """Figure 10 of the thesis (Mme et al. 2012): low initial, first high peak, low after, steady."""
+    frame = pd.read_csv(path, comment="#")
+    time = frame["time_s"].to_numpy()
+    load = frame["hook_load_N"].to_numpy()
+    velocity = frame["block_velocity_m_per_s"].to_numpy()
+    moving = np.flatnonzero(velocity > 0)
+    start, cruise = moving[0], velocity.max()
+    at_cruise = np.flatnonzero(velocity >= 0.999 * cruise)
+    initial = float(load[max(start - 1, 0)])
+    peak_index = start + int(np.argmax(load[start:at_cruise[0] + int(5.0 / np.median(np.diff(time)))]))
+    low = float(load[peak_index:at_cruise[-1]].min())
+    steady = float(load[at_cruise[len(at_cruise) // 2:]].mean())
+    numbers = dict(initial_kN=initial / 1e3, first_peak_kN=float(load[peak_index]) / 1e3,
+                   low_after_kN=low / 1e3, steady_kN=steady / 1e3, peak_time_s=float(time[peak_index]))
+    passed = initial < steady < load[peak_index] and low < steady
+    row = Row("F1", "field: low initial, first high peak, low after, steady state", "figure 10",
+              f"{initial / 1e3:.0f} kN -> peak {load[peak_index] / 1e3:.0f} kN -> low {low / 1e3:.0f} kN -> "
+              f"steady {steady / 1e3:.0f} kN", "order as in figure 10", bool(passed))
+    return row, numbers
+
+
+def _figures(t: dict[int, Trace], out_dir: Path) -> list[str]:
+    names = []
+    fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
+    for axis, (dry, wet) in zip(axes, ((1, 4), (2, 5), (3, 6))):
+        for n, colour in ((dry, "tab:blue"), (wet, "tab:orange")):
+            axis.plot(t[n].travel, t[n].hook_load, color=colour, lw=0.8,
+                      label=f"test {n} ({'circulating' if n == wet else 'dry'})")
+        for position in PEAK_POSITIONS_M:
+            axis.axvline(position, color="grey", lw=0.6, ls="--")
+        axis.set_ylabel("hook load [N]")
+        axis.set_title(f"{SPEEDS_HZ[dry]} Hz, no expansion")
+        axis.legend(loc="lower right", fontsize=8)
+    axes[-1].set_xlabel("string travel [m] (dashed: table 6 peak positions)")
+    fig.tight_layout()
+    fig.savefig(out_dir / "hook_load_vs_travel.png", dpi=90)
+    plt.close(fig)
+    names.append("hook_load_vs_travel.png")
+
+    fig, axis = plt.subplots(figsize=(10, 4))
+    means = [t[n].steady_mean() for n in range(1, 19)]
+    axis.bar(range(1, 19), means, color=["tab:orange" if n in (4, 5, 6, 10, 11, 12, 16, 17, 18) else "tab:blue"
+                                         for n in range(1, 19)])
+    axis.axhspan(135, 145, color="tab:blue", alpha=0.15, label="140 +/- 5 N (dry, target 1)")
+    axis.axhspan(122, 133, color="tab:orange", alpha=0.15, label="125-130 +/- 3 N (test 4, target 2)")
+    axis.set_xticks(range(1, 19))
+    axis.set_xlabel("test (orange: circulating)")
+    axis.set_ylabel("mean steady hook load [N]")
+    axis.set_ylim(100, 160)
+    axis.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out_dir / "mean_hook_load.png", dpi=90)
+    plt.close(fig)
+    names.append("mean_hook_load.png")
+    return names
+
+
+def _field_figure(path: Path, out_dir: Path) -> str:
+    frame = pd.read_csv(path, comment="#")
+    fig, axis = plt.subplots(figsize=(10, 4))
+    axis.plot(frame["time_s"], frame["hook_load_N"] / 1e3, lw=0.8)
+    axis.set_xlabel("time [s]")
+    axis.set_ylabel("hook load [kN]")
+    twin = axis.twinx()
+    twin.plot(frame["time_s"], frame["block_position_m"], color="tab:red", lw=0.8)
+    twin.set_ylabel("block position [m]", color="tab:red")
+    axis.set_title("field case: pulling one stand (compare Mme et al. 2012, figure 10)")
+    fig.tight_layout()
+    fig.savefig(out_dir / "field_signature.png", dpi=90)
+    plt.close(fig)
+    return "field_signature.png"
+
+
+def _table(rows: list[Row]) -> str:
+    lines = ["| # | quantity | thesis | ours | tolerance | result | role |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r.key} | {r.quantity} | {r.thesis} | {r.ours} | {r.tolerance} | "
+                     f"{'pass' if r.passed else '**fail**'} | {r.role}{'; ' + r.note if r.note else ''} |")
+    return "\n".join(lines)
+
+
+def build_report(runs_dir: Path, out_dir: Path) -> Report:
+    """Measure every row on the traces in ``runs_dir`` and write ``out_dir/README.md`` and figures."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    traces = load_traces(runs_dir)
+    targets = numeric_targets(traces)
+    field_path = Path(runs_dir) / "field_mme2012_one_stand" / "trace.csv"
+    field_row, field_numbers = field_signature(field_path)
+    report = Report(observations(traces, targets) + targets + [field_row])
+    report.figures = _figures(traces, out_dir) + [_field_figure(field_path, out_dir)]
+    write_text(out_dir / "README.md", render(report, field_numbers))
+    return report
+
+
+def render(report: Report, field_numbers: dict) -> str:
+    """The report as Markdown."""
+    passed = sum(r.passed for r in report.rows)
+    figures = "\n".join(f"![{name}]({name})" for name in report.figures)
+    field = ", ".join(f"{k} = {v:.2f}" for k, v in field_numbers.items())
+    return f"""# Validation against the laboratory (Glomstad 2012)
+
+Made by `hookload validate`, which runs the 18 test scenarios and the field scenario and measures
+every row below on their traces. {passed} of {len(report.rows)} rows pass. A failing row is a
+finding about the physics, not hidden by a forced value: see "What the physics does not
+reproduce".
+
+Calibrated (fitted, then not counted as evidence): the BHA's kinetic friction dry (0.835, on
+test 1's mean, target 1) and wet (0.946, on test 4's mean, target 2). Taken from the thesis:
+pipe friction, the 52 mm section's friction scale, the fluctuation amplitude. Assumed: the
+top-spring damping (40 N s/m, damping ratio about 0.1) and the four restrictions (positions from
+table 6, which makes target 5 a consistency check rather than a prediction; heights assumed).
+All values and their sources are written once in `scenarios/common/lab_rig.toml` and
+`scenarios/common/lab_circulating.toml`.
+
+## Observations 1-9 and numeric targets
+
+{_table(report.rows)}
+
+## Field case
+
+{field}. The first high peak is the static friction of the whole string being overcome while
+the block accelerates; the low after it comes as the string accelerates and static gives way to
+kinetic friction; see `scenarios/field_mme2012_one_stand.toml` for the assumed well.
+
+## What the physics does not reproduce
+
+Rows marked **fail** are what the model, with the forces it has (Coulomb friction, buoyancy,
+eq. 9 drag, the pressure force of the flow through each element's annular gap), does not show
+with the calibrated parameters. In particular the flow force on the BHA in the 52 mm section
+(turbulent Darcy-Weisbach with the Blasius friction factor on the concentric 1.5 mm gap) is
+tens of newtons, while pushing the string ahead of the block would need more than the BHA's
+kinetic friction (about 100 N): no slack wire appears. The wet friction fitted to test 4 is
+higher than the dry one, which contradicts the thesis's reading of the mud as a lubricant:
+buoyancy alone lowers the friction by 13 %.
+
+## Figures
+
+{figures}
+"""

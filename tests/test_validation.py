@@ -1,0 +1,81 @@
+"""The validation report against the laboratory, regenerated from scratch: every row is a test.
+
+Rows the physics does not reproduce are expected failures with the reason; they are strict, so
+a change that makes one pass shows up and the report's text must be revisited.
+"""
+import numpy as np
+import pytest
+
+from hookload import validation
+from hookload.cli import main
+
+NOT_REPRODUCED = {
+    "O3": "the oscillation after peak 4 does not grow monotonically with speed (see T7)",
+    "O4": "test 6's mean is more than 3 N above test 5's (see T4)",
+    "O5": "the flow force on the BHA stays below its friction: no slack wire (see T8)",
+    "O7": "the 52 mm section raises the mean equally at every speed (see T9)",
+    "O9": "eq. 9 gives -0.03 N with the rig's numbers, not the thesis's -0.6 N (see T11)",
+    "T4": "test 6's mean is 3.7 N above test 5's",
+    "T7": "40 Hz rings more than 60 Hz after peak 4",
+    "T8": "the flow force on the BHA stays below its friction: no slack wire",
+    "T9": "the difference is the same at 20 Hz as at 40 and 60 Hz",
+    "T11": "eq. 9 gives -0.03 N with the rig's numbers, not the thesis's -0.6 N",
+}
+ROWS = ["O1", "O2", "O3", "O4", "O5", "O6", "O7", "O8", "O9",
+        "T1", "T2", "T3", "T4", "T5", "T6", "T7", "T8", "T9", "T10", "T11", "F1"]
+
+
+@pytest.fixture(scope="session")
+def report(tmp_path_factory, fmu_dir):
+    out = tmp_path_factory.mktemp("validation")
+    status = main(["validate", "--out", str(out), "--fmu-dir", str(fmu_dir), "--jobs", "2", "--no-progress"])
+    assert status in (0, 1)
+    assert (out / "README.md").is_file()
+    return validation.build_report(out / "runs", out)
+
+
+@pytest.mark.parametrize("key", [
+    pytest.param(key, marks=pytest.mark.xfail(strict=True, reason=NOT_REPRODUCED[key])) if key in NOT_REPRODUCED
+    else key for key in ROWS])
+def test_row(report, key):
+    row = report.row(key)
+    assert row.passed, f"{row.key} {row.quantity}: ours {row.ours}, thesis {row.thesis}, tolerance {row.tolerance}"
+
+
+def test_report_names_every_row_and_figure(report, tmp_path):
+    assert [r.key for r in report.rows] == ROWS
+    assert len(report.figures) == 3
+
+
+def _trace(load, stretch=None, string_velocity=None, dt=0.01):
+    n = len(load)
+    time = np.arange(n) * dt
+    travel = np.linspace(0.0, 4.9, n)
+    block = np.full(n, 0.12)
+    return validation.Trace(1, time, np.asarray(load, float), travel,
+                            np.asarray(string_velocity if string_velocity is not None else block, float), block,
+                            np.asarray(stretch if stretch is not None else np.full(n, 0.05), float),
+                            np.zeros(n), np.zeros(n))
+
+
+def test_peak_finder_locates_and_misses_peaks():
+    n = 4901
+    load = np.full(n, 140.0)
+    travel = np.linspace(0.0, 4.9, n)
+    for position in validation.PEAK_POSITIONS_M:
+        load[np.argmin(np.abs(travel - position))] = 170.0
+    found = _trace(load).peaks()
+    assert [round(p[0], 2) for p in found] == list(validation.PEAK_POSITIONS_M)
+    shifted = np.roll(load, 200)        # every peak 0.2 m later: outside the 0.10 m tolerance
+    offsets = [abs(p[0] - q) for p, q in zip(_trace(shifted).peaks(), validation.PEAK_POSITIONS_M)]
+    assert min(offsets) > 0.10
+
+
+def test_slack_detector_needs_slack_wire_and_a_faster_string():
+    n = 1000
+    stretch = np.full(n, 0.05)
+    stretch[300:400] = 0.0
+    faster = np.full(n, 0.12)
+    faster[300:400] = 0.2
+    assert max(_trace(np.full(n, 100.0), stretch, faster).slack_intervals()) == pytest.approx(1.0)
+    assert _trace(np.full(n, 100.0), stretch).slack_intervals() == []   # slack but not outrunning the block
