@@ -34,6 +34,11 @@ def report(tmp_path_factory, fmu_dir):
     return validation.build_report(out / "runs", out)
 
 
+def test_field_budget_explains_the_first_peak(report):
+    budget = validation.field_budget(validation.Path("scenarios/field_mme2012_one_stand.toml"))
+    assert budget["static_minus_kinetic_kN"] > 0 and budget["mass_times_acceleration_kN"] > 0
+
+
 @pytest.mark.parametrize("key", [
     pytest.param(key, marks=pytest.mark.xfail(strict=True, reason=NOT_REPRODUCED[key])) if key in NOT_REPRODUCED
     else key for key in ROWS])

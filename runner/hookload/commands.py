@@ -140,7 +140,7 @@ def _validate(args: argparse.Namespace) -> int:
     if failed:
         print(f"error: the run of {', '.join(failed)} failed; no report was written", file=sys.stderr)
         return FAILED
-    report = validation.build_report(runs_dir, args.out)
+    report = validation.build_report(runs_dir, args.out, args.scenarios)
     for row in report.rows:
         print(f"{row.key:4} {'pass' if row.passed else 'FAIL':4}  {row.quantity}: {row.ours} ({row.thesis})")
     passed = sum(row.passed for row in report.rows)

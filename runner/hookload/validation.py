@@ -17,6 +17,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from hookload_physics import HookLoadModel, drawworks, friction  # noqa: E402
+
+from . import scenario as scenario_files  # noqa: E402
 from .atomic import write_text  # noqa: E402
 
 PEAK_POSITIONS_M = (1.03, 2.38, 3.07, 4.17)   # thesis table 6
@@ -235,7 +238,7 @@ def field_signature(path: Path) -> tuple[Row, dict]:
     moving = np.flatnonzero(velocity > 0)
     start, cruise = moving[0], velocity.max()
     at_cruise = np.flatnonzero(velocity >= 0.999 * cruise)
-    initial = float(load[max(start - 1, 0)])
+    initial = float(np.median(load[time < time[start] - 0.1]))
     peak_index = start + int(np.argmax(load[start:at_cruise[0] + int(5.0 / np.median(np.diff(time)))]))
     low = float(load[peak_index:at_cruise[-1]].min())
     steady = float(load[at_cruise[len(at_cruise) // 2:]].mean())
@@ -246,6 +249,41 @@ def field_signature(path: Path) -> tuple[Row, dict]:
               f"{initial / 1e3:.0f} kN -> peak {load[peak_index] / 1e3:.0f} kN -> low {low / 1e3:.0f} kN -> "
               f"steady {steady / 1e3:.0f} kN", "order as in figure 10", bool(passed))
     return row, numbers
+
+
+def field_budget(scenario_path: Path) -> dict:
+    """The sizes behind figure 10's features, from the field scenario's parameters, kN.
+
+    At rest (friction-free equilibrium) the hook carries the buoyed weight along the hole plus
+    the block, W0 = sum w cos(theta) + m_block g.  Sliding adds the kinetic friction
+    mu_k sum F_n, with F_n the soft-string normal force (eq. 12) at the hanging tension (in the
+    build section tension presses the string to the high side); breaking the string free needs
+    mu_s sum F_n instead, so the first peak exceeds the steady load by about (mu_s - mu_k)
+    sum F_n, plus (string + block mass) x block acceleration while the block speeds up (eq. 20).
+    While hoisting, the deadline reads the load times n r^n / sum r^i (sheave losses)."""
+    data = scenario_files.parse(scenario_path).document.data
+    parameters = data["components"]["hookload"]["parameters"]
+    block = data["components"]["block"]["parameters"]
+    model = HookLoadModel(parameters)
+    zero = np.zeros(model.string.count)
+    _, _, inside, inclination, inclination_change, azimuth_change = model.element_geometry(zero)
+    weight = model.buoyed_weight(inside)
+    inner, top = model.spring_forces(zero, 0.0)
+    tension = 0.5 * (np.concatenate([[top], inner]) + np.concatenate([inner, [0.0]]))
+    normal = float(np.sum(friction.normal_force(weight, inclination, inclination_change, azimuth_change, tension)))
+    axial = float(np.sum(weight * np.cos(inclination)))
+    block_weight = parameters["block_mass"] * parameters.get("gravity", 9.81)
+    masses = float(model.string.mass.sum()) + parameters["block_mass"]
+    mu_s, mu_k = parameters["mu_static_pipe"], parameters["mu_kinetic_pipe"]
+    lines = parameters["number_of_lines"]
+    hoisting = drawworks.indicated_hook_load(
+        drawworks.deadline_tension(1.0, lines, parameters["sheave_efficiency"], 1.0), lines)
+    return {"at_rest_kN": (axial + block_weight) / 1e3,
+            "kinetic_friction_kN": mu_k * normal / 1e3,
+            "hoisting_factor": hoisting,
+            "steady_estimate_kN": hoisting * (axial + block_weight + mu_k * normal) / 1e3,
+            "static_minus_kinetic_kN": (mu_s - mu_k) * normal / 1e3,
+            "mass_times_acceleration_kN": masses * block["acceleration"] / 1e3}
 
 
 def _figures(t: dict[int, Trace], out_dir: Path) -> list[str]:
@@ -308,7 +346,7 @@ def _table(rows: list[Row]) -> str:
     return "\n".join(lines)
 
 
-def build_report(runs_dir: Path, out_dir: Path) -> Report:
+def build_report(runs_dir: Path, out_dir: Path, scenarios_dir: Path = Path("scenarios")) -> Report:
     """Measure every row on the traces in ``runs_dir`` and write ``out_dir/README.md`` and figures."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -316,6 +354,7 @@ def build_report(runs_dir: Path, out_dir: Path) -> Report:
     targets = numeric_targets(traces)
     field_path = Path(runs_dir) / "field_mme2012_one_stand" / "trace.csv"
     field_row, field_numbers = field_signature(field_path)
+    field_numbers.update(field_budget(Path(scenarios_dir) / "field_mme2012_one_stand.toml"))
     report = Report(observations(traces, targets) + targets + [field_row])
     report.figures = _figures(traces, out_dir) + [_field_figure(field_path, out_dir)]
     write_text(out_dir / "README.md", render(report, field_numbers))
@@ -326,7 +365,7 @@ def render(report: Report, field_numbers: dict) -> str:
     """The report as Markdown."""
     passed = sum(r.passed for r in report.rows)
     figures = "\n".join(f"![{name}]({name})" for name in report.figures)
-    field = ", ".join(f"{k} = {v:.2f}" for k, v in field_numbers.items())
+    f = field_numbers
     return f"""# Validation against the laboratory (Glomstad 2012)
 
 Made by `hookload validate`, which runs the 18 test scenarios and the field scenario and measures
@@ -348,9 +387,26 @@ All values and their sources are written once in `scenarios/common/lab_rig.toml`
 
 ## Field case
 
-{field}. The first high peak is the static friction of the whole string being overcome while
-the block accelerates; the low after it comes as the string accelerates and static gives way to
-kinetic friction; see `scenarios/field_mme2012_one_stand.toml` for the assumed well.
+Measured on the trace (indicated hook load, n F_dl): low initial {f["initial_kN"]:.0f} kN, first
+high peak {f["first_peak_kN"]:.0f} kN at {f["peak_time_s"]:.1f} s, low after it {f["low_after_kN"]:.0f} kN,
+steady {f["steady_kN"]:.0f} kN. From the parameters (`field_budget`):
+
+- low initial: buoyed weight along the hole plus the block, {f["at_rest_kN"]:.0f} kN; the string
+  hangs in friction-free equilibrium before the pull;
+- steady: that plus kinetic friction mu_k sum F_n = {f["kinetic_friction_kN"]:.0f} kN (eqs. 11, 12, with the
+  tension pressing the string to the high side of the build section), times the hoisting factor
+  {f["hoisting_factor"]:.3f} of the sheaves as the deadline sees it: {f["steady_estimate_kN"]:.0f} kN (at the
+  hanging tension; pulling raises the tension and with it the side force in the build, so the
+  measured steady load is a little higher);
+- first high peak: static instead of kinetic friction, (mu_s - mu_k) sum F_n =
+  {f["static_minus_kinetic_kN"]:.0f} kN, plus string and block mass times the block's acceleration,
+  {f["mass_times_acceleration_kN"]:.0f} kN (eq. 20), both times the hoisting factor: an upper bound on the
+  peak's height above the steady load, reached only if the whole string were at its static limit
+  at once; it breaks free from the top down, element by element, so the peak stays below it;
+- the low after it: the string, once free, accelerates faster than the block had (its stretch
+  relaxes) and the friction drops from static to kinetic.
+
+The well is assumed: see `scenarios/field_mme2012_one_stand.toml`.
 
 ## What the physics does not reproduce
 
