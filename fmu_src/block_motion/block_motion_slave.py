@@ -35,13 +35,6 @@ class BlockMotion(Fmi2Slave):
                  unit="m/s2"),
     )
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self.experiment_start_time = 0.0
-
-    def setup_experiment(self, start_time, stop_time, tolerance):
-        self.experiment_start_time = start_time
-
     def initialize_model(self) -> None:
         table = self.values["position_table"]
         if table.strip():

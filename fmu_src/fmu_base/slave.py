@@ -35,6 +35,7 @@ class TableSlave(Fmi2Slave):
         self.values: dict[str, Any] = {v.name: v.start if v.start is not None else _CONVERT[v.type]()
                                        for v in self.VARIABLES}
         self.model_state: dict[str, Any] = {}
+        self.experiment_start_time = 0.0
         for variable in self.VARIABLES:
             self.register_variable(self._fmi_variable(variable))
 
@@ -52,6 +53,9 @@ class TableSlave(Fmi2Slave):
         return _FMI_TYPES[variable.type](
             name, causality=getattr(Fmi2Causality, variable.causality), variability=variability,
             description=variable.description, start=variable.start, getter=getter, setter=setter)
+
+    def setup_experiment(self, start_time, stop_time, tolerance):
+        self.experiment_start_time = start_time
 
     def parameters(self) -> dict[str, Any]:
         """The current parameter values by name."""

@@ -20,13 +20,6 @@ class Pump(Fmi2Slave):
         Variable("pump_flow_rate", "Real", "output", "Flow rate pumped into the drill string", unit="m3/s"),
     )
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self.experiment_start_time = 0.0
-
-    def setup_experiment(self, start_time, stop_time, tolerance):
-        self.experiment_start_time = start_time
-
     def initialize_model(self) -> None:
         self._write_output(self.experiment_start_time)
 
