@@ -338,11 +338,16 @@ def _field_figure(path: Path, out_dir: Path) -> str:
     return "field_signature.png"
 
 
+def _cell(text: str) -> str:
+    return text.replace("|", "\\|")
+
+
 def _table(rows: list[Row]) -> str:
     lines = ["| # | quantity | thesis | ours | tolerance | result | role |", "|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r.key} | {r.quantity} | {r.thesis} | {r.ours} | {r.tolerance} | "
-                     f"{'pass' if r.passed else '**fail**'} | {r.role}{'; ' + r.note if r.note else ''} |")
+        cells = (r.key, r.quantity, r.thesis, r.ours, r.tolerance, "pass" if r.passed else "**fail**",
+                 r.role + ("; " + r.note if r.note else ""))
+        lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
     return "\n".join(lines)
 
 
