@@ -8,6 +8,7 @@ from fmu_base import ParameterError
 from hookload_physics import DEFAULTS, HookLoadModel
 from hookload_physics.drawworks import deadline_tension, indicated_hook_load
 from hookload_physics.fluid import buoyancy_factor, laminar_annulus_friction_number
+from hookload_physics.friction import normal_force
 from hookload_physics.string_dynamics import solve_friction_step
 from hookload_physics.well import Annulus, Restrictions, Survey
 
@@ -144,8 +145,16 @@ def test_section_and_restriction_lookup_by_position():
 def test_survey_interpolates_and_normal_force_feels_curvature():
     survey = Survey.parse("0, 0; 100, 30; 200, 30, 10", 0.0)
     assert math.degrees(survey.inclination_at(np.array([50.0]))[0]) == pytest.approx(15.0)
-    straight = HookLoadModel(dict(inclination=30.0, initial_equilibrium=True))
-    assert straight.survey.inclination_at(np.array([3.0]))[0] == pytest.approx(math.radians(30))
+    assert math.degrees(survey.azimuth_at(np.array([150.0]))[0]) == pytest.approx(5.0)
+    w, inc, tension = 1000.0, math.radians(30.0), 50e3
+    straight = normal_force(w, inc, 0.0, 0.0, tension)
+    build = normal_force(w, inc, -0.01, 0.0, tension)     # inclination grows with depth
+    drop = normal_force(w, inc, +0.01, 0.0, tension)
+    turn = normal_force(w, inc, 0.0, 0.02, tension)
+    assert straight == pytest.approx(w * math.sin(inc))    # eq. 6
+    assert build == pytest.approx(abs(w * math.sin(inc) - tension * 0.01))
+    assert drop == pytest.approx(w * math.sin(inc) + tension * 0.01)
+    assert turn == pytest.approx(math.hypot(tension * 0.02 * math.sin(inc), w * math.sin(inc)))
 
 
 @pytest.mark.parametrize("bad, name", [
