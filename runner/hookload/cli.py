@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from . import commands, commands_linear
+from . import commands, commands_linear, commands_ssp
 from .build import FmuBuildError, build_fmus
 from .interface import markdown_tables
 
@@ -103,6 +103,7 @@ def build_parser() -> argparse.ArgumentParser:
         sub.set_defaults(run=command.run)
     commands.register(subparsers)
     commands_linear.register(subparsers)
+    commands_ssp.register(subparsers)
     return parser
 
 

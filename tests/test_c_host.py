@@ -1,0 +1,76 @@
+"""HookLoad.fmu in a plain C host (tests/c_host/hookload_host.c) through the FMI 2.0 C API.
+
+A pythonfmu FMU does not bundle Python: a host that is not itself Python has to preload
+libpython and tell the embedded interpreter where its standard library (PYTHONHOME) and its
+packages (PYTHONPATH: numpy) are.  The host's hook load must equal the one fmpy computes with
+the same calls, and the process must exit cleanly after fmi2FreeInstance.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import site
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+import pytest
+
+HOST_SOURCE = Path(__file__).resolve().parent / "c_host" / "hookload_host.c"
+BLOCK_VELOCITY = 0.1   # m/s
+STEP_S = 0.001
+STEPS = 1000           # 1 s
+
+
+def python_environment() -> dict[str, str]:
+    """The environment the FMU's embedded Python needs in a C process."""
+    library = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("INSTSONAME")
+    if not library.is_file():
+        pytest.skip(f"this Python has no shared libpython ({library} does not exist)")
+    return {**os.environ, "LD_PRELOAD": str(library), "PYTHONHOME": sys.base_prefix,
+            "PYTHONPATH": os.pathsep.join(site.getsitepackages())}
+
+
+@pytest.fixture(scope="module")
+def host(tmp_path_factory) -> Path:
+    compiler = shutil.which(os.environ.get("CC", "cc"))
+    if compiler is None or not sys.platform.startswith("linux"):
+        pytest.skip("needs a C compiler 'cc' on Linux to build tests/c_host/hookload_host.c")
+    program = tmp_path_factory.mktemp("c_host") / "hookload_host"
+    built = subprocess.run([compiler, "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra", "-Werror",
+                            "-O1", "-o", str(program), str(HOST_SOURCE), "-ldl"], capture_output=True, text=True)
+    assert built.returncode == 0, built.stderr
+    return program
+
+
+def run_host(host: Path, unzipped, environment: dict[str, str] | None) -> subprocess.CompletedProcess:
+    folder, description = unzipped["HookLoad"]
+    references = {v.name: v.valueReference for v in description.modelVariables}
+    command = [str(host), str(folder.resolve()), description.guid, str(references["block_velocity"]),
+               str(references["hook_load"]), repr(BLOCK_VELOCITY), repr(STEP_S), str(STEPS)]
+    return subprocess.run(command, capture_output=True, text=True, env=environment, timeout=60)
+
+
+def test_c_host_steps_hookload_like_fmpy_and_exits_cleanly(host, unzipped, instantiate):
+    result = run_host(host, unzipped, python_environment())
+    assert result.returncode == 0, f"exit status {result.returncode}; stderr:\n{result.stderr}"
+    (line,) = [line for line in result.stdout.splitlines() if line.startswith("hook_load")]
+    _, time_s, hook_load = line.split()
+    assert float(time_s) == pytest.approx(STEPS * STEP_S)
+
+    reference = instantiate("HookLoad")
+    reference.initialize(block_velocity=BLOCK_VELOCITY)
+    for k in range(STEPS):
+        reference.slave.doStep(k * STEP_S, STEP_S)
+    (expected,) = reference.get("hook_load")
+    print(f"C host hook load after 1 s: {float(hook_load)!r} N; fmpy: {expected!r} N")
+    assert float(hook_load) == pytest.approx(expected, rel=1e-12, abs=1e-9)
+
+
+def test_c_host_without_libpython_preloaded_gets_no_instance(host, unzipped):
+    environment = {key: value for key, value in os.environ.items()
+                   if key not in ("LD_PRELOAD", "PYTHONHOME", "PYTHONPATH")}
+    result = run_host(host, unzipped, environment)
+    assert result.returncode == 1
+    assert "_Py_NoneStruct" in result.stderr and "fmi2Instantiate returned NULL" in result.stderr
