@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from . import commands, commands_linear, commands_ssp
+from . import commands, commands_linear, commands_ssp, commands_sweep
 from .build import FmuBuildError, build_fmus
 from .interface import markdown_tables
 
@@ -104,6 +104,7 @@ def build_parser() -> argparse.ArgumentParser:
     commands.register(subparsers)
     commands_linear.register(subparsers)
     commands_ssp.register(subparsers)
+    commands_sweep.register(subparsers)
     return parser
 
 

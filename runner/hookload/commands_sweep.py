@@ -1,0 +1,105 @@
+"""``hookload sweep``: one scenario over a grid or Monte Carlo sample of parameters, on Dask.
+
+Exit status: 0 when every variant ran (whether its checks passed or not: the table says), 1
+when a variant failed to run (its row says why; the others ran and the table is written), 2 for
+bad input (nothing is run), 130 when interrupted with Ctrl-C (no table is written).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import textwrap
+from pathlib import Path
+
+from tqdm import tqdm
+
+from . import sweep
+from .commands import BAD_INPUT, FAILED, INTERRUPTED, OK, _common_arguments, _load_all, _overrides, _report_bad_input
+from .scenario import ScenarioError
+
+NAME = "sweep"
+HELP = "run one scenario over a parameter grid or Monte Carlo sample on Dask, one table"
+DESCRIPTION = (
+    "Run one scenario for every variant of its parameters: the cartesian product of the --grid "
+    "axes, and with --samples N, N seeded uniform draws over the --range intervals for each grid "
+    "point. A key is simulation.NAME, COMPONENT.PARAMETER, components.C.parameters.P or a "
+    "parameter name only one component has. The variants run on a Dask cluster: a local one of "
+    "--workers single-threaded processes, or the scheduler at --scheduler. Writes OUT/sweep.csv "
+    "(one row per variant: its values, pass/fail of the deciding checks and which failed, mean, "
+    "peak and min hook load over the trace, wall time, the error of a variant that failed) and "
+    "OUT/sweep.png (mean and peak hook load against the first swept key). Nothing is written per "
+    "variant unless --traces asks for the traces. Exit 0 if every variant ran, 1 if one failed to run, 2 for bad input.")
+EXAMPLE = ("hookload sweep scenarios/test01_20Hz.toml --grid mu_kinetic_bha=0.6,0.7,0.8,0.9 "
+           "--grid mu_kinetic_pipe=0.2,0.3 --workers 2")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scenario", type=Path, metavar="SCENARIO", help="a scenario .toml file")
+    parser.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2,...",
+                        help="a grid axis: the values (TOML) of one key; repeatable, the axes multiply")
+    parser.add_argument("--samples", type=int, metavar="N", help="Monte Carlo draws per grid point")
+    parser.add_argument("--seed", type=int, default=0, metavar="S",
+                        help="seed of the Monte Carlo draws (default: %(default)s)")
+    parser.add_argument("--range", action="append", default=[], dest="ranges", metavar="KEY=LOW:HIGH",
+                        help="a Monte Carlo axis: a uniform draw from [LOW, HIGH]; repeatable")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        help="address of a running Dask scheduler (default: a local cluster)")
+    parser.add_argument("--workers", type=int, metavar="N",
+                        help="processes of the local cluster (default: CPU count, at most one per variant)")
+    parser.add_argument("--out", type=Path, metavar="DIR",
+                        help="folder for sweep.csv and sweep.png (default: results/sweep_<scenario>)")
+    parser.add_argument("--traces", type=Path, metavar="DIR",
+                        help="also write each variant's trace as DIR/variant_NNNN.csv (default: no traces)")
+    _common_arguments(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    base_overrides = _overrides(args)
+    try:
+        scenarios, fmu_paths = _load_all([args.scenario], base_overrides, args.fmu_dir)
+        scenario = scenarios[0]
+        grid_axes, random_axes = sweep.build_axes(scenario, args.grid, args.ranges, args.samples)
+    except ScenarioError as error:
+        return _report_bad_input(error)
+    except sweep.SweepError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return BAD_INPUT
+    if args.workers is not None and args.workers < 1:
+        print(f"error: --workers {args.workers}: accepted: an integer >= 1", file=sys.stderr)
+        return BAD_INPUT
+    axes = [*grid_axes, *random_axes]
+    plan = sweep.variants(grid_axes, random_axes, args.samples, args.seed)
+    tasks = sweep.tasks_for(args.scenario.resolve(), base_overrides, plan, fmu_paths, args.traces)
+    workers = args.workers or max(1, min(len(tasks), os.cpu_count() or 1))
+    out = args.out or Path("results") / f"sweep_{scenario.name}"
+    where = args.scheduler or f"a local cluster of {workers} worker processes"
+    print(f"{len(tasks)} variants of {scenario.name} on {where}", file=sys.stderr)
+    try:
+        with tqdm(total=len(tasks), unit="variant", desc="sweep", disable=args.no_progress, file=sys.stderr,
+                  dynamic_ncols=True) as bar:
+            rows = sweep.run_on_dask(tasks, args.scheduler, workers, lambda row: bar.update(1))
+    except KeyboardInterrupt:
+        print("interrupted: the variants still running were stopped; no table was written", file=sys.stderr)
+        return INTERRUPTED
+    except OSError as error:
+        print(f"error: --scheduler {args.scheduler}: cannot be reached: {error}", file=sys.stderr)
+        return BAD_INPUT
+    frame = sweep.table(rows, axes)
+    table_path = sweep.write_table(out / sweep.TABLE_FILE, frame)
+    plot_path = sweep.write_summary_plot(out / sweep.PLOT_FILE, frame, axes, f"{scenario.title}: sweep")
+    sweep.print_rows(rows, sys.stderr)
+    counts = {status: sum(row["status"] == status for row in rows) for status in ("pass", "fail", "error")}
+    print(f"{len(rows)} variants: {counts['pass']} pass, {counts['fail']} fail, {counts['error']} did not run; "
+          f"table: {table_path}; plot: {plot_path}")
+    return FAILED if counts["error"] else OK
+
+
+def register(subparsers) -> argparse.ArgumentParser:
+    """Add the ``sweep`` subcommand to the ``hookload`` parser's ``subparsers``."""
+    parser = subparsers.add_parser(NAME, help=HELP, description=textwrap.fill(DESCRIPTION, width=79),
+                                   epilog=f"example:\n  {EXAMPLE}",
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_arguments(parser)
+    parser.set_defaults(run=run)
+    return parser
