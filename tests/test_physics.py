@@ -217,3 +217,17 @@ def test_same_seed_same_trace_and_noise_changes_it():
 
 def test_defaults_cover_every_parameter():
     assert set(DEFAULTS) == set(HookLoadModel({}).p)
+
+
+def test_long_stiff_string_breaks_loose_without_the_slow_safeguard(monkeypatch):
+    """1000 elements of 5 mm steel: the active set cycles at break-away and must still end
+    exactly, changing one element at a time, without projected Gauss-Seidel."""
+    import hookload_physics.string_dynamics as dynamics
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("projected Gauss-Seidel was needed")
+
+    monkeypatch.setattr(dynamics, "_projected_gauss_seidel", refuse)
+    model = HookLoadModel(dict(element_count=1000))
+    out = pull(model, 0.1, 0.12, step=0.01)
+    assert out["string_travel"] > 0.0 and math.isfinite(out["hook_load"])

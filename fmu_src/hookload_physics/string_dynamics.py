@@ -15,8 +15,10 @@ at rest whose required friction stays within the bound stays exactly at rest: tr
 
 The friction problem of a step is convex (a tridiagonal M-matrix plus an l1 term) and is
 solved by the primal-dual active-set strategy (Hintermueller, Ito & Kunisch 2002, SIAM J.
-Optim. 13), each iteration one O(N) tridiagonal solve, with projected Gauss-Seidel as a
-safeguard should the active set cycle.
+Optim. 13), each iteration one O(N) tridiagonal solve.  Should the active set cycle, it goes on
+changing one element at a time, the lowest-numbered violation first (Murty's least-index rule,
+which cannot cycle for the positive definite matrices here; Murty 1974, Math. Programming 6),
+with projected Gauss-Seidel as the last safeguard.
 """
 from __future__ import annotations
 
@@ -49,10 +51,11 @@ def solve_friction_step(off_diagonal, diagonal, rhs, impulse_bound, at_rest, vel
     stuck = at_rest.copy()
     direction = np.sign(velocity)
     seen = set()
-    for _ in range(4 * n + 20):
+    one_at_a_time = False
+    for _ in range(8 * n + 40):
         key = (stuck.tobytes(), direction.tobytes())
         if key in seen:
-            break
+            one_at_a_time = True
         seen.add(key)
         v = _solve_active_set(off_diagonal, diagonal, rhs, impulse_bound, stuck, direction)
         impulse = _matvec(off_diagonal, diagonal, v) - rhs
@@ -61,6 +64,10 @@ def solve_friction_step(off_diagonal, diagonal, rhs, impulse_bound, at_rest, vel
         if not release.any() and not reverse.any():
             impulse[~stuck] = -impulse_bound[~stuck] * direction[~stuck]
             return v, impulse
+        if one_at_a_time:
+            first = int(np.argmax(release | reverse))
+            release = release & (np.arange(n) == first)
+            reverse = reverse & (np.arange(n) == first)
         direction[release] = -np.sign(impulse[release])
         stuck[release] = False
         stuck[reverse] = True
