@@ -231,3 +231,14 @@ def test_long_stiff_string_breaks_loose_without_the_slow_safeguard(monkeypatch):
     model = HookLoadModel(dict(element_count=1000))
     out = pull(model, 0.1, 0.12, step=0.01)
     assert out["string_travel"] > 0.0 and math.isfinite(out["hook_load"])
+
+
+def test_thousand_elements_at_ten_millisecond_steps_match_a_ten_times_finer_run():
+    """Accuracy does not pay for speed: N = 1000 at the benchmark's step (10 ms, 1 ms inside)
+    against 1 ms steps with 0.1 ms inside, hook load within 0.5 % over the first second."""
+    def run(step, internal):
+        model = HookLoadModel(dict(element_count=1000, max_internal_step=internal, top_spring_damping=40.0))
+        return np.array([pull(model, step, 0.12, step=step)["hook_load"] for _ in range(round(1.0 / step))])
+    coarse = run(0.01, 1e-3)
+    fine = run(0.001, 1e-4)[9::10]
+    assert np.max(np.abs(coarse - fine)) <= 0.005 * np.max(np.abs(fine))
