@@ -335,21 +335,15 @@ def test_scenario_gives_parameters_and_cruise_velocity(tmp_path):
 
 
 def test_linearize_command(tmp_path, capsys, caplog):
-    import argparse
+    from hookload.cli import main
 
-    from hookload.commands_linear import register
-
-    parser = argparse.ArgumentParser(prog="hookload")
-    register(parser.add_subparsers(dest="command", required=True))
     path = tmp_path / "pull.toml"
     path.write_text(SCENARIO)
-    args = parser.parse_args(["linearize", str(path), "--json", "--plot", str(tmp_path / "plots")])
-    assert args.run(args) == 0
+    assert main(["linearize", str(path), "--json", "--plot", str(tmp_path / "plots")]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["modes"][0]["frequency_hz"] == pytest.approx(2.03, abs=0.01)
     assert data["communication_step"]["largest_step_s"] == pytest.approx(resolving_step(
         data["modes"][0]["frequency_hz"], 0.02))
     assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == ["bode.png", "step.png"]
-    args = parser.parse_args(["linearize", str(path), "--block-velocity", "0"])
-    assert args.run(args) == 2
+    assert main(["linearize", str(path), "--block-velocity", "0"]) == 2
     assert "block_velocity = 0.0 m/s" in caplog.text

@@ -10,7 +10,6 @@ fmpy given our communication points the traces agree bit for bit.
 """
 from __future__ import annotations
 
-import argparse
 import shutil
 import zipfile
 from pathlib import Path
@@ -21,7 +20,8 @@ import pytest
 from fmpy.ssp import simulation as fmpy_ssp
 from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 
-from hookload import commands_ssp, master
+from hookload import master
+from hookload.cli import main
 from hookload.scenario import ScenarioError, parse, resolve
 from hookload.ssp import NAMESPACES, SSD_NAME, export_ssp
 
@@ -38,10 +38,7 @@ ROUNDING_N = 0.05
 
 
 def cli(*arguments) -> int:
-    parser = argparse.ArgumentParser(prog="hookload")
-    commands_ssp.register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args([str(a) for a in arguments])
-    return args.run(args)
+    return main([str(a) for a in arguments])
 
 
 @pytest.fixture(scope="module")

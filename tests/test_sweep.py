@@ -1,5 +1,4 @@
 """``hookload sweep`` on a real Dask scheduler with two worker processes on the loopback interface."""
-import argparse
 import logging
 from pathlib import Path
 
@@ -7,17 +6,15 @@ import pandas as pd
 import pytest
 from dask.distributed import LocalCluster
 
-from hookload import commands_sweep, sweep
+from hookload import sweep
+from hookload.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST01 = ROOT / "scenarios" / "test01_20Hz.toml"
 
 
 def hookload_sweep(*arguments) -> int:
-    parser = argparse.ArgumentParser(prog="hookload")
-    commands_sweep.register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(["sweep", *(str(argument) for argument in arguments)])
-    return args.run(args)
+    return main(["sweep", *(str(argument) for argument in arguments)])
 
 
 @pytest.fixture(scope="module")

@@ -69,7 +69,13 @@ VARIABLES = Command(
     run=_variables,
 )
 
-COMMANDS: tuple[Command, ...] = (BUILD, VARIABLES)
+def _from_module(module) -> Command:
+    """A subcommand defined by a module's NAME, HELP, DESCRIPTION, EXAMPLE, add_arguments and run."""
+    return Command(module.NAME, module.HELP, module.DESCRIPTION, module.EXAMPLE, module.add_arguments, module.run)
+
+
+COMMANDS: tuple[Command, ...] = (BUILD, VARIABLES,
+                                 *(_from_module(m) for m in (commands_linear, commands_ssp, commands_sweep)))
 
 
 class _Console(logging.Handler):
@@ -102,9 +108,6 @@ def build_parser() -> argparse.ArgumentParser:
         command.add_arguments(sub)
         sub.set_defaults(run=command.run)
     commands.register(subparsers)
-    commands_linear.register(subparsers)
-    commands_ssp.register(subparsers)
-    commands_sweep.register(subparsers)
     return parser
 
 

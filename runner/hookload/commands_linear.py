@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import textwrap
 from pathlib import Path
 
 from .linear_analysis import DEFAULT_PEAK_ERROR, analyse, format_report, linearize_scenario, write_plots
@@ -65,13 +64,3 @@ def run(args: argparse.Namespace) -> int:
         for path in plots:
             print(path)
     return OK
-
-
-def register(subparsers) -> argparse.ArgumentParser:
-    """Add the ``linearize`` subcommand to the ``hookload`` parser's ``subparsers``."""
-    parser = subparsers.add_parser(NAME, help=HELP, description=textwrap.fill(DESCRIPTION, width=79),
-                                   epilog=f"example:\n  {EXAMPLE}",
-                                   formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_arguments(parser)
-    parser.set_defaults(run=run)
-    return parser

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import textwrap
 from pathlib import Path
 
 from .scenario import ScenarioError
@@ -55,13 +54,3 @@ def run(args: argparse.Namespace) -> int:
         return FAILED
     print(path)
     return OK
-
-
-def register(subparsers) -> argparse.ArgumentParser:
-    """Add the ``export-ssp`` subcommand to the ``hookload`` parser's ``subparsers``."""
-    parser = subparsers.add_parser(NAME, help=HELP, description=textwrap.fill(DESCRIPTION, width=79),
-                                   epilog=f"example:\n  {EXAMPLE}",
-                                   formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_arguments(parser)
-    parser.set_defaults(run=run)
-    return parser

@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import textwrap
 from pathlib import Path
 
 from tqdm import tqdm
@@ -93,13 +92,3 @@ def run(args: argparse.Namespace) -> int:
     print(f"{len(rows)} variants: {counts['pass']} pass, {counts['fail']} fail, {counts['error']} did not run; "
           f"table: {table_path}; plot: {plot_path}")
     return FAILED if counts["error"] else OK
-
-
-def register(subparsers) -> argparse.ArgumentParser:
-    """Add the ``sweep`` subcommand to the ``hookload`` parser's ``subparsers``."""
-    parser = subparsers.add_parser(NAME, help=HELP, description=textwrap.fill(DESCRIPTION, width=79),
-                                   epilog=f"example:\n  {EXAMPLE}",
-                                   formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_arguments(parser)
-    parser.set_defaults(run=run)
-    return parser
