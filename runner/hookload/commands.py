@@ -21,7 +21,8 @@ from .scenario import ScenarioError, parse, resolve, scenario_files
 OK, FAILED, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
 
 
-def _common_arguments(parser: argparse.ArgumentParser) -> None:
+def _scenario_arguments(parser: argparse.ArgumentParser) -> None:
+    """--fmu-dir, --set and --stop-time: where the FMUs are built and how a scenario is overridden."""
     parser.add_argument("--fmu-dir", type=Path, default=Path("build"), metavar="DIR",
                         help="where the project's FMUs are built if missing or stale (default: %(default)s)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
@@ -29,6 +30,10 @@ def _common_arguments(parser: argparse.ArgumentParser) -> None:
                              "--set components.hookload.parameters.seed=3 (repeatable; VALUE is TOML)")
     parser.add_argument("--stop-time", type=float, metavar="S",
                         help="shorthand for --set simulation.stop_time_s=S")
+
+
+def _common_arguments(parser: argparse.ArgumentParser) -> None:
+    _scenario_arguments(parser)
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 

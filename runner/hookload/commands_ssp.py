@@ -9,6 +9,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from .commands import FAILED, OK, _overrides, _report_bad_input, _scenario_arguments
 from .scenario import ScenarioError
 from .ssp import export_ssp
 
@@ -23,32 +24,19 @@ DESCRIPTION = (
     "the scenario is invalid.")
 EXAMPLE = "hookload export-ssp scenarios/test01_20Hz.toml -o test01.ssp --stop-time 10"
 
-OK, FAILED, BAD_INPUT = 0, 1, 2
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", type=Path, metavar="SCENARIO", help="a scenario .toml file")
     parser.add_argument("-o", "--output", type=Path, required=True, metavar="FILE.ssp",
                         help="the package to write")
-    parser.add_argument("--fmu-dir", type=Path, default=Path("build"), metavar="DIR",
-                        help="where the project's FMUs are built if missing or stale (default: %(default)s)")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
-                        help="override a scenario key, e.g. --set simulation.stop_time_s=5 (repeatable; "
-                             "VALUE is TOML)")
-    parser.add_argument("--stop-time", type=float, metavar="S",
-                        help="shorthand for --set simulation.stop_time_s=S")
+    _scenario_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
-    overrides = list(args.overrides)
-    if args.stop_time is not None:
-        overrides.append(f"simulation.stop_time_s={args.stop_time!r}")
     try:
-        path = export_ssp(args.scenario, args.output, overrides, args.fmu_dir)
+        path = export_ssp(args.scenario, args.output, _overrides(args), args.fmu_dir)
     except ScenarioError as error:
-        for line in error.lines:
-            print(f"error: {line}", file=sys.stderr)
-        return BAD_INPUT
+        return _report_bad_input(error)
     except OSError as error:
         print(f"error: {args.output}: cannot be written: {error.strerror or error}", file=sys.stderr)
         return FAILED
