@@ -26,17 +26,28 @@ ROWS = ["O1", "O2", "O3", "O4", "O5", "O6", "O7", "O8", "O9",
 
 
 @pytest.fixture(scope="session")
-def report(tmp_path_factory, fmu_dir):
+def validation_dir(tmp_path_factory, fmu_dir):
     out = tmp_path_factory.mktemp("validation")
     status = main(["validate", "--out", str(out), "--fmu-dir", str(fmu_dir), "--jobs", "2", "--no-progress"])
     assert status in (0, 1)
     assert (out / "README.md").is_file()
-    return validation.build_report(out / "runs", out)
+    return out
 
 
-def test_field_budget_explains_the_first_peak(report):
+@pytest.fixture(scope="session")
+def report(validation_dir):
+    return validation.build_report(validation_dir / "runs", validation_dir)
+
+
+def test_field_budget_explains_the_first_peak(validation_dir):
+    """The parameters account for the field trace: the load at rest, and a first peak that stays
+    below the bound of static friction plus string and block inertia."""
     budget = validation.field_budget(validation.Path("scenarios/field_mme2012_one_stand.toml"))
-    assert budget["static_minus_kinetic_kN"] > 0 and budget["mass_times_acceleration_kN"] > 0
+    _, measured = validation.field_signature(validation_dir / "runs" / "field_mme2012_one_stand" / "trace.csv")
+    assert measured["initial_kN"] == pytest.approx(budget["at_rest_kN"], rel=1e-3)
+    bound = budget["hoisting_factor"] * (budget["static_minus_kinetic_kN"] + budget["mass_times_acceleration_kN"])
+    assert 0.0 < measured["first_peak_kN"] - measured["steady_kN"] < bound
+    assert measured["steady_kN"] == pytest.approx(budget["steady_estimate_kN"], rel=0.1)
 
 
 @pytest.mark.parametrize("key", [
