@@ -215,8 +215,15 @@ def test_same_seed_same_trace_and_noise_changes_it():
     assert trace(4) != trace(5)
 
 
-def test_defaults_cover_every_parameter():
-    assert set(DEFAULTS) == set(HookLoadModel({}).p)
+def test_every_default_is_within_its_own_range():
+    from fmu_base import check_parameter
+    from hookload_physics import VARIABLES
+    parameters = [v for v in VARIABLES if v.causality == "parameter"]
+    assert {v.name for v in parameters} == set(DEFAULTS)
+    for variable in parameters:
+        check_parameter(variable, DEFAULTS[variable.name])
+    with pytest.raises(ParameterError, match="pipe_length"):
+        check_parameter(next(v for v in parameters if v.name == "pipe_length"), 0.0)
 
 
 def test_long_stiff_string_breaks_loose_without_the_slow_safeguard(monkeypatch):
