@@ -10,6 +10,7 @@ from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
+from fmu_base.slave import communication_interval
 from hookload.build import build_fmus
 
 ERROR = 3
@@ -62,11 +63,13 @@ class FmuInstance:
         self.time += step_size
 
     def trace(self, names: tuple[str, ...], step_size: float, steps: int) -> list[tuple[float, ...]]:
-        """(time, outputs...) at the end of each of ``steps`` steps."""
+        """(time, outputs...) at the end of each of ``steps`` steps; the time is the step's
+        end as the FMU takes it (on its 1 ns grid)."""
         rows = []
         for _ in range(steps):
+            start, step = communication_interval(self.time, step_size)
             self.step(step_size)
-            rows.append((self.time, *self.get(*names)))
+            rows.append((start + step, *self.get(*names)))
         return rows
 
     def free(self) -> None:

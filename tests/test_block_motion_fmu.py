@@ -111,3 +111,24 @@ def test_bad_parameter_is_an_error_naming_it(instantiate, parameter, value, word
     after = healthy.trace(OUTPUTS, 0.1, 10)
     reference = started(instantiate, motor_frequency=25.0, start_time=0.0).trace(OUTPUTS, 0.1, 20)
     assert before + after == reference
+
+
+def test_time_counted_by_adding_steps_or_multiplying_them_gives_identical_outputs(instantiate):
+    """The FMUs take communication points on a 1 ns grid: an importer's t += h and k * h give
+    bit-identical steps."""
+    added = started(instantiate).trace(OUTPUTS, 0.001, 3000)
+    multiplied = started(instantiate)
+    rows = []
+    for k in range(3000):
+        multiplied.slave.doStep(k * 0.001, 0.001)
+        rows.append(multiplied.get(*OUTPUTS))
+    assert [row[1:] for row in added] == rows
+    assert sum(k * 0.001 != sum([0.001] * k) for k in range(3000)) > 0
+
+
+def test_a_step_below_the_time_resolution_is_an_error(instantiate):
+    block = started(instantiate)
+    with pytest.raises(FMICallException) as failure:
+        block.step(4e-10)
+    assert failure.value.status == ERROR
+    assert "below the FMUs' time resolution of 1e-09 s" in block.errors()

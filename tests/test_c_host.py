@@ -18,6 +18,7 @@ from pathlib import Path
 import pytest
 
 HOST_SOURCE = Path(__file__).resolve().parent / "c_host" / "hookload_host.c"
+FMI_HEADERS = Path(__file__).resolve().parents[1] / "fmu_src" / "fmi_shim"
 BLOCK_VELOCITY = 0.1   # m/s
 STEP_S = 0.001
 STEPS = 1000           # 1 s
@@ -39,7 +40,7 @@ def host(tmp_path_factory) -> Path:
         pytest.skip("needs a C compiler 'cc' on Linux to build tests/c_host/hookload_host.c")
     program = tmp_path_factory.mktemp("c_host") / "hookload_host"
     built = subprocess.run([compiler, "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra", "-Werror",
-                            "-O1", "-o", str(program), str(HOST_SOURCE), "-ldl"], capture_output=True, text=True)
+                            "-O1", "-I", str(FMI_HEADERS), "-o", str(program), str(HOST_SOURCE), "-ldl"], capture_output=True, text=True)
     assert built.returncode == 0, built.stderr
     return program
 

@@ -31,10 +31,9 @@ SCENARIOS = {"dry": ROOT / "scenarios" / "test01_20Hz.toml",
 STOP_S = 3.0
 SHORT = [f"simulation.stop_time_s={STOP_S}"]
 HOOK_LOAD = "hookload.hook_load"
-# Same semantics: the tolerance of the brief, 1e-3 N or 1e-6 of the load.
+# Same semantics: 1e-3 N or 1e-6 of the load.  The FMUs take communication points on a 1 ns
+# grid, so fmpy's t += h, libcosim's nanoseconds and our k * h give the same steps.
 EXACT_N, EXACT_RELATIVE = 1e-3, 1e-6
-# Last-bit differences of the communication points, amplified by the friction switching.
-ROUNDING_N = 0.05
 
 
 def cli(*arguments) -> int:
@@ -188,20 +187,9 @@ def _run_fmpy(package: Path) -> np.ndarray:
 
 
 @pytest.mark.parametrize("case", list(SCENARIOS))
-def test_fmpy_on_our_communication_points_matches_our_jacobi_master(case, packages, ours, fmpy_setting_strings,
-                                                                    monkeypatch):
-    stock_step = fmpy_ssp.do_step
-    step = _step(packages[case])
-    monkeypatch.setattr(fmpy_ssp, "do_step",
-                        lambda component, time, h: stock_step(component, round(time / step) * step, h))
-    difference, scale = _compare(f"fmpy {case}, k*step", _run_fmpy(packages[case]), ours[case])
+def test_fmpy_simulate_ssp_matches_our_jacobi_master(case, packages, ours, fmpy_setting_strings):
+    difference, scale = _compare(f"fmpy {case}", _run_fmpy(packages[case]), ours[case])
     assert difference <= max(EXACT_N, EXACT_RELATIVE * scale)
-
-
-@pytest.mark.parametrize("case", list(SCENARIOS))
-def test_fmpy_stock_stepping_matches_our_jacobi_master_to_rounding(case, packages, ours, fmpy_setting_strings):
-    difference, _ = _compare(f"fmpy {case}", _run_fmpy(packages[case]), ours[case])
-    assert difference <= ROUNDING_N
 
 
 def test_an_unconnected_input_gets_no_connector_and_fmpy_runs_it(built_fmus, fmu_dir, tmp_path,
@@ -221,7 +209,7 @@ def test_an_unconnected_input_gets_no_connector_and_fmpy_runs_it(built_fmus, fmu
 # -- libcosim ---------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("case", list(SCENARIOS))
-def test_libcosim_runs_the_package_and_matches_our_jacobi_master_to_rounding(case, packages, ours):
+def test_libcosim_runs_the_package_and_matches_our_jacobi_master(case, packages, ours):
     pytest.importorskip("libcosimpy", reason="libcosimpy (the Open Simulation Platform's libcosim) is not installed")
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -244,8 +232,8 @@ def test_libcosim_runs_the_package_and_matches_our_jacobi_master_to_rounding(cas
         block_velocity[k] = observer.last_real_values(slaves["block"], [references["block"]["block_velocity"]])[0]
     assert execution.status().current_time == round(STOP_S * 1e9)
     assert np.max(np.abs(block_velocity - ours[case].signals["block.block_velocity"][1:])) < 1e-15
-    difference, _ = _compare(f"libcosim {case}", hook_load, ours[case])
-    assert difference <= ROUNDING_N
+    difference, scale = _compare(f"libcosim {case}", hook_load, ours[case])
+    assert difference <= max(EXACT_N, EXACT_RELATIVE * scale)
 
 
 def test_two_fmu_files_of_one_name_are_refused_with_both_keys(built_fmus, tmp_path):

@@ -12,7 +12,23 @@ from pythonfmu.enums import Fmi2Status
 from .variables import ParameterError, Variable, check_parameter
 
 _FMI_TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
+# Communication points are taken on a grid of 1 ns, the clock resolution of libcosim, so that
+# importers that count time differently (k * h, t += h, integer nanoseconds) step the FMUs
+# through bit-identical times and step sizes.
+TIME_RESOLUTION_S = 1e-9
 _CONVERT = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
+
+
+def communication_interval(current_time: float, step_size: float) -> tuple[float, float]:
+    """The step [t, t + h] snapped to the :data:`TIME_RESOLUTION_S` grid: (t, h) in s."""
+    if not step_size > 0.0:
+        raise ValueError(f"communication step size must be > 0 s, got {step_size!r}")
+    start = round(current_time / TIME_RESOLUTION_S)
+    end = round((current_time + step_size) / TIME_RESOLUTION_S)
+    if end == start:
+        raise ValueError(f"communication step size {step_size!r} s is below the FMUs' time resolution "
+                         f"of {TIME_RESOLUTION_S:g} s")
+    return start * TIME_RESOLUTION_S, (end - start) * TIME_RESOLUTION_S
 
 
 class TableSlave(Fmi2Slave):
@@ -77,9 +93,8 @@ class TableSlave(Fmi2Slave):
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         try:
-            if not step_size > 0.0:
-                raise ValueError(f"communication step size must be > 0 s, got {step_size!r}")
-            self.advance(current_time, step_size)
+            start, step = communication_interval(current_time, step_size)
+            self.advance(start, step)
         except Exception as error:
             self.log(f"{self.modelName} '{self.instance_name}': step at t = {current_time:.6g} s "
                      f"failed: {type(error).__name__}: {error}", Fmi2Status.error)

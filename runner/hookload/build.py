@@ -32,8 +32,9 @@ log = logging.getLogger(__name__)
 SOURCE_ROOT = Path(__file__).resolve().parents[2] / "fmu_src"
 SHIPPED_PACKAGES = ("fmu_base", "hookload_physics")
 SHIM_SOURCE = SOURCE_ROOT / "fmi_shim" / "fmi2_shim.c"
+SHIM_HEADER = SOURCE_ROOT / "fmi_shim" / "fmi2_api.h"
 SHIM_PLATFORM = "linux64"
-_BUILD_CODE = (Path(__file__), Path(model_description.__file__), SHIM_SOURCE)
+_BUILD_CODE = (Path(__file__), Path(model_description.__file__), SHIM_SOURCE, SHIM_HEADER)
 
 
 class FmuBuildError(RuntimeError):

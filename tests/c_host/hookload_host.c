@@ -15,33 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The FMI 2.0 types and functions this host uses (fmi2TypesPlatform.h, fmi2FunctionTypes.h). */
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef const char *fmi2String;
-typedef double fmi2Real;
-typedef int fmi2Boolean;
-typedef unsigned int fmi2ValueReference;
-typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
-typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
-
-typedef struct {
-    void (*logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
-    fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
-
-typedef fmi2Component (*fmi2InstantiateTYPE)(fmi2String, fmi2Type, fmi2String, fmi2String,
-                                             const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean);
-typedef fmi2Status (*fmi2SetupExperimentTYPE)(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean,
-                                              fmi2Real);
-typedef fmi2Status (*fmi2ComponentTYPE)(fmi2Component);
-typedef fmi2Status (*fmi2SetRealTYPE)(fmi2Component, const fmi2ValueReference *, size_t, const fmi2Real *);
-typedef fmi2Status (*fmi2GetRealTYPE)(fmi2Component, const fmi2ValueReference *, size_t, fmi2Real *);
-typedef fmi2Status (*fmi2DoStepTYPE)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
-typedef void (*fmi2FreeInstanceTYPE)(fmi2Component);
+#include "fmi2_api.h" /* fmu_src/fmi_shim: the FMI 2.0 types shared with the front library */
 
 static const char *STATUS[] = {"ok", "warning", "discard", "error", "fatal", "pending"};
 
@@ -100,15 +74,15 @@ int main(int argc, char **argv)
         fprintf(stderr, "error: dlopen %s: %s\n", library_path, dlerror());
         return 2;
     }
-    fmi2InstantiateTYPE instantiate = (fmi2InstantiateTYPE)symbol(library, "fmi2Instantiate");
-    fmi2SetupExperimentTYPE setup = (fmi2SetupExperimentTYPE)symbol(library, "fmi2SetupExperiment");
-    fmi2ComponentTYPE enter = (fmi2ComponentTYPE)symbol(library, "fmi2EnterInitializationMode");
-    fmi2ComponentTYPE leave = (fmi2ComponentTYPE)symbol(library, "fmi2ExitInitializationMode");
-    fmi2SetRealTYPE set_real = (fmi2SetRealTYPE)symbol(library, "fmi2SetReal");
-    fmi2GetRealTYPE get_real = (fmi2GetRealTYPE)symbol(library, "fmi2GetReal");
-    fmi2DoStepTYPE do_step = (fmi2DoStepTYPE)symbol(library, "fmi2DoStep");
-    fmi2ComponentTYPE terminate = (fmi2ComponentTYPE)symbol(library, "fmi2Terminate");
-    fmi2FreeInstanceTYPE free_instance = (fmi2FreeInstanceTYPE)symbol(library, "fmi2FreeInstance");
+    fmi2Instantiate_fn instantiate = (fmi2Instantiate_fn)symbol(library, "fmi2Instantiate");
+    fmi2SetupExperiment_fn setup = (fmi2SetupExperiment_fn)symbol(library, "fmi2SetupExperiment");
+    fmi2EnterInitializationMode_fn enter = (fmi2EnterInitializationMode_fn)symbol(library, "fmi2EnterInitializationMode");
+    fmi2ExitInitializationMode_fn leave = (fmi2ExitInitializationMode_fn)symbol(library, "fmi2ExitInitializationMode");
+    fmi2SetReal_fn set_real = (fmi2SetReal_fn)symbol(library, "fmi2SetReal");
+    fmi2GetReal_fn get_real = (fmi2GetReal_fn)symbol(library, "fmi2GetReal");
+    fmi2DoStep_fn do_step = (fmi2DoStep_fn)symbol(library, "fmi2DoStep");
+    fmi2Terminate_fn terminate = (fmi2Terminate_fn)symbol(library, "fmi2Terminate");
+    fmi2FreeInstance_fn free_instance = (fmi2FreeInstance_fn)symbol(library, "fmi2FreeInstance");
 
     fmi2CallbackFunctions callbacks = {log_message, calloc, free, NULL, NULL};
     fmi2Component hookload = instantiate("hookload", fmi2CoSimulation, guid, resources, &callbacks, 0, 0);
