@@ -242,14 +242,13 @@ def test_pump_flow_enters_through_the_mud():
     flow = 2e-4
     linear = linearize(parameters, V0, pump_flow_rate=flow)
     model = HookLoadModel(parameters)
-    top, bottom = model.element_extent(linear.operating_point.displacement)
-    overlap = model.annulus.overlap(top, bottom)
+    displacement = linear.operating_point.displacement
     velocity = np.full(model.string.count, V0)
     dq = 1e-9
 
     def force(q):
-        drag, pressure, _ = model._fluid_forces(overlap, velocity, q)
-        return drag + pressure
+        loads = model.element_loads(displacement, velocity, 0.0, q)
+        return loads.drag + loads.pressure
 
     slope = (force(flow + dq) - force(flow - dq)) / (2 * dq)
     column = linear.B[linear.element_count:, linear.input_names.index("pump_flow_rate")] * linear.mass

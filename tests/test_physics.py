@@ -1,17 +1,20 @@
 """The physics sub-models against results derived by hand."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from fmu_base import ParameterError
 from hookload_physics import DEFAULTS, HookLoadModel
+from hookload.scenario import parse as parse_scenario
 from hookload_physics.drawworks import deadline_tension, indicated_hook_load
-from hookload_physics.fluid import buoyancy_factor, laminar_annulus_friction_number
-from hookload_physics.friction import normal_force
-from hookload_physics.string_dynamics import solve_friction_step
+from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile
+from hookload_physics.fluid import buoyancy_factor
+from hookload_physics.kernel import laminar_annulus_friction_number, normal_force, solve_friction_step
 from hookload_physics.well import Annulus, Restrictions, Survey
 
+ROOT = Path(__file__).resolve().parents[1]
 G = 9.81
 
 
@@ -229,23 +232,62 @@ def test_every_default_is_within_its_own_range():
 def test_long_stiff_string_breaks_loose_without_the_slow_safeguard(monkeypatch):
     """1000 elements of 5 mm steel: the active set cycles at break-away and must still end
     exactly, changing one element at a time, without projected Gauss-Seidel."""
-    import hookload_physics.string_dynamics as dynamics
-
-    def refuse(*args, **kwargs):
-        raise AssertionError("projected Gauss-Seidel was needed")
-
-    monkeypatch.setattr(dynamics, "_projected_gauss_seidel", refuse)
     model = HookLoadModel(dict(element_count=1000))
     out = pull(model, 0.1, 0.12, step=0.01)
+    assert model.safeguarded_steps == 0
     assert out["string_travel"] > 0.0 and math.isfinite(out["hook_load"])
 
 
-def test_thousand_elements_at_ten_millisecond_steps_match_a_ten_times_finer_run():
-    """Accuracy does not pay for speed: N = 1000 at the benchmark's step (10 ms, 1 ms inside)
-    against 1 ms steps with 0.1 ms inside, hook load within 0.5 % over the first second."""
+def test_thousand_element_field_string_at_the_benchmark_steps_matches_a_ten_times_finer_run():
+    """Accuracy does not pay for speed: the 1000-element field string at the benchmark's steps
+    (10 ms, 5 ms inside; scenarios/field_mme2012_1000_elements.toml) against 1 ms steps with
+    0.5 ms inside, hook load within 0.5 % over the first 8 s (rest, break-away, pull)."""
+    scenario = ROOT / "scenarios" / "field_mme2012_1000_elements.toml"
+    data = parse_scenario(scenario).document.data
+    parameters = {**data["components"]["hookload"]["parameters"], "block_drive": 2}
+    block = data["components"]["block"]["parameters"]
+    profile = pull_profile(block["start_time"], cruise_velocity(block["motor_frequency"], block["velocity_per_hz"]),
+                           block["acceleration"], block["pull_distance"])
+    step, internal = data["simulation"]["step_s"], parameters["max_internal_step"]
+    assert (step, internal) == (0.01, 0.005)
+
     def run(step, internal):
-        model = HookLoadModel(dict(element_count=1000, max_internal_step=internal, top_spring_damping=40.0))
-        return np.array([pull(model, step, 0.12, step=step)["hook_load"] for _ in range(round(1.0 / step))])
-    coarse = run(0.01, 1e-3)
-    fine = run(0.001, 1e-4)[9::10]
+        model = HookLoadModel({**parameters, "max_internal_step": internal})
+        loads = []
+        for k in range(round(8.0 / step)):
+            start, end = pull_kinematics(profile, k * step), pull_kinematics(profile, (k + 1) * step)
+            model.advance(step, end.velocity, end.acceleration, 0.0, start.position)
+            loads.append(model.outputs()["hook_load"])
+        return np.array(loads)
+
+    coarse = run(step, internal)
+    fine = run(step / 10, internal / 10)[9::10]
     assert np.max(np.abs(coarse - fine)) <= 0.005 * np.max(np.abs(fine))
+    assert np.max(fine) > 1.05 * fine[150]      # the break-away peak lies in the compared span
+
+
+def test_element_geometry_follows_the_survey_interpolated_linearly():
+    """Inclination at each element's centre and its change across the element as numpy.interp
+    of the survey gives them, for elements in straight and curved stretches, across stations
+    and beyond both ends of the survey."""
+    survey = "100, 5; 400, 5, 10; 700, 30, 40; 1000, 30, 40; 1500, 80, 90"
+    model = HookLoadModel(dict(pipe_length=1800.0, bha_length=100.0, element_count=37, bha_element_count=3,
+                               hole_length=2000.0, hole_diameter=0.3, pipe_od=0.127, bha_od=0.17,
+                               survey=survey, string_top_md=50.0, annulus_sections=""))
+    rng = np.random.default_rng(5)
+    displacement = rng.uniform(-30.0, 30.0, model.string.count)
+    loads = model.element_loads(displacement, np.zeros(model.string.count))
+    stations = np.array([[float(x) for x in row.split(",")] + [0.0] * (3 - len(row.split(",")))
+                         for row in survey.split(";")])
+    md, inclination, azimuth = stations[:, 0], np.radians(stations[:, 1]), np.radians(stations[:, 2])
+    top = model.string.top0 - displacement
+    bottom = top + model.string.length
+    np.testing.assert_allclose(loads.top, top, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(loads.inclination, np.interp(0.5 * (top + bottom), md, inclination), atol=1e-12)
+    np.testing.assert_allclose(loads.inclination_change,
+                               np.interp(top, md, inclination) - np.interp(bottom, md, inclination), atol=1e-12)
+    np.testing.assert_allclose(loads.azimuth_change, np.interp(top, md, azimuth) - np.interp(bottom, md, azimuth),
+                               atol=1e-12)
+    np.testing.assert_allclose(loads.axial_weight, loads.weight * np.cos(loads.inclination), rtol=1e-14)
+    assert np.any(loads.inclination_change != 0.0) and np.any(loads.inclination_change == 0.0)
+    assert loads.top[0] < md[0] and loads.bottom[-1] > md[-1]

@@ -10,7 +10,7 @@ still sliding in the direction of V,
 where y is each element's displacement relative to the hook (m), v its velocity (m/s), V_b
 the block velocity and q the pump flow rate (small-signal parts), M the element masses (kg),
 K the chain stiffness with the top spring on element 0 (N/m), C_top the top spring's
-damping and C_mud the mud damping d(-F)/dv of :meth:`HookLoadModel._fluid_forces` at V
+damping and C_mud the mud damping d(-F)/dv of :meth:`HookLoadModel.element_loads` at V
 (N s/m), and b_q the mud force per unit flow rate (N s/m^3).  Kinetic friction mu_k F_n is
 constant where the normal force does not depend on tension (a straight hole, eq. 6) and
 drops out; in a curved hole F_n depends on the tension (eq. 12) and its derivative enters
@@ -34,8 +34,8 @@ import numpy as np
 
 from fmu_base import ParameterError, check_parameter
 
-from . import drawworks, fluid
-from .friction import normal_force
+from . import drawworks
+from .kernel import normal_force
 from .model import HookLoadModel
 from .parameters import VARIABLES
 
@@ -234,7 +234,7 @@ def linearize(model: HookLoadModel | dict, block_velocity: float, pump_flow_rate
     if element_forces:
         D[output_names.index("tension_0"), 0] = c_top
 
-    top, _ = model.element_extent(state.displacement)
+    top = model.element_loads(state.displacement, np.zeros(n)).top
     states = tuple(f"relative_displacement_{i}" for i in range(n)) + tuple(f"velocity_{i}" for i in range(n))
     return LinearString(A, B, C, D, states, tuple(input_names), tuple(output_names), s.mass.copy(), stiffness,
                         k_top, top_damping, mud_damping, state, s.is_bha.copy(), top, s.length.copy(), dict(model.p))
@@ -264,34 +264,15 @@ class _ElementLoads:
 
 
 def _element_loads(model: HookLoadModel, displacement, block_velocity, pump_flow_rate) -> _ElementLoads:
-    """Gravity, mud and friction data of every element at ``displacement``, all sliding at V."""
-    s = model.string
-    top, bottom, inside, inclination, inclination_change, azimuth_change = model.element_geometry(displacement)
-    weight = model.buoyed_weight(inside)
-    _, mu_kinetic, overlap = model._friction_coefficients(top, bottom, inside)
-    _, restriction = model.restrictions.forces(top, bottom, s.is_bha, s.shoulder_element)
-    velocity = np.full(s.count, float(block_velocity))
-    drag, pressure, damping = model._fluid_forces(overlap, velocity, pump_flow_rate)
+    """Gravity, mud and friction data of every element at ``displacement``, all sliding at V
+    (the model's own element loads, kernel.c ``hl_element_loads``)."""
+    velocity = np.full(model.string.count, float(block_velocity))
+    loads = model.element_loads(displacement, velocity, 0.0, pump_flow_rate)
     return _ElementLoads(
-        axial_weight=-weight * np.cos(inclination), fluid=drag + pressure, damping=damping,
-        flow_gain=_flow_gain(model, overlap, block_velocity, pump_flow_rate), mu_kinetic=mu_kinetic,
-        restriction=restriction, weight=weight, inclination=inclination,
-        inclination_change=inclination_change, azimuth_change=azimuth_change)
-
-
-def _flow_gain(model: HookLoadModel, overlap, block_velocity, pump_flow_rate) -> np.ndarray:
-    """dF/dq (N s/m^3) of the mud force toward the exit: the gap velocity u = (q - A_hole V) /
-    A_gap (thesis eq. 33) grows by 1/A_gap per unit flow, and the drag (eq. 9) and the pressure
-    force A_string dp(u) with it."""
-    if not model.p["annulus_filled"]:
-        return np.zeros(model.string.count)
-    od = model.string.od[:, None]
-    diameter = model.annulus.diameter[None, :]
-    relative = (pump_flow_rate - block_velocity * model.hole_area[None, :]) / model.gap_area
-    drag_c = fluid.drag_coefficient(od, diameter, model.p["mud_viscosity"], overlap)
-    _, slope = fluid.pressure_drop(relative, overlap, diameter, od, model.p["mud_density"],
-                                   model.p["mud_viscosity"])
-    return ((drag_c + model.string_area[:, None] * slope) / model.gap_area).sum(axis=1)
+        axial_weight=-loads.weight * np.cos(loads.inclination), fluid=loads.drag + loads.pressure,
+        damping=loads.damping, flow_gain=loads.flow_gain, mu_kinetic=loads.mu_kinetic,
+        restriction=loads.restriction_kinetic, weight=loads.weight, inclination=loads.inclination,
+        inclination_change=loads.inclination_change, azimuth_change=loads.azimuth_change)
 
 
 def _normal_force_slope(weight, inclination, inclination_change, azimuth_change, tension):

@@ -76,7 +76,7 @@ def _package_files() -> list[Path]:
     for package in SHIPPED_PACKAGES:
         root = SOURCE_ROOT / package
         files += [path for path in root.rglob("*")
-                  if path.is_file() and "__pycache__" not in path.parts and path.suffix != ".pyc"]
+                  if path.is_file() and "__pycache__" not in path.parts and path.suffix not in (".pyc", ".so")]
     return sorted(files)
 
 
@@ -141,6 +141,20 @@ def compile_shim(work_dir: Path) -> Path | None:
     return library
 
 
+def _compile_kernel() -> None:
+    """Compile the physics kernel (hookload_physics/kernel.c) beside its source, so that the
+    FMUs ship it built."""
+    try:
+        from hookload_physics import kernel
+        library = kernel.library_path()
+    except (ImportError, RuntimeError, OSError) as error:
+        raise FmuBuildError(f"the physics kernel could not be built: {error}") from error
+    shipped = SOURCE_ROOT / "hookload_physics" / library.name
+    if not shipped.exists():
+        raise FmuBuildError(f"the physics kernel was built as {library}, not beside its source {shipped}; "
+                            f"make {shipped.parent} writable")
+
+
 def _run_pythonfmu(source: FmuSource, fmu: Path) -> None:
     """pythonfmu's build, without leaving the slave module or its folder in this process."""
     saved_path = list(sys.path)
@@ -198,6 +212,7 @@ def _build(sources: list[FmuSource], out_dir: Path) -> None:
     if not sources:
         return
     out_dir.mkdir(parents=True, exist_ok=True)
+    _compile_kernel()
     with tempfile.TemporaryDirectory(prefix="hookload_build_") as work:
         shim = compile_shim(Path(work))
         for source in sources:

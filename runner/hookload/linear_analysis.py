@@ -243,7 +243,7 @@ def _channel(linear: LinearString, input_name: str = _INPUT, output_name: str = 
 
 
 def numerical_damping(omega: float, theta: float, step: float) -> float:
-    """Damping ratio the theta scheme of :mod:`hookload_physics.string_dynamics` gives an
+    """Damping ratio the theta scheme of the model's time stepping (kernel.c) gives an
     undamped oscillator of angular frequency ``omega`` (rad/s) at step ``step`` (s): from the
     eigenvalues z of one step, lambda = ln(z) / h and zeta = -Re lambda / |lambda|;
     about (theta - 1/2) omega h for omega h << 1."""

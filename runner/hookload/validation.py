@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from hookload_physics import HookLoadModel, drawworks, friction  # noqa: E402
+from hookload_physics import HookLoadModel, drawworks  # noqa: E402
 
 from . import scenario as scenario_files  # noqa: E402
 from .atomic import write_text  # noqa: E402
@@ -266,12 +266,9 @@ def field_budget(scenario_path: Path) -> dict:
     block = data["components"]["block"]["parameters"]
     model = HookLoadModel(parameters)
     zero = np.zeros(model.string.count)
-    _, _, inside, inclination, inclination_change, azimuth_change = model.element_geometry(zero)
-    weight = model.buoyed_weight(inside)
-    inner, top = model.spring_forces(zero, 0.0)
-    tension = 0.5 * (np.concatenate([[top], inner]) + np.concatenate([inner, [0.0]]))
-    normal = float(np.sum(friction.normal_force(weight, inclination, inclination_change, azimuth_change, tension)))
-    axial = float(np.sum(weight * np.cos(inclination)))
+    loads = model.element_loads(zero, zero)
+    normal = float(np.sum(loads.normal))
+    axial = float(np.sum(loads.weight * np.cos(loads.inclination)))
     block_weight = parameters["block_mass"] * parameters.get("gravity", 9.81)
     masses = float(model.string.mass.sum()) + parameters["block_mass"]
     mu_s, mu_k = parameters["mu_static_pipe"], parameters["mu_kinetic_pipe"]

@@ -1,0 +1,668 @@
+/*
+ * The hook-load model's element forces and time stepping, compiled (see kernel.py).
+ *
+ * Positions are measured depths (MD, m) from the annulus exit, growing down-hole; element
+ * displacements x (m) and velocities v (m/s) are positive toward the exit (the direction the
+ * string is pulled); element 0 is the top, n - 1 the bit.  Every array is in SI units.
+ *
+ * No state is kept here between calls: the caller owns the configuration and the state.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+#define RESTRICTION_ALL 0
+#define RESTRICTION_PIPE 1
+#define RESTRICTION_BHA 2
+#define RESTRICTION_SHOULDER 3
+
+typedef struct {
+    /* the string: n elements, top to bottom, at their initial position */
+    int32_t n;
+    const double *mass;           /* kg */
+    const double *length;         /* m */
+    const double *top0;           /* m MD */
+    const double *od;             /* m */
+    const double *string_area;    /* m^2, pi/4 OD^2 */
+    const double *spring;         /* N/m, the n - 1 springs between neighbours */
+    const double *spring_offset;  /* m, their stretch at zero displacement */
+    const double *mu_static_in;   /* in-hole coefficients of each element (pipe or BHA) */
+    const double *mu_kinetic_in;
+    const uint8_t *is_bha;
+    int32_t shoulder;             /* index of the top BHA element */
+    double mu_static_outside, mu_kinetic_outside;
+    double gravity;               /* m/s^2 */
+    double mud_ratio;             /* rho_mud / rho_steel, 0 with an empty annulus */
+    double hole_length;           /* m */
+    /* the survey: inclination and azimuth (rad) at MD stations (m) */
+    int32_t survey_count;
+    const double *survey_md, *survey_inclination, *survey_azimuth;
+    /* the annulus as segments [top, bottom] (m MD) of one diameter (m) and friction scale */
+    int32_t segment_count;
+    const double *segment_top, *segment_bottom, *segment_diameter, *segment_scale;
+    const double *hole_area;      /* m^2 per segment, pi/4 D^2 */
+    const double *gap_area;       /* m^2, element x segment (row-major) */
+    double *prepared;             /* hl_prepared_size() doubles derived from the above by hl_prepare */
+    /* restrictions: zone [md, md + length] (m), forces (N), part caught */
+    int32_t restriction_count;
+    const double *restriction_md, *restriction_length, *restriction_static, *restriction_kinetic;
+    const int32_t *restriction_part;
+    /* mud */
+    int32_t annulus_filled;
+    double mud_density, mud_viscosity;   /* kg/m^3, Pa s */
+    /* the hook connection */
+    int32_t top_spring_enabled;
+    double top_spring, top_damping, top_offset;   /* N/m, N s/m, m */
+    /* the scheme */
+    double theta;
+} Config;
+
+/* Per-element loads at one state, all n long (see element_loads). */
+typedef struct {
+    double *top, *bottom, *inside, *inclination, *inclination_change, *azimuth_change;
+    double *weight, *axial_weight, *tension, *normal, *mu_static, *mu_kinetic, *restriction_static;
+    double *restriction_kinetic, *drag, *pressure, *damping, *flow_gain;
+} Loads;
+
+#define LOAD_ARRAYS 18
+
+/* -- the well ------------------------------------------------------------------------------- */
+
+#define MIN(a, b) ((a) < (b) ? (a) : (b))
+#define MAX(a, b) ((a) > (b) ? (a) : (b))
+
+/* Quantities derived once from the configuration (hl_prepare), per element and segment:
+ * 1 / A_gap (1/m^2), the drag coefficient per wetted length pi d_s mu / (d_h - d_s) (thesis
+ * eq. 9, N s/m^2), rho D_h / mu (Re per unit speed, s/m), the laminar drop per length and
+ * velocity f Re mu / (2 D_h^2) (Pa s/m^2), the Reynolds number above which Blasius' law gives
+ * the larger friction factor, (f Re / 0.316)^(4/3), and 0.316 rho / (2 D_h) (kg/m^4); per
+ * element 1 / L (1/m); per survey interval the slopes of inclination and azimuth (rad/m) and,
+ * for the stretches of constant inclination (before the first station, between stations of
+ * equal inclination, after the last), its sine and cosine. */
+enum { INVERSE_GAP, DRAG_PER_LENGTH, REYNOLDS_PER_SPEED, LAMINAR_SLOPE_PER_LENGTH, TRANSITION_REYNOLDS,
+       TURBULENT_FACTOR, PER_SEGMENT };
+
+size_t hl_prepared_size(int n, int segment_count, int survey_count)
+{
+    return (size_t)n * segment_count * PER_SEGMENT + (size_t)n + 4 * ((size_t)survey_count + 1);
+}
+
+static const double *segment_data(const Config *c, int i, int s)
+{
+    return c->prepared + ((size_t)i * c->segment_count + s) * PER_SEGMENT;
+}
+
+static const double *inverse_length(const Config *c)
+{
+    return c->prepared + (size_t)c->n * c->segment_count * PER_SEGMENT;
+}
+
+static const double *survey_slopes(const Config *c)
+{
+    return inverse_length(c) + c->n;
+}
+
+/* The survey stretch that holds `md` (m), searched from stretch `guess`: k in 0..count, stretch
+ * k running from station k - 1 to station k (stretch 0 before the first station, `count`
+ * after the last). */
+static int survey_stretch(const Config *c, double md, int guess)
+{
+    const double *stations = c->survey_md;
+    int k = guess;
+    while (k > 0 && md < stations[k - 1]) k--;
+    while (k < c->survey_count && md >= stations[k]) k++;
+    return k;
+}
+
+/* Inclination and azimuth (rad) at `md` (m) in stretch k: linear between survey stations, held
+ * constant beyond the first and last (as numpy.interp). */
+static void survey_at(const Config *c, double md, int k, double *inclination, double *azimuth)
+{
+    if (k == 0 || k == c->survey_count) {
+        int station = k == 0 ? 0 : c->survey_count - 1;
+        *inclination = c->survey_inclination[station];
+        *azimuth = c->survey_azimuth[station];
+        return;
+    }
+    const double *slopes = survey_slopes(c) + 4 * k;
+    double along = md - c->survey_md[k - 1];
+    *inclination = c->survey_inclination[k - 1] + along * slopes[0];
+    *azimuth = c->survey_azimuth[k - 1] + along * slopes[1];
+}
+
+/* Length (m) of element [top, bottom] inside the zone [zone_top, zone_bottom]. */
+static double overlap(double top, double bottom, double zone_top, double zone_bottom)
+{
+    double length = MIN(bottom, zone_bottom) - MAX(top, zone_top);
+    return length > 0.0 ? length : 0.0;
+}
+
+/* -- force laws ----------------------------------------------------------------------------- */
+
+/* Soft-string normal force, N (thesis eq. 12, after Bible, Hedayati & Choo 1991):
+ * F_n = sqrt((F_w dphi sin theta)^2 + (w sin theta + F_w dtheta)^2), with buoyed weight w (N),
+ * inclination theta (rad) at the element's centre, inclination and azimuth change dtheta,
+ * dphi (rad, upper minus lower end) and tension F_w (N).  Straight hole: eq. 6, w sin theta. */
+static double normal_force(double weight, double sin_inclination, double inclination_change, double azimuth_change,
+                           double tension)
+{
+    double lateral = tension * azimuth_change * sin_inclination;
+    double vertical = weight * sin_inclination + tension * inclination_change;
+    return lateral == 0.0 ? fabs(vertical) : hypot(lateral, vertical);
+}
+
+double hl_normal_force(double weight, double inclination, double inclination_change, double azimuth_change,
+                       double tension)
+{
+    return normal_force(weight, sin(inclination), inclination_change, azimuth_change, tension);
+}
+
+/* f Re for laminar flow in a concentric annulus of radius ratio k = d_s / d_h (Bird, Stewart &
+ * Lightfoot, Transport Phenomena, eq. 2.4-17, Darcy friction factor on the hydraulic diameter
+ * d_h - d_s): 64 (1-k)^2 / (1 + k^2 - (1-k^2)/ln(1/k)); 64 for a pipe, 96 for a narrow slot. */
+double hl_laminar_annulus_friction_number(double radius_ratio)
+{
+    double ratio = fmin(fmax(radius_ratio, 1e-9), 1.0 - 1e-6);
+    double gap = 1.0 - ratio;
+    double log_ratio = -log1p(-gap);
+    return 64.0 * gap * gap / (2.0 - 2.0 * gap + gap * gap - gap * (2.0 - gap) / log_ratio);
+}
+
+/* Frictional pressure drop (Pa) of mud at mean velocity u (m/s) relative to the string through
+ * the annular gap over `length` (m) (Darcy-Weisbach, White, Fluid Mechanics, ch. 6):
+ * dp = f (L / D_h) rho u |u| / 2, D_h = d_h - d_s, f the larger of the laminar annulus law and
+ * Blasius' 0.316 Re^-0.25.  Positive when the mud moves toward the exit faster than the string.
+ * *slope = d(dp)/du (Pa s/m): n dp / u with n = 1 (laminar) or 1.75 (turbulent), and the
+ * laminar limit f Re mu L / (2 D_h^2) at u = 0. */
+/* The drop of hl_pressure_drop with the segment's derived quantities `data` (see hl_prepare):
+ * laminar, dp = f Re mu L u / (2 D_h^2); turbulent, dp = 0.316 Re^-0.25 (L / D_h) rho u |u| / 2. */
+static double pressure_drop(double relative_velocity, double length, const double *data, double *slope)
+{
+    double speed = fabs(relative_velocity);
+    double reynolds = data[REYNOLDS_PER_SPEED] * speed;
+    if (reynolds <= data[TRANSITION_REYNOLDS]) {
+        *slope = data[LAMINAR_SLOPE_PER_LENGTH] * length;
+        return *slope * relative_velocity;
+    }
+    double friction_per_length = data[TURBULENT_FACTOR] * length / sqrt(sqrt(reynolds));
+    *slope = 1.75 * friction_per_length * speed;
+    return friction_per_length * relative_velocity * speed;
+}
+
+static void prepare_segment(double string_od, double hole_diameter, double gap_area, double mud_density,
+                            double mud_viscosity, double *data)
+{
+    double hydraulic_diameter = hole_diameter - string_od;
+    double friction_number = hl_laminar_annulus_friction_number(string_od / hole_diameter);
+    data[INVERSE_GAP] = 1.0 / gap_area;
+    data[DRAG_PER_LENGTH] = M_PI * string_od * mud_viscosity / hydraulic_diameter;
+    data[REYNOLDS_PER_SPEED] = mud_density * hydraulic_diameter / mud_viscosity;
+    data[LAMINAR_SLOPE_PER_LENGTH] = friction_number * mud_viscosity / (2.0 * hydraulic_diameter * hydraulic_diameter);
+    data[TRANSITION_REYNOLDS] = pow(friction_number / 0.316, 4.0 / 3.0);
+    data[TURBULENT_FACTOR] = 0.316 * mud_density / (2.0 * hydraulic_diameter);
+}
+
+/* Frictional pressure drop (Pa) of mud at mean velocity u (m/s) relative to the string through
+ * the annular gap over `length` (m) (Darcy-Weisbach, White, Fluid Mechanics, ch. 6):
+ * dp = f (L / D_h) rho u |u| / 2, D_h = d_h - d_s, f the larger of the laminar annulus law
+ * f = f Re / Re and Blasius' 0.316 Re^-0.25, Re = rho |u| D_h / mu (the two cross near
+ * Re = 2000).  Positive when the mud moves toward the exit faster than the string.
+ * *slope = d(dp)/du (Pa s/m): f Re mu L / (2 D_h^2) laminar (also at u = 0), 1.75 dp / u
+ * turbulent. */
+double hl_pressure_drop(double relative_velocity, double length, double hole_diameter, double string_od,
+                        double mud_density, double mud_viscosity, double *slope)
+{
+    double data[PER_SEGMENT];
+    prepare_segment(string_od, hole_diameter, 1.0, mud_density, mud_viscosity, data);
+    return pressure_drop(relative_velocity, length, data, slope);
+}
+
+/* Fill the configuration's derived quantities (see PER_SEGMENT). */
+void hl_prepare(Config *c)
+{
+    for (int i = 0; i < c->n; i++)
+        for (int s = 0; s < c->segment_count; s++)
+            prepare_segment(c->od[i], c->segment_diameter[s], c->gap_area[i * c->segment_count + s],
+                            c->mud_density, c->mud_viscosity, c->prepared + ((size_t)i * c->segment_count + s) * PER_SEGMENT);
+    double *inverse = c->prepared + (size_t)c->n * c->segment_count * PER_SEGMENT;
+    for (int i = 0; i < c->n; i++)
+        inverse[i] = 1.0 / c->length[i];
+    double *stretch = inverse + c->n;
+    for (int k = 0; k <= c->survey_count; k++, stretch += 4) {
+        int inner = k > 0 && k < c->survey_count;
+        double span = inner ? c->survey_md[k] - c->survey_md[k - 1] : 1.0;
+        int lower = k == 0 ? 0 : k - 1, upper = k == c->survey_count ? k - 1 : k;
+        stretch[0] = inner ? (c->survey_inclination[k] - c->survey_inclination[k - 1]) / span : 0.0;
+        stretch[1] = inner ? (c->survey_azimuth[k] - c->survey_azimuth[k - 1]) / span : 0.0;
+        stretch[2] = sin(c->survey_inclination[lower]);
+        stretch[3] = cos(c->survey_inclination[lower]);
+        if (c->survey_inclination[upper] != c->survey_inclination[lower]) stretch[2] = stretch[3] = NAN;
+    }
+}
+
+/* Tension in the n - 1 inner springs and in the hook connection, N (thesis eqs. 29, 32), with
+ * the hook at `hook_position` (m) and the top element displaced by `top_displacement` (m).
+ * The top spring cannot be compressed: it goes slack. */
+double hl_top_spring_force(const Config *c, double top_displacement, double hook_position)
+{
+    double top = c->top_spring * (c->top_offset + hook_position - top_displacement);
+    return c->top_spring_enabled && top < 0.0 ? 0.0 : top;
+}
+
+double hl_spring_forces(const Config *c, const double *x, double hook_position, double *inner)
+{
+    for (int j = 0; j + 1 < c->n; j++)
+        inner[j] = c->spring[j] * (c->spring_offset[j] + x[j] - x[j + 1]);
+    return hl_top_spring_force(c, x[0], hook_position);
+}
+
+/* Every element's loads at displacement x, velocity v and hook position (m):
+ * - geometry: top and bottom MD, the fraction inside the hole, inclination at the centre and
+ *   its change across the element (survey interpolated linearly);
+ * - buoyed weight w = m g (1 - f rho_mud / rho_steel) of the immersed fraction f (thesis eqs.
+ *   2, 3) and its component along the hole w cos(theta), N;
+ * - mean tension through the element and its normal force (eq. 12), N;
+ * - friction coefficients: in-hole values scaled by the sections the element lies in, plus
+ *   the fluctuation `noise`, weighted with the outside values by the fraction in the hole
+ *   (thesis eqs. 4, 10, Appendix A);
+ * - restriction forces (static, kinetic), N: a zone adds a Coulomb resistance to what passes
+ *   it, shared by overlap length, or in full to the BHA's top shoulder while it is inside;
+ * - mud forces toward the exit at v (viscous drag, thesis eq. 9, with the relative velocity of
+ *   eq. 34 and the mud velocity of eq. 33 with the displaced volume; and the pressure force
+ *   A_string dp of the flow through the element's gap, thesis 7.2), N; their damping
+ *   d(-F)/dv, N s/m, and their gain dF/dq per unit pump flow rate, N s/m^3. */
+void hl_element_loads(const Config *c, const double *x, const double *v, double hook_position,
+                      double pump_flow_rate, const double *noise, Loads *out)
+{
+    int n = c->n;
+    double top_force = hl_spring_forces(c, x, hook_position, out->tension);
+    /* out->tension holds the inner springs: turn them into the mean tension in place, bottom up */
+    double below = 0.0;
+    for (int i = n - 1; i >= 0; i--) {
+        double above = i == 0 ? top_force : out->tension[i - 1];
+        out->tension[i] = 0.5 * (above + below);
+        below = above;
+    }
+    double sin_constant = sin(c->survey_inclination[0]), cos_constant = cos(c->survey_inclination[0]);
+    const double *inverse = inverse_length(c);
+    int top_stretch = 0;
+    for (int i = 0; i < n; i++) {
+        double top = c->top0[i] - x[i];
+        double bottom = top + c->length[i];
+        out->top[i] = top;
+        out->bottom[i] = bottom;
+        double inside = MIN(bottom, c->hole_length) - MAX(top, 0.0);
+        inside = (inside > 0.0 ? inside : 0.0) * inverse[i];
+        out->inside[i] = inside;
+        double sin_inclination = sin_constant, cos_inclination = cos_constant;
+        if (c->survey_count == 1) {
+            out->inclination[i] = c->survey_inclination[0];
+            out->inclination_change[i] = 0.0;
+            out->azimuth_change[i] = 0.0;
+        } else {
+            double centre_md = 0.5 * (top + bottom);
+            double centre, top_inclination, bottom_inclination, top_azimuth, bottom_azimuth, unused;
+            top_stretch = survey_stretch(c, top, top_stretch);
+            int centre_stretch = survey_stretch(c, centre_md, top_stretch);
+            int bottom_stretch = survey_stretch(c, bottom, centre_stretch);
+            survey_at(c, centre_md, centre_stretch, &centre, &unused);
+            survey_at(c, top, top_stretch, &top_inclination, &top_azimuth);
+            survey_at(c, bottom, bottom_stretch, &bottom_inclination, &bottom_azimuth);
+            out->inclination[i] = centre;
+            out->inclination_change[i] = top_inclination - bottom_inclination;
+            out->azimuth_change[i] = top_azimuth - bottom_azimuth;
+            const double *stretch = survey_slopes(c) + 4 * centre_stretch;
+            if (top_stretch == bottom_stretch && !isnan(stretch[2])) {
+                sin_inclination = stretch[2];
+                cos_inclination = stretch[3];
+            } else {
+                sin_inclination = sin(centre);
+                cos_inclination = cos(centre);
+            }
+        }
+        out->weight[i] = c->mass[i] * c->gravity * (1.0 - inside * c->mud_ratio);
+        out->axial_weight[i] = out->weight[i] * cos_inclination;
+        out->normal[i] = normal_force(out->weight[i], sin_inclination, out->inclination_change[i],
+                                      out->azimuth_change[i], out->tension[i]);
+
+        double in_length = 0.0, scaled = 0.0, drag = 0.0, pressure = 0.0, damping = 0.0, gain = 0.0;
+        for (int s = 0; s < c->segment_count; s++) {
+            double length = overlap(top, bottom, c->segment_top[s], c->segment_bottom[s]);
+            if (length == 0.0) continue;
+            in_length += length;
+            scaled += length * c->segment_scale[s];
+            if (!c->annulus_filled) continue;
+            const double *data = segment_data(c, i, s);
+            double relative = (pump_flow_rate - v[i] * c->hole_area[s]) * data[INVERSE_GAP];
+            double drag_coefficient = data[DRAG_PER_LENGTH] * length;
+            double slope;
+            double drop = pressure_drop(relative, length, data, &slope);
+            double stiffness = (drag_coefficient + c->string_area[i] * slope) * data[INVERSE_GAP];
+            drag += drag_coefficient * relative;
+            pressure += c->string_area[i] * drop;
+            damping += stiffness * c->hole_area[s];
+            gain += stiffness;
+        }
+        double scale = in_length > 0.0 ? scaled / in_length : 1.0;
+        out->mu_static[i] = inside * MAX(c->mu_static_in[i] * scale + noise[i], 0.0)
+                            + (1.0 - inside) * c->mu_static_outside;
+        out->mu_kinetic[i] = inside * MAX(c->mu_kinetic_in[i] * scale + noise[i], 0.0)
+                             + (1.0 - inside) * c->mu_kinetic_outside;
+        out->drag[i] = drag;
+        out->pressure[i] = pressure;
+        out->damping[i] = damping;
+        out->flow_gain[i] = gain;
+        out->restriction_static[i] = 0.0;
+        out->restriction_kinetic[i] = 0.0;
+    }
+    for (int r = 0; r < c->restriction_count; r++) {
+        double md = c->restriction_md[r], length = c->restriction_length[r];
+        if (c->restriction_part[r] == RESTRICTION_SHOULDER) {
+            double shoulder = out->top[c->shoulder];
+            if (md <= shoulder && shoulder <= md + length) {
+                out->restriction_static[c->shoulder] += c->restriction_static[r];
+                out->restriction_kinetic[c->shoulder] += c->restriction_kinetic[r];
+            }
+            continue;
+        }
+        for (int i = 0; i < n; i++) {
+            int part = c->restriction_part[r];
+            if ((part == RESTRICTION_PIPE && c->is_bha[i]) || (part == RESTRICTION_BHA && !c->is_bha[i])) continue;
+            double share = overlap(out->top[i], out->bottom[i], md, md + length) / length;
+            out->restriction_static[i] += c->restriction_static[r] * share;
+            out->restriction_kinetic[i] += c->restriction_kinetic[r] * share;
+        }
+    }
+}
+
+/* -- linear algebra ------------------------------------------------------------------------- */
+
+/* Solve T x = rhs for T with sub-diagonal `lower` (n-1), `diagonal` (n), super-diagonal
+ * `upper` (n-1): the Thomas algorithm (Golub & Van Loan, Matrix Computations, 4.3.6), stable
+ * without pivoting for the diagonally dominant matrices here.  `work` holds n doubles. */
+void hl_solve_tridiagonal(int n, const double *lower, const double *diagonal, const double *upper,
+                          const double *rhs, double *x, double *work)
+{
+    double *c = work;
+    double pivot = diagonal[0];
+    c[0] = n > 1 ? upper[0] / pivot : 0.0;
+    x[0] = rhs[0] / pivot;
+    for (int i = 1; i < n; i++) {
+        pivot = diagonal[i] - lower[i - 1] * c[i - 1];
+        c[i] = i < n - 1 ? upper[i] / pivot : 0.0;
+        x[i] = (rhs[i] - lower[i - 1] * x[i - 1]) / pivot;
+    }
+    for (int i = n - 2; i >= 0; i--)
+        x[i] -= c[i] * x[i + 1];
+}
+
+/* A v for the symmetric tridiagonal A (diagonal, off-diagonal). */
+static void multiply(int n, const double *off, const double *diagonal, const double *v, double *product)
+{
+    for (int i = 0; i < n; i++) {
+        double sum = diagonal[i] * v[i];
+        if (i > 0) sum += off[i - 1] * v[i - 1];
+        if (i < n - 1) sum += off[i] * v[i + 1];
+        product[i] = sum;
+    }
+}
+
+static double sign(double value)
+{
+    return (value > 0.0) - (value < 0.0);
+}
+
+/* 64-bit FNV-1a over the active set (stuck flags and sliding directions). */
+static uint64_t active_set_key(int n, const uint8_t *stuck, const double *direction)
+{
+    uint64_t hash = 1469598103934665603ULL;
+    for (int i = 0; i < n; i++) {
+        hash = (hash ^ (uint64_t)(stuck[i] ? 3 : (int)(direction[i] + 1.0))) * 1099511628211ULL;
+    }
+    return hash;
+}
+
+/* Coordinate descent on 1/2 v'Av - rhs'v + sum b|v| (converges for symmetric positive definite
+ * A; projected Gauss-Seidel). */
+static void projected_gauss_seidel(int n, const double *off, const double *diagonal, const double *rhs,
+                                   const double *bound, double *v)
+{
+    double scale = 1e-300;
+    double largest_rhs = 0.0, largest_bound = 0.0;
+    for (int i = 0; i < n; i++) {
+        largest_rhs = fmax(largest_rhs, fabs(rhs[i]));
+        largest_bound = fmax(largest_bound, bound[i]);
+    }
+    scale += largest_rhs + largest_bound;
+    for (int sweep = 0; sweep < 10000; sweep++) {
+        double largest_change = 0.0;
+        for (int i = 0; i < n; i++) {
+            double neighbours = (i > 0 ? off[i - 1] * v[i - 1] : 0.0) + (i < n - 1 ? off[i] * v[i + 1] : 0.0);
+            double residual = rhs[i] - neighbours;
+            double updated = sign(residual) * fmax(fabs(residual) - bound[i], 0.0) / diagonal[i];
+            largest_change = fmax(largest_change, fabs(updated - v[i]) * diagonal[i]);
+            v[i] = updated;
+        }
+        if (largest_change <= 1e-14 * scale) break;
+    }
+}
+
+/* Doubles of work memory hl_solve_friction_step needs for n elements. */
+size_t hl_friction_work_size(int n)
+{
+    return 7 * (size_t)n + (8 * (size_t)n + 40) + 1;
+}
+
+/* Find v with A v = rhs + p, |p_i| <= b_i and p_i = -b_i sign(v_i) where v_i != 0 (the friction
+ * problem of one step, convex: a tridiagonal M-matrix plus an l1 term).  A is symmetric
+ * tridiagonal (`diagonal`, `off`), b = `bound` the friction impulse bound (N s), `at_rest`
+ * the elements at rest at the start and `velocity` their velocities then (the sliding
+ * directions guessed first).  Primal-dual active set strategy (Hintermueller, Ito & Kunisch
+ * 2002, SIAM J. Optim. 13), one O(n) tridiagonal solve per iteration; should the active set
+ * cycle, it goes on changing one element at a time, the lowest-numbered violation first
+ * (Murty's least-index rule; Murty 1974, Math. Programming 6), with projected Gauss-Seidel as
+ * the last safeguard.  Writes v and the friction impulse p; returns the iterations used
+ * (negative when the safeguard ran). */
+int hl_solve_friction_step(int n, const double *off, const double *diagonal, const double *rhs,
+                           const double *bound, const uint8_t *at_rest, const double *velocity,
+                           double *v, double *impulse, double *work)
+{
+    double *direction = work, *diag = work + n, *b = work + 2 * n, *upper = work + 3 * n, *lower = work + 4 * n;
+    double *scratch = work + 5 * n;
+    uint8_t *stuck = (uint8_t *)(work + 6 * n);
+    uint64_t *seen = (uint64_t *)(work + 7 * n);
+    int limit = 8 * n + 40, seen_count = 0, one_at_a_time = 0;
+    for (int i = 0; i < n; i++) {
+        stuck[i] = at_rest[i];
+        direction[i] = sign(velocity[i]);
+    }
+    for (int iteration = 0; iteration < limit; iteration++) {
+        uint64_t key = active_set_key(n, stuck, direction);
+        for (int k = 0; k < seen_count && !one_at_a_time; k++)
+            if (seen[k] == key) one_at_a_time = 1;
+        seen[seen_count++] = key;
+        for (int i = 0; i < n; i++) {
+            diag[i] = stuck[i] ? 1.0 : diagonal[i];
+            b[i] = stuck[i] ? 0.0 : rhs[i] - bound[i] * direction[i];
+        }
+        for (int j = 0; j + 1 < n; j++) {
+            upper[j] = stuck[j] ? 0.0 : off[j];
+            lower[j] = stuck[j + 1] ? 0.0 : off[j];
+        }
+        hl_solve_tridiagonal(n, lower, diag, upper, b, v, scratch);
+        multiply(n, off, diagonal, v, impulse);
+        int violations = 0, first = -1;
+        for (int i = 0; i < n; i++) {
+            impulse[i] -= rhs[i];
+            int release = stuck[i] && fabs(impulse[i]) > bound[i] * (1.0 + 1e-12) + 1e-300;
+            int reverse = !stuck[i] && v[i] * direction[i] <= 0.0;
+            scratch[i] = release ? 1.0 : (reverse ? -1.0 : 0.0);
+            if ((release || reverse) && first < 0) first = i;
+            violations += release || reverse;
+        }
+        if (!violations) {
+            for (int i = 0; i < n; i++)
+                if (!stuck[i]) impulse[i] = -bound[i] * direction[i];
+            return iteration + 1;
+        }
+        for (int i = 0; i < n; i++) {
+            if (one_at_a_time && i != first) continue;
+            if (scratch[i] > 0.0) {
+                direction[i] = -sign(impulse[i]);
+                stuck[i] = 0;
+            } else if (scratch[i] < 0.0) {
+                stuck[i] = 1;
+            }
+        }
+    }
+    for (int i = 0; i < n; i++)
+        if (stuck[i]) v[i] = 0.0;
+    projected_gauss_seidel(n, off, diagonal, rhs, bound, v);
+    multiply(n, off, diagonal, v, impulse);
+    for (int i = 0; i < n; i++)
+        impulse[i] -= rhs[i];
+    return -limit;
+}
+
+/* -- time stepping -------------------------------------------------------------------------- */
+
+/* Totals over the string at the end of a step, positive down-hole (adding to hook load), N. */
+typedef struct {
+    double friction, drag, pressure, weight;
+    int safeguarded;   /* 1 when the friction problem needed projected Gauss-Seidel */
+} Totals;
+
+/* One step of h (s) with the block at `block_velocity` (m/s): Moreau-Jean time stepping for
+ * non-smooth mechanics (Jean 1999, Comput. Methods Appl. Mech. Engrg. 177),
+ *     M (v+ - v) = h [F_spring(x_theta) + F_ext + F_fluid(v+)] + h phi,
+ *     x+ = x + h [(1 - theta) v + theta v+],   x_theta = (1 - theta) x + theta x+,
+ * springs implicit at x_theta, mud forces linearised about v and taken at v+, friction phi in
+ * the Coulomb set (|phi_i| <= c_i, phi_i = -c_i sign(v+_i) when v+_i != 0, mu_s at rest and
+ * mu_k sliding, thesis eqs. 4, 10).  Unconditionally stable for the linear chain when
+ * theta >= 1/2.  The tension-only top spring is taken taut or slack as its stretch at x_theta
+ * turns out, deciding again at most four times. */
+static void substep(const Config *c, double *x, double *v, uint8_t *at_rest, const double *noise,
+                    double *hook_position, double h, double block_velocity, double pump_flow_rate,
+                    Loads *loads, double *work, int last, Totals *totals)
+{
+    int n = c->n;
+    double theta = c->theta;
+    double *inner = work, *external = work + n, *off = work + 2 * n, *diagonal = work + 3 * n;
+    double *rhs = work + 4 * n, *v_new = work + 5 * n, *impulse = work + 6 * n, *bound = work + 7 * n;
+    double *kv = work + 8 * n, *solver = work + 9 * n;
+    double hook_theta = *hook_position + theta * h * block_velocity;
+    hl_element_loads(c, x, v, hook_theta, pump_flow_rate, noise, loads);
+    hl_spring_forces(c, x, hook_theta, inner);
+    double cc = h * h * theta * theta;
+    for (int i = 0; i < n; i++) {
+        bound[i] = h * (at_rest[i] ? loads->mu_static[i] * loads->normal[i] + loads->restriction_static[i]
+                                   : loads->mu_kinetic[i] * loads->normal[i] + loads->restriction_kinetic[i]);
+        double spring_net = (i > 0 ? inner[i - 1] : 0.0) - (i < n - 1 ? inner[i] : 0.0);
+        external[i] = spring_net - loads->axial_weight[i] + loads->drag[i] + loads->pressure[i]
+                      + loads->damping[i] * v[i];
+        if (i < n - 1) off[i] = -cc * c->spring[i];
+    }
+    double top_linear = c->top_spring * (c->top_offset + hook_theta - x[0]);
+    int taut = !c->top_spring_enabled || top_linear > 0.0;
+    for (int attempt = 0; attempt < 4; attempt++) {
+        double k_top = taut ? c->top_spring : 0.0;
+        for (int i = 0; i < n; i++) {
+            double springs = (i < n - 1 ? c->spring[i] : 0.0) + (i > 0 ? c->spring[i - 1] : 0.0);
+            double stretch_rate_below = i < n - 1 ? c->spring[i] * (v[i] - v[i + 1]) : 0.0;
+            double stretch_rate_above = i > 0 ? c->spring[i - 1] * (v[i - 1] - v[i]) : 0.0;
+            kv[i] = (i == 0 ? k_top * v[0] : 0.0) + stretch_rate_below - stretch_rate_above;
+            diagonal[i] = c->mass[i] + cc * springs + h * loads->damping[i];
+            double load = external[i];
+            if (i == 0) {
+                diagonal[0] += cc * k_top + (taut ? h * c->top_damping : 0.0);
+                load += taut ? top_linear + c->top_damping * block_velocity : 0.0;
+            }
+            rhs[i] = c->mass[i] * v[i] + h * load - h * h * theta * (1.0 - theta) * kv[i];
+        }
+        if (hl_solve_friction_step(n, off, diagonal, rhs, bound, at_rest, v, v_new, impulse, solver) < 0)
+            totals->safeguarded = 1;
+        double stretch_theta = c->top_offset + hook_theta
+                               - (x[0] + theta * h * ((1.0 - theta) * v[0] + theta * v_new[0]));
+        int now_taut = !c->top_spring_enabled || stretch_theta > 0.0;
+        if (now_taut == taut) break;
+        taut = now_taut;
+    }
+    double friction = 0.0, weight = 0.0;
+    for (int i = 0; i < n; i++) {
+        x[i] += h * ((1.0 - theta) * v[i] + theta * v_new[i]);
+        v[i] = v_new[i];
+        at_rest[i] = v_new[i] == 0.0;
+        friction += impulse[i];
+        weight += loads->axial_weight[i];
+    }
+    *hook_position += h * block_velocity;
+    totals->friction = -friction / h;
+    totals->weight = weight;
+    if (!last) return;
+    /* the last step's mud forces at the new velocities, at the step's positions */
+    double drag = 0.0, pressure = 0.0;
+    if (c->annulus_filled) {
+        for (int i = 0; i < n; i++) {
+            for (int s = 0; s < c->segment_count; s++) {
+                double length = overlap(loads->top[i], loads->bottom[i], c->segment_top[s], c->segment_bottom[s]);
+                if (length == 0.0) continue;
+                const double *data = segment_data(c, i, s);
+                double relative = (pump_flow_rate - v[i] * c->hole_area[s]) * data[INVERSE_GAP];
+                double slope;
+                drag += data[DRAG_PER_LENGTH] * length * relative;
+                pressure += c->string_area[i] * pressure_drop(relative, length, data, &slope);
+            }
+        }
+    }
+    totals->drag = -drag;
+    totals->pressure = -pressure;
+}
+
+/* Doubles of work memory hl_advance needs for n elements. */
+size_t hl_advance_work_size(int n)
+{
+    return (LOAD_ARRAYS + 9) * (size_t)n + hl_friction_work_size(n);
+}
+
+/* Up to `steps` steps of h (s).  clock[0] is the hook position (m), clock[1] the time (s); a
+ * step is not begun at or after `noise_due` - 1e-12 s, when the caller draws a new friction
+ * fluctuation.  totals[0..3] receive the last step's force totals (friction, drag, pressure,
+ * weight; N), totals[4] the number of steps whose friction problem needed the safeguard.
+ * `memory` holds hl_advance_work_size(n) doubles.  Returns the steps done. */
+int hl_advance(const Config *c, double *x, double *v, uint8_t *at_rest, const double *noise, double *clock,
+               int steps, double h, double block_velocity, double pump_flow_rate, double noise_due, double *totals,
+               double *memory)
+{
+    int n = c->n;
+    Loads loads;
+    double **arrays[LOAD_ARRAYS] = {
+        &loads.top, &loads.bottom, &loads.inside, &loads.inclination, &loads.inclination_change,
+        &loads.azimuth_change, &loads.weight, &loads.axial_weight, &loads.tension, &loads.normal,
+        &loads.mu_static, &loads.mu_kinetic, &loads.restriction_static, &loads.restriction_kinetic,
+        &loads.drag, &loads.pressure, &loads.damping, &loads.flow_gain};
+    for (int k = 0; k < LOAD_ARRAYS; k++)
+        *arrays[k] = memory + (size_t)k * n;
+    double *work = memory + (size_t)LOAD_ARRAYS * n;
+    int done = 0, safeguarded = 0;
+    Totals last = {0.0, 0.0, 0.0, 0.0, 0};
+    while (done < steps && clock[1] < noise_due - 1e-12) {
+        last.safeguarded = 0;
+        int final = done + 1 == steps || clock[1] + h >= noise_due - 1e-12;
+        substep(c, x, v, at_rest, noise, &clock[0], h, block_velocity, pump_flow_rate, &loads, work, final, &last);
+        safeguarded += last.safeguarded;
+        clock[1] += h;
+        done++;
+    }
+    if (done > 0) {
+        totals[0] = last.friction;
+        totals[1] = last.drag;
+        totals[2] = last.pressure;
+        totals[3] = last.weight;
+    }
+    totals[4] = safeguarded;
+    return done;
+}

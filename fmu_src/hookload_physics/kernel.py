@@ -1,0 +1,324 @@
+"""The compiled part of the model: element forces and time stepping (``kernel.c``).
+
+The C source is compiled with the system's C compiler (``cc``, or ``$CC``) the first time it is
+needed, into ``_kernel_<digest>.so`` next to it (or, where that folder is read-only, into a
+cache folder); an FMU ships the library already built.  Everything is passed by pointer: the
+configuration once per model as a :class:`Config`, the state arrays on every call, so that a
+host that saves and restores the model's state keeps working.
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+SOURCE = Path(__file__).with_name("kernel.c")
+FLAGS = ("-O2", "-std=c11", "-shared", "-fPIC", "-Wall", "-Wextra")
+RESTRICTION_PARTS = {"all": 0, "pipe": 1, "bha": 2, "shoulder": 3}
+
+_double_p = ctypes.POINTER(ctypes.c_double)
+_byte_p = ctypes.POINTER(ctypes.c_uint8)
+_int_p = ctypes.POINTER(ctypes.c_int32)
+
+
+class KernelError(RuntimeError):
+    """The compiled kernel could not be built or loaded."""
+
+
+class Config(ctypes.Structure):
+    """Mirror of ``Config`` in kernel.c (field order and types must match)."""
+
+    _fields_ = [
+        ("n", ctypes.c_int32), ("mass", _double_p), ("length", _double_p), ("top0", _double_p),
+        ("od", _double_p), ("string_area", _double_p), ("spring", _double_p), ("spring_offset", _double_p),
+        ("mu_static_in", _double_p), ("mu_kinetic_in", _double_p), ("is_bha", _byte_p), ("shoulder", ctypes.c_int32),
+        ("mu_static_outside", ctypes.c_double), ("mu_kinetic_outside", ctypes.c_double),
+        ("gravity", ctypes.c_double), ("mud_ratio", ctypes.c_double), ("hole_length", ctypes.c_double),
+        ("survey_count", ctypes.c_int32), ("survey_md", _double_p), ("survey_inclination", _double_p),
+        ("survey_azimuth", _double_p),
+        ("segment_count", ctypes.c_int32), ("segment_top", _double_p), ("segment_bottom", _double_p),
+        ("segment_diameter", _double_p), ("segment_scale", _double_p), ("hole_area", _double_p),
+        ("gap_area", _double_p), ("prepared", _double_p),
+        ("restriction_count", ctypes.c_int32), ("restriction_md", _double_p), ("restriction_length", _double_p),
+        ("restriction_static", _double_p), ("restriction_kinetic", _double_p), ("restriction_part", _int_p),
+        ("annulus_filled", ctypes.c_int32), ("mud_density", ctypes.c_double), ("mud_viscosity", ctypes.c_double),
+        ("top_spring_enabled", ctypes.c_int32), ("top_spring", ctypes.c_double), ("top_damping", ctypes.c_double),
+        ("top_offset", ctypes.c_double), ("theta", ctypes.c_double),
+    ]
+
+
+LOAD_NAMES = ("top", "bottom", "inside", "inclination", "inclination_change", "azimuth_change", "weight",
+              "axial_weight", "tension", "normal", "mu_static", "mu_kinetic", "restriction_static", "restriction_kinetic",
+              "drag", "pressure", "damping", "flow_gain")
+
+
+class _Loads(ctypes.Structure):
+    _fields_ = [(name, _double_p) for name in LOAD_NAMES]
+
+
+@dataclass(frozen=True)
+class ElementLoads:
+    """Every element's loads at one state (see ``hl_element_loads`` in kernel.c): MD of top and
+    bottom (m), fraction in the hole, inclination and its change across the element (rad),
+    buoyed weight and its component along the hole, mean tension and normal force (N), friction coefficients, restriction forces
+    (N), mud drag and pressure force toward the exit (N), their damping (N s/m) and their gain
+    per unit pump flow rate (N s/m^3)."""
+
+    top: np.ndarray
+    bottom: np.ndarray
+    inside: np.ndarray
+    inclination: np.ndarray
+    inclination_change: np.ndarray
+    azimuth_change: np.ndarray
+    weight: np.ndarray
+    axial_weight: np.ndarray
+    tension: np.ndarray
+    normal: np.ndarray
+    mu_static: np.ndarray
+    mu_kinetic: np.ndarray
+    restriction_static: np.ndarray
+    restriction_kinetic: np.ndarray
+    drag: np.ndarray
+    pressure: np.ndarray
+    damping: np.ndarray
+    flow_gain: np.ndarray
+
+
+def _digest() -> str:
+    digest = hashlib.sha256(SOURCE.read_bytes())
+    digest.update(" ".join(FLAGS).encode())
+    return digest.hexdigest()[:16]
+
+
+def _compile(target: Path) -> None:
+    compiler = shutil.which(os.environ.get("CC", "cc"))
+    if compiler is None:
+        raise KernelError(f"the hook-load model needs its compiled kernel {target.name}, and no C compiler "
+                          f"'{os.environ.get('CC', 'cc')}' was found to build it from {SOURCE} "
+                          f"(install gcc or set CC)")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    handle, partial = tempfile.mkstemp(prefix=target.stem, suffix=".so", dir=target.parent)
+    os.close(handle)
+    try:
+        result = subprocess.run([compiler, *FLAGS, "-o", partial, str(SOURCE), "-lm"], capture_output=True, text=True)
+        if result.returncode != 0:
+            raise KernelError(f"compiling {SOURCE} failed:\n{result.stderr}")
+        os.replace(partial, target)
+    finally:
+        if os.path.exists(partial):
+            os.unlink(partial)
+
+
+def library_path() -> Path:
+    """The compiled kernel for this source, built first if it does not exist yet."""
+    name = f"_kernel_{_digest()}.so"
+    beside = SOURCE.with_name(name)
+    if beside.exists():
+        return beside
+    if os.access(SOURCE.parent, os.W_OK):
+        for stale in SOURCE.parent.glob("_kernel_*.so"):
+            stale.unlink(missing_ok=True)
+        _compile(beside)
+        return beside
+    cached = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "hookload" / name
+    if not cached.exists():
+        _compile(cached)
+    return cached
+
+
+def _load() -> ctypes.CDLL:
+    if not sys.platform.startswith("linux") and not sys.platform == "darwin":
+        raise KernelError(f"the compiled kernel is built with cc on Linux and macOS; this is {sys.platform}")
+    library = ctypes.CDLL(str(library_path()))
+    library.hl_advance.restype = ctypes.c_int
+    library.hl_advance.argtypes = [ctypes.c_void_p] * 6 + [ctypes.c_int, ctypes.c_double, ctypes.c_double,
+                                                           ctypes.c_double, ctypes.c_double, ctypes.c_void_p,
+                                                           ctypes.c_void_p]
+    library.hl_advance_work_size.restype = ctypes.c_size_t
+    library.hl_advance_work_size.argtypes = [ctypes.c_int]
+    library.hl_top_spring_force.restype = ctypes.c_double
+    library.hl_top_spring_force.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double]
+    library.hl_element_loads.restype = None
+    library.hl_element_loads.argtypes = [ctypes.POINTER(Config), _double_p, _double_p, ctypes.c_double,
+                                         ctypes.c_double, _double_p, ctypes.POINTER(_Loads)]
+    library.hl_spring_forces.restype = ctypes.c_double
+    library.hl_spring_forces.argtypes = [ctypes.POINTER(Config), _double_p, ctypes.c_double, _double_p]
+    library.hl_normal_force.restype = ctypes.c_double
+    library.hl_normal_force.argtypes = [ctypes.c_double] * 5
+    library.hl_laminar_annulus_friction_number.restype = ctypes.c_double
+    library.hl_laminar_annulus_friction_number.argtypes = [ctypes.c_double]
+    library.hl_pressure_drop.restype = ctypes.c_double
+    library.hl_pressure_drop.argtypes = [ctypes.c_double] * 6 + [_double_p]
+    library.hl_solve_friction_step.restype = ctypes.c_int
+    library.hl_solve_friction_step.argtypes = [ctypes.c_int, _double_p, _double_p, _double_p, _double_p, _byte_p,
+                                               _double_p, _double_p, _double_p, _double_p]
+    library.hl_solve_tridiagonal.restype = None
+    library.hl_solve_tridiagonal.argtypes = [ctypes.c_int, _double_p, _double_p, _double_p, _double_p, _double_p,
+                                             _double_p]
+    library.hl_prepared_size.restype = ctypes.c_size_t
+    library.hl_prepared_size.argtypes = [ctypes.c_int] * 3
+    library.hl_prepare.restype = None
+    library.hl_prepare.argtypes = [ctypes.POINTER(Config)]
+    library.hl_friction_work_size.restype = ctypes.c_size_t
+    library.hl_friction_work_size.argtypes = [ctypes.c_int]
+    return library
+
+
+_LIBRARY = _load()
+
+
+def _doubles(array: np.ndarray):
+    return array.ctypes.data_as(_double_p)
+
+
+def _bytes(array: np.ndarray):
+    return array.ctypes.data_as(_byte_p)
+
+
+def _contiguous(values) -> np.ndarray:
+    return np.ascontiguousarray(values, dtype=float)
+
+
+class Kernel:
+    """The compiled model for one configuration.  The keyword arguments fill the :class:`Config`
+    fields: arrays for pointer fields (copied and kept alive here), numbers for the rest; the
+    derived ``prepared`` quantities are filled by the kernel itself (``hl_prepare``)."""
+
+    def __init__(self, **fields):
+        fields["prepared"] = np.zeros(_LIBRARY.hl_prepared_size(fields["n"], fields["segment_count"],
+                                                                fields["survey_count"]))
+        self._keep = []
+        config = Config()
+        pointer_types = {name: kind for name, kind in Config._fields_}
+        for name, value in fields.items():
+            kind = pointer_types[name]
+            if kind is _double_p:
+                array = _contiguous(value)
+                self._keep.append(array)
+                setattr(config, name, _doubles(array))
+            elif kind is _byte_p:
+                array = np.ascontiguousarray(value, dtype=np.uint8)
+                self._keep.append(array)
+                setattr(config, name, _bytes(array))
+            elif kind is _int_p:
+                array = np.ascontiguousarray(value, dtype=np.int32)
+                self._keep.append(array)
+                setattr(config, name, array.ctypes.data_as(_int_p))
+            else:
+                setattr(config, name, value)
+        _LIBRARY.hl_prepare(ctypes.byref(config))
+        self.config = config
+        self.count = config.n
+        self._reference = ctypes.byref(config)
+        self._address = ctypes.addressof(config)
+        self._totals = np.zeros(5)
+        self._clock = np.zeros(2)
+        self._work = np.zeros(_LIBRARY.hl_advance_work_size(self.count))
+        self._buffers = self._totals.ctypes.data, self._clock.ctypes.data, self._work.ctypes.data
+        self._pointers: dict[str, tuple[np.ndarray, int]] = {}
+
+    def __deepcopy__(self, memo):
+        """The configuration never changes: a copied model shares its kernel."""
+        return self
+
+    def _pointer(self, slot: str, array: np.ndarray) -> int:
+        """Address of a state array, looked up again only when the array object changes."""
+        cached = self._pointers.get(slot)
+        if cached is None or cached[0] is not array:
+            cached = (array, array.ctypes.data)
+            self._pointers[slot] = cached
+        return cached[1]
+
+    def advance(self, state, steps: int, h: float, block_velocity: float, pump_flow_rate: float,
+                noise_due: float) -> tuple[int, np.ndarray]:
+        """Up to ``steps`` steps of ``h`` (s) on ``state`` (arrays changed in place; its
+        ``hook_position`` and ``time`` updated); stops before a step at ``noise_due`` (s).
+        Returns the steps done and the totals: the last step's friction, drag, pressure and
+        weight (N) and the number of steps that needed the friction safeguard."""
+        clock = self._clock
+        clock[0], clock[1] = state.hook_position, state.time
+        totals, clock_address, work = self._buffers
+        done = _LIBRARY.hl_advance(self._address, self._pointer("x", state.displacement),
+                                   self._pointer("v", state.velocity), self._pointer("rest", state.at_rest),
+                                   self._pointer("noise", state.friction_noise), clock_address, steps, h,
+                                   block_velocity, pump_flow_rate, noise_due, totals, work)
+        state.hook_position, state.time = float(clock[0]), float(clock[1])
+        return done, self._totals
+
+    def top_spring_force(self, top_displacement: float, hook_position: float) -> float:
+        """Tension in the hook connection, N (thesis eq. 32; slack rather than compressed)."""
+        return _LIBRARY.hl_top_spring_force(self._address, top_displacement, hook_position)
+
+    def element_loads(self, displacement, velocity, hook_position: float, pump_flow_rate: float,
+                      noise) -> ElementLoads:
+        """Every element's loads at this state (see :class:`ElementLoads`)."""
+        arrays = {name: np.zeros(self.count) for name in LOAD_NAMES}
+        loads = _Loads(**{name: _doubles(array) for name, array in arrays.items()})
+        displacement, velocity, noise = _contiguous(displacement), _contiguous(velocity), _contiguous(noise)
+        _LIBRARY.hl_element_loads(self._reference, _doubles(displacement), _doubles(velocity), float(hook_position),
+                                  float(pump_flow_rate), _doubles(noise), ctypes.byref(loads))
+        return ElementLoads(**arrays)
+
+    def spring_forces(self, displacement, hook_position: float) -> tuple[np.ndarray, float]:
+        """Tension in the N-1 inner springs and in the hook connection, N (thesis eqs. 29, 32);
+        the top spring goes slack rather than be compressed."""
+        displacement = _contiguous(displacement)
+        inner = np.zeros(max(self.count - 1, 1))
+        top = _LIBRARY.hl_spring_forces(self._reference, _doubles(displacement), float(hook_position), _doubles(inner))
+        return inner[:self.count - 1], top
+
+
+def normal_force(weight, inclination, inclination_change, azimuth_change, tension):
+    """Soft-string normal force (thesis eq. 12, ``hl_normal_force`` in kernel.c), N, element-wise."""
+    return np.vectorize(_LIBRARY.hl_normal_force, otypes=[float])(
+        weight, inclination, inclination_change, azimuth_change, tension)
+
+
+def laminar_annulus_friction_number(radius_ratio):
+    """f Re of laminar flow in a concentric annulus (``hl_laminar_annulus_friction_number``)."""
+    return np.vectorize(_LIBRARY.hl_laminar_annulus_friction_number, otypes=[float])(radius_ratio)
+
+
+def pressure_drop(relative_velocity: float, length: float, hole_diameter: float, string_od: float,
+                  mud_density: float, mud_viscosity: float) -> tuple[float, float]:
+    """Pressure drop of annular flow (Pa) and its slope d(dp)/du (Pa s/m) (``hl_pressure_drop``)."""
+    slope = ctypes.c_double()
+    drop = _LIBRARY.hl_pressure_drop(relative_velocity, length, hole_diameter, string_od, mud_density,
+                                     mud_viscosity, ctypes.byref(slope))
+    return drop, slope.value
+
+
+def solve_friction_step(off_diagonal, diagonal, rhs, impulse_bound, at_rest, velocity):
+    """The friction problem of one step (``hl_solve_friction_step``): v with A v = rhs + p,
+    |p_i| <= b_i, p_i = -b_i sign(v_i) where v_i != 0.  Returns v and the impulse p (N s)."""
+    n = len(diagonal)
+    arrays = [_contiguous(a) for a in (off_diagonal, diagonal, rhs, impulse_bound, velocity)]
+    off, diag, b, bound, v0 = arrays
+    if n == 1:
+        off = np.zeros(1)
+    rest = np.ascontiguousarray(at_rest, dtype=np.uint8)
+    v, impulse = np.zeros(n), np.zeros(n)
+    work = np.zeros(_LIBRARY.hl_friction_work_size(n))
+    _LIBRARY.hl_solve_friction_step(n, _doubles(off), _doubles(diag), _doubles(b), _doubles(bound), _bytes(rest),
+                                    _doubles(v0), _doubles(v), _doubles(impulse), _doubles(work))
+    return v, impulse
+
+
+def solve_tridiagonal(lower, diagonal, upper, rhs) -> np.ndarray:
+    """Solve T x = rhs, T tridiagonal (Thomas algorithm, ``hl_solve_tridiagonal``)."""
+    n = len(diagonal)
+    lower, diagonal, upper, rhs = (_contiguous(a) for a in (lower, diagonal, upper, rhs))
+    if n == 1:
+        lower = upper = np.zeros(1)
+    x, work = np.zeros(n), np.zeros(n)
+    _LIBRARY.hl_solve_tridiagonal(n, _doubles(lower), _doubles(diagonal), _doubles(upper), _doubles(rhs),
+                                  _doubles(x), _doubles(work))
+    return x
