@@ -35,8 +35,9 @@ class TableSlave(Fmi2Slave):
     """A slave whose interface is the class attribute ``VARIABLES``.
 
     Subclasses implement :meth:`initialize_model` (parameters are checked and readable in
-    ``self.values``) and :meth:`advance` (one communication step; writes outputs into
-    ``self.values``).  Hidden state lives in the dict ``self.model_state``; it is deep-copied
+    ``self.values``), :meth:`advance` (one communication step) and, where computing the
+    outputs costs, :meth:`publish` (writes them into ``self.values`` when they are read);
+    cheap outputs may be written by :meth:`advance` itself.  Hidden state lives in the dict ``self.model_state``; it is deep-copied
     by FMU state get/set so that a restored state is bit-identical.
 
     pythonfmu turns a Python exception into a failed FMI call; before that happens, the
@@ -52,6 +53,7 @@ class TableSlave(Fmi2Slave):
                                        for v in self.VARIABLES}
         self.model_state: dict[str, Any] = {}
         self.experiment_start_time = 0.0
+        self._outputs_stale = False
         for variable in self.VARIABLES:
             self.register_variable(self._fmi_variable(variable))
 
@@ -61,6 +63,12 @@ class TableSlave(Fmi2Slave):
         def getter():
             return self.values[name]
 
+        def output_getter():
+            if self._outputs_stale:
+                self._outputs_stale = False
+                self.publish()
+            return self.values[name]
+
         def setter(value):
             self.values[name] = convert(value)
 
@@ -68,7 +76,8 @@ class TableSlave(Fmi2Slave):
                        "discrete": Fmi2Variability.discrete}[variable.variability]
         return _FMI_TYPES[variable.type](
             name, causality=getattr(Fmi2Causality, variable.causality), variability=variability,
-            description=variable.description, start=variable.start, getter=getter, setter=setter)
+            description=variable.description, start=variable.start,
+            getter=output_getter if variable.causality == "output" else getter, setter=setter)
 
     def setup_experiment(self, start_time, stop_time, tolerance):
         self.experiment_start_time = start_time
@@ -83,6 +92,7 @@ class TableSlave(Fmi2Slave):
                 if variable.causality == "parameter":
                     check_parameter(variable, self.values[variable.name])
             self.initialize_model()
+            self._outputs_stale = True
         except ParameterError as error:
             self.log(f"{self.modelName} '{self.instance_name}': {error}", Fmi2Status.error)
             raise
@@ -95,6 +105,7 @@ class TableSlave(Fmi2Slave):
         try:
             start, step = communication_interval(current_time, step_size)
             self.advance(start, step)
+            self._outputs_stale = True
         except Exception as error:
             self.log(f"{self.modelName} '{self.instance_name}': step at t = {current_time:.6g} s "
                      f"failed: {type(error).__name__}: {error}", Fmi2Status.error)
@@ -107,9 +118,14 @@ class TableSlave(Fmi2Slave):
     def advance(self, current_time: float, step_size: float) -> None:
         raise NotImplementedError
 
+    def publish(self) -> None:
+        """Write the outputs into ``self.values``; called when a host first reads an output
+        after initialisation or a step, so that a step whose outputs nobody reads costs none."""
+
     def _get_fmu_state(self) -> dict[str, Any]:
         return {"values": dict(self.values), "model_state": copy.deepcopy(self.model_state)}
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
         self.values = dict(state["values"])
         self.model_state = copy.deepcopy(state["model_state"])
+        self._outputs_stale = True

@@ -22,7 +22,6 @@ class HookLoad(Fmi2Slave):
         if self.values["block_drive"] == 2:
             model.state.hook_position = self.values["block_position"]
         self.model_state["model"] = model
-        self._publish()
 
     def advance(self, current_time, step_size):
         model = self.model_state["model"]
@@ -30,9 +29,8 @@ class HookLoad(Fmi2Slave):
         position = values["block_position"] if values["block_drive"] == 2 else None
         model.advance(step_size, values["block_velocity"], values["block_acceleration"],
                       values["pump_flow_rate"], position)
-        self._publish()
 
-    def _publish(self):
+    def publish(self):
         outputs = self.model_state["model"].outputs()
         for name in OUTPUTS:
             self.values[name] = outputs[name]

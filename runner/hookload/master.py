@@ -38,6 +38,8 @@ _GETTERS = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Boolean": "fmi2
             "Enumeration": "fmi2GetInteger"}
 _SETTERS = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Boolean": "fmi2SetBoolean",
             "Enumeration": "fmi2SetInteger"}
+_ARRAY_ARGUMENTS = {value_type: [ctypes.POINTER(fmi2ValueReference), ctypes.c_size_t, ctypes.POINTER(buffer_type)]
+                    for value_type, buffer_type in _BUFFER_TYPES.items()}
 # Log of every live instance by instance name.  Some FMUs (pythonfmu's) deliver a message
 # through the callbacks of whichever instance came last, so messages are filed by the
 # instance name they carry.
@@ -46,6 +48,14 @@ _LOGS: dict[str, list[str]] = {}
 _ABANDONED: list = []
 _CALLOC = fmi2CallbackAllocateMemoryTYPE(calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(free)
+
+
+def _raw_function(library: ctypes.CDLL, name: str, arguments: list):
+    """A fresh ctypes prototype of an FMI function of ``library`` returning fmi2Status."""
+    function = library[name]
+    function.restype = ctypes.c_int
+    function.argtypes = [ctypes.c_void_p, *arguments]
+    return function
 
 
 class ComponentFailure(RuntimeError):
@@ -151,6 +161,7 @@ class _Instance:
     def instantiate(self) -> None:
         self.fmu.instantiate(callbacks=self.callbacks, loggingOn=True)
         self.instantiated = True
+        self.bind_calls()
 
     def set_parameters(self) -> None:
         grouped: dict[str, tuple[list[int], list]] = {}
@@ -164,15 +175,27 @@ class _Instance:
         for value_type, (references, values) in grouped.items():
             setters[value_type](references, values)
 
+    def bind_calls(self) -> None:
+        """The FMI functions the stepping loop calls, taken straight from the FMU's library
+        (fmpy's wrappers cost more than the calls themselves at millisecond steps)."""
+        self.component_pointer = self.fmu.component
+        self.do_step = _raw_function(self.fmu.dll, "fmi2DoStep", [fmi2Real, fmi2Real, fmi2Boolean])
+        self.getters = {t: _raw_function(self.fmu.dll, name, _ARRAY_ARGUMENTS[t]) for t, name in _GETTERS.items()}
+        self.setters = {t: _raw_function(self.fmu.dll, name, _ARRAY_ARGUMENTS[t]) for t, name in _SETTERS.items()}
+
     def read(self, buffer: _Buffer) -> None:
-        getattr(self.fmu, _GETTERS[buffer.type])(self.fmu.component, buffer.references, buffer.count, buffer.values)
+        status = self.getters[buffer.type](self.component_pointer, buffer.references, buffer.count, buffer.values)
+        if status > 1:
+            raise FMICallException(function=_GETTERS[buffer.type], status=status)
 
     def write_inputs(self) -> None:
         for target, sources in self.inputs:
             values = target.values
             for index, (source, position) in enumerate(sources):
                 values[index] = source.values[position]
-            getattr(self.fmu, _SETTERS[target.type])(self.fmu.component, target.references, target.count, values)
+            status = self.setters[target.type](self.component_pointer, target.references, target.count, values)
+            if status > 1:
+                raise FMICallException(function=_SETTERS[target.type], status=status)
 
     def read_outputs(self) -> None:
         for buffer in self.outputs:
@@ -365,10 +388,11 @@ def _step_loop(scenario: Scenario, order: list[str], instances: dict[str, _Insta
             for instance in sequence:
                 if not jacobi:
                     instance.write_inputs()
-                fmu = instance.fmu
                 before = clock()
-                fmu.fmi2DoStep(fmu.component, current, h, 1)
+                status = instance.do_step(instance.component_pointer, current, h, 1)
                 spent[instance.name] += clock() - before
+                if status > 1:
+                    raise FMICallException(function="fmi2DoStep", status=status)
                 if not jacobi:
                     instance.read_outputs()
             if jacobi:
