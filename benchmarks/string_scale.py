@@ -1,17 +1,24 @@
-"""Cost of one 10 ms communication step against the number of string elements N.
+"""Speed against the number of string elements N, and the laboratory scenario end to end.
 
-For N = 10, 100 and 1000 the hook-load model (FMU defaults: the laboratory string, pulled at
-0.12 m/s from rest, internal step 1 ms) is stepped directly as ``HookLoadModel`` and through
-HookLoad.fmu driven by fmpy's FMI 2.0 co-simulation API.  The first 0.1 s (the string breaking
-loose) is timed apart from the steady pull after it.  For N = 1000 the direct model is also
-run with the Thomas algorithm only, to show what the vectorised tridiagonal solver gains.
+Part 1, the field string: the hook-load model of scenarios/field_mme2012_1000_elements.toml
+(the Mme et al. 2012 string in a 3000 m J-well; 10 ms communication steps, 5 ms internal step)
+with N = 10, 100, 1000 elements, pulled by the scenario's block profile over its first
+``--seconds`` (rest, break-away, pull).  It is stepped directly as ``HookLoadModel`` and through
+HookLoad.fmu with fmpy's FMI 2.0 co-simulation API.  Printed: microseconds per communication
+step, the real-time factor, and the cost ratio N = 1000 / N = 10.
+
+Part 2, the laboratory scenario scenarios/test01_20Hz.toml (1 ms communication steps, three
+FMUs) run by the co-simulation master over ``--lab-seconds``: the real-time factor end to end,
+the time inside each FMU's doStep, and the master's overhead ratio (loop time / doStep time).
+The pump FMU's doStep, a closed-form ramp, shows what one call into a Python FMU costs at least.
 
 Usage (from the repository root):
 
     python benchmarks/string_scale.py
-    python benchmarks/string_scale.py --steady-steps 100 --sizes 10 1000
+    python benchmarks/string_scale.py --seconds 4 --sizes 10 1000 --lab-seconds 5
 
-This is a benchmark, not a test: it prints numbers and asserts nothing.
+This is a benchmark, not a test: it prints numbers and asserts nothing.  Accuracy at these
+steps is tested in tests/test_physics.py and checked by the scenario's own reference.
 """
 from __future__ import annotations
 
@@ -24,93 +31,108 @@ from pathlib import Path
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
+from hookload import master
 from hookload.build import ensure_fmus
-from hookload_physics import DEFAULTS, HookLoadModel, tridiagonal
+from hookload.scenario import parse, resolve
+from hookload_physics import HookLoadModel
+from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile
 
 ROOT = Path(__file__).resolve().parents[1]
-STEP_S = 0.01
-BLOCK_VELOCITY = 0.12
-START_STEPS = 10
+FIELD = ROOT / "scenarios" / "field_mme2012_1000_elements.toml"
+LAB = ROOT / "scenarios" / "test01_20Hz.toml"
 
 
-def _timed(step, start_steps: int, steady_steps: int) -> tuple[float, float]:
-    """Wall seconds of the first ``start_steps`` calls and microseconds per call of the next ones."""
+def field_setup(n: int) -> tuple[dict, object, float]:
+    """Hook-load parameters with N elements (BHA in proportion), the block profile, the step."""
+    data = parse(FIELD).document.data
+    parameters = dict(data["components"]["hookload"]["parameters"])
+    parameters.update(element_count=n, bha_element_count=max(1, n * 50 // 1000), block_drive=2)
+    block = data["components"]["block"]["parameters"]
+    profile = pull_profile(block["start_time"], cruise_velocity(block["motor_frequency"], block["velocity_per_hz"]),
+                           block["acceleration"], block["pull_distance"])
+    return parameters, profile, data["simulation"]["step_s"]
+
+
+def direct(n: int, seconds: float) -> float:
+    """Microseconds per communication step of the model stepped in this process."""
+    parameters, profile, step = field_setup(n)
+    model = HookLoadModel(parameters)
     started = time.perf_counter()
-    for _ in range(start_steps):
-        step()
-    loose = time.perf_counter()
-    for _ in range(steady_steps):
-        step()
-    return loose - started, (time.perf_counter() - loose) / steady_steps * 1e6
+    for k in range(round(seconds / step)):
+        start, end = pull_kinematics(profile, k * step), pull_kinematics(profile, (k + 1) * step)
+        model.advance(step, end.velocity, end.acceleration, 0.0, start.position)
+        model.outputs()
+    return (time.perf_counter() - started) / round(seconds / step) * 1e6
 
 
-def direct(n: int, steady_steps: int) -> tuple[float, float]:
-    """The model stepped in this process."""
-    model = HookLoadModel({**DEFAULTS, "element_count": n})
-    return _timed(lambda: model.advance(STEP_S, BLOCK_VELOCITY, 0.0, 0.0), START_STEPS, steady_steps)
-
-
-def through_fmu(fmu: Path, n: int, steady_steps: int) -> tuple[float, float]:
-    """HookLoad.fmu instantiated and stepped through fmpy."""
+def through_fmu(fmu: Path, n: int, seconds: float) -> float:
+    """Microseconds per communication step of HookLoad.fmu stepped through fmpy."""
+    parameters, profile, step = field_setup(n)
     description = read_model_description(str(fmu))
-    references = {v.name: v.valueReference for v in description.modelVariables}
+    variables = {v.name: v for v in description.modelVariables}
     folder = extract(str(fmu), unzipdir=tempfile.mkdtemp(prefix="string_scale_"))
     slave = FMU2Slave(guid=description.guid, unzipDirectory=folder,
                       modelIdentifier=description.coSimulation.modelIdentifier, instanceName="hookload")
+    setters = {"Real": slave.setReal, "Integer": slave.setInteger, "Boolean": slave.setBoolean,
+               "String": slave.setString}
+    inputs = [variables[name].valueReference for name in ("block_position", "block_velocity", "block_acceleration")]
+    hook_load = [variables["hook_load"].valueReference]
     try:
         slave.instantiate()
         slave.setupExperiment(startTime=0.0)
         slave.enterInitializationMode()
-        slave.setInteger([references["element_count"]], [n])
-        slave.setReal([references["block_velocity"]], [BLOCK_VELOCITY])
+        for name, value in parameters.items():
+            setters[variables[name].type]([variables[name].valueReference], [value])
         slave.exitInitializationMode()
-        clock = {"t": 0.0}
-
-        def step() -> None:
-            slave.doStep(clock["t"], STEP_S)
-            clock["t"] += STEP_S
-
-        return _timed(step, START_STEPS, steady_steps)
+        started = time.perf_counter()
+        for k in range(round(seconds / step)):
+            start, end = pull_kinematics(profile, k * step), pull_kinematics(profile, (k + 1) * step)
+            slave.setReal(inputs, [start.position, end.velocity, end.acceleration])
+            slave.doStep(k * step, step)
+            slave.getReal(hook_load)
+        return (time.perf_counter() - started) / round(seconds / step) * 1e6
     finally:
         slave.terminate()
         slave.freeInstance()
         shutil.rmtree(folder, ignore_errors=True)
 
 
+def lab_end_to_end(seconds: float, fmu_dir: Path) -> master.RunResult:
+    parsed = parse(LAB, [f"simulation.stop_time_s={seconds!r}"])
+    scenario = resolve(parsed, ensure_fmus(fmu_dir, sorted(parsed.project_models)))
+    result = master.simulate(scenario)
+    if result.failure is not None:
+        raise SystemExit(f"the laboratory run failed: {result.failure}")
+    return result
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000], metavar="N")
-    parser.add_argument("--steady-steps", type=int, default=200, metavar="K",
-                        help="steps timed after the first 0.1 s (default: %(default)s)")
+    parser.add_argument("--seconds", type=float, default=8.0, help="simulated s of the field string (default: 8)")
+    parser.add_argument("--lab-seconds", type=float, default=10.0, help="simulated s of the lab test (default: 10)")
     parser.add_argument("--fmu-dir", type=Path, default=ROOT / "build", metavar="DIR")
     args = parser.parse_args()
     fmu = ensure_fmus(args.fmu_dir, ["HookLoad"])["HookLoad"]
-    rows = []
-    for n in args.sizes:
-        rows.append((f"N={n} direct", n, *direct(n, args.steady_steps)))
-        rows.append((f"N={n} FMU (fmpy)", n, *through_fmu(fmu, n, args.steady_steps)))
-    if max(args.sizes) > tridiagonal.CYCLIC_REDUCTION_ABOVE:
-        threshold = tridiagonal.CYCLIC_REDUCTION_ABOVE
-        tridiagonal.CYCLIC_REDUCTION_ABOVE = max(args.sizes)
-        try:
-            n = max(args.sizes)
-            rows.append((f"N={n} direct, Thomas only", n, *direct(n, args.steady_steps)))
-        finally:
-            tridiagonal.CYCLIC_REDUCTION_ABOVE = threshold
-    print(f"communication step {STEP_S * 1e3:g} ms, internal step {DEFAULTS['max_internal_step'] * 1e3:g} ms, "
-          f"{args.steady_steps} steady steps after the first {START_STEPS * STEP_S:g} s; "
-          f"cyclic reduction above N={tridiagonal.CYCLIC_REDUCTION_ABOVE}")
-    print(f"{'run':28} {'first 0.1 s (s wall)':>21} {'us/step':>10} {'real-time factor':>17}")
-    for label, _, start_wall, per_step in rows:
-        print(f"{label:28} {start_wall:21.3f} {per_step:10.0f} {STEP_S * 1e6 / per_step:17.2f}")
-    by_label = {label: per_step for label, _, _, per_step in rows}
-    small, large = min(args.sizes), max(args.sizes)
-    for kind in ("direct", "FMU (fmpy)"):
-        ratio = by_label[f"N={large} {kind}"] / by_label[f"N={small} {kind}"]
-        print(f"steady us/step N={large} / N={small}, {kind}: {ratio:.1f}")
-    if f"N={large} direct, Thomas only" in by_label:
-        gain = by_label[f"N={large} direct, Thomas only"] / by_label[f"N={large} direct"]
-        print(f"N={large}: the vectorised solver makes the steady step {gain:.2f} times faster than Thomas only")
+    _, _, step = field_setup(min(args.sizes))
+    rows = [(n, direct(n, args.seconds), through_fmu(fmu, n, args.seconds)) for n in args.sizes]
+    print(f"field string ({FIELD.name}): {step * 1e3:g} ms communication steps, first {args.seconds:g} s")
+    print(f"{'N':>6} {'direct us/step':>15} {'real-time':>10} {'FMU us/step':>12} {'real-time':>10}")
+    for n, alone, fmu_cost in rows:
+        print(f"{n:6d} {alone:15.0f} {step * 1e6 / alone:9.1f}x {fmu_cost:12.0f} {step * 1e6 / fmu_cost:9.1f}x")
+    (small, small_direct, small_fmu), (large, large_direct, large_fmu) = rows[0], rows[-1]
+    print(f"cost ratio N={large} / N={small}: {large_direct / small_direct:.1f} direct, "
+          f"{large_fmu / small_fmu:.1f} through the FMU")
+
+    run = lab_end_to_end(args.lab_seconds, args.fmu_dir)
+    timings, steps = run.timings, run.steps_done
+    print(f"\nlaboratory test 1 ({LAB.name}), {args.lab_seconds:g} s at {1e3 * run.simulated_s / steps:g} ms steps, "
+          f"three FMUs through the master:")
+    print(f"  {timings.loop_s / steps * 1e6:.0f} us per step: {run.simulated_s / timings.loop_s:.1f}x real time "
+          f"end to end")
+    for name, spent in timings.do_step_s.items():
+        print(f"  {name:9} doStep {spent / steps * 1e6:6.1f} us per step")
+    print(f"  master overhead: loop / doStep time = {timings.overhead_ratio:.2f}")
 
 
 if __name__ == "__main__":
