@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from . import commands, commands_linear, commands_ssp, commands_sweep
+from . import commands, commands_container, commands_linear, commands_ssp, commands_sweep
 from .build import FmuBuildError, build_fmus
 from .interface import markdown_tables
 
@@ -75,7 +75,8 @@ def _from_module(module) -> Command:
 
 
 COMMANDS: tuple[Command, ...] = (BUILD, VARIABLES,
-                                 *(_from_module(m) for m in (commands_linear, commands_ssp, commands_sweep)))
+                                 *(_from_module(m) for m in (commands_linear, commands_ssp, commands_container,
+                                                             commands_sweep)))
 
 
 class _Console(logging.Handler):
