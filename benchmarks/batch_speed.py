@@ -4,7 +4,9 @@ co-simulation master's overhead.
 The overhead is given two ways:
 
 * against the bare ``fmi2DoStep`` calls of the same FMUs in the same runs: the master measures
-  the time spent inside each doStep, and loop time / doStep time is its cost (goal: < 1.2);
+  the time spent inside each doStep, and loop time / doStep time is its cost (goal: < 1.2); and
+  against the time inside the FMUs, doStep and the get/set calls of the exchanged values
+  together, which leaves the master's own bookkeeping;
 * against ``fmpy.simulate_fmu`` running the hook-load FMU alone on the same inputs, read from a
   CSV that the batch's own trace of one scenario provides.
 
@@ -92,8 +94,11 @@ def main() -> None:
         print(f"wall seconds (batch):         {wall:.1f} s")
         print(f"real-time factor:             {simulated / wall:.2f} (simulated s per wall s)")
         print(f"sum of per-scenario walls:    {per_run:.1f} s (process start-up excluded)")
+        exchange = sum(s["timings"]["exchange_total_s"] for s in summaries)
         print(f"master overhead vs doStep:    {loop / do_step:.3f}x (stepping loop {loop:.1f} s, "
               f"inside fmi2DoStep {do_step:.1f} s)")
+        print(f"master's own overhead:        {loop / (do_step + exchange):.3f}x (inside the FMUs' doStep "
+              f"and get/set calls {do_step + exchange:.1f} s)")
         first = next(s for s in scenarios if s.test_matrix.get("test") == 1)
         alone = fmpy_alone(first, out)
         print(f"{first.name}, one process, one after the other:")

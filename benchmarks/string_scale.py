@@ -9,7 +9,8 @@ step, the real-time factor, and the cost ratio N = 1000 / N = 10.
 
 Part 2, the laboratory scenario scenarios/test01_20Hz.toml (1 ms communication steps, three
 FMUs) run by the co-simulation master over ``--lab-seconds``: the real-time factor end to end,
-the time inside each FMU's doStep, and the master's overhead ratio (loop time / doStep time).
+the time inside each FMU's doStep and get/set calls, and the master's overhead ratios (loop
+time / doStep time, and loop time / time inside the FMUs).
 The pump FMU's doStep, a closed-form ramp, shows what one call into a Python FMU costs at least.
 
 Usage (from the repository root):
@@ -131,8 +132,10 @@ def main() -> None:
     print(f"  {timings.loop_s / steps * 1e6:.0f} us per step: {run.simulated_s / timings.loop_s:.1f}x real time "
           f"end to end")
     for name, spent in timings.do_step_s.items():
-        print(f"  {name:9} doStep {spent / steps * 1e6:6.1f} us per step")
-    print(f"  master overhead: loop / doStep time = {timings.overhead_ratio:.2f}")
+        print(f"  {name:9} doStep {spent / steps * 1e6:6.1f} us, get/set of its inputs and outputs "
+              f"{timings.exchange_s[name] / steps * 1e6:5.1f} us per step")
+    print(f"  master overhead: loop / doStep time = {timings.overhead_ratio:.2f}; loop / time inside the FMUs "
+          f"(doStep and get/set) = {timings.own_overhead_ratio:.2f}")
 
 
 if __name__ == "__main__":

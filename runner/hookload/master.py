@@ -11,7 +11,8 @@ initialisation mode after its sources have, with their initial outputs as inputs
 
 Every value reference array and buffer is made once, so that a step costs one ``fmi2GetReal``
 per source, one ``fmi2SetReal`` per target and the ``fmi2DoStep`` calls.  The time spent inside
-``fmi2DoStep`` is measured per component, so that the master's overhead can be told apart.
+``fmi2DoStep`` and in the get/set calls of the connected inputs and outputs is measured per
+component, so that the master's own overhead can be told apart.
 """
 from __future__ import annotations
 
@@ -76,20 +77,33 @@ class Timings:
     loop_s: float = 0.0
     teardown_s: float = 0.0
     do_step_s: dict[str, float] = field(default_factory=dict)
+    exchange_s: dict[str, float] = field(default_factory=dict)
 
     @property
     def do_step_total_s(self) -> float:
         return sum(self.do_step_s.values())
 
     @property
+    def exchange_total_s(self) -> float:
+        return sum(self.exchange_s.values())
+
+    @property
     def overhead_ratio(self) -> float:
         """Loop time over the bare doStep time: 1.0 means the master costs nothing."""
         return self.loop_s / self.do_step_total_s if self.do_step_total_s > 0 else float("nan")
 
+    @property
+    def own_overhead_ratio(self) -> float:
+        """Loop time over the time inside the FMUs (doStep and the get/set calls of the inputs and
+        outputs): what the master's own bookkeeping adds."""
+        inside = self.do_step_total_s + self.exchange_total_s
+        return self.loop_s / inside if inside > 0 else float("nan")
+
     def as_dict(self) -> dict:
         return {"setup_s": self.setup_s, "loop_s": self.loop_s, "teardown_s": self.teardown_s,
                 "do_step_s": dict(self.do_step_s), "do_step_total_s": self.do_step_total_s,
-                "overhead_ratio": self.overhead_ratio}
+                "exchange_s": dict(self.exchange_s), "exchange_total_s": self.exchange_total_s,
+                "overhead_ratio": self.overhead_ratio, "own_overhead_ratio": self.own_overhead_ratio}
 
 
 @dataclass
@@ -374,6 +388,7 @@ def _step_loop(scenario: Scenario, order: list[str], instances: dict[str, _Insta
     sequence = [instances[name] for name in order]
     clock = time.perf_counter
     spent = {name: 0.0 for name in order}
+    exchanged = {name: 0.0 for name in order}
     jacobi = scenario.scheme == "jacobi"
     cursor.call = "fmi2DoStep"
     loop_start = clock()
@@ -384,20 +399,27 @@ def _step_loop(scenario: Scenario, order: list[str], instances: dict[str, _Insta
             current = start + k * h
             if jacobi:
                 for instance in sequence:
+                    before = clock()
                     instance.write_inputs()
+                    exchanged[instance.name] += clock() - before
             for instance in sequence:
+                before = clock()
                 if not jacobi:
                     instance.write_inputs()
-                before = clock()
+                stepping = clock()
                 status = instance.do_step(instance.component_pointer, current, h, 1)
-                spent[instance.name] += clock() - before
+                stepped = clock()
+                spent[instance.name] += stepped - stepping
                 if status > 1:
                     raise FMICallException(function="fmi2DoStep", status=status)
                 if not jacobi:
                     instance.read_outputs()
+                exchanged[instance.name] += stepping - before + clock() - stepped
             if jacobi:
                 for instance in sequence:
+                    before = clock()
                     instance.read_outputs()
+                    exchanged[instance.name] += clock() - before
             if (k + 1) % every == 0:
                 recorder.record(start + (k + 1) * h)
                 if progress is not None and clock() >= next_report:
@@ -410,6 +432,7 @@ def _step_loop(scenario: Scenario, order: list[str], instances: dict[str, _Insta
     finally:
         timings.loop_s = clock() - loop_start
         timings.do_step_s = spent
+        timings.exchange_s = exchanged
         cursor.steps = k
     cursor.time_s = start + steps * h
     if progress is not None:
