@@ -15,7 +15,7 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-#define RESTRICTION_ALL 0
+/* What a restriction catches (kernel.py RESTRICTION_PARTS): 0 every element, or only these. */
 #define RESTRICTION_PIPE 1
 #define RESTRICTION_BHA 2
 #define RESTRICTION_SHOULDER 3
