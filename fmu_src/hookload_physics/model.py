@@ -24,7 +24,7 @@ from .well import Annulus, Restrictions, Survey
 class StringState:
     """Everything that evolves: element displacements toward the exit (m) and velocities
     (m/s), which elements are at rest, the hook's travel (m), time (s) and the friction
-    fluctuation with its random generator."""
+    fluctuation with its random generator.  The compiled kernel changes the arrays in place."""
 
     displacement: np.ndarray
     velocity: np.ndarray
@@ -47,7 +47,9 @@ class StepForces:
 
 
 class HookLoadModel:
-    """Build from a parameter dict (missing names take the laboratory defaults)."""
+    """Build from a parameter dict (missing names take the laboratory defaults).
+    ``safeguarded_steps`` counts the steps whose friction problem needed the kernel's last
+    safeguard (projected Gauss-Seidel)."""
 
     def __init__(self, parameters: dict):
         unknown = set(parameters) - set(DEFAULTS)
@@ -133,7 +135,7 @@ class HookLoadModel:
             return unstretched, self.p["initial_top_spring_stretch"]
         zero = np.zeros(self.string.count)
         loads = self._kernel(unstretched, 0.0).element_loads(zero, zero, 0.0, 0.0, zero)
-        below = np.cumsum((loads.weight * np.cos(loads.inclination))[::-1])[::-1]
+        below = np.cumsum(loads.axial_weight[::-1])[::-1]
         return below[1:] / self.string.spring_stiffness, below[0] / self.top_spring
 
     def initial_state(self) -> StringState:
