@@ -94,13 +94,16 @@ def test_element_at_rest_breaks_free_only_above_static_bound():
     assert v[0] == pytest.approx(0.25) and impulse[0] == pytest.approx(-1.0)
 
 
-def test_friction_step_satisfies_coulomb_conditions_on_a_chain():
+@pytest.mark.parametrize("frictionless", [0.0, 0.3])
+def test_friction_step_satisfies_coulomb_conditions_on_a_chain(frictionless):
+    """KKT conditions of one friction step, also with a share of elements without friction
+    (a vertical hole): those carry no impulse whichever way they move."""
     rng = np.random.default_rng(3)
     n = 40
     off = -rng.uniform(0.1, 1.0, n - 1)
     diagonal = 1.0 + np.abs(np.concatenate([[0.0], off])) + np.abs(np.concatenate([off, [0.0]]))
     rhs = rng.normal(0.0, 2.0, n)
-    bound = rng.uniform(0.0, 1.5, n)
+    bound = np.where(rng.random(n) < frictionless, 0.0, rng.uniform(0.0, 1.5, n))
     v, impulse = solve_friction_step(off, diagonal, rhs, bound, rng.random(n) < 0.5, rng.normal(size=n))
     product = diagonal * v
     product[:-1] += off * v[1:]
@@ -109,6 +112,7 @@ def test_friction_step_satisfies_coulomb_conditions_on_a_chain():
     assert np.all(np.abs(impulse) <= bound * (1 + 1e-9) + 1e-12)
     sliding = v != 0
     assert np.allclose(impulse[sliding], -bound[sliding] * np.sign(v[sliding]))
+    assert np.all(impulse[bound == 0.0] == 0.0) and (frictionless == 0.0 or np.any(bound == 0.0))
 
 
 def test_top_spring_goes_slack_and_cannot_push():

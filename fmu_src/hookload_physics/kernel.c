@@ -466,7 +466,8 @@ size_t hl_friction_work_size(int n)
  * cycle, it goes on changing one element at a time, the lowest-numbered violation first
  * (Murty's least-index rule; Murty 1974, Math. Programming 6), with projected Gauss-Seidel as
  * the last safeguard.  Writes v and the friction impulse p; returns the iterations used
- * (negative when the safeguard ran). */
+ * (negative when the safeguard ran).  An element without friction (b_i = 0) is never held: its
+ * impulse is zero whichever way it moves. */
 int hl_solve_friction_step(int n, const double *off, const double *diagonal, const double *rhs,
                            const double *bound, const uint8_t *at_rest, const double *velocity,
                            double *v, double *impulse, double *work)
@@ -477,7 +478,7 @@ int hl_solve_friction_step(int n, const double *off, const double *diagonal, con
     uint64_t *seen = (uint64_t *)(work + 7 * n);
     int limit = 8 * n + 40, seen_count = 0, one_at_a_time = 0;
     for (int i = 0; i < n; i++) {
-        stuck[i] = at_rest[i];
+        stuck[i] = at_rest[i] && bound[i] > 0.0;
         direction[i] = sign(velocity[i]);
     }
     for (int iteration = 0; iteration < limit; iteration++) {
@@ -499,7 +500,7 @@ int hl_solve_friction_step(int n, const double *off, const double *diagonal, con
         for (int i = 0; i < n; i++) {
             impulse[i] -= rhs[i];
             int release = stuck[i] && fabs(impulse[i]) > bound[i] * (1.0 + 1e-12) + 1e-300;
-            int reverse = !stuck[i] && v[i] * direction[i] <= 0.0;
+            int reverse = !stuck[i] && bound[i] > 0.0 && v[i] * direction[i] <= 0.0;
             scratch[i] = release ? 1.0 : (reverse ? -1.0 : 0.0);
             if ((release || reverse) && first < 0) first = i;
             violations += release || reverse;
