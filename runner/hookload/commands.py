@@ -71,6 +71,27 @@ def _report_bad_input(error: ScenarioError) -> int:
     return BAD_INPUT
 
 
+def _export_arguments(parser: argparse.ArgumentParser, metavar: str, what: str) -> None:
+    """SCENARIO, -o FILE and the scenario options of a command that packages a scenario."""
+    parser.add_argument("scenario", type=Path, metavar="SCENARIO", help="a scenario .toml file")
+    parser.add_argument("-o", "--output", type=Path, required=True, metavar=metavar, help=f"the {what} to write")
+    _scenario_arguments(parser)
+
+
+def _run_export(args: argparse.Namespace, export) -> int:
+    """Write ``export(scenario, output, overrides, fmu_dir)`` and print its path: exit 0, 1 if
+    the file cannot be written, 2 for an invalid scenario (then nothing is written)."""
+    try:
+        path = export(args.scenario, args.output, _overrides(args), args.fmu_dir)
+    except ScenarioError as error:
+        return _report_bad_input(error)
+    except OSError as error:
+        print(f"error: {args.output}: cannot be written: {error.strerror or error}", file=sys.stderr)
+        return FAILED
+    print(path)
+    return OK
+
+
 def _run(args: argparse.Namespace) -> int:
     try:
         scenarios, _ = _load_all([Path(args.scenario)], _overrides(args), args.fmu_dir)

@@ -6,12 +6,9 @@ Exit status: 0 when the FMU was written, 1 when it could not be written, 2 for b
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 
-from .commands import FAILED, OK, _overrides, _report_bad_input, _scenario_arguments
+from .commands import _export_arguments, _run_export
 from .container import export_container
-from .scenario import ScenarioError
 
 NAME = "export-fmu"
 HELP = "write a scenario's system (block, pump, hook load) as one FMU for hosts that take a single FMU"
@@ -26,19 +23,8 @@ EXAMPLE = "hookload export-fmu scenarios/test01_20Hz.toml -o test01_system.fmu"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("scenario", type=Path, metavar="SCENARIO", help="a scenario .toml file")
-    parser.add_argument("-o", "--output", type=Path, required=True, metavar="FILE.fmu",
-                        help="the FMU to write")
-    _scenario_arguments(parser)
+    _export_arguments(parser, "FILE.fmu", "FMU")
 
 
 def run(args: argparse.Namespace) -> int:
-    try:
-        path = export_container(args.scenario, args.output, _overrides(args), args.fmu_dir)
-    except ScenarioError as error:
-        return _report_bad_input(error)
-    except OSError as error:
-        print(f"error: {args.output}: cannot be written: {error.strerror or error}", file=sys.stderr)
-        return FAILED
-    print(path)
-    return OK
+    return _run_export(args, export_container)

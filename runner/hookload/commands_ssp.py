@@ -6,11 +6,8 @@ Exit status: 0 when the package was written, 1 when it could not be written, 2 f
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 
-from .commands import FAILED, OK, _overrides, _report_bad_input, _scenario_arguments
-from .scenario import ScenarioError
+from .commands import _export_arguments, _run_export
 from .ssp import export_ssp
 
 NAME = "export-ssp"
@@ -26,19 +23,8 @@ EXAMPLE = "hookload export-ssp scenarios/test01_20Hz.toml -o test01.ssp --stop-t
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("scenario", type=Path, metavar="SCENARIO", help="a scenario .toml file")
-    parser.add_argument("-o", "--output", type=Path, required=True, metavar="FILE.ssp",
-                        help="the package to write")
-    _scenario_arguments(parser)
+    _export_arguments(parser, "FILE.ssp", "package")
 
 
 def run(args: argparse.Namespace) -> int:
-    try:
-        path = export_ssp(args.scenario, args.output, _overrides(args), args.fmu_dir)
-    except ScenarioError as error:
-        return _report_bad_input(error)
-    except OSError as error:
-        print(f"error: {args.output}: cannot be written: {error.strerror or error}", file=sys.stderr)
-        return FAILED
-    print(path)
-    return OK
+    return _run_export(args, export_ssp)

@@ -33,9 +33,8 @@ from fmpy.container_fmu.config import Connection as ContainerConnection
 from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable, Unknown
 
 from .atomic import write_with
-from .build import ensure_fmus
-from .scenario import Scenario, parse, resolve
-from .ssp import _check_fmu_names
+from .scenario import Scenario
+from .ssp import scenario_for_export
 
 _CONTAINER_TYPES = {"Real": "Float64", "Integer": "Int32", "Enumeration": "Int32"}
 
@@ -115,7 +114,6 @@ def configuration(scenario: Scenario) -> Configuration:
 
 def write_container(scenario: Scenario, out_file: str | Path) -> Path:
     """Write the container FMU of a resolved scenario to ``out_file`` atomically."""
-    _check_fmu_names(scenario)
     config = configuration(scenario)
 
     def writer(temporary: Path) -> None:
@@ -133,7 +131,4 @@ def export_container(scenario_path: str | Path, out_file: str | Path, overrides:
     """Export the scenario file (with ``--set`` style ``overrides``) as one container FMU at
     ``out_file``; the project's FMUs are built into ``fmu_dir`` if missing or stale.  Raises
     :class:`ScenarioError` for a scenario that does not validate."""
-    parsed = parse(scenario_path, overrides)
-    models = sorted(parsed.project_models)
-    scenario = resolve(parsed, ensure_fmus(fmu_dir, models) if models else {})
-    return write_container(scenario, out_file)
+    return write_container(scenario_for_export(scenario_path, overrides, fmu_dir), out_file)

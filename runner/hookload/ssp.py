@@ -172,8 +172,17 @@ def export_ssp(scenario_path: str | Path, out_file: str | Path, overrides: Itera
     """Export the scenario file (with ``--set`` style ``overrides``) as an SSP package at
     ``out_file``; the project's FMUs are built into ``fmu_dir`` if missing or stale.  Raises
     :class:`ScenarioError` (lines ``FILE: KEY: problem``) for a scenario that does not validate."""
+    return write_package(scenario_for_export(scenario_path, overrides, fmu_dir), out_file)
+
+
+def scenario_for_export(scenario_path: str | Path, overrides: Iterable[str] = (),
+                        fmu_dir: str | Path = "build") -> Scenario:
+    """The resolved scenario of a file to be packaged with its FMUs (SSP or container FMU): the
+    project's FMUs built into ``fmu_dir`` if missing or stale, and no two FMU files of one name.
+    Raises :class:`ScenarioError` (lines ``FILE: KEY: problem``) for a scenario that does not
+    validate."""
     parsed = parse(scenario_path, overrides)
     models = sorted(parsed.project_models)
     scenario = resolve(parsed, ensure_fmus(fmu_dir, models) if models else {})
     _check_fmu_names(scenario)
-    return write_package(scenario, out_file)
+    return scenario
