@@ -37,8 +37,9 @@ class TableSlave(Fmi2Slave):
     Subclasses implement :meth:`initialize_model` (parameters are checked and readable in
     ``self.values``), :meth:`advance` (one communication step) and, where computing the
     outputs costs, :meth:`publish` (writes them into ``self.values`` when they are read);
-    cheap outputs may be written by :meth:`advance` itself.  Hidden state lives in the dict ``self.model_state``; it is deep-copied
-    by FMU state get/set so that a restored state is bit-identical.
+    cheap outputs may be written by :meth:`advance` itself.  Hidden state lives in the dict
+    ``self.model_state``; it is deep-copied by FMU state get/set so that a restored state is
+    bit-identical.
 
     pythonfmu turns a Python exception into a failed FMI call; before that happens, the
     reason is logged with status error so that the host learns which parameter or which

@@ -91,17 +91,17 @@ size_t hl_prepared_size(int n, int segment_count, int survey_count)
     return (size_t)n * segment_count * PER_SEGMENT + (size_t)n + 4 * ((size_t)survey_count + 1);
 }
 
-static const double *segment_data(const Config *c, int i, int s)
+static double *segment_data(const Config *c, int i, int s)
 {
     return c->prepared + ((size_t)i * c->segment_count + s) * PER_SEGMENT;
 }
 
-static const double *inverse_length(const Config *c)
+static double *inverse_length(const Config *c)
 {
     return c->prepared + (size_t)c->n * c->segment_count * PER_SEGMENT;
 }
 
-static const double *survey_slopes(const Config *c)
+static double *survey_slopes(const Config *c)
 {
     return inverse_length(c) + c->n;
 }
@@ -174,12 +174,12 @@ double hl_laminar_annulus_friction_number(double radius_ratio)
 
 /* Frictional pressure drop (Pa) of mud at mean velocity u (m/s) relative to the string through
  * the annular gap over `length` (m) (Darcy-Weisbach, White, Fluid Mechanics, ch. 6):
- * dp = f (L / D_h) rho u |u| / 2, D_h = d_h - d_s, f the larger of the laminar annulus law and
- * Blasius' 0.316 Re^-0.25.  Positive when the mud moves toward the exit faster than the string.
- * *slope = d(dp)/du (Pa s/m): n dp / u with n = 1 (laminar) or 1.75 (turbulent), and the
- * laminar limit f Re mu L / (2 D_h^2) at u = 0. */
-/* The drop of hl_pressure_drop with the segment's derived quantities `data` (see hl_prepare):
- * laminar, dp = f Re mu L u / (2 D_h^2); turbulent, dp = 0.316 Re^-0.25 (L / D_h) rho u |u| / 2. */
+ * dp = f (L / D_h) rho u |u| / 2, D_h = d_h - d_s, f the larger of the laminar annulus law
+ * f = f Re / Re and Blasius' 0.316 Re^-0.25, Re = rho |u| D_h / mu (the two cross near
+ * Re = 2000): laminar dp = f Re mu L u / (2 D_h^2), turbulent dp = 0.316 Re^-0.25 (L / D_h)
+ * rho u |u| / 2.  Positive when the mud moves toward the exit faster than the string.
+ * *slope = d(dp)/du (Pa s/m): f Re mu L / (2 D_h^2) laminar (also at u = 0), 1.75 dp / u
+ * turbulent.  `data` holds the segment's derived quantities (see hl_prepare). */
 static double pressure_drop(double relative_velocity, double length, const double *data, double *slope)
 {
     double speed = fabs(relative_velocity);
@@ -206,32 +206,17 @@ static void prepare_segment(double string_od, double hole_diameter, double gap_a
     data[TURBULENT_FACTOR] = 0.316 * mud_density / (2.0 * hydraulic_diameter);
 }
 
-/* Frictional pressure drop (Pa) of mud at mean velocity u (m/s) relative to the string through
- * the annular gap over `length` (m) (Darcy-Weisbach, White, Fluid Mechanics, ch. 6):
- * dp = f (L / D_h) rho u |u| / 2, D_h = d_h - d_s, f the larger of the laminar annulus law
- * f = f Re / Re and Blasius' 0.316 Re^-0.25, Re = rho |u| D_h / mu (the two cross near
- * Re = 2000).  Positive when the mud moves toward the exit faster than the string.
- * *slope = d(dp)/du (Pa s/m): f Re mu L / (2 D_h^2) laminar (also at u = 0), 1.75 dp / u
- * turbulent. */
-double hl_pressure_drop(double relative_velocity, double length, double hole_diameter, double string_od,
-                        double mud_density, double mud_viscosity, double *slope)
-{
-    double data[PER_SEGMENT];
-    prepare_segment(string_od, hole_diameter, 1.0, mud_density, mud_viscosity, data);
-    return pressure_drop(relative_velocity, length, data, slope);
-}
-
 /* Fill the configuration's derived quantities (see PER_SEGMENT). */
 void hl_prepare(Config *c)
 {
     for (int i = 0; i < c->n; i++)
         for (int s = 0; s < c->segment_count; s++)
             prepare_segment(c->od[i], c->segment_diameter[s], c->gap_area[i * c->segment_count + s],
-                            c->mud_density, c->mud_viscosity, c->prepared + ((size_t)i * c->segment_count + s) * PER_SEGMENT);
-    double *inverse = c->prepared + (size_t)c->n * c->segment_count * PER_SEGMENT;
+                            c->mud_density, c->mud_viscosity, segment_data(c, i, s));
+    double *inverse = inverse_length(c);
     for (int i = 0; i < c->n; i++)
         inverse[i] = 1.0 / c->length[i];
-    double *stretch = inverse + c->n;
+    double *stretch = survey_slopes(c);
     for (int k = 0; k <= c->survey_count; k++, stretch += 4) {
         int inner = k > 0 && k < c->survey_count;
         double span = inner ? c->survey_md[k] - c->survey_md[k - 1] : 1.0;
@@ -253,7 +238,7 @@ double hl_top_spring_force(const Config *c, double top_displacement, double hook
     return c->top_spring_enabled && top < 0.0 ? 0.0 : top;
 }
 
-double hl_spring_forces(const Config *c, const double *x, double hook_position, double *inner)
+static double spring_forces(const Config *c, const double *x, double hook_position, double *inner)
 {
     for (int j = 0; j + 1 < c->n; j++)
         inner[j] = c->spring[j] * (c->spring_offset[j] + x[j] - x[j + 1]);
@@ -274,19 +259,15 @@ double hl_spring_forces(const Config *c, const double *x, double hook_position, 
  * - mud forces toward the exit at v (viscous drag, thesis eq. 9, with the relative velocity of
  *   eq. 34 and the mud velocity of eq. 33 with the displaced volume; and the pressure force
  *   A_string dp of the flow through the element's gap, thesis 7.2), N; their damping
- *   d(-F)/dv, N s/m, and their gain dF/dq per unit pump flow rate, N s/m^3. */
+ *   d(-F)/dv, N s/m, and their gain dF/dq per unit pump flow rate, N s/m^3;
+ * and into `inner` the tensions of the n - 1 inner springs, N. */
 void hl_element_loads(const Config *c, const double *x, const double *v, double hook_position,
-                      double pump_flow_rate, const double *noise, Loads *out)
+                      double pump_flow_rate, const double *noise, Loads *out, double *inner)
 {
     int n = c->n;
-    double top_force = hl_spring_forces(c, x, hook_position, out->tension);
-    /* out->tension holds the inner springs: turn them into the mean tension in place, bottom up */
-    double below = 0.0;
-    for (int i = n - 1; i >= 0; i--) {
-        double above = i == 0 ? top_force : out->tension[i - 1];
-        out->tension[i] = 0.5 * (above + below);
-        below = above;
-    }
+    double top_force = spring_forces(c, x, hook_position, inner);
+    for (int i = 0; i < n; i++)
+        out->tension[i] = 0.5 * ((i == 0 ? top_force : inner[i - 1]) + (i < n - 1 ? inner[i] : 0.0));
     double sin_constant = sin(c->survey_inclination[0]), cos_constant = cos(c->survey_inclination[0]);
     const double *inverse = inverse_length(c);
     int top_stretch = 0;
@@ -556,8 +537,7 @@ static void substep(const Config *c, double *x, double *v, uint8_t *at_rest, con
     double *rhs = work + 4 * n, *v_new = work + 5 * n, *impulse = work + 6 * n, *bound = work + 7 * n;
     double *kv = work + 8 * n, *solver = work + 9 * n;
     double hook_theta = *hook_position + theta * h * block_velocity;
-    hl_element_loads(c, x, v, hook_theta, pump_flow_rate, noise, loads);
-    hl_spring_forces(c, x, hook_theta, inner);
+    hl_element_loads(c, x, v, hook_theta, pump_flow_rate, noise, loads, inner);
     double cc = h * h * theta * theta;
     for (int i = 0; i < n; i++) {
         bound[i] = h * (at_rest[i] ? loads->mu_static[i] * loads->normal[i] + loads->restriction_static[i]

@@ -27,6 +27,7 @@ RESTRICTION_PARTS = {"all": 0, "pipe": 1, "bha": 2, "shoulder": 3}
 _double_p = ctypes.POINTER(ctypes.c_double)
 _byte_p = ctypes.POINTER(ctypes.c_uint8)
 _int_p = ctypes.POINTER(ctypes.c_int32)
+_ARRAY_TYPES = {_double_p: np.float64, _byte_p: np.uint8, _int_p: np.int32}
 
 
 class KernelError(RuntimeError):
@@ -68,9 +69,9 @@ class _Loads(ctypes.Structure):
 class ElementLoads:
     """Every element's loads at one state (see ``hl_element_loads`` in kernel.c): MD of top and
     bottom (m), fraction in the hole, inclination and its change across the element (rad),
-    buoyed weight and its component along the hole, mean tension and normal force (N), friction coefficients, restriction forces
-    (N), mud drag and pressure force toward the exit (N), their damping (N s/m) and their gain
-    per unit pump flow rate (N s/m^3)."""
+    buoyed weight and its component along the hole, mean tension and normal force (N),
+    friction coefficients, restriction forces (N), mud drag and pressure force toward the exit
+    (N), their damping (N s/m) and their gain per unit pump flow rate (N s/m^3)."""
 
     top: np.ndarray
     bottom: np.ndarray
@@ -148,15 +149,11 @@ def _load() -> ctypes.CDLL:
     library.hl_top_spring_force.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double]
     library.hl_element_loads.restype = None
     library.hl_element_loads.argtypes = [ctypes.POINTER(Config), _double_p, _double_p, ctypes.c_double,
-                                         ctypes.c_double, _double_p, ctypes.POINTER(_Loads)]
-    library.hl_spring_forces.restype = ctypes.c_double
-    library.hl_spring_forces.argtypes = [ctypes.POINTER(Config), _double_p, ctypes.c_double, _double_p]
+                                         ctypes.c_double, _double_p, ctypes.POINTER(_Loads), _double_p]
     library.hl_normal_force.restype = ctypes.c_double
     library.hl_normal_force.argtypes = [ctypes.c_double] * 5
     library.hl_laminar_annulus_friction_number.restype = ctypes.c_double
     library.hl_laminar_annulus_friction_number.argtypes = [ctypes.c_double]
-    library.hl_pressure_drop.restype = ctypes.c_double
-    library.hl_pressure_drop.argtypes = [ctypes.c_double] * 6 + [_double_p]
     library.hl_solve_friction_step.restype = ctypes.c_int
     library.hl_solve_friction_step.argtypes = [ctypes.c_int, _double_p, _double_p, _double_p, _double_p, _byte_p,
                                                _double_p, _double_p, _double_p, _double_p]
@@ -197,23 +194,14 @@ class Kernel:
                                                                 fields["survey_count"]))
         self._keep = []
         config = Config()
-        pointer_types = {name: kind for name, kind in Config._fields_}
+        kinds = dict(Config._fields_)
         for name, value in fields.items():
-            kind = pointer_types[name]
-            if kind is _double_p:
-                array = _contiguous(value)
+            kind = kinds[name]
+            if kind in _ARRAY_TYPES:
+                array = np.ascontiguousarray(value, dtype=_ARRAY_TYPES[kind])
                 self._keep.append(array)
-                setattr(config, name, _doubles(array))
-            elif kind is _byte_p:
-                array = np.ascontiguousarray(value, dtype=np.uint8)
-                self._keep.append(array)
-                setattr(config, name, _bytes(array))
-            elif kind is _int_p:
-                array = np.ascontiguousarray(value, dtype=np.int32)
-                self._keep.append(array)
-                setattr(config, name, array.ctypes.data_as(_int_p))
-            else:
-                setattr(config, name, value)
+                value = array.ctypes.data_as(kind)
+            setattr(config, name, value)
         _LIBRARY.hl_prepare(ctypes.byref(config))
         self.config = config
         self.count = config.n
@@ -263,17 +251,10 @@ class Kernel:
         arrays = {name: np.zeros(self.count) for name in LOAD_NAMES}
         loads = _Loads(**{name: _doubles(array) for name, array in arrays.items()})
         displacement, velocity, noise = _contiguous(displacement), _contiguous(velocity), _contiguous(noise)
-        _LIBRARY.hl_element_loads(self._reference, _doubles(displacement), _doubles(velocity), float(hook_position),
-                                  float(pump_flow_rate), _doubles(noise), ctypes.byref(loads))
-        return ElementLoads(**arrays)
-
-    def spring_forces(self, displacement, hook_position: float) -> tuple[np.ndarray, float]:
-        """Tension in the N-1 inner springs and in the hook connection, N (thesis eqs. 29, 32);
-        the top spring goes slack rather than be compressed."""
-        displacement = _contiguous(displacement)
         inner = np.zeros(max(self.count - 1, 1))
-        top = _LIBRARY.hl_spring_forces(self._reference, _doubles(displacement), float(hook_position), _doubles(inner))
-        return inner[:self.count - 1], top
+        _LIBRARY.hl_element_loads(self._reference, _doubles(displacement), _doubles(velocity), float(hook_position),
+                                  float(pump_flow_rate), _doubles(noise), ctypes.byref(loads), _doubles(inner))
+        return ElementLoads(**arrays)
 
 
 def normal_force(weight, inclination, inclination_change, azimuth_change, tension):
@@ -285,15 +266,6 @@ def normal_force(weight, inclination, inclination_change, azimuth_change, tensio
 def laminar_annulus_friction_number(radius_ratio):
     """f Re of laminar flow in a concentric annulus (``hl_laminar_annulus_friction_number``)."""
     return np.vectorize(_LIBRARY.hl_laminar_annulus_friction_number, otypes=[float])(radius_ratio)
-
-
-def pressure_drop(relative_velocity: float, length: float, hole_diameter: float, string_od: float,
-                  mud_density: float, mud_viscosity: float) -> tuple[float, float]:
-    """Pressure drop of annular flow (Pa) and its slope d(dp)/du (Pa s/m) (``hl_pressure_drop``)."""
-    slope = ctypes.c_double()
-    drop = _LIBRARY.hl_pressure_drop(relative_velocity, length, hole_diameter, string_od, mud_density,
-                                     mud_viscosity, ctypes.byref(slope))
-    return drop, slope.value
 
 
 def solve_friction_step(off_diagonal, diagonal, rhs, impulse_bound, at_rest, velocity):

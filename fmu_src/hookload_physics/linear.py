@@ -269,7 +269,7 @@ def _element_loads(model: HookLoadModel, displacement, block_velocity, pump_flow
     velocity = np.full(model.string.count, float(block_velocity))
     loads = model.element_loads(displacement, velocity, 0.0, pump_flow_rate)
     return _ElementLoads(
-        axial_weight=-loads.weight * np.cos(loads.inclination), fluid=loads.drag + loads.pressure,
+        axial_weight=-loads.axial_weight, fluid=loads.drag + loads.pressure,
         damping=loads.damping, flow_gain=loads.flow_gain, mu_kinetic=loads.mu_kinetic,
         restriction=loads.restriction_kinetic, weight=loads.weight, inclination=loads.inclination,
         inclination_change=loads.inclination_change, azimuth_change=loads.azimuth_change)

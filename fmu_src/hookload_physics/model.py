@@ -152,11 +152,6 @@ class HookLoadModel:
         return self.kernel.element_loads(displacement, velocity, hook_position, pump_flow_rate,
                                          self.state.friction_noise)
 
-    def spring_forces(self, displacement, hook_position):
-        """Tension in the N-1 inner springs and in the hook connection, N (thesis eqs. 29, 32).
-        The top spring cannot be compressed: it goes slack."""
-        return self.kernel.spring_forces(displacement, hook_position)
-
     # -- time stepping ------------------------------------------------------------------------
     def advance(self, duration: float, block_velocity: float, block_acceleration: float,
                 pump_flow_rate: float, block_position: float | None = None) -> None:

@@ -268,7 +268,7 @@ def field_budget(scenario_path: Path) -> dict:
     zero = np.zeros(model.string.count)
     loads = model.element_loads(zero, zero)
     normal = float(np.sum(loads.normal))
-    axial = float(np.sum(loads.weight * np.cos(loads.inclination)))
+    axial = float(np.sum(loads.axial_weight))
     block_weight = parameters["block_mass"] * parameters.get("gravity", 9.81)
     masses = float(model.string.mass.sum()) + parameters["block_mass"]
     mu_s, mu_k = parameters["mu_static_pipe"], parameters["mu_kinetic_pipe"]
