@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
@@ -123,7 +124,8 @@ def test_time_counted_by_adding_steps_or_multiplying_them_gives_identical_output
         multiplied.slave.doStep(k * 0.001, 0.001)
         rows.append(multiplied.get(*OUTPUTS))
     assert [row[1:] for row in added] == rows
-    assert sum(k * 0.001 != sum([0.001] * k) for k in range(3000)) > 0
+    added_times = np.cumsum(np.full(3000, 0.001))
+    assert np.any(added_times != 0.001 * np.arange(1, 3001))      # the two clocks do differ
 
 
 def test_a_step_below_the_time_resolution_is_an_error(instantiate):
