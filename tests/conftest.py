@@ -1,12 +1,14 @@
 """Shared fixtures: the FMUs, built once per test session, and fmpy instances that record
-their log messages."""
+their log messages (formatted by fmpy's logger proxy, as the FMI standard says)."""
 from __future__ import annotations
 
+import ctypes
 import shutil
 from pathlib import Path
 
 import pytest
 from fmpy import calloc, extract, free, read_model_description
+from fmpy.logging import addLoggerProxy
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
@@ -30,6 +32,7 @@ class FmuInstance:
         self.slave = FMU2Slave(guid=model_description.guid, unzipDirectory=str(unzip_dir),
                                modelIdentifier=model_description.coSimulation.modelIdentifier,
                                instanceName=instance_name)
+        addLoggerProxy(ctypes.byref(self._callbacks))
         self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
         self.time = 0.0
         self.alive = True

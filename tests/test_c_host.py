@@ -45,18 +45,23 @@ def host(tmp_path_factory) -> Path:
     return program
 
 
-def run_host(host: Path, unzipped, environment: dict[str, str] | None) -> subprocess.CompletedProcess:
-    folder, description = unzipped["HookLoad"]
+def run_host(host: Path, unzipped, environment: dict[str, str] | None, model: str = "HookLoad",
+             input_name: str | None = "block_velocity", output_name: str = "hook_load", steps: int = STEPS,
+             strings: dict[str, bytes] | None = None) -> subprocess.CompletedProcess:
+    """Run the C host on an unzipped FMU; ``strings`` are String parameters set as raw bytes."""
+    folder, description = unzipped[model]
     references = {v.name: v.valueReference for v in description.modelVariables}
-    command = [str(host), str(folder.resolve()), description.guid, str(references["block_velocity"]),
-               str(references["hook_load"]), repr(BLOCK_VELOCITY), repr(STEP_S), str(STEPS)]
-    return subprocess.run(command, capture_output=True, text=True, env=environment, timeout=60)
+    command = [str(host), str(folder.resolve()), model, description.guid,
+               str(references[input_name]) if input_name else "-", str(references[output_name]),
+               repr(BLOCK_VELOCITY), repr(STEP_S), str(steps),
+               *(f"{references[name]}={value.hex()}" for name, value in (strings or {}).items())]
+    return subprocess.run(command, capture_output=True, env=environment, timeout=120)
 
 
 def test_c_host_steps_hookload_like_fmpy_and_exits_cleanly(host, unzipped, instantiate):
     result = run_host(host, unzipped, python_environment())
-    assert result.returncode == 0, f"exit status {result.returncode}; stderr:\n{result.stderr}"
-    (line,) = [line for line in result.stdout.splitlines() if line.startswith("hook_load")]
+    assert result.returncode == 0, f"exit status {result.returncode}; stderr:\n{result.stderr.decode()}"
+    (line,) = [line for line in result.stdout.decode().splitlines() if line.startswith("output")]
     _, time_s, hook_load = line.split()
     assert float(time_s) == pytest.approx(STEPS * STEP_S)
 
@@ -74,4 +79,4 @@ def test_c_host_without_libpython_preloaded_gets_no_instance(host, unzipped):
                    if key not in ("LD_PRELOAD", "PYTHONHOME", "PYTHONPATH")}
     result = run_host(host, unzipped, environment)
     assert result.returncode == 1
-    assert "_Py_NoneStruct" in result.stderr and "fmi2Instantiate returned NULL" in result.stderr
+    assert b"_Py_NoneStruct" in result.stderr and b"fmi2Instantiate returned NULL" in result.stderr

@@ -31,8 +31,14 @@ typedef struct {
     fmi2ComponentEnvironment componentEnvironment;
 } fmi2CallbackFunctions;
 
-/* The FMI functions that return a status: name, parameter list, argument list. */
-#define FMI2_STATUS_FUNCTIONS(X) \
+/* The FMI functions that return a status: name, parameter list, argument list.  fmi2SetString
+ * is listed apart so that a front library can check the text before forwarding it. */
+#define FMI2_SET_STRING(X) \
+    X(fmi2SetString, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]), (c, vr, nvr, value))
+
+#define FMI2_STATUS_FUNCTIONS(X) FMI2_STATUS_FUNCTIONS_BUT_SET_STRING(X) FMI2_SET_STRING(X)
+
+#define FMI2_STATUS_FUNCTIONS_BUT_SET_STRING(X) \
     X(fmi2SetDebugLogging, (fmi2Component instance, fmi2Boolean loggingOn, size_t nCategories, const fmi2String categories[]), (c, loggingOn, nCategories, categories)) \
     X(fmi2SetupExperiment, (fmi2Component instance, fmi2Boolean toleranceDefined, fmi2Real tolerance, fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime), (c, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime)) \
     X(fmi2EnterInitializationMode, (fmi2Component instance), (c)) \
@@ -46,7 +52,6 @@ typedef struct {
     X(fmi2SetReal, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]), (c, vr, nvr, value)) \
     X(fmi2SetInteger, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]), (c, vr, nvr, value)) \
     X(fmi2SetBoolean, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]), (c, vr, nvr, value)) \
-    X(fmi2SetString, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]), (c, vr, nvr, value)) \
     X(fmi2GetFMUstate, (fmi2Component instance, fmi2FMUstate *state), (c, state)) \
     X(fmi2SetFMUstate, (fmi2Component instance, fmi2FMUstate state), (c, state)) \
     X(fmi2FreeFMUstate, (fmi2Component instance, fmi2FMUstate *state), (c, state)) \

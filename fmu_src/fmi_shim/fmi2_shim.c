@@ -139,23 +139,61 @@ struct shim_instance {
     fmi2Component component;
     char *name;
     int failed;
+    int explained;
     fmi2CallbackFunctions host;
     fmi2CallbackFunctions forwarded;
 };
 
-/* pythonfmu passes complete messages without format arguments; they are forwarded as they are. */
+/* A message to the host's logger, which takes a printf format (FMI 2.0, section 2.1.5): the
+ * message may quote user text, so it is passed as a format whose only conversions are "%%" -
+ * every '%' doubled - which formatting hosts print as the text and other hosts print readably. */
+static void log_text(const fmi2CallbackFunctions *host, fmi2String instanceName, fmi2Status status,
+                     fmi2String category, fmi2String message)
+{
+    if (!host || !host->logger) {
+        return;
+    }
+    size_t length = strlen(message);
+    char *format = malloc(2 * length + 1);
+    if (!format) {
+        host->logger(host->componentEnvironment, instanceName, status, category,
+                     "(message dropped: out of memory)");
+        return;
+    }
+    char *out = format;
+    for (const char *in = message; *in; in++) {
+        *out++ = *in;
+        if (*in == '%') {
+            *out++ = '%';
+        }
+    }
+    *out = '\0';
+    host->logger(host->componentEnvironment, instanceName, status, category, format);
+    free(format);
+}
+
+/* How pythonfmu begins the message it adds to any Python exception ("Fatal py exception
+ * encountered: [<call>] PyObject_CallMethod" and the exception's text, often "unknown error"). */
+#define PYTHONFMU_EXCEPTION_MESSAGE "Fatal py exception encountered"
+
+/* pythonfmu passes complete messages without format arguments (its Python text, which quotes
+ * parameter values); they are forwarded as text.  Where the slave has already logged an error
+ * saying why a call failed, pythonfmu's generic exception message that follows is dropped. */
 static void forward_log(fmi2ComponentEnvironment environment, fmi2String instanceName, fmi2Status status,
                         fmi2String category, fmi2String message, ...)
 {
-    const struct shim_instance *instance = environment;
-    if (!instance->host.logger) {
+    struct shim_instance *instance = environment;
+    if (status == fmi2Error) {
+        instance->explained = 1;
+    }
+    if (status == fmi2Fatal && instance->explained && message &&
+        strncmp(message, PYTHONFMU_EXCEPTION_MESSAGE, strlen(PYTHONFMU_EXCEPTION_MESSAGE)) == 0) {
         return;
     }
     if (status == fmi2Fatal && (!category || strcmp(category, "logStatusFatal") == 0)) {
         category = "logStatusError";
     }
-    instance->host.logger(instance->host.componentEnvironment, instanceName, instance_status(status),
-                          category, message);
+    log_text(&instance->host, instanceName, instance_status(status), category, message ? message : "");
 }
 
 static void forward_step_finished(fmi2ComponentEnvironment environment, fmi2Status status)
@@ -223,18 +261,12 @@ FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
                                           fmi2Boolean loggingOn)
 {
     if (!loaded()) {
-        if (functions && functions->logger) {
-            functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
-                              load_failure);
-        }
+        log_text(functions, instanceName, fmi2Error, "logStatusError", load_failure);
         return NULL;
     }
     char problem[8192];
     if (!slave_script_present(fmuResourceLocation, problem, sizeof problem)) {
-        if (functions && functions->logger) {
-            functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
-                              problem);
-        }
+        log_text(functions, instanceName, fmi2Error, "logStatusError", problem);
         return NULL;
     }
     struct shim_instance *instance = calloc(1, sizeof *instance);
@@ -278,12 +310,11 @@ static int usable(struct shim_instance *instance, const char *function)
     if (!instance) {
         return 0;
     }
-    if (instance->failed && instance->host.logger) {
+    if (instance->failed) {
         char message[256];
         snprintf(message, sizeof message, "%s refused: the instance failed in an earlier call and can "
                  "only be freed", function);
-        instance->host.logger(instance->host.componentEnvironment, instance->name, fmi2Error,
-                              "logStatusError", message);
+        log_text(&instance->host, instance->name, fmi2Error, "logStatusError", message);
     }
     return !instance->failed;
 }
@@ -304,6 +335,84 @@ static fmi2Status checked(struct shim_instance *instance, fmi2Status status)
             return fmi2Error; \
         } \
         fmi2Component c = ((struct shim_instance *)instance)->component; \
+        ((struct shim_instance *)instance)->explained = 0; \
         return checked(instance, pythonfmu.name args); \
     }
-FMI2_STATUS_FUNCTIONS(FORWARD_STATUS)
+FMI2_STATUS_FUNCTIONS_BUT_SET_STRING(FORWARD_STATUS)
+
+/* Length of the well-formed UTF-8 sequence at `text` (RFC 3629: no overlong forms, no
+ * surrogates, at most U+10FFFF), or 0 if the bytes there are not one. */
+static size_t utf8_sequence(const unsigned char *text)
+{
+    unsigned char lead = text[0];
+    if (lead < 0x80) {
+        return 1;
+    }
+    size_t length;
+    unsigned char low = 0x80, high = 0xBF;
+    if (lead >= 0xC2 && lead <= 0xDF) {
+        length = 2;
+    } else if (lead >= 0xE0 && lead <= 0xEF) {
+        length = 3;
+        low = lead == 0xE0 ? 0xA0 : 0x80;
+        high = lead == 0xED ? 0x9F : 0xBF;
+    } else if (lead >= 0xF0 && lead <= 0xF4) {
+        length = 4;
+        low = lead == 0xF0 ? 0x90 : 0x80;
+        high = lead == 0xF4 ? 0x8F : 0xBF;
+    } else {
+        return 0;
+    }
+    if (text[1] < low || text[1] > high) {
+        return 0;
+    }
+    for (size_t i = 2; i < length; i++) {
+        if (text[i] < 0x80 || text[i] > 0xBF) {
+            return 0;
+        }
+    }
+    return length;
+}
+
+/* The byte offset of the first byte that is not well-formed UTF-8, or -1 if there is none. */
+static long first_invalid_utf8(fmi2String text)
+{
+    const unsigned char *start = (const unsigned char *)text;
+    const unsigned char *at = start;
+    while (*at) {
+        size_t length = utf8_sequence(at);
+        if (length == 0) {
+            return (long)(at - start);
+        }
+        at += length;
+    }
+    return -1;
+}
+
+/* pythonfmu hands String values to Python as UTF-8 and fails inside the interpreter on any other
+ * bytes; such a value is refused here, naming its value reference, and the instance stays usable. */
+FMI2_EXPORT fmi2Status fmi2SetString(fmi2Component instance, const fmi2ValueReference vr[], size_t nvr,
+                                     const fmi2String value[])
+{
+    if (!usable(instance, "fmi2SetString")) {
+        return fmi2Error;
+    }
+    struct shim_instance *shim = instance;
+    for (size_t i = 0; i < nvr; i++) {
+        char message[256];
+        long offset = value && value[i] ? first_invalid_utf8(value[i]) : 0;
+        if (!value || !value[i]) {
+            snprintf(message, sizeof message, "fmi2SetString refused: the value of value reference %u is a "
+                     "null pointer; accepted: UTF-8 text", vr[i]);
+        } else if (offset >= 0) {
+            snprintf(message, sizeof message, "fmi2SetString refused: the value of value reference %u is not "
+                     "UTF-8 text (byte %ld); accepted: UTF-8 text", vr[i], offset);
+        } else {
+            continue;
+        }
+        log_text(&shim->host, shim->name, fmi2Error, "logStatusError", message);
+        return fmi2Error;
+    }
+    shim->explained = 0;
+    return checked(shim, pythonfmu.fmi2SetString(shim->component, vr, nvr, value));
+}

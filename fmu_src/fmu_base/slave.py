@@ -3,7 +3,10 @@ logs every failure through the FMI logger and keeps hidden state restorable."""
 from __future__ import annotations
 
 import copy
+import math
+import sys
 import traceback
+from pathlib import Path
 from typing import Any, ClassVar
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
@@ -17,6 +20,14 @@ _FMI_TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": St
 # through bit-identical times and step sizes.
 TIME_RESOLUTION_S = 1e-9
 _CONVERT = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
+
+
+def _error_shim_present(resources: str | None, model_identifier: str) -> bool:
+    """True where this FMU's binary is the project's front library (fmu_src/fmi_shim), which
+    keeps pythonfmu's binary beside it as ``<model>_pythonfmu.so``."""
+    if not resources or not sys.platform.startswith("linux"):
+        return False
+    return (Path(resources).parent / "binaries" / "linux64" / f"{model_identifier}_pythonfmu.so").is_file()
 
 
 def communication_interval(current_time: float, step_size: float) -> tuple[float, float]:
@@ -55,8 +66,15 @@ class TableSlave(Fmi2Slave):
         self.model_state: dict[str, Any] = {}
         self.experiment_start_time = 0.0
         self._outputs_stale = False
+        self._message_is_format = not _error_shim_present(self.resources, self.__class__.__name__)
         for variable in self.VARIABLES:
             self.register_variable(self._fmi_variable(variable))
+
+    def log(self, msg: str, status: Fmi2Status = Fmi2Status.ok, category: str | None = None, debug=None):
+        """Log ``msg`` as text.  The host's logger takes a printf format (FMI 2.0, section 2.1.5)
+        and pythonfmu's own binaries pass the message as that format, so there every '%' is
+        doubled here; the project's front library doubles them itself."""
+        super().log(msg.replace("%", "%%") if self._message_is_format else msg, status, category, debug)
 
     def _fmi_variable(self, variable: Variable):
         name, convert = variable.name, _CONVERT[variable.type]
@@ -73,12 +91,21 @@ class TableSlave(Fmi2Slave):
         def setter(value):
             self.values[name] = convert(value)
 
+        def real_input_setter(value):
+            if not math.isfinite(value):
+                message = (f"{self.modelName} '{self.instance_name}': input '{name}' = {value!r} refused; "
+                           f"accepted: a finite number{f' in {variable.unit}' if variable.unit else ''}")
+                self.log(message, Fmi2Status.error)
+                raise ValueError(message)
+            self.values[name] = float(value)
+
         variability = {"fixed": Fmi2Variability.fixed, "continuous": Fmi2Variability.continuous,
                        "discrete": Fmi2Variability.discrete}[variable.variability]
         return _FMI_TYPES[variable.type](
             name, causality=getattr(Fmi2Causality, variable.causality), variability=variability,
             description=variable.description, start=variable.start,
-            getter=output_getter if variable.causality == "output" else getter, setter=setter)
+            getter=output_getter if variable.causality == "output" else getter,
+            setter=real_input_setter if variable.causality == "input" and variable.type == "Real" else setter)
 
     def setup_experiment(self, start_time, stop_time, tolerance):
         self.experiment_start_time = start_time

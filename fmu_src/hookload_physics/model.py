@@ -68,6 +68,10 @@ class HookLoadModel:
                 raise ParameterError(
                     f"parameter 'mu_static_{part}' = {p[f'mu_static_{part}']:g}: accepted >= mu_kinetic_{part} "
                     f"= {p[f'mu_kinetic_{part}']:g} (static friction is not below kinetic, thesis eq. 10)")
+        if p["friction_noise_amplitude"] > 0.0 and p["friction_noise_interval"] < p["max_internal_step"]:
+            raise ParameterError(
+                f"parameter 'friction_noise_interval' = {p['friction_noise_interval']:g} s: accepted >= "
+                f"max_internal_step = {p['max_internal_step']:g} s (at most one new draw per internal step)")
         self.survey = Survey.parse(p["survey"], p["inclination"])
         self.annulus = Annulus.parse(p["annulus_sections"], p["hole_diameter"], p["hole_length"])
         self.restrictions = Restrictions.parse(p["restrictions"])

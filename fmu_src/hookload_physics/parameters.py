@@ -57,7 +57,8 @@ VARIABLES = (
     Variable("friction_noise_amplitude", "Real", P,
              "Half-width of a uniform random fluctuation added to in-hole friction coefficients", 0.0, "1",
              minimum=0.0),
-    Variable("friction_noise_interval", "Real", P, "Time between new draws of the friction fluctuation", 0.01, "s",
+    Variable("friction_noise_interval", "Real", P,
+             "Time between new draws of the friction fluctuation (at least max_internal_step)", 0.01, "s",
              above=0.0),
     Variable("seed", "Integer", P, "Seed of the friction fluctuation", 1, minimum=0),
     # mud
@@ -84,7 +85,9 @@ VARIABLES = (
     Variable("block_drive", "Integer", P,
              "1: integrate block_velocity; 2: follow block_position (extrapolated with block_velocity)", 1,
              minimum=1, maximum=2),
-    Variable("max_internal_step", "Real", P, "Largest internal integration step", 1e-3, "s", above=0.0),
+    Variable("max_internal_step", "Real", P,
+             "Largest internal integration step (at least 1 us: the cost of a step grows as its inverse)", 1e-3,
+             "s", minimum=1e-6),
     Variable("theta", "Real", P, "Implicitness of the theta time-stepping scheme (0.5 to 1)", 0.6, "1",
              minimum=0.5, maximum=1.0),
     # inputs

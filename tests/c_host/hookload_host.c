@@ -1,11 +1,13 @@
 /*
- * A minimal FMI 2.0 co-simulation host in C for HookLoad.fmu: it loads
- * binaries/linux64/HookLoad.so of an unzipped FMU with dlopen, instantiates it, holds the
- * input block_velocity at a constant value, steps for a given time and prints hook_load.
+ * A minimal FMI 2.0 co-simulation host in C for the project's FMUs: it loads
+ * binaries/linux64/<MODEL>.so of an unzipped FMU with dlopen, instantiates it, sets the String
+ * parameters given (their bytes in hexadecimal, so that any bytes can be passed), holds one
+ * Real input at a constant value, steps for a given time and prints one Real output.
  *
- * usage: hookload_host UNZIPPED_FMU GUID VR_BLOCK_VELOCITY VR_HOOK_LOAD BLOCK_VELOCITY STEP STEPS
+ * usage: hookload_host UNZIPPED_FMU MODEL GUID VR_INPUT|- VR_OUTPUT INPUT STEP STEPS [VR=HEX ...]
  *
- * Output: one line "hook_load <time> <value>" per second of simulated time and at the end.
+ * Output: one line "output <time> <value>" per second of simulated time and at the end; the
+ * FMU's log messages, formatted as the FMI standard says, on standard error.
  * Exit status: 0 on success, 1 when an FMI call fails, 2 for bad arguments or a library that
  * does not load.
  */
@@ -51,23 +53,51 @@ static int check(fmi2Status status, const char *call)
     return 0;
 }
 
+/* A String parameter "VR=HEX": its value reference and its bytes; 0 if malformed. */
+static int parse_string_parameter(const char *argument, fmi2ValueReference *reference, char **value)
+{
+    char *end;
+    *reference = (fmi2ValueReference)strtoul(argument, &end, 10);
+    if (end == argument || *end != '=' || strlen(end + 1) % 2 != 0) {
+        return 0;
+    }
+    const char *hex = end + 1;
+    size_t length = strlen(hex) / 2;
+    *value = malloc(length + 1);
+    if (!*value) {
+        return 0;
+    }
+    for (size_t i = 0; i < length; i++) {
+        unsigned int byte;
+        if (sscanf(hex + 2 * i, "%2x", &byte) != 1) {
+            free(*value);
+            return 0;
+        }
+        (*value)[i] = (char)byte;
+    }
+    (*value)[length] = '\0';
+    return 1;
+}
+
 int main(int argc, char **argv)
 {
-    if (argc != 8) {
-        fprintf(stderr, "usage: %s UNZIPPED_FMU GUID VR_BLOCK_VELOCITY VR_HOOK_LOAD BLOCK_VELOCITY STEP STEPS\n",
+    if (argc < 9) {
+        fprintf(stderr, "usage: %s UNZIPPED_FMU MODEL GUID VR_INPUT|- VR_OUTPUT INPUT STEP STEPS [VR=HEX ...]\n",
                 argv[0]);
         return 2;
     }
     const char *folder = argv[1];
-    const char *guid = argv[2];
-    fmi2ValueReference velocity_reference = (fmi2ValueReference)strtoul(argv[3], NULL, 10);
-    fmi2ValueReference load_reference = (fmi2ValueReference)strtoul(argv[4], NULL, 10);
-    fmi2Real velocity = strtod(argv[5], NULL);
-    fmi2Real step = strtod(argv[6], NULL);
-    long steps = strtol(argv[7], NULL, 10);
+    const char *model = argv[2];
+    const char *guid = argv[3];
+    int has_input = strcmp(argv[4], "-") != 0;
+    fmi2ValueReference input_reference = (fmi2ValueReference)strtoul(argv[4], NULL, 10);
+    fmi2ValueReference output_reference = (fmi2ValueReference)strtoul(argv[5], NULL, 10);
+    fmi2Real input = strtod(argv[6], NULL);
+    fmi2Real step = strtod(argv[7], NULL);
+    long steps = strtol(argv[8], NULL, 10);
 
-    char library_path[4096], resources[4096 + 16];
-    snprintf(library_path, sizeof library_path, "%s/binaries/linux64/HookLoad.so", folder);
+    char library_path[4096 + 64], resources[4096 + 16];
+    snprintf(library_path, sizeof library_path, "%s/binaries/linux64/%s.so", folder, model);
     snprintf(resources, sizeof resources, "file://%s/resources", folder);
     void *library = dlopen(library_path, RTLD_NOW | RTLD_LOCAL);
     if (!library) {
@@ -79,35 +109,49 @@ int main(int argc, char **argv)
     fmi2EnterInitializationMode_fn enter = (fmi2EnterInitializationMode_fn)symbol(library, "fmi2EnterInitializationMode");
     fmi2ExitInitializationMode_fn leave = (fmi2ExitInitializationMode_fn)symbol(library, "fmi2ExitInitializationMode");
     fmi2SetReal_fn set_real = (fmi2SetReal_fn)symbol(library, "fmi2SetReal");
+    fmi2SetString_fn set_string = (fmi2SetString_fn)symbol(library, "fmi2SetString");
     fmi2GetReal_fn get_real = (fmi2GetReal_fn)symbol(library, "fmi2GetReal");
     fmi2DoStep_fn do_step = (fmi2DoStep_fn)symbol(library, "fmi2DoStep");
     fmi2Terminate_fn terminate = (fmi2Terminate_fn)symbol(library, "fmi2Terminate");
     fmi2FreeInstance_fn free_instance = (fmi2FreeInstance_fn)symbol(library, "fmi2FreeInstance");
 
     fmi2CallbackFunctions callbacks = {log_message, calloc, free, NULL, NULL};
-    fmi2Component hookload = instantiate("hookload", fmi2CoSimulation, guid, resources, &callbacks, 0, 0);
-    if (!hookload) {
+    fmi2Component instance = instantiate(model, fmi2CoSimulation, guid, resources, &callbacks, 0, 1);
+    if (!instance) {
         fprintf(stderr, "error: fmi2Instantiate returned NULL\n");
         return 1;
     }
-    int failed = check(setup(hookload, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment")
-              || check(enter(hookload), "fmi2EnterInitializationMode")
-              || check(set_real(hookload, &velocity_reference, 1, &velocity), "fmi2SetReal")
-              || check(leave(hookload), "fmi2ExitInitializationMode");
-    fmi2Real load = 0.0;
+    int failed = check(setup(instance, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment")
+              || check(enter(instance), "fmi2EnterInitializationMode");
+    for (int i = 9; !failed && i < argc; i++) {
+        fmi2ValueReference reference;
+        char *value;
+        if (!parse_string_parameter(argv[i], &reference, &value)) {
+            fprintf(stderr, "error: String parameter '%s' is not VR=HEX\n", argv[i]);
+            return 2;
+        }
+        fmi2String text = value;
+        failed = check(set_string(instance, &reference, 1, &text), "fmi2SetString");
+        free(value);
+    }
+    if (!failed && has_input) {
+        failed = check(set_real(instance, &input_reference, 1, &input), "fmi2SetReal");
+    }
+    failed = failed || check(leave(instance), "fmi2ExitInitializationMode");
+    fmi2Real output = 0.0;
     long per_second = step > 0 ? (long)(1.0 / step + 0.5) : 1;
     for (long k = 0; !failed && k < steps; k++) {
-        failed = check(set_real(hookload, &velocity_reference, 1, &velocity), "fmi2SetReal")
-              || check(do_step(hookload, k * step, step, 1), "fmi2DoStep")
-              || check(get_real(hookload, &load_reference, 1, &load), "fmi2GetReal");
+        failed = (has_input && check(set_real(instance, &input_reference, 1, &input), "fmi2SetReal"))
+              || check(do_step(instance, k * step, step, 1), "fmi2DoStep")
+              || check(get_real(instance, &output_reference, 1, &output), "fmi2GetReal");
         if (!failed && ((k + 1) % per_second == 0 || k + 1 == steps)) {
-            printf("hook_load %.6f %.17g\n", (k + 1) * step, load);
+            printf("output %.6f %.17g\n", (k + 1) * step, output);
         }
     }
     fflush(stdout);
     if (!failed) {
-        failed = check(terminate(hookload), "fmi2Terminate");
+        failed = check(terminate(instance), "fmi2Terminate");
     }
-    free_instance(hookload);
+    free_instance(instance);
     return failed;
 }
