@@ -34,7 +34,8 @@ SHIPPED_PACKAGES = ("fmu_base", "hookload_physics")
 SHIM_SOURCE = SOURCE_ROOT / "fmi_shim" / "fmi2_shim.c"
 SHIM_HEADER = SOURCE_ROOT / "fmi_shim" / "fmi2_api.h"
 SHIM_PLATFORM = "linux64"
-_BUILD_CODE = (Path(__file__), Path(model_description.__file__), SHIM_SOURCE, SHIM_HEADER)
+ENTRY_TEMPLATE = SOURCE_ROOT / "fmu_entry.py"
+_BUILD_CODE = (Path(__file__), Path(model_description.__file__), SHIM_SOURCE, SHIM_HEADER, ENTRY_TEMPLATE)
 
 
 class FmuBuildError(RuntimeError):
@@ -178,11 +179,26 @@ def _completed(source: FmuSource, xml: bytes, slave: type, key: str) -> bytes:
         raise FmuBuildError(f"{source.script}: {error}") from error
 
 
+def entry_module(source: FmuSource, key: str) -> tuple[str, str]:
+    """Name and text of the module pythonfmu imports first (``resources/slavemodule.txt``): the
+    entry template (fmu_src/fmu_entry.py) and the slave class taken from the FMU's own copy of
+    its script and packages (see the template's description)."""
+    name = f"_hookload_{source.model_name}_{key[:16]}"
+    packages = (*SHIPPED_PACKAGES, "pythonfmu")
+    text = (f"{ENTRY_TEMPLATE.read_text()}\n\n"
+            f"Fmi2Slave = own_slave_class(__name__, {source.script_path.stem!r}, {source.model_name!r}, "
+            f"{packages!r})\n\n\n"
+            f"class {source.model_name}(Fmi2Slave):\n"
+            f"    \"\"\"{source.model_name} as this FMU ships it.\"\"\"\n")
+    return name, text
+
+
 def _build_one(source: FmuSource, out_dir: Path, shim: Path | None, work_dir: Path) -> Path:
     slave = slave_class(source)
     stock = work_dir / f"{source.model_name}.fmu"
     _run_pythonfmu(source, stock)
     key = build_key(source)
+    entry_name, entry_text = entry_module(source, key)
     binary = f"binaries/{SHIM_PLATFORM}/{source.model_name}.so"
     finished = work_dir / f"{source.model_name}.complete.fmu"
     with zipfile.ZipFile(stock) as built, zipfile.ZipFile(finished, "w", zipfile.ZIP_DEFLATED) as fmu:
@@ -190,6 +206,9 @@ def _build_one(source: FmuSource, out_dir: Path, shim: Path | None, work_dir: Pa
             data = built.read(entry)
             if entry.filename == "modelDescription.xml":
                 data = _completed(source, data, slave, key)
+            elif entry.filename == "resources/slavemodule.txt":
+                fmu.writestr(f"resources/{entry_name}.py", entry_text)
+                data = entry_name.encode()
             elif entry.filename == binary and shim is not None:
                 fmu.writestr(f"binaries/{SHIM_PLATFORM}/{source.model_name}_pythonfmu.so", data)
                 data = shim.read_bytes()
