@@ -110,6 +110,8 @@ def _run(args: argparse.Namespace) -> int:
         print(f"  {line}")
     if row["error"]:
         print(f"error: {row['error']}", file=sys.stderr)
+    if row["stopped"]:
+        print(f"stopped: {row['stopped']}")
     print(f"{scenario.name}: {row['status']} ({row['wall_s']:.1f} s wall); results in "
           f"{Path(args.out) / scenario.name}")
     return OK if row["status"] == "pass" else FAILED

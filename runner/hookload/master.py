@@ -47,6 +47,7 @@ _ARRAY_ARGUMENTS = {value_type: [ctypes.POINTER(fmi2ValueReference), ctypes.c_si
 _LOGS: dict[str, list[str]] = {}
 # Instances left alone after fmi2Fatal (see _Instance.close), kept referenced on purpose.
 _ABANDONED: list = []
+_TERMINATED = 3  # fmi2StatusKind fmi2Terminated
 _CALLOC = fmi2CallbackAllocateMemoryTYPE(calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(free)
 
@@ -64,9 +65,33 @@ class ComponentFailure(RuntimeError):
 
     def __init__(self, component: str, call: str, time_s: float, status: str, log: list[str]):
         self.component, self.call, self.time_s, self.status, self.log = component, call, time_s, status, log
-        last = log[-1] if log else "(the FMU logged nothing)"
         super().__init__(f"component '{component}': {call} failed with status {status} at communication point "
-                         f"t = {time_s:.6g} s: {last}")
+                         f"t = {time_s:.6g} s: {self.reason}")
+
+    @property
+    def reason(self) -> str:
+        """What the FMU said last about an error (its last error or fatal message), else its
+        last message."""
+        errors = [line for line in self.log if line.startswith(("[error] ", "[fatal] "))]
+        if errors:
+            return errors[-1].split("] ", 1)[1]
+        return self.log[-1] if self.log else "(the FMU logged nothing)"
+
+
+@dataclass(frozen=True)
+class StopRequest:
+    """A component ended the run: its doStep returned fmi2Discard with fmi2Terminated set (FMI 2.0,
+    section 4.2.3), at communication point ``time_s``."""
+
+    component: str
+    time_s: float
+
+    def __str__(self) -> str:
+        return f"component '{self.component}' asked to stop at t = {self.time_s:.6g} s"
+
+
+class _Stopped(Exception):
+    """Raised in the stepping loop when a component asks to stop."""
 
 
 @dataclass
@@ -117,6 +142,7 @@ class RunResult:
     steps_done: int
     failure: ComponentFailure | None = None
     logs: dict[str, list[str]] = field(default_factory=dict)
+    stopped: StopRequest | None = None
 
     @property
     def simulated_s(self) -> float:
@@ -196,6 +222,13 @@ class _Instance:
         self.do_step = _raw_function(self.fmu.dll, "fmi2DoStep", [fmi2Real, fmi2Real, fmi2Boolean])
         self.getters = {t: _raw_function(self.fmu.dll, name, _ARRAY_ARGUMENTS[t]) for t, name in _GETTERS.items()}
         self.setters = {t: _raw_function(self.fmu.dll, name, _ARRAY_ARGUMENTS[t]) for t, name in _SETTERS.items()}
+        self.boolean_status = _raw_function(self.fmu.dll, "fmi2GetBooleanStatus",
+                                            [ctypes.c_int, ctypes.POINTER(fmi2Boolean)])
+
+    def terminated(self) -> bool:
+        """Whether the FMU asks to end the simulation (fmi2GetBooleanStatus of fmi2Terminated)."""
+        value = fmi2Boolean(0)
+        return self.boolean_status(self.component_pointer, _TERMINATED, ctypes.byref(value)) == 0 and bool(value.value)
 
     def read(self, buffer: _Buffer) -> None:
         status = self.getters[buffer.type](self.component_pointer, buffer.references, buffer.count, buffer.values)
@@ -224,7 +257,7 @@ class _Instance:
             self.log.append("[master] fmi2Fatal: instance abandoned without fmi2Terminate/fmi2FreeInstance, "
                             "as the FMI standard requires")
             return
-        if self.initialized:
+        if self.initialized and failed_status != "error":
             try:
                 self.fmu.terminate()
             except Exception as error:
@@ -311,7 +344,7 @@ class _Cursor:
 def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None,
              progress_every_s: float = 0.5) -> RunResult:
     """Run the scenario from start to stop time; a failing component ends the run early and is
-    reported in :attr:`RunResult.failure`.  Every instance is terminated and freed in all cases.
+    reported in :attr:`RunResult.failure`, one that asks to stop ends it in :attr:`RunResult.stopped`.  Every instance is terminated and freed in all cases.
     ``progress`` is called with the simulated time now and then (about every ``progress_every_s``
     of wall time)."""
     timings = Timings()
@@ -323,6 +356,7 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
     every = max(1, int(round(scenario.record_interval / scenario.step)))
     cursor = _Cursor(order[0], time_s=scenario.start_time)
     failure: ComponentFailure | None = None
+    stopped: StopRequest | None = None
     recorder = None
     try:
         for name in order:
@@ -335,6 +369,8 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
         timings.setup_s = time.perf_counter() - started
         _step_loop(scenario, order, instances, recorder, steps, every, timings, cursor, progress,
                    progress_every_s)
+    except _Stopped:
+        stopped = StopRequest(cursor.component, cursor.time_s)
     except FMICallException as error:
         status = _STATUS[error.status] if 0 <= error.status < len(_STATUS) else str(error.status)
         failure = ComponentFailure(cursor.component, cursor.call, cursor.time_s, status,
@@ -354,7 +390,7 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
         timings.setup_s = time.perf_counter() - started
     time_s, signals = recorder.trimmed() if recorder else (np.zeros(0), {})
     return RunResult(time_s, signals, order, timings, cursor.steps, failure,
-                     {name: list(instance.log) for name, instance in instances.items()})
+                     {name: list(instance.log) for name, instance in instances.items()}, stopped)
 
 
 def _initialize(scenario: Scenario, order: list[str], instances: dict[str, _Instance], cursor: _Cursor) -> None:
@@ -411,6 +447,8 @@ def _step_loop(scenario: Scenario, order: list[str], instances: dict[str, _Insta
                 stepped = clock()
                 spent[instance.name] += stepped - stepping
                 if status > 1:
+                    if status == 2 and instance.terminated():
+                        raise _Stopped
                     raise FMICallException(function="fmi2DoStep", status=status)
                 if not jacobi:
                     instance.read_outputs()

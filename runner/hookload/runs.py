@@ -82,11 +82,13 @@ def run_scenario(scenario, out_dir: Path, progress: Callable[[float], None] | No
     error = None if failure is None else {"component": failure.component, "call": failure.call,
                                           "time_s": failure.time_s, "status": failure.status, "log": failure.log,
                                           "message": str(failure)}
+    stopped = None if result.stopped is None else {"component": result.stopped.component,
+                                                   "time_s": result.stopped.time_s, "message": str(result.stopped)}
     wall = time.perf_counter() - started
     summary = {
         "scenario": scenario.name, "file": str(scenario.path), "title": scenario.title,
         "description": scenario.description, "test_matrix": scenario.test_matrix, "status": status,
-        "error": error, "versions": versions(scenario), "settings": settings(scenario, result.order),
+        "error": error, "stopped": stopped, "versions": versions(scenario), "settings": settings(scenario, result.order),
         "simulated_s": result.simulated_s, "steps": result.steps_done,
         "checks": [r.as_dict() for r in results],
         "references": {name: (ref.source if isinstance(ref, references.ReferenceTrace) else f"unavailable: {ref}")
@@ -99,9 +101,11 @@ def run_scenario(scenario, out_dir: Path, progress: Callable[[float], None] | No
     }
     write_json(folder / report.SUMMARY_FILE, summary)
     return {"scenario": scenario.name, "title": scenario.title, "status": status,
-            "worst": worst.line() if worst else ("no deciding checks" if not failure else None),
+            "worst": worst.line() if worst else (f"{failure.component}: {failure.reason}" if failure
+                                                 else "no deciding checks"),
             "wall_s": wall, "simulated_s": result.simulated_s, "plot": "plot" in outputs,
-            "error": str(failure) if failure else None, "checks": [r.line() for r in results],
+            "error": str(failure) if failure else None, "stopped": stopped and stopped["message"],
+            "checks": [r.line() for r in results],
             "do_step_s": result.timings.do_step_total_s, "loop_s": result.timings.loop_s}
 
 

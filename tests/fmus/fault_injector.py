@@ -1,5 +1,6 @@
-"""A test FMU that fails on purpose: from ``fail_time`` on its doStep raises (mode 1) or ends
-its whole process (mode 2), to prove that the master and the batch survive a broken component."""
+"""A test FMU that fails on purpose: from ``fail_time`` on its doStep raises (mode 1), ends
+its whole process (mode 2) or asks to stop (mode 3: returns false, which is fmi2Discard), to
+prove that the master and the batch survive a broken component and end a run when asked."""
 import os
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Integer, Real
@@ -23,6 +24,8 @@ class FaultInjector(Fmi2Slave):
         if current_time + step_size > self.fail_time + 1e-12:
             if self.mode == 2:
                 os._exit(3)
+            if self.mode == 3:
+                return False
             raise RuntimeError(f"injected failure at t = {current_time + step_size:.3f} s")
         self.clock = current_time + step_size
         return True
