@@ -116,6 +116,35 @@ def test_failing_component_is_reported_and_everything_is_freed(built_fmus, fault
     assert "injected failure" in summary["error"]["message"]
 
 
+def test_a_component_that_asks_to_stop_ends_the_run_without_failing(built_fmus, fault_fmu, tmp_path, capsys):
+    path = scenario_file(tmp_path, FAULTY.format(fmu=fault_fmu, mode=3))
+    result = master.simulate(resolve(parse(path), built_fmus))
+    assert result.failure is None
+    assert result.stopped == master.StopRequest("fault", pytest.approx(0.05))
+    assert result.time.size == 6 and result.steps_done == 5
+    out = tmp_path / "results"
+    cli("run", path, "--out", out, "--fmu-dir", built_fmus["HookLoad"].parent, "--no-progress")
+    assert "stopped: component 'fault' asked to stop at t = 0.05 s" in capsys.readouterr().out
+    summary = json.loads((out / "case" / "summary.json").read_text())
+    assert summary["status"] != "error" and summary["error"] is None
+    assert summary["stopped"]["component"] == "fault" and summary["stopped"]["time_s"] == pytest.approx(0.05)
+
+
+def test_a_bad_parameter_reaches_the_user_in_the_fmus_own_words(built_fmus, tmp_path, capsys):
+    out = tmp_path / "results"
+    arguments = ("--stop-time", "0.1", "--set", "components.hookload.parameters.mu_static_bha=0.1",
+                 "--out", out, "--fmu-dir", built_fmus["HookLoad"].parent, "--no-progress")
+    assert cli("run", TEST_01, *arguments) == 1
+    said = capsys.readouterr()
+    assert "parameter 'mu_static_bha' = 0.1: accepted >= mu_kinetic_bha = 0.835" in said.err
+    assert "Fatal" not in said.err and "unknown error" not in said.err
+    summary = json.loads((out / "test01_20Hz" / "summary.json").read_text())
+    assert not any("Fatal" in line for line in summary["fmu_logs"]["hookload"])
+    assert cli("batch", TEST_01, *arguments) == 1
+    (row,) = [line for line in capsys.readouterr().out.splitlines() if line.startswith("test01_20Hz ")]
+    assert "hookload: HookLoad 'hookload': parameter 'mu_static_bha' = 0.1: accepted" in row
+
+
 def test_run_writes_trace_summary_and_plot(built_fmus, tmp_path):
     out = tmp_path / "results"
     text = LAB + """
