@@ -222,3 +222,60 @@ def test_measured_trace_columns_and_units_are_checked_before_running(tmp_path, b
     units = '\n    units = { "reel" = "kN" }'
     lines = problems(tmp_path, BASE + textwrap.dedent(reference % "reel") + units, built_fmus)
     assert len(lines) == 1 and "cannot convert 'kN' to 'm'" in lines[0]
+
+
+@pytest.mark.parametrize("kind", ["trace", "regression"])
+@pytest.mark.parametrize("target, expected", [
+    ("/etc/passwd", {"trace": "column 'time_s' is not in the header of passwd",
+                     "regression": "/etc/passwd is not a regression reference"}),
+    (".", {"trace": "is not a file; accepted: a CSV file", "regression": "is not a file; accepted: a regression CSV"}),
+])
+def test_a_reference_that_is_not_a_readable_csv_is_bad_input(tmp_path, fmu_dir, built_fmus, capsys, kind, target,
+                                                             expected):
+    reference = f"""
+        [references.measured]
+        kind = "{kind}"
+        file = "{target}"
+        columns = {{ "hookload.hook_load" = "hook_load_N" }}
+    """ if kind == "trace" else f"""
+        [references.measured]
+        kind = "regression"
+        file = "{target}"
+    """
+    path = write(tmp_path, "case.toml", BASE + textwrap.dedent(reference))
+    out = tmp_path / "results"
+    assert cli("run", path, "--out", out, "--fmu-dir", fmu_dir, "--no-progress") == 2
+    assert not out.exists()
+    err = capsys.readouterr().err
+    assert "case.toml: references.measured." in err and expected[kind] in err
+
+
+@pytest.mark.parametrize("rows, message", [
+    ("0,1\n1,oops\n", "column 'hook_load_N', data row 2: 'oops' is not a number"),
+    ("0,1\n0,2\n", "column 'time_s' does not increase"),
+    ("", "has a header but no rows"),
+])
+def test_a_trace_reference_with_bad_rows_is_bad_input(tmp_path, built_fmus, rows, message):
+    (tmp_path / "measured.csv").write_text("time_s,hook_load_N\n" + rows)
+    reference = """
+        [references.measured]
+        kind = "trace"
+        file = "measured.csv"
+        columns = { "hookload.hook_load" = "hook_load_N" }
+    """
+    lines = problems(tmp_path, BASE + textwrap.dedent(reference), built_fmus)
+    assert len(lines) == 1 and message in lines[0]
+
+
+@pytest.mark.parametrize("declared", ['""', '"1"'])
+def test_unitless_columns_may_be_declared_empty_or_one(tmp_path, built_fmus, declared):
+    (tmp_path / "measured.csv").write_text("time_s,stuck\n0,10\n1,3\n")
+    reference = f"""
+        [references.measured]
+        kind = "trace"
+        file = "measured.csv"
+        columns = {{ "hookload.stuck_element_count" = "stuck" }}
+        units = {{ "stuck" = {declared} }}
+    """
+    path = write(tmp_path, "case.toml", BASE + textwrap.dedent(reference))
+    assert resolve(parse(path), built_fmus).references["measured"]["units"]["stuck"] == declared.strip('"')

@@ -31,6 +31,7 @@ from .paths import display_path
 from .units import UnitError, conversion_factor, unit_from_header
 
 HEADER_PREFIX = "#"
+REGRESSION_TITLE = "regression reference"
 
 
 class ReferenceUnavailable(Exception):
@@ -66,7 +67,10 @@ def _header(path: Path) -> list[str]:
 
 
 def _column_unit(column: str, config: dict) -> str | None:
-    return config.get("units", {}).get(column) or unit_from_header(column)
+    """The unit of a CSV column: as the scenario declares it ("" and "1" both mean unitless),
+    else as its header states it."""
+    declared = config.get("units", {})
+    return declared[column] if column in declared else unit_from_header(column)
 
 
 def trace_problems(config: dict, unit_of) -> list[tuple[tuple, str]]:
@@ -97,7 +101,55 @@ def trace_problems(config: dict, unit_of) -> list[tuple[tuple, str]]:
             conversion_factor(stated, unit)
         except UnitError as error:
             problems.append((key, f"column {column!r}: {error}"))
+    if not problems:
+        problems += _data_problems(path, [column for _, column, _ in wanted], time_column)
     return problems
+
+
+def _data_problems(path: Path, columns: list[str], time_column: str) -> list[tuple[tuple, str]]:
+    """Problems of a reference CSV's rows: every value of ``columns`` a number, time increasing."""
+    try:
+        table = _read_csv(path)
+    except ReferenceUnavailable as error:
+        return [(("file",), f"{error}; accepted: a CSV file of numbers under its header")]
+    if table.empty:
+        return [(("file",), f"{path.name} has a header but no rows; accepted: at least two rows of numbers")]
+    problems = []
+    for column in columns:
+        numbers = pd.to_numeric(table[column], errors="coerce")
+        bad = numbers.isna() & table[column].notna()
+        if bad.any():
+            row = int(bad.idxmax())
+            problems.append((("file",), f"{path.name}, column {column!r}, data row {row + 1}: "
+                                        f"{table[column][row]!r} is not a number; accepted: numbers"))
+    if not problems:
+        time = pd.to_numeric(table[time_column]).to_numpy(float)
+        if len(time) < 2 or not (np.diff(time) > 0).all():
+            problems.append((("time_column",), f"{path.name}: column {time_column!r} does not increase from "
+                                               "row to row; accepted: at least two rows, time increasing"))
+    return problems
+
+
+def regression_problems(config: dict) -> list[tuple[tuple, str]]:
+    """Problems of a ``regression`` reference's file, if it exists (a missing one is made by
+    ``hookload reference``): it must be a regression CSV this project wrote - never anything
+    else, which ``hookload reference`` would overwrite."""
+    path = Path(config["file"])
+    if not path.exists():
+        return []
+    accepted = "accepted: a regression CSV written by 'hookload reference', or no file yet"
+    if not path.is_file():
+        return [(("file",), f"{display_path(path)} is not a file; {accepted}")]
+    try:
+        with path.open(encoding="utf-8") as handle:
+            first = handle.readline()
+        header = _header(path)
+    except (OSError, UnicodeDecodeError) as error:
+        return [(("file",), f"{display_path(path)} cannot be read ({error}); {accepted}")]
+    if not first.startswith(f"{HEADER_PREFIX} {REGRESSION_TITLE}") or "time_s" not in header:
+        return [(("file",), f"{display_path(path)} is not a regression reference (no '{HEADER_PREFIX} "
+                            f"{REGRESSION_TITLE}' first line and time_s column); {accepted}")]
+    return []
 
 
 def _trace_reference(name: str, config: dict, scenario) -> ReferenceTrace:
@@ -209,7 +261,7 @@ def header_lines(scenario, reference_scenario, name: str, versions: dict) -> lis
                                                                  if c.name in versions.get("build_keys", {}) else "")
                      for c in scenario.components.values())
     return [
-        f"regression reference '{name}' of scenario {scenario.name}",
+        f"{REGRESSION_TITLE} '{name}' of scenario {scenario.name}",
         f"made by: hookload reference {display_path(scenario.path)} (regenerate the same way; never by hand)",
         f"made on: {datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')}",
         f"hookload {versions.get('hookload')}, git {_git_revision()}, fmpy {versions.get('fmpy')}, "

@@ -22,7 +22,7 @@ import jsonschema
 from fmpy import read_model_description
 
 from .paths import display_path
-from .references import trace_problems
+from .references import regression_problems, trace_problems
 from .units import column_name
 
 PROJECT_MODELS = ("HookLoad", "BlockMotion", "Pump")
@@ -637,9 +637,13 @@ def _check_references(checker: _Checker, data: dict, components: dict) -> None:
         needs_file = kind in ("regression", "trace")
         if needs_file and "file" not in reference:
             checker.problem(path, "has no file; accepted: file = 'path/to/trace.csv'")
+        if kind == "regression" and "file" in reference:
+            for key, message in regression_problems(reference):
+                checker.problem(path + key, message)
         if kind == "trace" and "file" in reference:
             if not Path(reference["file"]).is_file():
-                checker.problem(path + ("file",), f"{display_path(Path(reference['file']))} does not exist; "
+                what = "is not a file" if Path(reference["file"]).exists() else "does not exist"
+                checker.problem(path + ("file",), f"{display_path(Path(reference['file']))} {what}; "
                                 "accepted: a CSV file, its path relative to the file that names it")
             elif all(signal.split(".", 1)[0] in components for signal in reference.get("columns", {})):
                 for key, message in trace_problems(reference, functools.partial(_unit_of, components)):
