@@ -124,6 +124,7 @@ def test_parameter_sets_hold_the_scenario_values_typed_as_the_fmus_declare(packa
 
 def test_export_ssp_command_writes_the_package(built_fmus, fmu_dir, tmp_path, capsys):
     out = tmp_path / "sub" / "test01.ssp"
+    out.parent.mkdir()
     assert cli("export-ssp", SCENARIOS["dry"], "-o", out, "--stop-time", 2, "--fmu-dir", fmu_dir) == 0
     assert capsys.readouterr().out.strip() == str(out)
     experiment = _ssd(out).find("ssd:DefaultExperiment", NAMESPACES)

@@ -11,14 +11,23 @@ import os
 import sys
 from pathlib import Path
 
-from tqdm import tqdm
-
 from . import references, runs, validation
 from .build import ensure_fmus
 from .report import summary_table, write_page
 from .scenario import ScenarioError, parse, resolve, scenario_files
 
 OK, FAILED, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
+
+
+def positive_int(text: str) -> int:
+    """An argparse type: a whole number >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 1")
+    return value
 
 
 def _scenario_arguments(parser: argparse.ArgumentParser) -> None:
@@ -80,7 +89,12 @@ def _export_arguments(parser: argparse.ArgumentParser, metavar: str, what: str) 
 
 def _run_export(args: argparse.Namespace, export) -> int:
     """Write ``export(scenario, output, overrides, fmu_dir)`` and print its path: exit 0, 1 if
-    the file cannot be written, 2 for an invalid scenario (then nothing is written)."""
+    the file cannot be written, 2 for an invalid scenario or an output folder that does not exist
+    (then nothing is written)."""
+    if not args.output.parent.is_dir():
+        print(f"error: -o {args.output}: folder {args.output.parent} does not exist; accepted: a file in an "
+              "existing folder", file=sys.stderr)
+        return BAD_INPUT
     try:
         path = export(args.scenario, args.output, _overrides(args), args.fmu_dir)
     except ScenarioError as error:
@@ -100,9 +114,10 @@ def _run(args: argparse.Namespace) -> int:
     scenario = scenarios[0]
     total = scenario.stop_time - scenario.start_time
     try:
-        with tqdm(total=round(total, 3), unit="s", desc=scenario.name, disable=args.no_progress, file=sys.stderr,
-                  bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]") as bar:
-            row = runs.run_scenario(scenario, args.out, lambda now: bar.update(now - scenario.start_time - bar.n))
+        with runs.time_bar(total, scenario.name, not args.no_progress,
+                           "{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]") as bar:
+            row = runs.run_scenario(scenario, args.out,
+                                    lambda now: runs.advance(bar, now - scenario.start_time - bar.n / 1000))
     except KeyboardInterrupt:
         print("interrupted: no file is half written", file=sys.stderr)
         return INTERRUPTED
@@ -227,7 +242,7 @@ def register(subparsers) -> None:
                  "bad input.",
                  "hookload batch scenarios --jobs 2")
     batch.add_argument("paths", nargs="*", metavar="DIR|FILE", help="scenario folders or files (default: scenarios)")
-    batch.add_argument("--jobs", "-j", type=int, metavar="N", help="parallel processes (default: CPU count)")
+    batch.add_argument("--jobs", "-j", type=positive_int, metavar="N", help="parallel processes (default: CPU count)")
     batch.add_argument("--out", type=Path, default=Path("results"), metavar="DIR",
                        help="folder for the results (default: %(default)s)")
     _common_arguments(batch)
@@ -240,7 +255,7 @@ def register(subparsers) -> None:
                      "made. This is the only way those files change, so that a physics change shows as a diff.",
                      "hookload reference scenarios/test01_20Hz.toml")
     reference.add_argument("paths", nargs="*", metavar="DIR|FILE", help="scenario folders or files (default: scenarios)")
-    reference.add_argument("--jobs", "-j", type=int, metavar="N", help="parallel processes (default: CPU count)")
+    reference.add_argument("--jobs", "-j", type=positive_int, metavar="N", help="parallel processes (default: CPU count)")
     _common_arguments(reference)
     reference.set_defaults(run=_reference)
 
@@ -255,7 +270,7 @@ def register(subparsers) -> None:
                           help="folder for the report and the runs (default: %(default)s)")
     validate.add_argument("--scenarios", type=Path, default=Path("scenarios"), metavar="DIR",
                           help="folder with the test scenarios (default: %(default)s)")
-    validate.add_argument("--jobs", "-j", type=int, metavar="N", help="parallel processes (default: CPU count)")
+    validate.add_argument("--jobs", "-j", type=positive_int, metavar="N", help="parallel processes (default: CPU count)")
     validate.add_argument("--fmu-dir", type=Path, default=Path("build"), metavar="DIR",
                           help="where the FMUs are built if missing or stale (default: %(default)s)")
     validate.add_argument("--no-progress", action="store_true", help="no progress bar")

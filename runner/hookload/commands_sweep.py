@@ -14,7 +14,8 @@ from pathlib import Path
 from tqdm import tqdm
 
 from . import sweep
-from .commands import BAD_INPUT, FAILED, INTERRUPTED, OK, _common_arguments, _load_all, _overrides, _report_bad_input
+from .commands import (BAD_INPUT, FAILED, INTERRUPTED, OK, _common_arguments, _load_all, _overrides,
+                       _report_bad_input, positive_int)
 from .scenario import ScenarioError
 
 NAME = "sweep"
@@ -37,14 +38,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", type=Path, metavar="SCENARIO", help="a scenario .toml file")
     parser.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2,...",
                         help="a grid axis: the values (TOML) of one key; repeatable, the axes multiply")
-    parser.add_argument("--samples", type=int, metavar="N", help="Monte Carlo draws per grid point")
+    parser.add_argument("--samples", type=positive_int, metavar="N", help="Monte Carlo draws per grid point")
     parser.add_argument("--seed", type=int, default=0, metavar="S",
                         help="seed of the Monte Carlo draws (default: %(default)s)")
     parser.add_argument("--range", action="append", default=[], dest="ranges", metavar="KEY=LOW:HIGH",
                         help="a Monte Carlo axis: a uniform draw from [LOW, HIGH]; repeatable")
     parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                         help="address of a running Dask scheduler (default: a local cluster)")
-    parser.add_argument("--workers", type=int, metavar="N",
+    parser.add_argument("--workers", type=positive_int, metavar="N",
                         help="processes of the local cluster (default: CPU count, at most one per variant)")
     parser.add_argument("--out", type=Path, metavar="DIR",
                         help="folder for sweep.csv and sweep.png (default: results/sweep_<scenario>)")

@@ -176,13 +176,26 @@ def _crashed(task: Task, exit_code: int | None, wall: float) -> dict:
             "error": f"the worker process crashed ({how}) before reporting", "plot": False}
 
 
+def time_bar(total_s: float, label: str, show: bool, bar_format: str) -> tqdm:
+    """A progress bar over simulated seconds on standard error.  It counts whole milliseconds,
+    so that the steps :func:`advance` makes add up to its total exactly."""
+    return tqdm(total=round(total_s * 1000), unit="s", unit_scale=1e-3, desc=label, disable=not show,
+                file=sys.stderr, dynamic_ncols=True, bar_format=bar_format)
+
+
+def advance(bar: tqdm, seconds: float) -> None:
+    """Move a :func:`time_bar` on by ``seconds``, never past its total (where tqdm warns about
+    clamping and shows a negative time remaining)."""
+    bar.update(max(0, min(round(seconds * 1000), bar.total - bar.n)))
+
+
 def run_parallel(tasks: list[Task], jobs: int, show_progress: bool = True, label: str = "simulated") -> list[dict]:
     """Run the tasks, at most ``jobs`` at a time, each in its own process; rows in task order."""
     context = multiprocessing.get_context("spawn")
     pending = list(tasks)
     running: dict = {}
-    bar = tqdm(total=round(sum(t.simulated_s for t in tasks), 3), unit="s", desc=label, disable=not show_progress,
-               file=sys.stderr, dynamic_ncols=True, bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s [{elapsed}<{remaining}]")
+    bar = time_bar(sum(t.simulated_s for t in tasks), label, show_progress,
+                   "{l_bar}{bar}| {n:.0f}/{total:.0f} s [{elapsed}<{remaining}]")
     try:
         while pending or running:
             while pending and len(running) < max(1, jobs):
@@ -201,16 +214,16 @@ def run_parallel(tasks: list[Task], jobs: int, show_progress: bool = True, label
                 except EOFError:
                     process.join()
                     task.result = _crashed(task, process.exitcode, time.perf_counter() - started)
-                    bar.update(task.simulated_s - shown)
+                    advance(bar, task.simulated_s - shown)
                     del running[receiver]
                     continue
                 if "progress" in message:
                     now = min(float(message["progress"]), task.simulated_s)
-                    bar.update(max(0.0, now - shown))
+                    advance(bar, now - shown)
                     running[receiver][2] = max(shown, now)
                     continue
                 task.result = message["done"]
-                bar.update(task.simulated_s - shown)
+                advance(bar, task.simulated_s - shown)
                 bar.write(f"{task.name}: {task.result['status']}", file=sys.stderr)
                 process.join()
                 receiver.close()
