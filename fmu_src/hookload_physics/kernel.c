@@ -8,6 +8,7 @@
  * No state is kept here between calls: the caller owns the configuration and the state.
  */
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -69,6 +70,55 @@ typedef struct {
 } Loads;
 
 #define LOAD_ARRAYS 18
+
+/* The layout of Config and Loads, which kernel.py mirrors with ctypes and checks against these
+ * tables when it loads the library: every field's name, offset and size in declaration order, then
+ * an entry without a name whose offset is the size of the structure. */
+typedef struct {
+    const char *name;
+    size_t offset, size;
+} FieldLayout;
+
+#define FIELD(type, field) {#field, offsetof(type, field), sizeof(((type *)0)->field)}
+
+static const FieldLayout CONFIG_LAYOUT[] = {
+    FIELD(Config, n), FIELD(Config, mass), FIELD(Config, length), FIELD(Config, top0),
+    FIELD(Config, od), FIELD(Config, string_area), FIELD(Config, spring),
+    FIELD(Config, spring_offset), FIELD(Config, mu_static_in), FIELD(Config, mu_kinetic_in),
+    FIELD(Config, is_bha), FIELD(Config, shoulder), FIELD(Config, mu_static_outside),
+    FIELD(Config, mu_kinetic_outside), FIELD(Config, gravity), FIELD(Config, mud_ratio),
+    FIELD(Config, hole_length), FIELD(Config, survey_count), FIELD(Config, survey_md),
+    FIELD(Config, survey_inclination), FIELD(Config, survey_azimuth), FIELD(Config, segment_count),
+    FIELD(Config, segment_top), FIELD(Config, segment_bottom), FIELD(Config, segment_diameter),
+    FIELD(Config, segment_scale), FIELD(Config, hole_area), FIELD(Config, gap_area),
+    FIELD(Config, prepared), FIELD(Config, restriction_count), FIELD(Config, restriction_md),
+    FIELD(Config, restriction_length), FIELD(Config, restriction_static),
+    FIELD(Config, restriction_kinetic), FIELD(Config, restriction_part),
+    FIELD(Config, annulus_filled), FIELD(Config, mud_density), FIELD(Config, mud_viscosity),
+    FIELD(Config, top_spring_enabled), FIELD(Config, top_spring), FIELD(Config, top_damping),
+    FIELD(Config, top_offset), FIELD(Config, theta),
+    {NULL, sizeof(Config), 0},
+};
+
+static const FieldLayout LOADS_LAYOUT[] = {
+    FIELD(Loads, top), FIELD(Loads, bottom), FIELD(Loads, inside), FIELD(Loads, inclination),
+    FIELD(Loads, inclination_change), FIELD(Loads, azimuth_change), FIELD(Loads, weight),
+    FIELD(Loads, axial_weight), FIELD(Loads, tension), FIELD(Loads, normal),
+    FIELD(Loads, mu_static), FIELD(Loads, mu_kinetic), FIELD(Loads, restriction_static),
+    FIELD(Loads, restriction_kinetic), FIELD(Loads, drag), FIELD(Loads, pressure),
+    FIELD(Loads, damping), FIELD(Loads, flow_gain),
+    {NULL, sizeof(Loads), 0},
+};
+
+const FieldLayout *hl_config_layout(void)
+{
+    return CONFIG_LAYOUT;
+}
+
+const FieldLayout *hl_loads_layout(void)
+{
+    return LOADS_LAYOUT;
+}
 
 /* -- the well ------------------------------------------------------------------------------- */
 

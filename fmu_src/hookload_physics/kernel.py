@@ -1,15 +1,23 @@
 """The compiled part of the model: element forces and time stepping (``kernel.c``).
 
-The C source is compiled with the system's C compiler (``cc``, or ``$CC``) the first time it is
-needed, into ``_kernel_<digest>.so`` next to it (or, where that folder is read-only, into a
-cache folder); an FMU ships the library already built.  Everything is passed by pointer: the
-configuration once per model as a :class:`Config`, the state arrays on every call, so that a
-host that saves and restores the model's state keeps working.
+Nothing is compiled or loaded when this module is imported.  :func:`library` builds and loads
+the library the first time the model needs it: the C source is compiled with the system's C
+compiler (``$CC``, else ``cc``) into ``_kernel_<digest>.so``, named by a digest of the source and
+the flags, next to the source, or where that folder is not writable (an installed package in a
+read-only site-packages) into ``$XDG_CACHE_HOME/hookload/`` (default ``~/.cache/hookload/``).
+A library once built is never deleted: other processes may be using it.  An FMU ships the
+library already built.  Before first use the layout of the ctypes mirrors :class:`Config` and
+``_Loads`` is checked against the C structures' own tables (``hl_config_layout``,
+``hl_loads_layout``).  Everything is passed by pointer: the configuration once per model as a
+:class:`Config`, the state arrays on every call, so that a host that saves and restores the
+model's state keeps working.
 """
 from __future__ import annotations
 
 import ctypes
+import functools
 import hashlib
+import itertools
 import os
 import shutil
 import subprocess
@@ -102,9 +110,8 @@ def _digest() -> str:
 def _compile(target: Path) -> None:
     compiler = shutil.which(os.environ.get("CC", "cc"))
     if compiler is None:
-        raise KernelError(f"the hook-load model needs its compiled kernel {target.name}, and no C compiler "
-                          f"'{os.environ.get('CC', 'cc')}' was found to build it from {SOURCE} "
-                          f"(install gcc or set CC)")
+        raise KernelError(f"no C compiler '{os.environ.get('CC', 'cc')}' found to build {target.name} from "
+                          f"{SOURCE}: install gcc (or set CC to a C compiler)")
     target.parent.mkdir(parents=True, exist_ok=True)
     handle, partial = tempfile.mkstemp(prefix=target.stem, suffix=".so", dir=target.parent)
     os.close(handle)
@@ -119,57 +126,96 @@ def _compile(target: Path) -> None:
 
 
 def library_path() -> Path:
-    """The compiled kernel for this source, built first if it does not exist yet."""
+    """The compiled kernel for this source, built first if it does not exist yet: beside the
+    source where that folder is writable, else in the cache folder."""
     name = f"_kernel_{_digest()}.so"
     beside = SOURCE.with_name(name)
     if beside.exists():
         return beside
     if os.access(SOURCE.parent, os.W_OK):
-        for stale in SOURCE.parent.glob("_kernel_*.so"):
-            stale.unlink(missing_ok=True)
         _compile(beside)
         return beside
-    cached = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "hookload" / name
+    cached = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "hookload" / name
     if not cached.exists():
         _compile(cached)
     return cached
 
 
-def _load() -> ctypes.CDLL:
+class _FieldLayout(ctypes.Structure):
+    """One entry of ``hl_config_layout`` or ``hl_loads_layout`` in kernel.c."""
+
+    _fields_ = [("name", ctypes.c_char_p), ("offset", ctypes.c_size_t), ("size", ctypes.c_size_t)]
+
+
+def _describe(field: tuple[str, int, int] | None) -> str:
+    return "no such field" if field is None else f"'{field[0]}' at offset {field[1]}, {field[2]} bytes"
+
+
+def check_layout(structure: type[ctypes.Structure], layout) -> None:
+    """Raise :class:`KernelError` unless the ctypes ``structure`` has the fields, offsets and size
+    of the C structure whose layout table (a pointer to ``FieldLayout`` entries) is given; the
+    message names the first field that differs."""
+    c_fields = []
+    for index in itertools.count():
+        entry = layout[index]
+        if entry.name is None:
+            c_size = entry.offset
+            break
+        c_fields.append((entry.name.decode(), entry.offset, entry.size))
+    mirror = [(name, getattr(structure, name).offset, getattr(structure, name).size)
+              for name, _ in structure._fields_]
+    for position, (in_c, in_python) in enumerate(itertools.zip_longest(c_fields, mirror)):
+        if in_c != in_python:
+            name = (in_c or in_python)[0]
+            raise KernelError(f"{SOURCE.with_suffix('.py').name}: {structure.__name__} does not match its C "
+                              f"structure in {SOURCE.name} at field {position} ('{name}'): {SOURCE.name} has "
+                              f"{_describe(in_c)}, the ctypes mirror {_describe(in_python)}")
+    if ctypes.sizeof(structure) != c_size:
+        raise KernelError(f"{SOURCE.with_suffix('.py').name}: {structure.__name__} is {ctypes.sizeof(structure)} "
+                          f"bytes, its C structure in {SOURCE.name} {c_size}")
+
+
+@functools.cache
+def library() -> ctypes.CDLL:
+    """The compiled kernel, built (see :func:`library_path`), loaded and checked on first use."""
     if not sys.platform.startswith("linux") and not sys.platform == "darwin":
         raise KernelError(f"the compiled kernel is built with cc on Linux and macOS; this is {sys.platform}")
-    library = ctypes.CDLL(str(library_path()))
-    library.hl_advance.restype = ctypes.c_int
-    library.hl_advance.argtypes = [ctypes.c_void_p] * 6 + [ctypes.c_int, ctypes.c_double, ctypes.c_double,
-                                                           ctypes.c_double, ctypes.c_double, ctypes.c_void_p,
-                                                           ctypes.c_void_p]
-    library.hl_advance_work_size.restype = ctypes.c_size_t
-    library.hl_advance_work_size.argtypes = [ctypes.c_int]
-    library.hl_top_spring_force.restype = ctypes.c_double
-    library.hl_top_spring_force.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double]
-    library.hl_element_loads.restype = None
-    library.hl_element_loads.argtypes = [ctypes.POINTER(Config), _double_p, _double_p, ctypes.c_double,
-                                         ctypes.c_double, _double_p, ctypes.POINTER(_Loads), _double_p]
-    library.hl_normal_force.restype = ctypes.c_double
-    library.hl_normal_force.argtypes = [ctypes.c_double] * 5
-    library.hl_laminar_annulus_friction_number.restype = ctypes.c_double
-    library.hl_laminar_annulus_friction_number.argtypes = [ctypes.c_double]
-    library.hl_solve_friction_step.restype = ctypes.c_int
-    library.hl_solve_friction_step.argtypes = [ctypes.c_int, _double_p, _double_p, _double_p, _double_p, _byte_p,
-                                               _double_p, _double_p, _double_p, _double_p]
-    library.hl_solve_tridiagonal.restype = None
-    library.hl_solve_tridiagonal.argtypes = [ctypes.c_int, _double_p, _double_p, _double_p, _double_p, _double_p,
-                                             _double_p]
-    library.hl_prepared_size.restype = ctypes.c_size_t
-    library.hl_prepared_size.argtypes = [ctypes.c_int] * 3
-    library.hl_prepare.restype = None
-    library.hl_prepare.argtypes = [ctypes.POINTER(Config)]
-    library.hl_friction_work_size.restype = ctypes.c_size_t
-    library.hl_friction_work_size.argtypes = [ctypes.c_int]
-    return library
+    loaded = ctypes.CDLL(str(library_path()))
+    for symbol, structure in (("hl_config_layout", Config), ("hl_loads_layout", _Loads)):
+        layout = getattr(loaded, symbol)
+        layout.restype = ctypes.POINTER(_FieldLayout)
+        layout.argtypes = []
+        check_layout(structure, layout())
+    loaded.hl_advance.restype = ctypes.c_int
+    loaded.hl_advance.argtypes = [ctypes.c_void_p] * 6 + [ctypes.c_int, ctypes.c_double, ctypes.c_double,
+                                                          ctypes.c_double, ctypes.c_double, ctypes.c_void_p,
+                                                          ctypes.c_void_p]
+    loaded.hl_advance_work_size.restype = ctypes.c_size_t
+    loaded.hl_advance_work_size.argtypes = [ctypes.c_int]
+    loaded.hl_top_spring_force.restype = ctypes.c_double
+    loaded.hl_top_spring_force.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double]
+    loaded.hl_element_loads.restype = None
+    loaded.hl_element_loads.argtypes = [ctypes.POINTER(Config), _double_p, _double_p, ctypes.c_double,
+                                        ctypes.c_double, _double_p, ctypes.POINTER(_Loads), _double_p]
+    loaded.hl_normal_force.restype = ctypes.c_double
+    loaded.hl_normal_force.argtypes = [ctypes.c_double] * 5
+    loaded.hl_laminar_annulus_friction_number.restype = ctypes.c_double
+    loaded.hl_laminar_annulus_friction_number.argtypes = [ctypes.c_double]
+    loaded.hl_solve_friction_step.restype = ctypes.c_int
+    loaded.hl_solve_friction_step.argtypes = [ctypes.c_int, _double_p, _double_p, _double_p, _double_p, _byte_p,
+                                              _double_p, _double_p, _double_p, _double_p]
+    loaded.hl_solve_tridiagonal.restype = None
+    loaded.hl_solve_tridiagonal.argtypes = [ctypes.c_int, _double_p, _double_p, _double_p, _double_p, _double_p,
+                                            _double_p]
+    loaded.hl_prepared_size.restype = ctypes.c_size_t
+    loaded.hl_prepared_size.argtypes = [ctypes.c_int] * 3
+    loaded.hl_prepare.restype = None
+    loaded.hl_prepare.argtypes = [ctypes.POINTER(Config)]
+    loaded.hl_friction_work_size.restype = ctypes.c_size_t
+    loaded.hl_friction_work_size.argtypes = [ctypes.c_int]
+    return loaded
 
 
-_LIBRARY = _load()
 
 
 def _doubles(array: np.ndarray):
@@ -190,7 +236,8 @@ class Kernel:
     derived ``prepared`` quantities are filled by the kernel itself (``hl_prepare``)."""
 
     def __init__(self, **fields):
-        fields["prepared"] = np.zeros(_LIBRARY.hl_prepared_size(fields["n"], fields["segment_count"],
+        self._library = library()
+        fields["prepared"] = np.zeros(self._library.hl_prepared_size(fields["n"], fields["segment_count"],
                                                                 fields["survey_count"]))
         self._keep = []
         config = Config()
@@ -202,14 +249,14 @@ class Kernel:
                 self._keep.append(array)
                 value = array.ctypes.data_as(kind)
             setattr(config, name, value)
-        _LIBRARY.hl_prepare(ctypes.byref(config))
+        self._library.hl_prepare(ctypes.byref(config))
         self.config = config
         self.count = config.n
         self._reference = ctypes.byref(config)
         self._address = ctypes.addressof(config)
         self._totals = np.zeros(5)
         self._clock = np.zeros(2)
-        self._work = np.zeros(_LIBRARY.hl_advance_work_size(self.count))
+        self._work = np.zeros(self._library.hl_advance_work_size(self.count))
         self._buffers = self._totals.ctypes.data, self._clock.ctypes.data, self._work.ctypes.data
         self._pointers: dict[str, tuple[np.ndarray, int]] = {}
 
@@ -234,16 +281,16 @@ class Kernel:
         clock = self._clock
         clock[0], clock[1] = state.hook_position, state.time
         totals, clock_address, work = self._buffers
-        done = _LIBRARY.hl_advance(self._address, self._pointer("x", state.displacement),
-                                   self._pointer("v", state.velocity), self._pointer("rest", state.at_rest),
-                                   self._pointer("noise", state.friction_noise), clock_address, steps, h,
-                                   block_velocity, pump_flow_rate, noise_due, totals, work)
+        done = self._library.hl_advance(self._address, self._pointer("x", state.displacement),
+                                        self._pointer("v", state.velocity), self._pointer("rest", state.at_rest),
+                                        self._pointer("noise", state.friction_noise), clock_address, steps, h,
+                                        block_velocity, pump_flow_rate, noise_due, totals, work)
         state.hook_position, state.time = float(clock[0]), float(clock[1])
         return done, self._totals
 
     def top_spring_force(self, top_displacement: float, hook_position: float) -> float:
         """Tension in the hook connection, N (thesis eq. 32; slack rather than compressed)."""
-        return _LIBRARY.hl_top_spring_force(self._address, top_displacement, hook_position)
+        return self._library.hl_top_spring_force(self._address, top_displacement, hook_position)
 
     def element_loads(self, displacement, velocity, hook_position: float, pump_flow_rate: float,
                       noise) -> ElementLoads:
@@ -252,20 +299,21 @@ class Kernel:
         loads = _Loads(**{name: _doubles(array) for name, array in arrays.items()})
         displacement, velocity, noise = _contiguous(displacement), _contiguous(velocity), _contiguous(noise)
         inner = np.zeros(max(self.count - 1, 1))
-        _LIBRARY.hl_element_loads(self._reference, _doubles(displacement), _doubles(velocity), float(hook_position),
-                                  float(pump_flow_rate), _doubles(noise), ctypes.byref(loads), _doubles(inner))
+        self._library.hl_element_loads(self._reference, _doubles(displacement), _doubles(velocity),
+                                       float(hook_position), float(pump_flow_rate), _doubles(noise),
+                                       ctypes.byref(loads), _doubles(inner))
         return ElementLoads(**arrays)
 
 
 def normal_force(weight, inclination, inclination_change, azimuth_change, tension):
     """Soft-string normal force (thesis eq. 12, ``hl_normal_force`` in kernel.c), N, element-wise."""
-    return np.vectorize(_LIBRARY.hl_normal_force, otypes=[float])(
+    return np.vectorize(library().hl_normal_force, otypes=[float])(
         weight, inclination, inclination_change, azimuth_change, tension)
 
 
 def laminar_annulus_friction_number(radius_ratio):
     """f Re of laminar flow in a concentric annulus (``hl_laminar_annulus_friction_number``)."""
-    return np.vectorize(_LIBRARY.hl_laminar_annulus_friction_number, otypes=[float])(radius_ratio)
+    return np.vectorize(library().hl_laminar_annulus_friction_number, otypes=[float])(radius_ratio)
 
 
 def solve_friction_step(off_diagonal, diagonal, rhs, impulse_bound, at_rest, velocity):
@@ -278,9 +326,9 @@ def solve_friction_step(off_diagonal, diagonal, rhs, impulse_bound, at_rest, vel
         off = np.zeros(1)
     rest = np.ascontiguousarray(at_rest, dtype=np.uint8)
     v, impulse = np.zeros(n), np.zeros(n)
-    work = np.zeros(_LIBRARY.hl_friction_work_size(n))
-    _LIBRARY.hl_solve_friction_step(n, _doubles(off), _doubles(diag), _doubles(b), _doubles(bound), _bytes(rest),
-                                    _doubles(v0), _doubles(v), _doubles(impulse), _doubles(work))
+    work = np.zeros(library().hl_friction_work_size(n))
+    library().hl_solve_friction_step(n, _doubles(off), _doubles(diag), _doubles(b), _doubles(bound), _bytes(rest),
+                                     _doubles(v0), _doubles(v), _doubles(impulse), _doubles(work))
     return v, impulse
 
 
@@ -291,6 +339,6 @@ def solve_tridiagonal(lower, diagonal, upper, rhs) -> np.ndarray:
     if n == 1:
         lower = upper = np.zeros(1)
     x, work = np.zeros(n), np.zeros(n)
-    _LIBRARY.hl_solve_tridiagonal(n, _doubles(lower), _doubles(diagonal), _doubles(upper), _doubles(rhs),
-                                  _doubles(x), _doubles(work))
+    library().hl_solve_tridiagonal(n, _doubles(lower), _doubles(diagonal), _doubles(upper), _doubles(rhs),
+                                   _doubles(x), _doubles(work))
     return x
