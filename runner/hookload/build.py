@@ -148,7 +148,7 @@ def _compile_kernel() -> None:
         from hookload_physics import kernel
         library = kernel.library_path()
     except (ImportError, RuntimeError, OSError) as error:
-        raise FmuBuildError(f"the physics kernel could not be built: {error}") from error
+        raise FmuBuildError(f"the FMUs need the physics kernel: {error}") from error
     shipped = SOURCE_ROOT / "hookload_physics" / library.name
     if not shipped.exists():
         raise FmuBuildError(f"the physics kernel was built as {library}, not beside its source {shipped}; "
@@ -211,8 +211,8 @@ def _check_sources() -> None:
 def _build(sources: list[FmuSource], out_dir: Path) -> None:
     if not sources:
         return
-    out_dir.mkdir(parents=True, exist_ok=True)
     _compile_kernel()
+    out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="hookload_build_") as work:
         shim = compile_shim(Path(work))
         for source in sources:

@@ -3,6 +3,10 @@
 Exit status: 0 when every scenario passed (or every reference was written), 1 when a check
 failed or a run failed, 2 for bad input (a scenario file that does not validate; then nothing
 is run and nothing written), 130 when interrupted with Ctrl-C.
+
+Only the argument definitions are imported with this module: each command imports what it
+runs (the master, references, reports and their pandas and matplotlib) when it runs, so that
+``hookload --help`` starts quickly.
 """
 from __future__ import annotations
 
@@ -11,12 +15,7 @@ import os
 import sys
 from pathlib import Path
 
-from tqdm import tqdm
-
-from . import references, runs, validation
 from .build import ensure_fmus
-from .report import summary_table, write_page
-from .scenario import ScenarioError, parse, resolve, scenario_files
 
 OK, FAILED, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
 
@@ -44,6 +43,8 @@ def _overrides(args: argparse.Namespace) -> list[str]:
 
 def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path):
     """Parse and validate every file before anything runs; raises ScenarioError with every line."""
+    from .scenario import ScenarioError, parse, resolve
+
     parsed, lines = [], []
     for path in files:
         try:
@@ -81,6 +82,8 @@ def _export_arguments(parser: argparse.ArgumentParser, metavar: str, what: str) 
 def _run_export(args: argparse.Namespace, export) -> int:
     """Write ``export(scenario, output, overrides, fmu_dir)`` and print its path: exit 0, 1 if
     the file cannot be written, 2 for an invalid scenario (then nothing is written)."""
+    from .scenario import ScenarioError
+
     try:
         path = export(args.scenario, args.output, _overrides(args), args.fmu_dir)
     except ScenarioError as error:
@@ -93,6 +96,11 @@ def _run_export(args: argparse.Namespace, export) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from . import runs
+    from .scenario import ScenarioError
+
     try:
         scenarios, _ = _load_all([Path(args.scenario)], _overrides(args), args.fmu_dir)
     except ScenarioError as error:
@@ -115,7 +123,9 @@ def _run(args: argparse.Namespace) -> int:
     return OK if row["status"] == "pass" else FAILED
 
 
-def _tasks(scenarios, overrides, fmu_paths, out_dir: Path, action: str) -> list[runs.Task]:
+def _tasks(scenarios, overrides, fmu_paths, out_dir: Path, action: str):
+    from . import references, runs
+
     tasks = []
     for scenario in scenarios:
         simulated = scenario.stop_time - scenario.start_time
@@ -131,6 +141,10 @@ def _default_jobs(count: int) -> int:
 
 
 def _batch(args: argparse.Namespace) -> int:
+    from . import runs
+    from .report import summary_table, write_page
+    from .scenario import ScenarioError, scenario_files
+
     try:
         files = scenario_files(args.paths or ["scenarios"])
         scenarios, fmu_paths = _load_all(files, _overrides(args), args.fmu_dir)
@@ -151,6 +165,9 @@ def _batch(args: argparse.Namespace) -> int:
 
 
 def _validate(args: argparse.Namespace) -> int:
+    from . import runs, validation
+    from .scenario import ScenarioError, scenario_files
+
     runs_dir = Path(args.out) / "runs"
     try:
         scenarios, fmu_paths = _load_all(scenario_files([args.scenarios]), [], args.fmu_dir)
@@ -175,6 +192,9 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _reference(args: argparse.Namespace) -> int:
+    from . import references, runs
+    from .scenario import ScenarioError, scenario_files
+
     try:
         files = scenario_files(args.paths or ["scenarios"])
         scenarios, fmu_paths = _load_all(files, _overrides(args), args.fmu_dir)

@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 
 from .commands import _export_arguments, _run_export
-from .container import export_container
 
 NAME = "export-fmu"
 HELP = "write a scenario's system (block, pump, hook load) as one FMU for hosts that take a single FMU"
@@ -27,4 +26,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from .container import export_container
+
     return _run_export(args, export_container)

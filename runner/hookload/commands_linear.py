@@ -1,7 +1,8 @@
 """``hookload linearize``: the string's modes, gains and communication step from a scenario.
 
-Exit status: 0 on success, 2 for bad input (a scenario that does not validate, parameters out
-of range, or no steady sliding at the block velocity).
+Exit status: 0 on success, 1 when the physics kernel cannot be built (no C compiler), 2 for bad
+input (a scenario that does not validate, parameters out of range, or no steady sliding at the
+block velocity).
 """
 from __future__ import annotations
 
@@ -9,9 +10,6 @@ import argparse
 import json
 import logging
 from pathlib import Path
-
-from .linear_analysis import DEFAULT_PEAK_ERROR, analyse, format_report, linearize_scenario, write_plots
-from .scenario import ScenarioError
 
 NAME = "linearize"
 HELP = "modes, gains and communication step of the string linearised about steady sliding"
@@ -24,7 +22,7 @@ DESCRIPTION = (
     "after which every element keeps sliding. --plot writes bode.png and step.png.")
 EXAMPLE = "hookload linearize scenarios/test01_20Hz.toml --plot results/linear"
 
-OK, BAD_INPUT = 0, 2
+OK, FAILED, BAD_INPUT = 0, 1, 2
 log = logging.getLogger("hookload")
 
 
@@ -40,18 +38,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="steady pump flow rate, m3/s (default: the scenario's pump setpoint, else 0)")
     parser.add_argument("--string-travel", type=float, default=0.0, metavar="M",
                         help="how far the string top has been pulled, m (default: %(default)s)")
-    parser.add_argument("--peak-error", type=float, default=DEFAULT_PEAK_ERROR, metavar="FRACTION",
-                        help="peak error the communication step may make (default: %(default)s)")
+    parser.add_argument("--peak-error", type=float, metavar="FRACTION",
+                        help="peak error the communication step may make (default: 0.02)")
     parser.add_argument("--mode-threshold", type=float, metavar="FRACTION",
                         help="hook-load share above which a mode is of interest (default: the peak error)")
 
 
 def run(args: argparse.Namespace) -> int:
+    from hookload_physics.kernel import KernelError
+
+    from .linear_analysis import DEFAULT_PEAK_ERROR, analyse, format_report, linearize_scenario, write_plots
+    from .scenario import ScenarioError
+
+    peak_error = DEFAULT_PEAK_ERROR if args.peak_error is None else args.peak_error
     try:
         point, linear = linearize_scenario(args.scenario, args.overrides, args.block_velocity,
                                            args.pump_flow_rate, args.string_travel)
-        analysis = analyse(linear, point.name, args.peak_error, args.mode_threshold)
+        analysis = analyse(linear, point.name, peak_error, args.mode_threshold)
         plots = write_plots(linear, analysis, args.plot) if args.plot else []
+    except KernelError as error:
+        log.error("%s", error)
+        return FAILED
     except (ScenarioError, ValueError, OSError) as error:
         log.error("%s", error)
         return BAD_INPUT

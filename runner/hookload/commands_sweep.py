@@ -11,11 +11,7 @@ import os
 import sys
 from pathlib import Path
 
-from tqdm import tqdm
-
-from . import sweep
 from .commands import BAD_INPUT, FAILED, INTERRUPTED, OK, _common_arguments, _load_all, _overrides, _report_bad_input
-from .scenario import ScenarioError
 
 NAME = "sweep"
 HELP = "run one scenario over a parameter grid or Monte Carlo sample on Dask, one table"
@@ -54,6 +50,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from . import sweep
+    from .scenario import ScenarioError
+
     base_overrides = _overrides(args)
     try:
         scenarios, fmu_paths = _load_all([args.scenario], base_overrides, args.fmu_dir)

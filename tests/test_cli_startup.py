@@ -1,0 +1,110 @@
+"""``hookload --help`` and every subcommand's ``--help`` start without the heavy libraries or the
+physics kernel, and without a C compiler only the commands that need the kernel refuse, each
+with one line saying what to install."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from hookload.cli import COMMANDS, build_parser
+from hookload.linear_analysis import DEFAULT_PEAK_ERROR
+
+ROOT = Path(__file__).resolve().parents[1]
+HEAVY = ("matplotlib", "pandas", "hookload_physics.kernel")
+SUBCOMMANDS = sorted(build_parser()._subparsers._group_actions[0].choices)
+KERNEL_COMMANDS = {
+    "build": ["--out", "{tmp}/fmus"],
+    "run": ["scenarios/test01_20Hz.toml", "--stop-time", "1", "--fmu-dir", "{tmp}/fmus", "--out", "{tmp}/results"],
+    "batch": ["scenarios/test01_20Hz.toml", "--fmu-dir", "{tmp}/fmus", "--out", "{tmp}/results"],
+    "reference": ["scenarios/test01_20Hz.toml", "--fmu-dir", "{tmp}/fmus"],
+    "validate": ["--fmu-dir", "{tmp}/fmus", "--out", "{tmp}/results"],
+    "linearize": ["scenarios/test01_20Hz.toml"],
+    "export-ssp": ["scenarios/test01_20Hz.toml", "-o", "{tmp}/results/test01.ssp", "--fmu-dir", "{tmp}/fmus"],
+    "export-fmu": ["scenarios/test01_20Hz.toml", "-o", "{tmp}/results/test01.fmu", "--fmu-dir", "{tmp}/fmus"],
+    "sweep": ["scenarios/test01_20Hz.toml", "--grid", "seed=1,2", "--fmu-dir", "{tmp}/fmus", "--out", "{tmp}/results"],
+}
+
+
+def test_help_of_every_command_imports_no_heavy_library_nor_the_kernel():
+    script = textwrap.dedent(f"""
+        import contextlib, io, json, sys
+        from hookload.cli import main
+        heavy = {{}}
+        for argv in [["--help"]] + [[name, "--help"] for name in {SUBCOMMANDS!r}]:
+            with contextlib.redirect_stdout(io.StringIO()):
+                try:
+                    main(argv)
+                except SystemExit:
+                    pass
+            heavy[" ".join(argv)] = [name for name in {HEAVY!r} if name in sys.modules]
+        print(json.dumps(heavy))
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    imported = json.loads(done.stdout)
+    assert len(imported) == len(SUBCOMMANDS) + 1
+    assert imported == {argv: [] for argv in imported}
+
+
+def test_every_command_is_listed_here_as_needing_the_kernel_or_not():
+    assert set(KERNEL_COMMANDS) | {"variables"} == set(SUBCOMMANDS) == {c.name for c in COMMANDS} | {
+        "run", "batch", "reference", "validate"}
+
+
+def test_the_linearize_help_states_the_default_peak_error():
+    text = build_parser()._subparsers._group_actions[0].choices["linearize"].format_help()
+    assert f"(default: {DEFAULT_PEAK_ERROR})" in " ".join(text.split())
+
+
+def _without_compiler(code: str, tmp_path: Path) -> subprocess.CompletedProcess:
+    """Run ``code`` (with ``main`` imported) from the repository with CC=/nonexistent, no cc on
+    PATH, and the physics package as a copy that has no compiled kernel (ahead on the path)."""
+    shadow = tmp_path / "packages" / "hookload_physics"
+    shutil.copytree(ROOT / "fmu_src" / "hookload_physics", shadow,
+                    ignore=shutil.ignore_patterns("*.so", "__pycache__"))
+    empty = tmp_path / "bin"
+    empty.mkdir()
+    env = {**os.environ, "CC": "/nonexistent", "PATH": str(empty), "PYTHONPATH": str(shadow.parent)}
+    script = "import sys\nimport hookload_physics\n" \
+             f"assert hookload_physics.__file__ == {str(shadow / '__init__.py')!r}\n" \
+             "from hookload.cli import main\n" + code
+    return subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300, env=env,
+                          cwd=ROOT)
+
+
+@pytest.mark.parametrize("command", sorted(KERNEL_COMMANDS))
+def test_without_a_compiler_a_kernel_command_says_what_to_install(command, tmp_path):
+    argv = [command, *(arg.format(tmp=tmp_path) for arg in KERNEL_COMMANDS[command])]
+    if command in ("run", "batch", "reference", "validate", "sweep"):
+        argv.append("--no-progress")
+    done = _without_compiler(f"sys.exit(main({argv!r}))", tmp_path)
+    assert done.returncode == 1, done.stderr
+    lines = done.stderr.splitlines()
+    assert len(lines) == 1 and "Traceback" not in done.stderr, done.stderr
+    assert lines[0].startswith("error: ") and "'/nonexistent'" in lines[0] and "install gcc" in lines[0], lines[0]
+    assert not (tmp_path / "fmus").exists() and not (tmp_path / "results").exists()
+    assert not list((tmp_path / "packages").rglob("*.so"))
+
+
+def test_without_a_compiler_the_variables_and_every_help_work(tmp_path):
+    done = _without_compiler('sys.exit(main(["variables"]))', tmp_path / "variables")
+    assert done.returncode == 0, done.stderr
+    assert "#### HookLoad.fmu" in done.stdout
+    helps = textwrap.dedent(f"""
+        codes = []
+        for argv in [["--help"]] + [[name, "--help"] for name in {SUBCOMMANDS!r}]:
+            try:
+                main(argv)
+            except SystemExit as done:
+                codes.append(done.code)
+        print(codes, file=sys.stderr)
+    """)
+    done = _without_compiler(helps, tmp_path / "helps")
+    assert done.returncode == 0 and done.stderr.strip() == str([0] * (len(SUBCOMMANDS) + 1)), done.stderr
