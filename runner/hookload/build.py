@@ -1,10 +1,14 @@
 """Building the project's FMUs (HookLoad, BlockMotion, Pump) from ``fmu_src/``.
 
-Each FMU is built with pythonfmu, its model description is completed from the slave's
-variable table, and on Linux its binary is fronted by the C library ``fmu_src/fmi_shim`` that
-reports a failed Python call as fmi2Error instead of fmi2Fatal.  A build key (a hash of
-every source that goes into the FMU) is stored in the model description, so that an FMU is
-rebuilt only when one of its sources has changed.
+The sources are found as installed packages, so that a wheel builds FMUs as a source checkout
+does: the slave scripts and the error shim are package data of ``hookload_fmu_src``
+(``fmu_src/``), and the packages every FMU ships, ``hookload_physics`` (with its kernel compiled
+first) and ``fmu_base``, are copied from wherever they are imported from.  Each FMU is built
+with pythonfmu, its model description is completed from the slave's variable table, and on
+Linux its binary is fronted by the C library ``fmu_src/fmi_shim`` that reports a failed Python
+call as fmi2Error instead of fmi2Fatal.  A build key (a hash of every source that goes into the
+FMU) is stored in the model description, so that an FMU is rebuilt only when one of its sources
+has changed.
 """
 from __future__ import annotations
 
@@ -25,15 +29,18 @@ from typing import Iterable
 from pythonfmu import FmuBuilder
 from pythonfmu import __version__ as PYTHONFMU_VERSION
 
+import hookload_fmu_src
+
 from . import model_description
 
 log = logging.getLogger(__name__)
 
-SOURCE_ROOT = Path(__file__).resolve().parents[2] / "fmu_src"
+SOURCE_ROOT = Path(hookload_fmu_src.__file__).resolve().parent
 SHIPPED_PACKAGES = ("fmu_base", "hookload_physics")
 SHIM_SOURCE = SOURCE_ROOT / "fmi_shim" / "fmi2_shim.c"
 SHIM_HEADER = SOURCE_ROOT / "fmi_shim" / "fmi2_api.h"
 SHIM_PLATFORM = "linux64"
+STAGE_FOLDER = "packages"
 _BUILD_CODE = (Path(__file__), Path(model_description.__file__), SHIM_SOURCE, SHIM_HEADER)
 
 
@@ -71,11 +78,20 @@ def _compiler() -> str | None:
     return shutil.which(os.environ.get("CC", "cc"))
 
 
-def _package_files() -> list[Path]:
+def package_folder(package: str) -> Path | None:
+    """The folder a shipped package is imported from (without importing it), or None."""
+    spec = importlib.util.find_spec(package)
+    if spec is None or not spec.submodule_search_locations:
+        return None
+    return Path(list(spec.submodule_search_locations)[0]).resolve()
+
+
+def _package_files() -> list[tuple[str, Path]]:
+    """The source files of the shipped packages as (path inside the FMU's resources, file)."""
     files = []
     for package in SHIPPED_PACKAGES:
-        root = SOURCE_ROOT / package
-        files += [path for path in root.rglob("*")
+        root = package_folder(package)
+        files += [(f"{package}/{path.relative_to(root).as_posix()}", path) for path in root.rglob("*")
                   if path.is_file() and "__pycache__" not in path.parts and path.suffix not in (".pyc", ".so")]
     return sorted(files)
 
@@ -86,8 +102,9 @@ def build_key(source: FmuSource) -> str:
     digest = hashlib.sha256()
     shim = _shim_supported() and _compiler() is not None
     digest.update(f"pythonfmu {PYTHONFMU_VERSION}; shim {shim}\n".encode())
-    for path in (source.script_path, *_package_files(), *_BUILD_CODE):
-        label = path.relative_to(SOURCE_ROOT) if path.is_relative_to(SOURCE_ROOT) else path.name
+    code = [(path.relative_to(SOURCE_ROOT).as_posix() if path.is_relative_to(SOURCE_ROOT) else path.name, path)
+            for path in _BUILD_CODE]
+    for label, path in [(source.script, source.script_path), *_package_files(), *code]:
         digest.update(f"{label}\0".encode() + path.read_bytes() + b"\0")
     return digest.hexdigest()
 
@@ -141,26 +158,35 @@ def compile_shim(work_dir: Path) -> Path | None:
     return library
 
 
-def _compile_kernel() -> None:
-    """Compile the physics kernel (hookload_physics/kernel.c) beside its source, so that the
-    FMUs ship it built."""
+def _compile_kernel() -> Path:
+    """The physics kernel (hookload_physics/kernel.c) compiled, so that the FMUs ship it built:
+    beside its source, or in the cache folder where the installed package is read-only."""
     try:
         from hookload_physics import kernel
-        library = kernel.library_path()
+        return kernel.library_path()
     except (ImportError, RuntimeError, OSError) as error:
         raise FmuBuildError(f"the FMUs need the physics kernel: {error}") from error
-    shipped = SOURCE_ROOT / "hookload_physics" / library.name
-    if not shipped.exists():
-        raise FmuBuildError(f"the physics kernel was built as {library}, not beside its source {shipped}; "
-                            f"make {shipped.parent} writable")
 
 
-def _run_pythonfmu(source: FmuSource, fmu: Path) -> None:
-    """pythonfmu's build, without leaving the slave module or its folder in this process."""
+def _stage_packages(work_dir: Path) -> None:
+    """Copies of the shipped packages in ``work_dir``/STAGE_FOLDER, as the FMUs ship them: their
+    sources and the one compiled kernel of this source, not what else lies beside them (kernels
+    of other versions, caches)."""
+    kernel_library = _compile_kernel()
+    stage = work_dir / STAGE_FOLDER
+    for label, path in _package_files():
+        (stage / label).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(path, stage / label)
+    shutil.copyfile(kernel_library, stage / "hookload_physics" / kernel_library.name)
+
+
+def _run_pythonfmu(source: FmuSource, fmu: Path, stage: Path) -> None:
+    """pythonfmu's build with the packages staged in ``stage``, without leaving the slave module
+    or its folder in this process."""
     saved_path = list(sys.path)
     try:
         FmuBuilder.build_FMU(source.script_path, dest=fmu,
-                             project_files=[SOURCE_ROOT / package for package in SHIPPED_PACKAGES],
+                             project_files=[stage / package for package in SHIPPED_PACKAGES],
                              canGetAndSetFMUstate=True)
     except Exception as error:
         raise FmuBuildError(f"pythonfmu could not build {source.script}: "
@@ -181,7 +207,7 @@ def _completed(source: FmuSource, xml: bytes, slave: type, key: str) -> bytes:
 def _build_one(source: FmuSource, out_dir: Path, shim: Path | None, work_dir: Path) -> Path:
     slave = slave_class(source)
     stock = work_dir / f"{source.model_name}.fmu"
-    _run_pythonfmu(source, stock)
+    _run_pythonfmu(source, stock, work_dir / STAGE_FOLDER)
     key = build_key(source)
     binary = f"binaries/{SHIM_PLATFORM}/{source.model_name}.so"
     finished = work_dir / f"{source.model_name}.complete.fmu"
@@ -200,20 +226,18 @@ def _build_one(source: FmuSource, out_dir: Path, shim: Path | None, work_dir: Pa
 
 
 def _check_sources() -> None:
-    if not SOURCE_ROOT.is_dir():
-        raise FmuBuildError(f"FMU sources not found at {SOURCE_ROOT}; build from a source checkout "
-                            "installed with 'pip install -e'")
-    missing = [package for package in SHIPPED_PACKAGES if not (SOURCE_ROOT / package).is_dir()]
+    missing = [package for package in SHIPPED_PACKAGES if package_folder(package) is None]
     if missing:
-        raise FmuBuildError(f"shipped package folders missing under {SOURCE_ROOT}: {', '.join(missing)}")
+        raise FmuBuildError(f"the packages the FMUs ship are not installed: {', '.join(missing)}; "
+                            "reinstall hookload")
 
 
 def _build(sources: list[FmuSource], out_dir: Path) -> None:
     if not sources:
         return
-    _compile_kernel()
-    out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="hookload_build_") as work:
+        _stage_packages(Path(work))
+        out_dir.mkdir(parents=True, exist_ok=True)
         shim = compile_shim(Path(work))
         for source in sources:
             log.info("%s: built", _build_one(source, out_dir, shim, Path(work)))
