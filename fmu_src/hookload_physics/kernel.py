@@ -167,12 +167,12 @@ def check_layout(structure: type[ctypes.Structure], layout) -> None:
     for position, (in_c, in_python) in enumerate(itertools.zip_longest(c_fields, mirror)):
         if in_c != in_python:
             name = (in_c or in_python)[0]
-            raise KernelError(f"{SOURCE.with_suffix('.py').name}: {structure.__name__} does not match its C "
-                              f"structure in {SOURCE.name} at field {position} ('{name}'): {SOURCE.name} has "
-                              f"{_describe(in_c)}, the ctypes mirror {_describe(in_python)}")
+            raise KernelError(f"{Path(__file__).name}: {structure.__name__} does not match its C structure in "
+                              f"{SOURCE.name} at field {position} ('{name}'): {SOURCE.name} has {_describe(in_c)}, "
+                              f"the ctypes mirror {_describe(in_python)}")
     if ctypes.sizeof(structure) != c_size:
-        raise KernelError(f"{SOURCE.with_suffix('.py').name}: {structure.__name__} is {ctypes.sizeof(structure)} "
-                          f"bytes, its C structure in {SOURCE.name} {c_size}")
+        raise KernelError(f"{Path(__file__).name}: {structure.__name__} is {ctypes.sizeof(structure)} bytes, "
+                          f"its C structure in {SOURCE.name} {c_size}")
 
 
 @functools.cache
