@@ -3,6 +3,10 @@
 Exit status: 0 when every scenario passed (or every reference was written), 1 when a check
 failed or a run failed, 2 for bad input (a scenario file that does not validate; then nothing
 is run and nothing written), 130 when interrupted with Ctrl-C.
+
+Only the argument definitions are imported with this module: each command imports what it
+runs (the master, references, reports and their pandas and matplotlib) when it runs, so that
+``hookload --help`` starts quickly.
 """
 from __future__ import annotations
 
@@ -11,10 +15,7 @@ import os
 import sys
 from pathlib import Path
 
-from . import references, runs, validation
 from .build import ensure_fmus
-from .report import summary_table, write_page
-from .scenario import ScenarioError, parse, resolve, scenario_files
 
 OK, FAILED, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
 
@@ -53,6 +54,8 @@ def _overrides(args: argparse.Namespace) -> list[str]:
 
 def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path):
     """Parse and validate every file before anything runs; raises ScenarioError with every line."""
+    from .scenario import ScenarioError, parse, resolve
+
     parsed, lines = [], []
     for path in files:
         try:
@@ -95,6 +98,8 @@ def _run_export(args: argparse.Namespace, export) -> int:
         print(f"error: -o {args.output}: folder {args.output.parent} does not exist; accepted: a file in an "
               "existing folder", file=sys.stderr)
         return BAD_INPUT
+    from .scenario import ScenarioError
+
     try:
         path = export(args.scenario, args.output, _overrides(args), args.fmu_dir)
     except ScenarioError as error:
@@ -107,6 +112,9 @@ def _run_export(args: argparse.Namespace, export) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from . import runs
+    from .scenario import ScenarioError
+
     try:
         scenarios, _ = _load_all([Path(args.scenario)], _overrides(args), args.fmu_dir)
     except ScenarioError as error:
@@ -132,7 +140,9 @@ def _run(args: argparse.Namespace) -> int:
     return OK if row["status"] == "pass" else FAILED
 
 
-def _tasks(scenarios, overrides, fmu_paths, out_dir: Path, action: str) -> list[runs.Task]:
+def _tasks(scenarios, overrides, fmu_paths, out_dir: Path, action: str):
+    from . import references, runs
+
     tasks = []
     for scenario in scenarios:
         simulated = scenario.stop_time - scenario.start_time
@@ -148,6 +158,10 @@ def _default_jobs(count: int) -> int:
 
 
 def _batch(args: argparse.Namespace) -> int:
+    from . import runs
+    from .report import summary_table, write_page
+    from .scenario import ScenarioError, scenario_files
+
     try:
         files = scenario_files(args.paths or ["scenarios"])
         scenarios, fmu_paths = _load_all(files, _overrides(args), args.fmu_dir)
@@ -168,6 +182,9 @@ def _batch(args: argparse.Namespace) -> int:
 
 
 def _validate(args: argparse.Namespace) -> int:
+    from . import runs, validation
+    from .scenario import ScenarioError, scenario_files
+
     runs_dir = Path(args.out) / "runs"
     try:
         scenarios, fmu_paths = _load_all(scenario_files([args.scenarios]), [], args.fmu_dir)
@@ -192,6 +209,9 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _reference(args: argparse.Namespace) -> int:
+    from . import references, runs
+    from .scenario import ScenarioError, scenario_files
+
     try:
         files = scenario_files(args.paths or ["scenarios"])
         scenarios, fmu_paths = _load_all(files, _overrides(args), args.fmu_dir)
