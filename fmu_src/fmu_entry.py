@@ -60,9 +60,13 @@ def _module_names(folder: Path, package: str) -> list[str]:
     return list(dict.fromkeys(names))
 
 
-def own_slave_class(entry: str, script: str, class_name: str, packages: tuple[str, ...]) -> type:
+def own_slave_class(entry: str, script: str, class_name: str, packages: tuple[str, ...],
+                    preload: tuple[str, ...] = ()) -> type:
     """The slave class ``class_name`` of the module ``script``, both imported with ``packages``
-    from the folder of the module ``entry`` under names private to it."""
+    from the folder of the module ``entry`` under names private to it.  ``preload`` names
+    functions ("module:function") called once imported, while the folder certainly exists: a
+    host may delete it after a first run and instantiate the FMU again from another copy, which
+    shares this code."""
     module = sys.modules[entry]
     folder = Path(module.__file__).resolve().parent
     module.__path__ = [str(folder)]
@@ -75,6 +79,9 @@ def own_slave_class(entry: str, script: str, class_name: str, packages: tuple[st
             for name in _module_names(folder, package):
                 importlib.import_module(name)
         slave = getattr(importlib.import_module(script), class_name)
+        for target in preload:
+            module_name, _, function = target.partition(":")
+            getattr(importlib.import_module(module_name), function)()
     finally:
         sys.meta_path.remove(finder)
         for name in [name for name in sys.modules if name.partition(".")[0] in names]:

@@ -26,8 +26,8 @@ KERNEL_COMMANDS = {
     "reference": ["scenarios/test01_20Hz.toml", "--fmu-dir", "{tmp}/fmus"],
     "validate": ["--fmu-dir", "{tmp}/fmus", "--out", "{tmp}/results"],
     "linearize": ["scenarios/test01_20Hz.toml"],
-    "export-ssp": ["scenarios/test01_20Hz.toml", "-o", "{tmp}/results/test01.ssp", "--fmu-dir", "{tmp}/fmus"],
-    "export-fmu": ["scenarios/test01_20Hz.toml", "-o", "{tmp}/results/test01.fmu", "--fmu-dir", "{tmp}/fmus"],
+    "export-ssp": ["scenarios/test01_20Hz.toml", "-o", "{tmp}/test01.ssp", "--fmu-dir", "{tmp}/fmus"],
+    "export-fmu": ["scenarios/test01_20Hz.toml", "-o", "{tmp}/test01.fmu", "--fmu-dir", "{tmp}/fmus"],
     "sweep": ["scenarios/test01_20Hz.toml", "--grid", "seed=1,2", "--fmu-dir", "{tmp}/fmus", "--out", "{tmp}/results"],
 }
 

@@ -42,6 +42,8 @@ SHIM_HEADER = SOURCE_ROOT / "fmi_shim" / "fmi2_api.h"
 SHIM_PLATFORM = "linux64"
 ENTRY_TEMPLATE = SOURCE_ROOT / "fmu_entry.py"
 STAGE_FOLDER = "packages"
+# Loaded as an FMU's code is imported (see fmu_entry.py): the physics kernel, found beside its source.
+PRELOAD = ("hookload_physics.kernel:library",)
 _BUILD_CODE = (Path(__file__), Path(model_description.__file__), SHIM_SOURCE, SHIM_HEADER, ENTRY_TEMPLATE)
 
 
@@ -213,7 +215,7 @@ def entry_module(source: FmuSource, key: str) -> tuple[str, str]:
     packages = (*SHIPPED_PACKAGES, "pythonfmu")
     text = (f"{ENTRY_TEMPLATE.read_text()}\n\n"
             f"Fmi2Slave = own_slave_class(__name__, {source.script_path.stem!r}, {source.model_name!r}, "
-            f"{packages!r})\n\n\n"
+            f"{packages!r}, {PRELOAD!r})\n\n\n"
             f"class {source.model_name}(Fmi2Slave):\n"
             f"    \"\"\"{source.model_name} as this FMU ships it.\"\"\"\n")
     return name, text
