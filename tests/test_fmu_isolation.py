@@ -39,6 +39,22 @@ def test_fmus_one_after_another_in_one_process(built_fmus, order):
     assert together == [alone[name] for name in order]
 
 
+def test_an_fmu_that_failed_first_runs_again_from_another_copy(built_fmus):
+    code = """
+        import sys
+        from fmpy import simulate_fmu
+        try:
+            simulate_fmu(sys.argv[1], stop_time=0.01, start_values={"mu_static_bha": 0.1})
+        except Exception as error:
+            print("refused")
+        result = simulate_fmu(sys.argv[1], stop_time=0.05, output_interval=0.01)
+        print(repr(float(result["hook_load"][-1])))
+    """
+    first, second = _run(code, str(built_fmus["HookLoad"]))
+    assert first == "refused"
+    assert second == _run(SIMULATE, str(built_fmus["HookLoad"]))[0].split()[1]
+
+
 def _other_version(fmu: Path, folder: Path, offset_n: float) -> Path:
     """A copy of the hook-load FMU as another build would make it: its own build key, and
     physics whose indicated hook load is ``offset_n`` higher."""
