@@ -15,6 +15,8 @@ import pytest
 
 from conftest import FmuInstance
 
+ROOT = Path(__file__).resolve().parents[1]
+
 SIMULATE = """
 import sys
 from fmpy import simulate_fmu
@@ -40,19 +42,24 @@ def test_fmus_one_after_another_in_one_process(built_fmus, order):
 
 
 def test_an_fmu_that_failed_first_runs_again_from_another_copy(built_fmus):
-    code = """
+    """The master removes each run's copy of the FMUs, also after a failure, which can come
+    before the model first needs its kernel."""
+    code = f"""
         import sys
-        from fmpy import simulate_fmu
-        try:
-            simulate_fmu(sys.argv[1], stop_time=0.01, start_values={"mu_static_bha": 0.1})
-        except Exception as error:
-            print("refused")
-        result = simulate_fmu(sys.argv[1], stop_time=0.05, output_interval=0.01)
-        print(repr(float(result["hook_load"][-1])))
+        from pathlib import Path
+        from hookload import master
+        from hookload.scenario import parse, resolve
+        fmus = {{name: Path(path) for name, path in zip(("HookLoad", "BlockMotion", "Pump"), sys.argv[1:])}}
+        scenario = {str(ROOT / "scenarios" / "test01_20Hz.toml")!r}
+        bad = master.simulate(resolve(parse(scenario, ["components.hookload.parameters.mu_static_bha=0.1",
+                                                        "simulation.stop_time_s=0.1"]), fmus))
+        print(bad.failure.reason)
+        good = master.simulate(resolve(parse(scenario, ["simulation.stop_time_s=0.1"]), fmus))
+        print(good.failure)
     """
-    first, second = _run(code, str(built_fmus["HookLoad"]))
-    assert first == "refused"
-    assert second == _run(SIMULATE, str(built_fmus["HookLoad"]))[0].split()[1]
+    lines = _run(code, *(str(built_fmus[name]) for name in ("HookLoad", "BlockMotion", "Pump")))
+    assert "parameter 'mu_static_bha' = 0.1" in lines[0]
+    assert lines[1] == "None"
 
 
 def _other_version(fmu: Path, folder: Path, offset_n: float) -> Path:
