@@ -3,6 +3,9 @@
 Rows the physics does not reproduce are expected failures with the reason; they are strict, so
 a change that makes one pass shows up and the report's text must be revisited.
 """
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -37,6 +40,17 @@ def validation_dir(tmp_path_factory, fmu_dir):
 @pytest.fixture(scope="session")
 def report(validation_dir):
     return validation.build_report(validation_dir / "runs", validation_dir)
+
+
+def test_every_shipped_scenario_passes_its_regression_checks(validation_dir):
+    """The runs behind the report are the shipped scenarios, each against its shipped
+    regression reference with the limits of its file."""
+    shipped = sorted(path.stem for path in (Path(__file__).resolve().parents[1] / "scenarios").glob("*.toml"))
+    summaries = {path.parent.name: json.loads(path.read_text()) for path in (validation_dir / "runs").glob("*/summary.json")}
+    assert sorted(summaries) == shipped
+    for name, summary in summaries.items():
+        failed = [c["name"] for c in summary["checks"] if not c["informational"] and c["status"] != "pass"]
+        assert summary["status"] == "pass" and not failed, f"{name}: {failed}"
 
 
 def test_field_budget_explains_the_first_peak(validation_dir):
