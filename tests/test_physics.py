@@ -12,7 +12,6 @@ from hookload_physics.drawworks import deadline_tension, indicated_hook_load
 from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile
 from hookload_physics.fluid import buoyancy_factor
 from hookload_physics.kernel import laminar_annulus_friction_number, normal_force, solve_friction_step
-from hookload_physics.well import Annulus, Restrictions, Survey
 
 ROOT = Path(__file__).resolve().parents[1]
 G = 9.81
@@ -134,25 +133,86 @@ def test_restriction_holds_the_string_until_its_static_force_is_exceeded():
     assert peak_caught > peak_free + 40.0
 
 
-def test_section_and_restriction_lookup_by_position():
-    annulus = Annulus.parse("3.21, 4.12, 0.052, 1.1; 5.0, 5.5, 0.082", 0.0545, 5.83)
-    assert annulus.diameter_at(1.0) == 0.0545
-    assert annulus.diameter_at(3.5) == 0.052
-    assert annulus.diameter_at(5.2) == 0.082
-    assert annulus.diameter_at(5.7) == 0.0545
-    overlap = annulus.overlap(np.array([3.0]), np.array([4.0]))
-    assert overlap.sum() == pytest.approx(1.0)
-    assert overlap[0, 1] == pytest.approx(0.79)
-    r = Restrictions.parse("1.0, 0.2, 50, 20, pipe; 2.0, 0.1, 30, 5, shoulder")
-    static, kinetic = r.forces(np.array([0.9, 2.05]), np.array([1.1, 2.9]), np.array([False, True]), 1)
-    assert static.tolist() == pytest.approx([25.0, 30.0])
-    assert kinetic.tolist() == pytest.approx([10.0, 5.0])
+def test_kernel_shares_section_friction_scales_by_overlap_length():
+    """An element across three annulus segments takes the in-hole coefficient times the mean of
+    their friction scales weighted by the length it has in each (thesis Appendix A: the BHA's
+    0.87 instead of 0.80 in the 52 mm section, i.e. a scale)."""
+    model = HookLoadModel(long_hole(annulus_sections="1.2, 1.4, 0.052, 1.5; 1.4, 2.0, 0.082, 0.5"))
+    loads = model.element_loads(np.zeros(model.string.count), np.zeros(model.string.count))
+    top, bottom = 1.0, 1.0 + 4.9 / 9                      # the top pipe element
+    lengths = np.array([1.2 - top, 0.2, bottom - 1.4])    # in the hole, the first and second section
+    scale = float(np.dot(lengths, [1.0, 1.5, 0.5]) / lengths.sum())
+    assert (loads.top[0], loads.bottom[0]) == pytest.approx((top, bottom))
+    assert loads.mu_kinetic[0] == pytest.approx(0.30 * scale, rel=1e-12)
+    assert loads.mu_static[0] == pytest.approx(0.40 * scale, rel=1e-12)
+    second = np.array([2.0 - bottom, bottom + 4.9 / 9 - 2.0])            # the next: second section, then hole
+    assert loads.mu_kinetic[1] == pytest.approx(0.30 * np.dot(second, [0.5, 1.0]) / second.sum(), rel=1e-12)
+    assert loads.mu_kinetic[2] == pytest.approx(0.30, rel=1e-12)
+    assert loads.mu_kinetic[-1] == pytest.approx(0.80, rel=1e-12)          # the BHA, in the plain hole
 
 
-def test_survey_interpolates_and_normal_force_feels_curvature():
-    survey = Survey.parse("0, 0; 100, 30; 200, 30, 10", 0.0)
-    assert math.degrees(survey.inclination_at(np.array([50.0]))[0]) == pytest.approx(15.0)
-    assert math.degrees(survey.azimuth_at(np.array([150.0]))[0]) == pytest.approx(5.0)
+def test_kernel_shares_restriction_forces_by_overlap_length_and_part():
+    """A zone shares its force among the elements of its part by the length of each inside it
+    (over the zone's length); a shoulder zone gives its whole force to the BHA's top element
+    while the shoulder (MD 5.9 m here) is inside it."""
+    model = HookLoadModel(long_hole(restrictions="1.3, 0.4, 50, 20, all; 5.8, 0.2, 30, 10, pipe; "
+                                                 "6.5, 1.0, 40, 40, bha; 5.85, 0.1, 7, 5, shoulder"))
+    zero = np.zeros(model.string.count)
+    loads = model.element_loads(zero, zero)
+    pipe = 4.9 / 9
+    expected_static, expected_kinetic = np.zeros(10), np.zeros(10)
+    first, second = 1.0 + pipe - 1.3, 1.7 - (1.0 + pipe)           # zone [1.3, 1.7] over elements 0, 1
+    expected_static[:2] += 50.0 * np.array([first, second]) / 0.4
+    expected_kinetic[:2] += 20.0 * np.array([first, second]) / 0.4
+    expected_static[8] += 30.0 * 0.1 / 0.2                          # [5.8, 6.0]: 0.1 m of pipe, the BHA not
+    expected_kinetic[8] += 10.0 * 0.1 / 0.2
+    expected_static[9] += 40.0 * (6.83 - 6.5) / 1.0 + 7.0            # the BHA in [6.5, 7.5], and its shoulder
+    expected_kinetic[9] += 40.0 * (6.83 - 6.5) / 1.0 + 5.0
+    np.testing.assert_allclose(loads.restriction_static, expected_static, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(loads.restriction_kinetic, expected_kinetic, rtol=1e-12, atol=1e-12)
+    moved = model.element_loads(np.full(10, 0.2), zero)             # shoulder at 5.7 m: out of its zone
+    assert moved.restriction_static[9] == pytest.approx(40.0 * (6.63 - 6.5))
+
+
+def hand_annulus_friction_number(k):
+    """f Re of laminar flow in a concentric annulus of radius ratio k (Bird, Stewart & Lightfoot,
+    Transport Phenomena, eq. 2.4-17, on the hydraulic diameter): 64 (1-k)^2 / (1 + k^2 -
+    (1-k^2) / ln(1/k)), dimensionless."""
+    return 64.0 * (1.0 - k) ** 2 / (1.0 + k ** 2 - (1.0 - k ** 2) / math.log(1.0 / k))
+
+
+def hand_pressure_force(string_od, hole_diameter, length, relative_velocity, rho=1000.0, mu=0.001):
+    """Pressure force (N) of mud flowing at ``relative_velocity`` (m/s) past a string of
+    ``string_od`` (m) through ``length`` (m) of annulus: A_string dp, Darcy-Weisbach dp = f (L /
+    D_h) rho u |u| / 2 (White, Fluid Mechanics, ch. 6), D_h = d_h - d_s, f the larger of the
+    laminar annulus law f Re / Re and Blasius 0.316 Re^-0.25, Re = rho |u| D_h / mu."""
+    hydraulic = hole_diameter - string_od
+    reynolds = rho * abs(relative_velocity) * hydraulic / mu
+    friction = max(hand_annulus_friction_number(string_od / hole_diameter) / reynolds, 0.316 * reynolds ** -0.25)
+    drop = friction * length / hydraulic * rho * relative_velocity * abs(relative_velocity) / 2.0
+    return math.pi / 4.0 * string_od ** 2 * drop
+
+
+def test_kernel_flow_force_on_the_bha_in_the_52_mm_section_is_blasius_by_hand():
+    """37 L/min through the 1.5 mm gap round the BHA (0.93 m, all of it in 52 mm hole), string at
+    rest: u = q / A_gap = 2.59 m/s, Re = 7780, turbulent; Blasius gives 66.1 N toward the exit.
+    The same by the laminar law at a tenth of the flow (Re = 778)."""
+    model = HookLoadModel(long_hole(annulus_filled=True, annulus_sections="5.5, 7.2, 0.052"))
+    zero = np.zeros(model.string.count)
+    gap = math.pi / 4.0 * (0.052 ** 2 - 0.049 ** 2)
+    for flow, regime in ((0.000617, "turbulent"), (0.0000617, "laminar")):
+        loads = model.element_loads(zero, zero, 0.0, flow)
+        velocity = flow / gap
+        expected = hand_pressure_force(0.049, 0.052, 0.93, velocity)
+        assert loads.pressure[-1] == pytest.approx(expected, rel=1e-12), regime
+        reynolds = 1000.0 * velocity * 0.003 / 0.001
+        assert (reynolds > (hand_annulus_friction_number(0.049 / 0.052) / 0.316) ** (4 / 3)) == (regime == "turbulent")
+    assert model.element_loads(zero, zero, 0.0, 0.000617).pressure[-1] == pytest.approx(66.1, abs=0.05)
+    drag = math.pi * 0.049 * 0.001 * 0.93 / 0.003 * (0.000617 / gap - 0.0)   # eq. 9 toward the exit, BHA at rest
+    assert model.element_loads(zero, zero, 0.0, 0.000617).drag[-1] == pytest.approx(drag, rel=1e-12)
+
+
+def test_normal_force_feels_curvature():
     w, inc, tension = 1000.0, math.radians(30.0), 50e3
     straight = normal_force(w, inc, 0.0, 0.0, tension)
     build = normal_force(w, inc, -0.01, 0.0, tension)     # inclination grows with depth

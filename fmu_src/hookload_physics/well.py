@@ -2,10 +2,11 @@
 
 Positions are measured depths (MD, m) from the annulus exit (the rig's wellhead), growing
 down-hole; the hole ends at ``hole_length``.  Elements above MD 0 have left the annulus.
+These classes parse and check the parameters; the compiled kernel (``hl_element_loads`` in
+kernel.c) evaluates them at the elements' positions.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,12 +46,6 @@ class Survey:
         azi = np.unwrap(np.radians([r[2] for r in rows]))
         return cls(md, np.radians(inc), azi)
 
-    def inclination_at(self, md: np.ndarray) -> np.ndarray:
-        return np.interp(md, self.md, self.inclination)
-
-    def azimuth_at(self, md: np.ndarray) -> np.ndarray:
-        return np.interp(md, self.md, self.azimuth)
-
 
 @dataclass(frozen=True)
 class Annulus:
@@ -86,16 +81,6 @@ class Annulus:
         columns = np.array(edges).T
         return cls(*columns)
 
-    def overlap(self, element_top: np.ndarray, element_bottom: np.ndarray) -> np.ndarray:
-        """Length (m) of each element inside each segment, shape (elements, segments)."""
-        upper = np.maximum(element_top[:, None], self.top[None, :])
-        lower = np.minimum(element_bottom[:, None], self.bottom[None, :])
-        return np.clip(lower - upper, 0.0, None)
-
-    def diameter_at(self, md: float) -> float:
-        inside = (self.top <= md) & (md <= self.bottom)
-        return float(self.diameter[np.argmax(inside)]) if inside.any() else math.nan
-
 
 @dataclass(frozen=True)
 class Restrictions:
@@ -125,20 +110,3 @@ class Restrictions:
                    np.array([r[2] for r in rows]), np.array([r[3] for r in rows]),
                    tuple(r[4] for r in rows))
 
-    def forces(self, element_top: np.ndarray, element_bottom: np.ndarray, is_bha: np.ndarray,
-               shoulder_element: int) -> tuple[np.ndarray, np.ndarray]:
-        """Static and kinetic restriction force (N) on every element at its current position."""
-        static = np.zeros(element_top.shape)
-        kinetic = np.zeros(element_top.shape)
-        for md, length, f_static, f_kinetic, part in zip(
-                self.md, self.length, self.static_force, self.kinetic_force, self.part):
-            if part == "shoulder":
-                share = np.zeros(element_top.shape)
-                share[shoulder_element] = float(md <= element_top[shoulder_element] <= md + length)
-            else:
-                inside = np.clip(np.minimum(element_bottom, md + length) - np.maximum(element_top, md), 0.0, None)
-                mask = {"all": True, "pipe": ~is_bha, "bha": is_bha}[part]
-                share = inside * mask / length
-            static += f_static * share
-            kinetic += f_kinetic * share
-        return static, kinetic
