@@ -110,8 +110,9 @@ def _run(args: argparse.Namespace) -> int:
         print(f"  {line}")
     if row["error"]:
         print(f"error: {row['error']}", file=sys.stderr)
+    page = write_page(args.out)
     print(f"{scenario.name}: {row['status']} ({row['wall_s']:.1f} s wall); results in "
-          f"{Path(args.out) / scenario.name}")
+          f"{Path(args.out) / scenario.name}; page: {page}")
     return OK if row["status"] == "pass" else FAILED
 
 
@@ -144,7 +145,7 @@ def _batch(args: argparse.Namespace) -> int:
               f"{args.out}", file=sys.stderr)
         return INTERRUPTED
     print(summary_table(rows))
-    page = write_page(args.out, rows)
+    page = write_page(args.out)
     passed = sum(row["status"] == "pass" for row in rows)
     print(f"{passed} of {len(rows)} scenarios passed; page: {page}")
     return OK if passed == len(rows) else FAILED

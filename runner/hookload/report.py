@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import html
+import json
 import math
+from dataclasses import fields
 from pathlib import Path
 
 import matplotlib
@@ -13,12 +15,17 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from . import atomic  # noqa: E402
+from .checks import CheckResult, worst  # noqa: E402
 
 TRACE_FILE, SUMMARY_FILE, PLOT_FILE = "trace.csv", "summary.json", "plot.png"
 PAGE_FILE = "index.html"
-_REFERENCE_STYLE = {"regression": dict(linestyle="--", linewidth=1.0, color="tab:orange"),
+# References are drawn wider and translucent under the simulated line: where they agree, the
+# reference shows as a band round it.
+_REFERENCE_STYLE = {"regression": dict(linestyle="-", linewidth=3.0, alpha=0.5, color="tab:orange"),
                     "trace": dict(linestyle="-", linewidth=0.8, color="tab:green", alpha=0.8),
                     "thesis_model": dict(linestyle="-", linewidth=1.0, marker="o", markersize=3, color="tab:red")}
+_REFERENCE_KIND = {"regression": "regression reference", "trace": "trace", "thesis_model": "thesis model"}
+_SIMULATED_ON_TOP = 3     # matplotlib zorder: lines default to 2
 
 
 def write_trace(path: Path, scenario, time: np.ndarray, signals: dict[str, np.ndarray]) -> Path:
@@ -35,20 +42,28 @@ def _scale(values: np.ndarray, unit: str) -> tuple[float, str]:
     return 1.0, unit
 
 
-def write_plot(path: Path, scenario, time: np.ndarray, signals: dict[str, np.ndarray], references: dict,
-               status: str) -> Path | None:
-    """Hook load and string position against time, references overlaid (thesis figures 18-28)."""
+def reference_label(name: str, kind: str) -> str:
+    """Legend text of a reference: its kind, and its name where that says more."""
+    described = _REFERENCE_KIND[kind]
+    return described if name in (kind, kind.split("_")[0]) else f"{name} ({described})"
+
+
+def plot_figure(scenario, time: np.ndarray, signals: dict[str, np.ndarray], references: dict, status: str):
+    """The figure of :func:`write_plot`, or None without a load signal; the simulated line is
+    drawn over the references, so that both stay visible where they agree."""
     load = scenario.plot.get("load")
     position = scenario.plot.get("position")
     if load is None or load not in signals or time.size == 0:
         return None
     figure, load_axis = plt.subplots(figsize=(9, 4.5), dpi=100)
     factor, unit = _scale(signals[load], scenario.unit(load))
-    load_axis.plot(time, signals[load] * factor, color="tab:blue", linewidth=0.8, label="hook load (simulated)")
+    load_axis.plot(time, signals[load] * factor, color="tab:blue", linewidth=0.8, label="hook load (simulated)",
+                   zorder=_SIMULATED_ON_TOP)
     for name, reference in references.items():
         if load in reference.signals:
             load_axis.plot(reference.time, reference.signals[load] * factor,
-                           label=f"hook load: {name} ({reference.kind})", **_REFERENCE_STYLE[reference.kind])
+                           label=f"hook load: {reference_label(name, reference.kind)}",
+                           **_REFERENCE_STYLE[reference.kind])
     load_axis.set_xlabel("time [s]")
     load_axis.set_ylabel(f"hook load [{unit}]")
     load_axis.grid(True, alpha=0.3)
@@ -63,6 +78,15 @@ def write_plot(path: Path, scenario, time: np.ndarray, signals: dict[str, np.nda
     load_axis.legend(handles, labels, loc="lower right", fontsize=7, framealpha=0.8)
     load_axis.set_title(f"{scenario.plot.get('title', scenario.title)}  [{status}]", fontsize=10)
     figure.tight_layout()
+    return figure
+
+
+def write_plot(path: Path, scenario, time: np.ndarray, signals: dict[str, np.ndarray], references: dict,
+               status: str) -> Path | None:
+    """Hook load and string position against time, references overlaid (thesis figures 18-28)."""
+    figure = plot_figure(scenario, time, signals, references, status)
+    if figure is None:
+        return None
     atomic.write_with(path, lambda temporary: figure.savefig(temporary, format="png"))
     plt.close(figure)
     return path
@@ -82,8 +106,34 @@ def summary_table(rows: list[dict]) -> str:
     return "\n".join(text)
 
 
-def write_page(out_dir: Path, rows: list[dict]) -> Path:
-    """One HTML page with the table and every scenario's plot side by side."""
+_CHECK_FIELDS = {f.name for f in fields(CheckResult)}
+
+
+def page_rows(out_dir: Path) -> list[dict]:
+    """Every scenario's current result, read from ``OUT/<scenario>/summary.json`` (whichever
+    command wrote it last), in the batch table's row format."""
+    rows = []
+    for path in sorted(Path(out_dir).glob(f"*/{SUMMARY_FILE}")):
+        try:
+            summary = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as error:
+            rows.append({"scenario": path.parent.name, "status": "error", "error": f"unreadable {path.name}: {error}"})
+            continue
+        results = [CheckResult(**{k: v for k, v in check.items() if k in _CHECK_FIELDS}) for check in summary["checks"]]
+        deciding = worst(results)
+        failure = summary.get("error")
+        rows.append({"scenario": summary["scenario"], "title": summary.get("title") or summary["scenario"],
+                     "status": summary["status"], "worst": deciding.line() if deciding else None,
+                     "wall_s": summary.get("timings", {}).get("wall_s", math.nan),
+                     "plot": "plot" in summary.get("outputs", {}),
+                     "error": failure["message"] if failure else None})
+    return rows
+
+
+def write_page(out_dir: Path) -> Path:
+    """One HTML page with the table and every scenario's plot side by side, rebuilt from the
+    summaries on disk so that it shows each scenario's latest run."""
+    rows = page_rows(out_dir)
     cells = []
     for row in rows:
         name = html.escape(row["scenario"])
