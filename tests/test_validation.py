@@ -24,6 +24,7 @@ NOT_REPRODUCED = {
     "T9": "the difference is the same at 20 Hz as at 40 and 60 Hz",
     "T11": "eq. 9 gives -0.03 N with the rig's numbers, not the thesis's -0.6 N",
 }
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 ROWS = ["O1", "O2", "O3", "O4", "O5", "O6", "O7", "O8", "O9",
         "T1", "T2", "T3", "T4", "T5", "T6", "T7", "T8", "T9", "T10", "T11", "F1"]
 
@@ -45,7 +46,7 @@ def report(validation_dir):
 def test_every_shipped_scenario_passes_its_regression_checks(validation_dir):
     """The runs behind the report are the shipped scenarios, each against its shipped
     regression reference with the limits of its file."""
-    shipped = sorted(path.stem for path in (Path(__file__).resolve().parents[1] / "scenarios").glob("*.toml"))
+    shipped = sorted(path.stem for path in SCENARIOS.glob("*.toml"))
     summaries = {path.parent.name: json.loads(path.read_text()) for path in (validation_dir / "runs").glob("*/summary.json")}
     assert sorted(summaries) == shipped
     for name, summary in summaries.items():
@@ -75,6 +76,32 @@ def test_row(report, key):
 def test_report_names_every_row_and_figure(report, tmp_path):
     assert [r.key for r in report.rows] == ROWS
     assert len(report.figures) == 3
+    assert [r.key for r in report.calibration_rows()] == ["O1", "T1", "T2"]
+
+
+def test_every_failing_row_says_why(report, validation_dir):
+    text = (validation_dir / "README.md").read_text()
+    for row in report.rows:
+        if not row.passed:
+            assert row.key in report.reasons, row.key
+            assert f"- **{row.key}** ({row.quantity}): {report.reasons[row.key]}" in text
+
+
+def test_report_reads_the_calibrated_values_from_the_scenario_files(report, validation_dir):
+    rig = validation.Rig.read(SCENARIOS)
+    lab = (SCENARIOS / "common" / "lab_rig.toml").read_text()
+    wet = (SCENARIOS / "common" / "lab_circulating.toml").read_text()
+    assert f"mu_kinetic_bha = {rig.mu_bha_dry:g}" in lab and f"mu_kinetic_bha = {rig.mu_bha_wet:g}" in wet
+    assert f"top_spring_damping = {rig.damping:g}" in lab
+    text = (validation_dir / "README.md").read_text()
+    assert f"({rig.mu_bha_dry:.3f}, on test 1's mean" in text and f"({rig.mu_bha_wet:.3f}, on test 4's mean" in text
+
+
+def test_committed_report_is_what_validate_makes(validation_dir):
+    """docs/validation/README.md is exactly the report regenerated from scratch: nothing in it
+    varies from run to run (no timings, dates or versions)."""
+    committed = (SCENARIOS.parent / "docs" / "validation" / "README.md").read_text()
+    assert (validation_dir / "README.md").read_text() == committed
 
 
 def _trace(load, stretch=None, string_velocity=None, dt=0.01):

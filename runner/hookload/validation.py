@@ -1,9 +1,12 @@
-"""Validation against the laboratory: the observations of the thesis (5.3) and the numeric
-targets derived from them, measured on the traces of the 18 test scenarios and the field case.
+"""Validation against the laboratory: the observations of the thesis (5.3, collected in
+``docs/lab_facts.md``) and the numeric targets derived from them, measured on the traces of the
+18 test scenarios and the field case.
 
 Which observations calibrate and which validate is stated in ``scenarios/common/`` and in each
 row: the BHA's dry kinetic friction is fitted to target 1 on test 1 only, its wet friction to
-target 2 on test 4 only; every other row is a prediction.
+target 2 on test 4 only (:mod:`hookload.calibration` refits both); every other row is a
+prediction.  The report reads the rig's values from the scenario files and states, for every
+failing row, why it fails.
 """
 from __future__ import annotations
 
@@ -43,6 +46,7 @@ class Trace:
     stretch: np.ndarray
     friction: np.ndarray
     drag: np.ndarray
+    pressure: np.ndarray | None = None
 
     @classmethod
     def read(cls, test: int, path: Path) -> "Trace":
@@ -50,7 +54,8 @@ class Trace:
         column = lambda name: frame[name].to_numpy(dtype=float)  # noqa: E731
         return cls(test, column("time_s"), column("hook_load_N"), column("string_travel_m"),
                    column("string_top_velocity_m_per_s"), column("block_velocity_m_per_s"),
-                   column("top_spring_stretch_m"), column("friction_force_N"), column("fluid_drag_force_N"))
+                   column("top_spring_stretch_m"), column("friction_force_N"), column("fluid_drag_force_N"),
+                   column("flow_pressure_force_N"))
 
     @property
     def steady(self) -> np.ndarray:
@@ -115,9 +120,61 @@ class Row:
 class Report:
     rows: list[Row] = field(default_factory=list)
     figures: list[str] = field(default_factory=list)
+    reasons: dict[str, str] = field(default_factory=dict)
 
     def row(self, key: str) -> Row:
         return next(r for r in self.rows if r.key == key)
+
+    def calibration_rows(self) -> list[Row]:
+        """Rows judged on a fitted quantity: not evidence."""
+        return [r for r in self.rows if r.role.startswith("calibration")]
+
+    def validation_rows(self) -> list[Row]:
+        return [r for r in self.rows if not r.role.startswith("calibration")]
+
+
+@dataclass(frozen=True)
+class Rig:
+    """The rig's fitted and assumed values as the scenario files state them, and the flow and
+    friction forces on the BHA in the 52 mm section that they give (test 4's settings)."""
+
+    mu_bha_dry: float
+    mu_bha_wet: float
+    damping: float
+    restriction_heights: tuple[float, ...]
+    section_friction_scale: float
+    buoyancy_lowering: float
+    cruise_velocity: float
+    flow_force_at_rest: float
+    flow_force_moving: float
+    bha_kinetic_friction: float
+
+    @classmethod
+    def read(cls, scenarios_dir: Path) -> "Rig":
+        """From ``test01_20Hz.toml`` (dry) and ``test04_20Hz_circ.toml`` (wet), with what they extend."""
+        dry = _parameters(Path(scenarios_dir) / "test01_20Hz.toml")
+        wet_data = scenario_files.parse(Path(scenarios_dir) / "test04_20Hz_circ.toml").document.data
+        wet = wet_data["components"]["hookload"]["parameters"]
+        block = wet_data["components"]["block"]["parameters"]
+        flow = wet_data["components"]["pump"]["parameters"]["flow_rate_setpoint"]
+        heights = tuple(float(row.split(",")[2]) for row in dry["restrictions"].split(";"))
+        scale = float(dry["annulus_sections"].split(",")[3])
+        model = HookLoadModel(wet)
+        n = model.string.count
+        section_top = float(wet.get("annulus_sections", dry["annulus_sections"]).split(",")[0])
+        into_section = np.full(n, float(model.string.top0[model.string.shoulder_element]) - section_top)
+        cruise = block["velocity_per_hz"] * block["motor_frequency"]
+        at_rest = model.element_loads(into_section, np.zeros(n), 0.0, flow)
+        moving = model.element_loads(into_section, np.full(n, cruise), 0.0, flow)
+        defaults = HookLoadModel({}).p
+        ratio = wet.get("mud_density", defaults["mud_density"]) / wet.get("steel_density", defaults["steel_density"])
+        return cls(float(dry["mu_kinetic_bha"]), float(wet["mu_kinetic_bha"]), float(dry["top_spring_damping"]),
+                   heights, scale, ratio, cruise, float(at_rest.pressure[-1]), float(moving.pressure[-1]),
+                   float(moving.mu_kinetic[-1] * moving.normal[-1]))
+
+
+def _parameters(path: Path) -> dict:
+    return scenario_files.parse(path).document.data["components"]["hookload"]["parameters"]
 
 
 def load_traces(runs_dir: Path) -> dict[int, Trace]:
@@ -141,7 +198,8 @@ def numeric_targets(t: dict[int, Trace]) -> list[Row]:
     rows = []
     dry = [mean[1], mean[2], mean[3]]
     rows.append(Row("T1", "mean steady hook load, tests 1, 2, 3", "140 N each", _fmt(dry), "+/- 5 N",
-                    all(abs(m - 140.0) <= 5.0 for m in dry), "calibration (test 1), validation (tests 2, 3)"))
+                    all(abs(m - 140.0) <= 5.0 for m in dry), "calibration (test 1)",
+                    "tests 2 and 3 match test 1 by construction: Coulomb friction does not depend on speed"))
     rows.append(Row("T2", "mean steady hook load, test 4", "125-130 N", _fmt([mean[4]]), "+/- 3 N",
                     122.0 <= mean[4] <= 133.0, "calibration"))
     lowered = [mean[c] < mean[d] for d, c in CIRCULATION_PAIRS]
@@ -167,7 +225,8 @@ def numeric_targets(t: dict[int, Trace]) -> list[Row]:
         after = (tr.time > t4) & (tr.time <= t4 + 1.0)
         release.append(load4 >= max(p[2] for p in peaks) and tr.hook_load[after].min() < mean[n])
     rows.append(Row("T6", "peak 4 the highest, then below the mean within 1 s", "every test",
-                    f"{sum(release)} of 18 tests", "all", all(release)))
+                    f"{sum(release)} of 18 tests", "all", all(release),
+                    note="follows from the assumed restriction heights (peak 4's the highest)"))
     spread = {n: t[n].std_after_peak4() for n in (1, 2, 3, 7, 8, 9)}
     growing = spread[1] < spread[2] < spread[3] and spread[7] < spread[8] < spread[9]
     rows.append(Row("T7", "std of hook load 2 s after peak 4 grows with speed", "20 < 40 < 60 Hz",
@@ -195,7 +254,7 @@ def numeric_targets(t: dict[int, Trace]) -> list[Row]:
 
 
 def observations(t: dict[int, Trace], targets: list[Row]) -> list[Row]:
-    """Observations 1-9 of LAB_FACTS.md, each judged by the targets that measure it and, where a
+    """Observations 1-9 (docs/lab_facts.md), each judged by the targets that measure it and, where a
     target does not cover it, by its own measure."""
     verdict = {r.key: r.passed for r in targets}
     one = t[1]
@@ -213,11 +272,13 @@ def observations(t: dict[int, Trace], targets: list[Row]) -> list[Row]:
             "yes", f"T1; start-up max {first_peak:.0f} N < peak 4; corr(load, string velocity) = {correlation:+.2f}",
             "T1 and both", verdict["T1"] and no_first_peak and correlation < 0, "calibration (test 1)"),
         Row("O2", "four peaks at table-6 positions, peak 4 highest with a low after", "yes", "T5, T6",
-            "T5 and T6", verdict["T5"] and verdict["T6"]),
+            "T5 and T6", verdict["T5"] and verdict["T6"],
+            note="follows from the inputs: restrictions placed at table 6's positions with assumed heights"),
         Row("O3", "faster pull, more oscillation after a peak", "yes", "T7", "T7", verdict["T7"]),
         Row("O4", "circulation lowers the mean; 40 Hz a little above 20 Hz; rises during the pull", "yes",
             f"T2, T3, T4; test 4 second half above first: {'yes' if rising else 'no'}", "all",
-            verdict["T2"] and verdict["T3"] and verdict["T4"] and rising, "calibration (test 4)"),
+            verdict["T2"] and verdict["T3"] and verdict["T4"] and rising, "validation",
+            "its first part, T2, is the calibration"),
         Row("O5", "20 Hz circulating: slack wire, string outruns the block", "yes (tests 4, 5)", "T8",
             "T8", verdict["T8"]),
         Row("O6", "expansion 1 circulating: no slack wire", "yes", "T8 (tests 10-12)", "T8",
@@ -227,6 +288,43 @@ def observations(t: dict[int, Trace], targets: list[Row]) -> list[Row]:
         Row("O8", "expansion 2 has no visible effect", "yes", "T10", "T10", verdict["T10"]),
         Row("O9", "eq. 9 drag tiny; the flow force on the BHA is missing", "yes", "T11", "T11", verdict["T11"]),
     ]
+
+
+def failure_reasons(t: dict[int, Trace], rig: Rig) -> dict[str, str]:
+    """Why each row the model may fail fails, with the numbers behind it (shown for failing rows)."""
+    mean = {n: tr.steady_mean() for n, tr in t.items()}
+    pressure = {n: float(t[n].pressure[t[n].steady].mean()) for n in (4, 5, 6)}
+    spread = {n: t[n].std_after_peak4() for n in (1, 2, 3, 7, 8, 9)}
+    mid = {n: t[n].travel_mean(1.5, 2.6) for n in (1, 2, 3, 7, 8, 9)}
+    drag = float(t[4].drag[t[4].steady].mean())
+    reasons = {
+        "T4": "circulation's lowering fades with speed (T3: " + ", ".join(
+            f"{d}->{c}: {mean[c] - mean[d]:+.1f} N" for d, c in CIRCULATION_PAIRS[:3]) + ") because the flow "
+            "force follows the mud's velocity relative to the string: over the steady window it is "
+            f"{pressure[4]:+.1f}, {pressure[5]:+.1f}, {pressure[6]:+.1f} N in tests 4, 5, 6 (negative: toward the "
+            "exit); at 60 Hz the string displaces more water than the pump delivers and the force turns "
+            f"down-hole. Test 6 therefore lies {mean[6] - mean[5]:+.1f} N above test 5, where the thesis saw "
+            "about the same mean.",
+        "T7": f"in the model the ringing after peak 4 is the string on the top spring (damping {rig.damping:g} "
+              f"N s/m, assumed) released from the restriction of peak 4 ({rig.restriction_heights[-1]:g} N, "
+              f"assumed); its spread is largest at 40 Hz ({_fmt([spread[1], spread[2], spread[3]])} for tests "
+              "1-3) and the same with the washout (tests 7-9), which the BHA has left by then.",
+        "T8": f"the flow force on the BHA in the 52 mm section (turbulent, Blasius on the 1.5 mm gap) is "
+              f"{rig.flow_force_at_rest:.1f} N at rest and {rig.flow_force_moving:.1f} N at "
+              f"{rig.cruise_velocity:g} m/s, against its friction of {rig.bha_kinetic_friction:.1f} N (static equal "
+              "to kinetic): the flow never pushes the string ahead of the block, no slack wire appears.",
+        "T9": "the long washout lowers the mean over 1.5-2.6 m by the same amount at every speed (" + ", ".join(
+              f"{w}-{d}: {mid[w] - mid[d]:+.1f} N" for w, d in ((7, 1), (8, 2), (9, 3))) + "): it replaces the "
+              "52 mm section, which in a dry test acts only through its friction scale on the BHA "
+              f"({rig.section_friction_scale:g}, thesis Appendix A), and Coulomb friction does not depend on "
+              "speed; the thesis saw no difference at 20 Hz.",
+        "T11": f"eq. 9 with the rig's stated numbers gives {drag:.3f} N over test 4's steady window (the "
+               "kernel's eq. 9 is checked by hand in tests/test_physics.py); the thesis quotes about -0.6 N "
+               "without stating all its inputs, so the difference cannot be traced.",
+    }
+    for observation, target in (("O3", "T7"), ("O4", "T4"), ("O5", "T8"), ("O7", "T9"), ("O9", "T11")):
+        reasons[observation] = f"see {target}."
+    return reasons
 
 
 def field_signature(path: Path) -> tuple[Row, dict]:
@@ -357,31 +455,44 @@ def build_report(runs_dir: Path, out_dir: Path, scenarios_dir: Path = Path("scen
     field_path = Path(runs_dir) / "field_mme2012_one_stand" / "trace.csv"
     field_row, field_numbers = field_signature(field_path)
     field_numbers.update(field_budget(Path(scenarios_dir) / "field_mme2012_one_stand.toml"))
+    rig = Rig.read(scenarios_dir)
     report = Report(observations(traces, targets) + targets + [field_row])
+    report.reasons = failure_reasons(traces, rig)
     report.figures = _figures(traces, out_dir) + [_field_figure(field_path, out_dir)]
-    write_text(out_dir / "README.md", render(report, field_numbers))
+    write_text(out_dir / "README.md", render(report, field_numbers, rig))
     return report
 
 
-def render(report: Report, field_numbers: dict) -> str:
+def render(report: Report, field_numbers: dict, rig: Rig) -> str:
     """The report as Markdown."""
-    passed = sum(r.passed for r in report.rows)
+    validation_rows, calibration_rows = report.validation_rows(), report.calibration_rows()
+    failing = [r for r in report.rows if not r.passed]
+    reasons = "\n".join(f"- **{r.key}** ({r.quantity}): {report.reasons.get(r.key, 'no reason recorded')}"
+                        for r in failing) or "None."
     figures = "\n".join(f"![{name}]({name})" for name in report.figures)
+    heights = rig.restriction_heights
     f = field_numbers
     return f"""# Validation against the laboratory (Glomstad 2012)
 
 Made by `hookload validate`, which runs the 18 test scenarios and the field scenario and measures
-every row below on their traces. {passed} of {len(report.rows)} rows pass. A failing row is a
-finding about the physics, not hidden by a forced value: see "What the physics does not
-reproduce".
+every row below on their traces. Validation rows: {sum(r.passed for r in validation_rows)} of {len(validation_rows)} pass.
+Calibration rows, counted apart because they are judged on the fitted means and are no evidence
+({", ".join(r.key for r in calibration_rows)}): {sum(r.passed for r in calibration_rows)} of {len(calibration_rows)} pass. A failing row is a finding about
+the physics, not hidden by a forced value: "Why the failing rows fail" gives the reason for
+each. The thesis's observations and numbers are collected, with their sources, in
+`docs/lab_facts.md`.
 
-Calibrated (fitted, then not counted as evidence): the BHA's kinetic friction dry (0.835, on
-test 1's mean, target 1) and wet (0.946, on test 4's mean, target 2). Taken from the thesis:
-pipe friction, the 52 mm section's friction scale, the fluctuation amplitude. Assumed: the
-top-spring damping (40 N s/m, damping ratio about 0.1) and the four restrictions (positions from
-table 6, which makes target 5 a consistency check rather than a prediction; heights assumed).
-All values and their sources are written once in `scenarios/common/lab_rig.toml` and
-`scenarios/common/lab_circulating.toml`.
+Calibrated (fitted, then not counted as evidence): the BHA's kinetic friction dry
+({rig.mu_bha_dry:.3f}, on test 1's mean of 140 N, T1) and wet ({rig.mu_bha_wet:.3f}, on test 4's mean of
+127.5 N, T2); `python -m hookload.calibration` refits both from scratch (`tests/test_calibration.py`
+checks that the refit lies within 0.001 of these values). Taken from the thesis: pipe friction,
+the 52 mm section's friction scale ({rig.section_friction_scale:g}), the fluctuation amplitude.
+Assumed: the top-spring damping ({rig.damping:g} N s/m) and the four restrictions: positions from
+table 6, which makes T5 a consistency check rather than a prediction; heights
+{", ".join(f"{h:g}" for h in heights[:-1])} and {heights[-1]:g} N, which make T6 (and with T5, O2)
+follow from the inputs. All values and their sources are written once in
+`scenarios/common/lab_rig.toml` and `scenarios/common/lab_circulating.toml`; this report reads
+them from there.
 
 ## Observations 1-9 and numeric targets
 
@@ -410,16 +521,16 @@ steady {f["steady_kN"]:.0f} kN. From the parameters (`field_budget`):
 
 The well is assumed: see `scenarios/field_mme2012_one_stand.toml`.
 
-## What the physics does not reproduce
+## Why the failing rows fail
 
-Rows marked **fail** are what the model, with the forces it has (Coulomb friction, buoyancy,
-eq. 9 drag, the pressure force of the flow through each element's annular gap), does not show
-with the calibrated parameters. In particular the flow force on the BHA in the 52 mm section
-(turbulent Darcy-Weisbach with the Blasius friction factor on the concentric 1.5 mm gap) is
-tens of newtons, while pushing the string ahead of the block would need more than the BHA's
-kinetic friction (about 100 N): no slack wire appears. The wet friction fitted to test 4 is
-higher than the dry one, which contradicts the thesis's reading of the mud as a lubricant:
-buoyancy alone lowers the friction by 13 %.
+The model has Coulomb friction, buoyancy, eq. 9 drag and the pressure force of the flow through
+each element's annular gap; with the calibrated parameters:
+
+{reasons}
+
+The wet friction fitted to test 4 ({rig.mu_bha_wet:.3f}) is higher than the dry one ({rig.mu_bha_dry:.3f}),
+which contradicts the thesis's reading of the mud as a lubricant: buoyancy alone lowers the
+friction by {100 * rig.buoyancy_lowering:.0f} %.
 
 ## Figures
 
