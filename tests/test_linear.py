@@ -346,3 +346,43 @@ def test_linearize_command(tmp_path, capsys, caplog):
     assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == ["bode.png", "step.png"]
     assert main(["linearize", str(path), "--block-velocity", "0"]) == 2
     assert "block_velocity = 0.0 m/s" in caplog.text
+
+
+def test_docs_numbers_are_what_the_code_computes():
+    """The numbers of docs/linear/README.md (laboratory rig and rod convergence) are those the
+    code computes for the shipped test-1 scenario and the 3000 m rod of make_figures.py."""
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "docs" / "linear" / "README.md").read_text()
+    point, linear = linearize_scenario(root / "scenarios" / "test01_20Hz.toml")
+    a = analyse(linear, point.name)
+    m, steel = a.modes, a.modes[1:]
+    total = float(linear.mass.sum())
+    rigid = math.sqrt(linear.top_spring / total) / (2.0 * math.pi)
+    series = 1.0 / np.sum(1.0 / HookLoadModel(linear.parameters).string.spring_stiffness)
+    expected = [
+        f"| 1 | {m[0].frequency_hz:.5g} | {m[0].damping_ratio:.2g} | {100 * m[0].hook_load_share:.1f} % | whole string "
+        f"in phase on the top spring, {100 * m[0].bha_energy_share:.0f} % of the kinetic energy in the BHA |",
+        *(f"| {j + 1} | {m[j].frequency_hz:.4g} | {m[j].damping_ratio:.2g} | {100 * m[j].hook_load_share:.2f} % |"
+          for j in (1, 2)),
+        f"| 4-{len(m)} | {m[3].frequency_hz:.4g}-{m[-1].frequency_hz:.4g} | {m[-1].damping_ratio:.2g}-"
+        f"{m[3].damping_ratio:.2g} | {100 * max(x.hook_load_share for x in m[3:]):.2f} % or less |",
+        f"The only damping is the top spring's ({linear.parameters['top_spring_damping']:g} N s/m",
+        f"DC gain {a.dc_gain:g} N/(m/s) (no mud), low-frequency mass {a.low_frequency_mass:.4g} kg",
+        f"bandwidth\n  {a.bandwidth_hz:.3g} Hz.",
+        f"within 2 %: {1000 * a.step.communication_step:.3g} ms, i.e. sample at {a.step.sampling_rate_hz:.3g} Hz",
+        f"aliasing sets in above {a.step.nyquist_step:.3g} s.",
+        f"down to {a.sliding_step_range[0]:.2g} m/s",
+        f"adds a damping ratio of\n  {m[0].numerical_damping:.2g} to mode 1 and "
+        f"{min(x.numerical_damping for x in steel):.2g}-{max(x.numerical_damping for x in steel):.2g} to the steel modes",
+        f"k = {linear.top_spring:g} N/m and\nm_total = {total:.5g} kg: {rigid:.6g} Hz against the model's "
+        f"{m[0].frequency_hz:.6g} Hz, {100 * (1 - m[0].frequency_hz / rigid):.3f} % lower.",
+        f"({series / 1e6:.3g} MN/m, {series / linear.top_spring:.0f} times the top spring)",
+    ]
+    counts = [2, 5, 10, 20, 50, 200]
+    exact, errors = rod_convergence(counts, length=3000.0, od=0.127, id_=0.1086, mode_count=3)
+    expected.append(f"{exact[0]:.5g} Hz for L = 3000 m")
+    expected += [f"| {n} | " + " | ".join("-" if not np.isfinite(e) else f"{100 * e:.3g} %" for e in row) + " |"
+                 for n, row in zip(counts, errors)]
+    missing = [line for line in expected if line not in text]
+    assert not missing, "docs/linear/README.md is stale; run python docs/linear/make_figures.py:\n" + "\n".join(missing)
