@@ -145,7 +145,7 @@ def _batch(args: argparse.Namespace) -> int:
               f"{args.out}", file=sys.stderr)
         return INTERRUPTED
     print(summary_table(rows))
-    page = write_page(args.out)
+    page = write_page(args.out, rows)
     passed = sum(row["status"] == "pass" for row in rows)
     print(f"{passed} of {len(rows)} scenarios passed; page: {page}")
     return OK if passed == len(rows) else FAILED

@@ -130,10 +130,13 @@ def page_rows(out_dir: Path) -> list[dict]:
     return rows
 
 
-def write_page(out_dir: Path) -> Path:
-    """One HTML page with the table and every scenario's plot side by side, rebuilt from the
-    summaries on disk so that it shows each scenario's latest run."""
-    rows = page_rows(out_dir)
+def write_page(out_dir: Path, latest: list[dict] = ()) -> Path:
+    """One HTML page with the table and every scenario's plot side by side: each scenario's
+    latest result, from ``latest`` (the rows of the command just run, which include runs that
+    crashed before writing a summary) and else from its summary on disk."""
+    merged = {row["scenario"]: row for row in page_rows(out_dir)}
+    merged.update({row["scenario"]: row for row in latest})
+    rows = [merged[name] for name in sorted(merged)]
     cells = []
     for row in rows:
         name = html.escape(row["scenario"])

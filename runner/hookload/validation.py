@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from hookload_physics import HookLoadModel, drawworks  # noqa: E402
+from hookload_physics import DEFAULTS, HookLoadModel, drawworks  # noqa: E402
 
 from . import scenario as scenario_files  # noqa: E402
 from .atomic import write_text  # noqa: E402
@@ -166,8 +166,8 @@ class Rig:
         cruise = block["velocity_per_hz"] * block["motor_frequency"]
         at_rest = model.element_loads(into_section, np.zeros(n), 0.0, flow)
         moving = model.element_loads(into_section, np.full(n, cruise), 0.0, flow)
-        defaults = HookLoadModel({}).p
-        ratio = wet.get("mud_density", defaults["mud_density"]) / wet.get("steel_density", defaults["steel_density"])
+        merged = {**DEFAULTS, **wet}
+        ratio = merged["mud_density"] / merged["steel_density"]
         return cls(float(dry["mu_kinetic_bha"]), float(wet["mu_kinetic_bha"]), float(dry["top_spring_damping"]),
                    heights, scale, ratio, cruise, float(at_rest.pressure[-1]), float(moving.pressure[-1]),
                    float(moving.mu_kinetic[-1] * moving.normal[-1]))
