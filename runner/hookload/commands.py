@@ -113,6 +113,7 @@ def _run_export(args: argparse.Namespace, export) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from . import runs
+    from .report import write_page
     from .scenario import ScenarioError
 
     try:
@@ -135,8 +136,9 @@ def _run(args: argparse.Namespace) -> int:
         print(f"error: {row['error']}", file=sys.stderr)
     if row["stopped"]:
         print(f"stopped: {row['stopped']}")
+    page = write_page(args.out)
     print(f"{scenario.name}: {row['status']} ({row['wall_s']:.1f} s wall); results in "
-          f"{Path(args.out) / scenario.name}")
+          f"{Path(args.out) / scenario.name}; page: {page}")
     return OK if row["status"] == "pass" else FAILED
 
 
