@@ -5,21 +5,26 @@ in :data:`UNITS` is only compatible with itself.
 """
 from __future__ import annotations
 
+import math
 import re
 
 UNITS: dict[str, tuple[str, float]] = {
     "1": ("dimensionless", 1.0),
     "N": ("force", 1.0), "kN": ("force", 1e3), "daN": ("force", 10.0), "kgf": ("force", 9.80665),
-    "lbf": ("force", 4.4482216152605), "klbf": ("force", 4448.2216152605),
+    "kkgf": ("force", 9806.65), "lbf": ("force", 4.4482216152605), "klbf": ("force", 4448.2216152605),
     "m": ("length", 1.0), "cm": ("length", 0.01), "mm": ("length", 1e-3),
     "ft": ("length", 0.3048), "in": ("length", 0.0254),
     "s": ("time", 1.0), "ms": ("time", 1e-3), "min": ("time", 60.0),
     "m/s": ("velocity", 1.0), "mm/s": ("velocity", 1e-3), "ft/s": ("velocity", 0.3048),
     "ft/min": ("velocity", 0.3048 / 60.0),
     "m/s2": ("acceleration", 1.0),
-    "m3/s": ("flow rate", 1.0), "L/min": ("flow rate", 1e-3 / 60.0), "gpm": ("flow rate", 6.30901964e-5),
+    "m3/s": ("flow rate", 1.0), "L/min": ("flow rate", 1e-3 / 60.0), "Lpm": ("flow rate", 1e-3 / 60.0),
+    "gpm": ("flow rate", 6.30901964e-5),
     "Pa": ("pressure", 1.0), "kPa": ("pressure", 1e3), "bar": ("pressure", 1e5), "psi": ("pressure", 6894.757),
     "kg": ("mass", 1.0),
+    "kg/m": ("mass per length", 1.0), "lbm/ft": ("mass per length", 0.45359237 / 0.3048),
+    "rad": ("plane angle", 1.0), "deg": ("plane angle", math.pi / 180.0),
+    "c/s": ("rotational speed", 1.0), "rpm": ("rotational speed", 1.0 / 60.0),
 }
 
 _SUFFIX_SAFE = re.compile(r"[^A-Za-z0-9]+")
