@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import datetime
 import json
+import math
 import re
 from pathlib import Path
 
@@ -65,10 +66,19 @@ def with_value(row: str, column: int, value: str) -> str:
     return ",".join(cells)
 
 
+def with_unit(template: str, mnemonic: str, unit: str) -> str:
+    """A log template with ``mnemonic`` declared in ``unit`` in its unitList and logCurveInfo."""
+    units = re.search(r"<unitList>(.*?)</unitList>", template).group(1).split(",")
+    units[column_of(template, mnemonic)] = unit
+    template = re.sub(r"<unitList>.*?</unitList>", f"<unitList>{','.join(units)}</unitList>", template)
+    return re.sub(rf"(<mnemonic>{mnemonic}</mnemonic>\s*<unit>)[^<]*<", rf"\g<1>{unit}<", template)
+
+
 def refused(call, *fragments: str) -> str:
     with pytest.raises(FieldDataError) as caught:
         call()
     message = str(caught.value)
+    assert not re.match(r"^([^:]+): \1:", message), message
     for fragment in fragments:
         assert fragment in message, (fragment, message)
     return message
@@ -187,3 +197,239 @@ def test_trajectory_table_and_witsml_agree(well, stations, deepest_md_m, steepes
     turn = (tabled.azimuth_deg - recorded.azimuth_deg + 180.0) % 360.0 - 180.0
     assert np.abs(turn).max() < 0.005
     assert recorded.source == "1.xml"
+
+
+def test_wellbore_geometry_table_and_witsml_agree():
+    for well, kinds in (("F-4", ["riser", "casing", "casing", "open hole"]),
+                        ("F-9", ["riser", "riser", "casing", "casing", "open hole"])):
+        tabled = read_wellbore_geometry(VOLVE / well / f"{well}_wellbore_geometry.csv")
+        recorded = read_wellbore_geometry(VOLVE / well / "witsml" / "wbGeometry" / "1.xml")
+        assert [section.kind for section in tabled] == [section.kind for section in recorded] == kinds
+        for table_section, witsml_section in zip(tabled, recorded):
+            assert table_section.top_md_m == witsml_section.top_md_m
+            assert table_section.bottom_md_m == witsml_section.bottom_md_m
+            assert table_section.inner_diameter_m == pytest.approx(witsml_section.inner_diameter_m, abs=1e-5)
+            if witsml_section.kind == "open hole":
+                assert table_section.outer_diameter_m is None and witsml_section.outer_diameter_m is None
+            else:
+                assert table_section.outer_diameter_m == pytest.approx(witsml_section.outer_diameter_m, abs=1e-5)
+        assert all(upper.bottom_md_m == lower.top_md_m for upper, lower in zip(recorded, recorded[1:]))
+
+
+def test_tubulars_bit_first_from_json_and_witsml():
+    tabled = read_tubulars(VOLVE / "F-4" / "F-4_tubulars.json", uid="16VIRG33")
+    recorded = read_tubulars(VOLVE / "F-4" / "witsml" / "tubular" / "1.xml")
+    assert tabled == recorded
+    assert [component.kind for component in recorded] == ["tubing", "drill pipe"]
+    tubing, drill_pipe = recorded
+    assert (tubing.od_m, tubing.id_m, tubing.length_m) == pytest.approx((0.1778, 0.15748, 2054.0))
+    assert (tubing.joint_length_m, tubing.joints_per_stand) == (pytest.approx(11.8), 1)
+    assert (drill_pipe.joint_length_m, drill_pipe.joints_per_stand) == (pytest.approx(40.1), 3)
+    assert tubing.linear_mass_kg_per_m is None
+    document = json.loads((VOLVE / "F-4" / "F-4_tubulars.json").read_text(encoding="utf-8"))
+    stated = {entry["uid"]: entry["components"] for entry in document["tubulars"]}
+    for uid, components in stated.items():
+        for component, entry in zip(read_tubulars(VOLVE / "F-4" / "F-4_tubulars.json", uid=uid), components):
+            assert component.plain_body_mass_kg_per_m == pytest.approx(entry["plain_body_steel_kg_per_m"], abs=0.005)
+    trip_string = read_tubulars(VOLVE / "F-4" / "F-4_tubulars.json", uid="15VIRG33")
+    assert [(c.kind, c.length_m) for c in trip_string] == [("tubing", 2621.0)]
+    assert read_tubulars(VOLVE / "F-4" / "witsml" / "tubular" / "3.xml") == trip_string
+
+
+def test_tubular_weight_per_length_converted_when_given(tmp_path):
+    text = (VOLVE / "F-9" / "witsml" / "tubular" / "1.xml").read_text(encoding="utf-8")
+    path = tmp_path / "tubular.xml"
+    path.write_text(text.replace("<tensYield", '<wtPerLen uom="lbm/ft">21.9</wtPerLen><tensYield'), encoding="utf-8")
+    (drill_pipe,) = read_tubulars(path)
+    assert drill_pipe.linear_mass_kg_per_m == pytest.approx(21.9 * 1.48816394, rel=1e-6)
+    assert read_tubulars(VOLVE / "F-9" / "witsml" / "tubular" / "1.xml")[0].linear_mass_kg_per_m is None
+
+
+# Bad input: each refused with the file and the item named
+
+
+def test_malformed_and_truncated_xml_refused(tmp_path):
+    text = F4_GENTIME.read_text(encoding="utf-8")
+    truncated = tmp_path / "truncated.xml"
+    truncated.write_text(text[: len(text) // 2], encoding="utf-8")
+    refused(lambda: read_time_log(truncated), "truncated.xml", "not well-formed XML")
+    malformed = tmp_path / "malformed.xml"
+    trajectory = (VOLVE / "F-4" / "witsml" / "trajectory" / "1.xml").read_text(encoding="utf-8")
+    malformed.write_text(trajectory.replace("</md>", "</mdx>", 1), encoding="utf-8")
+    refused(lambda: read_trajectory(malformed), "malformed.xml", "not well-formed XML", "line")
+
+
+BILLION_LAUGHS = """<?xml version="1.0"?>
+<!DOCTYPE lolz [
+ <!ENTITY lol "lol">
+ <!ENTITY lol1 "&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;">
+ <!ENTITY lol2 "&lol1;&lol1;&lol1;&lol1;&lol1;&lol1;&lol1;&lol1;&lol1;&lol1;">
+ <!ENTITY lol3 "&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;">
+ <!ENTITY lol4 "&lol3;&lol3;&lol3;&lol3;&lol3;&lol3;&lol3;&lol3;&lol3;&lol3;">
+ <!ENTITY lol5 "&lol4;&lol4;&lol4;&lol4;&lol4;&lol4;&lol4;&lol4;&lol4;&lol4;">
+ <!ENTITY lol6 "&lol5;&lol5;&lol5;&lol5;&lol5;&lol5;&lol5;&lol5;&lol5;&lol5;">
+ <!ENTITY lol7 "&lol6;&lol6;&lol6;&lol6;&lol6;&lol6;&lol6;&lol6;&lol6;&lol6;">
+ <!ENTITY lol8 "&lol7;&lol7;&lol7;&lol7;&lol7;&lol7;&lol7;&lol7;&lol7;&lol7;">
+ <!ENTITY lol9 "&lol8;&lol8;&lol8;&lol8;&lol8;&lol8;&lol8;&lol8;&lol8;&lol8;">
+]>
+<logs xmlns="http://www.witsml.org/schemas/1series" version="1.4.1.1"><log><name>&lol9;</name></log></logs>
+"""
+
+
+def test_xml_bomb_and_external_entity_refused(tmp_path):
+    bomb = tmp_path / "bomb.xml"
+    bomb.write_text(BILLION_LAUGHS, encoding="utf-8")
+    refused(lambda: read_time_log(bomb), "bomb.xml", "refused", "DTD")
+    secret = tmp_path / "secret.txt"
+    secret.write_text("rig password 1234", encoding="utf-8")
+    text = (VOLVE / "F-4" / "witsml" / "wbGeometry" / "1.xml").read_text(encoding="utf-8")
+    external = tmp_path / "external.xml"
+    external.write_text(text.replace('<?xml version="1.0" encoding="UTF-8"?>',
+                                     f'<?xml version="1.0" encoding="UTF-8"?>\n<!DOCTYPE wbGeometrys '
+                                     f'[<!ENTITY secret SYSTEM "{secret.as_uri()}">]>', 1)
+                        .replace("<name>15/9-F-4</name>", "<name>&secret;</name>"), encoding="utf-8")
+    message = refused(lambda: read_wellbore_geometry(external), "external.xml", "refused", "external")
+    assert "1234" not in message
+
+
+def test_wrong_witsml_object_or_version_refused(tmp_path):
+    refused(lambda: read_time_log(VOLVE / "F-4" / "witsml" / "trajectory" / "1.xml"),
+            "1.xml", "<trajectorys>", "<logs>")
+    old = tmp_path / "old.xml"
+    old.write_text((VOLVE / "F-9" / "witsml" / "tubular" / "1.xml").read_text(encoding="utf-8")
+                   .replace('version="1.4.1.1"', 'version="1.3.1.1"'), encoding="utf-8")
+    refused(lambda: read_tubulars(old), "old.xml", "'1.3.1.1'", "1.4.")
+
+
+def test_missing_required_mnemonic_names_what_the_file_has():
+    message = refused(lambda: read_time_log(F4_CEMENT), "CementData_00004.xml", "'BITDEP'", "bit_depth",
+                      "HKLD", "BLOCKCOMP")
+    assert "CEMTEMPOUT" in message
+    refused(lambda: read_time_log(F4_GENTIME), "GenTime2_00008.xml", "'HKLD' or 'HKLD_AVG'", "BITDEP")
+    refused(lambda: read_time_log(F9_CSV, mnemonics={"hook_load": "HKLD"}), F9_CSV.name, "'HKLD'",
+            "hook_load_kN")
+    refused(lambda: read_time_log(F9_CSV, mnemonics={"hookload": "HKLD"}), "'hookload'", "hook_load")
+
+
+def test_unknown_or_unfit_unit_refused(tmp_path):
+    template, rows = short_log(F9_GENTIME, 5)
+    unknown = write_log(tmp_path, with_unit(template, "HKLD_AVG", "tonne"), rows)
+    refused(lambda: read_time_log(unknown), "log.xml", "'HKLD_AVG'", "'tonne'", "not known", "klbf")
+    clashing = write_log(tmp_path, re.sub(r"(<mnemonic>HKLD_AVG</mnemonic>\s*<unit>)N<", r"\1kN<", template), rows)
+    refused(lambda: read_time_log(clashing), "log.xml", "'HKLD_AVG'", "<unitList>", "<logCurveInfo>")
+    unfit = tmp_path / "trip.csv"
+    unfit.write_text(F4_CSV.read_text(encoding="utf-8").replace("block_position_m", "block_position_kN", 1),
+                     encoding="utf-8")
+    refused(lambda: read_time_log(unfit), "trip.csv", "'block_position_kN'", "length")
+    trajectory = tmp_path / "trajectory.xml"
+    trajectory.write_text((VOLVE / "F-9" / "witsml" / "trajectory" / "1.xml").read_text(encoding="utf-8")
+                          .replace('<incl uom="rad">', '<incl uom="gon">'), encoding="utf-8")
+    refused(lambda: read_trajectory(trajectory), "trajectory.xml", "<incl>", "'gon'", "dega")
+
+
+def test_nonmonotonic_time_refused_with_the_row(tmp_path):
+    template, rows = short_log(F4_GENTIME, 8)
+    swapped = rows[:3] + [rows[4], rows[3]] + rows[5:]
+    refused(lambda: read_time_log(write_log(tmp_path, template, swapped), required=("bit_depth",)),
+            "log.xml", "<data> row 5", "2016-10-04T11:17:00", "strictly increasing")
+    repeated = write_log(tmp_path, template, rows[:4] + [rows[3]] + rows[4:])
+    refused(lambda: read_time_log(repeated, required=("bit_depth",)), "<data> row 5")
+    lines = F4_CSV.read_text(encoding="utf-8").splitlines(keepends=True)
+    table = tmp_path / "trip.csv"
+    table.write_text("".join(lines[:6] + [lines[4]] + lines[6:]), encoding="utf-8")
+    refused(lambda: read_time_log(table), "trip.csv", "line 7", "strictly increasing")
+
+
+def test_null_values_read_as_nan_unless_a_required_channel_is_all_null(tmp_path):
+    template, rows = short_log(F9_GENTIME, 6)
+    hook_load = column_of(template, "HKLD_AVG")
+    mutated = [with_value(rows[0], hook_load, "-999.25"), with_value(rows[1], hook_load, ""), *rows[2:]]
+    log = read_time_log(write_log(tmp_path, template, mutated))
+    assert np.isnan(log.channels["hook_load"][:2]).all() and np.isfinite(log.channels["hook_load"][2:]).all()
+    own_null = write_log(tmp_path, template.replace("<nullValue>-999.25</nullValue>", "<nullValue>-1</nullValue>"),
+                         [with_value(rows[0], hook_load, "-1"), *rows[1:]])
+    assert np.isnan(read_time_log(own_null).channels["hook_load"][0])
+    all_null = [with_value(row, hook_load, "-999.25") for row in rows]
+    refused(lambda: read_time_log(write_log(tmp_path, template, all_null)), "log.xml", "'HKLD_AVG'",
+            "hook_load", "missing")
+    unused_null = [with_value(row, column_of(template, "SURF_RPM"), "") for row in rows]
+    assert np.isnan(read_time_log(write_log(tmp_path, template, unused_null)).channels["rpm"]).all()
+
+
+def test_non_numeric_values_refused_with_column_and_row(tmp_path):
+    lines = F4_CSV.read_text(encoding="utf-8").splitlines(keepends=True)
+    lines[4] = lines[4].replace(",661.96,", ",66l.96,", 1)
+    table = tmp_path / "trip.csv"
+    table.write_text("".join(lines), encoding="utf-8")
+    refused(lambda: read_time_log(table), "trip.csv", "column 'hook_load_kN'", "line 5", "'66l.96'")
+    template, rows = short_log(F9_GENTIME, 4)
+    mutated = rows[:2] + [with_value(rows[2], column_of(template, "BITDEP"), "n/a")] + rows[3:]
+    refused(lambda: read_time_log(write_log(tmp_path, template, mutated)), "mnemonic 'BITDEP'",
+            "<data> row 3", "'n/a'")
+    short_row = write_log(tmp_path, template, rows[:1] + [rows[1].rsplit(",", 1)[0]] + rows[2:])
+    refused(lambda: read_time_log(short_row), "<data> row 2", "values for")
+    bad_time = write_log(tmp_path, template, rows[:1] + [rows[1].replace("2016-09-29T", "2016-09-29 ")
+                                                         .replace(".000Z", "")] + rows[2:])
+    refused(lambda: read_time_log(bad_time), "<data> row 2", "UTC offset")
+
+
+def test_window_without_rows_or_without_time_zone_refused():
+    start = datetime.datetime(2016, 10, 6, tzinfo=UTC)
+    refused(lambda: read_time_log(F4_CSV, start=start), F4_CSV.name, "no row", "2016-10-04T17:25:00")
+    with pytest.raises(ValueError, match="time zone"):
+        read_time_log(F4_CSV, start=datetime.datetime(2016, 10, 4, 18))
+
+
+def test_bad_trajectory_geometry_and_tubulars_refused(tmp_path):
+    lines = (VOLVE / "F-4" / "F-4_trajectory.csv").read_text(encoding="utf-8").splitlines(keepends=True)
+    shallower = tmp_path / "trajectory.csv"
+    shallower.write_text("".join(lines[:4] + [lines[2]] + lines[4:]), encoding="utf-8")
+    refused(lambda: read_trajectory(shallower), "trajectory.csv", "line 5", "increasing measured depth")
+    geometry = tmp_path / "geometry.csv"
+    geometry.write_text((VOLVE / "F-4" / "F-4_wellbore_geometry.csv").read_text(encoding="utf-8")
+                        .replace("open hole,", "open-hole,"), encoding="utf-8")
+    refused(lambda: read_wellbore_geometry(geometry), "geometry.csv", "line 5", "'open-hole'", "open hole")
+    no_id = tmp_path / "wbGeometry.xml"
+    no_id.write_text(re.sub(r"<idSection uom=\"m\">0\.17780*26</idSection>", "",
+                            (VOLVE / "F-4" / "witsml" / "wbGeometry" / "1.xml").read_text(encoding="utf-8")),
+                     encoding="utf-8")
+    refused(lambda: read_wellbore_geometry(no_id), "wbGeometry.xml", "uid '19VIRG33'", "<idSection>")
+    refused(lambda: read_tubulars(VOLVE / "F-4" / "F-4_tubulars.json"), "F-4_tubulars.json", "16VIRG33",
+            "15VIRG33", "uid")
+    refused(lambda: read_tubulars(VOLVE / "F-4" / "witsml" / "tubular" / "1.xml", uid="15VIRG33"),
+            "1.xml", "16VIRG33")
+    twice = tmp_path / "tubular.xml"
+    twice.write_text((VOLVE / "F-4" / "witsml" / "tubular" / "1.xml").read_text(encoding="utf-8")
+                     .replace("<sequence>2</sequence>", "<sequence>1</sequence>"), encoding="utf-8")
+    refused(lambda: read_tubulars(twice), "tubular.xml", "[1, 1]", "1 = bottom")
+    document = json.loads((VOLVE / "F-9" / "F-9_tubulars.json").read_text(encoding="utf-8"))
+    document["tubulars"][0]["components"][0]["od_m"] = "5.5in"
+    broken = tmp_path / "tubulars.json"
+    broken.write_text(json.dumps(document), encoding="utf-8")
+    refused(lambda: read_tubulars(broken, uid="12VIRG33"), "tubulars.json", "component 1", "'od_m'", "'5.5in'")
+    broken.write_text("{\"tubulars\": [", encoding="utf-8")
+    refused(lambda: read_tubulars(broken), "tubulars.json", "not valid JSON")
+
+
+def test_missing_file_refused(tmp_path):
+    refused(lambda: read_time_log(tmp_path / "absent.xml"), "absent.xml", "cannot be read")
+
+
+def test_witsml_units_converted_feet_and_degrees(tmp_path):
+    original = VOLVE / "F-9" / "witsml" / "trajectory" / "1.xml"
+    text = original.read_text(encoding="utf-8")
+    text = re.sub(r'<md uom="m">([^<]+)</md>', lambda m: f'<md uom="ft">{float(m.group(1)) / 0.3048!r}</md>', text)
+    text = re.sub(r'<(incl|azi) uom="rad">([^<]+)</\1>',
+                  lambda m: f'<{m.group(1)} uom="dega">{math.degrees(float(m.group(2)))!r}</{m.group(1)}>', text)
+    converted = tmp_path / "trajectory.xml"
+    converted.write_text(text, encoding="utf-8")
+    in_feet, in_metres = read_trajectory(converted), read_trajectory(original)
+    assert in_feet.md_m == pytest.approx(in_metres.md_m, rel=1e-12)
+    assert in_feet.inclination_deg == pytest.approx(in_metres.inclination_deg, rel=1e-12)
+    assert in_feet.azimuth_deg == pytest.approx(in_metres.azimuth_deg, rel=1e-12)
+    template, rows = short_log(F9_GENTIME, 3)
+    hook_load = column_of(template, "HKLD_AVG")
+    in_klbf = [with_value(row, hook_load, repr(float(row.split(",")[hook_load]) / 4448.2216152605)) for row in rows]
+    log = read_time_log(write_log(tmp_path, with_unit(template, "HKLD_AVG", "klbf"), in_klbf))
+    in_newton = read_time_log(write_log(tmp_path, template, rows, name="newton.xml"))
+    assert log.channels["hook_load"] == pytest.approx(in_newton.channels["hook_load"], rel=1e-12)

@@ -191,8 +191,10 @@ def _resolve(table: _Table, mnemonics: dict[str, tuple[str, ...]], required: tup
             chosen[channel] = label
         elif channel in required:
             raise FieldDataError(f"{table.source}: no {' or '.join(map(repr, candidates))} for the "
-                                 f"required channel {channel!r}; accepted: one of the file's "
-                                 f"{table.kind}s: {', '.join(dict.fromkeys(table.names.values()))}")
+                                 f"required channel {channel!r}; the file's {table.kind}s: "
+                                 f"{', '.join(dict.fromkeys(table.names.values()))}; accepted: a file with "
+                                 f"one of those, or one of the file's {table.kind}s named for "
+                                 f"{channel!r} in mnemonics")
     return chosen
 
 
@@ -239,13 +241,15 @@ def read_time_log(path, mnemonics: dict[str, str | tuple[str, ...]] | None = Non
     backwards = np.flatnonzero(np.diff(elapsed_us) <= 0)
     if backwards.size:
         row = int(backwards[0]) + 1
-        raise FieldDataError(f"{table.row_name(row)}: time {table.times[row].isoformat()} is not after "
+        raise FieldDataError(f"{table.source}: {table.row_name(row)}: time {table.times[row].isoformat()} is not after "
                              f"the row before ({table.times[row - 1].isoformat()}); accepted: strictly "
                              f"increasing times")
     first = 0 if start is None else int(np.searchsorted(elapsed_us, _us(start - table.times[0]), "left"))
     stop = len(elapsed_us) if end is None else int(np.searchsorted(elapsed_us, _us(end - table.times[0]), "right"))
     if first >= stop:
-        raise FieldDataError(f"{table.source}: no row between {start} and {end}; the log runs from "
+        asked = " and ".join(f"{name} {moment.isoformat()}" for name, moment in (("from", start), ("to", end))
+                             if moment is not None)
+        raise FieldDataError(f"{table.source}: no row {asked}; the log runs from "
                              f"{table.times[0].isoformat()} to {table.times[-1].isoformat()}")
     channels, used = {}, {}
     for channel, label in chosen.items():

@@ -156,10 +156,10 @@ def read_wellbore_geometry(path) -> list[HoleSection]:
     if file_format(path) == "xml":
         geometry = witsml.only(witsml.parse(path, "wbGeometrys"), "wbGeometry", path.name)
         for number, section in enumerate(witsml.children(geometry, "wbGeometrySection"), start=1):
-            where = f"{path.name}: <wbGeometrySection> {number} (uid {section.get('uid', '')!r})"
-            values = [witsml.measure(section, name, "m", path.name, where, required=name != "odSection")
+            item = f"<wbGeometrySection> {number} (uid {section.get('uid', '')!r})"
+            values = [witsml.measure(section, name, "m", path.name, item, required=name != "odSection")
                       for name in ("mdTop", "mdBottom", "idSection", "odSection")]
-            sections.append(_hole_section(witsml.text(section, "typeHoleCasing"), *values, where))
+            sections.append(_hole_section(witsml.text(section, "typeHoleCasing"), *values, f"{path.name}: {item}"))
     else:
         table = CsvTable(path)
         if "type" not in table.headers:
@@ -207,8 +207,9 @@ def _witsml_components(path: Path, uid: str | None) -> list[tuple[int, TubularCo
     tubular = witsml.only(witsml.parse(path, "tubulars"), "tubular", path.name, uid)
     components = []
     for number, element in enumerate(witsml.children(tubular, "tubularComponent"), start=1):
-        where = f"{path.name}: <tubularComponent> {number} (uid {element.get('uid', '')!r})"
-        values = {name: witsml.measure(element, name, unit, path.name, where, required=name in ("od", "id", "len"))
+        item = f"<tubularComponent> {number} (uid {element.get('uid', '')!r})"
+        where = f"{path.name}: {item}"
+        values = {name: witsml.measure(element, name, unit, path.name, item, required=name in ("od", "id", "len"))
                   for name, unit in (("od", "m"), ("id", "m"), ("len", "m"), ("wtPerLen", "kg/m"),
                                      ("lenJointAv", "m"))}
         components.append(_component(

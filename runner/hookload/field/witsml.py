@@ -78,22 +78,16 @@ def only(parent: Element, name: str, source: str, uid: str | None = None) -> Ele
     return found[0]
 
 
-def project_unit(uom: str, source: str, item: str) -> str:
-    """The project's unit for a WITSML ``uom``; an error names the item and the known units."""
-    unit = UOM_ALIASES.get(uom, uom)
-    if unit not in UNITS:
-        known = ", ".join([*UNITS, *UOM_ALIASES])
-        raise FieldDataError(f"{source}: {item} has unit {uom!r}, which is not known; accepted: {known}")
-    return unit
-
-
 def factor_to(uom: str, unit: str, source: str, item: str) -> float:
-    """Factor from a WITSML ``uom`` to the project unit ``unit``."""
-    known = project_unit(uom, source, item)
-    if UNITS[known][0] != UNITS[unit][0]:
-        alike = ", ".join(name for name, (dimension, _) in UNITS.items() if dimension == UNITS[unit][0])
-        raise FieldDataError(f"{source}: {item} has unit {uom!r} ({UNITS[known][0]}); accepted: a "
-                             f"unit of {UNITS[unit][0]} ({alike})")
+    """Factor from a WITSML ``uom`` (or a unit as the project writes it) to the project unit
+    ``unit``; an error names the item and the units of ``unit``'s dimension."""
+    dimension = UNITS[unit][0]
+    known = UOM_ALIASES.get(uom, uom)
+    if known not in UNITS or UNITS[known][0] != dimension:
+        alike = [name for name in [*UNITS, *UOM_ALIASES] if UNITS[UOM_ALIASES.get(name, name)][0] == dimension]
+        stated = f"{UNITS[known][0]}" if known in UNITS else "not known"
+        raise FieldDataError(f"{source}: {item} has unit {uom!r} ({stated}); accepted: a unit of "
+                             f"{dimension} ({', '.join(alike)})")
     return conversion_factor(known, unit)
 
 
