@@ -309,6 +309,9 @@ def test_missing_required_mnemonic_names_what_the_file_has():
     refused(lambda: read_time_log(F9_CSV, mnemonics={"hook_load": "HKLD"}), F9_CSV.name, "'HKLD'",
             "hook_load_kN")
     refused(lambda: read_time_log(F9_CSV, mnemonics={"hookload": "HKLD"}), "'hookload'", "hook_load")
+    refused(lambda: read_time_log(F9_GENTIME, mnemonics={"flow_in": "FLOWIN_2"}), "'FLOWIN_2'", "'flow_in'",
+            "FLOWIN,")
+    assert "flow_in" not in read_time_log(F9_GENTIME, mnemonics={"flow_in": ()}).channels
 
 
 def test_unknown_or_unfit_unit_refused(tmp_path):

@@ -122,8 +122,8 @@ def _witsml_table(path: Path) -> _Table:
     if index_type != "date time":
         raise FieldDataError(f"{source}: <indexType> is {index_type!r}; accepted: 'date time' "
                              f"(a time log)")
-    data = witsml.child(log, "logData")
-    mnemonic_list = witsml.text(data, "mnemonicList") if data is not None else None
+    data = witsml.only(log, "logData", source)
+    mnemonic_list = witsml.text(data, "mnemonicList")
     if mnemonic_list is None:
         raise FieldDataError(f"{source}: <logData> has no <mnemonicList>; accepted: WITSML 1.4.1.1 "
                              f"<logData> with <mnemonicList>, <unitList> and <data> rows")
@@ -182,16 +182,16 @@ def _null_value(text: str | None, source: str, item: str) -> float:
         raise FieldDataError(f"{source}: {item} has <nullValue> {text!r}; accepted: a number") from None
 
 
-def _resolve(table: _Table, mnemonics: dict[str, tuple[str, ...]], required: tuple[str, ...]) -> dict[str, str]:
-    """Channel -> label of the table that holds it; an error for a required channel it lacks."""
+def _resolve(table: _Table, mnemonics: dict[str, tuple[str, ...]], needed: set[str]) -> dict[str, str]:
+    """Channel -> label of the table that holds it; an error for a needed channel it lacks."""
     chosen = {}
     for channel, candidates in mnemonics.items():
         label = next((candidate for candidate in candidates if candidate in table.units), None)
         if label is not None:
             chosen[channel] = label
-        elif channel in required:
-            raise FieldDataError(f"{table.source}: no {' or '.join(map(repr, candidates))} for the "
-                                 f"required channel {channel!r}; the file's {table.kind}s: "
+        elif channel in needed:
+            raise FieldDataError(f"{table.source}: no {' or '.join(map(repr, candidates)) or 'mnemonic'} for the "
+                                 f"channel {channel!r}; the file's {table.kind}s: "
                                  f"{', '.join(dict.fromkeys(table.names.values()))}; accepted: a file with "
                                  f"one of those, or one of the file's {table.kind}s named for "
                                  f"{channel!r} in mnemonics")
@@ -229,12 +229,14 @@ def read_time_log(path, mnemonics: dict[str, str | tuple[str, ...]] | None = Non
     """The time log in ``path`` (the project's CSV or a WITSML ``<logs>`` file, told by content)
     between ``start`` and ``end`` (both included, timezone-aware). ``mnemonics`` overrides
     :data:`DEFAULT_MNEMONICS` per channel; the channels in ``required`` must be present and not
-    all missing."""
+    all missing, those named in ``mnemonics`` present (an empty tuple leaves a channel out). A ``start`` or ``end`` without a time zone
+    is a ValueError."""
     path = Path(path)
     start, end = _utc_bound(start, "start"), _utc_bound(end, "end")
     wanted = _channel_mnemonics(mnemonics, path.name, required)
     table = _witsml_table(path) if file_format(path) == "xml" else _csv_table(path)
-    chosen = _resolve(table, wanted, required)
+    chosen = _resolve(table, wanted, set(required).union(channel for channel, names in (mnemonics or {}).items()
+                                                         if names))
     if not table.times:
         raise FieldDataError(f"{table.source}: has no rows; accepted: a log with at least one row")
     elapsed_us = np.array([_us(moment - table.times[0]) for moment in table.times], dtype=np.int64)

@@ -179,7 +179,7 @@ def read_wellbore_geometry(path) -> list[HoleSection]:
 
 
 def _component(kind, sequence, od, inner, length, mass, joint, joints, where: str) -> tuple[int, TubularComponent]:
-    if not (isinstance(sequence, int) and sequence >= 1):
+    if isinstance(sequence, bool) or not (isinstance(sequence, int) and sequence >= 1):
         raise FieldDataError(f"{where}: sequence {sequence!r}; accepted: a whole number from 1 (the bottom)")
     if not (0.0 < inner < od) or not length > 0.0:
         raise FieldDataError(f"{where}: od {od} m, id {inner} m, length {length} m; accepted: "
@@ -187,7 +187,7 @@ def _component(kind, sequence, od, inner, length, mass, joint, joints, where: st
     for name, value in (("mass per length", mass), ("joint length", joint)):
         if value is not None and not value > 0.0:
             raise FieldDataError(f"{where}: {name} {value}; accepted: a positive number or none")
-    if joints is not None and not (isinstance(joints, int) and joints >= 1):
+    if joints is not None and (isinstance(joints, bool) or not (isinstance(joints, int) and joints >= 1)):
         raise FieldDataError(f"{where}: joints per stand {joints!r}; accepted: a whole number from 1")
     return sequence, TubularComponent(kind=(kind or "unknown").strip().lower(), od_m=od, id_m=inner,
                                       length_m=length, linear_mass_kg_per_m=mass, joint_length_m=joint,

@@ -66,15 +66,18 @@ def text(parent: Element, name: str) -> str | None:
 
 
 def only(parent: Element, name: str, source: str, uid: str | None = None) -> Element:
-    """The one child ``name`` of ``parent`` (or the one with attribute uid ``uid``)."""
+    """The one child ``name`` of ``parent``, or the one whose uid attribute is ``uid``."""
     found = children(parent, name)
-    uids = [element.get("uid", "") for element in found]
+    uids = ", ".join(element.get("uid", "(none)") for element in found) or "none"
     if uid is not None:
-        found = [element for element in found if element.get("uid") == uid]
+        chosen = [element for element in found if element.get("uid") == uid]
+        if len(chosen) != 1:
+            raise FieldDataError(f"{source}: has {len(chosen)} <{name}> with uid {uid!r}; accepted: the "
+                                 f"uid of one of its <{name}> (uids: {uids})")
+        return chosen[0]
     if len(found) != 1:
-        what = f"uid {uid!r}" if uid is not None else "one"
-        raise FieldDataError(f"{source}: has {len(found)} <{name}> with {what} (uids: "
-                             f"{', '.join(uids) or 'none'}); accepted: exactly one, chosen by uid")
+        raise FieldDataError(f"{source}: has {len(found)} <{name}> (uids: {uids}); accepted: exactly one"
+                             f"{', or a uid to choose one' if len(found) > 1 else ''}")
     return found[0]
 
 
