@@ -364,7 +364,7 @@ def test_non_numeric_values_refused_with_column_and_row(tmp_path):
     lines[4] = lines[4].replace(",661.96,", ",66l.96,", 1)
     table = tmp_path / "trip.csv"
     table.write_text("".join(lines), encoding="utf-8")
-    refused(lambda: read_time_log(table), "trip.csv", "column 'hook_load_kN'", "line 5", "'66l.96'")
+    refused(lambda: read_time_log(table), "trip.csv", "column 'hook_load_kN'", "line 5", "'66l.96'", "not a finite number")
     template, rows = short_log(F9_GENTIME, 4)
     mutated = rows[:2] + [with_value(rows[2], column_of(template, "BITDEP"), "n/a")] + rows[3:]
     refused(lambda: read_time_log(write_log(tmp_path, template, mutated)), "mnemonic 'BITDEP'",
@@ -436,3 +436,16 @@ def test_witsml_units_converted_feet_and_degrees(tmp_path):
     log = read_time_log(write_log(tmp_path, with_unit(template, "HKLD_AVG", "klbf"), in_klbf))
     in_newton = read_time_log(write_log(tmp_path, template, rows, name="newton.xml"))
     assert log.channels["hook_load"] == pytest.approx(in_newton.channels["hook_load"], rel=1e-12)
+
+
+def test_witsml_stations_sorted_by_depth_and_a_repeated_depth_refused(tmp_path):
+    original = VOLVE / "F-9" / "witsml" / "trajectory" / "1.xml"
+    text = original.read_text(encoding="utf-8")
+    stations = re.findall(r"<trajectoryStation .*?</trajectoryStation>", text, flags=re.S)
+    body = text[: text.index(stations[0])], text[text.index(stations[-1]) + len(stations[-1]):]
+    shuffled = tmp_path / "shuffled.xml"
+    shuffled.write_text(body[0] + "".join(reversed(stations)) + body[1], encoding="utf-8")
+    assert read_trajectory(shuffled).md_m.tolist() == read_trajectory(original).md_m.tolist()
+    repeated = tmp_path / "repeated.xml"
+    repeated.write_text(body[0] + "".join(stations + stations[3:4]) + body[1], encoding="utf-8")
+    refused(lambda: read_trajectory(repeated), "repeated.xml", "the station at md", "increasing measured depth")

@@ -10,7 +10,7 @@ from typing import Callable
 import numpy as np
 
 from . import witsml
-from .sources import NULL_VALUE, CsvTable, FieldDataError, file_format, name_and_unit, to_numbers
+from .sources import NULL_VALUE, CsvTable, FieldDataError, file_format, to_numbers
 
 # Channel -> its unit in a TimeLog. "rpm" is the string's rotation in revolutions per second.
 CHANNEL_UNITS: dict[str, str] = {
@@ -85,15 +85,8 @@ def _csv_table(path: Path) -> _Table:
                              f"(the file has: {', '.join(table.headers)})")
     times = [_utc(text, lambda: f"{table.source}: column {TIME_COLUMN!r}, line {table.lines[row]}")
              for row, text in enumerate(table.columns[TIME_COLUMN])]
-    units: dict[str, str] = {}
-    labels: dict[str, str] = {}
-    for header in table.headers:
-        if header == TIME_COLUMN:
-            continue
-        name, unit = name_and_unit(header)
-        for label in (header, name):
-            labels.setdefault(label, header)
-            units.setdefault(label, unit)
+    labels = {label: header for label, (header, _) in table.labels.items() if header != TIME_COLUMN}
+    units = {label: unit for label, (header, unit) in table.labels.items() if header != TIME_COLUMN}
     if "time_s" in table.headers:
         _check_elapsed(table, times)
     return _Table(

@@ -62,28 +62,32 @@ def name_and_unit(header: str) -> tuple[str, str]:
 
 
 def to_numbers(cells: list[str], where: Callable[[int], str], null_value: float = NULL_VALUE) -> np.ndarray:
-    """Cells as floats, NaN for an empty cell or ``null_value``; an error names the first cell
-    that is not a finite number by ``where(index)``."""
+    """Cells as floats, NaN for an empty cell, 'nan' or ``null_value``; an error names the first
+    cell that is not a finite number by ``where(index)``."""
     stripped = [cell.strip() for cell in cells]
     try:
         values = np.array([cell or "nan" for cell in stripped], dtype=float)
     except ValueError:
         values = None
     if values is None or np.isinf(values).any():
+        parsed = []
         for index, cell in enumerate(stripped):
             try:
                 value = float(cell) if cell else math.nan
             except ValueError:
                 value = math.inf
             if math.isinf(value):
-                raise FieldDataError(f"{where(index)}: {cell!r} is not a number; accepted: a finite "
-                                     f"number, empty or {null_value} for a missing value") from None
+                raise FieldDataError(f"{where(index)}: {cell!r} is not a finite number; accepted: a "
+                                     f"finite number, empty or {null_value} for a missing value") from None
+            parsed.append(value)
+        values = np.array(parsed, dtype=float)
     values[values == null_value] = math.nan
     return values
 
 
 class CsvTable:
-    """A CSV file with a header row: its cells by header, and the file line of every row."""
+    """A CSV file with a header row: its cells by header, the file line of every row, and
+    ``labels``: header or quantity name (the header without its unit) -> (header, unit)."""
 
     def __init__(self, path: Path):
         self.source = path.name
@@ -107,6 +111,11 @@ class CsvTable:
             rows.append(row)
             self.lines.append(reader.line_num)
         self.columns = {header: [row[i] for row in rows] for i, header in enumerate(self.headers)}
+        self.labels: dict[str, tuple[str, str]] = {}
+        for header in self.headers:
+            name, unit = name_and_unit(header)
+            self.labels.setdefault(header, (header, unit))
+            self.labels.setdefault(name, (header, unit))
 
     def __len__(self) -> int:
         return len(self.lines)

@@ -6,6 +6,7 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -67,14 +68,9 @@ class _CsvColumns:
 
     def __init__(self, table: CsvTable):
         self.table = table
-        self.by_name = {}
-        for header in table.headers:
-            name, unit = name_and_unit(header)
-            self.by_name.setdefault(name, (header, unit))
-            self.by_name.setdefault(header, (header, unit))
 
     def header(self, names: tuple[str, ...]) -> str | None:
-        return next((self.by_name[name][0] for name in names if name in self.by_name), None)
+        return next((self.table.labels[name][0] for name in names if name in self.table.labels), None)
 
     def values(self, names: tuple[str, ...], unit: str, required: bool = True) -> np.ndarray | None:
         header = self.header(names)
@@ -84,7 +80,7 @@ class _CsvColumns:
             raise FieldDataError(f"{self.table.source}: has no column {' or '.join(map(repr, names))} "
                                  f"(with a unit suffix such as _{unit}); the file has: "
                                  f"{', '.join(self.table.headers)}")
-        factor = witsml.factor_to(self.by_name[header][1], unit, self.table.source, f"column {header!r}")
+        factor = witsml.factor_to(self.table.labels[header][1], unit, self.table.source, f"column {header!r}")
         return self.table.numbers(header) * factor
 
     def complete(self, names: tuple[str, ...], unit: str) -> np.ndarray:
@@ -96,27 +92,32 @@ class _CsvColumns:
         return values
 
 
+def _witsml_stations(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, Callable[[int], str]]:
+    """MD (m), inclination and azimuth (deg) of a WITSML trajectory's stations by increasing MD."""
+    trajectory = witsml.only(witsml.parse(path, "trajectorys"), "trajectory", path.name)
+    stations = []
+    for number, station in enumerate(witsml.children(trajectory, "trajectoryStation"), start=1):
+        item = f"<trajectoryStation> {number} (uid {station.get('uid', '')!r})"
+        stations.append([witsml.measure(station, name, unit, path.name, item)
+                         for name, unit in (("md", "m"), ("incl", "deg"), ("azi", "deg"))])
+    md, inclination, azimuth = np.array(sorted(stations), dtype=float).reshape(-1, 3).T
+    return md, inclination, azimuth, lambda index: f"{path.name}: the station at md {md[index]} m"
+
+
+def _csv_stations(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, Callable[[int], str]]:
+    """MD (m), inclination and azimuth (deg) of the stations of a trajectory table, in its order."""
+    columns = _CsvColumns(CsvTable(path))
+    md = columns.complete(("md",), "m")
+    inclination = columns.complete(("incl", "inclination"), "deg")
+    azimuth = columns.complete(("azi", "azimuth"), "deg")
+    return md, inclination, azimuth, lambda index: f"{path.name}: line {columns.table.lines[index]}"
+
+
 def read_trajectory(path) -> Trajectory:
     """Survey stations from the project's ``*_trajectory.csv`` (columns ``md_m``, ``incl_deg``,
     ``azi_deg``, any unit suffix) or a WITSML ``<trajectorys>`` file with one ``<trajectory>``."""
     path = Path(path)
-    if file_format(path) == "xml":
-        trajectory = witsml.only(witsml.parse(path, "trajectorys"), "trajectory", path.name)
-        stations = []
-        for number, station in enumerate(witsml.children(trajectory, "trajectoryStation"), start=1):
-            item = f"<trajectoryStation> {number} (uid {station.get('uid', '')!r})"
-            stations.append(tuple(witsml.measure(station, name, unit, path.name, item)
-                                  for name, unit in (("md", "m"), ("incl", "deg"), ("azi", "deg"))))
-        stations.sort(key=lambda station: station[0])
-        md, inclination, azimuth = (np.array(values, dtype=float) for values in zip(*stations)) \
-            if stations else (np.empty(0),) * 3
-        where = lambda index: f"{path.name}: the station at md {md[index]} m"
-    else:
-        columns = _CsvColumns(CsvTable(path))
-        md = columns.complete(("md",), "m")
-        inclination = columns.complete(("incl", "inclination"), "deg")
-        azimuth = columns.complete(("azi", "azimuth"), "deg")
-        where = lambda index: f"{path.name}: line {columns.table.lines[index]}"
+    md, inclination, azimuth, where = (_witsml_stations if file_format(path) == "xml" else _csv_stations)(path)
     if md.size < 2:
         raise FieldDataError(f"{path.name}: has {md.size} survey station(s); accepted: at least two")
     repeated = np.flatnonzero(np.diff(md) <= 0)
@@ -127,7 +128,7 @@ def read_trajectory(path) -> Trajectory:
     if outside.size:
         raise FieldDataError(f"{where(outside[0])}: inclination {inclination[outside[0]]} deg; accepted: "
                              f"0 to 180 deg")
-    azimuth = np.mod(azimuth, 360.0)
+    md, inclination, azimuth = md.copy(), inclination.copy(), np.mod(azimuth, 360.0)
     for values in (md, inclination, azimuth):
         values.setflags(write=False)
     return Trajectory(md_m=md, inclination_deg=inclination, azimuth_deg=azimuth, source=path.name)
