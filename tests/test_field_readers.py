@@ -15,6 +15,7 @@ import pytest
 from hookload.field.logs import DEFAULT_MNEMONICS, REQUIRED, read_time_log
 from hookload.field.sources import FieldDataError
 from hookload.field.wellbore import read_trajectory, read_tubulars, read_wellbore_geometry
+from hookload.units import conversion_factor, unit_from_header
 
 VOLVE = Path(__file__).resolve().parents[1] / "data" / "volve"
 F4_CSV = VOLVE / "F-4" / "F-4_tripout_20161004T1725.csv"
@@ -449,3 +450,15 @@ def test_witsml_stations_sorted_by_depth_and_a_repeated_depth_refused(tmp_path):
     repeated = tmp_path / "repeated.xml"
     repeated.write_text(body[0] + "".join(stations + stations[3:4]) + body[1], encoding="utf-8")
     refused(lambda: read_trajectory(repeated), "repeated.xml", "the station at md", "increasing measured depth")
+
+
+def test_units_rigs_report_in():
+    assert conversion_factor("kkgf", "N") == pytest.approx(9806.65)
+    assert conversion_factor("klbf", "kN") == pytest.approx(4.4482216152605)
+    assert conversion_factor("rpm", "c/s") == pytest.approx(1.0 / 60.0)
+    assert conversion_factor("deg", "rad") == pytest.approx(math.pi / 180.0)
+    assert conversion_factor("gpm", "L/min") == pytest.approx(3.785411784)
+    assert conversion_factor("lbm/ft", "kg/m") == pytest.approx(1.48816394)
+    assert conversion_factor("Lpm", "m3/s") == conversion_factor("L/min", "m3/s")
+    assert [unit_from_header(header) for header in ("flow_in_Lpm", "incl_deg", "wtPerLen_kg_per_m", "rpm")] == [
+        "Lpm", "deg", "kg/m", None]
