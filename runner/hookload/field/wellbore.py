@@ -179,7 +179,9 @@ def read_wellbore_geometry(path) -> list[HoleSection]:
     return sorted(sections, key=lambda section: (section.top_md_m, section.bottom_md_m))
 
 
-def _component(kind, sequence, od, inner, length, mass, joint, joints, where: str) -> tuple[int, TubularComponent]:
+def _component(kind: str | None, sequence, od: float, inner: float, length: float, mass: float | None,
+               joint: float | None, joints, where: str) -> tuple[int, TubularComponent]:
+    """(sequence, component) after checking them; ``sequence`` and ``joints`` as the file gives them."""
     if isinstance(sequence, bool) or not (isinstance(sequence, int) and sequence >= 1):
         raise FieldDataError(f"{where}: sequence {sequence!r}; accepted: a whole number from 1 (the bottom)")
     if not (0.0 < inner < od) or not length > 0.0:
@@ -220,17 +222,19 @@ def _witsml_components(path: Path, uid: str | None) -> list[tuple[int, TubularCo
     return components
 
 
-def _json_number(entry: dict, names: tuple[str, ...], unit: str, where: str, required: bool) -> float | None:
-    """A number of a JSON component whose key is a name with a unit suffix (``od_m``)."""
+def _json_number(entry: dict, names: tuple[str, ...], unit: str, source: str, item: str,
+                 required: bool) -> float | None:
+    """The number of a JSON component whose key is one of ``names`` with a unit suffix (``od_m``),
+    in ``unit``."""
     for key, value in entry.items():
         name, key_unit = name_and_unit(key)
         if name in names or key in names:
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise FieldDataError(f"{where}: {key!r} is {value!r}; accepted: a finite number")
-            return float(value) * witsml.factor_to(key_unit, unit, where.partition(":")[0], f"key {key!r}")
+                raise FieldDataError(f"{source}: {item}: {key!r} is {value!r}; accepted: a finite number")
+            return float(value) * witsml.factor_to(key_unit, unit, source, f"{item}, key {key!r}")
     if required:
-        raise FieldDataError(f"{where}: no {' or '.join(map(repr, names))} with a unit suffix such as "
-                             f"_{unit}; the component has: {', '.join(entry)}")
+        raise FieldDataError(f"{source}: {item}: no {' or '.join(map(repr, names))} with a unit suffix "
+                             f"such as _{unit}; the component has: {', '.join(entry)}")
     return None
 
 
@@ -244,26 +248,31 @@ def _json_components(path: Path, uid: str | None) -> list[tuple[int, TubularComp
     if not isinstance(tubulars, list) or not all(isinstance(entry, dict) for entry in tubulars):
         raise FieldDataError(f"{path.name}: has no list 'tubulars'; accepted: {{\"tubulars\": [{{\"uid\": "
                              f"..., \"components\": [...]}}]}}")
-    uids = [str(entry.get("uid")) for entry in tubulars]
+    uids = ", ".join(str(entry.get("uid")) for entry in tubulars) or "none"
     found = [entry for entry in tubulars if uid is None or entry.get("uid") == uid]
+    if uid is not None and len(found) != 1:
+        raise FieldDataError(f"{path.name}: has {len(found)} tubulars with uid {uid!r}; accepted: the uid "
+                             f"of one of its tubulars (uids: {uids})")
     if len(found) != 1:
-        what = f"uid {uid!r}" if uid is not None else "no uid given"
-        raise FieldDataError(f"{path.name}: {len(found)} tubulars match ({what}); uids: "
-                             f"{', '.join(uids) or 'none'}; accepted: exactly one, chosen by uid")
-    entries = found[0].get("components")
+        raise FieldDataError(f"{path.name}: has {len(found)} tubulars (uids: {uids}); accepted: exactly "
+                             f"one{', or a uid to choose one' if len(found) > 1 else ''}")
+    tubular = found[0]
+    entries = tubular.get("components")
     if not isinstance(entries, list) or not all(isinstance(entry, dict) for entry in entries):
-        raise FieldDataError(f"{path.name}: tubular {uids[tubulars.index(found[0])]!r} has no list "
-                             f"'components'")
+        raise FieldDataError(f"{path.name}: tubular {tubular.get('uid')!r} has no list 'components'; "
+                             f"accepted: a list of components")
     components = []
     for number, entry in enumerate(entries, start=1):
-        where = f"{path.name}: tubular {found[0].get('uid')!r}, component {number}"
+        item = f"tubular {tubular.get('uid')!r}, component {number}"
+
+        def number_of(names: tuple[str, ...], unit: str, required: bool = False) -> float | None:
+            return _json_number(entry, names, unit, path.name, item, required)
+
         components.append(_component(
-            entry.get("type"), entry.get("sequence"),
-            _json_number(entry, ("od",), "m", where, True), _json_number(entry, ("id",), "m", where, True),
-            _json_number(entry, ("length",), "m", where, True),
-            _json_number(entry, ("weight_per_length", "linear_mass"), "kg/m", where, False),
-            _json_number(entry, ("joint_or_stand_length", "joint_length"), "m", where, False),
-            entry.get("numJointStand"), where))
+            entry.get("type"), entry.get("sequence"), number_of(("od",), "m", True), number_of(("id",), "m", True),
+            number_of(("length",), "m", True), number_of(("weight_per_length", "linear_mass"), "kg/m"),
+            number_of(("joint_or_stand_length", "joint_length"), "m"), entry.get("numJointStand"),
+            f"{path.name}: {item}"))
     return components
 
 

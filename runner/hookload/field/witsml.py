@@ -2,6 +2,7 @@
 no external entity), elements found by local name, ``uom`` mapped to the project's units."""
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from xml.etree.ElementTree import Element, ParseError
 
@@ -112,7 +113,7 @@ def measure(parent: Element, name: str, unit: str, source: str, item: str,
     try:
         value = float(raw)
     except ValueError:
-        value = float("nan")
-    if value != value or value in (float("inf"), float("-inf")):
+        value = math.nan
+    if not math.isfinite(value):
         raise FieldDataError(f"{source}: {item}, <{name}> is {raw!r}; accepted: a finite number")
     return value * factor_to(uom, unit, source, f"{item}, <{name}>")
