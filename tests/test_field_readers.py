@@ -227,14 +227,22 @@ def test_tubulars_bit_first_from_json_and_witsml():
     assert (tubing.joint_length_m, tubing.joints_per_stand) == (pytest.approx(11.8), 1)
     assert (drill_pipe.joint_length_m, drill_pipe.joints_per_stand) == (pytest.approx(40.1), 3)
     assert tubing.linear_mass_kg_per_m is None
-    document = json.loads((VOLVE / "F-4" / "F-4_tubulars.json").read_text(encoding="utf-8"))
-    stated = {entry["uid"]: entry["components"] for entry in document["tubulars"]}
-    for uid, components in stated.items():
-        for component, entry in zip(read_tubulars(VOLVE / "F-4" / "F-4_tubulars.json", uid=uid), components):
-            assert component.plain_body_mass_kg_per_m == pytest.approx(entry["plain_body_steel_kg_per_m"], abs=0.005)
     trip_string = read_tubulars(VOLVE / "F-4" / "F-4_tubulars.json", uid="15VIRG33")
     assert [(c.kind, c.length_m) for c in trip_string] == [("tubing", 2621.0)]
     assert read_tubulars(VOLVE / "F-4" / "witsml" / "tubular" / "3.xml") == trip_string
+
+
+@pytest.mark.parametrize("well", ["F-4", "F-9"])
+def test_every_tubular_of_the_json_is_its_witsml_file(well):
+    table = VOLVE / well / f"{well}_tubulars.json"
+    document = json.loads(table.read_text(encoding="utf-8"))
+    assert len(document["tubulars"]) >= 2
+    for entry in document["tubulars"]:
+        tabled = read_tubulars(table, uid=entry["uid"])
+        assert tabled == read_tubulars(VOLVE / well / "witsml" / "tubular" / entry["source"].rsplit("/", 1)[1])
+        assert [component.kind for component in tabled] == [stated["type"] for stated in entry["components"]]
+        for component, stated in zip(tabled, entry["components"]):
+            assert component.plain_body_mass_kg_per_m == pytest.approx(stated["plain_body_steel_kg_per_m"], abs=0.005)
 
 
 def test_tubular_weight_per_length_converted_when_given(tmp_path):
