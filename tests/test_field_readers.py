@@ -470,3 +470,12 @@ def test_units_rigs_report_in():
     assert conversion_factor("Lpm", "m3/s") == conversion_factor("L/min", "m3/s")
     assert [unit_from_header(header) for header in ("flow_in_Lpm", "incl_deg", "wtPerLen_kg_per_m", "rpm")] == [
         "Lpm", "deg", "kg/m", None]
+
+
+def test_csv_elapsed_time_must_agree_with_its_datetime(tmp_path):
+    lines = F4_CSV.read_text(encoding="utf-8").splitlines(keepends=True)
+    table = tmp_path / "trip.csv"
+    table.write_text("".join(lines[:3] + [lines[3].replace("20,", "21,", 1)] + lines[4:]), encoding="utf-8")
+    refused(lambda: read_time_log(table), "trip.csv", "line 4", "time_s 21.0", "2016-10-04T17:25:20")
+    table.write_text("".join(line.split(",", 2)[0] + "," + line.split(",", 2)[2] for line in lines), encoding="utf-8")
+    refused(lambda: read_time_log(table), "trip.csv", "'datetime'", "hook_load_kN")
