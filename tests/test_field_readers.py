@@ -479,3 +479,18 @@ def test_csv_elapsed_time_must_agree_with_its_datetime(tmp_path):
     refused(lambda: read_time_log(table), "trip.csv", "line 4", "time_s 21.0", "2016-10-04T17:25:20")
     table.write_text("".join(line.split(",", 2)[0] + "," + line.split(",", 2)[2] for line in lines), encoding="utf-8")
     refused(lambda: read_time_log(table), "trip.csv", "'datetime'", "hook_load_kN")
+
+
+def test_witsml_namespace_prefixed_or_absent_read_alike_and_another_refused(tmp_path):
+    original = VOLVE / "F-9" / "witsml" / "wbGeometry" / "1.xml"
+    text = original.read_text(encoding="utf-8")
+    prefixed = tmp_path / "prefixed.xml"
+    prefixed.write_text(re.sub(r"<(/?)(\w)", r"<\1w:\2", text).replace('xmlns="', 'xmlns:w="'), encoding="utf-8")
+    plain = tmp_path / "plain.xml"
+    plain.write_text(text.replace(' xmlns="http://www.witsml.org/schemas/1series"', ""), encoding="utf-8")
+    expected = read_wellbore_geometry(original)
+    assert read_wellbore_geometry(prefixed) == expected and read_wellbore_geometry(plain) == expected
+    other = tmp_path / "other.xml"
+    other.write_text(text.replace("http://www.witsml.org/schemas/1series", "http://www.energistics.org/energyml"),
+                     encoding="utf-8")
+    refused(lambda: read_wellbore_geometry(other), "other.xml", "energyml", "1series")
