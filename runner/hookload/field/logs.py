@@ -183,8 +183,9 @@ def _resolve(table: _Table, mnemonics: dict[str, tuple[str, ...]], needed: set[s
         if label is not None:
             chosen[channel] = label
         elif channel in needed:
-            raise FieldDataError(f"{table.source}: no {' or '.join(map(repr, candidates)) or 'mnemonic'} for the "
-                                 f"channel {channel!r}; the file's {table.kind}s: "
+            listed = " or ".join(map(repr, candidates)) or table.kind
+            raise FieldDataError(f"{table.source}: no {listed} for the channel {channel!r}; the file's "
+                                 f"{table.kind}s: "
                                  f"{', '.join(dict.fromkeys(table.names.values()))}; accepted: a file with "
                                  f"one of those, or one of the file's {table.kind}s named for "
                                  f"{channel!r} in mnemonics")
@@ -216,48 +217,63 @@ def _utc_bound(moment: datetime.datetime | None, name: str) -> datetime.datetime
     return moment.astimezone(datetime.timezone.utc)
 
 
+def _elapsed_us(table: _Table) -> np.ndarray:
+    """Microseconds of every row since the first; an error names the first row not after the one
+    before it."""
+    elapsed = np.array([_us(moment - table.times[0]) for moment in table.times], dtype=np.int64)
+    backwards = np.flatnonzero(np.diff(elapsed) <= 0)
+    if backwards.size:
+        row = int(backwards[0]) + 1
+        raise FieldDataError(f"{table.source}: {table.row_name(row)}: time {table.times[row].isoformat()} is "
+                             f"not after the row before ({table.times[row - 1].isoformat()}); accepted: "
+                             f"strictly increasing times")
+    return elapsed
+
+
+def _rows(table: _Table, elapsed_us: np.ndarray, start: datetime.datetime | None,
+          end: datetime.datetime | None) -> tuple[int, int]:
+    """First and stop row of the window from ``start`` to ``end``, both included."""
+    origin = table.times[0]
+    first = 0 if start is None else int(np.searchsorted(elapsed_us, _us(start - origin), "left"))
+    stop = len(elapsed_us) if end is None else int(np.searchsorted(elapsed_us, _us(end - origin), "right"))
+    if first >= stop:
+        asked = " and ".join(f"{name} {moment.isoformat()}" for name, moment in (("from", start), ("to", end))
+                             if moment is not None)
+        raise FieldDataError(f"{table.source}: no row {asked}; the log runs from "
+                             f"{table.times[0].isoformat()} to {table.times[-1].isoformat()}")
+    return first, stop
+
+
 def read_time_log(path, mnemonics: dict[str, str | tuple[str, ...]] | None = None,
                   start: datetime.datetime | None = None, end: datetime.datetime | None = None,
                   required: tuple[str, ...] = REQUIRED) -> TimeLog:
     """The time log in ``path`` (the project's CSV or a WITSML ``<logs>`` file, told by content)
     between ``start`` and ``end`` (both included, timezone-aware). ``mnemonics`` overrides
     :data:`DEFAULT_MNEMONICS` per channel; the channels in ``required`` must be present and not
-    all missing, those named in ``mnemonics`` present (an empty tuple leaves a channel out). A ``start`` or ``end`` without a time zone
-    is a ValueError."""
+    all missing, those named in ``mnemonics`` present (an empty tuple leaves a channel out). A
+    ``start`` or ``end`` without a time zone is a ValueError."""
     path = Path(path)
     start, end = _utc_bound(start, "start"), _utc_bound(end, "end")
     wanted = _channel_mnemonics(mnemonics, path.name, required)
+    named = {channel for channel, names in (mnemonics or {}).items() if names}
     table = _witsml_table(path) if file_format(path) == "xml" else _csv_table(path)
-    chosen = _resolve(table, wanted, set(required).union(channel for channel, names in (mnemonics or {}).items()
-                                                         if names))
+    chosen = _resolve(table, wanted, set(required) | named)
     if not table.times:
         raise FieldDataError(f"{table.source}: has no rows; accepted: a log with at least one row")
-    elapsed_us = np.array([_us(moment - table.times[0]) for moment in table.times], dtype=np.int64)
-    backwards = np.flatnonzero(np.diff(elapsed_us) <= 0)
-    if backwards.size:
-        row = int(backwards[0]) + 1
-        raise FieldDataError(f"{table.source}: {table.row_name(row)}: time {table.times[row].isoformat()} is not after "
-                             f"the row before ({table.times[row - 1].isoformat()}); accepted: strictly "
-                             f"increasing times")
-    first = 0 if start is None else int(np.searchsorted(elapsed_us, _us(start - table.times[0]), "left"))
-    stop = len(elapsed_us) if end is None else int(np.searchsorted(elapsed_us, _us(end - table.times[0]), "right"))
-    if first >= stop:
-        asked = " and ".join(f"{name} {moment.isoformat()}" for name, moment in (("from", start), ("to", end))
-                             if moment is not None)
-        raise FieldDataError(f"{table.source}: no row {asked}; the log runs from "
-                             f"{table.times[0].isoformat()} to {table.times[-1].isoformat()}")
+    elapsed_us = _elapsed_us(table)
+    first, stop = _rows(table, elapsed_us, start, end)
     channels, used = {}, {}
     for channel, label in chosen.items():
         name = table.names[label]
-        factor = witsml.factor_to(table.units[label], CHANNEL_UNITS[channel], table.source,
-                                  f"{table.kind} {name!r}")
+        item = f"{table.kind} {name!r}"
+        factor = witsml.factor_to(table.units[label], CHANNEL_UNITS[channel], table.source, item)
         values = to_numbers(table.cells(label, first, stop),
-                            lambda row: f"{table.source}: {table.kind} {name!r}, {table.row_name(first + row)}",
+                            lambda row: f"{table.source}: {item}, {table.row_name(first + row)}",
                             table.null_values[label])
         values *= factor
         if channel in required and np.isnan(values).all():
-            raise FieldDataError(f"{table.source}: every value of {table.kind} {name!r} (required channel "
-                                 f"{channel!r}) is missing in the rows read; accepted: at least one value")
+            raise FieldDataError(f"{table.source}: every value of {item} (required channel {channel!r}) "
+                                 f"is missing in the rows read; accepted: at least one value")
         values.setflags(write=False)
         channels[channel] = values
         used[channel] = name

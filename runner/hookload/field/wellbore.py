@@ -117,7 +117,8 @@ def read_trajectory(path) -> Trajectory:
     """Survey stations from the project's ``*_trajectory.csv`` (columns ``md_m``, ``incl_deg``,
     ``azi_deg``, any unit suffix) or a WITSML ``<trajectorys>`` file with one ``<trajectory>``."""
     path = Path(path)
-    md, inclination, azimuth, where = (_witsml_stations if file_format(path) == "xml" else _csv_stations)(path)
+    stations = _witsml_stations if file_format(path) == "xml" else _csv_stations
+    md, inclination, azimuth, where = stations(path)
     if md.size < 2:
         raise FieldDataError(f"{path.name}: has {md.size} survey station(s); accepted: at least two")
     repeated = np.flatnonzero(np.diff(md) <= 0)
@@ -160,11 +161,13 @@ def read_wellbore_geometry(path) -> list[HoleSection]:
             item = f"<wbGeometrySection> {number} (uid {section.get('uid', '')!r})"
             values = [witsml.measure(section, name, "m", path.name, item, required=name != "odSection")
                       for name in ("mdTop", "mdBottom", "idSection", "odSection")]
-            sections.append(_hole_section(witsml.text(section, "typeHoleCasing"), *values, f"{path.name}: {item}"))
+            kind = witsml.text(section, "typeHoleCasing")
+            sections.append(_hole_section(kind, *values, f"{path.name}: {item}"))
     else:
         table = CsvTable(path)
         if "type" not in table.headers:
-            raise FieldDataError(f"{path.name}: has no column 'type'; the file has: {', '.join(table.headers)}")
+            raise FieldDataError(f"{path.name}: has no column 'type'; the file has: "
+                                 f"{', '.join(table.headers)}")
         columns = _CsvColumns(table)
         top = columns.complete(("md_top",), "m")
         bottom = columns.complete(("md_bottom",), "m")
@@ -212,13 +215,15 @@ def _witsml_components(path: Path, uid: str | None) -> list[tuple[int, TubularCo
     for number, element in enumerate(witsml.children(tubular, "tubularComponent"), start=1):
         item = f"<tubularComponent> {number} (uid {element.get('uid', '')!r})"
         where = f"{path.name}: {item}"
-        values = {name: witsml.measure(element, name, unit, path.name, item, required=name in ("od", "id", "len"))
+        values = {name: witsml.measure(element, name, unit, path.name, item,
+                                       required=name in ("od", "id", "len"))
                   for name, unit in (("od", "m"), ("id", "m"), ("len", "m"), ("wtPerLen", "kg/m"),
                                      ("lenJointAv", "m"))}
+        sequence = _whole(witsml.text(element, "sequence"), where, "sequence")
+        joints = _whole(witsml.text(element, "numJointStand"), where, "numJointStand")
         components.append(_component(
-            witsml.text(element, "typeTubularComp"), _whole(witsml.text(element, "sequence"), where, "sequence"),
-            values["od"], values["id"], values["len"], values["wtPerLen"], values["lenJointAv"],
-            _whole(witsml.text(element, "numJointStand"), where, "numJointStand"), where))
+            witsml.text(element, "typeTubularComp"), sequence, values["od"], values["id"], values["len"],
+            values["wtPerLen"], values["lenJointAv"], joints, where))
     return components
 
 
@@ -269,8 +274,9 @@ def _json_components(path: Path, uid: str | None) -> list[tuple[int, TubularComp
             return _json_number(entry, names, unit, path.name, item, required)
 
         components.append(_component(
-            entry.get("type"), entry.get("sequence"), number_of(("od",), "m", True), number_of(("id",), "m", True),
-            number_of(("length",), "m", True), number_of(("weight_per_length", "linear_mass"), "kg/m"),
+            entry.get("type"), entry.get("sequence"), number_of(("od",), "m", True),
+            number_of(("id",), "m", True), number_of(("length",), "m", True),
+            number_of(("weight_per_length", "linear_mass"), "kg/m"),
             number_of(("joint_or_stand_length", "joint_length"), "m"), entry.get("numJointStand"),
             f"{path.name}: {item}"))
     return components

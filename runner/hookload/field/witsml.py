@@ -88,7 +88,8 @@ def factor_to(uom: str, unit: str, source: str, item: str) -> float:
     dimension = UNITS[unit][0]
     known = UOM_ALIASES.get(uom, uom)
     if known not in UNITS or UNITS[known][0] != dimension:
-        alike = [name for name in [*UNITS, *UOM_ALIASES] if UNITS[UOM_ALIASES.get(name, name)][0] == dimension]
+        alike = [name for name in [*UNITS, *UOM_ALIASES]
+                 if UNITS[UOM_ALIASES.get(name, name)][0] == dimension]
         stated = f"{UNITS[known][0]}" if known in UNITS else "not known"
         raise FieldDataError(f"{source}: {item} has unit {uom!r} ({stated}); accepted: a unit of "
                              f"{dimension} ({', '.join(alike)})")
