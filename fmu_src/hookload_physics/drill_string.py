@@ -59,20 +59,38 @@ class DrillString:
         for name, od, id_ in (("pipe", pipe_od, pipe_id), ("bha", bha_od, bha_id)):
             if id_ >= od:
                 raise ParameterError(f"parameter '{name}_id' = {id_:g} m: accepted [0, {name}_od = {od:g}) m")
-        parts = []
-        for length, od, id_, linear_mass, count, bha in (
-                (pipe_length, pipe_od, pipe_id, pipe_linear_mass, element_count - bha_element_count, False),
-                (bha_length, bha_od, bha_id, bha_linear_mass, bha_element_count, True)):
-            area = steel_area(od, id_)
-            mass_per_m = linear_mass if linear_mass > 0 else steel_density * area
-            parts.append((np.full(count, length / count), od, area, mass_per_m, bha))
-        length = np.concatenate([p[0] for p in parts])
-        od = np.concatenate([np.full(p[0].size, p[1]) for p in parts])
-        area = np.concatenate([np.full(p[0].size, p[2]) for p in parts])
-        mass = np.concatenate([p[0] * p[3] for p in parts])
-        is_bha = np.concatenate([np.full(p[0].size, p[4]) for p in parts])
+        return cls.from_sections(
+            [Section(pipe_length, pipe_od, pipe_id, pipe_linear_mass, element_count - bha_element_count, False),
+             Section(bha_length, bha_od, bha_id, bha_linear_mass, bha_element_count, True)],
+            steel_density=steel_density, youngs_modulus=youngs_modulus, string_top_md=string_top_md)
+
+    @classmethod
+    def from_sections(cls, sections: list["Section"], *, steel_density: float, youngs_modulus: float,
+                      string_top_md: float) -> "DrillString":
+        """The string of ``sections`` from the top down, each split into equal elements."""
+        length = np.concatenate([np.full(s.element_count, s.length / s.element_count) for s in sections])
+        od = np.concatenate([np.full(s.element_count, s.od) for s in sections])
+        area = np.concatenate([np.full(s.element_count, steel_area(s.od, s.id)) for s in sections])
+        mass_per_m = np.concatenate([np.full(s.element_count, s.linear_mass if s.linear_mass > 0
+                                             else steel_density * steel_area(s.od, s.id)) for s in sections])
+        is_bha = np.concatenate([np.full(s.element_count, s.is_bha) for s in sections])
+        mass = length * mass_per_m
         ea = youngs_modulus * area
         compliance = length / (2.0 * ea)
         springs = 1.0 / (compliance[:-1] + compliance[1:])
         top0 = string_top_md + np.concatenate([[0.0], np.cumsum(length)[:-1]])
         return cls(mass, length, od, mass / steel_density, ea, is_bha, top0, springs)
+
+
+@dataclass(frozen=True)
+class Section:
+    """A tubular section of the string: length (m), outer and inner diameter (m), linear mass
+    (kg/m; 0 for steel density x steel area), how many elements it is split into, and whether it
+    belongs to the BHA (friction coefficients of the BHA, its top face the shoulder)."""
+
+    length: float
+    od: float
+    id: float
+    linear_mass: float
+    element_count: int
+    is_bha: bool

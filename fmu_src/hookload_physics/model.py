@@ -47,17 +47,19 @@ class StepForces:
 
 
 class HookLoadModel:
-    """Build from a parameter dict (missing names take the laboratory defaults).
+    """Build from a parameter dict (missing names take the laboratory defaults); ``string``, if
+    given, replaces the pipe-and-BHA string the parameters describe (a string of any sections,
+    :meth:`DrillString.from_sections`).
     ``safeguarded_steps`` counts the steps whose friction problem needed the kernel's last
     safeguard (projected Gauss-Seidel)."""
 
-    def __init__(self, parameters: dict):
+    def __init__(self, parameters: dict, string: DrillString | None = None):
         unknown = set(parameters) - set(DEFAULTS)
         if unknown:
             raise ParameterError(f"unknown parameter(s) {sorted(unknown)}; accepted: {sorted(DEFAULTS)}")
         p = {**DEFAULTS, **parameters}
         self.p = p
-        self.string = DrillString.build(
+        self.string = string or DrillString.build(
             pipe_length=p["pipe_length"], pipe_od=p["pipe_od"], pipe_id=p["pipe_id"],
             pipe_linear_mass=p["pipe_linear_mass"], bha_length=p["bha_length"], bha_od=p["bha_od"],
             bha_id=p["bha_id"], bha_linear_mass=p["bha_linear_mass"], element_count=int(p["element_count"]),
