@@ -311,6 +311,12 @@ def normal_force(weight, inclination, inclination_change, azimuth_change, tensio
         weight, inclination, inclination_change, azimuth_change, tension)
 
 
+def element_normal_force(weight: float, inclination: float, inclination_change: float, azimuth_change: float,
+                         tension: float) -> float:
+    """:func:`normal_force` of one element, N: a single call into the kernel."""
+    return library().hl_normal_force(weight, inclination, inclination_change, azimuth_change, tension)
+
+
 def laminar_annulus_friction_number(radius_ratio):
     """f Re of laminar flow in a concentric annulus (``hl_laminar_annulus_friction_number``)."""
     return np.vectorize(library().hl_laminar_annulus_friction_number, otypes=[float])(radius_ratio)

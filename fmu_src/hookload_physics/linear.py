@@ -35,7 +35,7 @@ import numpy as np
 from fmu_base import ParameterError, check_parameter
 
 from . import drawworks
-from .kernel import normal_force
+from .kernel import element_normal_force
 from .model import HookLoadModel
 from .parameters import VARIABLES
 
@@ -297,8 +297,8 @@ def _tension_profile(loads: _ElementLoads, direction: float):
     friction = np.zeros(n)
 
     def bound(i, mean_tension):
-        normal = normal_force(loads.weight[i], loads.inclination[i], loads.inclination_change[i],
-                              loads.azimuth_change[i], mean_tension)
+        normal = element_normal_force(loads.weight[i], loads.inclination[i], loads.inclination_change[i],
+                                      loads.azimuth_change[i], mean_tension)
         return float(loads.mu_kinetic[i] * normal + loads.restriction[i])
 
     def bound_slope(i, mean_tension):
