@@ -29,6 +29,9 @@ KERNEL_COMMANDS = {
     "export-ssp": ["scenarios/test01_20Hz.toml", "-o", "{tmp}/test01.ssp", "--fmu-dir", "{tmp}/fmus"],
     "export-fmu": ["scenarios/test01_20Hz.toml", "-o", "{tmp}/test01.fmu", "--fmu-dir", "{tmp}/fmus"],
     "sweep": ["scenarios/test01_20Hz.toml", "--grid", "seed=1,2", "--fmu-dir", "{tmp}/fmus", "--out", "{tmp}/results"],
+    "replay": ["scenarios/trips/F-4.toml", "--out", "{tmp}/results"],
+    "calibrate": ["scenarios/trips/F-4.toml", "--out", "{tmp}/results"],
+    "field": ["--out", "{tmp}/results"],
 }
 
 
@@ -81,7 +84,7 @@ def _without_compiler(code: str, tmp_path: Path) -> subprocess.CompletedProcess:
 @pytest.mark.parametrize("command", sorted(KERNEL_COMMANDS))
 def test_without_a_compiler_a_kernel_command_says_what_to_install(command, tmp_path):
     argv = [command, *(arg.format(tmp=tmp_path) for arg in KERNEL_COMMANDS[command])]
-    if command in ("run", "batch", "reference", "validate", "sweep"):
+    if command in ("run", "batch", "reference", "validate", "sweep", "replay", "calibrate", "field"):
         argv.append("--no-progress")
     done = _without_compiler(f"sys.exit(main({argv!r}))", tmp_path)
     assert done.returncode == 1, done.stderr

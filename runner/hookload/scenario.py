@@ -333,7 +333,7 @@ def _own_file_errors(data: dict, file: str) -> list[str]:
     partial.pop("required")
     partial["properties"]["simulation"].pop("required")
     errors = sorted(jsonschema.Draft202012Validator(partial).iter_errors(data), key=lambda e: list(e.path))
-    return [f"{file}: {line}" for error in errors for line in _describe(error)]
+    return [f"{file}: {line}" for error in errors for line in describe_schema_error(error)]
 
 
 def _load(path: Path, named_by: str, chain: tuple[Path, ...]) -> _Document:
@@ -409,7 +409,7 @@ def _accepted(schema: dict) -> str:
     return schema.get("description", "see scenarios/README.md")
 
 
-def _describe(error: jsonschema.ValidationError) -> list[str]:
+def describe_schema_error(error: jsonschema.ValidationError) -> list[str]:
     """One message 'KEY: problem; accepted: ...' per problem of a schema error."""
     path = tuple(error.absolute_path)
     schema = error.schema if isinstance(error.schema, dict) else {}
@@ -443,7 +443,7 @@ def _schema_errors(document: _Document) -> list[str]:
     lines = []
     for error in sorted(validator.iter_errors(document.data), key=lambda e: list(e.path)):
         file = document.origin_of(tuple(error.absolute_path))
-        lines += [f"{file}: {line}" for line in _describe(error)]
+        lines += [f"{file}: {line}" for line in describe_schema_error(error)]
     return lines
 
 

@@ -1,0 +1,79 @@
+"""``hookload calibrate``: friction factors (or the BHA's weight) fitted to a trip's pulling loads.
+
+Exit status: 0 when the fit converged, 1 when the physics kernel cannot be built, 2 for bad
+input (a trip that does not read, parameters that cannot be fitted; then nothing is written),
+130 when interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from .commands import positive_int
+from .commands_replay import BAD_INPUT, FAILED, INTERRUPTED, OK, load, trip_arguments
+
+NAME = "calibrate"
+HELP = "fit friction factors (cased and open hole) to a real trip's steady pulling loads"
+DESCRIPTION = (
+    "Fit the friction factors of a trip file by least squares on the steady pulling loads of its "
+    "pulls, with the model's steady sliding solution (the same physics as the replay), and write "
+    "OUT/calibration.json (each fitted value with its standard error, the residual RMS; it feeds "
+    "'hookload replay --friction') and OUT/calibration.png (measured and fitted pulling loads and "
+    "the residuals against bit depth). --fit names what is fitted: cased_hole, open_hole (each "
+    "only where the string lies in such hole) or bha_linear_mass (the mass per metre of the "
+    "section marked bha, where the data lacks it); --pulls fits on the first N pulls only.")
+EXAMPLE = "hookload calibrate scenarios/trips/F-4.toml --fit cased_hole --out results/F-4"
+RESULT_FILE = "calibration.json"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    trip_arguments(parser)
+    parser.add_argument("--fit", action="append", metavar="NAME",
+                        help="a parameter to fit: cased_hole, open_hole or bha_linear_mass (repeatable; "
+                             "default: the trip's [calibration] fit, else cased_hole)")
+    parser.add_argument("--pulls", type=positive_int, metavar="N",
+                        help="fit on the first N pulls (default: the trip's [calibration] pulls, else all)")
+    parser.add_argument("--out", type=Path, metavar="DIR", help="folder for the results (default: results/<trip>)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from hookload_physics.kernel import KernelError
+    from tqdm import tqdm
+
+    from .field.calibration import ITERATIONS, CalibrationError, calibrate, write_result
+    from .field.outputs import CALIBRATION_PLOT as PLOT_FILE, plot_calibration
+
+    loaded = load(args)
+    if loaded is None:
+        return BAD_INPUT
+    trip, pulls, _ = loaded
+    count = args.pulls or trip.calibration_pulls
+    used = pulls[:count] if count else pulls
+    parameters = tuple(dict.fromkeys(args.fit or trip.calibrate))
+    out = args.out or Path("results") / trip.name
+    try:
+        with tqdm(total=ITERATIONS, unit="iteration", desc=f"{trip.name} fit", disable=args.no_progress,
+                  file=sys.stderr) as bar:
+            calibration = calibrate(trip, used, parameters, lambda done: bar.update(1))
+        written = write_result(out / RESULT_FILE, calibration)
+        plot_calibration(calibration, used, out / PLOT_FILE)
+    except CalibrationError as error:
+        print(f"error: {args.trip}: {error}", file=sys.stderr)
+        return BAD_INPUT
+    except KernelError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return FAILED
+    except KeyboardInterrupt:
+        print("interrupted: no file is half written", file=sys.stderr)
+        return INTERRUPTED
+    for name, value in calibration.values.items():
+        error = calibration.standard_errors[name]
+        unit = " kg/m" if name == "bha_linear_mass" else ""
+        spread = f" +/- {error:.2g}{unit} (standard error)" if math.isfinite(error) else " (exact: as many pulls as parameters)"
+        print(f"{trip.name}: {name} = {value:.4g}{unit}{spread}")
+    print(f"  on {len(used)} pulls: residual RMS {calibration.rms_N / 1e3:.1f} kN, mean "
+          f"{calibration.residuals.mean() / 1e3:+.1f} kN; {calibration.iterations} iteration(s)")
+    print(f"results in {written.parent}")
+    return OK

@@ -1,0 +1,76 @@
+"""``hookload field``: every trip file calibrated and replayed, and the real-rig-data report.
+
+Exit status: 0 when every target of every trip passes, 1 when one fails (the report is
+written either way) or the physics kernel cannot be built, 2 for bad input (a trip file that
+does not read; then nothing is written), 130 when interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .commands_replay import BAD_INPUT, FAILED, INTERRUPTED, OK
+
+NAME = "field"
+HELP = "calibrate and replay every real trip and write the report on rig data"
+DESCRIPTION = (
+    "For every trip file in --trips (default scenarios/trips): fit what its [calibration] table "
+    "names, replay every pull with the fitted values, and write OUT/<trip>/ (pulls.csv, trace.csv, "
+    "summary.json, calibration.json and the figures) and OUT/README.md: per trip the fitted "
+    "values, the errors, the service company's expected load on the same pulls, flagged pulls, "
+    "the targets with their verdicts, and what the log shows that the model does not explain.")
+EXAMPLE = "hookload field --out docs/field"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--trips", type=Path, default=Path("scenarios/trips"), metavar="DIR",
+                        help="folder of trip .toml files (default: %(default)s)")
+    parser.add_argument("--out", type=Path, default=Path("results/field"), metavar="DIR",
+                        help="folder for the report (default: %(default)s)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress messages")
+
+
+def run(args: argparse.Namespace) -> int:
+    from hookload_physics.kernel import KernelError
+
+    from .field.calibration import CalibrationError
+    from .field.report import report_trip, write_report
+    from .field.trip import TripError, load_trip
+
+    files = sorted(args.trips.glob("*.toml")) if args.trips.is_dir() else []
+    if not files:
+        print(f"error: --trips {args.trips}: no trip .toml file there; accepted: a folder of trip files",
+              file=sys.stderr)
+        return BAD_INPUT
+    lines = []
+    for path in files:
+        try:
+            load_trip(path)
+        except TripError as error:
+            lines += error.lines
+    if lines:
+        for line in lines:
+            print(f"error: {line}", file=sys.stderr)
+        return BAD_INPUT
+    say = None if args.no_progress else (lambda text: print(text, file=sys.stderr))
+    try:
+        reports = [report_trip(path, args.out / path.stem, say) for path in files]
+        page = write_report(args.out, reports)
+    except CalibrationError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return BAD_INPUT
+    except KernelError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return FAILED
+    except KeyboardInterrupt:
+        print("interrupted: the report was not written", file=sys.stderr)
+        return INTERRUPTED
+    failed = 0
+    for report in reports:
+        for target in report.targets:
+            failed += not target.passed
+            print(f"{report.trip.name}: {'pass' if target.passed else 'FAIL'}  {target.name}: {target.value} "
+                  f"({target.limit})")
+    print(f"report: {page}")
+    return OK if not failed else FAILED

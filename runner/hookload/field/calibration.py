@@ -1,0 +1,186 @@
+"""Friction factors (and the BHA's weight, where the data lacks it) fitted to a trip's steady
+pulling loads.
+
+The residual of pull k is r_k = measured_k - predicted_k(mu), the prediction being the model's
+steady sliding load (:func:`model.steady_pulling_load`) at the pull's mid-stroke and speed.
+The factors minimise sum r_k^2 by Gauss-Newton with a forward-difference Jacobian J (Nocedal &
+Wright, Numerical Optimization, 2nd ed., section 10.3), kept in [0, 1].  Their standard
+errors are the square roots of the diagonal of s^2 (J^T J)^-1, s^2 = sum r^2 / (m - p) for m
+pulls and p factors (the same book, section 10.3; Seber & Wild, Nonlinear Regression, ch. 2).
+A factor that moves no prediction (no part of the string ever lies where it acts) cannot be
+fitted; that is an error naming the factor.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from ..atomic import write_with
+from .model import steady_pulling_load
+from .pulls import Pull
+from .trip import FRICTION_FACTORS, Trip
+
+ITERATIONS = 8
+TOLERANCE = 1e-5     # relative change of every parameter at which the fit stops
+RESULT_VERSION = 1
+BHA_MASS = "bha_linear_mass"
+PARAMETERS = (*FRICTION_FACTORS, BHA_MASS)
+_BOUNDS = {"cased_hole": (0.0, 1.0), "open_hole": (0.0, 1.0), BHA_MASS: (0.0, math.inf)}
+_STEPS = {"cased_hole": 0.01, "open_hole": 0.01, BHA_MASS: None}   # None: 1 % of the value
+
+
+class CalibrationError(ValueError):
+    """The parameters asked for cannot be fitted to the pulls."""
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Fitted parameters, their standard errors, the pulls used, their residuals (N) and the
+    calibrated trip."""
+
+    trip: Trip
+    values: dict[str, float]
+    standard_errors: dict[str, float]
+    pulls: tuple[int, ...]
+    measured: np.ndarray
+    predicted: np.ndarray
+    iterations: int
+
+    @property
+    def residuals(self) -> np.ndarray:
+        return self.measured - self.predicted
+
+    @property
+    def rms_N(self) -> float:
+        return float(np.sqrt(np.mean(self.residuals ** 2)))
+
+    def as_dict(self) -> dict:
+        friction = self.trip.friction
+        return {
+            "version": RESULT_VERSION, "trip": self.trip.name, "fitted": {
+                name: {"value": self.values[name],
+                       "standard_error": self.standard_errors[name] if math.isfinite(self.standard_errors[name])
+                       else None,
+                       "unit": "kg/m" if name == BHA_MASS else "1"} for name in self.values},
+            "friction": {name: {"kinetic": getattr(friction, name)} for name in FRICTION_FACTORS},
+            "static_ratio": friction.static_ratio, "pulls": list(self.pulls),
+            "residual_rms_kN": self.rms_N / 1e3, "residual_mean_kN": float(self.residuals.mean()) / 1e3,
+            "iterations": self.iterations}
+
+
+def bha_section(trip: Trip) -> int:
+    """Index of the trip's one BHA section; raises CalibrationError."""
+    marked = [index for index, section in enumerate(trip.string) if section.bha]
+    if len(marked) != 1:
+        raise CalibrationError(f"{BHA_MASS}: the trip marks {len(marked)} sections with bha = true; accepted: "
+                               "exactly one, whose linear mass is fitted")
+    return marked[0]
+
+
+def applied(trip: Trip, values: dict[str, float]) -> Trip:
+    """The trip with ``values`` of :data:`PARAMETERS` in place of its own."""
+    factors = {name: value for name, value in values.items() if name in FRICTION_FACTORS}
+    trip = replace(trip, friction=trip.friction.with_factors(**factors))
+    if BHA_MASS in values:
+        index = bha_section(trip)
+        string = list(trip.string)
+        string[index] = replace(string[index], linear_mass_kg_per_m=values[BHA_MASS])
+        trip = replace(trip, string=string)
+    return trip
+
+
+def predict(trip: Trip, pulls: list[Pull]) -> np.ndarray:
+    """Steady pulling load (N) of every pull, at its mid-stroke and speed."""
+    return np.array([steady_pulling_load(trip, pull.bit_depth_start_m, 0.5 * pull.length_m, pull.speed_m_per_s)
+                     for pull in pulls])
+
+
+def _current(trip: Trip, name: str) -> float:
+    return trip.string[bha_section(trip)].linear_mass_kg_per_m if name == BHA_MASS else getattr(trip.friction, name)
+
+
+def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cased_hole",),
+              progress: Callable[[int], None] | None = None) -> Calibration:
+    """Fit ``parameters`` (names from :data:`PARAMETERS`; the others stay as the trip has them)
+    to the steady pulling loads of ``pulls``.  With as many pulls as parameters the fit is
+    exact and has no standard error (NaN)."""
+    unknown = [name for name in parameters if name not in PARAMETERS]
+    if unknown or not parameters:
+        raise CalibrationError(f"--fit {', '.join(unknown) or '(none)'}: accepted one or more of "
+                               f"{', '.join(PARAMETERS)}")
+    if len(pulls) < len(parameters):
+        raise CalibrationError(f"{len(pulls)} pull(s) for {len(parameters)} parameter(s); accepted: at least as "
+                               "many pulls as parameters")
+    measured = np.array([pull.measured_steady_N for pull in pulls])
+    values = np.array([_current(trip, name) for name in parameters], dtype=float)
+    jacobian = np.empty((len(pulls), len(parameters)))
+    done = 0
+    for done in range(1, ITERATIONS + 1):
+        current = applied(trip, dict(zip(parameters, values)))
+        predicted = predict(current, pulls)
+        for column, name in enumerate(parameters):
+            low, high = _BOUNDS[name]
+            step = _STEPS[name] or 0.01 * max(values[column], 1.0)
+            step = step if values[column] + step <= high else -step
+            shifted = applied(current, {name: values[column] + step})
+            jacobian[:, column] = (predict(shifted, pulls) - predicted) / step
+        if progress:
+            progress(done)
+        idle = [name for column, name in enumerate(parameters) if not np.any(np.abs(jacobian[:, column]) > 1e-6)]
+        if idle:
+            raise CalibrationError(f"{', '.join(idle)} moves no pull's load: no part of the string lies where it "
+                                   "acts on any pull; fit the others only")
+        change, *_ = np.linalg.lstsq(jacobian, measured - predicted, rcond=None)
+        new = np.clip(values + change, [_BOUNDS[n][0] for n in parameters], [_BOUNDS[n][1] for n in parameters])
+        moved = np.max(np.abs(new - values) / np.maximum(np.abs(values), 1e-3))
+        values = new
+        if moved < TOLERANCE:
+            break
+    fitted = applied(trip, dict(zip(parameters, values)))
+    predicted = predict(fitted, pulls)
+    residuals = measured - predicted
+    freedom = len(pulls) - len(parameters)
+    if freedom > 0:
+        covariance = float(residuals @ residuals) / freedom * np.linalg.inv(jacobian.T @ jacobian)
+        errors = np.sqrt(np.diag(covariance))
+    else:
+        errors = np.full(len(parameters), math.nan)
+    return Calibration(fitted, dict(zip(parameters, map(float, values))), dict(zip(parameters, map(float, errors))),
+                       tuple(pull.number for pull in pulls), measured, predicted, done)
+
+
+def write_result(path: Path, calibration: Calibration) -> Path:
+    """The calibration as JSON (for ``hookload replay --friction``), written atomically."""
+    text = json.dumps(calibration.as_dict(), indent=2, allow_nan=False)
+    return write_with(path, lambda temporary: temporary.write_text(text + "\n"))
+
+
+def read_result(path: Path, trip: Trip) -> Trip:
+    """The trip with the friction factors and fitted BHA mass a calibration file gives; raises
+    CalibrationError."""
+    accepted = "accepted: the calibration.json that 'hookload calibrate' writes"
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise CalibrationError(f"{path}: not a readable calibration file ({error}); {accepted}") from None
+    if not isinstance(data, dict) or data.get("version") != RESULT_VERSION or not isinstance(data.get("friction"), dict):
+        raise CalibrationError(f"{path}: not a calibration file of version {RESULT_VERSION}; {accepted}")
+    values = {}
+    for name, entry in data["friction"].items():
+        value = entry.get("kinetic") if isinstance(entry, dict) else None
+        if name not in FRICTION_FACTORS or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+            raise CalibrationError(f"{path}: friction.{name}: accepted one of {', '.join(FRICTION_FACTORS)} with a "
+                                   "kinetic factor in [0, 1]")
+        values[name] = float(value)
+    mass = data.get("fitted", {}).get(BHA_MASS) if isinstance(data.get("fitted"), dict) else None
+    if mass is not None:
+        value = mass.get("value") if isinstance(mass, dict) else None
+        if not isinstance(value, (int, float)) or not 0.0 < value < math.inf:
+            raise CalibrationError(f"{path}: fitted.{BHA_MASS}.value: accepted a mass per metre > 0 (kg/m)")
+        values[BHA_MASS] = float(value)
+    return applied(trip, values)

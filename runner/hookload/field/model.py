@@ -1,0 +1,95 @@
+"""The hook-load model of a trip's string for one bit depth: the same physics as the FMU
+(:class:`hookload_physics.HookLoadModel`), its string made of the trip's tubular sections and
+its well of the trip's trajectory, wellbore sections and fluid.
+
+The string hangs from the rig floor (MD 0) down to the bit; the top section takes whatever
+length the sections below it leave.  Each section is split into elements of about one joint
+or stand.  Friction: the kinetic factor of the wellbore section an element lies in (cased or
+open hole, as the model's annulus friction scale on a coefficient of 1), static friction
+``static_ratio`` times kinetic; above the rig floor the string hangs free.  Buoyancy acts on
+the whole string (the fluid is taken to reach the rig floor).
+"""
+from __future__ import annotations
+
+import numpy as np
+from hookload_physics import HookLoadModel
+from hookload_physics.drill_string import DrillString, Section
+from hookload_physics.linear import steady_sliding
+
+from .trip import Friction, Trip
+
+STEEL_DENSITY = 7850.0     # kg/m3
+YOUNGS_MODULUS = 210e9     # Pa, steel
+GRAVITY = 9.81             # m/s2
+DEFAULT_JOINT_LENGTH = 12.0  # m, element length of a section that states no joint length
+
+
+def _is_open_hole(kind: str) -> bool:
+    return "open" in kind.lower()
+
+
+def _table(rows) -> str:
+    return "; ".join(", ".join(repr(float(value)) for value in row) for row in rows)
+
+
+def string_sections(trip: Trip, bit_depth: float) -> list[Section]:
+    """The trip's string with the bit at ``bit_depth`` (m MD), as model sections from the top down."""
+    below = sum(s.length_m for s in trip.string[:-1])
+    sections = []
+    for section in reversed(trip.string):
+        length = section.length_m if section.length_m is not None else bit_depth - below
+        count = max(1, round(length / (section.joint_length_m or DEFAULT_JOINT_LENGTH)))
+        sections.append(Section(length, section.od_m, section.id_m, section.linear_mass_kg_per_m, count, section.bha))
+    return sections
+
+
+def parameters(trip: Trip, bit_depth: float, friction: Friction | None = None) -> dict:
+    """HookLoad parameters of the trip with the bit at ``bit_depth`` (m MD)."""
+    friction = friction or trip.friction
+    deepest = float(max(bit_depth, trip.deepest_bit_depth))
+    hole_length = deepest + 1.0
+    sections = [h for h in trip.hole if h.top_md_m < hole_length]
+    annulus = [(h.top_md_m, min(h.bottom_md_m, hole_length), h.inner_diameter_m,
+                friction.open_hole if _is_open_hole(h.kind) else friction.cased_hole) for h in sections]
+    survey = zip(trip.trajectory.md_m, trip.trajectory.inclination_deg, trip.trajectory.azimuth_deg)
+    return dict(
+        survey=_table(survey), annulus_sections=_table(annulus), hole_diameter=sections[0].inner_diameter_m,
+        hole_length=hole_length, string_top_md=0.0, restrictions="",
+        mu_static_pipe=friction.static_ratio, mu_kinetic_pipe=1.0, mu_static_bha=friction.static_ratio,
+        mu_kinetic_bha=1.0, mu_static_outside=0.0, mu_kinetic_outside=0.0, friction_noise_amplitude=0.0,
+        annulus_filled=True, mud_density=trip.fluid_density, mud_viscosity=trip.fluid_viscosity,
+        top_spring_enabled=False, initial_equilibrium=True, steel_density=STEEL_DENSITY,
+        youngs_modulus=YOUNGS_MODULUS, gravity=GRAVITY, number_of_lines=trip.number_of_lines,
+        sheave_efficiency=trip.sheave_efficiency, block_mass=trip.travelling_weight / GRAVITY)
+
+
+def hook_load_model(trip: Trip, bit_depth: float, friction: Friction | None = None, **extra) -> HookLoadModel:
+    """The model of the trip's string with the bit at ``bit_depth`` (m MD); ``extra`` parameters
+    (e.g. ``max_internal_step``) are passed on."""
+    string = DrillString.from_sections(string_sections(trip, bit_depth), steel_density=STEEL_DENSITY,
+                                       youngs_modulus=YOUNGS_MODULUS, string_top_md=0.0)
+    return HookLoadModel({**parameters(trip, bit_depth, friction), **extra}, string)
+
+
+def steady_pulling_load(trip: Trip, bit_depth: float, travel: float, speed: float,
+                        friction: Friction | None = None) -> float:
+    """Hook load (N) as the rig reads it while the whole string slides up at ``speed`` (m/s),
+    ``travel`` (m) above where it hung with the bit at ``bit_depth``: the steady sliding state
+    of the model (thesis eqs. 29-32 at zero acceleration, :func:`hookload_physics.linear.steady_sliding`)."""
+    model = hook_load_model(trip, bit_depth, friction)
+    return steady_sliding(model, speed, string_travel=travel).hook_load
+
+
+def in_slips_load(trip: Trip) -> float:
+    """Hook load (N) while the string sits in the slips: the travelling equipment alone, at rest
+    (thesis eq. 1 with equal line tensions)."""
+    return trip.travelling_weight
+
+
+def free_hanging_load(trip: Trip, bit_depth: float) -> float:
+    """Hook load (N) of the string hanging still and free of friction with the bit at
+    ``bit_depth``: travelling equipment plus the buoyed weight along the hole axis (thesis eqs.
+    2 and 6, the model's element weights)."""
+    model = hook_load_model(trip, bit_depth, Friction(0.0, 0.0))
+    at_rest = np.zeros(model.string.count)
+    return trip.travelling_weight + float(model.element_loads(at_rest, at_rest).axial_weight.sum())

@@ -1,0 +1,204 @@
+"""What a replay writes: pulls.csv, trace.csv, summary.json, replay.png and broomstick.png.
+
+Every file is written atomically; units are in the column and key names (kN, m, s, m/s).
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic import write_with
+from .model import free_hanging_load, in_slips_load, steady_pulling_load
+from .replay import Replay
+from .trip import Trip
+
+PULLS_FILE, TRACE_FILE, SUMMARY_FILE = "pulls.csv", "trace.csv", "summary.json"
+REPLAY_PLOT, BROOMSTICK_PLOT, CALIBRATION_PLOT = "replay.png", "broomstick.png", "calibration.png"
+BROOMSTICK_FACTORS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)
+
+
+def _kn(value: float) -> float:
+    return value / 1e3
+
+
+def _rms(values) -> float:
+    values = np.asarray(values, dtype=float)
+    return float(np.sqrt(np.mean(values ** 2))) if values.size else math.nan
+
+
+def pull_rows(result: Replay) -> list[dict]:
+    """One row a pull, units in the names."""
+    rows = []
+    for r in result.pulls:
+        p = r.pull
+        rows.append({
+            "pull": p.number, "start_time_s": p.start_time_s, "end_time_s": p.end_time_s,
+            "bit_depth_start_m": p.bit_depth_start_m, "pull_length_m": p.length_m, "pull_speed_m_per_s": p.speed_m_per_s,
+            "measured_hook_load_kN": _kn(p.measured_steady_N), "predicted_hook_load_kN": _kn(r.predicted_steady_N),
+            "error_kN": _kn(r.error_N), "measured_max_kN": _kn(p.measured_max_N),
+            "predicted_max_kN": _kn(r.predicted_max_N), "overpull_kN": _kn(r.overpull_N),
+            "flagged": r.overpull_N > result.threshold_N, "expected_hook_load_kN": _kn(r.expected_N)})
+    return rows
+
+
+def summary(result: Replay) -> dict:
+    """Friction used, errors, flagged pulls and the service company's expected load on the same pulls."""
+    measured = np.array([r.pull.measured_steady_N for r in result.pulls])
+    errors = np.array([r.error_N for r in result.pulls])
+    expected = np.array([r.expected_N for r in result.pulls])
+    compared = np.isfinite(expected)
+    expected_errors = expected[compared] - measured[compared]
+    ours_there = errors[compared]
+    trip = result.trip
+    return {
+        "trip": trip.name, "title": trip.title, "files": [str(path) for path in trip.files],
+        "friction": {"cased_hole": result.friction.cased_hole, "open_hole": result.friction.open_hole,
+                     "static_ratio": result.friction.static_ratio},
+        "travelling_equipment_weight_kN": _kn(trip.travelling_weight), "pulls": len(result.pulls),
+        "rms_error_kN": _kn(_rms(errors)), "mean_error_kN": _kn(float(errors.mean())) if errors.size else math.nan,
+        "rms_error_percent": 100.0 * _rms(errors / measured) if errors.size else math.nan,
+        "mean_error_percent": 100.0 * float(np.mean(errors / measured)) if errors.size else math.nan,
+        "overpull_threshold_kN": _kn(result.threshold_N),
+        "flagged_pulls": [{"pull": r.pull.number, "bit_depth_start_m": r.pull.bit_depth_start_m,
+                           "overpull_kN": _kn(r.overpull_N)} for r in result.flagged()],
+        "expected_hook_load": {
+            "source": trip.expected.source if trip.expected else None, "pulls_compared": int(compared.sum()),
+            "rms_error_kN": _kn(_rms(expected_errors)),
+            "mean_error_kN": _kn(float(expected_errors.mean())) if expected_errors.size else math.nan,
+            "rms_error_percent": 100.0 * _rms(expected_errors / measured[compared]) if expected_errors.size
+            else math.nan,
+            "ours_rms_error_kN_on_the_same_pulls": _kn(_rms(ours_there)),
+        },
+    }
+
+
+def _write_csv(path: Path, columns: dict[str, np.ndarray | list]) -> Path:
+    import pandas as pd
+
+    frame = pd.DataFrame(columns)
+    return write_with(path, lambda temporary: frame.to_csv(temporary, index=False, float_format="%.6g",
+                                                           lineterminator="\n"))
+
+
+def _finite_json(value):
+    """JSON has no NaN: missing numbers become null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {key: _finite_json(item) for key, item in value.items()}
+    if isinstance(value, list):
+        return [_finite_json(item) for item in value]
+    return value
+
+
+def write_replay(result: Replay, folder: Path) -> dict[str, Path]:
+    """Write the replay's five files into ``folder``; their paths by name."""
+    folder = Path(folder)
+    rows = pull_rows(result)
+    written = {"pulls": _write_csv(folder / PULLS_FILE, {key: [row[key] for row in rows] for key in rows[0]}
+                                   if rows else {"pull": []}),
+               "trace": _write_csv(folder / TRACE_FILE, {
+                   "time_s": result.time_s, "measured_hook_load_kN": result.measured / 1e3,
+                   "predicted_hook_load_kN": result.predicted / 1e3,
+                   "block_position_m": result.trip.log.channels["block_position"],
+                   "bit_depth_m": result.trip.log.channels["bit_depth"]})}
+    text = json.dumps(_finite_json(summary(result)), indent=2)
+    written["summary"] = write_with(folder / SUMMARY_FILE, lambda temporary: temporary.write_text(text + "\n"))
+    written["replay_plot"] = plot_replay(result, folder / REPLAY_PLOT)
+    written["broomstick_plot"] = plot_broomstick(result, folder / BROOMSTICK_PLOT)
+    return written
+
+
+def _figure(*args, **kwargs):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt, *plt.subplots(*args, **kwargs)
+
+
+def _save(plt, figure, path: Path) -> Path:
+    def writer(temporary: Path) -> None:
+        figure.savefig(temporary, format="png", dpi=110, metadata={"Software": None})
+
+    try:
+        return write_with(path, writer)
+    finally:
+        plt.close(figure)
+
+
+def plot_replay(result: Replay, path: Path) -> Path:
+    """Measured and predicted hook load against time, flagged pulls marked."""
+    plt, figure, axis = _figure(figsize=(11, 4.5))
+    hours = result.time_s / 3600.0
+    axis.plot(hours, result.measured / 1e3, color="0.45", lw=0.8, label="measured (rig log)")
+    axis.plot(hours, result.predicted / 1e3, color="tab:blue", lw=1.0, label="predicted (model)")
+    for r in result.flagged():
+        axis.axvspan(r.pull.start_time_s / 3600.0, r.pull.end_time_s / 3600.0, color="tab:red", alpha=0.25)
+    if result.flagged():
+        axis.plot([], [], color="tab:red", alpha=0.25, lw=6, label="flagged pull (possible restriction)")
+    axis.set_xlabel(f"time since {result.trip.log.start:%Y-%m-%d %H:%M} UTC (h)")
+    axis.set_ylabel("hook load (kN)")
+    axis.set_title(result.trip.title, fontsize=10)
+    axis.grid(alpha=0.3)
+    axis.legend(loc="lower left", fontsize=8)
+    figure.tight_layout()
+    return _save(plt, figure, path)
+
+
+def plot_broomstick(result: Replay, path: Path) -> Path:
+    """Hook load against bit depth: measured steady pulling loads, predicted steady curves for
+    friction factors 0.0 to 0.5 (in cased and open hole alike), the free-hanging weight and the
+    service company's expected load."""
+    trip = result.trip
+    depths = np.array([r.pull.bit_depth_start_m for r in result.pulls])
+    speed = float(np.median([r.pull.speed_m_per_s for r in result.pulls]))
+    stroke = float(np.median([r.pull.length_m for r in result.pulls]))
+    grid = np.linspace(depths.min(), depths.max(), 8)
+    plt, figure, axis = _figure(figsize=(6.5, 6))
+    colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(BROOMSTICK_FACTORS)))
+    for factor, colour in zip(BROOMSTICK_FACTORS, colours):
+        friction = trip.friction.with_factors(cased_hole=factor, open_hole=factor)
+        loads = [steady_pulling_load(trip, depth, 0.5 * stroke, speed, friction) / 1e3 for depth in grid]
+        axis.plot(loads, grid, color=colour, lw=1.0, label=f"pulling, friction factor {factor:.1f}")
+    axis.plot([free_hanging_load(trip, depth) / 1e3 for depth in grid], grid, "k--", lw=1.0,
+              label="free-hanging weight")
+    axis.axvline(in_slips_load(trip) / 1e3, color="0.6", lw=0.8, ls=":", label="in slips (travelling equipment)")
+    axis.plot([r.pull.measured_steady_N / 1e3 for r in result.pulls], depths, "o", ms=4, color="tab:orange",
+              label="measured steady pulling load")
+    expected = [(r.expected_N / 1e3, r.pull.bit_depth_start_m) for r in result.pulls if math.isfinite(r.expected_N)]
+    if expected:
+        axis.plot(*zip(*expected), "x", ms=4, color="tab:red", label="service company's expected (TRIPEXPHKLD)")
+    axis.invert_yaxis()
+    axis.set_xlabel("hook load (kN)")
+    axis.set_ylabel("bit depth (m MD)")
+    axis.set_title(f"{trip.name}: broomstick (pulling at {speed:.2f} m/s)", fontsize=10)
+    axis.grid(alpha=0.3)
+    axis.legend(fontsize=7, loc="lower left")
+    figure.tight_layout()
+    return _save(plt, figure, path)
+
+
+def plot_calibration(calibration, pulls, path: Path) -> Path:
+    """Measured and fitted steady pulling loads, and their residuals, against bit depth."""
+    depths = [pull.bit_depth_start_m for pull in pulls]
+    plt, figure, (loads, residuals) = _figure(1, 2, figsize=(9, 5), sharey=True)
+    loads.plot(calibration.measured / 1e3, depths, "o", ms=4, color="tab:orange", label="measured")
+    loads.plot(calibration.predicted / 1e3, depths, "-", color="tab:blue", label="fitted model")
+    loads.set_xlabel("steady pulling hook load (kN)")
+    loads.set_ylabel("bit depth at the pull's start (m MD)")
+    loads.invert_yaxis()
+    loads.legend(fontsize=8)
+    residuals.plot(calibration.residuals / 1e3, depths, "o", ms=4, color="tab:gray")
+    residuals.axvline(0.0, color="k", lw=0.8)
+    residuals.set_xlabel("measured - fitted (kN)")
+    fitted = ", ".join(f"{name} = {value:.4g}" for name, value in calibration.values.items())
+    figure.suptitle(f"{calibration.trip.name}: {fitted}; residual RMS {calibration.rms_N / 1e3:.1f} kN", fontsize=10)
+    for axis in (loads, residuals):
+        axis.grid(alpha=0.3)
+    figure.tight_layout()
+    return _save(plt, figure, path)

@@ -1,0 +1,99 @@
+"""Pulls and in-slips periods of a trip out of the hole, found in its time log.
+
+A pull is the part of a run of samples with the string on the hook (hook load above the
+out-of-slips level) from its first to its last sample with the block moving up (faster than
+the trip's ``min_speed``; pauses in between stay in the pull), over at least
+``min_pull_length`` of block travel, with the bit coming up.  Its steady part is the moving
+samples at no less than half their median block speed, the first moving sample (break-over)
+left out; the measured steady pulling load is the median there.  An in-slips
+period is a run of samples below the out-of-slips level.
+
+Where the trip does not state the out-of-slips level, it is the midpoint between the 10th
+percentile of the hook load (the travelling equipment alone) and the 90th (the string on the
+hook).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .trip import Trip
+
+
+@dataclass(frozen=True)
+class Pull:
+    """One pull: sample indices [start, end] of the log, the steady samples, and what was measured."""
+
+    number: int
+    start: int
+    end: int
+    steady: np.ndarray
+    start_time_s: float
+    end_time_s: float
+    bit_depth_start_m: float
+    length_m: float
+    speed_m_per_s: float
+    measured_steady_N: float
+    measured_max_N: float
+
+
+@dataclass(frozen=True)
+class SlipsPeriod:
+    """A run of samples with the string in the slips: sample indices [start, end] and the median load."""
+
+    start: int
+    end: int
+    start_time_s: float
+    end_time_s: float
+    measured_median_N: float
+
+
+def out_of_slips_level(trip: Trip) -> float:
+    """Hook load (N) above which the string hangs on the hook (see the module description)."""
+    if trip.out_of_slips_above is not None:
+        return trip.out_of_slips_above
+    load = trip.log.channels["hook_load"]
+    low, high = np.nanpercentile(load, [10.0, 90.0])
+    return 0.5 * (low + high)
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """[start, end] index pairs of the runs of True in ``mask``."""
+    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))
+
+
+def block_velocity(trip: Trip) -> np.ndarray:
+    """Block velocity (m/s, upward) at each sample: the central difference of the block position."""
+    return np.gradient(trip.log.channels["block_position"], trip.log.time_s)
+
+
+def find_pulls(trip: Trip) -> tuple[list[Pull], list[SlipsPeriod]]:
+    """The trip's pulls and in-slips periods, in time order."""
+    log = trip.log
+    time, load = log.time_s, log.channels["hook_load"]
+    block, bit = log.channels["block_position"], log.channels["bit_depth"]
+    level = out_of_slips_level(trip)
+    hanging = np.nan_to_num(load, nan=-np.inf) > level
+    velocity = block_velocity(trip)
+    moving_up = np.nan_to_num(velocity) > trip.min_speed
+    pulls = []
+    for run_start, run_end in _runs(hanging):
+        moving = run_start + np.flatnonzero(moving_up[run_start:run_end + 1])
+        if moving.size == 0:
+            continue
+        start, end = int(moving[0]), int(moving[-1])
+        first, last = max(start - 1, 0), min(end + 1, time.size - 1)
+        travel = block[last] - block[first]
+        if travel < trip.min_pull_length or not bit[first] > bit[last]:
+            continue
+        speeds = velocity[moving]
+        steady = moving[(speeds >= 0.5 * np.median(speeds)) & (moving > start)]
+        steady = steady if steady.size else moving
+        pulls.append(Pull(len(pulls) + 1, start, end, steady, float(time[first]), float(time[last]),
+                          float(bit[first]), float(travel), float(travel / (time[last] - time[first])),
+                          float(np.nanmedian(load[steady])), float(np.nanmax(load[start:end + 1]))))
+    slips = [SlipsPeriod(start, end, float(time[start]), float(time[end]), float(np.nanmedian(load[start:end + 1])))
+             for start, end in _runs(~hanging & np.isfinite(load))]
+    return pulls, slips

@@ -1,0 +1,158 @@
+"""Replay of a trip: every pull simulated with the dynamic hook-load model, driven by the
+measured block position (and the pumps' flow rate), and compared with the measured hook load.
+
+A pull's simulation starts from the string hanging at rest on the hook (friction-free
+equilibrium, :class:`hookload_physics.HookLoadModel`'s initial state) with the bit where the
+pull began, one log sample before the pull's first moving sample; between log samples the
+block follows the monotone cubic through its measured positions.  The predicted hook
+load is read at the log's own sample times.  Outside the pulls, with the string in the slips,
+the prediction is the travelling equipment's weight (:func:`model.in_slips_load`).
+
+An overpull is the measured maximum of a pull above the predicted maximum at the same samples;
+it is flagged as a possible restriction when it exceeds max(threshold, residual_multiple x the
+RMS of the steady residuals) - the trip's ``[overpull]`` settings.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .model import hook_load_model, in_slips_load
+from .pulls import Pull, SlipsPeriod
+from .trip import Friction, Trip
+
+INTERNAL_STEP_S = 0.01   # s, the model's step: within 0.6 kN of a 2 ms step on F-4 (tests/test_field.py)
+SUB_STEP_S = 0.1         # s, block motion at constant velocity
+
+
+@dataclass(frozen=True)
+class PullResult:
+    """One pull replayed: what was measured, what the model predicts and the overpull (N)."""
+
+    pull: Pull
+    predicted_steady_N: float
+    predicted_max_N: float
+    expected_N: float
+
+    @property
+    def error_N(self) -> float:
+        return self.predicted_steady_N - self.pull.measured_steady_N
+
+    @property
+    def overpull_N(self) -> float:
+        return self.pull.measured_max_N - self.predicted_max_N
+
+
+@dataclass(frozen=True)
+class Replay:
+    """A replayed trip: per pull results, the whole trace (time s, measured and predicted N) and
+    the overpull threshold (N)."""
+
+    trip: Trip
+    friction: Friction
+    pulls: list[PullResult]
+    time_s: np.ndarray
+    measured: np.ndarray
+    predicted: np.ndarray
+    threshold_N: float
+
+    def flagged(self) -> list[PullResult]:
+        return [result for result in self.pulls if result.overpull_N > self.threshold_N]
+
+    @property
+    def rms_N(self) -> float:
+        return float(np.sqrt(np.mean([result.error_N ** 2 for result in self.pulls])))
+
+    @property
+    def mean_error_N(self) -> float:
+        return float(np.mean([result.error_N for result in self.pulls]))
+
+
+def monotone_slopes(time: np.ndarray, position: np.ndarray) -> np.ndarray:
+    """Slopes (m/s) at the samples of the monotone piecewise-cubic Hermite interpolant of
+    ``position`` (Fritsch & Carlson 1980, SIAM J. Numer. Anal. 17(2), 238-246: the weighted
+    harmonic mean of the neighbouring secant slopes, zero where they differ in sign)."""
+    h = np.diff(time)
+    secant = np.diff(position) / h
+    slopes = np.zeros(position.size)
+    if position.size < 3:
+        slopes[:] = secant[0] if secant.size else 0.0
+        return slopes
+    w1, w2 = 2.0 * h[1:] + h[:-1], h[1:] + 2.0 * h[:-1]
+    same_sign = secant[:-1] * secant[1:] > 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inner = (w1 + w2) / (w1 / secant[:-1] + w2 / secant[1:])
+    slopes[1:-1] = np.where(same_sign, inner, 0.0)
+    slopes[0], slopes[-1] = secant[0], secant[-1]
+    return slopes
+
+
+def _hermite(t0: float, t1: float, x0: float, x1: float, v0: float, v1: float, t: np.ndarray) -> np.ndarray:
+    """The cubic Hermite segment through (t0, x0) and (t1, x1) with slopes v0 and v1, at ``t``."""
+    h = t1 - t0
+    s = (t - t0) / h
+    return ((2 * s ** 3 - 3 * s ** 2 + 1) * x0 + (s ** 3 - 2 * s ** 2 + s) * h * v0
+            + (-2 * s ** 3 + 3 * s ** 2) * x1 + (s ** 3 - s ** 2) * h * v1)
+
+
+def simulate_pull(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_S) -> np.ndarray:
+    """Predicted hook load (N) at the log samples of ``pull`` (its first moving one to its last).
+    Between samples the block follows the monotone cubic through its measured positions (so its
+    velocity has no jumps, which would send waves down the string that the real block does not),
+    at a constant velocity over each sub-step of :data:`SUB_STEP_S`."""
+    log = trip.log
+    first = max(pull.start - 1, 0)
+    time = log.time_s[first:pull.end + 1]
+    block = log.channels["block_position"][first:pull.end + 1]
+    slopes = monotone_slopes(time, block)
+    flow = log.channels.get("flow_in")
+    model = hook_load_model(trip, pull.bit_depth_start_m, max_internal_step=internal_step)
+    loads = []
+    for k in range(time.size):
+        if first + k >= pull.start:
+            loads.append(model.outputs()["hook_load"])
+        if k == time.size - 1:
+            break
+        pumped = float(flow[first + k]) if flow is not None and np.isfinite(flow[first + k]) else 0.0
+        count = max(1, math.ceil((time[k + 1] - time[k]) / SUB_STEP_S - 1e-9))
+        moments = np.linspace(time[k], time[k + 1], count + 1)
+        positions = _hermite(time[k], time[k + 1], block[k], block[k + 1], slopes[k], slopes[k + 1], moments)
+        for step in range(count):
+            duration = moments[step + 1] - moments[step]
+            model.advance(duration, (positions[step + 1] - positions[step]) / duration, 0.0, pumped)
+    return np.array(loads)
+
+
+def expected_for(trip: Trip, pull: Pull, window_s: float = 120.0) -> float:
+    """The service company's expected hook load (N) of the connection record nearest the pull's
+    start within ``window_s``, if it is a pulling load (above the travelling equipment alone)."""
+    expected = trip.expected
+    if expected is None or expected.time_s.size == 0:
+        return math.nan
+    nearest = int(np.argmin(np.abs(expected.time_s - pull.start_time_s)))
+    value = float(expected.hook_load[nearest])
+    close = abs(expected.time_s[nearest] - pull.start_time_s) <= window_s
+    return value if close and value > 1.05 * in_slips_load(trip) else math.nan
+
+
+def replay(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], progress: Callable[[int], None] | None = None,
+           internal_step: float = INTERNAL_STEP_S) -> Replay:
+    """Simulate every pull and build the trip's trace (see the module description)."""
+    log = trip.log
+    predicted = np.full(log.time_s.size, np.nan)
+    for period in slips:
+        predicted[period.start:period.end + 1] = in_slips_load(trip)
+    results = []
+    for pull in pulls:
+        trace = simulate_pull(trip, pull, internal_step)
+        predicted[pull.start:pull.end + 1] = trace
+        steady = trace[pull.steady - pull.start]
+        results.append(PullResult(pull, float(np.median(steady)), float(trace.max()), expected_for(trip, pull)))
+        if progress:
+            progress(pull.number)
+    rms = float(np.sqrt(np.mean([r.error_N ** 2 for r in results]))) if results else 0.0
+    threshold = max(trip.overpull_threshold, trip.residual_multiple * rms)
+    return Replay(trip, trip.friction, results, log.time_s, log.channels["hook_load"], predicted, threshold)

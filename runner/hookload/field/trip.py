@@ -1,0 +1,370 @@
+"""Trip files: a real trip out of the hole described in TOML (the scenario files' conventions).
+
+A trip file names the time log of the trip and describes the well (trajectory, wellbore
+sections, fluid), the string from the bit up as tubular sections, the rig's travelling
+equipment and drawworks, the friction factors and how pulls are found and flagged.  Paths are
+relative to the file that names them.  Every problem becomes one line ``FILE: KEY: what is
+wrong; accepted: ...`` in a :class:`TripError`; nothing is run before the whole trip reads.
+"""
+from __future__ import annotations
+
+import datetime
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+
+from ..paths import display_path
+from ..scenario import describe_schema_error
+from .logs import TimeLog, read_time_log
+from .sources import FieldDataError
+from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
+
+FRICTION_FACTORS = ("cased_hole", "open_hole")
+
+
+def _number(description: str, **limits) -> dict:
+    return {"type": "number", "description": description, **limits}
+
+
+_FACTOR = _number("a Coulomb friction factor in [0, 1]", minimum=0.0, maximum=1.0)
+_FILE = {"type": "string", "description": "a file path, relative to this trip file"}
+_SECTION = {
+    "type": "object", "additionalProperties": False, "required": ["name", "od_m", "id_m", "linear_mass_kg_per_m"],
+    "description": "a tubular section: name, od_m, id_m, linear_mass_kg_per_m, length_m (all but the top "
+                   "section), joint_length_m, bha",
+    "properties": {
+        "name": {"type": "string", "description": "what the section is"},
+        "od_m": _number("outer diameter > 0 (m)", exclusiveMinimum=0.0),
+        "id_m": _number("inner diameter >= 0 (m), below od_m", minimum=0.0),
+        "linear_mass_kg_per_m": _number("mass per metre in air > 0 (kg/m), with couplings where known",
+                                        exclusiveMinimum=0.0),
+        "length_m": _number("length > 0 (m); the top section has none: it reaches the rig floor",
+                            exclusiveMinimum=0.0),
+        "joint_length_m": _number("length of one joint or stand > 0 (m): the model's element length",
+                                  exclusiveMinimum=0.0),
+        "bha": {"type": "boolean", "description": "true for the bottom-hole assembly"},
+    },
+}
+SCHEMA: dict = {
+    "$schema": "https://json-schema.org/draft/2020-12/schema",
+    "type": "object", "additionalProperties": False, "required": ["log", "well", "string", "rig", "friction"],
+    "properties": {
+        "title": {"type": "string", "description": "a one-line title"},
+        "description": {"type": "string", "description": "what the trip is"},
+        "log": {
+            "type": "object", "additionalProperties": False, "required": ["file"],
+            "description": "the trip's time log: file, start, end, mnemonics",
+            "properties": {
+                "file": _FILE,
+                "start": {"type": "string", "description": "first time read, ISO 8601 UTC, e.g. "
+                                                            "'2016-10-04T17:25:00Z'"},
+                "end": {"type": "string", "description": "last time read, ISO 8601 UTC"},
+                "mnemonics": {"type": "object", "description": "channel = mnemonic or column, e.g. hook_load = "
+                                                                "'HKLD_AVG'",
+                              "additionalProperties": {"type": "string", "description": "a mnemonic"}},
+            },
+        },
+        "expected_hook_load": {
+            "type": "object", "additionalProperties": False, "required": ["file", "time_column", "column"],
+            "description": "the service company's expected hook load per connection: file, time_column, column",
+            "properties": {"file": _FILE,
+                           "time_column": {"type": "string", "description": "the UTC time column"},
+                           "column": {"type": "string", "description": "the expected hook load column, in kN"}},
+        },
+        "well": {
+            "type": "object", "additionalProperties": False, "required": ["trajectory", "geometry",
+                                                                           "fluid_density_kg_per_m3"],
+            "description": "trajectory, geometry, fluid_density_kg_per_m3, fluid_viscosity_Pa_s",
+            "properties": {
+                "trajectory": _FILE, "geometry": _FILE,
+                "fluid_density_kg_per_m3": _number("density of the fluid in the hole (kg/m3)", minimum=0.0),
+                "fluid_viscosity_Pa_s": _number("dynamic viscosity of that fluid > 0 (Pa s)", exclusiveMinimum=0.0),
+            },
+        },
+        "string": {
+            "type": "object", "additionalProperties": False, "required": ["sections"],
+            "description": "sections: the string from the bit up",
+            "properties": {"sections": {"type": "array", "items": _SECTION, "minItems": 1,
+                                        "description": "tubular sections from the bit up"}},
+        },
+        "rig": {
+            "type": "object", "additionalProperties": False,
+            "required": ["travelling_equipment_weight_kN", "number_of_lines"],
+            "description": "travelling_equipment_weight_kN, number_of_lines, sheave_efficiency",
+            "properties": {
+                "travelling_equipment_weight_kN": _number("weight of block, hook and top drive (kN)", minimum=0.0),
+                "number_of_lines": {"type": "integer", "minimum": 1, "description": "lines strung, >= 1"},
+                "sheave_efficiency": _number("tension ratio across one sheave, in (0, 1]", exclusiveMinimum=0.0,
+                                             maximum=1.0),
+            },
+        },
+        "friction": {
+            "type": "object", "additionalProperties": False, "required": ["cased_hole", "open_hole"],
+            "description": "cased_hole, open_hole (kinetic factors), static_ratio",
+            "properties": {"cased_hole": _FACTOR, "open_hole": _FACTOR,
+                           "static_ratio": _number("static over kinetic friction, >= 1", minimum=1.0)},
+        },
+        "pulls": {
+            "type": "object", "additionalProperties": False,
+            "description": "min_length_m, min_speed_m_per_s, out_of_slips_above_kN",
+            "properties": {
+                "min_length_m": _number("shortest block travel that counts as a pull (m)", exclusiveMinimum=0.0),
+                "min_speed_m_per_s": _number("slowest block speed that counts as moving (m/s)",
+                                             exclusiveMinimum=0.0),
+                "out_of_slips_above_kN": _number("hook load above which the string hangs on the hook (kN)",
+                                                 minimum=0.0),
+            },
+        },
+        "calibration": {
+            "type": "object", "additionalProperties": False,
+            "description": "fit (what 'hookload calibrate' fits by default), pulls (fit on the first N pulls)",
+            "properties": {
+                "fit": {"type": "array", "items": {"enum": ["cased_hole", "open_hole", "bha_linear_mass"]},
+                        "minItems": 1, "description": "cased_hole, open_hole, bha_linear_mass"},
+                "pulls": {"type": "integer", "minimum": 1, "description": "a number of pulls >= 1"},
+            },
+        },
+        "overpull": {
+            "type": "object", "additionalProperties": False,
+            "description": "threshold_kN, residual_multiple: flagged above max(threshold_kN, residual_multiple x "
+                           "residual RMS)",
+            "properties": {"threshold_kN": _number("smallest overpull flagged (kN)", minimum=0.0),
+                           "residual_multiple": _number("multiple of the residual RMS", minimum=0.0)},
+        },
+    },
+}
+
+
+class TripError(Exception):
+    """A trip that cannot be replayed; ``lines`` holds one message per problem."""
+
+    def __init__(self, lines):
+        self.lines = list(lines)
+        super().__init__("\n".join(self.lines))
+
+
+@dataclass(frozen=True)
+class StringSection:
+    """A tubular section of the string (from the bit up): length None for the top section."""
+
+    name: str
+    od_m: float
+    id_m: float
+    linear_mass_kg_per_m: float
+    length_m: float | None
+    joint_length_m: float | None
+    bha: bool
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Kinetic Coulomb friction factors in cased and open hole; static = static_ratio x kinetic."""
+
+    cased_hole: float
+    open_hole: float
+    static_ratio: float = 1.0
+
+    def with_factors(self, **factors: float) -> "Friction":
+        return replace(self, **factors)
+
+
+@dataclass(frozen=True)
+class ExpectedHookLoad:
+    """The service company's expected hook load (N) at connection times (s from the log's start)."""
+
+    source: str
+    time_s: np.ndarray
+    hook_load: np.ndarray
+
+
+@dataclass(frozen=True)
+class Trip:
+    """A trip file read and checked."""
+
+    name: str
+    path: Path
+    title: str
+    description: str
+    log: TimeLog
+    trajectory: Trajectory
+    hole: list[HoleSection]
+    fluid_density: float
+    fluid_viscosity: float
+    string: list[StringSection]
+    travelling_weight: float
+    number_of_lines: int
+    sheave_efficiency: float
+    friction: Friction
+    expected: ExpectedHookLoad | None
+    min_pull_length: float = 3.0
+    min_speed: float = 0.02
+    out_of_slips_above: float | None = None
+    overpull_threshold: float = 50e3
+    residual_multiple: float = 3.0
+    calibrate: tuple[str, ...] = ("cased_hole",)
+    calibration_pulls: int | None = None
+    files: list[Path] = field(default_factory=list)
+
+    @property
+    def deepest_bit_depth(self) -> float:
+        """The deepest bit depth of the log (m MD)."""
+        return float(np.nanmax(self.log.channels["bit_depth"]))
+
+
+def _read(path: Path) -> dict:
+    try:
+        with path.open("rb") as handle:
+            return tomllib.load(handle)
+    except FileNotFoundError:
+        raise TripError([f"{display_path(path)}: does not exist; accepted: a trip TOML file"]) from None
+    except tomllib.TOMLDecodeError as error:
+        raise TripError([f"{display_path(path)}: TOML syntax error: {error}; accepted: TOML 1.0"]) from None
+    except OSError as error:
+        raise TripError([f"{display_path(path)}: cannot be read: {error.strerror}"]) from None
+
+
+def _override(data: dict, assignment: str, file: str) -> None:
+    key, separator, text = assignment.partition("=")
+    if not separator or not key.strip():
+        raise TripError([f"--set {assignment}: accepted: KEY=VALUE, e.g. friction.cased_hole=0.2"])
+    try:
+        value = tomllib.loads(f"value = {text.strip()}")["value"]
+    except tomllib.TOMLDecodeError:
+        value = text.strip()
+    table = data
+    parts = key.strip().split(".")
+    for part in parts[:-1]:
+        table = table.setdefault(part, {})
+        if not isinstance(table, dict):
+            raise TripError([f"{file}: --set {assignment}: {'.'.join(parts[:-1])} is not a table"])
+    table[parts[-1]] = value
+
+
+def _expected(path: Path, config: dict, log: TimeLog) -> ExpectedHookLoad:
+    import pandas as pd
+
+    try:
+        table = pd.read_csv(path)
+    except (OSError, ValueError, UnicodeDecodeError) as error:
+        raise FieldDataError(f"{path.name}: not a readable CSV ({error}); accepted: a CSV file") from None
+    for column in (config["time_column"], config["column"]):
+        if column not in table.columns:
+            raise FieldDataError(f"{path.name}: no column {column!r}; accepted: {', '.join(table.columns)}")
+    times = pd.to_datetime(table[config["time_column"]], utc=True, errors="coerce")
+    values = pd.to_numeric(table[config["column"]], errors="coerce")
+    if times.isna().any():
+        raise FieldDataError(f"{path.name}, column {config['time_column']!r}, row "
+                             f"{int(times.isna().idxmax()) + 1}: not a time; accepted: ISO 8601 UTC times")
+    seconds = (times - pd.Timestamp(log.start)).dt.total_seconds().to_numpy()
+    inside = (seconds >= 0.0) & (seconds <= log.time_s[-1]) & values.notna().to_numpy()
+    return ExpectedHookLoad(path.name, seconds[inside], values.to_numpy(float)[inside] * 1e3)
+
+
+def _string_problems(sections: list[StringSection], deepest_bit: float) -> list[str]:
+    problems = []
+    for index, section in enumerate(sections):
+        key = f"string.sections[{index}]"
+        if section.id_m >= section.od_m:
+            problems.append(f"{key}.id_m: {section.id_m:g} m is not below od_m = {section.od_m:g} m; accepted: "
+                            "0 <= id_m < od_m")
+        if index < len(sections) - 1 and section.length_m is None:
+            problems.append(f"{key}.length_m: missing; accepted: a length for every section but the top one")
+    if sections[-1].length_m is not None:
+        problems.append(f"string.sections[{len(sections) - 1}].length_m: the top section has no length; "
+                        "accepted: it reaches from the sections below it to the rig floor")
+    below = sum(s.length_m or 0.0 for s in sections[:-1])
+    if not problems and below >= deepest_bit:
+        problems.append(f"string.sections: the sections below the top one are {below:g} m long, the bit is "
+                        f"at most {deepest_bit:g} m deep; accepted: a string longer than the bit depth")
+    return problems
+
+
+def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
+    """Read a trip file and everything it names; raises :class:`TripError` with every problem."""
+    path = Path(path)
+    file = display_path(path)
+    data = _read(path)
+    for assignment in overrides:
+        _override(data, assignment, file)
+    validator = jsonschema.Draft202012Validator(SCHEMA)
+    lines = [f"{file}: {line}" for error in sorted(validator.iter_errors(data), key=lambda e: list(e.path))
+             for line in describe_schema_error(error)]
+    if lines:
+        raise TripError(lines)
+    folder = path.parent
+    files = {"log.file": folder / data["log"]["file"], "well.trajectory": folder / data["well"]["trajectory"],
+             "well.geometry": folder / data["well"]["geometry"]}
+    if "expected_hook_load" in data:
+        files["expected_hook_load.file"] = folder / data["expected_hook_load"]["file"]
+    for key, target in files.items():
+        if not target.is_file():
+            lines.append(f"{file}: {key}: {display_path(target)} does not exist; accepted: a file, its path "
+                         "relative to the trip file")
+    if lines:
+        raise TripError(lines)
+    window = {}
+    for key in ("start", "end"):
+        if key in data["log"]:
+            try:
+                window[key] = datetime.datetime.fromisoformat(data["log"][key].replace("Z", "+00:00"))
+            except ValueError:
+                window[key] = None
+            if window[key] is None or window[key].tzinfo is None:
+                lines.append(f"{file}: log.{key}: {data['log'][key]!r} is not a UTC time; accepted: ISO 8601 with "
+                             "its zone, e.g. '2016-10-04T17:25:00Z'")
+    if lines:
+        raise TripError(lines)
+    readers = {"log.file": lambda p: read_time_log(p, data["log"].get("mnemonics"), **window),
+               "well.trajectory": read_trajectory, "well.geometry": read_wellbore_geometry}
+    read = {}
+    for key, reader in readers.items():
+        try:
+            read[key] = reader(files[key])
+        except FieldDataError as error:
+            lines.append(f"{file}: {key}: {error}")
+    if lines:
+        raise TripError(lines)
+    log, trajectory, hole = read["log.file"], read["well.trajectory"], read["well.geometry"]
+    expected = None
+    if "expected_hook_load" in data:
+        try:
+            expected = _expected(files["expected_hook_load.file"], data["expected_hook_load"], log)
+        except FieldDataError as error:
+            lines.append(f"{file}: expected_hook_load.file: {error}")
+    sections = [StringSection(s["name"], s["od_m"], s["id_m"], s["linear_mass_kg_per_m"], s.get("length_m"),
+                              s.get("joint_length_m"), s.get("bha", False)) for s in data["string"]["sections"]]
+    bit = log.channels["bit_depth"]
+    deepest = float(np.nanmax(bit)) if np.isfinite(bit).any() else math.nan
+    if not math.isfinite(deepest):
+        lines.append(f"{file}: log.file: {log.source} has no bit depth; accepted: a log with the bit_depth channel")
+    else:
+        lines += [f"{file}: {line}" for line in _string_problems(sections, deepest)]
+        if trajectory.md_m[-1] < deepest:
+            lines.append(f"{file}: well.trajectory: {trajectory.source} ends at {trajectory.md_m[-1]:g} m MD, the "
+                         f"bit reaches {deepest:g} m; accepted: a trajectory down to the deepest bit depth")
+        hole_bottom = max((h.bottom_md_m for h in hole), default=0.0)
+        if hole_bottom < deepest:
+            lines.append(f"{file}: well.geometry: the wellbore sections end at {hole_bottom:g} m MD, the bit "
+                         f"reaches {deepest:g} m; accepted: sections down to the deepest bit depth")
+    if lines:
+        raise TripError(lines)
+    rig, friction, pulls, overpull = data["rig"], data["friction"], data.get("pulls", {}), data.get("overpull", {})
+    threshold = pulls.get("out_of_slips_above_kN")
+    return Trip(
+        name=path.stem, path=path, title=data.get("title", path.stem), description=data.get("description", ""),
+        log=log, trajectory=trajectory, hole=hole, fluid_density=data["well"]["fluid_density_kg_per_m3"],
+        fluid_viscosity=data["well"].get("fluid_viscosity_Pa_s", 1e-3), string=sections,
+        travelling_weight=rig["travelling_equipment_weight_kN"] * 1e3, number_of_lines=rig["number_of_lines"],
+        sheave_efficiency=rig.get("sheave_efficiency", 1.0),
+        friction=Friction(friction["cased_hole"], friction["open_hole"], friction.get("static_ratio", 1.0)),
+        expected=expected, min_pull_length=pulls.get("min_length_m", 3.0),
+        min_speed=pulls.get("min_speed_m_per_s", 0.02),
+        out_of_slips_above=None if threshold is None else threshold * 1e3,
+        overpull_threshold=overpull.get("threshold_kN", 50.0) * 1e3,
+        residual_multiple=overpull.get("residual_multiple", 3.0),
+        calibrate=tuple(data.get("calibration", {}).get("fit", ["cased_hole"])),
+        calibration_pulls=data.get("calibration", {}).get("pulls"), files=[path, *files.values()])

@@ -1,0 +1,228 @@
+"""Real rig data: trip files, pull segmentation, the steady and dynamic model of a field string,
+calibration (recovering known factors from a synthetic trip), overpull flags, the commands and
+their bad input, and the report in docs/field."""
+from __future__ import annotations
+
+import dataclasses
+import json
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hookload.cli import main
+from hookload.field.calibration import CalibrationError, applied, calibrate, predict, read_result, write_result
+from hookload.field.model import free_hanging_load, hook_load_model, steady_pulling_load
+from hookload.field.pulls import find_pulls
+from hookload.field.replay import replay, simulate_pull
+from hookload.field.trip import TripError, load_trip
+from hookload.field.wellbore import HoleSection, Trajectory
+
+ROOT = Path(__file__).resolve().parents[1]
+TRIPS = ROOT / "scenarios" / "trips"
+
+
+@pytest.fixture(scope="module")
+def f4():
+    trip = load_trip(TRIPS / "F-4.toml")
+    return (trip, *find_pulls(trip))
+
+
+@pytest.fixture(scope="module")
+def f9():
+    trip = load_trip(TRIPS / "F-9.toml")
+    return (trip, *find_pulls(trip))
+
+
+def test_pulls_are_found_as_the_trip_made_them(f4, f9):
+    trip, pulls, slips = f4
+    assert len(pulls) == 41 and len(slips) >= 41
+    assert pulls[0].bit_depth_start_m == pytest.approx(2573.8, abs=0.2)
+    assert pulls[-1].bit_depth_start_m == pytest.approx(2085.4, abs=0.2)
+    assert sum(11.0 < p.length_m < 13.0 for p in pulls) >= 39     # single joints of 11.8 m
+    starts = [p.bit_depth_start_m for p in pulls]
+    assert all(np.diff(starts) < 0)
+    assert all(p.measured_steady_N > 1.3e6 for p in pulls) and all(s.measured_median_N < 7e5 for s in slips)
+    trip9, pulls9, _ = f9
+    assert len(pulls9) == 7 and pulls9[0].bit_depth_start_m == pytest.approx(200.05, abs=0.1)
+
+
+def test_steady_solution_is_what_the_dynamic_model_settles_to(f4):
+    trip = f4[0]
+    model = hook_load_model(trip, 2500.0, max_internal_step=0.01)
+    for _ in range(30):
+        model.advance(1.0, 0.2, 0.0, 0.0)
+    steady = steady_pulling_load(trip, 2500.0, 6.0, 0.2)
+    print(f"2500 m at 0.2 m/s: dynamic {model.outputs()['hook_load']:.1f} N, steady {steady:.1f} N")
+    assert model.outputs()["hook_load"] == pytest.approx(steady, abs=500.0)
+    assert abs(steady_pulling_load(trip, 2500.0, 6.0, 0.2) - steady_pulling_load(
+        applied(trip, {"cased_hole": trip.friction.cased_hole + 0.02}), 2500.0, 6.0, 0.2)) > 5e3
+
+
+def test_free_hanging_weight_is_the_buoyed_weight_along_the_hole(f9):
+    trip = f9[0]
+    mill, pipe = trip.string
+    depth = 150.0
+    steel = [(mill.linear_mass_kg_per_m, mill.length_m), (pipe.linear_mass_kg_per_m, depth - mill.length_m)]
+    buoyed = sum(m * length for m, length in steel) * 9.81 * (1.0 - trip.fluid_density / 7850.0)
+    inclination = np.radians(np.interp(np.linspace(0, depth, 50), trip.trajectory.md_m, trip.trajectory.inclination_deg))
+    assert free_hanging_load(trip, depth) == pytest.approx(trip.travelling_weight + buoyed * np.cos(inclination).mean(),
+                                                           rel=1e-4)
+
+
+def test_the_replay_step_is_converged(f4):
+    trip, pulls, _ = f4
+    coarse, fine = simulate_pull(trip, pulls[0]), simulate_pull(trip, pulls[0], internal_step=0.002)
+    print(f"largest difference 10 ms vs 2 ms: {np.max(np.abs(coarse - fine)):.0f} N")
+    assert np.max(np.abs(coarse - fine)) < 2e3
+
+
+def _synthetic(trip, pulls, truth: dict, noise_N: float, seed: int):
+    """The pulls with measured loads made by the model at ``truth`` plus Gaussian noise."""
+    loads = predict(applied(trip, truth), pulls)
+    noisy = loads + np.random.default_rng(seed).normal(0.0, noise_N, loads.size)
+    return [dataclasses.replace(pull, measured_steady_N=float(value)) for pull, value in zip(pulls, noisy)]
+
+
+@pytest.fixture(scope="module")
+def two_holes(f4):
+    """A synthetic well: vertical to 500 m, built to 60 deg at 1500 m and held, cased to 2000 m;
+    the F-4 tubing (in 40 m elements) pulled from 3500 m to 1000 m: in casing alone on the
+    shallower pulls, in up to 1500 m of open hole on the deeper ones."""
+    trip, pulls, _ = f4
+    md = np.array([0.0, 500.0, 1000.0, 1500.0, 4000.0])
+    trajectory = Trajectory(md, np.array([0.0, 0.0, 30.0, 60.0, 60.0]), np.zeros(md.size), "synthetic")
+    hole = [HoleSection("casing", 0.0, 2000.0, 0.21679, 0.24448), HoleSection("open hole", 2000.0, 4000.0, 0.2159, None)]
+    string = [dataclasses.replace(trip.string[0], joint_length_m=40.0)]
+    depths = np.linspace(3500.0, 1000.0, 32)
+    synthetic = dataclasses.replace(trip, trajectory=trajectory, hole=hole, string=string,
+                                    log=dataclasses.replace(trip.log, channels={**trip.log.channels,
+                                                                                 "bit_depth": depths}))
+    return synthetic, [dataclasses.replace(pulls[0], number=k + 1, bit_depth_start_m=float(depth))
+                       for k, depth in enumerate(depths)]
+
+
+def test_calibration_recovers_known_factors_from_a_synthetic_trip(two_holes):
+    trip, pulls = two_holes
+    truth = {"cased_hole": 0.23, "open_hole": 0.31}
+    exact = calibrate(trip, _synthetic(trip, pulls, truth, noise_N=0.0, seed=0), ("cased_hole", "open_hole"))
+    assert exact.values == pytest.approx(truth, abs=1e-3)
+    noisy = calibrate(trip, _synthetic(trip, pulls, truth, noise_N=10e3, seed=4), ("cased_hole", "open_hole"))
+    print(f"with 10 kN of noise: {noisy.values} +/- {noisy.standard_errors}, residual RMS {noisy.rms_N:.0f} N")
+    for name, value in truth.items():
+        assert abs(noisy.values[name] - value) <= 3.0 * noisy.standard_errors[name]
+        assert 0.0 < noisy.standard_errors[name] < 0.03
+    assert 5e3 < noisy.rms_N < 15e3
+    other = calibrate(trip, _synthetic(trip, pulls, {"cased_hole": 0.28, "open_hole": 0.31}, 0.0, 0),
+                      ("cased_hole", "open_hole"))
+    assert other.values["cased_hole"] == pytest.approx(0.28, abs=1e-3)
+
+
+def test_a_factor_that_acts_nowhere_is_refused(f4):
+    trip, pulls, _ = f4
+    with pytest.raises(CalibrationError, match="open_hole moves no pull's load"):
+        calibrate(trip, pulls[:4], ("cased_hole", "open_hole"))
+
+
+def test_bha_mass_fitted_on_one_pull_reproduces_it(f9):
+    trip, pulls, _ = f9
+    fit = calibrate(trip, pulls[:1], ("bha_linear_mass",))
+    assert fit.residuals[0] == pytest.approx(0.0, abs=1.0)
+    assert not np.isfinite(fit.standard_errors["bha_linear_mass"])
+    assert predict(fit.trip, pulls[:1])[0] == pytest.approx(pulls[0].measured_steady_N, abs=1.0)
+
+
+def test_calibration_file_round_trip_and_bad_files(f4, tmp_path):
+    trip, pulls, _ = f4
+    fit = calibrate(trip, pulls[::8])
+    path = write_result(tmp_path / "calibration.json", fit)
+    assert read_result(path, trip).friction.cased_hole == pytest.approx(fit.values["cased_hole"])
+    data = json.loads(path.read_text())
+    data["friction"]["cased_hole"]["kinetic"] = 7.0
+    (tmp_path / "bad.json").write_text(json.dumps(data))
+    with pytest.raises(CalibrationError, match="kinetic factor in"):
+        read_result(tmp_path / "bad.json", trip)
+    (tmp_path / "other.json").write_text("[1, 2]")
+    with pytest.raises(CalibrationError, match="not a calibration file"):
+        read_result(tmp_path / "other.json", trip)
+
+
+def test_an_overpull_is_flagged_and_a_clean_pull_is_not(f4):
+    trip, pulls, slips = f4
+    chosen = pulls[10:13]
+    clean = replay(trip, chosen, slips)
+    assert not clean.flagged()
+    load = np.array(trip.log.channels["hook_load"])
+    middle = chosen[1]
+    load[middle.steady[len(middle.steady) // 2]] += 150e3
+    channels = {**trip.log.channels, "hook_load": load}
+    stuck = dataclasses.replace(trip, log=dataclasses.replace(trip.log, channels=channels))
+    flagged = replay(stuck, find_pulls(stuck)[0][10:13], slips).flagged()
+    assert [result.pull.number for result in flagged] == [middle.number]
+    assert flagged[0].overpull_N > 100e3
+
+
+def _write_trip(folder: Path, edit: tuple[str, str] | None = None, name: str = "F-4") -> Path:
+    """A copy of a shipped trip file in ``folder``, its data named by absolute paths, with ``edit``."""
+    text = (TRIPS / f"{name}.toml").read_text().replace("../../data/", f"{ROOT}/data/")
+    if edit:
+        assert edit[0] in text
+        text = text.replace(*edit)
+    path = folder / "trip.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("edit, message", [
+    (("fluid_density_kg_per_m3 = 1025.0", "fluid_density_kg_per_m3 = 'sea'"),
+     "well.fluid_density_kg_per_m3: 'sea' has the wrong type"),
+    (("[pulls]", "[pulls]\nspeed = 3"), "pulls.speed: unknown key"),
+    (("F-4_trajectory.csv", "missing.csv"), "well.trajectory: "),
+    (("joint_length_m = 11.8", "joint_length_m = 11.8\nlength_m = 3000.0"), "the top section has no length"),
+])
+def test_bad_trip_files_exit_2_and_write_nothing(tmp_path, capsys, edit, message):
+    path = _write_trip(tmp_path, edit)
+    out = tmp_path / "out"
+    assert main(["replay", str(path), "--out", str(out), "--no-progress"]) == 2
+    assert main(["calibrate", str(path), "--out", str(out), "--no-progress"]) == 2
+    assert not out.exists()
+    err = capsys.readouterr().err
+    assert "trip.toml" in err and message in err
+
+
+def test_a_trajectory_that_does_not_reach_the_bit_is_refused(tmp_path):
+    rows = (ROOT / "data" / "volve" / "F-4" / "F-4_trajectory.csv").read_text().splitlines()
+    short = [rows[0]] + [row for row in rows[1:] if float(row.split(",")[0]) < 2000.0]
+    (tmp_path / "short.csv").write_text("\n".join(short) + "\n")
+    path = _write_trip(tmp_path, (f"{ROOT}/data/volve/F-4/F-4_trajectory.csv", str(tmp_path / "short.csv")))
+    with pytest.raises(TripError, match="ends at .* the bit reaches 2573.9 m"):
+        load_trip(path)
+
+
+def test_a_string_shorter_than_the_bit_depth_is_refused(tmp_path):
+    path = _write_trip(tmp_path, ("length_m = 12.0 ", "length_m = 250.0 "), "F-9")
+    with pytest.raises(TripError, match="sections below the top one are 250 m long, the bit is at most 200.051 m"):
+        load_trip(path)
+
+
+def test_a_witsml_log_gives_the_pulls_its_csv_gives(f9):
+    trip, pulls, _ = f9
+    witsml = ROOT / "data" / "volve" / "F-9" / "witsml" / "log" / "GenTime_00003.xml"
+    window = [f"log.file={str(witsml)!r}", "log.start='2016-09-29T21:12:00Z'", "log.end='2016-09-29T21:58:00Z'"]
+    from_witsml, _ = find_pulls(load_trip(TRIPS / "F-9.toml", window))
+    assert len(from_witsml) == len(pulls)
+    for ours, theirs in zip(from_witsml, pulls):
+        assert ours.bit_depth_start_m == pytest.approx(theirs.bit_depth_start_m, abs=1e-3)
+        assert ours.measured_steady_N == pytest.approx(theirs.measured_steady_N, abs=1.0)
+    with pytest.raises(TripError, match="log.start: 'yesterday' is not a UTC time"):
+        load_trip(TRIPS / "F-9.toml", ["log.start='yesterday'"])
+
+
+def test_the_field_report_is_what_hookload_field_makes(tmp_path):
+    assert main(["field", "--out", str(tmp_path), "--no-progress"]) in (0, 1)
+    assert (tmp_path / "README.md").read_text() == (ROOT / "docs" / "field" / "README.md").read_text(), \
+        "run `hookload field --out docs/field` and commit the result"
+    for trip in ("F-4", "F-9"):
+        for name in ("pulls.csv", "summary.json", "calibration.json"):
+            assert (tmp_path / trip / name).read_text() == (ROOT / "docs" / "field" / trip / name).read_text()
