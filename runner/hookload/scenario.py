@@ -765,13 +765,20 @@ class ParsedScenario:
 def parse(path: str | Path, overrides: Iterable[str] = ()) -> ParsedScenario:
     """Read one scenario file (and what it extends), apply ``--set`` overrides, check the schema."""
     path = Path(path)
-    document = _load(path, "command line", ())
+    return with_overrides(ParsedScenario(path.stem, path.resolve(), _load(path, "command line", ())), overrides)
+
+
+def with_overrides(parsed: ParsedScenario, overrides: Iterable[str]) -> ParsedScenario:
+    """A copy of a parsed scenario with more ``--set`` overrides applied and the schema checked
+    again; no file is read (a sweep makes its variants so)."""
+    document = _Document(copy.deepcopy(parsed.document.data), dict(parsed.document.origin),
+                         list(parsed.document.files))
     for assignment in overrides:
         _set_override(document, assignment)
     problems = _schema_errors(document)
     if problems:
         raise ScenarioError(problems)
-    return ParsedScenario(path.stem, path.resolve(), document)
+    return ParsedScenario(parsed.name, parsed.path, document)
 
 
 def resolve(parsed: ParsedScenario, fmu_paths: dict[str, Path]) -> Scenario:
