@@ -21,7 +21,8 @@ import shutil
 import tempfile
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from pathlib import Path
+from typing import Callable, Mapping
 
 import numpy as np
 from fmpy import calloc, extract, free
@@ -174,12 +175,13 @@ class _Buffer:
 class _Instance:
     """One instantiated FMU with its log and its pre-made input and output buffers."""
 
-    def __init__(self, component: Component, work_dir: str):
+    def __init__(self, component: Component, work_dir: str, unzipped: str | None = None):
         self.component = component
         self.name = component.name
         self.log: list[str] = []
         _LOGS[self.name] = self.log
-        self.unzipped = extract(str(component.fmu), unzipdir=tempfile.mkdtemp(prefix=f"{self.name}_", dir=work_dir))
+        self.unzipped = unzipped or extract(str(component.fmu),
+                                            unzipdir=tempfile.mkdtemp(prefix=f"{self.name}_", dir=work_dir))
         self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=self.unzipped,
                              modelIdentifier=component.model_identifier, instanceName=self.name)
         self.callbacks = fmi2CallbackFunctions()
@@ -342,11 +344,13 @@ class _Cursor:
 
 
 def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None,
-             progress_every_s: float = 0.5) -> RunResult:
+             progress_every_s: float = 0.5, extracted: Mapping[Path, str] | None = None) -> RunResult:
     """Run the scenario from start to stop time; a failing component ends the run early and is
     reported in :attr:`RunResult.failure`, one that asks to stop ends it in :attr:`RunResult.stopped`.  Every instance is terminated and freed in all cases.
     ``progress`` is called with the simulated time now and then (about every ``progress_every_s``
-    of wall time)."""
+    of wall time).  ``extracted`` maps FMU files to folders where they are already extracted (a
+    sweep's worker extracts each FMU once); any other FMU is extracted for this run alone."""
+    extracted = extracted or {}
     timings = Timings()
     started = time.perf_counter()
     order = dependency_order(scenario)
@@ -361,7 +365,8 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
     try:
         for name in order:
             cursor.component = name
-            instances[name] = _Instance(scenario.components[name], work_dir)
+            component = scenario.components[name]
+            instances[name] = _Instance(component, work_dir, extracted.get(component.fmu))
         _wire(scenario, instances)
         recorder = _Recorder(scenario, instances, steps // every + 1)
         _initialize(scenario, order, instances, cursor)
