@@ -1,12 +1,20 @@
-"""``hookload sweep`` on a real Dask scheduler with two worker processes on the loopback interface."""
+"""``hookload sweep`` on a real Dask scheduler with two worker processes on the loopback interface,
+and on a scheduler and a worker started as a user starts them, in folders of their own."""
+import csv
+import json
 import logging
+import os
+import shutil
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pandas as pd
 import pytest
-from dask.distributed import LocalCluster
+from dask.distributed import Client, LocalCluster
 
-from hookload import sweep
+from hookload import sweep, worker_inputs
 from hookload.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -37,6 +45,49 @@ def sweep_on(scheduler, fmu_dir, built_fmus, tmp_path):
 
 def read_table(out: Path) -> pd.DataFrame:
     return pd.read_csv(out / sweep.TABLE_FILE, keep_default_na=False, na_values=[""])
+
+
+def table_without_wall_time(out: Path) -> list[list[str]]:
+    """The table's text, cell by cell, without the wall time (the one column that differs from run to run)."""
+    with (out / sweep.TABLE_FILE).open(newline="") as handle:
+        rows = list(csv.reader(handle))
+    wall = rows[0].index("wall_s")
+    return [row[:wall] + row[wall + 1:] for row in rows]
+
+
+def _started(command: list[str], cwd: Path, env: dict, log: Path) -> subprocess.Popen:
+    with log.open("w") as handle:
+        return subprocess.Popen(command, cwd=cwd, env=env, stdout=handle, stderr=subprocess.STDOUT)
+
+
+@pytest.fixture(scope="module")
+def cluster_elsewhere(tmp_path_factory):
+    """A scheduler and one worker started with ``dask scheduler`` and ``dask worker`` on the loopback
+    interface, each in an empty folder, with another HOME and temporary folder than the client's."""
+    root = tmp_path_factory.mktemp("elsewhere")
+    folders = {name: root / name for name in ("scheduler", "worker", "home", "tmp")}
+    for folder in folders.values():
+        folder.mkdir()
+    env = {key: value for key, value in os.environ.items() if key not in ("PYTHONPATH", "PWD")}
+    env.update(HOME=str(folders["home"]), TMPDIR=str(folders["tmp"]))
+    address_file = root / "scheduler.json"
+    processes = [_started([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1", "--port", "0",
+                           "--no-dashboard", "--scheduler-file", str(address_file)],
+                          folders["scheduler"], env, root / "scheduler.log")]
+    try:
+        deadline = time.monotonic() + 60
+        while not address_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        address = json.loads(address_file.read_text())["address"]
+        processes.append(_started([sys.executable, "-m", "dask", "worker", address, "--nworkers", "1",
+                                   "--nthreads", "1", "--no-dashboard"], folders["worker"], env, root / "worker.log"))
+        with Client(address, timeout="30s") as client:
+            client.wait_for_workers(1, timeout=60)
+        yield address, folders
+    finally:
+        for process in reversed(processes):
+            process.terminate()
+            process.wait(timeout=30)
 
 
 def test_friction_grid_gives_one_row_per_variant_and_a_hook_load_rising_with_friction(sweep_on):
@@ -136,3 +187,47 @@ def test_monte_carlo_draws_stay_in_their_ranges_and_round_integer_parameters():
     assert all(0.2 <= v.values["mu"] <= 0.4 and isinstance(v.values["n"], int) and 5 <= v.values["n"] <= 9
                for v in plan)
     assert plan[7].overrides == (f"k.mu={plan[7].values['mu']!r}", f"k.n={plan[7].values['n']}")
+
+
+def test_workers_elsewhere_need_nothing_of_the_clients_files_and_give_the_local_table(
+        cluster_elsewhere, fmu_dir, built_fmus, tmp_path, monkeypatch):
+    address, folders = cluster_elsewhere
+    inputs = tmp_path / "inputs"
+    shutil.copytree(ROOT / "scenarios", inputs / "scenarios")
+    shutil.copytree(fmu_dir, inputs / "build")
+    run_on_dask = sweep.run_on_dask
+
+    def with_the_inputs_removed(*args, **kwargs):
+        shutil.rmtree(inputs)
+        return run_on_dask(*args, **kwargs)
+
+    arguments = ("--grid", "mu_kinetic_bha=0.6,0.7,0.8", "--stop-time", 2, "--no-progress")
+    monkeypatch.setattr(sweep, "run_on_dask", with_the_inputs_removed)
+    code = hookload_sweep(inputs / "scenarios" / TEST01.name, "--scheduler", address, "--fmu-dir", inputs / "build",
+                          "--out", tmp_path / "elsewhere", "--traces", tmp_path / "elsewhere_traces", *arguments)
+    monkeypatch.undo()
+    assert not inputs.exists()
+    elsewhere = read_table(tmp_path / "elsewhere")
+    assert code == 0, list(elsewhere["error"])
+    assert hookload_sweep(TEST01, "--workers", 2, "--fmu-dir", fmu_dir, "--out", tmp_path / "local",
+                          "--traces", tmp_path / "local_traces", *arguments) == 0
+    assert list(elsewhere["variant"]) == [0, 1, 2] and elsewhere["error"].isna().all()
+    assert table_without_wall_time(tmp_path / "elsewhere") == table_without_wall_time(tmp_path / "local")
+    names = sorted(path.name for path in (tmp_path / "local_traces").iterdir())
+    assert names == [f"variant_000{index}.csv" for index in range(3)]
+    assert all((tmp_path / "elsewhere_traces" / name).read_bytes() == (tmp_path / "local_traces" / name).read_bytes()
+               for name in names)
+    assert not any(folders["worker"].iterdir()), "the worker wrote into its working folder"
+    assert not list(folders["tmp"].glob("hookload_sweep_*")), "the worker kept the sweep's FMUs"
+
+
+def test_a_worker_with_another_hookload_fails_every_variant_with_one_message(sweep_on, monkeypatch):
+    monkeypatch.setattr(worker_inputs, "installed_release", lambda: "hookload 0.0.1 (code 000000000000)")
+    code, out = sweep_on("--grid", "mu_kinetic_bha=0.7,0.8", "--stop-time", 1)
+    assert code == 1
+    table = read_table(out)
+    assert list(table["status"]) == ["error", "error"]
+    assert table["error"].nunique() == 1
+    message = table.loc[0, "error"]
+    assert "the client hookload 0.0.1 (code 000000000000)" in message and "runs hookload " in message
+    assert "accepted: the client's hookload installed on every worker" in message

@@ -70,15 +70,18 @@ def run(args: argparse.Namespace) -> int:
         return BAD_INPUT
     axes = [*grid_axes, *random_axes]
     plan = sweep.variants(grid_axes, random_axes, args.samples, args.seed)
-    tasks = sweep.tasks_for(args.scenario.resolve(), base_overrides, plan, fmu_paths, args.traces)
-    workers = args.workers or max(1, min(len(tasks), os.cpu_count() or 1))
+    try:
+        prepared = sweep.prepare(args.scenario, base_overrides, plan, fmu_paths, args.traces is not None)
+    except ScenarioError as error:
+        return _report_bad_input(error)
+    workers = args.workers or max(1, min(len(plan), os.cpu_count() or 1))
     out = args.out or Path("results") / f"sweep_{scenario.name}"
     where = args.scheduler or f"a local cluster of {workers} worker processes"
-    print(f"{len(tasks)} variants of {scenario.name} on {where}", file=sys.stderr)
+    print(f"{len(plan)} variants of {scenario.name} on {where}", file=sys.stderr)
     try:
-        with tqdm(total=len(tasks), unit="variant", desc="sweep", disable=args.no_progress, file=sys.stderr,
+        with tqdm(total=len(plan), unit="variant", desc="sweep", disable=args.no_progress, file=sys.stderr,
                   dynamic_ncols=True) as bar:
-            rows = sweep.run_on_dask(tasks, args.scheduler, workers, lambda row: bar.update(1))
+            rows = sweep.run_on_dask(prepared, args.scheduler, workers, lambda row: bar.update(1), args.traces)
     except KeyboardInterrupt:
         print("interrupted: the variants still running were stopped; no table was written", file=sys.stderr)
         return INTERRUPTED

@@ -2,13 +2,18 @@
 
 A sweep is a list of variants, each a set of scenario overrides: the cartesian product of the
 ``--grid`` axes, and with ``--samples`` N Monte Carlo draws (uniform over each ``--range``,
-from a seeded generator) for every grid point.  Every variant is simulated in a Dask worker
-process, its deciding checks evaluated, and its hook load reduced to a few numbers; nothing is
-written per variant unless ``--traces`` asks for the traces.  The rows, one per variant in
-variant order, make a CSV table and a summary plot, both written atomically.
+from a seeded generator) for every grid point.  The client resolves the scenario and every
+variant and reads the FMUs and the reference traces once; the workers get them through Dask
+(:mod:`hookload.worker_inputs`, once per worker), never as paths, and each task carries only its
+variant's values and resolved settings.  Every variant is simulated in a Dask worker process,
+its deciding checks evaluated, and its hook load reduced to a few numbers; nothing is written
+per variant unless ``--traces`` asks for the traces, which come back with the rows.  The client
+writes the rows, one per variant in variant order, as a CSV table and a summary plot, and the
+traces, all atomically.
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import difflib
 import itertools
@@ -18,6 +23,7 @@ import math
 import sys
 import time
 import tomllib
+import uuid
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
@@ -29,14 +35,17 @@ import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from . import checks, master, report  # noqa: E402
+from . import checks, master, references, report, scenario_data, worker_inputs  # noqa: E402
 from .atomic import write_with  # noqa: E402
-from .scenario import SCHEMA, ScenarioError, parse, resolve  # noqa: E402
+from .scenario import SCHEMA, Scenario, ScenarioError, parse, resolve, with_overrides  # noqa: E402
 
 TABLE_FILE = "sweep.csv"
 PLOT_FILE = "sweep.png"
 LOAD_SIGNAL = "hookload.hook_load"
 _SIMULATION_KEYS = tuple(SCHEMA["properties"]["simulation"]["properties"])
+# References the client reads from their files once; a thesis_model reference is made by each
+# variant from its own trace.
+_READ_FROM_FILES = ("regression", "trace")
 
 
 class SweepError(ValueError):
@@ -66,14 +75,25 @@ class Variant:
 
 @dataclass(frozen=True)
 class VariantTask:
-    """Everything a worker needs to run one variant."""
+    """One variant as a worker runs it: its index, its values and its resolved run settings
+    (:func:`scenario_data.run_settings`); plain data, no path.  ``trace`` asks for its trace."""
 
     index: int
-    path: str
-    overrides: tuple[str, ...]
-    fmu_paths: dict[str, str]
     values: dict[str, Any]
-    traces_dir: str | None = None
+    settings: dict
+    trace: bool = False
+
+
+@dataclass
+class PreparedSweep:
+    """A sweep ready to run: the client's resolved scenario (with its deciding checks only), the
+    inputs every worker shares, the tasks of the variants that resolved and the rows of those
+    that did not."""
+
+    scenario: Scenario
+    inputs: worker_inputs.SweepInputs
+    tasks: list[VariantTask]
+    rejected: list[dict]
 
 
 def _toml_value(text: str) -> Any:
@@ -212,6 +232,47 @@ def variants(grid_axes: list[Axis], random_axes: list[Axis], samples: int | None
     return result
 
 
+# -- the client: every input read once ------------------------------------------------------
+
+def prepare(scenario_path: Path, base_overrides: list[str], plan: list[Variant], fmu_paths: dict[str, Path],
+            traces: bool = False) -> PreparedSweep:
+    """Resolve the scenario and every variant here, on the client (the base overrides, then the
+    variant's), read the FMUs and the references the deciding checks compare with, once: after
+    this nothing of the sweep reads a file.  A variant that does not resolve gets an error row."""
+    parsed = parse(scenario_path, base_overrides)
+    scenario = _deciding(resolve(parsed, fmu_paths))
+    fmus, ids = {}, {}
+    for component in scenario.components.values():
+        try:
+            data = component.fmu.read_bytes()
+        except OSError as error:
+            raise ScenarioError([f"components.{component.name}: FMU {component.fmu} cannot be read: "
+                                 f"{error.strerror or error}"]) from None
+        ids[component.fmu] = worker_inputs.fmu_id(data)
+        fmus[ids[component.fmu]] = data
+    read = {name: scenario_data.reference_data(_read_reference(name, scenario))
+            for name, config in scenario.references.items() if config["kind"] in _READ_FROM_FILES}
+    inputs = worker_inputs.SweepInputs(scenario_data.to_data(scenario, ids), read, fmus,
+                                       worker_inputs.installed_release())
+    tasks, rejected = [], []
+    for variant in plan:
+        try:
+            resolved = resolve(with_overrides(parsed, variant.overrides), fmu_paths)
+        except ScenarioError as error:
+            rejected.append(error_row(variant, _one_line("\n".join(error.lines))))
+            continue
+        tasks.append(VariantTask(variant.index, variant.values, scenario_data.run_settings(resolved), traces))
+    return PreparedSweep(scenario, inputs, tasks, rejected)
+
+
+def _read_reference(name: str, scenario):
+    empty = np.zeros(0)
+    try:
+        return references.load(name, scenario, empty, {})
+    except references.ReferenceUnavailable as error:
+        return error
+
+
 # -- one variant, in a worker ------------------------------------------------------------------
 
 def _deciding(scenario):
@@ -226,45 +287,59 @@ def _load_signal(scenario) -> str:
     return scenario.plot.get("load", LOAD_SIGNAL)
 
 
-def error_row(task: VariantTask, message: str = "") -> dict:
+def error_row(task: VariantTask | Variant, message: str = "") -> dict:
     """A row without results: that of a variant that did not run, ``message`` saying why."""
     return {"variant": task.index, **task.values, "status": "error", "failed_checks": "",
             "hook_load_mean": math.nan, "hook_load_peak": math.nan, "hook_load_min": math.nan, "unit": "",
             "simulated_s": 0.0, "wall_s": 0.0, "error": message}
 
 
-def run_variant(task: VariantTask) -> dict:
-    """Simulate one variant, evaluate its deciding checks and reduce its hook load: its row."""
+def run_variant(task: VariantTask, inputs: str) -> dict:
+    """Simulate one variant with the sweep's ``inputs`` (the name they are registered under on
+    this worker), evaluate its deciding checks and reduce its hook load: its row, and with
+    ``task.trace`` its trace (time and signals) for the client to write."""
     started = time.perf_counter()
-    row = error_row(task)
+    row, trace = error_row(task), None
     try:
-        parsed = parse(task.path, task.overrides)
-        scenario = _deciding(resolve(parsed, {name: Path(p) for name, p in task.fmu_paths.items()}))
-        result = master.simulate(scenario)
+        shared = worker_inputs.on_this_worker(inputs)
+        scenario = scenario_data.with_run_settings(shared.scenario, task.settings)
+        result = master.simulate(scenario, extracted=shared.extracted)
         signal = _load_signal(scenario)
         row["unit"] = scenario.unit(signal)
         row["simulated_s"] = result.simulated_s
         if result.failure:
             row["error"] = str(result.failure)
-        if result.time.size and task.traces_dir:
-            report.write_trace(trace_path(task.traces_dir, task.index), scenario, result.time, result.signals)
+        if result.time.size and task.trace:
+            trace = {"time": result.time, "signals": result.signals}
         if result.time.size:
             load = result.signals[signal]
             row["hook_load_mean"] = float(np.mean(load))
             row["hook_load_peak"] = float(np.max(load))
             row["hook_load_min"] = float(np.min(load))
         if not result.failure:
-            loaded = checks.load_references(scenario, result.time, result.signals) if result.time.size > 1 else {}
+            loaded = _references(scenario, shared.references, result) if result.time.size > 1 else {}
             results = checks.evaluate_all(scenario, result.time, result.signals, loaded)
             row["status"] = checks.verdict(results)
             row["failed_checks"] = "; ".join(r.name for r in results if not r.passed)
-    except ScenarioError as error:
-        row["error"] = "\n".join(error.lines)
     except Exception as error:
-        row["error"] = f"{type(error).__name__}: {error}"
+        row["error"] = str(error) if isinstance(error, worker_inputs.WorkerInputsError) else (
+            f"{type(error).__name__}: {error}")
     row["error"] = _one_line(row["error"])
     row["wall_s"] = time.perf_counter() - started
-    return row
+    return {"row": row, "trace": trace}
+
+
+def _references(scenario, read: dict, result) -> dict:
+    """The scenario's references: those the client read from files, and those made from this
+    run's own trace (the thesis model)."""
+    loaded = {}
+    for name in scenario.references:
+        try:
+            loaded[name] = read[name] if name in read else references.load(name, scenario, result.time,
+                                                                             result.signals)
+        except references.ReferenceUnavailable as error:
+            loaded[name] = error
+    return loaded
 
 
 def trace_path(folder: str | Path, index: int) -> Path:
@@ -278,43 +353,77 @@ def _one_line(text: str) -> str:
 
 # -- the cluster -------------------------------------------------------------------------------
 
-def run_on_dask(tasks: list[VariantTask], scheduler: str | None = None, workers: int | None = None,
-                progress: Callable[[dict], None] | None = None) -> list[dict]:
+def run_on_dask(prepared: PreparedSweep, scheduler: str | None = None, workers: int | None = None,
+                progress: Callable[[dict], None] | None = None, traces_dir: Path | None = None) -> list[dict]:
     """Run the variants on the Dask scheduler at ``scheduler``, or on a local cluster of
-    ``workers`` single-threaded processes; the rows in variant order.  A variant that raises or
-    whose worker dies gets an error row; the others go on.  Dask is imported here, on first use,
-    so that the command line starts quickly."""
+    ``workers`` single-threaded processes; the rows in variant order, the rejected variants'
+    among them.  The sweep's inputs go to every worker once (:mod:`hookload.worker_inputs`);
+    the traces come back with the rows and are written into ``traces_dir`` here.  A variant
+    that raises or whose worker dies gets an error row; the others go on.  Dask is imported
+    here, on first use, so that the command line starts quickly."""
     from dask.distributed import Client, LocalCluster, as_completed
 
+    rows = []
+
+    def done(row: dict) -> None:
+        rows.append(row)
+        if progress:
+            progress(row)
+
+    for row in prepared.rejected:
+        done(row)
+    if not prepared.tasks:
+        return sorted(rows, key=lambda row: row["variant"])
     if scheduler:
         client, cluster = Client(scheduler, timeout="20s"), None
     else:
         cluster = LocalCluster(n_workers=max(1, workers or 1), threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster)
+    name = f"hookload-sweep-{uuid.uuid4().hex}"
     futures = []
     try:
-        futures = client.map(run_variant, tasks, pure=False, retries=0)
-        by_key = {future.key: task for future, task in zip(futures, tasks)}
-        rows = []
+        try:
+            client.register_plugin(prepared.inputs, name=name)
+        except Exception as error:
+            message = _one_line(str(error) if isinstance(error, worker_inputs.WorkerInputsError) else (
+                f"the workers could not take the sweep's inputs: {type(error).__name__}: {error}; accepted: "
+                f"{prepared.inputs.release} installed on every worker"))
+            for task in prepared.tasks:
+                done(error_row(task, message))
+            return sorted(rows, key=lambda row: row["variant"])
+        futures = client.map(run_variant, prepared.tasks, inputs=name, pure=False, retries=0)
+        by_key = {future.key: task for future, task in zip(futures, prepared.tasks)}
         for future in as_completed(futures):
             task = by_key[future.key]
             if future.status == "finished":
-                row = future.result()
+                result = future.result()
+                row = result["row"]
+                if result["trace"] is not None and traces_dir is not None:
+                    _write_trace(traces_dir, prepared.scenario, row, result["trace"])
             else:
                 problem = future.exception()
                 row = error_row(task, _one_line(f"the worker gave no result: {type(problem).__name__}: {problem}"))
             future.release()
-            rows.append(row)
-            if progress:
-                progress(row)
+            done(row)
         return sorted(rows, key=lambda row: row["variant"])
     finally:
         if futures:
             client.cancel(futures)
+        with contextlib.suppress(ValueError):
+            client.unregister_worker_plugin(name)
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _write_trace(folder: Path, scenario, row: dict, trace: dict) -> None:
+    """Write a variant's trace atomically; a trace that cannot be written makes its row an error."""
+    try:
+        report.write_trace(trace_path(folder, row["variant"]), scenario, trace["time"], trace["signals"])
+    except OSError as error:
+        row["status"] = "error"
+        row["error"] = _one_line(f"{row['error']} | the trace could not be written: {error}".lstrip(" |"))
 
 
 # -- the table and the plot --------------------------------------------------------------------
@@ -371,16 +480,6 @@ def write_summary_plot(path: Path, frame, axes: list[Axis], title: str) -> Path:
     finally:
         plt.close(figure)
     return path
-
-
-def tasks_for(scenario_path: Path, base_overrides: list[str], plan: list[Variant],
-              fmu_paths: dict[str, Path], traces_dir: Path | None = None) -> list[VariantTask]:
-    """One task per variant: the base overrides, then the variant's; with ``traces_dir`` each
-    variant writes its trace there."""
-    paths = {name: str(path) for name, path in fmu_paths.items()}
-    folder = str(traces_dir.resolve()) if traces_dir else None
-    return [VariantTask(variant.index, str(scenario_path), (*base_overrides, *variant.overrides), paths,
-                        variant.values, folder) for variant in plan]
 
 
 def print_rows(rows: list[dict], file=sys.stdout) -> None:
