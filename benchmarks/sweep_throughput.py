@@ -1,20 +1,26 @@
-"""Variants per second of ``hookload sweep`` on a local Dask cluster of 1 and of 2 workers.
+"""Variants per second of ``hookload sweep`` on a local Dask cluster of 1 and of 2 workers, and
+where the time goes.
 
-The sweep is a friction grid on one scenario (default: test 1, shortened to --stop-time).  Each
-cluster is started first and warmed up with one variant per worker (the workers' first variant
-pays for importing the runner and loading the FMUs); then the grid is timed.
+The sweep is a friction grid on one scenario (default: test 1, shortened to --stop-time).  The
+client first resolves every variant and reads the FMUs and references (timed as "client
+preparation").  Each cluster is started and warmed up with one variant per worker (the workers'
+first variant pays for importing the runner, receiving the sweep's inputs and extracting the
+FMUs); then the grid is timed.  "busy" is the sum of the variants' own wall times (inside the
+workers) over workers x sweep time: what is not busy is scheduling, transfers and idle workers.
 
 Usage (from the repository root):
 
     python benchmarks/sweep_throughput.py
-    python benchmarks/sweep_throughput.py --variants 16 --stop-time 5
+    python benchmarks/sweep_throughput.py --variants 64 --stop-time 5
 
 This is a benchmark, not a test: it prints numbers and asserts nothing.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
+import os
 import time
 from pathlib import Path
 
@@ -23,50 +29,56 @@ from dask.distributed import LocalCluster
 
 from hookload import sweep
 from hookload.build import ensure_fmus
-from hookload.scenario import parse, resolve
+from hookload.scenario import parse
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def friction_tasks(path: Path, stop_time: float, count: int, fmu_paths: dict) -> list[sweep.VariantTask]:
+def friction_sweep(path: Path, stop_time: float, count: int, fmu_paths: dict) -> sweep.PreparedSweep:
     """``count`` variants of mu_kinetic_bha from 0.5 to 0.8."""
     grid = [sweep.Axis("mu_kinetic_bha", "components.hookload.parameters.mu_kinetic_bha",
                        tuple(f"{mu:.4f}" for mu in np.linspace(0.5, 0.8, count)))]
-    return sweep.tasks_for(path, [f"simulation.stop_time_s={stop_time!r}"], sweep.variants(grid, [], None, 0),
-                           fmu_paths)
+    return sweep.prepare(path, [f"simulation.stop_time_s={stop_time!r}"], sweep.variants(grid, [], None, 0),
+                         fmu_paths)
 
 
-def throughput(workers: int, tasks: list[sweep.VariantTask]) -> tuple[float, float, int]:
-    """Seconds to start the cluster, seconds for the tasks, and how many variants did not run."""
+def throughput(workers: int, prepared: sweep.PreparedSweep) -> tuple[float, float, float, float, int]:
+    """Seconds to start the cluster, to warm it up and to run the sweep; the fraction of the sweep
+    the workers spent inside the variants; how many variants did not run."""
     started = time.perf_counter()
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None, silence_logs=logging.ERROR) as cluster:
-        sweep.run_on_dask(tasks[:workers], cluster.scheduler_address)
+        up = time.perf_counter()
+        sweep.run_on_dask(dataclasses.replace(prepared, tasks=prepared.tasks[:workers]), cluster.scheduler_address)
         ready = time.perf_counter()
-        rows = sweep.run_on_dask(tasks, cluster.scheduler_address)
+        rows = sweep.run_on_dask(prepared, cluster.scheduler_address)
         done = time.perf_counter()
-    return ready - started, done - ready, sum(row["status"] == "error" for row in rows)
+    busy = sum(row["wall_s"] for row in rows) / (workers * (done - ready))
+    return up - started, ready - up, done - ready, busy, sum(row["status"] == "error" for row in rows)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scenario", type=Path, default=ROOT / "scenarios" / "test01_20Hz.toml")
     parser.add_argument("--stop-time", type=float, default=3.0, metavar="S")
-    parser.add_argument("--variants", type=int, default=8, metavar="N")
+    parser.add_argument("--variants", type=int, default=32, metavar="N")
     parser.add_argument("--fmu-dir", type=Path, default=ROOT / "build", metavar="DIR")
     args = parser.parse_args()
-    parsed = parse(args.scenario)
-    fmu_paths = ensure_fmus(args.fmu_dir, sorted(parsed.project_models))
-    resolve(parsed, fmu_paths)
-    tasks = friction_tasks(args.scenario.resolve(), args.stop_time, args.variants, fmu_paths)
-    print(f"{len(tasks)} variants of {args.scenario.name}, {args.stop_time:g} s simulated each")
-    print(f"{'workers':>7} {'cluster start + warm-up (s)':>28} {'sweep (s)':>10} {'variants/s':>11} {'errors':>7}")
+    fmu_paths = ensure_fmus(args.fmu_dir, sorted(parse(args.scenario).project_models))
+    before = time.perf_counter()
+    prepared = friction_sweep(args.scenario, args.stop_time, args.variants, fmu_paths)
+    preparation = time.perf_counter() - before
+    print(f"{len(prepared.tasks)} variants of {args.scenario.name}, {args.stop_time:g} s simulated each; "
+          f"client preparation {preparation:.2f} s; load average {os.getloadavg()[0]:.2f}")
+    print(f"{'workers':>7} {'cluster start (s)':>18} {'warm-up (s)':>12} {'sweep (s)':>10} {'variants/s':>11} "
+          f"{'busy':>6} {'errors':>7}")
     rates = {}
     for workers in (1, 2):
-        start_s, sweep_s, errors = throughput(workers, tasks)
-        rates[workers] = len(tasks) / sweep_s
-        print(f"{workers:7d} {start_s:28.2f} {sweep_s:10.2f} {rates[workers]:11.2f} {errors:7d}")
-    print(f"speed-up 2 workers / 1 worker: {rates[2] / rates[1]:.2f}")
+        start_s, warm_s, sweep_s, busy, errors = throughput(workers, prepared)
+        rates[workers] = len(prepared.tasks) / sweep_s
+        print(f"{workers:7d} {start_s:18.2f} {warm_s:12.2f} {sweep_s:10.2f} {rates[workers]:11.2f} {busy:6.0%} "
+              f"{errors:7d}")
+    print(f"speed-up 2 workers / 1 worker: {rates[2] / rates[1]:.2f}; load average {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":
