@@ -504,6 +504,13 @@ class _Checker:
         self.lines.append(f"{self.document.origin_of(path)}: {_key(path)}: {message}")
 
 
+@functools.lru_cache(maxsize=16)
+def _model_description(path: str, modified_ns: int, size: int):
+    """An FMU's model description, read once for each version of the file (a sweep resolves
+    every variant against the same FMUs)."""
+    return read_model_description(path)
+
+
 def _load_component(checker: _Checker, name: str, table: dict, fmu_paths: dict[str, Path]) -> Component | None:
     path = ("components", name)
     if ("model" in table) == ("fmu" in table):
@@ -518,7 +525,8 @@ def _load_component(checker: _Checker, name: str, table: dict, fmu_paths: dict[s
                         "co-simulation FMU file, its path relative to the scenario file")
         return None
     try:
-        description = read_model_description(str(fmu))
+        status = fmu.stat()
+        description = _model_description(str(fmu.resolve()), status.st_mtime_ns, status.st_size)
     except Exception as error:
         checker.problem(key, f"{display_path(fmu)} is not a readable FMU ({error}); accepted: an FMI 2.0 "
                         "co-simulation FMU")
