@@ -410,7 +410,8 @@ def run_on_dask(prepared: PreparedSweep, scheduler: str | None = None, workers: 
     finally:
         if futures:
             client.cancel(futures)
-        with contextlib.suppress(ValueError):
+        # ValueError: the scheduler never stored the inputs; KeyError: a worker never took them.
+        with contextlib.suppress(ValueError, KeyError):
             client.unregister_worker_plugin(name)
         client.close()
         if cluster is not None:
