@@ -6,12 +6,15 @@ client first resolves every variant and reads the FMUs and references (timed as 
 preparation").  Each cluster is started and warmed up with one variant per worker (the workers'
 first variant pays for importing the runner, receiving the sweep's inputs and extracting the
 FMUs); then the grid is timed.  "busy" is the sum of the variants' own wall times (inside the
-workers) over workers x sweep time: what is not busy is scheduling, transfers and idle workers.
+workers) over workers x sweep time: what is not busy is scheduling, transfers and idle workers;
+"variant" is the median wall time of one variant inside its worker, which grows when the
+workers compete for the cores.  Each round measures 1 and then 2 workers; the speed-up of
+every round and their median are printed (on a shared machine the rounds differ).
 
 Usage (from the repository root):
 
     python benchmarks/sweep_throughput.py
-    python benchmarks/sweep_throughput.py --variants 64 --stop-time 5
+    python benchmarks/sweep_throughput.py --variants 64 --stop-time 5 --rounds 5
 
 This is a benchmark, not a test: it prints numbers and asserts nothing.
 """
@@ -21,6 +24,7 @@ import argparse
 import dataclasses
 import logging
 import os
+import statistics
 import time
 from pathlib import Path
 
@@ -42,9 +46,10 @@ def friction_sweep(path: Path, stop_time: float, count: int, fmu_paths: dict) ->
                          fmu_paths)
 
 
-def throughput(workers: int, prepared: sweep.PreparedSweep) -> tuple[float, float, float, float, int]:
+def throughput(workers: int, prepared: sweep.PreparedSweep) -> tuple[float, float, float, float, float, int]:
     """Seconds to start the cluster, to warm it up and to run the sweep; the fraction of the sweep
-    the workers spent inside the variants; how many variants did not run."""
+    the workers spent inside the variants; the median seconds of one variant inside its worker;
+    how many variants did not run."""
     started = time.perf_counter()
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None, silence_logs=logging.ERROR) as cluster:
@@ -54,7 +59,8 @@ def throughput(workers: int, prepared: sweep.PreparedSweep) -> tuple[float, floa
         rows = sweep.run_on_dask(prepared, cluster.scheduler_address)
         done = time.perf_counter()
     busy = sum(row["wall_s"] for row in rows) / (workers * (done - ready))
-    return up - started, ready - up, done - ready, busy, sum(row["status"] == "error" for row in rows)
+    return (up - started, ready - up, done - ready, busy, statistics.median(row["wall_s"] for row in rows),
+            sum(row["status"] == "error" for row in rows))
 
 
 def main() -> None:
@@ -63,6 +69,7 @@ def main() -> None:
     parser.add_argument("--stop-time", type=float, default=3.0, metavar="S")
     parser.add_argument("--variants", type=int, default=32, metavar="N")
     parser.add_argument("--fmu-dir", type=Path, default=ROOT / "build", metavar="DIR")
+    parser.add_argument("--rounds", type=int, default=3, metavar="N")
     args = parser.parse_args()
     fmu_paths = ensure_fmus(args.fmu_dir, sorted(parse(args.scenario).project_models))
     before = time.perf_counter()
@@ -70,15 +77,21 @@ def main() -> None:
     preparation = time.perf_counter() - before
     print(f"{len(prepared.tasks)} variants of {args.scenario.name}, {args.stop_time:g} s simulated each; "
           f"client preparation {preparation:.2f} s; load average {os.getloadavg()[0]:.2f}")
-    print(f"{'workers':>7} {'cluster start (s)':>18} {'warm-up (s)':>12} {'sweep (s)':>10} {'variants/s':>11} "
-          f"{'busy':>6} {'errors':>7}")
-    rates = {}
-    for workers in (1, 2):
-        start_s, warm_s, sweep_s, busy, errors = throughput(workers, prepared)
-        rates[workers] = len(prepared.tasks) / sweep_s
-        print(f"{workers:7d} {start_s:18.2f} {warm_s:12.2f} {sweep_s:10.2f} {rates[workers]:11.2f} {busy:6.0%} "
-              f"{errors:7d}")
-    print(f"speed-up 2 workers / 1 worker: {rates[2] / rates[1]:.2f}; load average {os.getloadavg()[0]:.2f}")
+    print(f"{'round':>5} {'workers':>7} {'cluster start (s)':>18} {'warm-up (s)':>12} {'sweep (s)':>10} "
+          f"{'variants/s':>11} {'busy':>6} {'variant (ms)':>13} {'errors':>7}")
+    speed_ups = []
+    for round_number in range(1, args.rounds + 1):
+        rates = {}
+        for workers in (1, 2):
+            start_s, warm_s, sweep_s, busy, variant_s, errors = throughput(workers, prepared)
+            rates[workers] = len(prepared.tasks) / sweep_s
+            print(f"{round_number:5d} {workers:7d} {start_s:18.2f} {warm_s:12.2f} {sweep_s:10.2f} "
+                  f"{rates[workers]:11.2f} {busy:6.0%} {1000 * variant_s:13.0f} {errors:7d}")
+        speed_ups.append(rates[2] / rates[1])
+        print(f"round {round_number}: speed-up 2 workers / 1 worker {speed_ups[-1]:.2f}; "
+              f"load average {os.getloadavg()[0]:.2f}")
+    print(f"speed-up 2 workers / 1 worker: median {statistics.median(speed_ups):.2f} of "
+          f"{', '.join(f'{value:.2f}' for value in speed_ups)}")
 
 
 if __name__ == "__main__":
