@@ -26,7 +26,7 @@ import tomllib
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import matplotlib
 
@@ -35,9 +35,12 @@ import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from . import checks, master, references, report, scenario_data, worker_inputs  # noqa: E402
+from . import checks, master, references, report, scenario_data  # noqa: E402
 from .atomic import write_with  # noqa: E402
 from .scenario import SCHEMA, Scenario, ScenarioError, parse, resolve, with_overrides  # noqa: E402
+
+if TYPE_CHECKING:
+    from .worker_inputs import SweepInputs
 
 TABLE_FILE = "sweep.csv"
 PLOT_FILE = "sweep.png"
@@ -91,7 +94,7 @@ class PreparedSweep:
     that did not."""
 
     scenario: Scenario
-    inputs: worker_inputs.SweepInputs
+    inputs: SweepInputs
     tasks: list[VariantTask]
     rejected: list[dict]
 
@@ -238,7 +241,11 @@ def prepare(scenario_path: Path, base_overrides: list[str], plan: list[Variant],
             traces: bool = False) -> PreparedSweep:
     """Resolve the scenario and every variant here, on the client (the base overrides, then the
     variant's), read the FMUs and the references the deciding checks compare with, once: after
-    this nothing of the sweep reads a file.  A variant that does not resolve gets an error row."""
+    this nothing of the sweep reads a file.  A variant that does not resolve gets an error row.
+    :mod:`hookload.worker_inputs` imports Dask: it is imported here, and in the other functions
+    that need it, so that the command line starts quickly."""
+    from . import worker_inputs
+
     parsed = parse(scenario_path, base_overrides)
     scenario = _deciding(resolve(parsed, fmu_paths))
     fmus, ids = {}, {}
@@ -298,6 +305,8 @@ def run_variant(task: VariantTask, inputs: str) -> dict:
     """Simulate one variant with the sweep's ``inputs`` (the name they are registered under on
     this worker), evaluate its deciding checks and reduce its hook load: its row, and with
     ``task.trace`` its trace (time and signals) for the client to write."""
+    from . import worker_inputs
+
     started = time.perf_counter()
     row, trace = error_row(task), None
     try:
@@ -362,6 +371,8 @@ def run_on_dask(prepared: PreparedSweep, scheduler: str | None = None, workers: 
     that raises or whose worker dies gets an error row; the others go on.  Dask is imported
     here, on first use, so that the command line starts quickly."""
     from dask.distributed import Client, LocalCluster, as_completed
+
+    from . import worker_inputs
 
     rows = []
 
