@@ -1,6 +1,7 @@
 """``hookload sweep`` on a real Dask scheduler with two worker processes on the loopback interface,
 and on a scheduler and a worker started as a user starts them, in folders of their own."""
 import csv
+import dataclasses
 import json
 import logging
 import os
@@ -14,8 +15,10 @@ import pandas as pd
 import pytest
 from dask.distributed import Client, LocalCluster
 
-from hookload import sweep, worker_inputs
+from hookload import scenario_data, sweep, worker_inputs
 from hookload.cli import main
+from hookload.references import ReferenceUnavailable
+from hookload.scenario import parse, resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST01 = ROOT / "scenarios" / "test01_20Hz.toml"
@@ -231,3 +234,16 @@ def test_a_worker_with_another_hookload_fails_every_variant_with_one_message(swe
     message = table.loc[0, "error"]
     assert "the client hookload 0.0.1 (code 000000000000)" in message and "runs hookload " in message
     assert "accepted: the client's hookload installed on every worker" in message
+
+
+def test_a_resolved_scenario_and_its_references_survive_plain_data(fmu_dir, built_fmus):
+    scenario = resolve(parse(TEST01, ["components.hookload.parameters.mu_kinetic_bha=0.7"]), built_fmus)
+    ids = {component.fmu: component.model for component in scenario.components.values()}
+    data = scenario_data.to_data(scenario, ids)
+    assert scenario_data.from_data(data, {model: built_fmus[model] for model in ids.values()}) == scenario
+    settings = scenario_data.run_settings(scenario)
+    assert settings["parameters"]["hookload"]["mu_kinetic_bha"] == 0.7
+    base = resolve(parse(TEST01), built_fmus)
+    assert scenario_data.with_run_settings(base, settings) == dataclasses.replace(scenario, document=base.document)
+    unavailable = scenario_data.reference_from_data(scenario_data.reference_data(ReferenceUnavailable("why")))
+    assert isinstance(unavailable, ReferenceUnavailable) and str(unavailable) == "why"
