@@ -123,6 +123,16 @@ def test_a_failing_variant_is_reported_in_its_row_and_the_others_run(sweep_on, t
     assert pd.isna(table.loc[1, "hook_load_mean_N"]) and table.loc[0, "hook_load_mean_N"] > 0
 
 
+def test_a_trace_that_cannot_be_written_makes_its_row_an_error(sweep_on, tmp_path):
+    not_a_folder = tmp_path / "traces"
+    not_a_folder.write_text("")
+    code, out = sweep_on("--grid", "mu_kinetic_bha=0.7", "--stop-time", 1, "--traces", not_a_folder)
+    assert code == 1
+    table = read_table(out)
+    assert table.loc[0, "status"] == "error" and "the trace could not be written" in table.loc[0, "error"]
+    assert not pd.isna(table.loc[0, "hook_load_mean_N"])
+
+
 def test_the_same_seed_gives_the_same_table(sweep_on, tmp_path):
     arguments = ("--samples", 3, "--range", "mu_kinetic_bha=0.6:0.8", "--grid", "simulation.step_s=0.001,0.002",
                  "--stop-time", 2)

@@ -273,6 +273,7 @@ def prepare(scenario_path: Path, base_overrides: list[str], plan: list[Variant],
 
 
 def _read_reference(name: str, scenario):
+    """A reference read from its file, or the reason it cannot be had."""
     empty = np.zeros(0)
     try:
         return references.load(name, scenario, empty, {})
@@ -435,7 +436,7 @@ def _write_trace(folder: Path, scenario, row: dict, trace: dict) -> None:
         report.write_trace(trace_path(folder, row["variant"]), scenario, trace["time"], trace["signals"])
     except OSError as error:
         row["status"] = "error"
-        row["error"] = _one_line(f"{row['error']} | the trace could not be written: {error}".lstrip(" |"))
+        row["error"] = " | ".join(filter(None, [row["error"], f"the trace could not be written: {error}"]))
 
 
 # -- the table and the plot --------------------------------------------------------------------
