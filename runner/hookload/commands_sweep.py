@@ -25,7 +25,9 @@ DESCRIPTION = (
     "axes, and with --samples N, N seeded uniform draws over the --range intervals for each grid "
     "point. A key is simulation.NAME, COMPONENT.PARAMETER, components.C.parameters.P or a "
     "parameter name only one component has. The variants run on a Dask cluster: a local one of "
-    "--workers single-threaded processes, or the scheduler at --scheduler. Writes OUT/sweep.csv "
+    "--workers single-threaded processes, or the scheduler at --scheduler, whose workers need only this "
+    "hookload installed: the scenario, the references and the FMUs are read here once and sent to each "
+    "worker. Writes OUT/sweep.csv "
     "(one row per variant: its values, pass/fail of the deciding checks and which failed, mean, "
     "peak and min hook load over the trace, wall time, the error of a variant that failed) and "
     "OUT/sweep.png (mean and peak hook load against the first swept key). Nothing is written per "
@@ -44,7 +46,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--range", action="append", default=[], dest="ranges", metavar="KEY=LOW:HIGH",
                         help="a Monte Carlo axis: a uniform draw from [LOW, HIGH]; repeatable")
     parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                        help="address of a running Dask scheduler (default: a local cluster)")
+                        help="address of a running Dask scheduler whose workers have this hookload installed; "
+                             "they get the scenario and the FMUs from here (default: a local cluster)")
     parser.add_argument("--workers", type=positive_int, metavar="N",
                         help="processes of the local cluster (default: CPU count, at most one per variant)")
     parser.add_argument("--out", type=Path, metavar="DIR",
