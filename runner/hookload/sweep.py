@@ -237,6 +237,14 @@ def variants(grid_axes: list[Axis], random_axes: list[Axis], samples: int | None
 
 # -- the client: every input read once ------------------------------------------------------
 
+def _deciding(scenario):
+    """The scenario with only its deciding checks and the references they compare with."""
+    deciding = [check for check in scenario.checks if not check.get("informational", False)]
+    needed = {check["reference"] for check in deciding if "reference" in check}
+    return dataclasses.replace(scenario, checks=deciding,
+                               references={k: v for k, v in scenario.references.items() if k in needed})
+
+
 def prepare(scenario_path: Path, base_overrides: list[str], plan: list[Variant], fmu_paths: dict[str, Path],
             traces: bool = False) -> PreparedSweep:
     """Resolve the scenario and every variant here, on the client (the base overrides, then the
@@ -282,14 +290,6 @@ def _read_reference(name: str, scenario):
 
 
 # -- one variant, in a worker ------------------------------------------------------------------
-
-def _deciding(scenario):
-    """The scenario with only its deciding checks and the references they compare with."""
-    deciding = [check for check in scenario.checks if not check.get("informational", False)]
-    needed = {check["reference"] for check in deciding if "reference" in check}
-    return dataclasses.replace(scenario, checks=deciding,
-                               references={k: v for k, v in scenario.references.items() if k in needed})
-
 
 def _load_signal(scenario) -> str:
     return scenario.plot.get("load", LOAD_SIGNAL)
