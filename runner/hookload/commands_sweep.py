@@ -21,7 +21,9 @@ DESCRIPTION = (
     "axes, and with --samples N, N seeded uniform draws over the --range intervals for each grid "
     "point. A key is simulation.NAME, COMPONENT.PARAMETER, components.C.parameters.P or a "
     "parameter name only one component has. The variants run on a Dask cluster: a local one of "
-    "--workers single-threaded processes, or the scheduler at --scheduler. Writes OUT/sweep.csv "
+    "--workers single-threaded processes, or the scheduler at --scheduler, whose workers need only this "
+    "hookload installed: the scenario, the references and the FMUs are read here once and sent to each "
+    "worker. Writes OUT/sweep.csv "
     "(one row per variant: its values, pass/fail of the deciding checks and which failed, mean, "
     "peak and min hook load over the trace, wall time, the error of a variant that failed) and "
     "OUT/sweep.png (mean and peak hook load against the first swept key). Nothing is written per "
@@ -40,7 +42,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--range", action="append", default=[], dest="ranges", metavar="KEY=LOW:HIGH",
                         help="a Monte Carlo axis: a uniform draw from [LOW, HIGH]; repeatable")
     parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                        help="address of a running Dask scheduler (default: a local cluster)")
+                        help="address of a running Dask scheduler whose workers have this hookload installed; "
+                             "they get the scenario and the FMUs from here (default: a local cluster)")
     parser.add_argument("--workers", type=positive_int, metavar="N",
                         help="processes of the local cluster (default: CPU count, at most one per variant)")
     parser.add_argument("--out", type=Path, metavar="DIR",
@@ -71,15 +74,18 @@ def run(args: argparse.Namespace) -> int:
         return BAD_INPUT
     axes = [*grid_axes, *random_axes]
     plan = sweep.variants(grid_axes, random_axes, args.samples, args.seed)
-    tasks = sweep.tasks_for(args.scenario.resolve(), base_overrides, plan, fmu_paths, args.traces)
-    workers = args.workers or max(1, min(len(tasks), os.cpu_count() or 1))
+    try:
+        prepared = sweep.prepare(args.scenario, base_overrides, plan, fmu_paths, args.traces is not None)
+    except ScenarioError as error:
+        return _report_bad_input(error)
+    workers = args.workers or max(1, min(len(plan), os.cpu_count() or 1))
     out = args.out or Path("results") / f"sweep_{scenario.name}"
     where = args.scheduler or f"a local cluster of {workers} worker processes"
-    print(f"{len(tasks)} variants of {scenario.name} on {where}", file=sys.stderr)
+    print(f"{len(plan)} variants of {scenario.name} on {where}", file=sys.stderr)
     try:
-        with tqdm(total=len(tasks), unit="variant", desc="sweep", disable=args.no_progress, file=sys.stderr,
+        with tqdm(total=len(plan), unit="variant", desc="sweep", disable=args.no_progress, file=sys.stderr,
                   dynamic_ncols=True) as bar:
-            rows = sweep.run_on_dask(tasks, args.scheduler, workers, lambda row: bar.update(1))
+            rows = sweep.run_on_dask(prepared, args.scheduler, workers, lambda row: bar.update(1), args.traces)
     except KeyboardInterrupt:
         print("interrupted: the variants still running were stopped; no table was written", file=sys.stderr)
         return INTERRUPTED
