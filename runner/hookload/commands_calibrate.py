@@ -35,7 +35,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "default: the trip's [calibration] fit, else cased_hole)")
     parser.add_argument("--pulls", type=positive_int, metavar="N",
                         help="fit on the first N pulls (default: the trip's [calibration] pulls, else all)")
-    parser.add_argument("--out", type=Path, metavar="DIR", help="folder for the results (default: results/<trip>)")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -27,12 +27,14 @@ OK, FAILED, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
 
 
 def trip_arguments(parser: argparse.ArgumentParser) -> None:
-    """TRIP, --log, --set and --no-progress: a trip file and how it is overridden."""
+    """TRIP, --log, --set, --out and --no-progress: a trip file, how it is overridden and where
+    its results go."""
     parser.add_argument("trip", type=Path, metavar="TRIP", help="a trip .toml file")
     parser.add_argument("--log", type=Path, metavar="FILE",
                         help="another time log of the same trip (CSV or WITSML 1.4.1.1) in place of the file's")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
                         help="override a trip key, e.g. --set friction.cased_hole=0.2 (repeatable; VALUE is TOML)")
+    parser.add_argument("--out", type=Path, metavar="DIR", help="folder for the results (default: results/<trip>)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -62,7 +64,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     trip_arguments(parser)
     parser.add_argument("--friction", type=Path, metavar="FILE",
                         help="friction factors from a calibration.json of 'hookload calibrate' (default: the trip's)")
-    parser.add_argument("--out", type=Path, metavar="DIR", help="folder for the results (default: results/<trip>)")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -18,7 +18,7 @@ import jsonschema
 import numpy as np
 
 from ..paths import display_path
-from ..scenario import describe_schema_error
+from ..scenario import ScenarioError, describe_schema_error
 from .logs import TimeLog, read_time_log
 from .sources import FieldDataError
 from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
@@ -139,12 +139,8 @@ SCHEMA: dict = {
 }
 
 
-class TripError(Exception):
+class TripError(ScenarioError):
     """A trip that cannot be replayed; ``lines`` holds one message per problem."""
-
-    def __init__(self, lines):
-        self.lines = list(lines)
-        super().__init__("\n".join(self.lines))
 
 
 @dataclass(frozen=True)
