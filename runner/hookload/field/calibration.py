@@ -26,7 +26,7 @@ from .pulls import Pull
 from .trip import FRICTION_FACTORS, Trip
 
 ITERATIONS = 8
-TOLERANCE = 1e-5     # relative change of every parameter at which the fit stops
+TOLERANCE = 1e-4     # relative change of every parameter at which the fit stops (far below its standard error)
 RESULT_VERSION = 1
 BHA_MASS = "bha_linear_mass"
 PARAMETERS = (*FRICTION_FACTORS, BHA_MASS)
