@@ -16,6 +16,7 @@ from hookload.field.calibration import CalibrationError, applied, calibrate, pre
 from hookload.field.model import free_hanging_load, hook_load_model, steady_pulling_load
 from hookload.field.pulls import find_pulls
 from hookload.field.replay import replay, simulate_pull
+from hookload.field.report import fast_line_hoisting_factor
 from hookload.field.trip import TripError, load_trip
 from hookload.field.wellbore import HoleSection, Trajectory
 
@@ -226,3 +227,12 @@ def test_the_field_report_is_what_hookload_field_makes(tmp_path):
     for trip in ("F-4", "F-9"):
         for name in ("pulls.csv", "summary.json", "calibration.json"):
             assert (tmp_path / trip / name).read_text() == (ROOT / "docs" / "field" / trip / name).read_text()
+
+
+@pytest.mark.parametrize("efficiency, lines", [(0.99, 10), (0.995, 12), (0.97, 4)])
+def test_the_fast_line_reading_gives_back_its_sheave_efficiency(efficiency, lines):
+    lowering = lines / sum(efficiency ** -i for i in range(1, lines + 1))
+    hoisting = lines / sum(efficiency ** i for i in range(1, lines + 1))
+    found, factor = fast_line_hoisting_factor(lowering, lines)
+    assert found == pytest.approx(efficiency, abs=1e-9) and factor == pytest.approx(hoisting, rel=1e-9)
+    assert lowering < 1.0 < factor

@@ -60,6 +60,9 @@ class TripReport:
     block_at_rest_N: float
     block_descending_N: float
     block_drift_N_per_m: float
+    fast_line: Calibration | None
+    sheave_efficiency: float
+    hoisting_factor: float
 
 
 def _block_readings(trip: Trip) -> tuple[float, float, float]:
@@ -73,6 +76,24 @@ def _block_readings(trip: Trip) -> tuple[float, float, float]:
     slope = np.polyfit(block[still], load[still], 1)[0] if still.sum() > 2 else math.nan
     return (float(np.median(load[still])) if still.any() else math.nan,
             float(np.median(load[down])) if down.any() else math.nan, float(slope))
+
+
+def fast_line_hoisting_factor(descending_ratio: float, lines: int) -> tuple[float, float]:
+    """Sheave efficiency K and the hoisting reading factor of a hook-load reading taken on the
+    fast-line side, n T_fast / W, from the reading's ratio while the block descends.  Line
+    tensions from the fast line fall by r per sheave, r = K hoisting and 1/K lowering, and the n
+    supporting lines carry W = T_fast sum_i r^i (Luke & Juvkam-Wold 1993, the source of thesis eq.
+    1), so the reading is n / sum_(i=1..n) r^i times W: K solves n / sum K^-i = the descending
+    ratio (bisection), and hoisting reads n / sum K^i."""
+    def ratio(efficiency: float, exponent: int) -> float:
+        return lines / sum(efficiency ** (exponent * i) for i in range(1, lines + 1))
+
+    low, high = 0.5, 1.0
+    for _ in range(60):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if ratio(middle, -1) < descending_ratio else (low, middle)
+    efficiency = 0.5 * (low + high)
+    return efficiency, ratio(efficiency, 1)
 
 
 def _vertical(trip: Trip) -> bool:
@@ -129,8 +150,12 @@ def report_trip(path: Path, out: Path, progress: Callable[[str], None] | None = 
     if progress:
         progress(f"{trip.name}: replayed")
     at_rest, descending, drift = _block_readings(trip)
+    efficiency, factor = fast_line_hoisting_factor(descending / at_rest, trip.number_of_lines)
+    fast_line = None
+    if set(trip.calibrate) & {"cased_hole", "open_hole"} and 0.5 < efficiency < 1.0:
+        fast_line = calibrate(trip, used, trip.calibrate, reading_factor=factor)
     return TripReport(calibration.trip, calibration, result, _targets(calibration.trip, calibration, result),
-                      at_rest, descending, drift)
+                      at_rest, descending, drift, fast_line, efficiency, factor)
 
 
 def _fitted(calibration: Calibration) -> str:
@@ -169,7 +194,14 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
     lines += ["", f"Measured on the log, not explained by the model: the empty block reads "
               f"{report.block_at_rest_N / 1e3:.1f} kN at rest and {report.block_descending_N / 1e3:.1f} kN while it "
               f"descends ({change:+.1f} %), and its reading at rest drifts by {report.block_drift_N_per_m / 1e3:+.2f} "
-              "kN per metre of block height.", "",
+              "kN per metre of block height."]
+    if report.fast_line is not None:
+        lines[-1] += (f" Were the reading taken on the fast-line side (which reads low while lowering), that "
+                      f"drop would mean a sheave efficiency of {report.sheave_efficiency:.4f} for "
+                      f"{trip.number_of_lines} lines and pulling loads read {100 * (report.hoisting_factor - 1):+.1f} "
+                      f"% high: fitted with that, {_fitted(report.fast_line)}, residual RMS "
+                      f"{report.fast_line.rms_N / 1e3:.1f} kN - the friction factor above absorbs that much if so.")
+    lines += ["",
               f"![replay]({folder}/{REPLAY_PLOT})", "", f"![broomstick]({folder}/{BROOMSTICK_PLOT})", "",
               f"![calibration]({folder}/{CALIBRATION_PLOT})", ""]
     return lines
@@ -195,7 +227,8 @@ What the model leaves out, as the sections below measure it:
   of thesis eq. 1; the model's `sheave_efficiency`). The hook-load channel is therefore not the
   bare deadline tension times the lines (the rig's system corrects it, or measures elsewhere),
   and the trips keep ideal sheaves. If the correction also shifts the pulling loads, the
-  friction factor absorbs that shift.
+  friction factor absorbs that shift: each section says by how much, were the reading taken on
+  the fast-line side, whose tension falls while lowering and rises while hoisting.
 - **The drill line's weight.** The empty block's reading falls as the block rises (line reeled
   onto the drum); the model takes the travelling equipment at its median in-slips reading.
 - **Sampling.** The logs sample every 10 s (F-4) and 2-3 s (F-9): the steady part of a pull is
