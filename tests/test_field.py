@@ -120,6 +120,16 @@ def test_calibration_recovers_known_factors_from_a_synthetic_trip(two_holes):
     assert other.values["cased_hole"] == pytest.approx(0.28, abs=1e-3)
 
 
+def test_one_factor_for_cased_and_open_hole(two_holes):
+    trip, pulls = two_holes
+    measured = _synthetic(trip, pulls, {"cased_hole": 0.27, "open_hole": 0.27}, noise_N=0.0, seed=0)
+    fit = calibrate(trip, measured, ("friction",))
+    assert fit.values["friction"] == pytest.approx(0.27, abs=1e-3)
+    assert fit.trip.friction.cased_hole == fit.trip.friction.open_hole == fit.values["friction"]
+    with pytest.raises(CalibrationError, match="not both"):
+        calibrate(trip, measured, ("friction", "open_hole"))
+
+
 def test_a_factor_that_acts_nowhere_is_refused(f4):
     trip, pulls, _ = f4
     with pytest.raises(CalibrationError, match="open_hole moves no pull's load"):

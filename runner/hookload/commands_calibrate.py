@@ -22,7 +22,7 @@ DESCRIPTION = (
     "OUT/calibration.json (each fitted value with its standard error, the residual RMS; it feeds "
     "'hookload replay --friction') and OUT/calibration.png (measured and fitted pulling loads and "
     "the residuals against bit depth). --fit names what is fitted: cased_hole, open_hole (each "
-    "only where the string lies in such hole) or bha_linear_mass (the mass per metre of the "
+    "only where the string lies in such hole), friction (one factor for both) or bha_linear_mass (the mass per metre of the "
     "section marked bha, where the data lacks it); --pulls fits on the first N pulls only.")
 EXAMPLE = "hookload calibrate scenarios/trips/F-4.toml --fit cased_hole --out results/F-4"
 RESULT_FILE = "calibration.json"
@@ -31,7 +31,8 @@ RESULT_FILE = "calibration.json"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     trip_arguments(parser)
     parser.add_argument("--fit", action="append", metavar="NAME",
-                        help="a parameter to fit: cased_hole, open_hole or bha_linear_mass (repeatable; "
+                        help="a parameter to fit: cased_hole, open_hole, friction (one factor for both) or "
+                             "bha_linear_mass (repeatable; "
                              "default: the trip's [calibration] fit, else cased_hole)")
     parser.add_argument("--pulls", type=positive_int, metavar="N",
                         help="fit on the first N pulls (default: the trip's [calibration] pulls, else all)")

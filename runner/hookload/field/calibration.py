@@ -29,9 +29,10 @@ ITERATIONS = 8
 TOLERANCE = 1e-4     # relative change of every parameter at which the fit stops (far below its standard error)
 RESULT_VERSION = 1
 BHA_MASS = "bha_linear_mass"
-PARAMETERS = (*FRICTION_FACTORS, BHA_MASS)
-_BOUNDS = {"cased_hole": (0.0, 1.0), "open_hole": (0.0, 1.0), BHA_MASS: (0.0, math.inf)}
-_STEPS = {"cased_hole": 0.01, "open_hole": 0.01, BHA_MASS: None}   # None: 1 % of the value
+ONE_FACTOR = "friction"   # one factor for cased and open hole alike
+PARAMETERS = (*FRICTION_FACTORS, ONE_FACTOR, BHA_MASS)
+_BOUNDS = {"cased_hole": (0.0, 1.0), "open_hole": (0.0, 1.0), ONE_FACTOR: (0.0, 1.0), BHA_MASS: (0.0, math.inf)}
+_STEPS = {"cased_hole": 0.01, "open_hole": 0.01, ONE_FACTOR: 0.01, BHA_MASS: None}   # None: 1 % of the value
 
 
 class CalibrationError(ValueError):
@@ -85,6 +86,8 @@ def bha_section(trip: Trip) -> int:
 def applied(trip: Trip, values: dict[str, float]) -> Trip:
     """The trip with ``values`` of :data:`PARAMETERS` in place of its own."""
     factors = {name: value for name, value in values.items() if name in FRICTION_FACTORS}
+    if ONE_FACTOR in values:
+        factors.update(dict.fromkeys(FRICTION_FACTORS, values[ONE_FACTOR]))
     trip = replace(trip, friction=trip.friction.with_factors(**factors))
     if BHA_MASS in values:
         index = bha_section(trip)
@@ -101,7 +104,9 @@ def predict(trip: Trip, pulls: list[Pull]) -> np.ndarray:
 
 
 def _current(trip: Trip, name: str) -> float:
-    return trip.string[bha_section(trip)].linear_mass_kg_per_m if name == BHA_MASS else getattr(trip.friction, name)
+    if name == BHA_MASS:
+        return trip.string[bha_section(trip)].linear_mass_kg_per_m
+    return trip.friction.cased_hole if name == ONE_FACTOR else getattr(trip.friction, name)
 
 
 def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cased_hole",),
@@ -111,6 +116,9 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
     (a sensor that reads pulling loads high or low).  With as many pulls as parameters the fit
     is exact and has no standard error (NaN)."""
     unknown = [name for name in parameters if name not in PARAMETERS]
+    if ONE_FACTOR in parameters and set(parameters) & set(FRICTION_FACTORS):
+        raise CalibrationError(f"--fit {ONE_FACTOR} sets cased_hole and open_hole alike; accepted: it or them, "
+                               "not both")
     if unknown or not parameters:
         raise CalibrationError(f"--fit {', '.join(unknown) or '(none)'}: accepted one or more of "
                                f"{', '.join(PARAMETERS)}")

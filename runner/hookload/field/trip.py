@@ -123,8 +123,9 @@ SCHEMA: dict = {
             "type": "object", "additionalProperties": False,
             "description": "fit (what 'hookload calibrate' fits by default), pulls (fit on the first N pulls)",
             "properties": {
-                "fit": {"type": "array", "items": {"enum": ["cased_hole", "open_hole", "bha_linear_mass"]},
-                        "minItems": 1, "description": "cased_hole, open_hole, bha_linear_mass"},
+                "fit": {"type": "array", "items": {"enum": ["cased_hole", "open_hole", "friction", "bha_linear_mass"]},
+                        "minItems": 1, "description": "cased_hole, open_hole, friction (one factor for both), "
+                                                      "bha_linear_mass"},
                 "pulls": {"type": "integer", "minimum": 1, "description": "a number of pulls >= 1"},
             },
         },
