@@ -14,8 +14,12 @@ import argparse
 import os
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .build import ensure_fmus
+
+if TYPE_CHECKING:
+    from .scenario import ScenarioError
 
 OK, FAILED, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
 

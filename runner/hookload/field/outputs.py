@@ -13,7 +13,6 @@ import numpy as np
 from ..atomic import write_with
 from .model import free_hanging_load, in_slips_load, steady_pulling_load
 from .replay import Replay
-from .trip import Trip
 
 PULLS_FILE, TRACE_FILE, SUMMARY_FILE = "pulls.csv", "trace.csv", "summary.json"
 REPLAY_PLOT, BROOMSTICK_PLOT, CALIBRATION_PLOT = "replay.png", "broomstick.png", "calibration.png"
