@@ -245,3 +245,22 @@ def test_the_fast_line_reading_gives_back_its_sheave_efficiency(efficiency, line
     found, factor = fast_line_hoisting_factor(lowering, lines)
     assert found == pytest.approx(efficiency, abs=1e-9) and factor == pytest.approx(hoisting, rel=1e-9)
     assert lowering < 1.0 < factor
+
+
+def test_f4_from_its_two_witsml_logs_gives_the_pulls_its_csv_gives(f4):
+    trip, pulls, _ = f4
+    logs = ROOT / "data" / "volve" / "F-4" / "witsml" / "log"
+    witsml = [f"log.file={str(logs / 'CementData_00004.xml')!r}", f"log.also=[{str(logs / 'GenTime2_00008.xml')!r}]",
+              "log.start='2016-10-04T17:25:00Z'", "log.end='2016-10-04T22:53:00Z'"]
+    merged = load_trip(TRIPS / "F-4.toml", witsml)
+    assert "GenTime2" in merged.log.mnemonics["bit_depth"]
+    from_witsml, _ = find_pulls(merged)
+    assert len(from_witsml) == len(pulls) == 41
+    for ours, theirs in zip(from_witsml, pulls):
+        assert ours.bit_depth_start_m == pytest.approx(theirs.bit_depth_start_m, abs=1e-3)
+        assert ours.measured_steady_N == pytest.approx(theirs.measured_steady_N, abs=1.0)
+    with pytest.raises(TripError, match="log.file: CementData_00004.xml: no 'BITDEP' or 'bit_depth' for the channel"):
+        load_trip(TRIPS / "F-4.toml", witsml[:1] + witsml[2:] + ["log.also=[]"])
+    same_twice = [witsml[0], f"log.also=[{str(logs / 'CementData_00004.xml')!r}]", *witsml[2:]]
+    with pytest.raises(TripError, match="has no bit_depth; accepted: logs that together give"):
+        load_trip(TRIPS / "F-4.toml", same_twice)

@@ -3,7 +3,7 @@ SI units on seconds since the first row."""
 from __future__ import annotations
 
 import datetime
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
 
@@ -281,3 +281,25 @@ def read_time_log(path, mnemonics: dict[str, str | tuple[str, ...]] | None = Non
     time_s.setflags(write=False)
     return TimeLog(source=table.source, start=table.times[first], time_s=time_s, channels=channels,
                    mnemonics=used)
+
+
+def merge_logs(base: TimeLog, other: TimeLog, tolerance_s: float) -> TimeLog:
+    """``base`` with the channels only ``other`` has, each value taken from the sample of ``other``
+    nearest in time to a sample of ``base``, NaN where none lies within ``tolerance_s``: one time
+    log of a trip from the several logs a rig delivers (the project's trip CSVs were made so)."""
+    offset = (other.start - base.start).total_seconds()
+    times = other.time_s + offset
+    after = np.clip(np.searchsorted(times, base.time_s), 1, max(times.size - 1, 1))
+    before = after - 1
+    nearest = np.where(np.abs(times[after] - base.time_s) < np.abs(base.time_s - times[before]), after, before) \
+        if times.size > 1 else np.zeros(base.time_s.size, dtype=int)
+    close = np.abs(times[nearest] - base.time_s) <= tolerance_s
+    channels, mnemonics = dict(base.channels), dict(base.mnemonics)
+    for channel, values in other.channels.items():
+        if channel in channels:
+            continue
+        matched = np.where(close, values[nearest], np.nan)
+        matched.setflags(write=False)
+        channels[channel] = matched
+        mnemonics[channel] = f"{other.mnemonics.get(channel, channel)} of {other.source}"
+    return replace(base, source=f"{base.source} + {other.source}", channels=channels, mnemonics=mnemonics)

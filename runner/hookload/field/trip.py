@@ -19,11 +19,12 @@ import numpy as np
 
 from ..paths import display_path
 from ..scenario import ScenarioError, describe_schema_error
-from .logs import TimeLog, read_time_log
+from .logs import REQUIRED, TimeLog, merge_logs, read_time_log
 from .sources import FieldDataError
 from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
 
 FRICTION_FACTORS = ("cased_hole", "open_hole")
+MATCH_WITHIN_S = 2.5   # s, how the project's trip CSVs matched their logs (data/volve/README.md)
 
 
 def _number(description: str, **limits) -> dict:
@@ -57,9 +58,13 @@ SCHEMA: dict = {
         "description": {"type": "string", "description": "what the trip is"},
         "log": {
             "type": "object", "additionalProperties": False, "required": ["file"],
-            "description": "the trip's time log: file, start, end, mnemonics",
+            "description": "the trip's time log: file, also, match_within_s, start, end, mnemonics",
             "properties": {
                 "file": _FILE,
+                "also": {"type": "array", "items": _FILE, "description": "more logs of the trip, whose channels "
+                                                                          "the first log lacks"},
+                "match_within_s": _number("how far in time a sample of another log may lie from one of the "
+                                          "first log to be matched with it (s)", exclusiveMinimum=0.0),
                 "start": {"type": "string", "description": "first time read, ISO 8601 UTC, e.g. "
                                                             "'2016-10-04T17:25:00Z'"},
                 "end": {"type": "string", "description": "last time read, ISO 8601 UTC"},
@@ -297,6 +302,8 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
              "well.geometry": folder / data["well"]["geometry"]}
     if "expected_hook_load" in data:
         files["expected_hook_load.file"] = folder / data["expected_hook_load"]["file"]
+    for index, other in enumerate(data["log"].get("also", [])):
+        files[f"log.also[{index}]"] = folder / other
     for key, target in files.items():
         if not target.is_file():
             lines.append(f"{file}: {key}: {display_path(target)} does not exist; accepted: a file, its path "
@@ -315,8 +322,13 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
                              "its zone, e.g. '2016-10-04T17:25:00Z'")
     if lines:
         raise TripError(lines)
-    readers = {"log.file": lambda p: read_time_log(p, data["log"].get("mnemonics"), **window),
-               "well.trajectory": read_trajectory, "well.geometry": read_wellbore_geometry}
+    several = bool(data["log"].get("also"))
+
+    def log_reader(path: Path) -> TimeLog:
+        return read_time_log(path, data["log"].get("mnemonics"), **window, required=() if several else REQUIRED)
+
+    readers = {"log.file": log_reader, "well.trajectory": read_trajectory, "well.geometry": read_wellbore_geometry,
+               **{key: log_reader for key in files if key.startswith("log.also")}}
     read = {}
     for key, reader in readers.items():
         try:
@@ -326,6 +338,13 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
     if lines:
         raise TripError(lines)
     log, trajectory, hole = read["log.file"], read["well.trajectory"], read["well.geometry"]
+    for key in [key for key in read if key.startswith("log.also")]:
+        log = merge_logs(log, read[key], data["log"].get("match_within_s", MATCH_WITHIN_S))
+    missing = [channel for channel in REQUIRED if channel not in log.channels
+               or not np.isfinite(log.channels[channel]).any()]
+    if missing:
+        raise TripError([f"{file}: log: {log.source} has no {', '.join(missing)}; accepted: logs that together "
+                         f"give {', '.join(REQUIRED)} (log.file and log.also)"])
     expected = None
     if "expected_hook_load" in data:
         try:
