@@ -190,6 +190,7 @@ def _write_trip(folder: Path, edit: tuple[str, str] | None = None, name: str = "
     (("[pulls]", "[pulls]\nspeed = 3"), "pulls.speed: unknown key"),
     (("F-4_trajectory.csv", "missing.csv"), "well.trajectory: "),
     (("joint_length_m = 11.8", "joint_length_m = 11.8\nlength_m = 3000.0"), "the top section has no length"),
+    (("od_m = 0.1778", "od_m = 0.30"), "the model of the string at its deepest (2573.9 m): parameter"),
 ])
 def test_bad_trip_files_exit_2_and_write_nothing(tmp_path, capsys, edit, message):
     path = _write_trip(tmp_path, edit)

@@ -36,6 +36,7 @@ def run(args: argparse.Namespace) -> int:
 
     from .field.calibration import CalibrationError
     from .field.report import report_trip, write_report
+    from .field.model import check_model
     from .field.trip import TripError, load_trip
 
     files = sorted(args.trips.glob("*.toml")) if args.trips.is_dir() else []
@@ -46,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     lines = []
     for path in files:
         try:
-            load_trip(path)
+            check_model(load_trip(path))
         except TripError as error:
             lines += error.lines
     if lines:

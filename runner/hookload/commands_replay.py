@@ -40,6 +40,7 @@ def trip_arguments(parser: argparse.ArgumentParser) -> None:
 
 def load(args: argparse.Namespace):
     """The trip the arguments name and its pulls; None after reporting bad input."""
+    from .field.model import check_model
     from .field.pulls import find_pulls
     from .field.trip import TripError, load_trip
 
@@ -48,6 +49,7 @@ def load(args: argparse.Namespace):
         overrides.append(f"log.file={str(args.log.resolve())!r}")
     try:
         trip = load_trip(args.trip, overrides)
+        check_model(trip)
     except TripError as error:
         for line in error.lines:
             print(f"error: {line}", file=sys.stderr)

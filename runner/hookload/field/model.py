@@ -12,11 +12,13 @@ the whole string (the fluid is taken to reach the rig floor).
 from __future__ import annotations
 
 import numpy as np
+from fmu_base import ParameterError
 from hookload_physics import HookLoadModel
 from hookload_physics.drill_string import DrillString, Section
 from hookload_physics.linear import steady_sliding
 
-from .trip import Friction, Trip
+from ..paths import display_path
+from .trip import Friction, Trip, TripError
 
 STEEL_DENSITY = 7850.0     # kg/m3
 YOUNGS_MODULUS = 210e9     # Pa, steel
@@ -69,6 +71,16 @@ def hook_load_model(trip: Trip, bit_depth: float, friction: Friction | None = No
     string = DrillString.from_sections(string_sections(trip, bit_depth), steel_density=STEEL_DENSITY,
                                        youngs_modulus=YOUNGS_MODULUS, string_top_md=0.0)
     return HookLoadModel({**parameters(trip, bit_depth, friction), **extra}, string)
+
+
+def check_model(trip: Trip) -> None:
+    """Raise TripError if the model cannot be built for the trip's deepest bit depth (a hole
+    section narrower than the string, a section inside out): the model's own checks, named."""
+    try:
+        hook_load_model(trip, trip.deepest_bit_depth)
+    except ParameterError as error:
+        raise TripError([f"{display_path(trip.path)}: the model of the string at its deepest "
+                         f"({trip.deepest_bit_depth:g} m): {error}"]) from None
 
 
 def steady_pulling_load(trip: Trip, bit_depth: float, travel: float, speed: float,
