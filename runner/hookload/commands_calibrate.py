@@ -43,11 +43,11 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from .field.calibration import ITERATIONS, CalibrationError, calibrate, write_result
-    from .field.outputs import CALIBRATION_PLOT as PLOT_FILE, plot_calibration
+    from .field.outputs import CALIBRATION_PLOT, plot_calibration
 
     loaded = load(args)
-    if loaded is None:
-        return BAD_INPUT
+    if isinstance(loaded, int):
+        return loaded
     trip, pulls, _ = loaded
     count = args.pulls or trip.calibration_pulls
     used = pulls[:count] if count else pulls
@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
                   file=sys.stderr) as bar:
             calibration = calibrate(trip, used, parameters, lambda done: bar.update(1))
         written = write_result(out / RESULT_FILE, calibration)
-        plot_calibration(calibration, used, out / PLOT_FILE)
+        plot_calibration(calibration, used, out / CALIBRATION_PLOT)
     except CalibrationError as error:
         print(f"error: {args.trip}: {error}", file=sys.stderr)
         return BAD_INPUT

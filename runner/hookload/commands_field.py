@@ -35,8 +35,8 @@ def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
 
     from .field.calibration import CalibrationError
-    from .field.report import report_trip, write_report
     from .field.model import check_model
+    from .field.report import report_trip, write_report
     from .field.trip import TripError, load_trip
 
     files = sorted(args.trips.glob("*.toml")) if args.trips.is_dir() else []
@@ -50,6 +50,9 @@ def run(args: argparse.Namespace) -> int:
             check_model(load_trip(path))
         except TripError as error:
             lines += error.lines
+        except KernelError as error:
+            print(f"error: {error}", file=sys.stderr)
+            return FAILED
     if lines:
         for line in lines:
             print(f"error: {line}", file=sys.stderr)

@@ -39,7 +39,10 @@ def trip_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def load(args: argparse.Namespace):
-    """The trip the arguments name and its pulls; None after reporting bad input."""
+    """The trip the arguments name and its pulls, or the exit status after reporting why not
+    (bad input, or no physics kernel)."""
+    from hookload_physics.kernel import KernelError
+
     from .field.model import check_model
     from .field.pulls import find_pulls
     from .field.trip import TripError, load_trip
@@ -53,12 +56,15 @@ def load(args: argparse.Namespace):
     except TripError as error:
         for line in error.lines:
             print(f"error: {line}", file=sys.stderr)
-        return None
+        return BAD_INPUT
+    except KernelError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return FAILED
     pulls, slips = find_pulls(trip)
     if not pulls:
         print(f"error: {args.trip}: no pull found in {trip.log.source}; accepted: a trip out of the hole with the "
               "string on the hook while the block rises (see the trip's [pulls] settings)", file=sys.stderr)
-        return None
+        return BAD_INPUT
     return trip, pulls, slips
 
 
@@ -69,17 +75,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
     from hookload_physics.kernel import KernelError
+    from tqdm import tqdm
 
     from .field.calibration import CalibrationError, read_result
     from .field.outputs import summary, write_replay
     from .field.replay import replay
 
     loaded = load(args)
-    if loaded is None:
-        return BAD_INPUT
+    if isinstance(loaded, int):
+        return loaded
     trip, pulls, slips = loaded
     if args.friction is not None:
         try:
