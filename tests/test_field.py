@@ -217,6 +217,13 @@ def test_a_string_shorter_than_the_bit_depth_is_refused(tmp_path):
         load_trip(path)
 
 
+def test_a_string_longer_than_the_bit_depth_of_a_pull_is_refused(tmp_path, capsys):
+    path = _write_trip(tmp_path, ("length_m = 12.0 ", "length_m = 100.0 "), "F-9")
+    assert main(["replay", str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 2
+    assert "100 m long, longer than the bit depth at the start of pull(s) 6, 7;" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
 def test_a_witsml_log_gives_the_pulls_its_csv_gives(f9):
     trip, pulls, _ = f9
     witsml = ROOT / "data" / "volve" / "F-9" / "witsml" / "log" / "GenTime_00003.xml"
