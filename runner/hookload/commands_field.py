@@ -35,7 +35,8 @@ def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
 
     from .field.calibration import CalibrationError
-    from .field.model import check_model
+    from .field.model import check_model, check_pulls
+    from .field.pulls import find_pulls
     from .field.report import report_trip, write_report
     from .field.trip import TripError, load_trip
 
@@ -47,7 +48,9 @@ def run(args: argparse.Namespace) -> int:
     lines = []
     for path in files:
         try:
-            check_model(load_trip(path))
+            trip = load_trip(path)
+            check_model(trip)
+            check_pulls(trip, find_pulls(trip)[0])
         except TripError as error:
             lines += error.lines
         except KernelError as error:

@@ -43,7 +43,7 @@ def load(args: argparse.Namespace):
     (bad input, or no physics kernel)."""
     from hookload_physics.kernel import KernelError
 
-    from .field.model import check_model
+    from .field.model import check_model, check_pulls
     from .field.pulls import find_pulls
     from .field.trip import TripError, load_trip
 
@@ -61,12 +61,10 @@ def load(args: argparse.Namespace):
         print(f"error: {error}", file=sys.stderr)
         return FAILED
     pulls, slips = find_pulls(trip)
-    below = sum(section.length_m for section in trip.string[:-1])
-    shallow = [pull.number for pull in pulls if pull.bit_depth_start_m <= below]
-    if shallow:
-        print(f"error: {args.trip}: string.sections: the sections below the top one are {below:g} m long, longer "
-              f"than the bit depth at the start of pull(s) {', '.join(map(str, shallow))}; accepted: a string "
-              "whose top section reaches the rig floor on every pull", file=sys.stderr)
+    try:
+        check_pulls(trip, pulls)
+    except TripError as error:
+        print(f"error: {error}", file=sys.stderr)
         return BAD_INPUT
     if not pulls:
         print(f"error: {args.trip}: no pull found in {trip.log.source}; accepted: a trip out of the hole with the "

@@ -83,6 +83,17 @@ def check_model(trip: Trip) -> None:
                          f"({trip.deepest_bit_depth:g} m): {error}"]) from None
 
 
+def check_pulls(trip: Trip, pulls) -> None:
+    """Raise TripError if a pull starts with the bit shallower than the sections below the top
+    one reach (the top section would have no length)."""
+    below = sum(section.length_m for section in trip.string[:-1])
+    shallow = [pull.number for pull in pulls if pull.bit_depth_start_m <= below]
+    if shallow:
+        raise TripError([f"{display_path(trip.path)}: string.sections: the sections below the top one are {below:g} m "
+                         f"long, longer than the bit depth at the start of pull(s) {', '.join(map(str, shallow))}; "
+                         "accepted: a string whose top section reaches the rig floor on every pull"])
+
+
 def steady_pulling_load(trip: Trip, bit_depth: float, travel: float, speed: float,
                         friction: Friction | None = None) -> float:
     """Hook load (N) as the rig reads it while the whole string slides up at ``speed`` (m/s),

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..atomic import write_with
 from .calibration import Calibration, calibrate, write_result
-from .model import GRAVITY, STEEL_DENSITY
+from .model import GRAVITY, STEEL_DENSITY, check_pulls
 from .outputs import BROOMSTICK_PLOT, CALIBRATION_PLOT, REPLAY_PLOT, plot_calibration, summary, write_replay
 from .pulls import block_velocity, find_pulls, out_of_slips_level
 from .replay import Replay, replay
@@ -139,6 +139,7 @@ def report_trip(path: Path, out: Path, progress: Callable[[str], None] | None = 
     """Calibrate and replay one trip file into ``out``; raises TripError, CalibrationError."""
     trip = load_trip(path)
     pulls, slips = find_pulls(trip)
+    check_pulls(trip, pulls)
     used = pulls[:trip.calibration_pulls] if trip.calibration_pulls else pulls
     calibration = calibrate(trip, used, trip.calibrate)
     write_result(out / "calibration.json", calibration)
