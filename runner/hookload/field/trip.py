@@ -24,6 +24,7 @@ from .sources import FieldDataError
 from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
 
 FRICTION_FACTORS = ("cased_hole", "open_hole")
+FILE_KEYS = ("log.file", "log.also", "well.trajectory", "well.geometry", "expected_hook_load.file")
 MATCH_WITHIN_S = 2.5   # s, how the project's trip CSVs matched their logs (data/volve/README.md)
 
 
@@ -230,6 +231,8 @@ def _read(path: Path) -> dict:
 
 
 def _override(data: dict, assignment: str, file: str) -> None:
+    """Set one key from ``--set KEY=VALUE`` (VALUE is TOML); a file it names is relative to the
+    working folder, as on any command line."""
     key, separator, text = assignment.partition("=")
     if not separator or not key.strip():
         raise TripError([f"--set {assignment}: accepted: KEY=VALUE, e.g. friction.cased_hole=0.2"])
@@ -237,8 +240,10 @@ def _override(data: dict, assignment: str, file: str) -> None:
         value = tomllib.loads(f"value = {text.strip()}")["value"]
     except tomllib.TOMLDecodeError:
         value = text.strip()
-    table = data
     parts = key.strip().split(".")
+    if ".".join(parts) in FILE_KEYS:
+        value = [str(Path.cwd() / item) for item in value] if isinstance(value, list) else str(Path.cwd() / value)
+    table = data
     for part in parts[:-1]:
         table = table.setdefault(part, {})
         if not isinstance(table, dict):
