@@ -1,11 +1,11 @@
-"""What the FMUs are built from: the packages as installed, and exactly one compiled kernel,
-the one of this source, wherever it was compiled."""
+"""What the FMUs are built from: the packages as installed, and exactly one compiled kernel and
+one compiled drives library, those of this source, wherever they were compiled."""
 from __future__ import annotations
 
 import zipfile
 
 from hookload import build
-from hookload_physics import kernel
+from hookload_physics import drive, kernel
 
 
 def _shipped_libraries(fmu) -> list[str]:
@@ -20,7 +20,8 @@ def test_an_fmu_ships_only_the_kernel_of_its_source(tmp_path):
         fmu = build.build_fmus(tmp_path, force=True)[0]
     finally:
         other.unlink()
-    assert _shipped_libraries(fmu) == [f"resources/hookload_physics/{kernel.library_path().name}"]
+    assert _shipped_libraries(fmu) == sorted(f"resources/hookload_physics/{library.name}" for library in
+                                             (kernel.library_path(), kernel.compiled_library(drive.SOURCE)))
 
 
 def test_a_kernel_compiled_in_the_cache_folder_is_shipped(tmp_path, monkeypatch):

@@ -2,11 +2,8 @@
 from fmu_base import ParameterError, Variable
 # pythonfmu's loader finds the slave class by the literal text "class <Name>(Fmi2Slave):".
 from fmu_base import TableSlave as Fmi2Slave
-from hookload_physics.drive import (cruise_velocity, parse_position_table, pull_kinematics,
-                                    pull_profile, replay_kinematics)
-
-TABLE_FORMAT = ("'t0,x0;t1,x1;...' in s and m, at least 2 rows of finite numbers with strictly "
-                "increasing times, or '' for the pull profile")
+from hookload_physics.drive import (cruise_velocity, parse_position_table, position_table_is_empty,
+                                    pull_kinematics, pull_profile, replay_kinematics)
 
 
 class BlockMotion(Fmi2Slave):
@@ -37,12 +34,11 @@ class BlockMotion(Fmi2Slave):
 
     def initialize_model(self) -> None:
         table = self.values["position_table"]
-        if table.strip():
+        if not position_table_is_empty(table):
             try:
                 self.model_state = {"replay": parse_position_table(table)}
             except ValueError as error:
-                raise ParameterError(f"parameter 'position_table' = {table!r} is malformed: {error}; "
-                                     f"accepted: {TABLE_FORMAT}") from None
+                raise ParameterError(str(error)) from None
         else:
             cruise = cruise_velocity(self.values["motor_frequency"], self.values["velocity_per_hz"])
             self.model_state = {"profile": pull_profile(self.values["start_time"], cruise,

@@ -1,13 +1,26 @@
 """Surface drives: the travelling-block pull profile, position-table replay and the mud-pump ramp.
 
-Every function is a closed-form expression of time, so a value at the end of a communication
-step does not depend on the step sizes that led there.
+The formulas, the position table's parsing and its error messages are C (``drive.c``, every
+formula with its source), compiled and loaded on first use as the physics kernel is (see
+:func:`hookload_physics.kernel.compiled_library`), so that the pythonfmu FMUs and the native
+FMUs compute with the same code.  Every function is a closed-form expression of time, so a
+value at the end of a communication step does not depend on the step sizes that led there.
 """
 from __future__ import annotations
 
-import bisect
-import math
-from dataclasses import dataclass
+import ctypes
+import functools
+from dataclasses import astuple, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .kernel import compiled_library
+
+SOURCE = Path(__file__).with_name("drive.c")
+_MESSAGE_SIZE = 512
+
+_double_p = ctypes.POINTER(ctypes.c_double)
 
 
 @dataclass(frozen=True)
@@ -38,108 +51,107 @@ class PullProfile:
     pull_distance: float
 
 
+class _Kinematics(ctypes.Structure):
+    """Mirror of ``hl_block_kinematics`` in drive.h."""
+
+    _fields_ = [(name, ctypes.c_double) for name in ("position", "velocity", "acceleration")]
+
+
+class _Profile(ctypes.Structure):
+    """Mirror of ``hl_pull_profile`` in drive.h (the fields of :class:`PullProfile`, in order)."""
+
+    _fields_ = [(name, ctypes.c_double) for name in PullProfile.__dataclass_fields__]
+
+
+@functools.cache
+def library() -> ctypes.CDLL:
+    """The compiled drives (drive.c), built and loaded on first use."""
+    loaded = ctypes.CDLL(str(compiled_library(SOURCE)))
+    loaded.hl_cruise_velocity.restype = ctypes.c_double
+    loaded.hl_cruise_velocity.argtypes = [ctypes.c_double, ctypes.c_double]
+    loaded.hl_plan_pull.restype = None
+    loaded.hl_plan_pull.argtypes = [ctypes.c_double] * 4 + [ctypes.POINTER(_Profile)]
+    loaded.hl_pull_kinematics.restype = None
+    loaded.hl_pull_kinematics.argtypes = [ctypes.POINTER(_Profile), ctypes.c_double, ctypes.POINTER(_Kinematics)]
+    loaded.hl_position_table_is_empty.restype = ctypes.c_int
+    loaded.hl_position_table_is_empty.argtypes = [ctypes.c_char_p]
+    loaded.hl_position_table_capacity.restype = ctypes.c_size_t
+    loaded.hl_position_table_capacity.argtypes = [ctypes.c_char_p]
+    loaded.hl_parse_position_table.restype = ctypes.c_long
+    loaded.hl_parse_position_table.argtypes = [ctypes.c_char_p, _double_p, _double_p, ctypes.c_size_t,
+                                               ctypes.c_char_p, ctypes.c_size_t]
+    loaded.hl_position_table_error.restype = ctypes.c_int
+    loaded.hl_position_table_error.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_size_t]
+    loaded.hl_replay_kinematics.restype = None
+    loaded.hl_replay_kinematics.argtypes = [_double_p, _double_p, ctypes.c_size_t, ctypes.c_double,
+                                            ctypes.POINTER(_Kinematics)]
+    loaded.hl_pump_flow_rate.restype = ctypes.c_double
+    loaded.hl_pump_flow_rate.argtypes = [ctypes.c_double] * 4
+    return loaded
+
+
+def _kinematics(motion: _Kinematics) -> BlockKinematics:
+    return BlockKinematics(motion.position, motion.velocity, motion.acceleration)
+
+
 def cruise_velocity(motor_frequency: float, velocity_per_hz: float) -> float:
     """Block velocity of the drawworks at a motor frequency: v = k * f  (m/s = m/s/Hz * Hz)."""
-    return velocity_per_hz * motor_frequency
+    return library().hl_cruise_velocity(motor_frequency, velocity_per_hz)
 
 
 def pull_profile(start_time: float, cruise: float, acceleration: float, pull_distance: float) -> PullProfile:
-    """Plan a pull at cruise velocity ``cruise`` (m/s) over ``pull_distance`` (m).
-
-    Accelerating to v takes t_a = v / a (s) and covers d_a = v**2 / (2 a) (m).  If
-    2 d_a > pull_distance the block never reaches v; the peak is then v_p = sqrt(a D) (m/s).
-    The cruise lasts t_c = (D - 2 d_a) / v_p (s).
-    """
-    peak = min(cruise, math.sqrt(acceleration * pull_distance))
-    ramp = peak / acceleration
-    cruise_time = max(0.0, (pull_distance - peak * ramp) / peak)
-    cruise_start = start_time + ramp
-    brake_start = cruise_start + cruise_time
-    return PullProfile(start_time, cruise_start, brake_start, brake_start + ramp, peak,
-                       acceleration, pull_distance)
+    """Plan a pull at cruise velocity ``cruise`` (m/s) over ``pull_distance`` (m), accelerating
+    and braking at ``acceleration`` (m/s2) from ``start_time`` (s) on (``hl_plan_pull``)."""
+    profile = _Profile()
+    library().hl_plan_pull(start_time, cruise, acceleration, pull_distance, ctypes.byref(profile))
+    return PullProfile(*(getattr(profile, name) for name, _ in _Profile._fields_))
 
 
 def pull_kinematics(profile: PullProfile, time: float) -> BlockKinematics:
-    """Block motion at ``time`` (s), phases closed on the left.
+    """Block motion of a planned pull at ``time`` (s), phases closed on the left
+    (``hl_pull_kinematics``)."""
+    motion = _Kinematics()
+    library().hl_pull_kinematics(ctypes.byref(_Profile(*astuple(profile))), time, ctypes.byref(motion))
+    return _kinematics(motion)
 
-    accelerating: x = a (t - t0)**2 / 2,            v = a (t - t0)
-    cruising:     x = x1 + v_p (t - t1),             v = v_p
-    braking:      x = D - a (t_stop - t)**2 / 2,     v = a (t_stop - t)
-    The braking phase is written from the end so that the block stops exactly at D.
+
+def position_table_is_empty(text: str) -> bool:
+    """True if the position table holds nothing but white space: the pull profile is used then."""
+    return bool(library().hl_position_table_is_empty(text.encode()))
+
+
+def parse_position_table(text: str) -> tuple[np.ndarray, np.ndarray]:
+    """Parse ``"t0,x0;t1,x1;..."`` (s, m) into times and positions (``hl_parse_position_table``).
+
+    Raises ``ValueError`` with the message of a bad ``position_table`` parameter (naming the
+    offending row and what is accepted) unless there are at least two rows of finite numbers
+    with strictly increasing times.
     """
-    p = profile
-    if time < p.start_time:
-        return BlockKinematics(0.0, 0.0, 0.0)
-    if time < p.cruise_start:
-        elapsed = time - p.start_time
-        return BlockKinematics(0.5 * p.acceleration * elapsed * elapsed, p.acceleration * elapsed,
-                               p.acceleration)
-    if time < p.brake_start:
-        ramp_distance = 0.5 * p.peak_velocity * (p.cruise_start - p.start_time)
-        return BlockKinematics(ramp_distance + p.peak_velocity * (time - p.cruise_start),
-                               p.peak_velocity, 0.0)
-    if time < p.stop_time:
-        remaining = p.stop_time - time
-        return BlockKinematics(p.pull_distance - 0.5 * p.acceleration * remaining * remaining,
-                               p.acceleration * remaining, -p.acceleration)
-    return BlockKinematics(p.pull_distance, 0.0, 0.0)
+    drives = library()
+    encoded = text.encode()
+    capacity = drives.hl_position_table_capacity(encoded)
+    times, positions = np.empty(capacity), np.empty(capacity)
+    problem = ctypes.create_string_buffer(_MESSAGE_SIZE)
+    rows = drives.hl_parse_position_table(encoded, times.ctypes.data_as(_double_p),
+                                          positions.ctypes.data_as(_double_p), capacity, problem, _MESSAGE_SIZE)
+    if rows < 0:
+        size = drives.hl_position_table_error(encoded, problem.value, None, 0) + 1
+        message = ctypes.create_string_buffer(size)
+        drives.hl_position_table_error(encoded, problem.value, message, size)
+        raise ValueError(message.value.decode(errors="replace"))
+    return times[:rows].copy(), positions[:rows].copy()
 
 
-def parse_position_table(text: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """Parse ``"t0,x0;t1,x1;..."`` (s, m) into times and positions.
-
-    Rows are separated by ``;`` (a trailing one is allowed), fields by ``,``.  Raises
-    ``ValueError`` naming the offending row unless there are at least two rows of finite
-    numbers with strictly increasing times.
-    """
-    rows = [row.strip() for row in text.strip().rstrip(";").split(";")]
-    times: list[float] = []
-    positions: list[float] = []
-    for number, row in enumerate(rows, start=1):
-        fields = row.split(",")
-        if len(fields) != 2:
-            raise ValueError(f"row {number} '{row}' does not have the form 'time,position'")
-        try:
-            time, position = float(fields[0]), float(fields[1])
-        except ValueError:
-            raise ValueError(f"row {number} '{row}' is not a pair of numbers") from None
-        if not (math.isfinite(time) and math.isfinite(position)):
-            raise ValueError(f"row {number} '{row}' contains a non-finite number")
-        if times and time <= times[-1]:
-            raise ValueError(f"row {number} '{row}': time {time:g} s does not increase "
-                             f"(previous row has {times[-1]:g} s)")
-        times.append(time)
-        positions.append(position)
-    if len(times) < 2:
-        raise ValueError(f"at least 2 rows are needed, got {len(times)}")
-    return tuple(times), tuple(positions)
-
-
-def replay_kinematics(times: tuple[float, ...], positions: tuple[float, ...], time: float) -> BlockKinematics:
-    """Piecewise-linear replay of a position table at ``time`` (s).
-
-    Inside row i .. i+1: x = x_i + v_i (t - t_i) with v_i = (x_(i+1) - x_i) / (t_(i+1) - t_i)
-    (m/s), segments closed on the left; before the first and from the last row on the block
-    rests at the end position.  The acceleration within a segment is zero: the velocity
-    steps at every row.
-    """
-    if time < times[0]:
-        return BlockKinematics(positions[0], 0.0, 0.0)
-    if time >= times[-1]:
-        return BlockKinematics(positions[-1], 0.0, 0.0)
-    row = bisect.bisect_right(times, time) - 1
-    velocity = (positions[row + 1] - positions[row]) / (times[row + 1] - times[row])
-    return BlockKinematics(positions[row] + velocity * (time - times[row]), velocity, 0.0)
+def replay_kinematics(times: np.ndarray, positions: np.ndarray, time: float) -> BlockKinematics:
+    """Piecewise-linear replay of a parsed position table at ``time`` (s)
+    (``hl_replay_kinematics``)."""
+    motion = _Kinematics()
+    library().hl_replay_kinematics(times.ctypes.data_as(_double_p), positions.ctypes.data_as(_double_p),
+                                   len(times), time, ctypes.byref(motion))
+    return _kinematics(motion)
 
 
 def pump_flow_rate(setpoint: float, start_time: float, ramp_time: float, time: float) -> float:
-    """Mud-pump flow rate (m3/s) at ``time`` (s): zero before ``start_time``, then a linear ramp
-    q = q_set (t - t0) / t_ramp over ``ramp_time`` (s), then the setpoint q_set.  A ramp time of
-    zero switches the pump on at ``start_time``.
-    """
-    if time < start_time:
-        return 0.0
-    elapsed = time - start_time
-    if elapsed >= ramp_time:
-        return setpoint
-    return setpoint * (elapsed / ramp_time)
+    """Mud-pump flow rate (m3/s) at ``time`` (s): zero before ``start_time``, a linear ramp over
+    ``ramp_time`` (s), then the setpoint (``hl_pump_flow_rate``)."""
+    return library().hl_pump_flow_rate(setpoint, start_time, ramp_time, time)

@@ -101,44 +101,54 @@ class ElementLoads:
     flow_gain: np.ndarray
 
 
-def _digest() -> str:
-    digest = hashlib.sha256(SOURCE.read_bytes())
+def _digest(source: Path) -> str:
+    """A digest of the C source, of its header beside it (``<stem>.h``) if it has one, and of
+    the flags."""
+    digest = hashlib.sha256(source.read_bytes())
+    header = source.with_suffix(".h")
+    if header.is_file():
+        digest.update(header.read_bytes())
     digest.update(" ".join(FLAGS).encode())
     return digest.hexdigest()[:16]
 
 
-def _compile(target: Path) -> None:
+def _compile(source: Path, target: Path) -> None:
     compiler = shutil.which(os.environ.get("CC", "cc"))
     if compiler is None:
         raise KernelError(f"no C compiler '{os.environ.get('CC', 'cc')}' found to build {target.name} from "
-                          f"{SOURCE}: install gcc (or set CC to a C compiler)")
+                          f"{source}: install gcc (or set CC to a C compiler)")
     target.parent.mkdir(parents=True, exist_ok=True)
     handle, partial = tempfile.mkstemp(prefix=target.stem, suffix=".so", dir=target.parent)
     os.close(handle)
     try:
-        result = subprocess.run([compiler, *FLAGS, "-o", partial, str(SOURCE), "-lm"], capture_output=True, text=True)
+        result = subprocess.run([compiler, *FLAGS, "-o", partial, str(source), "-lm"], capture_output=True, text=True)
         if result.returncode != 0:
-            raise KernelError(f"compiling {SOURCE} failed:\n{result.stderr}")
+            raise KernelError(f"compiling {source} failed:\n{result.stderr}")
         os.replace(partial, target)
     finally:
         if os.path.exists(partial):
             os.unlink(partial)
 
 
-def library_path() -> Path:
-    """The compiled kernel for this source, built first if it does not exist yet: beside the
-    source where that folder is writable, else in the cache folder."""
-    name = f"_kernel_{_digest()}.so"
-    beside = SOURCE.with_name(name)
+def compiled_library(source: Path) -> Path:
+    """The library ``_<stem>_<digest>.so`` of the C file ``source``, built first if it does not
+    exist yet: beside the source where that folder is writable, else in the cache folder."""
+    name = f"_{source.stem}_{_digest(source)}.so"
+    beside = source.with_name(name)
     if beside.exists():
         return beside
-    if os.access(SOURCE.parent, os.W_OK):
-        _compile(beside)
+    if os.access(source.parent, os.W_OK):
+        _compile(source, beside)
         return beside
     cached = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "hookload" / name
     if not cached.exists():
-        _compile(cached)
+        _compile(source, cached)
     return cached
+
+
+def library_path() -> Path:
+    """The compiled kernel for this source (see :func:`compiled_library`)."""
+    return compiled_library(SOURCE)
 
 
 class _FieldLayout(ctypes.Structure):

@@ -42,8 +42,9 @@ SHIM_HEADER = SOURCE_ROOT / "fmi_shim" / "fmi2_api.h"
 SHIM_PLATFORM = "linux64"
 ENTRY_TEMPLATE = SOURCE_ROOT / "fmu_entry.py"
 STAGE_FOLDER = "packages"
-# Loaded as an FMU's code is imported (see fmu_entry.py): the physics kernel, found beside its source.
-PRELOAD = ("hookload_physics.kernel:library",)
+# Loaded as an FMU's code is imported (see fmu_entry.py): the physics kernel and the drives,
+# found beside their sources.
+PRELOAD = ("hookload_physics.kernel:library", "hookload_physics.drive:library")
 _BUILD_CODE = (Path(__file__), Path(model_description.__file__), SHIM_SOURCE, SHIM_HEADER, ENTRY_TEMPLATE)
 
 
@@ -161,26 +162,28 @@ def compile_shim(work_dir: Path) -> Path | None:
     return library
 
 
-def _compile_kernel() -> Path:
-    """The physics kernel (hookload_physics/kernel.c) compiled, so that the FMUs ship it built:
-    beside its source, or in the cache folder where the installed package is read-only."""
+def _compile_libraries() -> list[Path]:
+    """The physics kernel (hookload_physics/kernel.c) and the drives (drive.c) compiled, so that
+    the FMUs ship them built: beside their sources, or in the cache folder where the installed
+    package is read-only."""
     try:
-        from hookload_physics import kernel
-        return kernel.library_path()
+        from hookload_physics import drive, kernel
+        return [kernel.library_path(), kernel.compiled_library(drive.SOURCE)]
     except (ImportError, RuntimeError, OSError) as error:
         raise FmuBuildError(f"the FMUs need the physics kernel: {error}") from error
 
 
 def _stage_packages(work_dir: Path) -> None:
     """Copies of the shipped packages in ``work_dir``/STAGE_FOLDER, as the FMUs ship them: their
-    sources and the one compiled kernel of this source, not what else lies beside them (kernels
-    of other versions, caches)."""
-    kernel_library = _compile_kernel()
+    sources and the one compiled kernel and drives of this source, not what else lies beside
+    them (libraries of other versions, caches)."""
+    libraries = _compile_libraries()
     stage = work_dir / STAGE_FOLDER
     for label, path in _package_files():
         (stage / label).parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(path, stage / label)
-    shutil.copyfile(kernel_library, stage / "hookload_physics" / kernel_library.name)
+    for library in libraries:
+        shutil.copyfile(library, stage / "hookload_physics" / library.name)
 
 
 def _run_pythonfmu(source: FmuSource, fmu: Path, stage: Path) -> None:
