@@ -14,6 +14,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 
 from fmu_base.slave import communication_interval
 from hookload.build import build_fmus
+from hookload.native_build import build_native_fmus
 
 ERROR = 3
 
@@ -92,20 +93,36 @@ def built_fmus(fmu_dir) -> dict[str, Path]:
     return {path.stem: path for path in build_fmus(fmu_dir)}
 
 
+def _extracted(paths, tmp_path_factory) -> dict[str, tuple[Path, object]]:
+    return {name: (Path(extract(str(path), unzipdir=str(tmp_path_factory.mktemp(name)))),
+                   read_model_description(str(path))) for name, path in paths.items()}
+
+
 @pytest.fixture(scope="session")
 def unzipped(built_fmus, tmp_path_factory) -> dict[str, tuple[Path, object]]:
     """Each built FMU extracted once: model identifier -> (folder, model description)."""
-    folders = {}
-    for name, path in built_fmus.items():
-        folder = Path(extract(str(path), unzipdir=str(tmp_path_factory.mktemp(name))))
-        folders[name] = (folder, read_model_description(str(path)))
+    folders = _extracted(built_fmus, tmp_path_factory)
     yield folders
     for folder, _ in folders.values():
         shutil.rmtree(folder, ignore_errors=True)
 
 
-@pytest.fixture
-def instantiate(unzipped):
+@pytest.fixture(scope="session")
+def native_fmus(tmp_path_factory) -> dict[str, Path]:
+    """The native FMUs (``hookload build --native``), built once; model identifier -> path."""
+    return {path.stem: path for path in build_native_fmus(tmp_path_factory.mktemp("native_fmus"))}
+
+
+@pytest.fixture(scope="session")
+def native_unzipped(native_fmus, tmp_path_factory) -> dict[str, tuple[Path, object]]:
+    """Each native FMU extracted once: model identifier -> (folder, model description)."""
+    folders = _extracted(native_fmus, tmp_path_factory)
+    yield folders
+    for folder, _ in folders.values():
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def _instances(unzipped):
     """Factory of :class:`FmuInstance` by model identifier; instances are freed after the test."""
     instances = []
 
@@ -120,3 +137,15 @@ def instantiate(unzipped):
     yield make
     for instance in instances:
         instance.free()
+
+
+@pytest.fixture
+def instantiate(unzipped):
+    """Instances of the pythonfmu FMUs (see :func:`_instances`)."""
+    yield from _instances(unzipped)
+
+
+@pytest.fixture
+def instantiate_native(native_unzipped):
+    """Instances of the native FMUs (see :func:`_instances`)."""
+    yield from _instances(native_unzipped)

@@ -1,9 +1,10 @@
-"""HookLoad.fmu in a plain C host (tests/c_host/hookload_host.c) through the FMI 2.0 C API.
+"""The FMUs in a plain C host (tests/c_host/hookload_host.c) through the FMI 2.0 C API.
 
 A pythonfmu FMU does not bundle Python: a host that is not itself Python has to preload
 libpython and tell the embedded interpreter where its standard library (PYTHONHOME) and its
 packages (PYTHONPATH: numpy) are.  The host's hook load must equal the one fmpy computes with
-the same calls, and the process must exit cleanly after fmi2FreeInstance.
+the same calls, and the process must exit cleanly after fmi2FreeInstance.  The native FMUs
+(``hookload build --native``) run in the same host with nothing but PATH in its environment.
 """
 from __future__ import annotations
 
@@ -80,3 +81,24 @@ def test_c_host_without_libpython_preloaded_gets_no_instance(host, unzipped):
     result = run_host(host, unzipped, environment)
     assert result.returncode == 1
     assert b"_Py_NoneStruct" in result.stderr and b"fmi2Instantiate returned NULL" in result.stderr
+
+
+@pytest.mark.parametrize("model, output, strings", [
+    ("Pump", "pump_flow_rate", {}),
+    ("BlockMotion", "block_position", {}),
+    ("BlockMotion", "block_velocity", {"position_table": b"0,0; 0.4,0.1; 1.25,0.3; 2,0.5"}),
+])
+def test_c_host_runs_the_native_fmus_with_a_clean_environment_like_fmpy(host, native_unzipped, instantiate_native,
+                                                                     model, output, strings):
+    """No Python in the process: no LD_PRELOAD, PYTHONHOME or PYTHONPATH, nothing but PATH."""
+    result = run_host(host, native_unzipped, {"PATH": os.defpath}, model=model, input_name=None,
+                      output_name=output, steps=1500, strings=strings)
+    assert result.returncode == 0, f"exit status {result.returncode}; stderr:\n{result.stderr.decode()}"
+    *_, line = [line for line in result.stdout.decode().splitlines() if line.startswith("output")]
+    reference = instantiate_native(model)
+    reference.initialize(**{name: value.decode() for name, value in strings.items()})
+    for k in range(1500):
+        reference.slave.doStep(k * STEP_S, STEP_S)
+    (expected,) = reference.get(output)
+    assert float(line.split()[2]) == expected
+    assert expected != 0.0

@@ -1,0 +1,826 @@
+/*
+ * The FMI 2.0 co-simulation functions of a native FMU (see cosimulation.h): one instance is an
+ * hl_instance, its variables indexed by value reference.  Messages to the host's logger pass
+ * the text as an argument of the format "%s" (the logger takes a printf format, FMI 2.0,
+ * section 2.1.5), so that user text is never read as a format.
+ */
+#include "cosimulation.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED, FAILED };
+
+/* Communication points are taken on a grid of 1 ns, the clock resolution of libcosim, so that
+ * importers that count time differently (k * h, t += h, integer nanoseconds) step the FMU
+ * through bit-identical times and step sizes (fmu_base/slave.py, communication_interval). */
+static const double TIME_RESOLUTION_S = 1e-9;
+static const char STATE_MAGIC[8] = {'H', 'L', 'S', 'T', 'A', 'T', 'E', '1'};
+static const char *TYPE_NAMES[] = {"Real", "String"};
+
+typedef struct {
+    int mode;
+    double experiment_start;
+    double time;
+    double real[HL_VARIABLE_COUNT];
+    char *string[HL_VARIABLE_COUNT];
+} hl_state;
+
+static char *copy_text(const char *text)
+{
+    size_t size = strlen(text) + 1;
+    char *copy = malloc(size);
+    if (copy) {
+        memcpy(copy, text, size);
+    }
+    return copy;
+}
+
+/* A message of any length, formatted into a buffer allocated with malloc (NULL if out of memory). */
+static char *format_message(const char *format, ...)
+{
+    va_list arguments;
+    va_start(arguments, format);
+    int length = vsnprintf(NULL, 0, format, arguments);
+    va_end(arguments);
+    char *message = length < 0 ? NULL : malloc((size_t)length + 1);
+    if (message) {
+        va_start(arguments, format);
+        vsnprintf(message, (size_t)length + 1, format, arguments);
+        va_end(arguments);
+    }
+    return message;
+}
+
+static void log_text(const hl_instance *instance, fmi2Status status, const char *message)
+{
+    if (instance->logger) {
+        instance->logger(instance->environment, instance->name, status,
+                         status == fmi2Error ? "logStatusError" : "logAll", "%s", message ? message : "out of memory");
+    }
+}
+
+/* Log an error message (allocated with malloc, freed here) and mark the instance failed. */
+static fmi2Status fail(hl_instance *instance, char *message)
+{
+    log_text(instance, fmi2Error, message);
+    free(message);
+    instance->mode = FAILED;
+    return fmi2Error;
+}
+
+/* Log an error that leaves the instance usable. */
+static fmi2Status refuse(hl_instance *instance, char *message)
+{
+    log_text(instance, fmi2Error, message);
+    free(message);
+    return fmi2Error;
+}
+
+/*
+ * A double as Python's repr() writes it, so that messages equal the pythonfmu build's: the
+ * shortest decimal that reads back as the same double, in fixed notation for decimal
+ * exponents from -4 to 15 (with ".0" if it is whole), else as d.ddde+XX.
+ */
+static void python_repr(double value, char text[32])
+{
+    if (isnan(value)) {
+        snprintf(text, 32, "nan");
+        return;
+    }
+    if (isinf(value)) {
+        snprintf(text, 32, value < 0 ? "-inf" : "inf");
+        return;
+    }
+    char scientific[40];
+    for (int precision = 1; precision <= 17; precision++) {
+        snprintf(scientific, sizeof scientific, "%.*e", precision - 1, value);
+        if (strtod(scientific, NULL) == value) {
+            break;
+        }
+    }
+    char digits[24];
+    size_t count = 0;
+    const char *c = scientific + (scientific[0] == '-');
+    for (; *c != 'e'; c++) {
+        if (*c != '.') {
+            digits[count++] = *c;
+        }
+    }
+    digits[count] = '\0';
+    int exponent = atoi(c + 1);
+    char *out = text;
+    if (signbit(value)) {
+        *out++ = '-';
+    }
+    if (exponent >= -4 && exponent < 16) {
+        if (exponent < 0) {
+            out += sprintf(out, "0.");
+            for (int i = 0; i < -exponent - 1; i++) {
+                *out++ = '0';
+            }
+            sprintf(out, "%s", digits);
+        } else {
+            for (int i = 0; i <= exponent; i++) {
+                *out++ = (size_t)i < count ? digits[i] : '0';
+            }
+            if ((size_t)exponent + 1 < count) {
+                sprintf(out, ".%s", digits + exponent + 1);
+            } else {
+                sprintf(out, ".0");
+            }
+        }
+    } else {
+        *out++ = digits[0];
+        if (count > 1) {
+            out += sprintf(out, ".%s", digits + 1);
+        }
+        sprintf(out, "e%c%02d", exponent < 0 ? '-' : '+', abs(exponent));
+    }
+}
+
+/* The rule of fmu_base.slave.check_parameter, with its messages; NULL if the value is accepted. */
+static char *parameter_problem(const hl_variable *variable, double value)
+{
+    char shown[32];
+    python_repr(value, shown);
+    if (!isfinite(value)) {
+        return format_message("parameter '%s' = %s is not a finite number; accepted: %s", variable->name, shown,
+                              variable->accepted);
+    }
+    int too_low = (variable->has_minimum && value < variable->minimum) || (variable->has_above && value <= variable->above);
+    int too_high = variable->has_maximum && value > variable->maximum;
+    if (too_low || too_high) {
+        return format_message("parameter '%s' = %s is out of range; accepted: %s", variable->name, shown,
+                              variable->accepted);
+    }
+    return NULL;
+}
+
+/* Check every parameter in table order, then let the model make its set-up; 0 or -1 (logged). */
+static int start_model(hl_instance *instance)
+{
+    char *problem = NULL;
+    for (size_t i = 0; i < HL_VARIABLE_COUNT && !problem; i++) {
+        if (HL_VARIABLES[i].causality == HL_PARAMETER && HL_VARIABLES[i].type == HL_REAL) {
+            problem = parameter_problem(&HL_VARIABLES[i], instance->real[i]);
+        }
+    }
+    if (!problem && hl_model_start(instance, &problem) == 0) {
+        return 0;
+    }
+    fail(instance, format_message("%s '%s': %s", HL_MODEL_NAME, instance->name, problem ? problem : "out of memory"));
+    free(problem);
+    return -1;
+}
+
+/* False, with a log message, for an instance that can no longer be called. */
+static int usable(hl_instance *instance, const char *function)
+{
+    if (!instance) {
+        return 0;
+    }
+    if (instance->mode == FAILED) {
+        refuse(instance, format_message("%s refused: the instance failed in an earlier call and can only be freed",
+                                        function));
+        return 0;
+    }
+    return 1;
+}
+
+/* False, with a log message, unless every value reference names a variable of `type`. */
+static int references_valid(hl_instance *instance, const char *function, const fmi2ValueReference vr[], size_t nvr,
+                            hl_type type)
+{
+    for (size_t i = 0; i < nvr; i++) {
+        if (vr[i] >= HL_VARIABLE_COUNT || HL_VARIABLES[vr[i]].type != type) {
+            refuse(instance, format_message("%s: value reference %u is not a %s variable of %s", function,
+                                            (unsigned)vr[i], TYPE_NAMES[type], HL_MODEL_NAME));
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* False, with a log message, where the variable cannot be set in the instance's present mode. */
+static int settable(hl_instance *instance, const char *function, const hl_variable *variable)
+{
+    if (variable->causality == HL_OUTPUT) {
+        refuse(instance, format_message("%s: '%s' is an output of %s and cannot be set", function, variable->name,
+                                        HL_MODEL_NAME));
+        return 0;
+    }
+    if (variable->causality == HL_PARAMETER && instance->mode != INSTANTIATED && instance->mode != INITIALIZATION) {
+        refuse(instance, format_message("%s: parameter '%s' can be set only before the end of initialisation",
+                                        function, variable->name));
+        return 0;
+    }
+    return 1;
+}
+
+static void set_start_values(hl_instance *instance)
+{
+    for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
+        instance->real[i] = HL_VARIABLES[i].type == HL_REAL ? HL_VARIABLES[i].start : 0.0;
+        free(instance->string[i]);
+        instance->string[i] = HL_VARIABLES[i].type == HL_STRING ? copy_text(HL_VARIABLES[i].start_string) : NULL;
+    }
+    instance->mode = INSTANTIATED;
+    instance->experiment_start = 0.0;
+    instance->time = 0.0;
+}
+
+static void free_strings(char *string[HL_VARIABLE_COUNT])
+{
+    for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
+        free(string[i]);
+        string[i] = NULL;
+    }
+}
+
+static void stop_model(hl_instance *instance)
+{
+    if (instance->model) {
+        hl_model_stop(instance);
+        instance->model = NULL;
+    }
+}
+
+const char *fmi2GetTypesPlatform(void)
+{
+    return fmi2TypesPlatform;
+}
+
+const char *fmi2GetVersion(void)
+{
+    return fmi2Version;
+}
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[])
+{
+    (void)loggingOn;
+    (void)nCategories;
+    (void)categories;
+    return usable(c, "fmi2SetDebugLogging") ? fmi2OK : fmi2Error;
+}
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean loggingOn)
+{
+    (void)fmuResourceLocation;
+    (void)visible;
+    (void)loggingOn;
+    hl_instance *instance = calloc(1, sizeof *instance);
+    if (!instance) {
+        return NULL;
+    }
+    instance->name = copy_text(instanceName ? instanceName : "");
+    instance->logger = functions ? functions->logger : NULL;
+    instance->environment = functions ? functions->componentEnvironment : NULL;
+    char *problem = NULL;
+    if (!instance->name) {
+        problem = NULL;
+    } else if (fmuType != fmi2CoSimulation) {
+        problem = format_message("%s '%s': fmi2Instantiate refused: %s is a co-simulation FMU only", HL_MODEL_NAME,
+                                 instance->name, HL_MODEL_NAME);
+    } else if (!fmuGUID || strcmp(fmuGUID, HL_GUID) != 0) {
+        problem = format_message("%s '%s': fmi2Instantiate refused: the GUID '%s' is not this FMU's %s", HL_MODEL_NAME,
+                                 instance->name, fmuGUID ? fmuGUID : "", HL_GUID);
+    } else {
+        set_start_values(instance);
+        int complete = 1;
+        for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
+            complete = complete && (HL_VARIABLES[i].type != HL_STRING || instance->string[i]);
+        }
+        if (complete) {
+            return instance;
+        }
+    }
+    log_text(instance, fmi2Error, problem);
+    free(problem);
+    free_strings(instance->string);
+    free(instance->name);
+    free(instance);
+    return NULL;
+}
+
+void fmi2FreeInstance(fmi2Component c)
+{
+    hl_instance *instance = c;
+    if (!instance) {
+        return;
+    }
+    stop_model(instance);
+    free_strings(instance->string);
+    free(instance->name);
+    free(instance);
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
+{
+    (void)toleranceDefined;
+    (void)tolerance;
+    (void)stopTimeDefined;
+    (void)stopTime;
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2SetupExperiment")) {
+        return fmi2Error;
+    }
+    instance->experiment_start = startTime;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c)
+{
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2EnterInitializationMode")) {
+        return fmi2Error;
+    }
+    instance->mode = INITIALIZATION;
+    return fmi2OK;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c)
+{
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2ExitInitializationMode")) {
+        return fmi2Error;
+    }
+    stop_model(instance);
+    if (start_model(instance) != 0) {
+        return fmi2Error;
+    }
+    instance->mode = STEPPING;
+    instance->time = instance->experiment_start;
+    hl_model_outputs(instance, instance->experiment_start);
+    return fmi2OK;
+}
+
+fmi2Status fmi2Terminate(fmi2Component c)
+{
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2Terminate")) {
+        return fmi2Error;
+    }
+    instance->mode = TERMINATED;
+    return fmi2OK;
+}
+
+fmi2Status fmi2Reset(fmi2Component c)
+{
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2Reset")) {
+        return fmi2Error;
+    }
+    stop_model(instance);
+    set_start_values(instance);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
+{
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2GetReal") || !references_valid(instance, "fmi2GetReal", vr, nvr, HL_REAL)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        value[i] = instance->real[vr[i]];
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
+{
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2GetString") || !references_valid(instance, "fmi2GetString", vr, nvr, HL_STRING)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        value[i] = instance->string[vr[i]];
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
+{
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2SetReal") || !references_valid(instance, "fmi2SetReal", vr, nvr, HL_REAL)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        const hl_variable *variable = &HL_VARIABLES[vr[i]];
+        if (!settable(instance, "fmi2SetReal", variable)) {
+            return fmi2Error;
+        }
+        if (variable->causality == HL_INPUT && !isfinite(value[i])) {
+            char shown[32];
+            python_repr(value[i], shown);
+            return fail(instance, format_message("%s '%s': input '%s' = %s refused; accepted: a finite number%s%s",
+                                                 HL_MODEL_NAME, instance->name, variable->name, shown,
+                                                 variable->unit[0] ? " in " : "", variable->unit));
+        }
+        instance->real[vr[i]] = value[i];
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
+{
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2SetString") || !references_valid(instance, "fmi2SetString", vr, nvr, HL_STRING)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        if (!settable(instance, "fmi2SetString", &HL_VARIABLES[vr[i]])) {
+            return fmi2Error;
+        }
+        if (!value[i]) {
+            return refuse(instance, format_message("fmi2SetString refused: the value of value reference %u is a "
+                                                   "null pointer", (unsigned)vr[i]));
+        }
+        char *copy = copy_text(value[i]);
+        if (!copy) {
+            return refuse(instance, NULL);
+        }
+        free(instance->string[vr[i]]);
+        instance->string[vr[i]] = copy;
+    }
+    return fmi2OK;
+}
+
+static fmi2Status no_such(fmi2Component c, const char *function, const char *what)
+{
+    hl_instance *instance = c;
+    if (!usable(instance, function)) {
+        return fmi2Error;
+    }
+    return refuse(instance, format_message("%s: %s %s", function, HL_MODEL_NAME, what));
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
+{
+    (void)vr;
+    (void)value;
+    return nvr == 0 && usable(c, "fmi2GetInteger") ? fmi2OK : no_such(c, "fmi2GetInteger", "has no Integer variables");
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
+{
+    (void)vr;
+    (void)value;
+    return nvr == 0 && usable(c, "fmi2GetBoolean") ? fmi2OK : no_such(c, "fmi2GetBoolean", "has no Boolean variables");
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
+{
+    (void)vr;
+    (void)value;
+    return nvr == 0 && usable(c, "fmi2SetInteger") ? fmi2OK : no_such(c, "fmi2SetInteger", "has no Integer variables");
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
+{
+    (void)vr;
+    (void)value;
+    return nvr == 0 && usable(c, "fmi2SetBoolean") ? fmi2OK : no_such(c, "fmi2SetBoolean", "has no Boolean variables");
+}
+
+/* The step [t, t + h] snapped to the 1 ns grid; 0, or -1 with the error's Python type and text. */
+static int communication_interval(double current, double step, double *start, double *size, const char **kind,
+                                  char **problem)
+{
+    char shown[32];
+    python_repr(step, shown);
+    *kind = "ValueError";
+    if (!(step > 0.0)) {
+        *problem = format_message("communication step size must be > 0 s, got %s", shown);
+        return -1;
+    }
+    double ends[2] = {current / TIME_RESOLUTION_S, (current + step) / TIME_RESOLUTION_S};
+    for (int i = 0; i < 2; i++) {
+        if (!isfinite(ends[i])) {
+            *kind = isnan(ends[i]) ? "ValueError" : "OverflowError";
+            *problem = format_message("cannot convert float %s to integer", isnan(ends[i]) ? "NaN" : "infinity");
+            return -1;
+        }
+        ends[i] = nearbyint(ends[i]);   /* round half to even, as Python's round() */
+    }
+    if (ends[1] == ends[0]) {
+        *problem = format_message("communication step size %s s is below the FMUs' time resolution of 1e-09 s", shown);
+        return -1;
+    }
+    *start = ends[0] * TIME_RESOLUTION_S;
+    *size = (ends[1] - ends[0]) * TIME_RESOLUTION_S;
+    return 0;
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                      fmi2Boolean noSetFMUStatePriorToCurrentPoint)
+{
+    (void)noSetFMUStatePriorToCurrentPoint;
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2DoStep")) {
+        return fmi2Error;
+    }
+    if (instance->mode != STEPPING) {
+        return refuse(instance, format_message("fmi2DoStep: %s '%s' is not initialised (call fmi2ExitInitializationMode "
+                                               "first)", HL_MODEL_NAME, instance->name));
+    }
+    double start, size;
+    const char *kind;
+    char *problem = NULL;
+    if (communication_interval(currentCommunicationPoint, communicationStepSize, &start, &size, &kind, &problem) != 0) {
+        fmi2Status status = fail(instance, format_message("%s '%s': step at t = %.6g s failed: %s: %s", HL_MODEL_NAME,
+                                                          instance->name, currentCommunicationPoint, kind,
+                                                          problem ? problem : "out of memory"));
+        free(problem);
+        return status;
+    }
+    instance->time = start + size;
+    hl_model_outputs(instance, start + size);
+    return fmi2OK;
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c)
+{
+    return no_such(c, "fmi2CancelStep", "steps synchronously: there is no step to cancel");
+}
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[])
+{
+    (void)vr;
+    (void)nvr;
+    (void)order;
+    (void)value;
+    return no_such(c, "fmi2SetRealInputDerivatives", "does not interpolate inputs");
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[])
+{
+    (void)vr;
+    (void)nvr;
+    (void)order;
+    (void)value;
+    return no_such(c, "fmi2GetRealOutputDerivatives", "provides no output derivatives");
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
+                                        const fmi2ValueReference vKnown_ref[], size_t nKnown,
+                                        const fmi2Real dvKnown[], fmi2Real dvUnknown[])
+{
+    (void)vUnknown_ref;
+    (void)nUnknown;
+    (void)vKnown_ref;
+    (void)nKnown;
+    (void)dvKnown;
+    (void)dvUnknown;
+    return no_such(c, "fmi2GetDirectionalDerivative", "provides no directional derivatives");
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
+{
+    (void)s;
+    (void)value;
+    return no_such(c, "fmi2GetStatus", "steps synchronously: there is no pending status");
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
+{
+    hl_instance *instance = c;
+    if (s == fmi2LastSuccessfulTime && usable(instance, "fmi2GetRealStatus")) {
+        *value = instance->time;
+        return fmi2OK;
+    }
+    return no_such(c, "fmi2GetRealStatus", "reports only fmi2LastSuccessfulTime");
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
+{
+    (void)s;
+    (void)value;
+    return no_such(c, "fmi2GetIntegerStatus", "has no Integer status");
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
+{
+    (void)s;
+    (void)value;
+    return no_such(c, "fmi2GetBooleanStatus", "has no Boolean status");
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
+{
+    (void)s;
+    (void)value;
+    return no_such(c, "fmi2GetStringStatus", "has no String status");
+}
+
+/* FMU state: the mode, the times and every variable's value.  The model's set-up is made again
+ * from the parameters when a state is restored (it is a function of them alone). */
+
+static hl_state *copy_state(const hl_state *from)
+{
+    hl_state *state = calloc(1, sizeof *state);
+    if (!state) {
+        return NULL;
+    }
+    *state = *from;
+    for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
+        state->string[i] = from->string[i] ? copy_text(from->string[i]) : NULL;
+        if (from->string[i] && !state->string[i]) {
+            free_strings(state->string);
+            free(state);
+            return NULL;
+        }
+    }
+    return state;
+}
+
+static void free_state(hl_state *state)
+{
+    if (state) {
+        free_strings(state->string);
+        free(state);
+    }
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+{
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2GetFMUstate")) {
+        return fmi2Error;
+    }
+    hl_state now = {instance->mode, instance->experiment_start, instance->time, {0}, {0}};
+    memcpy(now.real, instance->real, sizeof now.real);
+    memcpy(now.string, instance->string, sizeof now.string);
+    hl_state *state = copy_state(&now);
+    if (!state) {
+        return refuse(instance, NULL);
+    }
+    free_state(*FMUstate);
+    *FMUstate = state;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
+{
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2SetFMUstate")) {
+        return fmi2Error;
+    }
+    if (!FMUstate) {
+        return refuse(instance, format_message("fmi2SetFMUstate: no FMU state given"));
+    }
+    hl_state *copy = copy_state(FMUstate);
+    if (!copy) {
+        return refuse(instance, NULL);
+    }
+    stop_model(instance);
+    free_strings(instance->string);
+    instance->mode = copy->mode;
+    instance->experiment_start = copy->experiment_start;
+    instance->time = copy->time;
+    memcpy(instance->real, copy->real, sizeof copy->real);
+    memcpy(instance->string, copy->string, sizeof copy->string);
+    free(copy);
+    if ((instance->mode == STEPPING || instance->mode == TERMINATED) && start_model(instance) != 0) {
+        return fmi2Error;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+{
+    (void)c;
+    if (FMUstate) {
+        free_state(*FMUstate);
+        *FMUstate = NULL;
+    }
+    return fmi2OK;
+}
+
+/* Serialised state: STATE_MAGIC, the GUID's length (uint32) and bytes, the mode (int32), the
+ * experiment start and time (double), then per variable its double or its string's length
+ * (uint64) and bytes; numbers in the machine's byte order. */
+
+static size_t serialized_size(const hl_state *state)
+{
+    size_t size = sizeof STATE_MAGIC + sizeof(uint32_t) + strlen(HL_GUID) + sizeof(int32_t) + 2 * sizeof(double);
+    for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
+        size += HL_VARIABLES[i].type == HL_REAL ? sizeof(double) : sizeof(uint64_t) + strlen(state->string[i]);
+    }
+    return size;
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
+{
+    if (!usable(c, "fmi2SerializedFMUstateSize")) {
+        return fmi2Error;
+    }
+    if (!FMUstate) {
+        return refuse(c, format_message("fmi2SerializedFMUstateSize: no FMU state given"));
+    }
+    *size = serialized_size(FMUstate);
+    return fmi2OK;
+}
+
+static fmi2Byte *put(fmi2Byte *at, const void *data, size_t size)
+{
+    memcpy(at, data, size);
+    return at + size;
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size)
+{
+    if (!usable(c, "fmi2SerializeFMUstate")) {
+        return fmi2Error;
+    }
+    const hl_state *state = FMUstate;
+    if (!state || size < serialized_size(state)) {
+        return refuse(c, format_message("fmi2SerializeFMUstate: %s", state ? "the buffer is smaller than "
+                                        "fmi2SerializedFMUstateSize" : "no FMU state given"));
+    }
+    uint32_t guid_length = (uint32_t)strlen(HL_GUID);
+    int32_t mode = state->mode;
+    fmi2Byte *at = put(serializedState, STATE_MAGIC, sizeof STATE_MAGIC);
+    at = put(at, &guid_length, sizeof guid_length);
+    at = put(at, HL_GUID, guid_length);
+    at = put(at, &mode, sizeof mode);
+    at = put(at, &state->experiment_start, sizeof(double));
+    at = put(at, &state->time, sizeof(double));
+    for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
+        if (HL_VARIABLES[i].type == HL_REAL) {
+            at = put(at, &state->real[i], sizeof(double));
+        } else {
+            uint64_t length = strlen(state->string[i]);
+            at = put(at, &length, sizeof length);
+            at = put(at, state->string[i], (size_t)length);
+        }
+    }
+    return fmi2OK;
+}
+
+/* Read `size` bytes at *at from a buffer ending at `end`; 0 if it is too short. */
+static int take(const fmi2Byte **at, const fmi2Byte *end, void *data, size_t size)
+{
+    if ((size_t)(end - *at) < size) {
+        return 0;
+    }
+    memcpy(data, *at, size);
+    *at += size;
+    return 1;
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
+                                   fmi2FMUstate *FMUstate)
+{
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2DeSerializeFMUstate")) {
+        return fmi2Error;
+    }
+    const fmi2Byte *at = serializedState, *end = serializedState + size;
+    char magic[sizeof STATE_MAGIC];
+    uint32_t guid_length = 0;
+    int32_t mode = 0;
+    hl_state *state = calloc(1, sizeof *state);
+    int valid = state && take(&at, end, magic, sizeof magic) && memcmp(magic, STATE_MAGIC, sizeof magic) == 0
+             && take(&at, end, &guid_length, sizeof guid_length) && guid_length == strlen(HL_GUID)
+             && (size_t)(end - at) >= guid_length && memcmp(at, HL_GUID, guid_length) == 0;
+    if (valid) {
+        at += guid_length;
+        valid = take(&at, end, &mode, sizeof mode) && mode >= INSTANTIATED && mode <= TERMINATED
+             && take(&at, end, &state->experiment_start, sizeof(double)) && take(&at, end, &state->time, sizeof(double));
+        state->mode = mode;
+    }
+    for (size_t i = 0; valid && i < HL_VARIABLE_COUNT; i++) {
+        if (HL_VARIABLES[i].type == HL_REAL) {
+            valid = take(&at, end, &state->real[i], sizeof(double));
+            continue;
+        }
+        uint64_t length = 0;
+        valid = take(&at, end, &length, sizeof length) && length <= (uint64_t)(end - at)
+             && (state->string[i] = malloc((size_t)length + 1)) != NULL;
+        if (valid) {
+            memcpy(state->string[i], at, (size_t)length);
+            state->string[i][length] = '\0';
+            at += length;
+        }
+    }
+    if (!valid || at != end) {
+        free_state(state);
+        return refuse(instance, format_message("fmi2DeSerializeFMUstate: the %zu bytes are not a serialised state of "
+                                               "this %s FMU (GUID %s)", size, HL_MODEL_NAME, HL_GUID));
+    }
+    free_state(*FMUstate);
+    *FMUstate = state;
+    return fmi2OK;
+}

@@ -1,0 +1,216 @@
+"""Building the native FMUs: Pump and BlockMotion as FMI 2.0 co-simulation FMUs of plain C.
+
+The native FMUs have no Python inside: their binary is the project's FMI layer
+(``fmu_src/fmi_native/cosimulation.c``), the model's file (``fmu_src/pump/pump.c``,
+``fmu_src/block_motion/block_motion.c``) and the drives (``hookload_physics/drive.c``, the code
+the pythonfmu FMUs call through ctypes), compiled with the system's C compiler (``$CC``, else
+``cc``) for linux64.  The FMU ships those sources, fmpy's FMI 2 headers and the generated
+``model_variables.h`` under ``sources/``, listed in the model description, so that another
+platform can build them (``fmpy.build.build_platform_binary``).  The model description is the
+pythonfmu build's, made from the same slave class and variable table (same value references,
+units, ranges, descriptions and default experiment), declaring what the native binary does:
+no execution tool, FMU state get/set and serialisation.  HookLoad is not built natively yet.
+"""
+from __future__ import annotations
+
+import hashlib
+import logging
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import fmpy
+
+from . import build, model_description
+from .build import FmuBuildError, FmuSource
+
+log = logging.getLogger(__name__)
+
+PLATFORM = "linux64"
+NATIVE_FOLDER = "native"
+LAYER_FILES = ("cosimulation.c", "cosimulation.h")
+DRIVE_FILES = ("drive.c", "drive.h")
+FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+GENERATED_HEADER = "model_variables.h"
+# The drives' flags are the ctypes library's (hookload_physics.kernel.FLAGS), so that both builds
+# compile drive.c alike; the FMI layer's own symbols stay inside the binary.
+EXTRA_FLAGS = ("-fvisibility=hidden",)
+_C_TYPES = {"Real": "HL_REAL", "String": "HL_STRING"}
+_C_CAUSALITIES = {"parameter": "HL_PARAMETER", "input": "HL_INPUT", "output": "HL_OUTPUT"}
+_CO_SIMULATION = {
+    "needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true",
+    "canInterpolateInputs": "false", "canBeInstantiatedOnlyOncePerProcess": "false",
+    "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
+    "canNotUseMemoryManagementFunctions": "true", "providesDirectionalDerivative": "false",
+}
+
+
+@dataclass(frozen=True)
+class NativeSource:
+    """One native FMU: its pythonfmu source (slave class and variable table) and its model file."""
+
+    fmu: FmuSource
+    model_file: str
+
+    @property
+    def model_name(self) -> str:
+        return self.fmu.model_name
+
+    def fmu_path(self, out_dir: Path) -> Path:
+        return Path(out_dir) / f"{self.model_name}.fmu"
+
+
+NATIVE_SOURCES = tuple(NativeSource(source, model_file) for source, model_file in (
+    (next(s for s in build.FMU_SOURCES if s.model_name == "Pump"), "pump/pump.c"),
+    (next(s for s in build.FMU_SOURCES if s.model_name == "BlockMotion"), "block_motion/block_motion.c"),
+))
+
+
+def _source_files(source: NativeSource) -> list[tuple[str, Path]]:
+    """The files of ``sources/`` but the generated header, as (name inside sources/, file)."""
+    drives = build.package_folder("hookload_physics")
+    if drives is None:
+        raise FmuBuildError("the package hookload_physics is not installed; reinstall hookload")
+    headers = Path(fmpy.__file__).resolve().parent / "c-code"
+    model = build.SOURCE_ROOT / source.model_file
+    return ([(name, build.SOURCE_ROOT / "fmi_native" / name) for name in LAYER_FILES]
+            + [(model.name, model)] + [(name, drives / name) for name in DRIVE_FILES]
+            + [(name, headers / name) for name in FMI_HEADERS])
+
+
+def build_key(source: NativeSource) -> str:
+    """SHA-256 over everything the native FMU is made from: its C sources and headers, the slave
+    script (the variable table), this build code and the compiler flags."""
+    from hookload_physics import kernel
+    digest = hashlib.sha256(f"native {PLATFORM}; {' '.join((*kernel.FLAGS, *EXTRA_FLAGS))}\n".encode())
+    files = [*_source_files(source), (source.fmu.script, source.fmu.script_path),
+             ("native_build.py", Path(__file__)), ("model_description.py", Path(model_description.__file__))]
+    for label, path in files:
+        digest.update(f"{label}\0".encode() + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def is_current(source: NativeSource, out_dir: Path) -> bool:
+    """True if ``out_dir`` holds the native FMU built from the present sources."""
+    return build.stored_build_key(source.fmu_path(out_dir)) == build_key(source)
+
+
+def _c_string(text: str) -> str:
+    if any(not (" " <= character <= "~") for character in text):
+        raise FmuBuildError(f"{text!r}: the native build writes printable ASCII text into C only")
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _c_number(value: float | None) -> str:
+    return "0.0" if value is None else float(value).hex()
+
+
+def variables_header(model_name: str, guid: str, variables) -> str:
+    """``model_variables.h``: the variable table in C (value reference = row), made from the
+    slave's ``VARIABLES``."""
+    rows, references = [], []
+    for reference, variable in enumerate(variables):
+        if variable.type not in _C_TYPES:
+            raise FmuBuildError(f"{model_name}: variable '{variable.name}' is of type {variable.type}; the native "
+                                f"build handles {' and '.join(_C_TYPES)} variables only")
+        real_start = variable.start if variable.type == "Real" else None
+        string_start = variable.start if variable.type == "String" else ""
+        rows.append(f"    {{{_c_string(variable.name)}, {_C_TYPES[variable.type]}, "
+                    f"{_C_CAUSALITIES[variable.causality]}, {_c_number(real_start)}, {_c_string(string_start)}, "
+                    f"{int(variable.minimum is not None)}, {_c_number(variable.minimum)}, "
+                    f"{int(variable.above is not None)}, {_c_number(variable.above)}, "
+                    f"{int(variable.maximum is not None)}, {_c_number(variable.maximum)}, "
+                    f"{_c_string(variable.unit)}, {_c_string(variable.accepted())}}},")
+        references.append(f"#define VR_{variable.name.upper()} {reference}")
+    return "\n".join([
+        f"/* The variable table of {model_name}, generated by `hookload build --native` from the slave's",
+        "   VARIABLES (fmu_base.Variable); numbers as C99 hexadecimal literals, exactly the table's. */",
+        "#ifndef HOOKLOAD_MODEL_VARIABLES_H", "#define HOOKLOAD_MODEL_VARIABLES_H", "",
+        f"#define HL_MODEL_NAME {_c_string(model_name)}", f"#define HL_GUID {_c_string(guid)}",
+        f"#define HL_VARIABLE_COUNT {len(variables)}", "", *references, "",
+        "static const hl_variable HL_VARIABLES[HL_VARIABLE_COUNT] = {", *rows, "};", "", "#endif", ""])
+
+
+def native_model_description(source: NativeSource, slave: type, key: str) -> bytes:
+    """The pythonfmu build's model description of ``slave`` (same variables and value
+    references, completed from the variable table), declaring the native binary's
+    capabilities and listing the C sources."""
+    stock = slave(instance_name="modelDescription", resources=None).to_xml()
+    completed = model_description.complete_model_description(
+        ET.tostring(stock), slave.VARIABLES, getattr(slave, "DEFAULT_EXPERIMENT", None), key)
+    root = ET.fromstring(completed)
+    root.set("generationTool", f"hookload native build (FMI layer fmu_src/fmi_native)")
+    co_simulation = root.find("CoSimulation")
+    for name, value in _CO_SIMULATION.items():
+        co_simulation.set(name, value)
+    files = ET.Element("SourceFiles")
+    for name, _ in _source_files(source):
+        if name.endswith(".c"):
+            ET.SubElement(files, "File", name=name)
+    co_simulation.insert(0, files)
+    ET.indent(root, space="  ")
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+
+
+def _compile(sources: Path, library: Path) -> None:
+    from hookload_physics import kernel
+    compiler = build._compiler()
+    if compiler is None:
+        raise FmuBuildError(f"no C compiler '{os.environ.get('CC', 'cc')}' found to build the native FMUs: "
+                            "install gcc (or set CC to a C compiler)")
+    library.parent.mkdir(parents=True, exist_ok=True)
+    command = [compiler, *kernel.FLAGS, *EXTRA_FLAGS, "-I", str(sources), "-o", str(library),
+               *sorted(str(path) for path in sources.glob("*.c")), "-lm"]
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise FmuBuildError(f"compiling the native FMU failed:\n{' '.join(command)}\n{result.stderr}")
+
+
+def _build_one(source: NativeSource, out_dir: Path, work_dir: Path) -> Path:
+    slave = build.slave_class(source.fmu)
+    key = build_key(source)
+    description = native_model_description(source, slave, key)
+    guid = ET.fromstring(description).get("guid")
+    folder = work_dir / source.model_name
+    sources = folder / "sources"
+    sources.mkdir(parents=True)
+    for name, path in _source_files(source):
+        (sources / name).write_bytes(path.read_bytes())
+    (sources / GENERATED_HEADER).write_text(variables_header(source.model_name, guid, slave.VARIABLES))
+    binary = folder / "binaries" / PLATFORM / f"{source.model_name}.so"
+    _compile(sources, binary)
+    finished = work_dir / f"{source.model_name}.fmu"
+    with zipfile.ZipFile(finished, "w", zipfile.ZIP_DEFLATED) as fmu:
+        fmu.writestr("modelDescription.xml", description)
+        fmu.write(binary, f"binaries/{PLATFORM}/{binary.name}")
+        for path in sorted(sources.iterdir()):
+            fmu.write(path, f"sources/{path.name}")
+    target = source.fmu_path(out_dir)
+    os.replace(finished, target)
+    return target
+
+
+def build_native_fmus(out_dir: str | Path = Path("build") / NATIVE_FOLDER, *, force: bool = False) -> list[Path]:
+    """Build the native Pump.fmu and BlockMotion.fmu into ``out_dir``; return their paths.  An
+    FMU whose stored build key matches its sources is kept unless ``force`` is given."""
+    if not (sys.platform.startswith("linux") and platform.machine() == "x86_64"):
+        raise FmuBuildError(f"the native FMUs are built for {PLATFORM} here; on {sys.platform} "
+                            f"{platform.machine()} build the sources/ of a linux64 native FMU "
+                            "(fmpy.build.build_platform_binary)")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    with tempfile.TemporaryDirectory(prefix="hookload_native_") as work:
+        for source in NATIVE_SOURCES:
+            if force or not is_current(source, out_dir):
+                log.info("%s: built", _build_one(source, out_dir, Path(work)))
+            else:
+                log.info("%s: up to date", source.fmu_path(out_dir))
+            paths.append(source.fmu_path(out_dir))
+    return paths

@@ -1,0 +1,218 @@
+"""The native Pump.fmu and BlockMotion.fmu (``hookload build --native``): valid, with the
+pythonfmu build's model description, bit-identical outputs and messages, FMU state and
+serialisation, independent instances."""
+from __future__ import annotations
+
+import ctypes
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+
+from hookload.scenario import parse
+
+ROOT = Path(__file__).resolve().parents[1]
+ERROR = 3
+MODELS = ("Pump", "BlockMotion")
+OUTPUTS = {"Pump": ("pump_flow_rate",), "BlockMotion": ("block_position", "block_velocity", "block_acceleration")}
+COMPONENTS = {"pump": "Pump", "block": "BlockMotion"}
+TABLE = "0,0; 1,0.5; 2.5,2.0; 4,2.0;"
+
+
+def scenario_drives() -> dict[tuple, tuple[str, float, float]]:
+    """Every distinct (model, parameters) of the shipped scenarios' pump and block, with the
+    scenario of the finest step that uses it: (scenario, step s, stop time s)."""
+    drives = {}
+    for path in sorted(ROOT.glob("scenarios/*.toml")):
+        data = parse(path).document.data
+        for component, model in COMPONENTS.items():
+            if component in data["components"]:
+                key = (model, tuple(sorted(data["components"][component].get("parameters", {}).items())))
+                run = (path.name, data["simulation"]["step_s"], data["simulation"]["stop_time_s"])
+                if key not in drives or run[1] < drives[key][1]:
+                    drives[key] = run
+    return drives
+
+
+DRIVES = scenario_drives()
+
+
+def fast_trace(instance, names: tuple[str, ...], step: float, steps: int) -> list[tuple[float, ...]]:
+    """(outputs...) after each step, calling the FMU's binary directly (k * h as the time, as our
+    master does): fmpy's wrappers would cost most of the time here."""
+    slave = instance.slave
+    references = (ctypes.c_uint * len(names))(*(instance.variables[name].valueReference for name in names))
+    values = (ctypes.c_double * len(names))()
+    do_step, get_real = slave.dll.fmi2DoStep, slave.dll.fmi2GetReal
+    rows = []
+    for k in range(steps):
+        assert do_step(slave.component, k * step, step, 1) == 0
+        assert get_real(slave.component, references, len(names), values) == 0
+        rows.append(tuple(values))
+    return rows
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_native_fmu_validates_and_declares_what_it_does(native_fmus, model):
+    assert validate_fmu(str(native_fmus[model])) == []
+    description = read_model_description(str(native_fmus[model]))
+    co_simulation = description.coSimulation
+    assert not co_simulation.needsExecutionTool
+    assert co_simulation.canGetAndSetFMUstate and co_simulation.canSerializeFMUstate
+    assert {"cosimulation.c", "drive.c", f"{model.lower().replace('motion', '_motion')}.c"} <= set(
+        description.buildConfigurations[0].sourceFileSets[0].sourceFiles)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_native_model_description_is_the_pythonfmu_one(native_fmus, built_fmus, model):
+    def interface(path):
+        with zipfile.ZipFile(path) as fmu:
+            root = ET.fromstring(fmu.read("modelDescription.xml"))
+        parts = [ET.tostring(root.find(tag)) for tag in
+                 ("UnitDefinitions", "LogCategories", "DefaultExperiment", "ModelVariables", "ModelStructure")]
+        return root.get("modelName"), root.get("description"), parts
+
+    assert interface(native_fmus[model]) == interface(built_fmus[model])
+
+
+@pytest.mark.parametrize("key", list(DRIVES), ids=[f"{model}-{run[0]}" for (model, _), run in DRIVES.items()])
+def test_shipped_scenario_drives_are_bit_identical_to_the_pythonfmu_build(instantiate, instantiate_native, key):
+    model, parameters = key
+    _, step, stop_time = DRIVES[key]
+    steps = round(stop_time / step)
+    traces = []
+    for make in (instantiate, instantiate_native):
+        instance = make(model)
+        instance.initialize(**dict(parameters))
+        traces.append(fast_trace(instance, OUTPUTS[model], step, steps))
+    assert traces[0] == traces[1]
+    values = dict(parameters)
+    at_rest = (values["flow_rate_setpoint"],) if model == "Pump" else (values["pull_distance"], 0.0, 0.0)
+    assert traces[1][-1] == at_rest
+
+
+@pytest.mark.parametrize("table, step", [(TABLE, 0.25), (TABLE, 0.001), ("0,1;0.3,1.5;0.7,-2;1e1,3.25", 0.0137)])
+def test_position_table_replay_is_bit_identical_to_the_pythonfmu_build(instantiate, instantiate_native, table, step):
+    traces = []
+    for make in (instantiate, instantiate_native):
+        block = make("BlockMotion")
+        block.initialize(position_table=table)
+        traces.append(block.trace(OUTPUTS["BlockMotion"], step, round(12.0 / step)))
+    assert traces[0] == traces[1]
+
+
+@pytest.mark.parametrize("model, parameter, value", [
+    ("Pump", "flow_rate_setpoint", -0.001), ("Pump", "flow_rate_setpoint", float("nan")),
+    ("Pump", "ramp_time", -1e-300), ("Pump", "start_time", float("-inf")), ("Pump", "flow_rate_setpoint", 0.125),
+    ("BlockMotion", "acceleration", -1.0), ("BlockMotion", "acceleration", float("nan")),
+    ("BlockMotion", "pull_distance", 0.0), ("BlockMotion", "motor_frequency", 1e300),
+    ("BlockMotion", "velocity_per_hz", 1.0000000000000002), ("BlockMotion", "start_time", float("inf")),
+    ("BlockMotion", "position_table", "0,0"), ("BlockMotion", "position_table", "0,0;0,1"),
+    ("BlockMotion", "position_table", "0,0;1,abc"), ("BlockMotion", "position_table", "0,0;1,nan"),
+    ("BlockMotion", "position_table", "0,0;1"), ("BlockMotion", "position_table", "0, 0; 2.5,1; 2.25, 3"),
+    ("BlockMotion", "position_table", "100%s,%n"),
+])
+def test_bad_parameter_gives_the_pythonfmu_build_s_error(instantiate, instantiate_native, model, parameter, value):
+    messages = []
+    for make in (instantiate, instantiate_native):
+        instance = make(model, "the instance")
+        with pytest.raises(FMICallException) as failure:
+            instance.initialize(**{parameter: value})
+        assert failure.value.status == ERROR
+        with pytest.raises(FMICallException):
+            instance.get(OUTPUTS[model][0])
+        messages.append(instance.errors())
+    print(messages[1])
+    assert f"'{parameter}'" in messages[1] and "accepted" in messages[1]
+    assert messages[0] == messages[1]
+
+
+@pytest.mark.parametrize("step", [4e-10, 0.0, -0.01, float("nan")])
+def test_bad_step_gives_the_pythonfmu_build_s_error(instantiate, instantiate_native, step):
+    messages = []
+    for make in (instantiate, instantiate_native):
+        pump = make("Pump", "pump")
+        pump.initialize()
+        with pytest.raises(FMICallException) as failure:
+            pump.step(step)
+        assert failure.value.status == ERROR
+        messages.append(pump.errors())
+    assert "step at t = 0 s failed" in messages[1]
+    assert messages[0] == messages[1]
+
+
+def test_time_counted_by_adding_steps_or_multiplying_them_gives_identical_outputs(instantiate_native):
+    added = instantiate_native("BlockMotion")
+    added.initialize()
+    rows = [row[1:] for row in added.trace(OUTPUTS["BlockMotion"], 0.001, 3000)]
+    multiplied = instantiate_native("BlockMotion")
+    multiplied.initialize()
+    assert fast_trace(multiplied, OUTPUTS["BlockMotion"], 0.001, 3000) == rows
+    added_times = np.cumsum(np.full(3000, 0.001))
+    assert np.any(added_times != 0.001 * np.arange(1, 3001))      # the two clocks do differ
+
+
+@pytest.mark.parametrize("model, parameters", [("BlockMotion", {"position_table": TABLE}),
+                                               ("BlockMotion", {"motor_frequency": 35.0}),
+                                               ("Pump", {"start_time": 0.5, "ramp_time": 3.0})])
+def test_state_restored_and_deserialised_repeats_the_steps_bit_identically(instantiate_native, model, parameters):
+    names = OUTPUTS[model]
+    instance = instantiate_native(model)
+    instance.initialize(**parameters)
+    instance.trace(names, 0.01, 150)
+    state, time = instance.slave.getFMUstate(), instance.time
+    serialised = instance.slave.serializeFMUstate(state)
+    first = instance.trace(names, 0.01, 400)
+    instance.slave.setFMUstate(state)
+    instance.time = time
+    again = instance.trace(names, 0.01, 400)
+    instance.slave.freeFMUstate(state)
+
+    other = instantiate_native(model)
+    other.initialize()
+    other.trace(names, 0.01, 7)
+    restored = other.slave.deSerializeFMUstate(serialised)
+    other.slave.setFMUstate(restored)
+    other.slave.freeFMUstate(restored)
+    other.time = time
+    assert first == again == other.trace(names, 0.01, 400)
+
+
+def test_a_foreign_serialised_state_is_refused_and_the_instance_stays_usable(instantiate_native):
+    block = instantiate_native("BlockMotion")
+    block.initialize()
+    state = block.slave.getFMUstate()
+    serialised = block.slave.serializeFMUstate(state)
+    block.slave.freeFMUstate(state)
+    pump = instantiate_native("Pump")       # the last instance made receives the log (fmpy's logger proxy)
+    pump.initialize()
+    with pytest.raises(FMICallException) as failure:
+        pump.slave.deSerializeFMUstate(serialised)
+    assert failure.value.status == ERROR
+    assert "not a serialised state of this Pump FMU" in pump.errors()
+    assert pump.trace(OUTPUTS["Pump"], 1.0, 6)[-1][1] == 0.000617
+
+
+def test_instances_are_independent(instantiate_native):
+    frequencies = (10.0, 20.0, 40.0)
+    alone = []
+    for frequency in frequencies:
+        block = instantiate_native("BlockMotion")
+        block.initialize(motor_frequency=frequency)
+        alone.append(block.trace(OUTPUTS["BlockMotion"], 0.05, 400))
+    together = []
+    for frequency in frequencies:
+        block = instantiate_native("BlockMotion")
+        block.initialize(motor_frequency=frequency)
+        together.append(block)
+    interleaved = [[] for _ in frequencies]
+    for _ in range(400):
+        for rows, block in zip(interleaved, together):
+            rows.extend(block.trace(OUTPUTS["BlockMotion"], 0.05, 1))
+    assert interleaved == alone
+    assert alone[0] != alone[1]
