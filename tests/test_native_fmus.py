@@ -14,6 +14,7 @@ from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
+from hookload import cli
 from hookload.scenario import parse
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -216,3 +217,14 @@ def test_instances_are_independent(instantiate_native):
             rows.extend(block.trace(OUTPUTS["BlockMotion"], 0.05, 1))
     assert interleaved == alone
     assert alone[0] != alone[1]
+
+
+def test_cli_builds_the_native_fmus_into_the_native_folder_and_keeps_current_ones(tmp_path, capsys):
+    assert cli.main(["build", "--native", "--out", str(tmp_path)]) == 0
+    paths = capsys.readouterr().out.split()
+    assert paths == [str(tmp_path / "native" / f"{model}.fmu") for model in MODELS]
+    built = [Path(path).stat().st_mtime_ns for path in paths]
+    assert cli.main(["build", "--native", "--out", str(tmp_path)]) == 0
+    assert "up to date" in capsys.readouterr().err
+    assert [Path(path).stat().st_mtime_ns for path in paths] == built
+    assert not (tmp_path / "native" / "HookLoad.fmu").exists()

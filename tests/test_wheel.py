@@ -13,10 +13,12 @@ from pathlib import Path
 
 import pytest
 
+from hookload import native_build
 from hookload.build import FMU_SOURCES, build_key, stored_build_key
 
 ROOT = Path(__file__).resolve().parents[1]
-NOT_SOURCES = (".git", ".venv", "build", "results", "*.egg-info", "__pycache__", ".pytest_cache", "_kernel_*.so")
+NOT_SOURCES = (".git", ".venv", "build", "results", "*.egg-info", "__pycache__", ".pytest_cache", "_kernel_*.so",
+               "_drive_*.so")
 
 
 def _run(command, **options) -> subprocess.CompletedProcess:
@@ -58,7 +60,10 @@ def test_the_wheel_holds_the_fmu_sources_and_no_compiled_kernel(wheel):
         names = set(archive.namelist())
     assert {"hookload_fmu_src/hook_load/hook_load_slave.py", "hookload_fmu_src/block_motion/block_motion_slave.py",
             "hookload_fmu_src/pump/pump_slave.py", "hookload_fmu_src/fmi_shim/fmi2_shim.c",
-            "hookload_fmu_src/fmi_shim/fmi2_api.h", "hookload_physics/kernel.c", "fmu_base/slave.py"} <= names
+            "hookload_fmu_src/fmi_shim/fmi2_api.h", "hookload_physics/kernel.c", "fmu_base/slave.py",
+            "hookload_physics/drive.c", "hookload_physics/drive.h", "hookload_fmu_src/fmi_native/cosimulation.c",
+            "hookload_fmu_src/fmi_native/cosimulation.h", "hookload_fmu_src/pump/pump.c",
+            "hookload_fmu_src/block_motion/block_motion.c"} <= names
     assert not [name for name in names if name.endswith(".so") or "__pycache__" in name]
 
 
@@ -76,6 +81,11 @@ def test_the_installed_wheel_builds_the_fmus_and_runs_a_scenario_elsewhere(envir
     for source in FMU_SOURCES:
         assert stored_build_key(elsewhere / "fmus" / f"{source.model_name}.fmu") == build_key(source), (
             f"{source.model_name}.fmu from the wheel is not made of this tree's sources")
+    native = _run([hookload, "build", "--native", "--out", "fmus"], cwd=elsewhere, env=env).stdout.split()
+    assert native == [str(Path("fmus") / "native" / f"{source.model_name}.fmu") for source in native_build.NATIVE_SOURCES]
+    for source in native_build.NATIVE_SOURCES:
+        assert stored_build_key(source.fmu_path(elsewhere / "fmus" / "native")) == native_build.build_key(source), (
+            f"native {source.model_name}.fmu from the wheel is not made of this tree's sources")
     done = subprocess.run([hookload, "run", ROOT / "scenarios" / "test01_20Hz.toml", "--stop-time", "1",
                            "--fmu-dir", "fmus", "--no-progress"], capture_output=True, text=True, timeout=600,
                           cwd=elsewhere, env=env)

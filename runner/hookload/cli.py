@@ -36,10 +36,18 @@ def _build_arguments(parser: argparse.ArgumentParser) -> None:
                         help="folder that receives the FMUs (default: %(default)s)")
     parser.add_argument("--force", action="store_true",
                         help="rebuild every FMU even if its sources are unchanged")
+    parser.add_argument("--native", action="store_true",
+                        help="build the native FMUs (plain C, no Python in the host) into DIR/native: "
+                             "Pump and BlockMotion; HookLoad is not built natively yet")
 
 
 def _build(args: argparse.Namespace) -> int:
-    for path in build_fmus(args.out, force=args.force):
+    if args.native:
+        from .native_build import NATIVE_FOLDER, build_native_fmus
+        paths = build_native_fmus(args.out / NATIVE_FOLDER, force=args.force)
+    else:
+        paths = build_fmus(args.out, force=args.force)
+    for path in paths:
         print(path)
     return 0
 
@@ -49,8 +57,10 @@ BUILD = Command(
     help="build the FMUs HookLoad, BlockMotion and Pump",
     description="Build HookLoad.fmu, BlockMotion.fmu and Pump.fmu (FMI 2.0 co-simulation) from "
                 "fmu_src/. An FMU whose sources are unchanged since its last build is kept; the "
-                "paths of the FMUs are printed.",
-    example="hookload build --out build",
+                "paths of the FMUs are printed. With --native, Pump.fmu and BlockMotion.fmu are built "
+                "in plain C (linux64, their C sources inside under sources/) into DIR/native; "
+                "HookLoad has no native build yet.",
+    example="hookload build --out build\n  hookload build --native",
     add_arguments=_build_arguments,
     run=_build,
 )
