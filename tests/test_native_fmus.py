@@ -20,6 +20,7 @@ from hookload.scenario import parse
 ROOT = Path(__file__).resolve().parents[1]
 ERROR = 3
 MODELS = ("Pump", "BlockMotion")
+MODEL_FILES = {"Pump": "pump.c", "BlockMotion": "block_motion.c"}
 OUTPUTS = {"Pump": ("pump_flow_rate",), "BlockMotion": ("block_position", "block_velocity", "block_acceleration")}
 COMPONENTS = {"pump": "Pump", "block": "BlockMotion"}
 TABLE = "0,0; 1,0.5; 2.5,2.0; 4,2.0;"
@@ -65,8 +66,8 @@ def test_native_fmu_validates_and_declares_what_it_does(native_fmus, model):
     co_simulation = description.coSimulation
     assert not co_simulation.needsExecutionTool
     assert co_simulation.canGetAndSetFMUstate and co_simulation.canSerializeFMUstate
-    assert {"cosimulation.c", "drive.c", f"{model.lower().replace('motion', '_motion')}.c"} <= set(
-        description.buildConfigurations[0].sourceFileSets[0].sourceFiles)
+    assert set(description.buildConfigurations[0].sourceFileSets[0].sourceFiles) == {
+        "cosimulation.c", "drive.c", MODEL_FILES[model]}
 
 
 @pytest.mark.parametrize("model", MODELS)

@@ -285,7 +285,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     instance->environment = functions ? functions->componentEnvironment : NULL;
     char *problem = NULL;
     if (!instance->name) {
-        problem = NULL;
+        problem = NULL;     /* out of memory, logged as such */
     } else if (fmuType != fmi2CoSimulation) {
         problem = format_message("%s '%s': fmi2Instantiate refused: %s is a co-simulation FMU only", HL_MODEL_NAME,
                                  instance->name, HL_MODEL_NAME);
@@ -455,6 +455,7 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     return fmi2OK;
 }
 
+/* fmi2Error, with a log message, for a function the model does not provide. */
 static fmi2Status no_such(fmi2Component c, const char *function, const char *what)
 {
     hl_instance *instance = c;
@@ -464,32 +465,41 @@ static fmi2Status no_such(fmi2Component c, const char *function, const char *wha
     return refuse(instance, format_message("%s: %s %s", function, HL_MODEL_NAME, what));
 }
 
+/* The models have Real and String variables only: an empty access to another type succeeds. */
+static fmi2Status no_variables(fmi2Component c, const char *function, size_t nvr, const char *what)
+{
+    if (nvr == 0) {
+        return usable(c, function) ? fmi2OK : fmi2Error;
+    }
+    return no_such(c, function, what);
+}
+
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
 {
     (void)vr;
     (void)value;
-    return nvr == 0 && usable(c, "fmi2GetInteger") ? fmi2OK : no_such(c, "fmi2GetInteger", "has no Integer variables");
+    return no_variables(c, "fmi2GetInteger", nvr, "has no Integer variables");
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
 {
     (void)vr;
     (void)value;
-    return nvr == 0 && usable(c, "fmi2GetBoolean") ? fmi2OK : no_such(c, "fmi2GetBoolean", "has no Boolean variables");
+    return no_variables(c, "fmi2GetBoolean", nvr, "has no Boolean variables");
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
 {
     (void)vr;
     (void)value;
-    return nvr == 0 && usable(c, "fmi2SetInteger") ? fmi2OK : no_such(c, "fmi2SetInteger", "has no Integer variables");
+    return no_variables(c, "fmi2SetInteger", nvr, "has no Integer variables");
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
 {
     (void)vr;
     (void)value;
-    return nvr == 0 && usable(c, "fmi2SetBoolean") ? fmi2OK : no_such(c, "fmi2SetBoolean", "has no Boolean variables");
+    return no_variables(c, "fmi2SetBoolean", nvr, "has no Boolean variables");
 }
 
 /* The step [t, t + h] snapped to the 1 ns grid; 0, or -1 with the error's Python type and text. */
@@ -596,11 +606,14 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
 {
     hl_instance *instance = c;
-    if (s == fmi2LastSuccessfulTime && usable(instance, "fmi2GetRealStatus")) {
-        *value = instance->time;
-        return fmi2OK;
+    if (s != fmi2LastSuccessfulTime) {
+        return no_such(c, "fmi2GetRealStatus", "reports only fmi2LastSuccessfulTime");
     }
-    return no_such(c, "fmi2GetRealStatus", "reports only fmi2LastSuccessfulTime");
+    if (!usable(instance, "fmi2GetRealStatus")) {
+        return fmi2Error;
+    }
+    *value = instance->time;
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)

@@ -145,7 +145,7 @@ def native_model_description(source: NativeSource, slave: type, key: str) -> byt
     completed = model_description.complete_model_description(
         ET.tostring(stock), slave.VARIABLES, getattr(slave, "DEFAULT_EXPERIMENT", None), key)
     root = ET.fromstring(completed)
-    root.set("generationTool", f"hookload native build (FMI layer fmu_src/fmi_native)")
+    root.set("generationTool", "hookload native build (FMI layer fmu_src/fmi_native)")
     co_simulation = root.find("CoSimulation")
     for name, value in _CO_SIMULATION.items():
         co_simulation.set(name, value)
