@@ -13,8 +13,6 @@ import functools
 from dataclasses import astuple, dataclass
 from pathlib import Path
 
-import numpy as np
-
 from .kernel import compiled_library
 
 SOURCE = Path(__file__).with_name("drive.c")
@@ -40,6 +38,7 @@ class PullProfile:
     moves at ``peak_velocity`` until ``brake_start``, and decelerates at ``acceleration`` so
     that it comes to rest at ``pull_distance`` at ``stop_time``.  A distance too short to
     reach the cruise velocity gives a triangular profile (``cruise_start == brake_start``).
+    Its C mirror, which :func:`pull_kinematics` passes to ``hl_pull_kinematics``, is made once.
     """
 
     start_time: float
@@ -49,6 +48,9 @@ class PullProfile:
     peak_velocity: float
     acceleration: float
     pull_distance: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "mirror", _Profile(*astuple(self)))
 
 
 class _Kinematics(ctypes.Structure):
@@ -102,16 +104,16 @@ def cruise_velocity(motor_frequency: float, velocity_per_hz: float) -> float:
 def pull_profile(start_time: float, cruise: float, acceleration: float, pull_distance: float) -> PullProfile:
     """Plan a pull at cruise velocity ``cruise`` (m/s) over ``pull_distance`` (m), accelerating
     and braking at ``acceleration`` (m/s2) from ``start_time`` (s) on (``hl_plan_pull``)."""
-    profile = _Profile()
-    library().hl_plan_pull(start_time, cruise, acceleration, pull_distance, ctypes.byref(profile))
-    return PullProfile(*(getattr(profile, name) for name, _ in _Profile._fields_))
+    planned = _Profile()
+    library().hl_plan_pull(start_time, cruise, acceleration, pull_distance, planned)
+    return PullProfile(*(getattr(planned, name) for name, _ in _Profile._fields_))
 
 
 def pull_kinematics(profile: PullProfile, time: float) -> BlockKinematics:
     """Block motion of a planned pull at ``time`` (s), phases closed on the left
     (``hl_pull_kinematics``)."""
     motion = _Kinematics()
-    library().hl_pull_kinematics(ctypes.byref(_Profile(*astuple(profile))), time, ctypes.byref(motion))
+    library().hl_pull_kinematics(profile.mirror, time, motion)
     return _kinematics(motion)
 
 
@@ -120,9 +122,10 @@ def position_table_is_empty(text: str) -> bool:
     return bool(library().hl_position_table_is_empty(text.encode()))
 
 
-def parse_position_table(text: str) -> tuple[np.ndarray, np.ndarray]:
+def parse_position_table(text: str) -> tuple[ctypes.Array, ctypes.Array]:
     """Parse ``"t0,x0;t1,x1;..."`` (s, m) into times and positions (``hl_parse_position_table``).
 
+    The times and positions are C arrays of doubles, as :func:`replay_kinematics` passes them.
     Raises ``ValueError`` with the message of a bad ``position_table`` parameter (naming the
     offending row and what is accepted) unless there are at least two rows of finite numbers
     with strictly increasing times.
@@ -130,24 +133,22 @@ def parse_position_table(text: str) -> tuple[np.ndarray, np.ndarray]:
     drives = library()
     encoded = text.encode()
     capacity = drives.hl_position_table_capacity(encoded)
-    times, positions = np.empty(capacity), np.empty(capacity)
+    times, positions = (ctypes.c_double * capacity)(), (ctypes.c_double * capacity)()
     problem = ctypes.create_string_buffer(_MESSAGE_SIZE)
-    rows = drives.hl_parse_position_table(encoded, times.ctypes.data_as(_double_p),
-                                          positions.ctypes.data_as(_double_p), capacity, problem, _MESSAGE_SIZE)
+    rows = drives.hl_parse_position_table(encoded, times, positions, capacity, problem, _MESSAGE_SIZE)
     if rows < 0:
         size = drives.hl_position_table_error(encoded, problem.value, None, 0) + 1
         message = ctypes.create_string_buffer(size)
         drives.hl_position_table_error(encoded, problem.value, message, size)
         raise ValueError(message.value.decode(errors="replace"))
-    return times[:rows].copy(), positions[:rows].copy()
+    return (ctypes.c_double * rows)(*times[:rows]), (ctypes.c_double * rows)(*positions[:rows])
 
 
-def replay_kinematics(times: np.ndarray, positions: np.ndarray, time: float) -> BlockKinematics:
+def replay_kinematics(times: ctypes.Array, positions: ctypes.Array, time: float) -> BlockKinematics:
     """Piecewise-linear replay of a parsed position table at ``time`` (s)
     (``hl_replay_kinematics``)."""
     motion = _Kinematics()
-    library().hl_replay_kinematics(times.ctypes.data_as(_double_p), positions.ctypes.data_as(_double_p),
-                                   len(times), time, ctypes.byref(motion))
+    library().hl_replay_kinematics(times, positions, len(times), time, motion)
     return _kinematics(motion)
 
 
