@@ -6,6 +6,7 @@
 
 #include <ctype.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,6 +14,31 @@
 const char HL_POSITION_TABLE_FORMAT[] =
     "'t0,x0;t1,x1;...' in s and m, at least 2 rows of finite numbers with strictly increasing "
     "times, or '' for the pull profile";
+
+#define FIELD(type, field) {#field, offsetof(type, field), sizeof(((type *)0)->field)}
+
+static const hl_field_layout BLOCK_KINEMATICS_LAYOUT[] = {
+    FIELD(hl_block_kinematics, position), FIELD(hl_block_kinematics, velocity),
+    FIELD(hl_block_kinematics, acceleration),
+    {NULL, sizeof(hl_block_kinematics), 0},
+};
+
+static const hl_field_layout PULL_PROFILE_LAYOUT[] = {
+    FIELD(hl_pull_profile, start_time), FIELD(hl_pull_profile, cruise_start), FIELD(hl_pull_profile, brake_start),
+    FIELD(hl_pull_profile, stop_time), FIELD(hl_pull_profile, peak_velocity), FIELD(hl_pull_profile, acceleration),
+    FIELD(hl_pull_profile, pull_distance),
+    {NULL, sizeof(hl_pull_profile), 0},
+};
+
+const hl_field_layout *hl_block_kinematics_layout(void)
+{
+    return BLOCK_KINEMATICS_LAYOUT;
+}
+
+const hl_field_layout *hl_pull_profile_layout(void)
+{
+    return PULL_PROFILE_LAYOUT;
+}
 
 /* Block velocity of the drawworks at a motor frequency: v = k * f  (m/s = m/s/Hz * Hz). */
 double hl_cruise_velocity(double motor_frequency, double velocity_per_hz)

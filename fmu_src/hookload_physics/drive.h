@@ -29,6 +29,17 @@ typedef struct {
     double pull_distance;
 } hl_pull_profile;
 
+/* The layout of a structure, which drive.py mirrors with ctypes and checks when it loads the
+ * library: every field's name, offset and size in declaration order, then an entry without a
+ * name whose offset is the size of the structure. */
+typedef struct {
+    const char *name;
+    size_t offset, size;
+} hl_field_layout;
+
+const hl_field_layout *hl_block_kinematics_layout(void);
+const hl_field_layout *hl_pull_profile_layout(void);
+
 /* What the position_table parameter accepts, for error messages. */
 extern const char HL_POSITION_TABLE_FORMAT[];
 

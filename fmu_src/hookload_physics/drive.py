@@ -13,7 +13,7 @@ import functools
 from dataclasses import astuple, dataclass
 from pathlib import Path
 
-from .kernel import compiled_library
+from .kernel import FieldLayout, check_layout, compiled_library
 
 SOURCE = Path(__file__).with_name("drive.c")
 _MESSAGE_SIZE = 512
@@ -67,8 +67,14 @@ class _Profile(ctypes.Structure):
 
 @functools.cache
 def library() -> ctypes.CDLL:
-    """The compiled drives (drive.c), built and loaded on first use."""
+    """The compiled drives (drive.c), built and loaded on first use; the ctypes mirrors are
+    checked against the C structures' layout tables first."""
     loaded = ctypes.CDLL(str(compiled_library(SOURCE)))
+    for symbol, structure in (("hl_block_kinematics_layout", _Kinematics), ("hl_pull_profile_layout", _Profile)):
+        layout = getattr(loaded, symbol)
+        layout.restype = ctypes.POINTER(FieldLayout)
+        layout.argtypes = []
+        check_layout(structure, layout(), SOURCE)
     loaded.hl_cruise_velocity.restype = ctypes.c_double
     loaded.hl_cruise_velocity.argtypes = [ctypes.c_double, ctypes.c_double]
     loaded.hl_plan_pull.restype = None

@@ -151,7 +151,7 @@ def library_path() -> Path:
     return compiled_library(SOURCE)
 
 
-class _FieldLayout(ctypes.Structure):
+class FieldLayout(ctypes.Structure):
     """One entry of ``hl_config_layout`` or ``hl_loads_layout`` in kernel.c."""
 
     _fields_ = [("name", ctypes.c_char_p), ("offset", ctypes.c_size_t), ("size", ctypes.c_size_t)]
@@ -161,10 +161,10 @@ def _describe(field: tuple[str, int, int] | None) -> str:
     return "no such field" if field is None else f"'{field[0]}' at offset {field[1]}, {field[2]} bytes"
 
 
-def check_layout(structure: type[ctypes.Structure], layout) -> None:
+def check_layout(structure: type[ctypes.Structure], layout, source: Path = SOURCE) -> None:
     """Raise :class:`KernelError` unless the ctypes ``structure`` has the fields, offsets and size
-    of the C structure whose layout table (a pointer to ``FieldLayout`` entries) is given; the
-    message names the first field that differs."""
+    of the C structure of ``source`` whose layout table (a pointer to ``FieldLayout`` entries) is
+    given; the message names the first field that differs."""
     c_fields = []
     for index in itertools.count():
         entry = layout[index]
@@ -177,12 +177,12 @@ def check_layout(structure: type[ctypes.Structure], layout) -> None:
     for position, (in_c, in_python) in enumerate(itertools.zip_longest(c_fields, mirror)):
         if in_c != in_python:
             name = (in_c or in_python)[0]
-            raise KernelError(f"{Path(__file__).name}: {structure.__name__} does not match its C structure in "
-                              f"{SOURCE.name} at field {position} ('{name}'): {SOURCE.name} has {_describe(in_c)}, "
+            raise KernelError(f"{structure.__name__} does not match its C structure in "
+                              f"{source.name} at field {position} ('{name}'): {source.name} has {_describe(in_c)}, "
                               f"the ctypes mirror {_describe(in_python)}")
     if ctypes.sizeof(structure) != c_size:
-        raise KernelError(f"{Path(__file__).name}: {structure.__name__} is {ctypes.sizeof(structure)} bytes, "
-                          f"its C structure in {SOURCE.name} {c_size}")
+        raise KernelError(f"{structure.__name__} is {ctypes.sizeof(structure)} bytes, "
+                          f"its C structure in {source.name} {c_size}")
 
 
 @functools.cache
@@ -193,7 +193,7 @@ def library() -> ctypes.CDLL:
     loaded = ctypes.CDLL(str(library_path()))
     for symbol, structure in (("hl_config_layout", Config), ("hl_loads_layout", _Loads)):
         layout = getattr(loaded, symbol)
-        layout.restype = ctypes.POINTER(_FieldLayout)
+        layout.restype = ctypes.POINTER(FieldLayout)
         layout.argtypes = []
         check_layout(structure, layout())
     loaded.hl_advance.restype = ctypes.c_int
