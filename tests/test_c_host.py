@@ -102,3 +102,12 @@ def test_c_host_runs_the_native_fmus_with_a_clean_environment_like_fmpy(host, na
     (expected,) = reference.get(output)
     assert float(line.split()[2]) == expected
     assert expected != 0.0
+
+
+def test_c_host_gets_an_error_naming_a_bad_parameter_of_a_native_fmu(host, native_unzipped):
+    result = run_host(host, native_unzipped, {"PATH": os.defpath}, model="BlockMotion", input_name=None,
+                      output_name="block_position", steps=10, strings={"position_table": b"0,0;%s%n"})
+    assert result.returncode == 1
+    assert ("[error] BlockMotion: BlockMotion 'BlockMotion': parameter 'position_table' = '0,0;%s%n' is malformed: "
+            "row 2 '%s%n' does not have the form 'time,position'") in result.stderr.decode()
+    assert b"fmi2ExitInitializationMode returned error" in result.stderr
