@@ -101,47 +101,57 @@ class ElementLoads:
     flow_gain: np.ndarray
 
 
-def _digest() -> str:
-    digest = hashlib.sha256(SOURCE.read_bytes())
+def _digest(source: Path) -> str:
+    """A digest of the C source, of its header beside it (``<stem>.h``) if it has one, and of
+    the flags."""
+    digest = hashlib.sha256(source.read_bytes())
+    header = source.with_suffix(".h")
+    if header.is_file():
+        digest.update(header.read_bytes())
     digest.update(" ".join(FLAGS).encode())
     return digest.hexdigest()[:16]
 
 
-def _compile(target: Path) -> None:
+def _compile(source: Path, target: Path) -> None:
     compiler = shutil.which(os.environ.get("CC", "cc"))
     if compiler is None:
         raise KernelError(f"no C compiler '{os.environ.get('CC', 'cc')}' found to build {target.name} from "
-                          f"{SOURCE}: install gcc (or set CC to a C compiler)")
+                          f"{source}: install gcc (or set CC to a C compiler)")
     target.parent.mkdir(parents=True, exist_ok=True)
     handle, partial = tempfile.mkstemp(prefix=target.stem, suffix=".so", dir=target.parent)
     os.close(handle)
     try:
-        result = subprocess.run([compiler, *FLAGS, "-o", partial, str(SOURCE), "-lm"], capture_output=True, text=True)
+        result = subprocess.run([compiler, *FLAGS, "-o", partial, str(source), "-lm"], capture_output=True, text=True)
         if result.returncode != 0:
-            raise KernelError(f"compiling {SOURCE} failed:\n{result.stderr}")
+            raise KernelError(f"compiling {source} failed:\n{result.stderr}")
         os.replace(partial, target)
     finally:
         if os.path.exists(partial):
             os.unlink(partial)
 
 
-def library_path() -> Path:
-    """The compiled kernel for this source, built first if it does not exist yet: beside the
-    source where that folder is writable, else in the cache folder."""
-    name = f"_kernel_{_digest()}.so"
-    beside = SOURCE.with_name(name)
+def compiled_library(source: Path) -> Path:
+    """The library ``_<stem>_<digest>.so`` of the C file ``source``, built first if it does not
+    exist yet: beside the source where that folder is writable, else in the cache folder."""
+    name = f"_{source.stem}_{_digest(source)}.so"
+    beside = source.with_name(name)
     if beside.exists():
         return beside
-    if os.access(SOURCE.parent, os.W_OK):
-        _compile(beside)
+    if os.access(source.parent, os.W_OK):
+        _compile(source, beside)
         return beside
     cached = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "hookload" / name
     if not cached.exists():
-        _compile(cached)
+        _compile(source, cached)
     return cached
 
 
-class _FieldLayout(ctypes.Structure):
+def library_path() -> Path:
+    """The compiled kernel for this source (see :func:`compiled_library`)."""
+    return compiled_library(SOURCE)
+
+
+class FieldLayout(ctypes.Structure):
     """One entry of ``hl_config_layout`` or ``hl_loads_layout`` in kernel.c."""
 
     _fields_ = [("name", ctypes.c_char_p), ("offset", ctypes.c_size_t), ("size", ctypes.c_size_t)]
@@ -151,10 +161,10 @@ def _describe(field: tuple[str, int, int] | None) -> str:
     return "no such field" if field is None else f"'{field[0]}' at offset {field[1]}, {field[2]} bytes"
 
 
-def check_layout(structure: type[ctypes.Structure], layout) -> None:
+def check_layout(structure: type[ctypes.Structure], layout, source: Path = SOURCE) -> None:
     """Raise :class:`KernelError` unless the ctypes ``structure`` has the fields, offsets and size
-    of the C structure whose layout table (a pointer to ``FieldLayout`` entries) is given; the
-    message names the first field that differs."""
+    of the C structure of ``source`` whose layout table (a pointer to ``FieldLayout`` entries) is
+    given; the message names the first field that differs."""
     c_fields = []
     for index in itertools.count():
         entry = layout[index]
@@ -167,12 +177,12 @@ def check_layout(structure: type[ctypes.Structure], layout) -> None:
     for position, (in_c, in_python) in enumerate(itertools.zip_longest(c_fields, mirror)):
         if in_c != in_python:
             name = (in_c or in_python)[0]
-            raise KernelError(f"{Path(__file__).name}: {structure.__name__} does not match its C structure in "
-                              f"{SOURCE.name} at field {position} ('{name}'): {SOURCE.name} has {_describe(in_c)}, "
+            raise KernelError(f"{structure.__name__} does not match its C structure in "
+                              f"{source.name} at field {position} ('{name}'): {source.name} has {_describe(in_c)}, "
                               f"the ctypes mirror {_describe(in_python)}")
     if ctypes.sizeof(structure) != c_size:
-        raise KernelError(f"{Path(__file__).name}: {structure.__name__} is {ctypes.sizeof(structure)} bytes, "
-                          f"its C structure in {SOURCE.name} {c_size}")
+        raise KernelError(f"{structure.__name__} is {ctypes.sizeof(structure)} bytes, "
+                          f"its C structure in {source.name} {c_size}")
 
 
 @functools.cache
@@ -183,7 +193,7 @@ def library() -> ctypes.CDLL:
     loaded = ctypes.CDLL(str(library_path()))
     for symbol, structure in (("hl_config_layout", Config), ("hl_loads_layout", _Loads)):
         layout = getattr(loaded, symbol)
-        layout.restype = ctypes.POINTER(_FieldLayout)
+        layout.restype = ctypes.POINTER(FieldLayout)
         layout.argtypes = []
         check_layout(structure, layout())
     loaded.hl_advance.restype = ctypes.c_int
