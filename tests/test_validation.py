@@ -15,12 +15,12 @@ from hookload.cli import main
 NOT_REPRODUCED = {
     "O3": "the oscillation after peak 4 does not grow monotonically with speed (see T7)",
     "O4": "test 6's mean is more than 3 N above test 5's (see T4)",
-    "O5": "the flow force on the BHA stays below its friction: no slack wire (see T8)",
+    "O5": "the flow force on the BHA stays below its friction: no low plateau in tests 4, 5 (see T8)",
     "O7": "the 52 mm section raises the mean equally at every speed (see T9)",
     "O9": "eq. 9 gives -0.03 N with the rig's numbers, not the thesis's -0.6 N (see T11)",
     "T4": "test 6's mean is 3.7 N above test 5's",
     "T7": "40 Hz rings more than 60 Hz after peak 4",
-    "T8": "the flow force on the BHA stays below its friction: no slack wire",
+    "T8": "the flow force on the BHA stays below its friction: no low plateau in tests 4, 5",
     "T9": "the difference is the same at 20 Hz as at 40 and 60 Hz",
     "T11": "eq. 9 gives -0.03 N with the rig's numbers, not the thesis's -0.6 N",
 }
@@ -104,15 +104,14 @@ def test_committed_report_is_what_validate_makes(validation_dir):
     assert (validation_dir / "README.md").read_text() == committed
 
 
-def _trace(load, stretch=None, string_velocity=None, dt=0.01):
+def _trace(load, string_velocity=None, block_velocity=None, dt=0.01):
     n = len(load)
     time = np.arange(n) * dt
     travel = np.linspace(0.0, 4.9, n)
-    block = np.full(n, 0.12)
+    block = np.asarray(block_velocity if block_velocity is not None else np.full(n, 0.12), float)
     return validation.Trace(1, time, np.asarray(load, float), travel,
-                            np.asarray(string_velocity if string_velocity is not None else block, float), block,
-                            np.asarray(stretch if stretch is not None else np.full(n, 0.05), float),
-                            np.zeros(n), np.zeros(n))
+                            np.asarray(string_velocity if string_velocity is not None else np.full(n, 0.12), float),
+                            block, np.zeros(n), np.zeros(n))
 
 
 def test_peak_finder_locates_and_misses_peaks():
@@ -128,11 +127,38 @@ def test_peak_finder_locates_and_misses_peaks():
     assert min(offsets) > 0.10
 
 
-def test_slack_detector_needs_slack_wire_and_a_faster_string():
+def test_slack_detector_needs_a_low_plateau_long_enough_with_the_string_ahead():
     n = 1000
-    stretch = np.full(n, 0.05)
-    stretch[300:400] = 0.0
+    load = np.full(n, 127.5)
+    load[300:420] = validation.SLACK_PLATEAU_N          # 1.2 s on the thesis's plateau
+    load[600:680] = validation.SLACK_PLATEAU_N          # 0.8 s: too short
     faster = np.full(n, 0.12)
-    faster[300:400] = 0.2
-    assert max(_trace(np.full(n, 100.0), stretch, faster).slack_intervals()) == pytest.approx(1.0)
-    assert _trace(np.full(n, 100.0), stretch).slack_intervals() == []   # slack but not outrunning the block
+    faster[[300, 600]] = 0.2                             # the string outruns the block as each begins
+    found = _trace(load, string_velocity=faster)
+    assert found.slack_intervals() == pytest.approx([1.2, 0.8])
+    assert found.longest_slack() == pytest.approx(1.2)
+    assert [d >= validation.SLACK_MIN_S for d in found.slack_intervals()] == [True, False]
+    assert _trace(load).slack_intervals() == []          # low, but the string never ahead of the block
+    above = load.copy()
+    above[300:420] = validation.SLACK_LOW_N + 1.0        # nearer the mean than the plateau
+    assert _trace(above, string_velocity=faster).longest_slack() == pytest.approx(0.8)
+
+
+def test_slack_detector_ignores_the_load_once_the_block_stops():
+    n = 1000
+    load = np.full(n, 127.5)
+    load[850:] = 20.0                                    # the last 1.5 s, at rest
+    block = np.full(n, 0.12)
+    block[850:] = 0.0
+    faster = np.full(n, 0.12)
+    faster[850] = 0.2
+    assert _trace(load, string_velocity=faster, block_velocity=block).slack_intervals() == []
+
+
+def test_outrun_limits_are_the_pump_flow_over_each_hole():
+    """q / A_hole with q = 37 L/min (thesis 5.1): 0.264 m/s in the 54.5 mm annulus (the thesis's
+    own 5.1 value), 0.291 m/s in the 52 mm section, 0.117 m/s in the 82 mm washout."""
+    flow, limits = validation.outrun_limits(SCENARIOS)
+    assert flow == pytest.approx(0.000617)
+    assert {name: round(v, 3) for name, (_, v) in limits.items()} == {
+        "annulus": 0.264, "52 mm section": 0.291, "washout": 0.117}

@@ -57,7 +57,7 @@ def steady_mean(path: Path, coefficient: float, fmu_paths: dict) -> float:
         raise RuntimeError(f"{path.name}: {result.failure}")
     s = result.signals
     trace = Trace(0, result.time, s["hookload.hook_load"], s["hookload.string_travel"],
-                  s["hookload.string_top_velocity"], s["block.block_velocity"], s["hookload.top_spring_stretch"],
+                  s["hookload.string_top_velocity"], s["block.block_velocity"],
                   s["hookload.friction_force"], s["hookload.fluid_drag_force"])
     return trace.steady_mean()
 

@@ -28,7 +28,18 @@ from .atomic import write_text  # noqa: E402
 PEAK_POSITIONS_M = (1.03, 2.38, 3.07, 4.17)   # thesis table 6
 PEAK_SEARCH_M = 0.25          # half-width of the travel window searched for each peak
 PEAK_PROMINENCE_N = 5.0       # a peak must stand this far above the steady mean
-SLACK_MIN_S = 0.5             # target 8: a slack-wire interval lasts at least this long
+# Target 8, the "slack wire" of tests 4 and 5 (docs/lab_facts.md): the thesis shows a plateau, not
+# a reading near 0 N.  Its level is the thesis's 90 N (Appendix A, `sum_HKL = 90`), against a
+# circulating mean of 125-130 N (5.3.2); a sample counts as low when it is nearer the plateau
+# than the mean's lower end, i.e. at or below their midpoint.  The plateau spans at least two of
+# the thesis's 1 Hz samples (`posMax` to `posMin`), so it lasts at least 1 s.
+SLACK_PLATEAU_N = 90.0
+CIRCULATING_MEAN_LOW_N = 125.0
+SLACK_LOW_N = (SLACK_PLATEAU_N + CIRCULATING_MEAN_LOW_N) / 2.0
+SLACK_MIN_S = 1.0
+SLACK_SHOWN = (4, 5)                         # 5.3.2, figures 21, 22
+SLACK_ABSENT_CIRCULATING = (6, 10, 11, 12)   # figure 23; 5.3.3, figure 28
+DRY_TESTS = (1, 2, 3, 7, 8, 9, 13, 14, 15)     # no circulation, no plateau reported (5.3.1, 5.3.3)
 CIRCULATION_PAIRS = ((1, 4), (2, 5), (3, 6), (7, 10), (8, 11), (9, 12), (13, 16), (14, 17), (15, 18))
 SPEEDS_HZ = {1: 20, 2: 40, 3: 60}
 
@@ -43,7 +54,6 @@ class Trace:
     travel: np.ndarray
     string_velocity: np.ndarray
     block_velocity: np.ndarray
-    stretch: np.ndarray
     friction: np.ndarray
     drag: np.ndarray
     pressure: np.ndarray | None = None
@@ -54,7 +64,7 @@ class Trace:
         column = lambda name: frame[name].to_numpy(dtype=float)  # noqa: E731
         return cls(test, column("time_s"), column("hook_load_N"), column("string_travel_m"),
                    column("string_top_velocity_m_per_s"), column("block_velocity_m_per_s"),
-                   column("top_spring_stretch_m"), column("friction_force_N"), column("fluid_drag_force_N"),
+                   column("friction_force_N"), column("fluid_drag_force_N"),
                    column("flow_pressure_force_N"))
 
     @property
@@ -81,19 +91,21 @@ class Trace:
         return found
 
     def slack_intervals(self) -> list[float]:
-        """Durations (s) of intervals where the wire is slack and the string outruns the block."""
-        slack = (self.stretch <= 0.0) & (self.string_velocity > self.block_velocity) & (self.travel > 0.05)
+        """Durations (s) of the low plateaus of target 8: runs of samples in the steady window
+        with the hook load at or below ``SLACK_LOW_N`` during which the string's top moves
+        faster than the block at least once (it outruns the block, 5.3.2)."""
+        low = self.steady & (self.hook_load <= SLACK_LOW_N)
+        ahead = self.string_velocity > self.block_velocity
         dt = float(np.median(np.diff(self.time)))
-        durations, run = [], 0
-        for flag in slack:
-            if flag:
-                run += 1
-            elif run:
-                durations.append(run * dt)
-                run = 0
-        if run:
-            durations.append(run * dt)
+        durations = []
+        edges = np.flatnonzero(np.diff(np.concatenate(([0], low.astype(int), [0]))))
+        for begin, end in zip(edges[::2], edges[1::2]):
+            if ahead[begin:end].any():
+                durations.append((end - begin) * dt)
         return durations
+
+    def longest_slack(self) -> float:
+        return max(self.slack_intervals(), default=0.0)
 
     def std_after_peak4(self) -> float:
         """Standard deviation of the hook load in the 2 s after peak 4, N (target 7)."""
@@ -121,6 +133,7 @@ class Report:
     rows: list[Row] = field(default_factory=list)
     figures: list[str] = field(default_factory=list)
     reasons: dict[str, str] = field(default_factory=dict)
+    slack: str = ""
 
     def row(self, key: str) -> Row:
         return next(r for r in self.rows if r.key == key)
@@ -171,6 +184,26 @@ class Rig:
         return cls(float(dry["mu_kinetic_bha"]), float(wet["mu_kinetic_bha"]), float(dry["top_spring_damping"]),
                    heights, scale, ratio, cruise, float(at_rest.pressure[-1]), float(moving.pressure[-1]),
                    float(moving.mu_kinetic[-1] * moving.normal[-1]))
+
+
+def outrun_limits(scenarios_dir: Path) -> tuple[float, dict[str, tuple[float, float]]]:
+    """The fastest the flow can carry the string ahead of the block, by hole around the BHA:
+    ``(q m3/s, {name: (hole diameter m, q / A_hole m/s)})`` (docs/lab_facts.md, "slack wire").
+
+    Continuity of an incompressible mud: moving at v toward the exit, the BHA leaves A_hole v of
+    room behind it each second; of the pump's flow q (thesis 5.1) the rest, q - A_hole v, passes
+    its gap relative to it.  The flow can push (higher pressure below the BHA than above) only
+    while that rest flows toward the exit, so the string can outrun a block moving at v_block
+    only if v_block < q / A_hole.  Diameters and q from test 4 (annulus, 52 mm section) and
+    test 10 (washout)."""
+    wet = _parameters(Path(scenarios_dir) / "test04_20Hz_circ.toml")
+    washout = _parameters(Path(scenarios_dir) / "test10_20Hz_exp1_circ.toml")
+    data = scenario_files.parse(Path(scenarios_dir) / "test04_20Hz_circ.toml").document.data
+    flow = float(data["components"]["pump"]["parameters"]["flow_rate_setpoint"])
+    diameters = {"annulus": float({**DEFAULTS, **wet}["hole_diameter"]),
+                 "52 mm section": float(wet["annulus_sections"].split(",")[2]),
+                 "washout": float(washout["annulus_sections"].split(",")[2])}
+    return flow, {name: (d, flow / (np.pi / 4.0 * d ** 2)) for name, d in diameters.items()}
 
 
 def _parameters(path: Path) -> dict:
@@ -232,11 +265,19 @@ def numeric_targets(t: dict[int, Trace]) -> list[Row]:
     rows.append(Row("T7", "std of hook load 2 s after peak 4 grows with speed", "20 < 40 < 60 Hz",
                     f"tests 1-3: {_fmt([spread[1], spread[2], spread[3]])}; 7-9: {_fmt([spread[7], spread[8], spread[9]])}",
                     "strictly growing", growing))
-    slack = {n: max(tr.slack_intervals(), default=0.0) for n, tr in t.items()}
-    expected = {n: n in (4, 5) for n in t}
-    rows.append(Row("T8", f"slack-wire interval >= {SLACK_MIN_S} s", "in tests 4, 5 only",
-                    "longest: " + ", ".join(f"{n}: {slack[n]:.2f} s" for n in (4, 5, 6, 10, 16)),
-                    "as expected", all((slack[n] >= SLACK_MIN_S) == expected[n] for n in t)))
+    slack = {n: tr.longest_slack() for n, tr in t.items()}
+    lowest = {n: float(tr.hook_load[tr.steady].min()) for n, tr in t.items()}
+    dry = max(slack[n] for n in DRY_TESTS)
+    rows.append(Row("T8", f"low plateau (hook load <= {SLACK_LOW_N:g} N for >= {SLACK_MIN_S:g} s at full speed, "
+                    "string ahead of the block in it)", "in tests 4, 5; not in 6, 10-12 nor dry",
+                    "longest: " + ", ".join(f"{n}: {slack[n]:.2f} s" for n in (4, 5, 6, 10, 11, 12))
+                    + f", dry tests at most {dry:.2f} s; lowest full-speed load: "
+                    + ", ".join(f"{n}: {lowest[n]:.0f}" for n in (4, 5)) + " N",
+                    "as expected", all(slack[n] >= SLACK_MIN_S for n in SLACK_SHOWN)
+                    and all(slack[n] < SLACK_MIN_S for n in SLACK_ABSENT_CIRCULATING + DRY_TESTS),
+                    note=f"the plateau level {SLACK_PLATEAU_N:g} N is the thesis's own (Appendix A), not 0 N; "
+                    "tests 16-18 are not judged (the thesis does not report them): "
+                    + ", ".join(f"{n}: {slack[n]:.2f} s" for n in (16, 17, 18))))
     mid = {n: t[n].travel_mean(1.5, 2.6) for n in (1, 2, 3, 7, 8, 9)}
     rows.append(Row("T9", "long washout, dry: mean over travel 1.5-2.6 m vs no washout",
                     "8 < 2, 9 < 3; |7 - 1| <= 3 N",
@@ -279,10 +320,11 @@ def observations(t: dict[int, Trace], targets: list[Row]) -> list[Row]:
             f"T2, T3, T4; test 4 second half above first: {'yes' if rising else 'no'}", "all",
             verdict["T2"] and verdict["T3"] and verdict["T4"] and rising, "validation",
             "its first part, T2, is the calibration"),
-        Row("O5", "20 Hz circulating: slack wire, string outruns the block", "yes (tests 4, 5)", "T8",
+        Row("O5", "20, 40 Hz circulating: low constant hook load (\"slack wire\"), string outruns the block",
+            "yes (tests 4, 5)", "T8",
             "T8", verdict["T8"]),
-        Row("O6", "expansion 1 circulating: no slack wire", "yes", "T8 (tests 10-12)", "T8",
-            all(max(t[n].slack_intervals(), default=0.0) < SLACK_MIN_S for n in (10, 11, 12))),
+        Row("O6", "expansion 1 circulating: no low plateau", "yes", "T8 (tests 10-12)", "T8",
+            all(t[n].longest_slack() < SLACK_MIN_S for n in (10, 11, 12))),
         Row("O7", "expansion 1 dry: lower mean over 1.5-2.6 m at 40, 60 Hz, none at 20 Hz", "yes", "T9", "T9",
             verdict["T9"]),
         Row("O8", "expansion 2 has no visible effect", "yes", "T10", "T10", verdict["T10"]),
@@ -297,6 +339,8 @@ def failure_reasons(t: dict[int, Trace], rig: Rig) -> dict[str, str]:
     spread = {n: t[n].std_after_peak4() for n in (1, 2, 3, 7, 8, 9)}
     mid = {n: t[n].travel_mean(1.5, 2.6) for n in (1, 2, 3, 7, 8, 9)}
     drag = float(t[4].drag[t[4].steady].mean())
+    lowest = {n: float(t[n].hook_load[t[n].steady].min()) for n in SLACK_SHOWN}
+    slack = max(t[n].longest_slack() for n in SLACK_SHOWN)
     reasons = {
         "T4": "circulation's lowering fades with speed (T3: " + ", ".join(
             f"{d}->{c}: {mean[c] - mean[d]:+.1f} N" for d, c in CIRCULATION_PAIRS[:3]) + ") because the flow "
@@ -309,10 +353,16 @@ def failure_reasons(t: dict[int, Trace], rig: Rig) -> dict[str, str]:
               f"N s/m, assumed) released from the restriction of peak 4 ({rig.restriction_heights[-1]:g} N, "
               f"assumed); its spread is largest at 40 Hz ({_fmt([spread[1], spread[2], spread[3]])} for tests "
               "1-3) and the same with the washout (tests 7-9), which the BHA has left by then.",
-        "T8": f"the flow force on the BHA in the 52 mm section (turbulent, Blasius on the 1.5 mm gap) is "
-              f"{rig.flow_force_at_rest:.1f} N at rest and {rig.flow_force_moving:.1f} N at "
-              f"{rig.cruise_velocity:g} m/s, against its friction of {rig.bha_kinetic_friction:.1f} N (static equal "
-              "to kinetic): the flow never pushes the string ahead of the block, no slack wire appears.",
+        "T8": f"the model's lowest full-speed hook loads (test 4: {lowest[4]:.0f} N, test 5: {lowest[5]:.0f} N) "
+              "are the ringing after a restriction lets go, below "
+              f"{SLACK_LOW_N:g} N for at most {slack:.2f} s. The flow force on the BHA in the 52 mm section "
+              f"(turbulent, Blasius on the 1.5 mm gap) is {rig.flow_force_at_rest:.1f} N at rest and "
+              f"{rig.flow_force_moving:.1f} N at {rig.cruise_velocity:g} m/s, against its friction of "
+              f"{rig.bha_kinetic_friction:.1f} N (static equal to kinetic): it lowers the mean but cannot carry "
+              "the string ahead of the block on its own. Missing is a force that, once the string runs ahead, holds the "
+              "tension some 35-40 N down for a second or more and then lets it build again, such as the pressure "
+              "below the BHA as a state fed by the pump through a compliance (Merritt 1967), within the "
+              "continuity bound of \"The slack wire\" above.",
         "T9": "the long washout lowers the mean over 1.5-2.6 m by the same amount at every speed (" + ", ".join(
               f"{w}-{d}: {mid[w] - mid[d]:+.1f} N" for w, d in ((7, 1), (8, 2), (9, 3))) + "): it replaces the "
               "52 mm section, which in a dry test acts only through its friction scale on the BHA "
@@ -325,6 +375,45 @@ def failure_reasons(t: dict[int, Trace], rig: Rig) -> dict[str, str]:
     for observation, target in (("O3", "T7"), ("O4", "T4"), ("O5", "T8"), ("O7", "T9"), ("O9", "T11")):
         reasons[observation] = f"see {target}."
     return reasons
+
+
+def slack_section(t: dict[int, Trace], flow: float, limits: dict[str, tuple[float, float]]) -> str:
+    """The reasoning behind target 8, with the continuity bound of :func:`outrun_limits` against
+    the block's full speed in tests 4-6 (Markdown)."""
+    speed = {n: float(t[n].block_velocity.max()) for n in (4, 5, 6, 10, 11, 12)}
+    bound = {name: v for name, (_, v) in limits.items()}
+    tight = min(bound["annulus"], bound["52 mm section"])
+    met = [str(n) for n in (4, 5, 6) if speed[n] < tight]
+    unmet = [str(n) for n in (4, 5, 6) if speed[n] >= tight]
+    partly = [str(n) for n in (10, 11, 12) if bound["washout"] <= speed[n] < bound["annulus"]]
+    nowhere = [str(n) for n in (10, 11, 12) if speed[n] >= bound["annulus"]]
+    return f"""What the thesis shows (`docs/lab_facts.md`): in tests 4 and 5 a hook load "much lower than the
+average value, and it is constant" (5.3.2, figures 21, 22), which the thesis's code sets to
+{SLACK_PLATEAU_N:g} N (Appendix A, `sum_HKL = 90`), 35-40 N below the circulating mean of 125-130 N. The load
+cell is in series with the spring and the wire (5.1, figure 14): a truly slack wire would read the
+cell's zero, 0 N under the thesis's conversion of -50 N per volt with no offset (Appendix A). The
+thesis reports no such reading, nor any zero reading of the cell: the slack was seen on the rig
+and in the 1 Hz string velocity, while the trace shows a plateau. T8 therefore looks for a
+plateau, not a zero: at full speed, a run of at least {SLACK_MIN_S:g} s (the plateau spans at least two
+of the thesis's 1 Hz samples, Appendix A's `posMax` to `posMin`) with the hook load at or below
+{SLACK_LOW_N:g} N, midway between the plateau's {SLACK_PLATEAU_N:g} N and the mean's lower end of {CIRCULATING_MEAN_LOW_N:g} N,
+during which the string's top runs ahead of the block at least once. Expected in tests 4 and 5;
+not in test 6 (figure 23), test 10 (figure 28; 11 and 12 taken alike, 5.3.3) or the dry tests.
+Tests 16-18 are not reported by the thesis and are not judged.
+
+A necessary condition, informational (continuity; `outrun_limits`): moving at v toward the exit,
+the BHA leaves A_hole v of room behind it each second; of the pump's q = {flow:g} m3/s (5.1) the
+rest, q - A_hole v, passes its gap relative to it, and the flow can push only while that rest
+flows toward the exit. The string can therefore run ahead of the block only if
+v_block < q / A_hole: {bound["annulus"]:.3f} m/s in the {1e3 * limits["annulus"][0]:g} mm annulus, {bound["52 mm section"]:.3f} m/s in the
+{1e3 * limits["52 mm section"][0]:g} mm section, {bound["washout"]:.3f} m/s in the {1e3 * limits["washout"][0]:g} mm washout. The block's full speed in tests
+4, 5, 6 is {_fmt([speed[4], speed[5], speed[6]], "m/s", 2)}: the condition holds in
+test(s) {", ".join(met) or "none"} and not in {", ".join(unmet) or "none"}, as the thesis reads test 6 ("Most likely the block
+velocity has increased past the mud velocity", figure 23). In test(s) {", ".join(partly) or "none"} it fails along the part
+of the BHA inside the washout but holds along the part in the annulus, so by itself it does not
+exclude a plateau there; O6 rests on the force balance for those, while test(s) {", ".join(nowhere) or "none"} fail(s)
+it everywhere. The bound neglects the hole wall's
+drag on the gap flow, which raises it by a few per cent in the 52 mm section."""
 
 
 def field_signature(path: Path) -> tuple[Row, dict]:
@@ -458,6 +547,7 @@ def build_report(runs_dir: Path, out_dir: Path, scenarios_dir: Path = Path("scen
     rig = Rig.read(scenarios_dir)
     report = Report(observations(traces, targets) + targets + [field_row])
     report.reasons = failure_reasons(traces, rig)
+    report.slack = slack_section(traces, *outrun_limits(scenarios_dir))
     report.figures = _figures(traces, out_dir) + [_field_figure(field_path, out_dir)]
     write_text(out_dir / "README.md", render(report, field_numbers, rig))
     return report
@@ -520,6 +610,10 @@ steady {f["steady_kN"]:.0f} kN. From the parameters (`field_budget`):
   relaxes) and the friction drops from static to kinetic.
 
 The well is assumed: see `scenarios/field_mme2012_one_stand.toml`.
+
+## The slack wire (T8)
+
+{report.slack}
 
 ## Why the failing rows fail
 
