@@ -162,3 +162,17 @@ def test_outrun_limits_are_the_pump_flow_over_each_hole():
     assert flow == pytest.approx(0.000617)
     assert {name: round(v, 3) for name, (_, v) in limits.items()} == {
         "annulus": 0.264, "52 mm section": 0.291, "washout": 0.117}
+
+
+def test_seed_counts_count_each_seed_on_its_own_traces():
+    n = 1000
+    flat = _trace(np.full(n, 127.5))
+    load = np.full(n, 127.5)
+    load[300:420] = validation.SLACK_PLATEAU_N
+    faster = np.full(n, 0.12)
+    faster[300] = 0.2
+    plateau = _trace(load, string_velocity=faster)
+    shown = {t: plateau if t in validation.SLACK_SHOWN else flat for t in validation.SEEDED_TESTS}
+    in_test_10 = {**shown, 10: plateau}
+    none = {t: flat for t in validation.SEEDED_TESTS}
+    assert validation.seed_counts({1: shown, 2: in_test_10, 3: none}) == {"O5": 2, "O6": 2, "T8": 1}

@@ -193,10 +193,18 @@ def _validate(args: argparse.Namespace) -> int:
 
     runs_dir = Path(args.out) / "runs"
     try:
-        scenarios, fmu_paths = _load_all(scenario_files([args.scenarios]), [], args.fmu_dir)
+        files = scenario_files([args.scenarios])
+        scenarios, fmu_paths = _load_all(files, [], args.fmu_dir)
+        seeded_files = [f for f in files if f.name[:4] == "test" and f.name[4:6].isdigit()
+                        and int(f.name[4:6]) in validation.SEEDED_TESTS]
+        seeded = {seed: _load_all(seeded_files, [f"components.hookload.parameters.seed={seed}"], args.fmu_dir)[0]
+                  for seed in validation.SEEDS[1:]}
     except ScenarioError as error:
         return _report_bad_input(error)
     tasks = _tasks(scenarios, [], fmu_paths, runs_dir, "run")
+    for seed, seeded_scenarios in seeded.items():
+        tasks += _tasks(seeded_scenarios, [f"components.hookload.parameters.seed={seed}"], fmu_paths,
+                        runs_dir / f"seed{seed}", "trace")
     try:
         rows = runs.run_parallel(tasks, args.jobs or _default_jobs(len(tasks)), not args.no_progress)
     except KeyboardInterrupt:
@@ -287,7 +295,8 @@ def register(subparsers) -> None:
 
     validate = _add(subparsers, "validate", "measure the laboratory observations and targets on all 18 tests",
                     "Run the 18 test scenarios and the field scenario (into OUT/runs), measure observations 1-9 "
-                    "of the thesis and the numeric targets on their traces, and write OUT/README.md with one "
+                    "of the thesis and the numeric targets on their traces (tests 4-6 and 10-12 also with seeds 2-5 of "
+                    "the friction fluctuation, into OUT/runs/seed<N>), and write OUT/README.md with one "
                     "row per observation and target (thesis value, ours, tolerance, pass/fail) and the figures. "
                     "Exit 0 if every row passes, 1 if one fails (the report is written either way), 2 for bad "
                     "input.",

@@ -109,6 +109,19 @@ def run_scenario(scenario, out_dir: Path, progress: Callable[[float], None] | No
             "do_step_s": result.timings.do_step_total_s, "loop_s": result.timings.loop_s}
 
 
+def run_trace(scenario, out_dir: Path, progress: Callable[[float], None] | None = None) -> dict:
+    """Simulate and write ``OUT/<scenario>/trace.csv`` only, without checks, plot or summary (the
+    extra seeds of ``hookload validate``); return the batch table's row."""
+    started = time.perf_counter()
+    result = master.simulate(scenario, progress)
+    if result.time.size:
+        report.write_trace(Path(out_dir) / scenario.name / report.TRACE_FILE, scenario, result.time, result.signals)
+    failure = result.failure
+    return {"scenario": scenario.name, "title": scenario.title, "status": "error" if failure else "pass",
+            "worst": f"{failure.component}: {failure.reason}" if failure else "trace only",
+            "wall_s": time.perf_counter() - started, "error": str(failure) if failure else None}
+
+
 def make_references(scenario, progress: Callable[[float], None] | None = None) -> dict:
     """Run every regression reference of a scenario and write its file; the batch table's row."""
     started = time.perf_counter()
@@ -160,6 +173,8 @@ def _worker(connection, task_json: str) -> None:
 
         if task["action"] == "reference":
             row = make_references(scenario, report_progress)
+        elif task["action"] == "trace":
+            row = run_trace(scenario, Path(task["out_dir"]), report_progress)
         else:
             row = run_scenario(scenario, Path(task["out_dir"]), report_progress)
         send({"done": row})

@@ -40,6 +40,10 @@ SLACK_MIN_S = 1.0
 SLACK_SHOWN = (4, 5)                         # 5.3.2, figures 21, 22
 SLACK_ABSENT_CIRCULATING = (6, 10, 11, 12)   # figure 23; 5.3.3, figure 28
 DRY_TESTS = (1, 2, 3, 7, 8, 9, 13, 14, 15)     # no circulation, no plateau reported (5.3.1, 5.3.3)
+# O5, O6 and T8's circulating tests are also run with these seeds of the friction fluctuation
+# (`seed` in scenarios/common/lab_rig.toml; 1 is the shipped one), into runs/seed<N>/.
+SEEDS = (1, 2, 3, 4, 5)
+SEEDED_TESTS = SLACK_SHOWN + SLACK_ABSENT_CIRCULATING
 CIRCULATION_PAIRS = ((1, 4), (2, 5), (3, 6), (7, 10), (8, 11), (9, 12), (13, 16), (14, 17), (15, 18))
 SPEEDS_HZ = {1: 20, 2: 40, 3: 60}
 
@@ -219,6 +223,32 @@ def load_traces(runs_dir: Path) -> dict[int, Trace]:
     if missing:
         raise FileNotFoundError(f"{runs_dir}: no trace of test(s) {missing}")
     return traces
+
+
+def load_seeded_traces(runs_dir: Path, traces: dict[int, Trace]) -> dict[int, dict[int, Trace]]:
+    """``{seed: {test: Trace}}`` of ``SEEDED_TESTS``: seed 1 from ``traces``, the others from
+    ``runs_dir/seed<N>/testNN_*/trace.csv`` where ``hookload validate`` ran them."""
+    seeded = {SEEDS[0]: {n: traces[n] for n in SEEDED_TESTS}}
+    for seed in SEEDS[1:]:
+        folders = {int(f.name[4:6]): f for f in sorted((Path(runs_dir) / f"seed{seed}").glob("test[0-9][0-9]_*"))}
+        missing = sorted(set(SEEDED_TESTS) - set(folders))
+        if missing:
+            raise FileNotFoundError(f"{runs_dir}/seed{seed}: no trace of test(s) {missing}")
+        seeded[seed] = {n: Trace.read(n, folders[n] / "trace.csv") for n in SEEDED_TESTS}
+    return seeded
+
+
+def seed_counts(seeded: dict[int, dict[int, Trace]]) -> dict[str, int]:
+    """For how many seeds O5 (a plateau in tests 4 and 5), O6 (none in 10-12) and T8's
+    circulating part (both, and none in test 6) hold."""
+    counts = {"O5": 0, "O6": 0, "T8": 0}
+    for traces in seeded.values():
+        longest = {n: tr.longest_slack() for n, tr in traces.items()}
+        shown = all(longest[n] >= SLACK_MIN_S for n in SLACK_SHOWN)
+        counts["O5"] += shown
+        counts["O6"] += all(longest[n] < SLACK_MIN_S for n in (10, 11, 12))
+        counts["T8"] += shown and all(longest[n] < SLACK_MIN_S for n in SLACK_ABSENT_CIRCULATING)
+    return counts
 
 
 def _fmt(values, unit="N", digits=1) -> str:
@@ -546,6 +576,11 @@ def build_report(runs_dir: Path, out_dir: Path, scenarios_dir: Path = Path("scen
     field_numbers.update(field_budget(Path(scenarios_dir) / "field_mme2012_one_stand.toml"))
     rig = Rig.read(scenarios_dir)
     report = Report(observations(traces, targets) + targets + [field_row])
+    seeded = load_seeded_traces(runs_dir, traces)
+    for key, count in seed_counts(seeded).items():
+        report.row(key).ours += (f"; holds for {count} of {len(seeded)} seeds "
+                                 f"({', '.join(str(seed) for seed in seeded)}) of the friction fluctuation"
+                                 + (" in tests 4-6, 10-12 (the dry tests at seed 1)" if key == "T8" else ""))
     report.reasons = failure_reasons(traces, rig)
     report.slack = slack_section(traces, *outrun_limits(scenarios_dir))
     report.figures = _figures(traces, out_dir) + [_field_figure(field_path, out_dir)]
@@ -565,7 +600,9 @@ def render(report: Report, field_numbers: dict, rig: Rig) -> str:
     return f"""# Validation against the laboratory (Glomstad 2012)
 
 Made by `hookload validate`, which runs the 18 test scenarios and the field scenario and measures
-every row below on their traces. Validation rows: {sum(r.passed for r in validation_rows)} of {len(validation_rows)} pass.
+every row below on their traces. Tests {", ".join(str(n) for n in SEEDED_TESTS)} are run again with seeds {", ".join(str(n) for n in SEEDS[1:])} of
+the friction fluctuation: O5, O6 and T8 say for how many of the {len(SEEDS)} seeds they hold; the other
+rows are judged on the shipped seed {SEEDS[0]} alone. Validation rows: {sum(r.passed for r in validation_rows)} of {len(validation_rows)} pass.
 Calibration rows, counted apart because they are judged on the fitted means and are no evidence
 ({", ".join(r.key for r in calibration_rows)}): {sum(r.passed for r in calibration_rows)} of {len(calibration_rows)} pass. A failing row is a finding about
 the physics, not hidden by a forced value: "Why the failing rows fail" gives the reason for
