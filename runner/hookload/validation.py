@@ -417,33 +417,35 @@ def slack_section(t: dict[int, Trace], flow: float, limits: dict[str, tuple[floa
     unmet = [str(n) for n in (4, 5, 6) if speed[n] >= tight]
     partly = [str(n) for n in (10, 11, 12) if bound["washout"] <= speed[n] < bound["annulus"]]
     nowhere = [str(n) for n in (10, 11, 12) if speed[n] >= bound["annulus"]]
-    return f"""What the thesis shows (`docs/lab_facts.md`): in tests 4 and 5 a hook load "much lower than the
-average value, and it is constant" (5.3.2, figures 21, 22), which the thesis's code sets to
-{SLACK_PLATEAU_N:g} N (Appendix A, `sum_HKL = 90`), 35-40 N below the circulating mean of 125-130 N. The load
-cell is in series with the spring and the wire (5.1, figure 14): a truly slack wire would read the
-cell's zero, 0 N under the thesis's conversion of -50 N per volt with no offset (Appendix A). The
-thesis reports no such reading, nor any zero reading of the cell: the slack was seen on the rig
-and in the 1 Hz string velocity, while the trace shows a plateau. T8 therefore looks for a
-plateau, not a zero: at full speed, a run of at least {SLACK_MIN_S:g} s (the plateau spans at least two
-of the thesis's 1 Hz samples, Appendix A's `posMax` to `posMin`) with the hook load at or below
-{SLACK_LOW_N:g} N, midway between the plateau's {SLACK_PLATEAU_N:g} N and the mean's lower end of {CIRCULATING_MEAN_LOW_N:g} N,
-during which the string's top runs ahead of the block at least once. Expected in tests 4 and 5;
-not in test 6 (figure 23), test 10 (figure 28; 11 and 12 taken alike, 5.3.3) or the dry tests.
-Tests 16-18 are not reported by the thesis and are not judged.
+    return f"""What the thesis shows (`docs/lab_facts.md`): in tests 4 and 5 a hook load "much lower than
+the average value, and it is constant" (5.3.2, figures 21, 22), which the thesis's code sets to
+{SLACK_PLATEAU_N:g} N (Appendix A, `sum_HKL = 90`), 35-40 N below the circulating mean of 125-130 N. The
+load cell is in series with the spring and the wire (5.1, figure 14): a truly slack wire would
+read the cell's zero, 0 N under the thesis's conversion of the logged signal (a factor of -50 and
+no offset, Appendix A). The thesis reports no such reading, nor any zero reading of the cell: the
+slack was seen on the rig and in the 1 Hz string velocity, while the trace shows a plateau. The
+cell reads the spring's tension: with k = 2730 N/m (table 2) the drop to 90 N is 13-15 mm less
+stretch, and a constant reading after it means the string moves with the block at the lower
+tension; a slack wire needs the string to gain the whole stretch, 46-48 mm, on the block. T8
+therefore looks for a plateau, not a zero: at full speed, a run of at least {SLACK_MIN_S:g} s (the plateau
+spans at least two of the thesis's 1 Hz samples, Appendix A's `posMax` to `posMin`) with the hook
+load at or below {SLACK_LOW_N:g} N, midway between the plateau's {SLACK_PLATEAU_N:g} N and the mean's lower end of
+{CIRCULATING_MEAN_LOW_N:g} N, during which the string's top runs ahead of the block at least once. Expected in
+tests 4 and 5; not in test 6 (figure 23), test 10 (figure 28; 11 and 12 taken alike, 5.3.3) or
+the dry tests. Tests 16-18 are not reported by the thesis and are not judged.
 
 A necessary condition, informational (continuity; `outrun_limits`): moving at v toward the exit,
 the BHA leaves A_hole v of room behind it each second; of the pump's q = {flow:g} m3/s (5.1) the
 rest, q - A_hole v, passes its gap relative to it, and the flow can push only while that rest
-flows toward the exit. The string can therefore run ahead of the block only if
-v_block < q / A_hole: {bound["annulus"]:.3f} m/s in the {1e3 * limits["annulus"][0]:g} mm annulus, {bound["52 mm section"]:.3f} m/s in the
-{1e3 * limits["52 mm section"][0]:g} mm section, {bound["washout"]:.3f} m/s in the {1e3 * limits["washout"][0]:g} mm washout. The block's full speed in tests
-4, 5, 6 is {_fmt([speed[4], speed[5], speed[6]], "m/s", 2)}: the condition holds in
-test(s) {", ".join(met) or "none"} and not in {", ".join(unmet) or "none"}, as the thesis reads test 6 ("Most likely the block
-velocity has increased past the mud velocity", figure 23). In test(s) {", ".join(partly) or "none"} it fails along the part
-of the BHA inside the washout but holds along the part in the annulus, so by itself it does not
-exclude a plateau there; O6 rests on the force balance for those, while test(s) {", ".join(nowhere) or "none"} fail(s)
-it everywhere. The bound neglects the hole wall's
-drag on the gap flow, which raises it by a few per cent in the 52 mm section."""
+flows toward the exit. The string can therefore run ahead of the block only if v_block < q / A_hole:
+{bound["annulus"]:.3f} m/s in the {1e3 * limits["annulus"][0]:g} mm annulus, {bound["52 mm section"]:.3f} m/s in the {1e3 * limits["52 mm section"][0]:g} mm section, {bound["washout"]:.3f} m/s in the
+{1e3 * limits["washout"][0]:g} mm washout. The block's full speed in tests 4, 5, 6 is {_fmt([speed[4], speed[5], speed[6]], "m/s", 2)}: the
+condition holds in test(s) {", ".join(met) or "none"} and not in {", ".join(unmet) or "none"}, as the thesis reads test 6 ("Most likely
+the block velocity has increased past the mud velocity", figure 23). In test(s) {", ".join(partly) or "none"} it fails
+along the part of the BHA inside the washout but holds along the part in the annulus, so by
+itself it does not exclude a plateau there and O6 rests on the force balance; test(s)
+{", ".join(nowhere) or "none"} fail(s) it everywhere. The bound neglects the hole wall's drag on the gap flow,
+which raises it by a few per cent in the 52 mm section."""
 
 
 def field_signature(path: Path) -> tuple[Row, dict]:
