@@ -381,15 +381,22 @@ def _resolve_paths(data: dict, folder: Path) -> None:
             reference["file"] = str(folder / reference["file"])
 
 
-def _set_override(document: _Document, assignment: str) -> None:
+def parse_assignment(assignment: str, example: str,
+                     error: type[ScenarioError] = ScenarioError) -> tuple[tuple[str, ...], Any]:
+    """The key's parts and the value of a ``--set KEY=VALUE`` (VALUE read as TOML, else taken as
+    text); raises ``error`` naming ``example`` for anything else."""
     key, separator, text = assignment.partition("=")
     if not separator or not key.strip():
-        raise ScenarioError([f"--set {assignment}: accepted: KEY=VALUE, e.g. simulation.stop_time_s=5"])
+        raise error([f"--set {assignment}: accepted: KEY=VALUE, e.g. {example}"])
     try:
         value = tomllib.loads(f"value = {text.strip()}")["value"]
     except tomllib.TOMLDecodeError:
         value = text.strip()
-    parts = tuple(key.strip().split("."))
+    return tuple(key.strip().split(".")), value
+
+
+def _set_override(document: _Document, assignment: str) -> None:
+    parts, value = parse_assignment(assignment, "simulation.stop_time_s=5")
     if parts[0] in ("components", "references") and len(parts) > 3 and parts[2] in ("parameters", "overrides"):
         parts = (*parts[:3], ".".join(parts[3:]))
     if isinstance(value, str) and (parts[0], parts[-1]) in (("components", "fmu"), ("references", "file")):

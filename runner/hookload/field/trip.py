@@ -18,7 +18,7 @@ import jsonschema
 import numpy as np
 
 from ..paths import display_path
-from ..scenario import ScenarioError, describe_schema_error
+from ..scenario import ScenarioError, describe_schema_error, parse_assignment
 from .logs import REQUIRED, TimeLog, merge_logs, read_time_log
 from .sources import FieldDataError
 from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
@@ -233,14 +233,7 @@ def _read(path: Path) -> dict:
 def _override(data: dict, assignment: str, file: str) -> None:
     """Set one key from ``--set KEY=VALUE`` (VALUE is TOML); a file it names is relative to the
     working folder, as on any command line."""
-    key, separator, text = assignment.partition("=")
-    if not separator or not key.strip():
-        raise TripError([f"--set {assignment}: accepted: KEY=VALUE, e.g. friction.cased_hole=0.2"])
-    try:
-        value = tomllib.loads(f"value = {text.strip()}")["value"]
-    except tomllib.TOMLDecodeError:
-        value = text.strip()
-    parts = key.strip().split(".")
+    parts, value = parse_assignment(assignment, "friction.cased_hole=0.2", TripError)
     if ".".join(parts) in FILE_KEYS:
         value = [str(Path.cwd() / item) for item in value] if isinstance(value, list) else str(Path.cwd() / value)
     table = data
