@@ -7,7 +7,6 @@ input (a trip that does not read, parameters that cannot be fitted; then nothing
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
@@ -68,11 +67,7 @@ def run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print("interrupted: no file is half written", file=sys.stderr)
         return INTERRUPTED
-    for name, value in calibration.values.items():
-        error = calibration.standard_errors[name]
-        unit = " kg/m" if name == "bha_linear_mass" else ""
-        spread = f" +/- {error:.2g}{unit} (standard error)" if math.isfinite(error) else " (exact: as many pulls as parameters)"
-        print(f"{trip.name}: {name} = {value:.4g}{unit}{spread}")
+    print(f"{trip.name}: {calibration.describe()} (+/-: standard error)")
     print(f"  on {len(used)} pulls: residual RMS {calibration.rms_N / 1e3:.1f} kN, mean "
           f"{calibration.residuals.mean() / 1e3:+.1f} kN; {calibration.iterations} iteration(s)")
     print(f"results in {written.parent}")

@@ -45,12 +45,14 @@ def run(args: argparse.Namespace) -> int:
         print(f"error: --trips {args.trips}: no trip .toml file there; accepted: a folder of trip files",
               file=sys.stderr)
         return BAD_INPUT
-    lines = []
+    lines, checked = [], []
     for path in files:
         try:
             trip = load_trip(path)
             check_model(trip)
-            check_pulls(trip, find_pulls(trip)[0])
+            pulls, slips = find_pulls(trip)
+            check_pulls(trip, pulls)
+            checked.append((trip, pulls, slips))
         except TripError as error:
             lines += error.lines
         except KernelError as error:
@@ -62,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
         return BAD_INPUT
     say = None if args.no_progress else (lambda text: print(text, file=sys.stderr))
     try:
-        reports = [report_trip(path, args.out / path.stem, say) for path in files]
+        reports = [report_trip(trip, pulls, slips, args.out / trip.name, say) for trip, pulls, slips in checked]
         page = write_report(args.out, reports)
     except CalibrationError as error:
         print(f"error: {error}", file=sys.stderr)

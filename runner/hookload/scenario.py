@@ -36,7 +36,8 @@ _SIGNAL = "^[A-Za-z_][A-Za-z0-9_]*\\.[^.\\s][^\\s]*$"
 _SIGNAL_TEXT = "'component.variable', e.g. 'hookload.hook_load'"
 
 
-def _number(description: str, **limits) -> dict:
+def number_schema(description: str, **limits) -> dict:
+    """JSON schema of a number with its description (what is accepted) and limits."""
     return {"type": "number", "description": description, **limits}
 
 
@@ -65,7 +66,7 @@ SCHEMA: dict = {
             "description": "the test's row of the thesis's table 4",
             "properties": {
                 "test": {"type": "integer", "minimum": 1, "maximum": 18, "description": "an integer 1..18"},
-                "motor_frequency_Hz": _number("motor frequency in Hz, > 0", exclusiveMinimum=0),
+                "motor_frequency_Hz": number_schema("motor frequency in Hz, > 0", exclusiveMinimum=0),
                 "expansion": {"type": "integer", "enum": [0, 1, 2],
                               "description": "0 (none), 1 (96 cm washout) or 2 (20 cm washout)"},
                 "circulation": {"type": "boolean", "description": "true or false"},
@@ -76,10 +77,10 @@ SCHEMA: dict = {
             "required": ["stop_time_s", "step_s"],
             "description": "start_time_s, stop_time_s, step_s, record_interval_s, scheme",
             "properties": {
-                "start_time_s": _number("a number >= 0 (s)", minimum=0),
-                "stop_time_s": _number("a number > 0 (s)", exclusiveMinimum=0),
-                "step_s": _number("a communication step > 0 (s)", exclusiveMinimum=0),
-                "record_interval_s": _number("a multiple of step_s, > 0 (s)", exclusiveMinimum=0),
+                "start_time_s": number_schema("a number >= 0 (s)", minimum=0),
+                "stop_time_s": number_schema("a number > 0 (s)", exclusiveMinimum=0),
+                "step_s": number_schema("a communication step > 0 (s)", exclusiveMinimum=0),
+                "record_interval_s": number_schema("a multiple of step_s, > 0 (s)", exclusiveMinimum=0),
                 "scheme": {"type": "string", "enum": list(SCHEMES), "description": " or ".join(SCHEMES)},
             },
         },
@@ -137,13 +138,13 @@ SCHEMA: dict = {
                                 "description": "'component.variable' = 'CSV column'"},
                     "units": {"type": "object", "additionalProperties": {"type": "string"},
                               "description": "'CSV column' = 'unit'"},
-                    "step_s": _number("the reference run's step > 0 (s)", exclusiveMinimum=0),
-                    "record_interval_s": _number("a multiple of step_s, > 0 (s)", exclusiveMinimum=0),
+                    "step_s": number_schema("the reference run's step > 0 (s)", exclusiveMinimum=0),
+                    "record_interval_s": number_schema("a multiple of step_s, > 0 (s)", exclusiveMinimum=0),
                     "signals": {"type": "array", "items": _signal(),
                                 "description": f"a list of {_SIGNAL_TEXT}"},
                     "overrides": {"type": "object", "additionalProperties": _PARAMETER_VALUE,
                                   "description": "'component.parameter' = value"},
-                    "sample_interval_s": _number("a sampling interval > 0 (s)", exclusiveMinimum=0),
+                    "sample_interval_s": number_schema("a sampling interval > 0 (s)", exclusiveMinimum=0),
                     "position": _signal(),
                     "seed": {"type": "integer", "minimum": 0, "description": "an integer >= 0"},
                 },
@@ -161,9 +162,9 @@ SCHEMA: dict = {
                     "kind": {"type": "string", "enum": list(CHECK_KINDS), "description": ", ".join(CHECK_KINDS)},
                     "signal": _signal(),
                     "reference": {"type": "string", "description": "the name of a table under [references]"},
-                    "value": _number("a number in the signal's unit (or s, or the position's unit)"),
+                    "value": number_schema("a number in the signal's unit (or s, or the position's unit)"),
                     "unit": {"type": "string", "description": "the unit of value and tolerance"},
-                    "tolerance": _number("a number >= 0", minimum=0),
+                    "tolerance": number_schema("a number >= 0", minimum=0),
                     "window": _window("[from, to] in s, or in the unit of window_signal"),
                     "window_signal": _signal(),
                     "extremum": {"type": "string", "enum": ["max", "min"], "description": "max or min"},

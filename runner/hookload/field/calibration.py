@@ -60,6 +60,16 @@ class Calibration:
     def rms_N(self) -> float:
         return float(np.sqrt(np.mean(self.residuals ** 2)))
 
+    def describe(self) -> str:
+        """The fitted values with their units and standard errors, for people."""
+        parts = []
+        for name, value in self.values.items():
+            error = self.standard_errors[name]
+            unit = " kg/m" if name == BHA_MASS else ""
+            spread = f" +/- {error:.2g}" if math.isfinite(error) else " (exact fit)"
+            parts.append(f"{name} = {value:.4g}{unit}{spread}")
+        return "; ".join(parts)
+
     def as_dict(self) -> dict:
         friction = self.trip.friction
         return {

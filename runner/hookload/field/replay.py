@@ -62,14 +62,6 @@ class Replay:
     def flagged(self) -> list[PullResult]:
         return [result for result in self.pulls if result.overpull_N > self.threshold_N]
 
-    @property
-    def rms_N(self) -> float:
-        return float(np.sqrt(np.mean([result.error_N ** 2 for result in self.pulls])))
-
-    @property
-    def mean_error_N(self) -> float:
-        return float(np.mean([result.error_N for result in self.pulls]))
-
 
 def monotone_slopes(time: np.ndarray, position: np.ndarray) -> np.ndarray:
     """Slopes (m/s) at the samples of the monotone piecewise-cubic Hermite interpolant of

@@ -24,11 +24,11 @@ import numpy as np
 
 from ..atomic import write_with
 from .calibration import Calibration, calibrate, write_result
-from .model import GRAVITY, STEEL_DENSITY, check_pulls
+from .model import GRAVITY, STEEL_DENSITY
 from .outputs import BROOMSTICK_PLOT, CALIBRATION_PLOT, REPLAY_PLOT, plot_calibration, summary, write_replay
-from .pulls import block_velocity, find_pulls, out_of_slips_level
+from .pulls import Pull, SlipsPeriod, block_velocity, out_of_slips_level
 from .replay import Replay, replay
-from .trip import Trip, load_trip
+from .trip import Trip
 
 RMS_LIMIT_PERCENT = 2.0
 EXPECTED_RATIO_LIMIT = 1.0 / 3.0
@@ -135,11 +135,10 @@ def _targets(trip: Trip, calibration: Calibration, result: Replay) -> list[Targe
     return targets
 
 
-def report_trip(path: Path, out: Path, progress: Callable[[str], None] | None = None) -> TripReport:
-    """Calibrate and replay one trip file into ``out``; raises TripError, CalibrationError."""
-    trip = load_trip(path)
-    pulls, slips = find_pulls(trip)
-    check_pulls(trip, pulls)
+def report_trip(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], out: Path,
+                progress: Callable[[str], None] | None = None) -> TripReport:
+    """Calibrate and replay a checked trip (its pulls and in-slips periods) into ``out``;
+    raises CalibrationError."""
     used = pulls[:trip.calibration_pulls] if trip.calibration_pulls else pulls
     calibration = calibrate(trip, used, trip.calibrate)
     write_result(out / "calibration.json", calibration)
@@ -159,16 +158,6 @@ def report_trip(path: Path, out: Path, progress: Callable[[str], None] | None = 
                       at_rest, descending, drift, fast_line, efficiency, factor)
 
 
-def _fitted(calibration: Calibration) -> str:
-    parts = []
-    for name, value in calibration.values.items():
-        error = calibration.standard_errors[name]
-        unit = " kg/m" if name == "bha_linear_mass" else ""
-        spread = f" +/- {error:.2g}" if math.isfinite(error) else " (exact fit)"
-        parts.append(f"{name} = {value:.4g}{unit}{spread}")
-    return "; ".join(parts)
-
-
 def _trip_section(report: TripReport, folder: str) -> list[str]:
     trip, calibration, result = report.trip, report.calibration, report.replay
     facts = summary(result)
@@ -176,7 +165,7 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
         f"pull(s) {', '.join(map(str, calibration.pulls))} only"
     lines = [f"## {trip.name}: {trip.title}", "", trip.description, "",
              f"- Trip file `scenarios/trips/{trip.path.name}`; {len(result.pulls)} pulls found in the log.",
-             f"- Fitted on {used}: {_fitted(calibration)}; residual RMS of the fit "
+             f"- Fitted on {used}: {calibration.describe()}; residual RMS of the fit "
              f"{calibration.rms_N / 1e3:.1f} kN.",
              f"- Replayed (dynamic model, measured block motion): steady pulling load error RMS "
              f"{facts['rms_error_kN']:.1f} kN ({facts['rms_error_percent']:.2f} %), mean {facts['mean_error_kN']:+.1f} kN."]
@@ -200,7 +189,7 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
         lines[-1] += (f" Were the reading taken on the fast-line side (which reads low while lowering), that "
                       f"drop would mean a sheave efficiency of {report.sheave_efficiency:.4f} for "
                       f"{trip.number_of_lines} lines and pulling loads read {100 * (report.hoisting_factor - 1):+.1f} "
-                      f"% high: fitted with that, {_fitted(report.fast_line)}, residual RMS "
+                      f"% high: fitted with that, {report.fast_line.describe()}, residual RMS "
                       f"{report.fast_line.rms_N / 1e3:.1f} kN - the friction factor above absorbs that much if so.")
     lines += ["",
               f"![replay]({folder}/{REPLAY_PLOT})", "", f"![broomstick]({folder}/{BROOMSTICK_PLOT})", "",

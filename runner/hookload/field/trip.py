@@ -18,7 +18,7 @@ import jsonschema
 import numpy as np
 
 from ..paths import display_path
-from ..scenario import ScenarioError, describe_schema_error, parse_assignment
+from ..scenario import ScenarioError, describe_schema_error, number_schema, parse_assignment
 from .logs import REQUIRED, TimeLog, merge_logs, read_time_log
 from .sources import FieldDataError
 from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
@@ -28,11 +28,7 @@ FILE_KEYS = ("log.file", "log.also", "well.trajectory", "well.geometry", "expect
 MATCH_WITHIN_S = 2.5   # s, how the project's trip CSVs matched their logs (data/volve/README.md)
 
 
-def _number(description: str, **limits) -> dict:
-    return {"type": "number", "description": description, **limits}
-
-
-_FACTOR = _number("a Coulomb friction factor in [0, 1]", minimum=0.0, maximum=1.0)
+_FACTOR = number_schema("a Coulomb friction factor in [0, 1]", minimum=0.0, maximum=1.0)
 _FILE = {"type": "string", "description": "a file path, relative to this trip file"}
 _SECTION = {
     "type": "object", "additionalProperties": False, "required": ["name", "od_m", "id_m", "linear_mass_kg_per_m"],
@@ -40,13 +36,13 @@ _SECTION = {
                    "section), joint_length_m, bha",
     "properties": {
         "name": {"type": "string", "description": "what the section is"},
-        "od_m": _number("outer diameter > 0 (m)", exclusiveMinimum=0.0),
-        "id_m": _number("inner diameter >= 0 (m), below od_m", minimum=0.0),
-        "linear_mass_kg_per_m": _number("mass per metre in air > 0 (kg/m), with couplings where known",
+        "od_m": number_schema("outer diameter > 0 (m)", exclusiveMinimum=0.0),
+        "id_m": number_schema("inner diameter >= 0 (m), below od_m", minimum=0.0),
+        "linear_mass_kg_per_m": number_schema("mass per metre in air > 0 (kg/m), with couplings where known",
                                         exclusiveMinimum=0.0),
-        "length_m": _number("length > 0 (m); the top section has none: it reaches the rig floor",
+        "length_m": number_schema("length > 0 (m); the top section has none: it reaches the rig floor",
                             exclusiveMinimum=0.0),
-        "joint_length_m": _number("length of one joint or stand > 0 (m): the model's element length",
+        "joint_length_m": number_schema("length of one joint or stand > 0 (m): the model's element length",
                                   exclusiveMinimum=0.0),
         "bha": {"type": "boolean", "description": "true for the bottom-hole assembly"},
     },
@@ -64,7 +60,7 @@ SCHEMA: dict = {
                 "file": _FILE,
                 "also": {"type": "array", "items": _FILE, "description": "more logs of the trip, whose channels "
                                                                           "the first log lacks"},
-                "match_within_s": _number("how far in time a sample of another log may lie from one of the "
+                "match_within_s": number_schema("how far in time a sample of another log may lie from one of the "
                                           "first log to be matched with it (s)", exclusiveMinimum=0.0),
                 "start": {"type": "string", "description": "first time read, ISO 8601 UTC, e.g. "
                                                             "'2016-10-04T17:25:00Z'"},
@@ -87,8 +83,8 @@ SCHEMA: dict = {
             "description": "trajectory, geometry, fluid_density_kg_per_m3, fluid_viscosity_Pa_s",
             "properties": {
                 "trajectory": _FILE, "geometry": _FILE,
-                "fluid_density_kg_per_m3": _number("density of the fluid in the hole (kg/m3)", minimum=0.0),
-                "fluid_viscosity_Pa_s": _number("dynamic viscosity of that fluid > 0 (Pa s)", exclusiveMinimum=0.0),
+                "fluid_density_kg_per_m3": number_schema("density of the fluid in the hole (kg/m3)", minimum=0.0),
+                "fluid_viscosity_Pa_s": number_schema("dynamic viscosity of that fluid > 0 (Pa s)", exclusiveMinimum=0.0),
             },
         },
         "string": {
@@ -102,9 +98,9 @@ SCHEMA: dict = {
             "required": ["travelling_equipment_weight_kN", "number_of_lines"],
             "description": "travelling_equipment_weight_kN, number_of_lines, sheave_efficiency",
             "properties": {
-                "travelling_equipment_weight_kN": _number("weight of block, hook and top drive (kN)", minimum=0.0),
+                "travelling_equipment_weight_kN": number_schema("weight of block, hook and top drive (kN)", minimum=0.0),
                 "number_of_lines": {"type": "integer", "minimum": 1, "description": "lines strung, >= 1"},
-                "sheave_efficiency": _number("tension ratio across one sheave, in (0, 1]", exclusiveMinimum=0.0,
+                "sheave_efficiency": number_schema("tension ratio across one sheave, in (0, 1]", exclusiveMinimum=0.0,
                                              maximum=1.0),
             },
         },
@@ -112,16 +108,16 @@ SCHEMA: dict = {
             "type": "object", "additionalProperties": False, "required": ["cased_hole", "open_hole"],
             "description": "cased_hole, open_hole (kinetic factors), static_ratio",
             "properties": {"cased_hole": _FACTOR, "open_hole": _FACTOR,
-                           "static_ratio": _number("static over kinetic friction, >= 1", minimum=1.0)},
+                           "static_ratio": number_schema("static over kinetic friction, >= 1", minimum=1.0)},
         },
         "pulls": {
             "type": "object", "additionalProperties": False,
             "description": "min_length_m, min_speed_m_per_s, out_of_slips_above_kN",
             "properties": {
-                "min_length_m": _number("shortest block travel that counts as a pull (m)", exclusiveMinimum=0.0),
-                "min_speed_m_per_s": _number("slowest block speed that counts as moving (m/s)",
+                "min_length_m": number_schema("shortest block travel that counts as a pull (m)", exclusiveMinimum=0.0),
+                "min_speed_m_per_s": number_schema("slowest block speed that counts as moving (m/s)",
                                              exclusiveMinimum=0.0),
-                "out_of_slips_above_kN": _number("hook load above which the string hangs on the hook (kN)",
+                "out_of_slips_above_kN": number_schema("hook load above which the string hangs on the hook (kN)",
                                                  minimum=0.0),
             },
         },
@@ -139,8 +135,8 @@ SCHEMA: dict = {
             "type": "object", "additionalProperties": False,
             "description": "threshold_kN, residual_multiple: flagged above max(threshold_kN, residual_multiple x "
                            "residual RMS)",
-            "properties": {"threshold_kN": _number("smallest overpull flagged (kN)", minimum=0.0),
-                           "residual_multiple": _number("multiple of the residual RMS", minimum=0.0)},
+            "properties": {"threshold_kN": number_schema("smallest overpull flagged (kN)", minimum=0.0),
+                           "residual_multiple": number_schema("multiple of the residual RMS", minimum=0.0)},
         },
     },
 }
