@@ -4,6 +4,7 @@ their bad input, and the report in docs/field."""
 from __future__ import annotations
 
 import dataclasses
+import math
 import json
 from pathlib import Path
 
@@ -15,7 +16,7 @@ from hookload.field.calibration import CalibrationError, applied, calibrate, pre
 from hookload.field.model import free_hanging_load, hook_load_model, steady_pulling_load
 from hookload.field.pulls import find_pulls
 from hookload.field.replay import replay, simulate_pull
-from hookload.field.report import fast_line_hoisting_factor
+from hookload.field.report import fast_line_hoisting_factor, fitted_slope
 from hookload.field.trip import TripError, load_trip
 from hookload.field.wellbore import HoleSection, Trajectory
 
@@ -272,3 +273,13 @@ def test_f4_from_its_two_witsml_logs_gives_the_pulls_its_csv_gives(f4):
     same_twice = [witsml[0], f"log.also=[{str(logs / 'CementData_00004.xml')!r}]", *witsml[2:]]
     with pytest.raises(TripError, match="has no bit_depth; accepted: logs that together give"):
         load_trip(TRIPS / "F-4.toml", same_twice)
+
+
+def test_slope_standard_error_is_the_textbook_one():
+    """Least squares through (0, 0), (1, 1), (2, 1), (3, 3): slope 0.9, residuals 0.1, 0.2, -0.7, 0.4,
+    variance 0.7 / 2, Sxx = 5, standard error sqrt(0.07); a line has none; too few points give NaN."""
+    slope, error = fitted_slope(np.array([0.0, 1.0, 2.0, 3.0]), np.array([0.0, 1.0, 1.0, 3.0]))
+    assert slope == pytest.approx(0.9) and error == pytest.approx(math.sqrt(0.07))
+    slope, error = fitted_slope(np.array([1.0, 2.0, 4.0, 8.0]), np.array([3.0, 5.0, 9.0, 17.0]))
+    assert slope == pytest.approx(2.0) and error == pytest.approx(0.0, abs=1e-12)
+    assert math.isnan(fitted_slope(np.array([0.0, 1.0, 2.0]), np.array([0.0, 1.0, 3.0]))[1])

@@ -96,6 +96,17 @@ def fast_line_hoisting_factor(descending_ratio: float, lines: int) -> tuple[floa
     return efficiency, ratio(efficiency, 1)
 
 
+def fitted_slope(depths: np.ndarray, loads: np.ndarray) -> tuple[float, float]:
+    """Least-squares slope of load (N) against depth (m), N/m, and its standard error (NaN with
+    fewer than four points; the residual variance has n - 2 degrees of freedom)."""
+    if depths.size < 4:
+        return float(np.polyfit(depths, loads, 1)[0]), math.nan
+    coefficients, covariance = np.polyfit(depths, loads, 1, cov="unscaled")
+    residuals = loads - np.polyval(coefficients, depths)
+    variance = float(residuals @ residuals) / (depths.size - 2)
+    return float(coefficients[0]), math.sqrt(variance * covariance[0, 0])
+
+
 def _vertical(trip: Trip) -> bool:
     inside = trip.trajectory.md_m <= trip.deepest_bit_depth
     return bool(np.all(trip.trajectory.inclination_deg[inside] < VERTICAL_DEG))
@@ -123,14 +134,17 @@ def _targets(trip: Trip, calibration: Calibration, result: Replay) -> list[Targe
                                   worst <= PREDICTED_LIMIT_PERCENT))
         depths = np.array([r.pull.bit_depth_start_m for r in result.pulls])
         loads = np.array([r.pull.measured_steady_N for r in result.pulls])
-        slope = float(np.polyfit(depths, loads, 1)[0])
+        slope, error = fitted_slope(depths, loads)
         top = trip.string[-1]
         buoyed = top.linear_mass_kg_per_m * GRAVITY * (1.0 - trip.fluid_density / STEEL_DENSITY)
         off = 100.0 * (slope / buoyed - 1.0)
         implied = top.linear_mass_kg_per_m * slope / buoyed
+        spread = (f" +/- {error / 1e3:.3f} (standard error over {depths.size} pulls: "
+                  f"{100.0 * error / buoyed:.0f} % of the buoyed weight)") if math.isfinite(error) else ""
         targets.append(Target(f"slope of the measured pulling load against bit depth vs the buoyed weight of the "
-                              f"{top.name}", f"{slope / 1e3:.3f} vs {buoyed / 1e3:.3f} kN/m ({off:+.0f} %: the slope "
-                              f"implies {implied:.1f} kg/m, the trip file states {top.linear_mass_kg_per_m:g})",
+                              f"{top.name}", f"{slope / 1e3:.3f}{spread} vs {buoyed / 1e3:.3f} kN/m ({off:+.0f} %: "
+                              f"the slope implies {implied:.1f} kg/m, the trip file states "
+                              f"{top.linear_mass_kg_per_m:g})",
                               f"within {SLOPE_LIMIT_PERCENT:g} %", abs(off) <= SLOPE_LIMIT_PERCENT))
     return targets
 
