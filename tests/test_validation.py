@@ -164,15 +164,47 @@ def test_outrun_limits_are_the_pump_flow_over_each_hole():
         "annulus": 0.264, "52 mm section": 0.291, "washout": 0.117}
 
 
-def test_seed_counts_count_each_seed_on_its_own_traces():
-    n = 1000
-    flat = _trace(np.full(n, 127.5))
-    load = np.full(n, 127.5)
-    load[300:420] = validation.SLACK_PLATEAU_N
-    faster = np.full(n, 0.12)
-    faster[300] = 0.2
-    plateau = _trace(load, string_velocity=faster)
-    shown = {t: plateau if t in validation.SLACK_SHOWN else flat for t in validation.SEEDED_TESTS}
-    in_test_10 = {**shown, 10: plateau}
-    none = {t: flat for t in validation.SEEDED_TESTS}
-    assert validation.seed_counts({1: shown, 2: in_test_10, 3: none}) == {"O5": 2, "O6": 2, "T8": 1}
+def test_seed_counts_count_each_seed_on_its_own_verdicts():
+    verdicts = {1: {"T5": True, "T7": False}, 2: {"T5": True, "T7": True}, 3: {"T5": False, "T7": False}}
+    assert validation.seed_counts(verdicts) == {"T5": 2, "T7": 1}
+
+
+def test_every_row_is_judged_on_every_seed(validation_dir, report):
+    """All 18 tests ran with every seed, the seeds change the traces, and a row passes only if it
+    holds for all five."""
+    runs = validation_dir / "runs"
+    traces = validation.load_traces(runs)
+    seeded = validation.load_seeded_traces(runs, traces)
+    assert sorted(seeded) == list(validation.SEEDS)
+    assert all(sorted(t) == list(range(1, 19)) for t in seeded.values())
+    for seed in validation.SEEDS[1:]:
+        assert not np.array_equal(seeded[seed][1].hook_load, traces[1].hook_load)
+    counts = validation.seed_counts({seed: validation.row_verdicts(t) for seed, t in seeded.items()})
+    assert set(counts) == set(ROWS) - {"F1"}
+    for row in report.rows:
+        if row.key in counts:
+            assert f"holds for {counts[row.key]} of {len(validation.SEEDS)} seeds" in row.ours
+            assert row.passed == (counts[row.key] == len(validation.SEEDS))
+
+
+def test_damping_table_judges_each_damping_on_its_own_runs(validation_dir):
+    """Every swept damping ran, changes the traces, and its T5/T7 verdicts are those of its own runs;
+    the shipped damping's line agrees with the seed-1 verdicts of the main rows."""
+    runs = validation_dir / "runs"
+    traces = validation.load_traces(runs)
+    text = (validation_dir / "README.md").read_text()
+    rig = validation.Rig.read(SCENARIOS)
+    lines = {line.split(" |")[0].lstrip("| ").split(" ")[0]: line for line in text.splitlines()
+             if line.startswith("| ") and "peaks prominent" in line}
+    assert sorted(float(c) for c in lines) == sorted(validation.DAMPING_SWEEP + (rig.damping,))
+    for damping in validation.DAMPING_SWEEP:
+        swept = validation.traces_in(runs / f"damping{damping:g}", validation.DAMPING_TESTS)
+        assert not np.array_equal(swept[3].hook_load, traces[3].hook_load)
+        offset, prominent, total = validation.peak_placement(swept)
+        _, growing = validation.ringing(swept)
+        cells = [cell.strip() for cell in lines[f"{damping:g}"].split("|")]
+        assert cells[4] == ("pass" if offset <= validation.PEAK_OFFSET_M and prominent == total else "fail")
+        assert cells[6] == ("pass" if growing else "fail")
+    shipped = validation.row_verdicts(traces)
+    cells = [cell.strip() for cell in lines[f"{rig.damping:g}"].split("|")]
+    assert (cells[4], cells[6]) == tuple("pass" if shipped[key] else "fail" for key in ("T5", "T7"))

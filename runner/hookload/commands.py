@@ -187,6 +187,11 @@ def _batch(args: argparse.Namespace) -> int:
     return OK if passed == len(rows) else FAILED
 
 
+def _test_files(files: list[Path], tests) -> list[Path]:
+    """The files of ``files`` named ``testNN_*`` with NN in ``tests``."""
+    return [f for f in files if f.name[:4] == "test" and f.name[4:6].isdigit() and int(f.name[4:6]) in tests]
+
+
 def _validate(args: argparse.Namespace) -> int:
     from . import runs, validation
     from .scenario import ScenarioError, scenario_files
@@ -195,16 +200,16 @@ def _validate(args: argparse.Namespace) -> int:
     try:
         files = scenario_files([args.scenarios])
         scenarios, fmu_paths = _load_all(files, [], args.fmu_dir)
-        seeded_files = [f for f in files if f.name[:4] == "test" and f.name[4:6].isdigit()
-                        and int(f.name[4:6]) in validation.SEEDED_TESTS]
-        seeded = {seed: _load_all(seeded_files, [f"components.hookload.parameters.seed={seed}"], args.fmu_dir)[0]
-                  for seed in validation.SEEDS[1:]}
+        tasks = _tasks(scenarios, [], fmu_paths, runs_dir, "run")
+        variants = [(validation.SEEDED_TESTS, f"seed={seed}", f"seed{seed}") for seed in validation.SEEDS[1:]]
+        variants += [(validation.DAMPING_TESTS, f"top_spring_damping={damping!r}", f"damping{damping:g}")
+                     for damping in validation.DAMPING_SWEEP]
+        for tests, setting, folder in variants:
+            overrides = [f"components.hookload.parameters.{setting}"]
+            variant = _load_all(_test_files(files, tests), overrides, args.fmu_dir)[0]
+            tasks += _tasks(variant, overrides, fmu_paths, runs_dir / folder, "trace")
     except ScenarioError as error:
         return _report_bad_input(error)
-    tasks = _tasks(scenarios, [], fmu_paths, runs_dir, "run")
-    for seed, seeded_scenarios in seeded.items():
-        tasks += _tasks(seeded_scenarios, [f"components.hookload.parameters.seed={seed}"], fmu_paths,
-                        runs_dir / f"seed{seed}", "trace")
     try:
         rows = runs.run_parallel(tasks, args.jobs or _default_jobs(len(tasks)), not args.no_progress)
     except KeyboardInterrupt:
@@ -295,9 +300,12 @@ def register(subparsers) -> None:
 
     validate = _add(subparsers, "validate", "measure the laboratory observations and targets on all 18 tests",
                     "Run the 18 test scenarios and the field scenario (into OUT/runs), measure observations 1-9 "
-                    "of the thesis and the numeric targets on their traces (tests 4-6 and 10-12 also with seeds 2-5 of "
-                    "the friction fluctuation, into OUT/runs/seed<N>), and write OUT/README.md with one "
-                    "row per observation and target (thesis value, ours, tolerance, pass/fail) and the figures. "
+                    "of the thesis and the numeric targets on their traces (the 18 tests also with seeds 2-5 of the "
+                    "friction fluctuation, into OUT/runs/seed<N>: a row passes only if it holds for every seed; "
+                    "tests 1-3 and 7-9 also with top-spring dampings 0, 5, 10, 20 N s/m, into "
+                    "OUT/runs/damping<C>), and write OUT/README.md with one "
+                    "row per observation and target (thesis value, ours, tolerance, pass/fail), the damping's "
+                    "trade-off between targets 5 and 7, and the figures. "
                     "Exit 0 if every row passes, 1 if one fails (the report is written either way), 2 for bad "
                     "input.",
                     "hookload validate --out docs/validation")

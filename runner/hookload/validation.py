@@ -10,6 +10,7 @@ failing row, why it fails.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,6 +29,7 @@ from .atomic import write_text  # noqa: E402
 PEAK_POSITIONS_M = (1.03, 2.38, 3.07, 4.17)   # thesis table 6
 PEAK_SEARCH_M = 0.25          # half-width of the travel window searched for each peak
 PEAK_PROMINENCE_N = 5.0       # a peak must stand this far above the steady mean
+PEAK_OFFSET_M = 0.10          # and lie this near its table-6 position (target 5)
 # Target 8, the "slack wire" of tests 4 and 5 (docs/lab_facts.md): the thesis shows a plateau, not
 # a reading near 0 N.  Its level is the thesis's 90 N (Appendix A, `sum_HKL = 90`), against a
 # circulating mean of 125-130 N (5.3.2); a sample counts as low when it is nearer the plateau
@@ -40,10 +42,15 @@ SLACK_MIN_S = 1.0
 SLACK_SHOWN = (4, 5)                         # 5.3.2, figures 21, 22
 SLACK_ABSENT_CIRCULATING = (6, 10, 11, 12)   # figure 23; 5.3.3, figure 28
 DRY_TESTS = (1, 2, 3, 7, 8, 9, 13, 14, 15)     # no circulation, no plateau reported (5.3.1, 5.3.3)
-# O5, O6 and T8's circulating tests are also run with these seeds of the friction fluctuation
-# (`seed` in scenarios/common/lab_rig.toml; 1 is the shipped one), into runs/seed<N>/.
+# Every test is also run with these seeds of the friction fluctuation (`seed` in
+# scenarios/common/lab_rig.toml; 1 is the shipped one), into runs/seed<N>/: a row passes only if
+# it holds for every seed.
 SEEDS = (1, 2, 3, 4, 5)
-SEEDED_TESTS = SLACK_SHOWN + SLACK_ABSENT_CIRCULATING
+SEEDED_TESTS = tuple(range(1, 19))
+# The top-spring damping is assumed (scenarios/common/lab_rig.toml): the dry tests that T5 and T7
+# share a speed series in are also run with these values (N s/m), into runs/damping<c>/.
+DAMPING_SWEEP = (0.0, 5.0, 10.0, 20.0)
+DAMPING_TESTS = (1, 2, 3, 7, 8, 9)
 CIRCULATION_PAIRS = ((1, 4), (2, 5), (3, 6), (7, 10), (8, 11), (9, 12), (13, 16), (14, 17), (15, 18))
 SPEEDS_HZ = {1: 20, 2: 40, 3: 60}
 
@@ -138,6 +145,7 @@ class Report:
     figures: list[str] = field(default_factory=list)
     reasons: dict[str, str] = field(default_factory=dict)
     slack: str = ""
+    damping: str = ""
 
     def row(self, key: str) -> Row:
         return next(r for r in self.rows if r.key == key)
@@ -165,6 +173,18 @@ class Rig:
     flow_force_at_rest: float
     flow_force_moving: float
     bha_kinetic_friction: float
+    string_mass: float
+    top_spring: float
+
+    @property
+    def critical_damping(self) -> float:
+        """2 sqrt(k m) of the string (mass m, kg) on the top spring (k, N/m), N s/m (Den Hartog 1956, ch. 2)."""
+        return 2.0 * math.sqrt(self.top_spring * self.string_mass)
+
+    @property
+    def mode_frequency(self) -> float:
+        """sqrt(k / m) / (2 pi) of the string as one mass on the top spring, Hz."""
+        return math.sqrt(self.top_spring / self.string_mass) / (2.0 * math.pi)
 
     @classmethod
     def read(cls, scenarios_dir: Path) -> "Rig":
@@ -187,7 +207,8 @@ class Rig:
         ratio = merged["mud_density"] / merged["steel_density"]
         return cls(float(dry["mu_kinetic_bha"]), float(wet["mu_kinetic_bha"]), float(dry["top_spring_damping"]),
                    heights, scale, ratio, cruise, float(at_rest.pressure[-1]), float(moving.pressure[-1]),
-                   float(moving.mu_kinetic[-1] * moving.normal[-1]))
+                   float(moving.mu_kinetic[-1] * moving.normal[-1]), float(model.string.mass.sum()),
+                   float({**DEFAULTS, **dry}["top_spring_stiffness"]))
 
 
 def outrun_limits(scenarios_dir: Path) -> tuple[float, dict[str, tuple[float, float]]]:
@@ -225,34 +246,57 @@ def load_traces(runs_dir: Path) -> dict[int, Trace]:
     return traces
 
 
+def traces_in(folder: Path, tests) -> dict[int, Trace]:
+    """The traces of ``tests`` from ``folder/testNN_*/trace.csv``."""
+    folders = {int(f.name[4:6]): f for f in sorted(Path(folder).glob("test[0-9][0-9]_*"))}
+    missing = sorted(set(tests) - set(folders))
+    if missing:
+        raise FileNotFoundError(f"{folder}: no trace of test(s) {missing}")
+    return {n: Trace.read(n, folders[n] / "trace.csv") for n in tests}
+
+
 def load_seeded_traces(runs_dir: Path, traces: dict[int, Trace]) -> dict[int, dict[int, Trace]]:
     """``{seed: {test: Trace}}`` of ``SEEDED_TESTS``: seed 1 from ``traces``, the others from
-    ``runs_dir/seed<N>/testNN_*/trace.csv`` where ``hookload validate`` ran them."""
+    ``runs_dir/seed<N>/`` where ``hookload validate`` ran them."""
     seeded = {SEEDS[0]: {n: traces[n] for n in SEEDED_TESTS}}
     for seed in SEEDS[1:]:
-        folders = {int(f.name[4:6]): f for f in sorted((Path(runs_dir) / f"seed{seed}").glob("test[0-9][0-9]_*"))}
-        missing = sorted(set(SEEDED_TESTS) - set(folders))
-        if missing:
-            raise FileNotFoundError(f"{runs_dir}/seed{seed}: no trace of test(s) {missing}")
-        seeded[seed] = {n: Trace.read(n, folders[n] / "trace.csv") for n in SEEDED_TESTS}
+        seeded[seed] = traces_in(Path(runs_dir) / f"seed{seed}", SEEDED_TESTS)
     return seeded
 
 
-def seed_counts(seeded: dict[int, dict[int, Trace]]) -> dict[str, int]:
-    """For how many seeds O5 (a plateau in tests 4 and 5), O6 (none in 10-12) and T8's
-    circulating part (both, and none in test 6) hold."""
-    counts = {"O5": 0, "O6": 0, "T8": 0}
-    for traces in seeded.values():
-        longest = {n: tr.longest_slack() for n, tr in traces.items()}
-        shown = all(longest[n] >= SLACK_MIN_S for n in SLACK_SHOWN)
-        counts["O5"] += shown
-        counts["O6"] += all(longest[n] < SLACK_MIN_S for n in (10, 11, 12))
-        counts["T8"] += shown and all(longest[n] < SLACK_MIN_S for n in SLACK_ABSENT_CIRCULATING)
-    return counts
+def row_verdicts(t: dict[int, Trace]) -> dict[str, bool]:
+    """Whether each observation and target holds on one set of the 18 tests' traces."""
+    targets = numeric_targets(t)
+    return {row.key: row.passed for row in observations(t, targets) + targets}
+
+
+def seed_counts(verdicts: dict[int, dict[str, bool]]) -> dict[str, int]:
+    """``{row: for how many seeds it holds}`` from ``{seed: {row: holds}}``."""
+    keys = next(iter(verdicts.values()))
+    return {key: sum(rows[key] for rows in verdicts.values()) for key in keys}
 
 
 def _fmt(values, unit="N", digits=1) -> str:
     return ", ".join(f"{v:.{digits}f}" for v in values) + (f" {unit}" if unit else "")
+
+
+def peak_placement(t: dict[int, Trace]) -> tuple[float, int, int]:
+    """Target 5 on the tests in ``t``: the largest distance (m) of a found peak from its table-6
+    position, how many peaks stand at least ``PEAK_PROMINENCE_N`` above their test's mean, of how many."""
+    offsets, prominent = [], []
+    for tr in t.values():
+        mean = tr.steady_mean()
+        for (position, _, load), target in zip(tr.peaks(), PEAK_POSITIONS_M):
+            offsets.append(abs(position - target))
+            prominent.append(load - mean >= PEAK_PROMINENCE_N)
+    return max(offsets), sum(prominent), len(prominent)
+
+
+def ringing(t: dict[int, Trace]) -> tuple[dict[int, float], bool]:
+    """Target 7: the spread after peak 4 of tests 1-3 and 7-9 (N), and whether it grows strictly
+    with speed in both series."""
+    spread = {n: t[n].std_after_peak4() for n in DAMPING_TESTS}
+    return spread, spread[1] < spread[2] < spread[3] and spread[7] < spread[8] < spread[9]
 
 
 def numeric_targets(t: dict[int, Trace]) -> list[Row]:
@@ -272,14 +316,10 @@ def numeric_targets(t: dict[int, Trace]) -> list[Row]:
     rows.append(Row("T4", "test 5 mean above test 4; test 6 within 3 N of test 5", "yes",
                     f"5-4: {mean[5] - mean[4]:+.1f} N, 6-5: {mean[6] - mean[5]:+.1f} N", "> 0; <= 3 N",
                     mean[5] > mean[4] and abs(mean[6] - mean[5]) <= 3.0))
-    offsets, prominent = [], []
-    for n, tr in t.items():
-        for (position, _, load), target in zip(tr.peaks(), PEAK_POSITIONS_M):
-            offsets.append(abs(position - target))
-            prominent.append(load - mean[n] >= PEAK_PROMINENCE_N)
+    offset, prominent, total = peak_placement(t)
     rows.append(Row("T5", "peaks at 1.03, 2.38, 3.07, 4.17 m, every test", "table 6",
-                    f"largest offset {max(offsets):.3f} m; {sum(prominent)} of 72 peaks >= {PEAK_PROMINENCE_N:g} N above the mean",
-                    "0.10 m", max(offsets) <= 0.10 and all(prominent),
+                    f"largest offset {offset:.3f} m; {prominent} of {total} peaks >= {PEAK_PROMINENCE_N:g} N above the mean",
+                    f"{PEAK_OFFSET_M:g} m", offset <= PEAK_OFFSET_M and prominent == total,
                     note="restriction positions are placed from table 6 (an input), heights assumed"))
     release = []
     for n, tr in t.items():
@@ -290,8 +330,7 @@ def numeric_targets(t: dict[int, Trace]) -> list[Row]:
     rows.append(Row("T6", "peak 4 the highest, then below the mean within 1 s", "every test",
                     f"{sum(release)} of 18 tests", "all", all(release),
                     note="follows from the assumed restriction heights (peak 4's the highest)"))
-    spread = {n: t[n].std_after_peak4() for n in (1, 2, 3, 7, 8, 9)}
-    growing = spread[1] < spread[2] < spread[3] and spread[7] < spread[8] < spread[9]
+    spread, growing = ringing(t)
     rows.append(Row("T7", "std of hook load 2 s after peak 4 grows with speed", "20 < 40 < 60 Hz",
                     f"tests 1-3: {_fmt([spread[1], spread[2], spread[3]])}; 7-9: {_fmt([spread[7], spread[8], spread[9]])}",
                     "strictly growing", growing))
@@ -382,7 +421,8 @@ def failure_reasons(t: dict[int, Trace], rig: Rig) -> dict[str, str]:
         "T7": f"in the model the ringing after peak 4 is the string on the top spring (damping {rig.damping:g} "
               f"N s/m, assumed) released from the restriction of peak 4 ({rig.restriction_heights[-1]:g} N, "
               f"assumed); its spread is largest at 40 Hz ({_fmt([spread[1], spread[2], spread[3]])} for tests "
-              "1-3) and the same with the washout (tests 7-9), which the BHA has left by then.",
+              "1-3) and the same with the washout (tests 7-9), which the BHA has left by then; less damping makes it "
+              "grow with speed but moves the peaks of T5 (\"The damping: T5 against T7\" above).",
         "T8": f"the model's lowest full-speed hook loads (test 4: {lowest[4]:.0f} N, test 5: {lowest[5]:.0f} N) "
               "are the ringing after a restriction lets go, below "
               f"{SLACK_LOW_N:g} N for at most {slack:.2f} s. The flow force on the BHA in the 52 mm section "
@@ -405,6 +445,48 @@ def failure_reasons(t: dict[int, Trace], rig: Rig) -> dict[str, str]:
     for observation, target in (("O3", "T7"), ("O4", "T4"), ("O5", "T8"), ("O7", "T9"), ("O9", "T11")):
         reasons[observation] = f"see {target}."
     return reasons
+
+
+def damping_section(runs_dir: Path, traces: dict[int, Trace], rig: Rig) -> str:
+    """T5 against T7 over the assumed top-spring damping: the dry tests of ``DAMPING_TESTS`` at
+    each value of ``DAMPING_SWEEP`` (``runs_dir/damping<c>/``) and at the shipped value (seed 1)."""
+    runs = {c: traces_in(Path(runs_dir) / f"damping{c:g}", DAMPING_TESTS) for c in DAMPING_SWEEP}
+    runs[rig.damping] = {n: traces[n] for n in DAMPING_TESTS}
+    rows = ["| damping [N s/m] | damping ratio | T5: largest peak offset | T5 | T7: spread after peak 4, tests 1-3; 7-9 | T7 |",
+            "|---|---|---|---|---|---|"]
+    verdicts = {}
+    for damping in sorted(runs):
+        offset, prominent, total = peak_placement(runs[damping])
+        spread, growing = ringing(runs[damping])
+        verdicts[damping] = (offset <= PEAK_OFFSET_M and prominent == total, growing)
+        rows.append(f"| {damping:g}{' (shipped)' if damping == rig.damping else ''} | {damping / rig.critical_damping:.3f} "
+                    f"| {offset:.3f} m ({prominent} of {total} peaks prominent) | {'pass' if verdicts[damping][0] else 'fail'} "
+                    f"| {_fmt([spread[n] for n in (1, 2, 3)])}; {_fmt([spread[n] for n in (7, 8, 9)])} "
+                    f"| {'pass' if growing else 'fail'} |")
+    table = "\n".join(rows)
+    listed = lambda values: ", ".join(f"{c:g}" for c in values) or "none"  # noqa: E731
+    both = [c for c, (placed, growing) in verdicts.items() if placed and growing]
+    placed, growing = verdicts[rig.damping]
+    return f"""The thesis gives no damping of the spring and wire, and no ring-down to measure it on: its
+figures are not published as data (`docs/lab_facts.md`), and its text describes the oscillation
+after the peaks only in words ("the higher the velocity, the more oscillation after peaks",
+figure 20). The damping ({rig.damping:g} N s/m) is therefore assumed, and this table shows what the
+assumption decides. The damping ratio is c / (2 sqrt(k m)) of the string (m = {rig.string_mass:.1f} kg)
+on the top spring (k = {rig.top_spring:g} N/m), the rig's {rig.mode_frequency:.1f} Hz mode. Measured on
+tests {", ".join(str(n) for n in DAMPING_TESTS)} at seed {SEEDS[0]} (T5 here on these six tests only):
+
+{table}
+
+T7 holds at {listed(c for c, v in verdicts.items() if v[1])} N s/m, T5 at
+{listed(c for c, v in verdicts.items() if v[0])} N s/m; {f"both at {listed(both)} N s/m" if both else "no value passes both"}.
+The shipped value {'passes' if placed else 'fails'} T5 and {'passes' if growing else 'fails'} T7. How the two pull
+apart: a ringing whose velocity amplitude exceeds the block's speed stops the string, which then
+sticks (Den Hartog 1931), so a faster pull keeps more of its ringing and, lightly damped, the
+spread after peak 4 grows with speed as the thesis saw; but then, in the faster pulls, the
+ringing after one restriction tops the next peak and the highest load near a table-6 position
+moves off it. The restriction peaks and the ringing come from the same spring in the model; what
+else the rig had (a speed-dependent friction, a rough wall, a damping that depends on the
+amplitude) the thesis does not show."""
 
 
 def slack_section(t: dict[int, Trace], flow: float, limits: dict[str, tuple[float, float]]) -> str:
@@ -579,11 +661,12 @@ def build_report(runs_dir: Path, out_dir: Path, scenarios_dir: Path = Path("scen
     rig = Rig.read(scenarios_dir)
     report = Report(observations(traces, targets) + targets + [field_row])
     seeded = load_seeded_traces(runs_dir, traces)
-    for key, count in seed_counts(seeded).items():
-        report.row(key).ours += (f"; holds for {count} of {len(seeded)} seeds "
-                                 f"({', '.join(str(seed) for seed in seeded)}) of the friction fluctuation"
-                                 + (" in tests 4-6, 10-12 (the dry tests at seed 1)" if key == "T8" else ""))
+    for key, count in seed_counts({seed: row_verdicts(t) for seed, t in seeded.items()}).items():
+        row = report.row(key)
+        row.ours += f"; holds for {count} of {len(seeded)} seeds"
+        row.passed = count == len(seeded)
     report.reasons = failure_reasons(traces, rig)
+    report.damping = damping_section(runs_dir, traces, rig)
     report.slack = slack_section(traces, *outrun_limits(scenarios_dir))
     report.figures = _figures(traces, out_dir) + [_field_figure(field_path, out_dir)]
     write_text(out_dir / "README.md", render(report, field_numbers, rig))
@@ -602,9 +685,9 @@ def render(report: Report, field_numbers: dict, rig: Rig) -> str:
     return f"""# Validation against the laboratory (Glomstad 2012)
 
 Made by `hookload validate`, which runs the 18 test scenarios and the field scenario and measures
-every row below on their traces. Tests {", ".join(str(n) for n in SEEDED_TESTS)} are run again with seeds {", ".join(str(n) for n in SEEDS[1:])} of
-the friction fluctuation: O5, O6 and T8 say for how many of the {len(SEEDS)} seeds they hold; the other
-rows are judged on the shipped seed {SEEDS[0]} alone. Validation rows: {sum(r.passed for r in validation_rows)} of {len(validation_rows)} pass.
+every row below on their traces. The 18 tests are run with {len(SEEDS)} seeds ({", ".join(str(n) for n in SEEDS)}) of the
+friction fluctuation: every row says for how many it holds and passes only if it holds for all
+(the numbers shown are seed {SEEDS[0]}'s, the shipped one; the field case has no fluctuation). Validation rows: {sum(r.passed for r in validation_rows)} of {len(validation_rows)} pass.
 Calibration rows, counted apart because they are judged on the fitted means and are no evidence
 ({", ".join(r.key for r in calibration_rows)}): {sum(r.passed for r in calibration_rows)} of {len(calibration_rows)} pass. A failing row is a finding about
 the physics, not hidden by a forced value: "Why the failing rows fail" gives the reason for
@@ -653,6 +736,10 @@ The well is assumed: see `scenarios/field_mme2012_one_stand.toml`.
 ## The slack wire (T8)
 
 {report.slack}
+
+## The damping: T5 against T7
+
+{report.damping}
 
 ## Why the failing rows fail
 
