@@ -101,8 +101,13 @@ def test_lab_string_on_top_spring_mode():
         mass[model.string.is_bha].sum() / total, rel=1e-3)
 
 
-def test_steady_sliding_state_is_an_equilibrium_of_the_nonlinear_model():
-    model = HookLoadModel(SLIDING)
+# The annulus-hydraulics terms: the string lying on the wall, wall-shear drag.
+ANNULUS_HYDRAULICS = dict(annulus_eccentricity=1.0, drag_model=2)
+
+
+@pytest.mark.parametrize("hydraulics", [{}, ANNULUS_HYDRAULICS], ids=["thesis", "eccentric wall shear"])
+def test_steady_sliding_state_is_an_equilibrium_of_the_nonlinear_model(hydraulics):
+    model = HookLoadModel({**SLIDING, **hydraulics})
     state = linearize(model, V0).operating_point
     start_sliding(model, state)
     for _ in range(20):
@@ -237,8 +242,9 @@ def test_without_mud_the_hook_load_follows_the_string_mass():
     assert analysis.sliding_step_range[0] == pytest.approx(-V0 / 2, rel=1e-3)
 
 
-def test_pump_flow_enters_through_the_mud():
-    parameters = {**SLIDING, "mud_viscosity": 0.001}
+@pytest.mark.parametrize("hydraulics", [{}, ANNULUS_HYDRAULICS], ids=["thesis", "eccentric wall shear"])
+def test_pump_flow_enters_through_the_mud(hydraulics):
+    parameters = {**SLIDING, "mud_viscosity": 0.001, **hydraulics}
     flow = 2e-4
     linear = linearize(parameters, V0, pump_flow_rate=flow)
     model = HookLoadModel(parameters)

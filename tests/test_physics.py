@@ -11,7 +11,8 @@ from hookload.scenario import parse as parse_scenario
 from hookload_physics.drawworks import deadline_tension, indicated_hook_load
 from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile
 from hookload_physics.fluid import buoyancy_factor
-from hookload_physics.kernel import laminar_annulus_friction_number, normal_force, solve_friction_step
+from hookload_physics.kernel import (eccentric_laminar_factor, eccentric_turbulent_factor,
+                                    laminar_annulus_friction_number, normal_force, solve_friction_step)
 
 ROOT = Path(__file__).resolve().parents[1]
 G = 9.81
@@ -210,6 +211,83 @@ def test_kernel_flow_force_on_the_bha_in_the_52_mm_section_is_blasius_by_hand():
     assert model.element_loads(zero, zero, 0.0, 0.000617).pressure[-1] == pytest.approx(66.1, abs=0.05)
     drag = math.pi * 0.049 * 0.001 * 0.93 / 0.003 * (0.000617 / gap - 0.0)   # eq. 9 toward the exit, BHA at rest
     assert model.element_loads(zero, zero, 0.0, 0.000617).drag[-1] == pytest.approx(drag, rel=1e-12)
+
+
+def hand_eccentric_factor(eccentricity, radius_ratio, turbulent, n=1.0):
+    """Pressure drop of an eccentric annulus over the concentric one for a power-law fluid of
+    index n, as printed: laminar Haciislamoglu & Langlinais 1990, 1 - 0.072 (e/n) k^0.8454 -
+    1.5 e^2 n^0.5 k^0.1852 + 0.96 e^3 n^0.5 k^0.2527; turbulent Haciislamoglu & Cartalos 1994,
+    1 - 0.048 (e/n) k^0.8454 - (2/3) e^2 n^0.5 k^0.1852 + 0.285 e^3 n^0.5 k^0.2527 (k = d_s / d_h)."""
+    a, b, c = (0.048, 2.0 / 3.0, 0.285) if turbulent else (0.072, 1.5, 0.96)
+    e, k = eccentricity, radius_ratio
+    return 1.0 - a * e / n * k ** 0.8454 - b * e ** 2 * n ** 0.5 * k ** 0.1852 + c * e ** 3 * n ** 0.5 * k ** 0.2527
+
+
+def test_eccentric_annulus_factors_by_hand():
+    """Laminar 1 / (1 + 1.5 e^2) (narrow-gap eccentric annulus, Piercy, Hooper & Winny 1933):
+    0.727 at e = 0.5, 0.4 lying on the wall; within 2 % of Haciislamoglu & Langlinais's
+    laminar correlation (n = 1; 0.398, 0.394) at the BHA's radius ratios 0.9 (49 mm in 54.5 mm) and 0.94
+    (in 52 mm).  Turbulent: Haciislamoglu & Cartalos 1994 with n = 1, 0.576 for the BHA lying on
+    the wall of the 52 mm section.  Both 1 when concentric."""
+    assert eccentric_laminar_factor(0.0) == 1.0 and eccentric_turbulent_factor(0.0, 0.9) == 1.0
+    assert eccentric_laminar_factor(0.5) == pytest.approx(1.0 / 1.375, rel=1e-15)
+    assert eccentric_laminar_factor(1.0) == pytest.approx(0.4, rel=1e-15)
+    for k in (0.049 / 0.0545, 0.049 / 0.052):
+        assert eccentric_laminar_factor(1.0) == pytest.approx(hand_eccentric_factor(1.0, k, False), rel=0.02)
+    for e, k in ((1.0, 0.049 / 0.052), (1.0, 0.049 / 0.0545), (0.5, 0.6), (0.95, 0.3)):
+        assert eccentric_turbulent_factor(e, k) == pytest.approx(hand_eccentric_factor(e, k, True), rel=1e-13)
+    assert eccentric_turbulent_factor(1.0, 0.049 / 0.052) == pytest.approx(0.5757, abs=1e-4)
+
+
+def test_eccentric_bha_flow_forces_and_wall_shear_drag_by_hand():
+    """37 L/min past the BHA lying on the wall of the 52 mm section (e = 1), at rest: the
+    turbulent pressure force is Blasius's 66.1 N times 0.576, 38.1 N; the wall-shear drag is
+    tau_w = f rho u |u| / 8 on the wetted area pi d_s L with the same (eccentric) f, 2.33 N
+    (eq. 9 gives 0.12 N); at a tenth of the flow the laminar force is 0.4 times the concentric
+    one.  The mud damping d(-F)/dv is the derivative of both forces together."""
+    eccentric = long_hole(annulus_filled=True, annulus_sections="5.5, 7.2, 0.052", annulus_eccentricity=1.0,
+                          drag_model=2)
+    model = HookLoadModel(eccentric)
+    zero = np.zeros(model.string.count)
+    gap = math.pi / 4.0 * (0.052 ** 2 - 0.049 ** 2)
+    turbulent = eccentric_turbulent_factor(1.0, 0.049 / 0.052)
+    for flow, factor in ((0.000617, turbulent), (0.0000617, 0.4)):
+        loads = model.element_loads(zero, zero, 0.0, flow)
+        velocity = flow / gap
+        assert loads.pressure[-1] == pytest.approx(factor * hand_pressure_force(0.049, 0.052, 0.93, velocity),
+                                                   rel=1e-12)
+        reynolds = 1000.0 * velocity * 0.003 / 0.001
+        friction = factor * max(hand_annulus_friction_number(0.049 / 0.052) / reynolds, 0.316 * reynolds ** -0.25)
+        shear = friction * 1000.0 * velocity * abs(velocity) / 8.0
+        assert loads.drag[-1] == pytest.approx(shear * math.pi * 0.049 * 0.93, rel=1e-12)
+    at_rest = model.element_loads(zero, zero, 0.0, 0.000617)
+    assert at_rest.pressure[-1] == pytest.approx(38.1, abs=0.05)
+    assert at_rest.drag[-1] == pytest.approx(2.33, abs=0.005)
+    dv = 1e-7
+
+    def force(v):
+        loads = model.element_loads(zero, np.full(model.string.count, v), 0.0, 0.000617)
+        return loads.drag + loads.pressure
+
+    damping = model.element_loads(zero, np.full(model.string.count, 0.12), 0.0, 0.000617).damping
+    assert damping == pytest.approx(-(force(0.12 + dv) - force(0.12 - dv)) / (2 * dv), rel=1e-6)
+
+
+def test_concentric_annulus_and_eq_9_are_todays_physics():
+    """annulus_eccentricity 0 and drag_model 1 (the defaults) give exactly the forces of a model
+    that does not name them; each switch alone changes only its own term."""
+    base = long_hole(annulus_filled=True, annulus_sections="5.5, 7.2, 0.052")
+    zero, moving = np.zeros(10), np.full(10, 0.12)
+
+    def loads(**switches):
+        return HookLoadModel({**base, **switches}).element_loads(zero, moving, 0.0, 0.000617)
+
+    today, switched_off = loads(), loads(annulus_eccentricity=0.0, drag_model=1)
+    for name in ("drag", "pressure", "damping", "flow_gain"):
+        assert np.array_equal(getattr(today, name), getattr(switched_off, name)), name
+    eccentric, shear = loads(annulus_eccentricity=1.0), loads(drag_model=2)
+    assert np.array_equal(eccentric.drag, today.drag) and np.all(eccentric.pressure < today.pressure)
+    assert np.array_equal(shear.pressure, today.pressure) and np.all(np.abs(shear.drag) > np.abs(today.drag))
 
 
 def test_normal_force_feels_curvature():

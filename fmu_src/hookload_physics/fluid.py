@@ -1,5 +1,6 @@
 """Mud geometry and buoyancy used to set the model up.  The mud forces that change with the
-state (viscous drag, thesis eq. 9, and the pressure force of annular flow) are computed in
+state (the drag on the string's surface, thesis eq. 9 or the gap flow's wall shear, and the
+pressure force of annular flow, with the annulus's eccentricity) are computed in
 the compiled kernel (kernel.c)."""
 from __future__ import annotations
 

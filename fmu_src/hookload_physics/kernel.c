@@ -21,6 +21,10 @@
 #define RESTRICTION_BHA 2
 #define RESTRICTION_SHOULDER 3
 
+/* The mud's drag on the string's surface (parameter drag_model, parameters.py). */
+#define DRAG_THESIS_EQ9 1
+#define DRAG_WALL_SHEAR 2
+
 typedef struct {
     /* the string: n elements, top to bottom, at their initial position */
     int32_t n;
@@ -55,6 +59,8 @@ typedef struct {
     /* mud */
     int32_t annulus_filled;
     double mud_density, mud_viscosity;   /* kg/m^3, Pa s */
+    double annulus_eccentricity;         /* offset of the string's axis over its radial clearance, 0..1 */
+    int32_t drag_model;                  /* DRAG_THESIS_EQ9 or DRAG_WALL_SHEAR */
     /* the hook connection */
     int32_t top_spring_enabled;
     double top_spring, top_damping, top_offset;   /* N/m, N s/m, m */
@@ -95,6 +101,7 @@ static const FieldLayout CONFIG_LAYOUT[] = {
     FIELD(Config, restriction_length), FIELD(Config, restriction_static),
     FIELD(Config, restriction_kinetic), FIELD(Config, restriction_part),
     FIELD(Config, annulus_filled), FIELD(Config, mud_density), FIELD(Config, mud_viscosity),
+    FIELD(Config, annulus_eccentricity), FIELD(Config, drag_model),
     FIELD(Config, top_spring_enabled), FIELD(Config, top_spring), FIELD(Config, top_damping),
     FIELD(Config, top_offset), FIELD(Config, theta),
     {NULL, sizeof(Config), 0},
@@ -128,13 +135,15 @@ const FieldLayout *hl_loads_layout(void)
 /* Quantities derived once from the configuration (hl_prepare), per element and segment:
  * 1 / A_gap (1/m^2), the drag coefficient per wetted length pi d_s mu / (d_h - d_s) (thesis
  * eq. 9, N s/m^2), rho D_h / mu (Re per unit speed, s/m), the laminar drop per length and
- * velocity f Re mu / (2 D_h^2) (Pa s/m^2), the Reynolds number above which Blasius' law gives
- * the larger friction factor, (f Re / 0.316)^(4/3), and 0.316 rho / (2 D_h) (kg/m^4); per
- * element 1 / L (1/m); per survey interval the slopes of inclination and azimuth (rad/m) and,
+ * velocity R_lam f Re mu / (2 D_h^2) (Pa s/m^2), the Reynolds number above which Blasius' law
+ * gives the larger friction factor, (R_lam f Re / (R_turb 0.316))^(4/3), R_turb 0.316 rho /
+ * (2 D_h) (kg/m^4), with R_lam, R_turb the eccentric annulus's factors on the pressure drop
+ * (1 when concentric), and the string's share of the wall shear per unit pressure drop
+ * pi d_s D_h / 4 (m^2, see segment_fluid_forces); per element 1 / L (1/m); per survey interval the slopes of inclination and azimuth (rad/m) and,
  * for the stretches of constant inclination (before the first station, between stations of
  * equal inclination, after the last), its sine and cosine. */
 enum { INVERSE_GAP, DRAG_PER_LENGTH, REYNOLDS_PER_SPEED, LAMINAR_SLOPE_PER_LENGTH, TRANSITION_REYNOLDS,
-       TURBULENT_FACTOR, PER_SEGMENT };
+       TURBULENT_FACTOR, WALL_SHEAR_AREA, PER_SEGMENT };
 
 size_t hl_prepared_size(int n, int segment_count, int survey_count)
 {
@@ -222,12 +231,37 @@ double hl_laminar_annulus_friction_number(double radius_ratio)
     return 64.0 * gap * gap / (2.0 - 2.0 * gap + gap * gap - gap * (2.0 - gap) / log_ratio);
 }
 
+/* Laminar flow through an eccentric annulus: the pressure drop at a given flow rate over that of
+ * the concentric annulus, 1 / (1 + 1.5 e^2), e the offset of the string's axis over the radial
+ * clearance (dimensionless; Piercy, Hooper & Winny 1933, Phil. Mag. 15; Bourgoyne et al.,
+ * Applied Drilling Engineering, 1986, ch. 4).  It is the narrow-gap limit of the exact solution,
+ * the flow between plates of local gap h (1 + e cos phi): exact as d_s / d_h -> 1 (the BHA's
+ * 0.90-0.94), an overestimate of the reduction in wide gaps. */
+double hl_eccentric_laminar_factor(double eccentricity)
+{
+    return 1.0 / (1.0 + 1.5 * eccentricity * eccentricity);
+}
+
+/* Turbulent flow through an eccentric annulus: the pressure drop over the concentric one at the
+ * same flow rate, for a Newtonian mud (flow-behaviour index n = 1) of the power-law correlation
+ * R = 1 - 0.048 (e/n) k^0.8454 - (2/3) e^2 n^0.5 k^0.1852 + 0.285 e^3 n^0.5 k^0.2527, k = d_s / d_h
+ * (Haciislamoglu & Cartalos 1994, the turbulent counterpart of Haciislamoglu & Langlinais 1990,
+ * J. Energy Resour. Technol. 112; as given in Aadnoy et al., Advanced Drilling and Well
+ * Technology, SPE 2009), dimensionless; fitted for 0.3 <= k <= 0.9, 0 <= e <= 0.95. */
+double hl_eccentric_turbulent_factor(double eccentricity, double radius_ratio)
+{
+    double e = eccentricity;
+    return 1.0 - 0.048 * e * pow(radius_ratio, 0.8454) - 2.0 / 3.0 * e * e * pow(radius_ratio, 0.1852)
+           + 0.285 * e * e * e * pow(radius_ratio, 0.2527);
+}
+
 /* Frictional pressure drop (Pa) of mud at mean velocity u (m/s) relative to the string through
  * the annular gap over `length` (m) (Darcy-Weisbach, White, Fluid Mechanics, ch. 6):
  * dp = f (L / D_h) rho u |u| / 2, D_h = d_h - d_s, f the larger of the laminar annulus law
  * f = f Re / Re and Blasius' 0.316 Re^-0.25, Re = rho |u| D_h / mu (the two cross near
  * Re = 2000): laminar dp = f Re mu L u / (2 D_h^2), turbulent dp = 0.316 Re^-0.25 (L / D_h)
- * rho u |u| / 2.  Positive when the mud moves toward the exit faster than the string.
+ * rho u |u| / 2, each times its eccentric-annulus factor (hl_eccentric_laminar_factor,
+ * hl_eccentric_turbulent_factor).  Positive when the mud moves toward the exit faster than the string.
  * *slope = d(dp)/du (Pa s/m): f Re mu L / (2 D_h^2) laminar (also at u = 0), 1.75 dp / u
  * turbulent.  `data` holds the segment's derived quantities (see hl_prepare). */
 static double pressure_drop(double relative_velocity, double length, const double *data, double *slope)
@@ -244,16 +278,43 @@ static double pressure_drop(double relative_velocity, double length, const doubl
 }
 
 static void prepare_segment(double string_od, double hole_diameter, double gap_area, double mud_density,
-                            double mud_viscosity, double *data)
+                            double mud_viscosity, double eccentricity, double *data)
 {
     double hydraulic_diameter = hole_diameter - string_od;
-    double friction_number = hl_laminar_annulus_friction_number(string_od / hole_diameter);
+    double radius_ratio = string_od / hole_diameter;
+    double friction_number = hl_laminar_annulus_friction_number(radius_ratio) * hl_eccentric_laminar_factor(eccentricity);
+    double blasius = 0.316 * hl_eccentric_turbulent_factor(eccentricity, radius_ratio);
     data[INVERSE_GAP] = 1.0 / gap_area;
     data[DRAG_PER_LENGTH] = M_PI * string_od * mud_viscosity / hydraulic_diameter;
     data[REYNOLDS_PER_SPEED] = mud_density * hydraulic_diameter / mud_viscosity;
     data[LAMINAR_SLOPE_PER_LENGTH] = friction_number * mud_viscosity / (2.0 * hydraulic_diameter * hydraulic_diameter);
-    data[TRANSITION_REYNOLDS] = pow(friction_number / 0.316, 4.0 / 3.0);
-    data[TURBULENT_FACTOR] = 0.316 * mud_density / (2.0 * hydraulic_diameter);
+    data[TRANSITION_REYNOLDS] = pow(friction_number / blasius, 4.0 / 3.0);
+    data[TURBULENT_FACTOR] = blasius * mud_density / (2.0 * hydraulic_diameter);
+    data[WALL_SHEAR_AREA] = M_PI * string_od * hydraulic_diameter / 4.0;
+}
+
+/* The mud's forces toward the exit on `length` (m) of element i in segment s, the mud moving
+ * at `relative_velocity` (m/s) relative to the string through the gap: the pressure force
+ * A_string dp (thesis 7.2) into *pressure and the drag on the string's surface into *drag (N);
+ * returns d(drag + pressure)/du (N s/m).  The drag is thesis eq. 9, pi d_s L mu u / (d_h - d_s),
+ * or the wall shear of the gap flow whose pressure drop dp is (drag_model): tau_w = f rho u |u| / 8
+ * on the string's wetted area pi d_s L (Darcy-Weisbach; White, Fluid Mechanics, ch. 6), the
+ * same f as dp = f (L / D_h) rho u |u| / 2, so tau_w pi d_s L = dp pi d_s D_h / 4 (the string's
+ * share, by wetted perimeter, of the force dp A_gap that the flow's pressure gradient puts on
+ * both walls). */
+static double segment_fluid_forces(const Config *c, int i, const double *data, double relative_velocity,
+                                   double length, double *drag, double *pressure)
+{
+    double slope;
+    double drop = pressure_drop(relative_velocity, length, data, &slope);
+    *pressure = c->string_area[i] * drop;
+    if (c->drag_model == DRAG_WALL_SHEAR) {
+        *drag = data[WALL_SHEAR_AREA] * drop;
+        return (data[WALL_SHEAR_AREA] + c->string_area[i]) * slope;
+    }
+    double drag_coefficient = data[DRAG_PER_LENGTH] * length;
+    *drag = drag_coefficient * relative_velocity;
+    return drag_coefficient + c->string_area[i] * slope;
 }
 
 /* Fill the configuration's derived quantities (see PER_SEGMENT). */
@@ -262,7 +323,7 @@ void hl_prepare(Config *c)
     for (int i = 0; i < c->n; i++)
         for (int s = 0; s < c->segment_count; s++)
             prepare_segment(c->od[i], c->segment_diameter[s], c->gap_area[i * c->segment_count + s],
-                            c->mud_density, c->mud_viscosity, segment_data(c, i, s));
+                            c->mud_density, c->mud_viscosity, c->annulus_eccentricity, segment_data(c, i, s));
     double *inverse = inverse_length(c);
     for (int i = 0; i < c->n; i++)
         inverse[i] = 1.0 / c->length[i];
@@ -306,9 +367,10 @@ static double spring_forces(const Config *c, const double *x, double hook_positi
  *   (thesis eqs. 4, 10, Appendix A);
  * - restriction forces (static, kinetic), N: a zone adds a Coulomb resistance to what passes
  *   it, shared by overlap length, or in full to the BHA's top shoulder while it is inside;
- * - mud forces toward the exit at v (viscous drag, thesis eq. 9, with the relative velocity of
- *   eq. 34 and the mud velocity of eq. 33 with the displaced volume; and the pressure force
- *   A_string dp of the flow through the element's gap, thesis 7.2), N; their damping
+ * - mud forces toward the exit at v (the drag on the string's surface, thesis eq. 9 or the wall
+ *   shear of the gap flow, and the pressure force A_string dp of the flow through the element's
+ *   gap, thesis 7.2, see segment_fluid_forces; with the relative velocity of eq. 34 and the mud
+ *   velocity of eq. 33 with the displaced volume), N; their damping
  *   d(-F)/dv, N s/m, and their gain dF/dq per unit pump flow rate, N s/m^3;
  * and into `inner` the tensions of the n - 1 inner springs, N. */
 void hl_element_loads(const Config *c, const double *x, const double *v, double hook_position,
@@ -369,12 +431,11 @@ void hl_element_loads(const Config *c, const double *x, const double *v, double 
             if (!c->annulus_filled) continue;
             const double *data = segment_data(c, i, s);
             double relative = (pump_flow_rate - v[i] * c->hole_area[s]) * data[INVERSE_GAP];
-            double drag_coefficient = data[DRAG_PER_LENGTH] * length;
-            double slope;
-            double drop = pressure_drop(relative, length, data, &slope);
-            double stiffness = (drag_coefficient + c->string_area[i] * slope) * data[INVERSE_GAP];
-            drag += drag_coefficient * relative;
-            pressure += c->string_area[i] * drop;
+            double segment_drag, segment_pressure;
+            double stiffness = segment_fluid_forces(c, i, data, relative, length, &segment_drag, &segment_pressure)
+                               * data[INVERSE_GAP];
+            drag += segment_drag;
+            pressure += segment_pressure;
             damping += stiffness * c->hole_area[s];
             gain += stiffness;
         }
@@ -643,9 +704,10 @@ static void substep(const Config *c, double *x, double *v, uint8_t *at_rest, con
                 if (length == 0.0) continue;
                 const double *data = segment_data(c, i, s);
                 double relative = (pump_flow_rate - v[i] * c->hole_area[s]) * data[INVERSE_GAP];
-                double slope;
-                drag += data[DRAG_PER_LENGTH] * length * relative;
-                pressure += c->string_area[i] * pressure_drop(relative, length, data, &slope);
+                double segment_drag, segment_pressure;
+                segment_fluid_forces(c, i, data, relative, length, &segment_drag, &segment_pressure);
+                drag += segment_drag;
+                pressure += segment_pressure;
             }
         }
     }

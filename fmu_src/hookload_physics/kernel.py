@@ -59,6 +59,7 @@ class Config(ctypes.Structure):
         ("restriction_count", ctypes.c_int32), ("restriction_md", _double_p), ("restriction_length", _double_p),
         ("restriction_static", _double_p), ("restriction_kinetic", _double_p), ("restriction_part", _int_p),
         ("annulus_filled", ctypes.c_int32), ("mud_density", ctypes.c_double), ("mud_viscosity", ctypes.c_double),
+        ("annulus_eccentricity", ctypes.c_double), ("drag_model", ctypes.c_int32),
         ("top_spring_enabled", ctypes.c_int32), ("top_spring", ctypes.c_double), ("top_damping", ctypes.c_double),
         ("top_offset", ctypes.c_double), ("theta", ctypes.c_double),
     ]
@@ -211,6 +212,10 @@ def library() -> ctypes.CDLL:
     loaded.hl_normal_force.argtypes = [ctypes.c_double] * 5
     loaded.hl_laminar_annulus_friction_number.restype = ctypes.c_double
     loaded.hl_laminar_annulus_friction_number.argtypes = [ctypes.c_double]
+    loaded.hl_eccentric_laminar_factor.restype = ctypes.c_double
+    loaded.hl_eccentric_laminar_factor.argtypes = [ctypes.c_double]
+    loaded.hl_eccentric_turbulent_factor.restype = ctypes.c_double
+    loaded.hl_eccentric_turbulent_factor.argtypes = [ctypes.c_double, ctypes.c_double]
     loaded.hl_solve_friction_step.restype = ctypes.c_int
     loaded.hl_solve_friction_step.argtypes = [ctypes.c_int, _double_p, _double_p, _double_p, _double_p, _byte_p,
                                               _double_p, _double_p, _double_p, _double_p]
@@ -330,6 +335,18 @@ def element_normal_force(weight: float, inclination: float, inclination_change: 
 def laminar_annulus_friction_number(radius_ratio):
     """f Re of laminar flow in a concentric annulus (``hl_laminar_annulus_friction_number``)."""
     return np.vectorize(library().hl_laminar_annulus_friction_number, otypes=[float])(radius_ratio)
+
+
+def eccentric_laminar_factor(eccentricity):
+    """Laminar pressure drop of the eccentric annulus over the concentric one,
+    1 / (1 + 1.5 e^2) (``hl_eccentric_laminar_factor``)."""
+    return np.vectorize(library().hl_eccentric_laminar_factor, otypes=[float])(eccentricity)
+
+
+def eccentric_turbulent_factor(eccentricity, radius_ratio):
+    """Turbulent pressure drop of the eccentric annulus over the concentric one (Haciislamoglu &
+    Cartalos 1994 for n = 1, ``hl_eccentric_turbulent_factor``)."""
+    return np.vectorize(library().hl_eccentric_turbulent_factor, otypes=[float])(eccentricity, radius_ratio)
 
 
 def solve_friction_step(off_diagonal, diagonal, rhs, impulse_bound, at_rest, velocity):

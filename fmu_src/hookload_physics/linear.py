@@ -11,7 +11,8 @@ where y is each element's displacement relative to the hook (m), v its velocity 
 the block velocity and q the pump flow rate (small-signal parts), M the element masses (kg),
 K the chain stiffness with the top spring on element 0 (N/m), C_top the top spring's
 damping and C_mud the mud damping d(-F)/dv of :meth:`HookLoadModel.element_loads` at V
-(N s/m), and b_q the mud force per unit flow rate (N s/m^3).  Kinetic friction mu_k F_n is
+(N s/m), and b_q the mud force per unit flow rate (N s/m^3): the kernel's mud forces, so with
+its annulus eccentricity and drag model (thesis eq. 9 or wall shear).  Kinetic friction mu_k F_n is
 constant where the normal force does not depend on tension (a straight hole, eq. 6) and
 drops out; in a curved hole F_n depends on the tension (eq. 12) and its derivative enters
 G = sign(V) diag(mu_k dF_n/dT) T(y), T(y) the mean tension change over each element.

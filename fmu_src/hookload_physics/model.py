@@ -129,7 +129,8 @@ class HookLoadModel:
             restriction_kinetic=restrictions.kinetic_force,
             restriction_part=[RESTRICTION_PARTS[part] for part in restrictions.part],
             annulus_filled=int(bool(p["annulus_filled"])), mud_density=p["mud_density"],
-            mud_viscosity=p["mud_viscosity"], top_spring_enabled=int(bool(p["top_spring_enabled"])),
+            mud_viscosity=p["mud_viscosity"], annulus_eccentricity=p["annulus_eccentricity"],
+            drag_model=int(p["drag_model"]), top_spring_enabled=int(bool(p["top_spring_enabled"])),
             top_spring=self.top_spring, top_damping=self.top_damping, top_offset=top_offset, theta=p["theta"])
 
     def _initial_stretches(self):

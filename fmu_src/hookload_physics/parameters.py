@@ -65,6 +65,13 @@ VARIABLES = (
     Variable("annulus_filled", "Boolean", P, "Whether mud fills the annulus (buoyancy, drag, flow forces)", False),
     Variable("mud_density", "Real", P, "Mud density", 1000.0, "kg/m3", minimum=0.0),
     Variable("mud_viscosity", "Real", P, "Mud dynamic viscosity", 0.001, "Pa.s", above=0.0),
+    Variable("annulus_eccentricity", "Real", P,
+             "Offset of the string's axis from the hole's over the radial clearance (0 concentric, 1 lying on "
+             "the wall); lowers the gap flow's pressure drop (laminar 1/(1 + 1.5 e^2), turbulent "
+             "Haciislamoglu & Cartalos 1994)", 0.0, "1", minimum=0.0, maximum=1.0),
+    Variable("drag_model", "Integer", P,
+             "Mud drag on the string's surface: 1 thesis eq. 9 (Couette estimate); 2 wall shear of the gap "
+             "flow, f rho u|u|/8 with the pressure drop's Darcy friction factor", 1, minimum=1, maximum=2),
     # top spring and hoisting
     Variable("top_spring_enabled", "Boolean", P,
              "Whether a tension-only spring joins hook and string (the rig's); else the pipe joins them", True),
@@ -112,7 +119,8 @@ VARIABLES = (
     Variable("top_spring_length", "Real", O, "Length of the top spring (its free length while slack)", unit="m"),
     Variable("friction_force", "Real", O, "Total Coulomb friction and restriction force, positive down-hole",
              unit="N"),
-    Variable("fluid_drag_force", "Real", O, "Total viscous drag of the mud (eq. 9), positive down-hole",
+    Variable("fluid_drag_force", "Real", O,
+             "Total drag of the mud on the string's surface (eq. 9 or wall shear, drag_model), positive down-hole",
              unit="N"),
     Variable("flow_pressure_force", "Real", O,
              "Total pressure force of annular flow on the string's cross-sections, positive down-hole", unit="N"),
