@@ -14,15 +14,11 @@ from hookload.cli import main
 
 NOT_REPRODUCED = {
     "O3": "the oscillation after peak 4 does not grow monotonically with speed (see T7)",
-    "O4": "test 6's mean is more than 3 N above test 5's (see T4)",
     "O5": "the flow force on the BHA stays below its friction: no low plateau in tests 4, 5 (see T8)",
     "O7": "the 52 mm section raises the mean equally at every speed (see T9)",
-    "O9": "eq. 9 gives -0.03 N with the rig's numbers, not the thesis's -0.6 N (see T11)",
-    "T4": "test 6's mean is 3.7 N above test 5's",
     "T7": "40 Hz rings more than 60 Hz after peak 4",
     "T8": "the flow force on the BHA stays below its friction: no low plateau in tests 4, 5",
     "T9": "the difference is the same at 20 Hz as at 40 and 60 Hz",
-    "T11": "eq. 9 gives -0.03 N with the rig's numbers, not the thesis's -0.6 N",
 }
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 ROWS = ["O1", "O2", "O3", "O4", "O5", "O6", "O7", "O8", "O9",
@@ -95,6 +91,19 @@ def test_report_reads_the_calibrated_values_from_the_scenario_files(report, vali
     assert f"top_spring_damping = {rig.damping:g}" in lab
     text = (validation_dir / "README.md").read_text()
     assert f"({rig.mu_bha_dry:.3f}, on test 1's mean" in text and f"({rig.mu_bha_wet:.3f}, on test 4's mean" in text
+
+
+def test_annulus_hydraulics_section_reads_the_rig(report, validation_dir):
+    """The scenarios' eccentricity and drag model, and the BHA's mud forces by variant: the
+    eccentric annulus lowers the pressure force, the wall shear exceeds eq. 9's drag."""
+    rig = validation.Rig.read(SCENARIOS)
+    assert (rig.eccentricity, rig.drag_model) == (1.0, 2)
+    for row in rig.hydraulics:
+        assert abs(row.section_eccentric) < abs(row.section_concentric)
+        assert abs(row.annulus_eccentric) < abs(row.annulus_concentric)
+        assert abs(row.drag_wall_shear) > abs(row.drag_eq9)
+    text = (validation_dir / "README.md").read_text()
+    assert "## Annulus hydraulics (T4, T11)\n\n" + report.hydraulics in text
 
 
 def test_committed_report_is_what_validate_makes(validation_dir):

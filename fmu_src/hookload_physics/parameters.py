@@ -71,7 +71,7 @@ VARIABLES = (
              "Haciislamoglu & Cartalos 1994)", 0.0, "1", minimum=0.0, maximum=1.0),
     Variable("drag_model", "Integer", P,
              "Mud drag on the string's surface: 1 thesis eq. 9 (Couette estimate); 2 wall shear of the gap "
-             "flow, f rho u|u|/8 with the pressure drop's Darcy friction factor", 1, minimum=1, maximum=2),
+             "flow, f rho u^2/8 (signed) with the pressure drop's Darcy friction factor", 1, minimum=1, maximum=2),
     # top spring and hoisting
     Variable("top_spring_enabled", "Boolean", P,
              "Whether a tension-only spring joins hook and string (the rig's); else the pipe joins them", True),

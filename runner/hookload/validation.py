@@ -21,6 +21,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from hookload_physics import DEFAULTS, HookLoadModel, drawworks  # noqa: E402
+from hookload_physics.kernel import eccentric_turbulent_factor  # noqa: E402
 
 from . import scenario as scenario_files  # noqa: E402
 from .atomic import write_text  # noqa: E402
@@ -40,7 +41,8 @@ SLACK_MIN_S = 1.0
 SLACK_SHOWN = (4, 5)                         # 5.3.2, figures 21, 22
 SLACK_ABSENT_CIRCULATING = (6, 10, 11, 12)   # figure 23; 5.3.3, figure 28
 DRY_TESTS = (1, 2, 3, 7, 8, 9, 13, 14, 15)     # no circulation, no plateau reported (5.3.1, 5.3.3)
-# O5, O6 and T8's circulating tests are also run with these seeds of the friction fluctuation
+DRAG_MODEL_NAMES = {1: "thesis eq. 9", 2: "the wall shear of the gap flow"}   # parameter drag_model
+# The circulating tests of O5, O6, T8, T4 and T11 are also run with these seeds of the friction fluctuation
 # (`seed` in scenarios/common/lab_rig.toml; 1 is the shipped one), into runs/seed<N>/.
 SEEDS = (1, 2, 3, 4, 5)
 SEEDED_TESTS = SLACK_SHOWN + SLACK_ABSENT_CIRCULATING
@@ -138,6 +140,7 @@ class Report:
     figures: list[str] = field(default_factory=list)
     reasons: dict[str, str] = field(default_factory=dict)
     slack: str = ""
+    hydraulics: str = ""
 
     def row(self, key: str) -> Row:
         return next(r for r in self.rows if r.key == key)
@@ -151,9 +154,26 @@ class Report:
 
 
 @dataclass(frozen=True)
+class HydraulicsRow:
+    """The mud's forces toward the exit on the BHA (N) with test 4's flow, the BHA sliding at
+    ``speed`` (m/s): the pressure force with a concentric annulus and with the scenarios'
+    eccentricity, in the 52 mm section and in the 54.5 mm annulus, and the drag of thesis eq. 9
+    and of the wall shear in the 52 mm section."""
+
+    speed: float
+    section_concentric: float
+    section_eccentric: float
+    annulus_concentric: float
+    annulus_eccentric: float
+    drag_eq9: float
+    drag_wall_shear: float
+
+
+@dataclass(frozen=True)
 class Rig:
     """The rig's fitted and assumed values as the scenario files state them, and the flow and
-    friction forces on the BHA in the 52 mm section that they give (test 4's settings)."""
+    friction forces on the BHA in the 52 mm section that they give (test 4's settings); the
+    annulus hydraulics (eccentricity, drag model) and the BHA's mud forces by variant."""
 
     mu_bha_dry: float
     mu_bha_wet: float
@@ -165,6 +185,10 @@ class Rig:
     flow_force_at_rest: float
     flow_force_moving: float
     bha_kinetic_friction: float
+    eccentricity: float
+    drag_model: int
+    turbulent_eccentric_factor: float
+    hydraulics: tuple[HydraulicsRow, ...]
 
     @classmethod
     def read(cls, scenarios_dir: Path) -> "Rig":
@@ -185,9 +209,32 @@ class Rig:
         moving = model.element_loads(into_section, np.full(n, cruise), 0.0, flow)
         merged = {**DEFAULTS, **wet}
         ratio = merged["mud_density"] / merged["steel_density"]
+        eccentricity = float(merged["annulus_eccentricity"])
+        section_diameter = float(wet.get("annulus_sections", dry["annulus_sections"]).split(",")[2])
+        turbulent = float(eccentric_turbulent_factor(eccentricity, merged["bha_od"] / section_diameter))
         return cls(float(dry["mu_kinetic_bha"]), float(wet["mu_kinetic_bha"]), float(dry["top_spring_damping"]),
                    heights, scale, ratio, cruise, float(at_rest.pressure[-1]), float(moving.pressure[-1]),
-                   float(moving.mu_kinetic[-1] * moving.normal[-1]))
+                   float(moving.mu_kinetic[-1] * moving.normal[-1]), eccentricity, int(merged["drag_model"]),
+                   turbulent, _hydraulics(wet, into_section, flow, cruise))
+
+
+def _hydraulics(wet: dict, into_section: np.ndarray, flow: float, cruise: float) -> tuple[HydraulicsRow, ...]:
+    """The BHA's mud forces (:class:`HydraulicsRow`) at rest and at the cruise speeds of 20, 40
+    and 60 Hz, the BHA in the 52 mm section (``into_section``) or, at the start, in the annulus."""
+    def bha(eccentricity: float, drag_model: int, displacement: np.ndarray, speed: float):
+        model = HookLoadModel({**wet, "annulus_eccentricity": eccentricity, "drag_model": drag_model})
+        loads = model.element_loads(displacement, np.full(displacement.size, speed), 0.0, flow)
+        return float(loads.pressure[-1]), float(loads.drag[-1])
+
+    eccentricity = float({**DEFAULTS, **wet}["annulus_eccentricity"])
+    in_annulus = np.zeros(into_section.size)
+    rows = []
+    for speed in (0.0, cruise, 2.0 * cruise, 3.0 * cruise):
+        section_concentric, drag_eq9 = bha(0.0, 1, into_section, speed)
+        section_eccentric, drag_wall_shear = bha(eccentricity, 2, into_section, speed)
+        rows.append(HydraulicsRow(speed, section_concentric, section_eccentric, bha(0.0, 1, in_annulus, speed)[0],
+                                  bha(eccentricity, 1, in_annulus, speed)[0], drag_eq9, drag_wall_shear))
+    return tuple(rows)
 
 
 def outrun_limits(scenarios_dir: Path) -> tuple[float, dict[str, tuple[float, float]]]:
@@ -238,16 +285,34 @@ def load_seeded_traces(runs_dir: Path, traces: dict[int, Trace]) -> dict[int, di
     return seeded
 
 
+def circulating_means_ordered(mean: dict[int, float]) -> bool:
+    """T4: test 5's mean above test 4's, test 6's within 3 N of test 5's (observation 4)."""
+    return mean[5] > mean[4] and abs(mean[6] - mean[5]) <= 3.0
+
+
+def drag_small(trace: Trace) -> tuple[bool, float, float]:
+    """T11 on test 4's trace: whether the mean drag over the steady window (N) is 0.06-6 N in
+    size (a tenth to ten times the thesis's -0.6 N) and below 5 % of the mean friction (N);
+    with both means."""
+    drag = float(trace.drag[trace.steady].mean())
+    friction = float(trace.friction[trace.steady].mean())
+    return 0.06 <= abs(drag) <= 6.0 and abs(drag) < 0.05 * abs(friction), drag, friction
+
+
 def seed_counts(seeded: dict[int, dict[int, Trace]]) -> dict[str, int]:
-    """For how many seeds O5 (a plateau in tests 4 and 5), O6 (none in 10-12) and T8's
-    circulating part (both, and none in test 6) hold."""
-    counts = {"O5": 0, "O6": 0, "T8": 0}
+    """For how many seeds O5 (a plateau in tests 4 and 5), O6 (none in 10-12), T8's
+    circulating part (both, and none in test 6), T4 (tests 4-6) and T11 with O9 (test 4) hold."""
+    counts = {"O5": 0, "O6": 0, "T8": 0, "T4": 0, "T11": 0, "O9": 0}
     for traces in seeded.values():
         longest = {n: tr.longest_slack() for n, tr in traces.items()}
         shown = all(longest[n] >= SLACK_MIN_S for n in SLACK_SHOWN)
         counts["O5"] += shown
         counts["O6"] += all(longest[n] < SLACK_MIN_S for n in (10, 11, 12))
         counts["T8"] += shown and all(longest[n] < SLACK_MIN_S for n in SLACK_ABSENT_CIRCULATING)
+        counts["T4"] += circulating_means_ordered({n: traces[n].steady_mean() for n in (4, 5, 6)})
+        small = drag_small(traces[4])[0]
+        counts["T11"] += small
+        counts["O9"] += small
     return counts
 
 
@@ -271,7 +336,7 @@ def numeric_targets(t: dict[int, Trace]) -> list[Row]:
                     "all", all(lowered)))
     rows.append(Row("T4", "test 5 mean above test 4; test 6 within 3 N of test 5", "yes",
                     f"5-4: {mean[5] - mean[4]:+.1f} N, 6-5: {mean[6] - mean[5]:+.1f} N", "> 0; <= 3 N",
-                    mean[5] > mean[4] and abs(mean[6] - mean[5]) <= 3.0))
+                    circulating_means_ordered(mean)))
     offsets, prominent = [], []
     for n, tr in t.items():
         for (position, _, load), target in zip(tr.peaks(), PEAK_POSITIONS_M):
@@ -316,11 +381,10 @@ def numeric_targets(t: dict[int, Trace]) -> list[Row]:
     short = [mean[13] - mean[1], mean[14] - mean[2], mean[15] - mean[3]]
     rows.append(Row("T10", "short washout, tests 13-15 vs 1-3", "within 3 N",
                     _fmt(short), "3 N", all(abs(d) <= 3.0 for d in short)))
-    drag = float(t[4].drag[t[4].steady].mean())
-    friction = float(t[4].friction[t[4].steady].mean())
-    rows.append(Row("T11", "eq. 9 drag, test 4", "about -0.6 N, small next to friction",
+    small, drag, friction = drag_small(t[4])
+    rows.append(Row("T11", "mud drag on the string, test 4", "about -0.6 N (eq. 9), small next to friction",
                     f"{drag:.3f} N (friction {friction:.1f} N)", "0.06-6 N in size; < 5 % of friction",
-                    0.06 <= abs(drag) <= 6.0 and abs(drag) < 0.05 * abs(friction)))
+                    small))
     return rows
 
 
@@ -386,7 +450,8 @@ def failure_reasons(t: dict[int, Trace], rig: Rig) -> dict[str, str]:
         "T8": f"the model's lowest full-speed hook loads (test 4: {lowest[4]:.0f} N, test 5: {lowest[5]:.0f} N) "
               "are the ringing after a restriction lets go, below "
               f"{SLACK_LOW_N:g} N for at most {slack:.2f} s. The flow force on the BHA in the 52 mm section "
-              f"(turbulent, Blasius on the 1.5 mm gap) is {rig.flow_force_at_rest:.1f} N at rest and "
+              f"(turbulent: Blasius on the 1.5 mm gap, times {rig.turbulent_eccentric_factor:.3f} for the annulus's "
+              f"eccentricity {rig.eccentricity:g}) is {rig.flow_force_at_rest:.1f} N at rest and "
               f"{rig.flow_force_moving:.1f} N at {rig.cruise_velocity:g} m/s, against its friction of "
               f"{rig.bha_kinetic_friction:.1f} N (static equal to kinetic): it lowers the mean but cannot carry "
               "the string ahead of the block on its own. Missing is a force that, once the string runs ahead, holds the "
@@ -398,13 +463,61 @@ def failure_reasons(t: dict[int, Trace], rig: Rig) -> dict[str, str]:
               "52 mm section, which in a dry test acts only through its friction scale on the BHA "
               f"({rig.section_friction_scale:g}, thesis Appendix A), and Coulomb friction does not depend on "
               "speed; the thesis saw no difference at 20 Hz.",
-        "T11": f"eq. 9 with the rig's stated numbers gives {drag:.3f} N over test 4's steady window (the "
-               "kernel's eq. 9 is checked by hand in tests/test_physics.py); the thesis quotes about -0.6 N "
-               "without stating all its inputs, so the difference cannot be traced.",
+        "T11": f"the drag ({DRAG_MODEL_NAMES[rig.drag_model]}) with the rig's stated numbers gives {drag:.3f} N "
+               "over test 4's steady window (the kernel's drag is checked by hand in tests/test_physics.py); "
+               "the thesis quotes about -0.6 N from eq. 9 without stating all its inputs, so the difference "
+               "cannot be traced.",
     }
     for observation, target in (("O3", "T7"), ("O4", "T4"), ("O5", "T8"), ("O7", "T9"), ("O9", "T11")):
         reasons[observation] = f"see {target}."
     return reasons
+
+
+def hydraulics_section(t: dict[int, Trace], rig: Rig) -> str:
+    """The annulus hydraulics of the circulating tests and what they do to T4 and T11 (Markdown)."""
+    mean = {n: tr.steady_mean() for n, tr in t.items()}
+    pressure = {n: float(t[n].pressure[t[n].steady].mean()) for n in (4, 5, 6)}
+    _, drag, friction = drag_small(t[4])
+    rows = "\n".join(
+        f"| {h.speed:g} | {h.section_concentric:.2f} / {h.section_eccentric:.2f} | "
+        f"{h.annulus_concentric:.2f} / {h.annulus_eccentric:.2f} | {h.drag_eq9:.3f} / {h.drag_wall_shear:.3f} |"
+        for h in rig.hydraulics)
+    cruise = {round(h.speed / rig.cruise_velocity): h for h in rig.hydraulics}
+    fade_concentric = cruise[2].section_concentric - cruise[3].section_concentric
+    fade_eccentric = cruise[2].section_eccentric - cruise[3].section_eccentric
+    ratio = cruise[1].drag_wall_shear / cruise[1].drag_eq9
+    return f"""The circulating tests take the BHA as lying on the low side of the inclined hole, its axis offset
+by the whole radial clearance (`annulus_eccentricity` = {rig.eccentricity:g}, from the geometry), and the
+mud's drag on the string as {DRAG_MODEL_NAMES[rig.drag_model]} (`drag_model` = {rig.drag_model}): tau_w =
+f rho u|u| / 8 on the wetted surface, with the Darcy friction factor f of the same pressure drop
+(Darcy-Weisbach), in place of eq. 9's Couette estimate mu u / (d_h - d_s). Both are set, with
+their sources, in `scenarios/common/lab_rig.toml`; with a concentric annulus and eq. 9
+(`annulus_eccentricity` = 0, `drag_model` = 1, the model's defaults) T4, and with it O4, and T11,
+and with it O9, failed. The eccentric annulus lowers the gap flow's pressure drop at a given flow,
+in laminar flow by 1 / (1 + 1.5 e^2) (Piercy, Hooper & Winny 1933; Bourgoyne et al. 1986) and in
+turbulent flow by Haciislamoglu & Cartalos's correlation (1994, for a Newtonian mud), a factor
+{rig.turbulent_eccentric_factor:.3f} round the BHA in the 52 mm section; that correlation is fitted up to
+e = 0.95 and a diameter ratio of 0.9, the BHA's is 0.94 there and 0.90 in the annulus. The wet
+friction of the BHA is fitted again on test 4 ({rig.mu_bha_wet:.3f}); the dry one does not change (no mud
+acts in a dry test).
+
+The BHA's mud forces toward the exit with test 4's flow (N), from the model's element loads:
+
+| BHA speed, m/s | pressure force, 52 mm section: concentric / eccentric | pressure force, 54.5 mm annulus: concentric / eccentric | drag, 52 mm section: eq. 9 / wall shear |
+|---|---|---|---|
+{rows}
+
+- **T4**: circulation's lowering fades with speed, because the flow force follows the mud's
+  velocity relative to the string: over the steady window it is {pressure[4]:+.1f}, {pressure[5]:+.1f} and
+  {pressure[6]:+.1f} N in tests 4, 5, 6 (negative: toward the exit). From 40 to 60 Hz the pressure force on
+  the BHA in the 52 mm section falls by {fade_concentric:.1f} N in a concentric annulus and by
+  {fade_eccentric:.1f} N in the eccentric one, so test 6 now lies {mean[6] - mean[5]:+.1f} N from test 5 (within
+  3 N) and test 5 {mean[5] - mean[4]:+.1f} N above test 4.
+- **T11**: the drag over test 4's steady window is {drag:.3f} N (friction {friction:.1f} N; negative: toward
+  the exit): the wall shear is
+  {ratio:.0f} times eq. 9's estimate at {rig.cruise_velocity:g} m/s in the 52 mm section. The thesis's "about
+  -0.6 N" is eq. 9 with inputs it does not all state; the row compares sizes, and that the wall
+  shear comes near the thesis's number is no evidence for how the thesis computed it."""
 
 
 def slack_section(t: dict[int, Trace], flow: float, limits: dict[str, tuple[float, float]]) -> str:
@@ -579,12 +692,15 @@ def build_report(runs_dir: Path, out_dir: Path, scenarios_dir: Path = Path("scen
     rig = Rig.read(scenarios_dir)
     report = Report(observations(traces, targets) + targets + [field_row])
     seeded = load_seeded_traces(runs_dir, traces)
+    seeded_tests = {"T8": " in tests 4-6, 10-12 (the dry tests at seed 1)", "T4": " in tests 4-6",
+                    "T11": " in test 4", "O9": " in test 4"}
     for key, count in seed_counts(seeded).items():
         report.row(key).ours += (f"; holds for {count} of {len(seeded)} seeds "
                                  f"({', '.join(str(seed) for seed in seeded)}) of the friction fluctuation"
-                                 + (" in tests 4-6, 10-12 (the dry tests at seed 1)" if key == "T8" else ""))
+                                 + seeded_tests.get(key, ""))
     report.reasons = failure_reasons(traces, rig)
     report.slack = slack_section(traces, *outrun_limits(scenarios_dir))
+    report.hydraulics = hydraulics_section(traces, rig)
     report.figures = _figures(traces, out_dir) + [_field_figure(field_path, out_dir)]
     write_text(out_dir / "README.md", render(report, field_numbers, rig))
     return report
@@ -603,7 +719,7 @@ def render(report: Report, field_numbers: dict, rig: Rig) -> str:
 
 Made by `hookload validate`, which runs the 18 test scenarios and the field scenario and measures
 every row below on their traces. Tests {", ".join(str(n) for n in SEEDED_TESTS)} are run again with seeds {", ".join(str(n) for n in SEEDS[1:])} of
-the friction fluctuation: O5, O6 and T8 say for how many of the {len(SEEDS)} seeds they hold; the other
+the friction fluctuation: O5, O6, T8, T4, T11 and O9 say for how many of the {len(SEEDS)} seeds they hold; the other
 rows are judged on the shipped seed {SEEDS[0]} alone. Validation rows: {sum(r.passed for r in validation_rows)} of {len(validation_rows)} pass.
 Calibration rows, counted apart because they are judged on the fitted means and are no evidence
 ({", ".join(r.key for r in calibration_rows)}): {sum(r.passed for r in calibration_rows)} of {len(calibration_rows)} pass. A failing row is a finding about
@@ -654,10 +770,15 @@ The well is assumed: see `scenarios/field_mme2012_one_stand.toml`.
 
 {report.slack}
 
+## Annulus hydraulics (T4, T11)
+
+{report.hydraulics}
+
 ## Why the failing rows fail
 
-The model has Coulomb friction, buoyancy, eq. 9 drag and the pressure force of the flow through
-each element's annular gap; with the calibrated parameters:
+The model has Coulomb friction, buoyancy, the mud's drag ({DRAG_MODEL_NAMES[rig.drag_model]}) and the pressure
+force of the flow through each element's annular gap (eccentricity {rig.eccentricity:g}); with the calibrated
+parameters:
 
 {reasons}
 
