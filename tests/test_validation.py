@@ -184,4 +184,9 @@ def test_seed_counts_count_each_seed_on_its_own_traces():
     shown = {t: plateau if t in validation.SLACK_SHOWN else flat for t in validation.SEEDED_TESTS}
     in_test_10 = {**shown, 10: plateau}
     none = {t: flat for t in validation.SEEDED_TESTS}
-    assert validation.seed_counts({1: shown, 2: in_test_10, 3: none}) == {"O5": 2, "O6": 2, "T8": 1}
+    test_4 = _trace(np.full(n, 127.5))
+    test_4 = validation.Trace(4, test_4.time, test_4.hook_load, test_4.travel, test_4.string_velocity,
+                              test_4.block_velocity, np.full(n, 100.0), np.full(n, -0.5))
+    ordered = {**none, 4: test_4, 5: _trace(np.full(n, 130.0)), 6: _trace(np.full(n, 131.0))}
+    assert validation.seed_counts({1: shown, 2: in_test_10, 3: none, 4: ordered}) == {
+        "O5": 2, "O6": 3, "T8": 1, "T4": 1, "T11": 1, "O9": 1}
