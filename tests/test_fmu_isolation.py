@@ -76,9 +76,9 @@ def _other_version(fmu: Path, folder: Path, offset_n: float) -> Path:
                 data = other.encode()
             elif name == f"resources/{entry}.py":
                 name = f"resources/{other}.py"
-            elif name == "resources/hookload_physics/drawworks.py":
-                data += f"\n\n_eq1 = indicated_hook_load\nindicated_hook_load = lambda deadline, lines: " \
-                        f"_eq1(deadline, lines) + {offset_n!r}\n".encode()
+            elif name == "resources/hookload_physics/model.py":
+                data += f"\n\n_outputs = HookLoadModel.outputs\nHookLoadModel.outputs = lambda self: " \
+                        f"{{**_outputs(self), 'hook_load': _outputs(self)['hook_load'] + {offset_n!r}}}\n".encode()
             target.writestr(name, data)
     return copy
 

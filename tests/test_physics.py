@@ -10,7 +10,6 @@ from hookload_physics import DEFAULTS, HookLoadModel
 from hookload.scenario import parse as parse_scenario
 from hookload_physics.drawworks import deadline_tension, indicated_hook_load
 from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile
-from hookload_physics.fluid import buoyancy_factor
 from hookload_physics.kernel import laminar_annulus_friction_number, normal_force, solve_friction_step
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -49,7 +48,7 @@ def test_steady_sliding_hook_load_is_weight_plus_kinetic_friction():
 def test_steady_sliding_with_mud_adds_drag_and_buoyancy():
     model = HookLoadModel(long_hole(annulus_filled=True))
     out = pull(model, 8.0, 0.12)
-    beta = buoyancy_factor(1000.0, 7850.0)
+    beta = 1.0 - 1000.0 / 7850.0      # buoyancy factor, thesis eq. 2
     expected = hand_sliding_load(model, 0.30, 0.80, beta)
     s = model.string
     gap = math.pi / 4 * (0.0545 ** 2 - s.od ** 2)

@@ -1,4 +1,8 @@
-"""Drawworks and travelling block: from the load on the hook to the deadline tension."""
+"""Drawworks and travelling block: from the load on the hook to the deadline tension.
+
+The formulas are C (``hl_deadline_tension`` and ``hl_indicated_hook_load`` in model.c), the
+code the model's outputs use in both builds.
+"""
 from __future__ import annotations
 
 
@@ -11,16 +15,11 @@ def deadline_tension(hook_load: float, lines: int, sheave_efficiency: float, blo
     T_i = T_fast r^i, i = 1..n, with r = K while hoisting and 1/K while lowering; W = sum T_i,
     the deadline is the n-th line, so F_dl = W r^n / sum_i r^i.  At rest r = 1: F_dl = W / n.
     """
-    if block_velocity > 0.0:
-        ratio = sheave_efficiency
-    elif block_velocity < 0.0:
-        ratio = 1.0 / sheave_efficiency
-    else:
-        ratio = 1.0
-    line_tensions = [ratio ** i for i in range(1, lines + 1)]
-    return hook_load * line_tensions[-1] / sum(line_tensions)
+    from .model import library
+    return library().hl_deadline_tension(hook_load, int(lines), sheave_efficiency, block_velocity)
 
 
 def indicated_hook_load(deadline: float, lines: int) -> float:
     """Thesis eq. 1: the hook load a rig reads from its deadline sensor, HKL = F_dl n, N."""
-    return deadline * lines
+    from .model import library
+    return library().hl_indicated_hook_load(deadline, int(lines))

@@ -1,23 +1,36 @@
 """The drill string as N lumped axial elements: pipe elements above, BHA elements below.
 
 Thesis chapter 4 (figure 12) and Mme et al. (2012): each element is a point mass joined to
-its neighbours by axial springs (eqs. 21-23, 31).  Here the spring between two elements is
-the steel between their centres: two half elements in series, k = 1 / (L_a/(2 E A_a) +
-L_b/(2 E A_b)) (Hooke's law, eqs. 16-19), N/m.
+its neighbours by axial springs (eqs. 21-23, 31).  The discretisation is C (``hl_discretise``
+in model.c: equal elements per section, the spring between two elements the steel between
+their centres, two half elements in series, k = 1 / (L_a/(2 E A_a) + L_b/(2 E A_b)), N/m),
+the code the native FMU runs too.
 """
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+import ctypes
+from dataclasses import astuple, dataclass
 
 import numpy as np
 
 from fmu_base import ParameterError
 
+_double_p = ctypes.POINTER(ctypes.c_double)
+_ARRAYS = ("mass", "length", "od", "steel_volume", "axial_stiffness", "top0", "spring")
 
-def steel_area(od: float, id_: float) -> float:
-    """Steel cross-section of a tube, A = pi/4 (OD^2 - ID^2), m^2 (ID = 0 for a solid rod)."""
-    return math.pi / 4.0 * (od ** 2 - id_ ** 2)
+
+class Elements(ctypes.Structure):
+    """Mirror of ``hl_elements`` in model.h."""
+
+    _fields_ = [("n", ctypes.c_int32), *((name, _double_p) for name in _ARRAYS),
+                ("is_bha", ctypes.POINTER(ctypes.c_uint8))]
+
+
+class SectionMirror(ctypes.Structure):
+    """Mirror of ``hl_section`` in model.h (the fields of :class:`Section`, in order)."""
+
+    _fields_ = [*((name, ctypes.c_double) for name in ("length", "od", "id", "linear_mass")),
+                ("element_count", ctypes.c_int32), ("is_bha", ctypes.c_int32)]
 
 
 @dataclass(frozen=True)
@@ -47,39 +60,50 @@ class DrillString:
         return int(np.argmax(self.is_bha))
 
     @classmethod
-    def build(cls, *, pipe_length: float, pipe_od: float, pipe_id: float, pipe_linear_mass: float,
-              bha_length: float, bha_od: float, bha_id: float, bha_linear_mass: float,
-              element_count: int, bha_element_count: int, steel_density: float,
-              youngs_modulus: float, string_top_md: float) -> "DrillString":
-        """Split pipe and BHA into equal elements; a linear mass of 0 means steel density x steel area."""
-        if bha_element_count >= element_count:
-            raise ParameterError(
-                f"parameter 'bha_element_count' = {bha_element_count}: accepted 1 to element_count - 1 "
-                f"= {element_count - 1}")
-        for name, od, id_ in (("pipe", pipe_od, pipe_id), ("bha", bha_od, bha_id)):
-            if id_ >= od:
-                raise ParameterError(f"parameter '{name}_id' = {id_:g} m: accepted [0, {name}_od = {od:g}) m")
-        return cls.from_sections(
-            [Section(pipe_length, pipe_od, pipe_id, pipe_linear_mass, element_count - bha_element_count, False),
-             Section(bha_length, bha_od, bha_id, bha_linear_mass, bha_element_count, True)],
-            steel_density=steel_density, youngs_modulus=youngs_modulus, string_top_md=string_top_md)
+    def _empty(cls, n: int) -> "DrillString":
+        return cls(np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool),
+                   np.zeros(n), np.zeros(max(n, 1)))
 
     @classmethod
     def from_sections(cls, sections: list["Section"], *, steel_density: float, youngs_modulus: float,
                       string_top_md: float) -> "DrillString":
-        """The string of ``sections`` from the top down, each split into equal elements."""
-        length = np.concatenate([np.full(s.element_count, s.length / s.element_count) for s in sections])
-        od = np.concatenate([np.full(s.element_count, s.od) for s in sections])
-        area = np.concatenate([np.full(s.element_count, steel_area(s.od, s.id)) for s in sections])
-        mass_per_m = np.concatenate([np.full(s.element_count, s.linear_mass if s.linear_mass > 0
-                                             else steel_density * steel_area(s.od, s.id)) for s in sections])
-        is_bha = np.concatenate([np.full(s.element_count, s.is_bha) for s in sections])
-        mass = length * mass_per_m
-        ea = youngs_modulus * area
-        compliance = length / (2.0 * ea)
-        springs = 1.0 / (compliance[:-1] + compliance[1:])
-        top0 = string_top_md + np.concatenate([[0.0], np.cumsum(length)[:-1]])
-        return cls(mass, length, od, mass / steel_density, ea, is_bha, top0, springs)
+        """The string of ``sections`` from the top down, each split into equal elements
+        (``hl_discretise``); a linear mass of 0 means steel density x steel area."""
+        from .model import library
+        library = library()
+        mirrors = (SectionMirror * len(sections))(*(SectionMirror(*astuple(s)) for s in sections))
+        n = library.hl_section_elements(mirrors, len(sections))
+        if n < 1:
+            raise ParameterError(f"the string's sections have {n if n >= 0 else 'a negative number of'} elements; "
+                                 "accepted: sections of element_count >= 0, at least one element in all")
+        string = cls._empty(n)
+        library.hl_discretise(mirrors, len(sections), steel_density, youngs_modulus, string_top_md,
+                              ctypes.byref(string.elements()))
+        return string._trimmed()
+
+    @classmethod
+    def copy_of(cls, elements: Elements) -> "DrillString":
+        """A copy of the C model's elements."""
+        n = elements.n
+        arrays = {name: np.ctypeslib.as_array(getattr(elements, name), (max(n, 1),))[:n].copy() for name in _ARRAYS}
+        arrays["spring"] = arrays["spring"][:n - 1]
+        is_bha = np.ctypeslib.as_array(elements.is_bha, (n,)).astype(bool)
+        return cls(arrays["mass"], arrays["length"], arrays["od"], arrays["steel_volume"],
+                   arrays["axial_stiffness"], is_bha, arrays["top0"], arrays["spring"])
+
+    def elements(self) -> Elements:
+        """The C view of these arrays (valid while this string lives)."""
+        arrays = [self.mass, self.length, self.od, self.steel_volume, self.axial_stiffness, self.top0,
+                  self.spring_stiffness]
+        if not all(a.flags.c_contiguous and a.dtype == np.float64 for a in arrays) or self.is_bha.dtype != bool:
+            raise TypeError("DrillString: accepted contiguous float64 arrays and a bool is_bha")
+        return Elements(self.count, *(a.ctypes.data_as(_double_p) for a in arrays),
+                        self.is_bha.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)))
+
+    def _trimmed(self) -> "DrillString":
+        """The string with its N - 1 springs (the C arrays are filled with N entries' room)."""
+        return DrillString(self.mass, self.length, self.od, self.steel_volume, self.axial_stiffness, self.is_bha,
+                           self.top0, self.spring_stiffness[:self.count - 1].copy())
 
 
 @dataclass(frozen=True)

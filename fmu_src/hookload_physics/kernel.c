@@ -12,64 +12,11 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "kernel.h"
+
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
-
-/* What a restriction catches (kernel.py RESTRICTION_PARTS): 0 every element, or only these. */
-#define RESTRICTION_PIPE 1
-#define RESTRICTION_BHA 2
-#define RESTRICTION_SHOULDER 3
-
-typedef struct {
-    /* the string: n elements, top to bottom, at their initial position */
-    int32_t n;
-    const double *mass;           /* kg */
-    const double *length;         /* m */
-    const double *top0;           /* m MD */
-    const double *od;             /* m */
-    const double *string_area;    /* m^2, pi/4 OD^2 */
-    const double *spring;         /* N/m, the n - 1 springs between neighbours */
-    const double *spring_offset;  /* m, their stretch at zero displacement */
-    const double *mu_static_in;   /* in-hole coefficients of each element (pipe or BHA) */
-    const double *mu_kinetic_in;
-    const uint8_t *is_bha;
-    int32_t shoulder;             /* index of the top BHA element */
-    double mu_static_outside, mu_kinetic_outside;
-    double gravity;               /* m/s^2 */
-    double mud_ratio;             /* rho_mud / rho_steel, 0 with an empty annulus */
-    double hole_length;           /* m */
-    /* the survey: inclination and azimuth (rad) at MD stations (m) */
-    int32_t survey_count;
-    const double *survey_md, *survey_inclination, *survey_azimuth;
-    /* the annulus as segments [top, bottom] (m MD) of one diameter (m) and friction scale */
-    int32_t segment_count;
-    const double *segment_top, *segment_bottom, *segment_diameter, *segment_scale;
-    const double *hole_area;      /* m^2 per segment, pi/4 D^2 */
-    const double *gap_area;       /* m^2, element x segment (row-major) */
-    double *prepared;             /* hl_prepared_size() doubles derived from the above by hl_prepare */
-    /* restrictions: zone [md, md + length] (m), forces (N), part caught */
-    int32_t restriction_count;
-    const double *restriction_md, *restriction_length, *restriction_static, *restriction_kinetic;
-    const int32_t *restriction_part;
-    /* mud */
-    int32_t annulus_filled;
-    double mud_density, mud_viscosity;   /* kg/m^3, Pa s */
-    /* the hook connection */
-    int32_t top_spring_enabled;
-    double top_spring, top_damping, top_offset;   /* N/m, N s/m, m */
-    /* the scheme */
-    double theta;
-} Config;
-
-/* Per-element loads at one state, all n long (see element_loads). */
-typedef struct {
-    double *top, *bottom, *inside, *inclination, *inclination_change, *azimuth_change;
-    double *weight, *axial_weight, *tension, *normal, *mu_static, *mu_kinetic, *restriction_static;
-    double *restriction_kinetic, *drag, *pressure, *damping, *flow_gain;
-} Loads;
-
-#define LOAD_ARRAYS 18
 
 /* The layout of Config and Loads, which kernel.py mirrors with ctypes and checks against these
  * tables when it loads the library: every field's name, offset and size in declaration order, then

@@ -6,11 +6,10 @@ compiler (``$CC``, else ``cc``) into ``_kernel_<digest>.so``, named by a digest 
 the flags, next to the source, or where that folder is not writable (an installed package in a
 read-only site-packages) into ``$XDG_CACHE_HOME/hookload/`` (default ``~/.cache/hookload/``).
 A library once built is never deleted: other processes may be using it.  An FMU ships the
-library already built.  Before first use the layout of the ctypes mirrors :class:`Config` and
-``_Loads`` is checked against the C structures' own tables (``hl_config_layout``,
-``hl_loads_layout``).  Everything is passed by pointer: the configuration once per model as a
-:class:`Config`, the state arrays on every call, so that a host that saves and restores the
-model's state keeps working.
+library already built.  The library holds the model's set-up too (``SETUP_SOURCES``, see
+model.py), which makes each model's configuration; :class:`Config` and ``_Loads`` mirror the C
+structures, checked against their own tables (``hl_config_layout``, ``hl_loads_layout``)
+before first use.
 """
 from __future__ import annotations
 
@@ -29,13 +28,14 @@ from pathlib import Path
 import numpy as np
 
 SOURCE = Path(__file__).with_name("kernel.c")
+# The set-up, stepping and outputs of the model (model.c) with the well's tables (well.c) and
+# the friction fluctuation's random stream (random_stream.c), in the kernel's library.
+SETUP_SOURCES = tuple(Path(__file__).with_name(name) for name in ("model.c", "well.c", "random_stream.c"))
 FLAGS = ("-O2", "-std=c11", "-shared", "-fPIC", "-Wall", "-Wextra")
-RESTRICTION_PARTS = {"all": 0, "pipe": 1, "bha": 2, "shoulder": 3}
 
 _double_p = ctypes.POINTER(ctypes.c_double)
 _byte_p = ctypes.POINTER(ctypes.c_uint8)
 _int_p = ctypes.POINTER(ctypes.c_int32)
-_ARRAY_TYPES = {_double_p: np.float64, _byte_p: np.uint8, _int_p: np.int32}
 
 
 class KernelError(RuntimeError):
@@ -101,54 +101,62 @@ class ElementLoads:
     flow_gain: np.ndarray
 
 
-def _digest(source: Path) -> str:
-    """A digest of the C source, of its header beside it (``<stem>.h``) if it has one, and of
-    the flags."""
-    digest = hashlib.sha256(source.read_bytes())
-    header = source.with_suffix(".h")
-    if header.is_file():
-        digest.update(header.read_bytes())
+def _digest(sources: tuple[Path, ...]) -> str:
+    """A digest of the C sources, of each one's header beside it (``<stem>.h``) if it has one,
+    and of the flags."""
+    digest = hashlib.sha256()
+    for source in sources:
+        digest.update(source.read_bytes())
+        header = source.with_suffix(".h")
+        if header.is_file():
+            digest.update(header.read_bytes())
     digest.update(" ".join(FLAGS).encode())
     return digest.hexdigest()[:16]
 
 
-def _compile(source: Path, target: Path) -> None:
+def _compile(sources: tuple[Path, ...], target: Path) -> None:
     compiler = shutil.which(os.environ.get("CC", "cc"))
     if compiler is None:
         raise KernelError(f"no C compiler '{os.environ.get('CC', 'cc')}' found to build {target.name} from "
-                          f"{source}: install gcc (or set CC to a C compiler)")
+                          f"{sources[0]}: install gcc (or set CC to a C compiler)")
     target.parent.mkdir(parents=True, exist_ok=True)
     handle, partial = tempfile.mkstemp(prefix=target.stem, suffix=".so", dir=target.parent)
     os.close(handle)
+    folders = dict.fromkeys(str(source.parent) for source in sources)
+    includes = [argument for folder in folders for argument in ("-I", folder)]
     try:
-        result = subprocess.run([compiler, *FLAGS, "-o", partial, str(source), "-lm"], capture_output=True, text=True)
+        result = subprocess.run([compiler, *FLAGS, *includes, "-o", partial, *map(str, sources), "-lm"],
+                                capture_output=True, text=True)
         if result.returncode != 0:
-            raise KernelError(f"compiling {source} failed:\n{result.stderr}")
+            raise KernelError(f"compiling {', '.join(map(str, sources))} failed:\n{result.stderr}")
         os.replace(partial, target)
     finally:
         if os.path.exists(partial):
             os.unlink(partial)
 
 
-def compiled_library(source: Path) -> Path:
-    """The library ``_<stem>_<digest>.so`` of the C file ``source``, built first if it does not
-    exist yet: beside the source where that folder is writable, else in the cache folder."""
-    name = f"_{source.stem}_{_digest(source)}.so"
+def compiled_library(source: Path, *others: Path) -> Path:
+    """The library ``_<stem>_<digest>.so`` of the C file ``source`` (with the C files
+    ``others`` linked in), built first if it does not exist yet: beside the source where that
+    folder is writable, else in the cache folder."""
+    sources = (source, *others)
+    name = f"_{source.stem}_{_digest(sources)}.so"
     beside = source.with_name(name)
     if beside.exists():
         return beside
     if os.access(source.parent, os.W_OK):
-        _compile(source, beside)
+        _compile(sources, beside)
         return beside
     cached = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "hookload" / name
     if not cached.exists():
-        _compile(source, cached)
+        _compile(sources, cached)
     return cached
 
 
 def library_path() -> Path:
-    """The compiled kernel for this source (see :func:`compiled_library`)."""
-    return compiled_library(SOURCE)
+    """The compiled kernel for this source, with the model's set-up linked in (see
+    :func:`compiled_library`)."""
+    return compiled_library(SOURCE, *SETUP_SOURCES)
 
 
 class FieldLayout(ctypes.Structure):
@@ -196,16 +204,8 @@ def library() -> ctypes.CDLL:
         layout.restype = ctypes.POINTER(FieldLayout)
         layout.argtypes = []
         check_layout(structure, layout())
-    loaded.hl_advance.restype = ctypes.c_int
-    loaded.hl_advance.argtypes = [ctypes.c_void_p] * 6 + [ctypes.c_int, ctypes.c_double, ctypes.c_double,
-                                                          ctypes.c_double, ctypes.c_double, ctypes.c_void_p,
-                                                          ctypes.c_void_p]
-    loaded.hl_advance_work_size.restype = ctypes.c_size_t
-    loaded.hl_advance_work_size.argtypes = [ctypes.c_int]
-    loaded.hl_top_spring_force.restype = ctypes.c_double
-    loaded.hl_top_spring_force.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double]
     loaded.hl_element_loads.restype = None
-    loaded.hl_element_loads.argtypes = [ctypes.POINTER(Config), _double_p, _double_p, ctypes.c_double,
+    loaded.hl_element_loads.argtypes = [ctypes.c_void_p, _double_p, _double_p, ctypes.c_double,
                                         ctypes.c_double, _double_p, ctypes.POINTER(_Loads), _double_p]
     loaded.hl_normal_force.restype = ctypes.c_double
     loaded.hl_normal_force.argtypes = [ctypes.c_double] * 5
@@ -217,15 +217,9 @@ def library() -> ctypes.CDLL:
     loaded.hl_solve_tridiagonal.restype = None
     loaded.hl_solve_tridiagonal.argtypes = [ctypes.c_int, _double_p, _double_p, _double_p, _double_p, _double_p,
                                             _double_p]
-    loaded.hl_prepared_size.restype = ctypes.c_size_t
-    loaded.hl_prepared_size.argtypes = [ctypes.c_int] * 3
-    loaded.hl_prepare.restype = None
-    loaded.hl_prepare.argtypes = [ctypes.POINTER(Config)]
     loaded.hl_friction_work_size.restype = ctypes.c_size_t
     loaded.hl_friction_work_size.argtypes = [ctypes.c_int]
     return loaded
-
-
 
 
 def _doubles(array: np.ndarray):
@@ -240,79 +234,17 @@ def _contiguous(values) -> np.ndarray:
     return np.ascontiguousarray(values, dtype=float)
 
 
-class Kernel:
-    """The compiled model for one configuration.  The keyword arguments fill the :class:`Config`
-    fields: arrays for pointer fields (copied and kept alive here), numbers for the rest; the
-    derived ``prepared`` quantities are filled by the kernel itself (``hl_prepare``)."""
-
-    def __init__(self, **fields):
-        self._library = library()
-        fields["prepared"] = np.zeros(self._library.hl_prepared_size(fields["n"], fields["segment_count"],
-                                                                fields["survey_count"]))
-        self._keep = []
-        config = Config()
-        kinds = dict(Config._fields_)
-        for name, value in fields.items():
-            kind = kinds[name]
-            if kind in _ARRAY_TYPES:
-                array = np.ascontiguousarray(value, dtype=_ARRAY_TYPES[kind])
-                self._keep.append(array)
-                value = array.ctypes.data_as(kind)
-            setattr(config, name, value)
-        self._library.hl_prepare(ctypes.byref(config))
-        self.config = config
-        self.count = config.n
-        self._reference = ctypes.byref(config)
-        self._address = ctypes.addressof(config)
-        self._totals = np.zeros(5)
-        self._clock = np.zeros(2)
-        self._work = np.zeros(self._library.hl_advance_work_size(self.count))
-        self._buffers = self._totals.ctypes.data, self._clock.ctypes.data, self._work.ctypes.data
-        self._pointers: dict[str, tuple[np.ndarray, int]] = {}
-
-    def __deepcopy__(self, memo):
-        """The configuration never changes: a copied model shares its kernel."""
-        return self
-
-    def _pointer(self, slot: str, array: np.ndarray) -> int:
-        """Address of a state array, looked up again only when the array object changes."""
-        cached = self._pointers.get(slot)
-        if cached is None or cached[0] is not array:
-            cached = (array, array.ctypes.data)
-            self._pointers[slot] = cached
-        return cached[1]
-
-    def advance(self, state, steps: int, h: float, block_velocity: float, pump_flow_rate: float,
-                noise_due: float) -> tuple[int, np.ndarray]:
-        """Up to ``steps`` steps of ``h`` (s) on ``state`` (arrays changed in place; its
-        ``hook_position`` and ``time`` updated); stops before a step at ``noise_due`` (s).
-        Returns the steps done and the totals: the last step's friction, drag, pressure and
-        weight (N) and the number of steps that needed the friction safeguard."""
-        clock = self._clock
-        clock[0], clock[1] = state.hook_position, state.time
-        totals, clock_address, work = self._buffers
-        done = self._library.hl_advance(self._address, self._pointer("x", state.displacement),
-                                        self._pointer("v", state.velocity), self._pointer("rest", state.at_rest),
-                                        self._pointer("noise", state.friction_noise), clock_address, steps, h,
-                                        block_velocity, pump_flow_rate, noise_due, totals, work)
-        state.hook_position, state.time = float(clock[0]), float(clock[1])
-        return done, self._totals
-
-    def top_spring_force(self, top_displacement: float, hook_position: float) -> float:
-        """Tension in the hook connection, N (thesis eq. 32; slack rather than compressed)."""
-        return self._library.hl_top_spring_force(self._address, top_displacement, hook_position)
-
-    def element_loads(self, displacement, velocity, hook_position: float, pump_flow_rate: float,
-                      noise) -> ElementLoads:
-        """Every element's loads at this state (see :class:`ElementLoads`)."""
-        arrays = {name: np.zeros(self.count) for name in LOAD_NAMES}
-        loads = _Loads(**{name: _doubles(array) for name, array in arrays.items()})
-        displacement, velocity, noise = _contiguous(displacement), _contiguous(velocity), _contiguous(noise)
-        inner = np.zeros(max(self.count - 1, 1))
-        self._library.hl_element_loads(self._reference, _doubles(displacement), _doubles(velocity),
-                                       float(hook_position), float(pump_flow_rate), _doubles(noise),
-                                       ctypes.byref(loads), _doubles(inner))
-        return ElementLoads(**arrays)
+def element_loads(config: int, count: int, displacement, velocity, hook_position: float, pump_flow_rate: float,
+                  noise) -> ElementLoads:
+    """Every element's loads at this state (see :class:`ElementLoads`) in the configuration at
+    address ``config`` of ``count`` elements."""
+    arrays = {name: np.zeros(count) for name in LOAD_NAMES}
+    loads = _Loads(**{name: _doubles(array) for name, array in arrays.items()})
+    displacement, velocity, noise = _contiguous(displacement), _contiguous(velocity), _contiguous(noise)
+    inner = np.zeros(max(count - 1, 1))
+    library().hl_element_loads(config, _doubles(displacement), _doubles(velocity), float(hook_position),
+                               float(pump_flow_rate), _doubles(noise), ctypes.byref(loads), _doubles(inner))
+    return ElementLoads(**arrays)
 
 
 def normal_force(weight, inclination, inclination_change, azimuth_change, tension):

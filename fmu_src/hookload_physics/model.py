@@ -1,30 +1,109 @@
 """The hook-load model: drawworks/block, string dynamics and well friction put together.
 
-One object holds the configuration (built and checked once from the parameters) and a
-:class:`StringState` (all that changes in time), so that a host can save and restore the
-state whole.
+The set-up (the parameters' cross checks, the parsing of the well's tables, the
+discretisation, the derived quantities and the initial equilibrium), the stepping with the
+friction fluctuation's random stream, and the outputs are C (``model.c``, with ``well.c`` and
+``random_stream.c``, in the kernel's library; see :mod:`hookload_physics.kernel`), so that the
+pythonfmu FMU and the native FMU compute with the same code.  One object holds the
+configuration (made and checked once from the parameters) and a :class:`StringState` (all that
+changes in time), so that a host can save and restore the state whole.
 """
 from __future__ import annotations
 
-import math
+import copy
+import ctypes
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from fmu_base import ParameterError
 
-from . import drawworks, fluid
-from .drill_string import DrillString
-from .kernel import RESTRICTION_PARTS, ElementLoads, Kernel
-from .parameters import DEFAULTS
-from .well import Annulus, Restrictions, Survey
+from . import kernel
+from .drill_string import DrillString, Elements, SectionMirror
+from .kernel import Config, ElementLoads, FieldLayout, check_layout
+from .parameters import DEFAULTS, VARIABLES
+
+GENERATOR_WORDS = 4
+_C_TYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int64, "Boolean": ctypes.c_int32,
+            "String": ctypes.c_char_p}
+
+
+class _Parameters(ctypes.Structure):
+    """Mirror of ``hl_parameters`` in model.h: the parameters of the variable table, in order."""
+
+    _fields_ = [(v.name, _C_TYPES[v.type]) for v in VARIABLES if v.causality == "parameter"]
+
+
+class _Outputs(ctypes.Structure):
+    """Mirror of ``hl_outputs`` in model.h: the outputs of the variable table, in order."""
+
+    _fields_ = [(v.name, _C_TYPES[v.type]) for v in VARIABLES if v.causality == "output"]
+
+
+class _State(ctypes.Structure):
+    """Mirror of ``hl_string_state`` in model.h (the arrays by address)."""
+
+    _fields_ = [*((name, ctypes.c_void_p) for name in ("displacement", "velocity", "friction_noise", "at_rest",
+                                                       "generator")),
+                *((name, ctypes.c_double) for name in ("hook_position", "time", "next_noise_time", "block_velocity",
+                                                       "block_acceleration", "friction", "drag", "pressure",
+                                                       "weight")),
+                ("safeguarded_steps", ctypes.c_int64)]
+
+
+_OUTPUT_TYPES = {v.name: {"Integer": int, "Boolean": bool}.get(v.type, float)
+                 for v in VARIABLES if v.causality == "output"}
+
+
+@functools.cache
+def library() -> ctypes.CDLL:
+    """The kernel's library with the model's functions declared; the ctypes mirrors are checked
+    against the C structures' layout tables first."""
+    loaded = kernel.library()
+    for symbol, structure in (("hl_parameters_layout", _Parameters), ("hl_elements_layout", Elements),
+                              ("hl_string_state_layout", _State), ("hl_outputs_layout", _Outputs),
+                              ("hl_section_layout", SectionMirror)):
+        layout = getattr(loaded, symbol)
+        layout.restype = ctypes.POINTER(FieldLayout)
+        layout.argtypes = []
+        check_layout(structure, layout(), kernel.SETUP_SOURCES[0])
+    loaded.hl_section_elements.restype = ctypes.c_int32
+    loaded.hl_section_elements.argtypes = [ctypes.POINTER(SectionMirror), ctypes.c_int32]
+    loaded.hl_discretise.restype = None
+    loaded.hl_discretise.argtypes = [ctypes.POINTER(SectionMirror), ctypes.c_int32, ctypes.c_double,
+                                     ctypes.c_double, ctypes.c_double, ctypes.POINTER(Elements)]
+    loaded.hl_deadline_tension.restype = ctypes.c_double
+    loaded.hl_deadline_tension.argtypes = [ctypes.c_double, ctypes.c_int64, ctypes.c_double, ctypes.c_double]
+    loaded.hl_indicated_hook_load.restype = ctypes.c_double
+    loaded.hl_indicated_hook_load.argtypes = [ctypes.c_double, ctypes.c_int64]
+    loaded.hl_model_create.restype = ctypes.c_void_p
+    loaded.hl_model_create.argtypes = [ctypes.POINTER(_Parameters), ctypes.POINTER(Elements),
+                                       ctypes.POINTER(ctypes.c_void_p)]
+    loaded.hl_model_free.restype = None
+    loaded.hl_model_free.argtypes = [ctypes.c_void_p]
+    loaded.hl_message_free.restype = None
+    loaded.hl_message_free.argtypes = [ctypes.c_void_p]
+    loaded.hl_model_elements.restype = ctypes.POINTER(Elements)
+    loaded.hl_model_elements.argtypes = [ctypes.c_void_p]
+    loaded.hl_model_config.restype = ctypes.c_void_p
+    loaded.hl_model_config.argtypes = [ctypes.c_void_p]
+    loaded.hl_model_initial_state.restype = None
+    loaded.hl_model_initial_state.argtypes = [ctypes.c_void_p, ctypes.POINTER(_State)]
+    loaded.hl_model_advance.restype = ctypes.c_int
+    loaded.hl_model_advance.argtypes = [ctypes.c_void_p, ctypes.POINTER(_State), ctypes.c_double, ctypes.c_double,
+                                        ctypes.c_double, ctypes.c_double, ctypes.c_int, ctypes.c_double]
+    loaded.hl_model_outputs.restype = None
+    loaded.hl_model_outputs.argtypes = [ctypes.c_void_p, ctypes.POINTER(_State), ctypes.POINTER(_Outputs)]
+    return loaded
 
 
 @dataclass
 class StringState:
     """Everything that evolves: element displacements toward the exit (m) and velocities
     (m/s), which elements are at rest, the hook's travel (m), time (s) and the friction
-    fluctuation with its random generator.  The compiled kernel changes the arrays in place."""
+    fluctuation with its random generator (PCG64 state and increment, ``random_stream.h``).
+    The compiled model changes the arrays in place."""
 
     displacement: np.ndarray
     velocity: np.ndarray
@@ -33,7 +112,7 @@ class StringState:
     time: float
     friction_noise: np.ndarray
     next_noise_time: float
-    rng: np.random.Generator = field(repr=False)
+    generator: np.ndarray = field(repr=False)
 
 
 @dataclass
@@ -44,6 +123,38 @@ class StepForces:
     drag: float = 0.0
     pressure: float = 0.0
     weight: float = 0.0
+
+
+class _Setup:
+    """The C model of one configuration (``hl_model``), freed with this object; it never changes,
+    so a copied model shares it."""
+
+    def __init__(self, parameters: _Parameters, elements: Elements | None):
+        self._library = library()
+        problem = ctypes.c_void_p()
+        self.address = self._library.hl_model_create(ctypes.byref(parameters),
+                                                     None if elements is None else ctypes.byref(elements),
+                                                     ctypes.byref(problem))
+        if not self.address:
+            message = ctypes.string_at(problem.value).decode(errors="replace") if problem.value else "out of memory"
+            self._library.hl_message_free(problem)
+            raise ParameterError(message)
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __del__(self):
+        if getattr(self, "address", None):
+            self._library.hl_model_free(self.address)
+
+
+def _parameters(p: dict) -> _Parameters:
+    values = {}
+    for name, kind in _Parameters._fields_:
+        value = p[name]
+        values[name] = (value.encode() if kind is ctypes.c_char_p else
+                        int(value) if kind in (ctypes.c_int64, ctypes.c_int32) else float(value))
+    return _Parameters(**values)
 
 
 class HookLoadModel:
@@ -59,95 +170,71 @@ class HookLoadModel:
             raise ParameterError(f"unknown parameter(s) {sorted(unknown)}; accepted: {sorted(DEFAULTS)}")
         p = {**DEFAULTS, **parameters}
         self.p = p
-        self.string = string or DrillString.build(
-            pipe_length=p["pipe_length"], pipe_od=p["pipe_od"], pipe_id=p["pipe_id"],
-            pipe_linear_mass=p["pipe_linear_mass"], bha_length=p["bha_length"], bha_od=p["bha_od"],
-            bha_id=p["bha_id"], bha_linear_mass=p["bha_linear_mass"], element_count=int(p["element_count"]),
-            bha_element_count=int(p["bha_element_count"]), steel_density=p["steel_density"],
-            youngs_modulus=p["youngs_modulus"], string_top_md=p["string_top_md"])
-        for part in ("pipe", "bha", "outside"):
-            if p[f"mu_static_{part}"] < p[f"mu_kinetic_{part}"]:
-                raise ParameterError(
-                    f"parameter 'mu_static_{part}' = {p[f'mu_static_{part}']:g}: accepted >= mu_kinetic_{part} "
-                    f"= {p[f'mu_kinetic_{part}']:g} (static friction is not below kinetic, thesis eq. 10)")
-        if p["friction_noise_amplitude"] > 0.0 and p["friction_noise_interval"] < p["max_internal_step"]:
-            raise ParameterError(
-                f"parameter 'friction_noise_interval' = {p['friction_noise_interval']:g} s: accepted >= "
-                f"max_internal_step = {p['max_internal_step']:g} s (at most one new draw per internal step)")
-        self.survey = Survey.parse(p["survey"], p["inclination"])
-        self.annulus = Annulus.parse(p["annulus_sections"], p["hole_diameter"], p["hole_length"])
-        self.restrictions = Restrictions.parse(p["restrictions"])
-        widest = float(self.string.od.max())
-        narrowest = float(self.annulus.diameter.min())
-        if narrowest <= widest:
-            name = "hole_diameter" if narrowest == p["hole_diameter"] else "annulus_sections"
-            raise ParameterError(
-                f"parameter '{name}': the narrowest hole diameter {narrowest:g} m must exceed the string's "
-                f"largest OD {widest:g} m (bha_od / pipe_od)")
-        bottom = float(self.string.bottom0[-1])
-        if bottom > p["hole_length"] + 1e-12:
-            raise ParameterError(
-                f"parameter 'hole_length' = {p['hole_length']:g} m: must be >= the initial bit depth "
-                f"string_top_md + pipe_length + bha_length = {bottom:g} m")
-        s = self.string
-        self.gravity = p["gravity"]
-        self.mass = s.mass
-        self.mud_ratio = p["mud_density"] / p["steel_density"] if p["annulus_filled"] else 0.0
-        self.string_area = math.pi / 4.0 * s.od ** 2
-        self.hole_area = math.pi / 4.0 * self.annulus.diameter ** 2
-        self.gap_area = fluid.annular_area(self.annulus.diameter[None, :], s.od[:, None])
-        self.mu_static_in = np.where(s.is_bha, p["mu_static_bha"], p["mu_static_pipe"])
-        self.mu_kinetic_in = np.where(s.is_bha, p["mu_kinetic_bha"], p["mu_kinetic_pipe"])
-        self.top_damping = p["top_spring_damping"] if p["top_spring_enabled"] else 0.0
-        self.top_spring = p["top_spring_stiffness"] if p["top_spring_enabled"] else 2.0 * s.axial_stiffness[0] / s.length[0]
-        self.state = self.initial_state()
-        self.spring_offset, self.top_offset = self._initial_stretches()
-        self.kernel = self._kernel(self.spring_offset, self.top_offset)
+        self._setup = _Setup(_parameters(p), None if string is None else string.elements())
+        made = library().hl_model_elements(self._setup.address).contents
+        self.string = DrillString.copy_of(made)
+        config = Config.from_address(library().hl_model_config(self._setup.address))
+        n = self.string.count
+        self.gravity = config.gravity
+        self.mass = self.string.mass
+        self.top_spring = config.top_spring
+        self.top_damping = config.top_damping
+        self.top_offset = config.top_offset
+        self.spring_offset = np.ctypeslib.as_array(config.spring_offset, (max(n - 1, 1),))[:n - 1].copy()
+        self._state = _State()
+        self._outputs = _Outputs()
+        self._pointers: dict[str, tuple[np.ndarray, int]] = {}
         self.safeguarded_steps = 0
         self.last_forces = StepForces()
         self.block_velocity = 0.0
         self.block_acceleration = 0.0
+        self.state = self.initial_state()
 
-    # -- set-up -----------------------------------------------------------------------------
-    def _kernel(self, spring_offset, top_offset) -> Kernel:
-        """The compiled model of this configuration (kernel.c) with the given initial stretches."""
-        p, s = self.p, self.string
-        survey, annulus, restrictions = self.survey, self.annulus, self.restrictions
-        return Kernel(
-            n=s.count, mass=s.mass, length=s.length, top0=s.top0, od=s.od, string_area=self.string_area,
-            spring=s.spring_stiffness, spring_offset=spring_offset, mu_static_in=self.mu_static_in,
-            mu_kinetic_in=self.mu_kinetic_in, is_bha=s.is_bha, shoulder=s.shoulder_element,
-            mu_static_outside=p["mu_static_outside"], mu_kinetic_outside=p["mu_kinetic_outside"],
-            gravity=self.gravity, mud_ratio=self.mud_ratio, hole_length=p["hole_length"],
-            survey_count=survey.md.size, survey_md=survey.md, survey_inclination=survey.inclination,
-            survey_azimuth=survey.azimuth,
-            segment_count=annulus.diameter.size, segment_top=annulus.top, segment_bottom=annulus.bottom,
-            segment_diameter=annulus.diameter, segment_scale=annulus.friction_scale, hole_area=self.hole_area,
-            gap_area=self.gap_area,
-            restriction_count=restrictions.md.size, restriction_md=restrictions.md,
-            restriction_length=restrictions.length, restriction_static=restrictions.static_force,
-            restriction_kinetic=restrictions.kinetic_force,
-            restriction_part=[RESTRICTION_PARTS[part] for part in restrictions.part],
-            annulus_filled=int(bool(p["annulus_filled"])), mud_density=p["mud_density"],
-            mud_viscosity=p["mud_viscosity"], top_spring_enabled=int(bool(p["top_spring_enabled"])),
-            top_spring=self.top_spring, top_damping=self.top_damping, top_offset=top_offset, theta=p["theta"])
-
-    def _initial_stretches(self):
-        """Spring stretches at zero displacement, m.  With ``initial_equilibrium`` each spring
-        carries the weight component of what hangs below it (friction-free equilibrium);
-        otherwise the springs are unstretched and the top spring has its initial stretch."""
-        unstretched = np.zeros(self.string.count - 1)
-        if not self.p["initial_equilibrium"]:
-            return unstretched, self.p["initial_top_spring_stretch"]
-        zero = np.zeros(self.string.count)
-        loads = self._kernel(unstretched, 0.0).element_loads(zero, zero, 0.0, 0.0, zero)
-        below = np.cumsum(loads.axial_weight[::-1])[::-1]
-        return below[1:] / self.string.spring_stiffness, below[0] / self.top_spring
+    def __deepcopy__(self, memo):
+        """A copy with its own state and C buffers, sharing the configuration."""
+        copied = copy.copy(self)
+        copied.p = copy.deepcopy(self.p, memo)
+        copied.state = copy.deepcopy(self.state, memo)
+        copied._state, copied._outputs, copied._pointers = _State(), _Outputs(), {}
+        return copied
 
     def initial_state(self) -> StringState:
+        """At rest, undisplaced, the generator seeded with the parameter ``seed``
+        (``hl_model_initial_state``)."""
         n = self.string.count
-        rng = np.random.default_rng(int(self.p["seed"]))
-        return StringState(np.zeros(n), np.zeros(n), np.ones(n, dtype=bool), 0.0, 0.0, np.zeros(n), 0.0, rng)
+        state = StringState(np.zeros(n), np.zeros(n), np.ones(n, dtype=bool), 0.0, 0.0, np.zeros(n), 0.0,
+                            np.zeros(GENERATOR_WORDS, dtype=np.uint64))
+        library().hl_model_initial_state(self._setup.address, self._bind(state))
+        return state
+
+    # -- the C state ---------------------------------------------------------------------------
+    def _address(self, slot: str, array: np.ndarray, dtype, size: int) -> int:
+        """Address of a state array, looked up again only when the array object changes."""
+        cached = self._pointers.get(slot)
+        if cached is None or cached[0] is not array:
+            if not (isinstance(array, np.ndarray) and array.flags.c_contiguous and array.dtype == dtype
+                    and array.size == size):
+                raise TypeError(f"StringState.{slot}: accepted a contiguous {np.dtype(dtype)} array of {size} "
+                                "elements")
+            cached = (array, array.ctypes.data)
+            self._pointers[slot] = cached
+        return cached[1]
+
+    def _bind(self, state: StringState) -> _State:
+        """The C mirror of ``state`` and of the last step's record."""
+        c = self._state
+        n = self.string.count
+        c.displacement = self._address("displacement", state.displacement, np.float64, n)
+        c.velocity = self._address("velocity", state.velocity, np.float64, n)
+        c.friction_noise = self._address("friction_noise", state.friction_noise, np.float64, n)
+        c.at_rest = self._address("at_rest", state.at_rest, np.bool_, n)
+        c.generator = self._address("generator", state.generator, np.uint64, GENERATOR_WORDS)
+        c.hook_position, c.time, c.next_noise_time = state.hook_position, state.time, state.next_noise_time
+        c.block_velocity, c.block_acceleration = self.block_velocity, self.block_acceleration
+        forces = self.last_forces
+        c.friction, c.drag, c.pressure, c.weight = forces.friction, forces.drag, forces.pressure, forces.weight
+        c.safeguarded_steps = self.safeguarded_steps
+        return c
 
     # -- forces ------------------------------------------------------------------------------
     def element_loads(self, displacement, velocity, hook_position: float = 0.0,
@@ -155,64 +242,32 @@ class HookLoadModel:
         """Every element's geometry, weight, normal force, friction coefficients (with the
         current friction fluctuation), restriction and mud forces at this state (kernel.c,
         ``hl_element_loads``)."""
-        return self.kernel.element_loads(displacement, velocity, hook_position, pump_flow_rate,
-                                         self.state.friction_noise)
+        return kernel.element_loads(library().hl_model_config(self._setup.address), self.string.count,
+                                    displacement, velocity, hook_position, pump_flow_rate, self.state.friction_noise)
 
     # -- time stepping ------------------------------------------------------------------------
     def advance(self, duration: float, block_velocity: float, block_acceleration: float,
                 pump_flow_rate: float, block_position: float | None = None) -> None:
         """Advance by ``duration`` (s) with the block moving at ``block_velocity`` (m/s); with
         ``block_position`` (m) given, the hook starts the step there (block_drive 2).  The
-        steps themselves run in the compiled kernel (``hl_advance``: Moreau-Jean theta scheme,
-        friction solved exactly per step)."""
-        if block_position is not None:
-            self.state.hook_position = block_position
-        steps = max(1, math.ceil(duration / self.p["max_internal_step"] - 1e-9))
-        h = duration / steps
-        done = 0
-        while done < steps:
-            self._renew_friction_noise()
-            due = self.state.next_noise_time if self.p["friction_noise_amplitude"] > 0.0 else math.inf
-            count, totals = self.kernel.advance(self.state, steps - done, h, block_velocity, pump_flow_rate, due)
-            done += count
-        self.last_forces = StepForces(*(float(total) for total in totals[:4]))
-        self.safeguarded_steps += int(totals[4])
+        steps run in C (``hl_model_advance``: the kernel's Moreau-Jean theta scheme, friction
+        solved exactly per step, the friction fluctuation drawn anew every
+        friction_noise_interval)."""
+        state = self.state
+        c = self._bind(state)
+        if library().hl_model_advance(self._setup.address, c, duration, block_velocity, block_acceleration,
+                                      pump_flow_rate, block_position is not None,
+                                      0.0 if block_position is None else block_position) != 0:
+            raise MemoryError("hl_model_advance: out of memory")
+        state.hook_position, state.time, state.next_noise_time = c.hook_position, c.time, c.next_noise_time
+        self.last_forces = StepForces(c.friction, c.drag, c.pressure, c.weight)
+        self.safeguarded_steps = c.safeguarded_steps
         self.block_velocity = block_velocity
         self.block_acceleration = block_acceleration
 
-    def _renew_friction_noise(self):
-        st = self.state
-        amplitude = self.p["friction_noise_amplitude"]
-        while amplitude > 0.0 and st.time >= st.next_noise_time - 1e-12:
-            st.friction_noise = st.rng.uniform(-amplitude, amplitude, st.displacement.size)
-            st.next_noise_time += self.p["friction_noise_interval"]
-
     # -- outputs ------------------------------------------------------------------------------
     def outputs(self) -> dict:
-        st = self.state
-        top_force = self.kernel.top_spring_force(float(st.displacement[0]), st.hook_position)
-        if top_force > 0.0:
-            top_force += self.top_damping * (self.block_velocity - st.velocity[0])
-        load = top_force + self.p["block_mass"] * (self.gravity + self.block_acceleration)
-        lines = int(self.p["number_of_lines"])
-        deadline = drawworks.deadline_tension(load, lines, self.p["sheave_efficiency"], self.block_velocity)
-        stretch = self.top_offset + st.hook_position - st.displacement[0]
-        forces = self.last_forces
-        return {
-            "hook_load": drawworks.indicated_hook_load(deadline, lines),
-            "deadline_tension": deadline,
-            "string_top_force": top_force,
-            "hook_position": st.hook_position,
-            "string_travel": float(st.displacement[0]),
-            "string_top_velocity": float(st.velocity[0]),
-            "bit_depth": float(self.string.bottom0[-1] - st.displacement[-1]),
-            "bit_velocity": float(st.velocity[-1]),
-            "top_spring_stretch": max(stretch, 0.0) if self.p["top_spring_enabled"] else 0.0,
-            "top_spring_length": self.p["top_spring_free_length"] + max(stretch, 0.0),
-            "friction_force": forces.friction,
-            "fluid_drag_force": forces.drag,
-            "flow_pressure_force": forces.pressure,
-            "weight_component": forces.weight,
-            "stuck_element_count": int(st.at_rest.sum()),
-            "string_stuck": bool(st.at_rest.all()),
-        }
+        """The FMU's outputs at the present state (``hl_model_outputs``)."""
+        outputs = self._outputs
+        library().hl_model_outputs(self._setup.address, self._bind(self.state), ctypes.byref(outputs))
+        return {name: convert(getattr(outputs, name)) for name, convert in _OUTPUT_TYPES.items()}

@@ -1,0 +1,578 @@
+/*
+ * The hook-load model's set-up, stepping and outputs (see model.h).
+ *
+ * The string (thesis chapter 4, figure 12; Mme et al. 2012) is N lumped axial elements, point
+ * masses joined to their neighbours by axial springs (eqs. 21-23, 31), pipe elements above and
+ * BHA elements below.  Units: SI throughout (m, kg, N, s), angles in rad.
+ */
+#include "model.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "random_stream.h"
+#include "well.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+struct hl_model {
+    hl_parameters parameters;       /* the texts are not kept (NULL) */
+    hl_elements string;
+    hl_survey survey;
+    hl_annulus annulus;
+    hl_restrictions restrictions;
+    Config config;
+    double *derived;                /* one block: string_area, spring_offset, mu arrays, hole and gap areas */
+    double *prepared;
+    double *work;                   /* hl_advance_work_size(n) doubles of scratch memory */
+    int32_t *no_parts;
+};
+
+#define ENTRY(type, field) {#field, offsetof(type, field), sizeof(((type *)0)->field)}
+
+static const hl_layout_entry PARAMETERS_LAYOUT[] = {
+    ENTRY(hl_parameters, pipe_length), ENTRY(hl_parameters, pipe_od), ENTRY(hl_parameters, pipe_id),
+    ENTRY(hl_parameters, pipe_linear_mass), ENTRY(hl_parameters, bha_length), ENTRY(hl_parameters, bha_od),
+    ENTRY(hl_parameters, bha_id), ENTRY(hl_parameters, bha_linear_mass), ENTRY(hl_parameters, element_count),
+    ENTRY(hl_parameters, bha_element_count), ENTRY(hl_parameters, steel_density),
+    ENTRY(hl_parameters, youngs_modulus), ENTRY(hl_parameters, string_top_md), ENTRY(hl_parameters, hole_diameter),
+    ENTRY(hl_parameters, hole_length), ENTRY(hl_parameters, inclination), ENTRY(hl_parameters, survey),
+    ENTRY(hl_parameters, annulus_sections), ENTRY(hl_parameters, restrictions),
+    ENTRY(hl_parameters, mu_static_pipe), ENTRY(hl_parameters, mu_kinetic_pipe), ENTRY(hl_parameters, mu_static_bha),
+    ENTRY(hl_parameters, mu_kinetic_bha), ENTRY(hl_parameters, mu_static_outside),
+    ENTRY(hl_parameters, mu_kinetic_outside), ENTRY(hl_parameters, friction_noise_amplitude),
+    ENTRY(hl_parameters, friction_noise_interval), ENTRY(hl_parameters, seed), ENTRY(hl_parameters, annulus_filled),
+    ENTRY(hl_parameters, mud_density), ENTRY(hl_parameters, mud_viscosity), ENTRY(hl_parameters, top_spring_enabled),
+    ENTRY(hl_parameters, top_spring_stiffness), ENTRY(hl_parameters, top_spring_damping),
+    ENTRY(hl_parameters, top_spring_free_length), ENTRY(hl_parameters, initial_top_spring_stretch),
+    ENTRY(hl_parameters, initial_equilibrium), ENTRY(hl_parameters, number_of_lines),
+    ENTRY(hl_parameters, sheave_efficiency), ENTRY(hl_parameters, block_mass), ENTRY(hl_parameters, gravity),
+    ENTRY(hl_parameters, block_drive), ENTRY(hl_parameters, max_internal_step), ENTRY(hl_parameters, theta),
+    {NULL, sizeof(hl_parameters), 0},
+};
+
+static const hl_layout_entry SECTION_LAYOUT[] = {
+    ENTRY(hl_section, length), ENTRY(hl_section, od), ENTRY(hl_section, id), ENTRY(hl_section, linear_mass),
+    ENTRY(hl_section, element_count), ENTRY(hl_section, is_bha), {NULL, sizeof(hl_section), 0},
+};
+
+static const hl_layout_entry ELEMENTS_LAYOUT[] = {
+    ENTRY(hl_elements, n), ENTRY(hl_elements, mass), ENTRY(hl_elements, length), ENTRY(hl_elements, od),
+    ENTRY(hl_elements, steel_volume), ENTRY(hl_elements, axial_stiffness), ENTRY(hl_elements, top0),
+    ENTRY(hl_elements, spring), ENTRY(hl_elements, is_bha), {NULL, sizeof(hl_elements), 0},
+};
+
+static const hl_layout_entry STRING_STATE_LAYOUT[] = {
+    ENTRY(hl_string_state, displacement), ENTRY(hl_string_state, velocity), ENTRY(hl_string_state, friction_noise),
+    ENTRY(hl_string_state, at_rest), ENTRY(hl_string_state, generator), ENTRY(hl_string_state, hook_position),
+    ENTRY(hl_string_state, time), ENTRY(hl_string_state, next_noise_time), ENTRY(hl_string_state, block_velocity),
+    ENTRY(hl_string_state, block_acceleration), ENTRY(hl_string_state, friction), ENTRY(hl_string_state, drag),
+    ENTRY(hl_string_state, pressure), ENTRY(hl_string_state, weight), ENTRY(hl_string_state, safeguarded_steps),
+    {NULL, sizeof(hl_string_state), 0},
+};
+
+static const hl_layout_entry OUTPUTS_LAYOUT[] = {
+    ENTRY(hl_outputs, hook_load), ENTRY(hl_outputs, deadline_tension), ENTRY(hl_outputs, string_top_force),
+    ENTRY(hl_outputs, hook_position), ENTRY(hl_outputs, string_travel), ENTRY(hl_outputs, string_top_velocity),
+    ENTRY(hl_outputs, bit_depth), ENTRY(hl_outputs, bit_velocity), ENTRY(hl_outputs, top_spring_stretch),
+    ENTRY(hl_outputs, top_spring_length), ENTRY(hl_outputs, friction_force), ENTRY(hl_outputs, fluid_drag_force),
+    ENTRY(hl_outputs, flow_pressure_force), ENTRY(hl_outputs, weight_component),
+    ENTRY(hl_outputs, stuck_element_count), ENTRY(hl_outputs, string_stuck), {NULL, sizeof(hl_outputs), 0},
+};
+
+const hl_layout_entry *hl_parameters_layout(void) { return PARAMETERS_LAYOUT; }
+const hl_layout_entry *hl_section_layout(void) { return SECTION_LAYOUT; }
+const hl_layout_entry *hl_elements_layout(void) { return ELEMENTS_LAYOUT; }
+const hl_layout_entry *hl_string_state_layout(void) { return STRING_STATE_LAYOUT; }
+const hl_layout_entry *hl_outputs_layout(void) { return OUTPUTS_LAYOUT; }
+
+/* -- the string ----------------------------------------------------------------------------- */
+
+/* Steel cross-section of a tube, A = pi/4 (OD^2 - ID^2), m^2 (ID = 0 for a solid rod). */
+static double steel_area(double od, double id)
+{
+    return M_PI / 4.0 * (pow(od, 2.0) - pow(id, 2.0));
+}
+
+int32_t hl_section_elements(const hl_section *sections, int32_t count)
+{
+    int64_t total = 0;
+    for (int32_t s = 0; s < count; s++) {
+        if (sections[s].element_count < 0) {
+            return -1;
+        }
+        total += sections[s].element_count;
+    }
+    return total > INT32_MAX ? -1 : (int32_t)total;
+}
+
+/* Each section split into equal elements; a linear mass of 0 means steel density x steel
+ * area.  The spring between two elements is the steel between their centres: two half
+ * elements in series, k = 1 / (L_a/(2 E A_a) + L_b/(2 E A_b)) (Hooke's law, thesis eqs.
+ * 16-19), N/m; the steel volume m / rho_steel displaces mud (buoyancy, eq. 2). */
+void hl_discretise(const hl_section *sections, int32_t count, double steel_density, double youngs_modulus,
+                   double string_top_md, hl_elements *string)
+{
+    int32_t i = 0;
+    double below = 0.0;      /* the running sum of element lengths, as numpy.cumsum */
+    for (int32_t s = 0; s < count; s++) {
+        const hl_section *section = &sections[s];
+        double area = steel_area(section->od, section->id);
+        double mass_per_m = section->linear_mass > 0 ? section->linear_mass : steel_density * area;
+        for (int32_t k = 0; k < section->element_count; k++, i++) {
+            double length = section->length / section->element_count;
+            string->length[i] = length;
+            string->od[i] = section->od;
+            string->mass[i] = length * mass_per_m;
+            string->steel_volume[i] = string->mass[i] / steel_density;
+            string->axial_stiffness[i] = youngs_modulus * area;
+            string->is_bha[i] = (uint8_t)(section->is_bha != 0);
+            string->top0[i] = string_top_md + (i == 0 ? 0.0 : below);
+            below = i == 0 ? length : below + length;
+        }
+    }
+    string->n = i;
+    for (int32_t j = 0; j + 1 < i; j++) {
+        double upper = string->length[j] / (2.0 * string->axial_stiffness[j]);
+        double lower = string->length[j + 1] / (2.0 * string->axial_stiffness[j + 1]);
+        string->spring[j] = 1.0 / (upper + lower);
+    }
+}
+
+static void free_elements(hl_elements *string)
+{
+    free(string->mass);
+    free(string->length);
+    free(string->od);
+    free(string->steel_volume);
+    free(string->axial_stiffness);
+    free(string->top0);
+    free(string->spring);
+    free(string->is_bha);
+}
+
+static int allocate_elements(hl_elements *string, int32_t n)
+{
+    size_t size = (size_t)(n > 0 ? n : 1) * sizeof(double);
+    string->n = n;
+    string->mass = malloc(size);
+    string->length = malloc(size);
+    string->od = malloc(size);
+    string->steel_volume = malloc(size);
+    string->axial_stiffness = malloc(size);
+    string->top0 = malloc(size);
+    string->spring = malloc(size);
+    string->is_bha = malloc((size_t)(n > 0 ? n : 1));
+    return string->mass && string->length && string->od && string->steel_volume && string->axial_stiffness
+           && string->top0 && string->spring && string->is_bha ? 0 : -1;
+}
+
+/* The pipe and BHA of the parameters as elements; 0, or -1 with *problem. */
+static int pipe_and_bha(const hl_parameters *p, hl_elements *string, char **problem)
+{
+    if (p->bha_element_count >= p->element_count) {
+        *problem = hl_format("parameter 'bha_element_count' = %lld: accepted 1 to element_count - 1 = %lld",
+                             (long long)p->bha_element_count, (long long)(p->element_count - 1));
+        return -1;
+    }
+    if (p->pipe_id >= p->pipe_od) {
+        *problem = hl_format("parameter 'pipe_id' = %g m: accepted [0, pipe_od = %g) m", p->pipe_id, p->pipe_od);
+        return -1;
+    }
+    if (p->bha_id >= p->bha_od) {
+        *problem = hl_format("parameter 'bha_id' = %g m: accepted [0, bha_od = %g) m", p->bha_id, p->bha_od);
+        return -1;
+    }
+    if (p->element_count < 2 || p->element_count > 5000) {
+        *problem = hl_format("parameter 'element_count' = %lld: accepted 2 to 5000", (long long)p->element_count);
+        return -1;
+    }
+    if (p->bha_element_count < 1) {
+        *problem = hl_format("parameter 'bha_element_count' = %lld: accepted 1 to element_count - 1 = %lld",
+                             (long long)p->bha_element_count, (long long)(p->element_count - 1));
+        return -1;
+    }
+    hl_section sections[2] = {
+        {p->pipe_length, p->pipe_od, p->pipe_id, p->pipe_linear_mass,
+         (int32_t)(p->element_count - p->bha_element_count), 0},
+        {p->bha_length, p->bha_od, p->bha_id, p->bha_linear_mass, (int32_t)p->bha_element_count, 1},
+    };
+    if (allocate_elements(string, (int32_t)p->element_count) != 0) {
+        return -1;
+    }
+    hl_discretise(sections, 2, p->steel_density, p->youngs_modulus, p->string_top_md, string);
+    return 0;
+}
+
+static int copy_elements(const hl_elements *from, hl_elements *string)
+{
+    if (from->n < 1 || allocate_elements(string, from->n) != 0) {
+        return -1;
+    }
+    size_t size = (size_t)from->n * sizeof(double);
+    memcpy(string->mass, from->mass, size);
+    memcpy(string->length, from->length, size);
+    memcpy(string->od, from->od, size);
+    memcpy(string->steel_volume, from->steel_volume, size);
+    memcpy(string->axial_stiffness, from->axial_stiffness, size);
+    memcpy(string->top0, from->top0, size);
+    memcpy(string->spring, from->spring, size - sizeof(double));
+    memcpy(string->is_bha, from->is_bha, (size_t)from->n);
+    return 0;
+}
+
+/* -- cross checks of the parameters --------------------------------------------------------- */
+
+static int check_friction(const hl_parameters *p, char **problem)
+{
+    const char *parts[3] = {"pipe", "bha", "outside"};
+    double statics[3] = {p->mu_static_pipe, p->mu_static_bha, p->mu_static_outside};
+    double kinetics[3] = {p->mu_kinetic_pipe, p->mu_kinetic_bha, p->mu_kinetic_outside};
+    for (int k = 0; k < 3; k++) {
+        if (statics[k] < kinetics[k]) {
+            *problem = hl_format("parameter 'mu_static_%s' = %g: accepted >= mu_kinetic_%s = %g (static friction "
+                                 "is not below kinetic, thesis eq. 10)", parts[k], statics[k], parts[k], kinetics[k]);
+            return -1;
+        }
+    }
+    if (p->friction_noise_amplitude > 0.0 && p->friction_noise_interval < p->max_internal_step) {
+        *problem = hl_format("parameter 'friction_noise_interval' = %g s: accepted >= max_internal_step = %g s (at "
+                             "most one new draw per internal step)", p->friction_noise_interval, p->max_internal_step);
+        return -1;
+    }
+    return 0;
+}
+
+static int check_fit(const hl_model *m, char **problem)
+{
+    const hl_parameters *p = &m->parameters;
+    double widest = m->string.od[0], narrowest = m->annulus.diameter[0];
+    for (int32_t i = 1; i < m->string.n; i++) {
+        widest = m->string.od[i] > widest ? m->string.od[i] : widest;
+    }
+    for (int32_t s = 1; s < m->annulus.count; s++) {
+        narrowest = m->annulus.diameter[s] < narrowest ? m->annulus.diameter[s] : narrowest;
+    }
+    if (narrowest <= widest) {
+        *problem = hl_format("parameter '%s': the narrowest hole diameter %g m must exceed the string's largest OD "
+                             "%g m (bha_od / pipe_od)",
+                             narrowest == p->hole_diameter ? "hole_diameter" : "annulus_sections", narrowest, widest);
+        return -1;
+    }
+    int32_t last = m->string.n - 1;
+    double bottom = m->string.top0[last] + m->string.length[last];
+    if (bottom > p->hole_length + 1e-12) {
+        *problem = hl_format("parameter 'hole_length' = %g m: must be >= the initial bit depth string_top_md + "
+                             "pipe_length + bha_length = %g m", p->hole_length, bottom);
+        return -1;
+    }
+    return 0;
+}
+
+/* -- derived quantities --------------------------------------------------------------------- */
+
+/* The kernel's configuration: string areas pi/4 OD^2 and hole areas pi/4 D^2 (m^2); the
+ * annular gap of every element in every segment, thesis eq. 39, A = pi/4 (D_hole^2 -
+ * OD_string^2) (m^2); in-hole friction of pipe or BHA; the buoyancy ratio rho_mud /
+ * rho_steel of eq. 2 (0 with an empty annulus); the top spring (N/m), or without one the
+ * pipe itself, 2 EA / L of the top element, and its damping (N s/m). */
+static int configure(hl_model *m)
+{
+    const hl_parameters *p = &m->parameters;
+    int32_t n = m->string.n, segments = m->annulus.count;
+    size_t size = (size_t)n * 4 + (size_t)segments + (size_t)n * segments + 1;
+    m->derived = calloc(size, sizeof(double));
+    m->prepared = calloc(hl_prepared_size(n, segments, m->survey.count), sizeof(double));
+    m->work = calloc(hl_advance_work_size(n), sizeof(double));
+    m->no_parts = calloc(1, sizeof(int32_t));
+    if (!m->derived || !m->prepared || !m->work || !m->no_parts) {
+        return -1;
+    }
+    double *string_area = m->derived, *spring_offset = string_area + n, *mu_static = spring_offset + n;
+    double *mu_kinetic = mu_static + n, *hole_area = mu_kinetic + n, *gap_area = hole_area + segments;
+    for (int32_t i = 0; i < n; i++) {
+        double od = m->string.od[i];
+        string_area[i] = M_PI / 4.0 * (od * od);
+        mu_static[i] = m->string.is_bha[i] ? p->mu_static_bha : p->mu_static_pipe;
+        mu_kinetic[i] = m->string.is_bha[i] ? p->mu_kinetic_bha : p->mu_kinetic_pipe;
+        for (int32_t s = 0; s < segments; s++) {
+            double diameter = m->annulus.diameter[s];
+            gap_area[(size_t)i * segments + s] = M_PI / 4.0 * (diameter * diameter - od * od);
+        }
+    }
+    for (int32_t s = 0; s < segments; s++) {
+        double diameter = m->annulus.diameter[s];
+        hole_area[s] = M_PI / 4.0 * (diameter * diameter);
+    }
+    Config *c = &m->config;
+    c->n = n;
+    c->mass = m->string.mass;
+    c->length = m->string.length;
+    c->top0 = m->string.top0;
+    c->od = m->string.od;
+    c->string_area = string_area;
+    c->spring = m->string.spring;
+    c->spring_offset = spring_offset;
+    c->mu_static_in = mu_static;
+    c->mu_kinetic_in = mu_kinetic;
+    c->is_bha = m->string.is_bha;
+    c->shoulder = 0;
+    for (int32_t i = n - 1; i >= 0; i--) {
+        c->shoulder = m->string.is_bha[i] ? i : c->shoulder;
+    }
+    c->mu_static_outside = p->mu_static_outside;
+    c->mu_kinetic_outside = p->mu_kinetic_outside;
+    c->gravity = p->gravity;
+    c->mud_ratio = p->annulus_filled ? p->mud_density / p->steel_density : 0.0;
+    c->hole_length = p->hole_length;
+    c->survey_count = m->survey.count;
+    c->survey_md = m->survey.md;
+    c->survey_inclination = m->survey.inclination;
+    c->survey_azimuth = m->survey.azimuth;
+    c->segment_count = segments;
+    c->segment_top = m->annulus.top;
+    c->segment_bottom = m->annulus.bottom;
+    c->segment_diameter = m->annulus.diameter;
+    c->segment_scale = m->annulus.friction_scale;
+    c->hole_area = hole_area;
+    c->gap_area = gap_area;
+    c->prepared = m->prepared;
+    c->restriction_count = m->restrictions.count;
+    c->restriction_md = m->restrictions.md;
+    c->restriction_length = m->restrictions.length;
+    c->restriction_static = m->restrictions.static_force;
+    c->restriction_kinetic = m->restrictions.kinetic_force;
+    c->restriction_part = m->restrictions.part ? m->restrictions.part : m->no_parts;
+    c->annulus_filled = p->annulus_filled != 0;
+    c->mud_density = p->mud_density;
+    c->mud_viscosity = p->mud_viscosity;
+    c->top_spring_enabled = p->top_spring_enabled != 0;
+    c->top_spring = p->top_spring_enabled ? p->top_spring_stiffness
+                                          : 2.0 * m->string.axial_stiffness[0] / m->string.length[0];
+    c->top_damping = p->top_spring_enabled ? p->top_spring_damping : 0.0;
+    c->top_offset = 0.0;
+    c->theta = p->theta;
+    hl_prepare(c);
+    return 0;
+}
+
+/* Spring stretches at zero displacement, m.  With initial_equilibrium each spring carries the
+ * weight component of what hangs below it (friction-free equilibrium, thesis eqs. 29-32 at
+ * rest): the stretch is that load over its stiffness; otherwise the springs are unstretched
+ * and the top spring has its initial stretch. */
+static void initial_stretches(hl_model *m)
+{
+    Config *c = &m->config;
+    double *spring_offset = m->derived + c->n;
+    if (!m->parameters.initial_equilibrium) {
+        c->top_offset = m->parameters.initial_top_spring_stretch;
+        return;
+    }
+    int32_t n = c->n;
+    double *zero = m->work, *axial = zero + n, *inner = axial + n, *arrays = inner + n;
+    memset(zero, 0, (size_t)n * sizeof(double));
+    Loads loads;
+    double **fields[LOAD_ARRAYS] = {
+        &loads.top, &loads.bottom, &loads.inside, &loads.inclination, &loads.inclination_change,
+        &loads.azimuth_change, &loads.weight, &loads.axial_weight, &loads.tension, &loads.normal,
+        &loads.mu_static, &loads.mu_kinetic, &loads.restriction_static, &loads.restriction_kinetic,
+        &loads.drag, &loads.pressure, &loads.damping, &loads.flow_gain};
+    for (int k = 0; k < LOAD_ARRAYS; k++) {
+        *fields[k] = arrays + (size_t)k * n;
+    }
+    hl_element_loads(c, zero, zero, 0.0, 0.0, zero, &loads, inner);
+    memcpy(axial, loads.axial_weight, (size_t)n * sizeof(double));
+    double below = axial[n - 1];
+    for (int32_t i = n - 1; i >= 0; i--) {
+        below = i == n - 1 ? axial[i] : below + axial[i];
+        if (i > 0) {
+            spring_offset[i - 1] = below / c->spring[i - 1];
+        }
+    }
+    c->top_offset = below / c->top_spring;
+}
+
+hl_model *hl_model_create(const hl_parameters *parameters, const hl_elements *string, char **problem)
+{
+    *problem = NULL;
+    hl_model *m = calloc(1, sizeof *m);
+    if (!m) {
+        return NULL;
+    }
+    m->parameters = *parameters;
+    m->parameters.survey = m->parameters.annulus_sections = m->parameters.restrictions = NULL;
+    const hl_parameters *p = parameters;
+    int status = string ? copy_elements(string, &m->string) : pipe_and_bha(p, &m->string, problem);
+    status = status == 0 ? check_friction(p, problem) : status;
+    status = status == 0 ? hl_parse_survey(p->survey, p->inclination, &m->survey, problem) : status;
+    status = status == 0 ? hl_parse_annulus(p->annulus_sections, p->hole_diameter, p->hole_length, &m->annulus,
+                                            problem) : status;
+    status = status == 0 ? hl_parse_restrictions(p->restrictions, &m->restrictions, problem) : status;
+    status = status == 0 ? check_fit(m, problem) : status;
+    status = status == 0 ? configure(m) : status;
+    if (status != 0) {
+        hl_model_free(m);
+        return NULL;
+    }
+    initial_stretches(m);
+    return m;
+}
+
+void hl_model_free(hl_model *m)
+{
+    if (!m) {
+        return;
+    }
+    free_elements(&m->string);
+    hl_free_survey(&m->survey);
+    hl_free_annulus(&m->annulus);
+    hl_free_restrictions(&m->restrictions);
+    free(m->derived);
+    free(m->prepared);
+    free(m->work);
+    free(m->no_parts);
+    free(m);
+}
+
+void hl_message_free(char *message)
+{
+    free(message);
+}
+
+const hl_elements *hl_model_elements(const hl_model *m)
+{
+    return &m->string;
+}
+
+const Config *hl_model_config(const hl_model *m)
+{
+    return &m->config;
+}
+
+/* -- time stepping -------------------------------------------------------------------------- */
+
+void hl_model_initial_state(const hl_model *m, hl_string_state *state)
+{
+    size_t n = (size_t)m->string.n;
+    memset(state->displacement, 0, n * sizeof(double));
+    memset(state->velocity, 0, n * sizeof(double));
+    memset(state->friction_noise, 0, n * sizeof(double));
+    memset(state->at_rest, 1, n);
+    hl_random_seed((uint64_t)m->parameters.seed, state->generator);
+    state->hook_position = state->time = state->next_noise_time = 0.0;
+    state->block_velocity = state->block_acceleration = 0.0;
+    state->friction = state->drag = state->pressure = state->weight = 0.0;
+    state->safeguarded_steps = 0;
+}
+
+/* The friction fluctuation: a uniform draw in [-a, a) per element added to the in-hole
+ * friction coefficients (thesis Appendix A: the measured friction scatters), drawn anew every
+ * friction_noise_interval (s). */
+static void renew_friction_noise(const hl_model *m, hl_string_state *state)
+{
+    double amplitude = m->parameters.friction_noise_amplitude;
+    while (amplitude > 0.0 && state->time >= state->next_noise_time - 1e-12) {
+        for (int32_t i = 0; i < m->string.n; i++) {
+            state->friction_noise[i] = hl_random_uniform(state->generator, -amplitude, amplitude);
+        }
+        state->next_noise_time += m->parameters.friction_noise_interval;
+    }
+}
+
+int hl_model_advance(const hl_model *m, hl_string_state *state, double duration, double block_velocity,
+                     double block_acceleration, double pump_flow_rate, int follow_position, double block_position)
+{
+    if (follow_position) {
+        state->hook_position = block_position;
+    }
+    double count = ceil(duration / m->parameters.max_internal_step - 1e-9);
+    int steps = count > 1.0 ? (int)count : 1;
+    double h = duration / steps;
+    double clock[2], totals[5] = {state->friction, state->drag, state->pressure, state->weight, 0.0};
+    int done = 0;
+    while (done < steps) {
+        renew_friction_noise(m, state);
+        double due = m->parameters.friction_noise_amplitude > 0.0 ? state->next_noise_time : INFINITY;
+        clock[0] = state->hook_position;
+        clock[1] = state->time;
+        done += hl_advance(&m->config, state->displacement, state->velocity, state->at_rest, state->friction_noise,
+                           clock, steps - done, h, block_velocity, pump_flow_rate, due, totals, m->work);
+        state->hook_position = clock[0];
+        state->time = clock[1];
+        state->safeguarded_steps += (int64_t)totals[4];
+    }
+    state->friction = totals[0];
+    state->drag = totals[1];
+    state->pressure = totals[2];
+    state->weight = totals[3];
+    state->block_velocity = block_velocity;
+    state->block_acceleration = block_acceleration;
+    return 0;
+}
+
+/* -- outputs -------------------------------------------------------------------------------- */
+
+/* Deadline tension F_dl (N) for a hook load W (N) hanging on `lines` lines.  With ideal
+ * sheaves this is the thesis's eq. 1, HKL = F_dl n.  With a sheave efficiency K (tension ratio
+ * across one sheave in the direction the line runs; Luke & Juvkam-Wold 1992, the thesis's
+ * source for eq. 1) the line tensions from the fast line to the deadline are T_i = T_fast r^i,
+ * i = 1..n, with r = K while hoisting and 1/K while lowering; W = sum T_i, the deadline is the
+ * n-th line, so F_dl = W r^n / sum_i r^i.  At rest r = 1: F_dl = W / n. */
+double hl_deadline_tension(double hook_load, int64_t lines, double sheave_efficiency, double block_velocity)
+{
+    double ratio = block_velocity > 0.0 ? sheave_efficiency : (block_velocity < 0.0 ? 1.0 / sheave_efficiency : 1.0);
+    double sum = 0.0, last = 0.0;
+    for (int64_t i = 1; i <= lines; i++) {
+        last = pow(ratio, (double)i);
+        sum += last;
+    }
+    return hook_load * last / sum;
+}
+
+/* Thesis eq. 1: the hook load a rig reads from its deadline sensor, HKL = F_dl n, N. */
+double hl_indicated_hook_load(double deadline, int64_t lines)
+{
+    return deadline * (double)lines;
+}
+
+/* The outputs at a state: the tension of the hook connection (thesis eq. 32, with the top
+ * spring's damping while taut), the load on the hook with the block's weight and inertia
+ * (eq. 20), the deadline and the hook load it reads (eq. 1), positions and velocities, the top
+ * spring's stretch and length, the last step's force totals and the elements at rest. */
+void hl_model_outputs(const hl_model *m, const hl_string_state *state, hl_outputs *out)
+{
+    const hl_parameters *p = &m->parameters;
+    const Config *c = &m->config;
+    int32_t n = m->string.n;
+    double top_force = hl_top_spring_force(c, state->displacement[0], state->hook_position);
+    if (top_force > 0.0) {
+        top_force += c->top_damping * (state->block_velocity - state->velocity[0]);
+    }
+    double load = top_force + p->block_mass * (p->gravity + state->block_acceleration);
+    double deadline = hl_deadline_tension(load, p->number_of_lines, p->sheave_efficiency, state->block_velocity);
+    double stretch = c->top_offset + state->hook_position - state->displacement[0];
+    double taut = 0.0 > stretch ? 0.0 : stretch;
+    out->hook_load = hl_indicated_hook_load(deadline, p->number_of_lines);
+    out->deadline_tension = deadline;
+    out->string_top_force = top_force;
+    out->hook_position = state->hook_position;
+    out->string_travel = state->displacement[0];
+    out->string_top_velocity = state->velocity[0];
+    out->bit_depth = (m->string.top0[n - 1] + m->string.length[n - 1]) - state->displacement[n - 1];
+    out->bit_velocity = state->velocity[n - 1];
+    out->top_spring_stretch = p->top_spring_enabled ? taut : 0.0;
+    out->top_spring_length = p->top_spring_free_length + taut;
+    out->friction_force = state->friction;
+    out->fluid_drag_force = state->drag;
+    out->flow_pressure_force = state->pressure;
+    out->weight_component = state->weight;
+    int64_t stuck = 0;
+    for (int32_t i = 0; i < n; i++) {
+        stuck += state->at_rest[i] != 0;
+    }
+    out->stuck_element_count = stuck;
+    out->string_stuck = stuck == n;
+}

@@ -1,0 +1,131 @@
+/*
+ * The hook-load model's set-up, time stepping and outputs in C (model.c): the pythonfmu FMU
+ * (model.py, through ctypes) and the native FMU (hook_load.c) build and run the model with
+ * this code, so both compute every number with the same instructions.
+ *
+ * hl_model_create checks the parameters against each other, parses the well's tables
+ * (well.c), splits the string into elements, derives what the kernel needs (kernel.c) and the
+ * initial equilibrium; a state (hl_string_state) is advanced by hl_model_advance, which draws
+ * the friction fluctuation (random_stream.c) and runs the kernel's steps, and read by
+ * hl_model_outputs.  A model never changes once made: any number of states may share it.
+ */
+#ifndef HOOKLOAD_MODEL_H
+#define HOOKLOAD_MODEL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "kernel.h"
+
+/* The layout of a structure, which model.py mirrors with ctypes and checks when it loads the
+ * library: every field's name, offset and size in declaration order, then an entry without a
+ * name whose offset is the size of the structure. */
+typedef struct {
+    const char *name;
+    size_t offset, size;
+} hl_layout_entry;
+
+/* The HookLoad parameters, named and ordered as its variable table (parameters.py): Real as
+ * double, Integer as int64_t, Boolean as int32_t, String as a text. */
+typedef struct {
+    double pipe_length, pipe_od, pipe_id, pipe_linear_mass, bha_length, bha_od, bha_id, bha_linear_mass;
+    int64_t element_count, bha_element_count;
+    double steel_density, youngs_modulus, string_top_md, hole_diameter, hole_length, inclination;
+    const char *survey, *annulus_sections, *restrictions;
+    double mu_static_pipe, mu_kinetic_pipe, mu_static_bha, mu_kinetic_bha, mu_static_outside, mu_kinetic_outside;
+    double friction_noise_amplitude, friction_noise_interval;
+    int64_t seed;
+    int32_t annulus_filled;
+    double mud_density, mud_viscosity;
+    int32_t top_spring_enabled;
+    double top_spring_stiffness, top_spring_damping, top_spring_free_length, initial_top_spring_stretch;
+    int32_t initial_equilibrium;
+    int64_t number_of_lines;
+    double sheave_efficiency, block_mass, gravity;
+    int64_t block_drive;
+    double max_internal_step, theta;
+} hl_parameters;
+
+/* A tubular section of the string: length (m), outer and inner diameter (m), linear mass
+ * (kg/m; 0 for steel density x steel area), how many elements it is split into, and whether it
+ * belongs to the BHA (friction coefficients of the BHA, its top face the shoulder). */
+typedef struct {
+    double length, od, id, linear_mass;
+    int32_t element_count, is_bha;
+} hl_section;
+
+/* The string as n lumped elements, top (0) to bottom, at their initial position: mass (kg),
+ * length (m), outer diameter (m), steel volume (m^3), axial stiffness EA (N), top MD (m), the
+ * n - 1 springs between neighbours (N/m) and which elements are BHA. */
+typedef struct {
+    int32_t n;
+    double *mass, *length, *od, *steel_volume, *axial_stiffness, *top0, *spring;
+    uint8_t *is_bha;
+} hl_elements;
+
+/* Everything that evolves: element displacements toward the exit (m), velocities (m/s),
+ * which elements are at rest, the friction fluctuation and its generator (random_stream.h);
+ * the hook's travel (m), the time (s), when the next fluctuation is drawn (s); the last step's
+ * block velocity (m/s) and acceleration (m/s2) and its force totals, positive down-hole (N);
+ * the steps whose friction problem needed the kernel's safeguard. */
+typedef struct {
+    double *displacement, *velocity, *friction_noise;
+    uint8_t *at_rest;
+    uint64_t *generator;
+    double hook_position, time, next_noise_time;
+    double block_velocity, block_acceleration;
+    double friction, drag, pressure, weight;
+    int64_t safeguarded_steps;
+} hl_string_state;
+
+/* The HookLoad outputs, named and ordered as its variable table: Integer as int64_t, Boolean
+ * as int32_t. */
+typedef struct {
+    double hook_load, deadline_tension, string_top_force, hook_position, string_travel, string_top_velocity;
+    double bit_depth, bit_velocity, top_spring_stretch, top_spring_length, friction_force, fluid_drag_force;
+    double flow_pressure_force, weight_component;
+    int64_t stuck_element_count;
+    int32_t string_stuck;
+} hl_outputs;
+
+typedef struct hl_model hl_model;
+
+const hl_layout_entry *hl_parameters_layout(void);
+const hl_layout_entry *hl_section_layout(void);
+const hl_layout_entry *hl_elements_layout(void);
+const hl_layout_entry *hl_string_state_layout(void);
+const hl_layout_entry *hl_outputs_layout(void);
+
+/* Elements of the sections together; -1 if a count is negative or the sum overflows. */
+int32_t hl_section_elements(const hl_section *sections, int32_t count);
+/* Split the sections (top down) into equal elements each; `string` has arrays of
+ * hl_section_elements() entries (spring: one less). */
+void hl_discretise(const hl_section *sections, int32_t count, double steel_density, double youngs_modulus,
+                   double string_top_md, hl_elements *string);
+
+/* The model of the parameters; `string`, if not NULL, replaces the pipe and BHA they describe.
+ * NULL with *problem a message allocated with malloc (NULL too: out of memory). */
+hl_model *hl_model_create(const hl_parameters *parameters, const hl_elements *string, char **problem);
+void hl_model_free(hl_model *model);
+void hl_message_free(char *message);
+
+const hl_elements *hl_model_elements(const hl_model *model);
+const Config *hl_model_config(const hl_model *model);
+
+/* Fill a state whose arrays hold n entries (generator: HL_GENERATOR_WORDS) with the start:
+ * at rest, undisplaced, no fluctuation yet, the generator seeded with the parameter seed. */
+void hl_model_initial_state(const hl_model *model, hl_string_state *state);
+
+/* Advance by `duration` (s) with the block at `block_velocity` (m/s) and `block_acceleration`
+ * (m/s2), the pump at `pump_flow_rate` (m3/s); with `follow_position` the hook starts the step
+ * at `block_position` (m).  Returns 0, or -1 if out of memory. */
+int hl_model_advance(const hl_model *model, hl_string_state *state, double duration, double block_velocity,
+                     double block_acceleration, double pump_flow_rate, int follow_position, double block_position);
+
+void hl_model_outputs(const hl_model *model, const hl_string_state *state, hl_outputs *outputs);
+
+/* Thesis eq. 1 and sheave losses (see model.c). */
+double hl_deadline_tension(double hook_load, int64_t lines, double sheave_efficiency, double block_velocity);
+double hl_indicated_hook_load(double deadline, int64_t lines);
+
+#endif

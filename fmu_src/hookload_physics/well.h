@@ -1,0 +1,51 @@
+/*
+ * The well (well.c): the list-valued parameters survey, annulus_sections and restrictions
+ * parsed and checked, with messages that name the parameter, the row and what is accepted.
+ *
+ * Table format, the same for every table parameter: rows separated by ';', columns by ',',
+ * numbers in SI units or degrees as the column list says, optional trailing columns may be
+ * left out, white space is ignored, an empty string is an empty table.  Example of a two-row
+ * annulus-section table: "3.21, 4.12, 0.052; 5.0, 5.5, 0.06, 1.2".
+ *
+ * Positions are measured depths (MD, m) from the annulus exit, growing down-hole.
+ */
+#ifndef HOOKLOAD_WELL_H
+#define HOOKLOAD_WELL_H
+
+#include <stdint.h>
+
+/* Inclination and azimuth (rad) against MD (m) at survey stations. */
+typedef struct {
+    int32_t count;
+    double *md, *inclination, *azimuth;
+} hl_survey;
+
+/* The hole from MD 0 to hole_length as segments [top, bottom] (m) of one diameter (m) and
+ * friction scale (applied to in-hole friction coefficients). */
+typedef struct {
+    int32_t count;
+    double *top, *bottom, *diameter, *friction_scale;
+} hl_annulus;
+
+/* Restrictions: zones [md, md + length] (m) adding a Coulomb resistance (static, kinetic; N)
+ * to the part that passes (kernel.h: 0 every element, RESTRICTION_PIPE, _BHA, _SHOULDER). */
+typedef struct {
+    int32_t count;
+    double *md, *length, *static_force, *kinetic_force;
+    int32_t *part;
+} hl_restrictions;
+
+/* Each returns 0, or -1 with *problem a message allocated with malloc (NULL: out of memory). */
+int hl_parse_survey(const char *text, double inclination_deg, hl_survey *survey, char **problem);
+int hl_parse_annulus(const char *text, double hole_diameter, double hole_length, hl_annulus *annulus,
+                     char **problem);
+int hl_parse_restrictions(const char *text, hl_restrictions *restrictions, char **problem);
+
+void hl_free_survey(hl_survey *survey);
+void hl_free_annulus(hl_annulus *annulus);
+void hl_free_restrictions(hl_restrictions *restrictions);
+
+/* A message of any length, formatted into a buffer allocated with malloc (NULL if out of memory). */
+char *hl_format(const char *format, ...);
+
+#endif
