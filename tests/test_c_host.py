@@ -83,21 +83,26 @@ def test_c_host_without_libpython_preloaded_gets_no_instance(host, unzipped):
     assert b"_Py_NoneStruct" in result.stderr and b"fmi2Instantiate returned NULL" in result.stderr
 
 
-@pytest.mark.parametrize("model, output, strings", [
-    ("Pump", "pump_flow_rate", {}),
-    ("BlockMotion", "block_position", {}),
-    ("BlockMotion", "block_velocity", {"position_table": b"0,0; 0.4,0.1; 1.25,0.3; 2,0.5"}),
+@pytest.mark.parametrize("model, input_name, output, strings", [
+    ("Pump", None, "pump_flow_rate", {}),
+    ("BlockMotion", None, "block_position", {}),
+    ("BlockMotion", None, "block_velocity", {"position_table": b"0,0; 0.4,0.1; 1.25,0.3; 2,0.5"}),
+    ("HookLoad", "block_velocity", "hook_load", {}),
+    ("HookLoad", "block_velocity", "string_travel", {"restrictions": b"0.2, 0.3, 2.0, 1.5, pipe",
+                                                     "survey": b"0, 80; 3, 84, 5; 6, 88, 12"}),
 ])
 def test_c_host_runs_the_native_fmus_with_a_clean_environment_like_fmpy(host, native_unzipped, instantiate_native,
-                                                                     model, output, strings):
+                                                                     model, input_name, output, strings):
     """No Python in the process: no LD_PRELOAD, PYTHONHOME or PYTHONPATH, nothing but PATH."""
-    result = run_host(host, native_unzipped, {"PATH": os.defpath}, model=model, input_name=None,
+    result = run_host(host, native_unzipped, {"PATH": os.defpath}, model=model, input_name=input_name,
                       output_name=output, steps=1500, strings=strings)
     assert result.returncode == 0, f"exit status {result.returncode}; stderr:\n{result.stderr.decode()}"
     *_, line = [line for line in result.stdout.decode().splitlines() if line.startswith("output")]
     reference = instantiate_native(model)
     reference.initialize(**{name: value.decode() for name, value in strings.items()})
     for k in range(1500):
+        if input_name:
+            reference.set(**{input_name: BLOCK_VELOCITY})
         reference.slave.doStep(k * STEP_S, STEP_S)
     (expected,) = reference.get(output)
     assert float(line.split()[2]) == expected

@@ -1,5 +1,5 @@
-"""The native Pump.fmu and BlockMotion.fmu (``hookload build --native``): valid, with the
-pythonfmu build's model description, bit-identical outputs and messages, FMU state and
+"""The native HookLoad.fmu, Pump.fmu and BlockMotion.fmu (``hookload build --native``): valid,
+with the pythonfmu build's model description, bit-identical outputs and messages, FMU state and
 serialisation, independent instances."""
 from __future__ import annotations
 
@@ -16,12 +16,20 @@ from fmpy.validation import validate_fmu
 
 from hookload import cli
 from hookload.scenario import parse
+from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile, pump_flow_rate
 
 ROOT = Path(__file__).resolve().parents[1]
 ERROR = 3
-MODELS = ("Pump", "BlockMotion")
-MODEL_FILES = {"Pump": "pump.c", "BlockMotion": "block_motion.c"}
+MODELS = ("HookLoad", "Pump", "BlockMotion")
+SOURCE_FILES = {"HookLoad": {"cosimulation.c", "hook_load.c", "kernel.c", "model.c", "well.c", "random_stream.c"},
+                "Pump": {"cosimulation.c", "drive.c", "pump.c"},
+                "BlockMotion": {"cosimulation.c", "drive.c", "block_motion.c"}}
 OUTPUTS = {"Pump": ("pump_flow_rate",), "BlockMotion": ("block_position", "block_velocity", "block_acceleration")}
+HOOK_INPUTS = ("block_velocity", "block_position", "block_acceleration", "pump_flow_rate")
+HOOK_REALS = ("hook_load", "deadline_tension", "string_top_force", "hook_position", "string_travel",
+              "string_top_velocity", "bit_depth", "bit_velocity", "top_spring_stretch", "top_spring_length",
+              "friction_force", "fluid_drag_force", "flow_pressure_force", "weight_component")
+TRACE_SECONDS = 4.0      # of each shipped scenario, from its start: rest, break-away and the pull's start
 COMPONENTS = {"pump": "Pump", "block": "BlockMotion"}
 TABLE = "0,0; 1,0.5; 2.5,2.0; 4,2.0;"
 
@@ -66,8 +74,7 @@ def test_native_fmu_validates_and_declares_what_it_does(native_fmus, model):
     co_simulation = description.coSimulation
     assert not co_simulation.needsExecutionTool
     assert co_simulation.canGetAndSetFMUstate and co_simulation.canSerializeFMUstate
-    assert set(description.buildConfigurations[0].sourceFileSets[0].sourceFiles) == {
-        "cosimulation.c", "drive.c", MODEL_FILES[model]}
+    assert set(description.buildConfigurations[0].sourceFileSets[0].sourceFiles) == SOURCE_FILES[model]
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -96,6 +103,152 @@ def test_shipped_scenario_drives_are_bit_identical_to_the_pythonfmu_build(instan
     values = dict(parameters)
     at_rest = (values["flow_rate_setpoint"],) if model == "Pump" else (values["pull_distance"], 0.0, 0.0)
     assert traces[1][-1] == at_rest
+
+
+def scenario_hook_loads() -> dict[str, tuple[dict, float, list[tuple[float, ...]]]]:
+    """Every distinct HookLoad parameter set of the shipped scenarios, by the first scenario
+    that uses it: (parameters, step s, the inputs of each step: block velocity, position,
+    acceleration and pump flow rate at the step's start, from the scenario's block and pump)."""
+    found, seen = {}, set()
+    for path in sorted(ROOT.glob("scenarios/*.toml")):
+        data = parse(path).document.data
+        components = data["components"]
+        parameters = dict(components["hookload"].get("parameters", {}))
+        key = tuple(sorted(parameters.items()))
+        if key in seen:
+            continue
+        seen.add(key)
+        block = components["block"].get("parameters", {})
+        profile = pull_profile(block.get("start_time", 1.0),
+                               cruise_velocity(block.get("motor_frequency", 20.0), block.get("velocity_per_hz", 0.006)),
+                               block.get("acceleration", 0.05), block.get("pull_distance", 4.9))
+        pump = components.get("pump", {}).get("parameters")
+        step = data["simulation"]["step_s"]
+        inputs = []
+        for k in range(round(TRACE_SECONDS / step)):
+            motion = pull_kinematics(profile, k * step)
+            flow = pump_flow_rate(pump.get("flow_rate_setpoint", 0.000617), pump.get("start_time", 0.0),
+                                  pump.get("ramp_time", 0.0), k * step) if pump is not None else 0.0
+            inputs.append((motion.velocity, motion.position, motion.acceleration, flow))
+        found[path.name] = (parameters, step, inputs)
+    return found
+
+
+HOOK_LOADS = scenario_hook_loads()
+
+
+def hook_trace(instance, step: float, inputs, first: int = 0) -> list[tuple]:
+    """Every output after each step, the inputs set before it, through the FMU's binary directly;
+    the steps numbered from ``first`` on (step k starts at k * step)."""
+    slave = instance.slave
+    references = {kind: [instance.variables[name].valueReference for name in names] for kind, names in
+                  (("in", HOOK_INPUTS), ("real", HOOK_REALS), ("integer", ("stuck_element_count",)),
+                   ("boolean", ("string_stuck",)))}
+    arrays = {kind: (ctypes.c_uint * len(refs))(*refs) for kind, refs in references.items()}
+    values_in, reals = (ctypes.c_double * 4)(), (ctypes.c_double * len(HOOK_REALS))()
+    integer, boolean = ctypes.c_int(), ctypes.c_int()
+    dll, component = slave.dll, slave.component
+    rows = []
+    for k, row in enumerate(inputs, start=first):
+        values_in[:] = row
+        assert dll.fmi2SetReal(component, arrays["in"], 4, values_in) == 0
+        assert dll.fmi2DoStep(component, k * step, step, 1) == 0
+        assert dll.fmi2GetReal(component, arrays["real"], len(HOOK_REALS), reals) == 0
+        assert dll.fmi2GetInteger(component, arrays["integer"], 1, ctypes.byref(integer)) == 0
+        assert dll.fmi2GetBoolean(component, arrays["boolean"], 1, ctypes.byref(boolean)) == 0
+        rows.append((*reals, integer.value, boolean.value))
+    return rows
+
+
+@pytest.mark.parametrize("scenario", list(HOOK_LOADS))
+def test_shipped_scenario_hook_loads_are_bit_identical_to_the_pythonfmu_build(instantiate, instantiate_native,
+                                                                               scenario):
+    parameters, step, inputs = HOOK_LOADS[scenario]
+    traces = []
+    for make in (instantiate, instantiate_native):
+        instance = make("HookLoad")
+        instance.initialize(**parameters)
+        traces.append(hook_trace(instance, step, inputs))
+    assert traces[0] == traces[1]
+    hook_loads = [row[0] for row in traces[1]]
+    assert len(set(hook_loads)) > 100 and max(hook_loads) > 0.0      # the string is loaded and moves
+
+
+NOISY = {"friction_noise_amplitude": 0.05, "friction_noise_interval": 0.01, "seed": 31,
+         "restrictions": "3.3, 0.05, 1.5, 1.0, shoulder", "block_drive": 2}
+
+
+@pytest.mark.parametrize("parameters, parameter", [
+    ({"mu_static_pipe": 0.1}, "mu_static_pipe"), ({"mu_kinetic_outside": 0.5}, "mu_static_outside"),
+    ({"friction_noise_amplitude": 0.1, "friction_noise_interval": 1e-4}, "friction_noise_interval"),
+    ({"bha_element_count": 10}, "bha_element_count"), ({"pipe_id": 0.01}, "pipe_id"),
+    ({"element_count": 5001}, "element_count"), ({"theta": 0.4}, "theta"), ({"hole_length": float("nan")}, "hole_length"),
+    ({"hole_length": 5.0, "annulus_sections": ""}, "hole_length"), ({"hole_diameter": 0.04}, "hole_diameter"),
+    ({"survey": "0, 80; 0, 81"}, "survey"), ({"survey": "1, 2, 3, 4"}, "survey"), ({"survey": "0, 1e400"}, "survey"),
+    ({"annulus_sections": "1, 2, 0.06; 1.5, 3, 0.06"}, "annulus_sections"),
+    ({"annulus_sections": "3.21, 4.12, 0.052, -1"}, "annulus_sections"),
+    ({"restrictions": "1, 1, 1, 1, top"}, "restrictions"), ({"restrictions": "1, 1, 1, 2"}, "restrictions"),
+    ({"restrictions": "100%s, %n"}, "restrictions"), ({"number_of_lines": 0}, "number_of_lines"),
+])
+def test_bad_hook_load_parameter_gives_the_pythonfmu_build_s_error(instantiate, instantiate_native, parameters,
+                                                                   parameter):
+    messages = []
+    for make in (instantiate, instantiate_native):
+        instance = make("HookLoad", "the hook")
+        with pytest.raises(FMICallException) as failure:
+            instance.initialize(**parameters)
+        assert failure.value.status == ERROR
+        with pytest.raises(FMICallException):
+            instance.get("hook_load")
+        messages.append(instance.errors())
+    assert f"'{parameter}'" in messages[1]
+    assert messages[0] == messages[1]
+
+
+def test_hook_load_state_restored_and_deserialised_repeats_the_steps_bit_identically(instantiate_native):
+    inputs = [(0.1, 0.1 * k * 0.001, 0.0, 0.0) for k in range(3000)]
+    hook = instantiate_native("HookLoad")
+    hook.initialize(**NOISY)
+    hook_trace(hook, 0.001, inputs[:1500])
+    state = hook.slave.getFMUstate()
+    serialised = hook.slave.serializeFMUstate(state)
+
+    def continuation(instance):
+        return hook_trace(instance, 0.001, inputs[1500:], first=1500)
+
+    first = continuation(hook)
+    hook.slave.setFMUstate(state)
+    again = continuation(hook)
+    hook.slave.freeFMUstate(state)
+    other = instantiate_native("HookLoad")
+    other.initialize(**NOISY)
+    hook_trace(other, 0.001, inputs[:7])
+    restored = other.slave.deSerializeFMUstate(serialised)
+    other.slave.setFMUstate(restored)
+    other.slave.freeFMUstate(restored)
+    assert first == again == continuation(other)
+    assert len({row[0] for row in first}) > 100
+
+
+def test_hook_load_instances_are_independent(instantiate_native):
+    inputs = [(0.1, 0.1 * k * 0.001, 0.0, 0.0) for k in range(1500)]
+    seeds = (1, 2, 3)
+    alone = []
+    for seed in seeds:
+        hook = instantiate_native("HookLoad")
+        hook.initialize(**{**NOISY, "seed": seed})
+        alone.append(hook_trace(hook, 0.001, inputs))
+    together = []
+    for seed in seeds:
+        hook = instantiate_native("HookLoad")
+        hook.initialize(**{**NOISY, "seed": seed})
+        together.append(hook)
+    interleaved = [[] for _ in seeds]
+    for k, row in enumerate(inputs):
+        for rows, hook in zip(interleaved, together):
+            rows.extend(hook_trace(hook, 0.001, [row], first=k))
+    assert interleaved == alone
+    assert alone[0] != alone[1]
 
 
 @pytest.mark.parametrize("table, step", [(TABLE, 0.25), (TABLE, 0.001), ("0,1;0.3,1.5;0.7,-2;1e1,3.25", 0.0137)])
@@ -228,4 +381,3 @@ def test_cli_builds_the_native_fmus_into_the_native_folder_and_keeps_current_one
     assert cli.main(["build", "--native", "--out", str(tmp_path)]) == 0
     assert "up to date" in capsys.readouterr().err
     assert [Path(path).stat().st_mtime_ns for path in paths] == built
-    assert not (tmp_path / "native" / "HookLoad.fmu").exists()

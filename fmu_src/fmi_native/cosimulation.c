@@ -19,8 +19,8 @@ enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED, FAILED };
  * importers that count time differently (k * h, t += h, integer nanoseconds) step the FMU
  * through bit-identical times and step sizes (fmu_base/slave.py, communication_interval). */
 static const double TIME_RESOLUTION_S = 1e-9;
-static const char STATE_MAGIC[8] = {'H', 'L', 'S', 'T', 'A', 'T', 'E', '1'};
-static const char *TYPE_NAMES[] = {"Real", "String"};
+static const char STATE_MAGIC[8] = {'H', 'L', 'S', 'T', 'A', 'T', 'E', '2'};
+static const char *TYPE_NAMES[] = {"Real", "Integer", "Boolean", "String"};
 
 typedef struct {
     int mode;
@@ -28,6 +28,8 @@ typedef struct {
     double time;
     double real[HL_VARIABLE_COUNT];
     char *string[HL_VARIABLE_COUNT];
+    size_t model_size;              /* the model's own state (hl_model_save_state), if started */
+    unsigned char *model_bytes;
 } hl_state;
 
 static char *copy_text(const char *text)
@@ -147,7 +149,11 @@ static void python_repr(double value, char text[32])
 static char *parameter_problem(const hl_variable *variable, double value)
 {
     char shown[32];
-    python_repr(value, shown);
+    if (variable->type == HL_INTEGER) {
+        snprintf(shown, sizeof shown, "%lld", (long long)value);
+    } else {
+        python_repr(value, shown);
+    }
     if (!isfinite(value)) {
         return format_message("parameter '%s' = %s is not a finite number; accepted: %s", variable->name, shown,
                               variable->accepted);
@@ -166,7 +172,8 @@ static int start_model(hl_instance *instance)
 {
     char *problem = NULL;
     for (size_t i = 0; i < HL_VARIABLE_COUNT && !problem; i++) {
-        if (HL_VARIABLES[i].causality == HL_PARAMETER && HL_VARIABLES[i].type == HL_REAL) {
+        if (HL_VARIABLES[i].causality == HL_PARAMETER
+            && (HL_VARIABLES[i].type == HL_REAL || HL_VARIABLES[i].type == HL_INTEGER)) {
             problem = parameter_problem(&HL_VARIABLES[i], instance->real[i]);
         }
     }
@@ -225,7 +232,7 @@ static int settable(hl_instance *instance, const char *function, const hl_variab
 static void set_start_values(hl_instance *instance)
 {
     for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
-        instance->real[i] = HL_VARIABLES[i].type == HL_REAL ? HL_VARIABLES[i].start : 0.0;
+        instance->real[i] = HL_VARIABLES[i].type == HL_STRING ? 0.0 : HL_VARIABLES[i].start;
         free(instance->string[i]);
         instance->string[i] = HL_VARIABLES[i].type == HL_STRING ? copy_text(HL_VARIABLES[i].start_string) : NULL;
     }
@@ -465,41 +472,58 @@ static fmi2Status no_such(fmi2Component c, const char *function, const char *wha
     return refuse(instance, format_message("%s: %s %s", function, HL_MODEL_NAME, what));
 }
 
-/* The models have Real and String variables only: an empty access to another type succeeds. */
-static fmi2Status no_variables(fmi2Component c, const char *function, size_t nvr, const char *what)
-{
-    if (nvr == 0) {
-        return usable(c, function) ? fmi2OK : fmi2Error;
-    }
-    return no_such(c, function, what);
-}
-
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
 {
-    (void)vr;
-    (void)value;
-    return no_variables(c, "fmi2GetInteger", nvr, "has no Integer variables");
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2GetInteger") || !references_valid(instance, "fmi2GetInteger", vr, nvr, HL_INTEGER)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        value[i] = (fmi2Integer)instance->real[vr[i]];
+    }
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
 {
-    (void)vr;
-    (void)value;
-    return no_variables(c, "fmi2GetBoolean", nvr, "has no Boolean variables");
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2GetBoolean") || !references_valid(instance, "fmi2GetBoolean", vr, nvr, HL_BOOLEAN)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        value[i] = instance->real[vr[i]] != 0.0 ? fmi2True : fmi2False;
+    }
+    return fmi2OK;
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
 {
-    (void)vr;
-    (void)value;
-    return no_variables(c, "fmi2SetInteger", nvr, "has no Integer variables");
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2SetInteger") || !references_valid(instance, "fmi2SetInteger", vr, nvr, HL_INTEGER)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        if (!settable(instance, "fmi2SetInteger", &HL_VARIABLES[vr[i]])) {
+            return fmi2Error;
+        }
+        instance->real[vr[i]] = value[i];
+    }
+    return fmi2OK;
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
 {
-    (void)vr;
-    (void)value;
-    return no_variables(c, "fmi2SetBoolean", nvr, "has no Boolean variables");
+    hl_instance *instance = c;
+    if (!usable(instance, "fmi2SetBoolean") || !references_valid(instance, "fmi2SetBoolean", vr, nvr, HL_BOOLEAN)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        if (!settable(instance, "fmi2SetBoolean", &HL_VARIABLES[vr[i]])) {
+            return fmi2Error;
+        }
+        instance->real[vr[i]] = value[i] != fmi2False ? 1.0 : 0.0;
+    }
+    return fmi2OK;
 }
 
 /* The step [t, t + h] snapped to the 1 ns grid; 0, or -1 with the error's Python type and text. */
@@ -552,6 +576,10 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                                                           problem ? problem : "out of memory"));
         free(problem);
         return status;
+    }
+    if (hl_model_step(instance, start, size) != 0) {
+        return fail(instance, format_message("%s '%s': step at t = %.6g s failed: MemoryError: out of memory",
+                                             HL_MODEL_NAME, instance->name, currentCommunicationPoint));
     }
     instance->time = start + size;
     hl_model_outputs(instance, start + size);
@@ -637,8 +665,9 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
     return no_such(c, "fmi2GetStringStatus", "has no String status");
 }
 
-/* FMU state: the mode, the times and every variable's value.  The model's set-up is made again
- * from the parameters when a state is restored (it is a function of them alone). */
+/* FMU state: the mode, the times, every variable's value and the model's own state.  The
+ * model's set-up is made again from the parameters when a state is restored (it is a function
+ * of them alone), then its own state is read back. */
 
 static hl_state *copy_state(const hl_state *from)
 {
@@ -647,13 +676,24 @@ static hl_state *copy_state(const hl_state *from)
         return NULL;
     }
     *state = *from;
+    state->model_bytes = NULL;
+    int complete = 1;
     for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
         state->string[i] = from->string[i] ? copy_text(from->string[i]) : NULL;
-        if (from->string[i] && !state->string[i]) {
-            free_strings(state->string);
-            free(state);
-            return NULL;
+        complete = complete && (!from->string[i] || state->string[i]);
+    }
+    if (complete && from->model_size) {
+        state->model_bytes = malloc(from->model_size);
+        complete = state->model_bytes != NULL;
+        if (complete) {
+            memcpy(state->model_bytes, from->model_bytes, from->model_size);
         }
+    }
+    if (!complete) {
+        free_strings(state->string);
+        free(state->model_bytes);
+        free(state);
+        return NULL;
     }
     return state;
 }
@@ -662,6 +702,7 @@ static void free_state(hl_state *state)
 {
     if (state) {
         free_strings(state->string);
+        free(state->model_bytes);
         free(state);
     }
 }
@@ -672,12 +713,21 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
     if (!usable(instance, "fmi2GetFMUstate")) {
         return fmi2Error;
     }
-    hl_state now = {instance->mode, instance->experiment_start, instance->time, {0}, {0}};
+    hl_state now = {instance->mode, instance->experiment_start, instance->time, {0}, {0}, 0, NULL};
     memcpy(now.real, instance->real, sizeof now.real);
     memcpy(now.string, instance->string, sizeof now.string);
     hl_state *state = copy_state(&now);
     if (!state) {
         return refuse(instance, NULL);
+    }
+    if (instance->model) {
+        state->model_size = hl_model_state_size(instance);
+        state->model_bytes = malloc(state->model_size ? state->model_size : 1);
+        if (!state->model_bytes) {
+            free_state(state);
+            return refuse(instance, NULL);
+        }
+        hl_model_save_state(instance, state->model_bytes);
     }
     free_state(*FMUstate);
     *FMUstate = state;
@@ -704,9 +754,19 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
     instance->time = copy->time;
     memcpy(instance->real, copy->real, sizeof copy->real);
     memcpy(instance->string, copy->string, sizeof copy->string);
+    size_t model_size = copy->model_size;
+    unsigned char *model_bytes = copy->model_bytes;
     free(copy);
-    if ((instance->mode == STEPPING || instance->mode == TERMINATED) && start_model(instance) != 0) {
+    int started = instance->mode == STEPPING || instance->mode == TERMINATED;
+    if (started && start_model(instance) != 0) {
+        free(model_bytes);
         return fmi2Error;
+    }
+    int restored = !started || hl_model_restore_state(instance, model_bytes, model_size) == 0;
+    free(model_bytes);
+    if (!restored) {
+        return fail(instance, format_message("fmi2SetFMUstate: the saved state does not fit %s '%s' made from its "
+                                             "parameters", HL_MODEL_NAME, instance->name));
     }
     return fmi2OK;
 }
@@ -723,15 +783,16 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 
 /* Serialised state: STATE_MAGIC, the GUID's length (uint32) and bytes, the mode (int32), the
  * experiment start and time (double), then per variable its double or its string's length
- * (uint64) and bytes; numbers in the machine's byte order. */
+ * (uint64) and bytes, then the model's own state's length (uint64) and bytes; numbers in the
+ * machine's byte order. */
 
 static size_t serialized_size(const hl_state *state)
 {
     size_t size = sizeof STATE_MAGIC + sizeof(uint32_t) + strlen(HL_GUID) + sizeof(int32_t) + 2 * sizeof(double);
     for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
-        size += HL_VARIABLES[i].type == HL_REAL ? sizeof(double) : sizeof(uint64_t) + strlen(state->string[i]);
+        size += HL_VARIABLES[i].type != HL_STRING ? sizeof(double) : sizeof(uint64_t) + strlen(state->string[i]);
     }
-    return size;
+    return size + sizeof(uint64_t) + state->model_size;
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
@@ -771,13 +832,18 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
     at = put(at, &state->experiment_start, sizeof(double));
     at = put(at, &state->time, sizeof(double));
     for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
-        if (HL_VARIABLES[i].type == HL_REAL) {
+        if (HL_VARIABLES[i].type != HL_STRING) {
             at = put(at, &state->real[i], sizeof(double));
         } else {
             uint64_t length = strlen(state->string[i]);
             at = put(at, &length, sizeof length);
             at = put(at, state->string[i], (size_t)length);
         }
+    }
+    uint64_t model_size = state->model_size;
+    at = put(at, &model_size, sizeof model_size);
+    if (model_size) {
+        put(at, state->model_bytes, state->model_size);
     }
     return fmi2OK;
 }
@@ -815,7 +881,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
         state->mode = mode;
     }
     for (size_t i = 0; valid && i < HL_VARIABLE_COUNT; i++) {
-        if (HL_VARIABLES[i].type == HL_REAL) {
+        if (HL_VARIABLES[i].type != HL_STRING) {
             valid = take(&at, end, &state->real[i], sizeof(double));
             continue;
         }
@@ -826,6 +892,17 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
             memcpy(state->string[i], at, (size_t)length);
             state->string[i][length] = '\0';
             at += length;
+        }
+    }
+    uint64_t model_size = 0;
+    valid = valid && take(&at, end, &model_size, sizeof model_size) && model_size == (uint64_t)(end - at);
+    if (valid && model_size) {
+        state->model_bytes = malloc((size_t)model_size);
+        valid = state->model_bytes != NULL;
+        if (valid) {
+            memcpy(state->model_bytes, at, (size_t)model_size);
+            state->model_size = (size_t)model_size;
+            at += model_size;
         }
     }
     if (!valid || at != end) {

@@ -542,7 +542,7 @@ double hl_indicated_hook_load(double deadline, int64_t lines)
  * spring's damping while taut), the load on the hook with the block's weight and inertia
  * (eq. 20), the deadline and the hook load it reads (eq. 1), positions and velocities, the top
  * spring's stretch and length, the last step's force totals and the elements at rest. */
-void hl_model_outputs(const hl_model *m, const hl_string_state *state, hl_outputs *out)
+void hl_model_read_outputs(const hl_model *m, const hl_string_state *state, hl_outputs *out)
 {
     const hl_parameters *p = &m->parameters;
     const Config *c = &m->config;

@@ -7,7 +7,7 @@
  * (well.c), splits the string into elements, derives what the kernel needs (kernel.c) and the
  * initial equilibrium; a state (hl_string_state) is advanced by hl_model_advance, which draws
  * the friction fluctuation (random_stream.c) and runs the kernel's steps, and read by
- * hl_model_outputs.  A model never changes once made: any number of states may share it.
+ * hl_model_read_outputs.  A model never changes once made: any number of states may share it.
  */
 #ifndef HOOKLOAD_MODEL_H
 #define HOOKLOAD_MODEL_H
@@ -122,7 +122,7 @@ void hl_model_initial_state(const hl_model *model, hl_string_state *state);
 int hl_model_advance(const hl_model *model, hl_string_state *state, double duration, double block_velocity,
                      double block_acceleration, double pump_flow_rate, int follow_position, double block_position);
 
-void hl_model_outputs(const hl_model *model, const hl_string_state *state, hl_outputs *outputs);
+void hl_model_read_outputs(const hl_model *model, const hl_string_state *state, hl_outputs *outputs);
 
 /* Thesis eq. 1 and sheave losses (see model.c). */
 double hl_deadline_tension(double hook_load, int64_t lines, double sheave_efficiency, double block_velocity);

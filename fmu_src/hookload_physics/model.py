@@ -93,8 +93,8 @@ def library() -> ctypes.CDLL:
     loaded.hl_model_advance.restype = ctypes.c_int
     loaded.hl_model_advance.argtypes = [ctypes.c_void_p, ctypes.POINTER(_State), ctypes.c_double, ctypes.c_double,
                                         ctypes.c_double, ctypes.c_double, ctypes.c_int, ctypes.c_double]
-    loaded.hl_model_outputs.restype = None
-    loaded.hl_model_outputs.argtypes = [ctypes.c_void_p, ctypes.POINTER(_State), ctypes.POINTER(_Outputs)]
+    loaded.hl_model_read_outputs.restype = None
+    loaded.hl_model_read_outputs.argtypes = [ctypes.c_void_p, ctypes.POINTER(_State), ctypes.POINTER(_Outputs)]
     return loaded
 
 
@@ -267,7 +267,7 @@ class HookLoadModel:
 
     # -- outputs ------------------------------------------------------------------------------
     def outputs(self) -> dict:
-        """The FMU's outputs at the present state (``hl_model_outputs``)."""
+        """The FMU's outputs at the present state (``hl_model_read_outputs``)."""
         outputs = self._outputs
-        library().hl_model_outputs(self._setup.address, self._bind(self.state), ctypes.byref(outputs))
+        library().hl_model_read_outputs(self._setup.address, self._bind(self.state), ctypes.byref(outputs))
         return {name: convert(getattr(outputs, name)) for name, convert in _OUTPUT_TYPES.items()}

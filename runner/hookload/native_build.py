@@ -1,15 +1,16 @@
-"""Building the native FMUs: Pump and BlockMotion as FMI 2.0 co-simulation FMUs of plain C.
+"""Building the native FMUs: HookLoad, Pump and BlockMotion as FMI 2.0 co-simulation FMUs of plain C.
 
 The native FMUs have no Python inside: their binary is the project's FMI layer
-(``fmu_src/fmi_native/cosimulation.c``), the model's file (``fmu_src/pump/pump.c``,
-``fmu_src/block_motion/block_motion.c``) and the drives (``hookload_physics/drive.c``, the code
-the pythonfmu FMUs call through ctypes), compiled with the system's C compiler (``$CC``, else
-``cc``) for linux64.  The FMU ships those sources, fmpy's FMI 2 headers and the generated
+(``fmu_src/fmi_native/cosimulation.c``), the model's file (``fmu_src/hook_load/hook_load.c``,
+``fmu_src/pump/pump.c``, ``fmu_src/block_motion/block_motion.c``) and the physics the pythonfmu
+FMUs call through ctypes (``hookload_physics/``: the model's set-up and kernel for HookLoad,
+the drives for the others), compiled with the system's C compiler (``$CC``, else ``cc``) for
+linux64.  The FMU ships those sources, fmpy's FMI 2 headers and the generated
 ``model_variables.h`` under ``sources/``, listed in the model description, so that another
 platform can build them (``fmpy.build.build_platform_binary``).  The model description is the
 pythonfmu build's, made from the same slave class and variable table (same value references,
 units, ranges, descriptions and default experiment), declaring what the native binary does:
-no execution tool, FMU state get/set and serialisation.  HookLoad is not built natively yet.
+no execution tool, FMU state get/set and serialisation.
 """
 from __future__ import annotations
 
@@ -36,12 +37,13 @@ PLATFORM = "linux64"
 NATIVE_FOLDER = "native"
 LAYER_FILES = ("cosimulation.c", "cosimulation.h")
 DRIVE_FILES = ("drive.c", "drive.h")
+MODEL_FILES = ("kernel.c", "kernel.h", "model.c", "model.h", "well.c", "well.h", "random_stream.c", "random_stream.h")
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 GENERATED_HEADER = "model_variables.h"
-# The drives' flags are the ctypes library's (hookload_physics.kernel.FLAGS), so that both builds
+# The physics' flags are the ctypes library's (hookload_physics.kernel.FLAGS), so that both builds
 # compile drive.c alike; the FMI layer's own symbols stay inside the binary.
 EXTRA_FLAGS = ("-fvisibility=hidden",)
-_C_TYPES = {"Real": "HL_REAL", "String": "HL_STRING"}
+_C_TYPES = {"Real": "HL_REAL", "Integer": "HL_INTEGER", "Boolean": "HL_BOOLEAN", "String": "HL_STRING"}
 _C_CAUSALITIES = {"parameter": "HL_PARAMETER", "input": "HL_INPUT", "output": "HL_OUTPUT"}
 _CO_SIMULATION = {
     "needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true",
@@ -53,10 +55,12 @@ _CO_SIMULATION = {
 
 @dataclass(frozen=True)
 class NativeSource:
-    """One native FMU: its pythonfmu source (slave class and variable table) and its model file."""
+    """One native FMU: its pythonfmu source (slave class and variable table), its model file and
+    the files of ``hookload_physics`` it is built with."""
 
     fmu: FmuSource
     model_file: str
+    physics_files: tuple[str, ...]
 
     @property
     def model_name(self) -> str:
@@ -66,21 +70,23 @@ class NativeSource:
         return Path(out_dir) / f"{self.model_name}.fmu"
 
 
-NATIVE_SOURCES = tuple(NativeSource(source, model_file) for source, model_file in (
-    (next(s for s in build.FMU_SOURCES if s.model_name == "Pump"), "pump/pump.c"),
-    (next(s for s in build.FMU_SOURCES if s.model_name == "BlockMotion"), "block_motion/block_motion.c"),
+NATIVE_SOURCES = tuple(NativeSource(next(s for s in build.FMU_SOURCES if s.model_name == name), model_file, files)
+                       for name, model_file, files in (
+    ("HookLoad", "hook_load/hook_load.c", MODEL_FILES),
+    ("Pump", "pump/pump.c", DRIVE_FILES),
+    ("BlockMotion", "block_motion/block_motion.c", DRIVE_FILES),
 ))
 
 
 def _source_files(source: NativeSource) -> list[tuple[str, Path]]:
     """The files of ``sources/`` but the generated header, as (name inside sources/, file)."""
-    drives = build.package_folder("hookload_physics")
-    if drives is None:
+    physics = build.package_folder("hookload_physics")
+    if physics is None:
         raise FmuBuildError("the package hookload_physics is not installed; reinstall hookload")
     headers = Path(fmpy.__file__).resolve().parent / "c-code"
     model = build.SOURCE_ROOT / source.model_file
     return ([(name, build.SOURCE_ROOT / "fmi_native" / name) for name in LAYER_FILES]
-            + [(model.name, model)] + [(name, drives / name) for name in DRIVE_FILES]
+            + [(model.name, model)] + [(name, physics / name) for name in source.physics_files]
             + [(name, headers / name) for name in FMI_HEADERS])
 
 
@@ -119,7 +125,7 @@ def variables_header(model_name: str, guid: str, variables) -> str:
         if variable.type not in _C_TYPES:
             raise FmuBuildError(f"{model_name}: variable '{variable.name}' is of type {variable.type}; the native "
                                 f"build handles {' and '.join(_C_TYPES)} variables only")
-        real_start = variable.start if variable.type == "Real" else None
+        real_start = None if variable.type == "String" or variable.start is None else float(variable.start)
         string_start = variable.start if variable.type == "String" else ""
         rows.append(f"    {{{_c_string(variable.name)}, {_C_TYPES[variable.type]}, "
                     f"{_C_CAUSALITIES[variable.causality]}, {_c_number(real_start)}, {_c_string(string_start)}, "
@@ -197,7 +203,7 @@ def _build_one(source: NativeSource, out_dir: Path, work_dir: Path) -> Path:
 
 
 def build_native_fmus(out_dir: str | Path = Path("build") / NATIVE_FOLDER, *, force: bool = False) -> list[Path]:
-    """Build the native Pump.fmu and BlockMotion.fmu into ``out_dir``; return their paths.  An
+    """Build the native HookLoad.fmu, Pump.fmu and BlockMotion.fmu into ``out_dir``; return their paths.  An
     FMU whose stored build key matches its sources is kept unless ``force`` is given."""
     if not (sys.platform.startswith("linux") and platform.machine() == "x86_64"):
         raise FmuBuildError(f"the native FMUs are built for {PLATFORM} here; on {sys.platform} "

@@ -1,0 +1,180 @@
+/*
+ * HookLoad, native: drawworks/block, string dynamics and well friction of a drill string
+ * pulled out of an inclined well (the model of hook_load_slave.py; the set-up, stepping and
+ * outputs are model.c with the kernel, kernel.c, the code the pythonfmu build calls).
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "cosimulation.h"
+#include "model.h"
+#include "random_stream.h"
+
+typedef struct {
+    hl_model *model;
+    hl_string_state state;
+    int32_t n;
+} hook_load;
+
+/* The parameters as model.c takes them, from the variables (value reference = row). */
+static hl_parameters parameters_of(const hl_instance *instance)
+{
+    const double *v = instance->real;
+    hl_parameters p = {
+        v[VR_PIPE_LENGTH], v[VR_PIPE_OD], v[VR_PIPE_ID], v[VR_PIPE_LINEAR_MASS], v[VR_BHA_LENGTH], v[VR_BHA_OD],
+        v[VR_BHA_ID], v[VR_BHA_LINEAR_MASS], (int64_t)v[VR_ELEMENT_COUNT], (int64_t)v[VR_BHA_ELEMENT_COUNT],
+        v[VR_STEEL_DENSITY], v[VR_YOUNGS_MODULUS], v[VR_STRING_TOP_MD], v[VR_HOLE_DIAMETER], v[VR_HOLE_LENGTH],
+        v[VR_INCLINATION], instance->string[VR_SURVEY], instance->string[VR_ANNULUS_SECTIONS],
+        instance->string[VR_RESTRICTIONS], v[VR_MU_STATIC_PIPE], v[VR_MU_KINETIC_PIPE], v[VR_MU_STATIC_BHA],
+        v[VR_MU_KINETIC_BHA], v[VR_MU_STATIC_OUTSIDE], v[VR_MU_KINETIC_OUTSIDE], v[VR_FRICTION_NOISE_AMPLITUDE],
+        v[VR_FRICTION_NOISE_INTERVAL], (int64_t)v[VR_SEED], v[VR_ANNULUS_FILLED] != 0.0, v[VR_MUD_DENSITY],
+        v[VR_MUD_VISCOSITY], v[VR_TOP_SPRING_ENABLED] != 0.0, v[VR_TOP_SPRING_STIFFNESS], v[VR_TOP_SPRING_DAMPING],
+        v[VR_TOP_SPRING_FREE_LENGTH], v[VR_INITIAL_TOP_SPRING_STRETCH], v[VR_INITIAL_EQUILIBRIUM] != 0.0,
+        (int64_t)v[VR_NUMBER_OF_LINES], v[VR_SHEAVE_EFFICIENCY], v[VR_BLOCK_MASS], v[VR_GRAVITY],
+        (int64_t)v[VR_BLOCK_DRIVE], v[VR_MAX_INTERNAL_STEP], v[VR_THETA],
+    };
+    return p;
+}
+
+static void free_hook_load(hook_load *h)
+{
+    hl_model_free(h->model);
+    free(h->state.displacement);
+    free(h->state.velocity);
+    free(h->state.friction_noise);
+    free(h->state.at_rest);
+    free(h->state.generator);
+    free(h);
+}
+
+int hl_model_start(hl_instance *instance, char **message)
+{
+    hook_load *h = calloc(1, sizeof *h);
+    if (!h) {
+        return -1;
+    }
+    hl_parameters p = parameters_of(instance);
+    h->model = hl_model_create(&p, NULL, message);
+    if (!h->model) {
+        free_hook_load(h);
+        return -1;
+    }
+    h->n = hl_model_elements(h->model)->n;
+    size_t n = (size_t)h->n;
+    h->state.displacement = malloc(n * sizeof(double));
+    h->state.velocity = malloc(n * sizeof(double));
+    h->state.friction_noise = malloc(n * sizeof(double));
+    h->state.at_rest = malloc(n);
+    h->state.generator = malloc(HL_GENERATOR_WORDS * sizeof(uint64_t));
+    if (!h->state.displacement || !h->state.velocity || !h->state.friction_noise || !h->state.at_rest
+        || !h->state.generator) {
+        free_hook_load(h);
+        return -1;
+    }
+    hl_model_initial_state(h->model, &h->state);
+    if (instance->real[VR_BLOCK_DRIVE] == 2.0) {
+        h->state.hook_position = instance->real[VR_BLOCK_POSITION];
+    }
+    instance->model = h;
+    return 0;
+}
+
+int hl_model_step(hl_instance *instance, double start, double size)
+{
+    (void)start;
+    hook_load *h = instance->model;
+    const double *v = instance->real;
+    return hl_model_advance(h->model, &h->state, size, v[VR_BLOCK_VELOCITY], v[VR_BLOCK_ACCELERATION],
+                            v[VR_PUMP_FLOW_RATE], v[VR_BLOCK_DRIVE] == 2.0, v[VR_BLOCK_POSITION]);
+}
+
+void hl_model_outputs(hl_instance *instance, double time)
+{
+    (void)time;
+    const hook_load *h = instance->model;
+    hl_outputs out;
+    hl_model_read_outputs(h->model, &h->state, &out);
+    double *v = instance->real;
+    v[VR_HOOK_LOAD] = out.hook_load;
+    v[VR_DEADLINE_TENSION] = out.deadline_tension;
+    v[VR_STRING_TOP_FORCE] = out.string_top_force;
+    v[VR_HOOK_POSITION] = out.hook_position;
+    v[VR_STRING_TRAVEL] = out.string_travel;
+    v[VR_STRING_TOP_VELOCITY] = out.string_top_velocity;
+    v[VR_BIT_DEPTH] = out.bit_depth;
+    v[VR_BIT_VELOCITY] = out.bit_velocity;
+    v[VR_TOP_SPRING_STRETCH] = out.top_spring_stretch;
+    v[VR_TOP_SPRING_LENGTH] = out.top_spring_length;
+    v[VR_FRICTION_FORCE] = out.friction_force;
+    v[VR_FLUID_DRAG_FORCE] = out.fluid_drag_force;
+    v[VR_FLOW_PRESSURE_FORCE] = out.flow_pressure_force;
+    v[VR_WEIGHT_COMPONENT] = out.weight_component;
+    v[VR_STUCK_ELEMENT_COUNT] = (double)out.stuck_element_count;
+    v[VR_STRING_STUCK] = out.string_stuck ? 1.0 : 0.0;
+}
+
+void hl_model_stop(hl_instance *instance)
+{
+    free_hook_load(instance->model);
+}
+
+/* The model's own state: the element count (int32), the displacements, velocities and
+ * friction fluctuation (n doubles each), the at-rest flags (n bytes), the generator (four
+ * uint64) and the state's numbers (hl_string_state from hook_position on). */
+enum { SCALARS_OFFSET = offsetof(hl_string_state, hook_position) };
+
+size_t hl_model_state_size(const hl_instance *instance)
+{
+    const hook_load *h = instance->model;
+    size_t n = (size_t)h->n;
+    return sizeof(int32_t) + 3 * n * sizeof(double) + n + HL_GENERATOR_WORDS * sizeof(uint64_t)
+           + sizeof(hl_string_state) - SCALARS_OFFSET;
+}
+
+static unsigned char *put(unsigned char *at, const void *data, size_t size)
+{
+    memcpy(at, data, size);
+    return at + size;
+}
+
+void hl_model_save_state(const hl_instance *instance, unsigned char *bytes)
+{
+    const hook_load *h = instance->model;
+    const hl_string_state *s = &h->state;
+    size_t n = (size_t)h->n;
+    unsigned char *at = put(bytes, &h->n, sizeof h->n);
+    at = put(at, s->displacement, n * sizeof(double));
+    at = put(at, s->velocity, n * sizeof(double));
+    at = put(at, s->friction_noise, n * sizeof(double));
+    at = put(at, s->at_rest, n);
+    at = put(at, s->generator, HL_GENERATOR_WORDS * sizeof(uint64_t));
+    put(at, (const unsigned char *)s + SCALARS_OFFSET, sizeof(hl_string_state) - SCALARS_OFFSET);
+}
+
+static const unsigned char *take(const unsigned char *at, void *data, size_t size)
+{
+    memcpy(data, at, size);
+    return at + size;
+}
+
+int hl_model_restore_state(hl_instance *instance, const unsigned char *bytes, size_t size)
+{
+    hook_load *h = instance->model;
+    int32_t n_saved;
+    if (size != hl_model_state_size(instance)) {
+        return -1;
+    }
+    const unsigned char *at = take(bytes, &n_saved, sizeof n_saved);
+    if (n_saved != h->n) {
+        return -1;
+    }
+    hl_string_state *s = &h->state;
+    size_t n = (size_t)h->n;
+    at = take(at, s->displacement, n * sizeof(double));
+    at = take(at, s->velocity, n * sizeof(double));
+    at = take(at, s->friction_noise, n * sizeof(double));
+    at = take(at, s->at_rest, n);
+    at = take(at, s->generator, HL_GENERATOR_WORDS * sizeof(uint64_t));
+    take(at, (unsigned char *)s + SCALARS_OFFSET, sizeof(hl_string_state) - SCALARS_OFFSET);
+    return 0;
+}
