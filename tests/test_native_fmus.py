@@ -381,3 +381,28 @@ def test_cli_builds_the_native_fmus_into_the_native_folder_and_keeps_current_one
     assert cli.main(["build", "--native", "--out", str(tmp_path)]) == 0
     assert "up to date" in capsys.readouterr().err
     assert [Path(path).stat().st_mtime_ns for path in paths] == built
+
+
+def test_run_and_batch_with_native_use_the_native_fmus_and_trace_bit_identically(tmp_path, fmu_dir, built_fmus,
+                                                                                 capsys):
+    scenario = str(ROOT / "scenarios" / "test04_20Hz_circ.toml")
+    assert cli.main(["build", "--native", "--out", str(tmp_path)]) == 0
+    for native in (False, True):
+        out = tmp_path / ("native_results" if native else "results")
+        folder = str(tmp_path if native else fmu_dir)
+        cli.main(["run", scenario, "--stop-time", "2", "--fmu-dir", folder, "--out", str(out), "--no-progress",
+                  *(["--native"] if native else [])])
+        cli.main(["batch", scenario, "--stop-time", "2", "--fmu-dir", folder, "--out", str(out / "batch"),
+                  "--no-progress", "--jobs", "1", *(["--native"] if native else [])])
+    capsys.readouterr()
+    for trace in ("test04_20Hz_circ/trace.csv", "batch/test04_20Hz_circ/trace.csv"):
+        native = (tmp_path / "native_results" / trace).read_text()
+        assert native == (tmp_path / "results" / trace).read_text()
+        assert len(native.splitlines()) > 50
+
+
+def test_run_with_native_fmus_not_built_says_how_to_build_them(tmp_path, capsys):
+    scenario = str(ROOT / "scenarios" / "test01_20Hz.toml")
+    assert cli.main(["run", scenario, "--native", "--fmu-dir", str(tmp_path), "--out", str(tmp_path / "out")]) == 1
+    assert f"run `hookload build --native --out {tmp_path}` first" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

@@ -56,8 +56,16 @@ def _overrides(args: argparse.Namespace) -> list[str]:
     return [*args.overrides, *extra]
 
 
-def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path):
-    """Parse and validate every file before anything runs; raises ScenarioError with every line."""
+def _native_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--native", action="store_true",
+                        help="run the native FMUs of FMU_DIR/native (`hookload build --native`) instead of the "
+                             "pythonfmu ones")
+
+
+def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path, native: bool = False):
+    """Parse and validate every file before anything runs; raises ScenarioError with every line.
+    With ``native`` the scenarios use the native FMUs, which must have been built."""
+    from .native_build import native_fmu_paths
     from .scenario import ScenarioError, parse, resolve
 
     parsed, lines = [], []
@@ -69,7 +77,8 @@ def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path):
     if lines:
         raise ScenarioError(lines)
     models = set().union(*(p.project_models for p in parsed)) if parsed else set()
-    fmu_paths = ensure_fmus(fmu_dir, sorted(models)) if models else {}
+    build = native_fmu_paths if native else ensure_fmus
+    fmu_paths = build(fmu_dir, sorted(models)) if models else {}
     scenarios = []
     for item in parsed:
         try:
@@ -121,7 +130,7 @@ def _run(args: argparse.Namespace) -> int:
     from .scenario import ScenarioError
 
     try:
-        scenarios, _ = _load_all([Path(args.scenario)], _overrides(args), args.fmu_dir)
+        scenarios, _ = _load_all([Path(args.scenario)], _overrides(args), args.fmu_dir, args.native)
     except ScenarioError as error:
         return _report_bad_input(error)
     scenario = scenarios[0]
@@ -170,7 +179,7 @@ def _batch(args: argparse.Namespace) -> int:
 
     try:
         files = scenario_files(args.paths or ["scenarios"])
-        scenarios, fmu_paths = _load_all(files, _overrides(args), args.fmu_dir)
+        scenarios, fmu_paths = _load_all(files, _overrides(args), args.fmu_dir, args.native)
     except ScenarioError as error:
         return _report_bad_input(error)
     tasks = _tasks(scenarios, _overrides(args), fmu_paths, args.out, "run")
@@ -266,6 +275,7 @@ def register(subparsers) -> None:
     run.add_argument("--out", type=Path, default=Path("results"), metavar="DIR",
                      help="folder for the results (default: %(default)s)")
     _common_arguments(run)
+    _native_argument(run)
     run.set_defaults(run=_run)
 
     batch = _add(subparsers, "batch", "co-simulate many scenarios in parallel and check them",
@@ -280,6 +290,7 @@ def register(subparsers) -> None:
     batch.add_argument("--out", type=Path, default=Path("results"), metavar="DIR",
                        help="folder for the results (default: %(default)s)")
     _common_arguments(batch)
+    _native_argument(batch)
     batch.set_defaults(run=_batch)
 
     reference = _add(subparsers, "reference", "regenerate the regression reference traces",

@@ -220,3 +220,24 @@ def build_native_fmus(out_dir: str | Path = Path("build") / NATIVE_FOLDER, *, fo
                 log.info("%s: up to date", source.fmu_path(out_dir))
             paths.append(source.fmu_path(out_dir))
     return paths
+
+
+def native_fmu_paths(out_dir: str | Path, names) -> dict[str, Path]:
+    """The native FMUs ``names`` (model identifiers) built in ``out_dir``/native, by model
+    identifier.  Raises :class:`FmuBuildError` naming what to run if one is unknown, missing or
+    built from other sources."""
+    known = {source.model_name: source for source in NATIVE_SOURCES}
+    unknown = [name for name in names if name not in known]
+    if unknown:
+        raise FmuBuildError(f"no native build of {', '.join(unknown)}; native FMUs: {', '.join(known)}")
+    folder = Path(out_dir) / NATIVE_FOLDER
+    paths = {}
+    for name in names:
+        path = known[name].fmu_path(folder)
+        if not path.is_file():
+            raise FmuBuildError(f"{path} does not exist: run `hookload build --native --out {out_dir}` first")
+        if not is_current(known[name], folder):
+            raise FmuBuildError(f"{path} was built from other sources: run `hookload build --native --out {out_dir}` "
+                                "to rebuild it")
+        paths[name] = path
+    return paths
