@@ -4,13 +4,15 @@ Part 1, the field string: the hook-load model of scenarios/field_mme2012_1000_el
 (the Mme et al. 2012 string in a 3000 m J-well; 10 ms communication steps, 5 ms internal step)
 with N = 10, 100, 1000 elements, pulled by the scenario's block profile over its first
 ``--seconds`` (rest, break-away, pull).  It is stepped directly as ``HookLoadModel`` and through
-HookLoad.fmu with fmpy's FMI 2.0 co-simulation API.  Printed: microseconds per communication
-step, the real-time factor, and the cost ratio N = 1000 / N = 10.
+HookLoad.fmu, the pythonfmu build and the native build (``hookload build --native``), with
+fmpy's FMI 2.0 co-simulation API.  Printed: microseconds per communication step, the real-time
+factor, and the cost ratio N = 1000 / N = 10.
 
 Part 2, the laboratory scenario scenarios/test01_20Hz.toml (1 ms communication steps, three
 FMUs) run by the co-simulation master over ``--lab-seconds``: the real-time factor end to end,
 the time inside each FMU's doStep and get/set calls, and the master's overhead ratios (loop
-time / doStep time, and loop time / time inside the FMUs).
+time / doStep time, and loop time / time inside the FMUs); for the pythonfmu FMUs and the native
+ones, measured in the same run, with their ratio.
 The pump FMU's doStep, a closed-form ramp, shows what one call into a Python FMU costs at least.
 
 Usage (from the repository root):
@@ -34,6 +36,7 @@ from fmpy.fmi2 import FMU2Slave
 
 from hookload import master
 from hookload.build import ensure_fmus
+from hookload.native_build import NATIVE_FOLDER, build_native_fmus
 from hookload.scenario import parse, resolve
 from hookload_physics import HookLoadModel
 from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile
@@ -98,9 +101,9 @@ def through_fmu(fmu: Path, n: int, seconds: float) -> float:
         shutil.rmtree(folder, ignore_errors=True)
 
 
-def lab_end_to_end(seconds: float, fmu_dir: Path) -> master.RunResult:
+def lab_end_to_end(seconds: float, fmu_paths: dict[str, Path]) -> master.RunResult:
     parsed = parse(LAB, [f"simulation.stop_time_s={seconds!r}"])
-    scenario = resolve(parsed, ensure_fmus(fmu_dir, sorted(parsed.project_models)))
+    scenario = resolve(parsed, {name: fmu_paths[name] for name in parsed.project_models})
     result = master.simulate(scenario)
     if result.failure is not None:
         raise SystemExit(f"the laboratory run failed: {result.failure}")
@@ -114,29 +117,38 @@ def main() -> None:
     parser.add_argument("--lab-seconds", type=float, default=10.0, help="simulated s of the lab test (default: 10)")
     parser.add_argument("--fmu-dir", type=Path, default=ROOT / "build", metavar="DIR")
     args = parser.parse_args()
-    fmu = ensure_fmus(args.fmu_dir, ["HookLoad"])["HookLoad"]
+    fmus = ensure_fmus(args.fmu_dir)
+    native = {path.stem: path for path in build_native_fmus(args.fmu_dir / NATIVE_FOLDER)}
     _, _, step = field_setup(min(args.sizes))
-    rows = [(n, direct(n, args.seconds), through_fmu(fmu, n, args.seconds)) for n in args.sizes]
+    rows = [(n, direct(n, args.seconds), through_fmu(fmus["HookLoad"], n, args.seconds),
+             through_fmu(native["HookLoad"], n, args.seconds)) for n in args.sizes]
     print(f"field string ({FIELD.name}): {step * 1e3:g} ms communication steps, first {args.seconds:g} s")
-    print(f"{'N':>6} {'direct us/step':>15} {'real-time':>10} {'FMU us/step':>12} {'real-time':>10}")
-    for n, alone, fmu_cost in rows:
-        print(f"{n:6d} {alone:15.0f} {step * 1e6 / alone:9.1f}x {fmu_cost:12.0f} {step * 1e6 / fmu_cost:9.1f}x")
-    (small, small_direct, small_fmu), (large, large_direct, large_fmu) = rows[0], rows[-1]
+    print(f"{'N':>6} {'direct us/step':>15} {'real-time':>10} {'FMU us/step':>12} {'real-time':>10} "
+          f"{'native us/step':>15} {'real-time':>10}")
+    for n, alone, fmu_cost, native_cost in rows:
+        print(f"{n:6d} {alone:15.0f} {step * 1e6 / alone:9.1f}x {fmu_cost:12.0f} {step * 1e6 / fmu_cost:9.1f}x "
+              f"{native_cost:15.0f} {step * 1e6 / native_cost:9.1f}x")
+    (small, small_direct, small_fmu, small_native), (large, large_direct, large_fmu, large_native) = rows[0], rows[-1]
     print(f"cost ratio N={large} / N={small}: {large_direct / small_direct:.1f} direct, "
-          f"{large_fmu / small_fmu:.1f} through the FMU")
+          f"{large_fmu / small_fmu:.1f} through the FMU, {large_native / small_native:.1f} through the native FMU")
 
-    run = lab_end_to_end(args.lab_seconds, args.fmu_dir)
-    timings, steps = run.timings, run.steps_done
-    print(f"\nlaboratory test 1 ({LAB.name}), {args.lab_seconds:g} s at {1e3 * run.simulated_s / steps:g} ms steps, "
-          f"three FMUs through the master:")
-    print(f"  {timings.loop_s / steps * 1e6:.0f} us per step: {run.simulated_s / timings.loop_s:.1f}x real time "
-          f"end to end")
-    for name, spent in timings.do_step_s.items():
-        print(f"  {name:9} doStep {spent / steps * 1e6:6.1f} us, get/set of its inputs and outputs "
-              f"{timings.exchange_s[name] / steps * 1e6:5.1f} us per step")
-    print(f"  master overhead: loop / doStep time = {timings.overhead_ratio:.2f}; loop / time inside the FMUs "
-          f"(doStep and get/set) = {timings.own_overhead_ratio:.2f}")
-
+    loops = {}
+    for build, paths in (("pythonfmu", fmus), ("native", native)):
+        run = lab_end_to_end(args.lab_seconds, paths)
+        timings, steps = run.timings, run.steps_done
+        loops[build] = timings.loop_s / steps
+        print(f"\nlaboratory test 1 ({LAB.name}), {args.lab_seconds:g} s at {1e3 * run.simulated_s / steps:g} ms "
+              f"steps, three {build} FMUs through the master:")
+        print(f"  {timings.loop_s / steps * 1e6:.1f} us per step: {run.simulated_s / timings.loop_s:.1f}x real time "
+              f"end to end")
+        for name, spent in timings.do_step_s.items():
+            print(f"  {name:9} doStep {spent / steps * 1e6:6.1f} us, get/set of its inputs and outputs "
+                  f"{timings.exchange_s[name] / steps * 1e6:5.1f} us per step")
+        print(f"  master overhead: loop / doStep time = {timings.overhead_ratio:.2f}; loop / time inside the FMUs "
+              f"(doStep and get/set) = {timings.own_overhead_ratio:.2f}")
+    print(f"\nlaboratory test 1 end to end: native {loops['native'] * 1e6:.1f} us per step, pythonfmu "
+          f"{loops['pythonfmu'] * 1e6:.1f} us per step: the native FMUs run {loops['pythonfmu'] / loops['native']:.1f}x "
+          "faster")
 
 if __name__ == "__main__":
     main()
