@@ -78,12 +78,11 @@ void hl_model_stop(hl_instance *instance)
 }
 
 /* The outputs are closed-form functions of time: a step changes nothing but the time. */
-int hl_model_step(hl_instance *instance, double start, double size)
+void hl_model_step(hl_instance *instance, double start, double size)
 {
     (void)instance;
     (void)start;
     (void)size;
-    return 0;
 }
 
 /* The model has no state of its own beyond the variables. */

@@ -53,8 +53,7 @@ typedef struct {
  * Implemented by the model.  hl_model_start makes the set-up and the initial state from the
  * checked parameters; it returns 0, or -1 with *message a text allocated with malloc that
  * names the parameter and what it accepts.  hl_model_step advances the state over the
- * communication step [start, start + size] (s) with the present inputs; 0, or -1 if out of
- * memory.  hl_model_outputs writes the outputs at `time` (s), the end of the last step;
+ * communication step [start, start + size] (s) with the present inputs.  hl_model_outputs writes the outputs at `time` (s), the end of the last step;
  * hl_model_stop frees the set-up and state.
  *
  * The FMU state holds, besides every variable, the model's own state as bytes:
@@ -62,7 +61,7 @@ typedef struct {
  * the same parameters by hl_model_restore_state (0, or -1 if the bytes do not fit it).
  */
 int hl_model_start(hl_instance *instance, char **message);
-int hl_model_step(hl_instance *instance, double start, double size);
+void hl_model_step(hl_instance *instance, double start, double size);
 void hl_model_outputs(hl_instance *instance, double time);
 void hl_model_stop(hl_instance *instance);
 size_t hl_model_state_size(const hl_instance *instance);

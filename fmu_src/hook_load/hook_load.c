@@ -79,13 +79,13 @@ int hl_model_start(hl_instance *instance, char **message)
     return 0;
 }
 
-int hl_model_step(hl_instance *instance, double start, double size)
+void hl_model_step(hl_instance *instance, double start, double size)
 {
     (void)start;
     hook_load *h = instance->model;
     const double *v = instance->real;
-    return hl_model_advance(h->model, &h->state, size, v[VR_BLOCK_VELOCITY], v[VR_BLOCK_ACCELERATION],
-                            v[VR_PUMP_FLOW_RATE], v[VR_BLOCK_DRIVE] == 2.0, v[VR_BLOCK_POSITION]);
+    hl_model_advance(h->model, &h->state, size, v[VR_BLOCK_VELOCITY], v[VR_BLOCK_ACCELERATION],
+                     v[VR_PUMP_FLOW_RATE], v[VR_BLOCK_DRIVE] == 2.0, v[VR_BLOCK_POSITION]);
 }
 
 void hl_model_outputs(hl_instance *instance, double time)

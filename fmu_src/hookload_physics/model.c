@@ -482,8 +482,8 @@ static void renew_friction_noise(const hl_model *m, hl_string_state *state)
     }
 }
 
-int hl_model_advance(const hl_model *m, hl_string_state *state, double duration, double block_velocity,
-                     double block_acceleration, double pump_flow_rate, int follow_position, double block_position)
+void hl_model_advance(const hl_model *m, hl_string_state *state, double duration, double block_velocity,
+                      double block_acceleration, double pump_flow_rate, int follow_position, double block_position)
 {
     if (follow_position) {
         state->hook_position = block_position;
@@ -510,7 +510,6 @@ int hl_model_advance(const hl_model *m, hl_string_state *state, double duration,
     state->weight = totals[3];
     state->block_velocity = block_velocity;
     state->block_acceleration = block_acceleration;
-    return 0;
 }
 
 /* -- outputs -------------------------------------------------------------------------------- */

@@ -118,9 +118,9 @@ void hl_model_initial_state(const hl_model *model, hl_string_state *state);
 
 /* Advance by `duration` (s) with the block at `block_velocity` (m/s) and `block_acceleration`
  * (m/s2), the pump at `pump_flow_rate` (m3/s); with `follow_position` the hook starts the step
- * at `block_position` (m).  Returns 0, or -1 if out of memory. */
-int hl_model_advance(const hl_model *model, hl_string_state *state, double duration, double block_velocity,
-                     double block_acceleration, double pump_flow_rate, int follow_position, double block_position);
+ * at `block_position` (m).  The model's scratch memory is used: one call at a time per model. */
+void hl_model_advance(const hl_model *model, hl_string_state *state, double duration, double block_velocity,
+                      double block_acceleration, double pump_flow_rate, int follow_position, double block_position);
 
 void hl_model_read_outputs(const hl_model *model, const hl_string_state *state, hl_outputs *outputs);
 

@@ -90,7 +90,7 @@ def library() -> ctypes.CDLL:
     loaded.hl_model_config.argtypes = [ctypes.c_void_p]
     loaded.hl_model_initial_state.restype = None
     loaded.hl_model_initial_state.argtypes = [ctypes.c_void_p, ctypes.POINTER(_State)]
-    loaded.hl_model_advance.restype = ctypes.c_int
+    loaded.hl_model_advance.restype = None
     loaded.hl_model_advance.argtypes = [ctypes.c_void_p, ctypes.POINTER(_State), ctypes.c_double, ctypes.c_double,
                                         ctypes.c_double, ctypes.c_double, ctypes.c_int, ctypes.c_double]
     loaded.hl_model_read_outputs.restype = None
@@ -255,10 +255,8 @@ class HookLoadModel:
         friction_noise_interval)."""
         state = self.state
         c = self._bind(state)
-        if library().hl_model_advance(self._setup.address, c, duration, block_velocity, block_acceleration,
-                                      pump_flow_rate, block_position is not None,
-                                      0.0 if block_position is None else block_position) != 0:
-            raise MemoryError("hl_model_advance: out of memory")
+        library().hl_model_advance(self._setup.address, c, duration, block_velocity, block_acceleration, pump_flow_rate,
+                                   block_position is not None, 0.0 if block_position is None else block_position)
         state.hook_position, state.time, state.next_noise_time = c.hook_position, c.time, c.next_noise_time
         self.last_forces = StepForces(c.friction, c.drag, c.pressure, c.weight)
         self.safeguarded_steps = c.safeguarded_steps
