@@ -146,9 +146,9 @@ def main() -> None:
                   f"{timings.exchange_s[name] / steps * 1e6:5.1f} us per step")
         print(f"  master overhead: loop / doStep time = {timings.overhead_ratio:.2f}; loop / time inside the FMUs "
               f"(doStep and get/set) = {timings.own_overhead_ratio:.2f}")
+    speedup = loops["pythonfmu"] / loops["native"]
     print(f"\nlaboratory test 1 end to end: native {loops['native'] * 1e6:.1f} us per step, pythonfmu "
-          f"{loops['pythonfmu'] * 1e6:.1f} us per step: the native FMUs run {loops['pythonfmu'] / loops['native']:.1f}x "
-          "faster")
+          f"{loops['pythonfmu'] * 1e6:.1f} us per step: the native FMUs run {speedup:.1f}x faster")
 
 if __name__ == "__main__":
     main()

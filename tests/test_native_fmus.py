@@ -182,7 +182,8 @@ NOISY = {"friction_noise_amplitude": 0.05, "friction_noise_interval": 0.01, "see
     ({"mu_static_pipe": 0.1}, "mu_static_pipe"), ({"mu_kinetic_outside": 0.5}, "mu_static_outside"),
     ({"friction_noise_amplitude": 0.1, "friction_noise_interval": 1e-4}, "friction_noise_interval"),
     ({"bha_element_count": 10}, "bha_element_count"), ({"pipe_id": 0.01}, "pipe_id"),
-    ({"element_count": 5001}, "element_count"), ({"theta": 0.4}, "theta"), ({"hole_length": float("nan")}, "hole_length"),
+    ({"element_count": 5001}, "element_count"), ({"theta": 0.4}, "theta"),
+    ({"hole_length": float("nan")}, "hole_length"),
     ({"hole_length": 5.0, "annulus_sections": ""}, "hole_length"), ({"hole_diameter": 0.04}, "hole_diameter"),
     ({"survey": "0, 80; 0, 81"}, "survey"), ({"survey": "1, 2, 3, 4"}, "survey"), ({"survey": "0, 1e400"}, "survey"),
     ({"annulus_sections": "1, 2, 0.06; 1.5, 3, 0.06"}, "annulus_sections"),
@@ -401,8 +402,10 @@ def test_run_and_batch_with_native_use_the_native_fmus_and_trace_bit_identically
         assert len(native.splitlines()) > 50
 
 
-def test_run_with_native_fmus_not_built_says_how_to_build_them(tmp_path, capsys):
+@pytest.mark.parametrize("command", [["run"], ["batch"], ["sweep", "--grid", "mu_kinetic_bha=0.6,0.8"]])
+def test_commands_with_native_fmus_not_built_say_how_to_build_them(tmp_path, capsys, command):
     scenario = str(ROOT / "scenarios" / "test01_20Hz.toml")
-    assert cli.main(["run", scenario, "--native", "--fmu-dir", str(tmp_path), "--out", str(tmp_path / "out")]) == 1
+    assert cli.main([command[0], scenario, *command[1:], "--native", "--fmu-dir", str(tmp_path),
+                     "--out", str(tmp_path / "out")]) == 1
     assert f"run `hookload build --native --out {tmp_path}` first" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()

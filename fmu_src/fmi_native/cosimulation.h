@@ -53,8 +53,9 @@ typedef struct {
  * Implemented by the model.  hl_model_start makes the set-up and the initial state from the
  * checked parameters; it returns 0, or -1 with *message a text allocated with malloc that
  * names the parameter and what it accepts.  hl_model_step advances the state over the
- * communication step [start, start + size] (s) with the present inputs.  hl_model_outputs writes the outputs at `time` (s), the end of the last step;
- * hl_model_stop frees the set-up and state.
+ * communication step [start, start + size] (s) with the present inputs.  hl_model_outputs
+ * writes the outputs at `time` (s), the end of the last step; hl_model_stop frees the set-up
+ * and state.
  *
  * The FMU state holds, besides every variable, the model's own state as bytes:
  * hl_model_state_size bytes written by hl_model_save_state, read back into a model made from

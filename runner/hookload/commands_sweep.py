@@ -11,7 +11,7 @@ import os
 import sys
 from pathlib import Path
 
-from .commands import (BAD_INPUT, FAILED, INTERRUPTED, OK, _common_arguments, _load_all, _overrides,
+from .commands import (BAD_INPUT, FAILED, INTERRUPTED, OK, _common_arguments, _load_all, _native_argument, _overrides,
                        _report_bad_input, positive_int)
 
 NAME = "sweep"
@@ -51,6 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--traces", type=Path, metavar="DIR",
                         help="also write each variant's trace as DIR/variant_NNNN.csv (default: no traces)")
     _common_arguments(parser)
+    _native_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -61,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
 
     base_overrides = _overrides(args)
     try:
-        scenarios, fmu_paths = _load_all([args.scenario], base_overrides, args.fmu_dir)
+        scenarios, fmu_paths = _load_all([args.scenario], base_overrides, args.fmu_dir, args.native)
         scenario = scenarios[0]
         grid_axes, random_axes = sweep.build_axes(scenario, args.grid, args.ranges, args.samples)
     except ScenarioError as error:
