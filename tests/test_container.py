@@ -85,3 +85,15 @@ def test_export_fmu_command_writes_the_fmu_and_refuses_a_bad_scenario(built_fmus
     error = capsys.readouterr().err
     assert "bad.toml" in error and "simulation.step_s" in error
     assert not refused.exists()
+
+
+def test_export_fmu_native_packs_the_native_fmus_and_runs_like_our_master(built_fmus, tmp_path, capsys):
+    assert main(["build", "--native", "--out", str(tmp_path)]) == 0
+    out = tmp_path / "native_system.fmu"
+    assert main(["export-fmu", str(SCENARIOS["circulating"]), "-o", str(out), "--stop-time", str(STOP_S),
+                 "--fmu-dir", str(tmp_path), "--native"]) == 0
+    assert capsys.readouterr().out.strip().endswith(str(out))
+    assert validate_fmu(str(out)) == []
+    difference = float(np.max(np.abs(theirs(out) - ours("circulating", built_fmus))))
+    print(f"native container: max |hook load difference| = {difference:.3g} N")
+    assert difference == 0.0       # the native FMUs step on the 1 ns grid, with no Python in between

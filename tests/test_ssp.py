@@ -1,5 +1,6 @@
 """The SSP export: the package's layout and XML, the ``export-ssp`` command, and the hook load
-of the package run in fmpy and libcosim against our own master with the same (Jacobi) scheme.
+of the package, of the pythonfmu FMUs and of the native ones (``--native``), run in fmpy and
+libcosim against our own master with the same (Jacobi) scheme.
 
 Both importers step every component from the outputs of the previous communication point
 (Jacobi), so our master runs with ``scheme = "jacobi"``.  fmpy's ``simulate_ssp`` accumulates
@@ -22,6 +23,7 @@ from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 
 from hookload import master
 from hookload.cli import main
+from hookload.native_build import NATIVE_FOLDER, build_native_fmus, native_fmu_paths
 from hookload.scenario import ScenarioError, parse, resolve
 from hookload.ssp import NAMESPACES, SSD_NAME, export_ssp
 
@@ -54,6 +56,33 @@ def ours(built_fmus, packages) -> dict[str, master.RunResult]:
         scenario = resolve(parse(path, [*SHORT, "simulation.scheme=jacobi", "simulation.record_interval_s=0.001"]),
                            built_fmus)
         result = master.simulate(scenario)
+        assert result.failure is None, result.failure
+        runs[case] = result
+    return runs
+
+
+@pytest.fixture(scope="module")
+def native_fmu_dir(tmp_path_factory) -> Path:
+    """A folder whose native/ holds the native FMUs (``hookload build --native``)."""
+    folder = tmp_path_factory.mktemp("native_build")
+    build_native_fmus(folder / NATIVE_FOLDER)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def native_packages(native_fmu_dir, tmp_path_factory) -> dict[str, Path]:
+    folder = tmp_path_factory.mktemp("native_ssp")
+    return {case: export_ssp(path, folder / f"{path.stem}.ssp", SHORT, native_fmu_dir, native=True)
+            for case, path in SCENARIOS.items()}
+
+
+@pytest.fixture(scope="module")
+def ours_native(native_fmu_dir, native_packages) -> dict[str, master.RunResult]:
+    """Our master's Jacobi run of each case with the native FMUs, every step recorded."""
+    runs = {}
+    for case, path in SCENARIOS.items():
+        parsed = parse(path, [*SHORT, "simulation.scheme=jacobi", "simulation.record_interval_s=0.001"])
+        result = master.simulate(resolve(parsed, native_fmu_paths(native_fmu_dir, sorted(parsed.project_models))))
         assert result.failure is None, result.failure
         runs[case] = result
     return runs
@@ -132,6 +161,17 @@ def test_export_ssp_command_writes_the_package(built_fmus, fmu_dir, tmp_path, ca
     assert [p.name for p in tmp_path.joinpath("sub").iterdir()] == ["test01.ssp"]
 
 
+def test_export_ssp_native_command_packages_the_native_fmus(native_fmu_dir, tmp_path, capsys):
+    out = tmp_path / "native.ssp"
+    assert cli("export-ssp", SCENARIOS["dry"], "-o", out, "--stop-time", 1, "--fmu-dir", native_fmu_dir,
+               "--native") == 0
+    assert capsys.readouterr().out.strip() == str(out)
+    with zipfile.ZipFile(out) as archive:
+        for model in ("HookLoad", "BlockMotion", "Pump"):
+            packed = archive.read(f"resources/{model}.fmu")
+            assert packed == (native_fmu_dir / NATIVE_FOLDER / f"{model}.fmu").read_bytes()
+
+
 def test_export_ssp_command_exits_2_on_a_bad_scenario_and_writes_nothing(fmu_dir, tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text('extends = "%s"\n[simulation]\nstep_s = -1.0\n' % (ROOT / "scenarios" / "common" / "lab_rig.toml"))
@@ -193,6 +233,17 @@ def test_fmpy_simulate_ssp_matches_our_jacobi_master(case, packages, ours, fmpy_
     assert difference <= max(EXACT_N, EXACT_RELATIVE * scale)
 
 
+@pytest.mark.parametrize("case", list(SCENARIOS))
+def test_native_package_in_fmpy_matches_our_jacobi_master_and_the_pythonfmu_run(case, native_packages, ours,
+                                                                               ours_native, fmpy_setting_strings):
+    assert np.array_equal(ours_native[case].signals[HOOK_LOAD], ours[case].signals[HOOK_LOAD])
+    with zipfile.ZipFile(native_packages[case]) as archive, zipfile.ZipFile(archive.open("resources/HookLoad.fmu")) \
+            as fmu:
+        assert "binaries/linux64/HookLoad.so" in fmu.namelist() and "sources/model.c" in fmu.namelist()
+    difference, _ = _compare(f"fmpy native {case}", _run_fmpy(native_packages[case]), ours_native[case])
+    assert difference == 0.0       # the native FMUs step on the 1 ns grid, with no Python in between
+
+
 def test_an_unconnected_input_gets_no_connector_and_fmpy_runs_it(built_fmus, fmu_dir, tmp_path,
                                                                    fmpy_setting_strings):
     without_pump = tmp_path / "no_pump.toml"
@@ -209,8 +260,11 @@ def test_an_unconnected_input_gets_no_connector_and_fmpy_runs_it(built_fmus, fmu
 
 # -- libcosim ---------------------------------------------------------------------------------
 
+@pytest.mark.parametrize("native", [False, True], ids=["pythonfmu", "native"])
 @pytest.mark.parametrize("case", list(SCENARIOS))
-def test_libcosim_runs_the_package_and_matches_our_jacobi_master(case, packages, ours):
+def test_libcosim_runs_the_package_and_matches_our_jacobi_master(case, native, request):
+    packages = request.getfixturevalue("native_packages" if native else "packages")
+    ours = request.getfixturevalue("ours_native" if native else "ours")
     pytest.importorskip("libcosimpy", reason="libcosimpy (the Open Simulation Platform's libcosim) is not installed")
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -233,8 +287,8 @@ def test_libcosim_runs_the_package_and_matches_our_jacobi_master(case, packages,
         block_velocity[k] = observer.last_real_values(slaves["block"], [references["block"]["block_velocity"]])[0]
     assert execution.status().current_time == round(STOP_S * 1e9)
     assert np.max(np.abs(block_velocity - ours[case].signals["block.block_velocity"][1:])) < 1e-15
-    difference, scale = _compare(f"libcosim {case}", hook_load, ours[case])
-    assert difference <= max(EXACT_N, EXACT_RELATIVE * scale)
+    difference, scale = _compare(f"libcosim {'native ' if native else ''}{case}", hook_load, ours[case])
+    assert difference <= (0.0 if native else max(EXACT_N, EXACT_RELATIVE * scale))
 
 
 def test_two_fmu_files_of_one_name_are_refused_with_both_keys(built_fmus, tmp_path):

@@ -101,10 +101,11 @@ def _export_arguments(parser: argparse.ArgumentParser, metavar: str, what: str) 
     parser.add_argument("scenario", type=Path, metavar="SCENARIO", help="a scenario .toml file")
     parser.add_argument("-o", "--output", type=Path, required=True, metavar=metavar, help=f"the {what} to write")
     _scenario_arguments(parser)
+    _native_argument(parser)
 
 
 def _run_export(args: argparse.Namespace, export) -> int:
-    """Write ``export(scenario, output, overrides, fmu_dir)`` and print its path: exit 0, 1 if
+    """Write ``export(scenario, output, overrides, fmu_dir, native)`` and print its path: exit 0, 1 if
     the file cannot be written, 2 for an invalid scenario or an output folder that does not exist
     (then nothing is written)."""
     if not args.output.parent.is_dir():
@@ -114,7 +115,7 @@ def _run_export(args: argparse.Namespace, export) -> int:
     from .scenario import ScenarioError
 
     try:
-        path = export(args.scenario, args.output, _overrides(args), args.fmu_dir)
+        path = export(args.scenario, args.output, _overrides(args), args.fmu_dir, args.native)
     except ScenarioError as error:
         return _report_bad_input(error)
     except OSError as error:

@@ -127,8 +127,9 @@ def write_container(scenario: Scenario, out_file: str | Path) -> Path:
 
 
 def export_container(scenario_path: str | Path, out_file: str | Path, overrides: Iterable[str] = (),
-                     fmu_dir: str | Path = "build") -> Path:
+                     fmu_dir: str | Path = "build", native: bool = False) -> Path:
     """Export the scenario file (with ``--set`` style ``overrides``) as one container FMU at
-    ``out_file``; the project's FMUs are built into ``fmu_dir`` if missing or stale.  Raises
+    ``out_file``; the project's FMUs are built into ``fmu_dir`` if missing or stale (with
+    ``native``, the native FMUs of ``fmu_dir``/native are packed).  Raises
     :class:`ScenarioError` for a scenario that does not validate."""
-    return write_container(scenario_for_export(scenario_path, overrides, fmu_dir), out_file)
+    return write_container(scenario_for_export(scenario_path, overrides, fmu_dir, native), out_file)

@@ -19,6 +19,7 @@ from xml.etree import ElementTree
 
 from .atomic import write_with
 from .build import ensure_fmus
+from .native_build import native_fmu_paths
 from .paths import display_path
 from .scenario import Scenario, ScenarioError, parse, resolve
 
@@ -168,21 +169,24 @@ def _check_fmu_names(scenario: Scenario) -> None:
 
 
 def export_ssp(scenario_path: str | Path, out_file: str | Path, overrides: Iterable[str] = (),
-               fmu_dir: str | Path = "build") -> Path:
+               fmu_dir: str | Path = "build", native: bool = False) -> Path:
     """Export the scenario file (with ``--set`` style ``overrides``) as an SSP package at
-    ``out_file``; the project's FMUs are built into ``fmu_dir`` if missing or stale.  Raises
+    ``out_file``; the project's FMUs are built into ``fmu_dir`` if missing or stale (with
+    ``native``, the native FMUs of ``fmu_dir``/native are packaged).  Raises
     :class:`ScenarioError` (lines ``FILE: KEY: problem``) for a scenario that does not validate."""
-    return write_package(scenario_for_export(scenario_path, overrides, fmu_dir), out_file)
+    return write_package(scenario_for_export(scenario_path, overrides, fmu_dir, native), out_file)
 
 
 def scenario_for_export(scenario_path: str | Path, overrides: Iterable[str] = (),
-                        fmu_dir: str | Path = "build") -> Scenario:
+                        fmu_dir: str | Path = "build", native: bool = False) -> Scenario:
     """The resolved scenario of a file to be packaged with its FMUs (SSP or container FMU): the
-    project's FMUs built into ``fmu_dir`` if missing or stale, and no two FMU files of one name.
+    project's FMUs built into ``fmu_dir`` if missing or stale (with ``native``, the native FMUs
+    of ``fmu_dir``/native, which must have been built), and no two FMU files of one name.
     Raises :class:`ScenarioError` (lines ``FILE: KEY: problem``) for a scenario that does not
     validate."""
     parsed = parse(scenario_path, overrides)
     models = sorted(parsed.project_models)
-    scenario = resolve(parsed, ensure_fmus(fmu_dir, models) if models else {})
+    build = native_fmu_paths if native else ensure_fmus
+    scenario = resolve(parsed, build(fmu_dir, models) if models else {})
     _check_fmu_names(scenario)
     return scenario
