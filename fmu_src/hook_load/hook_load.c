@@ -9,6 +9,7 @@
 #include "cosimulation.h"
 #include "model.h"
 #include "random_stream.h"
+#include "well.h"
 
 typedef struct {
     hl_model *model;
@@ -16,24 +17,40 @@ typedef struct {
     int32_t n;
 } hook_load;
 
-/* The parameters as model.c takes them, from the variables (value reference = row). */
-static hl_parameters parameters_of(const hl_instance *instance)
+/* The parameters as model.c takes them (hl_parameters, whose fields are named as the
+ * parameters), from the variables by name; 0, or -1 with *message if the variable table and
+ * the structure do not match (an FMU built from mismatched sources). */
+static int parameters_of(const hl_instance *instance, hl_parameters *p, char **message)
 {
-    const double *v = instance->real;
-    hl_parameters p = {
-        v[VR_PIPE_LENGTH], v[VR_PIPE_OD], v[VR_PIPE_ID], v[VR_PIPE_LINEAR_MASS], v[VR_BHA_LENGTH], v[VR_BHA_OD],
-        v[VR_BHA_ID], v[VR_BHA_LINEAR_MASS], (int64_t)v[VR_ELEMENT_COUNT], (int64_t)v[VR_BHA_ELEMENT_COUNT],
-        v[VR_STEEL_DENSITY], v[VR_YOUNGS_MODULUS], v[VR_STRING_TOP_MD], v[VR_HOLE_DIAMETER], v[VR_HOLE_LENGTH],
-        v[VR_INCLINATION], instance->string[VR_SURVEY], instance->string[VR_ANNULUS_SECTIONS],
-        instance->string[VR_RESTRICTIONS], v[VR_MU_STATIC_PIPE], v[VR_MU_KINETIC_PIPE], v[VR_MU_STATIC_BHA],
-        v[VR_MU_KINETIC_BHA], v[VR_MU_STATIC_OUTSIDE], v[VR_MU_KINETIC_OUTSIDE], v[VR_FRICTION_NOISE_AMPLITUDE],
-        v[VR_FRICTION_NOISE_INTERVAL], (int64_t)v[VR_SEED], v[VR_ANNULUS_FILLED] != 0.0, v[VR_MUD_DENSITY],
-        v[VR_MUD_VISCOSITY], v[VR_TOP_SPRING_ENABLED] != 0.0, v[VR_TOP_SPRING_STIFFNESS], v[VR_TOP_SPRING_DAMPING],
-        v[VR_TOP_SPRING_FREE_LENGTH], v[VR_INITIAL_TOP_SPRING_STRETCH], v[VR_INITIAL_EQUILIBRIUM] != 0.0,
-        (int64_t)v[VR_NUMBER_OF_LINES], v[VR_SHEAVE_EFFICIENCY], v[VR_BLOCK_MASS], v[VR_GRAVITY],
-        (int64_t)v[VR_BLOCK_DRIVE], v[VR_MAX_INTERNAL_STEP], v[VR_THETA],
-    };
-    return p;
+    static const size_t SIZES[] = {sizeof(double), sizeof(int64_t), sizeof(int32_t), sizeof(const char *)};
+    size_t fields = 0, parameters = 0;
+    for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
+        parameters += HL_VARIABLES[i].causality == HL_PARAMETER;
+    }
+    for (const hl_layout_entry *field = hl_parameters_layout(); field->name; field++, fields++) {
+        size_t i = 0;
+        while (i < HL_VARIABLE_COUNT && (HL_VARIABLES[i].causality != HL_PARAMETER
+                                         || strcmp(HL_VARIABLES[i].name, field->name) != 0)) {
+            i++;
+        }
+        if (i == HL_VARIABLE_COUNT || SIZES[HL_VARIABLES[i].type] != field->size) {
+            *message = hl_format("hl_parameters field '%s' is not a parameter of this type in the variable table",
+                                 field->name);
+            return -1;
+        }
+        unsigned char *at = (unsigned char *)p + field->offset;
+        double value = instance->real[i];
+        int64_t integer = (int64_t)value;
+        int32_t boolean = value != 0.0;
+        const char *text = instance->string[i];
+        const void *from[] = {&value, &integer, &boolean, &text};
+        memcpy(at, from[HL_VARIABLES[i].type], field->size);
+    }
+    if (fields != parameters) {
+        *message = hl_format("hl_parameters has %zu fields, the variable table %zu parameters", fields, parameters);
+        return -1;
+    }
+    return 0;
 }
 
 static void free_hook_load(hook_load *h)
@@ -53,8 +70,8 @@ int hl_model_start(hl_instance *instance, char **message)
     if (!h) {
         return -1;
     }
-    hl_parameters p = parameters_of(instance);
-    h->model = hl_model_create(&p, NULL, message);
+    hl_parameters p;
+    h->model = parameters_of(instance, &p, message) == 0 ? hl_model_create(&p, NULL, message) : NULL;
     if (!h->model) {
         free_hook_load(h);
         return -1;
