@@ -11,28 +11,69 @@
 #include "random_stream.h"
 #include "well.h"
 
+/* Where an output of hl_outputs goes: its offset there and its variable's value reference. */
+typedef struct {
+    size_t offset;
+    size_t reference;
+} output_slot;
+
 typedef struct {
     hl_model *model;
     hl_string_state state;
     int32_t n;
+    size_t output_count;
+    output_slot outputs[HL_VARIABLE_COUNT];
 } hook_load;
+
+static const size_t SIZES[] = {sizeof(double), sizeof(int64_t), sizeof(int32_t), sizeof(const char *)};
+
+/* The variable of `causality` named `name`; HL_VARIABLE_COUNT if there is none. */
+static size_t variable_named(const char *name, hl_causality causality)
+{
+    size_t i = 0;
+    while (i < HL_VARIABLE_COUNT
+           && (HL_VARIABLES[i].causality != causality || strcmp(HL_VARIABLES[i].name, name) != 0)) {
+        i++;
+    }
+    return i;
+}
+
+/* Where each field of hl_outputs goes; 0, or -1 with *message if the variable table and the
+ * structure do not match (an FMU built from mismatched sources). */
+static int output_slots(hook_load *h, char **message)
+{
+    size_t outputs = 0;
+    for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
+        outputs += HL_VARIABLES[i].causality == HL_OUTPUT;
+    }
+    h->output_count = 0;
+    for (const hl_layout_entry *field = hl_outputs_layout(); field->name; field++) {
+        size_t i = variable_named(field->name, HL_OUTPUT);
+        if (i == HL_VARIABLE_COUNT || SIZES[HL_VARIABLES[i].type] != field->size || h->output_count == outputs) {
+            *message = hl_format("hl_outputs field '%s' is not an output of this type in the variable table",
+                                 field->name);
+            return -1;
+        }
+        h->outputs[h->output_count++] = (output_slot){field->offset, i};
+    }
+    if (h->output_count != outputs) {
+        *message = hl_format("hl_outputs has %zu fields, the variable table %zu outputs", h->output_count, outputs);
+        return -1;
+    }
+    return 0;
+}
 
 /* The parameters as model.c takes them (hl_parameters, whose fields are named as the
  * parameters), from the variables by name; 0, or -1 with *message if the variable table and
  * the structure do not match (an FMU built from mismatched sources). */
 static int parameters_of(const hl_instance *instance, hl_parameters *p, char **message)
 {
-    static const size_t SIZES[] = {sizeof(double), sizeof(int64_t), sizeof(int32_t), sizeof(const char *)};
     size_t fields = 0, parameters = 0;
     for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
         parameters += HL_VARIABLES[i].causality == HL_PARAMETER;
     }
     for (const hl_layout_entry *field = hl_parameters_layout(); field->name; field++, fields++) {
-        size_t i = 0;
-        while (i < HL_VARIABLE_COUNT && (HL_VARIABLES[i].causality != HL_PARAMETER
-                                         || strcmp(HL_VARIABLES[i].name, field->name) != 0)) {
-            i++;
-        }
+        size_t i = variable_named(field->name, HL_PARAMETER);
         if (i == HL_VARIABLE_COUNT || SIZES[HL_VARIABLES[i].type] != field->size) {
             *message = hl_format("hl_parameters field '%s' is not a parameter of this type in the variable table",
                                  field->name);
@@ -71,7 +112,8 @@ int hl_model_start(hl_instance *instance, char **message)
         return -1;
     }
     hl_parameters p;
-    h->model = parameters_of(instance, &p, message) == 0 ? hl_model_create(&p, NULL, message) : NULL;
+    int matching = parameters_of(instance, &p, message) == 0 && output_slots(h, message) == 0;
+    h->model = matching ? hl_model_create(&p, NULL, message) : NULL;
     if (!h->model) {
         free_hook_load(h);
         return -1;
@@ -105,29 +147,33 @@ void hl_model_step(hl_instance *instance, double start, double size)
                      v[VR_PUMP_FLOW_RATE], v[VR_BLOCK_DRIVE] == 2.0, v[VR_BLOCK_POSITION]);
 }
 
+/* The outputs into the variables of their names (hl_outputs_layout; checked to match the
+ * variable table by parameters_of when the model started). */
 void hl_model_outputs(hl_instance *instance, double time)
 {
     (void)time;
     const hook_load *h = instance->model;
     hl_outputs out;
     hl_model_read_outputs(h->model, &h->state, &out);
-    double *v = instance->real;
-    v[VR_HOOK_LOAD] = out.hook_load;
-    v[VR_DEADLINE_TENSION] = out.deadline_tension;
-    v[VR_STRING_TOP_FORCE] = out.string_top_force;
-    v[VR_HOOK_POSITION] = out.hook_position;
-    v[VR_STRING_TRAVEL] = out.string_travel;
-    v[VR_STRING_TOP_VELOCITY] = out.string_top_velocity;
-    v[VR_BIT_DEPTH] = out.bit_depth;
-    v[VR_BIT_VELOCITY] = out.bit_velocity;
-    v[VR_TOP_SPRING_STRETCH] = out.top_spring_stretch;
-    v[VR_TOP_SPRING_LENGTH] = out.top_spring_length;
-    v[VR_FRICTION_FORCE] = out.friction_force;
-    v[VR_FLUID_DRAG_FORCE] = out.fluid_drag_force;
-    v[VR_FLOW_PRESSURE_FORCE] = out.flow_pressure_force;
-    v[VR_WEIGHT_COMPONENT] = out.weight_component;
-    v[VR_STUCK_ELEMENT_COUNT] = (double)out.stuck_element_count;
-    v[VR_STRING_STUCK] = out.string_stuck ? 1.0 : 0.0;
+    for (size_t k = 0; k < h->output_count; k++) {
+        const unsigned char *at = (const unsigned char *)&out + h->outputs[k].offset;
+        double value;
+        int64_t integer;
+        int32_t boolean;
+        switch (HL_VARIABLES[h->outputs[k].reference].type) {
+        case HL_INTEGER:
+            memcpy(&integer, at, sizeof integer);
+            value = (double)integer;
+            break;
+        case HL_BOOLEAN:
+            memcpy(&boolean, at, sizeof boolean);
+            value = boolean ? 1.0 : 0.0;
+            break;
+        default:
+            memcpy(&value, at, sizeof value);
+        }
+        instance->real[h->outputs[k].reference] = value;
+    }
 }
 
 void hl_model_stop(hl_instance *instance)
