@@ -4,13 +4,15 @@ serialisation, independent instances."""
 from __future__ import annotations
 
 import ctypes
+import shutil
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
+from fmpy import read_model_description, simulate_fmu
+from fmpy.build import build_platform_binary
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
@@ -409,3 +411,19 @@ def test_commands_with_native_fmus_not_built_say_how_to_build_them(tmp_path, cap
                      "--out", str(tmp_path / "out")]) == 1
     assert f"run `hookload build --native --out {tmp_path}` first" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_hook_load_sources_build_with_fmpy_and_trace_like_the_shipped_binary(native_unzipped, tmp_path):
+    """The sources/ of the native HookLoad.fmu compiled by fmpy's CMake project (as on another
+    platform) step exactly as the shipped linux64 binary (in this Python host, which holds libm)."""
+    if shutil.which("cmake") is None:
+        pytest.skip("needs cmake for fmpy.build.build_platform_binary")
+    folder, _ = native_unzipped["HookLoad"]
+    copy = tmp_path / "HookLoad"
+    shutil.copytree(folder, copy, ignore=shutil.ignore_patterns("binaries"))
+    build_platform_binary(str(copy.resolve()))
+    settings = dict(stop_time=2.0, step_size=0.001, output_interval=0.001, output=["hook_load"],
+                    start_values={"block_velocity": 0.1, "friction_noise_amplitude": 0.05})
+    rebuilt, shipped = simulate_fmu(str(copy), **settings), simulate_fmu(str(folder), **settings)
+    assert np.array_equal(rebuilt["hook_load"], shipped["hook_load"])
+    assert len(set(shipped["hook_load"])) > 100
