@@ -12,11 +12,13 @@ import numpy as np
 import pytest
 
 from hookload.cli import main
+from hookload_physics.drawworks import DEADLINE, FAST_LINE
 from hookload.field.calibration import CalibrationError, applied, calibrate, predict, read_result, write_result
-from hookload.field.model import free_hanging_load, hook_load_model, steady_pulling_load
+from hookload.field.model import free_hanging_load, hook_load_model, in_slips_load, steady_pulling_load
 from hookload.field.pulls import find_pulls
 from hookload.field.replay import replay, simulate_pull
-from hookload.field.report import fast_line_hoisting_factor, fitted_slope
+from hookload.field.drawworks import efficiency_from_descent, empty_block
+from hookload.field.report import fitted_slope
 from hookload.field.trip import TripError, load_trip
 from hookload.field.wellbore import HoleSection, Trajectory
 
@@ -162,6 +164,7 @@ def test_calibration_file_round_trip_and_bad_files(f4, tmp_path):
 def test_an_overpull_is_flagged_and_a_clean_pull_is_not(f4):
     trip, pulls, slips = f4
     chosen = pulls[10:13]
+    trip = calibrate(trip, chosen).trip
     clean = replay(trip, chosen, slips)
     assert not clean.flagged()
     load = np.array(trip.log.channels["hook_load"])
@@ -248,12 +251,33 @@ def test_the_field_report_is_what_hookload_field_makes(tmp_path):
 
 
 @pytest.mark.parametrize("efficiency, lines", [(0.99, 10), (0.995, 12), (0.97, 4)])
-def test_the_fast_line_reading_gives_back_its_sheave_efficiency(efficiency, lines):
-    lowering = lines / sum(efficiency ** -i for i in range(1, lines + 1))
-    hoisting = lines / sum(efficiency ** i for i in range(1, lines + 1))
-    found, factor = fast_line_hoisting_factor(lowering, lines)
-    assert found == pytest.approx(efficiency, abs=1e-9) and factor == pytest.approx(hoisting, rel=1e-9)
-    assert lowering < 1.0 < factor
+def test_the_descending_reading_gives_back_its_sheave_efficiency(efficiency, lines):
+    """A fast-line sensor reads n / sum K^-i times the load while lowering, a deadline sensor
+    n K^-n / sum K^-i (Luke & Juvkam-Wold 1992): each ratio gives back its K; a ratio no K of
+    [0.5, 1] gives is refused."""
+    fast = lines / sum(efficiency ** -i for i in range(1, lines + 1))
+    deadline = lines * efficiency ** -lines / sum(efficiency ** -i for i in range(1, lines + 1))
+    assert fast < 1.0 < deadline
+    assert efficiency_from_descent(fast, lines, FAST_LINE) == pytest.approx(efficiency, abs=1e-9)
+    assert efficiency_from_descent(deadline, lines, DEADLINE) == pytest.approx(efficiency, abs=1e-9)
+    with pytest.raises(ValueError, match="descending at"):
+        efficiency_from_descent(fast, lines, DEADLINE)
+
+
+def test_the_trips_read_the_empty_block_as_the_log_does(f4):
+    """The F-4 trip's sheave efficiency makes the model read the descending empty block as the
+    log does; at rest it reads the travelling equipment; moving, the two directions differ."""
+    trip, _, _ = f4
+    block = empty_block(trip)
+    assert trip.hook_load_sensor == FAST_LINE and 0.99 < trip.sheave_efficiency < 1.0
+    assert in_slips_load(trip, -1.0) / in_slips_load(trip) == pytest.approx(block.descending_N / block.at_rest_N,
+                                                                              rel=1e-9)
+    assert in_slips_load(trip, 1.0) > in_slips_load(trip) == trip.travelling_weight > in_slips_load(trip, -1.0)
+
+
+def test_a_deadline_sensor_cannot_read_the_f4_log(tmp_path):
+    with pytest.raises(TripError, match="rig.sheave_efficiency.*descending at 0.9"):
+        load_trip(ROOT / "scenarios" / "trips" / "F-4.toml", ['rig.hook_load_sensor="deadline"'])
 
 
 def test_f4_from_its_two_witsml_logs_gives_the_pulls_its_csv_gives(f4):

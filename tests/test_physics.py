@@ -8,7 +8,8 @@ import pytest
 from fmu_base import ParameterError
 from hookload_physics import DEFAULTS, HookLoadModel
 from hookload.scenario import parse as parse_scenario
-from hookload_physics.drawworks import deadline_tension, indicated_hook_load
+from hookload_physics.drawworks import (DEADLINE, FAST_LINE, deadline_tension, fast_line_tension,
+                                        indicated_hook_load, reading_gain)
 from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile
 from hookload_physics.kernel import (eccentric_laminar_factor, eccentric_turbulent_factor,
                                     laminar_annulus_friction_number, normal_force, solve_friction_step)
@@ -328,6 +329,39 @@ def test_deadline_tension():
     k = 0.96
     assert hoisting == pytest.approx(1000.0 * k ** 8 / sum(k ** i for i in range(1, 9)))
     assert indicated_hook_load(125.0, 8) == 1000.0
+
+
+def test_fast_line_tension_reads_the_other_way_round():
+    """T_fast = W / sum_i r^i (r = K hoisting, 1/K lowering): 8 lines at K = 0.96 read 1.1964 W
+    hoisting and 0.8286 W lowering, W at rest; the deadline reads the opposite side of W."""
+    k = 0.96
+    assert fast_line_tension(1000.0, 8, k, 0.0) == pytest.approx(125.0)
+    hoisting = fast_line_tension(1000.0, 8, k, 0.5)
+    lowering = fast_line_tension(1000.0, 8, k, -0.5)
+    assert hoisting == pytest.approx(1000.0 / sum(k ** i for i in range(1, 9)))
+    assert lowering == pytest.approx(1000.0 / sum(k ** -i for i in range(1, 9)))
+    assert 8 * hoisting / 1000.0 == pytest.approx(1.1964, abs=1e-4)
+    assert 8 * lowering / 1000.0 == pytest.approx(0.8286, abs=1e-4)
+    for velocity in (0.5, -0.5):
+        assert reading_gain(8, k, velocity, FAST_LINE) == pytest.approx(8 * fast_line_tension(1.0, 8, k, velocity))
+        assert reading_gain(8, k, velocity, DEADLINE) == pytest.approx(8 * deadline_tension(1.0, 8, k, velocity))
+    assert reading_gain(8, k, 0.5, DEADLINE) < 1.0 < reading_gain(8, k, 0.5, FAST_LINE)
+
+
+def test_the_model_reads_the_chosen_line():
+    """The hook-load output is n times the sensed line's tension: hoisting over lossy sheaves, the
+    fast-line sensor reads n / sum_i K^i times the load on the hook, the deadline n K^n / sum_i K^i."""
+    parameters = {"number_of_lines": 4, "sheave_efficiency": 0.95, "block_mass": 1000.0}
+    readings = {}
+    for sensor in (DEADLINE, FAST_LINE):
+        model = HookLoadModel({**parameters, "hook_load_sensor": sensor})
+        model.advance(0.01, 0.05, 0.0, 0.0)
+        out = model.outputs()
+        load = out["string_top_force"] + 1000.0 * 9.81
+        assert out["deadline_tension"] == pytest.approx(deadline_tension(load, 4, 0.95, 0.05))
+        readings[sensor] = out["hook_load"] / load
+    assert readings[DEADLINE] == pytest.approx(reading_gain(4, 0.95, 0.05, DEADLINE))
+    assert readings[FAST_LINE] == pytest.approx(4 / sum(0.95 ** i for i in range(1, 5)))
 
 
 def test_laminar_annulus_limits():

@@ -165,7 +165,7 @@ def steady_sliding(model: HookLoadModel, block_velocity: float, pump_flow_rate: 
             f"{top_force:.6g} N, but the top spring only pulls (the string cannot slide at this block "
             "velocity: lowered, its weight does not overcome friction and mud forces)")
     hook_position = float(displacement[0]) + top_force / model.top_spring - model.top_offset
-    hook_load = _deadline_gain(model, block_velocity) * (top_force + model.p["block_mass"] * model.gravity)
+    hook_load = _reading_gain(model, block_velocity) * (top_force + model.p["block_mass"] * model.gravity)
     return SlidingState(float(block_velocity), float(pump_flow_rate), displacement, hook_position,
                         tension, friction, loads.fluid, hook_load)
 
@@ -177,7 +177,7 @@ def linearize(model: HookLoadModel | dict, block_velocity: float, pump_flow_rate
     ``model`` is a :class:`HookLoadModel` or its parameter dict (checked against the FMU's
     ranges).  Inputs: ``block_velocity`` (m/s); ``pump_flow_rate`` (m^3/s) when mud fills the
     annulus; ``block_acceleration`` (m/s^2) when the block has mass.  Outputs: ``hook_load``
-    (N, thesis eq. 1 with the deadline factor of :func:`drawworks.deadline_tension`),
+    (N, thesis eq. 1 on the sensed line, :func:`drawworks.reading_gain`),
     ``bit_velocity`` (m/s) and, with ``element_forces``, ``tension_i`` (N), the axial force at
     the top of element i.
     """
@@ -208,7 +208,7 @@ def linearize(model: HookLoadModel | dict, block_velocity: float, pump_flow_rate
     A = np.block([[np.zeros((n, n)), np.eye(n)],
                   [-inverse_mass[:, None] * stiffness, -inverse_mass[:, None] * (top_damping + mud_damping)]])
 
-    deadline_gain = _deadline_gain(model, block_velocity)
+    reading_gain = _reading_gain(model, block_velocity)
     input_names = ["block_velocity"]
     if model.p["annulus_filled"]:
         input_names.append("pump_flow_rate")
@@ -221,7 +221,7 @@ def linearize(model: HookLoadModel | dict, block_velocity: float, pump_flow_rate
         B[n:, input_names.index("pump_flow_rate")] = inverse_mass * loads.flow_gain
 
     first = np.eye(n)[0]
-    output_rows = {"hook_load": deadline_gain * np.concatenate([-k_top * first, -c_top * first]),
+    output_rows = {"hook_load": reading_gain * np.concatenate([-k_top * first, -c_top * first]),
                    "bit_velocity": np.concatenate([np.zeros(n), np.eye(n)[-1]])}
     if element_forces:
         for i in range(n):
@@ -229,9 +229,9 @@ def linearize(model: HookLoadModel | dict, block_velocity: float, pump_flow_rate
     output_names = list(output_rows)
     C = np.vstack(list(output_rows.values()))
     D = np.zeros((len(output_names), len(input_names)))
-    D[0, 0] = deadline_gain * c_top
+    D[0, 0] = reading_gain * c_top
     if "block_acceleration" in input_names:
-        D[0, input_names.index("block_acceleration")] = deadline_gain * model.p["block_mass"]
+        D[0, input_names.index("block_acceleration")] = reading_gain * model.p["block_mass"]
     if element_forces:
         D[output_names.index("tension_0"), 0] = c_top
 
@@ -241,12 +241,12 @@ def linearize(model: HookLoadModel | dict, block_velocity: float, pump_flow_rate
                         k_top, top_damping, mud_damping, state, s.is_bha.copy(), top, s.length.copy(), dict(model.p))
 
 
-def _deadline_gain(model: HookLoadModel, block_velocity: float) -> float:
-    """d(hook load)/d(load on the hook): thesis eq. 1 on the deadline tension of
-    :func:`drawworks.deadline_tension`, linear in the load for a given direction of motion."""
-    lines = int(model.p["number_of_lines"])
-    deadline = drawworks.deadline_tension(1.0, lines, model.p["sheave_efficiency"], block_velocity)
-    return drawworks.indicated_hook_load(deadline, lines)
+def _reading_gain(model: HookLoadModel, block_velocity: float) -> float:
+    """d(hook load)/d(load on the hook): thesis eq. 1 on the sensed line's tension
+    (:func:`drawworks.reading_gain`), linear in the load for a given direction of motion."""
+    p = model.p
+    return drawworks.reading_gain(int(p["number_of_lines"]), p["sheave_efficiency"], block_velocity,
+                                  int(p["hook_load_sensor"]))
 
 
 # -- element loads at the operating point ----------------------------------------------------------

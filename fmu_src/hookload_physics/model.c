@@ -50,7 +50,8 @@ static const hl_layout_entry PARAMETERS_LAYOUT[] = {
     ENTRY(hl_parameters, top_spring_stiffness), ENTRY(hl_parameters, top_spring_damping),
     ENTRY(hl_parameters, top_spring_free_length), ENTRY(hl_parameters, initial_top_spring_stretch),
     ENTRY(hl_parameters, initial_equilibrium), ENTRY(hl_parameters, number_of_lines),
-    ENTRY(hl_parameters, sheave_efficiency), ENTRY(hl_parameters, block_mass), ENTRY(hl_parameters, gravity),
+    ENTRY(hl_parameters, sheave_efficiency),
+    ENTRY(hl_parameters, hook_load_sensor), ENTRY(hl_parameters, block_mass), ENTRY(hl_parameters, gravity),
     ENTRY(hl_parameters, block_drive), ENTRY(hl_parameters, max_internal_step), ENTRY(hl_parameters, theta),
     {NULL, sizeof(hl_parameters), 0},
 };
@@ -534,15 +535,38 @@ double hl_deadline_tension(double hook_load, int64_t lines, double sheave_effici
     return hook_load * last / sum;
 }
 
-/* Thesis eq. 1: the hook load a rig reads from its deadline sensor, HKL = F_dl n, N. */
-double hl_indicated_hook_load(double deadline, int64_t lines)
+/* Fast-line tension T_fast (N) for a hook load W (N) on `lines` lines, the same reeving as
+ * hl_deadline_tension: W = T_fast sum_i r^i, so T_fast = W / sum_i r^i (Luke & Juvkam-Wold
+ * 1992); n T_fast reads W n / sum_i K^i > W while hoisting and W n / sum_i K^-i < W while
+ * lowering, the opposite of the deadline's n F_dl.  At rest W / n. */
+double hl_fast_line_tension(double hook_load, int64_t lines, double sheave_efficiency, double block_velocity)
 {
-    return deadline * (double)lines;
+    double ratio = block_velocity > 0.0 ? sheave_efficiency : (block_velocity < 0.0 ? 1.0 / sheave_efficiency : 1.0);
+    double sum = 0.0;
+    for (int64_t i = 1; i <= lines; i++)
+        sum += pow(ratio, (double)i);
+    return hook_load / sum;
+}
+
+/* The tension (N) of the line the hook-load sensor is on (parameter hook_load_sensor): the
+ * deadline (HL_SENSOR_DEADLINE) or the fast line (HL_SENSOR_FAST_LINE). */
+double hl_sensed_line_tension(double hook_load, int64_t lines, double sheave_efficiency, double block_velocity,
+                              int64_t sensor)
+{
+    return sensor == HL_SENSOR_FAST_LINE ? hl_fast_line_tension(hook_load, lines, sheave_efficiency, block_velocity)
+                                         : hl_deadline_tension(hook_load, lines, sheave_efficiency, block_velocity);
+}
+
+/* Thesis eq. 1: the hook load a rig reads, n times the tension of the line its sensor is on
+ * (the deadline in the thesis: HKL = F_dl n), N. */
+double hl_indicated_hook_load(double line_tension, int64_t lines)
+{
+    return line_tension * (double)lines;
 }
 
 /* The outputs at a state: the tension of the hook connection (thesis eq. 32, with the top
  * spring's damping while taut), the load on the hook with the block's weight and inertia
- * (eq. 20), the deadline and the hook load it reads (eq. 1), positions and velocities, the top
+ * (eq. 20), the deadline and the hook load the sensed line reads (eq. 1), positions and velocities, the top
  * spring's stretch and length, the last step's force totals and the elements at rest. */
 void hl_model_read_outputs(const hl_model *m, const hl_string_state *state, hl_outputs *out)
 {
@@ -557,7 +581,9 @@ void hl_model_read_outputs(const hl_model *m, const hl_string_state *state, hl_o
     double deadline = hl_deadline_tension(load, p->number_of_lines, p->sheave_efficiency, state->block_velocity);
     double stretch = c->top_offset + state->hook_position - state->displacement[0];
     double taut = 0.0 > stretch ? 0.0 : stretch;
-    out->hook_load = hl_indicated_hook_load(deadline, p->number_of_lines);
+    double sensed = hl_sensed_line_tension(load, p->number_of_lines, p->sheave_efficiency, state->block_velocity,
+                                           p->hook_load_sensor);
+    out->hook_load = hl_indicated_hook_load(sensed, p->number_of_lines);
     out->deadline_tension = deadline;
     out->string_top_force = top_force;
     out->hook_position = state->hook_position;

@@ -42,7 +42,9 @@ typedef struct {
     double top_spring_stiffness, top_spring_damping, top_spring_free_length, initial_top_spring_stretch;
     int32_t initial_equilibrium;
     int64_t number_of_lines;
-    double sheave_efficiency, block_mass, gravity;
+    double sheave_efficiency;
+    int64_t hook_load_sensor;
+    double block_mass, gravity;
     int64_t block_drive;
     double max_internal_step, theta;
 } hl_parameters;
@@ -126,7 +128,12 @@ void hl_model_advance(const hl_model *model, hl_string_state *state, double dura
 void hl_model_read_outputs(const hl_model *model, const hl_string_state *state, hl_outputs *outputs);
 
 /* Thesis eq. 1 and sheave losses (see model.c). */
+#define HL_SENSOR_DEADLINE 1
+#define HL_SENSOR_FAST_LINE 2
 double hl_deadline_tension(double hook_load, int64_t lines, double sheave_efficiency, double block_velocity);
-double hl_indicated_hook_load(double deadline, int64_t lines);
+double hl_fast_line_tension(double hook_load, int64_t lines, double sheave_efficiency, double block_velocity);
+double hl_sensed_line_tension(double hook_load, int64_t lines, double sheave_efficiency, double block_velocity,
+                              int64_t sensor);
+double hl_indicated_hook_load(double line_tension, int64_t lines);
 
 #endif

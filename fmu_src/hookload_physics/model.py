@@ -75,6 +75,11 @@ def library() -> ctypes.CDLL:
                                      ctypes.c_double, ctypes.c_double, ctypes.POINTER(Elements)]
     loaded.hl_deadline_tension.restype = ctypes.c_double
     loaded.hl_deadline_tension.argtypes = [ctypes.c_double, ctypes.c_int64, ctypes.c_double, ctypes.c_double]
+    loaded.hl_fast_line_tension.restype = ctypes.c_double
+    loaded.hl_fast_line_tension.argtypes = [ctypes.c_double, ctypes.c_int64, ctypes.c_double, ctypes.c_double]
+    loaded.hl_sensed_line_tension.restype = ctypes.c_double
+    loaded.hl_sensed_line_tension.argtypes = [ctypes.c_double, ctypes.c_int64, ctypes.c_double, ctypes.c_double,
+                                              ctypes.c_int64]
     loaded.hl_indicated_hook_load.restype = ctypes.c_double
     loaded.hl_indicated_hook_load.argtypes = [ctypes.c_double, ctypes.c_int64]
     loaded.hl_model_create.restype = ctypes.c_void_p

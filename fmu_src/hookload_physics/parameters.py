@@ -87,6 +87,9 @@ VARIABLES = (
     Variable("number_of_lines", "Integer", P, "Lines strung between crown and travelling block", 1, minimum=1,
              maximum=20),
     Variable("sheave_efficiency", "Real", P, "Tension ratio across one sheave", 1.0, "1", above=0.0, maximum=1.0),
+    Variable("hook_load_sensor", "Integer", P,
+             "Line whose tension the hook-load reading is n times: 1 the deadline (thesis eq. 1); 2 the fast "
+             "line (reads high while hoisting, low while lowering)", 1, minimum=1, maximum=2),
     Variable("block_mass", "Real", P, "Mass of travelling block and hook", 0.0, "kg", minimum=0.0),
     Variable("gravity", "Real", P, "Gravitational acceleration", 9.81, "m/s2", above=0.0),
     Variable("block_drive", "Integer", P,
@@ -103,7 +106,8 @@ VARIABLES = (
     Variable("block_acceleration", "Real", I, "Upward acceleration of the block (block inertia)", 0.0, "m/s2"),
     Variable("pump_flow_rate", "Real", I, "Mud flow rate pumped through the annulus toward the exit", 0.0, "m3/s"),
     # outputs
-    Variable("hook_load", "Real", O, "Hook load as read from the deadline, n F_dl (thesis eq. 1)", unit="N"),
+    Variable("hook_load", "Real", O,
+             "Hook load as the rig reads it, n times the sensed line's tension (thesis eq. 1: n F_dl)", unit="N"),
     Variable("deadline_tension", "Real", O, "Tension in the deadline", unit="N"),
     Variable("string_top_force", "Real", O, "Tension between hook and string top (rig: the force sensor)",
              unit="N"),

@@ -120,11 +120,10 @@ def _current(trip: Trip, name: str) -> float:
 
 
 def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cased_hole",),
-              progress: Callable[[int], None] | None = None, reading_factor: float = 1.0) -> Calibration:
+              progress: Callable[[int], None] | None = None) -> Calibration:
     """Fit ``parameters`` (names from :data:`PARAMETERS`; the others stay as the trip has them)
-    to the steady pulling loads of ``pulls``, the model's loads read ``reading_factor`` times
-    (a sensor that reads pulling loads high or low).  With as many pulls as parameters the fit
-    is exact and has no standard error (NaN)."""
+    to the steady pulling loads of ``pulls``.  With as many pulls as parameters the fit is exact
+    and has no standard error (NaN)."""
     unknown = [name for name in parameters if name not in PARAMETERS]
     if ONE_FACTOR in parameters and set(parameters) & set(FRICTION_FACTORS):
         raise CalibrationError(f"--fit {ONE_FACTOR} sets cased_hole and open_hole alike; accepted: it or them, "
@@ -141,13 +140,13 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
     done = 0
     for done in range(1, ITERATIONS + 1):
         current = applied(trip, dict(zip(parameters, values)))
-        predicted = reading_factor * predict(current, pulls)
+        predicted = predict(current, pulls)
         for column, name in enumerate(parameters):
             low, high = _BOUNDS[name]
             step = _STEPS[name] or 0.01 * max(values[column], 1.0)
             step = step if values[column] + step <= high else -step
             shifted = applied(current, {name: values[column] + step})
-            jacobian[:, column] = (reading_factor * predict(shifted, pulls) - predicted) / step
+            jacobian[:, column] = (predict(shifted, pulls) - predicted) / step
         if progress:
             progress(done)
         idle = [name for column, name in enumerate(parameters) if not np.any(np.abs(jacobian[:, column]) > 1e-6)]
@@ -161,7 +160,7 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
         if moved < TOLERANCE:
             break
     fitted = applied(trip, dict(zip(parameters, values)))
-    predicted = reading_factor * predict(fitted, pulls)
+    predicted = predict(fitted, pulls)
     residuals = measured - predicted
     freedom = len(pulls) - len(parameters)
     if freedom > 0:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 from fmu_base import ParameterError
-from hookload_physics import HookLoadModel
+from hookload_physics import HookLoadModel, drawworks
 from hookload_physics.drill_string import DrillString, Section
 from hookload_physics.linear import steady_sliding
 
@@ -62,7 +62,8 @@ def parameters(trip: Trip, bit_depth: float, friction: Friction | None = None) -
         annulus_filled=True, mud_density=trip.fluid_density, mud_viscosity=trip.fluid_viscosity,
         top_spring_enabled=False, initial_equilibrium=True, steel_density=STEEL_DENSITY,
         youngs_modulus=YOUNGS_MODULUS, gravity=GRAVITY, number_of_lines=trip.number_of_lines,
-        sheave_efficiency=trip.sheave_efficiency, block_mass=trip.travelling_weight / GRAVITY)
+        sheave_efficiency=trip.sheave_efficiency, hook_load_sensor=trip.hook_load_sensor,
+        block_mass=trip.travelling_weight / GRAVITY)
 
 
 def hook_load_model(trip: Trip, bit_depth: float, friction: Friction | None = None, **extra) -> HookLoadModel:
@@ -103,10 +104,14 @@ def steady_pulling_load(trip: Trip, bit_depth: float, travel: float, speed: floa
     return steady_sliding(model, speed, string_travel=travel).hook_load
 
 
-def in_slips_load(trip: Trip) -> float:
-    """Hook load (N) while the string sits in the slips: the travelling equipment alone, at rest
-    (thesis eq. 1 with equal line tensions)."""
-    return trip.travelling_weight
+def in_slips_load(trip: Trip, block_velocity=0.0):
+    """Hook load (N) while the string sits in the slips: the travelling equipment alone as the
+    sensor reads it with the block moving at ``block_velocity`` (m/s, a number or an array; thesis
+    eq. 1 on the sensed line, :func:`hookload_physics.drawworks.reading_gain`)."""
+    def reading(velocity: float) -> float:
+        return trip.travelling_weight * drawworks.reading_gain(trip.number_of_lines, trip.sheave_efficiency,
+                                                              float(velocity), trip.hook_load_sensor)
+    return np.vectorize(reading, otypes=[float])(block_velocity) if np.ndim(block_velocity) else reading(block_velocity)
 
 
 def free_hanging_load(trip: Trip, bit_depth: float) -> float:

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_with
+from .drawworks import sensor_name
 from .model import free_hanging_load, in_slips_load, steady_pulling_load
 from .replay import Replay
 
@@ -56,7 +57,10 @@ def summary(result: Replay) -> dict:
         "trip": trip.name, "title": trip.title, "files": [str(path) for path in trip.files],
         "friction": {"cased_hole": result.friction.cased_hole, "open_hole": result.friction.open_hole,
                      "static_ratio": result.friction.static_ratio},
-        "travelling_equipment_weight_kN": _kn(trip.travelling_weight), "pulls": len(result.pulls),
+        "travelling_equipment_weight_kN": _kn(trip.travelling_weight),
+        "drawworks": {"hook_load_sensor": sensor_name(trip.hook_load_sensor),
+                      "sheave_efficiency": trip.sheave_efficiency, "number_of_lines": trip.number_of_lines},
+        "pulls": len(result.pulls),
         "rms_error_kN": _kn(_rms(errors)), "mean_error_kN": _kn(float(errors.mean())) if errors.size else math.nan,
         "rms_error_percent": 100.0 * _rms(errors / measured) if errors.size else math.nan,
         "mean_error_percent": 100.0 * float(np.mean(errors / measured)) if errors.size else math.nan,

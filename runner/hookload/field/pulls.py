@@ -15,10 +15,12 @@ hook).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .trip import Trip
+if TYPE_CHECKING:
+    from .trip import Trip
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,8 @@ equilibrium, :class:`hookload_physics.HookLoadModel`'s initial state) with the b
 pull began, one log sample before the pull's first moving sample; between log samples the
 block follows the monotone cubic through its measured positions.  The predicted hook
 load is read at the log's own sample times.  Outside the pulls, with the string in the slips,
-the prediction is the travelling equipment's weight (:func:`model.in_slips_load`).
+the prediction is the travelling equipment's weight as the sensor reads it at the block's
+velocity there (:func:`model.in_slips_load`).
 
 An overpull is the measured maximum of a pull above the predicted maximum at the same samples;
 it is flagged as a possible restriction when it exceeds max(threshold, residual_multiple x the
@@ -21,7 +22,7 @@ from typing import Callable
 import numpy as np
 
 from .model import hook_load_model, in_slips_load
-from .pulls import Pull, SlipsPeriod
+from .pulls import Pull, SlipsPeriod, block_velocity
 from .trip import Friction, Trip
 
 INTERNAL_STEP_S = 0.01   # s, the model's step: within 0.6 kN of a 2 ms step on F-4 (tests/test_field.py)
@@ -135,8 +136,9 @@ def replay(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], progress: Ca
     """Simulate every pull and build the trip's trace (see the module description)."""
     log = trip.log
     predicted = np.full(log.time_s.size, np.nan)
+    velocity = block_velocity(trip)
     for period in slips:
-        predicted[period.start:period.end + 1] = in_slips_load(trip)
+        predicted[period.start:period.end + 1] = in_slips_load(trip, velocity[period.start:period.end + 1])
     results = []
     for pull in pulls:
         trace = simulate_pull(trip, pull, internal_step)

@@ -10,23 +10,26 @@ or the first N), the trip is replayed with them, and the report measures the tar
   the fit within 2 %, and the slope of the measured pulling load against bit depth within 5 %
   of the top section's buoyed weight per metre (Archimedes: w (1 - rho_fluid / rho_steel) g).
 
-It also measures, on the log alone, what the model does not explain: the empty block's reading
-while it descends against at rest, and its drift with block height.
+It also sets the empty block's readings on the log (at rest, descending, hoisting) against the
+drawworks model's, and measures what the model does not explain: the reading's drift with block
+height.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
+from hookload_physics import drawworks
 
 from ..atomic import write_with
 from .calibration import Calibration, calibrate, write_result
+from .drawworks import EmptyBlock, empty_block, sensor_name
 from .model import GRAVITY, STEEL_DENSITY
 from .outputs import BROOMSTICK_PLOT, CALIBRATION_PLOT, REPLAY_PLOT, plot_calibration, summary, write_replay
-from .pulls import Pull, SlipsPeriod, block_velocity, out_of_slips_level
+from .pulls import Pull, SlipsPeriod
 from .replay import Replay, replay
 from .trip import Trip
 
@@ -35,8 +38,6 @@ EXPECTED_RATIO_LIMIT = 1.0 / 3.0
 PREDICTED_LIMIT_PERCENT = 2.0
 SLOPE_LIMIT_PERCENT = 5.0
 VERTICAL_DEG = 5.0
-STILL_M_PER_S = 0.005
-DESCENDING_M_PER_S = 0.1
 
 
 @dataclass(frozen=True)
@@ -51,49 +52,17 @@ class Target:
 
 @dataclass(frozen=True)
 class TripReport:
-    """One trip calibrated and replayed, its targets and the block readings measured on the log."""
+    """One trip calibrated and replayed, its targets, the empty block's readings measured on the
+    log and as the model reads them hoisting, and the fit had the rig read its deadline with ideal
+    sheaves (thesis eq. 1) instead of the trip file's drawworks, where that differs."""
 
     trip: Trip
     calibration: Calibration
     replay: Replay
     targets: list[Target]
-    block_at_rest_N: float
-    block_descending_N: float
-    block_drift_N_per_m: float
-    fast_line: Calibration | None
-    sheave_efficiency: float
-    hoisting_factor: float
-
-
-def _block_readings(trip: Trip) -> tuple[float, float, float]:
-    """Median reading of the empty block at rest and while descending (N), and the slope of
-    the at-rest reading against block position (N/m), from the in-slips samples."""
-    load, block = trip.log.channels["hook_load"], trip.log.channels["block_position"]
-    velocity = block_velocity(trip)
-    empty = load < out_of_slips_level(trip)
-    still = empty & (np.abs(velocity) < STILL_M_PER_S)
-    down = empty & (velocity < -DESCENDING_M_PER_S)
-    slope = np.polyfit(block[still], load[still], 1)[0] if still.sum() > 2 else math.nan
-    return (float(np.median(load[still])) if still.any() else math.nan,
-            float(np.median(load[down])) if down.any() else math.nan, float(slope))
-
-
-def fast_line_hoisting_factor(descending_ratio: float, lines: int) -> tuple[float, float]:
-    """Sheave efficiency K and the hoisting reading factor of a hook-load reading taken on the
-    fast-line side, n T_fast / W, from the reading's ratio while the block descends.  Line
-    tensions from the fast line fall by r per sheave, r = K hoisting and 1/K lowering, and the n
-    supporting lines carry W = T_fast sum_i r^i (Luke & Juvkam-Wold 1993, the source of thesis eq.
-    1), so the reading is n / sum_(i=1..n) r^i times W: K solves n / sum K^-i = the descending
-    ratio (bisection), and hoisting reads n / sum K^i."""
-    def ratio(efficiency: float, exponent: int) -> float:
-        return lines / sum(efficiency ** (exponent * i) for i in range(1, lines + 1))
-
-    low, high = 0.5, 1.0
-    for _ in range(60):
-        middle = 0.5 * (low + high)
-        low, high = (middle, high) if ratio(middle, -1) < descending_ratio else (low, middle)
-    efficiency = 0.5 * (low + high)
-    return efficiency, ratio(efficiency, 1)
+    block: EmptyBlock
+    block_hoisting_model_N: float
+    ideal_deadline: Calibration | None
 
 
 def fitted_slope(depths: np.ndarray, loads: np.ndarray) -> tuple[float, float]:
@@ -163,13 +132,12 @@ def report_trip(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], out: Pa
     write_replay(result, out)
     if progress:
         progress(f"{trip.name}: replayed")
-    at_rest, descending, drift = _block_readings(trip)
-    efficiency, factor = fast_line_hoisting_factor(descending / at_rest, trip.number_of_lines)
-    fast_line = None
-    if set(trip.calibrate) & {"cased_hole", "open_hole"} and 0.5 < efficiency < 1.0:
-        fast_line = calibrate(trip, used, trip.calibrate, reading_factor=factor)
+    block = empty_block(trip)
+    ideal = replace(trip, hook_load_sensor=drawworks.DEADLINE, sheave_efficiency=1.0)
+    ideal_deadline = calibrate(ideal, used, trip.calibrate) if ideal != trip else None
     return TripReport(calibration.trip, calibration, result, _targets(calibration.trip, calibration, result),
-                      at_rest, descending, drift, fast_line, efficiency, factor)
+                      block, float(block.at_rest_N * drawworks.reading_gain(
+                          trip.number_of_lines, trip.sheave_efficiency, 1.0, trip.hook_load_sensor)), ideal_deadline)
 
 
 def _trip_section(report: TripReport, folder: str) -> list[str]:
@@ -194,17 +162,21 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
                               for f in flagged) or "none") + ".")
     lines += ["", "| target | ours | limit | verdict |", "|---|---|---|---|"]
     lines += [f"| {t.name} | {t.value} | {t.limit} | {'pass' if t.passed else 'FAIL'} |" for t in report.targets]
-    change = 100.0 * (report.block_descending_N / report.block_at_rest_N - 1.0)
-    lines += ["", f"Measured on the log, not explained by the model: the empty block reads "
-              f"{report.block_at_rest_N / 1e3:.1f} kN at rest and {report.block_descending_N / 1e3:.1f} kN while it "
-              f"descends ({change:+.1f} %), and its reading at rest drifts by {report.block_drift_N_per_m / 1e3:+.2f} "
-              "kN per metre of block height."]
-    if report.fast_line is not None:
-        lines[-1] += (f" Were the reading taken on the fast-line side (which reads low while lowering), that "
-                      f"drop would mean a sheave efficiency of {report.sheave_efficiency:.4f} for "
-                      f"{trip.number_of_lines} lines and pulling loads read {100 * (report.hoisting_factor - 1):+.1f} "
-                      f"% high: fitted with that, {report.fast_line.describe()}, residual RMS "
-                      f"{report.fast_line.rms_N / 1e3:.1f} kN - the friction factor above absorbs that much if so.")
+    block = report.block
+    percent = lambda reading: 100.0 * (reading / block.at_rest_N - 1.0)  # noqa: E731
+    sensor = sensor_name(trip.hook_load_sensor).replace("_", " ")
+    lines += ["", f"The empty block (string in the slips) on the log: {block.at_rest_N / 1e3:.1f} kN at rest, "
+              f"{block.descending_N / 1e3:.1f} kN descending ({percent(block.descending_N):+.1f} %). The drawworks "
+              f"model reads the {sensor} with a sheave efficiency of {trip.sheave_efficiency:.4f} over "
+              f"{trip.number_of_lines} lines, at which it reads the descending empty block so; hoisting it reads a "
+              f"load {percent(report.block_hoisting_model_N):+.1f} % above the load on the hook (the empty block at "
+              f"{report.block_hoisting_model_N / 1e3:.1f} kN; a trip out never hoists it empty, so the log cannot "
+              "check that)."]
+    if report.ideal_deadline is not None:
+        lines[-1] += (f" Read as thesis eq. 1 (the deadline, ideal sheaves), the fit would give "
+                      f"{report.ideal_deadline.describe()}, residual RMS {report.ideal_deadline.rms_N / 1e3:.1f} kN.")
+    lines[-1] += (f" Not modelled: the reading at rest drifts by {block.drift_N_per_m / 1e3:+.2f} kN per metre of "
+                  "block height.")
     lines += ["",
               f"![replay]({folder}/{REPLAY_PLOT})", "", f"![broomstick]({folder}/{BROOMSTICK_PLOT})", "",
               f"![calibration]({folder}/{CALIBRATION_PLOT})", ""]
@@ -223,16 +195,22 @@ position, and the steady pulling loads, their maxima (overpulls) and the whole t
 compared with the log. Per trip, `pulls.csv`, `trace.csv`, `summary.json` and
 `calibration.json` lie in its folder beside the figures.
 
+- **The block's direction.** With the string in the slips the hook carries the travelling
+  equipment alone, whatever the block does; yet the logs read it lower while the block descends
+  than at rest. Sheave friction makes the line tensions differ from
+  the fast line to the deadline (Luke & Juvkam-Wold 1992, the source of thesis eq. 1): a
+  deadline sensor reads more while lowering and less while hoisting, a sensor on the fast-line
+  side the other way round, as these logs do. The trips therefore read the fast line
+  (`hook_load_sensor = "fast_line"`, the drawworks model's parameter) with the sheave efficiency
+  at which it reads the descending empty block as the log does (`sheave_efficiency =
+  "from_empty_block"`): the model then reads pulling loads above the load on the hook by the
+  same sheave friction, and the friction factor no longer absorbs it. Which line this rig reads
+  is not in the data, and a trip out never hoists the empty block, so the hoisting side is the
+  model's, not measured; each section gives the fit had the rig read its deadline with ideal
+  sheaves (the thesis's eq. 1).
+
 What the model leaves out, as the sections below measure it:
 
-- **The block's direction.** The log reads the empty block lower while it descends than at
-  rest. A deadline sensor shows sheave friction the other way round: its tension is below the
-  static share while hoisting and above it while lowering (Luke & Juvkam-Wold 1993, the source
-  of thesis eq. 1; the model's `sheave_efficiency`). The hook-load channel is therefore not the
-  bare deadline tension times the lines (the rig's system corrects it, or measures elsewhere),
-  and the trips keep ideal sheaves. If the correction also shifts the pulling loads, the
-  friction factor absorbs that shift: each section says by how much, were the reading taken on
-  the fast-line side, whose tension falls while lowering and rises while hoisting.
 - **The drill line's weight.** The empty block's reading falls as the block rises (line reeled
   onto the drum); the model takes the travelling equipment at its median in-slips reading.
 - **Sampling.** The logs sample every 10 s (F-4) and 2-3 s (F-9): the steady part of a pull is

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..paths import display_path
 from ..scenario import ScenarioError, describe_schema_error, number_schema, parse_assignment
+from .drawworks import FROM_EMPTY_BLOCK, MOVING_M_PER_S, SENSORS, efficiency_from_descent, empty_block
 from .logs import REQUIRED, TimeLog, merge_logs, read_time_log
 from .sources import FieldDataError
 from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
@@ -96,12 +97,17 @@ SCHEMA: dict = {
         "rig": {
             "type": "object", "additionalProperties": False,
             "required": ["travelling_equipment_weight_kN", "number_of_lines"],
-            "description": "travelling_equipment_weight_kN, number_of_lines, sheave_efficiency",
+            "description": "travelling_equipment_weight_kN, number_of_lines, sheave_efficiency, hook_load_sensor",
             "properties": {
                 "travelling_equipment_weight_kN": number_schema("weight of block, hook and top drive (kN)", minimum=0.0),
                 "number_of_lines": {"type": "integer", "minimum": 1, "description": "lines strung, >= 1"},
-                "sheave_efficiency": number_schema("tension ratio across one sheave, in (0, 1]", exclusiveMinimum=0.0,
-                                             maximum=1.0),
+                "sheave_efficiency": {"oneOf": [
+                    number_schema("tension ratio across one sheave, in (0, 1]", exclusiveMinimum=0.0, maximum=1.0),
+                    {"const": FROM_EMPTY_BLOCK}],
+                    "description": f"tension ratio across one sheave, in (0, 1], or \"{FROM_EMPTY_BLOCK}\": the one "
+                                   "at which the sensor reads the log's empty block descending"},
+                "hook_load_sensor": {"enum": sorted(SENSORS), "description": "the line the hook-load reading is "
+                                     "n times the tension of: deadline (thesis eq. 1) or fast_line"},
             },
         },
         "friction": {
@@ -197,6 +203,7 @@ class Trip:
     travelling_weight: float
     number_of_lines: int
     sheave_efficiency: float
+    hook_load_sensor: int
     friction: Friction
     expected: ExpectedHookLoad | None
     min_pull_length: float = 3.0
@@ -364,12 +371,12 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
         raise TripError(lines)
     rig, friction, pulls, overpull = data["rig"], data["friction"], data.get("pulls", {}), data.get("overpull", {})
     threshold = pulls.get("out_of_slips_above_kN")
-    return Trip(
+    trip = Trip(
         name=path.stem, path=path, title=data.get("title", path.stem), description=data.get("description", ""),
         log=log, trajectory=trajectory, hole=hole, fluid_density=data["well"]["fluid_density_kg_per_m3"],
         fluid_viscosity=data["well"].get("fluid_viscosity_Pa_s", 1e-3), string=sections,
         travelling_weight=rig["travelling_equipment_weight_kN"] * 1e3, number_of_lines=rig["number_of_lines"],
-        sheave_efficiency=rig.get("sheave_efficiency", 1.0),
+        sheave_efficiency=1.0, hook_load_sensor=SENSORS[rig.get("hook_load_sensor", "deadline")],
         friction=Friction(friction["cased_hole"], friction["open_hole"], friction.get("static_ratio", 1.0)),
         expected=expected, min_pull_length=pulls.get("min_length_m", 3.0),
         min_speed=pulls.get("min_speed_m_per_s", 0.02),
@@ -378,3 +385,18 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
         residual_multiple=overpull.get("residual_multiple", 3.0),
         calibrate=tuple(data.get("calibration", {}).get("fit", ["cased_hole"])),
         calibration_pulls=data.get("calibration", {}).get("pulls"), files=[path, *files.values()])
+    efficiency = rig.get("sheave_efficiency", 1.0)
+    if efficiency != FROM_EMPTY_BLOCK:
+        return replace(trip, sheave_efficiency=efficiency)
+    block = empty_block(trip)
+    ratio = block.descending_N / block.at_rest_N
+    if not math.isfinite(ratio):
+        raise TripError([f"{file}: rig.sheave_efficiency = \"{FROM_EMPTY_BLOCK}\": the log has no in-slips samples "
+                         f"with the block at rest and descending faster than {MOVING_M_PER_S:g} m/s; accepted: "
+                         "a number in (0, 1]"])
+    try:
+        return replace(trip, sheave_efficiency=efficiency_from_descent(ratio, trip.number_of_lines, trip.hook_load_sensor))
+    except ValueError as error:
+        raise TripError([f"{file}: rig.sheave_efficiency = \"{FROM_EMPTY_BLOCK}\": the log reads the empty block {error}; "
+                         "accepted: a log whose empty block descends in the slips and a hook_load_sensor that "
+                         "reads it so (deadline: higher while descending, fast_line: lower)"]) from None
