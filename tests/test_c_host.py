@@ -16,10 +16,17 @@ import sys
 import sysconfig
 from pathlib import Path
 
+import fmpy
+import numpy as np
 import pytest
+
+from hookload import master
+from hookload.c_coupling import read_trace, write_coupling
+from hookload.scenario import parse, resolve
 
 HOST_SOURCE = Path(__file__).resolve().parent / "c_host" / "hookload_host.c"
 FMI_HEADERS = Path(__file__).resolve().parents[1] / "fmu_src" / "fmi_shim"
+FMPY_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
 BLOCK_VELOCITY = 0.1   # m/s
 STEP_S = 0.001
 STEPS = 1000           # 1 s
@@ -116,3 +123,79 @@ def test_c_host_gets_an_error_naming_a_bad_parameter_of_a_native_fmu(host, nativ
     assert ("[error] BlockMotion: BlockMotion 'BlockMotion': parameter 'position_table' = '0,0;%s%n' is malformed: "
             "row 2 '%s%n' does not have the form 'time,position'") in result.stderr.decode()
     assert b"fmi2ExitInitializationMode returned error" in result.stderr
+
+
+# -- the laboratory system coupled in C (tests/c_host/coupled_host.c) -------------------------
+
+COUPLED_SOURCE = HOST_SOURCE.parent / "coupled_host.c"
+LAB = Path(__file__).resolve().parents[1] / "scenarios" / "test01_20Hz.toml"
+
+
+@pytest.fixture(scope="module")
+def coupled_host(tmp_path_factory) -> Path:
+    compiler = shutil.which(os.environ.get("CC", "cc"))
+    if compiler is None or not sys.platform.startswith("linux"):
+        pytest.skip("needs a C compiler 'cc' on Linux to build tests/c_host/coupled_host.c")
+    program = tmp_path_factory.mktemp("coupled_host") / "coupled_host"
+    built = subprocess.run([compiler, "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra", "-Werror",
+                            "-O1", "-I", str(FMPY_HEADERS), "-o", str(program), str(COUPLED_SOURCE), "-ldl"],
+                           capture_output=True, text=True)
+    assert built.returncode == 0, built.stderr
+    return program
+
+
+def lab_scenario(fmu_paths: dict[str, Path], overrides: list[str]):
+    parsed = parse(LAB, overrides)
+    return resolve(parsed, {name: fmu_paths[name] for name in parsed.project_models})
+
+
+def run_coupled(coupled_host: Path, scenario, unzipped, tmp_path: Path, environment: dict[str, str]):
+    folders = {name: unzipped[component.model_identifier][0] for name, component in scenario.components.items()}
+    coupling = write_coupling(scenario, folders, tmp_path / "coupling.txt")
+    return subprocess.run([str(coupled_host), str(coupling), str(tmp_path / "trace.txt")], capture_output=True,
+                          env=environment, timeout=300)
+
+
+@pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
+def test_coupled_c_host_traces_the_lab_system_as_the_runner_native(coupled_host, native_fmus, native_unzipped,
+                                                                   tmp_path, scheme):
+    """The three native FMUs of test 1 coupled in C, with nothing but PATH in the environment,
+    give every recorded signal of the runner's master bit for bit (the trace of `hookload run
+    --native`, before it is rounded into trace.csv)."""
+    scenario = lab_scenario(native_fmus, ["simulation.stop_time_s=2.5", f'simulation.scheme="{scheme}"'])
+    result = run_coupled(coupled_host, scenario, native_unzipped, tmp_path, {"PATH": os.defpath})
+    assert result.returncode == 0, f"exit status {result.returncode}; stderr:\n{result.stderr.decode()}"
+    assert result.stdout.decode().startswith("steps 2500 loop_s ")
+    time_s, signals = read_trace(scenario, tmp_path / "trace.txt")
+    run = master.simulate(scenario)
+    assert run.failure is None
+    assert np.array_equal(time_s, run.time)
+    for signal in scenario.recorded:
+        assert np.array_equal(signals[signal], run.signals[signal]), signal
+    assert np.ptp(signals["hookload.hook_load"]) > 1.0
+
+
+def test_coupled_c_host_runs_the_pythonfmu_lab_system_as_the_runner(coupled_host, built_fmus, unzipped, tmp_path):
+    scenario = lab_scenario(built_fmus, ["simulation.stop_time_s=1.2"])
+    result = run_coupled(coupled_host, scenario, unzipped, tmp_path, python_environment())
+    assert result.returncode == 0, f"exit status {result.returncode}; stderr:\n{result.stderr.decode()}"
+    _, signals = read_trace(scenario, tmp_path / "trace.txt")
+    run = master.simulate(scenario)
+    assert np.array_equal(signals["hookload.hook_load"], run.signals["hookload.hook_load"])
+
+
+def test_coupled_c_host_reports_a_bad_parameter_and_a_bad_coupling_file(coupled_host, native_fmus,
+                                                                         native_unzipped, tmp_path):
+    scenario = lab_scenario(native_fmus, ["simulation.stop_time_s=0.1"])
+    scenario.components["block"].parameters["position_table"] = "0,0;%s%n"
+    result = run_coupled(coupled_host, scenario, native_unzipped, tmp_path, {"PATH": os.defpath})
+    assert result.returncode == 1
+    assert "parameter 'position_table' = '0,0;%s%n' is malformed" in result.stderr.decode()
+    assert "error: component 'block': fmi2ExitInitializationMode failed with status error" in result.stderr.decode()
+
+    broken = tmp_path / "broken.txt"
+    broken.write_text("hookload-coupling 1\ntime 0 1 0.001 10\nscheme jacobi\ncomponent zz 00 00 00\n")
+    result = subprocess.run([str(coupled_host), str(broken), "-"], capture_output=True, env={"PATH": os.defpath})
+    assert result.returncode == 2
+    assert (b"error: coupling file, line 4: a component's name, folder, model identifier and GUID are "
+            b"hexadecimal bytes") in result.stderr
