@@ -10,6 +10,9 @@ The overhead is given two ways:
 * against ``fmpy.simulate_fmu`` running the hook-load FMU alone on the same inputs, read from a
   CSV that the batch's own trace of one scenario provides.
 
+The batch runs twice in one run of the benchmark, with the pythonfmu FMUs and with the native
+ones (``hookload build --native``, built here if missing), and their ratio is printed.
+
 Usage (from the repository root):
 
     python benchmarks/batch_speed.py --jobs 2
@@ -32,6 +35,7 @@ from fmpy.util import read_csv
 
 from hookload import master, runs
 from hookload.build import ensure_fmus
+from hookload.native_build import NATIVE_FOLDER, build_native_fmus
 from hookload.scenario import parse, resolve, scenario_files
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,10 +43,9 @@ INPUTS = {"block_velocity": "block_velocity_m_per_s", "block_position": "block_p
           "block_acceleration": "block_acceleration_m_per_s2", "pump_flow_rate": "pump_flow_rate_m3_per_s"}
 
 
-def batch(files: list[Path], overrides: list[str], fmu_dir: Path, out: Path, jobs: int):
+def batch(files: list[Path], overrides: list[str], fmu_paths: dict[str, Path], out: Path, jobs: int):
     """Run the batch as ``hookload batch`` does; return the wall time and the scenarios."""
     parsed = [parse(path, overrides) for path in files]
-    fmu_paths = ensure_fmus(fmu_dir, sorted(set().union(*(p.project_models for p in parsed))))
     scenarios = [resolve(p, fmu_paths) for p in parsed]
     tasks = [runs.Task(s.path, overrides, {k: str(v) for k, v in fmu_paths.items()}, str(out), "run",
                        s.stop_time - s.start_time, s.name) for s in scenarios]
@@ -81,33 +84,45 @@ def main() -> None:
     args = parser.parse_args()
     overrides = [f"simulation.stop_time_s={args.stop_time!r}"] if args.stop_time else []
     files = [path for path in scenario_files([ROOT / "scenarios"]) if path.name.startswith("test")]
-    with tempfile.TemporaryDirectory(prefix="hookload_bench_") as temporary:
-        out = args.out or Path(temporary)
-        wall, scenarios = batch(files, overrides, args.fmu_dir, out, args.jobs)
-        summaries = [json.loads((out / s.name / "summary.json").read_text()) for s in scenarios]
-        simulated = sum(s["simulated_s"] for s in summaries)
-        loop = sum(s["timings"]["loop_s"] for s in summaries)
-        do_step = sum(s["timings"]["do_step_total_s"] for s in summaries)
-        per_run = sum(s["timings"]["wall_s"] for s in summaries)
-        print(f"scenarios:                    {len(summaries)} (--jobs {args.jobs})")
-        print(f"simulated seconds:            {simulated:.1f} s")
-        print(f"wall seconds (batch):         {wall:.1f} s")
-        print(f"real-time factor:             {simulated / wall:.2f} (simulated s per wall s)")
-        print(f"sum of per-scenario walls:    {per_run:.1f} s (process start-up excluded)")
-        exchange = sum(s["timings"]["exchange_total_s"] for s in summaries)
-        print(f"master overhead vs doStep:    {loop / do_step:.3f}x (stepping loop {loop:.1f} s, "
-              f"inside fmi2DoStep {do_step:.1f} s)")
-        print(f"master's own overhead:        {loop / (do_step + exchange):.3f}x (inside the FMUs' doStep "
-              f"and get/set calls {do_step + exchange:.1f} s)")
-        first = next(s for s in scenarios if s.test_matrix.get("test") == 1)
-        alone = fmpy_alone(first, out)
-        print(f"{first.name}, one process, one after the other:")
-        print(f"  fmpy.simulate_fmu, HookLoad alone, inputs from CSV: {alone['simulate_fmu_s']:.2f} s")
-        print(f"  this master, all three FMUs: {alone['master_loop_s']:.2f} s (ratio "
-              f"{alone['master_loop_s'] / alone['simulate_fmu_s']:.2f}); of it HookLoad's doStep "
-              f"{alone['master_hookload_do_step_s']:.2f} s")
-        print(f"  hook-load RMS difference {alone['rms_N']:.3g} N (the CSV holds the inputs every "
-              f"{first.record_interval:g} s; simulate_fmu interpolates them)")
+    builds = {"pythonfmu": ensure_fmus(args.fmu_dir),
+              "native": {path.stem: path for path in build_native_fmus(args.fmu_dir / NATIVE_FOLDER)}}
+    walls = {}
+    for build, fmu_paths in builds.items():
+        with tempfile.TemporaryDirectory(prefix="hookload_bench_") as temporary:
+            out = (args.out / build) if args.out else Path(temporary)
+            print(f"{build} FMUs:")
+            walls[build] = report(files, overrides, fmu_paths, out, args.jobs)
+    print(f"batch wall time pythonfmu / native: {walls['pythonfmu'] / walls['native']:.2f}")
+
+
+def report(files: list[Path], overrides: list[str], fmu_paths: dict[str, Path], out: Path, jobs: int) -> float:
+    """Run and print the batch with one build of the FMUs; return its wall seconds."""
+    wall, scenarios = batch(files, overrides, fmu_paths, out, jobs)
+    summaries = [json.loads((out / s.name / "summary.json").read_text()) for s in scenarios]
+    simulated = sum(s["simulated_s"] for s in summaries)
+    loop = sum(s["timings"]["loop_s"] for s in summaries)
+    do_step = sum(s["timings"]["do_step_total_s"] for s in summaries)
+    per_run = sum(s["timings"]["wall_s"] for s in summaries)
+    print(f"scenarios:                    {len(summaries)} (--jobs {jobs})")
+    print(f"simulated seconds:            {simulated:.1f} s")
+    print(f"wall seconds (batch):         {wall:.1f} s")
+    print(f"real-time factor:             {simulated / wall:.2f} (simulated s per wall s)")
+    print(f"sum of per-scenario walls:    {per_run:.1f} s (process start-up excluded)")
+    exchange = sum(s["timings"]["exchange_total_s"] for s in summaries)
+    print(f"master overhead vs doStep:    {loop / do_step:.3f}x (stepping loop {loop:.1f} s, "
+          f"inside fmi2DoStep {do_step:.1f} s)")
+    print(f"master's own overhead:        {loop / (do_step + exchange):.3f}x (inside the FMUs' doStep "
+          f"and get/set calls {do_step + exchange:.1f} s)")
+    first = next(s for s in scenarios if s.test_matrix.get("test") == 1)
+    alone = fmpy_alone(first, out)
+    print(f"{first.name}, one process, one after the other:")
+    print(f"  fmpy.simulate_fmu, HookLoad alone, inputs from CSV: {alone['simulate_fmu_s']:.2f} s")
+    print(f"  this master, all three FMUs: {alone['master_loop_s']:.2f} s (ratio "
+          f"{alone['master_loop_s'] / alone['simulate_fmu_s']:.2f}); of it HookLoad's doStep "
+          f"{alone['master_hookload_do_step_s']:.2f} s")
+    print(f"  hook-load RMS difference {alone['rms_N']:.3g} N (the CSV holds the inputs every "
+          f"{first.record_interval:g} s; simulate_fmu interpolates them)")
+    return wall
 
 
 if __name__ == "__main__":

@@ -15,6 +15,12 @@ time / doStep time, and loop time / time inside the FMUs); for the pythonfmu FMU
 ones, measured in the same run, with their ratio.
 The pump FMU's doStep, a closed-form ramp, shows what one call into a Python FMU costs at least.
 
+Part 3, the same laboratory system over ``--lab-seconds`` in a C host: tests/c_host/coupled_host.c
+(compiled here with ``cc``), coupled as the master couples it (``hookload.c_coupling`` writes the
+coupling; the trace is written as in part 2), with the native FMUs in a clean environment and with
+the pythonfmu FMUs (libpython preloaded, PYTHONHOME and PYTHONPATH set): microseconds per step
+and the real-time factor, and the ratios to part 2, all measured in the same run.
+
 Usage (from the repository root):
 
     python benchmarks/string_scale.py
@@ -26,7 +32,9 @@ steps is tested in tests/test_physics.py and checked by the scenario's own refer
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
+import subprocess
 import tempfile
 import time
 from pathlib import Path
@@ -34,7 +42,9 @@ from pathlib import Path
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
+import fmpy
 from hookload import master
+from hookload.c_coupling import embedded_python_environment, write_coupling
 from hookload.build import ensure_fmus
 from hookload.native_build import NATIVE_FOLDER, build_native_fmus
 from hookload.scenario import parse, resolve
@@ -44,6 +54,7 @@ from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profil
 ROOT = Path(__file__).resolve().parents[1]
 FIELD = ROOT / "scenarios" / "field_mme2012_1000_elements.toml"
 LAB = ROOT / "scenarios" / "test01_20Hz.toml"
+COUPLED_HOST = ROOT / "tests" / "c_host" / "coupled_host.c"
 
 
 def field_setup(n: int) -> tuple[dict, object, float]:
@@ -110,6 +121,31 @@ def lab_end_to_end(seconds: float, fmu_paths: dict[str, Path]) -> master.RunResu
     return result
 
 
+def compile_coupled_host(folder: Path) -> Path:
+    program = folder / "coupled_host"
+    headers = Path(fmpy.__file__).resolve().parent / "c-code"
+    subprocess.run([os.environ.get("CC", "cc"), "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-O2", "-I", str(headers),
+                    "-o", str(program), str(COUPLED_HOST), "-ldl"], check=True)
+    return program
+
+
+def lab_in_c_host(program: Path, seconds: float, fmu_paths: dict[str, Path], environment: dict[str, str],
+                  folder: Path) -> tuple[float, int, float]:
+    """Seconds of the C host's stepping loop (the trace written to a file), the steps done and
+    the communication step (s)."""
+    parsed = parse(LAB, [f"simulation.stop_time_s={seconds!r}"])
+    scenario = resolve(parsed, {name: fmu_paths[name] for name in parsed.project_models})
+    unzipped = {name: extract(str(component.fmu), unzipdir=str(folder / name))
+                for name, component in scenario.components.items()}
+    coupling = write_coupling(scenario, unzipped, folder / "coupling.txt")
+    result = subprocess.run([str(program), str(coupling), str(folder / "trace.txt")], capture_output=True,
+                            text=True, env=environment)
+    if result.returncode != 0:
+        raise SystemExit(f"the C host failed (exit status {result.returncode}):\n{result.stderr}")
+    _, steps, _, loop_s = result.stdout.split()
+    return float(loop_s), int(steps), scenario.step
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000], metavar="N")
@@ -149,6 +185,28 @@ def main() -> None:
     speedup = loops["pythonfmu"] / loops["native"]
     print(f"\nlaboratory test 1 end to end: native {loops['native'] * 1e6:.1f} us per step, pythonfmu "
           f"{loops['pythonfmu'] * 1e6:.1f} us per step: the native FMUs run {speedup:.1f}x faster")
+
+    python_environment = embedded_python_environment()
+    hosted = {}
+    with tempfile.TemporaryDirectory(prefix="string_scale_c_") as temporary:
+        folder = Path(temporary)
+        program = compile_coupled_host(folder)
+        for build, paths, environment in (("native", native, {"PATH": os.defpath}),
+                                          ("pythonfmu", fmus, python_environment)):
+            if environment is None:
+                print(f"\nC host, {build} FMUs: skipped, this Python has no shared libpython to preload")
+                continue
+            (folder / build).mkdir()
+            loop_s, steps, step_s = lab_in_c_host(program, args.lab_seconds, paths, environment, folder / build)
+            hosted[build] = loop_s / steps
+            print(f"\nlaboratory test 1 ({LAB.name}), {args.lab_seconds:g} s, three {build} FMUs in the C host "
+                  f"(tests/c_host/coupled_host.c):")
+            print(f"  {hosted[build] * 1e6:.1f} us per step: {step_s / hosted[build]:.1f}x real time end to end; "
+                  f"the Python master with the same FMUs takes {loops[build] / hosted[build]:.2f}x as long")
+    if len(hosted) == 2:
+        print(f"\nlaboratory test 1 in the C host: native {hosted['native'] * 1e6:.1f} us per step, pythonfmu "
+              f"{hosted['pythonfmu'] * 1e6:.1f} us per step: the native FMUs run "
+              f"{hosted['pythonfmu'] / hosted['native']:.1f}x faster")
 
 if __name__ == "__main__":
     main()

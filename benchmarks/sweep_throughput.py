@@ -9,7 +9,9 @@ FMUs); then the grid is timed.  "busy" is the sum of the variants' own wall time
 workers) over workers x sweep time: what is not busy is scheduling, transfers and idle workers;
 "variant" is the median wall time of one variant inside its worker, which grows when the
 workers compete for the cores.  Each round measures 1 and then 2 workers; the speed-up of
-every round and their median are printed (on a shared machine the rounds differ).
+every round and their median are printed (on a shared machine the rounds differ).  Every round
+runs the grid with the pythonfmu FMUs and with the native ones (``hookload build --native``,
+built here if missing), and prints their ratio of variants per second.
 
 Usage (from the repository root):
 
@@ -33,6 +35,7 @@ from dask.distributed import LocalCluster
 
 from hookload import sweep
 from hookload.build import ensure_fmus
+from hookload.native_build import NATIVE_FOLDER, build_native_fmus, native_fmu_paths
 from hookload.scenario import parse
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -71,28 +74,38 @@ def main() -> None:
     parser.add_argument("--fmu-dir", type=Path, default=ROOT / "build", metavar="DIR")
     parser.add_argument("--rounds", type=int, default=3, metavar="N")
     args = parser.parse_args()
-    fmu_paths = ensure_fmus(args.fmu_dir, sorted(parse(args.scenario).project_models))
+    models = sorted(parse(args.scenario).project_models)
+    fmu_paths = ensure_fmus(args.fmu_dir, models)
+    build_native_fmus(args.fmu_dir / NATIVE_FOLDER)
     before = time.perf_counter()
-    prepared = friction_sweep(args.scenario, args.stop_time, args.variants, fmu_paths)
-    preparation = time.perf_counter() - before
-    print(f"{len(prepared.tasks)} variants of {args.scenario.name}, {args.stop_time:g} s simulated each; "
+    builds = {"pythonfmu": friction_sweep(args.scenario, args.stop_time, args.variants, fmu_paths),
+              "native": friction_sweep(args.scenario, args.stop_time, args.variants,
+                                       native_fmu_paths(args.fmu_dir, models))}
+    preparation = (time.perf_counter() - before) / len(builds)
+    print(f"{len(builds['native'].tasks)} variants of {args.scenario.name}, {args.stop_time:g} s simulated each; "
           f"client preparation {preparation:.2f} s; load average {os.getloadavg()[0]:.2f}")
-    print(f"{'round':>5} {'workers':>7} {'cluster start (s)':>18} {'warm-up (s)':>12} {'sweep (s)':>10} "
+    print(f"{'round':>5} {'FMUs':>9} {'workers':>7} {'cluster start (s)':>18} {'warm-up (s)':>12} {'sweep (s)':>10} "
           f"{'variants/s':>11} {'busy':>6} {'variant (ms)':>13} {'errors':>7}")
-    speed_ups = []
+    speed_ups = {build: [] for build in builds}
+    native_gains = []
     for round_number in range(1, args.rounds + 1):
         rates = {}
-        for workers in (1, 2):
-            start_s, warm_s, sweep_s, busy, variant_s, errors = throughput(workers, prepared)
-            rates[workers] = len(prepared.tasks) / sweep_s
-            print(f"{round_number:5d} {workers:7d} {start_s:18.2f} {warm_s:12.2f} {sweep_s:10.2f} "
-                  f"{rates[workers]:11.2f} {busy:6.0%} {1000 * variant_s:13.0f} {errors:7d}")
-        speed_ups.append(rates[2] / rates[1])
-        print(f"round {round_number}: speed-up 2 workers / 1 worker {speed_ups[-1]:.2f}; "
-              f"load average {os.getloadavg()[0]:.2f}")
-    print(f"speed-up 2 workers / 1 worker: median {statistics.median(speed_ups):.2f} of "
-          f"{', '.join(f'{value:.2f}' for value in speed_ups)}")
-
+        for build, prepared in builds.items():
+            for workers in (1, 2):
+                start_s, warm_s, sweep_s, busy, variant_s, errors = throughput(workers, prepared)
+                rates[build, workers] = len(prepared.tasks) / sweep_s
+                print(f"{round_number:5d} {build:>9} {workers:7d} {start_s:18.2f} {warm_s:12.2f} {sweep_s:10.2f} "
+                      f"{rates[build, workers]:11.2f} {busy:6.0%} {1000 * variant_s:13.0f} {errors:7d}")
+            speed_ups[build].append(rates[build, 2] / rates[build, 1])
+        native_gains.append(rates["native", 2] / rates["pythonfmu", 2])
+        print(f"round {round_number}: speed-up 2 workers / 1 worker {speed_ups['pythonfmu'][-1]:.2f} pythonfmu, "
+              f"{speed_ups['native'][-1]:.2f} native; variants/s native / pythonfmu with 2 workers "
+              f"{native_gains[-1]:.2f}; load average {os.getloadavg()[0]:.2f}")
+    for build, values in speed_ups.items():
+        print(f"speed-up 2 workers / 1 worker, {build}: median {statistics.median(values):.2f} of "
+              f"{', '.join(f'{value:.2f}' for value in values)}")
+    print(f"variants/s native / pythonfmu (2 workers): median {statistics.median(native_gains):.2f} of "
+          f"{', '.join(f'{value:.2f}' for value in native_gains)}")
 
 if __name__ == "__main__":
     main()

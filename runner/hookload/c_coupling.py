@@ -8,6 +8,10 @@ the C file for the format), and reads back the trace it writes.
 """
 from __future__ import annotations
 
+import os
+import site
+import sys
+import sysconfig
 from pathlib import Path
 from typing import Mapping
 
@@ -73,3 +77,14 @@ def read_trace(scenario: Scenario, path: str | Path) -> tuple[np.ndarray, dict[s
     """The C master's trace file as the time and one array per recorded signal."""
     rows = np.loadtxt(path, ndmin=2)
     return rows[:, 0], {signal: rows[:, 1 + column] for column, signal in enumerate(scenario.recorded)}
+
+
+def embedded_python_environment() -> dict[str, str] | None:
+    """The environment a pythonfmu FMU's embedded Python needs in a C process: this Python's
+    shared libpython preloaded, its PYTHONHOME and its packages (numpy) on PYTHONPATH; None if
+    this Python has no shared libpython."""
+    library = Path(sysconfig.get_config_var("LIBDIR") or "") / (sysconfig.get_config_var("INSTSONAME") or "")
+    if not library.is_file():
+        return None
+    return {**os.environ, "LD_PRELOAD": str(library), "PYTHONHOME": sys.base_prefix,
+            "PYTHONPATH": os.pathsep.join(site.getsitepackages())}
