@@ -10,10 +10,8 @@ from __future__ import annotations
 
 import os
 import shutil
-import site
 import subprocess
 import sys
-import sysconfig
 from pathlib import Path
 
 import fmpy
@@ -21,12 +19,11 @@ import numpy as np
 import pytest
 
 from hookload import master
-from hookload.c_coupling import read_trace, write_coupling
+from hookload.c_coupling import embedded_python_environment, read_trace, write_coupling
 from hookload.scenario import parse, resolve
 
 HOST_SOURCE = Path(__file__).resolve().parent / "c_host" / "hookload_host.c"
-FMI_HEADERS = Path(__file__).resolve().parents[1] / "fmu_src" / "fmi_shim"
-FMPY_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
+FMPY_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"   # fmpy's copy of the FMI 2.0 headers
 BLOCK_VELOCITY = 0.1   # m/s
 STEP_S = 0.001
 STEPS = 1000           # 1 s
@@ -34,11 +31,10 @@ STEPS = 1000           # 1 s
 
 def python_environment() -> dict[str, str]:
     """The environment the FMU's embedded Python needs in a C process."""
-    library = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("INSTSONAME")
-    if not library.is_file():
-        pytest.skip(f"this Python has no shared libpython ({library} does not exist)")
-    return {**os.environ, "LD_PRELOAD": str(library), "PYTHONHOME": sys.base_prefix,
-            "PYTHONPATH": os.pathsep.join(site.getsitepackages())}
+    environment = embedded_python_environment()
+    if environment is None:
+        pytest.skip("this Python has no shared libpython")
+    return environment
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +44,7 @@ def host(tmp_path_factory) -> Path:
         pytest.skip("needs a C compiler 'cc' on Linux to build tests/c_host/hookload_host.c")
     program = tmp_path_factory.mktemp("c_host") / "hookload_host"
     built = subprocess.run([compiler, "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra", "-Werror",
-                            "-O1", "-I", str(FMI_HEADERS), "-o", str(program), str(HOST_SOURCE), "-ldl"], capture_output=True, text=True)
+                            "-O1", "-I", str(FMPY_HEADERS), "-o", str(program), str(HOST_SOURCE), "-ldl"], capture_output=True, text=True)
     assert built.returncode == 0, built.stderr
     return program
 

@@ -60,7 +60,7 @@ def test_the_wheel_holds_the_fmu_sources_and_no_compiled_kernel(wheel):
         names = set(archive.namelist())
     assert {"hookload_fmu_src/hook_load/hook_load_slave.py", "hookload_fmu_src/block_motion/block_motion_slave.py",
             "hookload_fmu_src/pump/pump_slave.py", "hookload_fmu_src/fmi_shim/fmi2_shim.c",
-            "hookload_fmu_src/fmi_shim/fmi2_api.h", "hookload_physics/kernel.c", "hookload_physics/kernel.h",
+            "hookload_physics/kernel.c", "hookload_physics/kernel.h",
             "hookload_physics/model.c", "hookload_physics/model.h", "hookload_physics/well.c",
             "hookload_physics/random_stream.c", "fmu_base/slave.py",
             "hookload_physics/drive.c", "hookload_physics/drive.h", "hookload_fmu_src/fmi_native/cosimulation.c",

@@ -26,17 +26,58 @@
 #include <string.h>
 #include <unistd.h>
 
-#define FMI2_EXPORT __attribute__((visibility("default")))
+/* fmpy's copy of the FMI 2.0 headers (fmpy/c-code): the types, the function types <name>TYPE
+ * and the declarations of the exported functions, which the definitions below must match. */
+#include "fmi2Functions.h"
 
-#include "fmi2_api.h"
+#define FMI2_EXPORT FMI2_Export
 
-#define DECLARE_STATUS_SLOT(name, params, args) name##_fn name;
+/* The FMI functions that return a status: name, parameter list, argument list (the parameter
+ * lists are checked against fmi2Functions.h's declarations).  fmi2SetString
+ * is listed apart so that a front library can check the text before forwarding it. */
+#define FMI2_SET_STRING(X) \
+    X(fmi2SetString, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]), (c, vr, nvr, value))
+
+#define FMI2_STATUS_FUNCTIONS(X) FMI2_STATUS_FUNCTIONS_BUT_SET_STRING(X) FMI2_SET_STRING(X)
+
+#define FMI2_STATUS_FUNCTIONS_BUT_SET_STRING(X) \
+    X(fmi2SetDebugLogging, (fmi2Component instance, fmi2Boolean loggingOn, size_t nCategories, const fmi2String categories[]), (c, loggingOn, nCategories, categories)) \
+    X(fmi2SetupExperiment, (fmi2Component instance, fmi2Boolean toleranceDefined, fmi2Real tolerance, fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime), (c, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime)) \
+    X(fmi2EnterInitializationMode, (fmi2Component instance), (c)) \
+    X(fmi2ExitInitializationMode, (fmi2Component instance), (c)) \
+    X(fmi2Terminate, (fmi2Component instance), (c)) \
+    X(fmi2Reset, (fmi2Component instance), (c)) \
+    X(fmi2GetReal, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]), (c, vr, nvr, value)) \
+    X(fmi2GetInteger, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]), (c, vr, nvr, value)) \
+    X(fmi2GetBoolean, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]), (c, vr, nvr, value)) \
+    X(fmi2GetString, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]), (c, vr, nvr, value)) \
+    X(fmi2SetReal, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]), (c, vr, nvr, value)) \
+    X(fmi2SetInteger, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]), (c, vr, nvr, value)) \
+    X(fmi2SetBoolean, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]), (c, vr, nvr, value)) \
+    X(fmi2GetFMUstate, (fmi2Component instance, fmi2FMUstate *state), (c, state)) \
+    X(fmi2SetFMUstate, (fmi2Component instance, fmi2FMUstate state), (c, state)) \
+    X(fmi2FreeFMUstate, (fmi2Component instance, fmi2FMUstate *state), (c, state)) \
+    X(fmi2SerializedFMUstateSize, (fmi2Component instance, fmi2FMUstate state, size_t *size), (c, state, size)) \
+    X(fmi2SerializeFMUstate, (fmi2Component instance, fmi2FMUstate state, fmi2Byte serializedState[], size_t size), (c, state, serializedState, size)) \
+    X(fmi2DeSerializeFMUstate, (fmi2Component instance, const fmi2Byte serializedState[], size_t size, fmi2FMUstate *state), (c, serializedState, size, state)) \
+    X(fmi2GetDirectionalDerivative, (fmi2Component instance, const fmi2ValueReference vUnknown_ref[], size_t nUnknown, const fmi2ValueReference vKnown_ref[], size_t nKnown, const fmi2Real dvKnown[], fmi2Real dvUnknown[]), (c, vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown)) \
+    X(fmi2SetRealInputDerivatives, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer order[], const fmi2Real value[]), (c, vr, nvr, order, value)) \
+    X(fmi2GetRealOutputDerivatives, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer order[], fmi2Real value[]), (c, vr, nvr, order, value)) \
+    X(fmi2DoStep, (fmi2Component instance, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint), (c, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint)) \
+    X(fmi2CancelStep, (fmi2Component instance), (c)) \
+    X(fmi2GetStatus, (fmi2Component instance, const fmi2StatusKind s, fmi2Status *value), (c, s, value)) \
+    X(fmi2GetRealStatus, (fmi2Component instance, const fmi2StatusKind s, fmi2Real *value), (c, s, value)) \
+    X(fmi2GetIntegerStatus, (fmi2Component instance, const fmi2StatusKind s, fmi2Integer *value), (c, s, value)) \
+    X(fmi2GetBooleanStatus, (fmi2Component instance, const fmi2StatusKind s, fmi2Boolean *value), (c, s, value)) \
+    X(fmi2GetStringStatus, (fmi2Component instance, const fmi2StatusKind s, fmi2String *value), (c, s, value))
+
+#define DECLARE_STATUS_SLOT(name, params, args) name##TYPE *name;
 static struct {
     void *handle;
-    fmi2GetTypesPlatform_fn fmi2GetTypesPlatform;
-    fmi2GetVersion_fn fmi2GetVersion;
-    fmi2Instantiate_fn fmi2Instantiate;
-    fmi2FreeInstance_fn fmi2FreeInstance;
+    fmi2GetTypesPlatformTYPE *fmi2GetTypesPlatform;
+    fmi2GetVersionTYPE *fmi2GetVersion;
+    fmi2InstantiateTYPE *fmi2Instantiate;
+    fmi2FreeInstanceTYPE *fmi2FreeInstance;
     FMI2_STATUS_FUNCTIONS(DECLARE_STATUS_SLOT)
 } pythonfmu;
 
@@ -104,11 +145,11 @@ static void load_pythonfmu(void)
         snprintf(load_failure, sizeof load_failure, "cannot load %s: %s", path, dlerror());
         return;
     }
-    pythonfmu.fmi2GetTypesPlatform = (fmi2GetTypesPlatform_fn)resolve("fmi2GetTypesPlatform");
-    pythonfmu.fmi2GetVersion = (fmi2GetVersion_fn)resolve("fmi2GetVersion");
-    pythonfmu.fmi2Instantiate = (fmi2Instantiate_fn)resolve("fmi2Instantiate");
-    pythonfmu.fmi2FreeInstance = (fmi2FreeInstance_fn)resolve("fmi2FreeInstance");
-#define RESOLVE_STATUS(name, params, args) pythonfmu.name = (name##_fn)resolve(#name);
+    pythonfmu.fmi2GetTypesPlatform = (fmi2GetTypesPlatformTYPE *)resolve("fmi2GetTypesPlatform");
+    pythonfmu.fmi2GetVersion = (fmi2GetVersionTYPE *)resolve("fmi2GetVersion");
+    pythonfmu.fmi2Instantiate = (fmi2InstantiateTYPE *)resolve("fmi2Instantiate");
+    pythonfmu.fmi2FreeInstance = (fmi2FreeInstanceTYPE *)resolve("fmi2FreeInstance");
+#define RESOLVE_STATUS(name, params, args) pythonfmu.name = (name##TYPE *)resolve(#name);
     FMI2_STATUS_FUNCTIONS(RESOLVE_STATUS)
     if (load_failure[0]) {
         dlclose(pythonfmu.handle);

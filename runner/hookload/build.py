@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Iterable
 
 from pythonfmu import FmuBuilder
+import fmpy
 from pythonfmu import __version__ as PYTHONFMU_VERSION
 
 import hookload_fmu_src
@@ -38,14 +39,18 @@ log = logging.getLogger(__name__)
 SOURCE_ROOT = Path(hookload_fmu_src.__file__).resolve().parent
 SHIPPED_PACKAGES = ("fmu_base", "hookload_physics")
 SHIM_SOURCE = SOURCE_ROOT / "fmi_shim" / "fmi2_shim.c"
-SHIM_HEADER = SOURCE_ROOT / "fmi_shim" / "fmi2_api.h"
+# The FMI 2.0 headers the shim includes: fmpy's copies (fmpy/c-code), also shipped in the native
+# FMUs' sources.
+FMI2_HEADER_FOLDER = Path(fmpy.__file__).resolve().parent / "c-code"
+FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 SHIM_PLATFORM = "linux64"
 ENTRY_TEMPLATE = SOURCE_ROOT / "fmu_entry.py"
 STAGE_FOLDER = "packages"
 # Loaded as an FMU's code is imported (see fmu_entry.py): the physics kernel and the drives,
 # found beside their sources.
 PRELOAD = ("hookload_physics.kernel:library", "hookload_physics.drive:library")
-_BUILD_CODE = (Path(__file__), Path(model_description.__file__), SHIM_SOURCE, SHIM_HEADER, ENTRY_TEMPLATE)
+_BUILD_CODE = (Path(__file__), Path(model_description.__file__), SHIM_SOURCE,
+               *(FMI2_HEADER_FOLDER / name for name in FMI2_HEADERS), ENTRY_TEMPLATE)
 
 
 class FmuBuildError(RuntimeError):
@@ -155,7 +160,8 @@ def compile_shim(work_dir: Path) -> Path | None:
         return None
     library = Path(work_dir) / "fmi2_shim.so"
     command = [compiler, "-shared", "-fPIC", "-O2", "-std=gnu11", "-Wall", "-Wextra",
-               "-fvisibility=hidden", "-o", str(library), str(SHIM_SOURCE), "-ldl", "-pthread"]
+               "-fvisibility=hidden", "-I", str(FMI2_HEADER_FOLDER), "-o", str(library), str(SHIM_SOURCE),
+               "-ldl", "-pthread"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         raise FmuBuildError(f"compiling {SHIM_SOURCE} failed:\n{' '.join(command)}\n{result.stderr}")

@@ -26,8 +26,6 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-import fmpy
-
 from . import build, model_description
 from .build import FmuBuildError, FmuSource
 
@@ -38,7 +36,7 @@ NATIVE_FOLDER = "native"
 LAYER_FILES = ("cosimulation.c", "cosimulation.h")
 DRIVE_FILES = ("drive.c", "drive.h")
 MODEL_FILES = ("kernel.c", "kernel.h", "model.c", "model.h", "well.c", "well.h", "random_stream.c", "random_stream.h")
-FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+FMI_HEADERS = build.FMI2_HEADERS
 GENERATED_HEADER = "model_variables.h"
 # The physics' flags are the ctypes library's (hookload_physics.kernel.FLAGS), so that both builds
 # compile drive.c alike; the FMI layer's own symbols stay inside the binary.
@@ -83,7 +81,7 @@ def _source_files(source: NativeSource) -> list[tuple[str, Path]]:
     physics = build.package_folder("hookload_physics")
     if physics is None:
         raise FmuBuildError("the package hookload_physics is not installed; reinstall hookload")
-    headers = Path(fmpy.__file__).resolve().parent / "c-code"
+    headers = build.FMI2_HEADER_FOLDER
     model = build.SOURCE_ROOT / source.model_file
     return ([(name, build.SOURCE_ROOT / "fmi_native" / name) for name in LAYER_FILES]
             + [(model.name, model)] + [(name, physics / name) for name in source.physics_files]

@@ -17,7 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2_api.h" /* fmu_src/fmi_shim: the FMI 2.0 types shared with the front library */
+#include "fmi2FunctionTypes.h" /* fmpy's copy of the FMI 2.0 headers (fmpy/c-code) */
 
 static const char *STATUS[] = {"ok", "warning", "discard", "error", "fatal", "pending"};
 
@@ -104,16 +104,16 @@ int main(int argc, char **argv)
         fprintf(stderr, "error: dlopen %s: %s\n", library_path, dlerror());
         return 2;
     }
-    fmi2Instantiate_fn instantiate = (fmi2Instantiate_fn)symbol(library, "fmi2Instantiate");
-    fmi2SetupExperiment_fn setup = (fmi2SetupExperiment_fn)symbol(library, "fmi2SetupExperiment");
-    fmi2EnterInitializationMode_fn enter = (fmi2EnterInitializationMode_fn)symbol(library, "fmi2EnterInitializationMode");
-    fmi2ExitInitializationMode_fn leave = (fmi2ExitInitializationMode_fn)symbol(library, "fmi2ExitInitializationMode");
-    fmi2SetReal_fn set_real = (fmi2SetReal_fn)symbol(library, "fmi2SetReal");
-    fmi2SetString_fn set_string = (fmi2SetString_fn)symbol(library, "fmi2SetString");
-    fmi2GetReal_fn get_real = (fmi2GetReal_fn)symbol(library, "fmi2GetReal");
-    fmi2DoStep_fn do_step = (fmi2DoStep_fn)symbol(library, "fmi2DoStep");
-    fmi2Terminate_fn terminate = (fmi2Terminate_fn)symbol(library, "fmi2Terminate");
-    fmi2FreeInstance_fn free_instance = (fmi2FreeInstance_fn)symbol(library, "fmi2FreeInstance");
+    fmi2InstantiateTYPE *instantiate = (fmi2InstantiateTYPE *)symbol(library, "fmi2Instantiate");
+    fmi2SetupExperimentTYPE *setup = (fmi2SetupExperimentTYPE *)symbol(library, "fmi2SetupExperiment");
+    fmi2EnterInitializationModeTYPE *enter = (fmi2EnterInitializationModeTYPE *)symbol(library, "fmi2EnterInitializationMode");
+    fmi2ExitInitializationModeTYPE *leave = (fmi2ExitInitializationModeTYPE *)symbol(library, "fmi2ExitInitializationMode");
+    fmi2SetRealTYPE *set_real = (fmi2SetRealTYPE *)symbol(library, "fmi2SetReal");
+    fmi2SetStringTYPE *set_string = (fmi2SetStringTYPE *)symbol(library, "fmi2SetString");
+    fmi2GetRealTYPE *get_real = (fmi2GetRealTYPE *)symbol(library, "fmi2GetReal");
+    fmi2DoStepTYPE *do_step = (fmi2DoStepTYPE *)symbol(library, "fmi2DoStep");
+    fmi2TerminateTYPE *terminate = (fmi2TerminateTYPE *)symbol(library, "fmi2Terminate");
+    fmi2FreeInstanceTYPE *free_instance = (fmi2FreeInstanceTYPE *)symbol(library, "fmi2FreeInstance");
 
     fmi2CallbackFunctions callbacks = {log_message, calloc, free, NULL, NULL};
     fmi2Component instance = instantiate(model, fmi2CoSimulation, guid, resources, &callbacks, 0, 1);
