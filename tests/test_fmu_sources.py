@@ -21,7 +21,7 @@ def test_an_fmu_ships_only_the_kernel_of_its_source(tmp_path):
     finally:
         other.unlink()
     assert _shipped_libraries(fmu) == sorted(f"resources/hookload_physics/{library.name}" for library in
-                                             (kernel.library_path(), kernel.compiled_library(drive.SOURCE)))
+                                             (kernel.library_path(), drive.library_path()))
 
 
 def test_a_kernel_compiled_in_the_cache_folder_is_shipped(tmp_path, monkeypatch):

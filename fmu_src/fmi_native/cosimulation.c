@@ -5,6 +5,7 @@
  * section 2.1.5), so that user text is never read as a format.
  */
 #include "cosimulation.h"
+#include "parameter_check.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -83,88 +84,20 @@ static fmi2Status refuse(hl_instance *instance, char *message)
     return fmi2Error;
 }
 
-/*
- * A double as Python's repr() writes it, so that messages equal the pythonfmu build's: the
- * shortest decimal that reads back as the same double, in fixed notation for decimal
- * exponents from -4 to 15 (with ".0" if it is whole), else as d.ddde+XX.
- */
-static void python_repr(double value, char text[32])
-{
-    if (isnan(value)) {
-        snprintf(text, 32, "nan");
-        return;
-    }
-    if (isinf(value)) {
-        snprintf(text, 32, value < 0 ? "-inf" : "inf");
-        return;
-    }
-    char scientific[40];
-    for (int precision = 1; precision <= 17; precision++) {
-        snprintf(scientific, sizeof scientific, "%.*e", precision - 1, value);
-        if (strtod(scientific, NULL) == value) {
-            break;
-        }
-    }
-    char digits[24];
-    size_t count = 0;
-    const char *c = scientific + (scientific[0] == '-');
-    for (; *c != 'e'; c++) {
-        if (*c != '.') {
-            digits[count++] = *c;
-        }
-    }
-    digits[count] = '\0';
-    int exponent = atoi(c + 1);
-    char *out = text;
-    if (signbit(value)) {
-        *out++ = '-';
-    }
-    if (exponent >= -4 && exponent < 16) {
-        if (exponent < 0) {
-            out += sprintf(out, "0.");
-            for (int i = 0; i < -exponent - 1; i++) {
-                *out++ = '0';
-            }
-            sprintf(out, "%s", digits);
-        } else {
-            for (int i = 0; i <= exponent; i++) {
-                *out++ = (size_t)i < count ? digits[i] : '0';
-            }
-            if ((size_t)exponent + 1 < count) {
-                sprintf(out, ".%s", digits + exponent + 1);
-            } else {
-                sprintf(out, ".0");
-            }
-        }
-    } else {
-        *out++ = digits[0];
-        if (count > 1) {
-            out += sprintf(out, ".%s", digits + 1);
-        }
-        sprintf(out, "e%c%02d", exponent < 0 ? '-' : '+', abs(exponent));
-    }
-}
-
-/* The rule of fmu_base.slave.check_parameter, with its messages; NULL if the value is accepted. */
+/* The parameter check shared with the pythonfmu build (parameter_check.c); NULL if the value is
+ * accepted, else the message allocated with malloc. */
 static char *parameter_problem(const hl_variable *variable, double value)
 {
-    char shown[32];
-    if (variable->type == HL_INTEGER) {
-        snprintf(shown, sizeof shown, "%lld", (long long)value);
-    } else {
-        python_repr(value, shown);
+    size_t length = hl_parameter_problem(variable->name, variable->type == HL_INTEGER, value, variable->has_minimum,
+                                         variable->minimum, variable->has_above, variable->above,
+                                         variable->has_maximum, variable->maximum, variable->accepted, NULL, 0);
+    char *message = length ? malloc(length + 1) : NULL;
+    if (message) {
+        hl_parameter_problem(variable->name, variable->type == HL_INTEGER, value, variable->has_minimum,
+                             variable->minimum, variable->has_above, variable->above, variable->has_maximum,
+                             variable->maximum, variable->accepted, message, length + 1);
     }
-    if (!isfinite(value)) {
-        return format_message("parameter '%s' = %s is not a finite number; accepted: %s", variable->name, shown,
-                              variable->accepted);
-    }
-    int too_low = (variable->has_minimum && value < variable->minimum) || (variable->has_above && value <= variable->above);
-    int too_high = variable->has_maximum && value > variable->maximum;
-    if (too_low || too_high) {
-        return format_message("parameter '%s' = %s is out of range; accepted: %s", variable->name, shown,
-                              variable->accepted);
-    }
-    return NULL;
+    return message;
 }
 
 /* Check every parameter in table order, then let the model make its set-up; 0 or -1 (logged). */
@@ -428,7 +361,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
         }
         if (variable->causality == HL_INPUT && !isfinite(value[i])) {
             char shown[32];
-            python_repr(value[i], shown);
+            hl_python_repr(value[i], shown);
             return fail(instance, format_message("%s '%s': input '%s' = %s refused; accepted: a finite number%s%s",
                                                  HL_MODEL_NAME, instance->name, variable->name, shown,
                                                  variable->unit[0] ? " in " : "", variable->unit));
@@ -531,7 +464,7 @@ static int communication_interval(double current, double step, double *start, do
                                   char **problem)
 {
     char shown[32];
-    python_repr(step, shown);
+    hl_python_repr(step, shown);
     *kind = "ValueError";
     if (!(step > 0.0)) {
         *problem = format_message("communication step size must be > 0 s, got %s", shown);

@@ -6,7 +6,7 @@ and descriptions into ``modelDescription.xml`` from the same table.
 """
 from __future__ import annotations
 
-import math
+import numbers
 from dataclasses import dataclass
 from typing import Any
 
@@ -70,13 +70,15 @@ class Variable:
 
 
 def check_parameter(variable: Variable, value: Any) -> None:
-    """Raise :class:`ParameterError` if ``value`` is not finite or lies outside the variable's range."""
+    """Raise :class:`ParameterError` if ``value`` is not finite or lies outside the variable's
+    range: the check and its message are C, the same function as the native FMUs'
+    (``hookload_physics/parameter_check.c``, through :func:`hookload_physics.drive.parameter_problem`)."""
     if variable.type not in ("Real", "Integer"):
         return
-    if not math.isfinite(value):
-        raise ParameterError(f"parameter '{variable.name}' = {value!r} is not a finite number; accepted: {variable.accepted()}")
-    too_low = (variable.minimum is not None and value < variable.minimum) or (
-        variable.above is not None and value <= variable.above)
-    too_high = variable.maximum is not None and value > variable.maximum
-    if too_low or too_high:
-        raise ParameterError(f"parameter '{variable.name}' = {value!r} is out of range; accepted: {variable.accepted()}")
+    if not isinstance(value, numbers.Real):
+        raise TypeError(f"parameter '{variable.name}' = {value!r}: accepted a number")
+    from hookload_physics.drive import parameter_problem
+    problem = parameter_problem(variable.name, value, variable.minimum, variable.above, variable.maximum,
+                                variable.accepted())
+    if problem is not None:
+        raise ParameterError(problem)

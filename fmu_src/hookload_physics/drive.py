@@ -3,19 +3,22 @@
 The formulas, the position table's parsing and its error messages are C (``drive.c``, every
 formula with its source), compiled and loaded on first use as the physics kernel is (see
 :func:`hookload_physics.kernel.compiled_library`), so that the pythonfmu FMUs and the native
-FMUs compute with the same code.  Every function is a closed-form expression of time, so a
+FMUs compute with the same code.  The same library holds the generic range check of every
+numeric parameter (``parameter_check.c``), which :func:`fmu_base.check_parameter` calls.  Every function is a closed-form expression of time, so a
 value at the end of a communication step does not depend on the step sizes that led there.
 """
 from __future__ import annotations
 
 import ctypes
 import functools
+import numbers
 from dataclasses import astuple, dataclass
 from pathlib import Path
 
 from .kernel import FieldLayout, check_layout, compiled_library
 
 SOURCE = Path(__file__).with_name("drive.c")
+CHECK_SOURCE = Path(__file__).with_name("parameter_check.c")
 _MESSAGE_SIZE = 512
 
 _double_p = ctypes.POINTER(ctypes.c_double)
@@ -65,11 +68,16 @@ class _Profile(ctypes.Structure):
     _fields_ = [(name, ctypes.c_double) for name in PullProfile.__dataclass_fields__]
 
 
+def library_path() -> Path:
+    """The compiled drives with the parameter check linked in (see :func:`compiled_library`)."""
+    return compiled_library(SOURCE, CHECK_SOURCE)
+
+
 @functools.cache
 def library() -> ctypes.CDLL:
-    """The compiled drives (drive.c), built and loaded on first use; the ctypes mirrors are
-    checked against the C structures' layout tables first."""
-    loaded = ctypes.CDLL(str(compiled_library(SOURCE)))
+    """The compiled drives (drive.c) and parameter check (parameter_check.c), built and loaded on
+    first use; the ctypes mirrors are checked against the C structures' layout tables first."""
+    loaded = ctypes.CDLL(str(library_path()))
     for symbol, structure in (("hl_block_kinematics_layout", _Kinematics), ("hl_pull_profile_layout", _Profile)):
         layout = getattr(loaded, symbol)
         layout.restype = ctypes.POINTER(FieldLayout)
@@ -95,7 +103,32 @@ def library() -> ctypes.CDLL:
                                             ctypes.POINTER(_Kinematics)]
     loaded.hl_pump_flow_rate.restype = ctypes.c_double
     loaded.hl_pump_flow_rate.argtypes = [ctypes.c_double] * 4
+    loaded.hl_parameter_problem.restype = ctypes.c_size_t
+    loaded.hl_parameter_problem.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_double,
+                                            ctypes.c_int, ctypes.c_double, ctypes.c_int, ctypes.c_double,
+                                            ctypes.c_int, ctypes.c_double, ctypes.c_char_p, ctypes.c_char_p,
+                                            ctypes.c_size_t]
     return loaded
+
+
+def parameter_problem(name: str, value: float, minimum: float | None, above: float | None,
+                      maximum: float | None, accepted: str) -> str | None:
+    """What is wrong with ``value`` for the numeric parameter ``name`` (not finite, below the
+    inclusive ``minimum`` or not above the exclusive ``above``, above the inclusive
+    ``maximum``; None for a bound that is not there), as the message names it with
+    ``accepted``, the accepted range in words; None if it is accepted (``hl_parameter_problem``).
+    An integer value is shown as an integer, any other as Python's repr of the float."""
+    drives = library()
+    arguments = (name.encode(), int(isinstance(value, numbers.Integral)), float(value),
+                 int(minimum is not None), float(minimum if minimum is not None else 0.0),
+                 int(above is not None), float(above if above is not None else 0.0),
+                 int(maximum is not None), float(maximum if maximum is not None else 0.0), accepted.encode())
+    message = ctypes.create_string_buffer(_MESSAGE_SIZE)
+    length = drives.hl_parameter_problem(*arguments, message, _MESSAGE_SIZE)
+    if length >= _MESSAGE_SIZE:
+        message = ctypes.create_string_buffer(length + 1)
+        drives.hl_parameter_problem(*arguments, message, length + 1)
+    return message.value.decode() if length else None
 
 
 def _kinematics(motion: _Kinematics) -> BlockKinematics:

@@ -169,12 +169,13 @@ def compile_shim(work_dir: Path) -> Path | None:
 
 
 def _compile_libraries() -> list[Path]:
-    """The physics kernel (hookload_physics/kernel.c) and the drives (drive.c) compiled, so that
+    """The physics kernel (hookload_physics/kernel.c) and the drives (drive.c, with the parameter
+    check parameter_check.c) compiled, so that
     the FMUs ship them built: beside their sources, or in the cache folder where the installed
     package is read-only."""
     try:
         from hookload_physics import drive, kernel
-        return [kernel.library_path(), kernel.compiled_library(drive.SOURCE)]
+        return [kernel.library_path(), drive.library_path()]
     except (ImportError, RuntimeError, OSError) as error:
         raise FmuBuildError(f"the FMUs need the physics kernel: {error}") from error
 

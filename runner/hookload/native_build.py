@@ -34,8 +34,10 @@ log = logging.getLogger(__name__)
 PLATFORM = "linux64"
 NATIVE_FOLDER = "native"
 LAYER_FILES = ("cosimulation.c", "cosimulation.h")
-DRIVE_FILES = ("drive.c", "drive.h")
-MODEL_FILES = ("kernel.c", "kernel.h", "model.c", "model.h", "well.c", "well.h", "random_stream.c", "random_stream.h")
+CHECK_FILES = ("parameter_check.c", "parameter_check.h")
+DRIVE_FILES = ("drive.c", "drive.h", *CHECK_FILES)
+MODEL_FILES = ("kernel.c", "kernel.h", "model.c", "model.h", "well.c", "well.h", "random_stream.c", "random_stream.h",
+               *CHECK_FILES)
 FMI_HEADERS = build.FMI2_HEADERS
 GENERATED_HEADER = "model_variables.h"
 # The physics' flags are the ctypes library's (hookload_physics.kernel.FLAGS), so that both builds
