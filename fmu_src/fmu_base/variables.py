@@ -6,11 +6,17 @@ and descriptions into ``modelDescription.xml`` from the same table.
 """
 from __future__ import annotations
 
+import importlib
 import numbers
 from dataclasses import dataclass
 from typing import Any
 
 TYPES = ("Real", "Integer", "Boolean", "String")
+# The module of the C parameter check: hookload_physics, the package beside this one, is
+# imported when a parameter is first checked (it imports this package).  Inside a pythonfmu FMU
+# both are the FMU's own copies, under its private package (fmu_entry.py), which prefixes this
+# module's name too.
+_DRIVE_MODULE = __name__.removesuffix("fmu_base.variables") + "hookload_physics.drive"
 CAUSALITIES = ("parameter", "input", "output")
 
 
@@ -77,8 +83,8 @@ def check_parameter(variable: Variable, value: Any) -> None:
         return
     if not isinstance(value, numbers.Real):
         raise TypeError(f"parameter '{variable.name}' = {value!r}: accepted a number")
-    from hookload_physics.drive import parameter_problem
-    problem = parameter_problem(variable.name, value, variable.minimum, variable.above, variable.maximum,
-                                variable.accepted())
+    drive = importlib.import_module(_DRIVE_MODULE)
+    problem = drive.parameter_problem(variable.name, value, variable.minimum, variable.above, variable.maximum,
+                                      variable.accepted())
     if problem is not None:
         raise ParameterError(problem)

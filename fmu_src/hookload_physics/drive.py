@@ -3,9 +3,10 @@
 The formulas, the position table's parsing and its error messages are C (``drive.c``, every
 formula with its source), compiled and loaded on first use as the physics kernel is (see
 :func:`hookload_physics.kernel.compiled_library`), so that the pythonfmu FMUs and the native
-FMUs compute with the same code.  The same library holds the generic range check of every
-numeric parameter (``parameter_check.c``), which :func:`fmu_base.check_parameter` calls.  Every function is a closed-form expression of time, so a
+FMUs compute with the same code.  Every function is a closed-form expression of time, so a
 value at the end of a communication step does not depend on the step sizes that led there.
+The same library holds the generic range check of every numeric parameter
+(``parameter_check.c``), which :func:`fmu_base.check_parameter` calls.
 """
 from __future__ import annotations
 
