@@ -6,11 +6,17 @@ and descriptions into ``modelDescription.xml`` from the same table.
 """
 from __future__ import annotations
 
-import math
+import importlib
+import numbers
 from dataclasses import dataclass
 from typing import Any
 
 TYPES = ("Real", "Integer", "Boolean", "String")
+# The module of the C parameter check: hookload_physics, the package beside this one, is
+# imported when a parameter is first checked (it imports this package).  Inside a pythonfmu FMU
+# both are the FMU's own copies, under its private package (fmu_entry.py), which prefixes this
+# module's name too.
+_DRIVE_MODULE = __name__.removesuffix("fmu_base.variables") + "hookload_physics.drive"
 CAUSALITIES = ("parameter", "input", "output")
 
 
@@ -70,13 +76,15 @@ class Variable:
 
 
 def check_parameter(variable: Variable, value: Any) -> None:
-    """Raise :class:`ParameterError` if ``value`` is not finite or lies outside the variable's range."""
+    """Raise :class:`ParameterError` if ``value`` is not finite or lies outside the variable's
+    range: the check and its message are C, the same function as the native FMUs'
+    (``hookload_physics/parameter_check.c``, through :func:`hookload_physics.drive.parameter_problem`)."""
     if variable.type not in ("Real", "Integer"):
         return
-    if not math.isfinite(value):
-        raise ParameterError(f"parameter '{variable.name}' = {value!r} is not a finite number; accepted: {variable.accepted()}")
-    too_low = (variable.minimum is not None and value < variable.minimum) or (
-        variable.above is not None and value <= variable.above)
-    too_high = variable.maximum is not None and value > variable.maximum
-    if too_low or too_high:
-        raise ParameterError(f"parameter '{variable.name}' = {value!r} is out of range; accepted: {variable.accepted()}")
+    if not isinstance(value, numbers.Real):
+        raise TypeError(f"parameter '{variable.name}' = {value!r}: accepted a number")
+    drive = importlib.import_module(_DRIVE_MODULE)
+    problem = drive.parameter_problem(variable.name, value, variable.minimum, variable.above, variable.maximum,
+                                      variable.accepted())
+    if problem is not None:
+        raise ParameterError(problem)
