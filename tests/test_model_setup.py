@@ -64,21 +64,26 @@ REFUSED = [
      'OD 0.049 m (bha_od / pipe_od)'),
     ({'annulus_sections': '1,2,-1'},
      "parameter 'annulus_sections', section 1: diameter_m accepted > 0 m, friction_scale >= 0"),
+    ({'annulus_sections': '1, 2, 0.06; 3, 4, 0.06, 1.0, -0.3'},
+     "parameter 'annulus_sections', section 2: friction_per_speed_s_per_m = -0.3 s/m: accepted >= 0 s/m"),
+    ({'annulus_sections': '1, 2, 0.06, 1.0, x'},
+     "parameter 'annulus_sections', row 1: friction_per_speed_s_per_m = 'x' is not a finite number; rows are: "
+     'md_top_m, md_bottom_m, diameter_m, friction_scale [1.0], friction_per_speed_s_per_m [0.0]'),
     ({'annulus_sections': '1,2,inf'},
      "parameter 'annulus_sections', row 1: diameter_m = 'inf' is not a finite number; rows are: "
-     'md_top_m, md_bottom_m, diameter_m, friction_scale [1.0]'),
+     'md_top_m, md_bottom_m, diameter_m, friction_scale [1.0], friction_per_speed_s_per_m [0.0]'),
     ({'annulus_sections': '  ;; 1,2,0.06 ; 2, 3 , nan'},
      "parameter 'annulus_sections', row 2: diameter_m = 'nan' is not a finite number; rows are: "
-     'md_top_m, md_bottom_m, diameter_m, friction_scale [1.0]'),
-    ({'annulus_sections': '1, 2, 0.06, 1, 5'},
-     "parameter 'annulus_sections', row 1 ('1, 2, 0.06, 1, 5'): expected 3 to 4 comma-separated values: "
-     'md_top_m, md_bottom_m, diameter_m, friction_scale [1.0]'),
+     'md_top_m, md_bottom_m, diameter_m, friction_scale [1.0], friction_per_speed_s_per_m [0.0]'),
+    ({'annulus_sections': '1, 2, 0.06, 1, 0.3, 5'},
+     "parameter 'annulus_sections', row 1 ('1, 2, 0.06, 1, 0.3, 5'): expected 3 to 5 comma-separated values: "
+     'md_top_m, md_bottom_m, diameter_m, friction_scale [1.0], friction_per_speed_s_per_m [0.0]'),
     ({'annulus_sections': "1, 2, 'x'"},
      'parameter \'annulus_sections\', row 1: diameter_m = "\'x\'" is not a finite number; rows are: '
-     'md_top_m, md_bottom_m, diameter_m, friction_scale [1.0]'),
+     'md_top_m, md_bottom_m, diameter_m, friction_scale [1.0], friction_per_speed_s_per_m [0.0]'),
     ({'annulus_sections': '1, 2, "it\'s"'},
      'parameter \'annulus_sections\', row 1: diameter_m = \'"it\\\'s"\' is not a finite number; rows '
-     'are: md_top_m, md_bottom_m, diameter_m, friction_scale [1.0]'),
+     'are: md_top_m, md_bottom_m, diameter_m, friction_scale [1.0], friction_per_speed_s_per_m [0.0]'),
     ({'restrictions': '1,0,1,1'},
      "parameter 'restrictions', row 1: accepted length_m > 0, 0 <= kinetic_force_N <= static_force_N"),
     ({'restrictions': '1,1,1,1,top'},

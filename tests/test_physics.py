@@ -151,6 +151,56 @@ def test_kernel_shares_section_friction_scales_by_overlap_length():
     assert loads.mu_kinetic[-1] == pytest.approx(0.80, rel=1e-12)          # the BHA, in the plain hole
 
 
+def test_viscous_friction_coefficient_of_the_bha_is_its_kinetic_coefficient_times_beta_by_overlap():
+    """mu_v = mu_k,in sum_s beta_s L_s / L on a BHA element (Coulomb plus viscous friction,
+    Armstrong-Helouvry 1991): the BHA (MD 5.9 to 6.83 m) lies 0.3 m in a section of beta 0.5
+    s/m and 0.2 m in one of 2 s/m; the pipe gets none, whatever its section's beta."""
+    model = HookLoadModel(long_hole(annulus_sections="1.0, 6.2, 0.0545, 1.0, 0.7; 6.2, 6.4, 0.052, 1.0, 2.0; "
+                                                     "6.4, 6.7, 0.0545, 1.0, 0.5"))
+    zero = np.zeros(model.string.count)
+    loads = model.element_loads(zero, zero)
+    bha = 6.83 - 5.9
+    assert loads.mu_viscous[-1] == pytest.approx(0.80 * (0.3 * 0.7 + 0.2 * 2.0 + 0.3 * 0.5) / bha, rel=1e-12)
+    assert np.all(loads.mu_viscous[:-1] == 0.0) and np.all(loads.mu_kinetic[:-1] == pytest.approx(0.30))
+
+
+@pytest.mark.parametrize("velocity", [0.12, 0.36])
+def test_sliding_bha_carries_coulomb_plus_viscous_friction_mu_k_n_1_plus_beta_v(velocity):
+    """Steady sliding with the BHA in a section of beta = 0.5 s/m: the hook load and the friction
+    output each gain mu_k,BHA w_BHA sin(inc) beta v over Coulomb friction (straight hole, eq. 6)."""
+    beta = 0.5
+    model = HookLoadModel(long_hole(annulus_sections=f"3.0, 8.0, 0.0545, 1.0, {beta}"))
+    out = pull(model, 2.5, velocity)      # the BHA (from MD 5.9 m) stays in the section, the pipe in the hole
+    s = model.string
+    viscous = 0.80 * float(s.mass[s.is_bha.astype(bool)].sum()) * G * math.sin(math.radians(84.0)) * beta * velocity
+    expected = hand_sliding_load(model, 0.30, 0.80) + viscous
+    assert out["stuck_element_count"] == 0
+    assert out["hook_load"] == pytest.approx(expected, rel=1e-6)
+    assert out["friction_force"] + out["weight_component"] == pytest.approx(expected, rel=1e-6)
+
+
+def test_viscous_friction_changes_nothing_while_the_string_is_held():
+    """At rest the viscous part is zero: a pull below the static limit gives the same trace,
+    bit for bit, with and without beta."""
+    traces = []
+    for sections in ("0.0, 5.83, 0.0545, 1.0, 5.0", "0.0, 5.83, 0.0545"):
+        model = HookLoadModel({"annulus_sections": sections})
+        top_static = 0.4 * model.string.mass[0] * G * math.sin(math.radians(84))
+        stretch = 0.8 * top_static / 2730.0
+        traces.append([pull(model, 0.01, 0.01) for _ in range(round(stretch / 0.01 / 0.01))])
+        assert traces[-1][-1]["string_stuck"] and traces[-1][-1]["string_travel"] == 0.0
+    assert traces[0] == traces[1]
+
+
+def test_zero_beta_is_todays_physics_bit_for_bit():
+    """A fifth column of 0 (the default) gives the trace of the four-column table exactly."""
+    traces = []
+    for sections in ("3.21, 4.12, 0.052, 1.0875", "3.21, 4.12, 0.052, 1.0875, 0.0"):
+        model = HookLoadModel({"annulus_sections": sections, "friction_noise_amplitude": 0.02})
+        traces.append([pull(model, 0.1, 0.12) for _ in range(40)])
+    assert traces[0] == traces[1]
+
+
 def test_kernel_shares_restriction_forces_by_overlap_length_and_part():
     """A zone shares its force among the elements of its part by the length of each inside it
     (over the zone's length); a shoulder zone gives its whole force to the BHA's top element

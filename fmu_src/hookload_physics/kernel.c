@@ -37,7 +37,8 @@ static const FieldLayout CONFIG_LAYOUT[] = {
     FIELD(Config, hole_length), FIELD(Config, survey_count), FIELD(Config, survey_md),
     FIELD(Config, survey_inclination), FIELD(Config, survey_azimuth), FIELD(Config, segment_count),
     FIELD(Config, segment_top), FIELD(Config, segment_bottom), FIELD(Config, segment_diameter),
-    FIELD(Config, segment_scale), FIELD(Config, hole_area), FIELD(Config, gap_area),
+    FIELD(Config, segment_scale), FIELD(Config, segment_friction_per_speed), FIELD(Config, hole_area),
+    FIELD(Config, gap_area),
     FIELD(Config, prepared), FIELD(Config, restriction_count), FIELD(Config, restriction_md),
     FIELD(Config, restriction_length), FIELD(Config, restriction_static),
     FIELD(Config, restriction_kinetic), FIELD(Config, restriction_part),
@@ -54,7 +55,7 @@ static const FieldLayout LOADS_LAYOUT[] = {
     FIELD(Loads, axial_weight), FIELD(Loads, tension), FIELD(Loads, normal),
     FIELD(Loads, mu_static), FIELD(Loads, mu_kinetic), FIELD(Loads, restriction_static),
     FIELD(Loads, restriction_kinetic), FIELD(Loads, drag), FIELD(Loads, pressure),
-    FIELD(Loads, damping), FIELD(Loads, flow_gain),
+    FIELD(Loads, damping), FIELD(Loads, flow_gain), FIELD(Loads, mu_viscous),
     {NULL, sizeof(Loads), 0},
 };
 
@@ -306,6 +307,12 @@ static double spring_forces(const Config *c, const double *x, double hook_positi
  * - friction coefficients: in-hole values scaled by the sections the element lies in, plus
  *   the fluctuation `noise`, weighted with the outside values by the fraction in the hole
  *   (thesis eqs. 4, 10, Appendix A);
+ * - the viscous friction coefficient mu_v (s/m) of a BHA element: Coulomb plus viscous friction
+ *   (Armstrong-Helouvry 1991, Control of Machines with Friction, ch. 2; Olsson et al. 1998,
+ *   European J. Control 4), kinetic friction mu_k N (1 + beta_s |v|) on the length in section s,
+ *   so mu_v = mu_k,in sum_s beta_s L_s / L with mu_k,in the element's in-hole kinetic
+ *   coefficient (scaled, with the fluctuation) and L_s its overlap with section s; the viscous
+ *   friction force is mu_v N v (N), zero for the pipe (see substep);
  * - restriction forces (static, kinetic), N: a zone adds a Coulomb resistance to what passes
  *   it, shared by overlap length, or in full to the BHA's top shoulder while it is inside;
  * - mud forces toward the exit at v (the drag on the string's surface, thesis eq. 9 or the wall
@@ -363,12 +370,13 @@ void hl_element_loads(const Config *c, const double *x, const double *v, double 
         out->normal[i] = normal_force(out->weight[i], sin_inclination, out->inclination_change[i],
                                       out->azimuth_change[i], out->tension[i]);
 
-        double in_length = 0.0, scaled = 0.0, drag = 0.0, pressure = 0.0, damping = 0.0, gain = 0.0;
+        double in_length = 0.0, scaled = 0.0, viscous = 0.0, drag = 0.0, pressure = 0.0, damping = 0.0, gain = 0.0;
         for (int s = 0; s < c->segment_count; s++) {
             double length = overlap(top, bottom, c->segment_top[s], c->segment_bottom[s]);
             if (length == 0.0) continue;
             in_length += length;
             scaled += length * c->segment_scale[s];
+            viscous += length * c->segment_friction_per_speed[s];
             if (!c->annulus_filled) continue;
             const double *data = segment_data(c, i, s);
             double relative = (pump_flow_rate - v[i] * c->hole_area[s]) * data[INVERSE_GAP];
@@ -383,8 +391,9 @@ void hl_element_loads(const Config *c, const double *x, const double *v, double 
         double scale = in_length > 0.0 ? scaled / in_length : 1.0;
         out->mu_static[i] = inside * MAX(c->mu_static_in[i] * scale + noise[i], 0.0)
                             + (1.0 - inside) * c->mu_static_outside;
-        out->mu_kinetic[i] = inside * MAX(c->mu_kinetic_in[i] * scale + noise[i], 0.0)
-                             + (1.0 - inside) * c->mu_kinetic_outside;
+        double mu_kinetic_in = MAX(c->mu_kinetic_in[i] * scale + noise[i], 0.0);
+        out->mu_kinetic[i] = inside * mu_kinetic_in + (1.0 - inside) * c->mu_kinetic_outside;
+        out->mu_viscous[i] = c->is_bha[i] ? mu_kinetic_in * viscous * inverse[i] : 0.0;
         out->drag[i] = drag;
         out->pressure[i] = pressure;
         out->damping[i] = damping;
@@ -578,7 +587,11 @@ typedef struct {
  * the Coulomb set (|phi_i| <= c_i, phi_i = -c_i sign(v+_i) when v+_i != 0, mu_s at rest and
  * mu_k sliding, thesis eqs. 4, 10).  Unconditionally stable for the linear chain when
  * theta >= 1/2.  The tension-only top spring is taken taut or slack as its stretch at x_theta
- * turns out, deciding again at most four times. */
+ * turns out, deciding again at most four times.  The viscous part of the kinetic friction,
+ * -c_i v with c_i = mu_v,i F_n,i (N s/m; Coulomb plus viscous friction, Armstrong-Helouvry
+ * 1991, see hl_element_loads), is linear in v and taken at v+ (diagonal + h c_i, as the mud's
+ * damping); it vanishes at v+ = 0, so it never changes whether an element sticks, and it is
+ * counted in the friction total. */
 static void substep(const Config *c, double *x, double *v, uint8_t *at_rest, const double *noise,
                     double *hook_position, double h, double block_velocity, double pump_flow_rate,
                     Loads *loads, double *work, int last, Totals *totals)
@@ -608,7 +621,8 @@ static void substep(const Config *c, double *x, double *v, uint8_t *at_rest, con
             double stretch_rate_below = i < n - 1 ? c->spring[i] * (v[i] - v[i + 1]) : 0.0;
             double stretch_rate_above = i > 0 ? c->spring[i - 1] * (v[i - 1] - v[i]) : 0.0;
             kv[i] = (i == 0 ? k_top * v[0] : 0.0) + stretch_rate_below - stretch_rate_above;
-            diagonal[i] = c->mass[i] + cc * springs + h * loads->damping[i];
+            diagonal[i] = c->mass[i] + cc * springs + h * loads->damping[i]
+                          + h * loads->mu_viscous[i] * loads->normal[i];
             double load = external[i];
             if (i == 0) {
                 diagonal[0] += cc * k_top + (taut ? h * c->top_damping : 0.0);
@@ -629,7 +643,7 @@ static void substep(const Config *c, double *x, double *v, uint8_t *at_rest, con
         x[i] += h * ((1.0 - theta) * v[i] + theta * v_new[i]);
         v[i] = v_new[i];
         at_rest[i] = v_new[i] == 0.0;
-        friction += impulse[i];
+        friction += impulse[i] - h * loads->mu_viscous[i] * loads->normal[i] * v_new[i];
         weight += loads->axial_weight[i];
     }
     *hook_position += h * block_velocity;
@@ -677,7 +691,7 @@ int hl_advance(const Config *c, double *x, double *v, uint8_t *at_rest, const do
         &loads.top, &loads.bottom, &loads.inside, &loads.inclination, &loads.inclination_change,
         &loads.azimuth_change, &loads.weight, &loads.axial_weight, &loads.tension, &loads.normal,
         &loads.mu_static, &loads.mu_kinetic, &loads.restriction_static, &loads.restriction_kinetic,
-        &loads.drag, &loads.pressure, &loads.damping, &loads.flow_gain};
+        &loads.drag, &loads.pressure, &loads.damping, &loads.flow_gain, &loads.mu_viscous};
     for (int k = 0; k < LOAD_ARRAYS; k++)
         *arrays[k] = memory + (size_t)k * n;
     double *work = memory + (size_t)LOAD_ARRAYS * n;

@@ -38,9 +38,10 @@ typedef struct {
     /* the survey: inclination and azimuth (rad) at MD stations (m) */
     int32_t survey_count;
     const double *survey_md, *survey_inclination, *survey_azimuth;
-    /* the annulus as segments [top, bottom] (m MD) of one diameter (m) and friction scale */
+    /* the annulus as segments [top, bottom] (m MD) of one diameter (m), friction scale and the
+     * BHA's viscous friction per unit speed beta (s/m: kinetic friction mu_k N (1 + beta |v|)) */
     int32_t segment_count;
-    const double *segment_top, *segment_bottom, *segment_diameter, *segment_scale;
+    const double *segment_top, *segment_bottom, *segment_diameter, *segment_scale, *segment_friction_per_speed;
     const double *hole_area;      /* m^2 per segment, pi/4 D^2 */
     const double *gap_area;       /* m^2, element x segment (row-major) */
     double *prepared;             /* hl_prepared_size() doubles derived from the above by hl_prepare */
@@ -64,10 +65,10 @@ typedef struct {
 typedef struct {
     double *top, *bottom, *inside, *inclination, *inclination_change, *azimuth_change;
     double *weight, *axial_weight, *tension, *normal, *mu_static, *mu_kinetic, *restriction_static;
-    double *restriction_kinetic, *drag, *pressure, *damping, *flow_gain;
+    double *restriction_kinetic, *drag, *pressure, *damping, *flow_gain, *mu_viscous;
 } Loads;
 
-#define LOAD_ARRAYS 18
+#define LOAD_ARRAYS 19
 
 size_t hl_prepared_size(int n, int segment_count, int survey_count);
 void hl_prepare(Config *c);

@@ -54,7 +54,8 @@ class Config(ctypes.Structure):
         ("survey_count", ctypes.c_int32), ("survey_md", _double_p), ("survey_inclination", _double_p),
         ("survey_azimuth", _double_p),
         ("segment_count", ctypes.c_int32), ("segment_top", _double_p), ("segment_bottom", _double_p),
-        ("segment_diameter", _double_p), ("segment_scale", _double_p), ("hole_area", _double_p),
+        ("segment_diameter", _double_p), ("segment_scale", _double_p), ("segment_friction_per_speed", _double_p),
+        ("hole_area", _double_p),
         ("gap_area", _double_p), ("prepared", _double_p),
         ("restriction_count", ctypes.c_int32), ("restriction_md", _double_p), ("restriction_length", _double_p),
         ("restriction_static", _double_p), ("restriction_kinetic", _double_p), ("restriction_part", _int_p),
@@ -67,7 +68,7 @@ class Config(ctypes.Structure):
 
 LOAD_NAMES = ("top", "bottom", "inside", "inclination", "inclination_change", "azimuth_change", "weight",
               "axial_weight", "tension", "normal", "mu_static", "mu_kinetic", "restriction_static", "restriction_kinetic",
-              "drag", "pressure", "damping", "flow_gain")
+              "drag", "pressure", "damping", "flow_gain", "mu_viscous")
 
 
 class _Loads(ctypes.Structure):
@@ -80,7 +81,8 @@ class ElementLoads:
     bottom (m), fraction in the hole, inclination and its change across the element (rad),
     buoyed weight and its component along the hole, mean tension and normal force (N),
     friction coefficients, restriction forces (N), mud drag and pressure force toward the exit
-    (N), their damping (N s/m) and their gain per unit pump flow rate (N s/m^3)."""
+    (N), their damping (N s/m) and their gain per unit pump flow rate (N s/m^3), and the viscous
+    friction coefficient mu_v (s/m): a sliding element's kinetic friction is (mu_k + mu_v |v|) F_n."""
 
     top: np.ndarray
     bottom: np.ndarray
@@ -100,6 +102,7 @@ class ElementLoads:
     pressure: np.ndarray
     damping: np.ndarray
     flow_gain: np.ndarray
+    mu_viscous: np.ndarray
 
 
 def _digest(sources: tuple[Path, ...]) -> str:

@@ -338,6 +338,7 @@ static int configure(hl_model *m)
     c->segment_bottom = m->annulus.bottom;
     c->segment_diameter = m->annulus.diameter;
     c->segment_scale = m->annulus.friction_scale;
+    c->segment_friction_per_speed = m->annulus.friction_per_speed;
     c->hole_area = hole_area;
     c->gap_area = gap_area;
     c->prepared = m->prepared;
@@ -382,7 +383,7 @@ static void initial_stretches(hl_model *m)
         &loads.top, &loads.bottom, &loads.inside, &loads.inclination, &loads.inclination_change,
         &loads.azimuth_change, &loads.weight, &loads.axial_weight, &loads.tension, &loads.normal,
         &loads.mu_static, &loads.mu_kinetic, &loads.restriction_static, &loads.restriction_kinetic,
-        &loads.drag, &loads.pressure, &loads.damping, &loads.flow_gain};
+        &loads.drag, &loads.pressure, &loads.damping, &loads.flow_gain, &loads.mu_viscous};
     for (int k = 0; k < LOAD_ARRAYS; k++) {
         *fields[k] = arrays + (size_t)k * n;
     }

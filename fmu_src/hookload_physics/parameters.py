@@ -36,7 +36,8 @@ VARIABLES = (
              "Well survey rows 'md_m, inclination_deg[, azimuth_deg]' separated by ';' (empty: constant inclination)",
              ""),
     Variable("annulus_sections", "String", P,
-             "Annulus sections 'md_top_m, md_bottom_m, diameter_m[, friction_scale]' separated by ';'",
+             "Annulus sections 'md_top_m, md_bottom_m, diameter_m[, friction_scale[, friction_per_speed_s_per_m]]' "
+             "separated by ';'",
              "3.21, 4.12, 0.052"),
     Variable("restrictions", "String", P,
              "Restrictions 'md_m, length_m, static_force_N, kinetic_force_N[, part]' separated by ';'; "

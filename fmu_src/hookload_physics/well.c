@@ -33,13 +33,15 @@ static const char *const RESTRICTION_PARTS[] = {"all", "pipe", "bha", "shoulder"
 static const column SURVEY_COLUMNS[] = {{"md_m", 0, 0.0, NULL}, {"inclination_deg", 0, 0.0, NULL},
                                         {"azimuth_deg", 1, 0.0, NULL}};
 static const column SECTION_COLUMNS[] = {{"md_top_m", 0, 0.0, NULL}, {"md_bottom_m", 0, 0.0, NULL},
-                                         {"diameter_m", 0, 0.0, NULL}, {"friction_scale", 1, 1.0, NULL}};
+                                         {"diameter_m", 0, 0.0, NULL}, {"friction_scale", 1, 1.0, NULL},
+                                         {"friction_per_speed_s_per_m", 1, 0.0, NULL}};
 static const column RESTRICTION_COLUMNS[] = {{"md_m", 0, 0.0, NULL}, {"length_m", 0, 0.0, NULL},
                                              {"static_force_N", 0, 0.0, NULL}, {"kinetic_force_N", 0, 0.0, NULL},
                                              {"part", 1, 0.0, RESTRICTION_PARTS}};
 /* The columns as messages list them: name, then the default in brackets for optional ones. */
 static const char SURVEY_LAYOUT[] = "md_m, inclination_deg, azimuth_deg [0.0]";
-static const char SECTION_LAYOUT[] = "md_top_m, md_bottom_m, diameter_m, friction_scale [1.0]";
+static const char SECTION_LAYOUT[] = "md_top_m, md_bottom_m, diameter_m, friction_scale [1.0], "
+                                     "friction_per_speed_s_per_m [0.0]";
 static const char RESTRICTION_LAYOUT[] = "md_m, length_m, static_force_N, kinetic_force_N, part [all]";
 
 char *hl_format(const char *format, ...)
@@ -283,7 +285,8 @@ void hl_free_annulus(hl_annulus *annulus)
     free(annulus->bottom);
     free(annulus->diameter);
     free(annulus->friction_scale);
-    annulus->top = annulus->bottom = annulus->diameter = annulus->friction_scale = NULL;
+    free(annulus->friction_per_speed);
+    annulus->top = annulus->bottom = annulus->diameter = annulus->friction_scale = annulus->friction_per_speed = NULL;
 }
 
 void hl_free_restrictions(hl_restrictions *restrictions)
@@ -378,10 +381,13 @@ int hl_parse_survey(const char *text, double inclination_deg, hl_survey *survey,
     return 0;
 }
 
+/* The columns of an annulus section: top, bottom, diameter, friction scale, friction per speed. */
+enum { SECTION_FIELDS = 5 };
+
 static int compare_rows(const void *a, const void *b)
 {
     const double *x = a, *y = b;
-    for (int c = 0; c < 4; c++) {
+    for (int c = 0; c < SECTION_FIELDS; c++) {
         if (x[c] != y[c]) {
             return x[c] < y[c] ? -1 : 1;
         }
@@ -395,12 +401,13 @@ int hl_parse_annulus(const char *text, double hole_diameter, double hole_length,
     double *rows;
     int count;
     memset(annulus, 0, sizeof *annulus);
-    if (parse_table("annulus_sections", text, SECTION_COLUMNS, 4, SECTION_LAYOUT, &rows, &count, problem) != 0) {
+    if (parse_table("annulus_sections", text, SECTION_COLUMNS, SECTION_FIELDS, SECTION_LAYOUT, &rows, &count,
+                    problem) != 0) {
         free(rows);
         return -1;
     }
-    qsort(rows, (size_t)count, 4 * sizeof(double), compare_rows);
-    double *edges = malloc((size_t)(1 + 2 * count) * 4 * sizeof(double));
+    qsort(rows, (size_t)count, SECTION_FIELDS * sizeof(double), compare_rows);
+    double *edges = malloc((size_t)(1 + 2 * count) * SECTION_FIELDS * sizeof(double));
     if (!edges) {
         free(rows);
         return -1;
@@ -410,9 +417,11 @@ int hl_parse_annulus(const char *text, double hole_diameter, double hole_length,
     edges[1] = hole_length;
     edges[2] = hole_diameter;
     edges[3] = 1.0;
+    edges[4] = 0.0;
     int status = 0;
     for (int r = 0; r < count && status == 0; r++) {
-        double top = rows[4 * r], bottom = rows[4 * r + 1], diameter = rows[4 * r + 2], scale = rows[4 * r + 3];
+        const double *row = rows + SECTION_FIELDS * r;
+        double top = row[0], bottom = row[1], diameter = row[2], scale = row[3], per_speed = row[4];
         int number = r + 1;
         if (!(0.0 <= top && top < bottom && bottom <= hole_length)) {
             *problem = hl_format("parameter 'annulus_sections', section %d: need 0 <= md_top < md_bottom "
@@ -426,30 +435,39 @@ int hl_parse_annulus(const char *text, double hole_diameter, double hole_length,
             status = -1;
             break;
         }
-        double *last = edges + 4 * (--edge_count);
+        if (per_speed < 0) {
+            *problem = hl_format("parameter 'annulus_sections', section %d: friction_per_speed_s_per_m = %g s/m: "
+                                 "accepted >= 0 s/m", number, per_speed);
+            status = -1;
+            break;
+        }
+        double *last = edges + SECTION_FIELDS * (--edge_count);
         double last_top = last[0], last_bottom = last[1], last_diameter = last[2], last_scale = last[3];
+        double last_per_speed = last[4];
         if (top < last_top) {
             *problem = hl_format("parameter 'annulus_sections', section %d overlaps the one before it", number);
             status = -1;
             break;
         }
-        double added[3][4] = {{last_top, top, last_diameter, last_scale}, {top, bottom, diameter, scale},
-                              {bottom, last_bottom, hole_diameter, 1.0}};
+        double added[3][SECTION_FIELDS] = {{last_top, top, last_diameter, last_scale, last_per_speed},
+                                           {top, bottom, diameter, scale, per_speed},
+                                           {bottom, last_bottom, hole_diameter, 1.0, 0.0}};
         for (int k = top > last_top ? 0 : 1; k < (bottom < last_bottom ? 3 : 2); k++) {
-            memcpy(edges + 4 * edge_count++, added[k], sizeof added[k]);
+            memcpy(edges + SECTION_FIELDS * edge_count++, added[k], sizeof added[k]);
         }
     }
     free(rows);
     if (status == 0) {
         annulus->count = edge_count;
-        double **columns[4] = {&annulus->top, &annulus->bottom, &annulus->diameter, &annulus->friction_scale};
-        for (int c = 0; c < 4; c++) {
+        double **columns[SECTION_FIELDS] = {&annulus->top, &annulus->bottom, &annulus->diameter,
+                                            &annulus->friction_scale, &annulus->friction_per_speed};
+        for (int c = 0; c < SECTION_FIELDS; c++) {
             *columns[c] = malloc(edge_count * sizeof(double));
             status = *columns[c] ? status : -1;
         }
         for (int e = 0; e < edge_count && status == 0; e++) {
-            for (int c = 0; c < 4; c++) {
-                (*columns[c])[e] = edges[4 * e + c];
+            for (int c = 0; c < SECTION_FIELDS; c++) {
+                (*columns[c])[e] = edges[SECTION_FIELDS * e + c];
             }
         }
         if (status != 0) {

@@ -5,7 +5,7 @@
  * Table format, the same for every table parameter: rows separated by ';', columns by ',',
  * numbers in SI units or degrees as the column list says, optional trailing columns may be
  * left out, white space is ignored, an empty string is an empty table.  Example of a two-row
- * annulus-section table: "3.21, 4.12, 0.052; 5.0, 5.5, 0.06, 1.2".
+ * annulus-section table: "3.21, 4.12, 0.052; 5.0, 5.5, 0.06, 1.2, 0.3".
  *
  * Positions are measured depths (MD, m) from the annulus exit, growing down-hole.
  */
@@ -20,11 +20,12 @@ typedef struct {
     double *md, *inclination, *azimuth;
 } hl_survey;
 
-/* The hole from MD 0 to hole_length as segments [top, bottom] (m) of one diameter (m) and
- * friction scale (applied to in-hole friction coefficients). */
+/* The hole from MD 0 to hole_length as segments [top, bottom] (m) of one diameter (m),
+ * friction scale (applied to in-hole friction coefficients) and friction per speed beta (s/m:
+ * the BHA's kinetic friction there is mu_k N (1 + beta |v|), see hl_element_loads). */
 typedef struct {
     int32_t count;
-    double *top, *bottom, *diameter, *friction_scale;
+    double *top, *bottom, *diameter, *friction_scale, *friction_per_speed;
 } hl_annulus;
 
 /* Restrictions: zones [md, md + length] (m) adding a Coulomb resistance (static, kinetic; N)
