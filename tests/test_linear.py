@@ -224,6 +224,36 @@ def test_mud_sets_the_dc_gain_and_element_tensions():
     assert first.damping_top_spring > 0.0 and first.damping_mud > 0.0
 
 
+# The BHA in an annulus section with viscous friction (Coulomb plus viscous, Armstrong-Helouvry
+# 1991): kinetic friction mu_k N (1 + beta |v|), beta = 2 s/m round the whole BHA.
+VISCOUS = {**SLIDING, "annulus_filled": False, "annulus_sections": "5.5, 8.0, 0.0545, 1.0, 2.0",
+           "top_spring_damping": 40.0}
+
+
+def test_viscous_friction_enters_as_damping_and_in_the_steady_friction():
+    """Without mud the only damping besides the top spring's is the BHA's viscous friction,
+    C_f = mu_k beta F_n on the BHA: it sets the DC gain d(hook load)/dV, adds mu_k beta F_n V to
+    the steady hook load, and a step of the block velocity follows the linear model."""
+    model = HookLoadModel(VISCOUS)
+    linear = linearize(model, V0)
+    bha = model.string.is_bha.astype(bool)
+    normal = model.string.mass[bha] * 9.81 * math.sin(math.radians(84.0))
+    c = 0.80 * 2.0 * normal
+    assert np.diag(linear.friction_damping)[bha] == pytest.approx(c, rel=1e-12)
+    assert np.all(np.diag(linear.friction_damping)[~bha] == 0.0) and np.all(linear.mud_damping == 0.0)
+    assert dc_gain(linear) == pytest.approx(float(c.sum()), rel=1e-9)
+    coulomb = linearize({**VISCOUS, "annulus_sections": "5.5, 8.0, 0.0545"}, V0)
+    assert linear.operating_point.hook_load - coulomb.operating_point.hook_load == pytest.approx(
+        float(c.sum()) * V0, rel=1e-9)
+    first = analyse(linear).modes[0]
+    assert first.damping_friction > 0.0
+    assert first.damping_ratio == pytest.approx(first.damping_top_spring + first.damping_friction, rel=1e-6)
+    step = 0.1 * V0
+    linear, times, load = nonlinear_step(VISCOUS, step)
+    expected = linear_step(linear, times, step)
+    assert np.max(np.abs(load - expected)) < 0.02 * np.max(np.abs(expected))
+
+
 def test_modal_frequency_response_equals_the_state_space_one():
     linear = linearize({**SLIDING, "top_spring_damping": 40.0}, V0)
     system = linear.state_space()["hook_load", "block_velocity"]

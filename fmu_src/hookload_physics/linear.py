@@ -5,17 +5,21 @@ friction: the force balance of each element (thesis eqs. 29-32) gives the tensio
 solved from the bit upward.  For a small perturbation about that state, with every element
 still sliding in the direction of V,
 
-    M dv/dt = -(K + G) y - (C_mud + C_top) v + c_top e_0 V_b + b_q q,    dy/dt = v - 1 V_b,
+    M dv/dt = -(K + G) y - (C_mud + C_top + C_f) v + c_top e_0 V_b + b_q q,    dy/dt = v - 1 V_b,
 
 where y is each element's displacement relative to the hook (m), v its velocity (m/s), V_b
 the block velocity and q the pump flow rate (small-signal parts), M the element masses (kg),
 K the chain stiffness with the top spring on element 0 (N/m), C_top the top spring's
 damping and C_mud the mud damping d(-F)/dv of :meth:`HookLoadModel.element_loads` at V
 (N s/m), and b_q the mud force per unit flow rate (N s/m^3): the kernel's mud forces, so with
-its annulus eccentricity and drag model (thesis eq. 9 or wall shear).  Kinetic friction mu_k F_n is
-constant where the normal force does not depend on tension (a straight hole, eq. 6) and
-drops out; in a curved hole F_n depends on the tension (eq. 12) and its derivative enters
-G = sign(V) diag(mu_k dF_n/dT) T(y), T(y) the mean tension change over each element.
+its annulus eccentricity and drag model (thesis eq. 9 or wall shear).  Kinetic friction is
+(mu_k + mu_v |V|) F_n, Coulomb plus viscous friction (Armstrong-Helouvry 1991; mu_v = mu_k beta
+of the BHA in an annulus section of friction per speed beta, s/m, see kernel.c
+hl_element_loads): its viscous part gives the friction damping C_f = diag(mu_v F_n) (N s/m);
+its Coulomb part is constant where the normal force does not depend on tension (a straight
+hole, eq. 6) and drops out; in a curved hole F_n depends on the tension (eq. 12) and its
+derivative enters G = sign(V) diag((mu_k + mu_v |V|) dF_n/dT) T(y), T(y) the mean tension
+change over each element.
 Displacements relative to the hook remove the hook's own integrator, so the state matrix
 has no eigenvalue at zero.
 
@@ -79,7 +83,8 @@ class LinearString:
 
     States are the N element displacements relative to the hook (m) and then the N element
     velocities (m/s); inputs and outputs are named in ``input_names`` and ``output_names``.
-    ``mass`` (kg), ``stiffness`` K + G (N/m), ``top_damping`` and ``mud_damping`` (N s/m) are
+    ``mass`` (kg), ``stiffness`` K + G (N/m), ``top_damping``, ``mud_damping`` and
+    ``friction_damping`` (the viscous friction, N s/m) are
     the second-order matrices the state matrix is made of, ``top_spring`` k_top (N/m); ``parameters`` the model's
     complete parameter set.
     """
@@ -96,6 +101,7 @@ class LinearString:
     top_spring: float
     top_damping: np.ndarray
     mud_damping: np.ndarray
+    friction_damping: np.ndarray
     operating_point: SlidingState
     is_bha: np.ndarray
     element_top_md: np.ndarray
@@ -128,8 +134,8 @@ def steady_sliding(model: HookLoadModel, block_velocity: float, pump_flow_rate: 
     """Steady sliding of every element at ``block_velocity`` (m/s) with ``pump_flow_rate``
     (m^3/s), the string top ``string_travel`` (m) above its initial position.
 
-    Element i balances T_i - T_(i+1) - w_i cos(theta_i) + F_fluid,i - sign(V) (mu_k F_n(T) +
-    F_r) = 0 (thesis eqs. 29-32 at zero acceleration), solved from the bit up by Newton's
+    Element i balances T_i - T_(i+1) - w_i cos(theta_i) + F_fluid,i - sign(V) ((mu_k + mu_v |V|)
+    F_n(T) + F_r) = 0 (thesis eqs. 29-32 at zero acceleration), solved from the bit up by Newton's
     method on the tension T_i at its top; the geometry is re-evaluated at the resulting
     displacements until they settle.  Raises :class:`OperatingPointError` if V = 0 or the
     tension-only top spring would have to push.
@@ -142,12 +148,11 @@ def steady_sliding(model: HookLoadModel, block_velocity: float, pump_flow_rate: 
     for name, value in (("pump_flow_rate", pump_flow_rate), ("string_travel", string_travel)):
         if not math.isfinite(value):
             raise OperatingPointError(f"{name} = {value!r}: accepted a finite number")
-    direction = math.copysign(1.0, block_velocity)
     s = model.string
     displacement = np.full(s.count, float(string_travel))
     for _ in range(_GEOMETRY_PASSES):
         loads = _element_loads(model, displacement, block_velocity, pump_flow_rate)
-        tension, friction = _tension_profile(loads, direction)
+        tension, friction = _tension_profile(loads, block_velocity)
         stretch = tension[1:] / s.spring_stiffness - model.spring_offset
         new = string_travel - np.concatenate([[0.0], np.cumsum(stretch)])
         settled = np.max(np.abs(new - displacement)) <= 1e-12 * (1.0 + float(s.length.sum()))
@@ -199,14 +204,19 @@ def linearize(model: HookLoadModel | dict, block_velocity: float, pump_flow_rate
     mean_tension = 0.5 * (state.tension + np.concatenate([state.tension[1:], [0.0]]))
     slope = _normal_force_slope(loads.weight, loads.inclination, loads.inclination_change,
                                 loads.azimuth_change, mean_tension)
-    capstan = direction * (loads.mu_kinetic * slope)[:, None] * element_tension
+    sliding_mu = loads.mu_kinetic + loads.mu_viscous * abs(block_velocity)
+    capstan = direction * (sliding_mu * slope)[:, None] * element_tension
     stiffness = _chain_stiffness(s.spring_stiffness, k_top) + capstan
     top_damping = np.zeros((n, n))
     top_damping[0, 0] = c_top
     mud_damping = np.diag(loads.damping)
+    normal = np.array([element_normal_force(loads.weight[i], loads.inclination[i], loads.inclination_change[i],
+                                            loads.azimuth_change[i], mean_tension[i]) for i in range(n)])
+    friction_damping = np.diag(loads.mu_viscous * normal)
     inverse_mass = 1.0 / s.mass
+    damping = top_damping + mud_damping + friction_damping
     A = np.block([[np.zeros((n, n)), np.eye(n)],
-                  [-inverse_mass[:, None] * stiffness, -inverse_mass[:, None] * (top_damping + mud_damping)]])
+                  [-inverse_mass[:, None] * stiffness, -inverse_mass[:, None] * damping]])
 
     deadline_gain = _deadline_gain(model, block_velocity)
     input_names = ["block_velocity"]
@@ -238,7 +248,7 @@ def linearize(model: HookLoadModel | dict, block_velocity: float, pump_flow_rate
     top = model.element_loads(state.displacement, np.zeros(n)).top
     states = tuple(f"relative_displacement_{i}" for i in range(n)) + tuple(f"velocity_{i}" for i in range(n))
     return LinearString(A, B, C, D, states, tuple(input_names), tuple(output_names), s.mass.copy(), stiffness,
-                        k_top, top_damping, mud_damping, state, s.is_bha.copy(), top, s.length.copy(), dict(model.p))
+                        k_top, top_damping, mud_damping, friction_damping, state, s.is_bha.copy(), top, s.length.copy(), dict(model.p))
 
 
 def _deadline_gain(model: HookLoadModel, block_velocity: float) -> float:
@@ -257,6 +267,7 @@ class _ElementLoads:
     damping: np.ndarray          # N s/m, d(-F_fluid)/dv
     flow_gain: np.ndarray        # N s/m^3, dF_fluid/dq
     mu_kinetic: np.ndarray
+    mu_viscous: np.ndarray       # s/m, viscous friction per normal force and speed
     restriction: np.ndarray      # N, kinetic restriction force
     weight: np.ndarray           # N, buoyed weight
     inclination: np.ndarray      # rad
@@ -272,7 +283,7 @@ def _element_loads(model: HookLoadModel, displacement, block_velocity, pump_flow
     return _ElementLoads(
         axial_weight=-loads.axial_weight, fluid=loads.drag + loads.pressure,
         damping=loads.damping, flow_gain=loads.flow_gain, mu_kinetic=loads.mu_kinetic,
-        restriction=loads.restriction_kinetic, weight=loads.weight, inclination=loads.inclination,
+        mu_viscous=loads.mu_viscous, restriction=loads.restriction_kinetic, weight=loads.weight, inclination=loads.inclination,
         inclination_change=loads.inclination_change, azimuth_change=loads.azimuth_change)
 
 
@@ -288,22 +299,24 @@ def _normal_force_slope(weight, inclination, inclination_change, azimuth_change,
                     np.hypot(azimuth_change * sin_inc, inclination_change))
 
 
-def _tension_profile(loads: _ElementLoads, direction: float):
+def _tension_profile(loads: _ElementLoads, block_velocity: float):
     """Tension at the top of every element (N) and the kinetic friction (N, toward the exit),
-    element by element from the bit up: T_top = T_bottom - F_axial - F_fluid + sign(V) (mu_k
-    F_n((T_top + T_bottom)/2) + F_r) (thesis eq. 10), by Newton's method where F_n depends on
-    the tension."""
+    element by element from the bit up: T_top = T_bottom - F_axial - F_fluid + sign(V) ((mu_k +
+    mu_v |V|) F_n((T_top + T_bottom)/2) + F_r) (thesis eq. 10 with the viscous part, Armstrong-
+    Helouvry 1991), by Newton's method where F_n depends on the tension."""
     n = loads.weight.size
+    direction = math.copysign(1.0, block_velocity)
+    sliding_mu = loads.mu_kinetic + loads.mu_viscous * abs(block_velocity)
     tension = np.zeros(n)
     friction = np.zeros(n)
 
     def bound(i, mean_tension):
         normal = element_normal_force(loads.weight[i], loads.inclination[i], loads.inclination_change[i],
                                       loads.azimuth_change[i], mean_tension)
-        return float(loads.mu_kinetic[i] * normal + loads.restriction[i])
+        return float(sliding_mu[i] * normal + loads.restriction[i])
 
     def bound_slope(i, mean_tension):
-        return float(loads.mu_kinetic[i] * _normal_force_slope(
+        return float(sliding_mu[i] * _normal_force_slope(
             loads.weight[i], loads.inclination[i], loads.inclination_change[i], loads.azimuth_change[i],
             mean_tension))
 

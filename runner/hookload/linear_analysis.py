@@ -148,7 +148,8 @@ def linearize_scenario(path: str | Path, overrides: Iterable[str] = (), block_ve
 class Mode:
     """One mode of the linearised string (a complex pair counted once, or a real pole).
 
-    ``damping_top_spring`` and ``damping_mud`` split ``damping_ratio``; ``numerical_damping``
+    ``damping_top_spring``, ``damping_mud`` and ``damping_friction`` (the viscous friction) split
+    ``damping_ratio``; ``numerical_damping``
     is the damping ratio the FMU's theta scheme adds at its ``max_internal_step``;
     ``hook_load_share`` the mode's part of the hook-load step response; ``nodes`` the sign
     changes of the mode shape along the string; the energy shares are fractions of the
@@ -160,6 +161,7 @@ class Mode:
     damping_ratio: float
     damping_top_spring: float
     damping_mud: float
+    damping_friction: float
     numerical_damping: float
     hook_load_share: float
     nodes: int
@@ -325,6 +327,7 @@ def _mode(linear: LinearString, number: int, eigenvalue: complex, shape: np.ndar
     return Mode(number=number, frequency_hz=omega / (2.0 * math.pi),
                 damping_ratio=_clean(float(-eigenvalue.real / omega)),
                 damping_top_spring=ratio(linear.top_damping), damping_mud=ratio(linear.mud_damping),
+                damping_friction=ratio(linear.friction_damping),
                 numerical_damping=_clean(numerical_damping(omega, theta, step)), hook_load_share=share,
                 nodes=nodes, bha_energy_share=bha_share, top_spring_energy_share=top_share,
                 peak_element=peak, peak_md=md, description=description)
@@ -470,11 +473,12 @@ def format_report(analysis: LinearAnalysis, max_modes: int = 12) -> str:
              f"{a.string_mass:.6g} kg",
              f"inputs: {', '.join(a.inputs)}; outputs: {', '.join(a.outputs)}",
              "",
-             f"{'mode':>4} {'f_n (Hz)':>11} {'zeta':>9} {'top spr.':>9} {'mud':>9} {'integr.':>9} "
+             f"{'mode':>4} {'f_n (Hz)':>11} {'zeta':>9} {'top spr.':>9} {'mud':>9} {'friction':>9} {'integr.':>9} "
              f"{'hook load':>9}  moving part"]
     for mode in a.modes[:max_modes]:
         lines.append(f"{mode.number:>4} {mode.frequency_hz:>11.5g} {mode.damping_ratio:>9.3g} "
-                     f"{mode.damping_top_spring:>9.3g} {mode.damping_mud:>9.3g} {mode.numerical_damping:>9.3g} "
+                     f"{mode.damping_top_spring:>9.3g} {mode.damping_mud:>9.3g} {mode.damping_friction:>9.3g} "
+                     f"{mode.numerical_damping:>9.3g} "
                      f"{mode.hook_load_share:>9.2%}  {mode.description}")
     if len(a.modes) > max_modes:
         lines.append(f"     ... {len(a.modes) - max_modes} more modes up to {a.modes[-1].frequency_hz:.5g} Hz")
