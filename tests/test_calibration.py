@@ -1,4 +1,4 @@
-"""The rig's two fitted coefficients, refitted from scratch on their observations."""
+"""The rig's three fitted values, refitted from scratch on their observations."""
 from pathlib import Path
 
 import pytest
@@ -23,3 +23,17 @@ def test_refit_meets_its_target_and_agrees_with_the_file_to_its_last_digit(fits,
     assert fit.mean_N == pytest.approx(target, abs=calibration.MEAN_TOLERANCE_N) and fit.runs <= 4
     assert fit.shipped == calibration.shipped_coefficient(SCENARIOS / scenario)
     assert abs(fit.fitted - fit.shipped) <= 10 ** -calibration.DIGITS + 1e-12
+
+
+def test_beta_refit_meets_its_lowering_and_agrees_with_the_file_to_its_last_digit(fits):
+    """The 52 mm section's viscous friction beta (s/m): the lowering of test 1's mean below test
+    7's over travel 1.5-2.6 m reaches its target, and the file's beta lies within 0.001 s/m of the
+    refit; every 52 mm row of the scenarios (the short-washout tests repeat it) states that beta
+    with friction scale 1."""
+    fit = fits["beta"]
+    assert fit.target_N == calibration.LOWERING_TARGET_N == 1.5
+    assert fit.mean_N == pytest.approx(fit.target_N, abs=calibration.MEAN_TOLERANCE_N) and fit.runs <= 5
+    assert abs(fit.fitted - fit.shipped) <= 10 ** -calibration.DIGITS + 1e-12
+    for path in sorted(SCENARIOS.glob("test*.toml")):
+        if "exp1" not in path.name:
+            assert calibration.section_row(path)[3:] == [1.0, fit.shipped], path.name

@@ -3,9 +3,9 @@
 18 test scenarios and the field case.
 
 Which observations calibrate and which validate is stated in ``scenarios/common/`` and in each
-row: the BHA's dry kinetic friction is fitted to target 1 on test 1 only, its wet friction to
-target 2 on test 4 only (:mod:`hookload.calibration` refits both); every other row is a
-prediction.  The report reads the rig's values from the scenario files and states, for every
+row: the BHA's viscous friction in the 52 mm section is fitted to observation 7 (target 9, tests
+1 and 7), its dry kinetic friction to target 1 on test 1 only, its wet friction to target 2 on
+test 4 only (:mod:`hookload.calibration` refits all three); every other row is a prediction.  The report reads the rig's values from the scenario files and states, for every
 failing row, why it fails.
 """
 from __future__ import annotations
@@ -187,7 +187,7 @@ class Rig:
     mu_bha_wet: float
     damping: float
     restriction_heights: tuple[float, ...]
-    section_friction_scale: float
+    section_friction_per_speed: float
     buoyancy_lowering: float
     cruise_velocity: float
     flow_force_at_rest: float
@@ -219,7 +219,7 @@ class Rig:
         block = wet_data["components"]["block"]["parameters"]
         flow = wet_data["components"]["pump"]["parameters"]["flow_rate_setpoint"]
         heights = tuple(float(row.split(",")[2]) for row in dry["restrictions"].split(";"))
-        scale = float(dry["annulus_sections"].split(",")[3])
+        beta = float(dry["annulus_sections"].split(",")[4])
         model = HookLoadModel(wet)
         n = model.string.count
         section_top = float(wet.get("annulus_sections", dry["annulus_sections"]).split(",")[0])
@@ -233,7 +233,7 @@ class Rig:
         section_diameter = float(wet.get("annulus_sections", dry["annulus_sections"]).split(",")[2])
         turbulent = float(eccentric_turbulent_factor(eccentricity, merged["bha_od"] / section_diameter))
         return cls(float(dry["mu_kinetic_bha"]), float(wet["mu_kinetic_bha"]), float(dry["top_spring_damping"]),
-                   heights, scale, ratio, cruise, float(at_rest.pressure[-1]), float(moving.pressure[-1]),
+                   heights, beta, ratio, cruise, float(at_rest.pressure[-1]), float(moving.pressure[-1]),
                    float(moving.mu_kinetic[-1] * moving.normal[-1]), eccentricity, int(merged["drag_model"]),
                    turbulent, _hydraulics(wet, into_section, flow, cruise), float(model.string.mass.sum()),
                    float({**DEFAULTS, **dry}["top_spring_stiffness"]))
@@ -367,7 +367,8 @@ def numeric_targets(t: dict[int, Trace]) -> list[Row]:
     dry = [mean[1], mean[2], mean[3]]
     rows.append(Row("T1", "mean steady hook load, tests 1, 2, 3", "140 N each", _fmt(dry), "+/- 5 N",
                     all(abs(m - 140.0) <= 5.0 for m in dry), "calibration (test 1)",
-                    "tests 2 and 3 match test 1 by construction: Coulomb friction does not depend on speed"))
+                    "tests 2 and 3 differ from test 1 only by the viscous friction of the BHA in the 52 mm "
+                    "section (T9's calibration)"))
     rows.append(Row("T2", "mean steady hook load, test 4", "125-130 N", _fmt([mean[4]]), "+/- 3 N",
                     122.0 <= mean[4] <= 133.0, "calibration"))
     lowered = [mean[c] < mean[d] for d, c in CIRCULATION_PAIRS]
@@ -412,7 +413,10 @@ def numeric_targets(t: dict[int, Trace]) -> list[Row]:
     rows.append(Row("T9", "long washout, dry: mean over travel 1.5-2.6 m vs no washout",
                     "8 < 2, 9 < 3; |7 - 1| <= 3 N",
                     f"8-2: {mid[8] - mid[2]:+.1f}, 9-3: {mid[9] - mid[3]:+.1f}, 7-1: {mid[7] - mid[1]:+.1f} N",
-                    "as stated", mid[8] < mid[2] and mid[9] < mid[3] and abs(mid[7] - mid[1]) <= 3.0))
+                    "as stated", mid[8] < mid[2] and mid[9] < mid[3] and abs(mid[7] - mid[1]) <= 3.0,
+                    "calibration (tests 1 and 7)",
+                    "the BHA's viscous friction in the 52 mm section is fitted to put 1 - 7 at -1.5 N, the middle "
+                    "of the 3 N; 8 < 2 and 9 < 3 then follow from friction growing with speed"))
     short = [mean[13] - mean[1], mean[14] - mean[2], mean[15] - mean[3]]
     rows.append(Row("T10", "short washout, tests 13-15 vs 1-3", "within 3 N",
                     _fmt(short), "3 N", all(abs(d) <= 3.0 for d in short)))
@@ -455,7 +459,7 @@ def observations(t: dict[int, Trace], targets: list[Row]) -> list[Row]:
         Row("O6", "expansion 1 circulating: no low plateau", "yes", "T8 (tests 10-12)", "T8",
             all(t[n].longest_slack() < SLACK_MIN_S for n in (10, 11, 12))),
         Row("O7", "expansion 1 dry: lower mean over 1.5-2.6 m at 40, 60 Hz, none at 20 Hz", "yes", "T9", "T9",
-            verdict["T9"]),
+            verdict["T9"], "calibration (T9)"),
         Row("O8", "expansion 2 has no visible effect", "yes", "T10", "T10", verdict["T10"]),
         Row("O9", "eq. 9 drag tiny; the flow force on the BHA is missing", "yes", "T11", "T11", verdict["T11"]),
     ]
@@ -494,11 +498,12 @@ def failure_reasons(t: dict[int, Trace], rig: Rig) -> dict[str, str]:
               "tension some 35-40 N down for a second or more and then lets it build again, such as the pressure "
               "below the BHA as a state fed by the pump through a compliance (Merritt 1967), within the "
               "continuity bound of \"The slack wire\" above.",
-        "T9": "the long washout lowers the mean over 1.5-2.6 m by the same amount at every speed (" + ", ".join(
-              f"{w}-{d}: {mid[w] - mid[d]:+.1f} N" for w, d in ((7, 1), (8, 2), (9, 3))) + "): it replaces the "
-              "52 mm section, which in a dry test acts only through its friction scale on the BHA "
-              f"({rig.section_friction_scale:g}, thesis Appendix A), and Coulomb friction does not depend on "
-              "speed; the thesis saw no difference at 20 Hz.",
+        "T9": "the long washout replaces the 52 mm section, which in a dry test acts only through the BHA's "
+              f"viscous friction there (beta = {rig.section_friction_per_speed:g} s/m, calibrated on the 20 Hz pair "
+              "of seed 1), so the lowering over 1.5-2.6 m grows with speed (" + ", ".join(
+              f"{w}-{d}: {mid[w] - mid[d]:+.1f} N" for w, d in ((7, 1), (8, 2), (9, 3))) + "); with another seed of "
+              "the friction fluctuation the lowering at 20 Hz leaves the 3 N of \"nearly no difference\" or that "
+              "at 40 or 60 Hz vanishes.",
         "T11": f"the drag ({DRAG_MODEL_NAMES[rig.drag_model]}) with the rig's stated numbers gives {drag:.3f} N "
                "over test 4's steady window (the kernel's drag is checked by hand in tests/test_physics.py); "
                "the thesis quotes about -0.6 N from eq. 9 without stating all its inputs, so the difference "
@@ -798,17 +803,22 @@ Made by `hookload validate`, which runs the 18 test scenarios and the field scen
 every row below on their traces. The 18 tests are run with {len(SEEDS)} seeds ({", ".join(str(n) for n in SEEDS)}) of the
 friction fluctuation: every row says for how many it holds and passes only if it holds for all
 (the numbers shown are seed {SEEDS[0]}'s, the shipped one; the field case has no fluctuation). Validation rows: {sum(r.passed for r in validation_rows)} of {len(validation_rows)} pass.
-Calibration rows, counted apart because they are judged on the fitted means and are no evidence
+Calibration rows, counted apart because they are judged on the fitted quantities and are no evidence
 ({", ".join(r.key for r in calibration_rows)}): {sum(r.passed for r in calibration_rows)} of {len(calibration_rows)} pass. A failing row is a finding about
 the physics, not hidden by a forced value: "Why the failing rows fail" gives the reason for
 each. The thesis's observations and numbers are collected, with their sources, in
 `docs/lab_facts.md`.
 
-Calibrated (fitted, then not counted as evidence): the BHA's kinetic friction dry
-({rig.mu_bha_dry:.3f}, on test 1's mean of 140 N, T1) and wet ({rig.mu_bha_wet:.3f}, on test 4's mean of
-127.5 N, T2); `python -m hookload.calibration` refits both from scratch (`tests/test_calibration.py`
-checks that the refit lies within 0.001 of these values). Taken from the thesis: pipe friction,
-the 52 mm section's friction scale ({rig.section_friction_scale:g}), the fluctuation amplitude.
+Calibrated (fitted, then not counted as evidence), in this order: the BHA's viscous friction in
+the 52 mm section (beta = {rig.section_friction_per_speed:.3f} s/m: kinetic friction mu_k N (1 + beta |v|), Coulomb plus
+viscous friction after Armstrong-Helouvry 1991 and Olsson et al. 1998, on observation 7: test 1's
+mean over travel 1.5-2.6 m 1.5 N above test 7's, the middle of T9's 3 N of "nearly no difference"
+at 20 Hz; T9 and O7), in place of the thesis's constant friction scale of 1.0875 there (Appendix A,
+from the 20 Hz tests only, which lowered the mean by the same amount at every speed); the BHA's
+kinetic friction dry ({rig.mu_bha_dry:.3f}, on test 1's mean of 140 N, T1) and wet ({rig.mu_bha_wet:.3f}, on test 4's
+mean of 127.5 N, T2); `python -m hookload.calibration` refits all three from scratch
+(`tests/test_calibration.py` checks that the refits lie within 0.001 of these values). Taken from
+the thesis: pipe friction, the fluctuation amplitude.
 Assumed: the top-spring damping ({rig.damping:g} N s/m) and the four restrictions: positions from
 table 6, which makes T5 a consistency check rather than a prediction; heights
 {", ".join(f"{h:g}" for h in heights[:-1])} and {heights[-1]:g} N, which make T6 (and with T5, O2)
@@ -857,7 +867,7 @@ The well is assumed: see `scenarios/field_mme2012_one_stand.toml`.
 
 ## Why the failing rows fail
 
-The model has Coulomb friction, buoyancy, the mud's drag ({DRAG_MODEL_NAMES[rig.drag_model]}) and the pressure
+The model has Coulomb friction (with a viscous part for the BHA in the 52 mm section), buoyancy, the mud's drag ({DRAG_MODEL_NAMES[rig.drag_model]}) and the pressure
 force of the flow through each element's annular gap (eccentricity {rig.eccentricity:g}); with the calibrated
 parameters:
 
