@@ -15,10 +15,8 @@ from hookload.cli import main
 NOT_REPRODUCED = {
     "O3": "the oscillation after peak 4 does not grow monotonically with speed (see T7)",
     "O5": "the flow force on the BHA stays below its friction: no low plateau in tests 4, 5 (see T8)",
-    "O7": "the 52 mm section raises the mean equally at every speed (see T9)",
     "T7": "40 Hz rings more than 60 Hz after peak 4",
     "T8": "the flow force on the BHA stays below its friction: no low plateau in tests 4, 5",
-    "T9": "the difference is the same at 20 Hz as at 40 and 60 Hz",
 }
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 ROWS = ["O1", "O2", "O3", "O4", "O5", "O6", "O7", "O8", "O9",
@@ -72,7 +70,7 @@ def test_row(report, key):
 def test_report_names_every_row_and_figure(report, tmp_path):
     assert [r.key for r in report.rows] == ROWS
     assert len(report.figures) == 3
-    assert [r.key for r in report.calibration_rows()] == ["O1", "T1", "T2"]
+    assert [r.key for r in report.calibration_rows()] == ["O1", "O7", "T1", "T2", "T9"]
 
 
 def test_every_failing_row_says_why(report, validation_dir):
@@ -91,6 +89,8 @@ def test_report_reads_the_calibrated_values_from_the_scenario_files(report, vali
     assert f"top_spring_damping = {rig.damping:g}" in lab
     text = (validation_dir / "README.md").read_text()
     assert f"({rig.mu_bha_dry:.3f}, on test 1's mean" in text and f"({rig.mu_bha_wet:.3f}, on test 4's mean" in text
+    assert f'annulus_sections = "3.21, 4.12, 0.052, 1.0, {rig.section_friction_per_speed:g}"' in lab
+    assert f"(beta = {rig.section_friction_per_speed:.3f} s/m" in text
 
 
 def test_annulus_hydraulics_section_reads_the_rig(report, validation_dir):

@@ -234,7 +234,7 @@ class Rig:
         turbulent = float(eccentric_turbulent_factor(eccentricity, merged["bha_od"] / section_diameter))
         return cls(float(dry["mu_kinetic_bha"]), float(wet["mu_kinetic_bha"]), float(dry["top_spring_damping"]),
                    heights, beta, ratio, cruise, float(at_rest.pressure[-1]), float(moving.pressure[-1]),
-                   float(moving.mu_kinetic[-1] * moving.normal[-1]), eccentricity, int(merged["drag_model"]),
+                   float((moving.mu_kinetic[-1] + moving.mu_viscous[-1] * cruise) * moving.normal[-1]), eccentricity, int(merged["drag_model"]),
                    turbulent, _hydraulics(wet, into_section, flow, cruise), float(model.string.mass.sum()),
                    float({**DEFAULTS, **dry}["top_spring_stiffness"]))
 
@@ -539,8 +539,8 @@ in laminar flow by 1 / (1 + 1.5 e^2) (Piercy, Hooper & Winny 1933; Bourgoyne et 
 turbulent flow by Haciislamoglu & Cartalos's correlation (1994, for a Newtonian mud), a factor
 {rig.turbulent_eccentric_factor:.3f} round the BHA in the 52 mm section; that correlation is fitted up to
 e = 0.95 and a diameter ratio of 0.9, the BHA's is 0.94 there and 0.90 in the annulus. The wet
-friction of the BHA is fitted again on test 4 ({rig.mu_bha_wet:.3f}); the dry one does not change (no mud
-acts in a dry test).
+friction of the BHA is fitted again on test 4 ({rig.mu_bha_wet:.3f}); the hydraulics do not act on the dry
+one (no mud acts in a dry test), which is fitted on test 1 after the 52 mm section's viscous friction.
 
 The BHA's mud forces toward the exit with test 4's flow (N), from the model's element loads:
 
@@ -568,17 +568,19 @@ def damping_section(runs_dir: Path, traces: dict[int, Trace], rig: Rig) -> str:
     runs[rig.damping] = {n: traces[n] for n in DAMPING_TESTS}
     rows = ["| damping [N s/m] | damping ratio | T5: largest peak offset | T5 | T7: spread after peak 4, tests 1-3; 7-9 | T7 |",
             "|---|---|---|---|---|---|"]
-    verdicts = {}
+    verdicts, series = {}, {}
     for damping in sorted(runs):
         offset, prominent, total = peak_placement(runs[damping])
         spread, growing = ringing(runs[damping])
         verdicts[damping] = (offset <= PEAK_OFFSET_M and prominent == total, growing)
+        series[damping] = (spread[1] < spread[2] < spread[3], spread[7] < spread[8] < spread[9])
         rows.append(f"| {damping:g}{' (shipped)' if damping == rig.damping else ''} | {damping / rig.critical_damping:.3f} "
                     f"| {offset:.3f} m ({prominent} of {total} peaks prominent) | {'pass' if verdicts[damping][0] else 'fail'} "
                     f"| {_fmt([spread[n] for n in (1, 2, 3)])}; {_fmt([spread[n] for n in (7, 8, 9)])} "
                     f"| {'pass' if growing else 'fail'} |")
     table = "\n".join(rows)
-    listed = lambda values: ", ".join(f"{c:g}" for c in values) or "none"  # noqa: E731
+    listed = lambda values: ", ".join(f"{c:g}" for c in values) + " N s/m" if list(values) else "no value"  # noqa: E731
+    at = lambda index: listed([c for c, v in series.items() if v[index]])  # noqa: E731
     both = [c for c, (placed, growing) in verdicts.items() if placed and growing]
     placed, growing = verdicts[rig.damping]
     return f"""The thesis gives no damping of the spring and wire, and no ring-down to measure it on: its
@@ -591,16 +593,17 @@ tests {", ".join(str(n) for n in DAMPING_TESTS)} at seed {SEEDS[0]} (T5 here on 
 
 {table}
 
-T7 holds at {listed(c for c, v in verdicts.items() if v[1])} N s/m, T5 at
-{listed(c for c, v in verdicts.items() if v[0])} N s/m; {f"both at {listed(both)} N s/m" if both else "no value passes both"}.
+T7 holds at {listed([c for c, v in verdicts.items() if v[1]])}, T5 at
+{listed([c for c, v in verdicts.items() if v[0]])}; {f"both at {listed(both)}" if both else "no value passes both"}. The spread
+grows with speed in tests 1-3 at {at(0)}, in tests 7-9 at {at(1)}.
 The shipped value {'passes' if placed else 'fails'} T5 and {'passes' if growing else 'fails'} T7. How the two pull
 apart: a ringing whose velocity amplitude exceeds the block's speed stops the string, which then
 sticks (Den Hartog 1931), so a faster pull keeps more of its ringing and, lightly damped, the
 spread after peak 4 grows with speed as the thesis saw; but then, in the faster pulls, the
 ringing after one restriction tops the next peak and the highest load near a table-6 position
 moves off it. The restriction peaks and the ringing come from the same spring in the model; what
-else the rig had (a speed-dependent friction, a rough wall, a damping that depends on the
-amplitude) the thesis does not show."""
+else the rig had (a speed-dependent friction where the BHA rings after peak 4, outside the 52 mm
+section, a rough wall, a damping that depends on the amplitude) the thesis does not show."""
 
 
 def slack_section(t: dict[int, Trace], flow: float, limits: dict[str, tuple[float, float]]) -> str:
