@@ -818,8 +818,8 @@ viscous friction after Armstrong-Helouvry 1991 and Olsson et al. 1998, on observ
 mean over travel 1.5-2.6 m 1.5 N above test 7's, the middle of T9's 3 N of "nearly no difference"
 at 20 Hz; T9 and O7), in place of the thesis's constant friction scale of 1.0875 there (Appendix A,
 from the 20 Hz tests only, which lowered the mean by the same amount at every speed); the BHA's
-kinetic friction dry ({rig.mu_bha_dry:.3f}, on test 1's mean of 140 N, T1) and wet ({rig.mu_bha_wet:.3f}, on test 4's
-mean of 127.5 N, T2); `python -m hookload.calibration` refits all three from scratch
+kinetic friction dry ({rig.mu_bha_dry:.3f}, on test 1's mean of 140 N, T1) and wet
+({rig.mu_bha_wet:.3f}, on test 4's mean of 127.5 N, T2); `python -m hookload.calibration` refits all three from scratch
 (`tests/test_calibration.py` checks that the refits lie within 0.001 of these values). Taken from
 the thesis: pipe friction, the fluctuation amplitude.
 Assumed: the top-spring damping ({rig.damping:g} N s/m) and the four restrictions: positions from
