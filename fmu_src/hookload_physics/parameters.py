@@ -36,7 +36,8 @@ VARIABLES = (
              "Well survey rows 'md_m, inclination_deg[, azimuth_deg]' separated by ';' (empty: constant inclination)",
              ""),
     Variable("annulus_sections", "String", P,
-             "Annulus sections 'md_top_m, md_bottom_m, diameter_m[, friction_scale]' separated by ';'",
+             "Annulus sections 'md_top_m, md_bottom_m, diameter_m[, friction_scale[, friction_per_speed_s_per_m]]' "
+             "separated by ';'",
              "3.21, 4.12, 0.052"),
     Variable("restrictions", "String", P,
              "Restrictions 'md_m, length_m, static_force_N, kinetic_force_N[, part]' separated by ';'; "
@@ -121,8 +122,8 @@ VARIABLES = (
     Variable("top_spring_stretch", "Real", O, "Stretch of the top spring beyond its free length (0 when slack)",
              unit="m"),
     Variable("top_spring_length", "Real", O, "Length of the top spring (its free length while slack)", unit="m"),
-    Variable("friction_force", "Real", O, "Total Coulomb friction and restriction force, positive down-hole",
-             unit="N"),
+    Variable("friction_force", "Real", O,
+             "Total friction (Coulomb, with its viscous part) and restriction force, positive down-hole", unit="N"),
     Variable("fluid_drag_force", "Real", O,
              "Total drag of the mud on the string's surface (eq. 9 or wall shear, drag_model), positive down-hole",
              unit="N"),
