@@ -34,6 +34,7 @@ log = logging.getLogger(__name__)
 PLATFORM = "linux64"
 NATIVE_FOLDER = "native"
 LAYER_FILES = ("cosimulation.c", "cosimulation.h")
+CLOSED_FORM_FILES = (*LAYER_FILES, "closed_form.c")   # models whose outputs are functions of time alone
 CHECK_FILES = ("parameter_check.c", "parameter_check.h")
 DRIVE_FILES = ("drive.c", "drive.h", *CHECK_FILES)
 MODEL_FILES = ("kernel.c", "kernel.h", "model.c", "model.h", "well.c", "well.h", "random_stream.c", "random_stream.h",
@@ -55,11 +56,12 @@ _CO_SIMULATION = {
 
 @dataclass(frozen=True)
 class NativeSource:
-    """One native FMU: its pythonfmu source (slave class and variable table), its model file and
-    the files of ``hookload_physics`` it is built with."""
+    """One native FMU: its pythonfmu source (slave class and variable table), its model file, the
+    files of the FMI layer (``fmi_native``) and of ``hookload_physics`` it is built with."""
 
     fmu: FmuSource
     model_file: str
+    layer_files: tuple[str, ...]
     physics_files: tuple[str, ...]
 
     @property
@@ -70,11 +72,11 @@ class NativeSource:
         return Path(out_dir) / f"{self.model_name}.fmu"
 
 
-NATIVE_SOURCES = tuple(NativeSource(next(s for s in build.FMU_SOURCES if s.model_name == name), model_file, files)
-                       for name, model_file, files in (
-    ("HookLoad", "hook_load/hook_load.c", MODEL_FILES),
-    ("Pump", "pump/pump.c", DRIVE_FILES),
-    ("BlockMotion", "block_motion/block_motion.c", DRIVE_FILES),
+NATIVE_SOURCES = tuple(NativeSource(next(s for s in build.FMU_SOURCES if s.model_name == name), model_file,
+                                    layer, files) for name, model_file, layer, files in (
+    ("HookLoad", "hook_load/hook_load.c", LAYER_FILES, MODEL_FILES),
+    ("Pump", "pump/pump.c", CLOSED_FORM_FILES, DRIVE_FILES),
+    ("BlockMotion", "block_motion/block_motion.c", CLOSED_FORM_FILES, DRIVE_FILES),
 ))
 
 
@@ -85,7 +87,7 @@ def _source_files(source: NativeSource) -> list[tuple[str, Path]]:
         raise FmuBuildError("the package hookload_physics is not installed; reinstall hookload")
     headers = build.FMI2_HEADER_FOLDER
     model = build.SOURCE_ROOT / source.model_file
-    return ([(name, build.SOURCE_ROOT / "fmi_native" / name) for name in LAYER_FILES]
+    return ([(name, build.SOURCE_ROOT / "fmi_native" / name) for name in source.layer_files]
             + [(model.name, model)] + [(name, physics / name) for name in source.physics_files]
             + [(name, headers / name) for name in FMI_HEADERS])
 
