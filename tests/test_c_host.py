@@ -4,7 +4,8 @@ A pythonfmu FMU does not bundle Python: a host that is not itself Python has to 
 libpython and tell the embedded interpreter where its standard library (PYTHONHOME) and its
 packages (PYTHONPATH: numpy) are.  The host's hook load must equal the one fmpy computes with
 the same calls, and the process must exit cleanly after fmi2FreeInstance.  The native FMUs
-(``hookload build --native``) run in the same host with nothing but PATH in its environment.
+(``hookload build --native``) run in the same host with nothing but PATH in its environment,
+and their SSP packages in libcosim's C library (tests/c_host/libcosim_host.c) in the same way.
 """
 from __future__ import annotations
 
@@ -20,7 +21,10 @@ import pytest
 
 from hookload import master
 from hookload.c_coupling import embedded_python_environment, read_trace, write_coupling
+from hookload.native_build import NATIVE_FOLDER
 from hookload.scenario import parse, resolve
+from test_ssp import (SCENARIOS, STOP_S, _compare, _step, native_fmu_dir, native_packages,  # noqa: F401  (fixtures)
+                      ours_native)
 
 HOST_SOURCE = Path(__file__).resolve().parent / "c_host" / "hookload_host.c"
 FMPY_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"   # fmpy's copy of the FMI 2.0 headers
@@ -195,3 +199,53 @@ def test_coupled_c_host_reports_a_bad_parameter_and_a_bad_coupling_file(coupled_
     assert result.returncode == 2
     assert (b"error: coupling file, line 4: a component's name, folder, model identifier and GUID are "
             b"hexadecimal bytes") in result.stderr
+
+
+# -- an SSP package in libcosim's C library (tests/c_host/libcosim_host.c) -------------------
+
+LIBCOSIM_SOURCE = HOST_SOURCE.parent / "libcosim_host.c"
+
+
+@pytest.fixture(scope="module")
+def libcosim_host(tmp_path_factory) -> Path:
+    """The C program linked against the libcosimc.so shipped in the libcosimpy wheel."""
+    libcosimpy = pytest.importorskip("libcosimpy",
+                                     reason="libcosimpy (the Open Simulation Platform's libcosim) is not installed")
+    compiler = shutil.which(os.environ.get("CC", "cc"))
+    if compiler is None or not sys.platform.startswith("linux"):
+        pytest.skip("needs a C compiler 'cc' on Linux to build tests/c_host/libcosim_host.c")
+    library = Path(libcosimpy.__file__).resolve().parent / "libcosimc"
+    program = tmp_path_factory.mktemp("libcosim_host") / "libcosim_host"
+    built = subprocess.run([compiler, "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra", "-Werror",
+                            "-O1", "-o", str(program), str(LIBCOSIM_SOURCE), "-L", str(library), "-l:libcosimc.so",
+                            f"-Wl,-rpath,{library}"], capture_output=True, text=True)
+    assert built.returncode == 0, built.stderr
+    return program
+
+
+def run_libcosim(libcosim_host: Path, package: Path, steps: int, reference: int) -> subprocess.CompletedProcess:
+    """The hook load of component 'hookload' after each step, with nothing but PATH in the environment."""
+    return subprocess.run([str(libcosim_host), str(package), str(steps), "hookload", str(reference)],
+                          capture_output=True, env={"PATH": os.environ["PATH"]}, timeout=300)
+
+
+@pytest.mark.parametrize("case", list(SCENARIOS))
+def test_libcosim_c_library_runs_the_native_package_like_our_jacobi_master(libcosim_host, native_fmu_dir,
+                                                                          native_packages, ours_native, case):
+    description = fmpy.read_model_description(str(native_fmu_dir / NATIVE_FOLDER / "HookLoad.fmu"))
+    (reference,) = [v.valueReference for v in description.modelVariables if v.name == "hook_load"]
+    steps = round(STOP_S / _step(native_packages[case]))
+    result = run_libcosim(libcosim_host, native_packages[case], steps, reference)
+    assert result.returncode == 0, f"exit status {result.returncode}; stderr:\n{result.stderr.decode()}"
+    hook_load = np.array([float(line) for line in result.stdout.decode().splitlines()])
+    assert len(hook_load) == steps
+    difference, _ = _compare(f"libcosim C library native {case}", hook_load, ours_native[case])
+    assert difference == 0.0
+
+
+def test_libcosim_c_library_fails_cleanly_on_a_missing_package(libcosim_host, tmp_path):
+    result = run_libcosim(libcosim_host, tmp_path / "missing.ssp", 10, 0)
+    assert result.returncode == 1
+    assert result.stdout == b""
+    assert b"error: cosim_ssp_execution_create failed: " in result.stderr
+    assert b"missing.ssp" in result.stderr
