@@ -230,8 +230,8 @@ def run_libcosim(libcosim_host: Path, package: Path, steps: int, reference: int)
 
 
 @pytest.mark.parametrize("case", list(SCENARIOS))
-def test_libcosim_c_library_runs_the_native_package_like_our_jacobi_master(libcosim_host, native_fmu_dir,
-                                                                          native_packages, ours_native, case):
+def test_libcosim_c_library_runs_the_native_package_like_our_jacobi_master(
+        libcosim_host, native_fmu_dir, native_packages, ours_native, case):  # noqa: F811  (fixtures of test_ssp)
     description = fmpy.read_model_description(str(native_fmu_dir / NATIVE_FOLDER / "HookLoad.fmu"))
     (reference,) = [v.valueReference for v in description.modelVariables if v.name == "hook_load"]
     steps = round(STOP_S / _step(native_packages[case]))
