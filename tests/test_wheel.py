@@ -64,7 +64,8 @@ def test_the_wheel_holds_the_fmu_sources_and_no_compiled_kernel(wheel):
             "hookload_physics/model.c", "hookload_physics/model.h", "hookload_physics/well.c",
             "hookload_physics/random_stream.c", "fmu_base/slave.py",
             "hookload_physics/drive.c", "hookload_physics/drive.h",
-            "hookload_physics/parameter_check.c", "hookload_physics/parameter_check.h", "hookload_fmu_src/fmi_native/cosimulation.c",
+            "hookload_physics/parameter_check.c", "hookload_physics/parameter_check.h", "hookload_physics/text.c",
+            "hookload_physics/text.h", "hookload_fmu_src/fmi_native/cosimulation.c", "hookload_fmu_src/fmi_native/closed_form.c",
             "hookload_fmu_src/fmi_native/cosimulation.h", "hookload_fmu_src/pump/pump.c",
             "hookload_fmu_src/block_motion/block_motion.c"} <= names
     assert not [name for name in names if name.endswith(".so") or "__pycache__" in name]

@@ -6,9 +6,9 @@
  */
 #include "cosimulation.h"
 #include "parameter_check.h"
+#include "text.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -41,22 +41,6 @@ static char *copy_text(const char *text)
         memcpy(copy, text, size);
     }
     return copy;
-}
-
-/* A message of any length, formatted into a buffer allocated with malloc (NULL if out of memory). */
-static char *format_message(const char *format, ...)
-{
-    va_list arguments;
-    va_start(arguments, format);
-    int length = vsnprintf(NULL, 0, format, arguments);
-    va_end(arguments);
-    char *message = length < 0 ? NULL : malloc((size_t)length + 1);
-    if (message) {
-        va_start(arguments, format);
-        vsnprintf(message, (size_t)length + 1, format, arguments);
-        va_end(arguments);
-    }
-    return message;
 }
 
 static void log_text(const hl_instance *instance, fmi2Status status, const char *message)
@@ -113,7 +97,7 @@ static int start_model(hl_instance *instance)
     if (!problem && hl_model_start(instance, &problem) == 0) {
         return 0;
     }
-    fail(instance, format_message("%s '%s': %s", HL_MODEL_NAME, instance->name, problem ? problem : "out of memory"));
+    fail(instance, hl_format("%s '%s': %s", HL_MODEL_NAME, instance->name, problem ? problem : "out of memory"));
     free(problem);
     return -1;
 }
@@ -125,7 +109,7 @@ static int usable(hl_instance *instance, const char *function)
         return 0;
     }
     if (instance->mode == FAILED) {
-        refuse(instance, format_message("%s refused: the instance failed in an earlier call and can only be freed",
+        refuse(instance, hl_format("%s refused: the instance failed in an earlier call and can only be freed",
                                         function));
         return 0;
     }
@@ -138,7 +122,7 @@ static int references_valid(hl_instance *instance, const char *function, const f
 {
     for (size_t i = 0; i < nvr; i++) {
         if (vr[i] >= HL_VARIABLE_COUNT || HL_VARIABLES[vr[i]].type != type) {
-            refuse(instance, format_message("%s: value reference %u is not a %s variable of %s", function,
+            refuse(instance, hl_format("%s: value reference %u is not a %s variable of %s", function,
                                             (unsigned)vr[i], TYPE_NAMES[type], HL_MODEL_NAME));
             return 0;
         }
@@ -150,12 +134,12 @@ static int references_valid(hl_instance *instance, const char *function, const f
 static int settable(hl_instance *instance, const char *function, const hl_variable *variable)
 {
     if (variable->causality == HL_OUTPUT) {
-        refuse(instance, format_message("%s: '%s' is an output of %s and cannot be set", function, variable->name,
+        refuse(instance, hl_format("%s: '%s' is an output of %s and cannot be set", function, variable->name,
                                         HL_MODEL_NAME));
         return 0;
     }
     if (variable->causality == HL_PARAMETER && instance->mode != INSTANTIATED && instance->mode != INITIALIZATION) {
-        refuse(instance, format_message("%s: parameter '%s' can be set only before the end of initialisation",
+        refuse(instance, hl_format("%s: parameter '%s' can be set only before the end of initialisation",
                                         function, variable->name));
         return 0;
     }
@@ -227,10 +211,10 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (!instance->name) {
         problem = NULL;     /* out of memory, logged as such */
     } else if (fmuType != fmi2CoSimulation) {
-        problem = format_message("%s '%s': fmi2Instantiate refused: %s is a co-simulation FMU only", HL_MODEL_NAME,
+        problem = hl_format("%s '%s': fmi2Instantiate refused: %s is a co-simulation FMU only", HL_MODEL_NAME,
                                  instance->name, HL_MODEL_NAME);
     } else if (!fmuGUID || strcmp(fmuGUID, HL_GUID) != 0) {
-        problem = format_message("%s '%s': fmi2Instantiate refused: the GUID '%s' is not this FMU's %s", HL_MODEL_NAME,
+        problem = hl_format("%s '%s': fmi2Instantiate refused: the GUID '%s' is not this FMU's %s", HL_MODEL_NAME,
                                  instance->name, fmuGUID ? fmuGUID : "", HL_GUID);
     } else {
         set_start_values(instance);
@@ -362,7 +346,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
         if (variable->causality == HL_INPUT && !isfinite(value[i])) {
             char shown[32];
             hl_python_repr(value[i], shown);
-            return fail(instance, format_message("%s '%s': input '%s' = %s refused; accepted: a finite number%s%s",
+            return fail(instance, hl_format("%s '%s': input '%s' = %s refused; accepted: a finite number%s%s",
                                                  HL_MODEL_NAME, instance->name, variable->name, shown,
                                                  variable->unit[0] ? " in " : "", variable->unit));
         }
@@ -382,7 +366,7 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
             return fmi2Error;
         }
         if (!value[i]) {
-            return refuse(instance, format_message("fmi2SetString refused: the value of value reference %u is a "
+            return refuse(instance, hl_format("fmi2SetString refused: the value of value reference %u is a "
                                                    "null pointer", (unsigned)vr[i]));
         }
         char *copy = copy_text(value[i]);
@@ -402,7 +386,7 @@ static fmi2Status no_such(fmi2Component c, const char *function, const char *wha
     if (!usable(instance, function)) {
         return fmi2Error;
     }
-    return refuse(instance, format_message("%s: %s %s", function, HL_MODEL_NAME, what));
+    return refuse(instance, hl_format("%s: %s %s", function, HL_MODEL_NAME, what));
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
@@ -467,20 +451,20 @@ static int communication_interval(double current, double step, double *start, do
     hl_python_repr(step, shown);
     *kind = "ValueError";
     if (!(step > 0.0)) {
-        *problem = format_message("communication step size must be > 0 s, got %s", shown);
+        *problem = hl_format("communication step size must be > 0 s, got %s", shown);
         return -1;
     }
     double ends[2] = {current / TIME_RESOLUTION_S, (current + step) / TIME_RESOLUTION_S};
     for (int i = 0; i < 2; i++) {
         if (!isfinite(ends[i])) {
             *kind = isnan(ends[i]) ? "ValueError" : "OverflowError";
-            *problem = format_message("cannot convert float %s to integer", isnan(ends[i]) ? "NaN" : "infinity");
+            *problem = hl_format("cannot convert float %s to integer", isnan(ends[i]) ? "NaN" : "infinity");
             return -1;
         }
         ends[i] = nearbyint(ends[i]);   /* round half to even, as Python's round() */
     }
     if (ends[1] == ends[0]) {
-        *problem = format_message("communication step size %s s is below the FMUs' time resolution of 1e-09 s", shown);
+        *problem = hl_format("communication step size %s s is below the FMUs' time resolution of 1e-09 s", shown);
         return -1;
     }
     *start = ends[0] * TIME_RESOLUTION_S;
@@ -497,14 +481,14 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
         return fmi2Error;
     }
     if (instance->mode != STEPPING) {
-        return refuse(instance, format_message("fmi2DoStep: %s '%s' is not initialised (call fmi2ExitInitializationMode "
+        return refuse(instance, hl_format("fmi2DoStep: %s '%s' is not initialised (call fmi2ExitInitializationMode "
                                                "first)", HL_MODEL_NAME, instance->name));
     }
     double start, size;
     const char *kind;
     char *problem = NULL;
     if (communication_interval(currentCommunicationPoint, communicationStepSize, &start, &size, &kind, &problem) != 0) {
-        fmi2Status status = fail(instance, format_message("%s '%s': step at t = %.6g s failed: %s: %s", HL_MODEL_NAME,
+        fmi2Status status = fail(instance, hl_format("%s '%s': step at t = %.6g s failed: %s: %s", HL_MODEL_NAME,
                                                           instance->name, currentCommunicationPoint, kind,
                                                           problem ? problem : "out of memory"));
         free(problem);
@@ -671,7 +655,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
         return fmi2Error;
     }
     if (!FMUstate) {
-        return refuse(instance, format_message("fmi2SetFMUstate: no FMU state given"));
+        return refuse(instance, hl_format("fmi2SetFMUstate: no FMU state given"));
     }
     hl_state *copy = copy_state(FMUstate);
     if (!copy) {
@@ -695,7 +679,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
     int restored = !started || hl_model_restore_state(instance, model_bytes, model_size) == 0;
     free(model_bytes);
     if (!restored) {
-        return fail(instance, format_message("fmi2SetFMUstate: the saved state does not fit %s '%s' made from its "
+        return fail(instance, hl_format("fmi2SetFMUstate: the saved state does not fit %s '%s' made from its "
                                              "parameters", HL_MODEL_NAME, instance->name));
     }
     return fmi2OK;
@@ -731,7 +715,7 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, si
         return fmi2Error;
     }
     if (!FMUstate) {
-        return refuse(c, format_message("fmi2SerializedFMUstateSize: no FMU state given"));
+        return refuse(c, hl_format("fmi2SerializedFMUstateSize: no FMU state given"));
     }
     *size = serialized_size(FMUstate);
     return fmi2OK;
@@ -750,7 +734,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
     }
     const hl_state *state = FMUstate;
     if (!state || size < serialized_size(state)) {
-        return refuse(c, format_message("fmi2SerializeFMUstate: %s", state ? "the buffer is smaller than "
+        return refuse(c, hl_format("fmi2SerializeFMUstate: %s", state ? "the buffer is smaller than "
                                         "fmi2SerializedFMUstateSize" : "no FMU state given"));
     }
     uint32_t guid_length = (uint32_t)strlen(HL_GUID);
@@ -837,7 +821,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     }
     if (!valid || at != end) {
         free_state(state);
-        return refuse(instance, format_message("fmi2DeSerializeFMUstate: the %zu bytes are not a serialised state of "
+        return refuse(instance, hl_format("fmi2DeSerializeFMUstate: the %zu bytes are not a serialised state of "
                                                "this %s FMU (GUID %s)", size, HL_MODEL_NAME, HL_GUID));
     }
     free_state(*FMUstate);

@@ -28,9 +28,10 @@ from pathlib import Path
 import numpy as np
 
 SOURCE = Path(__file__).with_name("kernel.c")
-# The set-up, stepping and outputs of the model (model.c) with the well's tables (well.c) and
-# the friction fluctuation's random stream (random_stream.c), in the kernel's library.
-SETUP_SOURCES = tuple(Path(__file__).with_name(name) for name in ("model.c", "well.c", "random_stream.c"))
+# The set-up, stepping and outputs of the model (model.c) with the well's tables (well.c), the
+# friction fluctuation's random stream (random_stream.c) and their messages (text.c), in the
+# kernel's library.
+SETUP_SOURCES = tuple(Path(__file__).with_name(name) for name in ("model.c", "well.c", "random_stream.c", "text.c"))
 FLAGS = ("-O2", "-std=c11", "-shared", "-fPIC", "-Wall", "-Wextra")
 
 _double_p = ctypes.POINTER(ctypes.c_double)

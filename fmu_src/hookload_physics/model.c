@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "random_stream.h"
+#include "text.h"
 #include "well.h"
 
 #ifndef M_PI

@@ -6,12 +6,12 @@
 #include "well.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "kernel.h"
+#include "text.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -43,21 +43,6 @@ static const char SURVEY_LAYOUT[] = "md_m, inclination_deg, azimuth_deg [0.0]";
 static const char SECTION_LAYOUT[] = "md_top_m, md_bottom_m, diameter_m, friction_scale [1.0], "
                                      "friction_per_speed_s_per_m [0.0]";
 static const char RESTRICTION_LAYOUT[] = "md_m, length_m, static_force_N, kinetic_force_N, part [all]";
-
-char *hl_format(const char *format, ...)
-{
-    va_list arguments;
-    va_start(arguments, format);
-    int length = vsnprintf(NULL, 0, format, arguments);
-    va_end(arguments);
-    char *message = length < 0 ? NULL : malloc((size_t)length + 1);
-    if (message) {
-        va_start(arguments, format);
-        vsnprintf(message, (size_t)length + 1, format, arguments);
-        va_end(arguments);
-    }
-    return message;
-}
 
 /* White space as Python's str.strip() removes it (ASCII). */
 static int is_space(char c)

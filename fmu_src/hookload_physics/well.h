@@ -46,7 +46,4 @@ void hl_free_survey(hl_survey *survey);
 void hl_free_annulus(hl_annulus *annulus);
 void hl_free_restrictions(hl_restrictions *restrictions);
 
-/* A message of any length, formatted into a buffer allocated with malloc (NULL if out of memory). */
-char *hl_format(const char *format, ...);
-
 #endif

@@ -35,7 +35,7 @@ PLATFORM = "linux64"
 NATIVE_FOLDER = "native"
 LAYER_FILES = ("cosimulation.c", "cosimulation.h")
 CLOSED_FORM_FILES = (*LAYER_FILES, "closed_form.c")   # models whose outputs are functions of time alone
-CHECK_FILES = ("parameter_check.c", "parameter_check.h")
+CHECK_FILES = ("parameter_check.c", "parameter_check.h", "text.c", "text.h")   # the range check, messages
 DRIVE_FILES = ("drive.c", "drive.h", *CHECK_FILES)
 MODEL_FILES = ("kernel.c", "kernel.h", "model.c", "model.h", "well.c", "well.h", "random_stream.c", "random_stream.h",
                *CHECK_FILES)
