@@ -275,7 +275,7 @@ def test_the_trips_read_the_empty_block_as_the_log_does(f4):
     assert in_slips_load(trip, 1.0) > in_slips_load(trip) == trip.travelling_weight > in_slips_load(trip, -1.0)
 
 
-def test_a_deadline_sensor_cannot_read_the_f4_log(tmp_path):
+def test_a_deadline_sensor_cannot_read_the_f4_log():
     with pytest.raises(TripError, match="rig.sheave_efficiency.*descending at 0.9"):
         load_trip(ROOT / "scenarios" / "trips" / "F-4.toml", ['rig.hook_load_sensor="deadline"'])
 
