@@ -443,6 +443,36 @@ def test_same_seed_same_trace_and_noise_changes_it():
     assert trace(4) != trace(5)
 
 
+def test_rough_wall_fluctuation_belongs_to_the_wall():
+    """friction_noise_length > 0: an element's fluctuation is the draw of the length of hole its
+    centre lies in, the same for every element that passes there, and it stays while the
+    string stands; drawn in time (length 0) it changes while the string stands."""
+    length, amplitude = 0.01, 0.05
+    model = HookLoadModel(dict(friction_noise_amplitude=amplitude, friction_noise_length=length, element_count=40))
+    s = model.string
+    seen: dict[int, set[tuple[int, float]]] = {}
+    for _ in range(40):
+        pull(model, 0.049, 0.12)
+        centre = s.top0 + 0.5 * s.length - model.state.displacement
+        model.advance(1e-3, 0.12, 0.0, 0.0)   # a step uses the draws of where it begins
+        for element, (cell, noise) in enumerate(zip(np.floor(centre / length).astype(int), model.state.friction_noise)):
+            seen.setdefault(int(cell), set()).add((element, float(noise)))
+    values = {cell: {noise for _, noise in pairs} for cell, pairs in seen.items()}
+    assert all(len(noises) == 1 for noises in values.values())
+    assert any(len({element for element, _ in pairs}) > 1 for pairs in seen.values())
+    drawn = np.array([next(iter(noises)) for noises in values.values()])
+    assert np.all(np.abs(drawn) <= amplitude) and len(set(drawn)) == len(drawn) > 50
+    assert pull(model, 1.0, 0.0)["string_stuck"]
+    standing = model.state.friction_noise.copy()
+    pull(model, 0.5, 0.0)
+    assert np.array_equal(model.state.friction_noise, standing)
+    in_time = HookLoadModel(dict(friction_noise_amplitude=amplitude, friction_noise_interval=0.1))
+    pull(in_time, 0.2, 0.0)
+    first = in_time.state.friction_noise.copy()
+    pull(in_time, 0.2, 0.0)
+    assert not np.array_equal(in_time.state.friction_noise, first)
+
+
 def test_every_default_is_within_its_own_range():
     from fmu_base import check_parameter
     from hookload_physics import VARIABLES

@@ -45,7 +45,8 @@ static const hl_layout_entry PARAMETERS_LAYOUT[] = {
     ENTRY(hl_parameters, mu_static_pipe), ENTRY(hl_parameters, mu_kinetic_pipe), ENTRY(hl_parameters, mu_static_bha),
     ENTRY(hl_parameters, mu_kinetic_bha), ENTRY(hl_parameters, mu_static_outside),
     ENTRY(hl_parameters, mu_kinetic_outside), ENTRY(hl_parameters, friction_noise_amplitude),
-    ENTRY(hl_parameters, friction_noise_interval), ENTRY(hl_parameters, seed), ENTRY(hl_parameters, annulus_filled),
+    ENTRY(hl_parameters, friction_noise_interval),
+    ENTRY(hl_parameters, friction_noise_length), ENTRY(hl_parameters, seed), ENTRY(hl_parameters, annulus_filled),
     ENTRY(hl_parameters, mud_density), ENTRY(hl_parameters, mud_viscosity),
     ENTRY(hl_parameters, annulus_eccentricity), ENTRY(hl_parameters, drag_model), ENTRY(hl_parameters, top_spring_enabled),
     ENTRY(hl_parameters, top_spring_stiffness), ENTRY(hl_parameters, top_spring_damping),
@@ -241,7 +242,8 @@ static int check_friction(const hl_parameters *p, char **problem)
             return -1;
         }
     }
-    if (p->friction_noise_amplitude > 0.0 && p->friction_noise_interval < p->max_internal_step) {
+    if (p->friction_noise_amplitude > 0.0 && p->friction_noise_length == 0.0
+        && p->friction_noise_interval < p->max_internal_step) {
         *problem = hl_format("parameter 'friction_noise_interval' = %g s: accepted >= max_internal_step = %g s (at "
                              "most one new draw per internal step)", p->friction_noise_interval, p->max_internal_step);
         return -1;
@@ -475,11 +477,22 @@ void hl_model_initial_state(const hl_model *m, hl_string_state *state)
 }
 
 /* The friction fluctuation: a uniform draw in [-a, a) per element added to the in-hole
- * friction coefficients (thesis Appendix A: the measured friction scatters), drawn anew every
- * friction_noise_interval (s). */
+ * friction coefficients (thesis Appendix A: the measured friction scatters).  With
+ * friction_noise_length L = 0 it is drawn anew every friction_noise_interval (s); with L > 0 it
+ * belongs to the wall (a rough wall): the hole is cut into lengths of L (m) from MD 0, each with
+ * its own draw, and an element takes the draw of the length its centre lies in, so it changes
+ * only as the element slides and a stuck element keeps it. */
 static void renew_friction_noise(const hl_model *m, hl_string_state *state)
 {
-    double amplitude = m->parameters.friction_noise_amplitude;
+    double amplitude = m->parameters.friction_noise_amplitude, length = m->parameters.friction_noise_length;
+    if (amplitude > 0.0 && length > 0.0) {
+        for (int32_t i = 0; i < m->string.n; i++) {
+            double centre = m->string.top0[i] + 0.5 * m->string.length[i] - state->displacement[i];
+            double place = fmax(fmin(floor(centre / length), 4e18), -4e18);
+            state->friction_noise[i] = hl_random_at((uint64_t)m->parameters.seed, (int64_t)place, -amplitude, amplitude);
+        }
+        return;
+    }
     while (amplitude > 0.0 && state->time >= state->next_noise_time - 1e-12) {
         for (int32_t i = 0; i < m->string.n; i++) {
             state->friction_noise[i] = hl_random_uniform(state->generator, -amplitude, amplitude);
@@ -501,7 +514,8 @@ void hl_model_advance(const hl_model *m, hl_string_state *state, double duration
     int done = 0;
     while (done < steps) {
         renew_friction_noise(m, state);
-        double due = m->parameters.friction_noise_amplitude > 0.0 ? state->next_noise_time : INFINITY;
+        double due = m->parameters.friction_noise_amplitude == 0.0 ? INFINITY
+                     : m->parameters.friction_noise_length > 0.0 ? state->time + 0.5 * h : state->next_noise_time;
         clock[0] = state->hook_position;
         clock[1] = state->time;
         done += hl_advance(&m->config, state->displacement, state->velocity, state->at_rest, state->friction_noise,

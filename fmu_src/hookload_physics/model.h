@@ -33,7 +33,7 @@ typedef struct {
     double steel_density, youngs_modulus, string_top_md, hole_diameter, hole_length, inclination;
     const char *survey, *annulus_sections, *restrictions;
     double mu_static_pipe, mu_kinetic_pipe, mu_static_bha, mu_kinetic_bha, mu_static_outside, mu_kinetic_outside;
-    double friction_noise_amplitude, friction_noise_interval;
+    double friction_noise_amplitude, friction_noise_interval, friction_noise_length;
     int64_t seed;
     int32_t annulus_filled;
     double mud_density, mud_viscosity, annulus_eccentricity;

@@ -257,7 +257,7 @@ class HookLoadModel:
         ``block_position`` (m) given, the hook starts the step there (block_drive 2).  The
         steps run in C (``hl_model_advance``: the kernel's Moreau-Jean theta scheme, friction
         solved exactly per step, the friction fluctuation drawn anew every
-        friction_noise_interval)."""
+        friction_noise_interval or, on a rough wall, taken from where each element is)."""
         state = self.state
         c = self._bind(state)
         library().hl_model_advance(self._setup.address, c, duration, block_velocity, block_acceleration, pump_flow_rate,

@@ -59,8 +59,12 @@ VARIABLES = (
              "Half-width of a uniform random fluctuation added to in-hole friction coefficients", 0.0, "1",
              minimum=0.0),
     Variable("friction_noise_interval", "Real", P,
-             "Time between new draws of the friction fluctuation (at least max_internal_step)", 0.01, "s",
+             "Time between new draws of the friction fluctuation while friction_noise_length is 0 (at least "
+             "max_internal_step)", 0.01, "s",
              above=0.0),
+    Variable("friction_noise_length", "Real", P,
+             "0: the fluctuation is drawn anew in time (friction_noise_interval); > 0: it belongs to the wall, "
+             "a draw per length of hole that an element's centre lies in (a rough wall)", 0.0, "m", minimum=0.0),
     Variable("seed", "Integer", P, "Seed of the friction fluctuation", 1, minimum=0),
     # mud
     Variable("annulus_filled", "Boolean", P, "Whether mud fills the annulus (buoyancy, drag, flow forces)", False),

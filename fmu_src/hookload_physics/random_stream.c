@@ -120,3 +120,18 @@ double hl_random_uniform(uint64_t generator[HL_GENERATOR_WORDS], double low, dou
     double range = high - low;
     return low + range * ((double)(hl_random_next(generator) >> 11) * (1.0 / 9007199254740992.0));
 }
+
+/* SplitMix64's output function (Steele, Lea & Flood 2014): a bijective mix of 64 bits. */
+static uint64_t splitmix64(uint64_t z)
+{
+    z += 0x9e3779b97f4a7c15u;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
+    return z ^ (z >> 31);
+}
+
+double hl_random_at(uint64_t seed, int64_t index, double low, double high)
+{
+    uint64_t bits = splitmix64(splitmix64(seed) ^ (uint64_t)index);
+    return low + (high - low) * ((double)(bits >> 11) * (1.0 / 9007199254740992.0));
+}
