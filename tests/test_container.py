@@ -49,7 +49,7 @@ def test_container_validates_and_exposes_parameters_and_outputs(containers):
     description = read_model_description(str(containers["dry"]))
     variables = {v.name: v for v in description.modelVariables}
     assert variables["hookload.mu_kinetic_bha"].causality == "parameter"
-    assert float(variables["hookload.mu_kinetic_bha"].start) == 0.848
+    assert float(variables["hookload.mu_kinetic_bha"].start) == 0.846
     assert variables["hookload.restrictions"].type == "String"
     assert variables["hookload.hook_load"].causality == "output" and variables["hookload.hook_load"].unit == "N"
     assert "hookload.block_velocity" not in variables          # fed by the block: not the container's input

@@ -136,7 +136,7 @@ def test_a_bad_parameter_reaches_the_user_in_the_fmus_own_words(built_fmus, tmp_
                  "--out", out, "--fmu-dir", built_fmus["HookLoad"].parent, "--no-progress")
     assert cli("run", TEST_01, *arguments) == 1
     said = capsys.readouterr()
-    assert "parameter 'mu_static_bha' = 0.1: accepted >= mu_kinetic_bha = 0.848" in said.err
+    assert "parameter 'mu_static_bha' = 0.1: accepted >= mu_kinetic_bha = 0.846" in said.err
     assert "Fatal" not in said.err and "unknown error" not in said.err
     summary = json.loads((out / "test01_20Hz" / "summary.json").read_text())
     assert not any("Fatal" in line for line in summary["fmu_logs"]["hookload"])

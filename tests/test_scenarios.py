@@ -15,8 +15,8 @@ from hookload.scenario import ScenarioError, parse, resolve, scenario_files
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 TABLE_4 = {n: (f, e, c) for n, (f, e, c) in enumerate(
     ((f, e, c) for e in (0, 1, 2) for c in (False, True) for f in (20, 40, 60)), start=1)}
-SECTIONS = {0: "3.21, 4.12, 0.052, 1.0, 0.192", 1: "3.21, 4.17, 0.082",
-            2: "3.21, 3.27, 0.052, 1.0, 0.192; 3.27, 3.47, 0.082; 3.47, 4.12, 0.052, 1.0, 0.192"}
+SECTIONS = {0: "3.21, 4.12, 0.052, 1.0, 0.190", 1: "3.21, 4.17, 0.082",
+            2: "3.21, 3.27, 0.052, 1.0, 0.190; 3.27, 3.47, 0.082; 3.47, 4.12, 0.052, 1.0, 0.190"}
 
 
 def cli(*arguments: str) -> int:

@@ -106,7 +106,7 @@ def test_friction_grid_gives_one_row_per_variant_and_a_hook_load_rising_with_fri
     mean = table["hook_load_mean_N"]
     assert mean.is_monotonic_increasing and mean.iloc[0] < mean.iloc[-1]
     assert (table["hook_load_peak_N"] >= mean).all() and (mean >= table["hook_load_min_N"]).all()
-    # Friction far from the scenario's 0.848 misses the regression trace.
+    # Friction far from the scenario's 0.846 misses the regression trace.
     assert "hook load RMS error" in table.loc[0, "failed_checks"]
 
 

@@ -13,9 +13,7 @@ from hookload import validation
 from hookload.cli import main
 
 NOT_REPRODUCED = {
-    "O3": "the oscillation after peak 4 does not grow monotonically with speed (see T7)",
     "O5": "the flow force on the BHA stays below its friction: no low plateau in tests 4, 5 (see T8)",
-    "T7": "40 Hz rings more than 60 Hz after peak 4",
     "T8": "the flow force on the BHA stays below its friction: no low plateau in tests 4, 5",
 }
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
@@ -70,7 +68,7 @@ def test_row(report, key):
 def test_report_names_every_row_and_figure(report, tmp_path):
     assert [r.key for r in report.rows] == ROWS
     assert len(report.figures) == 3
-    assert [r.key for r in report.calibration_rows()] == ["O1", "O7", "T1", "T2", "T9"]
+    assert [r.key for r in report.calibration_rows()] == ["O1", "O3", "O7", "T1", "T2", "T7", "T9"]
 
 
 def test_every_failing_row_says_why(report, validation_dir):
@@ -196,24 +194,38 @@ def test_every_row_is_judged_on_every_seed(validation_dir, report):
             assert row.passed == (counts[row.key] == len(validation.SEEDS))
 
 
-def test_damping_table_judges_each_damping_on_its_own_runs(validation_dir):
-    """Every swept damping ran, changes the traces, and its T5/T7 verdicts are those of its own runs;
-    the shipped damping's line agrees with the seed-1 verdicts of the main rows."""
+def test_damping_table_judges_each_variant_on_its_own_runs(validation_dir):
+    """Every damping variant ran at every seed with its own settings (the traces differ from the
+    shipped ones), and each line's counts are the T5/T7 verdicts of its own runs; the shipped
+    line agrees with the T5 and T7 rows, which are judged on the 18 tests."""
     runs = validation_dir / "runs"
     traces = validation.load_traces(runs)
+    seeded = validation.load_seeded_traces(runs, traces)
+    variants = validation.damping_runs(runs, seeded)
+    assert sorted(variants) == sorted(["shipped", *validation.DAMPING_VARIANTS])
     text = (validation_dir / "README.md").read_text()
-    rig = validation.Rig.read(SCENARIOS)
-    lines = {line.split(" |")[0].lstrip("| ").split(" ")[0]: line for line in text.splitlines()
-             if line.startswith("| ") and "peaks prominent" in line}
-    assert sorted(float(c) for c in lines) == sorted(validation.DAMPING_SWEEP + (rig.damping,))
-    for damping in validation.DAMPING_SWEEP:
-        swept = validation.traces_in(runs / f"damping{damping:g}", validation.DAMPING_TESTS)
-        assert not np.array_equal(swept[3].hook_load, traces[3].hook_load)
-        offset, prominent, total = validation.peak_placement(swept)
-        _, growing = validation.ringing(swept)
-        cells = [cell.strip() for cell in lines[f"{damping:g}"].split("|")]
-        assert cells[4] == ("pass" if offset <= validation.PEAK_OFFSET_M and prominent == total else "fail")
-        assert cells[6] == ("pass" if growing else "fail")
-    shipped = validation.row_verdicts(traces)
-    cells = [cell.strip() for cell in lines[f"{rig.damping:g}"].split("|")]
-    assert (cells[4], cells[6]) == tuple("pass" if shipped[key] else "fail" for key in ("T5", "T7"))
+    lines = [line for line in text.splitlines() if line.startswith("| ") and "peaks prominent" in line]
+    assert len(lines) == len(variants)
+    for line, (name, by_seed) in zip(lines, variants.items()):
+        assert sorted(by_seed) == list(validation.SEEDS)
+        if name != "shipped":
+            assert not np.array_equal(by_seed[1][3].hook_load, traces[3].hook_load)
+        verdicts = [validation.t5_t7(t) for t in by_seed.values()]
+        cells = [cell.strip() for cell in line.split("|")]
+        assert cells[5] == f"{sum(v[0] for v in verdicts)} of {len(verdicts)}", line
+        assert cells[7] == f"{sum(v[1] for v in verdicts)} of {len(verdicts)}", line
+    assert "(shipped)" in lines[0]
+    counts = validation.seed_counts({seed: validation.row_verdicts(t) for seed, t in seeded.items()})
+    assert lines[0].split("|")[7].strip() == f"{counts['T7']} of {len(validation.SEEDS)}"
+
+
+def test_damping_variants_are_what_their_folders_hold(validation_dir):
+    """A variant's run used its settings: the in-time fluctuation differs from the rough wall at
+    the same damping, and 10 N s/m rings more after peak 4 than 30 N s/m."""
+    runs = validation_dir / "runs"
+    assert set(validation.DAMPING_VARIANTS["in_time"]) == {"friction_noise_length", "friction_noise_interval"}
+    in_time = validation.traces_in(runs / "in_time" / "seed1", validation.DAMPING_TESTS)
+    shipped = validation.traces_in(runs, validation.DAMPING_TESTS)
+    assert not np.array_equal(in_time[1].hook_load, shipped[1].hook_load)
+    low, high = (validation.traces_in(runs / name / "seed1", validation.DAMPING_TESTS) for name in ("damping10", "damping30"))
+    assert low[3].std_after_peak4() > high[3].std_after_peak4()

@@ -25,8 +25,9 @@ linearly with beta, so a secant iteration from the scenario's own value converge
 three runs.  Beta changes test 1's mean (by about 3 N per s/m), so the dry friction is fitted
 after it; the dry friction changes the lowering in proportion (beta multiplies mu_k), so the two
 are fitted in turn until neither moves (from the thesis's scale 1.0875 replaced by beta 0.2 and
-the dry friction 0.835: beta 0.195, dry 0.848, then beta 0.192, dry 0.848); the files state that
-fixed point, which ``tests/test_calibration.py`` checks.
+the dry friction 0.835: beta 0.195, dry 0.848, then beta 0.192, dry 0.848; refitted once the
+fluctuation became a rough wall and the damping 20 N s/m: beta 0.191, dry 0.846, wet 0.932, then
+beta 0.190, dry 0.846); the files state that fixed point, which ``tests/test_calibration.py`` checks.
 
     python -m hookload.calibration            # the three fits, compared with the scenario files
 """

@@ -211,11 +211,11 @@ def _validate(args: argparse.Namespace) -> int:
         files = scenario_files([args.scenarios])
         scenarios, fmu_paths = _load_all(files, [], args.fmu_dir)
         tasks = _tasks(scenarios, [], fmu_paths, runs_dir, "run")
-        variants = [(validation.SEEDED_TESTS, f"seed={seed}", f"seed{seed}") for seed in validation.SEEDS[1:]]
-        variants += [(validation.DAMPING_TESTS, f"top_spring_damping={damping!r}", f"damping{damping:g}")
-                     for damping in validation.DAMPING_SWEEP]
-        for tests, setting, folder in variants:
-            overrides = [f"components.hookload.parameters.{setting}"]
+        variants = [(validation.SEEDED_TESTS, {"seed": seed}, Path(f"seed{seed}")) for seed in validation.SEEDS[1:]]
+        variants += [(validation.DAMPING_TESTS, {**settings, "seed": seed}, Path(name) / f"seed{seed}")
+                     for name, settings in validation.DAMPING_VARIANTS.items() for seed in validation.SEEDS]
+        for tests, settings, folder in variants:
+            overrides = [f"components.hookload.parameters.{key}={value!r}" for key, value in settings.items()]
             variant = _load_all(_test_files(files, tests), overrides, args.fmu_dir)[0]
             tasks += _tasks(variant, overrides, fmu_paths, runs_dir / folder, "trace")
     except ScenarioError as error:

@@ -49,10 +49,16 @@ DRAG_MODEL_NAMES = {1: "thesis eq. 9", 2: "the wall shear of the gap flow"}   # 
 # it holds for every seed.
 SEEDS = (1, 2, 3, 4, 5)
 SEEDED_TESTS = tuple(range(1, 19))
-# The top-spring damping is assumed (scenarios/common/lab_rig.toml): the dry tests that T5 and T7
-# share a speed series in are also run with these values (N s/m), into runs/damping<c>/.
-DAMPING_SWEEP = (0.0, 5.0, 10.0, 20.0)
+# The top-spring damping is calibrated with T5 and T7 in view (scenarios/common/lab_rig.toml): the
+# dry tests that T5 and T7 share a speed series in are also run, at every seed, with the damping on
+# either side of the shipped value and with the friction fluctuation drawn in time as it was
+# before the rough wall (renewed every 0.1 s), into runs/<variant>/seed<N>/.
 DAMPING_TESTS = (1, 2, 3, 7, 8, 9)
+DAMPING_VARIANTS = {
+    "damping10": {"top_spring_damping": 10.0},
+    "damping30": {"top_spring_damping": 30.0},
+    "in_time": {"friction_noise_length": 0.0, "friction_noise_interval": 0.1},
+}
 CIRCULATION_PAIRS = ((1, 4), (2, 5), (3, 6), (7, 10), (8, 11), (9, 12), (13, 16), (14, 17), (15, 18))
 SPEEDS_HZ = {1: 20, 2: 40, 3: 60}
 
@@ -186,6 +192,7 @@ class Rig:
     mu_bha_dry: float
     mu_bha_wet: float
     damping: float
+    noise_length: float
     restriction_heights: tuple[float, ...]
     section_friction_per_speed: float
     buoyancy_lowering: float
@@ -233,7 +240,7 @@ class Rig:
         section_diameter = float(wet.get("annulus_sections", dry["annulus_sections"]).split(",")[2])
         turbulent = float(eccentric_turbulent_factor(eccentricity, merged["bha_od"] / section_diameter))
         return cls(float(dry["mu_kinetic_bha"]), float(wet["mu_kinetic_bha"]), float(dry["top_spring_damping"]),
-                   heights, beta, ratio, cruise, float(at_rest.pressure[-1]), float(moving.pressure[-1]),
+                   float({**DEFAULTS, **dry}["friction_noise_length"]), heights, beta, ratio, cruise, float(at_rest.pressure[-1]), float(moving.pressure[-1]),
                    float((moving.mu_kinetic[-1] + moving.mu_viscous[-1] * cruise) * moving.normal[-1]), eccentricity, int(merged["drag_model"]),
                    turbulent, _hydraulics(wet, into_section, flow, cruise), float(model.string.mass.sum()),
                    float({**DEFAULTS, **dry}["top_spring_stiffness"]))
@@ -395,7 +402,8 @@ def numeric_targets(t: dict[int, Trace]) -> list[Row]:
     spread, growing = ringing(t)
     rows.append(Row("T7", "std of hook load 2 s after peak 4 grows with speed", "20 < 40 < 60 Hz",
                     f"tests 1-3: {_fmt([spread[1], spread[2], spread[3]])}; 7-9: {_fmt([spread[7], spread[8], spread[9]])}",
-                    "strictly growing", growing))
+                    "strictly growing", growing, "calibration (damping)",
+                    "the top-spring damping is chosen where T5 and T7 both hold (\"The damping: T5 against T7\")"))
     slack = {n: tr.longest_slack() for n, tr in t.items()}
     lowest = {n: float(tr.hook_load[tr.steady].min()) for n, tr in t.items()}
     dry = max(slack[n] for n in DRY_TESTS)
@@ -448,7 +456,7 @@ def observations(t: dict[int, Trace], targets: list[Row]) -> list[Row]:
         Row("O2", "four peaks at table-6 positions, peak 4 highest with a low after", "yes", "T5, T6",
             "T5 and T6", verdict["T5"] and verdict["T6"],
             note="follows from the inputs: restrictions placed at table 6's positions with assumed heights"),
-        Row("O3", "faster pull, more oscillation after a peak", "yes", "T7", "T7", verdict["T7"]),
+        Row("O3", "faster pull, more oscillation after a peak", "yes", "T7", "T7", verdict["T7"], "calibration (T7)"),
         Row("O4", "circulation lowers the mean; 40 Hz a little above 20 Hz; rises during the pull", "yes",
             f"T2, T3, T4; test 4 second half above first: {'yes' if rising else 'no'}", "all",
             verdict["T2"] and verdict["T3"] and verdict["T4"] and rising, "validation",
@@ -483,10 +491,11 @@ def failure_reasons(t: dict[int, Trace], rig: Rig) -> dict[str, str]:
             f"down-hole. Test 6 therefore lies {mean[6] - mean[5]:+.1f} N above test 5, where the thesis saw "
             "about the same mean.",
         "T7": f"in the model the ringing after peak 4 is the string on the top spring (damping {rig.damping:g} "
-              f"N s/m, assumed) released from the restriction of peak 4 ({rig.restriction_heights[-1]:g} N, "
-              f"assumed); its spread is largest at 40 Hz ({_fmt([spread[1], spread[2], spread[3]])} for tests "
-              "1-3) and the same with the washout (tests 7-9), which the BHA has left by then; less damping makes it "
-              "grow with speed but moves the peaks of T5 (\"The damping: T5 against T7\" above).",
+              f"N s/m) released from the restriction of peak 4 ({rig.restriction_heights[-1]:g} N, "
+              f"assumed); its spread at seed 1 is {_fmt([spread[1], spread[2], spread[3]])} for tests "
+              "1-3 and the same with the washout (tests 7-9), which the BHA has left by then; for how many seeds it "
+              "grows with speed at this and other dampings, and how less damping moves the peaks of T5: \"The "
+              "damping: T5 against T7\" above.",
         "T8": f"the model's lowest full-speed hook loads (test 4: {lowest[4]:.0f} N, test 5: {lowest[5]:.0f} N) "
               "are the ringing after a restriction lets go, below "
               f"{SLACK_LOW_N:g} N for at most {slack:.2f} s. The flow force on the BHA in the 52 mm section "
@@ -561,49 +570,71 @@ The BHA's mud forces toward the exit with test 4's flow (N), from the model's el
   shear comes near the thesis's number is no evidence for how the thesis computed it."""
 
 
-def damping_section(runs_dir: Path, traces: dict[int, Trace], rig: Rig) -> str:
-    """T5 against T7 over the assumed top-spring damping: the dry tests of ``DAMPING_TESTS`` at
-    each value of ``DAMPING_SWEEP`` (``runs_dir/damping<c>/``) and at the shipped value (seed 1)."""
-    runs = {c: traces_in(Path(runs_dir) / f"damping{c:g}", DAMPING_TESTS) for c in DAMPING_SWEEP}
-    runs[rig.damping] = {n: traces[n] for n in DAMPING_TESTS}
-    rows = ["| damping [N s/m] | damping ratio | T5: largest peak offset | T5 | T7: spread after peak 4, tests 1-3; 7-9 | T7 |",
-            "|---|---|---|---|---|---|"]
-    verdicts, series = {}, {}
-    for damping in sorted(runs):
-        offset, prominent, total = peak_placement(runs[damping])
-        spread, growing = ringing(runs[damping])
-        verdicts[damping] = (offset <= PEAK_OFFSET_M and prominent == total, growing)
-        series[damping] = (spread[1] < spread[2] < spread[3], spread[7] < spread[8] < spread[9])
-        rows.append(f"| {damping:g}{' (shipped)' if damping == rig.damping else ''} | {damping / rig.critical_damping:.3f} "
-                    f"| {offset:.3f} m ({prominent} of {total} peaks prominent) | {'pass' if verdicts[damping][0] else 'fail'} "
+def damping_runs(runs_dir: Path, seeded: dict[int, dict[int, Trace]]) -> dict[str, dict[int, dict[int, Trace]]]:
+    """``{variant: {seed: {test: Trace}}}`` of ``DAMPING_TESTS``: "shipped" from ``seeded``, each of
+    ``DAMPING_VARIANTS`` from ``runs_dir/<variant>/seed<N>/``."""
+    runs = {"shipped": {seed: {n: traces[n] for n in DAMPING_TESTS} for seed, traces in seeded.items()}}
+    for name in DAMPING_VARIANTS:
+        runs[name] = {seed: traces_in(Path(runs_dir) / name / f"seed{seed}", DAMPING_TESTS) for seed in SEEDS}
+    return runs
+
+
+def t5_t7(t: dict[int, Trace]) -> tuple[bool, bool]:
+    """Whether T5 and T7 hold on the traces of ``DAMPING_TESTS`` (T5 on these six tests only)."""
+    offset, prominent, total = peak_placement(t)
+    return offset <= PEAK_OFFSET_M and prominent == total, ringing(t)[1]
+
+
+def damping_section(runs: dict[str, dict[int, dict[int, Trace]]], rig: Rig) -> str:
+    """T5 against T7 over the top-spring damping and the friction fluctuation's kind, each variant
+    at every seed (``damping_runs``): the values of seed 1 and for how many seeds each holds."""
+    settings = {"shipped": {}, **DAMPING_VARIANTS}
+    rows = ["| damping [N s/m] | damping ratio | friction fluctuation | T5: largest peak offset, seed 1 | T5 holds for "
+            "| T7: spread after peak 4, tests 1-3; 7-9, seed 1 | T7 holds for |",
+            "|---|---|---|---|---|---|---|"]
+    counts = {}
+    for name, by_seed in runs.items():
+        damping = settings[name].get("top_spring_damping", rig.damping)
+        length = settings[name].get("friction_noise_length", rig.noise_length)
+        kind = (f"rough wall, a draw per {1000 * length:g} mm of hole" if length > 0 else
+                f"drawn in time, every {settings[name]['friction_noise_interval']:g} s")
+        verdicts = [t5_t7(t) for t in by_seed.values()]
+        counts[name] = (sum(v[0] for v in verdicts), sum(v[1] for v in verdicts))
+        first = by_seed[SEEDS[0]]
+        offset, prominent, total = peak_placement(first)
+        spread, _ = ringing(first)
+        rows.append(f"| {damping:g}{' (shipped)' if name == 'shipped' else ''} | {damping / rig.critical_damping:.3f} "
+                    f"| {kind} | {offset:.3f} m ({prominent} of {total} peaks prominent) | {counts[name][0]} of {len(verdicts)} "
                     f"| {_fmt([spread[n] for n in (1, 2, 3)])}; {_fmt([spread[n] for n in (7, 8, 9)])} "
-                    f"| {'pass' if growing else 'fail'} |")
+                    f"| {counts[name][1]} of {len(verdicts)} |")
     table = "\n".join(rows)
-    listed = lambda values: ", ".join(f"{c:g}" for c in values) + " N s/m" if list(values) else "no value"  # noqa: E731
-    at = lambda index: listed([c for c, v in series.items() if v[index]])  # noqa: E731
-    both = [c for c, (placed, growing) in verdicts.items() if placed and growing]
-    placed, growing = verdicts[rig.damping]
+    both = [name for name, (placed, growing) in counts.items() if placed == growing == len(SEEDS)]
+    shipped_both = "shipped" in both
     return f"""The thesis gives no damping of the spring and wire, and no ring-down to measure it on: its
 figures are not published as data (`docs/lab_facts.md`), and its text describes the oscillation
 after the peaks only in words ("the higher the velocity, the more oscillation after peaks",
-figure 20). The damping ({rig.damping:g} N s/m) is therefore assumed, and this table shows what the
-assumption decides. The damping ratio is c / (2 sqrt(k m)) of the string (m = {rig.string_mass:.1f} kg)
-on the top spring (k = {rig.top_spring:g} N/m), the rig's {rig.mode_frequency:.1f} Hz mode. Measured on
-tests {", ".join(str(n) for n in DAMPING_TESTS)} at seed {SEEDS[0]} (T5 here on these six tests only):
+figure 20). The damping is therefore chosen, with T5 and T7 in view, which makes T7 and O3
+calibration rows; this table shows what the choice decides. The damping ratio is
+c / (2 sqrt(k m)) of the string (m = {rig.string_mass:.1f} kg) on the top spring (k = {rig.top_spring:g} N/m), the
+rig's {rig.mode_frequency:.1f} Hz mode. Measured on tests {", ".join(str(n) for n in DAMPING_TESTS)} (T5 here on these six tests
+only) with each of the {len(SEEDS)} seeds:
 
 {table}
 
-T7 holds at {listed([c for c, v in verdicts.items() if v[1]])}, T5 at
-{listed([c for c, v in verdicts.items() if v[0]])}; {f"both at {listed(both)}" if both else "no value passes both"}. The spread
-grows with speed in tests 1-3 at {at(0)}, in tests 7-9 at {at(1)}.
-The shipped value {'passes' if placed else 'fails'} T5 and {'passes' if growing else 'fails'} T7. How the two pull
-apart: a ringing whose velocity amplitude exceeds the block's speed stops the string, which then
-sticks (Den Hartog 1931), so a faster pull keeps more of its ringing and, lightly damped, the
-spread after peak 4 grows with speed as the thesis saw; but then, in the faster pulls, the
-ringing after one restriction tops the next peak and the highest load near a table-6 position
-moves off it. The restriction peaks and the ringing come from the same spring in the model; what
-else the rig had (a speed-dependent friction where the BHA rings after peak 4, outside the 52 mm
-section, a rough wall, a damping that depends on the amplitude) the thesis does not show."""
+Both hold for every seed on {len(both)} of the {len(rows) - 2} lines{" (the shipped one among them)" if shipped_both else "; the shipped one is not among them"}.
+How the two pull apart: a ringing whose velocity amplitude exceeds the block's speed stops the
+string, which then sticks (Den Hartog 1931), so a faster pull keeps more of its ringing and,
+lightly damped, the spread after peak 4 grows with speed as the thesis saw; but then, in the
+faster pulls, the ringing after one restriction tops the next peak and the highest load near a
+table-6 position moves off it. Less damping favours T7 and costs T5, more damping the reverse.
+The friction fluctuation decides where the window between them lies. Drawn anew in time, every
+element's friction changes every 0.1 s whether it slides or not, and a stuck string is shaken
+loose as often at 20 Hz as at 60 Hz. On a rough wall (the fluctuation belongs to the place in the
+hole, `friction_noise_length`), a stuck element keeps its friction, and a faster pull meets new
+wall faster, so the faster pulls' ringing is renewed more often. The rough wall is an
+assumption: the thesis shows the scatter of the friction (Appendix A), not what it depends on.
+Its length, {1000 * rig.noise_length:g} mm, is the travel at 20 Hz in the 0.1 s after which the fluctuation was
+renewed in time, so that the 20 Hz tests meet new friction as often as before."""
 
 
 def slack_section(t: dict[int, Trace], flow: float, limits: dict[str, tuple[float, float]]) -> str:
@@ -783,7 +814,7 @@ def build_report(runs_dir: Path, out_dir: Path, scenarios_dir: Path = Path("scen
         row.ours += f"; holds for {count} of {len(seeded)} seeds"
         row.passed = count == len(seeded)
     report.reasons = failure_reasons(traces, rig)
-    report.damping = damping_section(runs_dir, traces, rig)
+    report.damping = damping_section(damping_runs(runs_dir, seeded), rig)
     report.slack = slack_section(traces, *outrun_limits(scenarios_dir))
     report.hydraulics = hydraulics_section(traces, rig)
     report.figures = _figures(traces, out_dir) + [_field_figure(field_path, out_dir)]
@@ -820,9 +851,10 @@ at 20 Hz; T9 and O7), in place of the thesis's constant friction scale of 1.0875
 from the 20 Hz tests only, which lowered the mean by the same amount at every speed); the BHA's
 kinetic friction dry ({rig.mu_bha_dry:.3f}, on test 1's mean of 140 N, T1) and wet
 ({rig.mu_bha_wet:.3f}, on test 4's mean of 127.5 N, T2); `python -m hookload.calibration` refits all three from scratch
-(`tests/test_calibration.py` checks that the refits lie within 0.001 of these values). Taken from
-the thesis: pipe friction, the fluctuation amplitude.
-Assumed: the top-spring damping ({rig.damping:g} N s/m) and the four restrictions: positions from
+(`tests/test_calibration.py` checks that the refits lie within 0.001 of these values). Chosen
+with T5 and T7 in view, before that fit: the top-spring damping ({rig.damping:g} N s/m, T7 and O3; "The damping:
+T5 against T7"). Taken from the thesis: pipe friction, the fluctuation amplitude. Assumed: that
+the fluctuation belongs to the hole's wall, a draw per {1000 * rig.noise_length:g} mm, and the four restrictions: positions from
 table 6, which makes T5 a consistency check rather than a prediction; heights
 {", ".join(f"{h:g}" for h in heights[:-1])} and {heights[-1]:g} N, which make T6 (and with T5, O2)
 follow from the inputs. All values and their sources are written once in
