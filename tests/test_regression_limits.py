@@ -17,7 +17,7 @@ PERTURBATIONS = {
     # peaks 1-3 (restriction heights) 20 N -> 26 N, peak 4 unchanged
     "peaks 1-3 at 26 N": f'{RESTRICTIONS}="3.87, 0.03, 26, 26, shoulder; 2.52, 0.03, 26, 26, shoulder; '
                          '1.83, 0.03, 26, 26, shoulder; 0.73, 0.03, 60, 60, shoulder"',
-    "top-spring damping 30 N s/m": "components.hookload.parameters.top_spring_damping=30.0",
+    "top-spring damping 25 N s/m": "components.hookload.parameters.top_spring_damping=25.0",
 }
 HOOK_LOAD_CHECKS = ("hook load RMS error", "hook load max abs error")
 
@@ -27,7 +27,7 @@ HOOK_LOAD_CHECKS = ("hook load RMS error", "hook load max abs error")
 def test_a_small_change_of_the_rig_fails_the_regression_checks(built_fmus, tmp_path, name, perturbation):
     path = SCENARIOS / f"{name}.toml"
     shipped = parse(path).document.data["components"]["hookload"]["parameters"]
-    assert shipped["top_spring_damping"] == 40.0 and shipped["restrictions"].count(", 20, 20, shoulder") == 3
+    assert shipped["top_spring_damping"] == 20.0 and shipped["restrictions"].count(", 20, 20, shoulder") == 3
     scenario = resolve(parse(path, [PERTURBATIONS[perturbation]]), built_fmus)
     row = runs.run_scenario(scenario, tmp_path)
     assert row["status"] == "fail", row["checks"]
