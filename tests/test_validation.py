@@ -87,7 +87,7 @@ def test_report_reads_the_calibrated_values_from_the_scenario_files(report, vali
     assert f"top_spring_damping = {rig.damping:g}" in lab
     text = (validation_dir / "README.md").read_text()
     assert f"({rig.mu_bha_dry:.3f}, on test 1's mean" in text and f"({rig.mu_bha_wet:.3f}, on test 4's mean" in text
-    assert f'annulus_sections = "3.21, 4.12, 0.052, 1.0, {rig.section_friction_per_speed:g}"' in lab
+    assert f'annulus_sections = "3.21, 4.12, 0.052, 1.0, {rig.section_friction_per_speed:.3f}"' in lab
     assert f"(beta = {rig.section_friction_per_speed:.3f} s/m" in text
 
 
