@@ -63,7 +63,7 @@ def test_the_wheel_holds_the_fmu_sources_and_no_compiled_kernel(wheel):
             "hookload_physics/kernel.c", "hookload_physics/kernel.h",
             "hookload_physics/model.c", "hookload_physics/model.h", "hookload_physics/well.c",
             "hookload_physics/random_stream.c", "fmu_base/slave.py",
-            "hookload_physics/drive.c", "hookload_physics/drive.h",
+            "hookload_physics/drive.c", "hookload_physics/drive.h", "hookload_physics/layout.h",
             "hookload_physics/parameter_check.c", "hookload_physics/parameter_check.h", "hookload_physics/text.c",
             "hookload_physics/text.h", "hookload_fmu_src/fmi_native/cosimulation.c", "hookload_fmu_src/fmi_native/closed_form.c",
             "hookload_fmu_src/fmi_native/cosimulation.h", "hookload_fmu_src/pump/pump.c",

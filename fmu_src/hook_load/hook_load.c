@@ -47,7 +47,7 @@ static int output_slots(hook_load *h, char **message)
         outputs += HL_VARIABLES[i].causality == HL_OUTPUT;
     }
     h->output_count = 0;
-    for (const hl_layout_entry *field = hl_outputs_layout(); field->name; field++) {
+    for (const hl_field_layout *field = hl_outputs_layout(); field->name; field++) {
         size_t i = variable_named(field->name, HL_OUTPUT);
         if (i == HL_VARIABLE_COUNT || SIZES[HL_VARIABLES[i].type] != field->size || h->output_count == outputs) {
             *message = hl_format("hl_outputs field '%s' is not an output of this type in the variable table",
@@ -72,7 +72,7 @@ static int parameters_of(const hl_instance *instance, hl_parameters *p, char **m
     for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
         parameters += HL_VARIABLES[i].causality == HL_PARAMETER;
     }
-    for (const hl_layout_entry *field = hl_parameters_layout(); field->name; field++, fields++) {
+    for (const hl_field_layout *field = hl_parameters_layout(); field->name; field++, fields++) {
         size_t i = variable_named(field->name, HL_PARAMETER);
         if (i == HL_VARIABLE_COUNT || SIZES[HL_VARIABLES[i].type] != field->size) {
             *message = hl_format("hl_parameters field '%s' is not a parameter of this type in the variable table",

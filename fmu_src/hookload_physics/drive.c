@@ -15,18 +15,17 @@ const char HL_POSITION_TABLE_FORMAT[] =
     "'t0,x0;t1,x1;...' in s and m, at least 2 rows of finite numbers with strictly increasing "
     "times, or '' for the pull profile";
 
-#define FIELD(type, field) {#field, offsetof(type, field), sizeof(((type *)0)->field)}
-
 static const hl_field_layout BLOCK_KINEMATICS_LAYOUT[] = {
-    FIELD(hl_block_kinematics, position), FIELD(hl_block_kinematics, velocity),
-    FIELD(hl_block_kinematics, acceleration),
+    HL_FIELD(hl_block_kinematics, position), HL_FIELD(hl_block_kinematics, velocity),
+    HL_FIELD(hl_block_kinematics, acceleration),
     {NULL, sizeof(hl_block_kinematics), 0},
 };
 
 static const hl_field_layout PULL_PROFILE_LAYOUT[] = {
-    FIELD(hl_pull_profile, start_time), FIELD(hl_pull_profile, cruise_start), FIELD(hl_pull_profile, brake_start),
-    FIELD(hl_pull_profile, stop_time), FIELD(hl_pull_profile, peak_velocity), FIELD(hl_pull_profile, acceleration),
-    FIELD(hl_pull_profile, pull_distance),
+    HL_FIELD(hl_pull_profile, start_time), HL_FIELD(hl_pull_profile, cruise_start),
+    HL_FIELD(hl_pull_profile, brake_start), HL_FIELD(hl_pull_profile, stop_time),
+    HL_FIELD(hl_pull_profile, peak_velocity), HL_FIELD(hl_pull_profile, acceleration),
+    HL_FIELD(hl_pull_profile, pull_distance),
     {NULL, sizeof(hl_pull_profile), 0},
 };
 

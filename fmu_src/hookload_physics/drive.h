@@ -11,6 +11,8 @@
 
 #include <stddef.h>
 
+#include "layout.h"
+
 /* Position (m, upward from the start position), velocity (m/s) and acceleration (m/s2). */
 typedef struct {
     double position;
@@ -29,14 +31,7 @@ typedef struct {
     double pull_distance;
 } hl_pull_profile;
 
-/* The layout of a structure, which drive.py mirrors with ctypes and checks when it loads the
- * library: every field's name, offset and size in declaration order, then an entry without a
- * name whose offset is the size of the structure. */
-typedef struct {
-    const char *name;
-    size_t offset, size;
-} hl_field_layout;
-
+/* The layouts of the two structures (layout.h), which drive.py checks its mirrors against. */
 const hl_field_layout *hl_block_kinematics_layout(void);
 const hl_field_layout *hl_pull_profile_layout(void);
 

@@ -13,58 +13,48 @@
 #include <string.h>
 
 #include "kernel.h"
+#include "layout.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
 
-/* The layout of Config and Loads, which kernel.py mirrors with ctypes and checks against these
- * tables when it loads the library: every field's name, offset and size in declaration order, then
- * an entry without a name whose offset is the size of the structure. */
-typedef struct {
-    const char *name;
-    size_t offset, size;
-} FieldLayout;
-
-#define FIELD(type, field) {#field, offsetof(type, field), sizeof(((type *)0)->field)}
-
-static const FieldLayout CONFIG_LAYOUT[] = {
-    FIELD(Config, n), FIELD(Config, mass), FIELD(Config, length), FIELD(Config, top0),
-    FIELD(Config, od), FIELD(Config, string_area), FIELD(Config, spring),
-    FIELD(Config, spring_offset), FIELD(Config, mu_static_in), FIELD(Config, mu_kinetic_in),
-    FIELD(Config, is_bha), FIELD(Config, shoulder), FIELD(Config, mu_static_outside),
-    FIELD(Config, mu_kinetic_outside), FIELD(Config, gravity), FIELD(Config, mud_ratio),
-    FIELD(Config, hole_length), FIELD(Config, survey_count), FIELD(Config, survey_md),
-    FIELD(Config, survey_inclination), FIELD(Config, survey_azimuth), FIELD(Config, segment_count),
-    FIELD(Config, segment_top), FIELD(Config, segment_bottom), FIELD(Config, segment_diameter),
-    FIELD(Config, segment_scale), FIELD(Config, segment_friction_per_speed), FIELD(Config, hole_area),
-    FIELD(Config, gap_area),
-    FIELD(Config, prepared), FIELD(Config, restriction_count), FIELD(Config, restriction_md),
-    FIELD(Config, restriction_length), FIELD(Config, restriction_static),
-    FIELD(Config, restriction_kinetic), FIELD(Config, restriction_part),
-    FIELD(Config, annulus_filled), FIELD(Config, mud_density), FIELD(Config, mud_viscosity),
-    FIELD(Config, annulus_eccentricity), FIELD(Config, drag_model),
-    FIELD(Config, top_spring_enabled), FIELD(Config, top_spring), FIELD(Config, top_damping),
-    FIELD(Config, top_offset), FIELD(Config, theta),
+/* The layout of Config and Loads (layout.h), which kernel.py checks its mirrors against. */
+static const hl_field_layout CONFIG_LAYOUT[] = {
+    HL_FIELD(Config, n), HL_FIELD(Config, mass), HL_FIELD(Config, length), HL_FIELD(Config, top0),
+    HL_FIELD(Config, od), HL_FIELD(Config, string_area), HL_FIELD(Config, spring), HL_FIELD(Config, spring_offset),
+    HL_FIELD(Config, mu_static_in), HL_FIELD(Config, mu_kinetic_in), HL_FIELD(Config, is_bha),
+    HL_FIELD(Config, shoulder), HL_FIELD(Config, mu_static_outside), HL_FIELD(Config, mu_kinetic_outside),
+    HL_FIELD(Config, gravity), HL_FIELD(Config, mud_ratio), HL_FIELD(Config, hole_length),
+    HL_FIELD(Config, survey_count), HL_FIELD(Config, survey_md), HL_FIELD(Config, survey_inclination),
+    HL_FIELD(Config, survey_azimuth), HL_FIELD(Config, segment_count), HL_FIELD(Config, segment_top),
+    HL_FIELD(Config, segment_bottom), HL_FIELD(Config, segment_diameter), HL_FIELD(Config, segment_scale),
+    HL_FIELD(Config, segment_friction_per_speed), HL_FIELD(Config, hole_area), HL_FIELD(Config, gap_area),
+    HL_FIELD(Config, prepared), HL_FIELD(Config, restriction_count), HL_FIELD(Config, restriction_md),
+    HL_FIELD(Config, restriction_length), HL_FIELD(Config, restriction_static),
+    HL_FIELD(Config, restriction_kinetic), HL_FIELD(Config, restriction_part), HL_FIELD(Config, annulus_filled),
+    HL_FIELD(Config, mud_density), HL_FIELD(Config, mud_viscosity), HL_FIELD(Config, annulus_eccentricity),
+    HL_FIELD(Config, drag_model), HL_FIELD(Config, top_spring_enabled), HL_FIELD(Config, top_spring),
+    HL_FIELD(Config, top_damping), HL_FIELD(Config, top_offset), HL_FIELD(Config, theta),
     {NULL, sizeof(Config), 0},
 };
 
-static const FieldLayout LOADS_LAYOUT[] = {
-    FIELD(Loads, top), FIELD(Loads, bottom), FIELD(Loads, inside), FIELD(Loads, inclination),
-    FIELD(Loads, inclination_change), FIELD(Loads, azimuth_change), FIELD(Loads, weight),
-    FIELD(Loads, axial_weight), FIELD(Loads, tension), FIELD(Loads, normal),
-    FIELD(Loads, mu_static), FIELD(Loads, mu_kinetic), FIELD(Loads, restriction_static),
-    FIELD(Loads, restriction_kinetic), FIELD(Loads, drag), FIELD(Loads, pressure),
-    FIELD(Loads, damping), FIELD(Loads, flow_gain), FIELD(Loads, mu_viscous),
+static const hl_field_layout LOADS_LAYOUT[] = {
+    HL_FIELD(Loads, top), HL_FIELD(Loads, bottom), HL_FIELD(Loads, inside), HL_FIELD(Loads, inclination),
+    HL_FIELD(Loads, inclination_change), HL_FIELD(Loads, azimuth_change), HL_FIELD(Loads, weight),
+    HL_FIELD(Loads, axial_weight), HL_FIELD(Loads, tension), HL_FIELD(Loads, normal), HL_FIELD(Loads, mu_static),
+    HL_FIELD(Loads, mu_kinetic), HL_FIELD(Loads, restriction_static), HL_FIELD(Loads, restriction_kinetic),
+    HL_FIELD(Loads, drag), HL_FIELD(Loads, pressure), HL_FIELD(Loads, damping), HL_FIELD(Loads, flow_gain),
+    HL_FIELD(Loads, mu_viscous),
     {NULL, sizeof(Loads), 0},
 };
 
-const FieldLayout *hl_config_layout(void)
+const hl_field_layout *hl_config_layout(void)
 {
     return CONFIG_LAYOUT;
 }
 
-const FieldLayout *hl_loads_layout(void)
+const hl_field_layout *hl_loads_layout(void)
 {
     return LOADS_LAYOUT;
 }

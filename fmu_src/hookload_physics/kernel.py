@@ -107,13 +107,13 @@ class ElementLoads:
 
 
 def _digest(sources: tuple[Path, ...]) -> str:
-    """A digest of the C sources, of each one's header beside it (``<stem>.h``) if it has one,
-    and of the flags."""
+    """A digest of the C sources, of every header in their folders (the ones they include are
+    among them) and of the flags."""
     digest = hashlib.sha256()
     for source in sources:
         digest.update(source.read_bytes())
-        header = source.with_suffix(".h")
-        if header.is_file():
+    for folder in dict.fromkeys(source.parent for source in sources):
+        for header in sorted(folder.glob("*.h")):
             digest.update(header.read_bytes())
     digest.update(" ".join(FLAGS).encode())
     return digest.hexdigest()[:16]
@@ -165,7 +165,7 @@ def library_path() -> Path:
 
 
 class FieldLayout(ctypes.Structure):
-    """One entry of ``hl_config_layout`` or ``hl_loads_layout`` in kernel.c."""
+    """Mirror of ``hl_field_layout`` (layout.h): one entry of a structure's layout table."""
 
     _fields_ = [("name", ctypes.c_char_p), ("offset", ctypes.c_size_t), ("size", ctypes.c_size_t)]
 

@@ -32,66 +32,69 @@ struct hl_model {
     int32_t *no_parts;
 };
 
-#define ENTRY(type, field) {#field, offsetof(type, field), sizeof(((type *)0)->field)}
-
-static const hl_layout_entry PARAMETERS_LAYOUT[] = {
-    ENTRY(hl_parameters, pipe_length), ENTRY(hl_parameters, pipe_od), ENTRY(hl_parameters, pipe_id),
-    ENTRY(hl_parameters, pipe_linear_mass), ENTRY(hl_parameters, bha_length), ENTRY(hl_parameters, bha_od),
-    ENTRY(hl_parameters, bha_id), ENTRY(hl_parameters, bha_linear_mass), ENTRY(hl_parameters, element_count),
-    ENTRY(hl_parameters, bha_element_count), ENTRY(hl_parameters, steel_density),
-    ENTRY(hl_parameters, youngs_modulus), ENTRY(hl_parameters, string_top_md), ENTRY(hl_parameters, hole_diameter),
-    ENTRY(hl_parameters, hole_length), ENTRY(hl_parameters, inclination), ENTRY(hl_parameters, survey),
-    ENTRY(hl_parameters, annulus_sections), ENTRY(hl_parameters, restrictions),
-    ENTRY(hl_parameters, mu_static_pipe), ENTRY(hl_parameters, mu_kinetic_pipe), ENTRY(hl_parameters, mu_static_bha),
-    ENTRY(hl_parameters, mu_kinetic_bha), ENTRY(hl_parameters, mu_static_outside),
-    ENTRY(hl_parameters, mu_kinetic_outside), ENTRY(hl_parameters, friction_noise_amplitude),
-    ENTRY(hl_parameters, friction_noise_interval),
-    ENTRY(hl_parameters, friction_noise_length), ENTRY(hl_parameters, seed), ENTRY(hl_parameters, annulus_filled),
-    ENTRY(hl_parameters, mud_density), ENTRY(hl_parameters, mud_viscosity),
-    ENTRY(hl_parameters, annulus_eccentricity), ENTRY(hl_parameters, drag_model), ENTRY(hl_parameters, top_spring_enabled),
-    ENTRY(hl_parameters, top_spring_stiffness), ENTRY(hl_parameters, top_spring_damping),
-    ENTRY(hl_parameters, top_spring_free_length), ENTRY(hl_parameters, initial_top_spring_stretch),
-    ENTRY(hl_parameters, initial_equilibrium), ENTRY(hl_parameters, number_of_lines),
-    ENTRY(hl_parameters, sheave_efficiency),
-    ENTRY(hl_parameters, hook_load_sensor), ENTRY(hl_parameters, block_mass), ENTRY(hl_parameters, gravity),
-    ENTRY(hl_parameters, block_drive), ENTRY(hl_parameters, max_internal_step), ENTRY(hl_parameters, theta),
+static const hl_field_layout PARAMETERS_LAYOUT[] = {
+    HL_FIELD(hl_parameters, pipe_length), HL_FIELD(hl_parameters, pipe_od), HL_FIELD(hl_parameters, pipe_id),
+    HL_FIELD(hl_parameters, pipe_linear_mass), HL_FIELD(hl_parameters, bha_length), HL_FIELD(hl_parameters, bha_od),
+    HL_FIELD(hl_parameters, bha_id), HL_FIELD(hl_parameters, bha_linear_mass),
+    HL_FIELD(hl_parameters, element_count), HL_FIELD(hl_parameters, bha_element_count),
+    HL_FIELD(hl_parameters, steel_density), HL_FIELD(hl_parameters, youngs_modulus),
+    HL_FIELD(hl_parameters, string_top_md), HL_FIELD(hl_parameters, hole_diameter),
+    HL_FIELD(hl_parameters, hole_length), HL_FIELD(hl_parameters, inclination), HL_FIELD(hl_parameters, survey),
+    HL_FIELD(hl_parameters, annulus_sections), HL_FIELD(hl_parameters, restrictions),
+    HL_FIELD(hl_parameters, mu_static_pipe), HL_FIELD(hl_parameters, mu_kinetic_pipe),
+    HL_FIELD(hl_parameters, mu_static_bha), HL_FIELD(hl_parameters, mu_kinetic_bha),
+    HL_FIELD(hl_parameters, mu_static_outside), HL_FIELD(hl_parameters, mu_kinetic_outside),
+    HL_FIELD(hl_parameters, friction_noise_amplitude), HL_FIELD(hl_parameters, friction_noise_interval),
+    HL_FIELD(hl_parameters, friction_noise_length), HL_FIELD(hl_parameters, seed),
+    HL_FIELD(hl_parameters, annulus_filled), HL_FIELD(hl_parameters, mud_density),
+    HL_FIELD(hl_parameters, mud_viscosity), HL_FIELD(hl_parameters, annulus_eccentricity),
+    HL_FIELD(hl_parameters, drag_model), HL_FIELD(hl_parameters, top_spring_enabled),
+    HL_FIELD(hl_parameters, top_spring_stiffness), HL_FIELD(hl_parameters, top_spring_damping),
+    HL_FIELD(hl_parameters, top_spring_free_length), HL_FIELD(hl_parameters, initial_top_spring_stretch),
+    HL_FIELD(hl_parameters, initial_equilibrium), HL_FIELD(hl_parameters, number_of_lines),
+    HL_FIELD(hl_parameters, sheave_efficiency), HL_FIELD(hl_parameters, hook_load_sensor),
+    HL_FIELD(hl_parameters, block_mass), HL_FIELD(hl_parameters, gravity), HL_FIELD(hl_parameters, block_drive),
+    HL_FIELD(hl_parameters, max_internal_step), HL_FIELD(hl_parameters, theta),
     {NULL, sizeof(hl_parameters), 0},
 };
 
-static const hl_layout_entry SECTION_LAYOUT[] = {
-    ENTRY(hl_section, length), ENTRY(hl_section, od), ENTRY(hl_section, id), ENTRY(hl_section, linear_mass),
-    ENTRY(hl_section, element_count), ENTRY(hl_section, is_bha), {NULL, sizeof(hl_section), 0},
+static const hl_field_layout SECTION_LAYOUT[] = {
+    HL_FIELD(hl_section, length), HL_FIELD(hl_section, od), HL_FIELD(hl_section, id), HL_FIELD(hl_section, linear_mass),
+    HL_FIELD(hl_section, element_count), HL_FIELD(hl_section, is_bha), {NULL, sizeof(hl_section), 0},
 };
 
-static const hl_layout_entry ELEMENTS_LAYOUT[] = {
-    ENTRY(hl_elements, n), ENTRY(hl_elements, mass), ENTRY(hl_elements, length), ENTRY(hl_elements, od),
-    ENTRY(hl_elements, steel_volume), ENTRY(hl_elements, axial_stiffness), ENTRY(hl_elements, top0),
-    ENTRY(hl_elements, spring), ENTRY(hl_elements, is_bha), {NULL, sizeof(hl_elements), 0},
+static const hl_field_layout ELEMENTS_LAYOUT[] = {
+    HL_FIELD(hl_elements, n), HL_FIELD(hl_elements, mass), HL_FIELD(hl_elements, length), HL_FIELD(hl_elements, od),
+    HL_FIELD(hl_elements, steel_volume), HL_FIELD(hl_elements, axial_stiffness), HL_FIELD(hl_elements, top0),
+    HL_FIELD(hl_elements, spring), HL_FIELD(hl_elements, is_bha), {NULL, sizeof(hl_elements), 0},
 };
 
-static const hl_layout_entry STRING_STATE_LAYOUT[] = {
-    ENTRY(hl_string_state, displacement), ENTRY(hl_string_state, velocity), ENTRY(hl_string_state, friction_noise),
-    ENTRY(hl_string_state, at_rest), ENTRY(hl_string_state, generator), ENTRY(hl_string_state, hook_position),
-    ENTRY(hl_string_state, time), ENTRY(hl_string_state, next_noise_time), ENTRY(hl_string_state, block_velocity),
-    ENTRY(hl_string_state, block_acceleration), ENTRY(hl_string_state, friction), ENTRY(hl_string_state, drag),
-    ENTRY(hl_string_state, pressure), ENTRY(hl_string_state, weight), ENTRY(hl_string_state, safeguarded_steps),
+static const hl_field_layout STRING_STATE_LAYOUT[] = {
+    HL_FIELD(hl_string_state, displacement), HL_FIELD(hl_string_state, velocity),
+    HL_FIELD(hl_string_state, friction_noise), HL_FIELD(hl_string_state, at_rest),
+    HL_FIELD(hl_string_state, generator), HL_FIELD(hl_string_state, hook_position), HL_FIELD(hl_string_state, time),
+    HL_FIELD(hl_string_state, next_noise_time), HL_FIELD(hl_string_state, block_velocity),
+    HL_FIELD(hl_string_state, block_acceleration), HL_FIELD(hl_string_state, friction),
+    HL_FIELD(hl_string_state, drag), HL_FIELD(hl_string_state, pressure), HL_FIELD(hl_string_state, weight),
+    HL_FIELD(hl_string_state, safeguarded_steps),
     {NULL, sizeof(hl_string_state), 0},
 };
 
-static const hl_layout_entry OUTPUTS_LAYOUT[] = {
-    ENTRY(hl_outputs, hook_load), ENTRY(hl_outputs, deadline_tension), ENTRY(hl_outputs, string_top_force),
-    ENTRY(hl_outputs, hook_position), ENTRY(hl_outputs, string_travel), ENTRY(hl_outputs, string_top_velocity),
-    ENTRY(hl_outputs, bit_depth), ENTRY(hl_outputs, bit_velocity), ENTRY(hl_outputs, top_spring_stretch),
-    ENTRY(hl_outputs, top_spring_length), ENTRY(hl_outputs, friction_force), ENTRY(hl_outputs, fluid_drag_force),
-    ENTRY(hl_outputs, flow_pressure_force), ENTRY(hl_outputs, weight_component),
-    ENTRY(hl_outputs, stuck_element_count), ENTRY(hl_outputs, string_stuck), {NULL, sizeof(hl_outputs), 0},
+static const hl_field_layout OUTPUTS_LAYOUT[] = {
+    HL_FIELD(hl_outputs, hook_load), HL_FIELD(hl_outputs, deadline_tension), HL_FIELD(hl_outputs, string_top_force),
+    HL_FIELD(hl_outputs, hook_position), HL_FIELD(hl_outputs, string_travel), HL_FIELD(hl_outputs, string_top_velocity),
+    HL_FIELD(hl_outputs, bit_depth), HL_FIELD(hl_outputs, bit_velocity), HL_FIELD(hl_outputs, top_spring_stretch),
+    HL_FIELD(hl_outputs, top_spring_length), HL_FIELD(hl_outputs, friction_force),
+    HL_FIELD(hl_outputs, fluid_drag_force), HL_FIELD(hl_outputs, flow_pressure_force),
+    HL_FIELD(hl_outputs, weight_component), HL_FIELD(hl_outputs, stuck_element_count),
+    HL_FIELD(hl_outputs, string_stuck), {NULL, sizeof(hl_outputs), 0},
 };
 
-const hl_layout_entry *hl_parameters_layout(void) { return PARAMETERS_LAYOUT; }
-const hl_layout_entry *hl_section_layout(void) { return SECTION_LAYOUT; }
-const hl_layout_entry *hl_elements_layout(void) { return ELEMENTS_LAYOUT; }
-const hl_layout_entry *hl_string_state_layout(void) { return STRING_STATE_LAYOUT; }
-const hl_layout_entry *hl_outputs_layout(void) { return OUTPUTS_LAYOUT; }
+const hl_field_layout *hl_parameters_layout(void) { return PARAMETERS_LAYOUT; }
+const hl_field_layout *hl_section_layout(void) { return SECTION_LAYOUT; }
+const hl_field_layout *hl_elements_layout(void) { return ELEMENTS_LAYOUT; }
+const hl_field_layout *hl_string_state_layout(void) { return STRING_STATE_LAYOUT; }
+const hl_field_layout *hl_outputs_layout(void) { return OUTPUTS_LAYOUT; }
 
 /* -- the string ----------------------------------------------------------------------------- */
 

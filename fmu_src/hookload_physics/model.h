@@ -16,14 +16,7 @@
 #include <stdint.h>
 
 #include "kernel.h"
-
-/* The layout of a structure, which model.py mirrors with ctypes and checks when it loads the
- * library: every field's name, offset and size in declaration order, then an entry without a
- * name whose offset is the size of the structure. */
-typedef struct {
-    const char *name;
-    size_t offset, size;
-} hl_layout_entry;
+#include "layout.h"
 
 /* The HookLoad parameters, named and ordered as its variable table (parameters.py): Real as
  * double, Integer as int64_t, Boolean as int32_t, String as a text. */
@@ -93,11 +86,12 @@ typedef struct {
 
 typedef struct hl_model hl_model;
 
-const hl_layout_entry *hl_parameters_layout(void);
-const hl_layout_entry *hl_section_layout(void);
-const hl_layout_entry *hl_elements_layout(void);
-const hl_layout_entry *hl_string_state_layout(void);
-const hl_layout_entry *hl_outputs_layout(void);
+/* The layouts (layout.h) that model.py checks its mirrors against. */
+const hl_field_layout *hl_parameters_layout(void);
+const hl_field_layout *hl_section_layout(void);
+const hl_field_layout *hl_elements_layout(void);
+const hl_field_layout *hl_string_state_layout(void);
+const hl_field_layout *hl_outputs_layout(void);
 
 /* Elements of the sections together; -1 if a count is negative or the sum overflows. */
 int32_t hl_section_elements(const hl_section *sections, int32_t count);

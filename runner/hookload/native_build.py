@@ -36,9 +36,10 @@ NATIVE_FOLDER = "native"
 LAYER_FILES = ("cosimulation.c", "cosimulation.h")
 CLOSED_FORM_FILES = (*LAYER_FILES, "closed_form.c")   # models whose outputs are functions of time alone
 CHECK_FILES = ("parameter_check.c", "parameter_check.h", "text.c", "text.h")   # the range check, messages
-DRIVE_FILES = ("drive.c", "drive.h", *CHECK_FILES)
+LAYOUT_FILES = ("layout.h",)   # the layout tables of the structures
+DRIVE_FILES = ("drive.c", "drive.h", *LAYOUT_FILES, *CHECK_FILES)
 MODEL_FILES = ("kernel.c", "kernel.h", "model.c", "model.h", "well.c", "well.h", "random_stream.c", "random_stream.h",
-               *CHECK_FILES)
+               *LAYOUT_FILES, *CHECK_FILES)
 FMI_HEADERS = build.FMI2_HEADERS
 GENERATED_HEADER = "model_variables.h"
 # The physics' flags are the ctypes library's (hookload_physics.kernel.FLAGS), so that both builds
