@@ -41,16 +41,22 @@ def python_environment() -> dict[str, str]:
     return environment
 
 
-@pytest.fixture(scope="module")
-def host(tmp_path_factory) -> Path:
+def compile_host(tmp_path_factory, source: Path, *flags: str) -> Path:
+    """The C program of ``source`` compiled with warnings as errors and ``flags`` (libraries
+    last); skipped without a C compiler on Linux."""
     compiler = shutil.which(os.environ.get("CC", "cc"))
     if compiler is None or not sys.platform.startswith("linux"):
-        pytest.skip("needs a C compiler 'cc' on Linux to build tests/c_host/hookload_host.c")
-    program = tmp_path_factory.mktemp("c_host") / "hookload_host"
+        pytest.skip(f"needs a C compiler 'cc' on Linux to build tests/c_host/{source.name}")
+    program = tmp_path_factory.mktemp(source.stem) / source.stem
     built = subprocess.run([compiler, "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra", "-Werror",
-                            "-O1", "-I", str(FMPY_HEADERS), "-o", str(program), str(HOST_SOURCE), "-ldl"], capture_output=True, text=True)
+                            "-O1", "-o", str(program), str(source), *flags], capture_output=True, text=True)
     assert built.returncode == 0, built.stderr
     return program
+
+
+@pytest.fixture(scope="module")
+def host(tmp_path_factory) -> Path:
+    return compile_host(tmp_path_factory, HOST_SOURCE, "-I", str(FMPY_HEADERS), "-ldl")
 
 
 def run_host(host: Path, unzipped, environment: dict[str, str] | None, model: str = "HookLoad",
@@ -133,15 +139,7 @@ LAB = Path(__file__).resolve().parents[1] / "scenarios" / "test01_20Hz.toml"
 
 @pytest.fixture(scope="module")
 def coupled_host(tmp_path_factory) -> Path:
-    compiler = shutil.which(os.environ.get("CC", "cc"))
-    if compiler is None or not sys.platform.startswith("linux"):
-        pytest.skip("needs a C compiler 'cc' on Linux to build tests/c_host/coupled_host.c")
-    program = tmp_path_factory.mktemp("coupled_host") / "coupled_host"
-    built = subprocess.run([compiler, "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra", "-Werror",
-                            "-O1", "-I", str(FMPY_HEADERS), "-o", str(program), str(COUPLED_SOURCE), "-ldl"],
-                           capture_output=True, text=True)
-    assert built.returncode == 0, built.stderr
-    return program
+    return compile_host(tmp_path_factory, COUPLED_SOURCE, "-I", str(FMPY_HEADERS), "-ldl")
 
 
 def lab_scenario(fmu_paths: dict[str, Path], overrides: list[str]):
@@ -211,16 +209,9 @@ def libcosim_host(tmp_path_factory) -> Path:
     """The C program linked against the libcosimc.so shipped in the libcosimpy wheel."""
     libcosimpy = pytest.importorskip("libcosimpy",
                                      reason="libcosimpy (the Open Simulation Platform's libcosim) is not installed")
-    compiler = shutil.which(os.environ.get("CC", "cc"))
-    if compiler is None or not sys.platform.startswith("linux"):
-        pytest.skip("needs a C compiler 'cc' on Linux to build tests/c_host/libcosim_host.c")
     library = Path(libcosimpy.__file__).resolve().parent / "libcosimc"
-    program = tmp_path_factory.mktemp("libcosim_host") / "libcosim_host"
-    built = subprocess.run([compiler, "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra", "-Werror",
-                            "-O1", "-o", str(program), str(LIBCOSIM_SOURCE), "-L", str(library), "-l:libcosimc.so",
-                            f"-Wl,-rpath,{library}"], capture_output=True, text=True)
-    assert built.returncode == 0, built.stderr
-    return program
+    return compile_host(tmp_path_factory, LIBCOSIM_SOURCE, "-L", str(library), "-l:libcosimc.so",
+                        f"-Wl,-rpath,{library}")
 
 
 def run_libcosim(libcosim_host: Path, package: Path, steps: int, reference: int) -> subprocess.CompletedProcess:

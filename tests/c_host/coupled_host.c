@@ -30,18 +30,16 @@
  * error), 2 for a bad coupling file or a library that does not load.
  */
 #include <dlfcn.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
 #include "fmi2FunctionTypes.h" /* fmpy's copy of the FMI 2.0 headers (fmpy/c-code) */
+#include "host_log.h"
 
 #define MAX_COMPONENTS 16
 #define MAX_LINE 65536
-
-static const char *STATUS[] = {"ok", "warning", "discard", "error", "fatal", "pending"};
 
 typedef struct {
     fmi2ValueReference *references;
@@ -88,19 +86,6 @@ static Component components[MAX_COMPONENTS];
 static int component_count;
 static Recorded *recorded;
 static size_t recorded_count;
-
-static void log_message(fmi2ComponentEnvironment environment, fmi2String instance, fmi2Status status,
-                        fmi2String category, fmi2String message, ...)
-{
-    (void)environment;
-    (void)category;
-    char text[2048];
-    va_list arguments;
-    va_start(arguments, message);
-    vsnprintf(text, sizeof text, message ? message : "", arguments);
-    va_end(arguments);
-    fprintf(stderr, "[%s] %s: %s\n", status <= fmi2Pending ? STATUS[status] : "?", instance ? instance : "", text);
-}
 
 static void bad_file(int line, const char *what)
 {

@@ -12,27 +12,12 @@
  * does not load.
  */
 #include <dlfcn.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi2FunctionTypes.h" /* fmpy's copy of the FMI 2.0 headers (fmpy/c-code) */
-
-static const char *STATUS[] = {"ok", "warning", "discard", "error", "fatal", "pending"};
-
-static void log_message(fmi2ComponentEnvironment environment, fmi2String instance, fmi2Status status,
-                        fmi2String category, fmi2String message, ...)
-{
-    (void)environment;
-    (void)category;
-    char text[2048];
-    va_list arguments;
-    va_start(arguments, message);
-    vsnprintf(text, sizeof text, message ? message : "", arguments);
-    va_end(arguments);
-    fprintf(stderr, "[%s] %s: %s\n", status <= fmi2Pending ? STATUS[status] : "?", instance ? instance : "", text);
-}
+#include "host_log.h"
 
 static void *symbol(void *library, const char *name)
 {
