@@ -210,7 +210,8 @@ def test_damping_table_judges_each_variant_on_its_own_runs(validation_dir):
         assert sorted(by_seed) == list(validation.SEEDS)
         if name != "shipped":
             assert not np.array_equal(by_seed[1][3].hook_load, traces[3].hook_load)
-        verdicts = [validation.t5_t7(t) for t in by_seed.values()]
+        verdicts = [(validation.peaks_placed(*validation.peak_placement(t)), validation.ringing(t)[1])
+                    for t in by_seed.values()]
         cells = [cell.strip() for cell in line.split("|")]
         assert cells[5] == f"{sum(v[0] for v in verdicts)} of {len(verdicts)}", line
         assert cells[7] == f"{sum(v[1] for v in verdicts)} of {len(verdicts)}", line

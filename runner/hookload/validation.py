@@ -234,16 +234,17 @@ class Rig:
         cruise = block["velocity_per_hz"] * block["motor_frequency"]
         at_rest = model.element_loads(into_section, np.zeros(n), 0.0, flow)
         moving = model.element_loads(into_section, np.full(n, cruise), 0.0, flow)
-        merged = {**DEFAULTS, **wet}
+        merged, dry_merged = {**DEFAULTS, **wet}, {**DEFAULTS, **dry}
         ratio = merged["mud_density"] / merged["steel_density"]
         eccentricity = float(merged["annulus_eccentricity"])
         section_diameter = float(wet.get("annulus_sections", dry["annulus_sections"]).split(",")[2])
         turbulent = float(eccentric_turbulent_factor(eccentricity, merged["bha_od"] / section_diameter))
         return cls(float(dry["mu_kinetic_bha"]), float(wet["mu_kinetic_bha"]), float(dry["top_spring_damping"]),
-                   float({**DEFAULTS, **dry}["friction_noise_length"]), heights, beta, ratio, cruise, float(at_rest.pressure[-1]), float(moving.pressure[-1]),
+                   float(dry_merged["friction_noise_length"]), heights, beta, ratio, cruise,
+                   float(at_rest.pressure[-1]), float(moving.pressure[-1]),
                    float((moving.mu_kinetic[-1] + moving.mu_viscous[-1] * cruise) * moving.normal[-1]), eccentricity, int(merged["drag_model"]),
                    turbulent, _hydraulics(wet, into_section, flow, cruise), float(model.string.mass.sum()),
-                   float({**DEFAULTS, **dry}["top_spring_stiffness"]))
+                   float(dry_merged["top_spring_stiffness"]))
 
 
 def _hydraulics(wet: dict, into_section: np.ndarray, flow: float, cruise: float) -> tuple[HydraulicsRow, ...]:
@@ -360,6 +361,11 @@ def peak_placement(t: dict[int, Trace]) -> tuple[float, int, int]:
     return max(offsets), sum(prominent), len(prominent)
 
 
+def peaks_placed(offset: float, prominent: int, total: int) -> bool:
+    """Target 5 from :func:`peak_placement`'s numbers: every peak near its position and prominent."""
+    return offset <= PEAK_OFFSET_M and prominent == total
+
+
 def ringing(t: dict[int, Trace]) -> tuple[dict[int, float], bool]:
     """Target 7: the spread after peak 4 of tests 1-3 and 7-9 (N), and whether it grows strictly
     with speed in both series."""
@@ -388,7 +394,7 @@ def numeric_targets(t: dict[int, Trace]) -> list[Row]:
     offset, prominent, total = peak_placement(t)
     rows.append(Row("T5", "peaks at 1.03, 2.38, 3.07, 4.17 m, every test", "table 6",
                     f"largest offset {offset:.3f} m; {prominent} of {total} peaks >= {PEAK_PROMINENCE_N:g} N above the mean",
-                    f"{PEAK_OFFSET_M:g} m", offset <= PEAK_OFFSET_M and prominent == total,
+                    f"{PEAK_OFFSET_M:g} m", peaks_placed(offset, prominent, total),
                     note="restriction positions are placed from table 6 (an input), heights assumed"))
     release = []
     for n, tr in t.items():
@@ -579,12 +585,6 @@ def damping_runs(runs_dir: Path, seeded: dict[int, dict[int, Trace]]) -> dict[st
     return runs
 
 
-def t5_t7(t: dict[int, Trace]) -> tuple[bool, bool]:
-    """Whether T5 and T7 hold on the traces of ``DAMPING_TESTS`` (T5 on these six tests only)."""
-    offset, prominent, total = peak_placement(t)
-    return offset <= PEAK_OFFSET_M and prominent == total, ringing(t)[1]
-
-
 def damping_section(runs: dict[str, dict[int, dict[int, Trace]]], rig: Rig) -> str:
     """T5 against T7 over the top-spring damping and the friction fluctuation's kind, each variant
     at every seed (``damping_runs``): the values of seed 1 and for how many seeds each holds."""
@@ -598,15 +598,14 @@ def damping_section(runs: dict[str, dict[int, dict[int, Trace]]], rig: Rig) -> s
         length = settings[name].get("friction_noise_length", rig.noise_length)
         kind = (f"rough wall, a draw per {1000 * length:g} mm of hole" if length > 0 else
                 f"drawn in time, every {settings[name]['friction_noise_interval']:g} s")
-        verdicts = [t5_t7(t) for t in by_seed.values()]
-        counts[name] = (sum(v[0] for v in verdicts), sum(v[1] for v in verdicts))
-        first = by_seed[SEEDS[0]]
-        offset, prominent, total = peak_placement(first)
-        spread, _ = ringing(first)
+        measured = {seed: (peak_placement(t), ringing(t)) for seed, t in by_seed.items()}
+        counts[name] = (sum(peaks_placed(*placement) for placement, _ in measured.values()),
+                        sum(growing for _, (_, growing) in measured.values()))
+        (offset, prominent, total), (spread, _) = measured[SEEDS[0]]
         rows.append(f"| {damping:g}{' (shipped)' if name == 'shipped' else ''} | {damping / rig.critical_damping:.3f} "
-                    f"| {kind} | {offset:.3f} m ({prominent} of {total} peaks prominent) | {counts[name][0]} of {len(verdicts)} "
+                    f"| {kind} | {offset:.3f} m ({prominent} of {total} peaks prominent) | {counts[name][0]} of {len(measured)} "
                     f"| {_fmt([spread[n] for n in (1, 2, 3)])}; {_fmt([spread[n] for n in (7, 8, 9)])} "
-                    f"| {counts[name][1]} of {len(verdicts)} |")
+                    f"| {counts[name][1]} of {len(measured)} |")
     table = "\n".join(rows)
     both = [name for name, (placed, growing) in counts.items() if placed == growing == len(SEEDS)]
     shipped_both = "shipped" in both
