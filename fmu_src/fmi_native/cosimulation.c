@@ -447,10 +447,10 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 static int communication_interval(double current, double step, double *start, double *size, const char **kind,
                                   char **problem)
 {
-    char shown[32];
-    hl_python_repr(step, shown);
+    char shown[32];   /* the step as Python prints it, made only for a message */
     *kind = "ValueError";
     if (!(step > 0.0)) {
+        hl_python_repr(step, shown);
         *problem = hl_format("communication step size must be > 0 s, got %s", shown);
         return -1;
     }
@@ -464,6 +464,7 @@ static int communication_interval(double current, double step, double *start, do
         ends[i] = nearbyint(ends[i]);   /* round half to even, as Python's round() */
     }
     if (ends[1] == ends[0]) {
+        hl_python_repr(step, shown);
         *problem = hl_format("communication step size %s s is below the FMUs' time resolution of 1e-09 s", shown);
         return -1;
     }
