@@ -537,6 +537,20 @@ void hl_model_advance(const hl_model *m, hl_string_state *state, double duration
 
 /* -- outputs -------------------------------------------------------------------------------- */
 
+/* sum_i r^i, i = 1..lines, of the line-tension ratio r across one sheave (K while hoisting,
+ * 1/K while lowering, 1 at rest; see hl_deadline_tension), with r^lines into *last. */
+static double reeving_sum(int64_t lines, double sheave_efficiency, double block_velocity, double *last)
+{
+    double ratio = block_velocity > 0.0 ? sheave_efficiency : (block_velocity < 0.0 ? 1.0 / sheave_efficiency : 1.0);
+    double sum = 0.0;
+    *last = 0.0;
+    for (int64_t i = 1; i <= lines; i++) {
+        *last = pow(ratio, (double)i);
+        sum += *last;
+    }
+    return sum;
+}
+
 /* Deadline tension F_dl (N) for a hook load W (N) hanging on `lines` lines.  With ideal
  * sheaves this is the thesis's eq. 1, HKL = F_dl n.  With a sheave efficiency K (tension ratio
  * across one sheave in the direction the line runs; Luke & Juvkam-Wold 1992, the thesis's
@@ -545,12 +559,8 @@ void hl_model_advance(const hl_model *m, hl_string_state *state, double duration
  * n-th line, so F_dl = W r^n / sum_i r^i.  At rest r = 1: F_dl = W / n. */
 double hl_deadline_tension(double hook_load, int64_t lines, double sheave_efficiency, double block_velocity)
 {
-    double ratio = block_velocity > 0.0 ? sheave_efficiency : (block_velocity < 0.0 ? 1.0 / sheave_efficiency : 1.0);
-    double sum = 0.0, last = 0.0;
-    for (int64_t i = 1; i <= lines; i++) {
-        last = pow(ratio, (double)i);
-        sum += last;
-    }
+    double last;
+    double sum = reeving_sum(lines, sheave_efficiency, block_velocity, &last);
     return hook_load * last / sum;
 }
 
@@ -560,11 +570,8 @@ double hl_deadline_tension(double hook_load, int64_t lines, double sheave_effici
  * lowering, the opposite of the deadline's n F_dl.  At rest W / n. */
 double hl_fast_line_tension(double hook_load, int64_t lines, double sheave_efficiency, double block_velocity)
 {
-    double ratio = block_velocity > 0.0 ? sheave_efficiency : (block_velocity < 0.0 ? 1.0 / sheave_efficiency : 1.0);
-    double sum = 0.0;
-    for (int64_t i = 1; i <= lines; i++)
-        sum += pow(ratio, (double)i);
-    return hook_load / sum;
+    double last;
+    return hook_load / reeving_sum(lines, sheave_efficiency, block_velocity, &last);
 }
 
 /* The tension (N) of the line the hook-load sensor is on (parameter hook_load_sensor): the
@@ -600,8 +607,9 @@ void hl_model_read_outputs(const hl_model *m, const hl_string_state *state, hl_o
     double deadline = hl_deadline_tension(load, p->number_of_lines, p->sheave_efficiency, state->block_velocity);
     double stretch = c->top_offset + state->hook_position - state->displacement[0];
     double taut = 0.0 > stretch ? 0.0 : stretch;
-    double sensed = hl_sensed_line_tension(load, p->number_of_lines, p->sheave_efficiency, state->block_velocity,
-                                           p->hook_load_sensor);
+    double sensed = p->hook_load_sensor == HL_SENSOR_FAST_LINE
+                        ? hl_fast_line_tension(load, p->number_of_lines, p->sheave_efficiency, state->block_velocity)
+                        : deadline;
     out->hook_load = hl_indicated_hook_load(sensed, p->number_of_lines);
     out->deadline_tension = deadline;
     out->string_top_force = top_force;
