@@ -27,7 +27,6 @@ from pathlib import Path
 from typing import Iterable
 
 from pythonfmu import FmuBuilder
-import fmpy
 from pythonfmu import __version__ as PYTHONFMU_VERSION
 
 import hookload_fmu_src
@@ -40,8 +39,8 @@ SOURCE_ROOT = Path(hookload_fmu_src.__file__).resolve().parent
 SHIPPED_PACKAGES = ("fmu_base", "hookload_physics")
 SHIM_SOURCE = SOURCE_ROOT / "fmi_shim" / "fmi2_shim.c"
 # The FMI 2.0 headers the shim includes: fmpy's copies (fmpy/c-code), also shipped in the native
-# FMUs' sources.
-FMI2_HEADER_FOLDER = Path(fmpy.__file__).resolve().parent / "c-code"
+# FMUs' sources; found without importing fmpy, which the CLI does not need to start.
+FMI2_HEADER_FOLDER = Path(importlib.util.find_spec("fmpy").origin).resolve().parent / "c-code"
 FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 SHIM_PLATFORM = "linux64"
 ENTRY_TEMPLATE = SOURCE_ROOT / "fmu_entry.py"

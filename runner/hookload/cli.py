@@ -38,7 +38,7 @@ def _build_arguments(parser: argparse.ArgumentParser) -> None:
                         help="rebuild every FMU even if its sources are unchanged")
     parser.add_argument("--native", action="store_true",
                         help="build the native FMUs (plain C, no Python in the host) into DIR/native: "
-                             "Pump and BlockMotion; HookLoad is not built natively yet")
+                             "HookLoad, Pump and BlockMotion")
 
 
 def _build(args: argparse.Namespace) -> int:
@@ -57,9 +57,9 @@ BUILD = Command(
     help="build the FMUs HookLoad, BlockMotion and Pump",
     description="Build HookLoad.fmu, BlockMotion.fmu and Pump.fmu (FMI 2.0 co-simulation) from "
                 "fmu_src/. An FMU whose sources are unchanged since its last build is kept; the "
-                "paths of the FMUs are printed. With --native, Pump.fmu and BlockMotion.fmu are built "
-                "in plain C (linux64, their C sources inside under sources/) into DIR/native; "
-                "HookLoad has no native build yet.",
+                "paths of the FMUs are printed. With --native, the three are built in plain C instead "
+                "(linux64, their C sources inside under sources/) into DIR/native; the pythonfmu "
+                "build stays the reference and the default of the scenario commands.",
     example="hookload build --out build\n  hookload build --native",
     add_arguments=_build_arguments,
     run=_build,
