@@ -40,7 +40,7 @@ from pathlib import Path
 from . import master
 from .build import ensure_fmus
 from .scenario import parse, resolve
-from .validation import Trace
+from .validation import WASHOUT_TRAVEL_M, Trace
 
 PARAMETERS = "components.hookload.parameters"
 TARGETS = {"dry": ("test01_20Hz.toml", 140.0), "wet": ("test04_20Hz_circ.toml", 127.5)}
@@ -50,7 +50,6 @@ MEAN_TOLERANCE_N = 0.01
 # without and the test with the long washout at 20 Hz, the travel window of target 9 (m) and the
 # lowering sought there (N): the middle of the 0 to 3 N of target 9's "nearly no difference".
 SECTION_SCENARIO, WASHOUT_SCENARIO = "test01_20Hz.toml", "test07_20Hz_exp1.toml"
-TRAVEL_WINDOW_M = (1.5, 2.6)
 LOWERING_TARGET_N = 1.5
 
 
@@ -108,7 +107,7 @@ def travel_mean(path: Path, beta: float, fmu_paths: dict) -> float:
     friction per speed set to ``beta`` (s/m)."""
     top, bottom, diameter, scale, _ = section_row(path)
     sections = f"{top:g}, {bottom:g}, {diameter:g}, {scale:g}, {beta!r}"
-    return _trace(path, [f'{PARAMETERS}.annulus_sections="{sections}"'], fmu_paths).travel_mean(*TRAVEL_WINDOW_M)
+    return _trace(path, [f'{PARAMETERS}.annulus_sections="{sections}"'], fmu_paths).travel_mean(*WASHOUT_TRAVEL_M)
 
 
 def _secant(quantity, start: float, target: float, max_runs: int) -> tuple[float, float, int]:
@@ -135,7 +134,7 @@ def fit_friction_per_speed(scenarios_dir: Path, fmu_paths: dict, max_runs: int =
     ``LOWERING_TARGET_N``, by secant iteration from the file's value (``mean_N``: the lowering)."""
     section, washout = Path(scenarios_dir) / SECTION_SCENARIO, Path(scenarios_dir) / WASHOUT_SCENARIO
     shipped = shipped_friction_per_speed(section)
-    without = _trace(washout, [], fmu_paths).travel_mean(*TRAVEL_WINDOW_M)
+    without = _trace(washout, [], fmu_paths).travel_mean(*WASHOUT_TRAVEL_M)
     beta, lowering, runs = _secant(lambda b: travel_mean(section, b, fmu_paths) - without, shipped,
                                    LOWERING_TARGET_N, max_runs)
     return Fit(f"{SECTION_SCENARIO} - {WASHOUT_SCENARIO}", LOWERING_TARGET_N, shipped, round(beta, DIGITS), lowering,
@@ -158,7 +157,7 @@ def main(argv: list[str] | None = None) -> int:
     fits = fit_all(args.scenarios, args.fmu_dir)
     beta = fits["beta"]
     print(f"beta: {beta.scenario}: friction_per_speed_s_per_m = {beta.fitted:.{DIGITS}f} s/m in the 52 mm section "
-          f"gives a lowering of {beta.mean_N:.2f} N over travel {TRAVEL_WINDOW_M[0]:g}-{TRAVEL_WINDOW_M[1]:g} m "
+          f"gives a lowering of {beta.mean_N:.2f} N over travel {WASHOUT_TRAVEL_M[0]:g}-{WASHOUT_TRAVEL_M[1]:g} m "
           f"(target {beta.target_N:g} N, {beta.runs} runs); the file states {beta.shipped:.{DIGITS}f}")
     for name in TARGETS:
         f = fits[name]

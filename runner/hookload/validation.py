@@ -61,6 +61,7 @@ DAMPING_VARIANTS = {
 }
 CIRCULATION_PAIRS = ((1, 4), (2, 5), (3, 6), (7, 10), (8, 11), (9, 12), (13, 16), (14, 17), (15, 18))
 SPEEDS_HZ = {1: 20, 2: 40, 3: 60}
+WASHOUT_TRAVEL_M = (1.5, 2.6)   # target 9: the string travel over which the long washout acts (m)
 
 
 @dataclass
@@ -292,13 +293,7 @@ def _parameters(path: Path) -> dict:
 
 def load_traces(runs_dir: Path) -> dict[int, Trace]:
     """The 18 tests' traces from a batch's output folder (``runs_dir/testNN_*/trace.csv``)."""
-    traces = {}
-    for folder in sorted(Path(runs_dir).glob("test[0-9][0-9]_*")):
-        traces[int(folder.name[4:6])] = Trace.read(int(folder.name[4:6]), folder / "trace.csv")
-    missing = sorted(set(range(1, 19)) - set(traces))
-    if missing:
-        raise FileNotFoundError(f"{runs_dir}: no trace of test(s) {missing}")
-    return traces
+    return traces_in(runs_dir, range(1, 19))
 
 
 def traces_in(folder: Path, tests) -> dict[int, Trace]:
@@ -423,7 +418,7 @@ def numeric_targets(t: dict[int, Trace]) -> list[Row]:
                     note=f"the plateau level {SLACK_PLATEAU_N:g} N is the thesis's own (Appendix A), not 0 N; "
                     "tests 16-18 are not judged (the thesis does not report them): "
                     + ", ".join(f"{n}: {slack[n]:.2f} s" for n in (16, 17, 18))))
-    mid = {n: t[n].travel_mean(1.5, 2.6) for n in (1, 2, 3, 7, 8, 9)}
+    mid = {n: t[n].travel_mean(*WASHOUT_TRAVEL_M) for n in (1, 2, 3, 7, 8, 9)}
     rows.append(Row("T9", "long washout, dry: mean over travel 1.5-2.6 m vs no washout",
                     "8 < 2, 9 < 3; |7 - 1| <= 3 N",
                     f"8-2: {mid[8] - mid[2]:+.1f}, 9-3: {mid[9] - mid[3]:+.1f}, 7-1: {mid[7] - mid[1]:+.1f} N",
@@ -483,9 +478,9 @@ def failure_reasons(t: dict[int, Trace], rig: Rig) -> dict[str, str]:
     """Why each row the model may fail fails, with the numbers behind it (shown for failing rows)."""
     mean = {n: tr.steady_mean() for n, tr in t.items()}
     pressure = {n: float(t[n].pressure[t[n].steady].mean()) for n in (4, 5, 6)}
-    spread = {n: t[n].std_after_peak4() for n in (1, 2, 3, 7, 8, 9)}
-    mid = {n: t[n].travel_mean(1.5, 2.6) for n in (1, 2, 3, 7, 8, 9)}
-    drag = float(t[4].drag[t[4].steady].mean())
+    spread, _ = ringing(t)
+    mid = {n: t[n].travel_mean(*WASHOUT_TRAVEL_M) for n in (1, 2, 3, 7, 8, 9)}
+    _, drag, _ = drag_small(t[4])
     lowest = {n: float(t[n].hook_load[t[n].steady].min()) for n in SLACK_SHOWN}
     slack = max(t[n].longest_slack() for n in SLACK_SHOWN)
     reasons = {
