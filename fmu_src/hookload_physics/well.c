@@ -181,7 +181,7 @@ static int parse_table(const char *parameter, const char *text, const column *co
         if (*row_text) {
             number++;
             char *cells[MAX_COLUMNS + 1];
-            int cell_count = 0, too_many = 0;
+            int cell_count = 0, too_many = 0, out_of_memory = 0;
             const char *cell_start = row_start, *limit = row_start + row_length;
             while (1) {
                 const char *comma = memchr(cell_start, ',', (size_t)(limit - cell_start));
@@ -189,6 +189,7 @@ static int parse_table(const char *parameter, const char *text, const column *co
                 if (cell_count < MAX_COLUMNS + 1) {
                     cells[cell_count] = stripped(cell_start, (size_t)(cell_end - cell_start));
                     if (!cells[cell_count]) {
+                        out_of_memory = 1;
                         break;
                     }
                     cell_count++;
@@ -200,8 +201,8 @@ static int parse_table(const char *parameter, const char *text, const column *co
                 }
                 cell_start = comma + 1;
             }
-            int status = 0;
-            if (too_many || cell_count < required || cell_count > count) {
+            int status = out_of_memory ? -1 : 0;   /* -1 with *problem NULL: out of memory */
+            if (status == 0 && (too_many || cell_count < required || cell_count > count)) {
                 char *shown = quoted(row_text);
                 *problem = shown ? hl_format("parameter '%s', row %d (%s): expected %d to %d comma-separated "
                                              "values: %s", parameter, number, shown, required, count, layout) : NULL;
