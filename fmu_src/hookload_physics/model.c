@@ -29,7 +29,6 @@ struct hl_model {
     double *derived;                /* one block: string_area, spring_offset, mu arrays, hole and gap areas */
     double *prepared;
     double *work;                   /* hl_advance_work_size(n) doubles of scratch memory */
-    int32_t *no_parts;
 };
 
 static const hl_field_layout PARAMETERS_LAYOUT[] = {
@@ -214,9 +213,13 @@ static int pipe_and_bha(const hl_parameters *p, hl_elements *string, char **prob
     return 0;
 }
 
-static int copy_elements(const hl_elements *from, hl_elements *string)
+static int copy_elements(const hl_elements *from, hl_elements *string, char **problem)
 {
-    if (from->n < 1 || allocate_elements(string, from->n) != 0) {
+    if (from->n < 1) {
+        *problem = hl_format("the string given has %d elements: accepted at least 1", (int)from->n);
+        return -1;
+    }
+    if (allocate_elements(string, from->n) != 0) {
         return -1;
     }
     size_t size = (size_t)from->n * sizeof(double);
@@ -295,8 +298,7 @@ static int configure(hl_model *m)
     m->derived = calloc(size, sizeof(double));
     m->prepared = calloc(hl_prepared_size(n, segments, m->survey.count), sizeof(double));
     m->work = calloc(hl_advance_work_size(n), sizeof(double));
-    m->no_parts = calloc(1, sizeof(int32_t));
-    if (!m->derived || !m->prepared || !m->work || !m->no_parts) {
+    if (!m->derived || !m->prepared || !m->work) {
         return -1;
     }
     double *string_area = m->derived, *spring_offset = string_area + n, *mu_static = spring_offset + n;
@@ -354,7 +356,7 @@ static int configure(hl_model *m)
     c->restriction_length = m->restrictions.length;
     c->restriction_static = m->restrictions.static_force;
     c->restriction_kinetic = m->restrictions.kinetic_force;
-    c->restriction_part = m->restrictions.part ? m->restrictions.part : m->no_parts;
+    c->restriction_part = m->restrictions.part;   /* at least one entry (hl_parse_restrictions) */
     c->annulus_filled = p->annulus_filled != 0;
     c->mud_density = p->mud_density;
     c->mud_viscosity = p->mud_viscosity;
@@ -416,7 +418,7 @@ hl_model *hl_model_create(const hl_parameters *parameters, const hl_elements *st
     m->parameters = *parameters;
     m->parameters.survey = m->parameters.annulus_sections = m->parameters.restrictions = NULL;
     const hl_parameters *p = parameters;
-    int status = string ? copy_elements(string, &m->string) : pipe_and_bha(p, &m->string, problem);
+    int status = string ? copy_elements(string, &m->string, problem) : pipe_and_bha(p, &m->string, problem);
     status = status == 0 ? check_friction(p, problem) : status;
     status = status == 0 ? hl_parse_survey(p->survey, p->inclination, &m->survey, problem) : status;
     status = status == 0 ? hl_parse_annulus(p->annulus_sections, p->hole_diameter, p->hole_length, &m->annulus,
@@ -444,7 +446,6 @@ void hl_model_free(hl_model *m)
     free(m->derived);
     free(m->prepared);
     free(m->work);
-    free(m->no_parts);
     free(m);
 }
 
