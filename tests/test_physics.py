@@ -324,17 +324,17 @@ def test_eccentric_bha_flow_forces_and_wall_shear_drag_by_hand():
 
 
 def test_concentric_annulus_and_eq_9_are_todays_physics():
-    """annulus_eccentricity 0 and drag_model 1 (the defaults) give exactly the forces of a model
-    that does not name them; each switch alone changes only its own term."""
+    """A model that does not name annulus_eccentricity and drag_model gets the concentric annulus
+    and eq. 9 (their defaults 0 and 1; the forces of both are checked by hand above); each switch
+    alone changes only its own term."""
+    assert (DEFAULTS["annulus_eccentricity"], DEFAULTS["drag_model"]) == (0.0, 1)
     base = long_hole(annulus_filled=True, annulus_sections="5.5, 7.2, 0.052")
     zero, moving = np.zeros(10), np.full(10, 0.12)
 
     def loads(**switches):
         return HookLoadModel({**base, **switches}).element_loads(zero, moving, 0.0, 0.000617)
 
-    today, switched_off = loads(), loads(annulus_eccentricity=0.0, drag_model=1)
-    for name in ("drag", "pressure", "damping", "flow_gain"):
-        assert np.array_equal(getattr(today, name), getattr(switched_off, name)), name
+    today = loads()
     eccentric, shear = loads(annulus_eccentricity=1.0), loads(drag_model=2)
     assert np.array_equal(eccentric.drag, today.drag) and np.all(eccentric.pressure < today.pressure)
     assert np.array_equal(shear.pressure, today.pressure) and np.all(np.abs(shear.drag) > np.abs(today.drag))
@@ -411,6 +411,7 @@ def test_the_model_reads_the_chosen_line():
         assert out["deadline_tension"] == pytest.approx(deadline_tension(load, 4, 0.95, 0.05))
         readings[sensor] = out["hook_load"] / load
     assert readings[DEADLINE] == pytest.approx(reading_gain(4, 0.95, 0.05, DEADLINE))
+    assert readings[DEADLINE] == pytest.approx(4 * 0.95 ** 4 / sum(0.95 ** i for i in range(1, 5)))
     assert readings[FAST_LINE] == pytest.approx(4 / sum(0.95 ** i for i in range(1, 5)))
 
 
