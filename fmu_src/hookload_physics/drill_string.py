@@ -16,7 +16,7 @@ import numpy as np
 from fmu_base import ParameterError
 
 _double_p = ctypes.POINTER(ctypes.c_double)
-_ARRAYS = ("mass", "length", "od", "steel_volume", "axial_stiffness", "top0", "spring")
+_ARRAYS = ("mass", "length", "od", "axial_stiffness", "top0", "spring")
 
 
 class Elements(ctypes.Structure):
@@ -40,7 +40,6 @@ class DrillString:
     mass: np.ndarray            # kg
     length: np.ndarray          # m
     od: np.ndarray              # m, outer diameter
-    steel_volume: np.ndarray    # m^3, displaces mud (buoyancy, eq. 2)
     axial_stiffness: np.ndarray  # EA, N
     is_bha: np.ndarray          # bool
     top0: np.ndarray            # m MD, initial top of each element
@@ -51,18 +50,14 @@ class DrillString:
         return self.mass.size
 
     @property
-    def bottom0(self) -> np.ndarray:
-        return self.top0 + self.length
-
-    @property
     def shoulder_element(self) -> int:
         """Index of the top BHA element, whose upper face is the BHA shoulder."""
         return int(np.argmax(self.is_bha))
 
     @classmethod
     def _empty(cls, n: int) -> "DrillString":
-        return cls(np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool),
-                   np.zeros(n), np.zeros(max(n, 1)))
+        return cls(np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool), np.zeros(n),
+                   np.zeros(max(n, 1)))
 
     @classmethod
     def from_sections(cls, sections: list["Section"], *, steel_density: float, youngs_modulus: float,
@@ -79,7 +74,7 @@ class DrillString:
         string = cls._empty(n)
         library.hl_discretise(mirrors, len(sections), steel_density, youngs_modulus, string_top_md,
                               ctypes.byref(string.elements()))
-        return string._trimmed()
+        return cls.copy_of(string.elements())
 
     @classmethod
     def copy_of(cls, elements: Elements) -> "DrillString":
@@ -88,22 +83,16 @@ class DrillString:
         arrays = {name: np.ctypeslib.as_array(getattr(elements, name), (max(n, 1),))[:n].copy() for name in _ARRAYS}
         arrays["spring"] = arrays["spring"][:n - 1]
         is_bha = np.ctypeslib.as_array(elements.is_bha, (n,)).astype(bool)
-        return cls(arrays["mass"], arrays["length"], arrays["od"], arrays["steel_volume"],
-                   arrays["axial_stiffness"], is_bha, arrays["top0"], arrays["spring"])
+        return cls(arrays["mass"], arrays["length"], arrays["od"], arrays["axial_stiffness"], is_bha, arrays["top0"],
+                   arrays["spring"])
 
     def elements(self) -> Elements:
         """The C view of these arrays (valid while this string lives)."""
-        arrays = [self.mass, self.length, self.od, self.steel_volume, self.axial_stiffness, self.top0,
-                  self.spring_stiffness]
+        arrays = [self.mass, self.length, self.od, self.axial_stiffness, self.top0, self.spring_stiffness]
         if not all(a.flags.c_contiguous and a.dtype == np.float64 for a in arrays) or self.is_bha.dtype != bool:
             raise TypeError("DrillString: accepted contiguous float64 arrays and a bool is_bha")
         return Elements(self.count, *(a.ctypes.data_as(_double_p) for a in arrays),
                         self.is_bha.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)))
-
-    def _trimmed(self) -> "DrillString":
-        """The string with its N - 1 springs (the C arrays are filled with N entries' room)."""
-        return DrillString(self.mass, self.length, self.od, self.steel_volume, self.axial_stiffness, self.is_bha,
-                           self.top0, self.spring_stiffness[:self.count - 1].copy())
 
 
 @dataclass(frozen=True)

@@ -64,7 +64,7 @@ static const hl_field_layout SECTION_LAYOUT[] = {
 
 static const hl_field_layout ELEMENTS_LAYOUT[] = {
     HL_FIELD(hl_elements, n), HL_FIELD(hl_elements, mass), HL_FIELD(hl_elements, length), HL_FIELD(hl_elements, od),
-    HL_FIELD(hl_elements, steel_volume), HL_FIELD(hl_elements, axial_stiffness), HL_FIELD(hl_elements, top0),
+    HL_FIELD(hl_elements, axial_stiffness), HL_FIELD(hl_elements, top0),
     HL_FIELD(hl_elements, spring), HL_FIELD(hl_elements, is_bha), {NULL, sizeof(hl_elements), 0},
 };
 
@@ -118,7 +118,7 @@ int32_t hl_section_elements(const hl_section *sections, int32_t count)
 /* Each section split into equal elements; a linear mass of 0 means steel density x steel
  * area.  The spring between two elements is the steel between their centres: two half
  * elements in series, k = 1 / (L_a/(2 E A_a) + L_b/(2 E A_b)) (Hooke's law, thesis eqs.
- * 16-19), N/m; the steel volume m / rho_steel displaces mud (buoyancy, eq. 2). */
+ * 16-19), N/m. */
 void hl_discretise(const hl_section *sections, int32_t count, double steel_density, double youngs_modulus,
                    double string_top_md, hl_elements *string)
 {
@@ -133,7 +133,6 @@ void hl_discretise(const hl_section *sections, int32_t count, double steel_densi
             string->length[i] = length;
             string->od[i] = section->od;
             string->mass[i] = length * mass_per_m;
-            string->steel_volume[i] = string->mass[i] / steel_density;
             string->axial_stiffness[i] = youngs_modulus * area;
             string->is_bha[i] = (uint8_t)(section->is_bha != 0);
             string->top0[i] = string_top_md + (i == 0 ? 0.0 : below);
@@ -153,7 +152,6 @@ static void free_elements(hl_elements *string)
     free(string->mass);
     free(string->length);
     free(string->od);
-    free(string->steel_volume);
     free(string->axial_stiffness);
     free(string->top0);
     free(string->spring);
@@ -167,12 +165,11 @@ static int allocate_elements(hl_elements *string, int32_t n)
     string->mass = malloc(size);
     string->length = malloc(size);
     string->od = malloc(size);
-    string->steel_volume = malloc(size);
     string->axial_stiffness = malloc(size);
     string->top0 = malloc(size);
     string->spring = malloc(size);
     string->is_bha = malloc((size_t)(n > 0 ? n : 1));
-    return string->mass && string->length && string->od && string->steel_volume && string->axial_stiffness
+    return string->mass && string->length && string->od && string->axial_stiffness
            && string->top0 && string->spring && string->is_bha ? 0 : -1;
 }
 
@@ -226,7 +223,6 @@ static int copy_elements(const hl_elements *from, hl_elements *string, char **pr
     memcpy(string->mass, from->mass, size);
     memcpy(string->length, from->length, size);
     memcpy(string->od, from->od, size);
-    memcpy(string->steel_volume, from->steel_volume, size);
     memcpy(string->axial_stiffness, from->axial_stiffness, size);
     memcpy(string->top0, from->top0, size);
     memcpy(string->spring, from->spring, size - sizeof(double));

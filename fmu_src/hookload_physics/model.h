@@ -51,11 +51,11 @@ typedef struct {
 } hl_section;
 
 /* The string as n lumped elements, top (0) to bottom, at their initial position: mass (kg),
- * length (m), outer diameter (m), steel volume (m^3), axial stiffness EA (N), top MD (m), the
+ * length (m), outer diameter (m), axial stiffness EA (N), top MD (m), the
  * n - 1 springs between neighbours (N/m) and which elements are BHA. */
 typedef struct {
     int32_t n;
-    double *mass, *length, *od, *steel_volume, *axial_stiffness, *top0, *spring;
+    double *mass, *length, *od, *axial_stiffness, *top0, *spring;
     uint8_t *is_bha;
 } hl_elements;
 
