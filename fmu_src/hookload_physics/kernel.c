@@ -660,6 +660,18 @@ static void substep(const Config *c, double *x, double *v, uint8_t *at_rest, con
     totals->pressure = -pressure;
 }
 
+double *hl_bind_loads(Loads *loads, double *memory, int n)
+{
+    double **arrays[LOAD_ARRAYS] = {
+        &loads->top, &loads->bottom, &loads->inside, &loads->inclination, &loads->inclination_change,
+        &loads->azimuth_change, &loads->weight, &loads->axial_weight, &loads->tension, &loads->normal,
+        &loads->mu_static, &loads->mu_kinetic, &loads->restriction_static, &loads->restriction_kinetic,
+        &loads->drag, &loads->pressure, &loads->damping, &loads->flow_gain, &loads->mu_viscous};
+    for (int k = 0; k < LOAD_ARRAYS; k++)
+        *arrays[k] = memory + (size_t)k * n;
+    return memory + (size_t)LOAD_ARRAYS * n;
+}
+
 /* Doubles of work memory hl_advance needs for n elements. */
 size_t hl_advance_work_size(int n)
 {
@@ -675,16 +687,8 @@ int hl_advance(const Config *c, double *x, double *v, uint8_t *at_rest, const do
                int steps, double h, double block_velocity, double pump_flow_rate, double noise_due, double *totals,
                double *memory)
 {
-    int n = c->n;
     Loads loads;
-    double **arrays[LOAD_ARRAYS] = {
-        &loads.top, &loads.bottom, &loads.inside, &loads.inclination, &loads.inclination_change,
-        &loads.azimuth_change, &loads.weight, &loads.axial_weight, &loads.tension, &loads.normal,
-        &loads.mu_static, &loads.mu_kinetic, &loads.restriction_static, &loads.restriction_kinetic,
-        &loads.drag, &loads.pressure, &loads.damping, &loads.flow_gain, &loads.mu_viscous};
-    for (int k = 0; k < LOAD_ARRAYS; k++)
-        *arrays[k] = memory + (size_t)k * n;
-    double *work = memory + (size_t)LOAD_ARRAYS * n;
+    double *work = hl_bind_loads(&loads, memory, c->n);
     int done = 0, safeguarded = 0;
     Totals last = {0.0, 0.0, 0.0, 0.0, 0};
     while (done < steps && clock[1] < noise_due - 1e-12) {

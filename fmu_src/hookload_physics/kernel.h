@@ -70,6 +70,10 @@ typedef struct {
 
 #define LOAD_ARRAYS 19
 
+/* Point the LOAD_ARRAYS arrays of `loads` into `memory` (LOAD_ARRAYS * n doubles, one array of n
+ * after the other); returns the memory that follows them. */
+double *hl_bind_loads(Loads *loads, double *memory, int n);
+
 size_t hl_prepared_size(int n, int segment_count, int survey_count);
 void hl_prepare(Config *c);
 double hl_top_spring_force(const Config *c, double top_displacement, double hook_position);

@@ -381,22 +381,15 @@ static void initial_stretches(hl_model *m)
         return;
     }
     int32_t n = c->n;
-    double *zero = m->work, *axial = zero + n, *inner = axial + n, *arrays = inner + n;
+    double *zero = m->work, *inner = zero + n;
     memset(zero, 0, (size_t)n * sizeof(double));
     Loads loads;
-    double **fields[LOAD_ARRAYS] = {
-        &loads.top, &loads.bottom, &loads.inside, &loads.inclination, &loads.inclination_change,
-        &loads.azimuth_change, &loads.weight, &loads.axial_weight, &loads.tension, &loads.normal,
-        &loads.mu_static, &loads.mu_kinetic, &loads.restriction_static, &loads.restriction_kinetic,
-        &loads.drag, &loads.pressure, &loads.damping, &loads.flow_gain, &loads.mu_viscous};
-    for (int k = 0; k < LOAD_ARRAYS; k++) {
-        *fields[k] = arrays + (size_t)k * n;
-    }
+    hl_bind_loads(&loads, inner + n, n);
     hl_element_loads(c, zero, zero, 0.0, 0.0, zero, &loads, inner);
-    memcpy(axial, loads.axial_weight, (size_t)n * sizeof(double));
-    double below = axial[n - 1];
+    const double *axial = loads.axial_weight;
+    double below = 0.0;
     for (int32_t i = n - 1; i >= 0; i--) {
-        below = i == n - 1 ? axial[i] : below + axial[i];
+        below += axial[i];
         if (i > 0) {
             spring_offset[i - 1] = below / c->spring[i - 1];
         }
