@@ -17,6 +17,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 from hookload import cli
+from hookload.build import FMU_SOURCES, slave_class
 from hookload.scenario import parse
 from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile, pump_flow_rate
 
@@ -109,6 +110,12 @@ def test_shipped_scenario_drives_are_bit_identical_to_the_pythonfmu_build(instan
     assert traces[1][-1] == at_rest
 
 
+def drive_defaults(model: str) -> dict[str, float]:
+    """The parameters' start values of a drive FMU, from its slave's own variable table."""
+    source = next(s for s in FMU_SOURCES if s.model_name == model)
+    return {v.name: v.start for v in slave_class(source).VARIABLES if v.causality == "parameter"}
+
+
 def scenario_hook_loads() -> dict[str, tuple[dict, float, list[tuple[float, ...]]]]:
     """Every distinct HookLoad parameter set of the shipped scenarios, by the first scenario
     that uses it: (parameters, step s, the inputs of each step: block velocity, position,
@@ -122,17 +129,17 @@ def scenario_hook_loads() -> dict[str, tuple[dict, float, list[tuple[float, ...]
         if key in seen:
             continue
         seen.add(key)
-        block = components["block"].get("parameters", {})
-        profile = pull_profile(block.get("start_time", 1.0),
-                               cruise_velocity(block.get("motor_frequency", 20.0), block.get("velocity_per_hz", 0.006)),
-                               block.get("acceleration", 0.05), block.get("pull_distance", 4.9))
+        block = {**drive_defaults("BlockMotion"), **components["block"].get("parameters", {})}
+        profile = pull_profile(block["start_time"], cruise_velocity(block["motor_frequency"], block["velocity_per_hz"]),
+                               block["acceleration"], block["pull_distance"])
         pump = components.get("pump", {}).get("parameters")
+        pump = None if pump is None else {**drive_defaults("Pump"), **pump}
         step = data["simulation"]["step_s"]
         inputs = []
         for k in range(round(TRACE_SECONDS / step)):
             motion = pull_kinematics(profile, k * step)
-            flow = pump_flow_rate(pump.get("flow_rate_setpoint", 0.000617), pump.get("start_time", 0.0),
-                                  pump.get("ramp_time", 0.0), k * step) if pump is not None else 0.0
+            flow = pump_flow_rate(pump["flow_rate_setpoint"], pump["start_time"], pump["ramp_time"],
+                                  k * step) if pump is not None else 0.0
             inputs.append((motion.velocity, motion.position, motion.acceleration, flow))
         found[path.name] = (parameters, step, inputs)
     return found
