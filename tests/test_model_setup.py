@@ -122,8 +122,16 @@ def test_tables_with_white_space_empty_rows_and_optional_columns_are_read():
     model = HookLoadModel({"survey": " 0, 80 ;; 3, 84, 10; 6.5 , 88, 350 ; ",
                            "annulus_sections": "4.5, 5, 0.06; 1, 2, 0.052, 1.5",
                            "restrictions": "3.3, 0.05, 1.5, 1.0, shoulder; 1, 1_0e-1, 2, 1"})
-    inclination = model.element_loads(np.zeros(10), np.zeros(10)).inclination
-    assert math.radians(80.0) < inclination[0] < inclination[-1] < math.radians(88.0)
+    loads = model.element_loads(np.zeros(10), np.zeros(10))
+    assert math.radians(80.0) < loads.inclination[0] < loads.inclination[-1] < math.radians(88.0)
+    tidy = {"survey": "0,80;3,84,10;6.5,88,350", "annulus_sections": "4.5,5,0.06,1;1,2,0.052,1.5",
+            "restrictions": "3.3,0.05,1.5,1,shoulder;1,1.0,2,1,all"}   # 1_0e-1 is 10e-1
+    same = HookLoadModel(tidy).element_loads(np.zeros(10), np.zeros(10))
+    for name in ("inclination", "mu_static", "mu_kinetic", "restriction_static", "restriction_kinetic"):
+        assert np.array_equal(getattr(loads, name), getattr(same, name)), name
+    unscaled = HookLoadModel({**tidy, "annulus_sections": "4.5,5,0.06,1;1,2,0.052,1"})
+    assert not np.array_equal(unscaled.element_loads(np.zeros(10), np.zeros(10)).mu_kinetic, loads.mu_kinetic)
+    assert loads.restriction_static.sum() == pytest.approx(2.0) and loads.restriction_kinetic.sum() == pytest.approx(1.0)
 
 
 def test_sections_are_split_into_elements_joined_by_half_elements_in_series():
