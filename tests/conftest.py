@@ -14,7 +14,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 
 from fmu_base.slave import communication_interval
 from hookload.build import build_fmus
-from hookload.native_build import build_native_fmus
+from hookload.native_build import NATIVE_FOLDER, build_native_fmus
 
 ERROR = 3
 
@@ -108,9 +108,17 @@ def unzipped(built_fmus, tmp_path_factory) -> dict[str, tuple[Path, object]]:
 
 
 @pytest.fixture(scope="session")
-def native_fmus(tmp_path_factory) -> dict[str, Path]:
-    """The native FMUs (``hookload build --native``), built once; model identifier -> path."""
-    return {path.stem: path for path in build_native_fmus(tmp_path_factory.mktemp("native_fmus"))}
+def native_fmu_dir(tmp_path_factory) -> Path:
+    """A folder whose native/ holds the native FMUs (``hookload build --native``), built once."""
+    folder = tmp_path_factory.mktemp("native_build")
+    build_native_fmus(folder / NATIVE_FOLDER)
+    return folder
+
+
+@pytest.fixture(scope="session")
+def native_fmus(native_fmu_dir) -> dict[str, Path]:
+    """The native FMUs of :func:`native_fmu_dir`: model identifier -> path."""
+    return {path.stem: path for path in sorted((native_fmu_dir / NATIVE_FOLDER).glob("*.fmu"))}
 
 
 @pytest.fixture(scope="session")

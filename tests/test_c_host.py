@@ -23,8 +23,7 @@ from hookload import master
 from hookload.c_coupling import embedded_python_environment, read_trace, write_coupling
 from hookload.native_build import NATIVE_FOLDER
 from hookload.scenario import parse, resolve
-from test_ssp import (SCENARIOS, STOP_S, _compare, _step, native_fmu_dir, native_packages,  # noqa: F401  (fixtures)
-                      ours_native)
+from test_ssp import SCENARIOS, STOP_S, _compare, _step, native_packages, ours_native  # noqa: F401  (fixtures)
 
 HOST_SOURCE = Path(__file__).resolve().parent / "c_host" / "hookload_host.c"
 FMPY_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"   # fmpy's copy of the FMI 2.0 headers

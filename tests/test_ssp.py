@@ -23,7 +23,7 @@ from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 
 from hookload import master
 from hookload.cli import main
-from hookload.native_build import NATIVE_FOLDER, build_native_fmus, native_fmu_paths
+from hookload.native_build import NATIVE_FOLDER, native_fmu_paths
 from hookload.scenario import ScenarioError, parse, resolve
 from hookload.ssp import NAMESPACES, SSD_NAME, export_ssp
 
@@ -59,14 +59,6 @@ def ours(built_fmus, packages) -> dict[str, master.RunResult]:
         assert result.failure is None, result.failure
         runs[case] = result
     return runs
-
-
-@pytest.fixture(scope="module")
-def native_fmu_dir(tmp_path_factory) -> Path:
-    """A folder whose native/ holds the native FMUs (``hookload build --native``)."""
-    folder = tmp_path_factory.mktemp("native_build")
-    build_native_fmus(folder / NATIVE_FOLDER)
-    return folder
 
 
 @pytest.fixture(scope="module")
