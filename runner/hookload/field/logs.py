@@ -303,3 +303,28 @@ def merge_logs(base: TimeLog, other: TimeLog, tolerance_s: float) -> TimeLog:
         channels[channel] = matched
         mnemonics[channel] = f"{other.mnemonics.get(channel, channel)} of {other.source}"
     return replace(base, source=f"{base.source} + {other.source}", channels=channels, mnemonics=mnemonics)
+
+
+def append_window(first: TimeLog, later: TimeLog) -> TimeLog:
+    """One log of a trip recorded in several time windows: ``later``'s samples after ``first``'s,
+    on seconds since ``first``'s start, with one sample of no values between them (so that no run
+    of samples, a pull or an in-slips period, reaches across the gap).  Channels that only one
+    of them has are NaN in the other's samples.  Raises FieldDataError if ``later`` does not
+    start after ``first`` ends."""
+    offset = (later.start - first.start).total_seconds()
+    if offset <= first.time_s[-1]:
+        raise FieldDataError(f"{later.source} starts at {later.start.isoformat()}, before the window before it "
+                             f"ends ({first.source}); accepted: windows in time order, none overlapping")
+    gap = 0.5 * (first.time_s[-1] + offset)
+    time_s = np.concatenate([first.time_s, [gap], later.time_s + offset])
+    time_s.setflags(write=False)
+    channels, mnemonics = {}, dict(first.mnemonics)
+    for channel in [*first.channels, *(name for name in later.channels if name not in first.channels)]:
+        parts = [first.channels.get(channel, np.full(first.time_s.size, np.nan)), [np.nan],
+                 later.channels.get(channel, np.full(later.time_s.size, np.nan))]
+        values = np.concatenate(parts)
+        values.setflags(write=False)
+        channels[channel] = values
+        mnemonics.setdefault(channel, later.mnemonics.get(channel, channel))
+    return replace(first, source=f"{first.source} + {later.source}", time_s=time_s, channels=channels,
+                   mnemonics=mnemonics)

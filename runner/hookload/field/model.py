@@ -11,6 +11,8 @@ the whole string (the fluid is taken to reach the rig floor).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from fmu_base import ParameterError
 from hookload_physics import HookLoadModel, drawworks
@@ -18,7 +20,8 @@ from hookload_physics.drill_string import DrillString, Section
 from hookload_physics.linear import steady_sliding
 
 from ..paths import display_path
-from .trip import Friction, Trip, TripError
+from .pulls import all_pulls
+from .trip import Friction, StringSection, Trip, TripError
 
 STEEL_DENSITY = 7850.0     # kg/m3
 YOUNGS_MODULUS = 210e9     # Pa, steel
@@ -34,6 +37,20 @@ def _table(rows) -> str:
     return "; ".join(", ".join(repr(float(value)) for value in row) for row in rows)
 
 
+def adjusted_linear_mass(section: StringSection) -> float:
+    """Mass per metre (kg/m) of a section's joints with their connections: the plain body, plus
+    each connection's steel (a cylinder of its outer and inner diameter over its length, the first
+    term of API RP 7G's tool-joint weight, appendix A; the elevator taper and upsets neglected)
+    in place of the plain body it covers, spread over the joint length (API RP 7G's adjusted
+    weight)."""
+    joint = section.connection
+    if joint is None:
+        return section.linear_mass_kg_per_m
+    length = section.joint_length_m or DEFAULT_JOINT_LENGTH
+    connection = STEEL_DENSITY * math.pi / 4.0 * (joint.od_m ** 2 - joint.id_m ** 2)
+    return section.linear_mass_kg_per_m + (connection - section.linear_mass_kg_per_m) * joint.length_m / length
+
+
 def string_sections(trip: Trip, bit_depth: float) -> list[Section]:
     """The trip's string with the bit at ``bit_depth`` (m MD), as model sections from the top down."""
     below = sum(s.length_m for s in trip.string[:-1])
@@ -41,7 +58,7 @@ def string_sections(trip: Trip, bit_depth: float) -> list[Section]:
     for section in reversed(trip.string):
         length = section.length_m if section.length_m is not None else bit_depth - below
         count = max(1, round(length / (section.joint_length_m or DEFAULT_JOINT_LENGTH)))
-        sections.append(Section(length, section.od_m, section.id_m, section.linear_mass_kg_per_m, count, section.bha))
+        sections.append(Section(length, section.od_m, section.id_m, adjusted_linear_mass(section), count, section.bha))
     return sections
 
 
@@ -87,6 +104,14 @@ def check_model(trip: Trip) -> None:
 def check_pulls(trip: Trip, pulls) -> None:
     """Raise TripError if a pull starts with the bit shallower than the sections below the top
     one reach (the top section would have no length)."""
+    found = len(all_pulls(trip)[0])
+    beyond = sorted(number for number in trip.skip if number > found)
+    if beyond:
+        raise TripError([f"{display_path(trip.path)}: pulls.skip: pull(s) {', '.join(map(str, beyond))} do not exist; "
+                         f"accepted: numbers of the {found} pulls found in the log"])
+    if not pulls:
+        raise TripError([f"{display_path(trip.path)}: log: no pull found (or every one left out); accepted: a log "
+                         f"with the string pulled at least {trip.min_pull_length:g} m on the hook"])
     below = sum(section.length_m for section in trip.string[:-1])
     shallow = [pull.number for pull in pulls if pull.bit_depth_start_m <= below]
     if shallow:

@@ -8,6 +8,10 @@ samples at no less than half their median block speed, the first moving sample (
 left out; the measured steady pulling load is the median there.  An in-slips
 period is a run of samples below the out-of-slips level.
 
+A pull is left out (and said why) when the trip's ``[pulls] skip`` names it, or when the pumps
+ran faster than ``max_flow_L_per_min`` or the string turned faster than ``max_rpm`` while it
+moved: the steady pulling load is that of a string sliding with no flow and no rotation.
+
 Where the trip does not state the out-of-slips level, it is the midpoint between the 10th
 percentile of the hook load (the travelling equipment alone) and the 90th (the string on the
 hook).
@@ -67,12 +71,45 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
 
 
 def block_velocity(trip: Trip) -> np.ndarray:
-    """Block velocity (m/s, upward) at each sample: the central difference of the block position."""
-    return np.gradient(trip.log.channels["block_position"], trip.log.time_s)
+    """Block velocity (m/s, upward) at each sample: the central difference of the block position
+    (0 where a neighbour has no position, e.g. beside the gap between two windows)."""
+    return np.nan_to_num(np.gradient(trip.log.channels["block_position"], trip.log.time_s), nan=0.0)
+
+
+@dataclass(frozen=True)
+class LeftOut:
+    """A pull found in the log but left out, and why."""
+
+    pull: Pull
+    reason: str
 
 
 def find_pulls(trip: Trip) -> tuple[list[Pull], list[SlipsPeriod]]:
-    """The trip's pulls and in-slips periods, in time order."""
+    """The trip's pulls (those not left out, numbered as found) and in-slips periods, in time order."""
+    pulls, slips = all_pulls(trip)
+    out = {entry.pull.number for entry in left_out(trip, pulls)}
+    return [pull for pull in pulls if pull.number not in out], slips
+
+
+def left_out(trip: Trip, pulls: list[Pull]) -> list[LeftOut]:
+    """The pulls of ``pulls`` (from :func:`all_pulls`) that are left out, with the reason."""
+    flow, rotation = trip.log.channels.get("flow_in"), trip.log.channels.get("rpm")
+    entries = []
+    for pull in pulls:
+        moving = slice(pull.start, pull.end + 1)
+        if pull.number in trip.skip:
+            entries.append(LeftOut(pull, trip.skip[pull.number]))
+        elif flow is not None and np.nanmax(flow[moving], initial=0.0) > trip.max_flow:
+            entries.append(LeftOut(pull, f"pumping up to {np.nanmax(flow[moving]) * 60000.0:.0f} L/min while the "
+                                         f"string moved (kept up to {trip.max_flow * 60000.0:g} L/min)"))
+        elif rotation is not None and np.nanmax(rotation[moving], initial=0.0) > trip.max_rotation:
+            entries.append(LeftOut(pull, f"rotating up to {np.nanmax(rotation[moving]) * 60.0:.0f} rpm while the "
+                                         f"string moved (kept up to {trip.max_rotation * 60.0:g} rpm)"))
+    return entries
+
+
+def all_pulls(trip: Trip) -> tuple[list[Pull], list[SlipsPeriod]]:
+    """Every pull the log shows, left out or not, and the in-slips periods, in time order."""
     log = trip.log
     time, load = log.time_s, log.channels["hook_load"]
     block, bit = log.channels["block_position"], log.channels["bit_depth"]

@@ -20,21 +20,33 @@ import numpy as np
 from ..paths import display_path
 from ..scenario import ScenarioError, describe_schema_error, number_schema, parse_assignment
 from .drawworks import FROM_EMPTY_BLOCK, MOVING_M_PER_S, SENSORS, efficiency_from_descent, empty_block
-from .logs import REQUIRED, TimeLog, merge_logs, read_time_log
+from .logs import REQUIRED, TimeLog, append_window, merge_logs, read_time_log
 from .sources import FieldDataError
 from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
 
 FRICTION_FACTORS = ("cased_hole", "open_hole")
-FILE_KEYS = ("log.file", "log.also", "well.trajectory", "well.geometry", "expected_hook_load.file")
+FILE_KEYS = ("log.file", "log.also", "log.later_windows", "well.trajectory", "well.geometry",
+             "expected_hook_load.file", "forecast.priors")
 MATCH_WITHIN_S = 2.5   # s, how the project's trip CSVs matched their logs (data/volve/README.md)
 
 
 _FACTOR = number_schema("a Coulomb friction factor in [0, 1]", minimum=0.0, maximum=1.0)
 _FILE = {"type": "string", "description": "a file path, relative to this trip file"}
+_CONNECTION = {
+    "type": "object", "additionalProperties": False, "required": ["od_m", "id_m", "length_m"],
+    "description": "the joint's connection (tool joint or coupling): od_m, id_m, length_m, source",
+    "properties": {
+        "od_m": number_schema("outer diameter of the connection > 0 (m)", exclusiveMinimum=0.0),
+        "id_m": number_schema("inner diameter of the connection >= 0 (m), below od_m", minimum=0.0),
+        "length_m": number_schema("length of the connection per joint > 0 (m), below the joint length",
+                                  exclusiveMinimum=0.0),
+        "source": {"type": "string", "description": "where the dimensions come from"},
+    },
+}
 _SECTION = {
     "type": "object", "additionalProperties": False, "required": ["name", "od_m", "id_m", "linear_mass_kg_per_m"],
     "description": "a tubular section: name, od_m, id_m, linear_mass_kg_per_m, length_m (all but the top "
-                   "section), joint_length_m, bha",
+                   "section), joint_length_m, bha, connection",
     "properties": {
         "name": {"type": "string", "description": "what the section is"},
         "od_m": number_schema("outer diameter > 0 (m)", exclusiveMinimum=0.0),
@@ -46,6 +58,7 @@ _SECTION = {
         "joint_length_m": number_schema("length of one joint or stand > 0 (m): the model's element length",
                                   exclusiveMinimum=0.0),
         "bha": {"type": "boolean", "description": "true for the bottom-hole assembly"},
+        "connection": _CONNECTION,
     },
 }
 SCHEMA: dict = {
@@ -53,12 +66,16 @@ SCHEMA: dict = {
     "type": "object", "additionalProperties": False, "required": ["log", "well", "string", "rig", "friction"],
     "properties": {
         "title": {"type": "string", "description": "a one-line title"},
+        "well_name": {"type": "string", "minLength": 1, "description": "the well's name, e.g. '15/9-F-4'"},
         "description": {"type": "string", "description": "what the trip is"},
         "log": {
             "type": "object", "additionalProperties": False, "required": ["file"],
-            "description": "the trip's time log: file, also, match_within_s, start, end, mnemonics",
+            "description": "the trip's time log: file, also, later_windows, match_within_s, start, end, mnemonics",
             "properties": {
                 "file": _FILE,
+                "later_windows": {"type": "array", "items": _FILE, "minItems": 1,
+                                  "description": "later time windows of the same trip, each a log like log.file, "
+                                                 "in time order"},
                 "also": {"type": "array", "items": _FILE, "description": "more logs of the trip, whose channels "
                                                                           "the first log lacks"},
                 "match_within_s": number_schema("how far in time a sample of another log may lie from one of the "
@@ -118,8 +135,20 @@ SCHEMA: dict = {
         },
         "pulls": {
             "type": "object", "additionalProperties": False,
-            "description": "min_length_m, min_speed_m_per_s, out_of_slips_above_kN",
+            "description": "min_length_m, min_speed_m_per_s, out_of_slips_above_kN, max_flow_L_per_min, max_rpm, "
+                           "skip",
             "properties": {
+                "max_flow_L_per_min": number_schema("highest pump rate while the string moves of a pull that is "
+                                                    "kept (L/min)", minimum=0.0),
+                "max_rpm": number_schema("highest rotary speed while the string moves of a pull that is kept (rpm)",
+                                         minimum=0.0),
+                "skip": {"type": "array", "description": "pulls left out: number (as found), reason",
+                         "items": {"type": "object", "additionalProperties": False, "required": ["number", "reason"],
+                                   "description": "a pull left out: number, reason",
+                                   "properties": {"number": {"type": "integer", "minimum": 1,
+                                                             "description": "the pull's number as found, >= 1"},
+                                                  "reason": {"type": "string", "minLength": 1,
+                                                             "description": "why it is left out"}}}},
                 "min_length_m": number_schema("shortest block travel that counts as a pull (m)", exclusiveMinimum=0.0),
                 "min_speed_m_per_s": number_schema("slowest block speed that counts as moving (m/s)",
                                              exclusiveMinimum=0.0),
@@ -135,6 +164,17 @@ SCHEMA: dict = {
                         "minItems": 1, "description": "cased_hole, open_hole, friction (one factor for both), "
                                                       "bha_linear_mass"},
                 "pulls": {"type": "integer", "minimum": 1, "description": "a number of pulls >= 1"},
+            },
+        },
+        "forecast": {
+            "type": "object", "additionalProperties": False,
+            "description": "priors (earlier trip files), other_wells, band_sigma",
+            "properties": {
+                "priors": {"type": "array", "items": _FILE, "minItems": 1,
+                           "description": "earlier trips whose pulls the forecaster fits with this trip's"},
+                "other_wells": {"type": "boolean", "description": "true to accept priors from another well"},
+                "band_sigma": number_schema("half-width of the forecast band in standard deviations > 0",
+                                            exclusiveMinimum=0.0),
             },
         },
         "overpull": {
@@ -153,8 +193,20 @@ class TripError(ScenarioError):
 
 
 @dataclass(frozen=True)
+class Connection:
+    """The connection of each joint of a section (a drill pipe's tool joint, a tubing's coupling):
+    its outer and inner diameter and its length per joint (m)."""
+
+    od_m: float
+    id_m: float
+    length_m: float
+    source: str = ""
+
+
+@dataclass(frozen=True)
 class StringSection:
-    """A tubular section of the string (from the bit up): length None for the top section."""
+    """A tubular section of the string (from the bit up): length None for the top section;
+    ``linear_mass_kg_per_m`` of the plain body, ``connection`` what each joint adds."""
 
     name: str
     od_m: float
@@ -163,6 +215,7 @@ class StringSection:
     length_m: float | None
     joint_length_m: float | None
     bha: bool
+    connection: Connection | None = None
 
 
 @dataclass(frozen=True)
@@ -214,6 +267,14 @@ class Trip:
     calibrate: tuple[str, ...] = ("cased_hole",)
     calibration_pulls: int | None = None
     files: list[Path] = field(default_factory=list)
+    well: str | None = None
+    skip: dict[int, str] = field(default_factory=dict)
+    max_flow: float = 50.0 / 60000.0
+    max_rotation: float = 5.0 / 60.0
+    priors: tuple[Path, ...] = ()
+    other_well_priors: bool = False
+    band_sigma: float = 2.0
+    windows: tuple[float, ...] = (0.0,)
 
     @property
     def deepest_bit_depth(self) -> float:
@@ -276,6 +337,13 @@ def _string_problems(sections: list[StringSection], deepest_bit: float) -> list[
                             "0 <= id_m < od_m")
         if index < len(sections) - 1 and section.length_m is None:
             problems.append(f"{key}.length_m: missing; accepted: a length for every section but the top one")
+        joint = section.connection
+        if joint is not None and joint.id_m >= joint.od_m:
+            problems.append(f"{key}.connection.id_m: {joint.id_m:g} m is not below od_m = {joint.od_m:g} m; "
+                            "accepted: 0 <= id_m < od_m")
+        if joint is not None and joint.length_m >= (section.joint_length_m or math.inf):
+            problems.append(f"{key}.connection.length_m: {joint.length_m:g} m is not below the joint length "
+                            f"{section.joint_length_m:g} m; accepted: a connection shorter than its joint")
     if sections[-1].length_m is not None:
         problems.append(f"string.sections[{len(sections) - 1}].length_m: the top section has no length; "
                         "accepted: it reaches from the sections below it to the rig floor")
@@ -305,6 +373,10 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
         files["expected_hook_load.file"] = folder / data["expected_hook_load"]["file"]
     for index, other in enumerate(data["log"].get("also", [])):
         files[f"log.also[{index}]"] = folder / other
+    for index, other in enumerate(data["log"].get("later_windows", [])):
+        files[f"log.later_windows[{index}]"] = folder / other
+    for index, other in enumerate(data.get("forecast", {}).get("priors", [])):
+        files[f"forecast.priors[{index}]"] = folder / other
     for key, target in files.items():
         if not target.is_file():
             lines.append(f"{file}: {key}: {display_path(target)} does not exist; accepted: a file, its path "
@@ -329,7 +401,7 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
         return read_time_log(path, data["log"].get("mnemonics"), **window, required=() if several else REQUIRED)
 
     readers = {"log.file": log_reader, "well.trajectory": read_trajectory, "well.geometry": read_wellbore_geometry,
-               **{key: log_reader for key in files if key.startswith("log.also")}}
+               **{key: log_reader for key in files if key.startswith(("log.also", "log.later_windows"))}}
     read = {}
     for key, reader in readers.items():
         try:
@@ -341,6 +413,13 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
     log, trajectory, hole = read["log.file"], read["well.trajectory"], read["well.geometry"]
     for key in [key for key in read if key.startswith("log.also")]:
         log = merge_logs(log, read[key], data["log"].get("match_within_s", MATCH_WITHIN_S))
+    windows = [0.0]
+    for key in [key for key in read if key.startswith("log.later_windows")]:
+        try:
+            log = append_window(log, read[key])
+        except FieldDataError as error:
+            raise TripError([f"{file}: {key}: {error}"]) from None
+        windows.append(float(log.time_s[-read[key].time_s.size]))
     missing = [channel for channel in REQUIRED if channel not in log.channels
                or not np.isfinite(log.channels[channel]).any()]
     if missing:
@@ -353,7 +432,9 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
         except FieldDataError as error:
             lines.append(f"{file}: expected_hook_load.file: {error}")
     sections = [StringSection(s["name"], s["od_m"], s["id_m"], s["linear_mass_kg_per_m"], s.get("length_m"),
-                              s.get("joint_length_m"), s.get("bha", False)) for s in data["string"]["sections"]]
+                              s.get("joint_length_m"), s.get("bha", False),
+                              Connection(**s["connection"]) if "connection" in s else None)
+                for s in data["string"]["sections"]]
     bit = log.channels["bit_depth"]
     deepest = float(np.nanmax(bit)) if np.isfinite(bit).any() else math.nan
     if not math.isfinite(deepest):
@@ -370,6 +451,15 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
     if lines:
         raise TripError(lines)
     rig, friction, pulls, overpull = data["rig"], data["friction"], data.get("pulls", {}), data.get("overpull", {})
+    forecast = data.get("forecast", {})
+    skip: dict[int, str] = {}
+    for index, entry in enumerate(pulls.get("skip", [])):
+        if entry["number"] in skip:
+            lines.append(f"{file}: pulls.skip[{index}].number: pull {entry['number']} is named twice; accepted: "
+                         "each pull once")
+        skip[entry["number"]] = entry["reason"]
+    if lines:
+        raise TripError(lines)
     threshold = pulls.get("out_of_slips_above_kN")
     trip = Trip(
         name=path.stem, path=path, title=data.get("title", path.stem), description=data.get("description", ""),
@@ -384,7 +474,13 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
         overpull_threshold=overpull.get("threshold_kN", 50.0) * 1e3,
         residual_multiple=overpull.get("residual_multiple", 3.0),
         calibrate=tuple(data.get("calibration", {}).get("fit", ["cased_hole"])),
-        calibration_pulls=data.get("calibration", {}).get("pulls"), files=[path, *files.values()])
+        calibration_pulls=data.get("calibration", {}).get("pulls"),
+        files=[path, *(target for key, target in files.items() if not key.startswith("forecast.priors"))],
+        well=data.get("well_name"), skip=skip, max_flow=pulls.get("max_flow_L_per_min", 50.0) / 60000.0,
+        max_rotation=pulls.get("max_rpm", 5.0) / 60.0,
+        priors=tuple(target for key, target in files.items() if key.startswith("forecast.priors")),
+        other_well_priors=forecast.get("other_wells", False), band_sigma=forecast.get("band_sigma", 2.0),
+        windows=tuple(windows))
     efficiency = rig.get("sheave_efficiency", 1.0)
     if efficiency != FROM_EMPTY_BLOCK:
         return replace(trip, sheave_efficiency=efficiency)

@@ -1,0 +1,303 @@
+"""Forecasts of a trip's pulls: each pull predicted before it is looked at, from what came
+before it, with an uncertainty band; the same fit transferred from one trip to another.
+
+**The fit.**  The parameters ``theta`` (the trip's ``[calibration] fit``: friction factors, a
+BHA's mass) are the maximum a posteriori estimate of the steady pulling loads: they minimise
+sum_k r_k^2 / s^2 + sum_j (theta_j - theta0_j)^2 / sd_j^2, r_k = measured_k - predicted_k, with
+a Gaussian prior around the trip file's values (sd :data:`PRIOR_SD`) so that a factor the pulls
+cannot see (friction in a vertical hole) stays where the file puts it (Gauss-Newton on the
+augmented least-squares problem; Nocedal & Wright, Numerical Optimization, 2nd ed., 10.3;
+Gelman et al., Bayesian Data Analysis, 3rd ed., 14.2 for the prior as extra observations).
+``measured_k`` is the mean of pull k's steady samples; ``predicted_k`` the model's steady load
+at mid-stroke plus the mean difference of the predictions at those samples from it, computed
+once at the file's values (the shape of the load within a pull hardly depends on friction; the
+scores are computed at the samples themselves, :mod:`scoring`).
+
+**The band.**  The residual scale s^2 = (sum r^2 + nu0 s0^2) / (m - p + nu0), nu0 = 2 pseudo-pulls
+of scatter s0 = :data:`PULL_SCATTER_N` (a scale prior, so that two pulls do not give a zero
+band); covariance C = (J^T J / s^2 + diag(1 / sd^2))^-1; the forecast's standard deviation
+sigma_k = sqrt(g_k C g_k^T + s^2), g_k the forecast pull's sensitivity.  The band is
+prediction +/- ``band_sigma`` sigma_k (the trip's ``[forecast] band_sigma``, default 2).
+
+**Flags.**  A pull is flagged as an overpull when the highest mean of measured - predicted over
+:data:`OVERPULL_LENGTH_M` of block travel among its steady samples exceeds FLAG_SIGMA x
+sqrt(sigma_k^2 + e^2 / n), e the within-pull scatter of the samples of the earlier pulls about
+their pull's mean residual, n the samples in that travel.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Callable
+
+import numpy as np
+
+from .calibration import BHA_MASS, _STEPS, _current, applied, bha_section
+from .model import steady_pulling_load
+from .pulls import Pull, SlipsPeriod
+from .scoring import PullSamples, Reading, compare_pull
+from .trip import FRICTION_FACTORS, Trip
+
+PULL_SCATTER_N = 15e3      # N, prior scale of a pull's residual: F-4's fits leave 10-11 kN (docs/field)
+PRIOR_SCALE_PULLS = 2.0    # nu0, pseudo-pulls of that scatter
+PRIOR_SD = {"cased_hole": 0.1, "open_hole": 0.1, "friction": 0.1}   # sd of a friction factor's prior
+BHA_PRIOR_FRACTION = 0.5   # sd of a BHA mass's prior, as a fraction of the file's value
+FLAG_SIGMA = 3.5           # standard deviations above the forecast that flag a pull
+OVERPULL_LENGTH_M = 3.0    # m of block travel over which an overpull is averaged
+FIRST_SCORED_PULL = 6      # the one-ahead target counts from this pull on
+ITERATIONS = 6
+TOLERANCE = 1e-4
+
+
+class ForecastError(ValueError):
+    """A forecast that cannot be made (bad priors, no pulls)."""
+
+
+@dataclass(frozen=True)
+class TripData:
+    """A trip with its pulls and in-slips periods, each pull compared at the file's values."""
+
+    trip: Trip
+    pulls: list[Pull]
+    slips: list[SlipsPeriod]
+    reading: Reading
+    compared: list[PullSamples]
+
+    @property
+    def measured(self) -> np.ndarray:
+        return np.array([c.measured_N for c in self.compared])
+
+
+def prepare(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], reading: Reading = Reading()) -> TripData:
+    """The trip's pulls compared at the file's parameter values (see the module description)."""
+    return TripData(trip, pulls, slips, reading, [compare_pull(trip, pull, slips, reading) for pull in pulls])
+
+
+@dataclass(frozen=True)
+class Fit:
+    """Fitted parameter values, their covariance, the residual scale s (N) and the pulls used."""
+
+    names: tuple[str, ...]
+    values: np.ndarray
+    covariance: np.ndarray
+    scale_N: float
+    pulls_used: int
+
+    def as_dict(self) -> dict[str, float]:
+        return dict(zip(self.names, map(float, self.values)))
+
+    def standard_errors(self) -> dict[str, float]:
+        return dict(zip(self.names, map(float, np.sqrt(np.diag(self.covariance)))))
+
+
+def _shared(trip: Trip, values: dict[str, float]) -> dict[str, float]:
+    """The part of ``values`` that applies to another trip of the same well: the friction factors."""
+    return {name: value for name, value in values.items() if name != BHA_MASS}
+
+
+class _Model:
+    """Steady predictions of pulls (N) at parameter values, remembered (the fit asks again)."""
+
+    def __init__(self):
+        self.known: dict = {}
+        self.offsets: dict = {}
+
+    @staticmethod
+    def _middle(trip: Trip, pull: Pull) -> float:
+        return steady_pulling_load(trip, pull.bit_depth_start_m, 0.5 * pull.length_m, pull.speed_m_per_s)
+
+    def pull(self, data: TripData, index: int, values: dict[str, float]) -> float:
+        key = (id(data), index, tuple(sorted(values.items())))
+        if key not in self.known:
+            pull = data.pulls[index]
+            if (id(data), index) not in self.offsets:
+                self.offsets[id(data), index] = data.compared[index].predicted_N - self._middle(data.trip, pull)
+            self.known[key] = self._middle(applied(data.trip, values), pull) + self.offsets[id(data), index]
+        return self.known[key]
+
+
+def _prior(trip: Trip, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+    means = np.array([_current(trip, name) for name in names], dtype=float)
+    sds = np.array([BHA_PRIOR_FRACTION * means[i] if name == BHA_MASS else PRIOR_SD[name]
+                    for i, name in enumerate(names)])
+    return means, sds
+
+
+def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, ...], model: _Model,
+        start: np.ndarray | None = None) -> Fit:
+    """The MAP fit of ``names`` on the first ``used`` pulls of ``target`` and every pull of
+    ``priors`` (which share the friction factors only)."""
+    means, sds = _prior(target.trip, names)
+    values = means.copy() if start is None else start.copy()
+    rows = [(target, i) for i in range(used)] + [(prior, i) for prior in priors for i in range(len(prior.pulls))]
+    measured = np.array([data.compared[i].measured_N for data, i in rows])
+    low = np.zeros(len(names))
+    high = np.array([math.inf if name == BHA_MASS else 1.0 for name in names])
+
+    def predictions(at: np.ndarray) -> np.ndarray:
+        values_at = dict(zip(names, map(float, at)))
+        return np.array([model.pull(data, i, values_at if data is target else _shared(data.trip, values_at))
+                         for data, i in rows])
+
+    def jacobian(at: np.ndarray, base: np.ndarray) -> np.ndarray:
+        columns = []
+        for j, name in enumerate(names):
+            step = _STEPS.get(name) or 0.01 * max(at[j], 1.0)
+            step = step if at[j] + step <= high[j] else -step
+            moved = at.copy()
+            moved[j] += step
+            columns.append((predictions(moved) - base) / step)
+        return np.array(columns).T.reshape(len(rows), len(names))
+
+    scale = PULL_SCATTER_N
+    predicted = predictions(values)
+    jac = jacobian(values, predicted)
+    for _ in range(ITERATIONS):
+        residual = measured - predicted
+        system = np.vstack([jac / scale, np.diag(1.0 / sds)])
+        rhs = np.concatenate([residual / scale, (means - values) / sds])
+        change, *_ = np.linalg.lstsq(system, rhs, rcond=None)
+        new = np.clip(values + change, low, high)
+        moved = np.max(np.abs(new - values) / np.maximum(np.abs(values), 1e-3))
+        values = new
+        predicted = predictions(values)
+        residual = measured - predicted
+        scale = math.sqrt((float(residual @ residual) + PRIOR_SCALE_PULLS * PULL_SCATTER_N ** 2)
+                          / max(len(rows) - len(names) + PRIOR_SCALE_PULLS, 1.0))
+        jac = jacobian(values, predicted)
+        if moved < TOLERANCE:
+            break
+    covariance = np.linalg.inv(jac.T @ jac / scale ** 2 + np.diag(1.0 / sds ** 2))
+    return Fit(names, values, covariance, scale, len(rows))
+
+
+@dataclass(frozen=True)
+class PullForecast:
+    """One pull forecast before it was looked at: the fit used, the prediction, its standard
+    deviation and band (N), what was measured there and the overpull statistic."""
+
+    pull: Pull
+    fit: Fit
+    compared: PullSamples
+    sigma_N: float
+    band_N: float
+    overpull_N: float
+    flag_limit_N: float
+
+    @property
+    def predicted_N(self) -> float:
+        return self.compared.predicted_N
+
+    @property
+    def measured_N(self) -> float:
+        return self.compared.measured_N
+
+    @property
+    def error_N(self) -> float:
+        return self.compared.steady_error_N
+
+    @property
+    def flagged(self) -> bool:
+        return self.overpull_N > self.flag_limit_N
+
+
+def window_samples(trip: Trip, pull: Pull) -> int:
+    """Samples of the pull's steady part in :data:`OVERPULL_LENGTH_M` of block travel (>= 1)."""
+    block = trip.log.channels["block_position"][pull.steady]
+    if pull.steady.size < 2:
+        return 1
+    per_sample = abs(float(block[-1] - block[0])) / (pull.steady.size - 1)
+    return max(1, min(pull.steady.size, round(OVERPULL_LENGTH_M / per_sample) if per_sample > 0 else 1))
+
+
+def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int) -> float:
+    """The highest mean of measured - predicted over ``window`` consecutive samples (N)."""
+    excess = measured - predicted
+    if excess.size < window:
+        return float(np.mean(excess))
+    sums = np.convolve(excess, np.ones(window) / window, mode="valid")
+    return float(np.max(sums))
+
+
+def within_pull_scatter(compared: list[PullSamples]) -> float:
+    """RMS (N) of the steady samples about their pull's mean residual, over ``compared``; the
+    prior scale where there are none."""
+    deviations = [(c.measured_steady - c.predicted_steady) - np.mean(c.measured_steady - c.predicted_steady)
+                  for c in compared if c.steady.size > 1]
+    if not deviations:
+        return PULL_SCATTER_N
+    values = np.concatenate(deviations)
+    return float(np.sqrt(np.mean(values ** 2))) if values.size else PULL_SCATTER_N
+
+
+def _sensitivity(data: TripData, index: int, fitted: Fit, model: _Model) -> np.ndarray:
+    values = fitted.as_dict()
+    base = model.pull(data, index, values)
+    row = []
+    for name, value in values.items():
+        step = _STEPS.get(name) or 0.01 * max(value, 1.0)
+        step = step if name == BHA_MASS or value + step <= 1.0 else -step
+        row.append((model.pull(data, index, {**values, name: value + step}) - base) / step)
+    return np.array(row)
+
+
+def forecast_pull(data: TripData, index: int, fitted: Fit, model: _Model, scatter_N: float,
+                  measured: np.ndarray | None = None) -> PullForecast:
+    """Pull ``index`` of ``data`` predicted with ``fitted`` (its samples compared at the fitted
+    values); ``measured`` replaces the log's hook load (N) at the pull's steady samples."""
+    trip, pull = data.trip, data.pulls[index]
+    shifted = applied(trip, fitted.as_dict())
+    compared = compare_pull(shifted, pull, data.slips, data.reading)
+    if measured is not None:
+        compared = replace(compared, measured_steady=measured)
+    g = _sensitivity(data, index, fitted, model)
+    sigma = math.sqrt(float(g @ fitted.covariance @ g) + fitted.scale_N ** 2)
+    window = window_samples(trip, pull)
+    statistic = overpull_statistic(compared.measured_steady, compared.predicted_steady, window)
+    limit = FLAG_SIGMA * math.sqrt(sigma ** 2 + scatter_N ** 2 / window)
+    return PullForecast(pull, fitted, compared, sigma, trip.band_sigma * sigma, statistic, limit)
+
+
+def one_pull_ahead(data: TripData, priors: list[TripData], progress: Callable[[int], None] | None = None,
+                   model: _Model | None = None) -> list[PullForecast]:
+    """Every pull of ``data`` forecast from the pulls before it and the ``priors``."""
+    model = model or _Model()
+    names = tuple(data.trip.calibrate)
+    forecasts, start = [], None
+    for index in range(len(data.pulls)):
+        fitted = fit(data, index, priors, names, model, start)
+        start = fitted.values
+        scatter = within_pull_scatter([f.compared for f in forecasts])
+        forecasts.append(forecast_pull(data, index, fitted, model, scatter))
+        if progress:
+            progress(index + 1)
+    return forecasts
+
+
+@dataclass(frozen=True)
+class CrossTrip:
+    """Trip ``target`` predicted with what was fitted on all of ``source``."""
+
+    source: str
+    target: str
+    fit: Fit
+    compared: list[PullSamples]
+
+
+def cross_trip(source: TripData, target: TripData, model: _Model | None = None) -> CrossTrip:
+    """Fit the source trip on all its pulls; predict every pull of the target with its friction
+    factors (a BHA mass the target fits is fitted on the target's ``[calibration] pulls`` first
+    pulls, which are then not scored)."""
+    model = model or _Model()
+    fitted = fit(source, len(source.pulls), [], tuple(source.trip.calibrate), model)
+    shared = {name: value for name, value in fitted.as_dict().items() if name in FRICTION_FACTORS}
+    trip = applied(target.trip, shared)
+    first = 0
+    if BHA_MASS in target.trip.calibrate:
+        bha_section(target.trip)
+        first = target.trip.calibration_pulls or 1
+        local = replace(target, trip=trip)
+        mass = fit(local, first, [], (BHA_MASS,), _Model())
+        trip = applied(trip, mass.as_dict())
+    compared = [compare_pull(trip, pull, target.slips, target.reading) for pull in target.pulls[first:]]
+    return CrossTrip(source.trip.name, target.trip.name, fitted, compared)

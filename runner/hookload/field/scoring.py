@@ -1,0 +1,175 @@
+"""Measured and predicted hook loads compared at the same samples: the one place where a trip's
+errors are defined (calibration, replay report, forecasts and the field report use it).
+
+Per pull, two sets of log samples:
+
+- the *steady* samples (:class:`pulls.Pull`'s ``steady``: moving at no less than half the
+  median block speed, break-over left out);
+- the *moving* samples: every sample from the pull's first to its last with the block moving up
+  and the string on the hook, break-over included, so that no choice of samples can flatter.
+
+At each sample the prediction is the model's steady sliding load (thesis eqs. 29-32 at zero
+acceleration, :func:`model.steady_pulling_load`) with the bit where the pull began, the string
+``travel`` above it (the block's rise since the sample before the pull) and the block's speed
+there, as the rig's sensor reads it, plus the reading's corrections (:class:`Reading`).  The
+steady error of a pull is the mean of (predicted - measured) over its steady samples; a trip's
+steady error is the RMS of those means, its moving error the RMS over every moving sample of
+every pull.  Percentages are of the measured load at the same samples.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .model import steady_pulling_load
+from .pulls import Pull, SlipsPeriod, block_velocity, out_of_slips_level
+from .trip import Friction, Trip
+
+STILL_M_PER_S = 0.005   # block speed below which the empty block counts as at rest (as drawworks.py)
+
+
+@dataclass(frozen=True)
+class Reading:
+    """How the rig's reading differs from the load on the hook beyond the drawworks sub-model.
+
+    ``tare``: the travelling equipment's weight for a pull is the empty block's reading at rest
+    in the slips period just before it (a reading taken before the pull, as a driller tares a
+    weight indicator at each connection), instead of the trip's one value; it follows the
+    load cell's drift in time (temperature, the drill line slipping and cutting).
+    ``drift_N_per_m``: the change of the reading with block height (N/m; the drill line's
+    weight between crown and block, measured on the empty block in the slips,
+    :func:`drawworks.empty_block`), added as drift x (block height - the block's height where
+    the travelling equipment was read)."""
+
+    tare: bool = False
+    drift_N_per_m: float = 0.0
+
+
+@dataclass(frozen=True)
+class PullSamples:
+    """One pull's samples compared: indices into the log, measured and predicted loads (N)."""
+
+    pull: Pull
+    steady: np.ndarray
+    moving: np.ndarray
+    measured_steady: np.ndarray
+    predicted_steady: np.ndarray
+    measured_moving: np.ndarray
+    predicted_moving: np.ndarray
+
+    @property
+    def steady_error_N(self) -> float:
+        """Mean of predicted - measured over the steady samples (N)."""
+        return float(np.mean(self.predicted_steady - self.measured_steady))
+
+    @property
+    def measured_N(self) -> float:
+        return float(np.mean(self.measured_steady))
+
+    @property
+    def predicted_N(self) -> float:
+        return float(np.mean(self.predicted_steady))
+
+
+def moving_samples(trip: Trip, pull: Pull) -> np.ndarray:
+    """Indices of the pull's samples with the block moving up and a hook-load value."""
+    indices = np.arange(pull.start, pull.end + 1)
+    velocity = block_velocity(trip)[indices]
+    load = trip.log.channels["hook_load"][indices]
+    return indices[(velocity > trip.min_speed) & np.isfinite(load)]
+
+
+def _empty_block_at_rest(trip: Trip, window: slice = slice(None)) -> np.ndarray:
+    """Mask of the samples in ``window`` with the string in the slips and the block at rest."""
+    load = trip.log.channels["hook_load"][window]
+    return (np.abs(block_velocity(trip)[window]) < STILL_M_PER_S) & np.isfinite(load) \
+        & (load < out_of_slips_level(trip))
+
+
+def _tare(trip: Trip, pull: Pull, slips: list[SlipsPeriod]) -> tuple[float, float] | None:
+    """The empty block's reading at rest (N) in the slips period before ``pull`` and the block's
+    height there (m), or None if that period has no such samples."""
+    before = [period for period in slips if period.end < pull.start]
+    if not before:
+        return None
+    window = slice(before[-1].start, before[-1].end + 1)
+    still = _empty_block_at_rest(trip, window)
+    if not still.any():
+        return None
+    return (float(np.median(trip.log.channels["hook_load"][window][still])),
+            float(np.median(trip.log.channels["block_position"][window][still])))
+
+
+def reading_offsets(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: Reading,
+                    indices: np.ndarray) -> np.ndarray:
+    """What :class:`Reading` adds to the model's reading at the log samples ``indices`` (N): the
+    tare's difference from the trip's travelling equipment weight, and the drift from the block
+    height where that weight was read (for the trip's one value, the median height of the block
+    at rest in the slips)."""
+    block = trip.log.channels["block_position"]
+    offsets = np.zeros(indices.size)
+    still = _empty_block_at_rest(trip)
+    reference = float(np.median(block[still])) if still.any() else float(block[max(pull.start - 1, 0)])
+    if reading.tare:
+        tare = _tare(trip, pull, slips)
+        if tare is not None:
+            offsets += tare[0] - trip.travelling_weight
+            reference = tare[1]
+    if reading.drift_N_per_m:
+        offsets += reading.drift_N_per_m * (block[indices] - reference)
+    return offsets
+
+
+def predicted_at(trip: Trip, pull: Pull, indices: np.ndarray, friction: Friction | None = None) -> np.ndarray:
+    """The model's steady sliding reading (N) at the log samples ``indices`` of ``pull``."""
+    block = trip.log.channels["block_position"]
+    start_height = block[max(pull.start - 1, 0)]
+    speeds = np.maximum(block_velocity(trip)[indices], trip.min_speed)
+    return np.array([steady_pulling_load(trip, pull.bit_depth_start_m, float(block[i] - start_height), float(v),
+                                         friction) for i, v in zip(indices, speeds)])
+
+
+def compare_pull(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: Reading = Reading(),
+                 moving: bool = True) -> PullSamples:
+    """Measured against predicted at the pull's steady samples and (``moving``) its moving ones."""
+    load = trip.log.channels["hook_load"]
+    steady = pull.steady[np.isfinite(load[pull.steady])]
+    every = moving_samples(trip, pull) if moving else steady
+    indices = np.union1d(steady, every)
+    predicted = predicted_at(trip, pull, indices) + reading_offsets(trip, pull, slips, reading, indices)
+    at = {index: value for index, value in zip(indices, predicted)}
+    return PullSamples(pull, steady, every, load[steady], np.array([at[i] for i in steady]), load[every],
+                       np.array([at[i] for i in every]))
+
+
+@dataclass(frozen=True)
+class Score:
+    """A trip's errors over a set of pulls (N and % of the measured load at the same samples)."""
+
+    pulls: int
+    steady_rms_N: float
+    steady_mean_N: float
+    steady_rms_percent: float
+    moving_rms_N: float
+    moving_rms_percent: float
+    moving_samples: int
+
+
+def _rms(values) -> float:
+    values = np.asarray(values, dtype=float)
+    return float(np.sqrt(np.mean(values ** 2))) if values.size else math.nan
+
+
+def score(compared: list[PullSamples]) -> Score:
+    """Steady and moving errors of the pulls ``compared`` (see the module description)."""
+    errors = np.array([c.steady_error_N for c in compared])
+    measured = np.array([c.measured_N for c in compared])
+    moving_errors = np.concatenate([c.predicted_moving - c.measured_moving for c in compared]) if compared \
+        else np.array([])
+    moving_measured = np.concatenate([c.measured_moving for c in compared]) if compared else np.array([])
+    return Score(len(compared), _rms(errors), float(np.mean(errors)) if errors.size else math.nan,
+                 100.0 * _rms(errors / measured) if errors.size else math.nan,
+                 _rms(moving_errors), 100.0 * _rms(moving_errors / moving_measured) if moving_errors.size else math.nan,
+                 int(moving_errors.size))
