@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from . import (commands, commands_calibrate, commands_container, commands_field, commands_linear, commands_replay,
-               commands_ssp, commands_sweep)
+from . import (commands, commands_calibrate, commands_container, commands_field, commands_forecast, commands_linear,
+               commands_replay, commands_ssp, commands_sweep)
 from .build import FmuBuildError, build_fmus
 from .interface import markdown_tables
 
@@ -88,7 +88,7 @@ def _from_module(module) -> Command:
 COMMANDS: tuple[Command, ...] = (BUILD, VARIABLES,
                                  *(_from_module(m) for m in (commands_linear, commands_ssp, commands_container,
                                                              commands_sweep, commands_replay, commands_calibrate,
-                                                             commands_field)))
+                                                             commands_forecast, commands_field)))
 
 
 class _Console(logging.Handler):

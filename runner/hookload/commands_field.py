@@ -35,6 +35,8 @@ def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
 
     from .field.calibration import CalibrationError
+    from .field.forecast import load_priors, prepare
+    from .field.forecast_report import cross_trips, forecast_trip, section
     from .field.model import check_model, check_pulls
     from .field.pulls import find_pulls
     from .field.report import report_trip, write_report
@@ -52,6 +54,7 @@ def run(args: argparse.Namespace) -> int:
             check_model(trip)
             pulls, slips = find_pulls(trip)
             check_pulls(trip, pulls)
+            load_priors(trip)
             checked.append((trip, pulls, slips))
         except TripError as error:
             lines += error.lines
@@ -65,7 +68,13 @@ def run(args: argparse.Namespace) -> int:
     say = None if args.no_progress else (lambda text: print(text, file=sys.stderr))
     try:
         reports = [report_trip(trip, pulls, slips, args.out / trip.name, say) for trip, pulls, slips in checked]
-        page = write_report(args.out, reports)
+        datas = {trip.path.resolve(): prepare(trip, pulls, slips) for trip, pulls, slips in checked}
+        forecasts = []
+        for data in datas.values():
+            priors = [datas[path.resolve()] for path in data.trip.priors if path.resolve() in datas]
+            forecasts.append(forecast_trip(data, priors, args.out / data.trip.name, say))
+        crosses = cross_trips(list(datas.values()), say)
+        page = write_report(args.out, reports, section(forecasts, crosses))
     except CalibrationError as error:
         print(f"error: {error}", file=sys.stderr)
         return BAD_INPUT

@@ -46,7 +46,7 @@ FLAG_SIGMA = 3.5           # standard deviations above the forecast that flag a 
 OVERPULL_LENGTH_M = 3.0    # m of block travel over which an overpull is averaged
 FIRST_SCORED_PULL = 6      # the one-ahead target counts from this pull on
 ITERATIONS = 6
-TOLERANCE = 1e-4
+TOLERANCE = 0.01   # a step below 1 % of every parameter's standard deviation ends the fit
 
 
 class ForecastError(ValueError):
@@ -101,10 +101,32 @@ class _Model:
     def __init__(self):
         self.known: dict = {}
         self.offsets: dict = {}
+        self.slopes: dict = {}
 
     @staticmethod
     def _middle(trip: Trip, pull: Pull) -> float:
         return steady_pulling_load(trip, pull.bit_depth_start_m, 0.5 * pull.length_m, pull.speed_m_per_s)
+
+    def sensitivity(self, data: TripData, index: int, values: dict[str, float], names: tuple[str, ...],
+                    own: bool) -> np.ndarray:
+        """d prediction / d parameter of pull ``index`` (N per unit), by forward differences at
+        the values it is first asked at (then kept: the loads are nearly linear in the friction
+        factors and the mass, so the fit's steps use it as a chord; the fit's residuals are exact)."""
+        key = (id(data), index, names, own)
+        if key not in self.slopes:
+            shared = values if own else _shared(data.trip, values)
+            base = self.pull(data, index, shared)
+            row = []
+            for name in names:
+                if name not in shared:
+                    row.append(0.0)
+                    continue
+                value = shared[name]
+                step = _STEPS.get(name) or 0.01 * max(value, 1.0)
+                step = step if name == BHA_MASS or value + step <= 1.0 else -step
+                row.append((self.pull(data, index, {**shared, name: value + step}) - base) / step)
+            self.slopes[key] = np.array(row)
+        return self.slopes[key]
 
     def pull(self, data: TripData, index: int, values: dict[str, float]) -> float:
         key = (id(data), index, tuple(sorted(values.items())))
@@ -140,14 +162,8 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
                          for data, i in rows])
 
     def jacobian(at: np.ndarray, base: np.ndarray) -> np.ndarray:
-        columns = []
-        for j, name in enumerate(names):
-            step = _STEPS.get(name) or 0.01 * max(at[j], 1.0)
-            step = step if at[j] + step <= high[j] else -step
-            moved = at.copy()
-            moved[j] += step
-            columns.append((predictions(moved) - base) / step)
-        return np.array(columns).T.reshape(len(rows), len(names))
+        return np.array([model.sensitivity(data, i, dict(zip(names, map(float, at))), names, data is target)
+                         for data, i in rows]).reshape(len(rows), len(names))
 
     scale = PULL_SCATTER_N
     predicted = predictions(values)
@@ -158,7 +174,8 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
         rhs = np.concatenate([residual / scale, (means - values) / sds])
         change, *_ = np.linalg.lstsq(system, rhs, rcond=None)
         new = np.clip(values + change, low, high)
-        moved = np.max(np.abs(new - values) / np.maximum(np.abs(values), 1e-3))
+        spread = np.sqrt(np.diag(np.linalg.inv(jac.T @ jac / scale ** 2 + np.diag(1.0 / sds ** 2))))
+        moved = np.max(np.abs(new - values) / spread)
         values = new
         predicted = predictions(values)
         residual = measured - predicted
@@ -230,17 +247,6 @@ def within_pull_scatter(compared: list[PullSamples]) -> float:
     return float(np.sqrt(np.mean(values ** 2))) if values.size else PULL_SCATTER_N
 
 
-def _sensitivity(data: TripData, index: int, fitted: Fit, model: _Model) -> np.ndarray:
-    values = fitted.as_dict()
-    base = model.pull(data, index, values)
-    row = []
-    for name, value in values.items():
-        step = _STEPS.get(name) or 0.01 * max(value, 1.0)
-        step = step if name == BHA_MASS or value + step <= 1.0 else -step
-        row.append((model.pull(data, index, {**values, name: value + step}) - base) / step)
-    return np.array(row)
-
-
 def forecast_pull(data: TripData, index: int, fitted: Fit, model: _Model, scatter_N: float,
                   measured: np.ndarray | None = None) -> PullForecast:
     """Pull ``index`` of ``data`` predicted with ``fitted`` (its samples compared at the fitted
@@ -250,7 +256,7 @@ def forecast_pull(data: TripData, index: int, fitted: Fit, model: _Model, scatte
     compared = compare_pull(shifted, pull, data.slips, data.reading)
     if measured is not None:
         compared = replace(compared, measured_steady=measured)
-    g = _sensitivity(data, index, fitted, model)
+    g = model.sensitivity(data, index, fitted.as_dict(), fitted.names, True)
     sigma = math.sqrt(float(g @ fitted.covariance @ g) + fitted.scale_N ** 2)
     window = window_samples(trip, pull)
     statistic = overpull_statistic(compared.measured_steady, compared.predicted_steady, window)
@@ -301,3 +307,105 @@ def cross_trip(source: TripData, target: TripData, model: _Model | None = None) 
         trip = applied(trip, mass.as_dict())
     compared = [compare_pull(trip, pull, target.slips, target.reading) for pull in target.pulls[first:]]
     return CrossTrip(source.trip.name, target.trip.name, fitted, compared)
+
+
+def load_priors(trip: Trip) -> list[Trip]:
+    """The trips ``trip``'s ``[forecast] priors`` name, read and checked: each of the same well
+    (unless ``other_wells = true``) and earlier than ``trip``; raises TripError naming the item."""
+    from ..paths import display_path
+    from .trip import TripError, load_trip
+
+    file = display_path(trip.path)
+    priors, lines = [], []
+    for index, path in enumerate(trip.priors):
+        key = f"{file}: forecast.priors[{index}]"
+        try:
+            prior = load_trip(path)
+        except TripError as error:
+            raise TripError([f"{key}: {line}" for line in error.lines]) from None
+        if not trip.other_well_priors and (prior.well is None or prior.well != trip.well):
+            lines.append(f"{key}: {display_path(path)} is of well {prior.well!r}, this trip of {trip.well!r}; accepted: "
+                         "trips of the same well (both with well_name), or forecast.other_wells = true to use "
+                         "another well's")
+        elif prior.log.start >= trip.log.start:
+            lines.append(f"{key}: {display_path(path)} starts at {prior.log.start.isoformat()}, not before this trip "
+                         f"({trip.log.start.isoformat()}); accepted: earlier trips")
+        priors.append(prior)
+    if lines:
+        raise TripError(lines)
+    return priors
+
+
+OVERPULL_SIZES_N = (50e3, 100e3, 150e3)   # the synthetic overpulls injected to measure the flags
+INJECTIONS_PER_SIZE = 40
+
+
+@dataclass(frozen=True)
+class Injection:
+    """A synthetic overpull: ``size_N`` added to the log's hook load over OVERPULL_LENGTH_M of the
+    block's travel, starting ``travel_m`` after the start of the pull at ``index``."""
+
+    index: int
+    travel_m: float
+    size_N: float
+
+
+def injected_samples(trip: Trip, pull: Pull, travel_m: float) -> np.ndarray:
+    """Positions among the pull's steady samples whose block travel lies in [travel_m,
+    travel_m + OVERPULL_LENGTH_M] (the one nearest travel_m if none does)."""
+    block = trip.log.channels["block_position"]
+    travel = block[pull.steady] - block[max(pull.start - 1, 0)]
+    inside = np.flatnonzero((travel >= travel_m) & (travel <= travel_m + OVERPULL_LENGTH_M))
+    return inside if inside.size else np.array([int(np.argmin(np.abs(travel - travel_m)))])
+
+
+def with_overpull(forecast: PullForecast, trip: Trip, injection: Injection) -> PullForecast:
+    """The forecast of a pull judged on its log with ``injection`` added (the fit and the band
+    were made before the pull, so they are unchanged)."""
+    measured = forecast.compared.measured_steady.copy()
+    measured[injected_samples(trip, forecast.pull, injection.travel_m)] += injection.size_N
+    window = window_samples(trip, forecast.pull)
+    statistic = overpull_statistic(measured, forecast.compared.predicted_steady, window)
+    return replace(forecast, compared=replace(forecast.compared, measured_steady=measured), overpull_N=statistic)
+
+
+def random_injections(trip: Trip, forecasts: list[PullForecast], size_N: float, count: int,
+                      seed: int) -> list[Injection]:
+    """``count`` overpulls of ``size_N`` at random pulls from the FIRST_SCORED_PULL-th on and random
+    places along their steady travel (numpy's PCG64 with ``seed``)."""
+    generator = np.random.default_rng(seed)
+    candidates = range(FIRST_SCORED_PULL - 1, len(forecasts))
+    if not candidates:
+        return []
+    block = trip.log.channels["block_position"]
+    injections = []
+    for _ in range(count):
+        index = int(generator.choice(candidates))
+        pull = forecasts[index].pull
+        travel = block[pull.steady] - block[max(pull.start - 1, 0)]
+        top = max(float(travel.max()) - OVERPULL_LENGTH_M, float(travel.min()))
+        injections.append(Injection(index, float(generator.uniform(float(travel.min()), top)), size_N))
+    return injections
+
+
+@dataclass(frozen=True)
+class FlagScore:
+    """Detection rate per injected size (%) and false alarms per 100 un-injected pulls."""
+
+    detected_percent: dict[float, float]
+    injections: int
+    false_alarms_per_100: float
+    pulls: int
+
+
+def flag_score(trip: Trip, forecasts: list[PullForecast], seed: int = 1) -> FlagScore:
+    """The flags measured on a trip: synthetic overpulls of OVERPULL_SIZES_N injected one at a
+    time (INJECTIONS_PER_SIZE each), and the flags raised on the log as it is."""
+    detected = {}
+    for number, size in enumerate(OVERPULL_SIZES_N):
+        injections = random_injections(trip, forecasts, size, INJECTIONS_PER_SIZE, seed + number)
+        found = [with_overpull(forecasts[i.index], trip, i).flagged for i in injections]
+        detected[size] = 100.0 * float(np.mean(found)) if found else math.nan
+    scored = forecasts[FIRST_SCORED_PULL - 1:]
+    alarms = sum(f.flagged for f in scored)
+    return FlagScore(detected, INJECTIONS_PER_SIZE, 100.0 * alarms / len(scored) if scored else math.nan, len(scored))

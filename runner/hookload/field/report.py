@@ -219,9 +219,10 @@ What the model leaves out, as the sections below measure it:
 """
 
 
-def write_report(out: Path, reports: list[TripReport]) -> Path:
-    """docs/field/README.md: the introduction, then one section per trip."""
-    lines = [INTRODUCTION]
+def write_report(out: Path, reports: list[TripReport], forecasts: list[str] = ()) -> Path:
+    """docs/field/README.md: the introduction, the forecasts (Markdown lines), then one section
+    per trip."""
+    lines = [INTRODUCTION, *forecasts]
     for report in reports:
         lines += _trip_section(report, report.trip.name)
     text = "\n".join(lines).rstrip() + "\n"

@@ -173,3 +173,86 @@ def score(compared: list[PullSamples]) -> Score:
                  100.0 * _rms(errors / measured) if errors.size else math.nan,
                  _rms(moving_errors), 100.0 * _rms(moving_errors / moving_measured) if moving_errors.size else math.nan,
                  int(moving_errors.size))
+
+
+PAIR_DEPTH_M = 2.0   # m, how far a record's bit depth may lie from its pull's start or end depth
+
+
+@dataclass(frozen=True)
+class ExpectedPair:
+    """A connection record of the service company's trip monitor paired with a pull: its expected
+    load (N) and its own pulling median (N, NaN where absent)."""
+
+    pull: Pull
+    expected_N: float
+    pulling_median_N: float
+
+
+@dataclass(frozen=True)
+class Pairing:
+    """The records paired with pulls, the side of its pull a record lies on for this trip
+    ("before": written as the pull starts, "after": once it has ended), and the votes that chose
+    it: on how many records with both candidates the record's own pulling median lies nearer
+    the measured load of the pull on that side."""
+
+    pairs: list[ExpectedPair]
+    side: str
+    votes: dict[str, int]
+
+    def describe(self) -> str:
+        if not self.pairs:
+            return "no record paired"
+        voted = sum(self.votes.values())
+        when = {"before": "as their pull starts", "after": "after their pull has ended"}
+        tie = " (a tie: taken as the records' times lie at the pulls' starts)" \
+            if self.votes.get("before") == self.votes.get("after") else ""
+        return (f"records written {when[self.side]}: on {self.votes.get(self.side, 0)} of {voted} records with "
+                f"a candidate pull on both sides, the record's own pulling median lies nearer that pull's measured "
+                f"load{tie}; {len(self.pairs)} pulls paired")
+
+
+def expected_pairs(trip: Trip, pulls: list[Pull], measured: dict[int, float]) -> Pairing:
+    """The service company's records paired with ``pulls`` (``measured``: pull number -> its
+    measured steady load, N).
+
+    The rule, checked on the data rather than assumed: a record is written in the slips between
+    two pulls, at the bit depth where one ended and the next begins, so it may belong to either
+    (on F-4's tubing trip the records are written as a pull starts, on F-7's after it ends).  Its
+    candidates are the pull that ended last before it, if the record's bit depth is that pull's
+    end depth (within :data:`PAIR_DEPTH_M`), and the pull that starts after it or is under way,
+    if it is that pull's start depth.  Each record votes for the candidate whose measured steady
+    load its own pulling median lies nearest to; the side with most votes is the trip's, and
+    every record is paired with its candidate on that side (none if it has none there).  A
+    record whose expected load is not a pulling load (below 1.05 times the travelling equipment
+    alone) is not paired; a pull takes at most one record, the last."""
+    expected = trip.expected
+    if expected is None:
+        return Pairing([], "before", {})
+    from .model import in_slips_load
+
+    empty = 1.05 * in_slips_load(trip)
+    bit = trip.log.channels["bit_depth"]
+    records, votes = [], {"before": 0, "after": 0}
+    for time, value, depth, median in zip(expected.time_s, expected.hook_load, expected.bit_depth,
+                                          expected.pulling_median):
+        if not value > empty:
+            continue
+        ended = [p for p in pulls if p.end_time_s <= time]
+        coming = [p for p in pulls if p.end_time_s > time]
+        candidates = {}
+        if ended:
+            end_depth = float(bit[min(ended[-1].end + 1, bit.size - 1)])
+            if not math.isfinite(depth) or abs(depth - end_depth) <= PAIR_DEPTH_M:
+                candidates["after"] = ended[-1]
+        if coming and (not math.isfinite(depth) or abs(depth - coming[0].bit_depth_start_m) <= PAIR_DEPTH_M):
+            candidates["before"] = coming[0]
+        if len(candidates) == 2 and math.isfinite(median):
+            nearer = min(candidates, key=lambda side: abs(median - measured[candidates[side].number]))
+            votes[nearer] += 1
+        records.append((candidates, float(value), float(median)))
+    side = "after" if votes["after"] > votes["before"] else "before"
+    paired: dict[int, ExpectedPair] = {}
+    for candidates, value, median in records:
+        if side in candidates:
+            paired[candidates[side].number] = ExpectedPair(candidates[side], value, median)
+    return Pairing([paired[number] for number in sorted(paired)], side, votes)

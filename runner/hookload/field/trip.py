@@ -90,10 +90,14 @@ SCHEMA: dict = {
         },
         "expected_hook_load": {
             "type": "object", "additionalProperties": False, "required": ["file", "time_column", "column"],
-            "description": "the service company's expected hook load per connection: file, time_column, column",
+            "description": "the service company's expected hook load per connection: file, time_column, column, "
+                           "bit_depth_column, pulling_median_column",
             "properties": {"file": _FILE,
                            "time_column": {"type": "string", "description": "the UTC time column"},
-                           "column": {"type": "string", "description": "the expected hook load column, in kN"}},
+                           "column": {"type": "string", "description": "the expected hook load column, in kN"},
+                           "bit_depth_column": {"type": "string", "description": "the record's bit depth column, in m"},
+                           "pulling_median_column": {"type": "string", "description": "the record's own measured "
+                                                     "pulling load column, in kN"}},
         },
         "well": {
             "type": "object", "additionalProperties": False, "required": ["trajectory", "geometry",
@@ -232,11 +236,14 @@ class Friction:
 
 @dataclass(frozen=True)
 class ExpectedHookLoad:
-    """The service company's expected hook load (N) at connection times (s from the log's start)."""
+    """The service company's expected hook load (N) at connection times (s from the log's start),
+    with each record's bit depth (m) and its own measured pulling load (N), NaN where not given."""
 
     source: str
     time_s: np.ndarray
     hook_load: np.ndarray
+    bit_depth: np.ndarray
+    pulling_median: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -315,7 +322,8 @@ def _expected(path: Path, config: dict, log: TimeLog) -> ExpectedHookLoad:
         table = pd.read_csv(path)
     except (OSError, ValueError, UnicodeDecodeError) as error:
         raise FieldDataError(f"{path.name}: not a readable CSV ({error}); accepted: a CSV file") from None
-    for column in (config["time_column"], config["column"]):
+    optional = [config[key] for key in ("bit_depth_column", "pulling_median_column") if key in config]
+    for column in (config["time_column"], config["column"], *optional):
         if column not in table.columns:
             raise FieldDataError(f"{path.name}: no column {column!r}; accepted: {', '.join(table.columns)}")
     times = pd.to_datetime(table[config["time_column"]], utc=True, errors="coerce")
@@ -325,7 +333,14 @@ def _expected(path: Path, config: dict, log: TimeLog) -> ExpectedHookLoad:
                              f"{int(times.isna().idxmax()) + 1}: not a time; accepted: ISO 8601 UTC times")
     seconds = (times - pd.Timestamp(log.start)).dt.total_seconds().to_numpy()
     inside = (seconds >= 0.0) & (seconds <= log.time_s[-1]) & values.notna().to_numpy()
-    return ExpectedHookLoad(path.name, seconds[inside], values.to_numpy(float)[inside] * 1e3)
+
+    def column(key: str, scale: float) -> np.ndarray:
+        if key not in config:
+            return np.full(int(inside.sum()), np.nan)
+        return pd.to_numeric(table[config[key]], errors="coerce").to_numpy(float)[inside] * scale
+
+    return ExpectedHookLoad(path.name, seconds[inside], values.to_numpy(float)[inside] * 1e3,
+                            column("bit_depth_column", 1.0), column("pulling_median_column", 1e3))
 
 
 def _string_problems(sections: list[StringSection], deepest_bit: float) -> list[str]:

@@ -1,0 +1,101 @@
+"""``hookload forecast``: every pull of a real trip predicted before it is looked at.
+
+Exit status: 0 when the forecast was made (whatever its errors: the files say), 1 when the
+physics kernel cannot be built, 2 for bad input (a trip or prior that does not read, priors of
+another well not declared; then nothing is written), 130 when interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .commands_replay import BAD_INPUT, FAILED, INTERRUPTED, OK, load, trip_arguments
+
+NAME = "forecast"
+HELP = "forecast every pull of a real trip from the pulls before it (one pull ahead), with a band"
+DESCRIPTION = (
+    "For every pull k of the trip: fit what its [calibration] table names on the pulls before k "
+    "and on every pull of the earlier trips its [forecast] priors name, predict pull k's steady "
+    "pulling load with a band (the fit's covariance and the residual scatter), then compare with "
+    "the log at the same samples and flag an overpull above the band. Writes OUT/forecast.csv "
+    "(one row a pull), OUT/forecast.json (scores over every pull and from the sixth on) and "
+    "OUT/forecast.png. --calibrated-on TRIP_A predicts every pull of TRIP with what was fitted "
+    "on all of TRIP_A instead (a cross-trip forecast, written to OUT/cross_trip.json).")
+EXAMPLE = "hookload forecast scenarios/trips/F-4_stands.toml --out results/F-4_stands"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    trip_arguments(parser)
+    parser.add_argument("--calibrated-on", type=Path, metavar="TRIP_A",
+                        help="fit on all of this trip file and predict every pull of TRIP with it")
+
+
+def run(args: argparse.Namespace) -> int:
+    from hookload_physics.kernel import KernelError
+    from tqdm import tqdm
+
+    from .atomic import write_json
+    from .field.calibration import CalibrationError
+    from .field.forecast import cross_trip, load_priors, one_pull_ahead, prepare
+    from .field.forecast_outputs import cross_trip_row, write_forecast
+    from .field.model import check_model, check_pulls
+    from .field.pulls import find_pulls
+    from .field.trip import TripError, load_trip
+
+    loaded = load(args)
+    if isinstance(loaded, int):
+        return loaded
+    trip, pulls, slips = loaded
+    out = args.out or Path("results") / trip.name
+    try:
+        if args.calibrated_on is not None:
+            source = load_trip(args.calibrated_on)
+            check_model(source)
+            source_pulls, source_slips = find_pulls(source)
+            check_pulls(source, source_pulls)
+            priors = []
+        else:
+            priors = [(prior, *find_pulls(prior)) for prior in load_priors(trip)]
+            for prior, prior_pulls, _ in priors:
+                check_pulls(prior, prior_pulls)
+    except TripError as error:
+        for line in error.lines:
+            print(f"error: {line}", file=sys.stderr)
+        return BAD_INPUT
+    try:
+        target = prepare(trip, pulls, slips)
+        if args.calibrated_on is not None:
+            result = cross_trip(prepare(source, source_pulls, source_slips), target)
+            row = cross_trip_row(result, float("nan"))
+            written = write_json(out / "cross_trip.json", row)
+            print(f"{trip.name} predicted with {source.name}'s fit ({result.fit.as_dict()}): steady RMS "
+                  f"{row['steady_rms_percent']:.2f} % on {row['pulls']} pulls, every moving sample "
+                  f"{row['moving_rms_percent']:.2f} %")
+            print(f"results in {written.parent}")
+            return OK
+        prior_data = [prepare(prior, prior_pulls, prior_slips) for prior, prior_pulls, prior_slips in priors]
+        with tqdm(total=len(pulls), unit="pull", desc=f"{trip.name} forecast", disable=args.no_progress,
+                  file=sys.stderr) as bar:
+            forecasts = one_pull_ahead(target, prior_data, lambda done: bar.update(1))
+        files = write_forecast(out, trip.name, trip.title, forecasts)
+    except CalibrationError as error:
+        print(f"error: {args.trip}: {error}", file=sys.stderr)
+        return BAD_INPUT
+    except KernelError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return FAILED
+    except KeyboardInterrupt:
+        print("interrupted: no file is half written", file=sys.stderr)
+        return INTERRUPTED
+    from .field.forecast_outputs import forecast_summary
+
+    summary = forecast_summary(trip.name, forecasts)
+    for key in ("all_pulls", "from_the_6th_pull"):
+        block = summary[key]
+        print(f"{trip.name} {key.replace('_', ' ')}: {block['pulls']} pulls, steady RMS "
+              f"{block['steady_rms_percent']:.2f} % ({block['steady_rms_kN']:.1f} kN), every moving sample "
+              f"{block['moving_rms_percent']:.2f} %, inside the band {block['inside_band_percent']:.0f} %, "
+              f"flagged {block['flagged_pulls'] or 'none'}")
+    print(f"results in {files['csv'].parent}")
+    return OK

@@ -1,0 +1,110 @@
+"""What a forecast writes: forecast.csv (one row a pull), forecast.json (the scores and the
+settings) and forecast.png (the band against the measured loads along the trip).
+
+Every file is written atomically; units are in the column and key names (kN, m, s, %).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic import write_json
+from .forecast import FIRST_SCORED_PULL, FLAG_SIGMA, CrossTrip, PullForecast
+from .outputs import _figure, _finite_json, _save, _write_csv
+from .scoring import score
+
+FORECAST_CSV, FORECAST_JSON, FORECAST_PLOT = "forecast.csv", "forecast.json", "forecast.png"
+
+
+def _kn(value: float) -> float:
+    return value / 1e3
+
+
+def forecast_columns(forecasts: list[PullForecast]) -> dict[str, list]:
+    """The per-pull table: the forecast made before the pull, its band, what was measured."""
+    names = forecasts[0].fit.names if forecasts else ()
+    columns = {
+        "pull": [f.pull.number for f in forecasts],
+        "start_time_s": [f.pull.start_time_s for f in forecasts],
+        "bit_depth_start_m": [f.pull.bit_depth_start_m for f in forecasts],
+        "pulls_fitted": [f.fit.pulls_used for f in forecasts],
+        "predicted_hook_load_kN": [_kn(f.predicted_N) for f in forecasts],
+        "sigma_kN": [_kn(f.sigma_N) for f in forecasts],
+        "band_low_kN": [_kn(f.predicted_N - f.band_N) for f in forecasts],
+        "band_high_kN": [_kn(f.predicted_N + f.band_N) for f in forecasts],
+        "measured_hook_load_kN": [_kn(f.measured_N) for f in forecasts],
+        "error_kN": [_kn(f.error_N) for f in forecasts],
+        "error_percent": [100.0 * f.error_N / f.measured_N for f in forecasts],
+        "inside_band": [abs(f.error_N) <= f.band_N for f in forecasts],
+        "overpull_kN": [_kn(f.overpull_N) for f in forecasts],
+        "flag_limit_kN": [_kn(f.flag_limit_N) for f in forecasts],
+        "flagged": [f.flagged for f in forecasts],
+    }
+    for name in names:
+        columns[f"fitted_{name}"] = [f.fit.as_dict()[name] for f in forecasts]
+    return columns
+
+
+def forecast_summary(name: str, forecasts: list[PullForecast]) -> dict:
+    """Scores of the one-pull-ahead forecast: over every pull and from the trip's
+    FIRST_SCORED_PULL-th pull on."""
+    later = forecasts[FIRST_SCORED_PULL - 1:]
+
+    def block(items):
+        s = score([f.compared for f in items])
+        inside = [abs(f.error_N) <= f.band_N for f in items]
+        return {"pulls": s.pulls, "steady_rms_kN": _kn(s.steady_rms_N), "steady_rms_percent": s.steady_rms_percent,
+                "steady_mean_kN": _kn(s.steady_mean_N), "moving_rms_kN": _kn(s.moving_rms_N),
+                "moving_rms_percent": s.moving_rms_percent, "moving_samples": s.moving_samples,
+                "inside_band_percent": 100.0 * float(np.mean(inside)) if inside else math.nan,
+                "flagged_pulls": [f.pull.number for f in items if f.flagged]}
+    return {"trip": name, "all_pulls": block(forecasts),
+            f"from_the_{FIRST_SCORED_PULL}th_pull": block(later), "flag_sigma": FLAG_SIGMA}
+
+
+def write_forecast(folder: Path, name: str, title: str, forecasts: list[PullForecast]) -> dict[str, Path]:
+    """forecast.csv, forecast.json and forecast.png in ``folder``."""
+    return {"csv": _write_csv(folder / FORECAST_CSV, forecast_columns(forecasts)),
+            "json": write_json(folder / FORECAST_JSON, _finite_json(forecast_summary(name, forecasts))),
+            "plot": plot_forecast(forecasts, title, folder / FORECAST_PLOT)}
+
+
+def plot_forecast(forecasts: list[PullForecast], title: str, path: Path) -> Path:
+    """The one-pull-ahead band and the measured steady loads against bit depth, and the errors."""
+    depths = np.array([f.pull.bit_depth_start_m for f in forecasts])
+    predicted = np.array([_kn(f.predicted_N) for f in forecasts])
+    band = np.array([_kn(f.band_N) for f in forecasts])
+    measured = np.array([_kn(f.measured_N) for f in forecasts])
+    plt, figure, (loads, errors) = _figure(1, 2, figsize=(10, 5.5), sharey=True)
+    loads.fill_betweenx(depths, predicted - band, predicted + band, color="tab:blue", alpha=0.25,
+                        label="forecast band (before the pull)")
+    loads.plot(predicted, depths, "-", color="tab:blue", lw=1.0, label="forecast")
+    loads.plot(measured, depths, "o", ms=4, color="tab:orange", label="measured (steady samples)")
+    flagged = [f for f in forecasts if f.flagged]
+    if flagged:
+        loads.plot([_kn(f.measured_N) for f in flagged], [f.pull.bit_depth_start_m for f in flagged], "s", ms=8,
+                   mfc="none", color="tab:red", label="flagged (overpull)")
+    loads.invert_yaxis()
+    loads.set_xlabel("steady pulling hook load (kN)")
+    loads.set_ylabel("bit depth at the pull's start (m MD)")
+    loads.legend(fontsize=8, loc="lower left")
+    errors.fill_betweenx(depths, -band, band, color="tab:blue", alpha=0.25)
+    errors.plot(measured - predicted, depths, "o", ms=4, color="tab:gray")
+    errors.axvline(0.0, color="k", lw=0.8)
+    errors.set_xlabel("measured - forecast (kN)")
+    figure.suptitle(f"{title}: one pull ahead", fontsize=10)
+    for axis in (loads, errors):
+        axis.grid(alpha=0.3)
+    figure.tight_layout()
+    return _save(plt, figure, path)
+
+
+def cross_trip_row(cross: CrossTrip, expected_rms_percent: float) -> dict:
+    """One row of the cross-trip table (units in the names)."""
+    s = score(cross.compared)
+    return {"fitted_on": cross.source, "predicted": cross.target, "pulls": s.pulls,
+            **{f"fitted_{name}": value for name, value in cross.fit.as_dict().items()},
+            "steady_rms_percent": s.steady_rms_percent, "steady_mean_kN": _kn(s.steady_mean_N),
+            "moving_rms_percent": s.moving_rms_percent, "tripexphkld_rms_percent": expected_rms_percent}

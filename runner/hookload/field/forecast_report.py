@@ -1,0 +1,168 @@
+"""The forecasts part of the real-rig-data report: every trip in-sample, one pull ahead and
+predicted from another trip, side by side, with the service company's expected load on the same
+pulls and the overpull flags measured on synthetic overpulls.
+
+Targets (issue-style, in the report, not timed tests):
+
+* one pull ahead, from the trip's FIRST_SCORED_PULL-th pull on, steady RMS <= 1.5 % on every
+  trip with at least 15 pulls;
+* fitted on one trip and predicting another of the same well: steady RMS <= 2.0 % and <= 0.5 x
+  TRIPEXPHKLD's RMS on the same pulls;
+* flags: >= 95 % of injected 100 kN overpulls found, >= 80 % of 50 kN, <= 1 false alarm per 100
+  pulls.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .forecast import FIRST_SCORED_PULL, FLAG_SIGMA, OVERPULL_LENGTH_M, CrossTrip, FlagScore, PullForecast, \
+    TripData, cross_trip, flag_score, one_pull_ahead
+from .forecast_outputs import FORECAST_PLOT, write_forecast
+from .scoring import Pairing, PullSamples, expected_pairs, score
+
+ONE_AHEAD_LIMIT_PERCENT = 1.5
+ONE_AHEAD_MIN_PULLS = 15
+CROSS_LIMIT_PERCENT = 2.0
+CROSS_EXPECTED_RATIO = 0.5
+DETECT_100_PERCENT = 95.0
+DETECT_50_PERCENT = 80.0
+FALSE_ALARMS_PER_100 = 1.0
+
+
+@dataclass(frozen=True)
+class ForecastReport:
+    """One trip's forecasts: one pull ahead, its flags, and the expected load's pairing."""
+
+    data: TripData
+    forecasts: list[PullForecast]
+    flags: FlagScore
+    pairing: Pairing
+
+
+def _expected_rms(data: TripData, pairing: Pairing, compared: list[PullSamples]) -> tuple[float, float, int]:
+    """TRIPEXPHKLD's and our RMS (% of the measured load) on the pulls both have."""
+    ours = {c.pull.number: c for c in compared}
+    both = [pair for pair in pairing.pairs if pair.pull.number in ours]
+    if not both:
+        return math.nan, math.nan, 0
+    measured = np.array([ours[p.pull.number].measured_N for p in both])
+    theirs = np.array([p.expected_N for p in both]) - measured
+    mine = np.array([ours[p.pull.number].steady_error_N for p in both])
+    return (100.0 * float(np.sqrt(np.mean((theirs / measured) ** 2))),
+            100.0 * float(np.sqrt(np.mean((mine / measured) ** 2))), len(both))
+
+
+def forecast_trip(data: TripData, priors: list[TripData], out: Path,
+                  progress: Callable[[str], None] | None = None) -> ForecastReport:
+    """One pull ahead on a trip, written into ``out``, with its flags measured."""
+    forecasts = one_pull_ahead(data, priors)
+    write_forecast(out, data.trip.name, data.trip.title, forecasts)
+    if progress:
+        progress(f"{data.trip.name}: forecast one pull ahead")
+    measured = {c.pull.number: c.measured_N for c in data.compared}
+    return ForecastReport(data, forecasts, flag_score(data.trip, forecasts), expected_pairs(data.trip, data.pulls,
+                                                                                            measured))
+
+
+def cross_trips(datas: list[TripData], progress: Callable[[str], None] | None = None) -> list[CrossTrip]:
+    """Every trip predicted from every other trip of the same well, and from the first trip of
+    each other well that has an inclined hole (friction to transfer)."""
+    results = []
+    for source in datas:
+        for target in datas:
+            if source is target:
+                continue
+            same_well = source.trip.well == target.trip.well
+            if same_well or source is _first_of_well(datas, source):
+                results.append(cross_trip(source, target))
+                if progress:
+                    progress(f"{target.trip.name} predicted from {source.trip.name}")
+    return results
+
+
+def _first_of_well(datas: list[TripData], data: TripData) -> TripData:
+    return next(d for d in datas if d.trip.well == data.trip.well)
+
+
+def _fmt(value: float, digits: int = 2) -> str:
+    return f"{value:.{digits}f}" if math.isfinite(value) else "-"
+
+
+def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str]:
+    """The Markdown of the forecasts part."""
+    lines = ["## Forecasts: each pull predicted before it is looked at", "",
+             "Errors are computed at the same log samples for the measurement and the model "
+             "(`runner/hookload/field/scoring.py`): the *steady* error of a pull is the mean of predicted - "
+             "measured over its steady samples (moving at no less than half the median block speed, break-over "
+             "left out), a trip's steady error the RMS of those, in % of the measured load; the *moving* error is "
+             "the RMS over every sample with the block moving up and the string on the hook, break-over included. "
+             "*One pull ahead*: pull k is predicted from a fit on the pulls before it (and on the trips the file "
+             "names as `[forecast] priors`), with a Gaussian prior around the trip file's values "
+             "(`runner/hookload/field/forecast.py`). *Cross-trip*: fitted on all of one trip, every pull of "
+             "another predicted. TRIPEXPHKLD is paired with pulls by the rule in `scoring.expected_pairs`, "
+             "checked on each trip's records as stated below.", "",
+             f"| trip | pulls | one ahead, from pull {FIRST_SCORED_PULL}: steady | moving | inside the band | "
+             "TRIPEXPHKLD on the same pulls | ours there | target |",
+             "|---|---|---|---|---|---|---|---|"]
+    for report in reports:
+        later = report.forecasts[FIRST_SCORED_PULL - 1:]
+        s = score([f.compared for f in later])
+        inside = 100.0 * float(np.mean([abs(f.error_N) <= f.band_N for f in later])) if later else math.nan
+        theirs, ours, count = _expected_rms(report.data, report.pairing, [f.compared for f in later])
+        target = "-"
+        if len(report.forecasts) >= ONE_AHEAD_MIN_PULLS:
+            verdict = "pass" if s.steady_rms_percent <= ONE_AHEAD_LIMIT_PERCENT else "FAIL"
+            target = f"<= {ONE_AHEAD_LIMIT_PERCENT:g} %: {verdict}"
+        lines.append(f"| {report.data.trip.name} | {len(report.forecasts)} | {_fmt(s.steady_rms_percent)} % "
+                     f"({_fmt(s.steady_rms_N / 1e3, 1)} kN) | {_fmt(s.moving_rms_percent)} % | {_fmt(inside, 0)} % | "
+                     f"{_fmt(theirs)} % ({count} pulls) | {_fmt(ours)} % | {target} |")
+    lines += ["", "Pairing of the service company's records with pulls, as the data decide it:", ""]
+    lines += [f"- {report.data.trip.name}: {report.pairing.describe()}." for report in reports]
+    lines += ["", "| fitted on | predicted | pulls | fitted | steady | moving | TRIPEXPHKLD on the same pulls | "
+              "target (same well) |", "|---|---|---|---|---|---|---|---|"]
+    by_name = {report.data.trip.name: report for report in reports}
+    for cross in crosses:
+        s = score(cross.compared)
+        target_report = by_name[cross.target]
+        theirs, ours, count = _expected_rms(target_report.data, target_report.pairing, cross.compared)
+        same = cross_same_well(cross, by_name)
+        verdict = "-"
+        if same:
+            passed = s.steady_rms_percent <= CROSS_LIMIT_PERCENT and (
+                not math.isfinite(theirs) or ours <= CROSS_EXPECTED_RATIO * theirs)
+            verdict = f"<= {CROSS_LIMIT_PERCENT:g} % and <= {CROSS_EXPECTED_RATIO:g} x TRIPEXPHKLD: " + \
+                ("pass" if passed else "FAIL")
+        fitted = ", ".join(f"{name} = {value:.3g}" for name, value in cross.fit.as_dict().items())
+        lines.append(f"| {cross.source} | {cross.target} | {s.pulls} | {fitted} | {_fmt(s.steady_rms_percent)} % | "
+                     f"{_fmt(s.moving_rms_percent)} % | {_fmt(theirs)} % vs ours {_fmt(ours)} % ({count} pulls) | "
+                     f"{verdict} |")
+    lines += ["", f"Overpull flags: a pull is flagged when the highest mean of measured - forecast over "
+              f"{OVERPULL_LENGTH_M:g} m of block travel among its steady samples exceeds {FLAG_SIGMA:g} standard "
+              "deviations of the forecast and the samples' scatter (`forecast.py`). Measured by injecting "
+              "synthetic overpulls into the real logs one at a time (at random pulls from the "
+              f"{FIRST_SCORED_PULL}th on and random places along their steady travel; the fit and band of a pull "
+              "come from the pulls before it, so they do not see its overpull), and false alarms counted on the "
+              "logs as they are:", "",
+              "| trip | found: 50 kN | 100 kN | 150 kN | false alarms per 100 pulls | target |",
+              "|---|---|---|---|---|---|"]
+    for report in reports:
+        flags = report.flags
+        found = [flags.detected_percent.get(size, math.nan) for size in (50e3, 100e3, 150e3)]
+        passed = found[1] >= DETECT_100_PERCENT and found[0] >= DETECT_50_PERCENT \
+            and flags.false_alarms_per_100 <= FALSE_ALARMS_PER_100
+        lines.append(f"| {report.data.trip.name} | {_fmt(found[0], 0)} % | {_fmt(found[1], 0)} % | "
+                     f"{_fmt(found[2], 0)} % | {_fmt(flags.false_alarms_per_100, 1)} ({flags.pulls} pulls) | "
+                     f">= {DETECT_50_PERCENT:g} / {DETECT_100_PERCENT:g} %, <= {FALSE_ALARMS_PER_100:g}: "
+                     f"{'pass' if passed else 'FAIL'} |")
+    lines += [""]
+    lines += [f"![forecast {report.data.trip.name}]({report.data.trip.name}/{FORECAST_PLOT})" for report in reports]
+    return lines + [""]
+
+
+def cross_same_well(cross: CrossTrip, by_name: dict[str, ForecastReport]) -> bool:
+    return by_name[cross.source].data.trip.well == by_name[cross.target].data.trip.well
