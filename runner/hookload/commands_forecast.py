@@ -29,6 +29,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     trip_arguments(parser)
     parser.add_argument("--calibrated-on", type=Path, metavar="TRIP_A",
                         help="fit on all of this trip file and predict every pull of TRIP with it")
+    parser.add_argument("--inject", type=_injection, metavar="KN@M",
+                        help="add a synthetic overpull of KN kN over 3 m of travel where the bit passes M m MD "
+                             "(e.g. 100@2400) before forecasting: does the forecast flag it?")
+
+
+def _injection(text: str) -> tuple[float, float]:
+    import math
+
+    size, _, depth = text.partition("@")
+    try:
+        values = float(size), float(depth)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: accepted KN@M, e.g. 100@2400 (kN over the load, m MD)") from None
+    if not all(math.isfinite(v) for v in values) or values[0] <= 0.0 or values[1] <= 0.0:
+        raise argparse.ArgumentTypeError(f"{text!r}: accepted a size > 0 kN and a depth > 0 m, both finite")
+    return values[0] * 1e3, values[1]
 
 
 def run(args: argparse.Namespace) -> int:
@@ -48,6 +64,15 @@ def run(args: argparse.Namespace) -> int:
         return loaded
     trip, pulls, slips = loaded
     out = args.out or Path("results") / trip.name
+    if args.inject is not None:
+        from .field.forecast import ForecastError, inject
+
+        try:
+            trip = inject(trip, pulls, *args.inject)
+        except ForecastError as error:
+            print(f"error: {args.trip}: --inject {error}", file=sys.stderr)
+            return BAD_INPUT
+        pulls, slips = find_pulls(trip)
     try:
         if args.calibrated_on is not None:
             source = load_trip(args.calibrated_on)

@@ -409,3 +409,24 @@ def flag_score(trip: Trip, forecasts: list[PullForecast], seed: int = 1) -> Flag
     scored = forecasts[FIRST_SCORED_PULL - 1:]
     alarms = sum(f.flagged for f in scored)
     return FlagScore(detected, INJECTIONS_PER_SIZE, 100.0 * alarms / len(scored) if scored else math.nan, len(scored))
+
+
+def inject(trip: Trip, pulls: list[Pull], size_N: float, bit_depth_m: float) -> Trip:
+    """The trip with a synthetic overpull of ``size_N`` in its log: added to the hook load over
+    OVERPULL_LENGTH_M of block travel from where the bit passes ``bit_depth_m`` (m MD) in a pull's
+    steady part; raises ForecastError if no pull's steady part passes that depth."""
+    block = trip.log.channels["block_position"]
+    for pull in pulls:
+        travel = block[pull.steady] - block[max(pull.start - 1, 0)]
+        depths = pull.bit_depth_start_m - travel
+        if depths.size and depths.min() <= bit_depth_m <= depths.max():
+            load = trip.log.channels["hook_load"].copy()
+            start = pull.bit_depth_start_m - bit_depth_m
+            load[pull.steady[injected_samples(trip, pull, start)]] += size_N
+            load.setflags(write=False)
+            log = replace(trip.log, channels={**trip.log.channels, "hook_load": load})
+            return replace(trip, log=log)
+    spans = ", ".join(f"{p.bit_depth_start_m - float(np.ptp(block[p.steady]) if p.steady.size else 0):.1f}-"
+                      f"{p.bit_depth_start_m:.1f}" for p in pulls[:3])
+    raise ForecastError(f"{bit_depth_m:g} m: no pull's steady part passes that bit depth; accepted: a depth "
+                        f"inside a pull's steady travel (the first: {spans} m ...)")

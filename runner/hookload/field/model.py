@@ -104,7 +104,14 @@ def check_model(trip: Trip) -> None:
 def check_pulls(trip: Trip, pulls) -> None:
     """Raise TripError if a pull starts with the bit shallower than the sections below the top
     one reach (the top section would have no length)."""
-    found = len(all_pulls(trip)[0])
+    every = all_pulls(trip)[0]
+    found = len(every)
+    ends = [*trip.windows[1:], float(trip.log.time_s[-1]) + 1.0]
+    for index, (start, end) in enumerate(zip(trip.windows, ends)):
+        if not any(start <= pull.start_time_s < end for pull in every):
+            item = "log.file" if index == 0 else f"log.later_windows[{index - 1}]"
+            raise TripError([f"{display_path(trip.path)}: {item}: the window has no pull; accepted: windows in "
+                             f"which the string is pulled at least {trip.min_pull_length:g} m on the hook"])
     beyond = sorted(number for number in trip.skip if number > found)
     if beyond:
         raise TripError([f"{display_path(trip.path)}: pulls.skip: pull(s) {', '.join(map(str, beyond))} do not exist; "

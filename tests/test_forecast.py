@@ -1,0 +1,237 @@
+"""Trips in several windows, pulls left out with a reason, connections' weight, scoring at the
+same samples, the TRIPEXPHKLD pairing, one-pull-ahead forecasts with their band, cross-trip
+forecasts, overpull flags on injected overpulls, and the forecast command's bad input."""
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hookload.cli import main
+from hookload.field.forecast import (INJECTIONS_PER_SIZE, Injection, cross_trip, flag_score, load_priors,
+                                     one_pull_ahead, prepare, with_overpull)
+from hookload.field.model import STEEL_DENSITY, adjusted_linear_mass
+from hookload.field.pulls import all_pulls, find_pulls, left_out
+from hookload.field.scoring import compare_pull, expected_pairs, score
+from hookload.field.trip import TripError, load_trip
+
+ROOT = Path(__file__).resolve().parents[1]
+TRIPS = ROOT / "scenarios" / "trips"
+
+
+def _write(folder: Path, name: str, edit: tuple[str, str] | None = None, file: str = "trip.toml") -> Path:
+    text = (TRIPS / f"{name}.toml").read_text().replace("../../data/", f"{ROOT}/data/")
+    text = text.replace('priors = ["F-4.toml"]', f'priors = ["{TRIPS}/F-4.toml"]')
+    if edit:
+        assert edit[0] in text, edit[0]
+        text = text.replace(*edit)
+    path = folder / file
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture(scope="module")
+def f9_tubing():
+    trip = load_trip(TRIPS / "F-9_tubing.toml")
+    pulls, slips = find_pulls(trip)
+    return trip, pulls, slips, prepare(trip, pulls, slips)
+
+
+@pytest.fixture(scope="module")
+def f9_tubing_forecasts(f9_tubing):
+    return one_pull_ahead(f9_tubing[3], [])
+
+
+def test_a_trip_in_three_windows_reads_as_one_with_a_gap_between_them():
+    trip = load_trip(TRIPS / "F-4_stands.toml")
+    pulls, _ = all_pulls(trip)
+    assert len(trip.windows) == 3 and trip.windows[0] == 0.0
+    assert trip.windows[1] == pytest.approx(4620.0) and trip.windows[2] == pytest.approx(8760.0)
+    gaps = np.flatnonzero(np.isnan(trip.log.channels["hook_load"]) & np.isnan(trip.log.channels["block_position"]))
+    assert gaps.size >= 2
+    assert all(pull.start_time_s < trip.windows[1] or pull.start_time_s > trip.windows[1] for pull in pulls)
+    for pull in pulls:   # no pull reaches across a gap
+        assert not any(pull.start <= gap <= pull.end for gap in gaps)
+
+
+def test_pulls_while_pumping_and_named_ones_are_left_out_with_the_reason(tmp_path):
+    trip = load_trip(TRIPS / "F-4_stands.toml")
+    pulls, _ = all_pulls(trip)
+    out = left_out(trip, pulls)
+    assert [entry.pull.number for entry in out] == [7] and "pumping up to 1462 L/min" in out[0].reason
+    kept, _ = find_pulls(trip)
+    assert [p.number for p in kept] == [1, 2, 3, 4, 5, 6, 8]
+    path = _write(tmp_path, "F-4_stands", ("min_length_m = 5.0", "min_length_m = 5.0\nskip = [{ number = 1, "
+                                           "reason = \"the string's lower end in fresh cement\" }]"))
+    trip = load_trip(path)
+    assert {e.pull.number: e.reason for e in left_out(trip, all_pulls(trip)[0])}[1] == \
+        "the string's lower end in fresh cement"
+    assert [p.number for p in find_pulls(trip)[0]] == [2, 3, 4, 5, 6, 8]
+
+
+@pytest.mark.parametrize("name, edit, message", [
+    ("F-4_stands", ("min_length_m = 5.0", "min_length_m = 5.0\nskip = [{ number = 9, reason = \"x\" }]"),
+     "pulls.skip: pull(s) 9 do not exist; accepted: numbers of the 8 pulls found"),
+    ("F-4_stands", ("min_length_m = 5.0", "min_length_m = 5.0\nskip = [{ number = 2 }]"), "pulls.skip[0]"),
+    ("F-4_stands", ('later_windows = ["', 'later_windows = ["../../nowhere.csv", "'),
+     "log.later_windows[0]: "),
+    ("F-7", ('later_windows = ["../../data/volve/F-7/F-7_tripout_20160729T0503.csv"]',
+             'later_windows = ["../../data/volve/F-7/F-7_tripout_20160729T0217.csv"]'),
+     "log.later_windows[0]: F-7_tripout_20160729T0217.csv starts at"),
+    ("F-7", ("id_m = 0.1746, length_m = 0.270", "id_m = 0.30, length_m = 0.270"),
+     "string.sections[0].connection.id_m: 0.3 m is not below od_m"),
+])
+def test_bad_windows_skips_and_connections_exit_2_naming_the_item(tmp_path, capsys, name, edit, message):
+    edit = (edit[0].replace("../../", f"{ROOT}/") if "data/volve" in edit[0] else edit[0],
+            edit[1].replace("../../", f"{ROOT}/"))
+    path = _write(tmp_path, name, edit)
+    out = tmp_path / "out"
+    assert main(["forecast", str(path), "--out", str(out), "--no-progress"]) == 2
+    assert not out.exists()
+    err = capsys.readouterr().err
+    assert "trip.toml" in err and message in err
+
+
+def test_priors_of_another_well_or_a_later_trip_are_refused(tmp_path, capsys):
+    _write(tmp_path, "F-7", file="F-7.toml")
+    _write(tmp_path, "F-4", file="F-4.toml")
+    foreign = _write(tmp_path, "F-9_tubing", ("[pulls]", "[forecast]\npriors = [\"F-7.toml\"]\n\n[pulls]"))
+    with pytest.raises(TripError, match=r"forecast.priors\[0\]: .*F-7.toml is of well '15/9-F-7', this trip of "
+                                        r"'15/9-F-9 A'; accepted: trips of the same well"):
+        load_priors(load_trip(foreign))
+    out = tmp_path / "out"
+    assert main(["forecast", str(foreign), "--out", str(out), "--no-progress"]) == 2 and not out.exists()
+    assert "forecast.priors[0]" in capsys.readouterr().err
+    declared = _write(tmp_path, "F-9_tubing", ("[pulls]", "[forecast]\npriors = [\"F-7.toml\"]\nother_wells = true"
+                                                          "\n\n[pulls]"))
+    assert len(load_priors(load_trip(declared))) == 1
+    later = _write(tmp_path, "F-7", ("well_name = \"15/9-F-7\"", "well_name = \"15/9-F-4\""), file="later.toml")
+    later.write_text(later.read_text().replace("[pulls]", "[forecast]\npriors = [\"F-4.toml\"]\n\n[pulls]"))
+    with pytest.raises(TripError, match="not before this trip"):
+        load_priors(load_trip(later))
+    missing = _write(tmp_path, "F-7", ("[pulls]", "[forecast]\npriors = [\"none.toml\"]\n\n[pulls]"), file="m.toml")
+    with pytest.raises(TripError, match=r"forecast.priors\[0\]: .*none.toml does not exist"):
+        load_trip(missing)
+
+
+def test_a_connection_adds_its_steel_over_its_joint():
+    trip = load_trip(TRIPS / "F-4_stands.toml")
+    pipe = trip.string[1]
+    joint = pipe.connection
+    steel = STEEL_DENSITY * math.pi / 4 * (joint.od_m ** 2 - joint.id_m ** 2)
+    by_hand = (pipe.linear_mass_kg_per_m * (pipe.joint_length_m - joint.length_m) + steel * joint.length_m) \
+        / pipe.joint_length_m
+    assert adjusted_linear_mass(pipe) == pytest.approx(by_hand, rel=1e-12)
+    assert adjusted_linear_mass(dataclasses.replace(pipe, connection=None)) == pipe.linear_mass_kg_per_m
+    assert 1.10 < adjusted_linear_mass(pipe) / pipe.linear_mass_kg_per_m < 1.20
+
+
+def test_scores_compare_the_same_samples_and_a_shifted_log_fails(f9_tubing):
+    trip, pulls, slips, data = f9_tubing
+    compared = data.compared[0]
+    assert np.array_equal(compared.measured_steady, trip.log.channels["hook_load"][compared.steady])
+    assert compared.predicted_steady.shape == compared.measured_steady.shape
+    assert compared.steady_error_N == pytest.approx(np.mean(compared.predicted_steady - compared.measured_steady))
+    assert set(compared.steady) <= set(compared.moving)
+    base = score(data.compared)
+    shifted = [dataclasses.replace(c, measured_steady=c.measured_steady + 30e3, measured_moving=c.measured_moving + 30e3)
+               for c in data.compared]
+    worse = score(shifted)
+    assert worse.steady_rms_N > base.steady_rms_N + 10e3 and worse.moving_rms_N > base.moving_rms_N + 5e3
+
+
+def test_tripexphkld_pairing_is_decided_by_the_records_own_pulling_medians():
+    f4 = load_trip(TRIPS / "F-4_stands.toml")
+    pulls, _ = find_pulls(f4)
+    pairing = expected_pairs(f4, pulls, {p.number: p.measured_steady_N for p in pulls})
+    assert pairing.side == "after" and pairing.votes["after"] > pairing.votes["before"]
+    assert len(pairing.pairs) == len(pulls)
+    for pair in pairing.pairs:   # each record's own median lies within 10 kN of its pull's measured load
+        if math.isfinite(pair.pulling_median_N):
+            assert abs(pair.pulling_median_N - pair.pull.measured_steady_N) < 10e3
+    f7 = load_trip(TRIPS / "F-7.toml")
+    pulls7, _ = find_pulls(f7)
+    measured = {p.number: p.measured_steady_N for p in pulls7}
+    assert expected_pairs(f7, pulls7, measured).side == "after"
+    swapped = {p.number: measured[q.number] for p, q in zip(pulls7, pulls7[-1:] + pulls7[:-1])}
+    assert expected_pairs(f7, pulls7, swapped).side == "before"   # the vote follows the loads, not the times
+
+
+def test_one_pull_ahead_uses_only_the_pulls_before(f9_tubing, f9_tubing_forecasts):
+    trip, pulls, slips, data = f9_tubing
+    forecasts = f9_tubing_forecasts
+    assert [f.fit.pulls_used for f in forecasts] == list(range(len(pulls)))
+    changed = dataclasses.replace(data, compared=[*data.compared[:5], *[
+        dataclasses.replace(c, measured_steady=c.measured_steady + 200e3) for c in data.compared[5:]]])
+    again = one_pull_ahead(changed, [])
+    for before, after in zip(forecasts[:6], again[:6]):   # pull 6's forecast does not see pull 6 or later
+        assert after.predicted_N == pytest.approx(before.predicted_N, rel=1e-12)
+        assert after.sigma_N == pytest.approx(before.sigma_N, rel=1e-12)
+    assert again[6].sigma_N > 2 * forecasts[6].sigma_N   # pull 7's fit saw the shifted pull 6: a wider band
+    assert all(f.band_N == pytest.approx(trip.band_sigma * f.sigma_N) for f in forecasts)
+    assert all(f.sigma_N >= f.fit.scale_N for f in forecasts)
+
+
+def test_injected_overpulls_are_found_and_the_clean_log_is_not_flagged(f9_tubing, f9_tubing_forecasts):
+    trip = f9_tubing[0]
+    forecasts = f9_tubing_forecasts
+    flags = flag_score(trip, forecasts)
+    print(flags)
+    assert flags.false_alarms_per_100 == 0.0
+    assert flags.detected_percent[150e3] >= 90.0 and flags.detected_percent[100e3] >= 80.0
+    assert flags.detected_percent[50e3] < flags.detected_percent[150e3]
+    index = len(forecasts) - 1
+    small = with_overpull(forecasts[index], trip, Injection(index, 2.0, 10e3))
+    large = with_overpull(forecasts[index], trip, Injection(index, 2.0, 300e3))
+    assert not small.flagged and large.flagged
+    assert large.overpull_N == pytest.approx(forecasts[index].overpull_N + 300e3, rel=0.5)
+    assert INJECTIONS_PER_SIZE >= 20
+
+
+def test_cross_trip_predicts_every_pull_of_the_other_trip(f9_tubing):
+    data = f9_tubing[3]
+    trip = load_trip(TRIPS / "F-9.toml")
+    pulls, slips = find_pulls(trip)
+    cross = cross_trip(data, prepare(trip, pulls, slips))
+    assert cross.source == "F-9_tubing" and cross.target == "F-9"
+    assert [c.pull.number for c in cross.compared] == [p.number for p in pulls[1:]]   # pull 1 fits the mill
+    assert score(cross.compared).steady_rms_percent < 3.0
+
+
+def test_the_forecast_command_writes_its_table_and_plot(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["forecast", str(TRIPS / "F-9.toml"), "--out", str(out), "--no-progress"]) == 0
+    table = (out / "forecast.csv").read_text().splitlines()
+    assert table[0].startswith("pull,start_time_s,bit_depth_start_m,pulls_fitted,predicted_hook_load_kN,sigma_kN")
+    assert len(table) == 1 + 7 and (out / "forecast.png").stat().st_size > 10_000
+    assert "from the 6th pull" in capsys.readouterr().out
+
+
+def test_an_injected_overpull_is_flagged_by_the_command_and_one_outside_the_log_refused(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["forecast", str(TRIPS / "F-9.toml"), "--inject", "150@150", "--out", str(out), "--no-progress"]) == 0
+    rows = [line.split(",") for line in (out / "forecast.csv").read_text().splitlines()]
+    flagged = {row[0]: row[rows[0].index("flagged")] for row in rows[1:]}
+    assert flagged["4"] == "True" and list(flagged.values()).count("True") == 1
+    capsys.readouterr()
+    bad = tmp_path / "bad"
+    assert main(["forecast", str(TRIPS / "F-9.toml"), "--inject", "100@5000", "--out", str(bad), "--no-progress"]) == 2
+    assert "--inject 5000 m: no pull's steady part passes that bit depth" in capsys.readouterr().err
+    for spec, message in (("x@3", "accepted KN@M"), ("-5@150", "a size > 0 kN")):
+        with pytest.raises(SystemExit) as exit_status:
+            main(["forecast", str(TRIPS / "F-9.toml"), f"--inject={spec}", "--out", str(bad), "--no-progress"])
+        assert exit_status.value.code == 2 and message in capsys.readouterr().err
+    assert not bad.exists()
+
+
+def test_a_window_with_no_pull_is_refused_naming_it(tmp_path, capsys):
+    empty = tmp_path / "empty.csv"
+    rows = (ROOT / "data/volve/F-7/F-7_tripout_20160729T0503.csv").read_text().splitlines()
+    empty.write_text("\n".join(rows[:40]) + "\n")   # the first 390 s: the string in the slips
+    path = _write(tmp_path, "F-7", (f"{ROOT}/data/volve/F-7/F-7_tripout_20160729T0503.csv", str(empty)))
+    out = tmp_path / "out"
+    assert main(["forecast", str(path), "--out", str(out), "--no-progress"]) == 2 and not out.exists()
+    assert "log.later_windows[0]: the window has no pull" in capsys.readouterr().err
