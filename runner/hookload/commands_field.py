@@ -35,6 +35,8 @@ def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
 
     from .field.calibration import CalibrationError
+    from .field.candidates import CANDIDATES, evaluate
+    from .field.candidates import section as candidates_section
     from .field.forecast import load_priors, prepare
     from .field.forecast_report import cross_trips, forecast_trip, section
     from .field.model import check_model, check_pulls
@@ -74,7 +76,8 @@ def run(args: argparse.Namespace) -> int:
             priors = [datas[path.resolve()] for path in data.trip.priors if path.resolve() in datas]
             forecasts.append(forecast_trip(data, priors, args.out / data.trip.name, say))
         crosses = cross_trips(list(datas.values()), say)
-        page = write_report(args.out, reports, section(forecasts, crosses))
+        candidates = [evaluate(candidate, checked, say) for candidate in CANDIDATES]
+        page = write_report(args.out, reports, [*section(forecasts, crosses), *candidates_section(candidates)])
     except CalibrationError as error:
         print(f"error: {error}", file=sys.stderr)
         return BAD_INPUT

@@ -19,10 +19,17 @@ band); covariance C = (J^T J / s^2 + diag(1 / sd^2))^-1; the forecast's standard
 sigma_k = sqrt(g_k C g_k^T + s^2), g_k the forecast pull's sensitivity.  The band is
 prediction +/- ``band_sigma`` sigma_k (the trip's ``[forecast] band_sigma``, default 2).
 
-**Flags.**  A pull is flagged as an overpull when the highest mean of measured - predicted over
-:data:`OVERPULL_LENGTH_M` of block travel among its steady samples exceeds FLAG_SIGMA x
-sqrt(sigma_k^2 + e^2 / n), e the within-pull scatter of the samples of the earlier pulls about
-their pull's mean residual, n the samples in that travel.
+**Flags.**  A pull's offset b from its forecast is N(0, sigma_k^2) before the pull; its steady
+samples outside a stretch of :data:`OVERPULL_LENGTH_M` of block travel (m samples, residuals r
+about b of scatter e: the earlier pulls' samples about their pull's mean) update it to
+b' = v kappa sum(r) / e^2 with variance v = 1 / (1 / sigma_k^2 + kappa m / e^2) (the
+normal-normal update, Gelman et al., Bayesian Data Analysis, 3rd ed., 2.5), kappa = e^2 /
+(n e_n^2) <= 1 the share of independent samples: e_n is the scatter of the means of n
+consecutive samples about their pull's mean on the earlier pulls, which the samples'
+correlation (string dynamics at 2-3 s sampling) makes larger than e / sqrt(n).  The stretch's
+mean residual over its n samples exceeds b' by x; the pull is flagged as an overpull when
+x > FLAG_SIGMA sqrt(v + e_n^2) for any stretch: the band, updated with the pull's own other
+samples, exceeded.
 """
 from __future__ import annotations
 
@@ -200,6 +207,7 @@ class PullForecast:
     band_N: float
     overpull_N: float
     flag_limit_N: float
+    scatter_N: tuple[float, float]
 
     @property
     def predicted_N(self) -> float:
@@ -227,41 +235,57 @@ def window_samples(trip: Trip, pull: Pull) -> int:
     return max(1, min(pull.steady.size, round(OVERPULL_LENGTH_M / per_sample) if per_sample > 0 else 1))
 
 
-def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int) -> float:
-    """The highest mean of measured - predicted over ``window`` consecutive samples (N)."""
-    excess = measured - predicted
-    if excess.size < window:
-        return float(np.mean(excess))
-    sums = np.convolve(excess, np.ones(window) / window, mode="valid")
-    return float(np.max(sums))
+def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
+                       scatter: tuple[float, float]) -> tuple[float, float]:
+    """The excess (N) of the stretch of ``window`` consecutive samples that stands highest above
+    the band updated with the other samples, and the flag limit for it (N); ``scatter``: (e, e_n)
+    of the module description."""
+    residual = measured - predicted
+    window = min(window, residual.size)
+    sample, stretch = scatter
+    share = min(1.0, sample ** 2 / (window * stretch ** 2))
+    best, ratio = (-math.inf, math.inf), -math.inf
+    for first in range(residual.size - window + 1):
+        inside = residual[first:first + window]
+        others = np.concatenate([residual[:first], residual[first + window:]])
+        precision = 1.0 / sigma_N ** 2 + share * others.size / sample ** 2
+        offset = share * float(others.sum()) / sample ** 2 / precision
+        excess = float(np.mean(inside)) - offset
+        limit = FLAG_SIGMA * math.sqrt(1.0 / precision + stretch ** 2)
+        if excess / limit > ratio:
+            best, ratio = (excess, limit), excess / limit
+    return best
 
 
-def within_pull_scatter(compared: list[PullSamples]) -> float:
-    """RMS (N) of the steady samples about their pull's mean residual, over ``compared``; the
-    prior scale where there are none."""
-    deviations = [(c.measured_steady - c.predicted_steady) - np.mean(c.measured_steady - c.predicted_steady)
-                  for c in compared if c.steady.size > 1]
-    if not deviations:
-        return PULL_SCATTER_N
-    values = np.concatenate(deviations)
-    return float(np.sqrt(np.mean(values ** 2))) if values.size else PULL_SCATTER_N
+def within_pull_scatter(compared: list[PullSamples], window: int = 1) -> float:
+    """RMS (N) of the means of ``window`` consecutive steady samples about their pull's mean
+    residual, over the pulls ``compared`` (e for one sample, e_n for n), with PRIOR_SCALE_PULLS
+    pseudo-values of PULL_SCATTER_N (for every window: the prior assumes no independence between
+    samples) so that few pulls do not give a zero scatter."""
+    squares, count = PRIOR_SCALE_PULLS * PULL_SCATTER_N ** 2, PRIOR_SCALE_PULLS
+    for c in compared:
+        residual = c.measured_steady - c.predicted_steady
+        if residual.size <= window:
+            continue
+        means = np.convolve(residual, np.ones(window) / window, mode="valid") - residual.mean()
+        squares += float(means @ means)
+        count += means.size
+    return math.sqrt(squares / count)
 
 
-def forecast_pull(data: TripData, index: int, fitted: Fit, model: _Model, scatter_N: float,
-                  measured: np.ndarray | None = None) -> PullForecast:
+def forecast_pull(data: TripData, index: int, fitted: Fit, model: _Model, earlier: list[PullSamples]) -> PullForecast:
     """Pull ``index`` of ``data`` predicted with ``fitted`` (its samples compared at the fitted
-    values); ``measured`` replaces the log's hook load (N) at the pull's steady samples."""
+    values), the scatter taken from the ``earlier`` pulls' samples."""
     trip, pull = data.trip, data.pulls[index]
     shifted = applied(trip, fitted.as_dict())
     compared = compare_pull(shifted, pull, data.slips, data.reading)
-    if measured is not None:
-        compared = replace(compared, measured_steady=measured)
     g = model.sensitivity(data, index, fitted.as_dict(), fitted.names, True)
     sigma = math.sqrt(float(g @ fitted.covariance @ g) + fitted.scale_N ** 2)
     window = window_samples(trip, pull)
-    statistic = overpull_statistic(compared.measured_steady, compared.predicted_steady, window)
-    limit = FLAG_SIGMA * math.sqrt(sigma ** 2 + scatter_N ** 2 / window)
-    return PullForecast(pull, fitted, compared, sigma, trip.band_sigma * sigma, statistic, limit)
+    scatter = (within_pull_scatter(earlier), within_pull_scatter(earlier, window))
+    statistic, limit = overpull_statistic(compared.measured_steady, compared.predicted_steady, window, sigma,
+                                          scatter)
+    return PullForecast(pull, fitted, compared, sigma, trip.band_sigma * sigma, statistic, limit, scatter)
 
 
 def one_pull_ahead(data: TripData, priors: list[TripData], progress: Callable[[int], None] | None = None,
@@ -273,8 +297,7 @@ def one_pull_ahead(data: TripData, priors: list[TripData], progress: Callable[[i
     for index in range(len(data.pulls)):
         fitted = fit(data, index, priors, names, model, start)
         start = fitted.values
-        scatter = within_pull_scatter([f.compared for f in forecasts])
-        forecasts.append(forecast_pull(data, index, fitted, model, scatter))
+        forecasts.append(forecast_pull(data, index, fitted, model, [f.compared for f in forecasts]))
         if progress:
             progress(index + 1)
     return forecasts
@@ -364,9 +387,10 @@ def with_overpull(forecast: PullForecast, trip: Trip, injection: Injection) -> P
     were made before the pull, so they are unchanged)."""
     measured = forecast.compared.measured_steady.copy()
     measured[injected_samples(trip, forecast.pull, injection.travel_m)] += injection.size_N
-    window = window_samples(trip, forecast.pull)
-    statistic = overpull_statistic(measured, forecast.compared.predicted_steady, window)
-    return replace(forecast, compared=replace(forecast.compared, measured_steady=measured), overpull_N=statistic)
+    statistic, limit = overpull_statistic(measured, forecast.compared.predicted_steady,
+                                          window_samples(trip, forecast.pull), forecast.sigma_N, forecast.scatter_N)
+    return replace(forecast, compared=replace(forecast.compared, measured_steady=measured), overpull_N=statistic,
+                   flag_limit_N=limit)
 
 
 def random_injections(trip: Trip, forecasts: list[PullForecast], size_N: float, count: int,

@@ -23,7 +23,9 @@ import numpy as np
 from .forecast import FIRST_SCORED_PULL, FLAG_SIGMA, OVERPULL_LENGTH_M, CrossTrip, FlagScore, PullForecast, \
     TripData, cross_trip, flag_score, one_pull_ahead
 from .forecast_outputs import FORECAST_PLOT, write_forecast
+from .report import _vertical
 from .scoring import Pairing, PullSamples, expected_pairs, score
+from .trip import FRICTION_FACTORS
 
 ONE_AHEAD_LIMIT_PERCENT = 1.5
 ONE_AHEAD_MIN_PULLS = 15
@@ -71,18 +73,24 @@ def forecast_trip(data: TripData, priors: list[TripData], out: Path,
 
 def cross_trips(datas: list[TripData], progress: Callable[[str], None] | None = None) -> list[CrossTrip]:
     """Every trip predicted from every other trip of the same well, and from the first trip of
-    each other well that has an inclined hole (friction to transfer)."""
+    each other well if that one fits friction in an inclined hole (friction to transfer)."""
     results = []
     for source in datas:
         for target in datas:
             if source is target:
                 continue
             same_well = source.trip.well == target.trip.well
-            if same_well or source is _first_of_well(datas, source):
+            if same_well or (source is _first_of_well(datas, source) and _fits_friction(source)):
                 results.append(cross_trip(source, target))
                 if progress:
                     progress(f"{target.trip.name} predicted from {source.trip.name}")
     return results
+
+
+def _fits_friction(data: TripData) -> bool:
+    """Whether the trip's fit includes a friction factor (a trip in a vertical hole or one that
+    fits only a BHA's mass has no friction to transfer to another well)."""
+    return any(name in FRICTION_FACTORS for name in data.trip.calibrate) and not _vertical(data.trip)
 
 
 def _first_of_well(datas: list[TripData], data: TripData) -> TripData:
@@ -141,9 +149,10 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         lines.append(f"| {cross.source} | {cross.target} | {s.pulls} | {fitted} | {_fmt(s.steady_rms_percent)} % | "
                      f"{_fmt(s.moving_rms_percent)} % | {_fmt(theirs)} % vs ours {_fmt(ours)} % ({count} pulls) | "
                      f"{verdict} |")
-    lines += ["", f"Overpull flags: a pull is flagged when the highest mean of measured - forecast over "
-              f"{OVERPULL_LENGTH_M:g} m of block travel among its steady samples exceeds {FLAG_SIGMA:g} standard "
-              "deviations of the forecast and the samples' scatter (`forecast.py`). Measured by injecting "
+    lines += ["", f"Overpull flags: a pull is flagged when the mean of measured - forecast over "
+              f"{OVERPULL_LENGTH_M:g} m of block travel among its steady samples exceeds the forecast band updated "
+              f"with the pull's other steady samples by {FLAG_SIGMA:g} standard deviations (`forecast.py`). "
+              "Measured by injecting "
               "synthetic overpulls into the real logs one at a time (at random pulls from the "
               f"{FIRST_SCORED_PULL}th on and random places along their steady travel; the fit and band of a pull "
               "come from the pulls before it, so they do not see its overpull), and false alarms counted on the "

@@ -1,0 +1,122 @@
+"""The physics the residuals point to, kept or dropped by how it transfers: each candidate is
+applied to every trip, and the one-pull-ahead errors (trips with at least ONE_AHEAD_MIN_PULLS
+pulls) and the cross-trip errors between trips of the same well are measured with it and
+without it.  The in-sample fit does not decide.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Callable
+
+import numpy as np
+from hookload_physics import drawworks
+
+from .drawworks import empty_block
+from .forecast import FIRST_SCORED_PULL, TripData, cross_trip, one_pull_ahead, prepare
+from .forecast_report import ONE_AHEAD_MIN_PULLS
+from .scoring import Reading, score
+from .trip import Trip
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A change of the physics or of the reading, as a function of a trip."""
+
+    name: str
+    description: str
+    connections: bool = True
+    deadline: bool = False
+    drift: bool = False
+    tare: bool = False
+    rig_efficiency: bool = False
+
+    def applied(self, trip: Trip, rig_efficiency: float) -> Trip:
+        """The trip with the candidate's physics; ``rig_efficiency``: the one sheave efficiency of
+        the rig (the median of its trips' efficiencies read off their empty blocks)."""
+        if self.rig_efficiency:
+            trip = replace(trip, sheave_efficiency=rig_efficiency)
+        if not self.connections:
+            trip = replace(trip, string=[replace(section, connection=None) for section in trip.string])
+        if self.deadline:
+            trip = replace(trip, hook_load_sensor=drawworks.DEADLINE, sheave_efficiency=1.0)
+        return trip
+
+    def reading(self, trip: Trip) -> Reading:
+        drift = empty_block(trip).drift_N_per_m if self.drift else 0.0
+        return Reading(tare=self.tare, drift_N_per_m=drift if math.isfinite(drift) else 0.0)
+
+
+CANDIDATES = (
+    Candidate("as shipped", "the trip files as they are: connections' weight (API RP 7G), the fast-line sensor "
+              "with the sheave efficiency read off the descending empty block"),
+    Candidate("plain body only", "no tool joints or couplings: the tubulars' plain-body mass", connections=False),
+    Candidate("deadline, ideal sheaves", "the reading as thesis eq. 1: n times the deadline tension, no sheave "
+              "friction", deadline=True),
+    Candidate("one sheave efficiency for the rig", "the fast-line sensor with the median of the efficiencies read "
+              "off the empty block of every trip (one rig, Maersk Inspirer, for all), instead of each trip's own",
+              rig_efficiency=True),
+    Candidate("drill-line drift", "the reading's drift with block height measured on the empty block in the slips "
+              "(the drill line's weight), added at each sample", drift=True),
+    Candidate("tare at each connection", "the travelling equipment read at rest in the slips before each pull "
+              "(the load cell's drift in time, temperature)", tare=True),
+)
+
+
+@dataclass(frozen=True)
+class CandidateResult:
+    """One candidate: one-ahead steady RMS (%) per long trip, cross-trip steady RMS (%) per pair."""
+
+    candidate: Candidate
+    one_ahead: dict[str, float]
+    cross: dict[tuple[str, str], float]
+
+
+def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str], None] | None = None
+             ) -> CandidateResult:
+    """``checked``: (trip, pulls, slips) of every trip."""
+    datas = {}
+    rig = float(np.median([trip.sheave_efficiency for trip, _, _ in checked]))
+    for trip, pulls, slips in checked:
+        changed = candidate.applied(trip, rig)
+        datas[trip.path.resolve()] = prepare(changed, pulls, slips, candidate.reading(changed))
+    one_ahead = {}
+    for data in datas.values():
+        if len(data.pulls) >= ONE_AHEAD_MIN_PULLS:
+            priors = [datas[path.resolve()] for path in data.trip.priors if path.resolve() in datas]
+            forecasts = one_pull_ahead(data, priors)
+            one_ahead[data.trip.name] = score([f.compared for f in forecasts[FIRST_SCORED_PULL - 1:]]).steady_rms_percent
+    cross = {}
+    values = list(datas.values())
+    for source in values:
+        for target in values:
+            if source is not target and source.trip.well == target.trip.well:
+                cross[source.trip.name, target.trip.name] = score(cross_trip(source, target).compared).steady_rms_percent
+    if progress:
+        progress(f"candidate {candidate.name!r} measured")
+    return CandidateResult(candidate, one_ahead, cross)
+
+
+def section(results: list[CandidateResult]) -> list[str]:
+    """The candidates table: each candidate's errors beside the shipped physics'."""
+    if not results:
+        return []
+    trips = sorted({name for r in results for name in r.one_ahead})
+    pairs = sorted({pair for r in results for pair in r.cross})
+    header = ["candidate", *[f"one ahead {name}" for name in trips], *[f"{a} -> {b}" for a, b in pairs],
+              "mean, one ahead", "mean, cross-trip"]
+    lines = ["## The physics the residuals point to", "",
+             "Each candidate applied to every trip; steady RMS errors (% of the measured load, at the same "
+             f"samples) one pull ahead from pull {FIRST_SCORED_PULL} on (trips with at least "
+             f"{ONE_AHEAD_MIN_PULLS} pulls) and fitted on one trip of a well, predicting another "
+             "(`runner/hookload/field/candidates.py`). The in-sample fit does not decide.", "",
+             "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for result in results:
+        ahead = [result.one_ahead.get(name, math.nan) for name in trips]
+        cross = [result.cross.get(pair, math.nan) for pair in pairs]
+        cells = [f"{value:.2f}" if math.isfinite(value) else "-" for value in [*ahead, *cross]]
+        lines.append(f"| {result.candidate.name} | " + " | ".join(cells)
+                     + f" | {np.nanmean(ahead):.2f} | {np.nanmean(cross):.2f} |")
+    lines += [""]
+    lines += [f"- *{r.candidate.name}*: {r.candidate.description}." for r in results]
+    return lines + [""]
