@@ -15,6 +15,7 @@ computes the same numbers.
 """
 from __future__ import annotations
 
+import functools
 import json
 import sys
 from pathlib import Path
@@ -32,13 +33,19 @@ def lab_paths() -> list[Path]:
     return sorted((ROOT / "scenarios").glob("test*.toml"))
 
 
+@functools.cache
+def _trip(path: Path):
+    from hookload.field.trip import load_trip
+
+    return load_trip(path)
+
+
 def trip_model(path: Path, values: dict, bit_depth: float):
     """The field model of the trip at ``path`` with calibration ``values`` applied."""
     from hookload.field.calibration import applied
     from hookload.field.model import hook_load_model
-    from hookload.field.trip import load_trip
 
-    return hook_load_model(applied(load_trip(path), values), bit_depth)
+    return hook_load_model(applied(_trip(path), values), bit_depth)
 
 
 def lab_model(path: Path):

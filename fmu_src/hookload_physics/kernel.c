@@ -138,11 +138,18 @@ static double overlap(double top, double bottom, double zone_top, double zone_bo
  * F_n = sqrt((F_w dphi sin theta)^2 + (w sin theta + F_w dtheta)^2), with buoyed weight w (N),
  * inclination theta (rad) at the element's centre, inclination and azimuth change dtheta,
  * dphi (rad, upper minus lower end) and tension F_w (N).  Straight hole: eq. 6, w sin theta. */
+static void normal_force_parts(double weight, double sin_inclination, double inclination_change,
+                               double azimuth_change, double tension, double *lateral, double *vertical)
+{
+    *lateral = tension * azimuth_change * sin_inclination;
+    *vertical = weight * sin_inclination + tension * inclination_change;
+}
+
 static double normal_force(double weight, double sin_inclination, double inclination_change, double azimuth_change,
                            double tension)
 {
-    double lateral = tension * azimuth_change * sin_inclination;
-    double vertical = weight * sin_inclination + tension * inclination_change;
+    double lateral, vertical;
+    normal_force_parts(weight, sin_inclination, inclination_change, azimuth_change, tension, &lateral, &vertical);
     return lateral == 0.0 ? fabs(vertical) : hypot(lateral, vertical);
 }
 
@@ -150,6 +157,29 @@ double hl_normal_force(double weight, double inclination, double inclination_cha
                        double tension)
 {
     return normal_force(weight, sin(inclination), inclination_change, azimuth_change, tension);
+}
+
+/* The normal force of eq. 12 (normal_force, N, returned) and its derivative in the tension
+ * dF_n/dF_w into *slope, dimensionless: (lateral dphi sin theta + vertical dtheta) / F_n with
+ * lateral = F_w dphi sin theta and vertical = w sin theta + F_w dtheta (N); where F_n = 0 the
+ * slope's limit sqrt((dphi sin theta)^2 + dtheta^2).  The slope is zero in a straight hole (eq. 6). */
+static double normal_force_with_slope(double weight, double sin_inclination, double inclination_change,
+                                      double azimuth_change, double tension, double *slope)
+{
+    double lateral, vertical;
+    normal_force_parts(weight, sin_inclination, inclination_change, azimuth_change, tension, &lateral, &vertical);
+    double norm = hypot(lateral, vertical);
+    *slope = norm > 0.0 ? (lateral * azimuth_change * sin_inclination + vertical * inclination_change) / norm
+                        : hypot(azimuth_change * sin_inclination, inclination_change);
+    return lateral == 0.0 ? fabs(vertical) : norm;
+}
+
+double hl_normal_force_slope(double weight, double inclination, double inclination_change, double azimuth_change,
+                             double tension)
+{
+    double slope;
+    normal_force_with_slope(weight, sin(inclination), inclination_change, azimuth_change, tension, &slope);
+    return slope;
 }
 
 /* f Re for laminar flow in a concentric annulus of radius ratio k = d_s / d_h (Bird, Stewart &
@@ -409,6 +439,63 @@ void hl_element_loads(const Config *c, const double *x, const double *v, double 
             out->restriction_kinetic[i] += c->restriction_kinetic[r] * share;
         }
     }
+}
+
+/* -- steady sliding ------------------------------------------------------------------------- */
+
+#define STEADY_NEWTON_ITERATIONS 50
+
+/* The tensions of steady sliding: every element moving at the block velocity V (m/s), no
+ * acceleration, so element i balances (thesis eqs. 29-32 with M dv/dt = 0)
+ *     T_i - T_(i+1) + w_i cos(theta_i) + F_fluid,i - sign(V) ((mu_k + mu_v |V|) F_n,i(T_mean) + F_r,i) = 0,
+ * T_i the tension at its top (N, T_n = 0 below the bit), w cos(theta) the axial weight, F_fluid the
+ * mud drag plus pressure force toward the exit, F_r the kinetic restriction force (N), mu_k + mu_v
+ * |V| the kinetic friction with its viscous part (Armstrong-Helouvry 1991, see hl_element_loads)
+ * and F_n the normal force of eq. 12 at the mean tension (T_i + T_(i+1)) / 2.  Solved element by
+ * element from the bit up, T_i by Newton's method (F_n depends on the tension in a curved hole).
+ * `loads` are the element loads at the state, all elements at velocity V (hl_element_loads).
+ * Writes `tension` and the kinetic friction toward the exit `friction` (N); returns 0, or
+ * HL_STEADY_LOCKUP (the friction grows faster with tension than the tension: capstan lock-up) or
+ * HL_STEADY_NOT_CONVERGED with the element in *element. */
+int hl_steady_tensions(const Config *c, const Loads *loads, double block_velocity, double *tension,
+                       double *friction, int32_t *element)
+{
+    double direction = block_velocity < 0.0 ? -1.0 : 1.0;
+    double speed = fabs(block_velocity);
+    double below = 0.0;
+    for (int i = c->n - 1; i >= 0; i--) {
+        double sliding_mu = loads->mu_kinetic[i] + loads->mu_viscous[i] * speed;
+        double weight = loads->weight[i], sin_inclination = sin(loads->inclination[i]);
+        double inclination_change = loads->inclination_change[i], azimuth_change = loads->azimuth_change[i];
+        double restriction = loads->restriction_kinetic[i];
+        double balance = below + loads->axial_weight[i] - (loads->drag[i] + loads->pressure[i]);
+        double top = balance + direction * (sliding_mu * normal_force(weight, sin_inclination, inclination_change,
+                                                                       azimuth_change, below) + restriction);
+        int iteration = 0;
+        for (; iteration < STEADY_NEWTON_ITERATIONS; iteration++) {
+            double mean = 0.5 * (top + below), slope;
+            double normal = normal_force_with_slope(weight, sin_inclination, inclination_change, azimuth_change,
+                                                    mean, &slope);
+            double derivative = 1.0 - 0.5 * direction * (sliding_mu * slope);
+            if (derivative <= 0.0) {
+                *element = i;
+                return HL_STEADY_LOCKUP;
+            }
+            double bound = sliding_mu * normal + restriction;
+            double step = (top - balance - direction * bound) / derivative;
+            top -= step;
+            if (fabs(step) <= 1e-13 * (1.0 + fabs(top))) break;
+        }
+        if (iteration == STEADY_NEWTON_ITERATIONS) {
+            *element = i;
+            return HL_STEADY_NOT_CONVERGED;
+        }
+        tension[i] = top;
+        friction[i] = -direction * (sliding_mu * normal_force(weight, sin_inclination, inclination_change,
+                                                              azimuth_change, 0.5 * (top + below)) + restriction);
+        below = top;
+    }
+    return 0;
 }
 
 /* -- linear algebra ------------------------------------------------------------------------- */

@@ -74,11 +74,22 @@ typedef struct {
  * after the other); returns the memory that follows them. */
 double *hl_bind_loads(Loads *loads, double *memory, int n);
 
+/* What hl_steady_tensions and hl_model_steady_sliding (model.c) return. */
+#define HL_STEADY_OK 0
+#define HL_STEADY_NOT_SLIDING 1        /* the block velocity is zero or not finite */
+#define HL_STEADY_BAD_INPUT 2          /* a flow rate, string travel or friction scale not finite (or < 0) */
+#define HL_STEADY_LOCKUP 3             /* an element's friction grows faster with tension than the tension */
+#define HL_STEADY_NOT_CONVERGED 4      /* an element's tension did not converge */
+#define HL_STEADY_NOT_SETTLED 5        /* the displacements did not settle against the well's geometry */
+#define HL_STEADY_TOP_SPRING_PUSHES 6  /* the tension-only top spring would have to push */
+
 size_t hl_prepared_size(int n, int segment_count, int survey_count);
 void hl_prepare(Config *c);
 double hl_top_spring_force(const Config *c, double top_displacement, double hook_position);
 void hl_element_loads(const Config *c, const double *x, const double *v, double hook_position,
                       double pump_flow_rate, const double *noise, Loads *out, double *inner);
+int hl_steady_tensions(const Config *c, const Loads *loads, double block_velocity, double *tension,
+                       double *friction, int32_t *element);
 size_t hl_advance_work_size(int n);
 int hl_advance(const Config *c, double *x, double *v, uint8_t *at_rest, const double *noise, double *clock,
                int steps, double h, double block_velocity, double pump_flow_rate, double noise_due, double *totals,

@@ -214,6 +214,8 @@ def library() -> ctypes.CDLL:
                                         ctypes.c_double, _double_p, ctypes.POINTER(_Loads), _double_p]
     loaded.hl_normal_force.restype = ctypes.c_double
     loaded.hl_normal_force.argtypes = [ctypes.c_double] * 5
+    loaded.hl_normal_force_slope.restype = ctypes.c_double
+    loaded.hl_normal_force_slope.argtypes = [ctypes.c_double] * 5
     loaded.hl_laminar_annulus_friction_number.restype = ctypes.c_double
     loaded.hl_laminar_annulus_friction_number.argtypes = [ctypes.c_double]
     loaded.hl_eccentric_laminar_factor.restype = ctypes.c_double
@@ -262,10 +264,11 @@ def normal_force(weight, inclination, inclination_change, azimuth_change, tensio
         weight, inclination, inclination_change, azimuth_change, tension)
 
 
-def element_normal_force(weight: float, inclination: float, inclination_change: float, azimuth_change: float,
-                         tension: float) -> float:
-    """:func:`normal_force` of one element, N: a single call into the kernel."""
-    return library().hl_normal_force(weight, inclination, inclination_change, azimuth_change, tension)
+def normal_force_slope(weight, inclination, inclination_change, azimuth_change, tension):
+    """dF_n/dT of the soft-string normal force (thesis eq. 12, ``hl_normal_force_slope`` in
+    kernel.c), dimensionless, element-wise; zero in a straight hole."""
+    return np.vectorize(library().hl_normal_force_slope, otypes=[float])(
+        weight, inclination, inclination_change, azimuth_change, tension)
 
 
 def laminar_annulus_friction_number(radius_ratio):

@@ -32,7 +32,10 @@ This module needs numpy only; :meth:`LinearString.state_space` imports python-co
 """
 from __future__ import annotations
 
+import ctypes
+import functools
 import math
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,12 +43,10 @@ import numpy as np
 from fmu_base import ParameterError, check_parameter
 
 from . import drawworks
-from .kernel import element_normal_force
+from .kernel import SETUP_SOURCES, ElementLoads, FieldLayout, check_layout, normal_force, normal_force_slope
 from .model import HookLoadModel
+from .model import library as model_library
 from .parameters import VARIABLES
-
-_NEWTON_ITERATIONS = 50
-_GEOMETRY_PASSES = 20
 
 
 class OperatingPointError(ValueError):
@@ -137,42 +138,23 @@ def steady_sliding(model: HookLoadModel, block_velocity: float, pump_flow_rate: 
     Element i balances T_i - T_(i+1) - w_i cos(theta_i) + F_fluid,i - sign(V) ((mu_k + mu_v |V|)
     F_n(T) + F_r) = 0 (thesis eqs. 29-32 at zero acceleration), solved from the bit up by Newton's
     method on the tension T_i at its top; the geometry is re-evaluated at the resulting
-    displacements until they settle.  Raises :class:`OperatingPointError` if V = 0 or the
-    tension-only top spring would have to push.
+    displacements until they settle.  The solution is C (``hl_model_steady_sliding`` in model.c,
+    on the element loads of kernel.c that the time stepping uses).  Raises
+    :class:`OperatingPointError` if V = 0 or the tension-only top spring would have to push.
     """
-    if not math.isfinite(block_velocity) or block_velocity == 0.0:
-        raise OperatingPointError(
-            f"block_velocity = {block_velocity!r} m/s: the sliding linearisation needs a finite, "
-            "nonzero block velocity (at rest static friction holds the string and there is no "
-            "sliding operating point)")
-    for name, value in (("pump_flow_rate", pump_flow_rate), ("string_travel", string_travel)):
-        if not math.isfinite(value):
-            raise OperatingPointError(f"{name} = {value!r}: accepted a finite number")
-    s = model.string
-    displacement = np.full(s.count, float(string_travel))
-    for _ in range(_GEOMETRY_PASSES):
-        loads = _element_loads(model, displacement, block_velocity, pump_flow_rate)
-        tension, friction = _tension_profile(loads, block_velocity)
-        stretch = tension[1:] / s.spring_stiffness - model.spring_offset
-        new = string_travel - np.concatenate([[0.0], np.cumsum(stretch)])
-        settled = np.max(np.abs(new - displacement)) <= 1e-12 * (1.0 + float(s.length.sum()))
-        displacement = new
-        if settled:
-            break
-    else:
-        raise OperatingPointError(
-            "the steady sliding state did not settle: the string's stretch moves elements across "
-            "changes of the well geometry; choose another string_travel")
-    top_force = float(tension[0])
-    if model.p["top_spring_enabled"] and top_force <= 0.0:
-        raise OperatingPointError(
-            f"block_velocity = {block_velocity:g} m/s: steady sliding would need a top-spring force of "
-            f"{top_force:.6g} N, but the top spring only pulls (the string cannot slide at this block "
-            "velocity: lowered, its weight does not overcome friction and mud forces)")
-    hook_position = float(displacement[0]) + top_force / model.top_spring - model.top_offset
-    hook_load = _reading_gain(model, block_velocity) * (top_force + model.p["block_mass"] * model.gravity)
-    return SlidingState(float(block_velocity), float(pump_flow_rate), displacement, hook_position,
-                        tension, friction, loads.fluid, hook_load)
+    library = _steady_library()
+    n = model.string.count
+    profiles = np.empty((4, n))
+    result = _SteadyResult()
+    address = profiles.ctypes.data
+    library.hl_model_steady_sliding(model.c_model, block_velocity, pump_flow_rate, string_travel,
+                                    model.friction_noise_address(), None, address, address + 8 * n,
+                                    address + 16 * n, address + 24 * n, ctypes.byref(result), _work(library, n))
+    if result.status != _STEADY_OK:
+        raise OperatingPointError(_steady_problem(result, block_velocity, pump_flow_rate, string_travel))
+    displacement, tension, friction, fluid = profiles
+    return SlidingState(float(block_velocity), float(pump_flow_rate), displacement, result.hook_position,
+                        tension, friction, fluid, result.hook_load)
 
 
 def linearize(model: HookLoadModel | dict, block_velocity: float, pump_flow_rate: float = 0.0,
@@ -202,16 +184,16 @@ def linearize(model: HookLoadModel | dict, block_velocity: float, pump_flow_rate
     element_tension = _element_tension_map(above)
     direction = math.copysign(1.0, block_velocity)
     mean_tension = 0.5 * (state.tension + np.concatenate([state.tension[1:], [0.0]]))
-    slope = _normal_force_slope(loads.weight, loads.inclination, loads.inclination_change,
-                                loads.azimuth_change, mean_tension)
+    slope = normal_force_slope(loads.weight, loads.inclination, loads.inclination_change, loads.azimuth_change,
+                               mean_tension)
     sliding_mu = loads.mu_kinetic + loads.mu_viscous * abs(block_velocity)
     capstan = direction * (sliding_mu * slope)[:, None] * element_tension
     stiffness = _chain_stiffness(s.spring_stiffness, k_top) + capstan
     top_damping = np.zeros((n, n))
     top_damping[0, 0] = c_top
     mud_damping = np.diag(loads.damping)
-    normal = np.array([element_normal_force(loads.weight[i], loads.inclination[i], loads.inclination_change[i],
-                                            loads.azimuth_change[i], mean_tension[i]) for i in range(n)])
+    normal = normal_force(loads.weight, loads.inclination, loads.inclination_change, loads.azimuth_change,
+                          mean_tension)
     friction_damping = np.diag(loads.mu_viscous * normal)
     inverse_mass = 1.0 / s.mass
     damping = top_damping + mud_damping + friction_damping
@@ -260,87 +242,80 @@ def _reading_gain(model: HookLoadModel, block_velocity: float) -> float:
 
 
 # -- element loads at the operating point ----------------------------------------------------------
-@dataclass(frozen=True)
-class _ElementLoads:
-    axial_weight: np.ndarray     # N toward the exit, -w cos(theta)
-    fluid: np.ndarray            # N toward the exit, drag + pressure force
-    damping: np.ndarray          # N s/m, d(-F_fluid)/dv
-    flow_gain: np.ndarray        # N s/m^3, dF_fluid/dq
-    mu_kinetic: np.ndarray
-    mu_viscous: np.ndarray       # s/m, viscous friction per normal force and speed
-    restriction: np.ndarray      # N, kinetic restriction force
-    weight: np.ndarray           # N, buoyed weight
-    inclination: np.ndarray      # rad
-    inclination_change: np.ndarray
-    azimuth_change: np.ndarray
-
-
-def _element_loads(model: HookLoadModel, displacement, block_velocity, pump_flow_rate) -> _ElementLoads:
+def _element_loads(model: HookLoadModel, displacement, block_velocity, pump_flow_rate) -> ElementLoads:
     """Gravity, mud and friction data of every element at ``displacement``, all sliding at V
     (the model's own element loads, kernel.c ``hl_element_loads``)."""
     velocity = np.full(model.string.count, float(block_velocity))
-    loads = model.element_loads(displacement, velocity, 0.0, pump_flow_rate)
-    return _ElementLoads(
-        axial_weight=-loads.axial_weight, fluid=loads.drag + loads.pressure,
-        damping=loads.damping, flow_gain=loads.flow_gain, mu_kinetic=loads.mu_kinetic,
-        mu_viscous=loads.mu_viscous, restriction=loads.restriction_kinetic, weight=loads.weight, inclination=loads.inclination,
-        inclination_change=loads.inclination_change, azimuth_change=loads.azimuth_change)
+    return model.element_loads(displacement, velocity, 0.0, pump_flow_rate)
 
 
-def _normal_force_slope(weight, inclination, inclination_change, azimuth_change, tension):
-    """dF_n/dT of thesis eq. 12, F_n = sqrt((T dphi sin theta)^2 + (w sin theta + T dtheta)^2)
-    (dimensionless); zero in a straight hole."""
-    sin_inc = np.sin(inclination)
-    lateral = tension * azimuth_change * sin_inc
-    vertical = weight * sin_inc + tension * inclination_change
-    norm = np.hypot(lateral, vertical)
-    safe = np.where(norm > 0.0, norm, 1.0)
-    return np.where(norm > 0.0, (lateral * azimuth_change * sin_inc + vertical * inclination_change) / safe,
-                    np.hypot(azimuth_change * sin_inc, inclination_change))
+# -- the steady sliding solution in C (model.c) ------------------------------------------------------
+_STEADY_OK, _NOT_SLIDING, _BAD_INPUT, _LOCKUP, _NOT_CONVERGED, _NOT_SETTLED, _TOP_SPRING_PUSHES = range(7)  # kernel.h
 
 
-def _tension_profile(loads: _ElementLoads, block_velocity: float):
-    """Tension at the top of every element (N) and the kinetic friction (N, toward the exit),
-    element by element from the bit up: T_top = T_bottom - F_axial - F_fluid + sign(V) ((mu_k +
-    mu_v |V|) F_n((T_top + T_bottom)/2) + F_r) (thesis eq. 10 with the viscous part, Armstrong-
-    Helouvry 1991), by Newton's method where F_n depends on the tension."""
-    n = loads.weight.size
-    direction = math.copysign(1.0, block_velocity)
-    sliding_mu = loads.mu_kinetic + loads.mu_viscous * abs(block_velocity)
-    tension = np.zeros(n)
-    friction = np.zeros(n)
+class _SteadyResult(ctypes.Structure):
+    """Mirror of ``hl_steady_result`` in model.h."""
 
-    def bound(i, mean_tension):
-        normal = element_normal_force(loads.weight[i], loads.inclination[i], loads.inclination_change[i],
-                                      loads.azimuth_change[i], mean_tension)
-        return float(sliding_mu[i] * normal + loads.restriction[i])
+    _fields_ = [("hook_load", ctypes.c_double), ("string_top_force", ctypes.c_double),
+                ("hook_position", ctypes.c_double), ("status", ctypes.c_int32), ("element", ctypes.c_int32)]
 
-    def bound_slope(i, mean_tension):
-        return float(sliding_mu[i] * _normal_force_slope(
-            loads.weight[i], loads.inclination[i], loads.inclination_change[i], loads.azimuth_change[i],
-            mean_tension))
 
-    below = 0.0
-    for i in range(n - 1, -1, -1):
-        balance = below - loads.axial_weight[i] - loads.fluid[i]
-        top = balance + direction * bound(i, below)
-        for _ in range(_NEWTON_ITERATIONS):
-            mean = 0.5 * (top + below)
-            derivative = 1.0 - 0.5 * direction * bound_slope(i, mean)
-            if derivative <= 0.0:
-                raise OperatingPointError(
-                    f"element {i}: its friction grows faster with tension than the tension itself "
-                    "(capstan lock-up in a tight bend); the string cannot slide steadily")
-            step = (top - balance - direction * bound(i, mean)) / derivative
-            top -= step
-            if abs(step) <= 1e-13 * (1.0 + abs(top)):
-                break
-        else:
-            raise OperatingPointError(f"element {i}: the steady tension did not converge")
-        tension[i] = top
-        friction[i] = -direction * bound(i, 0.5 * (top + below))
-        below = top
-    return tension, friction
+@functools.cache
+def _steady_library() -> ctypes.CDLL:
+    """The model's library with the steady sliding functions declared (arrays by address); the
+    result's mirror is checked against its C layout first."""
+    loaded = model_library()
+    loaded.hl_steady_result_layout.restype = ctypes.POINTER(FieldLayout)
+    loaded.hl_steady_result_layout.argtypes = []
+    check_layout(_SteadyResult, loaded.hl_steady_result_layout(), SETUP_SOURCES[0])
+    loaded.hl_steady_work_size.restype = ctypes.c_size_t
+    loaded.hl_steady_work_size.argtypes = [ctypes.c_int32]
+    loaded.hl_model_steady_sliding.restype = ctypes.c_int32
+    loaded.hl_model_steady_sliding.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_double,
+                                               *[ctypes.c_void_p] * 6, ctypes.POINTER(_SteadyResult),
+                                               ctypes.c_void_p]
+    return loaded
+
+
+_scratch = threading.local()
+
+
+def _work(library: ctypes.CDLL, n: int) -> int:
+    """Address of this thread's scratch memory for the steady sliding of n elements (kept
+    between calls: it holds nothing from one call to the next)."""
+    memory = getattr(_scratch, "memory", None)
+    size = library.hl_steady_work_size(n)
+    if memory is None or memory[0].size < size:
+        array = np.empty(size)
+        memory = _scratch.memory = (array, array.ctypes.data)
+    return memory[1]
+
+
+def _steady_problem(result: _SteadyResult, block_velocity: float, pump_flow_rate: float,
+                    string_travel: float) -> str:
+    """Why there is no steady sliding state (``result.status``), for people."""
+    status, element = result.status, result.element
+    if status == _NOT_SLIDING:
+        return (f"block_velocity = {block_velocity!r} m/s: the sliding linearisation needs a finite, nonzero block "
+                "velocity (at rest static friction holds the string and there is no sliding operating point)")
+    if status == _BAD_INPUT:
+        for name, value in (("pump_flow_rate", pump_flow_rate), ("string_travel", string_travel)):
+            if not math.isfinite(value):
+                return f"{name} = {value!r}: accepted a finite number"
+        return "friction_scale: accepted finite numbers >= 0"
+    if status == _LOCKUP:
+        return (f"element {element}: its friction grows faster with tension than the tension itself (capstan "
+                "lock-up in a tight bend); the string cannot slide steadily")
+    if status == _NOT_CONVERGED:
+        return f"element {element}: the steady tension did not converge"
+    if status == _NOT_SETTLED:
+        return ("the steady sliding state did not settle: the string's stretch moves elements across changes of "
+                "the well geometry; choose another string_travel")
+    if status == _TOP_SPRING_PUSHES:
+        return (f"block_velocity = {block_velocity:g} m/s: steady sliding would need a top-spring force of "
+                f"{result.string_top_force:.6g} N, but the top spring only pulls (the string cannot slide at this "
+                "block velocity: lowered, its weight does not overcome friction and mud forces)")
+    return f"hl_model_steady_sliding returned status {status}"
 
 
 # -- matrices --------------------------------------------------------------------------------------

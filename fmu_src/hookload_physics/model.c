@@ -89,11 +89,18 @@ static const hl_field_layout OUTPUTS_LAYOUT[] = {
     HL_FIELD(hl_outputs, string_stuck), {NULL, sizeof(hl_outputs), 0},
 };
 
+static const hl_field_layout STEADY_RESULT_LAYOUT[] = {
+    HL_FIELD(hl_steady_result, hook_load), HL_FIELD(hl_steady_result, string_top_force),
+    HL_FIELD(hl_steady_result, hook_position), HL_FIELD(hl_steady_result, status),
+    HL_FIELD(hl_steady_result, element), {NULL, sizeof(hl_steady_result), 0},
+};
+
 const hl_field_layout *hl_parameters_layout(void) { return PARAMETERS_LAYOUT; }
 const hl_field_layout *hl_section_layout(void) { return SECTION_LAYOUT; }
 const hl_field_layout *hl_elements_layout(void) { return ELEMENTS_LAYOUT; }
 const hl_field_layout *hl_string_state_layout(void) { return STRING_STATE_LAYOUT; }
 const hl_field_layout *hl_outputs_layout(void) { return OUTPUTS_LAYOUT; }
+const hl_field_layout *hl_steady_result_layout(void) { return STEADY_RESULT_LAYOUT; }
 
 /* -- the string ----------------------------------------------------------------------------- */
 
@@ -620,4 +627,104 @@ void hl_model_read_outputs(const hl_model *m, const hl_string_state *state, hl_o
     }
     out->stuck_element_count = stuck;
     out->string_stuck = stuck == n;
+}
+
+/* -- steady sliding ------------------------------------------------------------------------- */
+
+#define STEADY_GEOMETRY_PASSES 20
+
+size_t hl_steady_work_size(int32_t n)
+{
+    return (LOAD_ARRAYS + 8) * (size_t)(n > 0 ? n : 1);
+}
+
+/* Every element sliding at the block velocity V: the tensions of hl_steady_tensions (kernel.c,
+ * thesis eqs. 29-32 at zero acceleration) from the element loads at the displacements, which
+ * follow from the tensions: the string top at the travel, each spring j stretched by
+ * T_(j+1) / k_j less its stretch at zero displacement (Hooke's law, eqs. 29, 31), m; loads
+ * and tensions again at the new displacements until they move by at most 1e-12 (1 m + the
+ * string's length).  The hook sits where the top connection carries T_0 (eq. 32, x_hook =
+ * x_0 + T_0 / k_top - its initial stretch, m); the hook load is the reading of the sensed line
+ * (eq. 1 with sheave losses, hl_sensed_line_tension) of the load T_0 + m_block g (eq. 20 at
+ * zero acceleration), N. */
+int32_t hl_model_steady_sliding(const hl_model *m, double block_velocity, double pump_flow_rate,
+                                double string_travel, const double *noise, const double *friction_scale,
+                                double *displacement, double *tension, double *friction, double *fluid,
+                                hl_steady_result *result, double *work)
+{
+    const hl_parameters *p = &m->parameters;
+    const Config *c = &m->config;
+    Config scaled;
+    int32_t n = c->n;
+    result->hook_load = result->string_top_force = result->hook_position = NAN;
+    result->element = -1;
+    result->status = HL_STEADY_OK;
+    if (!isfinite(block_velocity) || block_velocity == 0.0) {
+        return result->status = HL_STEADY_NOT_SLIDING;
+    }
+    if (!isfinite(pump_flow_rate) || !isfinite(string_travel)) {
+        return result->status = HL_STEADY_BAD_INPUT;
+    }
+    if (friction_scale) {
+        for (int32_t s = 0; s < c->segment_count; s++) {
+            if (!isfinite(friction_scale[s]) || friction_scale[s] < 0.0) {
+                return result->status = HL_STEADY_BAD_INPUT;
+            }
+        }
+        scaled = *c;
+        scaled.segment_scale = friction_scale;
+        c = &scaled;
+    }
+    Loads loads;
+    double *inner = hl_bind_loads(&loads, work, n);
+    double *velocity = inner + n, *zero = velocity + n, *moved = zero + n, *spare = moved + n;
+    displacement = displacement ? displacement : spare;
+    tension = tension ? tension : spare + n;
+    friction = friction ? friction : spare + 2 * n;
+    double string_length = 0.0;
+    for (int32_t i = 0; i < n; i++) {
+        velocity[i] = block_velocity;
+        zero[i] = 0.0;
+        displacement[i] = string_travel;
+        string_length += c->length[i];
+    }
+    double tolerance = 1e-12 * (1.0 + string_length);
+    int settled = 0;
+    for (int pass = 0; pass < STEADY_GEOMETRY_PASSES && !settled; pass++) {
+        hl_element_loads(c, displacement, velocity, 0.0, pump_flow_rate, noise ? noise : zero, &loads, inner);
+        int32_t status = hl_steady_tensions(c, &loads, block_velocity, tension, friction, &result->element);
+        if (status != HL_STEADY_OK) {
+            return result->status = status;
+        }
+        double stretched = 0.0, largest = 0.0;
+        moved[0] = string_travel;
+        for (int32_t i = 1; i < n; i++) {
+            stretched += tension[i] / c->spring[i - 1] - c->spring_offset[i - 1];
+            moved[i] = string_travel - stretched;
+        }
+        for (int32_t i = 0; i < n; i++) {
+            largest = fmax(largest, fabs(moved[i] - displacement[i]));
+            displacement[i] = moved[i];
+        }
+        settled = largest <= tolerance;
+    }
+    if (!settled) {
+        return result->status = HL_STEADY_NOT_SETTLED;
+    }
+    if (fluid) {
+        for (int32_t i = 0; i < n; i++) {
+            fluid[i] = loads.drag[i] + loads.pressure[i];
+        }
+    }
+    double top_force = tension[0];
+    result->string_top_force = top_force;
+    if (c->top_spring_enabled && top_force <= 0.0) {
+        return result->status = HL_STEADY_TOP_SPRING_PUSHES;
+    }
+    result->hook_position = displacement[0] + top_force / c->top_spring - c->top_offset;
+    double gain = hl_indicated_hook_load(hl_sensed_line_tension(1.0, p->number_of_lines, p->sheave_efficiency,
+                                                                block_velocity, p->hook_load_sensor),
+                                         p->number_of_lines);
+    result->hook_load = gain * (top_force + p->block_mass * p->gravity);
+    return HL_STEADY_OK;
 }

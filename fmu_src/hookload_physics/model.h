@@ -84,6 +84,15 @@ typedef struct {
     int32_t string_stuck;
 } hl_outputs;
 
+/* The scalars of a steady sliding state (hl_model_steady_sliding): the hook load the sensed line
+ * reads (N), the tension of the hook connection (N), the hook position (m), the outcome
+ * (HL_STEADY_*, kernel.h) and the element it is about (a lock-up or a tension that did not
+ * converge; else -1). */
+typedef struct {
+    double hook_load, string_top_force, hook_position;
+    int32_t status, element;
+} hl_steady_result;
+
 typedef struct hl_model hl_model;
 
 /* The layouts (layout.h) that model.py checks its mirrors against. */
@@ -92,6 +101,7 @@ const hl_field_layout *hl_section_layout(void);
 const hl_field_layout *hl_elements_layout(void);
 const hl_field_layout *hl_string_state_layout(void);
 const hl_field_layout *hl_outputs_layout(void);
+const hl_field_layout *hl_steady_result_layout(void);
 
 /* Elements of the sections together; -1 if a count is negative or the sum overflows. */
 int32_t hl_section_elements(const hl_section *sections, int32_t count);
@@ -120,6 +130,23 @@ void hl_model_advance(const hl_model *model, hl_string_state *state, double dura
                       double block_acceleration, double pump_flow_rate, int follow_position, double block_position);
 
 void hl_model_read_outputs(const hl_model *model, const hl_string_state *state, hl_outputs *outputs);
+
+/* Doubles of work memory the steady sliding functions need for n elements. */
+size_t hl_steady_work_size(int32_t n);
+
+/* Steady sliding of every element at `block_velocity` (m/s) with `pump_flow_rate` (m3/s), the
+ * string top `string_travel` (m) above its initial position (see model.c).  `noise` (n, or NULL
+ * for none) is the friction fluctuation; `friction_scale` (the annulus sections' count, or NULL
+ * for the model's own) replaces the sections' friction scales.  Writes the displacements (m),
+ * the tension at each element's top, the kinetic friction and the mud force toward the exit (N),
+ * each n long or NULL when not wanted, and `result`; returns result->status.  `work` holds
+ * hl_steady_work_size(n) doubles; the model is only read, so calls may run at once on one model
+ * with their own work memory. */
+int32_t hl_model_steady_sliding(const hl_model *model, double block_velocity, double pump_flow_rate,
+                                double string_travel, const double *noise, const double *friction_scale,
+                                double *displacement, double *tension, double *friction, double *fluid,
+                                hl_steady_result *result, double *work);
+
 
 /* Thesis eq. 1 and sheave losses (see model.c). */
 #define HL_SENSOR_DEADLINE 1

@@ -212,6 +212,17 @@ class HookLoadModel:
         library().hl_model_initial_state(self._setup.address, self._bind(state))
         return state
 
+    @property
+    def c_model(self) -> int:
+        """Address of the C model (``hl_model``, model.h), for the library's functions that
+        take one; valid while this object or a copy lives."""
+        return self._setup.address
+
+    def friction_noise_address(self) -> int:
+        """Address of the present state's friction fluctuation (n doubles), for the library's
+        functions that read the element loads; raises TypeError if it is not such an array."""
+        return self._address("friction_noise", self.state.friction_noise, np.float64, self.string.count)
+
     # -- the C state ---------------------------------------------------------------------------
     def _address(self, slot: str, array: np.ndarray, dtype, size: int) -> int:
         """Address of a state array, looked up again only when the array object changes."""

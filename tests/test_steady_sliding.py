@@ -1,0 +1,109 @@
+"""The steady sliding solution in C (hl_model_steady_sliding, model.c) against the regression
+reference of the Python implementation it replaced (tests/steady_sliding_reference.json, written
+by tests/steady_reference_cases.py before the change), and its errors."""
+import json
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import steady_reference_cases as cases
+from hookload.field.calibration import applied
+from hookload.field.model import hook_load_model
+from hookload_physics import HookLoadModel
+from hookload_physics.linear import OperatingPointError, steady_sliding
+
+RELATIVE = 1e-9
+REFERENCE = json.loads(cases.REFERENCE.read_text())
+SCENARIOS = sorted({case["scenario"] for case in REFERENCE["cases"]})
+SCALARS = ("hook_load", "hook_position")
+
+
+def model_of(case: dict, **change) -> HookLoadModel:
+    """The model of a reference case; ``change`` alters the trip's friction or the lab parameters."""
+    path = cases.ROOT / case["scenario"]
+    if case["kind"] == "trip":
+        trip = applied(cases._trip(path), case["values"])
+        if change:
+            trip = replace(trip, friction=trip.friction.with_factors(**change))
+        return hook_load_model(trip, case["bit_depth"])
+    if change:
+        from hookload.linear_analysis import scenario_operating_point
+        return HookLoadModel({**scenario_operating_point(path).parameters, **change})
+    return cases.lab_model(path)[0]
+
+
+def differences(case: dict, model: HookLoadModel) -> dict[str, float]:
+    """The largest relative difference of each reference quantity (inf where an element's
+    reference is 0 and the value is not)."""
+    state = steady_sliding(model, case["block_velocity"], case["pump_flow_rate"], case["string_travel"])
+    assert state.tension.size == case["element_count"]
+    found = {name: abs(getattr(state, name) - case[name]) / abs(case[name]) for name in SCALARS}
+    for name in cases.PROFILES:
+        value, reference = getattr(state, name)[case["elements"]], np.array(case[name])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            relative = np.where(value == reference, 0.0, np.abs(value - reference) / np.abs(reference))
+        found[name] = float(relative.max())
+    return found
+
+
+def test_the_reference_says_what_it_is_and_covers_every_trip_and_lab_scenario():
+    assert "Regression reference of the Python implementation" in REFERENCE["about"]
+    assert "not a validation" in REFERENCE["about"]
+    trips = {path.relative_to(cases.ROOT).as_posix() for path in cases.trip_paths()}
+    labs = {path.relative_to(cases.ROOT).as_posix() for path in cases.lab_paths()}
+    assert trips | labs == set(SCENARIOS) and len(labs) == 18 and trips
+    for trip in trips:
+        chosen = [case for case in REFERENCE["cases"] if case["scenario"] == trip]
+        assert {case["parameters"] for case in chosen} == {"starting", "fitted"}
+        assert len({case["bit_depth"] for case in chosen}) >= 3
+        assert {math.copysign(1, case["block_velocity"]) for case in chosen} == {1, -1}
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_steady_sliding_agrees_with_the_python_reference(scenario):
+    worst = 0.0
+    for case in (case for case in REFERENCE["cases"] if case["scenario"] == scenario):
+        model = model_of(case)
+        if "error" in case:
+            with pytest.raises(OperatingPointError) as raised:
+                steady_sliding(model, case["block_velocity"], case["pump_flow_rate"], case["string_travel"])
+            assert str(raised.value) == case["error"]
+            continue
+        found = differences(case, model)
+        assert max(found.values()) <= RELATIVE, (case["block_velocity"], case["string_travel"], found)
+        worst = max(worst, *found.values())
+    print(f"{scenario}: largest relative difference {worst:.3g}")
+
+
+@pytest.mark.parametrize("kind, change", [("trip", "cased_hole"), ("lab", "mu_kinetic_pipe")])
+def test_the_comparison_fails_for_a_friction_factor_off_by_one_part_in_a_million(kind, change):
+    case = next(case for case in REFERENCE["cases"] if case["kind"] == kind and "error" not in case
+                and case.get("parameters") != "starting")
+    if kind == "trip":
+        factor = applied(cases._trip(cases.ROOT / case["scenario"]), case["values"]).friction.cased_hole
+    else:
+        factor = model_of(case).p["mu_kinetic_pipe"]
+    assert max(differences(case, model_of(case)).values()) <= RELATIVE
+    found = differences(case, model_of(case, **{change: factor * (1.0 + 1e-6)}))
+    assert found["hook_load"] > RELATIVE and found["friction"] > 1e-7
+
+
+def f4_model(values: dict | None = None, bit_depth: float = 2573.79) -> HookLoadModel:
+    return cases.trip_model(cases.ROOT / "scenarios" / "trips" / "F-4.toml", values or {}, bit_depth)
+
+
+def test_bad_operating_points_are_errors_that_say_why():
+    model = f4_model(bit_depth=2085.0)
+    for velocity in (0.0, math.nan, math.inf):
+        with pytest.raises(OperatingPointError, match="finite, nonzero block velocity"):
+            steady_sliding(model, velocity)
+    with pytest.raises(OperatingPointError, match="pump_flow_rate = nan: accepted a finite number"):
+        steady_sliding(model, 0.1, math.nan)
+    with pytest.raises(OperatingPointError, match="string_travel = inf: accepted a finite number"):
+        steady_sliding(model, 0.1, 0.0, math.inf)
+    model.state.friction_noise = np.zeros(model.string.count - 1)
+    with pytest.raises(TypeError, match="StringState.friction_noise: accepted a contiguous float64 array"):
+        steady_sliding(model, 0.1)
+
