@@ -1,6 +1,7 @@
 """The steady sliding solution in C (hl_model_steady_sliding, model.c) against the regression
 reference of the Python implementation it replaced (tests/steady_sliding_reference.json, written
-by tests/steady_reference_cases.py before the change), and its errors."""
+by tests/steady_reference_cases.py before the change), the batch entry point against single
+calls, and its errors."""
 import json
 import math
 from dataclasses import replace
@@ -12,7 +13,7 @@ import steady_reference_cases as cases
 from hookload.field.calibration import applied
 from hookload.field.model import hook_load_model
 from hookload_physics import HookLoadModel
-from hookload_physics.linear import OperatingPointError, steady_sliding
+from hookload_physics.linear import OperatingPointError, steady_hook_loads, steady_sliding
 
 RELATIVE = 1e-9
 REFERENCE = json.loads(cases.REFERENCE.read_text())
@@ -94,6 +95,31 @@ def f4_model(values: dict | None = None, bit_depth: float = 2573.79) -> HookLoad
     return cases.trip_model(cases.ROOT / "scenarios" / "trips" / "F-4.toml", values or {}, bit_depth)
 
 
+def test_one_call_gives_the_hook_loads_of_single_calls_exactly():
+    model = f4_model()
+    velocity = np.array([0.05, 0.12, 0.3, -0.12])
+    travel = np.array([[0.0], [3.0], [6.0]])
+    loads = steady_hook_loads(model, velocity, 0.0, travel)
+    assert loads.shape == (3, 4)
+    for (row, column), load in np.ndenumerate(loads):
+        assert load == steady_sliding(model, velocity[column], 0.0, travel[row, 0]).hook_load
+
+
+def test_friction_scales_of_one_call_give_the_models_of_those_friction_factors_exactly():
+    """A broomstick over the friction factor without a model per factor: the annulus segments'
+    scales replaced per evaluation."""
+    model = f4_model()
+    factors = np.array([0.05, 0.15, 0.25])
+    scales = factors[:, None] * np.ones(model.annulus_friction_scale.size)
+    loads = steady_hook_loads(model, 0.12, 0.0, 5.0, friction_scale=scales)
+    for factor, load in zip(factors, loads):
+        own = f4_model({"friction": float(factor)})
+        assert np.all(own.annulus_friction_scale == factor)
+        assert load == steady_sliding(own, 0.12, 0.0, 5.0).hook_load
+    assert steady_hook_loads(model, 0.12, 0.0, 5.0, friction_scale=model.annulus_friction_scale) \
+        == steady_sliding(model, 0.12, 0.0, 5.0).hook_load
+
+
 def test_bad_operating_points_are_errors_that_say_why():
     model = f4_model(bit_depth=2085.0)
     for velocity in (0.0, math.nan, math.inf):
@@ -103,7 +129,23 @@ def test_bad_operating_points_are_errors_that_say_why():
         steady_sliding(model, 0.1, math.nan)
     with pytest.raises(OperatingPointError, match="string_travel = inf: accepted a finite number"):
         steady_sliding(model, 0.1, 0.0, math.inf)
+    sections = model.annulus_friction_scale.size
+    with pytest.raises(OperatingPointError, match=r"operating point \(1,\): friction_scale: accepted finite"):
+        steady_hook_loads(model, 0.1, friction_scale=[[0.1] * sections, [-0.1] * sections])
+    with pytest.raises(OperatingPointError, match=r"operating point \(2,\): block_velocity = 0.0"):
+        steady_hook_loads(model, [0.1, 0.2, 0.0])
+    with pytest.raises(ValueError, match=f"accepted \\(..., {sections}\\)"):
+        steady_hook_loads(model, 0.1, friction_scale=[0.1] * (sections + 1))
+    loads = steady_hook_loads(model, [0.1, math.nan, 0.2], strict=False)
+    assert np.isnan(loads[1]) and np.all(np.isfinite(loads[[0, 2]]))
     model.state.friction_noise = np.zeros(model.string.count - 1)
     with pytest.raises(TypeError, match="StringState.friction_noise: accepted a contiguous float64 array"):
         steady_sliding(model, 0.1)
 
+
+def test_a_lowered_lab_string_that_cannot_slide_is_nan_in_a_lenient_batch():
+    model, velocity, flow = cases.lab_model(cases.ROOT / "scenarios" / "test01_20Hz.toml")
+    loads = steady_hook_loads(model, [velocity, -velocity], flow, strict=False)
+    assert loads[0] == steady_sliding(model, velocity, flow).hook_load and np.isnan(loads[1])
+    with pytest.raises(OperatingPointError, match=r"operating point \(1,\): .*top spring only pulls"):
+        steady_hook_loads(model, [velocity, -velocity], flow)

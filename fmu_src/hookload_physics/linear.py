@@ -157,6 +157,53 @@ def steady_sliding(model: HookLoadModel, block_velocity: float, pump_flow_rate: 
                         tension, friction, fluid, result.hook_load)
 
 
+def steady_hook_loads(model: HookLoadModel, block_velocity, pump_flow_rate=0.0, string_travel=0.0,
+                      friction_scale=None, strict: bool = True) -> np.ndarray:
+    """The hook load (N) of :func:`steady_sliding` for many operating points of one model in one
+    call into C (``hl_model_steady_hook_loads``): a broomstick of block velocities (m/s), pump flow
+    rates (m^3/s), string travels (m) and friction scales, numbers or arrays broadcast together.
+
+    ``friction_scale``, if given, replaces the friction scales of the model's annulus segments
+    (:attr:`HookLoadModel.annulus_friction_scale`, one per segment of ``annulus_top`` ..
+    ``annulus_bottom``): shape (..., segments).  With ``strict`` an operating point without a
+    steady sliding state raises :class:`OperatingPointError` (naming it), else its hook load is NaN.
+    A bit depth is a string of its own length, so another model.
+    """
+    library = _steady_library()
+    inputs = [np.asarray(value, dtype=float) for value in (block_velocity, pump_flow_rate, string_travel)]
+    sections = model.annulus_friction_scale.size
+    shape = np.broadcast_shapes(*(value.shape for value in inputs))
+    if friction_scale is not None:
+        friction_scale = np.asarray(friction_scale, dtype=float)
+        if friction_scale.ndim == 0 or friction_scale.shape[-1] != sections:
+            raise ValueError(f"friction_scale of shape {friction_scale.shape}: accepted (..., {sections}), one "
+                             f"scale per annulus segment of the model")
+        shape = np.broadcast_shapes(shape, friction_scale.shape[:-1])
+        friction_scale = np.ascontiguousarray(np.broadcast_to(friction_scale, (*shape, sections)))
+    velocity, flow, travel = (np.ascontiguousarray(np.broadcast_to(value, shape)).ravel() for value in inputs)
+    count = velocity.size
+    hook_load = np.empty(count)
+    status = np.empty(count, dtype=np.int32)
+    work = _work(library, model.string.count)
+    library.hl_model_steady_hook_loads(model.c_model, count, velocity.ctypes.data, flow.ctypes.data,
+                                       travel.ctypes.data, model.friction_noise_address(),
+                                       None if friction_scale is None else friction_scale.ctypes.data,
+                                       hook_load.ctypes.data, status.ctypes.data, work)
+    failed = np.flatnonzero(status != _STEADY_OK)
+    if strict and failed.size:
+        k = int(failed[0])
+        scale = None if friction_scale is None else friction_scale.reshape(count, sections)[k]
+        result = _SteadyResult()
+        library.hl_model_steady_sliding(model.c_model, velocity[k], flow[k], travel[k],
+                                        model.friction_noise_address(),
+                                        None if scale is None else scale.ctypes.data, None, None, None, None,
+                                        ctypes.byref(result), work)
+        index = tuple(int(i) for i in np.unravel_index(k, shape))
+        raise OperatingPointError(f"operating point {index}: "
+                                  + _steady_problem(result, float(velocity[k]), float(flow[k]), float(travel[k])))
+    return hook_load.reshape(shape)
+
+
 def linearize(model: HookLoadModel | dict, block_velocity: float, pump_flow_rate: float = 0.0,
               string_travel: float = 0.0, element_forces: bool = False) -> LinearString:
     """Linearise the string about steady sliding (see the module docstring for the equations).
@@ -274,6 +321,8 @@ def _steady_library() -> ctypes.CDLL:
     loaded.hl_model_steady_sliding.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_double,
                                                *[ctypes.c_void_p] * 6, ctypes.POINTER(_SteadyResult),
                                                ctypes.c_void_p]
+    loaded.hl_model_steady_hook_loads.restype = ctypes.c_int32
+    loaded.hl_model_steady_hook_loads.argtypes = [ctypes.c_void_p, ctypes.c_int32, *[ctypes.c_void_p] * 8]
     return loaded
 
 

@@ -728,3 +728,20 @@ int32_t hl_model_steady_sliding(const hl_model *m, double block_velocity, double
     result->hook_load = gain * (top_force + p->block_mass * p->gravity);
     return HL_STEADY_OK;
 }
+
+int32_t hl_model_steady_hook_loads(const hl_model *m, int32_t count, const double *block_velocity,
+                                   const double *pump_flow_rate, const double *string_travel,
+                                   const double *noise, const double *friction_scale, double *hook_load,
+                                   int32_t *status, double *work)
+{
+    int32_t failed = 0, sections = m->config.segment_count;
+    for (int32_t k = 0; k < count; k++) {
+        hl_steady_result result;
+        status[k] = hl_model_steady_sliding(m, block_velocity[k], pump_flow_rate[k], string_travel[k], noise,
+                                            friction_scale ? friction_scale + (size_t)k * sections : NULL,
+                                            NULL, NULL, NULL, NULL, &result, work);
+        hook_load[k] = status[k] == HL_STEADY_OK ? result.hook_load : NAN;
+        failed += status[k] != HL_STEADY_OK;
+    }
+    return failed;
+}

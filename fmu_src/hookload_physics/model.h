@@ -147,6 +147,14 @@ int32_t hl_model_steady_sliding(const hl_model *model, double block_velocity, do
                                 double *displacement, double *tension, double *friction, double *fluid,
                                 hl_steady_result *result, double *work);
 
+/* `count` steady sliding states of one model, evaluation k at block_velocity[k],
+ * pump_flow_rate[k], string_travel[k] and (if not NULL) the friction scales friction_scale[k *
+ * sections ..] of the annulus sections: the hook load (N; NaN without a state) and the outcome
+ * into hook_load[k] and status[k].  Returns how many have no state. */
+int32_t hl_model_steady_hook_loads(const hl_model *model, int32_t count, const double *block_velocity,
+                                   const double *pump_flow_rate, const double *string_travel,
+                                   const double *noise, const double *friction_scale, double *hook_load,
+                                   int32_t *status, double *work);
 
 /* Thesis eq. 1 and sheave losses (see model.c). */
 #define HL_SENSOR_DEADLINE 1

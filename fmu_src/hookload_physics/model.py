@@ -166,6 +166,8 @@ class HookLoadModel:
     """Build from a parameter dict (missing names take the laboratory defaults); ``string``, if
     given, replaces the pipe-and-BHA string the parameters describe (a string of any sections,
     :meth:`DrillString.from_sections`).
+    ``annulus_top``, ``annulus_bottom`` (m MD) and ``annulus_friction_scale`` are the annulus
+    segments the model made of ``annulus_sections`` and ``hole_diameter`` (gaps filled).
     ``safeguarded_steps`` counts the steps whose friction problem needed the kernel's last
     safeguard (projected Gauss-Seidel)."""
 
@@ -186,6 +188,10 @@ class HookLoadModel:
         self.top_damping = config.top_damping
         self.top_offset = config.top_offset
         self.spring_offset = np.ctypeslib.as_array(config.spring_offset, (max(n - 1, 1),))[:n - 1].copy()
+        sections = config.segment_count
+        self.annulus_top, self.annulus_bottom, self.annulus_friction_scale = (
+            np.ctypeslib.as_array(array, (sections,)).copy()
+            for array in (config.segment_top, config.segment_bottom, config.segment_scale))
         self._state = _State()
         self._outputs = _Outputs()
         self._pointers: dict[str, tuple[np.ndarray, int]] = {}
