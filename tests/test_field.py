@@ -245,8 +245,8 @@ def test_the_field_report_is_what_hookload_field_makes(tmp_path):
     assert main(["field", "--out", str(tmp_path), "--no-progress"]) in (0, 1)
     assert (tmp_path / "README.md").read_text() == (ROOT / "docs" / "field" / "README.md").read_text(), \
         "run `hookload field --out docs/field` and commit the result"
-    for trip in ("F-4", "F-9"):
-        for name in ("pulls.csv", "summary.json", "calibration.json"):
+    for trip in ("F-4", "F-4_stands", "F-7", "F-9", "F-9_tubing"):
+        for name in ("pulls.csv", "summary.json", "calibration.json", "forecast.csv", "forecast.json"):
             assert (tmp_path / trip / name).read_text() == (ROOT / "docs" / "field" / trip / name).read_text()
 
 

@@ -235,3 +235,19 @@ def test_a_window_with_no_pull_is_refused_naming_it(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["forecast", str(path), "--out", str(out), "--no-progress"]) == 2 and not out.exists()
     assert "log.later_windows[0]: the window has no pull" in capsys.readouterr().err
+
+
+def test_physics_candidates_change_what_they_name():
+    from hookload.field.candidates import CANDIDATES
+    from hookload_physics.drawworks import DEADLINE
+
+    trip = load_trip(TRIPS / "F-4_stands.toml")
+    by_name = {candidate.name: candidate for candidate in CANDIDATES}
+    plain = by_name["plain body only"].applied(trip, 0.99)
+    assert all(section.connection is None for section in plain.string) and plain.friction == trip.friction
+    deadline = by_name["deadline, ideal sheaves"].applied(trip, 0.99)
+    assert deadline.hook_load_sensor == DEADLINE and deadline.sheave_efficiency == 1.0
+    assert by_name["one sheave efficiency for the rig"].applied(trip, 0.99).sheave_efficiency == 0.99
+    assert by_name["as shipped"].applied(trip, 0.99) == trip
+    drift = by_name["drill-line drift"].reading(trip)
+    assert drift.drift_N_per_m != 0.0 and not drift.tare and by_name["tare at each connection"].reading(trip).tare

@@ -21,10 +21,12 @@ from .trip import Trip
 
 @dataclass(frozen=True)
 class Candidate:
-    """A change of the physics or of the reading, as a function of a trip."""
+    """A change of the physics or of the reading, as a function of a trip; ``shipped``: whether
+    the trip files have it (then the candidate that takes it away tests it)."""
 
     name: str
     description: str
+    shipped: bool = False
     connections: bool = True
     deadline: bool = False
     drift: bool = False
@@ -50,9 +52,10 @@ class Candidate:
 CANDIDATES = (
     Candidate("as shipped", "the trip files as they are: connections' weight (API RP 7G), the fast-line sensor "
               "with the sheave efficiency read off the descending empty block"),
-    Candidate("plain body only", "no tool joints or couplings: the tubulars' plain-body mass", connections=False),
+    Candidate("plain body only", "no tool joints or couplings: the tubulars' plain-body mass (tests the "
+              "connections' weight, which the trip files have)", shipped=True, connections=False),
     Candidate("deadline, ideal sheaves", "the reading as thesis eq. 1: n times the deadline tension, no sheave "
-              "friction", deadline=True),
+              "friction (tests the fast-line sensor, which the trip files have)", shipped=True, deadline=True),
     Candidate("one sheave efficiency for the rig", "the fast-line sensor with the median of the efficiencies read "
               "off the empty block of every trip (one rig, Maersk Inspirer, for all), instead of each trip's own",
               rig_efficiency=True),
@@ -70,6 +73,7 @@ class CandidateResult:
     candidate: Candidate
     one_ahead: dict[str, float]
     cross: dict[tuple[str, str], float]
+    fitted: dict[str, dict[str, tuple[float, float]]]
 
 
 def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str], None] | None = None
@@ -86,15 +90,31 @@ def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str
             priors = [datas[path.resolve()] for path in data.trip.priors if path.resolve() in datas]
             forecasts = one_pull_ahead(data, priors)
             one_ahead[data.trip.name] = score([f.compared for f in forecasts[FIRST_SCORED_PULL - 1:]]).steady_rms_percent
-    cross = {}
+    cross, fitted = {}, {}
     values = list(datas.values())
     for source in values:
         for target in values:
             if source is not target and source.trip.well == target.trip.well:
-                cross[source.trip.name, target.trip.name] = score(cross_trip(source, target).compared).steady_rms_percent
+                result = cross_trip(source, target)
+                cross[source.trip.name, target.trip.name] = score(result.compared).steady_rms_percent
+                errors = result.fit.standard_errors()
+                fitted[source.trip.name] = {name: (value, errors[name]) for name, value in result.fit.as_dict().items()}
     if progress:
         progress(f"candidate {candidate.name!r} measured")
-    return CandidateResult(candidate, one_ahead, cross)
+    return CandidateResult(candidate, one_ahead, cross, fitted)
+
+
+def verdict(result: CandidateResult, shipped: CandidateResult) -> str:
+    """Kept or dropped by the mean one-ahead and cross-trip errors against the shipped physics:
+    a candidate that adds something is kept if it lowers both; one that takes away a part of the
+    shipped physics keeps that part if taking it away raises both."""
+    if result is shipped:
+        return "-"
+    ahead, cross = (np.nanmean(list(r.values())) for r in (result.one_ahead, result.cross))
+    base_ahead, base_cross = (np.nanmean(list(r.values())) for r in (shipped.one_ahead, shipped.cross))
+    if result.candidate.shipped:
+        return "part kept" if ahead > base_ahead and cross > base_cross else "part in question"
+    return "kept" if ahead < base_ahead and cross < base_cross else "dropped"
 
 
 def section(results: list[CandidateResult]) -> list[str]:
@@ -104,7 +124,7 @@ def section(results: list[CandidateResult]) -> list[str]:
     trips = sorted({name for r in results for name in r.one_ahead})
     pairs = sorted({pair for r in results for pair in r.cross})
     header = ["candidate", *[f"one ahead {name}" for name in trips], *[f"{a} -> {b}" for a, b in pairs],
-              "mean, one ahead", "mean, cross-trip"]
+              "mean, one ahead", "mean, cross-trip", "verdict"]
     lines = ["## The physics the residuals point to", "",
              "Each candidate applied to every trip; steady RMS errors (% of the measured load, at the same "
              f"samples) one pull ahead from pull {FIRST_SCORED_PULL} on (trips with at least "
@@ -116,7 +136,17 @@ def section(results: list[CandidateResult]) -> list[str]:
         cross = [result.cross.get(pair, math.nan) for pair in pairs]
         cells = [f"{value:.2f}" if math.isfinite(value) else "-" for value in [*ahead, *cross]]
         lines.append(f"| {result.candidate.name} | " + " | ".join(cells)
-                     + f" | {np.nanmean(ahead):.2f} | {np.nanmean(cross):.2f} |")
+                     + f" | {np.nanmean(ahead):.2f} | {np.nanmean(cross):.2f} | {verdict(result, results[0])} |")
     lines += [""]
     lines += [f"- *{r.candidate.name}*: {r.candidate.description}." for r in results]
+    sources = sorted({name for r in results for name in r.fitted})
+    lines += ["", "What each trip's fit (all its pulls) gives with each candidate: where a friction factor fitted "
+              "on two trips of one well differs by more than its standard errors, the difference is a load the "
+              "physics leaves out, not friction.", "",
+              "| candidate | " + " | ".join(sources) + " |", "|" + "---|" * (len(sources) + 1)]
+    for result in results:
+        cells = [", ".join(f"{name} {value:.3g} +/- {error:.2g}"
+                           for name, (value, error) in result.fitted.get(source, {}).items()) or "-"
+                 for source in sources]
+        lines.append(f"| {result.candidate.name} | " + " | ".join(cells) + " |")
     return lines + [""]

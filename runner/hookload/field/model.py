@@ -17,7 +17,7 @@ import numpy as np
 from fmu_base import ParameterError
 from hookload_physics import HookLoadModel, drawworks
 from hookload_physics.drill_string import DrillString, Section
-from hookload_physics.linear import steady_sliding
+from hookload_physics.linear import steady_hook_loads, steady_sliding
 
 from ..paths import display_path
 from .pulls import all_pulls
@@ -134,6 +134,14 @@ def steady_pulling_load(trip: Trip, bit_depth: float, travel: float, speed: floa
     of the model (thesis eqs. 29-32 at zero acceleration, :func:`hookload_physics.linear.steady_sliding`)."""
     model = hook_load_model(trip, bit_depth, friction)
     return steady_sliding(model, speed, string_travel=travel).hook_load
+
+
+def steady_pulling_loads(trip: Trip, bit_depth: float, travel: np.ndarray, speed: np.ndarray,
+                         friction: Friction | None = None) -> np.ndarray:
+    """:func:`steady_pulling_load` at many ``travel`` (m) and ``speed`` (m/s) pairs of one pull,
+    in one call into the physics (:func:`hookload_physics.linear.steady_hook_loads`)."""
+    model = hook_load_model(trip, bit_depth, friction)
+    return steady_hook_loads(model, np.asarray(speed, dtype=float), 0.0, np.asarray(travel, dtype=float))
 
 
 def in_slips_load(trip: Trip, block_velocity=0.0):

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import steady_pulling_load
+from .model import steady_pulling_loads
 from .pulls import Pull, SlipsPeriod, block_velocity, out_of_slips_level
 from .trip import Friction, Trip
 
@@ -127,8 +127,7 @@ def predicted_at(trip: Trip, pull: Pull, indices: np.ndarray, friction: Friction
     block = trip.log.channels["block_position"]
     start_height = block[max(pull.start - 1, 0)]
     speeds = np.maximum(block_velocity(trip)[indices], trip.min_speed)
-    return np.array([steady_pulling_load(trip, pull.bit_depth_start_m, float(block[i] - start_height), float(v),
-                                         friction) for i, v in zip(indices, speeds)])
+    return steady_pulling_loads(trip, pull.bit_depth_start_m, block[indices] - start_height, speeds, friction)
 
 
 def compare_pull(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: Reading = Reading(),
