@@ -115,9 +115,12 @@ def write_reference() -> None:
             cases.append({"kind": "lab", "scenario": path.relative_to(ROOT).as_posix(), "block_velocity": speed,
                           "pump_flow_rate": flow, "string_travel": travel, **_solve(model, speed, flow, travel)})
     document = {
-        "about": ("Regression reference of the Python implementation of hookload_physics.linear.steady_sliding "
-                  "(the Newton iteration over elements in linear.py, before the solution moved to C), written by "
-                  "tests/steady_reference_cases.py: the values that code computed, not a validation. "
+        "about": ("Regression reference of hookload_physics.linear.steady_sliding, written by "
+                  "tests/steady_reference_cases.py: the values the code of its checkout computed, not a validation. "
+                  "First written by the Python implementation (the Newton iteration over elements in linear.py, "
+                  "before the solution moved to C, which agreed with it within 1e-9 relative on every case); "
+                  "rewritten by the C solution when the trip files changed (the connections' weight, three more "
+                  "trips). "
                   "Trip cases: the trip's first, middle and last pull at mid-stroke, hoisting and lowered at "
                   "the pull's speed, with the starting parameters and the calibrated ones ('values', applied as "
                   "hookload.field.calibration.applied). Lab cases: the scenario's operating point (hookload "

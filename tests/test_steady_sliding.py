@@ -1,7 +1,7 @@
-"""The steady sliding solution in C (hl_model_steady_sliding, model.c) against the regression
-reference of the Python implementation it replaced (tests/steady_sliding_reference.json, written
-by tests/steady_reference_cases.py before the change), the batch entry point against single
-calls, and its errors."""
+"""The steady sliding solution in C (hl_model_steady_sliding, model.c) against its regression
+reference (tests/steady_sliding_reference.json, written by tests/steady_reference_cases.py: first
+by the Python implementation it replaced, then again when the trip files changed), the batch
+entry point against single calls, and its errors."""
 import json
 import math
 from dataclasses import replace
@@ -50,7 +50,7 @@ def differences(case: dict, model: HookLoadModel) -> dict[str, float]:
 
 
 def test_the_reference_says_what_it_is_and_covers_every_trip_and_lab_scenario():
-    assert "Regression reference of the Python implementation" in REFERENCE["about"]
+    assert "Regression reference of hookload_physics.linear.steady_sliding" in REFERENCE["about"]
     assert "not a validation" in REFERENCE["about"]
     trips = {path.relative_to(cases.ROOT).as_posix() for path in cases.trip_paths()}
     labs = {path.relative_to(cases.ROOT).as_posix() for path in cases.lab_paths()}
