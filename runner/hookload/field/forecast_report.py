@@ -21,8 +21,9 @@ from typing import Callable
 import numpy as np
 
 from .forecast import FIRST_SCORED_PULL, FLAG_SIGMA, OVERPULL_LENGTH_M, CrossTrip, FlagScore, PullForecast, \
-    TripData, cross_trip, flag_score, one_pull_ahead
+    TripData, cross_trip, flag_score, one_pull_ahead, window_samples
 from .forecast_outputs import FORECAST_PLOT, write_forecast
+from .pulls import block_velocity
 from .report import _vertical
 from .scoring import Pairing, PullSamples, expected_pairs, score
 from .trip import FRICTION_FACTORS
@@ -97,6 +98,29 @@ def _first_of_well(datas: list[TripData], data: TripData) -> TripData:
     return next(d for d in datas if d.trip.well == data.trip.well)
 
 
+def in_pull_trend(data: TripData) -> dict[str, float]:
+    """What the load does within a pull that the model does not: the correlation of the steady
+    samples' residuals (measured - predicted, less their pull's mean) with the block's speed over
+    the interval before the sample, around it and after it (each less its pull's mean), and the
+    slope of the pulls' mean residuals against their mean speed (N per m/s)."""
+    block, time = data.trip.log.channels["block_position"], data.trip.log.time_s
+    rate = np.diff(block) / np.diff(time)
+    speeds = {"before": np.concatenate([[np.nan], rate]), "around": block_velocity(data.trip),
+              "after": np.concatenate([rate, [np.nan]])}
+    residuals, chosen, means, mean_speeds = [], {name: [] for name in speeds}, [], []
+    for compared in data.compared:
+        residual = compared.measured_steady - compared.predicted_steady
+        residuals.append(residual - residual.mean())
+        for name, speed in speeds.items():
+            chosen[name].append(speed[compared.steady] - np.mean(speed[compared.steady]))
+        means.append(residual.mean())
+        mean_speeds.append(float(np.mean(speeds["around"][compared.steady])))
+    every = np.concatenate(residuals)
+    found = {name: float(np.corrcoef(np.concatenate(values), every)[0, 1]) for name, values in chosen.items()}
+    found["across"] = float(np.polyfit(mean_speeds, means, 1)[0]) if len(means) > 2 else math.nan
+    return found
+
+
 def _fmt(value: float, digits: int = 2) -> str:
     return f"{value:.{digits}f}" if math.isfinite(value) else "-"
 
@@ -131,6 +155,16 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
                      f"{_fmt(theirs)} % ({count} pulls) | {_fmt(ours)} % | {target} |")
     lines += ["", "Pairing of the service company's records with pulls, as the data decide it:", ""]
     lines += [f"- {report.data.trip.name}: {report.pairing.describe()}." for report in reports]
+    lines += ["", "The load within a pull: the residuals of the steady samples about their pull's mean, correlated "
+              "with the block's speed in the log interval before the sample, around it (the model's speed) and "
+              "after it, and the slope of the pulls' mean residuals against the pulls' mean speed. A speed-dependent "
+              "drag would show across pulls as well; a reading that runs ahead of the block channel shows as a "
+              "correlation with the speed after the sample.", "",
+              "| trip | before | around | after | across pulls (kN per m/s) |", "|---|---|---|---|---|"]
+    for report in reports:
+        trend = in_pull_trend(report.data)
+        lines.append(f"| {report.data.trip.name} | {trend['before']:.2f} | {trend['around']:.2f} | "
+                     f"{trend['after']:.2f} | {trend['across'] / 1e3:.0f} |")
     lines += ["", "| fitted on | predicted | pulls | fitted | steady | moving | TRIPEXPHKLD on the same pulls | "
               "target (same well) |", "|---|---|---|---|---|---|---|---|"]
     by_name = {report.data.trip.name: report for report in reports}
@@ -149,6 +183,19 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         lines.append(f"| {cross.source} | {cross.target} | {s.pulls} | {fitted} | {_fmt(s.steady_rms_percent)} % | "
                      f"{_fmt(s.moving_rms_percent)} % | {_fmt(theirs)} % vs ours {_fmt(ours)} % ({count} pulls) | "
                      f"{verdict} |")
+    fits = {cross.source: cross.fit for cross in crosses}
+    for cross in crosses:
+        if not cross_same_well(cross, by_name) or cross.target not in fits or cross.source > cross.target:
+            continue
+        for name in set(fits[cross.source].names) & set(fits[cross.target].names) & set(FRICTION_FACTORS):
+            a, b = fits[cross.source], fits[cross.target]
+            va, vb = a.as_dict()[name], b.as_dict()[name]
+            sa, sb = a.standard_errors()[name], b.standard_errors()[name]
+            apart = abs(va - vb) / math.hypot(sa, sb)
+            lines += ["", f"{cross.source} fits {name} = {va:.3g} +/- {sa:.2g}, {cross.target} {vb:.3g} +/- {sb:.2g}: "
+                      f"{apart:.1f} standard errors apart. Where they differ by more than a few, one factor cannot "
+                      "serve both trips: a load the physics leaves out (of the order of the difference times the "
+                      "string's normal force) differs between them, which no friction factor transfers."]
     lines += ["", f"Overpull flags: a pull is flagged when the mean of measured - forecast over "
               f"{OVERPULL_LENGTH_M:g} m of block travel among its steady samples exceeds the forecast band updated "
               f"with the pull's other steady samples by {FLAG_SIGMA:g} standard deviations (`forecast.py`). "
@@ -157,18 +204,26 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
               f"{FIRST_SCORED_PULL}th on and random places along their steady travel; the fit and band of a pull "
               "come from the pulls before it, so they do not see its overpull), and false alarms counted on the "
               "logs as they are:", "",
-              "| trip | found: 50 kN | 100 kN | 150 kN | false alarms per 100 pulls | target |",
-              "|---|---|---|---|---|---|"]
+              "| trip | found: 50 kN | 100 kN | 150 kN | false alarms per 100 pulls | median flag limit, samples in "
+              f"{OVERPULL_LENGTH_M:g} m | target |",
+              "|---|---|---|---|---|---|---|"]
     for report in reports:
         flags = report.flags
         found = [flags.detected_percent.get(size, math.nan) for size in (50e3, 100e3, 150e3)]
         passed = found[1] >= DETECT_100_PERCENT and found[0] >= DETECT_50_PERCENT \
             and flags.false_alarms_per_100 <= FALSE_ALARMS_PER_100
+        later = report.forecasts[FIRST_SCORED_PULL - 1:]
+        limit = float(np.median([f.flag_limit_N for f in later])) / 1e3 if later else math.nan
+        samples = float(np.median([window_samples(report.data.trip, f.pull) for f in later])) if later else math.nan
         lines.append(f"| {report.data.trip.name} | {_fmt(found[0], 0)} % | {_fmt(found[1], 0)} % | "
                      f"{_fmt(found[2], 0)} % | {_fmt(flags.false_alarms_per_100, 1)} ({flags.pulls} pulls) | "
+                     f"{_fmt(limit, 0)} kN, {_fmt(samples, 0)} | "
                      f">= {DETECT_50_PERCENT:g} / {DETECT_100_PERCENT:g} %, <= {FALSE_ALARMS_PER_100:g}: "
                      f"{'pass' if passed else 'FAIL'} |")
-    lines += [""]
+    lines += ["", "Where a 50 kN overpull is missed, the flag limit lies near or above 50 kN: the forecast's and "
+              f"the samples' scatter over the few samples a {OVERPULL_LENGTH_M:g} m stretch holds (at 10 s sampling "
+              "one or two) leave no room below it.",
+              ""]
     lines += [f"![forecast {report.data.trip.name}]({report.data.trip.name}/{FORECAST_PLOT})" for report in reports]
     return lines + [""]
 
