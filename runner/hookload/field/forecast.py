@@ -8,6 +8,10 @@ a Gaussian prior around the trip file's values (sd :data:`PRIOR_SD`) so that a f
 cannot see (friction in a vertical hole) stays where the file puts it (Gauss-Newton on the
 augmented least-squares problem; Nocedal & Wright, Numerical Optimization, 2nd ed., 10.3;
 Gelman et al., Bayesian Data Analysis, 3rd ed., 14.2 for the prior as extra observations).
+Earlier trips that the trip file names as priors enter as that prior: their friction factors
+fitted on all their pulls, with that fit's variance plus PRIOR_SD^2 for how far a factor may move
+from one trip to the next (the factors of two trips of one well differ by several of their
+standard errors, docs/field), so that the trip's own pulls take over as they come.
 ``measured_k`` is the mean of pull k's steady samples; ``predicted_k`` the model's steady load
 at mid-stroke plus the mean difference of the predictions at those samples from it, computed
 once at the file's values (the shape of the load within a pull hardly depends on friction; the
@@ -153,10 +157,11 @@ def _prior(trip: Trip, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, ...], model: _Model,
-        start: np.ndarray | None = None) -> Fit:
+        start: np.ndarray | None = None, prior: tuple[np.ndarray, np.ndarray] | None = None) -> Fit:
     """The MAP fit of ``names`` on the first ``used`` pulls of ``target`` and every pull of
-    ``priors`` (which share the friction factors only)."""
-    means, sds = _prior(target.trip, names)
+    ``priors`` (which share the friction factors only), around ``prior`` (means, standard
+    deviations; default the trip file's values and :data:`PRIOR_SD`)."""
+    means, sds = prior or _prior(target.trip, names)
     values = means.copy() if start is None else start.copy()
     rows = [(target, i) for i in range(used)] + [(prior, i) for prior in priors for i in range(len(prior.pulls))]
     measured = np.array([data.compared[i].measured_N for data, i in rows])
@@ -288,14 +293,34 @@ def forecast_pull(data: TripData, index: int, fitted: Fit, model: _Model, earlie
     return PullForecast(pull, fitted, compared, sigma, trip.band_sigma * sigma, statistic, limit, scatter)
 
 
+def trip_prior(data: TripData, priors: list[TripData], names: tuple[str, ...],
+               model: _Model) -> tuple[np.ndarray, np.ndarray]:
+    """The prior of ``data``'s parameters that earlier trips give: the friction factors fitted on
+    all their pulls together, with their variance plus PRIOR_SD^2 (how far a factor may move from
+    one trip to the next); the trip file's prior for the rest and without priors."""
+    means, sds = _prior(data.trip, names)
+    shared = tuple(name for name in names if name in FRICTION_FACTORS)
+    if not priors or not shared:
+        return means, sds
+    pooled = fit(priors[0], len(priors[0].pulls), priors[1:], shared, model)
+    errors = pooled.standard_errors()
+    for j, name in enumerate(names):
+        if name in shared:
+            means[j] = pooled.as_dict()[name]
+            sds[j] = math.hypot(errors[name], PRIOR_SD[name])
+    return means, sds
+
+
 def one_pull_ahead(data: TripData, priors: list[TripData], progress: Callable[[int], None] | None = None,
                    model: _Model | None = None) -> list[PullForecast]:
-    """Every pull of ``data`` forecast from the pulls before it and the ``priors``."""
+    """Every pull of ``data`` forecast from the pulls before it, around the prior the ``priors``
+    give (:func:`trip_prior`)."""
     model = model or _Model()
     names = tuple(data.trip.calibrate)
+    prior = trip_prior(data, priors, names, model)
     forecasts, start = [], None
     for index in range(len(data.pulls)):
-        fitted = fit(data, index, priors, names, model, start)
+        fitted = fit(data, index, [], names, model, start, prior)
         start = fitted.values
         forecasts.append(forecast_pull(data, index, fitted, model, [f.compared for f in forecasts]))
         if progress:
