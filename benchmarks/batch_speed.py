@@ -34,8 +34,8 @@ from fmpy import simulate_fmu
 from fmpy.util import read_csv
 
 from hookload import master, runs
-from hookload.build import ensure_fmus
-from hookload.native_build import NATIVE_FOLDER, build_native_fmus
+from hookload.fmus.build import ensure_fmus
+from hookload.fmus.native_build import NATIVE_FOLDER, build_native_fmus
 from hookload.scenario import parse, resolve, scenario_files
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -45,8 +45,8 @@ from fmpy.fmi2 import FMU2Slave
 import fmpy
 from hookload import master
 from hookload.c_coupling import embedded_python_environment, write_coupling
-from hookload.build import ensure_fmus
-from hookload.native_build import NATIVE_FOLDER, build_native_fmus
+from hookload.fmus.build import ensure_fmus
+from hookload.fmus.native_build import NATIVE_FOLDER, build_native_fmus
 from hookload.scenario import parse, resolve
 from hookload_physics import HookLoadModel
 from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile

@@ -34,8 +34,8 @@ import numpy as np
 from dask.distributed import LocalCluster
 
 from hookload import sweep
-from hookload.build import ensure_fmus
-from hookload.native_build import NATIVE_FOLDER, build_native_fmus, native_fmu_paths
+from hookload.fmus.build import ensure_fmus
+from hookload.fmus.native_build import NATIVE_FOLDER, build_native_fmus, native_fmu_paths
 from hookload.scenario import parse
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -13,8 +13,8 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
 from fmu_base.slave import communication_interval
-from hookload.build import build_fmus
-from hookload.native_build import NATIVE_FOLDER, build_native_fmus
+from hookload.fmus.build import build_fmus
+from hookload.fmus.native_build import NATIVE_FOLDER, build_native_fmus
 
 ERROR = 3
 

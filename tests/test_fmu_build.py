@@ -10,9 +10,10 @@ from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.validation import validate_fmu
 
-from hookload import build, cli
-from hookload.build import (FMU_SOURCES, FmuBuildError, build_fmus, build_key, compile_shim,
-                            ensure_fmus, stored_build_key)
+from hookload import cli
+from hookload.fmus import build
+from hookload.fmus.build import (FMU_SOURCES, FmuBuildError, build_fmus, build_key, compile_shim, ensure_fmus,
+                                 stored_build_key)
 
 OWN_FMUS = ("BlockMotion", "Pump")
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import zipfile
 
-from hookload import build
+from hookload.fmus import build
 from hookload_physics import drive, kernel
 
 

@@ -160,9 +160,9 @@ def _chain(model):
 def test_fmu_follows_the_linear_step_response(fmu_dir, tmp_path):
     """The HookLoad FMU through fmpy: started at rest, pulled at V0 until the start-up has died
     out in the mud, then given a 10 % step in block velocity."""
-    build = pytest.importorskip("hookload.build", reason="hookload.build (ensure_fmus) is not available")
+    build = pytest.importorskip("hookload.fmus.build", reason="hookload.fmus.build (ensure_fmus) is not available")
     if not hasattr(build, "ensure_fmus"):
-        pytest.skip("hookload.build has no ensure_fmus yet")
+        pytest.skip("hookload.fmus.build has no ensure_fmus yet")
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 

@@ -17,7 +17,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 from hookload import cli
-from hookload.build import FMU_SOURCES, slave_class
+from hookload.fmus.build import FMU_SOURCES, slave_class
 from hookload.scenario import parse
 from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile, pump_flow_rate
 

@@ -1,7 +1,7 @@
 """The README's variable tables are the FMUs' own tables."""
 from pathlib import Path
 
-from hookload.interface import markdown_tables
+from hookload.fmus.interface import markdown_tables
 
 
 def test_readme_holds_the_current_variable_tables():

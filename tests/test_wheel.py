@@ -13,8 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from hookload import native_build
-from hookload.build import FMU_SOURCES, build_key, stored_build_key
+from hookload.fmus import native_build
+from hookload.fmus.build import FMU_SOURCES, build_key, stored_build_key
 
 ROOT = Path(__file__).resolve().parents[1]
 NOT_SOURCES = (".git", ".venv", "build", "results", "*.egg-info", "__pycache__", ".pytest_cache", "_kernel_*.so",
@@ -74,7 +74,7 @@ def test_the_wheel_holds_the_fmu_sources_and_no_compiled_kernel(wheel):
 @pytest.mark.wheel
 def test_the_installed_wheel_builds_the_fmus_and_runs_a_scenario_elsewhere(environment, tmp_path):
     python, hookload = environment / "bin" / "python", environment / "bin" / "hookload"
-    where = _run([python, "-c", "import hookload, hookload_physics, hookload.build as b; "
+    where = _run([python, "-c", "import hookload, hookload_physics, hookload.fmus.build as b; "
                                 "print(hookload.__file__, hookload_physics.__file__, b.SOURCE_ROOT)"]).stdout.split()
     assert all(Path(path).is_relative_to(environment) for path in where), where
     elsewhere = tmp_path / "elsewhere"

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import master
-from .build import ensure_fmus
+from .fmus.build import ensure_fmus
 from .scenario import parse, resolve
 from .validation import WASHOUT_TRAVEL_M, Trace
 

@@ -15,8 +15,8 @@ from typing import Callable
 
 from . import (commands, commands_calibrate, commands_container, commands_field, commands_linear, commands_replay,
                commands_ssp, commands_sweep)
-from .build import FmuBuildError, build_fmus
-from .interface import markdown_tables
+from .fmus.build import FmuBuildError, build_fmus
+from .fmus.interface import markdown_tables
 
 
 @dataclass(frozen=True)
@@ -43,7 +43,7 @@ def _build_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _build(args: argparse.Namespace) -> int:
     if args.native:
-        from .native_build import NATIVE_FOLDER, build_native_fmus
+        from .fmus.native_build import NATIVE_FOLDER, build_native_fmus
         paths = build_native_fmus(args.out / NATIVE_FOLDER, force=args.force)
     else:
         paths = build_fmus(args.out, force=args.force)

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .build import ensure_fmus
+from .fmus.build import ensure_fmus
 
 if TYPE_CHECKING:
     from .scenario import ScenarioError
@@ -65,7 +65,7 @@ def _native_argument(parser: argparse.ArgumentParser) -> None:
 def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path, native: bool = False):
     """Parse and validate every file before anything runs; raises ScenarioError with every line.
     With ``native`` the scenarios use the native FMUs, which must have been built."""
-    from .native_build import native_fmu_paths
+    from .fmus.native_build import native_fmu_paths
     from .scenario import ScenarioError, parse, resolve
 
     parsed, lines = [], []

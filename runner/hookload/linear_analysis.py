@@ -33,7 +33,7 @@ from hookload_physics.drive import cruise_velocity
 from hookload_physics.linear import LinearString, linearize
 
 from . import scenario as scenario_files
-from .build import FMU_SOURCES, slave_class
+from .fmus.build import FMU_SOURCES, slave_class
 
 DEFAULT_PEAK_ERROR = 0.02
 RIG_LOG_INTERVAL = 1.0      # s, the position samples of the thesis's laboratory log

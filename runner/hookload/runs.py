@@ -23,7 +23,7 @@ from tqdm import tqdm
 
 from . import checks, master, references, report, scenario as scenario_module
 from .atomic import write_json
-from .build import stored_build_key
+from .fmus.build import stored_build_key
 
 
 def versions(scenario) -> dict:

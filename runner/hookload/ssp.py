@@ -18,8 +18,8 @@ from typing import Any, Iterable
 from xml.etree import ElementTree
 
 from .atomic import write_with
-from .build import ensure_fmus
-from .native_build import native_fmu_paths
+from .fmus.build import ensure_fmus
+from .fmus.native_build import native_fmu_paths
 from .paths import display_path
 from .scenario import Scenario, ScenarioError, parse, resolve
 

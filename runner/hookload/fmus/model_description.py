@@ -118,7 +118,7 @@ def _check_table(model_name: str, variables: tuple[Variable, ...], scalars: list
         if variable.unit and variable.unit not in UNITS:
             raise ModelDescriptionError(
                 f"{model_name}: unit '{variable.unit}' of variable '{variable.name}' is not defined; "
-                f"known units: {', '.join(UNITS)} (add it to hookload.model_description.UNITS)")
+                f"known units: {', '.join(UNITS)} (add it to hookload.fmus.model_description.UNITS)")
         if variable.unit and variable.type != "Real":
             raise ModelDescriptionError(f"{model_name}: variable '{variable.name}' of type "
                                         f"{variable.type} cannot carry a unit")
