@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from hookload.checks import FAIL, PASS, UNAVAILABLE, evaluate, verdict, worst
-from hookload.references import ReferenceTrace
-from hookload.units import column_name, conversion_factor, unit_from_header
+from hookload.scenarios.checks import FAIL, PASS, UNAVAILABLE, evaluate, verdict, worst
+from hookload.scenarios.references import ReferenceTrace
+from hookload.scenarios.units import column_name, conversion_factor, unit_from_header
 
 TIME = np.arange(0.0, 20.0 + 1e-9, 0.01)
 UNITS = {"hl.hook_load": "N", "hl.string_travel": "m"}

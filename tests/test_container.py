@@ -12,7 +12,7 @@ from fmpy.validation import validate_fmu
 from hookload import master
 from hookload.cli import main
 from hookload.container import export_container
-from hookload.scenario import parse, resolve
+from hookload.scenarios.scenario import parse, resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = {"dry": ROOT / "scenarios" / "test01_20Hz.toml",

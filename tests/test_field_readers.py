@@ -15,7 +15,7 @@ import pytest
 from hookload.field.logs import DEFAULT_MNEMONICS, REQUIRED, read_time_log
 from hookload.field.sources import FieldDataError
 from hookload.field.wellbore import read_trajectory, read_tubulars, read_wellbore_geometry
-from hookload.units import conversion_factor, unit_from_header
+from hookload.scenarios.units import conversion_factor, unit_from_header
 
 VOLVE = Path(__file__).resolve().parents[1] / "data" / "volve"
 F4_CSV = VOLVE / "F-4" / "F-4_tripout_20161004T1725.csv"

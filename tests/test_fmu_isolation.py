@@ -48,7 +48,7 @@ def test_an_fmu_that_failed_first_runs_again_from_another_copy(built_fmus):
         import sys
         from pathlib import Path
         from hookload import master
-        from hookload.scenario import parse, resolve
+        from hookload.scenarios.scenario import parse, resolve
         fmus = {{name: Path(path) for name, path in zip(("HookLoad", "BlockMotion", "Pump"), sys.argv[1:])}}
         scenario = {str(ROOT / "scenarios" / "test01_20Hz.toml")!r}
         bad = master.simulate(resolve(parse(scenario, ["components.hookload.parameters.mu_static_bha=0.1",

@@ -12,8 +12,8 @@ import pytest
 from pythonfmu import FmuBuilder
 
 from hookload import atomic, commands, master
-from hookload.references import ReferenceUnavailable, load
-from hookload.scenario import parse, resolve
+from hookload.scenarios.references import ReferenceUnavailable, load
+from hookload.scenarios.scenario import parse, resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST_01 = ROOT / "scenarios" / "test01_20Hz.toml"

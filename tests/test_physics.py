@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from fmu_base import ParameterError
+from hookload.scenarios.scenario import parse as parse_scenario
 from hookload_physics import DEFAULTS, HookLoadModel
-from hookload.scenario import parse as parse_scenario
 from hookload_physics.drawworks import (DEADLINE, FAST_LINE, deadline_tension, fast_line_tension,
                                         indicated_hook_load, reading_gain)
 from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from hookload import runs
-from hookload.scenario import parse, resolve
+from hookload.scenarios.scenario import parse, resolve
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 RESTRICTIONS = "components.hookload.parameters.restrictions"

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
-from hookload import report
 from hookload.cli import main
-from hookload.references import ReferenceTrace
-from hookload.scenario import parse, resolve
+from hookload.scenarios import report
+from hookload.scenarios.references import ReferenceTrace
+from hookload.scenarios.scenario import parse, resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = f"""

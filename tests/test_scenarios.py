@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from hookload import commands
-from hookload.scenario import ScenarioError, parse, resolve, scenario_files
+from hookload.scenarios.scenario import ScenarioError, parse, resolve, scenario_files
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 TABLE_4 = {n: (f, e, c) for n, (f, e, c) in enumerate(

@@ -15,10 +15,11 @@ import pandas as pd
 import pytest
 from dask.distributed import Client, LocalCluster
 
-from hookload import scenario_data, sweep, worker_inputs
+from hookload import sweep, worker_inputs
 from hookload.cli import main
-from hookload.references import ReferenceUnavailable
-from hookload.scenario import parse, resolve
+from hookload.scenarios import scenario_data
+from hookload.scenarios.references import ReferenceUnavailable
+from hookload.scenarios.scenario import parse, resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST01 = ROOT / "scenarios" / "test01_20Hz.toml"

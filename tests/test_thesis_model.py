@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from hookload.thesis_model import thesis_hook_load
+from hookload.scenarios.thesis_model import thesis_hook_load
 
 G = 9.81
 K = 2730.0

@@ -18,7 +18,7 @@ from typing import Mapping
 import numpy as np
 
 from .master import dependency_order
-from .scenario import Scenario
+from .scenarios.scenario import Scenario
 
 VERSION = 1
 _TYPES = {"Real": "R", "Integer": "I", "Enumeration": "I", "Boolean": "B", "String": "S"}

@@ -39,7 +39,7 @@ from pathlib import Path
 
 from . import master
 from .fmus.build import ensure_fmus
-from .scenario import parse, resolve
+from .scenarios.scenario import parse, resolve
 from .validation import WASHOUT_TRAVEL_M, Trace
 
 PARAMETERS = "components.hookload.parameters"

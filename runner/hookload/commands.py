@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 from .fmus.build import ensure_fmus
 
 if TYPE_CHECKING:
-    from .scenario import ScenarioError
+    from .scenarios.scenario import ScenarioError
 
 OK, FAILED, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
 
@@ -66,7 +66,7 @@ def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path, native: bo
     """Parse and validate every file before anything runs; raises ScenarioError with every line.
     With ``native`` the scenarios use the native FMUs, which must have been built."""
     from .fmus.native_build import native_fmu_paths
-    from .scenario import ScenarioError, parse, resolve
+    from .scenarios.scenario import ScenarioError, parse, resolve
 
     parsed, lines = [], []
     for path in files:
@@ -112,7 +112,7 @@ def _run_export(args: argparse.Namespace, export) -> int:
         print(f"error: -o {args.output}: folder {args.output.parent} does not exist; accepted: a file in an "
               "existing folder", file=sys.stderr)
         return BAD_INPUT
-    from .scenario import ScenarioError
+    from .scenarios.scenario import ScenarioError
 
     try:
         path = export(args.scenario, args.output, _overrides(args), args.fmu_dir, args.native)
@@ -127,8 +127,8 @@ def _run_export(args: argparse.Namespace, export) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from . import runs
-    from .report import write_page
-    from .scenario import ScenarioError
+    from .scenarios.report import write_page
+    from .scenarios.scenario import ScenarioError
 
     try:
         scenarios, _ = _load_all([Path(args.scenario)], _overrides(args), args.fmu_dir, args.native)
@@ -157,7 +157,8 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _tasks(scenarios, overrides, fmu_paths, out_dir: Path, action: str):
-    from . import references, runs
+    from . import runs
+    from .scenarios import references
 
     tasks = []
     for scenario in scenarios:
@@ -175,8 +176,8 @@ def _default_jobs(count: int) -> int:
 
 def _batch(args: argparse.Namespace) -> int:
     from . import runs
-    from .report import summary_table, write_page
-    from .scenario import ScenarioError, scenario_files
+    from .scenarios.report import summary_table, write_page
+    from .scenarios.scenario import ScenarioError, scenario_files
 
     try:
         files = scenario_files(args.paths or ["scenarios"])
@@ -204,7 +205,7 @@ def _test_files(files: list[Path], tests) -> list[Path]:
 
 def _validate(args: argparse.Namespace) -> int:
     from . import runs, validation
-    from .scenario import ScenarioError, scenario_files
+    from .scenarios.scenario import ScenarioError, scenario_files
 
     runs_dir = Path(args.out) / "runs"
     try:
@@ -238,8 +239,9 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _reference(args: argparse.Namespace) -> int:
-    from . import references, runs
-    from .scenario import ScenarioError, scenario_files
+    from . import runs
+    from .scenarios import references
+    from .scenarios.scenario import ScenarioError, scenario_files
 
     try:
         files = scenario_files(args.paths or ["scenarios"])

@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from . import sweep
-    from .scenario import ScenarioError
+    from .scenarios.scenario import ScenarioError
 
     base_overrides = _overrides(args)
     try:

@@ -33,7 +33,7 @@ from fmpy.container_fmu.config import Connection as ContainerConnection
 from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable, Unknown
 
 from .atomic import write_with
-from .scenario import Scenario
+from .scenarios.scenario import Scenario
 from .ssp import scenario_for_export
 
 _CONTAINER_TYPES = {"Real": "Float64", "Integer": "Int32", "Enumeration": "Int32"}

@@ -21,9 +21,10 @@ from typing import Callable
 
 from tqdm import tqdm
 
-from . import checks, master, references, report, scenario as scenario_module
+from . import master
 from .atomic import write_json
 from .fmus.build import stored_build_key
+from .scenarios import checks, references, report, scenario as scenario_module
 
 
 def versions(scenario) -> dict:

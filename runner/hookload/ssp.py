@@ -21,7 +21,7 @@ from .atomic import write_with
 from .fmus.build import ensure_fmus
 from .fmus.native_build import native_fmu_paths
 from .paths import display_path
-from .scenario import Scenario, ScenarioError, parse, resolve
+from .scenarios.scenario import Scenario, ScenarioError, parse, resolve
 
 SSD_NAME = "SystemStructure.ssd"
 NAMESPACES = {

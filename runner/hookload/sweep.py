@@ -35,9 +35,10 @@ import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from . import checks, master, references, report, scenario_data  # noqa: E402
+from . import master  # noqa: E402
 from .atomic import write_with  # noqa: E402
-from .scenario import SCHEMA, Scenario, ScenarioError, parse, resolve, with_overrides  # noqa: E402
+from .scenarios import checks, references, report, scenario_data  # noqa: E402
+from .scenarios.scenario import SCHEMA, Scenario, ScenarioError, parse, resolve, with_overrides  # noqa: E402
 
 if TYPE_CHECKING:
     from .worker_inputs import SweepInputs

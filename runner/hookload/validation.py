@@ -24,8 +24,8 @@ import pandas as pd  # noqa: E402
 from hookload_physics import DEFAULTS, HookLoadModel, drawworks  # noqa: E402
 from hookload_physics.kernel import eccentric_turbulent_factor  # noqa: E402
 
-from . import scenario as scenario_files  # noqa: E402
 from .atomic import write_text  # noqa: E402
+from .scenarios import scenario as scenario_files  # noqa: E402
 
 PEAK_POSITIONS_M = (1.03, 2.38, 3.07, 4.17)   # thesis table 6
 PEAK_SEARCH_M = 0.25          # half-width of the travel window searched for each peak

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from distributed import WorkerPlugin, get_worker
 
-from . import scenario_data
+from .scenarios import scenario_data
 
 _PACKAGE = Path(__file__).resolve().parent
 

@@ -11,7 +11,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..units import UNITS, column_suffix, unit_from_header
+from ..scenarios.units import UNITS, column_suffix, unit_from_header
 
 NULL_VALUE = -999.25
 _BRACKETED = re.compile(r"^\s*(?P<name>.*?)\s*[\[(][^\])]+[\])]\s*$")

@@ -9,7 +9,7 @@ from xml.etree.ElementTree import Element, ParseError
 import defusedxml.ElementTree
 from defusedxml import DefusedXmlException
 
-from ..units import UNITS, conversion_factor
+from ..scenarios.units import UNITS, conversion_factor
 from .sources import FieldDataError
 
 NAMESPACE = "http://www.witsml.org/schemas/1series"

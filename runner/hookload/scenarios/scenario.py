@@ -21,7 +21,7 @@ from typing import Any, Iterable
 import jsonschema
 from fmpy import read_model_description
 
-from .paths import display_path
+from ..paths import display_path
 from .references import regression_problems, trace_problems
 from .units import column_name
 

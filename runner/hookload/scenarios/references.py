@@ -7,7 +7,7 @@ Three kinds (``kind`` of a table under ``[references]``):
   ``file`` with a header that says how and from which version it was made;
 * ``trace`` - any CSV with a time column and named columns, e.g. a measured record; units come
   from ``units`` in the scenario or from the header (``hook_load [kN]``, ``hook_load_kN``);
-* ``thesis_model`` - the port of the thesis's Matlab model (:mod:`hookload.thesis_model`),
+* ``thesis_model`` - the port of the thesis's Matlab model (:mod:`hookload.scenarios.thesis_model`),
   driven by the run's own string position sampled every ``sample_interval_s`` (1 s, as the rig
   sampled it).
 """
@@ -26,8 +26,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import atomic
-from .paths import display_path
+from .. import atomic
+from ..paths import display_path
 from .units import UnitError, conversion_factor, unit_from_header
 
 HEADER_PREFIX = "#"
@@ -187,7 +187,7 @@ def _thesis_reference(name: str, config: dict, scenario, time: np.ndarray,
     try:
         from .thesis_model import thesis_hook_load
     except ImportError:
-        raise ReferenceUnavailable("hookload.thesis_model (the port of the thesis's Matlab model) is "
+        raise ReferenceUnavailable("hookload.scenarios.thesis_model (the port of the thesis's Matlab model) is "
                                    "not installed") from None
     interval = config.get("sample_interval_s", 1.0)
     position_signal = config.get("position", "hookload.string_travel")
@@ -240,7 +240,7 @@ def regression_scenario(scenario, name: str):
 
 
 def _git_revision() -> str:
-    root = Path(__file__).resolve().parents[2]
+    root = Path(__file__).resolve().parents[3]
     try:
         head = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=root, capture_output=True,
                               text=True, timeout=10)

@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from . import atomic  # noqa: E402
+from .. import atomic  # noqa: E402
 from .checks import CheckResult, worst  # noqa: E402
 
 TRACE_FILE, SUMMARY_FILE, PLOT_FILE = "trace.csv", "summary.json", "plot.png"

@@ -1,0 +1,1 @@
+"""Scenarios: their files, the references and checks they are judged by, and the results page."""
