@@ -36,7 +36,8 @@ from fmpy.util import read_csv
 from hookload import master, runs
 from hookload.fmus.build import ensure_fmus
 from hookload.fmus.native_build import NATIVE_FOLDER, build_native_fmus
-from hookload.scenarios.scenario import parse, resolve, scenario_files
+from hookload.scenarios.loading import parse, scenario_files
+from hookload.scenarios.resolving import resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 INPUTS = {"block_velocity": "block_velocity_m_per_s", "block_position": "block_position_m",

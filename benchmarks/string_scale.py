@@ -47,7 +47,8 @@ from hookload import master
 from hookload.c_coupling import embedded_python_environment, write_coupling
 from hookload.fmus.build import ensure_fmus
 from hookload.fmus.native_build import NATIVE_FOLDER, build_native_fmus
-from hookload.scenarios.scenario import parse, resolve
+from hookload.scenarios.loading import parse
+from hookload.scenarios.resolving import resolve
 from hookload_physics import HookLoadModel
 from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile
 

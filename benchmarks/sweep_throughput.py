@@ -36,7 +36,7 @@ from dask.distributed import LocalCluster
 from hookload import sweep
 from hookload.fmus.build import ensure_fmus
 from hookload.fmus.native_build import NATIVE_FOLDER, build_native_fmus, native_fmu_paths
-from hookload.scenarios.scenario import parse
+from hookload.scenarios.loading import parse
 
 ROOT = Path(__file__).resolve().parents[1]
 

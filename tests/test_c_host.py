@@ -22,7 +22,8 @@ import pytest
 from hookload import master
 from hookload.c_coupling import embedded_python_environment, read_trace, write_coupling
 from hookload.fmus.native_build import NATIVE_FOLDER
-from hookload.scenarios.scenario import parse, resolve
+from hookload.scenarios.loading import parse
+from hookload.scenarios.resolving import resolve
 from test_ssp import SCENARIOS, STOP_S, _compare, _step, native_packages, ours_native  # noqa: F401  (fixtures)
 
 HOST_SOURCE = Path(__file__).resolve().parent / "c_host" / "hookload_host.c"

@@ -12,7 +12,8 @@ from fmpy.validation import validate_fmu
 from hookload import master
 from hookload.cli import main
 from hookload.container import export_container
-from hookload.scenarios.scenario import parse, resolve
+from hookload.scenarios.loading import parse
+from hookload.scenarios.resolving import resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = {"dry": ROOT / "scenarios" / "test01_20Hz.toml",

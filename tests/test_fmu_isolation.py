@@ -48,7 +48,8 @@ def test_an_fmu_that_failed_first_runs_again_from_another_copy(built_fmus):
         import sys
         from pathlib import Path
         from hookload import master
-        from hookload.scenarios.scenario import parse, resolve
+        from hookload.scenarios.loading import parse
+        from hookload.scenarios.resolving import resolve
         fmus = {{name: Path(path) for name, path in zip(("HookLoad", "BlockMotion", "Pump"), sys.argv[1:])}}
         scenario = {str(ROOT / "scenarios" / "test01_20Hz.toml")!r}
         bad = master.simulate(resolve(parse(scenario, ["components.hookload.parameters.mu_static_bha=0.1",

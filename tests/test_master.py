@@ -12,8 +12,9 @@ import pytest
 from pythonfmu import FmuBuilder
 
 from hookload import atomic, commands, master
+from hookload.scenarios.loading import parse
 from hookload.scenarios.references import ReferenceUnavailable, load
-from hookload.scenarios.scenario import parse, resolve
+from hookload.scenarios.resolving import resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST_01 = ROOT / "scenarios" / "test01_20Hz.toml"

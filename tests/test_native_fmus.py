@@ -18,7 +18,7 @@ from fmpy.validation import validate_fmu
 
 from hookload import cli
 from hookload.fmus.build import FMU_SOURCES, slave_class
-from hookload.scenarios.scenario import parse
+from hookload.scenarios.loading import parse
 from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profile, pump_flow_rate
 
 ROOT = Path(__file__).resolve().parents[1]

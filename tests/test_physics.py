@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from fmu_base import ParameterError
-from hookload.scenarios.scenario import parse as parse_scenario
+from hookload.scenarios.loading import parse as parse_scenario
 from hookload_physics import DEFAULTS, HookLoadModel
 from hookload_physics.drawworks import (DEADLINE, FAST_LINE, deadline_tension, fast_line_tension,
                                         indicated_hook_load, reading_gain)

@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 from hookload import runs
-from hookload.scenarios.scenario import parse, resolve
+from hookload.scenarios.loading import parse
+from hookload.scenarios.resolving import resolve
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 RESTRICTIONS = "components.hookload.parameters.restrictions"

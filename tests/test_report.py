@@ -10,8 +10,9 @@ import numpy as np
 
 from hookload.cli import main
 from hookload.scenarios import report
+from hookload.scenarios.loading import parse
 from hookload.scenarios.references import ReferenceTrace
-from hookload.scenarios.scenario import parse, resolve
+from hookload.scenarios.resolving import resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = f"""

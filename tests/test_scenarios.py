@@ -10,7 +10,9 @@ from pathlib import Path
 import pytest
 
 from hookload import commands
-from hookload.scenarios.scenario import ScenarioError, parse, resolve, scenario_files
+from hookload.scenarios.loading import parse, scenario_files
+from hookload.scenarios.resolving import resolve
+from hookload.scenarios.scenario import ScenarioError
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 TABLE_4 = {n: (f, e, c) for n, (f, e, c) in enumerate(

@@ -24,7 +24,9 @@ from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 from hookload import master
 from hookload.cli import main
 from hookload.fmus.native_build import NATIVE_FOLDER, native_fmu_paths
-from hookload.scenarios.scenario import ScenarioError, parse, resolve
+from hookload.scenarios.loading import parse
+from hookload.scenarios.resolving import resolve
+from hookload.scenarios.scenario import ScenarioError
 from hookload.ssp import NAMESPACES, SSD_NAME, export_ssp
 
 ROOT = Path(__file__).resolve().parents[1]

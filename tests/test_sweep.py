@@ -18,8 +18,9 @@ from dask.distributed import Client, LocalCluster
 from hookload import sweep, worker_inputs
 from hookload.cli import main
 from hookload.scenarios import scenario_data
+from hookload.scenarios.loading import parse
 from hookload.scenarios.references import ReferenceUnavailable
-from hookload.scenarios.scenario import parse, resolve
+from hookload.scenarios.resolving import resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST01 = ROOT / "scenarios" / "test01_20Hz.toml"

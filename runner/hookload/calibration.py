@@ -39,7 +39,8 @@ from pathlib import Path
 
 from . import master
 from .fmus.build import ensure_fmus
-from .scenarios.scenario import parse, resolve
+from .scenarios.loading import parse
+from .scenarios.resolving import resolve
 from .validation import WASHOUT_TRAVEL_M, Trace
 
 PARAMETERS = "components.hookload.parameters"

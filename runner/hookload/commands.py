@@ -66,7 +66,9 @@ def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path, native: bo
     """Parse and validate every file before anything runs; raises ScenarioError with every line.
     With ``native`` the scenarios use the native FMUs, which must have been built."""
     from .fmus.native_build import native_fmu_paths
-    from .scenarios.scenario import ScenarioError, parse, resolve
+    from .scenarios.loading import parse
+    from .scenarios.resolving import resolve
+    from .scenarios.scenario import ScenarioError
 
     parsed, lines = [], []
     for path in files:
@@ -176,8 +178,9 @@ def _default_jobs(count: int) -> int:
 
 def _batch(args: argparse.Namespace) -> int:
     from . import runs
+    from .scenarios.loading import scenario_files
     from .scenarios.report import summary_table, write_page
-    from .scenarios.scenario import ScenarioError, scenario_files
+    from .scenarios.scenario import ScenarioError
 
     try:
         files = scenario_files(args.paths or ["scenarios"])
@@ -205,7 +208,8 @@ def _test_files(files: list[Path], tests) -> list[Path]:
 
 def _validate(args: argparse.Namespace) -> int:
     from . import runs, validation
-    from .scenarios.scenario import ScenarioError, scenario_files
+    from .scenarios.loading import scenario_files
+    from .scenarios.scenario import ScenarioError
 
     runs_dir = Path(args.out) / "runs"
     try:
@@ -241,7 +245,8 @@ def _validate(args: argparse.Namespace) -> int:
 def _reference(args: argparse.Namespace) -> int:
     from . import runs
     from .scenarios import references
-    from .scenarios.scenario import ScenarioError, scenario_files
+    from .scenarios.loading import scenario_files
+    from .scenarios.scenario import ScenarioError
 
     try:
         files = scenario_files(args.paths or ["scenarios"])

@@ -33,7 +33,7 @@ from hookload_physics.drive import cruise_velocity
 from hookload_physics.linear import LinearString, linearize
 
 from .fmus.build import FMU_SOURCES, slave_class
-from .scenarios import scenario as scenario_files
+from .scenarios.loading import parse
 
 DEFAULT_PEAK_ERROR = 0.02
 RIG_LOG_INTERVAL = 1.0      # s, the position samples of the thesis's laboratory log
@@ -86,15 +86,15 @@ def _feeding(data: dict, target: str) -> tuple[str, str] | None:
 def scenario_operating_point(path: str | Path, overrides: Iterable[str] = (),
                              block_velocity: float | None = None,
                              pump_flow_rate: float | None = None) -> ScenarioOperatingPoint:
-    """Read a scenario (:func:`hookload.scenario.parse`, with ``--set`` style ``overrides``)
+    """Read a scenario (:func:`hookload.scenarios.loading.parse`, with ``--set`` style ``overrides``)
     and find its HookLoad component and the steady block velocity and flow rate feeding it.
 
     The block velocity is BlockMotion's cruise velocity, motor_frequency x velocity_per_hz
     (m/s), the flow rate the Pump's flow_rate_setpoint (m^3/s); ``block_velocity`` and
-    ``pump_flow_rate`` override them.  Raises :class:`hookload.scenario.ScenarioError` for a
+    ``pump_flow_rate`` override them.  Raises :class:`hookload.scenarios.scenario.ScenarioError` for a
     malformed file and :class:`LinearizeInputError` if the operating point cannot be found.
     """
-    parsed = scenario_files.parse(path, overrides)
+    parsed = parse(path, overrides)
     data = parsed.document.data
     components = data["components"]
     hook_load = [name for name, table in components.items() if table.get("model") == "HookLoad"]

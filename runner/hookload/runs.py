@@ -24,7 +24,9 @@ from tqdm import tqdm
 from . import master
 from .atomic import write_json
 from .fmus.build import stored_build_key
-from .scenarios import checks, references, report, scenario as scenario_module
+from .scenarios import checks, references, report
+from .scenarios.loading import parse
+from .scenarios.resolving import resolve
 
 
 def versions(scenario) -> dict:
@@ -166,8 +168,8 @@ def _worker(connection, task_json: str) -> None:
         connection.send_bytes(json.dumps(message).encode())
 
     try:
-        parsed = scenario_module.parse(task["path"], task["overrides"])
-        scenario = scenario_module.resolve(parsed, {name: Path(p) for name, p in task["fmu_paths"].items()})
+        parsed = parse(task["path"], task["overrides"])
+        scenario = resolve(parsed, {name: Path(p) for name, p in task["fmu_paths"].items()})
 
         def report_progress(now: float) -> None:
             send({"progress": now - scenario.start_time})

@@ -38,7 +38,10 @@ import pandas as pd  # noqa: E402
 from . import master  # noqa: E402
 from .atomic import write_with  # noqa: E402
 from .scenarios import checks, references, report, scenario_data  # noqa: E402
-from .scenarios.scenario import SCHEMA, Scenario, ScenarioError, parse, resolve, with_overrides  # noqa: E402
+from .scenarios.loading import parse, with_overrides  # noqa: E402
+from .scenarios.resolving import resolve  # noqa: E402
+from .scenarios.scenario import Scenario, ScenarioError  # noqa: E402
+from .scenarios.schema import SCHEMA  # noqa: E402
 
 if TYPE_CHECKING:
     from .worker_inputs import SweepInputs

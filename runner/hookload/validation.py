@@ -25,7 +25,7 @@ from hookload_physics import DEFAULTS, HookLoadModel, drawworks  # noqa: E402
 from hookload_physics.kernel import eccentric_turbulent_factor  # noqa: E402
 
 from .atomic import write_text  # noqa: E402
-from .scenarios import scenario as scenario_files  # noqa: E402
+from .scenarios.loading import parse  # noqa: E402
 
 PEAK_POSITIONS_M = (1.03, 2.38, 3.07, 4.17)   # thesis table 6
 PEAK_SEARCH_M = 0.25          # half-width of the travel window searched for each peak
@@ -222,7 +222,7 @@ class Rig:
     def read(cls, scenarios_dir: Path) -> "Rig":
         """From ``test01_20Hz.toml`` (dry) and ``test04_20Hz_circ.toml`` (wet), with what they extend."""
         dry = _parameters(Path(scenarios_dir) / "test01_20Hz.toml")
-        wet_data = scenario_files.parse(Path(scenarios_dir) / "test04_20Hz_circ.toml").document.data
+        wet_data = parse(Path(scenarios_dir) / "test04_20Hz_circ.toml").document.data
         wet = wet_data["components"]["hookload"]["parameters"]
         block = wet_data["components"]["block"]["parameters"]
         flow = wet_data["components"]["pump"]["parameters"]["flow_rate_setpoint"]
@@ -279,7 +279,7 @@ def outrun_limits(scenarios_dir: Path) -> tuple[float, dict[str, tuple[float, fl
     test 10 (washout)."""
     wet = _parameters(Path(scenarios_dir) / "test04_20Hz_circ.toml")
     washout = _parameters(Path(scenarios_dir) / "test10_20Hz_exp1_circ.toml")
-    data = scenario_files.parse(Path(scenarios_dir) / "test04_20Hz_circ.toml").document.data
+    data = parse(Path(scenarios_dir) / "test04_20Hz_circ.toml").document.data
     flow = float(data["components"]["pump"]["parameters"]["flow_rate_setpoint"])
     diameters = {"annulus": float({**DEFAULTS, **wet}["hole_diameter"]),
                  "52 mm section": float(wet["annulus_sections"].split(",")[2]),
@@ -288,7 +288,7 @@ def outrun_limits(scenarios_dir: Path) -> tuple[float, dict[str, tuple[float, fl
 
 
 def _parameters(path: Path) -> dict:
-    return scenario_files.parse(path).document.data["components"]["hookload"]["parameters"]
+    return parse(path).document.data["components"]["hookload"]["parameters"]
 
 
 def load_traces(runs_dir: Path) -> dict[int, Trace]:
@@ -704,7 +704,7 @@ def field_budget(scenario_path: Path) -> dict:
     mu_s sum F_n instead, so the first peak exceeds the steady load by about (mu_s - mu_k)
     sum F_n, plus (string + block mass) x block acceleration while the block speeds up (eq. 20).
     While hoisting, the deadline reads the load times n r^n / sum r^i (sheave losses)."""
-    data = scenario_files.parse(scenario_path).document.data
+    data = parse(scenario_path).document.data
     parameters = data["components"]["hookload"]["parameters"]
     block = data["components"]["block"]["parameters"]
     model = HookLoadModel(parameters)

@@ -18,7 +18,9 @@ import jsonschema
 import numpy as np
 
 from ..paths import display_path
-from ..scenarios.scenario import ScenarioError, describe_schema_error, number_schema, parse_assignment
+from ..scenarios.overrides import parse_assignment
+from ..scenarios.scenario import ScenarioError
+from ..scenarios.schema import describe_schema_error, number_schema
 from .drawworks import FROM_EMPTY_BLOCK, MOVING_M_PER_S, SENSORS, efficiency_from_descent, empty_block
 from .logs import REQUIRED, TimeLog, merge_logs, read_time_log
 from .sources import FieldDataError
