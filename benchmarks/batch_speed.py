@@ -33,7 +33,7 @@ import pandas as pd
 from fmpy import simulate_fmu
 from fmpy.util import read_csv
 
-from hookload import master, runs
+from hookload.cosim import master, runs
 from hookload.fmus.build import ensure_fmus
 from hookload.fmus.native_build import NATIVE_FOLDER, build_native_fmus
 from hookload.scenarios.loading import parse, scenario_files

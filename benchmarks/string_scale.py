@@ -16,7 +16,7 @@ ones, measured in the same run, with their ratio.
 The pump FMU's doStep, a closed-form ramp, shows what one call into a Python FMU costs at least.
 
 Part 3, the same laboratory system over ``--lab-seconds`` in a C host: tests/c_host/coupled_host.c
-(compiled here with ``cc``), coupled as the master couples it (``hookload.c_coupling`` writes the
+(compiled here with ``cc``), coupled as the master couples it (``hookload.cosim.c_coupling`` writes the
 coupling; the trace is written as in part 2), with the native FMUs in a clean environment and with
 the pythonfmu FMUs (libpython preloaded, PYTHONHOME and PYTHONPATH set): microseconds per step
 and the real-time factor, and the ratios to part 2, all measured in the same run.
@@ -43,8 +43,8 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 import fmpy
-from hookload import master
-from hookload.c_coupling import embedded_python_environment, write_coupling
+from hookload.cosim import master
+from hookload.cosim.c_coupling import embedded_python_environment, write_coupling
 from hookload.fmus.build import ensure_fmus
 from hookload.fmus.native_build import NATIVE_FOLDER, build_native_fmus
 from hookload.scenarios.loading import parse

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 from dask.distributed import LocalCluster
 
-from hookload import sweep
+from hookload.cosim import sweep
 from hookload.fmus.build import ensure_fmus
 from hookload.fmus.native_build import NATIVE_FOLDER, build_native_fmus, native_fmu_paths
 from hookload.scenarios.loading import parse

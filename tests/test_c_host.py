@@ -19,8 +19,8 @@ import fmpy
 import numpy as np
 import pytest
 
-from hookload import master
-from hookload.c_coupling import embedded_python_environment, read_trace, write_coupling
+from hookload.cosim import master
+from hookload.cosim.c_coupling import embedded_python_environment, read_trace, write_coupling
 from hookload.fmus.native_build import NATIVE_FOLDER
 from hookload.scenarios.loading import parse
 from hookload.scenarios.resolving import resolve

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from hookload import runs
 from hookload.cli import main
+from hookload.cosim import runs
 
 TEST_01 = Path(__file__).resolve().parents[1] / "scenarios" / "test01_20Hz.toml"
 

@@ -9,9 +9,9 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from hookload import master
 from hookload.cli import main
-from hookload.container import export_container
+from hookload.cosim import master
+from hookload.cosim.container import export_container
 from hookload.scenarios.loading import parse
 from hookload.scenarios.resolving import resolve
 

@@ -47,7 +47,7 @@ def test_an_fmu_that_failed_first_runs_again_from_another_copy(built_fmus):
     code = f"""
         import sys
         from pathlib import Path
-        from hookload import master
+        from hookload.cosim import master
         from hookload.scenarios.loading import parse
         from hookload.scenarios.resolving import resolve
         fmus = {{name: Path(path) for name, path in zip(("HookLoad", "BlockMotion", "Pump"), sys.argv[1:])}}

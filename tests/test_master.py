@@ -11,7 +11,8 @@ import pandas as pd
 import pytest
 from pythonfmu import FmuBuilder
 
-from hookload import atomic, commands, master
+from hookload import atomic, commands
+from hookload.cosim import master
 from hookload.scenarios.loading import parse
 from hookload.scenarios.references import ReferenceUnavailable, load
 from hookload.scenarios.resolving import resolve

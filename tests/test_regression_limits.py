@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from hookload import runs
+from hookload.cosim import runs
 from hookload.scenarios.loading import parse
 from hookload.scenarios.resolving import resolve
 

@@ -21,13 +21,13 @@ import pytest
 from fmpy.ssp import simulation as fmpy_ssp
 from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 
-from hookload import master
 from hookload.cli import main
+from hookload.cosim import master
+from hookload.cosim.ssp import NAMESPACES, SSD_NAME, export_ssp
 from hookload.fmus.native_build import NATIVE_FOLDER, native_fmu_paths
 from hookload.scenarios.loading import parse
 from hookload.scenarios.resolving import resolve
 from hookload.scenarios.scenario import ScenarioError
-from hookload.ssp import NAMESPACES, SSD_NAME, export_ssp
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = {"dry": ROOT / "scenarios" / "test01_20Hz.toml",

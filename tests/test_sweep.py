@@ -15,8 +15,8 @@ import pandas as pd
 import pytest
 from dask.distributed import Client, LocalCluster
 
-from hookload import sweep, worker_inputs
 from hookload.cli import main
+from hookload.cosim import sweep, worker_inputs
 from hookload.scenarios import scenario_data
 from hookload.scenarios.loading import parse
 from hookload.scenarios.references import ReferenceUnavailable

@@ -37,7 +37,7 @@ import argparse
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import master
+from .cosim import master
 from .fmus.build import ensure_fmus
 from .scenarios.loading import parse
 from .scenarios.resolving import resolve

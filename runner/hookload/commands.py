@@ -128,7 +128,7 @@ def _run_export(args: argparse.Namespace, export) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from . import runs
+    from .cosim import runs
     from .scenarios.report import write_page
     from .scenarios.scenario import ScenarioError
 
@@ -159,7 +159,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _tasks(scenarios, overrides, fmu_paths, out_dir: Path, action: str):
-    from . import runs
+    from .cosim import runs
     from .scenarios import references
 
     tasks = []
@@ -177,7 +177,7 @@ def _default_jobs(count: int) -> int:
 
 
 def _batch(args: argparse.Namespace) -> int:
-    from . import runs
+    from .cosim import runs
     from .scenarios.loading import scenario_files
     from .scenarios.report import summary_table, write_page
     from .scenarios.scenario import ScenarioError
@@ -207,7 +207,8 @@ def _test_files(files: list[Path], tests) -> list[Path]:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    from . import runs, validation
+    from . import validation
+    from .cosim import runs
     from .scenarios.loading import scenario_files
     from .scenarios.scenario import ScenarioError
 
@@ -243,7 +244,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _reference(args: argparse.Namespace) -> int:
-    from . import runs
+    from .cosim import runs
     from .scenarios import references
     from .scenarios.loading import scenario_files
     from .scenarios.scenario import ScenarioError

@@ -26,6 +26,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .container import export_container
+    from .cosim.container import export_container
 
     return _run_export(args, export_container)

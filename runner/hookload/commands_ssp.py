@@ -26,6 +26,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .ssp import export_ssp
+    from .cosim.ssp import export_ssp
 
     return _run_export(args, export_ssp)

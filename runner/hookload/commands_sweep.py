@@ -57,7 +57,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from . import sweep
+    from .cosim import sweep
     from .scenarios.scenario import ScenarioError
 
     base_overrides = _overrides(args)

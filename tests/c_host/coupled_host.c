@@ -1,7 +1,7 @@
 /*
  * A fixed-step FMI 2.0 co-simulation master in C: it couples the FMUs of a scenario exactly as
- * the runner's master (runner/hookload/master.py) does, reading the coupling from a plain text
- * file that `hookload.c_coupling.write_coupling` writes from a resolved scenario.
+ * the runner's master (runner/hookload/cosim/master.py) does, reading the coupling from a plain text
+ * file that `hookload.cosim.c_coupling.write_coupling` writes from a resolved scenario.
  *
  * usage: coupled_host COUPLING_FILE TRACE_FILE|-
  *

@@ -22,9 +22,9 @@ from pathlib import Path
 
 from distributed import WorkerPlugin, get_worker
 
-from .scenarios import scenario_data
+from ..scenarios import scenario_data
 
-_PACKAGE = Path(__file__).resolve().parent
+_PACKAGE = Path(__file__).resolve().parents[1]
 
 
 class WorkerInputsError(RuntimeError):

@@ -17,13 +17,13 @@ from pathlib import Path
 from typing import Any, Iterable
 from xml.etree import ElementTree
 
-from .atomic import write_with
-from .fmus.build import ensure_fmus
-from .fmus.native_build import native_fmu_paths
-from .paths import display_path
-from .scenarios.loading import parse
-from .scenarios.resolving import resolve
-from .scenarios.scenario import Scenario, ScenarioError
+from ..atomic import write_with
+from ..fmus.build import ensure_fmus
+from ..fmus.native_build import native_fmu_paths
+from ..paths import display_path
+from ..scenarios.loading import parse
+from ..scenarios.resolving import resolve
+from ..scenarios.scenario import Scenario, ScenarioError
 
 SSD_NAME = "SystemStructure.ssd"
 NAMESPACES = {

@@ -4,7 +4,7 @@ A sweep is a list of variants, each a set of scenario overrides: the cartesian p
 ``--grid`` axes, and with ``--samples`` N Monte Carlo draws (uniform over each ``--range``,
 from a seeded generator) for every grid point.  The client resolves the scenario and every
 variant and reads the FMUs and the reference traces once; the workers get them through Dask
-(:mod:`hookload.worker_inputs`, once per worker), never as paths, and each task carries only its
+(:mod:`hookload.cosim.worker_inputs`, once per worker), never as paths, and each task carries only its
 variant's values and resolved settings.  Every variant is simulated in a Dask worker process,
 its deciding checks evaluated, and its hook load reduced to a few numbers; nothing is written
 per variant unless ``--traces`` asks for the traces, which come back with the rows.  The client
@@ -35,13 +35,13 @@ import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from ..atomic import write_with  # noqa: E402
+from ..scenarios import checks, references, report, scenario_data  # noqa: E402
+from ..scenarios.loading import parse, with_overrides  # noqa: E402
+from ..scenarios.resolving import resolve  # noqa: E402
+from ..scenarios.scenario import Scenario, ScenarioError  # noqa: E402
+from ..scenarios.schema import SCHEMA  # noqa: E402
 from . import master  # noqa: E402
-from .atomic import write_with  # noqa: E402
-from .scenarios import checks, references, report, scenario_data  # noqa: E402
-from .scenarios.loading import parse, with_overrides  # noqa: E402
-from .scenarios.resolving import resolve  # noqa: E402
-from .scenarios.scenario import Scenario, ScenarioError  # noqa: E402
-from .scenarios.schema import SCHEMA  # noqa: E402
 
 if TYPE_CHECKING:
     from .worker_inputs import SweepInputs
@@ -254,7 +254,7 @@ def prepare(scenario_path: Path, base_overrides: list[str], plan: list[Variant],
     """Resolve the scenario and every variant here, on the client (the base overrides, then the
     variant's), read the FMUs and the references the deciding checks compare with, once: after
     this nothing of the sweep reads a file.  A variant that does not resolve gets an error row.
-    :mod:`hookload.worker_inputs` imports Dask: it is imported here, and in the other functions
+    :mod:`hookload.cosim.worker_inputs` imports Dask: it is imported here, and in the other functions
     that need it, so that the command line starts quickly."""
     from . import worker_inputs
 
@@ -371,7 +371,7 @@ def run_on_dask(prepared: PreparedSweep, scheduler: str | None = None, workers: 
                 progress: Callable[[dict], None] | None = None, traces_dir: Path | None = None) -> list[dict]:
     """Run the variants on the Dask scheduler at ``scheduler``, or on a local cluster of
     ``workers`` single-threaded processes; the rows in variant order, the rejected variants'
-    among them.  The sweep's inputs go to every worker once (:mod:`hookload.worker_inputs`);
+    among them.  The sweep's inputs go to every worker once (:mod:`hookload.cosim.worker_inputs`);
     the traces come back with the rows and are written into ``traces_dir`` here.  A variant
     that raises or whose worker dies gets an error row; the others go on.  Dask is imported
     here, on first use, so that the command line starts quickly."""

@@ -32,8 +32,8 @@ from fmpy.container_fmu.config import Component as ContainerComponent
 from fmpy.container_fmu.config import Connection as ContainerConnection
 from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable, Unknown
 
-from .atomic import write_with
-from .scenarios.scenario import Scenario
+from ..atomic import write_with
+from ..scenarios.scenario import Scenario
 from .ssp import scenario_for_export
 
 _CONTAINER_TYPES = {"Real": "Float64", "Integer": "Int32", "Enumeration": "Int32"}

@@ -21,12 +21,12 @@ from typing import Callable
 
 from tqdm import tqdm
 
+from ..atomic import write_json
+from ..fmus.build import stored_build_key
+from ..scenarios import checks, references, report
+from ..scenarios.loading import parse
+from ..scenarios.resolving import resolve
 from . import master
-from .atomic import write_json
-from .fmus.build import stored_build_key
-from .scenarios import checks, references, report
-from .scenarios.loading import parse
-from .scenarios.resolving import resolve
 
 
 def versions(scenario) -> dict:

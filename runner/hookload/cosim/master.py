@@ -32,7 +32,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE, f
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Integer, fmi2Real,
                        fmi2ValueReference)
 
-from .scenarios.scenario import Component, Scenario
+from ..scenarios.scenario import Component, Scenario
 
 _STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 _BUFFER_TYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean, "Enumeration": fmi2Integer}

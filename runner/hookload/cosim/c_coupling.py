@@ -1,8 +1,8 @@
 """The coupling of a resolved scenario as a plain text file for a C master.
 
 ``tests/c_host/coupled_host.c`` co-simulates the FMUs of a scenario in a C process, coupled as
-:func:`hookload.master.simulate` couples them: the same stepping order
-(:func:`hookload.master.dependency_order`), scheme, parameters, connections, step and recorded
+:func:`hookload.cosim.master.simulate` couples them: the same stepping order
+(:func:`hookload.cosim.master.dependency_order`), scheme, parameters, connections, step and recorded
 signals.  This module writes what it needs, one record a line, text as hexadecimal bytes (see
 the C file for the format), and reads back the trace it writes.
 """
@@ -17,8 +17,8 @@ from typing import Mapping
 
 import numpy as np
 
+from ..scenarios.scenario import Scenario
 from .master import dependency_order
-from .scenarios.scenario import Scenario
 
 VERSION = 1
 _TYPES = {"Real": "R", "Integer": "I", "Enumeration": "I", "Boolean": "B", "String": "S"}
