@@ -3,7 +3,7 @@ from pathlib import Path
 
 import pytest
 
-from hookload import calibration
+from hookload.validation import calibration
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 

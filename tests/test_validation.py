@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hookload import validation
 from hookload.cli import main
+from hookload.validation import report as validation
 
 NOT_REPRODUCED = {
     "O5": "the flow force on the BHA stays below its friction: no low plateau in tests 4, 5 (see T8)",

@@ -207,10 +207,10 @@ def _test_files(files: list[Path], tests) -> list[Path]:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    from . import validation
     from .cosim import runs
     from .scenarios.loading import scenario_files
     from .scenarios.scenario import ScenarioError
+    from .validation import report as validation
 
     runs_dir = Path(args.out) / "runs"
     try:

@@ -18,7 +18,7 @@ the scenario files state them):
 3. the BHA's kinetic friction wet: the mean steady hook load of test 4 is 125-130 N, taken as
    127.5 N (thesis 5.3.2, observation 4).
 
-The steady mean is the one the validation report measures (:meth:`hookload.validation.Trace.steady_mean`:
+The steady mean is the one the validation report measures (:meth:`hookload.validation.report.Trace.steady_mean`:
 full pulling speed, string travel 0.3 to 4.6 m).  It grows almost linearly with the coefficient
 (about the BHA's weight times sin 84 deg per unit, thesis eq. 4, 6), and the lowering of 1 grows
 linearly with beta, so a secant iteration from the scenario's own value converges in two or
@@ -29,7 +29,7 @@ the dry friction 0.835: beta 0.195, dry 0.848, then beta 0.192, dry 0.848; refit
 fluctuation became a rough wall and the damping 20 N s/m: beta 0.191, dry 0.846, wet 0.932, then
 beta 0.190, dry 0.846); the files state that fixed point, which ``tests/test_calibration.py`` checks.
 
-    python -m hookload.calibration            # the three fits, compared with the scenario files
+    python -m hookload.validation.calibration    # the three fits, compared with the scenario files
 """
 from __future__ import annotations
 
@@ -37,11 +37,11 @@ import argparse
 from dataclasses import dataclass
 from pathlib import Path
 
-from .cosim import master
-from .fmus.build import ensure_fmus
-from .scenarios.loading import parse
-from .scenarios.resolving import resolve
-from .validation import WASHOUT_TRAVEL_M, Trace
+from ..cosim import master
+from ..fmus.build import ensure_fmus
+from ..scenarios.loading import parse
+from ..scenarios.resolving import resolve
+from .report import WASHOUT_TRAVEL_M, Trace
 
 PARAMETERS = "components.hookload.parameters"
 TARGETS = {"dry": ("test01_20Hz.toml", 140.0), "wet": ("test04_20Hz_circ.toml", 127.5)}
@@ -151,7 +151,7 @@ def fit_all(scenarios_dir: Path, fmu_dir: Path) -> dict[str, Fit]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m hookload.calibration", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m hookload.validation.calibration", description=__doc__.split("\n\n")[0])
     parser.add_argument("--scenarios", type=Path, default=Path("scenarios"), help="default: %(default)s")
     parser.add_argument("--fmu-dir", type=Path, default=Path("build"), help="default: %(default)s")
     args = parser.parse_args(argv)

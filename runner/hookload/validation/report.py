@@ -5,7 +5,7 @@
 Which observations calibrate and which validate is stated in ``scenarios/common/`` and in each
 row: the BHA's viscous friction in the 52 mm section is fitted to observation 7 (target 9, tests
 1 and 7), its dry kinetic friction to target 1 on test 1 only, its wet friction to target 2 on
-test 4 only (:mod:`hookload.calibration` refits all three); every other row is a prediction.  The report reads the rig's values from the scenario files and states, for every
+test 4 only (:mod:`hookload.validation.calibration` refits all three); every other row is a prediction.  The report reads the rig's values from the scenario files and states, for every
 failing row, why it fails.
 """
 from __future__ import annotations
@@ -24,8 +24,8 @@ import pandas as pd  # noqa: E402
 from hookload_physics import DEFAULTS, HookLoadModel, drawworks  # noqa: E402
 from hookload_physics.kernel import eccentric_turbulent_factor  # noqa: E402
 
-from .atomic import write_text  # noqa: E402
-from .scenarios.loading import parse  # noqa: E402
+from ..atomic import write_text  # noqa: E402
+from ..scenarios.loading import parse  # noqa: E402
 
 PEAK_POSITIONS_M = (1.03, 2.38, 3.07, 4.17)   # thesis table 6
 PEAK_SEARCH_M = 0.25          # half-width of the travel window searched for each peak
@@ -844,7 +844,7 @@ mean over travel 1.5-2.6 m 1.5 N above test 7's, the middle of T9's 3 N of "near
 at 20 Hz; T9 and O7), in place of the thesis's constant friction scale of 1.0875 there (Appendix A,
 from the 20 Hz tests only, which lowered the mean by the same amount at every speed); the BHA's
 kinetic friction dry ({rig.mu_bha_dry:.3f}, on test 1's mean of 140 N, T1) and wet
-({rig.mu_bha_wet:.3f}, on test 4's mean of 127.5 N, T2); `python -m hookload.calibration` refits all three from scratch
+({rig.mu_bha_wet:.3f}, on test 4's mean of 127.5 N, T2); `python -m hookload.validation.calibration` refits all three from scratch
 (`tests/test_calibration.py` checks that the refits lie within 0.001 of these values). Chosen
 with T5 and T7 in view, before that fit: the top-spring damping ({rig.damping:g} N s/m, T7 and O3; "The damping:
 T5 against T7"). Taken from the thesis: pipe friction, the fluctuation amplitude. Assumed: that
