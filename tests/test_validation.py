@@ -10,7 +10,12 @@ import numpy as np
 import pytest
 
 from hookload.cli import main
-from hookload.validation import report as validation
+from hookload.validation.field_case import field_budget, field_signature
+from hookload.validation.report import build_report
+from hookload.validation.rig import Rig, outrun_limits
+from hookload.validation.targets import SLACK_MIN_S, peak_placement, peaks_placed, ringing, row_verdicts, seed_counts
+from hookload.validation.traces import PEAK_POSITIONS_M, SLACK_LOW_N, SLACK_PLATEAU_N, Trace, load_traces, traces_in
+from hookload.validation.variants import DAMPING_TESTS, DAMPING_VARIANTS, SEEDS, damping_runs, load_seeded_traces
 
 NOT_REPRODUCED = {
     "O5": "the flow force on the BHA stays below its friction: no low plateau in tests 4, 5 (see T8)",
@@ -32,7 +37,7 @@ def validation_dir(tmp_path_factory, fmu_dir):
 
 @pytest.fixture(scope="session")
 def report(validation_dir):
-    return validation.build_report(validation_dir / "runs", validation_dir)
+    return build_report(validation_dir / "runs", validation_dir)
 
 
 def test_every_shipped_scenario_passes_its_regression_checks(validation_dir):
@@ -49,8 +54,8 @@ def test_every_shipped_scenario_passes_its_regression_checks(validation_dir):
 def test_field_budget_explains_the_first_peak(validation_dir):
     """The parameters account for the field trace: the load at rest, and a first peak that stays
     below the bound of static friction plus string and block inertia."""
-    budget = validation.field_budget(validation.Path("scenarios/field_mme2012_one_stand.toml"))
-    _, measured = validation.field_signature(validation_dir / "runs" / "field_mme2012_one_stand" / "trace.csv")
+    budget = field_budget(Path("scenarios/field_mme2012_one_stand.toml"))
+    _, measured = field_signature(validation_dir / "runs" / "field_mme2012_one_stand" / "trace.csv")
     assert measured["initial_kN"] == pytest.approx(budget["at_rest_kN"], rel=1e-3)
     bound = budget["hoisting_factor"] * (budget["static_minus_kinetic_kN"] + budget["mass_times_acceleration_kN"])
     assert 0.0 < measured["first_peak_kN"] - measured["steady_kN"] < bound
@@ -80,7 +85,7 @@ def test_every_failing_row_says_why(report, validation_dir):
 
 
 def test_report_reads_the_calibrated_values_from_the_scenario_files(report, validation_dir):
-    rig = validation.Rig.read(SCENARIOS)
+    rig = Rig.read(SCENARIOS)
     lab = (SCENARIOS / "common" / "lab_rig.toml").read_text()
     wet = (SCENARIOS / "common" / "lab_circulating.toml").read_text()
     assert f"mu_kinetic_bha = {rig.mu_bha_dry:g}" in lab and f"mu_kinetic_bha = {rig.mu_bha_wet:g}" in wet
@@ -94,7 +99,7 @@ def test_report_reads_the_calibrated_values_from_the_scenario_files(report, vali
 def test_annulus_hydraulics_section_reads_the_rig(report, validation_dir):
     """The scenarios' eccentricity and drag model, and the BHA's mud forces by variant: the
     eccentric annulus lowers the pressure force, the wall shear exceeds eq. 9's drag."""
-    rig = validation.Rig.read(SCENARIOS)
+    rig = Rig.read(SCENARIOS)
     assert (rig.eccentricity, rig.drag_model) == (1.0, 2)
     for row in rig.hydraulics:
         assert abs(row.section_eccentric) < abs(row.section_concentric)
@@ -116,7 +121,7 @@ def _trace(load, string_velocity=None, block_velocity=None, dt=0.01):
     time = np.arange(n) * dt
     travel = np.linspace(0.0, 4.9, n)
     block = np.asarray(block_velocity if block_velocity is not None else np.full(n, 0.12), float)
-    return validation.Trace(1, time, np.asarray(load, float), travel,
+    return Trace(1, time, np.asarray(load, float), travel,
                             np.asarray(string_velocity if string_velocity is not None else np.full(n, 0.12), float),
                             block, np.zeros(n), np.zeros(n))
 
@@ -125,29 +130,29 @@ def test_peak_finder_locates_and_misses_peaks():
     n = 4901
     load = np.full(n, 140.0)
     travel = np.linspace(0.0, 4.9, n)
-    for position in validation.PEAK_POSITIONS_M:
+    for position in PEAK_POSITIONS_M:
         load[np.argmin(np.abs(travel - position))] = 170.0
     found = _trace(load).peaks()
-    assert [round(p[0], 2) for p in found] == list(validation.PEAK_POSITIONS_M)
+    assert [round(p[0], 2) for p in found] == list(PEAK_POSITIONS_M)
     shifted = np.roll(load, 200)        # every peak 0.2 m later: outside the 0.10 m tolerance
-    offsets = [abs(p[0] - q) for p, q in zip(_trace(shifted).peaks(), validation.PEAK_POSITIONS_M)]
+    offsets = [abs(p[0] - q) for p, q in zip(_trace(shifted).peaks(), PEAK_POSITIONS_M)]
     assert min(offsets) > 0.10
 
 
 def test_slack_detector_needs_a_low_plateau_long_enough_with_the_string_ahead():
     n = 1000
     load = np.full(n, 127.5)
-    load[300:420] = validation.SLACK_PLATEAU_N          # 1.2 s on the thesis's plateau
-    load[600:680] = validation.SLACK_PLATEAU_N          # 0.8 s: too short
+    load[300:420] = SLACK_PLATEAU_N          # 1.2 s on the thesis's plateau
+    load[600:680] = SLACK_PLATEAU_N          # 0.8 s: too short
     faster = np.full(n, 0.12)
     faster[[300, 600]] = 0.2                             # the string outruns the block as each begins
     found = _trace(load, string_velocity=faster)
     assert found.slack_intervals() == pytest.approx([1.2, 0.8])
     assert found.longest_slack() == pytest.approx(1.2)
-    assert [d >= validation.SLACK_MIN_S for d in found.slack_intervals()] == [True, False]
+    assert [d >= SLACK_MIN_S for d in found.slack_intervals()] == [True, False]
     assert _trace(load).slack_intervals() == []          # low, but the string never ahead of the block
     above = load.copy()
-    above[300:420] = validation.SLACK_LOW_N + 1.0        # nearer the mean than the plateau
+    above[300:420] = SLACK_LOW_N + 1.0        # nearer the mean than the plateau
     assert _trace(above, string_velocity=faster).longest_slack() == pytest.approx(0.8)
 
 
@@ -165,7 +170,7 @@ def test_slack_detector_ignores_the_load_once_the_block_stops():
 def test_outrun_limits_are_the_pump_flow_over_each_hole():
     """q / A_hole with q = 37 L/min (thesis 5.1): 0.264 m/s in the 54.5 mm annulus (the thesis's
     own 5.1 value), 0.291 m/s in the 52 mm section, 0.117 m/s in the 82 mm washout."""
-    flow, limits = validation.outrun_limits(SCENARIOS)
+    flow, limits = outrun_limits(SCENARIOS)
     assert flow == pytest.approx(0.000617)
     assert {name: round(v, 3) for name, (_, v) in limits.items()} == {
         "annulus": 0.264, "52 mm section": 0.291, "washout": 0.117}
@@ -173,25 +178,25 @@ def test_outrun_limits_are_the_pump_flow_over_each_hole():
 
 def test_seed_counts_count_each_seed_on_its_own_verdicts():
     verdicts = {1: {"T5": True, "T7": False}, 2: {"T5": True, "T7": True}, 3: {"T5": False, "T7": False}}
-    assert validation.seed_counts(verdicts) == {"T5": 2, "T7": 1}
+    assert seed_counts(verdicts) == {"T5": 2, "T7": 1}
 
 
 def test_every_row_is_judged_on_every_seed(validation_dir, report):
     """All 18 tests ran with every seed, the seeds change the traces, and a row passes only if it
     holds for all five."""
     runs = validation_dir / "runs"
-    traces = validation.load_traces(runs)
-    seeded = validation.load_seeded_traces(runs, traces)
-    assert sorted(seeded) == list(validation.SEEDS)
+    traces = load_traces(runs)
+    seeded = load_seeded_traces(runs, traces)
+    assert sorted(seeded) == list(SEEDS)
     assert all(sorted(t) == list(range(1, 19)) for t in seeded.values())
-    for seed in validation.SEEDS[1:]:
+    for seed in SEEDS[1:]:
         assert not np.array_equal(seeded[seed][1].hook_load, traces[1].hook_load)
-    counts = validation.seed_counts({seed: validation.row_verdicts(t) for seed, t in seeded.items()})
+    counts = seed_counts({seed: row_verdicts(t) for seed, t in seeded.items()})
     assert set(counts) == set(ROWS) - {"F1"}
     for row in report.rows:
         if row.key in counts:
-            assert f"holds for {counts[row.key]} of {len(validation.SEEDS)} seeds" in row.ours
-            assert row.passed == (counts[row.key] == len(validation.SEEDS))
+            assert f"holds for {counts[row.key]} of {len(SEEDS)} seeds" in row.ours
+            assert row.passed == (counts[row.key] == len(SEEDS))
 
 
 def test_damping_table_judges_each_variant_on_its_own_runs(validation_dir):
@@ -199,34 +204,34 @@ def test_damping_table_judges_each_variant_on_its_own_runs(validation_dir):
     shipped ones), and each line's counts are the T5/T7 verdicts of its own runs; the shipped
     line agrees with the T5 and T7 rows, which are judged on the 18 tests."""
     runs = validation_dir / "runs"
-    traces = validation.load_traces(runs)
-    seeded = validation.load_seeded_traces(runs, traces)
-    variants = validation.damping_runs(runs, seeded)
-    assert sorted(variants) == sorted(["shipped", *validation.DAMPING_VARIANTS])
+    traces = load_traces(runs)
+    seeded = load_seeded_traces(runs, traces)
+    variants = damping_runs(runs, seeded)
+    assert sorted(variants) == sorted(["shipped", *DAMPING_VARIANTS])
     text = (validation_dir / "README.md").read_text()
     lines = [line for line in text.splitlines() if line.startswith("| ") and "peaks prominent" in line]
     assert len(lines) == len(variants)
     for line, (name, by_seed) in zip(lines, variants.items()):
-        assert sorted(by_seed) == list(validation.SEEDS)
+        assert sorted(by_seed) == list(SEEDS)
         if name != "shipped":
             assert not np.array_equal(by_seed[1][3].hook_load, traces[3].hook_load)
-        verdicts = [(validation.peaks_placed(*validation.peak_placement(t)), validation.ringing(t)[1])
+        verdicts = [(peaks_placed(*peak_placement(t)), ringing(t)[1])
                     for t in by_seed.values()]
         cells = [cell.strip() for cell in line.split("|")]
         assert cells[5] == f"{sum(v[0] for v in verdicts)} of {len(verdicts)}", line
         assert cells[7] == f"{sum(v[1] for v in verdicts)} of {len(verdicts)}", line
     assert "(shipped)" in lines[0]
-    counts = validation.seed_counts({seed: validation.row_verdicts(t) for seed, t in seeded.items()})
-    assert lines[0].split("|")[7].strip() == f"{counts['T7']} of {len(validation.SEEDS)}"
+    counts = seed_counts({seed: row_verdicts(t) for seed, t in seeded.items()})
+    assert lines[0].split("|")[7].strip() == f"{counts['T7']} of {len(SEEDS)}"
 
 
 def test_damping_variants_are_what_their_folders_hold(validation_dir):
     """A variant's run used its settings: the in-time fluctuation differs from the rough wall at
     the same damping, and 10 N s/m rings more after peak 4 than 30 N s/m."""
     runs = validation_dir / "runs"
-    assert set(validation.DAMPING_VARIANTS["in_time"]) == {"friction_noise_length", "friction_noise_interval"}
-    in_time = validation.traces_in(runs / "in_time" / "seed1", validation.DAMPING_TESTS)
-    shipped = validation.traces_in(runs, validation.DAMPING_TESTS)
+    assert set(DAMPING_VARIANTS["in_time"]) == {"friction_noise_length", "friction_noise_interval"}
+    in_time = traces_in(runs / "in_time" / "seed1", DAMPING_TESTS)
+    shipped = traces_in(runs, DAMPING_TESTS)
     assert not np.array_equal(in_time[1].hook_load, shipped[1].hook_load)
-    low, high = (validation.traces_in(runs / name / "seed1", validation.DAMPING_TESTS) for name in ("damping10", "damping30"))
+    low, high = (traces_in(runs / name / "seed1", DAMPING_TESTS) for name in ("damping10", "damping30"))
     assert low[3].std_after_peak4() > high[3].std_after_peak4()

@@ -210,16 +210,17 @@ def _validate(args: argparse.Namespace) -> int:
     from .cosim import runs
     from .scenarios.loading import scenario_files
     from .scenarios.scenario import ScenarioError
-    from .validation import report as validation
+    from .validation.report import build_report
+    from .validation.variants import DAMPING_TESTS, DAMPING_VARIANTS, SEEDED_TESTS, SEEDS
 
     runs_dir = Path(args.out) / "runs"
     try:
         files = scenario_files([args.scenarios])
         scenarios, fmu_paths = _load_all(files, [], args.fmu_dir)
         tasks = _tasks(scenarios, [], fmu_paths, runs_dir, "run")
-        variants = [(validation.SEEDED_TESTS, {"seed": seed}, Path(f"seed{seed}")) for seed in validation.SEEDS[1:]]
-        variants += [(validation.DAMPING_TESTS, {**settings, "seed": seed}, Path(name) / f"seed{seed}")
-                     for name, settings in validation.DAMPING_VARIANTS.items() for seed in validation.SEEDS]
+        variants = [(SEEDED_TESTS, {"seed": seed}, Path(f"seed{seed}")) for seed in SEEDS[1:]]
+        variants += [(DAMPING_TESTS, {**settings, "seed": seed}, Path(name) / f"seed{seed}")
+                     for name, settings in DAMPING_VARIANTS.items() for seed in SEEDS]
         for tests, settings, folder in variants:
             overrides = [f"components.hookload.parameters.{key}={value!r}" for key, value in settings.items()]
             variant = _load_all(_test_files(files, tests), overrides, args.fmu_dir)[0]
@@ -235,7 +236,7 @@ def _validate(args: argparse.Namespace) -> int:
     if failed:
         print(f"error: the run of {', '.join(failed)} failed; no report was written", file=sys.stderr)
         return FAILED
-    report = validation.build_report(runs_dir, args.out, args.scenarios)
+    report = build_report(runs_dir, args.out, args.scenarios)
     for row in report.rows:
         print(f"{row.key:4} {'pass' if row.passed else 'FAIL':4}  {row.quantity}: {row.ours} ({row.thesis})")
     passed = sum(row.passed for row in report.rows)

@@ -18,7 +18,7 @@ the scenario files state them):
 3. the BHA's kinetic friction wet: the mean steady hook load of test 4 is 125-130 N, taken as
    127.5 N (thesis 5.3.2, observation 4).
 
-The steady mean is the one the validation report measures (:meth:`hookload.validation.report.Trace.steady_mean`:
+The steady mean is the one the validation report measures (:meth:`hookload.validation.traces.Trace.steady_mean`:
 full pulling speed, string travel 0.3 to 4.6 m).  It grows almost linearly with the coefficient
 (about the BHA's weight times sin 84 deg per unit, thesis eq. 4, 6), and the lowering of 1 grows
 linearly with beta, so a secant iteration from the scenario's own value converges in two or
@@ -41,7 +41,8 @@ from ..cosim import master
 from ..fmus.build import ensure_fmus
 from ..scenarios.loading import parse
 from ..scenarios.resolving import resolve
-from .report import WASHOUT_TRAVEL_M, Trace
+from .targets import WASHOUT_TRAVEL_M
+from .traces import Trace
 
 PARAMETERS = "components.hookload.parameters"
 TARGETS = {"dry": ("test01_20Hz.toml", 140.0), "wet": ("test04_20Hz_circ.toml", 127.5)}
@@ -151,7 +152,8 @@ def fit_all(scenarios_dir: Path, fmu_dir: Path) -> dict[str, Fit]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m hookload.validation.calibration", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m hookload.validation.calibration",
+                                     description=__doc__.split("\n\n")[0])
     parser.add_argument("--scenarios", type=Path, default=Path("scenarios"), help="default: %(default)s")
     parser.add_argument("--fmu-dir", type=Path, default=Path("build"), help="default: %(default)s")
     args = parser.parse_args(argv)
