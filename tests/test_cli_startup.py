@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from hookload.cli import build_parser
-from hookload.linear_analysis import DEFAULT_PEAK_ERROR
+from hookload.linear.analysis import DEFAULT_PEAK_ERROR
 
 ROOT = Path(__file__).resolve().parents[1]
 HEAVY = ("matplotlib", "pandas", "fmpy", "numpy", "hookload_physics.kernel")

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from fmu_base import ParameterError
-from hookload.linear_analysis import (LinearizeInputError, analyse, dc_gain, frequency_response,
-                                      linearize_scenario, low_frequency_mass, modal_analysis,
-                                      numerical_damping, resolving_step, rod_convergence, rod_frequencies,
-                                      rod_parameters, scenario_operating_point, string_state_space)
+from hookload.linear.analysis import (LinearizeInputError, analyse, dc_gain, frequency_response, linearize_scenario,
+                                      low_frequency_mass, modal_analysis, numerical_damping, resolving_step,
+                                      rod_convergence, rod_frequencies, rod_parameters, scenario_operating_point,
+                                      string_state_space)
 from hookload_physics import HookLoadModel
 from hookload_physics.linear import OperatingPointError, linearize
 

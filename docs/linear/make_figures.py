@@ -11,8 +11,8 @@ import numpy as np
 
 from hookload_physics import HookLoadModel
 
-from hookload.linear_analysis import (analyse, format_report, linearize_scenario, plot_rod_convergence,
-                                      rod_convergence, write_plots)
+from hookload.linear.analysis import (analyse, format_report, linearize_scenario, plot_rod_convergence, rod_convergence,
+                                      write_plots)
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]

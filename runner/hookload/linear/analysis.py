@@ -32,8 +32,8 @@ import numpy as np
 from hookload_physics.drive import cruise_velocity
 from hookload_physics.linear import LinearString, linearize
 
-from .fmus.build import FMU_SOURCES, slave_class
-from .scenarios.loading import parse
+from ..fmus.build import FMU_SOURCES, slave_class
+from ..scenarios.loading import parse
 
 DEFAULT_PEAK_ERROR = 0.02
 RIG_LOG_INTERVAL = 1.0      # s, the position samples of the thesis's laboratory log

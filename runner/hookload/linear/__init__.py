@@ -1,0 +1,1 @@
+"""Linear analysis of the string dynamics: modes, gains, the communication step, plots."""
