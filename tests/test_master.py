@@ -11,7 +11,8 @@ import pandas as pd
 import pytest
 from pythonfmu import FmuBuilder
 
-from hookload import atomic, commands
+from hookload import atomic
+from hookload.cli import run
 from hookload.cosim import master
 from hookload.scenarios.loading import parse
 from hookload.scenarios.references import ReferenceUnavailable, load
@@ -24,7 +25,7 @@ TEST_04 = ROOT / "scenarios" / "test04_20Hz_circ.toml"
 
 def cli(*arguments) -> int:
     parser = argparse.ArgumentParser(prog="hookload")
-    commands.register(parser.add_subparsers(dest="command", required=True))
+    run.register(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args([str(a) for a in arguments])
     return args.run(args)
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from hookload import commands
+from hookload.cli import run
 from hookload.scenarios.loading import parse, scenario_files
 from hookload.scenarios.resolving import resolve
 from hookload.scenarios.scenario import ScenarioError
@@ -23,7 +23,7 @@ SECTIONS = {0: "3.21, 4.12, 0.052, 1.0, 0.190", 1: "3.21, 4.17, 0.082",
 
 def cli(*arguments: str) -> int:
     parser = argparse.ArgumentParser(prog="hookload")
-    commands.register(parser.add_subparsers(dest="command", required=True))
+    run.register(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args([str(a) for a in arguments])
     return args.run(args)
 

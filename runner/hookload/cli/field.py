@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .commands_replay import BAD_INPUT, FAILED, INTERRUPTED, OK
+from .replay import BAD_INPUT, FAILED, INTERRUPTED, OK
 
 NAME = "field"
 HELP = "calibrate and replay every real trip and write the report on rig data"
@@ -34,11 +34,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
 
-    from .field.calibration import CalibrationError
-    from .field.model import check_model, check_pulls
-    from .field.pulls import find_pulls
-    from .field.report import report_trip, write_report
-    from .field.trip import TripError, load_trip
+    from ..field.calibration import CalibrationError
+    from ..field.model import check_model, check_pulls
+    from ..field.pulls import find_pulls
+    from ..field.report import report_trip, write_report
+    from ..field.trip import TripError, load_trip
 
     files = sorted(args.trips.glob("*.toml")) if args.trips.is_dir() else []
     if not files:

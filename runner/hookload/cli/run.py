@@ -16,10 +16,10 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .fmus.build import ensure_fmus
+from ..fmus.build import ensure_fmus
 
 if TYPE_CHECKING:
-    from .scenarios.scenario import ScenarioError
+    from ..scenarios.scenario import ScenarioError
 
 OK, FAILED, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
 
@@ -65,10 +65,10 @@ def _native_argument(parser: argparse.ArgumentParser) -> None:
 def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path, native: bool = False):
     """Parse and validate every file before anything runs; raises ScenarioError with every line.
     With ``native`` the scenarios use the native FMUs, which must have been built."""
-    from .fmus.native_build import native_fmu_paths
-    from .scenarios.loading import parse
-    from .scenarios.resolving import resolve
-    from .scenarios.scenario import ScenarioError
+    from ..fmus.native_build import native_fmu_paths
+    from ..scenarios.loading import parse
+    from ..scenarios.resolving import resolve
+    from ..scenarios.scenario import ScenarioError
 
     parsed, lines = [], []
     for path in files:
@@ -114,7 +114,7 @@ def _run_export(args: argparse.Namespace, export) -> int:
         print(f"error: -o {args.output}: folder {args.output.parent} does not exist; accepted: a file in an "
               "existing folder", file=sys.stderr)
         return BAD_INPUT
-    from .scenarios.scenario import ScenarioError
+    from ..scenarios.scenario import ScenarioError
 
     try:
         path = export(args.scenario, args.output, _overrides(args), args.fmu_dir, args.native)
@@ -128,9 +128,9 @@ def _run_export(args: argparse.Namespace, export) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .cosim import runs
-    from .scenarios.report import write_page
-    from .scenarios.scenario import ScenarioError
+    from ..cosim import runs
+    from ..scenarios.report import write_page
+    from ..scenarios.scenario import ScenarioError
 
     try:
         scenarios, _ = _load_all([Path(args.scenario)], _overrides(args), args.fmu_dir, args.native)
@@ -159,8 +159,8 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _tasks(scenarios, overrides, fmu_paths, out_dir: Path, action: str):
-    from .cosim import runs
-    from .scenarios import references
+    from ..cosim import runs
+    from ..scenarios import references
 
     tasks = []
     for scenario in scenarios:
@@ -177,10 +177,10 @@ def _default_jobs(count: int) -> int:
 
 
 def _batch(args: argparse.Namespace) -> int:
-    from .cosim import runs
-    from .scenarios.loading import scenario_files
-    from .scenarios.report import summary_table, write_page
-    from .scenarios.scenario import ScenarioError
+    from ..cosim import runs
+    from ..scenarios.loading import scenario_files
+    from ..scenarios.report import summary_table, write_page
+    from ..scenarios.scenario import ScenarioError
 
     try:
         files = scenario_files(args.paths or ["scenarios"])
@@ -207,11 +207,11 @@ def _test_files(files: list[Path], tests) -> list[Path]:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    from .cosim import runs
-    from .scenarios.loading import scenario_files
-    from .scenarios.scenario import ScenarioError
-    from .validation.report import build_report
-    from .validation.variants import DAMPING_TESTS, DAMPING_VARIANTS, SEEDED_TESTS, SEEDS
+    from ..cosim import runs
+    from ..scenarios.loading import scenario_files
+    from ..scenarios.scenario import ScenarioError
+    from ..validation.report import build_report
+    from ..validation.variants import DAMPING_TESTS, DAMPING_VARIANTS, SEEDED_TESTS, SEEDS
 
     runs_dir = Path(args.out) / "runs"
     try:
@@ -245,10 +245,10 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _reference(args: argparse.Namespace) -> int:
-    from .cosim import runs
-    from .scenarios import references
-    from .scenarios.loading import scenario_files
-    from .scenarios.scenario import ScenarioError
+    from ..cosim import runs
+    from ..scenarios import references
+    from ..scenarios.loading import scenario_files
+    from ..scenarios.scenario import ScenarioError
 
     try:
         files = scenario_files(args.paths or ["scenarios"])

@@ -47,8 +47,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
 
-    from .linear.analysis import DEFAULT_PEAK_ERROR, analyse, format_report, linearize_scenario, write_plots
-    from .scenarios.scenario import ScenarioError
+    from ..linear.analysis import DEFAULT_PEAK_ERROR, analyse, format_report, linearize_scenario, write_plots
+    from ..scenarios.scenario import ScenarioError
 
     peak_error = DEFAULT_PEAK_ERROR if args.peak_error is None else args.peak_error
     try:

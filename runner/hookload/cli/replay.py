@@ -43,9 +43,9 @@ def load(args: argparse.Namespace):
     (bad input, or no physics kernel)."""
     from hookload_physics.kernel import KernelError
 
-    from .field.model import check_model, check_pulls
-    from .field.pulls import find_pulls
-    from .field.trip import TripError, load_trip
+    from ..field.model import check_model, check_pulls
+    from ..field.pulls import find_pulls
+    from ..field.trip import TripError, load_trip
 
     overrides = list(args.overrides)
     if args.log is not None:
@@ -83,9 +83,9 @@ def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
     from tqdm import tqdm
 
-    from .field.calibration import CalibrationError, read_result
-    from .field.outputs import summary, write_replay
-    from .field.replay import replay
+    from ..field.calibration import CalibrationError, read_result
+    from ..field.outputs import summary, write_replay
+    from ..field.replay import replay
 
     loaded = load(args)
     if isinstance(loaded, int):

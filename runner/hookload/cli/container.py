@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import argparse
 
-from .commands import _export_arguments, _run_export
+from .run import _export_arguments, _run_export
 
 NAME = "export-fmu"
 HELP = "write a scenario's system (block, pump, hook load) as one FMU for hosts that take a single FMU"
@@ -26,6 +26,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .cosim.container import export_container
+    from ..cosim.container import export_container
 
     return _run_export(args, export_container)

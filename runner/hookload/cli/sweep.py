@@ -11,8 +11,8 @@ import os
 import sys
 from pathlib import Path
 
-from .commands import (BAD_INPUT, FAILED, INTERRUPTED, OK, _common_arguments, _load_all, _native_argument, _overrides,
-                       _report_bad_input, positive_int)
+from .run import (BAD_INPUT, FAILED, INTERRUPTED, OK, _common_arguments, _load_all, _native_argument, _overrides,
+                  _report_bad_input, positive_int)
 
 NAME = "sweep"
 HELP = "run one scenario over a parameter grid or Monte Carlo sample on Dask, one table"
@@ -57,8 +57,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from .cosim import sweep
-    from .scenarios.scenario import ScenarioError
+    from ..cosim import sweep
+    from ..scenarios.scenario import ScenarioError
 
     base_overrides = _overrides(args)
     try:

@@ -10,8 +10,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from .commands import positive_int
-from .commands_replay import BAD_INPUT, FAILED, INTERRUPTED, OK, load, trip_arguments
+from .replay import BAD_INPUT, FAILED, INTERRUPTED, OK, load, trip_arguments
+from .run import positive_int
 
 NAME = "calibrate"
 HELP = "fit friction factors (cased and open hole) to a real trip's steady pulling loads"
@@ -41,8 +41,8 @@ def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
     from tqdm import tqdm
 
-    from .field.calibration import ITERATIONS, CalibrationError, calibrate, write_result
-    from .field.outputs import CALIBRATION_PLOT, plot_calibration
+    from ..field.calibration import ITERATIONS, CalibrationError, calibrate, write_result
+    from ..field.outputs import CALIBRATION_PLOT, plot_calibration
 
     loaded = load(args)
     if isinstance(loaded, int):

@@ -13,10 +13,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from . import (commands, commands_calibrate, commands_container, commands_field, commands_linear, commands_replay,
-               commands_ssp, commands_sweep)
-from .fmus.build import FmuBuildError, build_fmus
-from .fmus.interface import markdown_tables
+from ..fmus.build import FmuBuildError, build_fmus
+from ..fmus.interface import markdown_tables
+from . import calibrate, container, field, linear, replay, run, ssp, sweep
 
 
 @dataclass(frozen=True)
@@ -43,7 +42,7 @@ def _build_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _build(args: argparse.Namespace) -> int:
     if args.native:
-        from .fmus.native_build import NATIVE_FOLDER, build_native_fmus
+        from ..fmus.native_build import NATIVE_FOLDER, build_native_fmus
         paths = build_native_fmus(args.out / NATIVE_FOLDER, force=args.force)
     else:
         paths = build_fmus(args.out, force=args.force)
@@ -86,9 +85,7 @@ def _from_module(module) -> Command:
 
 
 COMMANDS: tuple[Command, ...] = (BUILD, VARIABLES,
-                                 *(_from_module(m) for m in (commands_linear, commands_ssp, commands_container,
-                                                             commands_sweep, commands_replay, commands_calibrate,
-                                                             commands_field)))
+                                 *(_from_module(m) for m in (linear, ssp, container, sweep, replay, calibrate, field)))
 
 
 class _Console(logging.Handler):
@@ -120,7 +117,7 @@ def build_parser() -> argparse.ArgumentParser:
                                     formatter_class=argparse.RawDescriptionHelpFormatter)
         command.add_arguments(sub)
         sub.set_defaults(run=command.run)
-    commands.register(subparsers)
+    run.register(subparsers)
     return parser
 
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import argparse
 
-from .commands import _export_arguments, _run_export
+from .run import _export_arguments, _run_export
 
 NAME = "export-ssp"
 HELP = "write a scenario as an SSP 1.0 package (.ssp) for fmpy, libcosim and other SSP tools"
@@ -26,6 +26,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .cosim.ssp import export_ssp
+    from ..cosim.ssp import export_ssp
 
     return _run_export(args, export_ssp)
