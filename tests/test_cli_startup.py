@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from hookload.cli import build_parser
-from hookload.linear_analysis import DEFAULT_PEAK_ERROR
+from hookload.linear.analysis import DEFAULT_PEAK_ERROR
 
 ROOT = Path(__file__).resolve().parents[1]
 HEAVY = ("matplotlib", "pandas", "fmpy", "numpy", "hookload_physics.kernel")
@@ -32,6 +32,7 @@ KERNEL_COMMANDS = {
     "replay": ["scenarios/trips/F-4.toml", "--out", "{tmp}/results"],
     "calibrate": ["scenarios/trips/F-4.toml", "--out", "{tmp}/results"],
     "field": ["--out", "{tmp}/results"],
+    "forecast": ["scenarios/trips/F-9.toml", "--out", "{tmp}/results"],
 }
 
 
@@ -84,7 +85,7 @@ def _without_compiler(code: str, tmp_path: Path) -> subprocess.CompletedProcess:
 @pytest.mark.parametrize("command", sorted(KERNEL_COMMANDS))
 def test_without_a_compiler_a_kernel_command_says_what_to_install(command, tmp_path):
     argv = [command, *(arg.format(tmp=tmp_path) for arg in KERNEL_COMMANDS[command])]
-    if command in ("run", "batch", "reference", "validate", "sweep", "replay", "calibrate", "field"):
+    if command in ("run", "batch", "reference", "validate", "sweep", "replay", "calibrate", "field", "forecast"):
         argv.append("--no-progress")
     done = _without_compiler(f"sys.exit(main({argv!r}))", tmp_path)
     assert done.returncode == 1, done.stderr

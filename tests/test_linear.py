@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from fmu_base import ParameterError
-from hookload.linear_analysis import (LinearizeInputError, analyse, dc_gain, frequency_response,
-                                      linearize_scenario, low_frequency_mass, modal_analysis,
-                                      numerical_damping, resolving_step, rod_convergence, rod_frequencies,
-                                      rod_parameters, scenario_operating_point, string_state_space)
+from hookload.linear.analysis import (LinearizeInputError, analyse, dc_gain, frequency_response, linearize_scenario,
+                                      low_frequency_mass, modal_analysis, numerical_damping, resolving_step,
+                                      rod_convergence, rod_frequencies, rod_parameters, scenario_operating_point,
+                                      string_state_space)
 from hookload_physics import HookLoadModel
 from hookload_physics.linear import OperatingPointError, linearize
 
@@ -160,9 +160,9 @@ def _chain(model):
 def test_fmu_follows_the_linear_step_response(fmu_dir, tmp_path):
     """The HookLoad FMU through fmpy: started at rest, pulled at V0 until the start-up has died
     out in the mud, then given a 10 % step in block velocity."""
-    build = pytest.importorskip("hookload.build", reason="hookload.build (ensure_fmus) is not available")
+    build = pytest.importorskip("hookload.fmus.build", reason="hookload.fmus.build (ensure_fmus) is not available")
     if not hasattr(build, "ensure_fmus"):
-        pytest.skip("hookload.build has no ensure_fmus yet")
+        pytest.skip("hookload.fmus.build has no ensure_fmus yet")
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 

@@ -11,9 +11,12 @@ import pandas as pd
 import pytest
 from pythonfmu import FmuBuilder
 
-from hookload import atomic, commands, master
-from hookload.references import ReferenceUnavailable, load
-from hookload.scenario import parse, resolve
+from hookload import atomic
+from hookload.cli import run
+from hookload.cosim import master
+from hookload.scenarios.loading import parse
+from hookload.scenarios.references import ReferenceUnavailable, load
+from hookload.scenarios.resolving import resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST_01 = ROOT / "scenarios" / "test01_20Hz.toml"
@@ -22,7 +25,7 @@ TEST_04 = ROOT / "scenarios" / "test04_20Hz_circ.toml"
 
 def cli(*arguments) -> int:
     parser = argparse.ArgumentParser(prog="hookload")
-    commands.register(parser.add_subparsers(dest="command", required=True))
+    run.register(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args([str(a) for a in arguments])
     return args.run(args)
 

@@ -8,8 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from hookload import runs
-from hookload.scenario import parse, resolve
+from hookload.cosim import runs
+from hookload.scenarios.loading import parse
+from hookload.scenarios.resolving import resolve
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 RESTRICTIONS = "components.hookload.parameters.restrictions"

@@ -1,0 +1,133 @@
+"""The ``hookload`` command line.
+
+Every subcommand is a :class:`Command` in :data:`COMMANDS`; adding a command means adding an
+entry there.  ``run`` receives the parsed arguments and returns the process exit status.
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+import textwrap
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from ..fmus.build import FmuBuildError, build_fmus
+from ..fmus.interface import markdown_tables
+from . import calibrate, container, field, forecast, linear, replay, run, ssp, sweep
+
+
+@dataclass(frozen=True)
+class Command:
+    """One subcommand: its name, one-line help, longer description and a usage example."""
+
+    name: str
+    help: str
+    description: str
+    example: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+def _build_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", type=Path, default=Path("build"), metavar="DIR",
+                        help="folder that receives the FMUs (default: %(default)s)")
+    parser.add_argument("--force", action="store_true",
+                        help="rebuild every FMU even if its sources are unchanged")
+    parser.add_argument("--native", action="store_true",
+                        help="build the native FMUs (plain C, no Python in the host) into DIR/native: "
+                             "HookLoad, Pump and BlockMotion")
+
+
+def _build(args: argparse.Namespace) -> int:
+    if args.native:
+        from ..fmus.native_build import NATIVE_FOLDER, build_native_fmus
+        paths = build_native_fmus(args.out / NATIVE_FOLDER, force=args.force)
+    else:
+        paths = build_fmus(args.out, force=args.force)
+    for path in paths:
+        print(path)
+    return 0
+
+
+BUILD = Command(
+    name="build",
+    help="build the FMUs HookLoad, BlockMotion and Pump",
+    description="Build HookLoad.fmu, BlockMotion.fmu and Pump.fmu (FMI 2.0 co-simulation) from "
+                "fmu_src/. An FMU whose sources are unchanged since its last build is kept; the "
+                "paths of the FMUs are printed. With --native, the three are built in plain C instead "
+                "(linux64, their C sources inside under sources/) into DIR/native; the pythonfmu "
+                "build stays the reference and the default of the scenario commands.",
+    example="hookload build --out build\n  hookload build --native",
+    add_arguments=_build_arguments,
+    run=_build,
+)
+
+def _variables(args: argparse.Namespace) -> int:
+    print(markdown_tables())
+    return 0
+
+
+VARIABLES = Command(
+    name="variables",
+    help="print every FMU's variables (name, causality, unit, start, range) as Markdown",
+    description="Print the variable table of HookLoad.fmu, BlockMotion.fmu and Pump.fmu, taken from the "
+                "same tables the FMUs are built from, as Markdown.",
+    example="hookload variables > variables.md",
+    add_arguments=lambda parser: None,
+    run=_variables,
+)
+
+def _from_module(module) -> Command:
+    """A subcommand defined by a module's NAME, HELP, DESCRIPTION, EXAMPLE, add_arguments and run."""
+    return Command(module.NAME, module.HELP, module.DESCRIPTION, module.EXAMPLE, module.add_arguments, module.run)
+
+
+COMMANDS: tuple[Command, ...] = (BUILD, VARIABLES,
+                                 *(_from_module(m) for m in (linear, ssp, container, sweep, replay, calibrate,
+                                                             forecast, field)))
+
+
+class _Console(logging.Handler):
+    """Log records on the current standard error, warnings and errors with their level in front."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        message = record.getMessage()
+        if record.levelno >= logging.WARNING:
+            message = f"{record.levelname.lower()}: {message}"
+        print(message, file=sys.stderr)
+
+
+def _log_to_console() -> logging.Logger:
+    log = logging.getLogger("hookload")
+    log.setLevel(logging.INFO)
+    if not any(isinstance(handler, _Console) for handler in log.handlers):
+        log.addHandler(_Console())
+    return log
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with one subparser per entry of :data:`COMMANDS`."""
+    parser = argparse.ArgumentParser(prog="hookload", description="Drill-string hook-load simulator.")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for command in COMMANDS:
+        sub = subparsers.add_parser(command.name, help=command.help,
+                                    description=textwrap.fill(command.description, width=79),
+                                    epilog=f"example:\n  {command.example}",
+                                    formatter_class=argparse.RawDescriptionHelpFormatter)
+        command.add_arguments(sub)
+        sub.set_defaults(run=command.run)
+    run.register(subparsers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``hookload``; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    log = _log_to_console()
+    try:
+        return args.run(args)
+    except FmuBuildError as error:
+        log.error("%s", error)
+        return 1
