@@ -14,7 +14,7 @@ import pytest
 from hookload.cli import main
 from hookload_physics.drawworks import DEADLINE, FAST_LINE
 from hookload.field.calibration import CalibrationError, applied, calibrate, predict, read_result, write_result
-from hookload.field.model import free_hanging_load, hook_load_model, in_slips_load, steady_pulling_load
+from hookload.field.model import adjusted_linear_mass, free_hanging_load, hook_load_model, in_slips_load, steady_pulling_load
 from hookload.field.pulls import find_pulls
 from hookload.field.replay import replay, simulate_pull
 from hookload.field.drawworks import efficiency_from_descent, empty_block
@@ -67,7 +67,7 @@ def test_free_hanging_weight_is_the_buoyed_weight_along_the_hole(f9):
     trip = f9[0]
     mill, pipe = trip.string
     depth = 150.0
-    steel = [(mill.linear_mass_kg_per_m, mill.length_m), (pipe.linear_mass_kg_per_m, depth - mill.length_m)]
+    steel = [(adjusted_linear_mass(mill), mill.length_m), (adjusted_linear_mass(pipe), depth - mill.length_m)]
     buoyed = sum(m * length for m, length in steel) * 9.81 * (1.0 - trip.fluid_density / 7850.0)
     inclination = np.radians(np.interp(np.linspace(0, depth, 50), trip.trajectory.md_m, trip.trajectory.inclination_deg))
     assert free_hanging_load(trip, depth) == pytest.approx(trip.travelling_weight + buoyed * np.cos(inclination).mean(),
