@@ -49,7 +49,7 @@ def trip_model(path: Path, values: dict, bit_depth: float):
 
 
 def lab_model(path: Path):
-    from hookload.linear_analysis import scenario_operating_point
+    from hookload.linear.analysis import scenario_operating_point
     from hookload_physics import HookLoadModel
     from hookload_physics.linear import check_parameters
 

@@ -30,7 +30,7 @@ def model_of(case: dict, **change) -> HookLoadModel:
             trip = replace(trip, friction=trip.friction.with_factors(**change))
         return hook_load_model(trip, case["bit_depth"])
     if change:
-        from hookload.linear_analysis import scenario_operating_point
+        from hookload.linear.analysis import scenario_operating_point
         return HookLoadModel({**scenario_operating_point(path).parameters, **change})
     return cases.lab_model(path)[0]
 
