@@ -251,3 +251,18 @@ def test_physics_candidates_change_what_they_name():
     assert by_name["as shipped"].applied(trip, 0.99) == trip
     drift = by_name["drill-line drift"].reading(trip)
     assert drift.drift_N_per_m != 0.0 and not drift.tare and by_name["tare at each connection"].reading(trip).tare
+
+
+def test_the_cross_trip_command_writes_its_row_with_tripexphkld_on_the_same_pulls(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["forecast", str(TRIPS / "F-9.toml"), "--calibrated-on", str(TRIPS / "F-9_tubing.toml"),
+                 "--out", str(out), "--no-progress"]) == 0
+    import json
+
+    row = json.loads((out / "cross_trip.json").read_text())
+    assert row["fitted_on"] == "F-9_tubing" and row["predicted"] == "F-9" and row["pulls"] == 6
+    assert 0 <= row["tripexphkld_pulls"] <= row["pulls"] and "records written" in row["pairing"]
+    assert "F-9 predicted with F-9_tubing's fit" in capsys.readouterr().out
+    bad = tmp_path / "bad"
+    assert main(["forecast", str(TRIPS / "F-9.toml"), "--calibrated-on", str(tmp_path / "none.toml"),
+                 "--out", str(bad), "--no-progress"]) == 2 and not bad.exists()

@@ -34,6 +34,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(e.g. 100@2400) before forecasting: does the forecast flag it?")
 
 
+def _percent(value: float | None) -> str:
+    return "-" if value is None else f"{value:.2f} %"
+
+
 def _injection(text: str) -> tuple[float, float]:
     import math
 
@@ -92,11 +96,12 @@ def run(args: argparse.Namespace) -> int:
         target = prepare(trip, pulls, slips)
         if args.calibrated_on is not None:
             result = cross_trip(prepare(source, source_pulls, source_slips), target)
-            row = cross_trip_row(result, float("nan"))
+            row = cross_trip_row(result, target)
             written = write_json(out / "cross_trip.json", row)
             print(f"{trip.name} predicted with {source.name}'s fit ({result.fit.as_dict()}): steady RMS "
                   f"{row['steady_rms_percent']:.2f} % on {row['pulls']} pulls, every moving sample "
-                  f"{row['moving_rms_percent']:.2f} %")
+                  f"{row['moving_rms_percent']:.2f} %; TRIPEXPHKLD on {row['tripexphkld_pulls']} of them "
+                  f"{_percent(row['tripexphkld_rms_percent'])}")
             print(f"results in {written.parent}")
             return OK
         prior_data = [prepare(prior, prior_pulls, prior_slips) for prior, prior_pulls, prior_slips in priors]

@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_json
-from .forecast import FIRST_SCORED_PULL, FLAG_SIGMA, CrossTrip, PullForecast
+from .forecast import FIRST_SCORED_PULL, FLAG_SIGMA, CrossTrip, PullForecast, TripData
 from .outputs import _figure, _finite_json, _save, _write_csv
-from .scoring import score
+from .scoring import expected_pairs, expected_rms, score
 
 FORECAST_CSV, FORECAST_JSON, FORECAST_PLOT = "forecast.csv", "forecast.json", "forecast.png"
 
@@ -101,10 +101,14 @@ def plot_forecast(forecasts: list[PullForecast], title: str, path: Path) -> Path
     return _save(plt, figure, path)
 
 
-def cross_trip_row(cross: CrossTrip, expected_rms_percent: float) -> dict:
-    """One row of the cross-trip table (units in the names)."""
+def cross_trip_row(cross: CrossTrip, target: TripData) -> dict:
+    """One row of the cross-trip table (units in the names), with TRIPEXPHKLD on the same pulls."""
     s = score(cross.compared)
-    return {"fitted_on": cross.source, "predicted": cross.target, "pulls": s.pulls,
-            **{f"fitted_{name}": value for name, value in cross.fit.as_dict().items()},
-            "steady_rms_percent": s.steady_rms_percent, "steady_mean_kN": _kn(s.steady_mean_N),
-            "moving_rms_percent": s.moving_rms_percent, "tripexphkld_rms_percent": expected_rms_percent}
+    pairing = expected_pairs(target.trip, target.pulls, {c.pull.number: c.measured_N for c in target.compared})
+    theirs, ours, count = expected_rms(pairing, cross.compared)
+    return _finite_json({"fitted_on": cross.source, "predicted": cross.target, "pulls": s.pulls,
+                         **{f"fitted_{name}": value for name, value in cross.fit.as_dict().items()},
+                         "steady_rms_percent": s.steady_rms_percent, "steady_mean_kN": _kn(s.steady_mean_N),
+                         "moving_rms_percent": s.moving_rms_percent, "tripexphkld_pulls": count,
+                         "tripexphkld_rms_percent": theirs, "ours_rms_percent_on_those_pulls": ours,
+                         "pairing": pairing.describe()})

@@ -25,7 +25,7 @@ from .forecast import FIRST_SCORED_PULL, FLAG_SIGMA, OVERPULL_LENGTH_M, CrossTri
 from .forecast_outputs import FORECAST_PLOT, write_forecast
 from .pulls import block_velocity
 from .report import _vertical
-from .scoring import Pairing, PullSamples, expected_pairs, score
+from .scoring import Pairing, expected_pairs, expected_rms, score
 from .trip import FRICTION_FACTORS
 
 ONE_AHEAD_LIMIT_PERCENT = 1.5
@@ -45,19 +45,6 @@ class ForecastReport:
     forecasts: list[PullForecast]
     flags: FlagScore
     pairing: Pairing
-
-
-def _expected_rms(data: TripData, pairing: Pairing, compared: list[PullSamples]) -> tuple[float, float, int]:
-    """TRIPEXPHKLD's and our RMS (% of the measured load) on the pulls both have."""
-    ours = {c.pull.number: c for c in compared}
-    both = [pair for pair in pairing.pairs if pair.pull.number in ours]
-    if not both:
-        return math.nan, math.nan, 0
-    measured = np.array([ours[p.pull.number].measured_N for p in both])
-    theirs = np.array([p.expected_N for p in both]) - measured
-    mine = np.array([ours[p.pull.number].steady_error_N for p in both])
-    return (100.0 * float(np.sqrt(np.mean((theirs / measured) ** 2))),
-            100.0 * float(np.sqrt(np.mean((mine / measured) ** 2))), len(both))
 
 
 def forecast_trip(data: TripData, priors: list[TripData], out: Path,
@@ -145,7 +132,7 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         later = report.forecasts[FIRST_SCORED_PULL - 1:]
         s = score([f.compared for f in later])
         inside = 100.0 * float(np.mean([abs(f.error_N) <= f.band_N for f in later])) if later else math.nan
-        theirs, ours, count = _expected_rms(report.data, report.pairing, [f.compared for f in later])
+        theirs, ours, count = expected_rms(report.pairing, [f.compared for f in later])
         target = "-"
         if len(report.forecasts) >= ONE_AHEAD_MIN_PULLS:
             verdict = "pass" if s.steady_rms_percent <= ONE_AHEAD_LIMIT_PERCENT else "FAIL"
@@ -171,7 +158,7 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
     for cross in crosses:
         s = score(cross.compared)
         target_report = by_name[cross.target]
-        theirs, ours, count = _expected_rms(target_report.data, target_report.pairing, cross.compared)
+        theirs, ours, count = expected_rms(target_report.pairing, cross.compared)
         same = cross_same_well(cross, by_name)
         verdict = "-"
         if same:

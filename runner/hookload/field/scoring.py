@@ -255,3 +255,17 @@ def expected_pairs(trip: Trip, pulls: list[Pull], measured: dict[int, float]) ->
         if side in candidates:
             paired[candidates[side].number] = ExpectedPair(candidates[side], value, median)
     return Pairing([paired[number] for number in sorted(paired)], side, votes)
+
+
+def expected_rms(pairing: Pairing, compared: list[PullSamples]) -> tuple[float, float, int]:
+    """TRIPEXPHKLD's RMS error and ours (% of the measured load at our steady samples) on the
+    pulls of ``compared`` that have a paired record, and how many those are."""
+    ours = {c.pull.number: c for c in compared}
+    both = [pair for pair in pairing.pairs if pair.pull.number in ours]
+    if not both:
+        return math.nan, math.nan, 0
+    measured = np.array([ours[p.pull.number].measured_N for p in both])
+    theirs = np.array([p.expected_N for p in both]) - measured
+    mine = np.array([ours[p.pull.number].steady_error_N for p in both])
+    return (100.0 * float(np.sqrt(np.mean((theirs / measured) ** 2))),
+            100.0 * float(np.sqrt(np.mean((mine / measured) ** 2))), len(both))
