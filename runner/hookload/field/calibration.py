@@ -113,7 +113,15 @@ def predict(trip: Trip, pulls: list[Pull]) -> np.ndarray:
                      for pull in pulls])
 
 
-def _current(trip: Trip, name: str) -> float:
+def difference_step(name: str, value: float) -> float:
+    """The forward-difference step of parameter ``name`` at ``value``: its fixed step (1 % of the
+    value for a mass), taken backwards where it would leave the parameter's bounds."""
+    step = _STEPS[name] or 0.01 * max(value, 1.0)
+    return step if value + step <= _BOUNDS[name][1] else -step
+
+
+def current_value(trip: Trip, name: str) -> float:
+    """The trip's value of parameter ``name`` (a friction factor, or the BHA's mass per metre)."""
     if name == BHA_MASS:
         return trip.string[bha_section(trip)].linear_mass_kg_per_m
     return trip.friction.cased_hole if name == ONE_FACTOR else getattr(trip.friction, name)
@@ -135,16 +143,14 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
         raise CalibrationError(f"{len(pulls)} pull(s) for {len(parameters)} parameter(s); accepted: at least as "
                                "many pulls as parameters")
     measured = np.array([pull.measured_steady_N for pull in pulls])
-    values = np.array([_current(trip, name) for name in parameters], dtype=float)
+    values = np.array([current_value(trip, name) for name in parameters], dtype=float)
     jacobian = np.empty((len(pulls), len(parameters)))
     done = 0
     for done in range(1, ITERATIONS + 1):
         current = applied(trip, dict(zip(parameters, values)))
         predicted = predict(current, pulls)
         for column, name in enumerate(parameters):
-            low, high = _BOUNDS[name]
-            step = _STEPS[name] or 0.01 * max(values[column], 1.0)
-            step = step if values[column] + step <= high else -step
+            step = difference_step(name, values[column])
             shifted = applied(current, {name: values[column] + step})
             jacobian[:, column] = (predict(shifted, pulls) - predicted) / step
         if progress:

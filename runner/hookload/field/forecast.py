@@ -43,7 +43,7 @@ from typing import Callable
 
 import numpy as np
 
-from .calibration import BHA_MASS, _STEPS, _current, applied, bha_section
+from .calibration import BHA_MASS, applied, bha_section, current_value, difference_step
 from .model import steady_pulling_load
 from .pulls import Pull, SlipsPeriod
 from .scoring import PullSamples, Reading, compare_pull
@@ -61,7 +61,7 @@ TOLERANCE = 0.01   # a step below 1 % of every parameter's standard deviation en
 
 
 class ForecastError(ValueError):
-    """A forecast that cannot be made (bad priors, no pulls)."""
+    """A forecast that cannot be made as asked (an injected overpull outside every pull)."""
 
 
 @dataclass(frozen=True)
@@ -73,10 +73,6 @@ class TripData:
     slips: list[SlipsPeriod]
     reading: Reading
     compared: list[PullSamples]
-
-    @property
-    def measured(self) -> np.ndarray:
-        return np.array([c.measured_N for c in self.compared])
 
 
 def prepare(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], reading: Reading = Reading()) -> TripData:
@@ -133,8 +129,7 @@ class _Model:
                     row.append(0.0)
                     continue
                 value = shared[name]
-                step = _STEPS.get(name) or 0.01 * max(value, 1.0)
-                step = step if name == BHA_MASS or value + step <= 1.0 else -step
+                step = difference_step(name, value)
                 row.append((self.pull(data, index, {**shared, name: value + step}) - base) / step)
             self.slopes[key] = np.array(row)
         return self.slopes[key]
@@ -150,7 +145,7 @@ class _Model:
 
 
 def _prior(trip: Trip, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
-    means = np.array([_current(trip, name) for name in names], dtype=float)
+    means = np.array([current_value(trip, name) for name in names], dtype=float)
     sds = np.array([BHA_PRIOR_FRACTION * means[i] if name == BHA_MASS else PRIOR_SD[name]
                     for i, name in enumerate(names)])
     return means, sds
