@@ -1,6 +1,8 @@
 """``hookload --help`` and every subcommand's ``--help`` start without the heavy libraries or the
-physics kernel, and without a C compiler only the commands that need the kernel refuse, each
-with one line saying what to install."""
+physics kernel.  Without a C compiler, the commands that need the kernel use the compiled
+libraries beside the physics' sources (the ones a wheel ships, or an editable install built);
+where there are none of these sources (a checkout whose C files have changed since, or that was
+never installed), only those commands refuse, each with one line saying what to install."""
 from __future__ import annotations
 
 import json
@@ -66,12 +68,17 @@ def test_the_linearize_help_states_the_default_peak_error():
     assert f"(default: {DEFAULT_PEAK_ERROR})" in " ".join(text.split())
 
 
-def _without_compiler(code: str, tmp_path: Path) -> subprocess.CompletedProcess:
+def _without_compiler(code: str, tmp_path: Path, built: bool = False) -> subprocess.CompletedProcess:
     """Run ``code`` (with ``main`` imported) from the repository with CC=/nonexistent, no cc on
-    PATH, and the physics package as a copy that has no compiled kernel (ahead on the path)."""
+    PATH, and the physics package as a copy (ahead on the path) that has no compiled library, or
+    if ``built`` the libraries of its sources (as a wheel ships them)."""
     shadow = tmp_path / "packages" / "hookload_physics"
     shutil.copytree(ROOT / "fmu_src" / "hookload_physics", shadow,
                     ignore=shutil.ignore_patterns("*.so", "__pycache__"))
+    if built:
+        from hookload_physics import drive, kernel
+        for library in (kernel.library_path(), drive.library_path()):
+            shutil.copyfile(library, shadow / library.name)
     empty = tmp_path / "bin"
     empty.mkdir()
     env = {**os.environ, "CC": "/nonexistent", "PATH": str(empty), "PYTHONPATH": str(shadow.parent)}
@@ -94,6 +101,13 @@ def test_without_a_compiler_a_kernel_command_says_what_to_install(command, tmp_p
     assert lines[0].startswith("error: ") and "'/nonexistent'" in lines[0] and "install gcc" in lines[0], lines[0]
     assert not (tmp_path / "fmus").exists() and not (tmp_path / "results").exists()
     assert not list((tmp_path / "packages").rglob("*.so"))
+
+
+def test_without_a_compiler_a_kernel_command_uses_the_libraries_beside_the_sources(tmp_path):
+    done = _without_compiler(f"sys.exit(main({['linearize', 'scenarios/test01_20Hz.toml']!r}))", tmp_path, built=True)
+    assert done.returncode == 0, done.stderr
+    assert "highest mode of interest" in done.stdout
+    assert len(list((tmp_path / "packages").rglob("*.so"))) == 2
 
 
 def test_without_a_compiler_the_variables_and_every_help_work(tmp_path):

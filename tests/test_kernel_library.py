@@ -11,7 +11,7 @@ import textwrap
 
 import pytest
 
-from hookload_physics import kernel
+from hookload_physics import kernel, libraries
 
 
 def test_importing_the_physics_neither_builds_nor_loads_the_kernel():
@@ -51,7 +51,7 @@ def test_building_a_kernel_leaves_other_versions_in_place(tmp_path, monkeypatch)
 def test_a_read_only_package_builds_its_kernel_in_the_cache_folder(tmp_path, monkeypatch):
     source = _kernel_source_in(tmp_path / "site-packages", monkeypatch)
     writable = os.access
-    monkeypatch.setattr(kernel.os, "access", lambda path, mode: path != source.parent and writable(path, mode))
+    monkeypatch.setattr(libraries.os, "access", lambda path, mode: path != source.parent and writable(path, mode))
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     built = kernel.library_path()
     assert built.parent == tmp_path / "cache" / "hookload"

@@ -1,5 +1,7 @@
-"""The project as a user gets it: a wheel, installed (not editable) in a fresh virtual
-environment, builds the FMUs and runs a scenario from another folder."""
+"""The project as a user gets it: a platform wheel holding the compiled physics libraries,
+installed (not editable) in a fresh virtual environment, builds the FMUs and runs a scenario from
+another folder, and without a C compiler builds the pythonfmu FMUs, runs a scenario, linearizes
+and replays a trip."""
 from __future__ import annotations
 
 import json
@@ -9,9 +11,11 @@ import subprocess
 import sys
 import sysconfig
 import zipfile
+from email.parser import Parser
 from pathlib import Path
 
 import pytest
+from hookload_physics import libraries
 
 from hookload.fmus import native_build
 from hookload.fmus.build import FMU_SOURCES, build_key, stored_build_key
@@ -55,9 +59,11 @@ def environment(wheel, tmp_path_factory) -> Path:
 
 
 @pytest.mark.wheel
-def test_the_wheel_holds_the_fmu_sources_and_no_compiled_kernel(wheel):
+def test_the_wheel_holds_the_fmu_sources_and_the_libraries_of_its_sources_for_this_platform(wheel):
     with zipfile.ZipFile(wheel) as archive:
         names = set(archive.namelist())
+        (metadata,) = [name for name in names if name.endswith(".dist-info/WHEEL")]
+        tags = Parser().parsestr(archive.read(metadata).decode()).get_all("Tag")
     assert {"hookload_fmu_src/hook_load/hook_load_slave.py", "hookload_fmu_src/block_motion/block_motion_slave.py",
             "hookload_fmu_src/pump/pump_slave.py", "hookload_fmu_src/fmi_shim/fmi2_shim.c",
             "hookload_physics/kernel.c", "hookload_physics/kernel.h",
@@ -68,7 +74,11 @@ def test_the_wheel_holds_the_fmu_sources_and_no_compiled_kernel(wheel):
             "hookload_physics/text.h", "hookload_fmu_src/fmi_native/cosimulation.c", "hookload_fmu_src/fmi_native/closed_form.c",
             "hookload_fmu_src/fmi_native/cosimulation.h", "hookload_fmu_src/pump/pump.c",
             "hookload_fmu_src/block_motion/block_motion.c"} <= names
-    assert not [name for name in names if name.endswith(".so") or "__pycache__" in name]
+    shipped = {f"hookload_physics/{libraries.library_name(libraries.sources(name))}" for name in libraries.LIBRARIES}
+    assert {name for name in names if name.endswith(".so")} == shipped
+    assert not [name for name in names if "__pycache__" in name]
+    platform_tag = sysconfig.get_platform().replace("-", "_").replace(".", "_")
+    assert tags == [f"py3-none-{platform_tag}"] and wheel.name.endswith(f"-py3-none-{platform_tag}.whl"), tags
 
 
 @pytest.mark.wheel
@@ -98,3 +108,46 @@ def test_the_installed_wheel_builds_the_fmus_and_runs_a_scenario_elsewhere(envir
     assert summary["status"] in ("pass", "fail") and summary["error"] is None, summary["error"]
     trace = (elsewhere / "results" / "test01_20Hz" / "trace.csv").read_text().splitlines()
     assert len(trace) > 100
+
+
+@pytest.mark.wheel
+def test_the_installed_wheel_needs_no_compiler_for_the_fmus_a_scenario_a_linearization_and_a_replay(
+        environment, tmp_path):
+    """PATH holds only the environment's bin and a folder without cc or gcc, CC names nothing:
+    the physics libraries are the wheel's (nothing is compiled into the cache folder), the
+    pythonfmu FMUs are built with them (keeping pythonfmu's binaries, as the error shim needs a
+    compiler), and the native build, which compiles, says what to install."""
+    python, hookload = environment / "bin" / "python", environment / "bin" / "hookload"
+    tools = tmp_path / "tools"
+    tools.mkdir()
+    env = {**os.environ, "PATH": f"{environment / 'bin'}{os.pathsep}{tools}", "CC": "/nonexistent",
+           "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    assert not [name for name in ("cc", "gcc") if shutil.which(name, path=env["PATH"])]
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    built = _run([hookload, "build", "--out", "fmus"], cwd=elsewhere, env=env)
+    assert built.stdout.split() == [str(Path("fmus") / f"{source.model_name}.fmu") for source in FMU_SOURCES]
+    assert "no C compiler '/nonexistent' found; keeping pythonfmu's binaries" in built.stderr, built.stderr
+    keys = json.loads(_run([python, "-c", "import json; from hookload.fmus.build import FMU_SOURCES, build_key; "
+                                          "print(json.dumps([build_key(s) for s in FMU_SOURCES]))"],
+                           env=env).stdout)
+    for source, key in zip(FMU_SOURCES, keys):
+        fmu = elsewhere / "fmus" / f"{source.model_name}.fmu"
+        assert stored_build_key(fmu) == key
+        with zipfile.ZipFile(fmu) as archive:
+            assert {f"resources/hookload_physics/{libraries.library_name(libraries.sources(name))}"
+                    for name in libraries.LIBRARIES} <= set(archive.namelist())
+    _run([hookload, "run", ROOT / "scenarios" / "test01_20Hz.toml", "--fmu-dir", "fmus", "--out", "results",
+          "--no-progress"], cwd=elsewhere, env=env)
+    summary = json.loads((elsewhere / "results" / "test01_20Hz" / "summary.json").read_text())
+    assert summary["status"] == "pass" and summary["error"] is None, summary
+    linearized = _run([hookload, "linearize", ROOT / "scenarios" / "test01_20Hz.toml"], cwd=elsewhere, env=env)
+    assert "highest mode of interest" in linearized.stdout
+    replayed = _run([hookload, "replay", "scenarios/trips/F-4.toml", "--out", elsewhere / "replay", "--no-progress"],
+                    cwd=ROOT, env=env)
+    assert replayed.stdout.startswith("F-4: 41 pulls;"), replayed.stdout
+    assert not (tmp_path / "cache" / "hookload").exists()
+    native = subprocess.run([hookload, "build", "--native", "--out", "fmus"], capture_output=True, text=True,
+                            timeout=600, cwd=elsewhere, env=env)
+    assert native.returncode == 1 and native.stderr.splitlines() == [
+        "error: no C compiler '/nonexistent' found to build the native FMUs: install gcc (or set CC to a C compiler)"]

@@ -2,7 +2,7 @@
 
 The formulas, the position table's parsing and its error messages are C (``drive.c``, every
 formula with its source), compiled and loaded on first use as the physics kernel is (see
-:func:`hookload_physics.kernel.compiled_library`), so that the pythonfmu FMUs and the native
+:mod:`hookload_physics.libraries`), so that the pythonfmu FMUs and the native
 FMUs compute with the same code.  Every function is a closed-form expression of time, so a
 value at the end of a communication step does not depend on the step sizes that led there.
 The same library holds the generic range check of every numeric parameter
@@ -16,10 +16,10 @@ import numbers
 from dataclasses import astuple, dataclass
 from pathlib import Path
 
-from .kernel import FieldLayout, check_layout, compiled_library
+from .kernel import FieldLayout, check_layout
+from .libraries import compiled_library, sources
 
-SOURCE = Path(__file__).with_name("drive.c")
-CHECK_SOURCE = Path(__file__).with_name("parameter_check.c")
+SOURCE, CHECK_SOURCE = sources("drive")
 _MESSAGE_SIZE = 512
 
 _double_p = ctypes.POINTER(ctypes.c_double)

@@ -1,46 +1,33 @@
 """The compiled part of the model: element forces and time stepping (``kernel.c``).
 
-Nothing is compiled or loaded when this module is imported.  :func:`library` builds and loads
-the library the first time the model needs it: the C source is compiled with the system's C
-compiler (``$CC``, else ``cc``) into ``_kernel_<digest>.so``, named by a digest of the source and
-the flags, next to the source, or where that folder is not writable (an installed package in a
-read-only site-packages) into ``$XDG_CACHE_HOME/hookload/`` (default ``~/.cache/hookload/``).
-A library once built is never deleted: other processes may be using it.  An FMU ships the
-library already built.  The library holds the model's set-up too (``SETUP_SOURCES``, see
-model.py), which makes each model's configuration; :class:`Config` and ``_Loads`` mirror the C
-structures, checked against their own tables (``hl_config_layout``, ``hl_loads_layout``)
-before first use.
+Nothing is compiled or loaded when this module is imported.  :func:`library` loads the library
+the first time the model needs it: the one the package ships, built with the wheel, or where
+the sources have changed since (an editable checkout), the one compiled from them on first use
+(see :mod:`hookload_physics.libraries`).  An FMU ships the library already built.  The library
+holds the model's set-up too (``SETUP_SOURCES``, see model.py), which makes each model's
+configuration; :class:`Config` and ``_Loads`` mirror the C structures, checked against their
+own tables (``hl_config_layout``, ``hl_loads_layout``) before first use.
 """
 from __future__ import annotations
 
 import ctypes
 import functools
-import hashlib
 import itertools
-import os
-import shutil
-import subprocess
 import sys
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-SOURCE = Path(__file__).with_name("kernel.c")
-# The set-up, stepping and outputs of the model (model.c) with the well's tables (well.c), the
-# friction fluctuation's random stream (random_stream.c) and their messages (text.c), in the
-# kernel's library.
-SETUP_SOURCES = tuple(Path(__file__).with_name(name) for name in ("model.c", "well.c", "random_stream.c", "text.c"))
-FLAGS = ("-O2", "-std=c11", "-shared", "-fPIC", "-Wall", "-Wextra")
+from .libraries import KernelError, compiled_library, sources
+
+# kernel.c, and the set-up, stepping and outputs of the model with the well's tables, the
+# friction fluctuation's random stream and their messages, in the kernel's library.
+SOURCE, SETUP_SOURCES = sources("kernel")[0], sources("kernel")[1:]
 
 _double_p = ctypes.POINTER(ctypes.c_double)
 _byte_p = ctypes.POINTER(ctypes.c_uint8)
 _int_p = ctypes.POINTER(ctypes.c_int32)
-
-
-class KernelError(RuntimeError):
-    """The compiled kernel could not be built or loaded."""
 
 
 class Config(ctypes.Structure):
@@ -104,58 +91,6 @@ class ElementLoads:
     damping: np.ndarray
     flow_gain: np.ndarray
     mu_viscous: np.ndarray
-
-
-def _digest(sources: tuple[Path, ...]) -> str:
-    """A digest of the C sources, of every header in their folders (the ones they include are
-    among them) and of the flags."""
-    digest = hashlib.sha256()
-    for source in sources:
-        digest.update(source.read_bytes())
-    for folder in dict.fromkeys(source.parent for source in sources):
-        for header in sorted(folder.glob("*.h")):
-            digest.update(header.read_bytes())
-    digest.update(" ".join(FLAGS).encode())
-    return digest.hexdigest()[:16]
-
-
-def _compile(sources: tuple[Path, ...], target: Path) -> None:
-    compiler = shutil.which(os.environ.get("CC", "cc"))
-    if compiler is None:
-        raise KernelError(f"no C compiler '{os.environ.get('CC', 'cc')}' found to build {target.name} from "
-                          f"{sources[0]}: install gcc (or set CC to a C compiler)")
-    target.parent.mkdir(parents=True, exist_ok=True)
-    handle, partial = tempfile.mkstemp(prefix=target.stem, suffix=".so", dir=target.parent)
-    os.close(handle)
-    folders = dict.fromkeys(str(source.parent) for source in sources)
-    includes = [argument for folder in folders for argument in ("-I", folder)]
-    try:
-        result = subprocess.run([compiler, *FLAGS, *includes, "-o", partial, *map(str, sources), "-lm"],
-                                capture_output=True, text=True)
-        if result.returncode != 0:
-            raise KernelError(f"compiling {', '.join(map(str, sources))} failed:\n{result.stderr}")
-        os.replace(partial, target)
-    finally:
-        if os.path.exists(partial):
-            os.unlink(partial)
-
-
-def compiled_library(source: Path, *others: Path) -> Path:
-    """The library ``_<stem>_<digest>.so`` of the C file ``source`` (with the C files
-    ``others`` linked in), built first if it does not exist yet: beside the source where that
-    folder is writable, else in the cache folder."""
-    sources = (source, *others)
-    name = f"_{source.stem}_{_digest(sources)}.so"
-    beside = source.with_name(name)
-    if beside.exists():
-        return beside
-    if os.access(source.parent, os.W_OK):
-        _compile(sources, beside)
-        return beside
-    cached = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "hookload" / name
-    if not cached.exists():
-        _compile(sources, cached)
-    return cached
 
 
 def library_path() -> Path:

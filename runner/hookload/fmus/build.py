@@ -2,8 +2,9 @@
 
 The sources are found as installed packages, so that a wheel builds FMUs as a source checkout
 does: the slave scripts and the error shim are package data of ``hookload_fmu_src``
-(``fmu_src/``), and the packages every FMU ships, ``hookload_physics`` (with its kernel compiled
-first) and ``fmu_base``, are copied from wherever they are imported from.  Each FMU is built
+(``fmu_src/``), and the packages every FMU ships, ``hookload_physics`` (with its compiled kernel
+and drives: the ones the wheel ships, else compiled first) and ``fmu_base``, are copied from
+wherever they are imported from.  Each FMU is built
 with pythonfmu, its model description is completed from the slave's variable table, and on
 Linux its binary is fronted by the C library ``fmu_src/fmi_shim`` that reports a failed Python
 call as fmi2Error instead of fmi2Fatal.  A build key (a hash of every source that goes into the
@@ -154,8 +155,8 @@ def compile_shim(work_dir: Path) -> Path | None:
         return None
     compiler = _compiler()
     if compiler is None:
-        log.warning("no C compiler 'cc' found; keeping pythonfmu's binaries, whose "
-                    "failures are reported as fmi2Fatal instead of fmi2Error")
+        log.warning("no C compiler '%s' found; keeping pythonfmu's binaries, whose failures are reported as "
+                    "fmi2Fatal instead of fmi2Error", os.environ.get("CC", "cc"))
         return None
     library = Path(work_dir) / "fmi2_shim.so"
     command = [compiler, "-shared", "-fPIC", "-O2", "-std=gnu11", "-Wall", "-Wextra",
@@ -169,9 +170,8 @@ def compile_shim(work_dir: Path) -> Path | None:
 
 def _compile_libraries() -> list[Path]:
     """The physics kernel (hookload_physics/kernel.c) and the drives (drive.c, with the parameter
-    check parameter_check.c) compiled, so that
-    the FMUs ship them built: beside their sources, or in the cache folder where the installed
-    package is read-only."""
+    check parameter_check.c) compiled, so that the FMUs ship them built: the libraries the wheel
+    ships beside their sources, else compiled first (see hookload_physics.libraries)."""
     try:
         from hookload_physics import drive, kernel
         return [kernel.library_path(), drive.library_path()]

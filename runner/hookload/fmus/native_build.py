@@ -42,7 +42,7 @@ MODEL_FILES = ("kernel.c", "kernel.h", "model.c", "model.h", "well.c", "well.h",
                *LAYOUT_FILES, *CHECK_FILES)
 FMI_HEADERS = build.FMI2_HEADERS
 GENERATED_HEADER = "model_variables.h"
-# The physics' flags are the ctypes library's (hookload_physics.kernel.FLAGS), so that both builds
+# The physics' flags are the ctypes library's (hookload_physics.libraries.FLAGS), so that both builds
 # compile drive.c alike; the FMI layer's own symbols stay inside the binary.
 EXTRA_FLAGS = ("-fvisibility=hidden",)
 _C_TYPES = {"Real": "HL_REAL", "Integer": "HL_INTEGER", "Boolean": "HL_BOOLEAN", "String": "HL_STRING"}
@@ -96,8 +96,8 @@ def _source_files(source: NativeSource) -> list[tuple[str, Path]]:
 def build_key(source: NativeSource) -> str:
     """SHA-256 over everything the native FMU is made from: its C sources and headers, the slave
     script (the variable table), this build code and the compiler flags."""
-    from hookload_physics import kernel
-    digest = hashlib.sha256(f"native {PLATFORM}; {' '.join((*kernel.FLAGS, *EXTRA_FLAGS))}\n".encode())
+    from hookload_physics.libraries import FLAGS
+    digest = hashlib.sha256(f"native {PLATFORM}; {' '.join((*FLAGS, *EXTRA_FLAGS))}\n".encode())
     files = [*_source_files(source), (source.fmu.script, source.fmu.script_path),
              ("native_build.py", Path(__file__)), ("model_description.py", Path(model_description.__file__))]
     for label, path in files:
@@ -168,13 +168,13 @@ def native_model_description(source: NativeSource, slave: type, key: str) -> byt
 
 
 def _compile(sources: Path, library: Path) -> None:
-    from hookload_physics import kernel
+    from hookload_physics.libraries import FLAGS
     compiler = build._compiler()
     if compiler is None:
         raise FmuBuildError(f"no C compiler '{os.environ.get('CC', 'cc')}' found to build the native FMUs: "
                             "install gcc (or set CC to a C compiler)")
     library.parent.mkdir(parents=True, exist_ok=True)
-    command = [compiler, *kernel.FLAGS, *EXTRA_FLAGS, "-I", str(sources), "-o", str(library),
+    command = [compiler, *FLAGS, *EXTRA_FLAGS, "-I", str(sources), "-o", str(library),
                *sorted(str(path) for path in sources.glob("*.c")), "-lm"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:

@@ -1,0 +1,46 @@
+"""The wheel's compiled part: the C libraries of ``hookload_physics`` that Python loads with
+ctypes (see fmu_src/hookload_physics/libraries.py), compiled as the package compiles them on
+first use (same compiler command, flags and names), so that the installed package needs no C
+compiler.  They are declared as extensions so that the wheel is a platform wheel; they are not
+Python modules, so its tag is ``py3-none-<platform>``.  Everything else is in pyproject.toml.
+"""
+import importlib.util
+import os
+from pathlib import Path
+
+from setuptools import Extension, setup
+from setuptools.command.bdist_wheel import bdist_wheel
+from setuptools.command.build_ext import build_ext
+
+_spec = importlib.util.spec_from_file_location(
+    "_hookload_libraries", Path(__file__).resolve().parent / "fmu_src" / "hookload_physics" / "libraries.py")
+libraries = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(libraries)
+
+
+class BuildLibraries(build_ext):
+    """Compiles each library with :func:`libraries.compile_library` under its own name."""
+
+    def get_ext_filename(self, fullname):
+        return os.path.join(*fullname.split(".")) + ".so"
+
+    def build_extension(self, ext):
+        target = Path(self.get_ext_fullpath(ext.name))
+        if not target.exists():
+            libraries.compile_library(tuple(Path(source).resolve() for source in ext.sources), target)
+
+
+class PlatformWheel(bdist_wheel):
+    """A wheel for this platform and any Python 3: the libraries use no Python API."""
+
+    def get_tag(self):
+        return ("py3", "none", super().get_tag()[2])
+
+
+setup(
+    ext_modules=[Extension(f"hookload_physics.{Path(name).stem}",
+                           sources=[str(Path("fmu_src", "hookload_physics", source.name)) for source in sources])
+                 for sources in map(libraries.sources, libraries.LIBRARIES)
+                 for name in [libraries.library_name(sources)]],
+    cmdclass={"build_ext": BuildLibraries, "bdist_wheel": PlatformWheel},
+)
