@@ -1,7 +1,7 @@
 """The project as a user gets it: a platform wheel holding the compiled physics libraries,
 installed (not editable) in a fresh virtual environment, builds the FMUs and runs a scenario from
-another folder, and without a C compiler builds the pythonfmu FMUs, runs a scenario, linearizes
-and replays a trip."""
+another folder, and without a C compiler builds the FMUs (the native ones copied from the wheel), runs a
+scenario, linearizes and replays a trip."""
 from __future__ import annotations
 
 import json
@@ -10,6 +10,7 @@ import shutil
 import subprocess
 import sys
 import sysconfig
+import tempfile
 import zipfile
 from email.parser import Parser
 from pathlib import Path
@@ -59,7 +60,7 @@ def environment(wheel, tmp_path_factory) -> Path:
 
 
 @pytest.mark.wheel
-def test_the_wheel_holds_the_fmu_sources_and_the_libraries_of_its_sources_for_this_platform(wheel):
+def test_the_wheel_holds_the_fmu_sources_and_the_libraries_and_native_fmus_of_its_sources_for_this_platform(wheel):
     with zipfile.ZipFile(wheel) as archive:
         names = set(archive.namelist())
         (metadata,) = [name for name in names if name.endswith(".dist-info/WHEEL")]
@@ -77,6 +78,12 @@ def test_the_wheel_holds_the_fmu_sources_and_the_libraries_of_its_sources_for_th
     shipped = {f"hookload_physics/{libraries.library_name(libraries.sources(name))}" for name in libraries.LIBRARIES}
     assert {name for name in names if name.endswith(".so")} == shipped
     assert not [name for name in names if "__pycache__" in name]
+    prebuilt = {f"hookload/fmus/native_prebuilt/{source.model_name}.fmu": source for source in native_build.NATIVE_SOURCES}
+    assert {name for name in names if name.endswith(".fmu")} == set(prebuilt)
+    with zipfile.ZipFile(wheel) as archive, tempfile.TemporaryDirectory() as folder:
+        for name, source in prebuilt.items():
+            fmu = Path(archive.extract(name, folder))
+            assert stored_build_key(fmu) == native_build.build_key(source), f"{name} is not made of this tree's sources"
     platform_tag = sysconfig.get_platform().replace("-", "_").replace(".", "_")
     assert tags == [f"py3-none-{platform_tag}"] and wheel.name.endswith(f"-py3-none-{platform_tag}.whl"), tags
 
@@ -116,7 +123,7 @@ def test_the_installed_wheel_needs_no_compiler_for_the_fmus_a_scenario_a_lineari
     """PATH holds only the environment's bin and a folder without cc or gcc, CC names nothing:
     the physics libraries are the wheel's (nothing is compiled into the cache folder), the
     pythonfmu FMUs are built with them (keeping pythonfmu's binaries, as the error shim needs a
-    compiler), and the native build, which compiles, says what to install."""
+    compiler), and the native FMUs are the wheel's, copied as their build keys match."""
     python, hookload = environment / "bin" / "python", environment / "bin" / "hookload"
     tools = tmp_path / "tools"
     tools.mkdir()
@@ -128,26 +135,32 @@ def test_the_installed_wheel_needs_no_compiler_for_the_fmus_a_scenario_a_lineari
     built = _run([hookload, "build", "--out", "fmus"], cwd=elsewhere, env=env)
     assert built.stdout.split() == [str(Path("fmus") / f"{source.model_name}.fmu") for source in FMU_SOURCES]
     assert "no C compiler '/nonexistent' found; keeping pythonfmu's binaries" in built.stderr, built.stderr
-    keys = json.loads(_run([python, "-c", "import json; from hookload.fmus.build import FMU_SOURCES, build_key; "
-                                          "print(json.dumps([build_key(s) for s in FMU_SOURCES]))"],
+    native = _run([hookload, "build", "--native", "--out", "fmus"], cwd=elsewhere, env=env)
+    assert native.stdout.split() == [str(Path("fmus") / "native" / f"{source.model_name}.fmu")
+                                     for source in native_build.NATIVE_SOURCES]
+    assert native.stderr.count("copied from the package") == len(native_build.NATIVE_SOURCES), native.stderr
+    keys = json.loads(_run([python, "-c", "import json; from hookload.fmus import build, native_build; print(json.dumps("
+                                          "[[build.build_key(s) for s in build.FMU_SOURCES], "
+                                          "[native_build.build_key(s) for s in native_build.NATIVE_SOURCES]]))"],
                            env=env).stdout)
-    for source, key in zip(FMU_SOURCES, keys):
+    for source, key in zip(native_build.NATIVE_SOURCES, keys[1]):
+        assert stored_build_key(source.fmu_path(elsewhere / "fmus" / "native")) == key
+    for source, key in zip(FMU_SOURCES, keys[0]):
         fmu = elsewhere / "fmus" / f"{source.model_name}.fmu"
         assert stored_build_key(fmu) == key
         with zipfile.ZipFile(fmu) as archive:
             assert {f"resources/hookload_physics/{libraries.library_name(libraries.sources(name))}"
                     for name in libraries.LIBRARIES} <= set(archive.namelist())
-    _run([hookload, "run", ROOT / "scenarios" / "test01_20Hz.toml", "--fmu-dir", "fmus", "--out", "results",
-          "--no-progress"], cwd=elsewhere, env=env)
-    summary = json.loads((elsewhere / "results" / "test01_20Hz" / "summary.json").read_text())
-    assert summary["status"] == "pass" and summary["error"] is None, summary
+    for native_option, out in (([], "results"), (["--native"], "native_results")):
+        _run([hookload, "run", ROOT / "scenarios" / "test01_20Hz.toml", *native_option, "--fmu-dir", "fmus",
+              "--out", out, "--no-progress"], cwd=elsewhere, env=env)
+        summary = json.loads((elsewhere / out / "test01_20Hz" / "summary.json").read_text())
+        assert summary["status"] == "pass" and summary["error"] is None, summary
+    assert ((elsewhere / "results" / "test01_20Hz" / "trace.csv").read_bytes()
+            == (elsewhere / "native_results" / "test01_20Hz" / "trace.csv").read_bytes())
     linearized = _run([hookload, "linearize", ROOT / "scenarios" / "test01_20Hz.toml"], cwd=elsewhere, env=env)
     assert "highest mode of interest" in linearized.stdout
     replayed = _run([hookload, "replay", "scenarios/trips/F-4.toml", "--out", elsewhere / "replay", "--no-progress"],
                     cwd=ROOT, env=env)
     assert replayed.stdout.startswith("F-4: 41 pulls;"), replayed.stdout
     assert not (tmp_path / "cache" / "hookload").exists()
-    native = subprocess.run([hookload, "build", "--native", "--out", "fmus"], capture_output=True, text=True,
-                            timeout=600, cwd=elsewhere, env=env)
-    assert native.returncode == 1 and native.stderr.splitlines() == [
-        "error: no C compiler '/nonexistent' found to build the native FMUs: install gcc (or set CC to a C compiler)"]

@@ -7,7 +7,9 @@ FMUs call through ctypes (``hookload_physics/``: the model's set-up and kernel f
 the drives for the others), compiled with the system's C compiler (``$CC``, else ``cc``) for
 linux64.  The FMU ships those sources, fmpy's FMI 2 headers and the generated
 ``model_variables.h`` under ``sources/``, listed in the model description, so that another
-platform can build them (``fmpy.build.build_platform_binary``).  The model description is the
+platform can build them (``fmpy.build.build_platform_binary``).  The linux64 wheel ships the
+native FMUs built when it was built (``PREBUILT``): without a C compiler, a shipped FMU whose
+build key is that of the present sources is copied instead of compiled.  The model description is the
 pythonfmu build's, made from the same slave class and variable table (same value references,
 units, ranges, descriptions and default experiment), declaring what the native binary does:
 no execution tool, FMU state get/set and serialisation.
@@ -18,6 +20,7 @@ import hashlib
 import logging
 import os
 import platform
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -33,6 +36,8 @@ log = logging.getLogger(__name__)
 
 PLATFORM = "linux64"
 NATIVE_FOLDER = "native"
+# The native FMUs the wheel's build made (setup.py), in the installed package.
+PREBUILT = Path(__file__).resolve().with_name("native_prebuilt")
 LAYER_FILES = ("cosimulation.c", "cosimulation.h")
 CLOSED_FORM_FILES = (*LAYER_FILES, "closed_form.c")   # models whose outputs are functions of time alone
 CHECK_FILES = ("parameter_check.c", "parameter_check.h", "text.c", "text.h")   # the range check, messages
@@ -207,7 +212,8 @@ def _build_one(source: NativeSource, out_dir: Path, work_dir: Path) -> Path:
 
 def build_native_fmus(out_dir: str | Path = Path("build") / NATIVE_FOLDER, *, force: bool = False) -> list[Path]:
     """Build the native HookLoad.fmu, Pump.fmu and BlockMotion.fmu into ``out_dir``; return their paths.  An
-    FMU whose stored build key matches its sources is kept unless ``force`` is given."""
+    FMU whose stored build key matches its sources is kept unless ``force`` is given; without a C
+    compiler, the package's own (``PREBUILT``) is copied where its build key matches."""
     if not (sys.platform.startswith("linux") and platform.machine() == "x86_64"):
         raise FmuBuildError(f"the native FMUs are built for {PLATFORM} here; on {sys.platform} "
                             f"{platform.machine()} build the sources/ of a linux64 native FMU "
@@ -217,10 +223,13 @@ def build_native_fmus(out_dir: str | Path = Path("build") / NATIVE_FOLDER, *, fo
     paths = []
     with tempfile.TemporaryDirectory(prefix="hookload_native_") as work:
         for source in NATIVE_SOURCES:
-            if force or not is_current(source, out_dir):
-                log.info("%s: built", _build_one(source, out_dir, Path(work)))
-            else:
+            if not force and is_current(source, out_dir):
                 log.info("%s: up to date", source.fmu_path(out_dir))
+            elif build._compiler() is None and is_current(source, PREBUILT):
+                shutil.copyfile(source.fmu_path(PREBUILT), source.fmu_path(out_dir))
+                log.info("%s: copied from the package, built with it from the same sources", source.fmu_path(out_dir))
+            else:
+                log.info("%s: built", _build_one(source, out_dir, Path(work)))
             paths.append(source.fmu_path(out_dir))
     return paths
 
