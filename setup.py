@@ -1,8 +1,9 @@
 """The wheel's compiled part: the C libraries of ``hookload_physics`` that Python loads with
 ctypes (see fmu_src/hookload_physics/libraries.py), compiled as the package compiles them on
-first use (same compiler command, flags and names), and on linux64 the native FMUs, built by
-``hookload.fmus.native_build`` from the packages as built (so with the build keys the installed
-package computes), so that the installed package needs no C compiler.  The libraries are
+first use (same compiler command, flags and names), and on linux64 the FMUs' error shim and the
+native FMUs, built by ``hookload.fmus`` from the packages as built (so under the names and with
+the build keys the installed package computes), so that the installed package needs no C
+compiler.  The libraries are
 declared as extensions so that the wheel is a platform wheel; they are not Python modules, so
 its tag is ``py3-none-<platform>``.  Everything else is in pyproject.toml.
 """
@@ -25,19 +26,20 @@ _spec.loader.exec_module(libraries)
 
 class BuildLibraries(build_ext):
     """Compiles each library with :func:`libraries.compile_library` under its own name, then, for
-    a wheel (not an editable install, which compiles what it needs), the native FMUs into the
-    package's ``hookload/fmus/native_prebuilt``."""
+    a wheel (not an editable install, which compiles what it needs), the error shim beside
+    ``hookload/fmus/build.py`` and the native FMUs into ``hookload/fmus/native_prebuilt``."""
 
     def run(self):
         super().run()
         if self.inplace or self.editable_mode or not (sys.platform.startswith("linux")
                                                       and platform.machine() == "x86_64"):
             return
-        command = "from hookload.fmus import native_build; native_build.build_native_fmus(native_build.PREBUILT)"
+        command = ("from hookload.fmus import build, native_build; build.ship_shim(); "
+                   "native_build.build_native_fmus(native_build.PREBUILT)")
         done = subprocess.run([sys.executable, "-c", command], capture_output=True, text=True,
                               env={**os.environ, "PYTHONPATH": os.path.abspath(self.build_lib)})
         if done.returncode != 0:
-            raise RuntimeError(f"building the native FMUs failed:\n{done.stderr}")
+            raise RuntimeError(f"building the error shim and the native FMUs failed:\n{done.stderr}")
 
     def get_ext_filename(self, fullname):
         return os.path.join(*fullname.split(".")) + ".so"

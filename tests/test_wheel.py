@@ -19,7 +19,7 @@ import pytest
 from hookload_physics import libraries
 
 from hookload.fmus import native_build
-from hookload.fmus.build import FMU_SOURCES, build_key, stored_build_key
+from hookload.fmus.build import FMU_SOURCES, build_key, shipped_shim, stored_build_key
 
 ROOT = Path(__file__).resolve().parents[1]
 NOT_SOURCES = (".git", ".venv", "build", "results", "*.egg-info", "__pycache__", ".pytest_cache", "_kernel_*.so",
@@ -76,7 +76,7 @@ def test_the_wheel_holds_the_fmu_sources_and_the_libraries_and_native_fmus_of_it
             "hookload_fmu_src/fmi_native/cosimulation.h", "hookload_fmu_src/pump/pump.c",
             "hookload_fmu_src/block_motion/block_motion.c"} <= names
     shipped = {f"hookload_physics/{libraries.library_name(libraries.sources(name))}" for name in libraries.LIBRARIES}
-    assert {name for name in names if name.endswith(".so")} == shipped
+    assert {name for name in names if name.endswith(".so")} == {*shipped, f"hookload/fmus/{shipped_shim().name}"}
     assert not [name for name in names if "__pycache__" in name]
     prebuilt = {f"hookload/fmus/native_prebuilt/{source.model_name}.fmu": source for source in native_build.NATIVE_SOURCES}
     assert {name for name in names if name.endswith(".fmu")} == set(prebuilt)
@@ -122,8 +122,8 @@ def test_the_installed_wheel_needs_no_compiler_for_the_fmus_a_scenario_a_lineari
         environment, tmp_path):
     """PATH holds only the environment's bin and a folder without cc or gcc, CC names nothing:
     the physics libraries are the wheel's (nothing is compiled into the cache folder), the
-    pythonfmu FMUs are built with them (keeping pythonfmu's binaries, as the error shim needs a
-    compiler), and the native FMUs are the wheel's, copied as their build keys match."""
+    pythonfmu FMUs are built with them and the wheel's error shim, and the native FMUs are the
+    wheel's, copied as their build keys match."""
     python, hookload = environment / "bin" / "python", environment / "bin" / "hookload"
     tools = tmp_path / "tools"
     tools.mkdir()
@@ -134,7 +134,7 @@ def test_the_installed_wheel_needs_no_compiler_for_the_fmus_a_scenario_a_lineari
     elsewhere.mkdir()
     built = _run([hookload, "build", "--out", "fmus"], cwd=elsewhere, env=env)
     assert built.stdout.split() == [str(Path("fmus") / f"{source.model_name}.fmu") for source in FMU_SOURCES]
-    assert "no C compiler '/nonexistent' found; keeping pythonfmu's binaries" in built.stderr, built.stderr
+    assert "warning" not in built.stderr, built.stderr
     native = _run([hookload, "build", "--native", "--out", "fmus"], cwd=elsewhere, env=env)
     assert native.stdout.split() == [str(Path("fmus") / "native" / f"{source.model_name}.fmu")
                                      for source in native_build.NATIVE_SOURCES]
@@ -145,12 +145,16 @@ def test_the_installed_wheel_needs_no_compiler_for_the_fmus_a_scenario_a_lineari
                            env=env).stdout)
     for source, key in zip(native_build.NATIVE_SOURCES, keys[1]):
         assert stored_build_key(source.fmu_path(elsewhere / "fmus" / "native")) == key
+    shim = (Path(_run([python, "-c", "import hookload.fmus.build as b; print(b.__file__)"]).stdout.strip()).parent
+            / shipped_shim().name).read_bytes()
     for source, key in zip(FMU_SOURCES, keys[0]):
         fmu = elsewhere / "fmus" / f"{source.model_name}.fmu"
         assert stored_build_key(fmu) == key
         with zipfile.ZipFile(fmu) as archive:
             assert {f"resources/hookload_physics/{libraries.library_name(libraries.sources(name))}"
                     for name in libraries.LIBRARIES} <= set(archive.namelist())
+            assert f"binaries/linux64/{source.model_name}_pythonfmu.so" in archive.namelist()
+            assert archive.read(f"binaries/linux64/{source.model_name}.so") == shim
     for native_option, out in (([], "results"), (["--native"], "native_results")):
         _run([hookload, "run", ROOT / "scenarios" / "test01_20Hz.toml", *native_option, "--fmu-dir", "fmus",
               "--out", out, "--no-progress"], cwd=elsewhere, env=env)

@@ -7,7 +7,8 @@ and drives: the ones the wheel ships, else compiled first) and ``fmu_base``, are
 wherever they are imported from.  Each FMU is built
 with pythonfmu, its model description is completed from the slave's variable table, and on
 Linux its binary is fronted by the C library ``fmu_src/fmi_shim`` that reports a failed Python
-call as fmi2Error instead of fmi2Fatal.  A build key (a hash of every source that goes into the
+call as fmi2Error instead of fmi2Fatal (compiled here, or without a C compiler the one the wheel
+ships, see :func:`shipped_shim`).  A build key (a hash of every source that goes into the
 FMU) is stored in the model description, so that an FMU is rebuilt only when one of its sources
 has changed.
 """
@@ -44,6 +45,7 @@ SHIM_SOURCE = SOURCE_ROOT / "fmi_shim" / "fmi2_shim.c"
 FMI2_HEADER_FOLDER = Path(importlib.util.find_spec("fmpy").origin).resolve().parent / "c-code"
 FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 SHIM_PLATFORM = "linux64"
+SHIM_FLAGS = ("-shared", "-fPIC", "-O2", "-std=gnu11", "-Wall", "-Wextra", "-fvisibility=hidden")
 ENTRY_TEMPLATE = SOURCE_ROOT / "fmu_entry.py"
 STAGE_FOLDER = "packages"
 # Loaded as an FMU's code is imported (see fmu_entry.py): the physics kernel and the drives,
@@ -107,9 +109,9 @@ def _package_files() -> list[tuple[str, Path]]:
 
 def build_key(source: FmuSource) -> str:
     """SHA-256 over everything the FMU is made from: slave script, shipped packages, build code,
-    pythonfmu version and whether the error shim is compiled in."""
+    pythonfmu version and whether the error shim is compiled in (compiled here, or the wheel's)."""
     digest = hashlib.sha256()
-    shim = _shim_supported() and _compiler() is not None
+    shim = _shim_available()
     digest.update(f"pythonfmu {PYTHONFMU_VERSION}; shim {shim}\n".encode())
     code = [(path.relative_to(SOURCE_ROOT).as_posix() if path.is_relative_to(SOURCE_ROOT) else path.name, path)
             for path in _BUILD_CODE]
@@ -147,25 +149,52 @@ def slave_class(source: FmuSource) -> type:
     return slave
 
 
+def shipped_shim() -> Path:
+    """Where the wheel ships the error shim compiled from these sources with these flags
+    (setup.py, :func:`ship_shim`): ``fmi2_shim_<digest>.so`` beside this module."""
+    digest = hashlib.sha256(" ".join(SHIM_FLAGS).encode())
+    for path in (SHIM_SOURCE, *(FMI2_HEADER_FOLDER / name for name in FMI2_HEADERS)):
+        digest.update(path.read_bytes())
+    return Path(__file__).resolve().with_name(f"fmi2_shim_{digest.hexdigest()[:16]}.so")
+
+
+def _shim_available() -> bool:
+    return _shim_supported() and (_compiler() is not None or shipped_shim().is_file())
+
+
+def _compile_shim_into(compiler: str, library: Path) -> Path:
+    command = [compiler, *SHIM_FLAGS, "-I", str(FMI2_HEADER_FOLDER), "-o", str(library), str(SHIM_SOURCE),
+               "-ldl", "-pthread"]
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise FmuBuildError(f"compiling {SHIM_SOURCE} failed:\n{' '.join(command)}\n{result.stderr}")
+    return library
+
+
+def ship_shim() -> Path:
+    """Compile the error shim to :func:`shipped_shim` (the wheel's build)."""
+    compiler = _compiler()
+    if compiler is None:
+        raise FmuBuildError(f"no C compiler '{os.environ.get('CC', 'cc')}' found to build the error shim: "
+                            "install gcc (or set CC to a C compiler)")
+    return _compile_shim_into(compiler, shipped_shim())
+
+
 def compile_shim(work_dir: Path) -> Path | None:
-    """Compile the error shim into ``work_dir``; None (with a warning) where it cannot be built."""
+    """The error shim compiled into ``work_dir``, or without a C compiler the one the wheel
+    ships; None (with a warning) where neither is at hand."""
     if not _shim_supported():
         log.warning("the fmi2Error shim is built for %s only; keeping pythonfmu's binaries, "
                     "whose failures are reported as fmi2Fatal", SHIM_PLATFORM)
         return None
     compiler = _compiler()
     if compiler is None:
+        if shipped_shim().is_file():
+            return shipped_shim()
         log.warning("no C compiler '%s' found; keeping pythonfmu's binaries, whose failures are reported as "
                     "fmi2Fatal instead of fmi2Error", os.environ.get("CC", "cc"))
         return None
-    library = Path(work_dir) / "fmi2_shim.so"
-    command = [compiler, "-shared", "-fPIC", "-O2", "-std=gnu11", "-Wall", "-Wextra",
-               "-fvisibility=hidden", "-I", str(FMI2_HEADER_FOLDER), "-o", str(library), str(SHIM_SOURCE),
-               "-ldl", "-pthread"]
-    result = subprocess.run(command, capture_output=True, text=True)
-    if result.returncode != 0:
-        raise FmuBuildError(f"compiling {SHIM_SOURCE} failed:\n{' '.join(command)}\n{result.stderr}")
-    return library
+    return _compile_shim_into(compiler, Path(work_dir) / "fmi2_shim.so")
 
 
 def _compile_libraries() -> list[Path]:
