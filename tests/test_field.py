@@ -242,7 +242,8 @@ def test_a_witsml_log_gives_the_pulls_its_csv_gives(f9):
 
 
 def test_the_field_report_is_what_hookload_field_makes(tmp_path):
-    assert main(["field", "--out", str(tmp_path), "--no-progress"]) in (0, 1)
+    status = main(["field", "--out", str(tmp_path), "--no-progress"])
+    assert status == 0, "the report is written: exit 0 whatever its targets' verdicts"
     assert (tmp_path / "README.md").read_text() == (ROOT / "docs" / "field" / "README.md").read_text(), \
         "run `hookload field --out docs/field` and commit the result"
     for trip in ("F-4", "F-4_stands", "F-7", "F-9", "F-9_tubing"):

@@ -29,9 +29,10 @@ ROWS = ["O1", "O2", "O3", "O4", "O5", "O6", "O7", "O8", "O9",
 @pytest.fixture(scope="session")
 def validation_dir(tmp_path_factory, fmu_dir):
     out = tmp_path_factory.mktemp("validation")
-    status = main(["validate", "--out", str(out), "--fmu-dir", str(fmu_dir), "--jobs", "2", "--no-progress"])
-    assert status in (0, 1)
+    status = main(["validate", "--out", str(out), "--fmu-dir", str(fmu_dir), "--jobs", "2", "--no-progress",
+                   "--strict"])
     assert (out / "README.md").is_file()
+    assert status == (0 if all(row.passed for row in build_report(out / "runs", out).rows) else 1)
     return out
 
 

@@ -1,8 +1,9 @@
 """``hookload field``: every trip file calibrated and replayed, and the real-rig-data report.
 
-Exit status: 0 when every target of every trip passes, 1 when one fails (the report is
-written either way) or the physics kernel cannot be built, 2 for bad input (a trip file that
-does not read; then nothing is written), 130 when interrupted.
+Exit status: 0 when the report is written, whatever its targets' verdicts, 1 when the physics
+kernel cannot be built or, with ``--strict``, a target of a trip fails (the report is written
+either way), 2 for bad input (a trip file that does not read; then nothing is written), 130
+when interrupted.
 """
 from __future__ import annotations
 
@@ -19,7 +20,9 @@ DESCRIPTION = (
     "names, replay every pull with the fitted values, and write OUT/<trip>/ (pulls.csv, trace.csv, "
     "summary.json, calibration.json and the figures) and OUT/README.md: per trip the fitted "
     "values, the errors, the service company's expected load on the same pulls, flagged pulls, "
-    "the targets with their verdicts, and what the log shows that the model does not explain.")
+    "the targets with their verdicts, and what the log shows that the model does not explain. "
+    "Exit 0 when the report is written, whatever its targets' verdicts (with --strict: 1 if a target "
+    "fails), 1 if the physics kernel cannot be built, 2 for bad input.")
 EXAMPLE = "hookload field --out docs/field"
 
 
@@ -29,6 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("results/field"), metavar="DIR",
                         help="folder for the report (default: %(default)s)")
     parser.add_argument("--no-progress", action="store_true", help="no progress messages")
+    parser.add_argument("--strict", action="store_true", help="exit 1 if a target of a trip fails")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -94,4 +98,4 @@ def run(args: argparse.Namespace) -> int:
             print(f"{report.trip.name}: {'pass' if target.passed else 'FAIL'}  {target.name}: {target.value} "
                   f"({target.limit})")
     print(f"report: {page}")
-    return OK if not failed else FAILED
+    return OK if not failed or not args.strict else FAILED

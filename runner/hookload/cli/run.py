@@ -1,8 +1,10 @@
 """The subcommands ``run``, ``batch``, ``reference`` and ``validate`` of the ``hookload`` command line.
 
-Exit status: 0 when every scenario passed (or every reference was written), 1 when a check
-failed or a run failed, 2 for bad input (a scenario file that does not validate; then nothing
-is run and nothing written), 130 when interrupted with Ctrl-C.
+Exit status: 0 when every scenario passed (or every reference was written, or the validation
+report was written, whatever its rows' verdicts), 1 when a check failed or a run failed (for
+``validate``: a run failed, or with ``--strict`` a row fails), 2 for bad input (a scenario file
+that does not validate; then nothing is run and nothing written), 130 when interrupted with
+Ctrl-C.
 
 Only the argument definitions are imported with this module: each command imports what it
 runs (the master, references, reports and their pandas and matplotlib) when it runs, so that
@@ -241,7 +243,7 @@ def _validate(args: argparse.Namespace) -> int:
         print(f"{row.key:4} {'pass' if row.passed else 'FAIL':4}  {row.quantity}: {row.ours} ({row.thesis})")
     passed = sum(row.passed for row in report.rows)
     print(f"{passed} of {len(report.rows)} rows pass; report: {Path(args.out) / 'README.md'}")
-    return OK if passed == len(report.rows) else FAILED
+    return OK if passed == len(report.rows) or not args.strict else FAILED
 
 
 def _reference(args: argparse.Namespace) -> int:
@@ -328,8 +330,8 @@ def register(subparsers) -> None:
                     "OUT/README.md with one "
                     "row per observation and target (thesis value, ours, tolerance, pass/fail), the damping's "
                     "trade-off between targets 5 and 7, and the figures. "
-                    "Exit 0 if every row passes, 1 if one fails (the report is written either way), 2 for bad "
-                    "input.",
+                    "Exit 0 when the report is written, whatever its rows' verdicts (with --strict: 1 if a row "
+                    "fails), 1 if a run failed (then no report is written), 2 for bad input.",
                     "hookload validate --out docs/validation")
     validate.add_argument("--out", type=Path, default=Path("validation"), metavar="DIR",
                           help="folder for the report and the runs (default: %(default)s)")
@@ -339,4 +341,5 @@ def register(subparsers) -> None:
     validate.add_argument("--fmu-dir", type=Path, default=Path("build"), metavar="DIR",
                           help="where the FMUs are built if missing or stale (default: %(default)s)")
     validate.add_argument("--no-progress", action="store_true", help="no progress bar")
+    validate.add_argument("--strict", action="store_true", help="exit 1 if a row of the report fails")
     validate.set_defaults(run=_validate)
