@@ -365,7 +365,7 @@ static double spring_forces(const Config *c, const double *x, double hook_positi
 
 /* Every element's loads at displacement x, velocity v and hook position (m):
  * - geometry: top and bottom MD, the fraction inside the hole, inclination at the centre and
- *   its change across the element (survey between stations by minimum curvature, survey_at);
+ *   its change across the element (survey interpolated linearly);
  * - buoyed weight w = m g (1 - f rho_mud / rho_steel) of the immersed fraction f (thesis eqs.
  *   2, 3) and its component along the hole w cos(theta), N;
  * - mean tension through the element and its normal force (eq. 12), N;
