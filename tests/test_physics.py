@@ -522,40 +522,11 @@ def test_thousand_element_field_string_at_the_benchmark_steps_matches_a_ten_time
     assert np.max(fine) > 1.05 * fine[150]      # the break-away peak lies in the compared span
 
 
-def _minimum_curvature(md_at, md, inclination, azimuth):
-    """Inclination and azimuth (rad) at ``md_at`` by the minimum curvature method, written here
-    on its own (Sawaryn & Thorogood 2005, eqs. 1-4): the tangent turned at a constant rate between
-    stations, held beyond both ends; the azimuth continued from the stations' unwrapped values."""
-    def tangent(i, a):
-        return np.array([np.sin(i) * np.cos(a), np.sin(i) * np.sin(a), np.cos(i)])
-
-    result = []
-    for s in np.atleast_1d(md_at):
-        k = int(np.searchsorted(md, s, side="right"))
-        if k == 0 or k == md.size:
-            station = 0 if k == 0 else md.size - 1
-            result.append((inclination[station], azimuth[station]))
-            continue
-        f = (s - md[k - 1]) / (md[k] - md[k - 1])
-        linear = azimuth[k - 1] + f * (azimuth[k] - azimuth[k - 1])
-        t1, t2 = tangent(inclination[k - 1], azimuth[k - 1]), tangent(inclination[k], azimuth[k])
-        dogleg = np.arctan2(np.linalg.norm(np.cross(t1, t2)), t1 @ t2)
-        if azimuth[k] == azimuth[k - 1] or dogleg == 0.0:
-            result.append((inclination[k - 1] + f * (inclination[k] - inclination[k - 1]), linear))
-            continue
-        t = (np.sin((1 - f) * dogleg) * t1 + np.sin(f * dogleg) * t2) / np.sin(dogleg)
-        turned = np.arctan2(t[1], t[0])
-        result.append((np.arctan2(np.hypot(t[0], t[1]), t[2]),
-                       turned + 2 * np.pi * np.round((linear - turned) / (2 * np.pi))))
-    return np.array(result).T
-
-
-def test_element_geometry_follows_the_survey_by_minimum_curvature():
-    """Inclination at each element's centre and its change across the element as the minimum
-    curvature method gives them (an implementation of the test's own), for elements in straight,
-    planar (the inclination then changes linearly) and turning stretches, across stations and
-    beyond both ends of the survey."""
-    survey = "100, 5; 400, 5, 10; 700, 30, 40; 1000, 30, 40; 1500, 80, 90; 1700, 80, 90; 1900, 40, 90"
+def test_element_geometry_follows_the_survey_interpolated_linearly():
+    """Inclination at each element's centre and its change across the element as numpy.interp
+    of the survey gives them, for elements in straight and curved stretches, across stations
+    and beyond both ends of the survey."""
+    survey = "100, 5; 400, 5, 10; 700, 30, 40; 1000, 30, 40; 1500, 80, 90"
     model = HookLoadModel(dict(pipe_length=1800.0, bha_length=100.0, element_count=37, bha_element_count=3,
                                hole_length=2000.0, hole_diameter=0.3, pipe_od=0.127, bha_od=0.17,
                                survey=survey, string_top_md=50.0, annulus_sections=""))
@@ -567,38 +538,12 @@ def test_element_geometry_follows_the_survey_by_minimum_curvature():
     md, inclination, azimuth = stations[:, 0], np.radians(stations[:, 1]), np.radians(stations[:, 2])
     top = model.string.top0 - displacement
     bottom = top + model.string.length
-    centre_inclination, _ = _minimum_curvature(0.5 * (top + bottom), md, inclination, azimuth)
-    top_inclination, top_azimuth = _minimum_curvature(top, md, inclination, azimuth)
-    bottom_inclination, bottom_azimuth = _minimum_curvature(bottom, md, inclination, azimuth)
     np.testing.assert_allclose(loads.top, top, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(loads.inclination, centre_inclination, atol=1e-12)
-    np.testing.assert_allclose(loads.inclination_change, top_inclination - bottom_inclination, atol=1e-12)
-    np.testing.assert_allclose(loads.azimuth_change, top_azimuth - bottom_azimuth, atol=1e-12)
+    np.testing.assert_allclose(loads.inclination, np.interp(0.5 * (top + bottom), md, inclination), atol=1e-12)
+    np.testing.assert_allclose(loads.inclination_change,
+                               np.interp(top, md, inclination) - np.interp(bottom, md, inclination), atol=1e-12)
+    np.testing.assert_allclose(loads.azimuth_change, np.interp(top, md, azimuth) - np.interp(bottom, md, azimuth),
+                               atol=1e-12)
     np.testing.assert_allclose(loads.axial_weight, loads.weight * np.cos(loads.inclination), rtol=1e-14)
     assert np.any(loads.inclination_change != 0.0) and np.any(loads.inclination_change == 0.0)
     assert loads.top[0] < md[0] and loads.bottom[-1] > md[-1]
-    linear = np.interp(0.5 * (top + bottom), md, inclination)
-    turning = (0.5 * (top + bottom) > 100.0) & (0.5 * (top + bottom) < 700.0)
-    assert np.max(np.abs(loads.inclination - linear)[turning]) > 1e-3   # the method is not the linear one there
-    planar = (0.5 * (top + bottom) > 1700.0) & (0.5 * (top + bottom) < 1900.0)
-    assert planar.any() and np.array_equal(loads.inclination[planar], linear[planar])
-
-
-def test_the_minimum_curvature_arc_turns_at_a_constant_rate():
-    """Between two stations the hole's direction turns through the dogleg angle at a constant
-    rate: the angle between the tangents at MD s and s + d is the dogleg times d / (MD2 - MD1)."""
-    survey = "0, 10, 20; 300, 50, 110"
-    model = HookLoadModel(dict(pipe_length=280.0, bha_length=10.0, element_count=28, bha_element_count=1,
-                               hole_length=400.0, hole_diameter=0.3, pipe_od=0.127, bha_od=0.17,
-                               survey=survey, string_top_md=5.0, annulus_sections=""))
-    loads = model.element_loads(np.zeros(model.string.count), np.zeros(model.string.count))
-    top, bottom = loads.top, loads.bottom
-    def tangent(i, a):
-        return np.stack([np.sin(i) * np.cos(a), np.sin(i) * np.sin(a), np.cos(i)])
-    t1, t2 = tangent(np.radians(10.0), np.radians(20.0)), tangent(np.radians(50.0), np.radians(110.0))
-    dogleg = np.arccos(t1 @ t2)
-    i_top, a_top = _minimum_curvature(top, np.array([0.0, 300.0]), np.radians([10.0, 50.0]), np.radians([20.0, 110.0]))
-    upper = tangent(i_top, a_top)
-    lower = tangent(i_top - loads.inclination_change, a_top - loads.azimuth_change)
-    turned = np.arccos(np.clip(np.sum(upper * lower, axis=0), -1.0, 1.0))
-    np.testing.assert_allclose(turned, dogleg * (bottom - top) / 300.0, rtol=1e-9)

@@ -71,19 +71,15 @@ const hl_field_layout *hl_loads_layout(void)
  * gives the larger friction factor, (R_lam f Re / (R_turb 0.316))^(4/3), R_turb 0.316 rho /
  * (2 D_h) (kg/m^4), with R_lam, R_turb the eccentric annulus's factors on the pressure drop
  * (1 when concentric), and the string's share of the wall shear per unit pressure drop
- * pi d_s D_h / 4 (m^2, see segment_fluid_forces); per element 1 / L (1/m); per survey stretch
- * (see survey_at) the slopes of inclination and azimuth (rad/m); for the stretches of constant
- * direction (before the first station, between stations of equal inclination and azimuth,
- * after the last) the inclination's sine and cosine; the unit tangents at its two stations
- * (north, east, down) and the dogleg angle between them (rad). */
+ * pi d_s D_h / 4 (m^2, see segment_fluid_forces); per element 1 / L (1/m); per survey interval the slopes of inclination and azimuth (rad/m) and,
+ * for the stretches of constant inclination (before the first station, between stations of
+ * equal inclination, after the last), its sine and cosine. */
 enum { INVERSE_GAP, DRAG_PER_LENGTH, REYNOLDS_PER_SPEED, LAMINAR_SLOPE_PER_LENGTH, TRANSITION_REYNOLDS,
        TURBULENT_FACTOR, WALL_SHEAR_AREA, PER_SEGMENT };
-enum { INCLINATION_SLOPE, AZIMUTH_SLOPE, CONSTANT_SIN, CONSTANT_COS, UPPER_TANGENT, LOWER_TANGENT = UPPER_TANGENT + 3,
-       DOGLEG = LOWER_TANGENT + 3, PER_STRETCH };
 
 size_t hl_prepared_size(int n, int segment_count, int survey_count)
 {
-    return (size_t)n * segment_count * PER_SEGMENT + (size_t)n + PER_STRETCH * ((size_t)survey_count + 1);
+    return (size_t)n * segment_count * PER_SEGMENT + (size_t)n + 4 * ((size_t)survey_count + 1);
 }
 
 static double *segment_data(const Config *c, int i, int s)
@@ -113,23 +109,8 @@ static int survey_stretch(const Config *c, double md, int guess)
     return k;
 }
 
-/* Unit tangent (north, east, down) of inclination i and azimuth a (rad). */
-static void tangent(double i, double a, double *t)
-{
-    t[0] = sin(i) * cos(a);
-    t[1] = sin(i) * sin(a);
-    t[2] = cos(i);
-}
-
-/* Inclination and azimuth (rad) at `md` (m) in stretch k, by the minimum curvature method: the
- * hole between two stations is the circular arc through them, its direction the tangent turned
- * at a constant rate through the dogleg angle b = acos(t1 . t2), t(f) = (sin((1 - f) b) t1 +
- * sin(f b) t2) / sin b at the fraction f of the stretch (Sawaryn & Thorogood 2005, A compendium
- * of directional calculations based on the minimum curvature method, SPE Drilling & Completion
- * 20(1), eqs. 1-4); its dogleg severity b / (MD2 - MD1) (rad/m) is constant.  Where the
- * stations' azimuths are equal (an arc in a vertical plane: the inclination then changes at a
- * constant rate) or the dogleg is zero, that is the linear interpolation, evaluated as such.
- * Held constant beyond the first and last station (as numpy.interp). */
+/* Inclination and azimuth (rad) at `md` (m) in stretch k: linear between survey stations, held
+ * constant beyond the first and last (as numpy.interp). */
 static void survey_at(const Config *c, double md, int k, double *inclination, double *azimuth)
 {
     if (k == 0 || k == c->survey_count) {
@@ -138,28 +119,10 @@ static void survey_at(const Config *c, double md, int k, double *inclination, do
         *azimuth = c->survey_azimuth[station];
         return;
     }
-    const double *stretch = survey_slopes(c) + PER_STRETCH * k;
+    const double *slopes = survey_slopes(c) + 4 * k;
     double along = md - c->survey_md[k - 1];
-    double linear_azimuth = c->survey_azimuth[k - 1] + along * stretch[AZIMUTH_SLOPE];
-    double dogleg = stretch[DOGLEG];
-    if (stretch[AZIMUTH_SLOPE] == 0.0 || dogleg == 0.0) {
-        *inclination = c->survey_inclination[k - 1] + along * stretch[INCLINATION_SLOPE];
-        *azimuth = linear_azimuth;
-        return;
-    }
-    double fraction = along / (c->survey_md[k] - c->survey_md[k - 1]);
-    double upper = sin((1.0 - fraction) * dogleg) / sin(dogleg), lower = sin(fraction * dogleg) / sin(dogleg);
-    const double *t1 = stretch + UPPER_TANGENT, *t2 = stretch + LOWER_TANGENT;
-    double north = upper * t1[0] + lower * t2[0], east = upper * t1[1] + lower * t2[1];
-    double down = upper * t1[2] + lower * t2[2];
-    double horizontal = hypot(north, east);
-    *inclination = atan2(horizontal, down);
-    if (horizontal == 0.0) {
-        *azimuth = linear_azimuth;   /* vertical: no azimuth; the stations' interpolation keeps it continuous */
-        return;
-    }
-    double turned = atan2(east, north);
-    *azimuth = turned + 2.0 * M_PI * round((linear_azimuth - turned) / (2.0 * M_PI));
+    *inclination = c->survey_inclination[k - 1] + along * slopes[0];
+    *azimuth = c->survey_azimuth[k - 1] + along * slopes[1];
 }
 
 /* Length (m) of element [top, bottom] inside the zone [zone_top, zone_bottom]. */
@@ -327,23 +290,15 @@ void hl_prepare(Config *c)
     for (int i = 0; i < c->n; i++)
         inverse[i] = 1.0 / c->length[i];
     double *stretch = survey_slopes(c);
-    for (int k = 0; k <= c->survey_count; k++, stretch += PER_STRETCH) {
+    for (int k = 0; k <= c->survey_count; k++, stretch += 4) {
         int inner = k > 0 && k < c->survey_count;
         double span = inner ? c->survey_md[k] - c->survey_md[k - 1] : 1.0;
         int lower = k == 0 ? 0 : k - 1, upper = k == c->survey_count ? k - 1 : k;
-        stretch[INCLINATION_SLOPE] = inner ? (c->survey_inclination[k] - c->survey_inclination[k - 1]) / span : 0.0;
-        stretch[AZIMUTH_SLOPE] = inner ? (c->survey_azimuth[k] - c->survey_azimuth[k - 1]) / span : 0.0;
-        stretch[CONSTANT_SIN] = sin(c->survey_inclination[lower]);
-        stretch[CONSTANT_COS] = cos(c->survey_inclination[lower]);
-        if (c->survey_inclination[upper] != c->survey_inclination[lower] || stretch[AZIMUTH_SLOPE] != 0.0)
-            stretch[CONSTANT_SIN] = stretch[CONSTANT_COS] = NAN;
-        tangent(c->survey_inclination[lower], c->survey_azimuth[lower], stretch + UPPER_TANGENT);
-        tangent(c->survey_inclination[upper], c->survey_azimuth[upper], stretch + LOWER_TANGENT);
-        const double *t1 = stretch + UPPER_TANGENT, *t2 = stretch + LOWER_TANGENT;
-        /* the angle between the tangents, atan2(|t1 x t2|, t1 . t2): accurate for small doglegs */
-        double cross[3] = {t1[1] * t2[2] - t1[2] * t2[1], t1[2] * t2[0] - t1[0] * t2[2], t1[0] * t2[1] - t1[1] * t2[0]};
-        stretch[DOGLEG] = atan2(sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]),
-                                t1[0] * t2[0] + t1[1] * t2[1] + t1[2] * t2[2]);
+        stretch[0] = inner ? (c->survey_inclination[k] - c->survey_inclination[k - 1]) / span : 0.0;
+        stretch[1] = inner ? (c->survey_azimuth[k] - c->survey_azimuth[k - 1]) / span : 0.0;
+        stretch[2] = sin(c->survey_inclination[lower]);
+        stretch[3] = cos(c->survey_inclination[lower]);
+        if (c->survey_inclination[upper] != c->survey_inclination[lower]) stretch[2] = stretch[3] = NAN;
     }
 }
 
@@ -421,10 +376,10 @@ void hl_element_loads(const Config *c, const double *x, const double *v, double 
             out->inclination[i] = centre;
             out->inclination_change[i] = top_inclination - bottom_inclination;
             out->azimuth_change[i] = top_azimuth - bottom_azimuth;
-            const double *stretch = survey_slopes(c) + PER_STRETCH * centre_stretch;
-            if (top_stretch == bottom_stretch && !isnan(stretch[CONSTANT_SIN])) {
-                sin_inclination = stretch[CONSTANT_SIN];
-                cos_inclination = stretch[CONSTANT_COS];
+            const double *stretch = survey_slopes(c) + 4 * centre_stretch;
+            if (top_stretch == bottom_stretch && !isnan(stretch[2])) {
+                sin_inclination = stretch[2];
+                cos_inclination = stretch[3];
             } else {
                 sin_inclination = sin(centre);
                 cos_inclination = cos(centre);
