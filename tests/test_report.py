@@ -69,3 +69,69 @@ def test_plot_labels_each_reference_once_and_draws_the_simulation_on_top(built_f
     simulated = lines.pop("hook load (simulated)")
     assert all(simulated.get_zorder() > line.get_zorder() for line in lines.values())
     assert lines["hook load: regression reference"].get_linewidth() > simulated.get_linewidth()
+
+
+def _run_case(out: Path, tmp_path: Path, fmu_dir: str, *extra: str) -> int:
+    return main(["run", str(tmp_path / "case.toml"), "--out", str(out), "--fmu-dir", fmu_dir, "--no-progress",
+                 *extra])
+
+
+def test_an_interrupted_run_leaves_the_older_result_folder_whole(built_fmus, tmp_path, monkeypatch, capsys):
+    fmu_dir = str(built_fmus["HookLoad"].parent)
+    out = tmp_path / "results"
+    (tmp_path / "case.toml").write_text(textwrap.dedent(CASE.replace("VALUE", "0.0")))
+    assert _run_case(out, tmp_path, fmu_dir) == 0
+    before = {path.name: path.read_bytes() for path in (out / "case").iterdir()}
+    assert set(before) == {report.TRACE_FILE, report.PLOT_FILE, report.SUMMARY_FILE}
+
+    def interrupted(*_arguments):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(report, "write_plot", interrupted)
+    assert _run_case(out, tmp_path, fmu_dir, "--stop-time", "0.4") == 130
+    assert {path.name: path.read_bytes() for path in (out / "case").iterdir()} == before
+    assert "is as it was before" in capsys.readouterr().err
+    assert sorted(path.name for path in out.iterdir()) == [".hookload.lock", "case", report.PAGE_FILE]
+
+
+def test_a_run_replaces_its_older_result_folder_whole(built_fmus, tmp_path):
+    fmu_dir = str(built_fmus["HookLoad"].parent)
+    out = tmp_path / "results"
+    (tmp_path / "case.toml").write_text(textwrap.dedent(CASE.replace("VALUE", "0.0")))
+    (out / "case").mkdir(parents=True)
+    (out / "case" / "left_over.txt").write_text("from an older version")
+    assert _run_case(out, tmp_path, fmu_dir, "--stop-time", "0.4") == 0
+    assert sorted(path.name for path in (out / "case").iterdir()) == sorted(
+        [report.TRACE_FILE, report.PLOT_FILE, report.SUMMARY_FILE])
+    assert not [path for path in out.iterdir() if path.name.startswith(".") and path.is_dir()]
+
+
+def test_the_page_leaves_out_folders_not_moved_into_place(tmp_path):
+    out = tmp_path / "results"
+    half = out / ".case.x1y2.part"
+    half.mkdir(parents=True)
+    (half / report.SUMMARY_FILE).write_text('{"scenario": "case", "status": "pass", "checks": []}')
+    assert report.page_rows(out) == []
+
+
+def test_a_second_batch_into_a_locked_folder_is_refused(built_fmus, tmp_path, capsys):
+    import fcntl
+
+    fmu_dir = str(built_fmus["HookLoad"].parent)
+    out = tmp_path / "results"
+    out.mkdir()
+    (tmp_path / "case.toml").write_text(textwrap.dedent(CASE.replace("VALUE", "0.0")))
+    with (out / ".hookload.lock").open("w") as held:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        held.write("4242\n")
+        held.flush()
+        for command in ("batch", "run"):
+            assert main([command, str(tmp_path / "case.toml"), "--out", str(out), "--fmu-dir", fmu_dir,
+                         "--no-progress"]) == 2
+            error = capsys.readouterr().err
+            assert error.count("\n") == 1
+            assert f"--out {out}: another hookload run or batch is writing into this folder (held by process " \
+                   "4242)" in error
+        assert sorted(path.name for path in out.iterdir()) == [".hookload.lock"]
+    assert main(["batch", str(tmp_path / "case.toml"), "--out", str(out), "--fmu-dir", fmu_dir, "--jobs", "1",
+                 "--no-progress"]) == 0

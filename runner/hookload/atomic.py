@@ -1,10 +1,12 @@
-"""Atomic file output: a file is written under a temporary name beside its target and moved into
-place with :func:`os.replace`, so that a crash or Ctrl-C never leaves half a file."""
+"""Atomic file output: a file (or a folder of files) is written under a temporary name beside its
+target and moved into place with :func:`os.replace`, so that a crash or Ctrl-C never leaves half a
+file or a folder of old and new files; and an exclusive lock on an output folder."""
 from __future__ import annotations
 
 import contextlib
 import json
 import os
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Any, Callable, Iterator
@@ -43,3 +45,56 @@ def write_with(target: str | Path, writer: Callable[[Path], None]) -> Path:
     with atomic_path(target) as temporary:
         writer(temporary)
     return Path(target)
+
+
+@contextlib.contextmanager
+def atomic_folder(target: str | Path) -> Iterator[Path]:
+    """Yield a new temporary folder beside ``target``; on success it takes the place of ``target``
+    (an older folder there is replaced whole), and on any failure or interruption it is removed,
+    so that ``target`` is either the old folder untouched or the new one complete."""
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    temporary = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent))
+    os.chmod(temporary, 0o755)
+    try:
+        yield temporary
+        if target.is_dir() and not target.is_symlink():
+            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=target.parent))
+            os.replace(target, old / target.name)
+            os.replace(temporary, target)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(temporary, target)
+    finally:
+        shutil.rmtree(temporary, ignore_errors=True)
+
+
+class FolderBusy(Exception):
+    """Another process holds the lock of an output folder."""
+
+
+@contextlib.contextmanager
+def folder_lock(folder: str | Path, name: str = ".hookload.lock") -> Iterator[Path]:
+    """Hold an exclusive :func:`fcntl.flock` on ``folder/name`` (the folder is made if missing)
+    while the block runs; raises :class:`FolderBusy` at once if another process holds it.  The
+    kernel releases the lock when its holder exits, however it ends, so a stale lock file never
+    blocks."""
+    import fcntl
+
+    path = Path(folder) / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("a+") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.seek(0)
+            holder = handle.read().strip()
+            raise FolderBusy(f"held by process {holder}" if holder.isdigit() else "held by another process") from None
+        handle.seek(0)
+        handle.truncate()
+        handle.write(f"{os.getpid()}\n")
+        handle.flush()
+        try:
+            yield path
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)

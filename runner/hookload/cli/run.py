@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..atomic import FolderBusy, folder_lock
 from ..fmus.build import ensure_fmus
 
 if TYPE_CHECKING:
@@ -92,6 +93,12 @@ def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path, native: bo
     return scenarios, fmu_paths
 
 
+def _busy(out: Path, error: Exception) -> int:
+    print(f"error: --out {out}: another hookload run or batch is writing into this folder ({error}); "
+          "accepted: a folder no other run or batch is writing into", file=sys.stderr)
+    return BAD_INPUT
+
+
 def _report_bad_input(error: ScenarioError) -> int:
     for line in error.lines:
         print(f"error: {line}", file=sys.stderr)
@@ -128,8 +135,6 @@ def _run_export(args: argparse.Namespace, export) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from ..cosim import runs
-    from ..scenarios.report import write_page
     from ..scenarios.scenario import ScenarioError
 
     try:
@@ -137,6 +142,17 @@ def _run(args: argparse.Namespace) -> int:
     except ScenarioError as error:
         return _report_bad_input(error)
     scenario = scenarios[0]
+    try:
+        with folder_lock(args.out):
+            return _run_locked(args, scenario)
+    except FolderBusy as error:
+        return _busy(args.out, error)
+
+
+def _run_locked(args: argparse.Namespace, scenario) -> int:
+    from ..cosim import runs
+    from ..scenarios.report import write_page
+
     total = scenario.stop_time - scenario.start_time
     try:
         with runs.time_bar(total, scenario.name, not args.no_progress,
@@ -144,7 +160,8 @@ def _run(args: argparse.Namespace) -> int:
             row = runs.run_scenario(scenario, args.out,
                                     lambda now: runs.advance(bar, now - scenario.start_time - bar.n / 1000))
     except KeyboardInterrupt:
-        print("interrupted: no file is half written", file=sys.stderr)
+        print(f"interrupted: {Path(args.out) / scenario.name} is as it was before; no file is half written",
+              file=sys.stderr)
         return INTERRUPTED
     for line in row["checks"]:
         print(f"  {line}")
@@ -189,13 +206,17 @@ def _batch(args: argparse.Namespace) -> int:
         return _report_bad_input(error)
     tasks = _tasks(scenarios, _overrides(args), fmu_paths, args.out, "run")
     try:
-        rows = runs.run_parallel(tasks, args.jobs or _default_jobs(len(tasks)), not args.no_progress)
-    except KeyboardInterrupt:
-        print("interrupted: the scenarios still running were stopped; finished ones are in "
-              f"{args.out}", file=sys.stderr)
-        return INTERRUPTED
-    print(summary_table(rows))
-    page = write_page(args.out, rows)
+        with folder_lock(args.out):
+            try:
+                rows = runs.run_parallel(tasks, args.jobs or _default_jobs(len(tasks)), not args.no_progress)
+            except KeyboardInterrupt:
+                print("interrupted: the scenarios still running were stopped and their folders left as they "
+                      f"were; finished ones are in {args.out}", file=sys.stderr)
+                return INTERRUPTED
+            print(summary_table(rows))
+            page = write_page(args.out, rows)
+    except FolderBusy as error:
+        return _busy(args.out, error)
     passed = sum(row["status"] == "pass" for row in rows)
     print(f"{passed} of {len(rows)} scenarios passed; page: {page}")
     return OK if passed == len(rows) else FAILED
@@ -297,8 +318,9 @@ def register(subparsers) -> None:
                  "Co-simulate every scenario named (a folder stands for its *.toml files), each in its own "
                  "process, and print one table: scenario, pass/fail, worst check, wall time. Writes "
                  "OUT/<scenario>/... per scenario and OUT/index.html with the table and every plot. Every file "
-                 "is validated before anything runs. Exit 0 if all pass, 1 if a check or a run failed, 2 for "
-                 "bad input.",
+                 "is validated before anything runs. Each scenario's folder is written whole or not at all, and an "
+                 "OUT that another run or batch is writing into is refused. Exit 0 if all pass, 1 if a check or a "
+                 "run failed, 2 for bad input.",
                  "hookload batch scenarios --jobs 2")
     batch.add_argument("paths", nargs="*", metavar="DIR|FILE", help="scenario folders or files (default: scenarios)")
     batch.add_argument("--jobs", "-j", type=positive_int, metavar="N", help="parallel processes (default: CPU count)")

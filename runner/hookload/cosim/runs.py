@@ -21,7 +21,7 @@ from typing import Callable
 
 from tqdm import tqdm
 
-from ..atomic import write_json
+from ..atomic import atomic_folder, write_json
 from ..fmus.build import stored_build_key
 from ..scenarios import checks, references, report
 from ..scenarios.loading import parse
@@ -63,8 +63,8 @@ def settings(scenario, order: list[str]) -> dict:
 
 
 def run_scenario(scenario, out_dir: Path, progress: Callable[[float], None] | None = None) -> dict:
-    """Simulate, check and write ``OUT/<scenario>/`` (trace.csv, summary.json, plot.png);
-    return the batch table's row."""
+    """Simulate, check and write ``OUT/<scenario>/`` (trace.csv, summary.json, plot.png) as one
+    folder that replaces the older one whole, or not at all; return the batch table's row."""
     started = time.perf_counter()
     result = master.simulate(scenario, progress)
     simulated = time.perf_counter()
@@ -74,35 +74,39 @@ def run_scenario(scenario, out_dir: Path, progress: Callable[[float], None] | No
     status = "error" if result.failure else checks.verdict(results)
     worst = checks.worst(results)
     checked = time.perf_counter()
-    outputs = {"summary": report.SUMMARY_FILE}
-    if result.time.size:
-        report.write_trace(folder / report.TRACE_FILE, scenario, result.time, result.signals)
-        outputs["trace"] = report.TRACE_FILE
-        available = {name: ref for name, ref in loaded.items() if isinstance(ref, references.ReferenceTrace)}
-        if report.write_plot(folder / report.PLOT_FILE, scenario, result.time, result.signals, available, status):
-            outputs["plot"] = report.PLOT_FILE
     failure = result.failure
     error = None if failure is None else {"component": failure.component, "call": failure.call,
                                           "time_s": failure.time_s, "status": failure.status, "log": failure.log,
                                           "message": str(failure)}
     stopped = None if result.stopped is None else {"component": result.stopped.component,
                                                    "time_s": result.stopped.time_s, "message": str(result.stopped)}
-    wall = time.perf_counter() - started
-    summary = {
-        "scenario": scenario.name, "file": str(scenario.path), "title": scenario.title,
-        "description": scenario.description, "test_matrix": scenario.test_matrix, "status": status,
-        "error": error, "stopped": stopped, "versions": versions(scenario), "settings": settings(scenario, result.order),
-        "simulated_s": result.simulated_s, "steps": result.steps_done,
-        "checks": [r.as_dict() for r in results],
-        "references": {name: (ref.source if isinstance(ref, references.ReferenceTrace) else f"unavailable: {ref}")
-                       for name, ref in loaded.items()},
-        "timings": {"wall_s": wall, "simulation_s": simulated - started, "checks_s": checked - simulated,
-                    "outputs_s": wall - (checked - started), **result.timings.as_dict(),
-                    "real_time_factor": result.simulated_s / (simulated - started) if simulated > started else None},
-        "fmu_logs": {name: log[-20:] for name, log in result.logs.items() if log},
-        "outputs": outputs,
-    }
-    write_json(folder / report.SUMMARY_FILE, summary)
+    outputs = {"summary": report.SUMMARY_FILE}
+    with atomic_folder(folder) as written:
+        if result.time.size:
+            report.write_trace(written / report.TRACE_FILE, scenario, result.time, result.signals)
+            outputs["trace"] = report.TRACE_FILE
+            available = {name: ref for name, ref in loaded.items() if isinstance(ref, references.ReferenceTrace)}
+            if report.write_plot(written / report.PLOT_FILE, scenario, result.time, result.signals, available,
+                                 status):
+                outputs["plot"] = report.PLOT_FILE
+        wall = time.perf_counter() - started
+        summary = {
+            "scenario": scenario.name, "file": str(scenario.path), "title": scenario.title,
+            "description": scenario.description, "test_matrix": scenario.test_matrix, "status": status,
+            "error": error, "stopped": stopped, "versions": versions(scenario),
+            "settings": settings(scenario, result.order),
+            "simulated_s": result.simulated_s, "steps": result.steps_done,
+            "checks": [r.as_dict() for r in results],
+            "references": {name: (ref.source if isinstance(ref, references.ReferenceTrace) else f"unavailable: {ref}")
+                           for name, ref in loaded.items()},
+            "timings": {"wall_s": wall, "simulation_s": simulated - started, "checks_s": checked - simulated,
+                        "outputs_s": wall - (checked - started), **result.timings.as_dict(),
+                        "real_time_factor": (result.simulated_s / (simulated - started) if simulated > started
+                                             else None)},
+            "fmu_logs": {name: log[-20:] for name, log in result.logs.items() if log},
+            "outputs": outputs,
+        }
+        write_json(written / report.SUMMARY_FILE, summary)
     return {"scenario": scenario.name, "title": scenario.title, "status": status,
             "worst": worst.line() if worst else (f"{failure.component}: {failure.reason}" if failure
                                                  else "no deciding checks"),

@@ -111,9 +111,13 @@ _CHECK_FIELDS = {f.name for f in fields(CheckResult)}
 
 def page_rows(out_dir: Path) -> list[dict]:
     """Every scenario's current result, read from ``OUT/<scenario>/summary.json`` (whichever
-    command wrote it last), in the batch table's row format."""
+    command wrote it last), in the batch table's row format.  Only complete result folders count:
+    ones with a summary, and not the hidden ``.<scenario>.*`` folders a run writes before it moves
+    them into place (one is left behind only by a run killed outright)."""
     rows = []
     for path in sorted(Path(out_dir).glob(f"*/{SUMMARY_FILE}")):
+        if path.parent.name.startswith("."):
+            continue
         try:
             summary = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, ValueError) as error:
