@@ -307,3 +307,30 @@ def test_slope_standard_error_is_the_textbook_one():
     slope, error = fitted_slope(np.array([1.0, 2.0, 4.0, 8.0]), np.array([3.0, 5.0, 9.0, 17.0]))
     assert slope == pytest.approx(2.0) and error == pytest.approx(0.0, abs=1e-12)
     assert math.isnan(fitted_slope(np.array([0.0, 1.0, 2.0]), np.array([0.0, 1.0, 3.0]))[1])
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
+@pytest.mark.parametrize("edit, key", [
+    (("fluid_density_kg_per_m3 = 1025.0", "fluid_density_kg_per_m3 = VALUE"), "well.fluid_density_kg_per_m3"),
+    (("joint_length_m = 11.8", "joint_length_m = VALUE"), "string.sections[0].joint_length_m"),
+    (("travelling_equipment_weight_kN = 661.6", "travelling_equipment_weight_kN = VALUE"),
+     "rig.travelling_equipment_weight_kN"),
+])
+def test_a_trip_number_that_is_not_finite_is_refused_by_its_key(tmp_path, capsys, value, edit, key):
+    path = _write_trip(tmp_path, (edit[0], edit[1].replace("VALUE", value)))
+    out = tmp_path / "out"
+    assert main(["replay", str(path), "--out", str(out), "--no-progress"]) == 2
+    assert not out.exists()
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and f"trip.toml: {key}: {value} is not a finite number; accepted: " in lines[0], lines
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
+def test_a_trip_set_override_that_is_not_finite_is_refused_by_its_key(tmp_path, capsys, value):
+    out = tmp_path / "out"
+    assert main(["replay", str(_write_trip(tmp_path)), "--set", f"friction.cased_hole={value}", "--out", str(out),
+                 "--no-progress"]) == 2
+    assert not out.exists()
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and f"trip.toml: friction.cased_hole: {value} is not a finite number; accepted: a " \
+                               "Coulomb friction factor in [0, 1]" in lines[0], lines

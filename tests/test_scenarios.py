@@ -151,7 +151,7 @@ def test_error_in_an_extended_file_names_that_file(tmp_path, built_fmus):
         parse(path)
     assert caught.value.lines == [
         f"{tmp_path / 'common' / 'rig.toml'}: simulation.sheme: unknown key; accepted: start_time_s, stop_time_s, "
-        "step_s, record_interval_s, scheme"]
+        "step_s, record_interval_s, scheme, max_steps"]
 
 
 def test_extends_merges_tables_replaces_lists_and_resolves_paths(tmp_path, built_fmus):
@@ -281,3 +281,57 @@ def test_unitless_columns_may_be_declared_empty_or_one(tmp_path, built_fmus, dec
     """
     path = write(tmp_path, "case.toml", BASE + textwrap.dedent(reference))
     assert resolve(parse(path), built_fmus).references["measured"]["units"]["stuck"] == declared.strip('"')
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
+@pytest.mark.parametrize("edit, key", [
+    (("stop_time_s = 0.1", "stop_time_s = VALUE"), "simulation.stop_time_s"),
+    (("step_s = 0.01", "step_s = VALUE"), "simulation.step_s"),
+    (("[components.hookload]", "[components.hookload]\nparameters = { pipe_length = VALUE }"),
+     "components.hookload.parameters.pipe_length"),
+])
+def test_a_number_that_is_not_finite_is_refused_by_its_key(tmp_path, fmu_dir, built_fmus, capsys, value, edit, key):
+    bad = write(tmp_path, "bad.toml", BASE.replace(edit[0], edit[1].replace("VALUE", value)))
+    out = tmp_path / "results"
+    assert cli("run", bad, "--out", out, "--fmu-dir", fmu_dir, "--no-progress") == 2
+    assert not out.exists()
+    errors = capsys.readouterr().err.strip().splitlines()
+    assert errors == [f"error: {bad}: {key}: {value} is not a finite number; accepted: " + errors[0].split(
+        "; accepted: ", 1)[-1]]
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
+@pytest.mark.parametrize("key", ["simulation.stop_time_s", "components.block.parameters.motor_frequency"])
+def test_a_set_override_that_is_not_finite_is_refused_by_its_key(tmp_path, fmu_dir, built_fmus, capsys, value,
+                                                                 key):
+    good = write(tmp_path, "good.toml", BASE)
+    out = tmp_path / "results"
+    assert cli("batch", good, "--set", f"{key}={value}", "--out", out, "--fmu-dir", fmu_dir, "--no-progress") == 2
+    assert not out.exists()
+    errors = capsys.readouterr().err.strip().splitlines()
+    assert len(errors) == 1 and f": {key}: {value} is not a finite number; accepted: " in errors[0]
+
+
+@pytest.mark.parametrize("override, key, message", [
+    ("components.hookload.parameters.seed=2147483648", "components.hookload.parameters.seed",
+     "2147483648 does not fit the FMU's 32-bit Integer; accepted: an integer in [-2147483648, 2147483647]"),
+    ("simulation.stop_time_s=1e308", "simulation.stop_time_s", "1e+308 is above the maximum 1000000000.0"),
+    ("simulation.step_s=1e-9", "simulation.stop_time_s",
+     "(stop_time_s - start_time_s) / step_s = 1e+08 steps is above the limit of 5e+07; accepted: at most 50000000 "
+     "steps, or a higher simulation.max_steps (e.g. --set simulation.max_steps=N)"),
+])
+def test_a_run_too_big_for_the_fmus_or_the_machine_is_refused_before_it_runs(tmp_path, fmu_dir, built_fmus, capsys,
+                                                                             override, key, message):
+    good = write(tmp_path, "good.toml", BASE)
+    out = tmp_path / "results"
+    assert cli("run", good, "--set", override, "--out", out, "--fmu-dir", fmu_dir, "--no-progress") == 2
+    assert not out.exists()
+    errors = capsys.readouterr().err.strip().splitlines()
+    assert len(errors) == 1 and f": {key}: {message}" in errors[0], errors
+
+
+def test_max_steps_raises_the_limit_on_steps(tmp_path, built_fmus):
+    good = write(tmp_path, "good.toml", BASE)
+    with pytest.raises(ScenarioError, match="= 10 steps is above the limit of 9;"):
+        resolve(parse(good, ["simulation.max_steps=9"]), built_fmus)
+    assert resolve(parse(good, ["simulation.max_steps=10"]), built_fmus).stop_time == 0.1

@@ -14,13 +14,12 @@ import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-import jsonschema
 import numpy as np
 
 from ..paths import display_path
 from ..scenarios.overrides import parse_assignment
 from ..scenarios.scenario import ScenarioError
-from ..scenarios.schema import describe_schema_error, number_schema
+from ..scenarios.schema import describe_schema_error, number_schema, schema_errors
 from .drawworks import FROM_EMPTY_BLOCK, MOVING_M_PER_S, SENSORS, efficiency_from_descent, empty_block
 from .logs import REQUIRED, TimeLog, append_window, merge_logs, read_time_log
 from .sources import FieldDataError
@@ -378,9 +377,7 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
     data = _read(path)
     for assignment in overrides:
         _override(data, assignment, file)
-    validator = jsonschema.Draft202012Validator(SCHEMA)
-    lines = [f"{file}: {line}" for error in sorted(validator.iter_errors(data), key=lambda e: list(e.path))
-             for line in describe_schema_error(error)]
+    lines = [f"{file}: {line}" for error in schema_errors(SCHEMA, data) for line in describe_schema_error(error)]
     if lines:
         raise TripError(lines)
     folder = path.parent

@@ -15,7 +15,7 @@ from fmpy import read_model_description
 from ..paths import display_path
 from .references import regression_problems, trace_problems
 from .scenario import Component, Connection, FmuVariable, Scenario, ScenarioError
-from .schema import PROJECT_MODELS, REFERENCE_KINDS, key_text
+from .schema import INTEGER_RANGE, MAX_STEPS, PROJECT_MODELS, REFERENCE_KINDS, key_text
 
 if TYPE_CHECKING:
     from .loading import Document, ParsedScenario
@@ -50,6 +50,9 @@ def _parameter_problem(variable: FmuVariable, value: Any) -> str | None:
     if variable.type in ("Real", "Integer"):
         if not math.isfinite(value):
             return f"{value!r} is not finite; accepted: a finite number"
+        if variable.type == "Integer" and not INTEGER_RANGE[0] <= value <= INTEGER_RANGE[1]:
+            return (f"{value!r} does not fit the FMU's 32-bit Integer; accepted: an integer in "
+                    f"[{INTEGER_RANGE[0]}, {INTEGER_RANGE[1]}]")
         low = variable.minimum if variable.minimum is not None and variable.minimum > -1e300 else None
         high = variable.maximum if variable.maximum is not None and variable.maximum < 1e300 else None
         if (low is not None and value < low) or (high is not None and value > high):
@@ -193,11 +196,16 @@ def _check_simulation(checker: _Checker, simulation: dict) -> tuple[float, float
         checker.problem(("simulation", "stop_time_s"), f"{stop:g} is not after start_time_s {start:g}; "
                         "accepted: a number > start_time_s (s)")
     steps = (stop - start) / step
-    if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
+    limit = simulation.get("max_steps", MAX_STEPS)
+    if steps > limit:
+        checker.problem(("simulation", "stop_time_s"), f"(stop_time_s - start_time_s) / step_s = {steps:.3g} "
+                        f"steps is above the limit of {limit:.3g}; accepted: at most {limit} steps, or a higher "
+                        "simulation.max_steps (e.g. --set simulation.max_steps=N)")
+    elif abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
         checker.problem(("simulation", "step_s"), f"{step:g} s does not divide stop - start = {stop - start:g} s; "
                         "accepted: a step that divides the simulated time")
     ratio = interval / step
-    if abs(ratio - round(ratio)) > 1e-6 * max(1.0, ratio) or round(ratio) < 1:
+    if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-6 * max(1.0, ratio) or round(ratio) < 1:
         checker.problem(("simulation", "record_interval_s"), f"{interval:g} s is not a multiple of step_s "
                         f"{step:g} s; accepted: k * step_s, k = 1, 2, ...")
     return start, stop, step, interval

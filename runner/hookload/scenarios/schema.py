@@ -3,9 +3,11 @@ per problem."""
 from __future__ import annotations
 
 import copy
-from typing import TYPE_CHECKING, Iterable
+import math
+from typing import TYPE_CHECKING, Any, Iterable
 
 import jsonschema
+import jsonschema.validators
 
 if TYPE_CHECKING:
     from .loading import Document
@@ -18,6 +20,12 @@ REFERENCE_KINDS = ("regression", "trace", "thesis_model")
 _NAME = "^[A-Za-z_][A-Za-z0-9_]*$"
 _SIGNAL = "^[A-Za-z_][A-Za-z0-9_]*\\.[^.\\s][^\\s]*$"
 _SIGNAL_TEXT = "'component.variable', e.g. 'hookload.hook_load'"
+INTEGER_RANGE = (-2**31, 2**31 - 1)
+"""The values of an FMI 2.0 Integer (a 32-bit int)."""
+MAX_STEPS = 50_000_000
+"""The most communication steps a scenario may take unless its ``simulation.max_steps`` says more."""
+MAX_TIME_S = 1e9
+"""The largest start, stop and step time a scenario may name (s; about 32 years)."""
 
 
 def number_schema(description: str, **limits) -> dict:
@@ -34,7 +42,8 @@ def _window(description: str) -> dict:
             "description": description}
 
 
-_PARAMETER_VALUE = {"type": ["number", "boolean", "string"], "description": "a number, true/false or a string"}
+_PARAMETER_VALUE = {"type": ["number", "boolean", "string"],
+                    "description": "a finite number, true/false or a string"}
 
 SCHEMA: dict = {
     "$schema": "https://json-schema.org/draft/2020-12/schema",
@@ -59,13 +68,18 @@ SCHEMA: dict = {
         "simulation": {
             "type": "object", "additionalProperties": False,
             "required": ["stop_time_s", "step_s"],
-            "description": "start_time_s, stop_time_s, step_s, record_interval_s, scheme",
+            "description": "start_time_s, stop_time_s, step_s, record_interval_s, scheme, max_steps",
             "properties": {
-                "start_time_s": number_schema("a number >= 0 (s)", minimum=0),
-                "stop_time_s": number_schema("a number > 0 (s)", exclusiveMinimum=0),
-                "step_s": number_schema("a communication step > 0 (s)", exclusiveMinimum=0),
+                "start_time_s": number_schema(f"a number >= 0 (s), at most {MAX_TIME_S:g}", minimum=0,
+                                              maximum=MAX_TIME_S),
+                "stop_time_s": number_schema(f"a number > 0 (s), at most {MAX_TIME_S:g}", exclusiveMinimum=0,
+                                             maximum=MAX_TIME_S),
+                "step_s": number_schema("a communication step > 0 (s)", exclusiveMinimum=0, maximum=MAX_TIME_S),
                 "record_interval_s": number_schema("a multiple of step_s, > 0 (s)", exclusiveMinimum=0),
                 "scheme": {"type": "string", "enum": list(SCHEMES), "description": " or ".join(SCHEMES)},
+                "max_steps": {"type": "integer", "minimum": 1,
+                              "description": f"the most communication steps the run may take, >= 1 (default "
+                                             f"{MAX_STEPS:.0e})"},
             },
         },
         "components": {
@@ -130,7 +144,8 @@ SCHEMA: dict = {
                                   "description": "'component.parameter' = value"},
                     "sample_interval_s": number_schema("a sampling interval > 0 (s)", exclusiveMinimum=0),
                     "position": _signal(),
-                    "seed": {"type": "integer", "minimum": 0, "description": "an integer >= 0"},
+                    "seed": {"type": "integer", "minimum": 0, "maximum": INTEGER_RANGE[1],
+                             "description": f"an integer in [0, {INTEGER_RANGE[1]}]"},
                 },
             },
         },
@@ -160,6 +175,29 @@ SCHEMA: dict = {
         },
     },
 }
+
+
+def _finite_type(validator, types, instance, schema):
+    """The keyword ``type``, where a number is a finite one: NaN and the infinities that TOML
+    writes as ``nan`` and ``inf`` are refused."""
+    if (isinstance(instance, float) and not math.isfinite(instance)
+            and "number" in ([types] if isinstance(types, str) else types)):
+        yield jsonschema.ValidationError(f"{instance!r} is not a finite number", validator="finite",
+                                         validator_value=True)
+        return
+    yield from jsonschema.Draft202012Validator.VALIDATORS["type"](validator, types, instance, schema)
+
+
+Validator = jsonschema.validators.extend(jsonschema.Draft202012Validator, {"type": _finite_type})
+"""JSON schema draft 2020-12 with finite numbers only."""
+
+
+def schema_errors(schema: dict, data: Any) -> list[jsonschema.ValidationError]:
+    """The errors of ``data`` against ``schema`` in key order; a value that is not a finite number
+    gets that one error, not also the limits it then fails."""
+    errors = sorted(Validator(schema).iter_errors(data), key=lambda e: list(e.path))
+    non_finite = {tuple(e.absolute_path) for e in errors if e.validator == "finite"}
+    return [e for e in errors if e.validator == "finite" or tuple(e.absolute_path) not in non_finite]
 
 
 def key_text(path: Iterable) -> str:
@@ -194,6 +232,7 @@ def describe_schema_error(error: jsonschema.ValidationError) -> list[str]:
     shown = f"{value!r}" if not isinstance(value, (dict, list)) else type(value).__name__
     rule = {
         "type": f"has the wrong type ({type(value).__name__})",
+        "finite": "is not a finite number",
         "enum": "is not one of the accepted values",
         "pattern": "is malformed",
         "minimum": f"is below the minimum {schema.get('minimum')}",
@@ -208,9 +247,8 @@ def describe_schema_error(error: jsonschema.ValidationError) -> list[str]:
 
 def document_errors(document: Document) -> list[str]:
     """The schema's messages on a merged document, each with the file that wrote the key."""
-    validator = jsonschema.Draft202012Validator(SCHEMA)
     lines = []
-    for error in sorted(validator.iter_errors(document.data), key=lambda e: list(e.path)):
+    for error in schema_errors(SCHEMA, document.data):
         file = document.origin_of(tuple(error.absolute_path))
         lines += [f"{file}: {line}" for line in describe_schema_error(error)]
     return lines
@@ -221,5 +259,4 @@ def own_file_errors(data: dict, file: str) -> list[str]:
     partial = copy.deepcopy(SCHEMA)
     partial.pop("required")
     partial["properties"]["simulation"].pop("required")
-    errors = sorted(jsonschema.Draft202012Validator(partial).iter_errors(data), key=lambda e: list(e.path))
-    return [f"{file}: {line}" for error in errors for line in describe_schema_error(error)]
+    return [f"{file}: {line}" for error in schema_errors(partial, data) for line in describe_schema_error(error)]
