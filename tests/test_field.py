@@ -4,8 +4,10 @@ their bad input, and the report in docs/field."""
 from __future__ import annotations
 
 import dataclasses
-import math
 import json
+import math
+import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -334,3 +336,58 @@ def test_a_trip_set_override_that_is_not_finite_is_refused_by_its_key(tmp_path, 
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and f"trip.toml: friction.cased_hole: {value} is not a finite number; accepted: a " \
                                "Coulomb friction factor in [0, 1]" in lines[0], lines
+
+
+@pytest.mark.parametrize("lines", ["21", "9223372036854775807"])
+def test_more_lines_than_the_model_takes_are_refused(tmp_path, lines):
+    path = _write_trip(tmp_path, ("number_of_lines = 12", f"number_of_lines = {lines}"))
+    with pytest.raises(TripError) as caught:
+        load_trip(path)
+    assert caught.value.lines == [f"{path}: rig.number_of_lines: {lines} is above the maximum 20; accepted: lines "
+                                  "strung, 1 to 20"]
+
+
+@pytest.mark.parametrize("joint, elements", [("0.1", "25739"), ("5e-324", "inf")])
+def test_a_string_of_too_many_elements_is_refused_with_the_count_and_the_limit(tmp_path, joint, elements):
+    path = _write_trip(tmp_path, ("joint_length_m = 11.8", f"joint_length_m = {joint}"))
+    path.write_text(re.sub(r"(?m)^connection = .*$", "", path.read_text()))
+    with pytest.raises(TripError) as caught:
+        load_trip(path)
+    assert caught.value.lines == [
+        f"{path}: string.sections[0].joint_length_m: the string with the bit at 2573.9 m makes {elements} elements "
+        f"({elements} of them in this section), above the limit of 20000; accepted: joints long enough for at most "
+        "20000 elements in all"]
+
+
+def _not_regular(kind: str, folder: Path) -> Path:
+    """A path that is not a readable regular file of sane size: a FIFO, /dev/zero, a folder, or a
+    sparse file of 201 MB."""
+    if kind == "fifo":
+        os.mkfifo(folder / "pipe")
+        return folder / "pipe"
+    if kind == "folder":
+        (folder / "folder").mkdir()
+        return folder / "folder"
+    if kind == "large":
+        with (folder / "large.csv").open("wb") as handle:
+            handle.truncate(201_000_000)
+        return folder / "large.csv"
+    return Path("/dev/zero")
+
+
+NOT_REGULAR = {"fifo": "is a named pipe (FIFO), not a regular file", "device": "is a character device, not a "
+               "regular file", "folder": "is a folder, not a regular file",
+               "large": "is 201 MB, above the limit of 200 MB"}
+
+
+@pytest.mark.parametrize("kind", sorted(NOT_REGULAR))
+def test_a_log_or_trip_that_is_not_a_regular_file_is_refused_without_reading_it(tmp_path, capsys, kind):
+    target = _not_regular(kind, tmp_path)
+    path = _write_trip(tmp_path, (f"{ROOT}/data/volve/F-4/F-4_trajectory.csv", str(target)))
+    with pytest.raises(TripError) as caught:
+        load_trip(path)
+    assert caught.value.lines == [f"{path}: well.trajectory: {target} {NOT_REGULAR[kind]}; accepted: a regular "
+                                  "file of at most 200 MB, its path relative to the trip file"]
+    assert main(["replay", str(target), "--out", str(tmp_path / "out"), "--no-progress"]) == 2
+    assert f"{target}: {NOT_REGULAR[kind]}; accepted: a trip TOML file" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

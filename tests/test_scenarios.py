@@ -3,6 +3,7 @@ that name the file, the key and what is accepted (exit code 2, nothing written).
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import textwrap
 from pathlib import Path
@@ -335,3 +336,26 @@ def test_max_steps_raises_the_limit_on_steps(tmp_path, built_fmus):
     with pytest.raises(ScenarioError, match="= 10 steps is above the limit of 9;"):
         resolve(parse(good, ["simulation.max_steps=9"]), built_fmus)
     assert resolve(parse(good, ["simulation.max_steps=10"]), built_fmus).stop_time == 0.1
+
+
+@pytest.mark.parametrize("kind, message", [
+    ("fifo", "is a named pipe (FIFO), not a regular file"),
+    ("device", "is a character device, not a regular file"),
+    ("folder", "is a folder, not a regular file"),
+    ("large", "is 201 MB, above the limit of 200 MB"),
+])
+def test_an_extended_file_that_is_not_a_regular_file_is_refused_without_reading_it(tmp_path, kind, message):
+    target = {"fifo": tmp_path / "rig.pipe", "device": Path("/dev/zero"), "folder": tmp_path / "rig",
+              "large": tmp_path / "rig.toml"}[kind]
+    if kind == "fifo":
+        os.mkfifo(target)
+    elif kind == "folder":
+        target.mkdir()
+    elif kind == "large":
+        with target.open("wb") as handle:
+            handle.truncate(201_000_000)
+    path = write(tmp_path, "child.toml", f'extends = "{target}"\n')
+    with pytest.raises(ScenarioError) as caught:
+        parse(path)
+    assert caught.value.lines == [f"{path}: extends: file {target} {message}; accepted: a TOML file, a regular file "
+                                  "of at most 200 MB"]

@@ -21,12 +21,11 @@ from hookload_physics.linear import steady_hook_loads, steady_sliding
 
 from ..paths import display_path
 from .pulls import all_pulls
-from .trip import Friction, StringSection, Trip, TripError
+from .trip import DEFAULT_JOINT_LENGTH, Friction, StringSection, Trip, TripError, element_count
 
 STEEL_DENSITY = 7850.0     # kg/m3
 YOUNGS_MODULUS = 210e9     # Pa, steel
 GRAVITY = 9.81             # m/s2
-DEFAULT_JOINT_LENGTH = 12.0  # m, element length of a section that states no joint length
 
 
 def _is_open_hole(kind: str) -> bool:
@@ -57,8 +56,8 @@ def string_sections(trip: Trip, bit_depth: float) -> list[Section]:
     sections = []
     for section in reversed(trip.string):
         length = section.length_m if section.length_m is not None else bit_depth - below
-        count = max(1, round(length / (section.joint_length_m or DEFAULT_JOINT_LENGTH)))
-        sections.append(Section(length, section.od_m, section.id_m, adjusted_linear_mass(section), count, section.bha))
+        sections.append(Section(length, section.od_m, section.id_m, adjusted_linear_mass(section),
+                                element_count(length, section.joint_length_m), section.bha))
     return sections
 
 

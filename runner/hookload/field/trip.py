@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..paths import display_path
+from ..paths import INPUT_FILE_TEXT, InputFileError, check_input_file, display_path
 from ..scenarios.overrides import parse_assignment
 from ..scenarios.scenario import ScenarioError
 from ..scenarios.schema import describe_schema_error, number_schema, schema_errors
@@ -29,6 +29,9 @@ FRICTION_FACTORS = ("cased_hole", "open_hole")
 FILE_KEYS = ("log.file", "log.also", "log.later_windows", "well.trajectory", "well.geometry",
              "expected_hook_load.file", "forecast.priors")
 MATCH_WITHIN_S = 2.5   # s, how the project's trip CSVs matched their logs (data/volve/README.md)
+MAX_LINES = 20         # the most lines strung that the HookLoad model accepts (its number_of_lines)
+MAX_ELEMENTS = 20_000  # the most elements the model of a trip's string may have
+DEFAULT_JOINT_LENGTH = 12.0  # m, element length of a section that states no joint length
 
 
 _FACTOR = number_schema("a Coulomb friction factor in [0, 1]", minimum=0.0, maximum=1.0)
@@ -122,7 +125,8 @@ SCHEMA: dict = {
             "description": "travelling_equipment_weight_kN, number_of_lines, sheave_efficiency, hook_load_sensor",
             "properties": {
                 "travelling_equipment_weight_kN": number_schema("weight of block, hook and top drive (kN)", minimum=0.0),
-                "number_of_lines": {"type": "integer", "minimum": 1, "description": "lines strung, >= 1"},
+                "number_of_lines": {"type": "integer", "minimum": 1, "maximum": MAX_LINES,
+                                    "description": f"lines strung, 1 to {MAX_LINES}"},
                 "sheave_efficiency": {"oneOf": [
                     number_schema("tension ratio across one sheave, in (0, 1]", exclusiveMinimum=0.0, maximum=1.0),
                     {"const": FROM_EMPTY_BLOCK}],
@@ -292,10 +296,13 @@ class Trip:
 
 def _read(path: Path) -> dict:
     try:
+        check_input_file(path)
         with path.open("rb") as handle:
             return tomllib.load(handle)
     except FileNotFoundError:
         raise TripError([f"{display_path(path)}: does not exist; accepted: a trip TOML file"]) from None
+    except InputFileError as error:
+        raise TripError([f"{display_path(path)}: {error}; accepted: a trip TOML file, {INPUT_FILE_TEXT}"]) from None
     except tomllib.TOMLDecodeError as error:
         raise TripError([f"{display_path(path)}: TOML syntax error: {error}; accepted: TOML 1.0"]) from None
     except OSError as error:
@@ -367,7 +374,22 @@ def _string_problems(sections: list[StringSection], deepest_bit: float) -> list[
     if not problems and below >= deepest_bit:
         problems.append(f"string.sections: the sections below the top one are {below:g} m long, the bit is "
                         f"at most {deepest_bit:g} m deep; accepted: a string longer than the bit depth")
+    if not problems:
+        lengths = [s.length_m if s.length_m is not None else deepest_bit - below for s in sections]
+        counts = [max(1.0, length / (s.joint_length_m or DEFAULT_JOINT_LENGTH))
+                  for length, s in zip(lengths, sections)]
+        if sum(counts) > MAX_ELEMENTS:
+            most = max(range(len(counts)), key=counts.__getitem__)
+            problems.append(f"string.sections[{most}].joint_length_m: the string with the bit at "
+                            f"{deepest_bit:g} m makes {sum(counts):.0f} elements ({counts[most]:.0f} of them in "
+                            f"this section), above the limit of {MAX_ELEMENTS}; accepted: joints long enough for "
+                            f"at most {MAX_ELEMENTS} elements in all")
     return problems
+
+
+def element_count(length_m: float, joint_length_m: float | None) -> int:
+    """How many elements a section of ``length_m`` makes: one per joint or stand, at least one."""
+    return max(1, round(length_m / (joint_length_m or DEFAULT_JOINT_LENGTH)))
 
 
 def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
@@ -392,7 +414,12 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
     for index, other in enumerate(data.get("forecast", {}).get("priors", [])):
         files[f"forecast.priors[{index}]"] = folder / other
     for key, target in files.items():
-        if not target.is_file():
+        try:
+            check_input_file(target)
+        except InputFileError as error:
+            lines.append(f"{file}: {key}: {display_path(target)} {error}; accepted: {INPUT_FILE_TEXT}, its path "
+                         "relative to the trip file")
+        except OSError:
             lines.append(f"{file}: {key}: {display_path(target)} does not exist; accepted: a file, its path "
                          "relative to the trip file")
     if lines:

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
-from ..paths import display_path
+from ..paths import INPUT_FILE_TEXT, InputFileError, check_input_file, display_path
 from .overrides import set_override
 from .scenario import ScenarioError
 from .schema import document_errors, own_file_errors
@@ -38,11 +38,15 @@ class Document:
 
 def _read_toml(path: Path, named_by: str) -> dict:
     try:
+        check_input_file(path)
         with path.open("rb") as handle:
             return tomllib.load(handle)
     except FileNotFoundError:
         raise ScenarioError([f"{named_by}: file {display_path(path)} does not exist; accepted: an existing "
                              "TOML file, its path relative to the file that names it"]) from None
+    except InputFileError as error:
+        raise ScenarioError([f"{named_by}: file {display_path(path)} {error}; accepted: a TOML file, "
+                             f"{INPUT_FILE_TEXT}"]) from None
     except tomllib.TOMLDecodeError as error:
         raise ScenarioError([f"{display_path(path)}: TOML syntax error: {error}; accepted: TOML 1.0"]) from None
     except OSError as error:
