@@ -48,3 +48,36 @@ def test_progress_never_passes_its_total():
         assert bar.n == bar.total
         assert "<00:00" in str(bar) and "-" not in str(bar).split("[")[1]
     bar.close()
+
+
+TRIP = Path(__file__).resolve().parents[1] / "scenarios" / "trips" / "F-4.toml"
+FOLDER_COMMANDS = {"run": [str(TEST_01)], "batch": [str(TEST_01)], "validate": [], "calibrate": [str(TRIP)],
+                   "replay": [str(TRIP)], "field": [], "forecast": [str(TRIP)]}
+
+
+@pytest.mark.parametrize("option, command", [
+    *(("--out", command) for command in FOLDER_COMMANDS),
+    *(("--fmu-dir", command) for command in ("run", "batch", "validate")),
+])
+@pytest.mark.parametrize("under", [False, True])
+def test_a_folder_option_naming_a_file_is_refused_in_one_line(tmp_path, capsys, monkeypatch, option, command, under):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "taken").write_text("not a folder")
+    folder = Path("taken") / "sub" if under else Path("taken")
+    assert main([command, *FOLDER_COMMANDS[command], option, str(folder), "--no-progress"]) == 2
+    where = "lies under taken, which is a file" if under else "is a file"
+    assert capsys.readouterr().err == f"error: {option} {folder}: {where}; accepted: a folder (made if missing)\n"
+    assert [path.name for path in tmp_path.iterdir()] == ["taken"]
+    assert (tmp_path / "taken").read_text() == "not a folder"
+
+
+def test_json_into_a_pipe_closed_early_ends_quietly():
+    import subprocess
+    import sys
+
+    process = subprocess.Popen([sys.executable, "-c", "import sys; from hookload.cli import main; sys.exit(main())",
+                                "linearize", str(TEST_01), "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process.stdout.close()
+    error = process.stderr.read().decode()
+    assert process.wait() == 1
+    assert error == ""

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 import textwrap
 from dataclasses import dataclass
@@ -122,12 +123,43 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+FOLDER_OPTIONS = (("out", "--out"), ("fmu_dir", "--fmu-dir"), ("plot", "--plot"))
+"""The options that name a folder to write into, by their attribute on the parsed arguments."""
+
+
+def _folder_problem(args: argparse.Namespace) -> str | None:
+    """A one-line message if a folder option names an existing file or a path under one."""
+    for attribute, option in FOLDER_OPTIONS:
+        folder = getattr(args, attribute, None)
+        if not isinstance(folder, Path):
+            continue
+        existing = next((part for part in (folder, *folder.parents) if part.exists()), None)
+        if existing is not None and not existing.is_dir():
+            where = "is a file" if existing == folder else f"lies under {existing}, which is a file"
+            return f"{option} {folder}: {where}; accepted: a folder (made if missing)"
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``hookload``; returns the exit status."""
+    """Entry point of ``hookload``; returns the exit status (2 for a folder option that names a
+    file, before anything runs; 1, quietly, when standard output is a pipe closed early)."""
     args = build_parser().parse_args(argv)
     log = _log_to_console()
+    problem = _folder_problem(args)
+    if problem:
+        log.error("%s", problem)
+        return run.BAD_INPUT
     try:
-        return args.run(args)
+        status = args.run(args)
+        sys.stdout.flush()
+        return status
     except FmuBuildError as error:
         log.error("%s", error)
         return 1
+    except BrokenPipeError:
+        # The reader of standard output has gone (e.g. `hookload linear --json | head -1`): point
+        # standard output at /dev/null so that the interpreter's final flush does not fail again.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return run.FAILED
