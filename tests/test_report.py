@@ -135,3 +135,19 @@ def test_a_second_batch_into_a_locked_folder_is_refused(built_fmus, tmp_path, ca
         assert sorted(path.name for path in out.iterdir()) == [".hookload.lock"]
     assert main(["batch", str(tmp_path / "case.toml"), "--out", str(out), "--fmu-dir", fmu_dir, "--jobs", "1",
                  "--no-progress"]) == 0
+
+
+def test_folders_left_by_a_killed_run_are_removed_by_the_next_one(built_fmus, tmp_path):
+    fmu_dir = str(built_fmus["HookLoad"].parent)
+    out = tmp_path / "results"
+    (tmp_path / "case.toml").write_text(textwrap.dedent(CASE.replace("VALUE", "0.0")))
+    for name in (".case.k1ll.part", ".other.k1ll.old"):
+        (out / name / "case").mkdir(parents=True)
+        (out / name / "case" / report.TRACE_FILE).write_text("time_s\n0\n")
+    (out / ".index.html.k1ll.part").write_text("a file of another writer")
+    for command in ("run", "batch"):
+        assert main([command, str(tmp_path / "case.toml"), "--out", str(out), "--fmu-dir", fmu_dir,
+                     "--no-progress"]) == 0
+        assert sorted(path.name for path in out.iterdir()) == [".hookload.lock", ".index.html.k1ll.part", "case",
+                                                               report.PAGE_FILE]
+        (out / ".case.k2ll.part").mkdir()

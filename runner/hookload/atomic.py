@@ -69,6 +69,17 @@ def atomic_folder(target: str | Path) -> Iterator[Path]:
         shutil.rmtree(temporary, ignore_errors=True)
 
 
+def remove_stale_folders(parent: str | Path) -> list[Path]:
+    """Remove the temporary folders that :func:`atomic_folder` left in ``parent`` when its process
+    was killed outright (``.NAME.*.part`` and ``.NAME.*.old``); call it only while holding
+    :func:`folder_lock` on ``parent``, so that no live run owns them.  Returns what was removed."""
+    stale = sorted(path for pattern in (".*.part", ".*.old") for path in Path(parent).glob(pattern)
+                   if path.is_dir() and not path.is_symlink())
+    for path in stale:
+        shutil.rmtree(path, ignore_errors=True)
+    return stale
+
+
 class FolderBusy(Exception):
     """Another process holds the lock of an output folder."""
 

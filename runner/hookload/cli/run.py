@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..atomic import FolderBusy, folder_lock
+from ..atomic import FolderBusy, folder_lock, remove_stale_folders
 from ..fmus.build import ensure_fmus
 
 if TYPE_CHECKING:
@@ -144,6 +144,7 @@ def _run(args: argparse.Namespace) -> int:
     scenario = scenarios[0]
     try:
         with folder_lock(args.out):
+            remove_stale_folders(args.out)
             return _run_locked(args, scenario)
     except FolderBusy as error:
         return _busy(args.out, error)
@@ -207,6 +208,7 @@ def _batch(args: argparse.Namespace) -> int:
     tasks = _tasks(scenarios, _overrides(args), fmu_paths, args.out, "run")
     try:
         with folder_lock(args.out):
+            remove_stale_folders(args.out)
             try:
                 rows = runs.run_parallel(tasks, args.jobs or _default_jobs(len(tasks)), not args.no_progress)
             except KeyboardInterrupt:
