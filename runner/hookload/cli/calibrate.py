@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .replay import BAD_INPUT, FAILED, INTERRUPTED, OK, load, trip_arguments
+from .replay import OK, failure_status, load, trip_arguments
 from .run import positive_int
 
 NAME = "calibrate"
@@ -58,15 +58,8 @@ def run(args: argparse.Namespace) -> int:
             calibration = calibrate(trip, used, parameters, lambda done: bar.update(1))
         written = write_result(out / RESULT_FILE, calibration)
         plot_calibration(calibration, used, out / CALIBRATION_PLOT)
-    except CalibrationError as error:
-        print(f"error: {args.trip}: {error}", file=sys.stderr)
-        return BAD_INPUT
-    except KernelError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return FAILED
-    except KeyboardInterrupt:
-        print("interrupted: no file is half written", file=sys.stderr)
-        return INTERRUPTED
+    except (CalibrationError, KernelError, KeyboardInterrupt) as error:
+        return failure_status(error, args.trip)
     print(f"{trip.name}: {calibration.describe()} (+/-: standard error)")
     print(f"  on {len(used)} pulls: residual RMS {calibration.rms_N / 1e3:.1f} kN, mean "
           f"{calibration.residuals.mean() / 1e3:+.1f} kN; {calibration.iterations} iteration(s)")

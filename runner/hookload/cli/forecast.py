@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .replay import BAD_INPUT, FAILED, INTERRUPTED, OK, load, trip_arguments
+from .replay import BAD_INPUT, OK, failure_status, load, trip_arguments
 
 NAME = "forecast"
 HELP = "forecast every pull of a real trip from the pulls before it (one pull ahead), with a band"
@@ -109,15 +109,8 @@ def run(args: argparse.Namespace) -> int:
                   file=sys.stderr) as bar:
             forecasts = one_pull_ahead(target, prior_data, lambda done: bar.update(1))
         files = write_forecast(out, trip.name, trip.title, forecasts)
-    except CalibrationError as error:
-        print(f"error: {args.trip}: {error}", file=sys.stderr)
-        return BAD_INPUT
-    except KernelError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return FAILED
-    except KeyboardInterrupt:
-        print("interrupted: no file is half written", file=sys.stderr)
-        return INTERRUPTED
+    except (CalibrationError, KernelError, KeyboardInterrupt) as error:
+        return failure_status(error, args.trip)
     from ..field.forecast_outputs import forecast_summary
 
     summary = forecast_summary(trip.name, forecasts)

@@ -26,6 +26,21 @@ EXAMPLE = "hookload replay scenarios/trips/F-4.toml --friction results/F-4/calib
 OK, FAILED, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
 
 
+def failure_status(error: BaseException, trip: Path) -> int:
+    """The exit status of a trip command that stopped on ``error``, after one line on standard
+    error: a parameter that cannot be fitted (bad input, 2), no physics kernel (1), Ctrl-C (130)."""
+    from hookload_physics.kernel import KernelError
+
+    if isinstance(error, KernelError):
+        print(f"error: {error}", file=sys.stderr)
+        return FAILED
+    if isinstance(error, KeyboardInterrupt):
+        print("interrupted: no file is half written", file=sys.stderr)
+        return INTERRUPTED
+    print(f"error: {trip}: {error}", file=sys.stderr)
+    return BAD_INPUT
+
+
 def trip_arguments(parser: argparse.ArgumentParser) -> None:
     """TRIP, --log, --set, --out and --no-progress: a trip file, how it is overridden and where
     its results go."""
@@ -102,12 +117,8 @@ def run(args: argparse.Namespace) -> int:
         with tqdm(total=len(pulls), unit="pull", desc=trip.name, disable=args.no_progress, file=sys.stderr) as bar:
             result = replay(trip, pulls, slips, lambda number: bar.update(1))
         written = write_replay(result, out)
-    except KernelError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return FAILED
-    except KeyboardInterrupt:
-        print("interrupted: no file is half written", file=sys.stderr)
-        return INTERRUPTED
+    except (KernelError, KeyboardInterrupt) as error:
+        return failure_status(error, args.trip)
     facts = summary(result)
     expected = facts["expected_hook_load"]
     print(f"{trip.name}: {len(pulls)} pulls; friction cased {result.friction.cased_hole:.3f}, open "

@@ -13,7 +13,7 @@ import numpy as np
 from hookload_physics import drawworks
 
 from .drawworks import empty_block
-from .forecast import FIRST_SCORED_PULL, TripData, cross_trip, one_pull_ahead, prepare
+from .forecast import FIRST_SCORED_PULL, cross_trip, one_pull_ahead, prepare
 from .forecast_report import ONE_AHEAD_MIN_PULLS
 from .scoring import Reading, score
 from .trip import Trip
