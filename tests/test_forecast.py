@@ -15,7 +15,7 @@ from hookload.field.forecast import (INJECTIONS_PER_SIZE, Injection, cross_trip,
                                      one_pull_ahead, prepare, with_overpull)
 from hookload.field.model import STEEL_DENSITY, adjusted_linear_mass
 from hookload.field.pulls import all_pulls, find_pulls, left_out
-from hookload.field.scoring import compare_pull, expected_pairs, score
+from hookload.field.scoring import expected_pairs, score
 from hookload.field.trip import TripError, load_trip
 
 ROOT = Path(__file__).resolve().parents[1]
