@@ -257,7 +257,7 @@ def test_batch_survives_a_crashing_scenario(built_fmus, fault_fmu, tmp_path, cap
     assert "crash" in table and "crashed (exit code 3)" in table
     assert any(line.startswith("fine ") and "| pass " in line for line in table.splitlines())
     page = (out / "index.html").read_text()
-    assert "fine/plot.png" in page and "crash" in page
+    assert "<a href='fine/plot.png'><img src='fine/plot.png'" in page and "crash" in page   # the full image a click away
     assert (out / "fine" / "summary.json").exists()
 
 

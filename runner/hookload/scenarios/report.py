@@ -152,7 +152,7 @@ def write_page(out_dir: Path, latest: list[dict] = ()) -> Path:
     for row in rows:
         name = html.escape(row["scenario"])
         if row.get("plot"):
-            figures.append(f"<figure><img src='{name}/{PLOT_FILE}' alt='{name}'>"
+            figures.append(f"<figure><a href='{name}/{PLOT_FILE}'><img src='{name}/{PLOT_FILE}' alt='{name}'></a>"
                            f"<figcaption>{html.escape(row.get('title', row['scenario']))} - "
                            f"{html.escape(row['status'])}</figcaption></figure>")
         else:
@@ -164,7 +164,7 @@ def write_page(out_dir: Path, latest: list[dict] = ()) -> Path:
 body {{ font-family: sans-serif; margin: 1em; }}
 table {{ border-collapse: collapse; }} td, th {{ border: 1px solid #ccc; padding: 2px 8px; text-align: left; }}
 tr.fail td, tr.error td {{ background: #fdd; }} tr.pass td {{ background: #efe; }}
-.grid {{ display: grid; grid-template-columns: repeat(3, 1fr); gap: 8px; }}
+.grid {{ display: grid; grid-template-columns: repeat(auto-fill, minmax(560px, 1fr)); gap: 8px; }}
 figure {{ margin: 0; }} img {{ width: 100%; }} figcaption {{ font-size: 0.8em; }}
 </style></head><body>
 <h1>Hook-load scenarios</h1>
