@@ -25,7 +25,7 @@ import numpy as np
 
 from .model import steady_pulling_loads
 from .pulls import Pull, SlipsPeriod, block_velocity, out_of_slips_level
-from .trip import Friction, Trip
+from .trip import Trip
 
 STILL_M_PER_S = 0.005   # block speed below which the empty block counts as at rest (as drawworks.py)
 
@@ -73,12 +73,12 @@ class PullSamples:
         return float(np.mean(self.predicted_steady))
 
 
-def moving_samples(trip: Trip, pull: Pull) -> np.ndarray:
-    """Indices of the pull's samples with the block moving up and a hook-load value."""
+def moving_samples(trip: Trip, pull: Pull, velocity: np.ndarray) -> np.ndarray:
+    """Indices of the pull's samples with the block moving up (``velocity``: the block's, m/s, at
+    every log sample) and a hook-load value."""
     indices = np.arange(pull.start, pull.end + 1)
-    velocity = block_velocity(trip)[indices]
     load = trip.log.channels["hook_load"][indices]
-    return indices[(velocity > trip.min_speed) & np.isfinite(load)]
+    return indices[(velocity[indices] > trip.min_speed) & np.isfinite(load)]
 
 
 def _empty_block_at_rest(trip: Trip, window: slice = slice(None)) -> np.ndarray:
@@ -108,39 +108,41 @@ def reading_offsets(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: R
     tare's difference from the trip's travelling equipment weight, and the drift from the block
     height where that weight was read (for the trip's one value, the median height of the block
     at rest in the slips)."""
-    block = trip.log.channels["block_position"]
     offsets = np.zeros(indices.size)
-    still = _empty_block_at_rest(trip)
-    reference = float(np.median(block[still])) if still.any() else float(block[max(pull.start - 1, 0)])
-    if reading.tare:
-        tare = _tare(trip, pull, slips)
-        if tare is not None:
-            offsets += tare[0] - trip.travelling_weight
-            reference = tare[1]
+    if not reading.tare and not reading.drift_N_per_m:
+        return offsets
+    block = trip.log.channels["block_position"]
+    tare = _tare(trip, pull, slips) if reading.tare else None
+    if tare is not None:
+        offsets += tare[0] - trip.travelling_weight
+        reference = tare[1]
+    else:
+        still = _empty_block_at_rest(trip)
+        reference = float(np.median(block[still])) if still.any() else float(block[max(pull.start - 1, 0)])
     if reading.drift_N_per_m:
         offsets += reading.drift_N_per_m * (block[indices] - reference)
     return offsets
 
 
-def predicted_at(trip: Trip, pull: Pull, indices: np.ndarray, friction: Friction | None = None) -> np.ndarray:
-    """The model's steady sliding reading (N) at the log samples ``indices`` of ``pull``."""
+def predicted_at(trip: Trip, pull: Pull, indices: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    """The model's steady sliding reading (N) at the log samples ``indices`` of ``pull``
+    (``velocity``: the block's, m/s, at every log sample)."""
     block = trip.log.channels["block_position"]
     start_height = block[max(pull.start - 1, 0)]
-    speeds = np.maximum(block_velocity(trip)[indices], trip.min_speed)
-    return steady_pulling_loads(trip, pull.bit_depth_start_m, block[indices] - start_height, speeds, friction)
+    speeds = np.maximum(velocity[indices], trip.min_speed)
+    return steady_pulling_loads(trip, pull.bit_depth_start_m, block[indices] - start_height, speeds)
 
 
-def compare_pull(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: Reading = Reading(),
-                 moving: bool = True) -> PullSamples:
-    """Measured against predicted at the pull's steady samples and (``moving``) its moving ones."""
+def compare_pull(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: Reading = Reading()) -> PullSamples:
+    """Measured against predicted at the pull's steady and moving samples."""
     load = trip.log.channels["hook_load"]
+    velocity = block_velocity(trip)
     steady = pull.steady[np.isfinite(load[pull.steady])]
-    every = moving_samples(trip, pull) if moving else steady
+    every = moving_samples(trip, pull, velocity)
     indices = np.union1d(steady, every)
-    predicted = predicted_at(trip, pull, indices) + reading_offsets(trip, pull, slips, reading, indices)
-    at = {index: value for index, value in zip(indices, predicted)}
-    return PullSamples(pull, steady, every, load[steady], np.array([at[i] for i in steady]), load[every],
-                       np.array([at[i] for i in every]))
+    predicted = predicted_at(trip, pull, indices, velocity) + reading_offsets(trip, pull, slips, reading, indices)
+    return PullSamples(pull, steady, every, load[steady], predicted[np.searchsorted(indices, steady)], load[every],
+                       predicted[np.searchsorted(indices, every)])
 
 
 @dataclass(frozen=True)
