@@ -13,7 +13,7 @@ import numpy as np
 from hookload_physics import drawworks
 
 from .drawworks import empty_block
-from .forecast import FIRST_SCORED_PULL, cross_trip, one_pull_ahead, prepare
+from .forecast import FIRST_SCORED_PULL, PullPredictions, cross_trip, one_pull_ahead, prepare
 from .forecast_report import ONE_AHEAD_MIN_PULLS
 from .scoring import Reading, score
 from .trip import Trip
@@ -90,12 +90,12 @@ def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str
             priors = [datas[path.resolve()] for path in data.trip.priors if path.resolve() in datas]
             forecasts = one_pull_ahead(data, priors)
             one_ahead[data.trip.name] = score([f.compared for f in forecasts[FIRST_SCORED_PULL - 1:]]).steady_rms_percent
-    cross, fitted = {}, {}
+    cross, fitted, model = {}, {}, PullPredictions()   # one cache: each source's fit is computed once, then remembered
     values = list(datas.values())
     for source in values:
         for target in values:
             if source is not target and source.trip.well == target.trip.well:
-                result = cross_trip(source, target)
+                result = cross_trip(source, target, model)
                 cross[source.trip.name, target.trip.name] = score(result.compared).steady_rms_percent
                 errors = result.fit.standard_errors()
                 fitted[source.trip.name] = {name: (value, errors[name]) for name, value in result.fit.as_dict().items()}

@@ -43,7 +43,7 @@ from typing import Callable
 
 import numpy as np
 
-from .calibration import BHA_MASS, applied, bha_section, current_value, difference_step
+from .calibration import BHA_MASS, applied, current_value, difference_step
 from .model import steady_pulling_load
 from .pulls import Pull, SlipsPeriod
 from .scoring import PullSamples, Reading, compare_pull
@@ -97,12 +97,12 @@ class Fit:
         return dict(zip(self.names, map(float, np.sqrt(np.diag(self.covariance)))))
 
 
-def _shared(trip: Trip, values: dict[str, float]) -> dict[str, float]:
+def _shared(values: dict[str, float]) -> dict[str, float]:
     """The part of ``values`` that applies to another trip of the same well: the friction factors."""
     return {name: value for name, value in values.items() if name != BHA_MASS}
 
 
-class _Model:
+class PullPredictions:
     """Steady predictions of pulls (N) at parameter values, remembered (the fit asks again)."""
 
     def __init__(self):
@@ -121,7 +121,7 @@ class _Model:
         factors and the mass, so the fit's steps use it as a chord; the fit's residuals are exact)."""
         key = (id(data), index, names, own)
         if key not in self.slopes:
-            shared = values if own else _shared(data.trip, values)
+            shared = values if own else _shared(values)
             base = self.pull(data, index, shared)
             row = []
             for name in names:
@@ -151,7 +151,7 @@ def _prior(trip: Trip, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
     return means, sds
 
 
-def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, ...], model: _Model,
+def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, ...], model: PullPredictions,
         start: np.ndarray | None = None, prior: tuple[np.ndarray, np.ndarray] | None = None) -> Fit:
     """The MAP fit of ``names`` on the first ``used`` pulls of ``target`` and every pull of
     ``priors`` (which share the friction factors only), around ``prior`` (means, standard
@@ -165,34 +165,36 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
 
     def predictions(at: np.ndarray) -> np.ndarray:
         values_at = dict(zip(names, map(float, at)))
-        return np.array([model.pull(data, i, values_at if data is target else _shared(data.trip, values_at))
+        return np.array([model.pull(data, i, values_at if data is target else _shared(values_at))
                          for data, i in rows])
 
-    def jacobian(at: np.ndarray, base: np.ndarray) -> np.ndarray:
+    def jacobian(at: np.ndarray) -> np.ndarray:
         return np.array([model.sensitivity(data, i, dict(zip(names, map(float, at))), names, data is target)
                          for data, i in rows]).reshape(len(rows), len(names))
 
+    def covariance(jac: np.ndarray, scale: float) -> np.ndarray:
+        return np.linalg.inv(jac.T @ jac / scale ** 2 + np.diag(1.0 / sds ** 2))
+
     scale = PULL_SCATTER_N
     predicted = predictions(values)
-    jac = jacobian(values, predicted)
+    jac = jacobian(values)
     for _ in range(ITERATIONS):
         residual = measured - predicted
         system = np.vstack([jac / scale, np.diag(1.0 / sds)])
         rhs = np.concatenate([residual / scale, (means - values) / sds])
         change, *_ = np.linalg.lstsq(system, rhs, rcond=None)
         new = np.clip(values + change, low, high)
-        spread = np.sqrt(np.diag(np.linalg.inv(jac.T @ jac / scale ** 2 + np.diag(1.0 / sds ** 2))))
+        spread = np.sqrt(np.diag(covariance(jac, scale)))
         moved = np.max(np.abs(new - values) / spread)
         values = new
         predicted = predictions(values)
         residual = measured - predicted
         scale = math.sqrt((float(residual @ residual) + PRIOR_SCALE_PULLS * PULL_SCATTER_N ** 2)
                           / max(len(rows) - len(names) + PRIOR_SCALE_PULLS, 1.0))
-        jac = jacobian(values, predicted)
+        jac = jacobian(values)
         if moved < TOLERANCE:
             break
-    covariance = np.linalg.inv(jac.T @ jac / scale ** 2 + np.diag(1.0 / sds ** 2))
-    return Fit(names, values, covariance, scale, len(rows))
+    return Fit(names, values, covariance(jac, scale), scale, len(rows))
 
 
 @dataclass(frozen=True)
@@ -273,7 +275,8 @@ def within_pull_scatter(compared: list[PullSamples], window: int = 1) -> float:
     return math.sqrt(squares / count)
 
 
-def forecast_pull(data: TripData, index: int, fitted: Fit, model: _Model, earlier: list[PullSamples]) -> PullForecast:
+def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPredictions,
+                  earlier: list[PullSamples]) -> PullForecast:
     """Pull ``index`` of ``data`` predicted with ``fitted`` (its samples compared at the fitted
     values), the scatter taken from the ``earlier`` pulls' samples."""
     trip, pull = data.trip, data.pulls[index]
@@ -289,7 +292,7 @@ def forecast_pull(data: TripData, index: int, fitted: Fit, model: _Model, earlie
 
 
 def trip_prior(data: TripData, priors: list[TripData], names: tuple[str, ...],
-               model: _Model) -> tuple[np.ndarray, np.ndarray]:
+               model: PullPredictions) -> tuple[np.ndarray, np.ndarray]:
     """The prior of ``data``'s parameters that earlier trips give: the friction factors fitted on
     all their pulls together, with their variance plus PRIOR_SD^2 (how far a factor may move from
     one trip to the next); the trip file's prior for the rest and without priors."""
@@ -307,10 +310,10 @@ def trip_prior(data: TripData, priors: list[TripData], names: tuple[str, ...],
 
 
 def one_pull_ahead(data: TripData, priors: list[TripData], progress: Callable[[int], None] | None = None,
-                   model: _Model | None = None) -> list[PullForecast]:
+                   model: PullPredictions | None = None) -> list[PullForecast]:
     """Every pull of ``data`` forecast from the pulls before it, around the prior the ``priors``
     give (:func:`trip_prior`)."""
-    model = model or _Model()
+    model = model or PullPredictions()
     names = tuple(data.trip.calibrate)
     prior = trip_prior(data, priors, names, model)
     forecasts, start = [], None
@@ -333,20 +336,19 @@ class CrossTrip:
     compared: list[PullSamples]
 
 
-def cross_trip(source: TripData, target: TripData, model: _Model | None = None) -> CrossTrip:
+def cross_trip(source: TripData, target: TripData, model: PullPredictions | None = None) -> CrossTrip:
     """Fit the source trip on all its pulls; predict every pull of the target with its friction
     factors (a BHA mass the target fits is fitted on the target's ``[calibration] pulls`` first
     pulls, which are then not scored)."""
-    model = model or _Model()
+    model = model or PullPredictions()
     fitted = fit(source, len(source.pulls), [], tuple(source.trip.calibrate), model)
     shared = {name: value for name, value in fitted.as_dict().items() if name in FRICTION_FACTORS}
     trip = applied(target.trip, shared)
     first = 0
     if BHA_MASS in target.trip.calibrate:
-        bha_section(target.trip)
         first = target.trip.calibration_pulls or 1
         local = replace(target, trip=trip)
-        mass = fit(local, first, [], (BHA_MASS,), _Model())
+        mass = fit(local, first, [], (BHA_MASS,), PullPredictions())
         trip = applied(trip, mass.as_dict())
     compared = [compare_pull(trip, pull, target.slips, target.reading) for pull in target.pulls[first:]]
     return CrossTrip(source.trip.name, target.trip.name, fitted, compared)

@@ -21,7 +21,7 @@ from typing import Callable
 import numpy as np
 
 from .forecast import FIRST_SCORED_PULL, FLAG_SIGMA, OVERPULL_LENGTH_M, CrossTrip, FlagScore, PullForecast, \
-    TripData, cross_trip, flag_score, one_pull_ahead, window_samples
+    TripData, PullPredictions, cross_trip, flag_score, one_pull_ahead, window_samples
 from .forecast_outputs import FORECAST_PLOT, write_forecast
 from .pulls import block_velocity
 from .report import _vertical
@@ -62,14 +62,14 @@ def forecast_trip(data: TripData, priors: list[TripData], out: Path,
 def cross_trips(datas: list[TripData], progress: Callable[[str], None] | None = None) -> list[CrossTrip]:
     """Every trip predicted from every other trip of the same well, and from the first trip of
     each other well if that one fits friction in an inclined hole (friction to transfer)."""
-    results = []
+    results, model = [], PullPredictions()   # one cache: each source's fit is computed once, then remembered
     for source in datas:
         for target in datas:
             if source is target:
                 continue
             same_well = source.trip.well == target.trip.well
             if same_well or (source is _first_of_well(datas, source) and _fits_friction(source)):
-                results.append(cross_trip(source, target))
+                results.append(cross_trip(source, target, model))
                 if progress:
                     progress(f"{target.trip.name} predicted from {source.trip.name}")
     return results
