@@ -89,7 +89,7 @@ def plot_forecast(forecasts: list[PullForecast], title: str, path: Path) -> Path
     loads.invert_yaxis()
     loads.set_xlabel("steady pulling hook load (kN)")
     loads.set_ylabel("bit depth at the pull's start (m MD)")
-    loads.legend(fontsize=8, loc="lower left")
+    loads.legend(fontsize=8, loc="upper right")   # clear of the deep first pulls, whose band from the prior alone is wide
     errors.fill_betweenx(depths, -band, band, color="tab:blue", alpha=0.25)
     errors.plot(measured - predicted, depths, "o", ms=4, color="tab:gray")
     errors.axvline(0.0, color="k", lw=0.8)
