@@ -64,6 +64,8 @@ def test_pulls_while_pumping_and_named_ones_are_left_out_with_the_reason(tmp_pat
     assert [entry.pull.number for entry in out] == [7] and "pumping up to 1462 L/min" in out[0].reason
     kept, _ = find_pulls(trip)
     assert [p.number for p in kept] == [1, 2, 3, 4, 5, 6, 8]
+    report = ROOT / "docs" / "field" / "README.md"
+    assert "1 left out: pull 7: pumping up to 1462 L/min while the string moved" in report.read_text()
     path = _write(tmp_path, "F-4_stands", ("min_length_m = 5.0", "min_length_m = 5.0\nskip = [{ number = 1, "
                                            "reason = \"the string's lower end in fresh cement\" }]"))
     trip = load_trip(path)

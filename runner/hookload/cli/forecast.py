@@ -112,8 +112,11 @@ def run(args: argparse.Namespace) -> int:
     except (CalibrationError, KernelError, KeyboardInterrupt) as error:
         return failure_status(error, args.trip)
     from ..field.forecast_outputs import forecast_summary
+    from ..field.pulls import all_pulls, left_out
 
     summary = forecast_summary(trip.name, forecasts)
+    for entry in left_out(trip, all_pulls(trip)[0]):
+        print(f"{trip.name}: pull {entry.pull.number} left out: {entry.reason}")
     for key in ("all_pulls", "from_the_6th_pull"):
         block = summary[key]
         print(f"{trip.name} {key.replace('_', ' ')}: {block['pulls']} pulls, steady RMS "

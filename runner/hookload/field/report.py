@@ -29,7 +29,7 @@ from .calibration import Calibration, calibrate, write_result
 from .drawworks import EmptyBlock, empty_block, sensor_name
 from .model import GRAVITY, STEEL_DENSITY
 from .outputs import BROOMSTICK_PLOT, CALIBRATION_PLOT, REPLAY_PLOT, plot_calibration, summary, write_replay
-from .pulls import Pull, SlipsPeriod
+from .pulls import LeftOut, Pull, SlipsPeriod, all_pulls, left_out
 from .replay import Replay, replay
 from .trip import Trip
 
@@ -63,6 +63,7 @@ class TripReport:
     block: EmptyBlock
     block_hoisting_model_N: float
     ideal_deadline: Calibration | None
+    left_out: list[LeftOut]
 
 
 def fitted_slope(depths: np.ndarray, loads: np.ndarray) -> tuple[float, float]:
@@ -137,7 +138,8 @@ def report_trip(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], out: Pa
     ideal_deadline = calibrate(ideal, used, trip.calibrate) if ideal != trip else None
     return TripReport(calibration.trip, calibration, result, _targets(calibration.trip, calibration, result),
                       block, float(block.at_rest_N * drawworks.reading_gain(
-                          trip.number_of_lines, trip.sheave_efficiency, 1.0, trip.hook_load_sensor)), ideal_deadline)
+                          trip.number_of_lines, trip.sheave_efficiency, 1.0, trip.hook_load_sensor)), ideal_deadline,
+                      left_out(trip, all_pulls(trip)[0]))
 
 
 def _trip_section(report: TripReport, folder: str) -> list[str]:
@@ -146,7 +148,10 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
     used = "all pulls" if len(calibration.pulls) == len(result.pulls) else \
         f"pull(s) {', '.join(map(str, calibration.pulls))} only"
     lines = [f"## {trip.name}: {trip.title}", "", trip.description, "",
-             f"- Trip file `scenarios/trips/{trip.path.name}`; {len(result.pulls)} pulls found in the log.",
+             f"- Trip file `scenarios/trips/{trip.path.name}`; {len(result.pulls)} pulls found in the log"
+             + (f" and used, {len(report.left_out)} left out: "
+                + "; ".join(f"pull {entry.pull.number}: {entry.reason}" for entry in report.left_out)
+                if report.left_out else "") + ".",
              f"- Fitted on {used}: {calibration.describe()}; residual RMS of the fit "
              f"{calibration.rms_N / 1e3:.1f} kN.",
              f"- Replayed (dynamic model, measured block motion): steady pulling load error RMS "
