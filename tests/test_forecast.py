@@ -52,7 +52,8 @@ def test_a_trip_in_three_windows_reads_as_one_with_a_gap_between_them():
     assert trip.windows[1] == pytest.approx(4620.0) and trip.windows[2] == pytest.approx(8760.0)
     gaps = np.flatnonzero(np.isnan(trip.log.channels["hook_load"]) & np.isnan(trip.log.channels["block_position"]))
     assert gaps.size >= 2
-    assert all(pull.start_time_s < trip.windows[1] or pull.start_time_s > trip.windows[1] for pull in pulls)
+    per_window = np.histogram([pull.start_time_s for pull in pulls], bins=[*trip.windows, math.inf])[0]
+    assert list(per_window) == [5, 1, 2]   # 06:55: five stands, 08:12: one, 09:21: the pumped move and the 6 m pull
     for pull in pulls:   # no pull reaches across a gap
         assert not any(pull.start <= gap <= pull.end for gap in gaps)
 
