@@ -16,7 +16,7 @@ from typing import Callable
 
 from ..fmus.build import FmuBuildError, build_fmus
 from ..fmus.interface import markdown_tables
-from . import calibrate, container, field, forecast, linear, replay, run, ssp, sweep
+from . import calibrate, container, field, forecast, linear, monitor, replay, run, ssp, sweep
 
 
 @dataclass(frozen=True)
@@ -87,7 +87,7 @@ def _from_module(module) -> Command:
 
 COMMANDS: tuple[Command, ...] = (BUILD, VARIABLES,
                                  *(_from_module(m) for m in (linear, ssp, container, sweep, replay, calibrate,
-                                                             forecast, field)))
+                                                             forecast, field, monitor)))
 
 
 class _Console(logging.Handler):

@@ -66,18 +66,27 @@ class ForecastError(ValueError):
 
 @dataclass(frozen=True)
 class TripData:
-    """A trip with its pulls and in-slips periods, each pull compared at the file's values."""
+    """A trip with its pulls and in-slips periods, each pull compared at the file's values.
+    ``key``: what :class:`PullPredictions` knows the pulls by; by default the object itself, and
+    for a log that grows (the live monitor) one key for every longer prefix of it, so that a pull
+    keeps the predictions it was first given."""
 
     trip: Trip
     pulls: list[Pull]
     slips: list[SlipsPeriod]
     reading: Reading
     compared: list[PullSamples]
+    key: object = None
 
 
-def prepare(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], reading: Reading = Reading()) -> TripData:
+def prepare(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], reading: Reading = Reading(),
+            key: object = None) -> TripData:
     """The trip's pulls compared at the file's parameter values (see the module description)."""
-    return TripData(trip, pulls, slips, reading, [compare_pull(trip, pull, slips, reading) for pull in pulls])
+    return TripData(trip, pulls, slips, reading, [compare_pull(trip, pull, slips, reading) for pull in pulls], key)
+
+
+def _known_as(data: TripData) -> object:
+    return id(data) if data.key is None else data.key
 
 
 @dataclass(frozen=True)
@@ -119,7 +128,7 @@ class PullPredictions:
         """d prediction / d parameter of pull ``index`` (N per unit), by forward differences at
         the values it is first asked at (then kept: the loads are nearly linear in the friction
         factors and the mass, so the fit's steps use it as a chord; the fit's residuals are exact)."""
-        key = (id(data), index, names, own)
+        key = (_known_as(data), index, names, own)
         if key not in self.slopes:
             shared = values if own else _shared(values)
             base = self.pull(data, index, shared)
@@ -135,12 +144,13 @@ class PullPredictions:
         return self.slopes[key]
 
     def pull(self, data: TripData, index: int, values: dict[str, float]) -> float:
-        key = (id(data), index, tuple(sorted(values.items())))
+        known_as = _known_as(data)
+        key = (known_as, index, tuple(sorted(values.items())))
         if key not in self.known:
             pull = data.pulls[index]
-            if (id(data), index) not in self.offsets:
-                self.offsets[id(data), index] = data.compared[index].predicted_N - self._middle(data.trip, pull)
-            self.known[key] = self._middle(applied(data.trip, values), pull) + self.offsets[id(data), index]
+            if (known_as, index) not in self.offsets:
+                self.offsets[known_as, index] = data.compared[index].predicted_N - self._middle(data.trip, pull)
+            self.known[key] = self._middle(applied(data.trip, values), pull) + self.offsets[known_as, index]
         return self.known[key]
 
 
@@ -309,21 +319,62 @@ def trip_prior(data: TripData, priors: list[TripData], names: tuple[str, ...],
     return means, sds
 
 
+class OnePullAhead:
+    """The one-pull-ahead forecaster, one pull at a time: :meth:`fit_next` fits what the trip's
+    ``[calibration] fit`` names on the pulls forecast so far (warm-started from the last fit),
+    :meth:`forecast` predicts the next pull with that fit once its samples are in.  The offline
+    forecast (:func:`one_pull_ahead`) and the live monitor both step through it, so that their
+    forecasts are the same numbers."""
+
+    def __init__(self, data: TripData, priors: list[TripData], model: PullPredictions | None = None):
+        self.model = model or PullPredictions()
+        self.names = tuple(data.trip.calibrate)
+        self.prior = trip_prior(data, priors, self.names, self.model)
+        self.forecasts: list[PullForecast] = []
+        self.fitted: Fit | None = None
+
+    def fit_next(self, data: TripData) -> Fit:
+        """The fit on ``data``'s pulls before the next one (kept until that pull is forecast)."""
+        if self.fitted is None or self.fitted.pulls_used != len(self.forecasts):
+            start = self.forecasts[-1].fit.values if self.forecasts else None
+            self.fitted = fit(data, len(self.forecasts), [], self.names, self.model, start, self.prior)
+        return self.fitted
+
+    def forecast(self, data: TripData) -> PullForecast:
+        """The next pull of ``data`` (its pulls must reach it) forecast from the pulls before it."""
+        fitted = self.fit_next(data)
+        forecast = forecast_pull(data, len(self.forecasts), fitted, self.model, [f.compared for f in self.forecasts])
+        self.forecasts.append(forecast)
+        return forecast
+
+
 def one_pull_ahead(data: TripData, priors: list[TripData], progress: Callable[[int], None] | None = None,
                    model: PullPredictions | None = None) -> list[PullForecast]:
     """Every pull of ``data`` forecast from the pulls before it, around the prior the ``priors``
     give (:func:`trip_prior`)."""
-    model = model or PullPredictions()
-    names = tuple(data.trip.calibrate)
-    prior = trip_prior(data, priors, names, model)
-    forecasts, start = [], None
+    forecaster = OnePullAhead(data, priors, model)
     for index in range(len(data.pulls)):
-        fitted = fit(data, index, [], names, model, start, prior)
-        start = fitted.values
-        forecasts.append(forecast_pull(data, index, fitted, model, [f.compared for f in forecasts]))
+        forecaster.forecast(data)
         if progress:
             progress(index + 1)
-    return forecasts
+    return forecaster.forecasts
+
+
+def expected_pull(trip: Trip, fitted: Fit, bit_depth_m: float, travel_m: float,
+                  speed_m_per_s: float) -> tuple[float, float]:
+    """The steady pulling load (N) that ``fitted`` expects ``travel_m`` into a pull from
+    ``bit_depth_m`` at ``speed_m_per_s``, and its standard deviation (N): sigma = sqrt(g C g^T +
+    s^2) of the module description, g by forward differences; for a pull whose samples are not
+    all in yet (the live monitor's next or present pull)."""
+    values = fitted.as_dict()
+    base = steady_pulling_load(applied(trip, values), bit_depth_m, travel_m, speed_m_per_s)
+    g = []
+    for name in fitted.names:
+        step = difference_step(name, values[name])
+        moved = applied(trip, {**values, name: values[name] + step})
+        g.append((steady_pulling_load(moved, bit_depth_m, travel_m, speed_m_per_s) - base) / step)
+    g = np.array(g)
+    return base, math.sqrt(float(g @ fitted.covariance @ g) + fitted.scale_N ** 2)
 
 
 @dataclass(frozen=True)

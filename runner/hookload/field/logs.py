@@ -77,8 +77,8 @@ def _utc(text: str, where: Callable[[], str]) -> datetime.datetime:
     return moment.astimezone(datetime.timezone.utc)
 
 
-def _csv_table(path: Path) -> _Table:
-    table = CsvTable(path)
+def _csv_table(path: Path, text: str | None = None) -> _Table:
+    table = CsvTable(path, text)
     if TIME_COLUMN not in table.headers:
         raise FieldDataError(f"{table.source}: has no column {TIME_COLUMN!r}; accepted: a column "
                              f"{TIME_COLUMN!r} of UTC times beside the log's columns "
@@ -246,17 +246,19 @@ def _rows(table: _Table, elapsed_us: np.ndarray, start: datetime.datetime | None
 
 def read_time_log(path, mnemonics: dict[str, str | tuple[str, ...]] | None = None,
                   start: datetime.datetime | None = None, end: datetime.datetime | None = None,
-                  required: tuple[str, ...] = REQUIRED) -> TimeLog:
+                  required: tuple[str, ...] = REQUIRED, text: str | None = None) -> TimeLog:
     """The time log in ``path`` (the project's CSV or a WITSML ``<logs>`` file, told by content)
     between ``start`` and ``end`` (both included, timezone-aware). ``mnemonics`` overrides
     :data:`DEFAULT_MNEMONICS` per channel; the channels in ``required`` must be present and not
     all missing, those named in ``mnemonics`` present (an empty tuple leaves a channel out). A
-    ``start`` or ``end`` without a time zone is a ValueError."""
+    ``start`` or ``end`` without a time zone is a ValueError. ``text``: a CSV log's text already
+    read (rows of a log that grows, with its header row), in place of the file's."""
     path = Path(path)
     start, end = _utc_bound(start, "start"), _utc_bound(end, "end")
     wanted = _channel_mnemonics(mnemonics, path.name, required)
     named = {channel for channel, names in (mnemonics or {}).items() if names}
-    table = _witsml_table(path) if file_format(path) == "xml" else _csv_table(path)
+    table = _csv_table(path, text) if text is not None else \
+        _witsml_table(path) if file_format(path) == "xml" else _csv_table(path)
     chosen = _resolve(table, wanted, set(required) | named)
     if not table.times:
         raise FieldDataError(f"{table.source}: has no rows; accepted: a log with at least one row")

@@ -87,11 +87,12 @@ def to_numbers(cells: list[str], where: Callable[[int], str], null_value: float 
 
 class CsvTable:
     """A CSV file with a header row: its cells by header, the file line of every row, and
-    ``labels``: header or quantity name (the header without its unit) -> (header, unit)."""
+    ``labels``: header or quantity name (the header without its unit) -> (header, unit).
+    ``text``: the file's text when it is already read (the rows of a log that grows)."""
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path, text: str | None = None):
         self.source = path.name
-        reader = csv.reader(io.StringIO(read_text(path)))
+        reader = csv.reader(io.StringIO(read_text(path) if text is None else text))
         try:
             self.headers = [header.strip() for header in next(reader)]
         except StopIteration:

@@ -323,6 +323,20 @@ def _override(data: dict, assignment: str, file: str) -> None:
     table[parts[-1]] = value
 
 
+def trip_table(path: str | Path, overrides: list[str] = ()) -> dict:
+    """The trip file's keys with the ``--set`` overrides applied, checked against the schema
+    (what the file says, before the files it names are read); raises :class:`TripError`."""
+    path = Path(path)
+    data = _read(path)
+    for assignment in overrides:
+        _override(data, assignment, display_path(path))
+    lines = [f"{display_path(path)}: {line}" for error in schema_errors(SCHEMA, data)
+             for line in describe_schema_error(error)]
+    if lines:
+        raise TripError(lines)
+    return data
+
+
 def _expected(path: Path, config: dict, log: TimeLog) -> ExpectedHookLoad:
     import pandas as pd
 
@@ -392,16 +406,15 @@ def element_count(length_m: float, joint_length_m: float | None) -> int:
     return max(1, round(length_m / (joint_length_m or DEFAULT_JOINT_LENGTH)))
 
 
-def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
-    """Read a trip file and everything it names; raises :class:`TripError` with every problem."""
+def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None = None) -> Trip:
+    """Read a trip file and everything it names; raises :class:`TripError` with every problem.
+    With ``log`` (the rows of a log that is still growing, the live monitor's) the trip's log and
+    expected-hook-load files are neither read nor needed; a trip whose log is several files
+    (``log.also``, ``log.later_windows``) is then refused."""
     path = Path(path)
     file = display_path(path)
-    data = _read(path)
-    for assignment in overrides:
-        _override(data, assignment, file)
-    lines = [f"{file}: {line}" for error in schema_errors(SCHEMA, data) for line in describe_schema_error(error)]
-    if lines:
-        raise TripError(lines)
+    data = trip_table(path, overrides)
+    lines = []
     folder = path.parent
     files = {"log.file": folder / data["log"]["file"], "well.trajectory": folder / data["well"]["trajectory"],
              "well.geometry": folder / data["well"]["geometry"]}
@@ -413,6 +426,10 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
         files[f"log.later_windows[{index}]"] = folder / other
     for index, other in enumerate(data.get("forecast", {}).get("priors", [])):
         files[f"forecast.priors[{index}]"] = folder / other
+    if log is not None:
+        lines += [f"{file}: log.{key}: a growing log is one file; accepted: a trip without log.{key} (follow each "
+                  "of its logs with a trip file of its own)" for key in ("also", "later_windows") if data["log"].get(key)]
+        files = {key: target for key, target in files.items() if not key.startswith(("log.", "expected_hook_load"))}
     for key, target in files.items():
         try:
             check_input_file(target)
@@ -443,7 +460,9 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
 
     readers = {"log.file": log_reader, "well.trajectory": read_trajectory, "well.geometry": read_wellbore_geometry,
                **{key: log_reader for key in files if key.startswith(("log.also", "log.later_windows"))}}
-    read = {}
+    if log is not None:
+        del readers["log.file"]
+    read = {} if log is None else {"log.file": log}
     for key, reader in readers.items():
         try:
             read[key] = reader(files[key])
@@ -467,7 +486,7 @@ def load_trip(path: str | Path, overrides: list[str] = ()) -> Trip:
         raise TripError([f"{file}: log: {log.source} has no {', '.join(missing)}; accepted: logs that together "
                          f"give {', '.join(REQUIRED)} (log.file and log.also)"])
     expected = None
-    if "expected_hook_load" in data:
+    if "expected_hook_load.file" in files:
         try:
             expected = _expected(files["expected_hook_load.file"], data["expected_hook_load"], log)
         except FieldDataError as error:

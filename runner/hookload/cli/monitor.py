@@ -1,0 +1,261 @@
+"""``hookload monitor``: follow a trip's log as it grows, forecast each pull, raise alarms, and show
+it all on a web page.
+
+Exit status: 0 when the log was followed to its end (or until Ctrl-C with --follow: the same
+command resumes), 1 when the physics kernel cannot be built, 2 for bad input (a trip file,
+log, option or output folder that cannot be used; then nothing is written).
+"""
+from __future__ import annotations
+
+import argparse
+import ipaddress
+import socket
+import sys
+import threading
+import time
+from pathlib import Path
+
+from .replay import BAD_INPUT, FAILED, OK
+
+NAME = "monitor"
+HELP = "follow a growing rig log live: forecast each pull, raise overpull and sensor alarms, serve a web page"
+DESCRIPTION = (
+    "Watch the trip's log as it grows (a CSV file that is appended to, or with --log a folder into "
+    "which WITSML 1.4.1.1 log chunks arrive), find each pull as it ends, forecast it from the pulls "
+    "before it (the one-pull-ahead forecaster of 'hookload forecast'), and raise alarms: an overpull "
+    "above the forecast band, a reading far below it (slack-off or lost weight), a sensor dropout or "
+    "frozen channel, a log that stopped growing. Writes OUT/events.jsonl as things happen, "
+    "OUT/pulls.csv (the columns of forecast.csv) and OUT/monitor.json; started again on the same OUT "
+    "it resumes without writing an event twice. With --follow or --replay-speed it serves a page "
+    "(broomstick, the last minutes of hook load with the forecast, alarms, fitted factors) on "
+    "http://127.0.0.1:PORT/. Where the trip file leaves the out-of-slips level or the sheave "
+    "efficiency to the log, they are found on its first --setup-minutes and kept (monitor.json "
+    "names them as --set overrides, with which 'hookload forecast' gives the same forecasts).")
+EXAMPLE = "hookload monitor scenarios/trips/F-4.toml --replay-speed 300 --out results/F-4-live"
+LOOPBACK = "127.0.0.1"
+
+
+def _positive(text: str) -> float:
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r}: accepted a finite number > 0")
+    return value
+
+
+def _port(text: str) -> int:
+    if not text.isdigit() or int(text) > 65535:
+        raise argparse.ArgumentTypeError(f"{text!r}: accepted a port number 0-65535 (0: any free port)")
+    return int(text)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from .forecast import _injection
+
+    parser.add_argument("trip", type=Path, metavar="TRIP", help="a trip .toml file")
+    parser.add_argument("--log", type=Path, metavar="PATH",
+                        help="the growing log: a CSV file, or a folder of WITSML chunks (default: the trip's log.file)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
+                        help="override a trip key, e.g. --set friction.cased_hole=0.2 (repeatable; VALUE is TOML)")
+    parser.add_argument("--out", type=Path, metavar="DIR", help="folder for the outputs (default: results/<trip>-monitor)")
+    parser.add_argument("--follow", action="store_true",
+                        help="keep watching the log (until Ctrl-C) instead of stopping at its end")
+    parser.add_argument("--replay-speed", type=_positive, metavar="X",
+                        help="play the trip's recorded log into OUT/replay/ at X times real time and follow it")
+    parser.add_argument("--inject", type=_injection, metavar="KN@M",
+                        help="with --replay-speed: add a synthetic overpull of KN kN over 3 m of travel where the "
+                             "bit passes M m MD")
+    parser.add_argument("--port", type=_port, default=8050, help="the page's port (default 8050; 0: any free port)")
+    parser.add_argument("--host", default=LOOPBACK, metavar="ADDRESS",
+                        help="the address the page is served on (default 127.0.0.1, this machine only)")
+    parser.add_argument("--expose", action="store_true",
+                        help="allow --host to be an address other machines reach (the page has no login)")
+    parser.add_argument("--no-page", action="store_true", help="serve no page")
+    parser.add_argument("--poll", type=_positive, default=0.5, metavar="S", help="seconds between looks at the log")
+    parser.add_argument("--stall-after", type=_positive, default=60.0, metavar="S",
+                        help="seconds without a new row that raise the stalled-log alarm (scaled by --replay-speed)")
+    parser.add_argument("--setup-minutes", type=_positive, default=30.0, metavar="MIN",
+                        help="minutes of log on which a level or efficiency the trip file leaves open is found")
+    parser.add_argument("--quiet", action="store_true", help="print alarms only, not every pull")
+
+
+def _bind(host: str, port: int, expose: bool) -> socket.socket | str:
+    """A listening socket for the page, or the message why not."""
+    try:
+        address = ipaddress.ip_address(host)
+    except ValueError:
+        return f"--host {host!r}: accepted an IP address (e.g. 127.0.0.1)"
+    if not address.is_loopback and not expose:
+        return (f"--host {host}: the page has no login, and on {host} anyone who reaches this machine can read the "
+                "trip's data and alarms; accepted: a loopback address, or --expose to serve it there")
+    family = socket.AF_INET6 if address.version == 6 else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind((host, port))
+        sock.listen(64)
+    except OSError as error:
+        sock.close()
+        return f"--host {host} --port {port}: cannot be served ({error.strerror or error}); accepted: a free port"
+    return sock
+
+
+def _injected_rows(trip_path: Path, overrides: list[str], feed, injection) -> dict[int, float] | str:
+    """Row index -> kN added by ``--inject``, from the recorded trip, or the message why not."""
+    import numpy as np
+
+    from ..field.forecast import ForecastError, inject
+    from ..field.pulls import find_pulls
+    from ..field.trip import TripError, load_trip
+
+    try:
+        trip = load_trip(trip_path, overrides)
+        pulls, _ = find_pulls(trip)
+        injected = inject(trip, pulls, *injection)
+    except TripError as error:
+        return error.lines[0]
+    except ForecastError as error:
+        return f"--inject {error}"
+    changed = np.flatnonzero(injected.log.channels["hook_load"] != trip.log.channels["hook_load"])
+    offsets = np.array(feed.offsets_s())
+    first = (trip.log.start - feed.moments[0]).total_seconds()
+    rows = {}
+    for index in changed:
+        row = int(np.argmin(np.abs(offsets - (first + trip.log.time_s[index]))))
+        rows[row] = float(injected.log.channels["hook_load"][index] - trip.log.channels["hook_load"][index]) / 1e3
+    return rows
+
+
+def _say(entry: dict, quiet: bool) -> None:
+    if entry["kind"] == "alarm":
+        print(f"ALARM {entry['log_time_utc']}: {entry['message']}", flush=True)
+    elif not quiet and entry["kind"] in ("pull", "setup", "cleared", "note"):
+        print(f"{entry['log_time_utc']}: {entry['message']}", flush=True)
+
+
+def run(args: argparse.Namespace) -> int:
+    from hookload_physics.kernel import KernelError
+
+    from ..atomic import FolderBusy, folder_lock
+    from ..monitor.feed import FeedError
+    from ..monitor.live import MonitorError
+    from ..monitor.record import RecordError
+    from ..monitor.server import Board
+
+    out = args.out or Path("results") / f"{args.trip.stem}-monitor"
+    if args.inject is not None and args.replay_speed is None:
+        print("error: --inject: accepted only with --replay-speed (it changes the replayed log)", file=sys.stderr)
+        return BAD_INPUT
+    if out.exists() and not out.is_dir():
+        print(f"error: --out {out}: is a file; accepted: a folder (made if missing)", file=sys.stderr)
+        return BAD_INPUT
+    serve = not args.no_page and (args.follow or args.replay_speed is not None)
+    sock = _bind(args.host, args.port, args.expose) if serve else None
+    if isinstance(sock, str):
+        print(f"error: {sock}", file=sys.stderr)
+        return BAD_INPUT
+    try:
+        with folder_lock(out, ".monitor.lock"):
+            return _monitor(args, out, sock, Board() if serve else None)
+    except FolderBusy as error:
+        print(f"error: --out {out}: another monitor writes there ({error}); accepted: a folder of its own",
+              file=sys.stderr)
+        return BAD_INPUT
+    except (RecordError, MonitorError, FeedError) as error:
+        for line in getattr(error, "lines", [str(error)]):
+            print(f"error: {line}", file=sys.stderr)
+        return BAD_INPUT
+    except KernelError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return FAILED
+    except OSError as error:
+        print(f"error: --out {out}: cannot be written ({error.strerror or error})", file=sys.stderr)
+        return BAD_INPUT
+    finally:
+        if sock is not None and not isinstance(sock, str):
+            sock.close()
+
+
+def _monitor(args, out: Path, sock, board) -> int:
+    from ..monitor.feed import Feed
+    from ..monitor.live import Monitor, MonitorError
+    from ..monitor.record import Record
+    from ..monitor.server import server
+
+    record = Record(out, args.trip)
+    feed = None
+    probe = Monitor(args.trip, args.log, args.overrides)
+    log_path, stall = probe.log_path, args.stall_after
+    if args.replay_speed is not None:
+        feed = Feed(log_path, out / "replay" / log_path.name, args.replay_speed)
+        if args.inject is not None:
+            rows = _injected_rows(args.trip, args.overrides, feed, args.inject)
+            if isinstance(rows, str):
+                raise MonitorError([rows])
+            feed = Feed(log_path, feed.target, args.replay_speed, rows)
+        log_path, stall = feed.target, args.stall_after / args.replay_speed
+    monitor = Monitor(args.trip, log_path, args.overrides, record.settings, args.setup_minutes * 60.0, stall)
+    if record.resumed:
+        print(f"resuming the monitor in {out} ({len(record.seen)} events already written)", flush=True)
+    stop = threading.Event()
+    failure: list[BaseException] = []
+    page = server(board, args.host, args.port) if board is not None else None
+
+    def publish() -> None:
+        if board is not None:
+            state = monitor.snapshot()
+            state.update(events=list(record.recent), problem=record.problem)
+            board.publish(state)
+
+    def follow() -> None:
+        try:
+            rows_before, quiet_looks = -1, 0
+            while not stop.is_set():
+                events = monitor.look()
+                for entry in record.add(events):
+                    _say(entry, args.quiet)
+                record.flush(monitor)
+                publish()
+                quiet_looks = quiet_looks + 1 if monitor.rows_read == rows_before else 0
+                rows_before = monitor.rows_read
+                if not args.follow and (feed is None or feed.done.is_set()) and quiet_looks >= 1:
+                    break
+                stop.wait(args.poll)
+        except BaseException as error:   # reported by the main thread, with its exit status
+            failure.append(error)
+        finally:
+            if page is not None and not args.follow:
+                page.should_exit = True
+
+    if feed is not None:
+        feed.start()
+    worker = threading.Thread(target=follow, name="monitor", daemon=True)
+    worker.start()
+    try:
+        if page is not None:
+            host, port = sock.getsockname()[:2]
+            print(f"page: http://{host}:{port}/  (Ctrl-C stops; the same command resumes)", flush=True)
+            page.run(sockets=[sock])
+        while worker.is_alive():
+            worker.join(0.2)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        stop.set()
+        if feed is not None:
+            feed.stop.set()
+        worker.join(10.0)
+        record.flush(monitor)
+    if failure:
+        raise failure[0]
+    forecasts = monitor.forecaster.forecasts if monitor.forecaster else []
+    alarms = sum(1 for key in monitor.raised if not key.startswith("left-"))
+    print(f"{monitor.trip_path.stem}: {len(forecasts)} pulls forecast, {alarms} alarm(s); outputs in {out}")
+    if record.problem:
+        print(f"error: {record.problem}", file=sys.stderr)
+        return FAILED
+    return OK

@@ -1,0 +1,423 @@
+"""The live trip monitor: a growing log read at every look, its pulls found as they end, each
+pull forecast before its samples are judged, and alarms raised as the samples come in.
+
+**Set-up.**  What the trip tools take from the whole log - the out-of-slips level (the midpoint
+of the load's 10th and 90th percentiles, :func:`hookload.field.pulls.out_of_slips_level`) and the
+sheave efficiency read off the descending empty block (``rig.sheave_efficiency =
+"from_empty_block"``) - a live monitor can only take from the log so far.  Where the trip file
+does not state them, they are found on the first ``setup_s`` of log time (longer if the empty
+block has not descended by then), rounded (the level to 0.1 kN) and kept for the rest of the
+trip; :attr:`Monitor.settings` holds them as ``--set`` overrides, with which the offline
+``hookload forecast`` gives the same forecasts.
+
+**Pulls.**  A pull (:func:`hookload.field.pulls.all_pulls`) is complete when a sample after it
+has the string off the hook: from then on nothing later in the log changes it.  Each complete
+pull is forecast by the one-pull-ahead forecaster (:class:`hookload.field.forecast.OnePullAhead`)
+that the offline forecast steps through, on one prediction cache for the whole log.
+
+**Alarms** (each raised once, with the log time of the sample that showed it):
+- ``overpull``: the samples of the pull in progress stand above the forecast band (the statistic
+  of :func:`hookload.field.forecast.overpull_statistic` on the steady samples so far, the band
+  of :func:`hookload.field.forecast.expected_pull`), or the complete pull is flagged;
+- ``slack_off``: the same below the band by SLACK_OFF_MULTIPLE times the limit (weight lost);
+- ``dropout``: a required channel missing in DROPOUT_ROWS rows in a row;
+- ``frozen``: the hook load or bit depth the same number in FROZEN_ROWS rows with the string on
+  the hook while the block moves more than FROZEN_BLOCK_M (after the set-up, which fixes the
+  out-of-slips level);
+- ``stalled``: no new row for ``stall_s`` of wall time.
+"""
+from __future__ import annotations
+
+import datetime
+import math
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..field.calibration import applied
+from ..field.forecast import (OVERPULL_LENGTH_M, Fit, OnePullAhead, PullForecast, TripData, expected_pull,
+                              load_priors, overpull_statistic, prepare, window_samples, within_pull_scatter)
+from ..field.model import check_model, check_pulls, steady_pulling_load
+from ..field.pulls import Pull, all_pulls, find_pulls, left_out, out_of_slips_level
+from ..field.scoring import Reading, compare_pull
+from ..field.trip import FROM_EMPTY_BLOCK, FRICTION_FACTORS, Trip, TripError, load_trip, trip_table
+from .follow import LiveLog, follower, missing_channels
+
+SETUP_S = 1800.0          # s of log time on which a level and an efficiency the file leaves open are found
+DROPOUT_ROWS = 3          # rows in a row without a required channel that raise a dropout alarm
+FROZEN_ROWS = 8           # rows in a row with one value of a channel that raise a frozen-channel alarm
+FROZEN_BLOCK_M = 2.0      # m the block must move meanwhile, the string on the hook (in the slips the bit stays)
+SLACK_OFF_MULTIPLE = 2.0  # the slack-off limit in overpull flag limits: where each stroke ends and the string
+                          # is set down, F-4 reads up to 1.2 flag limits under the forecast (pulls 4, 8, 26)
+TRACE_S = 1200.0          # s of log the page's trace shows
+FRICTION_CURVES = (0.1, 0.2, 0.3, 0.4)   # friction factors of the broomstick's curves
+CURVE_POINTS = 24
+
+
+class MonitorError(ValueError):
+    """A trip the monitor cannot follow; ``lines`` name the file, key and what is accepted."""
+
+    def __init__(self, lines: list[str]):
+        super().__init__("\n".join(lines))
+        self.lines = lines
+
+
+@dataclass(frozen=True)
+class Event:
+    """One thing the monitor saw: ``kind`` (setup, pull, alarm, cleared, note), a stable ``id``
+    (the same on a resumed run), the log time of the sample it is about, a message and details."""
+
+    kind: str
+    id: str
+    log_time_utc: str
+    message: str
+    details: dict
+
+    def as_dict(self, wall: float) -> dict:
+        return {"kind": self.kind, "id": self.id, "log_time_utc": self.log_time_utc,
+                "wall_time_utc": datetime.datetime.fromtimestamp(wall, datetime.timezone.utc).isoformat(),
+                "message": self.message, **self.details}
+
+
+def _kn(value: float) -> float:
+    return round(value / 1e3, 3) if math.isfinite(value) else None
+
+
+def _open_settings(data: dict) -> dict[str, bool]:
+    """Which log-derived settings the trip file leaves open."""
+    return {"level": "out_of_slips_above_kN" not in data.get("pulls", {}),
+            "efficiency": data.get("rig", {}).get("sheave_efficiency", 1.0) == FROM_EMPTY_BLOCK}
+
+
+class Monitor:
+    """Follows ``log_path`` for the trip file ``trip_path`` (see the module description)."""
+
+    def __init__(self, trip_path: Path, log_path: Path | None = None, overrides: list[str] = (),
+                 settings: list[str] | None = None, setup_s: float = SETUP_S, stall_s: float = 60.0):
+        self.trip_path = Path(trip_path)
+        self.overrides = list(overrides)
+        try:
+            data = trip_table(self.trip_path, self.overrides)
+        except TripError as error:
+            raise MonitorError(error.lines) from None
+        self.data = data
+        folder = self.trip_path.parent
+        self.log_path = Path(log_path) if log_path is not None else folder / data["log"]["file"]
+        self.mnemonics = data["log"].get("mnemonics")
+        window = {key: datetime.datetime.fromisoformat(data["log"][key].replace("Z", "+00:00"))
+                  for key in ("start", "end") if key in data["log"]}
+        self.live = LiveLog(self.log_path.name, window.get("start"), window.get("end"))
+        self.follower = follower(self.log_path, self.mnemonics)
+        self.open = _open_settings(data)
+        self.settings: list[str] | None = settings if settings is not None else \
+            ([] if not any(self.open.values()) else None)
+        self.setup_s, self.stall_s = setup_s, stall_s
+        self.trip: Trip | None = None
+        self.forecaster: OnePullAhead | None = None
+        self.priors: list[TripData] = []
+        self.key = ("live", str(self.trip_path))
+        self.pulls: list[Pull] = []
+        self.compared = []
+        self.raised: set[str] = set()
+        self.active: dict[str, str] = {}
+        self.last_row_wall = time.time()
+        self.status = f"waiting for the log {self.log_path}"
+        self.live_pull: dict | None = None
+        self.next_pull: dict | None = None
+        self.curves: dict | None = None
+        self.rows_read = 0
+
+    # ----------------------------------------------------------------- looking at the log
+    def look(self, now: float | None = None) -> list[Event]:
+        """Read what the log brought and judge it; the events it gave rise to."""
+        now = time.time() if now is None else now
+        events: list[Event] = []
+        arrived = self.follower.look()
+        for note in arrived.notes:
+            events.append(self._note(note))
+        added = 0
+        for rows in arrived.rows:
+            before = len(self.live)
+            for note in self.live.add(rows):
+                events.append(self._note(note))
+            added += len(self.live) - before
+        if added:
+            self.rows_read += added
+            self.last_row_wall = now
+            if "stalled" in self.active:
+                events.append(self._clear("stalled", "the log is growing again"))
+            events += self._judge()
+        elif len(self.live) and now - self.last_row_wall > self.stall_s and "stalled" not in self.active:
+            last = self._moment(len(self.live) - 1)
+            events.append(self._alarm("stalled", f"stalled-{last}", last,
+                                      f"the log stopped growing: no row for {now - self.last_row_wall:.0f} s "
+                                      f"(the last at {last})", {}))
+        return events
+
+    def _moment(self, index: int) -> str:
+        log = self.live.time_log()
+        return (log.start + datetime.timedelta(seconds=float(log.time_s[index]))).isoformat()
+
+    def _note(self, message: str) -> Event:
+        stamp = self._moment(len(self.live) - 1) if len(self.live) else ""
+        return Event("note", f"note-{stamp}-{message}", stamp, message, {})
+
+    def _alarm(self, alarm: str, key: str, moment: str, message: str, details: dict) -> Event:
+        self.raised.add(key)
+        self.active[alarm] = key
+        return Event("alarm", key, moment, message, {"alarm": alarm, **details})
+
+    def _clear(self, alarm: str, message: str) -> Event:
+        key = self.active.pop(alarm)
+        stamp = self._moment(len(self.live) - 1)
+        return Event("cleared", f"cleared-{key}", stamp, message, {"alarm": alarm})
+
+    # ----------------------------------------------------------------- set-up
+    def _set_up(self, log) -> list[Event]:
+        if self.settings is None:
+            if log.time_s[-1] < self.setup_s:
+                self.status = f"set-up: {log.time_s[-1] / 60:.0f} of {self.setup_s / 60:.0f} min of log read"
+                return []
+            first = _prefix(log, int(np.searchsorted(log.time_s, self.setup_s)) + 1)
+            try:
+                trip = load_trip(self.trip_path, self.overrides, log=first)
+            except TripError:
+                try:
+                    trip = load_trip(self.trip_path, self.overrides, log=log)
+                except TripError as error:
+                    self.status = f"set-up: {error.lines[0]}"
+                    return []
+            settings = []
+            if self.open["level"]:
+                settings.append(f"pulls.out_of_slips_above_kN={round(float(out_of_slips_level(trip)) / 1e3, 1)!r}")
+            if self.open["efficiency"]:
+                settings.append(f"rig.sheave_efficiency={float(trip.sheave_efficiency)!r}")
+            self.settings = settings
+        try:
+            self.trip = load_trip(self.trip_path, [*self.overrides, *self.settings], log=log)
+            check_model(self.trip)
+            priors = [(prior, *find_pulls(prior)) for prior in load_priors(self.trip)]
+            for prior, prior_pulls, _ in priors:
+                check_pulls(prior, prior_pulls)
+        except TripError as error:
+            raise MonitorError(error.lines) from None
+        self.priors = [prepare(prior, prior_pulls, prior_slips) for prior, prior_pulls, prior_slips in priors]
+        self.forecaster = OnePullAhead(self._data(self.trip, []), self.priors)
+        stamp = self._moment(min(int(np.searchsorted(log.time_s, self.setup_s)), len(self.live) - 1))
+        text = " ".join(f"--set {item}" for item in self.settings) or "none needed"
+        return [Event("setup", "setup", stamp, f"set up on the log up to {stamp}: {text}",
+                      {"settings": list(self.settings)})]
+
+    def _data(self, trip: Trip, slips) -> TripData:
+        return TripData(trip, list(self.pulls), slips, Reading(), list(self.compared), self.key)
+
+    # ----------------------------------------------------------------- judging
+    def _judge(self) -> list[Event]:
+        log = self.live.time_log()
+        missing = missing_channels(log)
+        if missing:
+            raise MonitorError([f"{self.log_path}: has no {', '.join(missing)}; accepted: a log with the channels "
+                                f"hook_load, block_position and bit_depth (the trip's log.mnemonics name them)"])
+        events = self._sensors(log)
+        if self.trip is None:
+            events += self._set_up(log)
+            if self.trip is None:
+                return events
+        trip = replace(self.trip, log=log)
+        found, slips = all_pulls(trip)
+        out = {entry.pull.number: entry.reason for entry in left_out(trip, found)}
+        level = trip.out_of_slips_above
+        hanging = np.nan_to_num(log.channels["hook_load"], nan=-np.inf) > level
+        complete = [pull for pull in found if not hanging[pull.end + 1:].all()]
+        done = {pull.number for pull in complete}
+        kept = [pull for pull in complete if pull.number not in out]
+        for pull in complete:
+            if pull.number in out and f"left-{pull.number}" not in self.raised:
+                self.raised.add(f"left-{pull.number}")
+                events.append(Event("note", f"left-{pull.number}", self._moment(pull.end),
+                                    f"pull {pull.number} left out: {out[pull.number]}", {"pull": pull.number}))
+        for pull in kept[len(self.pulls):]:
+            self.pulls.append(pull)
+            self.compared.append(compare_pull(trip, pull, slips))
+            forecast = self.forecaster.forecast(self._data(trip, slips))
+            events += self._pull_events(trip, forecast)
+        fitted = self.forecaster.fit_next(self._data(trip, slips))
+        going = [pull for pull in found if pull.number not in done]
+        self.live_pull = None
+        if going and going[-1].number not in out:
+            events += self._pull_in_progress(trip, going[-1], slips, fitted)
+        self._next(trip, fitted)
+        self.status = f"following: {len(self.pulls)} pulls forecast, {self.rows_read} rows read"
+        return events
+
+    def _pull_events(self, trip: Trip, forecast: PullForecast) -> list[Event]:
+        pull = forecast.pull
+        moment = self._moment(pull.end)
+        inside = abs(forecast.error_N) <= forecast.band_N
+        details = {"pull": pull.number, "bit_depth_m": pull.bit_depth_start_m,
+                   "predicted_kN": _kn(forecast.predicted_N), "band_kN": _kn(forecast.band_N),
+                   "measured_kN": _kn(forecast.measured_N), "error_kN": _kn(forecast.error_N),
+                   "fitted": forecast.fit.as_dict(), "standard_errors": forecast.fit.standard_errors(),
+                   "flagged": forecast.flagged}
+        events = [Event("pull", f"pull-{pull.number}", moment,
+                        f"pull {pull.number} from {pull.bit_depth_start_m:.1f} m: forecast "
+                        f"{forecast.predicted_N / 1e3:.1f} +/- {forecast.band_N / 1e3:.1f} kN, measured "
+                        f"{forecast.measured_N / 1e3:.1f} kN ({'inside' if inside else 'outside'} the band)",
+                        details)]
+        key = f"overpull-{pull.number}"
+        if forecast.flagged and key not in self.raised:
+            events.append(self._alarm("overpull", key, moment,
+                                      f"overpull on pull {pull.number}: {forecast.overpull_N / 1e3:.1f} kN over the "
+                                      f"forecast over {OVERPULL_LENGTH_M:g} m of travel (limit "
+                                      f"{forecast.flag_limit_N / 1e3:.1f} kN), from {pull.bit_depth_start_m:.1f} m",
+                                      {"pull": pull.number, "size_kN": _kn(forecast.overpull_N),
+                                       "bit_depth_m": pull.bit_depth_start_m}))
+        self.active.pop("overpull", None)
+        self.active.pop("slack_off", None)
+        return events
+
+    def _pull_in_progress(self, trip: Trip, pull: Pull, slips, fitted: Fit) -> list[Event]:
+        """The pull still going on judged on its samples so far against the fit before it."""
+        shifted = applied(trip, fitted.as_dict())
+        compared = compare_pull(shifted, pull, slips)
+        if compared.measured_steady.size == 0:
+            return []
+        predicted, sigma = expected_pull(trip, fitted, pull.bit_depth_start_m, 0.5 * pull.length_m,
+                                         pull.speed_m_per_s)
+        window = window_samples(trip, pull)
+        earlier = [f.compared for f in self.forecaster.forecasts]
+        scatter = (within_pull_scatter(earlier), within_pull_scatter(earlier, window))
+        bit = trip.log.channels["bit_depth"]
+        self.live_pull = {"pull": pull.number, "indices": compared.steady.tolist(),
+                          "predicted_kN": [v / 1e3 for v in compared.predicted_steady.tolist()],
+                          "band_kN": trip.band_sigma * sigma / 1e3, "expected_kN": predicted / 1e3}
+        events = []
+        for alarm, sign, words, multiple in (("overpull", 1.0, "over", 1.0),
+                                             ("slack_off", -1.0, "under", SLACK_OFF_MULTIPLE)):
+            key = f"{alarm}-{pull.number}"
+            if key in self.raised:
+                continue
+            excess, limit = overpull_statistic(sign * compared.measured_steady, sign * compared.predicted_steady,
+                                               window, sigma, scatter)
+            limit *= multiple
+            if excess > limit:
+                where = int(compared.steady[-1])
+                depth = float(bit[where])
+                kind = "overpull" if alarm == "overpull" else "slack-off or lost weight"
+                events.append(self._alarm(alarm, key, self._moment(where),
+                                          f"{kind} on pull {pull.number} at {depth:.1f} m: {excess / 1e3:.1f} kN "
+                                          f"{words} the forecast band (limit {limit / 1e3:.1f} kN)",
+                                          {"pull": pull.number, "size_kN": _kn(sign * excess), "bit_depth_m": depth}))
+        return events
+
+    def _next(self, trip: Trip, fitted: Fit) -> None:
+        """The next pull's expected load from the present bit depth, and the broomstick's curves."""
+        bit = trip.log.channels["bit_depth"]
+        finite = np.flatnonzero(np.isfinite(bit))
+        if not self.pulls or finite.size == 0:
+            self.next_pull = None
+            return
+        last = self.pulls[-1]
+        depth = float(bit[finite[-1]])
+        predicted, sigma = expected_pull(trip, fitted, depth, 0.5 * last.length_m, last.speed_m_per_s)
+        self.next_pull = {"bit_depth_m": depth, "predicted_kN": predicted / 1e3,
+                          "band_kN": trip.band_sigma * sigma / 1e3,
+                          "fitted": fitted.as_dict(), "standard_errors": fitted.standard_errors(),
+                          "pulls_fitted": fitted.pulls_used}
+        if self.curves is None or self.curves["pulls"] != len(self.pulls):
+            self.curves = self._friction_curves(trip, fitted, last)
+
+    def _friction_curves(self, trip: Trip, fitted: Fit, last: Pull) -> dict:
+        """Steady pulling loads (kN) along the trip's bit depths for a few friction factors and
+        the fitted ones: the broomstick's curves."""
+        deepest = float(np.nanmax(trip.log.channels["bit_depth"]))
+        shallowest = max(min(p.bit_depth_start_m for p in self.pulls) - 3.0 * last.length_m, 0.0)
+        depths = np.linspace(deepest, shallowest, CURVE_POINTS)
+        speed, travel = float(np.median([p.speed_m_per_s for p in self.pulls])), 0.5 * last.length_m
+        factors = [name for name in fitted.names if name in FRICTION_FACTORS] or ["cased_hole"]
+        curves = {}
+        for value in FRICTION_CURVES:
+            shifted = applied(trip, {**fitted.as_dict(), **dict.fromkeys(factors, value)})
+            curves[f"friction {value:g}"] = [steady_pulling_load(shifted, d, travel, speed) / 1e3 for d in depths]
+        shifted = applied(trip, fitted.as_dict())
+        curves["fitted"] = [steady_pulling_load(shifted, d, travel, speed) / 1e3 for d in depths]
+        return {"pulls": len(self.pulls), "depths_m": depths.tolist(), "curves": curves}
+
+    def _sensors(self, log) -> list[Event]:
+        events = []
+        newest = len(self.live) - 1
+        for channel in ("hook_load", "block_position", "bit_depth"):
+            values = log.channels[channel][-DROPOUT_ROWS:]
+            alarm = f"dropout:{channel}"
+            if values.size == DROPOUT_ROWS and np.isnan(values).all():
+                if alarm not in self.active:
+                    first = self._moment(newest - DROPOUT_ROWS + 1)
+                    events.append(self._alarm(alarm, f"dropout-{channel}-{first}", first,
+                                              f"sensor dropout: {channel} missing in the last {DROPOUT_ROWS} rows "
+                                              f"(since {first})", {"channel": channel}))
+            elif alarm in self.active and np.isfinite(values[-1:]).all():
+                events.append(self._clear(alarm, f"{channel} is read again"))
+        if self.trip is None:
+            return events
+        hanging = log.channels["hook_load"][-FROZEN_ROWS:] > self.trip.out_of_slips_above
+        block = log.channels["block_position"][-FROZEN_ROWS:]
+        for channel in ("hook_load", "bit_depth"):
+            values = log.channels[channel][-FROZEN_ROWS:]
+            alarm = f"frozen:{channel}"
+            moved = float(np.nanmax(block) - np.nanmin(block)) if np.isfinite(block).any() else 0.0
+            if values.size == FROZEN_ROWS and np.isfinite(values).all() and np.ptp(values) == 0.0 \
+                    and moved > FROZEN_BLOCK_M and hanging.all():
+                if alarm not in self.active:
+                    first = self._moment(newest - FROZEN_ROWS + 1)
+                    events.append(self._alarm(alarm, f"frozen-{channel}-{first}", first,
+                                              f"frozen channel: {channel} reads {values[-1]:g} in the last "
+                                              f"{FROZEN_ROWS} rows while the block moved {moved:.1f} m",
+                                              {"channel": channel}))
+            elif alarm in self.active and values.size and np.ptp(values[-2:]) != 0.0:
+                events.append(self._clear(alarm, f"{channel} changes again"))
+        return events
+
+    # ----------------------------------------------------------------- what the page shows
+    def snapshot(self) -> dict:
+        """What the page shows, JSON-ready (kN, m, UTC times)."""
+        view = {"trip": self.trip_path.stem, "status": self.status, "settings": self.settings,
+                "pulls": [], "trace": None, "next_pull": self.next_pull, "curves": self.curves,
+                "live_pull": None}
+        if not len(self.live):
+            return view
+        log = self.live.time_log()
+        if self.forecaster is not None:
+            for f in self.forecaster.forecasts:
+                view["pulls"].append({"pull": f.pull.number, "bit_depth_m": f.pull.bit_depth_start_m,
+                                      "predicted_kN": f.predicted_N / 1e3, "band_kN": f.band_N / 1e3,
+                                      "measured_kN": f.measured_N / 1e3, "flagged": f.flagged})
+        recent = np.flatnonzero(log.time_s >= log.time_s[-1] - TRACE_S)
+        first = int(recent[0])
+        predicted = np.full(recent.size, np.nan)
+        for f in self.forecaster.forecasts[-8:] if self.forecaster else []:
+            at = f.compared.steady - first
+            inside = at >= 0
+            predicted[at[inside]] = f.compared.predicted_steady[inside]
+        if self.live_pull:
+            at = np.array(self.live_pull["indices"], dtype=int) - first
+            inside = at >= 0
+            predicted[at[inside]] = np.array(self.live_pull["predicted_kN"])[inside] * 1e3
+        view["trace"] = {
+            "start_utc": log.start.isoformat(), "time_s": log.time_s[recent].tolist(),
+            "hook_load_kN": _finite(log.channels["hook_load"][recent] / 1e3),
+            "bit_depth_m": _finite(log.channels["bit_depth"][recent]),
+            "predicted_kN": _finite(predicted / 1e3)}
+        if self.live_pull:
+            view["live_pull"] = {key: self.live_pull[key] for key in ("pull", "band_kN", "expected_kN")}
+        return view
+
+
+def _prefix(log, rows: int):
+    """The first ``rows`` rows of a TimeLog."""
+    return replace(log, time_s=log.time_s[:rows], channels={name: values[:rows] for name, values in log.channels.items()})
+
+
+def _finite(values: np.ndarray) -> list:
+    return [float(v) if math.isfinite(v) else None for v in values]

@@ -1,0 +1,120 @@
+"""What the monitor writes as it goes, so that nothing is lost when the page is closed: every
+event a line of ``events.jsonl`` (appended and flushed to disk as it happens), the pulls table
+``pulls.csv`` (the columns of ``hookload forecast``'s ``forecast.csv``) and ``monitor.json`` (the
+trip, the log and the set-up it was followed with).  A monitor started again on the same
+folder takes the set-up from ``monitor.json`` and writes no event twice (events are known by
+their ``id``).  When the outputs cannot be written (a full disk) the events are held in memory
+and written when they can be; :attr:`Record.problem` says why meanwhile."""
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections import deque
+from pathlib import Path
+
+from ..atomic import write_json
+from ..field.forecast_outputs import forecast_columns
+from ..field.outputs import _write_csv
+from .live import Event, Monitor
+
+EVENTS, PULLS, STATE = "events.jsonl", "pulls.csv", "monitor.json"
+SHOWN_EVENTS = 200   # events the page lists
+
+
+class RecordError(ValueError):
+    """An output folder the monitor cannot use (it holds another trip's monitor)."""
+
+
+class Record:
+    """The monitor's output folder ``out`` (see the module description)."""
+
+    def __init__(self, out: Path, trip_path: Path):
+        self.out = Path(out)
+        self.trip = str(Path(trip_path).resolve())
+        self.seen: set[str] = set()
+        self.recent: deque = deque(maxlen=SHOWN_EVENTS)
+        self.pending: list[str] = []
+        self.problem: str | None = None
+        self.settings: list[str] | None = None
+        self._pulls_written: tuple | None = None
+        state = self.out / STATE
+        if state.is_file():
+            try:
+                saved = json.loads(state.read_text(encoding="utf-8"))
+            except (OSError, ValueError) as error:
+                raise RecordError(f"{state}: cannot be read as the monitor's state ({error}); accepted: a folder "
+                                  "a monitor wrote, or an empty one") from None
+            if not isinstance(saved, dict) or saved.get("trip") != self.trip:
+                raise RecordError(f"{self.out}: holds the monitor of another trip "
+                                  f"({saved.get('trip') if isinstance(saved, dict) else '?'}); accepted: an empty "
+                                  f"folder or one of {self.trip}")
+            settings = saved.get("settings")
+            self.settings = settings if isinstance(settings, list) and all(isinstance(s, str) for s in settings) \
+                else None
+        events = self.out / EVENTS
+        if events.is_file():
+            for line in events.read_text(encoding="utf-8", errors="replace").splitlines():
+                try:
+                    event = json.loads(line)
+                except ValueError:
+                    continue   # a line cut short by a crash or a full disk: written again below if it recurs
+                if isinstance(event, dict) and isinstance(event.get("id"), str):
+                    self.seen.add(event["id"])
+                    self.recent.append(event)
+
+    @property
+    def resumed(self) -> bool:
+        return bool(self.seen)
+
+    def add(self, events: list[Event], wall: float | None = None) -> list[dict]:
+        """The events not written before, queued to be written; returns them."""
+        wall = time.time() if wall is None else wall
+        new = []
+        for event in events:
+            if event.id in self.seen:
+                continue
+            self.seen.add(event.id)
+            entry = event.as_dict(wall)
+            self.pending.append(json.dumps(entry, default=str, allow_nan=False) + "\n")
+            self.recent.append(entry)
+            new.append(entry)
+        return new
+
+    def _append(self, text: str) -> None:
+        """Append whole lines to events.jsonl, or nothing: a write cut short is taken back."""
+        data = memoryview(text.encode("utf-8"))
+        handle = os.open(self.out / EVENTS, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            size = os.fstat(handle).st_size
+            try:
+                while data:
+                    data = data[os.write(handle, data):]
+                os.fsync(handle)
+            except OSError:
+                try:
+                    os.ftruncate(handle, size)
+                except OSError:
+                    pass
+                raise
+        finally:
+            os.close(handle)
+
+    def flush(self, monitor: Monitor) -> None:
+        """Write what is queued, the pulls table if it grew and the state; on failure keep it."""
+        try:
+            self.out.mkdir(parents=True, exist_ok=True)
+            if self.pending:
+                self._append("".join(self.pending))
+                self.pending = []
+            forecasts = monitor.forecaster.forecasts if monitor.forecaster else []
+            if (len(forecasts), monitor.settings) != self._pulls_written:
+                _write_csv(self.out / PULLS, forecast_columns(forecasts))
+                write_json(self.out / STATE, {"trip": self.trip, "log": str(monitor.log_path.resolve()),
+                                              "settings": monitor.settings, "pulls": len(forecasts),
+                                              "rows_read": monitor.rows_read})
+                self._pulls_written = (len(forecasts), monitor.settings)
+            self.problem = None
+        except OSError as error:
+            self.problem = (f"the outputs in {self.out} cannot be written ({error.strerror or error}); "
+                            f"{len(self.pending)} event(s) held until they can")
