@@ -33,6 +33,7 @@ DESCRIPTION = (
     "names them as --set overrides, with which 'hookload forecast' gives the same forecasts).")
 EXAMPLE = "hookload monitor scenarios/trips/F-4.toml --replay-speed 300 --out results/F-4-live"
 LOOPBACK = "127.0.0.1"
+STALL_POLLS = 5   # a replayed log is called stalled after no fewer looks than this without a row
 
 
 def _positive(text: str) -> float:
@@ -197,7 +198,7 @@ def _monitor(args, out: Path, sock, board) -> int:
             if isinstance(rows, str):
                 raise MonitorError([rows])
             feed = Feed(log_path, feed.target, args.replay_speed, rows)
-        log_path, stall = feed.target, args.stall_after / args.replay_speed
+        log_path, stall = feed.target, max(args.stall_after / args.replay_speed, STALL_POLLS * args.poll)
     monitor = Monitor(args.trip, log_path, args.overrides, record.settings, args.setup_minutes * 60.0, stall)
     if record.resumed:
         print(f"resuming the monitor in {out} ({len(record.seen)} events already written)", flush=True)

@@ -43,6 +43,7 @@ from ..field.model import check_model, check_pulls, steady_pulling_load
 from ..field.pulls import Pull, all_pulls, find_pulls, left_out, out_of_slips_level
 from ..field.scoring import Reading, compare_pull
 from ..field.trip import FROM_EMPTY_BLOCK, FRICTION_FACTORS, Trip, TripError, load_trip, trip_table
+from ..paths import display_path
 from .follow import LiveLog, follower, missing_channels
 
 SETUP_S = 1800.0          # s of log time on which a level and an efficiency the file leaves open are found
@@ -102,6 +103,11 @@ class Monitor:
             data = trip_table(self.trip_path, self.overrides)
         except TripError as error:
             raise MonitorError(error.lines) from None
+        several = [f"{display_path(self.trip_path)}: log.{key}: a growing log is one file; accepted: a trip "
+                   f"without log.{key} (follow each of its logs with a trip file of its own)"
+                   for key in ("also", "later_windows") if data["log"].get(key)]
+        if several:
+            raise MonitorError(several)
         self.data = data
         folder = self.trip_path.parent
         self.log_path = Path(log_path) if log_path is not None else folder / data["log"]["file"]
@@ -128,6 +134,9 @@ class Monitor:
         self.next_pull: dict | None = None
         self.curves: dict | None = None
         self.rows_read = 0
+        self._checked = 0
+        self._missing = dict.fromkeys(("hook_load", "block_position", "bit_depth"), 0)
+        self._frozen = dict.fromkeys(("hook_load", "bit_depth"), 1)
 
     # ----------------------------------------------------------------- looking at the log
     def look(self, now: float | None = None) -> list[Event]:
@@ -169,9 +178,9 @@ class Monitor:
         self.active[alarm] = key
         return Event("alarm", key, moment, message, {"alarm": alarm, **details})
 
-    def _clear(self, alarm: str, message: str) -> Event:
+    def _clear(self, alarm: str, message: str, index: int | None = None) -> Event:
         key = self.active.pop(alarm)
-        stamp = self._moment(len(self.live) - 1)
+        stamp = self._moment(len(self.live) - 1 if index is None else index)
         return Event("cleared", f"cleared-{key}", stamp, message, {"alarm": alarm})
 
     # ----------------------------------------------------------------- set-up
@@ -183,10 +192,14 @@ class Monitor:
             first = _prefix(log, int(np.searchsorted(log.time_s, self.setup_s)) + 1)
             try:
                 trip = load_trip(self.trip_path, self.overrides, log=first)
-            except TripError:
-                try:
+            except TripError as error:
+                if not all(FROM_EMPTY_BLOCK in line for line in error.lines):
+                    raise MonitorError(error.lines) from None
+                try:   # the empty block has not descended yet: the whole log so far
                     trip = load_trip(self.trip_path, self.overrides, log=log)
                 except TripError as error:
+                    if not all(FROM_EMPTY_BLOCK in line for line in error.lines):
+                        raise MonitorError(error.lines) from None
                     self.status = f"set-up: {error.lines[0]}"
                     return []
             settings = []
@@ -220,11 +233,10 @@ class Monitor:
         if missing:
             raise MonitorError([f"{self.log_path}: has no {', '.join(missing)}; accepted: a log with the channels "
                                 f"hook_load, block_position and bit_depth (the trip's log.mnemonics name them)"])
-        events = self._sensors(log)
+        events = self._set_up(log) if self.trip is None else []
+        events += self._sensors(log)
         if self.trip is None:
-            events += self._set_up(log)
-            if self.trip is None:
-                return events
+            return events
         trip = replace(self.trip, log=log)
         found, slips = all_pulls(trip)
         out = {entry.pull.number: entry.reason for entry in left_out(trip, found)}
@@ -346,37 +358,43 @@ class Monitor:
         return {"pulls": len(self.pulls), "depths_m": depths.tolist(), "curves": curves}
 
     def _sensors(self, log) -> list[Event]:
+        """Dropouts and frozen channels in the rows read since the last look, row by row."""
         events = []
-        newest = len(self.live) - 1
-        for channel in ("hook_load", "block_position", "bit_depth"):
-            values = log.channels[channel][-DROPOUT_ROWS:]
-            alarm = f"dropout:{channel}"
-            if values.size == DROPOUT_ROWS and np.isnan(values).all():
-                if alarm not in self.active:
-                    first = self._moment(newest - DROPOUT_ROWS + 1)
-                    events.append(self._alarm(alarm, f"dropout-{channel}-{first}", first,
-                                              f"sensor dropout: {channel} missing in the last {DROPOUT_ROWS} rows "
-                                              f"(since {first})", {"channel": channel}))
-            elif alarm in self.active and np.isfinite(values[-1:]).all():
-                events.append(self._clear(alarm, f"{channel} is read again"))
-        if self.trip is None:
-            return events
-        hanging = log.channels["hook_load"][-FROZEN_ROWS:] > self.trip.out_of_slips_above
-        block = log.channels["block_position"][-FROZEN_ROWS:]
-        for channel in ("hook_load", "bit_depth"):
-            values = log.channels[channel][-FROZEN_ROWS:]
-            alarm = f"frozen:{channel}"
-            moved = float(np.nanmax(block) - np.nanmin(block)) if np.isfinite(block).any() else 0.0
-            if values.size == FROZEN_ROWS and np.isfinite(values).all() and np.ptp(values) == 0.0 \
-                    and moved > FROZEN_BLOCK_M and hanging.all():
-                if alarm not in self.active:
-                    first = self._moment(newest - FROZEN_ROWS + 1)
-                    events.append(self._alarm(alarm, f"frozen-{channel}-{first}", first,
-                                              f"frozen channel: {channel} reads {values[-1]:g} in the last "
-                                              f"{FROZEN_ROWS} rows while the block moved {moved:.1f} m",
-                                              {"channel": channel}))
-            elif alarm in self.active and values.size and np.ptp(values[-2:]) != 0.0:
-                events.append(self._clear(alarm, f"{channel} changes again"))
+        level = self.trip.out_of_slips_above if self.trip is not None else None
+        load, block = log.channels["hook_load"], log.channels["block_position"]
+        for index in range(self._checked, len(self.live)):
+            for channel in ("hook_load", "block_position", "bit_depth"):
+                alarm = f"dropout:{channel}"
+                if np.isnan(log.channels[channel][index]):
+                    self._missing[channel] += 1
+                    if self._missing[channel] == DROPOUT_ROWS and alarm not in self.active:
+                        first = self._moment(index - DROPOUT_ROWS + 1)
+                        events.append(self._alarm(alarm, f"dropout-{channel}-{first}", first,
+                                                  f"sensor dropout: {channel} missing in {DROPOUT_ROWS} rows in a row "
+                                                  f"(since {first})", {"channel": channel}))
+                else:
+                    self._missing[channel] = 0
+                    if alarm in self.active:
+                        events.append(self._clear(alarm, f"{channel} is read again", index))
+            if level is None:
+                continue
+            for channel in ("hook_load", "bit_depth"):
+                alarm = f"frozen:{channel}"
+                values = log.channels[channel]
+                same = index > 0 and values[index] == values[index - 1] and load[index] > level
+                run = self._frozen[channel] = self._frozen[channel] + 1 if same else 1
+                if not same and alarm in self.active:
+                    events.append(self._clear(alarm, f"{channel} changes again", index))
+                if run >= FROZEN_ROWS and alarm not in self.active:
+                    span = block[index - run + 1:index + 1]
+                    moved = float(np.nanmax(span) - np.nanmin(span)) if np.isfinite(span).any() else 0.0
+                    if moved > FROZEN_BLOCK_M:
+                        first = self._moment(index - run + 1)
+                        events.append(self._alarm(alarm, f"frozen-{channel}-{first}", first,
+                                                  f"frozen channel: {channel} reads {values[index]:g} in {run} rows "
+                                                  f"while the block moved {moved:.1f} m with the string on the hook",
+                                                  {"channel": channel}))
+        self._checked = len(self.live)
         return events
 
     # ----------------------------------------------------------------- what the page shows
