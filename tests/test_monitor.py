@@ -269,8 +269,9 @@ def test_a_full_disk_holds_the_events_until_they_can_be_written(tmp_path, grown,
     monkeypatch.setattr(record.os, "write", real_write)
     writes.flush(monitor)
     assert writes.problem is None
-    written = [json.loads(line)["id"] for line in (out / EVENTS).read_text().splitlines()]
-    assert written == [e.id for e in events]
+    written = [json.loads(line) for line in (out / EVENTS).read_text().splitlines()]
+    assert [e["id"] for e in written[:-1]] == [e.id for e in events]
+    assert "cannot be written (No space left on device) from" in written[-1]["message"]
 
 
 def test_a_monitor_started_again_on_its_folder_resumes_without_writing_an_event_twice(tmp_path, grown):

@@ -165,6 +165,10 @@ class Monitor:
                                       f"(the last at {last})", {}))
         return events
 
+    def latest_moment(self) -> str:
+        """The log time of the last row read ('' before the first)."""
+        return self._moment(len(self.live) - 1) if len(self.live) else ""
+
     def _moment(self, index: int) -> str:
         log = self.live.time_log()
         return (log.start + datetime.timedelta(seconds=float(log.time_s[index]))).isoformat()

@@ -7,6 +7,7 @@ their ``id``).  When the outputs cannot be written (a full disk) the events are 
 and written when they can be; :attr:`Record.problem` says why meanwhile."""
 from __future__ import annotations
 
+import datetime
 import json
 import os
 import time
@@ -20,6 +21,10 @@ from .live import Event, Monitor
 
 EVENTS, PULLS, STATE = "events.jsonl", "pulls.csv", "monitor.json"
 SHOWN_EVENTS = 200   # events the page lists
+
+
+def _utc(wall: float) -> str:
+    return datetime.datetime.fromtimestamp(wall, datetime.timezone.utc).isoformat(timespec="seconds")
 
 
 class RecordError(ValueError):
@@ -38,6 +43,7 @@ class Record:
         self.problem: str | None = None
         self.settings: list[str] | None = None
         self._pulls_written: tuple | None = None
+        self._failed: tuple | None = None
         state = self.out / STATE
         if state.is_file():
             try:
@@ -104,6 +110,12 @@ class Record:
         """Write what is queued, the pulls table if it grew and the state; on failure keep it."""
         try:
             self.out.mkdir(parents=True, exist_ok=True)
+            if self._failed is not None:
+                since, why = self._failed
+                stamp = monitor.latest_moment()
+                self.add([Event("note", f"outputs-{since:.3f}", stamp,
+                                f"{why.split(';')[0]} from {_utc(since)} to {_utc(time.time())}; the "
+                                f"{len(self.pending)} event(s) held meanwhile are written now", {})])
             if self.pending:
                 self._append("".join(self.pending))
                 self.pending = []
@@ -114,7 +126,9 @@ class Record:
                                               "settings": monitor.settings, "pulls": len(forecasts),
                                               "rows_read": monitor.rows_read})
                 self._pulls_written = (len(forecasts), monitor.settings)
-            self.problem = None
+            self.problem = self._failed = None
         except OSError as error:
             self.problem = (f"the outputs in {self.out} cannot be written ({error.strerror or error}); "
                             f"{len(self.pending)} event(s) held until they can")
+            if self._failed is None:
+                self._failed = (time.time(), self.problem)
