@@ -240,6 +240,9 @@ def _monitor(args, out: Path, sock, board) -> int:
         if page is not None:
             host, port = sock.getsockname()[:2]
             print(f"page: http://{host}:{port}/  (Ctrl-C stops; the same command resumes)", flush=True)
+            if not ipaddress.ip_address(host).is_loopback:
+                print(f"warning: the page is served on {host} with no login: anyone who reaches it reads the trip's "
+                      "log, forecasts and alarms", file=sys.stderr, flush=True)
             page.run(sockets=[sock])
         while worker.is_alive():
             worker.join(0.2)
