@@ -1,6 +1,7 @@
-"""The wheel's compiled part: the C libraries of ``hookload_physics`` that Python loads with
-ctypes (see fmu_src/hookload_physics/libraries.py), compiled as the package compiles them on
-first use (same compiler command, flags and names), and on linux64 the FMUs' error shim and the
+"""The wheel's compiled part: the C libraries of ``hookload_physics`` and the master's stepping
+loop (``hookload.cosim``) that Python loads with ctypes (see fmu_src/hookload_physics/libraries.py),
+compiled as the package compiles them on first use (same compiler command, flags and names), and
+on linux64 the FMUs' error shim and the
 native FMUs, built by ``hookload.fmus`` from the packages as built (so under the names and with
 the build keys the installed package computes), so that the installed package needs no C
 compiler.  The libraries are
@@ -57,10 +58,15 @@ class PlatformWheel(bdist_wheel):
         return ("py3", "none", super().get_tag()[2])
 
 
+# The co-simulation master's compiled stepping loop (runner/hookload/cosim/step_loop.py loads it).
+STEP_LOOP = (Path(__file__).resolve().parent / "runner" / "hookload" / "cosim" / "step_loop.c",)
+
 setup(
-    ext_modules=[Extension(f"hookload_physics.{Path(name).stem}",
-                           sources=[str(Path("fmu_src", "hookload_physics", source.name)) for source in sources])
-                 for sources in map(libraries.sources, libraries.LIBRARIES)
-                 for name in [libraries.library_name(sources)]],
+    ext_modules=[*(Extension(f"hookload_physics.{Path(name).stem}",
+                             sources=[str(Path("fmu_src", "hookload_physics", source.name)) for source in sources])
+                   for sources in map(libraries.sources, libraries.LIBRARIES)
+                   for name in [libraries.library_name(sources)]),
+                 Extension(f"hookload.cosim.{Path(libraries.library_name(STEP_LOOP)).stem}",
+                           sources=[str(Path("runner", "hookload", "cosim", STEP_LOOP[0].name))])],
     cmdclass={"build_ext": BuildLibraries, "bdist_wheel": PlatformWheel},
 )

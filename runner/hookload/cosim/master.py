@@ -13,6 +13,12 @@ Every value reference array and buffer is made once, so that a step costs one ``
 per source, one ``fmi2SetReal`` per target and the ``fmi2DoStep`` calls.  The time spent inside
 ``fmi2DoStep`` and in the get/set calls of the connected inputs and outputs is measured per
 component, so that the master's own overhead can be told apart.
+
+Two loops make the same calls in the same order with the same arguments, so that their traces
+are the same bit for bit: when no FMU of the scenario runs Python (none is made by PythonFMU),
+the compiled loop (``step_loop.py``) steps whole stretches of the run in one call to C, with no
+Python call per FMI call; otherwise a Python loop makes one call from Python per FMI call (a
+pythonfmu step costs far more than the call).
 """
 from __future__ import annotations
 
@@ -33,6 +39,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE, f
                        fmi2ValueReference)
 
 from ..scenarios.scenario import Component, Scenario
+from . import step_loop
 
 _STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 _BUFFER_TYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean, "Enumeration": fmi2Integer}
@@ -49,6 +56,10 @@ _LOGS: dict[str, list[str]] = {}
 # Instances left alone after fmi2Fatal (see _Instance.close), kept referenced on purpose.
 _ABANDONED: list = []
 _TERMINATED = 3  # fmi2StatusKind fmi2Terminated
+STEPPINGS = ("auto", "compiled", "per-call")
+# The compiled loop's first stretch (steps) and the wall time it aims each stretch at (s).
+_FIRST_STRETCH = 256
+_STRETCH_S = 0.05
 _CALLOC = fmi2CallbackAllocateMemoryTYPE(calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(free)
 
@@ -97,8 +108,10 @@ class _Stopped(Exception):
 
 @dataclass
 class Timings:
-    """Wall-clock seconds of one run: set-up, the stepping loop, and inside it the doStep calls."""
+    """Wall-clock seconds of one run: set-up, the stepping loop, and inside it the doStep calls;
+    and which loop stepped (``"compiled"`` or ``"per-call"``, see the module's description)."""
 
+    stepping: str = ""
     setup_s: float = 0.0
     loop_s: float = 0.0
     teardown_s: float = 0.0
@@ -126,7 +139,7 @@ class Timings:
         return self.loop_s / inside if inside > 0 else float("nan")
 
     def as_dict(self) -> dict:
-        return {"setup_s": self.setup_s, "loop_s": self.loop_s, "teardown_s": self.teardown_s,
+        return {"stepping": self.stepping, "setup_s": self.setup_s, "loop_s": self.loop_s, "teardown_s": self.teardown_s,
                 "do_step_s": dict(self.do_step_s), "do_step_total_s": self.do_step_total_s,
                 "exchange_s": dict(self.exchange_s), "exchange_total_s": self.exchange_total_s,
                 "overhead_ratio": self.overhead_ratio, "own_overhead_ratio": self.own_overhead_ratio}
@@ -280,6 +293,7 @@ class _Recorder:
     def __init__(self, scenario: Scenario, instances: dict[str, _Instance], rows: int):
         self.time = np.full(rows, np.nan)
         self.rows = 0
+        self.reading: _Instance | None = None
         self.signals: dict[str, np.ndarray] = {}
         self.readers: list[tuple[_Instance, _Buffer, list[tuple[int, np.ndarray]]]] = []
         by_component: dict[tuple[str, str], list[tuple[int, str]]] = {}
@@ -296,12 +310,16 @@ class _Recorder:
             self.readers.append((instances[component], buffer, columns))
 
     def record(self, time_s: float) -> None:
+        """Read the recorded values into the next row; while a read is under way, ``reading`` is
+        the instance read (so that a failing read is put down to its component)."""
         row = self.rows
         self.time[row] = time_s
         for instance, buffer, columns in self.readers:
+            self.reading = instance
             instance.read(buffer)
             for position, column in columns:
                 column[row] = buffer.values[position]
+        self.reading = None
         self.rows += 1
 
     def trimmed(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -343,15 +361,37 @@ class _Cursor:
     steps: int = 0
 
 
+def runs_python(component: Component) -> bool:
+    """Whether the component's FMU runs Python in its steps (one made by PythonFMU)."""
+    return component.generation_tool.startswith("PythonFMU")
+
+
+def _stepping(scenario: Scenario, stepping: str) -> str:
+    """The loop a run steps with: ``"compiled"`` or ``"per-call"`` (``"auto"``: the compiled loop
+    when no component runs Python, see the module's description).  Loads the compiled loop when
+    it is chosen, so that a library that cannot be built is told before anything runs."""
+    if stepping not in STEPPINGS:
+        raise ValueError(f"stepping {stepping!r}; accepted: {', '.join(map(repr, STEPPINGS))}")
+    if stepping == "auto":
+        stepping = "per-call" if any(map(runs_python, scenario.components.values())) else "compiled"
+    if stepping == "compiled":
+        step_loop.library()
+    return stepping
+
+
 def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None,
-             progress_every_s: float = 0.5, extracted: Mapping[Path, str] | None = None) -> RunResult:
+             progress_every_s: float = 0.5, extracted: Mapping[Path, str] | None = None,
+             stepping: str = "auto") -> RunResult:
     """Run the scenario from start to stop time; a failing component ends the run early and is
     reported in :attr:`RunResult.failure`, one that asks to stop ends it in :attr:`RunResult.stopped`.  Every instance is terminated and freed in all cases.
     ``progress`` is called with the simulated time now and then (about every ``progress_every_s``
     of wall time).  ``extracted`` maps FMU files to folders where they are already extracted (a
-    sweep's worker extracts each FMU once); any other FMU is extracted for this run alone."""
+    sweep's worker extracts each FMU once); any other FMU is extracted for this run alone.
+    ``stepping`` is one of :data:`STEPPINGS`: ``"auto"`` (the compiled loop when no component
+    runs Python), ``"compiled"`` or ``"per-call"``; the compiled loop raises
+    :class:`hookload_physics.libraries.KernelError` before the run if it cannot be built."""
     extracted = extracted or {}
-    timings = Timings()
+    timings = Timings(stepping=_stepping(scenario, stepping))
     started = time.perf_counter()
     order = dependency_order(scenario)
     work_dir = tempfile.mkdtemp(prefix="hookload_run_")
@@ -372,8 +412,8 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
         _initialize(scenario, order, instances, cursor)
         recorder.record(scenario.start_time)
         timings.setup_s = time.perf_counter() - started
-        _step_loop(scenario, order, instances, recorder, steps, every, timings, cursor, progress,
-                   progress_every_s)
+        loop = _compiled_step_loop if timings.stepping == "compiled" else _step_loop
+        loop(scenario, order, instances, recorder, steps, every, timings, cursor, progress, progress_every_s)
     except _Stopped:
         stopped = StopRequest(cursor.component, cursor.time_s)
     except FMICallException as error:
@@ -470,12 +510,54 @@ def _step_loop(scenario: Scenario, order: list[str], instances: dict[str, _Insta
                     next_report = clock() + progress_every_s
         k = steps
     except BaseException:
-        cursor.component, cursor.time_s = instance.name, start + k * h
+        cursor.component, cursor.time_s = (recorder.reading or instance).name, start + k * h
         raise
     finally:
         timings.loop_s = clock() - loop_start
         timings.do_step_s = spent
         timings.exchange_s = exchanged
+        cursor.steps = k
+    cursor.time_s = start + steps * h
+    if progress is not None:
+        progress(cursor.time_s)
+
+
+def _compiled_step_loop(scenario: Scenario, order: list[str], instances: dict[str, _Instance],
+                        recorder: _Recorder, steps: int, every: int, timings: Timings, cursor: _Cursor,
+                        progress: Callable[[float], None] | None, progress_every_s: float) -> None:
+    """The stepping loop compiled (``step_loop.py``), in stretches of about
+    :data:`_STRETCH_S` of wall time, so that progress is told and Ctrl-C heard between them."""
+    start, h = scenario.start_time, scenario.step
+    sequence = [instances[name] for name in order]
+    loop = step_loop.CompiledLoop(sequence, recorder, start, h, every, scenario.scheme == "jacobi")
+    clock = time.perf_counter
+    cursor.call = "fmi2DoStep"
+    loop_start = clock()
+    next_report = loop_start + progress_every_s
+    k, stretch, instance = 0, _FIRST_STRETCH, sequence[0]
+    try:
+        while k < steps:
+            began = clock()
+            outcome = loop.run(k, min(stretch, steps - k))
+            took = clock() - began
+            k = outcome.steps
+            recorder.rows = 1 + k // every
+            if outcome.failed:
+                instance = sequence[outcome.member]
+                if outcome.failed_in == step_loop.STEPPING and outcome.status == 2 and instance.terminated():
+                    raise _Stopped
+                raise FMICallException(function=outcome.call, status=outcome.status)
+            stretch = max(1, min(4 * stretch, int(stretch * _STRETCH_S / took))) if took > 0 else 4 * stretch
+            if progress is not None and clock() >= next_report:
+                progress(start + k * h)
+                next_report = clock() + progress_every_s
+    except BaseException:
+        cursor.component, cursor.time_s = instance.name, start + k * h
+        raise
+    finally:
+        timings.loop_s = clock() - loop_start
+        timings.do_step_s = dict(zip(order, loop.do_step_s))
+        timings.exchange_s = dict(zip(order, loop.exchange_s))
         cursor.steps = k
     cursor.time_s = start + steps * h
     if progress is not None:
