@@ -18,12 +18,13 @@ from pathlib import Path
 import pytest
 from hookload_physics import libraries
 
+from hookload.cosim import step_loop
 from hookload.fmus import native_build
 from hookload.fmus.build import FMU_SOURCES, build_key, shipped_shim, stored_build_key
 
 ROOT = Path(__file__).resolve().parents[1]
 NOT_SOURCES = (".git", ".venv", "build", "results", "*.egg-info", "__pycache__", ".pytest_cache", "_kernel_*.so",
-               "_drive_*.so")
+               "_drive_*.so", "_step_loop_*.so")
 
 
 def _run(command, **options) -> subprocess.CompletedProcess:
@@ -73,9 +74,11 @@ def test_the_wheel_holds_the_fmu_sources_and_the_libraries_and_native_fmus_of_it
             "hookload_physics/drive.c", "hookload_physics/drive.h", "hookload_physics/layout.h",
             "hookload_physics/parameter_check.c", "hookload_physics/parameter_check.h", "hookload_physics/text.c",
             "hookload_physics/text.h", "hookload_fmu_src/fmi_native/cosimulation.c", "hookload_fmu_src/fmi_native/closed_form.c",
+            "hookload/cosim/step_loop.c",
             "hookload_fmu_src/fmi_native/cosimulation.h", "hookload_fmu_src/pump/pump.c",
             "hookload_fmu_src/block_motion/block_motion.c"} <= names
     shipped = {f"hookload_physics/{libraries.library_name(libraries.sources(name))}" for name in libraries.LIBRARIES}
+    shipped.add(f"hookload/cosim/{libraries.library_name((step_loop.SOURCE,))}")
     assert {name for name in names if name.endswith(".so")} == {*shipped, f"hookload/fmus/{shipped_shim().name}"}
     assert not [name for name in names if "__pycache__" in name]
     prebuilt = {f"hookload/fmus/native_prebuilt/{source.model_name}.fmu": source for source in native_build.NATIVE_SOURCES}
@@ -121,7 +124,8 @@ def test_the_installed_wheel_builds_the_fmus_and_runs_a_scenario_elsewhere(envir
 def test_the_installed_wheel_needs_no_compiler_for_the_fmus_a_scenario_a_linearization_and_a_replay(
         environment, tmp_path):
     """PATH holds only the environment's bin and a folder without cc or gcc, CC names nothing:
-    the physics libraries are the wheel's (nothing is compiled into the cache folder), the
+    the physics libraries and the master's compiled loop are the wheel's (nothing is compiled
+    into the cache folder; the native run steps compiled), the
     pythonfmu FMUs are built with them and the wheel's error shim, and the native FMUs are the
     wheel's, copied as their build keys match."""
     python, hookload = environment / "bin" / "python", environment / "bin" / "hookload"
@@ -160,6 +164,7 @@ def test_the_installed_wheel_needs_no_compiler_for_the_fmus_a_scenario_a_lineari
               "--out", out, "--no-progress"], cwd=elsewhere, env=env)
         summary = json.loads((elsewhere / out / "test01_20Hz" / "summary.json").read_text())
         assert summary["status"] == "pass" and summary["error"] is None, summary
+        assert summary["timings"]["stepping"] == ("compiled" if native_option else "per-call")
     assert ((elsewhere / "results" / "test01_20Hz" / "trace.csv").read_bytes()
             == (elsewhere / "native_results" / "test01_20Hz" / "trace.csv").read_bytes())
     linearized = _run([hookload, "linearize", ROOT / "scenarios" / "test01_20Hz.toml"], cwd=elsewhere, env=env)
