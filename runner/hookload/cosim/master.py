@@ -185,6 +185,13 @@ class _Buffer:
         self.values = (_BUFFER_TYPES[value_type] * self.count)()
 
 
+def _needed_to_run(member: str) -> bool:
+    """Whether a file of an FMU archive is needed to run it: all but its ``sources/`` and
+    ``documentation/`` (an importer loads ``binaries/``, hands the FMU ``resources/`` and reads the
+    model description; FMI 2.0, section 2.3), which are most of a native FMU's files."""
+    return not member.startswith(("sources/", "documentation/"))
+
+
 class _Instance:
     """One instantiated FMU with its log and its pre-made input and output buffers."""
 
@@ -193,7 +200,7 @@ class _Instance:
         self.name = component.name
         self.log: list[str] = []
         _LOGS[self.name] = self.log
-        self.unzipped = unzipped or extract(str(component.fmu),
+        self.unzipped = unzipped or extract(str(component.fmu), include=_needed_to_run,
                                             unzipdir=tempfile.mkdtemp(prefix=f"{self.name}_", dir=work_dir))
         self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=self.unzipped,
                              modelIdentifier=component.model_identifier, instanceName=self.name)
