@@ -9,7 +9,8 @@ fmpy's FMI 2.0 co-simulation API.  Printed: microseconds per communication step,
 factor, and the cost ratio N = 1000 / N = 10.
 
 Part 2, the laboratory scenario scenarios/test01_20Hz.toml (1 ms communication steps, three
-FMUs) run by the co-simulation master over ``--lab-seconds``: the real-time factor end to end,
+FMUs) run by the co-simulation master over ``--lab-seconds`` (the pythonfmu FMUs in its Python
+loop, the native ones in its compiled loop): the real-time factor end to end,
 the time inside each FMU's doStep and get/set calls, and the master's overhead ratios (loop
 time / doStep time, and loop time / time inside the FMUs); for the pythonfmu FMUs and the native
 ones, measured in the same run, with their ratio.

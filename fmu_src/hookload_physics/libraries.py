@@ -7,7 +7,9 @@ their folder and of the flags: a wheel ships the libraries of its own sources, f
 and a checkout whose sources have changed since its libraries were built compiles new ones on
 first use, with the system's C compiler (``$CC``, else ``cc``), beside the sources where that
 folder is writable, else in ``$XDG_CACHE_HOME/hookload/`` (default ``~/.cache/hookload/``).
-A library once built is never deleted: other processes may be using it.
+A library once built is never deleted: other processes may be using it.  The co-simulation
+master's compiled stepping loop (``hookload.cosim.step_loop``) is built the same way by
+:func:`compiled_library`, from its one C file beside it.
 """
 from __future__ import annotations
 
