@@ -139,7 +139,8 @@ class Timings:
         return self.loop_s / inside if inside > 0 else float("nan")
 
     def as_dict(self) -> dict:
-        return {"stepping": self.stepping, "setup_s": self.setup_s, "loop_s": self.loop_s, "teardown_s": self.teardown_s,
+        return {"stepping": self.stepping, "setup_s": self.setup_s, "loop_s": self.loop_s,
+                "teardown_s": self.teardown_s,
                 "do_step_s": dict(self.do_step_s), "do_step_total_s": self.do_step_total_s,
                 "exchange_s": dict(self.exchange_s), "exchange_total_s": self.exchange_total_s,
                 "overhead_ratio": self.overhead_ratio, "own_overhead_ratio": self.own_overhead_ratio}

@@ -112,7 +112,8 @@ def _function(dll: ctypes.CDLL, name: str) -> int:
 
 def _values(buffer) -> _Values:
     """A mirror of one of the master's value buffers, on the buffer's own arrays."""
-    return _Values(_CALL_TYPES[buffer.type], buffer.count, ctypes.cast(buffer.references, ctypes.POINTER(ctypes.c_uint)),
+    return _Values(_CALL_TYPES[buffer.type], buffer.count,
+                   ctypes.cast(buffer.references, ctypes.POINTER(ctypes.c_uint)),
                    ctypes.cast(buffer.values, ctypes.c_void_p))
 
 
