@@ -522,11 +522,10 @@ def test_thousand_element_field_string_at_the_benchmark_steps_matches_a_ten_time
     assert np.max(fine) > 1.05 * fine[150]      # the break-away peak lies in the compared span
 
 
-def test_element_geometry_follows_the_survey_interpolated_linearly():
-    """Inclination at each element's centre and its change across the element as numpy.interp
-    of the survey gives them, for elements in straight and curved stretches, across stations
-    and beyond both ends of the survey."""
-    survey = "100, 5; 400, 5, 10; 700, 30, 40; 1000, 30, 40; 1500, 80, 90"
+def _survey_case(survey: str):
+    """A model in ``survey`` (rows 'md, inclination[, azimuth]'), its element loads at a random
+    displacement, the elements' top and bottom MD (m), and the stations' MD (m), inclination and
+    azimuth (rad)."""
     model = HookLoadModel(dict(pipe_length=1800.0, bha_length=100.0, element_count=37, bha_element_count=3,
                                hole_length=2000.0, hole_diameter=0.3, pipe_od=0.127, bha_od=0.17,
                                survey=survey, string_top_md=50.0, annulus_sections=""))
@@ -535,15 +534,83 @@ def test_element_geometry_follows_the_survey_interpolated_linearly():
     loads = model.element_loads(displacement, np.zeros(model.string.count))
     stations = np.array([[float(x) for x in row.split(",")] + [0.0] * (3 - len(row.split(",")))
                          for row in survey.split(";")])
-    md, inclination, azimuth = stations[:, 0], np.radians(stations[:, 1]), np.radians(stations[:, 2])
     top = model.string.top0 - displacement
-    bottom = top + model.string.length
-    np.testing.assert_allclose(loads.top, top, rtol=0, atol=1e-12)
+    return loads, top, top + model.string.length, stations[:, 0], np.radians(stations[:, 1]), np.radians(stations[:, 2])
+
+
+def _unit_tangent(inclination, azimuth):
+    return np.stack([np.sin(inclination) * np.cos(azimuth), np.sin(inclination) * np.sin(azimuth),
+                     np.cos(inclination)], axis=-1)
+
+
+def _minimum_curvature_tangent(md_at, md, inclination, azimuth):
+    """The unit tangent (north, east, down) at ``md_at`` by the minimum curvature method,
+    t = (sin((1 - f) b) t1 + sin(f b) t2) / sin b at the fraction f of the stretch, b the dogleg
+    angle (Sawaryn & Thorogood 2005, eqs. 1-4); held beyond the first and last station."""
+    tangents = _unit_tangent(inclination, azimuth)
+    result = []
+    for point in np.atleast_1d(md_at):
+        k = int(np.searchsorted(md, point, side="right"))
+        if k == 0 or k == md.size:
+            result.append(tangents[0 if k == 0 else -1])
+            continue
+        t1, t2 = tangents[k - 1], tangents[k]
+        dogleg = np.arccos(np.clip(t1 @ t2, -1.0, 1.0))
+        f = (point - md[k - 1]) / (md[k] - md[k - 1])
+        result.append(t1 + f * (t2 - t1) if dogleg == 0.0
+                      else (np.sin((1 - f) * dogleg) * t1 + np.sin(f * dogleg) * t2) / np.sin(dogleg))
+    return np.array(result)
+
+
+def test_element_geometry_in_a_vertical_plane_is_the_survey_interpolated_linearly():
+    """Stations of one azimuth: the arcs lie in a vertical plane, where the minimum curvature
+    method's inclination changes linearly in MD; the model's inclinations and their changes are
+    numpy.interp's, in straight and curved stretches, across stations and beyond both ends."""
+    loads, top, bottom, md, inclination, azimuth = _survey_case("100, 5, 10; 400, 5, 10; 700, 30, 10; "
+                                                                "1000, 30, 10; 1500, 80, 10")
     np.testing.assert_allclose(loads.inclination, np.interp(0.5 * (top + bottom), md, inclination), atol=1e-12)
     np.testing.assert_allclose(loads.inclination_change,
                                np.interp(top, md, inclination) - np.interp(bottom, md, inclination), atol=1e-12)
-    np.testing.assert_allclose(loads.azimuth_change, np.interp(top, md, azimuth) - np.interp(bottom, md, azimuth),
-                               atol=1e-12)
+    assert np.array_equal(loads.azimuth_change, np.zeros(top.size))
     np.testing.assert_allclose(loads.axial_weight, loads.weight * np.cos(loads.inclination), rtol=1e-14)
     assert np.any(loads.inclination_change != 0.0) and np.any(loads.inclination_change == 0.0)
-    assert loads.top[0] < md[0] and loads.bottom[-1] > md[-1]
+    assert top[0] < md[0] and bottom[-1] > md[-1]
+
+
+def test_element_geometry_between_stations_of_different_azimuths_follows_the_minimum_curvature_arc():
+    """Turning stretches: each element's centre has the inclination of the arc's tangent there;
+    its changes of inclination and azimuth are the parts of the tangent's change from top to
+    bottom along the inclination's and the azimuth's directions, so that the element's dogleg
+    is the arc's dogleg severity times its length (exactly, one stretch), and they differ from
+    the differences of the arc's angles at the ends by third-order terms only."""
+    loads, top, bottom, md, inclination, azimuth = _survey_case("100, 5; 400, 5, 10; 700, 30, 40; 1000, 30, 40; "
+                                                                "1500, 80, 90")
+    centre = _minimum_curvature_tangent(0.5 * (top + bottom), md, inclination, azimuth)
+    horizontal = np.hypot(centre[:, 0], centre[:, 1])
+    np.testing.assert_allclose(loads.inclination, np.arctan2(horizontal, centre[:, 2]), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(loads.axial_weight, loads.weight * np.cos(loads.inclination), rtol=1e-14)
+    change = (_minimum_curvature_tangent(top, md, inclination, azimuth)
+              - _minimum_curvature_tangent(bottom, md, inclination, azimuth))
+    cos_phi, sin_phi = centre[:, 0] / horizontal, centre[:, 1] / horizontal
+    along_inclination = (centre[:, 2] * (change[:, 0] * cos_phi + change[:, 1] * sin_phi) - horizontal * change[:, 2])
+    along_azimuth = -change[:, 0] * sin_phi + change[:, 1] * cos_phi
+    np.testing.assert_allclose(loads.inclination_change, along_inclination, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(loads.azimuth_change * horizontal, along_azimuth, rtol=0, atol=1e-12)
+    stretch = np.searchsorted(md, top, side="right")
+    one_arc = (stretch == np.searchsorted(md, bottom, side="right")) & (stretch > 0) & (stretch < md.size)
+    tangents = _unit_tangent(inclination, azimuth)
+    dogleg = np.arccos(np.clip(np.sum(tangents[:-1] * tangents[1:], axis=1), -1.0, 1.0))
+    severity = np.concatenate([[0.0], dogleg / np.diff(md), [0.0]])[stretch]
+    element_dogleg = np.hypot(loads.inclination_change, loads.azimuth_change * horizontal)
+    np.testing.assert_allclose(element_dogleg[one_arc], 2 * np.sin(0.5 * severity * (bottom - top))[one_arc],
+                               rtol=1e-12)
+    assert np.count_nonzero(one_arc & (severity > 0)) >= 10 and np.any(~one_arc)
+    ends = [_minimum_curvature_tangent(points, md, inclination, azimuth) for points in (top, bottom)]
+    angles = [(np.arctan2(np.hypot(t[:, 0], t[:, 1]), t[:, 2]), np.unwrap(np.arctan2(t[:, 1], t[:, 0])))
+              for t in ends]
+    turning = one_arc & (np.abs(azimuth[1:] - azimuth[:-1])[np.clip(stretch - 1, 0, md.size - 2)] > 0)
+    third_order = (severity * (bottom - top))[turning] ** 3
+    # measured: at most 0.93 and 10.9 times (k L)^3
+    inclination_error = np.abs(loads.inclination_change - (angles[0][0] - angles[1][0]))[turning]
+    azimuth_error = (np.abs(loads.azimuth_change - (angles[0][1] - angles[1][1])) * horizontal)[turning]
+    assert np.all(inclination_error <= 3.0 * third_order) and np.all(azimuth_error <= 30.0 * third_order)

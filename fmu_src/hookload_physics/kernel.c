@@ -71,15 +71,20 @@ const hl_field_layout *hl_loads_layout(void)
  * gives the larger friction factor, (R_lam f Re / (R_turb 0.316))^(4/3), R_turb 0.316 rho /
  * (2 D_h) (kg/m^4), with R_lam, R_turb the eccentric annulus's factors on the pressure drop
  * (1 when concentric), and the string's share of the wall shear per unit pressure drop
- * pi d_s D_h / 4 (m^2, see segment_fluid_forces); per element 1 / L (1/m); per survey interval the slopes of inclination and azimuth (rad/m) and,
- * for the stretches of constant inclination (before the first station, between stations of
- * equal inclination, after the last), its sine and cosine. */
+ * pi d_s D_h / 4 (m^2, see segment_fluid_forces); per element 1 / L (1/m); per survey stretch
+ * (see survey_stretch) the slopes of inclination and azimuth (rad/m); for the stretches of
+ * constant inclination (before the first station, between stations of equal inclination, after
+ * the last) its sine and cosine; and the stretch's arc (see survey_arc): the unit tangent at its
+ * upper station, the unit normal toward which the tangent turns (north, east, down) and the
+ * dogleg severity (rad/m), zero for the stretches evaluated in the linear form. */
 enum { INVERSE_GAP, DRAG_PER_LENGTH, REYNOLDS_PER_SPEED, LAMINAR_SLOPE_PER_LENGTH, TRANSITION_REYNOLDS,
        TURBULENT_FACTOR, WALL_SHEAR_AREA, PER_SEGMENT };
+enum { INCLINATION_SLOPE, AZIMUTH_SLOPE, CONSTANT_SIN, CONSTANT_COS, ARC_TANGENT, ARC_NORMAL = ARC_TANGENT + 3,
+       DOGLEG_SEVERITY = ARC_NORMAL + 3, PER_STRETCH };
 
 size_t hl_prepared_size(int n, int segment_count, int survey_count)
 {
-    return (size_t)n * segment_count * PER_SEGMENT + (size_t)n + 4 * ((size_t)survey_count + 1);
+    return (size_t)n * segment_count * PER_SEGMENT + (size_t)n + PER_STRETCH * ((size_t)survey_count + 1);
 }
 
 static double *segment_data(const Config *c, int i, int s)
@@ -109,8 +114,31 @@ static int survey_stretch(const Config *c, double md, int guess)
     return k;
 }
 
-/* Inclination and azimuth (rad) at `md` (m) in stretch k: linear between survey stations, held
- * constant beyond the first and last (as numpy.interp). */
+/* The survey between stations is the minimum curvature method's: the hole between two
+ * stations is the circular arc tangent to both stations' directions, its direction turning at a
+ * constant rate, the dogleg severity b / (MD2 - MD1) (rad/m) with the dogleg angle b between
+ * the stations' unit tangents t1, t2 (Sawaryn & Thorogood 2005, A compendium of directional
+ * calculations based on the minimum curvature method, SPE Drilling & Completion 20(1), eqs.
+ * 1-4).  Held constant beyond the first and last station (as numpy.interp).
+ *
+ * An arc whose stations have the same azimuth lies in a vertical plane: its inclination changes
+ * at a constant rate in MD, which is the linear interpolation of inclination and azimuth, and it
+ * is evaluated in that form (survey_at).  Any other arc is evaluated from its basis (survey_arc):
+ * t(s) = cos(k s) t1 + sin(k s) u at the distance s (m) below its upper station, with the
+ * dogleg severity k and the unit normal u = (t2 - (t1 . t2) t1) / |t2 - (t1 . t2) t1|, the
+ * circle's parametrisation in the plane of t1 and t2, so that a point costs one sine and
+ * cosine. */
+
+/* Unit tangent (north, east, down) of inclination i and azimuth a (rad). */
+static void tangent_of(double i, double a, double *t)
+{
+    t[0] = sin(i) * cos(a);
+    t[1] = sin(i) * sin(a);
+    t[2] = cos(i);
+}
+
+/* Inclination and azimuth (rad) at `md` (m) in stretch k in the linear form: linear between
+ * survey stations, held constant beyond the first and last. */
 static void survey_at(const Config *c, double md, int k, double *inclination, double *azimuth)
 {
     if (k == 0 || k == c->survey_count) {
@@ -119,10 +147,119 @@ static void survey_at(const Config *c, double md, int k, double *inclination, do
         *azimuth = c->survey_azimuth[station];
         return;
     }
-    const double *slopes = survey_slopes(c) + 4 * k;
+    const double *slopes = survey_slopes(c) + PER_STRETCH * k;
     double along = md - c->survey_md[k - 1];
-    *inclination = c->survey_inclination[k - 1] + along * slopes[0];
-    *azimuth = c->survey_azimuth[k - 1] + along * slopes[1];
+    *inclination = c->survey_inclination[k - 1] + along * slopes[INCLINATION_SLOPE];
+    *azimuth = c->survey_azimuth[k - 1] + along * slopes[AZIMUTH_SLOPE];
+}
+
+/* The dogleg severity (rad/m) of stretch k's arc; 0 for a stretch evaluated in the linear form. */
+static double survey_severity(const Config *c, int k)
+{
+    return survey_slopes(c)[PER_STRETCH * k + DOGLEG_SEVERITY];
+}
+
+/* The unit tangent at `md` (m) of stretch k's arc (survey_severity > 0), and into `normal` (if
+ * not NULL) the unit normal toward which it turns there, n(s) = -sin(k s) t1 + cos(k s) u. */
+static void survey_arc(const Config *c, double md, int k, double *t, double *normal)
+{
+    const double *stretch = survey_slopes(c) + PER_STRETCH * k;
+    const double *t1 = stretch + ARC_TANGENT, *u = stretch + ARC_NORMAL;
+    double turned = stretch[DOGLEG_SEVERITY] * (md - c->survey_md[k - 1]);
+    double cosine = cos(turned), sine = sin(turned);
+    for (int j = 0; j < 3; j++) {
+        t[j] = cosine * t1[j] + sine * u[j];
+        if (normal) normal[j] = cosine * u[j] - sine * t1[j];
+    }
+}
+
+/* The unit tangent at `md` (m) in stretch k, in either form. */
+static void survey_tangent(const Config *c, double md, int k, double *t)
+{
+    if (survey_severity(c, k) > 0.0) {
+        survey_arc(c, md, k, t, NULL);
+        return;
+    }
+    double inclination, azimuth;
+    survey_at(c, md, k, &inclination, &azimuth);
+    tangent_of(inclination, azimuth, t);
+}
+
+/* An element's direction from the tangents: at its centre `t` and the change `change` = t(top)
+ * - t(bottom).  Its inclination (rad) atan2(|t_h|, t_down) with the horizontal part t_h, its sine
+ * and cosine |t_h| and t_down; and the changes of inclination and azimuth (rad, upper minus
+ * lower end) as the soft-string normal force takes them: the change's parts along the
+ * inclination's and the azimuth's unit directions at the centre, e_theta = (cos theta cos phi,
+ * cos theta sin phi, -sin theta) and e_phi = (-sin phi, cos phi, 0), the azimuth's divided by
+ * sin theta (to first order in the element's dogleg the differences of the angles at its ends,
+ * their error of third order).  Where the centre is vertical (no azimuth) the change is all
+ * inclination: its horizontal length, which enters the normal force only squared there. */
+static void element_direction(const double *t, const double *change, double *inclination, double *sin_inclination,
+                              double *cos_inclination, double *inclination_change, double *azimuth_change)
+{
+    double horizontal = sqrt(t[0] * t[0] + t[1] * t[1]);
+    if (inclination) *inclination = atan2(horizontal, t[2]);
+    *sin_inclination = horizontal;
+    *cos_inclination = t[2];
+    if (horizontal == 0.0) {
+        *inclination_change = sqrt(change[0] * change[0] + change[1] * change[1]);
+        *azimuth_change = 0.0;
+        return;
+    }
+    double inverse = 1.0 / horizontal;
+    *inclination_change = t[2] * (change[0] * t[0] + change[1] * t[1]) * inverse - horizontal * change[2];
+    *azimuth_change = (change[1] * t[0] - change[0] * t[1]) * inverse * inverse;
+}
+
+/* The direction of the element [top, bottom] (m), its top in stretch `top_stretch`: its centre's
+ * inclination (rad) with its sine and cosine, and its changes of inclination and azimuth (rad,
+ * upper minus lower end).  Where its ends and centre lie in stretches of the linear form, from
+ * the inclinations and azimuths there (the constant stretches' sine and cosine where both ends
+ * lie in one); otherwise from the tangents (element_direction). */
+static void element_survey(const Config *c, double top, double bottom, int top_stretch, double *inclination,
+                           double *sin_inclination, double *cos_inclination, double *inclination_change,
+                           double *azimuth_change)
+{
+    double centre_md = 0.5 * (top + bottom);
+    int centre_stretch = survey_stretch(c, centre_md, top_stretch);
+    int bottom_stretch = survey_stretch(c, bottom, centre_stretch);
+    if (survey_severity(c, top_stretch) > 0.0 || survey_severity(c, centre_stretch) > 0.0
+        || survey_severity(c, bottom_stretch) > 0.0) {
+        double t[3], change[3];
+        if (top_stretch == bottom_stretch) {
+            /* one arc: t(top) - t(bottom) = -2 sin(k L / 2) n(centre) */
+            double normal[3];
+            survey_arc(c, centre_md, centre_stretch, t, normal);
+            double half = 0.5 * survey_severity(c, centre_stretch) * (bottom - top), squared = half * half;
+            double chord = -2.0 * (half < 0.05 ? half * (1.0 - squared / 6.0 * (1.0 - squared / 20.0 * (1.0 - squared / 42.0)))
+                                              : sin(half));
+            for (int j = 0; j < 3; j++) change[j] = chord * normal[j];
+        } else {
+            double upper[3], lower[3];
+            survey_tangent(c, centre_md, centre_stretch, t);
+            survey_tangent(c, top, top_stretch, upper);
+            survey_tangent(c, bottom, bottom_stretch, lower);
+            for (int j = 0; j < 3; j++) change[j] = upper[j] - lower[j];
+        }
+        element_direction(t, change, inclination, sin_inclination, cos_inclination, inclination_change,
+                          azimuth_change);
+        return;
+    }
+    double centre, top_inclination, bottom_inclination, top_azimuth, bottom_azimuth, unused;
+    survey_at(c, centre_md, centre_stretch, &centre, &unused);
+    survey_at(c, top, top_stretch, &top_inclination, &top_azimuth);
+    survey_at(c, bottom, bottom_stretch, &bottom_inclination, &bottom_azimuth);
+    if (inclination) *inclination = centre;
+    *inclination_change = top_inclination - bottom_inclination;
+    *azimuth_change = top_azimuth - bottom_azimuth;
+    const double *stretch = survey_slopes(c) + PER_STRETCH * centre_stretch;
+    if (top_stretch == bottom_stretch && !isnan(stretch[CONSTANT_SIN])) {
+        *sin_inclination = stretch[CONSTANT_SIN];
+        *cos_inclination = stretch[CONSTANT_COS];
+    } else {
+        *sin_inclination = sin(centre);
+        *cos_inclination = cos(centre);
+    }
 }
 
 /* Length (m) of element [top, bottom] inside the zone [zone_top, zone_bottom]. */
@@ -290,15 +427,25 @@ void hl_prepare(Config *c)
     for (int i = 0; i < c->n; i++)
         inverse[i] = 1.0 / c->length[i];
     double *stretch = survey_slopes(c);
-    for (int k = 0; k <= c->survey_count; k++, stretch += 4) {
+    for (int k = 0; k <= c->survey_count; k++, stretch += PER_STRETCH) {
         int inner = k > 0 && k < c->survey_count;
         double span = inner ? c->survey_md[k] - c->survey_md[k - 1] : 1.0;
         int lower = k == 0 ? 0 : k - 1, upper = k == c->survey_count ? k - 1 : k;
-        stretch[0] = inner ? (c->survey_inclination[k] - c->survey_inclination[k - 1]) / span : 0.0;
-        stretch[1] = inner ? (c->survey_azimuth[k] - c->survey_azimuth[k - 1]) / span : 0.0;
-        stretch[2] = sin(c->survey_inclination[lower]);
-        stretch[3] = cos(c->survey_inclination[lower]);
-        if (c->survey_inclination[upper] != c->survey_inclination[lower]) stretch[2] = stretch[3] = NAN;
+        stretch[INCLINATION_SLOPE] = inner ? (c->survey_inclination[k] - c->survey_inclination[k - 1]) / span : 0.0;
+        stretch[AZIMUTH_SLOPE] = inner ? (c->survey_azimuth[k] - c->survey_azimuth[k - 1]) / span : 0.0;
+        stretch[CONSTANT_SIN] = sin(c->survey_inclination[lower]);
+        stretch[CONSTANT_COS] = cos(c->survey_inclination[lower]);
+        if (c->survey_inclination[upper] != c->survey_inclination[lower]) stretch[CONSTANT_SIN] = stretch[CONSTANT_COS] = NAN;
+        double *t1 = stretch + ARC_TANGENT, *u = stretch + ARC_NORMAL, t2[3];
+        tangent_of(c->survey_inclination[lower], c->survey_azimuth[lower], t1);
+        tangent_of(c->survey_inclination[upper], c->survey_azimuth[upper], t2);
+        double cosine = t1[0] * t2[0] + t1[1] * t2[1] + t1[2] * t2[2];
+        for (int j = 0; j < 3; j++) u[j] = t2[j] - cosine * t1[j];
+        double sine = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+        int arc = inner && stretch[AZIMUTH_SLOPE] != 0.0 && sine > 0.0;
+        for (int j = 0; j < 3; j++) u[j] = arc ? u[j] / sine : 0.0;
+        /* the dogleg angle atan2(|t1 x t2|, t1 . t2), accurate for small doglegs */
+        stretch[DOGLEG_SEVERITY] = arc ? atan2(sine, cosine) / span : 0.0;
     }
 }
 
@@ -320,7 +467,8 @@ static double spring_forces(const Config *c, const double *x, double hook_positi
 
 /* Every element's loads at displacement x, velocity v and hook position (m):
  * - geometry: top and bottom MD, the fraction inside the hole, inclination at the centre and
- *   its change across the element (survey interpolated linearly);
+ *   its change across the element (the survey between stations by minimum curvature,
+ *   element_survey; the step asks for no inclinations: its `inclination` array is NULL);
  * - buoyed weight w = m g (1 - f rho_mud / rho_steel) of the immersed fraction f (thesis eqs.
  *   2, 3) and its component along the hole w cos(theta), N;
  * - mean tension through the element and its normal force (eq. 12), N;
@@ -361,29 +509,13 @@ void hl_element_loads(const Config *c, const double *x, const double *v, double 
         out->inside[i] = inside;
         double sin_inclination = sin_constant, cos_inclination = cos_constant;
         if (c->survey_count == 1) {
-            out->inclination[i] = c->survey_inclination[0];
+            if (out->inclination) out->inclination[i] = c->survey_inclination[0];
             out->inclination_change[i] = 0.0;
             out->azimuth_change[i] = 0.0;
         } else {
-            double centre_md = 0.5 * (top + bottom);
-            double centre, top_inclination, bottom_inclination, top_azimuth, bottom_azimuth, unused;
             top_stretch = survey_stretch(c, top, top_stretch);
-            int centre_stretch = survey_stretch(c, centre_md, top_stretch);
-            int bottom_stretch = survey_stretch(c, bottom, centre_stretch);
-            survey_at(c, centre_md, centre_stretch, &centre, &unused);
-            survey_at(c, top, top_stretch, &top_inclination, &top_azimuth);
-            survey_at(c, bottom, bottom_stretch, &bottom_inclination, &bottom_azimuth);
-            out->inclination[i] = centre;
-            out->inclination_change[i] = top_inclination - bottom_inclination;
-            out->azimuth_change[i] = top_azimuth - bottom_azimuth;
-            const double *stretch = survey_slopes(c) + 4 * centre_stretch;
-            if (top_stretch == bottom_stretch && !isnan(stretch[2])) {
-                sin_inclination = stretch[2];
-                cos_inclination = stretch[3];
-            } else {
-                sin_inclination = sin(centre);
-                cos_inclination = cos(centre);
-            }
+            element_survey(c, top, bottom, top_stretch, out->inclination ? &out->inclination[i] : NULL,
+                           &sin_inclination, &cos_inclination, &out->inclination_change[i], &out->azimuth_change[i]);
         }
         out->weight[i] = c->mass[i] * c->gravity * (1.0 - inside * c->mud_ratio);
         out->axial_weight[i] = out->weight[i] * cos_inclination;
@@ -776,6 +908,7 @@ int hl_advance(const Config *c, double *x, double *v, uint8_t *at_rest, const do
 {
     Loads loads;
     double *work = hl_bind_loads(&loads, memory, c->n);
+    loads.inclination = NULL;   /* the steps need no inclinations: their sines and cosines are the loads' */
     int done = 0, safeguarded = 0;
     Totals last = {0.0, 0.0, 0.0, 0.0, 0};
     while (done < steps && clock[1] < noise_due - 1e-12) {
