@@ -149,8 +149,8 @@ def main() -> None:
                                                    string_travel=travel).hook_load
             new_steady = steady_sliding(hook_load_model(trip, pull.bit_depth_start_m), speed,
                                         string_travel=travel).hook_load
-            print(f"  pull {pull.number:3d}, bit at {pull.bit_depth_start_m:7.1f} m: old {old_s:.3f} s, new {new_s:.3f} s, "
-                  f"new / old = {new_s / old_s:.2f}; replayed loads differ by at most {worst / 1e3:.3f} kN "
+            print(f"  pull {pull.number:3d}, bit at {pull.bit_depth_start_m:7.1f} m: old {old_s:.3f} s, "
+                  f"new {new_s:.3f} s, new / old = {new_s / old_s:.2f}; replayed loads differ by at most {worst / 1e3:.3f} kN "
                   f"({worst / np.max(np.abs(old_loads)):.2g} of the largest); steady pulling load "
                   f"{new_steady / 1e3:.2f} kN, {(new_steady - old_steady) / old_steady:+.3%} from the old")
         print(f"  all {len(chosen)} pulls: old {totals['old']:.2f} s, new {totals['new']:.2f} s, "

@@ -230,8 +230,11 @@ static void element_survey(const Config *c, double top, double bottom, int top_s
             /* one arc: t(top) - t(bottom) = -2 sin(k L / 2) n(centre) */
             double normal[3];
             survey_arc(c, centre_md, centre_stretch, t, normal);
+            /* sin(kL/2) by its Taylor series to the x^7 term below 0.05 rad (the next term,
+             * x^9 / 9!, is under 1e-17 of x there), which most elements are */
             double half = 0.5 * survey_severity(c, centre_stretch) * (bottom - top), squared = half * half;
-            double chord = -2.0 * (half < 0.05 ? half * (1.0 - squared / 6.0 * (1.0 - squared / 20.0 * (1.0 - squared / 42.0)))
+            double chord = -2.0 * (half < 0.05 ? half * (1.0 - squared / 6.0 * (1.0 - squared / 20.0
+                                                                                 * (1.0 - squared / 42.0)))
                                               : sin(half));
             for (int j = 0; j < 3; j++) change[j] = chord * normal[j];
         } else {
@@ -435,7 +438,8 @@ void hl_prepare(Config *c)
         stretch[AZIMUTH_SLOPE] = inner ? (c->survey_azimuth[k] - c->survey_azimuth[k - 1]) / span : 0.0;
         stretch[CONSTANT_SIN] = sin(c->survey_inclination[lower]);
         stretch[CONSTANT_COS] = cos(c->survey_inclination[lower]);
-        if (c->survey_inclination[upper] != c->survey_inclination[lower]) stretch[CONSTANT_SIN] = stretch[CONSTANT_COS] = NAN;
+        if (c->survey_inclination[upper] != c->survey_inclination[lower])
+            stretch[CONSTANT_SIN] = stretch[CONSTANT_COS] = NAN;
         double *t1 = stretch + ARC_TANGENT, *u = stretch + ARC_NORMAL, t2[3];
         tangent_of(c->survey_inclination[lower], c->survey_azimuth[lower], t1);
         tangent_of(c->survey_inclination[upper], c->survey_azimuth[upper], t2);
