@@ -4,8 +4,8 @@
 
 Both run scenarios/test01_20Hz.toml (45 s simulated at 1 ms steps: 45 000 steps of the three
 native FMUs, 11 signals recorded every 10 ms) with the native FMUs of FMU_DIR/native (built
-there if missing), alternately, ``--repeat`` times each.  Printed for each loop: the best and
-the median wall time of ``master.simulate`` end to end (extracting and instantiating the FMUs,
+there if missing or stale), alternately, ``--repeat`` times each.  Printed for each loop: the
+best and the median wall time of ``master.simulate`` end to end (extracting and instantiating the FMUs,
 initialising, the stepping loop, freeing them), its real-time factor (simulated s per wall s),
 the stepping loop alone and, inside it, the FMUs' doStep and get/set calls; then the ratio of
 the two loops' medians; whether their traces are the same bit for bit; and ``hookload run
@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from hookload.cosim import master, runs
-from hookload.fmus.native_build import NATIVE_FOLDER, build_native_fmus, native_fmu_paths
+from hookload.fmus.native_build import NATIVE_FOLDER, build_native_fmus
 from hookload.scenarios.loading import parse
 from hookload.scenarios.resolving import resolve
 
@@ -46,10 +46,9 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5, help="runs of each loop (default: %(default)s)")
     parser.add_argument("--fmu-dir", type=Path, default=ROOT / "build", help="FMU folder (default: build/)")
     args = parser.parse_args()
-    if not (args.fmu_dir / NATIVE_FOLDER).is_dir():
-        build_native_fmus(args.fmu_dir / NATIVE_FOLDER)
+    native = {path.stem: path for path in build_native_fmus(args.fmu_dir / NATIVE_FOLDER)}
     parsed = parse(TEST_01)
-    scenario = resolve(parsed, native_fmu_paths(args.fmu_dir, sorted(parsed.project_models)))
+    scenario = resolve(parsed, {name: native[name] for name in parsed.project_models})
     simulated = scenario.stop_time - scenario.start_time
     master.simulate(scenario, stepping="compiled")   # the compiled loop's library loaded (or built) first
     walls = {loop: [] for loop in LOOPS}
