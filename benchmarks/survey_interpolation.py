@@ -3,16 +3,18 @@
 measured in the same run, and what the change does to the Volve trips' loads.
 
 The baseline is the package ``hookload_physics`` of a git revision whose kernel.c still
-interpolates linearly (``--baseline``; by default ``main`` if it does, else the parent of the
-commit that brought in the arcs), taken with ``git archive`` into a temporary folder and
-imported under another name, with its own C library.  Both replay the same pulls of the trip
-(``--trip``, default scenarios/trips/F-4.toml: its first, middle and last pulls and three
-between) through ``hookload.field.replay.simulate_pull``, one model then the other, ``--repeat``
-times.  Printed per pull: the seconds of each (the best of its replays), their ratio (new / old) and
-the largest difference of the predicted hook loads (kN and relative); then the totals and
-their ratio; and the steady pulling load of each pull at mid-stroke by both
-(``steady_sliding``) with their relative difference.  Outside a git checkout (or without the
-baseline revision) it says so and measures nothing.
+interpolates linearly (``--baseline``; by default the parent of the commit that brought in the
+arcs, else ``main`` if it interpolates linearly), taken with ``git archive`` into a temporary
+folder and imported under another name, with its own C library.  Both replay the same pulls of
+the trip (``--trip``, default scenarios/trips/F-4.toml: its first, middle and last pulls and
+three between) through ``hookload.field.replay.simulate_pull``, one model then the other,
+``--repeat`` times.  Printed per pull: the seconds of each (the best of its replays), their
+ratio (new / old), the ratio of the time stepping in C alone (``HookLoadModel.advance`` over
+1 s of sliding at the pull's speed, the least CPU time of 9, the models in turn, which a
+machine shared with other work disturbs less than wall time), the largest difference of the
+predicted hook loads (kN and relative), and the steady pulling load at mid-stroke by both
+(``steady_sliding``) with their relative difference; then the totals and their ratios.
+Outside a git checkout (or without the baseline revision) it says so and measures nothing.
 
 Usage (from the repository root):
 
@@ -53,18 +55,18 @@ def _git(*arguments: str) -> subprocess.CompletedProcess:
 
 
 def baseline_revision(requested: str | None) -> str | None:
-    """The revision whose kernel.c interpolates linearly: ``requested``, or main, or the parent
-    of the commit that brought in the arcs; None if there is none."""
+    """The revision whose kernel.c interpolates linearly: ``requested``, or the parent of the
+    commit that brought in the arcs, or main; None if there is none."""
     def linear(revision: str) -> bool:
         shown = _git("show", f"{revision}:{PACKAGE}/kernel.c")
         return shown.returncode == 0 and ARCS not in shown.stdout.decode()
 
     if requested:
         return requested if linear(requested) else None
-    if linear("main"):
-        return "main"
     added = _git("log", "-1", "--format=%H", "-S", ARCS, "--", f"{PACKAGE}/kernel.c").stdout.decode().strip()
-    return f"{added}^" if added and linear(f"{added}^") else None
+    if added and linear(f"{added}^"):
+        return f"{added}^"
+    return "main" if linear("main") else None
 
 
 def import_baseline(revision: str, folder: Path):
@@ -106,6 +108,20 @@ def timed_pull(trip, pull, builds: dict, repeat: int) -> dict[str, tuple[float, 
     return best
 
 
+def stepping_cpu_s(models: dict, speed: float, repeat: int = 9) -> dict[str, float]:
+    """The least CPU seconds (of ``repeat``, taken in turn) that each model's time stepping in C
+    takes for 1 s of sliding at ``speed`` (m/s), from a string already set moving."""
+    for model in models.values():
+        model.advance(0.5, speed, 0.0, 0.0)
+    best = {name: float("inf") for name in models}
+    for _ in range(repeat):
+        for name, model in models.items():
+            started = time.process_time()
+            model.advance(1.0, speed, 0.0, 0.0)
+            best[name] = min(best[name], time.process_time() - started)
+    return best
+
+
 def main() -> None:
     options = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     options.add_argument("--baseline", help="git revision with the linear interpolation (default: see above)")
@@ -135,7 +151,7 @@ def main() -> None:
         print(f"{arguments.trip.relative_to(ROOT) if arguments.trip.is_relative_to(ROOT) else arguments.trip}: "
               f"{len(chosen)} pulls replayed; baseline: the linear interpolation of {revision} "
               f"({_git('rev-parse', '--short', revision).stdout.decode().strip()})")
-        totals = {"old": 0.0, "new": 0.0}
+        totals = {"old": 0.0, "new": 0.0, "old stepping": 0.0, "new stepping": 0.0}
         _replayed(trip, chosen[0], old_model)   # each library loaded (or built) first
         _replayed(trip, chosen[0], hook_load_model)
         for pull in chosen:
@@ -149,12 +165,19 @@ def main() -> None:
                                                    string_travel=travel).hook_load
             new_steady = steady_sliding(hook_load_model(trip, pull.bit_depth_start_m), speed,
                                         string_travel=travel).hook_load
+            stepping = stepping_cpu_s({"old": old_model(trip, pull.bit_depth_start_m),
+                                       "new": hook_load_model(trip, pull.bit_depth_start_m)}, speed)
+            totals["old stepping"] += stepping["old"]
+            totals["new stepping"] += stepping["new"]
             print(f"  pull {pull.number:3d}, bit at {pull.bit_depth_start_m:7.1f} m: old {old_s:.3f} s, "
-                  f"new {new_s:.3f} s, new / old = {new_s / old_s:.2f}; replayed loads differ by at most {worst / 1e3:.3f} kN "
+                  f"new {new_s:.3f} s, new / old = {new_s / old_s:.2f} (the stepping in C alone "
+                  f"{stepping['new'] / stepping['old']:.2f}); replayed loads differ by at most {worst / 1e3:.3f} kN "
                   f"({worst / np.max(np.abs(old_loads)):.2g} of the largest); steady pulling load "
                   f"{new_steady / 1e3:.2f} kN, {(new_steady - old_steady) / old_steady:+.3%} from the old")
         print(f"  all {len(chosen)} pulls: old {totals['old']:.2f} s, new {totals['new']:.2f} s, "
-              f"new / old = {totals['new'] / totals['old']:.2f}")
+              f"new / old = {totals['new'] / totals['old']:.2f}; the stepping in C alone (CPU s of 1 s of sliding "
+              f"per pull) old {totals['old stepping']:.3f} s, new {totals['new stepping']:.3f} s, new / old = "
+              f"{totals['new stepping'] / totals['old stepping']:.2f}")
 
 
 if __name__ == "__main__":
