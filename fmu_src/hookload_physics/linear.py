@@ -13,12 +13,12 @@ K the chain stiffness with the top spring on element 0 (N/m), C_top the top spri
 damping and C_mud the mud damping d(-F)/dv of :meth:`HookLoadModel.element_loads` at V
 (N s/m), and b_q the mud force per unit flow rate (N s/m^3): the kernel's mud forces, so with
 its annulus eccentricity and drag model (thesis eq. 9 or wall shear).  Kinetic friction is
-(mu_k + mu_v |V|) F_n, Coulomb plus viscous friction (Armstrong-Helouvry 1991; mu_v = mu_k beta
+(mu_k + mu_v abs(V)) F_n, Coulomb plus viscous friction (Armstrong-Helouvry 1991; mu_v = mu_k beta
 of the BHA in an annulus section of friction per speed beta, s/m, see kernel.c
 hl_element_loads): its viscous part gives the friction damping C_f = diag(mu_v F_n) (N s/m);
 its Coulomb part is constant where the normal force does not depend on tension (a straight
 hole, eq. 6) and drops out; in a curved hole F_n depends on the tension (eq. 12) and its
-derivative enters G = sign(V) diag((mu_k + mu_v |V|) dF_n/dT) T(y), T(y) the mean tension
+derivative enters G = sign(V) diag((mu_k + mu_v abs(V)) dF_n/dT) T(y), T(y) the mean tension
 change over each element.
 Displacements relative to the hook remove the hook's own integrator, so the state matrix
 has no eigenvalue at zero.
@@ -135,7 +135,7 @@ def steady_sliding(model: HookLoadModel, block_velocity: float, pump_flow_rate: 
     """Steady sliding of every element at ``block_velocity`` (m/s) with ``pump_flow_rate``
     (m^3/s), the string top ``string_travel`` (m) above its initial position.
 
-    Element i balances T_i - T_(i+1) - w_i cos(theta_i) + F_fluid,i - sign(V) ((mu_k + mu_v |V|)
+    Element i balances T_i - T_(i+1) - w_i cos(theta_i) + F_fluid,i - sign(V) ((mu_k + mu_v abs(V))
     F_n(T) + F_r) = 0 (thesis eqs. 29-32 at zero acceleration), solved from the bit up by Newton's
     method on the tension T_i at its top; the geometry is re-evaluated at the resulting
     displacements until they settle.  The solution is C (``hl_model_steady_sliding`` in model.c,

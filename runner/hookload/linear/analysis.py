@@ -3,12 +3,12 @@
 Built on :mod:`hookload_physics.linear` (the string linearised about steady sliding) and
 python-control.  The quantities, all for the channel block velocity -> hook load:
 
-* modes: eigenvalues lambda of the state matrix, f_n = |lambda| / (2 pi), zeta = -Re lambda /
-  |lambda|.  With the displacement part phi of the eigenvector, lambda^2 m + lambda c + k = 0
-  for m = phi^H M phi, c = phi^H C phi, k = phi^H K phi, so zeta = c / (2 m |lambda|) exactly
+* modes: eigenvalues lambda of the state matrix, f_n = abs(lambda) / (2 pi), zeta = -Re lambda /
+  abs(lambda).  With the displacement part phi of the eigenvector, lambda^2 m + lambda c + k = 0
+  for m = phi^H M phi, c = phi^H C phi, k = phi^H K phi, so zeta = c / (2 m abs(lambda)) exactly
   when K is symmetric; split by C = C_top + C_mud it gives the top spring's and the mud's
   parts.
-* hook-load share of a mode: its term |r / lambda| in the step response y(t) = G(0) +
+* hook-load share of a mode: its term abs(r / lambda) in the step response y(t) = G(0) +
   sum r (e^(lambda t) - 1) / lambda (r the residue of G at lambda), over the sum of all.
 * DC gain G(0) (N per m/s: the mud drag's speed dependence; zero without mud) and the
   low-frequency mass m_eff = G'(0) (kg): at low frequency the hook load follows
@@ -247,7 +247,7 @@ def _channel(linear: LinearString, input_name: str = _INPUT, output_name: str = 
 def numerical_damping(omega: float, theta: float, step: float) -> float:
     """Damping ratio the theta scheme of the model's time stepping (kernel.c) gives an
     undamped oscillator of angular frequency ``omega`` (rad/s) at step ``step`` (s): from the
-    eigenvalues z of one step, lambda = ln(z) / h and zeta = -Re lambda / |lambda|;
+    eigenvalues z of one step, lambda = ln(z) / h and zeta = -Re lambda / abs(lambda);
     about (theta - 1/2) omega h for omega h << 1."""
     wh2 = (omega * step) ** 2
     scale = 1.0 + theta * theta * wh2
@@ -359,7 +359,7 @@ def low_frequency_mass(linear: LinearString) -> float:
 
 
 def bandwidth(linear: LinearString, modes: list[Mode]) -> float | None:
-    """Lowest frequency (Hz) at which |L(jw)| = |(G(jw) - G(0)) / (jw m_eff)| falls to
+    """Lowest frequency (Hz) at which abs(L(jw)) = abs((G(jw) - G(0)) / (jw m_eff)) falls to
     1/sqrt(2); None if the string has no inertial response (m_eff <= 0)."""
     mass = low_frequency_mass(linear)
     if not mass > 0.0:
@@ -622,7 +622,7 @@ def rod_convergence(element_counts, length: float, od: float, id_: float, mode_c
 
 def plot_rod_convergence(element_counts, errors: np.ndarray, exact: np.ndarray, path: str | Path,
                          recommended: int, label: str) -> Path:
-    """Log-log plot of |f_j(N) / f_j,rod - 1| against N with the 1 % line."""
+    """Log-log plot of abs(f_j(N) / f_j,rod - 1) against N with the 1 % line."""
     plt = _pyplot()
     figure, axis = plt.subplots(figsize=(7, 4.5))
     for j in range(errors.shape[1]):

@@ -4,8 +4,8 @@ Kinds (``kind`` of a ``[[checks]]`` entry); the deviation is compared with ``tol
 
 * ``rms_error`` - sqrt(mean((s - r)^2)) over the reference's sample times in the window, the
   simulation interpolated linearly onto them; deviation = that value.
-* ``max_abs_error`` - max |s - r| over the same samples; deviation = that value.
-* ``window_mean`` - mean of the signal's samples in the window; deviation = |mean - expected|,
+* ``max_abs_error`` - max abs(s - r) over the same samples; deviation = that value.
+* ``window_mean`` - mean of the signal's samples in the window; deviation = abs(mean - expected),
   expected being ``value`` or the reference's mean over the same window.
 * ``peak_time`` - time of the signal's maximum (``extremum = "min"``: minimum) in the window.
 * ``peak_position`` - value of ``position`` (e.g. the string travel) at that time.

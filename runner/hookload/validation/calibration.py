@@ -4,7 +4,7 @@ Three values are fitted to the laboratory, in this order (each fit takes the oth
 the scenario files state them):
 
 1. the BHA's viscous friction in the 52 mm section, beta (s/m; Coulomb plus viscous friction
-   mu_k N (1 + beta |v|), Armstrong-Helouvry 1991; Olsson et al. 1998; the fifth column of its
+   mu_k N (1 + beta abs(v)), Armstrong-Helouvry 1991; Olsson et al. 1998; the fifth column of its
    ``annulus_sections`` row), on observation 7 (thesis 5.3.3): with the long washout, dry, "nearly
    no difference" at 20 Hz, a lower mean at 40 and 60 Hz over string travel 1.5-2.6 m.  In a dry
    test the washout differs from the 52 mm section only by that section's friction, and the
