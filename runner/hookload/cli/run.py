@@ -154,7 +154,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def _run_locked(args: argparse.Namespace, scenario) -> int:
     from ..cosim import runs
-    from ..scenarios.report import write_page
+    from ..scenarios.report import status_text, write_page
 
     total = scenario.stop_time - scenario.start_time
     try:
@@ -173,7 +173,7 @@ def _run_locked(args: argparse.Namespace, scenario) -> int:
     if row["stopped"]:
         print(f"stopped: {row['stopped']}")
     page = write_page(args.out)
-    print(f"{scenario.name}: {row['status']} ({row['wall_s']:.1f} s wall); results in "
+    print(f"{scenario.name}: {status_text(row)} ({row['wall_s']:.1f} s wall); results in "
           f"{Path(args.out) / scenario.name}; page: {page}")
     return OK if row["status"] == "pass" else FAILED
 

@@ -73,6 +73,7 @@ def run_scenario(scenario, out_dir: Path, progress: Callable[[float], None] | No
     results = [] if result.failure else checks.evaluate_all(scenario, result.time, result.signals, loaded)
     status = "error" if result.failure else checks.verdict(results)
     worst = checks.worst(results)
+    unjudged = [r.name for r in checks.not_judged(results)]
     checked = time.perf_counter()
     failure = result.failure
     error = None if failure is None else {"component": failure.component, "call": failure.call,
@@ -97,6 +98,7 @@ def run_scenario(scenario, out_dir: Path, progress: Callable[[float], None] | No
             "settings": settings(scenario, result.order),
             "simulated_s": result.simulated_s, "steps": result.steps_done,
             "checks": [r.as_dict() for r in results],
+            "not_judged": unjudged,
             "references": {name: (ref.source if isinstance(ref, references.ReferenceTrace) else f"unavailable: {ref}")
                            for name, ref in loaded.items()},
             "timings": {"wall_s": wall, "simulation_s": simulated - started, "checks_s": checked - simulated,
@@ -112,7 +114,7 @@ def run_scenario(scenario, out_dir: Path, progress: Callable[[float], None] | No
                                                  else "no deciding checks"),
             "wall_s": wall, "simulated_s": result.simulated_s, "plot": "plot" in outputs,
             "error": str(failure) if failure else None, "stopped": stopped and stopped["message"],
-            "checks": [r.line() for r in results],
+            "checks": [r.line() for r in results], "not_judged": len(unjudged),
             "do_step_s": result.timings.do_step_total_s, "loop_s": result.timings.loop_s}
 
 

@@ -17,9 +17,19 @@ applied to the reference at its own sample times.  ``unit`` states the unit of `
 ``tolerance`` (default: the signal's unit, s for peak_time, the position's unit for
 peak_position).  A check with ``informational = true`` is reported but does not decide whether
 the scenario passes.
+
+A run shortened by an override (``--stop-time``, ``--set simulation.stop_time_s``) to end before
+the scenario files' stop time cannot judge a check that measures its whole window when the run
+ends inside that window (a mean, a peak: the cut part would change them): such a check is
+*not judged (shortened run)* and decides nothing.  An ``rms_error`` or ``max_abs_error`` check
+compares sample by sample and is judged on the samples of its window that the run reached.
+A window of time is whole when it ends by the run's end; a window of a signal's values
+(``window_signal``) when the run entered it and has left it by its end; no window means the
+whole run, which a shortened run does not have.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import asdict, dataclass
 
@@ -29,7 +39,8 @@ from .references import ReferenceTrace, ReferenceUnavailable
 from .references import load as load_reference
 from .units import UnitError, conversion_factor
 
-PASS, FAIL, UNAVAILABLE = "pass", "fail", "unavailable"
+PASS, FAIL, UNAVAILABLE, NOT_JUDGED = "pass", "fail", "unavailable", "not judged"
+_SAMPLE_BY_SAMPLE = ("rms_error", "max_abs_error")
 
 
 @dataclass
@@ -67,6 +78,8 @@ class CheckResult:
         """A one-line account, e.g. 'rms hook load: 1.2 N <= 3 N (pass)'."""
         if self.status == UNAVAILABLE:
             return f"{self.name}: not evaluated: {self.detail}"
+        if self.status == NOT_JUDGED:
+            return f"{self.name}: not judged (shortened run): {self.detail}"
         unit = f" {self.unit}" if self.unit else ""
         shown = f"{_fmt(self.measured)}{unit}"
         if self.expected is not None:
@@ -200,29 +213,66 @@ def load_references(scenario, time: np.ndarray,
     return loaded
 
 
+def window_is_whole(check: dict, signals: dict[str, np.ndarray], stop: float) -> bool:
+    """Whether the check's window lies whole inside a run that ends at ``stop`` (s)."""
+    if "window" not in check:
+        return False
+    low, high = check["window"]
+    if "window_signal" not in check:
+        return high <= stop + 1e-9 * max(1.0, abs(stop))
+    values = signals[check["window_signal"]]
+    inside = (values >= low) & (values <= high)
+    return bool(inside.any()) and not bool(inside[-1])
+
+
+def _shortened(result: CheckResult, check: dict, scenario, signals: dict[str, np.ndarray]) -> CheckResult:
+    """``result``, or, when the run was shortened and cannot judge the check, the check not judged."""
+    if not scenario.shortened or (check["kind"] in _SAMPLE_BY_SAMPLE and result.status != UNAVAILABLE):
+        return result
+    if window_is_whole(check, signals, scenario.stop_time):
+        return result
+    ends = f"the run ends at {scenario.stop_time:g} s instead of the scenario's {scenario.written_stop_time:g} s"
+    if "window" not in check:
+        detail = f"the check measures the whole run; {ends}"
+    elif "window_signal" not in check:
+        detail = f"{ends}, inside the check's window {check['window'][0]:g}-{check['window'][1]:g} s"
+    else:
+        detail = (f"{ends}, before the run has passed the check's window of {check['window_signal']} "
+                  f"[{check['window'][0]:g}, {check['window'][1]:g}]")
+    return dataclasses.replace(result, status=NOT_JUDGED, measured=None, expected=None, deviation=None,
+                               detail=detail)
+
+
 def evaluate_all(scenario, time: np.ndarray, signals: dict[str, np.ndarray],
                  loaded: dict[str, ReferenceTrace | ReferenceUnavailable]) -> list[CheckResult]:
-    """Every check of a scenario against the references ``loaded`` (see :func:`load_references`)."""
+    """Every check of a scenario against the references ``loaded`` (see :func:`load_references`);
+    on a shortened run the checks it cannot judge are not judged."""
     units = {signal: scenario.unit(signal) for signal in scenario.recorded}
     results = []
     for check in scenario.checks:
         reference = loaded.get(check["reference"]) if "reference" in check else None
         if isinstance(reference, ReferenceUnavailable):
-            results.append(CheckResult(check["name"], check["kind"], check["signal"], UNAVAILABLE, None, None,
-                                       None, check["tolerance"], check.get("unit", _natural_unit(check, units)),
-                                       check.get("informational", False), check["reference"], str(reference),
-                                       check.get("source", "")))
-            continue
-        results.append(evaluate(check, time, signals, units, reference))
+            result = CheckResult(check["name"], check["kind"], check["signal"], UNAVAILABLE, None, None,
+                                 None, check["tolerance"], check.get("unit", _natural_unit(check, units)),
+                                 check.get("informational", False), check["reference"], str(reference),
+                                 check.get("source", ""))
+        else:
+            result = evaluate(check, time, signals, units, reference)
+        results.append(_shortened(result, check, scenario, signals))
     return results
 
 
 def verdict(results: list[CheckResult]) -> str:
-    """'pass' when every deciding (not informational) check passed, else 'fail'."""
-    return PASS if all(r.passed for r in results if not r.informational) else FAIL
+    """'pass' when every deciding (not informational) check that was judged passed, else 'fail'."""
+    return PASS if all(r.passed for r in results if not r.informational and r.status != NOT_JUDGED) else FAIL
+
+
+def not_judged(results: list[CheckResult]) -> list[CheckResult]:
+    """The deciding checks a shortened run did not judge."""
+    return [r for r in results if not r.informational and r.status == NOT_JUDGED]
 
 
 def worst(results: list[CheckResult]) -> CheckResult | None:
-    """The deciding check closest to failing (or failing worst); None if there is none."""
-    deciding = [r for r in results if not r.informational]
+    """The judged deciding check closest to failing (or failing worst); None if there is none."""
+    deciding = [r for r in results if not r.informational and r.status != NOT_JUDGED]
     return max(deciding, key=lambda r: r.ratio) if deciding else None

@@ -23,11 +23,13 @@ from .schema import document_errors, own_file_errors
 
 @dataclass
 class Document:
-    """A merged scenario document and, per key path, the file that wrote it."""
+    """A merged scenario document and, per key path, the file that wrote it; ``written`` holds,
+    per key path a ``--set`` override replaced, the value the files gave (None where they gave none)."""
 
     data: dict
     origin: dict[tuple, str]
     files: list[Path]
+    written: dict[tuple, Any] = field(default_factory=dict)
 
     def origin_of(self, path: tuple) -> str:
         for length in range(len(path), -1, -1):
@@ -147,7 +149,7 @@ def with_overrides(parsed: ParsedScenario, overrides: Iterable[str]) -> ParsedSc
     """A copy of a parsed scenario with more ``--set`` overrides applied and the schema checked
     again; no file is read (a sweep makes its variants so)."""
     document = Document(copy.deepcopy(parsed.document.data), dict(parsed.document.origin),
-                         list(parsed.document.files))
+                         list(parsed.document.files), dict(parsed.document.written))
     for assignment in overrides:
         set_override(document, assignment)
     problems = document_errors(document)

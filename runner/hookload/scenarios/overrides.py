@@ -1,6 +1,7 @@
 """``--set KEY=VALUE`` overrides: the key's parts and the TOML value, set into a scenario document."""
 from __future__ import annotations
 
+import copy
 import tomllib
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -37,5 +38,6 @@ def set_override(document: Document, assignment: str) -> None:
         table = table.setdefault(part, {})
         if not isinstance(table, dict):
             raise ScenarioError([f"--set {assignment}: {'.'.join(parts[:-1])} is not a table"])
+    document.written.setdefault(parts, copy.deepcopy(table.get(parts[-1])))
     table[parts[-1]] = value
     document.origin[parts] = "command line --set"

@@ -15,7 +15,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from .. import atomic  # noqa: E402
-from .checks import CheckResult, worst  # noqa: E402
+from .checks import CheckResult, not_judged, worst  # noqa: E402
 
 TRACE_FILE, SUMMARY_FILE, PLOT_FILE = "trace.csv", "summary.json", "plot.png"
 PAGE_FILE = "index.html"
@@ -92,10 +92,20 @@ def write_plot(path: Path, scenario, time: np.ndarray, signals: dict[str, np.nda
     return path
 
 
+def status_text(row: dict, loud: bool = False) -> str:
+    """A row's status with the number of deciding checks a shortened run did not judge, e.g.
+    'pass, 3 checks not judged (shortened run)'; ``loud`` writes any status but pass in capitals."""
+    status = row["status"].upper() if loud and row["status"] != "pass" else row["status"]
+    count = row.get("not_judged", 0)
+    if count:
+        status += f", {count} check{'s' if count > 1 else ''} not judged (shortened run)"
+    return status
+
+
 def summary_table(rows: list[dict]) -> str:
     """The batch's table: scenario, status, worst deciding check, wall time."""
     header = ("scenario", "status", "worst check", "wall s")
-    lines = [(row["scenario"], row["status"].upper() if row["status"] != "pass" else "pass",
+    lines = [(row["scenario"], status_text(row, loud=True),
               row.get("worst") or row.get("error") or "-", f"{row.get('wall_s', math.nan):.1f}") for row in rows]
     widths = [max(len(header[i]), *(len(line[i]) for line in lines)) if lines else len(header[i]) for i in range(4)]
     widths[2] = min(widths[2], 90)
@@ -128,6 +138,7 @@ def page_rows(out_dir: Path) -> list[dict]:
         failure = summary.get("error")
         rows.append({"scenario": summary["scenario"], "title": summary.get("title") or summary["scenario"],
                      "status": summary["status"], "worst": deciding.line() if deciding else None,
+                     "not_judged": len(not_judged(results)),
                      "wall_s": summary.get("timings", {}).get("wall_s", math.nan),
                      "plot": "plot" in summary.get("outputs", {}),
                      "error": failure["message"] if failure else None})
@@ -146,7 +157,8 @@ def write_page(out_dir: Path, latest: list[dict] = ()) -> Path:
         name = html.escape(row["scenario"])
         status = html.escape(row["status"])
         worst = html.escape(row.get("worst") or row.get("error") or "-")
-        cells.append(f"<tr class='{status}'><td><a href='{name}/{SUMMARY_FILE}'>{name}</a></td><td>{status}</td>"
+        cells.append(f"<tr class='{status}'><td><a href='{name}/{SUMMARY_FILE}'>{name}</a></td>"
+                     f"<td>{html.escape(status_text(row))}</td>"
                      f"<td>{worst}</td><td>{row.get('wall_s', math.nan):.1f}</td></tr>")
     figures = []
     for row in rows:
@@ -154,7 +166,7 @@ def write_page(out_dir: Path, latest: list[dict] = ()) -> Path:
         if row.get("plot"):
             figures.append(f"<figure><a href='{name}/{PLOT_FILE}'><img src='{name}/{PLOT_FILE}' alt='{name}'></a>"
                            f"<figcaption>{html.escape(row.get('title', row['scenario']))} - "
-                           f"{html.escape(row['status'])}</figcaption></figure>")
+                           f"{html.escape(status_text(row))}</figcaption></figure>")
         else:
             figures.append(f"<figure><figcaption>{name}: no plot ({html.escape(row.get('error') or row['status'])})"
                            "</figcaption></figure>")

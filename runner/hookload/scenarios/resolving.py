@@ -334,7 +334,13 @@ def _build(document: Document, name: str, path: Path, fmu_paths: dict[str, Path]
         record_interval=interval, scheme=data["simulation"].get("scheme", "gauss-seidel"),
         components=components, connections=connections, recorded=recorded, plot=dict(data.get("plot", {})),
         references=copy.deepcopy(data.get("references", {})), checks=copy.deepcopy(data.get("checks", [])),
-        document=data, sources=document.files)
+        document=data, sources=document.files, written_stop_time=_written_stop_time(document, stop))
+
+
+def _written_stop_time(document: Document, stop: float) -> float:
+    """The stop time the scenario files give, before any ``--set`` or ``--stop-time`` override."""
+    written = document.written.get(("simulation", "stop_time_s"), stop)
+    return float(written) if isinstance(written, (int, float)) and not isinstance(written, bool) else stop
 
 
 def resolve(parsed: ParsedScenario, fmu_paths: dict[str, Path]) -> Scenario:

@@ -78,6 +78,13 @@ class Scenario:
     checks: list[dict]
     document: dict = field(repr=False)
     sources: list[Path] = field(default_factory=list)
+    written_stop_time: float | None = None
+    """The stop time the scenario files give; ``stop_time`` is earlier when an override shortened the run."""
+
+    @property
+    def shortened(self) -> bool:
+        """Whether an override made the run end before the scenario files' stop time."""
+        return self.written_stop_time is not None and self.stop_time < self.written_stop_time
 
     def variable(self, signal: str) -> FmuVariable:
         component, name = signal.split(".", 1)

@@ -18,7 +18,7 @@ import numpy as np
 from .references import ReferenceTrace, ReferenceUnavailable
 from .scenario import Component, Connection, FmuVariable, Scenario
 
-_SETTINGS = ("start_time", "stop_time", "step", "record_interval", "scheme")
+_SETTINGS = ("start_time", "stop_time", "written_stop_time", "step", "record_interval", "scheme")
 
 
 def to_data(scenario: Scenario, fmu_ids: Mapping[Path, str]) -> dict:
