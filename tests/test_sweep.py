@@ -95,20 +95,39 @@ def cluster_elsewhere(tmp_path_factory):
             process.wait(timeout=30)
 
 
-def test_friction_grid_gives_one_row_per_variant_and_a_hook_load_rising_with_friction(sweep_on):
-    code, out = sweep_on("--grid", "mu_kinetic_bha=0.6,0.7,0.8", "--stop-time", 3)
+def test_friction_grid_gives_one_row_per_variant_and_a_hook_load_rising_with_friction(sweep_on, tmp_path):
+    traces = tmp_path / "traces"
+    code, out = sweep_on("--grid", "mu_kinetic_bha=0.6,0.7,0.8", "--stop-time", 4, "--traces", traces)
     assert code == 0
     assert sorted(path.name for path in out.iterdir()) == [sweep.TABLE_FILE, sweep.PLOT_FILE]
     table = read_table(out)
     assert list(table["variant"]) == [0, 1, 2]
     assert list(table["mu_kinetic_bha"]) == [0.6, 0.7, 0.8]
-    assert set(table["status"]) <= {"pass", "fail"}
+    # A variant is another system: the base scenario's regression references do not judge it, and
+    # test 1 has no other deciding check.
+    assert set(table["status"]) == {sweep.RAN} and table["failed_checks"].isna().all()
     assert table["error"].isna().all()
-    assert (table["simulated_s"] == 3.0).all()
+    assert (table["simulated_s"] == 4.0).all()
     mean = table["hook_load_mean_N"]
     assert mean.is_monotonic_increasing and mean.iloc[0] < mean.iloc[-1]
     assert (table["hook_load_peak_N"] >= mean).all() and (mean >= table["hook_load_min_N"]).all()
-    # Friction far from the scenario's 0.846 misses the regression trace.
+    for index, row in table.iterrows():
+        trace = pd.read_csv(sweep.trace_path(traces, index))
+        steady = trace["block_velocity_m_per_s"] >= 0.99 * trace["block_velocity_m_per_s"].max()
+        assert 0 < steady.sum() < len(trace)
+        assert row["hook_load_mean_N"] == pytest.approx(trace["hook_load_N"][steady].mean(), rel=1e-8)   # the trace holds 10 digits
+        assert row["hook_load_min_N"] == pytest.approx(trace["hook_load_N"][steady].min(), rel=1e-8)
+        # Not the rest before the pull: the whole trace's mean is lower, and its minimum is the 0 N at t = 0.
+        assert trace["hook_load_N"].mean() < row["hook_load_mean_N"] - 5.0
+        assert trace["hook_load_N"].min() == 0.0 and row["hook_load_min_N"] > 0.5 * row["hook_load_mean_N"]
+
+
+def test_with_references_a_variant_is_judged_by_the_base_scenarios_regression_trace(sweep_on):
+    code, out = sweep_on("--grid", "mu_kinetic_bha=0.6,0.846", "--stop-time", 3, "--references")
+    assert code == 0
+    table = read_table(out)
+    # Friction far from the scenario's 0.846 misses the regression trace; the scenario's own value does not.
+    assert list(table["status"]) == ["fail", "pass"]
     assert "hook load RMS error" in table.loc[0, "failed_checks"]
 
 
@@ -128,7 +147,7 @@ def test_a_failing_variant_is_reported_in_its_row_and_the_others_run(sweep_on, t
 def test_a_trace_that_cannot_be_written_makes_its_row_an_error(sweep_on, tmp_path):
     not_a_folder = tmp_path / "traces"
     not_a_folder.write_text("")
-    code, out = sweep_on("--grid", "mu_kinetic_bha=0.7", "--stop-time", 1, "--traces", not_a_folder)
+    code, out = sweep_on("--grid", "mu_kinetic_bha=0.7", "--stop-time", 2, "--traces", not_a_folder)
     assert code == 1
     table = read_table(out)
     assert table.loc[0, "status"] == "error" and "the trace could not be written" in table.loc[0, "error"]

@@ -24,9 +24,12 @@ DESCRIPTION = (
     "--workers single-threaded processes, or the scheduler at --scheduler, whose workers need only this "
     "hookload installed: the scenario, the references and the FMUs are read here once and sent to each "
     "worker. Writes OUT/sweep.csv "
-    "(one row per variant: its values, pass/fail of the deciding checks and which failed, mean, "
-    "peak and min hook load over the trace, wall time, the error of a variant that failed) and "
-    "OUT/sweep.png (mean and peak hook load against the first swept key). Nothing is written per "
+    "(one row per variant: its values, pass/fail of its checks and which failed, the mean and "
+    "lowest hook load over the steady part of the pull (the block at full speed) and the peak over "
+    "the run, wall time, the error of a variant that failed) and OUT/sweep.png (those against the "
+    "first swept key). A variant is judged by the checks that do not compare it with the base "
+    "scenario's regression references, the model's own trace of the unchanged scenario "
+    "(--references: by those too); a variant no check judges is 'ran'. Nothing is written per "
     "variant unless --traces asks for the traces. Exit 0 if every variant ran, 1 if one failed to run, 2 for bad input.")
 EXAMPLE = ("hookload sweep scenarios/test01_20Hz.toml --grid mu_kinetic_bha=0.6,0.7,0.8,0.9 "
            "--grid mu_kinetic_pipe=0.2,0.3 --workers 2")
@@ -48,6 +51,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="processes of the local cluster (default: CPU count, at most one per variant)")
     parser.add_argument("--out", type=Path, metavar="DIR",
                         help="folder for sweep.csv and sweep.png (default: results/sweep_<scenario>)")
+    parser.add_argument("--references", action="store_true",
+                        help="also judge every variant by the base scenario's regression references, as "
+                             "`hookload run` judges the scenario (default: by its other checks only)")
     parser.add_argument("--traces", type=Path, metavar="DIR",
                         help="also write each variant's trace as DIR/variant_NNNN.csv (default: no traces)")
     _common_arguments(parser)
@@ -76,7 +82,8 @@ def run(args: argparse.Namespace) -> int:
     axes = [*grid_axes, *random_axes]
     plan = sweep.variants(grid_axes, random_axes, args.samples, args.seed)
     try:
-        prepared = sweep.prepare(args.scenario, base_overrides, plan, fmu_paths, args.traces is not None)
+        prepared = sweep.prepare(args.scenario, base_overrides, plan, fmu_paths, args.traces is not None,
+                                 args.references)
     except ScenarioError as error:
         return _report_bad_input(error)
     workers = args.workers or max(1, min(len(plan), os.cpu_count() or 1))
@@ -97,7 +104,8 @@ def run(args: argparse.Namespace) -> int:
     table_path = sweep.write_table(out / sweep.TABLE_FILE, frame)
     plot_path = sweep.write_summary_plot(out / sweep.PLOT_FILE, frame, axes, f"{scenario.title}: sweep")
     sweep.print_rows(rows, sys.stderr)
-    counts = {status: sum(row["status"] == status for row in rows) for status in ("pass", "fail", "error")}
-    print(f"{len(rows)} variants: {counts['pass']} pass, {counts['fail']} fail, {counts['error']} did not run; "
+    counts = {status: sum(row["status"] == status for row in rows) for status in (sweep.RAN, "pass", "fail", "error")}
+    print(f"{len(rows)} variants: {counts['pass']} pass, {counts['fail']} fail, {counts[sweep.RAN]} ran with no "
+          f"check to judge them, {counts['error']} did not run; "
           f"table: {table_path}; plot: {plot_path}")
     return FAILED if counts["error"] else OK

@@ -6,8 +6,14 @@ from a seeded generator) for every grid point.  The client resolves the scenario
 variant and reads the FMUs and the reference traces once; the workers get them through Dask
 (:mod:`hookload.cosim.worker_inputs`, once per worker), never as paths, and each task carries only its
 variant's values and resolved settings.  Every variant is simulated in a Dask worker process,
-its deciding checks evaluated, and its hook load reduced to a few numbers; nothing is written
-per variant unless ``--traces`` asks for the traces, which come back with the rows.  The client
+and its hook load reduced to a few numbers: the mean and the lowest over the steady part of
+the pull (:func:`steady_part`: the block at full speed, not the rest before it or the ramps) and
+the peak over the whole run.  A variant is another system than the base scenario, so it is
+judged by those numbers and by the checks that do not compare it with the base scenario's
+regression references (the model's own trace of the unchanged scenario); with
+``references=True`` (``--references``) by those as well.  A variant no check judges has the
+status ``ran``.  Nothing is written per variant unless ``--traces`` asks for the traces, which
+come back with the rows.  The client
 writes the rows, one per variant in variant order, as a CSV table and a summary plot, and the
 traces, all atomically.
 """
@@ -49,6 +55,10 @@ if TYPE_CHECKING:
 TABLE_FILE = "sweep.csv"
 PLOT_FILE = "sweep.png"
 LOAD_SIGNAL = "hookload.hook_load"
+RAN = "ran"
+FULL_SPEED = 0.99
+"""The steady part of a pull: the block moving at this fraction of its highest speed or more
+(the validation report's full-speed rule, :meth:`hookload.validation.traces.Trace.steady`)."""
 _SIMULATION_KEYS = tuple(SCHEMA["properties"]["simulation"]["properties"])
 # References the client reads from their files once; a thesis_model reference is made by each
 # variant from its own trace.
@@ -241,25 +251,51 @@ def variants(grid_axes: list[Axis], random_axes: list[Axis], samples: int | None
 
 # -- the client: every input read once ------------------------------------------------------
 
-def _deciding(scenario):
-    """The scenario with only its deciding checks and the references they compare with."""
-    deciding = [check for check in scenario.checks if not check.get("informational", False)]
+def _deciding(scenario, with_references: bool):
+    """The scenario with only the deciding checks that judge a variant and the references they
+    compare with: without ``with_references``, none that compares with a regression reference;
+    the block velocity recorded, for the steady part of the pull."""
+    regression = {name for name, config in scenario.references.items() if config["kind"] == "regression"}
+    deciding = [check for check in scenario.checks if not check.get("informational", False)
+                and (with_references or check.get("reference") not in regression)]
     needed = {check["reference"] for check in deciding if "reference" in check}
-    return dataclasses.replace(scenario, checks=deciding,
+    velocity = velocity_signal(scenario)
+    recorded = scenario.recorded if velocity in scenario.recorded else [*scenario.recorded, velocity]
+    return dataclasses.replace(scenario, checks=deciding, recorded=recorded,
                                references={k: v for k, v in scenario.references.items() if k in needed})
 
 
+def velocity_signal(scenario) -> str:
+    """The signal that feeds the block velocity of the load's component, by which the steady
+    part of a pull is found; raises ScenarioError if nothing feeds it."""
+    load_component = _load_signal(scenario).split(".", 1)[0]
+    for connection in scenario.connections:
+        if connection.target == load_component and connection.input == "block_velocity":
+            return f"{connection.source}.{connection.output}"
+    raise ScenarioError([f"connections: nothing feeds {load_component}.block_velocity; accepted: a scenario whose "
+                         "block velocity comes from a component (a sweep measures the hook load over the steady "
+                         "part of the pull, the block at full speed)"])
+
+
+def steady_part(velocity: np.ndarray) -> np.ndarray:
+    """The samples of the steady pull: the block moving up at :data:`FULL_SPEED` of its highest
+    speed of the run or more; none if it never moves up."""
+    top = float(np.max(velocity)) if velocity.size else 0.0
+    return (velocity >= FULL_SPEED * top) if top > 0 else np.zeros(velocity.size, dtype=bool)
+
+
 def prepare(scenario_path: Path, base_overrides: list[str], plan: list[Variant], fmu_paths: dict[str, Path],
-            traces: bool = False) -> PreparedSweep:
+            traces: bool = False, references: bool = False) -> PreparedSweep:
     """Resolve the scenario and every variant here, on the client (the base overrides, then the
-    variant's), read the FMUs and the references the deciding checks compare with, once: after
-    this nothing of the sweep reads a file.  A variant that does not resolve gets an error row.
+    variant's), read the FMUs and the references the variants' checks compare with (with
+    ``references`` the base scenario's regression references too), once: after this nothing of
+    the sweep reads a file.  A variant that does not resolve gets an error row.
     :mod:`hookload.cosim.worker_inputs` imports Dask: it is imported here, and in the other functions
     that need it, so that the command line starts quickly."""
     from . import worker_inputs
 
     parsed = parse(scenario_path, base_overrides)
-    scenario = _deciding(resolve(parsed, fmu_paths))
+    scenario = _deciding(resolve(parsed, fmu_paths), references)
     fmus, ids = {}, {}
     for component in scenario.components.values():
         try:
@@ -327,14 +363,17 @@ def run_variant(task: VariantTask, inputs: str) -> dict:
             trace = {"time": result.time, "signals": result.signals}
         if result.time.size:
             load = result.signals[signal]
-            row["hook_load_mean"] = float(np.mean(load))
+            steady = steady_part(result.signals[velocity_signal(scenario)])
             row["hook_load_peak"] = float(np.max(load))
-            row["hook_load_min"] = float(np.min(load))
+            if steady.any():
+                row["hook_load_mean"] = float(np.mean(load[steady]))
+                row["hook_load_min"] = float(np.min(load[steady]))
         if not result.failure:
             loaded = _references(scenario, shared.references, result) if result.time.size > 1 else {}
             results = checks.evaluate_all(scenario, result.time, result.signals, loaded)
-            row["status"] = checks.verdict(results)
-            row["failed_checks"] = "; ".join(r.name for r in results if not r.passed)
+            judged = [r for r in results if r.status != checks.NOT_JUDGED]
+            row["status"] = checks.verdict(results) if judged else RAN
+            row["failed_checks"] = "; ".join(r.name for r in judged if not r.passed)
     except Exception as error:
         row["error"] = str(error) if isinstance(error, worker_inputs.WorkerInputsError) else (
             f"{type(error).__name__}: {error}")
@@ -464,10 +503,12 @@ def write_table(path: Path, frame) -> Path:
 
 
 def write_summary_plot(path: Path, frame, axes: list[Axis], title: str) -> Path:
-    """Mean and peak hook load against the first swept parameter, one line per combination of
-    the other grid axes (a friction sweep gives the broomstick chart)."""
+    """The steady pull's mean and lowest hook load and the run's peak against the first swept
+    parameter, one line per combination of the other grid axes (a friction sweep gives the
+    broomstick chart)."""
     mean_column = next(c for c in frame.columns if c.startswith("hook_load_mean"))
     peak_column = next(c for c in frame.columns if c.startswith("hook_load_peak"))
+    min_column = next(c for c in frame.columns if c.startswith("hook_load_min"))
     unit = mean_column[len("hook_load_mean"):].lstrip("_")
     first = axes[0].name
     numeric = pd.api.types.is_numeric_dtype(frame[first]) and not pd.api.types.is_bool_dtype(frame[first])
@@ -483,12 +524,15 @@ def write_summary_plot(path: Path, frame, axes: list[Axis], title: str) -> Path:
         axis.plot(positions, group[peak_column], marker="^", linestyle="none" if scatter else "-", color=colour,
                   label=f"peak {label}".strip())
         axis.plot(positions, group[mean_column], marker="o", linestyle="none" if scatter else "--", color=colour,
-                  label=f"mean {label}".strip())
+                  label=f"steady mean {label}".strip())
+        axis.plot(positions, group[min_column], marker="v", linestyle="none" if scatter else ":", color=colour,
+                  label=f"steady lowest {label}".strip())
         if not numeric:
             axis.set_xticks(positions, [str(value) for value in group[first]])
     axis.set_xlabel(first)
     axis.set_ylabel(f"hook load ({unit})" if unit else "hook load")
-    axis.set_title(title)
+    axis.set_title(f"{title}\nmean and lowest over the steady pull (block at full speed), peak over the run",
+                   fontsize="medium")
     axis.grid(True, alpha=0.3)
     axis.legend(fontsize="small")
     figure.tight_layout()
