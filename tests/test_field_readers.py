@@ -325,8 +325,10 @@ def test_missing_required_mnemonic_names_what_the_file_has():
 
 def test_unknown_or_unfit_unit_refused(tmp_path):
     template, rows = short_log(F9_GENTIME, 5)
-    unknown = write_log(tmp_path, with_unit(template, "HKLD_AVG", "tonne"), rows)
-    refused(lambda: read_time_log(unknown), "log.xml", "'HKLD_AVG'", "'tonne'", "not known", "klbf")
+    unknown = write_log(tmp_path, with_unit(template, "HKLD_AVG", "klb"), rows)
+    refused(lambda: read_time_log(unknown), "log.xml", "'HKLD_AVG'", "'klb'", "not known", "klbf")
+    mass = write_log(tmp_path, with_unit(template, "HKLD_AVG", "t"), rows)
+    refused(lambda: read_time_log(mass), "log.xml", "'HKLD_AVG'", "'t' (mass)", "a unit of force", "kN")
     clashing = write_log(tmp_path, re.sub(r"(<mnemonic>HKLD_AVG</mnemonic>\s*<unit>)N<", r"\1kN<", template), rows)
     refused(lambda: read_time_log(clashing), "log.xml", "'HKLD_AVG'", "<unitList>", "<logCurveInfo>")
     unfit = tmp_path / "trip.csv"
@@ -335,8 +337,8 @@ def test_unknown_or_unfit_unit_refused(tmp_path):
     refused(lambda: read_time_log(unfit), "trip.csv", "'block_position_kN'", "length")
     trajectory = tmp_path / "trajectory.xml"
     trajectory.write_text((VOLVE / "F-9" / "witsml" / "trajectory" / "1.xml").read_text(encoding="utf-8")
-                          .replace('<incl uom="rad">', '<incl uom="gon">'), encoding="utf-8")
-    refused(lambda: read_trajectory(trajectory), "trajectory.xml", "<incl>", "'gon'", "dega")
+                          .replace('<incl uom="rad">', '<incl uom="m">'), encoding="utf-8")
+    refused(lambda: read_trajectory(trajectory), "trajectory.xml", "<incl>", "'m' (length)", "plane angle", "dega")
 
 
 def test_nonmonotonic_time_refused_with_the_row(tmp_path):

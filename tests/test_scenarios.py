@@ -224,7 +224,7 @@ def test_measured_trace_columns_and_units_are_checked_before_running(tmp_path, b
     assert len(lines) == 1 and "the unit of column 'reel' is not stated; accepted:" in lines[0]
     units = '\n    units = { "reel" = "kN" }'
     lines = problems(tmp_path, BASE + textwrap.dedent(reference % "reel") + units, built_fmus)
-    assert len(lines) == 1 and "cannot convert 'kN' to 'm'" in lines[0]
+    assert len(lines) == 1 and "cannot convert 'kN' (force) to 'm' (length); accepted: a unit of length" in lines[0]
 
 
 @pytest.mark.parametrize("kind", ["trace", "regression"])

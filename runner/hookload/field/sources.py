@@ -11,7 +11,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..scenarios.units import UNITS, column_suffix, unit_from_header
+from ..scenarios.units import SYMBOLS, column_suffix, dimension, unit_from_header
 
 NULL_VALUE = -999.25
 _BRACKETED = re.compile(r"^\s*(?P<name>.*?)\s*[\[(][^\])]+[\])]\s*$")
@@ -52,7 +52,7 @@ def name_and_unit(header: str) -> tuple[str, str]:
     (md, ft), ``rpm`` -> (rpm, rpm) for a header that is a unit itself, else (header, '1')."""
     unit = unit_from_header(header)
     if unit is None:
-        if header in UNITS and UNITS[header][0] != "dimensionless":
+        if header in SYMBOLS and dimension(header) != "dimensionless":
             return header, header
         return header, "1"
     bracketed = _BRACKETED.match(header)

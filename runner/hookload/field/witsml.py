@@ -1,5 +1,6 @@
 """WITSML 1.4.1.1 files: parsed safely (no document type declaration, so no entity expansion and
-no external entity), elements found by local name, ``uom`` mapped to the project's units."""
+no external entity), elements found by local name, ``uom`` (an Energistics unit symbol) converted
+to the project's units (:mod:`hookload.scenarios.units`)."""
 from __future__ import annotations
 
 import math
@@ -9,17 +10,11 @@ from xml.etree.ElementTree import Element, ParseError
 import defusedxml.ElementTree
 from defusedxml import DefusedXmlException
 
-from ..scenarios.units import UNITS, conversion_factor
+from ..scenarios import units
 from .sources import FieldDataError
 
 NAMESPACE = "http://www.witsml.org/schemas/1series"
 VERSION_PREFIX = "1.4."
-
-# WITSML units of measure that the project writes differently; others are spelt alike.
-UOM_ALIASES: dict[str, str] = {
-    "unitless": "1", "Euc": "1", "dega": "deg", "gal[US]/min": "gpm", "galUS/min": "gpm",
-}
-
 
 def local_name(element: Element) -> str:
     """The element's name without its namespace."""
@@ -84,16 +79,16 @@ def only(parent: Element, name: str, source: str, uid: str | None = None) -> Ele
 
 def factor_to(uom: str, unit: str, source: str, item: str) -> float:
     """Factor from a WITSML ``uom`` (or a unit as the project writes it) to the project unit
-    ``unit``; an error names the item and the units of ``unit``'s dimension."""
-    dimension = UNITS[unit][0]
-    known = UOM_ALIASES.get(uom, uom)
-    if known not in UNITS or UNITS[known][0] != dimension:
-        alike = [name for name in [*UNITS, *UOM_ALIASES]
-                 if UNITS[UOM_ALIASES.get(name, name)][0] == dimension]
-        stated = f"{UNITS[known][0]}" if known in UNITS else "not known"
+    ``unit``; an error names the item, the unit and its dimension, and units of ``unit``'s dimension."""
+    wanted = units.dimension(unit)
+    try:
+        stated = units.dimension(uom)
+    except units.UnitError:
+        stated = "not known"
+    if stated != wanted:
         raise FieldDataError(f"{source}: {item} has unit {uom!r} ({stated}); accepted: a unit of "
-                             f"{dimension} ({', '.join(alike)})")
-    return conversion_factor(known, unit)
+                             f"{wanted}, e.g. {', '.join(units.alike(unit))}")
+    return units.conversion_factor(uom, unit)
 
 
 def measure(parent: Element, name: str, unit: str, source: str, item: str,
