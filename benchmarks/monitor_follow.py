@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from hookload.field.forecast import one_pull_ahead, prepare
-from hookload.field.pulls import find_pulls
+from hookload.field.pulls import find_pulls, out_of_slips_level
 from hookload.field.trip import load_trip
 from hookload.monitor.feed import Feed
 from hookload.monitor.live import Monitor
@@ -96,6 +96,10 @@ def _replay(speed: float, folder: Path) -> tuple[float, bool, int]:
         monitor.look()
         time.sleep(POLL_S)
     wall = time.perf_counter() - started
+    whole = load_trip(trip_path)
+    print(f"F-4 set-up on its first {monitor.setup_s / 60:g} min: {', '.join(monitor.settings)}; the whole log gives "
+          f"pulls.out_of_slips_above_kN={out_of_slips_level(whole) / 1e3:.1f}, "
+          f"rig.sheave_efficiency={whole.sheave_efficiency!r}")
     trip = load_trip(trip_path, monitor.settings)
     pulls, slips = find_pulls(trip)
     offline = one_pull_ahead(prepare(trip, pulls, slips), [])

@@ -35,6 +35,7 @@ KERNEL_COMMANDS = {
     "calibrate": ["scenarios/trips/F-4.toml", "--out", "{tmp}/results"],
     "field": ["--out", "{tmp}/results"],
     "forecast": ["scenarios/trips/F-9.toml", "--out", "{tmp}/results"],
+    "monitor": ["scenarios/trips/F-9.toml", "--out", "{tmp}/results"],
 }
 
 

@@ -24,9 +24,6 @@ TRACKED_TOP = {"runner", "fmu_src", "docs", "scenarios", "tests", "benchmarks", 
 """The repository's top-level folders: a path in the docs that starts with one must exist."""
 OUTPUTS = ("docs/_build/",)
 """Folders under a tracked one that the docs name as an output to write (ignored by git)."""
-AWAITED = {"monitor": "docs/monitor.md"}
-"""A command named in the README before it is in the tree, with its page: checked like any other
-command once the command line has it, passed over until then."""
 
 FENCE = re.compile(r"^```[^\n]*\n(.*?)^```", re.MULTILINE | re.DOTALL)
 SPAN = re.compile(r"`([^`\n]+)`")
@@ -74,8 +71,6 @@ def _problems_of_command(command: str, whole_line: bool, commands: dict) -> list
     name = words[1]
     if name.startswith("-") or name.isupper():   # `hookload --help`, `hookload COMMAND --help`
         return []
-    if name in AWAITED and name not in commands:
-        return []
     if name not in commands:
         return [f"`{command}`: no subcommand {name!r}"]
     sub = commands[name]
@@ -119,8 +114,6 @@ def _named_files(page: Path) -> tuple[set[Path], list[str]]:
         if re.match(r"^[a-z]+:", target) or target.startswith("#"):
             continue
         path = (page.parent / target.split("#")[0]).resolve()
-        if path.relative_to(ROOT).as_posix() in AWAITED.values() and "monitor" not in _subparsers():
-            continue
         (named.add(path) if path.exists() else problems.append(f"{_page_id(page)}: link {target} does not exist"))
     for token in (word for line in code for word in re.split(r"[\s=,;()\"']+", line)):
         token = token.rstrip(".:")

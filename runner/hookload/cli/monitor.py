@@ -148,6 +148,13 @@ def run(args: argparse.Namespace) -> int:
     from ..monitor.server import Board
 
     out = args.out or Path("results") / f"{args.trip.stem}-monitor"
+    try:
+        from hookload_physics.kernel import library
+
+        library()   # before anything is written: without it no pull can be forecast
+    except KernelError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return FAILED
     if args.inject is not None and args.replay_speed is None:
         print("error: --inject: accepted only with --replay-speed (it changes the replayed log)", file=sys.stderr)
         return BAD_INPUT

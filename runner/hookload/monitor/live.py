@@ -142,6 +142,7 @@ class Monitor:
     def look(self, now: float | None = None) -> list[Event]:
         """Read what the log brought and judge it; the events it gave rise to."""
         now = time.time() if now is None else now
+        started = time.time()
         events: list[Event] = []
         arrived = self.follower.look()
         for note in arrived.notes:
@@ -154,10 +155,10 @@ class Monitor:
             added += len(self.live) - before
         if added:
             self.rows_read += added
-            self.last_row_wall = now
             if "stalled" in self.active:
                 events.append(self._clear("stalled", "the log is growing again"))
             events += self._judge()
+            self.last_row_wall = now + time.time() - started   # the stall counts from the end of the judging
         elif len(self.live) and now - self.last_row_wall > self.stall_s and "stalled" not in self.active:
             last = self._moment(len(self.live) - 1)
             events.append(self._alarm("stalled", f"stalled-{last}", last,
