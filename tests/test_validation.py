@@ -27,10 +27,13 @@ ROWS = ["O1", "O2", "O3", "O4", "O5", "O6", "O7", "O8", "O9",
 
 
 @pytest.fixture(scope="session")
-def validation_dir(tmp_path_factory, fmu_dir):
+def validation_dir(tmp_path_factory, native_fmu_dir):
+    """The validation run with the native FMUs, which the master steps in C: their traces are the
+    pythonfmu FMUs' bit for bit in every distinct set-up the scenarios ship (test_native_fmus.py),
+    so the report is the same, in a fraction of the time."""
     out = tmp_path_factory.mktemp("validation")
-    status = main(["validate", "--out", str(out), "--fmu-dir", str(fmu_dir), "--jobs", "2", "--no-progress",
-                   "--strict"])
+    status = main(["validate", "--out", str(out), "--fmu-dir", str(native_fmu_dir), "--native", "--jobs", "2",
+                   "--no-progress", "--strict"])
     assert (out / "README.md").is_file()
     assert status == (0 if all(row.passed for row in build_report(out / "runs", out).rows) else 1)
     return out

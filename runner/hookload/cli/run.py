@@ -241,14 +241,14 @@ def _validate(args: argparse.Namespace) -> int:
     runs_dir = Path(args.out) / "runs"
     try:
         files = scenario_files([args.scenarios])
-        scenarios, fmu_paths = _load_all(files, [], args.fmu_dir)
+        scenarios, fmu_paths = _load_all(files, [], args.fmu_dir, args.native)
         tasks = _tasks(scenarios, [], fmu_paths, runs_dir, "run")
         variants = [(SEEDED_TESTS, {"seed": seed}, Path(f"seed{seed}")) for seed in SEEDS[1:]]
         variants += [(DAMPING_TESTS, {**settings, "seed": seed}, Path(name) / f"seed{seed}")
                      for name, settings in DAMPING_VARIANTS.items() for seed in SEEDS]
         for tests, settings, folder in variants:
             overrides = [f"components.hookload.parameters.{key}={value!r}" for key, value in settings.items()]
-            variant = _load_all(_test_files(files, tests), overrides, args.fmu_dir)[0]
+            variant = _load_all(_test_files(files, tests), overrides, args.fmu_dir, args.native)[0]
             tasks += _tasks(variant, overrides, fmu_paths, runs_dir / folder, "trace")
     except ScenarioError as error:
         return _report_bad_input(error)
@@ -366,4 +366,5 @@ def register(subparsers) -> None:
                           help="where the FMUs are built if missing or stale (default: %(default)s)")
     validate.add_argument("--no-progress", action="store_true", help="no progress bar")
     validate.add_argument("--strict", action="store_true", help="exit 1 if a row of the report fails")
+    _native_argument(validate)
     validate.set_defaults(run=_validate)
