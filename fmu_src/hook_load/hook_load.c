@@ -9,6 +9,7 @@
 #include "cosimulation.h"
 #include "model.h"
 #include "random_stream.h"
+#include "text.h"
 #include "well.h"
 
 /* Where an output of hl_outputs goes: its offset there and its variable's value reference. */

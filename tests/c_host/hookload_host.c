@@ -1,17 +1,20 @@
 /*
- * A minimal FMI 2.0 co-simulation host in C for the project's FMUs: it loads
- * binaries/linux64/<MODEL>.so of an unzipped FMU with dlopen, instantiates it, sets the String
- * parameters given (their bytes in hexadecimal, so that any bytes can be passed), holds one
- * Real input at a constant value, steps for a given time and prints one Real output.
+ * A minimal FMI 2.0 co-simulation host in C for the project's FMUs: it loads the binary of its
+ * own platform from an unzipped FMU (binaries/linux64/<MODEL>.so, binaries/aarch64-linux/<MODEL>.so
+ * or binaries/win64/<MODEL>.dll: built for x86-64 Linux, for ARM Linux or with MinGW-w64 for
+ * Windows), instantiates it, sets the String parameters given (their bytes in hexadecimal, so
+ * that any bytes can be passed), holds one Real input at a constant value, steps for a given
+ * time and prints Real outputs.
  *
- * usage: hookload_host UNZIPPED_FMU MODEL GUID VR_INPUT|- VR_OUTPUT INPUT STEP STEPS [VR=HEX ...]
+ * usage: hookload_host [--every-step] UNZIPPED_FMU MODEL GUID VR_INPUT|- VR_OUTPUT[,VR_OUTPUT...]
+ *                      INPUT STEP STEPS [VR=HEX ...]
  *
- * Output: one line "output <time> <value>" per second of simulated time and at the end; the
- * FMU's log messages, formatted as the FMI standard says, on standard error.
+ * Output: one line "output <time> <value>..." per second of simulated time and at the end (with
+ * --every-step: after every step), 17 significant digits; the FMU's log messages, formatted as
+ * the FMI standard says, on standard error.
  * Exit status: 0 on success, 1 when an FMI call fails, 2 for bad arguments or a library that
  * does not load.
  */
-#include <dlfcn.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,14 +22,75 @@
 #include "fmi2FunctionTypes.h" /* fmpy's copy of the FMI 2.0 headers (fmpy/c-code) */
 #include "host_log.h"
 
+#if defined(_WIN32)
+#include <windows.h>
+#define PLATFORM_FOLDER "win64"
+#define LIBRARY_SUFFIX ".dll"
+#else
+#include <dlfcn.h>
+#if defined(__aarch64__)
+#define PLATFORM_FOLDER "aarch64-linux"
+#else
+#define PLATFORM_FOLDER "linux64"
+#endif
+#define LIBRARY_SUFFIX ".so"
+#endif
+
+enum { MAX_OUTPUTS = 32 };
+
+/* The shared library at `path`, or NULL with the reason on standard error. */
+static void *load_library(const char *path)
+{
+#if defined(_WIN32)
+    HMODULE library = LoadLibraryA(path);
+    if (!library) {
+        fprintf(stderr, "error: LoadLibrary %s: error %lu\n", path, (unsigned long)GetLastError());
+    }
+    return (void *)library;
+#else
+    void *library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!library) {
+        fprintf(stderr, "error: dlopen %s: %s\n", path, dlerror());
+    }
+    return library;
+#endif
+}
+
 static void *symbol(void *library, const char *name)
 {
+#if defined(_WIN32)
+    void *found = (void *)GetProcAddress((HMODULE)library, name);
+    if (!found) {
+        fprintf(stderr, "error: %s not found: error %lu\n", name, (unsigned long)GetLastError());
+        exit(2);
+    }
+#else
     void *found = dlsym(library, name);
     if (!found) {
         fprintf(stderr, "error: %s not found: %s\n", name, dlerror());
         exit(2);
     }
+#endif
     return found;
+}
+
+/* The value references "VR[,VR...]" into `references`; their count, or 0 if malformed. */
+static size_t parse_references(const char *argument, fmi2ValueReference references[MAX_OUTPUTS])
+{
+    size_t count = 0;
+    const char *at = argument;
+    while (count < MAX_OUTPUTS) {
+        char *end;
+        references[count++] = (fmi2ValueReference)strtoul(at, &end, 10);
+        if (end == at || (*end != ',' && *end != '\0')) {
+            return 0;
+        }
+        if (*end == '\0') {
+            return count;
+        }
+        at = end + 1;
+    }
+    return 0;
 }
 
 static int check(fmi2Status status, const char *call)
@@ -66,9 +130,17 @@ static int parse_string_parameter(const char *argument, fmi2ValueReference *refe
 
 int main(int argc, char **argv)
 {
-    if (argc < 9) {
-        fprintf(stderr, "usage: %s UNZIPPED_FMU MODEL GUID VR_INPUT|- VR_OUTPUT INPUT STEP STEPS [VR=HEX ...]\n",
-                argv[0]);
+    int every_step = argc > 1 && strcmp(argv[1], "--every-step") == 0;
+    if (every_step) {
+        argv[1] = argv[0];
+        argv++;
+        argc--;
+    }
+    fmi2ValueReference output_references[MAX_OUTPUTS];
+    size_t output_count = argc < 9 ? 0 : parse_references(argv[5], output_references);
+    if (output_count == 0) {
+        fprintf(stderr, "usage: %s [--every-step] UNZIPPED_FMU MODEL GUID VR_INPUT|- VR_OUTPUT[,VR_OUTPUT...] INPUT "
+                "STEP STEPS [VR=HEX ...]\n", argv[0]);
         return 2;
     }
     const char *folder = argv[1];
@@ -76,17 +148,15 @@ int main(int argc, char **argv)
     const char *guid = argv[3];
     int has_input = strcmp(argv[4], "-") != 0;
     fmi2ValueReference input_reference = (fmi2ValueReference)strtoul(argv[4], NULL, 10);
-    fmi2ValueReference output_reference = (fmi2ValueReference)strtoul(argv[5], NULL, 10);
     fmi2Real input = strtod(argv[6], NULL);
     fmi2Real step = strtod(argv[7], NULL);
     long steps = strtol(argv[8], NULL, 10);
 
     char library_path[4096 + 64], resources[4096 + 16];
-    snprintf(library_path, sizeof library_path, "%s/binaries/linux64/%s.so", folder, model);
+    snprintf(library_path, sizeof library_path, "%s/binaries/" PLATFORM_FOLDER "/%s" LIBRARY_SUFFIX, folder, model);
     snprintf(resources, sizeof resources, "file://%s/resources", folder);
-    void *library = dlopen(library_path, RTLD_NOW | RTLD_LOCAL);
+    void *library = load_library(library_path);
     if (!library) {
-        fprintf(stderr, "error: dlopen %s: %s\n", library_path, dlerror());
         return 2;
     }
     fmi2InstantiateTYPE *instantiate = (fmi2InstantiateTYPE *)symbol(library, "fmi2Instantiate");
@@ -123,14 +193,18 @@ int main(int argc, char **argv)
         failed = check(set_real(instance, &input_reference, 1, &input), "fmi2SetReal");
     }
     failed = failed || check(leave(instance), "fmi2ExitInitializationMode");
-    fmi2Real output = 0.0;
-    long per_second = step > 0 ? (long)(1.0 / step + 0.5) : 1;
+    fmi2Real output[MAX_OUTPUTS];
+    long per_second = every_step ? 1 : step > 0 ? (long)(1.0 / step + 0.5) : 1;
     for (long k = 0; !failed && k < steps; k++) {
         failed = (has_input && check(set_real(instance, &input_reference, 1, &input), "fmi2SetReal"))
               || check(do_step(instance, k * step, step, 1), "fmi2DoStep")
-              || check(get_real(instance, &output_reference, 1, &output), "fmi2GetReal");
+              || check(get_real(instance, output_references, output_count, output), "fmi2GetReal");
         if (!failed && ((k + 1) % per_second == 0 || k + 1 == steps)) {
-            printf("output %.6f %.17g\n", (k + 1) * step, output);
+            printf("output %.6f", (k + 1) * step);
+            for (size_t i = 0; i < output_count; i++) {
+                printf(" %.17g", output[i]);
+            }
+            printf("\n");
         }
     }
     fflush(stdout);

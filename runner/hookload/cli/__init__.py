@@ -16,6 +16,7 @@ from typing import Callable
 
 from ..fmus.build import FmuBuildError, build_fmus
 from ..fmus.interface import markdown_tables
+from ..fmus.platforms import HOST, PLATFORMS, parse_platforms
 from . import calibrate, container, field, forecast, linear, replay, run, ssp, sweep
 
 
@@ -39,12 +40,20 @@ def _build_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--native", action="store_true",
                         help="build the native FMUs (plain C, no Python in the host) into DIR/native: "
                              "HookLoad, Pump and BlockMotion")
+    parser.add_argument("--platforms", default=HOST, metavar="LIST",
+                        help="with --native: the platforms to compile each FMU's binary for, comma-separated, "
+                             f"or 'all': {', '.join(f'{p.name} ({p.runs_on})' for p in PLATFORMS.values())} "
+                             "(default: %(default)s)")
 
 
 def _build(args: argparse.Namespace) -> int:
     if args.native:
         from ..fmus.native_build import NATIVE_FOLDER, build_native_fmus
-        paths = build_native_fmus(args.out / NATIVE_FOLDER, force=args.force)
+        paths = build_native_fmus(args.out / NATIVE_FOLDER, force=args.force,
+                                  platform_names=parse_platforms(args.platforms))
+    elif args.platforms != HOST:
+        raise FmuBuildError("--platforms is for the native FMUs: add --native (the pythonfmu FMUs are built for "
+                            f"{HOST} only)")
     else:
         paths = build_fmus(args.out, force=args.force)
     for path in paths:
@@ -58,9 +67,10 @@ BUILD = Command(
     description="Build HookLoad.fmu, BlockMotion.fmu and Pump.fmu (FMI 2.0 co-simulation) from "
                 "fmu_src/. An FMU whose sources are unchanged since its last build is kept; the "
                 "paths of the FMUs are printed. With --native, the three are built in plain C instead "
-                "(linux64, their C sources inside under sources/) into DIR/native; the pythonfmu "
-                "build stays the reference and the default of the scenario commands.",
-    example="hookload build --out build\n  hookload build --native",
+                "(linux64, their C sources inside under sources/) into DIR/native; --platforms adds "
+                "binaries cross-compiled for Windows, Linux on ARM and macOS (each platform built is "
+                "logged); the pythonfmu build stays the reference and the default of the scenario commands.",
+    example="hookload build --out build\n  hookload build --native\n  hookload build --native --platforms all",
     add_arguments=_build_arguments,
     run=_build,
 )

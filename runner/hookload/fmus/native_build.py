@@ -4,8 +4,11 @@ The native FMUs have no Python inside: their binary is the project's FMI layer
 (``fmu_src/fmi_native/cosimulation.c``), the model's file (``fmu_src/hook_load/hook_load.c``,
 ``fmu_src/pump/pump.c``, ``fmu_src/block_motion/block_motion.c``) and the physics the pythonfmu
 FMUs call through ctypes (``hookload_physics/``: the model's set-up and kernel for HookLoad,
-the drives for the others), compiled with the system's C compiler (``$CC``, else ``cc``) for
-linux64.  The FMU ships those sources, fmpy's FMI 2 headers and the generated
+the drives for the others), compiled for linux64 with the system's C compiler (``$CC``, else
+``cc``) and, on request, cross-compiled for the other platforms of :mod:`.platforms` (Windows,
+Linux on ARM, macOS) into the same FMU; every binary is read back and checked to be of its
+platform's format and architectures and to export every FMI 2.0 co-simulation function.  The
+FMU ships those sources, fmpy's FMI 2 headers and the generated
 ``model_variables.h`` under ``sources/``, listed in the model description, so that another
 platform can build them (``fmpy.build.build_platform_binary``).  The linux64 wheel ships the
 native FMUs built when it was built (``PREBUILT``): without a C compiler, a shipped FMU whose
@@ -20,21 +23,23 @@ import hashlib
 import logging
 import os
 import platform
+import re
 import shutil
 import subprocess
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import build, model_description
+from . import binary_formats, build, model_description, platforms
 from .build import FmuBuildError, FmuSource
+from .platforms import HOST, PLATFORMS, Platform
 
 log = logging.getLogger(__name__)
 
-PLATFORM = "linux64"
 NATIVE_FOLDER = "native"
 # The native FMUs the wheel's build made (setup.py), in the installed package.
 PREBUILT = Path(__file__).resolve().with_name("native_prebuilt")
@@ -48,8 +53,7 @@ MODEL_FILES = ("kernel.c", "kernel.h", "model.c", "model.h", "well.c", "well.h",
 FMI_HEADERS = build.FMI2_HEADERS
 GENERATED_HEADER = "model_variables.h"
 # The physics' flags are the ctypes library's (hookload_physics.libraries.FLAGS), so that both builds
-# compile drive.c alike; the FMI layer's own symbols stay inside the binary.
-EXTRA_FLAGS = ("-fvisibility=hidden",)
+# compile drive.c alike, with the native build's own (platforms.NATIVE_FLAGS).
 _C_TYPES = {"Real": "HL_REAL", "Integer": "HL_INTEGER", "Boolean": "HL_BOOLEAN", "String": "HL_STRING"}
 _C_CAUSALITIES = {"parameter": "HL_PARAMETER", "input": "HL_INPUT", "output": "HL_OUTPUT"}
 _CO_SIMULATION = {
@@ -100,19 +104,44 @@ def _source_files(source: NativeSource) -> list[tuple[str, Path]]:
 
 def build_key(source: NativeSource) -> str:
     """SHA-256 over everything the native FMU is made from: its C sources and headers, the slave
-    script (the variable table), this build code and the compiler flags."""
+    script (the variable table), this build code, the platforms' compilers and flags.  The
+    platforms an FMU holds are told by its binaries/ (:func:`fmu_platforms`)."""
     from hookload_physics.libraries import FLAGS
-    digest = hashlib.sha256(f"native {PLATFORM}; {' '.join((*FLAGS, *EXTRA_FLAGS))}\n".encode())
+    digest = hashlib.sha256(f"native; {' '.join((*FLAGS, *platforms.NATIVE_FLAGS))}\n".encode())
     files = [*_source_files(source), (source.fmu.script, source.fmu.script_path),
-             ("native_build.py", Path(__file__)), ("model_description.py", Path(model_description.__file__))]
+             *((Path(module.__file__).name, Path(module.__file__))
+               for module in (sys.modules[__name__], model_description, platforms, binary_formats))]
     for label, path in files:
         digest.update(f"{label}\0".encode() + path.read_bytes() + b"\0")
     return digest.hexdigest()
 
 
-def is_current(source: NativeSource, out_dir: Path) -> bool:
-    """True if ``out_dir`` holds the native FMU built from the present sources."""
-    return build.stored_build_key(source.fmu_path(out_dir)) == build_key(source)
+def fmu_platforms(fmu: Path) -> tuple[str, ...]:
+    """The platforms (folders of binaries/) an FMU holds a binary for, in the order of
+    :data:`PLATFORMS`; empty if the file is missing or not an FMU."""
+    try:
+        with zipfile.ZipFile(fmu) as archive:
+            folders = {name.split("/")[1] for name in archive.namelist() if name.startswith("binaries/")}
+    except (OSError, zipfile.BadZipFile):
+        return ()
+    return tuple(name for name in PLATFORMS if name in folders)
+
+
+def is_current(source: NativeSource, out_dir: Path, platform_names: tuple[str, ...] = (HOST,)) -> bool:
+    """True if ``out_dir`` holds the native FMU built from the present sources for exactly
+    ``platform_names``."""
+    path = source.fmu_path(out_dir)
+    return build.stored_build_key(path) == build_key(source) and fmu_platforms(path) == platform_names
+
+
+def cosimulation_functions() -> tuple[str, ...]:
+    """The functions an FMI 2.0 co-simulation FMU exports: those fmpy's ``fmi2Functions.h``
+    declares, less its "Functions for FMI2 for Model Exchange"."""
+    header = (build.FMI2_HEADER_FOLDER / "fmi2Functions.h").read_text()
+    declarations = header[header.rindex("Common Functions"):]
+    common, rest = declarations.split("Functions for FMI2 for Model Exchange")
+    _, cosimulation = rest.split("Functions for FMI2 for Co-Simulation")
+    return tuple(re.findall(r"FMI2_Export\s+fmi2\w+TYPE\s+(fmi2\w+);", common + cosimulation))
 
 
 def _c_string(text: str) -> str:
@@ -172,21 +201,43 @@ def native_model_description(source: NativeSource, slave: type, key: str) -> byt
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 
 
-def _compile(sources: Path, library: Path) -> None:
+def _compile_slice(sources: Path, platform: Platform, architecture: str, compiler: list[str], output: Path) -> Path:
+    """One compiler run: the C files of ``sources`` into ``output`` for one architecture of
+    ``platform``; the compiler's warnings are logged."""
     from hookload_physics.libraries import FLAGS
-    compiler = build._compiler()
-    if compiler is None:
-        raise FmuBuildError(f"no C compiler '{os.environ.get('CC', 'cc')}' found to build the native FMUs: "
-                            "install gcc (or set CC to a C compiler)")
-    library.parent.mkdir(parents=True, exist_ok=True)
-    command = [compiler, *FLAGS, *EXTRA_FLAGS, "-I", str(sources), "-o", str(library),
-               *sorted(str(path) for path in sources.glob("*.c")), "-lm"]
+    output.parent.mkdir(parents=True, exist_ok=True)
+    command = [*compiler, *FLAGS, *platforms.NATIVE_FLAGS, *platform.flags, "-I", str(sources),
+               "-o", str(output), *sorted(str(path) for path in sources.glob("*.c")), "-lm"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
-        raise FmuBuildError(f"compiling the native FMU failed:\n{' '.join(command)}\n{result.stderr}")
+        raise FmuBuildError(f"compiling the native FMU for {platform.name} ({architecture}) failed:\n"
+                            f"{' '.join(command)}\n{result.stderr}")
+    if result.stderr.strip():
+        log.warning("compiling %s for %s (%s):\n%s", output.name, platform.name, architecture, result.stderr)
+    return output
 
 
-def _build_one(source: NativeSource, out_dir: Path, work_dir: Path) -> Path:
+def _compile(sources: Path, binaries: dict[str, Path]) -> None:
+    """Each platform's binary (name -> file) of the C files in ``sources``: one compiler run per
+    architecture, side by side (each is a process of its own), the slices of a universal Mach-O
+    joined; each binary checked (:func:`platforms.binary_problems`)."""
+    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        slices = {name: [pool.submit(_compile_slice, sources, PLATFORMS[name], architecture, compiler,
+                                     binary if len(PLATFORMS[name].compilers) == 1
+                                     else binary.with_name(f"{binary.name}.{architecture}"))
+                         for architecture, compiler in platforms.compiler_commands(PLATFORMS[name])]
+                  for name, binary in binaries.items()}
+        built = {name: [future.result() for future in futures] for name, futures in slices.items()}
+    for name, binary in binaries.items():
+        if len(built[name]) > 1:
+            binary_formats.write_universal(built[name], binary)
+        problems = platforms.binary_problems(PLATFORMS[name], binary, cosimulation_functions())
+        if problems:
+            raise FmuBuildError(f"the native FMU's {name} binary {binary.name} is not what {name} needs: "
+                                f"{'; '.join(problems)}")
+
+
+def _build_one(source: NativeSource, out_dir: Path, work_dir: Path, platform_names: tuple[str, ...]) -> Path:
     slave = build.slave_class(source.fmu)
     key = build_key(source)
     description = native_model_description(source, slave, key)
@@ -197,12 +248,14 @@ def _build_one(source: NativeSource, out_dir: Path, work_dir: Path) -> Path:
     for name, path in _source_files(source):
         (sources / name).write_bytes(path.read_bytes())
     (sources / GENERATED_HEADER).write_text(variables_header(source.model_name, guid, slave.VARIABLES))
-    binary = folder / "binaries" / PLATFORM / f"{source.model_name}.so"
-    _compile(sources, binary)
+    binaries = {name: folder / "binaries" / name / PLATFORMS[name].library_name(source.model_name)
+                for name in platform_names}
+    _compile(sources, binaries)
     finished = work_dir / f"{source.model_name}.fmu"
     with zipfile.ZipFile(finished, "w", zipfile.ZIP_DEFLATED) as fmu:
         fmu.writestr("modelDescription.xml", description)
-        fmu.write(binary, f"binaries/{PLATFORM}/{binary.name}")
+        for name, binary in binaries.items():
+            fmu.write(binary, f"binaries/{name}/{binary.name}")
         for path in sorted(sources.iterdir()):
             fmu.write(path, f"sources/{path.name}")
     target = source.fmu_path(out_dir)
@@ -210,26 +263,38 @@ def _build_one(source: NativeSource, out_dir: Path, work_dir: Path) -> Path:
     return target
 
 
-def build_native_fmus(out_dir: str | Path = Path("build") / NATIVE_FOLDER, *, force: bool = False) -> list[Path]:
-    """Build the native HookLoad.fmu, Pump.fmu and BlockMotion.fmu into ``out_dir``; return their paths.  An
-    FMU whose stored build key matches its sources is kept unless ``force`` is given; without a C
-    compiler, the package's own (``PREBUILT``) is copied where its build key matches."""
+def build_native_fmus(out_dir: str | Path = Path("build") / NATIVE_FOLDER, *, force: bool = False,
+                      platform_names: tuple[str, ...] = (HOST,)) -> list[Path]:
+    """Build the native HookLoad.fmu, Pump.fmu and BlockMotion.fmu into ``out_dir`` with a binary for
+    each of ``platform_names`` (names of :data:`PLATFORMS`); return their paths.  An FMU whose
+    stored build key matches its sources and that holds those platforms is kept unless ``force``
+    is given; for the host platform alone without a C compiler, the package's own
+    (``PREBUILT``) is copied where its build key matches.  A missing cross compiler is reported
+    before anything is built."""
     if not (sys.platform.startswith("linux") and platform.machine() == "x86_64"):
-        raise FmuBuildError(f"the native FMUs are built for {PLATFORM} here; on {sys.platform} "
-                            f"{platform.machine()} build the sources/ of a linux64 native FMU "
+        raise FmuBuildError(f"the native FMUs are built on {HOST} (x86-64 Linux); on {sys.platform} "
+                            f"{platform.machine()} build the sources/ of a native FMU "
                             "(fmpy.build.build_platform_binary)")
+    platform_names = tuple(name for name in PLATFORMS if name in platform_names)
+    host_only = platform_names == (HOST,)
     out_dir = Path(out_dir)
+    stale = [source for source in NATIVE_SOURCES if force or not is_current(source, out_dir, platform_names)]
+    if not (host_only and build._compiler() is None and all(is_current(source, PREBUILT) for source in stale)):
+        for name in platform_names if stale else ():
+            platforms.compiler_commands(PLATFORMS[name])
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     with tempfile.TemporaryDirectory(prefix="hookload_native_") as work:
         for source in NATIVE_SOURCES:
-            if not force and is_current(source, out_dir):
-                log.info("%s: up to date", source.fmu_path(out_dir))
-            elif build._compiler() is None and is_current(source, PREBUILT):
+            if source not in stale:
+                log.info("%s: up to date (%s)", source.fmu_path(out_dir), ", ".join(platform_names))
+            elif host_only and build._compiler() is None and is_current(source, PREBUILT):
                 shutil.copyfile(source.fmu_path(PREBUILT), source.fmu_path(out_dir))
-                log.info("%s: copied from the package, built with it from the same sources", source.fmu_path(out_dir))
+                log.info("%s: copied from the package, built with it from the same sources (%s)",
+                         source.fmu_path(out_dir), HOST)
             else:
-                log.info("%s: built", _build_one(source, out_dir, Path(work)))
+                log.info("%s: built for %s", _build_one(source, out_dir, Path(work), platform_names),
+                         ", ".join(f"{name} ({PLATFORMS[name].runs_on})" for name in platform_names))
             paths.append(source.fmu_path(out_dir))
     return paths
 
@@ -248,7 +313,7 @@ def native_fmu_paths(out_dir: str | Path, names) -> dict[str, Path]:
         path = known[name].fmu_path(folder)
         if not path.is_file():
             raise FmuBuildError(f"{path} does not exist: run `hookload build --native --out {out_dir}` first")
-        if not is_current(known[name], folder):
+        if build.stored_build_key(path) != build_key(known[name]) or HOST not in fmu_platforms(path):
             raise FmuBuildError(f"{path} was built from other sources: run `hookload build --native --out {out_dir}` "
                                 "to rebuild it")
         paths[name] = path
