@@ -151,7 +151,8 @@ def read_macho(data: bytes) -> Library:
     return Library("Mach-O", _MACHO_CPUS.get(cpu, f"cpu {cpu:#x}"), frozenset(exports), tuple(needed), signed)
 
 
-def _fat_slices(data: bytes) -> list[tuple[int, int]]:
+def universal_slices(data: bytes) -> list[tuple[int, int]]:
+    """(offset, size) of each slice of a universal Mach-O."""
     count, = _unpack(">I", data, 4)
     return [_unpack(">8xIII", data, 8 + 20 * i)[:2] for i in range(count)]
 
@@ -164,7 +165,7 @@ def read_libraries(path: str | Path) -> list[Library]:
     if data[:2] == b"MZ":
         return [read_pe(data)]
     if data[:4] == _FAT_MAGIC.to_bytes(4, "big"):
-        return [read_macho(data[offset:offset + size]) for offset, size in _fat_slices(data)]
+        return [read_macho(data[offset:offset + size]) for offset, size in universal_slices(data)]
     return [read_macho(data)]
 
 
