@@ -13,7 +13,49 @@
 
 #include <stddef.h>
 
+#if defined(HL_FMI3_FRONT)
+/* Behind the FMI 3.0 front (cosimulation3.c) the FMI 2.0 functions are the binary's own: declared
+ * from the standard's function types, without the export of fmi2Functions.h. */
+#include "fmi2TypesPlatform.h"
+#include "fmi2FunctionTypes.h"
+#define fmi2Version "2.0"
+fmi2GetTypesPlatformTYPE fmi2GetTypesPlatform;
+fmi2GetVersionTYPE fmi2GetVersion;
+fmi2SetDebugLoggingTYPE fmi2SetDebugLogging;
+fmi2InstantiateTYPE fmi2Instantiate;
+fmi2FreeInstanceTYPE fmi2FreeInstance;
+fmi2SetupExperimentTYPE fmi2SetupExperiment;
+fmi2EnterInitializationModeTYPE fmi2EnterInitializationMode;
+fmi2ExitInitializationModeTYPE fmi2ExitInitializationMode;
+fmi2TerminateTYPE fmi2Terminate;
+fmi2ResetTYPE fmi2Reset;
+fmi2GetRealTYPE fmi2GetReal;
+fmi2GetIntegerTYPE fmi2GetInteger;
+fmi2GetBooleanTYPE fmi2GetBoolean;
+fmi2GetStringTYPE fmi2GetString;
+fmi2SetRealTYPE fmi2SetReal;
+fmi2SetIntegerTYPE fmi2SetInteger;
+fmi2SetBooleanTYPE fmi2SetBoolean;
+fmi2SetStringTYPE fmi2SetString;
+fmi2GetFMUstateTYPE fmi2GetFMUstate;
+fmi2SetFMUstateTYPE fmi2SetFMUstate;
+fmi2FreeFMUstateTYPE fmi2FreeFMUstate;
+fmi2SerializedFMUstateSizeTYPE fmi2SerializedFMUstateSize;
+fmi2SerializeFMUstateTYPE fmi2SerializeFMUstate;
+fmi2DeSerializeFMUstateTYPE fmi2DeSerializeFMUstate;
+fmi2GetDirectionalDerivativeTYPE fmi2GetDirectionalDerivative;
+fmi2SetRealInputDerivativesTYPE fmi2SetRealInputDerivatives;
+fmi2GetRealOutputDerivativesTYPE fmi2GetRealOutputDerivatives;
+fmi2DoStepTYPE fmi2DoStep;
+fmi2CancelStepTYPE fmi2CancelStep;
+fmi2GetStatusTYPE fmi2GetStatus;
+fmi2GetRealStatusTYPE fmi2GetRealStatus;
+fmi2GetIntegerStatusTYPE fmi2GetIntegerStatus;
+fmi2GetBooleanStatusTYPE fmi2GetBooleanStatus;
+fmi2GetStringStatusTYPE fmi2GetStringStatus;
+#else
 #include "fmi2Functions.h"
+#endif
 
 typedef enum { HL_REAL, HL_INTEGER, HL_BOOLEAN, HL_STRING } hl_type;
 typedef enum { HL_PARAMETER, HL_INPUT, HL_OUTPUT } hl_causality;

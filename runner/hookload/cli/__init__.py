@@ -40,6 +40,9 @@ def _build_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--native", action="store_true",
                         help="build the native FMUs (plain C, no Python in the host) into DIR/native: "
                              "HookLoad, Pump and BlockMotion")
+    parser.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                        help="with --native: the FMI version, 2 (into DIR/native) or 3 (FMI 3.0 co-simulation, "
+                             "into DIR/native_fmi3) (default: %(default)s)")
     parser.add_argument("--platforms", default=HOST, metavar="LIST",
                         help="with --native: the platforms to compile each FMU's binary for, comma-separated, "
                              f"or 'all': {', '.join(f'{p.name} ({p.runs_on})' for p in PLATFORMS.values())} "
@@ -48,12 +51,12 @@ def _build_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _build(args: argparse.Namespace) -> int:
     if args.native:
-        from ..fmus.native_build import NATIVE_FOLDER, build_native_fmus
-        paths = build_native_fmus(args.out / NATIVE_FOLDER, force=args.force,
-                                  platform_names=parse_platforms(args.platforms))
-    elif args.platforms != HOST:
-        raise FmuBuildError("--platforms is for the native FMUs: add --native (the pythonfmu FMUs are built for "
-                            f"{HOST} only)")
+        from ..fmus.native_build import NATIVE_FOLDERS, build_native_fmus
+        paths = build_native_fmus(args.out / NATIVE_FOLDERS[args.fmi], force=args.force,
+                                  platform_names=parse_platforms(args.platforms), fmi_version=args.fmi)
+    elif args.platforms != HOST or args.fmi != 2:
+        raise FmuBuildError("--platforms and --fmi are for the native FMUs: add --native (the pythonfmu FMUs are "
+                            f"FMI 2.0 for {HOST} only)")
     else:
         paths = build_fmus(args.out, force=args.force)
     for path in paths:

@@ -194,5 +194,7 @@ def stored_build_key(xml: bytes) -> str | None:
         root = ET.fromstring(xml)
     except ET.ParseError:
         return None
-    build = root.find(f"VendorAnnotations/Tool[@name='{VENDOR_TOOL}']/Build")
+    build = root.find(f"VendorAnnotations/Tool[@name='{VENDOR_TOOL}']/Build")   # FMI 2.0
+    if build is None:
+        build = root.find(f"Annotations/Annotation[@type='{VENDOR_TOOL}']/Build")   # FMI 3.0
     return None if build is None else build.get("key")

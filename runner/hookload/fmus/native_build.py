@@ -34,13 +34,16 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import binary_formats, build, model_description, platforms
+from . import binary_formats, build, fmi3_description, model_description, platforms
 from .build import FmuBuildError, FmuSource
 from .platforms import HOST, PLATFORMS, Platform
 
 log = logging.getLogger(__name__)
 
-NATIVE_FOLDER = "native"
+# The folder of DIR a build writes into, by FMI version (`hookload build --native [--fmi 3]`).
+NATIVE_FOLDERS = {2: "native", 3: "native_fmi3"}
+NATIVE_FOLDER = NATIVE_FOLDERS[2]
+FMI_VERSIONS = tuple(NATIVE_FOLDERS)
 # The native FMUs the wheel's build made (setup.py), in the installed package.
 PREBUILT = Path(__file__).resolve().with_name("native_prebuilt")
 LAYER_FILES = ("cosimulation.c", "cosimulation.h")
@@ -51,6 +54,12 @@ DRIVE_FILES = ("drive.c", "drive.h", *LAYOUT_FILES, *CHECK_FILES)
 MODEL_FILES = ("kernel.c", "kernel.h", "model.c", "model.h", "well.c", "well.h", "random_stream.c", "random_stream.h",
                *LAYOUT_FILES, *CHECK_FILES)
 FMI_HEADERS = build.FMI2_HEADERS
+# An FMI 3.0 build adds its front (cosimulation3.c) over the FMI 2.0 layer, whose functions it
+# keeps out of the exports, and fmpy's FMI 3.0 headers.
+FMI3_FILES = ("cosimulation3.c",)
+FMI3_HEADERS = ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")
+FMI3_FLAGS = ("-DHL_FMI3_FRONT",)
+BUILD_DESCRIPTION = "buildDescription.xml"
 GENERATED_HEADER = "model_variables.h"
 # The physics' flags are the ctypes library's (hookload_physics.libraries.FLAGS), so that both builds
 # compile drive.c alike, with the native build's own (platforms.NATIVE_FLAGS).
@@ -90,53 +99,59 @@ NATIVE_SOURCES = tuple(NativeSource(next(s for s in build.FMU_SOURCES if s.model
 ))
 
 
-def _source_files(source: NativeSource) -> list[tuple[str, Path]]:
-    """The files of ``sources/`` but the generated header, as (name inside sources/, file)."""
+def _source_files(source: NativeSource, fmi_version: int = 2) -> list[tuple[str, Path]]:
+    """The files of ``sources/`` but the generated ones, as (name inside sources/, file)."""
     physics = build.package_folder("hookload_physics")
     if physics is None:
         raise FmuBuildError("the package hookload_physics is not installed; reinstall hookload")
     headers = build.FMI2_HEADER_FOLDER
     model = build.SOURCE_ROOT / source.model_file
-    return ([(name, build.SOURCE_ROOT / "fmi_native" / name) for name in source.layer_files]
+    layer = (*source.layer_files, *(FMI3_FILES if fmi_version == 3 else ()))
+    return ([(name, build.SOURCE_ROOT / "fmi_native" / name) for name in layer]
             + [(model.name, model)] + [(name, physics / name) for name in source.physics_files]
-            + [(name, headers / name) for name in FMI_HEADERS])
+            + [(name, headers / name) for name in (*FMI_HEADERS, *(FMI3_HEADERS if fmi_version == 3 else ()))])
 
 
-def build_key(source: NativeSource) -> str:
+def build_key(source: NativeSource, fmi_version: int = 2) -> str:
     """SHA-256 over everything the native FMU is made from: its C sources and headers, the slave
     script (the variable table), this build code, the platforms' compilers and flags.  The
     platforms an FMU holds are told by its binaries/ (:func:`fmu_platforms`)."""
     from hookload_physics.libraries import FLAGS
-    digest = hashlib.sha256(f"native; {' '.join((*FLAGS, *platforms.NATIVE_FLAGS))}\n".encode())
-    files = [*_source_files(source), (source.fmu.script, source.fmu.script_path),
-             *((Path(module.__file__).name, Path(module.__file__))
-               for module in (sys.modules[__name__], model_description, platforms, binary_formats))]
+    digest = hashlib.sha256(f"native FMI {fmi_version}; {' '.join((*FLAGS, *platforms.NATIVE_FLAGS))}\n".encode())
+    files = [*_source_files(source, fmi_version), (source.fmu.script, source.fmu.script_path),
+             *((Path(module.__file__).name, Path(module.__file__)) for module in
+               (sys.modules[__name__], model_description, fmi3_description, platforms, binary_formats))]
     for label, path in files:
         digest.update(f"{label}\0".encode() + path.read_bytes() + b"\0")
     return digest.hexdigest()
 
 
 def fmu_platforms(fmu: Path) -> tuple[str, ...]:
-    """The platforms (folders of binaries/) an FMU holds a binary for, in the order of
-    :data:`PLATFORMS`; empty if the file is missing or not an FMU."""
+    """The platforms an FMU holds a binary for (by their FMI 2.0 or 3.0 folder of binaries/), in
+    the order of :data:`PLATFORMS`; empty if the file is missing or not an FMU."""
     try:
         with zipfile.ZipFile(fmu) as archive:
             folders = {name.split("/")[1] for name in archive.namelist() if name.startswith("binaries/")}
     except (OSError, zipfile.BadZipFile):
         return ()
-    return tuple(name for name in PLATFORMS if name in folders)
+    return tuple(name for name, platform in PLATFORMS.items() if folders & {name, platform.fmi3_folder})
 
 
-def is_current(source: NativeSource, out_dir: Path, platform_names: tuple[str, ...] = (HOST,)) -> bool:
+def is_current(source: NativeSource, out_dir: Path, platform_names: tuple[str, ...] = (HOST,),
+               fmi_version: int = 2) -> bool:
     """True if ``out_dir`` holds the native FMU built from the present sources for exactly
     ``platform_names``."""
     path = source.fmu_path(out_dir)
-    return build.stored_build_key(path) == build_key(source) and fmu_platforms(path) == platform_names
+    return build.stored_build_key(path) == build_key(source, fmi_version) and fmu_platforms(path) == platform_names
 
 
-def cosimulation_functions() -> tuple[str, ...]:
-    """The functions an FMI 2.0 co-simulation FMU exports: those fmpy's ``fmi2Functions.h``
-    declares, less its "Functions for FMI2 for Model Exchange"."""
+def cosimulation_functions(fmi_version: int = 2) -> tuple[str, ...]:
+    """The functions a co-simulation FMU exports: for FMI 2.0 those fmpy's ``fmi2Functions.h``
+    declares, less its "Functions for FMI2 for Model Exchange"; for FMI 3.0 every function of
+    ``fmi3Functions.h`` (importers load them all)."""
+    if fmi_version == 3:
+        header = (build.FMI2_HEADER_FOLDER / "fmi3Functions.h").read_text()
+        return tuple(re.findall(r"FMI3_Export\s+fmi3\w+TYPE\s+(fmi3\w+);", header))
     header = (build.FMI2_HEADER_FOLDER / "fmi2Functions.h").read_text()
     declarations = header[header.rindex("Common Functions"):]
     common, rest = declarations.split("Functions for FMI2 for Model Exchange")
@@ -201,12 +216,14 @@ def native_model_description(source: NativeSource, slave: type, key: str) -> byt
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 
 
-def _compile_slice(sources: Path, platform: Platform, architecture: str, compiler: list[str], output: Path) -> Path:
+def _compile_slice(sources: Path, platform: Platform, architecture: str, compiler: list[str], output: Path,
+                   fmi_version: int) -> Path:
     """One compiler run: the C files of ``sources`` into ``output`` for one architecture of
     ``platform``; the compiler's warnings are logged."""
     from hookload_physics.libraries import FLAGS
     output.parent.mkdir(parents=True, exist_ok=True)
-    command = [*compiler, *FLAGS, *platforms.NATIVE_FLAGS, *platform.flags, "-I", str(sources),
+    command = [*compiler, *FLAGS, *platforms.NATIVE_FLAGS, *platform.flags, *(FMI3_FLAGS if fmi_version == 3 else ()),
+               "-I", str(sources),
                "-o", str(output), *sorted(str(path) for path in sources.glob("*.c")), "-lm"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
@@ -217,45 +234,52 @@ def _compile_slice(sources: Path, platform: Platform, architecture: str, compile
     return output
 
 
-def _compile(sources: Path, binaries: dict[str, Path]) -> None:
+def _compile(sources: Path, binaries: dict[str, Path], fmi_version: int) -> None:
     """Each platform's binary (name -> file) of the C files in ``sources``: one compiler run per
     architecture, side by side (each is a process of its own), the slices of a universal Mach-O
     joined; each binary checked (:func:`platforms.binary_problems`)."""
     with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
         slices = {name: [pool.submit(_compile_slice, sources, PLATFORMS[name], architecture, compiler,
                                      binary if len(PLATFORMS[name].compilers) == 1
-                                     else binary.with_name(f"{binary.name}.{architecture}"))
+                                     else binary.with_name(f"{binary.name}.{architecture}"), fmi_version)
                          for architecture, compiler in platforms.compiler_commands(PLATFORMS[name])]
                   for name, binary in binaries.items()}
         built = {name: [future.result() for future in futures] for name, futures in slices.items()}
     for name, binary in binaries.items():
         if len(built[name]) > 1:
             binary_formats.write_universal(built[name], binary)
-        problems = platforms.binary_problems(PLATFORMS[name], binary, cosimulation_functions())
+        problems = platforms.binary_problems(PLATFORMS[name], binary, cosimulation_functions(fmi_version))
         if problems:
             raise FmuBuildError(f"the native FMU's {name} binary {binary.name} is not what {name} needs: "
                                 f"{'; '.join(problems)}")
 
 
-def _build_one(source: NativeSource, out_dir: Path, work_dir: Path, platform_names: tuple[str, ...]) -> Path:
+def _build_one(source: NativeSource, out_dir: Path, work_dir: Path, platform_names: tuple[str, ...],
+               fmi_version: int) -> Path:
     slave = build.slave_class(source.fmu)
-    key = build_key(source)
+    key = build_key(source, fmi_version)
     description = native_model_description(source, slave, key)
     guid = ET.fromstring(description).get("guid")
     folder = work_dir / source.model_name
     sources = folder / "sources"
     sources.mkdir(parents=True)
-    for name, path in _source_files(source):
+    files = _source_files(source, fmi_version)
+    for name, path in files:
         (sources / name).write_bytes(path.read_bytes())
     (sources / GENERATED_HEADER).write_text(variables_header(source.model_name, guid, slave.VARIABLES))
-    binaries = {name: folder / "binaries" / name / PLATFORMS[name].library_name(source.model_name)
+    if fmi_version == 3:
+        description = fmi3_description.fmi3_model_description(description)
+        (sources / BUILD_DESCRIPTION).write_bytes(fmi3_description.build_description(
+            source.model_name, [name for name, _ in files if name.endswith(".c")]))
+    folders = {name: PLATFORMS[name].fmi3_folder if fmi_version == 3 else name for name in platform_names}
+    binaries = {name: folder / "binaries" / folders[name] / PLATFORMS[name].library_name(source.model_name)
                 for name in platform_names}
-    _compile(sources, binaries)
+    _compile(sources, binaries, fmi_version)
     finished = work_dir / f"{source.model_name}.fmu"
     with zipfile.ZipFile(finished, "w", zipfile.ZIP_DEFLATED) as fmu:
         fmu.writestr("modelDescription.xml", description)
         for name, binary in binaries.items():
-            fmu.write(binary, f"binaries/{name}/{binary.name}")
+            fmu.write(binary, f"binaries/{folders[name]}/{binary.name}")
         for path in sorted(sources.iterdir()):
             fmu.write(path, f"sources/{path.name}")
     target = source.fmu_path(out_dir)
@@ -264,21 +288,30 @@ def _build_one(source: NativeSource, out_dir: Path, work_dir: Path, platform_nam
 
 
 def build_native_fmus(out_dir: str | Path = Path("build") / NATIVE_FOLDER, *, force: bool = False,
-                      platform_names: tuple[str, ...] = (HOST,)) -> list[Path]:
+                      platform_names: tuple[str, ...] = (HOST,), fmi_version: int = 2) -> list[Path]:
     """Build the native HookLoad.fmu, Pump.fmu and BlockMotion.fmu into ``out_dir`` with a binary for
     each of ``platform_names`` (names of :data:`PLATFORMS`); return their paths.  An FMU whose
     stored build key matches its sources and that holds those platforms is kept unless ``force``
-    is given; for the host platform alone without a C compiler, the package's own
-    (``PREBUILT``) is copied where its build key matches.  A missing cross compiler is reported
-    before anything is built."""
+    is given; for the host platform alone without a C compiler, the package's own FMI 2.0 FMUs
+    (``PREBUILT``) are copied where their build key matches.  ``fmi_version`` 3 builds FMI 3.0
+    co-simulation FMUs.  A missing cross compiler is reported before anything is built."""
     if not (sys.platform.startswith("linux") and platform.machine() == "x86_64"):
         raise FmuBuildError(f"the native FMUs are built on {HOST} (x86-64 Linux); on {sys.platform} "
                             f"{platform.machine()} build the sources/ of a native FMU "
                             "(fmpy.build.build_platform_binary)")
+    if fmi_version not in FMI_VERSIONS:
+        raise FmuBuildError(f"FMI version {fmi_version!r}: the native FMUs are built for FMI "
+                            f"{' or '.join(map(str, FMI_VERSIONS))}")
     platform_names = tuple(name for name in PLATFORMS if name in platform_names)
-    host_only = platform_names == (HOST,)
+    unfolded = [name for name in platform_names if fmi_version == 3 and PLATFORMS[name].fmi3_folder is None]
+    if unfolded:
+        raise FmuBuildError(f"the FMI 3.0 native FMUs are not built for {', '.join(unfolded)}: FMI 3.0 wants one "
+                            "binary per architecture (x86_64-darwin, aarch64-darwin), not a universal dylib; "
+                            "build darwin64 with FMI 2.0")
+    host_only = platform_names == (HOST,) and fmi_version == 2
     out_dir = Path(out_dir)
-    stale = [source for source in NATIVE_SOURCES if force or not is_current(source, out_dir, platform_names)]
+    stale = [source for source in NATIVE_SOURCES
+             if force or not is_current(source, out_dir, platform_names, fmi_version)]
     if not (host_only and build._compiler() is None and all(is_current(source, PREBUILT) for source in stale)):
         for name in platform_names if stale else ():
             platforms.compiler_commands(PLATFORMS[name])
@@ -293,28 +326,28 @@ def build_native_fmus(out_dir: str | Path = Path("build") / NATIVE_FOLDER, *, fo
                 log.info("%s: copied from the package, built with it from the same sources (%s)",
                          source.fmu_path(out_dir), HOST)
             else:
-                log.info("%s: built for %s", _build_one(source, out_dir, Path(work), platform_names),
+                log.info("%s: built for %s", _build_one(source, out_dir, Path(work), platform_names, fmi_version),
                          ", ".join(f"{name} ({PLATFORMS[name].runs_on})" for name in platform_names))
             paths.append(source.fmu_path(out_dir))
     return paths
 
 
-def native_fmu_paths(out_dir: str | Path, names) -> dict[str, Path]:
-    """The native FMUs ``names`` (model identifiers) built in ``out_dir``/native, by model
-    identifier.  Raises :class:`FmuBuildError` naming what to run if one is unknown, missing or
-    built from other sources."""
+def native_fmu_paths(out_dir: str | Path, names, fmi_version: int = 2) -> dict[str, Path]:
+    """The native FMUs ``names`` (model identifiers) built in ``out_dir``/native (FMI 2.0) or
+    ``out_dir``/native_fmi3 (FMI 3.0), by model identifier.  Raises :class:`FmuBuildError` naming
+    what to run if one is unknown, missing or built from other sources."""
     known = {source.model_name: source for source in NATIVE_SOURCES}
     unknown = [name for name in names if name not in known]
     if unknown:
         raise FmuBuildError(f"no native build of {', '.join(unknown)}; native FMUs: {', '.join(known)}")
-    folder = Path(out_dir) / NATIVE_FOLDER
+    folder = Path(out_dir) / NATIVE_FOLDERS[fmi_version]
+    command = f"hookload build --native{' --fmi 3' if fmi_version == 3 else ''} --out {out_dir}"
     paths = {}
     for name in names:
         path = known[name].fmu_path(folder)
         if not path.is_file():
-            raise FmuBuildError(f"{path} does not exist: run `hookload build --native --out {out_dir}` first")
-        if build.stored_build_key(path) != build_key(known[name]) or HOST not in fmu_platforms(path):
-            raise FmuBuildError(f"{path} was built from other sources: run `hookload build --native --out {out_dir}` "
-                                "to rebuild it")
+            raise FmuBuildError(f"{path} does not exist: run `{command}` first")
+        if build.stored_build_key(path) != build_key(known[name], fmi_version) or HOST not in fmu_platforms(path):
+            raise FmuBuildError(f"{path} was built from other sources: run `{command}` to rebuild it")
         paths[name] = path
     return paths

@@ -33,10 +33,12 @@ MACOS_MINIMUM = "11.0"   # Big Sur: the first macOS on Apple silicon
 class Platform:
     """One folder of ``binaries/``: what it runs on, the library's file suffix, format and
     architectures, the C compiler per architecture (a command, None for the host's ``$CC``),
-    the flags beyond the common ones, the system libraries the binary may need (in lower case)
-    and what to install for the compiler."""
+    the flags beyond the common ones, the system libraries the binary may need (in lower case),
+    what to install for the compiler and the folder of an FMI 3.0 FMU's binaries/ (its platform
+    tuple; None where FMI 3.0 needs one folder per architecture)."""
 
     name: str
+    fmi3_folder: str | None
     runs_on: str
     suffix: str
     library_format: str
@@ -59,17 +61,17 @@ def _zig(target: str) -> tuple[str, ...]:
 
 HOST = "linux64"
 PLATFORMS = {platform.name: platform for platform in (
-    Platform("linux64", "x86-64 Linux, glibc", ".so", "ELF", (("x86_64", None),), (),
+    Platform("linux64", "x86_64-linux", "x86-64 Linux, glibc", ".so", "ELF", (("x86_64", None),), (),
              frozenset({"libc.so.6", "libm.so.6"}), "install gcc (or set CC to a C compiler)"),
-    Platform("win64", "x86-64 Windows", ".dll", "PE", (("x86_64", ("x86_64-w64-mingw32-gcc",)),),
+    Platform("win64", "x86_64-windows", "x86-64 Windows", ".dll", "PE", (("x86_64", ("x86_64-w64-mingw32-gcc",)),),
              # C99 printf (%zu, the length of a message) from MinGW-w64 itself, not msvcrt.dll's;
              # libgcc linked in, so that the DLL needs only Windows' own DLLs.
              ("-D__USE_MINGW_ANSI_STDIO=1", "-static-libgcc"), frozenset({"kernel32.dll", "msvcrt.dll"}),
              "install Debian's MinGW-w64 cross compiler: apt-get install gcc-mingw-w64-x86-64-win32"),
-    Platform("aarch64-linux", "64-bit ARM Linux, glibc", ".so", "ELF", (("aarch64", ("aarch64-linux-gnu-gcc",)),),
+    Platform("aarch64-linux", "aarch64-linux", "64-bit ARM Linux, glibc", ".so", "ELF", (("aarch64", ("aarch64-linux-gnu-gcc",)),),
              (), frozenset({"libc.so.6", "libm.so.6"}),
              "install Debian's aarch64 cross compiler: apt-get install gcc-aarch64-linux-gnu libc6-dev-arm64-cross"),
-    Platform("darwin64", "macOS 11 or later, universal: Intel and Apple silicon", ".dylib", "Mach-O",
+    Platform("darwin64", None, "macOS 11 or later, universal: Intel and Apple silicon", ".dylib", "Mach-O",
              (("x86_64", _zig(f"x86_64-macos.{MACOS_MINIMUM}")), ("aarch64", _zig(f"aarch64-macos.{MACOS_MINIMUM}"))),
              (), frozenset({"/usr/lib/libsystem.b.dylib"}),
              "install zig from PyPI: pip install ziglang (or pip install 'hookload[test]')"),
