@@ -1,0 +1,189 @@
+"""The native FMI 3.0 co-simulation FMUs (``hookload build --native --fmi 3``): valid in fmpy's
+validation, every FMI 3.0 function exported (and none of the FMI 2.0 layer's), traces and
+bad-parameter messages equal to the FMI 2.0 builds', FMU state restored and deserialised, and
+the functions of the other interfaces answering fmi3Error with a log message."""
+from __future__ import annotations
+
+import ctypes
+import shutil
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi3 import FMU3Slave, fmi3LogMessageCallback
+from fmpy.validation import validate_fmu
+
+from hookload import cli
+from hookload.fmus import binary_formats
+from hookload.fmus.native_build import NATIVE_FOLDERS, build_native_fmus, cosimulation_functions
+
+MODELS = ("HookLoad", "Pump", "BlockMotion")
+ERROR = 3
+# Each model's run: HookLoad in a deviated well with friction fluctuation (the survey, the
+# random stream and the string's state all in play), BlockMotion replaying a table.
+START_VALUES = {"HookLoad": {"block_velocity": 0.1, "survey": "0, 80; 3, 84, 5; 6, 88, 12",
+                             "friction_noise_amplitude": 0.05},
+                "Pump": {}, "BlockMotion": {"position_table": "0,0; 0.4,0.1; 1.25,0.3; 2,0.5"}}
+
+
+@pytest.fixture(scope="module")
+def fmi3_fmus(tmp_path_factory) -> dict[str, Path]:
+    folder = tmp_path_factory.mktemp("fmi3_build") / NATIVE_FOLDERS[3]
+    return {path.stem: path for path in build_native_fmus(folder, fmi_version=3)}
+
+
+@pytest.fixture(scope="module")
+def fmi3_unzipped(fmi3_fmus, tmp_path_factory):
+    root = tmp_path_factory.mktemp("fmi3_unzipped")
+    folders = {name: (Path(extract(str(path), unzipdir=str(root / name))), read_model_description(str(path)))
+               for name, path in fmi3_fmus.items()}
+    yield folders
+    shutil.rmtree(root, ignore_errors=True)
+
+
+class Fmi3Instance:
+    """One FMI 3.0 co-simulation instance through fmpy, its log messages in ``messages``."""
+
+    def __init__(self, folder: Path, description, name: str):
+        self.variables = {v.name: v for v in description.modelVariables}
+        self.messages: list[tuple[int, str]] = []
+        self.slave = FMU3Slave(guid=description.guid, unzipDirectory=str(folder),
+                               modelIdentifier=description.coSimulation.modelIdentifier, instanceName=name)
+        self.slave.instantiate(logMessage=self._log)
+
+    def _log(self, environment, status, category, message):
+        self.messages.append((status, message.decode()))
+
+    def errors(self) -> str:
+        return "\n".join(message for status, message in self.messages if status >= ERROR)
+
+    def initialize(self, **parameters) -> None:
+        self.slave.enterInitializationMode(startTime=0.0)
+        for name, value in parameters.items():
+            variable = self.variables[name]
+            setter = {"Float64": self.slave.setFloat64, "Int32": self.slave.setInt32,
+                      "Boolean": self.slave.setBoolean, "String": self.slave.setString}[variable.type]
+            setter([variable.valueReference], [value])
+        self.slave.exitInitializationMode()
+
+
+@pytest.fixture
+def instantiate3(fmi3_unzipped):
+    instances = []
+
+    def make(model: str, name: str) -> Fmi3Instance:
+        instances.append(Fmi3Instance(*fmi3_unzipped[model], name))
+        return instances[-1]
+
+    yield make
+    for instance in instances:
+        instance.slave.freeInstance()
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_fmi3_fmu_validates_exports_every_fmi3_function_and_keeps_the_fmi2_variables(fmi3_fmus, native_fmus,
+                                                                                     fmi3_unzipped, model):
+    assert validate_fmu(str(fmi3_fmus[model])) == []
+    functions = cosimulation_functions(3)
+    assert len(functions) == 75 and "fmi3InstantiateModelExchange" in functions and "fmi3DoStep" in functions
+    folder, description = fmi3_unzipped[model]
+    (library,) = binary_formats.read_libraries(folder / "binaries" / "x86_64-linux" / f"{model}.so")
+    assert set(functions) <= library.exports
+    assert not [name for name in library.exports if name.startswith("fmi2")]
+    fmi2 = read_model_description(str(native_fmus[model]))
+    types = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
+    assert [(v.name, v.valueReference, types[v.type], v.causality, v.start, v.unit)
+            for v in fmi2.modelVariables] == [(v.name, v.valueReference, v.type, v.causality, v.start, v.unit)
+                                              for v in description.modelVariables if v.name != "time"]
+    assert description.fmiVersion == "3.0" and description.coSimulation.canGetAndSetFMUstate
+    with zipfile.ZipFile(fmi3_fmus[model]) as archive:
+        assert b"<SourceFile name=\"cosimulation3.c\"" in archive.read("sources/buildDescription.xml")
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_fmi3_trace_equals_the_fmi2_build_s(fmi3_fmus, native_fmus, model):
+    settings = dict(stop_time=2.0, step_size=0.001, output_interval=0.001, start_values=START_VALUES[model])
+    fmi3, fmi2 = simulate_fmu(str(fmi3_fmus[model]), **settings), simulate_fmu(str(native_fmus[model]), **settings)
+    assert fmi3.dtype.names == fmi2.dtype.names and len(fmi3) == 2001
+    for name in fmi2.dtype.names:
+        assert np.array_equal(fmi3[name], fmi2[name]), name
+    assert np.ptp(fmi2[fmi2.dtype.names[1]]) > 0.0
+
+
+@pytest.mark.parametrize("model, parameters", [
+    ("BlockMotion", {"position_table": "0,0;%s%n"}), ("BlockMotion", {"pull_distance": 0.0}),
+    ("HookLoad", {"survey": "0, 80; 0, 81"}), ("HookLoad", {"element_count": 5001}),
+    ("HookLoad", {"bha_element_count": 10}), ("Pump", {"ramp_time": -1.0}),
+])
+def test_bad_parameter_gives_the_fmi2_build_s_message(instantiate3, instantiate_native, model, parameters):
+    fmi2 = instantiate_native(model, "the instance")
+    with pytest.raises(FMICallException):
+        fmi2.initialize(**parameters)
+    fmi3 = instantiate3(model, "the instance")
+    with pytest.raises(FMICallException) as failure:
+        fmi3.initialize(**parameters)
+    assert failure.value.status == ERROR
+    assert fmi3.errors() == fmi2.errors()
+    assert f"'{next(iter(parameters))}'" in fmi3.errors()
+
+
+def _steps(instance: Fmi3Instance, first: int, count: int) -> list[tuple[float, ...]]:
+    outputs = [v.valueReference for v in instance.variables.values() if v.causality == "output" and v.type == "Float64"]
+    rows = []
+    for k in range(first, first + count):
+        instance.slave.setFloat64([instance.variables["block_velocity"].valueReference], [0.1])
+        instance.slave.doStep(k * 0.001, 0.001)
+        rows.append(tuple(instance.slave.getFloat64(outputs)))
+    return rows
+
+
+def test_fmi3_state_restored_and_deserialised_repeats_the_steps_bit_identically(instantiate3):
+    hook = instantiate3("HookLoad", "the hook")
+    hook.initialize(**START_VALUES["HookLoad"])
+    _steps(hook, 0, 800)
+    state = hook.slave.getFMUState()
+    serialised = hook.slave.serializeFMUState(state)
+    first = _steps(hook, 800, 700)
+    hook.slave.setFMUState(state)
+    again = _steps(hook, 800, 700)
+    hook.slave.freeFMUState(state)
+    other = instantiate3("HookLoad", "another hook")
+    other.initialize(**START_VALUES["HookLoad"])
+    restored = other.slave.deserializeFMUState(serialised)
+    other.slave.setFMUState(restored)
+    other.slave.freeFMUState(restored)
+    assert again == first and _steps(other, 800, 700) == first
+    assert len(set(row[0] for row in first)) > 100
+
+
+def test_functions_of_the_other_interfaces_answer_error_with_a_log_message(instantiate3, fmi3_unzipped):
+    hook = instantiate3("HookLoad", "the hook")
+    dll = hook.slave.dll
+    assert dll.fmi3EnterEventMode(hook.slave.component) == ERROR
+    assert dll.fmi3SetTime(hook.slave.component, ctypes.c_double(1.0)) == ERROR
+    assert hook.messages[-2:] == [(ERROR, "fmi3EnterEventMode: HookLoad 'the hook' has no event mode"),
+                                  (ERROR, "fmi3SetTime: HookLoad 'the hook' is a co-simulation FMU only")]
+    messages = []
+    logger = fmi3LogMessageCallback(lambda environment, status, category, message:
+                                    messages.append((status, message.decode())))
+    dll.fmi3InstantiateModelExchange.restype = ctypes.c_void_p
+    folder, description = fmi3_unzipped["HookLoad"]
+    assert dll.fmi3InstantiateModelExchange(b"exchange", description.guid.encode(), str(folder).encode(), 0, 0,
+                                            None, logger) is None
+    assert messages == [(ERROR, "HookLoad 'exchange': fmi3InstantiateModelExchange refused: HookLoad is a "
+                                "co-simulation FMU only")]
+    hook.initialize()
+    assert hook.slave.doStep(0.0, 0.001) == (False, False, False, 0.001)
+
+
+def test_cli_refuses_fmi3_for_darwin64_and_without_native(tmp_path, capsys):
+    assert cli.main(["build", "--native", "--fmi", "3", "--platforms", "darwin64", "--out", str(tmp_path)]) == 1
+    assert ("the FMI 3.0 native FMUs are not built for darwin64: FMI 3.0 wants one binary per architecture "
+            "(x86_64-darwin, aarch64-darwin), not a universal dylib; build darwin64 with FMI 2.0") \
+        in capsys.readouterr().err
+    assert cli.main(["build", "--fmi", "3", "--out", str(tmp_path)]) == 1
+    assert "--platforms and --fmi are for the native FMUs: add --native" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())
