@@ -20,6 +20,7 @@ from hookload import cli
 from hookload.fmus import binary_formats
 from hookload.fmus.native_build import NATIVE_FOLDERS, build_native_fmus, cosimulation_functions
 
+ROOT = Path(__file__).resolve().parents[1]
 MODELS = ("HookLoad", "Pump", "BlockMotion")
 ERROR = 3
 # Each model's run: HookLoad in a deviated well with friction fluctuation (the survey, the
@@ -187,3 +188,26 @@ def test_cli_refuses_fmi3_for_darwin64_and_without_native(tmp_path, capsys):
     assert cli.main(["build", "--fmi", "3", "--out", str(tmp_path)]) == 1
     assert "--platforms and --fmi are for the native FMUs: add --native" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
+
+
+def test_run_and_batch_with_fmi3_trace_as_with_the_fmi2_native_fmus(fmi3_fmus, native_fmu_dir, tmp_path, capsys):
+    scenario = str(ROOT / "scenarios" / "test04_20Hz_circ.toml")
+    fmi3_dir = next(iter(fmi3_fmus.values())).parent.parent
+    for fmi, folder in ((2, native_fmu_dir), (3, fmi3_dir)):
+        out = tmp_path / f"fmi{fmi}"
+        common = ["--stop-time", "2", "--fmu-dir", str(folder), "--native", "--fmi", str(fmi), "--no-progress"]
+        cli.main(["run", scenario, *common, "--out", str(out)])
+        cli.main(["batch", scenario, *common, "--out", str(out / "batch"), "--jobs", "1"])
+    capsys.readouterr()
+    assert f"{NATIVE_FOLDERS[3]}/HookLoad.fmu" in (tmp_path / "fmi3" / "test04_20Hz_circ" / "summary.json").read_text()
+    for trace in ("test04_20Hz_circ/trace.csv", "batch/test04_20Hz_circ/trace.csv"):
+        fmi3 = (tmp_path / "fmi3" / trace).read_text()
+        assert fmi3 == (tmp_path / "fmi2" / trace).read_text()
+        assert len(fmi3.splitlines()) > 50
+
+
+def test_run_with_fmi3_fmus_not_built_says_how_to_build_them(tmp_path, capsys):
+    scenario = str(ROOT / "scenarios" / "test01_20Hz.toml")
+    assert cli.main(["run", scenario, "--fmi", "3", "--fmu-dir", str(tmp_path), "--out", str(tmp_path / "out")]) == 1
+    assert f"run `hookload build --native --fmi 3 --out {tmp_path}` first" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

@@ -65,9 +65,16 @@ def _native_argument(parser: argparse.ArgumentParser) -> None:
                              "pythonfmu ones")
 
 
-def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path, native: bool = False):
+def _fmi_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                        help="3: run the native FMI 3.0 FMUs of FMU_DIR/native_fmi3 (`hookload build --native "
+                             "--fmi 3`) (default: %(default)s, the FMI 2.0 FMUs)")
+
+
+def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path, native: bool = False, fmi: int = 2):
     """Parse and validate every file before anything runs; raises ScenarioError with every line.
-    With ``native`` the scenarios use the native FMUs, which must have been built."""
+    With ``native`` the scenarios use the native FMUs, with ``fmi`` 3 the native FMI 3.0 ones;
+    they must have been built."""
     from ..fmus.native_build import native_fmu_paths
     from ..scenarios.loading import parse
     from ..scenarios.resolving import resolve
@@ -82,8 +89,11 @@ def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path, native: bo
     if lines:
         raise ScenarioError(lines)
     models = set().union(*(p.project_models for p in parsed)) if parsed else set()
-    build = native_fmu_paths if native else ensure_fmus
-    fmu_paths = build(fmu_dir, sorted(models)) if models else {}
+    if fmi == 3:
+        fmu_paths = native_fmu_paths(fmu_dir, sorted(models), 3) if models else {}
+    else:
+        build = native_fmu_paths if native else ensure_fmus
+        fmu_paths = build(fmu_dir, sorted(models)) if models else {}
     scenarios = []
     for item in parsed:
         try:
@@ -140,7 +150,7 @@ def _run(args: argparse.Namespace) -> int:
     from ..scenarios.scenario import ScenarioError
 
     try:
-        scenarios, _ = _load_all([Path(args.scenario)], _overrides(args), args.fmu_dir, args.native)
+        scenarios, _ = _load_all([Path(args.scenario)], _overrides(args), args.fmu_dir, args.native, args.fmi)
     except ScenarioError as error:
         return _report_bad_input(error)
     scenario = scenarios[0]
@@ -204,7 +214,7 @@ def _batch(args: argparse.Namespace) -> int:
 
     try:
         files = scenario_files(args.paths or ["scenarios"])
-        scenarios, fmu_paths = _load_all(files, _overrides(args), args.fmu_dir, args.native)
+        scenarios, fmu_paths = _load_all(files, _overrides(args), args.fmu_dir, args.native, args.fmi)
     except ScenarioError as error:
         return _report_bad_input(error)
     tasks = _tasks(scenarios, _overrides(args), fmu_paths, args.out, "run")
@@ -316,6 +326,7 @@ def register(subparsers) -> None:
                      help="folder for the results (default: %(default)s)")
     _common_arguments(run)
     _native_argument(run)
+    _fmi_argument(run)
     run.set_defaults(run=_run)
 
     batch = _add(subparsers, "batch", "co-simulate many scenarios in parallel and check them",
@@ -332,6 +343,7 @@ def register(subparsers) -> None:
                        help="folder for the results (default: %(default)s)")
     _common_arguments(batch)
     _native_argument(batch)
+    _fmi_argument(batch)
     batch.set_defaults(run=_batch)
 
     reference = _add(subparsers, "reference", "regenerate the regression reference traces",

@@ -11,8 +11,8 @@ import os
 import sys
 from pathlib import Path
 
-from .run import (BAD_INPUT, FAILED, INTERRUPTED, OK, _common_arguments, _load_all, _native_argument, _overrides,
-                  _report_bad_input, positive_int)
+from .run import (BAD_INPUT, FAILED, INTERRUPTED, OK, _common_arguments, _fmi_argument, _load_all, _native_argument,
+                  _overrides, _report_bad_input, positive_int)
 
 NAME = "sweep"
 HELP = "run one scenario over a parameter grid or Monte Carlo sample on Dask, one table"
@@ -52,6 +52,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also write each variant's trace as DIR/variant_NNNN.csv (default: no traces)")
     _common_arguments(parser)
     _native_argument(parser)
+    _fmi_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -62,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
 
     base_overrides = _overrides(args)
     try:
-        scenarios, fmu_paths = _load_all([args.scenario], base_overrides, args.fmu_dir, args.native)
+        scenarios, fmu_paths = _load_all([args.scenario], base_overrides, args.fmu_dir, args.native, args.fmi)
         scenario = scenarios[0]
         grid_axes, random_axes = sweep.build_axes(scenario, args.grid, args.ranges, args.samples)
     except ScenarioError as error:

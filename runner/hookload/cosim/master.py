@@ -1,4 +1,4 @@
-"""Fixed-step co-simulation master over fmpy's FMI 2.0 co-simulation API.
+"""Fixed-step co-simulation master over fmpy's FMI 2.0 and FMI 3.0 co-simulation APIs.
 
 Scheme: by default Gauss-Seidel.  Components are ordered so that every component steps after
 the components feeding it (a topological order of the connection graph; a cycle is broken in
@@ -12,7 +12,9 @@ initialisation mode after its sources have, with their initial outputs as inputs
 Every value reference array and buffer is made once, so that a step costs one ``fmi2GetReal``
 per source, one ``fmi2SetReal`` per target and the ``fmi2DoStep`` calls.  The time spent inside
 ``fmi2DoStep`` and in the get/set calls of the connected inputs and outputs is measured per
-component, so that the master's own overhead can be told apart.
+component, so that the master's own overhead can be told apart.  An FMI 3.0 component (the
+native FMI 3.0 builds) is driven through the same steps with the FMI 3.0 functions: its
+Float64, Int32 and Boolean variables are the scenario's Real, Integer and Boolean ones.
 """
 from __future__ import annotations
 
@@ -31,6 +33,7 @@ from fmpy.logging import addLoggerProxy
 from fmpy.fmi2 import (FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Integer, fmi2Real,
                        fmi2ValueReference)
+from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64, fmi3Int32
 
 from ..scenarios.scenario import Component, Scenario
 
@@ -42,6 +45,13 @@ _SETTERS = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Boolean": "fmi2
             "Enumeration": "fmi2SetInteger"}
 _ARRAY_ARGUMENTS = {value_type: [ctypes.POINTER(fmi2ValueReference), ctypes.c_size_t, ctypes.POINTER(buffer_type)]
                     for value_type, buffer_type in _BUFFER_TYPES.items()}
+_FMI3_BUFFER_TYPES = {"Real": fmi3Float64, "Integer": fmi3Int32, "Boolean": fmi3Boolean}
+_FMI3_GETTERS = {"Real": "fmi3GetFloat64", "Integer": "fmi3GetInt32", "Boolean": "fmi3GetBoolean"}
+_FMI3_SETTERS = {"Real": "fmi3SetFloat64", "Integer": "fmi3SetInt32", "Boolean": "fmi3SetBoolean"}
+# fmi3Get/Set<Type>(instance, value references, their count, values, the values' count)
+_FMI3_ARRAY_ARGUMENTS = {value_type: [ctypes.POINTER(fmi2ValueReference), ctypes.c_size_t,
+                                      ctypes.POINTER(buffer_type), ctypes.c_size_t]
+                         for value_type, buffer_type in _FMI3_BUFFER_TYPES.items()}
 # Log of every live instance by instance name.  Some FMUs (pythonfmu's) deliver a message
 # through the callbacks of whichever instance came last, so messages are filed by the
 # instance name they carry.
@@ -165,15 +175,19 @@ def dependency_order(scenario: Scenario) -> list[str]:
 class _Buffer:
     """A value-reference array and a value array for one type of one component."""
 
-    def __init__(self, value_type: str, references: list[int]):
+    def __init__(self, value_type: str, references: list[int], buffer_types: Mapping[str, type] = _BUFFER_TYPES):
         self.type = value_type
         self.count = len(references)
         self.references = (fmi2ValueReference * self.count)(*references)
-        self.values = (_BUFFER_TYPES[value_type] * self.count)()
+        self.values = (buffer_types[value_type] * self.count)()
 
 
 class _Instance:
     """One instantiated FMU with its log and its pre-made input and output buffers."""
+
+    buffer_types = _BUFFER_TYPES
+    calls = {"instantiate": "fmi2Instantiate", "setup": "fmi2SetupExperiment",
+             "enter": "fmi2EnterInitializationMode", "exit": "fmi2ExitInitializationMode", "step": "fmi2DoStep"}
 
     def __init__(self, component: Component, work_dir: str, unzipped: str | None = None):
         self.component = component
@@ -204,6 +218,12 @@ class _Instance:
         self.fmu.instantiate(callbacks=self.callbacks, loggingOn=True)
         self.instantiated = True
         self.bind_calls()
+
+    def enter_initialization(self, start_time: float, stop_time: float, cursor: "_Cursor") -> None:
+        cursor.call = self.calls["setup"]
+        self.fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
+        cursor.call = self.calls["enter"]
+        self.fmu.enterInitializationMode()
 
     def set_parameters(self) -> None:
         grouped: dict[str, tuple[list[int], list]] = {}
@@ -274,6 +294,90 @@ class _Instance:
         _LOGS.pop(self.name, None)
 
 
+class _Instance3(_Instance):
+    """An FMI 3.0 co-simulation FMU in the same role: instantiated without event mode, its
+    getters and setters given the values' count, its step's flags read after each step."""
+
+    buffer_types = _FMI3_BUFFER_TYPES
+    calls = {"instantiate": "fmi3InstantiateCoSimulation", "setup": "fmi3EnterInitializationMode",
+             "enter": "fmi3EnterInitializationMode", "exit": "fmi3ExitInitializationMode", "step": "fmi3DoStep"}
+
+    def __init__(self, component: Component, work_dir: str, unzipped: str | None = None):
+        self.component = component
+        self.name = component.name
+        self.log = []
+        _LOGS[self.name] = self.log
+        self.unzipped = unzipped or extract(str(component.fmu),
+                                            unzipdir=tempfile.mkdtemp(prefix=f"{self.name}_", dir=work_dir))
+        self.fmu = FMU3Slave(guid=component.guid, unzipDirectory=self.unzipped,
+                             modelIdentifier=component.model_identifier, instanceName=self.name)
+        self.instantiated = False
+        self.initialized = False
+        self.outputs = []
+        self.inputs = []
+        self.flags = [fmi3Boolean(False) for _ in range(3)]   # event handling needed, terminate, early return
+        self.last_time = fmi3Float64(0.0)
+
+    def _on_log3(self, environment, status, category, message):
+        text = message.decode("utf-8", "replace") if message else ""
+        label = _STATUS[status] if 0 <= status < len(_STATUS) else str(status)
+        self.log.append(f"[{label}] {text}")
+
+    def instantiate(self) -> None:
+        self.fmu.instantiate(loggingOn=True, logMessage=self._on_log3)
+        self.instantiated = True
+        self.bind_calls()
+
+    def enter_initialization(self, start_time: float, stop_time: float, cursor: "_Cursor") -> None:
+        cursor.call = self.calls["enter"]
+        self.fmu.enterInitializationMode(startTime=start_time, stopTime=stop_time)
+
+    def set_parameters(self) -> None:
+        setters = {"Real": self.fmu.setFloat64, "Integer": self.fmu.setInt32, "Enumeration": self.fmu.setInt32,
+                   "Boolean": self.fmu.setBoolean, "String": self.fmu.setString}
+        for name, value in self.component.parameters.items():
+            variable = self.component.variables[name]
+            setters[variable.type]([variable.value_reference], [value])
+
+    def bind_calls(self) -> None:
+        self.component_pointer = self.fmu.component
+        step = _raw_function(self.fmu.dll, "fmi3DoStep", [fmi3Float64, fmi3Float64, fmi3Boolean,
+                                                          *[ctypes.POINTER(fmi3Boolean)] * 3,
+                                                          ctypes.POINTER(fmi3Float64)])
+        pointers = (*map(ctypes.byref, self.flags), ctypes.byref(self.last_time))
+        self.do_step = lambda component, current, h, no_set_prior: step(component, current, h, no_set_prior,
+                                                                       *pointers)
+        self.getters = {t: _raw_function(self.fmu.dll, name, _FMI3_ARRAY_ARGUMENTS[t])
+                        for t, name in _FMI3_GETTERS.items()}
+        self.setters = {t: _raw_function(self.fmu.dll, name, _FMI3_ARRAY_ARGUMENTS[t])
+                        for t, name in _FMI3_SETTERS.items()}
+
+    def terminated(self) -> bool:
+        """Whether the FMU asked, in its last fmi3DoStep, to end the simulation."""
+        return bool(self.flags[1].value)
+
+    def read(self, buffer: _Buffer) -> None:
+        status = self.getters[buffer.type](self.component_pointer, buffer.references, buffer.count, buffer.values,
+                                           buffer.count)
+        if status > 1:
+            raise FMICallException(function=_FMI3_GETTERS[buffer.type], status=status)
+
+    def write_inputs(self) -> None:
+        for target, sources in self.inputs:
+            values = target.values
+            for index, (source, position) in enumerate(sources):
+                values[index] = source.values[position]
+            status = self.setters[target.type](self.component_pointer, target.references, target.count, values,
+                                               target.count)
+            if status > 1:
+                raise FMICallException(function=_FMI3_SETTERS[target.type], status=status)
+
+
+def _instance(component: Component, work_dir: str, unzipped: str | None) -> _Instance:
+    """The instance that drives ``component`` by its FMI version."""
+    return (_Instance3 if component.fmi_version == "3.0" else _Instance)(component, work_dir, unzipped)
+
+
 class _Recorder:
     """Preallocated arrays of the recorded signals, filled every ``every`` steps."""
 
@@ -288,7 +392,7 @@ class _Recorder:
             variable = scenario.components[component].variables[name]
             by_component.setdefault((component, variable.type), []).append((variable.value_reference, signal))
         for (component, value_type), entries in by_component.items():
-            buffer = _Buffer(value_type, [reference for reference, _ in entries])
+            buffer = _Buffer(value_type, [reference for reference, _ in entries], instances[component].buffer_types)
             columns = []
             for position, (_, signal) in enumerate(entries):
                 self.signals[signal] = np.full(rows, np.nan)
@@ -319,7 +423,7 @@ def _wire(scenario: Scenario, instances: dict[str, _Instance]) -> None:
             entry[0].append(variable.value_reference)
     made = {}
     for (source, value_type), (references, positions) in outputs.items():
-        buffer = _Buffer(value_type, references)
+        buffer = _Buffer(value_type, references, instances[source].buffer_types)
         instances[source].outputs.append(buffer)
         made[(source, value_type)] = (buffer, positions)
     inputs: dict[tuple[str, str], list] = {}
@@ -329,7 +433,7 @@ def _wire(scenario: Scenario, instances: dict[str, _Instance]) -> None:
         inputs.setdefault((connection.target, variable.type), []).append(
             (variable.value_reference, buffer, positions[connection.output]))
     for (target, value_type), entries in inputs.items():
-        buffer = _Buffer(value_type, [reference for reference, _, _ in entries])
+        buffer = _Buffer(value_type, [reference for reference, _, _ in entries], instances[target].buffer_types)
         instances[target].inputs.append((buffer, [(source, position) for _, source, position in entries]))
 
 
@@ -366,7 +470,7 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
         for name in order:
             cursor.component = name
             component = scenario.components[name]
-            instances[name] = _Instance(component, work_dir, extracted.get(component.fmu))
+            instances[name] = _instance(component, work_dir, extracted.get(component.fmu))
         _wire(scenario, instances)
         recorder = _Recorder(scenario, instances, steps // every + 1)
         _initialize(scenario, order, instances, cursor)
@@ -404,18 +508,15 @@ def _initialize(scenario: Scenario, order: list[str], instances: dict[str, _Inst
     for name in order:
         cursor.component = name
         instance = instances[name]
-        cursor.call = "fmi2Instantiate"
+        cursor.call = instance.calls["instantiate"]
         instance.instantiate()
         cursor.call = "setting parameters"
         instance.set_parameters()
-        cursor.call = "fmi2SetupExperiment"
-        instance.fmu.setupExperiment(startTime=scenario.start_time, stopTime=scenario.stop_time)
-        cursor.call = "fmi2EnterInitializationMode"
-        instance.fmu.enterInitializationMode()
+        instance.enter_initialization(scenario.start_time, scenario.stop_time, cursor)
         instance.initialized = True
     for name in order:
         cursor.component = name
-        cursor.call = "fmi2ExitInitializationMode"
+        cursor.call = instances[name].calls["exit"]
         instances[name].write_inputs()
         instances[name].fmu.exitInitializationMode()
         instances[name].read_outputs()
@@ -454,7 +555,7 @@ def _step_loop(scenario: Scenario, order: list[str], instances: dict[str, _Insta
                 if status > 1:
                     if status == 2 and instance.terminated():
                         raise _Stopped
-                    raise FMICallException(function="fmi2DoStep", status=status)
+                    raise FMICallException(function=instance.calls["step"], status=status)
                 if not jacobi:
                     instance.read_outputs()
                 exchanged[instance.name] += stepping - before + clock() - stepped
@@ -470,7 +571,7 @@ def _step_loop(scenario: Scenario, order: list[str], instances: dict[str, _Insta
                     next_report = clock() + progress_every_s
         k = steps
     except BaseException:
-        cursor.component, cursor.time_s = instance.name, start + k * h
+        cursor.component, cursor.time_s, cursor.call = instance.name, start + k * h, instance.calls["step"]
         raise
     finally:
         timings.loop_s = clock() - loop_start

@@ -23,14 +23,23 @@ if TYPE_CHECKING:
 _COMPARES_TRACES = ("rms_error", "max_abs_error")
 
 
+# The FMI 3.0 types of the project's FMI 3.0 FMUs under the FMI 2.0 names the scenarios use.
+_FMI3_TYPES = {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean", "String": "String"}
+
+
 def _variables(model_description) -> dict[str, FmuVariable]:
+    """The variables of an FMI 2.0 or 3.0 model description, typed by their FMI 2.0 names (FMI
+    3.0's independent time is none of them)."""
     variables = {}
+    fmi3 = model_description.fmiVersion == "3.0"
     for v in model_description.modelVariables:
+        if v.causality == "independent":
+            continue
         unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None) or ""
         minimum = float(v.min) if v.min is not None else None
         maximum = float(v.max) if v.max is not None else None
-        variables[v.name] = FmuVariable(v.name, v.type, v.causality, v.variability, unit, v.valueReference,
-                                     minimum, maximum)
+        variables[v.name] = FmuVariable(v.name, _FMI3_TYPES.get(v.type, v.type) if fmi3 else v.type, v.causality,
+                                     v.variability, unit, v.valueReference, minimum, maximum)
     return variables
 
 
@@ -108,10 +117,16 @@ def _load_component(checker: _Checker, name: str, table: dict, fmu_paths: dict[s
         checker.problem(key, f"{display_path(fmu)} is not a readable FMU ({error}); accepted: an FMI 2.0 "
                         "co-simulation FMU")
         return None
-    if description.fmiVersion != "2.0" or description.coSimulation is None:
+    if description.fmiVersion not in ("2.0", "3.0") or description.coSimulation is None:
         checker.problem(key, f"{display_path(fmu)} is FMI {description.fmiVersion} "
                         f"{'without' if description.coSimulation is None else 'with'} co-simulation; "
-                        "accepted: FMI 2.0 co-simulation")
+                        "accepted: FMI 2.0 or 3.0 co-simulation")
+        return None
+    unknown_types = [v.name for v in description.modelVariables if description.fmiVersion == "3.0"
+                     and v.causality != "independent" and v.type not in _FMI3_TYPES]
+    if unknown_types:
+        checker.problem(key, f"{display_path(fmu)} has FMI 3.0 variables of types the runner does not exchange "
+                        f"({', '.join(unknown_types[:5])}); accepted: Float64, Int32, Boolean and String")
         return None
     variables = _variables(description)
     parameters = table.get("parameters", {})
@@ -126,7 +141,8 @@ def _load_component(checker: _Checker, name: str, table: dict, fmu_paths: dict[s
         if problem:
             checker.problem(path + ("parameters", parameter), problem)
     return Component(name, fmu, model, dict(parameters), variables, description.coSimulation.modelIdentifier,
-                     description.guid, description.generationTool or "", description.version or "")
+                     description.guid, description.generationTool or "", description.version or "",
+                     description.fmiVersion)
 
 
 def _signal_variable(checker: _Checker, components: dict, path: tuple, signal: str,

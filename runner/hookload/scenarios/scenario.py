@@ -44,6 +44,7 @@ class Component:
     guid: str
     generation_tool: str
     fmu_version: str
+    fmi_version: str = "2.0"   # of the FMU's model description: "2.0" or "3.0"
 
 
 @dataclass(frozen=True)

@@ -31,7 +31,8 @@ def to_data(scenario: Scenario, fmu_ids: Mapping[Path, str]) -> dict:
                               "parameters": copy.deepcopy(c.parameters),
                               "variables": [dataclasses.asdict(v) for v in c.variables.values()],
                               "model_identifier": c.model_identifier, "guid": c.guid,
-                              "generation_tool": c.generation_tool, "fmu_version": c.fmu_version}
+                              "generation_tool": c.generation_tool, "fmu_version": c.fmu_version,
+                              "fmi_version": c.fmi_version}
                        for name, c in scenario.components.items()},
         "connections": [dataclasses.asdict(connection) for connection in scenario.connections],
         "recorded": list(scenario.recorded), "plot": copy.deepcopy(scenario.plot),
@@ -47,7 +48,7 @@ def from_data(data: dict, fmu_files: Mapping[str, Path]) -> Scenario:
         variables = {v["name"]: FmuVariable(**v) for v in c["variables"]}
         components[name] = Component(c["name"], Path(fmu_files[c["fmu"]]), c["model"], copy.deepcopy(c["parameters"]),
                                      variables, c["model_identifier"], c["guid"], c["generation_tool"],
-                                     c["fmu_version"])
+                                     c["fmu_version"], c["fmi_version"])
     return Scenario(
         name=data["name"], path=Path(data["path"]), title=data["title"], description=data["description"],
         test_matrix=copy.deepcopy(data["test_matrix"]), **{key: data[key] for key in _SETTINGS},
