@@ -18,7 +18,9 @@ from fmpy.validation import validate_fmu
 
 from hookload import cli
 from hookload.fmus import binary_formats
-from hookload.fmus.native_build import NATIVE_FOLDERS, build_native_fmus, cosimulation_functions
+from hookload.fmus.native_build import NATIVE_FOLDERS, build_native_fmus, cosimulation_functions, fmu_platforms
+from hookload.fmus.platforms import PLATFORMS, binary_problems
+from test_native_platforms import BUILDABLE, needs
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ("HookLoad", "Pump", "BlockMotion")
@@ -32,8 +34,10 @@ START_VALUES = {"HookLoad": {"block_velocity": 0.1, "survey": "0, 80; 3, 84, 5; 
 
 @pytest.fixture(scope="module")
 def fmi3_fmus(tmp_path_factory) -> dict[str, Path]:
+    """The FMI 3.0 FMUs, built for every platform whose compiler is here."""
     folder = tmp_path_factory.mktemp("fmi3_build") / NATIVE_FOLDERS[3]
-    return {path.stem: path for path in build_native_fmus(folder, fmi_version=3)}
+    names = tuple(name for name, reason in BUILDABLE.items() if reason is None)
+    return {path.stem: path for path in build_native_fmus(folder, fmi_version=3, platform_names=names)}
 
 
 @pytest.fixture(scope="module")
@@ -180,11 +184,22 @@ def test_functions_of_the_other_interfaces_answer_error_with_a_log_message(insta
     assert hook.slave.doStep(0.0, 0.001) == (False, False, False, 0.001)
 
 
-def test_cli_refuses_fmi3_for_darwin64_and_without_native(tmp_path, capsys):
-    assert cli.main(["build", "--native", "--fmi", "3", "--platforms", "darwin64", "--out", str(tmp_path)]) == 1
-    assert ("the FMI 3.0 native FMUs are not built for darwin64: FMI 3.0 wants one binary per architecture "
-            "(x86_64-darwin, aarch64-darwin), not a universal dylib; build darwin64 with FMI 2.0") \
-        in capsys.readouterr().err
+@pytest.mark.parametrize("platform", list(PLATFORMS))
+def test_each_platform_s_fmi3_binaries_are_in_their_platform_tuple_folders(fmi3_fmus, fmi3_unzipped, platform):
+    """One binary per architecture (FMI 3.0 has no universal dylib: darwin64 is x86_64-darwin and
+    aarch64-darwin), each of its format and exporting the FMI 3.0 functions."""
+    needs(platform)
+    expected = PLATFORMS[platform]
+    for model, (folder, _) in fmi3_unzipped.items():
+        assert platform in fmu_platforms(fmi3_fmus[model])
+        for tuple_folder, architecture in zip(expected.fmi3_folders, expected.architectures):
+            binary = folder / "binaries" / tuple_folder / f"{model}{expected.suffix}"
+            assert binary_problems(expected, binary, cosimulation_functions(3), (architecture,)) == []
+            assert binary_problems(expected, binary, cosimulation_functions(2), (architecture,)) == [
+                f"{architecture}: does not export {', '.join(cosimulation_functions(2))}"]
+
+
+def test_cli_fmi3_is_for_the_native_fmus(tmp_path, capsys):
     assert cli.main(["build", "--fmi", "3", "--out", str(tmp_path)]) == 1
     assert "--platforms and --fmi are for the native FMUs: add --native" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())

@@ -134,7 +134,8 @@ def fmu_platforms(fmu: Path) -> tuple[str, ...]:
             folders = {name.split("/")[1] for name in archive.namelist() if name.startswith("binaries/")}
     except (OSError, zipfile.BadZipFile):
         return ()
-    return tuple(name for name, platform in PLATFORMS.items() if folders & {name, platform.fmi3_folder})
+    return tuple(name for name, platform in PLATFORMS.items()
+                 if name in folders or folders.issuperset(platform.fmi3_folders))
 
 
 def is_current(source: NativeSource, out_dir: Path, platform_names: tuple[str, ...] = (HOST,),
@@ -234,24 +235,26 @@ def _compile_slice(sources: Path, platform: Platform, architecture: str, compile
     return output
 
 
-def _compile(sources: Path, binaries: dict[str, Path], fmi_version: int) -> None:
-    """Each platform's binary (name -> file) of the C files in ``sources``: one compiler run per
-    architecture, side by side (each is a process of its own), the slices of a universal Mach-O
-    joined; each binary checked (:func:`platforms.binary_problems`)."""
+def _compile(sources: Path, binaries: list[tuple[str, tuple[str, ...], Path]], fmi_version: int) -> None:
+    """The binaries (platform, its architectures in the file, file) of the C files in ``sources``:
+    one compiler run per architecture, side by side (each is a process of its own), the slices of
+    a universal Mach-O joined; each binary checked (:func:`platforms.binary_problems`)."""
     with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
-        slices = {name: [pool.submit(_compile_slice, sources, PLATFORMS[name], architecture, compiler,
-                                     binary if len(PLATFORMS[name].compilers) == 1
-                                     else binary.with_name(f"{binary.name}.{architecture}"), fmi_version)
-                         for architecture, compiler in platforms.compiler_commands(PLATFORMS[name])]
-                  for name, binary in binaries.items()}
-        built = {name: [future.result() for future in futures] for name, futures in slices.items()}
-    for name, binary in binaries.items():
-        if len(built[name]) > 1:
-            binary_formats.write_universal(built[name], binary)
-        problems = platforms.binary_problems(PLATFORMS[name], binary, cosimulation_functions(fmi_version))
+        slices = [[pool.submit(_compile_slice, sources, PLATFORMS[name], architecture, compiler,
+                               binary if len(architectures) == 1 else binary.with_name(f"{binary.name}.{architecture}"),
+                               fmi_version)
+                   for architecture, compiler in platforms.compiler_commands(PLATFORMS[name])
+                   if architecture in architectures]
+                  for name, architectures, binary in binaries]
+        built = [[future.result() for future in futures] for futures in slices]
+    for (name, architectures, binary), files in zip(binaries, built):
+        if len(files) > 1:
+            binary_formats.write_universal(files, binary)
+        problems = platforms.binary_problems(PLATFORMS[name], binary, cosimulation_functions(fmi_version),
+                                             architectures)
         if problems:
-            raise FmuBuildError(f"the native FMU's {name} binary {binary.name} is not what {name} needs: "
-                                f"{'; '.join(problems)}")
+            raise FmuBuildError(f"the native FMU's {name} binary {binary.parent.name}/{binary.name} is not what "
+                                f"{name} needs: {'; '.join(problems)}")
 
 
 def _build_one(source: NativeSource, out_dir: Path, work_dir: Path, platform_names: tuple[str, ...],
@@ -271,15 +274,20 @@ def _build_one(source: NativeSource, out_dir: Path, work_dir: Path, platform_nam
         description = fmi3_description.fmi3_model_description(description)
         (sources / BUILD_DESCRIPTION).write_bytes(fmi3_description.build_description(
             source.model_name, [name for name, _ in files if name.endswith(".c")]))
-    folders = {name: PLATFORMS[name].fmi3_folder if fmi_version == 3 else name for name in platform_names}
-    binaries = {name: folder / "binaries" / folders[name] / PLATFORMS[name].library_name(source.model_name)
-                for name in platform_names}
+    # FMI 2.0: a folder per platform (darwin64 one universal dylib); FMI 3.0: one per architecture.
+    binaries = []
+    for name in platform_names:
+        platform = PLATFORMS[name]
+        targets = (zip(platform.fmi3_folders, ((architecture,) for architecture in platform.architectures))
+                   if fmi_version == 3 else [(name, platform.architectures)])
+        binaries += [(name, architectures, folder / "binaries" / binary_folder / platform.library_name(source.model_name))
+                     for binary_folder, architectures in targets]
     _compile(sources, binaries, fmi_version)
     finished = work_dir / f"{source.model_name}.fmu"
     with zipfile.ZipFile(finished, "w", zipfile.ZIP_DEFLATED) as fmu:
         fmu.writestr("modelDescription.xml", description)
-        for name, binary in binaries.items():
-            fmu.write(binary, f"binaries/{folders[name]}/{binary.name}")
+        for _, _, binary in binaries:
+            fmu.write(binary, f"binaries/{binary.parent.name}/{binary.name}")
         for path in sorted(sources.iterdir()):
             fmu.write(path, f"sources/{path.name}")
     target = source.fmu_path(out_dir)
@@ -303,11 +311,6 @@ def build_native_fmus(out_dir: str | Path = Path("build") / NATIVE_FOLDER, *, fo
         raise FmuBuildError(f"FMI version {fmi_version!r}: the native FMUs are built for FMI "
                             f"{' or '.join(map(str, FMI_VERSIONS))}")
     platform_names = tuple(name for name in PLATFORMS if name in platform_names)
-    unfolded = [name for name in platform_names if fmi_version == 3 and PLATFORMS[name].fmi3_folder is None]
-    if unfolded:
-        raise FmuBuildError(f"the FMI 3.0 native FMUs are not built for {', '.join(unfolded)}: FMI 3.0 wants one "
-                            "binary per architecture (x86_64-darwin, aarch64-darwin), not a universal dylib; "
-                            "build darwin64 with FMI 2.0")
     host_only = platform_names == (HOST,) and fmi_version == 2
     out_dir = Path(out_dir)
     stale = [source for source in NATIVE_SOURCES

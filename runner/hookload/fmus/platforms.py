@@ -34,11 +34,11 @@ class Platform:
     """One folder of ``binaries/``: what it runs on, the library's file suffix, format and
     architectures, the C compiler per architecture (a command, None for the host's ``$CC``),
     the flags beyond the common ones, the system libraries the binary may need (in lower case),
-    what to install for the compiler and the folder of an FMI 3.0 FMU's binaries/ (its platform
-    tuple; None where FMI 3.0 needs one folder per architecture)."""
+    what to install for the compiler and the folders of an FMI 3.0 FMU's binaries/, one per
+    architecture (the platform tuples)."""
 
     name: str
-    fmi3_folder: str | None
+    fmi3_folders: tuple[str, ...]
     runs_on: str
     suffix: str
     library_format: str
@@ -61,17 +61,17 @@ def _zig(target: str) -> tuple[str, ...]:
 
 HOST = "linux64"
 PLATFORMS = {platform.name: platform for platform in (
-    Platform("linux64", "x86_64-linux", "x86-64 Linux, glibc", ".so", "ELF", (("x86_64", None),), (),
+    Platform("linux64", ("x86_64-linux",), "x86-64 Linux, glibc", ".so", "ELF", (("x86_64", None),), (),
              frozenset({"libc.so.6", "libm.so.6"}), "install gcc (or set CC to a C compiler)"),
-    Platform("win64", "x86_64-windows", "x86-64 Windows", ".dll", "PE", (("x86_64", ("x86_64-w64-mingw32-gcc",)),),
+    Platform("win64", ("x86_64-windows",), "x86-64 Windows", ".dll", "PE", (("x86_64", ("x86_64-w64-mingw32-gcc",)),),
              # C99 printf (%zu, the length of a message) from MinGW-w64 itself, not msvcrt.dll's;
              # libgcc linked in, so that the DLL needs only Windows' own DLLs.
              ("-D__USE_MINGW_ANSI_STDIO=1", "-static-libgcc"), frozenset({"kernel32.dll", "msvcrt.dll"}),
              "install Debian's MinGW-w64 cross compiler: apt-get install gcc-mingw-w64-x86-64-win32"),
-    Platform("aarch64-linux", "aarch64-linux", "64-bit ARM Linux, glibc", ".so", "ELF", (("aarch64", ("aarch64-linux-gnu-gcc",)),),
+    Platform("aarch64-linux", ("aarch64-linux",), "64-bit ARM Linux, glibc", ".so", "ELF", (("aarch64", ("aarch64-linux-gnu-gcc",)),),
              (), frozenset({"libc.so.6", "libm.so.6"}),
              "install Debian's aarch64 cross compiler: apt-get install gcc-aarch64-linux-gnu libc6-dev-arm64-cross"),
-    Platform("darwin64", None, "macOS 11 or later, universal: Intel and Apple silicon", ".dylib", "Mach-O",
+    Platform("darwin64", ("x86_64-darwin", "aarch64-darwin"), "macOS 11 or later, universal: Intel and Apple silicon", ".dylib", "Mach-O",
              (("x86_64", _zig(f"x86_64-macos.{MACOS_MINIMUM}")), ("aarch64", _zig(f"aarch64-macos.{MACOS_MINIMUM}"))),
              (), frozenset({"/usr/lib/libsystem.b.dylib"}),
              "install zig from PyPI: pip install ziglang (or pip install 'hookload[test]')"),
@@ -116,10 +116,13 @@ def compiler_commands(platform: Platform) -> list[tuple[str, list[str]]]:
     return commands
 
 
-def binary_problems(platform: Platform, path, functions: tuple[str, ...]) -> list[str]:
+def binary_problems(platform: Platform, path, functions: tuple[str, ...],
+                    architectures: tuple[str, ...] | None = None) -> list[str]:
     """What is wrong with ``path`` as ``platform``'s binary of an FMU that must export
-    ``functions``: its format, architectures, missing exports, libraries beyond the system's,
-    an unsigned arm64 Mach-O slice (Apple silicon loads only signed code).  Empty if nothing."""
+    ``functions``: its format, architectures (by default all of the platform's, in order),
+    missing exports, libraries beyond the system's, an unsigned arm64 Mach-O slice (Apple silicon
+    loads only signed code).  Empty if nothing."""
+    expected = platform.architectures if architectures is None else architectures
     try:
         libraries = read_libraries(path)
     except BinaryFormatError as error:
@@ -128,9 +131,9 @@ def binary_problems(platform: Platform, path, functions: tuple[str, ...]) -> lis
     formats = {library.format for library in libraries}
     if formats != {platform.library_format}:
         problems.append(f"format {', '.join(sorted(formats))}, expected {platform.library_format}")
-    architectures = tuple(library.architecture for library in libraries)
-    if architectures != platform.architectures:
-        problems.append(f"architectures {', '.join(architectures)}, expected {', '.join(platform.architectures)}")
+    found = tuple(library.architecture for library in libraries)
+    if found != expected:
+        problems.append(f"architectures {', '.join(found)}, expected {', '.join(expected)}")
     for library in libraries:
         missing = [name for name in functions if name not in library.exports]
         if missing:
