@@ -59,8 +59,13 @@ def test_help_of_every_command_imports_no_heavy_library_nor_the_kernel():
     assert imported == {argv: [] for argv in imported}
 
 
+# The commands that run without the kernel: the variable tables, and the release bundle of FMUs
+# already built (it runs their own binaries in fmpy).
+NO_KERNEL_COMMANDS = {"variables", "export-release"}
+
+
 def test_every_command_is_listed_here_as_needing_the_kernel_or_not():
-    assert set(KERNEL_COMMANDS) | {"variables"} == set(SUBCOMMANDS)
+    assert set(KERNEL_COMMANDS) | NO_KERNEL_COMMANDS == set(SUBCOMMANDS)
 
 
 def test_the_linearize_help_states_the_default_peak_error():

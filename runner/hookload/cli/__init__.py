@@ -17,7 +17,7 @@ from typing import Callable
 from ..fmus.build import FmuBuildError, build_fmus
 from ..fmus.interface import markdown_tables
 from ..fmus.platforms import HOST, PLATFORMS, parse_platforms
-from . import calibrate, container, field, forecast, linear, replay, run, ssp, sweep
+from . import calibrate, container, field, forecast, linear, release, replay, run, ssp, sweep
 
 
 @dataclass(frozen=True)
@@ -99,8 +99,8 @@ def _from_module(module) -> Command:
 
 
 COMMANDS: tuple[Command, ...] = (BUILD, VARIABLES,
-                                 *(_from_module(m) for m in (linear, ssp, container, sweep, replay, calibrate,
-                                                             forecast, field)))
+                                 *(_from_module(m) for m in (linear, ssp, container, release, sweep, replay,
+                                                             calibrate, forecast, field)))
 
 
 class _Console(logging.Handler):
