@@ -10,6 +10,7 @@ run: nothing here runs macOS.  A test skips, naming what to install, where a cro
 missing (.ci/run installs them)."""
 from __future__ import annotations
 
+import logging
 import os
 import shutil
 import subprocess
@@ -65,12 +66,38 @@ def needs(platform: str) -> None:
         pytest.skip(BUILDABLE[platform])
 
 
+class _Warnings(logging.Handler):
+    def __init__(self):
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.messages.append(record.getMessage())
+
+
 @pytest.fixture(scope="module")
-def cross_fmus(tmp_path_factory) -> dict[str, Path]:
-    """The native FMUs built for every platform whose compiler is here, once."""
+def cross_build(tmp_path_factory) -> tuple[dict[str, Path], list[str]]:
+    """The native FMUs built for every platform whose compiler is here, once, and the warnings
+    the build logged (a compiler's warnings among them)."""
     folder = tmp_path_factory.mktemp("cross_build") / NATIVE_FOLDER
     names = tuple(name for name, reason in BUILDABLE.items() if reason is None)
-    return {path.stem: path for path in build_native_fmus(folder, platform_names=names)}
+    warnings = _Warnings()
+    logging.getLogger("hookload").addHandler(warnings)
+    try:
+        paths = build_native_fmus(folder, platform_names=names)
+    finally:
+        logging.getLogger("hookload").removeHandler(warnings)
+    return {path.stem: path for path in paths}, warnings.messages
+
+
+@pytest.fixture(scope="module")
+def cross_fmus(cross_build) -> dict[str, Path]:
+    return cross_build[0]
+
+
+def test_every_platform_compiles_without_a_warning(cross_build):
+    """-Wall -Wextra on GCC, MinGW-w64 and clang (zig cc) alike."""
+    assert cross_build[1] == []
 
 
 @pytest.fixture(scope="module")

@@ -3,8 +3,6 @@ reference result that an importer reproduces from the bundle's own inputs and op
 that keep the cross-check's rules."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import fmpy
 import numpy as np
 from fmpy import simulate_fmu
