@@ -1,7 +1,9 @@
 """The native FMI 3.0 co-simulation FMUs (``hookload build --native --fmi 3``): valid in fmpy's
 validation, every FMI 3.0 function exported (and none of the FMI 2.0 layer's), traces and
-bad-parameter messages equal to the FMI 2.0 builds', FMU state restored and deserialised, and
-the functions of the other interfaces answering fmi3Error with a log message."""
+bad-parameter messages equal to the FMI 2.0 builds', FMU state restored and deserialised, the
+functions of the other interfaces answering fmi3Error with a log message, and the x86_64-windows
+and aarch64-linux binaries run under Wine and qemu-user from the FMI 3.0 C host
+(tests/c_host/hookload_host3.c) bit for bit as x86_64-linux's."""
 from __future__ import annotations
 
 import ctypes
@@ -20,7 +22,8 @@ from hookload import cli
 from hookload.fmus import binary_formats
 from hookload.fmus.native_build import NATIVE_FOLDERS, build_native_fmus, cosimulation_functions, fmu_platforms
 from hookload.fmus.platforms import PLATFORMS, binary_problems
-from test_native_platforms import BUILDABLE, needs
+from test_native_platforms import (BUILDABLE, STEPS, STRINGS, build_hosts, needs, run_host, runner, trace,  # noqa: F401
+                                    wine_environment)
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ("HookLoad", "Pump", "BlockMotion")
@@ -226,3 +229,22 @@ def test_run_with_fmi3_fmus_not_built_says_how_to_build_them(tmp_path, capsys):
     assert cli.main(["run", scenario, "--fmi", "3", "--fmu-dir", str(tmp_path), "--out", str(tmp_path / "out")]) == 1
     assert f"run `hookload build --native --fmi 3 --out {tmp_path}` first" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+@pytest.fixture(scope="module")
+def hosts3(tmp_path_factory) -> dict[str, str]:
+    return build_hosts(Path(__file__).resolve().parent / "c_host" / "hookload_host3.c",
+                       tmp_path_factory.mktemp("hosts3"))
+
+
+@pytest.mark.parametrize("platform", ["win64", "aarch64-linux"])
+def test_fmi3_binary_runs_under_emulation_bit_for_bit_as_x86_64_linux(fmi3_unzipped, hosts3, request, platform):
+    """HookLoad in its straight well (see test_native_platforms): each platform's FMI 3.0 binary
+    in the FMI 3.0 host built for it steps as the x86_64-linux binary in the x86_64-linux host."""
+    command, environment = runner(platform, hosts3, request)
+    expected = trace(run_host([hosts3["linux64"]], {"PATH": "/usr/bin:/bin"}, fmi3_unzipped, "HookLoad",
+                              STRINGS["HookLoad"]))
+    got = trace(run_host(command, environment, fmi3_unzipped, "HookLoad", STRINGS["HookLoad"]))
+    assert got.shape == expected.shape == (STEPS, 15)
+    assert np.array_equal(got, expected)
+    assert np.ptp(expected[:, 1]) > 1.0

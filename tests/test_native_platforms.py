@@ -202,32 +202,36 @@ def wine_environment():
             subprocess.run([server, "-w"], env=environment, capture_output=True, timeout=60)
 
 
-def _compile_host(command: list[str], target: Path, *flags: str) -> Path:
+def _compile_host(command: list[str], source: Path, target: Path, *flags: str) -> Path:
     built = subprocess.run([*command, "-std=c11", "-Wall", "-Wextra", "-Werror", "-O1", "-I", str(FMPY_HEADERS),
-                            "-o", str(target), str(HOST_SOURCE), *flags], capture_output=True, text=True)
+                            "-o", str(target), str(source), *flags], capture_output=True, text=True)
     assert built.returncode == 0, built.stderr
     return target
 
 
-@pytest.fixture(scope="module")
-def hosts(tmp_path_factory) -> dict[str, str]:
-    """The C host built for each platform whose compiler is here: platform -> program."""
-    folder = tmp_path_factory.mktemp("hosts")
+def build_hosts(source: Path, folder: Path) -> dict[str, str]:
+    """The C host ``source`` built for each platform whose compiler is here: platform -> program."""
     compiler = shutil.which(os.environ.get("CC", "cc"))
     if compiler is None:
         pytest.skip("needs a C compiler 'cc' for the linux64 host")
-    found = {HOST: str(_compile_host([compiler], folder / "host", "-D_POSIX_C_SOURCE=200809L", "-ldl"))}
+    found = {HOST: str(_compile_host([compiler], source, folder / "host", "-D_POSIX_C_SOURCE=200809L", "-ldl"))}
     if BUILDABLE["win64"] is None:
         (win64,) = compiler_commands(PLATFORMS["win64"])
-        found["win64"] = str(_compile_host(win64[1], folder / "host.exe", "-D__USE_MINGW_ANSI_STDIO=1"))
+        found["win64"] = str(_compile_host(win64[1], source, folder / "host.exe", "-D__USE_MINGW_ANSI_STDIO=1"))
     if BUILDABLE["aarch64-linux"] is None:
         (aarch64,) = compiler_commands(PLATFORMS["aarch64-linux"])
-        found["aarch64-linux"] = str(_compile_host(aarch64[1], folder / "host_aarch64", "-D_POSIX_C_SOURCE=200809L",
-                                                   "-ldl"))
+        found["aarch64-linux"] = str(_compile_host(aarch64[1], source, folder / "host_aarch64",
+                                                   "-D_POSIX_C_SOURCE=200809L", "-ldl"))
     return found
 
 
-def _runner(platform: str, hosts, request) -> tuple[list[str], dict[str, str]]:
+@pytest.fixture(scope="module")
+def hosts(tmp_path_factory) -> dict[str, str]:
+    """tests/c_host/hookload_host.c built for each platform whose compiler is here."""
+    return build_hosts(HOST_SOURCE, tmp_path_factory.mktemp("hosts"))
+
+
+def runner(platform: str, hosts, request) -> tuple[list[str], dict[str, str]]:
     """The command that runs the host of ``platform`` and its environment; skipped with what
     to install."""
     needs(platform)
@@ -246,7 +250,8 @@ def run_host(command: list[str], environment, unzipped, model: str, strings: dic
     processes would hold open after the host has exited."""
     folder, description = unzipped[model]
     references = {v.name: v.valueReference for v in description.modelVariables}
-    outputs = [v.valueReference for v in description.modelVariables if v.causality == "output" and v.type == "Real"]
+    outputs = [v.valueReference for v in description.modelVariables
+               if v.causality == "output" and v.type in ("Real", "Float64")]
     arguments = [*command, "--every-step", str(folder.resolve()), model, description.guid,
                  str(references[INPUTS[model]]) if model in INPUTS else "-", ",".join(map(str, outputs)),
                  repr(BLOCK_VELOCITY), repr(STEP_S), str(STEPS),
@@ -267,7 +272,7 @@ def trace(result: subprocess.CompletedProcess) -> np.ndarray:
 @pytest.mark.parametrize("platform", ["win64", "aarch64-linux"])
 @pytest.mark.parametrize("model", MODELS)
 def test_binary_runs_under_emulation_bit_for_bit_as_linux64(cross_unzipped, hosts, request, platform, model):
-    command, environment = _runner(platform, hosts, request)
+    command, environment = runner(platform, hosts, request)
     expected = trace(run_host([hosts[HOST]], {"PATH": os.defpath}, cross_unzipped, model, STRINGS[model]))
     got = trace(run_host(command, environment, cross_unzipped, model, STRINGS[model]))
     assert got.shape == expected.shape == (STEPS, expected.shape[1])
@@ -279,7 +284,7 @@ def test_binary_runs_under_emulation_bit_for_bit_as_linux64(cross_unzipped, host
 
 @pytest.mark.parametrize("platform", ["win64", "aarch64-linux"])
 def test_bad_parameter_message_is_the_linux64_one(cross_unzipped, hosts, request, platform):
-    command, environment = _runner(platform, hosts, request)
+    command, environment = runner(platform, hosts, request)
     strings = {"position_table": b"0,0;%s%n"}
     expected = run_host([hosts[HOST]], {"PATH": os.defpath}, cross_unzipped, "BlockMotion", strings)
     got = run_host(command, environment, cross_unzipped, "BlockMotion", strings)
@@ -296,7 +301,7 @@ def test_hook_load_in_a_deviated_well_is_within_the_c_libraries_rounding_of_linu
     """The C libraries' hypot (and, on Windows, sin, cos, pow and log1p) round some arguments to
     the other neighbouring double than glibc on x86-64 does; the string's dynamics carry those
     last bits on, so this trace is bounded, not bit for bit."""
-    command, environment = _runner(platform, hosts, request)
+    command, environment = runner(platform, hosts, request)
     strings = {**STRINGS["HookLoad"], "survey": SURVEY}
     expected = trace(run_host([hosts[HOST]], {"PATH": os.defpath}, cross_unzipped, "HookLoad", strings))
     got = trace(run_host(command, environment, cross_unzipped, "HookLoad", strings))

@@ -21,77 +21,15 @@
 
 #include "fmi2FunctionTypes.h" /* fmpy's copy of the FMI 2.0 headers (fmpy/c-code) */
 #include "host_log.h"
+#include "host_platform.h"
 
 #if defined(_WIN32)
-#include <windows.h>
 #define PLATFORM_FOLDER "win64"
-#define LIBRARY_SUFFIX ".dll"
-#else
-#include <dlfcn.h>
-#if defined(__aarch64__)
+#elif defined(__aarch64__)
 #define PLATFORM_FOLDER "aarch64-linux"
 #else
 #define PLATFORM_FOLDER "linux64"
 #endif
-#define LIBRARY_SUFFIX ".so"
-#endif
-
-enum { MAX_OUTPUTS = 32 };
-
-/* The shared library at `path`, or NULL with the reason on standard error. */
-static void *load_library(const char *path)
-{
-#if defined(_WIN32)
-    HMODULE library = LoadLibraryA(path);
-    if (!library) {
-        fprintf(stderr, "error: LoadLibrary %s: error %lu\n", path, (unsigned long)GetLastError());
-    }
-    return (void *)library;
-#else
-    void *library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (!library) {
-        fprintf(stderr, "error: dlopen %s: %s\n", path, dlerror());
-    }
-    return library;
-#endif
-}
-
-static void *symbol(void *library, const char *name)
-{
-#if defined(_WIN32)
-    void *found = (void *)GetProcAddress((HMODULE)library, name);
-    if (!found) {
-        fprintf(stderr, "error: %s not found: error %lu\n", name, (unsigned long)GetLastError());
-        exit(2);
-    }
-#else
-    void *found = dlsym(library, name);
-    if (!found) {
-        fprintf(stderr, "error: %s not found: %s\n", name, dlerror());
-        exit(2);
-    }
-#endif
-    return found;
-}
-
-/* The value references "VR[,VR...]" into `references`; their count, or 0 if malformed. */
-static size_t parse_references(const char *argument, fmi2ValueReference references[MAX_OUTPUTS])
-{
-    size_t count = 0;
-    const char *at = argument;
-    while (count < MAX_OUTPUTS) {
-        char *end;
-        references[count++] = (fmi2ValueReference)strtoul(at, &end, 10);
-        if (end == at || (*end != ',' && *end != '\0')) {
-            return 0;
-        }
-        if (*end == '\0') {
-            return count;
-        }
-        at = end + 1;
-    }
-    return 0;
-}
 
 static int check(fmi2Status status, const char *call)
 {
@@ -102,32 +40,6 @@ static int check(fmi2Status status, const char *call)
     return 0;
 }
 
-/* A String parameter "VR=HEX": its value reference and its bytes; 0 if malformed. */
-static int parse_string_parameter(const char *argument, fmi2ValueReference *reference, char **value)
-{
-    char *end;
-    *reference = (fmi2ValueReference)strtoul(argument, &end, 10);
-    if (end == argument || *end != '=' || strlen(end + 1) % 2 != 0) {
-        return 0;
-    }
-    const char *hex = end + 1;
-    size_t length = strlen(hex) / 2;
-    *value = malloc(length + 1);
-    if (!*value) {
-        return 0;
-    }
-    for (size_t i = 0; i < length; i++) {
-        unsigned int byte;
-        if (sscanf(hex + 2 * i, "%2x", &byte) != 1) {
-            free(*value);
-            return 0;
-        }
-        (*value)[i] = (char)byte;
-    }
-    (*value)[length] = '\0';
-    return 1;
-}
-
 int main(int argc, char **argv)
 {
     int every_step = argc > 1 && strcmp(argv[1], "--every-step") == 0;
@@ -136,7 +48,7 @@ int main(int argc, char **argv)
         argv++;
         argc--;
     }
-    fmi2ValueReference output_references[MAX_OUTPUTS];
+    unsigned int output_references[MAX_OUTPUTS];
     size_t output_count = argc < 9 ? 0 : parse_references(argv[5], output_references);
     if (output_count == 0) {
         fprintf(stderr, "usage: %s [--every-step] UNZIPPED_FMU MODEL GUID VR_INPUT|- VR_OUTPUT[,VR_OUTPUT...] INPUT "
@@ -179,7 +91,7 @@ int main(int argc, char **argv)
     int failed = check(setup(instance, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment")
               || check(enter(instance), "fmi2EnterInitializationMode");
     for (int i = 9; !failed && i < argc; i++) {
-        fmi2ValueReference reference;
+        unsigned int reference;
         char *value;
         if (!parse_string_parameter(argv[i], &reference, &value)) {
             fprintf(stderr, "error: String parameter '%s' is not VR=HEX\n", argv[i]);
