@@ -1,9 +1,13 @@
-"""Shared fixtures: the FMUs, built once per test session, and fmpy instances that record
-their log messages (formatted by fmpy's logger proxy, as the FMI standard says)."""
+"""Shared fixtures: the FMUs, built once per test session, fmpy instances that record
+their log messages (formatted by fmpy's logger proxy, as the FMI standard says), and Wine for
+the Windows binaries."""
 from __future__ import annotations
 
 import ctypes
+import os
 import shutil
+import subprocess
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -157,3 +161,33 @@ def instantiate(unzipped):
 def instantiate_native(native_unzipped):
     """Instances of the native FMUs (see :func:`_instances`)."""
     yield from _instances(native_unzipped)
+
+
+def _wine() -> str | None:
+    return shutil.which("wine") or shutil.which("wine64") or next(
+        (path for path in ("/usr/lib/wine/wine64",) if os.access(path, os.X_OK)), None)
+
+
+def _wineserver() -> str | None:
+    return shutil.which("wineserver") or shutil.which("wineserver64") or next(
+        (path for path in ("/usr/lib/wine/wineserver64",) if os.access(path, os.X_OK)), None)
+
+
+@pytest.fixture(scope="session")
+def wine_environment():
+    """Wine to run the win64 binaries (tests/test_native_platforms.py, test_native_fmi3.py): a
+    prefix of the session's own (made on the first start, 4 to 10 s) with its wineserver kept
+    running between the runs, stopped and removed afterwards; (wine, environment)."""
+    wine, server = _wine(), _wineserver()
+    if wine is None or server is None:
+        pytest.skip("needs Wine to run the win64 binaries: apt-get install wine wine64")
+    with tempfile.TemporaryDirectory(prefix="hookload_wine_") as prefix:
+        environment = {"PATH": os.environ["PATH"], "HOME": prefix, "WINEPREFIX": str(Path(prefix) / "prefix"),
+                       "WINEDEBUG": "-all", "WINEDLLOVERRIDES": "mscoree,mshtml="}
+        Path(environment["WINEPREFIX"]).mkdir()
+        subprocess.run([server, "-p"], env=environment, check=True, timeout=60)
+        try:
+            yield wine, environment
+        finally:
+            subprocess.run([server, "-k"], env=environment, capture_output=True, timeout=60)
+            subprocess.run([server, "-w"], env=environment, capture_output=True, timeout=60)

@@ -22,8 +22,7 @@ from hookload import cli
 from hookload.fmus import binary_formats
 from hookload.fmus.native_build import NATIVE_FOLDERS, build_native_fmus, cosimulation_functions, fmu_platforms
 from hookload.fmus.platforms import PLATFORMS, binary_problems
-from test_native_platforms import (BUILDABLE, STEPS, STRINGS, build_hosts, needs, run_host, runner, trace,  # noqa: F401
-                                    wine_environment)
+from test_native_platforms import BUILDABLE, STEPS, STRINGS, build_hosts, needs, run_host, runner, trace
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ("HookLoad", "Pump", "BlockMotion")

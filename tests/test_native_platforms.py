@@ -173,35 +173,6 @@ def test_a_missing_cross_compiler_is_named_with_what_to_install_before_anything_
 
 # -- running the win64 and aarch64-linux binaries -------------------------------------------
 
-def _wine() -> str | None:
-    return shutil.which("wine") or shutil.which("wine64") or next(
-        (path for path in ("/usr/lib/wine/wine64",) if os.access(path, os.X_OK)), None)
-
-
-def _wineserver() -> str | None:
-    return shutil.which("wineserver") or shutil.which("wineserver64") or next(
-        (path for path in ("/usr/lib/wine/wineserver64",) if os.access(path, os.X_OK)), None)
-
-
-@pytest.fixture(scope="module")
-def wine_environment():
-    """A Wine prefix of its own (made on the first start, a few seconds) with its wineserver
-    kept running between the runs, stopped and removed afterwards."""
-    wine, server = _wine(), _wineserver()
-    if wine is None or server is None:
-        pytest.skip("needs Wine to run the win64 binaries: apt-get install wine wine64")
-    with tempfile.TemporaryDirectory(prefix="hookload_wine_") as prefix:
-        environment = {"PATH": os.environ["PATH"], "HOME": prefix, "WINEPREFIX": str(Path(prefix) / "prefix"),
-                       "WINEDEBUG": "-all", "WINEDLLOVERRIDES": "mscoree,mshtml="}
-        Path(environment["WINEPREFIX"]).mkdir()
-        subprocess.run([server, "-p"], env=environment, check=True, timeout=60)
-        try:
-            yield wine, environment
-        finally:
-            subprocess.run([server, "-k"], env=environment, capture_output=True, timeout=60)
-            subprocess.run([server, "-w"], env=environment, capture_output=True, timeout=60)
-
-
 def _compile_host(command: list[str], source: Path, target: Path, *flags: str) -> Path:
     built = subprocess.run([*command, "-std=c11", "-Wall", "-Wextra", "-Werror", "-O1", "-I", str(FMPY_HEADERS),
                             "-o", str(target), str(source), *flags], capture_output=True, text=True)
