@@ -16,7 +16,8 @@ from typing import Callable
 
 from ..fmus.build import FmuBuildError, build_fmus
 from ..fmus.interface import markdown_tables
-from . import calibrate, container, field, forecast, linear, monitor, replay, run, ssp, sweep
+from ..fmus.platforms import HOST, PLATFORMS, parse_platforms
+from . import calibrate, container, field, forecast, linear, monitor, release, replay, run, ssp, sweep
 
 
 @dataclass(frozen=True)
@@ -39,12 +40,23 @@ def _build_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--native", action="store_true",
                         help="build the native FMUs (plain C, no Python in the host) into DIR/native: "
                              "HookLoad, Pump and BlockMotion")
+    parser.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                        help="with --native: the FMI version, 2 (into DIR/native) or 3 (FMI 3.0 co-simulation, "
+                             "into DIR/native_fmi3) (default: %(default)s)")
+    parser.add_argument("--platforms", default=HOST, metavar="LIST",
+                        help="with --native: the platforms to compile each FMU's binary for, comma-separated, "
+                             f"or 'all': {', '.join(f'{p.name} ({p.runs_on})' for p in PLATFORMS.values())} "
+                             "(default: %(default)s)")
 
 
 def _build(args: argparse.Namespace) -> int:
     if args.native:
-        from ..fmus.native_build import NATIVE_FOLDER, build_native_fmus
-        paths = build_native_fmus(args.out / NATIVE_FOLDER, force=args.force)
+        from ..fmus.native_build import NATIVE_FOLDERS, build_native_fmus
+        paths = build_native_fmus(args.out / NATIVE_FOLDERS[args.fmi], force=args.force,
+                                  platform_names=parse_platforms(args.platforms), fmi_version=args.fmi)
+    elif args.platforms != HOST or args.fmi != 2:
+        raise FmuBuildError("--platforms and --fmi are for the native FMUs: add --native (the pythonfmu FMUs are "
+                            f"FMI 2.0 for {HOST} only)")
     else:
         paths = build_fmus(args.out, force=args.force)
     for path in paths:
@@ -58,9 +70,10 @@ BUILD = Command(
     description="Build HookLoad.fmu, BlockMotion.fmu and Pump.fmu (FMI 2.0 co-simulation) from "
                 "fmu_src/. An FMU whose sources are unchanged since its last build is kept; the "
                 "paths of the FMUs are printed. With --native, the three are built in plain C instead "
-                "(linux64, their C sources inside under sources/) into DIR/native; the pythonfmu "
-                "build stays the reference and the default of the scenario commands.",
-    example="hookload build --out build\n  hookload build --native",
+                "(linux64, their C sources inside under sources/) into DIR/native; --platforms adds "
+                "binaries cross-compiled for Windows, Linux on ARM and macOS (each platform built is "
+                "logged); the pythonfmu build stays the reference and the default of the scenario commands.",
+    example="hookload build --out build\n  hookload build --native\n  hookload build --native --platforms all",
     add_arguments=_build_arguments,
     run=_build,
 )
@@ -86,8 +99,8 @@ def _from_module(module) -> Command:
 
 
 COMMANDS: tuple[Command, ...] = (BUILD, VARIABLES,
-                                 *(_from_module(m) for m in (linear, ssp, container, sweep, replay, calibrate,
-                                                             forecast, field, monitor)))
+                                 *(_from_module(m) for m in (linear, ssp, container, release, sweep, replay,
+                                                             calibrate, forecast, field, monitor)))
 
 
 class _Console(logging.Handler):
