@@ -31,7 +31,8 @@ LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
 DIRECTIVE = re.compile(r"^```\{(?:include|literalinclude)\}\s+(\S+)", re.MULTILINE)
 PATH = re.compile(r"^\.?[\w.-]+(?:/[\w.*<>-]+)+/?$")
 NUMBER = re.compile(r"(?<![\w.])(\d+(?:\.\d+)?)(?:\s?(%)|(x)\b)?")
-VERSION = re.compile(r"(?:Python|gcc|fmpy|libcosimpy|pythonfmu|FMI|SSP|WITSML|RP)\s+\d+(?:\.\d+)+|\d+\.\d+\.\d+")
+VERSION = re.compile(r"(?:Python|gcc|fmpy|libcosimpy|pythonfmu|FMI|SSP|WITSML|RP|Wine|qemu-user|glibc|MinGW-w64|section)"
+                     r"\s+\d+(?:\.\d+)+|\d+\.\d+\.\d+")
 
 
 def _page_id(path: Path) -> str:
