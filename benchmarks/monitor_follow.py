@@ -36,7 +36,7 @@ from hookload.monitor.server import Board, server
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIPS = ROOT / "scenarios" / "trips"
-POLL_S = 0.5
+POLL_S = 0.3
 
 
 def _cpu_share(seconds: float, work) -> float:

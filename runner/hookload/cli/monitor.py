@@ -76,7 +76,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--expose", action="store_true",
                         help="allow --host to be an address other machines reach (the page has no login)")
     parser.add_argument("--no-page", action="store_true", help="serve no page")
-    parser.add_argument("--poll", type=_positive, default=0.5, metavar="S", help="seconds between looks at the log")
+    parser.add_argument("--poll", type=_positive, default=0.3, metavar="S", help="seconds between looks at the log")
     parser.add_argument("--stall-after", type=_positive, default=60.0, metavar="S",
                         help="seconds without a new row that raise the stalled-log alarm (scaled by --replay-speed)")
     parser.add_argument("--setup-minutes", type=_positive, default=30.0, metavar="MIN",

@@ -12,7 +12,7 @@ from pathlib import Path
 
 PAGE_FILES = {"/": ("index.html", "text/html"), "/monitor.js": ("monitor.js", "text/javascript"),
               "/monitor.css": ("monitor.css", "text/css")}
-PUSH_EVERY_S = 0.2   # how often a page's stream looks for a newer state
+PUSH_EVERY_S = 0.05   # how often a page's stream looks for a newer state (a comparison of two numbers)
 
 
 class Board:
