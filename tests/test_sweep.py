@@ -114,14 +114,15 @@ def test_friction_grid_gives_one_row_per_variant_and_a_hook_load_rising_with_fri
 
 def test_a_failing_variant_is_reported_in_its_row_and_the_others_run(sweep_on, tmp_path):
     traces = tmp_path / "traces"
-    code, out = sweep_on("--grid", "hookload.mu_kinetic_bha=0.7,-1", "--stop-time", 2, "--traces", traces)
+    # 0.1 is in mu_static_bha's range but below mu_kinetic_bha: the FMU refuses it as it starts.
+    code, out = sweep_on("--grid", "hookload.mu_static_bha=1.0,0.1", "--stop-time", 2, "--traces", traces)
     assert code == 1
     assert sorted(path.name for path in traces.iterdir()) == ["variant_0000.csv"]
     assert pd.read_csv(traces / "variant_0000.csv")["time_s"].iloc[-1] == pytest.approx(2.0)
     table = read_table(out)
     assert list(table["status"].iloc[:1]) != ["error"]
     assert table.loc[1, "status"] == "error"
-    assert "mu_kinetic_bha" in table.loc[1, "error"] and "out of range" in table.loc[1, "error"]
+    assert "mu_static_bha' = 0.1: accepted >= mu_kinetic_bha" in table.loc[1, "error"]
     assert pd.isna(table.loc[1, "hook_load_mean_N"]) and table.loc[0, "hook_load_mean_N"] > 0
 
 
@@ -158,6 +159,8 @@ def test_the_same_seed_gives_the_same_table(sweep_on, tmp_path):
     (("--grid", "hookload.hook_load=1"), "hookload.hook_load"),
     (("--grid", "mu_kinetic_bha"), "mu_kinetic_bha"),
     (("--grid", "mu_kinetic_bha=0.7,,0.8"), "mu_kinetic_bha"),
+    (("--grid", "mu_kinetic_bha=0.7,abc"), "'abc' has the wrong type"),
+    (("--grid", "seed=1,-3"), "seed: -3 is out of range"),
     (("--samples", 2, "--range", "mu_kinetic_bha=0.9:0.6"), "mu_kinetic_bha"),
     (("--samples", 2, "--range", "mu_kinetic_bha=low:high"), "mu_kinetic_bha"),
     (("--samples", 2, "--range", "annulus_sections=0:1"), "annulus_sections"),

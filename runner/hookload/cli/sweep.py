@@ -2,7 +2,7 @@
 
 Exit status: 0 when every variant ran (whether its checks passed or not: the table says), 1
 when a variant failed to run (its row says why; the others ran and the table is written), 2 for
-bad input (nothing is run), 130 when interrupted with Ctrl-C (no table is written).
+bad input (a grid value or draw the scenario refuses among them; nothing is run), 130 when interrupted with Ctrl-C (no table is written).
 """
 from __future__ import annotations
 
@@ -79,6 +79,11 @@ def run(args: argparse.Namespace) -> int:
         prepared = sweep.prepare(args.scenario, base_overrides, plan, fmu_paths, args.traces is not None)
     except ScenarioError as error:
         return _report_bad_input(error)
+    if prepared.rejected:
+        # A grid value or draw the scenario refuses is bad input, found before a cluster starts.
+        for message in dict.fromkeys(row["error"] for row in prepared.rejected):
+            print(f"error: {message}", file=sys.stderr)
+        return BAD_INPUT
     workers = args.workers or max(1, min(len(plan), os.cpu_count() or 1))
     out = args.out or Path("results") / f"sweep_{scenario.name}"
     where = args.scheduler or f"a local cluster of {workers} worker processes"

@@ -16,6 +16,7 @@ from ..paths import display_path
 from .references import regression_problems, trace_problems
 from .scenario import Component, Connection, FmuVariable, Scenario, ScenarioError
 from .schema import INTEGER_RANGE, MAX_STEPS, PROJECT_MODELS, REFERENCE_KINDS, key_text
+from .units import UNITS, UnitError, conversion_factor
 
 if TYPE_CHECKING:
     from .loading import Document, ParsedScenario
@@ -264,10 +265,12 @@ def _check_checks(checker: _Checker, data: dict, components: dict) -> None:
     references = data.get("references", {})
     for index, check in enumerate(data.get("checks", [])):
         path = ("checks", index)
-        _signal_variable(checker, components, path + ("signal",), check["signal"], _ANY)
+        measured = {"signal": _signal_variable(checker, components, path + ("signal",), check["signal"], _ANY)}
         for key in ("window_signal", "position"):
             if key in check:
-                _signal_variable(checker, components, path + (key,), check[key], _ANY)
+                measured[key] = _signal_variable(checker, components, path + (key,), check[key], _ANY)
+        if "unit" in check:
+            _check_unit(checker, path + ("unit",), check, measured)
         if "reference" in check and check["reference"] not in references:
             checker.problem(path + ("reference",), _unknown_name(check["reference"], references, "reference"))
         kind = check["kind"]
@@ -285,6 +288,25 @@ def _check_checks(checker: _Checker, data: dict, components: dict) -> None:
                             "e.g. position = 'hookload.string_travel'")
         if "window" in check and not check["window"][0] < check["window"][1]:
             checker.problem(path + ("window",), f"{check['window']} is empty; accepted: [from, to] with from < to")
+
+
+def _check_unit(checker: _Checker, path: tuple, check: dict, measured: dict) -> None:
+    """A check's ``unit`` must convert from the unit of what it measures: s for peak_time, the
+    position's unit for peak_position, else the signal's."""
+    if check["kind"] == "peak_time":
+        natural, what = "s", "a peak_time check's time"
+    else:
+        key = "position" if check["kind"] == "peak_position" else "signal"
+        if measured.get(key) is None:
+            return
+        natural, what = measured[key].unit, check[key]
+    try:
+        conversion_factor(natural, check["unit"])
+    except UnitError:
+        dimension = UNITS.get(natural, (None,))[0]
+        same = [unit for unit, (kind, _) in UNITS.items() if kind == dimension] or [natural or "1"]
+        checker.problem(path, f"{check['unit']!r} is not a unit {what} ({natural or 'dimensionless'}) converts "
+                        f"to; accepted: {', '.join(same)}")
 
 
 def _recorded(data: dict) -> list[str]:
