@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .replay import OK, failure_status, load, trip_arguments
+from .replay import BAD_INPUT, OK, failure_status, load, trip_arguments
 from .run import positive_int
 
 NAME = "calibrate"
@@ -48,6 +48,10 @@ def run(args: argparse.Namespace) -> int:
     if isinstance(loaded, int):
         return loaded
     trip, pulls, _ = loaded
+    if args.pulls is not None and args.pulls > len(pulls):
+        print(f"error: --pulls {args.pulls}: {args.trip} has {len(pulls)} pulls to fit on; accepted: at most "
+              f"{len(pulls)}", file=sys.stderr)
+        return BAD_INPUT
     count = args.pulls or trip.calibration_pulls
     used = pulls[:count] if count else pulls
     parameters = tuple(dict.fromkeys(args.fit or trip.calibrate))

@@ -21,6 +21,7 @@ from typing import Callable
 import numpy as np
 
 from ..atomic import write_with
+from ..paths import INPUT_FILE_TEXT, InputFileError, check_input_file
 from .model import steady_pulling_load
 from .pulls import Pull
 from .trip import FRICTION_FACTORS, Trip
@@ -189,7 +190,11 @@ def read_result(path: Path, trip: Trip) -> Trip:
     CalibrationError."""
     accepted = "accepted: the calibration.json that 'hookload calibrate' writes"
     try:
+        check_input_file(path)
         data = json.loads(Path(path).read_text())
+    except InputFileError as error:
+        raise CalibrationError(f"{path} {error}; accepted: {INPUT_FILE_TEXT}, the calibration.json that "
+                               "'hookload calibrate' writes") from None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
         raise CalibrationError(f"{path}: not a readable calibration file ({error}); {accepted}") from None
     if not isinstance(data, dict) or data.get("version") != RESULT_VERSION or not isinstance(data.get("friction"), dict):

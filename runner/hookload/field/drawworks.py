@@ -53,7 +53,7 @@ def empty_block(trip) -> EmptyBlock:
     load, block = trip.log.channels["hook_load"], trip.log.channels["block_position"]
     velocity = np.nan_to_num(block_velocity(trip))
     empty = np.nan_to_num(load, nan=np.inf) < out_of_slips_level(trip)
-    still = empty & (np.abs(velocity) < STILL_M_PER_S)
+    still = empty & (np.abs(velocity) < STILL_M_PER_S) & np.isfinite(block)
     drift = float(np.polyfit(block[still], load[still], 1)[0]) if still.sum() > 2 else math.nan
     return EmptyBlock(_median(load[still]), _median(load[empty & (velocity < -MOVING_M_PER_S)]), drift)
 

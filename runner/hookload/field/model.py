@@ -101,8 +101,9 @@ def check_model(trip: Trip) -> None:
 
 
 def check_pulls(trip: Trip, pulls) -> None:
-    """Raise TripError if a pull starts with the bit shallower than the sections below the top
-    one reach (the top section would have no length)."""
+    """Raise TripError if a window of the log has no pull, pulls.skip or calibration.pulls names
+    pulls the log does not have, or a pull starts with the bit shallower than the sections below
+    the top one reach (the top section would have no length)."""
     every = all_pulls(trip)[0]
     found = len(every)
     ends = [*trip.windows[1:], float(trip.log.time_s[-1]) + 1.0]
@@ -118,6 +119,9 @@ def check_pulls(trip: Trip, pulls) -> None:
     if not pulls:
         raise TripError([f"{display_path(trip.path)}: log: no pull found (or every one left out); accepted: a log "
                          f"with the string pulled at least {trip.min_pull_length:g} m on the hook"])
+    if trip.calibration_pulls is not None and trip.calibration_pulls > len(pulls):
+        raise TripError([f"{display_path(trip.path)}: calibration.pulls: {trip.calibration_pulls} pulls, the log has "
+                         f"{len(pulls)} to fit on; accepted: at most {len(pulls)}"])
     below = sum(section.length_m for section in trip.string[:-1])
     shallow = [pull.number for pull in pulls if pull.bit_depth_start_m <= below]
     if shallow:

@@ -6,7 +6,8 @@ the trip's ``min_speed``; pauses in between stay in the pull), over at least
 ``min_pull_length`` of block travel, with the bit coming up.  Its steady part is the moving
 samples at no less than half their median block speed, the first moving sample (break-over)
 left out; the measured steady pulling load is the median there.  An in-slips
-period is a run of samples below the out-of-slips level.
+period is a run of samples below the out-of-slips level.  A sample with no hook load or no
+block position (an empty cell, the gap between two windows) ends either run.
 
 A pull is left out (and said why) when the trip's ``[pulls] skip`` names it, or when the pumps
 ran faster than ``max_flow_L_per_min`` or the string turned faster than ``max_rpm`` while it
@@ -114,7 +115,10 @@ def all_pulls(trip: Trip) -> tuple[list[Pull], list[SlipsPeriod]]:
     time, load = log.time_s, log.channels["hook_load"]
     block, bit = log.channels["block_position"], log.channels["bit_depth"]
     level = out_of_slips_level(trip)
-    hanging = np.nan_to_num(load, nan=-np.inf) > level
+    # A sample without a hook load or a block position is a gap: no pull and no in-slips period
+    # reaches across it.
+    known = np.isfinite(load) & np.isfinite(block)
+    hanging = known & (np.nan_to_num(load, nan=-np.inf) > level)
     velocity = block_velocity(trip)
     moving_up = np.nan_to_num(velocity) > trip.min_speed
     pulls = []
@@ -134,5 +138,5 @@ def all_pulls(trip: Trip) -> tuple[list[Pull], list[SlipsPeriod]]:
                           float(bit[first]), float(travel), float(travel / (time[last] - time[first])),
                           float(np.nanmedian(load[steady])), float(np.nanmax(load[start:end + 1]))))
     slips = [SlipsPeriod(start, end, float(time[start]), float(time[end]), float(np.nanmedian(load[start:end + 1])))
-             for start, end in _runs(~hanging & np.isfinite(load))]
+             for start, end in _runs(known & ~hanging)]
     return pulls, slips

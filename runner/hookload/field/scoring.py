@@ -83,8 +83,8 @@ def moving_samples(trip: Trip, pull: Pull, velocity: np.ndarray) -> np.ndarray:
 
 def _empty_block_at_rest(trip: Trip, window: slice = slice(None)) -> np.ndarray:
     """Mask of the samples in ``window`` with the string in the slips and the block at rest."""
-    load = trip.log.channels["hook_load"][window]
-    return (np.abs(block_velocity(trip)[window]) < STILL_M_PER_S) & np.isfinite(load) \
+    load, block = trip.log.channels["hook_load"][window], trip.log.channels["block_position"][window]
+    return (np.abs(block_velocity(trip)[window]) < STILL_M_PER_S) & np.isfinite(load) & np.isfinite(block) \
         & (load < out_of_slips_level(trip))
 
 

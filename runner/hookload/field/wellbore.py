@@ -16,6 +16,8 @@ from .sources import CsvTable, FieldDataError, file_format, name_and_unit, read_
 # typeHoleCasing of WITSML 1.4.1.1.
 HOLE_KINDS = ("blow out preventer", "casing", "liner", "open hole", "riser", "tubing", "unknown")
 STEEL_DENSITY_KG_PER_M3 = 7850.0
+# Hole sections closer than this (m) meet: a rounding of their depths, far below a joint's length.
+GAP_TOLERANCE_M = 0.01
 
 
 @dataclass(frozen=True, eq=False)
@@ -152,7 +154,8 @@ def _hole_section(kind: str | None, top: float, bottom: float, inner: float, out
 def read_wellbore_geometry(path) -> list[HoleSection]:
     """Hole sections by increasing top depth, from the project's ``*_wellbore_geometry.csv``
     (columns ``type``, ``md_top_m``, ``md_bottom_m``, ``id_m``, ``od_m``) or a WITSML
-    ``<wbGeometrys>`` file with one ``<wbGeometry>``."""
+    ``<wbGeometrys>`` file with one ``<wbGeometry>``; they must cover the hole from 0 m down
+    without a gap (a string in no section would have no wall to rub on)."""
     path = Path(path)
     sections = []
     if file_format(path) == "xml":
@@ -179,7 +182,15 @@ def read_wellbore_geometry(path) -> list[HoleSection]:
                                           f"{path.name}: line {table.lines[row]}"))
     if not sections:
         raise FieldDataError(f"{path.name}: has no hole section; accepted: at least one")
-    return sorted(sections, key=lambda section: (section.top_md_m, section.bottom_md_m))
+    sections.sort(key=lambda section: (section.top_md_m, section.bottom_md_m))
+    covered = 0.0
+    for section in sections:
+        if section.top_md_m > covered + GAP_TOLERANCE_M:
+            raise FieldDataError(f"{path.name}: no hole section from {covered:g} to {section.top_md_m:g} m MD "
+                                 f"(the {section.kind} below starts at {section.top_md_m:g} m); accepted: sections "
+                                 "that cover the hole from 0 m without a gap")
+        covered = max(covered, section.bottom_md_m)
+    return sections
 
 
 def _component(kind: str | None, sequence, od: float, inner: float, length: float, mass: float | None,

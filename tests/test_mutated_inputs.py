@@ -1,0 +1,186 @@
+"""Mutated inputs and faults, each run through ``hookload.cli.main`` in this process: every case
+ends in a clean outcome - the exit status it should have, one message line on standard error
+naming what was wrong, no traceback and, for bad input, nothing written."""
+from __future__ import annotations
+
+import csv
+import os
+import signal
+from pathlib import Path
+
+import pytest
+
+from hookload.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+TEST_01 = ROOT / "scenarios" / "test01_20Hz.toml"
+F4 = ROOT / "scenarios" / "trips" / "F-4.toml"
+F4_LOG = ROOT / "data" / "volve" / "F-4" / "F-4_tripout_20161004T1725.csv"
+F4_GEOMETRY = ROOT / "data" / "volve" / "F-4" / "F-4_wellbore_geometry.csv"
+BAD_INPUT = 2
+HANG_S = 60   # a case still running after this long has hung (each takes under 2 s here)
+
+
+def check(**fields) -> str:
+    """A --set of the scenario's checks to one check of the hook load with ``fields``."""
+    entries = {"name": "x", "kind": "window_mean", "signal": "hookload.hook_load", "value": 1.0,
+               "tolerance": 1.0, **fields}
+    text = ", ".join(f"{key} = {value!r}" if not isinstance(value, str) else f'{key} = "{value}"'
+                     for key, value in entries.items())
+    return f"checks=[{{{text}}}]"
+
+
+def fifo(folder: Path) -> Path:
+    path = folder / "pipe"
+    os.mkfifo(path)
+    return path
+
+
+def geometry_with(folder: Path, old: str, new: str) -> Path:
+    path = folder / "geometry.csv"
+    text = F4_GEOMETRY.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new))
+    return path
+
+
+# Scenario files: found when the scenario resolves, before anything runs.
+SCENARIO_CASES = {
+    "check unit that does not exist": (["--set", check(unit="Newtons")],
+                                       "checks[0].unit: 'Newtons' is not a unit hookload.hook_load (N) converts to"),
+    "check unit of another dimension": (["--set", check(kind="peak_time", unit="kN")],
+                                        "checks[0].unit: 'kN' is not a unit a peak_time check's time (s) converts"),
+    "empty check window": (["--set", check(window=[3.0, 1.0])], "checks[0].window: [3.0, 1.0] is empty"),
+    "step nan": (["--set", "simulation.step_s=nan"], "simulation.step_s: nan is not a finite number"),
+    "stop time 1e308": (["--set", "simulation.stop_time_s=1e308"], "simulation.stop_time_s: 1e+308 is above"),
+    "steps above the limit": (["--set", "simulation.stop_time_s=1e5", "--set", "simulation.step_s=1e-4"],
+                              "steps is above the limit"),
+    "seed beyond 32 bits": (["--set", "components.hookload.parameters.seed=2147483648"],
+                            "seed: 2147483648 does not fit the FMU's 32-bit Integer"),
+    "lines beyond 64 bits": (["--set", "components.hookload.parameters.number_of_lines=9223372036854775807"],
+                             "number_of_lines: 9223372036854775807 does not fit"),
+    "negative friction": (["--set", "components.hookload.parameters.mu_kinetic_bha=-1"],
+                          "mu_kinetic_bha: -1 is out of range"),
+    "unknown key": (["--set", "simulation.no_such=1"], "simulation.no_such: unknown key"),
+    "text for a number": (["--set", "components.hookload.parameters.mu_kinetic_bha=abc"],
+                          "mu_kinetic_bha: 'abc' has the wrong type"),
+}
+
+# Sweep arguments: the grid's values are resolved before a cluster starts.
+SWEEP_CASES = {
+    "grid value text": (["--grid", "mu_kinetic_bha=0.7,abc"], "mu_kinetic_bha: 'abc' has the wrong type"),
+    "grid value below range": (["--grid", "seed=1,-3"], "seed: -3 is out of range"),
+    "grid key unknown": (["--grid", "mu_kinetic_bhaa=0.7"], "mu_kinetic_bhaa: unknown key"),
+    "range reversed": (["--samples", "2", "--range", "mu_kinetic_bha=0.9:0.6"], "--range mu_kinetic_bha=0.9:0.6"),
+}
+
+# Trip files and what they name: found when the trip loads, before a fit or a replay.
+TRIP_CASES = {
+    "more pulls than the trip has": (lambda tmp: ["calibrate", "--pulls", "500"],
+                                     "--pulls 500: ", "has 41 pulls to fit on; accepted: at most 41"),
+    "calibration.pulls beyond the trip": (lambda tmp: ["calibrate", "--set", "calibration.pulls=42"],
+                                          "calibration.pulls: 42 pulls, the log has 41"),
+    "geometry with a gap": (lambda tmp: ["calibrate", "--set", f"well.geometry='{geometry_with(tmp, 'casing,593,', 'casing,700,')}'"],
+                            "no hole section from 593 to 700 m MD"),
+    "geometry below the surface": (lambda tmp: ["replay", "--set", f"well.geometry='{geometry_with(tmp, 'riser,0,', 'riser,5,')}'"],
+                                   "no hole section from 0 to 5 m MD"),
+    "21 lines": (lambda tmp: ["calibrate", "--set", "rig.number_of_lines=21"], "rig.number_of_lines: 21 is above"),
+    "static ratio nan": (lambda tmp: ["calibrate", "--set", "friction.static_ratio=nan"],
+                         "friction.static_ratio: nan is not a finite number"),
+    "fluid density nan": (lambda tmp: ["replay", "--set", "well.fluid_density_kg_per_m3=nan"],
+                          "well.fluid_density_kg_per_m3: nan is not a finite number"),
+    "log a folder": (lambda tmp: ["calibrate", "--log", str(tmp)], "is a folder, not a regular file"),
+    "log a FIFO": (lambda tmp: ["replay", "--log", str(fifo(tmp))], "is a named pipe (FIFO), not a regular file"),
+    "friction a FIFO": (lambda tmp: ["replay", "--friction", str(fifo(tmp))],
+                        "is a named pipe (FIFO), not a regular file"),
+    "friction not a calibration": (lambda tmp: ["replay", "--friction", str(F4_GEOMETRY)],
+                                   "not a readable calibration file"),
+}
+
+
+def outcome(arguments: list[str], capsys) -> tuple[int, list[str]]:
+    """The exit status of ``hookload ARGUMENTS`` and its lines on standard error, after checking
+    that no traceback was printed."""
+    def hung(signum, frame):
+        raise TimeoutError(f"hookload {' '.join(map(str, arguments))} still runs after {HANG_S} s")
+
+    previous = signal.signal(signal.SIGALRM, hung)
+    signal.alarm(HANG_S)
+    try:
+        status = main([*map(str, arguments), "--no-progress"])
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+    said = capsys.readouterr()
+    assert "Traceback" not in said.err and "Traceback" not in said.out
+    return status, said.err.strip().splitlines()
+
+
+def refused(arguments: list[str], fragment: str, out: Path, capsys) -> None:
+    status, lines = outcome(arguments, capsys)
+    assert status == BAD_INPUT, lines
+    assert len(lines) == 1 and lines[0].startswith("error: ") and fragment in lines[0], lines
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("arguments, fragment", SCENARIO_CASES.values(), ids=SCENARIO_CASES)
+def test_a_mutated_scenario_is_refused_before_running(arguments, fragment, fmu_dir, built_fmus, tmp_path, capsys):
+    out = tmp_path / "results"
+    refused(["run", TEST_01, "--fmu-dir", fmu_dir, "--out", out, *arguments], fragment, out, capsys)
+
+
+@pytest.mark.parametrize("arguments, fragment", SWEEP_CASES.values(), ids=SWEEP_CASES)
+def test_a_mutated_sweep_is_refused_before_a_cluster_starts(arguments, fragment, fmu_dir, built_fmus, tmp_path,
+                                                            capsys, monkeypatch):
+    from hookload.cosim import sweep
+
+    def no_cluster(*args, **kwargs):
+        raise AssertionError("a cluster was started")
+
+    monkeypatch.setattr(sweep, "run_on_dask", no_cluster)
+    out = tmp_path / "sweep"
+    refused(["sweep", TEST_01, "--fmu-dir", fmu_dir, "--out", out, "--stop-time", "0.5", *arguments], fragment,
+            out, capsys)
+
+
+@pytest.mark.parametrize("case", TRIP_CASES.values(), ids=TRIP_CASES)
+def test_a_mutated_trip_is_refused_before_fitting_or_replaying(case, tmp_path, capsys):
+    arguments, *fragments = case
+    out = tmp_path / "results"
+    command, *options = arguments(tmp_path)
+    status, lines = outcome([command, F4, "--out", out, *options], capsys)
+    assert status == BAD_INPUT, lines
+    assert len(lines) == 1 and lines[0].startswith("error: ") and all(part in lines[0] for part in fragments), lines
+    assert not out.exists()
+
+
+def log_without_block_positions(folder: Path, rows: list[int]) -> Path:
+    """F-4's log with the block position's cell emptied in the given data rows."""
+    with F4_LOG.open(newline="") as handle:
+        table = list(csv.reader(handle))
+    column = table[0].index("block_position_m")
+    for row in rows:
+        table[row + 1][column] = ""
+    path = folder / "log.csv"
+    with path.open("w", newline="") as handle:
+        csv.writer(handle).writerows(table)
+    return path
+
+
+def test_an_empty_block_position_is_a_gap_in_the_log(tmp_path, capsys):
+    from hookload.field.pulls import find_pulls
+    from hookload.field.trip import load_trip
+
+    pulls, _ = find_pulls(load_trip(F4))
+    sixth = pulls[5]
+    middle = (sixth.start + sixth.end) // 2
+    # In the slips (rows 300, 301), and in the middle of the sixth pull, which it cuts.
+    log = log_without_block_positions(tmp_path, [300, 301, middle])
+    gapped, _ = find_pulls(load_trip(F4, [f"log.file='{log}'"]))
+    assert len(gapped) == len(pulls)
+    assert gapped[5].start > middle and gapped[5].length_m < sixth.length_m
+    assert [pull.start for pull in gapped[6:]] == [pull.start for pull in pulls[6:]]
+    out = tmp_path / "results"
+    status, lines = outcome(["calibrate", F4, "--log", log, "--out", out], capsys)
+    assert status == 0 and not lines
+    assert sorted(path.name for path in out.iterdir()) == ["calibration.json", "calibration.png"]
