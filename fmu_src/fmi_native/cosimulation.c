@@ -20,7 +20,8 @@ enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED, FAILED };
  * importers that count time differently (k * h, t += h, integer nanoseconds) step the FMU
  * through bit-identical times and step sizes (fmu_base/slave.py, communication_interval). */
 static const double TIME_RESOLUTION_S = 1e-9;
-static const char STATE_MAGIC[8] = {'H', 'L', 'S', 'T', 'A', 'T', 'E', '2'};
+/* The serialised state's format and version; the last character counts the versions. */
+static const char STATE_MAGIC[8] = {'H', 'L', 'S', 'T', 'A', 'T', 'E', '3'};
 static const char *TYPE_NAMES[] = {"Real", "Integer", "Boolean", "String"};
 
 typedef struct {
@@ -481,6 +482,10 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     if (!usable(instance, "fmi2DoStep")) {
         return fmi2Error;
     }
+    if (instance->mode == TERMINATED) {
+        return refuse(instance, hl_format("fmi2DoStep: %s '%s' is terminated (fmi2Terminate was called)",
+                                          HL_MODEL_NAME, instance->name));
+    }
     if (instance->mode != STEPPING) {
         return refuse(instance, hl_format("fmi2DoStep: %s '%s' is not initialised (call fmi2ExitInitializationMode "
                                                "first)", HL_MODEL_NAME, instance->name));
@@ -494,6 +499,14 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                                                           problem ? problem : "out of memory"));
         free(problem);
         return status;
+    }
+    if (nearbyint(start / TIME_RESOLUTION_S) < nearbyint(instance->time / TIME_RESOLUTION_S)) {
+        char point[32], end[32];
+        hl_python_repr(currentCommunicationPoint, point);
+        hl_python_repr(instance->time, end);
+        return refuse(instance, hl_format("fmi2DoStep: %s '%s': communication point %s s is before the end of the "
+                                          "last step, %s s; accepted: a point at or after it (or an FMU state set "
+                                          "back)", HL_MODEL_NAME, instance->name, point, end));
     }
     hl_model_step(instance, start, size);
     instance->time = start + size;
@@ -698,8 +711,20 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 
 /* Serialised state: STATE_MAGIC, the GUID's length (uint32) and bytes, the mode (int32), the
  * experiment start and time (double), then per variable its double or its string's length
- * (uint64) and bytes, then the model's own state's length (uint64) and bytes; numbers in the
- * machine's byte order. */
+ * (uint64) and bytes, then the model's own state's length (uint64) and bytes, and last the
+ * FNV-1a 64-bit hash of every byte before it (uint64); numbers in the machine's byte order.
+ * FNV-1a (Fowler, Noll & Vo; IETF draft-eastlake-fnv) changes with any single changed byte:
+ * each step, h = (h XOR byte) * prime mod 2^64 with an odd prime, maps distinct h to distinct h. */
+
+static uint64_t state_checksum(const fmi2Byte *bytes, size_t size)
+{
+    uint64_t hash = 14695981039346656037ULL;   /* FNV-1a 64-bit offset basis */
+    for (size_t i = 0; i < size; i++) {
+        hash ^= (unsigned char)bytes[i];
+        hash *= 1099511628211ULL;              /* FNV 64-bit prime */
+    }
+    return hash;
+}
 
 static size_t serialized_size(const hl_state *state)
 {
@@ -707,7 +732,7 @@ static size_t serialized_size(const hl_state *state)
     for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
         size += HL_VARIABLES[i].type != HL_STRING ? sizeof(double) : sizeof(uint64_t) + strlen(state->string[i]);
     }
-    return size + sizeof(uint64_t) + state->model_size;
+    return size + sizeof(uint64_t) + state->model_size + sizeof(uint64_t);
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
@@ -758,8 +783,10 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
     uint64_t model_size = state->model_size;
     at = put(at, &model_size, sizeof model_size);
     if (model_size) {
-        put(at, state->model_bytes, state->model_size);
+        at = put(at, state->model_bytes, state->model_size);
     }
+    uint64_t checksum = state_checksum(serializedState, (size_t)(at - serializedState));
+    put(at, &checksum, sizeof checksum);
     return fmi2OK;
 }
 
@@ -781,13 +808,27 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     if (!usable(instance, "fmi2DeSerializeFMUstate")) {
         return fmi2Error;
     }
-    const fmi2Byte *at = serializedState, *end = serializedState + size;
-    char magic[sizeof STATE_MAGIC];
+    const char *reason = NULL;
+    uint64_t checksum = 0;
+    if (!serializedState || size < sizeof STATE_MAGIC + sizeof checksum) {
+        reason = "too short for one";
+    } else if (memcmp(serializedState, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
+        reason = "of another format or version";
+    } else {
+        memcpy(&checksum, serializedState + size - sizeof checksum, sizeof checksum);
+        if (checksum != state_checksum(serializedState, size - sizeof checksum)) {
+            reason = "intact: their checksum does not match";
+        }
+    }
+    if (reason) {
+        return refuse(instance, hl_format("fmi2DeSerializeFMUstate: the %zu bytes are not a serialised state of this "
+                                          "%s FMU (GUID %s): %s", size, HL_MODEL_NAME, HL_GUID, reason));
+    }
+    const fmi2Byte *at = serializedState + sizeof STATE_MAGIC, *end = serializedState + size - sizeof checksum;
     uint32_t guid_length = 0;
     int32_t mode = 0;
     hl_state *state = calloc(1, sizeof *state);
-    int valid = state && take(&at, end, magic, sizeof magic) && memcmp(magic, STATE_MAGIC, sizeof magic) == 0
-             && take(&at, end, &guid_length, sizeof guid_length) && guid_length == strlen(HL_GUID)
+    int valid = state && take(&at, end, &guid_length, sizeof guid_length) && guid_length == strlen(HL_GUID)
              && (size_t)(end - at) >= guid_length && memcmp(at, HL_GUID, guid_length) == 0;
     if (valid) {
         at += guid_length;
@@ -823,7 +864,8 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     if (!valid || at != end) {
         free_state(state);
         return refuse(instance, hl_format("fmi2DeSerializeFMUstate: the %zu bytes are not a serialised state of "
-                                               "this %s FMU (GUID %s)", size, HL_MODEL_NAME, HL_GUID));
+                                          "this %s FMU (GUID %s): another FMU's, or sizes that do not add up",
+                                          size, HL_MODEL_NAME, HL_GUID));
     }
     free_state(*FMUstate);
     *FMUstate = state;

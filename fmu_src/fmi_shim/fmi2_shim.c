@@ -243,21 +243,12 @@ static void forward_step_finished(fmi2ComponentEnvironment environment, fmi2Stat
     instance->host.stepFinished(instance->host.componentEnvironment, instance_status(status));
 }
 
-/* pythonfmu dereferences a null slave class when its script is missing, so the script is
- * looked for first, in the folder pythonfmu derives from the URI: "%20" as a space, without
- * "file://".  Returns 0 and describes the problem otherwise. */
-static int slave_script_present(fmi2String location, char *problem, size_t size)
+/* The resources folder pythonfmu derives from the URI: "%20" as a space, without "file://". */
+static void resource_folder(fmi2String location, char *folder, size_t size)
 {
-    char folder[4096] = "";
-    char path[4400];
-    char module[256] = "";
-    if (!location) {
-        snprintf(problem, size, "no resource location given");
-        return 0;
-    }
     const char *source = strncmp(location, "file://", 7) == 0 ? location + 7 : location;
     size_t length = 0;
-    while (*source && length + 1 < sizeof folder) {
+    while (*source && length + 1 < size) {
         if (strncmp(source, "%20", 3) == 0) {
             folder[length++] = ' ';
             source += 3;
@@ -266,21 +257,70 @@ static int slave_script_present(fmi2String location, char *problem, size_t size)
         }
     }
     folder[length] = '\0';
-    snprintf(path, sizeof path, "%s/slavemodule.txt", folder);
+}
+
+/* The first line of the resource file `name` into `line`; 0 and the problem described otherwise. */
+static int resource_line(const char *folder, const char *name, char *line, size_t line_size, char *problem,
+                         size_t size)
+{
+    char path[4400];
+    snprintf(path, sizeof path, "%s/%s", folder, name);
     FILE *file = fopen(path, "r");
     if (!file) {
         snprintf(problem, size, "cannot read %s: the resource location is not this FMU's resources folder",
                  path);
         return 0;
     }
-    if (!fgets(module, sizeof module, file)) {
-        module[0] = '\0';
+    if (!fgets(line, (int)line_size, file)) {
+        line[0] = '\0';
     }
     fclose(file);
-    module[strcspn(module, "\r\n")] = '\0';
+    line[strcspn(line, "\r\n")] = '\0';
+    return 1;
+}
+
+/* pythonfmu dereferences a null slave class when its script is missing, so the script is
+ * looked for first; pythonfmu does not compare the GUID the host gives with the FMU's, so it is
+ * compared here with the one the build wrote into the resources (GUID_FILE: the model's name
+ * and its GUID, a line each), as the native FMUs compare it.  Returns 0 and describes the
+ * problem otherwise. */
+#define GUID_FILE "model_guid.txt"
+
+static int instance_allowed(fmi2String location, fmi2String instance_name, fmi2String guid, char *problem,
+                            size_t size)
+{
+    char folder[4096] = "";
+    char path[4400];
+    char module[256] = "";
+    if (!location) {
+        snprintf(problem, size, "no resource location given");
+        return 0;
+    }
+    resource_folder(location, folder, sizeof folder);
+    if (!resource_line(folder, "slavemodule.txt", module, sizeof module, problem, size)) {
+        return 0;
+    }
     snprintf(path, sizeof path, "%s/%s.py", folder, module);
     if (!module[0] || access(path, R_OK) != 0) {
         snprintf(problem, size, "slave script %s is missing", path);
+        return 0;
+    }
+    snprintf(path, sizeof path, "%s/%s", folder, GUID_FILE);
+    FILE *file = fopen(path, "r");
+    char model[256] = "", own_guid[256] = "";
+    if (!file || !fgets(model, sizeof model, file) || !fgets(own_guid, sizeof own_guid, file)) {
+        if (file) {
+            fclose(file);
+        }
+        snprintf(problem, size, "cannot read the model's GUID from %s", path);
+        return 0;
+    }
+    fclose(file);
+    model[strcspn(model, "\r\n")] = '\0';
+    own_guid[strcspn(own_guid, "\r\n")] = '\0';
+    if (!guid || strcmp(guid, own_guid) != 0) {
+        snprintf(problem, size, "%s '%s': fmi2Instantiate refused: the GUID '%s' is not this FMU's %s", model,
+                 instance_name ? instance_name : "", guid ? guid : "", own_guid);
         return 0;
     }
     return 1;
@@ -306,7 +346,7 @@ FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
         return NULL;
     }
     char problem[8192];
-    if (!slave_script_present(fmuResourceLocation, problem, sizeof problem)) {
+    if (!instance_allowed(fmuResourceLocation, instanceName, fmuGUID, problem, sizeof problem)) {
         log_text(functions, instanceName, fmi2Error, "logStatusError", problem);
         return NULL;
     }
@@ -360,10 +400,15 @@ static int usable(struct shim_instance *instance, const char *function)
     return !instance->failed;
 }
 
+/* A call pythonfmu reports as fatal fails the instance; one in which the slave logged an error
+ * and returned (a call out of the FMI call order, which the slave refuses as the native FMUs do)
+ * is fmi2Error and leaves the instance usable. */
 static fmi2Status checked(struct shim_instance *instance, fmi2Status status)
 {
     if (status == fmi2Fatal) {
         instance->failed = 1;
+    } else if (instance->explained) {
+        return fmi2Error;
     }
     return instance_status(status);
 }

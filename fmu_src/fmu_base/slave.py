@@ -20,6 +20,8 @@ _FMI_TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": St
 # through bit-identical times and step sizes.
 TIME_RESOLUTION_S = 1e-9
 _CONVERT = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
+# The instance's modes, as the native FMI layer (fmi_native/cosimulation.c) has them.
+INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED = "instantiated", "initialization", "stepping", "terminated"
 
 
 def _error_shim_present(resources: str | None, model_identifier: str) -> bool:
@@ -54,7 +56,12 @@ class TableSlave(Fmi2Slave):
 
     pythonfmu turns a Python exception into a failed FMI call; before that happens, the
     reason is logged with status error so that the host learns which parameter or which
-    step failed and why.
+    step failed and why.  A call out of the FMI call order (a parameter set after
+    initialisation, an output set, a step before initialisation or after fmi2Terminate, a
+    communication point before the end of the last step) is refused as the native FMI layer
+    refuses it, with its message: the reason is logged with status error and no exception is
+    raised, so that the instance stays usable; the project's front library (fmi_shim) returns
+    fmi2Error for a call that logged an error.
     """
 
     VARIABLES: ClassVar[tuple[Variable, ...]] = ()
@@ -65,8 +72,11 @@ class TableSlave(Fmi2Slave):
                                        for v in self.VARIABLES}
         self.model_state: dict[str, Any] = {}
         self.experiment_start_time = 0.0
+        self.mode = INSTANTIATED
+        self.step_end = 0.0   # the end of the last step (s), or the experiment's start
         self._outputs_stale = False
         self._message_is_format = not _error_shim_present(self.resources, self.__class__.__name__)
+        self._by_name = {variable.name: variable for variable in self.VARIABLES}
         for variable in self.VARIABLES:
             self.register_variable(self._fmi_variable(variable))
 
@@ -107,8 +117,47 @@ class TableSlave(Fmi2Slave):
             getter=output_getter if variable.causality == "output" else getter,
             setter=real_input_setter if variable.causality == "input" and variable.type == "Real" else setter)
 
+    def refuse(self, message: str) -> None:
+        """Log a refused call with status error; the instance stays usable."""
+        self.log(message, Fmi2Status.error)
+
+    def _settable(self, function: str, vr: int) -> bool:
+        """False, after refusing the call, where value reference ``vr`` cannot be set now."""
+        variable = self._by_name[self.vars[vr].name]
+        if variable.causality == "output":
+            self.refuse(f"{function}: '{variable.name}' is an output of {self.modelName} and cannot be set")
+            return False
+        if variable.causality == "parameter" and self.mode not in (INSTANTIATED, INITIALIZATION):
+            self.refuse(f"{function}: parameter '{variable.name}' can be set only before the end of initialisation")
+            return False
+        return True
+
+    def _set(self, function: str, setter, vrs, values) -> None:
+        for vr, value in zip(vrs, values):
+            if not self._settable(function, vr):
+                return
+            setter([vr], [value])
+
+    def set_real(self, vrs, values):
+        self._set("fmi2SetReal", super().set_real, vrs, values)
+
+    def set_integer(self, vrs, values):
+        self._set("fmi2SetInteger", super().set_integer, vrs, values)
+
+    def set_boolean(self, vrs, values):
+        self._set("fmi2SetBoolean", super().set_boolean, vrs, values)
+
+    def set_string(self, vrs, values):
+        self._set("fmi2SetString", super().set_string, vrs, values)
+
     def setup_experiment(self, start_time, stop_time, tolerance):
         self.experiment_start_time = start_time
+
+    def enter_initialization_mode(self):
+        self.mode = INITIALIZATION
+
+    def terminate(self):
+        self.mode = TERMINATED
 
     def parameters(self) -> dict[str, Any]:
         """The current parameter values by name."""
@@ -121,6 +170,8 @@ class TableSlave(Fmi2Slave):
                     check_parameter(variable, self.values[variable.name])
             self.initialize_model()
             self._outputs_stale = True
+            self.mode = STEPPING
+            self.step_end = self.experiment_start_time
         except ParameterError as error:
             self.log(f"{self.modelName} '{self.instance_name}': {error}", Fmi2Status.error)
             raise
@@ -130,9 +181,19 @@ class TableSlave(Fmi2Slave):
             raise
 
     def do_step(self, current_time: float, step_size: float) -> bool:
+        where = f"fmi2DoStep: {self.modelName} '{self.instance_name}'"
+        if self.mode != STEPPING:
+            self.refuse(f"{where} is terminated (fmi2Terminate was called)" if self.mode == TERMINATED else
+                        f"{where} is not initialised (call fmi2ExitInitializationMode first)")
+            return True
         try:
             start, step = communication_interval(current_time, step_size)
+            if round(start / TIME_RESOLUTION_S) < round(self.step_end / TIME_RESOLUTION_S):
+                self.refuse(f"{where}: communication point {current_time!r} s is before the end of the last step, "
+                            f"{self.step_end!r} s; accepted: a point at or after it (or an FMU state set back)")
+                return True
             self.advance(start, step)
+            self.step_end = start + step
             self._outputs_stale = True
         except Exception as error:
             self.log(f"{self.modelName} '{self.instance_name}': step at t = {current_time:.6g} s "
@@ -151,9 +212,11 @@ class TableSlave(Fmi2Slave):
         after initialisation or a step, so that a step whose outputs nobody reads costs none."""
 
     def _get_fmu_state(self) -> dict[str, Any]:
-        return {"values": dict(self.values), "model_state": copy.deepcopy(self.model_state)}
+        return {"values": dict(self.values), "model_state": copy.deepcopy(self.model_state), "mode": self.mode,
+                "step_end": self.step_end}
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
         self.values = dict(state["values"])
         self.model_state = copy.deepcopy(state["model_state"])
+        self.mode, self.step_end = state["mode"], state["step_end"]
         self._outputs_stale = True

@@ -23,6 +23,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,6 +48,7 @@ FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 SHIM_PLATFORM = "linux64"
 SHIM_FLAGS = ("-shared", "-fPIC", "-O2", "-std=gnu11", "-Wall", "-Wextra", "-fvisibility=hidden")
 ENTRY_TEMPLATE = SOURCE_ROOT / "fmu_entry.py"
+GUID_FILE = "model_guid.txt"   # resources/: the model's name and GUID, a line each (read by fmi2_shim.c)
 STAGE_FOLDER = "packages"
 # Loaded as an FMU's code is imported (see fmu_entry.py): the physics kernel and the drives,
 # found beside their sources.
@@ -272,6 +274,9 @@ def _build_one(source: FmuSource, out_dir: Path, shim: Path | None, work_dir: Pa
             data = built.read(entry)
             if entry.filename == "modelDescription.xml":
                 data = _completed(source, data, slave, key)
+                # The front library compares the GUID a host instantiates with against this one.
+                guid = ET.fromstring(data).get("guid")
+                fmu.writestr(f"resources/{GUID_FILE}", f"{source.model_name}\n{guid}\n")
             elif entry.filename == "resources/slavemodule.txt":
                 fmu.writestr(f"resources/{entry_name}.py", entry_text)
                 data = entry_name.encode()
