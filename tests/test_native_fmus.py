@@ -3,6 +3,7 @@ with the pythonfmu build's model description, bit-identical outputs and messages
 serialisation, independent instances."""
 from __future__ import annotations
 
+import copy
 import ctypes
 import shutil
 import xml.etree.ElementTree as ET
@@ -15,6 +16,8 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.build import build_platform_binary
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
+
+from conftest import FmuInstance
 
 from hookload import cli
 from hookload.fmus.build import FMU_SOURCES, slave_class
@@ -436,3 +439,131 @@ def test_hook_load_sources_build_with_fmpy_and_trace_like_the_shipped_binary(nat
     rebuilt, shipped = simulate_fmu(str(copy), **settings), simulate_fmu(str(folder), **settings)
     assert np.array_equal(rebuilt["hook_load"], shipped["hook_load"])
     assert len(set(shipped["hook_load"])) > 100
+
+
+# -- the FMI call order, the same in both builds ---------------------------------------------------
+
+SET_AFTER_INITIALISATION = {"Pump": ("flow_rate_setpoint", 0.001), "BlockMotion": ("motor_frequency", 35.0),
+                            "HookLoad": ("mu_kinetic_bha", 0.5)}
+AN_OUTPUT = {"Pump": "pump_flow_rate", "BlockMotion": "block_velocity", "HookLoad": "hook_load"}
+
+
+def a_parameter_after_initialisation(instance, model):
+    instance.initialize()
+    name, value = SET_AFTER_INITIALISATION[model]
+    before = instance.get(name)
+    yield lambda: instance.set(**{name: value})
+    assert instance.get(name) == before       # refused, not taken and reported
+
+
+def an_output(instance, model):
+    instance.initialize()
+    yield lambda: instance.set(**{AN_OUTPUT[model]: 1.0})
+
+
+def an_output_before_initialisation(instance, model):
+    yield lambda: instance.set(**{AN_OUTPUT[model]: 1.0})
+    instance.initialize()
+
+
+def a_step_before_initialisation(instance, model):
+    yield lambda: instance.slave.doStep(0.0, 0.01)
+    instance.initialize()
+
+
+def a_step_after_terminate(instance, model):
+    instance.initialize()
+    instance.step(0.01)
+    instance.slave.terminate()
+    yield lambda: instance.slave.doStep(0.01, 0.01)
+
+
+def a_communication_point_going_back(instance, model):
+    instance.initialize()
+    instance.step(0.01)
+    instance.step(0.01)
+    yield lambda: instance.slave.doStep(0.015, 0.01)
+    yield lambda: instance.slave.doStep(0.0, 0.01)
+
+
+CALL_ORDER = (a_parameter_after_initialisation, an_output, an_output_before_initialisation,
+              a_step_before_initialisation, a_step_after_terminate, a_communication_point_going_back)
+
+
+@pytest.mark.parametrize("model", MODELS)
+@pytest.mark.parametrize("calls", CALL_ORDER, ids=[calls.__name__ for calls in CALL_ORDER])
+def test_a_call_out_of_order_is_refused_alike_in_both_builds_and_the_instance_goes_on(instantiate,
+                                                                                      instantiate_native, model,
+                                                                                      calls):
+    """fmi2Error with one message, the same in both builds; afterwards the instance still steps
+    (unless it was terminated) and its outputs are those of an instance that never saw the call."""
+    messages, outputs = [], []
+    for make in (instantiate, instantiate_native):
+        instance = make(model, "the instance")
+        steps = calls(instance, model)
+        for call in steps:
+            before = len(instance.messages)
+            with pytest.raises(FMICallException) as refused:
+                call()
+            assert refused.value.status == ERROR
+            assert [status for status, _ in instance.messages[before:]] == [ERROR]
+        if calls is not a_step_after_terminate:
+            outputs.append(instance.trace((AN_OUTPUT[model],), 0.01, 20))
+        messages.append(instance.errors())
+    assert messages[0] == messages[1] and messages[0].startswith(("fmi2SetReal: ", "fmi2DoStep: "))
+    if outputs:
+        reference = instantiate_native(model, "untouched")
+        reference.initialize()
+        if calls is a_communication_point_going_back:
+            reference.step(0.01)
+            reference.step(0.01)
+        assert outputs[0] == outputs[1] == reference.trace((AN_OUTPUT[model],), 0.01, 20)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_a_wrong_guid_is_refused_alike_in_both_builds(unzipped, native_unzipped, model):
+    for folders in (unzipped, native_unzipped):
+        folder, description = folders[model]
+        wrong = copy.copy(description)
+        wrong.guid = "{00000000-0000-0000-0000-000000000000}"
+        instance = FmuInstance.__new__(FmuInstance)
+        with pytest.raises(Exception, match="instantiate"):
+            instance.__init__(folder, wrong, "the instance")
+        assert instance.messages == [(ERROR, f"{model} 'the instance': fmi2Instantiate refused: the GUID "
+                                             f"'{wrong.guid}' is not this FMU's {description.guid}")]
+
+
+def flipped(data: bytes, index: int) -> bytes:
+    return data[:index] + bytes([data[index] ^ 0xFF]) + data[index + 1:]
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_a_corrupted_serialised_state_is_refused_and_the_instance_stays_usable(instantiate_native, model):
+    instance = instantiate_native(model)
+    instance.initialize()
+    instance.trace((AN_OUTPUT[model],), 0.01, 30)
+    state = instance.slave.getFMUstate()
+    serialised = instance.slave.serializeFMUstate(state)
+    instance.slave.freeFMUstate(state)
+    time = instance.time
+    expected = instance.trace((AN_OUTPUT[model],), 0.01, 10)
+    # Every byte of the header and the variables, and 400 spread over the model's own state
+    # (HookLoad's is large), the checksum's last.
+    size = len(serialised)
+    places = sorted({*range(min(size, 2048)), *np.linspace(0, size - 1, 400).astype(int).tolist()})
+    changed = [flipped(serialised, index) for index in places]
+    changed += [serialised[:-1], serialised + b"\0", serialised[:7] + b"2" + serialised[8:], b""]
+    for data in changed:
+        before = len(instance.messages)
+        with pytest.raises(FMICallException) as refused:
+            instance.slave.deSerializeFMUstate(data)
+        assert refused.value.status == ERROR
+        (status, message), = instance.messages[before:]
+        assert status == ERROR and message.startswith(f"fmi2DeSerializeFMUstate: the {len(data)} bytes are not a "
+                                                      f"serialised state of this {model} FMU")
+    assert "their checksum does not match" in instance.errors() and "another format or version" in instance.errors()
+    restored = instance.slave.deSerializeFMUstate(serialised)
+    instance.slave.setFMUstate(restored)
+    instance.slave.freeFMUstate(restored)
+    instance.time = time
+    assert instance.trace((AN_OUTPUT[model],), 0.01, 10) == expected
