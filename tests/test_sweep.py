@@ -262,3 +262,30 @@ def test_a_resolved_scenario_and_its_references_survive_plain_data(fmu_dir, buil
     assert scenario_data.with_run_settings(base, settings) == dataclasses.replace(scenario, document=base.document)
     unavailable = scenario_data.reference_from_data(scenario_data.reference_data(ReferenceUnavailable("why")))
     assert isinstance(unavailable, ReferenceUnavailable) and str(unavailable) == "why"
+
+
+def test_a_sweep_whose_workers_all_go_gives_up_and_writes_the_finished_variants(fmu_dir, built_fmus, tmp_path,
+                                                                                monkeypatch, capsys):
+    monkeypatch.setattr(sweep, "NO_WORKER_TIMEOUT_S", 2.0)
+    with LocalCluster(host="127.0.0.1", n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=logging.ERROR) as cluster:
+        run_on_dask = sweep.run_on_dask
+
+        def workers_gone_after_the_first(prepared, scheduler, workers, progress, traces):
+            def after(row):
+                progress(row)
+                cluster.scale(0)          # the cluster's only worker goes: nothing else can run
+            return run_on_dask(prepared, scheduler, workers, after, traces)
+
+        monkeypatch.setattr(sweep, "run_on_dask", workers_gone_after_the_first)
+        started = time.monotonic()
+        code = hookload_sweep(TEST01, "--scheduler", cluster.scheduler_address, "--fmu-dir", fmu_dir, "--out",
+                              tmp_path / "sweep", "--no-progress", "--grid", "mu_kinetic_bha=0.7,0.8,0.9",
+                              "--stop-time", 0.5)
+    assert code == 1 and time.monotonic() - started < 60
+    table = read_table(tmp_path / "sweep")
+    assert list(table["variant"]) == [0, 1, 2]
+    assert (table["status"] == "error").sum() >= 1 and table["error"].isna().sum() >= 1
+    given_up = table.loc[table["status"] == "error", "error"]
+    assert all("the scheduler had no worker for 2 s" in message for message in given_up)
+    assert "Traceback" not in capsys.readouterr().err

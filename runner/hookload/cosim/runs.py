@@ -26,7 +26,7 @@ from ..fmus.build import stored_build_key
 from ..scenarios import checks, references, report
 from ..scenarios.loading import parse
 from ..scenarios.resolving import resolve
-from . import master
+from . import interrupts, master
 
 
 def versions(scenario) -> dict:
@@ -172,6 +172,7 @@ def _worker(connection, task_json: str) -> None:
         connection.send_bytes(json.dumps(message).encode())
 
     try:
+        interrupts.taken()
         parsed = parse(task["path"], task["overrides"])
         scenario = resolve(parsed, {name: Path(p) for name, p in task["fmu_paths"].items()})
 
@@ -226,7 +227,8 @@ def run_parallel(tasks: list[Task], jobs: int, show_progress: bool = True, label
                 process = context.Process(target=_worker, args=(sender, json.dumps({
                     "path": str(task.path), "overrides": task.overrides, "fmu_paths": task.fmu_paths,
                     "out_dir": task.out_dir, "action": task.action})), daemon=True)
-                process.start()
+                with interrupts.ignored():
+                    process.start()
                 sender.close()
                 running[receiver] = [process, task, 0.0, time.perf_counter()]
             for receiver in multiprocessing.connection.wait(list(running), timeout=1.0):

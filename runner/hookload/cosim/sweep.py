@@ -41,7 +41,7 @@ from ..scenarios.loading import parse, with_overrides  # noqa: E402
 from ..scenarios.resolving import resolve  # noqa: E402
 from ..scenarios.scenario import Scenario, ScenarioError  # noqa: E402
 from ..scenarios.schema import SCHEMA  # noqa: E402
-from . import master  # noqa: E402
+from . import interrupts, master  # noqa: E402
 
 if TYPE_CHECKING:
     from .worker_inputs import SweepInputs
@@ -53,6 +53,10 @@ _SIMULATION_KEYS = tuple(SCHEMA["properties"]["simulation"]["properties"])
 # References the client reads from their files once; a thesis_model reference is made by each
 # variant from its own trace.
 _READ_FROM_FILES = ("regression", "trace")
+# A sweep whose scheduler has had no worker this long (s) gives up on the variants not run; a
+# local cluster's nannies restart a worker that dies within a few seconds.
+NO_WORKER_TIMEOUT_S = 120.0
+_WATCH_S, _POLL_S = 1.0, 0.05
 
 
 class SweepError(ValueError):
@@ -373,7 +377,9 @@ def run_on_dask(prepared: PreparedSweep, scheduler: str | None = None, workers: 
     ``workers`` single-threaded processes; the rows in variant order, the rejected variants'
     among them.  The sweep's inputs go to every worker once (:mod:`hookload.cosim.worker_inputs`);
     the traces come back with the rows and are written into ``traces_dir`` here.  A variant
-    that raises or whose worker dies gets an error row; the others go on.  Dask is imported
+    that raises or whose worker dies gets an error row; the others go on.  When the scheduler has
+    had no worker for NO_WORKER_TIMEOUT_S, the variants not run get an error row saying so and
+    the rows are returned (the finished ones among them).  Dask is imported
     here, on first use, so that the command line starts quickly."""
     from dask.distributed import Client, LocalCluster, as_completed
 
@@ -393,8 +399,9 @@ def run_on_dask(prepared: PreparedSweep, scheduler: str | None = None, workers: 
     if scheduler:
         client, cluster = Client(scheduler, timeout="20s"), None
     else:
-        cluster = LocalCluster(n_workers=max(1, workers or 1), threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
+        with interrupts.ignored():   # the workers leave Ctrl-C to this process
+            cluster = LocalCluster(n_workers=max(1, workers or 1), threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster)
     name = f"hookload-sweep-{uuid.uuid4().hex}"
     futures = []
@@ -410,8 +417,19 @@ def run_on_dask(prepared: PreparedSweep, scheduler: str | None = None, workers: 
             return sorted(rows, key=lambda row: row["variant"])
         futures = client.map(run_variant, prepared.tasks, inputs=name, pure=False, retries=0)
         by_key = {future.key: task for future, task in zip(futures, prepared.tasks)}
-        for future in as_completed(futures):
-            task = by_key[future.key]
+        completed, watch = as_completed(futures), _WorkerWatch(client)
+        while not completed.is_empty():
+            if not completed.has_ready():
+                if watch.given_up():
+                    message = (f"not run: the scheduler had no worker for {NO_WORKER_TIMEOUT_S:g} s (every worker "
+                               "died or none joined); accepted: a cluster whose workers run")
+                    for task in by_key.values():
+                        done(error_row(task, message))
+                    break
+                time.sleep(_POLL_S)
+                continue
+            future = next(completed)
+            task = by_key.pop(future.key)
             if future.status == "finished":
                 result = future.result()
                 row = result["row"]
@@ -432,6 +450,22 @@ def run_on_dask(prepared: PreparedSweep, scheduler: str | None = None, workers: 
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+class _WorkerWatch:
+    """Whether the scheduler has had no worker for NO_WORKER_TIMEOUT_S (asked every _WATCH_S)."""
+
+    def __init__(self, client):
+        self.client = client
+        self.asked = self.seen = time.monotonic()
+
+    def given_up(self) -> bool:
+        now = time.monotonic()
+        if now - self.asked >= _WATCH_S:
+            self.asked = now
+            if self.client.scheduler_info().get("workers"):
+                self.seen = now
+        return now - self.seen >= NO_WORKER_TIMEOUT_S
 
 
 def _write_trace(folder: Path, scenario, row: dict, trace: dict) -> None:

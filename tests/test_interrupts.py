@@ -1,0 +1,73 @@
+"""Ctrl-C in commands that start worker processes: the terminal sends SIGINT to every process of
+the command; the command stops with its one line and exit status 130, and no worker prints a
+traceback, even one still starting."""
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from hookload.cosim import interrupts
+
+ROOT = Path(__file__).resolve().parents[1]
+TEST_01 = ROOT / "scenarios" / "test01_20Hz.toml"
+TEST_07 = ROOT / "scenarios" / "test07_20Hz_exp1.toml"
+
+
+def interrupted(arguments: list[str], ready, cwd: Path) -> tuple[int, str]:
+    """Run ``hookload ARGUMENTS`` in a process group of its own, send the group SIGINT (as a
+    terminal's Ctrl-C does) once ``ready(stderr_so_far)`` holds, and return its exit status and
+    standard error."""
+    command = [sys.executable, "-c", "import sys; from hookload.cli import main; sys.exit(main())", *arguments]
+    error_path = cwd / "stderr.txt"
+    with error_path.open("wb") as error:
+        process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=error, cwd=cwd, start_new_session=True)
+        deadline = time.monotonic() + 60
+        while not ready(error_path.read_text()) and process.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.01)
+        os.killpg(process.pid, signal.SIGINT)
+        status = process.wait(timeout=60)
+    time.sleep(0.5)      # a worker still writing its traceback
+    return status, error_path.read_text()
+
+
+def test_ctrl_c_while_a_sweep_s_workers_run_stops_it_with_one_line(fmu_dir, built_fmus, tmp_path):
+    status, said = interrupted(["sweep", str(TEST_01), "--fmu-dir", str(fmu_dir), "--grid",
+                                "mu_kinetic_bha=0.7,0.75,0.8,0.85", "--workers", "2", "--stop-time", "2",
+                                "--out", str(tmp_path / "sweep")],
+                               lambda text: "| 1/4 [" in text, tmp_path)
+    assert status == 130, said
+    assert "Traceback" not in said, said
+    assert said.splitlines()[0] == "4 variants of test01_20Hz on a local cluster of 2 worker processes"
+    assert said.endswith("interrupted: the variants still running were stopped; no table was written\n"), said
+    assert not (tmp_path / "sweep").exists()
+
+
+def test_ctrl_c_as_a_batch_worker_starts_stops_it_with_one_line(fmu_dir, built_fmus, tmp_path):
+    out = tmp_path / "results"
+    status, said = interrupted(["batch", str(TEST_01), str(TEST_07), str(TEST_01.with_name("test02_40Hz.toml")),
+                                "--fmu-dir", str(fmu_dir), "--jobs", "2", "--out", str(out), "--no-progress",
+                                "--stop-time", "2"],
+                               lambda text: ": pass" in text or ": fail" in text, tmp_path)
+    assert status == 130, said
+    assert "Traceback" not in said, said
+    assert said.strip().splitlines()[-1].startswith("interrupted: the scenarios still running were stopped"), said
+
+
+def _handler(queue) -> None:
+    queue.put(str(signal.getsignal(signal.SIGINT)))
+
+
+def test_workers_start_with_ctrl_c_ignored_and_the_command_keeps_its_handler():
+    context = multiprocessing.get_context("spawn")
+    queue = context.Queue()
+    with interrupts.ignored():
+        process = context.Process(target=_handler, args=(queue,))
+        process.start()
+    process.join()
+    assert queue.get(timeout=10) == str(signal.SIG_IGN)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
