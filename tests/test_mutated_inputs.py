@@ -4,8 +4,10 @@ naming what was wrong, no traceback and, for bad input, nothing written."""
 from __future__ import annotations
 
 import csv
+import errno
 import os
 import signal
+import sys
 from pathlib import Path
 
 import pytest
@@ -36,12 +38,13 @@ def fifo(folder: Path) -> Path:
     return path
 
 
-def geometry_with(folder: Path, old: str, new: str) -> Path:
+def geometry_with(folder: Path, old: str, new: str) -> str:
+    """A --set of the trip's well.geometry to F-4's with ``old`` replaced by ``new``."""
     path = folder / "geometry.csv"
     text = F4_GEOMETRY.read_text()
     assert old in text
     path.write_text(text.replace(old, new))
-    return path
+    return f"well.geometry='{path}'"
 
 
 # Scenario files: found when the scenario resolves, before anything runs.
@@ -80,9 +83,9 @@ TRIP_CASES = {
                                      "--pulls 500: ", "has 41 pulls to fit on; accepted: at most 41"),
     "calibration.pulls beyond the trip": (lambda tmp: ["calibrate", "--set", "calibration.pulls=42"],
                                           "calibration.pulls: 42 pulls, the log has 41"),
-    "geometry with a gap": (lambda tmp: ["calibrate", "--set", f"well.geometry='{geometry_with(tmp, 'casing,593,', 'casing,700,')}'"],
+    "geometry with a gap": (lambda tmp: ["calibrate", "--set", geometry_with(tmp, "casing,593,", "casing,700,")],
                             "no hole section from 593 to 700 m MD"),
-    "geometry below the surface": (lambda tmp: ["replay", "--set", f"well.geometry='{geometry_with(tmp, 'riser,0,', 'riser,5,')}'"],
+    "geometry below the surface": (lambda tmp: ["replay", "--set", geometry_with(tmp, "riser,0,", "riser,5,")],
                                    "no hole section from 0 to 5 m MD"),
     "21 lines": (lambda tmp: ["calibrate", "--set", "rig.number_of_lines=21"], "rig.number_of_lines: 21 is above"),
     "static ratio nan": (lambda tmp: ["calibrate", "--set", "friction.static_ratio=nan"],
@@ -98,16 +101,20 @@ TRIP_CASES = {
 }
 
 
+WITHOUT_PROGRESS_BAR = ("build", "linearize")   # the commands that have no --no-progress
+
+
 def outcome(arguments: list[str], capsys) -> tuple[int, list[str]]:
     """The exit status of ``hookload ARGUMENTS`` and its lines on standard error, after checking
     that no traceback was printed."""
+    quiet = [] if arguments[0] in WITHOUT_PROGRESS_BAR else ["--no-progress"]
     def hung(signum, frame):
         raise TimeoutError(f"hookload {' '.join(map(str, arguments))} still runs after {HANG_S} s")
 
     previous = signal.signal(signal.SIGALRM, hung)
     signal.alarm(HANG_S)
     try:
-        status = main([*map(str, arguments), "--no-progress"])
+        status = main([*map(str, arguments), *quiet])
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, previous)
@@ -184,3 +191,77 @@ def test_an_empty_block_position_is_a_gap_in_the_log(tmp_path, capsys):
     status, lines = outcome(["calibrate", F4, "--log", log, "--out", out], capsys)
     assert status == 0 and not lines
     assert sorted(path.name for path in out.iterdir()) == ["calibration.json", "calibration.png"]
+
+
+# Output folders that cannot be written: refused before anything runs (exit 2, one line).
+OUTPUT_COMMANDS = {
+    "run": lambda out, fmus: ["run", TEST_01, "--fmu-dir", fmus, "--out", out, "--stop-time", "0.1"],
+    "batch": lambda out, fmus: ["batch", TEST_01, "--fmu-dir", fmus, "--out", out, "--stop-time", "0.1"],
+    "validate": lambda out, fmus: ["validate", "--fmu-dir", fmus, "--out", out],
+    "sweep": lambda out, fmus: ["sweep", TEST_01, "--fmu-dir", fmus, "--out", out, "--grid", "seed=1"],
+    "calibrate": lambda out, fmus: ["calibrate", F4, "--out", out],
+    "replay": lambda out, fmus: ["replay", F4, "--out", out],
+    "forecast": lambda out, fmus: ["forecast", F4, "--out", out],
+    "field": lambda out, fmus: ["field", "--out", out],
+    "build": lambda out, fmus: ["build", "--out", out],
+    "linearize": lambda out, fmus: ["linearize", TEST_01, "--plot", out],
+}
+
+
+def read_only_folder(tmp_path: Path, how: str) -> Path:
+    """A folder no file can be made in: one without write permission (not for root, whom
+    permissions do not stop), or one under /sys, where no one may make a folder."""
+    if how == "chmod":
+        if os.geteuid() == 0:
+            pytest.skip("root ignores a folder's permissions; the /sys case covers root")
+        folder = tmp_path / "read_only"
+        folder.mkdir()
+        folder.chmod(0o555)
+        return folder / "out"
+    if not (Path("/sys/kernel").is_dir() and sys.platform.startswith("linux")):
+        pytest.skip("no sysfs here")
+    return Path("/sys/hookload_test_out")
+
+
+@pytest.mark.parametrize("how", ["chmod", "sysfs"])
+@pytest.mark.parametrize("command", OUTPUT_COMMANDS.values(), ids=OUTPUT_COMMANDS)
+def test_an_output_folder_that_cannot_be_written_is_refused_before_running(command, how, fmu_dir, built_fmus,
+                                                                           tmp_path, capsys):
+    out = read_only_folder(tmp_path, how)
+    option = "--plot" if "--plot" in command(out, fmu_dir) else "--out"
+    status, lines = outcome(command(out, fmu_dir), capsys)
+    assert status == BAD_INPUT, lines
+    assert len(lines) == 1 and lines[0].startswith(f"error: {option} {out}: cannot be written"), lines
+    assert lines[0].endswith("; accepted: a folder this user can write")
+    assert not out.exists()
+
+
+class FullDisk:
+    """``os`` for :mod:`hookload.atomic`, except that moving a finished file or folder into place
+    fails as on a full disk (the writing before it went into the file system's cache)."""
+
+    def __getattr__(self, name):
+        return getattr(os, name)
+
+    @staticmethod
+    def replace(source, target):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(source))
+
+
+FULL_DISK_COMMANDS = ("run", "calibrate", "replay", "forecast", "linearize", "build")
+
+
+@pytest.mark.parametrize("name", FULL_DISK_COMMANDS)
+def test_a_full_disk_ends_a_command_in_one_line_and_leaves_no_half_output(name, fmu_dir, built_fmus, tmp_path,
+                                                                          capsys, monkeypatch):
+    import hookload.atomic
+
+    out = tmp_path / "out"
+    arguments = OUTPUT_COMMANDS[name](out, fmu_dir)
+    monkeypatch.setattr(hookload.atomic, "os", FullDisk())
+    status, lines = outcome(arguments, capsys)
+    option = "--plot" if name == "linearize" else "--out"
+    assert status == 1, lines
+    assert lines[-1] == f"error: {option} {out}: cannot be written: No space left on device", lines
+    left = [path for path in out.rglob("*") if path.is_file() and path.name != ".hookload.lock"] if out.exists() else []
+    assert not left

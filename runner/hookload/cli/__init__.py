@@ -6,9 +6,11 @@ entry there.  ``run`` receives the parsed arguments and returns the process exit
 from __future__ import annotations
 
 import argparse
+import errno
 import logging
 import os
 import sys
+import tempfile
 import textwrap
 from dataclasses import dataclass
 from pathlib import Path
@@ -125,10 +127,24 @@ def build_parser() -> argparse.ArgumentParser:
 
 FOLDER_OPTIONS = (("out", "--out"), ("fmu_dir", "--fmu-dir"), ("plot", "--plot"))
 """The options that name a folder to write into, by their attribute on the parsed arguments."""
+OUTPUT_OPTIONS = ("--out", "--plot")
+"""Those that are always written into (--fmu-dir only when its FMUs are stale)."""
+_WRITE_ERRORS = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EACCES, errno.EPERM)
+
+
+def _unwritable(folder: Path) -> str | None:
+    """Why no folder can be made in ``folder`` (a read-only file system, no permission), found
+    by making and removing one; None if one can."""
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".hookload-probe.", dir=folder))
+    except OSError as error:
+        return error.strerror or str(error)
+    return None
 
 
 def _folder_problem(args: argparse.Namespace) -> str | None:
-    """A one-line message if a folder option names an existing file or a path under one."""
+    """A one-line message if a folder option names an existing file or a path under one, or an
+    output folder cannot be made or written."""
     for attribute, option in FOLDER_OPTIONS:
         folder = getattr(args, attribute, None)
         if not isinstance(folder, Path):
@@ -137,12 +153,18 @@ def _folder_problem(args: argparse.Namespace) -> str | None:
         if existing is not None and not existing.is_dir():
             where = "is a file" if existing == folder else f"lies under {existing}, which is a file"
             return f"{option} {folder}: {where}; accepted: a folder (made if missing)"
+        reason = _unwritable(existing) if existing is not None and option in OUTPUT_OPTIONS else None
+        if reason:
+            where = "" if existing == folder else f" ({existing})"
+            return f"{option} {folder}: cannot be written{where}: {reason}; accepted: a folder this user can write"
     return None
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``hookload``; returns the exit status (2 for a folder option that names a
-    file, before anything runs; 1, quietly, when standard output is a pipe closed early)."""
+    file or an output folder that cannot be written, before anything runs; 1 with one line for a
+    file that cannot be written as the command runs, such as on a full disk; 1, quietly, when
+    standard output is a pipe closed early; 130 with one line for Ctrl-C)."""
     args = build_parser().parse_args(argv)
     log = _log_to_console()
     problem = _folder_problem(args)
@@ -156,10 +178,23 @@ def main(argv: list[str] | None = None) -> int:
     except FmuBuildError as error:
         log.error("%s", error)
         return 1
+    except KeyboardInterrupt:
+        # Ctrl-C before a command's own account of it (while it imports its libraries, say).
+        print("interrupted", file=sys.stderr)
+        return run.INTERRUPTED
     except BrokenPipeError:
         # The reader of standard output has gone (e.g. `hookload linear --json | head -1`): point
         # standard output at /dev/null so that the interpreter's final flush does not fail again.
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         os.close(devnull)
+        return run.FAILED
+    except OSError as error:
+        # A file that could not be written as the command ran (a full disk, say); what it was
+        # writing was written under a temporary name and removed (hookload.atomic).
+        output = next((f"{option} {getattr(args, attribute)}" for attribute, option in FOLDER_OPTIONS
+                       if option in OUTPUT_OPTIONS and getattr(args, attribute, None) is not None), None)
+        writing = error.errno in _WRITE_ERRORS
+        where = (output if writing else None) or error.filename or output or "a file"
+        log.error("%s", f"{where}: {'cannot be written: ' if writing else ''}{error.strerror or error}")
         return run.FAILED

@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     except KernelError as error:
         log.error("%s", error)
         return FAILED
-    except (ScenarioError, ValueError, OSError) as error:
+    except (ScenarioError, ValueError) as error:
         log.error("%s", error)
         return BAD_INPUT
     if args.json:

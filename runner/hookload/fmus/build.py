@@ -34,6 +34,7 @@ from pythonfmu import __version__ as PYTHONFMU_VERSION
 
 import hookload_fmu_src
 
+from ..atomic import write_with
 from . import model_description
 
 log = logging.getLogger(__name__)
@@ -285,7 +286,8 @@ def _build_one(source: FmuSource, out_dir: Path, shim: Path | None, work_dir: Pa
                 data = shim.read_bytes()
             fmu.writestr(entry.filename, data)
     target = source.fmu_path(out_dir)
-    os.replace(finished, target)
+    # Copied beside the target and renamed there: the work folder may lie on another file system.
+    write_with(target, lambda temporary: shutil.copyfile(finished, temporary))
     return target
 
 

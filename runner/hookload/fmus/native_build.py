@@ -29,6 +29,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..atomic import write_with
 from . import build, model_description
 from .build import FmuBuildError, FmuSource
 
@@ -206,7 +207,8 @@ def _build_one(source: NativeSource, out_dir: Path, work_dir: Path) -> Path:
         for path in sorted(sources.iterdir()):
             fmu.write(path, f"sources/{path.name}")
     target = source.fmu_path(out_dir)
-    os.replace(finished, target)
+    # Copied beside the target and renamed there: the work folder may lie on another file system.
+    write_with(target, lambda temporary: shutil.copyfile(finished, temporary))
     return target
 
 

@@ -32,6 +32,7 @@ import numpy as np
 from hookload_physics.drive import cruise_velocity
 from hookload_physics.linear import LinearString, linearize
 
+from ..atomic import write_with
 from ..fmus.build import FMU_SOURCES, slave_class
 from ..scenarios.loading import parse
 
@@ -552,7 +553,7 @@ def write_plots(linear: LinearString, analysis: LinearAnalysis, directory: str |
         axis.grid(True, which="both", alpha=0.3)
     figure.tight_layout()
     bode_path = directory / "bode.png"
-    figure.savefig(bode_path, dpi=120)
+    write_with(bode_path, lambda temporary: figure.savefig(temporary, dpi=120, format="png"))
     plt.close(figure)
 
     times = response_time_grid(list(analysis.modes), analysis.step, 4.0 * RIG_LOG_INTERVAL)
@@ -580,7 +581,7 @@ def write_plots(linear: LinearString, analysis: LinearAnalysis, directory: str |
         axis.grid(True, alpha=0.3)
     figure.tight_layout()
     step_path = directory / "step.png"
-    figure.savefig(step_path, dpi=120)
+    write_with(step_path, lambda temporary: figure.savefig(temporary, dpi=120, format="png"))
     plt.close(figure)
     return [bode_path, step_path]
 
