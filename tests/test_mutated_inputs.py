@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from hookload.cli import main
+from hookload.paths import display_path
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST_01 = ROOT / "scenarios" / "test01_20Hz.toml"
@@ -24,11 +25,12 @@ HANG_S = 60   # a case still running after this long has hung (each takes under 
 
 
 def check(**fields) -> str:
-    """A --set of the scenario's checks to one check of the hook load with ``fields``."""
+    """A --set of the scenario's checks to one check of the hook load with ``fields`` (a field
+    given as None is left out)."""
     entries = {"name": "x", "kind": "window_mean", "signal": "hookload.hook_load", "value": 1.0,
                "tolerance": 1.0, **fields}
     text = ", ".join(f"{key} = {value!r}" if not isinstance(value, str) else f'{key} = "{value}"'
-                     for key, value in entries.items())
+                     for key, value in entries.items() if value is not None)
     return f"checks=[{{{text}}}]"
 
 
@@ -67,6 +69,18 @@ SCENARIO_CASES = {
     "unknown key": (["--set", "simulation.no_such=1"], "simulation.no_such: unknown key"),
     "text for a number": (["--set", "components.hookload.parameters.mu_kinetic_bha=abc"],
                           "mu_kinetic_bha: 'abc' has the wrong type"),
+    "NUL in a text parameter": (["--set", 'components.hookload.parameters.restrictions="1\\u0000x"'],
+                                "restrictions: has a NUL character at position 1"),
+    "unknown reference": (["--set", check(reference="nowhere", value=None)], "reference 'nowhere' does not exist"),
+}
+
+# Scenario files written wrong.
+SCENARIO_FILES = {
+    "extends a FIFO": (lambda tmp: f'extends = "{fifo(tmp)}"\n', "is a named pipe (FIFO), not a regular file"),
+    "extends /dev/zero": (lambda tmp: 'extends = "/dev/zero"\n', "/dev/zero is a character device"),
+    "extends a folder": (lambda tmp: f'extends = "{tmp}"\n', "is a folder, not a regular file"),
+    "TOML syntax": (lambda tmp: 'title = "x\n[simulation\n', "TOML syntax error"),
+    "extends itself": (lambda tmp: 'extends = "case.toml"\n', "case.toml"),
 }
 
 # Sweep arguments: the grid's values are resolved before a cluster starts.
@@ -102,6 +116,36 @@ TRIP_CASES = {
 
 
 WITHOUT_PROGRESS_BAR = ("build", "linearize")   # the commands that have no --no-progress
+
+
+def log_with(folder: Path, change) -> Path:
+    """F-4's log as rows of cells, changed by ``change(rows)`` (header first), as log.csv."""
+    with F4_LOG.open(newline="") as handle:
+        rows = list(csv.reader(handle))
+    path = folder / "log.csv"
+    with path.open("w", newline="") as handle:
+        csv.writer(handle).writerows(change(rows))
+    return path
+
+
+def with_cell(rows: list[list[str]], column: str, row: int, value: str) -> list[list[str]]:
+    rows[row][rows[0].index(column)] = value
+    return rows
+
+
+# Time logs written wrong, given to calibrate with --log.
+LOG_CASES = {
+    "empty log": (lambda rows: [], "the file is empty"),
+    "header only": (lambda rows: rows[:1], "has no rows"),
+    "times going back": (lambda rows: [rows[0], rows[2], rows[1], *rows[3:]], "is not after the row before"),
+    "text for a hook load": (lambda rows: with_cell(rows, "hook_load_kN", 5, "abc"), "'abc' is not a finite number"),
+    "inf for a hook load": (lambda rows: with_cell(rows, "hook_load_kN", 5, "inf"), "'inf' is not a finite number"),
+    "a short row": (lambda rows: [*rows, ["99999", "2016-10-04T23:59:00Z", "1"]], "has 3 values, the header 11"),
+    "no hook load at all": (lambda rows: [rows[0], *([*row[:2], "", *row[3:]] for row in rows[1:])],
+                            "every value of column 'hook_load_kN'"),
+    "a time without zone": (lambda rows: with_cell(rows, "datetime", 3, "2016-10-04T17:25:20"),
+                            "is not an ISO 8601 date and time with a UTC offset"),
+}
 
 
 def outcome(arguments: list[str], capsys) -> tuple[int, list[str]]:
@@ -158,6 +202,24 @@ def test_a_mutated_trip_is_refused_before_fitting_or_replaying(case, tmp_path, c
     status, lines = outcome([command, F4, "--out", out, *options], capsys)
     assert status == BAD_INPUT, lines
     assert len(lines) == 1 and lines[0].startswith("error: ") and all(part in lines[0] for part in fragments), lines
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("text, fragment", SCENARIO_FILES.values(), ids=SCENARIO_FILES)
+def test_a_scenario_file_written_wrong_is_refused(text, fragment, fmu_dir, built_fmus, tmp_path, capsys):
+    path = tmp_path / "case.toml"
+    path.write_text(text(tmp_path))
+    out = tmp_path / "results"
+    refused(["run", path, "--fmu-dir", fmu_dir, "--out", out], fragment, out, capsys)
+
+
+@pytest.mark.parametrize("change, fragment", LOG_CASES.values(), ids=LOG_CASES)
+def test_a_log_written_wrong_is_refused_naming_where(change, fragment, tmp_path, capsys):
+    out = tmp_path / "results"
+    log = log_with(tmp_path, change)
+    status, lines = outcome(["calibrate", F4, "--log", log, "--out", out], capsys)
+    assert status == BAD_INPUT, lines
+    assert len(lines) == 1 and lines[0].startswith(f"error: {display_path(F4)}: log.file: log.csv") and fragment in lines[0], lines
     assert not out.exists()
 
 
@@ -248,7 +310,7 @@ class FullDisk:
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(source))
 
 
-FULL_DISK_COMMANDS = ("run", "calibrate", "replay", "forecast", "linearize", "build")
+FULL_DISK_COMMANDS = ("run", "calibrate", "forecast", "linearize", "build")   # replay writes as forecast does
 
 
 @pytest.mark.parametrize("name", FULL_DISK_COMMANDS)

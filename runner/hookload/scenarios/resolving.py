@@ -60,6 +60,10 @@ def _parameter_problem(variable: FmuVariable, value: Any) -> str | None:
             unit = f" {variable.unit}" if variable.unit else ""
             span = f"[{low if low is not None else '-inf'}, {high if high is not None else 'inf'}]{unit}"
             return f"{value!r} is out of range; accepted: {span}"
+    if variable.type == "String" and "\0" in value:
+        # FMI passes a String as C text, which ends at its first NUL: the FMU would see less.
+        return (f"has a NUL character at position {value.index(chr(0))}, where the FMU's text would end; "
+                "accepted: text without NUL")
     return None
 
 
