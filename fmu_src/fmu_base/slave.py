@@ -181,16 +181,17 @@ class TableSlave(Fmi2Slave):
             raise
 
     def do_step(self, current_time: float, step_size: float) -> bool:
-        where = f"fmi2DoStep: {self.modelName} '{self.instance_name}'"
         if self.mode != STEPPING:
+            where = f"fmi2DoStep: {self.modelName} '{self.instance_name}'"
             self.refuse(f"{where} is terminated (fmi2Terminate was called)" if self.mode == TERMINATED else
                         f"{where} is not initialised (call fmi2ExitInitializationMode first)")
             return True
         try:
             start, step = communication_interval(current_time, step_size)
             if round(start / TIME_RESOLUTION_S) < round(self.step_end / TIME_RESOLUTION_S):
-                self.refuse(f"{where}: communication point {current_time!r} s is before the end of the last step, "
-                            f"{self.step_end!r} s; accepted: a point at or after it (or an FMU state set back)")
+                self.refuse(f"fmi2DoStep: {self.modelName} '{self.instance_name}': communication point "
+                            f"{current_time!r} s is before the end of the last step, {self.step_end!r} s; accepted: "
+                            "a point at or after it (or an FMU state set back)")
                 return True
             self.advance(start, step)
             self.step_end = start + step
