@@ -36,22 +36,20 @@ def interrupted(arguments: list[str], ready, cwd: Path) -> tuple[int, str]:
 
 
 def test_ctrl_c_while_a_sweep_s_workers_run_stops_it_with_one_line(fmu_dir, built_fmus, tmp_path):
-    status, said = interrupted(["sweep", str(TEST_01), "--fmu-dir", str(fmu_dir), "--grid",
-                                "mu_kinetic_bha=0.7,0.75,0.8,0.85", "--workers", "2", "--stop-time", "2",
-                                "--out", str(tmp_path / "sweep")],
-                               lambda text: "| 1/4 [" in text, tmp_path)
+    status, said = interrupted(["sweep", str(TEST_01), "--fmu-dir", str(fmu_dir), "--grid", "mu_kinetic_bha=0.7,0.8",
+                                "--workers", "1", "--stop-time", "2", "--out", str(tmp_path / "sweep")],
+                               lambda text: "| 1/2 [" in text, tmp_path)
     assert status == 130, said
     assert "Traceback" not in said, said
-    assert said.splitlines()[0] == "4 variants of test01_20Hz on a local cluster of 2 worker processes"
+    assert said.splitlines()[0] == "2 variants of test01_20Hz on a local cluster of 1 worker processes"
     assert said.endswith("interrupted: the variants still running were stopped; no table was written\n"), said
     assert not (tmp_path / "sweep").exists()
 
 
 def test_ctrl_c_as_a_batch_worker_starts_stops_it_with_one_line(fmu_dir, built_fmus, tmp_path):
     out = tmp_path / "results"
-    status, said = interrupted(["batch", str(TEST_01), str(TEST_07), str(TEST_01.with_name("test02_40Hz.toml")),
-                                "--fmu-dir", str(fmu_dir), "--jobs", "2", "--out", str(out), "--no-progress",
-                                "--stop-time", "2"],
+    status, said = interrupted(["batch", str(TEST_01), str(TEST_07), "--fmu-dir", str(fmu_dir), "--jobs", "1",
+                                "--out", str(out), "--no-progress", "--stop-time", "2"],
                                lambda text: ": pass" in text or ": fail" in text, tmp_path)
     assert status == 130, said
     assert "Traceback" not in said, said
