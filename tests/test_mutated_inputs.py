@@ -7,6 +7,7 @@ import csv
 import errno
 import os
 import signal
+import subprocess
 import sys
 from pathlib import Path
 
@@ -327,3 +328,29 @@ def test_a_full_disk_ends_a_command_in_one_line_and_leaves_no_half_output(name, 
     assert lines[-1] == f"error: {option} {out}: cannot be written: No space left on device", lines
     left = [path for path in out.rglob("*") if path.is_file() and path.name != ".hookload.lock"] if out.exists() else []
     assert not left
+
+
+@pytest.fixture
+def full_file_system(tmp_path):
+    """A folder on a 64 kB tmpfs filled but for 8 kB (mounting needs the right to: else skipped)."""
+    folder = tmp_path / "full"
+    folder.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(folder)], capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip(f"no tmpfs can be mounted here: {mounted.stderr.decode().strip()}")
+    try:
+        (folder / "filler").write_bytes(b"\0" * 56 * 1024)
+        yield folder
+    finally:
+        subprocess.run(["umount", str(folder)], check=True)
+
+
+def test_a_batch_on_a_full_disk_stops_at_the_first_run_that_finds_no_room(full_file_system, fmu_dir, built_fmus,
+                                                                          capsys):
+    out = full_file_system / "results"
+    scenarios = [TEST_01.with_name(name) for name in ("test01_20Hz.toml", "test02_40Hz.toml", "test07_20Hz_exp1.toml")]
+    status, lines = outcome(["batch", *scenarios, "--fmu-dir", fmu_dir, "--out", out, "--stop-time", "1",
+                             "--jobs", "1"], capsys)
+    assert status == 1
+    assert lines == ["test01_20Hz: error", f"error: --out {out}: cannot be written: No space left on device"]
+    assert sorted(path.name for path in out.iterdir()) == [".hookload.lock"]

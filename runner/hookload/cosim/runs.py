@@ -7,10 +7,12 @@ scenario file and reports progress and its result as JSON lines over a pipe.
 """
 from __future__ import annotations
 
+import errno
 import importlib.metadata
 import json
 import multiprocessing
 import multiprocessing.connection
+import os
 import platform
 import sys
 import time
@@ -188,7 +190,8 @@ def _worker(connection, task_json: str) -> None:
         send({"done": row})
     except BaseException as error:
         send({"done": {"scenario": Path(task["path"]).stem, "status": "error", "worst": None, "wall_s": 0.0,
-                       "error": f"{type(error).__name__}: {error}", "traceback": traceback.format_exc()}})
+                       "error": f"{type(error).__name__}: {error}", "traceback": traceback.format_exc(),
+                       "errno": error.errno if isinstance(error, OSError) else None}})
     finally:
         connection.close()
 
@@ -212,11 +215,19 @@ def advance(bar: tqdm, seconds: float) -> None:
     bar.update(max(0, min(round(seconds * 1000), bar.total - bar.n)))
 
 
+# A task that failed so (the output's file system full or read-only) stops the tasks not started:
+# they would fail alike.
+NO_ROOM = (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
+
+
 def run_parallel(tasks: list[Task], jobs: int, show_progress: bool = True, label: str = "simulated") -> list[dict]:
-    """Run the tasks, at most ``jobs`` at a time, each in its own process; rows in task order."""
+    """Run the tasks, at most ``jobs`` at a time, each in its own process; rows in task order.
+    Raises OSError once the running tasks have ended if one found no room for its output
+    (:data:`NO_ROOM`); the tasks not started then are not run."""
     context = multiprocessing.get_context("spawn")
     pending = list(tasks)
     running: dict = {}
+    no_room = None
     bar = time_bar(sum(t.simulated_s for t in tasks), label, show_progress,
                    "{l_bar}{bar}| {n:.0f}/{total:.0f} s [{elapsed}<{remaining}]")
     try:
@@ -247,6 +258,9 @@ def run_parallel(tasks: list[Task], jobs: int, show_progress: bool = True, label
                     running[receiver][2] = max(shown, now)
                     continue
                 task.result = message["done"]
+                if task.result.get("errno") in NO_ROOM:
+                    no_room = OSError(task.result["errno"], os.strerror(task.result["errno"]))
+                    pending.clear()
                 advance(bar, task.simulated_s - shown)
                 bar.write(f"{task.name}: {task.result['status']}", file=sys.stderr)
                 process.join()
@@ -257,4 +271,6 @@ def run_parallel(tasks: list[Task], jobs: int, show_progress: bool = True, label
             process.terminate()
             process.join()
         bar.close()
+    if no_room is not None:
+        raise no_room
     return [task.result for task in tasks]
