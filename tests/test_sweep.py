@@ -133,14 +133,15 @@ def test_with_references_a_variant_is_judged_by_the_base_scenarios_regression_tr
 
 def test_a_failing_variant_is_reported_in_its_row_and_the_others_run(sweep_on, tmp_path):
     traces = tmp_path / "traces"
-    code, out = sweep_on("--grid", "hookload.mu_kinetic_bha=0.7,-1", "--stop-time", 2, "--traces", traces)
+    # 0.1 is in mu_static_bha's range but below mu_kinetic_bha: the FMU refuses it as it starts.
+    code, out = sweep_on("--grid", "hookload.mu_static_bha=1.0,0.1", "--stop-time", 2, "--traces", traces)
     assert code == 1
     assert sorted(path.name for path in traces.iterdir()) == ["variant_0000.csv"]
     assert pd.read_csv(traces / "variant_0000.csv")["time_s"].iloc[-1] == pytest.approx(2.0)
     table = read_table(out)
     assert list(table["status"].iloc[:1]) != ["error"]
     assert table.loc[1, "status"] == "error"
-    assert "mu_kinetic_bha" in table.loc[1, "error"] and "out of range" in table.loc[1, "error"]
+    assert "mu_static_bha' = 0.1: accepted >= mu_kinetic_bha" in table.loc[1, "error"]
     assert pd.isna(table.loc[1, "hook_load_mean_N"]) and table.loc[0, "hook_load_mean_N"] > 0
 
 
@@ -177,6 +178,8 @@ def test_the_same_seed_gives_the_same_table(sweep_on, tmp_path):
     (("--grid", "hookload.hook_load=1"), "hookload.hook_load"),
     (("--grid", "mu_kinetic_bha"), "mu_kinetic_bha"),
     (("--grid", "mu_kinetic_bha=0.7,,0.8"), "mu_kinetic_bha"),
+    (("--grid", "mu_kinetic_bha=0.7,abc"), "'abc' has the wrong type"),
+    (("--grid", "seed=1,-3"), "seed: -3 is out of range"),
     (("--samples", 2, "--range", "mu_kinetic_bha=0.9:0.6"), "mu_kinetic_bha"),
     (("--samples", 2, "--range", "mu_kinetic_bha=low:high"), "mu_kinetic_bha"),
     (("--samples", 2, "--range", "annulus_sections=0:1"), "annulus_sections"),
@@ -278,3 +281,30 @@ def test_a_resolved_scenario_and_its_references_survive_plain_data(fmu_dir, buil
     assert scenario_data.with_run_settings(base, settings) == dataclasses.replace(scenario, document=base.document)
     unavailable = scenario_data.reference_from_data(scenario_data.reference_data(ReferenceUnavailable("why")))
     assert isinstance(unavailable, ReferenceUnavailable) and str(unavailable) == "why"
+
+
+def test_a_sweep_whose_workers_all_go_gives_up_and_writes_the_finished_variants(fmu_dir, built_fmus, tmp_path,
+                                                                                monkeypatch, capsys):
+    monkeypatch.setattr(sweep, "NO_WORKER_TIMEOUT_S", 2.0)
+    with LocalCluster(host="127.0.0.1", n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=logging.ERROR) as cluster:
+        run_on_dask = sweep.run_on_dask
+
+        def workers_gone_after_the_first(prepared, scheduler, workers, progress, traces):
+            def after(row):
+                progress(row)
+                cluster.scale(0)          # the cluster's only worker goes: nothing else can run
+            return run_on_dask(prepared, scheduler, workers, after, traces)
+
+        monkeypatch.setattr(sweep, "run_on_dask", workers_gone_after_the_first)
+        started = time.monotonic()
+        code = hookload_sweep(TEST01, "--scheduler", cluster.scheduler_address, "--fmu-dir", fmu_dir, "--out",
+                              tmp_path / "sweep", "--no-progress", "--grid", "mu_kinetic_bha=0.7,0.8,0.9",
+                              "--stop-time", 0.5)
+    assert code == 1 and time.monotonic() - started < 60
+    table = read_table(tmp_path / "sweep")
+    assert list(table["variant"]) == [0, 1, 2]
+    assert (table["status"] == "error").sum() >= 1 and table["error"].isna().sum() >= 1
+    given_up = table.loc[table["status"] == "error", "error"]
+    assert all("the scheduler had no worker for 2 s" in message for message in given_up)
+    assert "Traceback" not in capsys.readouterr().err

@@ -7,10 +7,12 @@ scenario file and reports progress and its result as JSON lines over a pipe.
 """
 from __future__ import annotations
 
+import errno
 import importlib.metadata
 import json
 import multiprocessing
 import multiprocessing.connection
+import os
 import platform
 import sys
 import time
@@ -26,7 +28,7 @@ from ..fmus.build import stored_build_key
 from ..scenarios import checks, references, report
 from ..scenarios.loading import parse
 from ..scenarios.resolving import resolve
-from . import master
+from . import interrupts, master
 
 
 def versions(scenario) -> dict:
@@ -174,6 +176,7 @@ def _worker(connection, task_json: str) -> None:
         connection.send_bytes(json.dumps(message).encode())
 
     try:
+        interrupts.taken()
         parsed = parse(task["path"], task["overrides"])
         scenario = resolve(parsed, {name: Path(p) for name, p in task["fmu_paths"].items()})
 
@@ -189,7 +192,8 @@ def _worker(connection, task_json: str) -> None:
         send({"done": row})
     except BaseException as error:
         send({"done": {"scenario": Path(task["path"]).stem, "status": "error", "worst": None, "wall_s": 0.0,
-                       "error": f"{type(error).__name__}: {error}", "traceback": traceback.format_exc()}})
+                       "error": f"{type(error).__name__}: {error}", "traceback": traceback.format_exc(),
+                       "errno": error.errno if isinstance(error, OSError) else None}})
     finally:
         connection.close()
 
@@ -213,11 +217,19 @@ def advance(bar: tqdm, seconds: float) -> None:
     bar.update(max(0, min(round(seconds * 1000), bar.total - bar.n)))
 
 
+# A task that failed so (the output's file system full or read-only) stops the tasks not started:
+# they would fail alike.
+NO_ROOM = (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
+
+
 def run_parallel(tasks: list[Task], jobs: int, show_progress: bool = True, label: str = "simulated") -> list[dict]:
-    """Run the tasks, at most ``jobs`` at a time, each in its own process; rows in task order."""
+    """Run the tasks, at most ``jobs`` at a time, each in its own process; rows in task order.
+    Raises OSError once the running tasks have ended if one found no room for its output
+    (:data:`NO_ROOM`); the tasks not started then are not run."""
     context = multiprocessing.get_context("spawn")
     pending = list(tasks)
     running: dict = {}
+    no_room = None
     bar = time_bar(sum(t.simulated_s for t in tasks), label, show_progress,
                    "{l_bar}{bar}| {n:.0f}/{total:.0f} s [{elapsed}<{remaining}]")
     try:
@@ -228,7 +240,8 @@ def run_parallel(tasks: list[Task], jobs: int, show_progress: bool = True, label
                 process = context.Process(target=_worker, args=(sender, json.dumps({
                     "path": str(task.path), "overrides": task.overrides, "fmu_paths": task.fmu_paths,
                     "out_dir": task.out_dir, "action": task.action})), daemon=True)
-                process.start()
+                with interrupts.ignored():
+                    process.start()
                 sender.close()
                 running[receiver] = [process, task, 0.0, time.perf_counter()]
             for receiver in multiprocessing.connection.wait(list(running), timeout=1.0):
@@ -247,6 +260,9 @@ def run_parallel(tasks: list[Task], jobs: int, show_progress: bool = True, label
                     running[receiver][2] = max(shown, now)
                     continue
                 task.result = message["done"]
+                if task.result.get("errno") in NO_ROOM:
+                    no_room = OSError(task.result["errno"], os.strerror(task.result["errno"]))
+                    pending.clear()
                 advance(bar, task.simulated_s - shown)
                 bar.write(f"{task.name}: {task.result['status']}", file=sys.stderr)
                 process.join()
@@ -257,4 +273,6 @@ def run_parallel(tasks: list[Task], jobs: int, show_progress: bool = True, label
             process.terminate()
             process.join()
         bar.close()
+    if no_room is not None:
+        raise no_room
     return [task.result for task in tasks]

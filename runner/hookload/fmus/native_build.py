@@ -34,6 +34,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..atomic import write_with
 from . import binary_formats, build, fmi3_description, model_description, platforms
 from .build import FmuBuildError, FmuSource
 from .platforms import HOST, PLATFORMS, Platform
@@ -291,7 +292,8 @@ def _build_one(source: NativeSource, out_dir: Path, work_dir: Path, platform_nam
         for path in sorted(sources.iterdir()):
             fmu.write(path, f"sources/{path.name}")
     target = source.fmu_path(out_dir)
-    os.replace(finished, target)
+    # Copied beside the target and renamed there: the work folder may lie on another file system.
+    write_with(target, lambda temporary: shutil.copyfile(finished, temporary))
     return target
 
 
