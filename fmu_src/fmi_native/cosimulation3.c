@@ -320,77 +320,33 @@ fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference valueRe
 
 /* The types the FMU has no variable of: any value reference given is an error. */
 
-fmi3Status fmi3GetFloat32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                          fmi3Float32 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3GetFloat32", "has no Float32 variables", nValueReferences);
-}
+/* fmi3Get<Type> and fmi3Set<Type> of a numeric type the FMU has no variable of */
+#define HL_NO_VARIABLES(Type)                                                                            \
+    fmi3Status fmi3Get##Type(fmi3Instance instance, const fmi3ValueReference valueReferences[],          \
+                             size_t nValueReferences, fmi3##Type values[], size_t nValues)               \
+    {                                                                                                    \
+        (void)valueReferences;                                                                           \
+        (void)values;                                                                                    \
+        (void)nValues;                                                                                   \
+        return no_variables(instance, "fmi3Get" #Type, "has no " #Type " variables", nValueReferences);  \
+    }                                                                                                    \
+    fmi3Status fmi3Set##Type(fmi3Instance instance, const fmi3ValueReference valueReferences[],          \
+                             size_t nValueReferences, const fmi3##Type values[], size_t nValues)         \
+    {                                                                                                    \
+        (void)valueReferences;                                                                           \
+        (void)values;                                                                                    \
+        (void)nValues;                                                                                   \
+        return no_variables(instance, "fmi3Set" #Type, "has no " #Type " variables", nValueReferences);  \
+    }
 
-fmi3Status fmi3GetInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                       fmi3Int8 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3GetInt8", "has no Int8 variables", nValueReferences);
-}
-
-fmi3Status fmi3GetUInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                        fmi3UInt8 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3GetUInt8", "has no UInt8 variables", nValueReferences);
-}
-
-fmi3Status fmi3GetInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                        fmi3Int16 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3GetInt16", "has no Int16 variables", nValueReferences);
-}
-
-fmi3Status fmi3GetUInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                         fmi3UInt16 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3GetUInt16", "has no UInt16 variables", nValueReferences);
-}
-
-fmi3Status fmi3GetUInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                         fmi3UInt32 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3GetUInt32", "has no UInt32 variables", nValueReferences);
-}
-
-fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                        fmi3Int64 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3GetInt64", "has no Int64 variables", nValueReferences);
-}
-
-fmi3Status fmi3GetUInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                         fmi3UInt64 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3GetUInt64", "has no UInt64 variables", nValueReferences);
-}
+HL_NO_VARIABLES(Float32)
+HL_NO_VARIABLES(Int8)
+HL_NO_VARIABLES(UInt8)
+HL_NO_VARIABLES(Int16)
+HL_NO_VARIABLES(UInt16)
+HL_NO_VARIABLES(UInt32)
+HL_NO_VARIABLES(Int64)
+HL_NO_VARIABLES(UInt64)
 
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                          size_t valueSizes[], fmi3Binary values[], size_t nValues)
@@ -408,78 +364,6 @@ fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueRef
     (void)valueReferences;
     (void)values;
     return no_variables(instance, "fmi3GetClock", "has no clocks", nValueReferences);
-}
-
-fmi3Status fmi3SetFloat32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                          const fmi3Float32 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3SetFloat32", "has no Float32 variables", nValueReferences);
-}
-
-fmi3Status fmi3SetInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                       const fmi3Int8 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3SetInt8", "has no Int8 variables", nValueReferences);
-}
-
-fmi3Status fmi3SetUInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                        const fmi3UInt8 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3SetUInt8", "has no UInt8 variables", nValueReferences);
-}
-
-fmi3Status fmi3SetInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                        const fmi3Int16 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3SetInt16", "has no Int16 variables", nValueReferences);
-}
-
-fmi3Status fmi3SetUInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                         const fmi3UInt16 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3SetUInt16", "has no UInt16 variables", nValueReferences);
-}
-
-fmi3Status fmi3SetUInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                         const fmi3UInt32 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3SetUInt32", "has no UInt32 variables", nValueReferences);
-}
-
-fmi3Status fmi3SetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                        const fmi3Int64 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3SetInt64", "has no Int64 variables", nValueReferences);
-}
-
-fmi3Status fmi3SetUInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                         const fmi3UInt64 values[], size_t nValues)
-{
-    (void)valueReferences;
-    (void)values;
-    (void)nValues;
-    return no_variables(instance, "fmi3SetUInt64", "has no UInt64 variables", nValueReferences);
 }
 
 fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,

@@ -16,7 +16,7 @@ from ..paths import display_path
 from .references import regression_problems, trace_problems
 from .scenario import Component, Connection, FmuVariable, Scenario, ScenarioError
 from .schema import INTEGER_RANGE, MAX_STEPS, PROJECT_MODELS, REFERENCE_KINDS, key_text
-from .units import UNITS, UnitError, conversion_factor
+from .units import UnitError, alike, conversion_factor, is_known
 
 if TYPE_CHECKING:
     from .loading import Document, ParsedScenario
@@ -323,8 +323,7 @@ def _check_unit(checker: _Checker, path: tuple, check: dict, measured: dict) -> 
     try:
         conversion_factor(natural, check["unit"])
     except UnitError:
-        dimension = UNITS.get(natural, (None,))[0]
-        same = [unit for unit, (kind, _) in UNITS.items() if kind == dimension] or [natural or "1"]
+        same = alike(natural) if is_known(natural or "1") else [natural or "1"]
         checker.problem(path, f"{check['unit']!r} is not a unit {what} ({natural or 'dimensionless'}) converts "
                         f"to; accepted: {', '.join(same)}")
 
