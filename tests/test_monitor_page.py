@@ -87,3 +87,17 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_in_a_browser(tmp_p
     assert [e["id"] for e in events if e.get("alarm") == "overpull"] == ["overpull-20"]
     # the replay over, the log stops growing: said once, and nothing else is raised
     assert {e["alarm"] for e in events if e["kind"] == "alarm"} <= {"overpull", "stalled"}
+
+
+def test_a_followed_log_without_a_hook_load_ends_the_monitor_and_its_page_with_one_line(tmp_path):
+    source = (ROOT / "data" / "volve" / "F-9" / "F-9_tripout_20160929T1115.csv").read_text().splitlines()
+    columns = source[0].split(",")
+    keep = [i for i, name in enumerate(columns) if not name.startswith("hook_load")]
+    log = tmp_path / "no_hook_load.csv"
+    log.write_text("".join(",".join(line.split(",")[i] for i in keep) + "\n" for line in source[:50]))
+    monitor = _hookload("monitor", str(ROOT / "scenarios" / "trips" / "F-9_tubing.toml"), "--follow", "--port", "0",
+                        "--log", str(log), "--out", str(tmp_path / "live"))
+    out, err = monitor.communicate(timeout=60)
+    assert monitor.returncode == 2, out + err
+    assert err.strip().splitlines() == [f"error: {log}: has no hook_load; accepted: a log with the channels hook_load, "
+                                        "block_position and bit_depth (the trip's log.mnemonics name them)"]

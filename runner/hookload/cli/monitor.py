@@ -235,8 +235,8 @@ def _monitor(args, out: Path, sock, board) -> int:
                 stop.wait(args.poll)
         except BaseException as error:   # reported by the main thread, with its exit status
             failure.append(error)
-        finally:
-            if page is not None and not args.follow:
+        finally:   # the log followed to its end, or the monitor stopped on an error: so does the page
+            if page is not None and (failure or not args.follow):
                 page.should_exit = True
 
     if feed is not None:
