@@ -42,27 +42,17 @@ static int check(fmi2Status status, const char *call)
 
 int main(int argc, char **argv)
 {
-    int every_step = argc > 1 && strcmp(argv[1], "--every-step") == 0;
-    if (every_step) {
-        argv[1] = argv[0];
-        argv++;
-        argc--;
-    }
-    unsigned int output_references[MAX_OUTPUTS];
-    size_t output_count = argc < 9 ? 0 : parse_references(argv[5], output_references);
-    if (output_count == 0) {
-        fprintf(stderr, "usage: %s [--every-step] UNZIPPED_FMU MODEL GUID VR_INPUT|- VR_OUTPUT[,VR_OUTPUT...] INPUT "
-                "STEP STEPS [VR=HEX ...]\n", argv[0]);
+    HostArguments arguments;
+    if (!parse_host_arguments(argc, argv, "GUID", &arguments)) {
         return 2;
     }
-    const char *folder = argv[1];
-    const char *model = argv[2];
-    const char *guid = argv[3];
-    int has_input = strcmp(argv[4], "-") != 0;
-    fmi2ValueReference input_reference = (fmi2ValueReference)strtoul(argv[4], NULL, 10);
-    fmi2Real input = strtod(argv[6], NULL);
-    fmi2Real step = strtod(argv[7], NULL);
-    long steps = strtol(argv[8], NULL, 10);
+    const char *folder = arguments.folder, *model = arguments.model, *guid = arguments.token;
+    int has_input = arguments.has_input;
+    fmi2ValueReference input_reference = arguments.input_reference;
+    fmi2Real input = arguments.input, step = arguments.step;
+    long steps = arguments.steps;
+    const unsigned int *output_references = arguments.output_references;
+    size_t output_count = arguments.output_count;
 
     char library_path[4096 + 64], resources[4096 + 16];
     snprintf(library_path, sizeof library_path, "%s/binaries/" PLATFORM_FOLDER "/%s" LIBRARY_SUFFIX, folder, model);
@@ -90,11 +80,11 @@ int main(int argc, char **argv)
     }
     int failed = check(setup(instance, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment")
               || check(enter(instance), "fmi2EnterInitializationMode");
-    for (int i = 9; !failed && i < argc; i++) {
+    for (int i = arguments.first_string; !failed && i < arguments.argc; i++) {
         unsigned int reference;
         char *value;
-        if (!parse_string_parameter(argv[i], &reference, &value)) {
-            fprintf(stderr, "error: String parameter '%s' is not VR=HEX\n", argv[i]);
+        if (!parse_string_parameter(arguments.argv[i], &reference, &value)) {
+            fprintf(stderr, "error: String parameter '%s' is not VR=HEX\n", arguments.argv[i]);
             return 2;
         }
         fmi2String text = value;
@@ -106,17 +96,12 @@ int main(int argc, char **argv)
     }
     failed = failed || check(leave(instance), "fmi2ExitInitializationMode");
     fmi2Real output[MAX_OUTPUTS];
-    long per_second = every_step ? 1 : step > 0 ? (long)(1.0 / step + 0.5) : 1;
     for (long k = 0; !failed && k < steps; k++) {
         failed = (has_input && check(set_real(instance, &input_reference, 1, &input), "fmi2SetReal"))
               || check(do_step(instance, k * step, step, 1), "fmi2DoStep")
               || check(get_real(instance, output_references, output_count, output), "fmi2GetReal");
-        if (!failed && ((k + 1) % per_second == 0 || k + 1 == steps)) {
-            printf("output %.6f", (k + 1) * step);
-            for (size_t i = 0; i < output_count; i++) {
-                printf(" %.17g", output[i]);
-            }
-            printf("\n");
+        if (!failed) {
+            print_outputs(&arguments, k, output);
         }
     }
     fflush(stdout);

@@ -51,27 +51,17 @@ static int check(fmi3Status status, const char *call)
 
 int main(int argc, char **argv)
 {
-    int every_step = argc > 1 && strcmp(argv[1], "--every-step") == 0;
-    if (every_step) {
-        argv[1] = argv[0];
-        argv++;
-        argc--;
-    }
-    unsigned int output_references[MAX_OUTPUTS];
-    size_t output_count = argc < 9 ? 0 : parse_references(argv[5], output_references);
-    if (output_count == 0) {
-        fprintf(stderr, "usage: %s [--every-step] UNZIPPED_FMU MODEL TOKEN VR_INPUT|- VR_OUTPUT[,VR_OUTPUT...] "
-                "INPUT STEP STEPS [VR=HEX ...]\n", argv[0]);
+    HostArguments arguments;
+    if (!parse_host_arguments(argc, argv, "TOKEN", &arguments)) {
         return 2;
     }
-    const char *folder = argv[1];
-    const char *model = argv[2];
-    const char *token = argv[3];
-    int has_input = strcmp(argv[4], "-") != 0;
-    fmi3ValueReference input_reference = (fmi3ValueReference)strtoul(argv[4], NULL, 10);
-    fmi3Float64 input = strtod(argv[6], NULL);
-    fmi3Float64 step = strtod(argv[7], NULL);
-    long steps = strtol(argv[8], NULL, 10);
+    const char *folder = arguments.folder, *model = arguments.model, *token = arguments.token;
+    int has_input = arguments.has_input;
+    fmi3ValueReference input_reference = arguments.input_reference;
+    fmi3Float64 input = arguments.input, step = arguments.step;
+    long steps = arguments.steps;
+    const unsigned int *output_references = arguments.output_references;
+    size_t output_count = arguments.output_count;
 
     char library_path[4096 + 64], resources[4096 + 16];
     snprintf(library_path, sizeof library_path, "%s/binaries/" PLATFORM_FOLDER "/%s" LIBRARY_SUFFIX, folder, model);
@@ -98,11 +88,11 @@ int main(int argc, char **argv)
         return 1;
     }
     int failed = check(enter(instance, fmi3False, 0.0, 0.0, fmi3False, 0.0), "fmi3EnterInitializationMode");
-    for (int i = 9; !failed && i < argc; i++) {
+    for (int i = arguments.first_string; !failed && i < arguments.argc; i++) {
         unsigned int reference;
         char *value;
-        if (!parse_string_parameter(argv[i], &reference, &value)) {
-            fprintf(stderr, "error: String parameter '%s' is not VR=HEX\n", argv[i]);
+        if (!parse_string_parameter(arguments.argv[i], &reference, &value)) {
+            fprintf(stderr, "error: String parameter '%s' is not VR=HEX\n", arguments.argv[i]);
             return 2;
         }
         fmi3String text = value;
@@ -114,7 +104,6 @@ int main(int argc, char **argv)
     }
     failed = failed || check(leave(instance), "fmi3ExitInitializationMode");
     fmi3Float64 output[MAX_OUTPUTS];
-    long per_second = every_step ? 1 : step > 0 ? (long)(1.0 / step + 0.5) : 1;
     for (long k = 0; !failed && k < steps; k++) {
         fmi3Boolean event_needed, terminate_requested, early_return;
         fmi3Float64 reached;
@@ -122,12 +111,8 @@ int main(int argc, char **argv)
               || check(do_step(instance, k * step, step, fmi3True, &event_needed, &terminate_requested, &early_return,
                                &reached), "fmi3DoStep")
               || check(get_float64(instance, output_references, output_count, output, output_count), "fmi3GetFloat64");
-        if (!failed && ((k + 1) % per_second == 0 || k + 1 == steps)) {
-            printf("output %.6f", (k + 1) * step);
-            for (size_t i = 0; i < output_count; i++) {
-                printf(" %.17g", output[i]);
-            }
-            printf("\n");
+        if (!failed) {
+            print_outputs(&arguments, k, output);
         }
     }
     fflush(stdout);
