@@ -42,11 +42,12 @@ def _monitor(tmp_path: Path, header: str, rows: list[str], **options) -> tuple[M
 
 
 def _drain(monitor: Monitor) -> list:
+    """Look until a look brings no row; the events of every look."""
     events = []
     while True:
-        new = monitor.look()
-        events += new
-        if not new and monitor.follower.look().rows == []:
+        before = len(monitor.live)
+        events += monitor.look()
+        if len(monitor.live) == before:
             return events
 
 
@@ -122,7 +123,7 @@ def test_an_injected_overpull_raises_an_alarm_within_2_s_of_its_row_and_the_clea
         feed = Feed(F9_LOG, log, 4000.0)
         extra = _injected_rows(F9_TUBING, [], feed, (size_kn * 1e3, depth)) if size_kn else {}
         assert size_kn == 0.0 or extra
-        feed = Feed(F9_LOG, log, 4000.0, extra)
+        feed.add_to_hook_load(extra)
         monitor = Monitor(F9_TUBING, log)
         feed.start()
         alarms = []
@@ -200,8 +201,8 @@ def test_a_dropout_and_a_frozen_channel_raise_alarms_that_clear(tmp_path, grown)
     (tmp_path / "frozen").mkdir()
     monitor, _ = _monitor(tmp_path / "frozen", header, frozen)
     events = _drain(monitor)
-    assert sum(e.kind == "alarm" and e.details["alarm"] == "frozen:hook_load" for e in events) == \
-        (1 if pull.end - pull.start + 1 >= live.FROZEN_ROWS else 0)
+    assert pull.end - pull.start + 1 >= live.FROZEN_ROWS
+    assert sum(e.kind == "alarm" and e.details["alarm"] == "frozen:hook_load" for e in events) == 1
     clean, _ = _monitor(tmp_path / "frozen", header, rows)
     assert not [e for e in _drain(clean) if e.kind == "alarm" and e.details["alarm"].startswith(("dropout", "frozen"))]
 

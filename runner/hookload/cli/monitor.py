@@ -195,18 +195,17 @@ def _monitor(args, out: Path, sock, board) -> int:
     from ..monitor.server import server
 
     record = Record(out, args.trip)
+    monitor = Monitor(args.trip, args.log, args.overrides, record.settings, args.setup_minutes * 60.0,
+                      args.stall_after)
     feed = None
-    probe = Monitor(args.trip, args.log, args.overrides)
-    log_path, stall = probe.log_path, args.stall_after
     if args.replay_speed is not None:
-        feed = Feed(log_path, out / "replay" / log_path.name, args.replay_speed)
+        feed = Feed(monitor.log_path, out / "replay" / monitor.log_path.name, args.replay_speed)
         if args.inject is not None:
             rows = _injected_rows(args.trip, args.overrides, feed, args.inject)
             if isinstance(rows, str):
                 raise MonitorError([rows])
-            feed = Feed(log_path, feed.target, args.replay_speed, rows)
-        log_path, stall = feed.target, max(args.stall_after / args.replay_speed, STALL_POLLS * args.poll)
-    monitor = Monitor(args.trip, log_path, args.overrides, record.settings, args.setup_minutes * 60.0, stall)
+            feed.add_to_hook_load(rows)
+        monitor.follow(feed.target, max(args.stall_after / args.replay_speed, STALL_POLLS * args.poll))
     if record.resumed:
         print(f"resuming the monitor in {out} ({len(record.seen)} events already written)", flush=True)
     stop = threading.Event()

@@ -109,16 +109,21 @@ def left_out(trip: Trip, pulls: list[Pull]) -> list[LeftOut]:
     return entries
 
 
+def hanging_samples(trip: Trip) -> tuple[np.ndarray, np.ndarray]:
+    """Masks of the log's samples: ``known`` (a hook load and a block position: a sample without
+    one is a gap, which no pull and no in-slips period reaches across) and ``hanging`` (known,
+    with the string on the hook: the load above :func:`out_of_slips_level`)."""
+    load, block = trip.log.channels["hook_load"], trip.log.channels["block_position"]
+    known = np.isfinite(load) & np.isfinite(block)
+    return known, known & (np.nan_to_num(load, nan=-np.inf) > out_of_slips_level(trip))
+
+
 def all_pulls(trip: Trip) -> tuple[list[Pull], list[SlipsPeriod]]:
     """Every pull the log shows, left out or not, and the in-slips periods, in time order."""
     log = trip.log
     time, load = log.time_s, log.channels["hook_load"]
     block, bit = log.channels["block_position"], log.channels["bit_depth"]
-    level = out_of_slips_level(trip)
-    # A sample without a hook load or a block position is a gap: no pull and no in-slips period
-    # reaches across it.
-    known = np.isfinite(load) & np.isfinite(block)
-    hanging = known & (np.nan_to_num(load, nan=-np.inf) > level)
+    known, hanging = hanging_samples(trip)
     velocity = block_velocity(trip)
     moving_up = np.nan_to_num(velocity) > trip.min_speed
     pulls = []

@@ -337,6 +337,30 @@ def trip_table(path: str | Path, overrides: list[str] = ()) -> dict:
     return data
 
 
+def log_window(data: dict, file: str) -> dict[str, datetime.datetime]:
+    """The trip table's ``log.start`` and ``log.end`` as UTC times (those it gives); raises
+    :class:`TripError` naming one that is not an ISO 8601 time with its zone."""
+    window, lines = {}, []
+    for key in ("start", "end"):
+        if key in data["log"]:
+            try:
+                window[key] = datetime.datetime.fromisoformat(data["log"][key].replace("Z", "+00:00"))
+            except ValueError:
+                window[key] = None
+            if window[key] is None or window[key].tzinfo is None:
+                lines.append(f"{file}: log.{key}: {data['log'][key]!r} is not a UTC time; accepted: ISO 8601 with "
+                             "its zone, e.g. '2016-10-04T17:25:00Z'")
+    if lines:
+        raise TripError(lines)
+    return window
+
+
+def one_log_problems(data: dict, file: str) -> list[str]:
+    """Why the trip table's log is not one file that can grow (``log.also``, ``log.later_windows``)."""
+    return [f"{file}: log.{key}: a growing log is one file; accepted: a trip without log.{key} (follow each of "
+            "its logs with a trip file of its own)" for key in ("also", "later_windows") if data["log"].get(key)]
+
+
 def _expected(path: Path, config: dict, log: TimeLog) -> ExpectedHookLoad:
     import pandas as pd
 
@@ -427,8 +451,7 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
     for index, other in enumerate(data.get("forecast", {}).get("priors", [])):
         files[f"forecast.priors[{index}]"] = folder / other
     if log is not None:
-        lines += [f"{file}: log.{key}: a growing log is one file; accepted: a trip without log.{key} (follow each "
-                  "of its logs with a trip file of its own)" for key in ("also", "later_windows") if data["log"].get(key)]
+        lines += one_log_problems(data, file)
         files = {key: target for key, target in files.items() if not key.startswith(("log.", "expected_hook_load"))}
     for key, target in files.items():
         try:
@@ -441,18 +464,7 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
                          "relative to the trip file")
     if lines:
         raise TripError(lines)
-    window = {}
-    for key in ("start", "end"):
-        if key in data["log"]:
-            try:
-                window[key] = datetime.datetime.fromisoformat(data["log"][key].replace("Z", "+00:00"))
-            except ValueError:
-                window[key] = None
-            if window[key] is None or window[key].tzinfo is None:
-                lines.append(f"{file}: log.{key}: {data['log'][key]!r} is not a UTC time; accepted: ISO 8601 with "
-                             "its zone, e.g. '2016-10-04T17:25:00Z'")
-    if lines:
-        raise TripError(lines)
+    window = log_window(data, file)
     several = bool(data["log"].get("also"))
 
     def log_reader(path: Path) -> TimeLog:

@@ -22,10 +22,9 @@ class FeedError(ValueError):
 
 class Feed:
     """The recorded CSV log ``source`` written row by row to ``target`` at ``speed`` times its
-    own pace (the first row at once); ``extra_kN`` adds to the hook load of the rows it names
-    (index -> kN, a synthetic overpull).  ``written[i]`` is the wall time row i was written."""
+    own pace (the first row at once).  ``written[i]`` is the wall time row i was written."""
 
-    def __init__(self, source: Path, target: Path, speed: float, extra_kN: dict[int, float] | None = None):
+    def __init__(self, source: Path, target: Path, speed: float):
         if not (speed > 0 and np.isfinite(speed)):
             raise FeedError(f"--replay-speed {speed}: accepted: a finite number > 0 (e.g. 60 for a minute a second)")
         try:
@@ -53,16 +52,19 @@ class Feed:
             except (ValueError, IndexError):
                 raise FeedError(f"{source}: line {number}: no ISO 8601 time in column {TIME_COLUMN!r}") from None
             self.moments.append(moment)
-        for index, kn in (extra_kN or {}).items():
+        self.source, self.target, self.speed = Path(source), Path(target), float(speed)
+        self.written: list[float] = []
+        self.stop = threading.Event()
+        self.done = threading.Event()
+
+    def add_to_hook_load(self, extra_kN: dict[int, float]) -> None:
+        """Add ``extra_kN`` (row index -> kN, a synthetic overpull) to the hook load of those rows."""
+        for index, kn in extra_kN.items():
             cells = next(csv.reader([self.rows[index]]))
             cells[self.load_column] = repr(float(cells[self.load_column]) + kn)
             out = io.StringIO()
             csv.writer(out, lineterminator="\n").writerow(cells)
             self.rows[index] = out.getvalue()
-        self.source, self.target, self.speed = Path(source), Path(target), float(speed)
-        self.written: list[float] = []
-        self.stop = threading.Event()
-        self.done = threading.Event()
 
     def offsets_s(self) -> list[float]:
         """Seconds of log time of every row after the first."""

@@ -40,9 +40,10 @@ from ..field.calibration import applied
 from ..field.forecast import (OVERPULL_LENGTH_M, Fit, OnePullAhead, PullForecast, TripData, expected_pull,
                               load_priors, overpull_statistic, prepare, window_samples, within_pull_scatter)
 from ..field.model import check_model, check_pulls, steady_pulling_load
-from ..field.pulls import Pull, all_pulls, find_pulls, left_out, out_of_slips_level
+from ..field.pulls import Pull, all_pulls, find_pulls, hanging_samples, left_out, out_of_slips_level
 from ..field.scoring import Reading, compare_pull
-from ..field.trip import FROM_EMPTY_BLOCK, FRICTION_FACTORS, Trip, TripError, load_trip, trip_table
+from ..field.trip import (FROM_EMPTY_BLOCK, FRICTION_FACTORS, Trip, TripError, load_trip, log_window,
+                          one_log_problems, trip_table)
 from ..paths import display_path
 from .follow import LiveLog, follower, missing_channels
 
@@ -86,6 +87,11 @@ def _kn(value: float) -> float:
     return round(value / 1e3, 3) if math.isfinite(value) else None
 
 
+def followed_log(trip_path: Path, data: dict, log_path: Path | None = None) -> Path:
+    """The log a monitor of the trip table ``data`` follows: ``log_path``, else its ``log.file``."""
+    return Path(log_path) if log_path is not None else Path(trip_path).parent / data["log"]["file"]
+
+
 def _open_settings(data: dict) -> dict[str, bool]:
     """Which log-derived settings the trip file leaves open."""
     return {"level": "out_of_slips_above_kN" not in data.get("pulls", {}),
@@ -101,19 +107,14 @@ class Monitor:
         self.overrides = list(overrides)
         try:
             data = trip_table(self.trip_path, self.overrides)
+            window = log_window(data, display_path(self.trip_path))
         except TripError as error:
             raise MonitorError(error.lines) from None
-        several = [f"{display_path(self.trip_path)}: log.{key}: a growing log is one file; accepted: a trip "
-                   f"without log.{key} (follow each of its logs with a trip file of its own)"
-                   for key in ("also", "later_windows") if data["log"].get(key)]
+        several = one_log_problems(data, display_path(self.trip_path))
         if several:
             raise MonitorError(several)
-        self.data = data
-        folder = self.trip_path.parent
-        self.log_path = Path(log_path) if log_path is not None else folder / data["log"]["file"]
+        self.log_path = followed_log(self.trip_path, data, log_path)
         self.mnemonics = data["log"].get("mnemonics")
-        window = {key: datetime.datetime.fromisoformat(data["log"][key].replace("Z", "+00:00"))
-                  for key in ("start", "end") if key in data["log"]}
         self.live = LiveLog(self.log_path.name, window.get("start"), window.get("end"))
         self.follower = follower(self.log_path, self.mnemonics)
         self.open = _open_settings(data)
@@ -133,10 +134,16 @@ class Monitor:
         self.live_pull: dict | None = None
         self.next_pull: dict | None = None
         self.curves: dict | None = None
-        self.rows_read = 0
         self._checked = 0
         self._missing = dict.fromkeys(("hook_load", "block_position", "bit_depth"), 0)
         self._frozen = dict.fromkeys(("hook_load", "bit_depth"), 1)
+
+    def follow(self, log_path: Path, stall_s: float) -> None:
+        """Follow ``log_path`` instead of the trip's log (a replay of it), calling it stalled after
+        ``stall_s`` s without a row; before the first look."""
+        self.log_path, self.stall_s = Path(log_path), stall_s
+        self.live = LiveLog(self.log_path.name, self.live.start, self.live.end)
+        self.follower = follower(self.log_path, self.mnemonics)
 
     # ----------------------------------------------------------------- looking at the log
     def look(self, now: float | None = None) -> list[Event]:
@@ -147,14 +154,11 @@ class Monitor:
         arrived = self.follower.look()
         for note in arrived.notes:
             events.append(self._note(note))
-        added = 0
+        before = len(self.live)
         for rows in arrived.rows:
-            before = len(self.live)
             for note in self.live.add(rows):
                 events.append(self._note(note))
-            added += len(self.live) - before
-        if added:
-            self.rows_read += added
+        if len(self.live) > before:
             if "stalled" in self.active:
                 events.append(self._clear("stalled", "the log is growing again"))
             events += self._judge()
@@ -165,6 +169,11 @@ class Monitor:
                                       f"the log stopped growing: no row for {now - self.last_row_wall:.0f} s "
                                       f"(the last at {last})", {}))
         return events
+
+    @property
+    def rows_read(self) -> int:
+        """The rows of the log taken so far."""
+        return len(self.live)
 
     def latest_moment(self) -> str:
         """The log time of the last row read ('' before the first)."""
@@ -245,8 +254,7 @@ class Monitor:
         trip = replace(self.trip, log=log)
         found, slips = all_pulls(trip)
         out = {entry.pull.number: entry.reason for entry in left_out(trip, found)}
-        level = trip.out_of_slips_above
-        hanging = np.nan_to_num(log.channels["hook_load"], nan=-np.inf) > level
+        hanging = hanging_samples(trip)[1]
         complete = [pull for pull in found if not hanging[pull.end + 1:].all()]
         done = {pull.number for pull in complete}
         kept = [pull for pull in complete if pull.number not in out]
@@ -365,8 +373,8 @@ class Monitor:
     def _sensors(self, log) -> list[Event]:
         """Dropouts and frozen channels in the rows read since the last look, row by row."""
         events = []
-        level = self.trip.out_of_slips_above if self.trip is not None else None
-        load, block = log.channels["hook_load"], log.channels["block_position"]
+        hanging = hanging_samples(replace(self.trip, log=log))[1] if self.trip is not None else None
+        block = log.channels["block_position"]
         for index in range(self._checked, len(self.live)):
             for channel in ("hook_load", "block_position", "bit_depth"):
                 alarm = f"dropout:{channel}"
@@ -381,12 +389,12 @@ class Monitor:
                     self._missing[channel] = 0
                     if alarm in self.active:
                         events.append(self._clear(alarm, f"{channel} is read again", index))
-            if level is None:
+            if hanging is None:
                 continue
             for channel in ("hook_load", "bit_depth"):
                 alarm = f"frozen:{channel}"
                 values = log.channels[channel]
-                same = index > 0 and values[index] == values[index - 1] and load[index] > level
+                same = index > 0 and values[index] == values[index - 1] and hanging[index]
                 run = self._frozen[channel] = self._frozen[channel] + 1 if same else 1
                 if not same and alarm in self.active:
                     events.append(self._clear(alarm, f"{channel} changes again", index))
