@@ -25,11 +25,6 @@ old implementation is tested in tests/test_steady_sliding.py.
 from __future__ import annotations
 
 import argparse
-import importlib.util
-import io
-import subprocess
-import sys
-import tarfile
 import tempfile
 import time
 from pathlib import Path
@@ -39,47 +34,28 @@ import numpy as np
 from hookload.field.model import STEEL_DENSITY, YOUNGS_MODULUS, hook_load_model, parameters, string_sections
 from hookload.field.pulls import find_pulls
 from hookload.field.trip import load_trip
+from baseline import PACKAGE, git, import_baseline
 from hookload_physics.linear import steady_hook_loads, steady_sliding
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIP = ROOT / "scenarios" / "trips" / "F-4.toml"
-PACKAGE = "fmu_src/hookload_physics"
 PYTHON_LOOP = "def _tension_profile("   # the old per-element Newton loop in linear.py
 
-
-def _git(*arguments: str) -> subprocess.CompletedProcess:
-    return subprocess.run(["git", "-C", str(ROOT), *arguments], capture_output=True)
 
 
 def baseline_revision(requested: str | None) -> str | None:
     """The revision whose linear.py has the Python loop: ``requested``, or main, or the parent of
     the commit that removed the loop; None if there is none."""
     def has_loop(revision: str) -> bool:
-        shown = _git("show", f"{revision}:{PACKAGE}/linear.py")
+        shown = git("show", f"{revision}:{PACKAGE}/linear.py")
         return shown.returncode == 0 and PYTHON_LOOP in shown.stdout.decode()
 
     if requested:
         return requested if has_loop(requested) else None
     if has_loop("main"):
         return "main"
-    removed = _git("log", "-1", "--format=%H", "-S", PYTHON_LOOP, "--", f"{PACKAGE}/linear.py").stdout.decode().strip()
+    removed = git("log", "-1", "--format=%H", "-S", PYTHON_LOOP, "--", f"{PACKAGE}/linear.py").stdout.decode().strip()
     return f"{removed}^" if removed and has_loop(f"{removed}^") else None
-
-
-def import_baseline(revision: str, folder: Path):
-    """The package hookload_physics of ``revision``, imported as ``baseline_hookload_physics``."""
-    archive = _git("archive", "--format=tar", revision, PACKAGE)
-    if archive.returncode != 0:
-        raise RuntimeError(archive.stderr.decode())
-    with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as tar:
-        tar.extractall(folder, filter="data")
-    source = folder / PACKAGE
-    spec = importlib.util.spec_from_file_location("baseline_hookload_physics", source / "__init__.py",
-                                                  submodule_search_locations=[str(source)])
-    package = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = package
-    spec.loader.exec_module(package)
-    return package, importlib.import_module(f"{spec.name}.linear"), importlib.import_module(f"{spec.name}.drill_string")
 
 
 def per_call(function, number: int, repeat: int = 5) -> float:
@@ -97,7 +73,7 @@ def main() -> None:
     options = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     options.add_argument("--baseline", help="git revision of the Python implementation (default: see above)")
     arguments = options.parse_args()
-    if _git("rev-parse", "--is-inside-work-tree").returncode != 0:
+    if git("rev-parse", "--is-inside-work-tree").returncode != 0:
         print(f"{ROOT} is not a git checkout: the baseline (the Python implementation of an earlier revision) "
               "cannot be taken; nothing measured")
         return
@@ -112,7 +88,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="steady_baseline_") as folder:
         old_physics, old_linear, old_string = import_baseline(revision, Path(folder))
         print(f"steady sliding of {TRIP.relative_to(ROOT)}; baseline: the Python loop of {revision} "
-              f"({_git('rev-parse', '--short', revision).stdout.decode().strip()})")
+              f"({git('rev-parse', '--short', revision).stdout.decode().strip()})")
         old_times = []
         for pull in chosen:
             depth, travel, speed = pull.bit_depth_start_m, 0.5 * pull.length_m, pull.speed_m_per_s

@@ -27,12 +27,6 @@ tests/test_physics.py.
 from __future__ import annotations
 
 import argparse
-import importlib
-import importlib.util
-import io
-import subprocess
-import sys
-import tarfile
 import tempfile
 import time
 from pathlib import Path
@@ -43,47 +37,27 @@ from hookload.field import replay
 from hookload.field.model import STEEL_DENSITY, YOUNGS_MODULUS, hook_load_model, parameters, string_sections
 from hookload.field.pulls import find_pulls
 from hookload.field.trip import load_trip
+from baseline import PACKAGE, git, import_baseline
 from hookload_physics.linear import steady_sliding
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGE = "fmu_src/hookload_physics"
 ARCS = "static void survey_arc("   # the minimum curvature evaluation in kernel.c
 
-
-def _git(*arguments: str) -> subprocess.CompletedProcess:
-    return subprocess.run(["git", "-C", str(ROOT), *arguments], capture_output=True)
 
 
 def baseline_revision(requested: str | None) -> str | None:
     """The revision whose kernel.c interpolates linearly: ``requested``, or the parent of the
     commit that brought in the arcs, or main; None if there is none."""
     def linear(revision: str) -> bool:
-        shown = _git("show", f"{revision}:{PACKAGE}/kernel.c")
+        shown = git("show", f"{revision}:{PACKAGE}/kernel.c")
         return shown.returncode == 0 and ARCS not in shown.stdout.decode()
 
     if requested:
         return requested if linear(requested) else None
-    added = _git("log", "-1", "--format=%H", "-S", ARCS, "--", f"{PACKAGE}/kernel.c").stdout.decode().strip()
+    added = git("log", "-1", "--format=%H", "-S", ARCS, "--", f"{PACKAGE}/kernel.c").stdout.decode().strip()
     if added and linear(f"{added}^"):
         return f"{added}^"
     return "main" if linear("main") else None
-
-
-def import_baseline(revision: str, folder: Path):
-    """The package hookload_physics of ``revision``, imported as ``baseline_hookload_physics``,
-    with its linear and drill_string modules."""
-    archive = _git("archive", "--format=tar", revision, PACKAGE)
-    if archive.returncode != 0:
-        raise RuntimeError(archive.stderr.decode())
-    with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as tar:
-        tar.extractall(folder, filter="data")
-    source = folder / PACKAGE
-    spec = importlib.util.spec_from_file_location("baseline_hookload_physics", source / "__init__.py",
-                                                  submodule_search_locations=[str(source)])
-    package = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = package
-    spec.loader.exec_module(package)
-    return package, importlib.import_module(f"{spec.name}.linear"), importlib.import_module(f"{spec.name}.drill_string")
 
 
 def _replayed(trip, pull, build) -> tuple[float, np.ndarray]:
@@ -128,7 +102,7 @@ def main() -> None:
     options.add_argument("--trip", type=Path, default=ROOT / "scenarios" / "trips" / "F-4.toml")
     options.add_argument("--repeat", type=int, default=3, help="replays of each pull by each model (default: 3)")
     arguments = options.parse_args()
-    if _git("rev-parse", "--is-inside-work-tree").returncode != 0:
+    if git("rev-parse", "--is-inside-work-tree").returncode != 0:
         print(f"{ROOT} is not a git checkout: the baseline cannot be taken; nothing measured")
         return
     revision = baseline_revision(arguments.baseline)
@@ -150,7 +124,7 @@ def main() -> None:
 
         print(f"{arguments.trip.relative_to(ROOT) if arguments.trip.is_relative_to(ROOT) else arguments.trip}: "
               f"{len(chosen)} pulls replayed; baseline: the linear interpolation of {revision} "
-              f"({_git('rev-parse', '--short', revision).stdout.decode().strip()})")
+              f"({git('rev-parse', '--short', revision).stdout.decode().strip()})")
         totals = {"old": 0.0, "new": 0.0, "old stepping": 0.0, "new stepping": 0.0}
         _replayed(trip, chosen[0], old_model)   # each library loaded (or built) first
         _replayed(trip, chosen[0], hook_load_model)
