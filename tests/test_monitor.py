@@ -346,3 +346,32 @@ def test_an_out_folder_of_another_trip_or_a_port_in_use_exit_2(tmp_path, capsys)
         assert "cannot be served" in capsys.readouterr().err
     finally:
         busy.close()
+
+
+def test_weight_lost_while_pulling_raises_the_slack_off_alarm_and_the_clean_log_none(tmp_path):
+    """F-4 (the string 350-600 kN above its out-of-slips level, room for a drop that is not the
+    slips), its pull 20 fed a row at a time so that it is judged while it goes on, the rest in
+    large pieces: 250 kN lost over 3 m of its travel (a parted string's kind of drop, above the
+    slack-off limit of twice the overpull limit) is a slack-off on that pull; the log as it is
+    raises no slack-off."""
+    from hookload.cli.monitor import _injected_rows
+
+    trip_path, source = TRIPS / "F-4.toml", ROOT / "data" / "volve" / "F-4" / "F-4_tripout_20161004T1725.csv"
+    raised = {}
+    for lost_kn in (0.0, 250.0):
+        feed = Feed(source, tmp_path / "unused.csv", 1.0)
+        if lost_kn:
+            feed.add_to_hook_load(_injected_rows(trip_path, [], feed, (-lost_kn * 1e3, 2316.0)))
+        log = tmp_path / f"live{lost_kn:g}.csv"
+        log.write_text(feed.header)
+        monitor = Monitor(trip_path, log)
+        alarms = []
+        cuts = [*range(0, 950, 190), *range(950, 975), *range(975, len(feed.rows), 200), len(feed.rows)]
+        for first, stop in zip(cuts, cuts[1:]):   # pull 20 is rows 961-964
+            with log.open("a") as handle:
+                handle.write("".join(feed.rows[first:stop]))
+            alarms += [e for e in monitor.look() if e.kind == "alarm" and e.details["alarm"] == "slack_off"]
+        raised[lost_kn] = alarms
+    assert raised[0.0] == []
+    assert [e.details["pull"] for e in raised[250.0]] == [20]
+    assert raised[250.0][0].details["size_kN"] < 0   # below the forecast
