@@ -468,6 +468,10 @@ def run_on_dask(prepared: PreparedSweep, scheduler: str | None = None, workers: 
                 time.sleep(_POLL_S)
                 continue
             future = next(completed)
+            if future.status not in ("finished", "error", "cancelled"):
+                # lost with its worker and waiting for another: watched again, not waited for
+                completed.add(future)
+                continue
             task = by_key.pop(future.key)
             if future.status == "finished":
                 result = future.result()
