@@ -1,12 +1,19 @@
-"""Friction factors (and the BHA's weight, where the data lacks it) fitted to a trip's steady
-pulling loads.
+"""Friction factors (and the BHA's weight, or the density of the fluid in the hole, where the
+data lacks them) fitted to a trip's steady loads, pulling and lowering.
 
-The residual of pull k is r_k = measured_k - predicted_k(mu), the prediction being the model's
-steady sliding load (:func:`model.steady_pulling_load`) at the pull's mid-stroke and speed.
-The factors minimise sum r_k^2 by Gauss-Newton with a forward-difference Jacobian J (Nocedal &
-Wright, Numerical Optimization, 2nd ed., section 10.3), kept in [0, 1].  Their standard
-errors are the square roots of the diagonal of s^2 (J^T J)^-1, s^2 = sum r^2 / (m - p) for m
-pulls and p factors (the same book, section 10.3; Seber & Wild, Nonlinear Regression, ch. 2).
+The residual of stroke k is r_k = measured_k - predicted_k(theta), the prediction being the
+model's steady sliding load (:func:`model.steady_pulling_load`) at the stroke's mid-stroke and
+velocity (negative for a lowering stroke).  The parameters minimise sum r_k^2 by Gauss-Newton with a
+forward-difference Jacobian J (Nocedal & Wright, Numerical Optimization, 2nd ed., section 10.3),
+kept in their bounds.  Their standard errors are the square roots of the diagonal of
+s^2 (J^T J)^-1, s^2 = sum r^2 / (m - p) for m strokes and p parameters (the same book, section
+10.3; Seber & Wild, Nonlinear Regression, ch. 2).
+
+Pick-up loads alone cannot tell the string's weight from its friction: both raise them.  Slack-off
+loads (a trip in, ``[pulls] lowering = true``) move the other way with friction, so a fit on both
+branches separates friction from a weight the model lacks, here taken as the density of the fluid
+in the hole (``fluid_density``, kg/m3: it sets the buoyancy, thesis eq. 6, and the logs of F-4 and
+F-9 do not record it).
 A factor that moves no prediction (no part of the string ever lies where it acts) cannot be
 fitted; that is an error naming the factor.
 """
@@ -26,14 +33,19 @@ from .model import steady_pulling_load
 from .pulls import Pull
 from .trip import FRICTION_FACTORS, Trip
 
-ITERATIONS = 8
+ITERATIONS = 8       # Gauss-Newton steps at most, for calibrate and forecast alike
 TOLERANCE = 1e-4     # relative change of every parameter at which the fit stops (far below its standard error)
 RESULT_VERSION = 1
 BHA_MASS = "bha_linear_mass"
+FLUID_DENSITY = "fluid_density"
 ONE_FACTOR = "friction"   # one factor for cased and open hole alike
-PARAMETERS = (*FRICTION_FACTORS, ONE_FACTOR, BHA_MASS)
-_BOUNDS = {"cased_hole": (0.0, 1.0), "open_hole": (0.0, 1.0), ONE_FACTOR: (0.0, 1.0), BHA_MASS: (0.0, math.inf)}
-_STEPS = {"cased_hole": 0.01, "open_hole": 0.01, ONE_FACTOR: 0.01, BHA_MASS: None}   # None: 1 % of the value
+PARAMETERS = (*FRICTION_FACTORS, ONE_FACTOR, BHA_MASS, FLUID_DENSITY)
+FLUID_DENSITY_RANGE = (800.0, 2500.0)   # kg/m3, from an oil-based mud's base oil to a heavy mud (Bourgoyne et al., Applied Drilling Engineering, ch. 2)
+BOUNDS = {"cased_hole": (0.0, 1.0), "open_hole": (0.0, 1.0), ONE_FACTOR: (0.0, 1.0), BHA_MASS: (0.0, math.inf),
+           FLUID_DENSITY: FLUID_DENSITY_RANGE}
+_STEPS = {"cased_hole": 0.01, "open_hole": 0.01, ONE_FACTOR: 0.01, BHA_MASS: None,   # None: 1 % of the value
+          FLUID_DENSITY: 10.0}
+UNITS = {BHA_MASS: "kg/m", FLUID_DENSITY: "kg/m3"}
 
 
 class CalibrationError(ValueError):
@@ -66,7 +78,7 @@ class Calibration:
         parts = []
         for name, value in self.values.items():
             error = self.standard_errors[name]
-            unit = " kg/m" if name == BHA_MASS else ""
+            unit = f" {UNITS[name]}" if name in UNITS else ""
             spread = f" +/- {error:.2g}" if math.isfinite(error) else " (exact fit)"
             parts.append(f"{name} = {value:.4g}{unit}{spread}")
         return "; ".join(parts)
@@ -78,7 +90,7 @@ class Calibration:
                 name: {"value": self.values[name],
                        "standard_error": self.standard_errors[name] if math.isfinite(self.standard_errors[name])
                        else None,
-                       "unit": "kg/m" if name == BHA_MASS else "1"} for name in self.values},
+                       "unit": UNITS.get(name, "1")} for name in self.values},
             "friction": {name: {"kinetic": getattr(friction, name)} for name in FRICTION_FACTORS},
             "static_ratio": friction.static_ratio, "pulls": list(self.pulls),
             "residual_rms_kN": self.rms_N / 1e3, "residual_mean_kN": float(self.residuals.mean()) / 1e3,
@@ -100,6 +112,8 @@ def applied(trip: Trip, values: dict[str, float]) -> Trip:
     if ONE_FACTOR in values:
         factors.update(dict.fromkeys(FRICTION_FACTORS, values[ONE_FACTOR]))
     trip = replace(trip, friction=trip.friction.with_factors(**factors))
+    if FLUID_DENSITY in values:
+        trip = replace(trip, fluid_density=values[FLUID_DENSITY])
     if BHA_MASS in values:
         index = bha_section(trip)
         string = list(trip.string)
@@ -110,7 +124,7 @@ def applied(trip: Trip, values: dict[str, float]) -> Trip:
 
 def predict(trip: Trip, pulls: list[Pull]) -> np.ndarray:
     """Steady pulling load (N) of every pull, at its mid-stroke and speed."""
-    return np.array([steady_pulling_load(trip, pull.bit_depth_start_m, 0.5 * pull.length_m, pull.speed_m_per_s)
+    return np.array([steady_pulling_load(trip, pull.bit_depth_start_m, 0.5 * pull.travel_m, pull.velocity_m_per_s)
                      for pull in pulls])
 
 
@@ -118,21 +132,23 @@ def difference_step(name: str, value: float) -> float:
     """The forward-difference step of parameter ``name`` at ``value``: its fixed step (1 % of the
     value for a mass), taken backwards where it would leave the parameter's bounds."""
     step = _STEPS[name] or 0.01 * max(value, 1.0)
-    return step if value + step <= _BOUNDS[name][1] else -step
+    return step if value + step <= BOUNDS[name][1] else -step
 
 
 def current_value(trip: Trip, name: str) -> float:
     """The trip's value of parameter ``name`` (a friction factor, or the BHA's mass per metre)."""
     if name == BHA_MASS:
         return trip.string[bha_section(trip)].linear_mass_kg_per_m
+    if name == FLUID_DENSITY:
+        return trip.fluid_density
     return trip.friction.cased_hole if name == ONE_FACTOR else getattr(trip.friction, name)
 
 
 def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cased_hole",),
               progress: Callable[[int], None] | None = None) -> Calibration:
     """Fit ``parameters`` (names from :data:`PARAMETERS`; the others stay as the trip has them)
-    to the steady pulling loads of ``pulls``.  With as many pulls as parameters the fit is exact
-    and has no standard error (NaN)."""
+    to the steady loads of ``pulls`` (strokes of either direction).  With as many
+    strokes as parameters the fit is exact and has no standard error (NaN)."""
     unknown = [name for name in parameters if name not in PARAMETERS]
     if ONE_FACTOR in parameters and set(parameters) & set(FRICTION_FACTORS):
         raise CalibrationError(f"--fit {ONE_FACTOR} sets cased_hole and open_hole alike; accepted: it or them, "
@@ -161,7 +177,7 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
             raise CalibrationError(f"{', '.join(idle)} moves no pull's load: no part of the string lies where it "
                                    "acts on any pull; fit the others only")
         change, *_ = np.linalg.lstsq(jacobian, measured - predicted, rcond=None)
-        new = np.clip(values + change, [_BOUNDS[n][0] for n in parameters], [_BOUNDS[n][1] for n in parameters])
+        new = np.clip(values + change, [BOUNDS[n][0] for n in parameters], [BOUNDS[n][1] for n in parameters])
         moved = np.max(np.abs(new - values) / np.maximum(np.abs(values), 1e-3))
         values = new
         if moved < TOLERANCE:

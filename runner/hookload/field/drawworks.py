@@ -32,30 +32,92 @@ def sensor_name(sensor: int) -> str:
 
 @dataclass(frozen=True)
 class EmptyBlock:
-    """Median readings (N) of the travelling equipment alone at rest and descending (NaN where the
-    log has no such samples), and the drift of the reading at rest with block height (N/m, the
-    slope of a straight line through it).  A trip out hoists the block only with the string on
-    it, so the log has no hoisting reading of the empty block (the in-slips samples with the block
-    rising are the string being picked up)."""
+    """Median readings (N) of the travelling equipment alone at rest, descending and hoisted (NaN
+    where the log has no such samples), the drift of the reading at rest with block height (N/m,
+    the slope of a straight line through it: the drill line's weight between crown and block)
+    and the median block heights (m) of the descending and hoisted samples and of those at rest.
+    A trip out hoists the block only with the string on it, so its log has no hoisting reading of
+    the empty block (the in-slips samples with the block rising are the string being picked up);
+    a trip in hoists it after every stand, with the bit standing still in the slips."""
 
     at_rest_N: float
     descending_N: float
     drift_N_per_m: float
+    hoisting_N: float = math.nan
+    at_rest_height_m: float = math.nan
+    descending_height_m: float = math.nan
+    hoisting_height_m: float = math.nan
+
+    def ratio(self, direction: int) -> float:
+        """The moving reading (``direction`` -1 descending, +1 hoisted) over the reading at rest
+        at the same block height: the drift from the height at rest taken out, so that the ratio
+        is the sheaves' alone."""
+        reading, height = ((self.hoisting_N, self.hoisting_height_m) if direction > 0
+                           else (self.descending_N, self.descending_height_m))
+        drift = self.drift_N_per_m if math.isfinite(self.drift_N_per_m) else 0.0
+        return reading / (self.at_rest_N + drift * (height - self.at_rest_height_m))
 
 
 def _median(values: np.ndarray) -> float:
     return float(np.median(values)) if values.size else math.nan
 
 
-def empty_block(trip) -> EmptyBlock:
-    """The trip's in-slips samples (hook load below the out-of-slips level) read at rest and
-    descending."""
+def _mid_stroke(velocity: np.ndarray, direction: int) -> np.ndarray:
+    """Mask of the samples moving ``direction`` faster than :data:`MOVING_M_PER_S` between two
+    that do too: the block neither starting nor stopping, so that its reading holds no inertia
+    or line bounce (a hoisted empty block reads up to 90 kN high as it starts and low as it
+    stops on F-4's trip in)."""
+    moving = direction * velocity > MOVING_M_PER_S
+    middle = np.zeros_like(moving)
+    middle[1:-1] = moving[1:-1] & moving[:-2] & moving[2:]
+    return middle
+
+
+def empty_block(trip, hoisted: bool | None = None) -> EmptyBlock:
+    """The trip's in-slips samples (hook load below the out-of-slips level) read at rest,
+    descending and (with ``hoisted``; by default for a trip that lowers the string on the hook,
+    ``lowering``) hoisted with the bit standing still in the slips."""
     load, block = trip.log.channels["hook_load"], trip.log.channels["block_position"]
     velocity = np.nan_to_num(block_velocity(trip))
     empty = np.nan_to_num(load, nan=np.inf) < out_of_slips_level(trip)
     still = empty & (np.abs(velocity) < STILL_M_PER_S) & np.isfinite(block)
     drift = float(np.polyfit(block[still], load[still], 1)[0]) if still.sum() > 2 else math.nan
-    return EmptyBlock(_median(load[still]), _median(load[empty & (velocity < -MOVING_M_PER_S)]), drift)
+    descending = empty & (velocity < -MOVING_M_PER_S)
+    hoisting = np.zeros_like(empty)
+    if trip.lowering if hoisted is None else hoisted:
+        bit = trip.log.channels["bit_depth"]
+        in_slips = empty & (np.abs(np.nan_to_num(np.gradient(bit, trip.log.time_s), nan=np.inf)) < STILL_M_PER_S)
+        hoisting = in_slips & _mid_stroke(velocity, 1)
+        descending = in_slips & _mid_stroke(velocity, -1)
+    return EmptyBlock(_median(load[still]), _median(load[descending]), drift, _median(load[hoisting]),
+                      _median(block[still]), _median(block[descending]), _median(block[hoisting]))
+
+
+def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int) -> float:
+    """The sheave efficiency K in [0.5, 1] at which ``sensor`` reads the empty block moving as
+    the log does: from the descending reading alone where the log has no hoisted one (bisection
+    on :func:`hookload_physics.drawworks.reading_gain`, monotone in K), else the K that fits both
+    ratios it has best in the least-squares sense on their logarithms (a bounded scalar search).  Raises
+    ValueError if the sensor reads no ratio the log shows for any K."""
+    directions = [d for d in (-1, 1) if math.isfinite(block.ratio(d))]
+    if not directions:
+        raise ValueError("has no in-slips samples at rest and moving")
+    if directions == [-1] and not math.isfinite(block.hoisting_N):
+        return efficiency_from_descent(block.ratio(-1), lines, sensor)
+    for direction in directions:
+        gains = sorted(drawworks.reading_gain(lines, k, float(direction), sensor) for k in (LOWEST_EFFICIENCY, 1.0))
+        if not gains[0] <= block.ratio(direction) <= gains[1]:
+            moving = "hoisted" if direction > 0 else "descending"
+            raise ValueError(f"{moving} at {block.ratio(direction):.4f} times its reading at rest; the sensor reads "
+                             f"it {gains[0]:.4f} to {gains[1]:.4f} times for sheave efficiencies "
+                             f"{LOWEST_EFFICIENCY:g} to 1")
+    from scipy.optimize import minimize_scalar
+
+    def misfit(efficiency: float) -> float:
+        return sum(math.log(drawworks.reading_gain(lines, efficiency, float(d), sensor) / block.ratio(d)) ** 2
+                   for d in directions)
+    return float(minimize_scalar(misfit, bounds=(LOWEST_EFFICIENCY, 1.0), method="bounded",
+                                 options={"xatol": 1e-9}).x)
 
 
 def efficiency_from_descent(ratio: float, lines: int, sensor: int) -> float:

@@ -43,7 +43,7 @@ from typing import Callable
 
 import numpy as np
 
-from .calibration import BHA_MASS, applied, current_value, difference_step
+from .calibration import BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, applied, current_value, difference_step
 from .model import steady_pulling_load
 from .pulls import Pull, SlipsPeriod
 from .scoring import PullSamples, Reading, compare_pull
@@ -51,12 +51,12 @@ from .trip import FRICTION_FACTORS, Trip
 
 PULL_SCATTER_N = 15e3      # N, prior scale of a pull's residual: F-4's fits leave 10-11 kN (docs/field)
 PRIOR_SCALE_PULLS = 2.0    # nu0, pseudo-pulls of that scatter
-PRIOR_SD = {"cased_hole": 0.1, "open_hole": 0.1, "friction": 0.1}   # sd of a friction factor's prior
+PRIOR_SD = {"cased_hole": 0.1, "open_hole": 0.1, "friction": 0.1,   # sd of a friction factor's prior
+            FLUID_DENSITY: 150.0}   # kg/m3, sd of the hole fluid's density: seawater to a light mud
 BHA_PRIOR_FRACTION = 0.5   # sd of a BHA mass's prior, as a fraction of the file's value
 FLAG_SIGMA = 3.5           # standard deviations above the forecast that flag a pull
 OVERPULL_LENGTH_M = 3.0    # m of block travel over which an overpull is averaged
 FIRST_SCORED_PULL = 6      # the one-ahead target counts from this pull on
-ITERATIONS = 6
 TOLERANCE = 0.01   # a step below 1 % of every parameter's standard deviation ends the fit
 
 
@@ -98,6 +98,7 @@ class Fit:
     covariance: np.ndarray
     scale_N: float
     pulls_used: int
+    iterations: int = 0
 
     def as_dict(self) -> dict[str, float]:
         return dict(zip(self.names, map(float, self.values)))
@@ -121,7 +122,7 @@ class PullPredictions:
 
     @staticmethod
     def _middle(trip: Trip, pull: Pull) -> float:
-        return steady_pulling_load(trip, pull.bit_depth_start_m, 0.5 * pull.length_m, pull.speed_m_per_s)
+        return steady_pulling_load(trip, pull.bit_depth_start_m, 0.5 * pull.travel_m, pull.velocity_m_per_s)
 
     def sensitivity(self, data: TripData, index: int, values: dict[str, float], names: tuple[str, ...],
                     own: bool) -> np.ndarray:
@@ -162,16 +163,18 @@ def _prior(trip: Trip, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, ...], model: PullPredictions,
-        start: np.ndarray | None = None, prior: tuple[np.ndarray, np.ndarray] | None = None) -> Fit:
+        start: np.ndarray | None = None, prior: tuple[np.ndarray, np.ndarray] | None = None,
+        bounds: tuple[np.ndarray, np.ndarray] | None = None, progress: Callable[[int], None] | None = None) -> Fit:
     """The MAP fit of ``names`` on the first ``used`` pulls of ``target`` and every pull of
-    ``priors`` (which share the friction factors only), around ``prior`` (means, standard
-    deviations; default the trip file's values and :data:`PRIOR_SD`)."""
+    ``priors`` (which share all but a BHA's mass), around ``prior`` (means, standard deviations;
+    default the trip file's values and :data:`PRIOR_SD`; an infinite one is no prior), within
+    ``bounds`` (low, high; default 0 to 1 for a friction factor, 0 to infinity for a mass)."""
     means, sds = prior or _prior(target.trip, names)
     values = means.copy() if start is None else start.copy()
     rows = [(target, i) for i in range(used)] + [(prior, i) for prior in priors for i in range(len(prior.pulls))]
     measured = np.array([data.compared[i].measured_N for data, i in rows])
-    low = np.zeros(len(names))
-    high = np.array([math.inf if name == BHA_MASS else 1.0 for name in names])
+    low, high = bounds or (np.array([BOUNDS[name][0] for name in names]),
+                           np.array([BOUNDS[name][1] for name in names]))
 
     def predictions(at: np.ndarray) -> np.ndarray:
         values_at = dict(zip(names, map(float, at)))
@@ -188,7 +191,8 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
     scale = PULL_SCATTER_N
     predicted = predictions(values)
     jac = jacobian(values)
-    for _ in range(ITERATIONS):
+    done = 0
+    for done in range(1, ITERATIONS + 1):
         residual = measured - predicted
         system = np.vstack([jac / scale, np.diag(1.0 / sds)])
         rhs = np.concatenate([residual / scale, (means - values) / sds])
@@ -202,9 +206,11 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
         scale = math.sqrt((float(residual @ residual) + PRIOR_SCALE_PULLS * PULL_SCATTER_N ** 2)
                           / max(len(rows) - len(names) + PRIOR_SCALE_PULLS, 1.0))
         jac = jacobian(values)
+        if progress:
+            progress(done)
         if moved < TOLERANCE:
             break
-    return Fit(names, values, covariance(jac, scale), scale, len(rows))
+    return Fit(names, values, covariance(jac, scale), scale, len(rows), done)
 
 
 @dataclass(frozen=True)
@@ -303,11 +309,11 @@ def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPrediction
 
 def trip_prior(data: TripData, priors: list[TripData], names: tuple[str, ...],
                model: PullPredictions) -> tuple[np.ndarray, np.ndarray]:
-    """The prior of ``data``'s parameters that earlier trips give: the friction factors fitted on
-    all their pulls together, with their variance plus PRIOR_SD^2 (how far a factor may move from
+    """The prior of ``data``'s parameters that earlier trips give: the friction factors and the
+    hole fluid's density fitted on all their pulls together, with their variance plus PRIOR_SD^2 (how far a factor may move from
     one trip to the next); the trip file's prior for the rest and without priors."""
     means, sds = _prior(data.trip, names)
-    shared = tuple(name for name in names if name in FRICTION_FACTORS)
+    shared = tuple(name for name in names if name in (*FRICTION_FACTORS, FLUID_DENSITY))
     if not priors or not shared:
         return means, sds
     pooled = fit(priors[0], len(priors[0].pulls), priors[1:], shared, model)
@@ -389,11 +395,11 @@ class CrossTrip:
 
 def cross_trip(source: TripData, target: TripData, model: PullPredictions | None = None) -> CrossTrip:
     """Fit the source trip on all its pulls; predict every pull of the target with its friction
-    factors (a BHA mass the target fits is fitted on the target's ``[calibration] pulls`` first
+    factors and hole fluid density (a BHA mass the target fits is fitted on the target's ``[calibration] pulls`` first
     pulls, which are then not scored)."""
     model = model or PullPredictions()
     fitted = fit(source, len(source.pulls), [], tuple(source.trip.calibrate), model)
-    shared = {name: value for name, value in fitted.as_dict().items() if name in FRICTION_FACTORS}
+    shared = _shared(fitted.as_dict())
     trip = applied(target.trip, shared)
     first = 0
     if BHA_MASS in target.trip.calibrate:

@@ -1,4 +1,4 @@
-"""Pulls and in-slips periods of a trip out of the hole, found in its time log.
+"""Strokes (pulls and lowerings) and in-slips periods of a trip, found in its time log.
 
 A pull is the part of a run of samples with the string on the hook (hook load above the
 out-of-slips level) from its first to its last sample with the block moving up (faster than
@@ -12,6 +12,13 @@ block position (an empty cell, the gap between two windows) ends either run.
 A pull is left out (and said why) when the trip's ``[pulls] skip`` names it, or when the pumps
 ran faster than ``max_flow_L_per_min`` or the string turned faster than ``max_rpm`` while it
 moved: the steady pulling load is that of a string sliding with no flow and no rotation.
+
+A trip that asks for lowering strokes too (``[pulls] lowering = true``: a trip into the hole, or
+a window that lowers and pulls) has each run on the hook split where the block turns (moving
+samples of one direction, pauses between them kept); a stretch moving down over at least
+``min_pull_length`` with the bit going deeper is a lowering stroke, found and measured as a
+pull is, with the block's direction reversed.  Pulls and lowerings are numbered together in time
+order; a :class:`Pull`'s ``direction`` tells them apart.
 
 Where the trip does not state the out-of-slips level, it is the midpoint between the 10th
 percentile of the hook load (the travelling equipment alone) and the 90th (the string on the
@@ -27,10 +34,14 @@ import numpy as np
 if TYPE_CHECKING:
     from .trip import Trip
 
+UP, DOWN = 1, -1   # a stroke's direction: pulling out, lowering in
+
 
 @dataclass(frozen=True)
 class Pull:
-    """One pull: sample indices [start, end] of the log, the steady samples, and what was measured."""
+    """One stroke with the string on the hook: sample indices [start, end] of the log, the steady
+    samples, and what was measured.  ``direction`` is +1 for a pull (the string moving up) and -1
+    for a lowering stroke; ``length_m`` and ``speed_m_per_s`` are magnitudes."""
 
     number: int
     start: int
@@ -43,6 +54,21 @@ class Pull:
     speed_m_per_s: float
     measured_steady_N: float
     measured_max_N: float
+    direction: int = UP
+
+    @property
+    def travel_m(self) -> float:
+        """The string's travel over the stroke (m, up positive)."""
+        return self.direction * self.length_m
+
+    @property
+    def velocity_m_per_s(self) -> float:
+        """The block's mean velocity over the stroke (m/s, up positive)."""
+        return self.direction * self.speed_m_per_s
+
+    @property
+    def lowering(self) -> bool:
+        return self.direction == DOWN
 
 
 @dataclass(frozen=True)
@@ -118,30 +144,43 @@ def hanging_samples(trip: Trip) -> tuple[np.ndarray, np.ndarray]:
     return known, known & (np.nan_to_num(load, nan=-np.inf) > out_of_slips_level(trip))
 
 
+def _stretches(moving: np.ndarray, direction: np.ndarray, split: bool) -> list[np.ndarray]:
+    """The moving samples ``moving`` of one run on the hook, grouped into stretches of one
+    direction (``direction`` at each of them): split where the block turns if ``split``, else
+    the samples moving up as one stretch."""
+    if not split:
+        return [moving[direction[moving] == UP]]
+    turns = np.flatnonzero(np.diff(direction[moving]) != 0) + 1
+    return np.split(moving, turns)
+
+
 def all_pulls(trip: Trip) -> tuple[list[Pull], list[SlipsPeriod]]:
-    """Every pull the log shows, left out or not, and the in-slips periods, in time order."""
+    """Every stroke the log shows, left out or not, and the in-slips periods, in time order."""
     log = trip.log
     time, load = log.time_s, log.channels["hook_load"]
     block, bit = log.channels["block_position"], log.channels["bit_depth"]
     known, hanging = hanging_samples(trip)
     velocity = block_velocity(trip)
-    moving_up = np.nan_to_num(velocity) > trip.min_speed
+    clean = np.nan_to_num(velocity)
+    direction = np.where(clean > trip.min_speed, UP, np.where(clean < -trip.min_speed, DOWN, 0))
     pulls = []
     for run_start, run_end in _runs(hanging):
-        moving = run_start + np.flatnonzero(moving_up[run_start:run_end + 1])
-        if moving.size == 0:
-            continue
-        start, end = int(moving[0]), int(moving[-1])
-        first, last = max(start - 1, 0), min(end + 1, time.size - 1)
-        travel = block[last] - block[first]
-        if travel < trip.min_pull_length or not bit[first] > bit[last]:
-            continue
-        speeds = velocity[moving]
-        steady = moving[(speeds >= 0.5 * np.median(speeds)) & (moving > start)]
-        steady = steady if steady.size else moving
-        pulls.append(Pull(len(pulls) + 1, start, end, steady, float(time[first]), float(time[last]),
-                          float(bit[first]), float(travel), float(travel / (time[last] - time[first])),
-                          float(np.nanmedian(load[steady])), float(np.nanmax(load[start:end + 1]))))
+        moving = run_start + np.flatnonzero(direction[run_start:run_end + 1] != 0)
+        for stretch in _stretches(moving, direction, trip.lowering):
+            if stretch.size == 0:
+                continue
+            sense = int(direction[stretch[0]])
+            start, end = int(stretch[0]), int(stretch[-1])
+            first, last = max(start - 1, 0), min(end + 1, time.size - 1)
+            travel = sense * (block[last] - block[first])
+            if travel < trip.min_pull_length or not sense * (bit[first] - bit[last]) > 0:
+                continue
+            speeds = sense * velocity[stretch]
+            steady = stretch[(speeds >= 0.5 * np.median(speeds)) & (stretch > start)]
+            steady = steady if steady.size else stretch
+            pulls.append(Pull(len(pulls) + 1, start, end, steady, float(time[first]), float(time[last]),
+                              float(bit[first]), float(travel), float(travel / (time[last] - time[first])),
+                              float(np.nanmedian(load[steady])), float(np.nanmax(load[start:end + 1])), sense))
     slips = [SlipsPeriod(start, end, float(time[start]), float(time[end]), float(np.nanmedian(load[start:end + 1])))
              for start, end in _runs(known & ~hanging)]
     return pulls, slips

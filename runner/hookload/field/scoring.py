@@ -6,7 +6,8 @@ Per pull, two sets of log samples:
 - the *steady* samples (:class:`pulls.Pull`'s ``steady``: moving at no less than half the
   median block speed, break-over left out);
 - the *moving* samples: every sample from the pull's first to its last with the block moving up
-  and the string on the hook, break-over included, so that no choice of samples can flatter.
+  (down, for a lowering stroke) and the string on the hook, break-over included, so that no
+  choice of samples can flatter.
 
 At each sample the prediction is the model's steady sliding load (thesis eqs. 29-32 at zero
 acceleration, :func:`model.steady_pulling_load`) with the bit where the pull began, the string
@@ -74,11 +75,11 @@ class PullSamples:
 
 
 def moving_samples(trip: Trip, pull: Pull, velocity: np.ndarray) -> np.ndarray:
-    """Indices of the pull's samples with the block moving up (``velocity``: the block's, m/s, at
-    every log sample) and a hook-load value."""
+    """Indices of the stroke's samples with the block moving its way (up for a pull, down for a
+    lowering stroke; ``velocity``: the block's, m/s, at every log sample) and a hook-load value."""
     indices = np.arange(pull.start, pull.end + 1)
     load = trip.log.channels["hook_load"][indices]
-    return indices[(velocity[indices] > trip.min_speed) & np.isfinite(load)]
+    return indices[(pull.direction * velocity[indices] > trip.min_speed) & np.isfinite(load)]
 
 
 def _empty_block_at_rest(trip: Trip, window: slice = slice(None)) -> np.ndarray:
@@ -129,7 +130,7 @@ def predicted_at(trip: Trip, pull: Pull, indices: np.ndarray, velocity: np.ndarr
     (``velocity``: the block's, m/s, at every log sample)."""
     block = trip.log.channels["block_position"]
     start_height = block[max(pull.start - 1, 0)]
-    speeds = np.maximum(velocity[indices], trip.min_speed)
+    speeds = pull.direction * np.maximum(pull.direction * velocity[indices], trip.min_speed)
     return steady_pulling_loads(trip, pull.bit_depth_start_m, block[indices] - start_height, speeds)
 
 

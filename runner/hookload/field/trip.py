@@ -20,7 +20,7 @@ from ..paths import INPUT_FILE_TEXT, InputFileError, check_input_file, display_p
 from ..scenarios.overrides import parse_assignment
 from ..scenarios.scenario import ScenarioError
 from ..scenarios.schema import describe_schema_error, number_schema, schema_errors
-from .drawworks import FROM_EMPTY_BLOCK, MOVING_M_PER_S, SENSORS, efficiency_from_descent, empty_block
+from .drawworks import FROM_EMPTY_BLOCK, MOVING_M_PER_S, SENSORS, efficiency_from_empty_block, empty_block
 from .logs import REQUIRED, TimeLog, append_window, merge_logs, read_time_log
 from .sources import FieldDataError
 from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
@@ -145,8 +145,10 @@ SCHEMA: dict = {
         "pulls": {
             "type": "object", "additionalProperties": False,
             "description": "min_length_m, min_speed_m_per_s, out_of_slips_above_kN, max_flow_L_per_min, max_rpm, "
-                           "skip",
+                           "skip, lowering",
             "properties": {
+                "lowering": {"type": "boolean", "description": "true to find and model the strokes that lower the "
+                                                               "string on the hook too (a trip into the hole)"},
                 "max_flow_L_per_min": number_schema("highest pump rate while the string moves of a pull that is "
                                                     "kept (L/min)", minimum=0.0),
                 "max_rpm": number_schema("highest rotary speed while the string moves of a pull that is kept (rpm)",
@@ -169,9 +171,11 @@ SCHEMA: dict = {
             "type": "object", "additionalProperties": False,
             "description": "fit (what 'hookload calibrate' fits by default), pulls (fit on the first N pulls)",
             "properties": {
-                "fit": {"type": "array", "items": {"enum": ["cased_hole", "open_hole", "friction", "bha_linear_mass"]},
+                "fit": {"type": "array", "items": {"enum": ["cased_hole", "open_hole", "friction", "bha_linear_mass",
+                                                            "fluid_density"]},
                         "minItems": 1, "description": "cased_hole, open_hole, friction (one factor for both), "
-                                                      "bha_linear_mass"},
+                                                      "bha_linear_mass, fluid_density (kg/m3: the hole fluid's, "
+                                                      "fitted with both pick-up and slack-off loads)"},
                 "pulls": {"type": "integer", "minimum": 1, "description": "a number of pulls >= 1"},
             },
         },
@@ -287,6 +291,7 @@ class Trip:
     other_well_priors: bool = False
     band_sigma: float = 2.0
     windows: tuple[float, ...] = (0.0,)
+    lowering: bool = False
 
     @property
     def deepest_bit_depth(self) -> float:
@@ -552,19 +557,16 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         max_rotation=pulls.get("max_rpm", 5.0) / 60.0,
         priors=tuple(target for key, target in files.items() if key.startswith("forecast.priors")),
         other_well_priors=forecast.get("other_wells", False), band_sigma=forecast.get("band_sigma", 2.0),
-        windows=tuple(windows))
+        windows=tuple(windows), lowering=pulls.get("lowering", False))
     efficiency = rig.get("sheave_efficiency", 1.0)
     if efficiency != FROM_EMPTY_BLOCK:
         return replace(trip, sheave_efficiency=efficiency)
     block = empty_block(trip)
-    ratio = block.descending_N / block.at_rest_N
-    if not math.isfinite(ratio):
-        raise TripError([f"{file}: rig.sheave_efficiency = \"{FROM_EMPTY_BLOCK}\": the log has no in-slips samples "
-                         f"with the block at rest and descending faster than {MOVING_M_PER_S:g} m/s; accepted: "
-                         "a number in (0, 1]"])
     try:
-        return replace(trip, sheave_efficiency=efficiency_from_descent(ratio, trip.number_of_lines, trip.hook_load_sensor))
+        return replace(trip, sheave_efficiency=efficiency_from_empty_block(block, trip.number_of_lines,
+                                                                           trip.hook_load_sensor))
     except ValueError as error:
         raise TripError([f"{file}: rig.sheave_efficiency = \"{FROM_EMPTY_BLOCK}\": the log reads the empty block {error}; "
-                         "accepted: a log whose empty block descends in the slips and a hook_load_sensor that "
-                         "reads it so (deadline: higher while descending, fast_line: lower)"]) from None
+                         "accepted: a log whose empty block descends (or is hoisted) in the slips faster than "
+                         f"{MOVING_M_PER_S:g} m/s and a hook_load_sensor that reads it so (deadline: higher while "
+                         "descending, fast_line: lower), or a number in (0, 1]"]) from None
