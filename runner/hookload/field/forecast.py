@@ -33,7 +33,8 @@ consecutive samples about their pull's mean on the earlier pulls, which the samp
 correlation (string dynamics at 2-3 s sampling) makes larger than e / sqrt(n).  The stretch's
 mean residual over its n samples exceeds b' by x; the pull is flagged as an overpull when
 x > FLAG_SIGMA sqrt(v + e_n^2) for any stretch: the band, updated with the pull's own other
-samples, exceeded.
+samples, exceeded.  A lowering stroke is flagged the other way round, for a set-down: the load
+below its forecast (weight taken by a ledge or tight spot).
 """
 from __future__ import annotations
 
@@ -302,7 +303,9 @@ def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPrediction
     sigma = math.sqrt(float(g @ fitted.covariance @ g) + fitted.scale_N ** 2)
     window = window_samples(trip, pull)
     scatter = (within_pull_scatter(earlier), within_pull_scatter(earlier, window))
-    statistic, limit = overpull_statistic(compared.measured_steady, compared.predicted_steady, window, sigma,
+    # A lowering stroke is flagged for weight lost (a set-down): its residuals taken the other way.
+    statistic, limit = overpull_statistic(pull.direction * compared.measured_steady,
+                                          pull.direction * compared.predicted_steady, window, sigma,
                                           scatter)
     return PullForecast(pull, fitted, compared, sigma, trip.band_sigma * sigma, statistic, limit, scatter)
 

@@ -1,0 +1,94 @@
+"""Trips into the hole: lowering strokes found in the log (checked against the strokes the data's
+own JSON lists, an independent definition), the slack-off branch of the steady model, the hoisted
+empty block, a fit on both branches, and the commands on a trip in."""
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hookload.cli import main
+from hookload.field.calibration import applied, calibrate
+from hookload.field.drawworks import efficiency_from_empty_block, empty_block
+from hookload.field.model import free_hanging_load, steady_pulling_load
+from hookload.field.pulls import DOWN, UP, all_pulls, find_pulls
+from hookload.field.trip import load_trip
+
+ROOT = Path(__file__).resolve().parents[1]
+TRIP_IN = ROOT / "scenarios" / "trips" / "F-4_tripin.toml"
+TRIP_IN_JSON = ROOT / "data" / "volve" / "F-4" / "F-4_tripin_20161005T0100.json"
+
+
+@pytest.fixture(scope="module")
+def trip_in():
+    trip = load_trip(TRIP_IN)
+    return (trip, *find_pulls(trip))
+
+
+def test_the_lowering_strokes_are_those_the_data_lists(trip_in):
+    trip, _, _ = trip_in
+    found = all_pulls(trip)[0]
+    listed = json.loads(TRIP_IN_JSON.read_text())["quality"]["string_lowering_strokes"]
+    assert [stroke.direction for stroke in found] == [DOWN] * len(listed)
+    starts = np.array([stroke.bit_depth_start_m for stroke in found])
+    listed_starts = np.array([stroke["bit_depth_from_m"] for stroke in listed])
+    print(f"bit depth at the start of each stroke, found - listed: {np.round(starts - listed_starts, 2)}")
+    assert np.max(np.abs(starts - listed_starts)) < 1.0
+    steady = [stroke for stroke in found if stroke.steady.size >= 3]
+    medians = {round(s["bit_depth_from_m"]): s["hook_load_moving_median_kN"] for s in listed}
+    differences = [stroke.measured_steady_N / 1e3 - medians[round(stroke.bit_depth_start_m)] for stroke in steady]
+    print(f"measured steady load - listed moving median (kN): {np.round(differences, 1)}")
+    assert np.max(np.abs(differences)) < 40.0
+
+
+def test_without_lowering_the_trip_in_has_no_stroke(trip_in):
+    trip, _, _ = trip_in
+    assert all_pulls(dataclasses.replace(trip, lowering=False))[0] == []
+
+
+def test_slack_off_lies_below_the_free_weight_and_pick_up_above(trip_in):
+    trip, _, _ = trip_in
+    depth = 2500.0
+    free = free_hanging_load(dataclasses.replace(trip, sheave_efficiency=1.0), depth)
+    ideal = dataclasses.replace(trip, sheave_efficiency=1.0)
+    slack, pick = (steady_pulling_load(ideal, depth, 0.5 * sign * 20.0, sign * 0.4) for sign in (DOWN, UP))
+    print(f"{depth:g} m: slack-off {slack / 1e3:.1f} kN, free {free / 1e3:.1f} kN, pick-up {pick / 1e3:.1f} kN")
+    assert slack < free - 50e3 < free + 50e3 < pick
+    rougher = applied(ideal, {"cased_hole": trip.friction.cased_hole + 0.05})
+    assert steady_pulling_load(rougher, depth, -10.0, -0.4) < slack - 10e3
+
+
+def test_the_hoisted_empty_block_sets_the_sheave_efficiency(trip_in):
+    trip, _, _ = trip_in
+    block = empty_block(trip)
+    print(f"hoisted {block.hoisting_N / 1e3:.1f} kN at {block.hoisting_height_m:.1f} m, at rest "
+          f"{block.at_rest_N / 1e3:.1f} kN at {block.at_rest_height_m:.1f} m: ratio {block.ratio(UP):.4f}, "
+          f"K = {trip.sheave_efficiency:.5f}")
+    assert 1.0 < block.ratio(UP) < 1.05
+    assert 0.99 < trip.sheave_efficiency < 1.0
+    heavier = dataclasses.replace(block, hoisting_N=1.01 * block.hoisting_N)
+    assert efficiency_from_empty_block(heavier, trip.number_of_lines, trip.hook_load_sensor) < trip.sheave_efficiency
+
+
+def test_a_fit_on_slack_off_loads_recovers_a_known_factor(trip_in):
+    trip, strokes, _ = trip_in
+    truth = applied(trip, {"cased_hole": 0.27})
+    made = [dataclasses.replace(stroke, measured_steady_N=steady_pulling_load(
+        truth, stroke.bit_depth_start_m, 0.5 * stroke.travel_m, stroke.velocity_m_per_s)) for stroke in strokes]
+    fit = calibrate(trip, made, ("cased_hole",))
+    assert fit.values["cased_hole"] == pytest.approx(0.27, abs=1e-3)
+    flipped = [dataclasses.replace(stroke, direction=UP) for stroke in made]
+    assert abs(calibrate(trip, flipped, ("cased_hole",)).values["cased_hole"] - 0.27) > 0.1
+
+
+def test_calibrate_and_forecast_run_on_a_trip_in(tmp_path, capsys):
+    assert main(["calibrate", str(TRIP_IN), "--out", str(tmp_path / "calibration"), "--no-progress"]) == 0
+    fitted = json.loads((tmp_path / "calibration" / "calibration.json").read_text())
+    assert 0.0 < fitted["fitted"]["cased_hole"]["value"] < 1.0
+    assert main(["forecast", str(TRIP_IN), "--out", str(tmp_path / "forecast"), "--no-progress"]) == 0
+    forecast = json.loads((tmp_path / "forecast" / "forecast.json").read_text())
+    print(capsys.readouterr().out)
+    assert forecast["all_pulls"]["pulls"] == 13
