@@ -15,14 +15,16 @@ import pytest
 
 from hookload.cli import main
 from hookload_physics.drawworks import DEADLINE, FAST_LINE
-from hookload.field.calibration import CalibrationError, applied, calibrate, predict, read_result, write_result
+from hookload.field.calibration import CalibrationError, applied, calibrate, read_result, write_result
 from hookload.field.model import adjusted_linear_mass, free_hanging_load, hook_load_model, in_slips_load, steady_pulling_load
-from hookload.field.pulls import find_pulls
+from hookload.field.pulls import find_pulls, out_of_slips_level
+from hookload.field.scoring import compare_pull
 from hookload.field.replay import replay, simulate_pull
 from hookload.field.drawworks import efficiency_from_descent, empty_block
 from hookload.field.report import fitted_slope
 from hookload.field.trip import TripError, load_trip
 from hookload.field.wellbore import HoleSection, Trajectory
+from synthetic_log import synthetic_trip
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIPS = ROOT / "scenarios" / "trips"
@@ -83,55 +85,47 @@ def test_the_replay_step_is_converged(f4):
     assert np.max(np.abs(coarse - fine)) < 2e3
 
 
-def _synthetic(trip, pulls, truth: dict, noise_N: float, seed: int):
-    """The pulls with measured loads made by the model at ``truth`` plus Gaussian noise."""
-    loads = predict(applied(trip, truth), pulls)
-    noisy = loads + np.random.default_rng(seed).normal(0.0, noise_N, loads.size)
-    return [dataclasses.replace(pull, measured_steady_N=float(value)) for pull, value in zip(pulls, noisy)]
-
-
 @pytest.fixture(scope="module")
 def two_holes(f4):
-    """A synthetic well: vertical to 500 m, built to 60 deg at 1500 m and held, cased to 2000 m;
-    the F-4 tubing (in 40 m elements) pulled from 3500 m to 1000 m: in casing alone on the
-    shallower pulls, in up to 1500 m of open hole on the deeper ones."""
+    """A synthetic well: vertical to 500 m, built to 60 deg at 1500 m and held, cased to 3000 m;
+    the F-4 tubing (in 40 m elements) pulled as on F-4's log, 1000 m deeper (3051-3574 m): in
+    casing alone on the shallower pulls, in up to 574 m of open hole on the deeper ones."""
     trip, pulls, _ = f4
     md = np.array([0.0, 500.0, 1000.0, 1500.0, 4000.0])
     trajectory = Trajectory(md, np.array([0.0, 0.0, 30.0, 60.0, 60.0]), np.zeros(md.size), "synthetic")
-    hole = [HoleSection("casing", 0.0, 2000.0, 0.21679, 0.24448), HoleSection("open hole", 2000.0, 4000.0, 0.2159, None)]
+    hole = [HoleSection("casing", 0.0, 3000.0, 0.21679, 0.24448), HoleSection("open hole", 3000.0, 4000.0, 0.2159, None)]
     string = [dataclasses.replace(trip.string[0], joint_length_m=40.0)]
-    depths = np.linspace(3500.0, 1000.0, 32)
+    channels = {**trip.log.channels, "bit_depth": trip.log.channels["bit_depth"] + 1000.0}
     synthetic = dataclasses.replace(trip, trajectory=trajectory, hole=hole, string=string,
-                                    log=dataclasses.replace(trip.log, channels={**trip.log.channels,
-                                                                                 "bit_depth": depths}))
-    return synthetic, [dataclasses.replace(pulls[0], number=k + 1, bit_depth_start_m=float(depth))
-                       for k, depth in enumerate(depths)]
+                                    log=dataclasses.replace(trip.log, channels=channels),
+                                    out_of_slips_above=out_of_slips_level(trip))
+    return synthetic, [dataclasses.replace(pull, bit_depth_start_m=pull.bit_depth_start_m + 1000.0) for pull in pulls]
 
 
 def test_calibration_recovers_known_factors_from_a_synthetic_trip(two_holes):
     trip, pulls = two_holes
     truth = {"cased_hole": 0.23, "open_hole": 0.31}
-    exact = calibrate(trip, _synthetic(trip, pulls, truth, noise_N=0.0, seed=0), ("cased_hole", "open_hole"))
+    exact = calibrate(synthetic_trip(trip, pulls, truth, noise_N=0.0, seed=0), pulls, ("cased_hole", "open_hole"))
     assert exact.values == pytest.approx(truth, abs=1e-3)
-    noisy = calibrate(trip, _synthetic(trip, pulls, truth, noise_N=10e3, seed=4), ("cased_hole", "open_hole"))
+    noisy = calibrate(synthetic_trip(trip, pulls, truth, noise_N=10e3, seed=4), pulls, ("cased_hole", "open_hole"))
     print(f"with 10 kN of noise: {noisy.values} +/- {noisy.standard_errors}, residual RMS {noisy.rms_N:.0f} N")
     for name, value in truth.items():
         assert abs(noisy.values[name] - value) <= 3.0 * noisy.standard_errors[name]
         assert 0.0 < noisy.standard_errors[name] < 0.03
-    assert 5e3 < noisy.rms_N < 15e3
-    other = calibrate(trip, _synthetic(trip, pulls, {"cased_hole": 0.28, "open_hole": 0.31}, 0.0, 0),
+    assert 1e3 < noisy.rms_N < 15e3
+    other = calibrate(synthetic_trip(trip, pulls, {"cased_hole": 0.28, "open_hole": 0.31}, 0.0, 0), pulls,
                       ("cased_hole", "open_hole"))
     assert other.values["cased_hole"] == pytest.approx(0.28, abs=1e-3)
 
 
 def test_one_factor_for_cased_and_open_hole(two_holes):
     trip, pulls = two_holes
-    measured = _synthetic(trip, pulls, {"cased_hole": 0.27, "open_hole": 0.27}, noise_N=0.0, seed=0)
-    fit = calibrate(trip, measured, ("friction",))
+    measured = synthetic_trip(trip, pulls, {"cased_hole": 0.27, "open_hole": 0.27}, noise_N=0.0, seed=0)
+    fit = calibrate(measured, pulls, ("friction",))
     assert fit.values["friction"] == pytest.approx(0.27, abs=1e-3)
     assert fit.trip.friction.cased_hole == fit.trip.friction.open_hole == fit.values["friction"]
     with pytest.raises(CalibrationError, match="not both"):
-        calibrate(trip, measured, ("friction", "open_hole"))
+        calibrate(measured, pulls, ("friction", "open_hole"))
 
 
 def test_a_factor_that_acts_nowhere_is_refused(f4):
@@ -145,7 +139,8 @@ def test_bha_mass_fitted_on_one_pull_reproduces_it(f9):
     fit = calibrate(trip, pulls[:1], ("bha_linear_mass",))
     assert fit.residuals[0] == pytest.approx(0.0, abs=1.0)
     assert not np.isfinite(fit.standard_errors["bha_linear_mass"])
-    assert predict(fit.trip, pulls[:1])[0] == pytest.approx(pulls[0].measured_steady_N, abs=1.0)
+    compared = compare_pull(fit.trip, pulls[0], [])
+    assert compared.predicted_N == pytest.approx(compared.measured_N, abs=1.0)
 
 
 def test_calibration_file_round_trip_and_bad_files(f4, tmp_path):

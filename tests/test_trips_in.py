@@ -16,6 +16,7 @@ from hookload.field.drawworks import efficiency_from_empty_block, empty_block
 from hookload.field.model import free_hanging_load, steady_pulling_load
 from hookload.field.pulls import DOWN, UP, all_pulls, find_pulls
 from hookload.field.trip import load_trip
+from synthetic_log import synthetic_trip
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIP_IN = ROOT / "scenarios" / "trips" / "F-4_tripin.toml"
@@ -75,13 +76,10 @@ def test_the_hoisted_empty_block_sets_the_sheave_efficiency(trip_in):
 
 def test_a_fit_on_slack_off_loads_recovers_a_known_factor(trip_in):
     trip, strokes, _ = trip_in
-    truth = applied(trip, {"cased_hole": 0.27})
-    made = [dataclasses.replace(stroke, measured_steady_N=steady_pulling_load(
-        truth, stroke.bit_depth_start_m, 0.5 * stroke.travel_m, stroke.velocity_m_per_s)) for stroke in strokes]
-    fit = calibrate(trip, made, ("cased_hole",))
-    assert fit.values["cased_hole"] == pytest.approx(0.27, abs=1e-3)
-    flipped = [dataclasses.replace(stroke, direction=UP) for stroke in made]
-    assert abs(calibrate(trip, flipped, ("cased_hole",)).values["cased_hole"] - 0.27) > 0.1
+    made = synthetic_trip(trip, strokes, {"cased_hole": 0.27}, noise_N=0.0, seed=0)
+    assert calibrate(made, strokes, ("cased_hole",)).values["cased_hole"] == pytest.approx(0.27, abs=1e-3)
+    flipped = [dataclasses.replace(stroke, direction=UP) for stroke in strokes]
+    assert abs(calibrate(made, flipped, ("cased_hole",)).values["cased_hole"] - 0.27) > 0.1
 
 
 def test_calibrate_and_forecast_run_on_a_trip_in(tmp_path, capsys):
@@ -92,3 +90,16 @@ def test_calibrate_and_forecast_run_on_a_trip_in(tmp_path, capsys):
     forecast = json.loads((tmp_path / "forecast" / "forecast.json").read_text())
     print(capsys.readouterr().out)
     assert forecast["all_pulls"]["pulls"] == 13
+
+
+def test_calibrate_is_the_forecasters_fit_without_a_prior(trip_in):
+    trip, strokes, slips = trip_in
+    from hookload.field.forecast import PullPredictions, fit, prepare
+
+    calibration = calibrate(trip, strokes, ("cased_hole",))
+    free = fit(prepare(trip, strokes, slips), len(strokes), [], ("cased_hole",), PullPredictions(),
+               prior=(np.array([trip.friction.cased_hole]), np.array([np.inf])))
+    assert calibration.values["cased_hole"] == pytest.approx(free.values[0], abs=1e-9)
+    held = fit(prepare(trip, strokes, slips), len(strokes), [], ("cased_hole",), PullPredictions(),
+               prior=(np.array([trip.friction.cased_hole]), np.array([0.01])))
+    assert abs(held.values[0] - calibration.values["cased_hole"]) > 5.0 * calibration.standard_errors["cased_hole"]

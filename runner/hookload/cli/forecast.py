@@ -123,5 +123,10 @@ def run(args: argparse.Namespace) -> int:
               f"{block['steady_rms_percent']:.2f} % ({block['steady_rms_kN']:.1f} kN), every moving sample "
               f"{block['moving_rms_percent']:.2f} %, inside the band {block['inside_band_percent']:.0f} %, "
               f"flagged {block['flagged_pulls'] or 'none'}")
+    prior = ", ".join(f"{name} {entry['mean']:.4g} +/- {entry['sd']:.2g}" if entry["sd"] is not None else
+                      f"{name} (none)" for name, entry in summary["prior"].items())
+    source = "earlier trips fitted, widened for the change between trips" if priors else "the trip file's values"
+    print(f"{trip.name}: fitted around a prior ({source}): {prior}; without a prior, 'hookload calibrate' fits "
+          "the same strokes")
     print(f"results in {files['csv'].parent}")
     return OK

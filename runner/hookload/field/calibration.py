@@ -1,9 +1,12 @@
 """Friction factors (and the BHA's weight, or the density of the fluid in the hole, where the
 data lacks them) fitted to a trip's steady loads, pulling and lowering.
 
-The residual of stroke k is r_k = measured_k - predicted_k(theta), the prediction being the
-model's steady sliding load (:func:`model.steady_pulling_load`) at the stroke's mid-stroke and
-velocity (negative for a lowering stroke).  The parameters minimise sum r_k^2 by Gauss-Newton with a
+The residual of stroke k is r_k = measured_k - predicted_k(theta), measured and predicted as the
+forecaster defines them (:mod:`forecast`: the mean of the stroke's steady samples, and the
+model's steady sliding load at mid-stroke and velocity, negative for a lowering stroke, plus the
+shape of the load along the stroke), so that ``hookload calibrate`` and ``hookload forecast`` fit
+the same values on the same strokes when the forecast is given no prior: this is the
+forecaster's fit (:func:`forecast.fit`) without its prior.  The parameters minimise sum r_k^2 by Gauss-Newton with a
 forward-difference Jacobian J (Nocedal & Wright, Numerical Optimization, 2nd ed., section 10.3),
 kept in their bounds.  Their standard errors are the square roots of the diagonal of
 s^2 (J^T J)^-1, s^2 = sum r^2 / (m - p) for m strokes and p parameters (the same book, section
@@ -34,7 +37,6 @@ from .pulls import Pull
 from .trip import FRICTION_FACTORS, Trip
 
 ITERATIONS = 8       # Gauss-Newton steps at most, for calibrate and forecast alike
-TOLERANCE = 1e-4     # relative change of every parameter at which the fit stops (far below its standard error)
 RESULT_VERSION = 1
 BHA_MASS = "bha_linear_mass"
 FLUID_DENSITY = "fluid_density"
@@ -122,12 +124,6 @@ def applied(trip: Trip, values: dict[str, float]) -> Trip:
     return trip
 
 
-def predict(trip: Trip, pulls: list[Pull]) -> np.ndarray:
-    """Steady pulling load (N) of every pull, at its mid-stroke and speed."""
-    return np.array([steady_pulling_load(trip, pull.bit_depth_start_m, 0.5 * pull.travel_m, pull.velocity_m_per_s)
-                     for pull in pulls])
-
-
 def difference_step(name: str, value: float) -> float:
     """The forward-difference step of parameter ``name`` at ``value``: its fixed step (1 % of the
     value for a mass), taken backwards where it would leave the parameter's bounds."""
@@ -147,7 +143,7 @@ def current_value(trip: Trip, name: str) -> float:
 def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cased_hole",),
               progress: Callable[[int], None] | None = None) -> Calibration:
     """Fit ``parameters`` (names from :data:`PARAMETERS`; the others stay as the trip has them)
-    to the steady loads of ``pulls`` (strokes of either direction).  With as many
+    to the steady loads of ``pulls`` (strokes of either direction), with no prior.  With as many
     strokes as parameters the fit is exact and has no standard error (NaN)."""
     unknown = [name for name in parameters if name not in PARAMETERS]
     if ONE_FACTOR in parameters and set(parameters) & set(FRICTION_FACTORS):
@@ -159,40 +155,32 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
     if len(pulls) < len(parameters):
         raise CalibrationError(f"{len(pulls)} pull(s) for {len(parameters)} parameter(s); accepted: at least as "
                                "many pulls as parameters")
-    measured = np.array([pull.measured_steady_N for pull in pulls])
-    values = np.array([current_value(trip, name) for name in parameters], dtype=float)
-    jacobian = np.empty((len(pulls), len(parameters)))
-    done = 0
-    for done in range(1, ITERATIONS + 1):
-        current = applied(trip, dict(zip(parameters, values)))
-        predicted = predict(current, pulls)
-        for column, name in enumerate(parameters):
-            step = difference_step(name, values[column])
-            shifted = applied(current, {name: values[column] + step})
-            jacobian[:, column] = (predict(shifted, pulls) - predicted) / step
-        if progress:
-            progress(done)
-        idle = [name for column, name in enumerate(parameters) if not np.any(np.abs(jacobian[:, column]) > 1e-6)]
-        if idle:
-            raise CalibrationError(f"{', '.join(idle)} moves no pull's load: no part of the string lies where it "
-                                   "acts on any pull; fit the others only")
-        change, *_ = np.linalg.lstsq(jacobian, measured - predicted, rcond=None)
-        new = np.clip(values + change, [BOUNDS[n][0] for n in parameters], [BOUNDS[n][1] for n in parameters])
-        moved = np.max(np.abs(new - values) / np.maximum(np.abs(values), 1e-3))
-        values = new
-        if moved < TOLERANCE:
-            break
-    fitted = applied(trip, dict(zip(parameters, values)))
-    predicted = predict(fitted, pulls)
+    from .forecast import PullPredictions, fit, prepare
+
+    names = tuple(parameters)
+    values = np.array([current_value(trip, name) for name in names], dtype=float)
+    data = prepare(trip, pulls, [])
+    model = PullPredictions()
+    start = dict(zip(names, map(float, values)))
+    jacobian = np.array([model.sensitivity(data, i, start, names, True) for i in range(len(pulls))])
+    idle = [name for column, name in enumerate(names) if not np.any(np.abs(jacobian[:, column]) > 1e-6)]
+    if idle:
+        raise CalibrationError(f"{', '.join(idle)} moves no pull's load: no part of the string lies where it "
+                               "acts on any pull; fit the others only")
+    result = fit(data, len(pulls), [], names, model, prior=(values, np.full(len(names), math.inf)),
+                 progress=progress)
+    fitted_values = dict(zip(names, map(float, result.values)))
+    measured = np.array([c.measured_N for c in data.compared])
+    predicted = np.array([model.pull(data, i, fitted_values) for i in range(len(pulls))])
     residuals = measured - predicted
-    freedom = len(pulls) - len(parameters)
+    freedom = len(pulls) - len(names)
     if freedom > 0:
         covariance = float(residuals @ residuals) / freedom * np.linalg.inv(jacobian.T @ jacobian)
         errors = np.sqrt(np.diag(covariance))
     else:
-        errors = np.full(len(parameters), math.nan)
-    return Calibration(fitted, dict(zip(parameters, map(float, values))), dict(zip(parameters, map(float, errors))),
-                       tuple(pull.number for pull in pulls), measured, predicted, done)
+        errors = np.full(len(names), math.nan)
+    return Calibration(applied(trip, fitted_values), fitted_values, dict(zip(names, map(float, errors))),
+                       tuple(pull.number for pull in pulls), measured, predicted, result.iterations)
 
 
 def write_result(path: Path, calibration: Calibration) -> Path:

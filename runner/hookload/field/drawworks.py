@@ -95,15 +95,16 @@ def empty_block(trip, hoisted: bool | None = None) -> EmptyBlock:
 
 def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int) -> float:
     """The sheave efficiency K in [0.5, 1] at which ``sensor`` reads the empty block moving as
-    the log does: from the descending reading alone where the log has no hoisted one (bisection
-    on :func:`hookload_physics.drawworks.reading_gain`, monotone in K), else the K that fits both
-    ratios it has best in the least-squares sense on their logarithms (a bounded scalar search).  Raises
+    the log does: from the descending reading over the reading at rest alone where the log has no
+    hoisted one (a trip out; bisection on :func:`hookload_physics.drawworks.reading_gain`,
+    monotone in K), else the K that fits the ratios (:meth:`EmptyBlock.ratio`, the drill line's
+    drift with height taken out) best in the least-squares sense on their logarithms (a bounded scalar search).  Raises
     ValueError if the sensor reads no ratio the log shows for any K."""
     directions = [d for d in (-1, 1) if math.isfinite(block.ratio(d))]
     if not directions:
         raise ValueError("has no in-slips samples at rest and moving")
     if directions == [-1] and not math.isfinite(block.hoisting_N):
-        return efficiency_from_descent(block.ratio(-1), lines, sensor)
+        return efficiency_from_descent(block.descending_N / block.at_rest_N, lines, sensor)
     for direction in directions:
         gains = sorted(drawworks.reading_gain(lines, k, float(direction), sensor) for k in (LOWEST_EFFICIENCY, 1.0))
         if not gains[0] <= block.ratio(direction) <= gains[1]:

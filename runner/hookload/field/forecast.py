@@ -12,10 +12,8 @@ Earlier trips that the trip file names as priors enter as that prior: their fric
 fitted on all their pulls, with that fit's variance plus PRIOR_SD^2 for how far a factor may move
 from one trip to the next (the factors of two trips of one well differ by several of their
 standard errors, docs/field), so that the trip's own pulls take over as they come.
-``measured_k`` is the mean of pull k's steady samples; ``predicted_k`` the model's steady load
-at mid-stroke plus the mean difference of the predictions at those samples from it, computed
-once at the file's values (the shape of the load within a pull hardly depends on friction; the
-scores are computed at the samples themselves, :mod:`scoring`).
+``measured_k`` is the mean of pull k's steady samples; ``predicted_k`` the mean of the model's
+steady loads at those samples (:mod:`scoring`), at the values tried.
 
 **The band.**  The residual scale s^2 = (sum r^2 + nu0 s0^2) / (m - p + nu0), nu0 = 2 pseudo-pulls
 of scatter s0 = :data:`PULL_SCATTER_N` (a scale prior, so that two pulls do not give a zero
@@ -46,8 +44,8 @@ import numpy as np
 
 from .calibration import BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, applied, current_value, difference_step
 from .model import steady_pulling_load
-from .pulls import Pull, SlipsPeriod
-from .scoring import PullSamples, Reading, compare_pull
+from .pulls import Pull, SlipsPeriod, block_velocity
+from .scoring import PullSamples, Reading, compare_pull, predicted_at, reading_offsets
 from .trip import FRICTION_FACTORS, Trip
 
 PULL_SCATTER_N = 15e3      # N, prior scale of a pull's residual: F-4's fits leave 10-11 kN (docs/field)
@@ -100,6 +98,16 @@ class Fit:
     scale_N: float
     pulls_used: int
     iterations: int = 0
+    prior_means: np.ndarray | None = None
+    prior_sds: np.ndarray | None = None
+
+    def prior(self) -> dict[str, dict[str, float | None]]:
+        """The prior the fit was made around: per parameter its mean and standard deviation
+        (None: no prior, the values from the strokes alone)."""
+        if self.prior_means is None:
+            return {}
+        return {name: {"mean": float(mean), "sd": float(sd) if math.isfinite(sd) else None}
+                for name, mean, sd in zip(self.names, self.prior_means, self.prior_sds)}
 
     def as_dict(self) -> dict[str, float]:
         return dict(zip(self.names, map(float, self.values)))
@@ -118,21 +126,20 @@ class PullPredictions:
 
     def __init__(self):
         self.known: dict = {}
-        self.offsets: dict = {}
         self.slopes: dict = {}
-
-    @staticmethod
-    def _middle(trip: Trip, pull: Pull) -> float:
-        return steady_pulling_load(trip, pull.bit_depth_start_m, 0.5 * pull.travel_m, pull.velocity_m_per_s)
+        self.velocities: dict = {}
 
     def sensitivity(self, data: TripData, index: int, values: dict[str, float], names: tuple[str, ...],
                     own: bool) -> np.ndarray:
         """d prediction / d parameter of pull ``index`` (N per unit), by forward differences at
-        the values it is first asked at (then kept: the loads are nearly linear in the friction
-        factors and the mass, so the fit's steps use it as a chord; the fit's residuals are exact)."""
-        key = (_known_as(data), index, names, own)
+        the values it is first asked at within a cell of one difference step of every parameter
+        (then kept: the loads are nearly linear in the parameters, so the fit's steps use it as a
+        chord while they stay in the cell, and a new one beyond it; the fit's residuals are exact)."""
+        shared = values if own else _shared(values)
+        cell = tuple(round(shared[name] / abs(difference_step(name, shared[name]))) if name in shared else 0
+                     for name in names)
+        key = (_known_as(data), index, names, own, cell)
         if key not in self.slopes:
-            shared = values if own else _shared(values)
             base = self.pull(data, index, shared)
             row = []
             for name in names:
@@ -146,13 +153,17 @@ class PullPredictions:
         return self.slopes[key]
 
     def pull(self, data: TripData, index: int, values: dict[str, float]) -> float:
+        """The mean of the model's steady loads (N) at pull ``index``'s steady samples, at ``values``."""
         known_as = _known_as(data)
         key = (known_as, index, tuple(sorted(values.items())))
         if key not in self.known:
-            pull = data.pulls[index]
-            if (known_as, index) not in self.offsets:
-                self.offsets[known_as, index] = data.compared[index].predicted_N - self._middle(data.trip, pull)
-            self.known[key] = self._middle(applied(data.trip, values), pull) + self.offsets[known_as, index]
+            if known_as not in self.velocities:
+                self.velocities[known_as] = block_velocity(data.trip)
+            pull, steady = data.pulls[index], data.compared[index].steady
+            trip = applied(data.trip, values)
+            predicted = predicted_at(trip, pull, steady, self.velocities[known_as]) \
+                + reading_offsets(trip, pull, data.slips, data.reading, steady)
+            self.known[key] = float(np.mean(predicted))
         return self.known[key]
 
 
@@ -211,7 +222,7 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
             progress(done)
         if moved < TOLERANCE:
             break
-    return Fit(names, values, covariance(jac, scale), scale, len(rows), done)
+    return Fit(names, values, covariance(jac, scale), scale, len(rows), done, means, sds)
 
 
 @dataclass(frozen=True)

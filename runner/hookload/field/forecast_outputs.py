@@ -60,8 +60,12 @@ def forecast_summary(name: str, forecasts: list[PullForecast]) -> dict:
                 "moving_rms_percent": s.moving_rms_percent, "moving_samples": s.moving_samples,
                 "inside_band_percent": 100.0 * float(np.mean(inside)) if inside else math.nan,
                 "flagged_pulls": [f.pull.number for f in items if f.flagged]}
+    last = forecasts[-1].fit if forecasts else None
     return {"trip": name, "all_pulls": block(forecasts),
-            f"from_the_{FIRST_SCORED_PULL}th_pull": block(later), "flag_sigma": FLAG_SIGMA}
+            f"from_the_{FIRST_SCORED_PULL}th_pull": block(later), "flag_sigma": FLAG_SIGMA,
+            "prior": last.prior() if last else {},
+            "last_fit": {"pulls": last.pulls_used, "values": last.as_dict(),
+                         "standard_errors": last.standard_errors()} if last else {}}
 
 
 def write_forecast(folder: Path, name: str, title: str, forecasts: list[PullForecast]) -> dict[str, Path]:
