@@ -24,7 +24,7 @@ TRIPS = ROOT / "scenarios" / "trips"
 
 def _write(folder: Path, name: str, edit: tuple[str, str] | None = None, file: str = "trip.toml") -> Path:
     text = (TRIPS / f"{name}.toml").read_text().replace("../../data/", f"{ROOT}/data/")
-    text = text.replace('priors = ["F-4.toml"]', f'priors = ["{TRIPS}/F-4.toml"]')
+    text = text.replace('priors = ["F-4.toml", "F-4_tripin.toml"]', f'priors = ["{TRIPS}/F-4.toml", "{TRIPS}/F-4_tripin.toml"]')
     if edit:
         assert edit[0] in text, edit[0]
         text = text.replace(*edit)
@@ -137,7 +137,10 @@ def test_scores_compare_the_same_samples_and_a_shifted_log_fails(f9_tubing):
     compared = data.compared[0]
     assert np.array_equal(compared.measured_steady, trip.log.channels["hook_load"][compared.steady])
     assert compared.predicted_steady.shape == compared.measured_steady.shape
-    assert compared.steady_error_N == pytest.approx(np.mean(compared.predicted_steady - compared.measured_steady))
+    assert compared.moving.size >= 3 and compared.samples == compared.moving.size
+    assert compared.measured_N == pytest.approx(np.median(trip.log.channels["hook_load"][compared.moving]))
+    assert compared.steady_error_N == pytest.approx(np.median(compared.predicted_moving)
+                                                    - np.median(compared.measured_moving))
     assert set(compared.steady) <= set(compared.moving)
     base = score(data.compared)
     shifted = [dataclasses.replace(c, measured_steady=c.measured_steady + 30e3, measured_moving=c.measured_moving + 30e3)
@@ -168,7 +171,8 @@ def test_one_pull_ahead_uses_only_the_pulls_before(f9_tubing, f9_tubing_forecast
     forecasts = f9_tubing_forecasts
     assert [f.fit.pulls_used for f in forecasts] == list(range(len(pulls)))
     changed = dataclasses.replace(data, compared=[*data.compared[:5], *[
-        dataclasses.replace(c, measured_steady=c.measured_steady + 200e3) for c in data.compared[5:]]])
+        dataclasses.replace(c, measured_steady=c.measured_steady + 200e3, measured_moving=c.measured_moving + 200e3)
+        for c in data.compared[5:]]])
     again = one_pull_ahead(changed, [])
     for before, after in zip(forecasts[:6], again[:6]):   # pull 6's forecast does not see pull 6 or later
         assert after.predicted_N == pytest.approx(before.predicted_N, rel=1e-12)

@@ -108,13 +108,13 @@ def run(args: argparse.Namespace) -> int:
         with tqdm(total=len(pulls), unit="pull", desc=f"{trip.name} forecast", disable=args.no_progress,
                   file=sys.stderr) as bar:
             forecasts = one_pull_ahead(target, prior_data, lambda done: bar.update(1))
-        files = write_forecast(out, trip.name, trip.title, forecasts)
+        files = write_forecast(out, trip.name, trip.title, forecasts, trip)
     except (CalibrationError, KernelError, KeyboardInterrupt) as error:
         return failure_status(error, args.trip)
     from ..field.forecast_outputs import forecast_summary
     from ..field.pulls import all_pulls, left_out
 
-    summary = forecast_summary(trip.name, forecasts)
+    summary = forecast_summary(trip.name, forecasts, trip)
     for entry in left_out(trip, all_pulls(trip)[0]):
         print(f"{trip.name}: pull {entry.pull.number} left out: {entry.reason}")
     for key in ("all_pulls", "from_the_6th_pull"):
@@ -123,6 +123,10 @@ def run(args: argparse.Namespace) -> int:
               f"{block['steady_rms_percent']:.2f} % ({block['steady_rms_kN']:.1f} kN), every moving sample "
               f"{block['moving_rms_percent']:.2f} %, inside the band {block['inside_band_percent']:.0f} %, "
               f"flagged {block['flagged_pulls'] or 'none'}")
+    for key, block in summary.get("stroke_medians", {}).items():
+        print(f"{trip.name} {key.replace('_', ' ')} against the data's stroke medians: {block['strokes']} strokes, "
+              f"RMS {block['rms_percent']:.2f} % of the hook load ({block['rms_kN']:.1f} kN), "
+              f"{block['rms_percent_of_string_weight']:.2f} % of the string's weight")
     prior = ", ".join(f"{name} {entry['mean']:.4g} +/- {entry['sd']:.2g}" if entry["sd"] is not None else
                       f"{name} (none)" for name, entry in summary["prior"].items())
     source = "earlier trips fitted, widened for the change between trips" if priors else "the trip file's values"

@@ -12,8 +12,9 @@ Earlier trips that the trip file names as priors enter as that prior: their fric
 fitted on all their pulls, with that fit's variance plus PRIOR_SD^2 for how far a factor may move
 from one trip to the next (the factors of two trips of one well differ by several of their
 standard errors, docs/field), so that the trip's own pulls take over as they come.
-``measured_k`` is the mean of pull k's steady samples; ``predicted_k`` the mean of the model's
-steady loads at those samples (:mod:`scoring`), at the values tried.
+``measured_k`` is the median of pull k's moving samples (its steady samples where it has fewer
+than three moving ones); ``predicted_k`` the median of the model's steady loads at those samples
+(:mod:`scoring`), at the values tried.
 
 **The band.**  The residual scale s^2 = (sum r^2 + nu0 s0^2) / (m - p + nu0), nu0 = 2 pseudo-pulls
 of scatter s0 = :data:`PULL_SCATTER_N` (a scale prior, so that two pulls do not give a zero
@@ -45,7 +46,7 @@ import numpy as np
 from .calibration import BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, applied, current_value, difference_step
 from .model import steady_pulling_load
 from .pulls import Pull, SlipsPeriod, block_velocity
-from .scoring import PullSamples, Reading, compare_pull, predicted_at, reading_offsets
+from .scoring import JUDGED_SAMPLES, PullSamples, Reading, compare_pull, predicted_at, reading_offsets
 from .trip import FRICTION_FACTORS, Trip
 
 PULL_SCATTER_N = 15e3      # N, prior scale of a pull's residual: F-4's fits leave 10-11 kN (docs/field)
@@ -153,17 +154,20 @@ class PullPredictions:
         return self.slopes[key]
 
     def pull(self, data: TripData, index: int, values: dict[str, float]) -> float:
-        """The mean of the model's steady loads (N) at pull ``index``'s steady samples, at ``values``."""
+        """The model's load (N) for pull ``index`` at ``values``: the median of its steady loads at
+        the samples the pull's figure is taken over (:attr:`scoring.PullSamples.judged`)."""
         known_as = _known_as(data)
         key = (known_as, index, tuple(sorted(values.items())))
         if key not in self.known:
-            if known_as not in self.velocities:
-                self.velocities[known_as] = block_velocity(data.trip)
-            pull, steady = data.pulls[index], data.compared[index].steady
+            rows = (known_as, data.trip.log.time_s.size)   # a growing log's velocity, at its length
+            if rows not in self.velocities:
+                self.velocities[rows] = block_velocity(data.trip)
+            pull, compared = data.pulls[index], data.compared[index]
+            samples = compared.moving if compared.moving.size >= JUDGED_SAMPLES else compared.steady
             trip = applied(data.trip, values)
-            predicted = predicted_at(trip, pull, steady, self.velocities[known_as]) \
-                + reading_offsets(trip, pull, data.slips, data.reading, steady)
-            self.known[key] = float(np.mean(predicted))
+            predicted = predicted_at(trip, pull, samples, self.velocities[rows]) \
+                + reading_offsets(trip, pull, data.slips, data.reading, samples)
+            self.known[key] = float(np.median(predicted))
         return self.known[key]
 
 
@@ -405,6 +409,7 @@ class CrossTrip:
     target: str
     fit: Fit
     compared: list[PullSamples]
+    trip: Trip | None = None   # the target with what it was predicted with
 
 
 def cross_trip(source: TripData, target: TripData, model: PullPredictions | None = None) -> CrossTrip:
@@ -422,7 +427,7 @@ def cross_trip(source: TripData, target: TripData, model: PullPredictions | None
         mass = fit(local, first, [], (BHA_MASS,), PullPredictions())
         trip = applied(trip, mass.as_dict())
     compared = [compare_pull(trip, pull, target.slips, target.reading) for pull in target.pulls[first:]]
-    return CrossTrip(source.trip.name, target.trip.name, fitted, compared)
+    return CrossTrip(source.trip.name, target.trip.name, fitted, compared, trip)
 
 
 def load_priors(trip: Trip) -> list[Trip]:

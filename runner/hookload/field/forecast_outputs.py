@@ -14,6 +14,8 @@ from ..atomic import write_json
 from .forecast import FIRST_SCORED_PULL, FLAG_SIGMA, CrossTrip, PullForecast, TripData
 from .outputs import _figure, _finite_json, _save, _write_csv
 from .scoring import expected_pairs, expected_rms, score
+from .stroke_medians import predicted_strokes, stroke_score
+from .trip import Trip
 
 FORECAST_CSV, FORECAST_JSON, FORECAST_PLOT = "forecast.csv", "forecast.json", "forecast.png"
 
@@ -47,9 +49,18 @@ def forecast_columns(forecasts: list[PullForecast]) -> dict[str, list]:
     return columns
 
 
-def forecast_summary(name: str, forecasts: list[PullForecast]) -> dict:
+def stroke_median_scores(trip: Trip, forecasts: list[PullForecast]) -> dict:
+    """The one-pull-ahead forecasts scored against the trip's stroke medians
+    (:mod:`stroke_medians`), over every pull and from the FIRST_SCORED_PULL-th on."""
+    pairs = predicted_strokes(trip, [(f.pull, f.fit.as_dict()) for f in forecasts])
+    later = predicted_strokes(trip, [(f.pull, f.fit.as_dict()) for f in forecasts[FIRST_SCORED_PULL - 1:]])
+    return {"all_pulls": stroke_score(pairs, trip.travelling_weight).as_dict(),
+            f"from_the_{FIRST_SCORED_PULL}th_pull": stroke_score(later, trip.travelling_weight).as_dict()}
+
+
+def forecast_summary(name: str, forecasts: list[PullForecast], trip: Trip | None = None) -> dict:
     """Scores of the one-pull-ahead forecast: over every pull and from the trip's
-    FIRST_SCORED_PULL-th pull on."""
+    FIRST_SCORED_PULL-th pull on; with ``trip`` and its stroke medians, against those too."""
     later = forecasts[FIRST_SCORED_PULL - 1:]
 
     def block(items):
@@ -65,13 +76,15 @@ def forecast_summary(name: str, forecasts: list[PullForecast]) -> dict:
             f"from_the_{FIRST_SCORED_PULL}th_pull": block(later), "flag_sigma": FLAG_SIGMA,
             "prior": last.prior() if last else {},
             "last_fit": {"pulls": last.pulls_used, "values": last.as_dict(),
-                         "standard_errors": last.standard_errors()} if last else {}}
+                         "standard_errors": last.standard_errors()} if last else {},
+            **({"stroke_medians": stroke_median_scores(trip, forecasts)} if trip and trip.stroke_medians else {})}
 
 
-def write_forecast(folder: Path, name: str, title: str, forecasts: list[PullForecast]) -> dict[str, Path]:
+def write_forecast(folder: Path, name: str, title: str, forecasts: list[PullForecast],
+                   trip: Trip | None = None) -> dict[str, Path]:
     """forecast.csv, forecast.json and forecast.png in ``folder``."""
     return {"csv": _write_csv(folder / FORECAST_CSV, forecast_columns(forecasts)),
-            "json": write_json(folder / FORECAST_JSON, _finite_json(forecast_summary(name, forecasts))),
+            "json": write_json(folder / FORECAST_JSON, _finite_json(forecast_summary(name, forecasts, trip))),
             "plot": plot_forecast(forecasts, title, folder / FORECAST_PLOT)}
 
 
@@ -110,7 +123,10 @@ def cross_trip_row(cross: CrossTrip, target: TripData) -> dict:
     s = score(cross.compared)
     pairing = expected_pairs(target.trip, target.pulls, {c.pull.number: c.measured_N for c in target.compared})
     theirs, ours, count = expected_rms(pairing, cross.compared)
+    strokes = stroke_score(predicted_strokes(cross.trip, [(c.pull, {}) for c in cross.compared]),
+                           cross.trip.travelling_weight) if cross.trip and cross.trip.stroke_medians else None
     return _finite_json({"fitted_on": cross.source, "predicted": cross.target, "pulls": s.pulls,
+                         **({"stroke_medians": strokes.as_dict()} if strokes else {}),
                          **{f"fitted_{name}": value for name, value in cross.fit.as_dict().items()},
                          "steady_rms_percent": s.steady_rms_percent, "steady_mean_kN": _kn(s.steady_mean_N),
                          "moving_rms_percent": s.moving_rms_percent, "tripexphkld_pulls": count,

@@ -26,11 +26,12 @@ from .forecast_outputs import FORECAST_PLOT, write_forecast
 from .pulls import block_velocity
 from .report import _vertical
 from .scoring import Pairing, expected_pairs, expected_rms, score
+from .stroke_medians import predicted_strokes, stroke_score
 from .trip import FRICTION_FACTORS
 
-ONE_AHEAD_LIMIT_PERCENT = 1.5
+ONE_AHEAD_LIMIT_PERCENT = 1.0   # % of the hook load, against the data's stroke medians
 ONE_AHEAD_MIN_PULLS = 15
-CROSS_LIMIT_PERCENT = 2.0
+CROSS_LIMIT_PERCENT = 1.5   # % of the hook load, against the data's stroke medians
 CROSS_EXPECTED_RATIO = 0.5
 DETECT_100_PERCENT = 95.0
 DETECT_50_PERCENT = 80.0
@@ -51,7 +52,7 @@ def forecast_trip(data: TripData, priors: list[TripData], out: Path,
                   progress: Callable[[str], None] | None = None) -> ForecastReport:
     """One pull ahead on a trip, written into ``out``, with its flags measured."""
     forecasts = one_pull_ahead(data, priors)
-    write_forecast(out, data.trip.name, data.trip.title, forecasts)
+    write_forecast(out, data.trip.name, data.trip.title, forecasts, data.trip)
     if progress:
         progress(f"{data.trip.name}: forecast one pull ahead")
     measured = {c.pull.number: c.measured_N for c in data.compared}
@@ -116,30 +117,40 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
     """The Markdown of the forecasts part."""
     lines = ["## Forecasts: each pull predicted before it is looked at", "",
              "Errors are computed at the same log samples for the measurement and the model "
-             "(`runner/hookload/field/scoring.py`): the *steady* error of a pull is the mean of predicted - "
-             "measured over its steady samples (moving at no less than half the median block speed, break-over "
-             "left out), a trip's steady error the RMS of those, in % of the measured load; the *moving* error is "
-             "the RMS over every sample with the block moving up and the string on the hook, break-over included. "
+             "(`runner/hookload/field/scoring.py`): the *per-pull* error of a pull is the median of the model's "
+             "loads minus the median of the measured ones over its moving samples (block moving its way, string on "
+             "the hook; its steady samples where it has fewer than three), a trip's error the RMS of those, in % "
+             "of the measured load; the *moving* error is the RMS over every moving sample, break-over included. "
+             "The *stroke medians* are an independent measure: the median hook load over each stroke's moving "
+             "samples as the data's own quality tables list them (`string_pull_strokes`, "
+             "`string_lowering_strokes`; `runner/hookload/field/stroke_medians.py`), each predicted with the fit "
+             "the forecast used; their error is also given in % of the string's weight as read (hook load minus "
+             "the travelling equipment). "
              "*One pull ahead*: pull k is predicted from a fit on the pulls before it (and on the trips the file "
              "names as `[forecast] priors`), with a Gaussian prior around the trip file's values "
              "(`runner/hookload/field/forecast.py`). *Cross-trip*: fitted on all of one trip, every pull of "
-             "another predicted. TRIPEXPHKLD is paired with pulls by the rule in `scoring.expected_pairs`, "
-             "checked on each trip's records as stated below.", "",
-             f"| trip | pulls | one ahead, from pull {FIRST_SCORED_PULL}: steady | moving | inside the band | "
-             "TRIPEXPHKLD on the same pulls | ours there | target |",
-             "|---|---|---|---|---|---|---|---|"]
+             "another predicted. TRIPEXPHKLD (the service company's expected hook load from its own "
+             "torque-and-drag model, one record per connection) is paired with pulls by the rule in "
+             "`scoring.expected_pairs`, checked on each trip's records as stated below.", "",
+             f"| trip | pulls | one ahead, from pull {FIRST_SCORED_PULL}: per pull | against the stroke medians | "
+             "of the string's weight | moving | inside the band | TRIPEXPHKLD on the same pulls | ours there | target |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for report in reports:
         later = report.forecasts[FIRST_SCORED_PULL - 1:]
         s = score([f.compared for f in later])
         inside = 100.0 * float(np.mean([abs(f.error_N) <= f.band_N for f in later])) if later else math.nan
         theirs, ours, count = expected_rms(report.pairing, [f.compared for f in later])
+        trip = report.data.trip
+        strokes = stroke_score(predicted_strokes(trip, [(f.pull, f.fit.as_dict()) for f in later]),
+                               trip.travelling_weight)
         target = "-"
-        if len(report.forecasts) >= ONE_AHEAD_MIN_PULLS:
-            verdict = "pass" if s.steady_rms_percent <= ONE_AHEAD_LIMIT_PERCENT else "FAIL"
-            target = f"<= {ONE_AHEAD_LIMIT_PERCENT:g} %: {verdict}"
-        lines.append(f"| {report.data.trip.name} | {len(report.forecasts)} | {_fmt(s.steady_rms_percent)} % "
-                     f"({_fmt(s.steady_rms_N / 1e3, 1)} kN) | {_fmt(s.moving_rms_percent)} % | {_fmt(inside, 0)} % | "
-                     f"{_fmt(theirs)} % ({count} pulls) | {_fmt(ours)} % | {target} |")
+        if strokes.strokes and len(report.forecasts) >= ONE_AHEAD_MIN_PULLS:
+            verdict = "pass" if strokes.rms_percent <= ONE_AHEAD_LIMIT_PERCENT else "FAIL"
+            target = f"<= {ONE_AHEAD_LIMIT_PERCENT:g} % of the stroke medians: {verdict}"
+        lines.append(f"| {trip.name} | {len(report.forecasts)} | {_fmt(s.steady_rms_percent)} % "
+                     f"({_fmt(s.steady_rms_N / 1e3, 1)} kN) | {_fmt(strokes.rms_percent)} % ({strokes.strokes} "
+                     f"strokes) | {_fmt(strokes.rms_percent_of_string)} % | {_fmt(s.moving_rms_percent)} % | "
+                     f"{_fmt(inside, 0)} % | {_fmt(theirs)} % ({count} pulls) | {_fmt(ours)} % | {target} |")
     lines += ["", "Pairing of the service company's records with pulls, as the data decide it:", ""]
     lines += [f"- {report.data.trip.name}: {report.pairing.describe()}." for report in reports]
     lines += ["", "The load within a pull: the residuals of the steady samples about their pull's mean, correlated "
@@ -152,24 +163,27 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         trend = in_pull_trend(report.data)
         lines.append(f"| {report.data.trip.name} | {trend['before']:.2f} | {trend['around']:.2f} | "
                      f"{trend['after']:.2f} | {trend['across'] / 1e3:.0f} |")
-    lines += ["", "| fitted on | predicted | pulls | fitted | steady | moving | TRIPEXPHKLD on the same pulls | "
-              "target (same well) |", "|---|---|---|---|---|---|---|---|"]
+    lines += ["", "| fitted on | predicted | pulls | fitted | per pull | against the stroke medians | moving | "
+              "TRIPEXPHKLD on the same pulls | target (same well) |", "|---|---|---|---|---|---|---|---|---|"]
     by_name = {report.data.trip.name: report for report in reports}
     for cross in crosses:
         s = score(cross.compared)
         target_report = by_name[cross.target]
         theirs, ours, count = expected_rms(target_report.pairing, cross.compared)
         same = cross_same_well(cross, by_name)
+        strokes = stroke_score(predicted_strokes(cross.trip, [(c.pull, {}) for c in cross.compared]),
+                               cross.trip.travelling_weight)
         verdict = "-"
         if same:
-            passed = s.steady_rms_percent <= CROSS_LIMIT_PERCENT and (
+            judged = strokes.rms_percent if strokes.strokes else s.steady_rms_percent
+            passed = judged <= CROSS_LIMIT_PERCENT and (
                 not math.isfinite(theirs) or ours <= CROSS_EXPECTED_RATIO * theirs)
             verdict = f"<= {CROSS_LIMIT_PERCENT:g} % and <= {CROSS_EXPECTED_RATIO:g} x TRIPEXPHKLD: " + \
                 ("pass" if passed else "FAIL")
         fitted = ", ".join(f"{name} = {value:.3g}" for name, value in cross.fit.as_dict().items())
         lines.append(f"| {cross.source} | {cross.target} | {s.pulls} | {fitted} | {_fmt(s.steady_rms_percent)} % | "
-                     f"{_fmt(s.moving_rms_percent)} % | {_fmt(theirs)} % vs ours {_fmt(ours)} % ({count} pulls) | "
-                     f"{verdict} |")
+                     f"{_fmt(strokes.rms_percent)} % ({strokes.strokes} strokes) | {_fmt(s.moving_rms_percent)} % | "
+                     f"{_fmt(theirs)} % vs ours {_fmt(ours)} % ({count} pulls) | {verdict} |")
     fits = {cross.source: cross.fit for cross in crosses}
     for cross in crosses:
         if not cross_same_well(cross, by_name) or cross.target not in fits or cross.source > cross.target:

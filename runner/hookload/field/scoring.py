@@ -29,6 +29,7 @@ from .pulls import Pull, SlipsPeriod, block_velocity, out_of_slips_level
 from .trip import Trip
 
 STILL_M_PER_S = 0.005   # block speed below which the empty block counts as at rest (as drawworks.py)
+JUDGED_SAMPLES = 3      # moving samples a pull's figure needs to be their median rather than its steady samples
 
 
 @dataclass(frozen=True)
@@ -61,17 +62,34 @@ class PullSamples:
     predicted_moving: np.ndarray
 
     @property
+    def judged(self) -> tuple[np.ndarray, np.ndarray]:
+        """The measured and predicted loads (N) a pull's figure is taken over: its moving samples
+        where it has at least :data:`JUDGED_SAMPLES`, else its steady ones."""
+        if self.moving.size >= JUDGED_SAMPLES:
+            return self.measured_moving, self.predicted_moving
+        return self.measured_steady, self.predicted_steady
+
+    @property
+    def samples(self) -> int:
+        """How many samples the pull's figure rests on."""
+        return self.judged[0].size
+
+    @property
     def steady_error_N(self) -> float:
-        """Mean of predicted - measured over the steady samples (N)."""
-        return float(np.mean(self.predicted_steady - self.measured_steady))
+        """The pull's error (N): :attr:`predicted_N` - :attr:`measured_N`."""
+        return self.predicted_N - self.measured_N
 
     @property
     def measured_N(self) -> float:
-        return float(np.mean(self.measured_steady))
+        """The pull's measured load (N): the median over :attr:`judged`, as the data's stroke
+        medians are taken, so that one or two samples taken as the block speeds up or stops do not
+        make it."""
+        return float(np.median(self.judged[0]))
 
     @property
     def predicted_N(self) -> float:
-        return float(np.mean(self.predicted_steady))
+        """The model's load for the pull (N): the median of its predictions at the same samples."""
+        return float(np.median(self.judged[1]))
 
 
 def moving_samples(trip: Trip, pull: Pull, velocity: np.ndarray) -> np.ndarray:

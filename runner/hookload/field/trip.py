@@ -23,10 +23,11 @@ from ..scenarios.schema import describe_schema_error, number_schema, schema_erro
 from .drawworks import FROM_EMPTY_BLOCK, MOVING_M_PER_S, SENSORS, efficiency_from_empty_block, empty_block
 from .logs import REQUIRED, TimeLog, append_window, merge_logs, read_time_log
 from .sources import FieldDataError
+from .stroke_medians import StrokeMedian, read_stroke_medians
 from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
 
 FRICTION_FACTORS = ("cased_hole", "open_hole")
-FILE_KEYS = ("log.file", "log.also", "log.later_windows", "well.trajectory", "well.geometry",
+FILE_KEYS = ("log.file", "log.also", "log.later_windows", "log.stroke_medians", "well.trajectory", "well.geometry",
              "expected_hook_load.file", "forecast.priors")
 MATCH_WITHIN_S = 2.5   # s, how the project's trip CSVs matched their logs (data/volve/README.md)
 MAX_LINES = 20         # the most lines strung that the HookLoad model accepts (its number_of_lines)
@@ -74,7 +75,8 @@ SCHEMA: dict = {
         "description": {"type": "string", "description": "what the trip is"},
         "log": {
             "type": "object", "additionalProperties": False, "required": ["file"],
-            "description": "the trip's time log: file, also, later_windows, match_within_s, start, end, mnemonics",
+            "description": "the trip's time log: file, also, later_windows, match_within_s, start, end, mnemonics, "
+                           "stroke_medians",
             "properties": {
                 "file": _FILE,
                 "later_windows": {"type": "array", "items": _FILE, "minItems": 1,
@@ -82,6 +84,9 @@ SCHEMA: dict = {
                                                  "in time order"},
                 "also": {"type": "array", "items": _FILE, "description": "more logs of the trip, whose channels "
                                                                           "the first log lacks"},
+                "stroke_medians": {"type": "array", "items": _FILE, "minItems": 1,
+                                   "description": "the windows' quality JSONs, whose strokes' moving medians the "
+                                                  "forecasts are also scored against"},
                 "match_within_s": number_schema("how far in time a sample of another log may lie from one of the "
                                           "first log to be matched with it (s)", exclusiveMinimum=0.0),
                 "start": {"type": "string", "description": "first time read, ISO 8601 UTC, e.g. "
@@ -292,6 +297,7 @@ class Trip:
     band_sigma: float = 2.0
     windows: tuple[float, ...] = (0.0,)
     lowering: bool = False
+    stroke_medians: tuple[StrokeMedian, ...] = ()
 
     @property
     def deepest_bit_depth(self) -> float:
@@ -453,6 +459,8 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         files[f"log.also[{index}]"] = folder / other
     for index, other in enumerate(data["log"].get("later_windows", [])):
         files[f"log.later_windows[{index}]"] = folder / other
+    for index, other in enumerate(data["log"].get("stroke_medians", [])):
+        files[f"log.stroke_medians[{index}]"] = folder / other
     for index, other in enumerate(data.get("forecast", {}).get("priors", [])):
         files[f"forecast.priors[{index}]"] = folder / other
     if log is not None:
@@ -476,7 +484,8 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         return read_time_log(path, data["log"].get("mnemonics"), **window, required=() if several else REQUIRED)
 
     readers = {"log.file": log_reader, "well.trajectory": read_trajectory, "well.geometry": read_wellbore_geometry,
-               **{key: log_reader for key in files if key.startswith(("log.also", "log.later_windows"))}}
+               **{key: log_reader for key in files if key.startswith(("log.also", "log.later_windows"))},
+               **{key: read_stroke_medians for key in files if key.startswith("log.stroke_medians")}}
     if log is not None:
         del readers["log.file"]
     read = {} if log is None else {"log.file": log}
@@ -557,7 +566,8 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         max_rotation=pulls.get("max_rpm", 5.0) / 60.0,
         priors=tuple(target for key, target in files.items() if key.startswith("forecast.priors")),
         other_well_priors=forecast.get("other_wells", False), band_sigma=forecast.get("band_sigma", 2.0),
-        windows=tuple(windows), lowering=pulls.get("lowering", False))
+        windows=tuple(windows), lowering=pulls.get("lowering", False),
+        stroke_medians=tuple(stroke for key in read if key.startswith("log.stroke_medians") for stroke in read[key]))
     efficiency = rig.get("sheave_efficiency", 1.0)
     if efficiency != FROM_EMPTY_BLOCK:
         return replace(trip, sheave_efficiency=efficiency)
