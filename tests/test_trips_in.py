@@ -103,3 +103,33 @@ def test_calibrate_is_the_forecasters_fit_without_a_prior(trip_in):
     held = fit(prepare(trip, strokes, slips), len(strokes), [], ("cased_hole",), PullPredictions(),
                prior=(np.array([trip.friction.cased_hole]), np.array([0.01])))
     assert abs(held.values[0] - calibration.values["cased_hole"]) > 5.0 * calibration.standard_errors["cased_hole"]
+
+
+def test_critical_buckling_loads_are_the_published_formulas():
+    """5 in drill pipe (OD 127 mm, ID 108.6 mm, 284 N/m buoyed) lying in an 8 1/2 in horizontal hole:
+    Dawson & Paslay's 2 sqrt(E I w / r) by hand; helical sqrt(2) times that; a vertical string
+    Lubinski's 1.94 (E I w^2)^(1/3)."""
+    import math
+
+    from hookload.field.buckling import critical_loads
+
+    stiffness = 210e9 * math.pi * (0.127 ** 4 - 0.1086 ** 4) / 64.0
+    clearance = 0.5 * (0.2159 - 0.127)
+    sinusoidal, helical = critical_loads(0.127, 0.1086, 284.0, math.pi / 2.0, clearance)
+    assert sinusoidal == pytest.approx(2.0 * math.sqrt(stiffness * 284.0 / clearance), rel=1e-12)
+    assert 170e3 < sinusoidal < 190e3 and helical == pytest.approx(math.sqrt(2.0) * sinusoidal, rel=1e-12)
+    vertical, _ = critical_loads(0.127, 0.1086, 284.0, 0.0, clearance)
+    assert vertical == pytest.approx(1.94 * (stiffness * 284.0 ** 2) ** (1.0 / 3.0), rel=1e-12)
+
+
+def test_the_trip_in_stays_in_tension_at_its_deepest_stroke(trip_in):
+    """F-4's string hangs 2600 m in a 26 deg hole with its lower end free: the element nearest to
+    buckling is the lowest, still pulled while the string slides down at the fitted friction."""
+    from hookload.field.buckling import slack_off_buckling
+
+    trip, strokes, _ = trip_in
+    deepest = strokes[-1]
+    check = slack_off_buckling(trip, deepest.bit_depth_start_m, deepest.travel_m, deepest.velocity_m_per_s)
+    print(check, check.state)
+    assert check.state == "none" and check.compression_N < 0.0 < check.margin_N
+    assert abs(check.md_m - (deepest.bit_depth_start_m + 0.5 * deepest.length_m)) < 40.0

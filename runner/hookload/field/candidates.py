@@ -12,7 +12,7 @@ from typing import Callable
 import numpy as np
 from hookload_physics import drawworks
 
-from .drawworks import empty_block
+from .drawworks import efficiency_from_empty_block, empty_block
 from .forecast import FIRST_SCORED_PULL, PullPredictions, cross_trip, one_pull_ahead, prepare
 from .forecast_report import ONE_AHEAD_MIN_PULLS
 from .scoring import Reading, score
@@ -32,12 +32,21 @@ class Candidate:
     drift: bool = False
     tare: bool = False
     rig_efficiency: bool = False
+    by_direction: bool = False
 
-    def applied(self, trip: Trip, rig_efficiency: float) -> Trip:
+    def applied(self, trip: Trip, rig_efficiency: float, by_direction: tuple[float, float] = (math.nan, math.nan)
+                ) -> Trip:
         """The trip with the candidate's physics; ``rig_efficiency``: the one sheave efficiency of
-        the rig (the median of its trips' efficiencies read off their empty blocks)."""
+        the rig (the median of its trips' efficiencies read off their empty blocks);
+        ``by_direction``: the rig's efficiencies read off its hoisted and its descending empty
+        blocks (:func:`rig_efficiencies`)."""
         if self.rig_efficiency:
             trip = replace(trip, sheave_efficiency=rig_efficiency)
+        if self.by_direction:
+            hoisted, descending = by_direction
+            chosen = descending if trip.lowering else hoisted
+            if math.isfinite(chosen):
+                trip = replace(trip, sheave_efficiency=chosen)
         if not self.connections:
             trip = replace(trip, string=[replace(section, connection=None) for section in trip.string])
         if self.deadline:
@@ -59,11 +68,34 @@ CANDIDATES = (
     Candidate("one sheave efficiency for the rig", "the fast-line sensor with the median of the efficiencies read "
               "off the empty block of every trip (one rig, Maersk Inspirer, for all), instead of each trip's own",
               rig_efficiency=True),
+    Candidate("sheaves by direction", "the fast-line sensor with, for the strokes that hoist the string, the "
+              "efficiency the rig's hoisted empty block gives (its trips in), and for those that lower it, the one "
+              "its descending empty block gives (its trips out): the sheaves read apart in the two directions",
+              by_direction=True),
     Candidate("drill-line drift", "the reading's drift with block height measured on the empty block in the slips "
               "(the drill line's weight), added at each sample", drift=True),
     Candidate("tare at each connection", "the travelling equipment read at rest in the slips before each pull "
               "(the load cell's drift in time, temperature)", tare=True),
 )
+
+
+def rig_efficiencies(trips: list[Trip]) -> tuple[float, float]:
+    """The sheave efficiencies (fast-line sensor) that the trips' empty blocks give hoisted and
+    descending: the median over the trips in of the one each hoisted empty block gives, and over
+    the trips out of the one each descending empty block gives (NaN where the rig has none)."""
+    hoisted, descending = [], []
+    for trip in trips:
+        block = empty_block(trip)
+        try:
+            if trip.lowering and math.isfinite(block.hoisting_N):
+                only = replace(block, descending_N=math.nan)
+                hoisted.append(efficiency_from_empty_block(only, trip.number_of_lines, drawworks.FAST_LINE))
+            elif not trip.lowering and math.isfinite(block.descending_N):
+                descending.append(efficiency_from_empty_block(block, trip.number_of_lines, drawworks.FAST_LINE))
+        except ValueError:
+            continue
+    return (float(np.median(hoisted)) if hoisted else math.nan,
+            float(np.median(descending)) if descending else math.nan)
 
 
 @dataclass(frozen=True)
@@ -81,8 +113,9 @@ def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str
     """``checked``: (trip, pulls, slips) of every trip."""
     datas = {}
     rig = float(np.median([trip.sheave_efficiency for trip, _, _ in checked]))
+    directions = rig_efficiencies([trip for trip, _, _ in checked])
     for trip, pulls, slips in checked:
-        changed = candidate.applied(trip, rig)
+        changed = candidate.applied(trip, rig, directions)
         datas[trip.path.resolve()] = prepare(changed, pulls, slips, candidate.reading(changed))
     one_ahead = {}
     for data in datas.values():

@@ -26,6 +26,7 @@ from hookload_physics import drawworks
 
 from ..atomic import write_with
 from .calibration import Calibration, calibrate, write_result
+from .buckling import Buckling, slack_off_buckling
 from .drawworks import EmptyBlock, empty_block, sensor_name
 from .model import GRAVITY, STEEL_DENSITY
 from .outputs import BROOMSTICK_PLOT, CALIBRATION_PLOT, REPLAY_PLOT, plot_calibration, summary, write_replay
@@ -64,6 +65,7 @@ class TripReport:
     block_hoisting_model_N: float
     ideal_deadline: Calibration | None
     left_out: list[LeftOut]
+    buckling: Buckling | None = None
 
 
 def fitted_slope(depths: np.ndarray, loads: np.ndarray) -> tuple[float, float]:
@@ -139,7 +141,16 @@ def report_trip(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], out: Pa
     return TripReport(calibration.trip, calibration, result, _targets(calibration.trip, calibration, result),
                       block, float(block.at_rest_N * drawworks.reading_gain(
                           trip.number_of_lines, trip.sheave_efficiency, 1.0, trip.hook_load_sensor)), ideal_deadline,
-                      left_out(trip, all_pulls(trip)[0]))
+                      left_out(trip, all_pulls(trip)[0]), _deepest_slack_off(calibration.trip, pulls))
+
+
+def _deepest_slack_off(trip: Trip, pulls: list[Pull]) -> Buckling | None:
+    """The buckling check of the deepest lowering stroke (None for a trip without one)."""
+    lowering = [pull for pull in pulls if pull.lowering]
+    if not lowering:
+        return None
+    deepest = max(lowering, key=lambda pull: pull.bit_depth_start_m + pull.length_m)
+    return slack_off_buckling(trip, deepest.bit_depth_start_m, deepest.travel_m, deepest.velocity_m_per_s)
 
 
 def _trip_section(report: TripReport, folder: str) -> list[str]:
@@ -170,18 +181,36 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
     block = report.block
     percent = lambda reading: 100.0 * (reading / block.at_rest_N - 1.0)  # noqa: E731
     sensor = sensor_name(trip.hook_load_sensor).replace("_", " ")
-    lines += ["", f"The empty block (string in the slips) on the log: {block.at_rest_N / 1e3:.1f} kN at rest, "
-              f"{block.descending_N / 1e3:.1f} kN descending ({percent(block.descending_N):+.1f} %). The drawworks "
-              f"model reads the {sensor} with a sheave efficiency of {trip.sheave_efficiency:.4f} over "
-              f"{trip.number_of_lines} lines, at which it reads the descending empty block so; hoisting it reads a "
-              f"load {percent(report.block_hoisting_model_N):+.1f} % above the load on the hook (the empty block at "
-              f"{report.block_hoisting_model_N / 1e3:.1f} kN; a trip out never hoists it empty, so the log cannot "
-              "check that)."]
+    if math.isfinite(block.hoisting_N):
+        lines += ["", f"The empty block (string in the slips) on the log: {block.at_rest_N / 1e3:.1f} kN at rest "
+                  f"({block.at_rest_height_m:.1f} m up), {block.hoisting_N / 1e3:.1f} kN hoisted mid-stroke "
+                  f"({block.hoisting_height_m:.1f} m up; {100.0 * (block.ratio(1) - 1.0):+.1f} % of the reading at "
+                  f"rest at that height). The drawworks model reads the {sensor} with a sheave efficiency of "
+                  f"{trip.sheave_efficiency:.5f} over {trip.number_of_lines} lines, at which it reads the hoisted "
+                  "empty block so; the trips out of the rig read their descending empty block 2-5 % low, more than "
+                  "this efficiency gives (`drawworks.py`)."]
+    else:
+        lines += ["", f"The empty block (string in the slips) on the log: {block.at_rest_N / 1e3:.1f} kN at rest, "
+                  f"{block.descending_N / 1e3:.1f} kN descending ({percent(block.descending_N):+.1f} %). The "
+                  f"drawworks model reads the {sensor} with a sheave efficiency of {trip.sheave_efficiency:.4f} over "
+                  f"{trip.number_of_lines} lines, at which it reads the descending empty block so; hoisting it "
+                  f"reads a load {percent(report.block_hoisting_model_N):+.1f} % above the load on the hook (the "
+                  f"empty block at {report.block_hoisting_model_N / 1e3:.1f} kN; a trip out never hoists it empty: "
+                  "the trips in of the rig do, below)."]
     if report.ideal_deadline is not None:
         lines[-1] += (f" Read as thesis eq. 1 (the deadline, ideal sheaves), the fit would give "
                       f"{report.ideal_deadline.describe()}, residual RMS {report.ideal_deadline.rms_N / 1e3:.1f} kN.")
     lines[-1] += (f" Not modelled: the reading at rest drifts by {block.drift_N_per_m / 1e3:+.2f} kN per metre of "
                   "block height.")
+    if report.buckling is not None:
+        b = report.buckling
+        force = (f"in compression by {b.compression_N / 1e3:.1f} kN" if b.compression_N > 0.0
+                 else f"still in tension ({-b.compression_N / 1e3:.1f} kN)")
+        lines += ["", f"Buckling while lowering (`buckling.py`: Dawson & Paslay 1984, Chen, Lin & Cheatham 1990, "
+                  f"Lubinski 1950) on the deepest lowering stroke with the fitted friction: the element nearest to "
+                  f"buckling, at {b.md_m:.0f} m MD, is {force} against a sinusoidal critical load of "
+                  f"{b.sinusoidal_N / 1e3:.0f} kN (helical {b.helical_N / 1e3:.0f} kN): "
+                  + ("no buckling." if b.state == "none" else f"{b.state} buckling.")]
     lines += ["",
               f"![replay]({folder}/{REPLAY_PLOT})", "", f"![broomstick]({folder}/{BROOMSTICK_PLOT})", "",
               f"![calibration]({folder}/{CALIBRATION_PLOT})", ""]
@@ -189,13 +218,13 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
 
 
 INTRODUCTION = """\
-# Real rig data: Volve trips out of the hole
+# Real rig data: Volve trips out of and into the hole
 
 Made by `hookload field --out docs/field` from the trip files in `scenarios/trips/` and the
 Volve data in `data/volve/` (Equinor Open Data Licence, see `data/volve/NOTICE`); every number
 below is measured by that command. For each trip the parameters its `[calibration]` table
-names are fitted by least squares on the steady pulling loads (the model's steady sliding
-solution), then every pull is replayed with the dynamic model driven by the measured block
+names are fitted by least squares on the steady pulling (or, on a trip in, lowering) loads (the
+model's steady sliding solution), then every stroke is replayed with the dynamic model driven by the measured block
 position, and the steady pulling loads, their maxima (overpulls) and the whole trace are
 compared with the log. Per trip, `pulls.csv`, `trace.csv`, `summary.json` and
 `calibration.json` lie in its folder beside the figures.
