@@ -15,7 +15,8 @@ import time
 from pathlib import Path
 
 from hookload.field.calibration import calibrate
-from hookload.field.forecast import FIRST_SCORED_PULL, flag_score, load_priors, one_pull_ahead, prepare
+from hookload.field.forecast import FIRST_SCORED_PULL, load_priors, one_pull_ahead, prepare
+from hookload.field.injections import flag_score
 from hookload.field.pulls import find_pulls
 from hookload.field.scoring import score
 from hookload.field.trip import load_trip

@@ -69,7 +69,8 @@ def run(args: argparse.Namespace) -> int:
     trip, pulls, slips = loaded
     out = args.out or Path("results") / trip.name
     if args.inject is not None:
-        from ..field.forecast import ForecastError, inject
+        from ..field.forecast import ForecastError
+        from ..field.injections import inject
 
         try:
             trip = inject(trip, pulls, *args.inject)

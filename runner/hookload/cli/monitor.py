@@ -109,7 +109,8 @@ def _injected_rows(trip_path: Path, overrides: list[str], feed, injection) -> di
     """Row index -> kN added by ``--inject``, from the recorded trip, or the message why not."""
     import numpy as np
 
-    from ..field.forecast import ForecastError, inject
+    from ..field.forecast import ForecastError
+    from ..field.injections import inject
     from ..field.pulls import find_pulls
     from ..field.trip import TripError, load_trip
 

@@ -32,7 +32,6 @@ import numpy as np
 
 from ..atomic import write_with
 from ..paths import INPUT_FILE_TEXT, InputFileError, check_input_file
-from .model import steady_pulling_load
 from .pulls import Pull
 from .trip import FRICTION_FACTORS, Trip
 

@@ -43,6 +43,7 @@ from typing import Callable
 
 import numpy as np
 
+from .flags import overpull_statistic, window_samples
 from .calibration import BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, applied, current_value, difference_step
 from .model import steady_pulling_load
 from .pulls import Pull, SlipsPeriod, block_velocity
@@ -54,8 +55,6 @@ PRIOR_SCALE_PULLS = 2.0    # nu0, pseudo-pulls of that scatter
 PRIOR_SD = {"cased_hole": 0.1, "open_hole": 0.1, "friction": 0.1,   # sd of a friction factor's prior
             FLUID_DENSITY: 150.0}   # kg/m3, sd of the hole fluid's density: seawater to a light mud
 BHA_PRIOR_FRACTION = 0.5   # sd of a BHA mass's prior, as a fraction of the file's value
-FLAG_SIGMA = 3.5           # standard deviations above the forecast that flag a pull
-OVERPULL_LENGTH_M = 3.0    # m of block travel over which an overpull is averaged
 FIRST_SCORED_PULL = 6      # the one-ahead target counts from this pull on
 TOLERANCE = 0.01   # a step below 1 % of every parameter's standard deviation ends the fit
 
@@ -260,37 +259,6 @@ class PullForecast:
         return self.overpull_N > self.flag_limit_N
 
 
-def window_samples(trip: Trip, pull: Pull) -> int:
-    """Samples of the pull's steady part in :data:`OVERPULL_LENGTH_M` of block travel (>= 1)."""
-    block = trip.log.channels["block_position"][pull.steady]
-    if pull.steady.size < 2:
-        return 1
-    per_sample = abs(float(block[-1] - block[0])) / (pull.steady.size - 1)
-    return max(1, min(pull.steady.size, round(OVERPULL_LENGTH_M / per_sample) if per_sample > 0 else 1))
-
-
-def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
-                       scatter: tuple[float, float]) -> tuple[float, float]:
-    """The excess (N) of the stretch of ``window`` consecutive samples that stands highest above
-    the band updated with the other samples, and the flag limit for it (N); ``scatter``: (e, e_n)
-    of the module description."""
-    residual = measured - predicted
-    window = min(window, residual.size)
-    sample, stretch = scatter
-    share = min(1.0, sample ** 2 / (window * stretch ** 2))
-    best, ratio = (-math.inf, math.inf), -math.inf
-    for first in range(residual.size - window + 1):
-        inside = residual[first:first + window]
-        others = np.concatenate([residual[:first], residual[first + window:]])
-        precision = 1.0 / sigma_N ** 2 + share * others.size / sample ** 2
-        offset = share * float(others.sum()) / sample ** 2 / precision
-        excess = float(np.mean(inside)) - offset
-        limit = FLAG_SIGMA * math.sqrt(1.0 / precision + stretch ** 2)
-        if excess / limit > ratio:
-            best, ratio = (excess, limit), excess / limit
-    return best
-
-
 def within_pull_scatter(compared: list[PullSamples], window: int = 1) -> float:
     """RMS (N) of the means of ``window`` consecutive steady samples about their pull's mean
     residual, over the pulls ``compared`` (e for one sample, e_n for n), with PRIOR_SCALE_PULLS
@@ -455,100 +423,3 @@ def load_priors(trip: Trip) -> list[Trip]:
     if lines:
         raise TripError(lines)
     return priors
-
-
-OVERPULL_SIZES_N = (50e3, 100e3, 150e3)   # the synthetic overpulls injected to measure the flags
-INJECTIONS_PER_SIZE = 40
-
-
-@dataclass(frozen=True)
-class Injection:
-    """A synthetic overpull: ``size_N`` added to the log's hook load over OVERPULL_LENGTH_M of the
-    block's travel, starting ``travel_m`` after the start of the pull at ``index``."""
-
-    index: int
-    travel_m: float
-    size_N: float
-
-
-def injected_samples(trip: Trip, pull: Pull, travel_m: float) -> np.ndarray:
-    """Positions among the pull's steady samples whose block travel lies in [travel_m,
-    travel_m + OVERPULL_LENGTH_M] (the one nearest travel_m if none does)."""
-    block = trip.log.channels["block_position"]
-    travel = block[pull.steady] - block[max(pull.start - 1, 0)]
-    inside = np.flatnonzero((travel >= travel_m) & (travel <= travel_m + OVERPULL_LENGTH_M))
-    return inside if inside.size else np.array([int(np.argmin(np.abs(travel - travel_m)))])
-
-
-def with_overpull(forecast: PullForecast, trip: Trip, injection: Injection) -> PullForecast:
-    """The forecast of a pull judged on its log with ``injection`` added (the fit and the band
-    were made before the pull, so they are unchanged)."""
-    measured = forecast.compared.measured_steady.copy()
-    measured[injected_samples(trip, forecast.pull, injection.travel_m)] += injection.size_N
-    statistic, limit = overpull_statistic(measured, forecast.compared.predicted_steady,
-                                          window_samples(trip, forecast.pull), forecast.sigma_N, forecast.scatter_N)
-    return replace(forecast, compared=replace(forecast.compared, measured_steady=measured), overpull_N=statistic,
-                   flag_limit_N=limit)
-
-
-def random_injections(trip: Trip, forecasts: list[PullForecast], size_N: float, count: int,
-                      seed: int) -> list[Injection]:
-    """``count`` overpulls of ``size_N`` at random pulls from the FIRST_SCORED_PULL-th on and random
-    places along their steady travel (numpy's PCG64 with ``seed``)."""
-    generator = np.random.default_rng(seed)
-    candidates = range(FIRST_SCORED_PULL - 1, len(forecasts))
-    if not candidates:
-        return []
-    block = trip.log.channels["block_position"]
-    injections = []
-    for _ in range(count):
-        index = int(generator.choice(candidates))
-        pull = forecasts[index].pull
-        travel = block[pull.steady] - block[max(pull.start - 1, 0)]
-        top = max(float(travel.max()) - OVERPULL_LENGTH_M, float(travel.min()))
-        injections.append(Injection(index, float(generator.uniform(float(travel.min()), top)), size_N))
-    return injections
-
-
-@dataclass(frozen=True)
-class FlagScore:
-    """Detection rate per injected size (%) and false alarms per 100 un-injected pulls."""
-
-    detected_percent: dict[float, float]
-    injections: int
-    false_alarms_per_100: float
-    pulls: int
-
-
-def flag_score(trip: Trip, forecasts: list[PullForecast], seed: int = 1) -> FlagScore:
-    """The flags measured on a trip: synthetic overpulls of OVERPULL_SIZES_N injected one at a
-    time (INJECTIONS_PER_SIZE each), and the flags raised on the log as it is."""
-    detected = {}
-    for number, size in enumerate(OVERPULL_SIZES_N):
-        injections = random_injections(trip, forecasts, size, INJECTIONS_PER_SIZE, seed + number)
-        found = [with_overpull(forecasts[i.index], trip, i).flagged for i in injections]
-        detected[size] = 100.0 * float(np.mean(found)) if found else math.nan
-    scored = forecasts[FIRST_SCORED_PULL - 1:]
-    alarms = sum(f.flagged for f in scored)
-    return FlagScore(detected, INJECTIONS_PER_SIZE, 100.0 * alarms / len(scored) if scored else math.nan, len(scored))
-
-
-def inject(trip: Trip, pulls: list[Pull], size_N: float, bit_depth_m: float) -> Trip:
-    """The trip with a synthetic overpull of ``size_N`` in its log: added to the hook load over
-    OVERPULL_LENGTH_M of block travel from where the bit passes ``bit_depth_m`` (m MD) in a pull's
-    steady part; raises ForecastError if no pull's steady part passes that depth."""
-    block = trip.log.channels["block_position"]
-    for pull in pulls:
-        travel = block[pull.steady] - block[max(pull.start - 1, 0)]
-        depths = pull.bit_depth_start_m - travel
-        if depths.size and depths.min() <= bit_depth_m <= depths.max():
-            load = trip.log.channels["hook_load"].copy()
-            start = pull.bit_depth_start_m - bit_depth_m
-            load[pull.steady[injected_samples(trip, pull, start)]] += size_N
-            load.setflags(write=False)
-            log = replace(trip.log, channels={**trip.log.channels, "hook_load": load})
-            return replace(trip, log=log)
-    spans = ", ".join(f"{p.bit_depth_start_m - float(np.ptp(block[p.steady]) if p.steady.size else 0):.1f}-"
-                      f"{p.bit_depth_start_m:.1f}" for p in pulls[:3])
-    raise ForecastError(f"{bit_depth_m:g} m: no pull's steady part passes that bit depth; accepted: a depth "
-                        f"inside a pull's steady travel (the first: {spans} m ...)")

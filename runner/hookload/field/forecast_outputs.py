@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_json
-from .forecast import FIRST_SCORED_PULL, FLAG_SIGMA, CrossTrip, PullForecast, TripData
+from .flags import FLAG_SIGMA
+from .forecast import FIRST_SCORED_PULL, CrossTrip, PullForecast, TripData
 from .outputs import _figure, _finite_json, _save, _write_csv
 from .scoring import expected_pairs, expected_rms, score
 from .stroke_medians import predicted_strokes, stroke_score

@@ -20,8 +20,9 @@ from typing import Callable
 
 import numpy as np
 
-from .forecast import FIRST_SCORED_PULL, FLAG_SIGMA, OVERPULL_LENGTH_M, CrossTrip, FlagScore, PullForecast, \
-    TripData, PullPredictions, cross_trip, flag_score, one_pull_ahead, window_samples
+from .flags import FLAG_SIGMA, OVERPULL_LENGTH_M, window_samples
+from .forecast import FIRST_SCORED_PULL, CrossTrip, PullForecast, TripData, PullPredictions, cross_trip, one_pull_ahead
+from .injections import OVERPULL_SIZES_N, SPANS, FlagScore, flag_score
 from .forecast_outputs import FORECAST_PLOT, write_forecast
 from .pulls import block_velocity
 from .report import _vertical
@@ -199,28 +200,28 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
                       "string's normal force) differs between them, which no friction factor transfers."]
     lines += ["", f"Overpull flags: a pull is flagged when the mean of measured - forecast over "
               f"{OVERPULL_LENGTH_M:g} m of block travel among its steady samples exceeds the forecast band updated "
-              f"with the pull's other steady samples by {FLAG_SIGMA:g} standard deviations (`forecast.py`). "
-              "Measured by injecting "
-              "synthetic overpulls into the real logs one at a time (at random pulls from the "
-              f"{FIRST_SCORED_PULL}th on and random places along their steady travel; the fit and band of a pull "
-              "come from the pulls before it, so they do not see its overpull), and false alarms counted on the "
-              "logs as they are:", "",
-              "| trip | found: 50 kN | 100 kN | 150 kN | false alarms per 100 pulls | median flag limit, samples in "
-              f"{OVERPULL_LENGTH_M:g} m | target |",
+              f"with the pull's other steady samples by {FLAG_SIGMA:g} standard deviations (`flags.py`); a "
+              "lowering stroke the other way round, for a set-down. Measured by injecting synthetic anomalies into "
+              "the real logs one at a time (`injections.py`: at random strokes from the "
+              f"{FIRST_SCORED_PULL}th on, over 1, 2 or 3 consecutive steady samples at a random place; the fit and "
+              "band of a stroke come from the strokes before it, so they do not see its anomaly), and false "
+              "alarms counted on the logs as they are. Found, by size and by the log samples the anomaly covers:", "",
+              "| trip | 50 kN: 1 / 2 / 3 samples | 100 kN: 1 / 2 / 3 | 150 kN: 1 / 2 / 3 | false alarms per 100 "
+              f"strokes | median flag limit, samples in {OVERPULL_LENGTH_M:g} m | target |",
               "|---|---|---|---|---|---|---|"]
     for report in reports:
         flags = report.flags
-        found = [flags.detected_percent.get(size, math.nan) for size in (50e3, 100e3, 150e3)]
-        passed = found[1] >= DETECT_100_PERCENT and found[0] >= DETECT_50_PERCENT \
+        cells = [" / ".join(f"{_fmt(flags.detected.get((size, span), math.nan), 0)}" for span in SPANS) + " %"
+                 for size in OVERPULL_SIZES_N]
+        passed = flags.spanning(100e3, 2) >= DETECT_100_PERCENT and flags.spanning(50e3, 3) >= DETECT_50_PERCENT \
             and flags.false_alarms_per_100 <= FALSE_ALARMS_PER_100
         later = report.forecasts[FIRST_SCORED_PULL - 1:]
         limit = float(np.median([f.flag_limit_N for f in later])) / 1e3 if later else math.nan
         samples = float(np.median([window_samples(report.data.trip, f.pull) for f in later])) if later else math.nan
-        lines.append(f"| {report.data.trip.name} | {_fmt(found[0], 0)} % | {_fmt(found[1], 0)} % | "
-                     f"{_fmt(found[2], 0)} % | {_fmt(flags.false_alarms_per_100, 1)} ({flags.pulls} pulls) | "
-                     f"{_fmt(limit, 0)} kN, {_fmt(samples, 0)} | "
-                     f">= {DETECT_50_PERCENT:g} / {DETECT_100_PERCENT:g} %, <= {FALSE_ALARMS_PER_100:g}: "
-                     f"{'pass' if passed else 'FAIL'} |")
+        lines.append(f"| {report.data.trip.name} | {' | '.join(cells)} | {_fmt(flags.false_alarms_per_100, 1)} "
+                     f"({flags.pulls} strokes) | {_fmt(limit, 0)} kN, {_fmt(samples, 0)} | "
+                     f">= {DETECT_100_PERCENT:g} % of 100 kN over 2+, >= {DETECT_50_PERCENT:g} % of 50 kN over 3, "
+                     f"<= {FALSE_ALARMS_PER_100:g}: {'pass' if passed else 'FAIL'} |")
     lines += ["", "Where a 50 kN overpull is missed, the flag limit lies near or above 50 kN: the forecast's and "
               f"the samples' scatter over the few samples a {OVERPULL_LENGTH_M:g} m stretch holds (at 10 s sampling "
               "one or two) leave no room below it.",

@@ -17,7 +17,7 @@ that the offline forecast steps through, on one prediction cache for the whole l
 
 **Alarms** (each raised once, with the log time of the sample that showed it):
 - ``overpull``: the samples of the pull in progress stand above the forecast band (the statistic
-  of :func:`hookload.field.forecast.overpull_statistic` on the steady samples so far, the band
+  of :func:`hookload.field.flags.overpull_statistic` on the steady samples so far, the band
   of :func:`hookload.field.forecast.expected_pull`), or the complete pull is flagged;
 - ``slack_off``: the same below the band by SLACK_OFF_MULTIPLE times the limit (weight lost);
 - ``dropout``: a required channel missing in DROPOUT_ROWS rows in a row;
@@ -37,8 +37,9 @@ from pathlib import Path
 import numpy as np
 
 from ..field.calibration import applied
-from ..field.forecast import (OVERPULL_LENGTH_M, Fit, OnePullAhead, PullForecast, TripData, expected_pull,
-                              load_priors, overpull_statistic, prepare, window_samples, within_pull_scatter)
+from ..field.flags import OVERPULL_LENGTH_M, overpull_statistic, window_samples
+from ..field.forecast import Fit, OnePullAhead, PullForecast, TripData, expected_pull, load_priors, prepare, \
+    within_pull_scatter
 from ..field.model import check_model, check_pulls, steady_pulling_load
 from ..field.pulls import Pull, all_pulls, find_pulls, hanging_samples, left_out, out_of_slips_level
 from ..field.scoring import Reading, compare_pull

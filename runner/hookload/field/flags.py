@@ -1,0 +1,48 @@
+"""The overpull flag: the rule that judges a pull's steady samples against its forecast band
+(the module description of :mod:`forecast` gives its derivation: the band updated with the
+pull's other samples by the normal-normal update, Gelman et al., Bayesian Data Analysis, 3rd ed.,
+2.5).  A lowering stroke is judged the other way round, for a set-down (its residuals negated by
+the caller).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .pulls import Pull
+from .trip import Trip
+
+FLAG_SIGMA = 3.5           # standard deviations above the forecast that flag a pull
+OVERPULL_LENGTH_M = 3.0    # m of block travel over which an overpull is averaged
+
+
+def window_samples(trip: Trip, pull: Pull) -> int:
+    """Samples of the pull's steady part in :data:`OVERPULL_LENGTH_M` of block travel (>= 1)."""
+    block = trip.log.channels["block_position"][pull.steady]
+    if pull.steady.size < 2:
+        return 1
+    per_sample = abs(float(block[-1] - block[0])) / (pull.steady.size - 1)
+    return max(1, min(pull.steady.size, round(OVERPULL_LENGTH_M / per_sample) if per_sample > 0 else 1))
+
+
+def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
+                       scatter: tuple[float, float]) -> tuple[float, float]:
+    """The excess (N) of the stretch of ``window`` consecutive samples that stands highest above
+    the band updated with the other samples, and the flag limit for it (N); ``scatter``: (e, e_n)
+    of the module description."""
+    residual = measured - predicted
+    window = min(window, residual.size)
+    sample, stretch = scatter
+    share = min(1.0, sample ** 2 / (window * stretch ** 2))
+    best, ratio = (-math.inf, math.inf), -math.inf
+    for first in range(residual.size - window + 1):
+        inside = residual[first:first + window]
+        others = np.concatenate([residual[:first], residual[first + window:]])
+        precision = 1.0 / sigma_N ** 2 + share * others.size / sample ** 2
+        offset = share * float(others.sum()) / sample ** 2 / precision
+        excess = float(np.mean(inside)) - offset
+        limit = FLAG_SIGMA * math.sqrt(1.0 / precision + stretch ** 2)
+        if excess / limit > ratio:
+            best, ratio = (excess, limit), excess / limit
+    return best
