@@ -12,6 +12,7 @@ import pytest
 
 from hookload.cli import main
 from hookload.field.forecast import cross_trip, load_priors, one_pull_ahead, prepare
+from hookload.field.flags import window_samples
 from hookload.field.injections import INJECTIONS_PER_SIZE, Injection, flag_score, with_overpull
 from hookload.field.model import STEEL_DENSITY, adjusted_linear_mass
 from hookload.field.pulls import all_pulls, find_pulls, left_out
@@ -192,8 +193,9 @@ def test_injected_overpulls_are_found_and_the_clean_log_is_not_flagged(f9_tubing
     assert flags.detected[50e3, 1] < flags.detected[100e3, 2] < flags.detected[150e3, 3]
     assert flags.spanning(100e3, 2) == pytest.approx(np.mean([flags.detected[100e3, 2], flags.detected[100e3, 3]]))
     index = len(forecasts) - 1
-    small = with_overpull(forecasts[index], trip, Injection(index, 2, 2, 10e3))
-    large = with_overpull(forecasts[index], trip, Injection(index, 2, 2, 300e3))
+    span = window_samples(trip, forecasts[index].pull)   # the samples of one stretch the flag averages
+    small = with_overpull(forecasts[index], trip, Injection(index, 0, span, 10e3))
+    large = with_overpull(forecasts[index], trip, Injection(index, 0, span, 300e3))
     assert not small.flagged and large.flagged
     assert large.overpull_N == pytest.approx(forecasts[index].overpull_N + 300e3, rel=0.5)
     assert INJECTIONS_PER_SIZE >= 20
