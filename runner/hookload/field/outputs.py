@@ -154,34 +154,46 @@ def plot_replay(result: Replay, path: Path) -> Path:
 
 
 def plot_broomstick(result: Replay, path: Path) -> Path:
-    """Hook load against bit depth: measured steady pulling loads, predicted steady curves for
-    friction factors 0.0 to 0.5 (in cased and open hole alike), the free-hanging weight and the
-    service company's expected load."""
+    """Hook load against bit depth, both branches: predicted steady curves for friction factors
+    0.0 to 0.5 (in cased and open hole alike) pulling (pick-up, solid) and lowering (slack-off,
+    dashed), the free-hanging weight, the measured steady loads of the pulls and lowering strokes
+    and the service company's expected load."""
     trip = result.trip
-    depths = np.array([r.pull.bit_depth_start_m for r in result.pulls])
-    speed = float(np.median([r.pull.speed_m_per_s for r in result.pulls]))
-    stroke = float(np.median([r.pull.length_m for r in result.pulls]))
+    strokes = [r.pull for r in result.pulls]
+    depths = np.array([pull.bit_depth_start_m for pull in strokes])
+    speed = float(np.median([pull.speed_m_per_s for pull in strokes]))
+    stroke = float(np.median([pull.length_m for pull in strokes]))
     grid = np.linspace(depths.min(), depths.max(), 8)
-    plt, figure, axis = _figure(figsize=(6.5, 6))
+    plt, figure, axis = _figure(figsize=(9.0, 6))
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(BROOMSTICK_FACTORS)))
     for factor, colour in zip(BROOMSTICK_FACTORS, colours):
         friction = trip.friction.with_factors(cased_hole=factor, open_hole=factor)
-        loads = [steady_pulling_load(trip, depth, 0.5 * stroke, speed, friction) / 1e3 for depth in grid]
-        axis.plot(loads, grid, color=colour, lw=1.0, label=f"pulling, friction factor {factor:.1f}")
-    axis.plot([free_hanging_load(trip, depth) / 1e3 for depth in grid], grid, "k--", lw=1.0,
+        for sign, style in ((1, "-"), (-1, "--")):
+            loads = [steady_pulling_load(trip, depth, 0.5 * sign * stroke, sign * speed, friction) / 1e3
+                     for depth in grid]
+            label = f"friction factor {factor:.1f}" if sign > 0 else None
+            axis.plot(loads, grid, style, color=colour, lw=1.0, label=label)
+    axis.plot([], [], "k-", lw=1.0, label="pulling (pick-up)")
+    axis.plot([], [], "k--", lw=1.0, label="lowering (slack-off)")
+    axis.plot([free_hanging_load(trip, depth) / 1e3 for depth in grid], grid, ":", color="k", lw=1.2,
               label="free-hanging weight")
     axis.axvline(in_slips_load(trip) / 1e3, color="0.6", lw=0.8, ls=":", label="in slips (travelling equipment)")
-    axis.plot([r.pull.measured_steady_N / 1e3 for r in result.pulls], depths, "o", ms=4, color="tab:orange",
-              label="measured steady pulling load")
+    for lowering, marker, colour, label in ((False, "o", "tab:orange", "measured, pulls"),
+                                            (True, "v", "tab:blue", "measured, lowering strokes")):
+        chosen = [r for r in result.pulls if r.pull.lowering == lowering]
+        if chosen:
+            axis.plot([r.pull.measured_steady_N / 1e3 for r in chosen], [r.pull.bit_depth_start_m for r in chosen],
+                      marker, ms=4, color=colour, ls="none", label=label)
     expected = [(r.expected_N / 1e3, r.pull.bit_depth_start_m) for r in result.pulls if math.isfinite(r.expected_N)]
     if expected:
-        axis.plot(*zip(*expected), "x", ms=4, color="tab:red", label="service company's expected (TRIPEXPHKLD)")
+        axis.plot(*zip(*expected), "x", ms=4, color="tab:red", ls="none",
+                  label="service company's expected (TRIPEXPHKLD)")
     axis.invert_yaxis()
     axis.set_xlabel("hook load (kN)")
-    axis.set_ylabel("bit depth (m MD)")
-    axis.set_title(f"{trip.name}: broomstick (pulling at {speed:.2f} m/s)", fontsize=10)
+    axis.set_ylabel("bit depth at the stroke's start (m MD)")
+    axis.set_title(f"{trip.name}: broomstick, both branches at {speed:.2f} m/s", fontsize=10)
     axis.grid(alpha=0.3)
-    axis.legend(fontsize=7, loc="lower left")
+    axis.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     figure.tight_layout()
     return _save(plt, figure, path)
 
