@@ -30,7 +30,10 @@ def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int,
                        scatter: tuple[float, float]) -> tuple[float, float]:
     """The excess (N) of the stretch of ``window`` consecutive samples that stands highest above
     the band updated with the other samples, and the flag limit for it (N); ``scatter``: (e, e_n)
-    of the module description."""
+    of the module description.  The stroke as a whole is a stretch too, judged against the
+    forecast's own band (its mean residual over FLAG_SIGMA sigma): an anomaly over every sample
+    of a short stroke leaves no sample to update the band with, and would otherwise be taken for
+    the stroke's offset."""
     residual = measured - predicted
     window = min(window, residual.size)
     sample, stretch = scatter
@@ -45,4 +48,5 @@ def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int,
         limit = FLAG_SIGMA * math.sqrt(1.0 / precision + stretch ** 2)
         if excess / limit > ratio:
             best, ratio = (excess, limit), excess / limit
-    return best
+    whole = (float(np.mean(residual)), FLAG_SIGMA * sigma_N)
+    return whole if whole[0] / whole[1] > ratio else best

@@ -32,7 +32,9 @@ consecutive samples about their pull's mean on the earlier pulls, which the samp
 correlation (string dynamics at 2-3 s sampling) makes larger than e / sqrt(n).  The stretch's
 mean residual over its n samples exceeds b' by x; the pull is flagged as an overpull when
 x > FLAG_SIGMA sqrt(v + e_n^2) for any stretch: the band, updated with the pull's own other
-samples, exceeded.  A lowering stroke is flagged the other way round, for a set-down: the load
+samples, exceeded; or when the mean of all its steady samples exceeds the forecast by
+FLAG_SIGMA sigma_k (an anomaly over the whole of a short pull, which leaves no sample to update
+the band with).  A lowering stroke is flagged the other way round, for a set-down: the load
 below its forecast (weight taken by a ledge or tight spot).
 """
 from __future__ import annotations
