@@ -244,7 +244,7 @@ def test_a_window_with_no_pull_is_refused_naming_it(tmp_path, capsys):
     path = _write(tmp_path, "F-7", (f"{ROOT}/data/volve/F-7/F-7_tripout_20160729T0503.csv", str(empty)))
     out = tmp_path / "out"
     assert main(["forecast", str(path), "--out", str(out), "--no-progress"]) == 2 and not out.exists()
-    assert "log.later_windows[0]: the window has no pull" in capsys.readouterr().err
+    assert "log.later_windows[0]: the window has no stroke" in capsys.readouterr().err
 
 
 def test_physics_candidates_change_what_they_name():

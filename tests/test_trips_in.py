@@ -133,3 +133,18 @@ def test_the_trip_in_stays_in_tension_at_its_deepest_stroke(trip_in):
     print(check, check.state)
     assert check.state == "none" and check.compression_N < 0.0 < check.margin_N
     assert abs(check.md_m - (deepest.bit_depth_start_m + 0.5 * deepest.length_m)) < 40.0
+
+
+@pytest.mark.parametrize("command", ["calibrate", "forecast", "replay"])
+def test_a_trip_out_said_to_lower_is_refused_naming_the_key(tmp_path, capsys, command):
+    text = (ROOT / "scenarios" / "trips" / "F-7.toml").read_text().replace("../../data/", f"{ROOT}/data/")
+    trip = tmp_path / "out_said_in.toml"
+    trip.write_text(text.replace("min_length_m = 5.0", "min_length_m = 5.0\nlowering = true"))
+    out = tmp_path / "out"
+    arguments = [command, str(trip), "--out", str(out)]
+    if command == "replay":
+        arguments += ["--friction", str(tmp_path / "none.json")]
+    assert main(arguments) == 2
+    error = capsys.readouterr().err
+    assert "pulls.lowering: true, but the log pulls the string out" in error and str(trip.name) in error
+    assert not out.exists()

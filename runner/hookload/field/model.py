@@ -106,19 +106,29 @@ def check_pulls(trip: Trip, pulls) -> None:
     the top one reach (the top section would have no length)."""
     every = all_pulls(trip)[0]
     found = len(every)
+    moved = "pulled or lowered" if trip.lowering else "pulled"
+    lowered = sum(pull.length_m for pull in every if pull.lowering)
+    pulled = sum(pull.length_m for pull in every if not pull.lowering)
+    if trip.lowering and lowered < pulled:
+        bit = trip.log.channels["bit_depth"]
+        known = bit[np.isfinite(bit)]
+        raise TripError([f"{display_path(trip.path)}: pulls.lowering: true, but the log pulls the string out: "
+                         f"{lowered:.0f} m lowered against {pulled:.0f} m pulled, the bit depth from "
+                         f"{known[0]:.1f} m to {known[-1]:.1f} m; accepted: lowering = true for a log that runs the "
+                         "string in (lowers it more than it pulls it), or no lowering for a trip out"])
     ends = [*trip.windows[1:], float(trip.log.time_s[-1]) + 1.0]
     for index, (start, end) in enumerate(zip(trip.windows, ends)):
         if not any(start <= pull.start_time_s < end for pull in every):
             item = "log.file" if index == 0 else f"log.later_windows[{index - 1}]"
-            raise TripError([f"{display_path(trip.path)}: {item}: the window has no pull; accepted: windows in "
-                             f"which the string is pulled at least {trip.min_pull_length:g} m on the hook"])
+            raise TripError([f"{display_path(trip.path)}: {item}: the window has no stroke; accepted: windows in "
+                             f"which the string is {moved} at least {trip.min_pull_length:g} m on the hook"])
     beyond = sorted(number for number in trip.skip if number > found)
     if beyond:
         raise TripError([f"{display_path(trip.path)}: pulls.skip: pull(s) {', '.join(map(str, beyond))} do not exist; "
                          f"accepted: numbers of the {found} pulls found in the log"])
     if not pulls:
-        raise TripError([f"{display_path(trip.path)}: log: no pull found (or every one left out); accepted: a log "
-                         f"with the string pulled at least {trip.min_pull_length:g} m on the hook"])
+        raise TripError([f"{display_path(trip.path)}: log: no stroke found (or every one left out); accepted: a log "
+                         f"with the string {moved} at least {trip.min_pull_length:g} m on the hook"])
     if trip.calibration_pulls is not None and trip.calibration_pulls > len(pulls):
         raise TripError([f"{display_path(trip.path)}: calibration.pulls: {trip.calibration_pulls} pulls, the log has "
                          f"{len(pulls)} to fit on; accepted: at most {len(pulls)}"])
