@@ -148,3 +148,22 @@ def test_a_trip_out_said_to_lower_is_refused_naming_the_key(tmp_path, capsys, co
     error = capsys.readouterr().err
     assert "pulls.lowering: true, but the log pulls the string out" in error and str(trip.name) in error
     assert not out.exists()
+
+
+def test_strokes_while_pumping_are_kept_and_modelled_with_the_logged_flow():
+    """F-4_stands' pull 7 moved while the pumps ran at about 1430 L/min: left out by default,
+    kept with pulls.pumping = true, and its prediction then carries the laboratory model's annular
+    flow force (the flow up the annulus lifts the string) at the logged flow."""
+    from hookload.field.scoring import compare_pull
+
+    stands = ROOT / "scenarios" / "trips" / "F-4_stands.toml"
+    assert 7 not in [p.number for p in find_pulls(load_trip(stands))[0]]
+    trip = load_trip(stands, ["pulls.pumping=true"])
+    strokes, slips = find_pulls(trip)
+    pumped = next(p for p in strokes if p.number == 7)
+    still = next(p for p in strokes if p.number == 8)
+    with_flow, without = (compare_pull(t, pumped, slips).predicted_N for t in (trip, dataclasses.replace(trip, pumping=False)))
+    print(f"pull 7: {with_flow / 1e3:.1f} kN with the logged flow, {without / 1e3:.1f} kN without")
+    assert without - 60e3 < with_flow < without - 10e3
+    assert compare_pull(trip, still, slips).predicted_N == compare_pull(
+        dataclasses.replace(trip, pumping=False), still, slips).predicted_N

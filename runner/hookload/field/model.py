@@ -141,20 +141,23 @@ def check_pulls(trip: Trip, pulls) -> None:
 
 
 def steady_pulling_load(trip: Trip, bit_depth: float, travel: float, speed: float,
-                        friction: Friction | None = None) -> float:
-    """Hook load (N) as the rig reads it while the whole string slides up at ``speed`` (m/s),
-    ``travel`` (m) above where it hung with the bit at ``bit_depth``: the steady sliding state
-    of the model (thesis eqs. 29-32 at zero acceleration, :func:`hookload_physics.linear.steady_sliding`)."""
+                        friction: Friction | None = None, flow: float = 0.0) -> float:
+    """Hook load (N) as the rig reads it while the whole string slides at ``speed`` (m/s, up
+    positive; negative: lowering), ``travel`` (m) above where it hung with the bit at
+    ``bit_depth``, the pumps delivering ``flow`` (m3/s): the steady sliding state of the model
+    (thesis eqs. 29-32 at zero acceleration, the flow forces of eqs. 18-28,
+    :func:`hookload_physics.linear.steady_sliding`)."""
     model = hook_load_model(trip, bit_depth, friction)
-    return steady_sliding(model, speed, string_travel=travel).hook_load
+    return steady_sliding(model, speed, flow, string_travel=travel).hook_load
 
 
 def steady_pulling_loads(trip: Trip, bit_depth: float, travel: np.ndarray, speed: np.ndarray,
-                         friction: Friction | None = None) -> np.ndarray:
-    """:func:`steady_pulling_load` at many ``travel`` (m) and ``speed`` (m/s) pairs of one pull,
-    in one call into the physics (:func:`hookload_physics.linear.steady_hook_loads`)."""
+                         friction: Friction | None = None, flow=0.0) -> np.ndarray:
+    """:func:`steady_pulling_load` at many ``travel`` (m), ``speed`` (m/s) and ``flow`` (m3/s)
+    points of one stroke, in one call into the physics (:func:`hookload_physics.linear.steady_hook_loads`)."""
     model = hook_load_model(trip, bit_depth, friction)
-    return steady_hook_loads(model, np.asarray(speed, dtype=float), 0.0, np.asarray(travel, dtype=float))
+    return steady_hook_loads(model, np.asarray(speed, dtype=float), np.asarray(flow, dtype=float),
+                             np.asarray(travel, dtype=float))
 
 
 def in_slips_load(trip: Trip, block_velocity=0.0):

@@ -10,8 +10,9 @@ period is a run of samples below the out-of-slips level.  A sample with no hook 
 block position (an empty cell, the gap between two windows) ends either run.
 
 A pull is left out (and said why) when the trip's ``[pulls] skip`` names it, or when the pumps
-ran faster than ``max_flow_L_per_min`` or the string turned faster than ``max_rpm`` while it
-moved: the steady pulling load is that of a string sliding with no flow and no rotation.
+ran faster than ``max_flow_L_per_min`` (unless the trip models strokes while pumping, ``[pulls]
+pumping = true``: then the logged flow enters the model) or the string turned faster than
+``max_rpm`` while it moved: the steady load is that of a string sliding without rotation.
 
 A trip that asks for lowering strokes too (``[pulls] lowering = true``: a trip into the hole, or
 a window that lowers and pulls) has each run on the hook split where the block turns (moving
@@ -126,7 +127,7 @@ def left_out(trip: Trip, pulls: list[Pull]) -> list[LeftOut]:
         moving = slice(pull.start, pull.end + 1)
         if pull.number in trip.skip:
             entries.append(LeftOut(pull, trip.skip[pull.number]))
-        elif flow is not None and np.nanmax(flow[moving], initial=0.0) > trip.max_flow:
+        elif not trip.pumping and flow is not None and np.nanmax(flow[moving], initial=0.0) > trip.max_flow:
             entries.append(LeftOut(pull, f"pumping up to {np.nanmax(flow[moving]) * 60000.0:.0f} L/min while the "
                                          f"string moved (kept up to {trip.max_flow * 60000.0:g} L/min)"))
         elif rotation is not None and np.nanmax(rotation[moving], initial=0.0) > trip.max_rotation:

@@ -11,8 +11,8 @@ Per pull, two sets of log samples:
 
 At each sample the prediction is the model's steady sliding load (thesis eqs. 29-32 at zero
 acceleration, :func:`model.steady_pulling_load`) with the bit where the pull began, the string
-``travel`` above it (the block's rise since the sample before the pull) and the block's speed
-there, as the rig's sensor reads it, plus the reading's corrections (:class:`Reading`).  The
+``travel`` above it (the block's rise since the sample before the pull), the block's speed
+there and, on a trip that models strokes while pumping, the logged flow, as the rig's sensor reads it, plus the reading's corrections (:class:`Reading`).  The
 steady error of a pull is the mean of (predicted - measured) over its steady samples; a trip's
 steady error is the RMS of those means, its moving error the RMS over every moving sample of
 every pull.  Percentages are of the measured load at the same samples.
@@ -149,7 +149,17 @@ def predicted_at(trip: Trip, pull: Pull, indices: np.ndarray, velocity: np.ndarr
     block = trip.log.channels["block_position"]
     start_height = block[max(pull.start - 1, 0)]
     speeds = pull.direction * np.maximum(pull.direction * velocity[indices], trip.min_speed)
-    return steady_pulling_loads(trip, pull.bit_depth_start_m, block[indices] - start_height, speeds)
+    return steady_pulling_loads(trip, pull.bit_depth_start_m, block[indices] - start_height, speeds,
+                                flow=pumped(trip, indices))
+
+
+def pumped(trip: Trip, indices: np.ndarray) -> np.ndarray | float:
+    """The pumps' flow (m3/s) at the log samples ``indices`` for a trip that models strokes
+    while pumping (``[pulls] pumping = true``; an empty cell: no flow), else 0."""
+    flow = trip.log.channels.get("flow_in")
+    if not trip.pumping or flow is None:
+        return 0.0
+    return np.nan_to_num(flow[indices], nan=0.0)
 
 
 def compare_pull(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: Reading = Reading()) -> PullSamples:

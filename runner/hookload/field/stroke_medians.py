@@ -8,7 +8,8 @@ so a score against them cannot be flattered by the project's choice of samples.
 
 A trip file names the tables in ``[log] stroke_medians``; each stroke is predicted with the
 model's steady sliding load (thesis eqs. 29-32 at zero acceleration) from its start bit depth,
-half its travel along, at its mean speed (bit depth change over the moving time).  Errors are
+half its travel along, at its mean speed (bit depth change over the moving time) and, on a trip
+that models strokes while pumping, the table's median flow.  Errors are
 given in % of the measured hook load and in % of the string's weight as the log reads it (hook
 load minus the travelling equipment), which on a light string is the fairer measure.
 """
@@ -41,6 +42,7 @@ class StrokeMedian:
     moving_s: float
     samples: int
     direction: int
+    flow_m3_per_s: float = 0.0
 
     @property
     def travel_m(self) -> float:
@@ -79,7 +81,9 @@ def read_stroke_medians(path: Path) -> list[StrokeMedian]:
                 raise FieldDataError(f"{where}: accepted: finite numbers and a moving time > 0 s")
             if samples < MIN_MOVING_SAMPLES:
                 continue
-            stroke = StrokeMedian(values[0], values[1], values[2] * 1e3, values[3], samples, direction)
+            flow = entry.get("flow_moving_median_Lpm", 0.0)
+            flow = float(flow) / 60000.0 if isinstance(flow, (int, float)) and math.isfinite(flow) else 0.0
+            stroke = StrokeMedian(values[0], values[1], values[2] * 1e3, values[3], samples, direction, flow)
             if direction * stroke.travel_m > 0.0:
                 strokes.append(stroke)
     return strokes
@@ -128,5 +132,6 @@ def predicted_strokes(trip, fits: list[tuple[object, dict[str, float]]]) -> list
         stroke = matching(trip.stroke_medians, pull.bit_depth_start_m, pull.direction)
         if stroke is not None:
             pairs.append((stroke, steady_pulling_load(applied(trip, values), stroke.bit_depth_from_m,
-                                                      0.5 * stroke.travel_m, stroke.velocity_m_per_s)))
+                                                      0.5 * stroke.travel_m, stroke.velocity_m_per_s,
+                                                      flow=stroke.flow_m3_per_s if trip.pumping else 0.0)))
     return pairs

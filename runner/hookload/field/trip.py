@@ -150,10 +150,12 @@ SCHEMA: dict = {
         "pulls": {
             "type": "object", "additionalProperties": False,
             "description": "min_length_m, min_speed_m_per_s, out_of_slips_above_kN, max_flow_L_per_min, max_rpm, "
-                           "skip, lowering",
+                           "skip, lowering, pumping",
             "properties": {
                 "lowering": {"type": "boolean", "description": "true to find and model the strokes that lower the "
                                                                "string on the hook too (a trip into the hole)"},
+                "pumping": {"type": "boolean", "description": "true to keep the strokes made while pumping and model "
+                                                              "them with the logged flow (the flow forces)"},
                 "max_flow_L_per_min": number_schema("highest pump rate while the string moves of a pull that is "
                                                     "kept (L/min)", minimum=0.0),
                 "max_rpm": number_schema("highest rotary speed while the string moves of a pull that is kept (rpm)",
@@ -297,6 +299,7 @@ class Trip:
     band_sigma: float = 2.0
     windows: tuple[float, ...] = (0.0,)
     lowering: bool = False
+    pumping: bool = False
     stroke_medians: tuple[StrokeMedian, ...] = ()
 
     @property
@@ -566,7 +569,7 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         max_rotation=pulls.get("max_rpm", 5.0) / 60.0,
         priors=tuple(target for key, target in files.items() if key.startswith("forecast.priors")),
         other_well_priors=forecast.get("other_wells", False), band_sigma=forecast.get("band_sigma", 2.0),
-        windows=tuple(windows), lowering=pulls.get("lowering", False),
+        windows=tuple(windows), lowering=pulls.get("lowering", False), pumping=pulls.get("pumping", False),
         stroke_medians=tuple(stroke for key in read if key.startswith("log.stroke_medians") for stroke in read[key]))
     efficiency = rig.get("sheave_efficiency", 1.0)
     if efficiency != FROM_EMPTY_BLOCK:
