@@ -66,6 +66,7 @@ class TripReport:
     ideal_deadline: Calibration | None
     left_out: list[LeftOut]
     buckling: Buckling | None = None
+    missing_load: tuple[float, float] | None = None   # (the plausible factor nearest the fit, mean residual N there)
 
 
 def fitted_slope(depths: np.ndarray, loads: np.ndarray) -> tuple[float, float]:
@@ -141,7 +142,29 @@ def report_trip(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], out: Pa
     return TripReport(calibration.trip, calibration, result, _targets(calibration.trip, calibration, result),
                       block, float(block.at_rest_N * drawworks.reading_gain(
                           trip.number_of_lines, trip.sheave_efficiency, 1.0, trip.hook_load_sensor)), ideal_deadline,
-                      left_out(trip, all_pulls(trip)[0]), _deepest_slack_off(calibration.trip, pulls))
+                      left_out(trip, all_pulls(trip)[0]), _deepest_slack_off(calibration.trip, pulls),
+                      _missing_load(calibration, used))
+
+
+PLAUSIBLE_CASED_HOLE = (0.10, 0.40)   # steel in cased hole, water-based fluid (Johancsik et al. 1984, SPE-11380)
+
+
+def _missing_load(calibration: Calibration, strokes: list[Pull]) -> tuple[float, float] | None:
+    """Where the fitted cased-hole factor lies outside :data:`PLAUSIBLE_CASED_HOLE`: the nearest
+    plausible factor and the mean of measured - predicted (N) over the strokes with it, the load
+    the physics would have to add (negative: take off) for that factor to fit."""
+    value = calibration.values.get("cased_hole")
+    low, high = PLAUSIBLE_CASED_HOLE
+    if value is None or low <= value <= high:
+        return None
+    from .forecast import PullPredictions, prepare
+
+    bound = low if value < low else high
+    data = prepare(calibration.trip, strokes, [])
+    model = PullPredictions()
+    predicted = np.array([model.pull(data, i, {"cased_hole": bound}) for i in range(len(strokes))])
+    measured = np.array([c.measured_N for c in data.compared])
+    return bound, float(np.mean(measured - predicted))
 
 
 def _deepest_slack_off(trip: Trip, pulls: list[Pull]) -> Buckling | None:
@@ -202,6 +225,16 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
                       f"{report.ideal_deadline.describe()}, residual RMS {report.ideal_deadline.rms_N / 1e3:.1f} kN.")
     lines[-1] += (f" Not modelled: the reading at rest drifts by {block.drift_N_per_m / 1e3:+.2f} kN per metre of "
                   "block height.")
+    if report.missing_load is not None:
+        bound, load = report.missing_load
+        lowering = any(r.pull.lowering for r in result.pulls)
+        lines += ["", f"The fitted cased-hole factor lies outside the range published for steel in cased hole "
+                  f"({PLAUSIBLE_CASED_HOLE[0]:g}-{PLAUSIBLE_CASED_HOLE[1]:g}, Johancsik et al. 1984, SPE-11380). "
+                  f"With {bound:g}, the range's nearest end, the model reads the "
+                  f"{'lowering' if lowering else 'pulling'} loads {abs(load) / 1e3:.0f} kN "
+                  f"{'below' if load > 0 else 'above'} the log on average: a load of that size that the physics "
+                  "leaves out (the string's weight, the fluid in or around it, the reading) carries the factor out "
+                  "of the range."]
     if report.buckling is not None:
         b = report.buckling
         force = (f"in compression by {b.compression_N / 1e3:.1f} kN" if b.compression_N > 0.0
