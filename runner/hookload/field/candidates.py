@@ -12,6 +12,7 @@ from typing import Callable
 import numpy as np
 from hookload_physics import drawworks
 
+from .calibration import FLUID_DENSITY
 from .drawworks import efficiency_from_empty_block, empty_block
 from .forecast import FIRST_SCORED_PULL, PullPredictions, cross_trip, one_pull_ahead, prepare
 from .forecast_report import ONE_AHEAD_MIN_PULLS
@@ -33,6 +34,7 @@ class Candidate:
     tare: bool = False
     rig_efficiency: bool = False
     by_direction: bool = False
+    fit_density: bool = False
 
     def applied(self, trip: Trip, rig_efficiency: float, by_direction: tuple[float, float] = (math.nan, math.nan)
                 ) -> Trip:
@@ -42,6 +44,8 @@ class Candidate:
         blocks (:func:`rig_efficiencies`)."""
         if self.rig_efficiency:
             trip = replace(trip, sheave_efficiency=rig_efficiency)
+        if self.fit_density and FLUID_DENSITY not in trip.calibrate and "cased_hole" in trip.calibrate:
+            trip = replace(trip, calibrate=(*trip.calibrate, FLUID_DENSITY))
         if self.by_direction:
             hoisted, descending = by_direction
             chosen = descending if trip.lowering else hoisted
@@ -72,6 +76,10 @@ CANDIDATES = (
               "efficiency the rig's hoisted empty block gives (its trips in), and for those that lower it, the one "
               "its descending empty block gives (its trips out): the sheaves read apart in the two directions",
               by_direction=True),
+    Candidate("hole fluid density fitted", "the density of the fluid in the hole fitted with the cased-hole "
+              "factor (a prior of the trip file's density +/- 150 kg/m3 one pull ahead): a string weight per metre the tubular files "
+              "and the logged fluid do not give, told from friction by the depth trend and by the two branches",
+              fit_density=True),
     Candidate("drill-line drift", "the reading's drift with block height measured on the empty block in the slips "
               "(the drill line's weight), added at each sample", drift=True),
     Candidate("tare at each connection", "the travelling equipment read at rest in the slips before each pull "
