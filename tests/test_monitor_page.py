@@ -1,7 +1,8 @@
 """``hookload monitor`` as a user runs it: F-4 replayed into a growing file gives the offline
 forecast's table byte for byte, and with a synthetic overpull its page, loaded in a real
-browser (Debian's Chromium driven by Playwright), shows the broomstick and the alarm.  The
-screenshot is kept in build/test-artefacts/monitor_page.png."""
+browser (Debian's Chromium driven by Playwright), shows the broomstick and the alarm, and stays
+up with its final state after the replay until the monitor is stopped.  The screenshot is kept
+in build/test-artefacts/monitor_page.png."""
 from __future__ import annotations
 
 import json
@@ -48,45 +49,108 @@ def _state(url: str) -> dict:
         return json.loads(response.read())
 
 
+def _page(url: str) -> str:
+    with urllib.request.urlopen(url, timeout=5) as response:
+        return response.read().decode()
+
+
 @pytest.mark.skipif(CHROMIUM is None, reason="no Chromium on this machine (Debian package chromium; .ci/run installs it)")
-def test_the_page_shows_the_broomstick_and_the_overpull_alarm_in_a_browser(tmp_path):
+def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after_the_replay(tmp_path):
     playwright = pytest.importorskip("playwright.sync_api", reason="Playwright is in the test extra")
-    monitor = _hookload("monitor", str(F4), "--replay-speed", "3000", "--follow", "--port", "0", "--quiet",
+    monitor = _hookload("monitor", str(F4), "--replay-speed", "3000", "--port", "0", "--quiet",
                         "--inject", "100@2316", "--out", str(tmp_path / "live"))
     try:
         line = monitor.stdout.readline()
         assert line.startswith("page: http://127.0.0.1:"), line + monitor.stderr.read()
         url = line.split()[1]
-        deadline = time.time() + 120
-        while time.time() < deadline:
-            state = _state(url)
-            if len(state.get("pulls", [])) == 41:
-                break
+        deadline = time.time() + 180
+        state = _state(url)
+        while not state.get("over") and time.time() < deadline and monitor.poll() is None:
             time.sleep(0.5)
+            state = _state(url)
+        assert state.get("over"), f"the replay did not end: {state.get('status')}"
+        said = [monitor.stdout.readline()]   # the alarm, then the end of the replay (the page's words)
+        while said[-1] and not said[-1].startswith("replay over"):
+            said.append(monitor.stdout.readline())
+        assert said[-1].strip() == state["over"], said
+        assert len(state["pulls"]) == 41
         assert [e["pull"] for e in state["events"] if e.get("alarm") == "overpull"] == [20]
+        outside = [e for e in state["events"] if e["kind"] == "pull" and e["verdict"] != "inside the band"]
+        assert outside, "no pull outside its band: the words below are not tried"
+        for event in outside:   # above or below, by how much, and the alarm or why none
+            assert (" above the band" in event["message"]) != (" below the band" in event["message"]), event
+            assert "alarm" in event["message"], event
+        assert {item["name"].split(" (")[0] for item in state["setup"]} == {"out-of-slips level", "sheave efficiency"}
+        trace = state["trace"]   # the last 20 min: F-4's string picked up at 22:45 with the block still, no pull
+        highest = trace["time_s"][max(range(len(trace["time_s"])), key=lambda i: trace["hook_load_kN"][i] or 0)]
+        assert [m["kind"] for m in state["moves"] if m["start_s"] <= highest <= m["end_s"]] == ["hanging, block still"]
+        assert "in slips" in {move["kind"] for move in state["moves"]}
         with playwright.sync_playwright() as driver:
             browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
             page = browser.new_page(viewport={"width": 1400, "height": 1000})
             page.goto(url)
-            page.wait_for_selector("#connection.live", timeout=20000)
-            page.wait_for_selector("#broomstick .main-svg", timeout=20000)
-            page.wait_for_selector("#alarms tbody tr.alarm", timeout=20000)
+            page.wait_for_selector("#connection.over", timeout=30000)
+            page.wait_for_selector("#broomstick .main-svg", timeout=30000)
+            page.wait_for_selector("#alarms tbody tr.alarm", timeout=30000)
             assert "overpull on pull 20" in page.inner_text("#alarms tbody")
             points = page.locator("#broomstick .scatterlayer .trace").nth(-2).locator(".point")
             assert points.count() == 41
-            assert "41 pulls forecast" in page.inner_text("#status")
+            assert "replay over" in page.inner_text("#status")
+            assert "until the monitor is stopped (Ctrl-C)" in page.inner_text("#status")
+            assert "out-of-slips level" in page.inner_text("#setup")
+            assert page.locator("#trace .shapelayer path").count() > 0, "no move shaded on the hook-load trace"
+            fitted = state["factors"][0]
+            assert page.locator("#fit-caveat").is_visible() == (not fitted["inside"])
             ARTEFACTS.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(ARTEFACTS / "monitor_page.png"), full_page=True)
             browser.close()
+        assert monitor.poll() is None, "the monitor stopped by itself after the replay"
+        assert "Trip monitor" in _page(url) and _state(url)["over"] == state["over"]
     finally:
         monitor.send_signal(signal.SIGINT)
         out, err = monitor.communicate(timeout=30)
     assert monitor.returncode == 0, err
-    assert "41 pulls forecast" in out
+    assert "41 pulls forecast, 1 alarm(s)" in out
     events = [json.loads(line) for line in (tmp_path / "live" / "events.jsonl").read_text().splitlines()]
     assert [e["id"] for e in events if e.get("alarm") == "overpull"] == ["overpull-20"]
-    # the replay over, the log stops growing: said once, and nothing else is raised
-    assert {e["alarm"] for e in events if e["kind"] == "alarm"} <= {"overpull", "stalled"}
+    assert [e["alarm"] for e in events if e["kind"] == "alarm"] == ["overpull"]
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="no Chromium on this machine (Debian package chromium; .ci/run installs it)")
+def test_a_page_without_alarms_says_so_and_a_stopped_monitor_is_told_apart_from_a_lost_one():
+    import socket
+    import threading
+
+    from hookload.monitor.server import Board, server
+
+    playwright = pytest.importorskip("playwright.sync_api", reason="Playwright is in the test extra")
+    board = Board()
+    board.publish({"trip": "F-4", "status": "replay over at 2016-10-04T22:53:00 UTC (log time)", "over": "over",
+                   "pulls": [], "events": [{"kind": "pull", "id": "pull-1", "log_time_utc": "2016-10-04T17:40:00",
+                                            "message": "pull 1 from 2573.9 m"}], "settings": [], "setup": []})
+    sock = socket.socket()
+    sock.bind(("127.0.0.1", 0))
+    sock.listen(8)
+    page_server = server(board, "127.0.0.1", 0)
+    serving = threading.Thread(target=page_server.run, kwargs={"sockets": [sock]}, daemon=True)
+    serving.start()
+    try:
+        with playwright.sync_playwright() as driver:
+            browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+            page = browser.new_page()
+            page.goto(f"http://127.0.0.1:{sock.getsockname()[1]}/")
+            page.wait_for_selector("#connection.over", timeout=30000)
+            assert page.inner_text("#alarms tbody").strip() == "no alarms"
+            assert "none needed" in page.inner_text("#setup")
+            page_server.should_exit = True
+            serving.join(30)
+            page.wait_for_selector("#connection.stopped", timeout=30000)
+            assert "final state" in page.inner_text("#connection")
+            browser.close()
+    finally:
+        page_server.should_exit = True
+        serving.join(30)
+        sock.close()
 
 
 def test_a_followed_log_without_a_hook_load_ends_the_monitor_and_its_page_with_one_line(tmp_path):

@@ -28,7 +28,8 @@ DESCRIPTION = (
     "OUT/pulls.csv (the columns of forecast.csv) and OUT/monitor.json; started again on the same OUT "
     "it resumes without writing an event twice. With --follow or --replay-speed it serves a page "
     "(broomstick, the last minutes of hook load with the forecast, alarms, fitted factors) on "
-    "http://127.0.0.1:PORT/. Where the trip file leaves the out-of-slips level or the sheave "
+    "http://127.0.0.1:PORT/; at the end of a replay the page keeps its final state, and says so, until "
+    "Ctrl-C. Where the trip file leaves the out-of-slips level or the sheave "
     "efficiency to the log, they are found on its first --setup-minutes and kept (monitor.json "
     "names them as --set overrides, with which 'hookload forecast' gives the same forecasts).")
 EXAMPLE = "hookload monitor scenarios/trips/F-4.toml --replay-speed 300 --out results/F-4-live"
@@ -64,7 +65,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="override a trip key, e.g. --set friction.cased_hole=0.2 (repeatable; VALUE is TOML)")
     parser.add_argument("--out", type=Path, metavar="DIR", help="folder for the outputs (default: results/<trip>-monitor)")
     parser.add_argument("--follow", action="store_true",
-                        help="keep watching the log (until Ctrl-C) instead of stopping at its end")
+                        help="keep watching the log (until Ctrl-C) instead of stopping at its end (a replay's "
+                             "log ends with the replay)")
     parser.add_argument("--replay-speed", type=_positive, metavar="X",
                         help="play the trip's recorded log into OUT/replay/ at X times real time and follow it")
     parser.add_argument("--inject", type=_injection, metavar="KN@M",
@@ -136,6 +138,13 @@ def _say(entry: dict, quiet: bool) -> None:
         print(f"ALARM {entry['log_time_utc']}: {entry['message']}", flush=True)
     elif not quiet and entry["kind"] in ("pull", "setup", "cleared", "note"):
         print(f"{entry['log_time_utc']}: {entry['message']}", flush=True)
+
+
+def _summary(monitor) -> str:
+    """How many pulls were forecast and alarms raised (pulls left out are notes, not alarms)."""
+    forecasts = monitor.forecaster.forecasts if monitor.forecaster else []
+    alarms = sum(1 for key in monitor.raised if not key.startswith("left-"))
+    return f"{len(forecasts)} pulls forecast, {alarms} alarm(s)"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -212,10 +221,10 @@ def _monitor(args, out: Path, sock, board) -> int:
     failure: list[BaseException] = []
     page = server(board, args.host, args.port) if board is not None else None
 
-    def publish() -> None:
+    def publish(over: str | None = None) -> None:
         if board is not None:
             state = monitor.snapshot()
-            state.update(events=list(record.recent), problem=record.problem)
+            state.update(events=list(record.recent), problem=record.problem, over=over)
             board.publish(state)
 
     def follow() -> None:
@@ -229,13 +238,20 @@ def _monitor(args, out: Path, sock, board) -> int:
                 publish()
                 quiet_looks = quiet_looks + 1 if monitor.rows_read == rows_before else 0
                 rows_before = monitor.rows_read
-                if not args.follow and (feed is None or feed.done.is_set()) and quiet_looks >= 1:
+                ended = feed.done.is_set() if feed is not None else not args.follow
+                if ended and quiet_looks >= 1:   # a replayed log grows no more once its replay is done
                     break
                 stop.wait(args.poll)
+            if feed is not None and page is not None and not stop.is_set():
+                over = (f"replay over at {monitor.latest_moment().replace('+00:00', '').replace('T', ' ')} UTC (log time): "
+                        f"{_summary(monitor)}; the page keeps this final state until the monitor is stopped (Ctrl-C)")
+                monitor.status = over
+                publish(over)
+                print(over, flush=True)
         except BaseException as error:   # reported by the main thread, with its exit status
             failure.append(error)
-        finally:   # the log followed to its end, or the monitor stopped on an error: so does the page
-            if page is not None and (failure or not args.follow):
+        finally:   # the log followed to its end with no page, or an error: the page stops too
+            if page is not None and failure:
                 page.should_exit = True
 
     if feed is not None:
@@ -262,9 +278,7 @@ def _monitor(args, out: Path, sock, board) -> int:
         record.flush(monitor)
     if failure:
         raise failure[0]
-    forecasts = monitor.forecaster.forecasts if monitor.forecaster else []
-    alarms = sum(1 for key in monitor.raised if not key.startswith("left-"))
-    print(f"{monitor.trip_path.stem}: {len(forecasts)} pulls forecast, {alarms} alarm(s); outputs in {out}")
+    print(f"{monitor.trip_path.stem}: {_summary(monitor)}; outputs in {out}")
     if record.problem:
         print(f"error: {record.problem}", file=sys.stderr)
         return FAILED

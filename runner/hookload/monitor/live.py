@@ -46,6 +46,8 @@ from ..field.trip import (FROM_EMPTY_BLOCK, FRICTION_FACTORS, Trip, TripError, l
                           one_log_problems, trip_table)
 from ..paths import display_path
 from .follow import LiveLog, follower, missing_channels
+from .moves import trace_moves
+from .view import fitted_factors, readable_setting
 
 SETUP_S = 1800.0          # s of log time on which a level and an efficiency the file leaves open are found
 DROPOUT_ROWS = 3          # rows in a row without a required channel that raise a dropout alarm
@@ -134,6 +136,8 @@ class Monitor:
         self.live_pull: dict | None = None
         self.next_pull: dict | None = None
         self.curves: dict | None = None
+        self.found: list[Pull] = []
+        self.left_out: dict[int, str] = {}
         self._checked = 0
         self._missing = dict.fromkeys(("hook_load", "block_position", "bit_depth"), 0)
         self._frozen = dict.fromkeys(("hook_load", "bit_depth"), 1)
@@ -233,7 +237,9 @@ class Monitor:
         self.priors = [prepare(prior, prior_pulls, prior_slips) for prior, prior_pulls, prior_slips in priors]
         self.forecaster = OnePullAhead(self._data(self.trip, []), self.priors)
         stamp = self._moment(min(int(np.searchsorted(log.time_s, self.setup_s)), len(self.live) - 1))
-        text = " ".join(f"--set {item}" for item in self.settings) or "none needed"
+        words = [readable_setting(item) for item in self.settings]
+        text = (", ".join(f"{w['name']} {w['value']}" for w in words) + " (monitor.json keeps them as --set "
+                "overrides)") if words else "none needed"
         return [Event("setup", "setup", stamp, f"set up on the log up to {stamp}: {text}",
                       {"settings": list(self.settings)})]
 
@@ -254,6 +260,7 @@ class Monitor:
         trip = replace(self.trip, log=log)
         found, slips = all_pulls(trip)
         out = {entry.pull.number: entry.reason for entry in left_out(trip, found)}
+        self.found, self.left_out = found, out
         hanging = hanging_samples(trip)[1]
         complete = [pull for pull in found if not hanging[pull.end + 1:].all()]
         done = {pull.number for pull in complete}
@@ -280,19 +287,19 @@ class Monitor:
     def _pull_events(self, trip: Trip, forecast: PullForecast) -> list[Event]:
         pull = forecast.pull
         moment = self._moment(pull.end)
-        inside = abs(forecast.error_N) <= forecast.band_N
+        key = f"overpull-{pull.number}"
+        raised_now = forecast.flagged and key not in self.raised
+        verdict, beyond = self._verdict(trip, forecast)
         details = {"pull": pull.number, "bit_depth_m": pull.bit_depth_start_m,
                    "predicted_kN": _kn(forecast.predicted_N), "band_kN": _kn(forecast.band_N),
                    "measured_kN": _kn(forecast.measured_N), "error_kN": _kn(forecast.error_N),
                    "fitted": forecast.fit.as_dict(), "standard_errors": forecast.fit.standard_errors(),
-                   "flagged": forecast.flagged}
+                   "flagged": forecast.flagged, "beyond_band_kN": _kn(beyond), "verdict": verdict}
         events = [Event("pull", f"pull-{pull.number}", moment,
                         f"pull {pull.number} from {pull.bit_depth_start_m:.1f} m: forecast "
                         f"{forecast.predicted_N / 1e3:.1f} +/- {forecast.band_N / 1e3:.1f} kN, measured "
-                        f"{forecast.measured_N / 1e3:.1f} kN ({'inside' if inside else 'outside'} the band)",
-                        details)]
-        key = f"overpull-{pull.number}"
-        if forecast.flagged and key not in self.raised:
+                        f"{forecast.measured_N / 1e3:.1f} kN ({verdict})", details)]
+        if raised_now:
             events.append(self._alarm("overpull", key, moment,
                                       f"overpull on pull {pull.number}: {forecast.overpull_N / 1e3:.1f} kN over the "
                                       f"forecast over {OVERPULL_LENGTH_M:g} m of travel (limit "
@@ -302,6 +309,29 @@ class Monitor:
         self.active.pop("overpull", None)
         self.active.pop("slack_off", None)
         return events
+
+    def _verdict(self, trip: Trip, forecast: PullForecast) -> tuple[str, float]:
+        """Where a complete pull's steady load fell against its band, and, outside it, by how much
+        (N, signed: + above) and which alarm that raised or why none: the words of its pull event."""
+        pull, error, band = forecast.pull, forecast.error_N, forecast.band_N
+        if abs(error) <= band:
+            return "inside the band", 0.0
+        beyond = error - math.copysign(band, error)
+        side = "above" if error > 0 else "below"
+        words = f"{abs(beyond) / 1e3:.1f} kN {side} the band"
+        if error > 0:
+            if f"overpull-{pull.number}" in self.raised or forecast.flagged:
+                return f"{words}: overpull alarm", beyond
+            return (f"{words}; no alarm: its highest {OVERPULL_LENGTH_M:g} m of travel stands "
+                    f"{forecast.overpull_N / 1e3:.1f} kN over the forecast, under the flag limit "
+                    f"{forecast.flag_limit_N / 1e3:.1f} kN"), beyond
+        if f"slack_off-{pull.number}" in self.raised:
+            return f"{words}: slack-off alarm", beyond
+        under, limit = overpull_statistic(-forecast.compared.measured_steady, -forecast.compared.predicted_steady,
+                                          window_samples(trip, pull), forecast.sigma_N, forecast.scatter_N)
+        return (f"{words}; no alarm: its lowest {OVERPULL_LENGTH_M:g} m of travel stands {under / 1e3:.1f} kN "
+                f"under the forecast, under the slack-off limit {SLACK_OFF_MULTIPLE * limit / 1e3:.1f} kN "
+                f"({SLACK_OFF_MULTIPLE:g} flag limits: where a stroke ends the string is set down)"), beyond
 
     def _pull_in_progress(self, trip: Trip, pull: Pull, slips, fitted: Fit) -> list[Event]:
         """The pull still going on judged on its samples so far against the fit before it."""
@@ -414,8 +444,11 @@ class Monitor:
     def snapshot(self) -> dict:
         """What the page shows, JSON-ready (kN, m, UTC times)."""
         view = {"trip": self.trip_path.stem, "status": self.status, "settings": self.settings,
+                "setup": [readable_setting(item) for item in self.settings or []],
                 "pulls": [], "trace": None, "next_pull": self.next_pull, "curves": self.curves,
-                "live_pull": None}
+                "live_pull": None, "moves": [],
+                "factors": fitted_factors(self.next_pull["fitted"], self.next_pull["standard_errors"])
+                if self.next_pull else []}
         if not len(self.live):
             return view
         log = self.live.time_log()
@@ -440,6 +473,8 @@ class Monitor:
             "hook_load_kN": _finite(log.channels["hook_load"][recent] / 1e3),
             "bit_depth_m": _finite(log.channels["bit_depth"][recent]),
             "predicted_kN": _finite(predicted / 1e3)}
+        if self.trip is not None:
+            view["moves"] = trace_moves(replace(self.trip, log=log), self.found, self.left_out, first)
         if self.live_pull:
             view["live_pull"] = {key: self.live_pull[key] for key in ("pull", "band_kN", "expected_kN")}
         return view

@@ -40,9 +40,9 @@ def plotly_script() -> Path:
     return Path(plotly.__file__).resolve().parent / "package_data" / "plotly.min.js"
 
 
-def application(board: Board):
+def application(board: Board, stopping=lambda: False):
     """The Starlette application of the page (``/``, its script and style, ``/state`` as JSON,
-    ``/stream`` as server-sent events)."""
+    ``/stream`` as server-sent events, which end when ``stopping()`` is true)."""
     from sse_starlette.sse import EventSourceResponse
     from starlette.applications import Starlette
     from starlette.responses import FileResponse, Response
@@ -65,7 +65,7 @@ def application(board: Board):
     async def stream(request):
         async def states():
             seen = -1
-            while True:
+            while not stopping():
                 version, text = board.read()
                 if version != seen:
                     seen = version
@@ -79,9 +79,12 @@ def application(board: Board):
 
 
 def server(board: Board, host: str, port: int):
-    """A uvicorn server of the page, to be run with ``.run()`` (``.should_exit`` stops it)."""
+    """A uvicorn server of the page, to be run with ``.run()`` (``.should_exit`` stops it, and
+    ends the pages' streams, from any thread)."""
     import uvicorn
 
-    config = uvicorn.Config(application(board), host=host, port=port, log_level="warning", access_log=False,
-                            lifespan="off")
-    return uvicorn.Server(config)
+    served: list[uvicorn.Server] = []
+    config = uvicorn.Config(application(board, lambda: served[0].should_exit), host=host, port=port,
+                            log_level="warning", access_log=False, lifespan="off")
+    served.append(uvicorn.Server(config))
+    return served[0]

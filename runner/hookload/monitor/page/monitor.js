@@ -30,16 +30,38 @@ function broomstick(state) {
     yaxis: {title: {text: "bit depth at the pull's start (m MD)"}, autorange: "reversed"}});
 }
 
+// the colour of each kind of move on the hook-load trace (none: in the slips, left white)
+const MOVE_COLOURS = {"pull": "#27c", "left out": "#999", "hanging, block still": "#f80",
+                      "working the pipe": "#a3c", "pumping": "#0aa", "rotating": "#c60"};
+
 function trace(state) {
   const t = state.trace;
   if (!t) { return; }
   const start = Date.parse(t.start_utc);
-  const times = t.time_s.map(s => new Date(start + 1000 * s));
+  const at = s => new Date(start + 1000 * s);
+  const times = t.time_s.map(at);
   const traces = [{x: times, y: t.hook_load_kN, mode: "lines+markers", name: "measured", marker: {size: 4},
                    line: {color: "#222"}},
                   {x: times, y: t.predicted_kN, mode: "markers", name: "forecast (steady samples)",
                    marker: {size: 6, color: "#27c"}}];
-  Plotly.react("trace", traces, {margin: {t: 10, r: 10, b: 45, l: 60}, legend: {orientation: "h", y: -0.2},
+  const shapes = [], annotations = [], kinds = new Set();
+  for (const move of state.moves || []) {
+    const colour = MOVE_COLOURS[move.kind];
+    if (!colour) { continue; }
+    kinds.add(move.kind);
+    shapes.push({type: "rect", xref: "x", yref: "paper", x0: at(move.start_s), x1: at(move.end_s), y0: 0, y1: 1,
+                 fillcolor: colour, opacity: 0.15, line: {width: 0}, layer: "below"});
+    const label = move.kind === "pull" ? move.label.replace("pull ", "") : move.label;
+    annotations.push({x: at(0.5 * (move.start_s + move.end_s)), y: 1, xref: "x", yref: "paper", yanchor: "bottom",
+                      text: label.length > 24 ? label.slice(0, 22) + "..." : label, hovertext: move.label,
+                      showarrow: false, font: {size: 9, color: colour}});
+  }
+  for (const kind of kinds) {
+    traces.push({x: [null], y: [null], mode: "markers", name: kind === "pull" ? "pull (its number above)" : kind,
+                 marker: {symbol: "square", size: 10, color: MOVE_COLOURS[kind], opacity: 0.4}});
+  }
+  Plotly.react("trace", traces, {margin: {t: 40, r: 10, b: 45, l: 60}, legend: {orientation: "h", y: -0.2},
+                                 shapes: shapes, annotations: annotations,
                                  xaxis: {title: {text: "time (UTC)"}}, yaxis: {title: {text: "hook load (kN)"}}});
 }
 
@@ -49,22 +71,49 @@ function tables(state) {
        `+/- ${fixed(next.band_kN, 1)} kN (fitted on ${next.pulls_fitted} pulls)` : "no forecast yet");
   const fit = document.querySelector("#fit tbody");
   fit.replaceChildren();
-  if (next) {
-    for (const [name, value] of Object.entries(next.fitted)) {
-      const row = fit.insertRow();
-      row.insertCell().textContent = name;
-      row.insertCell().textContent = `${value.toPrecision(4)} +/- ${next.standard_errors[name].toPrecision(2)}`;
+  let outside = false;
+  for (const factor of state.factors || []) {
+    const row = fit.insertRow();
+    row.insertCell().textContent = factor.words;
+    const value = row.insertCell();
+    value.textContent = `${factor.value.toPrecision(3)} +/- ${factor.standard_error.toPrecision(2)}`;
+    const range = row.insertCell();
+    if (factor.range) {
+      range.textContent = `${factor.range[0].toFixed(2)}-${factor.range[1].toFixed(2)}, ${factor.range_source}`;
+      if (!factor.inside) { value.className = "outside"; value.textContent += " (outside)"; outside = true; }
+    } else {
+      range.textContent = "-";
     }
   }
-  text("settings", state.settings && state.settings.length ?
-       "set-up from the log: " + state.settings.join(", ") : "");
+  document.getElementById("fit-caveat").hidden = !outside;
+  const setup = document.querySelector("#setup tbody");
+  setup.replaceChildren();
+  for (const item of state.setup || []) {
+    const row = setup.insertRow();
+    row.insertCell().textContent = item.name;
+    row.insertCell().textContent = item.value;
+  }
+  if (!(state.setup || []).length) {
+    const row = setup.insertRow();
+    row.className = "none";
+    row.insertCell().textContent = state.settings ? "none needed: the trip file states every value" :
+                                                    "not yet: found on the first minutes of the log";
+  }
   const alarms = document.querySelector("#alarms tbody");
   alarms.replaceChildren();
   const cleared = new Set(state.events.filter(e => e.kind === "cleared").map(e => e.id.replace(/^cleared-/, "")));
-  for (const event of state.events.filter(e => e.kind === "alarm").reverse()) {
+  const raised = state.events.filter(e => e.kind === "alarm");
+  if (!raised.length) {
+    const row = alarms.insertRow();
+    row.className = "none";
+    const cell = row.insertCell();
+    cell.colSpan = 3;
+    cell.textContent = "no alarms";
+  }
+  for (const event of raised.reverse()) {
     const row = alarms.insertRow();
     row.className = cleared.has(event.id) ? "alarm cleared" : "alarm";
-    row.insertCell().textContent = event.log_time_utc.replace("+00:00", "");
+    row.insertCell().textContent = event.log_time_utc.replace("+00:00", "").replace("T", " ");
     row.insertCell().textContent = event.alarm;
     row.insertCell().textContent = event.message;
   }
@@ -72,14 +121,19 @@ function tables(state) {
   events.replaceChildren();
   for (const event of state.events.slice(-60).reverse()) {
     const item = document.createElement("li");
-    item.textContent = `${event.log_time_utc.replace("+00:00", "")} ${event.kind}: ${event.message}`;
+    item.textContent = `${event.log_time_utc.replace("+00:00", "").replace("T", " ")} ${event.kind}: ${event.message}`;
     events.appendChild(item);
   }
 }
 
+let over = false;
+
 function render(state) {
   text("trip", state.trip || "-");
   text("status", state.status || "");
+  over = Boolean(state.over);
+  document.getElementById("status").className = over ? "over-note" : "";
+  if (over) { connection.textContent = "replay over"; connection.className = "connection over"; }
   const problem = document.getElementById("problem");
   problem.hidden = !state.problem;
   problem.textContent = state.problem || "";
@@ -98,4 +152,13 @@ source.addEventListener("state", message => {
   connection.className = "connection live";
   render(JSON.parse(message.data));
 });
-source.onerror = () => { connection.textContent = "reconnecting"; connection.className = "connection"; };
+source.onerror = () => {
+  if (over) {   // the monitor was stopped after its replay: what is shown is its final state
+    connection.textContent = "monitor stopped: its final state";
+    connection.className = "connection stopped";
+    source.close();
+  } else {
+    connection.textContent = "reconnecting";
+    connection.className = "connection";
+  }
+};
