@@ -313,7 +313,7 @@ class Monitor:
     def _verdict(self, trip: Trip, forecast: PullForecast) -> tuple[str, float]:
         """Where a complete pull's steady load fell against its band, and, outside it, by how much
         (N, signed: + above) and which alarm that raised or why none: the words of its pull event."""
-        pull, error, band = forecast.pull, forecast.error_N, forecast.band_N
+        pull, error, band = forecast.pull, forecast.measured_N - forecast.predicted_N, forecast.band_N
         if abs(error) <= band:
             return "inside the band", 0.0
         beyond = error - math.copysign(band, error)
