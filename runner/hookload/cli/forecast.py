@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     from ..field.forecast import cross_trip, load_priors, one_pull_ahead, prepare
     from ..field.forecast_outputs import cross_trip_row, write_forecast
     from ..field.model import check_model, check_pulls
-    from ..field.pulls import find_pulls
+    from ..field.pulls import all_pulls, find_pulls, left_out
     from ..field.trip import TripError, load_trip
 
     loaded = load(args)
@@ -108,11 +108,10 @@ def run(args: argparse.Namespace) -> int:
         with tqdm(total=len(pulls), unit="pull", desc=f"{trip.name} forecast", disable=args.no_progress,
                   file=sys.stderr) as bar:
             forecasts = one_pull_ahead(target, prior_data, lambda done: bar.update(1))
-        files = write_forecast(out, trip.name, trip.title, forecasts)
+        files = write_forecast(out, trip.name, trip.title, forecasts, left_out(trip, all_pulls(trip)[0]))
     except (CalibrationError, KernelError, KeyboardInterrupt) as error:
         return failure_status(error, args.trip)
     from ..field.forecast_outputs import forecast_summary
-    from ..field.pulls import all_pulls, left_out
 
     summary = forecast_summary(trip.name, forecasts)
     for entry in left_out(trip, all_pulls(trip)[0]):

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..atomic import write_json
 from .forecast import FIRST_SCORED_PULL, FLAG_SIGMA, CrossTrip, PullForecast, TripData
-from .outputs import _figure, _finite_json, _save, _write_csv
+from .outputs import _figure, _finite_json, _save, _write_csv, finish, split_pulls
 from .scoring import expected_pairs, expected_rms, score
 
 FORECAST_CSV, FORECAST_JSON, FORECAST_PLOT = "forecast.csv", "forecast.json", "forecast.png"
@@ -64,20 +64,34 @@ def forecast_summary(name: str, forecasts: list[PullForecast]) -> dict:
             f"from_the_{FIRST_SCORED_PULL}th_pull": block(later), "flag_sigma": FLAG_SIGMA}
 
 
-def write_forecast(folder: Path, name: str, title: str, forecasts: list[PullForecast]) -> dict[str, Path]:
-    """forecast.csv, forecast.json and forecast.png in ``folder``."""
+def write_forecast(folder: Path, name: str, title: str, forecasts: list[PullForecast],
+                   left_out: list = ()) -> dict[str, Path]:
+    """forecast.csv, forecast.json and forecast.png in ``folder``; ``left_out``: the trip's
+    pulls left out (:func:`hookload.field.pulls.left_out`), marked on the plot."""
     return {"csv": _write_csv(folder / FORECAST_CSV, forecast_columns(forecasts)),
             "json": write_json(folder / FORECAST_JSON, _finite_json(forecast_summary(name, forecasts))),
-            "plot": plot_forecast(forecasts, title, folder / FORECAST_PLOT)}
+            "plot": plot_forecast(forecasts, title, folder / FORECAST_PLOT, left_out)}
 
 
-def plot_forecast(forecasts: list[PullForecast], title: str, path: Path) -> Path:
-    """The one-pull-ahead band and the measured steady loads against bit depth, and the errors."""
+WIDE_BAND = 3.0   # a band wider than this many times the trip's median band is left to run off the error axis
+
+
+def error_axis_limit(errors_kN: np.ndarray, band_kN: np.ndarray) -> float:
+    """Half-width (kN) of the error axis: every error and every band but those wider than WIDE_BAND
+    times the median band (the first pulls', forecast from the prior alone), which would flatten
+    the others."""
+    usual = band_kN[band_kN <= WIDE_BAND * float(np.median(band_kN))]
+    return 1.15 * max(float(np.max(np.abs(errors_kN))), float(np.max(usual, initial=0.0)))
+
+
+def plot_forecast(forecasts: list[PullForecast], title: str, path: Path, left_out: list = ()) -> Path:
+    """The one-pull-ahead band and the measured steady loads against bit depth, and the errors;
+    pulls that continue the one before them and pulls left out marked."""
     depths = np.array([f.pull.bit_depth_start_m for f in forecasts])
     predicted = np.array([_kn(f.predicted_N) for f in forecasts])
     band = np.array([_kn(f.band_N) for f in forecasts])
     measured = np.array([_kn(f.measured_N) for f in forecasts])
-    plt, figure, (loads, errors) = _figure(1, 2, figsize=(10, 5.5), sharey=True)
+    plt, figure, (loads, errors) = _figure(1, 2, figsize=(10, 6.6), sharey=True)
     loads.fill_betweenx(depths, predicted - band, predicted + band, color="tab:blue", alpha=0.25,
                         label="forecast band (before the pull)")
     loads.plot(predicted, depths, "-", color="tab:blue", lw=1.0, label="forecast")
@@ -86,18 +100,44 @@ def plot_forecast(forecasts: list[PullForecast], title: str, path: Path) -> Path
     if flagged:
         loads.plot([_kn(f.measured_N) for f in flagged], [f.pull.bit_depth_start_m for f in flagged], "s", ms=8,
                    mfc="none", color="tab:red", label="flagged (overpull)")
+    found = sorted([f.pull for f in forecasts] + [entry.pull for entry in left_out], key=lambda pull: pull.start)
+    split = split_pulls(found)
+    if any(f.pull.number in split for f in forecasts):
+        at = [i for i, f in enumerate(forecasts) if f.pull.number in split]
+        loads.plot(measured[at], depths[at], "D", ms=8, mfc="none", color="tab:purple",
+                   label="split: continues the pull before it")
+        errors.plot((measured - predicted)[at], depths[at], "D", ms=8, mfc="none", color="tab:purple")
+    for number, entry in enumerate(left_out):
+        for axis in (loads, errors):
+            axis.axhline(entry.pull.bit_depth_start_m, color="0.5", ls=":", lw=1.0,
+                         label="left out (not forecast)" if number == 0 and axis is loads else None)
+        loads.annotate(f"pull {entry.pull.number} left out: {entry.reason.split(' while')[0]}",
+                       (0.02, entry.pull.bit_depth_start_m), xycoords=("axes fraction", "data"), fontsize=7,
+                       color="0.35", va="bottom")
     loads.invert_yaxis()
     loads.set_xlabel("steady pulling hook load (kN)")
     loads.set_ylabel("bit depth at the pull's start (m MD)")
-    loads.legend(fontsize=8, loc="upper right")   # clear of the deep first pulls, whose band from the prior alone is wide
+    error = measured - predicted
+    limit = error_axis_limit(error, band)
     errors.fill_betweenx(depths, -band, band, color="tab:blue", alpha=0.25)
-    errors.plot(measured - predicted, depths, "o", ms=4, color="tab:gray")
+    errors.plot(error, depths, "o", ms=4, color="tab:gray")
     errors.axvline(0.0, color="k", lw=0.8)
+    errors.set_xlim(-limit, limit)
+    for f, depth, width in zip(forecasts, depths, band):
+        if width > limit:
+            errors.annotate(f"pull {f.pull.number}: band +/- {width:.0f} kN", (0.98, depth),
+                            xycoords=("axes fraction", "data"), ha="right", va="bottom", fontsize=7, color="tab:blue")
+    low = min(float(np.min(measured)), float(np.min(predicted - np.minimum(band, limit))))
+    high = max(float(np.max(measured)), float(np.max(predicted + np.minimum(band, limit))))
+    loads.set_xlim(low - 0.05 * (high - low), high + 0.05 * (high - low))
     errors.set_xlabel("measured - forecast (kN)")
     figure.suptitle(f"{title}: one pull ahead", fontsize=10)
     for axis in (loads, errors):
         axis.grid(alpha=0.3)
-    figure.tight_layout()
+    finish(figure, loads, "Points: each pull's measured steady pulling hook load (kN, the mean of its steady "
+                          "samples) at the bit depth where it starts (m MD); line and band: its forecast made before "
+                          "the pull, from the pulls before it, and the forecast band; right: measured minus forecast "
+                          "(kN). A band wider than the axis is named at its edge.", ncol=3)
     return _save(plt, figure, path)
 
 

@@ -23,7 +23,7 @@ import numpy as np
 from .forecast import FIRST_SCORED_PULL, FLAG_SIGMA, OVERPULL_LENGTH_M, CrossTrip, FlagScore, PullForecast, \
     TripData, PullPredictions, cross_trip, flag_score, one_pull_ahead, window_samples
 from .forecast_outputs import FORECAST_PLOT, write_forecast
-from .pulls import block_velocity
+from .pulls import all_pulls, block_velocity, left_out
 from .report import _vertical
 from .scoring import Pairing, expected_pairs, expected_rms, score
 from .trip import FRICTION_FACTORS
@@ -51,7 +51,7 @@ def forecast_trip(data: TripData, priors: list[TripData], out: Path,
                   progress: Callable[[str], None] | None = None) -> ForecastReport:
     """One pull ahead on a trip, written into ``out``, with its flags measured."""
     forecasts = one_pull_ahead(data, priors)
-    write_forecast(out, data.trip.name, data.trip.title, forecasts)
+    write_forecast(out, data.trip.name, data.trip.title, forecasts, left_out(data.trip, all_pulls(data.trip)[0]))
     if progress:
         progress(f"{data.trip.name}: forecast one pull ahead")
     measured = {c.pull.number: c.measured_N for c in data.compared}
@@ -112,6 +112,11 @@ def _fmt(value: float, digits: int = 2) -> str:
     return f"{value:.{digits}f}" if math.isfinite(value) else "-"
 
 
+def _pct(value: float, digits: int = 2) -> str:
+    """A percentage, or "none" where there is nothing to measure it on (no pulls)."""
+    return f"{value:.{digits}f} %" if math.isfinite(value) else "none"
+
+
 def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str]:
     """The Markdown of the forecasts part."""
     lines = ["## Forecasts: each pull predicted before it is looked at", "",
@@ -123,7 +128,9 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
              "*One pull ahead*: pull k is predicted from a fit on the pulls before it (and on the trips the file "
              "names as `[forecast] priors`), with a Gaussian prior around the trip file's values "
              "(`runner/hookload/field/forecast.py`). *Cross-trip*: fitted on all of one trip, every pull of "
-             "another predicted. TRIPEXPHKLD is paired with pulls by the rule in `scoring.expected_pairs`, "
+             "another predicted. TRIPEXPHKLD (the service company's expected hook load: the mnemonic of its trip "
+             "monitor's torque-and-drag prediction in the Volve records) is paired with pulls by the rule in "
+             "`scoring.expected_pairs`, "
              "checked on each trip's records as stated below.", "",
              f"| trip | pulls | one ahead, from pull {FIRST_SCORED_PULL}: steady | moving | inside the band | "
              "TRIPEXPHKLD on the same pulls | ours there | target |",
@@ -137,9 +144,9 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         if len(report.forecasts) >= ONE_AHEAD_MIN_PULLS:
             verdict = "pass" if s.steady_rms_percent <= ONE_AHEAD_LIMIT_PERCENT else "FAIL"
             target = f"<= {ONE_AHEAD_LIMIT_PERCENT:g} %: {verdict}"
-        lines.append(f"| {report.data.trip.name} | {len(report.forecasts)} | {_fmt(s.steady_rms_percent)} % "
-                     f"({_fmt(s.steady_rms_N / 1e3, 1)} kN) | {_fmt(s.moving_rms_percent)} % | {_fmt(inside, 0)} % | "
-                     f"{_fmt(theirs)} % ({count} pulls) | {_fmt(ours)} % | {target} |")
+        lines.append(f"| {report.data.trip.name} | {len(report.forecasts)} | {_pct(s.steady_rms_percent)} "
+                     f"({_fmt(s.steady_rms_N / 1e3, 1)} kN) | {_pct(s.moving_rms_percent)} | {_pct(inside, 0)} | "
+                     f"{_pct(theirs)} ({count} pulls) | {_pct(ours)} | {target} |")
     lines += ["", "Pairing of the service company's records with pulls, as the data decide it:", ""]
     lines += [f"- {report.data.trip.name}: {report.pairing.describe()}." for report in reports]
     lines += ["", "The load within a pull: the residuals of the steady samples about their pull's mean, correlated "
@@ -167,8 +174,8 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
             verdict = f"<= {CROSS_LIMIT_PERCENT:g} % and <= {CROSS_EXPECTED_RATIO:g} x TRIPEXPHKLD: " + \
                 ("pass" if passed else "FAIL")
         fitted = ", ".join(f"{name} = {value:.3g}" for name, value in cross.fit.as_dict().items())
-        lines.append(f"| {cross.source} | {cross.target} | {s.pulls} | {fitted} | {_fmt(s.steady_rms_percent)} % | "
-                     f"{_fmt(s.moving_rms_percent)} % | {_fmt(theirs)} % vs ours {_fmt(ours)} % ({count} pulls) | "
+        lines.append(f"| {cross.source} | {cross.target} | {s.pulls} | {fitted} | {_pct(s.steady_rms_percent)} | "
+                     f"{_pct(s.moving_rms_percent)} | {_pct(theirs)} vs ours {_pct(ours)} ({count} pulls) | "
                      f"{verdict} |")
     fits = {cross.source: cross.fit for cross in crosses}
     for cross in crosses:
@@ -202,8 +209,8 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         later = report.forecasts[FIRST_SCORED_PULL - 1:]
         limit = float(np.median([f.flag_limit_N for f in later])) / 1e3 if later else math.nan
         samples = float(np.median([window_samples(report.data.trip, f.pull) for f in later])) if later else math.nan
-        lines.append(f"| {report.data.trip.name} | {_fmt(found[0], 0)} % | {_fmt(found[1], 0)} % | "
-                     f"{_fmt(found[2], 0)} % | {_fmt(flags.false_alarms_per_100, 1)} ({flags.pulls} pulls) | "
+        lines.append(f"| {report.data.trip.name} | {_pct(found[0], 0)} | {_pct(found[1], 0)} | "
+                     f"{_pct(found[2], 0)} | {_fmt(flags.false_alarms_per_100, 1)} ({flags.pulls} pulls) | "
                      f"{_fmt(limit, 0)} kN, {_fmt(samples, 0)} | "
                      f">= {DETECT_50_PERCENT:g} / {DETECT_100_PERCENT:g} %, <= {FALSE_ALARMS_PER_100:g}: "
                      f"{'pass' if passed else 'FAIL'} |")

@@ -124,6 +124,40 @@ def _figure(*args, **kwargs):
     return plt, *plt.subplots(*args, **kwargs)
 
 
+SPLIT_GAP_M = 1.5      # m: a pull that starts this close to where the one before it ended continues it
+SPLIT_LENGTH = 1.3     # ... when the two together are no longer than this many of the trip's median pull
+
+
+def split_pulls(pulls) -> dict[int, int]:
+    """The pulls that continue the one before them, a joint or stand pulled in two goes (it starts
+    within SPLIT_GAP_M of bit depth of where the pull before it ended, and the two together are no
+    longer than SPLIT_LENGTH median pulls), as pull number -> the number of the pull it continues.
+    ``pulls``: every pull found, those left out too, in time order."""
+    if len(pulls) < 2:
+        return {}
+    median = float(np.median([pull.length_m for pull in pulls]))
+    return {b.number: a.number for a, b in zip(pulls, pulls[1:])
+            if abs(b.bit_depth_start_m - (a.bit_depth_start_m - a.length_m)) < SPLIT_GAP_M
+            and a.length_m + b.length_m <= SPLIT_LENGTH * median}
+
+
+def finish(figure, legend_axes, caption: str, ncol: int = 3) -> None:
+    """Lay out ``figure`` with the legend of ``legend_axes`` below the plots, clear of the data, and
+    ``caption`` (what the points are, in which units) under it."""
+    import textwrap
+
+    width, height = figure.get_size_inches()
+    lines = textwrap.wrap(caption, width=int(width * 15.5))
+    handles, labels = legend_axes.get_legend_handles_labels()
+    rows = math.ceil(len(labels) / ncol) if labels else 0
+    caption_in, legend_in = 0.1 + 0.16 * len(lines), (0.12 + 0.2 * rows) if rows else 0.0
+    figure.text(0.5, 0.08 / height, "\n".join(lines), ha="center", va="bottom", fontsize=8, color="0.2")
+    if labels:
+        figure.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=8, frameon=False,
+                      bbox_to_anchor=(0.5, caption_in / height))
+    figure.tight_layout(rect=(0.0, (caption_in + legend_in) / height, 1.0, 1.0))
+
+
 def _save(plt, figure, path: Path) -> Path:
     def writer(temporary: Path) -> None:
         figure.savefig(temporary, format="png", dpi=110, metadata={"Software": None})
@@ -136,7 +170,7 @@ def _save(plt, figure, path: Path) -> Path:
 
 def plot_replay(result: Replay, path: Path) -> Path:
     """Measured and predicted hook load against time, flagged pulls marked."""
-    plt, figure, axis = _figure(figsize=(11, 4.5))
+    plt, figure, axis = _figure(figsize=(11, 5.2))
     hours = result.time_s / 3600.0
     axis.plot(hours, result.measured / 1e3, color="0.45", lw=0.8, label="measured (rig log)")
     axis.plot(hours, result.predicted / 1e3, color="tab:blue", lw=1.0, label="predicted (model)")
@@ -148,8 +182,9 @@ def plot_replay(result: Replay, path: Path) -> Path:
     axis.set_ylabel("hook load (kN)")
     axis.set_title(result.trip.title, fontsize=10)
     axis.grid(alpha=0.3)
-    axis.legend(loc="lower left", fontsize=8)
-    figure.tight_layout()
+    finish(figure, axis, "Hook load (kN) as the rig logged it and as the dynamic model predicts it, driven by the "
+                         "logged block position, at every sample of the trip; a shaded span is a pull whose "
+                         "overpull is flagged.", ncol=3)
     return _save(plt, figure, path)
 
 
@@ -162,7 +197,7 @@ def plot_broomstick(result: Replay, path: Path) -> Path:
     speed = float(np.median([r.pull.speed_m_per_s for r in result.pulls]))
     stroke = float(np.median([r.pull.length_m for r in result.pulls]))
     grid = np.linspace(depths.min(), depths.max(), 8)
-    plt, figure, axis = _figure(figsize=(6.5, 6))
+    plt, figure, axis = _figure(figsize=(6.5, 7.4))
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(BROOMSTICK_FACTORS)))
     for factor, colour in zip(BROOMSTICK_FACTORS, colours):
         friction = trip.friction.with_factors(cased_hole=factor, open_hole=factor)
@@ -181,21 +216,21 @@ def plot_broomstick(result: Replay, path: Path) -> Path:
     axis.set_ylabel("bit depth (m MD)")
     axis.set_title(f"{trip.name}: broomstick (pulling at {speed:.2f} m/s)", fontsize=10)
     axis.grid(alpha=0.3)
-    axis.legend(fontsize=7, loc="lower left")
-    figure.tight_layout()
+    finish(figure, axis, "Points: each pull's measured steady pulling hook load (kN) at the bit depth where it "
+                         "starts (m MD); lines: the model's steady pulling load at the median pull speed for each "
+                         "friction factor (cased and open hole alike) and the string's free-hanging weight.", ncol=2)
     return _save(plt, figure, path)
 
 
 def plot_calibration(calibration, pulls, path: Path) -> Path:
     """Measured and fitted steady pulling loads, and their residuals, against bit depth."""
     depths = [pull.bit_depth_start_m for pull in pulls]
-    plt, figure, (loads, residuals) = _figure(1, 2, figsize=(9, 5), sharey=True)
+    plt, figure, (loads, residuals) = _figure(1, 2, figsize=(9, 5.6), sharey=True)
     loads.plot(calibration.measured / 1e3, depths, "o", ms=4, color="tab:orange", label="measured")
     loads.plot(calibration.predicted / 1e3, depths, "-", color="tab:blue", label="fitted model")
     loads.set_xlabel("steady pulling hook load (kN)")
     loads.set_ylabel("bit depth at the pull's start (m MD)")
     loads.invert_yaxis()
-    loads.legend(fontsize=8)
     residuals.plot(calibration.residuals / 1e3, depths, "o", ms=4, color="tab:gray")
     residuals.axvline(0.0, color="k", lw=0.8)
     residuals.set_xlabel("measured - fitted (kN)")
@@ -203,5 +238,7 @@ def plot_calibration(calibration, pulls, path: Path) -> Path:
     figure.suptitle(f"{calibration.trip.name}: {fitted}; residual RMS {calibration.rms_N / 1e3:.1f} kN", fontsize=10)
     for axis in (loads, residuals):
         axis.grid(alpha=0.3)
-    figure.tight_layout()
+    finish(figure, loads, "Points: each pull's measured steady pulling hook load (kN) at the bit depth where it "
+                          "starts (m MD); line: the model fitted on all of them (least squares); right: measured "
+                          "minus fitted (kN).", ncol=2)
     return _save(plt, figure, path)
