@@ -16,5 +16,5 @@ napoleon_google_docstring = False
 napoleon_numpy_docstring = True
 autodoc_member_order = "bysource"
 autodoc_typehints = "description"
-html_theme = "alabaster"
+html_theme = "furo"   # a theme made for reading documentation: a wide text column, code and tables that scroll
 html_title = "hookload user guide"

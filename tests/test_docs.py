@@ -191,3 +191,46 @@ def test_the_guide_builds_without_a_warning(tmp_path):
         assert (tmp_path / "html" / f"{page}.html").is_file()
     api = (tmp_path / "html" / "api.html").read_text()
     assert "linearize_scenario" in api, "the API reference holds no docstring"
+    index = (tmp_path / "html" / "index.html").read_text()
+    assert "Run the laboratory batch" in index and "FMI 3.0" in index, "the index page holds the README"
+    _look_at_the_guide(tmp_path / "html")
+
+
+COLUMN = """() => {
+  const column = document.querySelector('article, div.body').getBoundingClientRect();
+  const past = [];
+  for (const element of document.querySelectorAll('article pre, article table, div.body pre, div.body table')) {
+    let box = element;   // what is seen of it: the nearest box that scrolls, else the element itself
+    while (box.parentElement && !['auto', 'scroll'].includes(getComputedStyle(box).overflowX)) {
+      box = box.parentElement;
+      if (box.matches('article, div.body')) { box = element; break; }
+    }
+    if (box.getBoundingClientRect().right > column.right + 12) { past.push(element.textContent.slice(0, 60)); }
+  }
+  return {width: column.width, past: past};
+}"""
+"""In the page: the text column's width and the code blocks and tables seen past its right edge."""
+
+
+def _look_at_the_guide(html: Path) -> None:
+    """The built guide in headless Chromium at 1600 px: a text column of at least 700 px, and no
+    code block or table cut or running past it (they scroll); screenshots in build/test-artefacts/."""
+    import shutil
+
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        pytest.skip("no Chromium on this machine (Debian package chromium; .ci/run installs it)")
+    playwright = pytest.importorskip("playwright.sync_api", reason="Playwright is in the test extra")
+    artefacts = ROOT / "build" / "test-artefacts"
+    artefacts.mkdir(parents=True, exist_ok=True)
+    with playwright.sync_playwright() as driver:
+        browser = driver.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+        page = browser.new_page(viewport={"width": 1600, "height": 1000})
+        for name in ("index", "guide/field", "guide/monitor", "field/README"):
+            page.goto((html / f"{name}.html").as_uri())
+            page.wait_for_load_state("load")
+            seen = page.evaluate(COLUMN)
+            assert seen["width"] >= 700, f"{name}: the text column is {seen['width']:.0f} px of 1600"
+            assert not seen["past"], f"{name}: past the text column: {seen['past']}"
+            page.screenshot(path=str(artefacts / f"guide_{name.replace('/', '_')}.png"))
+        browser.close()
