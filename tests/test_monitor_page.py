@@ -103,6 +103,9 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after
             assert page.locator("#trace .shapelayer path").count() > 0, "no move shaded on the hook-load trace"
             fitted = state["factors"][0]
             assert page.locator("#fit-caveat").is_visible() == (not fitted["inside"])
+            assert not fitted["inside"], "F-4's cased-hole fit (about 0.03) is below 0.10: the caveat is not tried"
+            page.click("#fit-caveat summary")
+            assert "docs/field/README.md" in page.inner_text("#fit-caveat")
             ARTEFACTS.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(ARTEFACTS / "monitor_page.png"), full_page=True)
             browser.close()
