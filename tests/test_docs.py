@@ -197,7 +197,9 @@ def test_the_guide_builds_without_a_warning(tmp_path):
 
 
 COLUMN = """() => {
-  const column = document.querySelector('article, div.body').getBoundingClientRect();
+  const body = document.querySelector('article, div.body'), style = getComputedStyle(body);
+  const column = body.getBoundingClientRect();
+  const text = body.clientWidth - parseFloat(style.paddingLeft) - parseFloat(style.paddingRight);
   const past = [];
   for (const element of document.querySelectorAll('article pre, article table, div.body pre, div.body table')) {
     let box = element;   // what is seen of it: the nearest box that scrolls, else the element itself
@@ -206,15 +208,20 @@ COLUMN = """() => {
       if (box.matches('article, div.body')) { box = element; break; }
     }
     if (box.getBoundingClientRect().right > column.right + 12) { past.push(element.textContent.slice(0, 60)); }
+    const cut = element.scrollWidth > element.clientWidth && box === element &&
+                !['auto', 'scroll'].includes(getComputedStyle(element).overflowX);
+    if (cut) { past.push("cut: " + element.textContent.slice(0, 60)); }
   }
-  return {width: column.width, past: past};
+  return {width: text, past: past};
 }"""
-"""In the page: the text column's width and the code blocks and tables seen past its right edge."""
+"""In the page: the text column's width, and the code blocks and tables seen past its right edge
+or cut at it (wider than their box, which does not scroll)."""
 
 
 def _look_at_the_guide(html: Path) -> None:
-    """The built guide in headless Chromium at 1600 px: a text column of at least 700 px, and no
-    code block or table cut or running past it (they scroll); screenshots in build/test-artefacts/."""
+    """The built guide in headless Chromium at 1600 px: a text column of at least 750 px (furo
+    gives 810, Alabaster 660), and no code block or table cut or running past it (they scroll);
+    screenshots in build/test-artefacts/."""
     import shutil
 
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -230,7 +237,7 @@ def _look_at_the_guide(html: Path) -> None:
             page.goto((html / f"{name}.html").as_uri())
             page.wait_for_load_state("load")
             seen = page.evaluate(COLUMN)
-            assert seen["width"] >= 700, f"{name}: the text column is {seen['width']:.0f} px of 1600"
+            assert seen["width"] >= 750, f"{name}: the text column is {seen['width']:.0f} px of 1600"
             assert not seen["past"], f"{name}: past the text column: {seen['past']}"
             page.screenshot(path=str(artefacts / f"guide_{name.replace('/', '_')}.png"))
         browser.close()
