@@ -119,6 +119,9 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after
     events = [json.loads(line) for line in (tmp_path / "live" / "events.jsonl").read_text().splitlines()]
     assert [e["id"] for e in events if e.get("alarm") == "overpull"] == ["overpull-20"]
     assert [e["alarm"] for e in events if e["kind"] == "alarm"] == ["overpull"]
+    # the string taken on the hook and set back without a pull (F-4's 1355 kN at 22:45): a note, not a forecast
+    assert [e["from_utc"][11:19] for e in events if e["id"].startswith("move-")] == ["19:41:00", "19:49:20", "22:45:00"]
+    assert any("hook load up to 1355 kN; not a pull, so not forecast" in e["message"] for e in events)
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="no Chromium on this machine (Debian package chromium; .ci/run installs it)")

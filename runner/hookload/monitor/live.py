@@ -58,6 +58,10 @@ SLACK_OFF_MULTIPLE = 2.0  # the slack-off limit in overpull flag limits: where e
 TRACE_S = 1200.0          # s of log the page's trace shows
 FRICTION_CURVES = (0.1, 0.2, 0.3, 0.4)   # friction factors of the broomstick's curves
 CURVE_POINTS = 24
+NOTED_MOVES = {"hanging, block still": "the string was taken on the hook with the block still",
+               "working the pipe": "the string was worked up and down on the hook",
+               "pumping": "the pumps ran with the string on the hook",
+               "rotating": "the string was rotated on the hook"}   # moves on the hook that are no pull
 
 
 class MonitorError(ValueError):
@@ -138,6 +142,8 @@ class Monitor:
         self.curves: dict | None = None
         self.found: list[Pull] = []
         self.left_out: dict[int, str] = {}
+        self._moves_from = 0
+        self._noted: set[str] = set()
         self._checked = 0
         self._missing = dict.fromkeys(("hook_load", "block_position", "bit_depth"), 0)
         self._frozen = dict.fromkeys(("hook_load", "bit_depth"), 1)
@@ -261,6 +267,7 @@ class Monitor:
         found, slips = all_pulls(trip)
         out = {entry.pull.number: entry.reason for entry in left_out(trip, found)}
         self.found, self.left_out = found, out
+        events += self._moves(trip)
         hanging = hanging_samples(trip)[1]
         complete = [pull for pull in found if not hanging[pull.end + 1:].all()]
         done = {pull.number for pull in complete}
@@ -282,6 +289,31 @@ class Monitor:
             events += self._pull_in_progress(trip, going[-1], slips, fitted)
         self._next(trip, fitted)
         self.status = f"following: {len(self.pulls)} pulls forecast, {self.rows_read} rows read"
+        return events
+
+    def _moves(self, trip: Trip) -> list[Event]:
+        """A note for each time the string was taken on the hook and set back without a pull (it
+        hung with the block still, was worked, pumped through or rotated, with no pull before or
+        after it on the hook), once the next move has begun: its load has no forecast, and the
+        note says why."""
+        moves = trace_moves(trip, self.found, self.left_out, self._moves_from)
+        events = []
+        pulls = ("pull", "left out")
+        for before, move, after in zip(moves, moves[1:], moves[2:]):
+            if move["kind"] not in NOTED_MOVES or before["kind"] in pulls or after["kind"] in pulls:
+                continue
+            first, last = (int(np.searchsorted(trip.log.time_s, t)) for t in (move["start_s"], move["end_s"]))
+            start, end = self._moment(first), self._moment(last)
+            if f"move-{start}" in self._noted:
+                continue
+            self._noted.add(f"move-{start}")
+            highest = float(np.nanmax(trip.log.channels["hook_load"][first:last + 1]))
+            events.append(Event("note", f"move-{start}", end,
+                                f"no pull from {start[11:19]} to {end[11:19]}: {NOTED_MOVES[move['kind']]} and set "
+                                f"back, hook load up to {highest / 1e3:.0f} kN; not a pull, so not forecast",
+                                {"move": move["kind"], "from_utc": start, "max_kN": _kn(highest)}))
+        if len(moves) > 2:
+            self._moves_from = int(np.searchsorted(trip.log.time_s, moves[-3]["start_s"]))
         return events
 
     def _pull_events(self, trip: Trip, forecast: PullForecast) -> list[Event]:
