@@ -1,9 +1,10 @@
 """``hookload monitor``: follow a trip's log as it grows, forecast each pull, raise alarms, and show
 it all on a web page.
 
-Exit status: 0 when the log was followed to its end (or until Ctrl-C with --follow: the same
-command resumes), 1 when the physics kernel cannot be built, 2 for bad input (a trip file,
-log, option or output folder that cannot be used; then nothing is written).
+Exit status: 0 when the log was followed to its end (or until Ctrl-C with --follow, and with a
+replay's page, which keeps its final state until then: the same command resumes), 1 when the
+physics kernel cannot be built, 2 for bad input (a trip file, log, option or output folder that
+cannot be used; then nothing is written).
 """
 from __future__ import annotations
 
@@ -243,14 +244,15 @@ def _monitor(args, out: Path, sock, board) -> int:
                     break
                 stop.wait(args.poll)
             if feed is not None and page is not None and not stop.is_set():
-                over = (f"replay over at {monitor.latest_moment().replace('+00:00', '').replace('T', ' ')} UTC (log time): "
-                        f"{_summary(monitor)}; the page keeps this final state until the monitor is stopped (Ctrl-C)")
+                last = monitor.latest_moment().replace("+00:00", "").replace("T", " ")
+                over = (f"replay over at {last} UTC (log time): {_summary(monitor)}; the page keeps this final "
+                        "state until the monitor is stopped (Ctrl-C)")
                 monitor.status = over
                 publish(over)
                 print(over, flush=True)
         except BaseException as error:   # reported by the main thread, with its exit status
             failure.append(error)
-        finally:   # the log followed to its end with no page, or an error: the page stops too
+        finally:   # an error stops the page too; at the end of a replay it stays up until Ctrl-C
             if page is not None and failure:
                 page.should_exit = True
 
