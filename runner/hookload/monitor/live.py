@@ -292,15 +292,14 @@ class Monitor:
         return events
 
     def _moves(self, trip: Trip) -> list[Event]:
-        """A note for each time the string was taken on the hook and set back without a pull (it
-        hung with the block still, was worked, pumped through or rotated, with no pull before or
-        after it on the hook), once the next move has begun: its load has no forecast, and the
-        note says why."""
+        """A note for each time the string was taken out of the slips and set back without a pull
+        (it hung with the block still, was worked, pumped through or rotated, in the slips before
+        and after), once it is back in the slips: its load has no forecast, and the note says why."""
         moves = trace_moves(trip, self.found, self.left_out, self._moves_from)
         events = []
-        pulls = ("pull", "left out")
         for before, move, after in zip(moves, moves[1:], moves[2:]):
-            if move["kind"] not in NOTED_MOVES or before["kind"] in pulls or after["kind"] in pulls:
+            # in the slips on both sides: a move going on as the log grows may yet become a pull
+            if move["kind"] not in NOTED_MOVES or before["kind"] != "in slips" or after["kind"] != "in slips":
                 continue
             first, last = (int(np.searchsorted(trip.log.time_s, t)) for t in (move["start_s"], move["end_s"]))
             start, end = self._moment(first), self._moment(last)
