@@ -114,6 +114,11 @@ def _fmt(value: float, digits: int = 2) -> str:
     return f"{value:.{digits}f}" if math.isfinite(value) else "-"
 
 
+def _pct(value: float, digits: int = 2) -> str:
+    """A percentage, or "none" where there is nothing to measure it on (no pulls)."""
+    return f"{value:.{digits}f} %" if math.isfinite(value) else "none"
+
+
 def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str]:
     """The Markdown of the forecasts part."""
     lines = ["## Forecasts: each pull predicted before it is looked at", "",
@@ -130,8 +135,9 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
              "*One pull ahead*: pull k is predicted from a fit on the pulls before it (and on the trips the file "
              "names as `[forecast] priors`), with a Gaussian prior around the trip file's values "
              "(`runner/hookload/field/forecast.py`). *Cross-trip*: fitted on all of one trip, every pull of "
-             "another predicted. TRIPEXPHKLD (the service company's expected hook load from its own "
-             "torque-and-drag model, one record per connection) is paired with pulls by the rule in "
+             "another predicted. TRIPEXPHKLD (the service company's expected hook load: the mnemonic of its trip "
+             "monitor's torque-and-drag prediction in the Volve records, one record per connection) is paired with "
+             "pulls by the rule in "
              "`scoring.expected_pairs`, checked on each trip's records as stated below.", "",
              f"| trip | pulls | one ahead, from pull {FIRST_SCORED_PULL}: per pull | against the stroke medians | "
              "of the string's weight | moving | inside the band | TRIPEXPHKLD on the same pulls | ours there | target |",
@@ -148,10 +154,10 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         if strokes.strokes and len(report.forecasts) >= ONE_AHEAD_MIN_PULLS:
             verdict = "pass" if strokes.rms_percent <= ONE_AHEAD_LIMIT_PERCENT else "FAIL"
             target = f"<= {ONE_AHEAD_LIMIT_PERCENT:g} % of the stroke medians: {verdict}"
-        lines.append(f"| {trip.name} | {len(report.forecasts)} | {_fmt(s.steady_rms_percent)} % "
-                     f"({_fmt(s.steady_rms_N / 1e3, 1)} kN) | {_fmt(strokes.rms_percent)} % ({strokes.strokes} "
-                     f"strokes) | {_fmt(strokes.rms_percent_of_string)} % | {_fmt(s.moving_rms_percent)} % | "
-                     f"{_fmt(inside, 0)} % | {_fmt(theirs)} % ({count} pulls) | {_fmt(ours)} % | {target} |")
+        lines.append(f"| {trip.name} | {len(report.forecasts)} | {_pct(s.steady_rms_percent)} "
+                     f"({_fmt(s.steady_rms_N / 1e3, 1)} kN) | {_pct(strokes.rms_percent)} ({strokes.strokes} "
+                     f"strokes) | {_pct(strokes.rms_percent_of_string)} | {_pct(s.moving_rms_percent)} | "
+                     f"{_pct(inside, 0)} | {_pct(theirs)} ({count} pulls) | {_pct(ours)} | {target} |")
     lines += ["", "Pairing of the service company's records with pulls, as the data decide it:", ""]
     lines += [f"- {report.data.trip.name}: {report.pairing.describe()}." for report in reports]
     lines += ["", "The load within a pull: the residuals of the steady samples about their pull's mean, correlated "
@@ -182,9 +188,9 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
             verdict = f"<= {CROSS_LIMIT_PERCENT:g} % and <= {CROSS_EXPECTED_RATIO:g} x TRIPEXPHKLD: " + \
                 ("pass" if passed else "FAIL")
         fitted = ", ".join(f"{name} = {value:.3g}" for name, value in cross.fit.as_dict().items())
-        lines.append(f"| {cross.source} | {cross.target} | {s.pulls} | {fitted} | {_fmt(s.steady_rms_percent)} % | "
-                     f"{_fmt(strokes.rms_percent)} % ({strokes.strokes} strokes) | {_fmt(s.moving_rms_percent)} % | "
-                     f"{_fmt(theirs)} % vs ours {_fmt(ours)} % ({count} pulls) | {verdict} |")
+        lines.append(f"| {cross.source} | {cross.target} | {s.pulls} | {fitted} | {_pct(s.steady_rms_percent)} | "
+                     f"{_pct(strokes.rms_percent)} ({strokes.strokes} strokes) | {_pct(s.moving_rms_percent)} | "
+                     f"{_pct(theirs)} vs ours {_pct(ours)} ({count} pulls) | {verdict} |")
     fits = {cross.source: cross.fit for cross in crosses}
     for cross in crosses:
         if not cross_same_well(cross, by_name) or cross.target not in fits or cross.source > cross.target:
@@ -212,6 +218,7 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
     for report in reports:
         flags = report.flags
         cells = [" / ".join(f"{_fmt(flags.detected.get((size, span), math.nan), 0)}" for span in SPANS) + " %"
+                 if any(math.isfinite(flags.detected.get((size, span), math.nan)) for span in SPANS) else "none"
                  for size in OVERPULL_SIZES_N]
         passed = flags.spanning(100e3, 2) >= DETECT_100_PERCENT and flags.spanning(50e3, 3) >= DETECT_50_PERCENT \
             and flags.false_alarms_per_100 <= FALSE_ALARMS_PER_100
