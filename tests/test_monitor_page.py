@@ -75,13 +75,13 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after
         assert said[-1].strip() == state["over"], said
         assert len(state["pulls"]) == 41
         assert [e["pull"] for e in state["events"] if e.get("alarm") == "overpull"] == [20]
-        outside = [e for e in state["events"] if e["kind"] == "pull" and e["verdict"] != "inside the band"]
+        outside = [e for e in state["events"] if e["kind"] == "pull" and not e["verdict"].startswith("inside the band")]
         assert outside, "no pull outside its band: the words below are not tried"
         for event in outside:   # above or below, by how much, and the alarm or why none
             side = "above" if event["measured_kN"] > event["predicted_kN"] else "below"
             assert f"{abs(event['beyond_band_kN']):.1f} kN {side} the band" in event["message"], event
             assert "alarm" in event["message"], event
-        assert "above the band: overpull alarm" in next(e for e in outside if e["pull"] == 20)["message"]
+        assert "overpull alarm" in next(e for e in state["events"] if e["kind"] == "pull" and e["pull"] == 20)["message"]
         assert {item["name"].split(" (")[0] for item in state["setup"]} == {"out-of-slips level", "sheave efficiency"}
         trace = state["trace"]   # the last 20 min: F-4's string picked up at 22:45 with the block still, no pull
         highest = trace["time_s"][max(range(len(trace["time_s"])), key=lambda i: trace["hook_load_kN"][i] or 0)]

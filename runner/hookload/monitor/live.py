@@ -347,6 +347,10 @@ class Monitor:
         (N, signed: + above) and which alarm that raised or why none: the words of its pull event."""
         pull, error, band = forecast.pull, forecast.measured_N - forecast.predicted_N, forecast.band_N
         if abs(error) <= band:
+            if f"overpull-{pull.number}" in self.raised or forecast.flagged:
+                return (f"inside the band as a whole; overpull alarm: its highest {OVERPULL_LENGTH_M:g} m of travel "
+                        f"stands {forecast.overpull_N / 1e3:.1f} kN over the forecast, over the flag limit "
+                        f"{forecast.flag_limit_N / 1e3:.1f} kN"), 0.0
             return "inside the band", 0.0
         beyond = error - math.copysign(band, error)
         side = "above" if error > 0 else "below"
