@@ -7,6 +7,7 @@ another well not declared; then nothing is written), 130 when interrupted.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -21,7 +22,7 @@ DESCRIPTION = (
     "the log at the same samples and flag an overpull above the band. Writes OUT/forecast.csv "
     "(one row a pull), OUT/forecast.json (scores over every pull and from the sixth on) and "
     "OUT/forecast.png. --calibrated-on TRIP_A predicts every pull of TRIP with what was fitted "
-    "on all of TRIP_A instead (a cross-trip forecast, written to OUT/cross_trip.json).")
+    "on all of TRIP_A instead (a cross-trip forecast, written to OUT/cross_trip.json, .csv and .png).")
 EXAMPLE = "hookload forecast scenarios/trips/F-4_stands.toml --out results/F-4_stands"
 
 
@@ -55,10 +56,9 @@ def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
     from tqdm import tqdm
 
-    from ..atomic import write_json
     from ..field.calibration import CalibrationError
     from ..field.forecast import cross_trip, load_priors, one_pull_ahead, prepare
-    from ..field.forecast_outputs import cross_trip_row, write_forecast
+    from ..field.forecast_outputs import write_cross_trip, write_forecast
     from ..field.model import check_model, check_pulls
     from ..field.pulls import all_pulls, find_pulls, left_out
     from ..field.trip import TripError, load_trip
@@ -97,8 +97,8 @@ def run(args: argparse.Namespace) -> int:
         target = prepare(trip, pulls, slips)
         if args.calibrated_on is not None:
             result = cross_trip(prepare(source, source_pulls, source_slips), target)
-            row = cross_trip_row(result, target)
-            written = write_json(out / "cross_trip.json", row)
+            written = write_cross_trip(out, result, target)["json"]
+            row = json.loads(written.read_text())
             print(f"{trip.name} predicted with {source.name}'s fit ({result.fit.as_dict()}): steady RMS "
                   f"{row['steady_rms_percent']:.2f} % on {row['pulls']} pulls, every moving sample "
                   f"{row['moving_rms_percent']:.2f} %; TRIPEXPHKLD on {row['tripexphkld_pulls']} of them "

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_json
-from .flags import FLAG_SIGMA
+from .flags import FLAG_SIGMA, OVERPULL_LENGTH_M
 from .forecast import FIRST_SCORED_PULL, CrossTrip, PullForecast, TripData
 from .outputs import _figure, _finite_json, _save, _write_csv, finish, split_pulls
 from .scoring import expected_pairs, expected_rms, score
@@ -91,7 +91,16 @@ def write_forecast(folder: Path, name: str, title: str, forecasts: list[PullFore
     skipped = left_out(trip, all_pulls(trip)[0]) if trip is not None else ()
     return {"csv": _write_csv(folder / FORECAST_CSV, forecast_columns(forecasts)),
             "json": write_json(folder / FORECAST_JSON, _finite_json(forecast_summary(name, forecasts, trip))),
-            "plot": plot_forecast(forecasts, title, folder / FORECAST_PLOT, skipped)}
+            "plot": plot_forecast(forecasts, title, folder / FORECAST_PLOT, skipped, expected_points(trip, forecasts))}
+
+
+def expected_points(trip: Trip | None, forecasts: list[PullForecast]) -> list[tuple[float, float]]:
+    """The service company's expected load (kN) paired with the forecast pulls, at their start
+    bit depth (m), for the plot (:func:`scoring.expected_pairs`)."""
+    if trip is None or trip.expected is None:
+        return []
+    pairing = expected_pairs(trip, [f.pull for f in forecasts], {f.pull.number: f.measured_N for f in forecasts})
+    return [(_kn(pair.expected_N), pair.pull.bit_depth_start_m) for pair in pairing.pairs]
 
 
 WIDE_BAND = 3.0   # a band wider than this many times the trip's median band is left to run off the error axis
@@ -105,9 +114,12 @@ def error_axis_limit(errors_kN: np.ndarray, band_kN: np.ndarray) -> float:
     return 1.15 * max(float(np.max(np.abs(errors_kN))), float(np.max(usual, initial=0.0)))
 
 
-def plot_forecast(forecasts: list[PullForecast], title: str, path: Path, left_out: list = ()) -> Path:
-    """The one-pull-ahead band and the measured steady loads against bit depth, and the errors;
-    pulls that continue the one before them and pulls left out marked."""
+def plot_forecast(forecasts: list[PullForecast], title: str, path: Path, left_out: list = (),
+                  expected: list[tuple[float, float]] = ()) -> Path:
+    """The one-pull-ahead band and the measured loads against bit depth, the flag limit, the
+    service company's expected load where it has one, and the errors with each pull's highest
+    stretch against its flag limit; pulls that continue the one before them and pulls left out
+    marked."""
     depths = np.array([f.pull.bit_depth_start_m for f in forecasts])
     predicted = np.array([_kn(f.predicted_N) for f in forecasts])
     band = np.array([_kn(f.band_N) for f in forecasts])
@@ -116,11 +128,17 @@ def plot_forecast(forecasts: list[PullForecast], title: str, path: Path, left_ou
     loads.fill_betweenx(depths, predicted - band, predicted + band, color="tab:blue", alpha=0.25,
                         label="forecast band (before the pull)")
     loads.plot(predicted, depths, "-", color="tab:blue", lw=1.0, label="forecast")
-    loads.plot(measured, depths, "o", ms=4, color="tab:orange", label="measured (steady samples)")
+    direction = np.array([f.pull.direction for f in forecasts])
+    flag_limit = np.array([_kn(f.flag_limit_N) for f in forecasts])
+    loads.plot(predicted + direction * flag_limit, depths, "--", color="tab:red", lw=0.9,
+               label="flag limit (a stretch beyond it is flagged)")
+    loads.plot(measured, depths, "o", ms=4, color="tab:orange", label="measured (median of the moving samples)")
+    if expected:
+        loads.plot(*zip(*expected), "x", ms=5, color="k", ls="none", label="TRIPEXPHKLD (service company)")
     flagged = [f for f in forecasts if f.flagged]
     if flagged:
         loads.plot([_kn(f.measured_N) for f in flagged], [f.pull.bit_depth_start_m for f in flagged], "s", ms=8,
-                   mfc="none", color="tab:red", label="flagged (overpull)")
+                   mfc="none", color="tab:red", label="flagged (overpull, or set-down while lowering)")
     found = sorted([f.pull for f in forecasts] + [entry.pull for entry in left_out], key=lambda pull: pull.start)
     split = split_pulls(found)
     if any(f.pull.number in split for f in forecasts):
@@ -136,29 +154,38 @@ def plot_forecast(forecasts: list[PullForecast], title: str, path: Path, left_ou
                        (0.02, entry.pull.bit_depth_start_m), xycoords=("axes fraction", "data"), fontsize=7,
                        color="0.35", va="bottom")
     loads.invert_yaxis()
-    loads.set_xlabel("steady pulling hook load (kN)")
+    loads.set_xlabel("steady hook load (kN)")
     loads.set_ylabel("bit depth at the pull's start (m MD)")
     error = measured - predicted
-    limit = error_axis_limit(error, band)
+    flag_limit = np.array([_kn(f.flag_limit_N) for f in forecasts])
+    limit = max(error_axis_limit(error, band), error_axis_limit(np.zeros(1), flag_limit))
     errors.fill_betweenx(depths, -band, band, color="tab:blue", alpha=0.25)
     errors.plot(error, depths, "o", ms=4, color="tab:gray")
+    stretch = np.array([_kn(f.overpull_N) for f in forecasts])
+    errors.plot(direction * flag_limit, depths, "--", color="tab:red", lw=0.9)
+    errors.plot(direction * stretch, depths, "^", ms=4, mfc="none", color="tab:red", ls="none")
     errors.axvline(0.0, color="k", lw=0.8)
     errors.set_xlim(-limit, limit)
     for f, depth, width in zip(forecasts, depths, band):
         if width > limit:
             errors.annotate(f"pull {f.pull.number}: band +/- {width:.0f} kN", (0.98, depth),
                             xycoords=("axes fraction", "data"), ha="right", va="bottom", fontsize=7, color="tab:blue")
-    low = min(float(np.min(measured)), float(np.min(predicted - np.minimum(band, limit))))
-    high = max(float(np.max(measured)), float(np.max(predicted + np.minimum(band, limit))))
+    shown = np.concatenate([measured, predicted - np.minimum(band, limit), predicted + np.minimum(band, limit),
+                            predicted + direction * np.minimum(flag_limit, limit), [e for e, _ in expected]])
+    low, high = float(np.min(shown)), float(np.max(shown))
     loads.set_xlim(low - 0.05 * (high - low), high + 0.05 * (high - low))
     errors.set_xlabel("measured - forecast (kN)")
     figure.suptitle(f"{title}: one pull ahead", fontsize=10)
     for axis in (loads, errors):
         axis.grid(alpha=0.3)
-    finish(figure, loads, "Points: each pull's measured steady pulling hook load (kN, the mean of its steady "
-                          "samples) at the bit depth where it starts (m MD); line and band: its forecast made before "
-                          "the pull, from the pulls before it, and the forecast band; right: measured minus forecast "
-                          "(kN). A band wider than the axis is named at its edge.", ncol=3)
+    loads.plot([], [], "^", ms=4, mfc="none", color="tab:red", ls="none",   # the right panel's triangles, in the legend
+               label=f"highest {OVERPULL_LENGTH_M:g} m stretch over the updated band (right)")
+    finish(figure, loads, "Points: each pull's measured hook load (kN, the median of its moving samples) at the "
+                          "bit depth where it starts (m MD); line and band: its forecast made before the pull, from "
+                          "the pulls before it, and the forecast band; dashed red: the flag limit, where a stretch "
+                          f"of {OVERPULL_LENGTH_M:g} m standing beyond the band updated with the pull's other samples "
+                          "is flagged (right: each pull's highest stretch, triangles); right: measured minus "
+                          "forecast (kN). A band wider than the axis is named at its edge.", ncol=3)
     return _save(plt, figure, path)
 
 
@@ -176,3 +203,67 @@ def cross_trip_row(cross: CrossTrip, target: TripData) -> dict:
                          "moving_rms_percent": s.moving_rms_percent, "tripexphkld_pulls": count,
                          "tripexphkld_rms_percent": theirs, "ours_rms_percent_on_those_pulls": ours,
                          "pairing": pairing.describe()})
+
+
+CROSS_CSV, CROSS_JSON, CROSS_PLOT = "cross_trip.csv", "cross_trip.json", "cross_trip.png"
+
+
+def write_cross_trip(folder: Path, cross: CrossTrip, target: TripData) -> dict[str, Path]:
+    """cross_trip.json (the row of :func:`cross_trip_row`), cross_trip.csv (one row a stroke:
+    predicted, measured, error, the data's stroke median where it has one) and cross_trip.png in
+    ``folder``."""
+    medians = {id(pull): stroke for stroke, pull in _matched_strokes(cross)}
+    columns = {
+        "pull": [c.pull.number for c in cross.compared],
+        "direction": ["up" if c.pull.direction > 0 else "down" for c in cross.compared],
+        "bit_depth_start_m": [c.pull.bit_depth_start_m for c in cross.compared],
+        "predicted_hook_load_kN": [_kn(c.predicted_N) for c in cross.compared],
+        "measured_hook_load_kN": [_kn(c.measured_N) for c in cross.compared],
+        "error_kN": [_kn(c.steady_error_N) for c in cross.compared],
+        "samples": [c.samples for c in cross.compared],
+        "stroke_median_kN": [_kn(medians[id(c.pull)].median_N) if id(c.pull) in medians else math.nan
+                             for c in cross.compared],
+    }
+    return {"json": write_json(folder / CROSS_JSON, cross_trip_row(cross, target)),
+            "csv": _write_csv(folder / CROSS_CSV, columns),
+            "plot": plot_cross_trip(cross, columns, folder / CROSS_PLOT)}
+
+
+def _matched_strokes(cross: CrossTrip) -> list:
+    from .stroke_medians import matching
+
+    if cross.trip is None:
+        return []
+    pairs = []
+    for c in cross.compared:
+        stroke = matching(cross.trip.stroke_medians, c.pull.bit_depth_start_m, c.pull.direction)
+        if stroke is not None:
+            pairs.append((stroke, c.pull))
+    return pairs
+
+
+def plot_cross_trip(cross: CrossTrip, columns: dict, path: Path) -> Path:
+    """The target's strokes predicted with the source's fit against bit depth, and the errors."""
+    depths = np.array(columns["bit_depth_start_m"])
+    predicted, measured = np.array(columns["predicted_hook_load_kN"]), np.array(columns["measured_hook_load_kN"])
+    medians = np.array(columns["stroke_median_kN"], dtype=float)
+    plt, figure, (loads, errors) = _figure(1, 2, figsize=(10, 6.2), sharey=True)
+    loads.plot(predicted, depths, "-", color="tab:blue", lw=1.0, label=f"predicted with {cross.source}'s fit")
+    loads.plot(measured, depths, "o", ms=4, color="tab:orange", label="measured (median of the moving samples)")
+    if np.isfinite(medians).any():
+        loads.plot(medians, depths, "+", ms=7, color="k", ls="none", label="the data's stroke median")
+    loads.invert_yaxis()
+    loads.set_xlabel("steady hook load (kN)")
+    loads.set_ylabel("bit depth at the stroke's start (m MD)")
+    errors.plot(measured - predicted, depths, "o", ms=4, color="tab:gray")
+    errors.axvline(0.0, color="k", lw=0.8)
+    errors.set_xlabel("measured - predicted (kN)")
+    fitted = ", ".join(f"{name} = {value:.3g}" for name, value in cross.fit.as_dict().items())
+    figure.suptitle(f"{cross.target} predicted with what {cross.source} fits ({fitted})", fontsize=10)
+    for axis in (loads, errors):
+        axis.grid(alpha=0.3)
+    finish(figure, loads, "Points: each stroke's measured hook load (kN, the median of its moving samples) and the "
+                          "data's own stroke median at the bit depth where it starts (m MD); line: the model's steady "
+                          "load with the parameters fitted on all of the other trip; right: measured minus "
+                          "predicted (kN).", ncol=3)
+    return _save(plt, figure, path)
