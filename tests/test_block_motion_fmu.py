@@ -128,9 +128,13 @@ def test_time_counted_by_adding_steps_or_multiplying_them_gives_identical_output
     assert np.any(added_times != 0.001 * np.arange(1, 3001))      # the two clocks do differ
 
 
-def test_a_step_below_the_time_resolution_is_an_error(instantiate):
+def test_a_step_below_the_time_resolution_is_taken_as_no_step(instantiate):
     block = started(instantiate)
+    block.trace(OUTPUTS, 0.1, 15)
+    before = block.get(*OUTPUTS)
+    block.step(4e-10)
+    assert block.get(*OUTPUTS) == before and block.errors() == ""
     with pytest.raises(FMICallException) as failure:
-        block.step(4e-10)
+        block.step(-4e-10)
     assert failure.value.status == ERROR
-    assert "below the FMUs' time resolution of 1e-09 s" in block.errors()
+    assert "communication step size must be >= 0 s, got -4e-10" in block.errors()

@@ -186,6 +186,53 @@ def test_functions_of_the_other_interfaces_answer_error_with_a_log_message(insta
     assert hook.slave.doStep(0.0, 0.001) == (False, False, False, 0.001)
 
 
+@pytest.mark.parametrize("model", MODELS)
+def test_time_is_read_through_fmi3_get_float64_as_fmusim_and_omsimulator_read_it(instantiate3, model):
+    """The independent variable: the experiment's start in and after initialisation, then the end
+    of each step on the 1 ns grid (a step below it, such as OMSimulator's last, leaves it), read
+    alone or with outputs; setting it is refused with a message."""
+    instance = instantiate3(model, "the instance")
+    time = instance.variables["time"].valueReference
+    output = next(v.valueReference for v in instance.variables.values()
+                  if v.causality == "output" and v.type == "Float64")
+    instance.slave.enterInitializationMode(startTime=0.25)
+    assert instance.slave.getFloat64([time]) == [0.25]
+    instance.slave.exitInitializationMode()
+    assert instance.slave.getFloat64([time]) == [0.25]
+    point = 0.25
+    for step in (0.001, 0.001, 0.01, 1.4e-11, 0.0, 0.0015):
+        instance.slave.doStep(point, step)
+        point += step
+        ends = round(point / 1e-9) * 1e-9
+        assert instance.slave.getFloat64([time]) == [ends]
+        assert instance.slave.getFloat64([output, time, output]) == [instance.slave.getFloat64([output])[0], ends,
+                                                                     instance.slave.getFloat64([output])[0]]
+    assert instance.errors() == ""
+    with pytest.raises(FMICallException) as refused:
+        instance.slave.setFloat64([time], [1.0])
+    assert refused.value.status == ERROR
+    assert instance.errors() == f"fmi3SetFloat64: 'time' is the independent variable of {model} and cannot be set"
+    assert instance.slave.getFloat64([time]) == [ends]
+
+
+def test_messages_of_the_fmi3_build_name_fmi3_functions_and_types(instantiate3):
+    hook = instantiate3("HookLoad", "the hook")
+    survey = hook.variables["survey"].valueReference
+    for call in (lambda: hook.slave.doStep(0.0, 0.001), lambda: hook.slave.getFloat64([survey]),
+                 lambda: hook.slave.setFloat64([hook.variables["hook_load"].valueReference], [1.0])):
+        with pytest.raises(FMICallException):
+            call()
+    hook.initialize()
+    hook.slave.terminate()
+    with pytest.raises(FMICallException):
+        hook.slave.doStep(0.0, 0.001)
+    assert hook.errors().splitlines() == [
+        "fmi3DoStep: HookLoad 'the hook' is not initialised (call fmi3ExitInitializationMode first)",
+        f"fmi3GetFloat64: value reference {survey} is not a Float64 variable of HookLoad",
+        "fmi3SetFloat64: 'hook_load' is an output of HookLoad and cannot be set",
+        "fmi3DoStep: HookLoad 'the hook' is terminated (fmi3Terminate was called)"]
+
+
 @pytest.mark.parametrize("platform", list(PLATFORMS))
 def test_each_platform_s_fmi3_binaries_are_in_their_platform_tuple_folders(fmi3_fmus, fmi3_unzipped, platform):
     """One binary per architecture (FMI 3.0 has no universal dylib: darwin64 is x86_64-darwin and

@@ -302,7 +302,7 @@ def test_bad_parameter_gives_the_pythonfmu_build_s_error(instantiate, instantiat
     assert messages[0] == messages[1]
 
 
-@pytest.mark.parametrize("step", [4e-10, 0.0, -0.01, float("nan")])
+@pytest.mark.parametrize("step", [-0.01, -1e-12, float("nan")])
 def test_bad_step_gives_the_pythonfmu_build_s_error(instantiate, instantiate_native, step):
     messages = []
     for make in (instantiate, instantiate_native):
@@ -314,6 +314,32 @@ def test_bad_step_gives_the_pythonfmu_build_s_error(instantiate, instantiate_nat
         messages.append(pump.errors())
     assert "step at t = 0 s failed" in messages[1]
     assert messages[0] == messages[1]
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_a_step_below_the_time_resolution_is_taken_alike_in_both_builds_as_no_step(instantiate, instantiate_native,
+                                                                                  model):
+    """A step of 0 s or below 1 ns (the remainder an importer that sums its steps takes last, as
+    OMSimulator does: 1e-13 to 1.4e-11 s) is accepted without a message and leaves the outputs as
+    they were; the steps after it are those of an instance that never took it."""
+    moving = {"HookLoad": {"block_velocity": 0.1}, "Pump": {"start_time": 0.0}, "BlockMotion": {"start_time": 0.0}}
+    traces = []
+    for make in (instantiate, instantiate_native):
+        instance = make(model, "the instance")
+        instance.initialize(**moving[model])
+        rows = instance.trace((AN_OUTPUT[model],), 0.01, 30)
+        for tiny in (1.4175327578413999e-11, 0.0, 1e-10, 2e-10):   # 0.314 ns in all: no grid point passed
+            instance.slave.doStep(instance.time, tiny)
+            instance.time += tiny
+            assert instance.get(AN_OUTPUT[model]) == rows[-1][1:]
+        assert instance.errors() == ""
+        traces.append(instance.trace((AN_OUTPUT[model],), 0.01, 30))
+    reference = instantiate_native(model, "untouched")
+    reference.initialize(**moving[model])
+    reference.trace((AN_OUTPUT[model],), 0.01, 30)
+    expected = [row[1:] for row in reference.trace((AN_OUTPUT[model],), 0.01, 30)]
+    assert [row[1:] for row in traces[0]] == [row[1:] for row in traces[1]] == expected
+    assert len(set(expected)) > 1
 
 
 def test_time_counted_by_adding_steps_or_multiplying_them_gives_identical_outputs(instantiate_native):

@@ -22,7 +22,15 @@ enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED, FAILED };
 static const double TIME_RESOLUTION_S = 1e-9;
 /* The serialised state's format and version; the last character counts the versions. */
 static const char STATE_MAGIC[8] = {'H', 'L', 'S', 'T', 'A', 'T', 'E', '3'};
+#if defined(HL_FMI3_FRONT)
+/* Behind the FMI 3.0 front (cosimulation3.c) messages name the FMI 3.0 function the host called
+ * and the FMI 3.0 types of the variables. */
+#define HL_CALL(fmi2_name, fmi3_name) fmi3_name
+static const char *TYPE_NAMES[] = {"Float64", "Int32", "Boolean", "String"};
+#else
+#define HL_CALL(fmi2_name, fmi3_name) fmi2_name
 static const char *TYPE_NAMES[] = {"Real", "Integer", "Boolean", "String"};
+#endif
 
 typedef struct {
     int mode;
@@ -191,7 +199,7 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
     (void)loggingOn;
     (void)nCategories;
     (void)categories;
-    return usable(c, "fmi2SetDebugLogging") ? fmi2OK : fmi2Error;
+    return usable(c, HL_CALL("fmi2SetDebugLogging", "fmi3SetDebugLogging")) ? fmi2OK : fmi2Error;
 }
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
@@ -212,10 +220,12 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (!instance->name) {
         problem = NULL;     /* out of memory, logged as such */
     } else if (fmuType != fmi2CoSimulation) {
-        problem = hl_format("%s '%s': fmi2Instantiate refused: %s is a co-simulation FMU only", HL_MODEL_NAME,
+        problem = hl_format("%s '%s': " HL_CALL("fmi2Instantiate", "fmi3InstantiateCoSimulation") " refused: %s is a "
+                            "co-simulation FMU only", HL_MODEL_NAME,
                                  instance->name, HL_MODEL_NAME);
     } else if (!fmuGUID || strcmp(fmuGUID, HL_GUID) != 0) {
-        problem = hl_format("%s '%s': fmi2Instantiate refused: the GUID '%s' is not this FMU's %s", HL_MODEL_NAME,
+        problem = hl_format("%s '%s': " HL_CALL("fmi2Instantiate", "fmi3InstantiateCoSimulation") " refused: the GUID "
+                            "'%s' is not this FMU's %s", HL_MODEL_NAME,
                                  instance->name, fmuGUID ? fmuGUID : "", HL_GUID);
     } else {
         set_start_values(instance);
@@ -255,17 +265,18 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
     (void)stopTimeDefined;
     (void)stopTime;
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2SetupExperiment")) {
+    if (!usable(instance, HL_CALL("fmi2SetupExperiment", "fmi3EnterInitializationMode"))) {
         return fmi2Error;
     }
     instance->experiment_start = startTime;
+    instance->time = startTime;
     return fmi2OK;
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2EnterInitializationMode")) {
+    if (!usable(instance, HL_CALL("fmi2EnterInitializationMode", "fmi3EnterInitializationMode"))) {
         return fmi2Error;
     }
     instance->mode = INITIALIZATION;
@@ -275,7 +286,7 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2ExitInitializationMode")) {
+    if (!usable(instance, HL_CALL("fmi2ExitInitializationMode", "fmi3ExitInitializationMode"))) {
         return fmi2Error;
     }
     stop_model(instance);
@@ -291,7 +302,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 fmi2Status fmi2Terminate(fmi2Component c)
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2Terminate")) {
+    if (!usable(instance, HL_CALL("fmi2Terminate", "fmi3Terminate"))) {
         return fmi2Error;
     }
     instance->mode = TERMINATED;
@@ -301,7 +312,7 @@ fmi2Status fmi2Terminate(fmi2Component c)
 fmi2Status fmi2Reset(fmi2Component c)
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2Reset")) {
+    if (!usable(instance, HL_CALL("fmi2Reset", "fmi3Reset"))) {
         return fmi2Error;
     }
     stop_model(instance);
@@ -312,7 +323,8 @@ fmi2Status fmi2Reset(fmi2Component c)
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2GetReal") || !references_valid(instance, "fmi2GetReal", vr, nvr, HL_REAL)) {
+    if (!usable(instance, HL_CALL("fmi2GetReal", "fmi3GetFloat64"))
+        || !references_valid(instance, HL_CALL("fmi2GetReal", "fmi3GetFloat64"), vr, nvr, HL_REAL)) {
         return fmi2Error;
     }
     for (size_t i = 0; i < nvr; i++) {
@@ -324,7 +336,8 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2GetString") || !references_valid(instance, "fmi2GetString", vr, nvr, HL_STRING)) {
+    if (!usable(instance, HL_CALL("fmi2GetString", "fmi3GetString"))
+        || !references_valid(instance, HL_CALL("fmi2GetString", "fmi3GetString"), vr, nvr, HL_STRING)) {
         return fmi2Error;
     }
     for (size_t i = 0; i < nvr; i++) {
@@ -336,12 +349,13 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2SetReal") || !references_valid(instance, "fmi2SetReal", vr, nvr, HL_REAL)) {
+    if (!usable(instance, HL_CALL("fmi2SetReal", "fmi3SetFloat64"))
+        || !references_valid(instance, HL_CALL("fmi2SetReal", "fmi3SetFloat64"), vr, nvr, HL_REAL)) {
         return fmi2Error;
     }
     for (size_t i = 0; i < nvr; i++) {
         const hl_variable *variable = &HL_VARIABLES[vr[i]];
-        if (!settable(instance, "fmi2SetReal", variable)) {
+        if (!settable(instance, HL_CALL("fmi2SetReal", "fmi3SetFloat64"), variable)) {
             return fmi2Error;
         }
         if (variable->causality == HL_INPUT && !isfinite(value[i])) {
@@ -359,15 +373,17 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2SetString") || !references_valid(instance, "fmi2SetString", vr, nvr, HL_STRING)) {
+    if (!usable(instance, HL_CALL("fmi2SetString", "fmi3SetString"))
+        || !references_valid(instance, HL_CALL("fmi2SetString", "fmi3SetString"), vr, nvr, HL_STRING)) {
         return fmi2Error;
     }
     for (size_t i = 0; i < nvr; i++) {
-        if (!settable(instance, "fmi2SetString", &HL_VARIABLES[vr[i]])) {
+        if (!settable(instance, HL_CALL("fmi2SetString", "fmi3SetString"), &HL_VARIABLES[vr[i]])) {
             return fmi2Error;
         }
         if (!value[i]) {
-            return refuse(instance, hl_format("fmi2SetString refused: the value of value reference %u is a "
+            return refuse(instance, hl_format(HL_CALL("fmi2SetString", "fmi3SetString") " refused: the value of value "
+                                              "reference %u is a "
                                                    "null pointer", (unsigned)vr[i]));
         }
         char *copy = copy_text(value[i]);
@@ -393,7 +409,8 @@ static fmi2Status no_such(fmi2Component c, const char *function, const char *wha
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2GetInteger") || !references_valid(instance, "fmi2GetInteger", vr, nvr, HL_INTEGER)) {
+    if (!usable(instance, HL_CALL("fmi2GetInteger", "fmi3GetInt32"))
+        || !references_valid(instance, HL_CALL("fmi2GetInteger", "fmi3GetInt32"), vr, nvr, HL_INTEGER)) {
         return fmi2Error;
     }
     for (size_t i = 0; i < nvr; i++) {
@@ -405,7 +422,8 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2GetBoolean") || !references_valid(instance, "fmi2GetBoolean", vr, nvr, HL_BOOLEAN)) {
+    if (!usable(instance, HL_CALL("fmi2GetBoolean", "fmi3GetBoolean"))
+        || !references_valid(instance, HL_CALL("fmi2GetBoolean", "fmi3GetBoolean"), vr, nvr, HL_BOOLEAN)) {
         return fmi2Error;
     }
     for (size_t i = 0; i < nvr; i++) {
@@ -417,11 +435,12 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2SetInteger") || !references_valid(instance, "fmi2SetInteger", vr, nvr, HL_INTEGER)) {
+    if (!usable(instance, HL_CALL("fmi2SetInteger", "fmi3SetInt32"))
+        || !references_valid(instance, HL_CALL("fmi2SetInteger", "fmi3SetInt32"), vr, nvr, HL_INTEGER)) {
         return fmi2Error;
     }
     for (size_t i = 0; i < nvr; i++) {
-        if (!settable(instance, "fmi2SetInteger", &HL_VARIABLES[vr[i]])) {
+        if (!settable(instance, HL_CALL("fmi2SetInteger", "fmi3SetInt32"), &HL_VARIABLES[vr[i]])) {
             return fmi2Error;
         }
         instance->real[vr[i]] = value[i];
@@ -432,11 +451,12 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2SetBoolean") || !references_valid(instance, "fmi2SetBoolean", vr, nvr, HL_BOOLEAN)) {
+    if (!usable(instance, HL_CALL("fmi2SetBoolean", "fmi3SetBoolean"))
+        || !references_valid(instance, HL_CALL("fmi2SetBoolean", "fmi3SetBoolean"), vr, nvr, HL_BOOLEAN)) {
         return fmi2Error;
     }
     for (size_t i = 0; i < nvr; i++) {
-        if (!settable(instance, "fmi2SetBoolean", &HL_VARIABLES[vr[i]])) {
+        if (!settable(instance, HL_CALL("fmi2SetBoolean", "fmi3SetBoolean"), &HL_VARIABLES[vr[i]])) {
             return fmi2Error;
         }
         instance->real[vr[i]] = value[i] != fmi2False ? 1.0 : 0.0;
@@ -444,15 +464,17 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     return fmi2OK;
 }
 
-/* The step [t, t + h] snapped to the 1 ns grid; 0, or -1 with the error's Python type and text. */
+/* The step [t, t + h] snapped to the 1 ns grid; 0, or -1 with the error's Python type and text.
+ * A step that ends within half the resolution of where it starts (h >= 0 below the resolution,
+ * such as the remainder an importer that sums its steps takes last) snaps to size 0. */
 static int communication_interval(double current, double step, double *start, double *size, const char **kind,
                                   char **problem)
 {
     char shown[32];   /* the step as Python prints it, made only for a message */
     *kind = "ValueError";
-    if (!(step > 0.0)) {
+    if (!(step >= 0.0)) {
         hl_python_repr(step, shown);
-        *problem = hl_format("communication step size must be > 0 s, got %s", shown);
+        *problem = hl_format("communication step size must be >= 0 s, got %s", shown);
         return -1;
     }
     double ends[2] = {current / TIME_RESOLUTION_S, (current + step) / TIME_RESOLUTION_S};
@@ -464,11 +486,6 @@ static int communication_interval(double current, double step, double *start, do
         }
         ends[i] = nearbyint(ends[i]);   /* round half to even, as Python's round() */
     }
-    if (ends[1] == ends[0]) {
-        hl_python_repr(step, shown);
-        *problem = hl_format("communication step size %s s is below the FMUs' time resolution of 1e-09 s", shown);
-        return -1;
-    }
     *start = ends[0] * TIME_RESOLUTION_S;
     *size = (ends[1] - ends[0]) * TIME_RESOLUTION_S;
     return 0;
@@ -479,15 +496,17 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
 {
     (void)noSetFMUStatePriorToCurrentPoint;
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2DoStep")) {
+    if (!usable(instance, HL_CALL("fmi2DoStep", "fmi3DoStep"))) {
         return fmi2Error;
     }
     if (instance->mode == TERMINATED) {
-        return refuse(instance, hl_format("fmi2DoStep: %s '%s' is terminated (fmi2Terminate was called)",
+        return refuse(instance, hl_format(HL_CALL("fmi2DoStep", "fmi3DoStep") ": %s '%s' is terminated ("
+                                          HL_CALL("fmi2Terminate", "fmi3Terminate") " was called)",
                                           HL_MODEL_NAME, instance->name));
     }
     if (instance->mode != STEPPING) {
-        return refuse(instance, hl_format("fmi2DoStep: %s '%s' is not initialised (call fmi2ExitInitializationMode "
+        return refuse(instance, hl_format(HL_CALL("fmi2DoStep", "fmi3DoStep") ": %s '%s' is not initialised (call "
+                                          HL_CALL("fmi2ExitInitializationMode", "fmi3ExitInitializationMode") " "
                                                "first)", HL_MODEL_NAME, instance->name));
     }
     double start, size;
@@ -504,11 +523,14 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
         char point[32], end[32];
         hl_python_repr(currentCommunicationPoint, point);
         hl_python_repr(instance->time, end);
-        return refuse(instance, hl_format("fmi2DoStep: %s '%s': communication point %s s is before the end of the "
+        return refuse(instance, hl_format(HL_CALL("fmi2DoStep", "fmi3DoStep") ": %s '%s': communication point %s s is "
+                                          "before the end of the "
                                           "last step, %s s; accepted: a point at or after it (or an FMU state set "
                                           "back)", HL_MODEL_NAME, instance->name, point, end));
     }
-    hl_model_step(instance, start, size);
+    if (size > 0.0) {
+        hl_model_step(instance, start, size);
+    }
     instance->time = start + size;
     hl_model_outputs(instance, start + size);
     return fmi2OK;
@@ -563,9 +585,9 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
 {
     hl_instance *instance = c;
     if (s != fmi2LastSuccessfulTime) {
-        return no_such(c, "fmi2GetRealStatus", "reports only fmi2LastSuccessfulTime");
+        return no_such(c, HL_CALL("fmi2GetRealStatus", "fmi3GetFloat64"), "reports only fmi2LastSuccessfulTime");
     }
-    if (!usable(instance, "fmi2GetRealStatus")) {
+    if (!usable(instance, HL_CALL("fmi2GetRealStatus", "fmi3GetFloat64"))) {
         return fmi2Error;
     }
     *value = instance->time;
@@ -638,7 +660,7 @@ static void free_state(hl_state *state)
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2GetFMUstate")) {
+    if (!usable(instance, HL_CALL("fmi2GetFMUstate", "fmi3GetFMUState"))) {
         return fmi2Error;
     }
     hl_state now = {instance->mode, instance->experiment_start, instance->time, {0}, {0}, 0, NULL};
@@ -665,11 +687,11 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2SetFMUstate")) {
+    if (!usable(instance, HL_CALL("fmi2SetFMUstate", "fmi3SetFMUState"))) {
         return fmi2Error;
     }
     if (!FMUstate) {
-        return refuse(instance, hl_format("fmi2SetFMUstate: no FMU state given"));
+        return refuse(instance, hl_format(HL_CALL("fmi2SetFMUstate", "fmi3SetFMUState") ": no FMU state given"));
     }
     hl_state *copy = copy_state(FMUstate);
     if (!copy) {
@@ -693,7 +715,8 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
     int restored = !started || hl_model_restore_state(instance, model_bytes, model_size) == 0;
     free(model_bytes);
     if (!restored) {
-        return fail(instance, hl_format("fmi2SetFMUstate: the saved state does not fit %s '%s' made from its "
+        return fail(instance, hl_format(HL_CALL("fmi2SetFMUstate", "fmi3SetFMUState") ": the saved state does not fit "
+                                        "%s '%s' made from its "
                                              "parameters", HL_MODEL_NAME, instance->name));
     }
     return fmi2OK;
@@ -737,11 +760,12 @@ static size_t serialized_size(const hl_state *state)
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
 {
-    if (!usable(c, "fmi2SerializedFMUstateSize")) {
+    if (!usable(c, HL_CALL("fmi2SerializedFMUstateSize", "fmi3SerializedFMUStateSize"))) {
         return fmi2Error;
     }
     if (!FMUstate) {
-        return refuse(c, hl_format("fmi2SerializedFMUstateSize: no FMU state given"));
+        return refuse(c, hl_format(HL_CALL("fmi2SerializedFMUstateSize", "fmi3SerializedFMUStateSize")
+                                   ": no FMU state given"));
     }
     *size = serialized_size(FMUstate);
     return fmi2OK;
@@ -755,13 +779,15 @@ static fmi2Byte *put(fmi2Byte *at, const void *data, size_t size)
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size)
 {
-    if (!usable(c, "fmi2SerializeFMUstate")) {
+    if (!usable(c, HL_CALL("fmi2SerializeFMUstate", "fmi3SerializeFMUState"))) {
         return fmi2Error;
     }
     const hl_state *state = FMUstate;
     if (!state || size < serialized_size(state)) {
-        return refuse(c, hl_format("fmi2SerializeFMUstate: %s", state ? "the buffer is smaller than "
-                                        "fmi2SerializedFMUstateSize" : "no FMU state given"));
+        return refuse(c, hl_format(HL_CALL("fmi2SerializeFMUstate", "fmi3SerializeFMUState") ": %s",
+                                   state ? "the buffer is smaller than "
+                                           HL_CALL("fmi2SerializedFMUstateSize", "fmi3SerializedFMUStateSize")
+                                         : "no FMU state given"));
     }
     uint32_t guid_length = (uint32_t)strlen(HL_GUID);
     int32_t mode = state->mode;
@@ -805,7 +831,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
                                    fmi2FMUstate *FMUstate)
 {
     hl_instance *instance = c;
-    if (!usable(instance, "fmi2DeSerializeFMUstate")) {
+    if (!usable(instance, HL_CALL("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"))) {
         return fmi2Error;
     }
     const char *reason = NULL;
@@ -821,7 +847,8 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
         }
     }
     if (reason) {
-        return refuse(instance, hl_format("fmi2DeSerializeFMUstate: the %zu bytes are not a serialised state of this "
+        return refuse(instance, hl_format(HL_CALL("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState")
+                                          ": the %zu bytes are not a serialised state of this "
                                           "%s FMU (GUID %s): %s", size, HL_MODEL_NAME, HL_GUID, reason));
     }
     const fmi2Byte *at = serializedState + sizeof STATE_MAGIC, *end = serializedState + size - sizeof checksum;
@@ -863,7 +890,8 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     }
     if (!valid || at != end) {
         free_state(state);
-        return refuse(instance, hl_format("fmi2DeSerializeFMUstate: the %zu bytes are not a serialised state of "
+        return refuse(instance, hl_format(HL_CALL("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState")
+                                          ": the %zu bytes are not a serialised state of "
                                           "this %s FMU (GUID %s): another FMU's, or sizes that do not add up",
                                           size, HL_MODEL_NAME, HL_GUID));
     }

@@ -220,6 +220,12 @@ fmi3Status fmi3Reset(fmi3Instance instance)
 
 /* -- variables: Float64, Int32, Boolean and String are the layer's own ------------------------- */
 
+/* The independent variable `time` (fmi3_description.py) has the value reference after the
+ * variable table's last.  FMI 3.0 lets a host get the independent variable like any Float64;
+ * its value is the layer's last communication point on the 1 ns grid (the experiment's start
+ * from fmi3EnterInitializationMode on, until the first step). */
+static const fmi3ValueReference TIME_REFERENCE = HL_VARIABLE_COUNT;
+
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           fmi3Float64 values[], size_t nValues)
 {
@@ -227,7 +233,15 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     if (!scalars(front, "fmi3GetFloat64", nValueReferences, nValues)) {
         return fmi3Error;
     }
-    return (fmi3Status)fmi2GetReal(front->layer, valueReferences, nValueReferences, values);
+    for (size_t i = 0; i < nValueReferences; i++) {
+        fmi2Status status = valueReferences[i] == TIME_REFERENCE
+            ? fmi2GetRealStatus(front->layer, fmi2LastSuccessfulTime, &values[i])
+            : fmi2GetReal(front->layer, &valueReferences[i], 1, &values[i]);
+        if (status > fmi2Warning) {
+            return (fmi3Status)status;
+        }
+    }
+    return fmi3OK;
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
@@ -236,6 +250,14 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     hl_front *front = instance;
     if (!scalars(front, "fmi3SetFloat64", nValueReferences, nValues)) {
         return fmi3Error;
+    }
+    for (size_t i = 0; i < nValueReferences; i++) {
+        if (valueReferences[i] == TIME_REFERENCE) {
+            log_front(front->environment, front->log_message, fmi3Error,
+                      hl_format("fmi3SetFloat64: 'time' is the independent variable of %s and cannot be set",
+                                HL_MODEL_NAME));
+            return fmi3Error;
+        }
     }
     return (fmi3Status)fmi2SetReal(front->layer, valueReferences, nValueReferences, values);
 }

@@ -33,14 +33,13 @@ def _error_shim_present(resources: str | None, model_identifier: str) -> bool:
 
 
 def communication_interval(current_time: float, step_size: float) -> tuple[float, float]:
-    """The step [t, t + h] snapped to the :data:`TIME_RESOLUTION_S` grid: (t, h) in s."""
-    if not step_size > 0.0:
-        raise ValueError(f"communication step size must be > 0 s, got {step_size!r}")
+    """The step [t, t + h] snapped to the :data:`TIME_RESOLUTION_S` grid: (t, h) in s.  A step
+    that ends within half the resolution of where it starts (h >= 0 below the resolution, such
+    as the remainder an importer that sums its steps takes last) snaps to h = 0."""
+    if not step_size >= 0.0:
+        raise ValueError(f"communication step size must be >= 0 s, got {step_size!r}")
     start = round(current_time / TIME_RESOLUTION_S)
     end = round((current_time + step_size) / TIME_RESOLUTION_S)
-    if end == start:
-        raise ValueError(f"communication step size {step_size!r} s is below the FMUs' time resolution "
-                         f"of {TIME_RESOLUTION_S:g} s")
     return start * TIME_RESOLUTION_S, (end - start) * TIME_RESOLUTION_S
 
 
@@ -193,7 +192,8 @@ class TableSlave(Fmi2Slave):
                             f"{current_time!r} s is before the end of the last step, {self.step_end!r} s; accepted: "
                             "a point at or after it (or an FMU state set back)")
                 return True
-            self.advance(start, step)
+            if step > 0.0:
+                self.advance(start, step)
             self.step_end = start + step
             self._outputs_stale = True
         except Exception as error:

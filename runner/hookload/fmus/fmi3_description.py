@@ -49,7 +49,7 @@ def fmi3_model_description(fmi2_description: bytes) -> bytes:
     variables = ET.SubElement(root, "ModelVariables")
     scalars = list(old.find("ModelVariables"))
     # FMI 3.0 wants its independent variable declared: the time, under the value reference after
-    # the table's last (the FMU's functions refuse it, as they do any reference of no variable).
+    # the table's last (fmi3GetFloat64 gives it, fmi3SetFloat64 refuses it: cosimulation3.c).
     time = ET.SubElement(variables, "Float64", name="time", valueReference=str(len(scalars)),
                          description="Simulation time", causality="independent", variability="continuous")
     if old.find("UnitDefinitions/Unit[@name='s']") is not None:
