@@ -21,6 +21,7 @@ import pytest
 
 from hookload.cosim import master
 from hookload.cosim.c_coupling import embedded_python_environment, read_trace, write_coupling
+from hookload.fmus.build import python_library_text
 from hookload.fmus.native_build import NATIVE_FOLDER
 from hookload.scenarios.loading import parse
 from hookload.scenarios.resolving import resolve
@@ -88,12 +89,30 @@ def test_c_host_steps_hookload_like_fmpy_and_exits_cleanly(host, unzipped, insta
     assert float(hook_load) == pytest.approx(expected, rel=1e-12, abs=1e-9)
 
 
-def test_c_host_without_libpython_preloaded_gets_no_instance(host, unzipped):
-    environment = {key: value for key, value in os.environ.items()
-                   if key not in ("LD_PRELOAD", "PYTHONHOME", "PYTHONPATH")}
-    result = run_host(host, unzipped, environment)
+def test_c_host_without_libpython_preloaded_runs_the_pythonfmu_fmu_like_fmpy(host, unzipped, instantiate):
+    """Nothing but PATH: the FMU's front library loads the libpython of the Python that built it
+    (resources/python_library.txt) and names its executable, whose packages (numpy) it finds."""
+    if python_library_text() == "":
+        pytest.skip("this Python has no shared libpython")
+    result = run_host(host, unzipped, {"PATH": os.defpath})
+    assert result.returncode == 0, f"exit status {result.returncode}; stderr:\n{result.stderr.decode()}"
+    (line,) = [line for line in result.stdout.decode().splitlines() if line.startswith("output")]
+    reference = instantiate("HookLoad")
+    reference.initialize(block_velocity=BLOCK_VELOCITY)
+    for k in range(STEPS):
+        reference.slave.doStep(k * STEP_S, STEP_S)
+    assert float(line.split()[2]) == pytest.approx(reference.get("hook_load")[0], rel=1e-12, abs=1e-9)
+
+
+def test_c_host_where_no_libpython_loads_is_told_what_was_tried_and_gets_no_instance(host, unzipped, tmp_path):
+    folder, description = unzipped["HookLoad"]
+    moved = tmp_path / "HookLoad"
+    shutil.copytree(folder, moved)
+    (moved / "resources" / "python_library.txt").write_text(f"{sys.executable}\n/nowhere/libpython3.so\n")
+    result = run_host(host, {"HookLoad": (moved, description)}, {"PATH": os.defpath})
     assert result.returncode == 1
     assert b"_Py_NoneStruct" in result.stderr and b"fmi2Instantiate returned NULL" in result.stderr
+    assert b"would not load from /nowhere/libpython3.so; preload it, e.g. LD_PRELOAD=" in result.stderr
 
 
 @pytest.mark.parametrize("model, input_name, output, strings", [

@@ -134,15 +134,95 @@ static void *resolve(const char *symbol)
     return address;
 }
 
+/* pythonfmu's library leaves the interpreter's symbols to be found in the process: a Python host
+ * has them, a C host (fmusim, the FMU Compliance Checker, a program of one's own) has not
+ * (`undefined symbol: _Py_NoneStruct`).  Where the process has no Python, the shared libpython
+ * of the Python that built the FMU is loaded first, its symbols global, and that Python's
+ * executable is given as the program name, from which the interpreter pythonfmu starts finds
+ * its standard library and packages (a virtual environment's too) as that executable would; an
+ * interpreter left to itself looks for "python3" on PATH and may take another Python's library.
+ * The build wrote the executable, then the library's path and its file name (found along the
+ * loader's search path), a line each, into the resource file PYTHON_LIBRARY_FILE.  Returns 1 if
+ * the process has Python now, else 0 with `tried` listing what would not load. */
+#define PYTHON_LIBRARY_FILE "python_library.txt"
+
+typedef void *decode_locale_call(const char *, size_t *);
+typedef void set_program_name_call(const void *);
+typedef int is_initialized_call(void);
+
+/* Py_SetProgramName(executable) before the interpreter starts, where this libpython has it. */
+static void name_program(const char *executable)
+{
+    is_initialized_call *initialized = (is_initialized_call *)dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+    decode_locale_call *decode = (decode_locale_call *)dlsym(RTLD_DEFAULT, "Py_DecodeLocale");
+    set_program_name_call *set_name = (set_program_name_call *)dlsym(RTLD_DEFAULT, "Py_SetProgramName");
+    if (!initialized || initialized() || !decode || !set_name || !executable[0]) {
+        return;
+    }
+    void *name = decode(executable, NULL);    /* kept: Python keeps the pointer */
+    if (name) {
+        set_name(name);
+    }
+}
+
+static int python_in_process(const char *own, char *tried, size_t size)
+{
+    tried[0] = '\0';
+    if (dlsym(RTLD_DEFAULT, "Py_IsInitialized")) {
+        return 1;
+    }
+    char path[4400];
+    snprintf(path, sizeof path, "%s", own);
+    for (int up = 0; up < 3; up++) {    /* <fmu>/binaries/<platform>/<model>.so -> <fmu> */
+        char *slash = strrchr(path, '/');
+        if (!slash) {
+            snprintf(tried, size, "no FMU folder above %s", own);
+            return 0;
+        }
+        *slash = '\0';
+    }
+    size_t length = strlen(path);
+    snprintf(path + length, sizeof path - length, "/resources/%s", PYTHON_LIBRARY_FILE);
+    FILE *file = fopen(path, "r");
+    if (!file) {
+        snprintf(tried, size, "%s is missing", path);
+        return 0;
+    }
+    char executable[4096] = "", library[4096];
+    if (fgets(executable, sizeof executable, file)) {
+        executable[strcspn(executable, "\r\n")] = '\0';
+    }
+    int found = 0;
+    while (!found && fgets(library, sizeof library, file)) {
+        library[strcspn(library, "\r\n")] = '\0';
+        found = library[0] && dlopen(library, RTLD_NOW | RTLD_GLOBAL) != NULL;
+        if (!found && library[0]) {
+            size_t used = strlen(tried);
+            snprintf(tried + used, size - used, "%s%s", used ? ", " : "", library);
+        }
+    }
+    fclose(file);
+    if (found) {
+        name_program(executable);
+    }
+    return found;
+}
+
 static void load_pythonfmu(void)
 {
     char path[4096];
     if (!pythonfmu_library_path(path, sizeof path)) {
         return;
     }
+    char tried[2048];
+    int python = python_in_process(pinned_own_path(), tried, sizeof tried);
     pythonfmu.handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!pythonfmu.handle) {
-        snprintf(load_failure, sizeof load_failure, "cannot load %s: %s", path, dlerror());
+        const char *error = dlerror();
+        snprintf(load_failure, sizeof load_failure, "cannot load %s: %s%s%s%s", path, error,
+                 python ? "" : " (the FMU runs Python in the host's process and needs the shared libpython of the "
+                               "Python that built it, which would not load from ",
+                 python ? "" : tried, python ? "" : "; preload it, e.g. LD_PRELOAD=/path/to/libpython3.X.so.1.0)");
         return;
     }
     pythonfmu.fmi2GetTypesPlatform = (fmi2GetTypesPlatformTYPE *)resolve("fmi2GetTypesPlatform");

@@ -7,8 +7,9 @@ and drives: the ones the wheel ships, else compiled first) and ``fmu_base``, are
 wherever they are imported from.  Each FMU is built
 with pythonfmu, its model description is completed from the slave's variable table, and on
 Linux its binary is fronted by the C library ``fmu_src/fmi_shim`` that reports a failed Python
-call as fmi2Error instead of fmi2Fatal (compiled here, or without a C compiler the one the wheel
-ships, see :func:`shipped_shim`).  A build key (a hash of every source that goes into the
+call as fmi2Error instead of fmi2Fatal and, in a host process without Python (a C host), first
+loads the shared libpython of the Python that built the FMU (compiled here, or without a C
+compiler the one the wheel ships, see :func:`shipped_shim`).  A build key (a hash of every source that goes into the
 FMU) is stored in the model description, so that an FMU is rebuilt only when one of its sources
 has changed.
 """
@@ -22,6 +23,7 @@ import platform
 import shutil
 import subprocess
 import sys
+import sysconfig
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
@@ -50,6 +52,9 @@ SHIM_PLATFORM = "linux64"
 SHIM_FLAGS = ("-shared", "-fPIC", "-O2", "-std=gnu11", "-Wall", "-Wextra", "-fvisibility=hidden")
 ENTRY_TEMPLATE = SOURCE_ROOT / "fmu_entry.py"
 GUID_FILE = "model_guid.txt"   # resources/: the model's name and GUID, a line each (read by fmi2_shim.c)
+# resources/: the executable of the Python that builds, then its shared libpython as a path and as
+# a file name, a line each, which fmi2_shim.c loads into a host process that has no Python (a C host).
+PYTHON_LIBRARY_FILE = "python_library.txt"
 STAGE_FOLDER = "packages"
 # Loaded as an FMU's code is imported (see fmu_entry.py): the physics kernel and the drives,
 # found beside their sources.
@@ -110,12 +115,23 @@ def _package_files() -> list[tuple[str, Path]]:
     return sorted(files)
 
 
+def python_library_text() -> str:
+    """:data:`PYTHON_LIBRARY_FILE`'s text: this Python's executable, then its shared libpython as
+    its path and as its file name, a line each; empty for a Python without one (linked
+    statically), whose FMUs then run in Python hosts only."""
+    name = sysconfig.get_config_var("INSTSONAME") or ""
+    library = Path(sysconfig.get_config_var("LIBDIR") or "") / name
+    if not sysconfig.get_config_var("Py_ENABLE_SHARED") or not name:
+        return ""
+    return f"{sys.executable}\n{library}\n{name}\n"
+
+
 def build_key(source: FmuSource) -> str:
     """SHA-256 over everything the FMU is made from: slave script, shipped packages, build code,
     pythonfmu version and whether the error shim is compiled in (compiled here, or the wheel's)."""
     digest = hashlib.sha256()
     shim = _shim_available()
-    digest.update(f"pythonfmu {PYTHONFMU_VERSION}; shim {shim}\n".encode())
+    digest.update(f"pythonfmu {PYTHONFMU_VERSION}; shim {shim}; {python_library_text()}\n".encode())
     code = [(path.relative_to(SOURCE_ROOT).as_posix() if path.is_relative_to(SOURCE_ROOT) else path.name, path)
             for path in _BUILD_CODE]
     for label, path in [(source.script, source.script_path), *_package_files(), *code]:
@@ -278,6 +294,7 @@ def _build_one(source: FmuSource, out_dir: Path, shim: Path | None, work_dir: Pa
                 # The front library compares the GUID a host instantiates with against this one.
                 guid = ET.fromstring(data).get("guid")
                 fmu.writestr(f"resources/{GUID_FILE}", f"{source.model_name}\n{guid}\n")
+                fmu.writestr(f"resources/{PYTHON_LIBRARY_FILE}", python_library_text())
             elif entry.filename == "resources/slavemodule.txt":
                 fmu.writestr(f"resources/{entry_name}.py", entry_text)
                 data = entry_name.encode()
