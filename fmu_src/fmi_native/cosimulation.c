@@ -528,11 +528,11 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                                           "last step, %s s; accepted: a point at or after it (or an FMU state set "
                                           "back)", HL_MODEL_NAME, instance->name, point, end));
     }
-    if (size > 0.0) {
+    if (size > 0.0) {     /* a step below the grid leaves the state, outputs and time as they are */
         hl_model_step(instance, start, size);
+        instance->time = start + size;
+        hl_model_outputs(instance, start + size);
     }
-    instance->time = start + size;
-    hl_model_outputs(instance, start + size);
     return fmi2OK;
 }
 

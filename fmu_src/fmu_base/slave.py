@@ -192,10 +192,10 @@ class TableSlave(Fmi2Slave):
                             f"{current_time!r} s is before the end of the last step, {self.step_end!r} s; accepted: "
                             "a point at or after it (or an FMU state set back)")
                 return True
-            if step > 0.0:
+            if step > 0.0:     # a step below the grid leaves the state, outputs and time as they are
                 self.advance(start, step)
-            self.step_end = start + step
-            self._outputs_stale = True
+                self.step_end = start + step
+                self._outputs_stale = True
         except Exception as error:
             self.log(f"{self.modelName} '{self.instance_name}': step at t = {current_time:.6g} s "
                      f"failed: {type(error).__name__}: {error}", Fmi2Status.error)
