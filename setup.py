@@ -1,7 +1,7 @@
 """The wheel's compiled part: the C libraries of ``hookload_physics`` and the master's stepping
 loop (``hookload.cosim``) that Python loads with ctypes (see fmu_src/hookload_physics/libraries.py),
 compiled as the package compiles them on first use (same compiler command, flags and names), and
-on linux64 the FMUs' error shim and the
+on linux64 the FMUs' error shim, the container FMU's binary and the
 native FMUs, built by ``hookload.fmus`` from the packages as built (so under the names and with
 the build keys the installed package computes), so that the installed package needs no C
 compiler.  The libraries are
@@ -28,15 +28,16 @@ _spec.loader.exec_module(libraries)
 class BuildLibraries(build_ext):
     """Compiles each library with :func:`libraries.compile_library` under its own name, then, for
     a wheel (not an editable install, which compiles what it needs), the error shim beside
-    ``hookload/fmus/build.py`` and the native FMUs into ``hookload/fmus/native_prebuilt``."""
+    ``hookload/fmus/build.py``, the native FMUs into ``hookload/fmus/native_prebuilt`` and the
+    container FMU's binary beside ``hookload/cosim/container.py``."""
 
     def run(self):
         super().run()
         if self.inplace or self.editable_mode or not (sys.platform.startswith("linux")
                                                       and platform.machine() == "x86_64"):
             return
-        command = ("from hookload.fmus import build, native_build; build.ship_shim(); "
-                   "native_build.build_native_fmus(native_build.PREBUILT)")
+        command = ("from hookload.fmus import build, native_build; from hookload.cosim import container; "
+                   "build.ship_shim(); native_build.build_native_fmus(native_build.PREBUILT); container.ship_binary()")
         done = subprocess.run([sys.executable, "-c", command], capture_output=True, text=True,
                               env={**os.environ, "PYTHONPATH": os.path.abspath(self.build_lib)})
         if done.returncode != 0:

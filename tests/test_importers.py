@@ -150,13 +150,24 @@ def test_the_compliance_checker_runs_each_fmi2_fmu_like_fmpy_bit_for_bit(fmus, b
 
 
 @pytest.mark.parametrize("native", [True, False], ids=["native", "pythonfmu"])
-def test_the_container_fmu_runs_in_fmusim_like_fmpy(built_fmus, fmu_dir, native_fmu_dir, native, tmp_path):
+def test_the_container_fmu_runs_in_fmusim_and_the_compliance_checker_like_fmpy(built_fmus, fmu_dir, native_fmu_dir,
+                                                                               native, tmp_path):
+    """To a stop time half a step past the last whole step: both importers end with that short step."""
     container = export_container(ROOT / "scenarios" / "test01_20Hz.toml", tmp_path / "test01_system.fmu",
                                  [f"simulation.stop_time_s={CONTAINER_STOP_S}"], native_fmu_dir if native else fmu_dir,
                                  native)
+    stop = CONTAINER_STOP_S + STEP_S / 2
     ours = simulate_fmu(str(container), stop_time=CONTAINER_STOP_S, step_size=STEP_S, output_interval=STEP_S)
     names = outputs_of(container)
-    assert same_digits(ours, fmusim(container, tmp_path, CONTAINER_STOP_S), names, 16) == []
+    theirs = fmusim(container, tmp_path, stop)
+    assert theirs["time"][-1] == stop and theirs["time"][-2] == CONTAINER_STOP_S
+    assert same_digits(ours, theirs[:-1], names, 16) == []
+    checked = fmu_check(container, tmp_path, stop)
+    assert checked["time"][-1] == pytest.approx(stop, abs=1e-12)
+    for name in names:
+        assert np.array_equal(checked[name][:-1], ours[name].astype(float)), name
+    assert same_digits(theirs[-1:], checked[-1:], names, 16) == []
+    assert theirs["hookload.hook_load"][-1] != theirs["hookload.hook_load"][-2]
     assert moving(ours, ["hookload.hook_load"])
 
 

@@ -12,10 +12,12 @@ from .run import _export_arguments, _run_export
 NAME = "export-fmu"
 HELP = "write a scenario's system (block, pump, hook load) as one FMU for hosts that take a single FMU"
 DESCRIPTION = (
-    "Write SCENARIO as one FMI 2.0 co-simulation FMU (fmpy's container FMU): the scenario's FMUs "
+    "Write SCENARIO as one FMI 2.0 co-simulation FMU (a container FMU): the scenario's FMUs "
     "inside, their connections, every parameter as <component>.<parameter> starting at the "
     "scenario's value, every output as <component>.<output>, and inputs no connection feeds as "
-    "inputs. The container steps its components Jacobi-style at the scenario's step. The project's "
+    "inputs. The container steps its components Jacobi-style at the scenario's step, a step of any "
+    "other length as whole steps and a shorter last one; its binary is compiled for every platform "
+    "all its FMUs carry whose C compiler is here (linux64 without one: the installed package's). The project's "
     "FMUs are built first if missing or stale. Exit 0 when written, 1 if the file cannot be "
     "written, 2 if the scenario is invalid.")
 EXAMPLE = "hookload export-fmu scenarios/test01_20Hz.toml -o test01_system.fmu"

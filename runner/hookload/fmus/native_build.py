@@ -236,7 +236,7 @@ def _compile_slice(sources: Path, platform: Platform, architecture: str, compile
     return output
 
 
-def _compile(sources: Path, binaries: list[tuple[str, tuple[str, ...], Path]], fmi_version: int) -> None:
+def compile_binaries(sources: Path, binaries: list[tuple[str, tuple[str, ...], Path]], fmi_version: int = 2) -> None:
     """The binaries (platform, its architectures in the file, file) of the C files in ``sources``:
     one compiler run per architecture, side by side (each is a process of its own), the slices of
     a universal Mach-O joined; each binary checked (:func:`platforms.binary_problems`)."""
@@ -283,7 +283,7 @@ def _build_one(source: NativeSource, out_dir: Path, work_dir: Path, platform_nam
                    if fmi_version == 3 else [(name, platform.architectures)])
         binaries += [(name, architectures, folder / "binaries" / binary_folder / platform.library_name(source.model_name))
                      for binary_folder, architectures in targets]
-    _compile(sources, binaries, fmi_version)
+    compile_binaries(sources, binaries, fmi_version)
     finished = work_dir / f"{source.model_name}.fmu"
     with zipfile.ZipFile(finished, "w", zipfile.ZIP_DEFLATED) as fmu:
         fmu.writestr("modelDescription.xml", description)
