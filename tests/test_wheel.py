@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 from hookload_physics import libraries
 
-from hookload.cosim import step_loop
+from hookload.cosim import container, step_loop
 from hookload.fmus import native_build
 from hookload.fmus.build import FMU_SOURCES, build_key, shipped_shim, stored_build_key
 
@@ -74,12 +74,13 @@ def test_the_wheel_holds_the_fmu_sources_and_the_libraries_and_native_fmus_of_it
             "hookload_physics/drive.c", "hookload_physics/drive.h", "hookload_physics/layout.h",
             "hookload_physics/parameter_check.c", "hookload_physics/parameter_check.h", "hookload_physics/text.c",
             "hookload_physics/text.h", "hookload_fmu_src/fmi_native/cosimulation.c", "hookload_fmu_src/fmi_native/closed_form.c",
-            "hookload/cosim/step_loop.c",
+            "hookload/cosim/step_loop.c", "hookload_fmu_src/fmi_container/container.c",
             "hookload_fmu_src/fmi_native/cosimulation.h", "hookload_fmu_src/pump/pump.c",
             "hookload_fmu_src/block_motion/block_motion.c"} <= names
     shipped = {f"hookload_physics/{libraries.library_name(libraries.sources(name))}" for name in libraries.LIBRARIES}
     shipped.add(f"hookload/cosim/{libraries.library_name((step_loop.SOURCE,))}")
-    assert {name for name in names if name.endswith(".so")} == {*shipped, f"hookload/fmus/{shipped_shim().name}"}
+    assert {name for name in names if name.endswith(".so")} == {*shipped, f"hookload/fmus/{shipped_shim().name}",
+                                                               f"hookload/cosim/{container.shipped_binary().name}"}
     assert not [name for name in names if "__pycache__" in name]
     prebuilt = {f"hookload/fmus/native_prebuilt/{source.model_name}.fmu": source for source in native_build.NATIVE_SOURCES}
     assert {name for name in names if name.endswith(".fmu")} == set(prebuilt)
@@ -126,8 +127,8 @@ def test_the_installed_wheel_needs_no_compiler_for_the_fmus_a_scenario_a_lineari
     """PATH holds only the environment's bin and a folder without cc or gcc, CC names nothing:
     the physics libraries and the master's compiled loop are the wheel's (nothing is compiled
     into the cache folder; the native run steps compiled), the
-    pythonfmu FMUs are built with them and the wheel's error shim, and the native FMUs are the
-    wheel's, copied as their build keys match."""
+    pythonfmu FMUs are built with them and the wheel's error shim, the native FMUs are the
+    wheel's, copied as their build keys match, and a container FMU gets the wheel's binary."""
     python, hookload = environment / "bin" / "python", environment / "bin" / "hookload"
     tools = tmp_path / "tools"
     tools.mkdir()
@@ -149,6 +150,13 @@ def test_the_installed_wheel_needs_no_compiler_for_the_fmus_a_scenario_a_lineari
                            env=env).stdout)
     for source, key in zip(native_build.NATIVE_SOURCES, keys[1]):
         assert stored_build_key(source.fmu_path(elsewhere / "fmus" / "native")) == key
+    exported = _run([hookload, "export-fmu", ROOT / "scenarios" / "test01_20Hz.toml", "--native", "--fmu-dir", "fmus",
+                     "-o", "system.fmu"], cwd=elsewhere, env=env)
+    assert "warning" not in exported.stderr, exported.stderr
+    installed = Path(_run([python, "-c", "import hookload.cosim.container as c; print(c.__file__)"]).stdout.strip())
+    with zipfile.ZipFile(elsewhere / "system.fmu") as archive:
+        assert archive.read("binaries/linux64/container.so") == (installed.parent
+                                                                 / container.shipped_binary().name).read_bytes()
     shim = (Path(_run([python, "-c", "import hookload.fmus.build as b; print(b.__file__)"]).stdout.strip()).parent
             / shipped_shim().name).read_bytes()
     for source, key in zip(FMU_SOURCES, keys[0]):

@@ -128,10 +128,13 @@ def python_library_text() -> str:
 
 def build_key(source: FmuSource) -> str:
     """SHA-256 over everything the FMU is made from: slave script, shipped packages, build code,
-    pythonfmu version and whether the error shim is compiled in (compiled here, or the wheel's)."""
+    pythonfmu version, whether the error shim is compiled in (compiled here, or the wheel's) and
+    the shared libpython it loads into a C host."""
     digest = hashlib.sha256()
     shim = _shim_available()
-    digest.update(f"pythonfmu {PYTHONFMU_VERSION}; shim {shim}; {python_library_text()}\n".encode())
+    # The libpython a C host gets (not the executable: a virtual environment's FMUs stay current in another)
+    library = "\n".join(python_library_text().splitlines()[1:])
+    digest.update(f"pythonfmu {PYTHONFMU_VERSION}; shim {shim}; {library}\n".encode())
     code = [(path.relative_to(SOURCE_ROOT).as_posix() if path.is_relative_to(SOURCE_ROOT) else path.name, path)
             for path in _BUILD_CODE]
     for label, path in [(source.script, source.script_path), *_package_files(), *code]:
