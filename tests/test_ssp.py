@@ -124,6 +124,17 @@ def test_ssd_validates_against_the_ssp_schema_and_carries_the_experiment(package
     assert len(connections) == 4
 
 
+def test_the_system_carries_openmodelica_s_simulation_information_at_the_scenario_s_step(packages):
+    """OMSimulator aborts on a system without it ("[NewSystem] internal error"); after the
+    connections, where the SSP schema puts a system's annotations."""
+    system = _ssd(packages["circulating"]).find("ssd:System", NAMESPACES)
+    annotations = list(system)[-1]
+    assert annotations.tag == f"{{{NAMESPACES['ssd']}}}Annotations"
+    (master,) = annotations.findall("ssc:Annotation[@type='org.openmodelica']/oms:Annotations/"
+                                    "oms:SimulationInformation/oms:FixedStepMaster", NAMESPACES)
+    assert master.get("description") == "oms-ma" and float(master.get("stepSize")) == 0.001
+
+
 def test_parameter_sets_hold_the_scenario_values_typed_as_the_fmus_declare(packages, built_fmus):
     scenario = resolve(parse(SCENARIOS["circulating"], SHORT), built_fmus)
     ssd = read_ssd(str(packages["circulating"]))

@@ -7,8 +7,9 @@ libcosim expects; one set per component keeps the names apart where two FMUs sha
 block's and the pump's ``start_time``).  Connectors are declared for every connected variable
 and every recorded output, so that an importer can connect and record them.  The fixed step is
 written as the Open Simulation Platform's ``FixedStepAlgorithm`` annotation of the
-``DefaultExperiment``, which libcosim reads; fmpy reads no step from an SSD and takes its step
-as an argument.
+``DefaultExperiment``, which libcosim reads, and as OpenModelica's simulation information of the
+system (``org.openmodelica``: a ``FixedStepMaster``, the co-simulation system of OMSimulator, which
+refuses a system without one); fmpy reads no step from an SSD and takes its step as an argument.
 """
 from __future__ import annotations
 
@@ -31,8 +32,10 @@ NAMESPACES = {
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
     "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+    "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd",
 }
 OSP_ANNOTATION = "com.opensimulationplatform"
+OMS_ANNOTATION = "org.openmodelica"
 # SSP types per FMI type; an enumeration travels as its integer value.
 _SSP_TYPES = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean",
               "String": "String"}
@@ -126,6 +129,9 @@ def system_structure(scenario: Scenario) -> ElementTree.Element:
         for connection in scenario.connections:
             _element(connection_list, "ssd:Connection", startElement=connection.source,
                      startConnector=connection.output, endElement=connection.target, endConnector=connection.input)
+    information = _element(_element(_element(_element(system, "ssd:Annotations"), "ssc:Annotation",
+                                             type=OMS_ANNOTATION), "oms:Annotations"), "oms:SimulationInformation")
+    _element(information, "oms:FixedStepMaster", description="oms-ma", stepSize=repr(float(scenario.step)))
     experiment = _element(root, "ssd:DefaultExperiment", startTime=repr(float(scenario.start_time)),
                           stopTime=repr(float(scenario.stop_time)))
     annotation = _element(_element(experiment, "ssd:Annotations"), "ssc:Annotation", type=OSP_ANNOTATION)
