@@ -139,12 +139,16 @@ def _readme(model: str, description, fmi_version: int, platforms: tuple[str, ...
         "(file sizes, CSV columns named after the FMU's variables, time non-decreasing, options readable by "
         "`fmpy.util.read_ref_opt_file`).",
         f"- Importers: FMPy {fmpy_version} (`simulate_fmu`, this reference). The project's test suite runs this "
-        "release in fmusim 0.0.39 (Reference-FMUs)"
-        + (" and the FMU Compliance Checker (FMI Library 2.0.3)" if fmi_version == 2 else "")
-        + ", each reproducing the reference from these options and inputs, and runs "
-        f"the native FMI {fmi_version}.0 FMUs in its own co-simulation master (`hookload run`)"
-        + (", in libcosim (libcosimpy 0.0.6, from SSP packages and from its C library), in FMPy's SSP simulation "
-           "and container FMU, and in the C hosts of `tests/c_host/` on Linux and, for the win64 and "
+        "release in fmusim 0.0.39 (Reference-FMUs), which reproduces the reference from these options"
+        + (" and inputs" if has_inputs else "") + " to the 16 digits it writes"
+        + ("" if fmi_version != 2 else
+           ", and in the FMU Compliance Checker (FMI Library 2.0.3), which reproduces it bit for bit" if not has_inputs
+           else ", and in the FMU Compliance Checker (FMI Library 2.0.3), which interpolates the inputs linearly at "
+           "its own summed communication points (up to 4e-13 s off the rows), which stick-slip makes a difference "
+           "of about 0.015 N in the hook load")
+        + f"; it runs the native FMI {fmi_version}.0 FMUs in its own co-simulation master (`hookload run`)"
+        + (", in libcosim (libcosimpy 0.0.6, from SSP packages and from its C library), in FMPy's SSP simulation, "
+           "in the container FMU of `hookload export-fmu`, and in the C hosts of `tests/c_host/` on Linux and, for the win64 and "
            "aarch64-linux binaries, under Wine and qemu-user (docs/guide/platforms.md)" if fmi_version == 2 else "")
         + ".", ""])
 
