@@ -43,6 +43,9 @@ START_VALUES = {"HookLoad": {"block_velocity": 0.1, "survey": "0, 80; 3, 84, 5; 
                 "BlockMotion": {"position_table": "0,0; 0.4,0.1; 1.25,0.3; 2,0.5"},
                 "Pump": {"start_time": 0.1, "ramp_time": 0.5}}
 CLEAN = {"PATH": os.defpath}   # no Python in the importer's environment
+# HookLoad's String tables, as OMSimulator sets them (String start values after instantiation).
+TABLES = {"survey": "0, 80; 3, 84, 5; 6, 88, 12", "restrictions": "0.2, 0.3, 2.0, 1.5, pipe",
+          "annulus_sections": "3.21, 4.12, 0.052, 1.0, 0.3"}
 
 
 def importer(name: str) -> Path:
@@ -241,10 +244,7 @@ def test_omsimulator_s_call_sequence_with_a_tiny_last_step_runs_without_error(na
     else:
         instance = FmuInstance(Path(folder), description, "hookload")     # records the log
         slave, messages = instance.slave, instance.messages
-    strings = {variables[name].valueReference: value for name, value in
-               (("survey", START_VALUES["HookLoad"]["survey"]),
-                ("restrictions", "0.2, 0.3, 2.0, 1.5, pipe"),
-                ("annulus_sections", "3.21, 4.12, 0.052, 1.0, 0.3"))}
+    strings = {variables[name].valueReference: value for name, value in TABLES.items()}
     outputs = [variables[name].valueReference for name in ("hook_load", "string_travel")]
     (slave.setFloat64 if fmi_version == 3 else slave.setReal)([variables["block_velocity"].valueReference], [0.1])
     times, rows, last = _omsimulator_run(slave, fmi_version == 3, variables["time"].valueReference
@@ -257,14 +257,14 @@ def test_omsimulator_s_call_sequence_with_a_tiny_last_step_runs_without_error(na
     if fmi_version == 3:
         assert times[0] == 0.0 and times[-1] == times[-2] == pytest.approx(OMS_STOP_S, abs=1e-15)
         assert np.allclose(times[1:-1], STEP_S * np.arange(1, len(times) - 1), rtol=0, atol=1e-15)
-    # The same FMU stepped k * h to the stop time, without the tiny step, and with the same strings.
-    start_values = {"block_velocity": 0.1, **{name: value for name, value in
-                                             (("survey", strings[variables["survey"].valueReference]),
-                                              ("restrictions", strings[variables["restrictions"].valueReference]),
-                                              ("annulus_sections",
-                                               strings[variables["annulus_sections"].valueReference]))}}
-    ours = simulate_fmu(str(fmu), stop_time=OMS_STOP_S, output_interval=STEP_S, start_values=start_values,
-                        output=["hook_load", "string_travel"])
-    assert [row for row in rows[:-1]] == [tuple(row) for row in ours[["hook_load", "string_travel"]][1:].tolist()]
+    # The same FMU stepped k * h to the stop time by fmpy, without the tiny step, with the same tables
+    # (which change the hook load: they were not dropped).
+    names = ["hook_load", "string_travel"]
+    ours = simulate_fmu(str(fmu), stop_time=OMS_STOP_S, output_interval=STEP_S,
+                        start_values={"block_velocity": 0.1, **TABLES}, output=names)
+    assert rows[:-1] == [tuple(row) for row in ours[names][1:].tolist()]
     assert rows[-1] == rows[-2]
+    untabled = simulate_fmu(str(fmu), stop_time=OMS_STOP_S, output_interval=STEP_S,
+                            start_values={"block_velocity": 0.1}, output=names)
+    assert np.max(np.abs(untabled["hook_load"] - ours["hook_load"])) > 1.0
     assert np.ptp([row[0] for row in rows]) > 1.0
