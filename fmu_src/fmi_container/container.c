@@ -21,8 +21,10 @@
  *   start PART TYPE REFERENCE VALUE        a start value set after instantiation (S: hex text,
  *                                          nothing for an empty one)
  *   connection PART REFERENCE PART REFERENCE TYPE   an output feeding an input (R, I or B)
- * Messages go to the host's logger as the format "%s" and the text as its argument.  The parts'
- * libraries stay loaded until the process ends, as a pythonfmu part's must.
+ * Messages go to the host's logger as the format "%s" and the text as its argument.  An error of
+ * a part in initialisation or stepping fails the container, which then refuses every call but
+ * fmi2FreeInstance with a message.  The parts' libraries stay loaded until the process ends, as a
+ * pythonfmu part's must.
  */
 #if !defined(_WIN32)
 #define _POSIX_C_SOURCE 200809L
