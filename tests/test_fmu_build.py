@@ -179,3 +179,12 @@ def test_without_compiler_the_stock_binary_is_kept_and_later_replaced(monkeypatc
     assert build.is_current(pump, tmp_path)
     monkeypatch.undo()
     assert not build.is_current(pump, tmp_path)
+
+
+def test_a_python_without_shared_libpython_is_told_that_c_hosts_cannot_load_the_fmus(monkeypatch, tmp_path, caplog):
+    monkeypatch.setattr(build, "python_library_text", lambda: "")
+    with caplog.at_level(logging.WARNING, logger="hookload"):
+        (pump,) = [path for path in build.build_fmus(tmp_path) if path.stem == "Pump"]
+    assert "has no shared libpython: the FMUs run in Python hosts only" in caplog.text
+    with zipfile.ZipFile(pump) as archive:
+        assert archive.read("resources/python_library.txt") == b""

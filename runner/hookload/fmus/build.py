@@ -325,6 +325,10 @@ def _build(sources: list[FmuSource], out_dir: Path) -> None:
         _stage_packages(Path(work))
         out_dir.mkdir(parents=True, exist_ok=True)
         shim = compile_shim(Path(work))
+        if shim is not None and not python_library_text():
+            log.warning("this Python (%s) has no shared libpython: the FMUs run in Python hosts only, a C host "
+                        "(fmusim, the FMU Compliance Checker) cannot load them; build with a Python configured with "
+                        "--enable-shared, or use the native FMUs (hookload build --native)", sys.executable)
         for source in sources:
             log.info("%s: built", _build_one(source, out_dir, shim, Path(work)))
 
