@@ -328,7 +328,8 @@ class Monitor:
                    "fitted": forecast.fit.as_dict(), "standard_errors": forecast.fit.standard_errors(),
                    "flagged": forecast.flagged, "beyond_band_kN": _kn(beyond), "verdict": verdict}
         events = [Event("pull", f"pull-{pull.number}", moment,
-                        f"pull {pull.number} from {pull.bit_depth_start_m:.1f} m: forecast "
+                        f"{'lowering stroke' if pull.lowering else 'pull'} {pull.number} from "
+                        f"{pull.bit_depth_start_m:.1f} m: forecast "
                         f"{forecast.predicted_N / 1e3:.1f} +/- {forecast.band_N / 1e3:.1f} kN, measured "
                         f"{forecast.measured_N / 1e3:.1f} kN ({verdict})", details)]
         if raised_now:
