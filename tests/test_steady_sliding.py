@@ -82,8 +82,9 @@ def test_steady_sliding_agrees_with_the_python_reference(scenario):
 def test_the_comparison_fails_for_a_friction_factor_off_by_one_part_in_a_million(kind, change):
     chosen = [case for case in REFERENCE["cases"] if case["kind"] == kind and "error" not in case
               and case.get("parameters") != "starting"]
-    # the fitted factor furthest from zero: one part in a million of a factor near zero moves nothing
-    case = max(chosen, key=lambda case: case.get("values", {}).get("cased_hole", 0.0))
+    # the case with the most friction: one part in a million of a factor near zero, or in a vertical
+    # hole, moves nothing the comparison resolves
+    case = max(chosen, key=lambda case: float(np.abs(case["friction"]).sum()))
     if kind == "trip":
         factor = applied(cases._trip(cases.ROOT / case["scenario"]), case["values"]).friction.cased_hole
     else:
