@@ -560,8 +560,10 @@ fmi2Status fmi2GetReal(fmi2Component instance, const fmi2ValueReference vr[], si
     return status;
 }
 
-#define GET_VALUES(function, ctype, letter, slot)                                                         \
-    fmi2Status function(fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, ctype value[]) \
+/* fmi2Get<Type> and fmi2Set<Type> alike: each value reference forwarded to the part that has it;
+ * `values` is the argument's type, const for a Set. */
+#define FORWARD_VALUES(function, values, letter, slot)                                                    \
+    fmi2Status function(fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, values value[]) \
     {                                                                                                     \
         container *c = instance;                                                                          \
         if (unusable(c, #function)) {                                                                     \
@@ -576,29 +578,13 @@ fmi2Status fmi2GetReal(fmi2Component instance, const fmi2ValueReference vr[], si
         return status;                                                                                    \
     }
 
-#define SET_VALUES(function, ctype, letter, slot)                                                               \
-    fmi2Status function(fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const ctype value[]) \
-    {                                                                                                           \
-        container *c = instance;                                                                                \
-        if (unusable(c, #function)) {                                                                           \
-            return fmi2Error;                                                                                   \
-        }                                                                                                       \
-        fmi2Status status = fmi2OK;                                                                             \
-        for (size_t i = 0; i < nvr && status <= fmi2Warning; i++) {                                             \
-            const mapping *m = variable(c, #function, vr[i], letter);                                           \
-            part *p = m ? &c->parts[m->part] : NULL;                                                            \
-            status = worst(status, p ? p->call.slot(p->component, &m->reference, 1, &value[i]) : fmi2Error);    \
-        }                                                                                                       \
-        return status;                                                                                          \
-    }
-
-GET_VALUES(fmi2GetInteger, fmi2Integer, 'I', get_integer)
-GET_VALUES(fmi2GetBoolean, fmi2Boolean, 'B', get_boolean)
-GET_VALUES(fmi2GetString, fmi2String, 'S', get_string)
-SET_VALUES(fmi2SetReal, fmi2Real, 'R', set_real)
-SET_VALUES(fmi2SetInteger, fmi2Integer, 'I', set_integer)
-SET_VALUES(fmi2SetBoolean, fmi2Boolean, 'B', set_boolean)
-SET_VALUES(fmi2SetString, fmi2String, 'S', set_string)
+FORWARD_VALUES(fmi2GetInteger, fmi2Integer, 'I', get_integer)
+FORWARD_VALUES(fmi2GetBoolean, fmi2Boolean, 'B', get_boolean)
+FORWARD_VALUES(fmi2GetString, fmi2String, 'S', get_string)
+FORWARD_VALUES(fmi2SetReal, const fmi2Real, 'R', set_real)
+FORWARD_VALUES(fmi2SetInteger, const fmi2Integer, 'I', set_integer)
+FORWARD_VALUES(fmi2SetBoolean, const fmi2Boolean, 'B', set_boolean)
+FORWARD_VALUES(fmi2SetString, const fmi2String, 'S', set_string)
 
 /* One Jacobi step of every part over [start, start + size]: the connected inputs set from the
  * outputs at `start`, then every part stepped. */
