@@ -91,11 +91,12 @@ def _hermite(t0: float, t1: float, x0: float, x1: float, v0: float, v1: float, t
             + (-2 * s ** 3 + 3 * s ** 2) * x1 + (s ** 3 - s ** 2) * h * v1)
 
 
-def simulate_pull(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_S) -> np.ndarray:
-    """Predicted hook load (N) at the log samples of ``pull`` (its first moving one to its last).
-    Between samples the block follows the monotone cubic through its measured positions (so its
-    velocity has no jumps, which would send waves down the string that the real block does not),
-    at a constant velocity over each sub-step of :data:`SUB_STEP_S`."""
+def simulate_trace(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_S) -> tuple[np.ndarray, np.ndarray]:
+    """The dynamic model's hook load (N) through ``pull``, from the log sample before its first
+    moving one to its last, at the end of every sub-step of :data:`SUB_STEP_S` (and at each log
+    sample): times (s) and loads.  Between samples the block follows the monotone cubic through
+    its measured positions (so its velocity has no jumps, which would send waves down the string
+    that the real block does not), at a constant velocity over each sub-step."""
     log = trip.log
     first = max(pull.start - 1, 0)
     time = log.time_s[first:pull.end + 1]
@@ -103,12 +104,8 @@ def simulate_pull(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_S
     slopes = monotone_slopes(time, block)
     flow = log.channels.get("flow_in")
     model = hook_load_model(trip, pull.bit_depth_start_m, max_internal_step=internal_step)
-    loads = []
-    for k in range(time.size):
-        if first + k >= pull.start:
-            loads.append(model.outputs()["hook_load"])
-        if k == time.size - 1:
-            break
+    times, loads = [float(time[0])], [model.outputs()["hook_load"]]
+    for k in range(time.size - 1):
         pumped = float(flow[first + k]) if flow is not None and np.isfinite(flow[first + k]) else 0.0
         count = max(1, math.ceil((time[k + 1] - time[k]) / SUB_STEP_S - 1e-9))
         moments = np.linspace(time[k], time[k + 1], count + 1)
@@ -116,7 +113,17 @@ def simulate_pull(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_S
         for step in range(count):
             duration = moments[step + 1] - moments[step]
             model.advance(duration, (positions[step + 1] - positions[step]) / duration, 0.0, pumped)
-    return np.array(loads)
+            times.append(float(moments[step + 1]))
+            loads.append(model.outputs()["hook_load"])
+    return np.array(times), np.array(loads)
+
+
+def simulate_pull(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_S) -> np.ndarray:
+    """Predicted hook load (N) at the log samples of ``pull`` (its first moving one to its last):
+    :func:`simulate_trace` at the log's own times."""
+    times, loads = simulate_trace(trip, pull, internal_step)
+    samples = trip.log.time_s[pull.start:pull.end + 1]
+    return loads[np.searchsorted(times, samples)]
 
 
 def expected_for(trip: Trip, pull: Pull, window_s: float = 120.0) -> float:

@@ -1,0 +1,76 @@
+"""How the rig's logger samples the hook load, measured on the finely sampled Volve logs: the
+dynamic model's hook load through every stroke (the replay, driven by the logged block position)
+compared with the log as an instant reading at a time-stamp lag L (the model at t - L) and as the
+mean over the logging interval before the stamp (the model averaged over [t - L - dt, t - L]),
+for L from -6 s to 6 s.  Each stroke's mean difference is taken out first (the friction fit is
+not what is measured here, only the timing and the averaging), so the score is the RMS of what
+remains over the moving samples whose readings lie inside the simulated stroke at every lag
+tried (one set of samples for every lag and both kinds).  A reading that runs ahead of the block channel shows as a
+negative best lag.
+
+Usage (from the repository root):
+
+    python benchmarks/logger_sampling.py
+
+This is a benchmark, not a test: it prints numbers and asserts nothing.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from hookload.field.calibration import calibrate
+from hookload.field.pulls import block_velocity, find_pulls
+from hookload.field.replay import simulate_trace
+from hookload.field.scoring import moving_samples
+from hookload.field.trip import load_trip
+
+ROOT = Path(__file__).resolve().parents[1]
+TRIPS = ("F-9_tubing", "F-9", "F-7", "F-4")   # 2-3 s logs first, then 10 s
+LAGS_S = np.arange(-6.0, 6.01, 0.5)
+
+
+def _averaged(times: np.ndarray, loads: np.ndarray, at: np.ndarray, interval: float) -> np.ndarray:
+    """The mean of the trace over [t - interval, t] at each time ``at`` (trapezoids on a fine grid)."""
+    out = np.empty(at.size)
+    for k, end in enumerate(at):
+        grid = np.linspace(end - interval, end, 21)
+        out[k] = float(np.mean(np.interp(grid, times, loads)))
+    return out
+
+
+def main() -> None:
+    for name in TRIPS:
+        trip = load_trip(ROOT / "scenarios" / "trips" / f"{name}.toml")
+        pulls, _ = find_pulls(trip)
+        trip = calibrate(trip, pulls, trip.calibrate).trip
+        velocity = block_velocity(trip)
+        interval = float(np.median(np.diff(trip.log.time_s)))
+        traces = [(pull, *simulate_trace(trip, pull)) for pull in pulls]
+        scores = {}
+        for lag in LAGS_S:
+            for kind in ("instant", "averaged"):
+                residuals = []
+                for pull, times, loads in traces:
+                    samples = moving_samples(trip, pull, velocity)
+                    stamps = trip.log.time_s[samples]
+                    # one set of samples for every lag and both kinds: those whose every reading lies in the trace
+                    inside = (stamps - LAGS_S.max() - interval >= times[0]) & (stamps - LAGS_S.min() <= times[-1])
+                    if inside.sum() < 2:
+                        continue
+                    at = stamps - lag
+                    model = (np.interp(at[inside], times, loads) if kind == "instant"
+                             else _averaged(times, loads, at[inside], interval))
+                    difference = trip.log.channels["hook_load"][samples][inside] - model
+                    residuals.append(difference - difference.mean())
+                scores[lag, kind] = float(np.sqrt(np.mean(np.concatenate(residuals) ** 2))) / 1e3
+        best = min(scores, key=scores.get)
+        at_zero = {kind: scores[0.0, kind] for kind in ("instant", "averaged")}
+        print(f"{name}: log every {interval:g} s; within-stroke RMS at no lag: instant {at_zero['instant']:.2f} kN, "
+              f"averaged {at_zero['averaged']:.2f} kN; best: {best[1]} at a lag of {best[0]:+.1f} s, "
+              f"{scores[best]:.2f} kN")
+
+
+if __name__ == "__main__":
+    main()
