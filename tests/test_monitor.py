@@ -375,3 +375,17 @@ def test_weight_lost_while_pulling_raises_the_slack_off_alarm_and_the_clean_log_
     assert raised[0.0] == []
     assert [e.details["pull"] for e in raised[250.0]] == [20]
     assert raised[250.0][0].details["size_kN"] < 0   # below the forecast
+
+
+def test_the_broomstick_has_both_branches(grown):
+    """Each friction curve of the page's broomstick comes pulling and lowering, the lowering one
+    below the pulling one at every depth (the sheaves read it lower, friction takes weight off)
+    and by more as friction grows."""
+    monitor, _ = grown
+    curves = monitor.curves["curves"]
+    for name in ("friction 0.1", "friction 0.4", "fitted"):
+        pulling, lowering = np.array(curves[name]), np.array(curves[f"{name}, lowering"])
+        assert np.all(lowering < pulling), name
+    spread = {name: float(np.mean(np.array(curves[name]) - np.array(curves[f"{name}, lowering"])))
+              for name in ("friction 0.1", "friction 0.4")}
+    assert spread["friction 0.4"] > spread["friction 0.1"] > 0.0

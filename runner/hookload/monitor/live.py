@@ -422,19 +422,21 @@ class Monitor:
             self.curves = self._friction_curves(trip, fitted, last)
 
     def _friction_curves(self, trip: Trip, fitted: Fit, last: Pull) -> dict:
-        """Steady pulling loads (kN) along the trip's bit depths for a few friction factors and
-        the fitted ones: the broomstick's curves."""
+        """Steady loads (kN) along the trip's bit depths for a few friction factors and the fitted
+        ones, pulling and lowering: the broomstick's curves, both branches."""
         deepest = float(np.nanmax(trip.log.channels["bit_depth"]))
         shallowest = max(min(p.bit_depth_start_m for p in self.pulls) - 3.0 * last.length_m, 0.0)
         depths = np.linspace(deepest, shallowest, CURVE_POINTS)
         speed, travel = float(np.median([p.speed_m_per_s for p in self.pulls])), 0.5 * last.length_m
         factors = [name for name in fitted.names if name in FRICTION_FACTORS] or ["cased_hole"]
         curves = {}
-        for value in FRICTION_CURVES:
-            shifted = applied(trip, {**fitted.as_dict(), **dict.fromkeys(factors, value)})
-            curves[f"friction {value:g}"] = [steady_pulling_load(shifted, d, travel, speed) / 1e3 for d in depths]
-        shifted = applied(trip, fitted.as_dict())
-        curves["fitted"] = [steady_pulling_load(shifted, d, travel, speed) / 1e3 for d in depths]
+        chosen = [(f"friction {value:g}", {**fitted.as_dict(), **dict.fromkeys(factors, value)})
+                  for value in FRICTION_CURVES] + [("fitted", fitted.as_dict())]
+        for sign, branch in ((1, ""), (-1, ", lowering")):
+            for name, values in chosen:
+                shifted = applied(trip, values)
+                curves[name + branch] = [steady_pulling_load(shifted, d, sign * travel, sign * speed) / 1e3
+                                         for d in depths]
         return {"pulls": len(self.pulls), "depths_m": depths.tolist(), "curves": curves}
 
     def _sensors(self, log) -> list[Event]:

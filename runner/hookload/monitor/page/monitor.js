@@ -10,7 +10,8 @@ function broomstick(state) {
   if (state.curves) {
     for (const [name, loads] of Object.entries(state.curves.curves)) {
       traces.push({x: loads, y: state.curves.depths_m, mode: "lines", name: name,
-                   line: name === "fitted" ? {color: "black", width: 2} : {dash: "dot", width: 1}});
+                   line: name.startsWith("fitted") ? {color: "black", width: 2, dash: name === "fitted" ? "solid" : "dash"}
+                                                   : {dash: name.endsWith("lowering") ? "dashdot" : "dot", width: 1}});
     }
   }
   const pulls = state.pulls;
