@@ -236,13 +236,13 @@ def plot_broomstick(result: Replay, path: Path) -> Path:
 
 
 def plot_calibration(calibration, pulls, path: Path) -> Path:
-    """Measured and fitted steady pulling loads, and their residuals, against bit depth."""
+    """Measured and fitted steady loads of the strokes, and their residuals, against bit depth."""
     depths = [pull.bit_depth_start_m for pull in pulls]
     plt, figure, (loads, residuals) = _figure(1, 2, figsize=(9, 5.6), sharey=True)
     loads.plot(calibration.measured / 1e3, depths, "o", ms=4, color="tab:orange", label="measured")
     loads.plot(calibration.predicted / 1e3, depths, "-", color="tab:blue", label="fitted model")
-    loads.set_xlabel("steady pulling hook load (kN)")
-    loads.set_ylabel("bit depth at the pull's start (m MD)")
+    loads.set_xlabel("steady hook load (kN)")
+    loads.set_ylabel("bit depth at the stroke's start (m MD)")
     loads.invert_yaxis()
     residuals.plot(calibration.residuals / 1e3, depths, "o", ms=4, color="tab:gray")
     residuals.axvline(0.0, color="k", lw=0.8)
@@ -251,7 +251,7 @@ def plot_calibration(calibration, pulls, path: Path) -> Path:
     figure.suptitle(f"{calibration.trip.name}: {fitted}; residual RMS {calibration.rms_N / 1e3:.1f} kN", fontsize=10)
     for axis in (loads, residuals):
         axis.grid(alpha=0.3)
-    finish(figure, loads, "Points: each pull's measured steady pulling hook load (kN) at the bit depth where it "
-                          "starts (m MD); line: the model fitted on all of them (least squares); right: measured "
-                          "minus fitted (kN).", ncol=2)
+    finish(figure, loads, "Points: each stroke's measured hook load (kN, the median of its moving samples) at the "
+                          "bit depth where it starts (m MD); line: the model fitted on all of them (least squares); "
+                          "right: measured minus fitted (kN).", ncol=2)
     return _save(plt, figure, path)

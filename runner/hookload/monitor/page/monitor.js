@@ -27,7 +27,7 @@ function broomstick(state) {
   }
   Plotly.react("broomstick", traces, {
     margin: {t: 10, r: 10, b: 45, l: 60}, legend: {orientation: "h", y: -0.2},
-    xaxis: {title: {text: "steady pulling hook load (kN)"}},
+    xaxis: {title: {text: "steady hook load (kN)"}},
     yaxis: {title: {text: "bit depth at the pull's start (m MD)"}, autorange: "reversed"}});
 }
 
