@@ -23,6 +23,11 @@ DESCRIPTION = (
     "OUT/forecast.png. --calibrated-on TRIP_A predicts every pull of TRIP with what was fitted "
     "on all of TRIP_A instead (a cross-trip forecast, written to OUT/cross_trip.json).")
 EXAMPLE = "hookload forecast scenarios/trips/F-4_stands.toml --out results/F-4_stands"
+# --inject's bounds: an overpull of at most 10 MN (about 1000 t, more than a rig's hoisting
+# equipment is rated for) where the bit passes at most 20 km MD (longer than any well drilled):
+# beyond them no pull's load means anything, and the forecast's sums overflow.
+MAX_INJECTION_KN = 10000.0
+MAX_DEPTH_M = 20000.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -39,15 +44,14 @@ def _percent(value: float | None) -> str:
 
 
 def _injection(text: str) -> tuple[float, float]:
-    import math
-
     size, _, depth = text.partition("@")
     try:
         values = float(size), float(depth)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r}: accepted KN@M, e.g. 100@2400 (kN over the load, m MD)") from None
-    if not all(math.isfinite(v) for v in values) or values[0] <= 0.0 or values[1] <= 0.0:
-        raise argparse.ArgumentTypeError(f"{text!r}: accepted a size > 0 kN and a depth > 0 m, both finite")
+    if not (0.0 < values[0] <= MAX_INJECTION_KN and 0.0 < values[1] <= MAX_DEPTH_M):
+        raise argparse.ArgumentTypeError(f"{text!r}: accepted a size in (0, {MAX_INJECTION_KN:g}] kN and a depth in "
+                                         f"(0, {MAX_DEPTH_M:g}] m MD")
     return values[0] * 1e3, values[1]
 
 

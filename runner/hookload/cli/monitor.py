@@ -34,18 +34,23 @@ DESCRIPTION = (
 EXAMPLE = "hookload monitor scenarios/trips/F-4.toml --replay-speed 300 --out results/F-4-live"
 LOOPBACK = "127.0.0.1"
 STALL_POLLS = 5   # a replayed log is called stalled after no fewer looks than this without a row
+# The bounds of the numeric options: a replay at most a million times real time (F-4's 5.5 h in
+# 0.02 s), looks at most an hour apart, a stalled-log alarm after at most a day without a row, a
+# set-up on at most a day of log.
+MAX_REPLAY_SPEED, MAX_POLL_S, MAX_STALL_S, MAX_SETUP_MIN = 1e6, 3600.0, 86400.0, 1440.0
 
 
-def _positive(text: str) -> float:
-    import math
-
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r}: accepted a finite number > 0")
-    return value
+def _positive(high: float):
+    """An argparse type: a number > 0 and at most ``high``."""
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = float("nan")
+        if not 0 < value <= high:
+            raise argparse.ArgumentTypeError(f"{text!r}: accepted a finite number > 0, at most {high:g}")
+        return value
+    return parse
 
 
 def _port(text: str) -> int:
@@ -65,7 +70,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, metavar="DIR", help="folder for the outputs (default: results/<trip>-monitor)")
     parser.add_argument("--follow", action="store_true",
                         help="keep watching the log (until Ctrl-C) instead of stopping at its end")
-    parser.add_argument("--replay-speed", type=_positive, metavar="X",
+    parser.add_argument("--replay-speed", type=_positive(MAX_REPLAY_SPEED), metavar="X",
                         help="play the trip's recorded log into OUT/replay/ at X times real time and follow it")
     parser.add_argument("--inject", type=_injection, metavar="KN@M",
                         help="with --replay-speed: add a synthetic overpull of KN kN over 3 m of travel where the "
@@ -76,10 +81,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--expose", action="store_true",
                         help="allow --host to be an address other machines reach (the page has no login)")
     parser.add_argument("--no-page", action="store_true", help="serve no page")
-    parser.add_argument("--poll", type=_positive, default=0.3, metavar="S", help="seconds between looks at the log")
-    parser.add_argument("--stall-after", type=_positive, default=60.0, metavar="S",
+    parser.add_argument("--poll", type=_positive(MAX_POLL_S), default=0.3, metavar="S", help="seconds between looks at the log")
+    parser.add_argument("--stall-after", type=_positive(MAX_STALL_S), default=60.0, metavar="S",
                         help="seconds without a new row that raise the stalled-log alarm (scaled by --replay-speed)")
-    parser.add_argument("--setup-minutes", type=_positive, default=30.0, metavar="MIN",
+    parser.add_argument("--setup-minutes", type=_positive(MAX_SETUP_MIN), default=30.0, metavar="MIN",
                         help="minutes of log on which a level or efficiency the trip file leaves open is found")
     parser.add_argument("--quiet", action="store_true", help="print alarms only, not every pull")
 

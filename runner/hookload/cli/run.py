@@ -38,6 +38,19 @@ def positive_int(text: str) -> int:
     return value
 
 
+def whole_number(low: int, high: int):
+    """An argparse type: a whole number in [low, high]."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = low - 1
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{text!r}: accepted a whole number from {low} to {high}")
+        return value
+    return parse
+
+
 def _scenario_arguments(parser: argparse.ArgumentParser) -> None:
     """--fmu-dir, --set and --stop-time: where the FMUs are built and how a scenario is overridden."""
     parser.add_argument("--fmu-dir", type=Path, default=Path("build"), metavar="DIR",

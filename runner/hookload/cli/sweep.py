@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from .run import (BAD_INPUT, FAILED, INTERRUPTED, OK, _common_arguments, _fmi_argument, _load_all, _native_argument,
-                  _overrides, _report_bad_input, positive_int)
+                  _overrides, _report_bad_input, positive_int, whole_number)
 
 NAME = "sweep"
 HELP = "run one scenario over a parameter grid or Monte Carlo sample on Dask, one table"
@@ -31,6 +31,8 @@ DESCRIPTION = (
     "scenario's regression references, the model's own trace of the unchanged scenario "
     "(--references: by those too); a variant no check judges is 'ran'. Nothing is written per "
     "variant unless --traces asks for the traces. Exit 0 if every variant ran, 1 if one failed to run, 2 for bad input.")
+LARGE_SWEEP = 1000  # variants from which resolving them (about 1.5 ms each) shows a progress bar
+MAX_WORKERS = 256   # processes of a local cluster: more than the machine's cores only wait their turn
 EXAMPLE = ("hookload sweep scenarios/test01_20Hz.toml --grid mu_kinetic_bha=0.6,0.7,0.8,0.9 "
            "--grid mu_kinetic_pipe=0.2,0.3 --workers 2")
 
@@ -40,14 +42,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2,...",
                         help="a grid axis: the values (TOML) of one key; repeatable, the axes multiply")
     parser.add_argument("--samples", type=positive_int, metavar="N", help="Monte Carlo draws per grid point")
-    parser.add_argument("--seed", type=int, default=0, metavar="S",
+    parser.add_argument("--seed", type=whole_number(0, 2 ** 63 - 1), default=0, metavar="S",
                         help="seed of the Monte Carlo draws (default: %(default)s)")
     parser.add_argument("--range", action="append", default=[], dest="ranges", metavar="KEY=LOW:HIGH",
                         help="a Monte Carlo axis: a uniform draw from [LOW, HIGH]; repeatable")
     parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                         help="address of a running Dask scheduler whose workers have this hookload installed; "
                              "they get the scenario and the FMUs from here (default: a local cluster)")
-    parser.add_argument("--workers", type=positive_int, metavar="N",
+    parser.add_argument("--workers", type=whole_number(1, MAX_WORKERS), metavar="N",
                         help="processes of the local cluster (default: CPU count, at most one per variant)")
     parser.add_argument("--out", type=Path, metavar="DIR",
                         help="folder for sweep.csv and sweep.png (default: results/sweep_<scenario>)")
@@ -83,8 +85,10 @@ def run(args: argparse.Namespace) -> int:
     axes = [*grid_axes, *random_axes]
     plan = sweep.variants(grid_axes, random_axes, args.samples, args.seed)
     try:
-        prepared = sweep.prepare(args.scenario, base_overrides, plan, fmu_paths, args.traces is not None,
-                                 args.references)
+        with tqdm(total=len(plan), unit="variant", desc="resolve", disable=args.no_progress or len(plan) < LARGE_SWEEP,
+                  file=sys.stderr, dynamic_ncols=True) as bar:
+            prepared = sweep.prepare(args.scenario, base_overrides, plan, fmu_paths, args.traces is not None,
+                                     args.references, lambda: bar.update(1))
     except ScenarioError as error:
         return _report_bad_input(error)
     if prepared.rejected:

@@ -66,6 +66,7 @@ _READ_FROM_FILES = ("regression", "trace")
 # A sweep whose scheduler has had no worker this long (s) gives up on the variants not run; a
 # local cluster's nannies restart a worker that dies within a few seconds.
 NO_WORKER_TIMEOUT_S = 120.0
+MAX_VARIANTS = 100_000   # variants of one sweep: about 14 h on 2 cores at the ~1 s a variant of test01 takes
 _WATCH_S, _POLL_S = 1.0, 0.05
 
 
@@ -223,6 +224,11 @@ def build_axes(scenario, grids: list[str], ranges: list[str], samples: int | Non
             raise SweepError(f"--range {argument}: {name} is a {value_type} parameter; accepted: a number "
                              "parameter (Real or Integer)")
         random_axes.append(Axis(name, key, low=low, high=high, integer=value_type == "Integer"))
+    count = math.prod(len(axis.values) for axis in grid_axes) * (samples or 1)
+    if count > MAX_VARIANTS:
+        sizes = " x ".join([*(str(len(axis.values)) for axis in grid_axes), *([str(samples)] if samples else [])])
+        raise SweepError(f"{sizes} = {count} variants; accepted: at most {MAX_VARIANTS} in one sweep (split it, "
+                         "or sample it with fewer --samples)")
     for axis in (*grid_axes, *random_axes):
         if axis.key in seen:
             raise SweepError(f"{axis.name}: swept twice (also as {seen[axis.key]}); accepted: each key once")
@@ -289,11 +295,13 @@ def steady_part(velocity: np.ndarray) -> np.ndarray:
 
 
 def prepare(scenario_path: Path, base_overrides: list[str], plan: list[Variant], fmu_paths: dict[str, Path],
-            traces: bool = False, references: bool = False) -> PreparedSweep:
+            traces: bool = False, references: bool = False,
+            resolved_one: Callable[[], None] | None = None) -> PreparedSweep:
     """Resolve the scenario and every variant here, on the client (the base overrides, then the
     variant's), read the FMUs and the references the variants' checks compare with (with
     ``references`` the base scenario's regression references too), once: after this nothing of
-    the sweep reads a file.  A variant that does not resolve gets an error row.
+    the sweep reads a file.  A variant that does not resolve gets an error row; ``resolved_one`` is
+    called after each variant (a progress bar: a large grid takes a while).
     :mod:`hookload.cosim.worker_inputs` imports Dask: it is imported here, and in the other functions
     that need it, so that the command line starts quickly."""
     from . import worker_inputs
@@ -320,6 +328,9 @@ def prepare(scenario_path: Path, base_overrides: list[str], plan: list[Variant],
         except ScenarioError as error:
             rejected.append(error_row(variant, _one_line("\n".join(error.lines))))
             continue
+        finally:
+            if resolved_one is not None:
+                resolved_one()
         tasks.append(VariantTask(variant.index, variant.values, scenario_data.run_settings(resolved), traces))
     return PreparedSweep(scenario, inputs, tasks, rejected)
 

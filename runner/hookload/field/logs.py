@@ -69,12 +69,13 @@ def _utc(text: str, where: Callable[[], str]) -> datetime.datetime:
     """An ISO 8601 date and time with a UTC offset (``Z`` or ``+hh:mm``), as UTC."""
     try:
         moment = datetime.datetime.fromisoformat(text.strip().replace("Z", "+00:00").replace("z", "+00:00"))
-    except ValueError:
+        moment = moment.astimezone(datetime.timezone.utc) if moment.tzinfo is not None else None
+    except (ValueError, OverflowError):   # OverflowError: a time whose UTC falls outside years 1-9999
         moment = None
-    if moment is None or moment.tzinfo is None:
+    if moment is None:
         raise FieldDataError(f"{where()}: time {text!r} is not an ISO 8601 date and time with a UTC "
                              f"offset; accepted: e.g. 2016-10-04T17:25:00Z or 2016-10-04T19:25:00+02:00")
-    return moment.astimezone(datetime.timezone.utc)
+    return moment
 
 
 def _csv_table(path: Path, text: str | None = None) -> _Table:
@@ -273,6 +274,11 @@ def read_time_log(path, mnemonics: dict[str, str | tuple[str, ...]] | None = Non
                             lambda row: f"{table.source}: {item}, {table.row_name(first + row)}",
                             table.null_values[label])
         values *= factor
+        overflow = np.flatnonzero(np.isinf(values))
+        if overflow.size:
+            raise FieldDataError(f"{table.source}: {item}, {table.row_name(first + int(overflow[0]))}: the value is "
+                                 f"beyond the range of a float in {CHANNEL_UNITS[channel]}; accepted: a finite "
+                                 f"number")
         if channel in required and np.isnan(values).all():
             raise FieldDataError(f"{table.source}: every value of {item} (required channel {channel!r}) "
                                  f"is missing in the rows read; accepted: at least one value")

@@ -73,7 +73,10 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
 
 def block_velocity(trip: Trip) -> np.ndarray:
     """Block velocity (m/s, upward) at each sample: the central difference of the block position
-    (0 where a neighbour has no position, e.g. beside the gap between two windows)."""
+    (0 where a neighbour has no position, e.g. beside the gap between two windows; 0 in a log of
+    one sample, which has no neighbour)."""
+    if trip.log.time_s.size < 2:
+        return np.zeros(trip.log.time_s.size)
     return np.nan_to_num(np.gradient(trip.log.channels["block_position"], trip.log.time_s), nan=0.0)
 
 

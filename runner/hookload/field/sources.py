@@ -85,6 +85,19 @@ def to_numbers(cells: list[str], where: Callable[[int], str], null_value: float 
     return values
 
 
+def _rows(reader, source: str):
+    """The rows of a csv reader; a line the csv module refuses (a cell longer than its field limit)
+    is an error that names it."""
+    while True:
+        try:
+            yield next(reader)
+        except StopIteration:
+            return
+        except csv.Error as error:
+            raise FieldDataError(f"{source}: line {reader.line_num}: {error}; accepted: cells of at most "
+                                 f"{csv.field_size_limit()} characters") from None
+
+
 class CsvTable:
     """A CSV file with a header row: its cells by header, the file line of every row, and
     ``labels``: header or quantity name (the header without its unit) -> (header, unit).
@@ -93,8 +106,9 @@ class CsvTable:
     def __init__(self, path: Path, text: str | None = None):
         self.source = path.name
         reader = csv.reader(io.StringIO(read_text(path) if text is None else text))
+        lines = _rows(reader, self.source)
         try:
-            self.headers = [header.strip() for header in next(reader)]
+            self.headers = [header.strip() for header in next(lines)]
         except StopIteration:
             raise FieldDataError(f"{self.source}: the file is empty; accepted: a CSV file with a "
                                  f"header row") from None
@@ -103,7 +117,7 @@ class CsvTable:
             raise FieldDataError(f"{self.source}: column {repeated[0]!r} appears more than once in "
                                  f"the header; accepted: each column once")
         rows, self.lines = [], []
-        for row in reader:
+        for row in lines:
             if not any(cell.strip() for cell in row):
                 continue
             if len(row) != len(self.headers):
