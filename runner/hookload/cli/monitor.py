@@ -136,6 +136,19 @@ def _injected_rows(trip_path: Path, overrides: list[str], feed, injection) -> di
     return rows
 
 
+def _finished_log_problem(log: Path) -> str | None:
+    """Why a finished log (the monitor without --follow) cannot be read at all, or None."""
+    if log.is_dir():
+        if not any(path.suffix == ".xml" and path.is_file() for path in log.iterdir()):
+            return f"{log}: a folder with no WITSML chunk (*.xml); accepted: a CSV log or a folder of chunks"
+        return None
+    if not log.exists():
+        return f"{log}: no such file; accepted: a CSV log or a folder of WITSML chunks (--follow waits for one)"
+    if not log.is_file():
+        return f"{log}: not a regular file; accepted: a CSV log or a folder of WITSML chunks"
+    return None
+
+
 def _say(entry: dict, quiet: bool) -> None:
     if entry["kind"] == "alarm":
         print(f"ALARM {entry['log_time_utc']}: {entry['message']}", flush=True)
@@ -171,9 +184,17 @@ def run(args: argparse.Namespace) -> int:
     if isinstance(sock, str):
         print(f"error: {sock}", file=sys.stderr)
         return BAD_INPUT
+    made = not out.exists()
     try:
-        with folder_lock(out, ".monitor.lock"):
-            return _monitor(args, out, sock, Board() if serve else None)
+        with folder_lock(out, ".monitor.lock") as lock:
+            try:
+                return _monitor(args, out, sock, Board() if serve else None)
+            except (RecordError, MonitorError, FeedError):
+                if made:   # bad input writes nothing: the folder made for the lock goes again
+                    lock.unlink(missing_ok=True)
+                    if not any(out.iterdir()):
+                        out.rmdir()
+                raise
     except FolderBusy as error:
         print(f"error: --out {out}: another monitor writes there ({error}); accepted: a folder of its own",
               file=sys.stderr)
@@ -203,6 +224,11 @@ def _monitor(args, out: Path, sock, board) -> int:
     monitor = Monitor(args.trip, args.log, args.overrides, record.settings, args.setup_minutes * 60.0,
                       args.stall_after)
     feed = None
+    to_its_end = not args.follow and args.replay_speed is None   # a finished log: read once, bad input if none
+    if to_its_end:
+        problem = _finished_log_problem(monitor.log_path)
+        if problem:
+            raise MonitorError([problem])
     if args.replay_speed is not None:
         feed = Feed(monitor.log_path, out / "replay" / monitor.log_path.name, args.replay_speed)
         if args.inject is not None:
@@ -230,11 +256,17 @@ def _monitor(args, out: Path, sock, board) -> int:
                 events = monitor.look()
                 for entry in record.add(events):
                     _say(entry, args.quiet)
-                record.flush(monitor)
+                if monitor.rows_read or not to_its_end:
+                    record.flush(monitor)
                 publish()
                 quiet_looks = quiet_looks + 1 if monitor.rows_read == rows_before else 0
                 rows_before = monitor.rows_read
                 if not args.follow and (feed is None or feed.done.is_set()) and quiet_looks >= 1:
+                    if to_its_end and not monitor.rows_read:
+                        notes = [entry["message"] for entry in record.recent if entry["kind"] == "note"]
+                        raise MonitorError([f"{monitor.log_path}: no row of the log could be read"
+                                            f"{' (' + notes[-1] + ')' if notes else ''}; accepted: a log with at "
+                                            f"least one row"])
                     break
                 stop.wait(args.poll)
         except BaseException as error:   # reported by the main thread, with its exit status
@@ -254,9 +286,10 @@ def _monitor(args, out: Path, sock, board) -> int:
             if not ipaddress.ip_address(host).is_loopback:
                 print(f"warning: the page is served on {host} with no login: anyone who reaches it reads the trip's "
                       "log, forecasts and alarms", file=sys.stderr, flush=True)
-            page.run(sockets=[sock])
-        while worker.is_alive():
-            worker.join(0.2)
+            page.run(sockets=[sock])   # returns when the page stops, for whatever reason: so does the following
+        else:
+            while worker.is_alive():
+                worker.join(0.2)
     except KeyboardInterrupt:
         pass
     finally:
@@ -264,7 +297,8 @@ def _monitor(args, out: Path, sock, board) -> int:
         if feed is not None:
             feed.stop.set()
         worker.join(10.0)
-        record.flush(monitor)
+        if not (failure and isinstance(failure[0], MonitorError)) and (monitor.rows_read or not to_its_end):
+            record.flush(monitor)
     if failure:
         raise failure[0]
     forecasts = monitor.forecaster.forecasts if monitor.forecaster else []

@@ -124,9 +124,10 @@ class CsvFollower:
         self.offset = 0
         self.header: bytes | None = None
         self.partial = b""
+        self.lines = 0   # complete lines read, the header's included
 
     def _restart(self, why: str) -> str:
-        self.offset, self.header, self.partial = 0, None, b""
+        self.offset, self.header, self.partial, self.lines = 0, None, b"", 0
         return f"{self.path.name} {why}: read again from its start (rows already read are kept)"
 
     def look(self) -> Arrived:
@@ -157,10 +158,12 @@ class CsvFollower:
             self.partial = data
             return arrived
         complete, self.partial = data[:end + 1], data[end + 1:]
-        lines = complete.splitlines(keepends=True)
+        lines = complete.split(b"\n")[:-1]
+        first = self.lines + 1
+        self.lines += len(lines)
         if self.header is None:
-            self.header, lines = lines[0], lines[1:]
-        body = [line for line in lines if line.strip()]
+            self.header, lines, first = lines[0] + b"\n", lines[1:], first + 1
+        body = [(number, line + b"\n") for number, line in enumerate(lines, start=first) if line.strip()]
         if body:
             self._parse(body, arrived)
         return arrived
@@ -169,20 +172,21 @@ class CsvFollower:
         text = (self.header + b"".join(lines)).decode("utf-8-sig")
         return read_time_log(self.path, self.mnemonics, required=(), text=text)
 
-    def _parse(self, lines: list[bytes], arrived: Arrived) -> None:
+    def _parse(self, lines: list[tuple[int, bytes]], arrived: Arrived) -> None:
+        """Read the numbered ``lines``; a line that does not read is left out, the note names it."""
         try:
-            arrived.rows.append(self._read(lines))
+            arrived.rows.append(self._read([line for _, line in lines]))
             return
         except (FieldDataError, UnicodeDecodeError):
             pass
         bad = []
-        for line in lines:
+        for number, line in lines:
             try:
                 arrived.rows.append(self._read([line]))
             except FieldDataError as error:
-                bad.append(str(error).replace(" line 2", " a line"))
+                bad.append(str(error).replace(" line 2", f" line {number}"))
             except UnicodeDecodeError:
-                bad.append(f"{self.path.name}: a line is not UTF-8")
+                bad.append(f"{self.path.name}: line {number} is not UTF-8")
         if bad:
             more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
             arrived.notes.append(f"{len(bad)} row(s) left out: {bad[0]}{more}")

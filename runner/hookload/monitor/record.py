@@ -20,6 +20,7 @@ from ..field.outputs import _write_csv
 from .live import Event, Monitor
 
 EVENTS, PULLS, STATE = "events.jsonl", "pulls.csv", "monitor.json"
+CUT = EVENTS + ".cut"   # where a last line of events.jsonl cut short by a crash is set aside
 SHOWN_EVENTS = 200   # events the page lists
 
 
@@ -43,6 +44,7 @@ class Record:
         self.problem: str | None = None
         self.settings: list[str] | None = None
         self._pulls_written: tuple | None = None
+        self._state_written: dict | None = None
         self._failed: tuple | None = None
         state = self.out / STATE
         if state.is_file():
@@ -58,13 +60,18 @@ class Record:
             settings = saved.get("settings")
             self.settings = settings if isinstance(settings, list) and all(isinstance(s, str) for s in settings) \
                 else None
+        self._cut: tuple[int, bytes] | None = None
         events = self.out / EVENTS
         if events.is_file():
-            for line in events.read_text(encoding="utf-8", errors="replace").splitlines():
+            data = events.read_bytes()
+            whole = data.rfind(b"\n") + 1
+            if whole < len(data):   # a last line cut short by a crash: set aside at the first flush
+                self._cut = (whole, data[whole:])
+            for line in data[:whole].decode("utf-8", errors="replace").splitlines():
                 try:
                     event = json.loads(line)
                 except ValueError:
-                    continue   # a line cut short by a crash or a full disk: written again below if it recurs
+                    continue
                 if isinstance(event, dict) and isinstance(event.get("id"), str):
                     self.seen.add(event["id"])
                     self.recent.append(event)
@@ -81,10 +88,8 @@ class Record:
             if event.id in self.seen:
                 continue
             self.seen.add(event.id)
-            entry = event.as_dict(wall)
-            self.pending.append(json.dumps(entry, default=str, allow_nan=False) + "\n")
-            self.recent.append(entry)
-            new.append(entry)
+            self.pending.append(self._line(event, wall))
+            new.append(self.recent[-1])
         return new
 
     def _append(self, text: str) -> None:
@@ -106,26 +111,57 @@ class Record:
         finally:
             os.close(handle)
 
+    def _set_aside_cut_line(self, monitor: Monitor) -> None:
+        """A last line of events.jsonl cut short (a crash): moved to events.jsonl.cut, said in a note,
+        so that the next event starts a line of its own."""
+        whole, tail = self._cut
+        with open(self.out / CUT, "ab") as handle:
+            handle.write(tail + b"\n")
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.truncate(self.out / EVENTS, whole)
+        self._cut = None
+        note = Event("note", f"cut-{whole}-{len(tail)}", monitor.latest_moment(),
+                     f"{EVENTS}: its last line was cut short ({len(tail)} bytes, a crash or a full disk); set aside "
+                     f"in {CUT}", {})
+        if note.id not in self.seen:
+            self.seen.add(note.id)
+            self.pending.insert(0, self._line(note, time.time()))
+
+    def _line(self, event: Event, wall: float) -> str:
+        entry = event.as_dict(wall)
+        self.recent.append(entry)
+        return json.dumps(entry, default=str, allow_nan=False) + "\n"
+
     def flush(self, monitor: Monitor) -> None:
         """Write what is queued, the pulls table if it grew and the state; on failure keep it."""
         try:
             self.out.mkdir(parents=True, exist_ok=True)
-            if self._failed is not None:
+            if self._cut is not None:
+                self._set_aside_cut_line(monitor)
+            text, resumed = "".join(self.pending), None
+            if self._failed is not None:   # a note of the outage, kept only once written: "to" is when it ended
                 since, why = self._failed
-                stamp = monitor.latest_moment()
-                self.add([Event("note", f"outputs-{since:.3f}", stamp,
-                                f"{why.split(';')[0]} from {_utc(since)} to {_utc(time.time())}; the "
-                                f"{len(self.pending)} event(s) held meanwhile are written now", {})])
-            if self.pending:
-                self._append("".join(self.pending))
+                now = time.time()
+                resumed = Event("note", f"outputs-{since:.3f}", monitor.latest_moment(),
+                                f"{why.split(';')[0]} from {_utc(since)} to {_utc(now)}; the "
+                                f"{len(self.pending)} event(s) held meanwhile are written now", {}).as_dict(now)
+                text += json.dumps(resumed, default=str, allow_nan=False) + "\n"
+            if text:
+                self._append(text)
                 self.pending = []
+            if resumed is not None:
+                self.seen.add(resumed["id"])
+                self.recent.append(resumed)
             forecasts = monitor.forecaster.forecasts if monitor.forecaster else []
             if (len(forecasts), monitor.settings) != self._pulls_written:
                 _write_csv(self.out / PULLS, forecast_columns(forecasts))
-                write_json(self.out / STATE, {"trip": self.trip, "log": str(monitor.log_path.resolve()),
-                                              "settings": monitor.settings, "pulls": len(forecasts),
-                                              "rows_read": monitor.rows_read})
                 self._pulls_written = (len(forecasts), monitor.settings)
+            state = {"trip": self.trip, "log": str(monitor.log_path.resolve()), "settings": monitor.settings,
+                     "pulls": len(forecasts), "rows_read": monitor.rows_read}
+            if state != self._state_written:
+                write_json(self.out / STATE, state)
+                self._state_written = state
             self.problem = self._failed = None
         except OSError as error:
             self.problem = (f"the outputs in {self.out} cannot be written ({error.strerror or error}); "
