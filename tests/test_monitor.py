@@ -10,6 +10,7 @@ import errno
 import json
 import shutil
 import time
+import types
 from pathlib import Path
 
 import numpy as np
@@ -252,27 +253,34 @@ def test_witsml_chunks_are_read_in_order_and_one_that_is_not_xml_is_left_out(tmp
                               equal_nan=True)
 
 
-def test_a_full_disk_holds_the_events_until_they_can_be_written(tmp_path, grown, monkeypatch):
+def test_a_full_disk_holds_the_events_and_says_when_writing_resumed(tmp_path, monkeypatch):
     header, rows = _rows()
-    monitor, log = _monitor(tmp_path, header, rows)
+    monitor, _ = _monitor(tmp_path, header, rows[:1000])
     out = tmp_path / "out"
     writes = record.Record(out, F9_TUBING)
+    events = _drain(monitor)
+    assert len(events) > 3
+    clock = [1000.0]
+    monkeypatch.setattr(record, "time", types.SimpleNamespace(time=lambda: clock[0]))
     real_write = record.os.write
 
     def full(handle, data):
         raise OSError(errno.ENOSPC, "No space left on device")
     monkeypatch.setattr(record.os, "write", full)
-    events = _drain(monitor)
-    writes.add(events)
-    writes.flush(monitor)
+    writes.add(events, wall=1000.0)
+    writes.flush(monitor)   # at 1000 s: the disk is full
+    clock[0] = 2000.0
+    writes.flush(monitor)   # at 2000 s: still full
     assert writes.problem and "No space left on device" in writes.problem
     assert not (out / EVENTS).exists() or (out / EVENTS).read_text() == ""
     monkeypatch.setattr(record.os, "write", real_write)
-    writes.flush(monitor)
+    clock[0] = 3000.0
+    writes.flush(monitor)   # at 3000 s: written
     assert writes.problem is None
     written = [json.loads(line) for line in (out / EVENTS).read_text().splitlines()]
     assert [e["id"] for e in written[:-1]] == [e.id for e in events]
-    assert "cannot be written (No space left on device) from" in written[-1]["message"]
+    assert written[-1]["message"].count("cannot be written") == 1
+    assert "from 1970-01-01T00:16:40+00:00 to 1970-01-01T00:50:00+00:00" in written[-1]["message"], written[-1]
 
 
 def test_a_monitor_started_again_on_its_folder_resumes_without_writing_an_event_twice(tmp_path, grown):

@@ -273,7 +273,8 @@ def read_time_log(path, mnemonics: dict[str, str | tuple[str, ...]] | None = Non
         values = to_numbers(table.cells(label, first, stop),
                             lambda row: f"{table.source}: {item}, {table.row_name(first + row)}",
                             table.null_values[label])
-        values *= factor
+        with np.errstate(over="ignore"):   # a value beyond a float in SI units: refused below
+            values *= factor
         overflow = np.flatnonzero(np.isinf(values))
         if overflow.size:
             raise FieldDataError(f"{table.source}: {item}, {table.row_name(first + int(overflow[0]))}: the value is "

@@ -43,8 +43,9 @@ def read_text(path: Path) -> str:
     except OSError as error:
         raise FieldDataError(f"{path}: cannot be read ({error.strerror or error})") from None
     except UnicodeDecodeError as error:
-        raise FieldDataError(f"{path.name}: byte {error.start} is not UTF-8; accepted: a UTF-8 text "
-                             f"file") from None
+        line = error.object[:error.start].count(b"\n") + 1
+        raise FieldDataError(f"{path.name}: line {line}: byte {error.start} is not UTF-8; accepted: a UTF-8 "
+                             f"text file") from None
 
 
 def name_and_unit(header: str) -> tuple[str, str]:
