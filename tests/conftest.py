@@ -26,7 +26,7 @@ ERROR = 3
 class FmuInstance:
     """One co-simulation instance of an FMU, driven through fmpy, with its log in ``messages``."""
 
-    def __init__(self, unzip_dir: Path, model_description, instance_name: str):
+    def __init__(self, unzip_dir: Path, model_description, instance_name: str, logging: bool = True):
         self.variables = {v.name: v for v in model_description.modelVariables}
         self.messages: list[tuple[int, str]] = []
         self._logger = fmi2CallbackLoggerTYPE(self._log)
@@ -38,7 +38,7 @@ class FmuInstance:
                                modelIdentifier=model_description.coSimulation.modelIdentifier,
                                instanceName=instance_name)
         addLoggerProxy(ctypes.byref(self._callbacks))
-        self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+        self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging)
         self.time = 0.0
         self.alive = True
 
@@ -138,11 +138,11 @@ def _instances(unzipped):
     """Factory of :class:`FmuInstance` by model identifier; instances are freed after the test."""
     instances = []
 
-    def make(model: str, instance_name: str | None = None) -> FmuInstance:
+    def make(model: str, instance_name: str | None = None, logging: bool = True) -> FmuInstance:
         if model not in unzipped:
             pytest.skip(f"{model}.fmu was not built")
         folder, description = unzipped[model]
-        instance = FmuInstance(folder, description, instance_name or f"{model}_{len(instances)}")
+        instance = FmuInstance(folder, description, instance_name or f"{model}_{len(instances)}", logging)
         instances.append(instance)
         return instance
 

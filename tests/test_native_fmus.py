@@ -490,16 +490,18 @@ CALL_ORDER = (a_parameter_after_initialisation, an_output, an_output_before_init
               a_step_before_initialisation, a_step_after_terminate, a_communication_point_going_back)
 
 
+@pytest.mark.parametrize("logging", [True, False], ids=["logging on", "logging off"])
 @pytest.mark.parametrize("model", MODELS)
 @pytest.mark.parametrize("calls", CALL_ORDER, ids=[calls.__name__ for calls in CALL_ORDER])
 def test_a_call_out_of_order_is_refused_alike_in_both_builds_and_the_instance_goes_on(instantiate,
                                                                                       instantiate_native, model,
-                                                                                      calls):
-    """fmi2Error with one message, the same in both builds; afterwards the instance still steps
-    (unless it was terminated) and its outputs are those of an instance that never saw the call."""
+                                                                                      calls, logging):
+    """fmi2Error with one message, the same in both builds, whether the host turned logging on
+    or not (fmpy's default is off); afterwards the instance still steps (unless it was
+    terminated) and its outputs are those of an instance that never saw the call."""
     messages, outputs = [], []
     for make in (instantiate, instantiate_native):
-        instance = make(model, "the instance")
+        instance = make(model, "the instance", logging)
         steps = calls(instance, model)
         for call in steps:
             before = len(instance.messages)

@@ -33,15 +33,18 @@
 #define FMI2_EXPORT FMI2_Export
 
 /* The FMI functions that return a status: name, parameter list, argument list (the parameter
- * lists are checked against fmi2Functions.h's declarations).  fmi2SetString
- * is listed apart so that a front library can check the text before forwarding it. */
+ * lists are checked against fmi2Functions.h's declarations).  fmi2SetString and
+ * fmi2SetDebugLogging are listed apart: the text is checked before it is forwarded, and pythonfmu's
+ * logging is kept on whatever the host asks (see fmi2Instantiate). */
 #define FMI2_SET_STRING(X) \
     X(fmi2SetString, (fmi2Component instance, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]), (c, vr, nvr, value))
 
-#define FMI2_STATUS_FUNCTIONS(X) FMI2_STATUS_FUNCTIONS_BUT_SET_STRING(X) FMI2_SET_STRING(X)
+#define FMI2_SET_DEBUG_LOGGING(X) \
+    X(fmi2SetDebugLogging, (fmi2Component instance, fmi2Boolean loggingOn, size_t nCategories, const fmi2String categories[]), (c, loggingOn, nCategories, categories))
 
-#define FMI2_STATUS_FUNCTIONS_BUT_SET_STRING(X) \
-    X(fmi2SetDebugLogging, (fmi2Component instance, fmi2Boolean loggingOn, size_t nCategories, const fmi2String categories[]), (c, loggingOn, nCategories, categories)) \
+#define FMI2_STATUS_FUNCTIONS(X) FMI2_FORWARDED_FUNCTIONS(X) FMI2_SET_STRING(X) FMI2_SET_DEBUG_LOGGING(X)
+
+#define FMI2_FORWARDED_FUNCTIONS(X) \
     X(fmi2SetupExperiment, (fmi2Component instance, fmi2Boolean toleranceDefined, fmi2Real tolerance, fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime), (c, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime)) \
     X(fmi2EnterInitializationMode, (fmi2Component instance), (c)) \
     X(fmi2ExitInitializationMode, (fmi2Component instance), (c)) \
@@ -362,8 +365,13 @@ FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
     instance->forwarded.logger = forward_log;
     instance->forwarded.stepFinished = instance->host.stepFinished ? forward_step_finished : NULL;
     instance->forwarded.componentEnvironment = instance;
+    /* A slave refuses a call out of the FMI call order by logging an error, and pythonfmu passes
+     * the slave's messages on only with logging on: it is on whatever the host asks, so that
+     * such a call returns fmi2Error with the host's logging off too.  The slaves log errors
+     * only, which the native FMUs pass to the host's logger whatever its logging. */
+    (void)loggingOn;
     instance->component = pythonfmu.fmi2Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation,
-                                                    &instance->forwarded, visible, loggingOn);
+                                                    &instance->forwarded, visible, fmi2True);
     if (!instance->component) {
         free(instance->name);
         free(instance);
@@ -424,7 +432,17 @@ static fmi2Status checked(struct shim_instance *instance, fmi2Status status)
         ((struct shim_instance *)instance)->explained = 0; \
         return checked(instance, pythonfmu.name args); \
     }
-FMI2_STATUS_FUNCTIONS_BUT_SET_STRING(FORWARD_STATUS)
+FMI2_FORWARDED_FUNCTIONS(FORWARD_STATUS)
+
+/* The host's logging choice is not passed on: pythonfmu's logging stays on (see fmi2Instantiate). */
+FMI2_EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component instance, fmi2Boolean loggingOn, size_t nCategories,
+                                           const fmi2String categories[])
+{
+    (void)loggingOn;
+    (void)nCategories;
+    (void)categories;
+    return usable(instance, "fmi2SetDebugLogging") ? fmi2OK : fmi2Error;
+}
 
 /* Length of the well-formed UTF-8 sequence at `text` (RFC 3629: no overlong forms, no
  * surrogates, at most U+10FFFF), or 0 if the bytes there are not one. */
