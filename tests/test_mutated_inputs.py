@@ -90,6 +90,24 @@ SWEEP_CASES = {
     "grid value below range": (["--grid", "seed=1,-3"], "seed: -3 is out of range"),
     "grid key unknown": (["--grid", "mu_kinetic_bhaa=0.7"], "mu_kinetic_bhaa: unknown key"),
     "range reversed": (["--samples", "2", "--range", "mu_kinetic_bha=0.9:0.6"], "--range mu_kinetic_bha=0.9:0.6"),
+    "a billion samples": (["--samples", "1000000000", "--range", "mu_kinetic_bha=0.6:0.9"],
+                          "1000000000 = 1000000000 variants; accepted: at most 100000"),
+    "a 1000 x 1000 grid": (["--grid", "mu_kinetic_bha=" + ",".join(f"{0.5 + i * 1e-4:.4f}" for i in range(1000)),
+                            "--grid", "mu_kinetic_pipe=" + ",".join(f"{0.2 + i * 1e-4:.4f}" for i in range(1000))],
+                           "1000 x 1000 = 1000000 variants; accepted: at most 100000"),
+}
+
+# Numeric options out of their bounds: refused by the parser, nothing written.
+OPTION_CASES = {
+    "inject 1e300 kN": (["forecast", F4, "--inject", "1e300@2400"], "accepted a size in (0, 10000] kN"),
+    "inject at 1e9 m": (["forecast", F4, "--inject", "100@1e9"], "and a depth in (0, 20000] m MD"),
+    "sweep seed below 0": (["sweep", TEST_01, "--grid", "seed=1", "--seed", "-1"], "accepted a whole number from 0"),
+    "sweep of 10^6 workers": (["sweep", TEST_01, "--grid", "seed=1", "--workers", "1000000"],
+                              "accepted a whole number from 1 to 256"),
+    "monitor poll 1e300 s": (["monitor", F4, "--poll", "1e300"], "accepted a finite number > 0, at most 3600"),
+    "monitor replay 1e300 x": (["monitor", F4, "--replay-speed", "1e300"], "at most 1e+06"),
+    "monitor stall after inf": (["monitor", F4, "--stall-after", "inf"], "at most 86400"),
+    "monitor set-up of 1e9 min": (["monitor", F4, "--setup-minutes", "1e9"], "at most 1440"),
 }
 
 # Trip files and what they name: found when the trip loads, before a fit or a replay.
@@ -146,6 +164,10 @@ LOG_CASES = {
                             "every value of column 'hook_load_kN'"),
     "a time without zone": (lambda rows: with_cell(rows, "datetime", 3, "2016-10-04T17:25:20"),
                             "is not an ISO 8601 date and time with a UTC offset"),
+    "a cell over the csv field limit": (lambda rows: with_cell(rows, "rpm", 7, "1" * (csv.field_size_limit() + 1)),
+                                        "line 8: field larger than field limit"),
+    "a hook load beyond a float in N": (lambda rows: with_cell(rows, "hook_load_kN", 5, "1e306"),
+                                        "line 6: the value is beyond the range of a float"),
 }
 
 
@@ -193,6 +215,16 @@ def test_a_mutated_sweep_is_refused_before_a_cluster_starts(arguments, fragment,
     out = tmp_path / "sweep"
     refused(["sweep", TEST_01, "--fmu-dir", fmu_dir, "--out", out, "--stop-time", "0.5", *arguments], fragment,
             out, capsys)
+
+
+@pytest.mark.parametrize("arguments, fragment", OPTION_CASES.values(), ids=OPTION_CASES)
+def test_a_numeric_option_out_of_its_bounds_is_refused_by_the_parser(arguments, fragment, tmp_path, capsys):
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit) as stop:
+        main([*map(str, arguments), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert stop.value.code == BAD_INPUT and fragment in err.strip().splitlines()[-1] and "Traceback" not in err, err
+    assert not out.exists()
 
 
 @pytest.mark.parametrize("case", TRIP_CASES.values(), ids=TRIP_CASES)
