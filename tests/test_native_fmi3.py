@@ -22,6 +22,7 @@ from hookload import cli
 from hookload.fmus import binary_formats
 from hookload.fmus.native_build import NATIVE_FOLDERS, build_native_fmus, cosimulation_functions, fmu_platforms
 from hookload.fmus.platforms import PLATFORMS, binary_problems
+from test_native_fmus import freed_twice
 from test_native_platforms import BUILDABLE, STEPS, STRINGS, build_hosts, needs, run_host, runner, trace
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -201,8 +202,9 @@ def test_each_platform_s_fmi3_binaries_are_in_their_platform_tuple_folders(fmi3_
                 f"{architecture}: does not export {', '.join(cosimulation_functions(2))}"]
 
 
-def test_cli_fmi3_is_for_the_native_fmus(tmp_path, capsys):
-    assert cli.main(["build", "--fmi", "3", "--out", str(tmp_path)]) == 1
+@pytest.mark.parametrize("options", [["--fmi", "3"], ["--platforms", "win64"]])
+def test_cli_fmi3_and_platforms_are_for_the_native_fmus(tmp_path, capsys, options):
+    assert cli.main(["build", *options, "--out", str(tmp_path)]) == 2
     assert "--platforms and --fmi are for the native FMUs: add --native" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
 
@@ -247,3 +249,9 @@ def test_fmi3_binary_runs_under_emulation_bit_for_bit_as_x86_64_linux(fmi3_unzip
     assert got.shape == expected.shape == (STEPS, 15)
     assert np.array_equal(got, expected)
     assert np.ptp(expected[:, 1]) > 1.0
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_an_instance_freed_twice_leaves_its_host_running(fmi3_unzipped, model):
+    done = freed_twice(fmi3_unzipped[model][0], 3)
+    assert done.returncode == 0 and done.stdout == "freed twice\n", (done.returncode, done.stderr[-2000:])

@@ -6,6 +6,8 @@ from __future__ import annotations
 import copy
 import ctypes
 import shutil
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
@@ -569,3 +571,43 @@ def test_a_corrupted_serialised_state_is_refused_and_the_instance_stays_usable(i
     instance.slave.freeFMUstate(restored)
     instance.time = time
     assert instance.trace((AN_OUTPUT[model],), 0.01, 10) == expected
+
+
+# A host that frees one instance twice, in a process of its own (before, the second free crashed
+# it): the FMU in the folder argv[1], FMI version argv[2]; prints "freed twice" if it lives on.
+FREED_TWICE = """
+import ctypes, sys
+from fmpy import read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
+folder, version = sys.argv[1], sys.argv[2]
+description = read_model_description(folder)
+slave = (FMU2Slave if version == "2" else FMU3Slave)(
+    guid=description.guid, unzipDirectory=folder, modelIdentifier=description.coSimulation.modelIdentifier,
+    instanceName="freed twice")
+slave.instantiate()
+if version == "2":
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+else:
+    slave.enterInitializationMode(startTime=0.0)
+slave.exitInitializationMode()
+slave.doStep(0.0, 0.01)
+free = slave.dll.fmi2FreeInstance if version == "2" else slave.dll.fmi3FreeInstance
+free.argtypes, free.restype = [ctypes.c_void_p], None
+free(slave.component)
+free(slave.component)
+print("freed twice", flush=True)
+"""
+
+
+def freed_twice(folder: Path, version: int) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", FREED_TWICE, str(folder), str(version)], capture_output=True,
+                          text=True, timeout=120)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_an_instance_freed_twice_leaves_its_host_running_in_both_builds(unzipped, native_unzipped, model):
+    for folders in (unzipped, native_unzipped):
+        done = freed_twice(folders[model][0], 2)
+        assert done.returncode == 0 and done.stdout == "freed twice\n", (done.returncode, done.stderr[-2000:])

@@ -9,6 +9,7 @@
 #include "text.h"
 
 #include <math.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,6 +34,55 @@ typedef struct {
     size_t model_size;              /* the model's own state (hl_model_save_state), if started */
     unsigned char *model_bytes;
 } hl_state;
+
+/* The live instances (see cosimulation.h): a list guarded by a spin lock, as instances are made
+ * and freed rarely and the FMU must build for every platform without a thread library. */
+static atomic_flag live_lock = ATOMIC_FLAG_INIT;
+static const void **live;
+static size_t live_count, live_capacity;
+
+static void lock_live(void)
+{
+    while (atomic_flag_test_and_set_explicit(&live_lock, memory_order_acquire)) {
+    }
+}
+
+static void unlock_live(void)
+{
+    atomic_flag_clear_explicit(&live_lock, memory_order_release);
+}
+
+int hl_live_add(const void *instance)
+{
+    lock_live();
+    if (live_count == live_capacity) {
+        size_t capacity = live_capacity ? 2 * live_capacity : 16;
+        const void **grown = realloc(live, capacity * sizeof *grown);
+        if (!grown) {
+            unlock_live();
+            return -1;
+        }
+        live = grown;
+        live_capacity = capacity;
+    }
+    live[live_count++] = instance;
+    unlock_live();
+    return 0;
+}
+
+int hl_live_remove(const void *instance)
+{
+    int found = 0;
+    lock_live();
+    for (size_t i = 0; i < live_count && !found; i++) {
+        if (live[i] == instance) {
+            live[i] = live[--live_count];
+            found = 1;
+        }
+    }
+    unlock_live();
+    return found;
+}
 
 static char *copy_text(const char *text)
 {
@@ -223,7 +273,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
             complete = complete && (HL_VARIABLES[i].type != HL_STRING || instance->string[i]);
         }
-        if (complete) {
+        if (complete && hl_live_add(instance) == 0) {
             return instance;
         }
     }
@@ -238,7 +288,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 void fmi2FreeInstance(fmi2Component c)
 {
     hl_instance *instance = c;
-    if (!instance) {
+    if (!instance || !hl_live_remove(instance)) {   /* NULL, or freed already */
         return;
     }
     stop_model(instance);

@@ -103,6 +103,15 @@ typedef struct {
  * hl_model_state_size bytes written by hl_model_save_state, read back into a model made from
  * the same parameters by hl_model_restore_state (0, or -1 if the bytes do not fit it).
  */
+/*
+ * The instances this binary made and has not freed (cosimulation.c), so that a second
+ * fmi2FreeInstance (or fmi3FreeInstance) of one is harmless: the standard leaves it undefined,
+ * and the FMUs never crash their host.  hl_live_add returns 0, or -1 out of memory;
+ * hl_live_remove returns 1 if the instance was live (it is not any more), else 0.
+ */
+int hl_live_add(const void *instance);
+int hl_live_remove(const void *instance);
+
 int hl_model_start(hl_instance *instance, char **message);
 void hl_model_step(hl_instance *instance, double start, double size);
 void hl_model_outputs(hl_instance *instance, double time);

@@ -172,7 +172,8 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     const fmi2CallbackFunctions callbacks = {forward_log, calloc, free, NULL, front};
     front->layer = fmi2Instantiate(name, fmi2CoSimulation, instantiationToken, resourcePath, &callbacks, visible,
                                    loggingOn);
-    if (!front->layer) {
+    if (!front->layer || hl_live_add(front) != 0) {
+        fmi2FreeInstance(front->layer);
         free(front->name);
         free(front);
         return NULL;
@@ -183,7 +184,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
 void fmi3FreeInstance(fmi3Instance instance)
 {
     hl_front *front = instance;
-    if (front) {
+    if (front && hl_live_remove(front)) {   /* not NULL, nor freed already */
         fmi2FreeInstance(front->layer);
         free(front->name);
         free(front);

@@ -216,6 +216,46 @@ static void log_text(const fmi2CallbackFunctions *host, fmi2String instanceName,
     free(format);
 }
 
+/* The instances this library made and has not freed, so that a second fmi2FreeInstance of one is
+ * harmless (the standard leaves it undefined; pythonfmu's library crashes on it, and the FMUs
+ * never crash their host). */
+static pthread_mutex_t live_lock = PTHREAD_MUTEX_INITIALIZER;
+static struct shim_instance **live;
+static size_t live_count, live_capacity;
+
+static int live_add(struct shim_instance *instance)
+{
+    pthread_mutex_lock(&live_lock);
+    if (live_count == live_capacity) {
+        size_t capacity = live_capacity ? 2 * live_capacity : 16;
+        struct shim_instance **grown = realloc(live, capacity * sizeof *grown);
+        if (!grown) {
+            pthread_mutex_unlock(&live_lock);
+            return 0;
+        }
+        live = grown;
+        live_capacity = capacity;
+    }
+    live[live_count++] = instance;
+    pthread_mutex_unlock(&live_lock);
+    return 1;
+}
+
+/* 1 if `instance` was live (it is not any more), else 0. */
+static int live_remove(const struct shim_instance *instance)
+{
+    int found = 0;
+    pthread_mutex_lock(&live_lock);
+    for (size_t i = 0; i < live_count && !found; i++) {
+        if (live[i] == instance) {
+            live[i] = live[--live_count];
+            found = 1;
+        }
+    }
+    pthread_mutex_unlock(&live_lock);
+    return found;
+}
+
 /* How pythonfmu begins the message it adds to any Python exception ("Fatal py exception
  * encountered: [<call>] PyObject_CallMethod" and the exception's text, often "unknown error"). */
 #define PYTHONFMU_EXCEPTION_MESSAGE "Fatal py exception encountered"
@@ -372,7 +412,10 @@ FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
     (void)loggingOn;
     instance->component = pythonfmu.fmi2Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation,
                                                     &instance->forwarded, visible, fmi2True);
-    if (!instance->component) {
+    if (!instance->component || !live_add(instance)) {
+        if (instance->component) {
+            pythonfmu.fmi2FreeInstance(instance->component);
+        }
         free(instance->name);
         free(instance);
         return NULL;
@@ -383,7 +426,7 @@ FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
 FMI2_EXPORT void fmi2FreeInstance(fmi2Component c)
 {
     struct shim_instance *instance = c;
-    if (!instance) {
+    if (!instance || !live_remove(instance)) {   /* NULL, or freed already */
         return;
     }
     if (!instance->failed) {
