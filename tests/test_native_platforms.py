@@ -166,9 +166,9 @@ def test_a_missing_cross_compiler_is_named_with_what_to_install_before_anything_
             "aarch64-linux-gnu-gcc is not on PATH; install Debian's aarch64 cross compiler: apt-get install "
             "gcc-aarch64-linux-gnu libc6-dev-arm64-cross") in capsys.readouterr().err
     assert not (tmp_path / NATIVE_FOLDER).exists()
-    assert cli.main(["build", "--native", "--platforms", "win32", "--out", str(tmp_path)]) == 1
-    assert ("--platforms 'win32': unknown platform 'win32'; accepted: 'all' or a comma-separated list of linux64, "
-            "win64, aarch64-linux, darwin64") in capsys.readouterr().err
+    assert cli.main(["build", "--native", "--platforms", "win32,solaris", "--out", str(tmp_path)]) == 2
+    assert ("--platforms 'win32,solaris': unknown platform 'win32', 'solaris'; accepted: 'all' or a comma-separated "
+            "list of linux64, win64, aarch64-linux, darwin64") in capsys.readouterr().err
 
 
 # -- running the win64 and aarch64-linux binaries -------------------------------------------

@@ -52,13 +52,19 @@ def _build_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _build(args: argparse.Namespace) -> int:
+    if not args.native and (args.platforms != HOST or args.fmi != 2):   # bad options: exit 2, nothing built
+        logging.getLogger("hookload").error("--platforms and --fmi are for the native FMUs: add --native (the "
+                                            "pythonfmu FMUs are FMI 2.0 for %s only)", HOST)
+        return run.BAD_INPUT
     if args.native:
         from ..fmus.native_build import NATIVE_FOLDERS, build_native_fmus
+        try:
+            platform_names = parse_platforms(args.platforms)
+        except FmuBuildError as error:
+            logging.getLogger("hookload").error("%s", error)
+            return run.BAD_INPUT
         paths = build_native_fmus(args.out / NATIVE_FOLDERS[args.fmi], force=args.force,
-                                  platform_names=parse_platforms(args.platforms), fmi_version=args.fmi)
-    elif args.platforms != HOST or args.fmi != 2:
-        raise FmuBuildError("--platforms and --fmi are for the native FMUs: add --native (the pythonfmu FMUs are "
-                            f"FMI 2.0 for {HOST} only)")
+                                  platform_names=platform_names, fmi_version=args.fmi)
     else:
         paths = build_fmus(args.out, force=args.force)
     for path in paths:
