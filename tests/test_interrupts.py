@@ -35,9 +35,22 @@ def interrupted(arguments: list[str], ready, cwd: Path) -> tuple[int, str]:
     return status, error_path.read_text()
 
 
+# Simulated seconds of a run that is still going when the interrupt comes: about 30 s of wall time
+# here (test07's 45 s take 2.4 s), while the interrupt follows the first run's end at once.
+LONG_RUN_S = 600.0
+
+
+def long_scenario(folder: Path) -> Path:
+    """test07 run for LONG_RUN_S."""
+    path = folder / "long.toml"
+    path.write_text(f'extends = "{TEST_07}"\n\n[simulation]\nstop_time_s = {LONG_RUN_S}\n')
+    return path
+
+
 def test_ctrl_c_while_a_sweep_s_workers_run_stops_it_with_one_line(fmu_dir, built_fmus, tmp_path):
-    status, said = interrupted(["sweep", str(TEST_01), "--fmu-dir", str(fmu_dir), "--grid", "mu_kinetic_bha=0.7,0.8",
-                                "--workers", "1", "--stop-time", "2", "--out", str(tmp_path / "sweep")],
+    status, said = interrupted(["sweep", str(TEST_01), "--fmu-dir", str(fmu_dir), "--grid",
+                                f"simulation.stop_time_s=2,{LONG_RUN_S}", "--workers", "1",
+                                "--out", str(tmp_path / "sweep")],
                                lambda text: "| 1/2 [" in text, tmp_path)
     assert status == 130, said
     assert "Traceback" not in said, said
@@ -46,14 +59,23 @@ def test_ctrl_c_while_a_sweep_s_workers_run_stops_it_with_one_line(fmu_dir, buil
     assert not (tmp_path / "sweep").exists()
 
 
-def test_ctrl_c_as_a_batch_worker_starts_stops_it_with_one_line(fmu_dir, built_fmus, tmp_path):
+def test_ctrl_c_while_a_batch_runs_stops_it_with_one_line_and_whole_folders(fmu_dir, built_fmus, tmp_path):
+    """The scenario that finished is kept whole, the one still running leaves no folder (nor a
+    failure that was the interrupt), and the page lists what the folder holds."""
     out = tmp_path / "results"
-    status, said = interrupted(["batch", str(TEST_01), str(TEST_07), "--fmu-dir", str(fmu_dir), "--jobs", "1",
-                                "--out", str(out), "--no-progress", "--stop-time", "2"],
-                               lambda text: ": pass" in text or ": fail" in text, tmp_path)
+    out.mkdir()
+    (out / "index.html").write_text("an earlier page")
+    status, said = interrupted(["batch", str(TEST_01), str(long_scenario(tmp_path)), "--fmu-dir", str(fmu_dir),
+                                "--jobs", "1", "--out", str(out), "--no-progress"],
+                               lambda text: "test01_20Hz: pass" in text, tmp_path)
     assert status == 130, said
     assert "Traceback" not in said, said
     assert said.strip().splitlines()[-1].startswith("interrupted: the scenarios still running were stopped"), said
+    assert sorted(path.name for path in out.iterdir() if path.name != ".hookload.lock") == ["index.html",
+                                                                                           "test01_20Hz"]
+    assert sorted(path.name for path in (out / "test01_20Hz").iterdir()) == ["plot.png", "summary.json", "trace.csv"]
+    page = (out / "index.html").read_text()
+    assert "test01_20Hz/summary.json" in page and "long" not in page
 
 
 def _handler(queue) -> None:

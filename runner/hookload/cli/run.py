@@ -237,8 +237,12 @@ def _batch(args: argparse.Namespace) -> int:
             try:
                 rows = runs.run_parallel(tasks, args.jobs or _default_jobs(len(tasks)), not args.no_progress)
             except KeyboardInterrupt:
+                # The workers are stopped: the folders they were writing go, and the page lists the
+                # summaries in the folder, the runs that finished and the earlier ones left as they were.
+                remove_stale_folders(args.out)
+                page = write_page(args.out)
                 print("interrupted: the scenarios still running were stopped and their folders left as they "
-                      f"were; finished ones are in {args.out}", file=sys.stderr)
+                      f"were; finished ones are in {args.out}, listed in {page}", file=sys.stderr)
                 return INTERRUPTED
             print(summary_table(rows))
             page = write_page(args.out, rows)
