@@ -243,6 +243,42 @@ def test_a_witsml_log_gives_the_pulls_its_csv_gives(f9):
         load_trip(TRIPS / "F-9.toml", ["log.start='yesterday'"])
 
 
+# Numbers of the report's tables compared to this relative tolerance: their last digits move
+# between machines (numpy's OpenBLAS picks its kernels by CPU, DYNAMIC_ARCH), not with the load
+# or the BLAS threads (on one machine, the same to the bit with OPENBLAS_NUM_THREADS 1 and 2, twice
+# each, under load): docs/field and a machine that made it again differed by up to 2.9e-11
+# relative (F-4_stands' ours_rms_error_kN_on_the_same_pulls); a few times that, far below any
+# digit the report prints.
+REPORT_RTOL = 1e-10
+
+
+def _same_numbers(ours, theirs) -> bool:
+    """``ours`` and ``theirs`` (parsed JSON, or a CSV cell's text) equal, numbers to REPORT_RTOL."""
+    if isinstance(ours, str) and isinstance(theirs, str):
+        try:
+            ours, theirs = float(ours), float(theirs)
+        except ValueError:
+            return ours == theirs
+    if isinstance(ours, dict) and isinstance(theirs, dict):
+        return ours.keys() == theirs.keys() and all(_same_numbers(ours[key], theirs[key]) for key in ours)
+    if isinstance(ours, list) and isinstance(theirs, list):
+        return len(ours) == len(theirs) and all(_same_numbers(a, b) for a, b in zip(ours, theirs))
+    if isinstance(ours, float) and isinstance(theirs, (int, float)) and not isinstance(theirs, bool):
+        return (math.isnan(ours) and math.isnan(theirs)) or math.isclose(ours, theirs, rel_tol=REPORT_RTOL, abs_tol=0)
+    return type(ours) is type(theirs) and ours == theirs
+
+
+def _table(path: Path):
+    text = path.read_text()
+    return json.loads(text) if path.suffix == ".json" else [line.split(",") for line in text.splitlines()]
+
+
+def test_report_numbers_compare_to_a_tolerance_that_catches_a_changed_digit():
+    assert _same_numbers({"a": [1.0, "x"], "b": "2.5"}, {"a": [1.0 + 1e-15, "x"], "b": "2.5000000000001"})
+    assert not _same_numbers({"a": [1.0]}, {"a": [1.0 + 1e-9]}) and not _same_numbers(["2.5"], ["2.6"])
+    assert not _same_numbers({"a": 1.0}, {"b": 1.0}) and not _same_numbers(["x"], ["y"])
+
+
 def test_the_field_report_is_what_hookload_field_makes(tmp_path):
     status = main(["field", "--out", str(tmp_path), "--no-progress"])
     assert status == 0, "the report is written: exit 0 whatever its targets' verdicts"
@@ -250,7 +286,8 @@ def test_the_field_report_is_what_hookload_field_makes(tmp_path):
         "run `hookload field --out docs/field` and commit the result"
     for trip in ("F-4", "F-4_stands", "F-7", "F-9", "F-9_tubing"):
         for name in ("pulls.csv", "summary.json", "calibration.json", "forecast.csv", "forecast.json"):
-            assert (tmp_path / trip / name).read_text() == (ROOT / "docs" / "field" / trip / name).read_text()
+            ours, theirs = tmp_path / trip / name, ROOT / "docs" / "field" / trip / name
+            assert _same_numbers(_table(ours), _table(theirs)), f"{trip}/{name}: run `hookload field --out docs/field`"
 
 
 @pytest.mark.parametrize("efficiency, lines", [(0.99, 10), (0.995, 12), (0.97, 4)])
