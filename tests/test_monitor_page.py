@@ -80,7 +80,7 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_in_a_browser(tmp_p
             browser.close()
     finally:
         monitor.send_signal(signal.SIGINT)
-        out, err = monitor.communicate(timeout=30)
+        out, err = monitor.communicate(timeout=180)   # a guard against a hang: a loaded machine took over 30 s
     assert monitor.returncode == 0, err
     assert "41 pulls forecast" in out
     events = [json.loads(line) for line in (tmp_path / "live" / "events.jsonl").read_text().splitlines()]
