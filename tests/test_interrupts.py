@@ -11,6 +11,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from hookload.cosim import interrupts
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -91,3 +93,33 @@ def test_workers_start_with_ctrl_c_ignored_and_the_command_keeps_its_handler():
     process.join()
     assert queue.get(timeout=10) == str(signal.SIG_IGN)
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+F9_TUBING = ROOT / "scenarios" / "trips" / "F-9_tubing.toml"
+# Each field command and the files it writes together.
+OUTPUT_SETS = {"calibrate": ("calibration.json", "calibration.png"),
+               "replay": ("pulls.csv", "trace.csv", "summary.json", "replay.png", "broomstick.png"),
+               "forecast": ("forecast.csv", "forecast.json", "forecast.png")}
+
+
+@pytest.mark.parametrize("command", OUTPUT_SETS)
+def test_ctrl_c_while_a_field_command_writes_leaves_its_earlier_outputs_whole(command, tmp_path, monkeypatch, capsys):
+    """Ctrl-C as the plot is saved, after the tables are written: exit 130, and every output of
+    the command is the earlier one (none new beside an old plot)."""
+    from hookload.cli import main
+    from hookload.field import forecast_outputs, outputs
+
+    out = tmp_path / "out"
+    out.mkdir()
+    for name in OUTPUT_SETS[command]:
+        (out / name).write_text(f"the earlier {name}")
+
+    def interrupted_plot(plt, figure, path):
+        plt.close(figure)
+        raise KeyboardInterrupt
+    for module in (outputs, forecast_outputs):
+        monkeypatch.setattr(module, "_save", interrupted_plot)
+    assert main([command, str(F9_TUBING), "--out", str(out), "--no-progress"]) == 130
+    assert "Traceback" not in capsys.readouterr().err
+    assert {path.name: path.read_text() for path in out.iterdir()} == {
+        name: f"the earlier {name}" for name in OUTPUT_SETS[command]}

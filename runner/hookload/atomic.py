@@ -1,31 +1,68 @@
 """Atomic file output: a file (or a folder of files) is written under a temporary name beside its
 target and moved into place with :func:`os.replace`, so that a crash or Ctrl-C never leaves half a
-file or a folder of old and new files; and an exclusive lock on an output folder."""
+file or a folder of old and new files; the files of one :func:`output_set` moved into place
+together; and an exclusive lock on an output folder."""
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import json
 import os
 import shutil
+import signal
 import tempfile
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
+# The files written in the present output_set and not yet in place: (temporary, target).
+_SET: contextvars.ContextVar[list[tuple[Path, Path]] | None] = contextvars.ContextVar("output_set", default=None)
+
 
 @contextlib.contextmanager
 def atomic_path(target: str | Path) -> Iterator[Path]:
-    """Yield a temporary path in the target's folder; on success it replaces ``target``."""
+    """Yield a temporary path in the target's folder; on success it replaces ``target`` (in an
+    :func:`output_set`, when the set ends)."""
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     handle, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
     os.close(handle)
     temporary = Path(name)
     os.chmod(temporary, 0o644)
+    pending = _SET.get()
     try:
         yield temporary
+        if pending is not None:
+            pending.append((temporary, target))
+            return
         os.replace(temporary, target)
     finally:
-        temporary.unlink(missing_ok=True)
+        if pending is None or (temporary, target) not in pending:
+            temporary.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def output_set() -> Iterator[None]:
+    """The files written in the block (by the writers of this module) are moved into place
+    together when it ends, with Ctrl-C and SIGTERM held meanwhile; if it ends by an exception or
+    an interruption none is, so that a command's outputs (a table, its summary, its plots) are
+    either all the earlier ones or all new."""
+    pending: list[tuple[Path, Path]] = []
+    token = _SET.set(pending)
+    try:
+        yield
+    except BaseException:
+        for temporary, _ in pending:
+            temporary.unlink(missing_ok=True)
+        raise
+    finally:
+        _SET.reset(token)
+    held = {signal.SIGINT, signal.SIGTERM}
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        for temporary, target in pending:
+            os.replace(temporary, target)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def write_text(target: str | Path, text: str) -> Path:

@@ -41,6 +41,7 @@ def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
     from tqdm import tqdm
 
+    from ..atomic import output_set
     from ..field.calibration import ITERATIONS, CalibrationError, calibrate, write_result
     from ..field.outputs import CALIBRATION_PLOT, plot_calibration
 
@@ -60,8 +61,9 @@ def run(args: argparse.Namespace) -> int:
         with tqdm(total=ITERATIONS, unit="iteration", desc=f"{trip.name} fit", disable=args.no_progress,
                   file=sys.stderr) as bar:
             calibration = calibrate(trip, used, parameters, lambda done: bar.update(1))
-        written = write_result(out / RESULT_FILE, calibration)
-        plot_calibration(calibration, used, out / CALIBRATION_PLOT)
+        with output_set():   # the result and its plot, or neither
+            written = write_result(out / RESULT_FILE, calibration)
+            plot_calibration(calibration, used, out / CALIBRATION_PLOT)
     except (CalibrationError, KernelError, KeyboardInterrupt) as error:
         return failure_status(error, args.trip)
     print(f"{trip.name}: {calibration.describe()} (+/-: standard error)")

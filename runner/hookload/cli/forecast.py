@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
     from tqdm import tqdm
 
-    from ..atomic import write_json
+    from ..atomic import output_set, write_json
     from ..field.calibration import CalibrationError
     from ..field.forecast import cross_trip, load_priors, one_pull_ahead, prepare
     from ..field.forecast_outputs import cross_trip_row, write_forecast
@@ -112,7 +112,8 @@ def run(args: argparse.Namespace) -> int:
         with tqdm(total=len(pulls), unit="pull", desc=f"{trip.name} forecast", disable=args.no_progress,
                   file=sys.stderr) as bar:
             forecasts = one_pull_ahead(target, prior_data, lambda done: bar.update(1))
-        files = write_forecast(out, trip.name, trip.title, forecasts)
+        with output_set():   # the table, the summary and the plot, or none
+            files = write_forecast(out, trip.name, trip.title, forecasts)
     except (CalibrationError, KernelError, KeyboardInterrupt) as error:
         return failure_status(error, args.trip)
     from ..field.forecast_outputs import forecast_summary

@@ -99,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from ..field.calibration import CalibrationError, read_result
+    from ..atomic import output_set
     from ..field.outputs import summary, write_replay
     from ..field.replay import replay
 
@@ -116,7 +117,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         with tqdm(total=len(pulls), unit="pull", desc=trip.name, disable=args.no_progress, file=sys.stderr) as bar:
             result = replay(trip, pulls, slips, lambda number: bar.update(1))
-        written = write_replay(result, out)
+        with output_set():   # the tables, the summary and the plots, or none
+            written = write_replay(result, out)
     except (KernelError, KeyboardInterrupt) as error:
         return failure_status(error, args.trip)
     facts = summary(result)
