@@ -61,7 +61,9 @@ def output_set() -> Iterator[None]:
     try:
         for temporary, target in pending:
             os.replace(temporary, target)
-    finally:
+    finally:   # a rename that failed (the file system) leaves no temporary file behind
+        for temporary, _ in pending:
+            temporary.unlink(missing_ok=True)
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
