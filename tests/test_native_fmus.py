@@ -611,3 +611,25 @@ def test_an_instance_freed_twice_leaves_its_host_running_in_both_builds(unzipped
     for folders in (unzipped, native_unzipped):
         done = freed_twice(folders[model][0], 2)
         assert done.returncode == 0 and done.stdout == "freed twice\n", (done.returncode, done.stderr[-2000:])
+
+
+@pytest.mark.parametrize("value", [1e308, -1e308])
+@pytest.mark.parametrize("name", HOOK_INPUTS)
+def test_an_input_beyond_what_the_model_computes_never_gives_nan_with_ok(instantiate, instantiate_native, name,
+                                                                        value):
+    """Each output after a step is a finite number read with fmi2OK, or the step or the read is
+    fmi2Error with a message (before, a block velocity of 1e308 m/s gave NaN hook loads with fmi2OK)."""
+    refused = 0
+    for make in (instantiate, instantiate_native):
+        instance = make("HookLoad", "beyond")
+        instance.initialize()
+        instance.set(**{name: value})
+        try:
+            for _ in range(3):
+                instance.step(0.01)
+                assert all(np.isfinite(instance.get(*HOOK_REALS)))
+        except FMICallException as error:
+            assert error.status == ERROR
+            assert "beyond what the model computes" in instance.errors(), instance.errors()
+            refused += 1
+    assert (name, value) != ("block_velocity", 1e308) or refused == 2   # the case that gave NaN

@@ -153,6 +153,24 @@ static int start_model(hl_instance *instance)
     return -1;
 }
 
+/* fmi2OK, or fmi2Error (logged, the instance failed) where an output is not a finite number at
+ * `time`: an input or parameter beyond what the model computes (a block velocity of 1e308 m/s)
+ * must not give NaN with fmi2OK. */
+static fmi2Status outputs_finite(hl_instance *instance, double time)
+{
+    for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
+        if (HL_VARIABLES[i].causality == HL_OUTPUT && HL_VARIABLES[i].type == HL_REAL && !isfinite(instance->real[i])) {
+            char shown[32], at[32];
+            hl_python_repr(instance->real[i], shown);
+            hl_python_repr(time, at);
+            return fail(instance, hl_format("%s '%s': output '%s' is %s at t = %s s: the inputs or parameters are "
+                                            "beyond what the model computes", HL_MODEL_NAME, instance->name,
+                                            HL_VARIABLES[i].name, shown, at));
+        }
+    }
+    return fmi2OK;
+}
+
 /* False, with a log message, for an instance that can no longer be called. */
 static int usable(hl_instance *instance, const char *function)
 {
@@ -335,7 +353,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
     instance->mode = STEPPING;
     instance->time = instance->experiment_start;
     hl_model_outputs(instance, instance->experiment_start);
-    return fmi2OK;
+    return outputs_finite(instance, instance->experiment_start);
 }
 
 fmi2Status fmi2Terminate(fmi2Component c)
@@ -561,7 +579,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     hl_model_step(instance, start, size);
     instance->time = start + size;
     hl_model_outputs(instance, start + size);
-    return fmi2OK;
+    return outputs_finite(instance, start + size);
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)

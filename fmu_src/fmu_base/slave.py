@@ -96,6 +96,7 @@ class TableSlave(Fmi2Slave):
             if self._outputs_stale:
                 self._outputs_stale = False
                 self.publish()
+                self._check_outputs()
             return self.values[name]
 
         def setter(value):
@@ -116,6 +117,17 @@ class TableSlave(Fmi2Slave):
             description=variable.description, start=variable.start,
             getter=output_getter if variable.causality == "output" else getter,
             setter=real_input_setter if variable.causality == "input" and variable.type == "Real" else setter)
+
+    def _check_outputs(self) -> None:
+        """Raise (logged) where an output is not a finite number: an input or parameter beyond what
+        the model computes (a block velocity of 1e308 m/s) must not give NaN with fmi2OK."""
+        for variable in self.VARIABLES:
+            value = self.values[variable.name]
+            if variable.causality == "output" and variable.type == "Real" and not math.isfinite(value):
+                message = (f"{self.modelName} '{self.instance_name}': output '{variable.name}' is {value!r} at t = "
+                           f"{self.step_end!r} s: the inputs or parameters are beyond what the model computes")
+                self.log(message, Fmi2Status.error)
+                raise ValueError(message)
 
     def refuse(self, message: str) -> None:
         """Log a refused call with status error; the instance stays usable."""
