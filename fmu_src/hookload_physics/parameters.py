@@ -6,6 +6,13 @@ Defaults are the laboratory rig of the thesis (tables 2, 3 and Appendix A; see
 from fmu_base import Variable
 
 P, I, O = "parameter", "input", "output"
+# Upper bounds beyond which no string is made or slides, so that a value such as 1e308 is refused
+# where the scenario is read instead of overflowing the physics: diamond, the stiffest solid, has a
+# Young's modulus of 700-1200 GPa (Callister & Rethwisch, Materials Science and Engineering,
+# appendix B); friction coefficients of a string in a hole are 0.1-0.5 in the field (Johancsik,
+# Friesen & Dawson 1984, Torque and drag in directional wells) and up to 0.8 on the thesis' rig.
+MAX_YOUNGS_MODULUS = 1.2e12   # Pa
+MAX_FRICTION = 10.0           # 1
 
 VARIABLES = (
     # drill string
@@ -23,7 +30,8 @@ VARIABLES = (
              minimum=2, maximum=5000),
     Variable("bha_element_count", "Integer", P, "How many of the N elements make up the BHA", 1, minimum=1),
     Variable("steel_density", "Real", P, "Density of the string's steel", 7850.0, "kg/m3", above=0.0),
-    Variable("youngs_modulus", "Real", P, "Young's modulus of the string's steel", 210e9, "Pa", above=0.0),
+    Variable("youngs_modulus", "Real", P, "Young's modulus of the string's steel", 210e9, "Pa", above=0.0,
+             maximum=MAX_YOUNGS_MODULUS),
     Variable("string_top_md", "Real", P,
              "Initial measured depth of the string's top (0 = at the annulus exit)", 0.0, "m"),
     # well
@@ -43,18 +51,19 @@ VARIABLES = (
              "Restrictions 'md_m, length_m, static_force_N, kinetic_force_N[, part]' separated by ';'; "
              "part is all, pipe, bha or shoulder (the BHA's top face)", ""),
     # friction
-    Variable("mu_static_pipe", "Real", P, "Static friction coefficient of pipe in the hole", 0.4, "1", minimum=0.0),
+    Variable("mu_static_pipe", "Real", P, "Static friction coefficient of pipe in the hole", 0.4, "1", minimum=0.0,
+             maximum=MAX_FRICTION),
     Variable("mu_kinetic_pipe", "Real", P, "Kinetic friction coefficient of pipe in the hole", 0.30, "1",
-             minimum=0.0),
+             minimum=0.0, maximum=MAX_FRICTION),
     Variable("mu_static_bha", "Real", P,
              "Static friction coefficient of the BHA in the hole (the rig shows no first high peak: = kinetic)",
-             0.80, "1", minimum=0.0),
+             0.80, "1", minimum=0.0, maximum=MAX_FRICTION),
     Variable("mu_kinetic_bha", "Real", P, "Kinetic friction coefficient of the BHA in the hole", 0.80, "1",
-             minimum=0.0),
+             minimum=0.0, maximum=MAX_FRICTION),
     Variable("mu_static_outside", "Real", P, "Static friction coefficient of elements out of the annulus", 0.4, "1",
-             minimum=0.0),
+             minimum=0.0, maximum=MAX_FRICTION),
     Variable("mu_kinetic_outside", "Real", P, "Kinetic friction coefficient of elements out of the annulus", 0.2,
-             "1", minimum=0.0),
+             "1", minimum=0.0, maximum=MAX_FRICTION),
     Variable("friction_noise_amplitude", "Real", P,
              "Half-width of a uniform random fluctuation added to in-hole friction coefficients", 0.0, "1",
              minimum=0.0),
