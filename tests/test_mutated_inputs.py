@@ -103,11 +103,11 @@ SWEEP_CASES = {
 
 # Numeric options out of their bounds: refused by the parser, nothing written.
 OPTION_CASES = {
-    "inject 1e300 kN": (["forecast", F4, "--inject", "1e300@2400"], "accepted a size in (0, 10000] kN"),
-    "inject at 1e9 m": (["forecast", F4, "--inject", "100@1e9"], "and a depth in (0, 20000] m MD"),
-    "sweep seed below 0": (["sweep", TEST_01, "--grid", "seed=1", "--seed", "-1"], "accepted a whole number from 0"),
+    "inject 1e300 kN": (["forecast", F4, "--inject", "1e300@2400"], "accepted a size > 0 kN, at most 10000 kN"),
+    "inject at 1e9 m": (["forecast", F4, "--inject", "100@1e9"], "a depth > 0 m, at most 20000 m MD"),
+    "sweep seed below 0": (["sweep", TEST_01, "--grid", "seed=1", "--seed", "-1"], "is not a whole number >= 0"),
     "sweep of 10^6 workers": (["sweep", TEST_01, "--grid", "seed=1", "--workers", "1000000"],
-                              "accepted a whole number from 1 to 256"),
+                              "is not a whole number >= 1 (at most 256)"),
     "monitor poll 1e300 s": (["monitor", F4, "--poll", "1e300"], "accepted a finite number > 0, at most 3600"),
     "monitor replay 1e300 x": (["monitor", F4, "--replay-speed", "1e300"], "at most 1e+06"),
     "monitor stall after inf": (["monitor", F4, "--stall-after", "inf"], "at most 86400"),

@@ -50,8 +50,8 @@ def _injection(text: str) -> tuple[float, float]:
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r}: accepted KN@M, e.g. 100@2400 (kN over the load, m MD)") from None
     if not (0.0 < values[0] <= MAX_INJECTION_KN and 0.0 < values[1] <= MAX_DEPTH_M):
-        raise argparse.ArgumentTypeError(f"{text!r}: accepted a size in (0, {MAX_INJECTION_KN:g}] kN and a depth in "
-                                         f"(0, {MAX_DEPTH_M:g}] m MD")
+        raise argparse.ArgumentTypeError(f"{text!r}: accepted a size > 0 kN, at most {MAX_INJECTION_KN:g} kN, and a "
+                                         f"depth > 0 m, at most {MAX_DEPTH_M:g} m MD")
     return values[0] * 1e3, values[1]
 
 

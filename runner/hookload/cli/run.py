@@ -46,7 +46,7 @@ def whole_number(low: int, high: int):
         except ValueError:
             value = low - 1
         if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"{text!r}: accepted a whole number from {low} to {high}")
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= {low} (at most {high})")
         return value
     return parse
 
