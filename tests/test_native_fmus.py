@@ -199,7 +199,6 @@ NOISY = {"friction_noise_amplitude": 0.05, "friction_noise_interval": 0.01, "see
     ({"friction_noise_amplitude": 0.1, "friction_noise_interval": 1e-4}, "friction_noise_interval"),
     ({"bha_element_count": 10}, "bha_element_count"), ({"pipe_id": 0.01}, "pipe_id"),
     ({"element_count": 5001}, "element_count"), ({"theta": 0.4}, "theta"),
-    ({"hole_length": float("nan")}, "hole_length"),
     ({"hole_length": 5.0, "annulus_sections": ""}, "hole_length"), ({"hole_diameter": 0.04}, "hole_diameter"),
     ({"survey": "0, 80; 0, 81"}, "survey"), ({"survey": "1, 2, 3, 4"}, "survey"), ({"survey": "0, 1e400"}, "survey"),
     ({"annulus_sections": "1, 2, 0.06; 1.5, 3, 0.06"}, "annulus_sections"),
@@ -279,11 +278,11 @@ def test_position_table_replay_is_bit_identical_to_the_pythonfmu_build(instantia
 
 
 @pytest.mark.parametrize("model, parameter, value", [
-    ("Pump", "flow_rate_setpoint", -0.001), ("Pump", "flow_rate_setpoint", float("nan")),
-    ("Pump", "ramp_time", -1e-300), ("Pump", "start_time", float("-inf")), ("Pump", "flow_rate_setpoint", 0.125),
-    ("BlockMotion", "acceleration", -1.0), ("BlockMotion", "acceleration", float("nan")),
+    ("Pump", "flow_rate_setpoint", -0.001),
+    ("Pump", "ramp_time", -1e-300), ("Pump", "flow_rate_setpoint", 0.125),
+    ("BlockMotion", "acceleration", -1.0),
     ("BlockMotion", "pull_distance", 0.0), ("BlockMotion", "motor_frequency", 1e300),
-    ("BlockMotion", "velocity_per_hz", 1.0000000000000002), ("BlockMotion", "start_time", float("inf")),
+    ("BlockMotion", "velocity_per_hz", 1.0000000000000002),
     ("BlockMotion", "position_table", "0,0"), ("BlockMotion", "position_table", "0,0;0,1"),
     ("BlockMotion", "position_table", "0,0;1,abc"), ("BlockMotion", "position_table", "0,0;1,nan"),
     ("BlockMotion", "position_table", "0,0;1"), ("BlockMotion", "position_table", "0, 0; 2.5,1; 2.25, 3"),
@@ -633,3 +632,27 @@ def test_an_input_beyond_what_the_model_computes_never_gives_nan_with_ok(instant
             assert "beyond what the model computes" in instance.errors(), instance.errors()
             refused += 1
     assert (name, value) != ("block_velocity", 1e308) or refused == 2   # the case that gave NaN
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf")])
+@pytest.mark.parametrize("model, parameter", [("HookLoad", "hole_length"), ("HookLoad", "youngs_modulus"),
+                                              ("Pump", "flow_rate_setpoint"), ("Pump", "start_time"),
+                                              ("BlockMotion", "acceleration"), ("BlockMotion", "start_time")])
+def test_a_non_finite_parameter_is_refused_alike_at_the_call_that_sets_it(instantiate, instantiate_native, model,
+                                                                         parameter, value):
+    """fmi2Error from fmi2SetReal with one message, the same in both builds, and the instance
+    initialises with the parameter it had (before, the value was taken and refused at the end of
+    initialisation, or in the pythonfmu build not at all for a parameter without a range)."""
+    messages = []
+    for make in (instantiate, instantiate_native):
+        instance = make(model, "the instance")
+        instance.slave.setupExperiment(startTime=0.0)
+        instance.slave.enterInitializationMode()
+        with pytest.raises(FMICallException) as refused:
+            instance.set(**{parameter: value})
+        assert refused.value.status == ERROR
+        instance.slave.exitInitializationMode()
+        messages.append(instance.errors())
+    unit = instance.variables[parameter].unit
+    assert messages[0] == messages[1] == (f"fmi2SetReal: parameter '{parameter}' = {value!r} refused: not a finite "
+                                          f"number; accepted: a finite number{' in ' + unit if unit else ''}")

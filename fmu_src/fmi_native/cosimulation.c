@@ -412,6 +412,13 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
         if (!settable(instance, "fmi2SetReal", variable)) {
             return fmi2Error;
         }
+        if (variable->causality == HL_PARAMETER && !isfinite(value[i])) {
+            char shown[32];
+            hl_python_repr(value[i], shown);
+            return refuse(instance, hl_format("fmi2SetReal: parameter '%s' = %s refused: not a finite number; "
+                                              "accepted: a finite number%s%s", variable->name, shown,
+                                              variable->unit[0] ? " in " : "", variable->unit));
+        }
         if (variable->causality == HL_INPUT && !isfinite(value[i])) {
             char shown[32];
             hl_python_repr(value[i], shown);

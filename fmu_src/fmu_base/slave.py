@@ -148,6 +148,12 @@ class TableSlave(Fmi2Slave):
         for vr, value in zip(vrs, values):
             if not self._settable(function, vr):
                 return
+            variable = self._by_name[self.vars[vr].name]
+            if variable.causality == "parameter" and variable.type == "Real" and not math.isfinite(value):
+                # refused at the call that sets it, as the native layer does; the instance stays usable
+                self.refuse(f"{function}: parameter '{variable.name}' = {value!r} refused: not a finite number; "
+                            f"accepted: a finite number{f' in {variable.unit}' if variable.unit else ''}")
+                return
             setter([vr], [value])
 
     def set_real(self, vrs, values):
