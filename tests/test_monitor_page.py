@@ -113,7 +113,7 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after
         assert "Trip monitor" in _page(url) and _state(url)["over"] == state["over"]
     finally:
         monitor.send_signal(signal.SIGINT)
-        out, err = monitor.communicate(timeout=30)
+        out, err = monitor.communicate(timeout=180)   # a guard against a hang: a loaded machine took over 30 s
     assert monitor.returncode == 0, err
     assert "41 pulls forecast, 1 alarm(s)" in out
     events = [json.loads(line) for line in (tmp_path / "live" / "events.jsonl").read_text().splitlines()]

@@ -6,6 +6,8 @@ from __future__ import annotations
 import copy
 import ctypes
 import shutil
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
@@ -197,7 +199,6 @@ NOISY = {"friction_noise_amplitude": 0.05, "friction_noise_interval": 0.01, "see
     ({"friction_noise_amplitude": 0.1, "friction_noise_interval": 1e-4}, "friction_noise_interval"),
     ({"bha_element_count": 10}, "bha_element_count"), ({"pipe_id": 0.01}, "pipe_id"),
     ({"element_count": 5001}, "element_count"), ({"theta": 0.4}, "theta"),
-    ({"hole_length": float("nan")}, "hole_length"),
     ({"hole_length": 5.0, "annulus_sections": ""}, "hole_length"), ({"hole_diameter": 0.04}, "hole_diameter"),
     ({"survey": "0, 80; 0, 81"}, "survey"), ({"survey": "1, 2, 3, 4"}, "survey"), ({"survey": "0, 1e400"}, "survey"),
     ({"annulus_sections": "1, 2, 0.06; 1.5, 3, 0.06"}, "annulus_sections"),
@@ -277,11 +278,11 @@ def test_position_table_replay_is_bit_identical_to_the_pythonfmu_build(instantia
 
 
 @pytest.mark.parametrize("model, parameter, value", [
-    ("Pump", "flow_rate_setpoint", -0.001), ("Pump", "flow_rate_setpoint", float("nan")),
-    ("Pump", "ramp_time", -1e-300), ("Pump", "start_time", float("-inf")), ("Pump", "flow_rate_setpoint", 0.125),
-    ("BlockMotion", "acceleration", -1.0), ("BlockMotion", "acceleration", float("nan")),
+    ("Pump", "flow_rate_setpoint", -0.001),
+    ("Pump", "ramp_time", -1e-300), ("Pump", "flow_rate_setpoint", 0.125),
+    ("BlockMotion", "acceleration", -1.0),
     ("BlockMotion", "pull_distance", 0.0), ("BlockMotion", "motor_frequency", 1e300),
-    ("BlockMotion", "velocity_per_hz", 1.0000000000000002), ("BlockMotion", "start_time", float("inf")),
+    ("BlockMotion", "velocity_per_hz", 1.0000000000000002),
     ("BlockMotion", "position_table", "0,0"), ("BlockMotion", "position_table", "0,0;0,1"),
     ("BlockMotion", "position_table", "0,0;1,abc"), ("BlockMotion", "position_table", "0,0;1,nan"),
     ("BlockMotion", "position_table", "0,0;1"), ("BlockMotion", "position_table", "0, 0; 2.5,1; 2.25, 3"),
@@ -516,16 +517,18 @@ CALL_ORDER = (a_parameter_after_initialisation, an_output, an_output_before_init
               a_step_before_initialisation, a_step_after_terminate, a_communication_point_going_back)
 
 
+@pytest.mark.parametrize("logging", [True, False], ids=["logging on", "logging off"])
 @pytest.mark.parametrize("model", MODELS)
 @pytest.mark.parametrize("calls", CALL_ORDER, ids=[calls.__name__ for calls in CALL_ORDER])
 def test_a_call_out_of_order_is_refused_alike_in_both_builds_and_the_instance_goes_on(instantiate,
                                                                                       instantiate_native, model,
-                                                                                      calls):
-    """fmi2Error with one message, the same in both builds; afterwards the instance still steps
-    (unless it was terminated) and its outputs are those of an instance that never saw the call."""
+                                                                                      calls, logging):
+    """fmi2Error with one message, the same in both builds, whether the host turned logging on
+    or not (fmpy's default is off); afterwards the instance still steps (unless it was
+    terminated) and its outputs are those of an instance that never saw the call."""
     messages, outputs = [], []
     for make in (instantiate, instantiate_native):
-        instance = make(model, "the instance")
+        instance = make(model, "the instance", logging)
         steps = calls(instance, model)
         for call in steps:
             before = len(instance.messages)
@@ -593,3 +596,89 @@ def test_a_corrupted_serialised_state_is_refused_and_the_instance_stays_usable(i
     instance.slave.freeFMUstate(restored)
     instance.time = time
     assert instance.trace((AN_OUTPUT[model],), 0.01, 10) == expected
+
+
+# A host that frees one instance twice, in a process of its own (before, the second free crashed
+# it): the FMU in the folder argv[1], FMI version argv[2]; prints "freed twice" if it lives on.
+FREED_TWICE = """
+import ctypes, sys
+from fmpy import read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
+folder, version = sys.argv[1], sys.argv[2]
+description = read_model_description(folder)
+slave = (FMU2Slave if version == "2" else FMU3Slave)(
+    guid=description.guid, unzipDirectory=folder, modelIdentifier=description.coSimulation.modelIdentifier,
+    instanceName="freed twice")
+slave.instantiate()
+if version == "2":
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+else:
+    slave.enterInitializationMode(startTime=0.0)
+slave.exitInitializationMode()
+slave.doStep(0.0, 0.01)
+free = slave.dll.fmi2FreeInstance if version == "2" else slave.dll.fmi3FreeInstance
+free.argtypes, free.restype = [ctypes.c_void_p], None
+free(slave.component)
+free(slave.component)
+print("freed twice", flush=True)
+"""
+
+
+def freed_twice(folder: Path, version: int) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", FREED_TWICE, str(folder), str(version)], capture_output=True,
+                          text=True, timeout=120)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_an_instance_freed_twice_leaves_its_host_running_in_both_builds(unzipped, native_unzipped, model):
+    for folders in (unzipped, native_unzipped):
+        done = freed_twice(folders[model][0], 2)
+        assert done.returncode == 0 and done.stdout == "freed twice\n", (done.returncode, done.stderr[-2000:])
+
+
+@pytest.mark.parametrize("value", [1e308, -1e308])
+@pytest.mark.parametrize("name", HOOK_INPUTS)
+def test_an_input_beyond_what_the_model_computes_never_gives_nan_with_ok(instantiate, instantiate_native, name,
+                                                                        value):
+    """Each output after a step is a finite number read with fmi2OK, or the step or the read is
+    fmi2Error with a message (before, a block velocity of 1e308 m/s gave NaN hook loads with fmi2OK)."""
+    refused = 0
+    for make in (instantiate, instantiate_native):
+        instance = make("HookLoad", "beyond")
+        instance.initialize()
+        instance.set(**{name: value})
+        try:
+            for _ in range(3):
+                instance.step(0.01)
+                assert all(np.isfinite(instance.get(*HOOK_REALS)))
+        except FMICallException as error:
+            assert error.status == ERROR
+            assert "beyond what the model computes" in instance.errors(), instance.errors()
+            refused += 1
+    assert (name, value) != ("block_velocity", 1e308) or refused == 2   # the case that gave NaN
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf")])
+@pytest.mark.parametrize("model, parameter", [("HookLoad", "hole_length"), ("HookLoad", "youngs_modulus"),
+                                              ("Pump", "flow_rate_setpoint"), ("Pump", "start_time"),
+                                              ("BlockMotion", "acceleration"), ("BlockMotion", "start_time")])
+def test_a_non_finite_parameter_is_refused_alike_at_the_call_that_sets_it(instantiate, instantiate_native, model,
+                                                                         parameter, value):
+    """fmi2Error from fmi2SetReal with one message, the same in both builds, and the instance
+    initialises with the parameter it had (before, the value was taken and refused at the end of
+    initialisation, or in the pythonfmu build not at all for a parameter without a range)."""
+    messages = []
+    for make in (instantiate, instantiate_native):
+        instance = make(model, "the instance")
+        instance.slave.setupExperiment(startTime=0.0)
+        instance.slave.enterInitializationMode()
+        with pytest.raises(FMICallException) as refused:
+            instance.set(**{parameter: value})
+        assert refused.value.status == ERROR
+        instance.slave.exitInitializationMode()
+        messages.append(instance.errors())
+    unit = instance.variables[parameter].unit
+    assert messages[0] == messages[1] == (f"fmi2SetReal: parameter '{parameter}' = {value!r} refused: not a finite "
+                                          f"number; accepted: a finite number{' in ' + unit if unit else ''}")

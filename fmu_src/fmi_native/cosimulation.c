@@ -9,6 +9,7 @@
 #include "text.h"
 
 #include <math.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -41,6 +42,55 @@ typedef struct {
     size_t model_size;              /* the model's own state (hl_model_save_state), if started */
     unsigned char *model_bytes;
 } hl_state;
+
+/* The live instances (see cosimulation.h): a list guarded by a spin lock, as instances are made
+ * and freed rarely and the FMU must build for every platform without a thread library. */
+static atomic_flag live_lock = ATOMIC_FLAG_INIT;
+static const void **live;
+static size_t live_count, live_capacity;
+
+static void lock_live(void)
+{
+    while (atomic_flag_test_and_set_explicit(&live_lock, memory_order_acquire)) {
+    }
+}
+
+static void unlock_live(void)
+{
+    atomic_flag_clear_explicit(&live_lock, memory_order_release);
+}
+
+int hl_live_add(const void *instance)
+{
+    lock_live();
+    if (live_count == live_capacity) {
+        size_t capacity = live_capacity ? 2 * live_capacity : 16;
+        const void **grown = realloc(live, capacity * sizeof *grown);
+        if (!grown) {
+            unlock_live();
+            return -1;
+        }
+        live = grown;
+        live_capacity = capacity;
+    }
+    live[live_count++] = instance;
+    unlock_live();
+    return 0;
+}
+
+int hl_live_remove(const void *instance)
+{
+    int found = 0;
+    lock_live();
+    for (size_t i = 0; i < live_count && !found; i++) {
+        if (live[i] == instance) {
+            live[i] = live[--live_count];
+            found = 1;
+        }
+    }
+    unlock_live();
+    return found;
+}
 
 static char *copy_text(const char *text)
 {
@@ -109,6 +159,24 @@ static int start_model(hl_instance *instance)
     fail(instance, hl_format("%s '%s': %s", HL_MODEL_NAME, instance->name, problem ? problem : "out of memory"));
     free(problem);
     return -1;
+}
+
+/* fmi2OK, or fmi2Error (logged, the instance failed) where an output is not a finite number at
+ * `time`: an input or parameter beyond what the model computes (a block velocity of 1e308 m/s)
+ * must not give NaN with fmi2OK. */
+static fmi2Status outputs_finite(hl_instance *instance, double time)
+{
+    for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
+        if (HL_VARIABLES[i].causality == HL_OUTPUT && HL_VARIABLES[i].type == HL_REAL && !isfinite(instance->real[i])) {
+            char shown[32], at[32];
+            hl_python_repr(instance->real[i], shown);
+            hl_python_repr(time, at);
+            return fail(instance, hl_format("%s '%s': output '%s' is %s at t = %s s: the inputs or parameters are "
+                                            "beyond what the model computes", HL_MODEL_NAME, instance->name,
+                                            HL_VARIABLES[i].name, shown, at));
+        }
+    }
+    return fmi2OK;
 }
 
 /* False, with a log message, for an instance that can no longer be called. */
@@ -233,7 +301,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
             complete = complete && (HL_VARIABLES[i].type != HL_STRING || instance->string[i]);
         }
-        if (complete) {
+        if (complete && hl_live_add(instance) == 0) {
             return instance;
         }
     }
@@ -248,7 +316,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 void fmi2FreeInstance(fmi2Component c)
 {
     hl_instance *instance = c;
-    if (!instance) {
+    if (!instance || !hl_live_remove(instance)) {   /* NULL, or freed already */
         return;
     }
     stop_model(instance);
@@ -296,7 +364,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
     instance->mode = STEPPING;
     instance->time = instance->experiment_start;
     hl_model_outputs(instance, instance->experiment_start);
-    return fmi2OK;
+    return outputs_finite(instance, instance->experiment_start);
 }
 
 fmi2Status fmi2Terminate(fmi2Component c)
@@ -357,6 +425,13 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
         const hl_variable *variable = &HL_VARIABLES[vr[i]];
         if (!settable(instance, HL_CALL("fmi2SetReal", "fmi3SetFloat64"), variable)) {
             return fmi2Error;
+        }
+        if (variable->causality == HL_PARAMETER && !isfinite(value[i])) {
+            char shown[32];
+            hl_python_repr(value[i], shown);
+            return refuse(instance, hl_format("fmi2SetReal: parameter '%s' = %s refused: not a finite number; "
+                                              "accepted: a finite number%s%s", variable->name, shown,
+                                              variable->unit[0] ? " in " : "", variable->unit));
         }
         if (variable->causality == HL_INPUT && !isfinite(value[i])) {
             char shown[32];
@@ -533,7 +608,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
         instance->time = start + size;
         hl_model_outputs(instance, start + size);
     }
-    return fmi2OK;
+    return outputs_finite(instance, instance->time);
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)

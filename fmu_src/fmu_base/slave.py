@@ -95,6 +95,7 @@ class TableSlave(Fmi2Slave):
             if self._outputs_stale:
                 self._outputs_stale = False
                 self.publish()
+                self._check_outputs()
             return self.values[name]
 
         def setter(value):
@@ -116,6 +117,17 @@ class TableSlave(Fmi2Slave):
             getter=output_getter if variable.causality == "output" else getter,
             setter=real_input_setter if variable.causality == "input" and variable.type == "Real" else setter)
 
+    def _check_outputs(self) -> None:
+        """Raise (logged) where an output is not a finite number: an input or parameter beyond what
+        the model computes (a block velocity of 1e308 m/s) must not give NaN with fmi2OK."""
+        for variable in self.VARIABLES:
+            value = self.values[variable.name]
+            if variable.causality == "output" and variable.type == "Real" and not math.isfinite(value):
+                message = (f"{self.modelName} '{self.instance_name}': output '{variable.name}' is {value!r} at t = "
+                           f"{self.step_end!r} s: the inputs or parameters are beyond what the model computes")
+                self.log(message, Fmi2Status.error)
+                raise ValueError(message)
+
     def refuse(self, message: str) -> None:
         """Log a refused call with status error; the instance stays usable."""
         self.log(message, Fmi2Status.error)
@@ -134,6 +146,12 @@ class TableSlave(Fmi2Slave):
     def _set(self, function: str, setter, vrs, values) -> None:
         for vr, value in zip(vrs, values):
             if not self._settable(function, vr):
+                return
+            variable = self._by_name[self.vars[vr].name]
+            if variable.causality == "parameter" and variable.type == "Real" and not math.isfinite(value):
+                # refused at the call that sets it, as the native layer does; the instance stays usable
+                self.refuse(f"{function}: parameter '{variable.name}' = {value!r} refused: not a finite number; "
+                            f"accepted: a finite number{f' in {variable.unit}' if variable.unit else ''}")
                 return
             setter([vr], [value])
 

@@ -24,6 +24,11 @@ DESCRIPTION = (
     "OUT/forecast.png. --calibrated-on TRIP_A predicts every pull of TRIP with what was fitted "
     "on all of TRIP_A instead (a cross-trip forecast, written to OUT/cross_trip.json, .csv and .png).")
 EXAMPLE = "hookload forecast scenarios/trips/F-4_stands.toml --out results/F-4_stands"
+# --inject's bounds: an overpull of at most 10 MN (about 1000 t, more than a rig's hoisting
+# equipment is rated for) where the bit passes at most 20 km MD (longer than any well drilled):
+# beyond them no pull's load means anything, and the forecast's sums overflow.
+MAX_INJECTION_KN = 10000.0
+MAX_DEPTH_M = 20000.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -40,15 +45,14 @@ def _percent(value: float | None) -> str:
 
 
 def _injection(text: str) -> tuple[float, float]:
-    import math
-
     size, _, depth = text.partition("@")
     try:
         values = float(size), float(depth)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r}: accepted KN@M, e.g. 100@2400 (kN over the load, m MD)") from None
-    if not all(math.isfinite(v) for v in values) or values[0] <= 0.0 or values[1] <= 0.0:
-        raise argparse.ArgumentTypeError(f"{text!r}: accepted a size > 0 kN and a depth > 0 m, both finite")
+    if not (0.0 < values[0] <= MAX_INJECTION_KN and 0.0 < values[1] <= MAX_DEPTH_M):
+        raise argparse.ArgumentTypeError(f"{text!r}: accepted a size > 0 kN, at most {MAX_INJECTION_KN:g} kN, and a "
+                                         f"depth > 0 m, at most {MAX_DEPTH_M:g} m MD")
     return values[0] * 1e3, values[1]
 
 
@@ -56,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
     from tqdm import tqdm
 
+    from ..atomic import output_set
     from ..field.calibration import CalibrationError
     from ..field.forecast import cross_trip, load_priors, one_pull_ahead, prepare
     from ..field.forecast_outputs import write_cross_trip, write_forecast
@@ -97,7 +102,8 @@ def run(args: argparse.Namespace) -> int:
         target = prepare(trip, pulls, slips)
         if args.calibrated_on is not None:
             result = cross_trip(prepare(source, source_pulls, source_slips), target)
-            written = write_cross_trip(out, result, target)["json"]
+            with output_set():   # the row, the table and the plot, or none
+                written = write_cross_trip(out, result, target)["json"]
             row = json.loads(written.read_text())
             print(f"{trip.name} predicted with {source.name}'s fit ({result.fit.as_dict()}): steady RMS "
                   f"{row['steady_rms_percent']:.2f} % on {row['pulls']} pulls, every moving sample "
@@ -109,7 +115,8 @@ def run(args: argparse.Namespace) -> int:
         with tqdm(total=len(pulls), unit="pull", desc=f"{trip.name} forecast", disable=args.no_progress,
                   file=sys.stderr) as bar:
             forecasts = one_pull_ahead(target, prior_data, lambda done: bar.update(1))
-        files = write_forecast(out, trip.name, trip.title, forecasts, trip)
+        with output_set():   # the table, the summary and the plot, or none
+            files = write_forecast(out, trip.name, trip.title, forecasts, trip)
     except (CalibrationError, KernelError, KeyboardInterrupt) as error:
         return failure_status(error, args.trip)
     from ..field.forecast_outputs import forecast_summary

@@ -13,7 +13,6 @@ import ipaddress
 import socket
 import sys
 import threading
-import time
 from pathlib import Path
 
 from .replay import BAD_INPUT, FAILED, OK
@@ -36,18 +35,23 @@ DESCRIPTION = (
 EXAMPLE = "hookload monitor scenarios/trips/F-4.toml --replay-speed 300 --out results/F-4-live"
 LOOPBACK = "127.0.0.1"
 STALL_POLLS = 5   # a replayed log is called stalled after no fewer looks than this without a row
+# The bounds of the numeric options: a replay at most a million times real time (F-4's 5.5 h in
+# 0.02 s), looks at most an hour apart, a stalled-log alarm after at most a day without a row, a
+# set-up on at most a day of log.
+MAX_REPLAY_SPEED, MAX_POLL_S, MAX_STALL_S, MAX_SETUP_MIN = 1e6, 3600.0, 86400.0, 1440.0
 
 
-def _positive(text: str) -> float:
-    import math
-
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r}: accepted a finite number > 0")
-    return value
+def _positive(high: float):
+    """An argparse type: a number > 0 and at most ``high``."""
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = float("nan")
+        if not 0 < value <= high:
+            raise argparse.ArgumentTypeError(f"{text!r}: accepted a finite number > 0, at most {high:g}")
+        return value
+    return parse
 
 
 def _port(text: str) -> int:
@@ -68,7 +72,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--follow", action="store_true",
                         help="keep watching the log (until Ctrl-C) instead of stopping at its end (a replay's "
                              "log ends with the replay)")
-    parser.add_argument("--replay-speed", type=_positive, metavar="X",
+    parser.add_argument("--replay-speed", type=_positive(MAX_REPLAY_SPEED), metavar="X",
                         help="play the trip's recorded log into OUT/replay/ at X times real time and follow it")
     parser.add_argument("--inject", type=_injection, metavar="KN@M",
                         help="with --replay-speed: add a synthetic overpull of KN kN over 3 m of travel where the "
@@ -79,10 +83,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--expose", action="store_true",
                         help="allow --host to be an address other machines reach (the page has no login)")
     parser.add_argument("--no-page", action="store_true", help="serve no page")
-    parser.add_argument("--poll", type=_positive, default=0.3, metavar="S", help="seconds between looks at the log")
-    parser.add_argument("--stall-after", type=_positive, default=60.0, metavar="S",
+    parser.add_argument("--poll", type=_positive(MAX_POLL_S), default=0.3, metavar="S", help="seconds between looks at the log")
+    parser.add_argument("--stall-after", type=_positive(MAX_STALL_S), default=60.0, metavar="S",
                         help="seconds without a new row that raise the stalled-log alarm (scaled by --replay-speed)")
-    parser.add_argument("--setup-minutes", type=_positive, default=30.0, metavar="MIN",
+    parser.add_argument("--setup-minutes", type=_positive(MAX_SETUP_MIN), default=30.0, metavar="MIN",
                         help="minutes of log on which a level or efficiency the trip file leaves open is found")
     parser.add_argument("--quiet", action="store_true", help="print alarms only, not every pull")
 
@@ -135,6 +139,19 @@ def _injected_rows(trip_path: Path, overrides: list[str], feed, injection) -> di
     return rows
 
 
+def _finished_log_problem(log: Path) -> str | None:
+    """Why a finished log (the monitor without --follow) cannot be read at all, or None."""
+    if log.is_dir():
+        if not any(path.suffix == ".xml" and path.is_file() for path in log.iterdir()):
+            return f"{log}: a folder with no WITSML chunk (*.xml); accepted: a CSV log or a folder of chunks"
+        return None
+    if not log.exists():
+        return f"{log}: no such file; accepted: a CSV log or a folder of WITSML chunks (--follow waits for one)"
+    if not log.is_file():
+        return f"{log}: not a regular file; accepted: a CSV log or a folder of WITSML chunks"
+    return None
+
+
 def _say(entry: dict, quiet: bool) -> None:
     if entry["kind"] == "alarm":
         print(f"ALARM {entry['log_time_utc']}: {entry['message']}", flush=True)
@@ -177,9 +194,17 @@ def run(args: argparse.Namespace) -> int:
     if isinstance(sock, str):
         print(f"error: {sock}", file=sys.stderr)
         return BAD_INPUT
+    made = not out.exists()
     try:
-        with folder_lock(out, ".monitor.lock"):
-            return _monitor(args, out, sock, Board() if serve else None)
+        with folder_lock(out, ".monitor.lock") as lock:
+            try:
+                return _monitor(args, out, sock, Board() if serve else None)
+            except (RecordError, MonitorError, FeedError):
+                if made:   # bad input writes nothing: the folder made for the lock goes again
+                    lock.unlink(missing_ok=True)
+                    if not any(out.iterdir()):
+                        out.rmdir()
+                raise
     except FolderBusy as error:
         print(f"error: --out {out}: another monitor writes there ({error}); accepted: a folder of its own",
               file=sys.stderr)
@@ -209,6 +234,11 @@ def _monitor(args, out: Path, sock, board) -> int:
     monitor = Monitor(args.trip, args.log, args.overrides, record.settings, args.setup_minutes * 60.0,
                       args.stall_after)
     feed = None
+    to_its_end = not args.follow and args.replay_speed is None   # a finished log: read once, bad input if none
+    if to_its_end:
+        problem = _finished_log_problem(monitor.log_path)
+        if problem:
+            raise MonitorError([problem])
     if args.replay_speed is not None:
         feed = Feed(monitor.log_path, out / "replay" / monitor.log_path.name, args.replay_speed)
         if args.inject is not None:
@@ -236,12 +266,18 @@ def _monitor(args, out: Path, sock, board) -> int:
                 events = monitor.look()
                 for entry in record.add(events):
                     _say(entry, args.quiet)
-                record.flush(monitor)
+                if monitor.rows_read or not to_its_end:
+                    record.flush(monitor)
                 publish()
                 quiet_looks = quiet_looks + 1 if monitor.rows_read == rows_before else 0
                 rows_before = monitor.rows_read
                 ended = feed.done.is_set() if feed is not None else not args.follow
                 if ended and quiet_looks >= 1:   # a replayed log grows no more once its replay is done
+                    if to_its_end and not monitor.rows_read:
+                        notes = [entry["message"] for entry in record.recent if entry["kind"] == "note"]
+                        raise MonitorError([f"{monitor.log_path}: no row of the log could be read"
+                                            f"{' (' + notes[-1] + ')' if notes else ''}; accepted: a log with at "
+                                            f"least one row"])
                     break
                 stop.wait(args.poll)
             if feed is not None and page is not None and not stop.is_set():
@@ -268,9 +304,10 @@ def _monitor(args, out: Path, sock, board) -> int:
             if not ipaddress.ip_address(host).is_loopback:
                 print(f"warning: the page is served on {host} with no login: anyone who reaches it reads the trip's "
                       "log, forecasts and alarms", file=sys.stderr, flush=True)
-            page.run(sockets=[sock])
-        while worker.is_alive():
-            worker.join(0.2)
+            page.run(sockets=[sock])   # returns when the page stops, for whatever reason: so does the following
+        else:
+            while worker.is_alive():
+                worker.join(0.2)
     except KeyboardInterrupt:
         pass
     finally:
@@ -278,7 +315,8 @@ def _monitor(args, out: Path, sock, board) -> int:
         if feed is not None:
             feed.stop.set()
         worker.join(10.0)
-        record.flush(monitor)
+        if not (failure and isinstance(failure[0], MonitorError)) and (monitor.rows_read or not to_its_end):
+            record.flush(monitor)
     if failure:
         raise failure[0]
     print(f"{monitor.trip_path.stem}: {_summary(monitor)}; outputs in {out}")

@@ -38,6 +38,19 @@ def positive_int(text: str) -> int:
     return value
 
 
+def whole_number(low: int, high: int):
+    """An argparse type: a whole number in [low, high]."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = low - 1
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= {low} (at most {high})")
+        return value
+    return parse
+
+
 def _scenario_arguments(parser: argparse.ArgumentParser) -> None:
     """--fmu-dir, --set and --stop-time: where the FMUs are built and how a scenario is overridden."""
     parser.add_argument("--fmu-dir", type=Path, default=Path("build"), metavar="DIR",
@@ -224,8 +237,12 @@ def _batch(args: argparse.Namespace) -> int:
             try:
                 rows = runs.run_parallel(tasks, args.jobs or _default_jobs(len(tasks)), not args.no_progress)
             except KeyboardInterrupt:
+                # The workers are stopped: the folders they were writing go, and the page lists the
+                # summaries in the folder, the runs that finished and the earlier ones left as they were.
+                remove_stale_folders(args.out)
+                page = write_page(args.out)
                 print("interrupted: the scenarios still running were stopped and their folders left as they "
-                      f"were; finished ones are in {args.out}", file=sys.stderr)
+                      f"were; finished ones are in {args.out}, listed in {page}", file=sys.stderr)
                 return INTERRUPTED
             print(summary_table(rows))
             page = write_page(args.out, rows)
