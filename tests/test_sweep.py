@@ -298,9 +298,12 @@ def test_a_sweep_whose_workers_all_go_gives_up_and_writes_the_finished_variants(
 
         monkeypatch.setattr(sweep, "run_on_dask", workers_gone_after_the_first)
         started = time.monotonic()
+        # values every variant runs with (0.9 is above test01's static factor, 0.846: an error row of its
+        # own), and variants long enough (5 s simulated) that the worker cannot finish the next two
+        # before it is removed
         code = hookload_sweep(TEST01, "--scheduler", cluster.scheduler_address, "--fmu-dir", fmu_dir, "--out",
-                              tmp_path / "sweep", "--no-progress", "--grid", "mu_kinetic_bha=0.7,0.8,0.9",
-                              "--stop-time", 0.5)
+                              tmp_path / "sweep", "--no-progress", "--grid", "mu_kinetic_bha=0.7,0.75,0.8",
+                              "--stop-time", 5.0)
     assert code == 1 and time.monotonic() - started < 60
     table = read_table(tmp_path / "sweep")
     assert list(table["variant"]) == [0, 1, 2]
