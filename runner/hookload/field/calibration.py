@@ -2,9 +2,9 @@
 data lacks them) fitted to a trip's steady loads, pulling and lowering.
 
 The residual of stroke k is r_k = measured_k - predicted_k(theta), measured and predicted as the
-forecaster defines them (:mod:`forecast`: the mean of the stroke's steady samples, and the
-model's steady sliding load at mid-stroke and velocity, negative for a lowering stroke, plus the
-shape of the load along the stroke), so that ``hookload calibrate`` and ``hookload forecast`` fit
+forecaster defines them (:mod:`forecast`: the median of the stroke's moving samples, and the
+median of the model's steady sliding loads at those samples, at their speed, negative for a
+lowering stroke), so that ``hookload calibrate`` and ``hookload forecast`` fit
 the same values on the same strokes when the forecast is given no prior: this is the
 forecaster's fit (:func:`forecast.fit`) without its prior.  The parameters minimise sum r_k^2 by Gauss-Newton with a
 forward-difference Jacobian J (Nocedal & Wright, Numerical Optimization, 2nd ed., section 10.3),

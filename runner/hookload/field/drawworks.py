@@ -73,10 +73,10 @@ def _mid_stroke(velocity: np.ndarray, direction: int) -> np.ndarray:
     return middle
 
 
-def empty_block(trip, hoisted: bool | None = None) -> EmptyBlock:
+def empty_block(trip) -> EmptyBlock:
     """The trip's in-slips samples (hook load below the out-of-slips level) read at rest,
-    descending and (with ``hoisted``; by default for a trip that lowers the string on the hook,
-    ``lowering``) hoisted with the bit standing still in the slips."""
+    descending and, for a trip that lowers the string on the hook (``lowering``), hoisted, the
+    moving ones mid-stroke with the bit standing still in the slips."""
     load, block = trip.log.channels["hook_load"], trip.log.channels["block_position"]
     velocity = np.nan_to_num(block_velocity(trip))
     empty = np.nan_to_num(load, nan=np.inf) < out_of_slips_level(trip)
@@ -84,7 +84,7 @@ def empty_block(trip, hoisted: bool | None = None) -> EmptyBlock:
     drift = float(np.polyfit(block[still], load[still], 1)[0]) if still.sum() > 2 else math.nan
     descending = empty & (velocity < -MOVING_M_PER_S)
     hoisting = np.zeros_like(empty)
-    if trip.lowering if hoisted is None else hoisted:
+    if trip.lowering:
         bit = trip.log.channels["bit_depth"]
         in_slips = empty & (np.abs(np.nan_to_num(np.gradient(bit, trip.log.time_s), nan=np.inf)) < STILL_M_PER_S)
         hoisting = in_slips & _mid_stroke(velocity, 1)
@@ -103,7 +103,7 @@ def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int) -> f
     directions = [d for d in (-1, 1) if math.isfinite(block.ratio(d))]
     if not directions:
         raise ValueError("has no in-slips samples at rest and moving")
-    if directions == [-1] and not math.isfinite(block.hoisting_N):
+    if directions == [-1]:
         return efficiency_from_descent(block.descending_N / block.at_rest_N, lines, sensor)
     for direction in directions:
         gains = sorted(drawworks.reading_gain(lines, k, float(direction), sensor) for k in (LOWEST_EFFICIENCY, 1.0))

@@ -49,7 +49,7 @@ from .flags import overpull_statistic, window_samples
 from .calibration import BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, applied, current_value, difference_step
 from .model import steady_pulling_load
 from .pulls import Pull, SlipsPeriod, block_velocity
-from .scoring import JUDGED_SAMPLES, PullSamples, Reading, compare_pull, predicted_at, reading_offsets
+from .scoring import PullSamples, Reading, compare_pull, predicted_at, reading_offsets
 from .trip import FRICTION_FACTORS, Trip
 
 PULL_SCATTER_N = 15e3      # N, prior scale of a pull's residual: F-4's fits leave 10-11 kN (docs/field)
@@ -163,8 +163,7 @@ class PullPredictions:
             rows = (known_as, data.trip.log.time_s.size)   # a growing log's velocity, at its length
             if rows not in self.velocities:
                 self.velocities[rows] = block_velocity(data.trip)
-            pull, compared = data.pulls[index], data.compared[index]
-            samples = compared.moving if compared.moving.size >= JUDGED_SAMPLES else compared.steady
+            pull, samples = data.pulls[index], data.compared[index].judged_samples
             trip = applied(data.trip, values)
             predicted = predicted_at(trip, pull, samples, self.velocities[rows]) \
                 + reading_offsets(trip, pull, data.slips, data.reading, samples)
@@ -181,17 +180,16 @@ def _prior(trip: Trip, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
 
 def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, ...], model: PullPredictions,
         start: np.ndarray | None = None, prior: tuple[np.ndarray, np.ndarray] | None = None,
-        bounds: tuple[np.ndarray, np.ndarray] | None = None, progress: Callable[[int], None] | None = None) -> Fit:
+        progress: Callable[[int], None] | None = None) -> Fit:
     """The MAP fit of ``names`` on the first ``used`` pulls of ``target`` and every pull of
     ``priors`` (which share all but a BHA's mass), around ``prior`` (means, standard deviations;
-    default the trip file's values and :data:`PRIOR_SD`; an infinite one is no prior), within
-    ``bounds`` (low, high; default 0 to 1 for a friction factor, 0 to infinity for a mass)."""
+    default the trip file's values and :data:`PRIOR_SD`; an infinite one is no prior), within each
+    parameter's bounds (:data:`calibration.BOUNDS`)."""
     means, sds = prior or _prior(target.trip, names)
     values = means.copy() if start is None else start.copy()
     rows = [(target, i) for i in range(used)] + [(prior, i) for prior in priors for i in range(len(prior.pulls))]
     measured = np.array([data.compared[i].measured_N for data, i in rows])
-    low, high = bounds or (np.array([BOUNDS[name][0] for name in names]),
-                           np.array([BOUNDS[name][1] for name in names]))
+    low, high = (np.array([BOUNDS[name][side] for name in names]) for side in (0, 1))
 
     def predictions(at: np.ndarray) -> np.ndarray:
         values_at = dict(zip(names, map(float, at)))
@@ -379,7 +377,7 @@ class CrossTrip:
     target: str
     fit: Fit
     compared: list[PullSamples]
-    trip: Trip | None = None   # the target with what it was predicted with
+    trip: Trip   # the target with what it was predicted with
 
 
 def cross_trip(source: TripData, target: TripData, model: PullPredictions | None = None) -> CrossTrip:

@@ -15,7 +15,7 @@ from .flags import FLAG_SIGMA, OVERPULL_LENGTH_M
 from .forecast import FIRST_SCORED_PULL, CrossTrip, PullForecast, TripData
 from .outputs import _figure, _finite_json, _save, _write_csv, finish, split_pulls
 from .scoring import expected_pairs, expected_rms, score
-from .stroke_medians import predicted_strokes, stroke_score
+from .stroke_medians import matching, predicted_strokes, stroke_score
 from .trip import Trip
 
 FORECAST_CSV, FORECAST_JSON, FORECAST_PLOT = "forecast.csv", "forecast.json", "forecast.png"
@@ -195,7 +195,7 @@ def cross_trip_row(cross: CrossTrip, target: TripData) -> dict:
     pairing = expected_pairs(target.trip, target.pulls, {c.pull.number: c.measured_N for c in target.compared})
     theirs, ours, count = expected_rms(pairing, cross.compared)
     strokes = stroke_score(predicted_strokes(cross.trip, [(c.pull, {}) for c in cross.compared]),
-                           cross.trip.travelling_weight) if cross.trip and cross.trip.stroke_medians else None
+                           cross.trip.travelling_weight) if cross.trip.stroke_medians else None
     return _finite_json({"fitted_on": cross.source, "predicted": cross.target, "pulls": s.pulls,
                          **({"stroke_medians": strokes.as_dict()} if strokes else {}),
                          **{f"fitted_{name}": value for name, value in cross.fit.as_dict().items()},
@@ -212,7 +212,8 @@ def write_cross_trip(folder: Path, cross: CrossTrip, target: TripData) -> dict[s
     """cross_trip.json (the row of :func:`cross_trip_row`), cross_trip.csv (one row a stroke:
     predicted, measured, error, the data's stroke median where it has one) and cross_trip.png in
     ``folder``."""
-    medians = {id(pull): stroke for stroke, pull in _matched_strokes(cross)}
+    medians = [matching(cross.trip.stroke_medians, c.pull.bit_depth_start_m, c.pull.direction)
+               for c in cross.compared]
     columns = {
         "pull": [c.pull.number for c in cross.compared],
         "direction": ["up" if c.pull.direction > 0 else "down" for c in cross.compared],
@@ -221,25 +222,11 @@ def write_cross_trip(folder: Path, cross: CrossTrip, target: TripData) -> dict[s
         "measured_hook_load_kN": [_kn(c.measured_N) for c in cross.compared],
         "error_kN": [_kn(c.steady_error_N) for c in cross.compared],
         "samples": [c.samples for c in cross.compared],
-        "stroke_median_kN": [_kn(medians[id(c.pull)].median_N) if id(c.pull) in medians else math.nan
-                             for c in cross.compared],
+        "stroke_median_kN": [_kn(stroke.median_N) if stroke is not None else math.nan for stroke in medians],
     }
     return {"json": write_json(folder / CROSS_JSON, cross_trip_row(cross, target)),
             "csv": _write_csv(folder / CROSS_CSV, columns),
             "plot": plot_cross_trip(cross, columns, folder / CROSS_PLOT)}
-
-
-def _matched_strokes(cross: CrossTrip) -> list:
-    from .stroke_medians import matching
-
-    if cross.trip is None:
-        return []
-    pairs = []
-    for c in cross.compared:
-        stroke = matching(cross.trip.stroke_medians, c.pull.bit_depth_start_m, c.pull.direction)
-        if stroke is not None:
-            pairs.append((stroke, c.pull))
-    return pairs
 
 
 def plot_cross_trip(cross: CrossTrip, columns: dict, path: Path) -> Path:

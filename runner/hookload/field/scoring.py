@@ -12,7 +12,8 @@ Per pull, two sets of log samples:
 At each sample the prediction is the model's steady sliding load (thesis eqs. 29-32 at zero
 acceleration, :func:`model.steady_pulling_load`) with the bit where the pull began, the string
 ``travel`` above it (the block's rise since the sample before the pull), the block's speed
-there and, on a trip that models strokes while pumping, the logged flow, as the rig's sensor reads it, plus the reading's corrections (:class:`Reading`).  The
+there and, on a trip that models strokes while pumping, the logged flow, as the rig's sensor
+reads it, plus the reading's corrections (:class:`Reading`).  The
 steady error of a pull is the mean of (predicted - measured) over its steady samples; a trip's
 steady error is the RMS of those means, its moving error the RMS over every moving sample of
 every pull.  Percentages are of the measured load at the same samples.
@@ -62,10 +63,19 @@ class PullSamples:
     predicted_moving: np.ndarray
 
     @property
+    def _judged_on_moving(self) -> bool:
+        return self.moving.size >= JUDGED_SAMPLES
+
+    @property
+    def judged_samples(self) -> np.ndarray:
+        """The log samples a pull's figure is taken over: its moving samples where it has at
+        least :data:`JUDGED_SAMPLES`, else its steady ones."""
+        return self.moving if self._judged_on_moving else self.steady
+
+    @property
     def judged(self) -> tuple[np.ndarray, np.ndarray]:
-        """The measured and predicted loads (N) a pull's figure is taken over: its moving samples
-        where it has at least :data:`JUDGED_SAMPLES`, else its steady ones."""
-        if self.moving.size >= JUDGED_SAMPLES:
+        """The measured and predicted loads (N) at :attr:`judged_samples`."""
+        if self._judged_on_moving:
             return self.measured_moving, self.predicted_moving
         return self.measured_steady, self.predicted_steady
 
