@@ -169,6 +169,7 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
     result = fit(data, len(pulls), [], names, model, prior=(values, np.full(len(names), math.inf)),
                  progress=progress)
     fitted_values = dict(zip(names, map(float, result.values)))
+    jacobian = np.array([model.sensitivity(data, i, fitted_values, names, True) for i in range(len(pulls))])
     measured = np.array([c.measured_N for c in data.compared])
     predicted = np.array([model.pull(data, i, fitted_values) for i in range(len(pulls))])
     residuals = measured - predicted
