@@ -276,3 +276,19 @@ def test_the_cross_trip_command_writes_its_row_with_tripexphkld_on_the_same_pull
     bad = tmp_path / "bad"
     assert main(["forecast", str(TRIPS / "F-9.toml"), "--calibrated-on", str(tmp_path / "none.toml"),
                  "--out", str(bad), "--no-progress"]) == 2 and not bad.exists()
+
+
+def test_an_anomaly_over_every_steady_sample_of_a_short_pull_is_flagged():
+    """On a 10 s log a pull has two or three steady samples; an overpull over all of them leaves no
+    sample to update the band with. The stroke as a whole is judged against the forecast band:
+    its statistic is the mean residual, and 150 kN over the whole of such a pull is flagged (the
+    band's update alone took it for the pull's offset and missed it)."""
+    trip = load_trip(TRIPS / "F-4.toml")
+    pulls, slips = find_pulls(trip)
+    forecasts = one_pull_ahead(prepare(trip, pulls, slips), [])
+    index = next(i for i, f in enumerate(forecasts) if i >= 5 and 2 <= f.compared.measured_steady.size <= 3)
+    size = forecasts[index].compared.measured_steady.size
+    whole = with_overpull(forecasts[index], trip, Injection(index, 0, size, 150e3))
+    residual = whole.compared.measured_steady - whole.compared.predicted_steady
+    assert whole.flagged and whole.overpull_N == pytest.approx(float(np.mean(residual)))
+    assert not forecasts[index].flagged
