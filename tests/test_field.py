@@ -177,6 +177,7 @@ def test_an_overpull_is_flagged_and_a_clean_pull_is_not(f4):
 def _write_trip(folder: Path, edit: tuple[str, str] | None = None, name: str = "F-4") -> Path:
     """A copy of a shipped trip file in ``folder``, its data named by absolute paths, with ``edit``."""
     text = (TRIPS / f"{name}.toml").read_text().replace("../../data/", f"{ROOT}/data/")
+    text = re.sub(r'^with = \["([^"]+)"\]', lambda m: f'with = ["{TRIPS}/{m.group(1)}"]', text, flags=re.M)
     if edit:
         assert edit[0] in text
         text = text.replace(*edit)

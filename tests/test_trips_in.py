@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -167,3 +168,45 @@ def test_strokes_while_pumping_are_kept_and_modelled_with_the_logged_flow():
     assert without - 60e3 < with_flow < without - 10e3
     assert compare_pull(trip, still, slips).predicted_N == compare_pull(
         dataclasses.replace(trip, pumping=False), still, slips).predicted_N
+
+
+def test_both_branches_tell_the_strings_weight_from_its_friction(trip_in):
+    """Made at a known tubing weight and friction with 5 kN of noise: the pick-up loads alone leave
+    the two confounded (wide standard errors), the pick-up and slack-off loads fitted together
+    recover both."""
+    from hookload.field.forecast import prepare
+
+    names = ("cased_hole", "section_linear_mass")
+    truth = {"cased_hole": 0.2, "section_linear_mass": 37.0}
+    trip_in_, strokes_in, slips_in = trip_in
+    trip_out = load_trip(ROOT / "scenarios" / "trips" / "F-4_stands.toml")
+    pulls_out, slips_out = find_pulls(trip_out)
+    made_in = synthetic_trip(trip_in_, strokes_in, truth, noise_N=5e3, seed=1)
+    made_out = synthetic_trip(trip_out, pulls_out, truth, noise_N=5e3, seed=2)
+    alone = calibrate(made_out, pulls_out, names)
+    both = calibrate(made_out, pulls_out, names, together=[prepare(made_in, strokes_in, slips_in)])
+    print(f"pick-up alone: {alone.describe()}; both branches: {both.describe()}")
+    assert both.together == ("F-4_tripin",)
+    for name, value in truth.items():
+        assert abs(both.values[name] - value) < 3.0 * both.standard_errors[name]
+    assert both.standard_errors["section_linear_mass"] < 0.5
+    assert alone.standard_errors["section_linear_mass"] > 3.0 * both.standard_errors["section_linear_mass"]
+
+
+@pytest.mark.parametrize("edit, message", [
+    (('with = ["F-4_stands.toml"]', 'with = ["trip.toml"]'), r"calibration.with\[0\]: names the trip itself"),
+    (('with = ["F-4_stands.toml"]', 'with = ["F-7.toml"]'), r"calibration.with\[0\]: .*F-7.toml is of well '15/9-F-7'"),
+    (('with = ["F-4_stands.toml"]', 'with = ["nowhere.toml"]'), r"calibration.with\[0\]: .*nowhere.toml does not exist"),
+    (("fitted_mass = true", "bha = false"), "section_linear_mass: trip marks 0 sections with fitted_mass = true"),
+])
+def test_a_joint_fit_that_cannot_be_made_is_refused_naming_the_key(tmp_path, capsys, edit, message):
+    trips = ROOT / "scenarios" / "trips"
+    text = TRIP_IN.read_text().replace(*edit).replace("../../data/", f"{ROOT}/data/")
+    for name in ("F-4_stands", "F-7"):
+        shipped = (trips / f"{name}.toml").read_text().replace("../../data/", f"{ROOT}/data/")
+        (tmp_path / f"{name}.toml").write_text(re.sub(r'"(F-[^"/]+\.toml)"', rf'"{trips}/\1"', shipped))
+    (tmp_path / "trip.toml").write_text(text)
+    status = main(["calibrate", str(tmp_path / "trip.toml"), "--out", str(tmp_path / "out"), "--no-progress"])
+    assert status == 2
+    assert re.search(message, capsys.readouterr().err)
+    assert not (tmp_path / "out").exists()

@@ -21,8 +21,10 @@ DESCRIPTION = (
     "OUT/calibration.json (each fitted value with its standard error, the residual RMS; it feeds "
     "'hookload replay --friction') and OUT/calibration.png (measured and fitted pulling loads and "
     "the residuals against bit depth). --fit names what is fitted: cased_hole, open_hole (each "
-    "only where the string lies in such hole), friction (one factor for both) or bha_linear_mass (the mass per metre of the "
-    "section marked bha, where the data lacks it); --pulls fits on the first N pulls only.")
+    "only where the string lies in such hole), friction (one factor for both), bha_linear_mass (the mass per metre of the "
+    "section marked bha, where the data lacks it), section_linear_mass (of the section marked fitted_mass) or "
+    "fluid_density (the hole fluid's); --pulls fits on the first N pulls only. The trips the file's [calibration] "
+    "with names (the other branch of the same string: its trip in) are fitted together with it.")
 EXAMPLE = "hookload calibrate scenarios/trips/F-4.toml --fit cased_hole --out results/F-4"
 RESULT_FILE = "calibration.json"
 
@@ -30,8 +32,8 @@ RESULT_FILE = "calibration.json"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     trip_arguments(parser)
     parser.add_argument("--fit", action="append", metavar="NAME",
-                        help="a parameter to fit: cased_hole, open_hole, friction (one factor for both) or "
-                             "bha_linear_mass (repeatable; "
+                        help="a parameter to fit: cased_hole, open_hole, friction (one factor for both), "
+                             "bha_linear_mass, section_linear_mass or fluid_density (repeatable; "
                              "default: the trip's [calibration] fit, else cased_hole)")
     parser.add_argument("--pulls", type=positive_int, metavar="N",
                         help="fit on the first N pulls (default: the trip's [calibration] pulls, else all)")
@@ -42,8 +44,9 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from ..atomic import output_set
-    from ..field.calibration import ITERATIONS, CalibrationError, calibrate, write_result
+    from ..field.calibration import ITERATIONS, CalibrationError, calibrate, fitted_with, write_result
     from ..field.outputs import CALIBRATION_PLOT, plot_calibration
+    from ..field.trip import TripError
 
     loaded = load(args)
     if isinstance(loaded, int):
@@ -58,15 +61,24 @@ def run(args: argparse.Namespace) -> int:
     parameters = tuple(dict.fromkeys(args.fit or trip.calibrate))
     out = args.out or Path("results") / trip.name
     try:
+        together = fitted_with(trip)
+    except TripError as error:
+        for line in error.lines:
+            print(f"error: {line}", file=sys.stderr)
+        return BAD_INPUT
+    try:
         with tqdm(total=ITERATIONS, unit="iteration", desc=f"{trip.name} fit", disable=args.no_progress,
                   file=sys.stderr) as bar:
-            calibration = calibrate(trip, used, parameters, lambda done: bar.update(1))
+            calibration = calibrate(trip, used, parameters, lambda done: bar.update(1), together)
         with output_set():   # the result and its plot, or neither
             written = write_result(out / RESULT_FILE, calibration)
             plot_calibration(calibration, used, out / CALIBRATION_PLOT)
     except (CalibrationError, KernelError, KeyboardInterrupt) as error:
         return failure_status(error, args.trip)
     print(f"{trip.name}: {calibration.describe()} (+/-: standard error)")
+    if together:
+        print(f"  fitted together with {', '.join(other.trip.name for other in together)} (calibration.with): "
+              f"{sum(len(other.pulls) for other in together)} more strokes")
     print(f"  on {len(used)} pulls: residual RMS {calibration.rms_N / 1e3:.1f} kN, mean "
           f"{calibration.residuals.mean() / 1e3:+.1f} kN; {calibration.iterations} iteration(s)")
     print(f"results in {written.parent}")

@@ -38,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
 
-    from ..field.calibration import CalibrationError
+    from ..field.calibration import CalibrationError, fitted_with
     from ..field.candidates import CANDIDATES, evaluate
     from ..field.candidates import section as candidates_section
     from ..field.forecast import load_priors, prepare
@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"error: --trips {args.trips}: no trip .toml file there; accepted: a folder of trip files",
               file=sys.stderr)
         return BAD_INPUT
-    lines, checked = [], []
+    lines, checked, together = [], [], {}
     for path in files:
         try:
             trip = load_trip(path)
@@ -61,6 +61,7 @@ def run(args: argparse.Namespace) -> int:
             pulls, slips = find_pulls(trip)
             check_pulls(trip, pulls)
             load_priors(trip)
+            together[trip.name] = fitted_with(trip)
             checked.append((trip, pulls, slips))
         except TripError as error:
             lines += error.lines
@@ -73,13 +74,14 @@ def run(args: argparse.Namespace) -> int:
         return BAD_INPUT
     say = None if args.no_progress else (lambda text: print(text, file=sys.stderr))
     try:
-        reports = [report_trip(trip, pulls, slips, args.out / trip.name, say) for trip, pulls, slips in checked]
+        reports = [report_trip(trip, pulls, slips, args.out / trip.name, say, together[trip.name])
+                   for trip, pulls, slips in checked]
         datas = {trip.path.resolve(): prepare(trip, pulls, slips) for trip, pulls, slips in checked}
         forecasts = []
         for data in datas.values():
             priors = [datas[path.resolve()] for path in data.trip.priors if path.resolve() in datas]
             forecasts.append(forecast_trip(data, priors, args.out / data.trip.name, say))
-        crosses = cross_trips(list(datas.values()), say)
+        crosses = cross_trips(list(datas.values()), say, together)
         candidates = [evaluate(candidate, checked, say) for candidate in CANDIDATES]
         page = write_report(args.out, reports, [*section(forecasts, crosses), *candidates_section(candidates)])
     except CalibrationError as error:

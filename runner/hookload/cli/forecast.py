@@ -22,7 +22,8 @@ DESCRIPTION = (
     "the log at the same samples and flag an overpull above the band. Writes OUT/forecast.csv "
     "(one row a pull), OUT/forecast.json (scores over every pull and from the sixth on) and "
     "OUT/forecast.png. --calibrated-on TRIP_A predicts every pull of TRIP with what was fitted "
-    "on all of TRIP_A instead (a cross-trip forecast, written to OUT/cross_trip.json, .csv and .png).")
+    "on all of TRIP_A (and the trips its [calibration] with names, as 'hookload calibrate' fits it) "
+    "instead (a cross-trip forecast, written to OUT/cross_trip.json, .csv and .png).")
 EXAMPLE = "hookload forecast scenarios/trips/F-4_stands.toml --out results/F-4_stands"
 # --inject's bounds: an overpull of at most 10 MN (about 1000 t, more than a rig's hoisting
 # equipment is rated for) where the bit passes at most 20 km MD (longer than any well drilled):
@@ -34,7 +35,8 @@ MAX_DEPTH_M = 20000.0
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     trip_arguments(parser)
     parser.add_argument("--calibrated-on", type=Path, metavar="TRIP_A",
-                        help="fit on all of this trip file and predict every pull of TRIP with it")
+                        help="fit on all of this trip file (with its [calibration] with trips) and predict every "
+                             "pull of TRIP with it")
     parser.add_argument("--inject", type=_injection, metavar="KN@M",
                         help="add a synthetic overpull of KN kN over 3 m of travel where the bit passes M m MD "
                              "(e.g. 100@2400) before forecasting: does the forecast flag it?")
@@ -61,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from ..atomic import output_set
-    from ..field.calibration import CalibrationError
+    from ..field.calibration import CalibrationError, fitted_with
     from ..field.forecast import cross_trip, load_priors, one_pull_ahead, prepare
     from ..field.forecast_outputs import write_cross_trip, write_forecast
     from ..field.model import check_model, check_pulls
@@ -89,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
             check_model(source)
             source_pulls, source_slips = find_pulls(source)
             check_pulls(source, source_pulls)
+            together = fitted_with(source)
             priors = []
         else:
             priors = [(prior, *find_pulls(prior)) for prior in load_priors(trip)]
@@ -101,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         target = prepare(trip, pulls, slips)
         if args.calibrated_on is not None:
-            result = cross_trip(prepare(source, source_pulls, source_slips), target)
+            result = cross_trip(prepare(source, source_pulls, source_slips), target, together=together)
             with output_set():   # the row, the table and the plot, or none
                 written = write_cross_trip(out, result, target)["json"]
             row = json.loads(written.read_text())

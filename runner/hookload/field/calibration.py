@@ -14,9 +14,13 @@ s^2 (J^T J)^-1, s^2 = sum r^2 / (m - p) for m strokes and p parameters (the same
 
 Pick-up loads alone cannot tell the string's weight from its friction: both raise them.  Slack-off
 loads (a trip in, ``[pulls] lowering = true``) move the other way with friction, so a fit on both
-branches separates friction from a weight the model lacks, here taken as the density of the fluid
-in the hole (``fluid_density``, kg/m3: it sets the buoyancy, thesis eq. 6, and the logs of F-4 and
-F-9 do not record it).
+branches (the trip file's ``[calibration] with``: trips of the same well fitted together with it)
+separates friction from a weight the model lacks: the mass per metre of one section
+(``section_linear_mass``, kg/m, the section the trip file marks ``fitted_mass``: a tubular whose
+weight in the hole the tubular file does not give, its grade or the fluid inside it; it enters
+the weight and buoyancy of thesis eq. 6 as the section's mass) or the density of the fluid in the
+hole (``fluid_density``, kg/m3: it sets the buoyancy of the whole string, thesis eq. 6).  The
+trips fitted together share every parameter but a BHA's mass.
 A factor that moves no prediction (no part of the string ever lies where it acts) cannot be
 fitted; that is an error naming the factor.
 """
@@ -39,14 +43,15 @@ ITERATIONS = 8       # Gauss-Newton steps at most, for calibrate and forecast al
 RESULT_VERSION = 1
 BHA_MASS = "bha_linear_mass"
 FLUID_DENSITY = "fluid_density"
+SECTION_MASS = "section_linear_mass"
 ONE_FACTOR = "friction"   # one factor for cased and open hole alike
-PARAMETERS = (*FRICTION_FACTORS, ONE_FACTOR, BHA_MASS, FLUID_DENSITY)
+PARAMETERS = (*FRICTION_FACTORS, ONE_FACTOR, BHA_MASS, FLUID_DENSITY, SECTION_MASS)
 FLUID_DENSITY_RANGE = (800.0, 2500.0)   # kg/m3, from an oil-based mud's base oil to a heavy mud (Bourgoyne et al., Applied Drilling Engineering, ch. 2)
 BOUNDS = {"cased_hole": (0.0, 1.0), "open_hole": (0.0, 1.0), ONE_FACTOR: (0.0, 1.0), BHA_MASS: (0.0, math.inf),
-           FLUID_DENSITY: FLUID_DENSITY_RANGE}
+           FLUID_DENSITY: FLUID_DENSITY_RANGE, SECTION_MASS: (0.0, math.inf)}
 _STEPS = {"cased_hole": 0.01, "open_hole": 0.01, ONE_FACTOR: 0.01, BHA_MASS: None,   # None: 1 % of the value
-          FLUID_DENSITY: 10.0}
-UNITS = {BHA_MASS: "kg/m", FLUID_DENSITY: "kg/m3"}
+          FLUID_DENSITY: 10.0, SECTION_MASS: None}
+UNITS = {BHA_MASS: "kg/m", FLUID_DENSITY: "kg/m3", SECTION_MASS: "kg/m"}
 
 
 class CalibrationError(ValueError):
@@ -55,8 +60,8 @@ class CalibrationError(ValueError):
 
 @dataclass(frozen=True)
 class Calibration:
-    """Fitted parameters, their standard errors, the pulls used, their residuals (N) and the
-    calibrated trip."""
+    """Fitted parameters, their standard errors, the pulls used, their residuals (N), the
+    calibrated trip and the trips fitted together with it (names)."""
 
     trip: Trip
     values: dict[str, float]
@@ -65,6 +70,7 @@ class Calibration:
     measured: np.ndarray
     predicted: np.ndarray
     iterations: int
+    together: tuple[str, ...] = ()
 
     @property
     def residuals(self) -> np.ndarray:
@@ -93,17 +99,26 @@ class Calibration:
                        else None,
                        "unit": UNITS.get(name, "1")} for name in self.values},
             "friction": {name: {"kinetic": getattr(friction, name)} for name in FRICTION_FACTORS},
-            "static_ratio": friction.static_ratio, "pulls": list(self.pulls),
+            "static_ratio": friction.static_ratio, "pulls": list(self.pulls), "fitted_with": list(self.together),
             "residual_rms_kN": self.rms_N / 1e3, "residual_mean_kN": float(self.residuals.mean()) / 1e3,
             "iterations": self.iterations}
 
 
 def bha_section(trip: Trip) -> int:
     """Index of the trip's one BHA section; raises CalibrationError."""
-    marked = [index for index, section in enumerate(trip.string) if section.bha]
+    return _marked_section(trip, BHA_MASS, "bha")
+
+
+def fitted_section(trip: Trip) -> int:
+    """Index of the trip's one section marked ``fitted_mass``; raises CalibrationError."""
+    return _marked_section(trip, SECTION_MASS, "fitted_mass")
+
+
+def _marked_section(trip: Trip, parameter: str, mark: str) -> int:
+    marked = [index for index, section in enumerate(trip.string) if getattr(section, mark)]
     if len(marked) != 1:
-        raise CalibrationError(f"{BHA_MASS}: the trip marks {len(marked)} sections with bha = true; accepted: "
-                               "exactly one, whose linear mass is fitted")
+        raise CalibrationError(f"{parameter}: {trip.name} marks {len(marked)} sections with {mark} = true; "
+                               "accepted: exactly one, whose linear mass is fitted")
     return marked[0]
 
 
@@ -115,11 +130,12 @@ def applied(trip: Trip, values: dict[str, float]) -> Trip:
     trip = replace(trip, friction=trip.friction.with_factors(**factors))
     if FLUID_DENSITY in values:
         trip = replace(trip, fluid_density=values[FLUID_DENSITY])
-    if BHA_MASS in values:
-        index = bha_section(trip)
-        string = list(trip.string)
-        string[index] = replace(string[index], linear_mass_kg_per_m=values[BHA_MASS])
-        trip = replace(trip, string=string)
+    for name, section in ((BHA_MASS, bha_section), (SECTION_MASS, fitted_section)):
+        if name in values:
+            index = section(trip)
+            string = list(trip.string)
+            string[index] = replace(string[index], linear_mass_kg_per_m=values[name])
+            trip = replace(trip, string=string)
     return trip
 
 
@@ -131,19 +147,23 @@ def difference_step(name: str, value: float) -> float:
 
 
 def current_value(trip: Trip, name: str) -> float:
-    """The trip's value of parameter ``name`` (a friction factor, or the BHA's mass per metre)."""
+    """The trip's value of parameter ``name`` (a friction factor, a section's mass per metre, the
+    hole fluid's density)."""
     if name == BHA_MASS:
         return trip.string[bha_section(trip)].linear_mass_kg_per_m
+    if name == SECTION_MASS:
+        return trip.string[fitted_section(trip)].linear_mass_kg_per_m
     if name == FLUID_DENSITY:
         return trip.fluid_density
     return trip.friction.cased_hole if name == ONE_FACTOR else getattr(trip.friction, name)
 
 
 def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cased_hole",),
-              progress: Callable[[int], None] | None = None) -> Calibration:
+              progress: Callable[[int], None] | None = None, together: list = ()) -> Calibration:
     """Fit ``parameters`` (names from :data:`PARAMETERS`; the others stay as the trip has them)
-    to the steady loads of ``pulls`` (strokes of either direction), with no prior.  With as many
-    strokes as parameters the fit is exact and has no standard error (NaN)."""
+    to the steady loads of ``pulls`` (strokes of either direction) and of every stroke of the
+    trips ``together`` (:class:`forecast.TripData`, the trip file's ``[calibration] with``), with
+    no prior.  With as many strokes as parameters the fit is exact and has no standard error (NaN)."""
     unknown = [name for name in parameters if name not in PARAMETERS]
     if ONE_FACTOR in parameters and set(parameters) & set(FRICTION_FACTORS):
         raise CalibrationError(f"--fit {ONE_FACTOR} sets cased_hole and open_hole alike; accepted: it or them, "
@@ -151,36 +171,81 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
     if unknown or not parameters:
         raise CalibrationError(f"--fit {', '.join(unknown) or '(none)'}: accepted one or more of "
                                f"{', '.join(PARAMETERS)}")
-    if len(pulls) < len(parameters):
-        raise CalibrationError(f"{len(pulls)} pull(s) for {len(parameters)} parameter(s); accepted: at least as "
+    strokes = len(pulls) + sum(len(other.pulls) for other in together)
+    if strokes < len(parameters):
+        raise CalibrationError(f"{strokes} stroke(s) for {len(parameters)} parameter(s); accepted: at least as "
                                "many pulls as parameters")
     from .forecast import PullPredictions, fit, prepare
 
     names = tuple(parameters)
     values = np.array([current_value(trip, name) for name in names], dtype=float)
+    for other in together:
+        for name in names:
+            if name != BHA_MASS:
+                current_value(other.trip, name)   # a section to fit in every trip fitted together
     data = prepare(trip, pulls, [])
+    rows = [(data, i, True) for i in range(len(pulls))] + [(other, i, False) for other in together
+                                                           for i in range(len(other.pulls))]
     model = PullPredictions()
+
+    def jacobian_at(at: dict[str, float]) -> np.ndarray:
+        return np.array([model.sensitivity(d, i, at, names, own) for d, i, own in rows])
+
     start = dict(zip(names, map(float, values)))
-    jacobian = np.array([model.sensitivity(data, i, start, names, True) for i in range(len(pulls))])
-    idle = [name for column, name in enumerate(names) if not np.any(np.abs(jacobian[:, column]) > 1e-6)]
+    idle = [name for column, name in enumerate(names) if not np.any(np.abs(jacobian_at(start)[:, column]) > 1e-6)]
     if idle:
         raise CalibrationError(f"{', '.join(idle)} moves no pull's load: no part of the string lies where it "
                                "acts on any pull; fit the others only")
-    result = fit(data, len(pulls), [], names, model, prior=(values, np.full(len(names), math.inf)),
+    result = fit(data, len(pulls), list(together), names, model, prior=(values, np.full(len(names), math.inf)),
                  progress=progress)
     fitted_values = dict(zip(names, map(float, result.values)))
-    jacobian = np.array([model.sensitivity(data, i, fitted_values, names, True) for i in range(len(pulls))])
-    measured = np.array([c.measured_N for c in data.compared])
-    predicted = np.array([model.pull(data, i, fitted_values) for i in range(len(pulls))])
-    residuals = measured - predicted
-    freedom = len(pulls) - len(names)
+    shared = {name: value for name, value in fitted_values.items() if name != BHA_MASS}
+    every = np.array([d.compared[i].measured_N for d, i, _ in rows])
+    residuals = every - np.array([model.pull(d, i, fitted_values if own else shared) for d, i, own in rows])
+    freedom = len(rows) - len(names)
     if freedom > 0:
+        jacobian = jacobian_at(fitted_values)
         covariance = float(residuals @ residuals) / freedom * np.linalg.inv(jacobian.T @ jacobian)
         errors = np.sqrt(np.diag(covariance))
     else:
         errors = np.full(len(names), math.nan)
+    own = len(pulls)
     return Calibration(applied(trip, fitted_values), fitted_values, dict(zip(names, map(float, errors))),
-                       tuple(pull.number for pull in pulls), measured, predicted, result.iterations)
+                       tuple(pull.number for pull in pulls), every[:own], every[:own] - residuals[:own],
+                       result.iterations, tuple(other.trip.name for other in together))
+
+
+def fitted_with(trip: Trip) -> list:
+    """The trips ``trip``'s ``[calibration] with`` names, read, checked (each of the same well and
+    not the trip itself) and their strokes found (:class:`forecast.TripData`); raises TripError
+    naming the item."""
+    from ..paths import display_path
+    from .forecast import prepare
+    from .model import check_model, check_pulls
+    from .pulls import find_pulls
+    from .trip import TripError, load_trip
+
+    file = display_path(trip.path)
+    together, lines = [], []
+    for index, path in enumerate(trip.fitted_with):
+        key = f"{file}: calibration.with[{index}]"
+        if Path(path).resolve() == Path(trip.path).resolve():
+            lines.append(f"{key}: names the trip itself; accepted: other trips of its well")
+            continue
+        try:
+            other = load_trip(path)
+            check_model(other)
+            pulls, slips = find_pulls(other)
+            check_pulls(other, pulls)
+        except TripError as error:
+            raise TripError([f"{key}: {line}" for line in error.lines]) from None
+        if other.well is None or other.well != trip.well:
+            lines.append(f"{key}: {display_path(path)} is of well {other.well!r}, this trip of {trip.well!r}; "
+                         "accepted: trips of the same well (both with well_name)")
+        together.append(prepare(other, pulls, slips))
+    if lines:
+        raise TripError(lines)
+    return together
 
 
 def write_result(path: Path, calibration: Calibration) -> Path:
@@ -190,8 +255,8 @@ def write_result(path: Path, calibration: Calibration) -> Path:
 
 
 def read_result(path: Path, trip: Trip) -> Trip:
-    """The trip with the friction factors and fitted BHA mass a calibration file gives; raises
-    CalibrationError."""
+    """The trip with the friction factors and fitted masses (BHA, marked section) a calibration
+    file gives; raises CalibrationError."""
     accepted = "accepted: the calibration.json that 'hookload calibrate' writes"
     try:
         check_input_file(path)
@@ -210,10 +275,11 @@ def read_result(path: Path, trip: Trip) -> Trip:
             raise CalibrationError(f"{path}: friction.{name}: accepted one of {', '.join(FRICTION_FACTORS)} with a "
                                    "kinetic factor in [0, 1]")
         values[name] = float(value)
-    mass = data.get("fitted", {}).get(BHA_MASS) if isinstance(data.get("fitted"), dict) else None
-    if mass is not None:
-        value = mass.get("value") if isinstance(mass, dict) else None
-        if not isinstance(value, (int, float)) or not 0.0 < value < math.inf:
-            raise CalibrationError(f"{path}: fitted.{BHA_MASS}.value: accepted a mass per metre > 0 (kg/m)")
-        values[BHA_MASS] = float(value)
+    for name in (BHA_MASS, SECTION_MASS):
+        mass = data.get("fitted", {}).get(name) if isinstance(data.get("fitted"), dict) else None
+        if mass is not None:
+            value = mass.get("value") if isinstance(mass, dict) else None
+            if not isinstance(value, (int, float)) or not 0.0 < value < math.inf:
+                raise CalibrationError(f"{path}: fitted.{name}.value: accepted a mass per metre > 0 (kg/m)")
+            values[name] = float(value)
     return applied(trip, values)

@@ -12,7 +12,7 @@ from typing import Callable
 import numpy as np
 from hookload_physics import drawworks
 
-from .calibration import FLUID_DENSITY
+from .calibration import FLUID_DENSITY, SECTION_MASS
 from .drawworks import efficiency_from_empty_block, empty_block
 from .forecast import FIRST_SCORED_PULL, PullPredictions, cross_trip, one_pull_ahead, prepare
 from .forecast_report import ONE_AHEAD_MIN_PULLS
@@ -35,6 +35,7 @@ class Candidate:
     rig_efficiency: bool = False
     by_direction: bool = False
     fit_density: bool = False
+    section_mass: bool = True
 
     def applied(self, trip: Trip, rig_efficiency: float, by_direction: tuple[float, float] = (math.nan, math.nan)
                 ) -> Trip:
@@ -51,6 +52,9 @@ class Candidate:
             chosen = descending if trip.lowering else hoisted
             if math.isfinite(chosen):
                 trip = replace(trip, sheave_efficiency=chosen)
+        if not self.section_mass:
+            trip = replace(trip, calibrate=tuple(name for name in trip.calibrate if name != SECTION_MASS),
+                           fitted_with=())
         if not self.connections:
             trip = replace(trip, string=[replace(section, connection=None) for section in trip.string])
         if self.deadline:
@@ -65,6 +69,9 @@ class Candidate:
 CANDIDATES = (
     Candidate("as shipped", "the trip files as they are: connections' weight (API RP 7G), the fast-line sensor "
               "with the sheave efficiency read off the descending empty block"),
+    Candidate("tubing weight as the tubular files give it", "no section's weight fitted, no trip fitted "
+              "together with another: the tubular files' masses (tests F-4's 7 in tubing weighed with both branches, "
+              "which the trip files have)", shipped=True, section_mass=False),
     Candidate("plain body only", "no tool joints or couplings: the tubulars' plain-body mass (tests the "
               "connections' weight, which the trip files have)", shipped=True, connections=False),
     Candidate("deadline, ideal sheaves", "the reading as thesis eq. 1: n times the deadline tension, no sheave "
@@ -134,9 +141,11 @@ def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str
     cross, fitted, model = {}, {}, PullPredictions()   # one cache: each source's fit is computed once, then remembered
     values = list(datas.values())
     for source in values:
+        together = [datas[path.resolve()] for path in source.trip.fitted_with if path.resolve() in datas]
         for target in values:
-            if source is not target and source.trip.well == target.trip.well:
-                result = cross_trip(source, target, model)
+            if source is not target and source.trip.well == target.trip.well \
+                    and all(target is not other for other in together):
+                result = cross_trip(source, target, model, together)
                 cross[source.trip.name, target.trip.name] = score(result.compared).steady_rms_percent
                 errors = result.fit.standard_errors()
                 fitted[source.trip.name] = {name: (value, errors[name]) for name, value in result.fit.as_dict().items()}
@@ -169,7 +178,8 @@ def section(results: list[CandidateResult]) -> list[str]:
     lines = ["## The physics the residuals point to", "",
              "Each candidate applied to every trip; steady RMS errors (% of the measured load, at the same "
              f"samples) one pull ahead from pull {FIRST_SCORED_PULL} on (trips with at least "
-             f"{ONE_AHEAD_MIN_PULLS} pulls) and fitted on one trip of a well, predicting another "
+             f"{ONE_AHEAD_MIN_PULLS} pulls) and fitted on one trip of a well (with the trips its "
+             "`[calibration] with` names), predicting another, never one of the fit "
              "(`runner/hookload/field/candidates.py`). The in-sample fit does not decide.", "",
              "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for result in results:

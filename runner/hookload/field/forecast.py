@@ -46,7 +46,8 @@ from typing import Callable
 import numpy as np
 
 from .flags import overpull_statistic, window_samples
-from .calibration import BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, applied, current_value, difference_step
+from .calibration import (BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, SECTION_MASS, applied, current_value,
+                          difference_step)
 from .model import steady_pulling_load
 from .pulls import Pull, SlipsPeriod, block_velocity
 from .scoring import PullSamples, Reading, compare_pull, predicted_at, reading_offsets
@@ -57,6 +58,8 @@ PRIOR_SCALE_PULLS = 2.0    # nu0, pseudo-pulls of that scatter
 PRIOR_SD = {"cased_hole": 0.1, "open_hole": 0.1, "friction": 0.1,   # sd of a friction factor's prior
             FLUID_DENSITY: 150.0}   # kg/m3, sd of the hole fluid's density: seawater to a light mud
 BHA_PRIOR_FRACTION = 0.5   # sd of a BHA mass's prior, as a fraction of the file's value
+SECTION_PRIOR_FRACTION = 0.1   # sd of a marked section's mass prior, as a fraction of the file's value: F-4's 7 in
+                               # tubing fits 13 % below its plain body (docs/field), beyond API 5CT's -3.5 % mass tolerance
 FIRST_SCORED_PULL = 6      # the one-ahead target counts from this pull on
 TOLERANCE = 0.01   # a step below 1 % of every parameter's standard deviation ends the fit
 
@@ -173,7 +176,8 @@ class PullPredictions:
 
 def _prior(trip: Trip, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
     means = np.array([current_value(trip, name) for name in names], dtype=float)
-    sds = np.array([BHA_PRIOR_FRACTION * means[i] if name == BHA_MASS else PRIOR_SD[name]
+    fractions = {BHA_MASS: BHA_PRIOR_FRACTION, SECTION_MASS: SECTION_PRIOR_FRACTION}
+    sds = np.array([fractions[name] * means[i] if name in fractions else PRIOR_SD[name]
                     for i, name in enumerate(names)])
     return means, sds
 
@@ -295,11 +299,12 @@ def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPrediction
 
 def trip_prior(data: TripData, priors: list[TripData], names: tuple[str, ...],
                model: PullPredictions) -> tuple[np.ndarray, np.ndarray]:
-    """The prior of ``data``'s parameters that earlier trips give: the friction factors and the
-    hole fluid's density fitted on all their pulls together, with their variance plus PRIOR_SD^2 (how far a factor may move from
-    one trip to the next); the trip file's prior for the rest and without priors."""
+    """The prior of ``data``'s parameters that earlier trips give: all but a BHA's mass fitted on
+    all their pulls together, with their variance plus the trip file's prior variance (PRIOR_SD^2,
+    or the mass fraction's: how far a value may move from one trip to the next); the trip file's
+    prior for a BHA's mass and without priors."""
     means, sds = _prior(data.trip, names)
-    shared = tuple(name for name in names if name in (*FRICTION_FACTORS, FLUID_DENSITY))
+    shared = tuple(name for name in names if name != BHA_MASS)
     if not priors or not shared:
         return means, sds
     pooled = fit(priors[0], len(priors[0].pulls), priors[1:], shared, model)
@@ -307,7 +312,7 @@ def trip_prior(data: TripData, priors: list[TripData], names: tuple[str, ...],
     for j, name in enumerate(names):
         if name in shared:
             means[j] = pooled.as_dict()[name]
-            sds[j] = math.hypot(errors[name], PRIOR_SD[name])
+            sds[j] = math.hypot(errors[name], sds[j])
     return means, sds
 
 
@@ -378,15 +383,21 @@ class CrossTrip:
     fit: Fit
     compared: list[PullSamples]
     trip: Trip   # the target with what it was predicted with
+    together: tuple[str, ...] = ()   # the trips fitted with the source (its [calibration] with)
 
 
-def cross_trip(source: TripData, target: TripData, model: PullPredictions | None = None) -> CrossTrip:
-    """Fit the source trip on all its pulls; predict every pull of the target with its friction
-    factors and hole fluid density (a BHA mass the target fits is fitted on the target's ``[calibration] pulls`` first
-    pulls, which are then not scored)."""
+def cross_trip(source: TripData, target: TripData, model: PullPredictions | None = None,
+               together: list[TripData] = ()) -> CrossTrip:
+    """Fit the source trip on all its pulls and those of the trips fitted ``together`` with it
+    (its ``[calibration] with``: the source's calibration); predict every pull of the target with
+    all but a BHA's mass and, unless the target is of the same well and marks a section
+    ``fitted_mass``, a section's mass (a BHA mass the target fits is fitted on the target's ``[calibration]
+    pulls`` first pulls, which are then not scored)."""
     model = model or PullPredictions()
-    fitted = fit(source, len(source.pulls), [], tuple(source.trip.calibrate), model)
+    fitted = fit(source, len(source.pulls), list(together), tuple(source.trip.calibrate), model)
     shared = _shared(fitted.as_dict())
+    if not any(section.fitted_mass for section in target.trip.string) or target.trip.well != source.trip.well:
+        shared.pop(SECTION_MASS, None)   # a tubular's weight, for the same tubular in the same hole only
     trip = applied(target.trip, shared)
     first = 0
     if BHA_MASS in target.trip.calibrate:
@@ -395,7 +406,8 @@ def cross_trip(source: TripData, target: TripData, model: PullPredictions | None
         mass = fit(local, first, [], (BHA_MASS,), PullPredictions())
         trip = applied(trip, mass.as_dict())
     compared = [compare_pull(trip, pull, target.slips, target.reading) for pull in target.pulls[first:]]
-    return CrossTrip(source.trip.name, target.trip.name, fitted, compared, trip)
+    return CrossTrip(source.trip.name, target.trip.name, fitted, compared, trip,
+                     tuple(other.trip.name for other in together))
 
 
 def load_priors(trip: Trip) -> list[Trip]:

@@ -61,17 +61,22 @@ def forecast_trip(data: TripData, priors: list[TripData], out: Path,
                                                                                             measured))
 
 
-def cross_trips(datas: list[TripData], progress: Callable[[str], None] | None = None) -> list[CrossTrip]:
+def cross_trips(datas: list[TripData], progress: Callable[[str], None] | None = None,
+                together: dict[str, list[TripData]] | None = None) -> list[CrossTrip]:
     """Every trip predicted from every other trip of the same well, and from the first trip of
-    each other well if that one fits friction in an inclined hole (friction to transfer)."""
+    each other well if that one fits friction in an inclined hole (friction to transfer); each
+    source fitted with the trips ``together`` names for it (its ``[calibration] with``), which it
+    does not predict."""
     results, model = [], PullPredictions()   # one cache: each source's fit is computed once, then remembered
+    together = together or {}
     for source in datas:
+        companions = together.get(source.trip.name, [])
         for target in datas:
-            if source is target:
+            if source is target or target.trip.name in {other.trip.name for other in companions}:
                 continue
             same_well = source.trip.well == target.trip.well
             if same_well or (source is _first_of_well(datas, source) and _fits_friction(source)):
-                results.append(cross_trip(source, target, model))
+                results.append(cross_trip(source, target, model, companions))
                 if progress:
                     progress(f"{target.trip.name} predicted from {source.trip.name}")
     return results
@@ -134,8 +139,9 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
              "the travelling equipment). "
              "*One pull ahead*: pull k is predicted from a fit on the pulls before it (and on the trips the file "
              "names as `[forecast] priors`), with a Gaussian prior around the trip file's values "
-             "(`runner/hookload/field/forecast.py`). *Cross-trip*: fitted on all of one trip, every pull of "
-             "another predicted. TRIPEXPHKLD (the service company's expected hook load: the mnemonic of its trip "
+             "(`runner/hookload/field/forecast.py`). *Cross-trip*: fitted on all of one trip (and the trips its "
+             "`[calibration] with` names, as `hookload calibrate` fits it: `fitted on` lists them), every pull of "
+             "another trip predicted, never one of the fit. TRIPEXPHKLD (the service company's expected hook load: the mnemonic of its trip "
              "monitor's torque-and-drag prediction in the Volve records, one record per connection) is paired with "
              "pulls by the rule in "
              "`scoring.expected_pairs`, checked on each trip's records as stated below.", "",
@@ -188,7 +194,7 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
             verdict = f"<= {CROSS_LIMIT_PERCENT:g} % and <= {CROSS_EXPECTED_RATIO:g} x TRIPEXPHKLD: " + \
                 ("pass" if passed else "FAIL")
         fitted = ", ".join(f"{name} = {value:.3g}" for name, value in cross.fit.as_dict().items())
-        lines.append(f"| {cross.source} | {cross.target} | {s.pulls} | {fitted} | {_pct(s.steady_rms_percent)} | "
+        lines.append(f"| {' + '.join((cross.source, *cross.together))} | {cross.target} | {s.pulls} | {fitted} | {_pct(s.steady_rms_percent)} | "
                      f"{_pct(strokes.rms_percent)} ({strokes.strokes} strokes) | {_pct(s.moving_rms_percent)} | "
                      f"{_pct(theirs)} vs ours {_pct(ours)} ({count} pulls) | {verdict} |")
     fits = {cross.source: cross.fit for cross in crosses}

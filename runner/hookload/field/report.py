@@ -123,11 +123,11 @@ def _targets(trip: Trip, calibration: Calibration, result: Replay) -> list[Targe
 
 
 def report_trip(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], out: Path,
-                progress: Callable[[str], None] | None = None) -> TripReport:
-    """Calibrate and replay a checked trip (its pulls and in-slips periods) into ``out``;
-    raises CalibrationError."""
+                progress: Callable[[str], None] | None = None, together: list = ()) -> TripReport:
+    """Calibrate (with the trips ``together``, its ``[calibration] with``) and replay a checked
+    trip (its pulls and in-slips periods) into ``out``; raises CalibrationError."""
     used = pulls[:trip.calibration_pulls] if trip.calibration_pulls else pulls
-    calibration = calibrate(trip, used, trip.calibrate)
+    calibration = calibrate(trip, used, trip.calibrate, together=together)
     write_result(out / "calibration.json", calibration)
     plot_calibration(calibration, used, out / CALIBRATION_PLOT)
     if progress:
@@ -138,7 +138,9 @@ def report_trip(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], out: Pa
         progress(f"{trip.name}: replayed")
     block = empty_block(trip)
     ideal = replace(trip, hook_load_sensor=drawworks.DEADLINE, sheave_efficiency=1.0)
-    ideal_deadline = calibrate(ideal, used, trip.calibrate) if ideal != trip else None
+    ideal_together = [replace(other, trip=replace(other.trip, hook_load_sensor=drawworks.DEADLINE,
+                                                  sheave_efficiency=1.0)) for other in together]
+    ideal_deadline = calibrate(ideal, used, trip.calibrate, together=ideal_together) if ideal != trip else None
     return TripReport(calibration.trip, calibration, result, _targets(calibration.trip, calibration, result),
                       block, float(block.at_rest_N * drawworks.reading_gain(
                           trip.number_of_lines, trip.sheave_efficiency, 1.0, trip.hook_load_sensor)), ideal_deadline,
@@ -181,6 +183,8 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
     facts = summary(result)
     used = "all pulls" if len(calibration.pulls) == len(result.pulls) else \
         f"pull(s) {', '.join(map(str, calibration.pulls))} only"
+    if calibration.together:
+        used += f" and every stroke of {', '.join(calibration.together)} (`[calibration] with`)"
     lines = [f"## {trip.name}: {trip.title}", "", trip.description, "",
              f"- Trip file `scenarios/trips/{trip.path.name}`; {len(result.pulls)} pulls found in the log"
              + (f" and used, {len(report.left_out)} left out: "
@@ -283,6 +287,16 @@ What the model leaves out, as the sections below measure it:
 - **Sampling.** The logs sample every 10 s (F-4) and 2-3 s (F-9): the steady part of a pull is
   resolved, its break-over peak is not, so the overpull of a pull is its highest sample above
   the model's highest at the same samples.
+- **The string's weight.** Pick-up loads alone cannot tell the string's weight from its
+  friction: a string lighter than the model's lowers the pick-up loads as less friction would.
+  Slack-off loads move the other way with friction, so a trip out fitted together with the trip
+  in of the same tubing (`[calibration] with`) tells them apart. On F-4 the tubing's weight as
+  the tubular file gives it (its plain body from OD and ID) makes the trips out fit cased-hole
+  factors far below published ones and the trip in one far above, trips apart by many standard
+  errors (the candidates table: *tubing weight as the tubular files give it*); fitted on both
+  branches, the 7 in tubing weighs less per metre than its plain body and one factor, within the
+  published range, serves all three trips. Which cause makes it lighter (a lighter grade than
+  the tubular file records, lighter fluid inside the tubing) the logs do not tell.
 """
 
 

@@ -28,7 +28,7 @@ from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_ge
 
 FRICTION_FACTORS = ("cased_hole", "open_hole")
 FILE_KEYS = ("log.file", "log.also", "log.later_windows", "log.stroke_medians", "well.trajectory", "well.geometry",
-             "expected_hook_load.file", "forecast.priors")
+             "expected_hook_load.file", "forecast.priors", "calibration.with")
 MATCH_WITHIN_S = 2.5   # s, how the project's trip CSVs matched their logs (data/volve/README.md)
 MAX_LINES = 20         # the most lines strung that the HookLoad model accepts (its number_of_lines)
 MAX_ELEMENTS = 20_000  # the most elements the model of a trip's string may have
@@ -51,7 +51,7 @@ _CONNECTION = {
 _SECTION = {
     "type": "object", "additionalProperties": False, "required": ["name", "od_m", "id_m", "linear_mass_kg_per_m"],
     "description": "a tubular section: name, od_m, id_m, linear_mass_kg_per_m, length_m (all but the top "
-                   "section), joint_length_m, bha, connection",
+                   "section), joint_length_m, bha, fitted_mass, connection",
     "properties": {
         "name": {"type": "string", "description": "what the section is"},
         "od_m": number_schema("outer diameter > 0 (m)", exclusiveMinimum=0.0),
@@ -63,6 +63,8 @@ _SECTION = {
         "joint_length_m": number_schema("length of one joint or stand > 0 (m): the model's element length",
                                   exclusiveMinimum=0.0),
         "bha": {"type": "boolean", "description": "true for the bottom-hole assembly"},
+        "fitted_mass": {"type": "boolean", "description": "true for the one section whose mass per metre "
+                        "[calibration] fit's section_linear_mass fits"},
         "connection": _CONNECTION,
     },
 }
@@ -176,14 +178,20 @@ SCHEMA: dict = {
         },
         "calibration": {
             "type": "object", "additionalProperties": False,
-            "description": "fit (what 'hookload calibrate' fits by default), pulls (fit on the first N pulls)",
+            "description": "fit (what 'hookload calibrate' fits by default), pulls (fit on the first N pulls), "
+                           "with (trips fitted together with this one)",
             "properties": {
                 "fit": {"type": "array", "items": {"enum": ["cased_hole", "open_hole", "friction", "bha_linear_mass",
-                                                            "fluid_density"]},
+                                                            "fluid_density", "section_linear_mass"]},
                         "minItems": 1, "description": "cased_hole, open_hole, friction (one factor for both), "
-                                                      "bha_linear_mass, fluid_density (kg/m3: the hole fluid's, "
-                                                      "fitted with both pick-up and slack-off loads)"},
+                                                      "bha_linear_mass, fluid_density (kg/m3: the hole fluid's), "
+                                                      "section_linear_mass (kg/m: the section marked "
+                                                      "fitted_mass), the last two fitted with both pick-up and "
+                                                      "slack-off loads"},
                 "pulls": {"type": "integer", "minimum": 1, "description": "a number of pulls >= 1"},
+                "with": {"type": "array", "items": _FILE, "minItems": 1,
+                         "description": "trip files of the same well whose strokes are fitted together with this "
+                                        "trip's (the other branch: a trip in of a string pulled here)"},
             },
         },
         "forecast": {
@@ -236,6 +244,7 @@ class StringSection:
     joint_length_m: float | None
     bha: bool
     connection: Connection | None = None
+    fitted_mass: bool = False
 
 
 @dataclass(frozen=True)
@@ -295,6 +304,7 @@ class Trip:
     max_flow: float = 50.0 / 60000.0
     max_rotation: float = 5.0 / 60.0
     priors: tuple[Path, ...] = ()
+    fitted_with: tuple[Path, ...] = ()
     other_well_priors: bool = False
     band_sigma: float = 2.0
     windows: tuple[float, ...] = (0.0,)
@@ -466,6 +476,8 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         files[f"log.stroke_medians[{index}]"] = folder / other
     for index, other in enumerate(data.get("forecast", {}).get("priors", [])):
         files[f"forecast.priors[{index}]"] = folder / other
+    for index, other in enumerate(data.get("calibration", {}).get("with", [])):
+        files[f"calibration.with[{index}]"] = folder / other
     if log is not None:
         lines += one_log_problems(data, file)
         files = {key: target for key, target in files.items() if not key.startswith(("log.", "expected_hook_load"))}
@@ -522,7 +534,8 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
             lines.append(f"{file}: expected_hook_load.file: {error}")
     sections = [StringSection(s["name"], s["od_m"], s["id_m"], s["linear_mass_kg_per_m"], s.get("length_m"),
                               s.get("joint_length_m"), s.get("bha", False),
-                              Connection(**s["connection"]) if "connection" in s else None)
+                              Connection(**s["connection"]) if "connection" in s else None,
+                              s.get("fitted_mass", False))
                 for s in data["string"]["sections"]]
     bit = log.channels["bit_depth"]
     deepest = float(np.nanmax(bit)) if np.isfinite(bit).any() else math.nan
@@ -564,10 +577,12 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         residual_multiple=overpull.get("residual_multiple", 3.0),
         calibrate=tuple(data.get("calibration", {}).get("fit", ["cased_hole"])),
         calibration_pulls=data.get("calibration", {}).get("pulls"),
-        files=[path, *(target for key, target in files.items() if not key.startswith("forecast.priors"))],
+        files=[path, *(target for key, target in files.items()
+                       if not key.startswith(("forecast.priors", "calibration.with")))],
         well=data.get("well_name"), skip=skip, max_flow=pulls.get("max_flow_L_per_min", 50.0) / 60000.0,
         max_rotation=pulls.get("max_rpm", 5.0) / 60.0,
         priors=tuple(target for key, target in files.items() if key.startswith("forecast.priors")),
+        fitted_with=tuple(target for key, target in files.items() if key.startswith("calibration.with")),
         other_well_priors=forecast.get("other_wells", False), band_sigma=forecast.get("band_sigma", 2.0),
         windows=tuple(windows), lowering=pulls.get("lowering", False), pumping=pulls.get("pumping", False),
         stroke_medians=tuple(stroke for key in read if key.startswith("log.stroke_medians") for stroke in read[key]))
