@@ -19,7 +19,9 @@ PLAUSIBLE_RANGES = {
 gives it: the sliding friction factors back-calculated from field torque and drag."""
 
 FACTOR_WORDS = {"cased_hole": "friction factor in cased hole", "open_hole": "friction factor in open hole",
-                "bha_linear_mass": "bottom-hole assembly's mass per metre (kg/m)"}
+                "bha_linear_mass": "bottom-hole assembly's mass per metre (kg/m)",
+                "section_linear_mass": "weighed section's mass per metre (kg/m)",
+                "fluid_density": "hole fluid's density (kg/m3)"}
 
 
 def readable_setting(item: str) -> dict:
