@@ -294,3 +294,48 @@ def test_an_anomaly_over_every_steady_sample_of_a_short_pull_is_flagged():
     residual = whole.compared.measured_steady - whole.compared.predicted_steady
     assert whole.flagged and whole.overpull_N == pytest.approx(float(np.mean(residual)))
     assert not forecasts[index].flagged
+
+
+def test_the_sampling_floor_is_the_uncertainty_of_a_median_of_few_noisy_samples():
+    """Pulls of n samples with Gaussian scatter s about the model: the floor comes out near
+    sqrt(pi/2) s / sqrt(n) of the load, twice that for twice the scatter, and a pull of two
+    samples is left out."""
+    from hookload.field.scoring import PullSamples, sampling_floor_percent
+
+    rng = np.random.default_rng(3)
+    load, n = 1.5e6, 9
+
+    def pulls(scatter: float, count: int = 400) -> list[PullSamples]:
+        made = []
+        for _ in range(count):
+            measured = load + rng.normal(0.0, scatter, n)
+            made.append(PullSamples(None, np.arange(n), np.arange(n), measured, np.full(n, load), measured,
+                                    np.full(n, load)))
+        return made
+
+    expected = 100.0 * math.sqrt(math.pi / 2.0) * 20e3 / math.sqrt(n) / load
+    floor = sampling_floor_percent(pulls(20e3))
+    print(f"floor {floor:.3f} % for {expected:.3f} % expected")
+    assert floor == pytest.approx(expected, rel=0.15)
+    assert sampling_floor_percent(pulls(40e3)) == pytest.approx(2.0 * floor, rel=0.15)
+    two = PullSamples(None, np.arange(2), np.arange(2), np.full(2, load), np.full(2, load), np.full(2, load),
+                      np.full(2, load))
+    assert math.isnan(sampling_floor_percent([two]))
+
+
+def test_an_anomaly_longer_than_the_stretch_is_judged_whole():
+    """Two samples 3.3 e high among ten with a one-sample stretch: each alone stands 0.89 x 3.3 e
+    above the band its twin raises, under the 3.69 e limit; the two-sample stretch (its mean's
+    scatter e / sqrt(2)) stands 3.3 e above a limit of 2.77 e and flags it."""
+    from hookload.field.flags import overpull_statistic
+
+    e = 10e3
+    residual = np.zeros(10)
+    residual[4:6] = 3.3 * e
+    single = overpull_statistic(residual, np.zeros(10), 1, 1e9, (e, e))
+    both = overpull_statistic(residual, np.zeros(10), 1, 1e9, (e, e, e / math.sqrt(2.0)))
+    print(f"one-sample stretch: {single[0] / 1e3:.1f} kN over a limit of {single[1] / 1e3:.1f} kN; two: "
+          f"{both[0] / 1e3:.1f} over {both[1] / 1e3:.1f}")
+    assert single[0] < single[1]
+    assert both[0] > both[1]
+    assert both[0] == pytest.approx(3.3 * e)

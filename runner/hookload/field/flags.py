@@ -15,6 +15,8 @@ from .trip import Trip
 
 FLAG_SIGMA = 3.5           # standard deviations above the forecast that flag a pull
 OVERPULL_LENGTH_M = 3.0    # m of block travel over which an overpull is averaged
+LONGER_STRETCHES = 2       # stretches of one and two samples more are judged too: an anomaly that spans more
+                           # samples than OVERPULL_LENGTH_M holds, or straddles it, is then averaged whole
 
 
 def window_samples(trip: Trip, pull: Pull) -> int:
@@ -27,26 +29,30 @@ def window_samples(trip: Trip, pull: Pull) -> int:
 
 
 def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
-                       scatter: tuple[float, float]) -> tuple[float, float]:
-    """The excess (N) of the stretch of ``window`` consecutive samples that stands highest above
-    the band updated with the other samples, and the flag limit for it (N); ``scatter``: (e, e_n)
-    of the module description.  The stroke as a whole is a stretch too, judged against the
-    forecast's own band (its mean residual over FLAG_SIGMA sigma): an anomaly over every sample
-    of a short stroke leaves no sample to update the band with, and would otherwise be taken for
-    the stroke's offset."""
+                       scatter: tuple[float, ...]) -> tuple[float, float]:
+    """The excess (N) of the stretch of consecutive samples that stands highest above the band
+    updated with the other samples, over its flag limit, and that limit (N): stretches of
+    ``window`` samples and of up to :data:`LONGER_STRETCHES` more, as ``scatter`` gives their
+    scatter: (e, e_window, e_window+1, ...) of the module description.  The stroke as a whole is
+    a stretch too, judged against the forecast's own band (its mean residual over FLAG_SIGMA
+    sigma): an anomaly over every sample of a short stroke leaves no sample to update the band
+    with, and would otherwise be taken for the stroke's offset."""
     residual = measured - predicted
-    window = min(window, residual.size)
-    sample, stretch = scatter
-    share = min(1.0, sample ** 2 / (window * stretch ** 2))
+    sample = scatter[0]
     best, ratio = (-math.inf, math.inf), -math.inf
-    for first in range(residual.size - window + 1):
-        inside = residual[first:first + window]
-        others = np.concatenate([residual[:first], residual[first + window:]])
-        precision = 1.0 / sigma_N ** 2 + share * others.size / sample ** 2
-        offset = share * float(others.sum()) / sample ** 2 / precision
-        excess = float(np.mean(inside)) - offset
-        limit = FLAG_SIGMA * math.sqrt(1.0 / precision + stretch ** 2)
-        if excess / limit > ratio:
-            best, ratio = (excess, limit), excess / limit
+    for length, stretch in enumerate(scatter[1:], start=window):
+        if length > residual.size and length > window:
+            break
+        length = min(length, residual.size)
+        share = min(1.0, sample ** 2 / (length * stretch ** 2))
+        for first in range(residual.size - length + 1):
+            inside = residual[first:first + length]
+            others = np.concatenate([residual[:first], residual[first + length:]])
+            precision = 1.0 / sigma_N ** 2 + share * others.size / sample ** 2
+            offset = share * float(others.sum()) / sample ** 2 / precision
+            excess = float(np.mean(inside)) - offset
+            limit = FLAG_SIGMA * math.sqrt(1.0 / precision + stretch ** 2)
+            if excess / limit > ratio:
+                best, ratio = (excess, limit), excess / limit
     whole = (float(np.mean(residual)), FLAG_SIGMA * sigma_N)
     return whole if whole[0] / whole[1] > ratio else best

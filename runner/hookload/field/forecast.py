@@ -31,7 +31,8 @@ normal-normal update, Gelman et al., Bayesian Data Analysis, 3rd ed., 2.5), kapp
 consecutive samples about their pull's mean on the earlier pulls, which the samples'
 correlation (string dynamics at 2-3 s sampling) makes larger than e / sqrt(n).  The stretch's
 mean residual over its n samples exceeds b' by x; the pull is flagged as an overpull when
-x > FLAG_SIGMA sqrt(v + e_n^2) for any stretch: the band, updated with the pull's own other
+x > FLAG_SIGMA sqrt(v + e_n^2) for any stretch (of the n samples in OVERPULL_LENGTH_M and of up
+to :data:`flags.LONGER_STRETCHES` more, each with its own e_n): the band, updated with the pull's own other
 samples, exceeded; or when the mean of all its steady samples exceeds the forecast by
 FLAG_SIGMA sigma_k (an anomaly over the whole of a short pull, which leaves no sample to update
 the band with).  A lowering stroke is flagged the other way round, for a set-down: the load
@@ -45,7 +46,7 @@ from typing import Callable
 
 import numpy as np
 
-from .flags import overpull_statistic, window_samples
+from .flags import LONGER_STRETCHES, overpull_statistic, window_samples
 from .calibration import (BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, SECTION_MASS, applied, current_value,
                           difference_step)
 from .model import steady_pulling_load
@@ -244,7 +245,7 @@ class PullForecast:
     band_N: float
     overpull_N: float
     flag_limit_N: float
-    scatter_N: tuple[float, float]
+    scatter_N: tuple[float, ...]
 
     @property
     def predicted_N(self) -> float:
@@ -279,6 +280,13 @@ def within_pull_scatter(compared: list[PullSamples], window: int = 1) -> float:
     return math.sqrt(squares / count)
 
 
+def stretch_scatter(earlier: list[PullSamples], window: int) -> tuple[float, ...]:
+    """(e, e_window, e_window+1, ...): the scatter of one sample and of the means of the stretches
+    the flag judges (:func:`flags.overpull_statistic`), from the ``earlier`` pulls."""
+    return (within_pull_scatter(earlier),
+            *(within_pull_scatter(earlier, window + more) for more in range(LONGER_STRETCHES + 1)))
+
+
 def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPredictions,
                   earlier: list[PullSamples]) -> PullForecast:
     """Pull ``index`` of ``data`` predicted with ``fitted`` (its samples compared at the fitted
@@ -289,7 +297,7 @@ def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPrediction
     g = model.sensitivity(data, index, fitted.as_dict(), fitted.names, True)
     sigma = math.sqrt(float(g @ fitted.covariance @ g) + fitted.scale_N ** 2)
     window = window_samples(trip, pull)
-    scatter = (within_pull_scatter(earlier), within_pull_scatter(earlier, window))
+    scatter = stretch_scatter(earlier, window)
     # A lowering stroke is flagged for weight lost (a set-down): its residuals taken the other way.
     statistic, limit = overpull_statistic(pull.direction * compared.measured_steady,
                                           pull.direction * compared.predicted_steady, window, sigma,

@@ -26,7 +26,7 @@ from .injections import OVERPULL_SIZES_N, SPANS, FlagScore, flag_score
 from .forecast_outputs import FORECAST_PLOT, write_forecast
 from .pulls import block_velocity
 from .report import _vertical
-from .scoring import Pairing, expected_pairs, expected_rms, score
+from .scoring import Pairing, expected_pairs, expected_rms, sampling_floor_percent, score
 from .stroke_medians import predicted_strokes, stroke_score
 from .trip import FRICTION_FACTORS
 
@@ -146,8 +146,9 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
              "pulls by the rule in "
              "`scoring.expected_pairs`, checked on each trip's records as stated below.", "",
              f"| trip | pulls | one ahead, from pull {FIRST_SCORED_PULL}: per pull | against the stroke medians | "
-             "of the string's weight | moving | inside the band | TRIPEXPHKLD on the same pulls | ours there | target |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "of the string's weight | moving | inside the band | TRIPEXPHKLD on the same pulls | ours there | "
+             "sampling floor | target |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for report in reports:
         later = report.forecasts[FIRST_SCORED_PULL - 1:]
         s = score([f.compared for f in later])
@@ -156,15 +157,23 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         trip = report.data.trip
         strokes = stroke_score(predicted_strokes(trip, [(f.pull, f.fit.as_dict()) for f in later]),
                                trip.travelling_weight)
+        floor = sampling_floor_percent([f.compared for f in later])
         target = "-"
         if strokes.strokes and len(report.forecasts) >= ONE_AHEAD_MIN_PULLS:
             verdict = "pass" if strokes.rms_percent <= ONE_AHEAD_LIMIT_PERCENT else "FAIL"
+            if verdict == "FAIL" and floor > ONE_AHEAD_LIMIT_PERCENT:
+                verdict += " (the target lies below the sampling floor)"
             target = f"<= {ONE_AHEAD_LIMIT_PERCENT:g} % of the stroke medians: {verdict}"
         lines.append(f"| {trip.name} | {len(report.forecasts)} | {_pct(s.steady_rms_percent)} "
                      f"({_fmt(s.steady_rms_N / 1e3, 1)} kN) | {_pct(strokes.rms_percent)} ({strokes.strokes} "
                      f"strokes) | {_pct(strokes.rms_percent_of_string)} | {_pct(s.moving_rms_percent)} | "
-                     f"{_pct(inside, 0)} | {_pct(theirs)} ({count} pulls) | {_pct(ours)} | {target} |")
-    lines += ["", "Pairing of the service company's records with pulls, as the data decide it:", ""]
+                     f"{_pct(inside, 0)} | {_pct(theirs)} ({count} pulls) | {_pct(ours)} | {_pct(floor)} | {target} |")
+    lines += ["", "*Sampling floor*: the error the log's sampling alone gives the pulls' figures whatever the model "
+              "(`scoring.sampling_floor_percent`): each pull's figure is the median of its few judged samples, "
+              "whose scatter about the model's shape within the pull (the string's axial dynamics, which 10 s "
+              "samples alias) leaves it uncertain by sqrt(pi/2) times that scatter over the square root of their "
+              "number. A target below the floor cannot be met on that log by any model judged on these samples.",
+              "", "Pairing of the service company's records with pulls, as the data decide it:", ""]
     lines += [f"- {report.data.trip.name}: {report.pairing.describe()}." for report in reports]
     lines += ["", "The load within a pull: the residuals of the steady samples about their pull's mean, correlated "
               "with the block's speed in the log interval before the sample, around it (the model's speed) and "

@@ -215,6 +215,25 @@ def score(compared: list[PullSamples]) -> Score:
                  int(moving_errors.size))
 
 
+def sampling_floor_percent(compared: list[PullSamples]) -> float:
+    """The error (RMS, % of the measured load) that the log's sampling alone gives the pulls'
+    figures, whatever the model: a pull's figure is the median of its n judged samples, whose
+    scatter s about the model's shape within the pull (1.4826 times the median absolute
+    deviation of measured - predicted, robust to a sample taken as the string leaves the slips)
+    makes the median uncertain by sqrt(pi / 2) s / sqrt(n) (the asymptotic standard error of a
+    sample median of normal data, Kendall & Stuart, The Advanced Theory of Statistics, vol. 1,
+    10.10).  Pulls with fewer than three judged samples are left out; NaN if none is left."""
+    relative = []
+    for c in compared:
+        measured, predicted = c.judged
+        if measured.size < 3:
+            continue
+        residual = measured - predicted
+        spread = 1.4826 * float(np.median(np.abs(residual - np.median(residual))))
+        relative.append(math.sqrt(math.pi / 2.0) * spread / math.sqrt(measured.size) / c.measured_N)
+    return 100.0 * _rms(relative) if relative else math.nan
+
+
 PAIR_DEPTH_M = 2.0   # m, how far a record's bit depth may lie from its pull's start or end depth
 
 

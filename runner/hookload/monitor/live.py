@@ -39,7 +39,7 @@ import numpy as np
 from ..field.calibration import applied
 from ..field.flags import OVERPULL_LENGTH_M, overpull_statistic, window_samples
 from ..field.forecast import Fit, OnePullAhead, PullForecast, TripData, expected_pull, load_priors, prepare, \
-    within_pull_scatter
+    stretch_scatter
 from ..field.model import check_model, check_pulls, steady_pulling_load
 from ..field.pulls import Pull, all_pulls, find_pulls, hanging_samples, left_out, out_of_slips_level
 from ..field.scoring import Reading, compare_pull
@@ -380,7 +380,7 @@ class Monitor:
                                          pull.speed_m_per_s)
         window = window_samples(trip, pull)
         earlier = [f.compared for f in self.forecaster.forecasts]
-        scatter = (within_pull_scatter(earlier), within_pull_scatter(earlier, window))
+        scatter = stretch_scatter(earlier, window)
         bit = trip.log.channels["bit_depth"]
         self.live_pull = {"pull": pull.number, "indices": compared.steady.tolist(),
                           "predicted_kN": [v / 1e3 for v in compared.predicted_steady.tolist()],
