@@ -7,10 +7,10 @@ errors and warnings, and its trace equals fmpy's run of the same FMU to the digi
 writes: fmusim prints 16 significant digits, the Compliance Checker 17 (bit for bit).  The
 pythonfmu FMUs run in them with nothing but ``PATH`` in the environment.
 
-OMSimulator (which has no build here) is stood in for by its call sequence, made with fmpy's
-low-level API: String start values set after instantiation, the time read with fmi3GetFloat64
-after initialisation and after every step, and communication points summed, which leaves a last
-step far below the FMUs' 1 ns grid."""
+OMSimulator, which CI does not build, runs where it is installed (``tests/test_omsimulator.py``);
+here its call sequence is made with fmpy's low-level API: String values set in initialisation
+mode, the time read with fmi3GetFloat64 after initialisation and after every step, and
+communication points summed, which leaves a last step far below the FMUs' 1 ns grid."""
 from __future__ import annotations
 
 import csv
@@ -43,7 +43,7 @@ START_VALUES = {"HookLoad": {"block_velocity": 0.1, "survey": "0, 80; 3, 84, 5; 
                 "BlockMotion": {"position_table": "0,0; 0.4,0.1; 1.25,0.3; 2,0.5"},
                 "Pump": {"start_time": 0.1, "ramp_time": 0.5}}
 CLEAN = {"PATH": os.defpath}   # no Python in the importer's environment
-# HookLoad's String tables, as OMSimulator sets them (String start values after instantiation).
+# HookLoad's String tables, as OMSimulator sets them (oms_setString once instantiated: initialisation mode).
 TABLES = {"survey": "0, 80; 3, 84, 5; 6, 88, 12", "restrictions": "0.2, 0.3, 2.0, 1.5, pipe",
           "annulus_sections": "3.21, 4.12, 0.052, 1.0, 0.3"}
 
@@ -206,15 +206,16 @@ def test_the_release_bundles_reference_is_reproduced_by_fmusim_and_the_complianc
 
 def _omsimulator_run(slave, fmi3: bool, time_reference: int | None, strings: dict[int, str], outputs: list[int],
                      stop: float) -> tuple[list[float], list[tuple[float, ...]], float]:
-    """OMSimulator's calls: the String start values after instantiation, initialisation, the time
+    """OMSimulator's calls: initialisation, the String values in initialisation mode (where
+    ``oms_setString`` after ``oms_instantiate`` puts them: it reads none from an SSP), the time
     read after it and after every step, communication points summed, the last step what is left."""
-    for reference, value in strings.items():
-        slave.setString([reference], [value])
     if fmi3:
         slave.enterInitializationMode(startTime=0.0, stopTime=stop)
     else:
         slave.setupExperiment(startTime=0.0, stopTime=stop)
         slave.enterInitializationMode()
+    for reference, value in strings.items():
+        slave.setString([reference], [value])
     slave.exitInitializationMode()
     read = slave.getFloat64 if fmi3 else slave.getReal
     times = [read([time_reference])[0]] if fmi3 else []

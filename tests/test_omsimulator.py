@@ -1,0 +1,217 @@
+"""OMSimulator, where it is installed: ``$HOOKLOAD_OMSIMULATOR`` (the path of its ``OMSimulator``
+program) or ``OMSimulator`` on ``PATH``; the tests skip, saying so, where it is not (CI does not
+build it: its sources and their third-party libraries take far longer to build than the suite
+may run).
+
+Test 1 over 10 s at its 1 ms step, the native FMUs, its result written as a .mat file (every
+number in full; its CSV file keeps 12 significant digits), compared at the same communication
+points with our master's run recorded at every step.  OMSimulator's master steps every component
+from the outputs of the last communication point, as ``scheme = "jacobi"`` does; ``hookload run``
+steps Gauss-Seidel by default, which on test 1 is up to 0.2316 N different (measured with
+OMSimulator b3cd458 of 2025-11-03, the 3.0 line): the comparison is with the Jacobi run. Measured
+so: the container FMU (``hookload export-fmu``) from OMSimulator's command line, and the SSP
+(``hookload export-ssp``) with its String tables set after instantiation, equal that run bit
+for bit at all 10 001 communication points and at the one OMSimulator adds after its last step
+(1.03e-13 s, summed steps).  The SSP from the command line alone drops the String tables (two
+"Unknown ParameterBinding-type" errors): its trace is then the Jacobi run with HookLoad's
+``annulus_sections`` and ``restrictions`` at the FMU's defaults, bit for bit, 0.4858 N off the
+run with the scenario's tables at 9.717 s (the first restriction).  Every comparison is
+therefore exact (a difference of 0 was measured).
+
+OMSimulator writes every communication point twice (before and after it updates the
+connections); the last row of each point is compared, and its time (its steps summed, up to
+1e-12 s off k * 1 ms) taken as the nearest step of ours.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import struct
+import subprocess
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+
+from hookload.cosim import master
+from hookload.cosim.container import export_container
+from hookload.cosim.ssp import NAMESPACES, SSD_NAME, export_ssp, scenario_for_export
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = ROOT / "scenarios" / "test01_20Hz.toml"
+STOP_S = 10.0        # test 1's BHA meets its first restriction at about 8.8 s: the String tables count
+STEP_S = 0.001
+SETTINGS = [f"simulation.stop_time_s={STOP_S}"]
+# OMSimulator's own install leaves its SSD schema where its program does not look; not about the package.
+SCHEMA_WARNING = "could not load the ssd schema file"
+DROPPED_STRING = "Unknown ParameterBinding-type"
+
+
+@pytest.fixture(scope="session")
+def omsimulator() -> Path:
+    """The OMSimulator program (the test skips where there is none)."""
+    found = os.environ.get("HOOKLOAD_OMSIMULATOR") or shutil.which("OMSimulator")
+    if not found or not os.access(found, os.X_OK):
+        pytest.skip("OMSimulator is not installed here: set HOOKLOAD_OMSIMULATOR to its OMSimulator program "
+                    "or put it on PATH (built from github.com/OpenModelica/OMSimulator)")
+    return Path(found)
+
+
+def read_mat(path: Path) -> dict[str, np.ndarray]:
+    """A result file of OMSimulator (MATLAB 4 format, OpenModelica's transposed layout: ``name``
+    one column per variable, ``dataInfo`` per variable its matrix and its 1-based column, negative
+    for a negated alias; ``data_2`` one column per row of the result): variable -> values."""
+    data, matrices, position = path.read_bytes(), {}, 0
+    element = {0: "<f8", 1: "<f4", 2: "<i4", 5: "u1"}   # the type code's P digit
+    while position < len(data):
+        kind, rows, columns, _, name_length = struct.unpack_from("<5i", data, position)
+        name = data[position + 20:position + 20 + name_length].rstrip(b"\0").decode()
+        start = position + 20 + name_length
+        values = np.frombuffer(data, element[kind // 10 % 10], rows * columns, start).reshape(columns, rows)
+        matrices[name] = values
+        position = start + values.nbytes
+    names = [bytes(column).rstrip(b"\0 ").decode() for column in matrices["name"]]
+    result = {}
+    for name, (matrix, column, *_) in zip(names, matrices["dataInfo"]):
+        if matrix in (0, 2):       # the time (0) and the signals (2); 1: parameters, not compared
+            result[name] = np.sign(column) * matrices["data_2"][:, abs(column) - 1]
+    return result
+
+
+def differences(result: dict[str, np.ndarray], prefix: str, ours: master.RunResult) -> list[str]:
+    """Where OMSimulator's result differs from our run at the same communication points, by any
+    bit: each signal's count of differing points and its largest difference."""
+    time = result["time"]
+    last = np.r_[time[1:] != time[:-1], True]     # the last row of each communication point
+    time = time[last]
+    steps = np.rint((time - ours.time[0]) / STEP_S).astype(int)
+    problems = []
+    if steps[-1] != len(ours.time) - 1 or np.max(np.abs(ours.time[steps] - time)) > 1e-9:
+        problems.append(f"communication points: OMSimulator's end at {time[-1]!r} s, up to "
+                        f"{np.max(np.abs(ours.time[np.minimum(steps, len(ours.time) - 1)] - time)):.3g} s off ours")
+        return problems
+    for name, values in ours.signals.items():
+        theirs = result[prefix + name][last]
+        off = theirs != values[steps]
+        if off.any():
+            problems.append(f"{name}: {off.sum()} of {len(off)} points differ, by up to "
+                            f"{np.max(np.abs(theirs - values[steps])):.6g}")
+    return problems
+
+
+def our_run(fmu_dir: Path, *settings: str) -> master.RunResult:
+    """Our master's Jacobi run of test 1 (native FMUs), every step recorded."""
+    scenario = scenario_for_export(SCENARIO, [*SETTINGS, "simulation.scheme=jacobi",
+                                              "simulation.record_interval_s=0.001", *settings], fmu_dir, native=True)
+    result = master.simulate(scenario)
+    assert result.failure is None, result.failure
+    return result
+
+
+def run(command: list, folder: Path) -> list[str]:
+    """Run OMSimulator in ``folder``; its log's error and warning lines (it exited 0)."""
+    done = subprocess.run([str(part) for part in command], cwd=folder, capture_output=True, text=True, timeout=300)
+    lines = (done.stdout + done.stderr).splitlines()
+    assert done.returncode == 0, "\n".join(lines[-40:])
+    return [line for line in lines if line.startswith(("error", "warning")) and SCHEMA_WARNING not in line]
+
+
+def string_tables(package: Path) -> list[tuple[str, str, str]]:
+    """(component, parameter, value) of every String value of the package's parameter sets."""
+    found = []
+    with zipfile.ZipFile(package) as archive:
+        for entry in archive.namelist():
+            if entry.endswith(".ssv"):
+                root = ElementTree.fromstring(archive.read(entry))
+                component = root.get("name").rsplit(".", 1)[1]
+                for parameter in root.iter(f"{{{NAMESPACES['ssv']}}}Parameter"):
+                    value = parameter.find("ssv:String", NAMESPACES)
+                    if value is not None:
+                        found.append((component, parameter.get("name"), value.get("value")))
+    return found
+
+
+def lua_text(text: str) -> str:
+    """A Lua string literal of ``text``: quotes, backslashes and control characters as decimal escapes."""
+    return '"' + "".join(f"\\{ord(c):03d}" if c in '"\\' or not c.isprintable() else c for c in text) + '"'
+
+
+@pytest.fixture(scope="module")
+def jacobi(native_fmu_dir) -> master.RunResult:
+    return our_run(native_fmu_dir)
+
+
+@pytest.fixture(scope="module")
+def package(native_fmu_dir, tmp_path_factory) -> Path:
+    return export_ssp(SCENARIO, tmp_path_factory.mktemp("oms_ssp") / "test01.ssp", SETTINGS, native_fmu_dir, True)
+
+
+def test_a_result_one_bit_or_one_point_off_is_told(jacobi):
+    """The comparison itself, without OMSimulator: our own run as a result file would hold it
+    (every point twice) passes; one value one bit off, or a point missing, does not."""
+    doubled = np.repeat(np.arange(len(jacobi.time)), 2)
+    result = {"time": jacobi.time[doubled], **{f"x.{n}": v[doubled] for n, v in jacobi.signals.items()}}
+    assert differences(result, "x.", jacobi) == []
+    nudged = {name: values.copy() for name, values in result.items()}
+    nudged["x.hookload.hook_load"][-3] = np.nextafter(nudged["x.hookload.hook_load"][-3], np.inf)
+    assert differences(nudged, "x.", jacobi) == [f"hookload.hook_load: 1 of {len(jacobi.time)} points differ, "
+                                                 f"by up to {np.spacing(jacobi.signals['hookload.hook_load'][-2]):.6g}"]
+    short = {name: values[:-2] for name, values in result.items()}
+    assert differences(short, "x.", jacobi)[0].startswith("communication points")
+
+
+def test_the_container_fmu_in_omsimulator_is_our_jacobi_master_bit_for_bit(omsimulator, native_fmu_dir, jacobi,
+                                                                          tmp_path):
+    container = export_container(SCENARIO, tmp_path / "test01.fmu", SETTINGS, native_fmu_dir, True)
+    problems = run([omsimulator, "--mode=cs", f"--stopTime={STOP_S!r}", f"--stepSize={STEP_S!r}",
+                    "--resultFile=container.mat", f"--tempDir={tmp_path}", container], tmp_path)
+    assert problems == []
+    result = read_mat(tmp_path / "container.mat")
+    assert differences(result, "", jacobi) == []
+    assert len(result["time"]) > 2 * len(jacobi.time)         # a point after the tiny last step too
+
+
+def test_the_ssp_in_omsimulator_with_its_string_tables_set_after_instantiation_is_our_jacobi_master(
+        omsimulator, package, jacobi, tmp_path):
+    """OMSimulator reads no String value of a parameter set; set with ``oms_setString`` once the
+    model is instantiated (its Lua scripting) they reach the FMU, and the trace is ours."""
+    tables = string_tables(package)
+    assert [(component, name) for component, name, _ in tables] == [("hookload", "annulus_sections"),
+                                                                   ("hookload", "restrictions")]
+    lines = ['oms_setCommandLineOption("--suppressPath=true")', f"oms_setTempDirectory({lua_text(str(tmp_path))})",
+             f"model = oms_importFile({lua_text(str(package))})", 'oms_setResultFile(model, "ssp.mat")',
+             f"oms_setStopTime(model, {STOP_S!r})", "oms_instantiate(model)"]
+    lines += [f'oms_setString(model .. {lua_text(f".test01_20Hz.{component}.{name}")}, {lua_text(value)})'
+              for component, name, value in tables]
+    lines += ["oms_initialize(model)", "oms_simulate(model)", "oms_terminate(model)", "oms_delete(model)"]
+    (tmp_path / "run.lua").write_text("\n".join(lines) + "\n")
+    problems = run([omsimulator, "run.lua"], tmp_path)
+    if not (tmp_path / "ssp.mat").exists():
+        pytest.skip(f"this OMSimulator runs no Lua script (its log: {problems[-3:]})")
+    assert [line for line in problems if DROPPED_STRING not in line] == []
+    assert differences(read_mat(tmp_path / "ssp.mat"), "test01_20Hz.test01_20Hz.", jacobi) == []
+
+
+def test_the_ssp_on_omsimulators_command_line_runs_with_the_string_tables_it_reads(omsimulator, package, jacobi,
+                                                                                    native_fmu_dir, tmp_path):
+    """From the command line the package runs as exported.  OMSimulator b3cd458 drops both String
+    tables with an error each and runs with the FMU's defaults for them; one that reads them must
+    give our run with them."""
+    problems = run([omsimulator, f"--stopTime={STOP_S!r}", f"--stepSize={STEP_S!r}", "--resultFile=ssp.mat",
+                    f"--tempDir={tmp_path}", package], tmp_path)
+    result = read_mat(tmp_path / "ssp.mat")
+    prefix = "test01_20Hz.test01_20Hz."
+    if problems:
+        assert problems == [f"error:   [importStartValuesHelper] Failed to import ssv:Parameter:{DROPPED_STRING}"] * 2
+        fmu = scenario_for_export(SCENARIO, SETTINGS, native_fmu_dir, native=True).components["hookload"].fmu
+        start = {v.name: v.start for v in read_model_description(str(fmu)).modelVariables}
+        defaults = our_run(native_fmu_dir, *(f"components.hookload.parameters.{name}={json.dumps(start[name])}"
+                                             for name in ("annulus_sections", "restrictions")))
+        assert differences(result, prefix, defaults) == []
+        assert differences(result, prefix, jacobi) != []      # the tables count on this run
+    else:
+        assert differences(result, prefix, jacobi) == []
