@@ -15,8 +15,10 @@ for bit at all 10 001 communication points and at the one OMSimulator adds after
 (1.03e-13 s, summed steps).  The SSP from the command line alone drops the String tables (two
 "Unknown ParameterBinding-type" errors): its trace is then the Jacobi run with HookLoad's
 ``annulus_sections`` and ``restrictions`` at the FMU's defaults, bit for bit, 0.4858 N off the
-run with the scenario's tables at 9.717 s (the first restriction).  Every comparison is
-therefore exact (a difference of 0 was measured).
+run with the scenario's tables at 9.717 s (the first restriction).  HookLoad alone, FMI 2.0 and
+3.0, its String tables set after instantiation: every output equals fmpy's ``simulate_fmu`` at
+every step (14.24 N off the run without the tables).  Every comparison is therefore exact (a
+difference of 0 was measured).
 
 OMSimulator writes every communication point twice (before and after it updates the
 connections); the last row of each point is compared, and its time (its steps summed, up to
@@ -35,11 +37,12 @@ from xml.etree import ElementTree
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
+from fmpy import read_model_description, simulate_fmu
 
 from hookload.cosim import master
 from hookload.cosim.container import export_container
-from hookload.cosim.ssp import NAMESPACES, SSD_NAME, export_ssp, scenario_for_export
+from hookload.cosim.ssp import NAMESPACES, export_ssp, scenario_for_export
+from hookload.fmus.native_build import NATIVE_FOLDERS, build_native_fmus
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "test01_20Hz.toml"
@@ -49,6 +52,8 @@ SETTINGS = [f"simulation.stop_time_s={STOP_S}"]
 # OMSimulator's own install leaves its SSD schema where its program does not look; not about the package.
 SCHEMA_WARNING = "could not load the ssd schema file"
 DROPPED_STRING = "Unknown ParameterBinding-type"
+# HookLoad alone, pulled in a deviated well with a restriction: two String tables in play.
+ALONE = {"block_velocity": 0.1, "survey": "0, 80; 3, 84, 5; 6, 88, 12", "restrictions": "0.2, 0.3, 2.0, 1.5, pipe"}
 
 
 @pytest.fixture(scope="session")
@@ -82,19 +87,20 @@ def read_mat(path: Path) -> dict[str, np.ndarray]:
     return result
 
 
-def differences(result: dict[str, np.ndarray], prefix: str, ours: master.RunResult) -> list[str]:
+def differences(result: dict[str, np.ndarray], prefix: str, time_s: np.ndarray,
+                signals: dict[str, np.ndarray]) -> list[str]:
     """Where OMSimulator's result differs from our run at the same communication points, by any
     bit: each signal's count of differing points and its largest difference."""
     time = result["time"]
     last = np.r_[time[1:] != time[:-1], True]     # the last row of each communication point
     time = time[last]
-    steps = np.rint((time - ours.time[0]) / STEP_S).astype(int)
+    steps = np.rint((time - time_s[0]) / STEP_S).astype(int)
     problems = []
-    if steps[-1] != len(ours.time) - 1 or np.max(np.abs(ours.time[steps] - time)) > 1e-9:
+    if steps[-1] != len(time_s) - 1 or np.max(np.abs(time_s[steps] - time)) > 1e-9:
         problems.append(f"communication points: OMSimulator's end at {time[-1]!r} s, up to "
-                        f"{np.max(np.abs(ours.time[np.minimum(steps, len(ours.time) - 1)] - time)):.3g} s off ours")
+                        f"{np.max(np.abs(time_s[np.minimum(steps, len(time_s) - 1)] - time)):.3g} s off ours")
         return problems
-    for name, values in ours.signals.items():
+    for name, values in signals.items():
         theirs = result[prefix + name][last]
         off = theirs != values[steps]
         if off.any():
@@ -155,13 +161,14 @@ def test_a_result_one_bit_or_one_point_off_is_told(jacobi):
     (every point twice) passes; one value one bit off, or a point missing, does not."""
     doubled = np.repeat(np.arange(len(jacobi.time)), 2)
     result = {"time": jacobi.time[doubled], **{f"x.{n}": v[doubled] for n, v in jacobi.signals.items()}}
-    assert differences(result, "x.", jacobi) == []
+    assert differences(result, "x.", jacobi.time, jacobi.signals) == []
     nudged = {name: values.copy() for name, values in result.items()}
     nudged["x.hookload.hook_load"][-3] = np.nextafter(nudged["x.hookload.hook_load"][-3], np.inf)
-    assert differences(nudged, "x.", jacobi) == [f"hookload.hook_load: 1 of {len(jacobi.time)} points differ, "
-                                                 f"by up to {np.spacing(jacobi.signals['hookload.hook_load'][-2]):.6g}"]
+    one_bit = np.spacing(jacobi.signals["hookload.hook_load"][-2])
+    assert differences(nudged, "x.", jacobi.time, jacobi.signals) == [
+        f"hookload.hook_load: 1 of {len(jacobi.time)} points differ, by up to {one_bit:.6g}"]
     short = {name: values[:-2] for name, values in result.items()}
-    assert differences(short, "x.", jacobi)[0].startswith("communication points")
+    assert differences(short, "x.", jacobi.time, jacobi.signals)[0].startswith("communication points")
 
 
 def test_the_container_fmu_in_omsimulator_is_our_jacobi_master_bit_for_bit(omsimulator, native_fmu_dir, jacobi,
@@ -171,7 +178,7 @@ def test_the_container_fmu_in_omsimulator_is_our_jacobi_master_bit_for_bit(omsim
                     "--resultFile=container.mat", f"--tempDir={tmp_path}", container], tmp_path)
     assert problems == []
     result = read_mat(tmp_path / "container.mat")
-    assert differences(result, "", jacobi) == []
+    assert differences(result, "", jacobi.time, jacobi.signals) == []
     assert len(result["time"]) > 2 * len(jacobi.time)         # a point after the tiny last step too
 
 
@@ -193,7 +200,7 @@ def test_the_ssp_in_omsimulator_with_its_string_tables_set_after_instantiation_i
     if not (tmp_path / "ssp.mat").exists():
         pytest.skip(f"this OMSimulator runs no Lua script (its log: {problems[-3:]})")
     assert [line for line in problems if DROPPED_STRING not in line] == []
-    assert differences(read_mat(tmp_path / "ssp.mat"), "test01_20Hz.test01_20Hz.", jacobi) == []
+    assert differences(read_mat(tmp_path / "ssp.mat"), "test01_20Hz.test01_20Hz.", jacobi.time, jacobi.signals) == []
 
 
 def test_the_ssp_on_omsimulators_command_line_runs_with_the_string_tables_it_reads(omsimulator, package, jacobi,
@@ -211,7 +218,38 @@ def test_the_ssp_on_omsimulators_command_line_runs_with_the_string_tables_it_rea
         start = {v.name: v.start for v in read_model_description(str(fmu)).modelVariables}
         defaults = our_run(native_fmu_dir, *(f"components.hookload.parameters.{name}={json.dumps(start[name])}"
                                              for name in ("annulus_sections", "restrictions")))
-        assert differences(result, prefix, defaults) == []
-        assert differences(result, prefix, jacobi) != []      # the tables count on this run
+        assert differences(result, prefix, defaults.time, defaults.signals) == []
+        assert differences(result, prefix, jacobi.time, jacobi.signals) != []      # the tables count on this run
     else:
-        assert differences(result, prefix, jacobi) == []
+        assert differences(result, prefix, jacobi.time, jacobi.signals) == []
+
+
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_hookload_alone_in_omsimulator_is_fmpys_run_bit_for_bit(omsimulator, native_fmu_dir, fmi_version, tmp_path):
+    """Both FMI versions of the native HookLoad in a system of its own (Lua): a Real start value
+    before instantiation, the String tables after it; every output at every step as fmpy's."""
+    if fmi_version == 2:
+        fmu = native_fmu_dir / NATIVE_FOLDERS[2] / "HookLoad.fmu"
+    else:
+        (fmu,) = (path for path in build_native_fmus(tmp_path / NATIVE_FOLDERS[3], fmi_version=3)
+                  if path.stem == "HookLoad")
+    strings = {name: value for name, value in ALONE.items() if isinstance(value, str)}
+    lines = [f"oms_setTempDirectory({lua_text(str(tmp_path))})", 'oms_newModel("m")',
+             'oms_addSystem("m.root", oms_system_wc)', f'oms_addSubModel("m.root.hookload", {lua_text(str(fmu))})',
+             f'oms_setReal("m.root.hookload.block_velocity", {ALONE["block_velocity"]!r})',
+             'oms_setResultFile("m", "alone.mat")', f'oms_setStopTime("m", {STOP_S!r})',
+             f'oms_setFixedStepSize("m.root", {STEP_S!r})', 'oms_instantiate("m")']
+    lines += [f'oms_setString("m.root.hookload.{name}", {lua_text(value)})' for name, value in strings.items()]
+    lines += ['oms_initialize("m")', 'oms_simulate("m")', 'oms_terminate("m")', 'oms_delete("m")']
+    (tmp_path / "alone.lua").write_text("\n".join(lines) + "\n")
+    problems = run([omsimulator, "alone.lua"], tmp_path)
+    if not (tmp_path / "alone.mat").exists():
+        pytest.skip(f"this OMSimulator runs no Lua script (its log: {problems[-3:]})")
+    assert problems == []
+    ours = simulate_fmu(str(fmu), stop_time=STOP_S, step_size=STEP_S, output_interval=STEP_S, start_values=ALONE)
+    outputs = [v.name for v in read_model_description(str(fmu)).modelVariables if v.causality == "output"]
+    signals = {name: ours[name].astype(float) for name in outputs}
+    assert differences(read_mat(tmp_path / "alone.mat"), "m.root.hookload.", ours["time"], signals) == []
+    without = simulate_fmu(str(fmu), stop_time=STOP_S, step_size=STEP_S, output_interval=STEP_S,
+                           start_values={"block_velocity": ALONE["block_velocity"]})
+    assert not np.array_equal(without["hook_load"], ours["hook_load"])      # the tables count on this run
