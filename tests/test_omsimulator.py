@@ -119,9 +119,13 @@ def our_run(fmu_dir: Path, *settings: str) -> master.RunResult:
 
 
 def run(command: list, folder: Path) -> list[str]:
-    """Run OMSimulator in ``folder``; its log's error and warning lines (it exited 0)."""
+    """Run OMSimulator in ``folder``; its log's error and warning lines (it exited 0).  A Lua
+    script is skipped where OMSimulator has no Lua (its later versions, or a shared build)."""
     done = subprocess.run([str(part) for part in command], cwd=folder, capture_output=True, text=True, timeout=300)
     lines = (done.stdout + done.stderr).splitlines()
+    no_lua = [line for line in lines if line.startswith("error") and ("Lua support" in line or "Lua is only" in line)]
+    if no_lua:
+        pytest.skip(f"this OMSimulator runs no Lua script: {no_lua[0]}")
     assert done.returncode == 0, "\n".join(lines[-40:])
     return [line for line in lines if line.startswith(("error", "warning")) and SCHEMA_WARNING not in line]
 
@@ -197,8 +201,6 @@ def test_the_ssp_in_omsimulator_with_its_string_tables_set_after_instantiation_i
     lines += ["oms_initialize(model)", "oms_simulate(model)", "oms_terminate(model)", "oms_delete(model)"]
     (tmp_path / "run.lua").write_text("\n".join(lines) + "\n")
     problems = run([omsimulator, "run.lua"], tmp_path)
-    if not (tmp_path / "ssp.mat").exists():
-        pytest.skip(f"this OMSimulator runs no Lua script (its log: {problems[-3:]})")
     assert [line for line in problems if DROPPED_STRING not in line] == []
     assert differences(read_mat(tmp_path / "ssp.mat"), "test01_20Hz.test01_20Hz.", jacobi.time, jacobi.signals) == []
 
@@ -243,8 +245,6 @@ def test_hookload_alone_in_omsimulator_is_fmpys_run_bit_for_bit(omsimulator, nat
     lines += ['oms_initialize("m")', 'oms_simulate("m")', 'oms_terminate("m")', 'oms_delete("m")']
     (tmp_path / "alone.lua").write_text("\n".join(lines) + "\n")
     problems = run([omsimulator, "alone.lua"], tmp_path)
-    if not (tmp_path / "alone.mat").exists():
-        pytest.skip(f"this OMSimulator runs no Lua script (its log: {problems[-3:]})")
     assert problems == []
     ours = simulate_fmu(str(fmu), stop_time=STOP_S, step_size=STEP_S, output_interval=STEP_S, start_values=ALONE)
     outputs = [v.name for v in read_model_description(str(fmu)).modelVariables if v.causality == "output"]
