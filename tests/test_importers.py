@@ -197,7 +197,7 @@ def test_the_release_bundles_reference_is_reproduced_by_fmusim_and_the_complianc
                     assert np.array_equal(checked[name], reference[name]), (model, name)
                 continue
             # The checker interpolates the inputs linearly at its own summed times, up to 4e-13 s
-            # off the file's rows; stick-slip makes that last-bit input difference 0.014 N.
+            # off the file's rows; stick-slip makes that last-bit input difference 0.0148 N.
             off = np.max(np.abs(checked["hook_load"] - reference["hook_load"]))
             print(f"the Compliance Checker's HookLoad from the bundle's inputs: hook load up to {off:.3g} N off")
             assert np.max(np.abs(checked["time"] - reference["time"])) < 1e-12
