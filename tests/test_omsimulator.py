@@ -3,26 +3,28 @@ program) or ``OMSimulator`` on ``PATH``; the tests skip, saying so, where it is 
 build it: its sources and their third-party libraries take far longer to build than the suite
 may run).
 
-Test 1 over 10 s at its 1 ms step, the native FMUs, its result written as a .mat file (every
+Test 1 over 12 s at its 1 ms step, the native FMUs, its result written as a .mat file (every
 number in full; its CSV file keeps 12 significant digits), compared at the same communication
 points with our master's run recorded at every step.  OMSimulator's master steps every component
 from the outputs of the last communication point, as ``scheme = "jacobi"`` does; ``hookload run``
-steps Gauss-Seidel by default, which on test 1 is up to 0.2316 N different (measured with
-OMSimulator b3cd458 of 2025-11-03, the 3.0 line): the comparison is with the Jacobi run. Measured
-so: the container FMU (``hookload export-fmu``) from OMSimulator's command line, and the SSP
-(``hookload export-ssp``) with its String tables set after instantiation, equal that run bit
-for bit at all 10 001 communication points and at the one OMSimulator adds after its last step
-(1.03e-13 s, summed steps).  The SSP from the command line alone drops the String tables (two
-"Unknown ParameterBinding-type" errors): its trace is then the Jacobi run with HookLoad's
-``annulus_sections`` and ``restrictions`` at the FMU's defaults, bit for bit, 0.4858 N off the
-run with the scenario's tables at 9.717 s (the first restriction).  HookLoad alone, FMI 2.0 and
-3.0, its String tables set after instantiation: every output equals fmpy's ``simulate_fmu`` at
-every step (14.24 N off the run without the tables).  Every comparison is therefore exact (a
-difference of 0 was measured).
+steps Gauss-Seidel by default, which on test 1 is up to 0.3885 N different (at 11.026 s): the
+comparison is with the Jacobi run.  Measured with OMSimulator b3cd458 of 2025-11-03, the 3.0
+line: the container FMU (``hookload export-fmu``) from OMSimulator's command line, and the SSP
+(``hookload export-ssp``) with its String tables set after instantiation, equal that run bit for
+bit at all 12 001 communication points and at the one OMSimulator adds after its last step
+(1.21e-12 s: it sums its steps).  The SSP from the command line alone drops the String tables
+(two "Unknown ParameterBinding-type" errors): its trace is then the Jacobi run with HookLoad's
+``annulus_sections`` and ``restrictions`` at the FMU's defaults, bit for bit, and up to
+37.03 N off the run with the scenario's tables (at 10.859 s, the first restriction's peak).  On
+this run each table counts: ``annulus_sections`` from 8.758 s on (the BHA enters the 52 mm
+section), ``restrictions`` from 10.614 s on.  HookLoad alone, FMI 2.0 and 3.0, its String
+tables set after instantiation: every output equals fmpy's ``simulate_fmu`` at every step
+(14.24 N off the run without the tables).  Every comparison is therefore exact (a difference
+of 0 was measured).
 
-OMSimulator writes every communication point twice (before and after it updates the
-connections); the last row of each point is compared, and its time (its steps summed, up to
-1e-12 s off k * 1 ms) taken as the nearest step of ours.
+OMSimulator writes nearly every communication point twice; the last row of each point is
+compared, and its time (up to 1.2e-12 s off k * 1 ms, its steps summed) taken as the nearest
+step of ours.
 """
 from __future__ import annotations
 
@@ -46,7 +48,7 @@ from hookload.fmus.native_build import NATIVE_FOLDERS, build_native_fmus
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "test01_20Hz.toml"
-STOP_S = 10.0        # test 1's BHA meets its first restriction at about 8.8 s: the String tables count
+STOP_S = 12.0        # both String tables count on test 1 from 8.758 s and 10.614 s on
 STEP_S = 0.001
 SETTINGS = [f"simulation.stop_time_s={STOP_S}"]
 # OMSimulator's own install leaves its SSD schema where its program does not look; not about the package.
@@ -118,6 +120,13 @@ def our_run(fmu_dir: Path, *settings: str) -> master.RunResult:
     return result
 
 
+def at_defaults(fmu_dir: Path, *tables: str) -> master.RunResult:
+    """Our Jacobi run of test 1 with HookLoad's ``tables`` at the FMU's defaults."""
+    fmu = scenario_for_export(SCENARIO, SETTINGS, fmu_dir, native=True).components["hookload"].fmu
+    start = {v.name: v.start for v in read_model_description(str(fmu)).modelVariables}
+    return our_run(fmu_dir, *(f"components.hookload.parameters.{name}={json.dumps(start[name])}" for name in tables))
+
+
 def run(command: list, folder: Path) -> list[str]:
     """Run OMSimulator in ``folder``; its log's error and warning lines (it exited 0).  A Lua
     script is skipped where OMSimulator has no Lua (its later versions, or a shared build)."""
@@ -187,7 +196,7 @@ def test_the_container_fmu_in_omsimulator_is_our_jacobi_master_bit_for_bit(omsim
 
 
 def test_the_ssp_in_omsimulator_with_its_string_tables_set_after_instantiation_is_our_jacobi_master(
-        omsimulator, package, jacobi, tmp_path):
+        omsimulator, package, jacobi, native_fmu_dir, tmp_path):
     """OMSimulator reads no String value of a parameter set; set with ``oms_setString`` once the
     model is instantiated (its Lua scripting) they reach the FMU, and the trace is ours."""
     tables = string_tables(package)
@@ -202,7 +211,11 @@ def test_the_ssp_in_omsimulator_with_its_string_tables_set_after_instantiation_i
     (tmp_path / "run.lua").write_text("\n".join(lines) + "\n")
     problems = run([omsimulator, "run.lua"], tmp_path)
     assert [line for line in problems if DROPPED_STRING not in line] == []
-    assert differences(read_mat(tmp_path / "ssp.mat"), "test01_20Hz.test01_20Hz.", jacobi.time, jacobi.signals) == []
+    result = read_mat(tmp_path / "ssp.mat")
+    assert differences(result, "test01_20Hz.test01_20Hz.", jacobi.time, jacobi.signals) == []
+    for _, name, _ in tables:                     # each table counts on this run
+        without = at_defaults(native_fmu_dir, name)
+        assert differences(result, "test01_20Hz.test01_20Hz.", without.time, without.signals) != [], name
 
 
 def test_the_ssp_on_omsimulators_command_line_runs_with_the_string_tables_it_reads(omsimulator, package, jacobi,
@@ -216,10 +229,7 @@ def test_the_ssp_on_omsimulators_command_line_runs_with_the_string_tables_it_rea
     prefix = "test01_20Hz.test01_20Hz."
     if problems:
         assert problems == [f"error:   [importStartValuesHelper] Failed to import ssv:Parameter:{DROPPED_STRING}"] * 2
-        fmu = scenario_for_export(SCENARIO, SETTINGS, native_fmu_dir, native=True).components["hookload"].fmu
-        start = {v.name: v.start for v in read_model_description(str(fmu)).modelVariables}
-        defaults = our_run(native_fmu_dir, *(f"components.hookload.parameters.{name}={json.dumps(start[name])}"
-                                             for name in ("annulus_sections", "restrictions")))
+        defaults = at_defaults(native_fmu_dir, "annulus_sections", "restrictions")
         assert differences(result, prefix, defaults.time, defaults.signals) == []
         assert differences(result, prefix, jacobi.time, jacobi.signals) != []      # the tables count on this run
     else:
