@@ -174,9 +174,13 @@ def test_an_overpull_is_flagged_and_a_clean_pull_is_not(f4):
     assert flagged[0].overpull_N > 100e3
 
 
+RIG_LINE = f'file = "{ROOT}/scenarios/rigs/maersk_inspirer.toml"'   # a copied trip's rig file, by its absolute path
+
+
 def _write_trip(folder: Path, edit: tuple[str, str] | None = None, name: str = "F-4") -> Path:
     """A copy of a shipped trip file in ``folder``, its data named by absolute paths, with ``edit``."""
     text = (TRIPS / f"{name}.toml").read_text().replace("../../data/", f"{ROOT}/data/")
+    text = text.replace('file = "../rigs/', f'file = "{ROOT}/scenarios/rigs/')
     text = re.sub(r'^with = \["([^"]+)"\]', lambda m: f'with = ["{TRIPS}/{m.group(1)}"]', text, flags=re.M)
     if edit:
         assert edit[0] in text
@@ -311,9 +315,40 @@ def test_the_trips_read_the_empty_block_as_the_log_does(f4):
     assert in_slips_load(trip, 1.0) > in_slips_load(trip) == trip.travelling_weight > in_slips_load(trip, -1.0)
 
 
-def test_a_deadline_sensor_cannot_read_the_f4_log():
+def test_a_deadline_sensor_cannot_read_the_f4_log(tmp_path):
+    rig = ROOT / "scenarios" / "rigs" / "maersk_inspirer.toml"
+    (tmp_path / "rig.toml").write_text(rig.read_text().replace('hook_load_sensor = "fast_line"',
+                                                               'hook_load_sensor = "deadline"'))
+    path = _write_trip(tmp_path, (RIG_LINE, 'file = "rig.toml"'))
     with pytest.raises(TripError, match="rig.sheave_efficiency.*descending at 0.9"):
-        load_trip(ROOT / "scenarios" / "trips" / "F-4.toml", ['rig.hook_load_sensor="deadline"'])
+        load_trip(path)
+
+
+@pytest.mark.parametrize("edit, message", [
+    ('rig.hook_load_sensor="deadline"', "rig.hook_load_sensor: 'deadline' contradicts the rig's 'fast_line' "
+                                        r"\(.*maersk_inspirer.toml, Maersk Inspirer\)"),
+    ("rig.number_of_lines=10", "rig.number_of_lines: 10 contradicts the rig's 12"),
+    ("rig.sheave_efficiency=0.98", None),   # a reading of the rig's rule, as the monitor freezes it
+    ('rig.file="none.toml"', r"rig.file: .*none.toml does not exist"),
+])
+def test_a_trip_that_says_otherwise_than_its_rig_is_refused(edit, message):
+    trip = ROOT / "scenarios" / "trips" / "F-4.toml"
+    if message is None:
+        assert load_trip(trip, [edit]).sheave_efficiency == 0.98
+        return
+    with pytest.raises(TripError, match=message):
+        load_trip(trip, [edit])
+
+
+def test_a_rig_file_is_checked_and_the_lines_strung_are_needed(tmp_path):
+    rig = ROOT / "scenarios" / "rigs" / "maersk_inspirer.toml"
+    (tmp_path / "rig.toml").write_text(rig.read_text().replace("number_of_lines = 12", "number_of_lines = 'many'"))
+    path = _write_trip(tmp_path, (RIG_LINE, 'file = "rig.toml"'))
+    with pytest.raises(TripError, match=r"rig.file: .*rig.toml: number_of_lines: 'many' has the wrong type"):
+        load_trip(path)
+    path = _write_trip(tmp_path, (RIG_LINE, "# no rig file:"))
+    with pytest.raises(TripError, match="rig.number_of_lines: missing; accepted: lines strung, 1 to 20"):
+        load_trip(path)
 
 
 def test_f4_from_its_two_witsml_logs_gives_the_pulls_its_csv_gives(f4):
@@ -374,7 +409,7 @@ def test_a_trip_set_override_that_is_not_finite_is_refused_by_its_key(tmp_path, 
 
 @pytest.mark.parametrize("lines", ["21", "9223372036854775807"])
 def test_more_lines_than_the_model_takes_are_refused(tmp_path, lines):
-    path = _write_trip(tmp_path, ("number_of_lines = 12", f"number_of_lines = {lines}"))
+    path = _write_trip(tmp_path, ("[rig]\n", f"[rig]\nnumber_of_lines = {lines}\n"))
     with pytest.raises(TripError) as caught:
         load_trip(path)
     assert caught.value.lines == [f"{path}: rig.number_of_lines: {lines} is above the maximum 20; accepted: lines "

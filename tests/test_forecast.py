@@ -26,6 +26,7 @@ TRIPS = ROOT / "scenarios" / "trips"
 
 def _write(folder: Path, name: str, edit: tuple[str, str] | None = None, file: str = "trip.toml") -> Path:
     text = (TRIPS / f"{name}.toml").read_text().replace("../../data/", f"{ROOT}/data/")
+    text = text.replace('file = "../rigs/', f'file = "{ROOT}/scenarios/rigs/')
     text = text.replace('priors = ["F-4.toml", "F-4_tripin.toml"]', f'priors = ["{TRIPS}/F-4.toml", "{TRIPS}/F-4_tripin.toml"]')
     text = re.sub(r'^with = \["([^"]+)"\]', lambda m: f'with = ["{TRIPS}/{m.group(1)}"]', text, flags=re.M)
     if edit:

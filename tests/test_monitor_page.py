@@ -57,8 +57,11 @@ def _page(url: str) -> str:
 @pytest.mark.skipif(CHROMIUM is None, reason="no Chromium on this machine (Debian package chromium; .ci/run installs it)")
 def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after_the_replay(tmp_path):
     playwright = pytest.importorskip("playwright.sync_api", reason="Playwright is in the test extra")
+    # The tubing's weight as its tubular file gives it (the friction fitted alone): F-4 then fits a
+    # cased-hole factor below the published range, which the page must caveat.
     monitor = _hookload("monitor", str(F4), "--replay-speed", "3000", "--port", "0", "--quiet",
-                        "--inject", "100@2316", "--out", str(tmp_path / "live"))
+                        "--inject", "100@2316", "--set", 'calibration.fit=["cased_hole"]',
+                        "--out", str(tmp_path / "live"))
     try:
         line = monitor.stdout.readline()
         assert line.startswith("page: http://127.0.0.1:"), line + monitor.stderr.read()
@@ -103,7 +106,7 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after
             assert page.locator("#trace .shapelayer path").count() > 0, "no move shaded on the hook-load trace"
             fitted = state["factors"][0]
             assert page.locator("#fit-caveat").is_visible() == (not fitted["inside"])
-            assert not fitted["inside"], "F-4's cased-hole fit (about 0.03) is below 0.10: the caveat is not tried"
+            assert not fitted["inside"], "F-4's cased-hole fit alone (about 0.03) is below 0.10: the caveat is not tried"
             page.click("#fit-caveat summary")
             assert "docs/field/README.md" in page.inner_text("#fit-caveat")
             ARTEFACTS.mkdir(parents=True, exist_ok=True)

@@ -138,7 +138,8 @@ def test_the_trip_in_stays_in_tension_at_its_deepest_stroke(trip_in):
 
 @pytest.mark.parametrize("command", ["calibrate", "forecast", "replay"])
 def test_a_trip_out_said_to_lower_is_refused_naming_the_key(tmp_path, capsys, command):
-    text = (ROOT / "scenarios" / "trips" / "F-7.toml").read_text().replace("../../data/", f"{ROOT}/data/")
+    text = (ROOT / "scenarios" / "trips" / "F-7.toml").read_text().replace("../../data/", f"{ROOT}/data/") \
+        .replace('file = "../rigs/', f'file = "{ROOT}/scenarios/rigs/')
     trip = tmp_path / "out_said_in.toml"
     trip.write_text(text.replace("min_length_m = 5.0", "min_length_m = 5.0\nlowering = true"))
     out = tmp_path / "out"
@@ -201,9 +202,11 @@ def test_both_branches_tell_the_strings_weight_from_its_friction(trip_in):
 ])
 def test_a_joint_fit_that_cannot_be_made_is_refused_naming_the_key(tmp_path, capsys, edit, message):
     trips = ROOT / "scenarios" / "trips"
-    text = TRIP_IN.read_text().replace(*edit).replace("../../data/", f"{ROOT}/data/")
+    text = TRIP_IN.read_text().replace(*edit).replace("../../data/", f"{ROOT}/data/") \
+        .replace('file = "../rigs/', f'file = "{ROOT}/scenarios/rigs/')
     for name in ("F-4_stands", "F-7"):
-        shipped = (trips / f"{name}.toml").read_text().replace("../../data/", f"{ROOT}/data/")
+        shipped = (trips / f"{name}.toml").read_text().replace("../../data/", f"{ROOT}/data/") \
+            .replace('file = "../rigs/', f'file = "{ROOT}/scenarios/rigs/')
         (tmp_path / f"{name}.toml").write_text(re.sub(r'"(F-[^"/]+\.toml)"', rf'"{trips}/\1"', shipped))
     (tmp_path / "trip.toml").write_text(text)
     status = main(["calibrate", str(tmp_path / "trip.toml"), "--out", str(tmp_path / "out"), "--no-progress"])

@@ -186,7 +186,9 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
     if calibration.together:
         used += f" and every stroke of {', '.join(calibration.together)} (`[calibration] with`)"
     lines = [f"## {trip.name}: {trip.title}", "", trip.description, "",
-             f"- Trip file `scenarios/trips/{trip.path.name}`; {len(result.pulls)} pulls found in the log"
+             f"- Trip file `scenarios/trips/{trip.path.name}`"
+             + (f", rig {trip.rig} (its `[rig] file`: lines strung, sensor, sheave efficiency)" if trip.rig else "")
+             + f"; {len(result.pulls)} pulls found in the log"
              + (f" and used, {len(report.left_out)} left out: "
                 + "; ".join(f"pull {entry.pull.number}: {entry.reason}" for entry in report.left_out)
                 if report.left_out else "") + ".",

@@ -28,7 +28,8 @@ from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_ge
 
 FRICTION_FACTORS = ("cased_hole", "open_hole")
 FILE_KEYS = ("log.file", "log.also", "log.later_windows", "log.stroke_medians", "well.trajectory", "well.geometry",
-             "expected_hook_load.file", "forecast.priors", "calibration.with")
+             "expected_hook_load.file", "forecast.priors", "calibration.with", "rig.file")
+RIG_KEYS = ("number_of_lines", "hook_load_sensor", "sheave_efficiency")   # what a rig file describes
 MATCH_WITHIN_S = 2.5   # s, how the project's trip CSVs matched their logs (data/volve/README.md)
 MAX_LINES = 20         # the most lines strung that the HookLoad model accepts (its number_of_lines)
 MAX_ELEMENTS = 20_000  # the most elements the model of a trip's string may have
@@ -67,6 +68,25 @@ _SECTION = {
                         "[calibration] fit's section_linear_mass fits"},
         "connection": _CONNECTION,
     },
+}
+_RIG_PROPERTIES = {
+    "number_of_lines": {"type": "integer", "minimum": 1, "maximum": MAX_LINES,
+                        "description": f"lines strung, 1 to {MAX_LINES}"},
+    "sheave_efficiency": {"oneOf": [
+        number_schema("tension ratio across one sheave, in (0, 1]", exclusiveMinimum=0.0, maximum=1.0),
+        {"const": FROM_EMPTY_BLOCK}],
+        "description": f"tension ratio across one sheave, in (0, 1], or \"{FROM_EMPTY_BLOCK}\": the one "
+                       "at which the sensor reads the log's empty block moving"},
+    "hook_load_sensor": {"enum": sorted(SENSORS), "description": "the line the hook-load reading is "
+                         "n times the tension of: deadline (thesis eq. 1) or fast_line"},
+}
+RIG_SCHEMA: dict = {
+    "$schema": "https://json-schema.org/draft/2020-12/schema",
+    "type": "object", "additionalProperties": False, "required": ["name", "number_of_lines", "hook_load_sensor"],
+    "description": "a rig's description: name, description, number_of_lines, hook_load_sensor, sheave_efficiency",
+    "properties": {"name": {"type": "string", "minLength": 1, "description": "the rig's name"},
+                   "description": {"type": "string", "description": "where the description comes from"},
+                   **_RIG_PROPERTIES},
 }
 SCHEMA: dict = {
     "$schema": "https://json-schema.org/draft/2020-12/schema",
@@ -128,19 +148,14 @@ SCHEMA: dict = {
         },
         "rig": {
             "type": "object", "additionalProperties": False,
-            "required": ["travelling_equipment_weight_kN", "number_of_lines"],
-            "description": "travelling_equipment_weight_kN, number_of_lines, sheave_efficiency, hook_load_sensor",
+            "required": ["travelling_equipment_weight_kN"],
+            "description": "travelling_equipment_weight_kN, file (the rig's description), number_of_lines, "
+                           "sheave_efficiency, hook_load_sensor",
             "properties": {
                 "travelling_equipment_weight_kN": number_schema("weight of block, hook and top drive (kN)", minimum=0.0),
-                "number_of_lines": {"type": "integer", "minimum": 1, "maximum": MAX_LINES,
-                                    "description": f"lines strung, 1 to {MAX_LINES}"},
-                "sheave_efficiency": {"oneOf": [
-                    number_schema("tension ratio across one sheave, in (0, 1]", exclusiveMinimum=0.0, maximum=1.0),
-                    {"const": FROM_EMPTY_BLOCK}],
-                    "description": f"tension ratio across one sheave, in (0, 1], or \"{FROM_EMPTY_BLOCK}\": the one "
-                                   "at which the sensor reads the log's empty block descending"},
-                "hook_load_sensor": {"enum": sorted(SENSORS), "description": "the line the hook-load reading is "
-                                     "n times the tension of: deadline (thesis eq. 1) or fast_line"},
+                "file": {**_FILE, "description": "the rig's description (a rig TOML file: number_of_lines, "
+                                                 "hook_load_sensor, sheave_efficiency), relative to this trip file"},
+                **_RIG_PROPERTIES,
             },
         },
         "friction": {
@@ -305,6 +320,7 @@ class Trip:
     max_rotation: float = 5.0 / 60.0
     priors: tuple[Path, ...] = ()
     fitted_with: tuple[Path, ...] = ()
+    rig: str | None = None   # the rig's name, where its description file gives it
     other_well_priors: bool = False
     band_sigma: float = 2.0
     windows: tuple[float, ...] = (0.0,)
@@ -318,15 +334,15 @@ class Trip:
         return float(np.nanmax(self.log.channels["bit_depth"]))
 
 
-def _read(path: Path) -> dict:
+def _read(path: Path, what: str = "a trip TOML file") -> dict:
     try:
         check_input_file(path)
         with path.open("rb") as handle:
             return tomllib.load(handle)
     except FileNotFoundError:
-        raise TripError([f"{display_path(path)}: does not exist; accepted: a trip TOML file"]) from None
+        raise TripError([f"{display_path(path)}: does not exist; accepted: {what}"]) from None
     except InputFileError as error:
-        raise TripError([f"{display_path(path)}: {error}; accepted: a trip TOML file, {INPUT_FILE_TEXT}"]) from None
+        raise TripError([f"{display_path(path)}: {error}; accepted: {what}, {INPUT_FILE_TEXT}"]) from None
     except tomllib.TOMLDecodeError as error:
         raise TripError([f"{display_path(path)}: TOML syntax error: {error}; accepted: TOML 1.0"]) from None
     except OSError as error:
@@ -383,6 +399,39 @@ def one_log_problems(data: dict, file: str) -> list[str]:
     """Why the trip table's log is not one file that can grow (``log.also``, ``log.later_windows``)."""
     return [f"{file}: log.{key}: a growing log is one file; accepted: a trip without log.{key} (follow each of "
             "its logs with a trip file of its own)" for key in ("also", "later_windows") if data["log"].get(key)]
+
+
+def rig_description(table: dict, rig_file: Path | None, file: str) -> dict:
+    """The trip's ``[rig]`` table with what its rig's description file (``rig.file``) gives for
+    the keys the trip leaves out (:data:`RIG_KEYS`; the rig's ``name`` too); raises
+    :class:`TripError` for a rig file that does not read or check, a key the trip gives
+    otherwise than its rig (a number for a sheave efficiency the rig reads off the empty block is
+    that reading, not a contradiction) and a number of lines given by neither."""
+    rig = dict(table)
+    if rig_file is not None:
+        described = _read(rig_file, "a rig TOML file")
+        where = display_path(rig_file)
+        lines = [f"{file}: rig.file: {where}: {line}" for error in schema_errors(RIG_SCHEMA, described)
+                 for line in describe_schema_error(error)]
+        if lines:
+            raise TripError(lines)
+        for key in RIG_KEYS:
+            if key not in described:
+                continue
+            if key not in rig:
+                rig[key] = described[key]
+            elif rig[key] != described[key] and not (key == "sheave_efficiency"
+                                                     and described[key] == FROM_EMPTY_BLOCK
+                                                     and not isinstance(rig[key], str)):
+                lines.append(f"{file}: rig.{key}: {rig[key]!r} contradicts the rig's {described[key]!r} "
+                             f"({where}, {described['name']}); accepted: the rig's value, or the key left out")
+        if lines:
+            raise TripError(lines)
+        rig["name"] = described["name"]
+    if "number_of_lines" not in rig:
+        raise TripError([f"{file}: rig.number_of_lines: missing; accepted: lines strung, 1 to {MAX_LINES}, in the "
+                         "trip's [rig] table or its rig.file"])
+    return rig
 
 
 def _expected(path: Path, config: dict, log: TimeLog) -> ExpectedHookLoad:
@@ -478,6 +527,8 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         files[f"forecast.priors[{index}]"] = folder / other
     for index, other in enumerate(data.get("calibration", {}).get("with", [])):
         files[f"calibration.with[{index}]"] = folder / other
+    if "file" in data["rig"]:
+        files["rig.file"] = folder / data["rig"]["file"]
     if log is not None:
         lines += one_log_problems(data, file)
         files = {key: target for key, target in files.items() if not key.startswith(("log.", "expected_hook_load"))}
@@ -552,7 +603,8 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
                          f"reaches {deepest:g} m; accepted: sections down to the deepest bit depth")
     if lines:
         raise TripError(lines)
-    rig, friction, pulls, overpull = data["rig"], data["friction"], data.get("pulls", {}), data.get("overpull", {})
+    rig = rig_description(data["rig"], files.get("rig.file"), file)
+    friction, pulls, overpull = data["friction"], data.get("pulls", {}), data.get("overpull", {})
     forecast = data.get("forecast", {})
     skip: dict[int, str] = {}
     for index, entry in enumerate(pulls.get("skip", [])):
@@ -578,7 +630,7 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         calibrate=tuple(data.get("calibration", {}).get("fit", ["cased_hole"])),
         calibration_pulls=data.get("calibration", {}).get("pulls"),
         files=[path, *(target for key, target in files.items()
-                       if not key.startswith(("forecast.priors", "calibration.with")))],
+                       if not key.startswith(("forecast.priors", "calibration.with")))], rig=rig.get("name"),
         well=data.get("well_name"), skip=skip, max_flow=pulls.get("max_flow_L_per_min", 50.0) / 60000.0,
         max_rotation=pulls.get("max_rpm", 5.0) / 60.0,
         priors=tuple(target for key, target in files.items() if key.startswith("forecast.priors")),

@@ -43,7 +43,7 @@ from ..field.forecast import Fit, OnePullAhead, PullForecast, TripData, expected
 from ..field.model import check_model, check_pulls, steady_pulling_load
 from ..field.pulls import Pull, all_pulls, find_pulls, hanging_samples, left_out, out_of_slips_level
 from ..field.scoring import Reading, compare_pull
-from ..field.trip import (FROM_EMPTY_BLOCK, FRICTION_FACTORS, Trip, TripError, load_trip, log_window,
+from ..field.trip import (FROM_EMPTY_BLOCK, FRICTION_FACTORS, Trip, TripError, load_trip, log_window, rig_description,
                           one_log_problems, trip_table)
 from ..paths import display_path
 from .follow import LiveLog, follower, missing_channels
@@ -99,10 +99,13 @@ def followed_log(trip_path: Path, data: dict, log_path: Path | None = None) -> P
     return Path(log_path) if log_path is not None else Path(trip_path).parent / data["log"]["file"]
 
 
-def _open_settings(data: dict) -> dict[str, bool]:
-    """Which log-derived settings the trip file leaves open."""
+def _open_settings(data: dict, trip_path: Path) -> dict[str, bool]:
+    """Which log-derived settings the trip file (with its rig's file) leaves open; raises TripError."""
+    table = data.get("rig", {})
+    rig_file = trip_path.parent / table["file"] if "file" in table else None
+    rig = rig_description(table, rig_file, display_path(trip_path))
     return {"level": "out_of_slips_above_kN" not in data.get("pulls", {}),
-            "efficiency": data.get("rig", {}).get("sheave_efficiency", 1.0) == FROM_EMPTY_BLOCK}
+            "efficiency": rig.get("sheave_efficiency", 1.0) == FROM_EMPTY_BLOCK}
 
 
 class Monitor:
@@ -115,6 +118,7 @@ class Monitor:
         try:
             data = trip_table(self.trip_path, self.overrides)
             window = log_window(data, display_path(self.trip_path))
+            self.open = _open_settings(data, self.trip_path)
         except TripError as error:
             raise MonitorError(error.lines) from None
         several = one_log_problems(data, display_path(self.trip_path))
@@ -124,7 +128,6 @@ class Monitor:
         self.mnemonics = data["log"].get("mnemonics")
         self.live = LiveLog(self.log_path.name, window.get("start"), window.get("end"))
         self.follower = follower(self.log_path, self.mnemonics)
-        self.open = _open_settings(data)
         self.settings: list[str] | None = settings if settings is not None else \
             ([] if not any(self.open.values()) else None)
         self.setup_s, self.stall_s = setup_s, stall_s
