@@ -45,7 +45,7 @@ static const hl_field_layout LOADS_LAYOUT[] = {
     HL_FIELD(Loads, axial_weight), HL_FIELD(Loads, tension), HL_FIELD(Loads, normal), HL_FIELD(Loads, mu_static),
     HL_FIELD(Loads, mu_kinetic), HL_FIELD(Loads, restriction_static), HL_FIELD(Loads, restriction_kinetic),
     HL_FIELD(Loads, drag), HL_FIELD(Loads, pressure), HL_FIELD(Loads, damping), HL_FIELD(Loads, flow_gain),
-    HL_FIELD(Loads, mu_viscous),
+    HL_FIELD(Loads, mu_viscous), HL_FIELD(Loads, sin_inclination),
     {NULL, sizeof(Loads), 0},
 };
 
@@ -470,12 +470,14 @@ static double spring_forces(const Config *c, const double *x, double hook_positi
 }
 
 /* Every element's loads at displacement x, velocity v and hook position (m):
- * - geometry: top and bottom MD, the fraction inside the hole, inclination at the centre and
- *   its change across the element (the survey between stations by minimum curvature,
- *   element_survey; the step asks for no inclinations: its `inclination` array is NULL);
+ * - geometry: top and bottom MD, the fraction inside the hole, inclination at the centre (with
+ *   its sine) and its change across the element (the survey between stations by minimum
+ *   curvature, element_survey; the step and the steady sliding ask for no inclinations: their
+ *   `inclination` array is NULL);
  * - buoyed weight w = m g (1 - f rho_mud / rho_steel) of the immersed fraction f (thesis eqs.
  *   2, 3) and its component along the hole w cos(theta), N;
- * - mean tension through the element and its normal force (eq. 12), N;
+ * - mean tension through the element and its normal force (eq. 12), N (not computed when the
+ *   `normal` array is NULL, as the steady sliding asks: it takes the normal force at its own tensions);
  * - friction coefficients: in-hole values scaled by the sections the element lies in, plus
  *   the fluctuation `noise`, weighted with the outside values by the fraction in the hole
  *   (thesis eqs. 4, 10, Appendix A);
@@ -523,8 +525,9 @@ void hl_element_loads(const Config *c, const double *x, const double *v, double 
         }
         out->weight[i] = c->mass[i] * c->gravity * (1.0 - inside * c->mud_ratio);
         out->axial_weight[i] = out->weight[i] * cos_inclination;
-        out->normal[i] = normal_force(out->weight[i], sin_inclination, out->inclination_change[i],
-                                      out->azimuth_change[i], out->tension[i]);
+        out->sin_inclination[i] = sin_inclination;
+        if (out->normal) out->normal[i] = normal_force(out->weight[i], sin_inclination, out->inclination_change[i],
+                                                       out->azimuth_change[i], out->tension[i]);
 
         double in_length = 0.0, scaled = 0.0, viscous = 0.0, drag = 0.0, pressure = 0.0, damping = 0.0, gain = 0.0;
         for (int s = 0; s < c->segment_count; s++) {
@@ -581,6 +584,28 @@ void hl_element_loads(const Config *c, const double *x, const double *v, double 
 
 #define STEADY_NEWTON_ITERATIONS 50
 
+/* The mean tension m (N) of an element whose tension below is `below` at steady sliding in
+ * `direction` (+1 up, -1 down) in closed form, the balance 2 m - K = direction mu F_n(m) with
+ * K = below + balance + direction F_r (see hl_steady_tensions) and F_n(m) = sqrt((a m)^2 + (W +
+ * c m)^2) of eq. 12 (a = dphi sin theta, c = dtheta, W = w sin theta) squared into the quadratic
+ * A m^2 - 2 (2 K + mu^2 W c) m + K^2 - mu^2 W^2 = 0, A = 4 - mu^2 (a^2 + c^2), whose
+ * discriminant over 4 mu^2 is E = (2 W + K c)^2 + a^2 (K^2 - mu^2 W^2):
+ *     m = (2 K + mu^2 W c + direction mu sqrt(E)) / A,
+ * the root on the side of K / 2 that the friction's sign asks for (the other one has the friction
+ * against the motion reversed).  For A > 0 (mu sqrt(a^2 + c^2) < 2) the balance has exactly this
+ * one root: its left side minus its right side grows with m at a rate of at least 2 - mu sqrt(a^2
+ * + c^2) > 0, F_n's slope being at most sqrt(a^2 + c^2). */
+static double steady_mean_tension(double sliding_mu, double lateral_rate, double vertical_rate, double weight_part,
+                                  double known, double direction, double curvature)
+{
+    double mu_squared = sliding_mu * sliding_mu;
+    double shifted = 2.0 * weight_part + known * vertical_rate;
+    double discriminant = shifted * shifted
+                          + lateral_rate * lateral_rate * (known * known - mu_squared * weight_part * weight_part);
+    double root = sqrt(discriminant > 0.0 ? discriminant : 0.0);
+    return (2.0 * known + mu_squared * weight_part * vertical_rate + direction * sliding_mu * root) / curvature;
+}
+
 /* The tensions of steady sliding: every element moving at the block velocity V (m/s), no
  * acceleration, so element i balances (thesis eqs. 29-32 with M dv/dt = 0)
  *     T_i - T_(i+1) + w_i cos(theta_i) + F_fluid,i - sign(V) ((mu_k + mu_v |V|) F_n,i(T_mean) + F_r,i) = 0,
@@ -588,11 +613,13 @@ void hl_element_loads(const Config *c, const double *x, const double *v, double 
  * mud drag plus pressure force toward the exit, F_r the kinetic restriction force (N), mu_k + mu_v
  * |V| the kinetic friction with its viscous part (Armstrong-Helouvry 1991, see hl_element_loads)
  * and F_n the normal force of eq. 12 at the mean tension (T_i + T_(i+1)) / 2.  Solved element by
- * element from the bit up, T_i by Newton's method (F_n depends on the tension in a curved hole).
- * `loads` are the element loads at the state, all elements at velocity V (hl_element_loads).
- * Writes `tension` and the kinetic friction toward the exit `friction` (N); returns 0, or
- * HL_STEADY_LOCKUP (the friction grows faster with tension than the tension: capstan lock-up) or
- * HL_STEADY_NOT_CONVERGED with the element in *element. */
+ * element from the bit up in one pass: T_i in closed form (steady_mean_tension) where the
+ * element's curvature leaves the balance one root, A = 4 - mu^2 (dphi^2 sin^2 theta + dtheta^2) >
+ * 0; in a bend tighter than that by Newton's method from the friction at the tension below, until
+ * its step is at most 1e-13 (1 + |T_i|).  `loads` are the element loads at the state, all
+ * elements at velocity V (hl_element_loads; their normal forces are not read).  Writes `tension`
+ * and the kinetic friction toward the exit `friction` (N); returns 0, or HL_STEADY_LOCKUP (the friction grows faster with tension than the tension:
+ * capstan lock-up) or HL_STEADY_NOT_CONVERGED with the element in *element. */
 int hl_steady_tensions(const Config *c, const Loads *loads, double block_velocity, double *tension,
                        double *friction, int32_t *element)
 {
@@ -601,34 +628,45 @@ int hl_steady_tensions(const Config *c, const Loads *loads, double block_velocit
     double below = 0.0;
     for (int i = c->n - 1; i >= 0; i--) {
         double sliding_mu = loads->mu_kinetic[i] + loads->mu_viscous[i] * speed;
-        double weight = loads->weight[i], sin_inclination = sin(loads->inclination[i]);
+        double weight = loads->weight[i], sin_inclination = loads->sin_inclination[i];
         double inclination_change = loads->inclination_change[i], azimuth_change = loads->azimuth_change[i];
         double restriction = loads->restriction_kinetic[i];
         double balance = below + loads->axial_weight[i] - (loads->drag[i] + loads->pressure[i]);
-        double top = balance + direction * (sliding_mu * normal_force(weight, sin_inclination, inclination_change,
-                                                                       azimuth_change, below) + restriction);
-        int iteration = 0;
-        for (; iteration < STEADY_NEWTON_ITERATIONS; iteration++) {
-            double mean = 0.5 * (top + below), slope;
-            double normal = normal_force_with_slope(weight, sin_inclination, inclination_change, azimuth_change,
-                                                    mean, &slope);
-            double derivative = 1.0 - 0.5 * direction * (sliding_mu * slope);
-            if (derivative <= 0.0) {
-                *element = i;
-                return HL_STEADY_LOCKUP;
+        double lateral_rate = azimuth_change * sin_inclination;
+        double curvature = 4.0 - sliding_mu * sliding_mu * (lateral_rate * lateral_rate
+                                                            + inclination_change * inclination_change);
+        double top, normal;
+        if (curvature > 0.0) {
+            double mean = steady_mean_tension(sliding_mu, lateral_rate, inclination_change, weight * sin_inclination,
+                                              below + balance + direction * restriction, direction, curvature);
+            double lateral = mean * lateral_rate, vertical = weight * sin_inclination + mean * inclination_change;
+            normal = sqrt(lateral * lateral + vertical * vertical);   /* eq. 12; forces of a string: no overflow */
+            top = 2.0 * mean - below;
+        } else {
+            top = balance + direction * (sliding_mu * normal_force(weight, sin_inclination, inclination_change,
+                                                                   azimuth_change, below) + restriction);
+            int iteration = 0;
+            for (; iteration < STEADY_NEWTON_ITERATIONS; iteration++) {
+                double mean = 0.5 * (top + below), slope;
+                double normal_now = normal_force_with_slope(weight, sin_inclination, inclination_change,
+                                                            azimuth_change, mean, &slope);
+                double derivative = 1.0 - 0.5 * direction * (sliding_mu * slope);
+                if (derivative <= 0.0) {
+                    *element = i;
+                    return HL_STEADY_LOCKUP;
+                }
+                double step = (top - balance - direction * (sliding_mu * normal_now + restriction)) / derivative;
+                top -= step;
+                if (fabs(step) <= 1e-13 * (1.0 + fabs(top))) break;
             }
-            double bound = sliding_mu * normal + restriction;
-            double step = (top - balance - direction * bound) / derivative;
-            top -= step;
-            if (fabs(step) <= 1e-13 * (1.0 + fabs(top))) break;
-        }
-        if (iteration == STEADY_NEWTON_ITERATIONS) {
-            *element = i;
-            return HL_STEADY_NOT_CONVERGED;
+            if (iteration == STEADY_NEWTON_ITERATIONS) {
+                *element = i;
+                return HL_STEADY_NOT_CONVERGED;
+            }
+            normal = normal_force(weight, sin_inclination, inclination_change, azimuth_change, 0.5 * (top + below));
         }
         tension[i] = top;
-        friction[i] = -direction * (sliding_mu * normal_force(weight, sin_inclination, inclination_change,
-                                                              azimuth_change, 0.5 * (top + below)) + restriction);
+        friction[i] = -direction * (sliding_mu * normal + restriction);
         below = top;
     }
     return 0;
@@ -889,7 +927,8 @@ double *hl_bind_loads(Loads *loads, double *memory, int n)
         &loads->top, &loads->bottom, &loads->inside, &loads->inclination, &loads->inclination_change,
         &loads->azimuth_change, &loads->weight, &loads->axial_weight, &loads->tension, &loads->normal,
         &loads->mu_static, &loads->mu_kinetic, &loads->restriction_static, &loads->restriction_kinetic,
-        &loads->drag, &loads->pressure, &loads->damping, &loads->flow_gain, &loads->mu_viscous};
+        &loads->drag, &loads->pressure, &loads->damping, &loads->flow_gain, &loads->mu_viscous,
+        &loads->sin_inclination};
     for (int k = 0; k < LOAD_ARRAYS; k++)
         *arrays[k] = memory + (size_t)k * n;
     return memory + (size_t)LOAD_ARRAYS * n;

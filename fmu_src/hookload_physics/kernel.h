@@ -65,10 +65,10 @@ typedef struct {
 typedef struct {
     double *top, *bottom, *inside, *inclination, *inclination_change, *azimuth_change;
     double *weight, *axial_weight, *tension, *normal, *mu_static, *mu_kinetic, *restriction_static;
-    double *restriction_kinetic, *drag, *pressure, *damping, *flow_gain, *mu_viscous;
+    double *restriction_kinetic, *drag, *pressure, *damping, *flow_gain, *mu_viscous, *sin_inclination;
 } Loads;
 
-#define LOAD_ARRAYS 19
+#define LOAD_ARRAYS 20
 
 /* Point the LOAD_ARRAYS arrays of `loads` into `memory` (LOAD_ARRAYS * n doubles, one array of n
  * after the other); returns the memory that follows them. */

@@ -56,7 +56,7 @@ class Config(ctypes.Structure):
 
 LOAD_NAMES = ("top", "bottom", "inside", "inclination", "inclination_change", "azimuth_change", "weight",
               "axial_weight", "tension", "normal", "mu_static", "mu_kinetic", "restriction_static", "restriction_kinetic",
-              "drag", "pressure", "damping", "flow_gain", "mu_viscous")
+              "drag", "pressure", "damping", "flow_gain", "mu_viscous", "sin_inclination")
 
 
 class _Loads(ctypes.Structure):
@@ -66,7 +66,7 @@ class _Loads(ctypes.Structure):
 @dataclass(frozen=True)
 class ElementLoads:
     """Every element's loads at one state (see ``hl_element_loads`` in kernel.c): MD of top and
-    bottom (m), fraction in the hole, inclination and its change across the element (rad),
+    bottom (m), fraction in the hole, inclination (rad) with its sine and its change across the element (rad),
     buoyed weight and its component along the hole, mean tension and normal force (N),
     friction coefficients, restriction forces (N), mud drag and pressure force toward the exit
     (N), their damping (N s/m) and their gain per unit pump flow rate (N s/m^3), and the viscous
@@ -91,6 +91,7 @@ class ElementLoads:
     damping: np.ndarray
     flow_gain: np.ndarray
     mu_viscous: np.ndarray
+    sin_inclination: np.ndarray
 
 
 def library_path() -> Path:

@@ -60,7 +60,9 @@ class SlidingState:
     ``displacement`` (m, toward the exit) and ``hook_position`` (m) place the string and the
     hook; ``tension`` is the axial force at the top of each element (N, element 0: the hook
     connection); ``friction`` the kinetic friction and ``fluid_force`` the mud drag plus
-    pressure force on each element (N, toward the exit); ``hook_load`` the FMU's output (N).
+    pressure force on each element (N, toward the exit); ``hook_load`` the FMU's output (N);
+    ``geometry_passes`` how many evaluations of the element loads the solution took (the
+    displacements settle against the well's geometry, see :func:`steady_sliding`).
     """
 
     block_velocity: float
@@ -71,6 +73,7 @@ class SlidingState:
     friction: np.ndarray
     fluid_force: np.ndarray
     hook_load: float
+    geometry_passes: int = 0
 
     @property
     def string_top_force(self) -> float:
@@ -136,9 +139,11 @@ def steady_sliding(model: HookLoadModel, block_velocity: float, pump_flow_rate: 
     (m^3/s), the string top ``string_travel`` (m) above its initial position.
 
     Element i balances T_i - T_(i+1) - w_i cos(theta_i) + F_fluid,i - sign(V) ((mu_k + mu_v abs(V))
-    F_n(T) + F_r) = 0 (thesis eqs. 29-32 at zero acceleration), solved from the bit up by Newton's
-    method on the tension T_i at its top; the geometry is re-evaluated at the resulting
-    displacements until they settle.  The solution is C (``hl_model_steady_sliding`` in model.c,
+    F_n(T) + F_r) = 0 (thesis eqs. 29-32 at zero acceleration), solved from the bit up in one pass,
+    the tension T_i at its top in closed form (the root of a quadratic; Newton's method in a bend so
+    tight that the balance has more roots); the geometry is re-evaluated at the resulting
+    displacements until they move by at most 1e-12 (1 m + the string's length), which takes two
+    to four passes on the field's trips (``geometry_passes``).  The solution is C (``hl_model_steady_sliding`` in model.c,
     on the element loads of kernel.c that the time stepping uses).  Raises
     :class:`OperatingPointError` if V = 0 or the tension-only top spring would have to push.
     """
@@ -154,7 +159,7 @@ def steady_sliding(model: HookLoadModel, block_velocity: float, pump_flow_rate: 
         raise OperatingPointError(_steady_problem(result, block_velocity, pump_flow_rate, string_travel))
     displacement, tension, friction, fluid = profiles
     return SlidingState(float(block_velocity), float(pump_flow_rate), displacement, result.hook_position,
-                        tension, friction, fluid, result.hook_load)
+                        tension, friction, fluid, result.hook_load, result.passes)
 
 
 def steady_hook_loads(model: HookLoadModel, block_velocity, pump_flow_rate=0.0, string_travel=0.0,
@@ -304,7 +309,8 @@ class _SteadyResult(ctypes.Structure):
     """Mirror of ``hl_steady_result`` in model.h."""
 
     _fields_ = [("hook_load", ctypes.c_double), ("string_top_force", ctypes.c_double),
-                ("hook_position", ctypes.c_double), ("status", ctypes.c_int32), ("element", ctypes.c_int32)]
+                ("hook_position", ctypes.c_double), ("status", ctypes.c_int32), ("element", ctypes.c_int32),
+                ("passes", ctypes.c_int32)]
 
 
 @functools.cache

@@ -92,7 +92,7 @@ static const hl_field_layout OUTPUTS_LAYOUT[] = {
 static const hl_field_layout STEADY_RESULT_LAYOUT[] = {
     HL_FIELD(hl_steady_result, hook_load), HL_FIELD(hl_steady_result, string_top_force),
     HL_FIELD(hl_steady_result, hook_position), HL_FIELD(hl_steady_result, status),
-    HL_FIELD(hl_steady_result, element), {NULL, sizeof(hl_steady_result), 0},
+    HL_FIELD(hl_steady_result, element), HL_FIELD(hl_steady_result, passes), {NULL, sizeof(hl_steady_result), 0},
 };
 
 const hl_field_layout *hl_parameters_layout(void) { return PARAMETERS_LAYOUT; }
@@ -658,6 +658,7 @@ int32_t hl_model_steady_sliding(const hl_model *m, double block_velocity, double
     int32_t n = c->n;
     result->hook_load = result->string_top_force = result->hook_position = NAN;
     result->element = -1;
+    result->passes = 0;
     result->status = HL_STEADY_OK;
     if (!isfinite(block_velocity) || block_velocity == 0.0) {
         return result->status = HL_STEADY_NOT_SLIDING;
@@ -677,6 +678,7 @@ int32_t hl_model_steady_sliding(const hl_model *m, double block_velocity, double
     }
     Loads loads;
     double *inner = hl_bind_loads(&loads, work, n);
+    loads.inclination = loads.normal = NULL;   /* the tensions take the sines and their own normal forces */
     double *velocity = inner + n, *zero = velocity + n, *moved = zero + n, *spare = moved + n;
     displacement = displacement ? displacement : spare;
     tension = tension ? tension : spare + n;
@@ -707,6 +709,7 @@ int32_t hl_model_steady_sliding(const hl_model *m, double block_velocity, double
             displacement[i] = moved[i];
         }
         settled = largest <= tolerance;
+        result->passes = pass + 1;
     }
     if (!settled) {
         return result->status = HL_STEADY_NOT_SETTLED;

@@ -86,11 +86,11 @@ typedef struct {
 
 /* The scalars of a steady sliding state (hl_model_steady_sliding): the hook load the sensed line
  * reads (N), the tension of the hook connection (N), the hook position (m), the outcome
- * (HL_STEADY_*, kernel.h) and the element it is about (a lock-up or a tension that did not
- * converge; else -1). */
+ * (HL_STEADY_*, kernel.h), the element it is about (a lock-up or a tension that did not
+ * converge; else -1) and how many passes over the well's geometry the solution took. */
 typedef struct {
     double hook_load, string_top_force, hook_position;
-    int32_t status, element;
+    int32_t status, element, passes;
 } hl_steady_result;
 
 typedef struct hl_model hl_model;
