@@ -150,3 +150,49 @@ def test_sections_are_split_into_elements_joined_by_half_elements_in_series():
     assert string.is_bha.tolist() == [False, False, False, True, True] and string.shoulder_element == 3
     model = HookLoadModel({"hole_length": 1100.0, "hole_diameter": 0.25, "annulus_sections": ""}, string)
     assert model.string.mass.tolist() == string.mass.tolist() and model.string.count == 5
+
+
+def test_tables_as_rows_make_the_model_their_text_makes():
+    text = {"survey": "0, 80; 3, 84, 10; 6.5, 88, 350", "annulus_sections": "4.5, 5, 0.06; 1, 2, 0.052, 1.5"}
+    full = {"survey": [[0.0, 80.0, 0.0], [3.0, 84.0, 10.0], [6.5, 88.0, 350.0]],
+            "annulus_sections": np.array([[4.5, 5.0, 0.06, 1.0, 0.0], [1.0, 2.0, 0.052, 1.5, 0.0]])}
+    short = {"survey": "0, 80; 3, 84; 6.5, 88", "annulus_sections": "4.5, 5, 0.06; 1, 2, 0.052"}
+    short_rows = {"survey": [[0.0, 80.0], [3.0, 84.0], [6.5, 88.0]],
+                  "annulus_sections": [[4.5, 5.0, 0.06], [1.0, 2.0, 0.052]]}
+    moved = {**full, "annulus_sections": full["annulus_sections"] * [1.0, 1.0, 1.0, 1.1, 1.0]}
+
+    def loads(parameters):
+        model = HookLoadModel(parameters)
+        found = model.element_loads(np.full(10, 0.3), np.zeros(10))
+        return np.concatenate([found.inclination, found.azimuth_change, found.mu_kinetic, found.drag,
+                               model.annulus_top, model.annulus_bottom, model.annulus_friction_scale])
+
+    assert np.array_equal(loads(full), loads(text))
+    assert np.array_equal(loads(short_rows), loads(short))
+    assert not np.array_equal(loads(short), loads(text)) and not np.array_equal(loads(moved), loads(text))
+
+
+@pytest.mark.parametrize("parameters, message", [
+    ({"survey": [[0.0, 80.0], [3.0, math.nan]]},
+     "parameter 'survey', row 2: inclination_deg = nan is not a finite number; rows are: md_m, inclination_deg, "
+     "azimuth_deg [0.0]"),
+    ({"survey": [[0.0]]},
+     "parameter 'survey': rows of 2 to 3 numbers accepted (md_m, inclination_deg, azimuth_deg [0.0]), got an array "
+     "of shape (1, 1)"),
+    ({"survey": [[0.0, 80.0], [3.0]]},
+     "parameter 'survey': accepted a text or rows of numbers: md_m, inclination_deg, azimuth_deg [0.0]"),
+    ({"survey": [[3.0, 80.0], [3.0, 81.0]]},
+     "parameter 'survey': measured depths must increase strictly from row to row"),
+    ({"annulus_sections": [[1.0, 2.0, 0.052, 1.0, 0.0, 7.0]]},
+     "parameter 'annulus_sections': rows of 3 to 5 numbers accepted (md_top_m, md_bottom_m, diameter_m, "
+     "friction_scale [1.0], friction_per_speed_s_per_m [0.0]), got an array of shape (1, 6)"),
+    ({"annulus_sections": [[1.0, 2.0, math.inf]]},
+     "parameter 'annulus_sections', row 1: diameter_m = inf is not a finite number; rows are: md_top_m, "
+     "md_bottom_m, diameter_m, friction_scale [1.0], friction_per_speed_s_per_m [0.0]"),
+    ({"annulus_sections": [[2.0, 1.0, 0.052]]},
+     "parameter 'annulus_sections', section 1: need 0 <= md_top < md_bottom <= hole_length = 5.83 m, got 2 to 1 m"),
+])
+def test_bad_table_rows_are_refused_with_their_message(parameters, message):
+    with pytest.raises(ParameterError) as refused:
+        HookLoadModel(parameters)
+    assert str(refused.value) == message

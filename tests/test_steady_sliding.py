@@ -12,6 +12,7 @@ import pytest
 import steady_reference_cases as cases
 from hookload.field.calibration import applied
 from hookload.field.model import hook_load_model
+from fmu_base import ParameterError
 from hookload_physics import HookLoadModel
 from hookload_physics.linear import OperatingPointError, steady_hook_loads, steady_sliding
 
@@ -152,3 +153,49 @@ def test_a_lowered_lab_string_that_cannot_slide_is_nan_in_a_lenient_batch():
     assert loads[0] == steady_sliding(model, velocity, flow).hook_load and np.isnan(loads[1])
     with pytest.raises(OperatingPointError, match=r"operating point \(1,\): .*top spring only pulls"):
         steady_hook_loads(model, [velocity, -velocity], flow)
+
+
+def test_the_model_built_once_gives_each_bit_depth_what_its_own_model_gives_exactly():
+    """steady_pulling_load(s) on the trip's SteadyModel (the string of each bit depth made in C,
+    the tables passed as numbers) against steady_sliding on hook_load_model of the bit depth and
+    friction: every bit depth, both directions, travels, another friction, a bit depth below the
+    trip's deepest (a longer hole: another SteadyModel) and a broomstick over bit depths in one call."""
+    from hookload.field.model import steady_model, steady_pulling_load, steady_pulling_loads
+    from hookload.field.trip import Friction
+
+    trip = cases._trip(cases.ROOT / "scenarios" / "trips" / "F-4.toml")
+    rougher = replace(trip, friction=Friction(0.3, 0.25))
+    deeper = trip.deepest_bit_depth + 40.0
+    depths = np.array([1200.0, 2085.0, trip.deepest_bit_depth])
+    speeds = np.array([0.12, -0.12])
+    for depth in (*depths, deeper):
+        for friction in (None, rougher.friction):
+            own = hook_load_model(trip if friction is None else rougher, depth)
+            for speed in speeds:
+                expected = [steady_sliding(own, speed, 0.0, travel).hook_load for travel in (0.0, 7.5)]
+                assert [steady_pulling_load(trip, depth, travel, speed, friction) for travel in (0.0, 7.5)] \
+                    == expected
+                assert list(steady_pulling_loads(trip, depth, np.array([0.0, 7.5]), np.full(2, speed),
+                                                 friction)) == expected
+    assert steady_model(trip, deeper) is not steady_model(trip, 1200.0) is steady_model(rougher, 2085.0)
+    broomstick = steady_model(trip, 1200.0).hook_loads(depths[:, None], 3.0, speeds[None, :], rougher.friction)
+    for (row, column), load in np.ndenumerate(broomstick):
+        assert load == steady_sliding(hook_load_model(rougher, depths[row]), speeds[column], 0.0, 3.0).hook_load
+
+
+def test_a_point_of_the_model_built_once_without_a_state_says_why():
+    from hookload.field.model import steady_model
+
+    trip = cases._trip(cases.ROOT / "scenarios" / "trips" / "F-4.toml")
+    model = steady_model(trip, 2085.0)
+    with pytest.raises(OperatingPointError, match=r"^operating point \(1,\): block_velocity = 0.0 m/s: the sliding"):
+        model.hook_loads(2085.0, 0.0, [0.1, 0.0], trip.friction)
+    with pytest.raises(OperatingPointError, match=r"^block_velocity = nan m/s: the sliding"):
+        model.hook_load(2085.0, 0.0, math.nan, trip.friction)
+    with pytest.raises(ParameterError, match=r"^operating point \(0,\): the string with its top section .* must be >= "
+                                             r"the initial bit depth"):
+        model.hook_loads([model.hole + 5.0, 2085.0], 0.0, 0.1, trip.friction)
+    with pytest.raises(ValueError, match="top_length: accepted finite lengths > 0 m"):
+        model.hook_loads([2085.0, math.nan], 0.0, 0.1, trip.friction)
+    loads = model.strings.hook_loads(*model.top_section([2085.0, model.hole + 5.0]), 0.1, strict=False)
+    assert np.isfinite(loads[0]) and np.isnan(loads[1])

@@ -419,17 +419,26 @@ static double segment_fluid_forces(const Config *c, int i, const double *data, d
     return drag_coefficient + c->string_area[i] * slope;
 }
 
-/* Fill the configuration's derived quantities (see PER_SEGMENT). */
-void hl_prepare(Config *c)
+/* Fill the configuration's derived quantities (see PER_SEGMENT); those of the survey are copied
+ * from `same_survey` if not NULL (a configuration of the same survey, prepared). */
+void hl_prepare(Config *c, const Config *same_survey)
 {
     for (int i = 0; i < c->n; i++)
-        for (int s = 0; s < c->segment_count; s++)
-            prepare_segment(c->od[i], c->segment_diameter[s], c->gap_area[i * c->segment_count + s],
-                            c->mud_density, c->mud_viscosity, c->annulus_eccentricity, segment_data(c, i, s));
+        for (int s = 0; s < c->segment_count; s++) {
+            if (i > 0 && c->od[i] == c->od[i - 1])   /* the same string and gap: the same numbers */
+                memcpy(segment_data(c, i, s), segment_data(c, i - 1, s), PER_SEGMENT * sizeof(double));
+            else
+                prepare_segment(c->od[i], c->segment_diameter[s], c->gap_area[i * c->segment_count + s],
+                                c->mud_density, c->mud_viscosity, c->annulus_eccentricity, segment_data(c, i, s));
+        }
     double *inverse = inverse_length(c);
     for (int i = 0; i < c->n; i++)
         inverse[i] = 1.0 / c->length[i];
     double *stretch = survey_slopes(c);
+    if (same_survey) {
+        memcpy(stretch, survey_slopes(same_survey), PER_STRETCH * ((size_t)c->survey_count + 1) * sizeof(double));
+        return;
+    }
     for (int k = 0; k <= c->survey_count; k++, stretch += PER_STRETCH) {
         int inner = k > 0 && k < c->survey_count;
         double span = inner ? c->survey_md[k] - c->survey_md[k - 1] : 1.0;

@@ -82,9 +82,10 @@ double *hl_bind_loads(Loads *loads, double *memory, int n);
 #define HL_STEADY_NOT_CONVERGED 4      /* an element's tension did not converge */
 #define HL_STEADY_NOT_SETTLED 5        /* the displacements did not settle against the well's geometry */
 #define HL_STEADY_TOP_SPRING_PUSHES 6  /* the tension-only top spring would have to push */
+#define HL_STEADY_NO_STRING 7          /* hl_model_steady_at_depths: the string of the point cannot be made */
 
 size_t hl_prepared_size(int n, int segment_count, int survey_count);
-void hl_prepare(Config *c);
+void hl_prepare(Config *c, const Config *same_survey);
 double hl_top_spring_force(const Config *c, double top_displacement, double hook_position);
 void hl_element_loads(const Config *c, const double *x, const double *v, double hook_position,
                       double pump_flow_rate, const double *noise, Loads *out, double *inner);

@@ -36,13 +36,14 @@ import ctypes
 import functools
 import math
 import threading
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass, replace
 
 import numpy as np
 
 from fmu_base import ParameterError, check_parameter
 
 from . import drawworks
+from .drill_string import DrillString, Section, SectionMirror
 from .kernel import SETUP_SOURCES, ElementLoads, FieldLayout, check_layout, normal_force, normal_force_slope
 from .model import HookLoadModel
 from .model import library as model_library
@@ -209,6 +210,110 @@ def steady_hook_loads(model: HookLoadModel, block_velocity, pump_flow_rate=0.0, 
     return hook_load.reshape(shape)
 
 
+class SteadyStrings:
+    """Steady sliding of strings of ``sections`` (top down) in the well of ``model`` (its
+    parameters, survey, annulus sections and restrictions; its own string is not used), the top
+    section of each string of its own length and element count: a bit depth and its string, the
+    well built once.  The strings are made in C as :meth:`DrillString.from_sections` makes them
+    with the model's ``steel_density``, ``youngs_modulus`` and ``string_top_md``, and the hook
+    loads are those of :func:`steady_sliding` on the model of each string
+    (``hl_model_steady_at_depths`` in model.c, no friction fluctuation)."""
+
+    def __init__(self, model: HookLoadModel, sections: list[Section]):
+        self.model = model
+        self.sections = list(sections)
+        self._library = _steady_library()
+        self._mirrors = (SectionMirror * len(self.sections))(*(SectionMirror(*astuple(s)) for s in self.sections))
+        self.segments = model.annulus_friction_scale.size
+
+    def hook_loads(self, top_length, top_elements, block_velocity, pump_flow_rate=0.0, string_travel=0.0,
+                   friction_scale=None, strict: bool = True) -> np.ndarray:
+        """The hook loads (N) with the top section ``top_length`` (m) long in ``top_elements``
+        elements at ``block_velocity`` (m/s), ``pump_flow_rate`` (m^3/s), ``string_travel`` (m)
+        and ``friction_scale`` (as in :func:`steady_hook_loads`), broadcast together, in one call
+        into C, which makes each string once for a run of points of one top section (the arrays'
+        order: keep a bit depth's points together).  With ``strict`` a point without a steady
+        sliding state raises :class:`OperatingPointError` (naming it), or :class:`ParameterError`
+        if its string cannot be made; else its hook load is NaN."""
+        inputs = [np.asarray(value, dtype=float) for value in (top_length, block_velocity, pump_flow_rate,
+                                                                  string_travel)]
+        counts = np.asarray(top_elements)
+        if not np.issubdtype(counts.dtype, np.integer):
+            raise ValueError(f"top_elements of type {counts.dtype}: accepted whole numbers")
+        shape = np.broadcast_shapes(counts.shape, *(value.shape for value in inputs))
+        segments = self.segments
+        if friction_scale is not None:
+            friction_scale = np.asarray(friction_scale, dtype=float)
+            if friction_scale.ndim == 0 or friction_scale.shape[-1] != segments:
+                raise ValueError(f"friction_scale of shape {friction_scale.shape}: accepted (..., {segments}), one "
+                                 f"scale per annulus segment of the model")
+            shape = np.broadcast_shapes(shape, friction_scale.shape[:-1])
+            friction_scale = np.ascontiguousarray(np.broadcast_to(friction_scale, (*shape, segments)))
+        length, velocity, flow, travel = (np.ascontiguousarray(np.broadcast_to(value, shape)).ravel()
+                                          for value in inputs)
+        whole = np.all((counts >= 1) & (counts <= np.iinfo(np.int32).max))
+        if not (np.all(np.isfinite(length) & (length > 0.0)) and whole):
+            raise ValueError("top_length: accepted finite lengths > 0 m; top_elements: accepted whole numbers >= 1")
+        elements = np.ascontiguousarray(np.broadcast_to(counts, shape), dtype=np.int32).ravel()
+        count = velocity.size
+        hook_load = np.empty(count)
+        status = np.empty(count, dtype=np.int32)
+        self._library.hl_model_steady_at_depths(
+            self.model.c_model, self._mirrors, len(self.sections), count, length.ctypes.data, elements.ctypes.data,
+            velocity.ctypes.data, flow.ctypes.data, travel.ctypes.data,
+            None if friction_scale is None else friction_scale.ctypes.data, hook_load.ctypes.data, status.ctypes.data)
+        failed = np.flatnonzero(status != _STEADY_OK)
+        if strict and failed.size:
+            k = int(failed[0])
+            scale = None if friction_scale is None else friction_scale.reshape(count, segments)[k]
+            self._raise(tuple(int(i) for i in np.unravel_index(k, shape)), float(length[k]), int(elements[k]),
+                        float(velocity[k]), float(flow[k]), float(travel[k]), scale)
+        return hook_load.reshape(shape)
+
+    def hook_load(self, top_length: float, top_elements: int, block_velocity: float, pump_flow_rate: float = 0.0,
+                  string_travel: float = 0.0, friction_scale: np.ndarray | None = None) -> float:
+        """:meth:`hook_loads` of one point (numbers; ``friction_scale`` a contiguous float array of
+        one scale per segment, or None), strict, without the arrays' overhead."""
+        if friction_scale is not None and not (isinstance(friction_scale, np.ndarray) and friction_scale.dtype == float
+                                               and friction_scale.shape == (self.segments,)
+                                               and friction_scale.flags.c_contiguous):
+            return float(self.hook_loads(top_length, top_elements, block_velocity, pump_flow_rate, string_travel,
+                                         friction_scale))
+        if not (math.isfinite(top_length) and top_length > 0.0 and 1 <= top_elements <= np.iinfo(np.int32).max):
+            raise ValueError("top_length: accepted a finite length > 0 m; top_elements: accepted a whole number >= 1")
+        values = [ctypes.c_double(float(value)) for value in (top_length, block_velocity, pump_flow_rate,
+                                                               string_travel)]
+        elements, load, status = ctypes.c_int32(int(top_elements)), ctypes.c_double(), ctypes.c_int32()
+        self._library.hl_model_steady_at_depths(
+            self.model.c_model, self._mirrors, len(self.sections), 1, *(ctypes.byref(value) for value in values[:1]),
+            ctypes.byref(elements), *(ctypes.byref(value) for value in values[1:]),
+            None if friction_scale is None else friction_scale.ctypes.data, ctypes.byref(load), ctypes.byref(status))
+        if status.value != _STEADY_OK:
+            self._raise((), float(top_length), int(top_elements), float(block_velocity), float(pump_flow_rate),
+                        float(string_travel), friction_scale)
+        return load.value
+
+    def _raise(self, index: tuple, top_length: float, top_elements: int, velocity: float, flow: float, travel: float,
+               scale) -> None:
+        """Raise why the point has no steady sliding state, the model of its string made in Python."""
+        strung = [replace(self.sections[0], length=top_length, element_count=top_elements), *self.sections[1:]]
+        p = self.model.p
+        named = f"operating point {index}: " if index else ""
+        try:
+            own = HookLoadModel(p, DrillString.from_sections(strung, steel_density=p["steel_density"],
+                                                             youngs_modulus=p["youngs_modulus"],
+                                                             string_top_md=p["string_top_md"]))
+        except ParameterError as error:
+            raise ParameterError(f"{named}the string with its top section {top_length!r} m long in {top_elements} "
+                                 f"elements: {error}") from None
+        result = _SteadyResult()
+        self._library.hl_model_steady_sliding(own.c_model, velocity, flow, travel, None,
+                                              None if scale is None else np.ascontiguousarray(scale).ctypes.data,
+                                              None, None, None, None, ctypes.byref(result),
+                                              _work(self._library, own.string.count))
+        raise OperatingPointError(named + _steady_problem(result, velocity, flow, travel))
+
+
 def linearize(model: HookLoadModel | dict, block_velocity: float, pump_flow_rate: float = 0.0,
               string_travel: float = 0.0, element_forces: bool = False) -> LinearString:
     """Linearise the string about steady sliding (see the module docstring for the equations).
@@ -329,6 +434,9 @@ def _steady_library() -> ctypes.CDLL:
                                                ctypes.c_void_p]
     loaded.hl_model_steady_hook_loads.restype = ctypes.c_int32
     loaded.hl_model_steady_hook_loads.argtypes = [ctypes.c_void_p, ctypes.c_int32, *[ctypes.c_void_p] * 8]
+    loaded.hl_model_steady_at_depths.restype = ctypes.c_int32
+    loaded.hl_model_steady_at_depths.argtypes = [ctypes.c_void_p, ctypes.POINTER(SectionMirror), ctypes.c_int32,
+                                                 ctypes.c_int32, *[ctypes.c_void_p] * 8]
     return loaded
 
 

@@ -22,6 +22,7 @@
 struct hl_model {
     hl_parameters parameters;       /* the texts are not kept (NULL) */
     hl_elements string;
+    const hl_model *well;           /* not NULL: the survey, annulus and restrictions are this model's */
     hl_survey survey;
     hl_annulus annulus;
     hl_restrictions restrictions;
@@ -89,6 +90,11 @@ static const hl_field_layout OUTPUTS_LAYOUT[] = {
     HL_FIELD(hl_outputs, string_stuck), {NULL, sizeof(hl_outputs), 0},
 };
 
+static const hl_field_layout TABLES_LAYOUT[] = {
+    HL_FIELD(hl_tables, survey_count), HL_FIELD(hl_tables, survey), HL_FIELD(hl_tables, annulus_count),
+    HL_FIELD(hl_tables, annulus), {NULL, sizeof(hl_tables), 0},
+};
+
 static const hl_field_layout STEADY_RESULT_LAYOUT[] = {
     HL_FIELD(hl_steady_result, hook_load), HL_FIELD(hl_steady_result, string_top_force),
     HL_FIELD(hl_steady_result, hook_position), HL_FIELD(hl_steady_result, status),
@@ -101,6 +107,7 @@ const hl_field_layout *hl_elements_layout(void) { return ELEMENTS_LAYOUT; }
 const hl_field_layout *hl_string_state_layout(void) { return STRING_STATE_LAYOUT; }
 const hl_field_layout *hl_outputs_layout(void) { return OUTPUTS_LAYOUT; }
 const hl_field_layout *hl_steady_result_layout(void) { return STEADY_RESULT_LAYOUT; }
+const hl_field_layout *hl_tables_layout(void) { return TABLES_LAYOUT; }
 
 /* -- the string ----------------------------------------------------------------------------- */
 
@@ -371,7 +378,7 @@ static int configure(hl_model *m)
     c->top_damping = p->top_spring_enabled ? p->top_spring_damping : 0.0;
     c->top_offset = 0.0;
     c->theta = p->theta;
-    hl_prepare(c);
+    hl_prepare(c, m->well ? &m->well->config : NULL);
     return 0;
 }
 
@@ -392,6 +399,7 @@ static void initial_stretches(hl_model *m)
     memset(zero, 0, (size_t)n * sizeof(double));
     Loads loads;
     hl_bind_loads(&loads, inner + n, n);
+    loads.inclination = loads.normal = NULL;   /* only the weights are wanted */
     hl_element_loads(c, zero, zero, 0.0, 0.0, zero, &loads, inner);
     const double *axial = loads.axial_weight;
     double below = 0.0;
@@ -406,6 +414,12 @@ static void initial_stretches(hl_model *m)
 
 hl_model *hl_model_create(const hl_parameters *parameters, const hl_elements *string, char **problem)
 {
+    return hl_model_create_tables(parameters, string, NULL, problem);
+}
+
+hl_model *hl_model_create_tables(const hl_parameters *parameters, const hl_elements *string,
+                                 const hl_tables *tables, char **problem)
+{
     *problem = NULL;
     hl_model *m = calloc(1, sizeof *m);
     if (!m) {
@@ -416,9 +430,17 @@ hl_model *hl_model_create(const hl_parameters *parameters, const hl_elements *st
     const hl_parameters *p = parameters;
     int status = string ? copy_elements(string, &m->string, problem) : pipe_and_bha(p, &m->string, problem);
     status = status == 0 ? check_friction(p, problem) : status;
-    status = status == 0 ? hl_parse_survey(p->survey, p->inclination, &m->survey, problem) : status;
-    status = status == 0 ? hl_parse_annulus(p->annulus_sections, p->hole_diameter, p->hole_length, &m->annulus,
-                                            problem) : status;
+    if (status == 0) {
+        status = tables && tables->survey ? hl_survey_from_rows(tables->survey, tables->survey_count, p->inclination,
+                                                                &m->survey, problem)
+                                          : hl_parse_survey(p->survey, p->inclination, &m->survey, problem);
+    }
+    if (status == 0) {
+        status = tables && tables->annulus
+                     ? hl_annulus_from_rows(tables->annulus, tables->annulus_count, p->hole_diameter, p->hole_length,
+                                            &m->annulus, problem)
+                     : hl_parse_annulus(p->annulus_sections, p->hole_diameter, p->hole_length, &m->annulus, problem);
+    }
     status = status == 0 ? hl_parse_restrictions(p->restrictions, &m->restrictions, problem) : status;
     status = status == 0 ? check_fit(m, problem) : status;
     status = status == 0 ? configure(m) : status;
@@ -436,9 +458,11 @@ void hl_model_free(hl_model *m)
         return;
     }
     free_elements(&m->string);
-    hl_free_survey(&m->survey);
-    hl_free_annulus(&m->annulus);
-    hl_free_restrictions(&m->restrictions);
+    if (!m->well) {
+        hl_free_survey(&m->survey);
+        hl_free_annulus(&m->annulus);
+        hl_free_restrictions(&m->restrictions);
+    }
     free(m->derived);
     free(m->prepared);
     free(m->work);
@@ -746,5 +770,85 @@ int32_t hl_model_steady_hook_loads(const hl_model *m, int32_t count, const doubl
         hook_load[k] = status[k] == HL_STEADY_OK ? result.hook_load : NAN;
         failed += status[k] != HL_STEADY_OK;
     }
+    return failed;
+}
+
+/* The model of another string in the well of `well`: its parameters, and its survey, annulus
+ * and restrictions shared (not copied, nor parsed again), the sections (top down) split into
+ * elements with the well's steel (hl_discretise), checked against the hole, configured (the
+ * survey's derived quantities copied from the well's) and hung in equilibrium as
+ * hl_model_create does.  NULL with *problem (NULL too: out of memory). */
+static hl_model *restrung(const hl_model *well, const hl_section *sections, int32_t count, char **problem)
+{
+    *problem = NULL;
+    const hl_parameters *p = &well->parameters;
+    int32_t n = hl_section_elements(sections, count);
+    hl_model *m = calloc(1, sizeof *m);
+    if (!m) {
+        return NULL;
+    }
+    m->parameters = *p;
+    m->well = well;
+    m->survey = well->survey;
+    m->annulus = well->annulus;
+    m->restrictions = well->restrictions;
+    int status = -1;
+    if (n < 1) {
+        *problem = hl_format("the string has %d elements: accepted at least 1", (int)n);
+    } else if (allocate_elements(&m->string, n) == 0) {
+        hl_discretise(sections, count, p->steel_density, p->youngs_modulus, p->string_top_md, &m->string);
+        status = check_fit(m, problem);
+    }
+    status = status == 0 ? configure(m) : status;
+    if (status != 0) {
+        hl_model_free(m);
+        return NULL;
+    }
+    initial_stretches(m);
+    return m;
+}
+
+int32_t hl_model_steady_at_depths(const hl_model *well, const hl_section *sections, int32_t section_count,
+                                  int32_t count, const double *top_length, const int32_t *top_elements,
+                                  const double *block_velocity, const double *pump_flow_rate,
+                                  const double *string_travel, const double *friction_scale, double *hook_load,
+                                  int32_t *status)
+{
+    int32_t failed = 0, segments = well->config.segment_count;
+    hl_section *strung = malloc((size_t)(section_count > 0 ? section_count : 1) * sizeof *strung);
+    hl_model *m = NULL;
+    double *work = NULL;
+    int built = 0;   /* the model (or its failure) is of strung's top section */
+    for (int32_t k = 0; k < count; k++) {
+        int usable = strung && section_count > 0 && isfinite(top_length[k]) && top_length[k] > 0.0
+                     && top_elements[k] > 0;
+        if (usable && !(built && top_length[k] == strung[0].length && top_elements[k] == strung[0].element_count)) {
+            hl_model_free(m);
+            free(work);
+            memcpy(strung, sections, (size_t)section_count * sizeof *strung);
+            strung[0].length = top_length[k];
+            strung[0].element_count = top_elements[k];
+            char *problem;
+            m = restrung(well, strung, section_count, &problem);
+            free(problem);
+            work = m ? malloc(hl_steady_work_size(m->string.n) * sizeof(double)) : NULL;
+            built = 1;
+        }
+        if (!usable || !m || !work) {
+            status[k] = HL_STEADY_NO_STRING;
+            hook_load[k] = NAN;
+            failed++;
+            continue;
+        }
+        hl_steady_result result;
+        status[k] = hl_model_steady_sliding(m, block_velocity[k], pump_flow_rate[k], string_travel[k], NULL,
+                                            friction_scale ? friction_scale + (size_t)k * segments : NULL,
+                                            NULL, NULL, NULL, NULL, &result, work);
+        hook_load[k] = status[k] == HL_STEADY_OK ? result.hook_load : NAN;
+        failed += status[k] != HL_STEADY_OK;
+    }
+    hl_model_free(m);
+    free(work);
+    free(strung);
     return failed;
 }

@@ -102,6 +102,7 @@ const hl_field_layout *hl_elements_layout(void);
 const hl_field_layout *hl_string_state_layout(void);
 const hl_field_layout *hl_outputs_layout(void);
 const hl_field_layout *hl_steady_result_layout(void);
+const hl_field_layout *hl_tables_layout(void);
 
 /* Elements of the sections together; -1 if a count is negative or the sum overflows. */
 int32_t hl_section_elements(const hl_section *sections, int32_t count);
@@ -110,9 +111,22 @@ int32_t hl_section_elements(const hl_section *sections, int32_t count);
 void hl_discretise(const hl_section *sections, int32_t count, double steel_density, double youngs_modulus,
                    double string_top_md, hl_elements *string);
 
+/* The well's survey and annulus sections as numbers instead of the parameters' texts
+ * (hl_survey_from_rows, hl_annulus_from_rows in well.h: rows of all their columns one after the
+ * other); a NULL table: the parameter's text. */
+typedef struct {
+    int32_t survey_count;
+    const double *survey;
+    int32_t annulus_count;
+    const double *annulus;
+} hl_tables;
+
 /* The model of the parameters; `string`, if not NULL, replaces the pipe and BHA they describe.
  * NULL with *problem a message allocated with malloc (NULL too: out of memory). */
 hl_model *hl_model_create(const hl_parameters *parameters, const hl_elements *string, char **problem);
+/* The same with the tables of `tables` (NULL: every table from its text). */
+hl_model *hl_model_create_tables(const hl_parameters *parameters, const hl_elements *string,
+                                 const hl_tables *tables, char **problem);
 void hl_model_free(hl_model *model);
 void hl_message_free(char *message);
 
@@ -155,6 +169,21 @@ int32_t hl_model_steady_hook_loads(const hl_model *model, int32_t count, const d
                                    const double *pump_flow_rate, const double *string_travel,
                                    const double *noise, const double *friction_scale, double *hook_load,
                                    int32_t *status, double *work);
+
+/* The hook loads of steady sliding (hl_model_steady_sliding, no friction fluctuation) of `count`
+ * strings in the well of `well` (its parameters, survey, annulus sections and restrictions): the
+ * `sections` (top down) with the top one top_length[k] (m) long in top_elements[k] elements, at
+ * block_velocity[k], pump_flow_rate[k], string_travel[k] and (if not NULL) the friction scales
+ * friction_scale[k * sections ..] of the well's annulus segments.  A string is made once for a run
+ * of points with the same top section (a broomstick: the points of one bit depth together).
+ * Writes hook_load[k] (N; NaN without a state) and status[k] (HL_STEADY_NO_STRING: the string
+ * cannot be made, a top section not > 0 m or of no elements, or not fitting the hole); returns how
+ * many have no state.  `well` is only read. */
+int32_t hl_model_steady_at_depths(const hl_model *well, const hl_section *sections, int32_t section_count,
+                                  int32_t count, const double *top_length, const int32_t *top_elements,
+                                  const double *block_velocity, const double *pump_flow_rate,
+                                  const double *string_travel, const double *friction_scale, double *hook_load,
+                                  int32_t *status);
 
 /* Thesis eq. 1 and sheave losses (see model.c). */
 #define HL_SENSOR_DEADLINE 1

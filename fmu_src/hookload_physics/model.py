@@ -52,8 +52,21 @@ class _State(ctypes.Structure):
                 ("safeguarded_steps", ctypes.c_int64)]
 
 
+class _Tables(ctypes.Structure):
+    """Mirror of ``hl_tables`` in model.h (the rows by address)."""
+
+    _fields_ = [("survey_count", ctypes.c_int32), ("survey", ctypes.c_void_p), ("annulus_count", ctypes.c_int32),
+                ("annulus", ctypes.c_void_p)]
+
+
 _OUTPUT_TYPES = {v.name: {"Integer": int, "Boolean": bool}.get(v.type, float)
                  for v in VARIABLES if v.causality == "output"}
+
+# The table parameters that may be given as rows of numbers: their columns (the text's, well.h)
+# with the defaults of the optional ones.
+TABLE_COLUMNS = {"survey": (("md_m", "inclination_deg"), (("azimuth_deg", 0.0),)),
+                 "annulus_sections": (("md_top_m", "md_bottom_m", "diameter_m"),
+                                      (("friction_scale", 1.0), ("friction_per_speed_s_per_m", 0.0)))}
 
 
 @functools.cache
@@ -63,7 +76,7 @@ def library() -> ctypes.CDLL:
     loaded = kernel.library()
     for symbol, structure in (("hl_parameters_layout", _Parameters), ("hl_elements_layout", Elements),
                               ("hl_string_state_layout", _State), ("hl_outputs_layout", _Outputs),
-                              ("hl_section_layout", SectionMirror)):
+                              ("hl_section_layout", SectionMirror), ("hl_tables_layout", _Tables)):
         layout = getattr(loaded, symbol)
         layout.restype = ctypes.POINTER(FieldLayout)
         layout.argtypes = []
@@ -82,9 +95,9 @@ def library() -> ctypes.CDLL:
                                               ctypes.c_int64]
     loaded.hl_indicated_hook_load.restype = ctypes.c_double
     loaded.hl_indicated_hook_load.argtypes = [ctypes.c_double, ctypes.c_int64]
-    loaded.hl_model_create.restype = ctypes.c_void_p
-    loaded.hl_model_create.argtypes = [ctypes.POINTER(_Parameters), ctypes.POINTER(Elements),
-                                       ctypes.POINTER(ctypes.c_void_p)]
+    loaded.hl_model_create_tables.restype = ctypes.c_void_p
+    loaded.hl_model_create_tables.argtypes = [ctypes.POINTER(_Parameters), ctypes.POINTER(Elements),
+                                              ctypes.POINTER(_Tables), ctypes.POINTER(ctypes.c_void_p)]
     loaded.hl_model_free.restype = None
     loaded.hl_model_free.argtypes = [ctypes.c_void_p]
     loaded.hl_message_free.restype = None
@@ -134,12 +147,12 @@ class _Setup:
     """The C model of one configuration (``hl_model``), freed with this object; it never changes,
     so a copied model shares it."""
 
-    def __init__(self, parameters: _Parameters, elements: Elements | None):
+    def __init__(self, parameters: _Parameters, elements: Elements | None, tables: _Tables):
         self._library = library()
         problem = ctypes.c_void_p()
-        self.address = self._library.hl_model_create(ctypes.byref(parameters),
-                                                     None if elements is None else ctypes.byref(elements),
-                                                     ctypes.byref(problem))
+        self.address = self._library.hl_model_create_tables(ctypes.byref(parameters),
+                                                            None if elements is None else ctypes.byref(elements),
+                                                            ctypes.byref(tables), ctypes.byref(problem))
         if not self.address:
             message = ctypes.string_at(problem.value).decode(errors="replace") if problem.value else "out of memory"
             self._library.hl_message_free(problem)
@@ -157,15 +170,37 @@ def _parameters(p: dict) -> _Parameters:
     values = {}
     for name, kind in _Parameters._fields_:
         value = p[name]
-        values[name] = (value.encode() if kind is ctypes.c_char_p else
+        values[name] = ((value.encode() if isinstance(value, str) else b"") if kind is ctypes.c_char_p else
                         int(value) if kind in (ctypes.c_int64, ctypes.c_int32) else float(value))
     return _Parameters(**values)
+
+
+def table_rows(name: str, value) -> np.ndarray:
+    """The rows of numbers given for table parameter ``name`` (:data:`TABLE_COLUMNS`) with every
+    column, the optional ones left out filled with their defaults: a C-contiguous float array of
+    shape (rows, columns); raises :class:`ParameterError` naming the parameter otherwise."""
+    required, optional = TABLE_COLUMNS[name]
+    columns = len(required) + len(optional)
+    layout = ", ".join([*required, *(f"{column} [{default}]" for column, default in optional)])
+    try:
+        rows = np.array(value, dtype=float, ndmin=2)
+    except (TypeError, ValueError):
+        raise ParameterError(f"parameter '{name}': accepted a text or rows of numbers: {layout}") from None
+    if rows.size == 0:
+        rows = rows.reshape(0, columns)
+    if rows.ndim != 2 or not len(required) <= rows.shape[1] <= columns:
+        raise ParameterError(f"parameter '{name}': rows of {len(required)} to {columns} numbers accepted "
+                             f"({layout}), got an array of shape {rows.shape}")
+    defaults = [default for _, default in optional[rows.shape[1] - len(required):]]
+    filled = np.hstack([rows, np.broadcast_to(np.array(defaults, dtype=float), (rows.shape[0], len(defaults)))])
+    return np.ascontiguousarray(filled)
 
 
 class HookLoadModel:
     """Build from a parameter dict (missing names take the laboratory defaults); ``string``, if
     given, replaces the pipe-and-BHA string the parameters describe (a string of any sections,
-    :meth:`DrillString.from_sections`).
+    :meth:`DrillString.from_sections`).  The tables ``survey`` and ``annulus_sections`` may be
+    given as their text or as rows of numbers (:func:`table_rows`), which C takes as they are.
     ``annulus_top``, ``annulus_bottom`` (m MD) and ``annulus_friction_scale`` are the annulus
     segments the model made of ``annulus_sections`` and ``hole_diameter`` (gaps filled).
     ``safeguarded_steps`` counts the steps whose friction problem needed the kernel's last
@@ -177,7 +212,11 @@ class HookLoadModel:
             raise ParameterError(f"unknown parameter(s) {sorted(unknown)}; accepted: {sorted(DEFAULTS)}")
         p = {**DEFAULTS, **parameters}
         self.p = p
-        self._setup = _Setup(_parameters(p), None if string is None else string.elements())
+        rows = {name: table_rows(name, p[name]) for name in TABLE_COLUMNS if not isinstance(p[name], str)}
+        survey, annulus = rows.get("survey"), rows.get("annulus_sections")
+        tables = _Tables(0 if survey is None else survey.shape[0], None if survey is None else survey.ctypes.data,
+                         0 if annulus is None else annulus.shape[0], None if annulus is None else annulus.ctypes.data)
+        self._setup = _Setup(_parameters(p), None if string is None else string.elements(), tables)
         made = library().hl_model_elements(self._setup.address).contents
         self.string = DrillString.copy_of(made)
         config = Config.from_address(library().hl_model_config(self._setup.address))

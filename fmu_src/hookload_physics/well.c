@@ -306,42 +306,61 @@ static double radians(double degrees)
     return degrees * (M_PI / 180.0);
 }
 
+/* 0 if every number of the rows is finite, else -1 with *problem naming the first that is not. */
+static int check_finite(const char *parameter, const double *rows, int count, const column *columns, int width,
+                        const char *layout, char **problem)
+{
+    for (int r = 0; r < count; r++) {
+        for (int c = 0; c < width; c++) {
+            if (!isfinite(rows[(size_t)r * width + c])) {
+                *problem = hl_format("parameter '%s', row %d: %s = %g is not a finite number; rows are: %s",
+                                     parameter, r + 1, columns[c].name, rows[(size_t)r * width + c], layout);
+                return -1;
+            }
+        }
+    }
+    return 0;
+}
+
 int hl_parse_survey(const char *text, double inclination_deg, hl_survey *survey, char **problem)
 {
     double *rows;
     int count;
     memset(survey, 0, sizeof *survey);
-    if (parse_table("survey", text, SURVEY_COLUMNS, 3, SURVEY_LAYOUT, &rows, &count, problem) != 0) {
-        free(rows);
+    int status = parse_table("survey", text, SURVEY_COLUMNS, 3, SURVEY_LAYOUT, &rows, &count, problem);
+    status = status == 0 ? hl_survey_from_rows(rows, count, inclination_deg, survey, problem) : status;
+    free(rows);
+    return status;
+}
+
+int hl_survey_from_rows(const double *given, int count, double inclination_deg, hl_survey *survey, char **problem)
+{
+    *problem = NULL;
+    memset(survey, 0, sizeof *survey);
+    if (check_finite("survey", given, count, SURVEY_COLUMNS, 3, SURVEY_LAYOUT, problem) != 0) {
         return -1;
     }
-    if (count == 0) {
-        rows[0] = 0.0;
-        rows[1] = inclination_deg;
-        rows[2] = 0.0;
-        count = 1;
-    }
+    const double vertical[3] = {0.0, inclination_deg, 0.0};
+    const double *rows = count == 0 ? vertical : given;
+    count = count == 0 ? 1 : count;
     for (int r = 1; r < count; r++) {
         if (rows[3 * r] - rows[3 * (r - 1)] <= 0) {
-            free(rows);
             *problem = hl_format("parameter 'survey': measured depths must increase strictly from row to row");
             return -1;
         }
     }
     for (int r = 0; r < count; r++) {
         if (rows[3 * r + 1] < 0 || rows[3 * r + 1] > 180) {
-            free(rows);
             *problem = hl_format("parameter 'survey': inclination_deg accepted in [0, 180] deg");
             return -1;
         }
     }
-    size_t size = (size_t)(count > 0 ? count : 1) * sizeof(double);
+    size_t size = (size_t)count * sizeof(double);
     survey->count = count;
     survey->md = malloc(size);
     survey->inclination = malloc(size);
     survey->azimuth = malloc(size);
     if (!survey->md || !survey->inclination || !survey->azimuth) {
-        free(rows);
         hl_free_survey(survey);
         return -1;
     }
@@ -363,7 +382,6 @@ int hl_parse_survey(const char *text, double inclination_deg, hl_survey *survey,
         }
         survey->azimuth[r] = r == 0 ? azimuth : azimuth + correction;
     }
-    free(rows);
     return 0;
 }
 
@@ -387,17 +405,31 @@ int hl_parse_annulus(const char *text, double hole_diameter, double hole_length,
     double *rows;
     int count;
     memset(annulus, 0, sizeof *annulus);
-    if (parse_table("annulus_sections", text, SECTION_COLUMNS, SECTION_FIELDS, SECTION_LAYOUT, &rows, &count,
-                    problem) != 0) {
-        free(rows);
+    int status = parse_table("annulus_sections", text, SECTION_COLUMNS, SECTION_FIELDS, SECTION_LAYOUT, &rows, &count,
+                             problem);
+    status = status == 0 ? hl_annulus_from_rows(rows, count, hole_diameter, hole_length, annulus, problem) : status;
+    free(rows);
+    return status;
+}
+
+int hl_annulus_from_rows(const double *given, int count, double hole_diameter, double hole_length,
+                         hl_annulus *annulus, char **problem)
+{
+    *problem = NULL;
+    memset(annulus, 0, sizeof *annulus);
+    if (check_finite("annulus_sections", given, count, SECTION_COLUMNS, SECTION_FIELDS, SECTION_LAYOUT, problem) != 0) {
         return -1;
     }
-    qsort(rows, (size_t)count, SECTION_FIELDS * sizeof(double), compare_rows);
+    size_t size = (size_t)count * SECTION_FIELDS * sizeof(double);
+    double *rows = malloc(size > 0 ? size : 1);
     double *edges = malloc((size_t)(1 + 2 * count) * SECTION_FIELDS * sizeof(double));
-    if (!edges) {
+    if (!rows || !edges) {
         free(rows);
+        free(edges);
         return -1;
     }
+    memcpy(rows, given, size);
+    qsort(rows, (size_t)count, SECTION_FIELDS * sizeof(double), compare_rows);
     int edge_count = 1;
     edges[0] = 0.0;
     edges[1] = hole_length;

@@ -40,6 +40,12 @@ typedef struct {
 int hl_parse_survey(const char *text, double inclination_deg, hl_survey *survey, char **problem);
 int hl_parse_annulus(const char *text, double hole_diameter, double hole_length, hl_annulus *annulus,
                      char **problem);
+/* The same from the tables as numbers, `count` rows of all their columns one after the other
+ * (survey: md_m, inclination_deg, azimuth_deg; annulus: md_top_m, md_bottom_m, diameter_m,
+ * friction_scale, friction_per_speed_s_per_m), checked alike and not changed. */
+int hl_survey_from_rows(const double *rows, int count, double inclination_deg, hl_survey *survey, char **problem);
+int hl_annulus_from_rows(const double *rows, int count, double hole_diameter, double hole_length,
+                         hl_annulus *annulus, char **problem);
 int hl_parse_restrictions(const char *text, hl_restrictions *restrictions, char **problem);
 
 void hl_free_survey(hl_survey *survey);

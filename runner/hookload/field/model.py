@@ -12,12 +12,13 @@ the whole string (the fluid is taken to reach the rig floor).
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 
 import numpy as np
 from fmu_base import ParameterError
 from hookload_physics import HookLoadModel, drawworks
 from hookload_physics.drill_string import DrillString, Section
-from hookload_physics.linear import steady_hook_loads, steady_sliding
+from hookload_physics.linear import SteadyStrings
 
 from ..paths import display_path
 from .pulls import all_pulls
@@ -61,18 +62,41 @@ def string_sections(trip: Trip, bit_depth: float) -> list[Section]:
     return sections
 
 
+def hole_length(trip: Trip, bit_depth: float) -> float:
+    """The model's hole (m MD): 1 m below the deeper of ``bit_depth`` and the trip's deepest bit."""
+    return float(max(bit_depth, trip.deepest_bit_depth)) + 1.0
+
+
+def _annulus_rows(trip: Trip, hole: float, friction: Friction) -> list[tuple[float, float, float, float]]:
+    """The annulus sections (top, bottom, diameter, friction scale) of the trip's hole sections
+    above ``hole`` (m MD)."""
+    return [(h.top_md_m, min(h.bottom_md_m, hole), h.inner_diameter_m,
+             friction.open_hole if _is_open_hole(h.kind) else friction.cased_hole)
+            for h in trip.hole if h.top_md_m < hole]
+
+
+def _survey_rows(trip: Trip) -> np.ndarray:
+    """The survey stations (MD m, inclination and azimuth deg) as rows."""
+    trajectory = trip.trajectory
+    return np.column_stack([trajectory.md_m, trajectory.inclination_deg, trajectory.azimuth_deg]).astype(float)
+
+
 def parameters(trip: Trip, bit_depth: float, friction: Friction | None = None) -> dict:
-    """HookLoad parameters of the trip with the bit at ``bit_depth`` (m MD)."""
+    """HookLoad parameters of the trip with the bit at ``bit_depth`` (m MD), the tables as text."""
     friction = friction or trip.friction
-    deepest = float(max(bit_depth, trip.deepest_bit_depth))
-    hole_length = deepest + 1.0
-    sections = [h for h in trip.hole if h.top_md_m < hole_length]
-    annulus = [(h.top_md_m, min(h.bottom_md_m, hole_length), h.inner_diameter_m,
-                friction.open_hole if _is_open_hole(h.kind) else friction.cased_hole) for h in sections]
-    survey = zip(trip.trajectory.md_m, trip.trajectory.inclination_deg, trip.trajectory.azimuth_deg)
+    hole = hole_length(trip, bit_depth)
+    return {**_model_parameters(trip, hole, friction), "survey": _table(_survey_rows(trip)),
+            "annulus_sections": _table(_annulus_rows(trip, hole, friction))}
+
+
+def _model_parameters(trip: Trip, hole: float, friction: Friction) -> dict:
+    """The HookLoad parameters of the trip in a hole ``hole`` m long, the tables as rows of numbers
+    (:func:`hookload_physics.model.table_rows`), which the model takes without text."""
+    sections = [h for h in trip.hole if h.top_md_m < hole]
     return dict(
-        survey=_table(survey), annulus_sections=_table(annulus), hole_diameter=sections[0].inner_diameter_m,
-        hole_length=hole_length, string_top_md=0.0, restrictions="",
+        survey=_survey_rows(trip), annulus_sections=np.array(_annulus_rows(trip, hole, friction), dtype=float),
+        hole_diameter=sections[0].inner_diameter_m,
+        hole_length=hole, string_top_md=0.0, restrictions="",
         mu_static_pipe=friction.static_ratio, mu_kinetic_pipe=1.0, mu_static_bha=friction.static_ratio,
         mu_kinetic_bha=1.0, mu_static_outside=0.0, mu_kinetic_outside=0.0, friction_noise_amplitude=0.0,
         annulus_filled=True, mud_density=trip.fluid_density, mud_viscosity=trip.fluid_viscosity,
@@ -87,7 +111,8 @@ def hook_load_model(trip: Trip, bit_depth: float, friction: Friction | None = No
     (e.g. ``max_internal_step``) are passed on."""
     string = DrillString.from_sections(string_sections(trip, bit_depth), steel_density=STEEL_DENSITY,
                                        youngs_modulus=YOUNGS_MODULUS, string_top_md=0.0)
-    return HookLoadModel({**parameters(trip, bit_depth, friction), **extra}, string)
+    model = _model_parameters(trip, hole_length(trip, bit_depth), friction or trip.friction)
+    return HookLoadModel({**model, **extra}, string)
 
 
 def check_model(trip: Trip) -> None:
@@ -140,24 +165,109 @@ def check_pulls(trip: Trip, pulls) -> None:
                          "accepted: a string whose top section reaches the rig floor on every pull"])
 
 
+class SteadyModel:
+    """The steady sliding model of a trip built once (its well, fluid, drawworks and string) and
+    evaluated at any bit depth down to ``hole - 1`` m, travel, speed, flow and friction without
+    being built again: one call into C for any number of points
+    (:class:`hookload_physics.linear.SteadyStrings`, the string of each bit depth made there, the
+    tables passed as numbers).  The numbers are those of
+    :func:`hookload_physics.linear.steady_sliding` on :func:`hook_load_model` of the bit depth and
+    friction (the friction factors are the friction scales of the model's annulus segments)."""
+
+    def __init__(self, trip: Trip, hole: float):
+        deepest = hole - 1.0
+        self.hole = hole
+        self.model = hook_load_model(trip, deepest)
+        self.sections = string_sections(trip, deepest)
+        self.strings = SteadyStrings(self.model, self.sections)
+        self._scales: dict[Friction, np.ndarray] = {}
+        self.below = sum(s.length_m for s in trip.string[:-1])
+        self.joint = trip.string[-1].joint_length_m or DEFAULT_JOINT_LENGTH
+        kinds = {(top, bottom): _is_open_hole(h.kind)
+                 for h, (top, bottom, _, _) in zip((h for h in trip.hole if h.top_md_m < hole),
+                                                   _annulus_rows(trip, hole, trip.friction))}
+        found = [kinds.get((float(top), float(bottom))) for top, bottom in zip(self.model.annulus_top,
+                                                                               self.model.annulus_bottom)]
+        self._open = np.array([kind is True for kind in found])
+        self._cased = np.array([kind is False for kind in found])
+
+    def friction_scale(self, friction: Friction) -> np.ndarray:
+        """The friction scales of the model's annulus segments for ``friction``: its open-hole and
+        cased-hole factors, 1 in a gap between the trip's hole sections (as the model fills it)."""
+        scale = self._scales.get(friction)
+        if scale is None:
+            if not friction.static_ratio >= 1.0:
+                raise ParameterError(f"friction static_ratio = {friction.static_ratio!r}: accepted >= 1 (static "
+                                     "friction is not below kinetic, thesis eq. 10)")
+            for name in ("open_hole", "cased_hole"):
+                value = getattr(friction, name)
+                if not (math.isfinite(value) and value >= 0.0):
+                    raise ParameterError(f"friction factor {name} = {value!r}: accepted a finite number >= 0")
+            scale = np.where(self._open, friction.open_hole, np.where(self._cased, friction.cased_hole, 1.0))
+            if len(self._scales) > 64:
+                self._scales.clear()
+            self._scales[friction] = scale
+        return scale
+
+    def top_section(self, bit_depth):
+        """The top section's length (m) and element count with the bit at ``bit_depth`` (m MD), as
+        :func:`string_sections` makes it."""
+        length = np.asarray(bit_depth, dtype=float) - self.below
+        joints = np.rint(length / self.joint)
+        return length, np.maximum(1, np.where(np.isfinite(joints), joints, 1)).astype(np.int64)
+
+    def hook_loads(self, bit_depth, travel, speed, friction: Friction, flow=0.0) -> np.ndarray:
+        """Hook loads (N) of :func:`steady_pulling_load` at ``bit_depth`` (m MD), ``travel`` (m),
+        ``speed`` (m/s) and ``flow`` (m3/s), numbers or arrays broadcast together."""
+        length, elements = self.top_section(bit_depth)
+        return self.strings.hook_loads(length, elements, speed, flow, travel, self.friction_scale(friction))
+
+    def hook_load(self, bit_depth: float, travel: float, speed: float, friction: Friction, flow: float = 0.0) -> float:
+        """:meth:`hook_loads` of one point (numbers), with less overhead."""
+        length = float(bit_depth) - self.below
+        return self.strings.hook_load(length, max(1, round(length / self.joint)), speed, flow, travel,
+                                      self.friction_scale(friction))
+
+
+_STEADY_MODELS: OrderedDict = OrderedDict()
+_STEADY_MODELS_KEPT = 16
+
+
+def steady_model(trip: Trip, bit_depth: float) -> SteadyModel:
+    """The :class:`SteadyModel` of the trip for a bit at ``bit_depth`` (m MD), built once for every
+    trip of the same well, string, fluid and drawworks (the friction apart, which steady sliding
+    takes as the annulus segments' friction scales; its static ratio does not enter): the last
+    few are kept."""
+    hole = hole_length(trip, bit_depth)
+    key = (trip.trajectory, tuple(trip.hole), tuple(trip.string), trip.fluid_density, trip.fluid_viscosity,
+           trip.travelling_weight, trip.number_of_lines, trip.sheave_efficiency, trip.hook_load_sensor, hole)
+    model = _STEADY_MODELS.get(key)
+    if model is None:
+        model = _STEADY_MODELS[key] = SteadyModel(trip, hole)
+        while len(_STEADY_MODELS) > _STEADY_MODELS_KEPT:
+            _STEADY_MODELS.popitem(last=False)
+    else:
+        _STEADY_MODELS.move_to_end(key)
+    return model
+
+
 def steady_pulling_load(trip: Trip, bit_depth: float, travel: float, speed: float,
                         friction: Friction | None = None, flow: float = 0.0) -> float:
     """Hook load (N) as the rig reads it while the whole string slides at ``speed`` (m/s, up
     positive; negative: lowering), ``travel`` (m) above where it hung with the bit at
     ``bit_depth``, the pumps delivering ``flow`` (m3/s): the steady sliding state of the model
     (thesis eqs. 29-32 at zero acceleration, the flow forces of eqs. 18-28,
-    :func:`hookload_physics.linear.steady_sliding`)."""
-    model = hook_load_model(trip, bit_depth, friction)
-    return steady_sliding(model, speed, flow, string_travel=travel).hook_load
+    :func:`hookload_physics.linear.steady_sliding`), on the trip's :func:`steady_model`."""
+    return steady_model(trip, bit_depth).hook_load(bit_depth, travel, speed, friction or trip.friction, flow)
 
 
 def steady_pulling_loads(trip: Trip, bit_depth: float, travel: np.ndarray, speed: np.ndarray,
                          friction: Friction | None = None, flow=0.0) -> np.ndarray:
     """:func:`steady_pulling_load` at many ``travel`` (m), ``speed`` (m/s) and ``flow`` (m3/s)
-    points of one stroke, in one call into the physics (:func:`hookload_physics.linear.steady_hook_loads`)."""
-    model = hook_load_model(trip, bit_depth, friction)
-    return steady_hook_loads(model, np.asarray(speed, dtype=float), np.asarray(flow, dtype=float),
-                             np.asarray(travel, dtype=float))
+    points of one stroke, in one call into the physics (:meth:`SteadyModel.hook_loads`)."""
+    model = steady_model(trip, bit_depth)
+    return model.hook_loads(bit_depth, np.asarray(travel, dtype=float), np.asarray(speed, dtype=float),
+                            friction or trip.friction, np.asarray(flow, dtype=float))
 
 
 def in_slips_load(trip: Trip, block_velocity=0.0):
