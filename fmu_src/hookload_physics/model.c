@@ -299,15 +299,16 @@ static int check_fit(const hl_model *m, char **problem)
  * annular gap of every element in every segment, thesis eq. 39, A = pi/4 (D_hole^2 -
  * OD_string^2) (m^2); in-hole friction of pipe or BHA; the buoyancy ratio rho_mud /
  * rho_steel of eq. 2 (0 with an empty annulus); the top spring (N/m), or without one the
- * pipe itself, 2 EA / L of the top element, and its damping (N s/m). */
-static int configure(hl_model *m)
+ * pipe itself, 2 EA / L of the top element, and its damping (N s/m); and `work_size` doubles of
+ * work memory. */
+static int configure(hl_model *m, size_t work_size)
 {
     const hl_parameters *p = &m->parameters;
     int32_t n = m->string.n, segments = m->annulus.count;
     size_t size = (size_t)n * 4 + (size_t)segments + (size_t)n * segments + 1;
     m->derived = calloc(size, sizeof(double));
-    m->prepared = calloc(hl_prepared_size(n, segments, m->survey.count), sizeof(double));
-    m->work = calloc(hl_advance_work_size(n), sizeof(double));
+    m->prepared = malloc(hl_prepared_size(n, segments, m->survey.count) * sizeof(double));   /* all set by hl_prepare */
+    m->work = calloc(work_size, sizeof(double));
     if (!m->derived || !m->prepared || !m->work) {
         return -1;
     }
@@ -382,6 +383,9 @@ static int configure(hl_model *m)
     return 0;
 }
 
+/* Doubles of work memory initial_stretches needs for n elements: zeros, inner tensions, loads. */
+#define INITIAL_STRETCH_WORK(n) ((size_t)(LOAD_ARRAYS + 2) * (size_t)((n) > 0 ? (n) : 1))
+
 /* Spring stretches at zero displacement, m.  With initial_equilibrium each spring carries the
  * weight component of what hangs below it (friction-free equilibrium, thesis eqs. 29-32 at
  * rest): the stretch is that load over its stiffness; otherwise the springs are unstretched
@@ -443,7 +447,7 @@ hl_model *hl_model_create_tables(const hl_parameters *parameters, const hl_eleme
     }
     status = status == 0 ? hl_parse_restrictions(p->restrictions, &m->restrictions, problem) : status;
     status = status == 0 ? check_fit(m, problem) : status;
-    status = status == 0 ? configure(m) : status;
+    status = status == 0 ? configure(m, hl_advance_work_size(m->string.n)) : status;
     if (status != 0) {
         hl_model_free(m);
         return NULL;
@@ -777,7 +781,8 @@ int32_t hl_model_steady_hook_loads(const hl_model *m, int32_t count, const doubl
  * and restrictions shared (not copied, nor parsed again), the sections (top down) split into
  * elements with the well's steel (hl_discretise), checked against the hole, configured (the
  * survey's derived quantities copied from the well's) and hung in equilibrium as
- * hl_model_create does.  NULL with *problem (NULL too: out of memory). */
+ * hl_model_create does, with work memory for that only: it is for steady sliding, never
+ * advanced.  NULL with *problem (NULL too: out of memory). */
 static hl_model *restrung(const hl_model *well, const hl_section *sections, int32_t count, char **problem)
 {
     *problem = NULL;
@@ -799,7 +804,7 @@ static hl_model *restrung(const hl_model *well, const hl_section *sections, int3
         hl_discretise(sections, count, p->steel_density, p->youngs_modulus, p->string_top_md, &m->string);
         status = check_fit(m, problem);
     }
-    status = status == 0 ? configure(m) : status;
+    status = status == 0 ? configure(m, INITIAL_STRETCH_WORK(n)) : status;   /* it is never advanced */
     if (status != 0) {
         hl_model_free(m);
         return NULL;
