@@ -341,8 +341,8 @@ int hl_survey_from_rows(const double *given, int count, double inclination_deg, 
         return -1;
     }
     const double vertical[3] = {0.0, inclination_deg, 0.0};
-    const double *rows = count == 0 ? vertical : given;
-    count = count == 0 ? 1 : count;
+    const double *rows = count > 0 ? given : vertical;
+    count = count > 0 ? count : 1;
     for (int r = 1; r < count; r++) {
         if (rows[3 * r] - rows[3 * (r - 1)] <= 0) {
             *problem = hl_format("parameter 'survey': measured depths must increase strictly from row to row");
@@ -355,7 +355,7 @@ int hl_survey_from_rows(const double *given, int count, double inclination_deg, 
             return -1;
         }
     }
-    size_t size = (size_t)count * sizeof(double);
+    size_t size = (size_t)(count > 0 ? count : 1) * sizeof(double);
     survey->count = count;
     survey->md = malloc(size);
     survey->inclination = malloc(size);
@@ -417,9 +417,11 @@ int hl_annulus_from_rows(const double *given, int count, double hole_diameter, d
 {
     *problem = NULL;
     memset(annulus, 0, sizeof *annulus);
-    if (check_finite("annulus_sections", given, count, SECTION_COLUMNS, SECTION_FIELDS, SECTION_LAYOUT, problem) != 0) {
+    if (check_finite("annulus_sections", given, count, SECTION_COLUMNS, SECTION_FIELDS, SECTION_LAYOUT,
+                     problem) != 0) {
         return -1;
     }
+    count = count > 0 ? count : 0;
     size_t size = (size_t)count * SECTION_FIELDS * sizeof(double);
     double *rows = malloc(size > 0 ? size : 1);
     double *edges = malloc((size_t)(1 + 2 * count) * SECTION_FIELDS * sizeof(double));
@@ -428,7 +430,9 @@ int hl_annulus_from_rows(const double *given, int count, double hole_diameter, d
         free(edges);
         return -1;
     }
-    memcpy(rows, given, size);
+    if (size > 0) {
+        memcpy(rows, given, size);
+    }
     qsort(rows, (size_t)count, SECTION_FIELDS * sizeof(double), compare_rows);
     int edge_count = 1;
     edges[0] = 0.0;
