@@ -116,9 +116,9 @@ def main() -> None:
         if "skipped" in found:
             print(f"  {name}: skipped, {found['skipped']}")
             continue
-        print(f"  {name}: pick-up {found['pickup_N'] / 1e3:.1f} kN ({(found['pickup_N'] / pickup - 1) * 100:+.2f} % "
-              f"of ours), slack-off {found['slackoff_N'] / 1e3:.1f} kN ({(found['slackoff_N'] / slackoff - 1) * 100:+.2f}"
-              f" %), {found['elements']} elements; one pick-up load {found['one_s'] * 1e3:.4f} ms, ours / its = "
+        up, down = found["pickup_N"], found["slackoff_N"]
+        print(f"  {name}: pick-up {up / 1e3:.1f} kN ({(up / pickup - 1) * 100:+.2f} % of ours), slack-off "
+              f"{down / 1e3:.1f} kN ({(down / slackoff - 1) * 100:+.2f} %), {found['elements']} elements; one pick-up load {found['one_s'] * 1e3:.4f} ms, ours / its = "
               f"{one / found['one_s']:.3f}; broomstick {found['broomstick_s'] * 1e3:.2f} ms, ours / its = "
               f"{broomstick / found['broomstick_s']:.3f}")
 

@@ -627,8 +627,9 @@ static double steady_mean_tension(double sliding_mu, double lateral_rate, double
  * 0; in a bend tighter than that by Newton's method from the friction at the tension below, until
  * its step is at most 1e-13 (1 + |T_i|).  `loads` are the element loads at the state, all
  * elements at velocity V (hl_element_loads; their normal forces are not read).  Writes `tension`
- * and the kinetic friction toward the exit `friction` (N); returns 0, or HL_STEADY_LOCKUP (the friction grows faster with tension than the tension:
- * capstan lock-up) or HL_STEADY_NOT_CONVERGED with the element in *element. */
+ * and the kinetic friction toward the exit `friction` (N); returns 0, or HL_STEADY_LOCKUP (the
+ * friction grows faster with tension than the tension: capstan lock-up) or HL_STEADY_NOT_CONVERGED
+ * with the element in *element. */
 int hl_steady_tensions(const Config *c, const Loads *loads, double block_velocity, double *tension,
                        double *friction, int32_t *element)
 {

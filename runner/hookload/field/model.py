@@ -12,6 +12,7 @@ the whole string (the fluid is taken to reach the rig floor).
 from __future__ import annotations
 
 import math
+import threading
 from collections import OrderedDict
 
 import numpy as np
@@ -231,6 +232,7 @@ class SteadyModel:
 
 _STEADY_MODELS: OrderedDict = OrderedDict()
 _STEADY_MODELS_KEPT = 16
+_STEADY_MODELS_LOCK = threading.Lock()
 
 
 def steady_model(trip: Trip, bit_depth: float) -> SteadyModel:
@@ -241,13 +243,16 @@ def steady_model(trip: Trip, bit_depth: float) -> SteadyModel:
     hole = hole_length(trip, bit_depth)
     key = (trip.trajectory, tuple(trip.hole), tuple(trip.string), trip.fluid_density, trip.fluid_viscosity,
            trip.travelling_weight, trip.number_of_lines, trip.sheave_efficiency, trip.hook_load_sensor, hole)
-    model = _STEADY_MODELS.get(key)
-    if model is None:
-        model = _STEADY_MODELS[key] = SteadyModel(trip, hole)
+    with _STEADY_MODELS_LOCK:
+        model = _STEADY_MODELS.get(key)
+        if model is not None:
+            _STEADY_MODELS.move_to_end(key)
+            return model
+    model = SteadyModel(trip, hole)
+    with _STEADY_MODELS_LOCK:
+        _STEADY_MODELS[key] = model
         while len(_STEADY_MODELS) > _STEADY_MODELS_KEPT:
             _STEADY_MODELS.popitem(last=False)
-    else:
-        _STEADY_MODELS.move_to_end(key)
     return model
 
 
