@@ -199,3 +199,46 @@ def test_a_point_of_the_model_built_once_without_a_state_says_why():
         model.hook_loads([2085.0, math.nan], 0.0, 0.1, trip.friction)
     loads = model.strings.hook_loads(*model.top_section([2085.0, model.hole + 5.0]), 0.1, strict=False)
     assert np.isfinite(loads[0]) and np.isnan(loads[1])
+
+
+def _balance_residual(model: HookLoadModel, velocity: float) -> float:
+    """The largest residual of the elements' force balances (thesis eqs. 29-32 at zero
+    acceleration) at the steady state, over the largest tension: T_i - T_(i+1) - w cos(theta) -
+    F_fluid - sign(V) ((mu_k + mu_v |V|) F_n(T_mean) + F_r), F_fluid the mud's force toward the
+    exit and T_i the tension at element i's top."""
+    from hookload_physics.kernel import normal_force
+
+    state = steady_sliding(model, velocity)
+    loads = model.element_loads(state.displacement, np.full(model.string.count, velocity))
+    below = np.append(state.tension[1:], 0.0)
+    mean = 0.5 * (state.tension + below)
+    mu = loads.mu_kinetic + loads.mu_viscous * abs(velocity)
+    normal = normal_force(loads.weight, loads.inclination, loads.inclination_change, loads.azimuth_change, mean)
+    residual = (state.tension - below - loads.axial_weight + loads.drag + loads.pressure
+                - math.copysign(1.0, velocity) * (mu * normal + loads.restriction_kinetic))
+    return float(np.abs(residual).max() / np.abs(state.tension).max())
+
+
+def test_the_tensions_balance_every_element_and_a_bend_too_tight_locks_up():
+    """The closed form (the quadratic's root on the friction's side) balances every element, also
+    in a bend where the friction nearly outgrows the tension (mu sqrt(dphi^2 sin^2 theta + dtheta^2)
+    just below 2: the tension of the bend many times the string's weight); beyond 2 Newton's
+    method finds the lock-up, pulling and lowering."""
+    def bent(mu: float) -> HookLoadModel:
+        return HookLoadModel({"survey": "0, 0; 2.5, 0; 3.5, 60", "mu_kinetic_pipe": mu, "mu_static_pipe": mu,
+                              "mu_kinetic_bha": mu, "mu_static_bha": mu})
+
+    def bend(model: HookLoadModel, mu: float) -> float:
+        loads = model.element_loads(np.zeros(model.string.count), np.zeros(model.string.count))
+        return float((mu * np.hypot(loads.azimuth_change * np.sin(loads.inclination),
+                                    loads.inclination_change)).max())
+
+    near, tight = bent(3.4), bent(4.0)
+    assert 1.9 < bend(near, 3.4) < 2.0 < bend(tight, 4.0)
+    assert steady_sliding(near, 0.05).hook_load > 100 * near.element_loads(
+        np.zeros(near.string.count), np.zeros(near.string.count)).weight.sum()
+    for case, velocity in ((f4_model(), 0.12), (f4_model(), -0.12), (near, 0.05)):
+        assert _balance_residual(case, velocity) < 5e-12   # 1.1e-12 measured (the near lock-up)
+    for velocity in (0.05, -0.05):
+        with pytest.raises(OperatingPointError, match="capstan lock-up"):
+            steady_sliding(tight, velocity)
