@@ -20,7 +20,8 @@ machine; compare the ratios of one run, the machine here is shared):
 - a broomstick of 40 bit depths, pulling and lowering (80 points), in one call (``SteadyModel.hook_loads``)
   against 40 old models each solved twice;
 - where the time goes: the geometry passes of a solution (``SlidingState.geometry_passes``), the
-  cost of one pass and of making a bit depth's string;
+  cost of one pass, of making a bit depth's string in C (many bit depths in one call, less the
+  solve) and of the call from Python;
 - the largest relative difference of today's hook loads from the baseline's over the broomstick.
 
 Outside a git checkout (or without the baseline revision) it says so and measures nothing.
@@ -69,12 +70,19 @@ def baseline_revision(requested: str | None) -> str | None:
 
 def per_call(function, number: int, repeat: int = 5) -> float:
     """Seconds per call: the best of ``repeat`` means over ``number`` calls."""
-    best = float("inf")
+    return interleaved([(function, number)], repeat)[0]
+
+
+def interleaved(measured: list[tuple], repeat: int) -> list[float]:
+    """Seconds per call of each (function, number of calls) of ``measured``: the best of ``repeat``
+    rounds, each timing every function in turn (so that a busy spell of the machine falls on all)."""
+    best = [float("inf")] * len(measured)
     for _ in range(repeat):
-        started = time.perf_counter()
-        for _ in range(number):
-            function()
-        best = min(best, (time.perf_counter() - started) / number)
+        for k, (function, number) in enumerate(measured):
+            started = time.perf_counter()
+            for _ in range(number):
+                function()
+            best[k] = min(best[k], (time.perf_counter() - started) / number)
     return best
 
 
@@ -127,13 +135,16 @@ def main() -> None:
         def new_depth() -> float:
             return deepest - 1e-3 * (next(fresh) % 100_000)   # a bit depth not evaluated just before
 
-        new_s = per_call(lambda: model.hook_load(new_depth(), 0.0, speed, friction), 200)
         old_s = per_call(lambda: old_load(new_depth(), 0.0, speed), 20)
         count = 500
         travels = np.linspace(0.0, deepest_pull.length_m, count)
         length, top = model.top_section(deepest)
-        solve_c = per_call(lambda: model.strings.hook_loads(length, top, speed, 0.0, travels,
-                                                            model.friction_scale(friction)), 1, 5) / count
+        scale = model.friction_scale(friction)
+        lengths, tops = model.top_section(deepest - 1e-3 * np.arange(count))
+        new_s, solve_c, strings_c = (seconds / points for seconds, points in zip(interleaved(
+            [(lambda: model.hook_load(new_depth(), 0.0, speed, friction), 200),
+             (lambda: model.strings.hook_loads(length, top, speed, 0.0, travels, scale), 1),
+             (lambda: model.strings.hook_loads(lengths, tops, speed, 0.0, travels, scale), 1)], 15), (1, count, count)))
         made = old_model(deepest)
         today = hook_load_model(trip, deepest)
         solve_python = per_call(lambda: steady_sliding(today, speed), 200)
@@ -165,12 +176,12 @@ def main() -> None:
               f"{old_broomstick_s * 1e3:.2f} ms, new / old = {broomstick_s / old_broomstick_s:.3f} "
               f"({old_broomstick_s / broomstick_s:.0f}x); hook loads differ by at most {difference:.2g} relative")
         per_point = broomstick_s / (DEPTHS * velocities.size)
-        string_s = max(new_s - solve_c, 0.0)
         print(f"  where the time goes: a solution takes {state.geometry_passes} geometry passes (the element loads at "
               f"the displacements, then every tension in closed form from the bit up, until the displacements move by "
               f"at most 1e-12 (1 m + the string's length)), {solve_c / state.geometry_passes * 1e6:.1f} us a pass, "
               f"{solve_c / state.geometry_passes / today.string.count * 1e9:.0f} ns an element; making a bit depth's "
-              f"string and calling from Python {string_s * 1e6:.1f} us; a broomstick point {per_point * 1e6:.1f} us; "
+              f"string in C {(strings_c - solve_c) * 1e6:.1f} us ({count} bit depths in one call, less the solve), "
+              f"the call from Python {(new_s - strings_c) * 1e6:.1f} us; a broomstick point {per_point * 1e6:.1f} us; "
               f"building the steady model once {built * 1e3:.2f} ms")
 
 
