@@ -12,6 +12,7 @@ import pytest
 import steady_reference_cases as cases
 from hookload.field.calibration import applied
 from hookload.field.model import hook_load_model
+from fmu_base import ParameterError
 from hookload_physics import HookLoadModel
 from hookload_physics.linear import OperatingPointError, steady_hook_loads, steady_sliding
 
@@ -152,3 +153,92 @@ def test_a_lowered_lab_string_that_cannot_slide_is_nan_in_a_lenient_batch():
     assert loads[0] == steady_sliding(model, velocity, flow).hook_load and np.isnan(loads[1])
     with pytest.raises(OperatingPointError, match=r"operating point \(1,\): .*top spring only pulls"):
         steady_hook_loads(model, [velocity, -velocity], flow)
+
+
+def test_the_model_built_once_gives_each_bit_depth_what_its_own_model_gives_exactly():
+    """steady_pulling_load(s) on the trip's SteadyModel (the string of each bit depth made in C,
+    the tables passed as numbers) against steady_sliding on hook_load_model of the bit depth and
+    friction: every bit depth, both directions, travels, another friction, a bit depth below the
+    trip's deepest (a longer hole: another SteadyModel) and a broomstick over bit depths in one call."""
+    from hookload.field.model import steady_model, steady_pulling_load, steady_pulling_loads
+    from hookload.field.trip import Friction
+
+    trip = cases._trip(cases.ROOT / "scenarios" / "trips" / "F-4.toml")
+    rougher = replace(trip, friction=Friction(0.3, 0.25))
+    deeper = trip.deepest_bit_depth + 40.0
+    depths = np.array([1200.0, 2085.0, trip.deepest_bit_depth])
+    speeds = np.array([0.12, -0.12])
+    for depth in (*depths, deeper):
+        for friction in (None, rougher.friction):
+            own = hook_load_model(trip if friction is None else rougher, depth)
+            for speed in speeds:
+                expected = [steady_sliding(own, speed, 0.0, travel).hook_load for travel in (0.0, 7.5)]
+                assert [steady_pulling_load(trip, depth, travel, speed, friction) for travel in (0.0, 7.5)] \
+                    == expected
+                assert list(steady_pulling_loads(trip, depth, np.array([0.0, 7.5]), np.full(2, speed),
+                                                 friction)) == expected
+    assert steady_model(trip, deeper) is not steady_model(trip, 1200.0) is steady_model(rougher, 2085.0)
+    broomstick = steady_model(trip, 1200.0).hook_loads(depths[:, None], 3.0, speeds[None, :], rougher.friction)
+    for (row, column), load in np.ndenumerate(broomstick):
+        assert load == steady_sliding(hook_load_model(rougher, depths[row]), speeds[column], 0.0, 3.0).hook_load
+
+
+def test_a_point_of_the_model_built_once_without_a_state_says_why():
+    from hookload.field.model import steady_model
+
+    trip = cases._trip(cases.ROOT / "scenarios" / "trips" / "F-4.toml")
+    model = steady_model(trip, 2085.0)
+    with pytest.raises(OperatingPointError, match=r"^operating point \(1,\): block_velocity = 0.0 m/s: the sliding"):
+        model.hook_loads(2085.0, 0.0, [0.1, 0.0], trip.friction)
+    with pytest.raises(OperatingPointError, match=r"^block_velocity = nan m/s: the sliding"):
+        model.hook_load(2085.0, 0.0, math.nan, trip.friction)
+    with pytest.raises(ParameterError, match=r"^operating point \(0,\): the string with its top section .* must be >= "
+                                             r"the initial bit depth"):
+        model.hook_loads([model.hole + 5.0, 2085.0], 0.0, 0.1, trip.friction)
+    with pytest.raises(ValueError, match="top_length: accepted finite lengths > 0 m"):
+        model.hook_loads([2085.0, math.nan], 0.0, 0.1, trip.friction)
+    loads = model.strings.hook_loads(*model.top_section([2085.0, model.hole + 5.0]), 0.1, strict=False)
+    assert np.isfinite(loads[0]) and np.isnan(loads[1])
+
+
+def _balance_residual(model: HookLoadModel, velocity: float) -> float:
+    """The largest residual of the elements' force balances (thesis eqs. 29-32 at zero
+    acceleration) at the steady state, over the largest tension: T_i - T_(i+1) - w cos(theta) -
+    F_fluid - sign(V) ((mu_k + mu_v |V|) F_n(T_mean) + F_r), F_fluid the mud's force toward the
+    exit and T_i the tension at element i's top."""
+    from hookload_physics.kernel import normal_force
+
+    state = steady_sliding(model, velocity)
+    loads = model.element_loads(state.displacement, np.full(model.string.count, velocity))
+    below = np.append(state.tension[1:], 0.0)
+    mean = 0.5 * (state.tension + below)
+    mu = loads.mu_kinetic + loads.mu_viscous * abs(velocity)
+    normal = normal_force(loads.weight, loads.inclination, loads.inclination_change, loads.azimuth_change, mean)
+    residual = (state.tension - below - loads.axial_weight + loads.drag + loads.pressure
+                - math.copysign(1.0, velocity) * (mu * normal + loads.restriction_kinetic))
+    return float(np.abs(residual).max() / np.abs(state.tension).max())
+
+
+def test_the_tensions_balance_every_element_and_a_bend_too_tight_locks_up():
+    """The closed form (the quadratic's root on the friction's side) balances every element, also
+    in a bend where the friction nearly outgrows the tension (mu sqrt(dphi^2 sin^2 theta + dtheta^2)
+    just below 2: the tension of the bend many times the string's weight); beyond 2 Newton's
+    method finds the lock-up, pulling and lowering."""
+    def bent(mu: float) -> HookLoadModel:
+        return HookLoadModel({"survey": "0, 0; 2.5, 0; 3.5, 60", "mu_kinetic_pipe": mu, "mu_static_pipe": mu,
+                              "mu_kinetic_bha": mu, "mu_static_bha": mu})
+
+    def bend(model: HookLoadModel, mu: float) -> float:
+        loads = model.element_loads(np.zeros(model.string.count), np.zeros(model.string.count))
+        return float((mu * np.hypot(loads.azimuth_change * np.sin(loads.inclination),
+                                    loads.inclination_change)).max())
+
+    near, tight = bent(3.4), bent(4.0)
+    assert 1.9 < bend(near, 3.4) < 2.0 < bend(tight, 4.0)
+    assert steady_sliding(near, 0.05).hook_load > 100 * near.element_loads(
+        np.zeros(near.string.count), np.zeros(near.string.count)).weight.sum()
+    for case, velocity in ((f4_model(), 0.12), (f4_model(), -0.12), (near, 0.05)):
+        assert _balance_residual(case, velocity) < 5e-12   # 1.1e-12 measured (the near lock-up)
+    for velocity in (0.05, -0.05):
+        with pytest.raises(OperatingPointError, match="capstan lock-up"):
+            steady_sliding(tight, velocity)
