@@ -221,6 +221,13 @@ def test_the_forecast_command_writes_its_table_and_plot(tmp_path, capsys):
     assert table[0].startswith("pull,start_time_s,bit_depth_start_m,pulls_fitted,predicted_hook_load_kN,sigma_kN")
     assert len(table) == 1 + 7 and (out / "forecast.png").stat().st_size > 10_000
     assert "from the 6th pull" in capsys.readouterr().out
+    header, *rows = [line.split(",") for line in table]
+    samples = [int(row[header.index("measured_samples")]) for row in rows]
+    spreads = [row[header.index("measured_uncertainty_kN")] for row in rows]
+    print(f"samples per pull {samples}, the figures' uncertainty {spreads} kN")
+    assert all(n >= 1 for n in samples)
+    assert all((spread == "") == (n < 3) for n, spread in zip(samples, spreads))   # no scatter from two samples
+    assert all(0.0 < float(spread) < 50.0 for spread in spreads if spread)
 
 
 def test_an_injected_overpull_is_flagged_by_the_command_and_one_outside_the_log_refused(tmp_path, capsys):

@@ -38,6 +38,8 @@ def forecast_columns(forecasts: list[PullForecast]) -> dict[str, list]:
         "band_low_kN": [_kn(f.predicted_N - f.band_N) for f in forecasts],
         "band_high_kN": [_kn(f.predicted_N + f.band_N) for f in forecasts],
         "measured_hook_load_kN": [_kn(f.measured_N) for f in forecasts],
+        "measured_samples": [f.compared.samples for f in forecasts],
+        "measured_uncertainty_kN": [_kn(f.compared.uncertainty_N) for f in forecasts],
         "error_kN": [_kn(f.error_N) for f in forecasts],
         "error_percent": [100.0 * f.error_N / f.measured_N for f in forecasts],
         "inside_band": [abs(f.error_N) <= f.band_N for f in forecasts],

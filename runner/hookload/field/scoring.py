@@ -85,6 +85,22 @@ class PullSamples:
         return self.judged[0].size
 
     @property
+    def uncertainty_N(self) -> float:
+        """The uncertainty (N) the log's sampling leaves in the pull's figure, whatever the model:
+        the figure is the median of :attr:`samples` judged samples, whose scatter s about the
+        model's shape within the pull (1.4826 times the median absolute deviation of measured -
+        predicted, robust to a sample taken as the string leaves the slips) makes a median
+        uncertain by sqrt(pi / 2) s / sqrt(n) (the asymptotic standard error of a sample median
+        of normal data, Kendall & Stuart, The Advanced Theory of Statistics, vol. 1, 10.10).
+        NaN below three samples, whose scatter says nothing."""
+        measured, predicted = self.judged
+        if measured.size < 3:
+            return math.nan
+        residual = measured - predicted
+        spread = 1.4826 * float(np.median(np.abs(residual - np.median(residual))))
+        return math.sqrt(math.pi / 2.0) * spread / math.sqrt(measured.size)
+
+    @property
     def steady_error_N(self) -> float:
         """The pull's error (N): :attr:`predicted_N` - :attr:`measured_N`."""
         return self.predicted_N - self.measured_N
@@ -217,20 +233,9 @@ def score(compared: list[PullSamples]) -> Score:
 
 def sampling_floor_percent(compared: list[PullSamples]) -> float:
     """The error (RMS, % of the measured load) that the log's sampling alone gives the pulls'
-    figures, whatever the model: a pull's figure is the median of its n judged samples, whose
-    scatter s about the model's shape within the pull (1.4826 times the median absolute
-    deviation of measured - predicted, robust to a sample taken as the string leaves the slips)
-    makes the median uncertain by sqrt(pi / 2) s / sqrt(n) (the asymptotic standard error of a
-    sample median of normal data, Kendall & Stuart, The Advanced Theory of Statistics, vol. 1,
-    10.10).  Pulls with fewer than three judged samples are left out; NaN if none is left."""
-    relative = []
-    for c in compared:
-        measured, predicted = c.judged
-        if measured.size < 3:
-            continue
-        residual = measured - predicted
-        spread = 1.4826 * float(np.median(np.abs(residual - np.median(residual))))
-        relative.append(math.sqrt(math.pi / 2.0) * spread / math.sqrt(measured.size) / c.measured_N)
+    figures, whatever the model: the RMS of each pull's :attr:`PullSamples.uncertainty_N` over
+    its figure, pulls with fewer than three judged samples left out; NaN if none is left."""
+    relative = [c.uncertainty_N / c.measured_N for c in compared if math.isfinite(c.uncertainty_N)]
     return 100.0 * _rms(relative) if relative else math.nan
 
 
