@@ -26,19 +26,17 @@ def window_samples(trip: Trip, pull: Pull) -> int:
     return max(1, min(pull.steady.size, round(OVERPULL_LENGTH_M / per_sample) if per_sample > 0 else 1))
 
 
-def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
-                       scatter: tuple[float, float]) -> tuple[float, float]:
-    """The excess (N) of the stretch of ``window`` consecutive samples that stands highest above
-    the band updated with the other samples, and the flag limit for it (N); ``scatter``: (e, e_n)
-    of the module description.  The stroke as a whole is a stretch too, judged against the
-    forecast's own band (its mean residual over FLAG_SIGMA sigma): an anomaly over every sample
-    of a short stroke leaves no sample to update the band with, and would otherwise be taken for
-    the stroke's offset."""
+def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
+                    scatter: tuple[float, float]) -> tuple[int, float, float, float]:
+    """The stretch of ``window`` consecutive samples that stands highest above the band updated
+    with the other samples: its first position, its excess (N), the flag limit for it (N) and the
+    offset b' (N) the other samples give; ``scatter``: (e, e_n) of the module description of
+    :mod:`forecast`."""
     residual = measured - predicted
     window = min(window, residual.size)
     sample, stretch = scatter
     share = min(1.0, sample ** 2 / (window * stretch ** 2))
-    best, ratio = (-math.inf, math.inf), -math.inf
+    best, ratio = (0, -math.inf, math.inf, 0.0), -math.inf
     for first in range(residual.size - window + 1):
         inside = residual[first:first + window]
         others = np.concatenate([residual[:first], residual[first + window:]])
@@ -47,6 +45,18 @@ def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int,
         excess = float(np.mean(inside)) - offset
         limit = FLAG_SIGMA * math.sqrt(1.0 / precision + stretch ** 2)
         if excess / limit > ratio:
-            best, ratio = (excess, limit), excess / limit
-    whole = (float(np.mean(residual)), FLAG_SIGMA * sigma_N)
-    return whole if whole[0] / whole[1] > ratio else best
+            best, ratio = (first, excess, limit, offset), excess / limit
+    return best
+
+
+def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
+                       scatter: tuple[float, float]) -> tuple[float, float]:
+    """The excess (N) of the stretch of ``window`` consecutive samples that stands highest above
+    the band updated with the other samples, and the flag limit for it (N) (:func:`highest_stretch`).
+    The stroke as a whole is a stretch too, judged against the
+    forecast's own band (its mean residual over FLAG_SIGMA sigma): an anomaly over every sample
+    of a short stroke leaves no sample to update the band with, and would otherwise be taken for
+    the stroke's offset."""
+    _, excess, limit, _ = highest_stretch(measured, predicted, window, sigma_N, scatter)
+    whole = (float(np.mean(measured - predicted)), FLAG_SIGMA * sigma_N)
+    return whole if whole[0] / whole[1] > excess / limit else (excess, limit)

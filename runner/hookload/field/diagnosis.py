@@ -1,0 +1,429 @@
+"""Where in the hole a flagged anomaly sits and what kind of restriction it is likely to be.
+
+**Catches.**  A stroke is judged with the forecaster's flag rule (:mod:`flags`) on its steady
+samples, and on its moving samples too, the break-over sample included (a breakout overpull sits
+there, which the steady part leaves out).  In a flagged stroke the catches are the runs of moving
+samples whose residual (measured - forecast, taken the other way on a lowering stroke: a
+set-down) stands above the offset the stroke's other samples give by more than the flag limit of
+the stroke's highest stretch (:func:`flags.highest_stretch`), that stretch always one of them.
+
+**Where.**  A restriction fixed in the hole at measured depth D catches a diameter change of the
+string when it reaches D: while pulling, an upward-facing shoulder (a connection's top, the top
+of a section wider than the one above it, the top of a BHA); while lowering, a downward-facing
+one (the bit first, a connection's bottom, the foot of a section wider than the one below).  The
+element at height d above the bit stands at D = bit depth - d; it reached D between the sample
+before the catch's first and that first sample, so D lies in [b_i - d, b_(i-1) - d] (pulling)
+with b the log's bit depth: the uncertainty is half the block travel of one sampling interval
+(speed x interval / 2), widened by :data:`STRETCH_MARGIN_M` for the string's stretch under the
+catch.  One catch gives one candidate depth per element (the string's tally); the catches of a
+restriction fixed in the hole share one, so a group's candidates are those every catch of it
+allows, less those that an element able to catch crossed in an analysed stroke without being
+caught.  Joints of one length repeat the candidates one joint apart; on a trip out the lowest
+element meets the restriction last, so until then they stay apart (the report lists them all).
+
+**What kind** (the thesis, section 2.4, after Aadnoy et al., Advanced Drilling and Well
+Technology, SPE 2009, and Skalle, Drilling Fluid Engineering, 2010):
+
+- *sticking / gel*: a breakout overpull at the stroke's first moving samples, none while the
+  string moves, growing with the time the string stood still before the stroke (a gelled fluid
+  and static friction build with rest time: the gel strength's rise with time, API RP 13B-1's 10 s
+  and 10 min gels);
+- *ledge*: fixed in the hole, caught by every diameter change that meets it, running in (a
+  set-down) as well as pulling, its size steady (ledges form where soft and hard rock alternate);
+- *key seat*: fixed in the hole in a dogleg (a dogleg severity of at least :data:`DOGLEG_DEG_PER_30M`),
+  caught pulling out by the larger outer diameters only (the groove the pipe body wore passes the
+  body and the smaller ODs; tool joints and collars wider than it stick);
+- *tight hole*: fixed in the hole, worse at each pass (a swelling formation closing in);
+- *cuttings bed*: drag that builds with the travel through a deviated zone (inclination above
+  :data:`DEVIATED_DEG`), the bed dragged along with the string; not tied to one hole depth.
+
+A group whose evidence does not separate the kinds is "undecided", with the kinds it leaves
+open.  The confidence is a score, not a probability: 1 - 1 / (n + 1) for n catches that agree
+with the kind's rule (one catch: 0.5), lowered to half where the rule rests on one sign only.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .flags import FLAG_SIGMA, highest_stretch, overpull_statistic, window_samples
+from .forecast import PullForecast
+from .pulls import DOWN, UP
+from .trip import DEFAULT_JOINT_LENGTH, Trip
+
+KINDS = ("ledge", "key_seat", "tight_hole", "cuttings_bed", "sticking")
+UNDECIDED = "undecided"
+FIXED_KINDS = ("ledge", "key_seat", "tight_hole")
+STRETCH_MARGIN_M = 0.5       # m, the string's stretch under a catch of a few 100 kN (F-4: 100 kN / 450 kN/m)
+DOGLEG_DEG_PER_30M = 3.0     # deg/30 m, a high dogleg where key seats form (Aadnoy et al. 2009, ch. on doglegs)
+DEVIATED_DEG = 20.0          # deg; cuttings settle on the low side of a deviated hole (thesis 2.4, after
+#                              Skalle 2010); the thesis gives no angle: an assumption of this module
+BREAKOUT_SAMPLES = 2         # a catch starting within this many moving samples of the stroke's first is at break-over
+GROWTH_RATIO = 1.5           # a tight hole's last catch over its first
+DRAG_RANK = 0.8              # Spearman rank correlation of the residual with travel for drag that builds
+
+
+@dataclass(frozen=True)
+class Element:
+    """A diameter change of the string: ``offset_m`` above the bit (m), its outer diameter (m),
+    and the direction(s) it catches a restriction in (UP: its shoulder faces up, met pulling out)."""
+
+    name: str
+    offset_m: float
+    od_m: float
+    catches: tuple[int, ...]
+
+
+def string_elements(trip: Trip) -> list[Element]:
+    """The string's diameter changes from the bit up, with the bit at the trip's deepest depth:
+    the bit, each section's joints' connections (one at the top of every joint), and each
+    boundary between sections of different outer diameter."""
+    elements = [Element("bit", 0.0, trip.string[0].od_m, (DOWN, UP) if trip.string[0].bha else (DOWN,))]
+    bottom = 0.0
+    below = sum(s.length_m for s in trip.string[:-1])
+    for index, section in enumerate(trip.string):
+        length = section.length_m if section.length_m is not None else trip.deepest_bit_depth - below
+        joint = section.joint_length_m or DEFAULT_JOINT_LENGTH
+        if section.connection is not None and section.connection.od_m > section.od_m:
+            count = int(math.floor(length / joint + 1e-9))
+            for k in range(1, count + 1):
+                elements.append(Element(f"{section.name} connection {k}", bottom + k * joint,
+                                        section.connection.od_m, (UP, DOWN)))
+        bottom += length
+        above = trip.string[index + 1] if index + 1 < len(trip.string) else None
+        if above is not None and above.od_m != section.od_m:
+            faces = (UP,) if section.od_m > above.od_m else (DOWN,)
+            name = f"top of {section.name}" if section.od_m > above.od_m else f"foot of {above.name}"
+            elements.append(Element(name, bottom, max(section.od_m, above.od_m), faces))
+    return sorted(elements, key=lambda e: e.offset_m)
+
+
+@dataclass(frozen=True)
+class Catch:
+    """A run of a stroke's moving samples caught above its forecast: the stroke (its forecast's
+    position ``index`` and number), log sample indices, its size (N, the run's highest excess),
+    the bit depth interval (m) in which the catching element met the restriction, the block
+    travel into the stroke (m), the rest before the stroke (s), and whether it is at break-over."""
+
+    index: int
+    stroke: int
+    direction: int
+    samples: tuple[int, ...]
+    size_N: float
+    limit_N: float
+    bit_low_m: float
+    bit_high_m: float
+    travel_m: float
+    rest_s: float
+    breakout: bool
+    whole_stroke: bool
+    rank_with_travel: float
+
+    @property
+    def bit_depth_m(self) -> float:
+        return 0.5 * (self.bit_low_m + self.bit_high_m)
+
+
+def _spearman(x: np.ndarray, y: np.ndarray) -> float:
+    """Spearman's rank correlation (Pearson's of the ranks; ties not averaged), 0 for fewer than 3."""
+    if x.size < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
+        return 0.0
+    return float(np.corrcoef(np.argsort(np.argsort(x)), np.argsort(np.argsort(y)))[0, 1])
+
+
+def rest_before(trip: Trip, forecasts: list[PullForecast], index: int) -> float:
+    """Seconds the string stood still before stroke ``index``: since the end of the stroke before
+    it (the log's start for the first)."""
+    start = forecasts[index].pull.start_time_s
+    before = forecasts[index - 1].pull.end_time_s if index else float(trip.log.time_s[0])
+    return max(0.0, start - before)
+
+
+def stroke_flagged(trip: Trip, forecast: PullForecast) -> bool:
+    """The stroke flagged by the flag rule on its steady samples (the forecaster's flag) or on its
+    moving samples, the break-over included."""
+    if forecast.flagged:
+        return True
+    c = forecast.compared
+    if c.measured_moving.size == 0:
+        return False
+    sign = forecast.pull.direction
+    excess, limit = overpull_statistic(sign * c.measured_moving, sign * c.predicted_moving,
+                                       window_samples(trip, forecast.pull), forecast.sigma_N, forecast.scatter_N)
+    return excess > limit
+
+
+def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Catch]:
+    """The catches of stroke ``index`` (none unless it is flagged; see the module description)."""
+    forecast = forecasts[index]
+    if not stroke_flagged(trip, forecast):
+        return []
+    c, pull = forecast.compared, forecast.pull
+    sign = pull.direction
+    residual = sign * (c.measured_moving - c.predicted_moving)
+    if residual.size == 0:
+        return []
+    window = window_samples(trip, pull)
+    first, excess, limit, offset = highest_stretch(sign * c.measured_moving, sign * c.predicted_moving, window,
+                                                   forecast.sigma_N, forecast.scatter_N)
+    whole = float(np.mean(residual)) / (FLAG_SIGMA * forecast.sigma_N) > excess / limit
+    sample_limit = FLAG_SIGMA * forecast.scatter_N[0]
+    above = residual - offset > sample_limit
+    stretch = slice(first, first + min(window, residual.size))
+    if whole:
+        above[:] = True
+    elif not above[stretch].any():
+        above[first + int(np.argmax(residual[stretch]))] = True
+    bit, block = trip.log.channels["bit_depth"], trip.log.channels["block_position"]
+    start_height = block[max(pull.start - 1, 0)]
+    travel = sign * (block[c.moving] - start_height)
+    rank = _spearman(travel, residual)
+    edges = np.diff(np.concatenate([[0], above.astype(np.int8), [0]]))
+    runs = list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))
+    rest = rest_before(trip, forecasts, index)
+    found = []
+    for low, high in runs:
+        onset = int(c.moving[low])
+        previous = onset - 1 if onset > 0 and np.isfinite(bit[onset - 1]) else onset
+        depths = (float(bit[onset]), float(bit[previous]))
+        found.append(Catch(index, pull.number, sign, tuple(int(i) for i in c.moving[low:high + 1]),
+                           float(np.max(residual[low:high + 1]) - offset), limit, min(depths), max(depths),
+                           float(travel[low]), rest, bool(low < BREAKOUT_SAMPLES and 2 * (high + 1) <= residual.size),
+                           bool(whole), rank))
+    return found
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A hole depth interval (m MD) a group's catches allow, and the elements that met it there."""
+
+    low_m: float
+    high_m: float
+    elements: tuple[str, ...]
+    od_m: float
+
+    @property
+    def depth_m(self) -> float:
+        return 0.5 * (self.low_m + self.high_m)
+
+    @property
+    def half_width_m(self) -> float:
+        return 0.5 * (self.high_m - self.low_m)
+
+
+def candidates_of(catch: Catch, elements: list[Element]) -> list[Candidate]:
+    """One candidate depth per element that can catch in the catch's direction (module description)."""
+    found = []
+    for element in elements:
+        if catch.direction not in element.catches or element.offset_m > catch.bit_high_m:
+            continue
+        found.append(Candidate(catch.bit_low_m - element.offset_m - STRETCH_MARGIN_M,
+                               catch.bit_high_m - element.offset_m + STRETCH_MARGIN_M, (element.name,),
+                               element.od_m))
+    return found
+
+
+def _intersect(ours: list[Candidate], theirs: list[Candidate]) -> list[Candidate]:
+    kept = []
+    theirs = sorted(theirs, key=lambda c: c.low_m)
+    for a in sorted(ours, key=lambda c: c.low_m):
+        for b in theirs:
+            if b.low_m > a.high_m:
+                break
+            low, high = max(a.low_m, b.low_m), min(a.high_m, b.high_m)
+            if low <= high:
+                kept.append(Candidate(low, high, a.elements + b.elements, min(a.od_m, b.od_m)))
+    return kept
+
+
+@dataclass
+class Group:
+    """Catches taken for one cause while the strokes are read (see :func:`diagnose`)."""
+
+    pattern: str                     # "fixed in the hole", "at break-over", "grows with travel"
+    catches: list[Catch] = field(default_factory=list)
+    candidates: list[Candidate] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class Diagnosis:
+    """One restriction's diagnosis: its kind (or "undecided" with the kinds left open), how sure
+    (a score in [0, 1]), where (candidate hole depths, m MD, with their half-widths), its pattern
+    and the evidence in words."""
+
+    kind: str
+    confidence: float
+    pattern: str
+    strokes: tuple[int, ...]
+    catches: tuple[Catch, ...]
+    candidates: tuple[Candidate, ...]
+    evidence: str
+    open_kinds: tuple[str, ...] = ()
+
+    @property
+    def depth_m(self) -> float:
+        """The deepest candidate depth (m MD; NaN without a candidate): the first met running in."""
+        return max((c.depth_m for c in self.candidates), default=math.nan)
+
+
+def dogleg_severity(trip: Trip, depth_m: float) -> float:
+    """Dogleg severity (deg per 30 m) of the survey interval around ``depth_m``: the angle between
+    the stations' directions over their distance (the minimum-curvature dogleg, Aadnoy et al. 2009)."""
+    t = trip.trajectory
+    j = int(np.clip(np.searchsorted(t.md_m, depth_m), 1, t.md_m.size - 1))
+    i1, i2 = np.radians(t.inclination_deg[j - 1:j + 1])
+    a1, a2 = np.radians(t.azimuth_deg[j - 1:j + 1])
+    cosine = math.cos(i1) * math.cos(i2) + math.sin(i1) * math.sin(i2) * math.cos(a2 - a1)
+    return math.degrees(math.acos(max(-1.0, min(1.0, cosine)))) / max(t.md_m[j] - t.md_m[j - 1], 1e-9) * 30.0
+
+
+def deviated_below(trip: Trip, depth_m: float) -> bool:
+    """Whether the hole from the rig floor to ``depth_m`` is inclined above DEVIATED_DEG anywhere."""
+    t = trip.trajectory
+    inside = t.md_m <= depth_m
+    return bool(inside.any() and np.max(t.inclination_deg[inside]) > DEVIATED_DEG)
+
+
+def _crossed_uncaught(trip: Trip, forecasts: list[PullForecast], upto: int, candidates: list[Candidate],
+                      elements: list[Element], direction: int) -> np.ndarray:
+    """Per candidate, the largest and the smallest outer diameter (m; 0 and inf for none) of the
+    elements able to catch in ``direction`` that met its depth inside a stroke before ``upto``
+    and were not caught there: the residual at the sample they met it and the next stood less
+    than half the sample limit (FLAG_SIGMA x e) above the stroke's median residual; shape
+    (candidates, 2)."""
+    bit = trip.log.channels["bit_depth"]
+    able = [e for e in elements if direction in e.catches]
+    offsets = np.array([e.offset_m for e in able])
+    ods = np.array([e.od_m for e in able])
+    depths = np.array([c.depth_m for c in candidates])
+    largest, smallest = np.zeros(depths.size), np.full(depths.size, np.inf)
+    for forecast in forecasts[:upto]:
+        c = forecast.compared
+        if forecast.pull.direction != direction or c.moving.size < 3:
+            continue
+        depth = bit[c.moving]
+        residual = direction * (c.measured_moving - c.predicted_moving)
+        quiet = residual - np.median(residual) < 0.5 * FLAG_SIGMA * forecast.scatter_N[0]
+        quiet = quiet & np.append(quiet[1:], True)
+        # the first moving sample at which each element has reached each candidate depth
+        reached = np.minimum.accumulate(depth) if direction == UP else np.maximum.accumulate(depth)
+        position = np.searchsorted(-direction * reached, -direction * (depths[:, None] + offsets[None, :]),
+                                   side="left")
+        inside = (position > 0) & (position < c.moving.size)
+        uncaught = inside & quiet[np.clip(position, 0, c.moving.size - 1)]
+        largest = np.maximum(largest, np.max(np.where(uncaught, ods[None, :], 0.0), axis=1, initial=0.0))
+        smallest = np.minimum(smallest, np.min(np.where(uncaught, ods[None, :], np.inf), axis=1, initial=np.inf))
+    return np.column_stack([largest, smallest])
+
+
+def _confidence(n: int) -> float:
+    return round(1.0 - 1.0 / (n + 1), 2)
+
+
+def _decide(trip: Trip, forecasts: list[PullForecast], upto: int, group: Group, elements: list[Element]) -> Diagnosis:
+    catches = group.catches
+    strokes = tuple(sorted({c.stroke for c in catches}))
+    sizes = np.array([c.size_N for c in catches])
+    n = len(catches)
+
+    def result(kind, confidence, evidence, open_kinds=(), candidates=()):
+        return Diagnosis(kind, confidence, group.pattern, strokes, tuple(catches), tuple(candidates), evidence,
+                         tuple(open_kinds))
+
+    if group.pattern == "grows with travel":
+        deepest = max(c.bit_high_m for c in catches)
+        if deviated_below(trip, deepest):
+            return result("cuttings_bed", _confidence(n), f"drag building along the travel in {n} stroke(s) "
+                          f"(rank correlation with travel {min(c.rank_with_travel for c in catches):.2f}), the "
+                          f"hole above {deepest:.0f} m inclined above {DEVIATED_DEG:g} deg")
+        return result(UNDECIDED, 0.0, "drag building along the travel, but no deviated zone for a cuttings bed",
+                      ("cuttings_bed",))
+    if group.pattern == "at break-over":
+        rests = np.array([c.rest_s for c in catches])
+        rank = _spearman(rests, sizes)
+        grows = n >= 3 and rank >= 0.5 or n == 2 and np.ptp(rests) > 0.2 * rests.max() \
+            and (sizes[1] - sizes[0]) * (rests[1] - rests[0]) > 0
+        if n >= 2 and (grows or rank > -0.5):
+            how = "growing with the rest before the stroke" if grows else "the rests too alike to show its growth"
+            return result("sticking", _confidence(n) if grows else 0.5 * _confidence(n),
+                          f"breakout overpull in {n} strokes, none while moving, {how} ({rests.min():.0f}-"
+                          f"{rests.max():.0f} s, rank correlation {rank:.2f})")
+        if n == 1:
+            return result(UNDECIDED, 0.0, "one breakout overpull: sticking, or a restriction where the string "
+                          "stood", ("sticking", *FIXED_KINDS))
+    if len(catches) < 2 or not group.candidates:
+        return result(UNDECIDED, 0.0, f"one catch in stroke {strokes[0]}: whether it is fixed in the hole is "
+                      "not known before a second", KINDS, group.candidates)
+    crossings = _crossed_uncaught(trip, forecasts, upto, group.candidates, elements, catches[0].direction)
+    kept = [(c, smallest) for c, (largest, smallest) in zip(group.candidates, crossings) if largest < c.od_m]
+    if not kept:
+        return result(UNDECIDED, 0.0, "no hole depth explains every catch: elements crossed each candidate "
+                      "depth uncaught", KINDS)
+    candidates = [c for c, _ in kept]
+    where = f"{len(candidates)} candidate depth(s), the deepest {max(c.depth_m for c in candidates):.1f} m MD"
+    lowered = any(c.direction == DOWN for c in catches)
+    if sizes[-1] >= GROWTH_RATIO * sizes[0] and _spearman(np.arange(n, dtype=float), sizes) >= 0.8 \
+            if n >= 3 else sizes[-1] >= GROWTH_RATIO * sizes[0]:
+        return result("tight_hole", _confidence(n), f"fixed in the hole ({where}), caught {n} times, worse at "
+                      f"each pass ({sizes[0] / 1e3:.0f} to {sizes[-1] / 1e3:.0f} kN)", candidates=candidates)
+    smaller_passed = [smallest for c, smallest in kept if smallest < c.od_m]
+    dogleg = max(dogleg_severity(trip, c.depth_m) for c in candidates)
+    if not lowered and dogleg >= DOGLEG_DEG_PER_30M:
+        if smaller_passed:
+            return result("key_seat", _confidence(n), f"fixed in the hole ({where}) in a dogleg of "
+                          f"{dogleg:.1f} deg/30 m, caught {n} times pulling by the {candidates[0].od_m * 1e3:.0f} mm "
+                          f"OD only; a {min(smaller_passed) * 1e3:.0f} mm OD passed", candidates=candidates)
+        return result(UNDECIDED, 0.0, f"fixed in the hole ({where}) in a dogleg of {dogleg:.1f} deg/30 m: a key "
+                      "seat or a ledge (no smaller diameter change has passed it)", ("ledge", "key_seat"),
+                      candidates)
+    return result("ledge", _confidence(n), f"fixed in the hole ({where}), caught {n} times by the diameter "
+                  f"changes{' running in as well' if lowered else ''}, its size steady "
+                  f"({sizes.min() / 1e3:.0f}-{sizes.max() / 1e3:.0f} kN)", candidates=candidates)
+
+
+def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None) -> list[Diagnosis]:
+    """The restrictions that the strokes ``forecasts[:upto]`` show, in the order first caught.
+
+    The strokes are read in time order; each catch joins, in this order: the break-over group
+    (a catch at break-over), the drag group of the stroke before (a catch over the stroke's end
+    whose residual rises with travel, the stroke's rank correlation at least :data:`DRAG_RANK`),
+    a group fixed in the hole whose candidate depths it shares, or a new group of its own."""
+    upto = len(forecasts) if upto is None else upto
+    elements = string_elements(trip)
+    groups: list[Group] = []
+    breakout = None
+    last_drag: tuple[int, Group] | None = None
+    for index in range(upto):
+        for catch in catches_of(trip, forecasts, index):
+            if catch.breakout:
+                if breakout is None:
+                    breakout = Group("at break-over")
+                    groups.append(breakout)
+                breakout.catches.append(catch)
+                breakout.candidates = candidates_of(catch, elements) if len(breakout.catches) == 1 else \
+                    _intersect(breakout.candidates, candidates_of(catch, elements))
+                continue
+            ends = catch.samples[-1] == int(forecasts[index].compared.moving[-1])
+            if ends and catch.rank_with_travel >= DRAG_RANK and not catch.whole_stroke:
+                if last_drag is not None and last_drag[0] >= index - 1:
+                    last_drag[1].catches.append(catch)
+                    last_drag = (index, last_drag[1])
+                else:
+                    group = Group("grows with travel", [catch])
+                    groups.append(group)
+                    last_drag = (index, group)
+                continue
+            mine = candidates_of(catch, elements)
+            for group in groups:
+                if group.pattern != "fixed in the hole" or group.catches[0].direction != catch.direction:
+                    continue
+                shared = _intersect(group.candidates, mine)
+                if shared:
+                    group.catches.append(catch)
+                    group.candidates = shared
+                    break
+            else:
+                groups.append(Group("fixed in the hole", [catch], mine))
+    return [_decide(trip, forecasts, upto, group, elements) for group in groups]

@@ -1,0 +1,257 @@
+"""Restrictions of each kind injected into a real trip's log, and the diagnosis scored on them.
+
+The logs hold no recorded restriction, so the ground truth is made: each kind's load signature,
+built from the string's tally (:func:`diagnosis.string_elements`: where its diameter changes
+are) and the well (its trajectory), is added to the log's hook load at the strokes' moving
+samples (taken from it on a lowering stroke, a set-down), and the strokes' forecasts (made on the
+log as it is, so the fit and the band before each stroke are unchanged, as
+:mod:`injections` does for the overpull flags) judge it:
+
+- *ledge*: at hole depth D, ``size_N`` over ``span`` samples from the sample at which each
+  element able to catch (:class:`diagnosis.Element`) reaches D, pulling and lowering;
+- *key seat*: the same in a dogleg, pulling only, caught only by the elements whose OD is the
+  string's largest connection or section OD;
+- *tight hole*: as a ledge, its size growing by half of ``size_N`` at each catch (a formation
+  closing in);
+- *cuttings bed*: on ``strokes`` consecutive strokes from ``first``, drag rising in proportion
+  to the travel from 0 to ``size_N`` at the stroke's end;
+- *sticking*: on ``strokes`` consecutive strokes from ``first``, ``size_N`` times
+  g(rest) / g(median rest) over the first ``span`` moving samples, g(t) = 1 - exp(-t / T_gel) the
+  rise of a fluid's gel strength with rest time (T_gel = :data:`GEL_TIME_S`, of the order of the
+  10 min of API RP 13B-1's gel reading).
+
+Each is scored as the benchmark and the test do (:func:`score`): the kind named (undecided
+counts as wrong), the hole-depth error of the candidate nearest the truth, the number of strokes
+that met the restriction before its kind was first named right, and the false diagnoses on the
+log as it is.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .diagnosis import FIXED_KINDS, KINDS, UNDECIDED, Diagnosis, deviated_below, diagnose, dogleg_severity, \
+    rest_before, string_elements, DOGLEG_DEG_PER_30M
+from .flags import overpull_statistic, window_samples
+from .forecast import FIRST_SCORED_PULL, PullForecast
+from .pulls import DOWN, UP
+from .trip import Trip
+
+GEL_TIME_S = 600.0     # s, the gel strength's rise time (assumption of the order of API RP 13B-1's 10 min gel)
+DRAG_STROKES = 4       # strokes a cuttings bed or sticking lasts when injected
+SIZES_N = (100e3,)     # the targets' size
+SPANS = (2, 3)         # log samples a catch covers
+
+
+class InjectionError(ValueError):
+    """A restriction that cannot be injected as asked (a depth outside the strokes, a kind the
+    trip's well or string cannot have)."""
+
+
+@dataclass(frozen=True)
+class Restriction:
+    """A restriction to inject: its kind, hole depth (m MD; the fixed kinds), size (N), span
+    (samples), and for the cuttings bed and sticking the first stroke (forecast position) and how
+    many strokes."""
+
+    kind: str
+    size_N: float
+    span: int = 2
+    depth_m: float = math.nan
+    first: int = 0
+    strokes: int = DRAG_STROKES
+
+
+def _catching(trip: Trip, restriction: Restriction, direction: int):
+    elements = [e for e in string_elements(trip) if direction in e.catches]
+    if restriction.kind == "key_seat":
+        if direction != UP:
+            return []
+        largest = max(e.od_m for e in elements if e.name != "bit")
+        elements = [e for e in elements if e.od_m >= largest]
+    return elements
+
+
+def signature(trip: Trip, forecasts: list[PullForecast], restriction: Restriction) -> dict[int, np.ndarray]:
+    """The load added to each stroke's moving samples (N, forecast position -> array over its
+    moving samples; positive: more load on the hook)."""
+    if restriction.kind not in KINDS:
+        raise InjectionError(f"kind {restriction.kind!r}: accepted: {', '.join(KINDS)}")
+    bit, block = trip.log.channels["bit_depth"], trip.log.channels["block_position"]
+    added: dict[int, np.ndarray] = {}
+    caught = 0
+    if restriction.kind in FIXED_KINDS:
+        for index, forecast in enumerate(forecasts):
+            moving = forecast.compared.moving
+            delta = np.zeros(moving.size)
+            direction = forecast.pull.direction
+            for element in _catching(trip, restriction, direction):
+                at = bit[moving] - element.offset_m
+                reached = np.flatnonzero(direction * (restriction.depth_m - at) >= 0.0)
+                start = forecast.pull.start
+                before = bit[max(start - 1, 0)] - element.offset_m
+                if not reached.size or direction * (restriction.depth_m - before) >= 0.0:
+                    continue
+                size = restriction.size_N * (1.0 + 0.5 * caught if restriction.kind == "tight_hole" else 1.0)
+                delta[reached[0]:reached[0] + restriction.span] += size
+                caught += 1
+            if delta.any():
+                added[index] = direction * delta
+        return added
+    chosen = range(restriction.first, min(restriction.first + restriction.strokes, len(forecasts)))
+    rests = [rest_before(trip, forecasts, i) for i in chosen]
+    reference = 1.0 - math.exp(-float(np.median(rests)) / GEL_TIME_S) if rests else 1.0
+    for index, rest in zip(chosen, rests):
+        forecast = forecasts[index]
+        moving, direction = forecast.compared.moving, forecast.pull.direction
+        delta = np.zeros(moving.size)
+        if restriction.kind == "cuttings_bed":
+            travel = direction * (block[moving] - block[max(forecast.pull.start - 1, 0)])
+            delta = restriction.size_N * np.clip(travel / max(float(travel.max()), 1e-9), 0.0, 1.0)
+        else:
+            delta[:restriction.span] = restriction.size_N * (1.0 - math.exp(-rest / GEL_TIME_S)) / reference
+        added[index] = direction * delta
+    return added
+
+
+def with_load(trip: Trip, forecast: PullForecast, delta: np.ndarray) -> PullForecast:
+    """The forecast of a stroke judged on its log with ``delta`` (N) added at its moving samples
+    (and so at its steady samples among them)."""
+    c = forecast.compared
+    moving = c.measured_moving + delta
+    steady = c.measured_steady + delta[np.searchsorted(c.moving, c.steady)] if c.steady.size and \
+        np.isin(c.steady, c.moving).all() else c.measured_steady
+    sign = forecast.pull.direction
+    statistic, limit = overpull_statistic(sign * steady, sign * c.predicted_steady,
+                                          window_samples(trip, forecast.pull), forecast.sigma_N, forecast.scatter_N)
+    return replace(forecast, compared=replace(c, measured_moving=moving, measured_steady=steady),
+                   overpull_N=statistic, flag_limit_N=limit)
+
+
+def injected(trip: Trip, forecasts: list[PullForecast], restriction: Restriction) -> list[PullForecast]:
+    """The forecasts judged on the log with ``restriction`` added."""
+    added = signature(trip, forecasts, restriction)
+    return [with_load(trip, f, added[i]) if i in added else f for i, f in enumerate(forecasts)]
+
+
+def fixed_depths(trip: Trip, forecasts: list[PullForecast], kind: str) -> tuple[float, float]:
+    """The range of hole depths (m MD) that the catching elements cross in the scored strokes."""
+    bit = trip.log.channels["bit_depth"]
+    scored = forecasts[FIRST_SCORED_PULL - 1:] or forecasts
+    low = min(float(np.nanmin(bit[f.compared.moving])) for f in scored if f.compared.moving.size)
+    high = max(float(np.nanmax(bit[f.compared.moving])) for f in scored if f.compared.moving.size)
+    offsets = [e.offset_m for e in string_elements(trip) if e.name != "bit"]
+    return max(1.0, low - max(offsets, default=0.0)), high
+
+
+def random_restrictions(trip: Trip, forecasts: list[PullForecast], kind: str, count: int, seed: int,
+                        size_N: float = SIZES_N[0]) -> list[Restriction]:
+    """``count`` restrictions of ``kind`` at random depths (fixed kinds: where the scored strokes'
+    catching elements pass; a key seat only where the dogleg reaches DOGLEG_DEG_PER_30M) or
+    strokes (from the FIRST_SCORED_PULL-th), spans from SPANS (numpy's PCG64 with ``seed``); none
+    where the trip cannot have the kind (a key seat without a dogleg, a cuttings bed without a
+    deviated zone)."""
+    generator = np.random.default_rng(seed)
+    found = []
+    first = min(FIRST_SCORED_PULL - 1, max(len(forecasts) - DRAG_STROKES, 0))
+    if kind in FIXED_KINDS:
+        low, high = fixed_depths(trip, forecasts, kind)
+        if kind == "key_seat":
+            md = trip.trajectory.md_m
+            steep = [d for d in md[(md >= low) & (md <= high)] if dogleg_severity(trip, d) >= DOGLEG_DEG_PER_30M]
+            if not steep:
+                return []
+        for _ in range(count):
+            depth = float(generator.choice(steep) - generator.uniform(0.0, 5.0)) if kind == "key_seat" \
+                else float(generator.uniform(low, high))
+            found.append(Restriction(kind, size_N, int(generator.choice(SPANS)), depth))
+        return found
+    if kind == "cuttings_bed" and not deviated_below(trip, trip.deepest_bit_depth):
+        return []
+    for _ in range(count):
+        start = int(generator.integers(first, max(first + 1, len(forecasts) - DRAG_STROKES + 1)))
+        found.append(Restriction(kind, size_N, int(generator.choice(SPANS)), first=start))
+    return found
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One injected restriction diagnosed: the kind named at the end, the hole-depth error (m) of
+    the candidate nearest the truth and how many candidates were left, the strokes that met it
+    before its kind was first named right (None: never)."""
+
+    restriction: Restriction
+    named: str
+    depth_error_m: float
+    candidates: int
+    strokes_to_right: int | None
+
+
+def _matching(diagnoses: list[Diagnosis], met: set[int]) -> Diagnosis | None:
+    touching = [d for d in diagnoses if met & {c.index for c in d.catches}]
+    return max(touching, key=lambda d: len(met & {c.index for c in d.catches}), default=None)
+
+
+def outcome(trip: Trip, forecasts: list[PullForecast], restriction: Restriction) -> Outcome:
+    """The diagnosis of the trip's strokes with ``restriction`` injected (see :class:`Outcome`)."""
+    added = signature(trip, forecasts, restriction)
+    judged = [with_load(trip, f, added[i]) if i in added else f for i, f in enumerate(forecasts)]
+    met = sorted(added)
+    final = _matching(diagnose(trip, judged), set(met))
+    if final is None:
+        return Outcome(restriction, UNDECIDED, math.nan, 0, None)
+    error = min((abs(c.depth_m - restriction.depth_m) for c in final.candidates), default=math.nan)
+    right = None
+    if final.kind == restriction.kind:
+        for count, index in enumerate(met, start=1):
+            early = _matching(diagnose(trip, judged, index + 1), set(met[:count]))
+            if early is not None and early.kind == restriction.kind:
+                right = count
+                break
+    return Outcome(restriction, final.kind, error, len(final.candidates), right)
+
+
+@dataclass(frozen=True)
+class DiagnosisScore:
+    """The diagnosis measured on one trip: the outcomes, and the diagnoses on the log as it is."""
+
+    trip: str
+    outcomes: list[Outcome]
+    false_strokes: int
+    strokes: int
+
+    def confusion(self) -> dict[str, dict[str, int]]:
+        table = {kind: {named: 0 for named in (*KINDS, UNDECIDED)} for kind in KINDS}
+        for o in self.outcomes:
+            table[o.restriction.kind][o.named] += 1
+        return {kind: row for kind, row in table.items() if sum(row.values())}
+
+    @property
+    def right_percent(self) -> float:
+        return 100.0 * float(np.mean([o.named == o.restriction.kind for o in self.outcomes])) \
+            if self.outcomes else math.nan
+
+    def depth_errors(self) -> np.ndarray:
+        return np.array([o.depth_error_m for o in self.outcomes
+                         if o.restriction.kind in FIXED_KINDS and math.isfinite(o.depth_error_m)])
+
+    @property
+    def false_per_100(self) -> float:
+        return 100.0 * self.false_strokes / self.strokes if self.strokes else math.nan
+
+
+def false_diagnoses(trip: Trip, forecasts: list[PullForecast]) -> int:
+    """Strokes of the log as it is that a diagnosis naming a kind rests on."""
+    return len({c.index for d in diagnose(trip, forecasts) if d.kind != UNDECIDED for c in d.catches})
+
+
+def score(trip: Trip, forecasts: list[PullForecast], kinds=KINDS, count: int = 10, seed: int = 1) -> DiagnosisScore:
+    """Each of ``kinds`` injected ``count`` times at random (see :func:`random_restrictions`), one
+    at a time, and the log as it is (a kind the trip cannot have is left out)."""
+    outcomes = []
+    for number, kind in enumerate(kinds):
+        for restriction in random_restrictions(trip, forecasts, kind, count, seed + 100 * number):
+            outcomes.append(outcome(trip, forecasts, restriction))
+    return DiagnosisScore(trip.name, outcomes, false_diagnoses(trip, forecasts), len(forecasts))

@@ -1,0 +1,77 @@
+"""Where an anomaly sits and what kind of restriction it is: restrictions of each kind injected
+into F-9's tubing trip (3 s log), the hole depth and kind named, and the log as it is left
+without a diagnosis."""
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hookload.field import diagnosis_injections as injections
+from hookload.field.diagnosis import UNDECIDED, diagnose, string_elements
+from hookload.field.forecast import one_pull_ahead, prepare
+from hookload.field.pulls import find_pulls
+from hookload.field.trip import load_trip
+
+TRIPS = Path(__file__).resolve().parents[1] / "scenarios" / "trips"
+
+
+@pytest.fixture(scope="module")
+def f9_tubing():
+    trip = load_trip(TRIPS / "F-9_tubing.toml")
+    pulls, slips = find_pulls(trip)
+    return trip, one_pull_ahead(prepare(trip, pulls, slips), [])
+
+
+def test_the_string_tally_gives_a_connection_at_every_joint_top(f9_tubing):
+    trip, _ = f9_tubing
+    elements = string_elements(trip)
+    joint = trip.string[0].joint_length_m
+    connections = [e for e in elements if "connection" in e.name]
+    assert elements[0].name == "bit" and elements[0].offset_m == 0.0
+    assert np.allclose(np.diff([e.offset_m for e in connections]), joint)
+    assert connections[0].od_m == trip.string[0].connection.od_m
+
+
+def test_a_ledge_is_found_fixed_in_the_hole_at_its_depth_and_the_clean_log_is_not_diagnosed(f9_tubing):
+    trip, forecasts = f9_tubing
+    assert all(d.kind == UNDECIDED for d in diagnose(trip, forecasts))
+    ledge = injections.Restriction("ledge", 100e3, 2, 271.16)
+    found = injections.outcome(trip, forecasts, ledge)
+    print(found)
+    assert found.named == "ledge" and found.candidates == 1
+    assert found.depth_error_m < 0.5          # the 3 s log's sampling: 0.18 m of travel a sample
+    assert found.strokes_to_right is not None and found.strokes_to_right <= 3
+    # the same catches with the bit depth shifted by 3 m put the restriction 3 m off
+    shifted = dict(trip.log.channels)
+    shifted["bit_depth"] = trip.log.channels["bit_depth"] + 3.0
+    moved = replace(trip, log=replace(trip.log, channels=shifted))
+    off = injections.outcome(moved, forecasts, replace(ledge, depth_m=ledge.depth_m + 3.0))
+    judged = injections.injected(trip, forecasts, ledge)
+    [diagnosis] = [d for d in diagnose(moved, judged) if d.kind == "ledge"]
+    assert abs(diagnosis.depth_m - ledge.depth_m - 3.0) < 0.5 and off.named == "ledge"
+
+
+def test_sticking_and_tight_hole_are_told_from_a_ledge(f9_tubing):
+    trip, forecasts = f9_tubing
+    sticking = injections.outcome(trip, forecasts, injections.Restriction("sticking", 100e3, 3, first=6))
+    tight = injections.outcome(trip, forecasts, injections.Restriction("tight_hole", 100e3, 2, 271.16))
+    print(sticking, tight)
+    assert sticking.named == "sticking" and tight.named == "tight_hole"
+
+
+def test_an_unknown_kind_is_refused_naming_the_kinds(f9_tubing):
+    trip, forecasts = f9_tubing
+    with pytest.raises(injections.InjectionError, match="accepted: ledge, key_seat"):
+        injections.signature(trip, forecasts, injections.Restriction("washout", 100e3))
+
+
+def test_the_score_counts_the_kinds_and_no_false_diagnosis_on_the_log(f9_tubing):
+    trip, forecasts = f9_tubing
+    scored = injections.score(trip, forecasts, kinds=("ledge", "sticking"), count=4)
+    print(scored.confusion(), scored.right_percent)
+    assert scored.false_per_100 == 0.0
+    assert sum(sum(row.values()) for row in scored.confusion().values()) == len(scored.outcomes) == 8
+    assert scored.right_percent >= 50.0
