@@ -62,6 +62,8 @@ DEVIATED_DEG = 20.0          # deg; cuttings settle on the low side of a deviate
 #                              Skalle 2010); the thesis gives no angle: an assumption of this module
 BREAKOUT_SAMPLES = 2         # a catch starting within this many moving samples of the stroke's first is at break-over
 GROWTH_RATIO = 1.5           # a tight hole's last catch over its first
+REFUTING_SHARE = 0.5         # uncaught meetings per catch that refute a depth
+DRAG_GAP_STROKES = 2         # strokes a cuttings bed's drag may skip and stay one group
 DRAG_RANK = 0.8              # Spearman rank correlation of the residual with travel for drag that builds
 
 
@@ -141,17 +143,28 @@ def rest_before(trip: Trip, forecasts: list[PullForecast], index: int) -> float:
     return max(0.0, start - before)
 
 
+def moving_residual(forecast: PullForecast) -> np.ndarray:
+    """The stroke's residual at its moving samples (N: measured - forecast, the other way on a
+    lowering stroke), the break-over sample's raised to the stroke's median where it lies below:
+    a 10 s sample that began in the slips averages part of its interval on the slips and reads
+    hundreds of kN low (F-4), which says nothing of a restriction; a breakout reads high and is kept."""
+    c = forecast.compared
+    residual = forecast.pull.direction * (c.measured_moving - c.predicted_moving)
+    if residual.size > 1:
+        residual[0] = max(residual[0], float(np.median(residual)))
+    return residual
+
+
 def stroke_flagged(trip: Trip, forecast: PullForecast) -> bool:
     """The stroke flagged by the flag rule on its steady samples (the forecaster's flag) or on its
-    moving samples, the break-over included."""
+    moving samples, the break-over included (:func:`moving_residual`)."""
     if forecast.flagged:
         return True
-    c = forecast.compared
-    if c.measured_moving.size == 0:
+    residual = moving_residual(forecast)
+    if residual.size == 0:
         return False
-    sign = forecast.pull.direction
-    excess, limit = overpull_statistic(sign * c.measured_moving, sign * c.predicted_moving,
-                                       window_samples(trip, forecast.pull), forecast.sigma_N, forecast.scatter_N)
+    excess, limit = overpull_statistic(residual, np.zeros(residual.size), window_samples(trip, forecast.pull),
+                                       forecast.sigma_N, forecast.scatter_N)
     return excess > limit
 
 
@@ -162,19 +175,22 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
         return []
     c, pull = forecast.compared, forecast.pull
     sign = pull.direction
-    residual = sign * (c.measured_moving - c.predicted_moving)
+    residual = moving_residual(forecast)
     if residual.size == 0:
         return []
+    raw_first = sign * float(c.measured_moving[0] - c.predicted_moving[0])
     window = window_samples(trip, pull)
-    first, excess, limit, offset = highest_stretch(sign * c.measured_moving, sign * c.predicted_moving, window,
-                                                   forecast.sigma_N, forecast.scatter_N)
+    first, excess, limit, offset = highest_stretch(residual, np.zeros(residual.size), window, forecast.sigma_N,
+                                                   forecast.scatter_N)
     whole = float(np.mean(residual)) / (FLAG_SIGMA * forecast.sigma_N) > excess / limit
-    sample_limit = FLAG_SIGMA * forecast.scatter_N[0]
-    above = residual - offset > sample_limit
+    if whole:   # the anomaly spans the stroke: the forecast itself is the baseline
+        excess, offset = float(np.mean(residual)), 0.0
+    threshold = min(FLAG_SIGMA * forecast.scatter_N[0], 0.5 * excess)
+    above = residual - offset > threshold
+    if residual.size > 1 and residual[0] == np.median(residual) != raw_first:
+        above[0] = False   # a break-over sample raised to the median (moving_residual) catches nothing
     stretch = slice(first, first + min(window, residual.size))
-    if whole:
-        above[:] = True
-    elif not above[stretch].any():
+    if not above[stretch].any():
         above[first + int(np.argmax(residual[stretch]))] = True
     bit, block = trip.log.channels["bit_depth"], trip.log.channels["block_position"]
     start_height = block[max(pull.start - 1, 0)]
@@ -286,19 +302,18 @@ def deviated_below(trip: Trip, depth_m: float) -> bool:
     return bool(inside.any() and np.max(t.inclination_deg[inside]) > DEVIATED_DEG)
 
 
-def _crossed_uncaught(trip: Trip, forecasts: list[PullForecast], upto: int, candidates: list[Candidate],
-                      elements: list[Element], direction: int) -> np.ndarray:
-    """Per candidate, the largest and the smallest outer diameter (m; 0 and inf for none) of the
-    elements able to catch in ``direction`` that met its depth inside a stroke before ``upto``
-    and were not caught there: the residual at the sample they met it and the next stood less
-    than half the sample limit (FLAG_SIGMA x e) above the stroke's median residual; shape
-    (candidates, 2)."""
+def _crossed_uncaught(trip: Trip, forecasts: list[PullForecast], upto: int, depths: np.ndarray,
+                      widths: np.ndarray, elements: list[Element], direction: int) -> np.ndarray:
+    """Per hole depth of ``depths`` (m MD): how many times an element able to catch in
+    ``direction`` met it inside a stroke before ``upto`` and was not caught there (the residual at
+    the sample it met it and the next stood less than half the sample limit, FLAG_SIGMA x e, above
+    the stroke's median residual), counted apart for the elements at least as wide as ``widths``
+    (m, per depth) and the narrower ones; shape (depths, 2)."""
     bit = trip.log.channels["bit_depth"]
     able = [e for e in elements if direction in e.catches]
     offsets = np.array([e.offset_m for e in able])
-    ods = np.array([e.od_m for e in able])
-    depths = np.array([c.depth_m for c in candidates])
-    largest, smallest = np.zeros(depths.size), np.full(depths.size, np.inf)
+    wide = np.array([e.od_m for e in able])[None, :] >= widths[:, None]
+    counts = np.zeros((depths.size, 2), dtype=int)
     for forecast in forecasts[:upto]:
         c = forecast.compared
         if forecast.pull.direction != direction or c.moving.size < 3:
@@ -313,9 +328,15 @@ def _crossed_uncaught(trip: Trip, forecasts: list[PullForecast], upto: int, cand
                                    side="left")
         inside = (position > 0) & (position < c.moving.size)
         uncaught = inside & quiet[np.clip(position, 0, c.moving.size - 1)]
-        largest = np.maximum(largest, np.max(np.where(uncaught, ods[None, :], 0.0), axis=1, initial=0.0))
-        smallest = np.minimum(smallest, np.min(np.where(uncaught, ods[None, :], np.inf), axis=1, initial=np.inf))
-    return np.column_stack([largest, smallest])
+        counts[:, 0] += (uncaught & wide).sum(axis=1)
+        counts[:, 1] += (uncaught & ~wide).sum(axis=1)
+    return counts
+
+
+def _refuted(uncaught: np.ndarray, support: np.ndarray) -> np.ndarray:
+    """A depth met uncaught by elements as wide as those caught there more than half as often as
+    it was caught (a catch the log's scatter hides is not a refutation)."""
+    return uncaught > REFUTING_SHARE * support
 
 
 def _confidence(n: int) -> float:
@@ -334,6 +355,9 @@ def _decide(trip: Trip, forecasts: list[PullForecast], upto: int, group: Group, 
 
     if group.pattern == "grows with travel":
         deepest = max(c.bit_high_m for c in catches)
+        if len(strokes) < 2:
+            return result(UNDECIDED, 0.0, f"drag building along the travel in stroke {strokes[0]}: a cuttings bed "
+                          "if it builds again on the next strokes", ("cuttings_bed",))
         if deviated_below(trip, deepest):
             return result("cuttings_bed", _confidence(n), f"drag building along the travel in {n} stroke(s) "
                           f"(rank correlation with travel {min(c.rank_with_travel for c in catches):.2f}), the "
@@ -345,19 +369,28 @@ def _decide(trip: Trip, forecasts: list[PullForecast], upto: int, group: Group, 
         rank = _spearman(rests, sizes)
         grows = n >= 3 and rank >= 0.5 or n == 2 and np.ptp(rests) > 0.2 * rests.max() \
             and (sizes[1] - sizes[0]) * (rests[1] - rests[0]) > 0
-        if n >= 2 and (grows or rank > -0.5):
-            how = "growing with the rest before the stroke" if grows else "the rests too alike to show its growth"
-            return result("sticking", _confidence(n) if grows else 0.5 * _confidence(n),
-                          f"breakout overpull in {n} strokes, none while moving, {how} ({rests.min():.0f}-"
-                          f"{rests.max():.0f} s, rank correlation {rank:.2f})")
+        if n >= 2 and grows:
+            return result("sticking", _confidence(n), f"breakout overpull in {n} strokes, none while moving, growing "
+                          f"with the rest before the stroke ({rests.min():.0f}-{rests.max():.0f} s, rank "
+                          f"correlation {rank:.2f})")
+        if n >= 2 and not group.candidates:
+            return result("sticking", 0.5 * _confidence(n), f"breakout overpull in {n} strokes at different hole "
+                          f"depths, none while moving: it moves with the string (the rests, {rests.min():.0f}-"
+                          f"{rests.max():.0f} s, too alike to show its growth)")
+        if n >= 2:
+            return result(UNDECIDED, 0.0, f"breakout overpull in {n} strokes at one hole depth, not growing with "
+                          "the rest: sticking, or a restriction where the string stood", ("sticking", *FIXED_KINDS),
+                          group.candidates)
         if n == 1:
             return result(UNDECIDED, 0.0, "one breakout overpull: sticking, or a restriction where the string "
                           "stood", ("sticking", *FIXED_KINDS))
     if len(catches) < 2 or not group.candidates:
         return result(UNDECIDED, 0.0, f"one catch in stroke {strokes[0]}: whether it is fixed in the hole is "
                       "not known before a second", KINDS, group.candidates)
-    crossings = _crossed_uncaught(trip, forecasts, upto, group.candidates, elements, catches[0].direction)
-    kept = [(c, smallest) for c, (largest, smallest) in zip(group.candidates, crossings) if largest < c.od_m]
+    depths = np.array([c.depth_m for c in group.candidates])
+    crossings = _crossed_uncaught(trip, forecasts, upto, depths, np.array([c.od_m for c in group.candidates]),
+                                  elements, catches[0].direction)
+    kept = [(c, narrow) for c, (wide, narrow) in zip(group.candidates, crossings) if not _refuted(wide, n)]
     if not kept:
         return result(UNDECIDED, 0.0, "no hole depth explains every catch: elements crossed each candidate "
                       "depth uncaught", KINDS)
@@ -368,13 +401,13 @@ def _decide(trip: Trip, forecasts: list[PullForecast], upto: int, group: Group, 
             if n >= 3 else sizes[-1] >= GROWTH_RATIO * sizes[0]:
         return result("tight_hole", _confidence(n), f"fixed in the hole ({where}), caught {n} times, worse at "
                       f"each pass ({sizes[0] / 1e3:.0f} to {sizes[-1] / 1e3:.0f} kN)", candidates=candidates)
-    smaller_passed = [smallest for c, smallest in kept if smallest < c.od_m]
+    smaller_passed = [narrow for c, narrow in kept if narrow]
     dogleg = max(dogleg_severity(trip, c.depth_m) for c in candidates)
     if not lowered and dogleg >= DOGLEG_DEG_PER_30M:
         if smaller_passed:
             return result("key_seat", _confidence(n), f"fixed in the hole ({where}) in a dogleg of "
                           f"{dogleg:.1f} deg/30 m, caught {n} times pulling by the {candidates[0].od_m * 1e3:.0f} mm "
-                          f"OD only; a {min(smaller_passed) * 1e3:.0f} mm OD passed", candidates=candidates)
+                          f"OD only; smaller ODs met it {max(smaller_passed)} times uncaught", candidates=candidates)
         return result(UNDECIDED, 0.0, f"fixed in the hole ({where}) in a dogleg of {dogleg:.1f} deg/30 m: a key "
                       "seat or a ledge (no smaller diameter change has passed it)", ("ledge", "key_seat"),
                       candidates)
@@ -383,31 +416,76 @@ def _decide(trip: Trip, forecasts: list[PullForecast], upto: int, group: Group, 
                   f"({sizes.min() / 1e3:.0f}-{sizes.max() / 1e3:.0f} kN)", candidates=candidates)
 
 
+def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches: list[Catch],
+                  elements: list[Element]) -> list[Group]:
+    """The catches grouped by the hole depth they share, by vote: every candidate depth of every
+    catch is a point; a point is supported by the catches one of whose candidates holds it, and
+    refuted where an element able to catch, as wide as the narrowest that caught there, crossed it
+    uncaught (:func:`_crossed_uncaught`).  The point supported by most catches (two at least)
+    makes a group of them, its candidates the points those same catches alone support; repeated
+    on the catches left.  A catch left alone is a group of its own."""
+    groups = []
+    for direction in (UP, DOWN):
+        left = [c for c in catches if c.direction == direction]
+        if not left:
+            continue
+        intervals = [candidates_of(c, elements) for c in left]
+        points = np.array(sorted({round(k.depth_m, 3) for ks in intervals for k in ks}))
+        if points.size == 0:
+            groups += [Group("fixed in the hole", [c], ks) for c, ks in zip(left, intervals)]
+            continue
+        support = np.zeros((points.size, len(left)), dtype=bool)
+        narrowest = np.full(points.size, np.inf)
+        for j, ks in enumerate(intervals):
+            lows, highs = np.array([k.low_m for k in ks]), np.array([k.high_m for k in ks])
+            ods = np.array([k.od_m for k in ks])
+            inside = (points[:, None] >= lows[None, :]) & (points[:, None] <= highs[None, :])
+            support[:, j] = inside.any(axis=1)
+            narrowest = np.minimum(narrowest, np.min(np.where(inside, ods[None, :], np.inf), axis=1))
+        crossed = _crossed_uncaught(trip, forecasts, upto, points, narrowest, elements, direction)
+        support[_refuted(crossed[:, 0], support.sum(axis=1))] = False
+        free = np.ones(len(left), dtype=bool)
+        while True:
+            counts = (support & free[None, :]).sum(axis=1)
+            best = int(np.argmax(counts))
+            if counts[best] < 2:
+                break
+            members = support[best] & free
+            same = np.flatnonzero((support & free[None, :] == members[None, :]).all(axis=1))
+            chosen = [j for j in range(len(left)) if members[j]]
+            candidates = []
+            for point in points[same]:
+                holding = [next(k for k in intervals[j] if k.low_m <= point <= k.high_m) for j in chosen]
+                low, high = max(k.low_m for k in holding), min(k.high_m for k in holding)
+                if not candidates or low > candidates[-1].high_m:
+                    candidates.append(Candidate(low, high, tuple(k.elements[0] for k in holding),
+                                                min(k.od_m for k in holding)))
+            groups.append(Group("fixed in the hole", [left[j] for j in chosen], candidates))
+            free &= ~members
+        groups += [Group("fixed in the hole", [left[j]], intervals[j]) for j in np.flatnonzero(free)]
+    return groups
+
+
 def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None) -> list[Diagnosis]:
     """The restrictions that the strokes ``forecasts[:upto]`` show, in the order first caught.
 
     The strokes are read in time order; each catch joins, in this order: the break-over group
     (a catch at break-over), the drag group of the stroke before (a catch over the stroke's end
     whose residual rises with travel, the stroke's rank correlation at least :data:`DRAG_RANK`),
-    a group fixed in the hole whose candidate depths it shares, or a new group of its own."""
+    or else the catches left are grouped by the hole depths they share (:func:`_fixed_groups`)."""
     upto = len(forecasts) if upto is None else upto
     elements = string_elements(trip)
     groups: list[Group] = []
-    breakout = None
     last_drag: tuple[int, Group] | None = None
+    loose: list[Catch] = []
     for index in range(upto):
         for catch in catches_of(trip, forecasts, index):
             if catch.breakout:
-                if breakout is None:
-                    breakout = Group("at break-over")
-                    groups.append(breakout)
-                breakout.catches.append(catch)
-                breakout.candidates = candidates_of(catch, elements) if len(breakout.catches) == 1 else \
-                    _intersect(breakout.candidates, candidates_of(catch, elements))
+                loose.append(catch)
                 continue
             ends = catch.samples[-1] == int(forecasts[index].compared.moving[-1])
-            if ends and catch.rank_with_travel >= DRAG_RANK and not catch.whole_stroke:
-                if last_drag is not None and last_drag[0] >= index - 1:
+            if ends and catch.rank_with_travel >= DRAG_RANK:
+                if last_drag is not None and last_drag[0] >= index - DRAG_GAP_STROKES:
                     last_drag[1].catches.append(catch)
                     last_drag = (index, last_drag[1])
                 else:
@@ -415,15 +493,21 @@ def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None)
                     groups.append(group)
                     last_drag = (index, group)
                 continue
-            mine = candidates_of(catch, elements)
-            for group in groups:
-                if group.pattern != "fixed in the hole" or group.catches[0].direction != catch.direction:
-                    continue
-                shared = _intersect(group.candidates, mine)
-                if shared:
-                    group.catches.append(catch)
-                    group.candidates = shared
-                    break
-            else:
-                groups.append(Group("fixed in the hole", [catch], mine))
+            loose.append(catch)
+    breakout = Group("at break-over")
+    for group in _fixed_groups(trip, forecasts, upto, loose, elements):
+        moving = [c for c in group.catches if not c.breakout]
+        if len(group.catches) >= 2 and moving:
+            groups.append(group)
+        elif moving:
+            groups.append(Group("fixed in the hole", moving, group.candidates))
+        else:
+            breakout.catches += group.catches
+    if breakout.catches:
+        breakout.catches.sort(key=lambda c: c.index)
+        breakout.candidates = candidates_of(breakout.catches[0], elements)
+        for catch in breakout.catches[1:]:
+            breakout.candidates = _intersect(breakout.candidates, candidates_of(catch, elements))
+        groups.append(breakout)
+    groups.sort(key=lambda group: (group.catches[0].index, group.catches[0].samples[0]))
     return [_decide(trip, forecasts, upto, group, elements) for group in groups]

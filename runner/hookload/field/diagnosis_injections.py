@@ -36,7 +36,7 @@ from .diagnosis import FIXED_KINDS, KINDS, UNDECIDED, Diagnosis, deviated_below,
     rest_before, string_elements, DOGLEG_DEG_PER_30M
 from .flags import overpull_statistic, window_samples
 from .forecast import FIRST_SCORED_PULL, PullForecast
-from .pulls import DOWN, UP
+from .pulls import UP
 from .trip import Trip
 
 GEL_TIME_S = 600.0     # s, the gel strength's rise time (assumption of the order of API RP 13B-1's 10 min gel)
