@@ -77,3 +77,27 @@ def test_the_score_counts_the_kinds_and_no_false_diagnosis_on_the_log(f9_tubing)
     assert scored.false_per_100 == 0.0
     assert sum(sum(row.values()) for row in scored.confusion().values()) == len(scored.outcomes) == 8
     assert scored.right_percent >= 50.0
+
+
+@pytest.fixture(scope="module")
+def f4():
+    trip = load_trip(TRIPS / "F-4.toml")
+    pulls, slips = find_pulls(trip)
+    return prepare(trip, pulls, slips)
+
+
+def test_the_friction_trend_alarms_on_a_rise_and_not_on_the_log_as_it_is(f4):
+    from hookload.field.forecast import PullPredictions
+    from hookload.field.friction_trend import BASELINE_PULLS, friction_trend, with_friction_rise
+
+    model = PullPredictions()
+    clean = friction_trend(f4, [], model)
+    assert clean.alarm is None and len(clean.pulls) == len(f4.pulls)
+    assert all(p.sd > 0 for p in clean.pulls) and clean.baseline[1] > 0
+    start = BASELINE_PULLS
+    risen = friction_trend(with_friction_rise(f4, start, 3.0, 10, clean.baseline[0], model), [], model)
+    grown = np.array([p.factor for p in risen.pulls]) - np.array([p.factor for p in clean.pulls])
+    print(grown[start + 10:].mean() / (3.0 * clean.baseline[0]))
+    # the fits see the factor grown by three times the baseline (less where a pull's own fit sat on its bound, 0)
+    assert grown[:start] == pytest.approx(0.0) and grown[start + 10:].mean() > 0.6 * 3.0 * clean.baseline[0]
+    assert risen.alarm is not None and risen.alarm - f4.pulls[start].number <= 5

@@ -1,0 +1,135 @@
+"""The friction factor's trend along a trip: the factor fitted on each pull alone, its band, and
+an alarm when it rises beyond its scatter.
+
+"The purpose of friction analysis is to determine whether borehole conditions are improving or
+deteriorating": an increasing friction factor suggests that restrictions are created (the
+thesis, section 2.3.5, after Bible, Hedayati & Choo, SPE 22551, 1991).  Each pull's factor is the
+forecaster's MAP fit (:func:`forecast.fit`) on that pull alone, around the trip file's value with
+the forecaster's prior (:data:`forecast.PRIOR_SD`), the other fitted parameters (a BHA's mass)
+held at the forecaster's last fit; its standard deviation is the fit's.
+
+**The alarm.**  The factors of the first :data:`BASELINE_PULLS` pulls give the baseline: their
+mean m0 and standard deviation s0 (at least half the median of their fits' own standard
+deviations, so that a few alike pulls do not make it zero).  From the next pull on, the one-sided
+CUSUM of z_k = (mu_k - m0) / s0, S_k = max(0, S_(k-1) + z_k - k_ref), alarms at the first pull
+with S_k > h (Page, Biometrika 41, 1954; Montgomery, Introduction to Statistical Quality Control,
+6th ed., 2009, section 9.1: k_ref = 0.5 and h = 5 keep the in-control run length near 465 pulls
+for a normal z).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .calibration import applied, current_value
+from .forecast import PRIOR_SD, PullForecast, PullPredictions, TripData, fit
+from .trip import FRICTION_FACTORS
+
+BASELINE_PULLS = 6
+CUSUM_K = 0.5
+CUSUM_H = 5.0
+ONE_FACTOR = "friction"
+
+
+@dataclass(frozen=True)
+class PullFriction:
+    """One pull's friction factor: the pull's number, its start time (s from the log's start) and
+    bit depth (m MD), the factor and its standard deviation."""
+
+    number: int
+    time_s: float
+    bit_depth_m: float
+    factor: float
+    sd: float
+
+
+@dataclass(frozen=True)
+class FrictionTrend:
+    """The factors of a trip's pulls, the baseline (mean, standard deviation), the CUSUM after
+    each pull (NaN over the baseline) and the pull that alarms (None: none)."""
+
+    parameter: str
+    pulls: list[PullFriction]
+    baseline: tuple[float, float]
+    cusum: np.ndarray
+    alarm: int | None
+
+    def as_dict(self) -> dict:
+        return {"parameter": self.parameter, "baseline_mean": self.baseline[0], "baseline_sd": self.baseline[1],
+                "baseline_pulls": min(BASELINE_PULLS, len(self.pulls)), "cusum_k": CUSUM_K, "cusum_h": CUSUM_H,
+                "alarm_pull": self.alarm,
+                "pulls": [{"pull": p.number, "time_s": p.time_s, "bit_depth_m": p.bit_depth_m, "factor": p.factor,
+                           "sd": p.sd, "cusum": None if not math.isfinite(s) else float(s)}
+                          for p, s in zip(self.pulls, self.cusum)]}
+
+
+def trend_parameter(data: TripData) -> str:
+    """The friction factor the trip's ``[calibration] fit`` names first (one factor for both
+    where it names none)."""
+    return next((name for name in data.trip.calibrate if name in (*FRICTION_FACTORS, ONE_FACTOR)), ONE_FACTOR)
+
+
+def pull_factors(data: TripData, forecasts: list[PullForecast] = (), model: PullPredictions | None = None
+                 ) -> tuple[str, list[PullFriction]]:
+    """The friction factor fitted on each pull of ``data`` alone (module description)."""
+    model = model or PullPredictions()
+    name = trend_parameter(data)
+    others = {key: value for key, value in (forecasts[-1].fit.as_dict() if forecasts else {}).items()
+              if key != name and key not in (*FRICTION_FACTORS, ONE_FACTOR)}
+    trip = applied(data.trip, others)
+    prior = (np.array([current_value(trip, name)]), np.array([PRIOR_SD[name]]))
+    found = []
+    for index, pull in enumerate(data.pulls):
+        single = TripData(trip, [pull], data.slips, data.reading, [data.compared[index]],
+                          key=("pull friction", _known(data), index))
+        fitted = fit(single, 1, [], (name,), model, prior=prior)
+        found.append(PullFriction(pull.number, pull.start_time_s, pull.bit_depth_start_m, float(fitted.values[0]),
+                                  float(math.sqrt(fitted.covariance[0, 0]))))
+    return name, found
+
+
+def _known(data: TripData) -> object:
+    return id(data) if data.key is None else data.key
+
+
+def trend(parameter: str, pulls: list[PullFriction]) -> FrictionTrend:
+    """The baseline, CUSUM and alarm of the pulls' factors (module description)."""
+    factors = np.array([p.factor for p in pulls])
+    base = factors[:BASELINE_PULLS]
+    sds = np.array([p.sd for p in pulls[:BASELINE_PULLS]])
+    mean = float(base.mean()) if base.size else math.nan
+    spread = float(base.std(ddof=1)) if base.size > 1 else 0.0
+    scale = max(spread, 0.5 * float(np.median(sds))) if sds.size else math.nan
+    cusum = np.full(factors.size, np.nan)
+    alarm, total = None, 0.0
+    for k in range(BASELINE_PULLS, factors.size):
+        total = max(0.0, total + (factors[k] - mean) / scale - CUSUM_K)
+        cusum[k] = total
+        if alarm is None and total > CUSUM_H:
+            alarm = pulls[k].number
+    return FrictionTrend(parameter, pulls, (mean, scale), cusum, alarm)
+
+
+def friction_trend(data: TripData, forecasts: list[PullForecast] = (),
+                   model: PullPredictions | None = None) -> FrictionTrend:
+    """The trip's friction trend: :func:`pull_factors` and :func:`trend`."""
+    return trend(*pull_factors(data, forecasts, model))
+
+
+def with_friction_rise(data: TripData, start: int, rise: float, over: int, value: float,
+                       model: PullPredictions | None = None) -> TripData:
+    """``data`` with the measured loads of the pulls from position ``start`` on raised as the
+    model raises them when the trend's factor grows from ``value`` by ``rise`` (a fraction) over
+    ``over`` pulls (linearly, then held): the load difference the model gives at the two factors,
+    added to every sample of the pull."""
+    model = model or PullPredictions()
+    name = trend_parameter(data)
+    compared = list(data.compared)
+    for index in range(start, len(data.pulls)):
+        grown = value * (1.0 + rise * min(1.0, (index - start + 1) / over))
+        lift = model.pull(data, index, {name: grown}) - model.pull(data, index, {name: value})
+        c = compared[index]
+        compared[index] = replace(c, measured_steady=c.measured_steady + lift, measured_moving=c.measured_moving + lift)
+    return replace(data, compared=compared, key=("friction rise", _known(data), start, rise, over))
