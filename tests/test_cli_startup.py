@@ -35,6 +35,7 @@ KERNEL_COMMANDS = {
     "calibrate": ["scenarios/trips/F-4.toml", "--out", "{tmp}/results"],
     "field": ["--out", "{tmp}/results"],
     "forecast": ["scenarios/trips/F-9.toml", "--out", "{tmp}/results"],
+    "diagnose": ["scenarios/trips/F-9.toml", "--out", "{tmp}/results"],
     "monitor": ["scenarios/trips/F-9.toml", "--out", "{tmp}/results"],
 }
 
@@ -98,7 +99,8 @@ def _without_compiler(code: str, tmp_path: Path, built: bool = False) -> subproc
 @pytest.mark.parametrize("command", sorted(KERNEL_COMMANDS))
 def test_without_a_compiler_a_kernel_command_says_what_to_install(command, tmp_path):
     argv = [command, *(arg.format(tmp=tmp_path) for arg in KERNEL_COMMANDS[command])]
-    if command in ("run", "batch", "reference", "validate", "sweep", "replay", "calibrate", "field", "forecast"):
+    if command in ("run", "batch", "reference", "validate", "sweep", "replay", "calibrate", "field", "forecast",
+                   "diagnose"):
         argv.append("--no-progress")
     done = _without_compiler(f"sys.exit(main({argv!r}))", tmp_path)
     assert done.returncode == 1, done.stderr

@@ -101,3 +101,39 @@ def test_the_friction_trend_alarms_on_a_rise_and_not_on_the_log_as_it_is(f4):
     # the fits see the factor grown by three times the baseline (less where a pull's own fit sat on its bound, 0)
     assert grown[:start] == pytest.approx(0.0) and grown[start + 10:].mean() > 0.6 * 3.0 * clean.baseline[0]
     assert risen.alarm is not None and risen.alarm - f4.pulls[start].number <= 5
+
+
+def test_the_diagnose_command_writes_the_anomalies_the_trend_and_the_plots(tmp_path, capsys):
+    import json
+
+    from hookload.cli import main
+
+    out = tmp_path / "out"
+    assert main(["diagnose", str(TRIPS / "F-9_tubing.toml"), "--inject", "ledge:100@271.16", "--out", str(out),
+                 "--no-progress"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["diagnosis.json", "diagnosis.md", "friction.png", "hole.png"]
+    data = json.loads((out / "diagnosis.json").read_text())
+    [ledge] = [row for row in data["diagnoses"] if row["kind"] == "ledge"]
+    assert min(abs(c["depth_m"] - 271.16) for c in ledge["candidates"]) < 0.5
+    assert len(data["friction_trend"]["pulls"]) == data["strokes"] == 11
+    assert "| ledge | 0." in (out / "diagnosis.md").read_text()
+    assert "ledge (confidence" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["--inject", "washout:100@271"], "--inject 'washout:100@271': no kind 'washout'; accepted: ledge, key_seat"),
+    (["--inject", "ledge:100@5000"], "--inject ledge:100@5000: 5000 m: no element of the string able to catch"),
+    (["--inject", "sticking:100@p99"], "--inject sticking:100@p99: stroke 99: the log's strokes are 1 to 11"),
+    (["--inject", "ledge:100@p3"], "a ledge is injected at a hole depth in m MD"),
+    (["--inject", "cuttings_bed:100@p3"], "a cuttings bed: the hole is nowhere inclined above"),
+    (["--set", "pulls.min_length_m=500"], "log.file: the window has no stroke"),
+])
+def test_bad_input_is_one_line_naming_the_file_and_item_with_exit_2_and_nothing_written(tmp_path, capsys,
+                                                                                        arguments, message):
+    from hookload.cli import main
+
+    out = tmp_path / "out"
+    assert main(["diagnose", str(TRIPS / "F-9_tubing.toml"), "--out", str(out), "--no-progress", *arguments]) == 2
+    error = capsys.readouterr().err.strip().splitlines()
+    assert len(error) == 1 and message in error[0] and "F-9_tubing.toml" in error[0], error
+    assert not out.exists()

@@ -19,7 +19,7 @@ from typing import Callable
 from ..fmus.build import FmuBuildError, build_fmus
 from ..fmus.interface import markdown_tables
 from ..fmus.platforms import HOST, PLATFORMS, parse_platforms
-from . import calibrate, container, field, forecast, linear, monitor, release, replay, run, ssp, sweep
+from . import calibrate, container, diagnose, field, forecast, linear, monitor, release, replay, run, ssp, sweep
 
 
 @dataclass(frozen=True)
@@ -108,7 +108,7 @@ def _from_module(module) -> Command:
 
 COMMANDS: tuple[Command, ...] = (BUILD, VARIABLES,
                                  *(_from_module(m) for m in (linear, ssp, container, release, sweep, replay,
-                                                             calibrate, forecast, field, monitor)))
+                                                             calibrate, forecast, diagnose, field, monitor)))
 
 
 class _Console(logging.Handler):

@@ -60,6 +60,7 @@ STRETCH_MARGIN_M = 0.5       # m, the string's stretch under a catch of a few 10
 DOGLEG_DEG_PER_30M = 3.0     # deg/30 m, a high dogleg where key seats form (Aadnoy et al. 2009, ch. on doglegs)
 DEVIATED_DEG = 20.0          # deg; cuttings settle on the low side of a deviated hole (thesis 2.4, after
 #                              Skalle 2010); the thesis gives no angle: an assumption of this module
+MIN_CATCH_SAMPLES = 2        # samples a catch spans, but for the stroke's highest stretch's peak
 BREAKOUT_SAMPLES = 2         # a catch starting within this many moving samples of the stroke's first is at break-over
 GROWTH_RATIO = 1.5           # a tight hole's last catch over its first
 REFUTING_SHARE = 0.5         # uncaught meetings per catch that refute a depth
@@ -185,7 +186,7 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
     whole = float(np.mean(residual)) / (FLAG_SIGMA * forecast.sigma_N) > excess / limit
     if whole:   # the anomaly spans the stroke: the forecast itself is the baseline
         excess, offset = float(np.mean(residual)), 0.0
-    threshold = min(FLAG_SIGMA * forecast.scatter_N[0], 0.5 * excess)
+    threshold = 0.5 * excess
     above = residual - offset > threshold
     if residual.size > 1 and residual[0] == np.median(residual) != raw_first:
         above[0] = False   # a break-over sample raised to the median (moving_residual) catches nothing
@@ -198,6 +199,8 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
     rank = _spearman(travel, residual)
     edges = np.diff(np.concatenate([[0], above.astype(np.int8), [0]]))
     runs = list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))
+    peak = first + int(np.argmax(residual[stretch]))
+    runs = [(low, high) for low, high in runs if high - low + 1 >= MIN_CATCH_SAMPLES or low <= peak <= high]
     rest = rest_before(trip, forecasts, index)
     found = []
     for low, high in runs:

@@ -32,8 +32,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .diagnosis import FIXED_KINDS, KINDS, UNDECIDED, Diagnosis, deviated_below, diagnose, dogleg_severity, \
-    rest_before, string_elements, DOGLEG_DEG_PER_30M
+from .diagnosis import DEVIATED_DEG, FIXED_KINDS, KINDS, UNDECIDED, Diagnosis, deviated_below, diagnose, \
+    dogleg_severity, rest_before, string_elements, DOGLEG_DEG_PER_30M
 from .flags import overpull_statistic, window_samples
 from .forecast import FIRST_SCORED_PULL, PullForecast
 from .pulls import UP
@@ -255,3 +255,56 @@ def score(trip: Trip, forecasts: list[PullForecast], kinds=KINDS, count: int = 1
         for restriction in random_restrictions(trip, forecasts, kind, count, seed + 100 * number):
             outcomes.append(outcome(trip, forecasts, restriction))
     return DiagnosisScore(trip.name, outcomes, false_diagnoses(trip, forecasts), len(forecasts))
+
+
+def parse_restriction(text: str) -> tuple[Restriction, int | None]:
+    """``KIND:KN@WHERE`` (e.g. ``ledge:100@2400``: KN kN where WHERE is a hole depth in m MD for a
+    ledge, key seat or tight hole; ``sticking:100@p7``: from stroke 7 on, for :data:`DRAG_STROKES`
+    strokes, for sticking and a cuttings bed) as a restriction and the stroke number it names
+    (None for a depth); raises InjectionError naming what is accepted."""
+    form = "accepted: KIND:KN@WHERE, e.g. ledge:100@2400 (m MD) or sticking:100@p7 (from stroke 7)"
+    kind, _, rest = text.partition(":")
+    size, _, where = rest.partition("@")
+    if kind not in KINDS:
+        raise InjectionError(f"{text!r}: no kind {kind!r}; accepted: {', '.join(KINDS)}")
+    try:
+        size_N = float(size) * 1e3
+        stroke = int(where[1:]) if where.startswith("p") else None
+        depth = float(where) if stroke is None else math.nan
+    except ValueError:
+        raise InjectionError(f"{text!r}: {form}") from None
+    if not (0.0 < size_N <= MAX_SIZE_N and math.isfinite(size_N)):
+        raise InjectionError(f"{text!r}: size {size} kN; accepted: more than 0 and at most {MAX_SIZE_N / 1e3:g} kN")
+    if (kind in FIXED_KINDS) != (stroke is None):
+        what = "a hole depth in m MD" if kind in FIXED_KINDS else "a stroke as pN"
+        raise InjectionError(f"{text!r}: a {kind} is injected at {what}; {form}")
+    return Restriction(kind, size_N, SPANS[0], depth), stroke
+
+
+MAX_SIZE_N = 10e6   # N, as hookload forecast --inject: beyond it no stroke's load means anything
+
+
+def check_restriction(trip: Trip, forecasts: list[PullForecast], restriction: Restriction,
+                      stroke: int | None) -> Restriction:
+    """The restriction placed in the trip (its first stroke's position for a stroke number),
+    or InjectionError where the log or the well cannot hold it: a depth no catching element
+    passes in a stroke, a stroke the log does not have, a key seat outside a dogleg, a cuttings
+    bed where the hole is nowhere deviated."""
+    numbers = [f.pull.number for f in forecasts]
+    if stroke is not None:
+        if stroke not in numbers:
+            raise InjectionError(f"stroke {stroke}: the log's strokes are {numbers[0]} to {numbers[-1]}; accepted: "
+                                 "one of them")
+        if restriction.kind == "cuttings_bed" and not deviated_below(trip, trip.deepest_bit_depth):
+            raise InjectionError(f"a cuttings bed: the hole is nowhere inclined above {DEVIATED_DEG:g} deg; "
+                                 "accepted: a trip whose hole is deviated")
+        return replace(restriction, first=numbers.index(stroke))
+    if not signature(trip, forecasts, restriction):
+        low, high = fixed_depths(trip, forecasts, restriction.kind)
+        raise InjectionError(f"{restriction.depth_m:g} m: no element of the string able to catch meets that depth "
+                             f"in a stroke; accepted: a depth the strokes pass, about {low:.0f}-{high:.0f} m MD")
+    if restriction.kind == "key_seat" and dogleg_severity(trip, restriction.depth_m) < DOGLEG_DEG_PER_30M:
+        raise InjectionError(f"{restriction.depth_m:g} m: a key seat there, in a dogleg of "
+                             f"{dogleg_severity(trip, restriction.depth_m):.2f} deg/30 m; accepted: a depth with a "
+                             f"dogleg of at least {DOGLEG_DEG_PER_30M:g} deg/30 m")
+    return restriction

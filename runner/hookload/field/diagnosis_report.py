@@ -1,0 +1,163 @@
+"""What ``hookload diagnose`` writes: diagnosis.json, diagnosis.md (the anomalies' table and the
+friction trend), friction.png (the factor per pull against bit depth and time, with its band)
+and hole.png (the well's vertical section with where each anomaly sits).
+
+Every file is written atomically (in the caller's :func:`atomic.output_set`); units are in the
+key and column names.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic import write_text
+from .diagnosis import UNDECIDED, Diagnosis
+from .friction_trend import FrictionTrend
+from .outputs import _figure, _finite_json, _save, finish
+from .trip import Trip
+
+JSON_FILE, MARKDOWN_FILE, FRICTION_PLOT, HOLE_PLOT = "diagnosis.json", "diagnosis.md", "friction.png", "hole.png"
+COLOURS = {"ledge": "tab:red", "key_seat": "tab:purple", "tight_hole": "tab:orange", "cuttings_bed": "tab:brown",
+           "sticking": "tab:blue", UNDECIDED: "0.5"}
+LISTED_CANDIDATES = 5   # candidate depths written per anomaly in the table (all in the JSON)
+
+
+def diagnosis_rows(diagnoses: list[Diagnosis]) -> list[dict]:
+    """One row an anomaly: kind, confidence, pattern, strokes, candidate depths with their
+    half-widths (m MD), the catches (stroke, bit depth m, size kN, at break-over) and the evidence."""
+    return [{"anomaly": number, "kind": d.kind, "confidence": d.confidence, "pattern": d.pattern,
+             "strokes": list(d.strokes), "open_kinds": list(d.open_kinds),
+             "depth_m": d.depth_m if math.isfinite(d.depth_m) else None,
+             "candidates": [{"depth_m": round(c.depth_m, 3), "half_width_m": round(c.half_width_m, 3),
+                             "elements": list(dict.fromkeys(c.elements))} for c in d.candidates],
+             "catches": [{"stroke": c.stroke, "bit_depth_m": round(c.bit_depth_m, 3), "size_kN": round(c.size_N / 1e3, 1),
+                          "travel_m": round(c.travel_m, 2), "rest_s": round(c.rest_s, 1), "breakout": c.breakout}
+                         for c in d.catches],
+             "evidence": d.evidence}
+            for number, d in enumerate(diagnoses, start=1)]
+
+
+def summary(trip: Trip, strokes: int, diagnoses: list[Diagnosis], trend: FrictionTrend,
+            injected: str | None = None) -> dict:
+    named = [d for d in diagnoses if d.kind != UNDECIDED]
+    return {"trip": trip.name, "title": trip.title, "strokes": strokes, "injected": injected,
+            "anomalies": len(diagnoses), "named": len(named),
+            "diagnoses": diagnosis_rows(diagnoses), "friction_trend": trend.as_dict()}
+
+
+def _depths(d: Diagnosis) -> str:
+    if not d.candidates:
+        return "-"
+    shown = sorted(d.candidates, key=lambda c: -c.depth_m)[:LISTED_CANDIDATES]
+    text = ", ".join(f"{c.depth_m:.1f} +/- {c.half_width_m:.1f}" for c in shown)
+    return text + (f" (+{len(d.candidates) - len(shown)} more)" if len(d.candidates) > len(shown) else "")
+
+
+def markdown(data: dict, diagnoses: list[Diagnosis], trend: FrictionTrend) -> str:
+    lines = [f"# Diagnosis of {data['trip']}", "", data["title"], ""]
+    if data["injected"]:
+        lines += [f"With an injected restriction: {data['injected']}.", ""]
+    lines += [f"{data['strokes']} strokes; {data['anomalies']} anomalies caught, {data['named']} of them named.", ""]
+    if diagnoses:
+        lines += ["| # | kind | confidence | pattern | strokes | hole depth (m MD, deepest first) | evidence |",
+                  "|---|---|---|---|---|---|---|"]
+        for number, d in enumerate(diagnoses, start=1):
+            kind = d.kind if d.kind != UNDECIDED else f"undecided ({', '.join(d.open_kinds)})"
+            lines.append(f"| {number} | {kind} | {d.confidence:.2f} | {d.pattern} | "
+                         f"{', '.join(map(str, d.strokes))} | {_depths(d)} | {d.evidence} |")
+        lines.append("")
+    mean, sd = trend.baseline
+    alarm = f"alarm at pull {trend.alarm}" if trend.alarm is not None else "no alarm"
+    lines += ["## Friction trend", "",
+              f"The {trend.parameter} factor fitted on each pull alone: baseline {mean:.4f} +/- {sd:.4f} over the "
+              f"first pulls; {alarm} (one-sided CUSUM, k = 0.5, h = 5).", "",
+              "| pull | bit depth (m) | factor | sd | CUSUM |", "|---|---|---|---|---|"]
+    for pull, value in zip(trend.pulls, trend.cusum):
+        lines.append(f"| {pull.number} | {pull.bit_depth_m:.1f} | {pull.factor:.4f} | {pull.sd:.4f} | "
+                     f"{'-' if not math.isfinite(value) else f'{value:.2f}'} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot_friction(trend: FrictionTrend, title: str, band_sigma: float, path: Path) -> Path:
+    """The factor per pull with its band against bit depth and against time."""
+    plt, figure, axes = _figure(1, 2, figsize=(10, 4.6), sharey=True)
+    factor = np.array([p.factor for p in trend.pulls])
+    sd = np.array([p.sd for p in trend.pulls])
+    depth = np.array([p.bit_depth_m for p in trend.pulls])
+    hours = np.array([p.time_s for p in trend.pulls]) / 3600.0
+    for ax, x, label in ((axes[0], depth, "bit depth at the pull's start (m MD)"),
+                         (axes[1], hours, "time from the log's start (h)")):
+        ax.errorbar(x, factor, yerr=band_sigma * sd, fmt="o", ms=4, capsize=2, color="tab:blue",
+                    label=f"factor fitted on the pull, +/- {band_sigma:g} sd")
+        ax.axhline(trend.baseline[0], color="0.3", lw=1, label="baseline (first pulls)")
+        ax.axhspan(trend.baseline[0] - trend.baseline[1], trend.baseline[0] + trend.baseline[1], color="0.85",
+                   label="baseline +/- its scatter")
+        if trend.alarm is not None:
+            at = next(i for i, p in enumerate(trend.pulls) if p.number == trend.alarm)
+            ax.plot(x[at], factor[at], "r^", ms=10, label=f"trend alarm (pull {trend.alarm})")
+        ax.set_xlabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].invert_xaxis()
+    axes[0].set_ylabel(f"{trend.parameter} friction factor")
+    axes[0].set_title(title, fontsize=9, loc="left")
+    finish(figure, axes[0], "Each point: the friction factor fitted on that pull alone (the forecaster's fit), its "
+           "band the fit's standard deviation; the alarm is a one-sided CUSUM of the rise over the baseline's scatter.")
+    return _save(plt, figure, path)
+
+
+def section_path(trip: Trip) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Measured depth, true vertical depth and horizontal displacement (m) of the survey stations,
+    by the average-angle method (Bourgoyne et al., Applied Drilling Engineering, SPE 1986, 8.2:
+    dTVD = dMD cos(mean inclination), dH = dMD sin(mean inclination); azimuth changes neglected,
+    the displacement measured along the hole)."""
+    t = trip.trajectory
+    step = np.diff(t.md_m)
+    mean = np.radians(0.5 * (t.inclination_deg[1:] + t.inclination_deg[:-1]))
+    return (t.md_m, np.concatenate([[0.0], np.cumsum(step * np.cos(mean))]) + t.md_m[0],
+            np.concatenate([[0.0], np.cumsum(step * np.sin(mean))]))
+
+
+def plot_hole(trip: Trip, diagnoses: list[Diagnosis], path: Path) -> Path:
+    """The well's vertical section with each anomaly's candidate depths marked by its kind."""
+    plt, figure, ax = _figure(figsize=(7, 6.4))
+    md, tvd, across = section_path(trip)
+    deepest = trip.deepest_bit_depth
+    inside = md <= deepest + 50.0
+    ax.plot(across[inside], tvd[inside], color="0.4", lw=2, label="the hole (survey)")
+    bit = np.interp(deepest, md, tvd), np.interp(deepest, md, across)
+    ax.plot(bit[1], bit[0], "ks", ms=6, label=f"deepest bit depth {deepest:.0f} m MD")
+    labelled = set()
+    for number, d in enumerate(diagnoses, start=1):
+        depths = np.array([c.depth_m for c in d.candidates])
+        if depths.size == 0:
+            continue
+        label = d.kind if d.kind not in labelled else None
+        labelled.add(d.kind)
+        ax.plot(np.interp(depths, md, across), np.interp(depths, md, tvd), "o", color=COLOURS[d.kind], ms=5,
+                mfc="none" if d.kind == UNDECIDED else COLOURS[d.kind], label=label)
+        first = max(depths)
+        ax.annotate(f"{number}", (np.interp(first, md, across), np.interp(first, md, tvd)), fontsize=8,
+                    xytext=(5, 0), textcoords="offset points")
+    ax.invert_yaxis()
+    ax.set_xlabel("horizontal displacement along the hole (m)")
+    ax.set_ylabel("true vertical depth (m)")
+    ax.set_title(trip.title, fontsize=9, loc="left")
+    ax.grid(alpha=0.3)
+    finish(figure, ax, "Each marker: a hole depth that explains an anomaly's catches (numbered as in "
+           "diagnosis.md; hollow: undecided kind); joints of one length repeat a restriction's candidates one "
+           "joint apart.")
+    return _save(plt, figure, path)
+
+
+def write_diagnosis(folder: Path, trip: Trip, strokes: int, diagnoses: list[Diagnosis], trend: FrictionTrend,
+                    injected: str | None = None) -> dict[str, Path]:
+    """Write the four files into ``folder``; their paths by name."""
+    folder = Path(folder)
+    data = summary(trip, strokes, diagnoses, trend, injected)
+    return {"json": write_text(folder / JSON_FILE, json.dumps(_finite_json(data), indent=2) + "\n"),
+            "markdown": write_text(folder / MARKDOWN_FILE, markdown(data, diagnoses, trend)),
+            "friction_plot": plot_friction(trend, trip.title, trip.band_sigma, folder / FRICTION_PLOT),
+            "hole_plot": plot_hole(trip, diagnoses, folder / HOLE_PLOT)}
