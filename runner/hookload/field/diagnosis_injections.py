@@ -149,7 +149,8 @@ def fixed_depths(trip: Trip, forecasts: list[PullForecast], kind: str) -> tuple[
 def random_restrictions(trip: Trip, forecasts: list[PullForecast], kind: str, count: int, seed: int,
                         size_N: float = SIZES_N[0]) -> list[Restriction]:
     """``count`` restrictions of ``kind`` at random depths (fixed kinds: where the scored strokes'
-    catching elements pass; a key seat only where the dogleg reaches DOGLEG_DEG_PER_30M) or
+    catching elements pass; a key seat only where the dogleg reaches DOGLEG_DEG_PER_30M, on a trip
+    that pulls) or
     strokes (from the FIRST_SCORED_PULL-th), spans from SPANS (numpy's PCG64 with ``seed``); none
     where the trip cannot have the kind (a key seat without a dogleg, a cuttings bed without a
     deviated zone)."""
@@ -159,6 +160,8 @@ def random_restrictions(trip: Trip, forecasts: list[PullForecast], kind: str, co
     if kind in FIXED_KINDS:
         low, high = fixed_depths(trip, forecasts, kind)
         if kind == "key_seat":
+            if not any(f.pull.direction == UP for f in forecasts):
+                return []
             md = trip.trajectory.md_m
             steep = [d for d in md[(md >= low) & (md <= high)] if dogleg_severity(trip, d) >= DOGLEG_DEG_PER_30M]
             if not steep:
