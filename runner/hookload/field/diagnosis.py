@@ -32,7 +32,10 @@ Technology, SPE 2009, and Skalle, Drilling Fluid Engineering, 2010):
   set-down) as well as pulling, its size steady (ledges form where soft and hard rock alternate);
 - *key seat*: fixed in the hole in a dogleg (a dogleg severity of at least :data:`DOGLEG_DEG_PER_30M`),
   caught pulling out by the larger outer diameters only (the groove the pipe body wore passes the
-  body and the smaller ODs; tool joints and collars wider than it stick);
+  body and the smaller ODs; tool joints and collars wider than it stick): smaller diameter changes
+  met it uncaught more than half as often as it was caught.  Where the string's diameter changes
+  are all alike and most candidate depths lie in a dogleg, a key seat and a ledge are not told
+  apart;
 - *tight hole*: fixed in the hole, worse at each pass (a swelling formation closing in);
 - *cuttings bed*: drag that builds with the travel through a deviated zone (inclination above
   :data:`DEVIATED_DEG`), the bed dragged along with the string; not tied to one hole depth.
@@ -65,7 +68,7 @@ BREAKOUT_SAMPLES = 2         # a catch starting within this many moving samples 
 GROWTH_RATIO = 1.5           # a tight hole's last catch over its first
 REFUTING_SHARE = 0.5         # uncaught meetings per catch that refute a depth
 DRAG_GAP_STROKES = 2         # strokes a cuttings bed's drag may skip and stay one group
-DRAG_RANK = 0.8              # Spearman rank correlation of the residual with travel for drag that builds
+DRAG_RANK = 0.6              # Spearman rank correlation of the residual with travel for drag that builds
 
 
 @dataclass(frozen=True)
@@ -188,7 +191,7 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
         excess, offset = float(np.mean(residual)), 0.0
     threshold = 0.5 * excess
     above = residual - offset > threshold
-    if residual.size > 1 and residual[0] == np.median(residual) != raw_first:
+    if residual.size > 1 and residual[0] != raw_first:
         above[0] = False   # a break-over sample raised to the median (moving_residual) catches nothing
     stretch = slice(first, first + min(window, residual.size))
     if not above[stretch].any():
@@ -196,7 +199,8 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
     bit, block = trip.log.channels["bit_depth"], trip.log.channels["block_position"]
     start_height = block[max(pull.start - 1, 0)]
     travel = sign * (block[c.moving] - start_height)
-    rank = _spearman(travel, residual)
+    raised = residual.size > 1 and residual[0] != raw_first   # a break-over sample raised (moving_residual)
+    rank = _spearman(travel[1:], residual[1:]) if raised else _spearman(travel, residual)
     edges = np.diff(np.concatenate([[0], above.astype(np.int8), [0]]))
     runs = list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))
     peak = first + int(np.argmax(residual[stretch]))
@@ -404,19 +408,25 @@ def _decide(trip: Trip, forecasts: list[PullForecast], upto: int, group: Group, 
             if n >= 3 else sizes[-1] >= GROWTH_RATIO * sizes[0]:
         return result("tight_hole", _confidence(n), f"fixed in the hole ({where}), caught {n} times, worse at "
                       f"each pass ({sizes[0] / 1e3:.0f} to {sizes[-1] / 1e3:.0f} kN)", candidates=candidates)
-    smaller_passed = [narrow for c, narrow in kept if narrow]
-    dogleg = max(dogleg_severity(trip, c.depth_m) for c in candidates)
-    if not lowered and dogleg >= DOGLEG_DEG_PER_30M:
-        if smaller_passed:
-            return result("key_seat", _confidence(n), f"fixed in the hole ({where}) in a dogleg of "
-                          f"{dogleg:.1f} deg/30 m, caught {n} times pulling by the {candidates[0].od_m * 1e3:.0f} mm "
-                          f"OD only; smaller ODs met it {max(smaller_passed)} times uncaught", candidates=candidates)
-        return result(UNDECIDED, 0.0, f"fixed in the hole ({where}) in a dogleg of {dogleg:.1f} deg/30 m: a key "
-                      "seat or a ledge (no smaller diameter change has passed it)", ("ledge", "key_seat"),
-                      candidates)
-    return result("ledge", _confidence(n), f"fixed in the hole ({where}), caught {n} times by the diameter "
-                  f"changes{' running in as well' if lowered else ''}, its size steady "
-                  f"({sizes.min() / 1e3:.0f}-{sizes.max() / 1e3:.0f} kN)", candidates=candidates)
+    in_dogleg = [(c, narrow) for c, narrow in kept if dogleg_severity(trip, c.depth_m) >= DOGLEG_DEG_PER_30M]
+    seats = [(c, narrow) for c, narrow in in_dogleg if _refuted(narrow, n)]
+    if not lowered and seats:
+        worst = max(dogleg_severity(trip, c.depth_m) for c, _ in seats)
+        return result("key_seat", _confidence(n), f"fixed in the hole in a dogleg of {worst:.1f} deg/30 m "
+                      f"({len(seats)} candidate depth(s), the deepest {max(c.depth_m for c, _ in seats):.1f} m MD), "
+                      f"caught {n} times pulling by the {seats[0][0].od_m * 1e3:.0f} mm OD only; smaller ODs met it "
+                      f"{max(narrow for _, narrow in seats)} times uncaught", candidates=[c for c, _ in seats])
+    if not lowered and 2 * len(in_dogleg) > len(kept):
+        worst = max(dogleg_severity(trip, c.depth_m) for c, _ in in_dogleg)
+        return result(UNDECIDED, 0.0, f"fixed in the hole ({where}), most candidates in a dogleg of up to "
+                      f"{worst:.1f} deg/30 m: a key seat or a ledge (no smaller diameter change has passed it "
+                      "uncaught)", ("ledge", "key_seat"), candidates)
+    doubt = in_dogleg and not lowered
+    return result("ledge", _confidence(n) * (0.5 if doubt else 1.0), f"fixed in the hole ({where}), caught {n} "
+                  f"times by the diameter changes{' running in as well' if lowered else ''}, its size steady "
+                  f"({sizes.min() / 1e3:.0f}-{sizes.max() / 1e3:.0f} kN)"
+                  + (f"; {len(in_dogleg)} candidate(s) in a dogleg, where it may be a key seat" if doubt else ""),
+                  candidates=candidates)
 
 
 def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches: list[Catch],

@@ -183,13 +183,15 @@ def random_restrictions(trip: Trip, forecasts: list[PullForecast], kind: str, co
 class Outcome:
     """One injected restriction diagnosed: the kind named at the end, the hole-depth error (m) of
     the candidate nearest the truth and how many candidates were left, the strokes that met it
-    before its kind was first named right (None: never)."""
+    before its kind was first named right and, for the kinds fixed in the hole, before a
+    diagnosis of two catches or more first said "fixed in the hole" (None: never)."""
 
     restriction: Restriction
     named: str
     depth_error_m: float
     candidates: int
     strokes_to_right: int | None
+    strokes_to_fixed: int | None = None
 
 
 def _matching(diagnoses: list[Diagnosis], met: set[int]) -> Diagnosis | None:
@@ -206,14 +208,19 @@ def outcome(trip: Trip, forecasts: list[PullForecast], restriction: Restriction)
     if final is None:
         return Outcome(restriction, UNDECIDED, math.nan, 0, None)
     error = min((abs(c.depth_m - restriction.depth_m) for c in final.candidates), default=math.nan)
-    right = None
-    if final.kind == restriction.kind:
-        for count, index in enumerate(met, start=1):
-            early = _matching(diagnose(trip, judged, index + 1), set(met[:count]))
-            if early is not None and early.kind == restriction.kind:
-                right = count
-                break
-    return Outcome(restriction, final.kind, error, len(final.candidates), right)
+    right = fixed = None
+    wanted = final.kind == restriction.kind, restriction.kind in FIXED_KINDS
+    for count, index in enumerate(met, start=1):
+        if not any(wanted) or (right is not None or not wanted[0]) and (fixed is not None or not wanted[1]):
+            break
+        early = _matching(diagnose(trip, judged, index + 1), set(met[:count]))
+        if early is None:
+            continue
+        if right is None and wanted[0] and early.kind == restriction.kind:
+            right = count
+        if fixed is None and wanted[1] and early.pattern == "fixed in the hole" and len(early.catches) >= 2:
+            fixed = count
+    return Outcome(restriction, final.kind, error, len(final.candidates), right, fixed)
 
 
 @dataclass(frozen=True)
