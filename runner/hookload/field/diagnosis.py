@@ -27,7 +27,9 @@ Technology, SPE 2009, and Skalle, Drilling Fluid Engineering, 2010):
 - *sticking / gel*: a breakout overpull at the stroke's first moving samples, none while the
   string moves, growing with the time the string stood still before the stroke (a gelled fluid
   and static friction build with rest time: the gel strength's rise with time, API RP 13B-1's 10 s
-  and 10 min gels);
+  and 10 min gels); named at half confidence where the rests are too alike to show the growth
+  (a ledge met by the element that stood at it each time looks the same), undecided where the
+  breakouts fall with the rest;
 - *ledge*: fixed in the hole, caught by every diameter change that meets it, running in (a
   set-down) as well as pulling, its size steady (ledges form where soft and hard rock alternate);
 - *key seat*: fixed in the hole in a dogleg (a dogleg severity of at least :data:`DOGLEG_DEG_PER_30M`),
@@ -67,7 +69,7 @@ MIN_CATCH_SAMPLES = 2        # samples a catch spans, but for the stroke's highe
 BREAKOUT_SAMPLES = 2         # a catch starting within this many moving samples of the stroke's first is at break-over
 GROWTH_RATIO = 1.5           # a tight hole's last catch over its first
 REFUTING_SHARE = 0.5         # uncaught meetings per catch that refute a depth
-DRAG_GAP_STROKES = 2         # strokes a cuttings bed's drag may skip and stay one group
+DRAG_GAP_STROKES = 2         # strokes a cuttings bed's drag or a breakout may skip and stay one group
 DRAG_RANK = 0.6              # Spearman rank correlation of the residual with travel for drag that builds
 
 
@@ -161,7 +163,8 @@ def moving_residual(forecast: PullForecast) -> np.ndarray:
 
 def stroke_flagged(trip: Trip, forecast: PullForecast) -> bool:
     """The stroke flagged by the flag rule on its steady samples (the forecaster's flag) or on its
-    moving samples, the break-over included (:func:`moving_residual`)."""
+    moving samples, the break-over included (:func:`moving_residual`), over its window of 3 m of
+    travel or over MIN_CATCH_SAMPLES samples."""
     if forecast.flagged:
         return True
     residual = moving_residual(forecast)
@@ -169,6 +172,13 @@ def stroke_flagged(trip: Trip, forecast: PullForecast) -> bool:
         return False
     excess, limit = overpull_statistic(residual, np.zeros(residual.size), window_samples(trip, forecast.pull),
                                        forecast.sigma_N, forecast.scatter_N)
+    if excess > limit:
+        return True
+    # a catch of MIN_CATCH_SAMPLES, which a 3 m window of a slow stroke's samples averages away, judged
+    # with the scatter of one sample (no smaller than that of their mean)
+    short = min(MIN_CATCH_SAMPLES, residual.size)
+    excess, limit = overpull_statistic(residual, np.zeros(residual.size), short, forecast.sigma_N,
+                                       (forecast.scatter_N[0], forecast.scatter_N[0]))
     return excess > limit
 
 
@@ -213,7 +223,7 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
         depths = (float(bit[onset]), float(bit[previous]))
         found.append(Catch(index, pull.number, sign, tuple(int(i) for i in c.moving[low:high + 1]),
                            float(np.max(residual[low:high + 1]) - offset), limit, min(depths), max(depths),
-                           float(travel[low]), rest, bool(low < BREAKOUT_SAMPLES and 2 * (high + 1) <= residual.size),
+                           float(travel[low]), rest, bool(low < BREAKOUT_SAMPLES and high < residual.size - 1),
                            bool(whole), rank))
     return found
 
@@ -380,14 +390,16 @@ def _decide(trip: Trip, forecasts: list[PullForecast], upto: int, group: Group, 
             return result("sticking", _confidence(n), f"breakout overpull in {n} strokes, none while moving, growing "
                           f"with the rest before the stroke ({rests.min():.0f}-{rests.max():.0f} s, rank "
                           f"correlation {rank:.2f})")
-        if n >= 2 and not group.candidates:
-            return result("sticking", 0.5 * _confidence(n), f"breakout overpull in {n} strokes at different hole "
-                          f"depths, none while moving: it moves with the string (the rests, {rests.min():.0f}-"
-                          f"{rests.max():.0f} s, too alike to show its growth)")
+        if n >= 2 and rank > -0.5:
+            where = "at different hole depths: it moves with the string" if not group.candidates else \
+                "at a hole depth they share (a restriction where the string stood each time is not excluded)"
+            return result("sticking", 0.5 * _confidence(n), f"breakout overpull in {n} strokes, none while moving, "
+                          f"{where}; the rests ({rests.min():.0f}-{rests.max():.0f} s, rank correlation {rank:.2f}) "
+                          "do not show its growth")
         if n >= 2:
-            return result(UNDECIDED, 0.0, f"breakout overpull in {n} strokes at one hole depth, not growing with "
-                          "the rest: sticking, or a restriction where the string stood", ("sticking", *FIXED_KINDS),
-                          group.candidates)
+            return result(UNDECIDED, 0.0, f"breakout overpull in {n} strokes falling with the rest before them "
+                          f"(rank correlation {rank:.2f}): not a gel's; a restriction where the string stood?",
+                          ("sticking", *FIXED_KINDS), group.candidates)
         if n == 1:
             return result(UNDECIDED, 0.0, "one breakout overpull: sticking, or a restriction where the string "
                           "stood", ("sticking", *FIXED_KINDS))
@@ -482,8 +494,9 @@ def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches:
 def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None) -> list[Diagnosis]:
     """The restrictions that the strokes ``forecasts[:upto]`` show, in the order first caught.
 
-    The strokes are read in time order; each catch joins, in this order: the break-over group
-    (a catch at break-over), the drag group of the stroke before (a catch over the stroke's end
+    The strokes are read in time order; each catch joins, in this order: a break-over group (a
+    catch at break-over, not claimed by a group fixed in the hole that also caught while moving;
+    the breakouts of strokes at most DRAG_GAP_STROKES apart make one group), the drag group of the stroke before (a catch over the stroke's end
     whose residual rises with travel, the stroke's rank correlation at least :data:`DRAG_RANK`),
     or else the catches left are grouped by the hole depths they share (:func:`_fixed_groups`)."""
     upto = len(forecasts) if upto is None else upto
@@ -516,11 +529,13 @@ def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None)
             groups.append(Group("fixed in the hole", moving, group.candidates))
         else:
             breakout.catches += group.catches
-    if breakout.catches:
-        breakout.catches.sort(key=lambda c: c.index)
-        breakout.candidates = candidates_of(breakout.catches[0], elements)
-        for catch in breakout.catches[1:]:
-            breakout.candidates = _intersect(breakout.candidates, candidates_of(catch, elements))
-        groups.append(breakout)
+    runs: list[Group] = []
+    for catch in sorted(breakout.catches, key=lambda c: c.index):   # breakouts of strokes close together
+        if runs and catch.index - runs[-1].catches[-1].index <= DRAG_GAP_STROKES:
+            runs[-1].catches.append(catch)
+            runs[-1].candidates = _intersect(runs[-1].candidates, candidates_of(catch, elements))
+        else:
+            runs.append(Group("at break-over", [catch], candidates_of(catch, elements)))
+    groups += runs
     groups.sort(key=lambda group: (group.catches[0].index, group.catches[0].samples[0]))
     return [_decide(trip, forecasts, upto, group, elements) for group in groups]

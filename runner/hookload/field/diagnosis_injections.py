@@ -8,7 +8,8 @@ log as it is, so the fit and the band before each stroke are unchanged, as
 :mod:`injections` does for the overpull flags) judge it:
 
 - *ledge*: at hole depth D, ``size_N`` over ``span`` samples from the sample at which each
-  element able to catch (:class:`diagnosis.Element`) reaches D, pulling and lowering;
+  element able to catch (:class:`diagnosis.Element`) reaches D, pulling and lowering (where two
+  catches overlap, the larger: one element is held at a time);
 - *key seat*: the same in a dogleg, pulling only, caught only by the elements whose OD is the
   string's largest connection or section OD;
 - *tight hole*: as a ledge, its size growing by half of ``size_N`` at each catch (a formation
@@ -87,15 +88,17 @@ def signature(trip: Trip, forecasts: list[PullForecast], restriction: Restrictio
             moving = forecast.compared.moving
             delta = np.zeros(moving.size)
             direction = forecast.pull.direction
+            meetings = []
             for element in _catching(trip, restriction, direction):
                 at = bit[moving] - element.offset_m
                 reached = np.flatnonzero(direction * (restriction.depth_m - at) >= 0.0)
-                start = forecast.pull.start
-                before = bit[max(start - 1, 0)] - element.offset_m
-                if not reached.size or direction * (restriction.depth_m - before) >= 0.0:
-                    continue
+                before = bit[max(forecast.pull.start - 1, 0)] - element.offset_m
+                if reached.size and direction * (restriction.depth_m - before) < 0.0:
+                    meetings.append(int(reached[0]))
+            for first in sorted(meetings):   # in the order the elements meet it
                 size = restriction.size_N * (1.0 + 0.5 * caught if restriction.kind == "tight_hole" else 1.0)
-                delta[reached[0]:reached[0] + restriction.span] += size
+                span = slice(first, first + restriction.span)
+                delta[span] = np.maximum(delta[span], size)   # one element held at a time
                 caught += 1
             if delta.any():
                 added[index] = direction * delta
