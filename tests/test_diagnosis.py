@@ -41,9 +41,12 @@ def test_a_ledge_is_found_fixed_in_the_hole_at_its_depth_and_the_clean_log_is_no
     ledge = injections.Restriction("ledge", 100e3, 2, 271.16)
     found = injections.outcome(trip, forecasts, ledge)
     print(found)
-    assert found.named == "ledge" and found.candidates <= 3   # the joints repeat the candidates one joint apart
+    assert found.named == "ledge" and found.candidates <= 5
     assert found.depth_error_m < 0.5          # the 3 s log's sampling: 0.18 m of travel a sample
-    assert found.strokes_to_right is not None and found.strokes_to_right <= 5
+    assert found.strokes_to_right is not None and found.strokes_to_right <= 3
+    [named] = [d for d in diagnose(trip, injections.injected(trip, forecasts, ledge)) if d.kind == "ledge"]
+    depths = sorted(c.depth_m for c in named.candidates)   # the joints repeat the candidates one joint apart
+    assert np.allclose(np.diff(depths), trip.string[0].joint_length_m, atol=1.0)
     # the same catches with the bit depth shifted by 3 m put the restriction 3 m off
     shifted = dict(trip.log.channels)
     shifted["bit_depth"] = trip.log.channels["bit_depth"] + 3.0
