@@ -74,7 +74,8 @@ def main() -> None:
               + ")")
         if scored.outcomes:
             right = scored.right_percent
-            print(f"  kind right {right:.0f} % (target 90 %): {_verdict(right >= 90.0, f'{90.0 - right:.0f} points short')}")
+            short = f"{90.0 - right:.0f} points short"
+            print(f"  kind right {right:.0f} % (target 90 %): {_verdict(right >= 90.0, short)}")
             named = ["kind \\ named", *(k[:8] for k in (*KINDS, 'undecided'))]
             print("    " + " ".join(f"{n:>12}" if i == 0 else f"{n:>9}" for i, n in enumerate(named)))
             for kind, row in scored.confusion().items():
@@ -82,10 +83,11 @@ def main() -> None:
             errors = scored.depth_errors()
             if errors.size:
                 within = 100.0 * float(np.mean(errors <= depth_target))
+                beyond = f"{np.percentile(errors, 90) - depth_target:.1f} m beyond at the 90th percentile"
                 print(f"  hole depth of the nearest candidate: median {np.median(errors):.2f} m, 95th percentile "
                       f"{np.percentile(errors, 95):.2f} m over {errors.size} named or undecided fixed restrictions "
                       f"with candidates; within {depth_target:.1f} m: {within:.0f} % "
-                      f"({_verdict(within >= 90.0, f'{np.percentile(errors, 90) - depth_target:.1f} m beyond at the 90th percentile')})")
+                      f"({_verdict(within >= 90.0, beyond)})")
                 counts = [o.candidates for o in scored.outcomes if o.restriction.kind in FIXED_KINDS and o.candidates]
                 print(f"  candidates left per fixed restriction: median {np.median(counts):.0f} (one joint apart where "
                       "the joints repeat)")
@@ -121,9 +123,10 @@ def main() -> None:
         if found:
             twenty = found[RISES[0]]
             soon = [d for d in twenty if d is not None and d <= WITHIN_PULLS]
+            missed = "not found" if not soon else "some starts missed"
+            delays = "; ".join(f"{100 * r:.0f} %: delays {['-' if d is None else d for d in ds]}" for r, ds in found.items())
             print(f"  a 20 % rise over {RISE_PULLS} pulls at {len(twenty)} starts: found within {WITHIN_PULLS} pulls at "
-                  f"{len(soon)} ({_verdict(len(soon) == len(twenty), 'not found' if not soon else 'some starts missed')}); "
-                  + "; ".join(f"{100 * r:.0f} %: delays {['-' if d is None else d for d in ds]}" for r, ds in found.items()))
+                  f"{len(soon)} ({_verdict(len(soon) == len(twenty), missed)}); {delays}")
         else:
             print(f"  no trend rise injected: fewer than {BASELINE_PULLS + RISE_PULLS} pulls")
         print(f"  {time.perf_counter() - started:.0f} s")

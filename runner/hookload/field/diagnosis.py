@@ -496,8 +496,10 @@ def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None)
 
     The strokes are read in time order; each catch joins, in this order: a break-over group (a
     catch at break-over, not claimed by a group fixed in the hole that also caught while moving;
-    the breakouts of strokes at most DRAG_GAP_STROKES apart make one group), the drag group of the stroke before (a catch over the stroke's end
-    whose residual rises with travel, the stroke's rank correlation at least :data:`DRAG_RANK`),
+    the breakouts of strokes at most DRAG_GAP_STROKES apart make one group), the drag group of
+    the strokes before (a catch over the stroke's end or the sample before it, the last sample of
+    a stroke slowing down, whose residual rises with travel, the stroke's rank correlation at
+    least :data:`DRAG_RANK`),
     or else the catches left are grouped by the hole depths they share (:func:`_fixed_groups`)."""
     upto = len(forecasts) if upto is None else upto
     elements = string_elements(trip)
@@ -509,7 +511,8 @@ def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None)
             if catch.breakout:
                 loose.append(catch)
                 continue
-            ends = catch.samples[-1] == int(forecasts[index].compared.moving[-1])
+            moving = forecasts[index].compared.moving
+            ends = catch.samples[-1] >= int(moving[-min(2, moving.size)])
             if ends and catch.rank_with_travel >= DRAG_RANK:
                 if last_drag is not None and last_drag[0] >= index - DRAG_GAP_STROKES:
                     last_drag[1].catches.append(catch)

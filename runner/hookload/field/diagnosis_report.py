@@ -33,7 +33,8 @@ def diagnosis_rows(diagnoses: list[Diagnosis]) -> list[dict]:
              "depth_m": d.depth_m if math.isfinite(d.depth_m) else None,
              "candidates": [{"depth_m": round(c.depth_m, 3), "half_width_m": round(c.half_width_m, 3),
                              "elements": list(dict.fromkeys(c.elements))} for c in d.candidates],
-             "catches": [{"stroke": c.stroke, "bit_depth_m": round(c.bit_depth_m, 3), "size_kN": round(c.size_N / 1e3, 1),
+             "catches": [{"stroke": c.stroke, "bit_depth_m": round(c.bit_depth_m, 3),
+                          "size_kN": round(c.size_N / 1e3, 1),
                           "travel_m": round(c.travel_m, 2), "rest_s": round(c.rest_s, 1), "breakout": c.breakout}
                          for c in d.catches],
              "evidence": d.evidence}
