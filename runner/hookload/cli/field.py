@@ -20,7 +20,8 @@ DESCRIPTION = (
     "names, replay every pull with the fitted values, and write OUT/<trip>/ (pulls.csv, trace.csv, "
     "summary.json, calibration.json and the figures) and OUT/README.md: per trip the fitted "
     "values, the errors, the service company's expected load on the same pulls, flagged pulls, "
-    "the targets with their verdicts, and what the log shows that the model does not explain. "
+    "the targets with their verdicts, what the log shows that the model does not explain, and the "
+    "diagnosis of restrictions scored on injected ones. "
     "Exit 0 when the report is written, whatever its targets' verdicts (with --strict: 1 if a target "
     "fails), 1 if the physics kernel cannot be built, 2 for bad input.")
 EXAMPLE = "hookload field --out docs/field"
@@ -41,7 +42,10 @@ def run(args: argparse.Namespace) -> int:
     from ..field.calibration import CalibrationError
     from ..field.candidates import CANDIDATES, evaluate
     from ..field.candidates import section as candidates_section
+    from ..field.diagnosis_injections import score as score_diagnosis
+    from ..field.diagnosis_report import FIELD_INJECTIONS, field_section
     from ..field.forecast import load_priors, prepare
+    from ..field.friction_trend import friction_trend
     from ..field.forecast_report import cross_trips, forecast_trip, section
     from ..field.model import check_model, check_pulls
     from ..field.pulls import find_pulls
@@ -81,7 +85,12 @@ def run(args: argparse.Namespace) -> int:
             forecasts.append(forecast_trip(data, priors, args.out / data.trip.name, say))
         crosses = cross_trips(list(datas.values()), say)
         candidates = [evaluate(candidate, checked, say) for candidate in CANDIDATES]
-        page = write_report(args.out, reports, [*section(forecasts, crosses), *candidates_section(candidates)])
+        diagnoses = [(f.data.trip, score_diagnosis(f.data.trip, f.forecasts, count=FIELD_INJECTIONS),
+                      friction_trend(f.data, f.forecasts)) for f in forecasts]
+        if say:
+            say("diagnosis scored on every trip")
+        page = write_report(args.out, reports, [*section(forecasts, crosses), *candidates_section(candidates),
+                                                *field_section(diagnoses)])
     except CalibrationError as error:
         print(f"error: {error}", file=sys.stderr)
         return BAD_INPUT

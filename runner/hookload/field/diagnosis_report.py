@@ -162,3 +162,39 @@ def write_diagnosis(folder: Path, trip: Trip, strokes: int, diagnoses: list[Diag
             "markdown": write_text(folder / MARKDOWN_FILE, markdown(data, diagnoses, trend)),
             "friction_plot": plot_friction(trend, trip.title, trip.band_sigma, folder / FRICTION_PLOT),
             "hole_plot": plot_hole(trip, diagnoses, folder / HOLE_PLOT)}
+
+
+FIELD_INJECTIONS = 5   # injections a kind and trip in the field report (benchmarks/diagnosis.py: 20)
+
+
+def field_section(rows: list[tuple[Trip, object, FrictionTrend]]) -> list[str]:
+    """The Markdown of the field report's diagnosis part: per trip (its :class:`DiagnosisScore`
+    and friction trend) the kind named right on injected restrictions, the nearest candidate
+    depth within its target, the restrictions said fixed in the hole by the second stroke, the
+    false diagnoses and the trend alarm on the log as it is."""
+    from .diagnosis import FIXED_KINDS
+
+    lines = ["## Diagnosis: where restrictions sit and what they are", "",
+             f"`hookload diagnose` on each trip: {FIELD_INJECTIONS} restrictions of each kind the trip can have, "
+             "of 100 kN over 2-3 log samples, injected one at a time at random (fixed seed; "
+             "`runner/hookload/field/diagnosis_injections.py`) and diagnosed (`runner/hookload/field/diagnosis.py`); "
+             "the hole-depth target is 2 m on the 3 s logs and half a joint on the 10 s ones, the depth that of the "
+             "candidate nearest the truth (joints of one length repeat the candidates a joint apart); then the log "
+             "as it is. `benchmarks/diagnosis.py` measures the same with 20 a kind "
+             "(`docs/benchmarks/diagnosis.txt`).", "",
+             "| trip | strokes | injected | kind right | depth within target | fixed in the hole by the 2nd stroke "
+             "| false diagnoses per 100 strokes | friction trend alarm |", "|---|---|---|---|---|---|---|---|"]
+    for trip, scored, trend in rows:
+        interval = float(np.median(np.diff(trip.log.time_s)))
+        joint = float(np.median([s.joint_length_m for s in trip.string if s.joint_length_m]))
+        target = 2.0 if interval <= 3.5 else 0.5 * joint
+        errors = scored.depth_errors()
+        fixed = [o for o in scored.outcomes if o.restriction.kind in FIXED_KINDS]
+        second = 100.0 * float(np.mean([o.strokes_to_fixed is not None and o.strokes_to_fixed <= 2 for o in fixed])) \
+            if fixed else math.nan
+        within = 100.0 * float(np.mean(errors <= target)) if errors.size else math.nan
+        alarm = "none" if trend.alarm is None else f"pull {trend.alarm}"
+        lines.append(f"| {trip.name} | {scored.strokes} | {len(scored.outcomes)} | {scored.right_percent:.0f} % | "
+                     f"{within:.0f} % (of {errors.size}, {target:.1f} m) | {second:.0f} % | "
+                     f"{scored.false_per_100:.1f} | {alarm} |")
+    return [*lines, ""]
