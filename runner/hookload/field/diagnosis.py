@@ -461,14 +461,16 @@ def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches:
             continue
         support = np.zeros((points.size, len(left)), dtype=bool)
         narrowest = np.full(points.size, np.inf)
-        for j, ks in enumerate(intervals):
-            lows, highs = np.array([k.low_m for k in ks]), np.array([k.high_m for k in ks])
-            ods = np.array([k.od_m for k in ks])
+        bounds = [(np.array([k.low_m for k in ks]), np.array([k.high_m for k in ks]), np.array([k.od_m for k in ks]))
+                  for ks in intervals]
+        for j, (lows, highs, ods) in enumerate(bounds):
             inside = (points[:, None] >= lows[None, :]) & (points[:, None] <= highs[None, :])
             support[:, j] = inside.any(axis=1)
             narrowest = np.minimum(narrowest, np.min(np.where(inside, ods[None, :], np.inf), axis=1))
-        crossed = _crossed_uncaught(trip, forecasts, upto, points, narrowest, elements, direction)
-        support[_refuted(crossed[:, 0], support.sum(axis=1))] = False
+        shared = np.flatnonzero(support.sum(axis=1) >= 2)   # a point one catch supports makes no group
+        crossed = _crossed_uncaught(trip, forecasts, upto, points[shared], narrowest[shared], elements, direction)
+        support[shared[_refuted(crossed[:, 0], support[shared].sum(axis=1))]] = False
+        support[support.sum(axis=1) < 2] = False
         free = np.ones(len(left), dtype=bool)
         while True:
             counts = (support & free[None, :]).sum(axis=1)
@@ -479,19 +481,26 @@ def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches:
             same = np.flatnonzero((support & free[None, :] == members[None, :]).all(axis=1))
             chosen = [j for j in range(len(left)) if members[j]]
             candidates = []
-            for point in points[same]:
-                holding = [next(k for k in intervals[j] if k.low_m <= point <= k.high_m) for j in chosen]
-                low, high = max(k.low_m for k in holding), min(k.high_m for k in holding)
-                if not candidates or low > candidates[-1].high_m:
-                    candidates.append(Candidate(low, high, tuple(k.elements[0] for k in holding),
-                                                min(k.od_m for k in holding)))
+            held = points[same]
+            # per point and chosen catch, the first of the catch's candidates that holds it
+            holding = [np.argmax((held[:, None] >= bounds[j][0][None, :]) & (held[:, None] <= bounds[j][1][None, :]),
+                                 axis=1) for j in chosen]
+            lows = np.max([bounds[j][0][k] for j, k in zip(chosen, holding)], axis=0)
+            highs = np.min([bounds[j][1][k] for j, k in zip(chosen, holding)], axis=0)
+            ods = np.min([bounds[j][2][k] for j, k in zip(chosen, holding)], axis=0)
+            for i in range(held.size):
+                if not candidates or lows[i] > candidates[-1].high_m:
+                    candidates.append(Candidate(float(lows[i]), float(highs[i]),
+                                                tuple(intervals[j][k[i]].elements[0] for j, k in zip(chosen, holding)),
+                                                float(ods[i])))
             groups.append(Group("fixed in the hole", [left[j] for j in chosen], candidates))
             free &= ~members
         groups += [Group("fixed in the hole", [left[j]], intervals[j]) for j in np.flatnonzero(free)]
     return groups
 
 
-def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None) -> list[Diagnosis]:
+def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None,
+             catches: list[list[Catch]] | None = None) -> list[Diagnosis]:
     """The restrictions that the strokes ``forecasts[:upto]`` show, in the order first caught.
 
     The strokes are read in time order; each catch joins, in this order: a break-over group (a
@@ -500,14 +509,16 @@ def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None)
     the strokes before (a catch over the stroke's end or the sample before it, the last sample of
     a stroke slowing down, whose residual rises with travel, the stroke's rank correlation at
     least :data:`DRAG_RANK`),
-    or else the catches left are grouped by the hole depths they share (:func:`_fixed_groups`)."""
+    or else the catches left are grouped by the hole depths they share (:func:`_fixed_groups`).
+    ``catches``: each stroke's :func:`catches_of`, where the caller has them already (a stroke's
+    catches depend on that stroke and the one before it alone)."""
     upto = len(forecasts) if upto is None else upto
     elements = string_elements(trip)
     groups: list[Group] = []
     last_drag: tuple[int, Group] | None = None
     loose: list[Catch] = []
     for index in range(upto):
-        for catch in catches_of(trip, forecasts, index):
+        for catch in (catches[index] if catches is not None else catches_of(trip, forecasts, index)):
             if catch.breakout:
                 loose.append(catch)
                 continue

@@ -33,8 +33,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .diagnosis import DEVIATED_DEG, FIXED_KINDS, KINDS, UNDECIDED, Diagnosis, deviated_below, diagnose, \
-    dogleg_severity, rest_before, string_elements, DOGLEG_DEG_PER_30M
+from .diagnosis import DEVIATED_DEG, FIXED_KINDS, KINDS, UNDECIDED, Diagnosis, catches_of, deviated_below, \
+    diagnose, dogleg_severity, rest_before, string_elements, DOGLEG_DEG_PER_30M
 from .flags import overpull_statistic, window_samples
 from .forecast import FIRST_SCORED_PULL, PullForecast
 from .pulls import UP
@@ -207,7 +207,8 @@ def outcome(trip: Trip, forecasts: list[PullForecast], restriction: Restriction)
     added = signature(trip, forecasts, restriction)
     judged = [with_load(trip, f, added[i]) if i in added else f for i, f in enumerate(forecasts)]
     met = sorted(added)
-    final = _matching(diagnose(trip, judged), set(met))
+    caught = [catches_of(trip, judged, index) for index in range(len(judged))]
+    final = _matching(diagnose(trip, judged, catches=caught), set(met))
     if final is None:
         return Outcome(restriction, UNDECIDED, math.nan, 0, None)
     error = min((abs(c.depth_m - restriction.depth_m) for c in final.candidates), default=math.nan)
@@ -216,7 +217,7 @@ def outcome(trip: Trip, forecasts: list[PullForecast], restriction: Restriction)
     for count, index in enumerate(met, start=1):
         if not any(wanted) or (right is not None or not wanted[0]) and (fixed is not None or not wanted[1]):
             break
-        early = _matching(diagnose(trip, judged, index + 1), set(met[:count]))
+        early = _matching(diagnose(trip, judged, index + 1, caught), set(met[:count]))
         if early is None:
             continue
         if right is None and wanted[0] and early.kind == restriction.kind:
