@@ -24,7 +24,10 @@ that the offline forecast steps through, on one prediction cache for the whole l
 - ``frozen``: the hook load or bit depth the same number in FROZEN_ROWS rows with the string on
   the hook while the block moves more than FROZEN_BLOCK_M (after the set-up, which fixes the
   out-of-slips level);
-- ``stalled``: no new row for ``stall_s`` of wall time.
+- ``stalled``: no new row for ``stall_s`` of wall time;
+- ``restriction``: a complete stroke's catch joins a diagnosis that names a kind
+  (:func:`hookload.field.diagnosis.diagnose` on the strokes forecast so far): the kind, where in
+  the hole and the evidence, once for each restriction (its kind and the first stroke it caught).
 """
 from __future__ import annotations
 
@@ -341,6 +344,31 @@ class Monitor:
                                        "bit_depth_m": pull.bit_depth_start_m}))
         self.active.pop("overpull", None)
         self.active.pop("slack_off", None)
+        return events + self._restriction_events(trip, forecast, moment)
+
+    def _restriction_events(self, trip: Trip, forecast: PullForecast, moment: str) -> list[Event]:
+        """The restriction alarm of a diagnosis that names a kind and that this stroke caught."""
+        from ..field.diagnosis import UNDECIDED, diagnose
+
+        events = []
+        for diagnosis in diagnose(trip, self.forecaster.forecasts):
+            if diagnosis.kind == UNDECIDED or forecast.pull.number not in diagnosis.strokes:
+                continue
+            key = f"restriction-{diagnosis.kind}-{diagnosis.strokes[0]}"
+            if key in self.raised:
+                continue
+            count = len(diagnosis.candidates)
+            where = "" if not count else f" at {diagnosis.depth_m:.1f} m MD" + \
+                (f" (the deepest of {count} candidates one joint apart)" if count > 1 else "")
+            strokes = ", ".join(map(str, diagnosis.strokes))
+            events.append(self._alarm("restriction", key, moment,
+                                      f"restriction: likely {diagnosis.kind.replace('_', ' ')}{where}, caught on "
+                                      f"strokes {strokes}: {diagnosis.evidence}",
+                                      {"kind": diagnosis.kind, "confidence": diagnosis.confidence,
+                                       "pattern": diagnosis.pattern, "strokes": list(diagnosis.strokes),
+                                       "depth_m": diagnosis.depth_m if count else None, "candidates": count,
+                                       "evidence": diagnosis.evidence}))
+            self.active.pop("restriction", None)   # a restriction stays named: nothing clears it
         return events
 
     def _verdict(self, trip: Trip, forecast: PullForecast) -> tuple[str, float]:
