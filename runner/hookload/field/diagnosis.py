@@ -194,8 +194,8 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
         return []
     raw_first = sign * float(c.measured_moving[0] - c.predicted_moving[0])
     window = window_samples(trip, pull)
-    first, excess, limit, offset = highest_stretch(residual, np.zeros(residual.size), window, forecast.sigma_N,
-                                                   forecast.scatter_N)
+    first, length, excess, limit, offset = highest_stretch(residual, np.zeros(residual.size), window,
+                                                           forecast.sigma_N, forecast.scatter_N)
     whole = float(np.mean(residual)) / (FLAG_SIGMA * forecast.sigma_N) > excess / limit
     if whole:   # the anomaly spans the stroke: the forecast itself is the baseline
         excess, offset = float(np.mean(residual)), 0.0
@@ -203,7 +203,7 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
     above = residual - offset > threshold
     if residual.size > 1 and residual[0] != raw_first:
         above[0] = False   # a break-over sample raised to the median (moving_residual) catches nothing
-    stretch = slice(first, first + min(window, residual.size))
+    stretch = slice(first, first + max(length, 1))
     if not above[stretch].any():
         above[first + int(np.argmax(residual[stretch]))] = True
     bit, block = trip.log.channels["bit_depth"], trip.log.channels["block_position"]

@@ -27,36 +27,40 @@ def window_samples(trip: Trip, pull: Pull) -> int:
 
 
 def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
-                    scatter: tuple[float, float]) -> tuple[int, float, float, float]:
-    """The stretch of ``window`` consecutive samples that stands highest above the band updated
-    with the other samples: its first position, its excess (N), the flag limit for it (N) and the
-    offset b' (N) the other samples give; ``scatter``: (e, e_n) of the module description of
-    :mod:`forecast`."""
+                    scatter: tuple[float, ...]) -> tuple[int, int, float, float, float]:
+    """The stretch of consecutive samples that stands highest above the band updated with the
+    other samples, over its flag limit: stretches of ``window`` samples and of one more for each
+    further entry of ``scatter`` (e, e_window, e_window+1, ... of the module description of
+    :mod:`forecast`).  Its first position, its length, its excess (N), the flag limit for it (N)
+    and the offset b' (N) the other samples give."""
     residual = measured - predicted
-    window = min(window, residual.size)
-    sample, stretch = scatter
-    share = min(1.0, sample ** 2 / (window * stretch ** 2))
-    best, ratio = (0, -math.inf, math.inf, 0.0), -math.inf
-    for first in range(residual.size - window + 1):
-        inside = residual[first:first + window]
-        others = np.concatenate([residual[:first], residual[first + window:]])
-        precision = 1.0 / sigma_N ** 2 + share * others.size / sample ** 2
-        offset = share * float(others.sum()) / sample ** 2 / precision
-        excess = float(np.mean(inside)) - offset
-        limit = FLAG_SIGMA * math.sqrt(1.0 / precision + stretch ** 2)
-        if excess / limit > ratio:
-            best, ratio = (first, excess, limit, offset), excess / limit
+    sample = scatter[0]
+    best, ratio = (0, 0, -math.inf, math.inf, 0.0), -math.inf
+    for length, stretch in enumerate(scatter[1:], start=window):
+        if length > residual.size and length > window:
+            break
+        length = min(length, residual.size)
+        share = min(1.0, sample ** 2 / (length * stretch ** 2))
+        for first in range(residual.size - length + 1):
+            inside = residual[first:first + length]
+            others = np.concatenate([residual[:first], residual[first + length:]])
+            precision = 1.0 / sigma_N ** 2 + share * others.size / sample ** 2
+            offset = share * float(others.sum()) / sample ** 2 / precision
+            excess = float(np.mean(inside)) - offset
+            limit = FLAG_SIGMA * math.sqrt(1.0 / precision + stretch ** 2)
+            if excess / limit > ratio:
+                best, ratio = (first, length, excess, limit, offset), excess / limit
     return best
 
 
 def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
-                       scatter: tuple[float, float]) -> tuple[float, float]:
-    """The excess (N) of the stretch of ``window`` consecutive samples that stands highest above
-    the band updated with the other samples, and the flag limit for it (N) (:func:`highest_stretch`).
-    The stroke as a whole is a stretch too, judged against the
+                       scatter: tuple[float, ...]) -> tuple[float, float]:
+    """The excess (N) of the stretch of consecutive samples that stands highest above the band
+    updated with the other samples, over its flag limit, and that limit (N)
+    (:func:`highest_stretch`).  The stroke as a whole is a stretch too, judged against the
     forecast's own band (its mean residual over FLAG_SIGMA sigma): an anomaly over every sample
     of a short stroke leaves no sample to update the band with, and would otherwise be taken for
     the stroke's offset."""
-    _, excess, limit, _ = highest_stretch(measured, predicted, window, sigma_N, scatter)
+    _, _, excess, limit, _ = highest_stretch(measured, predicted, window, sigma_N, scatter)
     whole = (float(np.mean(measured - predicted)), FLAG_SIGMA * sigma_N)
     return whole if whole[0] / whole[1] > excess / limit else (excess, limit)
