@@ -1,0 +1,180 @@
+"""Where an anomaly sits and what kind of restriction it is: restrictions of each kind injected
+into F-9's tubing trip (3 s log), the hole depth and kind named, and the log as it is left
+without a diagnosis."""
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hookload.field import diagnosis_injections as injections
+from hookload.field.diagnosis import UNDECIDED, diagnose, string_elements
+from hookload.field.forecast import one_pull_ahead, prepare
+from hookload.field.pulls import find_pulls
+from hookload.field.trip import load_trip
+
+TRIPS = Path(__file__).resolve().parents[1] / "scenarios" / "trips"
+
+
+@pytest.fixture(scope="module")
+def f9_tubing():
+    trip = load_trip(TRIPS / "F-9_tubing.toml")
+    pulls, slips = find_pulls(trip)
+    return trip, one_pull_ahead(prepare(trip, pulls, slips), [])
+
+
+def test_the_string_tally_gives_a_connection_at_every_joint_top(f9_tubing):
+    trip, _ = f9_tubing
+    elements = string_elements(trip)
+    joint = trip.string[0].joint_length_m
+    connections = [e for e in elements if "connection" in e.name]
+    assert elements[0].name == "bit" and elements[0].offset_m == 0.0
+    assert np.allclose(np.diff([e.offset_m for e in connections]), joint)
+    assert connections[0].od_m == trip.string[0].connection.od_m
+
+
+def test_a_ledge_is_found_fixed_in_the_hole_at_its_depth_and_the_clean_log_is_not_diagnosed(f9_tubing):
+    trip, forecasts = f9_tubing
+    assert all(d.kind == UNDECIDED for d in diagnose(trip, forecasts))
+    ledge = injections.Restriction("ledge", 100e3, 2, 271.16)
+    found = injections.outcome(trip, forecasts, ledge)
+    print(found)
+    assert found.named == "ledge" and found.candidates <= 5
+    assert found.depth_error_m < 0.5          # the 3 s log's sampling: 0.18 m of travel a sample
+    assert found.strokes_to_right is not None and found.strokes_to_right <= 3
+    [named] = [d for d in diagnose(trip, injections.injected(trip, forecasts, ledge)) if d.kind == "ledge"]
+    depths = sorted(c.depth_m for c in named.candidates)   # the joints repeat the candidates one joint apart
+    assert np.allclose(np.diff(depths), trip.string[0].joint_length_m, atol=1.0)
+    # the same catches with the bit depth shifted by 3 m put the restriction 3 m off
+    shifted = dict(trip.log.channels)
+    shifted["bit_depth"] = trip.log.channels["bit_depth"] + 3.0
+    moved = replace(trip, log=replace(trip.log, channels=shifted))
+    off = injections.outcome(moved, forecasts, replace(ledge, depth_m=ledge.depth_m + 3.0))
+    judged = injections.injected(trip, forecasts, ledge)
+    [diagnosis] = [d for d in diagnose(moved, judged) if d.kind == "ledge"]
+    nearest = min(diagnosis.candidates, key=lambda c: abs(c.depth_m - ledge.depth_m - 3.0))
+    assert abs(nearest.depth_m - ledge.depth_m - 3.0) < 0.5 and off.named == "ledge"
+    assert all(abs(c.depth_m - ledge.depth_m) > 2.0 for c in diagnosis.candidates)
+
+
+def test_sticking_and_tight_hole_are_told_from_a_ledge(f9_tubing):
+    trip, forecasts = f9_tubing
+    sticking = injections.outcome(trip, forecasts, injections.Restriction("sticking", 100e3, 3, first=6))
+    tight = injections.outcome(trip, forecasts, injections.Restriction("tight_hole", 100e3, 2, 271.16))
+    print(sticking, tight)
+    assert sticking.named == "sticking" and tight.named == "tight_hole"
+
+
+def test_an_unknown_kind_is_refused_naming_the_kinds(f9_tubing):
+    trip, forecasts = f9_tubing
+    with pytest.raises(injections.InjectionError, match="accepted: ledge, key_seat"):
+        injections.signature(trip, forecasts, injections.Restriction("washout", 100e3))
+
+
+def test_the_score_counts_the_kinds_and_no_false_diagnosis_on_the_log(f9_tubing):
+    trip, forecasts = f9_tubing
+    scored = injections.score(trip, forecasts, kinds=("ledge", "sticking"), count=4)
+    print(scored.confusion(), scored.right_percent)
+    assert scored.false_per_100 == 0.0
+    assert sum(sum(row.values()) for row in scored.confusion().values()) == len(scored.outcomes) == 8
+    assert scored.right_percent >= 50.0
+
+
+@pytest.fixture(scope="module")
+def f4():
+    trip = load_trip(TRIPS / "F-4.toml")
+    pulls, slips = find_pulls(trip)
+    return prepare(trip, pulls, slips)
+
+
+def test_the_friction_trend_alarms_on_a_rise_and_not_on_the_log_as_it_is(f4):
+    from hookload.field.forecast import PullPredictions
+    from hookload.field.friction_trend import BASELINE_PULLS, friction_trend, with_friction_rise
+
+    model = PullPredictions()
+    clean = friction_trend(f4, [], model)
+    assert clean.alarm is None and len(clean.pulls) == len(f4.pulls)
+    assert all(p.sd > 0 for p in clean.pulls) and clean.baseline[1] > 0
+    start = BASELINE_PULLS
+    risen = friction_trend(with_friction_rise(f4, start, 3.0, 10, clean.baseline[0], model), [], model)
+    grown = np.array([p.factor for p in risen.pulls]) - np.array([p.factor for p in clean.pulls])
+    print(grown[start + 10:].mean() / (3.0 * clean.baseline[0]))
+    # the fits see the factor grown by three times the baseline (less where a pull's own fit sat on its bound, 0)
+    assert grown[:start] == pytest.approx(0.0) and grown[start + 10:].mean() > 0.6 * 3.0 * clean.baseline[0]
+    assert risen.alarm is not None and risen.alarm - f4.pulls[start].number <= 5
+
+
+def test_the_diagnose_command_writes_the_anomalies_the_trend_and_the_plots(tmp_path, capsys):
+    import json
+
+    from hookload.cli import main
+
+    out = tmp_path / "out"
+    assert main(["diagnose", str(TRIPS / "F-9_tubing.toml"), "--inject", "ledge:100@271.16", "--out", str(out),
+                 "--no-progress"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["diagnosis.json", "diagnosis.md", "friction.png", "hole.png"]
+    data = json.loads((out / "diagnosis.json").read_text())
+    [ledge] = [row for row in data["diagnoses"] if row["kind"] == "ledge"]
+    assert min(abs(c["depth_m"] - 271.16) for c in ledge["candidates"]) < 0.5
+    assert len(data["friction_trend"]["pulls"]) == data["strokes"] == 11
+    assert "| ledge | 0." in (out / "diagnosis.md").read_text()
+    assert "ledge (confidence" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["--inject", "washout:100@271"], "--inject 'washout:100@271': no kind 'washout'; accepted: ledge, key_seat"),
+    (["--inject", "ledge:100@5000"], "--inject ledge:100@5000: 5000 m: no element of the string able to catch"),
+    (["--inject", "sticking:100@p99"], "--inject sticking:100@p99: stroke 99: the log's strokes are 1 to 11"),
+    (["--inject", "ledge:100@p3"], "a ledge is injected at a hole depth in m MD"),
+    (["--inject", "cuttings_bed:100@p3"], "a cuttings bed: the hole is nowhere inclined above"),
+    (["--set", "pulls.min_length_m=500"], "log.file: the window has no stroke"),
+])
+def test_bad_input_is_one_line_naming_the_file_and_item_with_exit_2_and_nothing_written(tmp_path, capsys,
+                                                                                        arguments, message):
+    from hookload.cli import main
+
+    out = tmp_path / "out"
+    assert main(["diagnose", str(TRIPS / "F-9_tubing.toml"), "--out", str(out), "--no-progress", *arguments]) == 2
+    error = capsys.readouterr().err.strip().splitlines()
+    assert len(error) == 1 and message in error[0] and "F-9_tubing.toml" in error[0], error
+    assert not out.exists()
+
+
+def test_the_monitor_names_a_restriction_with_its_kind_and_depth_and_the_clean_log_none(tmp_path, f9_tubing):
+    from hookload.monitor.feed import Feed
+    from hookload.monitor.live import Monitor
+
+    trip, forecasts = f9_tubing
+    source = Path(trip.log.source) if Path(trip.log.source).is_file() else \
+        Path(__file__).resolve().parents[1] / "data" / "volve" / "F-9" / "F-9_tripout_20160929T1115.csv"
+    ledge = injections.Restriction("ledge", 100e3, 2, 271.16)
+    added = injections.signature(trip, forecasts, ledge)
+    offsets = np.array(Feed(source, tmp_path / "unused.csv", 1.0).offsets_s())
+    results = {}
+    for name, extra in (("clean", {}), ("ledge", added)):
+        feed = Feed(source, tmp_path / "unused.csv", 1.0)
+        first = (trip.log.start - feed.moments[0]).total_seconds()
+        rows = {}
+        for index, delta in extra.items():
+            for sample, value in zip(forecasts[index].compared.moving, delta):
+                if value:
+                    rows[int(np.argmin(np.abs(offsets - (first + trip.log.time_s[sample]))))] = float(value) / 1e3
+        feed.add_to_hook_load(rows)
+        log = tmp_path / f"{name}.csv"
+        log.write_text(feed.header)
+        monitor = Monitor(TRIPS / "F-9_tubing.toml", log)
+        events = []
+        for start in range(0, len(feed.rows), 300):   # the log grows 300 rows at a time
+            with log.open("a") as handle:
+                handle.write("".join(feed.rows[start:start + 300]))
+            events += monitor.look()
+        events += monitor.look()
+        results[name] = [e for e in events if e.kind == "alarm" and e.details["alarm"] == "restriction"]
+    assert results["clean"] == []
+    [alarm] = results["ledge"]
+    print(alarm.message)
+    assert alarm.details["kind"] == "ledge" and "likely ledge at" in alarm.message
+    assert alarm.details["depth_m"] - 271.16 > -0.5 and \
+        min(abs(alarm.details["depth_m"] - 271.16 - k * 11.5) for k in range(6)) < 0.5   # one joint apart
