@@ -6,6 +6,7 @@
  */
 #include "cosimulation.h"
 #include "parameter_check.h"
+#include "start_values.h"
 #include "text.h"
 
 #include <math.h>
@@ -28,9 +29,11 @@ static const char STATE_MAGIC[8] = {'H', 'L', 'S', 'T', 'A', 'T', 'E', '3'};
  * and the FMI 3.0 types of the variables. */
 #define HL_CALL(fmi2_name, fmi3_name) fmi3_name
 static const char *TYPE_NAMES[] = {"Float64", "Int32", "Boolean", "String"};
+enum { RESOURCES_AS_URI = 0 };      /* FMI 3.0 gives the resources as a path */
 #else
 #define HL_CALL(fmi2_name, fmi3_name) fmi2_name
 static const char *TYPE_NAMES[] = {"Real", "Integer", "Boolean", "String"};
+enum { RESOURCES_AS_URI = 1 };      /* FMI 2.0 gives the resources as a URI */
 #endif
 
 typedef struct {
@@ -143,10 +146,42 @@ static char *parameter_problem(const hl_variable *variable, double value)
     return message;
 }
 
+/* The message of a start-value file that cannot be a String parameter's value, where the host
+ * left the parameter at its start value (it set none of its own); NULL where there is none. */
+static char *start_file_problem(const hl_instance *instance)
+{
+    for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
+        if (instance->start_problem[i] && strcmp(instance->string[i], HL_VARIABLES[i].start_string) == 0) {
+            return hl_format("parameter '%s': its start-value file %s cannot be its value: %s; %s",
+                             HL_VARIABLES[i].name, instance->start_file[i], instance->start_problem[i],
+                             HL_START_VALUE_ACCEPTED);
+        }
+    }
+    return NULL;
+}
+
+/* `problem` (freed here) with the start-value file named of each String parameter it names whose
+ * value is that file's text; NULL if out of memory. */
+static char *with_start_files(const hl_instance *instance, char *problem)
+{
+    for (size_t i = 0; i < HL_VARIABLE_COUNT && problem; i++) {
+        char *quoted = hl_format("'%s'", HL_VARIABLES[i].name);
+        int named = quoted && strstr(problem, quoted);
+        free(quoted);
+        if (named && instance->start_text[i] && strcmp(instance->string[i], instance->start_text[i]) == 0) {
+            char *longer = hl_format("%s (the value of '%s' is the start-value file %s)", problem, HL_VARIABLES[i].name,
+                                     instance->start_file[i]);
+            free(problem);
+            problem = longer;
+        }
+    }
+    return problem;
+}
+
 /* Check every parameter in table order, then let the model make its set-up; 0 or -1 (logged). */
 static int start_model(hl_instance *instance)
 {
-    char *problem = NULL;
+    char *problem = start_file_problem(instance);
     for (size_t i = 0; i < HL_VARIABLE_COUNT && !problem; i++) {
         if (HL_VARIABLES[i].causality == HL_PARAMETER
             && (HL_VARIABLES[i].type == HL_REAL || HL_VARIABLES[i].type == HL_INTEGER)) {
@@ -156,6 +191,7 @@ static int start_model(hl_instance *instance)
     if (!problem && hl_model_start(instance, &problem) == 0) {
         return 0;
     }
+    problem = problem ? with_start_files(instance, problem) : NULL;
     fail(instance, hl_format("%s '%s': %s", HL_MODEL_NAME, instance->name, problem ? problem : "out of memory"));
     free(problem);
     return -1;
@@ -223,12 +259,29 @@ static int settable(hl_instance *instance, const char *function, const hl_variab
     return 1;
 }
 
+/* Each String variable's start-value file in the resources (start_values.h), read once; 0, or -1
+ * out of memory. */
+static int read_start_values(hl_instance *instance, const char *resource_location)
+{
+    char *folder = hl_resource_folder(resource_location, RESOURCES_AS_URI);
+    int status = 0;
+    for (size_t i = 0; folder && i < HL_VARIABLE_COUNT && status == 0; i++) {
+        if (HL_VARIABLES[i].type == HL_STRING) {
+            status = hl_read_start_value(folder, HL_VARIABLES[i].name, &instance->start_file[i],
+                                         &instance->start_text[i], &instance->start_problem[i]) < 0 ? -1 : 0;
+        }
+    }
+    free(folder);
+    return status;
+}
+
 static void set_start_values(hl_instance *instance)
 {
     for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
         instance->real[i] = HL_VARIABLES[i].type == HL_STRING ? 0.0 : HL_VARIABLES[i].start;
         free(instance->string[i]);
-        instance->string[i] = HL_VARIABLES[i].type == HL_STRING ? copy_text(HL_VARIABLES[i].start_string) : NULL;
+        const char *start = instance->start_text[i] ? instance->start_text[i] : HL_VARIABLES[i].start_string;
+        instance->string[i] = HL_VARIABLES[i].type == HL_STRING ? copy_text(start) : NULL;
     }
     instance->mode = INSTANTIATED;
     instance->experiment_start = 0.0;
@@ -241,6 +294,13 @@ static void free_strings(char *string[HL_VARIABLE_COUNT])
         free(string[i]);
         string[i] = NULL;
     }
+}
+
+static void free_start_values(hl_instance *instance)
+{
+    free_strings(instance->start_file);
+    free_strings(instance->start_text);
+    free_strings(instance->start_problem);
 }
 
 static void stop_model(hl_instance *instance)
@@ -274,7 +334,6 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean loggingOn)
 {
-    (void)fmuResourceLocation;
     (void)visible;
     (void)loggingOn;
     hl_instance *instance = calloc(1, sizeof *instance);
@@ -295,7 +354,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         problem = hl_format("%s '%s': " HL_CALL("fmi2Instantiate", "fmi3InstantiateCoSimulation") " refused: the GUID "
                             "'%s' is not this FMU's %s", HL_MODEL_NAME,
                                  instance->name, fmuGUID ? fmuGUID : "", HL_GUID);
-    } else {
+    } else if (read_start_values(instance, fmuResourceLocation) == 0) {
         set_start_values(instance);
         int complete = 1;
         for (size_t i = 0; i < HL_VARIABLE_COUNT; i++) {
@@ -308,6 +367,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     log_text(instance, fmi2Error, problem);
     free(problem);
     free_strings(instance->string);
+    free_start_values(instance);
     free(instance->name);
     free(instance);
     return NULL;
@@ -321,6 +381,7 @@ void fmi2FreeInstance(fmi2Component c)
     }
     stop_model(instance);
     free_strings(instance->string);
+    free_start_values(instance);
     free(instance->name);
     free(instance);
 }

@@ -88,6 +88,11 @@ typedef struct {
     double time;                /* the last communication point reached */
     double real[HL_VARIABLE_COUNT];     /* the value of every Real, Integer and Boolean (0, 1) variable */
     char *string[HL_VARIABLE_COUNT];
+    /* Per String variable, its start-value file in the FMU's resources (start_values.c): the
+     * file's path if there is one, and its text, the variable's start value, or why it cannot be. */
+    char *start_file[HL_VARIABLE_COUNT];
+    char *start_text[HL_VARIABLE_COUNT];
+    char *start_problem[HL_VARIABLE_COUNT];
     void *model;                /* the model's set-up and state, made by hl_model_start */
 } hl_instance;
 

@@ -12,6 +12,7 @@ from typing import Any, ClassVar
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
+from .start_values import file_problem, read_start_value, resource_folder, with_start_files
 from .variables import ParameterError, Variable, check_parameter
 
 _FMI_TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
@@ -67,8 +68,13 @@ class TableSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        folder = resource_folder(self.resources)
+        found = {v.name: read_start_value(folder, v.name) for v in self.VARIABLES if v.type == "String" and folder}
+        # String start values from the FMU's resources (start_values.py), read once
+        self.start_files = {name: file for name, file in found.items() if file is not None}
         self.values: dict[str, Any] = {v.name: v.start if v.start is not None else _CONVERT[v.type]()
                                        for v in self.VARIABLES}
+        self.values.update({name: file.text for name, file in self.start_files.items() if file.text is not None})
         self.model_state: dict[str, Any] = {}
         self.experiment_start_time = 0.0
         self.mode = INSTANTIATED
@@ -182,6 +188,9 @@ class TableSlave(Fmi2Slave):
 
     def exit_initialization_mode(self):
         try:
+            for name, file in self.start_files.items():
+                if file.problem is not None and self.values[name] == self._by_name[name].start:
+                    raise ParameterError(file_problem(name, file))
             for variable in self.VARIABLES:
                 if variable.causality == "parameter":
                     check_parameter(variable, self.values[variable.name])
@@ -190,7 +199,8 @@ class TableSlave(Fmi2Slave):
             self.mode = STEPPING
             self.step_end = self.experiment_start_time
         except ParameterError as error:
-            self.log(f"{self.modelName} '{self.instance_name}': {error}", Fmi2Status.error)
+            message = with_start_files(str(error), self.start_files, self.values)
+            self.log(f"{self.modelName} '{self.instance_name}': {message}", Fmi2Status.error)
             raise
         except Exception as error:
             self.log(f"{self.modelName} '{self.instance_name}': initialization failed: "

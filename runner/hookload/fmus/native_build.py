@@ -47,7 +47,7 @@ NATIVE_FOLDER = NATIVE_FOLDERS[2]
 FMI_VERSIONS = tuple(NATIVE_FOLDERS)
 # The native FMUs the wheel's build made (setup.py), in the installed package.
 PREBUILT = Path(__file__).resolve().with_name("native_prebuilt")
-LAYER_FILES = ("cosimulation.c", "cosimulation.h")
+LAYER_FILES = ("cosimulation.c", "cosimulation.h", "start_values.c", "start_values.h")
 CLOSED_FORM_FILES = (*LAYER_FILES, "closed_form.c")   # models whose outputs are functions of time alone
 CHECK_FILES = ("parameter_check.c", "parameter_check.h", "text.c", "text.h")   # the range check, messages
 LAYOUT_FILES = ("layout.h",)   # the layout tables of the structures
