@@ -9,18 +9,18 @@ points with our master's run recorded at every step.  OMSimulator's master steps
 from the outputs of the last communication point, as ``scheme = "jacobi"`` does; ``hookload run``
 steps Gauss-Seidel by default, which on test 1 is up to 0.3885 N different (at 11.026 s): the
 comparison is with the Jacobi run.  Measured with OMSimulator b3cd458 of 2025-11-03, the 3.0
-line: the container FMU (``hookload export-fmu``) from OMSimulator's command line, and the SSP
-(``hookload export-ssp``) with its String tables set after instantiation, equal that run bit for
-bit at all 12 001 communication points and at the one OMSimulator adds after its last step
-(1.21e-12 s: it sums its steps).  The SSP from the command line alone drops the String tables
-(two "Unknown ParameterBinding-type" errors): its trace is then the Jacobi run with HookLoad's
-``annulus_sections`` and ``restrictions`` at the FMU's defaults, bit for bit, and up to
-37.03 N off the run with the scenario's tables (at 10.859 s, the first restriction's peak).  On
-this run each table counts: ``annulus_sections`` from 8.758 s on (the BHA enters the 52 mm
-section), ``restrictions`` from 10.614 s on.  HookLoad alone, FMI 2.0 and 3.0, its String
-tables set after instantiation: every output equals fmpy's ``simulate_fmu`` at every step
-(14.24 N off the run without the tables).  Every comparison is therefore exact (a difference
-of 0 was measured).
+line: the container FMU (``hookload export-fmu``) and the SSP (``hookload export-ssp``) from
+OMSimulator's command line equal that run bit for bit at all 12 001 communication points and at
+the one OMSimulator adds after its last step (1.21e-12 s: it sums its steps), with no error.
+OMSimulator reads no String value of a parameter set (its issue #1518); the package's copy of
+HookLoad carries its tables as start-value files (``resources/start_values/``), which the FMU
+reads itself.  Without them the SSP ran with HookLoad's ``annulus_sections`` and
+``restrictions`` at the FMU's defaults: up to 37.03 N off the run with the scenario's tables
+(at 10.859 s, the first restriction's peak).  On this run each table counts:
+``annulus_sections`` from 8.758 s on (the BHA enters the 52 mm section), ``restrictions`` from
+10.614 s on.  HookLoad alone, FMI 2.0 and 3.0, its String tables set after instantiation: every
+output equals fmpy's ``simulate_fmu`` at every step (14.24 N off the run without the tables).
+Every comparison is therefore exact (a difference of 0 was measured).
 
 OMSimulator writes nearly every communication point twice; the last row of each point is
 compared, and its time (up to 1.2e-12 s off k * 1 ms, its steps summed) taken as the nearest
@@ -53,7 +53,6 @@ STEP_S = 0.001
 SETTINGS = [f"simulation.stop_time_s={STOP_S}"]
 # OMSimulator's own install leaves its SSD schema where its program does not look; not about the package.
 SCHEMA_WARNING = "could not load the ssd schema file"
-DROPPED_STRING = "Unknown ParameterBinding-type"
 # HookLoad alone, pulled in a deviated well with a restriction: two String tables in play.
 ALONE = {"block_velocity": 0.1, "survey": "0, 80; 3, 84, 5; 6, 88, 12", "restrictions": "0.2, 0.3, 2.0, 1.5, pipe"}
 
@@ -139,21 +138,6 @@ def run(command: list, folder: Path) -> list[str]:
     return [line for line in lines if line.startswith(("error", "warning")) and SCHEMA_WARNING not in line]
 
 
-def string_tables(package: Path) -> list[tuple[str, str, str]]:
-    """(component, parameter, value) of every String value of the package's parameter sets."""
-    found = []
-    with zipfile.ZipFile(package) as archive:
-        for entry in archive.namelist():
-            if entry.endswith(".ssv"):
-                root = ElementTree.fromstring(archive.read(entry))
-                component = root.get("name").rsplit(".", 1)[1]
-                for parameter in root.iter(f"{{{NAMESPACES['ssv']}}}Parameter"):
-                    value = parameter.find("ssv:String", NAMESPACES)
-                    if value is not None:
-                        found.append((component, parameter.get("name"), value.get("value")))
-    return found
-
-
 def lua_text(text: str) -> str:
     """A Lua string literal of ``text``: quotes, backslashes and control characters as decimal escapes."""
     return '"' + "".join(f"\\{ord(c):03d}" if c in '"\\' or not c.isprintable() else c for c in text) + '"'
@@ -195,45 +179,24 @@ def test_the_container_fmu_in_omsimulator_is_our_jacobi_master_bit_for_bit(omsim
     assert len(result["time"]) > 2 * len(jacobi.time)         # a point after the tiny last step too
 
 
-def test_the_ssp_in_omsimulator_with_its_string_tables_set_after_instantiation_is_our_jacobi_master(
+def test_the_ssp_on_omsimulators_command_line_is_our_jacobi_master_with_the_scenarios_tables(
         omsimulator, package, jacobi, native_fmu_dir, tmp_path):
-    """OMSimulator reads no String value of a parameter set; set with ``oms_setString`` once the
-    model is instantiated (its Lua scripting) they reach the FMU, and the trace is ours."""
-    tables = string_tables(package)
-    assert [(component, name) for component, name, _ in tables] == [("hookload", "annulus_sections"),
-                                                                   ("hookload", "restrictions")]
-    lines = ['oms_setCommandLineOption("--suppressPath=true")', f"oms_setTempDirectory({lua_text(str(tmp_path))})",
-             f"model = oms_importFile({lua_text(str(package))})", 'oms_setResultFile(model, "ssp.mat")',
-             f"oms_setStopTime(model, {STOP_S!r})", "oms_instantiate(model)"]
-    lines += [f'oms_setString(model .. {lua_text(f".test01_20Hz.{component}.{name}")}, {lua_text(value)})'
-              for component, name, value in tables]
-    lines += ["oms_initialize(model)", "oms_simulate(model)", "oms_terminate(model)", "oms_delete(model)"]
-    (tmp_path / "run.lua").write_text("\n".join(lines) + "\n")
-    problems = run([omsimulator, "run.lua"], tmp_path)
-    assert [line for line in problems if DROPPED_STRING not in line] == []
-    result = read_mat(tmp_path / "ssp.mat")
-    assert differences(result, "test01_20Hz.test01_20Hz.", jacobi.time, jacobi.signals) == []
-    for _, name, _ in tables:                     # each table counts on this run
-        without = at_defaults(native_fmu_dir, name)
-        assert differences(result, "test01_20Hz.test01_20Hz.", without.time, without.signals) != [], name
-
-
-def test_the_ssp_on_omsimulators_command_line_runs_with_the_string_tables_it_reads(omsimulator, package, jacobi,
-                                                                                    native_fmu_dir, tmp_path):
-    """From the command line the package runs as exported.  OMSimulator b3cd458 drops both String
-    tables with an error each and runs with the FMU's defaults for them; one that reads them must
-    give our run with them."""
+    """The package as exported, from the command line: OMSimulator reads no String value of a
+    parameter set, and HookLoad's copy in the package carries its tables as start-value files;
+    no error, and the trace is ours bit for bit, which each table changes."""
+    with zipfile.ZipFile(package) as archive:
+        assert "resources/hookload/HookLoad.fmu" in archive.namelist()
+        assert all(ElementTree.fromstring(archive.read(entry)).find(".//ssv:String", NAMESPACES) is None
+                   for entry in archive.namelist() if entry.endswith(".ssv"))
     problems = run([omsimulator, f"--stopTime={STOP_S!r}", f"--stepSize={STEP_S!r}", "--resultFile=ssp.mat",
                     f"--tempDir={tmp_path}", package], tmp_path)
+    assert problems == []
     result = read_mat(tmp_path / "ssp.mat")
     prefix = "test01_20Hz.test01_20Hz."
-    if problems:
-        assert problems == [f"error:   [importStartValuesHelper] Failed to import ssv:Parameter:{DROPPED_STRING}"] * 2
-        defaults = at_defaults(native_fmu_dir, "annulus_sections", "restrictions")
-        assert differences(result, prefix, defaults.time, defaults.signals) == []
-        assert differences(result, prefix, jacobi.time, jacobi.signals) != []      # the tables count on this run
-    else:
-        assert differences(result, prefix, jacobi.time, jacobi.signals) == []
+    assert differences(result, prefix, jacobi.time, jacobi.signals) == []
+    for name in ("annulus_sections", "restrictions"):       # each table counts on this run
+        without = at_defaults(native_fmu_dir, name)
+        assert differences(result, prefix, without.time, without.signals) != [], name
 
 
 @pytest.mark.parametrize("fmi_version", [2, 3])

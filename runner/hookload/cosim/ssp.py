@@ -10,9 +10,18 @@ written as the Open Simulation Platform's ``FixedStepAlgorithm`` annotation of t
 ``DefaultExperiment``, which libcosim reads, and as OpenModelica's simulation information of the
 system (``org.openmodelica``: a ``FixedStepMaster``, the co-simulation system of OMSimulator, which
 refuses a system without one); fmpy reads no step from an SSD and takes its step as an argument.
+
+OMSimulator reads no ``ssv:String`` (its issue #1518: it logs an error for each and passes the
+FMU no value), so the String values of a component of a project FMU travel in the FMU instead:
+the component gets its own copy, ``resources/<component>/<FMU file>``, that carries each value
+as ``resources/start_values/<parameter>.txt`` (which the FMU takes as the parameter's start
+value, ``fmu_src/fmu_base/start_values.py``) and as the start value of its model description,
+and its parameter set leaves them out.  That copy is the scenario's.  Another FMU, which reads
+no such file, gets its String values in its parameter set.
 """
 from __future__ import annotations
 
+import io
 import zipfile
 from pathlib import Path
 from typing import Any, Iterable
@@ -66,9 +75,48 @@ def _text(value: Any, value_type: str) -> str:
     return str(value)
 
 
+def start_values(scenario: Scenario, component: str) -> dict[str, str]:
+    """The String values of a component of a project FMU, which its copy in the package carries
+    as start-value files; none for another FMU, which reads no such file."""
+    found = scenario.components[component]
+    if found.model is None:
+        return {}
+    return {name: _text(value, "String") for name, value in found.parameters.items()
+            if found.variables[name].type == "String"}
+
+
 def resource_name(scenario: Scenario, component: str) -> str:
-    """The path of a component's FMU inside the package."""
-    return f"resources/{scenario.components[component].fmu.name}"
+    """The path of a component's FMU inside the package: the FMU's file, shared by the components
+    of that file, or the component's own copy where it carries start values."""
+    name = scenario.components[component].fmu.name
+    return f"resources/{component}/{name}" if start_values(scenario, component) else f"resources/{name}"
+
+
+def _described_start_values(description: bytes, values: dict[str, str]) -> bytes:
+    """An FMI 2.0 model description with the start values of its String variables in ``values``."""
+    root = ElementTree.fromstring(description)
+    for variable in root.iterfind("ModelVariables/ScalarVariable"):
+        if variable.get("name") in values:
+            variable.find("String").set("start", values[variable.get("name")])
+    return ElementTree.tostring(root, encoding="UTF-8", xml_declaration=True)
+
+
+def with_start_values(fmu: Path, values: dict[str, str]) -> bytes:
+    """A copy of a project FMU (a zip) whose String start values are ``values``: each as the file
+    ``resources/start_values/<parameter>.txt`` (UTF-8, the value's text alone) and in the model
+    description; every other entry as it is."""
+    folder = "resources/start_values/"
+    copy = io.BytesIO()
+    with zipfile.ZipFile(fmu) as source, zipfile.ZipFile(copy, "w", zipfile.ZIP_DEFLATED) as target:
+        for entry in source.infolist():
+            if not entry.filename.startswith(folder):
+                data = source.read(entry)
+                if entry.filename == "modelDescription.xml":
+                    data = _described_start_values(data, values)
+                target.writestr(entry, data)
+        for name, text in values.items():
+            target.writestr(f"{folder}{name}.txt", text.encode("utf-8"))
+    return copy.getvalue()
 
 
 def parameter_file(component: str) -> str:
@@ -91,12 +139,19 @@ def connectors(scenario: Scenario) -> dict[str, dict[str, str]]:
     return declared
 
 
+def set_values(scenario: Scenario, component: str) -> dict[str, Any]:
+    """The parameter values of a component that its parameter set carries: all of the scenario's
+    but those its FMU copy carries (:func:`start_values`)."""
+    carried = start_values(scenario, component)
+    return {name: value for name, value in scenario.components[component].parameters.items() if name not in carried}
+
+
 def parameter_set(scenario: Scenario, component: str) -> ElementTree.Element:
-    """The SSV ParameterSet of one component: the scenario's parameter values, typed as the FMU
-    declares them."""
+    """The SSV ParameterSet of one component: its :func:`set_values`, typed as the FMU declares
+    them."""
     root = _element(None, "ssv:ParameterSet", version="1.0", name=f"{scenario.name}.{component}")
     parameters = _element(root, "ssv:Parameters")
-    for name, value in scenario.components[component].parameters.items():
+    for name, value in set_values(scenario, component).items():
         variable = scenario.components[component].variables[name]
         entry = _element(parameters, "ssv:Parameter", name=name)
         _element(entry, f"ssv:{_SSP_TYPES[variable.type]}", value=_text(value, variable.type))
@@ -121,7 +176,7 @@ def system_structure(scenario: Scenario) -> ElementTree.Element:
                 variable = component.variables[variable_name]
                 connector = _element(connector_list, "ssd:Connector", name=variable_name, kind=kind)
                 _element(connector, f"ssc:{_SSP_TYPES[variable.type]}")
-        if component.parameters:
+        if set_values(scenario, name):
             bindings = _element(node, "ssd:ParameterBindings")
             _element(bindings, "ssd:ParameterBinding", source=parameter_file(name))
     if scenario.connections:
@@ -153,10 +208,13 @@ def write_package(scenario: Scenario, out_file: str | Path) -> Path:
             written = set()
             for name, component in scenario.components.items():
                 resource = resource_name(scenario, name)
-                if resource not in written:
+                values = start_values(scenario, name)
+                if values:
+                    package.writestr(resource, with_start_values(component.fmu, values))
+                elif resource not in written:
                     package.write(component.fmu, resource)
                     written.add(resource)
-                if component.parameters:
+                if set_values(scenario, name):
                     package.writestr(parameter_file(name), _xml(parameter_set(scenario, name)))
 
     return write_with(out_file, writer)
