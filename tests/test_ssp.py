@@ -16,8 +16,10 @@ import zipfile
 from pathlib import Path
 from xml.etree import ElementTree
 
+import fmpy
 import numpy as np
 import pytest
+from fmpy.fmi2 import FMU2Slave
 from fmpy.ssp import simulation as fmpy_ssp
 from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 
@@ -106,16 +108,17 @@ def _compare(name: str, theirs: np.ndarray, result: master.RunResult) -> tuple[f
 # -- the package ------------------------------------------------------------------------------
 
 def test_package_holds_the_ssd_fmus_and_one_parameter_set_per_component(packages):
+    """HookLoad's own copy (it carries test 1's tables), the others' FMU files as built."""
     with zipfile.ZipFile(packages["dry"]) as archive:
         names = set(archive.namelist())
-    assert names == {SSD_NAME, "resources/HookLoad.fmu", "resources/BlockMotion.fmu", "resources/Pump.fmu",
+    assert names == {SSD_NAME, "resources/hookload/HookLoad.fmu", "resources/BlockMotion.fmu", "resources/Pump.fmu",
                      "resources/hookload.ssv", "resources/block.ssv", "resources/pump.ssv"}
 
 
 def test_ssd_validates_against_the_ssp_schema_and_carries_the_experiment(packages):
     ssd = read_ssd(str(packages["circulating"]))
     assert [component.source for component in ssd.system.elements] == [
-        "resources/HookLoad.fmu", "resources/BlockMotion.fmu", "resources/Pump.fmu"]
+        "resources/hookload/HookLoad.fmu", "resources/BlockMotion.fmu", "resources/Pump.fmu"]
     experiment = _ssd(packages["circulating"]).find("ssd:DefaultExperiment", NAMESPACES)
     assert (float(experiment.get("startTime")), float(experiment.get("stopTime"))) == (0.0, STOP_S)
     assert _step(packages["circulating"]) == 0.001
@@ -136,14 +139,19 @@ def test_the_system_carries_openmodelica_s_simulation_information_at_the_scenari
 
 
 def test_parameter_sets_hold_the_scenario_values_typed_as_the_fmus_declare(packages, built_fmus):
+    """All but the String values, which the project's FMUs carry (OMSimulator reads none from a
+    parameter set and logs an error for each)."""
     scenario = resolve(parse(SCENARIOS["circulating"], SHORT), built_fmus)
     ssd = read_ssd(str(packages["circulating"]))
     for component in ssd.system.elements:
         (binding,) = component.parameterBindings
         values = {p.name: (p.type, p.value) for p in binding.parameterValues[0].parameters}
         expected = scenario.components[component.name].parameters
-        assert set(values) == set(expected)
-        for name, value in expected.items():
+        strings = {name for name in expected if scenario.components[component.name].variables[name].type == "String"}
+        assert strings == ({"annulus_sections", "restrictions"} if component.name == "hookload" else set())
+        assert set(values) == set(expected) - strings
+        for name in set(expected) - strings:
+            value = expected[name]
             declared = scenario.components[component.name].variables[name].type
             assert values[name][0] == declared
             if declared == "Real":
@@ -152,6 +160,35 @@ def test_parameter_sets_hold_the_scenario_values_typed_as_the_fmus_declare(packa
                 assert values[name][1] == ("true" if value else "false")
             else:
                 assert values[name][1] == str(value)
+
+
+@pytest.mark.parametrize("native", [False, True], ids=["pythonfmu", "native"])
+def test_the_packages_hookload_has_the_scenarios_tables_with_no_string_set(native, built_fmus, request, tmp_path):
+    """HookLoad's copy in the package, loaded alone with fmpy and no String value set, starts with
+    the scenario's tables, as its model description says: an importer that passes the FMU no
+    String value (OMSimulator) runs the scenario."""
+    package = request.getfixturevalue("native_packages" if native else "packages")["dry"]
+    with zipfile.ZipFile(package) as archive:
+        (tmp_path / "HookLoad.fmu").write_bytes(archive.read("resources/hookload/HookLoad.fmu"))
+    fmu = str(tmp_path / "HookLoad.fmu")
+    description = fmpy.read_model_description(fmu)
+    parameters = resolve(parse(SCENARIOS["dry"], SHORT), built_fmus).components["hookload"].parameters
+    tables = {name: parameters[name] for name in ("annulus_sections", "restrictions")}
+    assert all(tables.values())
+    references = {v.name: v.valueReference for v in description.modelVariables}
+    assert {v.name: v.start for v in description.modelVariables if v.name in tables} == tables
+    slave = FMU2Slave(guid=description.guid, unzipDirectory=fmpy.extract(fmu, unzipdir=str(tmp_path / "unzipped")),
+                      modelIdentifier="HookLoad", instanceName="alone")
+    slave.instantiate()
+    try:
+        values = slave.getString([references[name] for name in tables])
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+    finally:
+        slave.terminate()
+        slave.freeInstance()
+    assert dict(zip(tables, (value.decode() for value in values))) == tables
 
 
 # -- the command ------------------------------------------------------------------------------
@@ -172,9 +209,15 @@ def test_export_ssp_native_command_packages_the_native_fmus(native_fmu_dir, tmp_
                "--native") == 0
     assert capsys.readouterr().out.strip() == str(out)
     with zipfile.ZipFile(out) as archive:
-        for model in ("HookLoad", "BlockMotion", "Pump"):
+        for model in ("BlockMotion", "Pump"):
             packed = archive.read(f"resources/{model}.fmu")
             assert packed == (native_fmu_dir / NATIVE_FOLDER / f"{model}.fmu").read_bytes()
+        with zipfile.ZipFile(archive.open("resources/hookload/HookLoad.fmu")) as copy, \
+                zipfile.ZipFile(native_fmu_dir / NATIVE_FOLDER / "HookLoad.fmu") as built:
+            added = {f"resources/start_values/{name}.txt" for name in ("annulus_sections", "restrictions")}
+            assert set(copy.namelist()) == set(built.namelist()) | added
+            assert all(copy.read(entry) == built.read(entry) for entry in built.namelist()
+                       if entry != "modelDescription.xml")
 
 
 def test_export_ssp_command_exits_2_on_a_bad_scenario_and_writes_nothing(fmu_dir, tmp_path, capsys):
@@ -242,8 +285,8 @@ def test_fmpy_simulate_ssp_matches_our_jacobi_master(case, packages, ours, fmpy_
 def test_native_package_in_fmpy_matches_our_jacobi_master_and_the_pythonfmu_run(case, native_packages, ours,
                                                                                ours_native, fmpy_setting_strings):
     assert np.array_equal(ours_native[case].signals[HOOK_LOAD], ours[case].signals[HOOK_LOAD])
-    with zipfile.ZipFile(native_packages[case]) as archive, zipfile.ZipFile(archive.open("resources/HookLoad.fmu")) \
-            as fmu:
+    with zipfile.ZipFile(native_packages[case]) as archive, zipfile.ZipFile(
+            archive.open("resources/hookload/HookLoad.fmu")) as fmu:
         assert "binaries/linux64/HookLoad.so" in fmu.namelist() and "sources/model.c" in fmu.namelist()
     difference, _ = _compare(f"fmpy native {case}", _run_fmpy(native_packages[case]), ours_native[case])
     assert difference == 0.0       # the native FMUs step on the 1 ns grid, with no Python in between
