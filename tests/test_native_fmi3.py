@@ -91,6 +91,26 @@ def instantiate3(fmi3_unzipped):
         instance.slave.freeInstance()
 
 
+def test_fmi3_build_reads_a_start_value_file_from_its_resource_path(fmi3_unzipped, tmp_path):
+    """FMI 3.0 gives the resources as a path (not a URI): read as it is, '%' and all."""
+    folder, description = fmi3_unzipped["HookLoad"]
+    copy = tmp_path / "a b%20c"
+    shutil.copytree(folder, copy)
+    (copy / "resources" / "start_values").mkdir(parents=True)
+    (copy / "resources" / "start_values" / "restrictions.txt").write_text("0.2, 0.3, 20, 15, pipe")
+    (copy / "resources" / "start_values" / "survey.txt").write_text("0, 0; x")
+    instance = Fmi3Instance(copy, description, "files")
+    try:
+        (value,) = instance.slave.getString([instance.variables["restrictions"].valueReference])
+        assert value == "0.2, 0.3, 20, 15, pipe"
+        with pytest.raises(Exception, match="fmi3ExitInitializationMode"):
+            instance.initialize()
+        assert f"(the value of 'survey' is the start-value file {copy}/resources/start_values/survey.txt)" in \
+            instance.errors()
+    finally:
+        instance.slave.freeInstance()
+
+
 @pytest.mark.parametrize("model", MODELS)
 def test_fmi3_fmu_validates_exports_every_fmi3_function_and_keeps_the_fmi2_variables(fmi3_fmus, native_fmus,
                                                                                      fmi3_unzipped, model):
