@@ -29,11 +29,12 @@ from hookload_physics.drive import cruise_velocity, pull_kinematics, pull_profil
 ROOT = Path(__file__).resolve().parents[1]
 ERROR = 3
 MODELS = ("HookLoad", "Pump", "BlockMotion")
-SOURCE_FILES = {"HookLoad": {"cosimulation.c", "hook_load.c", "kernel.c", "model.c", "well.c", "random_stream.c",
-                             "parameter_check.c", "text.c"},
-                "Pump": {"cosimulation.c", "closed_form.c", "drive.c", "parameter_check.c", "text.c", "pump.c"},
-                "BlockMotion": {"cosimulation.c", "closed_form.c", "drive.c", "parameter_check.c", "text.c",
-                                "block_motion.c"}}
+SOURCE_FILES = {"HookLoad": {"cosimulation.c", "start_values.c", "hook_load.c", "kernel.c", "model.c", "well.c",
+                             "random_stream.c", "parameter_check.c", "text.c"},
+                "Pump": {"cosimulation.c", "start_values.c", "closed_form.c", "drive.c", "parameter_check.c", "text.c",
+                         "pump.c"},
+                "BlockMotion": {"cosimulation.c", "start_values.c", "closed_form.c", "drive.c", "parameter_check.c",
+                                "text.c", "block_motion.c"}}
 OUTPUTS = {"Pump": ("pump_flow_rate",), "BlockMotion": ("block_position", "block_velocity", "block_acceleration")}
 HOOK_INPUTS = ("block_velocity", "block_position", "block_acceleration", "pump_flow_rate")
 HOOK_REALS = ("hook_load", "deadline_tension", "string_top_force", "hook_position", "string_travel",

@@ -70,6 +70,19 @@ def test_a_start_value_file_is_the_parameters_start_value_and_steps_as_the_value
     assert from_file.errors() == ""
 
 
+def test_rows_of_a_file_may_stand_on_lines_of_their_own(hook_load):
+    two_rows = "0.2, 0.3, 2000.0, 1500.0, pipe; 0.6, 0.1, 50.0, 40.0, all"
+    on_lines = hook_load({"restrictions": two_rows.replace("; ", ";\r\n  ").encode() + b"\n"})
+    assert pulled(on_lines) == pulled(hook_load({}), restrictions=two_rows)
+
+
+def test_reset_goes_back_to_the_files_value(hook_load):
+    instance = hook_load({"restrictions": TABLE.encode()})
+    instance.set(restrictions="0.2, 0.3, 1.0, 1.0, pipe")
+    instance.slave.reset()
+    assert strings(instance, "restrictions") == [TABLE]
+
+
 def test_a_value_the_host_sets_overrides_the_file_even_a_bad_one(hook_load):
     instance = hook_load({"restrictions": b"not a table", "survey": b"\xff"})
     set_by_host = {"restrictions": TABLE, "survey": "0, 0; 5, 10"}

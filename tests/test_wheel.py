@@ -70,12 +70,13 @@ def test_the_wheel_holds_the_fmu_sources_and_the_libraries_and_native_fmus_of_it
             "hookload_fmu_src/pump/pump_slave.py", "hookload_fmu_src/fmi_shim/fmi2_shim.c",
             "hookload_physics/kernel.c", "hookload_physics/kernel.h",
             "hookload_physics/model.c", "hookload_physics/model.h", "hookload_physics/well.c",
-            "hookload_physics/random_stream.c", "fmu_base/slave.py",
+            "hookload_physics/random_stream.c", "fmu_base/slave.py", "fmu_base/start_values.py",
             "hookload_physics/drive.c", "hookload_physics/drive.h", "hookload_physics/layout.h",
             "hookload_physics/parameter_check.c", "hookload_physics/parameter_check.h", "hookload_physics/text.c",
             "hookload_physics/text.h", "hookload_fmu_src/fmi_native/cosimulation.c", "hookload_fmu_src/fmi_native/closed_form.c",
             "hookload/cosim/step_loop.c", "hookload_fmu_src/fmi_container/container.c",
-            "hookload_fmu_src/fmi_native/cosimulation.h", "hookload_fmu_src/pump/pump.c",
+            "hookload_fmu_src/fmi_native/cosimulation.h", "hookload_fmu_src/fmi_native/start_values.c",
+            "hookload_fmu_src/fmi_native/start_values.h", "hookload_fmu_src/pump/pump.c",
             "hookload_fmu_src/block_motion/block_motion.c"} <= names
     shipped = {f"hookload_physics/{libraries.library_name(libraries.sources(name))}" for name in libraries.LIBRARIES}
     shipped.add(f"hookload/cosim/{libraries.library_name((step_loop.SOURCE,))}")
