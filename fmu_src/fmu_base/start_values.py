@@ -30,9 +30,9 @@ def resource_folder(location: str | None) -> str | None:
 
     A file URI (RFC 8089: ``file:`` with an empty or ``localhost`` authority, or none, and a
     percent-encoded path, RFC 3986, section 2.1; ``/C:/...`` is the Windows path ``C:/...``) is
-    decoded; pythonfmu strips ``file://`` and decodes ``%20`` itself, and what it leaves is the
-    URI's path, decoded here (decoding it twice changes nothing it left: ``%`` is left encoded).
-    None too for another scheme, another host or a NUL encoded in the path."""
+    decoded.  pythonfmu's binary strips ``file://`` and decodes ``%20`` alone: what it passes on
+    is the URI's path with its spaces decoded, whose other escapes are decoded here.  None for
+    another scheme, another host or a NUL encoded in the path."""
     if not location:
         return None
     path = location

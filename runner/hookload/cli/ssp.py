@@ -15,7 +15,10 @@ DESCRIPTION = (
     "Write SCENARIO as an SSP 1.0 package: SystemStructure.ssd with one component per scenario "
     "component, the connections, the start and stop time and the fixed step (as the Open Simulation "
     "Platform annotation libcosim reads), the FMUs under resources/ and the scenario's parameter "
-    "values as one SSV parameter set per component (resources/<component>.ssv). The project's FMUs "
+    "values as one SSV parameter set per component (resources/<component>.ssv); the String values "
+    "(tables) of a project model's component travel in its own copy of the FMU "
+    "(resources/<component>/<FMU file>) as start values it reads, for importers that pass no String "
+    "value. The project's FMUs "
     "are built first if missing or stale. Exit 0 when written, 1 if the file cannot be written, 2 if "
     "the scenario is invalid.")
 EXAMPLE = "hookload export-ssp scenarios/test01_20Hz.toml -o test01.ssp --stop-time 10"

@@ -12,12 +12,12 @@ system (``org.openmodelica``: a ``FixedStepMaster``, the co-simulation system of
 refuses a system without one); fmpy reads no step from an SSD and takes its step as an argument.
 
 OMSimulator reads no ``ssv:String`` (its issue #1518: it logs an error for each and passes the
-FMU no value), so the String values of a component of a project FMU travel in the FMU instead:
+FMU no value), so the String values of a component of a project model travel in the FMU instead:
 the component gets its own copy, ``resources/<component>/<FMU file>``, that carries each value
 as ``resources/start_values/<parameter>.txt`` (which the FMU takes as the parameter's start
 value, ``fmu_src/fmu_base/start_values.py``) and as the start value of its model description,
-and its parameter set leaves them out.  That copy is the scenario's.  Another FMU, which reads
-no such file, gets its String values in its parameter set.
+and its parameter set leaves them out.  That copy is the scenario's.  A component given as an
+FMU file, which may read no such file, gets its String values in its parameter set.
 """
 from __future__ import annotations
 
@@ -76,8 +76,9 @@ def _text(value: Any, value_type: str) -> str:
 
 
 def start_values(scenario: Scenario, component: str) -> dict[str, str]:
-    """The String values of a component of a project FMU, which its copy in the package carries
-    as start-value files; none for another FMU, which reads no such file."""
+    """The String values of a component of a project model, which its copy in the package
+    carries as start-value files; none for a component given as an FMU file, which may read no
+    such file."""
     found = scenario.components[component]
     if found.model is None:
         return {}
