@@ -11,6 +11,7 @@ fmpy given our communication points the traces agree bit for bit.
 """
 from __future__ import annotations
 
+import dataclasses
 import shutil
 import zipfile
 from pathlib import Path
@@ -25,7 +26,7 @@ from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 
 from hookload.cli import main
 from hookload.cosim import master
-from hookload.cosim.ssp import NAMESPACES, SSD_NAME, export_ssp
+from hookload.cosim.ssp import NAMESPACES, SSD_NAME, export_ssp, write_package
 from hookload.fmus.native_build import NATIVE_FOLDER, native_fmu_paths
 from hookload.scenarios.loading import parse
 from hookload.scenarios.resolving import resolve
@@ -189,6 +190,21 @@ def test_the_packages_hookload_has_the_scenarios_tables_with_no_string_set(nativ
         slave.terminate()
         slave.freeInstance()
     assert dict(zip(tables, (value.decode() for value in values))) == tables
+
+
+def test_a_component_given_as_an_fmu_file_gets_its_string_values_in_its_parameter_set(built_fmus, tmp_path):
+    """An FMU file may be another project's, which reads no start-value file: its String values
+    stay in the parameter set, and the FMU is packed as it is."""
+    scenario = resolve(parse(SCENARIOS["dry"], SHORT), built_fmus)
+    scenario.components["hookload"] = dataclasses.replace(scenario.components["hookload"], model=None)
+    package = write_package(scenario, tmp_path / "file.ssp")
+    with zipfile.ZipFile(package) as archive:
+        assert archive.read("resources/HookLoad.fmu") == built_fmus["HookLoad"].read_bytes()
+        strings = {p.get("name"): p.find("ssv:String", NAMESPACES).get("value")
+                   for p in ElementTree.fromstring(archive.read("resources/hookload.ssv")).iter(
+                       f"{{{NAMESPACES['ssv']}}}Parameter") if p.find("ssv:String", NAMESPACES) is not None}
+    assert strings == {name: scenario.components["hookload"].parameters[name]
+                       for name in ("annulus_sections", "restrictions")}
 
 
 # -- the command ------------------------------------------------------------------------------
