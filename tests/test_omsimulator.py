@@ -10,8 +10,9 @@ from the outputs of the last communication point, as ``scheme = "jacobi"`` does;
 steps Gauss-Seidel by default, which on test 1 is up to 0.3885 N different (at 11.026 s): the
 comparison is with the Jacobi run.  Measured with OMSimulator b3cd458 of 2025-11-03, the 3.0
 line: the container FMU (``hookload export-fmu``) and the SSP (``hookload export-ssp``) from
-OMSimulator's command line equal that run bit for bit at all 12 001 communication points and at
-the one OMSimulator adds after its last step (1.21e-12 s: it sums its steps), with no error.
+OMSimulator's command line, and the SSP from its Python API, equal that run bit for bit at all
+12 001 communication points and at the one OMSimulator adds after its last step (1.21e-12 s: it
+sums its steps), with no error.
 OMSimulator reads no String value of a parameter set (its issue #1518); the package's copy of
 HookLoad carries its tables as start-value files (``resources/start_values/``), which the FMU
 reads itself.  Without them the SSP ran with HookLoad's ``annulus_sections`` and
@@ -33,6 +34,7 @@ import os
 import shutil
 import struct
 import subprocess
+import sys
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree
@@ -197,6 +199,26 @@ def test_the_ssp_on_omsimulators_command_line_is_our_jacobi_master_with_the_scen
     for name in ("annulus_sections", "restrictions"):       # each table counts on this run
         without = at_defaults(native_fmu_dir, name)
         assert differences(result, prefix, without.time, without.signals) != [], name
+
+
+def test_the_ssp_in_omsimulators_python_api_is_our_jacobi_master(omsimulator, package, jacobi, tmp_path):
+    """Its Python API (``OMSimulatorPython3`` beside the program, with this Python): the package
+    as exported, ``SSP(file).instantiate()`` at the scenario's step, no error or warning."""
+    wrapper = omsimulator.with_name("OMSimulatorPython3")
+    if not wrapper.is_file():
+        pytest.skip(f"no OMSimulatorPython3 beside {omsimulator}: this OMSimulator has no Python API")
+    (tmp_path / "run.py").write_text("\n".join([
+        "from OMSimulator import SSP",
+        f"model = SSP({str(package)!r}, temp_dir={str(tmp_path / 'temp')!r}).instantiate()",
+        'model.setResultFile("py.mat")', f"model.setStopTime({STOP_S!r})", f"model.setFixedStepSize({STEP_S!r})",
+        "model.initialize()", "model.simulate()", "model.terminate()", "model.delete()"]) + "\n")
+    python_first = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"}
+    done = subprocess.run([str(wrapper), "run.py"], cwd=tmp_path, capture_output=True, text=True, timeout=300,
+                          env=python_first)
+    lines = (done.stdout + done.stderr).splitlines()
+    assert done.returncode == 0, "\n".join(lines[-40:])
+    assert [line for line in lines if line.startswith(("error", "warning")) and SCHEMA_WARNING not in line] == []
+    assert differences(read_mat(tmp_path / "py.mat"), "test01_20Hz.", jacobi.time, jacobi.signals) == []
 
 
 @pytest.mark.parametrize("fmi_version", [2, 3])
