@@ -39,7 +39,6 @@ import json
 import math
 import os
 import subprocess
-import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -48,6 +47,7 @@ import numpy as np
 from hookload.field.model import steady_model
 from hookload.field.trip import Friction, load_trip
 from hookload_physics import drawworks
+from timing import per_call
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIP = ROOT / "scenarios" / "trips" / "F-4.toml"
@@ -57,17 +57,6 @@ DEPTHS = np.linspace(BIT_DEPTH, 2085.0, 40)
 FRICTION = Friction(cased_hole=0.15, open_hole=0.30)
 OPEN_HOLE_TOP = 2630.0
 SPEED = 1e-3   # m/s
-
-
-def per_call(function, number: int, repeat: int = 5) -> float:
-    """Seconds per call: the best of ``repeat`` means over ``number`` calls."""
-    best = math.inf
-    for _ in range(repeat):
-        started = time.perf_counter()
-        for _ in range(number):
-            function()
-        best = min(best, (time.perf_counter() - started) / number)
-    return best
 
 
 def main() -> None:

@@ -15,18 +15,8 @@ from __future__ import annotations
 import json
 import math
 import sys
-import time
 
-
-def best_of(function, number: int, repeat: int = 5) -> float:
-    """Seconds per call: the best of ``repeat`` means over ``number`` calls."""
-    best = math.inf
-    for _ in range(repeat):
-        started = time.perf_counter()
-        for _ in range(number):
-            function()
-        best = min(best, (time.perf_counter() - started) / number)
-    return best
+from timing import per_call
 
 
 def stations(case: dict) -> list[tuple[float, float, float]]:
@@ -67,8 +57,8 @@ def torque_drag_peer(case: dict) -> dict:
         return result.force
 
     force = loads(case["bit_depth"])
-    one = best_of(lambda: loads(case["bit_depth"], "hoisting"), 20)
-    broomstick = best_of(lambda: [loads(depth) for depth in case["depths"]], 1, 3)
+    one = per_call(lambda: loads(case["bit_depth"], "hoisting"), 20)
+    broomstick = per_call(lambda: [loads(depth) for depth in case["depths"]], 1, 3)
     return {"pickup_N": force["hoisting"][0] * 1e3, "slackoff_N": force["lowering"][0] * 1e3,
             "one_s": one, "broomstick_s": broomstick, "elements": sum(1 for p in trajectory
                                                                        if p["md"] <= case["bit_depth"])}
@@ -97,8 +87,8 @@ def welleng_peer(case: dict) -> dict:
         return TorqueDrag(survey, wellbore, string(depth), fluid_density=case["fluid_density"] / 1000.0).tension
 
     tension = loads(case["bit_depth"])
-    one = best_of(lambda: loads(case["bit_depth"]), 5)
-    broomstick = best_of(lambda: [loads(depth) for depth in case["depths"]], 1, 3)
+    one = per_call(lambda: loads(case["bit_depth"]), 5)
+    broomstick = per_call(lambda: [loads(depth) for depth in case["depths"]], 1, 3)
     return {"pickup_N": float(tension["pickup"][0]), "slackoff_N": float(tension["slackoff"][0]),
             "one_s": one, "broomstick_s": broomstick,
             "elements": int(np.count_nonzero(points[:, 0] <= case["bit_depth"]))}

@@ -39,7 +39,6 @@ from __future__ import annotations
 import argparse
 import itertools
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +48,7 @@ from hookload.field.model import (STEEL_DENSITY, YOUNGS_MODULUS, SteadyModel, ho
 from hookload.field.pulls import find_pulls
 from hookload.field.trip import load_trip
 from baseline import PACKAGE, git, import_baseline
+from timing import interleaved, per_call
 from hookload_physics.linear import steady_sliding
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -66,24 +66,6 @@ def baseline_revision(requested: str | None) -> str | None:
     added = git("log", "--reverse", "--format=%H", "-S", CLOSED_FORM, "--", f"{PACKAGE}/kernel.c")
     first = added.stdout.decode().split()
     return f"{first[0]}^" if first else None
-
-
-def per_call(function, number: int, repeat: int = 5) -> float:
-    """Seconds per call: the best of ``repeat`` means over ``number`` calls."""
-    return interleaved([(function, number)], repeat)[0]
-
-
-def interleaved(measured: list[tuple], repeat: int) -> list[float]:
-    """Seconds per call of each (function, number of calls) of ``measured``: the best of ``repeat``
-    rounds, each timing every function in turn (so that a busy spell of the machine falls on all)."""
-    best = [float("inf")] * len(measured)
-    for _ in range(repeat):
-        for k, (function, number) in enumerate(measured):
-            started = time.perf_counter()
-            for _ in range(number):
-                function()
-            best[k] = min(best[k], (time.perf_counter() - started) / number)
-    return best
 
 
 def against_target(name: str, seconds: float) -> str:

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import argparse
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +34,7 @@ from hookload.field.model import STEEL_DENSITY, YOUNGS_MODULUS, hook_load_model,
 from hookload.field.pulls import find_pulls
 from hookload.field.trip import load_trip
 from baseline import PACKAGE, git, import_baseline
+from timing import per_call
 from hookload_physics.linear import steady_hook_loads, steady_sliding
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -56,17 +56,6 @@ def baseline_revision(requested: str | None) -> str | None:
         return "main"
     removed = git("log", "-1", "--format=%H", "-S", PYTHON_LOOP, "--", f"{PACKAGE}/linear.py").stdout.decode().strip()
     return f"{removed}^" if removed and has_loop(f"{removed}^") else None
-
-
-def per_call(function, number: int, repeat: int = 5) -> float:
-    """Seconds per call: the best of ``repeat`` means over ``number`` calls."""
-    best = float("inf")
-    for _ in range(repeat):
-        started = time.perf_counter()
-        for _ in range(number):
-            function()
-        best = min(best, (time.perf_counter() - started) / number)
-    return best
 
 
 def main() -> None:
