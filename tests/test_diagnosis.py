@@ -90,20 +90,27 @@ def f4():
 
 
 def test_the_friction_trend_alarms_on_a_rise_and_not_on_the_log_as_it_is(f4):
-    from hookload.field.forecast import PullPredictions
+    """As `hookload diagnose` runs it: the other fitted parameters (F-4's tubing weight) held at
+    the one-pull-ahead forecaster's last fit."""
+    from hookload.field.forecast import PullPredictions, one_pull_ahead
     from hookload.field.friction_trend import BASELINE_PULLS, friction_trend, with_friction_rise
 
     model = PullPredictions()
-    clean = friction_trend(f4, [], model)
+    forecasts = one_pull_ahead(f4, [], model=model)
+    clean = friction_trend(f4, forecasts, model)
     assert clean.alarm is None and len(clean.pulls) == len(f4.pulls)
     assert all(p.sd > 0 for p in clean.pulls) and clean.baseline[1] > 0
     start = BASELINE_PULLS
-    risen = friction_trend(with_friction_rise(f4, start, 3.0, 10, clean.baseline[0], model), [], model)
+    risen = friction_trend(with_friction_rise(f4, start, 1.0, 10, clean.baseline[0], model), forecasts, model)
     grown = np.array([p.factor for p in risen.pulls]) - np.array([p.factor for p in clean.pulls])
-    print(grown[start + 10:].mean() / (3.0 * clean.baseline[0]))
-    # the fits see the factor grown by three times the baseline (less where a pull's own fit sat on its bound, 0)
-    assert grown[:start] == pytest.approx(0.0) and grown[start + 10:].mean() > 0.6 * 3.0 * clean.baseline[0]
+    print(grown[start + 10:].mean() / clean.baseline[0])
+    # the fits see the factor doubled (less where a pull's own fit sat on its bound, 0)
+    assert grown[:start] == pytest.approx(0.0) and grown[start + 10:].mean() > 0.6 * clean.baseline[0]
     assert risen.alarm is not None and risen.alarm - f4.pulls[start].number <= 5
+    # F-4's strokes as they are: the string breaking free (its static friction) and the block
+    # stopping (the string relaxing) at their ends are no breakout; before they were allowed for,
+    # strokes 3 and 4 were named sticking
+    assert [d for d in diagnose(f4.trip, forecasts) if d.kind != UNDECIDED] == []
 
 
 def test_the_diagnose_command_writes_the_anomalies_the_trend_and_the_plots(tmp_path, capsys):

@@ -149,16 +149,46 @@ def rest_before(trip: Trip, forecasts: list[PullForecast], index: int) -> float:
     return max(0.0, start - before)
 
 
-def moving_residual(forecast: PullForecast) -> np.ndarray:
+def static_excess(trip: Trip, forecast: PullForecast) -> float:
+    """What the string's own static friction adds to the load (N, > 0) as it breaks free: the
+    steady load at the stroke's start with the fitted kinetic factors times the trip's static
+    ratio (the static Coulomb factor, thesis section 2.2 and eq. 30's stick-slip law) less the
+    load at the kinetic ones.  A break-over sample that rises only that far above the kinetic
+    forecast is the string breaking free as it always does, not a breakout overpull."""
+    from .calibration import applied
+    from .model import steady_pulling_load
+
+    pull = forecast.pull
+    kinetic = applied(trip, forecast.fit.as_dict())
+    ratio = kinetic.friction.static_ratio
+    static = kinetic.friction.with_factors(cased_hole=ratio * kinetic.friction.cased_hole,
+                                           open_hole=ratio * kinetic.friction.open_hole)
+    speed = pull.direction * max(abs(pull.speed_m_per_s), trip.min_speed)
+    loads = [steady_pulling_load(kinetic, pull.bit_depth_start_m, 0.0, speed, friction) for friction in
+             (static, kinetic.friction)]
+    return max(0.0, pull.direction * (loads[0] - loads[1]))
+
+
+def moving_residual(trip: Trip, forecast: PullForecast) -> tuple[np.ndarray, bool]:
     """The stroke's residual at its moving samples (N: measured - forecast, the other way on a
-    lowering stroke), the break-over sample's raised to the stroke's median where it lies below:
-    a 10 s sample that began in the slips averages part of its interval on the slips and reads
-    hundreds of kN low (F-4), which says nothing of a restriction; a breakout reads high and is kept."""
+    lowering stroke), the break-over samples' (the first BREAKOUT_SAMPLES) less the string's own
+    :func:`static_excess`, and the first sample's raised to the stroke's median where it lies below
+    (then True, else False), the last one's too: a 10 s sample that began in the slips averages
+    part of its interval on the slips and reads hundreds of kN low (F-4), and one taken as the block
+    stops reads the string relaxing (F-4: 32 kN below the sliding load at the median), neither of
+    which says anything of a restriction; a breakout reads high and is kept."""
     c = forecast.compared
     residual = forecast.pull.direction * (c.measured_moving - c.predicted_moving)
+    raised = False
     if residual.size > 1:
-        residual[0] = max(residual[0], float(np.median(residual)))
-    return residual
+        breaking = min(BREAKOUT_SAMPLES, residual.size - 1)
+        residual[:breaking] = np.maximum(residual[:breaking] - static_excess(trip, forecast),
+                                         np.minimum(residual[:breaking], 0.0))
+        middle = float(np.median(residual))
+        raised = residual[0] < middle
+        residual[0] = max(residual[0], middle)
+        residual[-1] = max(residual[-1], middle)
+    return residual, raised
 
 
 def stroke_flagged(trip: Trip, forecast: PullForecast) -> bool:
@@ -167,7 +197,7 @@ def stroke_flagged(trip: Trip, forecast: PullForecast) -> bool:
     travel or over MIN_CATCH_SAMPLES samples."""
     if forecast.flagged:
         return True
-    residual = moving_residual(forecast)
+    residual, _ = moving_residual(trip, forecast)
     if residual.size == 0:
         return False
     excess, limit = overpull_statistic(residual, np.zeros(residual.size), window_samples(trip, forecast.pull),
@@ -189,10 +219,9 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
         return []
     c, pull = forecast.compared, forecast.pull
     sign = pull.direction
-    residual = moving_residual(forecast)
+    residual, raised = moving_residual(trip, forecast)
     if residual.size == 0:
         return []
-    raw_first = sign * float(c.measured_moving[0] - c.predicted_moving[0])
     window = window_samples(trip, pull)
     first, length, excess, limit, offset = highest_stretch(residual, np.zeros(residual.size), window,
                                                            forecast.sigma_N, forecast.scatter_N)
@@ -201,7 +230,7 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
         excess, offset = float(np.mean(residual)), 0.0
     threshold = 0.5 * excess
     above = residual - offset > threshold
-    if residual.size > 1 and residual[0] != raw_first:
+    if raised:
         above[0] = False   # a break-over sample raised to the median (moving_residual) catches nothing
     stretch = slice(first, first + max(length, 1))
     if not above[stretch].any():
@@ -209,7 +238,6 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
     bit, block = trip.log.channels["bit_depth"], trip.log.channels["block_position"]
     start_height = block[max(pull.start - 1, 0)]
     travel = sign * (block[c.moving] - start_height)
-    raised = residual.size > 1 and residual[0] != raw_first   # a break-over sample raised (moving_residual)
     rank = _spearman(travel[1:], residual[1:]) if raised else _spearman(travel, residual)
     edges = np.diff(np.concatenate([[0], above.astype(np.int8), [0]]))
     runs = list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))

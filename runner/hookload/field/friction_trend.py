@@ -9,8 +9,11 @@ the forecaster's prior (:data:`forecast.PRIOR_SD`), the other fitted parameters 
 held at the forecaster's last fit; its standard deviation is the fit's.
 
 **The alarm.**  The factors of the first :data:`BASELINE_PULLS` pulls give the baseline: their
-mean m0 and standard deviation s0 (at least half the median of their fits' own standard
-deviations, so that a few alike pulls do not make it zero).  From the next pull on, the one-sided
+mean m0 and standard deviation s0, at least the median of their fits' own standard deviations:
+each factor is known to its fit's standard deviation only (a pull's figure rests on a few log
+samples, whose scatter the sampling floor of docs/field measures), so that a few pulls alike at
+the start give neither a zero scale nor one below what a single pull's factor can be told to
+(F-4's first six scatter 0.0091 about 0.197, its fits' standard deviations are 0.018).  From the next pull on, the one-sided
 CUSUM of z_k = (mu_k - m0) / s0, S_k = max(0, S_(k-1) + z_k - k_ref), alarms at the first pull
 with S_k > h (Page, Biometrika 41, 1954; Montgomery, Introduction to Statistical Quality Control,
 6th ed., 2009, section 9.1: k_ref = 0.5 and h = 5 keep the in-control run length near 465 pulls
@@ -101,7 +104,7 @@ def trend(parameter: str, pulls: list[PullFriction]) -> FrictionTrend:
     sds = np.array([p.sd for p in pulls[:BASELINE_PULLS]])
     mean = float(base.mean()) if base.size else math.nan
     spread = float(base.std(ddof=1)) if base.size > 1 else 0.0
-    scale = max(spread, 0.5 * float(np.median(sds))) if sds.size else math.nan
+    scale = max(spread, float(np.median(sds))) if sds.size else math.nan
     cusum = np.full(factors.size, np.nan)
     alarm, total = None, 0.0
     for k in range(BASELINE_PULLS, factors.size):
