@@ -139,3 +139,24 @@ def test_a_noise_interval_of_one_internal_step_is_accepted(instantiate):
     instance.initialize(friction_noise_amplitude=0.02, friction_noise_interval=1e-3, block_velocity=0.1)
     instance.step(0.01)
     assert not instance.errors()
+
+
+@pytest.mark.parametrize("value, message", [
+    (-0.1, "parameter 'geometry_refresh_distance' = -0.1 is out of range; accepted: [0, 10] m"),
+    (10.5, "parameter 'geometry_refresh_distance' = 10.5 is out of range; accepted: [0, 10] m"),
+    (float("nan"), "parameter 'geometry_refresh_distance' = nan refused: not a finite number"),
+])
+@pytest.mark.parametrize("build", ["pythonfmu", "native"])
+def test_a_geometry_refresh_distance_out_of_its_range_is_refused(request, build, value, message):
+    instance = request.getfixturevalue("instantiate" if build == "pythonfmu" else "instantiate_native")("HookLoad")
+    with pytest.raises(FMICallException):
+        instance.initialize(geometry_refresh_distance=value)
+    assert message in instance.errors()
+
+
+@pytest.mark.parametrize("build", ["pythonfmu", "native"])
+def test_a_geometry_refresh_distance_in_its_range_is_taken(request, build):
+    instance = request.getfixturevalue("instantiate" if build == "pythonfmu" else "instantiate_native")("HookLoad")
+    instance.initialize(geometry_refresh_distance=0.1, survey="0, 0; 2, 30, 10; 6, 80, 40", block_velocity=0.1)
+    instance.step(0.01)
+    assert not instance.errors()

@@ -72,7 +72,7 @@ def _mirror(fields):
 @pytest.mark.parametrize("change, named", [
     (lambda fields: [(n, ctypes.c_double if n == "shoulder" else t) for n, t in fields], "'shoulder'"),
     (lambda fields: [f for f in fields if f[0] != "gravity"], "'gravity'"),
-    (lambda fields: fields[:-1], "'theta'"),
+    (lambda fields: fields[:-1], "'geometry_refresh'"),
     (lambda fields: [*fields, ("extra", ctypes.c_double)], "'extra'"),
     (lambda fields: [("m" if n == "mass" else n, t) for n, t in fields], "'mass'"),
 ])

@@ -71,6 +71,8 @@ SCENARIO_CASES = {
                        "mu_kinetic_bha: 1e+308 is out of range; accepted: [0.0, 10.0]"),
     "Young's modulus 1e308": (["--set", "components.hookload.parameters.youngs_modulus=1e308"],
                               "youngs_modulus: 1e+308 is out of range; accepted: [5e-324, 1200000000000.0] Pa"),
+    "negative geometry refresh": (["--set", "components.hookload.parameters.geometry_refresh_distance=-0.1"],
+                                  "geometry_refresh_distance: -0.1 is out of range; accepted: [0.0, 10.0] m"),
     "unknown key": (["--set", "simulation.no_such=1"], "simulation.no_such: unknown key"),
     "text for a number": (["--set", "components.hookload.parameters.mu_kinetic_bha=abc"],
                           "mu_kinetic_bha: 'abc' has the wrong type"),

@@ -36,6 +36,7 @@ static const hl_field_layout CONFIG_LAYOUT[] = {
     HL_FIELD(Config, mud_density), HL_FIELD(Config, mud_viscosity), HL_FIELD(Config, annulus_eccentricity),
     HL_FIELD(Config, drag_model), HL_FIELD(Config, top_spring_enabled), HL_FIELD(Config, top_spring),
     HL_FIELD(Config, top_damping), HL_FIELD(Config, top_offset), HL_FIELD(Config, theta),
+    HL_FIELD(Config, geometry_refresh),
     {NULL, sizeof(Config), 0},
 };
 
@@ -277,7 +278,10 @@ static double overlap(double top, double bottom, double zone_top, double zone_bo
 /* Soft-string normal force, N (thesis eq. 12, after Bible, Hedayati & Choo 1991):
  * F_n = sqrt((F_w dphi sin theta)^2 + (w sin theta + F_w dtheta)^2), with buoyed weight w (N),
  * inclination theta (rad) at the element's centre, inclination and azimuth change dtheta,
- * dphi (rad, upper minus lower end) and tension F_w (N).  Straight hole: eq. 6, w sin theta. */
+ * dphi (rad, upper minus lower end) and tension F_w (N).  Straight hole: eq. 6, w sin theta.
+ * Evaluated as the square root of the squared norm: the forces of a string are far from the
+ * range where the squares could overflow or underflow, which is all hypot guards against (it costs
+ * several times as much), and where the lateral part is zero the root is |vertical| exactly. */
 static void normal_force_parts(double weight, double sin_inclination, double inclination_change,
                                double azimuth_change, double tension, double *lateral, double *vertical)
 {
@@ -290,7 +294,7 @@ static double normal_force(double weight, double sin_inclination, double inclina
 {
     double lateral, vertical;
     normal_force_parts(weight, sin_inclination, inclination_change, azimuth_change, tension, &lateral, &vertical);
-    return lateral == 0.0 ? fabs(vertical) : hypot(lateral, vertical);
+    return sqrt(lateral * lateral + vertical * vertical);   /* forces of a string: no overflow, as hypot guards */
 }
 
 double hl_normal_force(double weight, double inclination, double inclination_change, double azimuth_change,
@@ -308,10 +312,11 @@ static double normal_force_with_slope(double weight, double sin_inclination, dou
 {
     double lateral, vertical;
     normal_force_parts(weight, sin_inclination, inclination_change, azimuth_change, tension, &lateral, &vertical);
-    double norm = hypot(lateral, vertical);
-    *slope = norm > 0.0 ? (lateral * azimuth_change * sin_inclination + vertical * inclination_change) / norm
-                        : hypot(azimuth_change * sin_inclination, inclination_change);
-    return lateral == 0.0 ? fabs(vertical) : norm;
+    double norm = sqrt(lateral * lateral + vertical * vertical);
+    double lateral_rate = azimuth_change * sin_inclination;
+    *slope = norm > 0.0 ? (lateral * lateral_rate + vertical * inclination_change) / norm
+                        : sqrt(lateral_rate * lateral_rate + inclination_change * inclination_change);
+    return norm;
 }
 
 double hl_normal_force_slope(double weight, double inclination, double inclination_change, double azimuth_change,
@@ -478,6 +483,54 @@ static double spring_forces(const Config *c, const double *x, double hook_positi
     return hl_top_spring_force(c, x[0], hook_position);
 }
 
+/* The geometry cache of the time stepping (hl_advance), GEOMETRY_FIELDS doubles per element after
+ * one that says whether it is filled: the key of the place the element's geometry was evaluated
+ * for (see element_geometry), its sine and cosine of the inclination and its changes of
+ * inclination and azimuth (rad). */
+enum { GEOMETRY_KEY, GEOMETRY_SIN, GEOMETRY_COS, GEOMETRY_INCLINATION_CHANGE, GEOMETRY_AZIMUTH_CHANGE,
+       GEOMETRY_FIELDS };
+
+static size_t geometry_cache_size(int n)
+{
+    return 1 + GEOMETRY_FIELDS * (size_t)n;
+}
+
+/* The direction of element i with its top at `top` (m) from the cache (NULL: evaluated here,
+ * element_survey): its sine and cosine of the inclination, its changes of inclination and azimuth
+ * (rad).  With refresh distance d = c->geometry_refresh (m) the element's geometry is that of the
+ * cell of length d its top lies in, [k d, (k + 1) d) with k = floor(top / d), evaluated for the
+ * top at the cell's centre and kept until the top leaves the cell: it is never evaluated more than
+ * d / 2 from where the element is, and what it is depends on the element's position alone (not on
+ * the path by which it came there), so that a state restored gives the same trace.  With d = 0
+ * the key is the top itself: the geometry is evaluated again whenever the element has moved at all,
+ * at its place, and equals element_survey's bit for bit.  `stretch` is the survey stretch search's
+ * guess, kept from element to element. */
+static void element_geometry(const Config *c, int i, double top, int *stretch, double *cache, double *inclination,
+                             double *sin_inclination, double *cos_inclination, double *inclination_change,
+                             double *azimuth_change)
+{
+    if (!cache) {
+        *stretch = survey_stretch(c, top, *stretch);
+        element_survey(c, top, top + c->length[i], *stretch, inclination, sin_inclination, cos_inclination,
+                       inclination_change, azimuth_change);
+        return;
+    }
+    double refresh = c->geometry_refresh;
+    double key = refresh > 0.0 ? floor(top / refresh) : top;
+    double *kept = cache + 1 + (size_t)i * GEOMETRY_FIELDS;
+    if (kept[GEOMETRY_KEY] != key || !cache[0]) {
+        double at = refresh > 0.0 ? (key + 0.5) * refresh : top;
+        *stretch = survey_stretch(c, at, *stretch);
+        element_survey(c, at, at + c->length[i], *stretch, NULL, &kept[GEOMETRY_SIN], &kept[GEOMETRY_COS],
+                       &kept[GEOMETRY_INCLINATION_CHANGE], &kept[GEOMETRY_AZIMUTH_CHANGE]);
+        kept[GEOMETRY_KEY] = key;
+    }
+    *sin_inclination = kept[GEOMETRY_SIN];
+    *cos_inclination = kept[GEOMETRY_COS];
+    *inclination_change = kept[GEOMETRY_INCLINATION_CHANGE];
+    *azimuth_change = kept[GEOMETRY_AZIMUTH_CHANGE];
+}
+
 /* Every element's loads at displacement x, velocity v and hook position (m):
  * - geometry: top and bottom MD, the fraction inside the hole, inclination at the centre (with
  *   its sine) and its change across the element (the survey between stations by minimum
@@ -504,8 +557,8 @@ static double spring_forces(const Config *c, const double *x, double hook_positi
  *   velocity of eq. 33 with the displaced volume), N; their damping
  *   d(-F)/dv, N s/m, and their gain dF/dq per unit pump flow rate, N s/m^3;
  * and into `inner` the tensions of the n - 1 inner springs, N. */
-void hl_element_loads(const Config *c, const double *x, const double *v, double hook_position,
-                      double pump_flow_rate, const double *noise, Loads *out, double *inner)
+static void element_loads(const Config *c, const double *x, const double *v, double hook_position,
+                          double pump_flow_rate, const double *noise, Loads *out, double *inner, double *cache)
 {
     int n = c->n;
     double top_force = spring_forces(c, x, hook_position, inner);
@@ -528,9 +581,8 @@ void hl_element_loads(const Config *c, const double *x, const double *v, double 
             out->inclination_change[i] = 0.0;
             out->azimuth_change[i] = 0.0;
         } else {
-            top_stretch = survey_stretch(c, top, top_stretch);
-            element_survey(c, top, bottom, top_stretch, out->inclination ? &out->inclination[i] : NULL,
-                           &sin_inclination, &cos_inclination, &out->inclination_change[i], &out->azimuth_change[i]);
+            element_geometry(c, i, top, &top_stretch, cache, out->inclination ? &out->inclination[i] : NULL,
+                             &sin_inclination, &cos_inclination, &out->inclination_change[i], &out->azimuth_change[i]);
         }
         out->weight[i] = c->mass[i] * c->gravity * (1.0 - inside * c->mud_ratio);
         out->axial_weight[i] = out->weight[i] * cos_inclination;
@@ -569,6 +621,7 @@ void hl_element_loads(const Config *c, const double *x, const double *v, double 
         out->restriction_static[i] = 0.0;
         out->restriction_kinetic[i] = 0.0;
     }
+    if (cache) cache[0] = 1.0;
     for (int r = 0; r < c->restriction_count; r++) {
         double md = c->restriction_md[r], length = c->restriction_length[r];
         if (c->restriction_part[r] == RESTRICTION_SHOULDER) {
@@ -587,6 +640,26 @@ void hl_element_loads(const Config *c, const double *x, const double *v, double 
             out->restriction_kinetic[i] += c->restriction_kinetic[r] * share;
         }
     }
+}
+
+void hl_element_loads(const Config *c, const double *x, const double *v, double hook_position,
+                      double pump_flow_rate, const double *noise, Loads *out, double *inner)
+{
+    element_loads(c, x, v, hook_position, pump_flow_rate, noise, out, inner, NULL);
+}
+
+/* hl_element_loads with the geometry from `cache` (hl_geometry_cache_size(n) doubles, zeros before
+ * its first use, then left to these calls; the steps' inclinations are not written), as the time
+ * stepping takes it (see element_geometry). */
+void hl_element_loads_cached(const Config *c, const double *x, const double *v, double hook_position,
+                             double pump_flow_rate, const double *noise, Loads *out, double *inner, double *cache)
+{
+    element_loads(c, x, v, hook_position, pump_flow_rate, noise, out, inner, cache);
+}
+
+size_t hl_geometry_cache_size(int n)
+{
+    return geometry_cache_size(n);
 }
 
 /* -- steady sliding ------------------------------------------------------------------------- */
@@ -855,7 +928,7 @@ typedef struct {
  * counted in the friction total. */
 static void substep(const Config *c, double *x, double *v, uint8_t *at_rest, const double *noise,
                     double *hook_position, double h, double block_velocity, double pump_flow_rate,
-                    Loads *loads, double *work, int last, Totals *totals)
+                    Loads *loads, double *work, double *geometry, int last, Totals *totals)
 {
     int n = c->n;
     double theta = c->theta;
@@ -863,7 +936,7 @@ static void substep(const Config *c, double *x, double *v, uint8_t *at_rest, con
     double *rhs = work + 4 * n, *v_new = work + 5 * n, *impulse = work + 6 * n, *bound = work + 7 * n;
     double *kv = work + 8 * n, *solver = work + 9 * n;
     double hook_theta = *hook_position + theta * h * block_velocity;
-    hl_element_loads(c, x, v, hook_theta, pump_flow_rate, noise, loads, inner);
+    element_loads(c, x, v, hook_theta, pump_flow_rate, noise, loads, inner, geometry);
     double cc = h * h * theta * theta;
     for (int i = 0; i < n; i++) {
         bound[i] = h * (at_rest[i] ? loads->mu_static[i] * loads->normal[i] + loads->restriction_static[i]
@@ -947,27 +1020,31 @@ double *hl_bind_loads(Loads *loads, double *memory, int n)
 /* Doubles of work memory hl_advance needs for n elements. */
 size_t hl_advance_work_size(int n)
 {
-    return (LOAD_ARRAYS + 9) * (size_t)n + hl_friction_work_size(n);
+    return (LOAD_ARRAYS + 9) * (size_t)n + hl_friction_work_size(n) + geometry_cache_size(n);
 }
 
 /* Up to `steps` steps of h (s).  clock[0] is the hook position (m), clock[1] the time (s); a
  * step is not begun at or after `noise_due` - 1e-12 s, when the caller draws a new friction
  * fluctuation.  totals[0..3] receive the last step's force totals (friction, drag, pressure,
  * weight; N), totals[4] the number of steps whose friction problem needed the safeguard.
- * `memory` holds hl_advance_work_size(n) doubles.  Returns the steps done. */
+ * `memory` holds hl_advance_work_size(n) doubles, zeros before the first call; its last
+ * hl_geometry_cache_size(n) are the elements' geometry kept from call to call (element_geometry),
+ * the rest scratch.  Returns the steps done. */
 int hl_advance(const Config *c, double *x, double *v, uint8_t *at_rest, const double *noise, double *clock,
                int steps, double h, double block_velocity, double pump_flow_rate, double noise_due, double *totals,
                double *memory)
 {
     Loads loads;
     double *work = hl_bind_loads(&loads, memory, c->n);
+    double *geometry = work + 9 * (size_t)c->n + hl_friction_work_size(c->n);
     loads.inclination = NULL;   /* the steps need no inclinations: their sines and cosines are the loads' */
     int done = 0, safeguarded = 0;
     Totals last = {0.0, 0.0, 0.0, 0.0, 0};
     while (done < steps && clock[1] < noise_due - 1e-12) {
         last.safeguarded = 0;
         int final = done + 1 == steps || clock[1] + h >= noise_due - 1e-12;
-        substep(c, x, v, at_rest, noise, &clock[0], h, block_velocity, pump_flow_rate, &loads, work, final, &last);
+        substep(c, x, v, at_rest, noise, &clock[0], h, block_velocity, pump_flow_rate, &loads, work, geometry, final,
+                &last);
         safeguarded += last.safeguarded;
         clock[1] += h;
         done++;

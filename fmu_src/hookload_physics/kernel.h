@@ -59,6 +59,9 @@ typedef struct {
     double top_spring, top_damping, top_offset;   /* N/m, N s/m, m */
     /* the scheme */
     double theta;
+    /* how far (m) an element's top moves before the steps evaluate its geometry again (0: every
+     * step it has moved; see element_geometry in kernel.c) */
+    double geometry_refresh;
 } Config;
 
 /* Per-element loads at one state, all n long (see element_loads). */
@@ -89,6 +92,9 @@ void hl_prepare(Config *c, const Config *same_survey);
 double hl_top_spring_force(const Config *c, double top_displacement, double hook_position);
 void hl_element_loads(const Config *c, const double *x, const double *v, double hook_position,
                       double pump_flow_rate, const double *noise, Loads *out, double *inner);
+size_t hl_geometry_cache_size(int n);
+void hl_element_loads_cached(const Config *c, const double *x, const double *v, double hook_position,
+                             double pump_flow_rate, const double *noise, Loads *out, double *inner, double *cache);
 int hl_steady_tensions(const Config *c, const Loads *loads, double block_velocity, double *tension,
                        double *friction, int32_t *element);
 size_t hl_advance_work_size(int n);

@@ -50,7 +50,7 @@ class Config(ctypes.Structure):
         ("annulus_filled", ctypes.c_int32), ("mud_density", ctypes.c_double), ("mud_viscosity", ctypes.c_double),
         ("annulus_eccentricity", ctypes.c_double), ("drag_model", ctypes.c_int32),
         ("top_spring_enabled", ctypes.c_int32), ("top_spring", ctypes.c_double), ("top_damping", ctypes.c_double),
-        ("top_offset", ctypes.c_double), ("theta", ctypes.c_double),
+        ("top_offset", ctypes.c_double), ("theta", ctypes.c_double), ("geometry_refresh", ctypes.c_double),
     ]
 
 

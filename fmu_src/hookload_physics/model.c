@@ -55,6 +55,7 @@ static const hl_field_layout PARAMETERS_LAYOUT[] = {
     HL_FIELD(hl_parameters, sheave_efficiency), HL_FIELD(hl_parameters, hook_load_sensor),
     HL_FIELD(hl_parameters, block_mass), HL_FIELD(hl_parameters, gravity), HL_FIELD(hl_parameters, block_drive),
     HL_FIELD(hl_parameters, max_internal_step), HL_FIELD(hl_parameters, theta),
+    HL_FIELD(hl_parameters, geometry_refresh_distance),
     {NULL, sizeof(hl_parameters), 0},
 };
 
@@ -379,6 +380,7 @@ static int configure(hl_model *m, size_t work_size)
     c->top_damping = p->top_spring_enabled ? p->top_spring_damping : 0.0;
     c->top_offset = 0.0;
     c->theta = p->theta;
+    c->geometry_refresh = p->geometry_refresh_distance;
     hl_prepare(c, m->well ? &m->well->config : NULL);
     return 0;
 }

@@ -39,7 +39,7 @@ typedef struct {
     int64_t hook_load_sensor;
     double block_mass, gravity;
     int64_t block_drive;
-    double max_internal_step, theta;
+    double max_internal_step, theta, geometry_refresh_distance;
 } hl_parameters;
 
 /* A tubular section of the string: length (m), outer and inner diameter (m), linear mass

@@ -13,6 +13,9 @@ P, I, O = "parameter", "input", "output"
 # Friesen & Dawson 1984, Torque and drag in directional wells) and up to 0.8 on the thesis' rig.
 MAX_YOUNGS_MODULUS = 1.2e12   # Pa
 MAX_FRICTION = 10.0           # 1
+# A drill pipe joint is 8-14 m long (API Spec 5DP ranges 2 and 3, 27-30 ft and 38-45 ft): an
+# element's geometry kept over more than 10 m of travel would be that of a neighbour's place.
+MAX_GEOMETRY_REFRESH = 10.0   # m
 
 VARIABLES = (
     # drill string
@@ -114,6 +117,11 @@ VARIABLES = (
              "s", minimum=1e-6),
     Variable("theta", "Real", P, "Implicitness of the theta time-stepping scheme (0.5 to 1)", 0.6, "1",
              minimum=0.5, maximum=1.0),
+    Variable("geometry_refresh_distance", "Real", P,
+             "How far an element moves before the time steps evaluate its direction and curvature in the well "
+             "again: its geometry is that of the cell of this length its top lies in (0: evaluated at its place "
+             "every step it has moved, exact; at most 10 m, under a joint's length)", 0.0, "m",
+             minimum=0.0, maximum=MAX_GEOMETRY_REFRESH),
     # inputs
     Variable("block_velocity", "Real", I, "Upward velocity of the travelling block (hook)", 0.0, "m/s"),
     Variable("block_position", "Real", I, "Travel of the block from its start, upward", 0.0, "m"),
