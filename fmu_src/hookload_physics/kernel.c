@@ -566,7 +566,7 @@ static void element_loads(const Config *c, const double *x, const double *v, dou
         out->tension[i] = 0.5 * ((i == 0 ? top_force : inner[i - 1]) + (i < n - 1 ? inner[i] : 0.0));
     double sin_constant = sin(c->survey_inclination[0]), cos_constant = cos(c->survey_inclination[0]);
     const double *inverse = inverse_length(c);
-    int top_stretch = 0;
+    int top_stretch = 0, first_segment = 0;
     for (int i = 0; i < n; i++) {
         double top = c->top0[i] - x[i];
         double bottom = top + c->length[i];
@@ -591,7 +591,11 @@ static void element_loads(const Config *c, const double *x, const double *v, dou
                                                        out->azimuth_change[i], out->tension[i]);
 
         double in_length = 0.0, scaled = 0.0, viscous = 0.0, drag = 0.0, pressure = 0.0, damping = 0.0, gain = 0.0;
-        for (int s = 0; s < c->segment_count; s++) {
+        /* the segments, in order of MD, that can overlap the element: from the first that ends
+         * below its top (searched from the element above's) to the last that begins above its bottom */
+        while (first_segment > 0 && c->segment_bottom[first_segment - 1] > top) first_segment--;
+        while (first_segment < c->segment_count - 1 && c->segment_bottom[first_segment] <= top) first_segment++;
+        for (int s = first_segment; s < c->segment_count && c->segment_top[s] < bottom; s++) {
             double length = overlap(top, bottom, c->segment_top[s], c->segment_bottom[s]);
             if (length == 0.0) continue;
             in_length += length;

@@ -38,7 +38,8 @@ typedef struct {
     /* the survey: inclination and azimuth (rad) at MD stations (m) */
     int32_t survey_count;
     const double *survey_md, *survey_inclination, *survey_azimuth;
-    /* the annulus as segments [top, bottom] (m MD) of one diameter (m), friction scale and the
+    /* the annulus as segments [top, bottom] (m MD), in order of MD, each ending where the next
+     * begins (hl_parse_annulus, well.h), of one diameter (m), friction scale and the
      * BHA's viscous friction per unit speed beta (s/m: kinetic friction mu_k N (1 + beta |v|)) */
     int32_t segment_count;
     const double *segment_top, *segment_bottom, *segment_diameter, *segment_scale, *segment_friction_per_speed;
