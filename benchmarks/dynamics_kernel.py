@@ -11,9 +11,9 @@ shared with other work disturbs less than wall time): the baseline, the package
 under another name with its own C library, see baseline.py), and today's at each refresh distance
 of ``--distances`` (0, the default, evaluates every element's geometry every step it has moved).
 Printed for each: nanoseconds per element-step, the ratio to the baseline, and against the target of
-25 ns per element-step; then where a step's time goes (the element loads with the geometry
-evaluated, with it kept, and the rest: the friction problem and the update), from the loads
-computed alone at the pulled state.
+25 ns per element-step; then where a step's time goes with the geometry evaluated every step and
+kept (0.1 m): the element loads, computed alone at the pulled state, and the rest (the friction
+problem and the update), each timed in turn with the steps.
 
 The error of each distance against today's exact evaluation (distance 0), as the largest
 difference of the hook load (N, and relative to the largest hook load) over:
@@ -131,22 +131,38 @@ def loads_ns_per_element(model, refresh: float, calls: int = 400) -> float:
     try:
         if refresh is not None:
             configuration.geometry_refresh = refresh
-            library.hl_element_loads_cached(*arguments, kernel._doubles(cache))
+            cached = (*arguments, kernel._doubles(cache))
+            library.hl_element_loads_cached(*cached)
 
             def call():
-                library.hl_element_loads_cached(*arguments, kernel._doubles(cache))
+                library.hl_element_loads_cached(*cached)
         else:
             def call():
                 library.hl_element_loads(*arguments)
-        best = float("inf")
-        for _ in range(5):
-            started = time.process_time()
-            for _ in range(calls):
-                call()
-            best = min(best, time.process_time() - started)
+        started = time.process_time()
+        for _ in range(calls):
+            call()
+        return (time.process_time() - started) / calls / n * 1e9
     finally:
         configuration.geometry_refresh = kept
-    return best / calls / n * 1e9
+
+
+def breakdown(make, repeat: int) -> tuple[dict[float, float], dict[float, float]]:
+    """Nanoseconds per element-step of 1 s of pulling with the geometry evaluated every step
+    (distance 0) and kept (0.1 m), and per element of the element loads alone at the pulled state
+    each way, all timed in turn in each of ``repeat`` rounds (the least of each)."""
+    models = {d: make(geometry_refresh_distance=d) for d in (0.0, 0.1)}
+    for model in models.values():
+        f4_pull(model, 1.0)
+    steps = {d: float("inf") for d in models}
+    loads = {d: float("inf") for d in models}
+    for _ in range(repeat):
+        for d, model in models.items():
+            started = time.process_time()
+            model.advance(1.0, SPEED, 0.0, 0.0)
+            steps[d] = min(steps[d], (time.process_time() - started) / (ELEMENTS * round(1.0 / STEP)) * 1e9)
+            loads[d] = min(loads[d], loads_ns_per_element(model, d or None))
+    return steps, loads
 
 
 def profile_run(parameters: dict, profile, step: float, seconds: float) -> tuple[np.ndarray, np.ndarray]:
@@ -214,16 +230,11 @@ def main() -> None:
                        else f"misses the {TARGET_NS:g} ns target by {ns - TARGET_NS:.1f} ns ({ns / TARGET_NS:.2f}x)")
             print(f"  refresh {name}: {ns:.1f} ns per element-step, {ns / base_ns:.2f} of the baseline "
                   f"({arguments.seconds / best[name]:.0f}x real time); {verdict}")
-        exact = new(geometry_refresh_distance=0.0)
-        f4_pull(exact, 2.0)
-        evaluated = loads_ns_per_element(exact, None)
-        kept = loads_ns_per_element(exact, 0.1)
-        step_ns = best["0 m"] / element_steps * 1e9
-        print(f"  where a step goes (today's, distance 0 {step_ns:.1f} ns): the element loads {evaluated:.1f} ns per "
-              f"element with the geometry evaluated, {kept:.1f} ns with it kept (0.1 m), so the geometry "
-              f"{evaluated - kept:.1f} ns; the rest of a step (the friction problem, the update) "
-              f"{step_ns - evaluated:.1f} ns")
-
+        steps, loads = breakdown(new, arguments.repeat)
+        for d, name in ((0.0, "evaluated every step (distance 0)"), (0.1, "kept (0.1 m)")):
+            print(f"  where a step goes with the geometry {name}, timed in turn: {steps[d]:.1f} ns per element-step, "
+                  f"of which the element loads {loads[d]:.1f} ns (computed alone at the pulled state, the call from "
+                  f"Python included) and the rest (the friction problem, the update) {steps[d] - loads[d]:.1f} ns")
         print("Error of the kept geometry against the exact evaluation (distance 0):")
         reference = f4_pull(new(geometry_refresh_distance=0.0), 4.0, record=True)
         baseline_trace = f4_pull(old(), 4.0, record=True)
