@@ -682,3 +682,27 @@ def test_a_non_finite_parameter_is_refused_alike_at_the_call_that_sets_it(instan
     unit = instance.variables[parameter].unit
     assert messages[0] == messages[1] == (f"fmi2SetReal: parameter '{parameter}' = {value!r} refused: not a finite "
                                           f"number; accepted: a finite number{' in ' + unit if unit else ''}")
+
+
+CURVED = {"survey": "0, 0; 2, 30, 10; 4, 60, 60; 6, 80, 90", "block_drive": 2}
+
+
+def test_kept_geometry_traces_alike_in_both_builds_and_repeats_from_a_restored_state(instantiate,
+                                                                                   instantiate_native):
+    inputs = [(0.1, 0.1 * k * 0.001, 0.0, 0.0) for k in range(2000)]
+    kept = {**CURVED, "geometry_refresh_distance": 0.1}
+    traces = []
+    for make, parameters in ((instantiate, kept), (instantiate_native, kept), (instantiate_native, CURVED)):
+        instance = make("HookLoad")
+        instance.initialize(**parameters)
+        traces.append(hook_trace(instance, 0.001, inputs))
+    assert traces[0] == traces[1] and traces[1] != traces[2]   # the same in both builds; the geometry kept
+    hook = instantiate_native("HookLoad")
+    hook.initialize(**kept)
+    hook_trace(hook, 0.001, inputs[:1000])
+    state = hook.slave.getFMUstate()
+    first = hook_trace(hook, 0.001, inputs[1000:], first=1000)
+    hook.slave.setFMUstate(state)
+    again = hook_trace(hook, 0.001, inputs[1000:], first=1000)   # its cache now filled by the later steps
+    hook.slave.freeFMUstate(state)
+    assert first == again == traces[1][1000:]
