@@ -19,9 +19,9 @@ The error of each distance against today's exact evaluation (distance 0), as the
 difference of the hook load (N, and relative to the largest hook load) over:
 - the F-4 case above (a field-like trace in a well of 3-D minimum curvature arcs);
 - scenarios/field_mme2012_one_stand.toml (one stand out of a J-well, 64 s at its internal step,
-  the block driven by its profile), with its own regression tolerances beside: the mean hook load
-  while pulling and at rest and the RMS error, which a distance that keeps the validation's verdicts
-  must stay far below;
+  the block driven by its profile): how far each of its hook-load regression checks' quantities
+  (the RMS error, the mean while pulling and at rest, the break-away peak) moves, beside the check's
+  tolerance, and whether the distance keeps them far below (under a tenth of) the tolerances;
 - the laboratory test 1 (scenarios/test01_20Hz.toml), whose well is straight (one inclination): its
   elements have no geometry to keep, and the difference is zero.
 Today's distance 0 against the baseline (the normal force as one square root in place of hypot)
@@ -189,6 +189,25 @@ def scenario_case(path: Path):
     return parameters, profile, data["simulation"]["step_s"], data["simulation"]["stop_time_s"], checks
 
 
+def check_changes(checks: dict, times: np.ndarray, loads: np.ndarray, exact: np.ndarray) -> dict:
+    """For each hook-load check of a scenario on a load (RMS error, window mean, peak value), how
+    much ``loads`` move its quantity from the ``exact`` trace's, and its tolerance, both in N."""
+    changes = {}
+    for name, check in checks.items():
+        if check["signal"] != "hookload.hook_load" or check["kind"] not in ("rms_error", "window_mean", "peak_value"):
+            continue
+        low, high = check.get("window", (times[0], times[-1]))
+        inside = (times >= low) & (times <= high)
+        if check["kind"] == "rms_error":
+            change = float(np.sqrt(np.mean((loads - exact) ** 2)))
+        elif check["kind"] == "window_mean":
+            change = abs(float(np.mean(loads[inside]) - np.mean(exact[inside])))
+        else:
+            change = abs(float(np.max(loads[inside]) - np.max(exact[inside])))
+        changes[name] = (change, check["tolerance"] * (1e3 if check.get("unit") == "kN" else 1.0))
+    return changes
+
+
 def difference(loads: np.ndarray, exact: np.ndarray) -> str:
     worst = float(np.max(np.abs(loads - exact)))
     return f"largest hook load difference {worst:.3g} N ({worst / float(np.max(np.abs(exact))):.2g} relative)"
@@ -244,16 +263,17 @@ def main() -> None:
 
         parameters, profile, step, stop, checks = scenario_case(FIELD)
         times, exact_loads = profile_run(parameters, profile, step, stop)
-        pulling = (times >= 10.0) & (times <= 55.0)
-        tolerances = ", ".join(f"{name} {check['tolerance']:g} {check.get('unit', '')}".rstrip()
-                               for name, check in checks.items() if check["signal"] == "hookload.hook_load")
-        print(f"  {FIELD.name} ({stop:g} s; its regression tolerances: {tolerances}):")
+        print(f"  {FIELD.name} ({stop:g} s), each of its hook-load regression checks' quantity against the exact "
+              f"trace (its tolerance):")
         for d in distances[1:]:
             _, loads = profile_run({**parameters, "geometry_refresh_distance": d}, profile, step, stop)
-            error = loads - exact_loads
-            rms, mean = float(np.sqrt(np.mean(error ** 2))), float(np.mean(error[pulling]))
-            print(f"    refresh {d:g} m: {difference(loads, exact_loads)}; RMS {rms:.3g} N, mean while pulling "
-                  f"{mean:+.3g} N, at rest {float(np.mean(error[times < 1.5])):+.3g} N")
+            changes = check_changes(checks, times, loads, exact_loads)
+            largest = max(change / tolerance for change, tolerance in changes.values())
+            verdict = (f"far below the tolerances (at most {largest:.2g} of one)" if largest < 0.1 else
+                       f"within the tolerances (up to {largest:.2g} of one)" if largest <= 1.0 else
+                       f"beyond a tolerance ({largest:.2g} of one)")
+            shown = "; ".join(f"{name} {change:.3g} N ({tolerance:g} N)" for name, (change, tolerance) in changes.items())
+            print(f"    refresh {d:g} m: {difference(loads, exact_loads)}; {shown}: {verdict}")
         parameters, profile, step, stop, _ = scenario_case(LAB)
         _, exact_loads = profile_run(parameters, profile, step, stop)
         _, loads = profile_run({**parameters, "geometry_refresh_distance": max(distances)}, profile, step, stop)
