@@ -5,7 +5,9 @@
  * displacements x (m) and velocities v (m/s) are positive toward the exit (the direction the
  * string is pulled); element 0 is the top, n - 1 the bit.  Every array is in SI units.
  *
- * No state is kept here between calls: the caller owns the configuration and the state.
+ * No state is kept here between calls: the caller owns the configuration, the state and the work
+ * memory, in which the time stepping keeps the elements' geometry from step to step (a function of
+ * their positions alone, see element_geometry).
  */
 #include <math.h>
 #include <stddef.h>

@@ -29,7 +29,9 @@ struct hl_model {
     Config config;
     double *derived;                /* one block: string_area, spring_offset, mu arrays, hole and gap areas */
     double *prepared;
-    double *work;                   /* hl_advance_work_size(n) doubles of scratch memory */
+    double *work;                   /* hl_advance_work_size(n) doubles of scratch memory, and the elements'
+                                       geometry the steps keep (of their positions alone: every state
+                                       sharing the model gets the same numbers) */
 };
 
 static const hl_field_layout PARAMETERS_LAYOUT[] = {
