@@ -38,7 +38,8 @@ typedef struct {
     /* the survey: inclination and azimuth (rad) at MD stations (m) */
     int32_t survey_count;
     const double *survey_md, *survey_inclination, *survey_azimuth;
-    /* the annulus as segments [top, bottom] (m MD) of one diameter (m), friction scale and the
+    /* the annulus as segments [top, bottom] (m MD), in order of MD, each ending where the next
+     * begins (hl_parse_annulus, well.h), of one diameter (m), friction scale and the
      * BHA's viscous friction per unit speed beta (s/m: kinetic friction mu_k N (1 + beta |v|)) */
     int32_t segment_count;
     const double *segment_top, *segment_bottom, *segment_diameter, *segment_scale, *segment_friction_per_speed;
@@ -59,6 +60,9 @@ typedef struct {
     double top_spring, top_damping, top_offset;   /* N/m, N s/m, m */
     /* the scheme */
     double theta;
+    /* how far (m) an element's top moves before the steps evaluate its geometry again (0: every
+     * step it has moved; see element_geometry in kernel.c) */
+    double geometry_refresh;
 } Config;
 
 /* Per-element loads at one state, all n long (see element_loads). */
@@ -89,6 +93,9 @@ void hl_prepare(Config *c, const Config *same_survey);
 double hl_top_spring_force(const Config *c, double top_displacement, double hook_position);
 void hl_element_loads(const Config *c, const double *x, const double *v, double hook_position,
                       double pump_flow_rate, const double *noise, Loads *out, double *inner);
+size_t hl_geometry_cache_size(int n);
+void hl_element_loads_cached(const Config *c, const double *x, const double *v, double hook_position,
+                             double pump_flow_rate, const double *noise, Loads *out, double *inner, double *cache);
 int hl_steady_tensions(const Config *c, const Loads *loads, double block_velocity, double *tension,
                        double *friction, int32_t *element);
 size_t hl_advance_work_size(int n);
