@@ -164,6 +164,20 @@ def steady_sliding(model: HookLoadModel, block_velocity: float, pump_flow_rate: 
                         tension, friction, fluid, result.hook_load, result.passes)
 
 
+def _broadcast_friction_scale(shape: tuple, friction_scale, segments: int) -> tuple[tuple, np.ndarray | None]:
+    """The operating points' ``shape`` broadcast with that of ``friction_scale`` (shape (...,
+    segments), one scale per annulus segment), and the scales as one contiguous array of
+    (*shape, segments), or None where none are given; raises ValueError for another last axis."""
+    if friction_scale is None:
+        return shape, None
+    friction_scale = np.asarray(friction_scale, dtype=float)
+    if friction_scale.ndim == 0 or friction_scale.shape[-1] != segments:
+        raise ValueError(f"friction_scale of shape {friction_scale.shape}: accepted (..., {segments}), one "
+                         f"scale per annulus segment of the model")
+    shape = np.broadcast_shapes(shape, friction_scale.shape[:-1])
+    return shape, np.ascontiguousarray(np.broadcast_to(friction_scale, (*shape, segments)))
+
+
 def steady_hook_loads(model: HookLoadModel, block_velocity, pump_flow_rate=0.0, string_travel=0.0,
                       friction_scale=None, strict: bool = True) -> np.ndarray:
     """The hook load (N) of :func:`steady_sliding` for many operating points of one model in one
@@ -178,15 +192,8 @@ def steady_hook_loads(model: HookLoadModel, block_velocity, pump_flow_rate=0.0, 
     """
     library = _steady_library()
     inputs = [np.asarray(value, dtype=float) for value in (block_velocity, pump_flow_rate, string_travel)]
-    sections = model.annulus_friction_scale.size
-    shape = np.broadcast_shapes(*(value.shape for value in inputs))
-    if friction_scale is not None:
-        friction_scale = np.asarray(friction_scale, dtype=float)
-        if friction_scale.ndim == 0 or friction_scale.shape[-1] != sections:
-            raise ValueError(f"friction_scale of shape {friction_scale.shape}: accepted (..., {sections}), one "
-                             f"scale per annulus segment of the model")
-        shape = np.broadcast_shapes(shape, friction_scale.shape[:-1])
-        friction_scale = np.ascontiguousarray(np.broadcast_to(friction_scale, (*shape, sections)))
+    shape, friction_scale = _broadcast_friction_scale(np.broadcast_shapes(*(value.shape for value in inputs)),
+                                                      friction_scale, model.annulus_friction_scale.size)
     velocity, flow, travel = (np.ascontiguousarray(np.broadcast_to(value, shape)).ravel() for value in inputs)
     count = velocity.size
     hook_load = np.empty(count)
@@ -199,7 +206,7 @@ def steady_hook_loads(model: HookLoadModel, block_velocity, pump_flow_rate=0.0, 
     failed = np.flatnonzero(status != _STEADY_OK)
     if strict and failed.size:
         k = int(failed[0])
-        scale = None if friction_scale is None else friction_scale.reshape(count, sections)[k]
+        scale = None if friction_scale is None else friction_scale.reshape(count, model.annulus_friction_scale.size)[k]
         result = _SteadyResult()
         library.hl_model_steady_sliding(model.c_model, velocity[k], flow[k], travel[k],
                                         model.friction_noise_address(),
@@ -241,15 +248,9 @@ class SteadyStrings:
         counts = np.asarray(top_elements)
         if not np.issubdtype(counts.dtype, np.integer):
             raise ValueError(f"top_elements of type {counts.dtype}: accepted whole numbers")
-        shape = np.broadcast_shapes(counts.shape, *(value.shape for value in inputs))
         segments = self.segments
-        if friction_scale is not None:
-            friction_scale = np.asarray(friction_scale, dtype=float)
-            if friction_scale.ndim == 0 or friction_scale.shape[-1] != segments:
-                raise ValueError(f"friction_scale of shape {friction_scale.shape}: accepted (..., {segments}), one "
-                                 f"scale per annulus segment of the model")
-            shape = np.broadcast_shapes(shape, friction_scale.shape[:-1])
-            friction_scale = np.ascontiguousarray(np.broadcast_to(friction_scale, (*shape, segments)))
+        shape, friction_scale = _broadcast_friction_scale(
+            np.broadcast_shapes(counts.shape, *(value.shape for value in inputs)), friction_scale, segments)
         length, velocity, flow, travel = (np.ascontiguousarray(np.broadcast_to(value, shape)).ravel()
                                           for value in inputs)
         whole = np.all((counts >= 1) & (counts <= np.iinfo(np.int32).max))
