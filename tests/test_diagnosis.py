@@ -150,32 +150,22 @@ def test_bad_input_is_one_line_naming_the_file_and_item_with_exit_2_and_nothing_
 
 
 def test_the_monitor_names_a_restriction_with_its_kind_and_depth_and_the_clean_log_none(tmp_path, f9_tubing):
-    from hookload.monitor.feed import Feed
     from hookload.monitor.live import Monitor
 
+    from restriction_log import LEDGE, log_with
+
     trip, forecasts = f9_tubing
-    source = Path(trip.log.source) if Path(trip.log.source).is_file() else \
-        Path(__file__).resolve().parents[1] / "data" / "volve" / "F-9" / "F-9_tripout_20160929T1115.csv"
-    ledge = injections.Restriction("ledge", 100e3, 2, 271.16)
-    added = injections.signature(trip, forecasts, ledge)
-    offsets = np.array(Feed(source, tmp_path / "unused.csv", 1.0).offsets_s())
     results = {}
-    for name, extra in (("clean", {}), ("ledge", added)):
-        feed = Feed(source, tmp_path / "unused.csv", 1.0)
-        first = (trip.log.start - feed.moments[0]).total_seconds()
-        rows = {}
-        for index, delta in extra.items():
-            for sample, value in zip(forecasts[index].compared.moving, delta):
-                if value:
-                    rows[int(np.argmin(np.abs(offsets - (first + trip.log.time_s[sample]))))] = float(value) / 1e3
-        feed.add_to_hook_load(rows)
+    for name, restriction in (("clean", None), ("ledge", LEDGE)):
+        whole = log_with(trip, forecasts, restriction, tmp_path / f"{name}_whole.csv", tmp_path)
+        lines = whole.read_text().splitlines(keepends=True)
         log = tmp_path / f"{name}.csv"
-        log.write_text(feed.header)
+        log.write_text(lines[0])
         monitor = Monitor(TRIPS / "F-9_tubing.toml", log)
         events = []
-        for start in range(0, len(feed.rows), 300):   # the log grows 300 rows at a time
+        for start in range(1, len(lines), 300):   # the log grows 300 rows at a time
             with log.open("a") as handle:
-                handle.write("".join(feed.rows[start:start + 300]))
+                handle.write("".join(lines[start:start + 300]))
             events += monitor.look()
         events += monitor.look()
         results[name] = [e for e in events if e.kind == "alarm" and e.details["alarm"] == "restriction"]

@@ -128,6 +128,50 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="no Chromium on this machine (Debian package chromium; .ci/run installs it)")
+def test_the_page_marks_the_hole_depth_of_a_named_restriction_on_the_broomstick(tmp_path):
+    """F-9's tubing trip with a ledge injected (tests/restriction_log.py), replayed: the
+    restriction alarm's hole depth is drawn across the broomstick with its kind; without a
+    restriction alarm, nothing is."""
+    from hookload.field.forecast import one_pull_ahead, prepare
+    from hookload.field.pulls import find_pulls
+    from hookload.field.trip import load_trip
+    from restriction_log import LEDGE, log_with
+
+    playwright = pytest.importorskip("playwright.sync_api", reason="Playwright is in the test extra")
+    trip = load_trip(ROOT / "scenarios" / "trips" / "F-9_tubing.toml")
+    pulls, slips = find_pulls(trip)
+    log = log_with(trip, one_pull_ahead(prepare(trip, pulls, slips), []), LEDGE, tmp_path / "ledge.csv", tmp_path)
+    monitor = _hookload("monitor", str(ROOT / "scenarios" / "trips" / "F-9_tubing.toml"), "--log", str(log),
+                        "--replay-speed", "20000", "--port", "0", "--quiet", "--out", str(tmp_path / "live"))
+    try:
+        line = monitor.stdout.readline()
+        assert line.startswith("page: http://127.0.0.1:"), line + monitor.stderr.read()
+        url = line.split()[1]
+        deadline = time.time() + 180
+        state = _state(url)
+        while not state.get("over") and time.time() < deadline and monitor.poll() is None:
+            time.sleep(0.5)
+            state = _state(url)
+        assert state.get("over"), f"the replay did not end: {state.get('status')}"
+        [named] = [e for e in state["events"] if e.get("alarm") == "restriction"]
+        assert named["kind"] == "ledge" and named["depth_m"] is not None
+        with playwright.sync_playwright() as driver:
+            browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+            page = browser.new_page(viewport={"width": 1400, "height": 1000})
+            page.goto(url)
+            page.wait_for_selector("#connection.over", timeout=30000)
+            page.wait_for_selector("#broomstick .main-svg", timeout=30000)
+            mark = page.locator("#broomstick .annotation-text")
+            assert mark.count() == 1 and mark.text_content() == f"likely ledge, {named['depth_m']:.1f} m MD"
+            assert page.locator("#broomstick .shapelayer path").count() == 1
+            browser.close()
+    finally:
+        monitor.send_signal(signal.SIGINT)
+        out, err = monitor.communicate(timeout=180)
+    assert monitor.returncode == 0, err
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="no Chromium on this machine (Debian package chromium; .ci/run installs it)")
 def test_a_page_without_alarms_says_so_and_a_stopped_monitor_is_told_apart_from_a_lost_one():
     import socket
     import threading

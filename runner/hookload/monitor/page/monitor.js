@@ -25,7 +25,15 @@ function broomstick(state) {
                  name: "next pull", marker: {size: 11, symbol: "diamond", color: "#f80"},
                  error_x: {type: "data", array: [state.next_pull.band_kN], color: "#f80"}});
   }
+  // the hole depth of each restriction an alarm names (the deepest of its candidates), across the plot
+  const named = state.events.filter(e => e.alarm === "restriction" && e.depth_m !== null && e.depth_m !== undefined);
+  const shapes = named.map(e => ({type: "line", xref: "paper", x0: 0, x1: 1, y0: e.depth_m, y1: e.depth_m,
+                                  line: {color: "#d00", width: 1, dash: "dash"}}));
+  const annotations = named.map(e => ({xref: "paper", x: 1, xanchor: "right", y: e.depth_m, yanchor: "bottom",
+                                       showarrow: false, font: {size: 10, color: "#d00"},
+                                       text: `likely ${e.kind.replace("_", " ")}, ${e.depth_m.toFixed(1)} m MD`}));
   Plotly.react("broomstick", traces, {
+    shapes: shapes, annotations: annotations,
     margin: {t: 10, r: 10, b: 45, l: 60}, legend: {orientation: "h", y: -0.2},
     xaxis: {title: {text: "steady hook load (kN)"}},
     yaxis: {title: {text: "bit depth at the pull's start (m MD)"}, autorange: "reversed"}});

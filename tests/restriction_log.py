@@ -1,0 +1,33 @@
+"""A real log with a restriction's load signature added, as the monitor reads it: F-9's tubing
+trip with a ledge injected (`hookload.field.diagnosis_injections`), written as the log file the
+trip names would be."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from hookload.field import diagnosis_injections as injections
+from hookload.monitor.feed import Feed
+
+ROOT = Path(__file__).resolve().parents[1]
+F9_TUBING_LOG = ROOT / "data" / "volve" / "F-9" / "F-9_tripout_20160929T1115.csv"
+LEDGE = injections.Restriction("ledge", 100e3, 2, 271.16)
+
+
+def log_with(trip, forecasts, restriction, path: Path, scratch: Path) -> Path:
+    """``path``: the trip's log with ``restriction``'s signature (None: the log as it is) added
+    to the hook load of the samples it covers; ``scratch`` a folder for the feed's own file."""
+    source = Path(trip.log.source) if Path(trip.log.source).is_file() else F9_TUBING_LOG
+    feed = Feed(source, scratch / "unused.csv", 1.0)
+    offsets = np.array(feed.offsets_s())
+    first = (trip.log.start - feed.moments[0]).total_seconds()
+    rows = {}
+    added = injections.signature(trip, forecasts, restriction) if restriction is not None else {}
+    for index, delta in added.items():
+        for sample, value in zip(forecasts[index].compared.moving, delta):
+            if value:
+                rows[int(np.argmin(np.abs(offsets - (first + trip.log.time_s[sample]))))] = float(value) / 1e3
+    feed.add_to_hook_load(rows)
+    path.write_text(feed.header + "".join(feed.rows))
+    return path
