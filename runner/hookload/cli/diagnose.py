@@ -45,9 +45,8 @@ def run(args: argparse.Namespace) -> int:
     from ..field.diagnosis import diagnose
     from ..field.diagnosis_injections import InjectionError, check_restriction, injected, parse_restriction
     from ..field.diagnosis_report import write_diagnosis
-    from ..field.forecast import load_priors, one_pull_ahead, prepare
+    from ..field.forecast import one_pull_ahead, prepare, prepared_priors
     from ..field.friction_trend import friction_trend
-    from ..field.pulls import find_pulls
     from ..field.trip import TripError
 
     restriction = None
@@ -63,17 +62,16 @@ def run(args: argparse.Namespace) -> int:
     trip, pulls, slips = loaded
     out = args.out or Path("results") / trip.name
     try:
-        priors = [(prior, *find_pulls(prior)) for prior in load_priors(trip)]
+        priors = prepared_priors(trip)
     except TripError as error:
         for line in error.lines:
             print(f"error: {line}", file=sys.stderr)
         return BAD_INPUT
     try:
         target = prepare(trip, pulls, slips)
-        prior_data = [prepare(prior, prior_pulls, prior_slips) for prior, prior_pulls, prior_slips in priors]
         with tqdm(total=len(pulls), unit="stroke", desc=f"{trip.name} forecast", disable=args.no_progress,
                   file=sys.stderr) as bar:
-            forecasts = one_pull_ahead(target, prior_data, lambda done: bar.update(1))
+            forecasts = one_pull_ahead(target, priors, lambda done: bar.update(1))
         if restriction is not None:
             try:
                 placed = check_restriction(trip, forecasts, *restriction)

@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..atomic import output_set
     from ..field.calibration import CalibrationError, fitted_with
-    from ..field.forecast import cross_trip, load_priors, one_pull_ahead, prepare
+    from ..field.forecast import cross_trip, one_pull_ahead, prepare, prepared_priors
     from ..field.forecast_outputs import write_cross_trip, write_forecast
     from ..field.model import check_model, check_pulls
     from ..field.pulls import all_pulls, find_pulls, left_out
@@ -94,9 +94,7 @@ def run(args: argparse.Namespace) -> int:
             together = fitted_with(source)
             priors = []
         else:
-            priors = [(prior, *find_pulls(prior)) for prior in load_priors(trip)]
-            for prior, prior_pulls, _ in priors:
-                check_pulls(prior, prior_pulls)
+            priors = prepared_priors(trip)
     except TripError as error:
         for line in error.lines:
             print(f"error: {line}", file=sys.stderr)
@@ -114,10 +112,9 @@ def run(args: argparse.Namespace) -> int:
                   f"{_percent(row['tripexphkld_rms_percent'])}")
             print(f"results in {written.parent}")
             return OK
-        prior_data = [prepare(prior, prior_pulls, prior_slips) for prior, prior_pulls, prior_slips in priors]
         with tqdm(total=len(pulls), unit="pull", desc=f"{trip.name} forecast", disable=args.no_progress,
                   file=sys.stderr) as bar:
-            forecasts = one_pull_ahead(target, prior_data, lambda done: bar.update(1))
+            forecasts = one_pull_ahead(target, priors, lambda done: bar.update(1))
         with output_set():   # the table, the summary and the plot, or none
             files = write_forecast(out, trip.name, trip.title, forecasts, trip)
     except (CalibrationError, KernelError, KeyboardInterrupt) as error:

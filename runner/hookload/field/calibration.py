@@ -175,14 +175,10 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
     if strokes < len(parameters):
         raise CalibrationError(f"{strokes} stroke(s) for {len(parameters)} parameter(s); accepted: at least as "
                                "many pulls as parameters")
-    from .forecast import PullPredictions, fit, prepare
+    from .forecast import PullPredictions, fit, prepare, shared_values
 
     names = tuple(parameters)
     values = np.array([current_value(trip, name) for name in names], dtype=float)
-    for other in together:
-        for name in names:
-            if name != BHA_MASS:
-                current_value(other.trip, name)   # a section to fit in every trip fitted together
     data = prepare(trip, pulls, [])
     rows = [(data, i, True) for i in range(len(pulls))] + [(other, i, False) for other in together
                                                            for i in range(len(other.pulls))]
@@ -191,15 +187,15 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
     def jacobian_at(at: dict[str, float]) -> np.ndarray:
         return np.array([model.sensitivity(d, i, at, names, own) for d, i, own in rows])
 
-    start = dict(zip(names, map(float, values)))
-    idle = [name for column, name in enumerate(names) if not np.any(np.abs(jacobian_at(start)[:, column]) > 1e-6)]
+    start = jacobian_at(dict(zip(names, map(float, values))))
+    idle = [name for column, name in enumerate(names) if not np.any(np.abs(start[:, column]) > 1e-6)]
     if idle:
         raise CalibrationError(f"{', '.join(idle)} moves no pull's load: no part of the string lies where it "
                                "acts on any pull; fit the others only")
     result = fit(data, len(pulls), list(together), names, model, prior=(values, np.full(len(names), math.inf)),
                  progress=progress)
     fitted_values = dict(zip(names, map(float, result.values)))
-    shared = {name: value for name, value in fitted_values.items() if name != BHA_MASS}
+    shared = shared_values(fitted_values)
     every = np.array([d.compared[i].measured_N for d, i, _ in rows])
     residuals = every - np.array([model.pull(d, i, fitted_values if own else shared) for d, i, own in rows])
     freedom = len(rows) - len(names)
@@ -220,9 +216,8 @@ def fitted_with(trip: Trip) -> list:
     not the trip itself) and their strokes found (:class:`forecast.TripData`); raises TripError
     naming the item."""
     from ..paths import display_path
-    from .forecast import prepare
-    from .model import check_model, check_pulls
-    from .pulls import find_pulls
+    from .forecast import prepared
+    from .model import check_model
     from .trip import TripError, load_trip
 
     file = display_path(trip.path)
@@ -235,14 +230,13 @@ def fitted_with(trip: Trip) -> list:
         try:
             other = load_trip(path)
             check_model(other)
-            pulls, slips = find_pulls(other)
-            check_pulls(other, pulls)
+            data = prepared(other)
         except TripError as error:
             raise TripError([f"{key}: {line}" for line in error.lines]) from None
         if other.well is None or other.well != trip.well:
             lines.append(f"{key}: {display_path(path)} is of well {other.well!r}, this trip of {trip.well!r}; "
                          "accepted: trips of the same well (both with well_name)")
-        together.append(prepare(other, pulls, slips))
+        together.append(data)
     if lines:
         raise TripError(lines)
     return together

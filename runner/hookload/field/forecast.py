@@ -52,7 +52,7 @@ from .calibration import (BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, SECTION_M
 from .model import steady_pulling_load
 from .pulls import Pull, SlipsPeriod, block_velocity
 from .scoring import PullSamples, Reading, compare_pull, predicted_at, reading_offsets
-from .trip import FRICTION_FACTORS, Trip
+from .trip import Trip
 
 PULL_SCATTER_N = 15e3      # N, prior scale of a pull's residual: F-4's fits leave 10-11 kN (docs/field)
 PRIOR_SCALE_PULLS = 2.0    # nu0, pseudo-pulls of that scatter
@@ -122,8 +122,9 @@ class Fit:
         return dict(zip(self.names, map(float, np.sqrt(np.diag(self.covariance)))))
 
 
-def _shared(values: dict[str, float]) -> dict[str, float]:
-    """The part of ``values`` that applies to another trip of the same well: the friction factors."""
+def shared_values(values: dict[str, float]) -> dict[str, float]:
+    """The part of ``values`` that applies to another trip of the same well: all but a BHA's mass
+    (the friction factors, the hole fluid's density, a marked section's mass)."""
     return {name: value for name, value in values.items() if name != BHA_MASS}
 
 
@@ -141,7 +142,7 @@ class PullPredictions:
         the values it is first asked at within a cell of one difference step of every parameter
         (then kept: the loads are nearly linear in the parameters, so the fit's steps use it as a
         chord while they stay in the cell, and a new one beyond it; the fit's residuals are exact)."""
-        shared = values if own else _shared(values)
+        shared = values if own else shared_values(values)
         cell = tuple(round(shared[name] / abs(difference_step(name, shared[name]))) if name in shared else 0
                      for name in names)
         key = (_known_as(data), index, names, own, cell)
@@ -198,7 +199,7 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
 
     def predictions(at: np.ndarray) -> np.ndarray:
         values_at = dict(zip(names, map(float, at)))
-        return np.array([model.pull(data, i, values_at if data is target else _shared(values_at))
+        return np.array([model.pull(data, i, values_at if data is target else shared_values(values_at))
                          for data, i in rows])
 
     def jacobian(at: np.ndarray) -> np.ndarray:
@@ -403,7 +404,7 @@ def cross_trip(source: TripData, target: TripData, model: PullPredictions | None
     pulls`` first pulls, which are then not scored)."""
     model = model or PullPredictions()
     fitted = fit(source, len(source.pulls), list(together), tuple(source.trip.calibrate), model)
-    shared = _shared(fitted.as_dict())
+    shared = shared_values(fitted.as_dict())
     if not any(section.fitted_mass for section in target.trip.string) or target.trip.well != source.trip.well:
         shared.pop(SECTION_MASS, None)   # a tubular's weight, for the same tubular in the same hole only
     trip = applied(target.trip, shared)
@@ -416,6 +417,23 @@ def cross_trip(source: TripData, target: TripData, model: PullPredictions | None
     compared = [compare_pull(trip, pull, target.slips, target.reading) for pull in target.pulls[first:]]
     return CrossTrip(source.trip.name, target.trip.name, fitted, compared, trip,
                      tuple(other.trip.name for other in together))
+
+
+def prepared(trip: Trip) -> TripData:
+    """The trip's strokes found, checked (:func:`model.check_pulls`; raises TripError) and
+    compared at the file's values (:func:`prepare`)."""
+    from .model import check_pulls
+    from .pulls import find_pulls
+
+    pulls, slips = find_pulls(trip)
+    check_pulls(trip, pulls)
+    return prepare(trip, pulls, slips)
+
+
+def prepared_priors(trip: Trip) -> list[TripData]:
+    """The trips ``trip``'s ``[forecast] priors`` name (:func:`load_priors`), each
+    :func:`prepared`; raises TripError naming the item."""
+    return [prepared(prior) for prior in load_priors(trip)]
 
 
 def load_priors(trip: Trip) -> list[Trip]:

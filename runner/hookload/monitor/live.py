@@ -41,10 +41,9 @@ import numpy as np
 
 from ..field.calibration import applied
 from ..field.flags import OVERPULL_LENGTH_M, overpull_statistic, window_samples
-from ..field.forecast import Fit, OnePullAhead, PullForecast, TripData, expected_pull, load_priors, prepare, \
-    stretch_scatter
-from ..field.model import check_model, check_pulls, steady_pulling_load
-from ..field.pulls import Pull, all_pulls, find_pulls, hanging_samples, left_out, out_of_slips_level
+from ..field.forecast import Fit, OnePullAhead, PullForecast, TripData, expected_pull, prepared_priors, stretch_scatter
+from ..field.model import check_model, steady_pulling_load
+from ..field.pulls import Pull, all_pulls, hanging_samples, left_out, out_of_slips_level
 from ..field.scoring import Reading, compare_pull
 from ..field.trip import (FROM_EMPTY_BLOCK, FRICTION_FACTORS, Trip, TripError, load_trip, log_window, rig_description,
                           one_log_problems, trip_table)
@@ -242,12 +241,9 @@ class Monitor:
         try:
             self.trip = load_trip(self.trip_path, [*self.overrides, *self.settings], log=log)
             check_model(self.trip)
-            priors = [(prior, *find_pulls(prior)) for prior in load_priors(self.trip)]
-            for prior, prior_pulls, _ in priors:
-                check_pulls(prior, prior_pulls)
+            self.priors = prepared_priors(self.trip)
         except TripError as error:
             raise MonitorError(error.lines) from None
-        self.priors = [prepare(prior, prior_pulls, prior_slips) for prior, prior_pulls, prior_slips in priors]
         self.forecaster = OnePullAhead(self._data(self.trip, []), self.priors)
         stamp = self._moment(min(int(np.searchsorted(log.time_s, self.setup_s)), len(self.live) - 1))
         words = [readable_setting(item) for item in self.settings]
