@@ -78,9 +78,12 @@ def run(args: argparse.Namespace) -> int:
         return BAD_INPUT
     say = None if args.no_progress else (lambda text: print(text, file=sys.stderr))
     try:
+        datas = {trip.path.resolve(): prepare(trip, pulls, slips) for trip, pulls, slips in checked}
+        # a trip fitted together with another of the folder uses the folder's copy of it, whose predictions are kept
+        together = {name: [datas.get(other.trip.path.resolve(), other) for other in others]
+                    for name, others in together.items()}
         reports = [report_trip(trip, pulls, slips, args.out / trip.name, say, together[trip.name])
                    for trip, pulls, slips in checked]
-        datas = {trip.path.resolve(): prepare(trip, pulls, slips) for trip, pulls, slips in checked}
         forecasts = []
         for data in datas.values():
             priors = [datas[path.resolve()] for path in data.trip.priors if path.resolve() in datas]
