@@ -6,7 +6,6 @@ in build/test-artefacts/monitor_page.png."""
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import signal
 import subprocess
@@ -44,6 +43,21 @@ def test_a_replayed_trip_gives_the_offline_forecast_table_byte_for_byte(tmp_path
     assert live_table.count(b"\n") == 42
 
 
+def _replayed(monitor: subprocess.Popen) -> tuple[str, dict]:
+    """The page's address a replaying monitor prints, and its state once the replay is over (at
+    most 180 s, polled)."""
+    line = monitor.stdout.readline()
+    assert line.startswith("page: http://127.0.0.1:"), line + monitor.stderr.read()
+    url = line.split()[1]
+    deadline = time.time() + 180
+    state = _state(url)
+    while not state.get("over") and time.time() < deadline and monitor.poll() is None:
+        time.sleep(0.5)
+        state = _state(url)
+    assert state.get("over"), f"the replay did not end: {state.get('status')}"
+    return url, state
+
+
 def _state(url: str) -> dict:
     with urllib.request.urlopen(url + "state", timeout=5) as response:
         return json.loads(response.read())
@@ -63,15 +77,7 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after
                         "--inject", "100@2316", "--set", 'calibration.fit=["cased_hole"]',
                         "--out", str(tmp_path / "live"))
     try:
-        line = monitor.stdout.readline()
-        assert line.startswith("page: http://127.0.0.1:"), line + monitor.stderr.read()
-        url = line.split()[1]
-        deadline = time.time() + 180
-        state = _state(url)
-        while not state.get("over") and time.time() < deadline and monitor.poll() is None:
-            time.sleep(0.5)
-            state = _state(url)
-        assert state.get("over"), f"the replay did not end: {state.get('status')}"
+        url, state = _replayed(monitor)
         said = [monitor.stdout.readline()]   # the alarm, then the end of the replay (the page's words)
         while said[-1] and not said[-1].startswith("replay over"):
             said.append(monitor.stdout.readline())
@@ -144,15 +150,7 @@ def test_the_page_marks_the_hole_depth_of_a_named_restriction_on_the_broomstick(
     monitor = _hookload("monitor", str(ROOT / "scenarios" / "trips" / "F-9_tubing.toml"), "--log", str(log),
                         "--replay-speed", "20000", "--port", "0", "--quiet", "--out", str(tmp_path / "live"))
     try:
-        line = monitor.stdout.readline()
-        assert line.startswith("page: http://127.0.0.1:"), line + monitor.stderr.read()
-        url = line.split()[1]
-        deadline = time.time() + 180
-        state = _state(url)
-        while not state.get("over") and time.time() < deadline and monitor.poll() is None:
-            time.sleep(0.5)
-            state = _state(url)
-        assert state.get("over"), f"the replay did not end: {state.get('status')}"
+        url, state = _replayed(monitor)
         [named] = [e for e in state["events"] if e.get("alarm") == "restriction"]
         assert named["kind"] == "ledge" and named["depth_m"] is not None
         with playwright.sync_playwright() as driver:
