@@ -152,7 +152,8 @@ def rest_before(trip: Trip, forecasts: list[PullForecast], index: int) -> float:
 def static_excess(trip: Trip, forecast: PullForecast) -> float:
     """What the string's own static friction adds to the load (N, > 0) as it breaks free: the
     steady load at the stroke's start with the fitted kinetic factors times the trip's static
-    ratio (the static Coulomb factor, thesis section 2.2 and eq. 30's stick-slip law) less the
+    ratio (the static Coulomb factor of the model's stick-slip friction, static while an element
+    has not moved: the thesis's model, chapter 4) less the
     load at the kinetic ones.  A break-over sample that rises only that far above the kinetic
     forecast is the string breaking free as it always does, not a breakout overpull."""
     from .calibration import applied
