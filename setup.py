@@ -38,8 +38,11 @@ class BuildLibraries(build_ext):
             return
         command = ("from hookload.fmus import build, native_build; from hookload.cosim import container; "
                    "build.ship_shim(); native_build.build_native_fmus(native_build.PREBUILT); container.ship_binary()")
+        # build_lib before what PYTHONPATH holds: pip's isolated build environment puts the build
+        # requirements (pythonfmu among them) on the path through it
+        path = os.pathsep.join(filter(None, (os.path.abspath(self.build_lib), os.environ.get("PYTHONPATH"))))
         done = subprocess.run([sys.executable, "-c", command], capture_output=True, text=True,
-                              env={**os.environ, "PYTHONPATH": os.path.abspath(self.build_lib)})
+                              env={**os.environ, "PYTHONPATH": path})
         if done.returncode != 0:
             raise RuntimeError(f"building the error shim and the native FMUs failed:\n{done.stderr}")
 

@@ -36,12 +36,15 @@ def _run(command, **options) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory) -> Path:
     """The wheel built from a copy of the working tree (so that no build folder of the tree's own
-    can slip stale files in)."""
+    can slip stale files in) as `pip install .` builds it in a fresh virtual environment: by the
+    pip that `python -m venv` puts there, in its isolated build environment, which holds the build
+    requirements of pyproject.toml only and reaches them through PYTHONPATH."""
     work = tmp_path_factory.mktemp("wheel")
     source = work / "source"
     shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(*NOT_SOURCES))
-    _run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "--no-build-isolation",
-          "--wheel-dir", work / "dist", source])
+    _run([sys.executable, "-m", "venv", work / "builder"])
+    _run([work / "builder" / "bin" / "python", "-m", "pip", "wheel", "--quiet", "--no-deps", "--wheel-dir",
+          work / "dist", source])
     (built,) = (work / "dist").glob("hookload-*.whl")
     return built
 

@@ -41,7 +41,6 @@ from ..atomic import write_with
 from ..fmus import build, native_build, platforms
 from ..fmus.build import FmuBuildError
 from ..scenarios.scenario import Scenario
-from .ssp import scenario_for_export
 
 log = logging.getLogger(__name__)
 MODEL_IDENTIFIER = "container"
@@ -251,4 +250,6 @@ def export_container(scenario_path: str | Path, out_file: str | Path, overrides:
     ``out_file``; the project's FMUs are built into ``fmu_dir`` if missing or stale (with
     ``native``, the native FMUs of ``fmu_dir``/native are packed).  Raises
     :class:`ScenarioError` for a scenario that does not validate."""
+    from .ssp import scenario_for_export   # the scenarios' readers (pandas): not for shipping the binary at build time
+
     return write_container(scenario_for_export(scenario_path, overrides, fmu_dir, native), out_file)
