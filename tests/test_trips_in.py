@@ -171,6 +171,30 @@ def test_strokes_while_pumping_are_kept_and_modelled_with_the_logged_flow():
         dataclasses.replace(trip, pumping=False), still, slips).predicted_N
 
 
+def test_a_window_that_lowers_and_pulls_while_pumping():
+    """F-4_wash lowers the string and pulls it with the pumps running: its strokes are found in
+    both directions in time order, as the window's JSON lists them (an independent definition),
+    the two one-sample reversals are left out by the trip file, and every kept stroke is
+    predicted with the logged flow."""
+    from hookload.field.scoring import compare_pull
+
+    wash = ROOT / "scenarios" / "trips" / "F-4_wash.toml"
+    trip = load_trip(wash)
+    strokes, slips = find_pulls(trip)
+    assert [(p.number, p.direction) for p in strokes] == [(1, DOWN), (4, DOWN), (5, UP)]
+    listed = json.loads((ROOT / "data" / "volve" / "F-4" / "F-4_wash_20161005T2205.json").read_text())["quality"]
+    long_ones = sorted([s["bit_depth_from_m"] for kind in ("string_lowering_strokes", "string_pull_strokes")
+                        for s in listed[kind] if s["n_moving_samples"] >= 20])
+    starts = sorted(p.bit_depth_start_m for p in strokes)
+    print(f"stroke starts found {starts}, listed {long_ones}")
+    assert np.allclose(starts, long_ones, atol=6.0)
+    for stroke in strokes:
+        with_flow = compare_pull(trip, stroke, slips).predicted_N
+        without = compare_pull(dataclasses.replace(trip, pumping=False), stroke, slips).predicted_N
+        print(f"stroke {stroke.number}: {with_flow / 1e3:.1f} kN with the logged flow, {without / 1e3:.1f} kN without")
+        assert without - 20e3 < with_flow < without - 2e3
+
+
 def test_both_branches_tell_the_strings_weight_from_its_friction(trip_in):
     """Made at a known tubing weight and friction with 5 kN of noise: the pick-up loads alone leave
     the two confounded (wide standard errors), the pick-up and slack-off loads fitted together
