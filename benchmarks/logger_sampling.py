@@ -6,7 +6,10 @@ for L from -6 s to 6 s.  Each stroke's mean difference is taken out first (the f
 not what is measured here, only the timing and the averaging), so the score is the RMS of what
 remains over the moving samples whose readings lie inside the simulated stroke at every lag
 tried (one set of samples for every lag and both kinds).  A reading that runs ahead of the block channel shows as a
-negative best lag.
+negative best lag.  The mean over two and three intervals, on time, tells the logger's averaging
+from the model's own transients: a logger that averages over its interval fits best at one
+interval; a fit that keeps improving past it smooths what the model gets wrong within a stroke
+(the string's axial oscillation after break-over), not how the logger reads.
 
 Usage (from the repository root):
 
@@ -29,6 +32,7 @@ from hookload.field.trip import load_trip
 ROOT = Path(__file__).resolve().parents[1]
 TRIPS = ("F-9_tubing", "F-9", "F-7", "F-4")   # 2-3 s logs first, then 10 s
 LAGS_S = np.arange(-6.0, 6.01, 0.5)
+WIDTHS = (1.0, 2.0, 3.0)   # averaging windows on time, in logging intervals
 
 
 def _averaged(times: np.ndarray, loads: np.ndarray, at: np.ndarray, interval: float) -> np.ndarray:
@@ -65,11 +69,26 @@ def main() -> None:
                     difference = trip.log.channels["hook_load"][samples][inside] - model
                     residuals.append(difference - difference.mean())
                 scores[lag, kind] = float(np.sqrt(np.mean(np.concatenate(residuals) ** 2))) / 1e3
+        widths = {}
+        for width in WIDTHS:
+            residuals = []
+            for pull, times, loads in traces:
+                samples = moving_samples(trip, pull, velocity)
+                stamps = trip.log.time_s[samples]
+                inside = (stamps - LAGS_S.max() - interval >= times[0]) & (stamps - LAGS_S.min() <= times[-1])
+                if inside.sum() < 2:
+                    continue
+                difference = (trip.log.channels["hook_load"][samples][inside]
+                              - _averaged(times, loads, stamps[inside], width * interval))
+                residuals.append(difference - difference.mean())
+            widths[width] = float(np.sqrt(np.mean(np.concatenate(residuals) ** 2))) / 1e3
         best = min(scores, key=scores.get)
         at_zero = {kind: scores[0.0, kind] for kind in ("instant", "averaged")}
         print(f"{name}: log every {interval:g} s; within-stroke RMS at no lag: instant {at_zero['instant']:.2f} kN, "
               f"averaged {at_zero['averaged']:.2f} kN; best: {best[1]} at a lag of {best[0]:+.1f} s, "
-              f"{scores[best]:.2f} kN")
+              f"{scores[best]:.2f} kN; averaged on time over "
+              + ", ".join(f"{width:g}" for width in WIDTHS) + " intervals: "
+              + ", ".join(f"{widths[width]:.2f}" for width in WIDTHS) + " kN")
 
 
 if __name__ == "__main__":
