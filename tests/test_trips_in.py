@@ -182,6 +182,7 @@ def test_a_window_that_lowers_and_pulls_while_pumping():
     trip = load_trip(wash)
     strokes, slips = find_pulls(trip)
     assert [(p.number, p.direction) for p in strokes] == [(1, DOWN), (4, DOWN), (5, UP)]
+    assert not trip.efficiency_from_log and load_trip(TRIP_IN).efficiency_from_log   # its number, not its empty block
     listed = json.loads((ROOT / "data" / "volve" / "F-4" / "F-4_wash_20161005T2205.json").read_text())["quality"]
     long_ones = sorted([s["bit_depth_from_m"] for kind in ("string_lowering_strokes", "string_pull_strokes")
                         for s in listed[kind] if s["n_moving_samples"] >= 20])

@@ -215,14 +215,18 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
                   f"({block.at_rest_height_m:.1f} m up), {block.hoisting_N / 1e3:.1f} kN hoisted mid-stroke "
                   f"({block.hoisting_height_m:.1f} m up; {100.0 * (block.ratio(1) - 1.0):+.1f} % of the reading at "
                   f"rest at that height). The drawworks model reads the {sensor} with a sheave efficiency of "
-                  f"{trip.sheave_efficiency:.5f} over {trip.number_of_lines} lines, at which it reads the hoisted "
-                  "empty block so; the trips out of the rig read their descending empty block 2-5 % low, more than "
-                  "this efficiency gives (`drawworks.py`)."]
+                  f"{trip.sheave_efficiency:.5f} over {trip.number_of_lines} lines"
+                  + (", at which it reads the hoisted empty block so; the trips out of the rig read their descending "
+                     "empty block 2-5 % low, more than this efficiency gives (`drawworks.py`)." if trip.efficiency_from_log
+                     else ", the trip file's number, not read off this log's empty block (the trip file says why).")]
     else:
         lines += ["", f"The empty block (string in the slips) on the log: {block.at_rest_N / 1e3:.1f} kN at rest, "
                   f"{block.descending_N / 1e3:.1f} kN descending ({percent(block.descending_N):+.1f} %). The "
                   f"drawworks model reads the {sensor} with a sheave efficiency of {trip.sheave_efficiency:.4f} over "
-                  f"{trip.number_of_lines} lines, at which it reads the descending empty block so; hoisting it "
+                  f"{trip.number_of_lines} lines, "
+                  + ("at which it reads the descending empty block so" if trip.efficiency_from_log
+                     else "the trip file's number, not read off this log's empty block")
+                  + "; hoisting it "
                   f"reads a load {percent(report.block_hoisting_model_N):+.1f} % above the load on the hook (the "
                   f"empty block at {report.block_hoisting_model_N / 1e3:.1f} kN; a trip out never hoists it empty: "
                   "the trips in of the rig do, below)."]

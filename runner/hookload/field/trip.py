@@ -307,6 +307,7 @@ class Trip:
     friction: Friction
     expected: ExpectedHookLoad | None
     min_pull_length: float = 3.0
+    efficiency_from_log: bool = False   # the sheave efficiency read off this log's empty block
     min_speed: float = 0.02
     out_of_slips_above: float | None = None
     overpull_threshold: float = 50e3
@@ -644,7 +645,8 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
     block = empty_block(trip)
     try:
         return replace(trip, sheave_efficiency=efficiency_from_empty_block(block, trip.number_of_lines,
-                                                                           trip.hook_load_sensor))
+                                                                           trip.hook_load_sensor),
+                       efficiency_from_log=True)
     except ValueError as error:
         raise TripError([f"{file}: rig.sheave_efficiency = \"{FROM_EMPTY_BLOCK}\": the log reads the empty block {error}; "
                          "accepted: a log whose empty block descends (or is hoisted) in the slips faster than "
