@@ -6,7 +6,8 @@ for L from -6 s to 6 s.  Each stroke's mean difference is taken out first (the f
 not what is measured here, only the timing and the averaging), so the score is the RMS of what
 remains over the moving samples whose readings lie inside the simulated stroke at every lag
 tried (one set of samples for every lag and both kinds).  A reading that runs ahead of the block channel shows as a
-negative best lag.  The mean over two and three intervals, on time, tells the logger's averaging
+negative best lag.  The mean over one, two and three intervals, on time (on the samples that all three windows
+keep inside the stroke), tells the logger's averaging
 from the model's own transients: a logger that averages over its interval fits best at one
 interval; a fit that keeps improving past it smooths what the model gets wrong within a stroke
 (the string's axial oscillation after break-over), not how the logger reads.
@@ -44,6 +45,22 @@ def _averaged(times: np.ndarray, loads: np.ndarray, at: np.ndarray, interval: fl
     return out
 
 
+def _within_stroke_rms(trip, traces, velocity: np.ndarray, reach: float, model_at) -> float:
+    """RMS (kN) over the strokes' moving samples of the log minus ``model_at(times, loads, stamps)``,
+    each stroke's mean difference taken out; only samples whose readings ``reach`` s back and the
+    earliest lag forward stay inside the simulated stroke count."""
+    residuals = []
+    for pull, times, loads in traces:
+        samples = moving_samples(trip, pull, velocity)
+        stamps = trip.log.time_s[samples]
+        inside = (stamps - reach >= times[0]) & (stamps - LAGS_S.min() <= times[-1])
+        if inside.sum() < 2:
+            continue
+        difference = trip.log.channels["hook_load"][samples][inside] - model_at(times, loads, stamps[inside])
+        residuals.append(difference - difference.mean())
+    return float(np.sqrt(np.mean(np.concatenate(residuals) ** 2))) / 1e3
+
+
 def main() -> None:
     for name in TRIPS:
         trip = load_trip(ROOT / "scenarios" / "trips" / f"{name}.toml")
@@ -52,36 +69,15 @@ def main() -> None:
         velocity = block_velocity(trip)
         interval = float(np.median(np.diff(trip.log.time_s)))
         traces = [(pull, *simulate_trace(trip, pull)) for pull in pulls]
-        scores = {}
-        for lag in LAGS_S:
-            for kind in ("instant", "averaged"):
-                residuals = []
-                for pull, times, loads in traces:
-                    samples = moving_samples(trip, pull, velocity)
-                    stamps = trip.log.time_s[samples]
-                    # one set of samples for every lag and both kinds: those whose every reading lies in the trace
-                    inside = (stamps - LAGS_S.max() - interval >= times[0]) & (stamps - LAGS_S.min() <= times[-1])
-                    if inside.sum() < 2:
-                        continue
-                    at = stamps - lag
-                    model = (np.interp(at[inside], times, loads) if kind == "instant"
-                             else _averaged(times, loads, at[inside], interval))
-                    difference = trip.log.channels["hook_load"][samples][inside] - model
-                    residuals.append(difference - difference.mean())
-                scores[lag, kind] = float(np.sqrt(np.mean(np.concatenate(residuals) ** 2))) / 1e3
-        widths = {}
-        for width in WIDTHS:
-            residuals = []
-            for pull, times, loads in traces:
-                samples = moving_samples(trip, pull, velocity)
-                stamps = trip.log.time_s[samples]
-                inside = (stamps - LAGS_S.max() - interval >= times[0]) & (stamps - LAGS_S.min() <= times[-1])
-                if inside.sum() < 2:
-                    continue
-                difference = (trip.log.channels["hook_load"][samples][inside]
-                              - _averaged(times, loads, stamps[inside], width * interval))
-                residuals.append(difference - difference.mean())
-            widths[width] = float(np.sqrt(np.mean(np.concatenate(residuals) ** 2))) / 1e3
+        # one set of samples for every lag and kind, another for every width: those whose every reading lies in the trace
+        reach = LAGS_S.max() + interval
+        scores = {(lag, kind): _within_stroke_rms(trip, traces, velocity, reach, lambda times, loads, stamps, lag=lag,
+                                                  kind=kind: np.interp(stamps - lag, times, loads) if kind == "instant"
+                                                  else _averaged(times, loads, stamps - lag, interval))
+                  for lag in LAGS_S for kind in ("instant", "averaged")}
+        widths = {width: _within_stroke_rms(trip, traces, velocity, max(WIDTHS) * interval,
+                                            lambda times, loads, stamps, width=width:
+                                            _averaged(times, loads, stamps, width * interval)) for width in WIDTHS}
         best = min(scores, key=scores.get)
         at_zero = {kind: scores[0.0, kind] for kind in ("instant", "averaged")}
         print(f"{name}: log every {interval:g} s; within-stroke RMS at no lag: instant {at_zero['instant']:.2f} kN, "
