@@ -75,6 +75,31 @@ def test_the_hoisted_empty_block_sets_the_sheave_efficiency(trip_in):
     assert efficiency_from_empty_block(heavier, trip.number_of_lines, trip.hook_load_sensor) < trip.sheave_efficiency
 
 
+def test_the_drill_lines_drift_from_the_block_parked_at_the_floor_and_the_top(trip_in):
+    """The empty block at rest reads less with the block at the top than at the floor (the drill
+    line's weight): the drift is the two parked readings' difference over their heights (a
+    straight line through every reading at rest gives the other sign on this log), so a top
+    reading 10 kN lighter steepens it by 10 kN over the height between, and the rig's drift is the
+    median of its trips'."""
+    from hookload.field.candidates import rig_line_drift
+
+    trip, _, _ = trip_in
+    block = empty_block(trip)
+    print(f"drill line: {block.line_drift_N_per_m:.1f} N/m parked at the floor and the top; "
+          f"straight line through every reading at rest {block.drift_N_per_m:.1f} N/m")
+    assert -1000.0 < block.line_drift_N_per_m < -100.0
+    load, height = trip.log.channels["hook_load"], trip.log.channels["block_position"]
+    top = height > 30.0
+    lighter = dataclasses.replace(trip, log=dataclasses.replace(trip.log, channels={
+        **trip.log.channels, "hook_load": np.where(top, load - 10e3, load)}))
+    steeper = empty_block(lighter)
+    floor_to_top = 10e3 / (block.line_drift_N_per_m - steeper.line_drift_N_per_m)
+    print(f"a top reading 10 kN lighter: {steeper.line_drift_N_per_m:.1f} N/m, over {floor_to_top:.1f} m")
+    assert 30.0 < floor_to_top < 45.0
+    assert rig_line_drift([trip, lighter]) == pytest.approx(0.5 * (block.line_drift_N_per_m
+                                                                   + steeper.line_drift_N_per_m))
+
+
 def test_a_fit_on_slack_off_loads_recovers_a_known_factor(trip_in):
     trip, strokes, _ = trip_in
     made = synthetic_trip(trip, strokes, {"cased_hole": 0.27}, noise_N=0.0, seed=0)

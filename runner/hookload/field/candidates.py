@@ -31,6 +31,7 @@ class Candidate:
     connections: bool = True
     deadline: bool = False
     drift: bool = False
+    rig_line: bool = False   # the rig's drill-line drift (:func:`rig_line_drift`) added at each sample
     tare: bool = False
     rig_efficiency: bool = False
     by_direction: bool = False
@@ -61,8 +62,10 @@ class Candidate:
             trip = replace(trip, hook_load_sensor=drawworks.DEADLINE, sheave_efficiency=1.0)
         return trip
 
-    def reading(self, trip: Trip) -> Reading:
-        drift = empty_block(trip).drift_N_per_m if self.drift else 0.0
+    def reading(self, trip: Trip, rig_line: float = math.nan) -> Reading:
+        """The reading with the candidate's drift; ``rig_line``: the rig's drill-line drift (N/m,
+        :func:`rig_line_drift`)."""
+        drift = empty_block(trip).drift_N_per_m if self.drift else rig_line if self.rig_line else 0.0
         return Reading(tare=self.tare, drift_N_per_m=drift if math.isfinite(drift) else 0.0)
 
 
@@ -89,9 +92,19 @@ CANDIDATES = (
               fit_density=True),
     Candidate("drill-line drift", "the reading's drift with block height measured on the empty block in the slips "
               "(the drill line's weight), added at each sample", drift=True),
+    Candidate("drill line, one for the rig", "the median over the rig's trips of the drift their empty blocks "
+              "parked at the floor and at the top give, added at each sample of every trip", rig_line=True),
     Candidate("tare at each connection", "the travelling equipment read at rest in the slips before each pull "
               "(the load cell's drift in time, temperature)", tare=True),
 )
+
+
+def rig_line_drift(trips: list[Trip]) -> float:
+    """The rig's drill-line drift (N/m): the median over its trips of the one each trip's empty
+    block parked at the floor and at the top gives (NaN where none does)."""
+    drifts = [empty_block(trip).line_drift_N_per_m for trip in trips]
+    drifts = [drift for drift in drifts if math.isfinite(drift)]
+    return float(np.median(drifts)) if drifts else math.nan
 
 
 def rig_efficiencies(trips: list[Trip]) -> tuple[float, float]:
@@ -129,9 +142,10 @@ def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str
     datas = {}
     rig = float(np.median([trip.sheave_efficiency for trip, _, _ in checked]))
     directions = rig_efficiencies([trip for trip, _, _ in checked])
+    line = rig_line_drift([trip for trip, _, _ in checked]) if candidate.rig_line else math.nan
     for trip, pulls, slips in checked:
         changed = candidate.applied(trip, rig, directions)
-        datas[trip.path.resolve()] = prepare(changed, pulls, slips, candidate.reading(changed))
+        datas[trip.path.resolve()] = prepare(changed, pulls, slips, candidate.reading(changed, line))
     one_ahead = {}
     for data in datas.values():
         if len(data.pulls) >= ONE_AHEAD_MIN_PULLS:

@@ -23,6 +23,7 @@ MOVING_M_PER_S = 0.1    # block speed above which it counts as descending
 SENSORS = {"deadline": drawworks.DEADLINE, "fast_line": drawworks.FAST_LINE}
 FROM_EMPTY_BLOCK = "from_empty_block"   # the trip file's sheave_efficiency measured on its log
 LOWEST_EFFICIENCY = 0.5
+FLOOR_M, TOP_M = 5.0, 30.0   # block heights (m) below and above which the block is parked at the floor or the top
 
 
 def sensor_name(sensor: int) -> str:
@@ -36,6 +37,13 @@ class EmptyBlock:
     where the log has no such samples), the drift of the reading at rest with block height (N/m,
     the slope of a straight line through it: the drill line's weight between crown and block)
     and the median block heights (m) of the descending and hoisted samples and of those at rest.
+    ``line_drift_N_per_m``: the same drift from the block parked at the floor and at the top only,
+    the difference of the two medians over the difference of their heights (NaN unless the log
+    parks it at both, three samples each): the drill line's weight alone, which a straight line
+    through every reading at rest mixes with the load cell's drift in time.  The lines between
+    crown and block hang from the crown; a line sensor at the floor reads its line's tension less
+    the weight of the line above it, so the reading falls by n w g per metre the block rises
+    (n lines of w kg/m; the static tension of a hanging line, e.g. Irvine, Cable Structures, ch. 1).
     A trip out hoists the block only with the string on it, so its log has no hoisting reading of
     the empty block (the in-slips samples with the block rising are the string being picked up);
     a trip in hoists it after every stand, with the bit standing still in the slips."""
@@ -47,6 +55,7 @@ class EmptyBlock:
     at_rest_height_m: float = math.nan
     descending_height_m: float = math.nan
     hoisting_height_m: float = math.nan
+    line_drift_N_per_m: float = math.nan
 
     def ratio(self, direction: int) -> float:
         """The moving reading (``direction`` -1 descending, +1 hoisted) over the reading at rest
@@ -82,6 +91,9 @@ def empty_block(trip) -> EmptyBlock:
     empty = np.nan_to_num(load, nan=np.inf) < out_of_slips_level(trip)
     still = empty & (np.abs(velocity) < STILL_M_PER_S) & np.isfinite(block)
     drift = float(np.polyfit(block[still], load[still], 1)[0]) if still.sum() > 2 else math.nan
+    floor, top = still & (block < FLOOR_M), still & (block > TOP_M)
+    line = ((_median(load[top]) - _median(load[floor])) / (_median(block[top]) - _median(block[floor]))
+            if floor.sum() >= 3 and top.sum() >= 3 else math.nan)
     descending = empty & (velocity < -MOVING_M_PER_S)
     hoisting = np.zeros_like(empty)
     if trip.lowering:
@@ -90,7 +102,7 @@ def empty_block(trip) -> EmptyBlock:
         hoisting = in_slips & _mid_stroke(velocity, 1)
         descending = in_slips & _mid_stroke(velocity, -1)
     return EmptyBlock(_median(load[still]), _median(load[descending]), drift, _median(load[hoisting]),
-                      _median(block[still]), _median(block[descending]), _median(block[hoisting]))
+                      _median(block[still]), _median(block[descending]), _median(block[hoisting]), line)
 
 
 def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int) -> float:
