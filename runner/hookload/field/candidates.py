@@ -16,6 +16,7 @@ from .calibration import FLUID_DENSITY, SECTION_MASS
 from .drawworks import efficiency_from_empty_block, empty_block
 from .forecast import FIRST_SCORED_PULL, PullPredictions, cross_trip, one_pull_ahead, prepare
 from .forecast_report import ONE_AHEAD_MIN_PULLS
+from .model import GRAVITY
 from .scoring import Reading, score
 from .trip import Trip
 
@@ -134,6 +135,8 @@ class CandidateResult:
     one_ahead: dict[str, float]
     cross: dict[tuple[str, str], float]
     fitted: dict[str, dict[str, tuple[float, float]]]
+    rig_line_N_per_m: float = math.nan   # the rig's drill-line drift the candidate added (N/m)
+    lines_strung: int = 0
 
 
 def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str], None] | None = None
@@ -165,7 +168,8 @@ def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str
                 fitted[source.trip.name] = {name: (value, errors[name]) for name, value in result.fit.as_dict().items()}
     if progress:
         progress(f"candidate {candidate.name!r} measured")
-    return CandidateResult(candidate, one_ahead, cross, fitted)
+    return CandidateResult(candidate, one_ahead, cross, fitted, line,
+                           int(np.median([trip.number_of_lines for trip, _, _ in checked])))
 
 
 def verdict(result: CandidateResult, shipped: CandidateResult) -> str:
@@ -203,7 +207,10 @@ def section(results: list[CandidateResult]) -> list[str]:
         lines.append(f"| {result.candidate.name} | " + " | ".join(cells)
                      + f" | {np.nanmean(ahead):.2f} | {np.nanmean(cross):.2f} | {verdict(result, results[0])} |")
     lines += [""]
-    lines += [f"- *{r.candidate.name}*: {r.candidate.description}." for r in results]
+    lines += [f"- *{r.candidate.name}*: {r.candidate.description}" + (
+        f" ({r.rig_line_N_per_m / 1e3:+.3f} kN per metre of block height: the weight of "
+        f"{-r.rig_line_N_per_m / GRAVITY / r.lines_strung:.2f} kg/m of drill line in each of {r.lines_strung} lines)"
+        if math.isfinite(r.rig_line_N_per_m) else "") + "." for r in results]
     sources = sorted({name for r in results for name in r.fitted})
     lines += ["", "What each trip's fit (all its pulls) gives with each candidate: where a friction factor fitted "
               "on two trips of one well differs by more than its standard errors, the difference is a load the "

@@ -234,7 +234,9 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
         lines[-1] += (f" Read as thesis eq. 1 (the deadline, ideal sheaves), the fit would give "
                       f"{report.ideal_deadline.describe()}, residual RMS {report.ideal_deadline.rms_N / 1e3:.1f} kN.")
     lines[-1] += (f" Not modelled: the reading at rest drifts by {block.drift_N_per_m / 1e3:+.2f} kN per metre of "
-                  "block height.")
+                  "block height" + (f" ({block.line_drift_N_per_m / 1e3:+.3f} kN per metre between the block parked at the "
+                                    "floor and at the top: the drill line's weight)"
+                                    if math.isfinite(block.line_drift_N_per_m) else "") + ".")
     if report.missing_load is not None:
         bound, load = report.missing_load
         lowering = any(r.pull.lowering for r in result.pulls)
