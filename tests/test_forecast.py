@@ -347,3 +347,24 @@ def test_an_anomaly_longer_than_the_stretch_is_judged_whole():
     assert single[0] < single[1]
     assert both[0] > both[1]
     assert both[0] == pytest.approx(3.3 * e)
+
+
+def test_another_log_takes_the_place_of_the_files_whole_log(tmp_path):
+    """--log names another window of the trip: it replaces the file's log with its later windows
+    and stroke tables (the file's later windows used to be kept and then refused as overlapping),
+    and --set gives the new window's own stroke table."""
+    stands = ROOT / "scenarios" / "trips" / "F-4_stands.toml"
+    later = ROOT / "data" / "volve" / "F-4" / "F-4_tripout_20161005T0921.csv"
+    own = load_trip(stands)
+    assert len(own.windows) == 3 and own.stroke_medians
+    trip = load_trip(stands, log_file=later)
+    assert trip.windows == (0.0,) and trip.stroke_medians == ()
+    assert trip.log.time_s.size == later.read_text().count("\n") - 1
+    table = later.with_suffix(".json")
+    tabled = load_trip(stands, [f"log.stroke_medians=[{str(table)!r}]"], log_file=later)
+    assert tabled.stroke_medians and set(tabled.stroke_medians) < set(own.stroke_medians)
+    out = tmp_path / "later"
+    assert main(["forecast", str(stands), "--log", str(later), "--calibrated-on", str(ROOT / "scenarios" / "trips" /
+                                                                                    "F-4.toml"),
+                 "--out", str(out), "--no-progress"]) == 0
+    assert (out / "cross_trip.csv").read_text().count("\n") == 2   # the window's one pull

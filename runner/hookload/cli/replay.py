@@ -46,7 +46,8 @@ def trip_arguments(parser: argparse.ArgumentParser) -> None:
     its results go."""
     parser.add_argument("trip", type=Path, metavar="TRIP", help="a trip .toml file")
     parser.add_argument("--log", type=Path, metavar="FILE",
-                        help="another time log of the same trip (CSV or WITSML 1.4.1.1) in place of the file's")
+                        help="another time log of the same trip (CSV or WITSML 1.4.1.1) in place of the file's "
+                             "(its later windows, stroke tables, start and end go with it)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
                         help="override a trip key, e.g. --set friction.cased_hole=0.2 (repeatable; VALUE is TOML)")
     parser.add_argument("--out", type=Path, metavar="DIR", help="folder for the results (default: results/<trip>)")
@@ -62,11 +63,8 @@ def load(args: argparse.Namespace):
     from ..field.pulls import find_pulls
     from ..field.trip import TripError, load_trip
 
-    overrides = list(args.overrides)
-    if args.log is not None:
-        overrides.append(f"log.file={str(args.log.resolve())!r}")
     try:
-        trip = load_trip(args.trip, overrides)
+        trip = load_trip(args.trip, list(args.overrides), log_file=args.log)
         check_model(trip)
     except TripError as error:
         for line in error.lines:

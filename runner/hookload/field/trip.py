@@ -364,11 +364,20 @@ def _override(data: dict, assignment: str, file: str) -> None:
     table[parts[-1]] = value
 
 
-def trip_table(path: str | Path, overrides: list[str] = ()) -> dict:
+WINDOW_KEYS = ("also", "later_windows", "stroke_medians", "start", "end")   # what belongs to the file's own log
+
+
+def trip_table(path: str | Path, overrides: list[str] = (), log_file: Path | None = None) -> dict:
     """The trip file's keys with the ``--set`` overrides applied, checked against the schema
-    (what the file says, before the files it names are read); raises :class:`TripError`."""
+    (what the file says, before the files it names are read); raises :class:`TripError`.
+    ``log_file`` (``--log``) takes the place of the file's whole log: its ``log.file`` and what
+    belongs to that log alone (:data:`WINDOW_KEYS`: more files of it, its stroke tables, its start and
+    end), before the overrides, which may give the new log's own."""
     path = Path(path)
     data = _read(path)
+    if log_file is not None and isinstance(data.get("log"), dict):
+        data["log"] = {key: value for key, value in data["log"].items() if key not in WINDOW_KEYS}
+        data["log"]["file"] = str(Path(log_file).resolve())
     for assignment in overrides:
         _override(data, assignment, display_path(path))
     lines = [f"{display_path(path)}: {line}" for error in schema_errors(SCHEMA, data)
@@ -504,14 +513,16 @@ def element_count(length_m: float, joint_length_m: float | None) -> int:
     return max(1, round(length_m / (joint_length_m or DEFAULT_JOINT_LENGTH)))
 
 
-def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None = None) -> Trip:
+def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None = None,
+              log_file: Path | None = None) -> Trip:
     """Read a trip file and everything it names; raises :class:`TripError` with every problem.
     With ``log`` (the rows of a log that is still growing, the live monitor's) the trip's log and
     expected-hook-load files are neither read nor needed; a trip whose log is several files
-    (``log.also``, ``log.later_windows``) is then refused."""
+    (``log.also``, ``log.later_windows``) is then refused.  ``log_file``: another log of the trip
+    in place of the file's (:func:`trip_table`)."""
     path = Path(path)
     file = display_path(path)
-    data = trip_table(path, overrides)
+    data = trip_table(path, overrides, log_file)
     lines = []
     folder = path.parent
     files = {"log.file": folder / data["log"]["file"], "well.trajectory": folder / data["well"]["trajectory"],
