@@ -306,12 +306,19 @@ def test_a_monitor_started_again_on_its_folder_resumes_without_writing_an_event_
         Record(out, TRIPS / "F-4.toml")
 
 
-def test_a_trip_of_several_logs_is_refused_naming_the_key(tmp_path):
-    header, rows = _rows(ROOT / "data" / "volve" / "F-7" / "F-7_tripout_20160729T0217.csv")
+def test_a_trip_of_several_logs_is_refused_naming_the_key_unless_a_log_takes_their_place(tmp_path):
+    """Followed as the file has it, F-7's two windows are not one growing log; a log named with
+    --log takes the place of the file's whole log, later window included, and is followed alone."""
+    with pytest.raises(MonitorError, match="log.later_windows: a growing log is one file"):
+        Monitor(TRIPS / "F-7.toml")
+    header, rows = _rows(ROOT / "data" / "volve" / "F-7" / "F-7_tripout_20160729T0503.csv")
     log = tmp_path / "growing.csv"
     log.write_text(header + "".join(rows))
-    with pytest.raises(MonitorError, match="log.later_windows: a growing log is one file"):
-        Monitor(TRIPS / "F-7.toml", log)
+    out = tmp_path / "out"
+    assert main(["monitor", str(TRIPS / "F-7.toml"), "--log", str(log), "--out", str(out), "--quiet"]) == 0
+    forecast = (out / "pulls.csv").read_text().splitlines()
+    print(f"{len(forecast) - 1} pulls of the later window forecast")
+    assert len(forecast) - 1 == 5
 
 
 @pytest.mark.parametrize("arguments, message", [

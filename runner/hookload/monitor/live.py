@@ -117,8 +117,9 @@ class Monitor:
                  settings: list[str] | None = None, setup_s: float = SETUP_S, stall_s: float = 60.0):
         self.trip_path = Path(trip_path)
         self.overrides = list(overrides)
+        self.log_file = Path(log_path) if log_path is not None else None   # in place of the file's whole log
         try:
-            data = trip_table(self.trip_path, self.overrides)
+            data = trip_table(self.trip_path, self.overrides, self.log_file)
             window = log_window(data, display_path(self.trip_path))
             self.open = _open_settings(data, self.trip_path)
         except TripError as error:
@@ -221,12 +222,12 @@ class Monitor:
                 return []
             first = _prefix(log, int(np.searchsorted(log.time_s, self.setup_s)) + 1)
             try:
-                trip = load_trip(self.trip_path, self.overrides, log=first)
+                trip = load_trip(self.trip_path, self.overrides, log=first, log_file=self.log_file)
             except TripError as error:
                 if not all(FROM_EMPTY_BLOCK in line for line in error.lines):
                     raise MonitorError(error.lines) from None
                 try:   # the empty block has not descended yet: the whole log so far
-                    trip = load_trip(self.trip_path, self.overrides, log=log)
+                    trip = load_trip(self.trip_path, self.overrides, log=log, log_file=self.log_file)
                 except TripError as error:
                     if not all(FROM_EMPTY_BLOCK in line for line in error.lines):
                         raise MonitorError(error.lines) from None
@@ -239,7 +240,7 @@ class Monitor:
                 settings.append(f"rig.sheave_efficiency={float(trip.sheave_efficiency)!r}")
             self.settings = settings
         try:
-            self.trip = load_trip(self.trip_path, [*self.overrides, *self.settings], log=log)
+            self.trip = load_trip(self.trip_path, [*self.overrides, *self.settings], log=log, log_file=self.log_file)
             check_model(self.trip)
             self.priors = prepared_priors(self.trip)
         except TripError as error:
