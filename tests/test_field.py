@@ -24,6 +24,7 @@ from hookload.field.drawworks import efficiency_from_descent, empty_block
 from hookload.field.report import fitted_slope
 from hookload.field.trip import TripError, load_trip
 from hookload.field.wellbore import HoleSection, Trajectory
+from hookload.paths import display_path
 from synthetic_log import synthetic_trip
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -384,7 +385,7 @@ def test_slope_standard_error_is_the_textbook_one():
 @pytest.mark.parametrize("edit, key", [
     (("fluid_density_kg_per_m3 = 1025.0", "fluid_density_kg_per_m3 = VALUE"), "well.fluid_density_kg_per_m3"),
     (("joint_length_m = 11.8", "joint_length_m = VALUE"), "string.sections[0].joint_length_m"),
-    (("travelling_equipment_weight_kN = 661.6", "travelling_equipment_weight_kN = VALUE"),
+    (('travelling_equipment_weight_kN = "from_log"', "travelling_equipment_weight_kN = VALUE"),
      "rig.travelling_equipment_weight_kN"),
 ])
 def test_a_trip_number_that_is_not_finite_is_refused_by_its_key(tmp_path, capsys, value, edit, key):
@@ -460,3 +461,21 @@ def test_a_log_or_trip_that_is_not_a_regular_file_is_refused_without_reading_it(
     assert main(["replay", str(target), "--out", str(tmp_path / "out"), "--no-progress"]) == 2
     assert f"{target}: {NOT_REGULAR[kind]}; accepted: a trip TOML file" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_the_travelling_equipment_is_read_off_the_log_being_read():
+    """rig.travelling_equipment_weight_kN = "from_log": the median reading with the string in the
+    slips and the block at rest, of whichever log the trip reads (another window of the trip, named
+    with --log, is tared on its own); a log with no such sample is refused naming the key."""
+    trip = load_trip(TRIPS / "F-4_stands.toml")
+    assert trip.travelling_weight == empty_block(trip).at_rest_N
+    later = load_trip(TRIPS / "F-4_stands.toml", log_file=ROOT / "data" / "volve" / "F-4" / "F-4_tripout_20161005T0921.csv")
+    print(f"the trip's three windows {trip.travelling_weight / 1e3:.1f} kN, its last alone "
+          f"{later.travelling_weight / 1e3:.1f} kN")
+    assert later.travelling_weight == empty_block(later).at_rest_N and abs(later.travelling_weight
+                                                                            - trip.travelling_weight) > 1e3
+    with pytest.raises(TripError) as caught:
+        load_trip(TRIPS / "F-4.toml", ["pulls.out_of_slips_above_kN=1.0"])
+    assert caught.value.lines == [f"{display_path(TRIPS / 'F-4.toml')}: rig.travelling_equipment_weight_kN = "
+                                  "\"from_log\": the log has no sample with the string in the slips and the block at "
+                                  "rest; accepted: a log that has, or a number in kN"]

@@ -91,7 +91,7 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after
             assert f"{abs(event['beyond_band_kN']):.1f} kN {side} the band" in event["message"], event
             assert "alarm" in event["message"], event
         assert "overpull alarm" in next(e for e in state["events"] if e["kind"] == "pull" and e["pull"] == 20)["message"]
-        assert {item["name"].split(" (")[0] for item in state["setup"]} == {"out-of-slips level", "sheave efficiency"}
+        assert {item["name"].split(" (")[0] for item in state["setup"]} == {"out-of-slips level", "sheave efficiency", "travelling equipment"}
         trace = state["trace"]   # the last 20 min: F-4's string picked up at 22:45 with the block still, no pull
         highest = trace["time_s"][max(range(len(trace["time_s"])), key=lambda i: trace["hook_load_kN"][i] or 0)]
         assert [m["kind"] for m in state["moves"] if m["start_s"] <= highest <= m["end_s"]] == ["hanging, block still"]

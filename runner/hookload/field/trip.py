@@ -27,6 +27,7 @@ from .stroke_medians import StrokeMedian, read_stroke_medians
 from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
 
 FRICTION_FACTORS = ("cased_hole", "open_hole")
+FROM_LOG = "from_log"   # the travelling equipment as the trip's own log reads it at rest in the slips
 FILE_KEYS = ("log.file", "log.also", "log.later_windows", "log.stroke_medians", "well.trajectory", "well.geometry",
              "expected_hook_load.file", "forecast.priors", "calibration.with", "rig.file")
 RIG_KEYS = ("number_of_lines", "hook_load_sensor", "sheave_efficiency")   # what a rig file describes
@@ -152,7 +153,12 @@ SCHEMA: dict = {
             "description": "travelling_equipment_weight_kN, file (the rig's description), number_of_lines, "
                            "sheave_efficiency, hook_load_sensor",
             "properties": {
-                "travelling_equipment_weight_kN": number_schema("weight of block, hook and top drive (kN)", minimum=0.0),
+                "travelling_equipment_weight_kN": {"oneOf": [
+                    number_schema("weight of block, hook and top drive (kN)", minimum=0.0),
+                    {"const": FROM_LOG}],
+                    "description": f"weight of block, hook and top drive (kN), or \"{FROM_LOG}\": the log's median "
+                                   "reading with the string in the slips and the block at rest (a tare of the "
+                                   "weight indicator on the log being read)"},
                 "file": {**_FILE, "description": "the rig's description (a rig TOML file: number_of_lines, "
                                                  "hook_load_sensor, sheave_efficiency), relative to this trip file"},
                 **_RIG_PROPERTIES,
@@ -631,7 +637,8 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         name=path.stem, path=path, title=data.get("title", path.stem), description=data.get("description", ""),
         log=log, trajectory=trajectory, hole=hole, fluid_density=data["well"]["fluid_density_kg_per_m3"],
         fluid_viscosity=data["well"].get("fluid_viscosity_Pa_s", 1e-3), string=sections,
-        travelling_weight=rig["travelling_equipment_weight_kN"] * 1e3, number_of_lines=rig["number_of_lines"],
+        travelling_weight=(math.nan if rig["travelling_equipment_weight_kN"] == FROM_LOG
+                           else rig["travelling_equipment_weight_kN"] * 1e3), number_of_lines=rig["number_of_lines"],
         sheave_efficiency=1.0, hook_load_sensor=SENSORS[rig.get("hook_load_sensor", "deadline")],
         friction=Friction(friction["cased_hole"], friction["open_hole"], friction.get("static_ratio", 1.0)),
         expected=expected, min_pull_length=pulls.get("min_length_m", 3.0),
@@ -650,6 +657,13 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         other_well_priors=forecast.get("other_wells", False), band_sigma=forecast.get("band_sigma", 2.0),
         windows=tuple(windows), lowering=pulls.get("lowering", False), pumping=pulls.get("pumping", False),
         stroke_medians=tuple(stroke for key in read if key.startswith("log.stroke_medians") for stroke in read[key]))
+    if rig["travelling_equipment_weight_kN"] == FROM_LOG:
+        tare = empty_block(trip).at_rest_N
+        if not math.isfinite(tare):
+            raise TripError([f"{file}: rig.travelling_equipment_weight_kN = \"{FROM_LOG}\": the log has no sample with "
+                             "the string in the slips and the block at rest; accepted: a log that has, or a number "
+                             "in kN"])
+        trip = replace(trip, travelling_weight=tare)
     efficiency = rig.get("sheave_efficiency", 1.0)
     if efficiency != FROM_EMPTY_BLOCK:
         return replace(trip, sheave_efficiency=efficiency)

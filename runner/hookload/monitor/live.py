@@ -4,7 +4,8 @@ pull forecast before its samples are judged, and alarms raised as the samples co
 **Set-up.**  What the trip tools take from the whole log - the out-of-slips level (the midpoint
 of the load's 10th and 90th percentiles, :func:`hookload.field.pulls.out_of_slips_level`) and the
 sheave efficiency read off the descending empty block (``rig.sheave_efficiency =
-"from_empty_block"``) - a live monitor can only take from the log so far.  Where the trip file
+"from_empty_block"``) and the travelling equipment read at rest in the slips
+(``rig.travelling_equipment_weight_kN = "from_log"``) - a live monitor can only take from the log so far.  Where the trip file
 does not state them, they are found on the first ``setup_s`` of log time (longer if the empty
 block has not descended by then), rounded (the level to 0.1 kN) and kept for the rest of the
 trip; :attr:`Monitor.settings` holds them as ``--set`` overrides, with which the offline
@@ -45,7 +46,7 @@ from ..field.forecast import Fit, OnePullAhead, PullForecast, TripData, expected
 from ..field.model import check_model, steady_pulling_load
 from ..field.pulls import Pull, all_pulls, hanging_samples, left_out, out_of_slips_level
 from ..field.scoring import Reading, compare_pull
-from ..field.trip import (FROM_EMPTY_BLOCK, FRICTION_FACTORS, Trip, TripError, load_trip, log_window, rig_description,
+from ..field.trip import (FROM_EMPTY_BLOCK, FROM_LOG, FRICTION_FACTORS, Trip, TripError, load_trip, log_window, rig_description,
                           one_log_problems, trip_table)
 from ..paths import display_path
 from .follow import LiveLog, follower, missing_channels
@@ -107,7 +108,8 @@ def _open_settings(data: dict, trip_path: Path) -> dict[str, bool]:
     rig_file = trip_path.parent / table["file"] if "file" in table else None
     rig = rig_description(table, rig_file, display_path(trip_path))
     return {"level": "out_of_slips_above_kN" not in data.get("pulls", {}),
-            "efficiency": rig.get("sheave_efficiency", 1.0) == FROM_EMPTY_BLOCK}
+            "efficiency": rig.get("sheave_efficiency", 1.0) == FROM_EMPTY_BLOCK,
+            "tare": table.get("travelling_equipment_weight_kN") == FROM_LOG}
 
 
 class Monitor:
@@ -238,6 +240,8 @@ class Monitor:
                 settings.append(f"pulls.out_of_slips_above_kN={round(float(out_of_slips_level(trip)) / 1e3, 1)!r}")
             if self.open["efficiency"]:
                 settings.append(f"rig.sheave_efficiency={float(trip.sheave_efficiency)!r}")
+            if self.open["tare"]:
+                settings.append(f"rig.travelling_equipment_weight_kN={float(trip.travelling_weight) / 1e3!r}")
             self.settings = settings
         try:
             self.trip = load_trip(self.trip_path, [*self.overrides, *self.settings], log=log, log_file=self.log_file)

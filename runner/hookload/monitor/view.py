@@ -8,6 +8,7 @@ SETTING_WORDS = {
     "pulls.out_of_slips_above_kN": ("out-of-slips level (the hook load above which the string hangs on the hook)",
                                     "kN", 1),
     "rig.sheave_efficiency": ("sheave efficiency (read off the descending empty block)", "", 4),
+    "rig.travelling_equipment_weight_kN": ("travelling equipment (the empty block read at rest in the slips)", "kN", 1),
 }
 """A ``--set`` key of the set-up -> (what it is, its unit, the decimals it is shown with)."""
 

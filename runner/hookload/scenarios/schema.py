@@ -241,6 +241,8 @@ def describe_schema_error(error: jsonschema.ValidationError) -> list[str]:
         "minItems": "has too few items",
         "maxItems": "has too many items",
         "minProperties": "is empty",
+        "oneOf": ("is not a finite number" if any(sub.validator == "finite" for sub in error.context)
+                  else "is not one of the accepted values"),
     }.get(error.validator, error.message)
     return [f"{key_text(path)}: {shown} {rule}; accepted: {_accepted(schema)}"]
 
