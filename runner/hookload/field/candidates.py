@@ -33,6 +33,7 @@ class Candidate:
     deadline: bool = False
     drift: bool = False
     rig_line: bool = False   # the rig's drill-line drift (:func:`rig_line_drift`) added at each sample
+    window_tare: bool = False
     tare: bool = False
     rig_efficiency: bool = False
     by_direction: bool = False
@@ -67,7 +68,8 @@ class Candidate:
         """The reading with the candidate's drift; ``rig_line``: the rig's drill-line drift (N/m,
         :func:`rig_line_drift`)."""
         drift = empty_block(trip).drift_N_per_m if self.drift else rig_line if self.rig_line else 0.0
-        return Reading(tare=self.tare, drift_N_per_m=drift if math.isfinite(drift) else 0.0)
+        return Reading(tare=self.tare, drift_N_per_m=drift if math.isfinite(drift) else 0.0,
+                       window_tare=self.window_tare)
 
 
 CANDIDATES = (
@@ -95,6 +97,9 @@ CANDIDATES = (
               "(the drill line's weight), added at each sample", drift=True),
     Candidate("drill line, one for the rig", "the median over the rig's trips of the drift their empty blocks "
               "parked at the floor and at the top give, added at each sample of every trip", rig_line=True),
+    Candidate("tare for each window", "the travelling equipment read at rest in the slips over each window of "
+              "the log apart (windows hours apart: the load cell's drift in time), instead of over the whole log",
+              window_tare=True),
     Candidate("tare at each connection", "the travelling equipment read at rest in the slips before each pull "
               "(the load cell's drift in time, temperature)", tare=True),
 )

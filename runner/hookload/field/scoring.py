@@ -41,6 +41,9 @@ class Reading:
     in the slips period just before it (a reading taken before the pull, as a driller tares a
     weight indicator at each connection), instead of the trip's one value; it follows the
     load cell's drift in time (temperature, the drill line slipping and cutting).
+    ``window_tare``: the travelling equipment's weight for a pull is the empty block's reading at
+    rest in the slips over the pull's own window of the log (a trip logged in several windows,
+    hours apart), instead of the trip's one value over all of them.
     ``drift_N_per_m``: the change of the reading with block height (N/m; the drill line's
     weight between crown and block, measured on the empty block in the slips,
     :func:`drawworks.empty_block`), added as drift x (block height - the block's height where
@@ -48,6 +51,7 @@ class Reading:
 
     tare: bool = False
     drift_N_per_m: float = 0.0
+    window_tare: bool = False
 
 
 @dataclass(frozen=True)
@@ -154,6 +158,13 @@ def reading_offsets(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: R
     height where that weight was read (for the trip's one value, the median height of the block
     at rest in the slips)."""
     offsets = np.zeros(indices.size)
+    if reading.window_tare:
+        starts = np.searchsorted(trip.log.time_s, np.array([*trip.windows, math.inf]))
+        window = int(np.searchsorted(starts, pull.start, side="right")) - 1
+        span = slice(int(starts[window]), int(starts[window + 1]))
+        still = _empty_block_at_rest(trip, span)
+        if still.any():
+            offsets += float(np.median(trip.log.channels["hook_load"][span][still])) - trip.travelling_weight
     if not reading.tare and not reading.drift_N_per_m:
         return offsets
     block = trip.log.channels["block_position"]
