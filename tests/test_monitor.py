@@ -102,6 +102,23 @@ def test_forecasts_made_live_equal_the_offline_forecast_with_the_set_up_it_found
     assert not _same(monitor.forecaster.forecasts, other)
 
 
+def test_the_live_friction_trend_is_the_one_hookload_diagnose_finds_on_the_pulls_so_far(grown):
+    """After the last pull the monitor's trend is friction_trend's on the offline forecast with the
+    same set-up, to the last bit; after each pull it was the trend of the pulls so far."""
+    from hookload.field.friction_trend import friction_trend
+
+    monitor, _ = grown
+    trip = load_trip(F9_TUBING, monitor.settings)
+    data = prepare(trip, *find_pulls(trip))
+    offline = friction_trend(data, one_pull_ahead(data, []))
+    live = monitor.friction()
+    assert [(p["pull"], p["factor"], p["sd"]) for p in live["pulls"]] == [(p.number, p.factor, p.sd)
+                                                                          for p in offline.pulls]
+    assert (live["baseline_mean"], live["baseline_sd"], live["alarm_pull"]) == (*offline.baseline, offline.alarm)
+    assert live["pulls"][0]["time_utc"] == (trip.log.start + datetime.timedelta(
+        seconds=data.pulls[0].start_time_s)).isoformat()
+
+
 def test_the_set_up_uses_the_first_minutes_of_log_however_the_rows_arrive(tmp_path, grown):
     header, rows = _rows()
     monitor, _ = _monitor(tmp_path, header, rows)

@@ -110,6 +110,10 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after
             assert "until the monitor is stopped (Ctrl-C)" in page.inner_text("#status")
             assert "out-of-slips level" in page.inner_text("#setup")
             assert page.locator("#trace .shapelayer path").count() > 0, "no move shaded on the hook-load trace"
+            # the friction factor per pull, against depth and time, and no trend alarm on F-4 as it is
+            page.wait_for_selector("#friction .main-svg", timeout=30000)
+            assert _friction_points(page) == [41, 41]
+            assert state["friction"]["alarm_pull"] is None and page.locator("#friction-alarm").is_hidden()
             fitted = state["factors"][0]
             assert page.locator("#fit-caveat").is_visible() == (not fitted["inside"])
             assert not fitted["inside"], "F-4's cased-hole fit alone (about 0.03) is below 0.10: the caveat is not tried"
@@ -167,6 +171,91 @@ def test_the_page_marks_the_hole_depth_of_a_named_restriction_on_the_broomstick(
         monitor.send_signal(signal.SIGINT)
         out, err = monitor.communicate(timeout=180)
     assert monitor.returncode == 0, err
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="no Chromium on this machine (Debian package chromium; .ci/run installs it)")
+def test_the_page_draws_the_friction_trend_as_pulls_arrive_and_its_alarm_when_the_friction_rises(tmp_path):
+    """F-4 with its friction factor raised by half from the seventh pull on (the load the model
+    adds, tests/restriction_log.py), followed as its log grows in two halves: the page's friction
+    plot has the pulls of the first half, then every pull's factor against depth and time with the
+    trend alarm marked, units and a legend; the alarm is raised once, within two pulls of the rise."""
+    from hookload.field.forecast import one_pull_ahead, prepare
+    from hookload.field.pulls import find_pulls
+    from hookload.field.trip import load_trip
+    from restriction_log import log_with_friction_rise
+
+    playwright = pytest.importorskip("playwright.sync_api", reason="Playwright is in the test extra")
+    trip = load_trip(F4)
+    data = prepare(trip, *find_pulls(trip))
+    risen = log_with_friction_rise(data, one_pull_ahead(data, []), 6, 0.5, ROOT / "data" / "volve" / "F-4" /
+                                   "F-4_tripout_20161004T1725.csv", tmp_path / "risen.csv", tmp_path)
+    lines = risen.read_text().splitlines(keepends=True)
+    half = len(lines) // 2
+    log = tmp_path / "growing.csv"
+    log.write_text("".join(lines[:half]))
+    monitor = _hookload("monitor", str(F4), "--log", str(log), "--follow", "--poll", "0.1", "--port", "0", "--quiet",
+                        "--out", str(tmp_path / "live"))
+    try:
+        line = monitor.stdout.readline()
+        assert line.startswith("page: http://127.0.0.1:"), line + monitor.stderr.read()
+        url = line.split()[1]
+        state = _state_when(url, lambda s: f"{half - 1} rows read" in s.get("status", ""))
+        first = len(state["pulls"])
+        assert 6 < first < 41 and len(state["friction"]["pulls"]) == first
+        with playwright.sync_playwright() as driver:
+            browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+            page = browser.new_page(viewport={"width": 1400, "height": 1000})
+            page.goto(url)
+            page.wait_for_selector("#friction .main-svg", timeout=30000)
+            assert _friction_points(page) == [first, first]
+            with log.open("a") as handle:
+                handle.write("".join(lines[half:]))
+            page.wait_for_function("() => document.querySelector('#friction .subplot.xy .scatterlayer .trace')"
+                                   ".querySelectorAll('.point').length === 41", timeout=180000)
+            state = _state_when(url, lambda s: len(s["pulls"]) == 41)
+            page.wait_for_function(f"() => Number(document.body.dataset.version) >= {state['version']}",
+                                   timeout=30000)
+            trend = state["friction"]
+            [raised] = [e for e in state["events"] if e.get("alarm") == "friction_trend"]
+            assert 0 <= raised["pull"] - data.pulls[6].number <= 2, raised["message"]
+            assert len(trend["pulls"]) == 41 and trend["alarm_pull"] is not None
+            assert _friction_points(page) == [41, 41]
+            assert page.inner_text("#friction-alarm") == raised["message"]
+            assert "friction trend" in page.inner_text("#alarms tbody")
+            legend = [t.text_content() for t in page.locator("#friction .legend .legendtext").all()]
+            for words in ("factor fitted on the pull, +/- 2 sd", "baseline (first 6 pulls)",
+                          "baseline +/- its scatter", f"trend alarm (pull {trend['alarm_pull']})"):
+                assert any(entry.startswith(words) for entry in legend), legend
+            titles = [t.text_content() for t in page.locator("#friction .g-xtitle, #friction .g-x2title, "
+                                                             "#friction .g-ytitle").all()]
+            assert titles == ["bit depth at the pull's start (m MD)", "log time of the pull's start (UTC)",
+                              "cased hole friction factor (-)"], titles
+            ARTEFACTS.mkdir(parents=True, exist_ok=True)
+            page.screenshot(path=str(ARTEFACTS / "monitor_friction_trend.png"), full_page=True)
+            browser.close()
+    finally:
+        monitor.send_signal(signal.SIGINT)
+        out, err = monitor.communicate(timeout=180)
+    assert monitor.returncode == 0, err
+    events = [json.loads(line) for line in (tmp_path / "live" / "events.jsonl").read_text().splitlines()]
+    assert [e["id"] for e in events if e.get("alarm") == "friction_trend"] == ["friction_trend"]
+
+
+def _friction_points(page) -> list[int]:
+    """The pulls' factors drawn on the friction plot: against depth, against time."""
+    return [page.locator(f"#friction .subplot.{axes} .scatterlayer .trace").first.locator(".point").count()
+            for axes in ("xy", "x2y")]
+
+
+def _state_when(url: str, ready) -> dict:
+    """The page's state once ``ready(state)`` (at most 180 s, polled)."""
+    deadline = time.time() + 180
+    state = _state(url)
+    while not ready(state) and time.time() < deadline:
+        time.sleep(0.3)
+        state = _state(url)
+    assert ready(state), f"not reached: {state.get('status')}"
+    return state
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="no Chromium on this machine (Debian package chromium; .ci/run installs it)")

@@ -78,19 +78,23 @@ def pull_factors(data: TripData, forecasts: list[PullForecast] = (), model: Pull
                  ) -> tuple[str, list[PullFriction]]:
     """The friction factor fitted on each pull of ``data`` alone (module description)."""
     model = model or PullPredictions()
+    held = forecasts[-1].fit.as_dict() if forecasts else {}
+    return trend_parameter(data), [pull_factor(data, index, held, model) for index in range(len(data.pulls))]
+
+
+def pull_factor(data: TripData, index: int, held: dict[str, float], model: PullPredictions) -> PullFriction:
+    """The trend's factor fitted on pull ``index`` of ``data`` alone, the other fitted parameters
+    of ``held`` (all but the friction factors: a BHA's or a section's mass) applied first."""
     name = trend_parameter(data)
-    others = {key: value for key, value in (forecasts[-1].fit.as_dict() if forecasts else {}).items()
-              if key != name and key not in (*FRICTION_FACTORS, ONE_FACTOR)}
+    others = {key: value for key, value in held.items() if key != name and key not in (*FRICTION_FACTORS, ONE_FACTOR)}
     trip = applied(data.trip, others)
     prior = (np.array([current_value(trip, name)]), np.array([PRIOR_SD[name]]))
-    found = []
-    for index, pull in enumerate(data.pulls):
-        single = TripData(trip, [pull], data.slips, data.reading, [data.compared[index]],
-                          key=("pull friction", _known(data), index))
-        fitted = fit(single, 1, [], (name,), model, prior=prior)
-        found.append(PullFriction(pull.number, pull.start_time_s, pull.bit_depth_start_m, float(fitted.values[0]),
-                                  float(math.sqrt(fitted.covariance[0, 0]))))
-    return name, found
+    pull = data.pulls[index]
+    single = TripData(trip, [pull], data.slips, data.reading, [data.compared[index]],
+                      key=("pull friction", _known(data), index, tuple(sorted(others.items()))))
+    fitted = fit(single, 1, [], (name,), model, prior=prior)
+    return PullFriction(pull.number, pull.start_time_s, pull.bit_depth_start_m, float(fitted.values[0]),
+                        float(math.sqrt(fitted.covariance[0, 0])))
 
 
 def _known(data: TripData) -> object:
@@ -121,18 +125,26 @@ def friction_trend(data: TripData, forecasts: list[PullForecast] = (),
     return trend(*pull_factors(data, forecasts, model))
 
 
-def with_friction_rise(data: TripData, start: int, rise: float, over: int, value: float,
-                       model: PullPredictions | None = None) -> TripData:
-    """``data`` with the measured loads of the pulls from position ``start`` on raised as the
-    model raises them when the trend's factor grows from ``value`` by ``rise`` (a fraction) over
-    ``over`` pulls (linearly, then held): the load difference the model gives at the two factors,
-    added to every sample of the pull."""
+def friction_rise(data: TripData, start: int, rise: float, over: int, value: float,
+                  model: PullPredictions | None = None) -> dict[int, float]:
+    """The load (N) the model adds to each pull from position ``start`` on when the trend's factor
+    grows from ``value`` by ``rise`` (a fraction) over ``over`` pulls (linearly, then held): the
+    difference of its loads at the two factors, by pull position."""
     model = model or PullPredictions()
     name = trend_parameter(data)
-    compared = list(data.compared)
+    lifts = {}
     for index in range(start, len(data.pulls)):
         grown = value * (1.0 + rise * min(1.0, (index - start + 1) / over))
-        lift = model.pull(data, index, {name: grown}) - model.pull(data, index, {name: value})
+        lifts[index] = model.pull(data, index, {name: grown}) - model.pull(data, index, {name: value})
+    return lifts
+
+
+def with_friction_rise(data: TripData, start: int, rise: float, over: int, value: float,
+                       model: PullPredictions | None = None) -> TripData:
+    """``data`` with the measured loads of the pulls raised by :func:`friction_rise` (the same
+    load added to every sample of a pull)."""
+    compared = list(data.compared)
+    for index, lift in friction_rise(data, start, rise, over, value, model).items():
         c = compared[index]
         compared[index] = replace(c, measured_steady=c.measured_steady + lift, measured_moving=c.measured_moving + lift)
     return replace(data, compared=compared, key=("friction rise", _known(data), start, rise, over))

@@ -27,7 +27,12 @@ that the offline forecast steps through, on one prediction cache for the whole l
 - ``stalled``: no new row for ``stall_s`` of wall time;
 - ``restriction``: a complete stroke's catch joins a diagnosis that names a kind
   (:func:`hookload.field.diagnosis.diagnose` on the strokes forecast so far): the kind, where in
-  the hole and the evidence, once for each restriction (its kind and the first stroke it caught).
+  the hole and the evidence, once for each restriction (its kind and the first stroke it caught);
+- ``friction_trend``: the friction factor fitted on each complete pull alone rises beyond the
+  scatter of the first pulls' factors: after every pull, the trend ``hookload diagnose`` finds on
+  a whole trip (:func:`hookload.field.friction_trend.friction_trend`: each pull's factor with the
+  other fitted parameters held at the latest fit, the CUSUM alarm) on the pulls so far; once a
+  trip, never cleared.
 """
 from __future__ import annotations
 
@@ -42,7 +47,9 @@ import numpy as np
 from ..field.calibration import applied
 from ..field.flags import OVERPULL_LENGTH_M, overpull_statistic, window_samples
 from ..field.forecast import Fit, OnePullAhead, PullForecast, TripData, expected_pull, prepared_priors, stretch_scatter
+from ..field.friction_trend import BASELINE_PULLS, CUSUM_H, FrictionTrend, friction_trend
 from ..field.model import check_model, steady_pulling_load
+from ..field.outputs import _finite_json
 from ..field.pulls import Pull, all_pulls, hanging_samples, left_out, out_of_slips_level
 from ..field.scoring import Reading, compare_pull
 from ..field.trip import (FROM_EMPTY_BLOCK, FRICTION_FACTORS, Trip, TripError, load_trip, log_window, rig_description,
@@ -139,6 +146,7 @@ class Monitor:
         self.key = ("live", str(self.trip_path))
         self.pulls: list[Pull] = []
         self.compared = []
+        self.trend: FrictionTrend | None = None
         self.raised: set[str] = set()
         self.active: dict[str, str] = {}
         self.last_row_wall = time.time()
@@ -285,6 +293,7 @@ class Monitor:
             self.compared.append(compare_pull(trip, pull, slips))
             forecast = self.forecaster.forecast(self._data(trip, slips))
             events += self._pull_events(trip, forecast)
+            events += self._friction_events(trip, slips, forecast)
         fitted = self.forecaster.fit_next(self._data(trip, slips))
         going = [pull for pull in found if pull.number not in done]
         self.live_pull = None
@@ -369,6 +378,34 @@ class Monitor:
                                        "evidence": diagnosis.evidence}))
             self.active.pop("restriction", None)   # a restriction stays named: nothing clears it
         return events
+
+    def _friction_events(self, trip: Trip, slips, forecast: PullForecast) -> list[Event]:
+        """The friction trend on the pulls so far, and its alarm the first time it finds one."""
+        self.trend = found = friction_trend(self._data(trip, slips), self.forecaster.forecasts, self.forecaster.model)
+        if found.alarm is None or "friction_trend" in self.raised:
+            return []
+        at = next(i for i, p in enumerate(found.pulls) if p.number == found.alarm)
+        pull, (mean, scale) = found.pulls[at], found.baseline
+        event = self._alarm("friction_trend", "friction_trend", self._moment(forecast.pull.end),
+                            f"friction trend: the {found.parameter} factor fitted on each pull alone rose beyond the "
+                            f"scatter of the first {BASELINE_PULLS} pulls' factors ({mean:.3f} +/- {scale:.3f}): pull "
+                            f"{pull.number} reads {pull.factor:.3f} +/- {pull.sd:.3f} (CUSUM {found.cusum[at]:.1f} > "
+                            f"{CUSUM_H:g}); a rising friction factor suggests restrictions are forming",
+                            {"pull": pull.number, "factor": pull.factor, "sd": pull.sd, "parameter": found.parameter,
+                             "baseline": [mean, scale], "cusum": float(found.cusum[at])})
+        self.active.pop("friction_trend", None)   # a trend stays found: nothing clears it
+        return [event]
+
+    def friction(self) -> dict | None:
+        """The friction trend so far as the page draws it (None before the first pull): the
+        pulls' factors with their log times (UTC) and the band's width in standard deviations."""
+        if self.trend is None:
+            return None
+        start = self.live.time_log().start
+        view = self.trend.as_dict()
+        for row in view["pulls"]:
+            row["time_utc"] = (start + datetime.timedelta(seconds=row["time_s"])).isoformat()
+        return _finite_json({**view, "band_sigma": self.trip.band_sigma})
 
     def _verdict(self, trip: Trip, forecast: PullForecast) -> tuple[str, float]:
         """Where a complete pull's steady load fell against its band, and, outside it, by how much
@@ -512,7 +549,7 @@ class Monitor:
         view = {"trip": self.trip_path.stem, "status": self.status, "settings": self.settings,
                 "setup": [readable_setting(item) for item in self.settings or []],
                 "pulls": [], "trace": None, "next_pull": self.next_pull, "curves": self.curves,
-                "live_pull": None, "moves": [],
+                "live_pull": None, "moves": [], "friction": self.friction(),
                 "factors": fitted_factors(self.next_pull["fitted"], self.next_pull["standard_errors"])
                 if self.next_pull else []}
         if not len(self.live):

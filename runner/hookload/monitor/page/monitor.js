@@ -74,6 +74,58 @@ function trace(state) {
                                  xaxis: {title: {text: "time (UTC)"}}, yaxis: {title: {text: "hook load (kN)"}}});
 }
 
+// the friction factor fitted on each pull alone, against bit depth (left) and log time (right)
+function friction(state) {
+  const trend = state.friction;
+  const alarmText = document.getElementById("friction-alarm");
+  if (!trend) { alarmText.hidden = true; return; }
+  const pulls = trend.pulls;
+  const factors = pulls.map(p => p.factor);
+  const bands = pulls.map(p => trend.band_sigma * p.sd);
+  const hover = pulls.map(p => `pull ${p.pull}: ${p.factor.toFixed(3)} +/- ${(trend.band_sigma * p.sd).toFixed(3)}, ` +
+                               `from ${p.bit_depth_m.toFixed(1)} m MD`);
+  const sides = [{x: pulls.map(p => p.bit_depth_m), axis: ""},
+                 {x: pulls.map(p => p.time_utc.replace(/(\+00:00|Z)$/, "")), axis: "2"}];
+  const traces = [], shapes = [];
+  const mean = trend.baseline_mean, scatter = trend.baseline_sd;
+  for (const [n, side] of sides.entries()) {
+    traces.push({x: side.x, y: factors, xaxis: "x" + side.axis, yaxis: "y", mode: "markers", showlegend: n === 0,
+                 name: `factor fitted on the pull, +/- ${trend.band_sigma} sd`, legendgroup: "factor",
+                 marker: {size: 6, color: "#27c"}, text: hover, hoverinfo: "text",
+                 error_y: {type: "data", array: bands, color: "#27c", thickness: 1}});
+    if (mean !== null && scatter !== null) {
+      shapes.push({type: "rect", xref: `x${side.axis} domain`, yref: "y", x0: 0, x1: 1, y0: mean - scatter,
+                   y1: mean + scatter, fillcolor: "#bbb", opacity: 0.35, line: {width: 0}, layer: "below"});
+      shapes.push({type: "line", xref: `x${side.axis} domain`, yref: "y", x0: 0, x1: 1, y0: mean, y1: mean,
+                   line: {color: "#555", width: 1}});
+    }
+  }
+  if (mean !== null && scatter !== null) {   // legend entries of the baseline's line and band
+    traces.push({x: [null], y: [null], mode: "lines", name: `baseline (first ${trend.baseline_pulls} pulls) ` +
+                 `${mean.toFixed(3)}`, line: {color: "#555", width: 1}});
+    traces.push({x: [null], y: [null], mode: "markers", name: `baseline +/- its scatter ${scatter.toFixed(3)}`,
+                 marker: {symbol: "square", size: 10, color: "#bbb"}});
+  }
+  const alarm = pulls.find(p => p.pull === trend.alarm_pull);
+  if (alarm) {
+    for (const [n, side] of sides.entries()) {
+      const at = pulls.indexOf(alarm);
+      traces.push({x: [side.x[at]], y: [alarm.factor], xaxis: "x" + side.axis, yaxis: "y", mode: "markers",
+                   showlegend: n === 0, legendgroup: "alarm", name: `trend alarm (pull ${alarm.pull})`,
+                   marker: {symbol: "triangle-up", size: 13, color: "#d00"}});
+    }
+  }
+  // the alarm as it was raised (the factors are fitted again as pulls come, with the latest fit's other values)
+  const raised = state.events.find(e => e.alarm === "friction_trend");
+  alarmText.hidden = !raised;
+  alarmText.textContent = raised ? raised.message : "";
+  Plotly.react("friction", traces, {
+    shapes: shapes, margin: {t: 10, r: 10, b: 45, l: 60}, legend: {orientation: "h", y: -0.25},
+    xaxis: {domain: [0, 0.48], autorange: "reversed", title: {text: "bit depth at the pull's start (m MD)"}},
+    xaxis2: {domain: [0.52, 1], type: "date", title: {text: "log time of the pull's start (UTC)"}},
+    yaxis: {title: {text: `${trend.parameter.replace("_", " ")} friction factor (-)`}}});
+}
+
 function tables(state) {
   const next = state.next_pull;
   text("next", next ? `from ${fixed(next.bit_depth_m, 1)} m MD: ${fixed(next.predicted_kN, 1)} ` +
@@ -149,6 +201,7 @@ function render(state) {
   if (state.pulls) {
     broomstick(state);
     trace(state);
+    friction(state);
     tables(state);
   }
   document.body.dataset.version = String(state.version || 0);
