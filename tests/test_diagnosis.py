@@ -113,6 +113,50 @@ def test_the_friction_trend_alarms_on_a_rise_and_not_on_the_log_as_it_is(f4):
     assert [d for d in diagnose(f4.trip, forecasts) if d.kind != UNDECIDED] == []
 
 
+def _trend(factors, lowering=False, sd=0.01, first=1):
+    from hookload.field.friction_trend import PullFriction, trend
+
+    return trend("cased_hole", [PullFriction(first + i, 600.0 * i, 2500.0 - 12.0 * i, f, sd, lowering)
+                                for i, f in enumerate(factors)])
+
+
+def _trip(name, hours, well="15/9-X"):
+    import datetime
+    import types
+
+    start = datetime.datetime(2016, 10, 4, tzinfo=datetime.timezone.utc) + datetime.timedelta(hours=hours)
+    return types.SimpleNamespace(name=name, well=well, band_sigma=2.0, log=types.SimpleNamespace(start=start))
+
+
+def test_the_friction_trend_across_trips_compares_each_direction_with_the_latest_earlier_trip():
+    """Made-up factors: a trip out after a trip out and a trip in, in log time whatever the order
+    given; the pulling strokes against the earlier trip out only, a rise of 3 scatters alarmed
+    within its first pulls, none alarmed where the factors are the earlier trip's; a trip whose
+    two directions move apart is said to be a load shift, not friction."""
+    from hookload.field.well_friction import well_friction
+
+    generator = np.random.default_rng(3)
+    out = 0.20 + 0.01 * generator.standard_normal(12)
+    lowering = _trend(0.25 + 0.01 * generator.standard_normal(8), lowering=True)
+    risen = _trend(0.23 + 0.01 * generator.standard_normal(6))
+    same = _trend(0.20 + 0.01 * generator.standard_normal(6))
+    for later, alarmed in ((risen, True), (same, False)):
+        found = well_friction("15/9-X", [(_trip("C", 20), later), (_trip("A", 0), _trend(out)),
+                                         (_trip("B", 8), lowering)])
+        assert [t.name for t in found.trips] == ["A", "B", "C"]
+        [step] = found.steps   # B lowers: nothing before it lowered
+        assert (step.branch, step.before, step.after) == ("pulling", "A", "C")
+        assert step.baseline == pytest.approx((out.mean(), out.std(ddof=1)))
+        assert (step.alarm is not None) == alarmed and (not alarmed or step.alarm <= 3), step.cusum
+        assert found.opposed() == []
+    both = _trend([*(0.30 + 0.01 * generator.standard_normal(3)), *(0.15 + 0.01 * generator.standard_normal(3))])
+    both = replace(both, pulls=[replace(p, lowering=i >= 3) for i, p in enumerate(both.pulls)])
+    found = well_friction("15/9-X", [(_trip("A", 0), _trend(out)), (_trip("B", 8), lowering), (_trip("D", 30), both)])
+    assert [(s.branch, s.before) for s in found.steps if s.after == "D"] == [("pulling", "A"), ("lowering", "B")]
+    [(pulling, lowered)] = found.opposed()
+    assert pulling.rise > 5 and lowered.rise < -5
+
+
 def test_the_diagnose_command_writes_the_anomalies_the_trend_and_the_plots(tmp_path, capsys):
     import json
 
@@ -121,13 +165,34 @@ def test_the_diagnose_command_writes_the_anomalies_the_trend_and_the_plots(tmp_p
     out = tmp_path / "out"
     assert main(["diagnose", str(TRIPS / "F-9_tubing.toml"), "--inject", "ledge:100@271.16", "--out", str(out),
                  "--no-progress"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["diagnosis.json", "diagnosis.md", "friction.png", "hole.png"]
+    assert sorted(p.name for p in out.iterdir()) == ["diagnosis.json", "diagnosis.md", "friction.png", "hole.png",
+                                                     "well_friction.png"]
     data = json.loads((out / "diagnosis.json").read_text())
     [ledge] = [row for row in data["diagnoses"] if row["kind"] == "ledge"]
     assert min(abs(c["depth_m"] - 271.16) for c in ledge["candidates"]) < 0.5
     assert len(data["friction_trend"]["pulls"]) == data["strokes"] == 11
     assert "| ledge | 0." in (out / "diagnosis.md").read_text()
     assert "ledge (confidence" in capsys.readouterr().out
+    assert [t["trip"] for t in data["well_friction"]["trips"]] == ["F-9_tubing"] and data["well_friction"]["steps"] == []
+
+
+def test_diagnose_places_the_trip_after_the_earlier_trips_its_priors_name(tmp_path, capsys):
+    """F-4_stands after F-4 (tubing pulled the evening before) and F-4_tripin (run in that night):
+    its pulling strokes against F-4's, in the JSON, the Markdown and the output."""
+    import json
+
+    from hookload.cli import main
+
+    out = tmp_path / "out"
+    assert main(["diagnose", str(TRIPS / "F-4_stands.toml"), "--out", str(out), "--no-progress"]) == 0
+    well = json.loads((out / "diagnosis.json").read_text())["well_friction"]
+    assert [t["trip"] for t in well["trips"]] == ["F-4", "F-4_tripin", "F-4_stands"]
+    [step] = well["steps"]
+    assert (step["branch"], step["before"], step["after"]) == ("pulling", "F-4", "F-4_stands")
+    f4 = [p["factor"] for p in well["trips"][0]["pulls"]]
+    assert step["baseline_mean"] == pytest.approx(np.mean(f4)) and len(f4) == 41
+    assert "| F-4 | F-4_stands | pulling |" in (out / "diagnosis.md").read_text()
+    assert "F-4_stands pulling after F-4: mean" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("arguments, message", [

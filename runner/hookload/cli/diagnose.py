@@ -22,8 +22,10 @@ DESCRIPTION = (
     "whose passage explains each (the string's tally: the bit, each connection, the sections' shoulders; "
     "its uncertainty half a sampling interval's travel), whether later strokes are caught at the same "
     "depth, and the likely kind (ledge, key_seat, tight_hole, cuttings_bed, sticking) with its evidence "
-    "and a confidence, or undecided; and the friction factor fitted on each pull with a trend alarm. "
-    "Writes OUT/diagnosis.json, OUT/diagnosis.md, OUT/friction.png and OUT/hole.png. --inject adds a "
+    "and a confidence, or undecided; and the friction factor fitted on each pull with a trend alarm, "
+    "along the trip and after the well's earlier trips its [forecast] priors name. "
+    "Writes OUT/diagnosis.json, OUT/diagnosis.md, OUT/friction.png, OUT/well_friction.png and OUT/hole.png. "
+    "--inject adds a "
     "restriction of a kind to the log first.")
 EXAMPLE = "hookload diagnose scenarios/trips/F-9_tubing.toml --out results/F-9_tubing --inject ledge:100@271"
 
@@ -48,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
     from ..field.forecast import one_pull_ahead, prepare, prepared_priors
     from ..field.friction_trend import friction_trend
     from ..field.trip import TripError
+    from ..field.well_friction import earlier_trends, well_friction
 
     restriction = None
     if args.inject is not None:
@@ -81,8 +84,13 @@ def run(args: argparse.Namespace) -> int:
             forecasts = injected(trip, forecasts, placed)
         diagnoses = diagnose(trip, forecasts)
         trend = friction_trend(target, forecasts)
+        well = well_friction(trip.well or trip.name, [*earlier_trends(priors), (trip, trend)])
         with output_set():   # the table, the summary and the plots, or none
-            files = write_diagnosis(out, trip, len(forecasts), diagnoses, trend, args.inject)
+            files = write_diagnosis(out, trip, len(forecasts), diagnoses, trend, well, args.inject)
+    except TripError as error:
+        for line in error.lines:
+            print(f"error: {line}", file=sys.stderr)
+        return BAD_INPUT
     except (CalibrationError, KernelError, KeyboardInterrupt) as error:
         return failure_status(error, args.trip)
     for number, d in enumerate(diagnoses, start=1):
@@ -94,5 +102,10 @@ def run(args: argparse.Namespace) -> int:
     alarm = f"alarm at pull {trend.alarm}" if trend.alarm is not None else "no trend alarm"
     print(f"{trip.name} friction ({trend.parameter}) per pull: baseline {trend.baseline[0]:.4f} +/- "
           f"{trend.baseline[1]:.4f}, {alarm}")
+    for step in well.steps:
+        if step.after == trip.name:
+            across = "no trend alarm" if step.alarm is None else f"trend alarm at pull {step.alarm}"
+            print(f"{trip.name} {step.branch} after {step.before}: mean {step.mean:.4f} against {step.baseline[0]:.4f} "
+                  f"+/- {step.baseline[1]:.4f} ({step.rise:+.2f} scatters), {across}")
     print(f"results in {files['json'].parent}")
     return OK

@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
     from ..field.candidates import CANDIDATES, evaluate
     from ..field.candidates import section as candidates_section
     from ..field.diagnosis_injections import score as score_diagnosis
-    from ..field.diagnosis_report import FIELD_INJECTIONS, field_section
+    from ..field.diagnosis_report import FIELD_INJECTIONS, field_section, wells_section
     from ..field.forecast import load_priors, prepare
     from ..field.friction_trend import friction_trend
     from ..field.forecast_report import cross_trips, forecast_trip, section
@@ -51,6 +51,7 @@ def run(args: argparse.Namespace) -> int:
     from ..field.pulls import find_pulls
     from ..field.report import report_trip, write_report
     from ..field.trip import TripError, load_trip
+    from ..field.well_friction import wells
 
     files = sorted(args.trips.glob("*.toml")) if args.trips.is_dir() else []
     if not files:
@@ -94,8 +95,9 @@ def run(args: argparse.Namespace) -> int:
                       friction_trend(f.data, f.forecasts)) for f in forecasts]
         if say:
             say("diagnosis scored on every trip")
+        across = wells_section(wells([(trip, trend) for trip, _, trend in diagnoses]), args.out)
         page = write_report(args.out, reports, [*section(forecasts, crosses), *candidates_section(candidates),
-                                                *field_section(diagnoses)])
+                                                *field_section(diagnoses), *across])
     except CalibrationError as error:
         print(f"error: {error}", file=sys.stderr)
         return BAD_INPUT

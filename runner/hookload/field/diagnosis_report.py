@@ -1,6 +1,7 @@
-"""What ``hookload diagnose`` writes: diagnosis.json, diagnosis.md (the anomalies' table and the
-friction trend), friction.png (the factor per pull against bit depth and time, with its band)
-and hole.png (the well's vertical section with where each anomaly sits).
+"""What ``hookload diagnose`` writes: diagnosis.json, diagnosis.md (the anomalies' table, the
+friction trend and the friction across the well's trips), friction.png (the factor per pull
+against bit depth and time, with its band), well_friction.png (the same for the trip after the
+well's earlier trips) and hole.png (the well's vertical section with where each anomaly sits).
 
 Every file is written atomically (in the caller's :func:`atomic.output_set`); units are in the
 key and column names.
@@ -16,10 +17,14 @@ import numpy as np
 from ..atomic import write_text
 from .diagnosis import UNDECIDED, Diagnosis
 from .friction_trend import FrictionTrend
+from .well_friction import WellFriction, file_name
+from .well_friction import markdown as well_markdown
+from .well_friction import plot as plot_well
 from .outputs import _figure, _finite_json, _save, finish
 from .trip import Trip
 
 JSON_FILE, MARKDOWN_FILE, FRICTION_PLOT, HOLE_PLOT = "diagnosis.json", "diagnosis.md", "friction.png", "hole.png"
+WELL_PLOT = "well_friction.png"
 COLOURS = {"ledge": "tab:red", "key_seat": "tab:purple", "tight_hole": "tab:orange", "cuttings_bed": "tab:brown",
            "sticking": "tab:blue", UNDECIDED: "0.5"}
 LISTED_CANDIDATES = 5   # candidate depths written per anomaly in the table (all in the JSON)
@@ -41,12 +46,12 @@ def diagnosis_rows(diagnoses: list[Diagnosis]) -> list[dict]:
             for number, d in enumerate(diagnoses, start=1)]
 
 
-def summary(trip: Trip, strokes: int, diagnoses: list[Diagnosis], trend: FrictionTrend,
+def summary(trip: Trip, strokes: int, diagnoses: list[Diagnosis], trend: FrictionTrend, well: WellFriction,
             injected: str | None = None) -> dict:
     named = [d for d in diagnoses if d.kind != UNDECIDED]
     return {"trip": trip.name, "title": trip.title, "strokes": strokes, "injected": injected,
             "anomalies": len(diagnoses), "named": len(named),
-            "diagnoses": diagnosis_rows(diagnoses), "friction_trend": trend.as_dict()}
+            "diagnoses": diagnosis_rows(diagnoses), "friction_trend": trend.as_dict(), "well_friction": well.as_dict()}
 
 
 def _depths(d: Diagnosis) -> str:
@@ -57,7 +62,7 @@ def _depths(d: Diagnosis) -> str:
     return text + (f" (+{len(d.candidates) - len(shown)} more)" if len(d.candidates) > len(shown) else "")
 
 
-def markdown(data: dict, diagnoses: list[Diagnosis], trend: FrictionTrend) -> str:
+def markdown(data: dict, diagnoses: list[Diagnosis], trend: FrictionTrend, well: WellFriction) -> str:
     lines = [f"# Diagnosis of {data['trip']}", "", data["title"], ""]
     if data["injected"]:
         lines += [f"With an injected restriction: {data['injected']}.", ""]
@@ -79,7 +84,13 @@ def markdown(data: dict, diagnoses: list[Diagnosis], trend: FrictionTrend) -> st
     for pull, value in zip(trend.pulls, trend.cusum):
         lines.append(f"| {pull.number} | {pull.bit_depth_m:.1f} | {pull.factor:.4f} | {pull.sd:.4f} | "
                      f"{'-' if not math.isfinite(value) else f'{value:.2f}'} |")
-    return "\n".join(lines) + "\n"
+    earlier = ", ".join(t.name for t in well.trips if t.name != data["trip"]) or "none"
+    lines += ["", "## Friction across the well's trips", "",
+              f"Well {well.well}; the earlier trips the trip file's `[forecast] priors` name: {earlier}. Each trip's "
+              "strokes of each direction against the latest earlier trip's of the same direction (its mean and "
+              "scatter the baseline, a one-sided CUSUM of the later trip's factors, k = 0.5, h = 5).", "",
+              *well_markdown(well)]
+    return "\n".join(lines).rstrip() + "\n"
 
 
 def plot_friction(trend: FrictionTrend, title: str, band_sigma: float, path: Path) -> Path:
@@ -154,13 +165,14 @@ def plot_hole(trip: Trip, diagnoses: list[Diagnosis], path: Path) -> Path:
 
 
 def write_diagnosis(folder: Path, trip: Trip, strokes: int, diagnoses: list[Diagnosis], trend: FrictionTrend,
-                    injected: str | None = None) -> dict[str, Path]:
-    """Write the four files into ``folder``; their paths by name."""
+                    well: WellFriction, injected: str | None = None) -> dict[str, Path]:
+    """Write the five files into ``folder``; their paths by name."""
     folder = Path(folder)
-    data = summary(trip, strokes, diagnoses, trend, injected)
+    data = summary(trip, strokes, diagnoses, trend, well, injected)
     return {"json": write_text(folder / JSON_FILE, json.dumps(_finite_json(data), indent=2) + "\n"),
-            "markdown": write_text(folder / MARKDOWN_FILE, markdown(data, diagnoses, trend)),
+            "markdown": write_text(folder / MARKDOWN_FILE, markdown(data, diagnoses, trend, well)),
             "friction_plot": plot_friction(trend, trip.title, trip.band_sigma, folder / FRICTION_PLOT),
+            "well_plot": plot_well(well, folder / WELL_PLOT),
             "hole_plot": plot_hole(trip, diagnoses, folder / HOLE_PLOT)}
 
 
@@ -198,3 +210,21 @@ def field_section(rows: list[tuple[Trip, object, FrictionTrend]]) -> list[str]:
                      f"{within:.0f} % (of {errors.size}, {target:.1f} m) | {second:.0f} % | "
                      f"{scored.false_per_100:.1f} | {alarm} |")
     return [*lines, ""]
+
+
+WELLS_FOLDER = "wells"
+
+
+def wells_section(found: list[WellFriction], out: Path) -> list[str]:
+    """The Markdown of the field report's friction across each well's trips, each well's plot
+    written to ``out``/wells/<well>_friction.png."""
+    lines = ["## Friction across the trips of a well", "",
+             "Each trip's friction factor fitted per stroke (as `hookload diagnose` fits it) placed after the "
+             "well's earlier trips in log time; a trip's strokes of each direction are judged against the latest "
+             "earlier trip's of the same direction (its mean and scatter the baseline, a one-sided CUSUM of the "
+             "later trip's factors, k = 0.5, h = 5; `runner/hookload/field/well_friction.py`).", ""]
+    for well in found:
+        path = plot_well(well, Path(out) / WELLS_FOLDER / f"{file_name(well.well)}_friction.png")
+        lines += [f"### Well {well.well}", "", f"![friction across the trips of {well.well}]"
+                  f"({WELLS_FOLDER}/{path.name})", "", *well_markdown(well)]
+    return lines

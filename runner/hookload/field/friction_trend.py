@@ -39,13 +39,14 @@ ONE_FACTOR = "friction"
 @dataclass(frozen=True)
 class PullFriction:
     """One pull's friction factor: the pull's number, its start time (s from the log's start) and
-    bit depth (m MD), the factor and its standard deviation."""
+    bit depth (m MD), the factor and its standard deviation, and whether the stroke lowered."""
 
     number: int
     time_s: float
     bit_depth_m: float
     factor: float
     sd: float
+    lowering: bool = False
 
 
 @dataclass(frozen=True)
@@ -64,7 +65,7 @@ class FrictionTrend:
                 "baseline_pulls": min(BASELINE_PULLS, len(self.pulls)), "cusum_k": CUSUM_K, "cusum_h": CUSUM_H,
                 "alarm_pull": self.alarm,
                 "pulls": [{"pull": p.number, "time_s": p.time_s, "bit_depth_m": p.bit_depth_m, "factor": p.factor,
-                           "sd": p.sd, "cusum": None if not math.isfinite(s) else float(s)}
+                           "sd": p.sd, "lowering": p.lowering, "cusum": None if not math.isfinite(s) else float(s)}
                           for p, s in zip(self.pulls, self.cusum)]}
 
 
@@ -94,29 +95,41 @@ def pull_factor(data: TripData, index: int, held: dict[str, float], model: PullP
                       key=("pull friction", _known(data), index, tuple(sorted(others.items()))))
     fitted = fit(single, 1, [], (name,), model, prior=prior)
     return PullFriction(pull.number, pull.start_time_s, pull.bit_depth_start_m, float(fitted.values[0]),
-                        float(math.sqrt(fitted.covariance[0, 0])))
+                        float(math.sqrt(fitted.covariance[0, 0])), bool(pull.lowering))
 
 
 def _known(data: TripData) -> object:
     return id(data) if data.key is None else data.key
 
 
+def baseline(pulls: list[PullFriction]) -> tuple[float, float]:
+    """The mean of the pulls' factors and their scale: the factors' standard deviation, at least
+    the median of their fits' standard deviations (module description)."""
+    factors = np.array([p.factor for p in pulls])
+    sds = np.array([p.sd for p in pulls])
+    mean = float(factors.mean()) if factors.size else math.nan
+    spread = float(factors.std(ddof=1)) if factors.size > 1 else 0.0
+    return mean, (max(spread, float(np.median(sds))) if sds.size else math.nan)
+
+
+def cusum(pulls: list[PullFriction], mean: float, scale: float) -> tuple[np.ndarray, int | None]:
+    """The one-sided CUSUM of the pulls' factors' rise over ``mean`` in units of ``scale`` after
+    each pull, and the number of the first pull at which it passes :data:`CUSUM_H` (None: none)."""
+    found, alarm, total = np.empty(len(pulls)), None, 0.0
+    for k, pull in enumerate(pulls):
+        total = max(0.0, total + (pull.factor - mean) / scale - CUSUM_K)
+        found[k] = total
+        if alarm is None and total > CUSUM_H:
+            alarm = pull.number
+    return found, alarm
+
+
 def trend(parameter: str, pulls: list[PullFriction]) -> FrictionTrend:
     """The baseline, CUSUM and alarm of the pulls' factors (module description)."""
-    factors = np.array([p.factor for p in pulls])
-    base = factors[:BASELINE_PULLS]
-    sds = np.array([p.sd for p in pulls[:BASELINE_PULLS]])
-    mean = float(base.mean()) if base.size else math.nan
-    spread = float(base.std(ddof=1)) if base.size > 1 else 0.0
-    scale = max(spread, float(np.median(sds))) if sds.size else math.nan
-    cusum = np.full(factors.size, np.nan)
-    alarm, total = None, 0.0
-    for k in range(BASELINE_PULLS, factors.size):
-        total = max(0.0, total + (factors[k] - mean) / scale - CUSUM_K)
-        cusum[k] = total
-        if alarm is None and total > CUSUM_H:
-            alarm = pulls[k].number
-    return FrictionTrend(parameter, pulls, (mean, scale), cusum, alarm)
+    mean, scale = baseline(pulls[:BASELINE_PULLS])
+    after, alarm = cusum(pulls[BASELINE_PULLS:], mean, scale)
+    return FrictionTrend(parameter, pulls, (mean, scale), np.concatenate([np.full(min(BASELINE_PULLS, len(pulls)),
+                                                                                  np.nan), after]), alarm)
 
 
 def friction_trend(data: TripData, forecasts: list[PullForecast] = (),
