@@ -173,7 +173,8 @@ def test_the_diagnose_command_writes_the_anomalies_the_trend_and_the_plots(tmp_p
     assert len(data["friction_trend"]["pulls"]) == data["strokes"] == 11
     assert "| ledge | 0." in (out / "diagnosis.md").read_text()
     assert "ledge (confidence" in capsys.readouterr().out
-    assert [t["trip"] for t in data["well_friction"]["trips"]] == ["F-9_tubing"] and data["well_friction"]["steps"] == []
+    well = data["well_friction"]
+    assert [t["trip"] for t in well["trips"]] == ["F-9_tubing"] and well["steps"] == []
 
 
 def test_diagnose_places_the_trip_after_the_earlier_trips_its_priors_name(tmp_path, capsys):

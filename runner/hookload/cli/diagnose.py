@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
             forecasts = injected(trip, forecasts, placed)
         diagnoses = diagnose(trip, forecasts)
         trend = friction_trend(target, forecasts)
-        well = well_friction(trip.well or trip.name, [*earlier_trends(priors), (trip, trend)])
+        well = well_friction(trip.well or trip.name, [*earlier_trends(trip, priors), (trip, trend)])
         with output_set():   # the table, the summary and the plots, or none
             files = write_diagnosis(out, trip, len(forecasts), diagnoses, trend, well, args.inject)
     except TripError as error:

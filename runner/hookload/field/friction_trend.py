@@ -17,7 +17,7 @@ the start give neither a zero scale nor one below what a single pull's factor ca
 CUSUM of z_k = (mu_k - m0) / s0, S_k = max(0, S_(k-1) + z_k - k_ref), alarms at the first pull
 with S_k > h (Page, Biometrika 41, 1954; Montgomery, Introduction to Statistical Quality Control,
 6th ed., 2009, section 9.1: k_ref = 0.5 and h = 5 keep the in-control run length near 465 pulls
-for a normal z).
+for a normal z).  Across the trips of a well: :mod:`.well_friction`.
 """
 from __future__ import annotations
 

@@ -119,7 +119,8 @@ def well_friction(well: str, trips: list[tuple[Trip, FrictionTrend]]) -> WellFri
     """The trips (of one well) in the order of their logs, and each trip's strokes of each
     direction against the latest earlier trip with strokes of that direction fitting the same
     factor (module description)."""
-    ordered = sorted((TripFactors(trip.name, trip.log.start, found, trip.band_sigma) for trip, found in trips), key=lambda t: t.start)
+    ordered = sorted((TripFactors(trip.name, trip.log.start, found, trip.band_sigma) for trip, found in trips),
+                     key=lambda t: t.start)
     steps = []
     for at, later in enumerate(ordered):
         for lowering, branch in BRANCHES.items():
@@ -137,13 +138,14 @@ def well_friction(well: str, trips: list[tuple[Trip, FrictionTrend]]) -> WellFri
     return WellFriction(well, ordered, steps)
 
 
-def earlier_trends(priors: list[TripData]) -> list[tuple[Trip, FrictionTrend]]:
-    """The friction trend of each of a trip's ``priors`` (its ``[forecast] priors``, prepared), as
-    ``hookload diagnose`` makes it on that trip: forecast one pull ahead around its own priors (the
-    ones among ``priors`` reused, others read; raises TripError naming the item)."""
+def earlier_trends(trip: Trip, priors: list[TripData]) -> list[tuple[Trip, FrictionTrend]]:
+    """The friction trend of each of ``trip``'s ``priors`` (its ``[forecast] priors``, prepared)
+    of its own well, as ``hookload diagnose`` makes it on that trip: forecast one pull ahead around
+    its own priors (the ones among ``priors`` reused, others read; raises TripError naming the
+    item)."""
     known = {data.trip.path.resolve(): data for data in priors}
     found = []
-    for data in priors:
+    for data in (p for p in priors if p.trip.well == trip.well):
         own = [known.get(path.resolve()) for path in data.trip.priors]
         if None in own:
             own = [known.get(p.path.resolve()) or prepared(p) for p in load_priors(data.trip)]
