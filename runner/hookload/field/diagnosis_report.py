@@ -87,8 +87,8 @@ def markdown(data: dict, diagnoses: list[Diagnosis], trend: FrictionTrend, well:
     earlier = ", ".join(t.name for t in well.trips if t.name != data["trip"]) or "none"
     lines += ["", "## Friction across the well's trips", "",
               f"Well {well.well}; its earlier trips that the trip file's `[forecast] priors` name: {earlier}. "
-              "Each trip's strokes of each direction against the latest earlier trip's of the same direction (its mean and "
-              "scatter the baseline, a one-sided CUSUM of the later trip's factors, k = 0.5, h = 5).", "",
+              "Each trip's strokes of each direction against the latest earlier trip's of the same direction (its "
+              "mean and scatter the baseline, a one-sided CUSUM of the later trip's factors, k = 0.5, h = 5).", "",
               *well_markdown(well)]
     return "\n".join(lines).rstrip() + "\n"
 
