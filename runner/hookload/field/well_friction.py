@@ -7,8 +7,8 @@ deteriorating" from one trip to the next as along one (the thesis, section 2.3.5
 Hedayati & Choo, SPE 22551, 1991).  A trip is compared with the latest earlier trip of the well
 that fits the same factor on strokes of the same direction: pick-up (pulling) and slack-off
 (lowering) factors back-calculated in the same hole differ as the model's two branches do
-(F-4: 0.186 pulling out, 0.223 running in the next night), so a trip in after a trip out would
-read a "rise" that is no change of the hole.  The earlier trip's factors of that direction give
+(F-4's tubing pulled and the string run in the next night, docs/field/README.md), so a trip in
+after a trip out would read a "rise" that is no change of the hole.  The earlier trip's factors of that direction give
 the baseline (:func:`.friction_trend.baseline`: their mean, their scale at least the median of
 their fits' standard deviations), and the one-sided CUSUM of the later trip's factors over it
 (:func:`.friction_trend.cusum`, k = 0.5, h = 5: Page 1954, Montgomery 2009, section 9.1) alarms at
