@@ -116,9 +116,11 @@ function friction(state) {
     }
   }
   // the alarm as it was raised (the factors are fitted again as pulls come, with the latest fit's other values)
+  // (past the events the page lists, the trend's own alarm pull)
   const raised = state.events.find(e => e.alarm === "friction_trend");
-  alarmText.hidden = !raised;
-  alarmText.textContent = raised ? raised.message : "";
+  alarmText.hidden = !raised && !alarm;
+  alarmText.textContent = raised ? raised.message : alarm ? `friction trend: alarm at pull ${alarm.pull}, ` +
+    `${alarm.factor.toFixed(3)} against the baseline ${mean.toFixed(3)} +/- ${scatter.toFixed(3)}` : "";
   Plotly.react("friction", traces, {
     shapes: shapes, margin: {t: 10, r: 10, b: 45, l: 60}, legend: {orientation: "h", y: -0.25},
     xaxis: {domain: [0, 0.48], autorange: "reversed", title: {text: "bit depth at the pull's start (m MD)"}},
