@@ -17,7 +17,7 @@ the start give neither a zero scale nor one below what a single pull's factor ca
 CUSUM of z_k = (mu_k - m0) / s0, S_k = max(0, S_(k-1) + z_k - k_ref), alarms at the first pull
 with S_k > h (Page, Biometrika 41, 1954; Montgomery, Introduction to Statistical Quality Control,
 6th ed., 2009, section 9.1: k_ref = 0.5 and h = 5 keep the in-control run length near 465 pulls
-for a normal z).
+for a normal z).  Across the trips of a well: :mod:`.well_friction`.
 """
 from __future__ import annotations
 
@@ -39,13 +39,14 @@ ONE_FACTOR = "friction"
 @dataclass(frozen=True)
 class PullFriction:
     """One pull's friction factor: the pull's number, its start time (s from the log's start) and
-    bit depth (m MD), the factor and its standard deviation."""
+    bit depth (m MD), the factor and its standard deviation, and whether the stroke lowered."""
 
     number: int
     time_s: float
     bit_depth_m: float
     factor: float
     sd: float
+    lowering: bool = False
 
 
 @dataclass(frozen=True)
@@ -64,7 +65,7 @@ class FrictionTrend:
                 "baseline_pulls": min(BASELINE_PULLS, len(self.pulls)), "cusum_k": CUSUM_K, "cusum_h": CUSUM_H,
                 "alarm_pull": self.alarm,
                 "pulls": [{"pull": p.number, "time_s": p.time_s, "bit_depth_m": p.bit_depth_m, "factor": p.factor,
-                           "sd": p.sd, "cusum": None if not math.isfinite(s) else float(s)}
+                           "sd": p.sd, "lowering": p.lowering, "cusum": None if not math.isfinite(s) else float(s)}
                           for p, s in zip(self.pulls, self.cusum)]}
 
 
@@ -78,41 +79,57 @@ def pull_factors(data: TripData, forecasts: list[PullForecast] = (), model: Pull
                  ) -> tuple[str, list[PullFriction]]:
     """The friction factor fitted on each pull of ``data`` alone (module description)."""
     model = model or PullPredictions()
+    held = forecasts[-1].fit.as_dict() if forecasts else {}
+    return trend_parameter(data), [pull_factor(data, index, held, model) for index in range(len(data.pulls))]
+
+
+def pull_factor(data: TripData, index: int, held: dict[str, float], model: PullPredictions) -> PullFriction:
+    """The trend's factor fitted on pull ``index`` of ``data`` alone, the other fitted parameters
+    of ``held`` (all but the friction factors: a BHA's or a section's mass) applied first."""
     name = trend_parameter(data)
-    others = {key: value for key, value in (forecasts[-1].fit.as_dict() if forecasts else {}).items()
-              if key != name and key not in (*FRICTION_FACTORS, ONE_FACTOR)}
+    others = {key: value for key, value in held.items() if key != name and key not in (*FRICTION_FACTORS, ONE_FACTOR)}
     trip = applied(data.trip, others)
     prior = (np.array([current_value(trip, name)]), np.array([PRIOR_SD[name]]))
-    found = []
-    for index, pull in enumerate(data.pulls):
-        single = TripData(trip, [pull], data.slips, data.reading, [data.compared[index]],
-                          key=("pull friction", _known(data), index))
-        fitted = fit(single, 1, [], (name,), model, prior=prior)
-        found.append(PullFriction(pull.number, pull.start_time_s, pull.bit_depth_start_m, float(fitted.values[0]),
-                                  float(math.sqrt(fitted.covariance[0, 0]))))
-    return name, found
+    pull = data.pulls[index]
+    single = TripData(trip, [pull], data.slips, data.reading, [data.compared[index]],
+                      key=("pull friction", _known(data), index, tuple(sorted(others.items()))))
+    fitted = fit(single, 1, [], (name,), model, prior=prior)
+    return PullFriction(pull.number, pull.start_time_s, pull.bit_depth_start_m, float(fitted.values[0]),
+                        float(math.sqrt(fitted.covariance[0, 0])), bool(pull.lowering))
 
 
 def _known(data: TripData) -> object:
     return id(data) if data.key is None else data.key
 
 
+def baseline(pulls: list[PullFriction]) -> tuple[float, float]:
+    """The mean of the pulls' factors and their scale: the factors' standard deviation, at least
+    the median of their fits' standard deviations (module description)."""
+    factors = np.array([p.factor for p in pulls])
+    sds = np.array([p.sd for p in pulls])
+    mean = float(factors.mean()) if factors.size else math.nan
+    spread = float(factors.std(ddof=1)) if factors.size > 1 else 0.0
+    return mean, (max(spread, float(np.median(sds))) if sds.size else math.nan)
+
+
+def cusum(pulls: list[PullFriction], mean: float, scale: float) -> tuple[np.ndarray, int | None]:
+    """The one-sided CUSUM of the pulls' factors' rise over ``mean`` in units of ``scale`` after
+    each pull, and the number of the first pull at which it passes :data:`CUSUM_H` (None: none)."""
+    found, alarm, total = np.empty(len(pulls)), None, 0.0
+    for k, pull in enumerate(pulls):
+        total = max(0.0, total + (pull.factor - mean) / scale - CUSUM_K)
+        found[k] = total
+        if alarm is None and total > CUSUM_H:
+            alarm = pull.number
+    return found, alarm
+
+
 def trend(parameter: str, pulls: list[PullFriction]) -> FrictionTrend:
     """The baseline, CUSUM and alarm of the pulls' factors (module description)."""
-    factors = np.array([p.factor for p in pulls])
-    base = factors[:BASELINE_PULLS]
-    sds = np.array([p.sd for p in pulls[:BASELINE_PULLS]])
-    mean = float(base.mean()) if base.size else math.nan
-    spread = float(base.std(ddof=1)) if base.size > 1 else 0.0
-    scale = max(spread, float(np.median(sds))) if sds.size else math.nan
-    cusum = np.full(factors.size, np.nan)
-    alarm, total = None, 0.0
-    for k in range(BASELINE_PULLS, factors.size):
-        total = max(0.0, total + (factors[k] - mean) / scale - CUSUM_K)
-        cusum[k] = total
-        if alarm is None and total > CUSUM_H:
-            alarm = pulls[k].number
-    return FrictionTrend(parameter, pulls, (mean, scale), cusum, alarm)
+    mean, scale = baseline(pulls[:BASELINE_PULLS])
+    after, alarm = cusum(pulls[BASELINE_PULLS:], mean, scale)
+    return FrictionTrend(parameter, pulls, (mean, scale), np.concatenate([np.full(min(BASELINE_PULLS, len(pulls)),
+                                                                                  np.nan), after]), alarm)
 
 
 def friction_trend(data: TripData, forecasts: list[PullForecast] = (),
@@ -121,18 +138,26 @@ def friction_trend(data: TripData, forecasts: list[PullForecast] = (),
     return trend(*pull_factors(data, forecasts, model))
 
 
-def with_friction_rise(data: TripData, start: int, rise: float, over: int, value: float,
-                       model: PullPredictions | None = None) -> TripData:
-    """``data`` with the measured loads of the pulls from position ``start`` on raised as the
-    model raises them when the trend's factor grows from ``value`` by ``rise`` (a fraction) over
-    ``over`` pulls (linearly, then held): the load difference the model gives at the two factors,
-    added to every sample of the pull."""
+def friction_rise(data: TripData, start: int, rise: float, over: int, value: float,
+                  model: PullPredictions | None = None) -> dict[int, float]:
+    """The load (N) the model adds to each pull from position ``start`` on when the trend's factor
+    grows from ``value`` by ``rise`` (a fraction) over ``over`` pulls (linearly, then held): the
+    difference of its loads at the two factors, by pull position."""
     model = model or PullPredictions()
     name = trend_parameter(data)
-    compared = list(data.compared)
+    lifts = {}
     for index in range(start, len(data.pulls)):
         grown = value * (1.0 + rise * min(1.0, (index - start + 1) / over))
-        lift = model.pull(data, index, {name: grown}) - model.pull(data, index, {name: value})
+        lifts[index] = model.pull(data, index, {name: grown}) - model.pull(data, index, {name: value})
+    return lifts
+
+
+def with_friction_rise(data: TripData, start: int, rise: float, over: int, value: float,
+                       model: PullPredictions | None = None) -> TripData:
+    """``data`` with the measured loads of the pulls raised by :func:`friction_rise` (the same
+    load added to every sample of a pull)."""
+    compared = list(data.compared)
+    for index, lift in friction_rise(data, start, rise, over, value, model).items():
         c = compared[index]
         compared[index] = replace(c, measured_steady=c.measured_steady + lift, measured_moving=c.measured_moving + lift)
     return replace(data, compared=compared, key=("friction rise", _known(data), start, rise, over))
