@@ -368,3 +368,22 @@ def test_another_log_takes_the_place_of_the_files_whole_log(tmp_path):
                                                                                     "F-4.toml"),
                  "--out", str(out), "--no-progress"]) == 0
     assert (out / "cross_trip.csv").read_text().count("\n") == 2   # the window's one pull
+
+
+def test_a_later_window_named_with_log_has_the_files_own_windows_as_its_prior(tmp_path):
+    """A trip file of F-7's first window, forecast on its later window (--log): the file's own log
+    ends before that window starts, so it is the first prior (the same string in the same hole);
+    F-7.toml, whose windows include that later one, has none (it would see the pulls it predicts)."""
+    text = (ROOT / "scenarios" / "trips" / "F-7.toml").read_text()
+    text = text.replace("../../data/", f"{ROOT}/data/").replace("../rigs/", f"{ROOT}/scenarios/rigs/")
+    text = re.sub(r"later_windows = \[[^\]]*\]\n", "", text)
+    text = re.sub(r"stroke_medians = \[[^\]]*\]", "stroke_medians = []", text, flags=re.S).replace(
+        "stroke_medians = []", "")
+    first = tmp_path / "F-7_first.toml"
+    first.write_text(text)
+    later = ROOT / "data" / "volve" / "F-7" / "F-7_tripout_20160729T0503.csv"
+    own = load_trip(first)
+    priors = load_priors(load_trip(first, log_file=later))
+    assert [prior.path for prior in priors] == [first] and priors[0].log.time_s.size == own.log.time_s.size
+    assert load_priors(load_trip(ROOT / "scenarios" / "trips" / "F-7.toml", log_file=later)) == []
+    assert load_priors(own) == []

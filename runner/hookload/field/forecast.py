@@ -40,6 +40,7 @@ below its forecast (weight taken by a ledge or tight spot).
 """
 from __future__ import annotations
 
+import datetime
 import math
 from dataclasses import dataclass, replace
 from typing import Callable
@@ -438,12 +439,19 @@ def prepared_priors(trip: Trip) -> list[TripData]:
 
 def load_priors(trip: Trip) -> list[Trip]:
     """The trips ``trip``'s ``[forecast] priors`` name, read and checked: each of the same well
-    (unless ``other_wells = true``) and earlier than ``trip``; raises TripError naming the item."""
+    (unless ``other_wells = true``) and earlier than ``trip``; raises TripError naming the item.
+    A trip read from another log than its file's (``--log``: a later window of the same trip)
+    has the file's own log as its first prior where that log ends before the other begins: the
+    same string in the same hole, fitted on the windows the file names."""
     from ..paths import display_path
     from .trip import TripError, load_trip
 
     file = display_path(trip.path)
     priors, lines = [], []
+    if trip.log_replaced:
+        own = load_trip(trip.path)
+        if own.log.start + datetime.timedelta(seconds=float(own.log.time_s[-1])) < trip.log.start:
+            priors.append(own)
     for index, path in enumerate(trip.priors):
         key = f"{file}: forecast.priors[{index}]"
         try:

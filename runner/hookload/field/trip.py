@@ -314,6 +314,7 @@ class Trip:
     expected: ExpectedHookLoad | None
     min_pull_length: float = 3.0
     efficiency_from_log: bool = False   # the sheave efficiency read off this log's empty block
+    log_replaced: bool = False   # another log (--log) in place of the file's own
     min_speed: float = 0.02
     out_of_slips_above: float | None = None
     overpull_threshold: float = 50e3
@@ -656,7 +657,8 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         fitted_with=tuple(target for key, target in files.items() if key.startswith("calibration.with")),
         other_well_priors=forecast.get("other_wells", False), band_sigma=forecast.get("band_sigma", 2.0),
         windows=tuple(windows), lowering=pulls.get("lowering", False), pumping=pulls.get("pumping", False),
-        stroke_medians=tuple(stroke for key in read if key.startswith("log.stroke_medians") for stroke in read[key]))
+        stroke_medians=tuple(stroke for key in read if key.startswith("log.stroke_medians") for stroke in read[key]),
+        log_replaced=log_file is not None)
     if rig["travelling_equipment_weight_kN"] == FROM_LOG:
         tare = empty_block(trip).at_rest_N
         if not math.isfinite(tare):
