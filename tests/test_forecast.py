@@ -387,3 +387,11 @@ def test_a_later_window_named_with_log_has_the_files_own_windows_as_its_prior(tm
     assert [prior.path for prior in priors] == [first] and priors[0].log.time_s.size == own.log.time_s.size
     assert load_priors(load_trip(ROOT / "scenarios" / "trips" / "F-7.toml", log_file=later)) == []
     assert load_priors(own) == []
+
+
+def test_a_window_of_fewer_than_six_pulls_says_it_has_none_to_score_from_the_sixth(tmp_path, capsys):
+    later = ROOT / "data" / "volve" / "F-4" / "F-4_tripout_20161005T0921.csv"
+    assert main(["forecast", str(ROOT / "scenarios" / "trips" / "F-4_stands.toml"), "--log", str(later),
+                 "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "F-4_stands from the 6th pull: no pull to score (1 in all)" in out and "nan" not in out, out

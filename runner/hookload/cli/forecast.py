@@ -126,11 +126,16 @@ def run(args: argparse.Namespace) -> int:
         print(f"{trip.name}: pull {entry.pull.number} left out: {entry.reason}")
     for key in ("all_pulls", "from_the_6th_pull"):
         block = summary[key]
+        if not block["pulls"]:
+            print(f"{trip.name} {key.replace('_', ' ')}: no pull to score ({len(forecasts)} in all)")
+            continue
         print(f"{trip.name} {key.replace('_', ' ')}: {block['pulls']} pulls, steady RMS "
               f"{block['steady_rms_percent']:.2f} % ({block['steady_rms_kN']:.1f} kN), every moving sample "
               f"{block['moving_rms_percent']:.2f} %, inside the band {block['inside_band_percent']:.0f} %, "
               f"flagged {block['flagged_pulls'] or 'none'}")
     for key, block in summary.get("stroke_medians", {}).items():
+        if not block["strokes"]:
+            continue
         print(f"{trip.name} {key.replace('_', ' ')} against the data's stroke medians: {block['strokes']} strokes, "
               f"RMS {block['rms_percent']:.2f} % of the hook load ({block['rms_kN']:.1f} kN), "
               f"{block['rms_percent_of_string_weight']:.2f} % of the string's weight")
