@@ -84,7 +84,7 @@ def markdown(data: dict, diagnoses: list[Diagnosis], trend: FrictionTrend) -> st
 
 def plot_friction(trend: FrictionTrend, title: str, band_sigma: float, path: Path) -> Path:
     """The factor per pull with its band against bit depth and against time."""
-    plt, figure, axes = _figure(1, 2, figsize=(10, 4.6), sharey=True)
+    figure, axes = _figure(1, 2, figsize=(10, 4.6), sharey=True)
     factor = np.array([p.factor for p in trend.pulls])
     sd = np.array([p.sd for p in trend.pulls])
     depth = np.array([p.bit_depth_m for p in trend.pulls])
@@ -106,7 +106,7 @@ def plot_friction(trend: FrictionTrend, title: str, band_sigma: float, path: Pat
     axes[0].set_title(title, fontsize=9, loc="left")
     finish(figure, axes[0], "Each point: the friction factor fitted on that pull alone (the forecaster's fit), its "
            "band the fit's standard deviation; the alarm is a one-sided CUSUM of the rise over the baseline's scatter.")
-    return _save(plt, figure, path)
+    return _save(figure, path)
 
 
 def section_path(trip: Trip) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -123,7 +123,7 @@ def section_path(trip: Trip) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def plot_hole(trip: Trip, diagnoses: list[Diagnosis], path: Path) -> Path:
     """The well's vertical section with each anomaly's candidate depths marked by its kind."""
-    plt, figure, ax = _figure(figsize=(7, 6.4))
+    figure, ax = _figure(figsize=(7, 6.4))
     md, tvd, across = section_path(trip)
     deepest = trip.deepest_bit_depth
     inside = md <= deepest + 50.0
@@ -150,7 +150,7 @@ def plot_hole(trip: Trip, diagnoses: list[Diagnosis], path: Path) -> Path:
     finish(figure, ax, "Each marker: a hole depth that explains an anomaly's catches (numbered as in "
            "diagnosis.md; hollow: undecided kind); joints of one length repeat a restriction's candidates one "
            "joint apart.")
-    return _save(plt, figure, path)
+    return _save(figure, path)
 
 
 def write_diagnosis(folder: Path, trip: Trip, strokes: int, diagnoses: list[Diagnosis], trend: FrictionTrend,

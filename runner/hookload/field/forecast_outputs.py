@@ -126,7 +126,7 @@ def plot_forecast(forecasts: list[PullForecast], title: str, path: Path, left_ou
     predicted = np.array([_kn(f.predicted_N) for f in forecasts])
     band = np.array([_kn(f.band_N) for f in forecasts])
     measured = np.array([_kn(f.measured_N) for f in forecasts])
-    plt, figure, (loads, errors) = _figure(1, 2, figsize=(10, 6.6), sharey=True)
+    figure, (loads, errors) = _figure(1, 2, figsize=(10, 6.6), sharey=True)
     loads.fill_betweenx(depths, predicted - band, predicted + band, color="tab:blue", alpha=0.25,
                         label="forecast band (before the pull)")
     loads.plot(predicted, depths, "-", color="tab:blue", lw=1.0, label="forecast")
@@ -188,7 +188,7 @@ def plot_forecast(forecasts: list[PullForecast], title: str, path: Path, left_ou
                           f"of {OVERPULL_LENGTH_M:g} m standing beyond the band updated with the pull's other samples "
                           "is flagged (right: each pull's highest stretch, triangles); right: measured minus "
                           "forecast (kN). A band wider than the axis is named at its edge.", ncol=3)
-    return _save(plt, figure, path)
+    return _save(figure, path)
 
 
 def cross_trip_row(cross: CrossTrip, target: TripData) -> dict:
@@ -236,7 +236,7 @@ def plot_cross_trip(cross: CrossTrip, columns: dict, path: Path) -> Path:
     depths = np.array(columns["bit_depth_start_m"])
     predicted, measured = np.array(columns["predicted_hook_load_kN"]), np.array(columns["measured_hook_load_kN"])
     medians = np.array(columns["stroke_median_kN"], dtype=float)
-    plt, figure, (loads, errors) = _figure(1, 2, figsize=(10, 6.2), sharey=True)
+    figure, (loads, errors) = _figure(1, 2, figsize=(10, 6.2), sharey=True)
     loads.plot(predicted, depths, "-", color="tab:blue", lw=1.0, label=f"predicted with {cross.source}'s fit")
     loads.plot(measured, depths, "o", ms=4, color="tab:orange", label="measured (median of the moving samples)")
     if np.isfinite(medians).any():
@@ -255,4 +255,4 @@ def plot_cross_trip(cross: CrossTrip, columns: dict, path: Path) -> Path:
                           "data's own stroke median at the bit depth where it starts (m MD); line: the model's steady "
                           "load with the parameters fitted on all of the other trip; right: measured minus "
                           "predicted (kN).", ncol=3)
-    return _save(plt, figure, path)
+    return _save(figure, path)

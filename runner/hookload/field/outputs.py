@@ -115,13 +115,13 @@ def write_replay(result: Replay, folder: Path) -> dict[str, Path]:
     return written
 
 
-def _figure(*args, **kwargs):
-    import matplotlib
+def _figure(*args, figsize: tuple[float, float], **kwargs):
+    """A figure of ``figsize`` (in) and its axes (``Figure.subplots`` of ``args`` and ``kwargs``),
+    drawn by Agg when saved: no pyplot, whose state machine and import only cost time here."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt, *plt.subplots(*args, **kwargs)
+    figure = Figure(figsize=figsize)
+    return figure, figure.subplots(*args, **kwargs)
 
 
 SPLIT_GAP_M = 1.5      # m: a pull that starts this close to where the one before it ended continues it
@@ -158,19 +158,16 @@ def finish(figure, legend_axes, caption: str, ncol: int = 3) -> None:
     figure.tight_layout(rect=(0.0, (caption_in + legend_in) / height, 1.0, 1.0))
 
 
-def _save(plt, figure, path: Path) -> Path:
+def _save(figure, path: Path) -> Path:
     def writer(temporary: Path) -> None:
         figure.savefig(temporary, format="png", dpi=110, metadata={"Software": None})
 
-    try:
-        return write_with(path, writer)
-    finally:
-        plt.close(figure)
+    return write_with(path, writer)
 
 
 def plot_replay(result: Replay, path: Path) -> Path:
     """Measured and predicted hook load against time, flagged pulls marked."""
-    plt, figure, axis = _figure(figsize=(11, 5.2))
+    figure, axis = _figure(figsize=(11, 5.2))
     hours = result.time_s / 3600.0
     axis.plot(hours, result.measured / 1e3, color="0.45", lw=0.8, label="measured (rig log)")
     axis.plot(hours, result.predicted / 1e3, color="tab:blue", lw=1.0, label="predicted (model)")
@@ -185,7 +182,7 @@ def plot_replay(result: Replay, path: Path) -> Path:
     finish(figure, axis, "Hook load (kN) as the rig logged it and as the dynamic model predicts it, driven by the "
                          "logged block position, at every sample of the trip; a shaded span is a pull whose "
                          "overpull is flagged.", ncol=3)
-    return _save(plt, figure, path)
+    return _save(figure, path)
 
 
 def plot_broomstick(result: Replay, path: Path) -> Path:
@@ -199,8 +196,10 @@ def plot_broomstick(result: Replay, path: Path) -> Path:
     speed = float(np.median([pull.speed_m_per_s for pull in strokes]))
     stroke = float(np.median([pull.length_m for pull in strokes]))
     grid = np.linspace(depths.min(), depths.max(), 8)
-    plt, figure, axis = _figure(figsize=(7.0, 8.0))
-    colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(BROOMSTICK_FACTORS)))
+    figure, axis = _figure(figsize=(7.0, 8.0))
+    from matplotlib import colormaps
+
+    colours = colormaps["viridis"](np.linspace(0.0, 0.9, len(BROOMSTICK_FACTORS)))
     for factor, colour in zip(BROOMSTICK_FACTORS, colours):
         friction = trip.friction.with_factors(cased_hole=factor, open_hole=factor)
         for sign, style in ((1, "-"), (-1, "--")):
@@ -232,13 +231,13 @@ def plot_broomstick(result: Replay, path: Path) -> Path:
                          "(m MD), pulls and lowering strokes apart; lines: the model's steady load at the median "
                          "stroke speed for each friction factor (cased and open hole alike), pulling (solid) and "
                          "lowering (dashed), and the string's free-hanging weight (dotted).", ncol=2)
-    return _save(plt, figure, path)
+    return _save(figure, path)
 
 
 def plot_calibration(calibration, pulls, path: Path) -> Path:
     """Measured and fitted steady loads of the strokes, and their residuals, against bit depth."""
     depths = [pull.bit_depth_start_m for pull in pulls]
-    plt, figure, (loads, residuals) = _figure(1, 2, figsize=(9, 5.6), sharey=True)
+    figure, (loads, residuals) = _figure(1, 2, figsize=(9, 5.6), sharey=True)
     loads.plot(calibration.measured / 1e3, depths, "o", ms=4, color="tab:orange", label="measured")
     loads.plot(calibration.predicted / 1e3, depths, "-", color="tab:blue", label="fitted model")
     loads.set_xlabel("steady hook load (kN)")
@@ -254,4 +253,4 @@ def plot_calibration(calibration, pulls, path: Path) -> Path:
     finish(figure, loads, "Points: each stroke's measured hook load (kN, the median of its moving samples) at the "
                           "bit depth where it starts (m MD); line: the model fitted on all of them (least squares); "
                           "right: measured minus fitted (kN).", ncol=2)
-    return _save(plt, figure, path)
+    return _save(figure, path)
