@@ -8,6 +8,7 @@ wrong; accepted: ...`` in a :class:`TripError`; nothing is run before the whole 
 """
 from __future__ import annotations
 
+import csv
 import datetime
 import math
 import tomllib
@@ -435,31 +436,60 @@ def rig_description(table: dict, rig_file: Path | None, file: str) -> dict:
     return rig
 
 
-def _expected(path: Path, config: dict, log: TimeLog) -> ExpectedHookLoad:
-    import pandas as pd
-
+def _number(text: str) -> float:
+    """A cell as a number, NaN where it is none (empty, or not a number)."""
     try:
-        table = pd.read_csv(path)
-    except (OSError, ValueError, UnicodeDecodeError) as error:
+        return float(text)
+    except ValueError:
+        return math.nan
+
+
+def _expected(path: Path, config: dict, log: TimeLog) -> ExpectedHookLoad:
+    """The service company's expected load: a CSV of UTC times (ISO 8601) and numbers, a cell that
+    is not a number read as missing, the rows inside the log's time span."""
+    try:
+        with path.open(encoding="utf-8-sig", newline="") as handle:
+            rows = [row for row in csv.reader(handle) if row]
+    except (OSError, UnicodeDecodeError, csv.Error) as error:
         raise FieldDataError(f"{path.name}: not a readable CSV ({error}); accepted: a CSV file") from None
+    if not rows:
+        raise FieldDataError(f"{path.name}: not a readable CSV (no header row); accepted: a CSV file")
+    headers, rows = rows[0], rows[1:]
+    for number, row in enumerate(rows, start=1):
+        if len(row) > len(headers):
+            raise FieldDataError(f"{path.name}: not a readable CSV (row {number} has {len(row)} values, the header "
+                                 f"{len(headers)}); accepted: a CSV file")
     optional = [config[key] for key in ("bit_depth_column", "pulling_median_column") if key in config]
     for column in (config["time_column"], config["column"], *optional):
-        if column not in table.columns:
-            raise FieldDataError(f"{path.name}: no column {column!r}; accepted: {', '.join(table.columns)}")
-    times = pd.to_datetime(table[config["time_column"]], utc=True, errors="coerce")
-    values = pd.to_numeric(table[config["column"]], errors="coerce")
-    if times.isna().any():
-        raise FieldDataError(f"{path.name}, column {config['time_column']!r}, row "
-                             f"{int(times.isna().idxmax()) + 1}: not a time; accepted: ISO 8601 UTC times")
-    seconds = (times - pd.Timestamp(log.start)).dt.total_seconds().to_numpy()
-    inside = (seconds >= 0.0) & (seconds <= log.time_s[-1]) & values.notna().to_numpy()
+        if column not in headers:
+            raise FieldDataError(f"{path.name}: no column {column!r}; accepted: {', '.join(headers)}")
+
+    def cells(column: str) -> list[str]:
+        index = headers.index(column)
+        return [row[index] if index < len(row) else "" for row in rows]
+
+    seconds = []
+    for number, text in enumerate(cells(config["time_column"]), start=1):
+        try:
+            moment = datetime.datetime.fromisoformat(text.strip())
+        except ValueError:
+            moment = None
+        if moment is None:
+            raise FieldDataError(f"{path.name}, column {config['time_column']!r}, row {number}: not a time; "
+                                 "accepted: ISO 8601 UTC times")
+        if moment.tzinfo is None:   # a time without an offset is UTC
+            moment = moment.replace(tzinfo=datetime.timezone.utc)
+        seconds.append((moment - log.start).total_seconds())
+    seconds = np.array(seconds, dtype=float)
+    values = np.array([_number(text) for text in cells(config["column"])], dtype=float)
+    inside = (seconds >= 0.0) & (seconds <= log.time_s[-1]) & ~np.isnan(values)
 
     def column(key: str, scale: float) -> np.ndarray:
         if key not in config:
             return np.full(int(inside.sum()), np.nan)
-        return pd.to_numeric(table[config[key]], errors="coerce").to_numpy(float)[inside] * scale
+        return np.array([_number(text) for text in cells(config[key])], dtype=float)[inside] * scale
 
-    return ExpectedHookLoad(path.name, seconds[inside], values.to_numpy(float)[inside] * 1e3,
+    return ExpectedHookLoad(path.name, seconds[inside], values[inside] * 1e3,
                             column("bit_depth_column", 1.0), column("pulling_median_column", 1e3))
 
 
