@@ -8,10 +8,13 @@ when interrupted.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from .replay import BAD_INPUT, FAILED, INTERRUPTED, OK
+from .run import positive_int
 
 NAME = "field"
 HELP = "calibrate and replay every real trip and write the report on rig data"
@@ -34,23 +37,37 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="folder for the report (default: %(default)s)")
     parser.add_argument("--no-progress", action="store_true", help="no progress messages")
     parser.add_argument("--strict", action="store_true", help="exit 1 if a target of a trip fails")
+    parser.add_argument("--jobs", "-j", type=positive_int, metavar="N",
+                        help="parallel processes (default: CPU count); the report is the same whichever N")
+
+
+def _forecast_and_diagnose(data, priors: list, out: Path, say):
+    """One trip forecast one pull ahead (written into ``out``), its diagnosis scored on injected
+    restrictions and its friction trend."""
+    from ..field.diagnosis_injections import score as score_diagnosis
+    from ..field.diagnosis_report import FIELD_INJECTIONS
+    from ..field.forecast_report import forecast_trip
+    from ..field.friction_trend import friction_trend
+
+    report = forecast_trip(data, priors, out, say)
+    return report, score_diagnosis(data.trip, report.forecasts, count=FIELD_INJECTIONS), \
+        friction_trend(data, report.forecasts)
 
 
 def run(args: argparse.Namespace) -> int:
     from hookload_physics.kernel import KernelError
 
     from ..field.calibration import CalibrationError, fitted_with
-    from ..field.candidates import CANDIDATES, evaluate
+    from ..field.candidates import CANDIDATES, evaluate, one_ahead_scores
     from ..field.candidates import section as candidates_section
-    from ..field.diagnosis_injections import score as score_diagnosis
-    from ..field.diagnosis_report import FIELD_INJECTIONS, field_section
+    from ..field.diagnosis_report import field_section
     from ..field.forecast import load_priors, prepare
-    from ..field.friction_trend import friction_trend
-    from ..field.forecast_report import cross_trips, forecast_trip, section
+    from ..field.forecast_report import cross_trips, section
     from ..field.model import check_model, check_pulls
     from ..field.pulls import find_pulls
     from ..field.report import report_trip, write_report
     from ..field.trip import TripError, load_trip
+    from ..field.workers import run_parts
 
     files = sorted(args.trips.glob("*.toml")) if args.trips.is_dir() else []
     if not files:
@@ -82,16 +99,26 @@ def run(args: argparse.Namespace) -> int:
         # a trip fitted together with another of the folder uses the folder's copy of it, whose predictions are kept
         together = {name: [datas.get(other.trip.path.resolve(), other) for other in others]
                     for name, others in together.items()}
-        reports = [report_trip(trip, pulls, slips, args.out / trip.name, say, together[trip.name])
-                   for trip, pulls, slips in checked]
-        forecasts = []
-        for data in datas.values():
-            priors = [datas[path.resolve()] for path in data.trip.priors if path.resolve() in datas]
-            forecasts.append(forecast_trip(data, priors, args.out / data.trip.name, say))
-        crosses = cross_trips(list(datas.values()), say, together)
-        candidates = [evaluate(candidate, checked, say) for candidate in CANDIDATES]
-        diagnoses = [(f.data.trip, score_diagnosis(f.data.trip, f.forecasts, count=FIELD_INJECTIONS),
-                      friction_trend(f.data, f.forecasts)) for f in forecasts]
+        # The independent parts, the longest first (each in a worker process with --jobs above 1).
+        shipped = [candidate.changes_nothing for candidate in CANDIDATES]
+        parts = [(evaluate, (candidate, checked, say, not same)) for candidate, same in zip(CANDIDATES, shipped)]
+        parts += [(report_trip, (trip, pulls, slips, args.out / trip.name, say, together[trip.name]))
+                  for trip, pulls, slips in checked]
+        parts += [(_forecast_and_diagnose, (data, [datas[path.resolve()] for path in data.trip.priors
+                                                   if path.resolve() in datas], args.out / data.trip.name, say))
+                  for data in datas.values()]
+        parts.append((cross_trips, (list(datas.values()), say, together)))
+        results = run_parts(parts, args.jobs or max(1, os.cpu_count() or 1))
+        candidates = results[:len(CANDIDATES)]
+        reports = results[len(CANDIDATES):len(CANDIDATES) + len(checked)]
+        trips = results[len(CANDIDATES) + len(checked):-1]
+        crosses = results[-1]
+        # a worker's result holds its own copy of the trip's data: the forecasts are of the folder's
+        forecasts = [replace(report, data=data) for (report, _, _), data in zip(trips, datas.values())]
+        diagnoses = [(data.trip, scored, trend) for (_, scored, trend), data in zip(trips, datas.values())]
+        # the shipped physics' forecasts one pull ahead are those of the forecasts above
+        candidates = [replace(result, one_ahead=one_ahead_scores({f.data.trip.name: f.forecasts for f in forecasts}))
+                      if same else result for result, same in zip(candidates, shipped)]
         if say:
             say("diagnosis scored on every trip")
         page = write_report(args.out, reports, [*section(forecasts, crosses), *candidates_section(candidates),

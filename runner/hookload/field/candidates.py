@@ -61,6 +61,12 @@ class Candidate:
             trip = replace(trip, hook_load_sensor=drawworks.DEADLINE, sheave_efficiency=1.0)
         return trip
 
+    @property
+    def changes_nothing(self) -> bool:
+        """Whether the candidate leaves every trip and its reading as the trip file has them (its
+        one-pull-ahead forecasts are then the trip's own)."""
+        return self == Candidate(self.name, self.description)
+
     def reading(self, trip: Trip) -> Reading:
         drift = empty_block(trip).drift_N_per_m if self.drift else 0.0
         return Reading(tare=self.tare, drift_N_per_m=drift if math.isfinite(drift) else 0.0)
@@ -123,21 +129,28 @@ class CandidateResult:
     fitted: dict[str, dict[str, tuple[float, float]]]
 
 
-def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str], None] | None = None
-             ) -> CandidateResult:
-    """``checked``: (trip, pulls, slips) of every trip."""
+def one_ahead_scores(forecasts: dict[str, list]) -> dict[str, float]:
+    """The one-pull-ahead steady RMS (%) from pull FIRST_SCORED_PULL on of every trip of
+    ``forecasts`` (trip name -> its pulls' forecasts, in order) with at least ONE_AHEAD_MIN_PULLS pulls."""
+    return {name: score([f.compared for f in found[FIRST_SCORED_PULL - 1:]]).steady_rms_percent
+            for name, found in forecasts.items() if len(found) >= ONE_AHEAD_MIN_PULLS}
+
+
+def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str], None] | None = None,
+             one_ahead: bool = True) -> CandidateResult:
+    """``checked``: (trip, pulls, slips) of every trip.  Without ``one_ahead`` the one-pull-ahead
+    errors are not measured (left empty, for a caller that has the forecasts: :func:`one_ahead_scores`)."""
     datas = {}
     rig = float(np.median([trip.sheave_efficiency for trip, _, _ in checked]))
     directions = rig_efficiencies([trip for trip, _, _ in checked])
     for trip, pulls, slips in checked:
         changed = candidate.applied(trip, rig, directions)
         datas[trip.path.resolve()] = prepare(changed, pulls, slips, candidate.reading(changed))
-    one_ahead = {}
+    forecasts = {}
     for data in datas.values():
-        if len(data.pulls) >= ONE_AHEAD_MIN_PULLS:
+        if one_ahead and len(data.pulls) >= ONE_AHEAD_MIN_PULLS:
             priors = [datas[path.resolve()] for path in data.trip.priors if path.resolve() in datas]
-            forecasts = one_pull_ahead(data, priors)
-            one_ahead[data.trip.name] = score([f.compared for f in forecasts[FIRST_SCORED_PULL - 1:]]).steady_rms_percent
+            forecasts[data.trip.name] = one_pull_ahead(data, priors)
     cross, fitted, model = {}, {}, PullPredictions()   # one cache: each source's fit is computed once, then remembered
     values = list(datas.values())
     for source in values:
@@ -151,7 +164,7 @@ def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str
                 fitted[source.trip.name] = {name: (value, errors[name]) for name, value in result.fit.as_dict().items()}
     if progress:
         progress(f"candidate {candidate.name!r} measured")
-    return CandidateResult(candidate, one_ahead, cross, fitted)
+    return CandidateResult(candidate, one_ahead_scores(forecasts), cross, fitted)
 
 
 def verdict(result: CandidateResult, shipped: CandidateResult) -> str:

@@ -1,0 +1,53 @@
+"""Independent parts of a computation run in worker processes: each part a call of a function on
+arguments the parent holds, the workers forked from it (so that they start with its trips and
+compared pulls, nothing sent to them), each result sent back.  Every part is computed as it would
+be in the parent, on its own (each makes its own caches of predictions), so the results are the
+same numbers whatever the number of workers.
+"""
+from __future__ import annotations
+
+import multiprocessing
+import signal
+from typing import Callable
+
+# The parts of the present run_parts call, for the forked workers to find by their index.
+_PARTS: list[tuple[Callable, tuple]] = []
+
+
+def _ignore_interrupts() -> None:
+    """A worker leaves Ctrl-C to the parent, which ends the workers (a terminal sends it to all)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run(index: int):
+    function, arguments = _PARTS[index]
+    return index, function(*arguments)
+
+
+def run_parts(parts: list[tuple[Callable, tuple]], jobs: int,
+              finished: Callable[[int, object], None] | None = None) -> list:
+    """The result of every ``(function, arguments)`` of ``parts``, in their order, computed in up
+    to ``jobs`` worker processes (in this process with one job, or one part); ``finished(index,
+    result)`` is called here as each part ends.  A part's exception is raised here, and the
+    workers are ended when the parent is interrupted."""
+    results: list = [None] * len(parts)
+    if jobs <= 1 or len(parts) <= 1:
+        for index, (function, arguments) in enumerate(parts):
+            results[index] = function(*arguments)
+            if finished:
+                finished(index, results[index])
+        return results
+    global _PARTS
+    _PARTS = list(parts)
+    pool = multiprocessing.get_context("fork").Pool(min(jobs, len(parts)), initializer=_ignore_interrupts)
+    try:
+        for index, result in pool.imap_unordered(_run, range(len(parts))):
+            results[index] = result
+            if finished:
+                finished(index, result)
+        pool.close()
+    finally:
+        pool.terminate()
+        pool.join()
+        _PARTS = []
+    return results

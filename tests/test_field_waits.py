@@ -1,0 +1,108 @@
+"""What makes the field commands' waits shorter changes none of their numbers: the parts of
+``hookload field`` run in worker processes come back as computed in one, the shipped physics'
+one-pull-ahead scores are taken from the trip's own forecasts, the expected load reads as pandas
+read it, and calibrate and forecast leave the libraries they do not need unimported."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hookload.field.candidates import CANDIDATES, evaluate, one_ahead_scores
+from hookload.field.forecast import one_pull_ahead, prepare
+from hookload.field.pulls import find_pulls
+from hookload.field.trip import FieldDataError, _expected, load_trip
+from hookload.field.workers import run_parts
+
+ROOT = Path(__file__).resolve().parents[1]
+TRIPS = ROOT / "scenarios" / "trips"
+
+
+def _square(value: int) -> tuple[int, int]:
+    return value * value, os.getpid()
+
+
+def _refuse(value: int) -> int:
+    raise ValueError(f"part {value} refused")
+
+
+def test_parts_come_back_in_their_order_whatever_the_jobs():
+    parts = [(_square, (value,)) for value in range(7)]
+    seen = []
+    serial = run_parts(parts, 1, lambda index, result: seen.append(index))
+    parallel = run_parts(parts, 2)
+    assert [value for value, _ in serial] == [value for value, _ in parallel] == [v * v for v in range(7)]
+    assert seen == list(range(7))
+    assert {pid for _, pid in serial} == {os.getpid()}
+    assert os.getpid() not in {pid for _, pid in parallel}, "with two jobs the parts run in worker processes"
+
+
+def test_a_part_that_fails_raises_in_the_parent():
+    with pytest.raises(ValueError, match="part 3 refused"):
+        run_parts([(_square, (1,)), (_refuse, (3,)), (_square, (2,))], 2)
+
+
+def test_the_shipped_physics_scores_one_pull_ahead_as_the_trips_own_forecasts():
+    assert [candidate.changes_nothing for candidate in CANDIDATES] == [True] + [False] * (len(CANDIDATES) - 1)
+    trip = load_trip(TRIPS / "F-4.toml")
+    pulls, slips = find_pulls(trip)
+    checked = [(trip, pulls, slips)]
+    measured = evaluate(CANDIDATES[0], checked)
+    forecasts = one_pull_ahead(prepare(trip, pulls, slips), [])
+    assert measured.one_ahead == one_ahead_scores({trip.name: forecasts})
+    assert measured.one_ahead[trip.name] > 0.0
+    assert evaluate(CANDIDATES[0], checked, one_ahead=False).one_ahead == {}
+
+
+@pytest.mark.parametrize("well", ["F-4", "F-7", "F-9"])
+def test_the_expected_load_reads_as_pandas_reads_it(well):
+    import pandas as pd
+
+    trip = load_trip(TRIPS / f"{well}.toml")
+    config = {"time_column": "time_utc", "column": "expected_hookload_kN", "bit_depth_column": "bit_depth_m",
+              "pulling_median_column": "gwd_pulling_hookload_median_kN"}
+    path = ROOT / "data" / "volve" / well / f"{well}_tripconn.csv"
+    ours = _expected(path, config, trip.log)
+    table = pd.read_csv(path)
+    seconds = (pd.to_datetime(table["time_utc"], utc=True) - pd.Timestamp(trip.log.start)).dt.total_seconds()
+    inside = ((seconds >= 0.0) & (seconds <= trip.log.time_s[-1]) & table["expected_hookload_kN"].notna()).to_numpy()
+    assert 0 < inside.sum() < inside.size
+    np.testing.assert_array_equal(ours.time_s, seconds.to_numpy()[inside])
+    for values, column, scale in ((ours.hook_load, "expected_hookload_kN", 1e3), (ours.bit_depth, "bit_depth_m", 1.0),
+                                  (ours.pulling_median, "gwd_pulling_hookload_median_kN", 1e3)):
+        np.testing.assert_allclose(values, table[column].to_numpy(float)[inside] * scale, rtol=1e-15)
+
+
+def test_an_expected_load_time_that_is_not_one_is_refused_by_its_row(tmp_path):
+    trip = load_trip(TRIPS / "F-9.toml")
+    path = tmp_path / "expected.csv"
+    path.write_text("time_utc,expected_hookload_kN\n2016-09-29T12:00:00Z,500\nsoon,510\n")
+    with pytest.raises(FieldDataError, match="expected.csv, column 'time_utc', row 2: not a time"):
+        _expected(path, {"time_column": "time_utc", "column": "expected_hookload_kN"}, trip.log)
+    path.write_text("time_utc,expected_hookload_kN\n2016-09-29T12:00:00Z,500,7\n")
+    with pytest.raises(FieldDataError, match="row 1 has 3 values, the header 2"):
+        _expected(path, {"time_column": "time_utc", "column": "expected_hookload_kN"}, trip.log)
+
+
+@pytest.mark.parametrize("command, trip, unneeded", [
+    ("calibrate", "F-4", ("matplotlib.pyplot", "pandas")),
+    ("forecast", "F-9", ("matplotlib.pyplot",)),
+])
+def test_calibrate_and_forecast_leave_unneeded_libraries_unimported(tmp_path, command, trip, unneeded):
+    script = textwrap.dedent(f"""
+        import json, sys
+        from hookload.cli import main
+        status = main([{command!r}, "scenarios/trips/{trip}.toml", "--no-progress", "--out", {str(tmp_path)!r}])
+        print(json.dumps([status, [name for name in {unneeded!r} if name in sys.modules]]))
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    status, imported = json.loads(done.stdout.splitlines()[-1])
+    assert status == 0 and imported == []
+    assert any(path.suffix == ".png" for path in tmp_path.iterdir())
