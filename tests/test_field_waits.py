@@ -1,10 +1,12 @@
 """What makes the field commands' waits shorter changes none of their numbers: the parts of
 ``hookload field`` run in worker processes come back as computed in one, the shipped physics'
 one-pull-ahead scores are taken from the trip's own forecasts, the expected load reads as pandas
-read it, and calibrate and forecast leave the libraries they do not need unimported."""
+read it and the tables are written as pandas wrote them, and calibrate and forecast leave the
+libraries they do not need unimported."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -16,6 +18,7 @@ import pytest
 
 from hookload.field.candidates import CANDIDATES, evaluate, one_ahead_scores
 from hookload.field.forecast import one_pull_ahead, prepare
+from hookload.field.outputs import _write_csv
 from hookload.field.pulls import find_pulls
 from hookload.field.trip import FieldDataError, _expected, load_trip
 from hookload.field.workers import run_parts
@@ -90,9 +93,29 @@ def test_an_expected_load_time_that_is_not_one_is_refused_by_its_row(tmp_path):
         _expected(path, {"time_column": "time_utc", "column": "expected_hookload_kN"}, trip.log)
 
 
+@pytest.mark.parametrize("columns", [
+    {"pull": [1, 2, 3], "time_s": [530.0, 1050.5, 1e-7], "load_kN": [1728.9712345, math.nan, -0.0],
+     "flagged": [True, False, True], "direction": ["up", "down", "a, b"], "big": [1.5e300, 123456789.0, math.inf],
+     "trace": np.array([0.1, 2.0 / 3.0, 1e6])},
+    {"pull": []},
+])
+def test_the_tables_are_written_as_pandas_writes_them(tmp_path, columns):
+    import pandas as pd
+
+    ours = _write_csv(tmp_path / "ours.csv", columns)
+    pd.DataFrame(columns).to_csv(tmp_path / "pandas.csv", index=False, float_format="%.6g", lineterminator="\n")
+    assert ours.read_bytes() == (tmp_path / "pandas.csv").read_bytes()
+
+
+def test_a_table_column_of_missing_cells_is_refused(tmp_path):
+    with pytest.raises(TypeError, match="mixed or missing cells"):
+        _write_csv(tmp_path / "t.csv", {"a": [1.0, None]})
+    assert not (tmp_path / "t.csv").exists()
+
+
 @pytest.mark.parametrize("command, trip, unneeded", [
     ("calibrate", "F-4", ("matplotlib.pyplot", "pandas")),
-    ("forecast", "F-9", ("matplotlib.pyplot",)),
+    ("forecast", "F-9", ("matplotlib.pyplot", "pandas")),
 ])
 def test_calibrate_and_forecast_leave_unneeded_libraries_unimported(tmp_path, command, trip, unneeded):
     script = textwrap.dedent(f"""

@@ -78,12 +78,30 @@ def summary(result: Replay) -> dict:
     }
 
 
-def _write_csv(path: Path, columns: dict[str, np.ndarray | list]) -> Path:
-    import pandas as pd
+def _cells(values) -> list[str]:
+    """A column's cells as the table writes them: numbers of a float column to 6 significant digits
+    (``%.6g``), NaN empty; whole numbers, True/False and text as they are."""
+    column = np.asarray(values)
+    if column.dtype.kind == "f":
+        return ["" if math.isnan(value) else "%.6g" % value for value in column.tolist()]
+    return [str(value) for value in column.tolist()]
 
-    frame = pd.DataFrame(columns)
-    return write_with(path, lambda temporary: frame.to_csv(temporary, index=False, float_format="%.6g",
-                                                           lineterminator="\n"))
+
+def _write_csv(path: Path, columns: dict[str, np.ndarray | list]) -> Path:
+    """``columns`` (name -> numbers, True/False or text, one a row) as a CSV table, the header first."""
+    import csv
+
+    if any(np.asarray(values).dtype.kind not in "biufU" for values in columns.values()):
+        raise TypeError(f"{path.name}: a column of mixed or missing cells; accepted: numbers, True/False or text")
+    cells = [_cells(values) for values in columns.values()]
+    rows = zip(*cells) if cells else ()
+
+    def writer(temporary: Path) -> None:
+        with temporary.open("w", newline="") as handle:
+            table = csv.writer(handle, lineterminator="\n")
+            table.writerow(columns)
+            table.writerows(rows)
+    return write_with(path, writer)
 
 
 def _finite_json(value):
