@@ -1,7 +1,8 @@
 """What makes the field commands' waits shorter changes none of their numbers: the parts of
 ``hookload field`` run in worker processes come back as computed in one, the shipped physics'
 one-pull-ahead scores are taken from the trip's own forecasts, the expected load reads as pandas
-read it and the tables are written as pandas wrote them, and calibrate and forecast leave the
+read it and the tables are written as pandas wrote them, pulls predicted together are the pulls
+predicted one by one, and calibrate and forecast leave the
 libraries they do not need unimported."""
 from __future__ import annotations
 
@@ -17,9 +18,10 @@ import numpy as np
 import pytest
 
 from hookload.field.candidates import CANDIDATES, evaluate, one_ahead_scores
-from hookload.field.forecast import one_pull_ahead, prepare
+from hookload.field.forecast import PullPredictions, one_pull_ahead, prepare
 from hookload.field.outputs import _write_csv
 from hookload.field.pulls import find_pulls
+from hookload.field.scoring import Reading
 from hookload.field.trip import FieldDataError, _expected, load_trip
 from hookload.field.workers import run_parts
 
@@ -61,6 +63,21 @@ def test_the_shipped_physics_scores_one_pull_ahead_as_the_trips_own_forecasts():
     assert measured.one_ahead == one_ahead_scores({trip.name: forecasts})
     assert measured.one_ahead[trip.name] > 0.0
     assert evaluate(CANDIDATES[0], checked, one_ahead=False).one_ahead == {}
+
+
+@pytest.mark.parametrize("name, reading", [("F-4_wash", Reading()), ("F-9", Reading(tare=True, drift_N_per_m=-150.0))])
+def test_pulls_predicted_together_are_the_pulls_predicted_one_by_one(name, reading):
+    trip = load_trip(TRIPS / f"{name}.toml")
+    pulls, slips = find_pulls(trip)
+    data = prepare(trip, pulls, slips, reading)
+    values = {"cased_hole": 0.21, "open_hole": 0.33}
+    together = PullPredictions().pulls(data, list(range(len(pulls))), values)
+    alone = [PullPredictions().pull(data, i, values) for i in range(len(pulls))]
+    assert len(together) == len(pulls) > 2 and together == alone
+    names = ("cased_hole", "open_hole")
+    rows = PullPredictions().sensitivities(data, list(range(len(pulls))), values, names, True)
+    assert all(np.array_equal(row, PullPredictions().sensitivity(data, i, values, names, True))
+               for i, row in enumerate(rows))
 
 
 @pytest.mark.parametrize("well", ["F-4", "F-7", "F-9"])

@@ -51,7 +51,7 @@ from .calibration import (BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, SECTION_M
                           difference_step)
 from .model import steady_pulling_load
 from .pulls import Pull, SlipsPeriod, block_velocity
-from .scoring import PullSamples, Reading, compare_pull, predicted_at, reading_offsets
+from .scoring import PullSamples, Reading, compare_pull, predicted_at, predicted_over, reading_offsets
 from .trip import Trip
 
 PULL_SCATTER_N = 15e3      # N, prior scale of a pull's residual: F-4's fits leave 10-11 kN (docs/field)
@@ -159,18 +159,53 @@ class PullPredictions:
             self.slopes[key] = np.array(row)
         return self.slopes[key]
 
+    def sensitivities(self, data: TripData, indices: list[int], values: dict[str, float], names: tuple[str, ...],
+                      own: bool) -> list[np.ndarray]:
+        """:meth:`sensitivity` of each of ``indices``, the loads the ones not known yet need
+        predicted together (:meth:`pulls`): the same numbers."""
+        shared = values if own else shared_values(values)
+        cell = tuple(round(shared[name] / abs(difference_step(name, shared[name]))) if name in shared else 0
+                     for name in names)
+        known_as = _known_as(data)
+        missing = [i for i in indices if (known_as, i, names, own, cell) not in self.slopes]
+        if len(missing) > 1:
+            self.pulls(data, missing, shared)
+            for name in names:
+                if name in shared:
+                    self.pulls(data, missing, {**shared, name: shared[name] + difference_step(name, shared[name])})
+        return [self.sensitivity(data, i, values, names, own) for i in indices]
+
+    def pulls(self, data: TripData, indices: list[int], values: dict[str, float]) -> list[float]:
+        """:meth:`pull` of each of ``indices`` at the same ``values``, those not known yet
+        predicted in one call into the physics (:func:`scoring.predicted_over`): the same numbers."""
+        known_as = _known_as(data)
+        items = tuple(sorted(values.items()))
+        missing = [i for i in dict.fromkeys(indices) if (known_as, i, items) not in self.known]
+        if len(missing) > 1:
+            trip = applied(data.trip, values)
+            samples = [data.compared[i].judged_samples for i in missing]
+            pulls = [data.pulls[i] for i in missing]
+            predicted = predicted_over(trip, pulls, samples, self._velocity(data))
+            for i, pull, at, loads in zip(missing, pulls, samples, predicted or ()):
+                self.known[known_as, i, items] = float(np.median(
+                    loads + reading_offsets(trip, pull, data.slips, data.reading, at)))
+        return [self.pull(data, i, values) for i in indices]
+
+    def _velocity(self, data: TripData) -> np.ndarray:
+        rows = (_known_as(data), data.trip.log.time_s.size)   # a growing log's velocity, at its length
+        if rows not in self.velocities:
+            self.velocities[rows] = block_velocity(data.trip)
+        return self.velocities[rows]
+
     def pull(self, data: TripData, index: int, values: dict[str, float]) -> float:
         """The model's load (N) for pull ``index`` at ``values``: the median of its steady loads at
         the samples the pull's figure is taken over (:attr:`scoring.PullSamples.judged`)."""
         known_as = _known_as(data)
         key = (known_as, index, tuple(sorted(values.items())))
         if key not in self.known:
-            rows = (known_as, data.trip.log.time_s.size)   # a growing log's velocity, at its length
-            if rows not in self.velocities:
-                self.velocities[rows] = block_velocity(data.trip)
             pull, samples = data.pulls[index], data.compared[index].judged_samples
             trip = applied(data.trip, values)
-            predicted = predicted_at(trip, pull, samples, self.velocities[rows]) \
+            predicted = predicted_at(trip, pull, samples, self._velocity(data)) \
                 + reading_offsets(trip, pull, data.slips, data.reading, samples)
             self.known[key] = float(np.median(predicted))
         return self.known[key]
@@ -193,18 +228,22 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
     parameter's bounds (:data:`calibration.BOUNDS`)."""
     means, sds = prior or _prior(target.trip, names)
     values = means.copy() if start is None else start.copy()
-    rows = [(target, i) for i in range(used)] + [(prior, i) for prior in priors for i in range(len(prior.pulls))]
+    groups = [(target, list(range(used)))] + [(prior, list(range(len(prior.pulls)))) for prior in priors]
+    rows = [(data, i) for data, indices in groups for i in indices]
     measured = np.array([data.compared[i].measured_N for data, i in rows])
     low, high = (np.array([BOUNDS[name][side] for name in names]) for side in (0, 1))
 
     def predictions(at: np.ndarray) -> np.ndarray:
         values_at = dict(zip(names, map(float, at)))
-        return np.array([model.pull(data, i, values_at if data is target else shared_values(values_at))
-                         for data, i in rows])
+        return np.array([load for data, indices in groups
+                         for load in model.pulls(data, indices, values_at if data is target
+                                                 else shared_values(values_at))])
 
     def jacobian(at: np.ndarray) -> np.ndarray:
-        return np.array([model.sensitivity(data, i, dict(zip(names, map(float, at))), names, data is target)
-                         for data, i in rows]).reshape(len(rows), len(names))
+        values_at = dict(zip(names, map(float, at)))
+        return np.array([row for data, indices in groups
+                         for row in model.sensitivities(data, indices, values_at, names, data is target)]
+                        ).reshape(len(rows), len(names))
 
     def covariance(jac: np.ndarray, scale: float) -> np.ndarray:
         return np.linalg.inv(jac.T @ jac / scale ** 2 + np.diag(1.0 / sds ** 2))

@@ -25,7 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import steady_pulling_loads
+from hookload_physics.linear import OperatingPointError
+
+from .model import hole_length, steady_model, steady_pulling_loads
 from .pulls import Pull, SlipsPeriod, block_velocity, out_of_slips_level
 from .trip import Trip
 
@@ -177,6 +179,29 @@ def predicted_at(trip: Trip, pull: Pull, indices: np.ndarray, velocity: np.ndarr
     speeds = pull.direction * np.maximum(pull.direction * velocity[indices], trip.min_speed)
     return steady_pulling_loads(trip, pull.bit_depth_start_m, block[indices] - start_height, speeds,
                                 flow=pumped(trip, indices))
+
+
+def predicted_over(trip: Trip, pulls: list[Pull], samples: list[np.ndarray], velocity: np.ndarray
+                   ) -> list[np.ndarray] | None:
+    """:func:`predicted_at` of each of ``pulls`` at its ``samples``, in one call into the physics
+    (the same numbers: each point's steady state is solved on its own); None where the pulls'
+    models differ or a point has no steady sliding state (:func:`predicted_at` then says which)."""
+    if len({hole_length(trip, pull.bit_depth_start_m) for pull in pulls}) != 1:
+        return None
+    block = trip.log.channels["block_position"]
+    depths, travels, speeds, flows = [], [], [], []
+    for pull, indices in zip(pulls, samples):
+        depths.append(np.full(indices.size, pull.bit_depth_start_m))
+        travels.append(block[indices] - block[max(pull.start - 1, 0)])
+        speeds.append(pull.direction * np.maximum(pull.direction * velocity[indices], trip.min_speed))
+        flows.append(np.broadcast_to(pumped(trip, indices), indices.shape))
+    try:
+        loads = steady_model(trip, pulls[0].bit_depth_start_m).hook_loads(
+            np.concatenate(depths), np.concatenate(travels), np.concatenate(speeds), trip.friction,
+            np.concatenate(flows))
+    except OperatingPointError:
+        return None
+    return np.split(loads, np.cumsum([indices.size for indices in samples])[:-1])
 
 
 def pumped(trip: Trip, indices: np.ndarray) -> np.ndarray | float:
