@@ -20,8 +20,9 @@ import pytest
 from hookload.field.candidates import CANDIDATES, evaluate, one_ahead_scores
 from hookload.field.forecast import PullPredictions, one_pull_ahead, prepare
 from hookload.field.outputs import _write_csv
-from hookload.field.pulls import find_pulls
-from hookload.field.scoring import Reading
+from hookload.field.calibration import applied
+from hookload.field.pulls import block_velocity, find_pulls
+from hookload.field.scoring import Reading, predicted_at, reading_offsets
 from hookload.field.trip import FieldDataError, _expected, load_trip
 from hookload.field.workers import run_parts
 
@@ -72,7 +73,11 @@ def test_pulls_predicted_together_are_the_pulls_predicted_one_by_one(name, readi
     data = prepare(trip, pulls, slips, reading)
     values = {"cased_hole": 0.21, "open_hole": 0.33}
     together = PullPredictions().pulls(data, list(range(len(pulls))), values)
-    alone = [PullPredictions().pull(data, i, values) for i in range(len(pulls))]
+    shifted, velocity = applied(trip, values), block_velocity(trip)
+    alone = [float(np.median(predicted_at(shifted, pull, c.judged_samples, velocity)
+                             + reading_offsets(shifted, pull, slips, reading, c.judged_samples)))
+             for pull, c in zip(pulls, data.compared)]
+    assert [PullPredictions().pull(data, i, values) for i in range(len(pulls))] == alone
     assert len(together) == len(pulls) > 2 and together == alone
     names = ("cased_hole", "open_hole")
     rows = PullPredictions().sensitivities(data, list(range(len(pulls))), values, names, True)

@@ -135,6 +135,7 @@ class PullPredictions:
         self.known: dict = {}
         self.slopes: dict = {}
         self.velocities: dict = {}
+        self.offsets: dict = {}
 
     def sensitivity(self, data: TripData, index: int, values: dict[str, float], names: tuple[str, ...],
                     own: bool) -> np.ndarray:
@@ -186,10 +187,18 @@ class PullPredictions:
             samples = [data.compared[i].judged_samples for i in missing]
             pulls = [data.pulls[i] for i in missing]
             predicted = predicted_over(trip, pulls, samples, self._velocity(data))
-            for i, pull, at, loads in zip(missing, pulls, samples, predicted or ()):
-                self.known[known_as, i, items] = float(np.median(
-                    loads + reading_offsets(trip, pull, data.slips, data.reading, at)))
+            for i, loads in zip(missing, predicted or ()):
+                self.known[known_as, i, items] = float(np.median(loads + self._offsets(data, i)))
         return [self.pull(data, i, values) for i in indices]
+
+    def _offsets(self, data: TripData, index: int) -> np.ndarray:
+        """What the trip's reading adds at pull ``index``'s judged samples (:func:`scoring.reading_offsets`),
+        kept: it depends on the log and the travelling equipment, which no fitted value moves."""
+        key = (_known_as(data), index)
+        if key not in self.offsets:
+            self.offsets[key] = reading_offsets(data.trip, data.pulls[index], data.slips, data.reading,
+                                                data.compared[index].judged_samples)
+        return self.offsets[key]
 
     def _velocity(self, data: TripData) -> np.ndarray:
         rows = (_known_as(data), data.trip.log.time_s.size)   # a growing log's velocity, at its length
@@ -205,8 +214,7 @@ class PullPredictions:
         if key not in self.known:
             pull, samples = data.pulls[index], data.compared[index].judged_samples
             trip = applied(data.trip, values)
-            predicted = predicted_at(trip, pull, samples, self._velocity(data)) \
-                + reading_offsets(trip, pull, data.slips, data.reading, samples)
+            predicted = predicted_at(trip, pull, samples, self._velocity(data)) + self._offsets(data, index)
             self.known[key] = float(np.median(predicted))
         return self.known[key]
 
