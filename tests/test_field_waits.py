@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import subprocess
 import sys
 import textwrap
@@ -151,3 +152,19 @@ def test_calibrate_and_forecast_leave_unneeded_libraries_unimported(tmp_path, co
     status, imported = json.loads(done.stdout.splitlines()[-1])
     assert status == 0 and imported == []
     assert any(path.suffix == ".png" for path in tmp_path.iterdir())
+
+
+def test_ctrl_c_ends_the_workers_of_hookload_field_and_leaves_no_temporary_file(tmp_path):
+    out = tmp_path / "field"
+    process = subprocess.Popen([sys.executable, "-c", "import sys; from hookload.cli import main; "
+                                "sys.exit(main(sys.argv[1:]))", "field", "--jobs", "2", "--out", str(out)],
+                               cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    for line in process.stderr:   # the parts have started in the workers
+        if line.rstrip().endswith((": calibrated", " measured")):
+            break
+    process.send_signal(signal.SIGINT)
+    rest = process.stderr.read()
+    assert process.wait(timeout=120) == 130
+    assert "interrupted: the report was not written" in rest and "Traceback" not in rest
+    assert not (out / "README.md").exists()
+    assert [path for path in out.rglob(".*") if path.name != ".hookload.lock"] == []

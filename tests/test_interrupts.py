@@ -114,8 +114,7 @@ def test_ctrl_c_while_a_field_command_writes_leaves_its_earlier_outputs_whole(co
     for name in OUTPUT_SETS[command]:
         (out / name).write_text(f"the earlier {name}")
 
-    def interrupted_plot(plt, figure, path):
-        plt.close(figure)
+    def interrupted_plot(figure, path):
         raise KeyboardInterrupt
     for module in (outputs, forecast_outputs):
         monkeypatch.setattr(module, "_save", interrupted_plot)

@@ -14,9 +14,15 @@ from typing import Callable
 _PARTS: list[tuple[Callable, tuple]] = []
 
 
+def _stop(number: int, frame) -> None:
+    raise SystemExit(128 + number)
+
+
 def _ignore_interrupts() -> None:
-    """A worker leaves Ctrl-C to the parent, which ends the workers (a terminal sends it to all)."""
+    """A worker leaves Ctrl-C to the parent (a terminal sends it to all), which ends the workers
+    with SIGTERM: that unwinds the part, so that the files it was writing leave no temporary one."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _stop)
 
 
 def _run(index: int):
