@@ -168,3 +168,21 @@ def test_ctrl_c_ends_the_workers_of_hookload_field_and_leaves_no_temporary_file(
     assert "interrupted: the report was not written" in rest and "Traceback" not in rest
     assert not (out / "README.md").exists()
     assert [path for path in out.rglob(".*") if path.name != ".hookload.lock"] == []
+
+
+@pytest.mark.parametrize("name", ["F-4_wash", "F-4"])
+def test_a_steady_model_on_the_well_of_another_section_mass_is_that_of_its_own(name):
+    from hookload.field.calibration import SECTION_MASS, current_value
+    from hookload.field.model import SteadyModel, hole_length, steady_model
+
+    trip = load_trip(TRIPS / f"{name}.toml")
+    lighter = applied(trip, {SECTION_MASS: 0.93 * current_value(trip, SECTION_MASS)})
+    hole = hole_length(trip, trip.deepest_bit_depth)
+    shared = steady_model(lighter, trip.deepest_bit_depth)
+    assert shared.model is steady_model(trip, trip.deepest_bit_depth).model, "the well is made once"
+    own = SteadyModel(lighter, hole)
+    depths = np.linspace(trip.deepest_bit_depth - 300.0, trip.deepest_bit_depth, 7)[:, None]
+    travel, speed, flow = np.array([0.0, 3.0, 9.0]), np.array([0.2, -0.3, 0.5]), np.array([0.0, 0.008, 0.0])
+    ours = shared.hook_loads(depths, travel, speed, lighter.friction, flow)
+    assert np.array_equal(ours, own.hook_loads(depths, travel, speed, lighter.friction, flow))
+    assert not np.allclose(ours, SteadyModel(trip, hole).hook_loads(depths, travel, speed, trip.friction, flow))

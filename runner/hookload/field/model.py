@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import threading
 from collections import OrderedDict
+from dataclasses import replace
 
 import numpy as np
 from fmu_base import ParameterError
@@ -175,10 +176,12 @@ class SteadyModel:
     :func:`hookload_physics.linear.steady_sliding` on :func:`hook_load_model` of the bit depth and
     friction (the friction factors are the friction scales of the model's annulus segments)."""
 
-    def __init__(self, trip: Trip, hole: float):
+    def __init__(self, trip: Trip, hole: float, well: HookLoadModel | None = None):
+        """``well``: the model of a trip that differs from ``trip`` in its sections' masses alone
+        (the strings are made in C from this trip's sections; the well's own string is not used)."""
         deepest = hole - 1.0
         self.hole = hole
-        self.model = hook_load_model(trip, deepest)
+        self.model = well or hook_load_model(trip, deepest)
         self.sections = string_sections(trip, deepest)
         self.strings = SteadyStrings(self.model, self.sections)
         self._scales: dict[Friction, np.ndarray] = {}
@@ -231,6 +234,7 @@ class SteadyModel:
 
 
 _STEADY_MODELS: OrderedDict = OrderedDict()
+_WELLS: OrderedDict = OrderedDict()
 _STEADY_MODELS_KEPT = 16
 _STEADY_MODELS_LOCK = threading.Lock()
 
@@ -241,18 +245,28 @@ def steady_model(trip: Trip, bit_depth: float) -> SteadyModel:
     takes as the annulus segments' friction scales; its static ratio does not enter): the last
     few are kept."""
     hole = hole_length(trip, bit_depth)
-    key = (trip.trajectory, tuple(trip.hole), tuple(trip.string), trip.fluid_density, trip.fluid_viscosity,
-           trip.travelling_weight, trip.number_of_lines, trip.sheave_efficiency, trip.hook_load_sensor, hole)
+    rest = (trip.fluid_density, trip.fluid_viscosity, trip.travelling_weight, trip.number_of_lines,
+            trip.sheave_efficiency, trip.hook_load_sensor, hole)
+    key = (trip.trajectory, tuple(trip.hole), tuple(trip.string), *rest)
     with _STEADY_MODELS_LOCK:
         model = _STEADY_MODELS.get(key)
         if model is not None:
             _STEADY_MODELS.move_to_end(key)
             return model
-    model = SteadyModel(trip, hole)
+    # a fitted section's mass makes a new string, not a new well: the well of the same string but
+    # for its masses is kept too
+    well_key = (trip.trajectory, tuple(trip.hole), tuple(replace(s, linear_mass_kg_per_m=0.0) for s in trip.string),
+                *rest)
+    with _STEADY_MODELS_LOCK:
+        well = _WELLS.get(well_key)
+    model = SteadyModel(trip, hole, well)
     with _STEADY_MODELS_LOCK:
         _STEADY_MODELS[key] = model
-        while len(_STEADY_MODELS) > _STEADY_MODELS_KEPT:
-            _STEADY_MODELS.popitem(last=False)
+        _WELLS[well_key] = model.model
+        _WELLS.move_to_end(well_key)
+        for kept in (_STEADY_MODELS, _WELLS):
+            while len(kept) > _STEADY_MODELS_KEPT:
+                kept.popitem(last=False)
     return model
 
 
