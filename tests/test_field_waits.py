@@ -186,3 +186,17 @@ def test_a_steady_model_on_the_well_of_another_section_mass_is_that_of_its_own(n
     ours = shared.hook_loads(depths, travel, speed, lighter.friction, flow)
     assert np.array_equal(ours, own.hook_loads(depths, travel, speed, lighter.friction, flow))
     assert not np.allclose(ours, SteadyModel(trip, hole).hook_loads(depths, travel, speed, trip.friction, flow))
+
+
+def test_pulls_predicted_together_fail_as_the_first_failing_pull_alone():
+    from fmu_base import ParameterError
+
+    trip = load_trip(TRIPS / "F-4_wash.toml")
+    data = prepare(trip, *find_pulls(trip))
+    refused = {"cased_hole": -0.1}   # no friction factor below 0
+    with pytest.raises(ParameterError) as alone:
+        for i in range(len(data.pulls)):
+            PullPredictions().pull(data, i, refused)
+    with pytest.raises(ParameterError) as together:
+        PullPredictions().pulls(data, list(range(len(data.pulls))), refused)
+    assert str(together.value) == str(alone.value) and "cased_hole" in str(alone.value)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fmu_base import ParameterError
 from hookload_physics.linear import OperatingPointError
 
 from .model import hole_length, steady_model, steady_pulling_loads
@@ -185,7 +186,8 @@ def predicted_over(trip: Trip, pulls: list[Pull], samples: list[np.ndarray], vel
                    ) -> list[np.ndarray] | None:
     """:func:`predicted_at` of each of ``pulls`` at its ``samples``, in one call into the physics
     (the same numbers: each point's steady state is solved on its own); None where the pulls'
-    models differ or a point has no steady sliding state (:func:`predicted_at` then says which)."""
+    models differ or a point has no steady sliding state or no string (:func:`predicted_at` then
+    says which)."""
     if len({hole_length(trip, pull.bit_depth_start_m) for pull in pulls}) != 1:
         return None
     block = trip.log.channels["block_position"]
@@ -199,7 +201,7 @@ def predicted_over(trip: Trip, pulls: list[Pull], samples: list[np.ndarray], vel
         loads = steady_model(trip, pulls[0].bit_depth_start_m).hook_loads(
             np.concatenate(depths), np.concatenate(travels), np.concatenate(speeds), trip.friction,
             np.concatenate(flows))
-    except OperatingPointError:
+    except (OperatingPointError, ParameterError):
         return None
     return np.split(loads, np.cumsum([indices.size for indices in samples])[:-1])
 
