@@ -217,7 +217,7 @@ def plot(found: WellFriction, path: Path) -> Path:
     standard deviations, each step's alarm marked."""
     from .outputs import _figure, _save, finish
 
-    plt, figure, axes = _figure(1, 2, figsize=(11, 4.8), sharey=True)
+    figure, axes = _figure(1, 2, figsize=(11, 4.8), sharey=True)
     alarms = {(s.after, s.alarm) for s in found.steps if s.alarm is not None}
     for colour, t in zip(COLOURS * (1 + len(found.trips) // len(COLOURS)), found.trips):
         for lowering, branch in BRANCHES.items():
@@ -250,4 +250,4 @@ def plot(found: WellFriction, path: Path) -> Path:
     finish(figure, axes[0], f"Each point: the friction factor fitted on that stroke alone (the forecaster's fit, the "
            f"trip's other fitted values held at its last fit), its band +/- {_bands(found)} sd; a trip's strokes of "
            "each direction are judged against the latest earlier trip's of the same direction (one-sided CUSUM).")
-    return _save(plt, figure, path)
+    return _save(figure, path)
