@@ -28,3 +28,24 @@ def test_one_wide_band_does_not_stretch_the_error_axis():
     assert error_axis_limit(errors, bands) == 1.15 * 100.0
     assert error_axis_limit(errors[1:], bands) == 1.15 * 26.0
     assert error_axis_limit(errors, np.full(5, 30.0)) == 1.15 * 100.0
+
+
+def test_a_window_that_lowers_and_pulls_draws_each_branch_apart_and_a_long_title_whole(tmp_path, monkeypatch):
+    """F-4_wash lowers twice and pulls once: the forecast plot draws the lowering forecast and the
+    pulling one as lines of their own (one line through both would join the slack-off and the
+    pick-up loads), the pulling stroke's band as a bar, and its long title on two lines."""
+    from hookload.field import forecast_outputs
+    from hookload.field.forecast import one_pull_ahead, prepared
+
+    drawn = {}
+    monkeypatch.setattr(forecast_outputs, "_save", lambda figure, path: drawn.setdefault("figure", figure) and path)
+    trip = load_trip(TRIPS / "F-4_wash.toml")
+    data = prepared(trip)
+    forecasts = one_pull_ahead(data, [])
+    forecast_outputs.plot_forecast(forecasts, trip.title, tmp_path / "forecast.png")
+    loads = drawn["figure"].axes[0]
+    lines = {line.get_label(): line for line in loads.get_lines()}
+    lowering, pulling = lines["forecast, lowering"], lines["forecast, pulling"]
+    assert len(lowering.get_xdata()) == 2 and len(pulling.get_xdata()) == 1
+    assert max(lowering.get_xdata()) < min(pulling.get_xdata()) - 100.0   # slack-off below pick-up
+    assert "\n" in drawn["figure"]._suptitle.get_text() and len(trip.title) > 110

@@ -13,7 +13,7 @@ import numpy as np
 from ..atomic import write_json
 from .flags import FLAG_SIGMA, OVERPULL_LENGTH_M
 from .forecast import FIRST_SCORED_PULL, CrossTrip, PullForecast, TripData
-from .outputs import _figure, _finite_json, _save, _write_csv, finish, split_pulls
+from .outputs import _figure, _finite_json, _save, _write_csv, finish, split_pulls, title_lines
 from .scoring import expected_pairs, expected_rms, score
 from .stroke_medians import matching, predicted_strokes, stroke_score
 from .trip import Trip
@@ -127,13 +127,24 @@ def plot_forecast(forecasts: list[PullForecast], title: str, path: Path, left_ou
     band = np.array([_kn(f.band_N) for f in forecasts])
     measured = np.array([_kn(f.measured_N) for f in forecasts])
     figure, (loads, errors) = _figure(1, 2, figsize=(10, 6.6), sharey=True)
-    loads.fill_betweenx(depths, predicted - band, predicted + band, color="tab:blue", alpha=0.25,
-                        label="forecast band (before the pull)")
-    loads.plot(predicted, depths, "-", color="tab:blue", lw=1.0, label="forecast")
     direction = np.array([f.pull.direction for f in forecasts])
     flag_limit = np.array([_kn(f.flag_limit_N) for f in forecasts])
-    loads.plot(predicted + direction * flag_limit, depths, "--", color="tab:red", lw=0.9,
-               label="flag limit (a stretch beyond it is flagged)")
+    branches = [direction == sense for sense in (1, -1) if np.any(direction == sense)]
+    both = len(branches) > 1   # a window that lowers and pulls: each branch its own line and band
+    for number, on in enumerate(branches):
+        first = number == 0
+        if on.sum() > 1:
+            loads.fill_betweenx(depths[on], (predicted - band)[on], (predicted + band)[on], color="tab:blue",
+                                alpha=0.25, label="forecast band (before the pull)" if first else None)
+        else:   # one stroke of its direction: its band as a bar
+            loads.errorbar(predicted[on], depths[on], xerr=band[on], fmt="none", ecolor="tab:blue", alpha=0.5,
+                           elinewidth=6, label="forecast band (before the pull)" if first else None)
+        loads.plot(predicted[on], depths[on], ("-" if direction[on][0] > 0 else "-.") + ("" if on.sum() > 1 else "|"),
+                   color="tab:blue", lw=1.0, ms=10,
+                   label=("forecast, pulling" if direction[on][0] > 0 else "forecast, lowering") if both else
+                   "forecast")
+        loads.plot((predicted + direction * flag_limit)[on], depths[on], "--" + ("" if on.sum() > 1 else "|"),
+                   color="tab:red", lw=0.9, ms=10, label="flag limit (a stretch beyond it is flagged)" if first else None)
     loads.plot(measured, depths, "o", ms=4, color="tab:orange", label="measured (median of the moving samples)")
     if expected:
         loads.plot(*zip(*expected), "x", ms=5, color="k", ls="none", label="TRIPEXPHKLD (service company)")
@@ -152,7 +163,7 @@ def plot_forecast(forecasts: list[PullForecast], title: str, path: Path, left_ou
         for axis in (loads, errors):
             axis.axhline(entry.pull.bit_depth_start_m, color="0.5", ls=":", lw=1.0,
                          label="left out (not forecast)" if number == 0 and axis is loads else None)
-        loads.annotate(f"pull {entry.pull.number} left out: {entry.reason.split(' while')[0]}",
+        loads.annotate(f"pull {entry.pull.number} left out: {entry.reason.split(' while')[0].split(':')[0]}",
                        (0.02, entry.pull.bit_depth_start_m), xycoords=("axes fraction", "data"), fontsize=7,
                        color="0.35", va="bottom")
     loads.invert_yaxis()
@@ -161,10 +172,16 @@ def plot_forecast(forecasts: list[PullForecast], title: str, path: Path, left_ou
     error = measured - predicted
     flag_limit = np.array([_kn(f.flag_limit_N) for f in forecasts])
     limit = max(error_axis_limit(error, band), error_axis_limit(np.zeros(1), flag_limit))
-    errors.fill_betweenx(depths, -band, band, color="tab:blue", alpha=0.25)
+    for on in branches:
+        if on.sum() > 1:
+            errors.fill_betweenx(depths[on], -band[on], band[on], color="tab:blue", alpha=0.25)
+        else:
+            errors.errorbar(np.zeros(1), depths[on], xerr=band[on], fmt="none", ecolor="tab:blue", alpha=0.5,
+                            elinewidth=6)
+        errors.plot((direction * flag_limit)[on], depths[on], "--" + ("" if on.sum() > 1 else "|"), color="tab:red",
+                    lw=0.9, ms=10)
     errors.plot(error, depths, "o", ms=4, color="tab:gray")
     stretch = np.array([_kn(f.overpull_N) for f in forecasts])
-    errors.plot(direction * flag_limit, depths, "--", color="tab:red", lw=0.9)
     errors.plot(direction * stretch, depths, "^", ms=4, mfc="none", color="tab:red", ls="none")
     errors.axvline(0.0, color="k", lw=0.8)
     errors.set_xlim(-limit, limit)
@@ -177,7 +194,7 @@ def plot_forecast(forecasts: list[PullForecast], title: str, path: Path, left_ou
     low, high = float(np.min(shown)), float(np.max(shown))
     loads.set_xlim(low - 0.05 * (high - low), high + 0.05 * (high - low))
     errors.set_xlabel("measured - forecast (kN)")
-    figure.suptitle(f"{title}: one pull ahead", fontsize=10)
+    figure.suptitle(title_lines(f"{title}: one pull ahead"), fontsize=10)
     for axis in (loads, errors):
         axis.grid(alpha=0.3)
     loads.plot([], [], "^", ms=4, mfc="none", color="tab:red", ls="none",   # the right panel's triangles, in the legend
@@ -248,7 +265,7 @@ def plot_cross_trip(cross: CrossTrip, columns: dict, path: Path) -> Path:
     errors.axvline(0.0, color="k", lw=0.8)
     errors.set_xlabel("measured - predicted (kN)")
     fitted = ", ".join(f"{name} = {value:.3g}" for name, value in cross.fit.as_dict().items())
-    figure.suptitle(f"{cross.target} predicted with what {cross.source} fits ({fitted})", fontsize=10)
+    figure.suptitle(title_lines(f"{cross.target} predicted with what {cross.source} fits ({fitted})"), fontsize=10)
     for axis in (loads, errors):
         axis.grid(alpha=0.3)
     finish(figure, loads, "Points: each stroke's measured hook load (kN, the median of its moving samples) and the "

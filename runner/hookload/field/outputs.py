@@ -176,6 +176,14 @@ def finish(figure, legend_axes, caption: str, ncol: int = 3) -> None:
     figure.tight_layout(rect=(0.0, (caption_in + legend_in) / height, 1.0, 1.0))
 
 
+def title_lines(text: str, width: int = 110) -> str:
+    """A figure's title broken into lines of at most ``width`` characters, so that a long trip
+    title is read whole instead of cut at the figure's edges."""
+    import textwrap
+
+    return "\n".join(textwrap.wrap(text, width)) or text
+
+
 def _save(figure, path: Path) -> Path:
     def writer(temporary: Path) -> None:
         figure.savefig(temporary, format="png", dpi=110, metadata={"Software": None})
@@ -195,7 +203,7 @@ def plot_replay(result: Replay, path: Path) -> Path:
         axis.plot([], [], color="tab:red", alpha=0.25, lw=6, label="flagged pull (possible restriction)")
     axis.set_xlabel(f"time since {result.trip.log.start:%Y-%m-%d %H:%M} UTC (h)")
     axis.set_ylabel("hook load (kN)")
-    axis.set_title(result.trip.title, fontsize=10)
+    axis.set_title(title_lines(result.trip.title, 120), fontsize=10)
     axis.grid(alpha=0.3)
     finish(figure, axis, "Hook load (kN) as the rig logged it and as the dynamic model predicts it, driven by the "
                          "logged block position, at every sample of the trip; a shaded span is a pull whose "
