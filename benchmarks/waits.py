@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import io
-import json
 import math
 import os
 import resource
@@ -40,6 +39,7 @@ import time
 from pathlib import Path
 
 from baseline import git
+from hookload.field.same_numbers import same_numbers, table
 
 ROOT = Path(__file__).resolve().parents[1]
 FIRST = "from matplotlib.figure import Figure"   # the first of the commits timed: figures without pyplot
@@ -100,26 +100,6 @@ def imports(code: str) -> float:
     return time.perf_counter() - started
 
 
-def _same(ours, theirs) -> bool:
-    if isinstance(ours, str) and isinstance(theirs, str):
-        try:
-            ours, theirs = float(ours), float(theirs)
-        except ValueError:
-            return ours == theirs
-    if isinstance(ours, dict) and isinstance(theirs, dict):
-        return ours.keys() == theirs.keys() and all(_same(ours[key], theirs[key]) for key in ours)
-    if isinstance(ours, list) and isinstance(theirs, list):
-        return len(ours) == len(theirs) and all(_same(a, b) for a, b in zip(ours, theirs))
-    if isinstance(ours, float) and isinstance(theirs, (int, float)) and not isinstance(theirs, bool):
-        return (math.isnan(ours) and math.isnan(theirs)) or math.isclose(ours, theirs, rel_tol=RTOL, abs_tol=0)
-    return type(ours) is type(theirs) and ours == theirs
-
-
-def _table(path: Path):
-    text = path.read_text()
-    return json.loads(text) if path.suffix == ".json" else [line.split(",") for line in text.splitlines()]
-
-
 def differences(ours: Path, theirs: Path) -> list[str]:
     """The files of folder ``ours`` that are not those of ``theirs`` (numbers to RTOL)."""
     files = {str(path.relative_to(folder)) for folder in (ours, theirs) for path in folder.rglob("*")
@@ -130,7 +110,7 @@ def differences(ours: Path, theirs: Path) -> list[str]:
         if not (a.is_file() and b.is_file()):
             found.append(f"{name} (in one only)")
         elif a.suffix in (".json", ".csv"):
-            if not _same(_table(a), _table(b)):
+            if not same_numbers(table(a), table(b), RTOL):
                 found.append(name)
         elif a.read_bytes() != b.read_bytes():
             found.append(name)

@@ -22,6 +22,7 @@ from hookload.field.scoring import compare_pull
 from hookload.field.replay import replay, simulate_pull
 from hookload.field.drawworks import efficiency_from_descent, empty_block
 from hookload.field.report import fitted_slope
+from hookload.field.same_numbers import same_numbers, table as _table
 from hookload.field.trip import TripError, load_trip
 from hookload.field.wellbore import HoleSection, Trajectory
 from hookload.paths import display_path
@@ -254,24 +255,7 @@ REPORT_RTOL = 1e-10
 
 
 def _same_numbers(ours, theirs) -> bool:
-    """``ours`` and ``theirs`` (parsed JSON, or a CSV cell's text) equal, numbers to REPORT_RTOL."""
-    if isinstance(ours, str) and isinstance(theirs, str):
-        try:
-            ours, theirs = float(ours), float(theirs)
-        except ValueError:
-            return ours == theirs
-    if isinstance(ours, dict) and isinstance(theirs, dict):
-        return ours.keys() == theirs.keys() and all(_same_numbers(ours[key], theirs[key]) for key in ours)
-    if isinstance(ours, list) and isinstance(theirs, list):
-        return len(ours) == len(theirs) and all(_same_numbers(a, b) for a, b in zip(ours, theirs))
-    if isinstance(ours, float) and isinstance(theirs, (int, float)) and not isinstance(theirs, bool):
-        return (math.isnan(ours) and math.isnan(theirs)) or math.isclose(ours, theirs, rel_tol=REPORT_RTOL, abs_tol=0)
-    return type(ours) is type(theirs) and ours == theirs
-
-
-def _table(path: Path):
-    text = path.read_text()
-    return json.loads(text) if path.suffix == ".json" else [line.split(",") for line in text.splitlines()]
+    return same_numbers(ours, theirs, REPORT_RTOL)
 
 
 def test_report_numbers_compare_to_a_tolerance_that_catches_a_changed_digit():
