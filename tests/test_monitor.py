@@ -421,3 +421,24 @@ def test_the_broomstick_has_both_branches(grown):
     spread = {name: float(np.mean(np.array(curves[name]) - np.array(curves[f"{name}, lowering"])))
               for name in ("friction 0.1", "friction 0.4")}
     assert spread["friction 0.4"] > spread["friction 0.1"] > 0.0
+
+
+def test_a_set_up_whose_log_has_not_rested_the_empty_block_yet_waits_for_it(tmp_path):
+    """The travelling equipment is read at rest in the slips (rig.travelling_equipment_weight_kN =
+    "from_log"): a log whose first minutes hold no such sample leaves the monitor in its set-up,
+    saying why, instead of stopping it; once the log has one the set-up is made."""
+    header, rows = _rows()
+    trip = load_trip(F9_TUBING, log_file=F9_LOG)
+    load = trip.log.channels["hook_load"]
+    still = np.flatnonzero((np.abs(np.gradient(trip.log.channels["block_position"], trip.log.time_s)) < 0.005)
+                           & (load < 700e3))
+    moving = [index for index in range(len(rows)) if index not in set(still)][:40]
+    monitor, log = _monitor(tmp_path, header, [rows[index] for index in moving], setup_s=30.0)
+    _drain(monitor)
+    print(monitor.status)
+    assert monitor.trip is None and monitor.status.startswith("set-up: ") and "from_log" in monitor.status
+    with log.open("a") as handle:   # the log goes on, in time order, through the slips with the block at rest
+        handle.write("".join(rows[moving[-1] + 1:moving[-1] + 400]))
+    _drain(monitor)
+    assert monitor.trip is not None and any(item.startswith("rig.travelling_equipment_weight_kN=")
+                                            for item in monitor.settings)

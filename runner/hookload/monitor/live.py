@@ -119,6 +119,12 @@ def _open_settings(data: dict, trip_path: Path) -> dict[str, bool]:
             "tare": table.get("travelling_equipment_weight_kN") == FROM_LOG}
 
 
+def _not_yet_in_the_log(line: str) -> bool:
+    """Whether a trip error says only that the log so far lacks what a set-up value is read off
+    (the empty block descending, or at rest in the slips): a live log may show it later."""
+    return FROM_EMPTY_BLOCK in line or f'"{FROM_LOG}": the log has no sample' in line
+
+
 class Monitor:
     """Follows ``log_path`` for the trip file ``trip_path`` (see the module description)."""
 
@@ -234,12 +240,12 @@ class Monitor:
             try:
                 trip = load_trip(self.trip_path, self.overrides, log=first, log_file=self.log_file)
             except TripError as error:
-                if not all(FROM_EMPTY_BLOCK in line for line in error.lines):
+                if not all(_not_yet_in_the_log(line) for line in error.lines):
                     raise MonitorError(error.lines) from None
-                try:   # the empty block has not descended yet: the whole log so far
+                try:   # the empty block has not descended or rested yet: the whole log so far
                     trip = load_trip(self.trip_path, self.overrides, log=log, log_file=self.log_file)
                 except TripError as error:
-                    if not all(FROM_EMPTY_BLOCK in line for line in error.lines):
+                    if not all(_not_yet_in_the_log(line) for line in error.lines):
                         raise MonitorError(error.lines) from None
                     self.status = f"set-up: {error.lines[0]}"
                     return []
