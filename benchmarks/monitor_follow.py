@@ -99,7 +99,8 @@ def _replay(speed: float, folder: Path) -> tuple[float, bool, int]:
     whole = load_trip(trip_path)
     print(f"F-4 set-up on its first {monitor.setup_s / 60:g} min: {', '.join(monitor.settings)}; the whole log gives "
           f"pulls.out_of_slips_above_kN={out_of_slips_level(whole) / 1e3:.1f}, "
-          f"rig.sheave_efficiency={whole.sheave_efficiency!r}")
+          f"rig.sheave_efficiency={whole.sheave_efficiency!r}, "
+          f"rig.travelling_equipment_weight_kN={whole.travelling_weight / 1e3:.3f}")
     trip = load_trip(trip_path, monitor.settings)
     pulls, slips = find_pulls(trip)
     offline = one_pull_ahead(prepare(trip, pulls, slips), [])
