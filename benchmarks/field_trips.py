@@ -14,7 +14,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from hookload.field.calibration import calibrate, predict
+from hookload.field.calibration import calibrate
+from hookload.field.forecast import prepare
 from hookload.field.outputs import summary
 from hookload.field.pulls import find_pulls
 from hookload.field.replay import replay
@@ -33,7 +34,7 @@ def main() -> None:
     for path in sorted((ROOT / "scenarios" / "trips").glob("*.toml")):
         trip, read_s = _timed(load_trip, path)
         (pulls, slips), segment_s = _timed(find_pulls, trip)
-        _, evaluation_s = _timed(predict, trip, pulls)
+        _, evaluation_s = _timed(prepare, trip, pulls, slips)   # every pull's steady load at the file's values
         used = pulls[:trip.calibration_pulls] if trip.calibration_pulls else pulls
         fit, calibrate_s = _timed(calibrate, trip, used, trip.calibrate)
         result, replay_s = _timed(replay, fit.trip, pulls, slips)
