@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .replay import BAD_INPUT, OK, failure_status, load, trip_arguments
+from .replay import BAD_INPUT, OK, bad_input, failure_status, load, trip_arguments
 from .run import positive_int
 
 NAME = "calibrate"
@@ -63,9 +63,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         together = fitted_with(trip)
     except TripError as error:
-        for line in error.lines:
-            print(f"error: {line}", file=sys.stderr)
-        return BAD_INPUT
+        return bad_input(error)
     try:
         with tqdm(total=ITERATIONS, unit="iteration", desc=f"{trip.name} fit", disable=args.no_progress,
                   file=sys.stderr) as bar:

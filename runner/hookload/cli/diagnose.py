@@ -12,7 +12,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .replay import BAD_INPUT, OK, failure_status, load, trip_arguments
+from .replay import BAD_INPUT, OK, bad_input, failure_status, load, trip_arguments
 
 NAME = "diagnose"
 HELP = "locate each flagged anomaly of a real trip in the hole, name its likely kind, trend the friction"
@@ -67,9 +67,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         priors = prepared_priors(trip)
     except TripError as error:
-        for line in error.lines:
-            print(f"error: {line}", file=sys.stderr)
-        return BAD_INPUT
+        return bad_input(error)
     try:
         target = prepare(trip, pulls, slips)
         with tqdm(total=len(pulls), unit="stroke", desc=f"{trip.name} forecast", disable=args.no_progress,
@@ -88,9 +86,7 @@ def run(args: argparse.Namespace) -> int:
         with output_set():   # the table, the summary and the plots, or none
             files = write_diagnosis(out, trip, len(forecasts), diagnoses, trend, well, args.inject)
     except TripError as error:
-        for line in error.lines:
-            print(f"error: {line}", file=sys.stderr)
-        return BAD_INPUT
+        return bad_input(error)
     except (CalibrationError, KernelError, KeyboardInterrupt) as error:
         return failure_status(error, args.trip)
     for number, d in enumerate(diagnoses, start=1):

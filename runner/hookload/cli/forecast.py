@@ -11,7 +11,7 @@ import json
 import sys
 from pathlib import Path
 
-from .replay import BAD_INPUT, OK, failure_status, load, trip_arguments
+from .replay import BAD_INPUT, OK, bad_input, failure_status, load, trip_arguments
 
 NAME = "forecast"
 HELP = "forecast every pull of a real trip from the pulls before it (one pull ahead), with a band"
@@ -96,9 +96,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             priors = prepared_priors(trip)
     except TripError as error:
-        for line in error.lines:
-            print(f"error: {line}", file=sys.stderr)
-        return BAD_INPUT
+        return bad_input(error)
     try:
         target = prepare(trip, pulls, slips)
         if args.calibrated_on is not None:

@@ -26,6 +26,14 @@ EXAMPLE = "hookload replay scenarios/trips/F-4.toml --friction results/F-4/calib
 OK, FAILED, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
 
 
+def bad_input(error) -> int:
+    """Exit status 2 (bad input) after each line of ``error`` (a TripError: every problem found,
+    each naming its file and key) on standard error."""
+    for line in error.lines:
+        print(f"error: {line}", file=sys.stderr)
+    return BAD_INPUT
+
+
 def failure_status(error: BaseException, trip: Path) -> int:
     """The exit status of a trip command that stopped on ``error``, after one line on standard
     error: a parameter that cannot be fitted (bad input, 2), no physics kernel (1), Ctrl-C (130)."""
@@ -67,9 +75,7 @@ def load(args: argparse.Namespace):
         trip = load_trip(args.trip, list(args.overrides), log_file=args.log)
         check_model(trip)
     except TripError as error:
-        for line in error.lines:
-            print(f"error: {line}", file=sys.stderr)
-        return BAD_INPUT
+        return bad_input(error)
     except KernelError as error:
         print(f"error: {error}", file=sys.stderr)
         return FAILED
