@@ -5,6 +5,7 @@ up with its final state after the replay until the monitor is stopped.  The scre
 in build/test-artefacts/monitor_page.png."""
 from __future__ import annotations
 
+import contextlib
 import json
 import shutil
 import signal
@@ -43,12 +44,31 @@ def test_a_replayed_trip_gives_the_offline_forecast_table_byte_for_byte(tmp_path
     assert live_table.count(b"\n") == 42
 
 
+def _page_address(monitor: subprocess.Popen) -> str:
+    """The page's address a monitor prints on its first line."""
+    line = monitor.stdout.readline()
+    assert line.startswith("page: http://127.0.0.1:"), line + monitor.stderr.read()
+    return line.split()[1]
+
+
+@contextlib.contextmanager
+def _browser_page(playwright, url: str, **options):
+    """``url`` loaded in headless Chromium (Playwright's page; ``options`` for ``new_page``), the
+    browser closed after."""
+    with playwright.sync_playwright() as driver:
+        browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(**options)
+            page.goto(url)
+            yield page
+        finally:
+            browser.close()
+
+
 def _replayed(monitor: subprocess.Popen) -> tuple[str, dict]:
     """The page's address a replaying monitor prints, and its state once the replay is over (at
     most 180 s, polled)."""
-    line = monitor.stdout.readline()
-    assert line.startswith("page: http://127.0.0.1:"), line + monitor.stderr.read()
-    url = line.split()[1]
+    url = _page_address(monitor)
     deadline = time.time() + 180
     state = _state(url)
     while not state.get("over") and time.time() < deadline and monitor.poll() is None:
@@ -96,10 +116,7 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after
         highest = trace["time_s"][max(range(len(trace["time_s"])), key=lambda i: trace["hook_load_kN"][i] or 0)]
         assert [m["kind"] for m in state["moves"] if m["start_s"] <= highest <= m["end_s"]] == ["hanging, block still"]
         assert "in slips" in {move["kind"] for move in state["moves"]}
-        with playwright.sync_playwright() as driver:
-            browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-            page = browser.new_page(viewport={"width": 1400, "height": 1000})
-            page.goto(url)
+        with _browser_page(playwright, url, viewport={"width": 1400, "height": 1000}) as page:
             page.wait_for_selector("#connection.over", timeout=30000)
             page.wait_for_selector("#broomstick .main-svg", timeout=30000)
             page.wait_for_selector("#alarms tbody tr.alarm", timeout=30000)
@@ -121,7 +138,6 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after
             assert "docs/field/README.md" in page.inner_text("#fit-caveat")
             ARTEFACTS.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(ARTEFACTS / "monitor_page.png"), full_page=True)
-            browser.close()
         assert monitor.poll() is None, "the monitor stopped by itself after the replay"
         assert "Trip monitor" in _page(url) and _state(url)["over"] == state["over"]
     finally:
@@ -157,16 +173,12 @@ def test_the_page_marks_the_hole_depth_of_a_named_restriction_on_the_broomstick(
         url, state = _replayed(monitor)
         [named] = [e for e in state["events"] if e.get("alarm") == "restriction"]
         assert named["kind"] == "ledge" and named["depth_m"] is not None
-        with playwright.sync_playwright() as driver:
-            browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-            page = browser.new_page(viewport={"width": 1400, "height": 1000})
-            page.goto(url)
+        with _browser_page(playwright, url, viewport={"width": 1400, "height": 1000}) as page:
             page.wait_for_selector("#connection.over", timeout=30000)
             page.wait_for_selector("#broomstick .main-svg", timeout=30000)
             mark = page.locator("#broomstick .annotation-text")
             assert mark.count() == 1 and mark.text_content() == f"likely ledge, {named['depth_m']:.1f} m MD"
             assert page.locator("#broomstick .shapelayer path").count() == 1
-            browser.close()
     finally:
         monitor.send_signal(signal.SIGINT)
         out, err = monitor.communicate(timeout=180)
@@ -196,16 +208,11 @@ def test_the_page_draws_the_friction_trend_as_pulls_arrive_and_its_alarm_when_th
     monitor = _hookload("monitor", str(F4), "--log", str(log), "--follow", "--poll", "0.1", "--port", "0", "--quiet",
                         "--out", str(tmp_path / "live"))
     try:
-        line = monitor.stdout.readline()
-        assert line.startswith("page: http://127.0.0.1:"), line + monitor.stderr.read()
-        url = line.split()[1]
+        url = _page_address(monitor)
         state = _state_when(url, lambda s: f"{half - 1} rows read" in s.get("status", ""))
         first = len(state["pulls"])
         assert 6 < first < 41 and len(state["friction"]["pulls"]) == first
-        with playwright.sync_playwright() as driver:
-            browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-            page = browser.new_page(viewport={"width": 1400, "height": 1000})
-            page.goto(url)
+        with _browser_page(playwright, url, viewport={"width": 1400, "height": 1000}) as page:
             page.wait_for_selector("#friction .main-svg", timeout=30000)
             assert _friction_points(page) == [first, first]
             with log.open("a") as handle:
@@ -232,7 +239,6 @@ def test_the_page_draws_the_friction_trend_as_pulls_arrive_and_its_alarm_when_th
                               "cased hole friction factor (-)"], titles
             ARTEFACTS.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(ARTEFACTS / "monitor_friction_trend.png"), full_page=True)
-            browser.close()
     finally:
         monitor.send_signal(signal.SIGINT)
         out, err = monitor.communicate(timeout=180)
@@ -277,10 +283,7 @@ def test_a_page_without_alarms_says_so_and_a_stopped_monitor_is_told_apart_from_
     serving = threading.Thread(target=page_server.run, kwargs={"sockets": [sock]}, daemon=True)
     serving.start()
     try:
-        with playwright.sync_playwright() as driver:
-            browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-            page = browser.new_page()
-            page.goto(f"http://127.0.0.1:{sock.getsockname()[1]}/")
+        with _browser_page(playwright, f"http://127.0.0.1:{sock.getsockname()[1]}/") as page:
             page.wait_for_selector("#connection.over", timeout=30000)
             assert page.inner_text("#alarms tbody").strip() == "no alarms"
             assert "none needed" in page.inner_text("#setup")
@@ -288,7 +291,6 @@ def test_a_page_without_alarms_says_so_and_a_stopped_monitor_is_told_apart_from_
             serving.join(30)
             page.wait_for_selector("#connection.stopped", timeout=30000)
             assert "final state" in page.inner_text("#connection")
-            browser.close()
     finally:
         page_server.should_exit = True
         serving.join(30)
