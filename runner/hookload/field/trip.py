@@ -689,17 +689,19 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         windows=tuple(windows), lowering=pulls.get("lowering", False), pumping=pulls.get("pumping", False),
         stroke_medians=tuple(stroke for key in read if key.startswith("log.stroke_medians") for stroke in read[key]),
         log_replaced=log_file is not None)
-    if rig["travelling_equipment_weight_kN"] == FROM_LOG:
-        tare = empty_block(trip).at_rest_N
+    efficiency = rig.get("sheave_efficiency", 1.0)
+    tared = rig["travelling_equipment_weight_kN"] == FROM_LOG
+    # the empty block's readings, once for both rules (neither's result changes them)
+    block = empty_block(trip) if tared or efficiency == FROM_EMPTY_BLOCK else None
+    if tared:
+        tare = block.at_rest_N
         if not math.isfinite(tare):
             raise TripError([f"{file}: rig.travelling_equipment_weight_kN = \"{FROM_LOG}\": the log has no sample with "
                              "the string in the slips and the block at rest; accepted: a log that has, or a number "
                              "in kN"])
         trip = replace(trip, travelling_weight=tare)
-    efficiency = rig.get("sheave_efficiency", 1.0)
     if efficiency != FROM_EMPTY_BLOCK:
         return replace(trip, sheave_efficiency=efficiency)
-    block = empty_block(trip)
     try:
         return replace(trip, sheave_efficiency=efficiency_from_empty_block(block, trip.number_of_lines,
                                                                            trip.hook_load_sensor),
