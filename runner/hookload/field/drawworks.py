@@ -82,14 +82,28 @@ def _mid_stroke(velocity: np.ndarray, direction: int) -> np.ndarray:
     return middle
 
 
+def at_rest_in_slips(trip) -> np.ndarray:
+    """Mask of the log's samples with the string in the slips (a hook load below the out-of-slips
+    level) and the block at rest (slower than :data:`STILL_M_PER_S`, a known position)."""
+    return _at_rest(trip, _in_slips(trip), np.nan_to_num(block_velocity(trip)))
+
+
+def _in_slips(trip) -> np.ndarray:
+    return np.nan_to_num(trip.log.channels["hook_load"], nan=np.inf) < out_of_slips_level(trip)
+
+
+def _at_rest(trip, in_slips: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    return in_slips & (np.abs(velocity) < STILL_M_PER_S) & np.isfinite(trip.log.channels["block_position"])
+
+
 def empty_block(trip) -> EmptyBlock:
     """The trip's in-slips samples (hook load below the out-of-slips level) read at rest,
     descending and, for a trip that lowers the string on the hook (``lowering``), hoisted, the
     moving ones mid-stroke with the bit standing still in the slips."""
     load, block = trip.log.channels["hook_load"], trip.log.channels["block_position"]
     velocity = np.nan_to_num(block_velocity(trip))
-    empty = np.nan_to_num(load, nan=np.inf) < out_of_slips_level(trip)
-    still = empty & (np.abs(velocity) < STILL_M_PER_S) & np.isfinite(block)
+    empty = _in_slips(trip)
+    still = _at_rest(trip, empty, velocity)
     drift = float(np.polyfit(block[still], load[still], 1)[0]) if still.sum() > 2 else math.nan
     floor, top = still & (block < FLOOR_M), still & (block > TOP_M)
     line = ((_median(load[top]) - _median(load[floor])) / (_median(block[top]) - _median(block[floor]))

@@ -28,11 +28,11 @@ import numpy as np
 from fmu_base import ParameterError
 from hookload_physics.linear import OperatingPointError
 
+from .drawworks import at_rest_in_slips
 from .model import hole_length, steady_model, steady_pulling_loads
-from .pulls import Pull, SlipsPeriod, block_velocity, out_of_slips_level
+from .pulls import Pull, SlipsPeriod, block_velocity
 from .trip import Trip
 
-STILL_M_PER_S = 0.005   # block speed below which the empty block counts as at rest (as drawworks.py)
 JUDGED_SAMPLES = 3      # moving samples a pull's figure needs to be their median rather than its steady samples
 
 
@@ -133,21 +133,17 @@ def moving_samples(trip: Trip, pull: Pull, velocity: np.ndarray) -> np.ndarray:
     return indices[(pull.direction * velocity[indices] > trip.min_speed) & np.isfinite(load)]
 
 
-def _empty_block_at_rest(trip: Trip, window: slice = slice(None)) -> np.ndarray:
-    """Mask of the samples in ``window`` with the string in the slips and the block at rest."""
-    load, block = trip.log.channels["hook_load"][window], trip.log.channels["block_position"][window]
-    return (np.abs(block_velocity(trip)[window]) < STILL_M_PER_S) & np.isfinite(load) & np.isfinite(block) \
-        & (load < out_of_slips_level(trip))
-
-
 def _tare(trip: Trip, pull: Pull, slips: list[SlipsPeriod]) -> tuple[float, float] | None:
     """The empty block's reading at rest (N) in the slips period before ``pull`` and the block's
     height there (m), or None if that period has no such samples."""
     before = [period for period in slips if period.end < pull.start]
-    if not before:
-        return None
-    window = slice(before[-1].start, before[-1].end + 1)
-    still = _empty_block_at_rest(trip, window)
+    return _at_rest(trip, slice(before[-1].start, before[-1].end + 1)) if before else None
+
+
+def _at_rest(trip: Trip, window: slice) -> tuple[float, float] | None:
+    """The empty block's median reading at rest in the slips (N) over the samples ``window`` and
+    the block's median height there (m), or None if the window has no such samples."""
+    still = at_rest_in_slips(trip)[window]
     if not still.any():
         return None
     return (float(np.median(trip.log.channels["hook_load"][window][still])),
@@ -164,10 +160,9 @@ def reading_offsets(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: R
     if reading.window_tare:
         starts = np.searchsorted(trip.log.time_s, np.array([*trip.windows, math.inf]))
         window = int(np.searchsorted(starts, pull.start, side="right")) - 1
-        span = slice(int(starts[window]), int(starts[window + 1]))
-        still = _empty_block_at_rest(trip, span)
-        if still.any():
-            offsets += float(np.median(trip.log.channels["hook_load"][span][still])) - trip.travelling_weight
+        at_rest = _at_rest(trip, slice(int(starts[window]), int(starts[window + 1])))
+        if at_rest is not None:
+            offsets += at_rest[0] - trip.travelling_weight
     if not reading.tare and not reading.drift_N_per_m:
         return offsets
     block = trip.log.channels["block_position"]
@@ -176,7 +171,7 @@ def reading_offsets(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: R
         offsets += tare[0] - trip.travelling_weight
         reference = tare[1]
     else:
-        still = _empty_block_at_rest(trip)
+        still = at_rest_in_slips(trip)
         reference = float(np.median(block[still])) if still.any() else float(block[max(pull.start - 1, 0)])
     if reading.drift_N_per_m:
         offsets += reading.drift_N_per_m * (block[indices] - reference)
