@@ -242,6 +242,11 @@ class TripError(ScenarioError):
     """A trip that cannot be replayed; ``lines`` holds one message per problem."""
 
 
+class ReadOffLogError(TripError):
+    """The log lacks what a value the trip file leaves to it is read off (the empty block at
+    rest in the slips, or descending): a log that grows may show it later."""
+
+
 @dataclass(frozen=True)
 class Connection:
     """The connection of each joint of a section (a drill pipe's tool joint, a tubing's coupling):
@@ -696,7 +701,7 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
     if tared:
         tare = block.at_rest_N
         if not math.isfinite(tare):
-            raise TripError([f"{file}: rig.travelling_equipment_weight_kN = \"{FROM_LOG}\": the log has no sample with "
+            raise ReadOffLogError([f"{file}: rig.travelling_equipment_weight_kN = \"{FROM_LOG}\": the log has no sample with "
                              "the string in the slips and the block at rest; accepted: a log that has, or a number "
                              "in kN"])
         trip = replace(trip, travelling_weight=tare)
@@ -707,7 +712,7 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
                                                                            trip.hook_load_sensor),
                        efficiency_from_log=True)
     except ValueError as error:
-        raise TripError([f"{file}: rig.sheave_efficiency = \"{FROM_EMPTY_BLOCK}\": the log reads the empty block {error}; "
+        raise ReadOffLogError([f"{file}: rig.sheave_efficiency = \"{FROM_EMPTY_BLOCK}\": the log reads the empty block {error}; "
                          "accepted: a log whose empty block descends (or is hoisted) in the slips faster than "
                          f"{MOVING_M_PER_S:g} m/s and a hook_load_sensor that reads it so (deadline: higher while "
                          "descending, fast_line: lower), or a number in (0, 1]"]) from None

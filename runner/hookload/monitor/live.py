@@ -53,8 +53,8 @@ from ..field.model import check_model, steady_pulling_load
 from ..field.outputs import _finite_json
 from ..field.pulls import Pull, all_pulls, hanging_samples, left_out, out_of_slips_level
 from ..field.scoring import Reading, compare_pull
-from ..field.trip import (FROM_EMPTY_BLOCK, FROM_LOG, FRICTION_FACTORS, Trip, TripError, load_trip, log_window, rig_description,
-                          one_log_problems, trip_table)
+from ..field.trip import (FROM_EMPTY_BLOCK, FROM_LOG, FRICTION_FACTORS, ReadOffLogError, Trip, TripError, load_trip,
+                          log_window, rig_description, one_log_problems, trip_table)
 from ..paths import display_path
 from .follow import LiveLog, follower, missing_channels
 from .moves import trace_moves
@@ -117,12 +117,6 @@ def _open_settings(data: dict, trip_path: Path) -> dict[str, bool]:
     return {"level": "out_of_slips_above_kN" not in data.get("pulls", {}),
             "efficiency": rig.get("sheave_efficiency", 1.0) == FROM_EMPTY_BLOCK,
             "tare": table.get("travelling_equipment_weight_kN") == FROM_LOG}
-
-
-def _not_yet_in_the_log(line: str) -> bool:
-    """Whether a trip error says only that the log so far lacks what a set-up value is read off
-    (the empty block descending, or at rest in the slips): a live log may show it later."""
-    return FROM_EMPTY_BLOCK in line or f'"{FROM_LOG}": the log has no sample' in line
 
 
 class Monitor:
@@ -239,16 +233,16 @@ class Monitor:
             first = _prefix(log, int(np.searchsorted(log.time_s, self.setup_s)) + 1)
             try:
                 trip = load_trip(self.trip_path, self.overrides, log=first, log_file=self.log_file)
-            except TripError as error:
-                if not all(_not_yet_in_the_log(line) for line in error.lines):
-                    raise MonitorError(error.lines) from None
+            except ReadOffLogError:
                 try:   # the empty block has not descended or rested yet: the whole log so far
                     trip = load_trip(self.trip_path, self.overrides, log=log, log_file=self.log_file)
-                except TripError as error:
-                    if not all(_not_yet_in_the_log(line) for line in error.lines):
-                        raise MonitorError(error.lines) from None
+                except ReadOffLogError as error:
                     self.status = f"set-up: {error.lines[0]}"
                     return []
+                except TripError as error:
+                    raise MonitorError(error.lines) from None
+            except TripError as error:
+                raise MonitorError(error.lines) from None
             settings = []
             if self.open["level"]:
                 settings.append(f"pulls.out_of_slips_above_kN={round(float(out_of_slips_level(trip)) / 1e3, 1)!r}")
