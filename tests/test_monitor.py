@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from hookload.cli import main
+from hookload.field.drawworks import at_rest_in_slips
 from hookload.field.forecast import one_pull_ahead, prepare
 from hookload.field.pulls import find_pulls
 from hookload.field.trip import load_trip
@@ -428,10 +429,7 @@ def test_a_set_up_whose_log_has_not_rested_the_empty_block_yet_waits_for_it(tmp_
     "from_log"): a log whose first minutes hold no such sample leaves the monitor in its set-up,
     saying why, instead of stopping it; once the log has one the set-up is made."""
     header, rows = _rows()
-    trip = load_trip(F9_TUBING, log_file=F9_LOG)
-    load = trip.log.channels["hook_load"]
-    still = np.flatnonzero((np.abs(np.gradient(trip.log.channels["block_position"], trip.log.time_s)) < 0.005)
-                           & (load < 700e3))
+    still = np.flatnonzero(at_rest_in_slips(load_trip(F9_TUBING, log_file=F9_LOG)))
     moving = [index for index in range(len(rows)) if index not in set(still)][:40]
     monitor, log = _monitor(tmp_path, header, [rows[index] for index in moving], setup_s=30.0)
     _drain(monitor)
