@@ -8,7 +8,6 @@ from __future__ import annotations
 import datetime
 import errno
 import json
-import shutil
 import time
 import types
 from pathlib import Path

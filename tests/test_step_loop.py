@@ -5,7 +5,6 @@ asks to stop; and which loop a run takes."""
 from __future__ import annotations
 
 import ctypes
-import textwrap
 from pathlib import Path
 
 import numpy as np
