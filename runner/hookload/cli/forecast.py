@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..atomic import output_set
     from ..field.calibration import CalibrationError, fitted_with
-    from ..field.forecast import cross_trip, one_pull_ahead, prepare, prepared_priors
+    from ..field.forecast import cross_trip, earlier_window, one_pull_ahead, prepare, prepared_priors
     from ..field.forecast_outputs import write_cross_trip, write_forecast
     from ..field.model import check_model, check_pulls
     from ..field.pulls import all_pulls, find_pulls, left_out
@@ -139,8 +139,15 @@ def run(args: argparse.Namespace) -> int:
               f"{block['rms_percent_of_string_weight']:.2f} % of the string's weight")
     prior = ", ".join(f"{name} {entry['mean']:.4g} +/- {entry['sd']:.2g}" if entry["sd"] is not None else
                       f"{name} (none)" for name, entry in summary["prior"].items())
-    source = "earlier trips fitted, widened for the change between trips" if priors else "the trip file's values"
+    continued = [data for data in priors if earlier_window(data, target)]
+    others = len(priors) > len(continued)
+    source = "earlier trips fitted, widened for the change between trips" if others else "the trip file's values"
     print(f"{trip.name}: fitted around a prior ({source}): {prior}; without a prior, 'hookload calibrate' fits "
           "the same strokes")
+    if continued:
+        pulls_before = sum(len(data.pulls) for data in continued)
+        print(f"{trip.name}: continues the trip file's own log ({pulls_before} pulls before this log begins, fitted "
+              "with its pulls; the travelling equipment and sheave efficiency read off both logs' empty block: "
+              f"{trip.travelling_weight / 1e3:.1f} kN, {trip.sheave_efficiency:.5f})")
     print(f"results in {files['csv'].parent}")
     return OK

@@ -11,7 +11,11 @@ Gelman et al., Bayesian Data Analysis, 3rd ed., 14.2 for the prior as extra obse
 Earlier trips that the trip file names as priors enter as that prior: their friction factors
 fitted on all their pulls, with that fit's variance plus PRIOR_SD^2 for how far a factor may move
 from one trip to the next (the factors of two trips of one well differ by several of their
-standard errors, docs/field), so that the trip's own pulls take over as they come.
+standard errors, docs/field), so that the trip's own pulls take over as they come.  An earlier
+window of the same trip (the trip file's own log, where the trip is read from a later one with
+``--log``) is no other trip: its pulls are continued, in the fit with every value shared and in the
+samples' scatter of the flags, so that a later window is forecast as the whole log would forecast it
+(docs/field, "A later window").
 ``measured_k`` is the median of pull k's moving samples (its steady samples where it has fewer
 than three moving ones); ``predicted_k`` the median of the model's steady loads at those samples
 (:mod:`scoring`), at the values tried.
@@ -230,28 +234,30 @@ def _prior(trip: Trip, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
 
 def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, ...], model: PullPredictions,
         start: np.ndarray | None = None, prior: tuple[np.ndarray, np.ndarray] | None = None,
-        progress: Callable[[int], None] | None = None) -> Fit:
-    """The MAP fit of ``names`` on the first ``used`` pulls of ``target`` and every pull of
+        progress: Callable[[int], None] | None = None, continued: list[TripData] = ()) -> Fit:
+    """The MAP fit of ``names`` on the first ``used`` pulls of ``target``, every pull of the
+    earlier windows of the same trip it ``continued`` (which share every value) and every pull of
     ``priors`` (which share all but a BHA's mass), around ``prior`` (means, standard deviations;
     default the trip file's values and :data:`PRIOR_SD`; an infinite one is no prior), within each
     parameter's bounds (:data:`calibration.BOUNDS`)."""
     means, sds = prior or _prior(target.trip, names)
     values = means.copy() if start is None else start.copy()
-    groups = [(target, list(range(used)))] + [(prior, list(range(len(prior.pulls)))) for prior in priors]
-    rows = [(data, i) for data, indices in groups for i in indices]
+    own = [(target, list(range(used)))] + [(window, list(range(len(window.pulls)))) for window in continued]
+    groups = [(data, indices, True) for data, indices in own] + [
+        (prior, list(range(len(prior.pulls))), False) for prior in priors]
+    rows = [(data, i) for data, indices, _ in groups for i in indices]
     measured = np.array([data.compared[i].measured_N for data, i in rows])
     low, high = (np.array([BOUNDS[name][side] for name in names]) for side in (0, 1))
 
     def predictions(at: np.ndarray) -> np.ndarray:
         values_at = dict(zip(names, map(float, at)))
-        return np.array([load for data, indices in groups
-                         for load in model.pulls(data, indices, values_at if data is target
-                                                 else shared_values(values_at))])
+        return np.array([load for data, indices, same in groups
+                         for load in model.pulls(data, indices, values_at if same else shared_values(values_at))])
 
     def jacobian(at: np.ndarray) -> np.ndarray:
         values_at = dict(zip(names, map(float, at)))
-        return np.array([row for data, indices in groups
-                         for row in model.sensitivities(data, indices, values_at, names, data is target)]
+        return np.array([row for data, indices, same in groups
+                         for row in model.sensitivities(data, indices, values_at, names, same)]
                         ).reshape(len(rows), len(names))
 
     def covariance(jac: np.ndarray, scale: float) -> np.ndarray:
@@ -373,6 +379,13 @@ def trip_prior(data: TripData, priors: list[TripData], names: tuple[str, ...],
     return means, sds
 
 
+def earlier_window(prior: TripData, data: TripData) -> bool:
+    """Whether ``prior`` is an earlier window of the trip ``data`` reads (the same trip file, read
+    from its own log where ``data`` reads another: :func:`load_priors`): the same string in the
+    same hole, whose pulls the forecast continues rather than taking as another trip's prior."""
+    return prior.trip.path.resolve() == data.trip.path.resolve() and prior.trip.log.start < data.trip.log.start
+
+
 class OnePullAhead:
     """The one-pull-ahead forecaster, one pull at a time: :meth:`fit_next` fits what the trip's
     ``[calibration] fit`` names on the pulls forecast so far (warm-started from the last fit),
@@ -383,21 +396,29 @@ class OnePullAhead:
     def __init__(self, data: TripData, priors: list[TripData], model: PullPredictions | None = None):
         self.model = model or PullPredictions()
         self.names = tuple(data.trip.calibrate)
-        self.prior = trip_prior(data, priors, self.names, self.model)
+        self.continued = [prior for prior in priors if earlier_window(prior, data)]
+        self.prior = trip_prior(data, [prior for prior in priors if prior not in self.continued], self.names,
+                                self.model)
         self.forecasts: list[PullForecast] = []
         self.fitted: Fit | None = None
+        self.fitted_before: int | None = None   # the pull the fit was made for
 
     def fit_next(self, data: TripData) -> Fit:
-        """The fit on ``data``'s pulls before the next one (kept until that pull is forecast)."""
-        if self.fitted is None or self.fitted.pulls_used != len(self.forecasts):
+        """The fit on ``data``'s pulls before the next one and on the earlier windows of the same
+        trip (kept until that pull is forecast)."""
+        if self.fitted is None or self.fitted_before != len(self.forecasts):
             start = self.forecasts[-1].fit.values if self.forecasts else None
-            self.fitted = fit(data, len(self.forecasts), [], self.names, self.model, start, self.prior)
+            self.fitted = fit(data, len(self.forecasts), [], self.names, self.model, start, self.prior,
+                              continued=self.continued)
+            self.fitted_before = len(self.forecasts)
         return self.fitted
 
     def forecast(self, data: TripData) -> PullForecast:
-        """The next pull of ``data`` (its pulls must reach it) forecast from the pulls before it."""
+        """The next pull of ``data`` (its pulls must reach it) forecast from the pulls before it, the
+        samples' scatter from those and the earlier windows' pulls (the same logger and string)."""
         fitted = self.fit_next(data)
-        forecast = forecast_pull(data, len(self.forecasts), fitted, self.model, [f.compared for f in self.forecasts])
+        earlier = [c for window in self.continued for c in window.compared] + [f.compared for f in self.forecasts]
+        forecast = forecast_pull(data, len(self.forecasts), fitted, self.model, earlier)
         self.forecasts.append(forecast)
         return forecast
 
@@ -489,7 +510,8 @@ def load_priors(trip: Trip) -> list[Trip]:
     (unless ``other_wells = true``) and earlier than ``trip``; raises TripError naming the item.
     A trip read from another log than its file's (``--log``: a later window of the same trip)
     has the file's own log as its first prior where that log ends before the other begins: the
-    same string in the same hole, fitted on the windows the file names."""
+    same string in the same hole and the same drawworks (read over both logs, :func:`trip.load_trip`),
+    whose pulls the forecast continues (:func:`earlier_window`)."""
     from ..paths import display_path
     from .trip import TripError, load_trip
 
@@ -498,7 +520,8 @@ def load_priors(trip: Trip) -> list[Trip]:
     if trip.log_replaced:
         own = load_trip(trip.path)
         if own.log.start + datetime.timedelta(seconds=float(own.log.time_s[-1])) < trip.log.start:
-            priors.append(own)
+            priors.append(replace(own, travelling_weight=trip.travelling_weight,
+                                  sheave_efficiency=trip.sheave_efficiency))
     for index, path in enumerate(trip.priors):
         key = f"{file}: forecast.priors[{index}]"
         try:

@@ -555,13 +555,29 @@ def element_count(length_m: float, joint_length_m: float | None) -> int:
     return max(1, round(length_m / (joint_length_m or DEFAULT_JOINT_LENGTH)))
 
 
+def drawworks_log(log: TimeLog, other: TimeLog) -> TimeLog:
+    """The samples the drawworks of a trip read from ``log`` are read off (the travelling
+    equipment at rest in the slips, the sheave efficiency from the moving empty block:
+    :func:`drawworks.empty_block`): ``log`` with ``other``, another window of the same trip, in time
+    order, or ``log`` alone where the two overlap.  One rig, one trip: the same block and sheaves
+    hours apart, whose readings a single window holds few of (a window's sheave efficiency
+    read alone scatters by about 0.0007 over twenty descents, docs/field), so each window's
+    loads are read with the drawworks all of them give."""
+    try:
+        return append_window(other, log) if other.start < log.start else append_window(log, other)
+    except FieldDataError:
+        return log
+
+
 def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None = None,
-              log_file: Path | None = None) -> Trip:
+              log_file: Path | None = None, earlier: Trip | None = None) -> Trip:
     """Read a trip file and everything it names; raises :class:`TripError` with every problem.
     With ``log`` (the rows of a log that is still growing, the live monitor's) the trip's log and
     expected-hook-load files are neither read nor needed; a trip whose log is several files
     (``log.also``, ``log.later_windows``) is then refused.  ``log_file``: another log of the trip
-    in place of the file's (:func:`trip_table`)."""
+    in place of the file's (:func:`trip_table`), whose drawworks (the values the rig reads off the
+    empty block) are then read over the file's own log and that one together
+    (:func:`drawworks_log`); ``earlier``: another window of the same trip read so too."""
     path = Path(path)
     file = display_path(path)
     data = trip_table(path, overrides, log_file)
@@ -697,7 +713,10 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
     efficiency = rig.get("sheave_efficiency", 1.0)
     tared = rig["travelling_equipment_weight_kN"] == FROM_LOG
     # the empty block's readings, once for both rules (neither's result changes them)
-    block = empty_block(trip) if tared or efficiency == FROM_EMPTY_BLOCK else None
+    if (tared or efficiency == FROM_EMPTY_BLOCK) and log_file is not None and earlier is None:
+        earlier = load_trip(path)
+    block = (empty_block(trip if earlier is None else replace(trip, log=drawworks_log(trip.log, earlier.log)))
+             if tared or efficiency == FROM_EMPTY_BLOCK else None)
     if tared:
         tare = block.at_rest_N
         if not math.isfinite(tare):

@@ -1,0 +1,84 @@
+"""A later window of a known trip (``--log``): the drawworks read over the file's log and the new
+one together, the file's pulls continued in the fit, and the report's cut of a trip in two."""
+from __future__ import annotations
+
+import re
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hookload.cli import main
+from hookload.field.forecast import load_priors, one_pull_ahead, prepare, prepared, prepared_priors
+from hookload.field.later_windows import later_window, split_time, split_trip
+from hookload.field.pulls import find_pulls
+from hookload.field.trip import load_trip
+
+ROOT = Path(__file__).resolve().parents[1]
+F7 = ROOT / "scenarios" / "trips" / "F-7.toml"
+F7_LATER = ROOT / "data" / "volve" / "F-7" / "F-7_tripout_20160729T0503.csv"
+SAME_PULL_N = 2e3   # N: the later window predicts the whole log's pulls within 0.6 kN (F-4) and 0.12 kN (F-7)
+
+
+def _window_file(tmp_path: Path, log: str | None = None) -> Path:
+    """F-7.toml with its first window alone (or ``log`` alone) as its log, no stroke tables."""
+    text = F7.read_text().replace("../../data/", f"{ROOT}/data/").replace("../rigs/", f"{ROOT}/scenarios/rigs/")
+    text = re.sub(r"later_windows = \[[^\]]*\]\n", "", text)
+    text = re.sub(r"stroke_medians = \[[^\]]*\]\n", "", text, flags=re.S)
+    if log is not None:
+        text = re.sub(r'^file = "[^"]*F-7_tripout_20160729T0217.csv"', f'file = "{log}"', text, flags=re.M)
+    path = tmp_path / ("F-7_first.toml" if log is None else "F-7_alone.toml")
+    path.write_text(text)
+    return path
+
+
+def test_a_later_window_reads_the_drawworks_over_both_logs(tmp_path):
+    """The travelling equipment and the sheave efficiency of a window named with --log are read
+    off the empty block of the file's log and that window together: F-7's two windows so give
+    what F-7.toml (both windows in one file) gives, not what the later window gives alone."""
+    first = _window_file(tmp_path)
+    later = load_trip(first, log_file=F7_LATER)
+    whole, alone = load_trip(F7), load_trip(_window_file(tmp_path, str(F7_LATER)))
+    assert later.log.time_s.size == alone.log.time_s.size   # the window's own samples are what is replayed
+    assert (later.travelling_weight, later.sheave_efficiency) == (whole.travelling_weight, whole.sheave_efficiency)
+    assert abs(alone.sheave_efficiency - whole.sheave_efficiency) > 1e-4
+    prior, = load_priors(later)   # the file's own log, with the same drawworks
+    assert (prior.travelling_weight, prior.sheave_efficiency) == (whole.travelling_weight, whole.sheave_efficiency)
+
+
+def test_a_later_window_continues_the_files_pulls(tmp_path, capsys):
+    """Forecast one pull ahead, a later window's first pull is fitted on the file's 15 pulls and
+    its band is as narrow as those give (before: the file's fit as another trip's prior, widened
+    by 0.1 in friction, a band of +/- 133 kN on F-4); the command says so."""
+    later = load_trip(_window_file(tmp_path), log_file=F7_LATER)
+    forecasts = one_pull_ahead(prepared(later), prepared_priors(later))
+    assert [f.fit.pulls_used for f in forecasts] == list(range(15, 20))
+    assert forecasts[0].sigma_N < 10e3
+    assert main(["forecast", str(_window_file(tmp_path)), "--log", str(F7_LATER), "--out", str(tmp_path / "out"),
+                 "--no-progress"]) == 0
+    assert "continues the trip file's own log (15 pulls before this log begins" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", ["F-4", "F-7"])
+def test_a_trip_cut_in_two_forecasts_its_later_part_as_its_whole_log_does(name):
+    """The report's cut (:mod:`later_windows`): F-4's single window in the middle of its 41 pulls,
+    F-7 at its second window; the later part's pulls, continued from the earlier part, are
+    predicted as the whole log predicts them.  On F-4 the earlier part taken as another trip's prior
+    (a file of its own) misses that by far more: the check can fail (F-7's friction in its near-
+    vertical hole moves its loads too little to tell the two apart)."""
+    trip = load_trip(ROOT / "scenarios" / "trips" / f"{name}.toml")
+    data = prepared(trip)
+    within = one_pull_ahead(data, [])
+    window = later_window(data, [], within)
+    assert window is not None and window.earlier_pulls + len(window.forecasts) == len(data.pulls)
+    gap = np.array([f.predicted_N - w.predicted_N for f, w in zip(window.forecasts, window.within)])
+    print(f"{name}: later window minus whole log, largest {np.abs(gap).max() / 1e3:.2f} kN")
+    assert np.abs(gap).max() < SAME_PULL_N
+    if name != "F-4":
+        return
+    earlier, later = split_trip(trip, split_time(trip))
+    other = replace(earlier, path=earlier.path.with_name("another_trip.toml"))
+    apart = one_pull_ahead(prepare(later, *find_pulls(later)), [prepare(other, *find_pulls(other))])
+    gap = np.array([f.predicted_N - w.predicted_N for f, w in zip(apart, window.within)])
+    assert np.abs(gap).max() > 5 * SAME_PULL_N
