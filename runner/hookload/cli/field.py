@@ -43,15 +43,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _forecast_and_diagnose(data, priors: list, out: Path, say):
     """One trip forecast one pull ahead (written into ``out``), its diagnosis scored on injected
-    restrictions and its friction trend."""
+    restrictions, its friction trend and its later window forecast as a new log (None where the
+    trip is not cut)."""
     from ..field.diagnosis_injections import score as score_diagnosis
     from ..field.diagnosis_report import FIELD_INJECTIONS
     from ..field.forecast_report import forecast_trip
     from ..field.friction_trend import friction_trend
+    from ..field.later_windows import later_window
 
     report = forecast_trip(data, priors, out, say)
     return report, score_diagnosis(data.trip, report.forecasts, count=FIELD_INJECTIONS), \
-        friction_trend(data, report.forecasts)
+        friction_trend(data, report.forecasts), later_window(data, priors, report.forecasts)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -63,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
     from ..field.diagnosis_report import field_section, wells_section
     from ..field.forecast import load_priors, prepare
     from ..field.forecast_report import cross_trips, section
+    from ..field.later_windows import section as later_section
     from ..field.model import check_model, check_pulls
     from ..field.pulls import find_pulls
     from ..field.report import report_trip, write_report
@@ -115,15 +118,17 @@ def run(args: argparse.Namespace) -> int:
         trips = results[len(CANDIDATES) + len(checked):-1]
         crosses = results[-1]
         # a worker's result holds its own copy of the trip's data: the forecasts are of the folder's
-        forecasts = [replace(report, data=data) for (report, _, _), data in zip(trips, datas.values())]
-        diagnoses = [(data.trip, scored, trend) for (_, scored, trend), data in zip(trips, datas.values())]
+        forecasts = [replace(report, data=data) for (report, _, _, _), data in zip(trips, datas.values())]
+        diagnoses = [(data.trip, scored, trend) for (_, scored, trend, _), data in zip(trips, datas.values())]
+        later = [window for *_, window in trips if window is not None]
         # the shipped physics' forecasts one pull ahead are those of the forecasts above
         candidates = [replace(result, one_ahead=one_ahead_scores({f.data.trip.name: f.forecasts for f in forecasts}))
                       if same else result for result, same in zip(candidates, shipped)]
         if say:
             say("diagnosis scored on every trip")
         across = wells_section(wells([(trip, trend) for trip, _, trend in diagnoses]), args.out)
-        page = write_report(args.out, reports, [*section(forecasts, crosses), *candidates_section(candidates),
+        page = write_report(args.out, reports, [*section(forecasts, crosses), *later_section(later),
+                                                *candidates_section(candidates),
                                                 *field_section(diagnoses), *across])
     except CalibrationError as error:
         print(f"error: {error}", file=sys.stderr)
