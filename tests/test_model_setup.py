@@ -85,18 +85,20 @@ REFUSED = [
      'parameter \'annulus_sections\', row 1: diameter_m = \'"it\\\'s"\' is not a finite number; rows '
      'are: md_top_m, md_bottom_m, diameter_m, friction_scale [1.0], friction_per_speed_s_per_m [0.0]'),
     ({'restrictions': '1,0,1,1'},
-     "parameter 'restrictions', row 1: accepted length_m > 0, 0 <= kinetic_force_N <= static_force_N"),
+     "parameter 'restrictions', row 1: accepted length_m > 0, 0 <= kinetic_force_N <= static_force_N, min_od_m >= 0"),
     ({'restrictions': '1,1,1,1,top'},
-     "parameter 'restrictions', row 1: part = 'top'; accepted: all, pipe, bha, shoulder"),
+     "parameter 'restrictions', row 1: part = 'top'; accepted: all, pipe, bha, shoulder, joints"),
     ({'restrictions': '1,1,1,2'},
-     "parameter 'restrictions', row 1: accepted length_m > 0, 0 <= kinetic_force_N <= static_force_N"),
+     "parameter 'restrictions', row 1: accepted length_m > 0, 0 <= kinetic_force_N <= static_force_N, min_od_m >= 0"),
     ({'restrictions': "1,1,1,1,'x'"},
-     'parameter \'restrictions\', row 1: part = "\'x\'"; accepted: all, pipe, bha, shoulder'),
+     'parameter \'restrictions\', row 1: part = "\'x\'"; accepted: all, pipe, bha, shoulder, joints'),
     ({'restrictions': '100%s, %n'},
-     "parameter 'restrictions', row 1 ('100%s, %n'): expected 4 to 5 comma-separated values: md_m, "
-     'length_m, static_force_N, kinetic_force_N, part [all]'),
+     "parameter 'restrictions', row 1 ('100%s, %n'): expected 4 to 6 comma-separated values: md_m, "
+     'length_m, static_force_N, kinetic_force_N, part [all], min_od_m [0.0]'),
+    ({'restrictions': '1,1,1,1,joints,-0.1'},
+     "parameter 'restrictions', row 1: accepted length_m > 0, 0 <= kinetic_force_N <= static_force_N, min_od_m >= 0"),
     ({'restrictions': '1,1,1,1,Pipe'},
-     "parameter 'restrictions', row 1: part = 'Pipe'; accepted: all, pipe, bha, shoulder"),
+     "parameter 'restrictions', row 1: part = 'Pipe'; accepted: all, pipe, bha, shoulder, joints"),
     ({'hole_length': 5.0, 'annulus_sections': ''},
      "parameter 'hole_length' = 5 m: must be >= the initial bit depth string_top_md + pipe_length + "
      'bha_length = 5.83 m'),

@@ -202,6 +202,24 @@ def test_zero_beta_is_todays_physics_bit_for_bit():
     assert traces[0] == traces[1]
 
 
+def test_a_joints_zone_resists_each_connection_inside_it_of_an_od_large_enough():
+    """A zone of part joints gives its whole force to every element whose top face (its
+    connection to the element above) lies inside it, here the pipe's second and third
+    (tops 1.544 and 2.089 m); with a min_od only to those of that OD or more: the BHA (0.049 m)
+    at 5.9 m, not the pipe (0.01 m) at 2.089 m.  Moved 0.2 m up, the connections leave it."""
+    model = HookLoadModel(long_hole(restrictions="1.5, 0.6, 12, 8, joints; 5.8, 0.2, 9, 6, joints, 0.03; "
+                                                 "2.0, 0.2, 5, 5, joints, 0.03"))
+    zero = np.zeros(model.string.count)
+    loads = model.element_loads(zero, zero)
+    expected_static, expected_kinetic = np.zeros(10), np.zeros(10)
+    expected_static[[1, 2]], expected_kinetic[[1, 2]] = 12.0, 8.0
+    expected_static[9], expected_kinetic[9] = 9.0, 6.0
+    np.testing.assert_array_equal(loads.restriction_static, expected_static)
+    np.testing.assert_array_equal(loads.restriction_kinetic, expected_kinetic)
+    moved = model.element_loads(np.full(10, 0.2), zero)   # tops 1.344, 1.889, ..., BHA 5.7
+    np.testing.assert_array_equal(moved.restriction_static, np.where(np.arange(10) == 2, 12.0, 0.0))
+
+
 def test_kernel_shares_restriction_forces_by_overlap_length_and_part():
     """A zone shares its force among the elements of its part by the length of each inside it
     (over the zone's length); a shoulder zone gives its whole force to the BHA's top element

@@ -34,7 +34,8 @@ static const hl_field_layout CONFIG_LAYOUT[] = {
     HL_FIELD(Config, segment_friction_per_speed), HL_FIELD(Config, hole_area), HL_FIELD(Config, gap_area),
     HL_FIELD(Config, prepared), HL_FIELD(Config, restriction_count), HL_FIELD(Config, restriction_md),
     HL_FIELD(Config, restriction_length), HL_FIELD(Config, restriction_static),
-    HL_FIELD(Config, restriction_kinetic), HL_FIELD(Config, restriction_part), HL_FIELD(Config, annulus_filled),
+    HL_FIELD(Config, restriction_kinetic), HL_FIELD(Config, restriction_part), HL_FIELD(Config, restriction_min_od),
+    HL_FIELD(Config, annulus_filled),
     HL_FIELD(Config, mud_density), HL_FIELD(Config, mud_viscosity), HL_FIELD(Config, annulus_eccentricity),
     HL_FIELD(Config, drag_model), HL_FIELD(Config, top_spring_enabled), HL_FIELD(Config, top_spring),
     HL_FIELD(Config, top_damping), HL_FIELD(Config, top_offset), HL_FIELD(Config, theta),
@@ -552,7 +553,10 @@ static void element_geometry(const Config *c, int i, double top, int *stretch, d
  *   coefficient (scaled, with the fluctuation) and L_s its overlap with section s; the viscous
  *   friction force is mu_v N v (N), zero for the pipe (see substep);
  * - restriction forces (static, kinetic), N: a zone adds a Coulomb resistance to what passes
- *   it, shared by overlap length, or in full to the BHA's top shoulder while it is inside;
+ *   it, shared by overlap length, or in full to the BHA's top shoulder while it is inside, or
+ *   in full to each element whose top face (its connection to the element above: a tool joint
+ *   or coupling) is inside and whose OD is at least the zone's min_od (a ledge or key seat that
+ *   catches the string's diameter changes, thesis 2.4);
  * - mud forces toward the exit at v (the drag on the string's surface, thesis eq. 9 or the wall
  *   shear of the gap flow, and the pressure force A_string dp of the flow through the element's
  *   gap, thesis 7.2, see segment_fluid_forces; with the relative velocity of eq. 34 and the mud
@@ -635,6 +639,15 @@ static void element_loads(const Config *c, const double *x, const double *v, dou
             if (md <= shoulder && shoulder <= md + length) {
                 out->restriction_static[c->shoulder] += c->restriction_static[r];
                 out->restriction_kinetic[c->shoulder] += c->restriction_kinetic[r];
+            }
+            continue;
+        }
+        if (c->restriction_part[r] == RESTRICTION_JOINTS) {
+            for (int i = 1; i < n; i++) {
+                if (md <= out->top[i] && out->top[i] <= md + length && c->od[i] >= c->restriction_min_od[r]) {
+                    out->restriction_static[i] += c->restriction_static[r];
+                    out->restriction_kinetic[i] += c->restriction_kinetic[r];
+                }
             }
             continue;
         }

@@ -12,6 +12,7 @@
 #define RESTRICTION_PIPE 1
 #define RESTRICTION_BHA 2
 #define RESTRICTION_SHOULDER 3
+#define RESTRICTION_JOINTS 4   /* each element's top face (its connection) of an OD of at least min_od */
 
 /* The mud's drag on the string's surface (parameter drag_model, parameters.py). */
 #define DRAG_THESIS_EQ9 1
@@ -46,10 +47,12 @@ typedef struct {
     const double *hole_area;      /* m^2 per segment, pi/4 D^2 */
     const double *gap_area;       /* m^2, element x segment (row-major) */
     double *prepared;             /* hl_prepared_size() doubles derived from the above by hl_prepare */
-    /* restrictions: zone [md, md + length] (m), forces (N), part caught */
+    /* restrictions: zone [md, md + length] (m), forces (N), part caught, the smallest OD (m)
+     * whose joints it catches */
     int32_t restriction_count;
     const double *restriction_md, *restriction_length, *restriction_static, *restriction_kinetic;
     const int32_t *restriction_part;
+    const double *restriction_min_od;
     /* mud */
     int32_t annulus_filled;
     double mud_density, mud_viscosity;   /* kg/m^3, Pa s */

@@ -47,6 +47,7 @@ class Config(ctypes.Structure):
         ("gap_area", _double_p), ("prepared", _double_p),
         ("restriction_count", ctypes.c_int32), ("restriction_md", _double_p), ("restriction_length", _double_p),
         ("restriction_static", _double_p), ("restriction_kinetic", _double_p), ("restriction_part", _int_p),
+        ("restriction_min_od", _double_p),
         ("annulus_filled", ctypes.c_int32), ("mud_density", ctypes.c_double), ("mud_viscosity", ctypes.c_double),
         ("annulus_eccentricity", ctypes.c_double), ("drag_model", ctypes.c_int32),
         ("top_spring_enabled", ctypes.c_int32), ("top_spring", ctypes.c_double), ("top_damping", ctypes.c_double),

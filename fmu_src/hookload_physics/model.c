@@ -371,6 +371,7 @@ static int configure(hl_model *m, size_t work_size)
     c->restriction_static = m->restrictions.static_force;
     c->restriction_kinetic = m->restrictions.kinetic_force;
     c->restriction_part = m->restrictions.part;   /* at least one entry (hl_parse_restrictions) */
+    c->restriction_min_od = m->restrictions.min_od;
     c->annulus_filled = p->annulus_filled != 0;
     c->mud_density = p->mud_density;
     c->mud_viscosity = p->mud_viscosity;

@@ -17,7 +17,7 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-enum { MAX_COLUMNS = 5 };
+enum { MAX_COLUMNS = 6 };
 
 /* One column of a table parameter: its name with unit, whether it may be left out (and its
  * default), and the words it accepts instead of a number (NULL-terminated; NULL: a number). */
@@ -28,7 +28,7 @@ typedef struct {
     const char *const *words;
 } column;
 
-static const char *const RESTRICTION_PARTS[] = {"all", "pipe", "bha", "shoulder", NULL};
+static const char *const RESTRICTION_PARTS[] = {"all", "pipe", "bha", "shoulder", "joints", NULL};
 
 static const column SURVEY_COLUMNS[] = {{"md_m", 0, 0.0, NULL}, {"inclination_deg", 0, 0.0, NULL},
                                         {"azimuth_deg", 1, 0.0, NULL}};
@@ -37,12 +37,13 @@ static const column SECTION_COLUMNS[] = {{"md_top_m", 0, 0.0, NULL}, {"md_bottom
                                          {"friction_per_speed_s_per_m", 1, 0.0, NULL}};
 static const column RESTRICTION_COLUMNS[] = {{"md_m", 0, 0.0, NULL}, {"length_m", 0, 0.0, NULL},
                                              {"static_force_N", 0, 0.0, NULL}, {"kinetic_force_N", 0, 0.0, NULL},
-                                             {"part", 1, 0.0, RESTRICTION_PARTS}};
+                                             {"part", 1, 0.0, RESTRICTION_PARTS}, {"min_od_m", 1, 0.0, NULL}};
 /* The columns as messages list them: name, then the default in brackets for optional ones. */
 static const char SURVEY_LAYOUT[] = "md_m, inclination_deg, azimuth_deg [0.0]";
 static const char SECTION_LAYOUT[] = "md_top_m, md_bottom_m, diameter_m, friction_scale [1.0], "
                                      "friction_per_speed_s_per_m [0.0]";
-static const char RESTRICTION_LAYOUT[] = "md_m, length_m, static_force_N, kinetic_force_N, part [all]";
+enum { RESTRICTION_FIELDS = 6 };
+static const char RESTRICTION_LAYOUT[] = "md_m, length_m, static_force_N, kinetic_force_N, part [all], min_od_m [0.0]";
 
 /* White space as Python's str.strip() removes it (ASCII). */
 static int is_space(char c)
@@ -223,7 +224,8 @@ static int parse_table(const char *parameter, const char *text, const column *co
                     if (found < 0) {
                         char *shown = quoted(cells[c]);
                         *problem = shown ? hl_format("parameter '%s', row %d: %s = %s; accepted: all, pipe, bha, "
-                                                     "shoulder", parameter, number, columns[c].name, shown) : NULL;
+                                                     "shoulder, joints", parameter, number, columns[c].name, shown)
+                                         : NULL;
                         free(shown);
                         status = -1;
                     }
@@ -282,7 +284,9 @@ void hl_free_restrictions(hl_restrictions *restrictions)
     free(restrictions->static_force);
     free(restrictions->kinetic_force);
     free(restrictions->part);
+    free(restrictions->min_od);
     restrictions->md = restrictions->length = restrictions->static_force = restrictions->kinetic_force = NULL;
+    restrictions->min_od = NULL;
     restrictions->part = NULL;
 }
 
@@ -505,16 +509,16 @@ int hl_parse_restrictions(const char *text, hl_restrictions *restrictions, char 
     double *rows;
     int count;
     memset(restrictions, 0, sizeof *restrictions);
-    if (parse_table("restrictions", text, RESTRICTION_COLUMNS, 5, RESTRICTION_LAYOUT, &rows, &count, problem) != 0) {
+    if (parse_table("restrictions", text, RESTRICTION_COLUMNS, RESTRICTION_FIELDS, RESTRICTION_LAYOUT, &rows, &count, problem) != 0) {
         free(rows);
         return -1;
     }
     for (int r = 0; r < count; r++) {
-        const double *row = rows + 5 * r;
-        if (row[1] <= 0 || row[2] < 0 || row[3] < 0 || row[3] > row[2]) {
+        const double *row = rows + RESTRICTION_FIELDS * r;
+        if (row[1] <= 0 || row[2] < 0 || row[3] < 0 || row[3] > row[2] || row[5] < 0) {
             free(rows);
             *problem = hl_format("parameter 'restrictions', row %d: accepted length_m > 0, "
-                                 "0 <= kinetic_force_N <= static_force_N", r + 1);
+                                 "0 <= kinetic_force_N <= static_force_N, min_od_m >= 0", r + 1);
             return -1;
         }
     }
@@ -525,19 +529,21 @@ int hl_parse_restrictions(const char *text, hl_restrictions *restrictions, char 
     restrictions->static_force = malloc(size);
     restrictions->kinetic_force = malloc(size);
     restrictions->part = malloc((size_t)(count > 0 ? count : 1) * sizeof(int32_t));
+    restrictions->min_od = malloc(size);
     if (!restrictions->md || !restrictions->length || !restrictions->static_force || !restrictions->kinetic_force
-        || !restrictions->part) {
+        || !restrictions->part || !restrictions->min_od) {
         free(rows);
         hl_free_restrictions(restrictions);
         return -1;
     }
     for (int r = 0; r < count; r++) {
-        const double *row = rows + 5 * r;
+        const double *row = rows + RESTRICTION_FIELDS * r;
         restrictions->md[r] = row[0];
         restrictions->length[r] = row[1];
         restrictions->static_force[r] = row[2];
         restrictions->kinetic_force[r] = row[3];
         restrictions->part[r] = (int32_t)row[4];
+        restrictions->min_od[r] = row[5];
     }
     free(rows);
     return 0;

@@ -29,11 +29,13 @@ typedef struct {
 } hl_annulus;
 
 /* Restrictions: zones [md, md + length] (m) adding a Coulomb resistance (static, kinetic; N)
- * to the part that passes (kernel.h: 0 every element, RESTRICTION_PIPE, _BHA, _SHOULDER). */
+ * to the part that passes (kernel.h: 0 every element, RESTRICTION_PIPE, _BHA, _SHOULDER,
+ * _JOINTS), the joints only of elements whose OD is at least min_od (m). */
 typedef struct {
     int32_t count;
     double *md, *length, *static_force, *kinetic_force;
     int32_t *part;
+    double *min_od;
 } hl_restrictions;
 
 /* Each returns 0, or -1 with *problem a message allocated with malloc (NULL: out of memory). */
