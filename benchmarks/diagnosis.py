@@ -11,9 +11,15 @@ per 100 strokes of the logs as they are; a 20 % rise of friction over 10 pulls f
 pulls of its start, and no trend alarm on the logs as they are.  Where one is missed the line
 says by how much.
 
+With ``--signatures simulated`` the restrictions are simulated by the dynamic model on each
+trip's well and string (:mod:`hookload.field.diagnosis_dynamics`: the stroke replayed with the
+restriction as a zone of the model and without it, the difference added to the log) instead of
+drawn; the kind named is then counted over every injection and over those whose simulated load
+spans two or more log samples (the targets' condition).
+
 Usage (from the repository root):
 
-    python benchmarks/diagnosis.py [--count N]
+    python benchmarks/diagnosis.py [--count N] [--signatures drawn|simulated] [--trips NAME ...]
 
 This is a benchmark, not a test: it prints numbers and asserts nothing.
 """
@@ -27,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from hookload.field.diagnosis import FIXED_KINDS, KINDS
+from hookload.field.diagnosis_dynamics import Simulated
 from hookload.field.diagnosis_injections import score
 from hookload.field.forecast import PullPredictions, load_priors, one_pull_ahead, prepare
 from hookload.field.friction_trend import BASELINE_PULLS, friction_trend, with_friction_rise
@@ -53,9 +60,13 @@ def _trend_delays(data, model, base: float, rise: float) -> list[int | None]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=20, help="injections per kind and trip (default: %(default)s)")
+    parser.add_argument("--signatures", choices=("drawn", "simulated"), default="drawn",
+                        help="the restrictions' loads drawn or simulated by the dynamic model (default: %(default)s)")
+    parser.add_argument("--trips", nargs="*", help="trip names (default: every trip file)")
     args = parser.parse_args()
-    totals = {"right": 0, "all": 0, "false": 0, "strokes": 0}
-    for path in sorted((ROOT / "scenarios" / "trips").glob("*.toml")):
+    totals = {"right": 0, "all": 0, "false": 0, "strokes": 0, "spanning": 0, "spanning_right": 0}
+    paths = sorted((ROOT / "scenarios" / "trips").glob("*.toml"))
+    for path in [p for p in paths if not args.trips or p.stem in args.trips]:
         started = time.perf_counter()
         trip = load_trip(path)
         pulls, slips = find_pulls(trip)
@@ -64,7 +75,8 @@ def main() -> None:
         interval = float(np.median(np.diff(trip.log.time_s)))
         joint = float(np.median([s.joint_length_m for s in trip.string if s.joint_length_m]))
         depth_target = 2.0 if interval <= 3.5 else 0.5 * joint
-        scored = score(trip, forecasts, KINDS, args.count)
+        simulated = Simulated() if args.signatures == "simulated" else None
+        scored = score(trip, forecasts, KINDS, args.count, signature_of=simulated)
         print(f"{trip.name}: {len(forecasts)} strokes, {interval:.0f} s log, joints {joint:.2f} m "
               f"({'lowering' if trip.lowering else 'pulling'})")
         kinds = [k for k in KINDS if any(o.restriction.kind == k for o in scored.outcomes)]
@@ -76,6 +88,15 @@ def main() -> None:
             right = scored.right_percent
             short = f"{90.0 - right:.0f} points short"
             print(f"  kind right {right:.0f} % (target 90 %): {_verdict(right >= 90.0, short)}")
+            if simulated is not None:
+                spanning = [o for o in scored.outcomes if simulated.span(o.restriction) >= 2]
+                named = sum(o.named == o.restriction.kind for o in spanning)
+                print(f"  simulated loads spanning two or more samples at half their size or more: {len(spanning)} of "
+                      f"{len(scored.outcomes)} ("
+                      + ", ".join(f"{k} {sum(o.restriction.kind == k for o in spanning)}" for k in kinds)
+                      + (f"); kind right on those {100.0 * named / len(spanning):.0f} %" if spanning else ")"))
+                totals["spanning"] += len(spanning)
+                totals["spanning_right"] += named
             named = ["kind \\ named", *(k[:8] for k in (*KINDS, 'undecided'))]
             print("    " + " ".join(f"{n:>12}" if i == 0 else f"{n:>9}" for i, n in enumerate(named)))
             for kind, row in scored.confusion().items():
@@ -134,6 +155,9 @@ def main() -> None:
         print(f"all trips: kind right {100.0 * totals['right'] / totals['all']:.0f} % of {totals['all']} injections; "
               f"{totals['false']} of {totals['strokes']} strokes falsely diagnosed "
               f"({100.0 * totals['false'] / totals['strokes']:.1f} per 100)")
+    if totals["spanning"]:
+        print(f"all trips, simulated loads spanning two or more samples: kind right "
+              f"{100.0 * totals['spanning_right'] / totals['spanning']:.0f} % of {totals['spanning']}")
 
 
 if __name__ == "__main__":

@@ -107,7 +107,7 @@ def test_a_table_that_does_not_parse_fails_initialisation_naming_the_file(hook_l
         pulled(instance)
     assert instance.errors() == (f"HookLoad '{instance.slave.instanceName}': parameter 'restrictions', row 1: "
                                  "kinetic_force_N = 'x' is not a finite number; rows are: md_m, length_m, "
-                                 "static_force_N, kinetic_force_N, part [all] (the value of 'restrictions' is the "
+                                 "static_force_N, kinetic_force_N, part [all], min_od_m [0.0] (the value of 'restrictions' is the "
                                  f"start-value file {file_of(instance, 'restrictions')})")
 
 

@@ -202,9 +202,11 @@ def _matching(diagnoses: list[Diagnosis], met: set[int]) -> Diagnosis | None:
     return max(touching, key=lambda d: len(met & {c.index for c in d.catches}), default=None)
 
 
-def outcome(trip: Trip, forecasts: list[PullForecast], restriction: Restriction) -> Outcome:
-    """The diagnosis of the trip's strokes with ``restriction`` injected (see :class:`Outcome`)."""
-    added = signature(trip, forecasts, restriction)
+def outcome(trip: Trip, forecasts: list[PullForecast], restriction: Restriction, signature_of=None) -> Outcome:
+    """The diagnosis of the trip's strokes with ``restriction`` injected (see :class:`Outcome`):
+    its load as ``signature_of(trip, forecasts, restriction)`` gives it (default :func:`signature`,
+    drawn; :func:`diagnosis_dynamics.signature`, simulated)."""
+    added = (signature_of or signature)(trip, forecasts, restriction)
     judged = [with_load(trip, f, added[i]) if i in added else f for i, f in enumerate(forecasts)]
     met = sorted(added)
     caught = [catches_of(trip, judged, index) for index in range(len(judged))]
@@ -261,13 +263,15 @@ def false_diagnoses(trip: Trip, forecasts: list[PullForecast]) -> int:
     return len({c.index for d in diagnose(trip, forecasts) if d.kind != UNDECIDED for c in d.catches})
 
 
-def score(trip: Trip, forecasts: list[PullForecast], kinds=KINDS, count: int = 10, seed: int = 1) -> DiagnosisScore:
+def score(trip: Trip, forecasts: list[PullForecast], kinds=KINDS, count: int = 10, seed: int = 1,
+          signature_of=None) -> DiagnosisScore:
     """Each of ``kinds`` injected ``count`` times at random (see :func:`random_restrictions`), one
-    at a time, and the log as it is (a kind the trip cannot have is left out)."""
+    at a time, its load as ``signature_of`` gives it (:func:`outcome`), and the log as it is (a kind
+    the trip cannot have is left out)."""
     outcomes = []
     for number, kind in enumerate(kinds):
         for restriction in random_restrictions(trip, forecasts, kind, count, seed + 100 * number):
-            outcomes.append(outcome(trip, forecasts, restriction))
+            outcomes.append(outcome(trip, forecasts, restriction, signature_of))
     return DiagnosisScore(trip.name, outcomes, false_diagnoses(trip, forecasts), len(forecasts))
 
 

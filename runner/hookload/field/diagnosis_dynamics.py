@@ -1,0 +1,127 @@
+"""Restrictions simulated by the dynamic model on a real trip's well and string: the ground truth
+the diagnosis is measured on, made with the project's own physics rather than drawn.
+
+Each stroke that meets the restriction is replayed twice with the dynamic model (the FMU's
+``HookLoadModel`` driven by the logged block position, :func:`replay.simulate_pull`, at the
+stroke's fitted friction), once clean and once with the restriction as a zone of the model's
+``restrictions`` parameter, and the difference at the stroke's moving samples is what the log
+gets added (:func:`diagnosis_injections.outcome` judges it as it judges the drawn signatures of
+:func:`diagnosis_injections.signature`, which pick the same strokes):
+
+- *ledge*: a zone of part ``joints`` ending at hole depth D (starting there while lowering), as
+  long as the string travels over ``span`` log samples at the block's speed mid-stroke, resisting each
+  connection inside it (the string's top faces: tool joints, couplings, section shoulders) by
+  ``size_N`` (static and kinetic: a Coulomb resistance, thesis 2.4); pulling and lowering;
+- *key seat*: the same, pulling only, catching only the joints of the string's largest body OD
+  (the model's elements carry their body OD: the largest connections sit on them);
+- *tight hole*: as a ledge, the zone's force growing by half of ``size_N`` at each stroke that
+  meets it after the first (a formation closing in);
+- *sticking*: a zone of part ``all`` over the whole string, static force ``size_N`` g(rest) /
+  g(median rest) (g of :data:`diagnosis_injections.GEL_TIME_S`), kinetic none: a gel that holds
+  the string until the pull breaks it, then lets go (its breakout lasts as long as the string's
+  stretch takes, well under one 10 s sample).
+
+A *cuttings bed* (drag growing with the travel) has no zone in the model: no part of the
+``restrictions`` parameter grows with travel (a zone resists by overlap, by face or by joint,
+each the same whatever the travel), so it keeps its drawn signature (:func:`signature` passes it
+through to :func:`diagnosis_injections.signature`).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .calibration import applied
+from .diagnosis import rest_before
+from .diagnosis_injections import GEL_TIME_S, Restriction
+from .diagnosis_injections import signature as drawn_signature
+from .forecast import PullForecast
+from .pulls import UP
+from .replay import simulate_pull
+from .trip import Trip
+
+SIMULATED_KINDS = ("ledge", "key_seat", "tight_hole", "sticking")
+
+
+def _interval_s(trip: Trip) -> float:
+    """The log's sampling interval (s): the median time between its samples."""
+    return float(np.median(np.diff(trip.log.time_s)))
+
+
+def _cruise_speed(trip: Trip, forecast: PullForecast) -> float:
+    """The block's speed (m/s) over the stroke's moving samples, their median: the speed at which
+    the string passes a restriction (the stroke's mean speed counts its starting and stopping)."""
+    velocity = np.gradient(trip.log.channels["block_position"], trip.log.time_s)
+    moving = forecast.compared.moving
+    return float(np.median(np.abs(velocity[moving]))) if moving.size else forecast.pull.speed_m_per_s
+
+
+def zone(trip: Trip, forecast: PullForecast, restriction: Restriction, stroke_size_N: float,
+         rest_factor: float = 1.0) -> str:
+    """The ``restrictions`` row (model parameter text) of ``restriction`` for the stroke of
+    ``forecast`` (module description), the fixed kinds' force ``stroke_size_N``."""
+    pull = forecast.pull
+    if restriction.kind == "sticking":
+        return f"0, {trip.deepest_bit_depth + 100.0!r}, {restriction.size_N * rest_factor!r}, 0, all"
+    length = max(restriction.span * _interval_s(trip) * _cruise_speed(trip, forecast), 0.1)
+    start = restriction.depth_m - length if pull.direction == UP else restriction.depth_m
+    smallest = max(s.od_m for s in trip.string) if restriction.kind == "key_seat" else 0.0
+    return f"{start!r}, {length!r}, {stroke_size_N!r}, {stroke_size_N!r}, joints, {smallest!r}"
+
+
+def signature(trip: Trip, forecasts: list[PullForecast], restriction: Restriction,
+              clean: dict[int, np.ndarray] | None = None) -> dict[int, np.ndarray]:
+    """The load the restriction adds at each stroke's moving samples (N, forecast position ->
+    array over them; positive: more load on the hook), simulated; the strokes are those the
+    drawn signature names.  ``clean``: each stroke's clean replay at its moving samples, kept
+    between calls (filled as needed)."""
+    drawn = drawn_signature(trip, forecasts, restriction)
+    if restriction.kind not in SIMULATED_KINDS:
+        return drawn
+    clean = {} if clean is None else clean
+    reference = 1.0
+    if restriction.kind == "sticking":
+        rests = [rest_before(trip, forecasts, i) for i in sorted(drawn)]
+        reference = 1.0 - math.exp(-float(np.median(rests)) / GEL_TIME_S) if rests else 1.0
+    added = {}
+    for met, index in enumerate(sorted(drawn)):
+        forecast = forecasts[index]
+        fitted = applied(trip, forecast.fit.as_dict())
+        moving = forecast.compared.moving - forecast.pull.start
+        if index not in clean:
+            clean[index] = simulate_pull(fitted, forecast.pull)[moving]
+        size = restriction.size_N * (1.0 + 0.5 * met if restriction.kind == "tight_hole" else 1.0)
+        factor = (1.0 - math.exp(-rest_before(trip, forecasts, index) / GEL_TIME_S)) / reference \
+            if restriction.kind == "sticking" else 1.0
+        text = zone(trip, forecast, restriction, size, factor)
+        added[index] = simulate_pull(fitted, forecast.pull, restrictions=text)[moving] - clean[index]
+    return added
+
+
+class Simulated:
+    """:func:`signature` as :func:`diagnosis_injections.outcome` takes it (``signature_of``) for
+    the forecasts of one trip, each stroke's clean replay kept for the next restriction and each
+    restriction's load kept for :meth:`span`."""
+
+    def __init__(self):
+        self.clean: dict[int, np.ndarray] = {}
+        self.loads: dict[Restriction, dict[int, np.ndarray]] = {}
+
+    def __call__(self, trip: Trip, forecasts: list[PullForecast], restriction: Restriction) -> dict[int, np.ndarray]:
+        if restriction not in self.loads:
+            self.loads[restriction] = signature(trip, forecasts, restriction, self.clean)
+        return self.loads[restriction]
+
+    def span(self, restriction: Restriction) -> int:
+        """The most consecutive moving samples of one stroke at which the simulated load stood at
+        half the restriction's size or more (0 before it was simulated): how many log samples the
+        anomaly spans, as the targets count them."""
+        longest = 0
+        for added in self.loads.get(restriction, {}).values():
+            run = 0
+            for high in np.abs(added) >= 0.5 * restriction.size_N:
+                run = run + 1 if high else 0
+                longest = max(longest, run)
+        return longest
+

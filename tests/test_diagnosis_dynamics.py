@@ -1,0 +1,89 @@
+"""Restrictions simulated by the dynamic model on a real trip's well and string: the loads a
+ledge (F-7's tubing, 10 s log), a key seat and a gel (F-9's drill pipe and junk mill, 3 s log)
+give, and the diagnosis scored on them on one trip."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hookload.field.diagnosis_dynamics import Simulated, zone
+from hookload.field.diagnosis_injections import Restriction, random_restrictions, score
+from hookload.field.diagnosis_injections import signature as drawn
+from hookload.field.forecast import one_pull_ahead, prepare
+from hookload.field.pulls import find_pulls
+from hookload.field.replay import simulate_pull
+from hookload.field.trip import load_trip
+
+TRIPS = Path(__file__).resolve().parents[1] / "scenarios" / "trips"
+SIZE_N = 100e3
+
+
+def _forecast(name: str):
+    trip = load_trip(TRIPS / f"{name}.toml")
+    pulls, slips = find_pulls(trip)
+    return trip, one_pull_ahead(prepare(trip, pulls, slips), [])
+
+
+@pytest.fixture(scope="module")
+def f9():
+    return _forecast("F-9")
+
+
+def _depth_the_pipe_passes(trip, forecasts) -> float:
+    """A hole depth that drill-pipe tool joints pass in the first strokes: half the bit's depth
+    at the first stroke."""
+    return 0.5 * forecasts[0].pull.bit_depth_start_m
+
+
+def test_a_simulated_ledge_holds_each_connection_that_meets_it():
+    """A ledge of 100 kN simulated with the dynamic model on F-7 adds about its size where a
+    coupling is inside it (its peak over a stroke 0.98-1.13 x its size, median 1.04: the string's
+    stretch and release around it), in the strokes the drawn ledge names, mostly on two samples or
+    more; the limits are a few times those spreads, and a zone without force adds nothing."""
+    trip, forecasts = _forecast("F-7")
+    ledge = Restriction("ledge", SIZE_N, 2, _depth_the_pipe_passes(trip, forecasts))
+    simulated, sketched = Simulated()(trip, forecasts, ledge), drawn(trip, forecasts, ledge)
+    assert simulated and set(simulated) == set(sketched)
+    peaks = np.array([added.max() for added in simulated.values()]) / SIZE_N
+    spans = np.array([np.sum(added >= 0.5 * SIZE_N) for added in simulated.values()])
+    print(f"peaks / size {np.round(peaks, 2)}, samples at half or more {spans}")
+    assert 0.9 <= np.median(peaks) <= 1.2 and peaks.max() <= 1.3
+    assert np.mean(spans >= 2) >= 0.6
+    nothing = Simulated()(trip, forecasts, Restriction("ledge", 0.0, 2, ledge.depth_m))
+    assert all(np.abs(added).max() == 0.0 for added in nothing.values())
+
+
+def test_a_key_seat_lets_the_smaller_ods_pass(f9):
+    """The key seat's zone catches only the joints of the string's largest body OD (the mill):
+    on a stroke whose drill-pipe joints pass the depth, the key seat's zone adds nothing and the
+    ledge's zone there its size (the check fails if the zone caught every joint)."""
+    trip, forecasts = f9
+    depth = _depth_the_pipe_passes(trip, forecasts)
+    ledge = Restriction("ledge", SIZE_N, 2, depth)
+    index = sorted(drawn(trip, forecasts, ledge))[0]
+    forecast = forecasts[index]
+    seat = Restriction("key_seat", SIZE_N, 2, depth)
+    clean = simulate_pull(trip, forecast.pull)
+    caught = {r.kind: simulate_pull(trip, forecast.pull, restrictions=zone(trip, forecast, r, SIZE_N)) - clean
+              for r in (ledge, seat)}
+    assert caught["ledge"].max() >= 0.8 * SIZE_N
+    assert np.abs(caught["key_seat"]).max() < 1e3
+
+
+def test_a_gel_breakout_lasts_less_than_a_sample_and_the_score_says_how_many_span_two(f9):
+    """Sticking simulated as static friction on the whole string (no kinetic part) holds the
+    string only until the pull breaks it: on the 3 s log it stays below half its size at every
+    sample.  Scored on simulated loads, each ledge injection spans two samples or more and is
+    named a ledge or left undecided, never another kind; the log as it is has no diagnosis."""
+    trip, forecasts = f9
+    simulated = Simulated()
+    gel, = random_restrictions(trip, forecasts, "sticking", 1, 3)
+    assert max(np.abs(a).max() for a in simulated(trip, forecasts, gel).values()) < 0.5 * SIZE_N
+    assert simulated.span(gel) == 0
+    scored = score(trip, forecasts, ("ledge",), count=2, seed=4, signature_of=simulated)
+    print([(o.restriction.depth_m, simulated.span(o.restriction), o.named) for o in scored.outcomes])
+    assert len(scored.outcomes) == 2 and all(simulated.span(o.restriction) >= 2 for o in scored.outcomes)
+    assert all(o.named in ("ledge", "undecided") for o in scored.outcomes)
+    assert scored.false_strokes == 0
