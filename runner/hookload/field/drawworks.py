@@ -23,6 +23,7 @@ MOVING_M_PER_S = 0.1    # block speed above which it counts as descending
 SENSORS = {"deadline": drawworks.DEADLINE, "fast_line": drawworks.FAST_LINE}
 FROM_EMPTY_BLOCK = "from_empty_block"   # the trip file's sheave_efficiency measured on its log
 LOWEST_EFFICIENCY = 0.5
+EFFICIENCY_TOLERANCE = 1e-9   # the sheave efficiency's search stops within this
 FLOOR_M, TOP_M = 5.0, 30.0   # block heights (m) below and above which the block is parked at the floor or the top
 
 
@@ -124,7 +125,7 @@ def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int) -> f
     the log does: from the descending reading over the reading at rest alone where the log has no
     hoisted one (a trip out; bisection on :func:`hookload_physics.drawworks.reading_gain`,
     monotone in K), else the K that fits the ratios (:meth:`EmptyBlock.ratio`, the drill line's
-    drift with height taken out) best in the least-squares sense on their logarithms (a bounded scalar search).  Raises
+    drift with height taken out) best in the least-squares sense on their logarithms (:func:`golden_section`).  Raises
     ValueError if the sensor reads no ratio the log shows for any K."""
     directions = [d for d in (-1, 1) if math.isfinite(block.ratio(d))]
     if not directions:
@@ -138,13 +139,29 @@ def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int) -> f
             raise ValueError(f"{moving} at {block.ratio(direction):.4f} times its reading at rest; the sensor reads "
                              f"it {gains[0]:.4f} to {gains[1]:.4f} times for sheave efficiencies "
                              f"{LOWEST_EFFICIENCY:g} to 1")
-    from scipy.optimize import minimize_scalar
-
     def misfit(efficiency: float) -> float:
         return sum(math.log(drawworks.reading_gain(lines, efficiency, float(d), sensor) / block.ratio(d)) ** 2
                    for d in directions)
-    return float(minimize_scalar(misfit, bounds=(LOWEST_EFFICIENCY, 1.0), method="bounded",
-                                 options={"xatol": 1e-9}).x)
+    return golden_section(misfit, LOWEST_EFFICIENCY, 1.0, EFFICIENCY_TOLERANCE)
+
+
+def golden_section(function, low: float, high: float, tolerance: float) -> float:
+    """The minimum of a unimodal ``function`` on [low, high], to within ``tolerance``: golden-
+    section search (Kiefer 1953; Press et al., Numerical Recipes, 3rd ed., 10.2), the interval
+    shrunk by 0.618 at each evaluation (a minimum at a bound is approached within ``tolerance``)."""
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
+    inner, outer = high - ratio * (high - low), low + ratio * (high - low)
+    at_inner, at_outer = function(inner), function(outer)
+    while high - low > tolerance:
+        if at_inner <= at_outer:
+            high, outer, at_outer = outer, inner, at_inner
+            inner = high - ratio * (high - low)
+            at_inner = function(inner)
+        else:
+            low, inner, at_inner = inner, outer, at_outer
+            outer = low + ratio * (high - low)
+            at_outer = function(outer)
+    return 0.5 * (low + high)
 
 
 def efficiency_from_descent(ratio: float, lines: int, sensor: int) -> float:
