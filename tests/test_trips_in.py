@@ -75,6 +75,16 @@ def test_the_hoisted_empty_block_sets_the_sheave_efficiency(trip_in):
     assert efficiency_from_empty_block(heavier, trip.number_of_lines, trip.hook_load_sensor) < trip.sheave_efficiency
 
 
+def test_the_efficiency_search_finds_the_minimum_inside_and_at_a_bound():
+    """The golden-section search that fits the sheave efficiency to both directions: a parabola's
+    minimum at 0.73 within its tolerance, and one beyond either end of the interval at that end."""
+    from hookload.field.drawworks import golden_section
+
+    assert golden_section(lambda x: (x - 0.73) ** 2, 0.5, 1.0, 1e-9) == pytest.approx(0.73, abs=1e-9)
+    assert golden_section(lambda x: (x - 2.0) ** 2, 0.5, 1.0, 1e-9) == pytest.approx(1.0, abs=1e-9)
+    assert golden_section(lambda x: (x - 0.1) ** 2, 0.5, 1.0, 1e-9) == pytest.approx(0.5, abs=1e-9)
+
+
 def test_the_drill_lines_drift_from_the_block_parked_at_the_floor_and_the_top(trip_in):
     """The empty block at rest reads less with the block at the top than at the floor (the drill
     line's weight): the drift is the two parked readings' difference over their heights (a
