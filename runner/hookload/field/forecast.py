@@ -397,7 +397,7 @@ class OnePullAhead:
         self.model = model or PullPredictions()
         self.names = tuple(data.trip.calibrate)
         self.continued = [prior for prior in priors if earlier_window(prior, data)]
-        self.prior = trip_prior(data, [prior for prior in priors if prior not in self.continued], self.names,
+        self.prior = trip_prior(data, [prior for prior in priors if not earlier_window(prior, data)], self.names,
                                 self.model)
         self.forecasts: list[PullForecast] = []
         self.fitted: Fit | None = None
