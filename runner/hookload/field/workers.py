@@ -51,9 +51,13 @@ def run_parts(parts: list[tuple[Callable, tuple]], jobs: int,
             results[index] = result
             if finished:
                 finished(index, result)
-        pool.close()
-    finally:
-        pool.terminate()
+    except BaseException:
+        pool.terminate()   # a part failed or the parent was interrupted: end the workers where they are
         pool.join()
+        raise
+    else:
+        pool.close()   # every part done: the workers leave on their own (a SIGTERM then could catch one
+        pool.join()    # idle in the task queue's lock and leave it deadlocked on its way out)
+    finally:
         _PARTS = []
     return results
