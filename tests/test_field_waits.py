@@ -55,6 +55,24 @@ def test_a_part_that_fails_raises_in_the_parent():
         run_parts([(_square, (1,)), (_refuse, (3,)), (_square, (2,))], 2)
 
 
+def test_the_workers_leave_when_their_parts_are_done_many_times_over():
+    """A thousand rounds of seven parts on two workers finish (about 13 s): ending the workers
+    with a SIGTERM once every part was done, as run_parts did, left one deadlocked in the task
+    queue's lock on its way out in most runs of as many rounds (found hung in a fresh-clone suite)."""
+    script = textwrap.dedent("""
+        from hookload.field.workers import run_parts
+
+        def work(value):
+            return sum(range(20000 * (value % 5 + 1)))
+
+        for _ in range(1000):
+            assert run_parts([(work, (value,)) for value in range(7)], 2) == [work(v) for v in range(7)]
+        print("done")
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and done.stdout.strip() == "done", done.stderr
+
+
 def test_the_shipped_physics_scores_one_pull_ahead_as_the_trips_own_forecasts():
     assert [candidate.changes_nothing for candidate in CANDIDATES] == [True] + [False] * (len(CANDIDATES) - 1)
     trip = load_trip(TRIPS / "F-4.toml")
