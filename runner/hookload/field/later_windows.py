@@ -31,7 +31,7 @@ SAME_PULL_S = 60.0     # s: a pull of the later window is the whole log's pull t
                        # out-of-slips level, read off the window alone, may move a start by a 10 s sample or two)
 
 
-def _part(log: TimeLog, keep: np.ndarray) -> TimeLog:
+def _part(log: TimeLog, keep: slice) -> TimeLog:
     """The samples ``keep`` (a slice of rows) of ``log``, its start moved to the first of them."""
     first = float(log.time_s[keep][0])
     time_s = log.time_s[keep] - first
