@@ -463,3 +463,23 @@ def test_the_travelling_equipment_is_read_off_the_log_being_read():
     assert caught.value.lines == [f"{display_path(TRIPS / 'F-4.toml')}: rig.travelling_equipment_weight_kN = "
                                   "\"from_log\": the log has no sample with the string in the slips and the block at "
                                   "rest; accepted: a log that has, or a number in kN"]
+
+
+@pytest.mark.parametrize("name, factor_out, load_out", [("F-7", True, True), ("F-7_tripin", False, False),
+                                                          ("F-9_tubing", False, True)])
+def test_a_factor_outside_the_published_range_is_weighed_against_its_standard_errors(name, factor_out, load_out):
+    """Where a trip's fitted cased-hole factor lies outside 0.1-0.4 the report says how many of
+    its standard errors it lies out and what load the range's nearest end leaves, with that mean's
+    standard error: F-7 fits 0 (2.1 standard errors below 0.1, which leaves 3.3 +/- 0.4 kN), F-7's
+    trip in 0.075 (0.4 of them; 1.8 +/- 1.2 kN: inside the scatter), F-9's tubing 1 +/- 19 (no
+    factor is told apart, yet 0.4 leaves 17 +/- 1.7 kN)."""
+    from hookload.field.calibration import calibrate
+    from hookload.field.report import SURELY_OUT, _missing_load
+
+    trip = load_trip(TRIPS / f"{name}.toml")
+    pulls, _ = find_pulls(trip)
+    missing = _missing_load(calibrate(trip, pulls, trip.calibrate), pulls)
+    print(f"{name}: {missing}")
+    assert missing is not None
+    assert (missing.standard_errors >= SURELY_OUT) == factor_out
+    assert (abs(missing.load_N) >= SURELY_OUT * missing.load_error_N) == load_out

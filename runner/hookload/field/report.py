@@ -66,7 +66,7 @@ class TripReport:
     ideal_deadline: Calibration | None
     left_out: list[LeftOut]
     buckling: Buckling | None = None
-    missing_load: tuple[float, float] | None = None   # (the plausible factor nearest the fit, mean residual N there)
+    missing_load: MissingLoad | None = None   # a fitted cased-hole factor outside the plausible range
 
 
 def fitted_slope(depths: np.ndarray, loads: np.ndarray) -> tuple[float, float]:
@@ -149,12 +149,26 @@ def report_trip(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], out: Pa
 
 
 PLAUSIBLE_CASED_HOLE = (0.10, 0.40)   # steel in cased hole, water-based fluid (Johancsik et al. 1984, SPE-11380)
+SURELY_OUT = 2.0   # standard errors beyond which a factor, or the load it stands for, is outside the range
 
 
-def _missing_load(calibration: Calibration, strokes: list[Pull]) -> tuple[float, float] | None:
-    """Where the fitted cased-hole factor lies outside :data:`PLAUSIBLE_CASED_HOLE`: the nearest
-    plausible factor and the mean of measured - predicted (N) over the strokes with it, the load
-    the physics would have to add (negative: take off) for that factor to fit."""
+@dataclass(frozen=True)
+class MissingLoad:
+    """A fitted cased-hole factor outside :data:`PLAUSIBLE_CASED_HOLE`: the nearest plausible
+    factor, how many of the fit's standard errors the fit lies from it, and the mean of measured -
+    predicted (N) over the strokes with it (the load the physics would have to add, negative: take
+    off, for that factor to fit) with that mean's standard error (N, their scatter over the square
+    root of their number)."""
+
+    bound: float
+    standard_errors: float
+    load_N: float
+    load_error_N: float
+
+
+def _missing_load(calibration: Calibration, strokes: list[Pull]) -> MissingLoad | None:
+    """The :class:`MissingLoad` of a fit whose cased-hole factor lies outside the plausible range
+    (None inside it)."""
     value = calibration.values.get("cased_hole")
     low, high = PLAUSIBLE_CASED_HOLE
     if value is None or low <= value <= high:
@@ -165,8 +179,10 @@ def _missing_load(calibration: Calibration, strokes: list[Pull]) -> tuple[float,
     data = prepare(calibration.trip, strokes, [])
     model = PullPredictions()
     predicted = np.array([model.pull(data, i, {"cased_hole": bound}) for i in range(len(strokes))])
-    measured = np.array([c.measured_N for c in data.compared])
-    return bound, float(np.mean(measured - predicted))
+    difference = np.array([c.measured_N for c in data.compared]) - predicted
+    error = float(np.std(difference, ddof=1) / math.sqrt(difference.size)) if difference.size > 1 else math.nan
+    return MissingLoad(bound, abs(value - bound) / calibration.standard_errors["cased_hole"],
+                       float(np.mean(difference)), error)
 
 
 def _deepest_slack_off(trip: Trip, pulls: list[Pull]) -> Buckling | None:
@@ -238,15 +254,24 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
                                     "floor and at the top: the drill line's weight)"
                                     if math.isfinite(block.line_drift_N_per_m) else "") + ".")
     if report.missing_load is not None:
-        bound, load = report.missing_load
+        missing = report.missing_load
         lowering = any(r.pull.lowering for r in result.pulls)
+        factor_out = missing.standard_errors >= SURELY_OUT
+        load_out = abs(missing.load_N) >= SURELY_OUT * missing.load_error_N
         lines += ["", f"The fitted cased-hole factor lies outside the range published for steel in cased hole "
-                  f"({PLAUSIBLE_CASED_HOLE[0]:g}-{PLAUSIBLE_CASED_HOLE[1]:g}, Johancsik et al. 1984, SPE-11380). "
-                  f"With {bound:g}, the range's nearest end, the model reads the "
-                  f"{'lowering' if lowering else 'pulling'} loads {abs(load) / 1e3:.0f} kN "
-                  f"{'below' if load > 0 else 'above'} the log on average: a load of that size that the physics "
-                  "leaves out (the string's weight, the fluid in or around it, the reading) carries the factor out "
-                  "of the range."]
+                  f"({PLAUSIBLE_CASED_HOLE[0]:g}-{PLAUSIBLE_CASED_HOLE[1]:g}, Johancsik et al. 1984, SPE-11380), "
+                  f"{missing.standard_errors:.1f} of its standard errors from the range's nearest end, {missing.bound:g}. "
+                  f"With {missing.bound:g} the model reads the {'lowering' if lowering else 'pulling'} loads "
+                  f"{abs(missing.load_N) / 1e3:.1f} kN {'below' if missing.load_N > 0 else 'above'} the log on average "
+                  f"(+/- {missing.load_error_N / 1e3:.1f} kN, the mean's standard error): "
+                  + ("a load of that size that the physics leaves out (the string's weight, the fluid in or around "
+                     "it, the reading) carries the factor out of the range." if factor_out and load_out else
+                     f"a load of that size that the physics leaves out; the factor itself is not determined by these "
+                     f"strokes (less than {SURELY_OUT:g} standard errors from the range: the hole too near vertical, or "
+                     "the strokes too few, for the friction to move the loads much), so the fit took that load up "
+                     "with a factor the strokes cannot check." if load_out else
+                     f"both less than {SURELY_OUT:g} standard errors, so these strokes do not put the factor outside "
+                     "the range.")]
     if report.buckling is not None:
         b = report.buckling
         force = (f"in compression by {b.compression_N / 1e3:.1f} kN" if b.compression_N > 0.0
