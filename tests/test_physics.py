@@ -220,6 +220,22 @@ def test_a_joints_zone_resists_each_connection_inside_it_of_an_od_large_enough()
     np.testing.assert_array_equal(moved.restriction_static, np.where(np.arange(10) == 2, 12.0, 0.0))
 
 
+def test_a_bottom_zone_resists_the_lowest_element_by_the_share_of_it_inside():
+    """A zone of part bottom gives the string's lowest element (the BHA here, 5.9-6.83 m) its force
+    times the share of that element's length inside the zone, and nothing to the others: 0.33 of
+    0.93 m inside [6.5, 8] at rest, all of it once the element has moved 0.6 m down into it."""
+    model = HookLoadModel(long_hole(restrictions="6.5, 1.5, 30, 20, bottom"))
+    zero = np.zeros(model.string.count)
+    loads = model.element_loads(zero, zero)
+    length = 6.83 - 5.9
+    np.testing.assert_allclose(loads.restriction_static, np.where(np.arange(10) == 9, 30.0 * 0.33 / length, 0.0),
+                               rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(loads.restriction_kinetic, np.where(np.arange(10) == 9, 20.0 * 0.33 / length, 0.0),
+                               rtol=1e-12, atol=1e-12)
+    deeper = model.element_loads(np.full(10, -0.6), zero)   # the element at 6.5-7.43 m, wholly inside
+    assert deeper.restriction_static[9] == pytest.approx(30.0) and deeper.restriction_static[:9].sum() == 0.0
+
+
 def test_kernel_shares_restriction_forces_by_overlap_length_and_part():
     """A zone shares its force among the elements of its part by the length of each inside it
     (over the zone's length); a shoulder zone gives its whole force to the BHA's top element

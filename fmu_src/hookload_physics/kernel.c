@@ -556,7 +556,9 @@ static void element_geometry(const Config *c, int i, double top, int *stretch, d
  *   it, shared by overlap length, or in full to the BHA's top shoulder while it is inside, or
  *   in full to each element whose top face (its connection to the element above: a tool joint
  *   or coupling) is inside and whose OD is at least the zone's min_od (a ledge or key seat that
- *   catches the string's diameter changes, thesis 2.4);
+ *   catches the string's diameter changes, thesis 2.4), or to the string's lowest element by the
+ *   share of its length inside (a cuttings bed it ploughs into: the drag builds with the travel
+ *   into the zone, thesis 2.4);
  * - mud forces toward the exit at v (the drag on the string's surface, thesis eq. 9 or the wall
  *   shear of the gap flow, and the pressure force A_string dp of the flow through the element's
  *   gap, thesis 7.2, see segment_fluid_forces; with the relative velocity of eq. 34 and the mud
@@ -640,6 +642,12 @@ static void element_loads(const Config *c, const double *x, const double *v, dou
                 out->restriction_static[c->shoulder] += c->restriction_static[r];
                 out->restriction_kinetic[c->shoulder] += c->restriction_kinetic[r];
             }
+            continue;
+        }
+        if (c->restriction_part[r] == RESTRICTION_BOTTOM) {
+            double share = overlap(out->top[n - 1], out->bottom[n - 1], md, md + length) / c->length[n - 1];
+            out->restriction_static[n - 1] += c->restriction_static[r] * share;
+            out->restriction_kinetic[n - 1] += c->restriction_kinetic[r] * share;
             continue;
         }
         if (c->restriction_part[r] == RESTRICTION_JOINTS) {

@@ -13,6 +13,7 @@
 #define RESTRICTION_BHA 2
 #define RESTRICTION_SHOULDER 3
 #define RESTRICTION_JOINTS 4   /* each element's top face (its connection) of an OD of at least min_od */
+#define RESTRICTION_BOTTOM 5   /* the lowest element, by the share of its length inside */
 
 /* The mud's drag on the string's surface (parameter drag_model, parameters.py). */
 #define DRAG_THESIS_EQ9 1

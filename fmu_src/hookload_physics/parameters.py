@@ -52,8 +52,9 @@ VARIABLES = (
              "3.21, 4.12, 0.052"),
     Variable("restrictions", "String", P,
              "Restrictions 'md_m, length_m, static_force_N, kinetic_force_N[, part[, min_od_m]]' separated by ';'; "
-             "part is all, pipe, bha, shoulder (the BHA's top face) or joints (each element's top face, its "
-             "connection, of an element of OD min_od_m or more)", ""),
+             "part is all, pipe, bha, shoulder (the BHA's top face), joints (each element's top face, its "
+             "connection, of an element of OD min_od_m or more) or bottom (the lowest element, by the share of its "
+             "length inside)", ""),
     # friction
     Variable("mu_static_pipe", "Real", P, "Static friction coefficient of pipe in the hole", 0.4, "1", minimum=0.0,
              maximum=MAX_FRICTION),

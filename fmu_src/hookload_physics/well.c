@@ -28,7 +28,7 @@ typedef struct {
     const char *const *words;
 } column;
 
-static const char *const RESTRICTION_PARTS[] = {"all", "pipe", "bha", "shoulder", "joints", NULL};
+static const char *const RESTRICTION_PARTS[] = {"all", "pipe", "bha", "shoulder", "joints", "bottom", NULL};
 
 static const column SURVEY_COLUMNS[] = {{"md_m", 0, 0.0, NULL}, {"inclination_deg", 0, 0.0, NULL},
                                         {"azimuth_deg", 1, 0.0, NULL}};
@@ -224,7 +224,8 @@ static int parse_table(const char *parameter, const char *text, const column *co
                     if (found < 0) {
                         char *shown = quoted(cells[c]);
                         *problem = shown ? hl_format("parameter '%s', row %d: %s = %s; accepted: all, pipe, bha, "
-                                                     "shoulder, joints", parameter, number, columns[c].name, shown)
+                                                     "shoulder, joints, bottom", parameter, number, columns[c].name,
+                                                     shown)
                                          : NULL;
                         free(shown);
                         status = -1;

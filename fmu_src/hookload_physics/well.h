@@ -30,7 +30,7 @@ typedef struct {
 
 /* Restrictions: zones [md, md + length] (m) adding a Coulomb resistance (static, kinetic; N)
  * to the part that passes (kernel.h: 0 every element, RESTRICTION_PIPE, _BHA, _SHOULDER,
- * _JOINTS), the joints only of elements whose OD is at least min_od (m). */
+ * _JOINTS, _BOTTOM), the joints only of elements whose OD is at least min_od (m). */
 typedef struct {
     int32_t count;
     double *md, *length, *static_force, *kinetic_force;
