@@ -87,3 +87,20 @@ def test_a_gel_breakout_lasts_less_than_a_sample_and_the_score_says_how_many_spa
     assert len(scored.outcomes) == 2 and all(simulated.span(o.restriction) >= 2 for o in scored.outcomes)
     assert all(o.named in ("ledge", "undecided") for o in scored.outcomes)
     assert scored.false_strokes == 0
+
+
+def test_a_simulated_cuttings_bed_builds_its_drag_with_the_travel():
+    """A cuttings bed simulated as a bottom zone ahead of F-4's lowest tubing joint: on each of its
+    strokes the added load rises along the travel (its rank correlation with the samples' order
+    0.96-1.00 measured, the string's stick-slip setting it back by up to 13 kN a sample) to 1.20-1.25
+    times its size (the fast line's sheave gain), where the drawn bed rises to its size at the
+    stroke's end."""
+    trip, forecasts = _forecast("F-4")
+    bed, = random_restrictions(trip, forecasts, "cuttings_bed", 1, 7)
+    for index, added in Simulated()(trip, forecasts, bed).items():
+        ranks = np.argsort(np.argsort(added))
+        rising = float(np.corrcoef(ranks, np.arange(added.size))[0, 1])
+        print(f"stroke {forecasts[index].pull.number}: {np.round(added / 1e3).astype(int)} kN, rank correlation "
+              f"{rising:.2f}")
+        assert rising >= 0.8
+        assert added[0] < 0.5 * SIZE_N and 0.8 * SIZE_N <= added.max() <= 1.5 * SIZE_N

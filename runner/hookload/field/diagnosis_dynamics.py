@@ -16,15 +16,14 @@ gets added (:func:`diagnosis_injections.outcome` judges it as it judges the draw
   (the model's elements carry their body OD: the largest connections sit on them);
 - *tight hole*: as a ledge, the zone's force growing by half of ``size_N`` at each stroke that
   meets it after the first (a formation closing in);
+- *cuttings bed*: on each of its strokes a zone of part ``bottom`` just ahead of the string's
+  lowest element (above it pulling, below it lowering), ``size_N``: the element ploughs into it,
+  its drag growing with the share of its length inside, to ``size_N`` after one element length
+  of travel (the drawn signature grows to the stroke's end);
 - *sticking*: a zone of part ``all`` over the whole string, static force ``size_N`` g(rest) /
   g(median rest) (g of :data:`diagnosis_injections.GEL_TIME_S`), kinetic none: a gel that holds
   the string until the pull breaks it, then lets go (its breakout lasts as long as the string's
   stretch takes, well under one 10 s sample).
-
-A *cuttings bed* (drag growing with the travel) has no zone in the model: no part of the
-``restrictions`` parameter grows with travel (a zone resists by overlap, by face or by joint,
-each the same whatever the travel), so it keeps its drawn signature (:func:`signature` passes it
-through to :func:`diagnosis_injections.signature`).
 """
 from __future__ import annotations
 
@@ -38,11 +37,9 @@ from .diagnosis_injections import GEL_TIME_S, Restriction
 from .diagnosis_injections import signature as drawn_signature
 from .forecast import PullForecast
 from .pulls import UP
+from .model import string_sections
 from .replay import simulate_pull
 from .trip import Trip
-
-SIMULATED_KINDS = ("ledge", "key_seat", "tight_hole", "sticking")
-
 
 def _interval_s(trip: Trip) -> float:
     """The log's sampling interval (s): the median time between its samples."""
@@ -57,6 +54,13 @@ def _cruise_speed(trip: Trip, forecast: PullForecast) -> float:
     return float(np.median(np.abs(velocity[moving]))) if moving.size else forecast.pull.speed_m_per_s
 
 
+def _lowest_element_m(trip: Trip, bit_depth_m: float) -> float:
+    """The length (m) of the model's lowest element with the bit at ``bit_depth_m``: the bottom
+    section's length over its elements (:func:`model.string_sections`)."""
+    lowest = string_sections(trip, bit_depth_m)[-1]
+    return lowest.length / lowest.element_count
+
+
 def zone(trip: Trip, forecast: PullForecast, restriction: Restriction, stroke_size_N: float,
          rest_factor: float = 1.0) -> str:
     """The ``restrictions`` row (model parameter text) of ``restriction`` for the stroke of
@@ -64,6 +68,11 @@ def zone(trip: Trip, forecast: PullForecast, restriction: Restriction, stroke_si
     pull = forecast.pull
     if restriction.kind == "sticking":
         return f"0, {trip.deepest_bit_depth + 100.0!r}, {restriction.size_N * rest_factor!r}, 0, all"
+    if restriction.kind == "cuttings_bed":
+        lowest = _lowest_element_m(trip, pull.bit_depth_start_m)
+        ahead = pull.length_m + lowest + 1.0
+        start = pull.bit_depth_start_m - lowest - ahead if pull.direction == UP else pull.bit_depth_start_m
+        return f"{start!r}, {ahead!r}, {restriction.size_N!r}, {restriction.size_N!r}, bottom"
     length = max(restriction.span * _interval_s(trip) * _cruise_speed(trip, forecast), 0.1)
     start = restriction.depth_m - length if pull.direction == UP else restriction.depth_m
     smallest = max(s.od_m for s in trip.string) if restriction.kind == "key_seat" else 0.0
@@ -77,8 +86,6 @@ def signature(trip: Trip, forecasts: list[PullForecast], restriction: Restrictio
     drawn signature names.  ``clean``: each stroke's clean replay at its moving samples, kept
     between calls (filled as needed)."""
     drawn = drawn_signature(trip, forecasts, restriction)
-    if restriction.kind not in SIMULATED_KINDS:
-        return drawn
     clean = {} if clean is None else clean
     reference = 1.0
     if restriction.kind == "sticking":
