@@ -171,7 +171,8 @@ def main() -> None:
         (before, before_cpu) = field["baseline"]
         for name in ("--jobs 1", "--jobs 2"):
             seconds, processor = field[name]
-            print(f"  field {name}: {verdict('field', seconds)}; baseline {before:.1f} s, today / baseline = "
+            print(f"  field {name}: {verdict('field', seconds)}; baseline (its default jobs, the CPU count "
+                  f"{os.cpu_count()}) {before:.1f} s, today / baseline = "
                   f"{seconds / before:.2f} (processor {processor:.1f} s against {before_cpu:.1f} s: "
                   f"{processor / before_cpu:.2f})")
         numpy = floors["numpy alone"]
