@@ -16,10 +16,11 @@ gets added (:func:`diagnosis_injections.outcome` judges it as it judges the draw
   (the model's elements carry their body OD: the largest connections sit on them);
 - *tight hole*: as a ledge, the zone's force growing by half of ``size_N`` at each stroke that
   meets it after the first (a formation closing in);
-- *cuttings bed*: on each of its strokes a zone of part ``bottom`` just ahead of the string's
-  lowest element (above it pulling, below it lowering), ``size_N``: the element ploughs into it,
-  its drag growing with the share of its length inside, to ``size_N`` after one element length
-  of travel (the drawn signature grows to the stroke's end);
+- *cuttings bed*: on each of its strokes zones of part ``bottom`` ahead of the string's lowest
+  element (above it pulling, below it lowering), one every element length along the stroke's
+  travel, sharing ``size_N``: the element ploughs into one after the other, its drag growing
+  with the share of its length inside each, to ``size_N`` over the stroke (as the drawn
+  signature grows to the stroke's end);
 - *sticking*: a zone of part ``all`` over the whole string, static force ``size_N`` g(rest) /
   g(median rest) (g of :data:`diagnosis_injections.GEL_TIME_S`), kinetic none: a gel that holds
   the string until the pull breaks it, then lets go (its breakout lasts as long as the string's
@@ -70,9 +71,14 @@ def zone(trip: Trip, forecast: PullForecast, restriction: Restriction, stroke_si
         return f"0, {trip.deepest_bit_depth + 100.0!r}, {restriction.size_N * rest_factor!r}, 0, all"
     if restriction.kind == "cuttings_bed":
         lowest = _lowest_element_m(trip, pull.bit_depth_start_m)
-        ahead = pull.length_m + lowest + 1.0
-        start = pull.bit_depth_start_m - lowest - ahead if pull.direction == UP else pull.bit_depth_start_m
-        return f"{start!r}, {ahead!r}, {restriction.size_N!r}, {restriction.size_N!r}, bottom"
+        steps = max(1, round(pull.length_m / lowest))
+        ahead, share = pull.length_m + lowest + 1.0, restriction.size_N / steps
+        rows = []
+        for step in range(steps):   # each a step of the bed further on: the drag builds over the whole stroke
+            start = (pull.bit_depth_start_m - lowest - step * lowest - ahead if pull.direction == UP
+                     else pull.bit_depth_start_m + step * lowest)
+            rows.append(f"{start!r}, {ahead!r}, {share!r}, {share!r}, bottom")
+        return "; ".join(rows)
     length = max(restriction.span * _interval_s(trip) * _cruise_speed(trip, forecast), 0.1)
     start = restriction.depth_m - length if pull.direction == UP else restriction.depth_m
     smallest = max(s.od_m for s in trip.string) if restriction.kind == "key_seat" else 0.0
