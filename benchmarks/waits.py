@@ -47,8 +47,8 @@ FIGURES = "runner/hookload/field/outputs.py"
 TRIP = "scenarios/trips/F-4.toml"
 TARGETS_S = {"help": 0.2, "calibrate": 0.5, "forecast": 1.0, "field": 15.0}
 RTOL = 1e-10
-LIBRARIES = {"numpy alone": "", "matplotlib.figure": "import matplotlib.figure", "pint": "import pint", "pandas": "import pandas", "the physics kernel": "import hookload_physics.kernel",
-             "tqdm": "import tqdm"}
+LIBRARIES = {"numpy alone": "", "matplotlib.figure": "import matplotlib.figure", "pint": "import pint",
+             "pandas": "import pandas", "the physics kernel": "import hookload_physics.kernel", "tqdm": "import tqdm"}
 MAIN = "import sys; from hookload.cli import main; sys.exit(main(sys.argv[1:]))"
 
 
