@@ -1,4 +1,4 @@
-"""The physics the residuals point to, kept or dropped by how it transfers: each candidate is
+"""The physics the residuals point to, measured by how it transfers: each candidate is
 applied to every trip, and the one-pull-ahead errors (trips with at least ONE_AHEAD_MIN_PULLS
 pulls) and the cross-trip errors between trips of the same well are measured with it and
 without it.  The in-sample fit does not decide.
@@ -191,16 +191,19 @@ def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str
 
 
 def verdict(result: CandidateResult, shipped: CandidateResult) -> str:
-    """Kept or dropped by the mean one-ahead and cross-trip errors against the shipped physics:
-    a candidate that adds something is kept if it lowers both; one that takes away a part of the
-    shipped physics keeps that part if taking it away raises both."""
+    """What the mean one-ahead and cross-trip errors say against the shipped physics: a candidate
+    that adds something lowers both means or not; one that takes away a part of the shipped
+    physics shows that part needed where taking it away raises both.  A measurement, not the
+    decision: which candidates the trip files take is argued in docs/guide/field.md (a mean over
+    few rows can turn on one window's)."""
     if result is shipped:
         return "-"
     ahead, cross = (np.nanmean(list(r.values())) for r in (result.one_ahead, result.cross))
     base_ahead, base_cross = (np.nanmean(list(r.values())) for r in (shipped.one_ahead, shipped.cross))
     if result.candidate.shipped:
-        return "part kept" if ahead > base_ahead and cross > base_cross else "part in question"
-    return "kept" if ahead < base_ahead and cross < base_cross else "dropped"
+        return "part needed (both means higher without it)" if ahead > base_ahead and cross > base_cross \
+            else "part in question (a mean lower without it)"
+    return "both means lower" if ahead < base_ahead and cross < base_cross else "a mean higher"
 
 
 def section(results: list[CandidateResult]) -> list[str]:
