@@ -72,7 +72,7 @@ def main() -> None:
         pulls, slips = find_pulls(trip)
         data = prepare(trip, pulls, slips)
         forecasts = one_pull_ahead(data, [prepare(prior, *find_pulls(prior)) for prior in load_priors(trip)])
-        interval = float(np.median(np.diff(trip.log.time_s)))
+        interval = trip.log_interval_s
         joint = float(np.median([s.joint_length_m for s in trip.string if s.joint_length_m]))
         depth_target = 2.0 if interval <= 3.5 else 0.5 * joint
         simulated = Simulated() if args.signatures == "simulated" else None

@@ -67,7 +67,7 @@ def main() -> None:
         pulls, _ = find_pulls(trip)
         trip = calibrate(trip, pulls, trip.calibrate).trip
         velocity = block_velocity(trip)
-        interval = float(np.median(np.diff(trip.log.time_s)))
+        interval = trip.log_interval_s
         traces = [(pull, *simulate_trace(trip, pull)) for pull in pulls]
         # one set of samples for every lag and kind, another for every width: those whose every reading lies in the trace
         reach = LAGS_S.max() + interval

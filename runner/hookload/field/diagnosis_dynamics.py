@@ -22,35 +22,28 @@ gets added (:func:`diagnosis_injections.outcome` judges it as it judges the draw
   with the share of its length inside each, to ``size_N`` over the stroke (as the drawn
   signature grows to the stroke's end);
 - *sticking*: a zone of part ``all`` over the whole string, static force ``size_N`` g(rest) /
-  g(median rest) (g of :data:`diagnosis_injections.GEL_TIME_S`), kinetic none: a gel that holds
+  g(median rest) (:func:`diagnosis_injections.gel_factors`), kinetic none: a gel that holds
   the string until the pull breaks it, then lets go (its breakout lasts as long as the string's
   stretch takes, well under one 10 s sample).
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .calibration import applied
-from .diagnosis import rest_before
-from .diagnosis_injections import GEL_TIME_S, Restriction
+from .diagnosis_injections import Restriction, gel_factors
 from .diagnosis_injections import signature as drawn_signature
 from .forecast import PullForecast
-from .pulls import UP
 from .model import string_sections
+from .pulls import UP, block_velocity
 from .replay import simulate_pull
 from .trip import Trip
-
-def _interval_s(trip: Trip) -> float:
-    """The log's sampling interval (s): the median time between its samples."""
-    return float(np.median(np.diff(trip.log.time_s)))
 
 
 def _cruise_speed(trip: Trip, forecast: PullForecast) -> float:
     """The block's speed (m/s) over the stroke's moving samples, their median: the speed at which
     the string passes a restriction (the stroke's mean speed counts its starting and stopping)."""
-    velocity = np.gradient(trip.log.channels["block_position"], trip.log.time_s)
+    velocity = block_velocity(trip)
     moving = forecast.compared.moving
     return float(np.median(np.abs(velocity[moving]))) if moving.size else forecast.pull.speed_m_per_s
 
@@ -79,7 +72,7 @@ def zone(trip: Trip, forecast: PullForecast, restriction: Restriction, stroke_si
                      else pull.bit_depth_start_m + step * lowest)
             rows.append(f"{start!r}, {ahead!r}, {share!r}, {share!r}, bottom")
         return "; ".join(rows)
-    length = max(restriction.span * _interval_s(trip) * _cruise_speed(trip, forecast), 0.1)
+    length = max(restriction.span * trip.log_interval_s * _cruise_speed(trip, forecast), 0.1)
     start = restriction.depth_m - length if pull.direction == UP else restriction.depth_m
     smallest = max(s.od_m for s in trip.string) if restriction.kind == "key_seat" else 0.0
     return f"{start!r}, {length!r}, {stroke_size_N!r}, {stroke_size_N!r}, joints, {smallest!r}"
@@ -93,21 +86,17 @@ def signature(trip: Trip, forecasts: list[PullForecast], restriction: Restrictio
     between calls (filled as needed)."""
     drawn = drawn_signature(trip, forecasts, restriction)
     clean = {} if clean is None else clean
-    reference = 1.0
-    if restriction.kind == "sticking":
-        rests = [rest_before(trip, forecasts, i) for i in sorted(drawn)]
-        reference = 1.0 - math.exp(-float(np.median(rests)) / GEL_TIME_S) if rests else 1.0
+    met_by = sorted(drawn)
+    gels = gel_factors(trip, forecasts, met_by) if restriction.kind == "sticking" else [1.0] * len(met_by)
     added = {}
-    for met, index in enumerate(sorted(drawn)):
+    for met, (index, gel) in enumerate(zip(met_by, gels)):
         forecast = forecasts[index]
         fitted = applied(trip, forecast.fit.as_dict())
         moving = forecast.compared.moving - forecast.pull.start
         if index not in clean:
             clean[index] = simulate_pull(fitted, forecast.pull)[moving]
         size = restriction.size_N * (1.0 + 0.5 * met if restriction.kind == "tight_hole" else 1.0)
-        factor = (1.0 - math.exp(-rest_before(trip, forecasts, index) / GEL_TIME_S)) / reference \
-            if restriction.kind == "sticking" else 1.0
-        text = zone(trip, forecast, restriction, size, factor)
+        text = zone(trip, forecast, restriction, size, gel)
         added[index] = simulate_pull(fitted, forecast.pull, restrictions=text)[moving] - clean[index]
     return added
 

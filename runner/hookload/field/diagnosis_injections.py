@@ -104,9 +104,7 @@ def signature(trip: Trip, forecasts: list[PullForecast], restriction: Restrictio
                 added[index] = direction * delta
         return added
     chosen = range(restriction.first, min(restriction.first + restriction.strokes, len(forecasts)))
-    rests = [rest_before(trip, forecasts, i) for i in chosen]
-    reference = 1.0 - math.exp(-float(np.median(rests)) / GEL_TIME_S) if rests else 1.0
-    for index, rest in zip(chosen, rests):
+    for index, gel in zip(chosen, gel_factors(trip, forecasts, chosen)):
         forecast = forecasts[index]
         moving, direction = forecast.compared.moving, forecast.pull.direction
         delta = np.zeros(moving.size)
@@ -114,9 +112,18 @@ def signature(trip: Trip, forecasts: list[PullForecast], restriction: Restrictio
             travel = direction * (block[moving] - block[max(forecast.pull.start - 1, 0)])
             delta = restriction.size_N * np.clip(travel / max(float(travel.max()), 1e-9), 0.0, 1.0)
         else:
-            delta[:restriction.span] = restriction.size_N * (1.0 - math.exp(-rest / GEL_TIME_S)) / reference
+            delta[:restriction.span] = restriction.size_N * gel
         added[index] = direction * delta
     return added
+
+
+def gel_factors(trip: Trip, forecasts: list[PullForecast], indices) -> list[float]:
+    """g(rest) / g(median rest) of each stroke of ``indices`` (forecast positions), g(t) = 1 -
+    exp(-t / GEL_TIME_S) the rise of a gel's strength with the rest before the stroke: how much of
+    a sticking restriction's size each stroke's breakout carries."""
+    rests = [rest_before(trip, forecasts, i) for i in indices]
+    reference = 1.0 - math.exp(-float(np.median(rests)) / GEL_TIME_S) if rests else 1.0
+    return [(1.0 - math.exp(-rest / GEL_TIME_S)) / reference for rest in rests]
 
 
 def with_load(trip: Trip, forecast: PullForecast, delta: np.ndarray) -> PullForecast:

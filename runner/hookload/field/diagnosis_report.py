@@ -197,7 +197,7 @@ def field_section(rows: list[tuple[Trip, object, FrictionTrend]]) -> list[str]:
              "| trip | strokes | injected | kind right | depth within target | fixed in the hole by the 2nd stroke "
              "| false diagnoses per 100 strokes | friction trend alarm |", "|---|---|---|---|---|---|---|---|"]
     for trip, scored, trend in rows:
-        interval = float(np.median(np.diff(trip.log.time_s)))
+        interval = trip.log_interval_s
         joint = float(np.median([s.joint_length_m for s in trip.string if s.joint_length_m]))
         target = 2.0 if interval <= 3.5 else 0.5 * joint
         errors = scored.depth_errors()

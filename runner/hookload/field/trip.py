@@ -347,6 +347,11 @@ class Trip:
         """The deepest bit depth of the log (m MD)."""
         return float(np.nanmax(self.log.channels["bit_depth"]))
 
+    @property
+    def log_interval_s(self) -> float:
+        """The log's sampling interval (s): the median time between its samples."""
+        return float(np.median(np.diff(self.log.time_s)))
+
 
 def _read(path: Path, what: str = "a trip TOML file") -> dict:
     try:
