@@ -399,25 +399,24 @@ class OnePullAhead:
         self.continued = [prior for prior in priors if earlier_window(prior, data)]
         self.prior = trip_prior(data, [prior for prior in priors if not earlier_window(prior, data)], self.names,
                                 self.model)
+        self.continued_samples = [c for window in self.continued for c in window.compared]
         self.forecasts: list[PullForecast] = []
         self.fitted: Fit | None = None
-        self.fitted_before: int | None = None   # the pull the fit was made for
 
     def fit_next(self, data: TripData) -> Fit:
         """The fit on ``data``'s pulls before the next one and on the earlier windows of the same
         trip (kept until that pull is forecast)."""
-        if self.fitted is None or self.fitted_before != len(self.forecasts):
+        if self.fitted is None or self.fitted.pulls_used != len(self.continued_samples) + len(self.forecasts):
             start = self.forecasts[-1].fit.values if self.forecasts else None
             self.fitted = fit(data, len(self.forecasts), [], self.names, self.model, start, self.prior,
                               continued=self.continued)
-            self.fitted_before = len(self.forecasts)
         return self.fitted
 
     def forecast(self, data: TripData) -> PullForecast:
         """The next pull of ``data`` (its pulls must reach it) forecast from the pulls before it, the
         samples' scatter from those and the earlier windows' pulls (the same logger and string)."""
         fitted = self.fit_next(data)
-        earlier = [c for window in self.continued for c in window.compared] + [f.compared for f in self.forecasts]
+        earlier = self.continued_samples + [f.compared for f in self.forecasts]
         forecast = forecast_pull(data, len(self.forecasts), fitted, self.model, earlier)
         self.forecasts.append(forecast)
         return forecast
