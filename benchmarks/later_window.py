@@ -23,8 +23,8 @@ import numpy as np
 from hookload.field.drawworks import efficiency_from_empty_block, empty_block
 from hookload.field.forecast import FIRST_SCORED_PULL, one_pull_ahead, prepare
 from hookload.field.injections import flag_score
+from hookload.field.later_windows import cut_before, split_trip
 from hookload.field.pulls import find_pulls
-from hookload.field.later_windows import split_trip
 from hookload.field.trip import load_trip
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -53,8 +53,7 @@ def main() -> None:
     trip = load_trip(ROOT / "scenarios" / "trips" / "F-4.toml")
     pulls, _ = find_pulls(trip)
     for cut in CUTS:
-        at = 0.5 * (pulls[cut - 1].end_time_s + pulls[cut].start_time_s)
-        earlier, later = split_trip(trip, at)
+        earlier, later = split_trip(trip, cut_before(pulls, cut))
         continued = one_pull_ahead(prepare(later, *find_pulls(later)), [prepare(earlier, *find_pulls(earlier))])
         other = _own_drawworks(replace(earlier, path=earlier.path.with_name("another_trip.toml")))
         alone = _own_drawworks(later)

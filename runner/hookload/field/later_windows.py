@@ -23,7 +23,7 @@ from .forecast import FIRST_SCORED_PULL, PullForecast, TripData, one_pull_ahead,
 from .forecast_outputs import forecast_summary
 from .injections import flag_score
 from .logs import TimeLog
-from .pulls import find_pulls
+from .pulls import Pull, find_pulls
 from .trip import Trip
 
 MIN_LATER_PULLS = 15   # a single window is cut only where both parts keep this many pulls
@@ -73,8 +73,13 @@ def split_time(trip: Trip) -> float | None:
     pulls, _ = find_pulls(trip)
     if len(pulls) < 2 * MIN_LATER_PULLS:
         return None
-    before, after = pulls[len(pulls) // 2 - 1], pulls[len(pulls) // 2]
-    return 0.5 * (before.end_time_s + after.start_time_s)
+    return cut_before(pulls, len(pulls) // 2)
+
+
+def cut_before(pulls: list[Pull], index: int) -> float:
+    """A time (s from the log's start) to cut a log at before pull ``index``: the middle of the
+    slips period between it and the pull before it."""
+    return 0.5 * (pulls[index - 1].end_time_s + pulls[index].start_time_s)
 
 
 @dataclass(frozen=True)
