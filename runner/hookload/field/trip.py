@@ -565,9 +565,10 @@ def drawworks_log(log: TimeLog, other: TimeLog) -> TimeLog:
     equipment at rest in the slips, the sheave efficiency from the moving empty block:
     :func:`drawworks.empty_block`): ``log`` with ``other``, another window of the same trip, in time
     order, or ``log`` alone where the two overlap.  One rig, one trip: the same block and sheaves
-    hours apart, whose readings a single window holds few of (a window's sheave efficiency
-    read alone scatters by about 0.0007 over twenty descents, docs/field), so each window's
-    loads are read with the drawworks all of them give."""
+    hours apart, whose readings a single window holds few of (F-4's log cut after its 20th pull
+    reads sheave efficiencies of 0.99611 and 0.99402 off its two parts, 0.99498 off the whole:
+    docs/benchmarks/later_window.txt), so each window's loads are read with the drawworks all of
+    them give."""
     try:
         return append_window(other, log) if other.start < log.start else append_window(log, other)
     except FieldDataError:
