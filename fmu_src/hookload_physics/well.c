@@ -17,7 +17,7 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-enum { MAX_COLUMNS = 6 };
+enum { MAX_COLUMNS = 6, WORDS_TEXT = 128 };   /* WORDS_TEXT: room for a word column's words, listed */
 
 /* One column of a table parameter: its name with unit, whether it may be left out (and its
  * default), and the words it accepts instead of a number (NULL-terminated; NULL: a number). */
@@ -223,10 +223,14 @@ static int parse_table(const char *parameter, const char *text, const column *co
                     }
                     if (found < 0) {
                         char *shown = quoted(cells[c]);
-                        *problem = shown ? hl_format("parameter '%s', row %d: %s = %s; accepted: all, pipe, bha, "
-                                                     "shoulder, joints, bottom", parameter, number, columns[c].name,
-                                                     shown)
-                                         : NULL;
+                        char accepted[WORDS_TEXT] = "";
+                        for (int w = 0; columns[c].words[w]; w++) {
+                            size_t used = strlen(accepted);
+                            snprintf(accepted + used, sizeof accepted - used, "%s%s", w ? ", " : "",
+                                     columns[c].words[w]);
+                        }
+                        *problem = shown ? hl_format("parameter '%s', row %d: %s = %s; accepted: %s", parameter,
+                                                     number, columns[c].name, shown, accepted) : NULL;
                         free(shown);
                         status = -1;
                     }
