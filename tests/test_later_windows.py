@@ -77,7 +77,7 @@ def test_a_trip_cut_in_two_forecasts_its_later_part_as_its_whole_log_does(name):
     assert np.abs(gap).max() < SAME_PULL_N
     if name != "F-4":
         return
-    earlier, later = split_trip(trip, split_time(trip))
+    earlier, later = split_trip(trip, split_time(trip, data.pulls))
     other = replace(earlier, path=earlier.path.with_name("another_trip.toml"))
     apart = one_pull_ahead(prepare(later, *find_pulls(later)), [prepare(other, *find_pulls(other))])
     gap = np.array([f.predicted_N - w.predicted_N for f, w in zip(apart, window.within)])

@@ -64,13 +64,13 @@ def split_trip(trip: Trip, at_s: float) -> tuple[Trip, Trip]:
     return parts[0], parts[1]
 
 
-def split_time(trip: Trip) -> float | None:
-    """Where :func:`split_trip` cuts the trip (module description), or None where it is not cut."""
+def split_time(trip: Trip, pulls: list[Pull]) -> float | None:
+    """Where :func:`split_trip` cuts the trip of ``pulls`` (module description), or None where it
+    is not cut."""
     if trip.skip:
         return None
     if len(trip.windows) > 1:
         return trip.windows[-1]
-    pulls, _ = find_pulls(trip)
     if len(pulls) < 2 * MIN_LATER_PULLS:
         return None
     return cut_before(pulls, len(pulls) // 2)
@@ -115,7 +115,7 @@ def later_window(data: TripData, priors: list[TripData], within: list[PullForeca
     and ``priors`` (the trip's other priors); ``within``: the trip's own forecasts over its whole log.
     None where the trip is not cut."""
     trip = data.trip
-    at = split_time(trip)
+    at = split_time(trip, data.pulls)
     if at is None:
         return None
     earlier, later = split_trip(trip, at)
