@@ -483,3 +483,15 @@ def test_a_factor_outside_the_published_range_is_weighed_against_its_standard_er
     assert missing is not None
     assert (missing.standard_errors >= SURELY_OUT) == factor_out
     assert (abs(missing.load_N) >= SURELY_OUT * missing.load_error_N) == load_out
+
+
+@pytest.mark.parametrize("standard_errors, load_kN, words", [
+    (2.1, -3.3, "carries the factor out of the range"), (0.03, 17.2, "not determined by these strokes"),
+    (3.0, 0.5, "trend with depth, not their level"), (0.4, 1.8, "do not put the factor outside the range")])
+def test_the_missing_load_paragraph_names_what_puts_the_factor_out(standard_errors, load_kN, words):
+    """Each of the four cases of a factor and the load its range's end leaves (1 kN standard error),
+    each beyond SURELY_OUT standard errors or not, gets its own words."""
+    from hookload.field.report import MissingLoad
+
+    text = MissingLoad(0.1, standard_errors, load_kN * 1e3, 1e3).describe(False)
+    assert words in text and f"{standard_errors:.1f} of its standard errors" in text

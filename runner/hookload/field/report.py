@@ -165,6 +165,28 @@ class MissingLoad:
     load_N: float
     load_error_N: float
 
+    def describe(self, lowering: bool) -> str:
+        """The report's paragraph: how far out the factor lies, the load the range's end leaves,
+        and which of the two, measured against its standard errors, puts the factor out."""
+        factor_out = self.standard_errors >= SURELY_OUT
+        load_out = abs(self.load_N) >= SURELY_OUT * self.load_error_N
+        return (f"The fitted cased-hole factor lies outside the range published for steel in cased hole "
+                f"({PLAUSIBLE_CASED_HOLE[0]:g}-{PLAUSIBLE_CASED_HOLE[1]:g}, Johancsik et al. 1984, SPE-11380), "
+                f"{self.standard_errors:.1f} of its standard errors from the range's nearest end, {self.bound:g}. "
+                f"With {self.bound:g} the model reads the {'lowering' if lowering else 'pulling'} loads "
+                f"{abs(self.load_N) / 1e3:.1f} kN {'below' if self.load_N > 0 else 'above'} the log on average "
+                f"(+/- {self.load_error_N / 1e3:.1f} kN, the mean's standard error): "
+                + ("a load of that size that the physics leaves out (the string's weight, the fluid in or around "
+                   "it, the reading) carries the factor out of the range." if factor_out and load_out else
+                   f"a load of that size that the physics leaves out; the factor itself is not determined by these "
+                   f"strokes (less than {SURELY_OUT:g} standard errors from the range: the hole too near vertical, or "
+                   "the strokes too few, for the friction to move the loads much), so the fit took that load up "
+                   "with a factor the strokes cannot check." if load_out else
+                   f"within {SURELY_OUT:g} of its standard errors, while the factor lies further out: the strokes' "
+                   "trend with depth, not their level, puts it outside the range." if factor_out else
+                   f"both less than {SURELY_OUT:g} standard errors, so these strokes do not put the factor outside "
+                   "the range."))
+
 
 def _missing_load(calibration: Calibration, strokes: list[Pull]) -> MissingLoad | None:
     """The :class:`MissingLoad` of a fit whose cased-hole factor lies outside the plausible range
@@ -254,24 +276,7 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
                                     "floor and at the top: the drill line's weight)"
                                     if math.isfinite(block.line_drift_N_per_m) else "") + ".")
     if report.missing_load is not None:
-        missing = report.missing_load
-        lowering = any(r.pull.lowering for r in result.pulls)
-        factor_out = missing.standard_errors >= SURELY_OUT
-        load_out = abs(missing.load_N) >= SURELY_OUT * missing.load_error_N
-        lines += ["", f"The fitted cased-hole factor lies outside the range published for steel in cased hole "
-                  f"({PLAUSIBLE_CASED_HOLE[0]:g}-{PLAUSIBLE_CASED_HOLE[1]:g}, Johancsik et al. 1984, SPE-11380), "
-                  f"{missing.standard_errors:.1f} of its standard errors from the range's nearest end, {missing.bound:g}. "
-                  f"With {missing.bound:g} the model reads the {'lowering' if lowering else 'pulling'} loads "
-                  f"{abs(missing.load_N) / 1e3:.1f} kN {'below' if missing.load_N > 0 else 'above'} the log on average "
-                  f"(+/- {missing.load_error_N / 1e3:.1f} kN, the mean's standard error): "
-                  + ("a load of that size that the physics leaves out (the string's weight, the fluid in or around "
-                     "it, the reading) carries the factor out of the range." if factor_out and load_out else
-                     f"a load of that size that the physics leaves out; the factor itself is not determined by these "
-                     f"strokes (less than {SURELY_OUT:g} standard errors from the range: the hole too near vertical, or "
-                     "the strokes too few, for the friction to move the loads much), so the fit took that load up "
-                     "with a factor the strokes cannot check." if load_out else
-                     f"both less than {SURELY_OUT:g} standard errors, so these strokes do not put the factor outside "
-                     "the range.")]
+        lines += ["", report.missing_load.describe(any(r.pull.lowering for r in result.pulls))]
     if report.buckling is not None:
         b = report.buckling
         force = (f"in compression by {b.compression_N / 1e3:.1f} kN" if b.compression_N > 0.0
