@@ -178,14 +178,20 @@ def reading_offsets(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: R
     return offsets
 
 
+def _operating_points(trip: Trip, pull: Pull, indices: np.ndarray, velocity: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray | float]:
+    """The steady model's travel (m, from where the pull began), speed (m/s, at least the trip's
+    slowest in the pull's direction) and pump flow (m3/s) at the log samples ``indices`` of ``pull``."""
+    block = trip.log.channels["block_position"]
+    speeds = pull.direction * np.maximum(pull.direction * velocity[indices], trip.min_speed)
+    return block[indices] - block[max(pull.start - 1, 0)], speeds, pumped(trip, indices)
+
+
 def predicted_at(trip: Trip, pull: Pull, indices: np.ndarray, velocity: np.ndarray) -> np.ndarray:
     """The model's steady sliding reading (N) at the log samples ``indices`` of ``pull``
     (``velocity``: the block's, m/s, at every log sample)."""
-    block = trip.log.channels["block_position"]
-    start_height = block[max(pull.start - 1, 0)]
-    speeds = pull.direction * np.maximum(pull.direction * velocity[indices], trip.min_speed)
-    return steady_pulling_loads(trip, pull.bit_depth_start_m, block[indices] - start_height, speeds,
-                                flow=pumped(trip, indices))
+    travels, speeds, flow = _operating_points(trip, pull, indices, velocity)
+    return steady_pulling_loads(trip, pull.bit_depth_start_m, travels, speeds, flow=flow)
 
 
 def predicted_over(trip: Trip, pulls: list[Pull], samples: list[np.ndarray], velocity: np.ndarray
@@ -196,13 +202,13 @@ def predicted_over(trip: Trip, pulls: list[Pull], samples: list[np.ndarray], vel
     says which)."""
     if len({hole_length(trip, pull.bit_depth_start_m) for pull in pulls}) != 1:
         return None
-    block = trip.log.channels["block_position"]
     depths, travels, speeds, flows = [], [], [], []
     for pull, indices in zip(pulls, samples):
+        travel, speed, flow = _operating_points(trip, pull, indices, velocity)
         depths.append(np.full(indices.size, pull.bit_depth_start_m))
-        travels.append(block[indices] - block[max(pull.start - 1, 0)])
-        speeds.append(pull.direction * np.maximum(pull.direction * velocity[indices], trip.min_speed))
-        flows.append(np.broadcast_to(pumped(trip, indices), indices.shape))
+        travels.append(travel)
+        speeds.append(speed)
+        flows.append(np.broadcast_to(flow, indices.shape))
     try:
         loads = steady_model(trip, pulls[0].bit_depth_start_m).hook_loads(
             np.concatenate(depths), np.concatenate(travels), np.concatenate(speeds), trip.friction,
