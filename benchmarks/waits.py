@@ -7,7 +7,9 @@ compare the ratios of one run, the machine here is shared).
 The baseline is ``runner/`` and ``fmu_src/`` of a git revision (``--baseline``; by default the
 parent of the first commit of these waits' work, which drew the field figures without pyplot), taken with ``git archive``
 into a temporary folder and run from there (``PYTHONPATH``; its C libraries built there by an
-untimed first run), on the same trip files.  Each small command is timed as the best of
+untimed first run), on the same trip files.  A baseline from before the units were read without
+pint (revisions before the commit that removed it from ``pyproject.toml``) needs ``pip install
+pint`` in the environment that runs this.  Each small command is timed as the best of
 ``--repeat`` runs, today's and the baseline's in turn; ``hookload field`` as the best of
 ``--field-rounds``; each with the processor time it and its worker processes took (which other
 work on the machine moves less than the wall time).  Printed
@@ -47,7 +49,7 @@ FIGURES = "runner/hookload/field/outputs.py"
 TRIP = "scenarios/trips/F-4.toml"
 TARGETS_S = {"help": 0.2, "calibrate": 0.5, "forecast": 1.0, "field": 15.0}
 RTOL = 1e-10
-LIBRARIES = {"numpy alone": "", "matplotlib.figure": "import matplotlib.figure", "pint": "import pint",
+LIBRARIES = {"numpy alone": "", "matplotlib.figure": "import matplotlib.figure",
              "pandas": "import pandas", "the physics kernel": "import hookload_physics.kernel", "tqdm": "import tqdm"}
 MAIN = "import sys; from hookload.cli import main; sys.exit(main(sys.argv[1:]))"
 

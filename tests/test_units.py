@@ -1,4 +1,4 @@
-"""Units are read with pint, the Energistics symbols that WITSML files carry defined once: a unit
+"""Units are read from the Energistics symbols that WITSML files carry, defined once: a unit
 built of them converts with the dictionary's exact factors, any other is refused naming it."""
 from __future__ import annotations
 

@@ -1,47 +1,72 @@
-"""Units of recorded, reference and field signals: column-name suffixes, and conversion with pint.
+"""Units of recorded, reference and field signals: column-name suffixes, and conversion.
 
 A unit is written as the Energistics Unit of Measure Dictionary writes it, which is how WITSML
 files give their ``uom``: atoms joined by ``.`` (times) and at most one ``/`` (everything after
 it divides), each atom an SI prefix and a unit symbol with an optional integer power, e.g.
 ``kN``, ``m3/s``, ``kg/m3``, ``N.m``, ``gal[US]/min``; the project's own spellings (``Lpm``,
 ``gpm``, ``deg``, ``c/s``, ``1``) are aliases of those.  The atoms are defined once, below, with
-the dictionary's exact factors to SI; pint does the parsing, the dimensions and the factors, so
-that any unit built of these atoms converts to another of the same dimension and every other one
-is refused naming it.  The plane angle is a dimension of its own, as in the dictionary (``A``):
-an angle does not convert to a plain number.
+the dictionary's exact factors to SI and their dimensions as powers of the base units, so that
+any unit built of them converts to another of the same dimension and every other one is refused
+naming it.  The plane angle is a dimension of its own, as in the dictionary (``A``): an angle
+does not convert to a plain number.  A unit is a product of powers, nothing more (no offset
+units), which is all these files use: a factor and a dimension, read without a units library.
 """
 from __future__ import annotations
 
 import functools
+import math
 import re
 
-DEFINITIONS = (
-    # SI prefixes (Energistics allows them on the SI atoms).
-    "giga- = 1e9 = G-", "mega- = 1e6 = M-", "kilo- = 1e3 = k-", "hecto- = 1e2 = h-", "deca- = 1e1 = da-",
-    "deci- = 1e-1 = d-", "centi- = 1e-2 = c-", "milli- = 1e-3 = m-", "micro- = 1e-6 = u-", "nano- = 1e-9 = n-",
+BASES = ("length", "mass", "time", "current", "temperature", "substance", "luminosity", "angle")
+"""The base dimensions, in the order of an atom's powers; their SI units m, kg, s, A, K, mol, cd, rad."""
+
+PREFIXES = {"G": 1e9, "M": 1e6, "k": 1e3, "h": 1e2, "da": 1e1, "d": 1e-1, "c": 1e-2, "m": 1e-3, "u": 1e-6, "n": 1e-9}
+"""The SI prefixes Energistics allows, by symbol."""
+PREFIX_NAMES = {"giga": "G", "mega": "M", "kilo": "k", "hecto": "h", "deca": "da", "deci": "d", "centi": "c",
+                "milli": "m", "micro": "u", "nano": "n"}
+
+_N = (1, 1, -2)      # newton: kg m s-2, as (length, mass, time) powers
+_PA = (-1, 1, -2)    # pascal: N / m2
+
+
+def _powers(length=0, mass=0, time=0, current=0, temperature=0, substance=0, luminosity=0, angle=0
+            ) -> tuple[int, ...]:
+    return (length, mass, time, current, temperature, substance, luminosity, angle)
+
+
+ATOMS = {
     # Base units; Euc is the dictionary's dimensionless unit, rad its plane angle.
-    "metre = [length] = m", "kilogram = [mass] = kg", "second = [time] = s", "ampere = [current] = A",
-    "kelvin = [temperature] = K", "mole = [substance] = mol", "candela = [luminosity] = cd",
-    "radian = [angle] = rad", "euclid = [] = Euc = unitless",
-    "pi = 3.1415926535897932384626433832795028841971693993751",
+    ("metre", "m"): (1.0, _powers(length=1)), ("kilogram", "kg"): (1.0, _powers(mass=1)),
+    ("second", "s"): (1.0, _powers(time=1)), ("ampere", "A"): (1.0, _powers(current=1)),
+    ("kelvin", "K"): (1.0, _powers(temperature=1)), ("mole", "mol"): (1.0, _powers(substance=1)),
+    ("candela", "cd"): (1.0, _powers(luminosity=1)), ("radian", "rad"): (1.0, _powers(angle=1)),
+    ("euclid", "Euc", "unitless"): (1.0, _powers()), ("pi",): (math.pi, _powers()),
     # Derived SI units.
-    "newton = kilogram * metre / second ** 2 = N", "pascal = newton / metre ** 2 = Pa",
-    "joule = newton * metre = J", "watt = joule / second = W", "hertz = 1 / second = Hz",
-    "volt = watt / ampere = V", "ohm = volt / ampere", "gram = 1e-3 * kilogram = g",
+    ("newton", "N"): (1.0, _powers(*_N)), ("pascal", "Pa"): (1.0, _powers(*_PA)),
+    ("joule", "J"): (1.0, _powers(2, 1, -2)), ("watt", "W"): (1.0, _powers(2, 1, -3)),
+    ("hertz", "Hz"): (1.0, _powers(time=-1)), ("volt", "V"): (1.0, _powers(2, 1, -3, -1)),
+    ("ohm",): (1.0, _powers(2, 1, -3, -2)), ("gram", "g"): (1e-3, _powers(mass=1)),
     # Atoms the dictionary defines by an exact factor to SI (its columns B / C).
-    "percent = 0.01 * euclid = %", "litre = 1e-3 * metre ** 3 = L", "minute = 60 * second = min",
-    "hour = 3600 * second = h", "day = 86400 * second = d", "tonne = 1e3 * kilogram = t",
-    "foot = 0.3048 * metre = ft", "inch = 0.0254 * metre = in", "yard = 0.9144 * metre = yd",
-    "mile = 1609.344 * metre = mi", "US_survey_foot = 1200 / 3937 * metre = ft_US",
-    "pound_mass = 0.45359237 * kilogram = lbm", "pound_force = 4.4482216152605 * newton = lbf",
-    "kilogram_force = 9.80665 * newton = kgf", "bar = 1e5 * pascal",
-    "psi = 4.4482216152605 / 6.4516e-4 * pascal", "atmosphere = 101325 * pascal = atm",
-    "US_gallon = 3.785411784e-3 * metre ** 3 = gal_US", "UK_gallon = 4.54609e-3 * metre ** 3 = gal_UK",
-    "barrel = 0.158987294928 * metre ** 3 = bbl",
-    "degree = pi / 180 * radian = dega", "gon = pi / 200 * radian", "revolution = 2 * pi * radian = rev",
-    "revolution_per_minute = revolution / minute = rpm",
-)
-"""The unit atoms, once, in pint's definition syntax."""
+    ("percent", "%"): (0.01, _powers()), ("litre", "L"): (1e-3, _powers(length=3)),
+    ("minute", "min"): (60.0, _powers(time=1)), ("hour", "h"): (3600.0, _powers(time=1)),
+    ("day", "d"): (86400.0, _powers(time=1)), ("tonne", "t"): (1e3, _powers(mass=1)),
+    ("foot", "ft"): (0.3048, _powers(length=1)), ("inch", "in"): (0.0254, _powers(length=1)),
+    ("yard", "yd"): (0.9144, _powers(length=1)), ("mile", "mi"): (1609.344, _powers(length=1)),
+    ("US_survey_foot", "ft_US"): (1200 / 3937, _powers(length=1)),
+    ("pound_mass", "lbm"): (0.45359237, _powers(mass=1)),
+    ("pound_force", "lbf"): (4.4482216152605, _powers(*_N)),
+    ("kilogram_force", "kgf"): (9.80665, _powers(*_N)), ("bar",): (1e5, _powers(*_PA)),
+    ("psi",): (4.4482216152605 / 6.4516e-4, _powers(*_PA)), ("atmosphere", "atm"): (101325.0, _powers(*_PA)),
+    ("US_gallon", "gal_US"): (3.785411784e-3, _powers(length=3)),
+    ("UK_gallon", "gal_UK"): (4.54609e-3, _powers(length=3)),
+    ("barrel", "bbl"): (0.158987294928, _powers(length=3)),
+    ("degree", "dega"): (math.pi / 180, _powers(angle=1)), ("gon",): (math.pi / 200, _powers(angle=1)),
+    ("revolution", "rev"): (2 * math.pi, _powers(angle=1)),
+    ("revolution_per_minute", "rpm"): (2 * math.pi / 60, _powers(time=-1, angle=1)),
+}
+"""The unit atoms, once: each by its names and symbols, its factor to SI and its powers of :data:`BASES`."""
+
+_BY_ATOM = {name: value for names, value in ATOMS.items() for name in names}
 
 ALIASES = {"1": "Euc", "deg": "dega", "Lpm": "L/min", "gpm": "gal[US]/min", "galUS/min": "gal[US]/min",
            "c/s": "rev/s"}
@@ -78,62 +103,72 @@ class UnitError(ValueError):
     """A unit that is not known, or two units that cannot be converted into each other."""
 
 
-@functools.cache
-def _registry():
-    """The pint registry of :data:`DEFINITIONS`, made on first use (pint is imported then)."""
-    import pint
+def _atom(name: str, symbol: str) -> tuple[float, tuple[int, ...]]:
+    """An atom's factor and powers: a unit of :data:`ATOMS` by name or symbol, else an SI prefix
+    (by symbol or name) before one."""
+    if name in _BY_ATOM:
+        return _BY_ATOM[name]
+    for prefixes in (PREFIXES, PREFIX_NAMES):
+        for prefix in sorted(prefixes, key=len, reverse=True):
+            if name.startswith(prefix) and name[len(prefix):] in _BY_ATOM:
+                factor, powers = _BY_ATOM[name[len(prefix):]]
+                return PREFIXES[prefixes[prefix] if prefixes is PREFIX_NAMES else prefix] * factor, powers
+    raise UnitError(f"'{symbol}' is not a known unit")
 
-    registry = pint.UnitRegistry(None, on_redefinition="raise")
-    for definition in DEFINITIONS:
-        registry.define(definition)
-    return registry
 
-
-def _factor_text(text: str, symbol: str) -> str:
-    """One side of a ``/`` as a pint expression: ``kg.m2`` -> ``kg * m ** 2``."""
-    factors = []
+def _product(text: str, symbol: str) -> tuple[float, tuple[int, ...]]:
+    """One side of a ``/``: ``kg.m2`` -> its factor to SI and its powers of :data:`BASES`."""
+    factor, powers = 1.0, (0,) * len(BASES)
     for part in text.split("."):
         if part == "1":
-            factors.append("1")
             continue
         atom = _ATOM.match(part)
         if not atom:
             raise UnitError(f"'{symbol}' is not a known unit (no unit symbol {part!r})")
         name = atom["atom"] + (f"_{atom['qualifier']}" if atom["qualifier"] else "")
-        factors.append(f"{name} ** {atom['power']}" if atom["power"] else name)
-    return " * ".join(factors)
+        power = int(atom["power"]) if atom["power"] else 1
+        atom_factor, atom_powers = _atom(name, symbol)
+        factor *= atom_factor ** power
+        powers = tuple(have + power * more for have, more in zip(powers, atom_powers))
+    return factor, powers
 
 
 @functools.lru_cache(maxsize=None)
-def _units(symbol: str):
-    """The pint unit of an Energistics symbol (or an alias of one); raises :class:`UnitError`."""
-    import pint
-
+def _units(symbol: str) -> tuple[float, tuple[int, ...]]:
+    """The factor to SI and the powers of :data:`BASES` of an Energistics symbol (or an alias of
+    one); raises :class:`UnitError`."""
     written = ALIASES.get(symbol, symbol)
     numerator, slash, denominator = written.partition("/")
     if not numerator or (slash and (not denominator or "/" in denominator)):
         raise UnitError(f"'{symbol}' is not a known unit (accepted: atoms joined by '.' and at most one '/')")
-    expression = _factor_text(numerator, symbol)
+    factor, powers = _product(numerator, symbol)
     if slash:
-        expression = f"({expression}) / ({_factor_text(denominator, symbol)})"
-    try:
-        return _registry().parse_units(expression)
-    except (pint.UndefinedUnitError, pint.DefinitionSyntaxError, ValueError, SyntaxError, TypeError):
-        raise UnitError(f"'{symbol}' is not a known unit") from None
+        below, below_powers = _product(denominator, symbol)
+        factor, powers = factor / below, tuple(up - down for up, down in zip(powers, below_powers))
+    return factor, powers
+
+
+def _formula(powers: tuple[int, ...]) -> str:
+    """A dimension by its powers, for one :data:`QUANTITIES` does not name: '[length] ** 2 / [time]'."""
+    def side(sign: int, joint: str) -> str:
+        return joint.join(f"[{base}]" + (f" ** {abs(power)}" if abs(power) != 1 else "")
+                          for base, power in zip(BASES, powers) if power * sign > 0)
+    above, below = side(1, " * "), side(-1, " / ")
+    return (above or "1") + (f" / {below}" if below else "")
 
 
 @functools.cache
 def _names() -> dict:
-    return {_units(unit).dimensionality: name for name, unit in QUANTITIES.items()}
+    return {_units(unit)[1]: name for name, unit in QUANTITIES.items()}
 
 
 def dimension(unit: str) -> str:
-    """The name of a unit's dimension ('force', 'length', ...; pint's formula for one not in
-    :data:`QUANTITIES`); raises :class:`UnitError` for a unit that is not known."""
+    """The name of a unit's dimension ('force', 'length', ...; its formula of base dimensions for
+    one not in :data:`QUANTITIES`); raises :class:`UnitError` for a unit that is not known."""
     if unit == "":
         return "dimensionless"
-    dimensionality = _units(unit).dimensionality
-    return _names().get(dimensionality, str(dimensionality))
+    powers = _units(unit)[1]
+    return _names().get(powers, _formula(powers))
 
 
 def alike(unit: str) -> list[str]:
@@ -142,7 +177,7 @@ def alike(unit: str) -> list[str]:
 
 
 def is_known(unit: str) -> bool:
-    """Whether ``unit`` is a unit of the atoms of :data:`DEFINITIONS`."""
+    """Whether ``unit`` is a unit of the atoms of :data:`ATOMS`."""
     try:
         _units(unit)
     except UnitError:
@@ -190,4 +225,4 @@ def conversion_factor(from_unit: str, to_unit: str) -> float:
     if source != target:
         raise UnitError(f"cannot convert '{from_unit}' ({source}) to '{to_unit}' ({target}); accepted: a unit "
                         f"of {target} ({', '.join(alike(to_unit))})")
-    return float(_registry().Quantity(1.0, _units(from_unit or "1")).to(_units(to_unit or "1")).magnitude)
+    return _units(from_unit or "1")[0] / _units(to_unit or "1")[0]
