@@ -239,7 +239,11 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
     earlier windows of the same trip it ``continued`` (which share every value) and every pull of
     ``priors`` (which share all but a BHA's mass), around ``prior`` (means, standard deviations;
     default the trip file's values and :data:`PRIOR_SD`; an infinite one is no prior), within each
-    parameter's bounds (:data:`calibration.BOUNDS`)."""
+    parameter's bounds (:data:`calibration.BOUNDS`).  Gauss-Newton: the loads are evaluated
+    exactly at the values reached, the step and the residual scale are iterated to a standing
+    point on the loads linearised there (cheap: no load is computed), and the fit ends where that
+    point lies within :data:`TOLERANCE` standard deviations of the values evaluated: the values
+    returned are those whose exact loads give the residuals and the scale."""
     means, sds = prior or _prior(target.trip, names)
     values = means.copy() if start is None else start.copy()
     own = [(target, list(range(used)))] + [(window, list(range(len(window.pulls)))) for window in continued]
@@ -263,28 +267,43 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
     def covariance(jac: np.ndarray, scale: float) -> np.ndarray:
         return np.linalg.inv(jac.T @ jac / scale ** 2 + np.diag(1.0 / sds ** 2))
 
+    def scale_of(residual: np.ndarray) -> float:
+        return math.sqrt((float(residual @ residual) + PRIOR_SCALE_PULLS * PULL_SCATTER_N ** 2)
+                         / max(len(rows) - len(names) + PRIOR_SCALE_PULLS, 1.0))
+
+    def linearised_solution(values: np.ndarray, predicted: np.ndarray, jac: np.ndarray, scale: float
+                            ) -> tuple[np.ndarray, float]:
+        """The values and scale at which the Gauss-Newton step and the scale's estimate stand
+        still on the loads linearised at ``values`` (their exact loads ``predicted`` and ``jac``)."""
+        at = values
+        for _ in range(ITERATIONS):
+            residual = measured - predicted - jac @ (at - values)
+            system = np.vstack([jac / scale, np.diag(1.0 / sds)])
+            rhs = np.concatenate([residual / scale, (means - at) / sds])
+            change, *_ = np.linalg.lstsq(system, rhs, rcond=None)
+            new = np.clip(at + change, low, high)
+            moved = np.max(np.abs(new - at) / np.sqrt(np.diag(covariance(jac, scale))))
+            at = new
+            scale = scale_of(measured - predicted - jac @ (at - values))
+            if moved < TOLERANCE:
+                break
+        return at, scale
+
     scale = PULL_SCATTER_N
     predicted = predictions(values)
     jac = jacobian(values)
     done = 0
     for done in range(1, ITERATIONS + 1):
-        residual = measured - predicted
-        system = np.vstack([jac / scale, np.diag(1.0 / sds)])
-        rhs = np.concatenate([residual / scale, (means - values) / sds])
-        change, *_ = np.linalg.lstsq(system, rhs, rcond=None)
-        new = np.clip(values + change, low, high)
-        spread = np.sqrt(np.diag(covariance(jac, scale)))
-        moved = np.max(np.abs(new - values) / spread)
-        values = new
-        predicted = predictions(values)
-        residual = measured - predicted
-        scale = math.sqrt((float(residual @ residual) + PRIOR_SCALE_PULLS * PULL_SCATTER_N ** 2)
-                          / max(len(rows) - len(names) + PRIOR_SCALE_PULLS, 1.0))
-        jac = jacobian(values)
+        new, new_scale = linearised_solution(values, predicted, jac, scale)
+        moved = np.max(np.abs(new - values) / np.sqrt(np.diag(covariance(jac, new_scale))))
         if progress:
             progress(done)
         if moved < TOLERANCE:
             break
+        values, scale = new, new_scale
+        predicted = predictions(values)
+        jac = jacobian(values)
+    scale = scale_of(measured - predicted)
     return Fit(names, values, covariance(jac, scale), scale, len(rows), done, means, sds)
 
 
