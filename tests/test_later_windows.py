@@ -82,3 +82,18 @@ def test_a_trip_cut_in_two_forecasts_its_later_part_as_its_whole_log_does(name):
     apart = one_pull_ahead(prepare(later, *find_pulls(later)), [prepare(other, *find_pulls(other))])
     gap = np.array([f.predicted_N - w.predicted_N for f, w in zip(apart, window.within)])
     assert np.abs(gap).max() > 5 * SAME_PULL_N
+
+
+def test_a_later_windows_flags_are_measured_from_its_first_pull():
+    """A later window's first pulls are forecast from the earlier window's, so its injections and
+    false alarms count from its first pull; a trip's own from its FIRST_SCORED_PULL-th."""
+    from types import SimpleNamespace
+
+    from hookload.field.forecast import FIRST_SCORED_PULL
+    from hookload.field.injections import random_injections
+
+    forecasts = [SimpleNamespace(compared=SimpleNamespace(measured_steady=np.zeros(4))) for _ in range(FIRST_SCORED_PULL)]
+    own = random_injections(forecasts, 100e3, 2, 50, seed=3)
+    later = random_injections(forecasts, 100e3, 2, 50, seed=3, first=1)
+    assert {i.index for i in own} == {FIRST_SCORED_PULL - 1}
+    assert min(i.index for i in later) < FIRST_SCORED_PULL - 1

@@ -53,12 +53,12 @@ def with_overpull(forecast: PullForecast, trip: Trip, injection: Injection) -> P
 
 
 def random_injections(forecasts: list[PullForecast], size_N: float, samples: int, count: int,
-                      seed: int) -> list[Injection]:
+                      seed: int, first: int = FIRST_SCORED_PULL) -> list[Injection]:
     """``count`` anomalies of ``size_N`` over ``samples`` consecutive steady samples, at random pulls
-    from the FIRST_SCORED_PULL-th on that have that many, and random places along them (numpy's
-    PCG64 with ``seed``)."""
+    from the ``first``-th on that have that many, and random places along them (numpy's PCG64 with
+    ``seed``)."""
     generator = np.random.default_rng(seed)
-    candidates = [i for i in range(FIRST_SCORED_PULL - 1, len(forecasts))
+    candidates = [i for i in range(first - 1, len(forecasts))
                   if forecasts[i].compared.measured_steady.size >= samples]
     if not candidates:
         return []
@@ -92,17 +92,21 @@ class FlagScore:
         return float(np.nanmean(values)) if values and np.isfinite(values).any() else math.nan
 
 
-def flag_score(trip: Trip, forecasts: list[PullForecast], seed: int = 1) -> FlagScore:
+def flag_score(trip: Trip, forecasts: list[PullForecast], seed: int = 1, first: int = FIRST_SCORED_PULL
+               ) -> FlagScore:
     """The flags measured on a trip: synthetic anomalies of OVERPULL_SIZES_N over each of SPANS
     samples injected one at a time (INJECTIONS_PER_SIZE each), and the flags raised on the log as
-    it is."""
+    it is, from its ``first``-th pull on (the FIRST_SCORED_PULL-th for a trip forecast from its own
+    pulls; the first for a later window that continues its trip's earlier ones, whose first pull
+    is forecast from theirs)."""
     detected = {}
     for number, size in enumerate(OVERPULL_SIZES_N):
         for span in SPANS:
-            injections = random_injections(forecasts, size, span, INJECTIONS_PER_SIZE, seed + 10 * number + span)
+            injections = random_injections(forecasts, size, span, INJECTIONS_PER_SIZE, seed + 10 * number + span,
+                                           first)
             found = [with_overpull(forecasts[i.index], trip, i).flagged for i in injections]
             detected[size, span] = 100.0 * float(np.mean(found)) if found else math.nan
-    scored = forecasts[FIRST_SCORED_PULL - 1:]
+    scored = forecasts[first - 1:]
     alarms = sum(f.flagged for f in scored)
     return FlagScore(detected, INJECTIONS_PER_SIZE, 100.0 * alarms / len(scored) if scored else math.nan, len(scored))
 

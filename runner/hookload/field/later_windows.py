@@ -135,10 +135,10 @@ def later_window(data: TripData, priors: list[TripData], within: list[PullForeca
 
 
 def flags_of(window: LaterWindow) -> tuple[float, float, float]:
-    """The later window's flags measured as the trips' are (:func:`injections.flag_score`): found
-    100 kN overpulls spanning two or more samples, 50 kN spanning three or more (%), false alarms
-    per 100 strokes."""
-    score = flag_score(window.later, window.forecasts)
+    """The later window's flags measured as the trips' are (:func:`injections.flag_score`), from
+    its first pull (forecast from the earlier window's pulls): found 100 kN overpulls spanning two
+    or more samples, 50 kN spanning three or more (%), false alarms per 100 strokes."""
+    score = flag_score(window.later, window.forecasts, first=1)
     return score.spanning(100e3, 2), score.spanning(50e3, 3), score.false_alarms_per_100
 
 
@@ -160,7 +160,9 @@ def section(windows: list[LaterWindow]) -> list[str]:
              "`runner/hookload/field/later_windows.py`), the earlier part taken as the trip file's log, "
              "the later part's pulls forecast one ahead from what the earlier part gave: its pulls continued "
              "in the fit and in the samples' scatter, both parts read with the drawworks their empty block "
-             "gives together. Beside it, the same pulls forecast within the whole log.", "",
+             "gives together. Its flags are measured from its first pull (injected overpulls and false alarms "
+             "alike), which the earlier part's pulls forecast. Beside it, the same pulls forecast within the "
+             "whole log.", "",
              f"| trip | cut at | pulls before, after | one ahead from its {FIRST_SCORED_PULL}th pull: per pull | "
              f"against the stroke medians | within the whole log: per pull | against the stroke medians | "
              f"its first {FIRST_SCORED_PULL - 1} pulls: RMS error, median band | 100 kN over 2+ / 50 kN over 3+ "
