@@ -359,6 +359,8 @@ def _crossed_uncaught(trip: Trip, forecasts: list[PullForecast], upto: int, dept
     able = [e for e in elements if direction in e.catches]
     offsets = np.array([e.offset_m for e in able])
     wide = np.array([e.od_m for e in able])[None, :] >= widths[:, None]
+    # each element at each candidate depth, in the order the stroke's bit depths reach it
+    ahead = -direction * (depths[:, None] + offsets[None, :])
     counts = np.zeros((depths.size, 2), dtype=int)
     for forecast in forecasts[:upto]:
         c = forecast.compared
@@ -368,14 +370,16 @@ def _crossed_uncaught(trip: Trip, forecasts: list[PullForecast], upto: int, dept
         residual = direction * (c.measured_moving - c.predicted_moving)
         quiet = residual - np.median(residual) < 0.5 * FLAG_SIGMA * forecast.scatter_N[0]
         quiet = quiet & np.append(quiet[1:], True)
-        # the first moving sample at which each element has reached each candidate depth
-        reached = np.minimum.accumulate(depth) if direction == UP else np.maximum.accumulate(depth)
-        position = np.searchsorted(-direction * reached, -direction * (depths[:, None] + offsets[None, :]),
-                                   side="left")
-        inside = (position > 0) & (position < c.moving.size)
-        uncaught = inside & quiet[np.clip(position, 0, c.moving.size - 1)]
-        counts[:, 0] += (uncaught & wide).sum(axis=1)
-        counts[:, 1] += (uncaught & ~wide).sum(axis=1)
+        # the first moving sample at which each element has reached each candidate depth: met
+        # inside the stroke where that is neither its first sample nor none of them
+        reached = -direction * (np.minimum.accumulate(depth) if direction == UP else np.maximum.accumulate(depth))
+        point, element = np.nonzero((ahead > reached[0]) & (ahead <= reached[-1]))
+        if point.size == 0:
+            continue
+        uncaught = quiet[np.searchsorted(reached, ahead[point, element], side="left")]
+        met_wide = wide[point, element]
+        counts[:, 0] += np.bincount(point[uncaught & met_wide], minlength=depths.size)
+        counts[:, 1] += np.bincount(point[uncaught & ~met_wide], minlength=depths.size)
     return counts
 
 
