@@ -36,13 +36,14 @@ from hookload.field.diagnosis import FIXED_KINDS, KINDS
 from hookload.field.diagnosis_dynamics import Simulated
 from hookload.field.diagnosis_injections import score
 from hookload.field.forecast import PullPredictions, load_priors, one_pull_ahead, prepare
-from hookload.field.friction_trend import BASELINE_PULLS, friction_trend, with_friction_rise
+from hookload.field.friction_trend import BASELINE_PULLS, best_detection, friction_trend, with_friction_rise
 from hookload.field.pulls import find_pulls
 from hookload.field.trip import load_trip
 
 ROOT = Path(__file__).resolve().parents[1]
 RISES = (0.2, 0.5, 1.0, 2.0, 3.0, 5.0)   # rises of the factor over 10 pulls tried, as fractions
 RISE_PULLS, WITHIN_PULLS = 10, 5
+BOUND_FALSE_ALARM = 0.01   # the chance of an alarm on a trip without the rise that the bound allows
 
 
 def _verdict(passed: bool, miss: str) -> str:
@@ -148,6 +149,11 @@ def main() -> None:
             delays = "; ".join(f"{100 * r:.0f} %: delays {['-' if d is None else d for d in ds]}" for r, ds in found.items())
             print(f"  a 20 % rise over {RISE_PULLS} pulls at {len(twenty)} starts: found within {WITHIN_PULLS} pulls at "
                   f"{len(soon)} ({_verdict(len(soon) == len(twenty), missed)}); {delays}")
+            bound = best_detection(clean.baseline[0], clean.baseline[1], RISES[0], RISE_PULLS, WITHIN_PULLS,
+                                   BOUND_FALSE_ALARM)
+            print(f"  the best any test can do at this scatter (the rise's start and shape known, "
+                  f"{100 * BOUND_FALSE_ALARM:.0f} % false alarms): a 20 % rise found by its {WITHIN_PULLS}th pull "
+                  f"with probability {100 * bound:.0f} %")
         else:
             print(f"  no trend rise injected: fewer than {BASELINE_PULLS + RISE_PULLS} pulls")
         print(f"  {time.perf_counter() - started:.0f} s")

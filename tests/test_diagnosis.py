@@ -241,3 +241,23 @@ def test_the_monitor_names_a_restriction_with_its_kind_and_depth_and_the_clean_l
     assert alarm.details["kind"] == "ledge" and "likely ledge at" in alarm.message
     assert alarm.details["depth_m"] - 271.16 > -0.5 and \
         min(abs(alarm.details["depth_m"] - 271.16 - k * 11.5) for k in range(6)) < 0.5   # one joint apart
+
+
+def test_the_trend_bound_is_the_known_signal_detectors():
+    """best_detection: no rise is found as often as the false alarms allow, a large one always,
+    one pull's rise of d scatters with Phi(d - z), and a simulation of the replica-correlator on
+    normal scatter finds the 20 % rise of F-4's baseline as often as the formula says."""
+    from statistics import NormalDist
+
+    from hookload.field.friction_trend import best_detection
+
+    assert best_detection(0.2, 0.02, 0.0, 10, 5, 0.01) == pytest.approx(0.01)
+    assert best_detection(0.2, 0.02, 5.0, 10, 5, 0.01) > 0.999
+    normal = NormalDist()
+    assert best_detection(0.2, 0.02, 0.1, 1, 1, 0.05) == pytest.approx(normal.cdf(1.0 - normal.inv_cdf(0.95)))
+    base, scale, within = 0.195, 0.018, 5
+    signal = base * 0.2 * np.arange(1, within + 1) / 10
+    noise = np.random.default_rng(4).normal(0.0, scale, (200_000, within))
+    statistic = (noise + signal) @ signal / (scale * np.linalg.norm(signal))
+    found = float(np.mean(statistic > normal.inv_cdf(0.99)))
+    assert found == pytest.approx(best_detection(base, scale, 0.2, 10, within, 0.01), abs=0.005)

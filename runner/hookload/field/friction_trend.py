@@ -138,6 +138,23 @@ def friction_trend(data: TripData, forecasts: list[PullForecast] = (),
     return trend(*pull_factors(data, forecasts, model))
 
 
+def best_detection(base: float, scale: float, rise: float, over: int, within: int, false_alarm: float) -> float:
+    """The probability that any test finds, by the ``within``-th pull of its start, a rise of the
+    factor from ``base`` by ``rise`` (a fraction) spread linearly over ``over`` pulls (as
+    :func:`friction_rise` makes it), alarming on a trip without it with probability
+    ``false_alarm``, where each pull's factor scatters normally by ``scale``: the Neyman-Pearson
+    test of that known signal, its start known too, detects it with P_D = Phi(d - Phi^-1(1 - P_FA)),
+    d = sqrt(sum of the rise's squares over those pulls) / scale (Kay, Fundamentals of Statistical
+    Signal Processing II: Detection Theory, 1998, section 4.3, the replica-correlator).  No test
+    that must also find the start does better: the bound the trend target is measured against."""
+    from statistics import NormalDist
+
+    pulls = np.arange(1, within + 1)
+    lifted = base * rise * np.minimum(1.0, pulls / over)
+    normal = NormalDist()
+    return normal.cdf(math.sqrt(float(lifted @ lifted)) / scale - normal.inv_cdf(1.0 - false_alarm))
+
+
 def friction_rise(data: TripData, start: int, rise: float, over: int, value: float,
                   model: PullPredictions | None = None) -> dict[int, float]:
     """The load (N) the model adds to each pull from position ``start`` on when the trend's factor
