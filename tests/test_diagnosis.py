@@ -261,3 +261,44 @@ def test_the_trend_bound_is_the_known_signal_detectors():
     statistic = (noise + signal) @ signal / (scale * np.linalg.norm(signal))
     found = float(np.mean(statistic > normal.inv_cdf(0.99)))
     assert found == pytest.approx(best_detection(base, scale, 0.2, 10, within, 0.01), abs=0.005)
+
+
+def _lone(index: int, direction: int = 1):
+    from hookload.field.diagnosis import Catch, Group
+
+    catch = Catch(index, index + 1, direction, (10 * index,), 100e3, 50e3, 2000.0 + index, 2001.0 + index, 5.0, 60.0,
+                  False, False, 0.4)
+    return Group("fixed in the hole", [catch])
+
+
+def test_drag_at_no_shared_depth_on_three_strokes_in_a_row_is_along_the_travel():
+    """Lone catches (no hole depth shared) on three strokes in a row in deviated hole make one
+    drag group; on two they stay apart (a chance pair on a log as it is), as do those of strokes a
+    fixed restriction caught, strokes of the other direction and catches no cuttings bed could make
+    (``bed_like`` false: begun at the stroke's first moving sample, or where the hole is not deviated)."""
+    from hookload.field.diagnosis import Group, _along_the_travel
+
+    def along(groups, deviated=lambda catch: True):
+        return [g.pattern for g in _along_the_travel(groups, deviated)]
+
+    joined = _along_the_travel([_lone(4), _lone(5), _lone(7)], lambda catch: True)
+    assert [g.pattern for g in joined] == ["along the travel"] and len(joined[0].catches) == 3
+    assert along([_lone(4), _lone(5)]) == ["fixed in the hole"] * 2
+    assert len(along([_lone(4), _lone(5), _lone(9)])) == 3          # 9 is four strokes on
+    assert len(along([_lone(4), _lone(5, -1), _lone(6)])) == 3      # one lowers
+    assert along([_lone(4), _lone(5), _lone(6)], lambda catch: False) == ["fixed in the hole"] * 3
+    fixed = Group("fixed in the hole", [_lone(5).catches[0], _lone(8).catches[0]])
+    assert "along the travel" not in along([_lone(4), fixed, _lone(5), _lone(6)])
+
+
+def test_a_fixed_restriction_holds_one_connection_at_a_time(f9_tubing):
+    """The drawn and simulated fixed restrictions hold each element over no more than half the
+    string's connection spacing: a longer one would always hold one (continuous drag)."""
+    trip, forecasts = f9_tubing
+    spacing = injections.connection_spacing_m(trip)
+    assert spacing == pytest.approx(trip.string[0].joint_length_m, abs=0.01)
+    fast = max(forecasts, key=lambda f: injections.cruise_speed(trip, f))
+    assert injections.held_length_m(trip, fast, 100) == pytest.approx(0.5 * spacing)
+    per_sample = trip.log_interval_s * injections.cruise_speed(trip, fast)
+    assert injections.held_samples(trip, fast, 100) == max(1, round(0.5 * spacing / per_sample))
+    assert injections.held_samples(trip, fast, 1) == 1

@@ -41,6 +41,12 @@ Technology, SPE 2009, and Skalle, Drilling Fluid Engineering, 2010):
 - *tight hole*: fixed in the hole, worse at each pass (a swelling formation closing in);
 - *cuttings bed*: drag that builds with the travel through a deviated zone (inclination above
   :data:`DEVIATED_DEG`), the bed dragged along with the string; not tied to one hole depth.
+  Where a stroke's few samples cannot show the build-up (the rank of three or four samples),
+  drag on :data:`ALONG_STROKES` or more strokes in a row at no hole depth their catches share
+  (each a catch alone once the fixed groups are made, begun after the stroke's first moving
+  sample: a bed's drag builds with the travel, a gel's breakout holds that sample) names it at
+  half confidence: a restriction fixed in the hole would
+  catch them at one depth, a bed catches the string's lower end wherever it ploughs in.
 
 A group whose evidence does not separate the kinds is "undecided", with the kinds it leaves
 open.  The confidence is a score, not a probability: 1 - 1 / (n + 1) for n catches that agree
@@ -50,6 +56,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -70,6 +77,7 @@ BREAKOUT_SAMPLES = 2         # a catch starting within this many moving samples 
 GROWTH_RATIO = 1.5           # a tight hole's last catch over its first
 REFUTING_SHARE = 0.5         # uncaught meetings per catch that refute a depth
 DRAG_GAP_STROKES = 2         # strokes a cuttings bed's drag or a breakout may skip and stay one group
+ALONG_STROKES = 3            # strokes with drag at no shared hole depth that name a cuttings bed (two: a chance pair)
 DRAG_RANK = 0.6              # Spearman rank correlation of the residual with travel for drag that builds
 
 
@@ -304,7 +312,7 @@ def _intersect(ours: list[Candidate], theirs: list[Candidate]) -> list[Candidate
 class Group:
     """Catches taken for one cause while the strokes are read (see :func:`diagnose`)."""
 
-    pattern: str                     # "fixed in the hole", "at break-over", "grows with travel"
+    pattern: str                     # "fixed in the hole", "at break-over", "grows with travel", "along the travel"
     catches: list[Catch] = field(default_factory=list)
     candidates: list[Candidate] = field(default_factory=list)
 
@@ -403,6 +411,14 @@ def _decide(trip: Trip, forecasts: list[PullForecast], upto: int, group: Group, 
         return Diagnosis(kind, confidence, group.pattern, strokes, tuple(catches), tuple(candidates), evidence,
                          tuple(open_kinds))
 
+    if group.pattern == "along the travel":
+        deepest = max(c.bit_high_m for c in catches)
+        where = f"drag in strokes {strokes[0]}-{strokes[-1]} ({n} catches) at no hole depth they share"
+        if deviated_below(trip, deepest):
+            return result("cuttings_bed", 0.5 * _confidence(len(strokes)), f"{where}, the hole above {deepest:.0f} m "
+                          f"inclined above {DEVIATED_DEG:g} deg: a bed the string's lower end ploughs through (a "
+                          "fixed restriction would catch them at one depth)")
+        return result(UNDECIDED, 0.0, f"{where}, but no deviated zone for a cuttings bed", ("cuttings_bed",))
     if group.pattern == "grows with travel":
         deepest = max(c.bit_high_m for c in catches)
         if len(strokes) < 2:
@@ -532,6 +548,39 @@ def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches:
     return groups
 
 
+def _along_the_travel(groups: list[Group], bed_like: Callable[[Catch], bool]) -> list[Group]:
+    """The groups with the catches that share no hole depth (a lone catch left by the fixed
+    groups, on a stroke no fixed group caught, that is ``bed_like``: begun after the stroke's first
+    moving sample where the hole above it is deviated, as a cuttings bed's drag would be) and the drag groups that
+    build with travel joined where their strokes follow one
+    another (at most DRAG_GAP_STROKES apart, one direction) into drag "along the travel" (into
+    drag that "grows with travel" where one of them showed its build-up over two strokes); a run
+    of one group, or of fewer than :data:`ALONG_STROKES` strokes without that build-up, stays as
+    it was."""
+    explained = {c.index for g in groups if g.pattern == "fixed in the hole" and len(g.catches) >= 2
+                 for c in g.catches}   # a stroke a fixed restriction caught: its other catches are its own
+    joinable = [g for g in groups if g.pattern == "grows with travel"
+                or g.pattern == "fixed in the hole" and len(g.catches) == 1 and g.catches[0].index not in explained
+                and bed_like(g.catches[0])]
+    kept = [g for g in groups if all(g is not j for j in joinable)]
+    runs: list[list[Group]] = []
+    for group in sorted(joinable, key=lambda g: (g.catches[0].direction, g.catches[0].index)):
+        last = runs[-1][-1].catches[-1] if runs else None
+        if last is not None and last.direction == group.catches[0].direction \
+                and group.catches[0].index - last.index <= DRAG_GAP_STROKES:
+            runs[-1].append(group)
+        else:
+            runs.append([group])
+    for run in runs:
+        catches = sorted((c for g in run for c in g.catches), key=lambda c: (c.index, c.samples[0]))
+        built = any(g.pattern == "grows with travel" and len({c.stroke for c in g.catches}) >= 2 for g in run)
+        if len(run) == 1 or len({c.stroke for c in catches}) < (2 if built else ALONG_STROKES):
+            kept += run
+            continue
+        kept.append(Group("grows with travel" if built else "along the travel", catches))
+    return kept
+
+
 def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None,
              catches: list[list[Catch]] | None = None) -> list[Diagnosis]:
     """The restrictions that the strokes ``forecasts[:upto]`` show, in the order first caught.
@@ -584,5 +633,7 @@ def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None,
         else:
             runs.append(Group("at break-over", [catch], candidates_of(catch, elements)))
     groups += runs
+    groups = _along_the_travel(groups, lambda catch: deviated_below(trip, catch.bit_high_m) and catch.samples[0]
+                               != forecasts[catch.index].compared.moving[0])
     groups.sort(key=lambda group: (group.catches[0].index, group.catches[0].samples[0]))
     return [_decide(trip, forecasts, upto, group, elements) for group in groups]

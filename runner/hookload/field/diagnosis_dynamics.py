@@ -9,7 +9,9 @@ gets added (:func:`diagnosis_injections.outcome` judges it as it judges the draw
 :func:`diagnosis_injections.signature`, which pick the same strokes):
 
 - *ledge*: a zone of part ``joints`` ending at hole depth D (starting there while lowering), as
-  long as the string travels over ``span`` log samples at the block's speed mid-stroke, resisting each
+  long as the string travels over ``span`` log samples at the block's speed mid-stroke but at
+  most half the string's connection spacing (:func:`diagnosis_injections.held_length_m`: one
+  connection held at a time, as a ledge holds them; a longer zone always holds one), resisting each
   connection inside it (the string's top faces: tool joints, couplings, section shoulders) by
   ``size_N`` (static and kinetic: a Coulomb resistance, thesis 2.4); pulling and lowering;
 - *key seat*: the same, pulling only, catching only the joints of the string's largest body OD
@@ -31,21 +33,13 @@ from __future__ import annotations
 import numpy as np
 
 from .calibration import applied
-from .diagnosis_injections import Restriction, gel_factors
+from .diagnosis_injections import Restriction, gel_factors, held_length_m
 from .diagnosis_injections import signature as drawn_signature
 from .forecast import PullForecast
 from .model import string_sections
-from .pulls import UP, block_velocity
+from .pulls import UP
 from .replay import simulate_pull
 from .trip import Trip
-
-
-def _cruise_speed(trip: Trip, forecast: PullForecast) -> float:
-    """The block's speed (m/s) over the stroke's moving samples, their median: the speed at which
-    the string passes a restriction (the stroke's mean speed counts its starting and stopping)."""
-    velocity = block_velocity(trip)
-    moving = forecast.compared.moving
-    return float(np.median(np.abs(velocity[moving]))) if moving.size else forecast.pull.speed_m_per_s
 
 
 def _lowest_element_m(trip: Trip, bit_depth_m: float) -> float:
@@ -72,7 +66,7 @@ def zone(trip: Trip, forecast: PullForecast, restriction: Restriction, stroke_si
                      else pull.bit_depth_start_m + step * lowest)
             rows.append(f"{start!r}, {ahead!r}, {share!r}, {share!r}, bottom")
         return "; ".join(rows)
-    length = max(restriction.span * trip.log_interval_s * _cruise_speed(trip, forecast), 0.1)
+    length = max(held_length_m(trip, forecast, restriction.span), 0.1)
     start = restriction.depth_m - length if pull.direction == UP else restriction.depth_m
     smallest = max(s.od_m for s in trip.string) if restriction.kind == "key_seat" else 0.0
     return f"{start!r}, {length!r}, {stroke_size_N!r}, {stroke_size_N!r}, joints, {smallest!r}"

@@ -9,7 +9,10 @@ log as it is, so the fit and the band before each stroke are unchanged, as
 
 - *ledge*: at hole depth D, ``size_N`` over ``span`` samples from the sample at which each
   element able to catch (:class:`diagnosis.Element`) reaches D, pulling and lowering (where two
-  catches overlap, the larger: one element is held at a time);
+  catches overlap, the larger: one element is held at a time), but over no more samples than the
+  string travels half its connection spacing in at the stroke's speed (:func:`held_samples`): a
+  restriction that held an element longer would hold the next one too, a tight section rather
+  than a ledge, and on a 10 s log a ledge met at speed spans one sample;
 - *key seat*: the same in a dogleg, pulling only, caught only by the elements whose OD is the
   string's largest connection or section OD;
 - *tight hole*: as a ledge, its size growing by half of ``size_N`` at each catch (a formation
@@ -37,7 +40,7 @@ from .diagnosis import DEVIATED_DEG, FIXED_KINDS, KINDS, UNDECIDED, Diagnosis, c
     diagnose, dogleg_severity, rest_before, string_elements, DOGLEG_DEG_PER_30M
 from .flags import overpull_statistic, window_samples
 from .forecast import FIRST_SCORED_PULL, PullForecast
-from .pulls import UP
+from .pulls import UP, block_velocity
 from .trip import Trip
 
 GEL_TIME_S = 600.0     # s, the gel strength's rise time (assumption of the order of API RP 13B-1's 10 min gel)
@@ -63,6 +66,34 @@ class Restriction:
     depth_m: float = math.nan
     first: int = 0
     strokes: int = DRAG_STROKES
+
+
+def connection_spacing_m(trip: Trip) -> float:
+    """The median distance (m) between consecutive diameter changes of the string that can catch
+    (:func:`diagnosis.string_elements`): its joint length where joints of one length repeat."""
+    offsets = np.unique([e.offset_m for e in string_elements(trip)])
+    spacing = np.diff(offsets)
+    return float(np.median(spacing)) if spacing.size else math.inf
+
+
+def cruise_speed(trip: Trip, forecast: PullForecast) -> float:
+    """The block's speed (m/s) over the stroke's moving samples, their median: the speed at which
+    the string passes a restriction (the stroke's mean speed counts its starting and stopping)."""
+    moving = forecast.compared.moving
+    return float(np.median(np.abs(block_velocity(trip)[moving]))) if moving.size else forecast.pull.speed_m_per_s
+
+
+def held_length_m(trip: Trip, forecast: PullForecast, span: int) -> float:
+    """How far (m) a restriction fixed in the hole holds each element that meets it: the travel
+    of ``span`` log samples at the stroke's cruise speed, at most half the string's connection
+    spacing (one element held at a time: one that held it longer would hold the next one too)."""
+    return min(span * trip.log_interval_s * cruise_speed(trip, forecast), 0.5 * connection_spacing_m(trip))
+
+
+def held_samples(trip: Trip, forecast: PullForecast, span: int) -> int:
+    """:func:`held_length_m` in log samples at the stroke's cruise speed (at least one)."""
+    per_sample = trip.log_interval_s * cruise_speed(trip, forecast)
+    return max(1, min(span, round(held_length_m(trip, forecast, span) / per_sample))) if per_sample > 0 else span
 
 
 def _catching(trip: Trip, restriction: Restriction, direction: int):
@@ -95,9 +126,10 @@ def signature(trip: Trip, forecasts: list[PullForecast], restriction: Restrictio
                 before = bit[max(forecast.pull.start - 1, 0)] - element.offset_m
                 if reached.size and direction * (restriction.depth_m - before) < 0.0:
                     meetings.append(int(reached[0]))
+            held = held_samples(trip, forecast, restriction.span) if meetings else 0
             for first in sorted(meetings):   # in the order the elements meet it
                 size = restriction.size_N * (1.0 + 0.5 * caught if restriction.kind == "tight_hole" else 1.0)
-                span = slice(first, first + restriction.span)
+                span = slice(first, first + held)
                 delta[span] = np.maximum(delta[span], size)   # one element held at a time
                 caught += 1
             if delta.any():
