@@ -549,14 +549,13 @@ def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches:
 
 
 def _along_the_travel(groups: list[Group], bed_like: Callable[[Catch], bool]) -> list[Group]:
-    """The groups with the catches that share no hole depth (a lone catch left by the fixed
-    groups, on a stroke no fixed group caught, that is ``bed_like``: begun after the stroke's first
-    moving sample where the hole above it is deviated, as a cuttings bed's drag would be) and the drag groups that
-    build with travel joined where their strokes follow one
-    another (at most DRAG_GAP_STROKES apart, one direction) into drag "along the travel" (into
-    drag that "grows with travel" where one of them showed its build-up over two strokes); a run
-    of one group, or of fewer than :data:`ALONG_STROKES` strokes without that build-up, stays as
-    it was."""
+    """``groups`` with the drag that shares no hole depth joined where its strokes follow one
+    another (at most DRAG_GAP_STROKES apart, one direction): the drag groups that build with
+    travel, and the lone catches the fixed grouping left on strokes no fixed group caught that
+    are ``bed_like`` (begun after the stroke's first moving sample where the hole above is
+    deviated, as a cuttings bed's drag would be).  A run becomes drag "along the travel" over
+    :data:`ALONG_STROKES` strokes or more, or drag that "grows with travel" over two where one of
+    its groups showed that build-up over two strokes; any other run stays as it was."""
     explained = {c.index for g in groups if g.pattern == "fixed in the hole" and len(g.catches) >= 2
                  for c in g.catches}   # a stroke a fixed restriction caught: its other catches are its own
     joinable = [g for g in groups if g.pattern == "grows with travel"
@@ -591,7 +590,8 @@ def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None,
     the strokes before (a catch over the stroke's end or the sample before it, the last sample of
     a stroke slowing down, whose residual rises with travel, the stroke's rank correlation at
     least :data:`DRAG_RANK`),
-    or else the catches left are grouped by the hole depths they share (:func:`_fixed_groups`).
+    or else the catches left are grouped by the hole depths they share (:func:`_fixed_groups`);
+    last, drag on strokes in a row at no depth they share is joined (:func:`_along_the_travel`).
     ``catches``: each stroke's :func:`catches_of`, where the caller has them already (a stroke's
     catches depend on that stroke and the one before it alone)."""
     upto = len(forecasts) if upto is None else upto
