@@ -298,7 +298,8 @@ def test_a_fixed_restriction_holds_one_connection_at_a_time(f9_tubing):
     spacing = injections.connection_spacing_m(trip)
     assert spacing == pytest.approx(trip.string[0].joint_length_m, abs=0.01)
     fast = max(forecasts, key=lambda f: injections.cruise_speed(trip, f))
-    assert injections.held_length_m(trip, fast, 100) == pytest.approx(0.5 * spacing)
-    per_sample = trip.log_interval_s * injections.cruise_speed(trip, fast)
-    assert injections.held_samples(trip, fast, 100) == max(1, round(0.5 * spacing / per_sample))
-    assert injections.held_samples(trip, fast, 1) == 1
+    speed = injections.cruise_speed(trip, fast)
+    assert injections.held_length_m(trip, speed, 100, spacing) == pytest.approx(0.5 * spacing)
+    per_sample = trip.log_interval_s * speed
+    assert injections.held_samples(trip, fast, 100, spacing) == max(1, round(0.5 * spacing / per_sample))
+    assert injections.held_samples(trip, fast, 1, spacing) == 1

@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 
 from .calibration import applied
-from .diagnosis_injections import Restriction, gel_factors, held_length_m
+from .diagnosis_injections import Restriction, connection_spacing_m, cruise_speed, gel_factors, held_length_m
 from .diagnosis_injections import signature as drawn_signature
 from .forecast import PullForecast
 from .model import string_sections
@@ -66,7 +66,7 @@ def zone(trip: Trip, forecast: PullForecast, restriction: Restriction, stroke_si
                      else pull.bit_depth_start_m + step * lowest)
             rows.append(f"{start!r}, {ahead!r}, {share!r}, {share!r}, bottom")
         return "; ".join(rows)
-    length = max(held_length_m(trip, forecast, restriction.span), 0.1)
+    length = max(held_length_m(trip, cruise_speed(trip, forecast), restriction.span, connection_spacing_m(trip)), 0.1)
     start = restriction.depth_m - length if pull.direction == UP else restriction.depth_m
     smallest = max(s.od_m for s in trip.string) if restriction.kind == "key_seat" else 0.0
     return f"{start!r}, {length!r}, {stroke_size_N!r}, {stroke_size_N!r}, joints, {smallest!r}"

@@ -83,17 +83,19 @@ def cruise_speed(trip: Trip, forecast: PullForecast) -> float:
     return float(np.median(np.abs(block_velocity(trip)[moving]))) if moving.size else forecast.pull.speed_m_per_s
 
 
-def held_length_m(trip: Trip, forecast: PullForecast, span: int) -> float:
+def held_length_m(trip: Trip, speed_m_per_s: float, span: int, spacing_m: float) -> float:
     """How far (m) a restriction fixed in the hole holds each element that meets it: the travel
-    of ``span`` log samples at the stroke's cruise speed, at most half the string's connection
-    spacing (one element held at a time: one that held it longer would hold the next one too)."""
-    return min(span * trip.log_interval_s * cruise_speed(trip, forecast), 0.5 * connection_spacing_m(trip))
+    of ``span`` log samples at the stroke's cruise speed ``speed_m_per_s`` (:func:`cruise_speed`),
+    at most half the string's connection spacing ``spacing_m`` (:func:`connection_spacing_m`; one
+    element held at a time: one that held it longer would hold the next one too)."""
+    return min(span * trip.log_interval_s * speed_m_per_s, 0.5 * spacing_m)
 
 
-def held_samples(trip: Trip, forecast: PullForecast, span: int) -> int:
+def held_samples(trip: Trip, forecast: PullForecast, span: int, spacing_m: float) -> int:
     """:func:`held_length_m` in log samples at the stroke's cruise speed (at least one)."""
-    per_sample = trip.log_interval_s * cruise_speed(trip, forecast)
-    return max(1, min(span, round(held_length_m(trip, forecast, span) / per_sample))) if per_sample > 0 else span
+    speed = cruise_speed(trip, forecast)
+    per_sample = trip.log_interval_s * speed
+    return max(1, round(held_length_m(trip, speed, span, spacing_m) / per_sample)) if per_sample > 0 else span
 
 
 def _catching(trip: Trip, restriction: Restriction, direction: int):
@@ -115,18 +117,21 @@ def signature(trip: Trip, forecasts: list[PullForecast], restriction: Restrictio
     added: dict[int, np.ndarray] = {}
     caught = 0
     if restriction.kind in FIXED_KINDS:
+        spacing = connection_spacing_m(trip)
+        catching = {direction: _catching(trip, restriction, direction) for direction in {f.pull.direction
+                                                                                        for f in forecasts}}
         for index, forecast in enumerate(forecasts):
             moving = forecast.compared.moving
             delta = np.zeros(moving.size)
             direction = forecast.pull.direction
             meetings = []
-            for element in _catching(trip, restriction, direction):
+            for element in catching[direction]:
                 at = bit[moving] - element.offset_m
                 reached = np.flatnonzero(direction * (restriction.depth_m - at) >= 0.0)
                 before = bit[max(forecast.pull.start - 1, 0)] - element.offset_m
                 if reached.size and direction * (restriction.depth_m - before) < 0.0:
                     meetings.append(int(reached[0]))
-            held = held_samples(trip, forecast, restriction.span) if meetings else 0
+            held = held_samples(trip, forecast, restriction.span, spacing) if meetings else 0
             for first in sorted(meetings):   # in the order the elements meet it
                 size = restriction.size_N * (1.0 + 0.5 * caught if restriction.kind == "tight_hole" else 1.0)
                 span = slice(first, first + held)
