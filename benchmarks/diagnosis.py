@@ -34,6 +34,7 @@ import numpy as np
 
 from hookload.field.diagnosis import FIXED_KINDS, KINDS
 from hookload.field.diagnosis_dynamics import Simulated
+from hookload.field.diagnosis_report import depth_target_m, joint_length_m
 from hookload.field.diagnosis_injections import score
 from hookload.field.forecast import PullPredictions, load_priors, one_pull_ahead, prepare
 from hookload.field.friction_trend import BASELINE_PULLS, best_detection, friction_trend, with_friction_rise
@@ -73,9 +74,7 @@ def main() -> None:
         pulls, slips = find_pulls(trip)
         data = prepare(trip, pulls, slips)
         forecasts = one_pull_ahead(data, [prepare(prior, *find_pulls(prior)) for prior in load_priors(trip)])
-        interval = trip.log_interval_s
-        joint = float(np.median([s.joint_length_m for s in trip.string if s.joint_length_m]))
-        depth_target = 2.0 if interval <= 3.5 else 0.5 * joint
+        interval, joint, depth_target = trip.log_interval_s, joint_length_m(trip), depth_target_m(trip)
         simulated = Simulated() if args.signatures == "simulated" else None
         scored = score(trip, forecasts, KINDS, args.count, signature_of=simulated)
         print(f"{trip.name}: {len(forecasts)} strokes, {interval:.0f} s log, joints {joint:.2f} m "

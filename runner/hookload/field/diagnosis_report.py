@@ -197,9 +197,7 @@ def field_section(rows: list[tuple[Trip, object, FrictionTrend]]) -> list[str]:
              "| trip | strokes | injected | kind right | depth within target | fixed in the hole by the 2nd stroke "
              "| false diagnoses per 100 strokes | friction trend alarm |", "|---|---|---|---|---|---|---|---|"]
     for trip, scored, trend in rows:
-        interval = trip.log_interval_s
-        joint = float(np.median([s.joint_length_m for s in trip.string if s.joint_length_m]))
-        target = 2.0 if interval <= 3.5 else 0.5 * joint
+        target = depth_target_m(trip)
         errors = scored.depth_errors()
         fixed = [o for o in scored.outcomes if o.restriction.kind in FIXED_KINDS]
         second = 100.0 * float(np.mean([o.strokes_to_fixed is not None and o.strokes_to_fixed <= 2 for o in fixed])) \
@@ -210,6 +208,17 @@ def field_section(rows: list[tuple[Trip, object, FrictionTrend]]) -> list[str]:
                      f"{within:.0f} % (of {errors.size}, {target:.1f} m) | {second:.0f} % | "
                      f"{scored.false_per_100:.1f} | {alarm} |")
     return [*lines, ""]
+
+
+def joint_length_m(trip: Trip) -> float:
+    """The string's joint length (m): the median of its sections' that have one."""
+    return float(np.median([s.joint_length_m for s in trip.string if s.joint_length_m]))
+
+
+def depth_target_m(trip: Trip) -> float:
+    """The hole-depth target of a diagnosed restriction (m): 2 m on the 1-3 s logs, half a joint on
+    the slower ones, whose samples lie a few metres of travel apart."""
+    return 2.0 if trip.log_interval_s <= 3.5 else 0.5 * joint_length_m(trip)
 
 
 WELLS_FOLDER = "wells"
