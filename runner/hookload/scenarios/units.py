@@ -67,6 +67,8 @@ ATOMS = {
 """The unit atoms, once: each by its names and symbols, its factor to SI and its powers of :data:`BASES`."""
 
 _BY_ATOM = {name: value for names, value in ATOMS.items() for name in names}
+_BY_PREFIX = sorted({**PREFIXES, **{name: PREFIXES[symbol] for name, symbol in PREFIX_NAMES.items()}}.items(),
+                    key=lambda item: -len(item[0]))   # by symbol or name, the longest first
 
 ALIASES = {"1": "Euc", "deg": "dega", "Lpm": "L/min", "gpm": "gal[US]/min", "galUS/min": "gal[US]/min",
            "c/s": "rev/s"}
@@ -108,11 +110,10 @@ def _atom(name: str, symbol: str) -> tuple[float, tuple[int, ...]]:
     (by symbol or name) before one."""
     if name in _BY_ATOM:
         return _BY_ATOM[name]
-    for prefixes in (PREFIXES, PREFIX_NAMES):
-        for prefix in sorted(prefixes, key=len, reverse=True):
-            if name.startswith(prefix) and name[len(prefix):] in _BY_ATOM:
-                factor, powers = _BY_ATOM[name[len(prefix):]]
-                return PREFIXES[prefixes[prefix] if prefixes is PREFIX_NAMES else prefix] * factor, powers
+    for prefix, scale in _BY_PREFIX:
+        if name.startswith(prefix) and name[len(prefix):] in _BY_ATOM:
+            factor, powers = _BY_ATOM[name[len(prefix):]]
+            return scale * factor, powers
     raise UnitError(f"'{symbol}' is not a known unit")
 
 
