@@ -303,3 +303,19 @@ def test_a_fixed_restriction_holds_one_connection_at_a_time(f9_tubing):
     per_sample = trip.log_interval_s * speed
     assert injections.held_samples(trip, fast, 100, spacing) == max(1, round(0.5 * spacing / per_sample))
     assert injections.held_samples(trip, fast, 1, spacing) == 1
+
+
+def test_a_drawn_ledge_on_a_10_s_log_holds_each_connection_half_a_joint_of_travel():
+    """On F-4_tripin's 10 s log a stand lowered at 0.7 m/s travels 7 m a sample: a ledge of three
+    samples would hold each connection over 21 m, two joints.  The drawn signature holds it over
+    held_samples (fewer), one run a meeting."""
+    trip = load_trip(TRIPS / "F-4_tripin.toml")
+    pulls, slips = find_pulls(trip)
+    forecasts = one_pull_ahead(prepare(trip, pulls, slips), [])
+    spacing = injections.connection_spacing_m(trip)
+    fastest = max(range(len(forecasts)), key=lambda i: injections.cruise_speed(trip, forecasts[i]))
+    bit = trip.log.channels["bit_depth"][forecasts[fastest].compared.moving]
+    added = injections.signature(trip, forecasts, injections.Restriction("ledge", 100e3, 3, float(np.median(bit))))
+    held = injections.held_samples(trip, forecasts[fastest], 3, spacing)
+    runs = np.diff(np.flatnonzero(np.diff(np.concatenate([[0], (added[fastest] != 0).astype(int), [0]]))))[::2]
+    assert held < 3 and 1 <= runs.max() <= held
