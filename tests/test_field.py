@@ -145,6 +145,17 @@ def test_bha_mass_fitted_on_one_pull_reproduces_it(f9):
     assert compared.predicted_N == pytest.approx(compared.measured_N, abs=1.0)
 
 
+def test_a_factor_the_strokes_do_not_determine_is_said_so(f4):
+    """A factor whose standard error is wider than its whole range (a vertical hole's friction)
+    is printed with that said, not as a fitted number; a determined one is not."""
+    trip, pulls, _ = f4
+    fit = calibrate(trip, pulls[::8])
+    assert "not determined" not in fit.describe()
+    vague = dataclasses.replace(fit, standard_errors={"cased_hole": 14.0})
+    assert vague.describe().endswith("+/- 14 (not determined by these strokes: its standard error is wider than "
+                                     "its range 0-1)")
+
+
 def test_calibration_file_round_trip_and_bad_files(f4, tmp_path):
     trip, pulls, _ = f4
     fit = calibrate(trip, pulls[::8])
@@ -441,7 +452,8 @@ def test_a_log_or_trip_that_is_not_a_regular_file_is_refused_without_reading_it(
     with pytest.raises(TripError) as caught:
         load_trip(path)
     assert caught.value.lines == [f"{path}: well.trajectory: {target} {NOT_REGULAR[kind]}; accepted: a regular "
-                                  "file of at most 200 MB, its path relative to the trip file"]
+                                  "file of at most 200 MB, its path relative to the trip file (to the working folder "
+                                  "where --set gives it)"]
     assert main(["replay", str(target), "--out", str(tmp_path / "out"), "--no-progress"]) == 2
     assert f"{target}: {NOT_REGULAR[kind]}; accepted: a trip TOML file" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()

@@ -2,6 +2,7 @@
 one together, the file's pulls continued in the fit, and the report's cut of a trip in two."""
 from __future__ import annotations
 
+import json
 import re
 from dataclasses import replace
 from pathlib import Path
@@ -97,3 +98,36 @@ def test_a_later_windows_flags_are_measured_from_its_first_pull():
     later = random_injections(forecasts, 100e3, 2, 50, seed=3, first=1)
     assert {i.index for i in own} == {FIRST_SCORED_PULL - 1}
     assert min(i.index for i in later) < FIRST_SCORED_PULL - 1
+
+
+def test_calibrate_continues_the_files_own_log_as_the_forecast_does(tmp_path, capsys):
+    """``hookload calibrate`` on a later window named with --log fits the strokes of the file's own
+    log too, every value shared, as the forecast does: F-4_stands' first window (a copy without its
+    later windows) continued by its 08:12 window fits what one file holding both windows fits, to
+    rounding; the 08:12 window's one pull fitted without the earlier five gives other values."""
+    trips = ROOT / "scenarios" / "trips"
+    text = (trips / "F-4_stands.toml").read_text().replace("../../data/", f"{ROOT}/data/")
+    text = text.replace("../rigs/", f"{ROOT}/scenarios/rigs/").replace('"F-4', f'"{trips}/F-4')
+    first = tmp_path / "F-4_stands_first.toml"
+    first.write_text(re.sub(r"later_windows = \[[^\]]*\]\n", "", text))
+    later = ROOT / "data" / "volve" / "F-4" / "F-4_tripout_20161005T0812.csv"
+    both = f'log.later_windows=["{later}"]'
+
+    def fitted(*arguments: str) -> dict:
+        out = tmp_path / str(len(list(tmp_path.iterdir())))
+        assert main(["calibrate", *arguments, "--out", str(out), "--no-progress"]) == 0
+        return json.loads((out / "calibration.json").read_text())
+
+    continued = fitted(str(first), "--log", str(later))
+    assert "continues the trip file's own log: 5 strokes before this log begins" in capsys.readouterr().out
+    whole = fitted(str(trips / "F-4_stands.toml"), "--set", both)
+    assert (continued["earlier_window_strokes"], continued["pulls"], whole["pulls"]) == (5, [1], [1, 2, 3, 4, 5, 6])
+    for name, value in whole["fitted"].items():
+        assert continued["fitted"][name]["value"] == pytest.approx(value["value"], rel=1e-9)
+        assert continued["fitted"][name]["standard_error"] == pytest.approx(value["standard_error"], rel=1e-9)
+    alone = first.with_name("F-4_stands_alone.toml")
+    alone.write_text(first.read_text().replace("F-4_tripout_20161005T0655.csv", later.name))
+    lone = fitted(str(alone))
+    assert lone["earlier_window_strokes"] == 0
+    error = whole["fitted"]["cased_hole"]["standard_error"]
+    assert abs(lone["fitted"]["cased_hole"]["value"] - whole["fitted"]["cased_hole"]["value"]) > error

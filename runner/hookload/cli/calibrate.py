@@ -24,7 +24,9 @@ DESCRIPTION = (
     "only where the string lies in such hole), friction (one factor for both), bha_linear_mass (the mass per metre of the "
     "section marked bha, where the data lacks it), section_linear_mass (of the section marked fitted_mass) or "
     "fluid_density (the hole fluid's); --pulls fits on the first N pulls only. The trips the file's [calibration] "
-    "with names (the other branch of the same string: its trip in) are fitted together with it.")
+    "with names (the other branch of the same string: its trip in) are fitted together with it. With --log a "
+    "later window of the trip, the file's own log is continued: its pulls are fitted too, every value shared, as "
+    "'hookload forecast' fits them.")
 EXAMPLE = "hookload calibrate scenarios/trips/F-4.toml --fit cased_hole --out results/F-4"
 RESULT_FILE = "calibration.json"
 
@@ -45,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..atomic import output_set
     from ..field.calibration import ITERATIONS, CalibrationError, calibrate, fitted_with, write_result
+    from ..field.forecast import earlier_windows, prepared
     from ..field.outputs import CALIBRATION_PLOT, plot_calibration
     from ..field.trip import TripError
 
@@ -62,12 +65,13 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or Path("results") / trip.name
     try:
         together = fitted_with(trip)
+        continued = [prepared(window) for window in earlier_windows(trip)]
     except TripError as error:
         return bad_input(error)
     try:
         with tqdm(total=ITERATIONS, unit="iteration", desc=f"{trip.name} fit", disable=args.no_progress,
                   file=sys.stderr) as bar:
-            calibration = calibrate(trip, used, parameters, lambda done: bar.update(1), together)
+            calibration = calibrate(trip, used, parameters, lambda done: bar.update(1), together, continued)
         with output_set():   # the result and its plot, or neither
             written = write_result(out / RESULT_FILE, calibration)
             plot_calibration(calibration, used, out / CALIBRATION_PLOT)
@@ -77,6 +81,9 @@ def run(args: argparse.Namespace) -> int:
     if together:
         print(f"  fitted together with {', '.join(other.trip.name for other in together)} (calibration.with): "
               f"{sum(len(other.pulls) for other in together)} more strokes")
+    if continued:
+        print(f"  continues the trip file's own log: {calibration.earlier_strokes} strokes before this log begins, "
+              "fitted with every value shared")
     print(f"  on {len(used)} pulls: residual RMS {calibration.rms_N / 1e3:.1f} kN, mean "
           f"{calibration.residuals.mean() / 1e3:+.1f} kN; {calibration.iterations} iteration(s)")
     print(f"results in {written.parent}")

@@ -61,7 +61,8 @@ class CalibrationError(ValueError):
 @dataclass(frozen=True)
 class Calibration:
     """Fitted parameters, their standard errors, the pulls used, their residuals (N), the
-    calibrated trip and the trips fitted together with it (names)."""
+    calibrated trip, the trips fitted together with it (names) and how many strokes of the trip's
+    earlier windows the fit continued."""
 
     trip: Trip
     values: dict[str, float]
@@ -71,6 +72,7 @@ class Calibration:
     predicted: np.ndarray
     iterations: int
     together: tuple[str, ...] = ()
+    earlier_strokes: int = 0
 
     @property
     def residuals(self) -> np.ndarray:
@@ -87,6 +89,9 @@ class Calibration:
             error = self.standard_errors[name]
             unit = f" {UNITS[name]}" if name in UNITS else ""
             spread = f" +/- {error:.2g}" if math.isfinite(error) else " (exact fit)"
+            low, high = BOUNDS[name]
+            if math.isfinite(error) and error > high - low:
+                spread += f" (not determined by these strokes: its standard error is wider than its range {low:g}-{high:g})"
             parts.append(f"{name} = {value:.4g}{unit}{spread}")
         return "; ".join(parts)
 
@@ -100,6 +105,7 @@ class Calibration:
                        "unit": UNITS.get(name, "1")} for name in self.values},
             "friction": {name: {"kinetic": getattr(friction, name)} for name in FRICTION_FACTORS},
             "static_ratio": friction.static_ratio, "pulls": list(self.pulls), "fitted_with": list(self.together),
+            "earlier_window_strokes": self.earlier_strokes,
             "residual_rms_kN": self.rms_N / 1e3, "residual_mean_kN": float(self.residuals.mean()) / 1e3,
             "iterations": self.iterations}
 
@@ -159,11 +165,15 @@ def current_value(trip: Trip, name: str) -> float:
 
 
 def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cased_hole",),
-              progress: Callable[[int], None] | None = None, together: list = ()) -> Calibration:
+              progress: Callable[[int], None] | None = None, together: list = (),
+              continued: list = ()) -> Calibration:
     """Fit ``parameters`` (names from :data:`PARAMETERS`; the others stay as the trip has them)
-    to the steady loads of ``pulls`` (strokes of either direction) and of every stroke of the
-    trips ``together`` (:class:`forecast.TripData`, the trip file's ``[calibration] with``), with
-    no prior.  With as many strokes as parameters the fit is exact and has no standard error (NaN)."""
+    to the steady loads of ``pulls`` (strokes of either direction), of every stroke of the
+    earlier windows of the same trip it ``continued`` (:class:`forecast.TripData`, which share
+    every value: :func:`forecast.earlier_windows`) and of every stroke of the trips ``together``
+    (the trip file's ``[calibration] with``, which share all but a BHA's mass), with no prior, as
+    the forecast fits them.  With as many strokes as parameters the fit is exact and has no
+    standard error (NaN)."""
     unknown = [name for name in parameters if name not in PARAMETERS]
     if ONE_FACTOR in parameters and set(parameters) & set(FRICTION_FACTORS):
         raise CalibrationError(f"--fit {ONE_FACTOR} sets cased_hole and open_hole alike; accepted: it or them, "
@@ -171,7 +181,7 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
     if unknown or not parameters:
         raise CalibrationError(f"--fit {', '.join(unknown) or '(none)'}: accepted one or more of "
                                f"{', '.join(PARAMETERS)}")
-    strokes = len(pulls) + sum(len(other.pulls) for other in together)
+    strokes = len(pulls) + sum(len(other.pulls) for other in [*continued, *together])
     if strokes < len(parameters):
         raise CalibrationError(f"{strokes} stroke(s) for {len(parameters)} parameter(s); accepted: at least as "
                                "many pulls as parameters")
@@ -180,8 +190,9 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
     names = tuple(parameters)
     values = np.array([current_value(trip, name) for name in names], dtype=float)
     data = prepare(trip, pulls, [])
-    rows = [(data, i, True) for i in range(len(pulls))] + [(other, i, False) for other in together
-                                                           for i in range(len(other.pulls))]
+    rows = [(data, i, True) for i in range(len(pulls))] + [
+        (window, i, True) for window in continued for i in range(len(window.pulls))] + [
+        (other, i, False) for other in together for i in range(len(other.pulls))]
     model = PullPredictions()
 
     def jacobian_at(at: dict[str, float]) -> np.ndarray:
@@ -193,7 +204,7 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
         raise CalibrationError(f"{', '.join(idle)} moves no pull's load: no part of the string lies where it "
                                "acts on any pull; fit the others only")
     result = fit(data, len(pulls), list(together), names, model, prior=(values, np.full(len(names), math.inf)),
-                 progress=progress)
+                 progress=progress, continued=list(continued))
     fitted_values = dict(zip(names, map(float, result.values)))
     shared = shared_values(fitted_values)
     every = np.array([d.compared[i].measured_N for d, i, _ in rows])
@@ -208,7 +219,8 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
     own = len(pulls)
     return Calibration(applied(trip, fitted_values), fitted_values, dict(zip(names, map(float, errors))),
                        tuple(pull.number for pull in pulls), every[:own], every[:own] - residuals[:own],
-                       result.iterations, tuple(other.trip.name for other in together))
+                       result.iterations, tuple(other.trip.name for other in together),
+                       sum(len(window.pulls) for window in continued))
 
 
 def fitted_with(trip: Trip) -> list:

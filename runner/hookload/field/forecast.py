@@ -523,23 +523,32 @@ def prepared_priors(trip: Trip) -> list[TripData]:
     return [prepared(prior) for prior in load_priors(trip)]
 
 
+def earlier_windows(trip: Trip) -> list[Trip]:
+    """The trip file's own log as a trip of its own, where ``trip`` is read from another log
+    (``--log``: a later window of the same trip) that begins after the file's own ends: the same
+    string in the same hole and the same drawworks (read over both logs, :func:`trip.load_trip`),
+    whose pulls a fit continues (:func:`earlier_window`); else none."""
+    from .trip import load_trip
+
+    if not trip.log_replaced:
+        return []
+    own = load_trip(trip.path)
+    if own.log.start + datetime.timedelta(seconds=float(own.log.time_s[-1])) >= trip.log.start:
+        return []
+    return [replace(own, travelling_weight=trip.travelling_weight, sheave_efficiency=trip.sheave_efficiency)]
+
+
 def load_priors(trip: Trip) -> list[Trip]:
     """The trips ``trip``'s ``[forecast] priors`` name, read and checked: each of the same well
     (unless ``other_wells = true``) and earlier than ``trip``; raises TripError naming the item.
     A trip read from another log than its file's (``--log``: a later window of the same trip)
-    has the file's own log as its first prior where that log ends before the other begins: the
-    same string in the same hole and the same drawworks (read over both logs, :func:`trip.load_trip`),
-    whose pulls the forecast continues (:func:`earlier_window`)."""
+    has the file's own log as its first prior where that log ends before the other begins
+    (:func:`earlier_windows`), whose pulls the forecast continues (:func:`earlier_window`)."""
     from ..paths import display_path
     from .trip import TripError, load_trip
 
     file = display_path(trip.path)
-    priors, lines = [], []
-    if trip.log_replaced:
-        own = load_trip(trip.path)
-        if own.log.start + datetime.timedelta(seconds=float(own.log.time_s[-1])) < trip.log.start:
-            priors.append(replace(own, travelling_weight=trip.travelling_weight,
-                                  sheave_efficiency=trip.sheave_efficiency))
+    priors, lines = earlier_windows(trip), []
     for index, path in enumerate(trip.priors):
         key = f"{file}: forecast.priors[{index}]"
         try:

@@ -382,6 +382,7 @@ def _override(data: dict, assignment: str, file: str) -> None:
     table[parts[-1]] = value
 
 
+WHERE_FILES_ARE = "its path relative to the trip file (to the working folder where --set gives it)"
 WINDOW_KEYS = ("also", "later_windows", "stroke_medians", "start", "end")   # what belongs to the file's own log
 
 
@@ -612,11 +613,9 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
         try:
             check_input_file(target)
         except InputFileError as error:
-            lines.append(f"{file}: {key}: {display_path(target)} {error}; accepted: {INPUT_FILE_TEXT}, its path "
-                         "relative to the trip file")
+            lines.append(f"{file}: {key}: {display_path(target)} {error}; accepted: {INPUT_FILE_TEXT}, {WHERE_FILES_ARE}")
         except OSError:
-            lines.append(f"{file}: {key}: {display_path(target)} does not exist; accepted: a file, its path "
-                         "relative to the trip file")
+            lines.append(f"{file}: {key}: {display_path(target)} does not exist; accepted: a file, {WHERE_FILES_ARE}")
     if lines:
         raise TripError(lines)
     window = log_window(data, file)
