@@ -129,14 +129,22 @@ def test_calibrate_and_forecast_run_on_a_trip_in(tmp_path, capsys):
 
 
 def test_calibrate_is_the_forecasters_fit_without_a_prior(trip_in):
+    """calibrate fits what the forecaster's fit gives on the same strokes without a prior (the
+    strokes' ends learned from them alike); with a tight prior the forecaster's moves away."""
     trip, strokes, slips = trip_in
     from hookload.field.forecast import PullPredictions, fit, prepare
 
     calibration = calibrate(trip, strokes, ("cased_hole",))
-    free = fit(prepare(trip, strokes, slips), len(strokes), [], ("cased_hole",), PullPredictions(),
+    data = prepare(trip, strokes, slips)
+    model = PullPredictions()
+    assert model.learn_ends(data.compared).strokes == (0, 13)
+    free = fit(data, len(strokes), [], ("cased_hole",), model,
                prior=(np.array([trip.friction.cased_hole]), np.array([np.inf])))
     assert calibration.values["cased_hole"] == pytest.approx(free.values[0], abs=1e-9)
-    held = fit(prepare(trip, strokes, slips), len(strokes), [], ("cased_hole",), PullPredictions(),
+    unread = fit(prepare(trip, strokes, slips), len(strokes), [], ("cased_hole",), PullPredictions(),
+                 prior=(np.array([trip.friction.cased_hole]), np.array([np.inf])))
+    assert abs(unread.values[0] - calibration.values["cased_hole"]) > 1e-4   # the ends move the fit
+    held = fit(data, len(strokes), [], ("cased_hole",), model,
                prior=(np.array([trip.friction.cased_hole]), np.array([0.01])))
     assert abs(held.values[0] - calibration.values["cased_hole"]) > 5.0 * calibration.standard_errors["cased_hole"]
 

@@ -84,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
     if continued:
         print(f"  continues the trip file's own log: {calibration.earlier_strokes} strokes before this log begins, "
               "fitted with every value shared")
+    print(f"  the strokes' ends as the logger reads them: {calibration.ends.describe()}")
     print(f"  on {len(used)} pulls: residual RMS {calibration.rms_N / 1e3:.1f} kN, mean "
           f"{calibration.residuals.mean() / 1e3:+.1f} kN; {calibration.iterations} iteration(s)")
     print(f"results in {written.parent}")

@@ -37,6 +37,7 @@ import numpy as np
 from ..atomic import write_with
 from ..paths import INPUT_FILE_TEXT, InputFileError, check_input_file
 from .pulls import Pull
+from .stroke_ends import NO_ENDS, StrokeEnds
 from .trip import FRICTION_FACTORS, Trip
 
 ITERATIONS = 8       # Gauss-Newton steps at most, for calibrate and forecast alike
@@ -61,8 +62,8 @@ class CalibrationError(ValueError):
 @dataclass(frozen=True)
 class Calibration:
     """Fitted parameters, their standard errors, the pulls used, their residuals (N), the
-    calibrated trip, the trips fitted together with it (names) and how many strokes of the trip's
-    earlier windows the fit continued."""
+    calibrated trip, the trips fitted together with it (names), how many strokes of the trip's
+    earlier windows the fit continued and the strokes' ends it learned from all of them."""
 
     trip: Trip
     values: dict[str, float]
@@ -73,6 +74,7 @@ class Calibration:
     iterations: int
     together: tuple[str, ...] = ()
     earlier_strokes: int = 0
+    ends: StrokeEnds = NO_ENDS   # the strokes' ends the fit read its strokes with (:mod:`stroke_ends`)
 
     @property
     def residuals(self) -> np.ndarray:
@@ -106,6 +108,9 @@ class Calibration:
             "friction": {name: {"kinetic": getattr(friction, name)} for name in FRICTION_FACTORS},
             "static_ratio": friction.static_ratio, "pulls": list(self.pulls), "fitted_with": list(self.together),
             "earlier_window_strokes": self.earlier_strokes,
+            "stroke_ends_kN": {"up": [value / 1e3 for value in self.ends.up],
+                               "down": [value / 1e3 for value in self.ends.down],
+                               "strokes": list(self.ends.strokes)},
             "residual_rms_kN": self.rms_N / 1e3, "residual_mean_kN": float(self.residuals.mean()) / 1e3,
             "iterations": self.iterations}
 
@@ -194,6 +199,7 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
         (window, i, True) for window in continued for i in range(len(window.pulls))] + [
         (other, i, False) for other in together for i in range(len(other.pulls))]
     model = PullPredictions()
+    model.learn_ends(c for window in (data, *continued, *together) for c in window.compared)
 
     def jacobian_at(at: dict[str, float]) -> np.ndarray:
         return np.array([model.sensitivity(d, i, at, names, own) for d, i, own in rows])
@@ -220,7 +226,7 @@ def calibrate(trip: Trip, pulls: list[Pull], parameters: tuple[str, ...] = ("cas
     return Calibration(applied(trip, fitted_values), fitted_values, dict(zip(names, map(float, errors))),
                        tuple(pull.number for pull in pulls), every[:own], every[:own] - residuals[:own],
                        result.iterations, tuple(other.trip.name for other in together),
-                       sum(len(window.pulls) for window in continued))
+                       sum(len(window.pulls) for window in continued), model.ends)
 
 
 def fitted_with(trip: Trip) -> list:

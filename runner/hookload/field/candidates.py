@@ -39,6 +39,7 @@ class Candidate:
     by_direction: bool = False
     fit_density: bool = False
     section_mass: bool = True
+    ends: bool = True   # the strokes' ends read as the logger reads them (:mod:`stroke_ends`)
 
     def applied(self, trip: Trip, rig_efficiency: float, by_direction: tuple[float, float] = (math.nan, math.nan)
                 ) -> Trip:
@@ -86,6 +87,9 @@ CANDIDATES = (
               "which the trip files have)", shipped=True, section_mass=False),
     Candidate("plain body only", "no tool joints or couplings: the tubulars' plain-body mass (tests the "
               "connections' weight, which the trip files have)", shipped=True, connections=False),
+    Candidate("stroke ends read as steady", "every sample of a stroke read as the steady model gives it, its "
+              "first and last moving samples too (tests the measurement model of the strokes' ends, which the "
+              "forecasts and fits have)", shipped=True, ends=False),
     Candidate("deadline, ideal sheaves", "the reading as thesis eq. 1: n times the deadline tension, no sheave "
               "friction (tests the fast-line sensor, which the trip files have)", shipped=True, deadline=True),
     Candidate("one sheave efficiency for the rig", "the fast-line sensor with the median of the efficiencies read "
@@ -172,8 +176,8 @@ def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str
     for data in datas.values():
         if one_ahead and len(data.pulls) >= ONE_AHEAD_MIN_PULLS:
             priors = [datas[path.resolve()] for path in data.trip.priors if path.resolve() in datas]
-            forecasts[data.trip.name] = one_pull_ahead(data, priors)
-    cross, fitted, model = {}, {}, PullPredictions()   # one cache: each source's fit is computed once, then remembered
+            forecasts[data.trip.name] = one_pull_ahead(data, priors, model=PullPredictions(candidate.ends))
+    cross, fitted, model = {}, {}, PullPredictions(candidate.ends)   # one cache: each source's fit is computed once, then remembered
     values = list(datas.values())
     for source in values:
         together = [datas[path.resolve()] for path in source.trip.fitted_with if path.resolve() in datas]

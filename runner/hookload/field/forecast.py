@@ -57,6 +57,7 @@ from .calibration import (BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, SECTION_M
 from .model import steady_pulling_load
 from .pulls import Pull, SlipsPeriod, block_velocity
 from .scoring import PullSamples, Reading, compare_pull, predicted_at, predicted_over, reading_offsets
+from .stroke_ends import NO_ENDS, StrokeEnds, learned
 from .trip import Trip
 
 PULL_SCATTER_N = 15e3      # N, prior scale of a pull's residual: F-4's fits leave 10-11 kN (docs/field)
@@ -134,13 +135,26 @@ def shared_values(values: dict[str, float]) -> dict[str, float]:
 
 
 class PullPredictions:
-    """Steady predictions of pulls (N) at parameter values, remembered (the fit asks again)."""
+    """Steady predictions of pulls (N) at parameter values, remembered (the fit asks again), the
+    strokes' ends read as :attr:`ends` has them (:mod:`stroke_ends`; set by whoever fits: the
+    loads at the samples are remembered without them).  ``learns_ends``: whether the fits that use
+    it learn the ends from the strokes they see, or read every sample as the steady model does."""
 
-    def __init__(self):
+    def __init__(self, learns_ends: bool = True):
+        self.learns_ends = learns_ends
+        self.ends: StrokeEnds = NO_ENDS
         self.known: dict = {}
         self.slopes: dict = {}
         self.velocities: dict = {}
         self.offsets: dict = {}
+        self.end_offsets: dict = {}
+
+    def learn_ends(self, compared) -> StrokeEnds:
+        """Set :attr:`ends` to what the strokes ``compared`` (compared without ends) give, if the
+        model learns them; returns them."""
+        if self.learns_ends:
+            self.ends = learned(compared)
+        return self.ends
 
     def sensitivity(self, data: TripData, index: int, values: dict[str, float], names: tuple[str, ...],
                     own: bool) -> np.ndarray:
@@ -151,7 +165,7 @@ class PullPredictions:
         shared = values if own else shared_values(values)
         cell = tuple(round(shared[name] / abs(difference_step(name, shared[name]))) if name in shared else 0
                      for name in names)
-        key = (_known_as(data), index, names, own, cell)
+        key = (_known_as(data), index, names, own, cell, self.ends)
         if key not in self.slopes:
             base = self.pull(data, index, shared)
             row = []
@@ -173,7 +187,7 @@ class PullPredictions:
         cell = tuple(round(shared[name] / abs(difference_step(name, shared[name]))) if name in shared else 0
                      for name in names)
         known_as = _known_as(data)
-        missing = [i for i in indices if (known_as, i, names, own, cell) not in self.slopes]
+        missing = [i for i in indices if (known_as, i, names, own, cell, self.ends) not in self.slopes]
         if len(missing) > 1:
             self.pulls(data, missing, shared)
             for name in names:
@@ -193,7 +207,7 @@ class PullPredictions:
             pulls = [data.pulls[i] for i in missing]
             predicted = predicted_over(trip, pulls, samples, self._velocity(data))
             for i, loads in zip(missing, predicted or ()):
-                self.known[known_as, i, items] = float(np.median(loads + self._offsets(data, i)))
+                self.known[known_as, i, items] = loads + self._offsets(data, i)
         return [self.pull(data, i, values) for i in indices]
 
     def _offsets(self, data: TripData, index: int) -> np.ndarray:
@@ -205,6 +219,15 @@ class PullPredictions:
                                                 data.compared[index].judged_samples)
         return self.offsets[key]
 
+    def _ends_at(self, data: TripData, index: int) -> np.ndarray:
+        """What :attr:`ends` adds at pull ``index``'s judged samples."""
+        key = (_known_as(data), index, self.ends)
+        if key not in self.end_offsets:
+            compared = data.compared[index]
+            self.end_offsets[key] = self.ends.offsets(compared.pull.direction, compared.moving,
+                                                      compared.judged_samples)
+        return self.end_offsets[key]
+
     def _velocity(self, data: TripData) -> np.ndarray:
         rows = (_known_as(data), data.trip.log.time_s.size)   # a growing log's velocity, at its length
         if rows not in self.velocities:
@@ -213,15 +236,15 @@ class PullPredictions:
 
     def pull(self, data: TripData, index: int, values: dict[str, float]) -> float:
         """The model's load (N) for pull ``index`` at ``values``: the median of its steady loads at
-        the samples the pull's figure is taken over (:attr:`scoring.PullSamples.judged`)."""
+        the samples the pull's figure is taken over (:attr:`scoring.PullSamples.judged`), its
+        ends read as :attr:`ends` has them."""
         known_as = _known_as(data)
         key = (known_as, index, tuple(sorted(values.items())))
         if key not in self.known:
             pull, samples = data.pulls[index], data.compared[index].judged_samples
             trip = applied(data.trip, values)
-            predicted = predicted_at(trip, pull, samples, self._velocity(data)) + self._offsets(data, index)
-            self.known[key] = float(np.median(predicted))
-        return self.known[key]
+            self.known[key] = predicted_at(trip, pull, samples, self._velocity(data)) + self._offsets(data, index)
+        return float(np.median(self.known[key] + self._ends_at(data, index)))
 
 
 def _prior(trip: Trip, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
@@ -310,7 +333,8 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
 @dataclass(frozen=True)
 class PullForecast:
     """One pull forecast before it was looked at: the fit used, the prediction, its standard
-    deviation and band (N), what was measured there and the overpull statistic."""
+    deviation and band (N), what was measured there, the overpull statistic and the strokes' ends
+    it was read with."""
 
     pull: Pull
     fit: Fit
@@ -320,6 +344,7 @@ class PullForecast:
     overpull_N: float
     flag_limit_N: float
     scatter_N: tuple[float, ...]
+    ends: StrokeEnds = NO_ENDS
 
     @property
     def predicted_N(self) -> float:
@@ -367,7 +392,7 @@ def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPrediction
     values), the scatter taken from the ``earlier`` pulls' samples."""
     trip, pull = data.trip, data.pulls[index]
     shifted = applied(trip, fitted.as_dict())
-    compared = compare_pull(shifted, pull, data.slips, data.reading)
+    compared = compare_pull(shifted, pull, data.slips, data.reading, model.ends)
     g = model.sensitivity(data, index, fitted.as_dict(), fitted.names, True)
     sigma = math.sqrt(float(g @ fitted.covariance @ g) + fitted.scale_N ** 2)
     window = window_samples(trip, pull)
@@ -376,7 +401,7 @@ def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPrediction
     statistic, limit = overpull_statistic(pull.direction * compared.measured_steady,
                                           pull.direction * compared.predicted_steady, window, sigma,
                                           scatter)
-    return PullForecast(pull, fitted, compared, sigma, trip.band_sigma * sigma, statistic, limit, scatter)
+    return PullForecast(pull, fitted, compared, sigma, trip.band_sigma * sigma, statistic, limit, scatter, model.ends)
 
 
 def trip_prior(data: TripData, priors: list[TripData], names: tuple[str, ...],
@@ -389,6 +414,7 @@ def trip_prior(data: TripData, priors: list[TripData], names: tuple[str, ...],
     shared = tuple(name for name in names if name != BHA_MASS)
     if not priors or not shared:
         return means, sds
+    model.learn_ends(c for prior in priors for c in prior.compared)
     pooled = fit(priors[0], len(priors[0].pulls), priors[1:], shared, model)
     errors = pooled.standard_errors()
     for j, name in enumerate(names):
@@ -419,12 +445,15 @@ class OnePullAhead:
         self.prior = trip_prior(data, [prior for prior in priors if not earlier_window(prior, data)], self.names,
                                 self.model)
         self.continued_samples = [c for window in self.continued for c in window.compared]
+        self.seen_before = [c for prior in priors for c in prior.compared]
         self.forecasts: list[PullForecast] = []
         self.fitted: Fit | None = None
 
     def fit_next(self, data: TripData) -> Fit:
         """The fit on ``data``'s pulls before the next one and on the earlier windows of the same
-        trip (kept until that pull is forecast)."""
+        trip (kept until that pull is forecast), the strokes' ends learned from every stroke seen
+        before it: the earlier trips', the earlier windows' and the trip's own."""
+        self.model.learn_ends([*self.seen_before, *data.compared[:len(self.forecasts)]])
         if self.fitted is None or self.fitted.pulls_used != len(self.continued_samples) + len(self.forecasts):
             start = self.forecasts[-1].fit.values if self.forecasts else None
             self.fitted = fit(data, len(self.forecasts), [], self.names, self.model, start, self.prior,
@@ -480,16 +509,19 @@ class CrossTrip:
     compared: list[PullSamples]
     trip: Trip   # the target with what it was predicted with
     together: tuple[str, ...] = ()   # the trips fitted with the source (its [calibration] with)
+    ends: StrokeEnds = NO_ENDS   # the strokes' ends the target was read with, learned on the source
 
 
 def cross_trip(source: TripData, target: TripData, model: PullPredictions | None = None,
                together: list[TripData] = ()) -> CrossTrip:
     """Fit the source trip on all its pulls and those of the trips fitted ``together`` with it
-    (its ``[calibration] with``: the source's calibration); predict every pull of the target with
+    (its ``[calibration] with``: the source's calibration), the strokes' ends learned from theirs
+    (the same rig and logger); predict every pull of the target with
     all but a BHA's mass and, unless the target is of the same well and marks a section
     ``fitted_mass``, a section's mass (a BHA mass the target fits is fitted on the target's ``[calibration]
     pulls`` first pulls, which are then not scored)."""
     model = model or PullPredictions()
+    model.learn_ends(c for data in (source, *together) for c in data.compared)
     fitted = fit(source, len(source.pulls), list(together), tuple(source.trip.calibrate), model)
     shared = shared_values(fitted.as_dict())
     if not any(section.fitted_mass for section in target.trip.string) or target.trip.well != source.trip.well:
@@ -499,11 +531,13 @@ def cross_trip(source: TripData, target: TripData, model: PullPredictions | None
     if BHA_MASS in target.trip.calibrate:
         first = target.trip.calibration_pulls or 1
         local = replace(target, trip=trip)
-        mass = fit(local, first, [], (BHA_MASS,), PullPredictions())
+        local_model = PullPredictions(model.learns_ends)
+        local_model.ends = model.ends
+        mass = fit(local, first, [], (BHA_MASS,), local_model)
         trip = applied(trip, mass.as_dict())
-    compared = [compare_pull(trip, pull, target.slips, target.reading) for pull in target.pulls[first:]]
+    compared = [compare_pull(trip, pull, target.slips, target.reading, model.ends) for pull in target.pulls[first:]]
     return CrossTrip(source.trip.name, target.trip.name, fitted, compared, trip,
-                     tuple(other.trip.name for other in together))
+                     tuple(other.trip.name for other in together), model.ends)
 
 
 def prepared(trip: Trip) -> TripData:

@@ -55,8 +55,8 @@ def forecast_columns(forecasts: list[PullForecast]) -> dict[str, list]:
 def stroke_median_scores(trip: Trip, forecasts: list[PullForecast]) -> dict:
     """The one-pull-ahead forecasts scored against the trip's stroke medians
     (:mod:`stroke_medians`), over every pull and from the FIRST_SCORED_PULL-th on."""
-    pairs = predicted_strokes(trip, [(f.pull, f.fit.as_dict()) for f in forecasts])
-    later = predicted_strokes(trip, [(f.pull, f.fit.as_dict()) for f in forecasts[FIRST_SCORED_PULL - 1:]])
+    pairs = predicted_strokes(trip, [(f.pull, f.fit.as_dict(), f.ends) for f in forecasts])
+    later = predicted_strokes(trip, [(f.pull, f.fit.as_dict(), f.ends) for f in forecasts[FIRST_SCORED_PULL - 1:]])
     return {"all_pulls": stroke_score(pairs, trip.travelling_weight).as_dict(),
             f"from_the_{FIRST_SCORED_PULL}th_pull": stroke_score(later, trip.travelling_weight).as_dict()}
 
@@ -213,7 +213,7 @@ def cross_trip_row(cross: CrossTrip, target: TripData) -> dict:
     s = score(cross.compared)
     pairing = expected_pairs(target.trip, target.pulls, {c.pull.number: c.measured_N for c in target.compared})
     theirs, ours, count = expected_rms(pairing, cross.compared)
-    strokes = stroke_score(predicted_strokes(cross.trip, [(c.pull, {}) for c in cross.compared]),
+    strokes = stroke_score(predicted_strokes(cross.trip, [(c.pull, {}, cross.ends) for c in cross.compared]),
                            cross.trip.travelling_weight) if cross.trip.stroke_medians else None
     return _finite_json({"fitted_on": cross.source, "predicted": cross.target, "pulls": s.pulls,
                          **({"stroke_medians": strokes.as_dict()} if strokes else {}),

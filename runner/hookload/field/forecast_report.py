@@ -155,7 +155,7 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         inside = 100.0 * float(np.mean([abs(f.error_N) <= f.band_N for f in later])) if later else math.nan
         theirs, ours, count = expected_rms(report.pairing, [f.compared for f in later])
         trip = report.data.trip
-        strokes = stroke_score(predicted_strokes(trip, [(f.pull, f.fit.as_dict()) for f in later]),
+        strokes = stroke_score(predicted_strokes(trip, [(f.pull, f.fit.as_dict(), f.ends) for f in later]),
                                trip.travelling_weight)
         floor = sampling_floor_percent([f.compared for f in later])
         target = "-"
@@ -193,7 +193,7 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         target_report = by_name[cross.target]
         theirs, ours, count = expected_rms(target_report.pairing, cross.compared)
         same = cross_same_well(cross, by_name)
-        strokes = stroke_score(predicted_strokes(cross.trip, [(c.pull, {}) for c in cross.compared]),
+        strokes = stroke_score(predicted_strokes(cross.trip, [(c.pull, {}, cross.ends) for c in cross.compared]),
                                cross.trip.travelling_weight)
         verdict = "-"
         if same:

@@ -79,6 +79,7 @@ def pull_factors(data: TripData, forecasts: list[PullForecast] = (), model: Pull
                  ) -> tuple[str, list[PullFriction]]:
     """The friction factor fitted on each pull of ``data`` alone (module description)."""
     model = model or PullPredictions()
+    model.learn_ends(data.compared)
     held = forecasts[-1].fit.as_dict() if forecasts else {}
     return trend_parameter(data), [pull_factor(data, index, held, model) for index in range(len(data.pulls))]
 

@@ -200,6 +200,7 @@ def _missing_load(calibration: Calibration, strokes: list[Pull]) -> MissingLoad 
     bound = low if value < low else high
     data = prepare(calibration.trip, strokes, [])
     model = PullPredictions()
+    model.learn_ends(data.compared)
     predicted = np.array([model.pull(data, i, {"cased_hole": bound}) for i in range(len(strokes))])
     difference = np.array([c.measured_N for c in data.compared]) - predicted
     error = float(np.std(difference, ddof=1) / math.sqrt(difference.size)) if difference.size > 1 else math.nan
@@ -231,7 +232,8 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
                 + "; ".join(f"pull {entry.pull.number}: {entry.reason}" for entry in report.left_out)
                 if report.left_out else "") + ".",
              f"- Fitted on {used}: {calibration.describe()}; residual RMS of the fit "
-             f"{calibration.rms_N / 1e3:.1f} kN.",
+             f"{calibration.rms_N / 1e3:.1f} kN; the strokes' ends read as the logger reads them "
+             f"(`stroke_ends.py`, learned on the strokes fitted): {calibration.ends.describe()}.",
              f"- Replayed (dynamic model, measured block motion): steady pulling load error RMS "
              f"{facts['rms_error_kN']:.1f} kN ({facts['rms_error_percent']:.2f} %), mean {facts['mean_error_kN']:+.1f} kN."]
     expected = facts["expected_hook_load"]

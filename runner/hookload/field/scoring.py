@@ -31,6 +31,7 @@ from hookload_physics.linear import OperatingPointError
 from .drawworks import at_rest_in_slips
 from .model import hole_length, steady_model, steady_pulling_loads
 from .pulls import Pull, SlipsPeriod, block_velocity
+from .stroke_ends import NO_ENDS, StrokeEnds
 from .trip import Trip
 
 JUDGED_SAMPLES = 3      # moving samples a pull's figure needs to be their median rather than its steady samples
@@ -227,14 +228,17 @@ def pumped(trip: Trip, indices: np.ndarray) -> np.ndarray | float:
     return np.nan_to_num(flow[indices], nan=0.0)
 
 
-def compare_pull(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: Reading = Reading()) -> PullSamples:
-    """Measured against predicted at the pull's steady and moving samples."""
+def compare_pull(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: Reading = Reading(),
+                 ends: StrokeEnds = NO_ENDS) -> PullSamples:
+    """Measured against predicted at the pull's steady and moving samples, the stroke's ends read
+    as ``ends`` has them (:mod:`stroke_ends`)."""
     load = trip.log.channels["hook_load"]
     velocity = block_velocity(trip)
     steady = pull.steady[np.isfinite(load[pull.steady])]
     every = moving_samples(trip, pull, velocity)
     indices = np.union1d(steady, every)
-    predicted = predicted_at(trip, pull, indices, velocity) + reading_offsets(trip, pull, slips, reading, indices)
+    predicted = (predicted_at(trip, pull, indices, velocity) + reading_offsets(trip, pull, slips, reading, indices)
+                 + ends.offsets(pull.direction, every, indices))
     return PullSamples(pull, steady, every, load[steady], predicted[np.searchsorted(indices, steady)], load[every],
                        predicted[np.searchsorted(indices, every)])
 

@@ -121,17 +121,19 @@ def stroke_score(pairs: list[tuple[StrokeMedian, float]], travelling_weight_N: f
                        100.0 * rms(errors / (measured - travelling_weight_N)))
 
 
-def predicted_strokes(trip, fits: list[tuple[object, dict[str, float]]]) -> list[tuple[StrokeMedian, float]]:
+def predicted_strokes(trip, fits: list[tuple]) -> list[tuple[StrokeMedian, float]]:
     """The trip's stroke medians (``trip.stroke_medians``) that match the pulls of ``fits`` (a
-    pull and the parameter values it is predicted with), each with the model's prediction (N)."""
+    pull, the parameter values it is predicted with and the strokes' ends it is read with,
+    :class:`stroke_ends.StrokeEnds`), each with the model's prediction (N): the steady load half way
+    along the stroke, moved as the ends move the median of the stroke's number of samples."""
     from .calibration import applied
     from .model import steady_pulling_load
 
     pairs = []
-    for pull, values in fits:
+    for pull, values, ends in fits:
         stroke = matching(trip.stroke_medians, pull.bit_depth_start_m, pull.direction)
         if stroke is not None:
-            pairs.append((stroke, steady_pulling_load(applied(trip, values), stroke.bit_depth_from_m,
-                                                      0.5 * stroke.travel_m, stroke.velocity_m_per_s,
-                                                      flow=stroke.flow_m3_per_s if trip.pumping else 0.0)))
+            steady = steady_pulling_load(applied(trip, values), stroke.bit_depth_from_m, 0.5 * stroke.travel_m,
+                                         stroke.velocity_m_per_s, flow=stroke.flow_m3_per_s if trip.pumping else 0.0)
+            pairs.append((stroke, steady + ends.median_shift(stroke.direction, stroke.samples)))
     return pairs

@@ -1,0 +1,87 @@
+"""The measurement model of a stroke's ends: what the logger reads at a stroke's first and last
+moving samples, learned from the strokes seen, and what it does to a fit carried to a trip of
+other strokes."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hookload.field.forecast import PullPredictions, cross_trip, prepared
+from hookload.field.calibration import fitted_with
+from hookload.field.pulls import DOWN, UP
+from hookload.field.scoring import PullSamples, score
+from hookload.field.stroke_ends import MIN_STROKES, NO_ENDS, StrokeEnds, learned
+from hookload.field.trip import load_trip
+
+TRIPS = Path(__file__).resolve().parents[1] / "scenarios" / "trips"
+
+
+class _Stroke:
+    def __init__(self, direction: int):
+        self.direction = direction
+
+
+def _samples(direction: int, residuals: list[float], level: float = 1.5e6) -> PullSamples:
+    moving = np.arange(10, 10 + len(residuals))
+    predicted = np.full(len(residuals), level)
+    measured = predicted + np.array(residuals)
+    return PullSamples(_Stroke(direction), moving, moving, measured, predicted, measured, predicted)
+
+
+def test_the_ends_are_the_median_end_residuals_about_each_strokes_inner_samples():
+    strokes = [_samples(UP, [-30e3 + 20e3 * k, 5e3 * k, 5e3 * k, -40e3 + 5e3 * k]) for k in range(4)]
+    ends = learned(strokes + [_samples(UP, [-900e3, 0.0])])   # two moving samples: no ends, no inner ones
+    inner = [5e3 * k for k in range(4)]
+    assert ends.up == (pytest.approx(np.median([-30e3 + 20e3 * k - inner[k] for k in range(4)])),
+                       pytest.approx(-40e3))
+    assert (ends.down, ends.strokes) == ((0.0, 0.0), (4, 0))
+    few = learned([_samples(DOWN, [30e3, 0.0, 0.0, 20e3])] * (MIN_STROKES - 1))
+    assert few == NO_ENDS
+
+
+def test_the_ends_land_on_the_first_and_last_moving_samples_and_move_a_short_strokes_median():
+    ends = StrokeEnds(up=(-10e3, -36e3), down=(28e3, 36e3), strokes=(5, 5))
+    moving, indices = np.array([4, 5, 6, 7]), np.array([3, 4, 5, 6, 7])
+    assert ends.offsets(UP, moving, indices).tolist() == [0.0, -10e3, 0.0, 0.0, -36e3]
+    assert ends.offsets(DOWN, moving[:2], indices).tolist() == [0.0] * 5   # too short to have ends
+    assert ends.median_shift(UP, 3) == -10e3            # the nearer end is the middle of three
+    assert ends.median_shift(UP, 4) == -5e3             # half of it on four
+    assert ends.median_shift(UP, 5) == 0.0              # none on five: both ends read below the rest
+    assert ends.median_shift(DOWN, 4) == 14e3
+    assert ends.median_shift(UP, 2) == 0.0
+
+
+def test_a_pulls_ends_read_below_the_steady_load_and_a_lowerings_above():
+    """On F-4's 10 s log the first and last moving samples of a pull read below the steady
+    pulling load (the string still being picked up; relaxing after the stop); on the trip in,
+    lowering strokes' ends read above the steady slack-off load. Raising the pulls' end samples
+    to the inner ones' level takes the learned ends away."""
+    pulls = prepared(load_trip(TRIPS / "F-4.toml"))
+    ends = learned(pulls.compared)
+    assert ends.strokes[0] >= 30 and ends.up[0] < 0.0 and ends.up[1] < -20e3
+    lowering = learned(prepared(load_trip(TRIPS / "F-4_tripin.toml")).compared)
+    assert lowering.strokes[1] >= 10 and lowering.down[0] > 0.0 and lowering.down[1] > 20e3
+    levelled = []
+    for c in pulls.compared:
+        measured = c.measured_moving.copy()
+        if measured.size >= 3:
+            inner = np.median(measured[1:-1] - c.predicted_moving[1:-1])
+            measured[[0, -1]] = c.predicted_moving[[0, -1]] + inner
+        levelled.append(PullSamples(c.pull, c.steady, c.moving, c.measured_steady, c.predicted_steady, measured,
+                                    c.predicted_moving))
+    assert learned(levelled).up == (pytest.approx(0.0, abs=1e-6), pytest.approx(0.0, abs=1e-6))
+
+
+def test_a_fit_on_single_joints_predicts_stands_better_with_the_ends_read_as_logged():
+    """F-4's tubing pulled in single joints (four or five moving samples a stroke: the ends move
+    each stroke's median) fitted with its trip in, then F-4_stands' stands (eight samples, which
+    the ends do not move) predicted: closer with the ends read as the logger reads them (0.90 %
+    against 1.09 % of the hook load, docs/field)."""
+    source = prepared(load_trip(TRIPS / "F-4.toml"))
+    target = prepared(load_trip(TRIPS / "F-4_stands.toml"))
+    together = fitted_with(source.trip)
+    read = score(cross_trip(source, target, PullPredictions(), together).compared).steady_rms_percent
+    steady = score(cross_trip(source, target, PullPredictions(learns_ends=False), together).compared)
+    assert read < steady.steady_rms_percent - 0.1
