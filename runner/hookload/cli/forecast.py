@@ -144,6 +144,9 @@ def run(args: argparse.Namespace) -> int:
     source = "earlier trips fitted, widened for the change between trips" if others else "the trip file's values"
     print(f"{trip.name}: fitted around a prior ({source}): {prior}; without a prior, 'hookload calibrate' fits "
           "the same strokes")
+    if forecasts:
+        print(f"{trip.name}: the strokes' ends as the logger reads them, at the last pull: "
+              f"{forecasts[-1].ends.describe()}")
     if continued:
         pulls_before = sum(len(data.pulls) for data in continued)
         print(f"{trip.name}: continues the trip file's own log ({pulls_before} pulls before this log begins, fitted "

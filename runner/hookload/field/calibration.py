@@ -108,9 +108,7 @@ class Calibration:
             "friction": {name: {"kinetic": getattr(friction, name)} for name in FRICTION_FACTORS},
             "static_ratio": friction.static_ratio, "pulls": list(self.pulls), "fitted_with": list(self.together),
             "earlier_window_strokes": self.earlier_strokes,
-            "stroke_ends_kN": {"up": [value / 1e3 for value in self.ends.up],
-                               "down": [value / 1e3 for value in self.ends.down],
-                               "strokes": list(self.ends.strokes)},
+            "stroke_ends": self.ends.as_dict(),
             "residual_rms_kN": self.rms_N / 1e3, "residual_mean_kN": float(self.residuals.mean()) / 1e3,
             "iterations": self.iterations}
 

@@ -80,6 +80,7 @@ def forecast_summary(name: str, forecasts: list[PullForecast], trip: Trip | None
             "prior": last.prior() if last else {},
             "last_fit": {"pulls": last.pulls_used, "values": last.as_dict(),
                          "standard_errors": last.standard_errors()} if last else {},
+            "stroke_ends": forecasts[-1].ends.as_dict() if forecasts else {},
             **({"stroke_medians": stroke_median_scores(trip, forecasts)} if trip and trip.stroke_medians else {})}
 
 

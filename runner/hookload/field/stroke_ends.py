@@ -59,6 +59,11 @@ class StrokeEnds:
         added[0], added[-1] = self.up if direction == UP else self.down
         return float(np.median(added))
 
+    def as_dict(self) -> dict:
+        """The ends in kN (first, last) per direction with their strokes, for the JSON files."""
+        return {"up_kN": [value / 1e3 for value in self.up], "down_kN": [value / 1e3 for value in self.down],
+                "strokes_up_down": list(self.strokes)}
+
     def describe(self) -> str:
         """The ends in kN with the strokes they rest on, for people."""
         parts = [f"{name} first {first / 1e3:+.1f} kN, last {last / 1e3:+.1f} kN ({count} strokes)"
