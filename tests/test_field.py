@@ -507,3 +507,18 @@ def test_the_missing_load_paragraph_names_what_puts_the_factor_out(standard_erro
 
     text = MissingLoad(0.1, standard_errors, load_kN * 1e3, 1e3).describe(False)
     assert words in text and f"{standard_errors:.1f} of its standard errors" in text
+    assert "string's weight as read" not in text   # no weight given: nothing said of it
+
+
+@pytest.mark.parametrize("load_kN, weight_kN, words", [
+    (-3.3, 240.0, "-1.4 % of the string's weight as read (240 kN): within the mass tolerance"),
+    (17.2, 140.0, "+12.3 % of the string's weight as read (140 kN): beyond the mass tolerance"),
+    (-10.0, 240.0, "-4.2 % of the string's weight as read (240 kN): beyond the mass tolerance")])
+def test_the_missing_load_is_weighed_against_the_tubulars_mass_tolerance(load_kN, weight_kN, words):
+    """The load the range's end leaves, as a share of the string's weight as read: within API
+    5CT's -3.5 / +6.5 % tolerance on a tubular's mass a string lighter or heavier than nominal
+    carries it; beyond, not the tubulars' weight alone."""
+    from hookload.field.report import MissingLoad
+
+    text = MissingLoad(0.1, 2.1, load_kN * 1e3, 1e3, weight_kN * 1e3).describe(False)
+    assert words in text

@@ -149,6 +149,7 @@ def report_trip(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], out: Pa
 
 
 PLAUSIBLE_CASED_HOLE = (0.10, 0.40)   # steel in cased hole, water-based fluid (Johancsik et al. 1984, SPE-11380)
+MASS_TOLERANCE = (-0.035, 0.065)   # a tubular's mass against its nominal one (API Spec 5CT, tolerances on mass)
 SURELY_OUT = 2.0   # standard errors beyond which a factor, or the load it stands for, is outside the range
 
 
@@ -158,12 +159,29 @@ class MissingLoad:
     factor, how many of the fit's standard errors the fit lies from it, and the mean of measured -
     predicted (N) over the strokes with it (the load the physics would have to add, negative: take
     off, for that factor to fit) with that mean's standard error (N, their scatter over the square
-    root of their number)."""
+    root of their number), and the string's weight as read over those strokes (N: hook load less
+    the travelling equipment), against which the load is weighed as a string lighter or heavier
+    than its nominal mass within :data:`MASS_TOLERANCE` would make it."""
 
     bound: float
     standard_errors: float
     load_N: float
     load_error_N: float
+    string_weight_N: float = math.nan
+
+    def weight_words(self) -> str:
+        """The load as a share of the string's weight, against the tubulars' mass tolerance."""
+        if not (math.isfinite(self.string_weight_N) and self.string_weight_N > 0.0):
+            return ""
+        share = self.load_N / self.string_weight_N
+        low, high = MASS_TOLERANCE
+        within = low <= share <= high
+        return (f" It is {100.0 * share:+.1f} % of the string's weight as read ({self.string_weight_N / 1e3:.0f} kN): "
+                + (f"within the mass tolerance of API 5CT tubulars ({100.0 * low:+.1f} to {100.0 * high:+.1f} % of "
+                   f"the nominal weight), so a string {'lighter' if share < 0 else 'heavier'} than its nominal "
+                   "weight by that much would carry it." if within else
+                   f"beyond the mass tolerance of API 5CT tubulars ({100.0 * low:+.1f} to {100.0 * high:+.1f} % of "
+                   "the nominal weight): not the tubulars' weight alone."))
 
     def describe(self, lowering: bool) -> str:
         """The report's paragraph: how far out the factor lies, the load the range's end leaves,
@@ -185,7 +203,7 @@ class MissingLoad:
                    f"within {SURELY_OUT:g} of its standard errors, while the factor lies further out: the strokes' "
                    "trend with depth, not their level, puts it outside the range." if factor_out else
                    f"both less than {SURELY_OUT:g} standard errors, so these strokes do not put the factor outside "
-                   "the range."))
+                   "the range.") + self.weight_words())
 
 
 def _missing_load(calibration: Calibration, strokes: list[Pull]) -> MissingLoad | None:
@@ -202,10 +220,11 @@ def _missing_load(calibration: Calibration, strokes: list[Pull]) -> MissingLoad 
     model = PullPredictions()
     model.learn_ends(data.compared)
     predicted = np.array([model.pull(data, i, {"cased_hole": bound}) for i in range(len(strokes))])
-    difference = np.array([c.measured_N for c in data.compared]) - predicted
+    measured = np.array([c.measured_N for c in data.compared])
+    difference = measured - predicted
     error = float(np.std(difference, ddof=1) / math.sqrt(difference.size)) if difference.size > 1 else math.nan
     return MissingLoad(bound, abs(value - bound) / calibration.standard_errors["cased_hole"],
-                       float(np.mean(difference)), error)
+                       float(np.mean(difference)), error, float(np.mean(measured)) - calibration.trip.travelling_weight)
 
 
 def _deepest_slack_off(trip: Trip, pulls: list[Pull]) -> Buckling | None:
