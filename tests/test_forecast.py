@@ -349,6 +349,28 @@ def test_an_anomaly_longer_than_the_stretch_is_judged_whole():
     assert both[0] == pytest.approx(3.3 * e)
 
 
+def test_a_short_anomaly_on_a_finely_sampled_stroke_is_judged_clear_of_its_ends():
+    """Thirty samples with ten in 3 m of travel (a 3 s log): two samples 5 e high in the middle
+    average 1 e over the 3 m window, under its limit, but stand out as a two-sample stretch; the
+    same two samples within the first or the last 3 m, where the string breaks over and the block
+    stops, are judged by the 3 m window alone (the stretches shorter than it stay clear of them)."""
+    from hookload.field.flags import highest_stretch, overpull_statistic
+
+    e, window = 10e3, 10
+    scatter = (e, *(e / math.sqrt(length) for length in range(1, window + 3)))
+    for first, flagged in ((14, True), (2, False), (26, False)):
+        residual = np.zeros(30)
+        residual[first:first + 2] = 5.0 * e
+        excess, limit = overpull_statistic(residual, np.zeros(30), window, 1e9, scatter)
+        assert (excess > limit) == flagged, first
+    residual = np.zeros(30)
+    residual[14:16] = 5.0 * e
+    assert highest_stretch(residual, np.zeros(30), window, 1e9, scatter)[:2] == (14, 2)
+    assert highest_stretch(residual, np.zeros(30), window, 1e9, scatter, shortest=window)[1] == window
+    wide = overpull_statistic(residual, np.zeros(30), window, 1e9, scatter, shortest=window)
+    assert wide[0] < wide[1]   # averaged over the 3 m window alone it is missed
+
+
 def test_another_log_takes_the_place_of_the_files_whole_log(tmp_path):
     """--log names another window of the trip: it replaces the file's log with its later windows
     and stroke tables (the file's later windows used to be kept and then refused as overlapping),

@@ -209,15 +209,16 @@ def stroke_flagged(trip: Trip, forecast: PullForecast) -> bool:
     residual, _ = moving_residual(trip, forecast)
     if residual.size == 0:
         return False
-    excess, limit = overpull_statistic(residual, np.zeros(residual.size), window_samples(trip, forecast.pull),
-                                       forecast.sigma_N, forecast.scatter_N)
+    window = window_samples(trip, forecast.pull)
+    excess, limit = overpull_statistic(residual, np.zeros(residual.size), window, forecast.sigma_N,
+                                       forecast.scatter_N, shortest=window)
     if excess > limit:
         return True
     # a catch of MIN_CATCH_SAMPLES, which a 3 m window of a slow stroke's samples averages away, judged
-    # with the scatter of one sample (no smaller than that of their mean)
+    # with the scatter of one sample (no smaller than that of their mean), its break-over and stop included
     short = min(MIN_CATCH_SAMPLES, residual.size)
     excess, limit = overpull_statistic(residual, np.zeros(residual.size), short, forecast.sigma_N,
-                                       (forecast.scatter_N[0], forecast.scatter_N[0]))
+                                       (forecast.scatter_N[0],) * (short + 1), shortest=short)
     return excess > limit
 
 
@@ -233,7 +234,7 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
         return []
     window = window_samples(trip, pull)
     first, length, excess, limit, offset = highest_stretch(residual, np.zeros(residual.size), window,
-                                                           forecast.sigma_N, forecast.scatter_N)
+                                                           forecast.sigma_N, forecast.scatter_N, shortest=window)
     whole = float(np.mean(residual)) / (FLAG_SIGMA * forecast.sigma_N) > excess / limit
     if whole:   # the anomaly spans the stroke: the forecast itself is the baseline
         excess, offset = float(np.mean(residual)), 0.0

@@ -17,6 +17,10 @@ FLAG_SIGMA = 3.5           # standard deviations above the forecast that flag a 
 OVERPULL_LENGTH_M = 3.0    # m of block travel over which an overpull is averaged
 LONGER_STRETCHES = 2       # stretches of one and two samples more are judged too: an anomaly that spans more
                            # samples than OVERPULL_LENGTH_M holds, or straddles it, is then averaged whole
+SHORTEST_STRETCH = 1       # and every shorter stretch down to one sample, clear of the stroke's first and
+                           # last 3 m (where the string breaks over and the block stops, and the reading
+                           # rings): on a log of 1-3 s, whose 3 m of travel holds ten samples, an anomaly of
+                           # two or three would otherwise be averaged away
 
 
 def window_samples(trip: Trip, pull: Pull) -> int:
@@ -29,21 +33,27 @@ def window_samples(trip: Trip, pull: Pull) -> int:
 
 
 def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
-                    scatter: tuple[float, ...]) -> tuple[int, int, float, float, float]:
+                    scatter: tuple[float, ...], shortest: int = SHORTEST_STRETCH) -> tuple[int, int, float, float, float]:
     """The stretch of consecutive samples that stands highest above the band updated with the
-    other samples, over its flag limit: stretches of ``window`` samples and of one more for each
-    further entry of ``scatter`` (e, e_window, e_window+1, ... of the module description of
-    :mod:`forecast`).  Its first position, its length, its excess (N), the flag limit for it (N)
-    and the offset b' (N) the other samples give."""
+    other samples, over its flag limit: stretches of ``shortest`` samples (at least
+    :data:`SHORTEST_STRETCH`) and of one more for each further entry of ``scatter`` (e, e_1, e_2,
+    ... from SHORTEST_STRETCH samples on, of the module description of :mod:`forecast`,
+    :func:`forecast.stretch_scatter`: up to the ``window`` of 3 m of travel and LONGER_STRETCHES
+    more), those shorter than ``window`` clear of the first and the last ``window`` samples (the
+    stroke's break-over and stop).  Its first position, its length, its excess (N), the flag limit
+    for it (N) and the offset b' (N) the other samples give."""
     residual = measured - predicted
     sample = scatter[0]
     best, ratio = (0, 0, -math.inf, math.inf, 0.0), -math.inf
-    for length, stretch in enumerate(scatter[1:], start=window):
-        if length > residual.size and length > window:
+    for length, stretch in enumerate(scatter[1:], start=SHORTEST_STRETCH):
+        if length < shortest:
+            continue
+        if length > residual.size and length > max(window, shortest):
             break
         length = min(length, residual.size)
         share = min(1.0, sample ** 2 / (length * stretch ** 2))
-        for first in range(residual.size - length + 1):
+        start, end = (window, residual.size - window) if length < window else (0, residual.size)
+        for first in range(start, end - length + 1):
             inside = residual[first:first + length]
             others = np.concatenate([residual[:first], residual[first + length:]])
             precision = 1.0 / sigma_N ** 2 + share * others.size / sample ** 2
@@ -56,13 +66,13 @@ def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, si
 
 
 def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
-                       scatter: tuple[float, ...]) -> tuple[float, float]:
+                       scatter: tuple[float, ...], shortest: int = SHORTEST_STRETCH) -> tuple[float, float]:
     """The excess (N) of the stretch of consecutive samples that stands highest above the band
     updated with the other samples, over its flag limit, and that limit (N)
     (:func:`highest_stretch`).  The stroke as a whole is a stretch too, judged against the
     forecast's own band (its mean residual over FLAG_SIGMA sigma): an anomaly over every sample
     of a short stroke leaves no sample to update the band with, and would otherwise be taken for
     the stroke's offset."""
-    _, _, excess, limit, _ = highest_stretch(measured, predicted, window, sigma_N, scatter)
+    _, _, excess, limit, _ = highest_stretch(measured, predicted, window, sigma_N, scatter, shortest)
     whole = (float(np.mean(measured - predicted)), FLAG_SIGMA * sigma_N)
     return whole if whole[0] / whole[1] > excess / limit else (excess, limit)

@@ -35,9 +35,9 @@ normal-normal update, Gelman et al., Bayesian Data Analysis, 3rd ed., 2.5), kapp
 consecutive samples about their pull's mean on the earlier pulls, which the samples'
 correlation (string dynamics at 2-3 s sampling) makes larger than e / sqrt(n).  The stretch's
 mean residual over its n samples exceeds b' by x; the pull is flagged as an overpull when
-x > FLAG_SIGMA sqrt(v + e_n^2) for any stretch (of the n samples in OVERPULL_LENGTH_M and of up
-to :data:`flags.LONGER_STRETCHES` more, each with its own e_n): the band, updated with the pull's own other
-samples, exceeded; or when the mean of all its steady samples exceeds the forecast by
+x > FLAG_SIGMA sqrt(v + e_n^2) for any stretch (of one sample up to the n samples in
+OVERPULL_LENGTH_M and :data:`flags.LONGER_STRETCHES` more, each with its own e_n): the band,
+updated with the pull's own other samples, exceeded; or when the mean of all its steady samples exceeds the forecast by
 FLAG_SIGMA sigma_k (an anomaly over the whole of a short pull, which leaves no sample to update
 the band with).  A lowering stroke is flagged the other way round, for a set-down: the load
 below its forecast (weight taken by a ledge or tight spot).
@@ -51,7 +51,7 @@ from typing import Callable
 
 import numpy as np
 
-from .flags import LONGER_STRETCHES, overpull_statistic, window_samples
+from .flags import LONGER_STRETCHES, SHORTEST_STRETCH, overpull_statistic, window_samples
 from .calibration import (BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, SECTION_MASS, applied, current_value,
                           difference_step)
 from .model import steady_pulling_load
@@ -363,27 +363,31 @@ class PullForecast:
         return self.overpull_N > self.flag_limit_N
 
 
-def within_pull_scatter(compared: list[PullSamples], window: int = 1) -> float:
+def within_pull_scatter(compared: list[PullSamples], window: int = 1, clear: int = 0) -> float:
     """RMS (N) of the means of ``window`` consecutive steady samples about their pull's mean
-    residual, over the pulls ``compared`` (e for one sample, e_n for n), with PRIOR_SCALE_PULLS
-    pseudo-values of PULL_SCATTER_N (for every window: the prior assumes no independence between
-    samples) so that few pulls do not give a zero scatter."""
+    residual, over the pulls ``compared`` (e for one sample, e_n for n; only those ``clear`` samples
+    or more from either end of the pull's, as the flag judges a stretch shorter than its 3 m), with PRIOR_SCALE_PULLS pseudo-values of PULL_SCATTER_N (for every window: the
+    prior assumes no independence between samples) so that few pulls do not give a zero scatter."""
     squares, count = PRIOR_SCALE_PULLS * PULL_SCATTER_N ** 2, PRIOR_SCALE_PULLS
     for c in compared:
         residual = c.measured_steady - c.predicted_steady
         if residual.size <= window:
             continue
         means = np.convolve(residual, np.ones(window) / window, mode="valid") - residual.mean()
+        means = means[clear:max(means.size - clear, clear)]
         squares += float(means @ means)
         count += means.size
     return math.sqrt(squares / count)
 
 
 def stretch_scatter(earlier: list[PullSamples], window: int) -> tuple[float, ...]:
-    """(e, e_window, e_window+1, ...): the scatter of one sample and of the means of the stretches
-    the flag judges (:func:`flags.overpull_statistic`), from the ``earlier`` pulls."""
+    """(e, e_1, e_2, ..., e_window+LONGER_STRETCHES): the scatter of one sample and of the means
+    of the stretches the flag judges (:func:`flags.overpull_statistic`, from SHORTEST_STRETCH
+    sample on; those shorter than the ``window`` clear of the stroke's break-over and stop, as it
+    judges them), from the ``earlier`` pulls."""
     return (within_pull_scatter(earlier),
-            *(within_pull_scatter(earlier, window + more) for more in range(LONGER_STRETCHES + 1)))
+            *(within_pull_scatter(earlier, length, window if length < window else 0)
+              for length in range(SHORTEST_STRETCH, window + LONGER_STRETCHES + 1)))
 
 
 def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPredictions,

@@ -219,8 +219,11 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
                       f"{apart:.1f} standard errors apart. Where they differ by more than a few, one factor cannot "
                       "serve both trips: a load the physics leaves out (of the order of the difference times the "
                       "string's normal force) differs between them, which no friction factor transfers."]
-    lines += ["", f"Overpull flags: a pull is flagged when the mean of measured - forecast over "
-              f"{OVERPULL_LENGTH_M:g} m of block travel among its steady samples exceeds the forecast band updated "
+    lines += ["", f"Overpull flags: a pull is flagged when the mean of measured - forecast over any stretch of "
+              f"its steady samples, from one sample to {OVERPULL_LENGTH_M:g} m of block travel and two samples more "
+              f"(those shorter than {OVERPULL_LENGTH_M:g} m clear of the stroke's first and last "
+              f"{OVERPULL_LENGTH_M:g} m, where the reading rings as the string breaks over and the block stops), "
+              "exceeds the forecast band updated "
               f"with the pull's other steady samples by {FLAG_SIGMA:g} standard deviations (`flags.py`); a "
               "lowering stroke the other way round, for a set-down. Measured by injecting synthetic anomalies into "
               "the real logs one at a time (`injections.py`: at random strokes from the "
