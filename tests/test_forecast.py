@@ -417,3 +417,17 @@ def test_a_window_of_fewer_than_six_pulls_says_it_has_none_to_score_from_the_six
                  "--out", str(tmp_path / "out"), "--no-progress"]) == 0
     out = capsys.readouterr().out
     assert "F-4_stands from the 6th pull: no pull to score (1 in all)" in out and "nan" not in out, out
+
+
+def test_a_mass_one_percent_away_lies_in_another_difference_cell():
+    """The fit keeps each pull's sensitivity within a cell of one difference step of every
+    parameter: for a friction factor its steps of 0.01, for a mass (whose step is 1 % of the
+    value) the powers of 1.01, so that a mass that moves a few per cent gets a new sensitivity
+    (a cell of its own for every mass made a later window's fit, started from the file's 42 kg/m,
+    keep sensitivities 10 % off and stop 3.5 kN from the whole log's)."""
+    from hookload.field.calibration import difference_cell
+
+    assert difference_cell("cased_hole", 0.15) == 15 != difference_cell("cased_hole", 0.161)
+    assert difference_cell("section_linear_mass", 42.0) == difference_cell("section_linear_mass", 42.1)
+    assert difference_cell("section_linear_mass", 42.0) != difference_cell("section_linear_mass", 42.0 * 1.011)
+    assert difference_cell("section_linear_mass", 38.3) != difference_cell("section_linear_mass", 42.0)

@@ -141,9 +141,6 @@ def test_calibrate_is_the_forecasters_fit_without_a_prior(trip_in):
     free = fit(data, len(strokes), [], ("cased_hole",), model,
                prior=(np.array([trip.friction.cased_hole]), np.array([np.inf])))
     assert calibration.values["cased_hole"] == pytest.approx(free.values[0], abs=1e-9)
-    unread = fit(prepare(trip, strokes, slips), len(strokes), [], ("cased_hole",), PullPredictions(),
-                 prior=(np.array([trip.friction.cased_hole]), np.array([np.inf])))
-    assert abs(unread.values[0] - calibration.values["cased_hole"]) > 1e-4   # the ends move the fit
     held = fit(data, len(strokes), [], ("cased_hole",), model,
                prior=(np.array([trip.friction.cased_hole]), np.array([0.01])))
     assert abs(held.values[0] - calibration.values["cased_hole"]) > 5.0 * calibration.standard_errors["cased_hole"]

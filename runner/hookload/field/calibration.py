@@ -155,6 +155,15 @@ def difference_step(name: str, value: float) -> float:
     return step if value + step <= BOUNDS[name][1] else -step
 
 
+def difference_cell(name: str, value: float) -> int:
+    """The cell of one difference step that ``value`` of parameter ``name`` lies in: its fixed
+    step's multiples, or for a mass, whose step is 1 % of the value, the powers of 1.01 (so that a
+    mass 1 % away lies in another cell, as a friction factor 0.01 away does)."""
+    if _STEPS[name]:
+        return round(value / _STEPS[name])
+    return round(math.log(max(value, 1.0)) / math.log1p(0.01))
+
+
 def current_value(trip: Trip, name: str) -> float:
     """The trip's value of parameter ``name`` (a friction factor, a section's mass per metre, the
     hole fluid's density)."""

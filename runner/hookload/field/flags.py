@@ -42,7 +42,8 @@ def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, si
     more), those shorter than ``window`` clear of the first and the last ``window`` samples (the
     stroke's break-over and stop).  Its first position, its length, its excess (N), the flag limit
     for it (N) and the offset b' (N) the other samples give."""
-    residual = measured - predicted
+    residual = np.asarray(measured - predicted, dtype=float)
+    sums = np.concatenate([[0.0], np.cumsum(residual)])   # the sum of samples [a, b) is sums[b] - sums[a]
     sample = scatter[0]
     best, ratio = (0, 0, -math.inf, math.inf, 0.0), -math.inf
     for length, stretch in enumerate(scatter[1:], start=SHORTEST_STRETCH):
@@ -53,15 +54,17 @@ def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, si
         length = min(length, residual.size)
         share = min(1.0, sample ** 2 / (length * stretch ** 2))
         start, end = (window, residual.size - window) if length < window else (0, residual.size)
-        for first in range(start, end - length + 1):
-            inside = residual[first:first + length]
-            others = np.concatenate([residual[:first], residual[first + length:]])
-            precision = 1.0 / sigma_N ** 2 + share * others.size / sample ** 2
-            offset = share * float(others.sum()) / sample ** 2 / precision
-            excess = float(np.mean(inside)) - offset
-            limit = FLAG_SIGMA * math.sqrt(1.0 / precision + stretch ** 2)
-            if excess / limit > ratio:
-                best, ratio = (first, length, excess, limit, offset), excess / limit
+        firsts = np.arange(start, end - length + 1)
+        if firsts.size == 0:
+            continue
+        inside = sums[firsts + length] - sums[firsts]
+        precision = 1.0 / sigma_N ** 2 + share * (residual.size - length) / sample ** 2
+        offsets = share * (sums[-1] - inside) / sample ** 2 / precision
+        excesses = inside / length - offsets
+        limit = FLAG_SIGMA * math.sqrt(1.0 / precision + stretch ** 2)
+        k = int(np.argmax(excesses))
+        if excesses[k] / limit > ratio:
+            best, ratio = (int(firsts[k]), length, float(excesses[k]), limit, float(offsets[k])), excesses[k] / limit
     return best
 
 

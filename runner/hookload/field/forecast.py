@@ -53,7 +53,7 @@ import numpy as np
 
 from .flags import LONGER_STRETCHES, SHORTEST_STRETCH, overpull_statistic, window_samples
 from .calibration import (BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, SECTION_MASS, applied, current_value,
-                          difference_step)
+                          difference_cell, difference_step)
 from .model import steady_pulling_load
 from .pulls import Pull, SlipsPeriod, block_velocity
 from .scoring import PullSamples, Reading, compare_pull, predicted_at, predicted_over, reading_offsets
@@ -147,7 +147,6 @@ class PullPredictions:
         self.slopes: dict = {}
         self.velocities: dict = {}
         self.offsets: dict = {}
-        self.end_offsets: dict = {}
 
     def learn_ends(self, compared) -> StrokeEnds:
         """Set :attr:`ends` to what the strokes ``compared`` (compared without ends) give, if the
@@ -163,9 +162,8 @@ class PullPredictions:
         (then kept: the loads are nearly linear in the parameters, so the fit's steps use it as a
         chord while they stay in the cell, and a new one beyond it; the fit's residuals are exact)."""
         shared = values if own else shared_values(values)
-        cell = tuple(round(shared[name] / abs(difference_step(name, shared[name]))) if name in shared else 0
-                     for name in names)
-        key = (_known_as(data), index, names, own, cell, self.ends)
+        cell = tuple(difference_cell(name, shared[name]) if name in shared else 0 for name in names)
+        key = (_known_as(data), index, names, own, cell)
         if key not in self.slopes:
             base = self.pull(data, index, shared)
             row = []
@@ -184,10 +182,9 @@ class PullPredictions:
         """:meth:`sensitivity` of each of ``indices``, the loads the ones not known yet need
         predicted together (:meth:`pulls`): the same numbers."""
         shared = values if own else shared_values(values)
-        cell = tuple(round(shared[name] / abs(difference_step(name, shared[name]))) if name in shared else 0
-                     for name in names)
+        cell = tuple(difference_cell(name, shared[name]) if name in shared else 0 for name in names)
         known_as = _known_as(data)
-        missing = [i for i in indices if (known_as, i, names, own, cell, self.ends) not in self.slopes]
+        missing = [i for i in indices if (known_as, i, names, own, cell) not in self.slopes]
         if len(missing) > 1:
             self.pulls(data, missing, shared)
             for name in names:
@@ -207,7 +204,7 @@ class PullPredictions:
             pulls = [data.pulls[i] for i in missing]
             predicted = predicted_over(trip, pulls, samples, self._velocity(data))
             for i, loads in zip(missing, predicted or ()):
-                self.known[known_as, i, items] = loads + self._offsets(data, i)
+                self.known[known_as, i, items] = float(np.median(loads + self._offsets(data, i)))
         return [self.pull(data, i, values) for i in indices]
 
     def _offsets(self, data: TripData, index: int) -> np.ndarray:
@@ -219,15 +216,6 @@ class PullPredictions:
                                                 data.compared[index].judged_samples)
         return self.offsets[key]
 
-    def _ends_at(self, data: TripData, index: int) -> np.ndarray:
-        """What :attr:`ends` adds at pull ``index``'s judged samples."""
-        key = (_known_as(data), index, self.ends)
-        if key not in self.end_offsets:
-            compared = data.compared[index]
-            self.end_offsets[key] = self.ends.offsets(compared.pull.direction, compared.moving,
-                                                      compared.judged_samples)
-        return self.end_offsets[key]
-
     def _velocity(self, data: TripData) -> np.ndarray:
         rows = (_known_as(data), data.trip.log.time_s.size)   # a growing log's velocity, at its length
         if rows not in self.velocities:
@@ -236,15 +224,23 @@ class PullPredictions:
 
     def pull(self, data: TripData, index: int, values: dict[str, float]) -> float:
         """The model's load (N) for pull ``index`` at ``values``: the median of its steady loads at
-        the samples the pull's figure is taken over (:attr:`scoring.PullSamples.judged`), its
-        ends read as :attr:`ends` has them."""
+        the samples the pull's figure is taken over (:attr:`scoring.PullSamples.judged`), moved as
+        its ends (:attr:`ends`) move the median of that many moving samples."""
         known_as = _known_as(data)
         key = (known_as, index, tuple(sorted(values.items())))
         if key not in self.known:
             pull, samples = data.pulls[index], data.compared[index].judged_samples
             trip = applied(data.trip, values)
-            self.known[key] = predicted_at(trip, pull, samples, self._velocity(data)) + self._offsets(data, index)
-        return float(np.median(self.known[key] + self._ends_at(data, index)))
+            self.known[key] = float(np.median(predicted_at(trip, pull, samples, self._velocity(data))
+                                              + self._offsets(data, index)))
+        return self.known[key] + self._shift(data, index)
+
+    def _shift(self, data: TripData, index: int) -> float:
+        """What :attr:`ends` moves pull ``index``'s figure by (N): none where it is judged on its
+        steady samples."""
+        compared = data.compared[index]
+        return self.ends.median_shift(compared.pull.direction, compared.moving.size) if compared.judged_on_moving \
+            else 0.0
 
 
 def _prior(trip: Trip, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:

@@ -60,7 +60,9 @@ class Reading:
 
 @dataclass(frozen=True)
 class PullSamples:
-    """One pull's samples compared: indices into the log, measured and predicted loads (N)."""
+    """One pull's samples compared: indices into the log, measured and predicted loads (N), and
+    what the stroke's ends move the model's figure by (N, :meth:`stroke_ends.StrokeEnds.median_shift`;
+    the predicted loads at the samples carry the ends themselves)."""
 
     pull: Pull
     steady: np.ndarray
@@ -69,21 +71,23 @@ class PullSamples:
     predicted_steady: np.ndarray
     measured_moving: np.ndarray
     predicted_moving: np.ndarray
+    ends_shift_N: float = 0.0
+    ends_at_judged: np.ndarray | None = None   # what the ends add at the judged samples (N)
 
     @property
-    def _judged_on_moving(self) -> bool:
+    def judged_on_moving(self) -> bool:
         return self.moving.size >= JUDGED_SAMPLES
 
     @property
     def judged_samples(self) -> np.ndarray:
         """The log samples a pull's figure is taken over: its moving samples where it has at
         least :data:`JUDGED_SAMPLES`, else its steady ones."""
-        return self.moving if self._judged_on_moving else self.steady
+        return self.moving if self.judged_on_moving else self.steady
 
     @property
     def judged(self) -> tuple[np.ndarray, np.ndarray]:
         """The measured and predicted loads (N) at :attr:`judged_samples`."""
-        if self._judged_on_moving:
+        if self.judged_on_moving:
             return self.measured_moving, self.predicted_moving
         return self.measured_steady, self.predicted_steady
 
@@ -122,8 +126,11 @@ class PullSamples:
 
     @property
     def predicted_N(self) -> float:
-        """The model's load for the pull (N): the median of its predictions at the same samples."""
-        return float(np.median(self.judged[1]))
+        """The model's load for the pull (N): the median of its steady predictions at the same
+        samples, moved as the stroke's ends move the median of that many samples (a constant of
+        the stroke, so that the figure moves smoothly with the fitted values)."""
+        predicted = self.judged[1] if self.ends_at_judged is None else self.judged[1] - self.ends_at_judged
+        return float(np.median(predicted)) + self.ends_shift_N
 
 
 def moving_samples(trip: Trip, pull: Pull, velocity: np.ndarray) -> np.ndarray:
@@ -237,10 +244,14 @@ def compare_pull(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: Read
     steady = pull.steady[np.isfinite(load[pull.steady])]
     every = moving_samples(trip, pull, velocity)
     indices = np.union1d(steady, every)
-    predicted = (predicted_at(trip, pull, indices, velocity) + reading_offsets(trip, pull, slips, reading, indices)
-                 + ends.offsets(pull.direction, every, indices))
+    added = ends.offsets(pull.direction, every, indices)
+    predicted = predicted_at(trip, pull, indices, velocity) + reading_offsets(trip, pull, slips, reading, indices) + added
+    on_moving = every.size >= JUDGED_SAMPLES
+    judged = every if on_moving else steady
     return PullSamples(pull, steady, every, load[steady], predicted[np.searchsorted(indices, steady)], load[every],
-                       predicted[np.searchsorted(indices, every)])
+                       predicted[np.searchsorted(indices, every)],
+                       ends.median_shift(pull.direction, every.size) if on_moving else 0.0,
+                       added[np.searchsorted(indices, judged)])
 
 
 @dataclass(frozen=True)
