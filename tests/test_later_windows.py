@@ -131,3 +131,18 @@ def test_calibrate_continues_the_files_own_log_as_the_forecast_does(tmp_path, ca
     assert lone["earlier_window_strokes"] == 0
     error = whole["fitted"]["cased_hole"]["standard_error"]
     assert abs(lone["fitted"]["cased_hole"]["value"] - whole["fitted"]["cased_hole"]["value"]) > error
+
+
+def test_a_later_window_is_scored_against_its_own_stroke_table(tmp_path, capsys):
+    """--log takes the file's stroke tables away with its log; --set log.stroke_medians names the
+    new window's own (relative to the working folder), and the forecast is scored against it."""
+    table = F7_LATER.with_suffix(".json")
+    out = tmp_path / "out"
+    assert main(["forecast", str(_window_file(tmp_path)), "--log", str(F7_LATER), "--set",
+                 f'log.stroke_medians=["{table}"]', "--out", str(out), "--no-progress"]) == 0
+    scored = json.loads((out / "forecast.json").read_text())["stroke_medians"]["all_pulls"]
+    assert scored["strokes"] == 5 and 0.0 < scored["rms_percent"] < 2.0
+    assert "against the data's stroke medians: 5 strokes" in capsys.readouterr().out
+    assert main(["forecast", str(_window_file(tmp_path)), "--log", str(F7_LATER), "--out", str(tmp_path / "bare"),
+                 "--no-progress"]) == 0
+    assert "stroke_medians" not in json.loads((tmp_path / "bare" / "forecast.json").read_text())
