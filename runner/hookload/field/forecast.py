@@ -37,8 +37,8 @@ correlation (string dynamics at 2-3 s sampling) makes larger than e / sqrt(n).  
 mean residual over its n samples exceeds b' by x; the pull is flagged as an overpull when
 x > FLAG_SIGMA sqrt(v + e_n^2) for any stretch (of one sample up to the n samples in
 OVERPULL_LENGTH_M and :data:`flags.LONGER_STRETCHES` more, each with its own e_n): the band,
-updated with the pull's own other samples, exceeded; or when the mean of all its steady samples exceeds the forecast by
-FLAG_SIGMA sigma_k (an anomaly over the whole of a short pull, which leaves no sample to update
+updated with the pull's own other samples, exceeded; or when the mean of all its steady samples
+exceeds the forecast by FLAG_SIGMA sigma_k (an anomaly over the whole of a short pull, which leaves no sample to update
 the band with).  A lowering stroke is flagged the other way round, for a set-down: the load
 below its forecast (weight taken by a ledge or tight spot).
 """
@@ -137,7 +137,7 @@ def shared_values(values: dict[str, float]) -> dict[str, float]:
 class PullPredictions:
     """Steady predictions of pulls (N) at parameter values, remembered (the fit asks again), the
     strokes' ends read as :attr:`ends` has them (:mod:`stroke_ends`; set by whoever fits: the
-    loads at the samples are remembered without them).  ``learns_ends``: whether the fits that use
+    figures are remembered without them, which move them by a constant of each stroke).  ``learns_ends``: whether the fits that use
     it learn the ends from the strokes they see, or read every sample as the steady model does."""
 
     def __init__(self, learns_ends: bool = True):
@@ -233,14 +233,7 @@ class PullPredictions:
             trip = applied(data.trip, values)
             self.known[key] = float(np.median(predicted_at(trip, pull, samples, self._velocity(data))
                                               + self._offsets(data, index)))
-        return self.known[key] + self._shift(data, index)
-
-    def _shift(self, data: TripData, index: int) -> float:
-        """What :attr:`ends` moves pull ``index``'s figure by (N): none where it is judged on its
-        steady samples."""
-        compared = data.compared[index]
-        return self.ends.median_shift(compared.pull.direction, compared.moving.size) if compared.judged_on_moving \
-            else 0.0
+        return self.known[key] + self.ends.figure_shift(data.compared[index])
 
 
 def _prior(trip: Trip, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
@@ -362,8 +355,9 @@ class PullForecast:
 def within_pull_scatter(compared: list[PullSamples], window: int = 1, clear: int = 0) -> float:
     """RMS (N) of the means of ``window`` consecutive steady samples about their pull's mean
     residual, over the pulls ``compared`` (e for one sample, e_n for n; only those ``clear`` samples
-    or more from either end of the pull's, as the flag judges a stretch shorter than its 3 m), with PRIOR_SCALE_PULLS pseudo-values of PULL_SCATTER_N (for every window: the
-    prior assumes no independence between samples) so that few pulls do not give a zero scatter."""
+    or more from either end of the pull's, as the flag judges a stretch shorter than its 3 m), with
+    PRIOR_SCALE_PULLS pseudo-values of PULL_SCATTER_N (for every window: the prior assumes no
+    independence between samples) so that few pulls do not give a zero scatter."""
     squares, count = PRIOR_SCALE_PULLS * PULL_SCATTER_N ** 2, PRIOR_SCALE_PULLS
     for c in compared:
         residual = c.measured_steady - c.predicted_steady

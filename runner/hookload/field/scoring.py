@@ -21,7 +21,7 @@ every pull.  Percentages are of the measured load at the same samples.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -61,8 +61,8 @@ class Reading:
 @dataclass(frozen=True)
 class PullSamples:
     """One pull's samples compared: indices into the log, measured and predicted loads (N), and
-    what the stroke's ends move the model's figure by (N, :meth:`stroke_ends.StrokeEnds.median_shift`;
-    the predicted loads at the samples carry the ends themselves)."""
+    the model's figure for the pull where the stroke's ends move it (N, :func:`compare_pull`; the
+    predicted loads at the samples carry the ends themselves)."""
 
     pull: Pull
     steady: np.ndarray
@@ -71,8 +71,7 @@ class PullSamples:
     predicted_steady: np.ndarray
     measured_moving: np.ndarray
     predicted_moving: np.ndarray
-    ends_shift_N: float = 0.0
-    ends_at_judged: np.ndarray | None = None   # what the ends add at the judged samples (N)
+    figure_N: float | None = None
 
     @property
     def judged_on_moving(self) -> bool:
@@ -126,11 +125,9 @@ class PullSamples:
 
     @property
     def predicted_N(self) -> float:
-        """The model's load for the pull (N): the median of its steady predictions at the same
-        samples, moved as the stroke's ends move the median of that many samples (a constant of
-        the stroke, so that the figure moves smoothly with the fitted values)."""
-        predicted = self.judged[1] if self.ends_at_judged is None else self.judged[1] - self.ends_at_judged
-        return float(np.median(predicted)) + self.ends_shift_N
+        """The model's load for the pull (N): the median of its predictions at the same samples,
+        or :attr:`figure_N` where the stroke's ends move it."""
+        return float(np.median(self.judged[1])) if self.figure_N is None else self.figure_N
 
 
 def moving_samples(trip: Trip, pull: Pull, velocity: np.ndarray) -> np.ndarray:
@@ -238,20 +235,23 @@ def pumped(trip: Trip, indices: np.ndarray) -> np.ndarray | float:
 def compare_pull(trip: Trip, pull: Pull, slips: list[SlipsPeriod], reading: Reading = Reading(),
                  ends: StrokeEnds = NO_ENDS) -> PullSamples:
     """Measured against predicted at the pull's steady and moving samples, the stroke's ends read
-    as ``ends`` has them (:mod:`stroke_ends`)."""
+    as ``ends`` has them (:mod:`stroke_ends`): added at its samples, and moving its figure as a
+    constant of the stroke (:meth:`stroke_ends.StrokeEnds.figure_shift`, so that the figure moves
+    smoothly with the fitted values)."""
     load = trip.log.channels["hook_load"]
     velocity = block_velocity(trip)
     steady = pull.steady[np.isfinite(load[pull.steady])]
     every = moving_samples(trip, pull, velocity)
     indices = np.union1d(steady, every)
+    predicted = predicted_at(trip, pull, indices, velocity) + reading_offsets(trip, pull, slips, reading, indices)
+    at_steady, at_moving = np.searchsorted(indices, steady), np.searchsorted(indices, every)
+    plain = PullSamples(pull, steady, every, load[steady], predicted[at_steady], load[every], predicted[at_moving])
+    if ends == NO_ENDS:
+        return plain
     added = ends.offsets(pull.direction, every, indices)
-    predicted = predicted_at(trip, pull, indices, velocity) + reading_offsets(trip, pull, slips, reading, indices) + added
-    on_moving = every.size >= JUDGED_SAMPLES
-    judged = every if on_moving else steady
-    return PullSamples(pull, steady, every, load[steady], predicted[np.searchsorted(indices, steady)], load[every],
-                       predicted[np.searchsorted(indices, every)],
-                       ends.median_shift(pull.direction, every.size) if on_moving else 0.0,
-                       added[np.searchsorted(indices, judged)])
+    return replace(plain, predicted_steady=plain.predicted_steady + added[at_steady],
+                   predicted_moving=plain.predicted_moving + added[at_moving],
+                   figure_N=plain.predicted_N + ends.figure_shift(plain))
 
 
 @dataclass(frozen=True)

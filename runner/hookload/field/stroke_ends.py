@@ -59,6 +59,12 @@ class StrokeEnds:
         added[0], added[-1] = self.up if direction == UP else self.down
         return float(np.median(added))
 
+    def figure_shift(self, compared) -> float:
+        """What the ends move the figure of the stroke ``compared`` (:class:`scoring.PullSamples`)
+        by (N): :meth:`median_shift` of its moving samples where its figure is taken over them,
+        none where it is taken over its steady ones."""
+        return self.median_shift(compared.pull.direction, compared.moving.size) if compared.judged_on_moving else 0.0
+
     def as_dict(self) -> dict:
         """The ends in kN (first, last) per direction with their strokes, for the JSON files."""
         return {"up_kN": [value / 1e3 for value in self.up], "down_kN": [value / 1e3 for value in self.down],
