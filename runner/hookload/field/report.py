@@ -175,13 +175,12 @@ class MissingLoad:
             return ""
         share = self.load_N / self.string_weight_N
         low, high = MASS_TOLERANCE
-        within = low <= share <= high
+        tolerance = (f"the mass tolerance of API 5CT tubulars ({100.0 * low:+.1f} to {100.0 * high:+.1f} % of the "
+                     "nominal weight)")
         return (f" It is {100.0 * share:+.1f} % of the string's weight as read ({self.string_weight_N / 1e3:.0f} kN): "
-                + (f"within the mass tolerance of API 5CT tubulars ({100.0 * low:+.1f} to {100.0 * high:+.1f} % of "
-                   f"the nominal weight), so a string {'lighter' if share < 0 else 'heavier'} than its nominal "
-                   "weight by that much would carry it." if within else
-                   f"beyond the mass tolerance of API 5CT tubulars ({100.0 * low:+.1f} to {100.0 * high:+.1f} % of "
-                   "the nominal weight): not the tubulars' weight alone."))
+                + (f"within {tolerance}, so a string {'lighter' if share < 0 else 'heavier'} than its nominal weight "
+                   "by that much would carry it." if low <= share <= high else
+                   f"beyond {tolerance}: not the tubulars' weight alone."))
 
     def describe(self, lowering: bool) -> str:
         """The report's paragraph: how far out the factor lies, the load the range's end leaves,
