@@ -77,7 +77,7 @@ def test_a_pulls_ends_read_below_the_steady_load_and_a_lowerings_above():
 def test_a_fit_on_single_joints_predicts_stands_better_with_the_ends_read_as_logged():
     """F-4's tubing pulled in single joints (four or five moving samples a stroke: the ends move
     each stroke's median) fitted with its trip in, then F-4_stands' stands (eight samples, which
-    the ends do not move) predicted: closer with the ends read as the logger reads them (0.90 %
+    the ends do not move) predicted: closer with the ends read as the logger reads them (0.93 %
     against 1.09 % of the hook load, docs/field)."""
     source = prepared(load_trip(TRIPS / "F-4.toml"))
     target = prepared(load_trip(TRIPS / "F-4_stands.toml"))
@@ -85,3 +85,20 @@ def test_a_fit_on_single_joints_predicts_stands_better_with_the_ends_read_as_log
     read = score(cross_trip(source, target, PullPredictions(), together).compared).steady_rms_percent
     steady = score(cross_trip(source, target, PullPredictions(learns_ends=False), together).compared)
     assert read < steady.steady_rms_percent - 0.1
+
+
+def test_a_comparison_reads_the_ends_at_its_samples_and_moves_its_figure_by_a_constant():
+    """compare_pull with ends adds them at the stroke's first and last moving samples and moves
+    its figure by the median shift of its number of moving samples, whatever the steady loads'
+    order within the stroke; a stroke judged on its steady samples keeps its figure."""
+    from hookload.field.scoring import compare_pull
+
+    data = prepared(load_trip(TRIPS / "F-4.toml"))
+    ends = StrokeEnds(up=(-10e3, -36e3), down=(0.0, 0.0), strokes=(41, 0))
+    four = next(c for c in data.compared if c.moving.size == 4)
+    read = compare_pull(data.trip, four.pull, data.slips, data.reading, ends)
+    assert (read.predicted_moving - four.predicted_moving).tolist() == pytest.approx([-10e3, 0.0, 0.0, -36e3])
+    assert read.predicted_N == pytest.approx(four.predicted_N - 5e3)
+    assert read.measured_N == four.measured_N
+    assert ends.figure_shift(four) == -5e3
+    assert ends.figure_shift(_samples(UP, [-50e3, 0.0])) == 0.0   # judged on its steady samples: no shift
