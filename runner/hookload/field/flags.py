@@ -21,6 +21,7 @@ SHORTEST_STRETCH = 1       # and every shorter stretch down to one sample, clear
                            # last 3 m (where the string breaks over and the block stops, and the reading
                            # rings): on a log of 1-3 s, whose 3 m of travel holds ten samples, an anomaly of
                            # two or three would otherwise be averaged away
+STRETCH_WORDS = f"stretch of one sample to {OVERPULL_LENGTH_M:g} m of travel"   # what the flag judges, for people
 
 
 def window_samples(trip: Trip, pull: Pull) -> int:

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_json
-from .flags import FLAG_SIGMA, OVERPULL_LENGTH_M
+from .flags import FLAG_SIGMA, STRETCH_WORDS
 from .forecast import FIRST_SCORED_PULL, CrossTrip, PullForecast, TripData
 from .outputs import _figure, _finite_json, _save, _write_csv, finish, split_pulls, title_lines
 from .scoring import expected_pairs, expected_rms, score
@@ -199,11 +199,11 @@ def plot_forecast(forecasts: list[PullForecast], title: str, path: Path, left_ou
     for axis in (loads, errors):
         axis.grid(alpha=0.3)
     loads.plot([], [], "^", ms=4, mfc="none", color="tab:red", ls="none",   # the right panel's triangles, in the legend
-               label=f"highest {OVERPULL_LENGTH_M:g} m stretch over the updated band (right)")
+               label=f"highest {STRETCH_WORDS} over the updated band (right)")
     finish(figure, loads, "Points: each pull's measured hook load (kN, the median of its moving samples) at the "
                           "bit depth where it starts (m MD); line and band: its forecast made before the pull, from "
-                          "the pulls before it, and the forecast band; dashed red: the flag limit, where a stretch "
-                          f"of {OVERPULL_LENGTH_M:g} m standing beyond the band updated with the pull's other samples "
+                          "the pulls before it, and the forecast band; dashed red: the flag limit, where a "
+                          f"{STRETCH_WORDS} standing beyond the band updated with the pull's other samples "
                           "is flagged (right: each pull's highest stretch, triangles); right: measured minus "
                           "forecast (kN). A band wider than the axis is named at its edge.", ncol=3)
     return _save(figure, path)

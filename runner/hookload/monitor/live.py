@@ -46,7 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from ..field.calibration import applied
-from ..field.flags import OVERPULL_LENGTH_M, overpull_statistic, window_samples
+from ..field.flags import STRETCH_WORDS, overpull_statistic, window_samples
 from ..field.forecast import Fit, OnePullAhead, PullForecast, TripData, expected_pull, prepared_priors, stretch_scatter
 from ..field.friction_trend import BASELINE_PULLS, CUSUM_H, FrictionTrend, friction_trend
 from ..field.model import check_model, steady_pulling_load
@@ -351,7 +351,7 @@ class Monitor:
         if raised_now:
             events.append(self._alarm("overpull", key, moment,
                                       f"overpull on pull {pull.number}: {forecast.overpull_N / 1e3:.1f} kN over the "
-                                      f"forecast over {OVERPULL_LENGTH_M:g} m of travel (limit "
+                                      f"forecast over its highest {STRETCH_WORDS} (limit "
                                       f"{forecast.flag_limit_N / 1e3:.1f} kN), from {pull.bit_depth_start_m:.1f} m",
                                       {"pull": pull.number, "size_kN": _kn(forecast.overpull_N),
                                        "bit_depth_m": pull.bit_depth_start_m}))
@@ -418,7 +418,7 @@ class Monitor:
         pull, error, band = forecast.pull, forecast.measured_N - forecast.predicted_N, forecast.band_N
         if abs(error) <= band:
             if f"overpull-{pull.number}" in self.raised or forecast.flagged:
-                return (f"inside the band as a whole; overpull alarm: its highest {OVERPULL_LENGTH_M:g} m of travel "
+                return (f"inside the band as a whole; overpull alarm: its highest {STRETCH_WORDS} "
                         f"stands {forecast.overpull_N / 1e3:.1f} kN over the forecast, over the flag limit "
                         f"{forecast.flag_limit_N / 1e3:.1f} kN"), 0.0
             return "inside the band", 0.0
@@ -428,14 +428,14 @@ class Monitor:
         if error > 0:
             if f"overpull-{pull.number}" in self.raised or forecast.flagged:
                 return f"{words}: overpull alarm", beyond
-            return (f"{words}; no alarm: its highest {OVERPULL_LENGTH_M:g} m of travel stands "
+            return (f"{words}; no alarm: its highest {STRETCH_WORDS} stands "
                     f"{forecast.overpull_N / 1e3:.1f} kN over the forecast, under the flag limit "
                     f"{forecast.flag_limit_N / 1e3:.1f} kN"), beyond
         if f"slack_off-{pull.number}" in self.raised:
             return f"{words}: slack-off alarm", beyond
         under, limit = overpull_statistic(-forecast.compared.measured_steady, -forecast.compared.predicted_steady,
                                           window_samples(trip, pull), forecast.sigma_N, forecast.scatter_N)
-        return (f"{words}; no alarm: its lowest {OVERPULL_LENGTH_M:g} m of travel stands {under / 1e3:.1f} kN "
+        return (f"{words}; no alarm: its lowest {STRETCH_WORDS} stands {under / 1e3:.1f} kN "
                 f"under the forecast, under the slack-off limit {SLACK_OFF_MULTIPLE * limit / 1e3:.1f} kN "
                 f"({SLACK_OFF_MULTIPLE:g} flag limits: where a stroke ends the string is set down)"), beyond
 
