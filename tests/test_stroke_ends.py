@@ -51,6 +51,11 @@ def test_the_ends_land_on_the_first_and_last_moving_samples_and_move_a_short_str
     assert ends.median_shift(UP, 5) == 0.0              # none on five: both ends read below the rest
     assert ends.median_shift(DOWN, 4) == 14e3
     assert ends.median_shift(UP, 2) == 0.0
+    rng = np.random.default_rng(7)
+    for first, last in [*rng.normal(0.0, 3e4, (20, 2)), (-1e3, 2e3), (0.0, 5e3)]:
+        mixed = StrokeEnds(up=(float(first), float(last)), strokes=(5, 0))
+        for samples in range(3, 10):   # the median of the stroke's samples, the inner ones at zero
+            assert mixed.median_shift(UP, samples) == float(np.median([first, *[0.0] * (samples - 2), last]))
 
 
 def test_a_pulls_ends_read_below_the_steady_load_and_a_lowerings_above():

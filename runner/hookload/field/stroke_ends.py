@@ -55,9 +55,8 @@ class StrokeEnds:
         both ends read below it on a pull)."""
         if samples < MIN_MOVING:
             return 0.0
-        added = np.zeros(samples)
-        added[0], added[-1] = self.up if direction == UP else self.down
-        return float(np.median(added))
+        first, last = self.up if direction == UP else self.down
+        return _median_of_ends(first, last, samples)
 
     def figure_shift(self, compared) -> float:
         """What the ends move the figure of the stroke ``compared`` (:class:`scoring.PullSamples`)
@@ -79,6 +78,16 @@ class StrokeEnds:
 
 
 NO_ENDS = StrokeEnds()
+
+
+def _median_of_ends(first: float, last: float, samples: int) -> float:
+    """The median of ``samples`` (>= 3) values, ``first``, ``samples - 2`` zeros and ``last``, as
+    numpy.median gives it, at a fraction of its cost on the fits' many strokes: from five on the
+    middle is a zero whatever the ends."""
+    if samples >= 5:
+        return 0.0
+    values = sorted((first, last, *(0.0,) * (samples - 2)))
+    return values[1] if samples == 3 else 0.5 * (values[1] + values[2])
 
 
 def learned(compared: Iterable) -> StrokeEnds:
