@@ -368,8 +368,11 @@ def _crossed_uncaught(trip: Trip, forecasts: list[PullForecast], upto: int, dept
     able = [e for e in elements if direction in e.catches]
     offsets = np.array([e.offset_m for e in able])
     wide = np.array([e.od_m for e in able])[None, :] >= widths[:, None]
-    # each element at each candidate depth, in the order the stroke's bit depths reach it
-    ahead = -direction * (depths[:, None] + offsets[None, :])
+    # each element at each candidate depth, in the order the stroke's bit depths reach it, sorted
+    # once so that a stroke finds the pairs it meets by bisection
+    ahead = (-direction * (depths[:, None] + offsets[None, :])).ravel()
+    order = np.argsort(ahead, kind="stable")
+    ranked = ahead[order]
     counts = np.zeros((depths.size, 2), dtype=int)
     for forecast in forecasts[:upto]:
         c = forecast.compared
@@ -382,10 +385,12 @@ def _crossed_uncaught(trip: Trip, forecasts: list[PullForecast], upto: int, dept
         # the first moving sample at which each element has reached each candidate depth: met
         # inside the stroke where that is neither its first sample nor none of them
         reached = -direction * (np.minimum.accumulate(depth) if direction == UP else np.maximum.accumulate(depth))
-        point, element = np.nonzero((ahead > reached[0]) & (ahead <= reached[-1]))
-        if point.size == 0:
+        pairs = order[np.searchsorted(ranked, reached[0], side="right"):np.searchsorted(ranked, reached[-1],
+                                                                                          side="right")]
+        if pairs.size == 0:
             continue
-        uncaught = quiet[np.searchsorted(reached, ahead[point, element], side="left")]
+        point, element = np.divmod(pairs, offsets.size)
+        uncaught = quiet[np.searchsorted(reached, ahead[pairs], side="left")]
         met_wide = wide[point, element]
         counts[:, 0] += np.bincount(point[uncaught & met_wide], minlength=depths.size)
         counts[:, 1] += np.bincount(point[uncaught & ~met_wide], minlength=depths.size)

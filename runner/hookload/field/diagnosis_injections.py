@@ -118,19 +118,18 @@ def signature(trip: Trip, forecasts: list[PullForecast], restriction: Restrictio
     caught = 0
     if restriction.kind in FIXED_KINDS:
         spacing = connection_spacing_m(trip)
-        catching = {direction: _catching(trip, restriction, direction) for direction in {f.pull.direction
-                                                                                        for f in forecasts}}
+        offsets = {direction: np.array([e.offset_m for e in _catching(trip, restriction, direction)])
+                   for direction in {f.pull.direction for f in forecasts}}
         for index, forecast in enumerate(forecasts):
             moving = forecast.compared.moving
             delta = np.zeros(moving.size)
             direction = forecast.pull.direction
-            meetings = []
-            for element in catching[direction]:
-                at = bit[moving] - element.offset_m
-                reached = np.flatnonzero(direction * (restriction.depth_m - at) >= 0.0)
-                before = bit[max(forecast.pull.start - 1, 0)] - element.offset_m
-                if reached.size and direction * (restriction.depth_m - before) < 0.0:
-                    meetings.append(int(reached[0]))
+            # each catching element's hole depth at the moving samples (elements x samples): it meets
+            # the restriction at the first sample it has reached it, if it had not before the stroke
+            reached = direction * (restriction.depth_m - (bit[moving][None, :] - offsets[direction][:, None])) >= 0.0
+            before = bit[max(forecast.pull.start - 1, 0)] - offsets[direction]
+            met = reached.any(axis=1) & (direction * (restriction.depth_m - before) < 0.0)
+            meetings = np.argmax(reached, axis=1)[met].tolist() if moving.size else []
             held = held_samples(trip, forecast, restriction.span, spacing) if meetings else 0
             for first in sorted(meetings):   # in the order the elements meet it
                 size = restriction.size_N * (1.0 + 0.5 * caught if restriction.kind == "tight_hole" else 1.0)
