@@ -27,6 +27,11 @@ from .trip import Friction, Trip
 
 INTERNAL_STEP_S = 0.01   # s, the model's step: within 0.6 kN of a 2 ms step on F-4 (tests/test_field.py)
 SUB_STEP_S = 0.1         # s, block motion at constant velocity
+# m, how far an element moves before its direction and curvature in the well are evaluated again
+# (the model's geometry_refresh_distance): the replayed hook load moves from the evaluation at every
+# step by 14-27 N at the log samples of three F-4 strokes (tests/test_field.py), at most 0.8 kN anywhere
+# along F-4's 41 strokes and F-4_tripin's 13 (RMS 35 N), in a third less time
+GEOMETRY_REFRESH_M = 0.1
 
 
 @dataclass(frozen=True)
@@ -92,20 +97,23 @@ def _hermite(t0: float, t1: float, x0: float, x1: float, v0: float, v1: float, t
 
 
 def simulate_trace(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_S,
-                   restrictions: str = "") -> tuple[np.ndarray, np.ndarray]:
+                   restrictions: str = "", geometry_refresh: float = GEOMETRY_REFRESH_M
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """The dynamic model's hook load (N) through ``pull``, from the log sample before its first
     moving one to its last, at the end of every sub-step of :data:`SUB_STEP_S` (and at each log
     sample): times (s) and loads.  Between samples the block follows the monotone cubic through
     its measured positions (so its velocity has no jumps, which would send waves down the string
     that the real block does not), at a constant velocity over each sub-step.  ``restrictions``:
-    the model's parameter of that name (zones that resist the string, e.g. a ledge)."""
+    the model's parameter of that name (zones that resist the string, e.g. a ledge);
+    ``geometry_refresh`` its ``geometry_refresh_distance`` (m, 0: the geometry at every step)."""
     log = trip.log
     first = max(pull.start - 1, 0)
     time = log.time_s[first:pull.end + 1]
     block = log.channels["block_position"][first:pull.end + 1]
     slopes = monotone_slopes(time, block)
     flow = log.channels.get("flow_in")
-    model = hook_load_model(trip, pull.bit_depth_start_m, max_internal_step=internal_step, restrictions=restrictions)
+    model = hook_load_model(trip, pull.bit_depth_start_m, max_internal_step=internal_step, restrictions=restrictions,
+                            geometry_refresh_distance=geometry_refresh)
     times, loads = [float(time[0])], [model.outputs()["hook_load"]]
     for k in range(time.size - 1):
         pumped = float(flow[first + k]) if flow is not None and np.isfinite(flow[first + k]) else 0.0
@@ -120,10 +128,11 @@ def simulate_trace(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_
     return np.array(times), np.array(loads)
 
 
-def simulate_pull(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_S, restrictions: str = "") -> np.ndarray:
+def simulate_pull(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_S, restrictions: str = "",
+                  geometry_refresh: float = GEOMETRY_REFRESH_M) -> np.ndarray:
     """Predicted hook load (N) at the log samples of ``pull`` (its first moving one to its last):
     :func:`simulate_trace` at the log's own times."""
-    times, loads = simulate_trace(trip, pull, internal_step, restrictions)
+    times, loads = simulate_trace(trip, pull, internal_step, restrictions, geometry_refresh)
     samples = trip.log.time_s[pull.start:pull.end + 1]
     return loads[np.searchsorted(times, samples)]
 
