@@ -303,6 +303,8 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
 
     scale = PULL_SCATTER_N
     predicted = predictions(values)
+    if not names:   # nothing to fit (a candidate that fixes the one value a trip fits): the trip's values
+        return Fit(names, values, np.zeros((0, 0)), scale_of(measured - predicted), len(rows), 0, means, sds)
     jac = jacobian(values)
     done = 0
     for done in range(1, ITERATIONS + 1):
