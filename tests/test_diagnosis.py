@@ -28,11 +28,11 @@ def f9_tubing():
 def test_the_string_tally_gives_a_connection_at_every_joint_top(f9_tubing):
     trip, _ = f9_tubing
     elements = string_elements(trip)
-    joint = trip.string[0].joint_length_m
+    joint = trip.string[-1].joint_length_m
     connections = [e for e in elements if "connection" in e.name]
     assert elements[0].name == "bit" and elements[0].offset_m == 0.0
     assert np.allclose(np.diff([e.offset_m for e in connections]), joint)
-    assert connections[0].od_m == trip.string[0].connection.od_m
+    assert connections[0].od_m == trip.string[-1].connection.od_m
 
 
 def test_a_ledge_is_found_fixed_in_the_hole_at_its_depth_and_the_clean_log_is_not_diagnosed(f9_tubing):
@@ -46,7 +46,7 @@ def test_a_ledge_is_found_fixed_in_the_hole_at_its_depth_and_the_clean_log_is_no
     assert found.strokes_to_right is not None and found.strokes_to_right <= 3
     [named] = [d for d in diagnose(trip, injections.injected(trip, forecasts, ledge)) if d.kind == "ledge"]
     depths = sorted(c.depth_m for c in named.candidates)   # the joints repeat the candidates one joint apart
-    assert np.allclose(np.diff(depths), trip.string[0].joint_length_m, atol=1.0)
+    assert np.allclose(np.diff(depths), trip.string[-1].joint_length_m, atol=1.0)
     # the same catches with the bit depth shifted by 3 m put the restriction 3 m off
     shifted = dict(trip.log.channels)
     shifted["bit_depth"] = trip.log.channels["bit_depth"] + 3.0
@@ -296,7 +296,7 @@ def test_a_fixed_restriction_holds_one_connection_at_a_time(f9_tubing):
     string's connection spacing: a longer one would always hold one (continuous drag)."""
     trip, forecasts = f9_tubing
     spacing = injections.connection_spacing_m(trip)
-    assert spacing == pytest.approx(trip.string[0].joint_length_m, abs=0.01)
+    assert spacing == pytest.approx(trip.string[-1].joint_length_m, abs=0.01)
     fast = max(forecasts, key=lambda f: injections.cruise_speed(trip, f))
     speed = injections.cruise_speed(trip, fast)
     assert injections.held_length_m(trip, speed, 100, spacing) == pytest.approx(0.5 * spacing)

@@ -87,6 +87,21 @@ def test_the_replay_step_is_converged(f4):
     assert np.max(np.abs(coarse - fine)) < 2e3
 
 
+def test_the_replay_keeps_each_elements_geometry_at_no_cost_to_its_loads(f4):
+    """The replay evaluates an element's direction and curvature again each GEOMETRY_REFRESH_M of
+    its travel: at the log samples of three F-4 strokes within 14-27 N of the evaluation at every
+    step (measured), so within 100 N; a 5 m refresh moves them by 450-650 N and fails."""
+    trip, pulls, _ = f4
+    for pull in (pulls[0], pulls[11], pulls[25]):
+        exact = simulate_pull(trip, pull, geometry_refresh=0.0)
+        kept = simulate_pull(trip, pull)
+        coarse = simulate_pull(trip, pull, geometry_refresh=5.0)
+        print(f"pull {pull.number}: kept geometry {np.max(np.abs(kept - exact)):.0f} N, "
+              f"5 m {np.max(np.abs(coarse - exact)):.0f} N")
+        assert np.max(np.abs(kept - exact)) < 100.0
+        assert np.max(np.abs(coarse - exact)) > 100.0
+
+
 @pytest.fixture(scope="module")
 def two_holes(f4):
     """A synthetic well: vertical to 500 m, built to 60 deg at 1500 m and held, cased to 3000 m;
@@ -483,18 +498,55 @@ def test_a_factor_outside_the_published_range_is_weighed_against_its_standard_er
     """Where a trip's fitted cased-hole factor lies outside 0.1-0.4 the report says how many of
     its standard errors it lies out and what load the range's nearest end leaves, with that mean's
     standard error: F-7 fits 0 (2.1 standard errors below 0.1, which leaves 3.3 +/- 0.4 kN), F-7's
-    trip in 0.075 (0.4 of them; 1.8 +/- 1.2 kN: inside the scatter), F-9's tubing 1 +/- 19 (no
-    factor is told apart, yet 0.4 leaves 17 +/- 1.7 kN)."""
+    trip in 0.075 (0.4 of them; 1.8 +/- 1.2 kN: inside the scatter), F-9's tubing, its factor fitted
+    in place of its lower end's mass, 1 +/- 19 (no factor is told apart, yet 0.4 leaves 17 +/- 1.7 kN)."""
     from hookload.field.calibration import calibrate
     from hookload.field.report import SURELY_OUT, _missing_load
 
     trip = load_trip(TRIPS / f"{name}.toml")
     pulls, _ = find_pulls(trip)
-    missing = _missing_load(calibrate(trip, pulls, trip.calibrate), pulls)
+    missing = _missing_load(calibrate(trip, pulls, ("cased_hole",)), pulls)
     print(f"{name}: {missing}")
     assert missing is not None
     assert (missing.standard_errors >= SURELY_OUT) == factor_out
     assert (abs(missing.load_N) >= SURELY_OUT * missing.load_error_N) == load_out
+
+
+def test_a_vertical_holes_pick_up_loads_weigh_the_string_not_its_friction():
+    """F-9_tubing's hole is vertical: its lower end's mass (the load its trip file models there)
+    fitted one pull ahead scores 0.98 % from the sixth pull (measured), the tubing alone with its
+    friction factor fitted 2.45 %: the first at most half the second, which the factor fitted in
+    place of the lower end fails."""
+    from hookload.field.forecast import FIRST_SCORED_PULL, one_pull_ahead, prepared
+    from hookload.field.scoring import score
+
+    trip = load_trip(TRIPS / "F-9_tubing.toml")
+    assert trip.calibrate == ("bha_linear_mass",) and trip.string[0].bha
+    tubing_alone = dataclasses.replace(trip, string=trip.string[1:], calibrate=("cased_hole",))
+    scores = {}
+    for name, fitted in (("lower end", trip), ("factor", tubing_alone)):
+        forecasts = one_pull_ahead(prepared(fitted), [])
+        scores[name] = score([f.compared for f in forecasts[FIRST_SCORED_PULL - 1:]]).steady_rms_percent
+    print(scores)
+    assert 2.0 * scores["lower end"] <= scores["factor"]
+
+
+def test_a_fitted_weight_is_weighed_against_the_tubular_files_and_its_tolerance():
+    """The report's words on a fitted section mass: F-4's 7 in tubing, fitted with its trip in,
+    weighs 12.5 % less than the tubular file's plain body, beyond API 5CT's tolerance; at the file's
+    mass the words say within it; a trip that fits no section mass gets none."""
+    from hookload.field.report import fitted_weight_words
+
+    trip = load_trip(TRIPS / "F-4.toml")
+    pulls, _ = find_pulls(trip)
+    fit = calibrate(trip, pulls[:12], ("cased_hole", "section_linear_mass"))
+    words = fitted_weight_words(trip, fit)
+    print(words)
+    assert "of the trip file's 42 kg/m: beyond the mass tolerance of API 5CT tubulars" in words
+    at_file = dataclasses.replace(fit, values={**fit.values, "section_linear_mass": 42.0})
+    assert "+0.0 % of the trip file's 42 kg/m: within the mass tolerance" in fitted_weight_words(trip, at_file)
+    f7 = load_trip(TRIPS / "F-7.toml")
+    assert fitted_weight_words(f7, calibrate(f7, find_pulls(f7)[0][:6], f7.calibrate)) == ""
 
 
 @pytest.mark.parametrize("standard_errors, load_kN, words", [

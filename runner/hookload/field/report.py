@@ -25,7 +25,7 @@ import numpy as np
 from hookload_physics import drawworks
 
 from ..atomic import write_with
-from .calibration import Calibration, calibrate, write_result
+from .calibration import SECTION_MASS, Calibration, calibrate, fitted_section, write_result
 from .buckling import Buckling, slack_off_buckling
 from .drawworks import EmptyBlock, empty_block, sensor_name
 from .model import GRAVITY, STEEL_DENSITY
@@ -67,6 +67,7 @@ class TripReport:
     left_out: list[LeftOut]
     buckling: Buckling | None = None
     missing_load: MissingLoad | None = None   # a fitted cased-hole factor outside the plausible range
+    fitted_weight: str = ""   # a fitted section mass against the trip file's (fitted_weight_words)
 
 
 def fitted_slope(depths: np.ndarray, loads: np.ndarray) -> tuple[float, float]:
@@ -85,7 +86,8 @@ def _vertical(trip: Trip) -> bool:
     return bool(np.all(trip.trajectory.inclination_deg[inside] < VERTICAL_DEG))
 
 
-def _targets(trip: Trip, calibration: Calibration, result: Replay) -> list[Target]:
+def _targets(trip: Trip, calibration: Calibration, result: Replay, file_trip: Trip) -> list[Target]:
+    """The trip's targets, ``trip`` the fitted one (``calibration.trip``), ``file_trip`` as its file has it."""
     facts = summary(result)
     targets = [Target("steady pulling load error RMS", f"{facts['rms_error_percent']:.2f} % "
                       f"({facts['rms_error_kN']:.1f} kN)", f"<= {RMS_LIMIT_PERCENT:g} %",
@@ -114,10 +116,12 @@ def _targets(trip: Trip, calibration: Calibration, result: Replay) -> list[Targe
         implied = top.linear_mass_kg_per_m * slope / buoyed
         spread = (f" +/- {error / 1e3:.3f} (standard error over {depths.size} pulls: "
                   f"{100.0 * error / buoyed:.0f} % of the buoyed weight)") if math.isfinite(error) else ""
+        stated = file_trip.string[-1].linear_mass_kg_per_m
+        states = (f"the trip file states {stated:g}" if stated == top.linear_mass_kg_per_m else
+                  f"the fit gives {top.linear_mass_kg_per_m:.1f}, the trip file states {stated:g}")
         targets.append(Target(f"slope of the measured pulling load against bit depth vs the buoyed weight of the "
                               f"{top.name}", f"{slope / 1e3:.3f}{spread} vs {buoyed / 1e3:.3f} kN/m ({off:+.0f} %: "
-                              f"the slope implies {implied:.1f} kg/m, the trip file states "
-                              f"{top.linear_mass_kg_per_m:g})",
+                              f"the slope implies {implied:.1f} kg/m, {states})",
                               f"within {SLOPE_LIMIT_PERCENT:g} %", abs(off) <= SLOPE_LIMIT_PERCENT))
     return targets
 
@@ -141,16 +145,18 @@ def report_trip(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], out: Pa
     ideal_together = [replace(other, trip=replace(other.trip, hook_load_sensor=drawworks.DEADLINE,
                                                   sheave_efficiency=1.0)) for other in together]
     ideal_deadline = calibrate(ideal, used, trip.calibrate, together=ideal_together) if ideal != trip else None
-    return TripReport(calibration.trip, calibration, result, _targets(calibration.trip, calibration, result),
+    return TripReport(calibration.trip, calibration, result, _targets(calibration.trip, calibration, result, trip),
                       block, float(block.at_rest_N * drawworks.reading_gain(
                           trip.number_of_lines, trip.sheave_efficiency, 1.0, trip.hook_load_sensor)), ideal_deadline,
                       left_out(trip, all_pulls(trip)[0]), _deepest_slack_off(calibration.trip, pulls),
-                      _missing_load(calibration, used))
+                      _missing_load(calibration, used), fitted_weight_words(trip, calibration))
 
 
 PLAUSIBLE_CASED_HOLE = (0.10, 0.40)   # steel in cased hole, water-based fluid (Johancsik et al. 1984, SPE-11380)
 MASS_TOLERANCE = (-0.035, 0.065)   # a tubular's mass against its nominal one (API Spec 5CT, tolerances on mass)
 SURELY_OUT = 2.0   # standard errors beyond which a factor, or the load it stands for, is outside the range
+TOLERANCE_WORDS = (f"the mass tolerance of API 5CT tubulars ({100.0 * MASS_TOLERANCE[0]:+.1f} to "
+                   f"{100.0 * MASS_TOLERANCE[1]:+.1f} % of the nominal weight)")
 
 
 @dataclass(frozen=True)
@@ -175,12 +181,10 @@ class MissingLoad:
             return ""
         share = self.load_N / self.string_weight_N
         low, high = MASS_TOLERANCE
-        tolerance = (f"the mass tolerance of API 5CT tubulars ({100.0 * low:+.1f} to {100.0 * high:+.1f} % of the "
-                     "nominal weight)")
         return (f" It is {100.0 * share:+.1f} % of the string's weight as read ({self.string_weight_N / 1e3:.0f} kN): "
-                + (f"within {tolerance}, so a string {'lighter' if share < 0 else 'heavier'} than its nominal weight "
-                   "by that much would carry it." if low <= share <= high else
-                   f"beyond {tolerance}: not the tubulars' weight alone."))
+                + (f"within {TOLERANCE_WORDS}, so a string {'lighter' if share < 0 else 'heavier'} than its nominal "
+                   "weight by that much would carry it." if low <= share <= high else
+                   f"beyond {TOLERANCE_WORDS}: not the tubulars' weight alone."))
 
     def describe(self, lowering: bool) -> str:
         """The report's paragraph: how far out the factor lies, the load the range's end leaves,
@@ -224,6 +228,26 @@ def _missing_load(calibration: Calibration, strokes: list[Pull]) -> MissingLoad 
     error = float(np.std(difference, ddof=1) / math.sqrt(difference.size)) if difference.size > 1 else math.nan
     return MissingLoad(bound, abs(value - bound) / calibration.standard_errors["cased_hole"],
                        float(np.mean(difference)), error, float(np.mean(measured)) - calibration.trip.travelling_weight)
+
+
+def fitted_weight_words(trip: Trip, calibration: Calibration) -> str:
+    """The fitted mass per metre of the section the trip file marks ``fitted_mass`` against the
+    file's (``trip`` as its file has it) and the tubulars' mass tolerance (:data:`MASS_TOLERANCE`),
+    for the report; empty where no section's mass is fitted."""
+    value = calibration.values.get(SECTION_MASS)
+    if value is None:
+        return ""
+    section = trip.string[fitted_section(trip)]
+    share = value / section.linear_mass_kg_per_m - 1.0
+    low, high = MASS_TOLERANCE
+    sure = abs(share) * section.linear_mass_kg_per_m >= SURELY_OUT * calibration.standard_errors[SECTION_MASS]
+    return (f"The {section.name}'s weight in the hole as fitted, {value:.2f} +/- "
+            f"{calibration.standard_errors[SECTION_MASS]:.2f} kg/m, is {100.0 * share:+.1f} % of the trip file's "
+            f"{section.linear_mass_kg_per_m:g} kg/m: "
+            + (f"within {TOLERANCE_WORDS}." if low <= share <= high else
+               f"beyond {TOLERANCE_WORDS}{'' if sure else ' (by less than ' + f'{SURELY_OUT:g} standard errors)'}: "
+               "not the tubulars' weight alone; a load the trip file leaves out (the fluid inside the string, an item "
+               "at its lower end, the reading) is carried by the weight fitted."))
 
 
 def _deepest_slack_off(trip: Trip, pulls: list[Pull]) -> Buckling | None:
@@ -295,6 +319,8 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
                   "block height" + (f" ({block.line_drift_N_per_m / 1e3:+.3f} kN per metre between the block parked at the "
                                     "floor and at the top: the drill line's weight)"
                                     if math.isfinite(block.line_drift_N_per_m) else "") + ".")
+    if report.fitted_weight:
+        lines += ["", report.fitted_weight]
     if report.missing_load is not None:
         lines += ["", report.missing_load.describe(any(r.pull.lowering for r in result.pulls))]
     if report.buckling is not None:
