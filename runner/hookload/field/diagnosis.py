@@ -94,9 +94,12 @@ class Element:
 
 def string_elements(trip: Trip) -> list[Element]:
     """The string's diameter changes from the bit up, with the bit at the trip's deepest depth:
-    the bit, each section's joints' connections (one at the top of every joint), and each
-    boundary between sections of different outer diameter."""
-    elements = [Element("bit", 0.0, trip.string[0].od_m, (DOWN, UP) if trip.string[0].bha else (DOWN,))]
+    the bit (its face running in; pulling too where it is a BHA wider than the pipe above it, whose
+    gauge meets what the pipe passes), each section's joints' connections (one at the top of every
+    joint), and each boundary between sections of different outer diameter."""
+    lowest = trip.string[0]
+    wider = len(trip.string) == 1 or lowest.od_m > trip.string[1].od_m
+    elements = [Element("bit", 0.0, lowest.od_m, (DOWN, UP) if lowest.bha and wider else (DOWN,))]
     bottom = 0.0
     below = sum(s.length_m for s in trip.string[:-1])
     for index, section in enumerate(trip.string):

@@ -211,8 +211,10 @@ def field_section(rows: list[tuple[Trip, object, FrictionTrend]]) -> list[str]:
 
 
 def joint_length_m(trip: Trip) -> float:
-    """The string's joint length (m): the median of its sections' that have one."""
-    return float(np.median([s.joint_length_m for s in trip.string if s.joint_length_m]))
+    """The string's joint length (m): the median of its pipe's sections' (a BHA, one piece, has no
+    joints; a string of BHA alone, its sections')."""
+    pipe = [s.joint_length_m for s in trip.string if s.joint_length_m and not s.bha]
+    return float(np.median(pipe or [s.joint_length_m for s in trip.string if s.joint_length_m]))
 
 
 def depth_target_m(trip: Trip) -> float:
