@@ -133,3 +133,22 @@ def test_without_a_compiler_the_variables_and_every_help_work(tmp_path):
     """)
     done = _without_compiler(helps, tmp_path / "helps")
     assert done.returncode == 0 and done.stderr.strip() == str([0] * (len(SUBCOMMANDS) + 1)), done.stderr
+
+
+@pytest.mark.parametrize("given, expected", [(None, "1"), ("3", "3")])
+def test_a_command_runs_numpy_with_one_blas_thread_unless_the_user_says_otherwise(given, expected):
+    """The fits' linear algebra is of a few parameters: BLAS's threads would only spin beside the C
+    solves, so a command sets OPENBLAS_NUM_THREADS to 1 before numpy loads, and keeps a value the
+    user set."""
+    env = {key: value for key, value in os.environ.items() if key != "OPENBLAS_NUM_THREADS"}
+    if given is not None:
+        env["OPENBLAS_NUM_THREADS"] = given
+    script = textwrap.dedent("""
+        import os, sys
+        from hookload.cli import main
+        status = main(["forecast", "no-such-trip.toml"])
+        print(status, os.environ.get("OPENBLAS_NUM_THREADS"))
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, cwd=ROOT,
+                          timeout=120)
+    assert done.stdout.split() == ["2", expected], done.stderr

@@ -184,6 +184,10 @@ def main(argv: list[str] | None = None) -> int:
     file or an output folder that cannot be written, before anything runs; 1 with one line for a
     file that cannot be written as the command runs, such as on a full disk; 1, quietly, when
     standard output is a pipe closed early; 130 with one line for Ctrl-C)."""
+    # The fits' linear algebra is of a few parameters, too small for BLAS's threads, which only
+    # spin beside the physics' C solves and the field report's worker processes (5 % of `hookload
+    # forecast`'s processor time on F-4); a value the user sets is kept.  Before numpy is imported.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     args = build_parser().parse_args(argv)
     log = _log_to_console()
     problem = _folder_problem(args)
