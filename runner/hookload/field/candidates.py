@@ -177,7 +177,8 @@ def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str
         if one_ahead and len(data.pulls) >= ONE_AHEAD_MIN_PULLS:
             priors = [datas[path.resolve()] for path in data.trip.priors if path.resolve() in datas]
             forecasts[data.trip.name] = one_pull_ahead(data, priors, model=PullPredictions(candidate.ends))
-    cross, fitted, model = {}, {}, PullPredictions(candidate.ends)   # one cache: each source's fit is computed once, then remembered
+    # one cache: each source's fit is computed once, then remembered
+    cross, fitted, model = {}, {}, PullPredictions(candidate.ends)
     values = list(datas.values())
     for source in values:
         together = [datas[path.resolve()] for path in source.trip.fitted_with if path.resolve() in datas]

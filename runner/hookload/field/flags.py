@@ -34,7 +34,8 @@ def window_samples(trip: Trip, pull: Pull) -> int:
 
 
 def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
-                    scatter: tuple[float, ...], shortest: int = SHORTEST_STRETCH) -> tuple[int, int, float, float, float]:
+                    scatter: tuple[float, ...], shortest: int = SHORTEST_STRETCH
+                    ) -> tuple[int, int, float, float, float]:
     """The stretch of consecutive samples that stands highest above the band updated with the
     other samples, over its flag limit: stretches of ``shortest`` samples (at least
     :data:`SHORTEST_STRETCH`) and of one more for each further entry of ``scatter`` (e, e_1, e_2,

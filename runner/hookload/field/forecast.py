@@ -137,8 +137,9 @@ def shared_values(values: dict[str, float]) -> dict[str, float]:
 class PullPredictions:
     """Steady predictions of pulls (N) at parameter values, remembered (the fit asks again), the
     strokes' ends read as :attr:`ends` has them (:mod:`stroke_ends`; set by whoever fits: the
-    figures are remembered without them, which move them by a constant of each stroke).  ``learns_ends``: whether the fits that use
-    it learn the ends from the strokes they see, or read every sample as the steady model does."""
+    figures are remembered without them, which move them by a constant of each stroke).
+    ``learns_ends``: whether the fits that use it learn the ends from the strokes they see, or read
+    every sample as the steady model does."""
 
     def __init__(self, learns_ends: bool = True):
         self.learns_ends = learns_ends

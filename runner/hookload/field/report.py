@@ -86,8 +86,9 @@ def _vertical(trip: Trip) -> bool:
     return bool(np.all(trip.trajectory.inclination_deg[inside] < VERTICAL_DEG))
 
 
-def _targets(trip: Trip, calibration: Calibration, result: Replay, file_trip: Trip) -> list[Target]:
-    """The trip's targets, ``trip`` the fitted one (``calibration.trip``), ``file_trip`` as its file has it."""
+def _targets(calibration: Calibration, result: Replay, file_trip: Trip) -> list[Target]:
+    """The targets of the trip fitted (``calibration.trip``), ``file_trip`` as its file has it."""
+    trip = calibration.trip
     facts = summary(result)
     targets = [Target("steady pulling load error RMS", f"{facts['rms_error_percent']:.2f} % "
                       f"({facts['rms_error_kN']:.1f} kN)", f"<= {RMS_LIMIT_PERCENT:g} %",
@@ -145,7 +146,7 @@ def report_trip(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], out: Pa
     ideal_together = [replace(other, trip=replace(other.trip, hook_load_sensor=drawworks.DEADLINE,
                                                   sheave_efficiency=1.0)) for other in together]
     ideal_deadline = calibrate(ideal, used, trip.calibrate, together=ideal_together) if ideal != trip else None
-    return TripReport(calibration.trip, calibration, result, _targets(calibration.trip, calibration, result, trip),
+    return TripReport(calibration.trip, calibration, result, _targets(calibration, result, trip),
                       block, float(block.at_rest_N * drawworks.reading_gain(
                           trip.number_of_lines, trip.sheave_efficiency, 1.0, trip.hook_load_sensor)), ideal_deadline,
                       left_out(trip, all_pulls(trip)[0]), _deepest_slack_off(calibration.trip, pulls),
@@ -240,14 +241,15 @@ def fitted_weight_words(trip: Trip, calibration: Calibration) -> str:
     section = trip.string[fitted_section(trip)]
     share = value / section.linear_mass_kg_per_m - 1.0
     low, high = MASS_TOLERANCE
-    sure = abs(share) * section.linear_mass_kg_per_m >= SURELY_OUT * calibration.standard_errors[SECTION_MASS]
-    return (f"The {section.name}'s weight in the hole as fitted, {value:.2f} +/- "
-            f"{calibration.standard_errors[SECTION_MASS]:.2f} kg/m, is {100.0 * share:+.1f} % of the trip file's "
-            f"{section.linear_mass_kg_per_m:g} kg/m: "
+    error = calibration.standard_errors[SECTION_MASS]
+    unsure = "" if abs(value - section.linear_mass_kg_per_m) >= SURELY_OUT * error else \
+        f" (by less than {SURELY_OUT:g} standard errors)"
+    return (f"The {section.name}'s weight in the hole as fitted, {value:.2f} +/- {error:.2f} kg/m, is "
+            f"{100.0 * share:+.1f} % of the trip file's {section.linear_mass_kg_per_m:g} kg/m: "
             + (f"within {TOLERANCE_WORDS}." if low <= share <= high else
-               f"beyond {TOLERANCE_WORDS}{'' if sure else ' (by less than ' + f'{SURELY_OUT:g} standard errors)'}: "
-               "not the tubulars' weight alone; a load the trip file leaves out (the fluid inside the string, an item "
-               "at its lower end, the reading) is carried by the weight fitted."))
+               f"beyond {TOLERANCE_WORDS}{unsure}: not the tubulars' weight alone; a load the trip file leaves out "
+               "(the fluid inside the string, an item at its lower end, the reading) is carried by the weight "
+               "fitted."))
 
 
 def _deepest_slack_off(trip: Trip, pulls: list[Pull]) -> Buckling | None:
