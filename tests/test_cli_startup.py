@@ -135,11 +135,13 @@ def test_without_a_compiler_the_variables_and_every_help_work(tmp_path):
     assert done.returncode == 0 and done.stderr.strip() == str([0] * (len(SUBCOMMANDS) + 1)), done.stderr
 
 
-@pytest.mark.parametrize("given, expected", [(None, "1"), ("3", "3")])
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="counts the process's threads in /proc (Linux)")
+@pytest.mark.parametrize("given, expected", [(None, "1"), ("2", "2")])
 def test_a_command_runs_numpy_with_one_blas_thread_unless_the_user_says_otherwise(given, expected):
     """The fits' linear algebra is of a few parameters: BLAS's threads would only spin beside the C
     solves, so a command sets OPENBLAS_NUM_THREADS to 1 before numpy loads, and keeps a value the
-    user set."""
+    user set: numpy imported after the command runs with as many threads as that value (OpenBLAS
+    takes no more than the machine's cores; the process has no other thread)."""
     env = {key: value for key, value in os.environ.items() if key != "OPENBLAS_NUM_THREADS"}
     if given is not None:
         env["OPENBLAS_NUM_THREADS"] = given
@@ -147,8 +149,11 @@ def test_a_command_runs_numpy_with_one_blas_thread_unless_the_user_says_otherwis
         import os, sys
         from hookload.cli import main
         status = main(["forecast", "no-such-trip.toml"])
-        print(status, os.environ.get("OPENBLAS_NUM_THREADS"))
+        import numpy
+        threads = next(line.split()[1] for line in open("/proc/self/status") if line.startswith("Threads:"))
+        print(status, os.environ.get("OPENBLAS_NUM_THREADS"), threads)
     """)
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, cwd=ROOT,
                           timeout=120)
-    assert done.stdout.split() == ["2", expected], done.stderr
+    threads = str(min(int(expected), os.cpu_count() or 1))
+    assert done.stdout.split() == ["2", expected, threads], done.stderr
