@@ -101,7 +101,7 @@ def string_elements(trip: Trip) -> list[Element]:
     wider = len(trip.string) == 1 or lowest.od_m > trip.string[1].od_m
     elements = [Element("bit", 0.0, lowest.od_m, (DOWN, UP) if lowest.bha and wider else (DOWN,))]
     bottom = 0.0
-    below = sum(s.length_m for s in trip.string[:-1])
+    below = trip.lower_sections_m
     for index, section in enumerate(trip.string):
         length = section.length_m if section.length_m is not None else trip.deepest_bit_depth - below
         joint = section.joint_length_m or DEFAULT_JOINT_LENGTH

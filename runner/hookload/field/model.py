@@ -55,7 +55,7 @@ def adjusted_linear_mass(section: StringSection) -> float:
 
 def string_sections(trip: Trip, bit_depth: float) -> list[Section]:
     """The trip's string with the bit at ``bit_depth`` (m MD), as model sections from the top down."""
-    below = sum(s.length_m for s in trip.string[:-1])
+    below = trip.lower_sections_m
     sections = []
     for section in reversed(trip.string):
         length = section.length_m if section.length_m is not None else bit_depth - below
@@ -159,7 +159,7 @@ def check_pulls(trip: Trip, pulls) -> None:
     if trip.calibration_pulls is not None and trip.calibration_pulls > len(pulls):
         raise TripError([f"{display_path(trip.path)}: calibration.pulls: {trip.calibration_pulls} pulls, the log has "
                          f"{len(pulls)} to fit on; accepted: at most {len(pulls)}"])
-    below = sum(section.length_m for section in trip.string[:-1])
+    below = trip.lower_sections_m
     shallow = [pull.number for pull in pulls if pull.bit_depth_start_m <= below]
     if shallow:
         raise TripError([f"{display_path(trip.path)}: string.sections: the sections below the top one are {below:g} m "
@@ -185,7 +185,7 @@ class SteadyModel:
         self.sections = string_sections(trip, deepest)
         self.strings = SteadyStrings(self.model, self.sections)
         self._scales: dict[Friction, np.ndarray] = {}
-        self.below = sum(s.length_m for s in trip.string[:-1])
+        self.below = trip.lower_sections_m
         self.joint = trip.string[-1].joint_length_m or DEFAULT_JOINT_LENGTH
         kinds = {(top, bottom): _is_open_hole(h.kind)
                  for h, (top, bottom, _, _) in zip((h for h in trip.hole if h.top_md_m < hole),

@@ -343,6 +343,12 @@ class Trip:
     stroke_medians: tuple[StrokeMedian, ...] = ()
 
     @property
+    def lower_sections_m(self) -> float:
+        """The length (m) of the string's sections below its top one, whose length the bit depth
+        sets: the shallowest bit depth at which the top section still reaches the rig floor."""
+        return float(sum(section.length_m for section in self.string[:-1]))
+
+    @property
     def deepest_bit_depth(self) -> float:
         """The deepest bit depth of the log (m MD)."""
         return float(np.nanmax(self.log.channels["bit_depth"]))
@@ -574,6 +580,20 @@ def drawworks_log(log: TimeLog, other: TimeLog) -> TimeLog:
         return append_window(other, log) if other.start < log.start else append_window(log, other)
     except FieldDataError:
         return log
+
+
+def well_reach(data: dict, path: Path) -> float:
+    """The deepest bit depth (m MD) the trip's well describes, from the table ``data`` of the
+    trip file at ``path`` (:func:`trip_table`): the shallower of its trajectory's last station and
+    its wellbore sections' bottom; infinite where either cannot be read (:func:`load_trip` then
+    says why)."""
+    folder = Path(path).parent
+    try:
+        trajectory = read_trajectory(folder / data["well"]["trajectory"])
+        hole = read_wellbore_geometry(folder / data["well"]["geometry"])
+    except (FieldDataError, OSError):
+        return math.inf
+    return min(float(trajectory.md_m[-1]), max((h.bottom_md_m for h in hole), default=math.inf))
 
 
 def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None = None,
