@@ -64,6 +64,11 @@ class StrokeEnds:
         none where it is taken over its steady ones."""
         return self.median_shift(compared.pull.direction, compared.moving.size) if compared.judged_on_moving else 0.0
 
+    def begun(self) -> StrokeEnds:
+        """The ends known while a stroke goes on: its first moving sample's; which of its samples
+        will be the last is not known until the block stops, so none there."""
+        return StrokeEnds((self.up[0], 0.0), (self.down[0], 0.0), self.strokes)
+
     def as_dict(self) -> dict:
         """The ends in kN (first, last) per direction with their strokes, for the JSON files."""
         return {"up_kN": [value / 1e3 for value in self.up], "down_kN": [value / 1e3 for value in self.down],

@@ -20,8 +20,15 @@ that the offline forecast steps through, on one prediction cache for the whole l
 - ``overpull``: the samples of the pull in progress stand above the forecast band (the statistic
   of :func:`hookload.field.flags.overpull_statistic` on the steady samples so far, the band
   of :func:`hookload.field.forecast.expected_pull`), or the complete pull is flagged;
-- ``slack_off``: the same below the band by SLACK_OFF_MULTIPLE times the limit (weight lost);
+- ``slack_off``: on a pull, weight lost: its samples below the band by SLACK_OFF_MULTIPLE times
+  the limit over at least 3 m of travel (lost weight stays lost; a sample's dip as the block
+  jerks is not it); on a lowering stroke, a set-down: its samples below the band by the flag
+  limit, in progress or when the complete stroke is flagged (the offline flag of a lowering
+  stroke, which judges it for weight lost only);
 - ``dropout``: a required channel missing in DROPOUT_ROWS rows in a row;
+- ``range``: the bit depth read above the rig floor or deeper than the well's trajectory and
+  geometry reach (a glitch of the depth register); such samples are read as missing until it
+  lies within the well again;
 - ``frozen``: the hook load or bit depth the same number in FROZEN_ROWS rows with the string on
   the hook while the block moves more than FROZEN_BLOCK_M (after the set-up, which fixes the
   out-of-slips level);
@@ -46,15 +53,15 @@ from pathlib import Path
 import numpy as np
 
 from ..field.calibration import applied
-from ..field.flags import STRETCH_WORDS, overpull_statistic, window_samples
+from ..field.flags import OVERPULL_LENGTH_M, SHORTEST_STRETCH, STRETCH_WORDS, overpull_statistic, window_samples
 from ..field.forecast import Fit, OnePullAhead, PullForecast, TripData, expected_pull, prepared_priors, stretch_scatter
 from ..field.friction_trend import BASELINE_PULLS, CUSUM_H, FrictionTrend, friction_trend
 from ..field.model import check_model, steady_pulling_load
 from ..field.outputs import _finite_json
 from ..field.pulls import Pull, all_pulls, hanging_samples, left_out, out_of_slips_level
 from ..field.scoring import Reading, compare_pull
-from ..field.trip import (FROM_EMPTY_BLOCK, FROM_LOG, FRICTION_FACTORS, ReadOffLogError, Trip, TripError, load_trip,
-                          log_window, rig_description, one_log_problems, trip_table)
+from ..field.trip import (DEFAULT_JOINT_LENGTH, FROM_EMPTY_BLOCK, FROM_LOG, FRICTION_FACTORS, ReadOffLogError, Trip,
+                          TripError, load_trip, log_window, rig_description, one_log_problems, trip_table, well_reach)
 from ..paths import display_path
 from .follow import LiveLog, follower, missing_channels
 from .moves import trace_moves
@@ -137,6 +144,7 @@ class Monitor:
         if several:
             raise MonitorError(several)
         self.log_path = followed_log(self.trip_path, data, log_path)
+        self.reach_m = well_reach(data, self.trip_path)
         self.mnemonics = data["log"].get("mnemonics")
         self.live = LiveLog(self.log_path.name, window.get("start"), window.get("end"))
         self.follower = follower(self.log_path, self.mnemonics)
@@ -206,6 +214,17 @@ class Monitor:
         """The log time of the last row read ('' before the first)."""
         return self._moment(len(self.live) - 1) if len(self.live) else ""
 
+    def _time_log(self):
+        """The log so far with a bit depth beyond the well (above the rig floor, or deeper than its
+        trajectory and geometry reach) read as missing: a glitch of the depth register must not
+        stop the monitor (:meth:`_sensors` raises its alarm), as offline such a log is refused."""
+        log = self.live.time_log()
+        bit = log.channels.get("bit_depth")
+        beyond = False if bit is None else (bit < 0.0) | (bit > self.reach_m)
+        if not np.any(beyond):
+            return log
+        return replace(log, channels={**log.channels, "bit_depth": np.where(beyond, np.nan, bit)})
+
     def _moment(self, index: int) -> str:
         log = self.live.time_log()
         return (log.start + datetime.timedelta(seconds=float(log.time_s[index]))).isoformat()
@@ -270,13 +289,14 @@ class Monitor:
 
     # ----------------------------------------------------------------- judging
     def _judge(self) -> list[Event]:
-        log = self.live.time_log()
+        raw = self.live.time_log()
+        log = self._time_log()
         missing = missing_channels(log)
         if missing:
             raise MonitorError([f"{self.log_path}: has no {', '.join(missing)}; accepted: a log with the channels "
                                 f"hook_load, block_position and bit_depth (the trip's log.mnemonics name them)"])
         events = self._set_up(log) if self.trip is None else []
-        events += self._sensors(log)
+        events += self._sensors(raw)
         if self.trip is None:
             return events
         trip = replace(self.trip, log=log)
@@ -335,7 +355,8 @@ class Monitor:
     def _pull_events(self, trip: Trip, forecast: PullForecast) -> list[Event]:
         pull = forecast.pull
         moment = self._moment(pull.end)
-        key = f"overpull-{pull.number}"
+        alarm = _JUDGED_FOR[pull.lowering]
+        key = f"{alarm}-{pull.number}"
         raised_now = forecast.flagged and key not in self.raised
         verdict, beyond = self._verdict(trip, forecast)
         details = {"pull": pull.number, "bit_depth_m": pull.bit_depth_start_m,
@@ -349,12 +370,23 @@ class Monitor:
                         f"{forecast.predicted_N / 1e3:.1f} +/- {forecast.band_N / 1e3:.1f} kN, measured "
                         f"{forecast.measured_N / 1e3:.1f} kN ({verdict})", details)]
         if raised_now:
-            events.append(self._alarm("overpull", key, moment,
-                                      f"overpull on pull {pull.number}: {forecast.overpull_N / 1e3:.1f} kN over the "
-                                      f"forecast over its highest {STRETCH_WORDS} (limit "
+            name, stands = _flag_words(forecast)
+            events.append(self._alarm(alarm, key, moment,
+                                      f"{name} on {_stroke_words(pull)}: {stands} (limit "
                                       f"{forecast.flag_limit_N / 1e3:.1f} kN), from {pull.bit_depth_start_m:.1f} m",
-                                      {"pull": pull.number, "size_kN": _kn(forecast.overpull_N),
+                                      {"pull": pull.number, "size_kN": _kn(-forecast.overpull_N if pull.lowering
+                                                                           else forecast.overpull_N),
                                        "bit_depth_m": pull.bit_depth_start_m}))
+        lost_key = f"slack_off-{pull.number}"
+        if not pull.lowering and lost_key not in self.raised:   # its latest sample was not judged in progress
+            under, limit = _weight_lost(trip, forecast)
+            if under > limit:
+                events.append(self._alarm("slack_off", lost_key, moment,
+                                          f"weight lost on pull {pull.number}: its lowest {LOST_WORDS} stands "
+                                          f"{under / 1e3:.1f} kN under the forecast (limit {limit / 1e3:.1f} kN), "
+                                          f"from {pull.bit_depth_start_m:.1f} m",
+                                          {"pull": pull.number, "size_kN": _kn(-under),
+                                           "bit_depth_m": pull.bit_depth_start_m}))
         self.active.pop("overpull", None)
         self.active.pop("slack_off", None)
         return events + self._restriction_events(trip, forecast, moment)
@@ -413,36 +445,49 @@ class Monitor:
         return _finite_json({**view, "band_sigma": self.trip.band_sigma})
 
     def _verdict(self, trip: Trip, forecast: PullForecast) -> tuple[str, float]:
-        """Where a complete pull's steady load fell against its band, and, outside it, by how much
-        (N, signed: + above) and which alarm that raised or why none: the words of its pull event."""
+        """Where a complete stroke's steady load fell against its band, and, outside it, by how much
+        (N, signed: + above) and which alarm that raised or why none: the words of its pull event.
+        A pull is judged for an overpull above the band and for weight lost below it, a lowering
+        stroke for a set-down below it (the offline flag's sides)."""
         pull, error, band = forecast.pull, forecast.measured_N - forecast.predicted_N, forecast.band_N
+        flagged = f"{_JUDGED_FOR[pull.lowering]}-{pull.number}" in self.raised or forecast.flagged
+        name, stands = _flag_words(forecast)
+        limit = f"the flag limit {forecast.flag_limit_N / 1e3:.1f} kN"
         if abs(error) <= band:
-            if f"overpull-{pull.number}" in self.raised or forecast.flagged:
-                return (f"inside the band as a whole; overpull alarm: its highest {STRETCH_WORDS} "
-                        f"stands {forecast.overpull_N / 1e3:.1f} kN over the forecast, over the flag limit "
-                        f"{forecast.flag_limit_N / 1e3:.1f} kN"), 0.0
+            if flagged:
+                return f"inside the band as a whole; {name} alarm: {stands}, over {limit}", 0.0
             return "inside the band", 0.0
         beyond = error - math.copysign(band, error)
-        side = "above" if error > 0 else "below"
-        words = f"{abs(beyond) / 1e3:.1f} kN {side} the band"
-        if error > 0:
-            if f"overpull-{pull.number}" in self.raised or forecast.flagged:
-                return f"{words}: overpull alarm", beyond
-            return (f"{words}; no alarm: its highest {STRETCH_WORDS} stands "
-                    f"{forecast.overpull_N / 1e3:.1f} kN over the forecast, under the flag limit "
-                    f"{forecast.flag_limit_N / 1e3:.1f} kN"), beyond
+        words = f"{abs(beyond) / 1e3:.1f} kN {'above' if error > 0 else 'below'} the band"
+        if (error < 0) == pull.lowering:   # the side the stroke's flag judges
+            return (f"{words}: {name} alarm", beyond) if flagged else (f"{words}; no alarm: {stands}, under {limit}",
+                                                                          beyond)
+        if pull.lowering:
+            return f"{words}; no alarm: a lowering stroke is judged for weight lost (a set-down) only", beyond
         if f"slack_off-{pull.number}" in self.raised:
-            return f"{words}: slack-off alarm", beyond
-        under, limit = overpull_statistic(-forecast.compared.measured_steady, -forecast.compared.predicted_steady,
-                                          window_samples(trip, pull), forecast.sigma_N, forecast.scatter_N)
-        return (f"{words}; no alarm: its lowest {STRETCH_WORDS} stands {under / 1e3:.1f} kN "
-                f"under the forecast, under the slack-off limit {SLACK_OFF_MULTIPLE * limit / 1e3:.1f} kN "
-                f"({SLACK_OFF_MULTIPLE:g} flag limits: where a stroke ends the string is set down)"), beyond
+            return f"{words}: weight-lost alarm", beyond
+        under, limit = _weight_lost(trip, forecast)
+        return (f"{words}; no alarm: its lowest {LOST_WORDS} stands {under / 1e3:.1f} kN under the forecast, under "
+                f"the weight-lost limit {limit / 1e3:.1f} kN ({SLACK_OFF_MULTIPLE:g} flag limits: where a stroke "
+                "ends the string is set in the slips)"), beyond
 
     def _pull_in_progress(self, trip: Trip, pull: Pull, slips, fitted: Fit) -> list[Event]:
-        """The pull still going on judged on its samples so far against the fit before it."""
+        """The pull still going on judged on its samples so far against the fit before it, its
+        ends read as the strokes so far read theirs: its first moving sample's, and its last's once
+        a later sample has the block stopped.  Until then the latest sample may be the last (the
+        block stopping within its interval reads as a stroke's end does, tens of kN off the steady
+        load): the pull is judged as it stood a sample before, whose samples all have a moving one
+        after them (:meth:`StrokeEnds.begun`), which delays an alarm by one log interval.  Weight lost while pulling (a parted string, a fish dropped) stays lost: on a pull a
+        slack-off is judged over stretches of at least 3 m of travel, not on a sample's dip as
+        the block jerks; on a lowering stroke a set-down may be short, and is judged as a finished
+        stroke's is."""
         shifted = applied(trip, fitted.as_dict())
-        compared = compare_pull(shifted, pull, slips)
+        ends = self.forecaster.model.ends
+        if pull.end == trip.log.time_s.size - 1:   # still moving: its latest sample may be its last
+            pull, ends = replace(pull, end=pull.end - 1, steady=pull.steady[pull.steady < pull.end]), ends.begun()
+        if pull.steady.size == 0:
+            return []
+        compared = compare_pull(shifted, pull, slips, ends=ends)
         if compared.measured_steady.size == 0:
             return []
         predicted, sigma = expected_pull(trip, fitted, pull.bit_depth_start_m, 0.5 * pull.length_m,
@@ -454,22 +499,24 @@ class Monitor:
         self.live_pull = {"pull": pull.number, "indices": compared.steady.tolist(),
                           "predicted_kN": [v / 1e3 for v in compared.predicted_steady.tolist()],
                           "band_kN": trip.band_sigma * sigma / 1e3, "expected_kN": predicted / 1e3}
+        judged = [("slack_off", "set-down", -1.0, 1.0, SHORTEST_STRETCH)] if pull.lowering else \
+            [("overpull", "overpull", 1.0, 1.0, SHORTEST_STRETCH),
+             ("slack_off", "weight lost", -1.0, SLACK_OFF_MULTIPLE, window)]
         events = []
-        for alarm, sign, words, multiple in (("overpull", 1.0, "over", 1.0),
-                                             ("slack_off", -1.0, "under", SLACK_OFF_MULTIPLE)):
+        for alarm, kind, sign, multiple, shortest in judged:
             key = f"{alarm}-{pull.number}"
             if key in self.raised:
                 continue
             excess, limit = overpull_statistic(sign * compared.measured_steady, sign * compared.predicted_steady,
-                                               window, sigma, scatter)
+                                               window, sigma, scatter, shortest)
             limit *= multiple
             if excess > limit:
                 where = int(compared.steady[-1])
                 depth = float(bit[where])
-                kind = "overpull" if alarm == "overpull" else "slack-off or lost weight"
                 events.append(self._alarm(alarm, key, self._moment(where),
-                                          f"{kind} on pull {pull.number} at {depth:.1f} m: {excess / 1e3:.1f} kN "
-                                          f"{words} the forecast band (limit {limit / 1e3:.1f} kN)",
+                                          f"{kind} on {_stroke_words(pull)} at {depth:.1f} m: {excess / 1e3:.1f} kN "
+                                          f"{'over' if sign > 0 else 'under'} the forecast band (limit "
+                                          f"{limit / 1e3:.1f} kN)",
                                           {"pull": pull.number, "size_kN": _kn(sign * excess), "bit_depth_m": depth}))
         return events
 
@@ -477,16 +524,17 @@ class Monitor:
         """The next pull's expected load from the present bit depth, and the broomstick's curves."""
         bit = trip.log.channels["bit_depth"]
         finite = np.flatnonzero(np.isfinite(bit))
-        if not self.pulls or finite.size == 0:
-            self.next_pull = None
+        depth = float(bit[finite[-1]]) if finite.size else math.nan
+        self.next_pull = None
+        if not self.pulls:
             return
         last = self.pulls[-1]
-        depth = float(bit[finite[-1]])
-        predicted, sigma = expected_pull(trip, fitted, depth, 0.5 * last.length_m, last.speed_m_per_s)
-        self.next_pull = {"bit_depth_m": depth, "predicted_kN": predicted / 1e3,
-                          "band_kN": trip.band_sigma * sigma / 1e3,
-                          "fitted": fitted.as_dict(), "standard_errors": fitted.standard_errors(),
-                          "pulls_fitted": fitted.pulls_used}
+        if depth > trip.lower_sections_m:   # else no bit depth, or the string's lower sections not all in the hole
+            predicted, sigma = expected_pull(trip, fitted, depth, 0.5 * last.length_m, last.speed_m_per_s)
+            self.next_pull = {"bit_depth_m": depth, "predicted_kN": predicted / 1e3,
+                              "band_kN": trip.band_sigma * sigma / 1e3,
+                              "fitted": fitted.as_dict(), "standard_errors": fitted.standard_errors(),
+                              "pulls_fitted": fitted.pulls_used}
         if self.curves is None or self.curves["pulls"] != len(self.pulls):
             self.curves = self._friction_curves(trip, fitted, last)
 
@@ -494,7 +542,12 @@ class Monitor:
         """Steady loads (kN) along the trip's bit depths for a few friction factors and the fitted
         ones, pulling and lowering: the broomstick's curves, both branches."""
         deepest = float(np.nanmax(trip.log.channels["bit_depth"]))
-        shallowest = max(min(p.bit_depth_start_m for p in self.pulls) - 3.0 * last.length_m, 0.0)
+        top_joint = trip.string[-1].joint_length_m or DEFAULT_JOINT_LENGTH
+        # three strokes above the shallowest so far, but not where the top section would be shorter
+        # than a joint beyond the strokes': the model's string ends at the lower sections' top (a
+        # string run in over a tubing longer than three strokes crossed it)
+        started = min(p.bit_depth_start_m for p in self.pulls)
+        shallowest = min(max(started - 3.0 * last.length_m, trip.lower_sections_m + top_joint), started)
         depths = np.linspace(deepest, shallowest, CURVE_POINTS)
         speed, travel = float(np.median([p.speed_m_per_s for p in self.pulls])), 0.5 * last.length_m
         factors = [name for name in fitted.names if name in FRICTION_FACTORS] or ["cased_hole"]
@@ -527,6 +580,15 @@ class Monitor:
                     self._missing[channel] = 0
                     if alarm in self.active:
                         events.append(self._clear(alarm, f"{channel} is read again", index))
+            depth = log.channels["bit_depth"][index]
+            if (depth < 0.0 or depth > self.reach_m) and "range:bit_depth" not in self.active:
+                at = self._moment(index)
+                events.append(self._alarm("range:bit_depth", f"range-bit_depth-{at}", at,
+                                          f"bit depth reads {depth:g} m at {at}, beyond the well (0 to "
+                                          f"{self.reach_m:g} m MD, where its trajectory and geometry end): read as "
+                                          "missing", {"channel": "bit_depth", "value_m": float(depth)}))
+            elif 0.0 <= depth <= self.reach_m and "range:bit_depth" in self.active:
+                events.append(self._clear("range:bit_depth", "the bit depth lies within the well again", index))
             if hanging is None:
                 continue
             for channel in ("hook_load", "bit_depth"):
@@ -559,7 +621,7 @@ class Monitor:
                 if self.next_pull else []}
         if not len(self.live):
             return view
-        log = self.live.time_log()
+        log = self._time_log()
         if self.forecaster is not None:
             for f in self.forecaster.forecasts:
                 view["pulls"].append({"pull": f.pull.number, "bit_depth_m": f.pull.bit_depth_start_m,
@@ -586,6 +648,32 @@ class Monitor:
         if self.live_pull:
             view["live_pull"] = {key: self.live_pull[key] for key in ("pull", "band_kN", "expected_kN")}
         return view
+
+
+_JUDGED_FOR = {False: "overpull", True: "slack_off"}   # a complete stroke's flag: a pull's overpull, a lowering
+                                                      # stroke's set-down (the offline flag, forecast.forecast_pull)
+LOST_WORDS = f"stretch of at least {OVERPULL_LENGTH_M:g} m of travel"   # what weight lost while pulling is judged over
+
+
+def _weight_lost(trip: Trip, forecast: PullForecast) -> tuple[float, float]:
+    """How far (N) a complete pull's lowest stretch of at least 3 m of travel stands under its
+    forecast, and the weight-lost limit (N): SLACK_OFF_MULTIPLE flag limits."""
+    window = window_samples(trip, forecast.pull)
+    under, limit = overpull_statistic(-forecast.compared.measured_steady, -forecast.compared.predicted_steady,
+                                      window, forecast.sigma_N, forecast.scatter_N, window)
+    return under, SLACK_OFF_MULTIPLE * limit
+
+
+def _stroke_words(pull: Pull) -> str:
+    return f"{'lowering stroke' if pull.lowering else 'pull'} {pull.number}"
+
+
+def _flag_words(forecast: PullForecast) -> tuple[str, str]:
+    """The name of what a complete stroke's flag judges and the words of where its statistic stands."""
+    if forecast.pull.lowering:
+        return "set-down", (f"its lowest {STRETCH_WORDS} stands {forecast.overpull_N / 1e3:.1f} kN under the "
+                            "forecast")
+    return "overpull", f"its highest {STRETCH_WORDS} stands {forecast.overpull_N / 1e3:.1f} kN over the forecast"
 
 
 def _prefix(log, rows: int):
