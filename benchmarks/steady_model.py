@@ -160,7 +160,7 @@ def main() -> None:
         per_point = broomstick_s / (DEPTHS * velocities.size)
         print(f"  where the time goes: a solution takes {state.geometry_passes} geometry passes (the element loads at "
               f"the displacements, then every tension in closed form from the bit up, until the displacements move by "
-              f"at most 1e-12 (1 m + the string's length)), {solve_c / state.geometry_passes * 1e6:.1f} us a pass, "
+              f"at most 1e-8 (1 m + the string's length)), {solve_c / state.geometry_passes * 1e6:.1f} us a pass, "
               f"{solve_c / state.geometry_passes / today.string.count * 1e9:.0f} ns an element; making a bit depth's "
               f"string in C {(strings_c - solve_c) * 1e6:.1f} us ({count} bit depths in one call, less the solve), "
               f"the call from Python {(new_s - strings_c) * 1e6:.1f} us; a broomstick point {per_point * 1e6:.1f} us; "

@@ -143,8 +143,9 @@ def steady_sliding(model: HookLoadModel, block_velocity: float, pump_flow_rate: 
     F_n(T) + F_r) = 0 (thesis eqs. 29-32 at zero acceleration), solved from the bit up in one pass,
     the tension T_i at its top in closed form (the root of a quadratic; Newton's method in a bend so
     tight that the balance has more roots); the geometry is re-evaluated at the resulting
-    displacements until they move by at most 1e-12 (1 m + the string's length), which takes two
-    to four passes on the field's trips (``geometry_passes``).  The solution is C
+    displacements until they move by at most 1e-8 (1 m + the string's length), 26 um on a 2.6 km
+    string, which takes two passes on the field's trips (``geometry_passes``; a bound of 1e-12
+    takes three, and moves their hook loads by at most 3e-9 of themselves, 5 mN).  The solution is C
     (``hl_model_steady_sliding`` in model.c, on the element loads of kernel.c that the time
     stepping uses).  Raises
     :class:`OperatingPointError` if V = 0 or the tension-only top spring would have to push.

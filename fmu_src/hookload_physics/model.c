@@ -675,8 +675,10 @@ size_t hl_steady_work_size(int32_t n)
  * thesis eqs. 29-32 at zero acceleration) from the element loads at the displacements, which
  * follow from the tensions: the string top at the travel, each spring j stretched by
  * T_(j+1) / k_j less its stretch at zero displacement (Hooke's law, eqs. 29, 31), m; loads
- * and tensions again at the new displacements until they move by at most 1e-12 (1 m + the
- * string's length).  The hook sits where the top connection carries T_0 (eq. 32, x_hook =
+ * and tensions again at the new displacements until they move by at most 1e-8 (1 m + the
+ * string's length), 26 um on a 2.6 km string: two passes on the field's trips, their hook loads
+ * within 3e-9 of themselves (5 mN) of those a bound of 1e-12 gives with a third pass; the state
+ * is that of the last pass's displacements, whose element loads its tensions balance.  The hook sits where the top connection carries T_0 (eq. 32, x_hook =
  * x_0 + T_0 / k_top - its initial stretch, m); the hook load is the reading of the sensed line
  * (eq. 1 with sheave losses, hl_sensed_line_tension) of the load T_0 + m_block g (eq. 20 at
  * zero acceleration), N. */
@@ -723,7 +725,7 @@ int32_t hl_model_steady_sliding(const hl_model *m, double block_velocity, double
         displacement[i] = string_travel;
         string_length += c->length[i];
     }
-    double tolerance = 1e-12 * (1.0 + string_length);
+    double tolerance = 1e-8 * (1.0 + string_length);
     int settled = 0;
     for (int pass = 0; pass < STEADY_GEOMETRY_PASSES && !settled; pass++) {
         hl_element_loads(c, displacement, velocity, 0.0, pump_flow_rate, noise ? noise : zero, &loads, inner);
@@ -739,9 +741,11 @@ int32_t hl_model_steady_sliding(const hl_model *m, double block_velocity, double
         }
         for (int32_t i = 0; i < n; i++) {
             largest = fmax(largest, fabs(moved[i] - displacement[i]));
-            displacement[i] = moved[i];
         }
         settled = largest <= tolerance;
+        if (!settled) {   /* settled, the displacements stay those whose element loads the tensions balance */
+            memcpy(displacement, moved, (size_t)n * sizeof(double));
+        }
         result->passes = pass + 1;
     }
     if (!settled) {
