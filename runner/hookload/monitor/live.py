@@ -477,10 +477,10 @@ class Monitor:
         a later sample has the block stopped.  Until then the latest sample may be the last (the
         block stopping within its interval reads as a stroke's end does, tens of kN off the steady
         load): the pull is judged as it stood a sample before, whose samples all have a moving one
-        after them (:meth:`StrokeEnds.begun`), which delays an alarm by one log interval.  Weight lost while pulling (a parted string, a fish dropped) stays lost: on a pull a
-        slack-off is judged over stretches of at least 3 m of travel, not on a sample's dip as
-        the block jerks; on a lowering stroke a set-down may be short, and is judged as a finished
-        stroke's is."""
+        after them (:meth:`StrokeEnds.begun`), which delays an alarm by one log interval.  Weight
+        lost while pulling (a parted string, a fish dropped) stays lost: on a pull a slack-off is
+        judged over stretches of at least 3 m of travel, not on a sample's dip as the block jerks;
+        on a lowering stroke a set-down may be short, and is judged as a finished stroke's is."""
         shifted = applied(trip, fitted.as_dict())
         ends = self.forecaster.model.ends
         if pull.end == trip.log.time_s.size - 1:   # still moving: its latest sample may be its last
