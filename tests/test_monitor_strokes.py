@@ -5,10 +5,12 @@ set-down), and a bit depth the model cannot take (the string's lower sections no
 hole, a register's glitch beyond the well) leaves the monitor following."""
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 
+from hookload.cli import main
 from hookload.field.trip import load_trip, trip_table
 from hookload.monitor.live import Monitor
 
@@ -147,3 +149,18 @@ def test_a_trip_in_is_judged_for_set_downs_and_not_for_overpulls(tmp_path):
     assert not _alarms(events, "overpull")
     lowering = [e for e in events if e.kind == "pull" and e.message.startswith("lowering stroke")]
     assert len(lowering) >= 9 and not any("overpull" in e.details["verdict"] for e in lowering)
+
+
+def test_a_log_shorter_than_the_set_up_is_set_up_on_all_of_it_when_it_ends(tmp_path, capsys):
+    """F-4_stands' 08:12 window is 22 min of log, shorter than the 30 min the set-up waits for:
+    read to its end, the monitor found no pull (it waited for the set-up); now the set-up takes the
+    whole log once it has ended, names what it found, and its pull is forecast."""
+    out = tmp_path / "monitor"
+    window = ROOT / "data" / "volve" / "F-4" / "F-4_tripout_20161005T0812.csv"
+    assert main(["monitor", str(TRIPS / "F-4_stands.toml"), "--log", str(window), "--out", str(out)]) == 0
+    state = json.loads((out / "monitor.json").read_text())
+    assert [item.split("=")[0] for item in state["settings"]] == [
+        "pulls.out_of_slips_above_kN", "rig.sheave_efficiency", "rig.travelling_equipment_weight_kN"]
+    pulls = (out / "pulls.csv").read_text().splitlines()
+    assert len(pulls) == 2 and pulls[1].startswith("1,")
+    assert "1 pulls forecast" in capsys.readouterr().out

@@ -274,6 +274,11 @@ def _monitor(args, out: Path, sock, board) -> int:
                 rows_before = monitor.rows_read
                 ended = feed.done.is_set() if feed is not None else not args.follow
                 if ended and quiet_looks >= 1:   # a replayed log grows no more once its replay is done
+                    for entry in record.add(monitor.close()):   # a log shorter than the set-up: set up on it all
+                        _say(entry, args.quiet)
+                    if monitor.rows_read:
+                        record.flush(monitor)
+                    publish()
                     if to_its_end and not monitor.rows_read:
                         notes = [entry["message"] for entry in record.recent if entry["kind"] == "note"]
                         raise MonitorError([f"{monitor.log_path}: no row of the log could be read"

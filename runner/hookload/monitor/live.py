@@ -5,9 +5,10 @@ pull forecast before its samples are judged, and alarms raised as the samples co
 of the load's 10th and 90th percentiles, :func:`hookload.field.pulls.out_of_slips_level`) and the
 sheave efficiency read off the descending empty block (``rig.sheave_efficiency =
 "from_empty_block"``) and the travelling equipment read at rest in the slips
-(``rig.travelling_equipment_weight_kN = "from_log"``) - a live monitor can only take from the log so far.  Where the trip file
-does not state them, they are found on the first ``setup_s`` of log time (longer if the empty
-block has not descended by then), rounded (the level to 0.1 kN) and kept for the rest of the
+(``rig.travelling_equipment_weight_kN = "from_log"``) - a live monitor can only take from the log
+so far.  Where the trip file does not state them, they are found on the first ``setup_s`` of log
+time (longer if the empty block has not descended by then; on the whole log where it ends
+before, :meth:`Monitor.close`), rounded (the level to 0.1 kN) and kept for the rest of the
 trip; :attr:`Monitor.settings` holds them as ``--set`` overrides, with which the offline
 ``hookload forecast`` gives the same forecasts.
 
@@ -204,6 +205,15 @@ class Monitor:
                                       f"the log stopped growing: no row for {now - self.last_row_wall:.0f} s "
                                       f"(the last at {last})", {}))
         return events
+
+    def close(self) -> list[Event]:
+        """The log has ended (a file read to its end, a replay over): a set-up still waiting for
+        ``setup_s`` of log takes the log as it is (a window shorter than that is judged too,
+        and ``settings`` say what it found), and what that judges; no events otherwise."""
+        if self.settings is not None or self.trip is not None or not len(self.live):
+            return []
+        self.setup_s = min(self.setup_s, float(self.live.time_log().time_s[-1]))
+        return self._judge()
 
     @property
     def rows_read(self) -> int:
