@@ -45,7 +45,8 @@ def _alarms(events: list, *names: str) -> list:
 def test_a_string_run_in_over_a_long_tubing_draws_its_broomstick_where_the_model_has_a_string(tmp_path):
     """F-4_tripin runs drill pipe in over 2054 m of tubing from 2054 m: three strokes above the
     shallowest bit depth would put the drill pipe's length below zero, which the steady model
-    refuses (the monitor stopped there); the curves now begin a joint below the tubing."""
+    refuses (the monitor stopped there); the curves now begin at the shallowest stroke where three
+    strokes above it would leave less than a joint of drill pipe."""
     trip = TRIPS / "F-4_tripin.toml"
     monitor, events = _follow(tmp_path, trip, *_rows(trip), step=6)
     below = load_trip(trip).lower_sections_m
