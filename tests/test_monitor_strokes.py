@@ -56,6 +56,21 @@ def test_a_string_run_in_over_a_long_tubing_draws_its_broomstick_where_the_model
     assert not _alarms(events, "overpull")   # lowering strokes are judged for a set-down only
 
 
+def test_a_restriction_named_that_a_later_stroke_reads_otherwise_is_said_so(tmp_path):
+    """F-4_tripin's breakouts on strokes 12 and 13 name a gel (sticking, at half confidence: their
+    rests are alike); stroke 14's breakout is smaller after a longer rest, which the offline
+    diagnosis of the whole trip reads as undecided: the alarm stays, and a note says the
+    diagnosis now reads undecided, with its evidence."""
+    trip = TRIPS / "F-4_tripin.toml"
+    _, events = _follow(tmp_path, trip, *_rows(trip), step=6)
+    assert [(e.details["kind"], e.details["strokes"]) for e in _alarms(events, "restriction")] == \
+        [("sticking", [12, 13])]
+    revised = [e for e in events if e.kind == "note" and e.id.startswith("revised-")]
+    assert [(e.details["named"], e.details["kind"], e.details["strokes"]) for e in revised] == \
+        [("sticking", "undecided", [12, 13, 14])]
+    assert "falling with the rest" in revised[0].message
+
+
 def test_a_bit_depth_above_the_lower_sections_gives_no_next_pull_and_the_monitor_goes_on(tmp_path):
     """F-9's register reads 11.18 m from 21:49 on, shallower than its 12 m junk mill and BHA: no
     next pull is forecast there (the model has no string), and every pull before was."""

@@ -37,6 +37,8 @@ that the offline forecast steps through, on one prediction cache for the whole l
 - ``restriction``: a complete stroke's catch joins a diagnosis that names a kind
   (:func:`hookload.field.diagnosis.diagnose` on the strokes forecast so far): the kind, where in
   the hole and the evidence, once for each restriction (its kind and the first stroke it caught);
+  where a later stroke makes the diagnosis read otherwise (another kind, or undecided), a note
+  says so with the new evidence, and the alarm stays;
 - ``friction_trend``: the friction factor fitted on each complete pull alone rises beyond the
   scatter of the first pulls' factors: after every pull, the trend ``hookload diagnose`` finds on
   a whole trip (:func:`hookload.field.friction_trend.friction_trend`: each pull's factor with the
@@ -160,6 +162,7 @@ class Monitor:
         self.compared = []
         self.trend: FrictionTrend | None = None
         self.raised: set[str] = set()
+        self.named: dict[int, str] = {}   # the kind a restriction alarm named, by its diagnosis's first stroke
         self.active: dict[str, str] = {}
         self.last_row_wall = time.time()
         self.status = f"waiting for the log {self.log_path}"
@@ -406,12 +409,25 @@ class Monitor:
         from ..field.diagnosis import UNDECIDED, diagnose
 
         events = []
-        for diagnosis in diagnose(trip, self.forecaster.forecasts):
+        found = diagnose(trip, self.forecaster.forecasts)
+        for diagnosis in found:   # a named restriction that the strokes since read otherwise: said, not cleared
+            named = self.named.get(diagnosis.strokes[0])
+            if named is not None and named != diagnosis.kind and forecast.pull.number in diagnosis.strokes:
+                self.named[diagnosis.strokes[0]] = diagnosis.kind
+                strokes = ", ".join(map(str, diagnosis.strokes))
+                events.append(Event("note", f"revised-{named}-{diagnosis.strokes[0]}-{forecast.pull.number}", moment,
+                                    f"restriction named {named.replace('_', ' ')} on stroke {diagnosis.strokes[0]}, "
+                                    f"with stroke {forecast.pull.number} now {diagnosis.kind.replace('_', ' ')} "
+                                    f"(strokes {strokes}): {diagnosis.evidence}",
+                                    {"named": named, "kind": diagnosis.kind, "strokes": list(diagnosis.strokes),
+                                     "evidence": diagnosis.evidence}))
+        for diagnosis in found:
             if diagnosis.kind == UNDECIDED or forecast.pull.number not in diagnosis.strokes:
                 continue
             key = f"restriction-{diagnosis.kind}-{diagnosis.strokes[0]}"
             if key in self.raised:
                 continue
+            self.named[diagnosis.strokes[0]] = diagnosis.kind
             count = len(diagnosis.candidates)
             where = "" if not count else f" at {diagnosis.depth_m:.1f} m MD" + \
                 (f" (the deepest of {count} candidates one joint apart)" if count > 1 else "")
