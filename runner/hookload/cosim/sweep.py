@@ -449,9 +449,12 @@ def run_on_dask(prepared: PreparedSweep, scheduler: str | None = None, workers: 
     if scheduler:
         client, cluster = Client(scheduler, timeout="20s"), None
     else:
-        with interrupts.ignored():   # the workers leave Ctrl-C to this process
+        # The workers leave Ctrl-C to this process, and their log to the rows: a variant's failure
+        # is its row's error; what a worker logs as the cluster closes (a heartbeat that found the
+        # scheduler gone, with its traceback, on a busy machine) is no one's business but Dask's.
+        with interrupts.ignored():
             cluster = LocalCluster(n_workers=max(1, workers or 1), threads_per_worker=1, processes=True,
-                                   host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
+                                   host="127.0.0.1", dashboard_address=None, silence_logs=logging.CRITICAL)
         client = Client(cluster)
     name = f"hookload-sweep-{uuid.uuid4().hex}"
     futures = []
