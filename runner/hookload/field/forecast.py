@@ -56,7 +56,7 @@ from .calibration import (BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, SECTION_M
                           difference_cell, difference_step)
 from .model import steady_pulling_load
 from .pulls import Pull, SlipsPeriod, block_velocity
-from .scoring import PullSamples, Reading, compare_pull, predicted_at, predicted_over, reading_offsets
+from .scoring import PullSamples, Reading, compare_pull, median, predicted_at, predicted_over, reading_offsets
 from .stroke_ends import NO_ENDS, StrokeEnds, learned
 from .trip import Trip
 
@@ -205,7 +205,7 @@ class PullPredictions:
             pulls = [data.pulls[i] for i in missing]
             predicted = predicted_over(trip, pulls, samples, self._velocity(data))
             for i, loads in zip(missing, predicted or ()):
-                self.known[known_as, i, items] = float(np.median(loads + self._offsets(data, i)))
+                self.known[known_as, i, items] = median(loads + self._offsets(data, i))
         return [self.pull(data, i, values) for i in indices]
 
     def _offsets(self, data: TripData, index: int) -> np.ndarray:
@@ -232,8 +232,8 @@ class PullPredictions:
         if key not in self.known:
             pull, samples = data.pulls[index], data.compared[index].judged_samples
             trip = applied(data.trip, values)
-            self.known[key] = float(np.median(predicted_at(trip, pull, samples, self._velocity(data))
-                                              + self._offsets(data, index)))
+            self.known[key] = median(predicted_at(trip, pull, samples, self._velocity(data))
+                                     + self._offsets(data, index))
         return self.known[key] + self.ends.figure_shift(data.compared[index])
 
 

@@ -58,6 +58,19 @@ class Reading:
     window_tare: bool = False
 
 
+def median(values: np.ndarray) -> float:
+    """numpy.median of a 1-D array, the same number (its middle value, or the mean of the two
+    middle ones as numpy takes it, (a + b) / 2), at a tenth of its cost on the few dozen values of
+    a stroke, which the fits take a median of thousands of times; NaN if the array is empty or
+    holds a NaN (sorted last)."""
+    ordered = np.sort(values, axis=None)
+    count = ordered.size
+    if count == 0 or math.isnan(ordered[-1]):
+        return math.nan
+    half = count // 2
+    return float(ordered[half]) if count % 2 else 0.5 * (float(ordered[half - 1]) + float(ordered[half]))
+
+
 @dataclass(frozen=True)
 class PullSamples:
     """One pull's samples compared: indices into the log, measured and predicted loads (N), and
@@ -108,7 +121,7 @@ class PullSamples:
         if measured.size < 3:
             return math.nan
         residual = measured - predicted
-        spread = 1.4826 * float(np.median(np.abs(residual - np.median(residual))))
+        spread = 1.4826 * median(np.abs(residual - median(residual)))
         return math.sqrt(math.pi / 2.0) * spread / math.sqrt(measured.size)
 
     @property
@@ -121,13 +134,13 @@ class PullSamples:
         """The pull's measured load (N): the median over :attr:`judged`, as the data's stroke
         medians are taken, so that one or two samples taken as the block speeds up or stops do not
         make it."""
-        return float(np.median(self.judged[0]))
+        return median(self.judged[0])
 
     @property
     def predicted_N(self) -> float:
         """The model's load for the pull (N): the median of its predictions at the same samples,
         or :attr:`figure_N` where the stroke's ends move it."""
-        return float(np.median(self.judged[1])) if self.figure_N is None else self.figure_N
+        return median(self.judged[1]) if self.figure_N is None else self.figure_N
 
 
 def moving_samples(trip: Trip, pull: Pull, velocity: np.ndarray) -> np.ndarray:
