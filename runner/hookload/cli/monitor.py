@@ -23,16 +23,17 @@ DESCRIPTION = (
     "Watch the trip's log as it grows (a CSV file that is appended to, or with --log a folder into "
     "which WITSML 1.4.1.1 log chunks arrive), find each pull as it ends, forecast it from the pulls "
     "before it (the one-pull-ahead forecaster of 'hookload forecast'), and raise alarms: an overpull "
-    "above the forecast band, a reading far below it (slack-off or lost weight), a sensor dropout, "
-    "frozen channel or bit depth beyond the well, a log that stopped growing, a restriction named, the friction factor fitted per "
-    "pull rising beyond its scatter. Writes OUT/events.jsonl as things happen, OUT/pulls.csv (the "
+    "above the forecast band, a reading far below it (weight lost on a pull, a set-down lowering), a "
+    "sensor dropout, frozen channel or bit depth beyond the well, a log that stopped growing, a "
+    "restriction named, the friction factor fitted per pull rising beyond its scatter. Writes OUT/events.jsonl as things happen, OUT/pulls.csv (the "
     "columns of forecast.csv) and OUT/monitor.json; started again on the same OUT it resumes without "
     "writing an event twice. With --follow or --replay-speed it serves a page (broomstick, the "
     "friction factor per pull, the last minutes of hook load with the forecast, alarms, fitted "
     "factors) on http://127.0.0.1:PORT/; at the end of a replay the page keeps its final state, and says so, until "
     "Ctrl-C. Where the trip file leaves the out-of-slips level or the sheave "
     "efficiency to the log, they are found on its first --setup-minutes and kept (monitor.json "
-    "names them as --set overrides, with which 'hookload forecast' gives the same forecasts).")
+    "names them as --set overrides, with which 'hookload forecast' gives the same forecasts); a log that "
+    "ends before is set up on all of it.")
 EXAMPLE = "hookload monitor scenarios/trips/F-4.toml --replay-speed 300 --out results/F-4-live"
 LOOPBACK = "127.0.0.1"
 STALL_POLLS = 5   # a replayed log is called stalled after no fewer looks than this without a row
