@@ -431,3 +431,23 @@ def test_a_mass_one_percent_away_lies_in_another_difference_cell():
     assert difference_cell("section_linear_mass", 42.0) == difference_cell("section_linear_mass", 42.1)
     assert difference_cell("section_linear_mass", 42.0) != difference_cell("section_linear_mass", 42.0 * 1.011)
     assert difference_cell("section_linear_mass", 38.3) != difference_cell("section_linear_mass", 42.0)
+
+
+def test_a_prediction_error_splits_into_the_part_in_both_directions_and_the_part_between_branches():
+    """Friction (or the sheaves) moves a pull's load up and a lowering stroke's down; a string's
+    weight, the fluid or the tare moves both alike: a prediction off by w in both directions and
+    f apart splits back into them, and a trip whose strokes go one way has no split."""
+    from types import SimpleNamespace
+
+    from hookload.field.forecast_report import branch_split
+
+    def compared(lowering: bool, error_n: float):
+        return SimpleNamespace(pull=SimpleNamespace(lowering=lowering), steady_error_N=error_n)
+
+    weight, friction = 60e3, 25e3   # measured - predicted: +w + f on pulls, +w - f lowering
+    strokes = [compared(False, -(weight + friction)), compared(False, -(weight + friction)),
+               compared(True, -(weight - friction))]
+    both, apart, pulls, lowered = branch_split(strokes)
+    assert both == pytest.approx(weight) and apart == pytest.approx(friction)
+    assert (pulls, lowered) == pytest.approx((weight + friction, weight - friction))
+    assert branch_split(strokes[:2]) is None and branch_split(strokes[2:]) is None

@@ -206,6 +206,16 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         lines.append(f"| {' + '.join((cross.source, *cross.together))} | {cross.target} | {s.pulls} | {fitted} | {_pct(s.steady_rms_percent)} | "
                      f"{_pct(strokes.rms_percent)} ({strokes.strokes} strokes) | {_pct(s.moving_rms_percent)} | "
                      f"{_pct(theirs)} vs ours {_pct(ours)} ({count} pulls) | {verdict} |")
+    for cross in crosses:
+        split = branch_split(cross.compared)
+        if cross_same_well(cross, by_name) and split is not None:
+            both, apart, pulls, lowered = split
+            lines += ["", f"{' + '.join((cross.source, *cross.together))} predicting {cross.target}, whose strokes "
+                      f"go both ways: measured - predicted is {pulls / 1e3:+.0f} kN on its pulls and "
+                      f"{lowered / 1e3:+.0f} kN on its lowering strokes (their means): {both / 1e3:+.0f} kN in both "
+                      f"directions, and the branches {2.0 * apart / 1e3:+.0f} kN further apart than predicted. "
+                      "Friction and the sheaves move the two branches apart; the part in both directions is a load "
+                      "neither carries (the string's weight, the fluid in or around it, the reading's tare)."]
     fits = {cross.source: cross.fit for cross in crosses}
     for cross in crosses:
         if not cross_same_well(cross, by_name) or cross.target not in fits or cross.source > cross.target:
@@ -253,6 +263,21 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
               ""]
     lines += [f"![forecast {report.data.trip.name}]({report.data.trip.name}/{FORECAST_PLOT})" for report in reports]
     return lines + [""]
+
+
+def branch_split(compared: list) -> tuple[float, float, float, float] | None:
+    """A prediction's error split by the strokes' direction, for a trip that pulls and lowers: the
+    mean of measured - predicted (N) over its pulls, m_up, and over its lowering strokes, m_down,
+    give the part in both directions (m_up + m_down) / 2 and the part that moves the branches
+    apart (m_up - m_down) / 2 (a friction factor or a sheave efficiency too small adds to the
+    latter, a string too light or a tare too low to the former); with m_up and m_down.  None
+    where the strokes go one way only."""
+    up = [-c.steady_error_N for c in compared if not c.pull.lowering]
+    down = [-c.steady_error_N for c in compared if c.pull.lowering]
+    if not up or not down:
+        return None
+    pulls, lowered = float(np.mean(up)), float(np.mean(down))
+    return 0.5 * (pulls + lowered), 0.5 * (pulls - lowered), pulls, lowered
 
 
 def cross_same_well(cross: CrossTrip, by_name: dict[str, ForecastReport]) -> bool:
