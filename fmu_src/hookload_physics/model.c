@@ -678,10 +678,10 @@ size_t hl_steady_work_size(int32_t n)
  * and tensions again at the new displacements until they move by at most 1e-8 (1 m + the
  * string's length), 26 um on a 2.6 km string: two passes on the field's trips, their hook loads
  * within 3e-9 of themselves (5 mN) of those a bound of 1e-12 gives with a third pass; the state
- * is that of the last pass's displacements, whose element loads its tensions balance.  The hook sits where the top connection carries T_0 (eq. 32, x_hook =
- * x_0 + T_0 / k_top - its initial stretch, m); the hook load is the reading of the sensed line
- * (eq. 1 with sheave losses, hl_sensed_line_tension) of the load T_0 + m_block g (eq. 20 at
- * zero acceleration), N. */
+ * is that of the last pass's displacements, whose element loads its tensions balance.  The
+ * hook sits where the top connection carries T_0 (eq. 32, x_hook = x_0 + T_0 / k_top - its
+ * initial stretch, m); the hook load is the reading of the sensed line (eq. 1 with sheave
+ * losses, hl_sensed_line_tension) of the load T_0 + m_block g (eq. 20 at zero acceleration), N. */
 int32_t hl_model_steady_sliding(const hl_model *m, double block_velocity, double pump_flow_rate,
                                 double string_travel, const double *noise, const double *friction_scale,
                                 double *displacement, double *tension, double *friction, double *fluid,

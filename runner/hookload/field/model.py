@@ -186,7 +186,7 @@ class SteadyModel:
         self.strings = SteadyStrings(self.model, self.sections)
         self._scales: dict[Friction, np.ndarray] = {}
         self.below = trip.lower_sections_m
-        self.joint = trip.string[-1].joint_length_m or DEFAULT_JOINT_LENGTH
+        self.joint = trip.top_joint_m
         kinds = {(top, bottom): _is_open_hole(h.kind)
                  for h, (top, bottom, _, _) in zip((h for h in trip.hole if h.top_md_m < hole),
                                                    _annulus_rows(trip, hole, trip.friction))}

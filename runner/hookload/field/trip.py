@@ -349,6 +349,11 @@ class Trip:
         return float(sum(section.length_m for section in self.string[:-1]))
 
     @property
+    def top_joint_m(self) -> float:
+        """The joint length (m) of the string's top section, whose elements are a joint each."""
+        return self.string[-1].joint_length_m or DEFAULT_JOINT_LENGTH
+
+    @property
     def deepest_bit_depth(self) -> float:
         """The deepest bit depth of the log (m MD)."""
         return float(np.nanmax(self.log.channels["bit_depth"]))
