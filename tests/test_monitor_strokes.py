@@ -165,6 +165,12 @@ def test_a_trip_in_is_judged_for_set_downs_and_not_for_overpulls(tmp_path):
     assert not _alarms(events, "overpull")
     lowering = [e for e in events if e.kind == "pull" and e.message.startswith("lowering stroke")]
     assert len(lowering) >= 9 and not any("overpull" in e.details["verdict"] for e in lowering)
+    # the one up-stroke (the empty block hoisted fast, read 120 kN above it) raises weight lost
+    # once complete, and its pull event says so, not "no alarm"
+    lost = _alarms(events, "slack_off")
+    assert [e.details["pull"] for e in lost] == [9]
+    pull = next(e for e in events if e.kind == "pull" and e.details["pull"] == 9)
+    assert pull.details["verdict"].endswith("weight-lost alarm"), pull.details["verdict"]
 
 
 def test_a_log_shorter_than_the_set_up_is_set_up_on_all_of_it_when_it_ends(tmp_path, capsys):

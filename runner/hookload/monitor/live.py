@@ -63,7 +63,7 @@ from ..field.model import check_model, steady_pulling_load
 from ..field.outputs import _finite_json
 from ..field.pulls import Pull, all_pulls, hanging_samples, left_out, out_of_slips_level
 from ..field.scoring import Reading, compare_pull
-from ..field.trip import (DEFAULT_JOINT_LENGTH, FROM_EMPTY_BLOCK, FROM_LOG, FRICTION_FACTORS, ReadOffLogError, Trip,
+from ..field.trip import (FROM_EMPTY_BLOCK, FROM_LOG, FRICTION_FACTORS, ReadOffLogError, Trip,
                           TripError, load_trip, log_window, rig_description, one_log_problems, trip_table, well_reach)
 from ..paths import display_path
 from .follow import LiveLog, follower, missing_channels
@@ -371,7 +371,18 @@ class Monitor:
         alarm = _JUDGED_FOR[pull.lowering]
         key = f"{alarm}-{pull.number}"
         raised_now = forecast.flagged and key not in self.raised
-        verdict, beyond = self._verdict(trip, forecast)
+        lost = None if pull.lowering else _weight_lost(trip, forecast)
+        lost_alarm = None
+        if lost is not None and lost[0] > lost[1] and f"slack_off-{pull.number}" not in self.raised:
+            # weight lost that its latest sample shows, which was not judged while it went on
+            under, limit = lost
+            lost_alarm = self._alarm("slack_off", f"slack_off-{pull.number}", moment,
+                                     f"weight lost on pull {pull.number}: its lowest {LOST_WORDS} stands "
+                                     f"{under / 1e3:.1f} kN under the forecast (limit {limit / 1e3:.1f} kN), "
+                                     f"from {pull.bit_depth_start_m:.1f} m",
+                                     {"pull": pull.number, "size_kN": _kn(-under),
+                                      "bit_depth_m": pull.bit_depth_start_m})
+        verdict, beyond = self._verdict(forecast, lost)
         details = {"pull": pull.number, "bit_depth_m": pull.bit_depth_start_m,
                    "predicted_kN": _kn(forecast.predicted_N), "band_kN": _kn(forecast.band_N),
                    "measured_kN": _kn(forecast.measured_N), "error_kN": _kn(forecast.error_N),
@@ -390,16 +401,8 @@ class Monitor:
                                       {"pull": pull.number, "size_kN": _kn(-forecast.overpull_N if pull.lowering
                                                                            else forecast.overpull_N),
                                        "bit_depth_m": pull.bit_depth_start_m}))
-        lost_key = f"slack_off-{pull.number}"
-        if not pull.lowering and lost_key not in self.raised:   # its latest sample was not judged in progress
-            under, limit = _weight_lost(trip, forecast)
-            if under > limit:
-                events.append(self._alarm("slack_off", lost_key, moment,
-                                          f"weight lost on pull {pull.number}: its lowest {LOST_WORDS} stands "
-                                          f"{under / 1e3:.1f} kN under the forecast (limit {limit / 1e3:.1f} kN), "
-                                          f"from {pull.bit_depth_start_m:.1f} m",
-                                          {"pull": pull.number, "size_kN": _kn(-under),
-                                           "bit_depth_m": pull.bit_depth_start_m}))
+        if lost_alarm is not None:
+            events.append(lost_alarm)
         self.active.pop("overpull", None)
         self.active.pop("slack_off", None)
         return events + self._restriction_events(trip, forecast, moment)
@@ -470,11 +473,12 @@ class Monitor:
             row["time_utc"] = (start + datetime.timedelta(seconds=row["time_s"])).isoformat()
         return _finite_json({**view, "band_sigma": self.trip.band_sigma})
 
-    def _verdict(self, trip: Trip, forecast: PullForecast) -> tuple[str, float]:
+    def _verdict(self, forecast: PullForecast, lost: tuple[float, float] | None) -> tuple[str, float]:
         """Where a complete stroke's steady load fell against its band, and, outside it, by how much
         (N, signed: + above) and which alarm that raised or why none: the words of its pull event.
         A pull is judged for an overpull above the band and for weight lost below it, a lowering
-        stroke for a set-down below it (the offline flag's sides)."""
+        stroke for a set-down below it (the offline flag's sides); ``lost``: a pull's weight-lost
+        statistic and limit (N, :func:`_weight_lost`), None for a lowering stroke."""
         pull, error, band = forecast.pull, forecast.measured_N - forecast.predicted_N, forecast.band_N
         flagged = f"{_JUDGED_FOR[pull.lowering]}-{pull.number}" in self.raised or forecast.flagged
         name, stands = _flag_words(forecast)
@@ -492,7 +496,7 @@ class Monitor:
             return f"{words}; no alarm: a lowering stroke is judged for weight lost (a set-down) only", beyond
         if f"slack_off-{pull.number}" in self.raised:
             return f"{words}: weight-lost alarm", beyond
-        under, limit = _weight_lost(trip, forecast)
+        under, limit = lost
         return (f"{words}; no alarm: its lowest {LOST_WORDS} stands {under / 1e3:.1f} kN under the forecast, under "
                 f"the weight-lost limit {limit / 1e3:.1f} kN ({SLACK_OFF_MULTIPLE:g} flag limits: where a stroke "
                 "ends the string is set in the slips)"), beyond
@@ -568,12 +572,11 @@ class Monitor:
         """Steady loads (kN) along the trip's bit depths for a few friction factors and the fitted
         ones, pulling and lowering: the broomstick's curves, both branches."""
         deepest = float(np.nanmax(trip.log.channels["bit_depth"]))
-        top_joint = trip.string[-1].joint_length_m or DEFAULT_JOINT_LENGTH
         # three strokes above the shallowest so far, but not where the top section would be shorter
         # than a joint beyond the strokes': the model's string ends at the lower sections' top (a
         # string run in over a tubing longer than three strokes crossed it)
         started = min(p.bit_depth_start_m for p in self.pulls)
-        shallowest = min(max(started - 3.0 * last.length_m, trip.lower_sections_m + top_joint), started)
+        shallowest = min(max(started - 3.0 * last.length_m, trip.lower_sections_m + trip.top_joint_m), started)
         depths = np.linspace(deepest, shallowest, CURVE_POINTS)
         speed, travel = float(np.median([p.speed_m_per_s for p in self.pulls])), 0.5 * last.length_m
         factors = [name for name in fitted.names if name in FRICTION_FACTORS] or ["cased_hole"]
