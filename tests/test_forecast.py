@@ -371,6 +371,47 @@ def test_a_short_anomaly_on_a_finely_sampled_stroke_is_judged_clear_of_its_ends(
     assert wide[0] < wide[1]   # averaged over the 3 m window alone it is missed
 
 
+def test_a_short_anomaly_in_the_first_3_m_is_judged_against_the_scatter_there():
+    """The same stroke with a scatter of the break-over's own, one and a half times that between
+    the ends: two samples 5 e high within the first 3 m are flagged against it (without it, judged
+    by the 3 m window alone, they are missed); 3 e there, which the scatter between the ends would
+    flag, are not; 5 e within the last 3 m, where the block stops and the reading rings in spikes,
+    are left to the 3 m window, whose mean they raise by 1 e, under its limit."""
+    from hookload.field.flags import highest_stretch, overpull_statistic
+
+    e, window = 10e3, 10
+    scatter = (e, *(e / math.sqrt(length) for length in range(1, window + 3)))
+    start = tuple(1.5 * e / math.sqrt(length) for length in range(1, window))
+    for first, size, flagged in ((2, 5.0, True), (2, 3.0, False), (14, 3.0, True), (26, 5.0, False)):
+        residual = np.zeros(30)
+        residual[first:first + 2] = size * e
+        excess, limit = overpull_statistic(residual, np.zeros(30), window, 1e9, scatter, start=start)
+        assert (excess > limit) == flagged, (first, size)
+    residual = np.zeros(30)
+    residual[2:4] = 5.0 * e
+    assert highest_stretch(residual, np.zeros(30), window, 1e9, scatter, start=start)[:2] == (2, 2)
+    excess, limit = overpull_statistic(residual, np.zeros(30), window, 1e9, scatter)
+    assert excess < limit   # without the break-over's scatter: judged by the 3 m window alone, missed
+
+
+def test_the_scatter_at_the_start_is_taken_from_the_earlier_strokes_first_3_m():
+    """start_stretch_scatter takes the means of the stretches that reach into a stroke's first
+    window samples and not its last: a stroke whose first samples alternate +/- 20 kN and whose other
+    samples are still gives 20 kN for one sample there, and the scatter clear of the ends none
+    of it."""
+    from hookload.field.forecast import PRIOR_SCALE_PULLS, PULL_SCATTER_N, start_stretch_scatter, within_pull_scatter
+    from hookload.field.scoring import PullSamples
+
+    residual = np.zeros(40)
+    residual[:4] = [20e3, -20e3, 20e3, -20e3]
+    samples = PullSamples(None, np.arange(40), np.arange(40), residual, np.zeros(40), residual, np.zeros(40))
+    strokes = [samples] * 50
+    one = start_stretch_scatter(strokes, 5)[0]
+    prior = PRIOR_SCALE_PULLS * PULL_SCATTER_N ** 2
+    assert one == pytest.approx(math.sqrt((prior + 50 * 4 * 20e3 ** 2) / (PRIOR_SCALE_PULLS + 50 * 5)))
+    assert within_pull_scatter(strokes, 1, 5) == pytest.approx(math.sqrt(prior / (PRIOR_SCALE_PULLS + 50 * 30)))
+
+
 def test_another_log_takes_the_place_of_the_files_whole_log(tmp_path):
     """--log names another window of the trip: it replaces the file's log with its later windows
     and stroke tables (the file's later windows used to be kept and then refused as overlapping),

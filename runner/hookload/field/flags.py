@@ -17,10 +17,11 @@ FLAG_SIGMA = 3.5           # standard deviations above the forecast that flag a 
 OVERPULL_LENGTH_M = 3.0    # m of block travel over which an overpull is averaged
 LONGER_STRETCHES = 2       # stretches of one and two samples more are judged too: an anomaly that spans more
                            # samples than OVERPULL_LENGTH_M holds, or straddles it, is then averaged whole
-SHORTEST_STRETCH = 1       # and every shorter stretch down to one sample, clear of the stroke's first and
-                           # last 3 m (where the string breaks over and the block stops, and the reading
-                           # rings): on a log of 1-3 s, whose 3 m of travel holds ten samples, an anomaly of
-                           # two or three would otherwise be averaged away
+SHORTEST_STRETCH = 1       # and every shorter stretch down to one sample: on a log of 1-3 s, whose 3 m of
+                           # travel holds ten samples, an anomaly of two or three would otherwise be averaged
+                           # away; clear of the stroke's last 3 m (where the block stops and the reading rings
+                           # in spikes: docs/field), and in its first 3 m (the break-over) against the scatter
+                           # the earlier strokes' samples there give
 STRETCH_WORDS = f"stretch of one sample to {OVERPULL_LENGTH_M:g} m of travel"   # what the flag judges, for people
 
 
@@ -34,7 +35,7 @@ def window_samples(trip: Trip, pull: Pull) -> int:
 
 
 def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
-                    scatter: tuple[float, ...], shortest: int = SHORTEST_STRETCH
+                    scatter: tuple[float, ...], shortest: int = SHORTEST_STRETCH, start: tuple[float, ...] = ()
                     ) -> tuple[int, int, float, float, float]:
     """The stretch of consecutive samples that stands highest above the band updated with the
     other samples, over its flag limit: stretches of ``shortest`` samples (at least
@@ -42,8 +43,10 @@ def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, si
     ... from SHORTEST_STRETCH samples on, of the module description of :mod:`forecast`,
     :func:`forecast.stretch_scatter`: up to the ``window`` of 3 m of travel and LONGER_STRETCHES
     more), those shorter than ``window`` clear of the first and the last ``window`` samples (the
-    stroke's break-over and stop).  Its first position, its length, its excess (N), the flag limit
-    for it (N) and the offset b' (N) the other samples give."""
+    stroke's break-over and stop) and, where ``start`` gives their scatter (e_1, e_2, ... from
+    SHORTEST_STRETCH samples on, :func:`forecast.start_stretch_scatter`), those that reach into the
+    first ``window`` samples but not the last as well, judged against it.  Its first position, its
+    length, its excess (N), the flag limit for it (N) and the offset b' (N) the other samples give."""
     residual = np.asarray(measured - predicted, dtype=float)
     sums = np.concatenate([[0.0], np.cumsum(residual)])   # the sum of samples [a, b) is sums[b] - sums[a]
     sample = scatter[0]
@@ -55,29 +58,38 @@ def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, si
             break
         length = min(length, residual.size)
         share = min(1.0, sample ** 2 / (length * stretch ** 2))
-        start, end = (window, residual.size - window) if length < window else (0, residual.size)
-        firsts = np.arange(start, end - length + 1)
-        if firsts.size == 0:
-            continue
-        inside = sums[firsts + length] - sums[firsts]
-        precision = 1.0 / sigma_N ** 2 + share * (residual.size - length) / sample ** 2
-        offsets = share * (sums[-1] - inside) / sample ** 2 / precision
-        excesses = inside / length - offsets
-        limit = FLAG_SIGMA * math.sqrt(1.0 / precision + stretch ** 2)
-        k = int(np.argmax(excesses))
-        if excesses[k] / limit > ratio:
-            best, ratio = (int(firsts[k]), length, float(excesses[k]), limit, float(offsets[k])), excesses[k] / limit
+        everywhere = np.arange(residual.size - length + 1)
+        if length < window:
+            at_stop = everywhere + length > residual.size - window
+            at_start = (everywhere < window) & ~at_stop
+            judged = [(everywhere[~at_start & ~at_stop], stretch)]
+            if length - SHORTEST_STRETCH < len(start):
+                judged.append((everywhere[at_start], start[length - SHORTEST_STRETCH]))
+        else:
+            judged = [(everywhere, stretch)]
+        for firsts, scatter_of_mean in judged:
+            if firsts.size == 0:
+                continue
+            inside = sums[firsts + length] - sums[firsts]
+            precision = 1.0 / sigma_N ** 2 + share * (residual.size - length) / sample ** 2
+            offsets = share * (sums[-1] - inside) / sample ** 2 / precision
+            excesses = inside / length - offsets
+            limit = FLAG_SIGMA * math.sqrt(1.0 / precision + scatter_of_mean ** 2)
+            k = int(np.argmax(excesses))
+            if excesses[k] / limit > ratio:
+                best, ratio = (int(firsts[k]), length, float(excesses[k]), limit, float(offsets[k])), excesses[k] / limit
     return best
 
 
 def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
-                       scatter: tuple[float, ...], shortest: int = SHORTEST_STRETCH) -> tuple[float, float]:
+                       scatter: tuple[float, ...], shortest: int = SHORTEST_STRETCH, start: tuple[float, ...] = ()
+                       ) -> tuple[float, float]:
     """The excess (N) of the stretch of consecutive samples that stands highest above the band
     updated with the other samples, over its flag limit, and that limit (N)
     (:func:`highest_stretch`).  The stroke as a whole is a stretch too, judged against the
     forecast's own band (its mean residual over FLAG_SIGMA sigma): an anomaly over every sample
     of a short stroke leaves no sample to update the band with, and would otherwise be taken for
     the stroke's offset."""
-    _, _, excess, limit, _ = highest_stretch(measured, predicted, window, sigma_N, scatter, shortest)
+    _, _, excess, limit, _ = highest_stretch(measured, predicted, window, sigma_N, scatter, shortest, start)
     whole = (float(np.mean(measured - predicted)), FLAG_SIGMA * sigma_N)
     return whole if whole[0] / whole[1] > excess / limit else (excess, limit)

@@ -36,7 +36,10 @@ consecutive samples about their pull's mean on the earlier pulls, which the samp
 correlation (string dynamics at 2-3 s sampling) makes larger than e / sqrt(n).  The stretch's
 mean residual over its n samples exceeds b' by x; the pull is flagged as an overpull when
 x > FLAG_SIGMA sqrt(v + e_n^2) for any stretch (of one sample up to the n samples in
-OVERPULL_LENGTH_M and :data:`flags.LONGER_STRETCHES` more, each with its own e_n): the band,
+OVERPULL_LENGTH_M and :data:`flags.LONGER_STRETCHES` more, each with its own e_n; those shorter
+than OVERPULL_LENGTH_M with the e_n of the earlier pulls' samples where they lie, in the first
+OVERPULL_LENGTH_M of travel or clear of both ends, and none that reaches into the last, where the
+block stops and the reading rings in spikes, :func:`start_stretch_scatter`): the band,
 updated with the pull's own other samples, exceeded; or when the mean of all its steady samples
 exceeds the forecast by FLAG_SIGMA sigma_k (an anomaly over the whole of a short pull, which leaves no sample to update
 the band with).  A lowering stroke is flagged the other way round, for a set-down: the load
@@ -337,6 +340,7 @@ class PullForecast:
     flag_limit_N: float
     scatter_N: tuple[float, ...]
     ends: StrokeEnds = NO_ENDS
+    start_scatter_N: tuple[float, ...] = ()
 
     @property
     def predicted_N(self) -> float:
@@ -355,10 +359,11 @@ class PullForecast:
         return self.overpull_N > self.flag_limit_N
 
 
-def within_pull_scatter(compared: list[PullSamples], window: int = 1, clear: int = 0) -> float:
+def within_pull_scatter(compared: list[PullSamples], window: int = 1, clear: int = 0, start: bool = False) -> float:
     """RMS (N) of the means of ``window`` consecutive steady samples about their pull's mean
     residual, over the pulls ``compared`` (e for one sample, e_n for n; only those ``clear`` samples
-    or more from either end of the pull's, as the flag judges a stretch shorter than its 3 m), with
+    or more from either end of the pull's, as the flag judges a stretch shorter than its 3 m, or
+    with ``start`` only those that reach into its first ``clear`` samples but not its last), with
     PRIOR_SCALE_PULLS pseudo-values of PULL_SCATTER_N (for every window: the prior assumes no
     independence between samples) so that few pulls do not give a zero scatter."""
     squares, count = PRIOR_SCALE_PULLS * PULL_SCATTER_N ** 2, PRIOR_SCALE_PULLS
@@ -367,7 +372,10 @@ def within_pull_scatter(compared: list[PullSamples], window: int = 1, clear: int
         if residual.size <= window:
             continue
         means = np.convolve(residual, np.ones(window) / window, mode="valid") - residual.mean()
-        means = means[clear:max(means.size - clear, clear)]
+        firsts = np.arange(means.size)
+        at_stop = firsts + window > residual.size - clear
+        at_start = (firsts < clear) & ~at_stop
+        means = means[at_start] if start else means[~at_start & ~at_stop]
         squares += float(means @ means)
         count += means.size
     return math.sqrt(squares / count)
@@ -383,6 +391,15 @@ def stretch_scatter(earlier: list[PullSamples], window: int) -> tuple[float, ...
               for length in range(SHORTEST_STRETCH, window + LONGER_STRETCHES + 1)))
 
 
+def start_stretch_scatter(earlier: list[PullSamples], window: int) -> tuple[float, ...]:
+    """(e_1, e_2, ..., e_window-1) of the stretches shorter than the ``window`` that reach into the
+    stroke's first ``window`` samples (its break-over) but not its last, from the ``earlier``
+    pulls' samples there: the flag judges those stretches against it (:func:`flags.highest_stretch`).
+    The stroke's last ``window`` samples, where the block stops, are judged by longer stretches
+    alone: there the reading rings in spikes the samples' scatter does not bound (docs/field)."""
+    return tuple(within_pull_scatter(earlier, length, window, start=True) for length in range(SHORTEST_STRETCH, window))
+
+
 def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPredictions,
                   earlier: list[PullSamples]) -> PullForecast:
     """Pull ``index`` of ``data`` predicted with ``fitted`` (its samples compared at the fitted
@@ -393,12 +410,13 @@ def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPrediction
     g = model.sensitivity(data, index, fitted.as_dict(), fitted.names, True)
     sigma = math.sqrt(float(g @ fitted.covariance @ g) + fitted.scale_N ** 2)
     window = window_samples(trip, pull)
-    scatter = stretch_scatter(earlier, window)
+    scatter, at_start = stretch_scatter(earlier, window), start_stretch_scatter(earlier, window)
     # A lowering stroke is flagged for weight lost (a set-down): its residuals taken the other way.
     statistic, limit = overpull_statistic(pull.direction * compared.measured_steady,
                                           pull.direction * compared.predicted_steady, window, sigma,
-                                          scatter)
-    return PullForecast(pull, fitted, compared, sigma, trip.band_sigma * sigma, statistic, limit, scatter, model.ends)
+                                          scatter, start=at_start)
+    return PullForecast(pull, fitted, compared, sigma, trip.band_sigma * sigma, statistic, limit, scatter, model.ends,
+                        at_start)
 
 
 def trip_prior(data: TripData, priors: list[TripData], names: tuple[str, ...],

@@ -229,13 +229,22 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
                       f"{apart:.1f} standard errors apart. Where they differ by more than a few, one factor cannot "
                       "serve both trips: a load the physics leaves out (of the order of the difference times the "
                       "string's normal force) differs between them, which no friction factor transfers."]
+    zones = zone_scatter(reports)
+    zone_words = "; ".join(f"{ZONE_WORDS[zone]} {ratio:.2f} times the scatter between the ends and "
+                           f"{100.0 * beyond:.2f} % of its {count} samples above {FLAG_SIGMA:g} times its own"
+                           for zone, (count, ratio, beyond) in zones.items())
     lines += ["", f"Overpull flags: a pull is flagged when the mean of measured - forecast over any stretch of "
-              f"its steady samples, from one sample to {OVERPULL_LENGTH_M:g} m of block travel and two samples more "
-              f"(those shorter than {OVERPULL_LENGTH_M:g} m clear of the stroke's first and last "
-              f"{OVERPULL_LENGTH_M:g} m, where the reading rings as the string breaks over and the block stops), "
+              f"its steady samples, from one sample to {OVERPULL_LENGTH_M:g} m of block travel and two samples more, "
               "exceeds the forecast band updated "
               f"with the pull's other steady samples by {FLAG_SIGMA:g} standard deviations (`flags.py`); a "
-              "lowering stroke the other way round, for a set-down. Measured by injecting synthetic anomalies into "
+              "lowering stroke the other way round, for a set-down. A stretch shorter than "
+              f"{OVERPULL_LENGTH_M:g} m is judged against the scatter the earlier strokes' samples give where it "
+              f"lies: in the stroke's first {OVERPULL_LENGTH_M:g} m (the break-over) against theirs there, between "
+              f"the ends against theirs between, and none that reaches into its last {OVERPULL_LENGTH_M:g} m, where the block "
+              "stops and the reading rings in spikes that no scatter bounds. The steady samples about their "
+              "stroke's mean, every trip's in units of its scatter between the ends (measured - forecast, taken "
+              f"the other way on a lowering stroke): {zone_words}, against "
+              f"{100.0 * GAUSSIAN_BEYOND:.2f} % for a normal scatter. Measured by injecting synthetic anomalies into "
               "the real logs one at a time (`injections.py`: at random strokes from the "
               f"{FIRST_SCORED_PULL}th on, over 1, 2 or 3 consecutive steady samples at a random place; the fit and "
               "band of a stroke come from the strokes before it, so they do not see its anomaly), and false "
@@ -278,6 +287,48 @@ def branch_split(compared: list) -> tuple[float, float, float, float] | None:
         return None
     pulls, lowered = float(np.mean(up)), float(np.mean(down))
     return 0.5 * (pulls + lowered), 0.5 * (pulls - lowered), pulls, lowered
+
+
+ZONE_WORDS = {"start": f"in the first {OVERPULL_LENGTH_M:g} m", "between": "between the ends",
+              "stop": f"in the last {OVERPULL_LENGTH_M:g} m"}
+GAUSSIAN_BEYOND = 0.5 * math.erfc(FLAG_SIGMA / math.sqrt(2.0))   # a normal variable's share above FLAG_SIGMA sd
+
+
+def zone_scatter(reports: list[ForecastReport]) -> dict[str, tuple[int, float, float]]:
+    """Per zone of a stroke's steady samples (its first and its last window of 3 m of travel, the
+    last taking a sample both hold, and between them, as :func:`flags.highest_stretch` judges
+    them): the samples, their RMS about their stroke's mean residual (taken the other way on a
+    lowering stroke) over that between the ends, and the share of them above FLAG_SIGMA times
+    their own RMS, on the side the flag judges; every trip's residuals in units of its RMS between
+    the ends, then pooled."""
+    pooled: dict[str, list[float]] = {zone: [] for zone in ZONE_WORDS}
+    for report in reports:
+        zones: dict[str, list[float]] = {zone: [] for zone in ZONE_WORDS}
+        for forecast in report.forecasts:
+            c = forecast.compared
+            residual = forecast.pull.direction * (c.measured_steady - c.predicted_steady)
+            if residual.size < 2:
+                continue
+            residual = residual - residual.mean()
+            window = window_samples(report.data.trip, forecast.pull)
+            index = np.arange(residual.size)
+            stop = index >= residual.size - window
+            start = (index < window) & ~stop
+            for zone, where in (("start", start), ("stop", stop), ("between", ~start & ~stop)):
+                zones[zone] += residual[where].tolist()
+        between = np.asarray(zones["between"])
+        if between.size < 2:
+            continue
+        unit = math.sqrt(float(np.mean(between ** 2)))
+        for zone, values in zones.items():
+            pooled[zone] += [value / unit for value in values]
+    found = {}
+    for zone, values in pooled.items():
+        values = np.asarray(values)
+        if values.size:
+            rms = math.sqrt(float(np.mean(values ** 2)))
+            found[zone] = (int(values.size), rms, float(np.mean(values > FLAG_SIGMA * rms)))
+    return found
 
 
 def cross_same_well(cross: CrossTrip, by_name: dict[str, ForecastReport]) -> bool:

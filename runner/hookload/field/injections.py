@@ -47,7 +47,8 @@ def with_overpull(forecast: PullForecast, trip: Trip, injection: Injection) -> P
     measured = forecast.compared.measured_steady.copy()
     measured[injection.first:injection.first + injection.samples] += pull.direction * injection.size_N
     statistic, limit = overpull_statistic(pull.direction * measured, pull.direction * forecast.compared.predicted_steady,
-                                          window_samples(trip, pull), forecast.sigma_N, forecast.scatter_N)
+                                          window_samples(trip, pull), forecast.sigma_N, forecast.scatter_N,
+                                          start=forecast.start_scatter_N)
     return replace(forecast, compared=replace(forecast.compared, measured_steady=measured), overpull_N=statistic,
                    flag_limit_N=limit)
 

@@ -510,7 +510,11 @@ class Monitor:
         after them (:meth:`StrokeEnds.begun`), which delays an alarm by one log interval.  Weight
         lost while pulling (a parted string, a fish dropped) stays lost: on a pull a slack-off is
         judged over stretches of at least 3 m of travel, not on a sample's dip as the block jerks;
-        on a lowering stroke a set-down may be short, and is judged as a finished stroke's is."""
+        on a lowering stroke a set-down may be short, and is judged as a finished stroke's is.  The
+        short stretches that reach into the stroke's first 3 m (its break-over) are left to the
+        finished stroke: the band's offset they are judged against is what the stroke's other
+        samples give, and those to come can move it (F-9_tubing's pull 7: its first four samples
+        stand 1.08 flag limits up on the offset of its first 25 samples, 0.97 on that of all 41)."""
         shifted = applied(trip, fitted.as_dict())
         ends = self.forecaster.model.ends
         if pull.end == trip.log.time_s.size - 1:   # still moving: its latest sample may be its last
