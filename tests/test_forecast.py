@@ -492,3 +492,21 @@ def test_a_prediction_error_splits_into_the_part_in_both_directions_and_the_part
     assert both == pytest.approx(weight) and apart == pytest.approx(friction)
     assert (pulls, lowered) == pytest.approx((weight + friction, weight - friction))
     assert branch_split(strokes[:2]) is None and branch_split(strokes[2:]) is None
+
+
+def test_the_cross_trip_target_judges_trips_whose_strings_share_a_tubular():
+    """The target is for the same well and string: F-4's tubing trip and the drill pipe over that
+    tubing the next morning share the 7 in tubing, F-7's trip out and in its 7 5/8 in tubing; F-9's
+    junk mill on drill pipe and its 7 5/8 in tubing share nothing but the well, and a tubular of the
+    same OD with another wall is another tubular."""
+    from dataclasses import replace
+
+    from hookload.field.forecast_report import shared_tubular
+
+    trips = {name: load_trip(ROOT / "scenarios" / "trips" / f"{name}.toml")
+             for name in ("F-4", "F-4_stands", "F-7", "F-7_tripin", "F-9", "F-9_tubing")}
+    assert shared_tubular(trips["F-4"], trips["F-4_stands"])
+    assert shared_tubular(trips["F-7_tripin"], trips["F-7"])
+    assert not shared_tubular(trips["F-9"], trips["F-9_tubing"])
+    thinner = replace(trips["F-7_tripin"], string=[replace(s, id_m=s.id_m + 1e-3) for s in trips["F-7_tripin"].string])
+    assert not shared_tubular(trips["F-7"], thinner)

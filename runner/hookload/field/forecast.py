@@ -525,6 +525,7 @@ class CrossTrip:
     trip: Trip   # the target with what it was predicted with
     together: tuple[str, ...] = ()   # the trips fitted with the source (its [calibration] with)
     ends: StrokeEnds = NO_ENDS   # the strokes' ends the target was read with, learned on the source
+    carried: tuple[str, ...] = ()   # the fitted values the target was predicted with (a BHA's mass is the target's)
 
 
 def cross_trip(source: TripData, target: TripData, model: PullPredictions | None = None,
@@ -552,7 +553,7 @@ def cross_trip(source: TripData, target: TripData, model: PullPredictions | None
         trip = applied(trip, mass.as_dict())
     compared = [compare_pull(trip, pull, target.slips, target.reading, model.ends) for pull in target.pulls[first:]]
     return CrossTrip(source.trip.name, target.trip.name, fitted, compared, trip,
-                     tuple(other.trip.name for other in together), model.ends)
+                     tuple(other.trip.name for other in together), model.ends, tuple(shared))
 
 
 def prepared(trip: Trip) -> TripData:

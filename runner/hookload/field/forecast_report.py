@@ -4,12 +4,13 @@ pulls and the overpull flags measured on synthetic overpulls.
 
 Targets (issue-style, in the report, not timed tests):
 
-* one pull ahead, from the trip's FIRST_SCORED_PULL-th pull on, steady RMS <= 1.5 % on every
-  trip with at least 15 pulls;
-* fitted on one trip and predicting another of the same well: steady RMS <= 2.0 % and <= 0.5 x
+* one pull ahead, from the trip's FIRST_SCORED_PULL-th pull on: RMS <= 1 % against the stroke
+  medians on every trip with at least 15 pulls;
+* fitted on one trip and predicting another of the same well and string (their strings share a
+  tubular, :func:`shared_tubular`): RMS <= 1.5 % against the stroke medians and <= 0.5 x
   TRIPEXPHKLD's RMS on the same pulls;
-* flags: >= 95 % of injected 100 kN overpulls found, >= 80 % of 50 kN, <= 1 false alarm per 100
-  pulls.
+* flags: >= 95 % of injected 100 kN overpulls spanning two samples or more found, >= 80 % of
+  50 kN spanning three or more, <= 1 false alarm per 100 strokes.
 """
 from __future__ import annotations
 
@@ -28,7 +29,7 @@ from .pulls import block_velocity
 from .report import _vertical
 from .scoring import Pairing, expected_pairs, expected_rms, sampling_floor_percent, score
 from .stroke_medians import predicted_strokes, stroke_score
-from .trip import FRICTION_FACTORS
+from .trip import FRICTION_FACTORS, Trip
 
 ONE_AHEAD_LIMIT_PERCENT = 1.0   # % of the hook load, against the data's stroke medians
 ONE_AHEAD_MIN_PULLS = 15
@@ -186,7 +187,7 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         lines.append(f"| {report.data.trip.name} | {trend['before']:.2f} | {trend['around']:.2f} | "
                      f"{trend['after']:.2f} | {trend['across'] / 1e3:.0f} |")
     lines += ["", "| fitted on | predicted | pulls | fitted | per pull | against the stroke medians | moving | "
-              "TRIPEXPHKLD on the same pulls | target (same well) |", "|---|---|---|---|---|---|---|---|---|"]
+              "TRIPEXPHKLD on the same pulls | target (same well and string) |", "|---|---|---|---|---|---|---|---|---|"]
     by_name = {report.data.trip.name: report for report in reports}
     for cross in crosses:
         s = score(cross.compared)
@@ -195,17 +196,22 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         same = cross_same_well(cross, by_name)
         strokes = stroke_score(predicted_strokes(cross.trip, [(c.pull, {}, cross.ends) for c in cross.compared]),
                                cross.trip.travelling_weight)
-        verdict = "-"
-        if same:
+        verdict = "- (another string)" if same else "-"
+        if same and shared_tubular(by_name[cross.source].data.trip, target_report.data.trip):
             judged = strokes.rms_percent if strokes.strokes else s.steady_rms_percent
             passed = judged <= CROSS_LIMIT_PERCENT and (
                 not math.isfinite(theirs) or ours <= CROSS_EXPECTED_RATIO * theirs)
             verdict = f"<= {CROSS_LIMIT_PERCENT:g} % and <= {CROSS_EXPECTED_RATIO:g} x TRIPEXPHKLD: " + \
                 ("pass" if passed else "FAIL")
-        fitted = ", ".join(f"{name} = {value:.3g}" for name, value in cross.fit.as_dict().items())
+        fitted = ", ".join(f"{name} = {value:.3g}" + ("" if name in cross.carried else " (not carried)")
+                           for name, value in cross.fit.as_dict().items())
         lines.append(f"| {' + '.join((cross.source, *cross.together))} | {cross.target} | {s.pulls} | {fitted} | {_pct(s.steady_rms_percent)} | "
                      f"{_pct(strokes.rms_percent)} ({strokes.strokes} strokes) | {_pct(s.moving_rms_percent)} | "
                      f"{_pct(theirs)} vs ours {_pct(ours)} ({count} pulls) | {verdict} |")
+    lines += ["", "*- (another string)*: trips of one well whose strings share no tubular (`shared_tubular`): a fit "
+              "on one carries the hole's friction and the fluid to the other, never a BHA's mass (a target that fits "
+              "its own fits it on its first pulls, which are then not scored; *not carried* marks it), so such a row "
+              "measures how the target's own first pulls predict the rest, not the transfer the target is about."]
     for cross in crosses:
         split = branch_split(cross.compared)
         if cross_same_well(cross, by_name) and split is not None:
@@ -329,6 +335,14 @@ def zone_scatter(reports: list[ForecastReport]) -> dict[str, tuple[int, float, f
             rms = math.sqrt(float(np.mean(values ** 2)))
             found[zone] = (int(values.size), rms, float(np.mean(values > FLAG_SIGMA * rms)))
     return found
+
+
+def shared_tubular(a: Trip, b: Trip) -> bool:
+    """Whether the strings of two trips share a tubular: a section other than a BHA of the same
+    outer and inner diameter and mass per metre in both (the cross-trip target's "same string")."""
+    def tubulars(trip: Trip) -> set[tuple[float, float, float]]:
+        return {(s.od_m, s.id_m, s.linear_mass_kg_per_m) for s in trip.string if not s.bha}
+    return bool(tubulars(a) & tubulars(b))
 
 
 def cross_same_well(cross: CrossTrip, by_name: dict[str, ForecastReport]) -> bool:
