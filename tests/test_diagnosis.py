@@ -319,3 +319,30 @@ def test_a_drawn_ledge_on_a_10_s_log_holds_each_connection_half_a_joint_of_trave
     held = injections.held_samples(trip, forecasts[fastest], 3, spacing)
     runs = np.diff(np.flatnonzero(np.diff(np.concatenate([[0], (added[fastest] != 0).astype(int), [0]]))))[::2]
     assert held < 3 and 1 <= runs.max() <= held
+
+
+def test_a_lowering_strokes_end_beside_the_slips_is_no_set_down():
+    """F-4_tripin's lowering strokes 2 and 3 end with the string set in the slips within their last
+    10 s sample, which reads 181 and 201 kN under the forecast: read as the stroke's median would
+    have it (a set-down's level where a set-down covers most of the stroke) it became the catch; it
+    is raised to the forecast.  The same low reading beside a sample with the string on the hook
+    (a gel's breakout as a stroke starts, a set-down that stops it) is kept."""
+    from hookload.field.diagnosis import moving_residual
+    from hookload.field.pulls import in_slips
+
+    trip = load_trip(TRIPS / "F-4_tripin.toml")
+    pulls, slips = find_pulls(trip)
+    forecasts = one_pull_ahead(prepare(trip, pulls, slips), [])
+    for number in (2, 3):
+        forecast = next(f for f in forecasts if f.pull.number == number)
+        c = forecast.compared
+        assert c.measured_moving[-1] - c.predicted_moving[-1] < -150e3
+        assert in_slips(trip, int(c.moving[-1]) + 1)
+        residual, _ = moving_residual(trip, forecast)
+        assert residual[-1] == 0.0
+        on_hook = replace(trip, log=replace(trip.log, channels={
+            **trip.log.channels, "hook_load": trip.log.channels["hook_load"].copy()}))
+        on_hook.log.channels["hook_load"][int(c.moving[-1]) + 1] = 1.5e6
+        assert not in_slips(on_hook, int(c.moving[-1]) + 1)
+        kept, _ = moving_residual(on_hook, forecast)
+        assert kept[-1] > 150e3   # a lowering stroke's residual is taken the other way: a set-down reads high

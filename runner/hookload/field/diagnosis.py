@@ -62,7 +62,7 @@ import numpy as np
 
 from .flags import FLAG_SIGMA, highest_stretch, overpull_statistic, window_samples
 from .forecast import PullForecast
-from .pulls import DOWN, UP
+from .pulls import DOWN, UP, out_of_slips_level
 from .trip import DEFAULT_JOINT_LENGTH, Trip
 
 KINDS = ("ledge", "key_seat", "tight_hole", "cuttings_bed", "sticking")
@@ -185,12 +185,22 @@ def moving_residual(trip: Trip, forecast: PullForecast) -> tuple[np.ndarray, boo
     """The stroke's residual at its moving samples (N: measured - forecast, the other way on a
     lowering stroke), the break-over samples' (the first BREAKOUT_SAMPLES) less the string's own
     :func:`static_excess`, and the first sample's raised to the stroke's median where it lies below
-    (then True, else False), the last one's too: a 10 s sample that began in the slips averages
-    part of its interval on the slips and reads hundreds of kN low (F-4), and one taken as the block
+    (then True, else False), the last one's too: a 10 s sample that began in the slips averages part
+    of its interval on the slips and reads hundreds of kN low (F-4), and one taken as the block
     stops reads the string relaxing (F-4: 32 kN below the sliding load at the median), neither of
-    which says anything of a restriction; a breakout reads high and is kept."""
+    which says anything of a restriction; a breakout reads high and is kept.  On a lowering stroke
+    such low readings are what a set-down reads (its residual is taken the other way), so there an
+    end sample whose neighbour outside the stroke has the string in the slips
+    (:func:`pulls.in_slips`) and that reads below the forecast is raised to the forecast (then True
+    for the first): the slips letting go of the string or taking it (F-4_tripin's strokes 2 and 3
+    end 181 and 201 kN below), not a set-down; the stroke's median would not do, being the
+    set-down's level where one covers most of the stroke.  An end reading low beside a sample with
+    the string on the hook is kept (a gel's breakout as a lowering stroke starts)."""
+    from .pulls import in_slips
+
     c = forecast.compared
-    residual = forecast.pull.direction * (c.measured_moving - c.predicted_moving)
+    sign = forecast.pull.direction
+    residual = sign * (c.measured_moving - c.predicted_moving)
     raised = False
     if residual.size > 1:
         breaking = min(BREAKOUT_SAMPLES, residual.size - 1)
@@ -200,6 +210,13 @@ def moving_residual(trip: Trip, forecast: PullForecast) -> tuple[np.ndarray, boo
         raised = residual[0] < middle
         residual[0] = max(residual[0], middle)
         residual[-1] = max(residual[-1], middle)
+        level = None
+        for end, neighbour in ((0, int(c.moving[0]) - 1), (-1, int(c.moving[-1]) + 1)):
+            if sign < 0 and residual[end] > 0.0:   # a lowering stroke's reading below the forecast
+                level = level if level is not None else out_of_slips_level(trip)
+                if in_slips(trip, neighbour, level):
+                    residual[end] = 0.0
+                    raised = raised or end == 0
     return residual, raised
 
 

@@ -92,6 +92,15 @@ def out_of_slips_level(trip: Trip) -> float:
     return 0.5 * (low + high)
 
 
+def in_slips(trip: Trip, index: int, level: float | None = None) -> bool:
+    """Whether log sample ``index`` has the string in the slips: a hook load and a block position,
+    the load at or below ``level`` (default :func:`out_of_slips_level`); False outside the log."""
+    load, block = trip.log.channels["hook_load"], trip.log.channels["block_position"]
+    if not 0 <= index < load.size or not (np.isfinite(load[index]) and np.isfinite(block[index])):
+        return False
+    return bool(load[index] <= (out_of_slips_level(trip) if level is None else level))
+
+
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """[start, end] index pairs of the runs of True in ``mask``."""
     edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
