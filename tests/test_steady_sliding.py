@@ -178,9 +178,10 @@ def test_the_model_built_once_gives_each_bit_depth_what_its_own_model_gives_exac
                 assert list(steady_pulling_loads(trip, depth, np.array([0.0, 7.5]), np.full(2, speed),
                                                  friction)) == expected
     assert steady_model(trip, deeper) is not steady_model(trip, 1200.0) is steady_model(rougher, 2085.0)
-    broomstick = steady_model(trip, 1200.0).hook_loads(depths[:, None], 3.0, speeds[None, :], rougher.friction)
-    for (row, column), load in np.ndenumerate(broomstick):
-        assert load == steady_sliding(hook_load_model(rougher, depths[row]), speeds[column], 0.0, 3.0).hook_load
+    for travel in (0.0, 3.0):   # at 0 both directions start from the geometry of the string hung there, kept
+        broomstick = steady_model(trip, 1200.0).hook_loads(depths[:, None], travel, speeds[None, :], rougher.friction)
+        for (row, column), load in np.ndenumerate(broomstick):
+            assert load == steady_sliding(hook_load_model(rougher, depths[row]), speeds[column], 0.0, travel).hook_load
 
 
 def test_a_point_of_the_model_built_once_without_a_state_says_why():

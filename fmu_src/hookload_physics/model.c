@@ -394,8 +394,9 @@ static int configure(hl_model *m, size_t work_size)
 /* Spring stretches at zero displacement, m.  With initial_equilibrium each spring carries the
  * weight component of what hangs below it (friction-free equilibrium, thesis eqs. 29-32 at
  * rest): the stretch is that load over its stiffness; otherwise the springs are unstretched
- * and the top spring has its initial stretch. */
-static void initial_stretches(hl_model *m)
+ * and the top spring has its initial stretch.  `cache` (NULL: none) receives the elements'
+ * geometry at zero displacement for the steady solutions that follow (see steady_sliding). */
+static void initial_stretches(hl_model *m, double *cache)
 {
     Config *c = &m->config;
     double *spring_offset = m->derived + c->n;
@@ -409,7 +410,13 @@ static void initial_stretches(hl_model *m)
     Loads loads;
     hl_bind_loads(&loads, inner + n, n);
     loads.inclination = loads.normal = NULL;   /* only the weights are wanted */
-    hl_element_loads(c, zero, zero, 0.0, 0.0, zero, &loads, inner);
+    if (cache) {
+        Config exact = *c;
+        exact.geometry_refresh = 0.0;
+        hl_element_loads_cached(&exact, zero, zero, 0.0, 0.0, zero, &loads, inner, cache);
+    } else {
+        hl_element_loads(c, zero, zero, 0.0, 0.0, zero, &loads, inner);
+    }
     const double *axial = loads.axial_weight;
     double below = 0.0;
     for (int32_t i = n - 1; i >= 0; i--) {
@@ -457,7 +464,7 @@ hl_model *hl_model_create_tables(const hl_parameters *parameters, const hl_eleme
         hl_model_free(m);
         return NULL;
     }
-    initial_stretches(m);
+    initial_stretches(m, NULL);
     return m;
 }
 
@@ -668,7 +675,14 @@ void hl_model_read_outputs(const hl_model *m, const hl_string_state *state, hl_o
 
 size_t hl_steady_work_size(int32_t n)
 {
-    return (LOAD_ARRAYS + 8) * (size_t)(n > 0 ? n : 1);
+    size_t elements = (size_t)(n > 0 ? n : 1);
+    return (LOAD_ARRAYS + 8) * elements + hl_geometry_cache_size((int)elements);
+}
+
+/* The geometry cache at the end of steady work memory for n elements (see steady_sliding). */
+static double *steady_cache(double *work, int32_t n)
+{
+    return work + (LOAD_ARRAYS + 8) * (size_t)(n > 0 ? n : 1);
 }
 
 /* Every element sliding at the block velocity V: the tensions of hl_steady_tensions (kernel.c,
@@ -681,11 +695,16 @@ size_t hl_steady_work_size(int32_t n)
  * is that of the last pass's displacements, whose element loads its tensions balance.  The
  * hook sits where the top connection carries T_0 (eq. 32, x_hook = x_0 + T_0 / k_top - its
  * initial stretch, m); the hook load is the reading of the sensed line (eq. 1 with sheave
- * losses, hl_sensed_line_tension) of the load T_0 + m_block g (eq. 20 at zero acceleration), N. */
-int32_t hl_model_steady_sliding(const hl_model *m, double block_velocity, double pump_flow_rate,
-                                double string_travel, const double *noise, const double *friction_scale,
-                                double *displacement, double *tension, double *friction, double *fluid,
-                                hl_steady_result *result, double *work)
+ * losses, hl_sensed_line_tension) of the load T_0 + m_block g (eq. 20 at zero acceleration), N.
+ * With `cache` (hl_geometry_cache_size(n) doubles; NULL: none) the elements' geometry is kept by
+ * their top's position across the passes and solutions of one call (the time stepping's cache at
+ * a refresh distance of 0: evaluated again wherever an element has moved at all, and then bit for
+ * bit what it would be without the cache), so that solutions at one string travel, a broomstick's
+ * pulling and lowering at a bit depth and the string hung there, evaluate it once. */
+static int32_t steady_sliding(const hl_model *m, double block_velocity, double pump_flow_rate,
+                              double string_travel, const double *noise, const double *friction_scale,
+                              double *displacement, double *tension, double *friction, double *fluid,
+                              hl_steady_result *result, double *work, double *cache)
 {
     const hl_parameters *p = &m->parameters;
     const Config *c = &m->config;
@@ -707,10 +726,11 @@ int32_t hl_model_steady_sliding(const hl_model *m, double block_velocity, double
                 return result->status = HL_STEADY_BAD_INPUT;
             }
         }
-        scaled = *c;
-        scaled.segment_scale = friction_scale;
-        c = &scaled;
     }
+    scaled = *c;
+    scaled.segment_scale = friction_scale ? friction_scale : c->segment_scale;
+    scaled.geometry_refresh = 0.0;   /* a kept geometry is that of the element where it is */
+    c = &scaled;
     Loads loads;
     double *inner = hl_bind_loads(&loads, work, n);
     loads.inclination = loads.normal = NULL;   /* the tensions take the sines and their own normal forces */
@@ -728,7 +748,12 @@ int32_t hl_model_steady_sliding(const hl_model *m, double block_velocity, double
     double tolerance = 1e-8 * (1.0 + string_length);
     int settled = 0;
     for (int pass = 0; pass < STEADY_GEOMETRY_PASSES && !settled; pass++) {
-        hl_element_loads(c, displacement, velocity, 0.0, pump_flow_rate, noise ? noise : zero, &loads, inner);
+        if (cache) {
+            hl_element_loads_cached(c, displacement, velocity, 0.0, pump_flow_rate, noise ? noise : zero, &loads,
+                                    inner, cache);
+        } else {
+            hl_element_loads(c, displacement, velocity, 0.0, pump_flow_rate, noise ? noise : zero, &loads, inner);
+        }
         int32_t status = hl_steady_tensions(c, &loads, block_velocity, tension, friction, &result->element);
         if (status != HL_STEADY_OK) {
             return result->status = status;
@@ -769,17 +794,28 @@ int32_t hl_model_steady_sliding(const hl_model *m, double block_velocity, double
     return HL_STEADY_OK;
 }
 
+int32_t hl_model_steady_sliding(const hl_model *m, double block_velocity, double pump_flow_rate,
+                                double string_travel, const double *noise, const double *friction_scale,
+                                double *displacement, double *tension, double *friction, double *fluid,
+                                hl_steady_result *result, double *work)
+{
+    return steady_sliding(m, block_velocity, pump_flow_rate, string_travel, noise, friction_scale, displacement,
+                          tension, friction, fluid, result, work, NULL);
+}
+
 int32_t hl_model_steady_hook_loads(const hl_model *m, int32_t count, const double *block_velocity,
                                    const double *pump_flow_rate, const double *string_travel,
                                    const double *noise, const double *friction_scale, double *hook_load,
                                    int32_t *status, double *work)
 {
     int32_t failed = 0, sections = m->config.segment_count;
+    double *cache = steady_cache(work, m->config.n);
+    cache[0] = 0.0;   /* kept for this call's points only: the work memory holds nothing between calls */
     for (int32_t k = 0; k < count; k++) {
         hl_steady_result result;
-        status[k] = hl_model_steady_sliding(m, block_velocity[k], pump_flow_rate[k], string_travel[k], noise,
-                                            friction_scale ? friction_scale + (size_t)k * sections : NULL,
-                                            NULL, NULL, NULL, NULL, &result, work);
+        status[k] = steady_sliding(m, block_velocity[k], pump_flow_rate[k], string_travel[k], noise,
+                                   friction_scale ? friction_scale + (size_t)k * sections : NULL,
+                                   NULL, NULL, NULL, NULL, &result, work, cache);
         hook_load[k] = status[k] == HL_STEADY_OK ? result.hook_load : NAN;
         failed += status[k] != HL_STEADY_OK;
     }
@@ -790,9 +826,11 @@ int32_t hl_model_steady_hook_loads(const hl_model *m, int32_t count, const doubl
  * and restrictions shared (not copied, nor parsed again), the sections (top down) split into
  * elements with the well's steel (hl_discretise), checked against the hole, configured (the
  * survey's derived quantities copied from the well's) and hung in equilibrium as
- * hl_model_create does, with work memory for that only: it is for steady sliding, never
- * advanced.  NULL with *problem (NULL too: out of memory). */
-static hl_model *restrung(const hl_model *well, const hl_section *sections, int32_t count, char **problem)
+ * hl_model_create does (its geometry there into `cache`, see initial_stretches), with work memory
+ * for that only: it is for steady sliding, never advanced.  NULL with *problem (NULL too: out of
+ * memory). */
+static hl_model *restrung(const hl_model *well, const hl_section *sections, int32_t count, double *cache,
+                          char **problem)
 {
     *problem = NULL;
     const hl_parameters *p = &well->parameters;
@@ -818,7 +856,7 @@ static hl_model *restrung(const hl_model *well, const hl_section *sections, int3
         hl_model_free(m);
         return NULL;
     }
-    initial_stretches(m);
+    initial_stretches(m, cache);
     return m;
 }
 
@@ -842,10 +880,16 @@ int32_t hl_model_steady_at_depths(const hl_model *well, const hl_section *sectio
             memcpy(strung, sections, (size_t)section_count * sizeof *strung);
             strung[0].length = top_length[k];
             strung[0].element_count = top_elements[k];
-            char *problem;
-            m = restrung(well, strung, section_count, &problem);
+            int32_t n = hl_section_elements(strung, section_count);
+            work = malloc(hl_steady_work_size(n) * sizeof(double));
+            char *problem = NULL;
+            if (work) {
+                steady_cache(work, n)[0] = 0.0;   /* the string's geometry, kept for its points */
+                m = restrung(well, strung, section_count, steady_cache(work, n), &problem);
+            } else {
+                m = NULL;
+            }
             free(problem);
-            work = m ? malloc(hl_steady_work_size(m->string.n) * sizeof(double)) : NULL;
             built = 1;
         }
         if (!usable || !m || !work) {
@@ -855,9 +899,9 @@ int32_t hl_model_steady_at_depths(const hl_model *well, const hl_section *sectio
             continue;
         }
         hl_steady_result result;
-        status[k] = hl_model_steady_sliding(m, block_velocity[k], pump_flow_rate[k], string_travel[k], NULL,
-                                            friction_scale ? friction_scale + (size_t)k * segments : NULL,
-                                            NULL, NULL, NULL, NULL, &result, work);
+        status[k] = steady_sliding(m, block_velocity[k], pump_flow_rate[k], string_travel[k], NULL,
+                                   friction_scale ? friction_scale + (size_t)k * segments : NULL,
+                                   NULL, NULL, NULL, NULL, &result, work, steady_cache(work, m->string.n));
         hook_load[k] = status[k] == HL_STEADY_OK ? result.hook_load : NAN;
         failed += status[k] != HL_STEADY_OK;
     }
