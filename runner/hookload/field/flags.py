@@ -77,7 +77,8 @@ def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, si
             limit = FLAG_SIGMA * math.sqrt(1.0 / precision + scatter_of_mean ** 2)
             k = int(np.argmax(excesses))
             if excesses[k] / limit > ratio:
-                best, ratio = (int(firsts[k]), length, float(excesses[k]), limit, float(offsets[k])), excesses[k] / limit
+                ratio = excesses[k] / limit
+                best = (int(firsts[k]), length, float(excesses[k]), limit, float(offsets[k]))
     return best
 
 

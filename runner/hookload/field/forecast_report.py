@@ -187,7 +187,8 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         lines.append(f"| {report.data.trip.name} | {trend['before']:.2f} | {trend['around']:.2f} | "
                      f"{trend['after']:.2f} | {trend['across'] / 1e3:.0f} |")
     lines += ["", "| fitted on | predicted | pulls | fitted | per pull | against the stroke medians | moving | "
-              "TRIPEXPHKLD on the same pulls | target (same well and string) |", "|---|---|---|---|---|---|---|---|---|"]
+              "TRIPEXPHKLD on the same pulls | target (same well and string) |",
+              "|---|---|---|---|---|---|---|---|---|"]
     by_name = {report.data.trip.name: report for report in reports}
     for cross in crosses:
         s = score(cross.compared)
@@ -246,8 +247,8 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
               "lowering stroke the other way round, for a set-down. A stretch shorter than "
               f"{OVERPULL_LENGTH_M:g} m is judged against the scatter the earlier strokes' samples give where it "
               f"lies: in the stroke's first {OVERPULL_LENGTH_M:g} m (the break-over) against theirs there, between "
-              f"the ends against theirs between, and none that reaches into its last {OVERPULL_LENGTH_M:g} m, where the block "
-              "stops and the reading rings in spikes that no scatter bounds. The steady samples about their "
+              f"the ends against theirs between, and none that reaches into its last {OVERPULL_LENGTH_M:g} m, where "
+              "the block stops and the reading rings in spikes that no scatter bounds. The steady samples about their "
               "stroke's mean, every trip's in units of its scatter between the ends (measured - forecast, taken "
               f"the other way on a lowering stroke): {zone_words}, against "
               f"{100.0 * GAUSSIAN_BEYOND:.2f} % for a normal scatter. Measured by injecting synthetic anomalies into "
