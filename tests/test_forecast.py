@@ -433,6 +433,24 @@ def test_another_log_takes_the_place_of_the_files_whole_log(tmp_path):
     assert (out / "cross_trip.csv").read_text().count("\n") == 2   # the window's one pull
 
 
+def test_the_pulls_a_trip_file_skips_go_with_its_log(tmp_path):
+    """F-4_tripin skips its pull 8 (lowered inside a gap of the trip monitor): a number of its own
+    log's pulls.  Its last 40 % as another log (--log) has 7 pulls, numbered from 1: the skip used
+    to be read against them and refused ("pull(s) 8 do not exist"); it goes with the file's log,
+    and --set gives the new log's own."""
+    trip_path = ROOT / "scenarios" / "trips" / "F-4_tripin.toml"
+    own = load_trip(trip_path)
+    assert 8 in own.skip
+    lines = (ROOT / "data" / "volve" / "F-4" / "F-4_tripin_20161005T0100.csv").read_text().splitlines(keepends=True)
+    later = tmp_path / "later.csv"
+    later.write_text(lines[0] + "".join(lines[1 + int(0.6 * (len(lines) - 1)):]))
+    trip = load_trip(trip_path, log_file=later)
+    assert trip.skip == {}
+    assert main(["forecast", str(trip_path), "--log", str(later), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+    skipped = load_trip(trip_path, ['pulls.skip=[{ number = 2, reason = "mine" }]'], log_file=later)
+    assert skipped.skip == {2: "mine"}
+
+
 def test_a_later_window_named_with_log_has_the_files_own_windows_as_its_prior(tmp_path):
     """A trip file of F-7's first window, forecast on its later window (--log): the file's own log
     ends before that window starts, so it is the first prior (the same string in the same hole);

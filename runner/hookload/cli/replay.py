@@ -55,8 +55,8 @@ def trip_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("trip", type=Path, metavar="TRIP", help="a trip .toml file")
     parser.add_argument("--log", type=Path, metavar="FILE",
                         help="another time log of the same trip (CSV or WITSML 1.4.1.1) in place of the file's "
-                             "(its later windows, stroke tables, start and end go with it; the new log's own "
-                             "stroke table: --set 'log.stroke_medians=[\"NEW.json\"]')")
+                             "(its later windows, stroke tables, start, end and the pulls it skips go with it; "
+                             "the new log's own stroke table: --set 'log.stroke_medians=[\"NEW.json\"]')")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
                         help="override a trip key, e.g. --set friction.cased_hole=0.2 (repeatable; VALUE is TOML)")
     parser.add_argument("--out", type=Path, metavar="DIR", help="folder for the results (default: results/<trip>)")

@@ -395,6 +395,7 @@ def _override(data: dict, assignment: str, file: str) -> None:
 
 WHERE_FILES_ARE = "its path relative to the trip file (to the working folder where --set gives it)"
 WINDOW_KEYS = ("also", "later_windows", "stroke_medians", "start", "end")   # what belongs to the file's own log
+LOG_PULL_KEYS = ("skip",)   # and of its [pulls]: the pulls it leaves out, numbered as that log's pulls are
 
 
 def trip_table(path: str | Path, overrides: list[str] = (), log_file: Path | None = None) -> dict:
@@ -402,12 +403,15 @@ def trip_table(path: str | Path, overrides: list[str] = (), log_file: Path | Non
     (what the file says, before the files it names are read); raises :class:`TripError`.
     ``log_file`` (``--log``) takes the place of the file's whole log: its ``log.file`` and what
     belongs to that log alone (:data:`WINDOW_KEYS`: more files of it, its stroke tables, its start and
-    end), before the overrides, which may give the new log's own."""
+    end; :data:`LOG_PULL_KEYS`: the pulls of it left out, by their numbers in it), before the
+    overrides, which may give the new log's own."""
     path = Path(path)
     data = _read(path)
     if log_file is not None and isinstance(data.get("log"), dict):
         data["log"] = {key: value for key, value in data["log"].items() if key not in WINDOW_KEYS}
         data["log"]["file"] = str(Path(log_file).resolve())
+        if isinstance(data.get("pulls"), dict):
+            data["pulls"] = {key: value for key, value in data["pulls"].items() if key not in LOG_PULL_KEYS}
     for assignment in overrides:
         _override(data, assignment, display_path(path))
     lines = [f"{display_path(path)}: {line}" for error in schema_errors(SCHEMA, data)
