@@ -104,3 +104,31 @@ def test_a_simulated_cuttings_bed_builds_its_drag_with_the_travel():
               f"{rising:.2f}")
         assert rising >= 0.8
         assert added[0] < 0.5 * SIZE_N and 0.8 * SIZE_N <= added.max() <= 1.5 * SIZE_N
+
+
+def test_the_string_simulated_has_its_connections_where_the_tally_has_them():
+    """model.tally_sections puts every element top of a section on a connection of the tally
+    (diagnosis.string_elements, counted from the section's bottom up), its length kept; the
+    forecasts' string_sections spreads the part of a joint left over through the section, so that
+    F-9_tubing's tubing at 331 m has elements of 11.34 m against 11.5 m joints."""
+    from hookload.field.diagnosis import string_elements
+    from hookload.field.model import string_sections, tally_sections
+
+    for name, depth in (("F-9_tubing", 331.0), ("F-4_stands", 2574.0), ("F-4", 2400.0), ("F-9", 190.0)):
+        trip = load_trip(TRIPS / f"{name}.toml")
+        spread, tallied = string_sections(trip, depth), tally_sections(trip, depth)
+        assert sum(s.length for s in tallied) == pytest.approx(sum(s.length for s in spread), abs=1e-9)
+        tops = []   # every element boundary's height above the bit (m), from the top of the lowest element up
+        height = 0.0
+        for section in reversed(tallied):
+            for _ in range(section.element_count):
+                height += section.length / section.element_count
+                tops.append(height)
+        connections = [e.offset_m for e in string_elements(trip) if "connection" in e.name and e.offset_m < tops[-1]]
+        gaps = np.array([min(abs(c - t) for t in tops) for c in connections])
+        joints = min(s.joint_length_m for s in trip.string if s.connection is not None)
+        # on an element top, all but each section's topmost, which the part of a joint merged into it leaves
+        # within half a joint of one
+        assert np.sum(gaps > 1e-6) <= len(trip.string) and gaps.max() < 0.5 * joints, name
+    spread = string_sections(load_trip(TRIPS / "F-9_tubing.toml"), 331.0)[0]
+    assert spread.length / spread.element_count == pytest.approx(11.345, abs=1e-3)

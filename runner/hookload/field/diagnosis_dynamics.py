@@ -3,7 +3,8 @@ the diagnosis is measured on, made with the project's own physics rather than dr
 
 Each stroke that meets the restriction is replayed twice with the dynamic model (the FMU's
 ``HookLoadModel`` driven by the logged block position, :func:`replay.simulate_pull`, at the
-stroke's fitted friction), once clean and once with the restriction as a zone of the model's
+stroke's fitted friction, the string's elements with their tops on the connections of the tally,
+:func:`model.tally_sections`), once clean and once with the restriction as a zone of the model's
 ``restrictions`` parameter, and the difference at the stroke's moving samples is what the log
 gets added (:func:`diagnosis_injections.outcome` judges it as it judges the drawn signatures of
 :func:`diagnosis_injections.signature`, which pick the same strokes):
@@ -36,7 +37,7 @@ from .calibration import applied
 from .diagnosis_injections import Restriction, connection_spacing_m, cruise_speed, gel_factors, held_length_m
 from .diagnosis_injections import signature as drawn_signature
 from .forecast import PullForecast
-from .model import string_sections
+from .model import tally_sections
 from .pulls import UP
 from .replay import simulate_pull
 from .trip import Trip
@@ -44,8 +45,8 @@ from .trip import Trip
 
 def _lowest_element_m(trip: Trip, bit_depth_m: float) -> float:
     """The length (m) of the model's lowest element with the bit at ``bit_depth_m``: the bottom
-    section's length over its elements (:func:`model.string_sections`)."""
-    lowest = string_sections(trip, bit_depth_m)[-1]
+    section's length over its elements (:func:`model.tally_sections`, the string simulated)."""
+    lowest = tally_sections(trip, bit_depth_m)[-1]
     return lowest.length / lowest.element_count
 
 
@@ -87,11 +88,12 @@ def signature(trip: Trip, forecasts: list[PullForecast], restriction: Restrictio
         forecast = forecasts[index]
         fitted = applied(trip, forecast.fit.as_dict())
         moving = forecast.compared.moving - forecast.pull.start
+        joints = tally_sections(fitted, forecast.pull.bit_depth_start_m)   # the connections where the tally has them
         if index not in clean:
-            clean[index] = simulate_pull(fitted, forecast.pull)[moving]
+            clean[index] = simulate_pull(fitted, forecast.pull, sections=joints)[moving]
         size = restriction.size_N * (1.0 + 0.5 * met if restriction.kind == "tight_hole" else 1.0)
         text = zone(trip, forecast, restriction, size, gel)
-        added[index] = simulate_pull(fitted, forecast.pull, restrictions=text)[moving] - clean[index]
+        added[index] = simulate_pull(fitted, forecast.pull, restrictions=text, sections=joints)[moving] - clean[index]
     return added
 
 

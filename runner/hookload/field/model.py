@@ -64,6 +64,30 @@ def string_sections(trip: Trip, bit_depth: float) -> list[Section]:
     return sections
 
 
+def tally_sections(trip: Trip, bit_depth: float) -> list[Section]:
+    """:func:`string_sections` with each section's element boundaries on its connections as the
+    string's tally has them (:func:`diagnosis.string_elements`: one at the top of every whole joint
+    from the section's bottom up): its whole joints each an element of the joint length, and the
+    part of a joint the section's length leaves over at its top merged into the joint below it
+    where shorter than half a joint (a stiff element that short would need a shorter time step),
+    else an element of its own.  :func:`string_sections` spreads that part over every element of
+    the section, so that its connections drift from the tally's up the section (F-9_tubing's
+    tubing at 331 m: elements of 11.34 m against 11.5 m joints, 2.5 m at the 16th connection)."""
+    found = []
+    for section, modelled in zip(reversed(trip.string), string_sections(trip, bit_depth)):
+        joint = section.joint_length_m or DEFAULT_JOINT_LENGTH
+        whole = int(math.floor(modelled.length / joint + 1e-9))
+        rest = modelled.length - whole * joint
+        merged = rest < 0.5 * joint
+        if whole < (2 if merged else 1):
+            found.append(modelled)
+            continue
+        below = whole - 1 if merged else whole
+        found.append(replace(modelled, length=joint + rest if merged else rest, element_count=1))
+        found.append(replace(modelled, length=below * joint, element_count=below))
+    return found
+
+
 def hole_length(trip: Trip, bit_depth: float) -> float:
     """The model's hole (m MD): 1 m below the deeper of ``bit_depth`` and the trip's deepest bit."""
     return float(max(bit_depth, trip.deepest_bit_depth)) + 1.0
@@ -108,10 +132,12 @@ def _model_parameters(trip: Trip, hole: float, friction: Friction) -> dict:
         block_mass=trip.travelling_weight / GRAVITY)
 
 
-def hook_load_model(trip: Trip, bit_depth: float, friction: Friction | None = None, **extra) -> HookLoadModel:
-    """The model of the trip's string with the bit at ``bit_depth`` (m MD); ``extra`` parameters
-    (e.g. ``max_internal_step``) are passed on."""
-    string = DrillString.from_sections(string_sections(trip, bit_depth), steel_density=STEEL_DENSITY,
+def hook_load_model(trip: Trip, bit_depth: float, friction: Friction | None = None,
+                    sections: list[Section] | None = None, **extra) -> HookLoadModel:
+    """The model of the trip's string with the bit at ``bit_depth`` (m MD), made of ``sections``
+    (default :func:`string_sections`); ``extra`` parameters (e.g. ``max_internal_step``) are
+    passed on."""
+    string = DrillString.from_sections(sections or string_sections(trip, bit_depth), steel_density=STEEL_DENSITY,
                                        youngs_modulus=YOUNGS_MODULUS, string_top_md=0.0)
     model = _model_parameters(trip, hole_length(trip, bit_depth), friction or trip.friction)
     return HookLoadModel({**model, **extra}, string)

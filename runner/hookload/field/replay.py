@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from hookload_physics.drill_string import Section
 
 from .model import hook_load_model, in_slips_load
 from .pulls import Pull, SlipsPeriod, block_velocity
@@ -97,23 +98,24 @@ def _hermite(t0: float, t1: float, x0: float, x1: float, v0: float, v1: float, t
 
 
 def simulate_trace(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_S,
-                   restrictions: str = "", geometry_refresh: float = GEOMETRY_REFRESH_M
-                   ) -> tuple[np.ndarray, np.ndarray]:
+                   restrictions: str = "", geometry_refresh: float = GEOMETRY_REFRESH_M,
+                   sections: list[Section] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The dynamic model's hook load (N) through ``pull``, from the log sample before its first
     moving one to its last, at the end of every sub-step of :data:`SUB_STEP_S` (and at each log
     sample): times (s) and loads.  Between samples the block follows the monotone cubic through
     its measured positions (so its velocity has no jumps, which would send waves down the string
     that the real block does not), at a constant velocity over each sub-step.  ``restrictions``:
     the model's parameter of that name (zones that resist the string, e.g. a ledge);
-    ``geometry_refresh`` its ``geometry_refresh_distance`` (m, 0: the geometry at every step)."""
+    ``geometry_refresh`` its ``geometry_refresh_distance`` (m, 0: the geometry at every step);
+    ``sections`` the model's string (default :func:`model.string_sections`)."""
     log = trip.log
     first = max(pull.start - 1, 0)
     time = log.time_s[first:pull.end + 1]
     block = log.channels["block_position"][first:pull.end + 1]
     slopes = monotone_slopes(time, block)
     flow = log.channels.get("flow_in")
-    model = hook_load_model(trip, pull.bit_depth_start_m, max_internal_step=internal_step, restrictions=restrictions,
-                            geometry_refresh_distance=geometry_refresh)
+    model = hook_load_model(trip, pull.bit_depth_start_m, sections=sections, max_internal_step=internal_step,
+                            restrictions=restrictions, geometry_refresh_distance=geometry_refresh)
     times, loads = [float(time[0])], [model.outputs()["hook_load"]]
     for k in range(time.size - 1):
         pumped = float(flow[first + k]) if flow is not None and np.isfinite(flow[first + k]) else 0.0
@@ -129,10 +131,10 @@ def simulate_trace(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_
 
 
 def simulate_pull(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_S, restrictions: str = "",
-                  geometry_refresh: float = GEOMETRY_REFRESH_M) -> np.ndarray:
+                  geometry_refresh: float = GEOMETRY_REFRESH_M, sections: list[Section] | None = None) -> np.ndarray:
     """Predicted hook load (N) at the log samples of ``pull`` (its first moving one to its last):
     :func:`simulate_trace` at the log's own times."""
-    times, loads = simulate_trace(trip, pull, internal_step, restrictions, geometry_refresh)
+    times, loads = simulate_trace(trip, pull, internal_step, restrictions, geometry_refresh, sections)
     samples = trip.log.time_s[pull.start:pull.end + 1]
     return loads[np.searchsorted(times, samples)]
 
