@@ -132,3 +132,24 @@ def test_the_string_simulated_has_its_connections_where_the_tally_has_them():
         assert np.sum(gaps > 1e-6) <= len(trip.string) and gaps.max() < 0.5 * joints, name
     spread = string_sections(load_trip(TRIPS / "F-9_tubing.toml"), 331.0)[0]
     assert spread.length / spread.element_count == pytest.approx(11.345, abs=1e-3)
+
+
+def test_a_tight_hole_is_judged_worse_at_each_stroke_not_at_each_connection(f9):
+    """F-9 pulls stands of three joints through a simulated tight hole at 36.2 m whose force grows
+    by half its size at each stroke: its strokes catch one to four connections each, alike within
+    a stroke, the catches in time order rising with rank correlation under 0.8 (read so, "its size
+    steady": a ledge); the median catch of each stroke rises with the strokes, a tight hole."""
+    from hookload.field.diagnosis import _spearman, catches_of, diagnose
+    from hookload.field.diagnosis_injections import _matching, with_load
+
+    trip, forecasts = f9
+    restriction = Restriction("tight_hole", SIZE_N, 3, 36.16057710537983)
+    added = Simulated()(trip, forecasts, restriction)
+    judged = [with_load(trip, f, added[i]) if i in added else f for i, f in enumerate(forecasts)]
+    caught = [catches_of(trip, judged, index) for index in range(len(judged))]
+    found = _matching(diagnose(trip, judged, catches=caught), set(added))
+    sizes = np.array([c.size_N for c in found.catches])
+    strokes = sorted({c.stroke for c in found.catches})
+    assert len(found.catches) > len(strokes) >= 3
+    assert _spearman(np.arange(sizes.size, dtype=float), sizes) < 0.8
+    assert found.kind == "tight_hole", found.evidence

@@ -38,7 +38,9 @@ Technology, SPE 2009, and Skalle, Drilling Fluid Engineering, 2010):
   met it uncaught more than half as often as it was caught.  Where the string's diameter changes
   are all alike and most candidate depths lie in a dogleg, a key seat and a ledge are not told
   apart;
-- *tight hole*: fixed in the hole, worse at each pass (a swelling formation closing in);
+- *tight hole*: fixed in the hole, worse at each pass (a swelling formation closing in): the
+  median catch of each stroke that meets it, in stroke order (the connections one stroke pulls
+  through it are caught alike);
 - *cuttings bed*: drag that builds with the travel through a deviated zone (inclination above
   :data:`DEVIATED_DEG`), the bed dragged along with the string; not tied to one hole depth.
   Where a stroke's few samples cannot show the build-up (the rank of three or four samples),
@@ -146,10 +148,12 @@ class Catch:
 
 
 def _spearman(x: np.ndarray, y: np.ndarray) -> float:
-    """Spearman's rank correlation (Pearson's of the ranks; ties not averaged), 0 for fewer than 3."""
+    """Spearman's rank correlation (Pearson's of the ranks; ties not averaged), 0 for fewer than 3;
+    rounded to 12 digits, so that a permutation's exact value (0.8 for four values one swap from
+    their order) is not read below itself in the last bit."""
     if x.size < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
         return 0.0
-    return float(np.corrcoef(np.argsort(np.argsort(x)), np.argsort(np.argsort(y)))[0, 1])
+    return round(float(np.corrcoef(np.argsort(np.argsort(x)), np.argsort(np.argsort(y)))[0, 1]), 12)
 
 
 def rest_before(trip: Trip, forecasts: list[PullForecast], index: int) -> float:
@@ -491,10 +495,12 @@ def _decide(trip: Trip, forecasts: list[PullForecast], upto: int, group: Group, 
     candidates = [c for c, _ in kept]
     where = f"{len(candidates)} candidate depth(s), the deepest {max(c.depth_m for c in candidates):.1f} m MD"
     lowered = any(c.direction == DOWN for c in catches)
-    if sizes[-1] >= GROWTH_RATIO * sizes[0] and _spearman(np.arange(n, dtype=float), sizes) >= 0.8 \
-            if n >= 3 else sizes[-1] >= GROWTH_RATIO * sizes[0]:
-        return result("tight_hole", _confidence(n), f"fixed in the hole ({where}), caught {n} times, worse at "
-                      f"each pass ({sizes[0] / 1e3:.0f} to {sizes[-1] / 1e3:.0f} kN)", candidates=candidates)
+    passes = np.array([np.median([c.size_N for c in catches if c.stroke == stroke]) for stroke in strokes])
+    if passes[-1] >= GROWTH_RATIO * passes[0] and _spearman(np.arange(passes.size, dtype=float), passes) >= 0.8 \
+            if passes.size >= 3 else passes.size == 2 and passes[-1] >= GROWTH_RATIO * passes[0]:
+        return result("tight_hole", _confidence(n), f"fixed in the hole ({where}), caught {n} times in "
+                      f"{passes.size} strokes, worse at each pass ({passes[0] / 1e3:.0f} to {passes[-1] / 1e3:.0f} "
+                      "kN)", candidates=candidates)
     in_dogleg = [(c, narrow) for c, narrow in kept if dogleg_severity(trip, c.depth_m) >= DOGLEG_DEG_PER_30M]
     seats = [(c, narrow) for c, narrow in in_dogleg if _refuted(narrow, n)]
     if not lowered and seats:
