@@ -7,7 +7,10 @@ compare the ratios of one run, the machine here is shared).
 The baseline is ``runner/`` and ``fmu_src/`` of a git revision (``--baseline``; by default the
 parent of the first commit of these waits' work, which drew the field figures without pyplot), taken with ``git archive``
 into a temporary folder and run from there (``PYTHONPATH``; its C libraries built there by an
-untimed first run), on the same trip files.  A baseline from before the units were read without
+untimed first run), on the same trip files.  Both sides run with Python writing byte code
+(``PYTHONDONTWRITEBYTECODE`` dropped), so that their first, untimed runs leave their modules
+compiled, as an installed wheel has them: with it set, the baseline extracted fresh compiled every
+module at every run, and a working tree with byte code left from earlier did not.  A baseline from before the units were read without
 pint (revisions before the commit that removed it from ``pyproject.toml``) needs ``pip install
 pint`` in the environment that runs this.  Each small command is timed as the best of
 ``--repeat`` runs, today's and the baseline's in turn; ``hookload field`` as the best of
@@ -63,6 +66,13 @@ def baseline_revision(requested: str | None) -> str | None:
     return f"{added[0]}^" if added else None
 
 
+def byte_code_written() -> dict[str, str]:
+    """This environment with Python writing byte code (PYTHONDONTWRITEBYTECODE dropped): each
+    side's untimed first run leaves its modules compiled, as an installed wheel has them, and
+    neither side's timed runs compile them again."""
+    return {key: value for key, value in os.environ.items() if key != "PYTHONDONTWRITEBYTECODE"}
+
+
 def extract(revision: str, folder: Path) -> dict[str, str]:
     """``runner/`` and ``fmu_src/`` of ``revision`` in ``folder``; the environment that runs them."""
     archive = git("archive", "--format=tar", revision, "runner", "fmu_src")
@@ -70,7 +80,7 @@ def extract(revision: str, folder: Path) -> dict[str, str]:
         raise RuntimeError(archive.stderr.decode())
     with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as tar:
         tar.extractall(folder, filter="data")
-    return {**os.environ, "PYTHONPATH": os.pathsep.join([str(folder / "runner"), str(folder / "fmu_src")])}
+    return {**byte_code_written(), "PYTHONPATH": os.pathsep.join([str(folder / "runner"), str(folder / "fmu_src")])}
 
 
 def _processor_seconds() -> float:
@@ -143,14 +153,15 @@ def main() -> None:
         small = {"help": ["--help"],
                  "calibrate": ["calibrate", TRIP, "--no-progress", "--out"],
                  "forecast": ["forecast", TRIP, "--no-progress", "--out"]}
-        for side, environment in (("today", None), ("baseline", old)):   # untimed: C libraries, byte code
+        written = byte_code_written()
+        for side, environment in (("today", written), ("baseline", old)):   # untimed: C libraries, byte code
             run(small["calibrate"] + [str(out / side / "warm")], environment)
         never = (math.inf, math.inf)
         best = {(name, side): never for name in small for side in ("today", "baseline")}
         floors = dict.fromkeys(LIBRARIES, math.inf)
         for _ in range(args.repeat):
             for name, arguments in small.items():
-                for side, environment in (("today", None), ("baseline", old)):
+                for side, environment in (("today", written), ("baseline", old)):
                     target = [str(out / side / name)] if arguments[-1] == "--out" else []
                     best[name, side] = _best(best[name, side], run(arguments + target, environment))
             for name, code in LIBRARIES.items():
@@ -161,7 +172,8 @@ def main() -> None:
                                                               str(out / "baseline" / "field")], old))
             for jobs in (1, 2):
                 field[f"--jobs {jobs}"] = _best(field[f"--jobs {jobs}"], run(
-                    ["field", "--no-progress", "--jobs", str(jobs), "--out", str(out / f"jobs{jobs}" / "field")]))
+                    ["field", "--no-progress", "--jobs", str(jobs), "--out", str(out / f"jobs{jobs}" / "field")],
+                    written))
         print(f"hookload's waits, each a fresh process (wall time; processor time of it and its workers); "
               f"baseline: the commands as at {revision} ({short})")
         for name in small:

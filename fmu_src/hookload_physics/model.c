@@ -696,11 +696,14 @@ static double *steady_cache(double *work, int32_t n)
  * hook sits where the top connection carries T_0 (eq. 32, x_hook = x_0 + T_0 / k_top - its
  * initial stretch, m); the hook load is the reading of the sensed line (eq. 1 with sheave
  * losses, hl_sensed_line_tension) of the load T_0 + m_block g (eq. 20 at zero acceleration), N.
- * With `cache` (hl_geometry_cache_size(n) doubles; NULL: none) the elements' geometry is kept by
- * their top's position across the passes and solutions of one call (the time stepping's cache at
- * a refresh distance of 0: evaluated again wherever an element has moved at all, and then bit for
- * bit what it would be without the cache), so that solutions at one string travel, a broomstick's
- * pulling and lowering at a bit depth and the string hung there, evaluate it once. */
+ * With `cache` (hl_geometry_cache_size(n) doubles; NULL: none) the elements' geometry of the first
+ * pass, at the string travel alone, is kept by their top's position across the solutions of one
+ * call (the time stepping's cache at a refresh distance of 0: evaluated again wherever an element
+ * has moved at all, and then bit for bit what it would be without the cache), so that solutions at
+ * one string travel, a broomstick's pulling and lowering at a bit depth and the string hung there,
+ * evaluate it once; the later passes, at each solution's own stretch, evaluate theirs.  The callers
+ * pass it only for a travel the cache holds or the next point shares: keeping costs a few percent
+ * of a pass that has nothing to reuse (a fit's points, each at its own travel). */
 static int32_t steady_sliding(const hl_model *m, double block_velocity, double pump_flow_rate,
                               double string_travel, const double *noise, const double *friction_scale,
                               double *displacement, double *tension, double *friction, double *fluid,
@@ -748,7 +751,7 @@ static int32_t steady_sliding(const hl_model *m, double block_velocity, double p
     double tolerance = 1e-8 * (1.0 + string_length);
     int settled = 0;
     for (int pass = 0; pass < STEADY_GEOMETRY_PASSES && !settled; pass++) {
-        if (cache) {
+        if (cache && pass == 0) {   /* at the string travel alone: a later pass is at this solution's stretch */
             hl_element_loads_cached(c, displacement, velocity, 0.0, pump_flow_rate, noise ? noise : zero, &loads,
                                     inner, cache);
         } else {
@@ -809,13 +812,15 @@ int32_t hl_model_steady_hook_loads(const hl_model *m, int32_t count, const doubl
                                    int32_t *status, double *work)
 {
     int32_t failed = 0, sections = m->config.segment_count;
-    double *cache = steady_cache(work, m->config.n);
+    double *cache = steady_cache(work, m->config.n), kept = NAN;   /* the travel whose geometry it holds */
     cache[0] = 0.0;   /* kept for this call's points only: the work memory holds nothing between calls */
     for (int32_t k = 0; k < count; k++) {
         hl_steady_result result;
+        int keep = string_travel[k] == kept || (k + 1 < count && string_travel[k + 1] == string_travel[k]);
         status[k] = steady_sliding(m, block_velocity[k], pump_flow_rate[k], string_travel[k], noise,
                                    friction_scale ? friction_scale + (size_t)k * sections : NULL,
-                                   NULL, NULL, NULL, NULL, &result, work, cache);
+                                   NULL, NULL, NULL, NULL, &result, work, keep ? cache : NULL);
+        kept = keep ? string_travel[k] : kept;
         hook_load[k] = status[k] == HL_STEADY_OK ? result.hook_load : NAN;
         failed += status[k] != HL_STEADY_OK;
     }
@@ -869,7 +874,7 @@ int32_t hl_model_steady_at_depths(const hl_model *well, const hl_section *sectio
     int32_t failed = 0, segments = well->config.segment_count;
     hl_section *strung = malloc((size_t)(section_count > 0 ? section_count : 1) * sizeof *strung);
     hl_model *m = NULL;
-    double *work = NULL;
+    double *work = NULL, kept = 0.0;   /* the travel whose geometry the string's cache holds */
     int built = 0;   /* the model (or its failure) is of strung's top section */
     for (int32_t k = 0; k < count; k++) {
         int usable = strung && section_count > 0 && isfinite(top_length[k]) && top_length[k] > 0.0
@@ -891,6 +896,7 @@ int32_t hl_model_steady_at_depths(const hl_model *well, const hl_section *sectio
             }
             free(problem);
             built = 1;
+            kept = 0.0;   /* the string hung there */
         }
         if (!usable || !m || !work) {
             status[k] = HL_STEADY_NO_STRING;
@@ -899,9 +905,14 @@ int32_t hl_model_steady_at_depths(const hl_model *well, const hl_section *sectio
             continue;
         }
         hl_steady_result result;
+        int keep = string_travel[k] == kept || (k + 1 < count && top_length[k + 1] == top_length[k]
+                                                && top_elements[k + 1] == top_elements[k]
+                                                && string_travel[k + 1] == string_travel[k]);
         status[k] = steady_sliding(m, block_velocity[k], pump_flow_rate[k], string_travel[k], NULL,
                                    friction_scale ? friction_scale + (size_t)k * segments : NULL,
-                                   NULL, NULL, NULL, NULL, &result, work, steady_cache(work, m->string.n));
+                                   NULL, NULL, NULL, NULL, &result, work,
+                                   keep ? steady_cache(work, m->string.n) : NULL);
+        kept = keep ? string_travel[k] : kept;
         hook_load[k] = status[k] == HL_STEADY_OK ? result.hook_load : NAN;
         failed += status[k] != HL_STEADY_OK;
     }
