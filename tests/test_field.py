@@ -151,6 +151,24 @@ def test_a_factor_that_acts_nowhere_is_refused(f4):
         calibrate(trip, pulls[:4], ("cased_hole", "open_hole"))
 
 
+def test_a_fit_along_a_valley_never_leaves_the_loads_worse_than_it_found_them(f4, monkeypatch):
+    """Pick-up loads alone hardly tell friction from the tubing's weight: on F-4's first 14 pulls
+    the linearised step runs along that valley to cased_hole = 1 and a residual RMS of 311 kN.
+    Backtracking halves such a step until the loads fit better, so the fit of both is at least as
+    good as that of the weight alone (14.7 kN against 17.2 kN), its standard errors saying how
+    little the strokes determine; without it (no halving) the fit runs off."""
+    import hookload.field.forecast as forecast
+
+    trip, pulls, _ = f4
+    alone = calibrate(trip, pulls[:14], ("section_linear_mass",))
+    both = calibrate(trip, pulls[:14], ("cased_hole", "section_linear_mass"))
+    print(f"both: {both.values}, RMS {both.rms_N:.0f} N; the weight alone: RMS {alone.rms_N:.0f} N")
+    assert both.rms_N <= alone.rms_N
+    assert both.standard_errors["cased_hole"] > 0.1
+    monkeypatch.setattr(forecast, "HALVINGS", 0)
+    assert calibrate(trip, pulls[:14], ("cased_hole", "section_linear_mass")).rms_N > 10 * alone.rms_N
+
+
 def test_bha_mass_fitted_on_one_pull_reproduces_it(f9):
     trip, pulls, _ = f9
     fit = calibrate(trip, pulls[:1], ("bha_linear_mass",))

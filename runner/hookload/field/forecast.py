@@ -72,6 +72,7 @@ SECTION_PRIOR_FRACTION = 0.1   # sd of a marked section's mass prior, as a fract
                                # tubing fits 13 % below its plain body (docs/field), beyond API 5CT's -3.5 % mass tolerance
 FIRST_SCORED_PULL = 6      # the one-ahead target counts from this pull on
 TOLERANCE = 0.01   # a step below 1 % of every parameter's standard deviation ends the fit
+HALVINGS = 10      # a step that raises the sum of squares is halved up to this many times (backtracking)
 
 
 class ForecastError(ValueError):
@@ -259,7 +260,11 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
     exactly at the values reached, the step and the residual scale are iterated to a standing
     point on the loads linearised there (cheap: no load is computed), and the fit ends where that
     point lies within :data:`TOLERANCE` standard deviations of the values evaluated: the values
-    returned are those whose exact loads give the residuals and the scale."""
+    returned are those whose exact loads give the residuals and the scale.  A step whose exact
+    loads raise the objective (the sum of squares over the scale plus the prior's) is halved until
+    they lower it, both at the scale the step was solved with (backtracking along the Gauss-Newton direction, Nocedal & Wright, 3.1 and 10.3):
+    where the loads cannot tell two parameters apart (pick-up loads alone, friction and a weight)
+    the linearised step runs far along the valley, to loads far worse than the start's."""
     means, sds = prior or _prior(target.trip, names)
     values = means.copy() if start is None else start.copy()
     own = [(target, list(range(used)))] + [(window, list(range(len(window.pulls)))) for window in continued]
@@ -309,6 +314,10 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
     predicted = predictions(values)
     if not names:   # nothing to fit (a candidate that fixes the one value a trip fits): the trip's values
         return Fit(names, values, np.zeros((0, 0)), scale_of(measured - predicted), len(rows), 0, means, sds)
+    def objective(at: np.ndarray, loads: np.ndarray, scale: float) -> float:
+        residual = measured - loads
+        return float(residual @ residual) / scale ** 2 + float(np.sum(((means - at) / sds) ** 2))
+
     jac = jacobian(values)
     done = 0
     for done in range(1, ITERATIONS + 1):
@@ -318,8 +327,16 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
             progress(done)
         if moved < TOLERANCE:
             break
-        values, scale = new, new_scale
-        predicted = predictions(values)
+        new_predicted = predictions(new)
+        before, halvings = objective(values, predicted, new_scale), 0
+        while objective(new, new_predicted, new_scale) > before and halvings < HALVINGS:
+            new, halvings = values + 0.5 * (new - values), halvings + 1
+            new_predicted = predictions(new)
+        if halvings:
+            if objective(new, new_predicted, new_scale) > before:
+                break   # no step along the Gauss-Newton direction lowers the objective: the values stand
+            new_scale = scale_of(measured - new_predicted)
+        values, scale, predicted = new, new_scale, new_predicted
         jac = jacobian(values)
     scale = scale_of(measured - predicted)
     return Fit(names, values, covariance(jac, scale), scale, len(rows), done, means, sds)
