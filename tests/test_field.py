@@ -494,15 +494,17 @@ def test_a_log_or_trip_that_is_not_a_regular_file_is_refused_without_reading_it(
 
 def test_the_travelling_equipment_is_read_off_the_log_being_read():
     """rig.travelling_equipment_weight_kN = "from_log": the median reading with the string in the
-    slips and the block at rest, of whichever log the trip reads (another window of the trip, named
-    with --log, is tared on its own); a log with no such sample is refused naming the key."""
+    slips and the block at rest, of the log the trip reads and, for another window of the trip
+    named with --log, of the file's own log before that window begins too (F-4_stands.toml's last
+    window named alone so reads what the file's three windows read; alone it reads 3.8 kN more);
+    a log with no such sample is refused naming the key."""
     trip = load_trip(TRIPS / "F-4_stands.toml")
     assert trip.travelling_weight == empty_block(trip).at_rest_N
     later = load_trip(TRIPS / "F-4_stands.toml", log_file=ROOT / "data" / "volve" / "F-4" / "F-4_tripout_20161005T0921.csv")
-    print(f"the trip's three windows {trip.travelling_weight / 1e3:.1f} kN, its last alone "
-          f"{later.travelling_weight / 1e3:.1f} kN")
-    assert later.travelling_weight == empty_block(later).at_rest_N and abs(later.travelling_weight
-                                                                            - trip.travelling_weight) > 1e3
+    alone = empty_block(later).at_rest_N
+    print(f"the trip's three windows {trip.travelling_weight / 1e3:.1f} kN, its last named with --log "
+          f"{later.travelling_weight / 1e3:.1f} kN, that window alone {alone / 1e3:.1f} kN")
+    assert later.travelling_weight == trip.travelling_weight and abs(alone - trip.travelling_weight) > 1e3
     with pytest.raises(TripError) as caught:
         load_trip(TRIPS / "F-4.toml", ["pulls.out_of_slips_above_kN=1.0"])
     assert caught.value.lines == [f"{display_path(TRIPS / 'F-4.toml')}: rig.travelling_equipment_weight_kN = "

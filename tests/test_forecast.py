@@ -454,7 +454,8 @@ def test_the_pulls_a_trip_file_skips_go_with_its_log(tmp_path):
 def test_a_later_window_named_with_log_has_the_files_own_windows_as_its_prior(tmp_path):
     """A trip file of F-7's first window, forecast on its later window (--log): the file's own log
     ends before that window starts, so it is the first prior (the same string in the same hole);
-    F-7.toml, whose windows include that later one, has none (it would see the pulls it predicts)."""
+    F-7.toml, whose windows include that later one, has the part of its log before that window
+    begins (never the pulls it predicts)."""
     text = (ROOT / "scenarios" / "trips" / "F-7.toml").read_text()
     text = text.replace("../../data/", f"{ROOT}/data/").replace("../rigs/", f"{ROOT}/scenarios/rigs/")
     text = re.sub(r"later_windows = \[[^\]]*\]\n", "", text)
@@ -466,7 +467,10 @@ def test_a_later_window_named_with_log_has_the_files_own_windows_as_its_prior(tm
     own = load_trip(first)
     priors = load_priors(load_trip(first, log_file=later))
     assert [prior.path for prior in priors] == [first] and priors[0].log.time_s.size == own.log.time_s.size
-    assert load_priors(load_trip(ROOT / "scenarios" / "trips" / "F-7.toml", log_file=later)) == []
+    whole, = load_priors(load_trip(ROOT / "scenarios" / "trips" / "F-7.toml", log_file=later))
+    size = own.log.time_s.size   # and the sample of no values that marks the gap between the windows
+    assert whole.log.start == own.log.start and np.array_equal(whole.log.time_s[:size], own.log.time_s)
+    assert whole.log.time_s.size == size + 1 and np.isnan(whole.log.channels["hook_load"][size])
     assert load_priors(own) == []
 
 

@@ -2,6 +2,7 @@
 one together, the file's pulls continued in the fit, and the report's cut of a trip in two."""
 from __future__ import annotations
 
+import datetime
 import json
 import re
 from dataclasses import replace
@@ -59,6 +60,22 @@ def test_a_later_window_continues_the_files_pulls(tmp_path, capsys):
     assert main(["forecast", str(_window_file(tmp_path)), "--log", str(F7_LATER), "--out", str(tmp_path / "out"),
                  "--no-progress"]) == 0
     assert "continues the trip file's own log (15 pulls before this log begins" in capsys.readouterr().out
+
+
+def test_a_log_that_begins_inside_the_files_own_continues_the_pulls_before_it(tmp_path):
+    """F-7.toml holds both windows; given its later window alone with --log, the 15 pulls of the
+    file's log before that window begins are continued (before: none, as the file's log ends after
+    the new one begins), and the later window's pulls are forecast as the whole log forecasts them
+    (`hookload forecast` of them: 0.80 % off the log before, 0.62 % now)."""
+    later = load_trip(F7, log_file=F7_LATER)
+    prior, = load_priors(later)
+    assert len(find_pulls(prior)[0]) == 15
+    assert prior.log.start + datetime.timedelta(seconds=float(prior.log.time_s[-1])) < later.log.start
+    forecasts = one_pull_ahead(prepared(later), prepared_priors(later))
+    assert [f.fit.pulls_used for f in forecasts] == list(range(15, 20))
+    whole = one_pull_ahead(prepared(load_trip(F7)), prepared_priors(load_trip(F7)))[15:]
+    assert np.allclose([f.predicted_N for f in forecasts], [f.predicted_N for f in whole], rtol=0.0, atol=SAME_PULL_N)
+    assert load_priors(load_trip(_window_file(tmp_path, str(F7_LATER)), log_file=F7_LATER)) == []   # nothing before
 
 
 @pytest.mark.parametrize("name", ["F-4", "F-7"])

@@ -592,16 +592,27 @@ def prepared_priors(trip: Trip) -> list[TripData]:
 
 def earlier_windows(trip: Trip) -> list[Trip]:
     """The trip file's own log as a trip of its own, where ``trip`` is read from another log
-    (``--log``: a later window of the same trip) that begins after the file's own ends: the same
-    string in the same hole and the same drawworks (read over both logs, :func:`trip.load_trip`),
-    whose pulls a fit continues (:func:`earlier_window`); else none."""
+    (``--log``: a later window of the same trip): the part of it before the other log begins (all
+    of it where it ends before; none where that part holds no pull), the same string in the same
+    hole and the same drawworks (read over both logs, :func:`trip.load_trip`), whose pulls a fit
+    continues (:func:`earlier_window`).  A new log that begins inside the file's own, such as one
+    of the file's later windows given alone, continues the pulls before it."""
+    from .later_windows import split_trip
+    from .pulls import find_pulls
     from .trip import load_trip
 
     if not trip.log_replaced:
         return []
     own = load_trip(trip.path)
-    if own.log.start + datetime.timedelta(seconds=float(own.log.time_s[-1])) >= trip.log.start:
+    begins = (trip.log.start - own.log.start).total_seconds()
+    if begins <= 0.0:
         return []
+    if begins <= float(own.log.time_s[-1]):
+        own = split_trip(own, begins)[0]
+        found = len(find_pulls(own)[0])
+        if not found:
+            return []
+        own = replace(own, skip={number: reason for number, reason in own.skip.items() if number <= found})
     return [replace(own, travelling_weight=trip.travelling_weight, sheave_efficiency=trip.sheave_efficiency)]
 
 

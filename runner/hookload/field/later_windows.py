@@ -22,26 +22,13 @@ import numpy as np
 from .forecast import FIRST_SCORED_PULL, PullForecast, TripData, one_pull_ahead, prepare
 from .forecast_outputs import forecast_summary
 from .injections import flag_score
-from .logs import TimeLog
+from .logs import log_rows
 from .pulls import Pull, find_pulls
 from .trip import Trip
 
 MIN_LATER_PULLS = 15   # a single window is cut only where both parts keep this many pulls
 SAME_PULL_S = 60.0     # s: a pull of the later window is the whole log's pull that starts this near it (its
                        # out-of-slips level, read off the window alone, may move a start by a 10 s sample or two)
-
-
-def _part(log: TimeLog, keep: slice) -> TimeLog:
-    """The samples ``keep`` (a slice of rows) of ``log``, its start moved to the first of them."""
-    first = float(log.time_s[keep][0])
-    time_s = log.time_s[keep] - first
-    time_s.setflags(write=False)
-    channels = {}
-    for name, values in log.channels.items():
-        part = values[keep].copy()
-        part.setflags(write=False)
-        channels[name] = part
-    return replace(log, start=log.start + datetime.timedelta(seconds=first), time_s=time_s, channels=channels)
 
 
 def split_trip(trip: Trip, at_s: float) -> tuple[Trip, Trip]:
@@ -51,7 +38,7 @@ def split_trip(trip: Trip, at_s: float) -> tuple[Trip, Trip]:
     rows = int(np.searchsorted(trip.log.time_s, at_s))
     parts = []
     for keep in (slice(0, rows), slice(rows, None)):
-        log = _part(trip.log, keep)
+        log = log_rows(trip.log, keep)
         shift = (log.start - trip.log.start).total_seconds()
         expected = trip.expected
         if expected is not None:

@@ -314,6 +314,20 @@ def merge_logs(base: TimeLog, other: TimeLog, tolerance_s: float) -> TimeLog:
     return replace(base, source=f"{base.source} + {other.source}", channels=channels, mnemonics=mnemonics)
 
 
+def log_rows(log: TimeLog, keep: slice) -> TimeLog:
+    """The samples ``keep`` (a slice of rows, at least one) of ``log``, its start moved to the
+    first of them."""
+    first = float(log.time_s[keep][0])
+    time_s = log.time_s[keep] - first
+    time_s.setflags(write=False)
+    channels = {}
+    for name, values in log.channels.items():
+        part = values[keep].copy()
+        part.setflags(write=False)
+        channels[name] = part
+    return replace(log, start=log.start + datetime.timedelta(seconds=first), time_s=time_s, channels=channels)
+
+
 def append_window(first: TimeLog, later: TimeLog) -> TimeLog:
     """One log of a trip recorded in several time windows: ``later``'s samples after ``first``'s,
     on seconds since ``first``'s start, with one sample of no values between them (so that no run

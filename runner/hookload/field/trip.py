@@ -22,7 +22,7 @@ from ..scenarios.overrides import parse_assignment
 from ..scenarios.scenario import ScenarioError
 from ..scenarios.schema import describe_schema_error, number_schema, schema_errors
 from .drawworks import FROM_EMPTY_BLOCK, MOVING_M_PER_S, SENSORS, efficiency_from_empty_block, empty_block
-from .logs import REQUIRED, TimeLog, append_window, merge_logs, read_time_log
+from .logs import REQUIRED, TimeLog, append_window, log_rows, merge_logs, read_time_log
 from .sources import FieldDataError
 from .stroke_medians import StrokeMedian, read_stroke_medians
 from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
@@ -580,11 +580,18 @@ def drawworks_log(log: TimeLog, other: TimeLog) -> TimeLog:
     """The samples the drawworks of a trip read from ``log`` are read off (the travelling
     equipment at rest in the slips, the sheave efficiency from the moving empty block:
     :func:`drawworks.empty_block`): ``log`` with ``other``, another window of the same trip, in time
-    order, or ``log`` alone where the two overlap.  One rig, one trip: the same block and sheaves
-    hours apart, whose readings a single window holds few of (F-4's log cut after its 20th pull
-    reads sheave efficiencies of 0.99611 and 0.99402 off its two parts, 0.99498 off the whole:
-    docs/benchmarks/later_window.txt), so each window's loads are read with the drawworks all of
-    them give."""
+    order; where ``other`` begins first and reaches into ``log`` (a log that holds ``log``'s window
+    as well), its samples before ``log`` begins; ``log`` alone where it begins first and the two
+    overlap.  One rig, one trip: the same block and sheaves hours apart, whose readings a single
+    window holds few of (F-4's log cut after its 20th pull reads sheave efficiencies of 0.99611
+    and 0.99402 off its two parts, 0.99498 off the whole: docs/benchmarks/later_window.txt), so
+    each window's loads are read with the drawworks all of them give."""
+    if other.start < log.start:
+        before = int(np.searchsorted(other.time_s, (log.start - other.start).total_seconds()))
+        if before < other.time_s.size:
+            if before == 0:
+                return log
+            other = log_rows(other, slice(0, before))
     try:
         return append_window(other, log) if other.start < log.start else append_window(log, other)
     except FieldDataError:
