@@ -102,6 +102,26 @@ def test_the_replay_keeps_each_elements_geometry_at_no_cost_to_its_loads(f4):
         assert np.max(np.abs(coarse - exact)) > 100.0
 
 
+def test_a_replays_sub_steps_in_one_call_are_its_steps_one_by_one(f4):
+    """The replay advances through a log interval's sub-steps in one C call
+    (``advance_through``): the same hook loads bit for bit as advancing and reading the outputs
+    one sub-step at a time, the state left the same; arrays of different shapes are refused."""
+    from hookload.field.model import hook_load_model
+
+    trip, pulls, _ = f4
+    durations = np.full(30, 0.1)
+    velocities = np.linspace(0.0, 0.4, 30)
+    one, many = (hook_load_model(trip, pulls[0].bit_depth_start_m) for _ in range(2))
+    loads = []
+    for duration, velocity in zip(durations, velocities):
+        one.advance(duration, velocity, 0.0, 0.0)
+        loads.append(one.outputs()["hook_load"])
+    assert np.array_equal(many.advance_through(durations, velocities, 0.0), np.array(loads))
+    assert np.array_equal(many.state.displacement, one.state.displacement) and many.outputs() == one.outputs()
+    with pytest.raises(ValueError, match="the same length"):
+        many.advance_through(durations, velocities[:-1], 0.0)
+
+
 @pytest.fixture(scope="module")
 def two_holes(f4):
     """A synthetic well: vertical to 500 m, built to 60 deg at 1500 m and held, cased to 3000 m;

@@ -116,18 +116,16 @@ def simulate_trace(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_
     flow = log.channels.get("flow_in")
     model = hook_load_model(trip, pull.bit_depth_start_m, sections=sections, max_internal_step=internal_step,
                             restrictions=restrictions, geometry_refresh_distance=geometry_refresh)
-    times, loads = [float(time[0])], [model.outputs()["hook_load"]]
+    times, loads = [np.array([time[0]], dtype=float)], [np.array([model.outputs()["hook_load"]])]
     for k in range(time.size - 1):
         pumped = float(flow[first + k]) if flow is not None and np.isfinite(flow[first + k]) else 0.0
         count = max(1, math.ceil((time[k + 1] - time[k]) / SUB_STEP_S - 1e-9))
         moments = np.linspace(time[k], time[k + 1], count + 1)
         positions = _hermite(time[k], time[k + 1], block[k], block[k + 1], slopes[k], slopes[k + 1], moments)
-        for step in range(count):
-            duration = moments[step + 1] - moments[step]
-            model.advance(duration, (positions[step + 1] - positions[step]) / duration, 0.0, pumped)
-            times.append(float(moments[step + 1]))
-            loads.append(model.outputs()["hook_load"])
-    return np.array(times), np.array(loads)
+        durations = np.diff(moments)
+        loads.append(model.advance_through(durations, np.diff(positions) / durations, pumped))
+        times.append(moments[1:])
+    return np.concatenate(times), np.concatenate(loads)
 
 
 def simulate_pull(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_S, restrictions: str = "",
