@@ -116,10 +116,10 @@ def test_a_replays_sub_steps_in_one_call_are_its_steps_one_by_one(f4):
     for duration, velocity in zip(durations, velocities):
         one.advance(duration, velocity, 0.0, 0.0)
         loads.append(one.outputs()["hook_load"])
-    assert np.array_equal(many.advance_through(durations, velocities, 0.0), np.array(loads))
+    assert np.array_equal(many.advance_through(durations, velocities, np.zeros(30)), np.array(loads))
     assert np.array_equal(many.state.displacement, one.state.displacement) and many.outputs() == one.outputs()
     with pytest.raises(ValueError, match="the same length"):
-        many.advance_through(durations, velocities[:-1], 0.0)
+        many.advance_through(durations, velocities[:-1], np.zeros(30))
 
 
 @pytest.fixture(scope="module")

@@ -573,11 +573,11 @@ void hl_model_advance(const hl_model *m, hl_string_state *state, double duration
 }
 
 void hl_model_advance_through(const hl_model *m, hl_string_state *state, int32_t count, const double *durations,
-                              const double *block_velocities, double pump_flow_rate, double *hook_loads)
+                              const double *block_velocities, const double *pump_flow_rates, double *hook_loads)
 {
     hl_outputs out;
     for (int32_t k = 0; k < count; k++) {
-        hl_model_advance(m, state, durations[k], block_velocities[k], 0.0, pump_flow_rate, 0, 0.0);
+        hl_model_advance(m, state, durations[k], block_velocities[k], 0.0, pump_flow_rates[k], 0, 0.0);
         hl_model_read_outputs(m, state, &out);
         hook_loads[k] = out.hook_load;
     }

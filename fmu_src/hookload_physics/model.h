@@ -146,11 +146,11 @@ void hl_model_advance(const hl_model *model, hl_string_state *state, double dura
 void hl_model_read_outputs(const hl_model *model, const hl_string_state *state, hl_outputs *outputs);
 
 /* hl_model_advance through `count` intervals in turn, `durations[k]` (s) each with the block at
- * `block_velocities[k]` (m/s) and no acceleration, the pump at `pump_flow_rate` (m3/s), and the
+ * `block_velocities[k]` (m/s) and no acceleration, the pump at `pump_flow_rates[k]` (m3/s), and the
  * hook load hl_model_read_outputs reads at the end of each into `hook_loads[k]` (N): a replay's
  * sub-steps in one call. */
 void hl_model_advance_through(const hl_model *model, hl_string_state *state, int32_t count, const double *durations,
-                              const double *block_velocities, double pump_flow_rate, double *hook_loads);
+                              const double *block_velocities, const double *pump_flow_rates, double *hook_loads);
 
 /* Doubles of work memory the steady sliding functions need for n elements. */
 size_t hl_steady_work_size(int32_t n);

@@ -113,7 +113,7 @@ def library() -> ctypes.CDLL:
                                         ctypes.c_double, ctypes.c_double, ctypes.c_int, ctypes.c_double]
     loaded.hl_model_advance_through.restype = None
     loaded.hl_model_advance_through.argtypes = [ctypes.c_void_p, ctypes.POINTER(_State), ctypes.c_int32,
-                                                ctypes.c_void_p, ctypes.c_void_p, ctypes.c_double, ctypes.c_void_p]
+                                                ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
     loaded.hl_model_read_outputs.restype = None
     loaded.hl_model_read_outputs.argtypes = [ctypes.c_void_p, ctypes.POINTER(_State), ctypes.POINTER(_Outputs)]
     return loaded
@@ -327,24 +327,25 @@ class HookLoadModel:
         self.block_velocity = block_velocity
         self.block_acceleration = block_acceleration
 
-    def advance_through(self, durations: np.ndarray, block_velocities: np.ndarray, pump_flow_rate: float
+    def advance_through(self, durations: np.ndarray, block_velocities: np.ndarray, pump_flow_rates: np.ndarray
                         ) -> np.ndarray:
         """:meth:`advance` through each of ``durations`` (s) in turn with the block at
-        ``block_velocities`` (m/s) and no acceleration, the pump at ``pump_flow_rate`` (m3/s): the
+        ``block_velocities`` (m/s) and no acceleration, the pump at ``pump_flow_rates`` (m3/s): the
         hook load (N) at the end of each, as :meth:`outputs` reads it, in one C call
         (``hl_model_advance_through``)."""
         durations = np.ascontiguousarray(durations, dtype=np.float64)
         velocities = np.ascontiguousarray(block_velocities, dtype=np.float64)
-        if durations.ndim != 1 or velocities.shape != durations.shape:
-            raise ValueError(f"durations and block_velocities: accepted one-dimensional arrays of the same length "
-                             f"(given {durations.shape} and {velocities.shape})")
+        flows = np.ascontiguousarray(pump_flow_rates, dtype=np.float64)
+        if durations.ndim != 1 or velocities.shape != durations.shape or flows.shape != durations.shape:
+            raise ValueError("durations, block_velocities and pump_flow_rates: accepted one-dimensional arrays of the "
+                             f"same length (given {durations.shape}, {velocities.shape} and {flows.shape})")
         loads = np.empty(durations.size)
         if durations.size == 0:
             return loads
         state = self.state
         c = self._bind(state)
         library().hl_model_advance_through(self._setup.address, c, durations.size, durations.ctypes.data,
-                                           velocities.ctypes.data, pump_flow_rate, loads.ctypes.data)
+                                           velocities.ctypes.data, flows.ctypes.data, loads.ctypes.data)
         state.hook_position, state.time, state.next_noise_time = c.hook_position, c.time, c.next_noise_time
         self.last_forces = StepForces(c.friction, c.drag, c.pressure, c.weight)
         self.safeguarded_steps = c.safeguarded_steps

@@ -116,16 +116,22 @@ def simulate_trace(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_
     flow = log.channels.get("flow_in")
     model = hook_load_model(trip, pull.bit_depth_start_m, sections=sections, max_internal_step=internal_step,
                             restrictions=restrictions, geometry_refresh_distance=geometry_refresh)
-    times, loads = [np.array([time[0]], dtype=float)], [np.array([model.outputs()["hook_load"]])]
+    times, durations, velocities, flows = [np.array([time[0]], dtype=float)], [], [], []
     for k in range(time.size - 1):
         pumped = float(flow[first + k]) if flow is not None and np.isfinite(flow[first + k]) else 0.0
         count = max(1, math.ceil((time[k + 1] - time[k]) / SUB_STEP_S - 1e-9))
         moments = np.linspace(time[k], time[k + 1], count + 1)
         positions = _hermite(time[k], time[k + 1], block[k], block[k + 1], slopes[k], slopes[k + 1], moments)
-        durations = np.diff(moments)
-        loads.append(model.advance_through(durations, np.diff(positions) / durations, pumped))
+        steps = np.diff(moments)
         times.append(moments[1:])
-    return np.concatenate(times), np.concatenate(loads)
+        durations.append(steps)
+        velocities.append(np.diff(positions) / steps)
+        flows.append(np.full(count, pumped))
+    start = model.outputs()["hook_load"]
+    if not durations:
+        return times[0], np.array([start])
+    loads = model.advance_through(np.concatenate(durations), np.concatenate(velocities), np.concatenate(flows))
+    return np.concatenate(times), np.concatenate([[start], loads])
 
 
 def simulate_pull(trip: Trip, pull: Pull, internal_step: float = INTERNAL_STEP_S, restrictions: str = "",
