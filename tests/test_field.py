@@ -122,6 +122,27 @@ def test_a_replays_sub_steps_in_one_call_are_its_steps_one_by_one(f4):
         many.advance_through(durations, velocities[:-1], np.zeros(30))
 
 
+def test_a_reading_that_drifts_with_block_height_shows_as_the_slope_within_the_pulls(f9):
+    """The report's slope of the residuals against the block's height within the pulls
+    (``in_pull_trend``): a drift of -0.7 kN per metre of block height added to F-9's log (a drill
+    line's weight) moves it by -0.7 kN per metre within its standard error, and the log as it is
+    reads -0.51 +/- 0.15 kN per metre."""
+    from hookload.field.forecast import prepared
+    from hookload.field.forecast_report import in_pull_trend
+
+    trip, _, _ = f9
+    before = in_pull_trend(prepared(trip))
+    block = trip.log.channels["block_position"]
+    load = trip.log.channels["hook_load"] - 700.0 * block
+    drifting = dataclasses.replace(trip, log=dataclasses.replace(trip.log, channels={**trip.log.channels,
+                                                                                      "hook_load": load}))
+    after = in_pull_trend(prepared(drifting))
+    print(f"slope {before['height'] / 1e3:.3f} +/- {before['height_se'] / 1e3:.3f} kN/m, with the drift "
+          f"{after['height'] / 1e3:.3f} kN/m")
+    assert abs(after["height"] - before["height"] + 700.0) < before["height_se"]
+    assert -0.9e3 < before["height"] < -0.1e3 and 0.0 < before["height_se"] < 0.3e3
+
+
 @pytest.fixture(scope="module")
 def two_holes(f4):
     """A synthetic well: vertical to 500 m, built to 60 deg at 1500 m and held, cased to 3000 m;

@@ -21,6 +21,7 @@ from typing import Callable
 
 import numpy as np
 
+from .drawworks import empty_block
 from .flags import FLAG_SIGMA, OVERPULL_LENGTH_M, window_samples
 from .forecast import FIRST_SCORED_PULL, CrossTrip, PullForecast, TripData, PullPredictions, cross_trip, one_pull_ahead
 from .injections import OVERPULL_SIZES_N, SPANS, FlagScore, flag_score
@@ -96,13 +97,19 @@ def _first_of_well(datas: list[TripData], data: TripData) -> TripData:
 def in_pull_trend(data: TripData) -> dict[str, float]:
     """What the load does within a pull that the model does not: the correlation of the steady
     samples' residuals (measured - predicted, less their pull's mean) with the block's speed over
-    the interval before the sample, around it and after it (each less its pull's mean), and the
-    slope of the pulls' mean residuals against their mean speed (N per m/s)."""
+    the interval before the sample, around it and after it (each less its pull's mean), the
+    slope of the pulls' mean residuals against their mean speed (N per m/s), and the slope of the
+    residuals against the block's height within the pulls (N/m, ``height``, with its standard error
+    ``height_se``): the within-pull least-squares slope, each pull's means taken out, its variance
+    the residuals' over their samples less one a pull and one (Wooldridge, Econometric Analysis of
+    Cross Section and Panel Data, 2nd ed., 10.5).  The drill line between crown and block weighs on
+    the reading less as the block rises (:mod:`drawworks`, the empty block): with the string on the
+    hook that weight shows as this slope where the model's own load along the stroke is right."""
     block, time = data.trip.log.channels["block_position"], data.trip.log.time_s
     rate = np.diff(block) / np.diff(time)
     speeds = {"before": np.concatenate([[np.nan], rate]), "around": block_velocity(data.trip),
               "after": np.concatenate([rate, [np.nan]])}
-    residuals, chosen, means, mean_speeds = [], {name: [] for name in speeds}, [], []
+    residuals, chosen, means, mean_speeds, heights = [], {name: [] for name in speeds}, [], [], []
     for compared in data.compared:
         residual = compared.measured_steady - compared.predicted_steady
         residuals.append(residual - residual.mean())
@@ -110,9 +117,16 @@ def in_pull_trend(data: TripData) -> dict[str, float]:
             chosen[name].append(speed[compared.steady] - np.mean(speed[compared.steady]))
         means.append(residual.mean())
         mean_speeds.append(float(np.mean(speeds["around"][compared.steady])))
+        heights.append(block[compared.steady] - np.mean(block[compared.steady]))
     every = np.concatenate(residuals)
     found = {name: float(np.corrcoef(np.concatenate(values), every)[0, 1]) for name, values in chosen.items()}
     found["across"] = float(np.polyfit(mean_speeds, means, 1)[0]) if len(means) > 2 else math.nan
+    height = np.concatenate(heights)
+    spread = float(height @ height)
+    freedom = every.size - len(residuals) - 1
+    found["height"] = float(height @ every) / spread if spread > 0.0 else math.nan
+    left = every - found["height"] * height
+    found["height_se"] = math.sqrt(float(left @ left) / freedom / spread) if spread > 0.0 and freedom > 0 else math.nan
     return found
 
 
@@ -180,12 +194,19 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
               "with the block's speed in the log interval before the sample, around it (the model's speed) and "
               "after it, and the slope of the pulls' mean residuals against the pulls' mean speed. A speed-dependent "
               "drag would show across pulls as well; a reading that runs ahead of the block channel shows as a "
-              "correlation with the speed after the sample.", "",
-              "| trip | before | around | after | across pulls (kN per m/s) |", "|---|---|---|---|---|"]
+              "correlation with the speed after the sample. Against the block's height, the slope of the residuals "
+              "within the pulls (with its standard error), beside the drift of the empty block parked in the slips at "
+              "the floor and at the top: a load that changes along the stroke and that the model leaves out shows in "
+              "the first, the drill line's weight between crown and block, which the model leaves out too, in both "
+              "(`forecast_report.in_pull_trend`, `drawworks.empty_block`).", "",
+              "| trip | before | around | after | across pulls (kN per m/s) | against block height within the pulls "
+              "(kN per m) | the empty block parked at floor and top (kN per m) |", "|---|---|---|---|---|---|---|"]
     for report in reports:
         trend = in_pull_trend(report.data)
+        parked = empty_block(report.data.trip).line_drift_N_per_m
         lines.append(f"| {report.data.trip.name} | {trend['before']:.2f} | {trend['around']:.2f} | "
-                     f"{trend['after']:.2f} | {trend['across'] / 1e3:.0f} |")
+                     f"{trend['after']:.2f} | {trend['across'] / 1e3:.0f} | {_fmt(trend['height'] / 1e3, 3)} +/- "
+                     f"{_fmt(trend['height_se'] / 1e3, 3)} | {_fmt(parked / 1e3, 3)} |")
     lines += ["", "| fitted on | predicted | pulls | fitted | per pull | against the stroke medians | moving | "
               "TRIPEXPHKLD on the same pulls | target (same well and string) |",
               "|---|---|---|---|---|---|---|---|---|"]
