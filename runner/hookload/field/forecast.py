@@ -47,7 +47,6 @@ below its forecast (weight taken by a ledge or tight spot).
 """
 from __future__ import annotations
 
-import datetime
 import math
 from dataclasses import dataclass, replace
 from typing import Callable
@@ -261,10 +260,11 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
     point on the loads linearised there (cheap: no load is computed), and the fit ends where that
     point lies within :data:`TOLERANCE` standard deviations of the values evaluated: the values
     returned are those whose exact loads give the residuals and the scale.  A step whose exact
-    loads raise the objective (the sum of squares over the scale plus the prior's) is halved until
-    they lower it, both at the scale the step was solved with (backtracking along the Gauss-Newton direction, Nocedal & Wright, 3.1 and 10.3):
-    where the loads cannot tell two parameters apart (pick-up loads alone, friction and a weight)
-    the linearised step runs far along the valley, to loads far worse than the start's."""
+    loads raise the objective (the sum of squares over the scale plus the prior's, both at the
+    scale the step was solved with) is halved until they lower it (backtracking along the
+    Gauss-Newton direction, Nocedal & Wright, 3.1 and 10.3): where the loads cannot tell two
+    parameters apart (pick-up loads alone, friction and a weight) the linearised step runs far
+    along the valley, to loads far worse than the start's."""
     means, sds = prior or _prior(target.trip, names)
     values = means.copy() if start is None else start.copy()
     own = [(target, list(range(used)))] + [(window, list(range(len(window.pulls)))) for window in continued]
@@ -314,6 +314,7 @@ def fit(target: TripData, used: int, priors: list[TripData], names: tuple[str, .
     predicted = predictions(values)
     if not names:   # nothing to fit (a candidate that fixes the one value a trip fits): the trip's values
         return Fit(names, values, np.zeros((0, 0)), scale_of(measured - predicted), len(rows), 0, means, sds)
+
     def objective(at: np.ndarray, loads: np.ndarray, scale: float) -> float:
         residual = measured - loads
         return float(residual @ residual) / scale ** 2 + float(np.sum(((means - at) / sds) ** 2))
