@@ -64,7 +64,7 @@ import numpy as np
 
 from .flags import FLAG_SIGMA, highest_stretch, overpull_statistic, window_samples
 from .forecast import PullForecast
-from .pulls import DOWN, UP, out_of_slips_level
+from .pulls import DOWN, UP, in_slips, out_of_slips_level
 from .trip import DEFAULT_JOINT_LENGTH, Trip
 
 KINDS = ("ledge", "key_seat", "tight_hole", "cuttings_bed", "sticking")
@@ -200,8 +200,6 @@ def moving_residual(trip: Trip, forecast: PullForecast) -> tuple[np.ndarray, boo
     end 181 and 201 kN below), not a set-down; the stroke's median would not do, being the
     set-down's level where one covers most of the stroke.  An end reading low beside a sample with
     the string on the hook is kept (a gel's breakout as a lowering stroke starts)."""
-    from .pulls import in_slips
-
     c = forecast.compared
     sign = forecast.pull.direction
     residual = sign * (c.measured_moving - c.predicted_moving)

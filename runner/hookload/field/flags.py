@@ -34,6 +34,15 @@ def window_samples(trip: Trip, pull: Pull) -> int:
     return max(1, min(pull.steady.size, round(OVERPULL_LENGTH_M / per_sample) if per_sample > 0 else 1))
 
 
+def stretch_zones(size: int, length: int, window: int) -> tuple[np.ndarray, np.ndarray]:
+    """Of the stretches of ``length`` consecutive samples among a stroke's ``size`` steady samples,
+    by first position: those that reach into its first ``window`` samples but not its last (the
+    break-over), and those that reach into its last ``window`` samples (the stop)."""
+    firsts = np.arange(size - length + 1)
+    at_stop = firsts + length > size - window
+    return (firsts < window) & ~at_stop, at_stop
+
+
 def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
                     scatter: tuple[float, ...], shortest: int = SHORTEST_STRETCH, start: tuple[float, ...] = ()
                     ) -> tuple[int, int, float, float, float]:
@@ -60,8 +69,7 @@ def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, si
         share = min(1.0, sample ** 2 / (length * stretch ** 2))
         everywhere = np.arange(residual.size - length + 1)
         if length < window:
-            at_stop = everywhere + length > residual.size - window
-            at_start = (everywhere < window) & ~at_stop
+            at_start, at_stop = stretch_zones(residual.size, length, window)
             judged = [(everywhere[~at_start & ~at_stop], stretch)]
             if length - SHORTEST_STRETCH < len(start):
                 judged.append((everywhere[at_start], start[length - SHORTEST_STRETCH]))

@@ -53,7 +53,7 @@ from typing import Callable
 
 import numpy as np
 
-from .flags import LONGER_STRETCHES, SHORTEST_STRETCH, overpull_statistic, window_samples
+from .flags import LONGER_STRETCHES, SHORTEST_STRETCH, overpull_statistic, stretch_zones, window_samples
 from .calibration import (BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, SECTION_MASS, applied, current_value,
                           difference_cell, difference_step)
 from .model import steady_pulling_load
@@ -390,9 +390,7 @@ def within_pull_scatter(compared: list[PullSamples], window: int = 1, clear: int
         if residual.size <= window:
             continue
         means = np.convolve(residual, np.ones(window) / window, mode="valid") - residual.mean()
-        firsts = np.arange(means.size)
-        at_stop = firsts + window > residual.size - clear
-        at_start = (firsts < clear) & ~at_stop
+        at_start, at_stop = stretch_zones(residual.size, window, clear)
         means = means[at_start] if start else means[~at_start & ~at_stop]
         squares += float(means @ means)
         count += means.size

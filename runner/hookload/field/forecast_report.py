@@ -22,7 +22,7 @@ from typing import Callable
 import numpy as np
 
 from .drawworks import empty_block
-from .flags import FLAG_SIGMA, OVERPULL_LENGTH_M, window_samples
+from .flags import FLAG_SIGMA, OVERPULL_LENGTH_M, stretch_zones, window_samples
 from .forecast import FIRST_SCORED_PULL, CrossTrip, PullForecast, TripData, PullPredictions, cross_trip, one_pull_ahead
 from .injections import OVERPULL_SIZES_N, SPANS, FlagScore, flag_score
 from .forecast_outputs import FORECAST_PLOT, write_forecast
@@ -338,10 +338,7 @@ def zone_scatter(reports: list[ForecastReport]) -> dict[str, tuple[int, float, f
             if residual.size < 2:
                 continue
             residual = residual - residual.mean()
-            window = window_samples(report.data.trip, forecast.pull)
-            index = np.arange(residual.size)
-            stop = index >= residual.size - window
-            start = (index < window) & ~stop
+            start, stop = stretch_zones(residual.size, 1, window_samples(report.data.trip, forecast.pull))
             for zone, where in (("start", start), ("stop", stop), ("between", ~start & ~stop)):
                 zones[zone] += residual[where].tolist()
         between = np.asarray(zones["between"])

@@ -588,9 +588,7 @@ def drawworks_log(log: TimeLog, other: TimeLog) -> TimeLog:
     each window's loads are read with the drawworks all of them give."""
     if other.start < log.start:
         before = int(np.searchsorted(other.time_s, (log.start - other.start).total_seconds()))
-        if before < other.time_s.size:
-            if before == 0:
-                return log
+        if before < other.time_s.size:   # it reaches into log: its samples before log begins
             other = log_rows(other, slice(0, before))
     try:
         return append_window(other, log) if other.start < log.start else append_window(log, other)
