@@ -398,7 +398,8 @@ def test_a_short_anomaly_in_the_first_3_m_is_judged_against_the_scatter_there():
     the ends: two samples 5 e high within the first 3 m are flagged against it (without it, judged
     by the 3 m window alone, they are missed); 3 e there, which the scatter between the ends would
     flag, are not; 5 e within the last 3 m, where the block stops and the reading rings in spikes,
-    are left to the 3 m window, whose mean they raise by 1 e, under its limit."""
+    are judged there by their lowest sample only where the stop's lows are given (the next test):
+    without, they are left to the 3 m window, whose mean they raise by 1 e, under its limit."""
     from hookload.field.flags import highest_stretch, overpull_statistic
 
     e, window = 10e3, 10
@@ -432,6 +433,51 @@ def test_the_scatter_at_the_start_is_taken_from_the_earlier_strokes_first_3_m():
     prior = PRIOR_SCALE_PULLS * PULL_SCATTER_N ** 2
     assert one == pytest.approx(math.sqrt((prior + 50 * 4 * 20e3 ** 2) / (PRIOR_SCALE_PULLS + 50 * 5)))
     assert within_pull_scatter(strokes, 1, 5) == pytest.approx(math.sqrt(prior / (PRIOR_SCALE_PULLS + 50 * 30)))
+
+
+def test_a_short_anomaly_in_the_last_3_m_is_judged_by_its_lowest_sample():
+    """Where the block stops the reading rings in spikes of one sample: there a stretch of two
+    samples or more is judged by its lowest sample against the lowest samples' centre and spread
+    on the earlier strokes there.  Two samples 5 e high in the last 3 m are flagged; a spike of one
+    sample 8 e high beside them at 0 is not (its lowest sample is 0), nor judged alone, nor two
+    samples 2 e high (under -0.5 e + 3.5 e); without the
+    stop's lows both are left to the 3 m window, which misses the two samples."""
+    from hookload.field.flags import overpull_statistic
+
+    e, window = 10e3, 10
+    scatter = (e, *(e / math.sqrt(length) for length in range(1, window + 3)))
+    lows = tuple((-0.5 * e, 1.0 * e) for _ in range(2, window))
+    for place, sizes, flagged in ((25, (5.0, 5.0), True), (25, (8.0,), False), (25, (2.0, 2.0), False)):
+        residual = np.zeros(30)
+        residual[place:place + len(sizes)] = np.array(sizes) * e
+        excess, limit = overpull_statistic(residual, np.zeros(30), window, 1e9, scatter, stop=lows)
+        assert (excess > limit) == flagged, sizes
+    residual = np.zeros(30)
+    residual[25:27] = 5.0 * e
+    excess, limit = overpull_statistic(residual, np.zeros(30), window, 1e9, scatter)
+    assert excess < limit   # without the stop's lows: judged by the 3 m window alone, missed
+
+
+def test_the_lows_at_the_stop_are_taken_from_the_earlier_strokes_last_3_m():
+    """stop_stretch_lows takes the lowest sample of each stretch that reaches into a stroke's last
+    window samples, about the stroke's mean residual: strokes whose last four samples alternate
+    +/- 20 kN and whose other samples are still give, for two samples, lows of -20 kN (three of the
+    four pairs there) and of the still samples' level beside them, shrunk towards zero by the prior;
+    none from fewer than five earlier strokes."""
+    from hookload.field.forecast import PRIOR_SCALE_PULLS, PULL_SCATTER_N, stop_stretch_lows
+    from hookload.field.scoring import PullSamples
+
+    residual = np.zeros(40)
+    residual[-4:] = [20e3, -20e3, 20e3, -20e3]
+    samples = PullSamples(None, np.arange(40), np.arange(40), residual, np.zeros(40), residual, np.zeros(40))
+    center, spread = stop_stretch_lows([samples] * 50, 5)[0]
+    lows = np.minimum(residual[:-1], residual[1:])[-5:]   # the five pairs that reach into the last five samples
+    assert lows.tolist() == [0.0, 0.0, -20e3, -20e3, -20e3]
+    assert center == pytest.approx(50 * lows.sum() / (PRIOR_SCALE_PULLS + 250))
+    squares = PRIOR_SCALE_PULLS * (PULL_SCATTER_N ** 2 + center ** 2) + 50 * float(((lows - center) ** 2).sum())
+    assert spread == pytest.approx(math.sqrt(squares / (PRIOR_SCALE_PULLS + 250)))
+    assert len(stop_stretch_lows([samples] * 5, 5)) == 3   # stretches of 2, 3 and 4 samples, shorter than the window
+    assert stop_stretch_lows([samples] * 4, 5) == ()   # too few earlier strokes to tell the spikes' tail
 
 
 def test_another_log_takes_the_place_of_the_files_whole_log(tmp_path):

@@ -173,7 +173,7 @@ def with_load(trip: Trip, forecast: PullForecast, delta: np.ndarray) -> PullFore
     sign = forecast.pull.direction
     statistic, limit = overpull_statistic(sign * steady, sign * c.predicted_steady,
                                           window_samples(trip, forecast.pull), forecast.sigma_N, forecast.scatter_N,
-                                          start=forecast.start_scatter_N)
+                                          start=forecast.start_scatter_N, stop=forecast.stop_lows_N)
     return replace(forecast, compared=replace(c, measured_moving=moving, measured_steady=steady),
                    overpull_N=statistic, flag_limit_N=limit)
 

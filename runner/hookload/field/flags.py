@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
 from .pulls import Pull
 from .trip import Trip
@@ -19,9 +20,10 @@ LONGER_STRETCHES = 2       # stretches of one and two samples more are judged to
                            # samples than OVERPULL_LENGTH_M holds, or straddles it, is then averaged whole
 SHORTEST_STRETCH = 1       # and every shorter stretch down to one sample: on a log of 1-3 s, whose 3 m of
                            # travel holds ten samples, an anomaly of two or three would otherwise be averaged
-                           # away; clear of the stroke's last 3 m (where the block stops and the reading rings
-                           # in spikes: docs/field), and in its first 3 m (the break-over) against the scatter
-                           # the earlier strokes' samples there give
+                           # away; clear of the stroke's ends, in its first 3 m (the break-over) against the
+                           # scatter the earlier strokes' samples there give, and in its last 3 m (where the
+                           # block stops) by the stretch's lowest sample
+SHORTEST_AT_STOP = 2       # in the last 3 m stretches of two samples and more: one sample there is the ringing's spike
 STRETCH_WORDS = f"stretch of one sample to {OVERPULL_LENGTH_M:g} m of travel"   # what the flag judges, for people
 
 
@@ -44,8 +46,8 @@ def stretch_zones(size: int, length: int, window: int) -> tuple[np.ndarray, np.n
 
 
 def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
-                    scatter: tuple[float, ...], shortest: int = SHORTEST_STRETCH, start: tuple[float, ...] = ()
-                    ) -> tuple[int, int, float, float, float]:
+                    scatter: tuple[float, ...], shortest: int = SHORTEST_STRETCH, start: tuple[float, ...] = (),
+                    stop: tuple[tuple[float, float], ...] = ()) -> tuple[int, int, float, float, float]:
     """The stretch of consecutive samples that stands highest above the band updated with the
     other samples, over its flag limit: stretches of ``shortest`` samples (at least
     :data:`SHORTEST_STRETCH`) and of one more for each further entry of ``scatter`` (e, e_1, e_2,
@@ -54,8 +56,13 @@ def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, si
     more), those shorter than ``window`` clear of the first and the last ``window`` samples (the
     stroke's break-over and stop) and, where ``start`` gives their scatter (e_1, e_2, ... from
     SHORTEST_STRETCH samples on, :func:`forecast.start_stretch_scatter`), those that reach into the
-    first ``window`` samples but not the last as well, judged against it.  Its first position, its
-    length, its excess (N), the flag limit for it (N) and the offset b' (N) the other samples give."""
+    first ``window`` samples but not the last as well, judged against it, and where ``stop`` gives
+    (c_n, s_n) of their lowest sample (from SHORTEST_AT_STOP samples on,
+    :func:`forecast.stop_stretch_lows`), those that reach into the last ``window`` samples, judged
+    by their lowest sample above b' against c_n + FLAG_SIGMA sqrt(v + s_n^2) (one sample's spike,
+    which the reading rings in where the block stops, does not raise it).  Its first position, its
+    length, its excess (N: the stretch's mean, or lowest sample, above b'), the flag limit for it
+    (N) and the offset b' (N) the other samples give."""
     residual = np.asarray(measured - predicted, dtype=float)
     sums = np.concatenate([[0.0], np.cumsum(residual)])   # the sum of samples [a, b) is sums[b] - sums[a]
     sample = scatter[0]
@@ -70,19 +77,22 @@ def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, si
         everywhere = np.arange(residual.size - length + 1)
         if length < window:
             at_start, at_stop = stretch_zones(residual.size, length, window)
-            judged = [(everywhere[~at_start & ~at_stop], stretch)]
+            judged = [(everywhere[~at_start & ~at_stop], None, 0.0, stretch)]
             if length - SHORTEST_STRETCH < len(start):
-                judged.append((everywhere[at_start], start[length - SHORTEST_STRETCH]))
+                judged.append((everywhere[at_start], None, 0.0, start[length - SHORTEST_STRETCH]))
+            if 0 <= length - SHORTEST_AT_STOP < len(stop):
+                judged.append((everywhere[at_stop], sliding_window_view(residual, length).min(axis=1),
+                               *stop[length - SHORTEST_AT_STOP]))
         else:
-            judged = [(everywhere, stretch)]
-        for firsts, scatter_of_mean in judged:
+            judged = [(everywhere, None, 0.0, stretch)]
+        for firsts, lowest, center, spread in judged:
             if firsts.size == 0:
                 continue
             inside = sums[firsts + length] - sums[firsts]
             precision = 1.0 / sigma_N ** 2 + share * (residual.size - length) / sample ** 2
             offsets = share * (sums[-1] - inside) / sample ** 2 / precision
-            excesses = inside / length - offsets
-            limit = FLAG_SIGMA * math.sqrt(1.0 / precision + scatter_of_mean ** 2)
+            excesses = (inside / length if lowest is None else lowest[firsts]) - offsets
+            limit = center + FLAG_SIGMA * math.sqrt(1.0 / precision + spread ** 2)
             k = int(np.argmax(excesses))
             if excesses[k] / limit > ratio:
                 ratio = excesses[k] / limit
@@ -91,14 +101,14 @@ def highest_stretch(measured: np.ndarray, predicted: np.ndarray, window: int, si
 
 
 def overpull_statistic(measured: np.ndarray, predicted: np.ndarray, window: int, sigma_N: float,
-                       scatter: tuple[float, ...], shortest: int = SHORTEST_STRETCH, start: tuple[float, ...] = ()
-                       ) -> tuple[float, float]:
+                       scatter: tuple[float, ...], shortest: int = SHORTEST_STRETCH, start: tuple[float, ...] = (),
+                       stop: tuple[tuple[float, float], ...] = ()) -> tuple[float, float]:
     """The excess (N) of the stretch of consecutive samples that stands highest above the band
     updated with the other samples, over its flag limit, and that limit (N)
     (:func:`highest_stretch`).  The stroke as a whole is a stretch too, judged against the
     forecast's own band (its mean residual over FLAG_SIGMA sigma): an anomaly over every sample
     of a short stroke leaves no sample to update the band with, and would otherwise be taken for
     the stroke's offset."""
-    _, _, excess, limit, _ = highest_stretch(measured, predicted, window, sigma_N, scatter, shortest, start)
+    _, _, excess, limit, _ = highest_stretch(measured, predicted, window, sigma_N, scatter, shortest, start, stop)
     whole = (float(np.mean(measured - predicted)), FLAG_SIGMA * sigma_N)
     return whole if whole[0] / whole[1] > excess / limit else (excess, limit)

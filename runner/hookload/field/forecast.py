@@ -38,8 +38,8 @@ mean residual over its n samples exceeds b' by x; the pull is flagged as an over
 x > FLAG_SIGMA sqrt(v + e_n^2) for any stretch (of one sample up to the n samples in
 OVERPULL_LENGTH_M and :data:`flags.LONGER_STRETCHES` more, each with its own e_n; those shorter
 than OVERPULL_LENGTH_M with the e_n of the earlier pulls' samples where they lie, in the first
-OVERPULL_LENGTH_M of travel or clear of both ends, and none that reaches into the last, where the
-block stops and the reading rings in spikes, :func:`start_stretch_scatter`): the band,
+OVERPULL_LENGTH_M of travel or clear of both ends; one that reaches into the last, where the block
+stops and the reading rings in spikes, by its lowest sample, :func:`stop_stretch_lows`): the band,
 updated with the pull's own other samples, exceeded; or when the mean of all its steady samples
 exceeds the forecast by FLAG_SIGMA sigma_k (an anomaly over the whole of a short pull, which leaves no sample to update
 the band with).  A lowering stroke is flagged the other way round, for a set-down: the load
@@ -52,8 +52,9 @@ from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
-from .flags import LONGER_STRETCHES, SHORTEST_STRETCH, overpull_statistic, stretch_zones, window_samples
+from .flags import LONGER_STRETCHES, SHORTEST_AT_STOP, SHORTEST_STRETCH, overpull_statistic, stretch_zones, window_samples
 from .calibration import (BHA_MASS, BOUNDS, FLUID_DENSITY, ITERATIONS, SECTION_MASS, applied, current_value,
                           difference_cell, difference_step)
 from .model import steady_pulling_load
@@ -70,6 +71,7 @@ BHA_PRIOR_FRACTION = 0.5   # sd of a BHA mass's prior, as a fraction of the file
 SECTION_PRIOR_FRACTION = 0.1   # sd of a marked section's mass prior, as a fraction of the file's value: F-4's 7 in
                                # tubing fits 13 % below its plain body (docs/field), beyond API 5CT's -3.5 % mass tolerance
 FIRST_SCORED_PULL = 6      # the one-ahead target counts from this pull on
+STOP_LOWS_STROKES = FIRST_SCORED_PULL - 1   # earlier strokes before a stroke's last 3 m is judged by short stretches
 TOLERANCE = 0.01   # a step below 1 % of every parameter's standard deviation ends the fit
 HALVINGS = 10      # a step that raises the sum of squares is halved up to this many times (backtracking)
 
@@ -359,6 +361,7 @@ class PullForecast:
     scatter_N: tuple[float, ...]
     ends: StrokeEnds = NO_ENDS
     start_scatter_N: tuple[float, ...] = ()
+    stop_lows_N: tuple[tuple[float, float], ...] = ()
 
     @property
     def predicted_N(self) -> float:
@@ -410,10 +413,37 @@ def stretch_scatter(earlier: list[PullSamples], window: int) -> tuple[float, ...
 def start_stretch_scatter(earlier: list[PullSamples], window: int) -> tuple[float, ...]:
     """(e_1, e_2, ..., e_window-1) of the stretches shorter than the ``window`` that reach into the
     stroke's first ``window`` samples (its break-over) but not its last, from the ``earlier``
-    pulls' samples there: the flag judges those stretches against it (:func:`flags.highest_stretch`).
-    The stroke's last ``window`` samples, where the block stops, are judged by longer stretches
-    alone: there the reading rings in spikes the samples' scatter does not bound (docs/field)."""
+    pulls' samples there: the flag judges those stretches against it (:func:`flags.highest_stretch`);
+    those in the stroke's last ``window`` samples, where the block stops and the reading rings in
+    spikes the samples' scatter does not bound, by their lowest sample (:func:`stop_stretch_lows`)."""
     return tuple(within_pull_scatter(earlier, length, window, start=True) for length in range(SHORTEST_STRETCH, window))
+
+
+def stop_stretch_lows(earlier: list[PullSamples], window: int) -> tuple[tuple[float, float], ...]:
+    """For stretches of SHORTEST_AT_STOP up to ``window`` - 1 samples that reach into the stroke's
+    last ``window`` samples (where the block stops): the mean c_n and the RMS about it s_n (N) of
+    the lowest sample of such a stretch, about its pull's mean residual, over the ``earlier``
+    pulls, with PRIOR_SCALE_PULLS pseudo-values of 0 and PULL_SCATTER_N.  The flag judges a
+    stretch there by its lowest sample against them (:func:`flags.highest_stretch`): the reading
+    rings there in spikes, mostly of one sample, which an anomaly over the whole stretch is not
+    (docs/field).  None before STOP_LOWS_STROKES earlier strokes: the spikes' tail is the earlier
+    strokes' to tell, not the prior's (F-9_tubing's second pull stops in two samples 60 kN high)."""
+    if len(earlier) < STOP_LOWS_STROKES:
+        return ()
+    found = []
+    for length in range(SHORTEST_AT_STOP, window):
+        lows = []
+        for c in earlier:
+            residual = c.measured_steady - c.predicted_steady
+            if residual.size <= length:
+                continue
+            lowest = sliding_window_view(residual - residual.mean(), length).min(axis=1)
+            lows.append(lowest[stretch_zones(residual.size, length, window)[1]])
+        lows = np.concatenate(lows) if lows else np.empty(0)
+        center = float(lows.sum()) / (PRIOR_SCALE_PULLS + lows.size)
+        squares = PRIOR_SCALE_PULLS * (PULL_SCATTER_N ** 2 + center ** 2) + float(((lows - center) ** 2).sum())
+        found.append((center, math.sqrt(squares / (PRIOR_SCALE_PULLS + lows.size))))
+    return tuple(found)
 
 
 def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPredictions,
@@ -427,12 +457,13 @@ def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPrediction
     sigma = math.sqrt(float(g @ fitted.covariance @ g) + fitted.scale_N ** 2)
     window = window_samples(trip, pull)
     scatter, at_start = stretch_scatter(earlier, window), start_stretch_scatter(earlier, window)
+    at_stop = stop_stretch_lows(earlier, window)
     # A lowering stroke is flagged for weight lost (a set-down): its residuals taken the other way.
     statistic, limit = overpull_statistic(pull.direction * compared.measured_steady,
                                           pull.direction * compared.predicted_steady, window, sigma,
-                                          scatter, start=at_start)
+                                          scatter, start=at_start, stop=at_stop)
     return PullForecast(pull, fitted, compared, sigma, trip.band_sigma * sigma, statistic, limit, scatter, model.ends,
-                        at_start)
+                        at_start, at_stop)
 
 
 def trip_prior(data: TripData, priors: list[TripData], names: tuple[str, ...],

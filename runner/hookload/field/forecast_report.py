@@ -22,8 +22,8 @@ from typing import Callable
 import numpy as np
 
 from .drawworks import empty_block
-from .flags import FLAG_SIGMA, OVERPULL_LENGTH_M, stretch_zones, window_samples
-from .forecast import FIRST_SCORED_PULL, CrossTrip, PullForecast, TripData, PullPredictions, cross_trip, one_pull_ahead
+from .flags import FLAG_SIGMA, OVERPULL_LENGTH_M, SHORTEST_AT_STOP, stretch_zones, window_samples
+from .forecast import FIRST_SCORED_PULL, STOP_LOWS_STROKES, CrossTrip, PullForecast, TripData, PullPredictions, cross_trip, one_pull_ahead
 from .injections import OVERPULL_SIZES_N, SPANS, FlagScore, flag_score
 from .forecast_outputs import FORECAST_PLOT, write_forecast
 from .pulls import block_velocity
@@ -268,8 +268,11 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
               "lowering stroke the other way round, for a set-down. A stretch shorter than "
               f"{OVERPULL_LENGTH_M:g} m is judged against the scatter the earlier strokes' samples give where it "
               f"lies: in the stroke's first {OVERPULL_LENGTH_M:g} m (the break-over) against theirs there, between "
-              f"the ends against theirs between, and none that reaches into its last {OVERPULL_LENGTH_M:g} m, where "
-              "the block stops and the reading rings in spikes that no scatter bounds. The steady samples about their "
+              f"the ends against theirs between, and one of {SHORTEST_AT_STOP} samples or more that reaches into its "
+              f"last {OVERPULL_LENGTH_M:g} m, where the block stops and the reading rings in spikes that no scatter "
+              "bounds, by its lowest sample against the lowest samples' mean and scatter on the earlier strokes there "
+              f"(`forecast.stop_stretch_lows`; from the {STOP_LOWS_STROKES + 1}th stroke on): a spike of one sample "
+              "does not raise a stretch's lowest sample, an anomaly over the whole stretch does. The steady samples about their "
               "stroke's mean, every trip's in units of its scatter between the ends (measured - forecast, taken "
               f"the other way on a lowering stroke): {zone_words}, against "
               f"{100.0 * GAUSSIAN_BEYOND:.2f} % for a normal scatter. Measured by injecting synthetic anomalies into "

@@ -48,7 +48,7 @@ def with_overpull(forecast: PullForecast, trip: Trip, injection: Injection) -> P
     measured[injection.first:injection.first + injection.samples] += pull.direction * injection.size_N
     statistic, limit = overpull_statistic(pull.direction * measured, pull.direction * forecast.compared.predicted_steady,
                                           window_samples(trip, pull), forecast.sigma_N, forecast.scatter_N,
-                                          start=forecast.start_scatter_N)
+                                          start=forecast.start_scatter_N, stop=forecast.stop_lows_N)
     return replace(forecast, compared=replace(forecast.compared, measured_steady=measured), overpull_N=statistic,
                    flag_limit_N=limit)
 
