@@ -374,6 +374,27 @@ def test_the_descending_reading_gives_back_its_sheave_efficiency(efficiency, lin
         efficiency_from_descent(fast, lines, DEADLINE)
 
 
+def test_a_ratio_within_its_sampling_of_what_the_sensor_reads_is_taken_at_that_bound():
+    """An empty block that reads 0.1 % above its reading at rest descending, which no fast-line
+    sensor reads: within three standard errors (0.2 % each) it is sheaves without friction the log
+    can resolve (K = 1); sampled ten times finer, a contradiction, refused naming the error."""
+    from hookload.field.drawworks import EmptyBlock, efficiency_from_empty_block
+
+    rest = 660e3
+    loose = EmptyBlock(rest, 1.001 * rest, 0.0, at_rest_height_m=20.0, descending_height_m=20.0,
+                       at_rest_se_N=0.001 * rest, descending_se_N=0.001 * rest)
+    assert loose.relative_error(-1) == pytest.approx(math.hypot(1e-3 / 1.001, 1e-3))
+    assert efficiency_from_empty_block(loose, 12, FAST_LINE) == pytest.approx(1.0, abs=1e-9)
+    tight = dataclasses.replace(loose, at_rest_se_N=1e-4 * rest, descending_se_N=1e-4 * rest)
+    with pytest.raises(ValueError, match=r"descending at 1.0010 times its reading at rest \(standard error 0.0001\)"):
+        efficiency_from_empty_block(tight, 12, FAST_LINE)
+    hoisted = EmptyBlock(rest, 0.96 * rest, 0.0, hoisting_N=0.9995 * rest, at_rest_height_m=20.0,
+                         descending_height_m=20.0, hoisting_height_m=20.0, at_rest_se_N=1e-4 * rest,
+                         descending_se_N=1e-4 * rest, hoisting_se_N=0.002 * rest)
+    both = efficiency_from_empty_block(hoisted, 12, FAST_LINE)   # the hoisted block taken at the rest reading
+    assert both > efficiency_from_descent(0.96, 12, FAST_LINE)
+
+
 def test_the_trips_read_the_empty_block_as_the_log_does(f4):
     """The F-4 trip's sheave efficiency makes the model read the descending empty block as the
     log does; at rest it reads the travelling equipment; moving, the two directions differ."""

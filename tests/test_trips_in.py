@@ -75,6 +75,17 @@ def test_the_hoisted_empty_block_sets_the_sheave_efficiency(trip_in):
     assert efficiency_from_empty_block(heavier, trip.number_of_lines, trip.hook_load_sensor) < trip.sheave_efficiency
 
 
+def test_a_hoisted_empty_block_within_its_sampling_of_rest_reads_ideal_sheaves():
+    """F-7_tripin's window read to 12:00, past the set-down its file ends before: the hoisted
+    empty block then reads 0.9993 times its reading at rest, which no fast-line sensor with sheave
+    friction reads, but its standard error is 0.0155: the log cannot resolve the sheaves' friction
+    hoisting, and the trip reads them ideal instead of being refused."""
+    trip = load_trip(ROOT / "scenarios" / "trips" / "F-7_tripin.toml", ['log.end="2016-07-29T12:00:00Z"'])
+    block = empty_block(trip)
+    assert block.ratio(UP) < 1.0 < block.ratio(UP) * (1.0 + 3.0 * block.relative_error(UP))
+    assert trip.sheave_efficiency == pytest.approx(1.0, abs=1e-6)
+
+
 def test_the_efficiency_search_finds_the_minimum_inside_and_at_a_bound():
     """The golden-section search that fits the sheave efficiency to both directions: a parabola's
     minimum at 0.73 within its tolerance, and one beyond either end of the interval at that end."""

@@ -24,6 +24,7 @@ SENSORS = {"deadline": drawworks.DEADLINE, "fast_line": drawworks.FAST_LINE}
 FROM_EMPTY_BLOCK = "from_empty_block"   # the trip file's sheave_efficiency measured on its log
 LOWEST_EFFICIENCY = 0.5
 EFFICIENCY_TOLERANCE = 1e-9   # the sheave efficiency's search stops within this
+RATIO_ERRORS = 3.0   # standard errors by which a measured ratio may lie beyond what the sensor reads
 FLOOR_M, TOP_M = 5.0, 30.0   # block heights (m) below and above which the block is parked at the floor or the top
 
 
@@ -47,7 +48,8 @@ class EmptyBlock:
     (n lines of w kg/m; the static tension of a hanging line, e.g. Irvine, Cable Structures, ch. 1).
     A trip out hoists the block only with the string on it, so its log has no hoisting reading of
     the empty block (the in-slips samples with the block rising are the string being picked up);
-    a trip in hoists it after every stand, with the bit standing still in the slips."""
+    a trip in hoists it after every stand, with the bit standing still in the slips.
+    ``*_se_N``: the standard errors of the three medians (N; :func:`median_error`)."""
 
     at_rest_N: float
     descending_N: float
@@ -57,6 +59,9 @@ class EmptyBlock:
     descending_height_m: float = math.nan
     hoisting_height_m: float = math.nan
     line_drift_N_per_m: float = math.nan
+    at_rest_se_N: float = 0.0
+    descending_se_N: float = 0.0
+    hoisting_se_N: float = 0.0
 
     def ratio(self, direction: int) -> float:
         """The moving reading (``direction`` -1 descending, +1 hoisted) over the reading at rest
@@ -68,8 +73,27 @@ class EmptyBlock:
         return reading / (self.at_rest_N + drift * (height - self.at_rest_height_m))
 
 
+    def relative_error(self, direction: int) -> float:
+        """The relative standard error of a ratio of the moving reading (``direction`` -1
+        descending, +1 hoisted) to the reading at rest, from those of their medians (first order)."""
+        moving, error = ((self.hoisting_N, self.hoisting_se_N) if direction > 0
+                         else (self.descending_N, self.descending_se_N))
+        return math.hypot(error / moving, self.at_rest_se_N / self.at_rest_N)
+
+
 def _median(values: np.ndarray) -> float:
     return float(np.median(values)) if values.size else math.nan
+
+
+def median_error(values: np.ndarray) -> float:
+    """The standard error (N) of the median of ``values``: sqrt(pi / 2) s / sqrt(n), s = 1.4826
+    times their median absolute deviation (the asymptotic standard error of a sample median of
+    normal data, Kendall & Stuart, The Advanced Theory of Statistics, vol. 1, 10.10); 0 for fewer
+    than three.  Consecutive samples of a log are not independent, so it is a lower bound."""
+    if values.size < 3:
+        return 0.0
+    spread = 1.4826 * float(np.median(np.abs(values - np.median(values))))
+    return math.sqrt(math.pi / 2.0) * spread / math.sqrt(values.size)
 
 
 def _mid_stroke(velocity: np.ndarray, direction: int) -> np.ndarray:
@@ -117,7 +141,8 @@ def empty_block(trip) -> EmptyBlock:
         hoisting = in_slips & _mid_stroke(velocity, 1)
         descending = in_slips & _mid_stroke(velocity, -1)
     return EmptyBlock(_median(load[still]), _median(load[descending]), drift, _median(load[hoisting]),
-                      _median(block[still]), _median(block[descending]), _median(block[hoisting]), line)
+                      _median(block[still]), _median(block[descending]), _median(block[hoisting]), line,
+                      median_error(load[still]), median_error(load[descending]), median_error(load[hoisting]))
 
 
 def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int) -> float:
@@ -125,22 +150,32 @@ def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int) -> f
     the log does: from the descending reading over the reading at rest alone where the log has no
     hoisted one (a trip out; bisection on :func:`hookload_physics.drawworks.reading_gain`,
     monotone in K), else the K that fits the ratios (:meth:`EmptyBlock.ratio`, the drill line's
-    drift with height taken out) best in the least-squares sense on their logarithms (:func:`golden_section`).  Raises
-    ValueError if the sensor reads no ratio the log shows for any K."""
+    drift with height taken out) best in the least-squares sense on their logarithms
+    (:func:`golden_section`).  A ratio beyond what the sensor reads for any K by less than
+    RATIO_ERRORS of its standard errors (:meth:`EmptyBlock.relative_error`) is taken at the nearest
+    it reads: a fast-line sensor's hoisted empty block within its sampling of its reading at rest
+    shows no sheave friction the log can resolve, not another sensor.  Raises ValueError if the
+    sensor reads no ratio the log shows, beyond that, for any K."""
     directions = [d for d in (-1, 1) if math.isfinite(block.ratio(d))]
     if not directions:
         raise ValueError("has no in-slips samples at rest and moving")
-    if directions == [-1]:
-        return efficiency_from_descent(block.descending_N / block.at_rest_N, lines, sensor)
+    ratios = {}
     for direction in directions:
         gains = sorted(drawworks.reading_gain(lines, k, float(direction), sensor) for k in (LOWEST_EFFICIENCY, 1.0))
-        if not gains[0] <= block.ratio(direction) <= gains[1]:
+        ratio = block.descending_N / block.at_rest_N if directions == [-1] else block.ratio(direction)
+        error = abs(ratio) * block.relative_error(direction)
+        beyond = max(gains[0] - ratio, ratio - gains[1], 0.0)
+        if beyond > RATIO_ERRORS * error:
             moving = "hoisted" if direction > 0 else "descending"
-            raise ValueError(f"{moving} at {block.ratio(direction):.4f} times its reading at rest; the sensor reads "
-                             f"it {gains[0]:.4f} to {gains[1]:.4f} times for sheave efficiencies "
+            raise ValueError(f"{moving} at {ratio:.4f} times its reading at rest (standard error {error:.4f}); the "
+                             f"sensor reads it {gains[0]:.4f} to {gains[1]:.4f} times for sheave efficiencies "
                              f"{LOWEST_EFFICIENCY:g} to 1")
+        ratios[direction] = min(max(ratio, gains[0]), gains[1])
+    if directions == [-1]:
+        return efficiency_from_descent(ratios[-1], lines, sensor)
+
     def misfit(efficiency: float) -> float:
-        return sum(math.log(drawworks.reading_gain(lines, efficiency, float(d), sensor) / block.ratio(d)) ** 2
+        return sum(math.log(drawworks.reading_gain(lines, efficiency, float(d), sensor) / ratios[d]) ** 2
                    for d in directions)
     return golden_section(misfit, LOWEST_EFFICIENCY, 1.0, EFFICIENCY_TOLERANCE)
 

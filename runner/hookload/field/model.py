@@ -23,7 +23,7 @@ from hookload_physics.drill_string import DrillString, Section
 from hookload_physics.linear import SteadyStrings
 
 from ..paths import display_path
-from .pulls import all_pulls
+from .pulls import all_pulls, left_out
 from .trip import DEFAULT_JOINT_LENGTH, Friction, StringSection, Trip, TripError, element_count
 
 STEEL_DENSITY = 7850.0     # kg/m3
@@ -180,8 +180,13 @@ def check_pulls(trip: Trip, pulls) -> None:
         raise TripError([f"{display_path(trip.path)}: pulls.skip: pull(s) {', '.join(map(str, beyond))} do not exist; "
                          f"accepted: numbers of the {found} pulls found in the log"])
     if not pulls:
-        raise TripError([f"{display_path(trip.path)}: log: no stroke found (or every one left out); accepted: a log "
-                         f"with the string {moved} at least {trip.min_pull_length:g} m on the hook"])
+        out = left_out(trip, every)
+        why = (f"every stroke found is left out ({len(out)}; stroke {out[0].pull.number}: {out[0].reason}"
+               + (", and the others" if len(out) > 1 else "") + ")" if out else "no stroke found")
+        raise TripError([f"{display_path(trip.path)}: log: {why}; accepted: a log with the string {moved} at "
+                         f"least {trip.min_pull_length:g} m on the hook" + (
+                             " while the trip file keeps it (pulls.max_flow_L_per_min, pulls.max_rpm, pulls.skip; "
+                             "pulls.pumping = true for strokes while pumping)" if out else "")])
     if trip.calibration_pulls is not None and trip.calibration_pulls > len(pulls):
         raise TripError([f"{display_path(trip.path)}: calibration.pulls: {trip.calibration_pulls} pulls, the log has "
                          f"{len(pulls)} to fit on; accepted: at most {len(pulls)}"])
