@@ -159,6 +159,27 @@ def test_the_friction_trend_across_trips_compares_each_direction_with_the_latest
     assert pulling.rise > 5 and lowered.rise < -5
 
 
+def test_a_catch_beside_the_strokes_highest_stands_out_on_its_own(f9_tubing, monkeypatch):
+    """A 100 kN ledge injected at 271.16 m is caught once in each of strokes 1-5; the runs of those
+    strokes at half its excess but within the samples' scatter (25-33 kN) are no catches of their
+    own, which they were where half the highest stretch's excess alone decided (six anomalies for
+    one ledge); one of 55 kN that stands out on its own is kept."""
+    from hookload.field import diagnosis
+
+    trip, forecasts = f9_tubing
+    added = injections.signature(trip, forecasts, injections.Restriction("ledge", 100e3, 2, depth_m=271.16))
+    judged = [injections.with_load(trip, f, added[i]) if i in added else f for i, f in enumerate(forecasts)]
+
+    def sizes():
+        return [sorted(round(c.size_N / 1e3) for c in diagnosis.catches_of(trip, judged, i)) for i in range(5)]
+
+    kept = sizes()
+    assert [len(stroke) for stroke in kept] == [1, 2, 1, 1, 1] and all(max(stroke) > 85 for stroke in kept)
+    assert 50 < min(kept[1]) < 60
+    monkeypatch.setattr(diagnosis, "_stands_out", lambda run, scatter: True)
+    assert sum(map(len, sizes())) == 10
+
+
 def test_the_diagnose_command_writes_the_anomalies_the_trend_and_the_plots(tmp_path, capsys):
     import json
 

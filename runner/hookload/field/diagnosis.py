@@ -4,8 +4,12 @@
 samples, and on its moving samples too, the break-over sample included (a breakout overpull sits
 there, which the steady part leaves out).  In a flagged stroke the catches are the runs of moving
 samples whose residual (measured - forecast, taken the other way on a lowering stroke: a
-set-down) stands above the offset the stroke's other samples give by more than the flag limit of
-the stroke's highest stretch (:func:`flags.highest_stretch`), that stretch always one of them.
+set-down) stands above the offset the stroke's other samples give by half the excess of the
+stroke's highest stretch (:func:`flags.highest_stretch`) or more: the run that holds that
+stretch's peak always, any other of :data:`MIN_CATCH_SAMPLES` samples or more where its mean
+stands out on its own, above FLAG_SIGMA times the earlier strokes' scatter of the mean of as many
+samples (beside an injected 100 kN ledge F-9_tubing's strokes made runs of 25-33 kN catches of
+their own: above half the highest stretch's excess, within the samples' scatter).
 
 **Where.**  A restriction fixed in the hole at measured depth D catches a diameter change of the
 string when it reaches D: while pulling, an upward-facing shoulder (a connection's top, the top
@@ -248,6 +252,13 @@ def stroke_flagged(trip: Trip, forecast: PullForecast) -> bool:
     return excess > limit
 
 
+def _stands_out(run: np.ndarray, scatter: tuple[float, ...]) -> bool:
+    """Whether a run of samples (N above the stroke's offset) stands out on its own: its mean
+    above FLAG_SIGMA times the scatter e_n of the mean of as many consecutive samples on the
+    earlier strokes (:func:`forecast.stretch_scatter`)."""
+    return float(np.mean(run)) > FLAG_SIGMA * scatter[min(run.size, len(scatter) - 1)]
+
+
 def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Catch]:
     """The catches of stroke ``index`` (none unless it is flagged; see the module description)."""
     forecast = forecasts[index]
@@ -278,7 +289,8 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
     edges = np.diff(np.concatenate([[0], above.astype(np.int8), [0]]))
     runs = list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))
     peak = first + int(np.argmax(residual[stretch]))
-    runs = [(low, high) for low, high in runs if high - low + 1 >= MIN_CATCH_SAMPLES or low <= peak <= high]
+    runs = [(low, high) for low, high in runs if low <= peak <= high or high - low + 1 >= MIN_CATCH_SAMPLES
+            and _stands_out(residual[low:high + 1] - offset, forecast.scatter_N)]
     rest = rest_before(trip, forecasts, index)
     found = []
     for low, high in runs:
