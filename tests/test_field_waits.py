@@ -98,6 +98,53 @@ def test_the_workers_leave_when_a_part_fails_many_times_over():
     assert done.returncode == 0 and done.stdout.strip() == "done", done.stderr
 
 
+def test_ctrl_c_at_any_moment_of_many_runs_ends_every_worker():
+    """Three hundred runs of twenty parts on two workers, each interrupted (SIGINT) at a random
+    moment of its first 30 ms: as the workers start, while they wait for a part or compute one, or
+    as they leave (about 5 s).  Every run raises KeyboardInterrupt in the parent and leaves no
+    worker running.  With a multiprocessing pool ended by its terminate, as run_parts did, a worker
+    waiting for the task queue's lock left the parent's join hanging within as many runs, and one
+    interrupted while the pool was being made left its first workers running."""
+    script = textwrap.dedent("""
+        import os, random, signal, threading, time
+        from hookload.field.workers import run_parts
+
+        def work(value):
+            begun = time.perf_counter()
+            while time.perf_counter() - begun < 0.002 * (value % 5 + 1):
+                pass
+            return value
+
+        def running_children():
+            states = []
+            for entry in filter(str.isdigit, os.listdir("/proc")):
+                try:
+                    with open(f"/proc/{entry}/stat") as handle:
+                        fields = handle.read().rsplit(")", 1)[1].split()
+                except OSError:
+                    continue
+                if int(fields[1]) == os.getpid() and fields[0] != "Z":
+                    states.append(fields[0])
+            return states
+
+        random.seed(1)
+        for _ in range(300):
+            timer = threading.Timer(random.uniform(0.0, 0.03), os.kill, (os.getpid(), signal.SIGINT))
+            timer.start()
+            try:
+                run_parts([(work, (value,)) for value in range(20)], 2)
+            except KeyboardInterrupt:
+                pass
+            try:
+                timer.join()
+            except KeyboardInterrupt:   # a run that ended before its interruption
+                timer.join()
+        print("done", len(running_children()))
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout.split()[-2:] == ["done", "0"], done.stderr[-2000:]
+
+
 def test_the_shipped_physics_scores_one_pull_ahead_as_the_trips_own_forecasts():
     assert [candidate.changes_nothing for candidate in CANDIDATES] == [True] + [False] * (len(CANDIDATES) - 1)
     trip = load_trip(TRIPS / "F-4.toml")
