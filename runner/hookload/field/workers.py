@@ -11,7 +11,9 @@ sends a result back: no lock is shared between processes, so that a worker ended
 ends the workers: a worker waiting for it was left hanging and the parent joining it (seen with
 py-spy when Ctrl-C came at random moments of many short runs: the worker in SemLock.__enter__,
 the parent in Popen.wait), and an interruption while the pool was being made left its first
-workers running.
+workers running.  The workers are started with Ctrl-C ignored (:func:`cosim.interrupts.ignored`,
+as the batch's are): one pressed in the millisecond of a fork is lost, none leaves a child that
+the parent does not know.
 """
 from __future__ import annotations
 
@@ -20,6 +22,8 @@ import os
 import signal
 from multiprocessing.connection import wait
 from typing import Callable
+
+from ..cosim import interrupts
 
 # The parts of the present run_parts call, for the forked workers to find by their index.
 _PARTS: list[tuple[Callable, tuple]] = []
@@ -39,8 +43,7 @@ def _serve(connection, parents_end) -> None:
     with SIGTERM: that unwinds the part, so that the files it was writing leave no temporary one.
     Runs the parts whose indices the parent sends on ``connection`` until it sends None, or goes
     away: the copy of the parent's end of the pipe that the fork gave it is closed, so that the
-    pipe ends with the parent's (an interruption as the parent starts it may leave the parent
-    without its process id)."""
+    pipe ends with the parent's."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _stop)
     parents_end.close()
@@ -111,7 +114,8 @@ def run_parts(parts: list[tuple[Callable, tuple]], jobs: int,
             ours, theirs = context.Pipe()
             process = context.Process(target=_serve, args=(theirs, ours), daemon=True)
             workers.append((process, ours))
-            process.start()
+            with interrupts.ignored():   # a Ctrl-C as it forks would leave the child outside the bookkeeping
+                process.start()
             theirs.close()
         waiting = iter(range(len(parts)))
         busy = {}
