@@ -7,6 +7,7 @@ import dataclasses
 import math
 import re
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -476,13 +477,15 @@ def test_the_lows_at_the_stop_are_taken_from_the_earlier_strokes_last_3_m():
     window samples, about the stroke's mean residual: strokes whose last four samples alternate
     +/- 20 kN and whose other samples are still give, for two samples, lows of -20 kN (three of the
     four pairs there) and of the still samples' level beside them, shrunk towards zero by the prior;
-    none from fewer than five earlier strokes."""
+    none from fewer than five earlier strokes; a lowering stroke's the same with its residuals
+    the other way round."""
     from hookload.field.forecast import PRIOR_SCALE_PULLS, PULL_SCATTER_N, stop_stretch_lows
     from hookload.field.scoring import PullSamples
 
     residual = np.zeros(40)
     residual[-4:] = [20e3, -20e3, 20e3, -20e3]
-    samples = PullSamples(None, np.arange(40), np.arange(40), residual, np.zeros(40), residual, np.zeros(40))
+    up, down = SimpleNamespace(direction=1), SimpleNamespace(direction=-1)
+    samples = PullSamples(up, np.arange(40), np.arange(40), residual, np.zeros(40), residual, np.zeros(40))
     center, spread = stop_stretch_lows([samples] * 50, 5)[0]
     lows = np.minimum(residual[:-1], residual[1:])[-5:]   # the five pairs that reach into the last five samples
     assert lows.tolist() == [0.0, 0.0, -20e3, -20e3, -20e3]
@@ -491,6 +494,9 @@ def test_the_lows_at_the_stop_are_taken_from_the_earlier_strokes_last_3_m():
     assert spread == pytest.approx(math.sqrt(squares / (PRIOR_SCALE_PULLS + 250)))
     assert len(stop_stretch_lows([samples] * 5, 5)) == 3   # stretches of 2, 3 and 4 samples, shorter than the window
     assert stop_stretch_lows([samples] * 4, 5) == ()   # too few earlier strokes to tell the spikes' tail
+    # a lowering stroke's residuals are taken the other way, as its flag (a set-down) takes them
+    lowered = PullSamples(down, np.arange(40), np.arange(40), -residual, np.zeros(40), -residual, np.zeros(40))
+    assert stop_stretch_lows([lowered] * 50, 5) == stop_stretch_lows([samples] * 50, 5)
 
 
 def test_another_log_takes_the_place_of_the_files_whole_log(tmp_path):

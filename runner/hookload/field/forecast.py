@@ -422,8 +422,9 @@ def start_stretch_scatter(earlier: list[PullSamples], window: int) -> tuple[floa
 def stop_stretch_lows(earlier: list[PullSamples], window: int) -> tuple[tuple[float, float], ...]:
     """For stretches of SHORTEST_AT_STOP up to ``window`` - 1 samples that reach into the stroke's
     last ``window`` samples (where the block stops): the mean c_n and the RMS about it s_n (N) of
-    the lowest sample of such a stretch, about its pull's mean residual, over the ``earlier``
-    pulls, with PRIOR_SCALE_PULLS pseudo-values of 0 and PULL_SCATTER_N.  The flag judges a
+    the lowest sample of such a stretch, about its pull's mean residual (taken the other way on a
+    lowering stroke, as the flag takes it), over the ``earlier`` pulls, with PRIOR_SCALE_PULLS
+    pseudo-values of 0 and PULL_SCATTER_N.  The flag judges a
     stretch there by its lowest sample against them (:func:`flags.highest_stretch`): the reading
     rings there in spikes, mostly of one sample, which an anomaly over the whole stretch is not
     (docs/field).  None before STOP_LOWS_STROKES earlier strokes: the spikes' tail is the earlier
@@ -434,7 +435,7 @@ def stop_stretch_lows(earlier: list[PullSamples], window: int) -> tuple[tuple[fl
     for length in range(SHORTEST_AT_STOP, window):
         lows = []
         for c in earlier:
-            residual = c.measured_steady - c.predicted_steady
+            residual = c.pull.direction * (c.measured_steady - c.predicted_steady)   # as the flag takes it
             if residual.size <= length:
                 continue
             lowest = sliding_window_view(residual - residual.mean(), length).min(axis=1)
