@@ -259,16 +259,16 @@ def test_a_window_with_no_pull_is_refused_naming_it(tmp_path, capsys):
 
 
 def test_a_log_whose_every_stroke_is_left_out_says_why(tmp_path, capsys):
-    """F-4_wash's window given as a new log of F-4_stands (a trip out): its one pull is pumped at
-    487 L/min, above the trip file's pulls.max_flow_L_per_min: the refusal names the stroke, the
-    reason and the keys that keep it, and nothing is written."""
+    """F-4_wash, every stroke of which is pumped (255-487 L/min), with its strokes while pumping not
+    kept (--set pulls.pumping=false): the refusal names the first stroke, the reason and the keys
+    that keep them, and nothing is written."""
     out = tmp_path / "out"
-    log = ROOT / "data/volve/F-4/F-4_wash_20161005T2205.csv"
-    assert main(["forecast", str(TRIPS / "F-4_stands.toml"), "--log", str(log), "--out", str(out),
+    assert main(["forecast", str(TRIPS / "F-4_wash.toml"), "--set", "pulls.pumping=false", "--out", str(out),
                  "--no-progress"]) == 2 and not out.exists()
     err = capsys.readouterr().err
-    assert "log: every stroke found is left out (1; stroke 1: pumping up to 487 L/min while the string moved " \
-           "(kept up to 50 L/min))" in err and "pulls.max_flow_L_per_min" in err and len(err.splitlines()) == 1
+    assert "log: every stroke found is left out (5; stroke 1: pumping up to 465 L/min while the string moved " \
+           "(kept up to 50 L/min), and the others)" in err and "pulls.max_flow_L_per_min" in err
+    assert len(err.splitlines()) == 1
 
 
 def test_physics_candidates_change_what_they_name():

@@ -203,6 +203,20 @@ def test_a_trip_out_said_to_lower_is_refused_naming_the_key(tmp_path, capsys, co
     assert not out.exists()
 
 
+@pytest.mark.parametrize("command", ["calibrate", "forecast"])
+def test_a_trip_in_taken_for_a_trip_out_is_refused_naming_the_key(tmp_path, capsys, command):
+    """F-9.toml (its junk mill pulled out) given the log that ran it in: the empty block's hoists,
+    during which these logs' bit-depth register follows the block, would be taken for 35 m of pulls
+    while the bit goes from 5.5 m to 200.1 m."""
+    out = tmp_path / "out"
+    log = ROOT / "data" / "volve" / "F-9" / "F-9_tripin_20160929T2015.csv"
+    assert main([command, str(ROOT / "scenarios" / "trips" / "F-9.toml"), "--log", str(log), "--out", str(out)]) == 2
+    error = capsys.readouterr().err
+    assert "pulls.lowering: false (a trip out), but the log runs the string in: the bit depth from 5.5 m to " \
+           "200.1 m, 35 m pulled" in error and "F-9.toml" in error and len(error.splitlines()) == 1
+    assert not out.exists()
+
+
 def test_strokes_while_pumping_are_kept_and_modelled_with_the_logged_flow():
     """F-4_stands' pull 7 moved while the pumps ran at about 1430 L/min: left out by default,
     kept with pulls.pumping = true, and its prediction then carries the laboratory model's annular

@@ -154,9 +154,10 @@ def check_model(trip: Trip) -> None:
 
 
 def check_pulls(trip: Trip, pulls) -> None:
-    """Raise TripError if a window of the log has no pull, pulls.skip or calibration.pulls names
-    pulls the log does not have, or a pull starts with the bit shallower than the sections below
-    the top one reach (the top section would have no length)."""
+    """Raise TripError if the log runs the string in and the trip file says it comes out, or the
+    other way round, a window of the log has no pull, pulls.skip or calibration.pulls names pulls
+    the log does not have, or a pull starts with the bit shallower than the sections below the top
+    one reach (the top section would have no length)."""
     every = all_pulls(trip)[0]
     found = len(every)
     moved = "pulled or lowered" if trip.lowering else "pulled"
@@ -169,6 +170,14 @@ def check_pulls(trip: Trip, pulls) -> None:
                          f"{lowered:.0f} m lowered against {pulled:.0f} m pulled, the bit depth from "
                          f"{known[0]:.1f} m to {known[-1]:.1f} m; accepted: lowering = true for a log that runs the "
                          "string in (lowers it more than it pulls it), or no lowering for a trip out"])
+    if not trip.lowering:
+        bit = trip.log.channels["bit_depth"]
+        known = bit[np.isfinite(bit)]
+        if known.size and known[-1] - known[0] > pulled:
+            raise TripError([f"{display_path(trip.path)}: pulls.lowering: false (a trip out), but the log runs the "
+                             f"string in: the bit depth from {known[0]:.1f} m to {known[-1]:.1f} m, {pulled:.0f} m "
+                             "pulled; accepted: lowering = true for a log that runs the string in, or a log that "
+                             "pulls it out"])
     ends = [*trip.windows[1:], float(trip.log.time_s[-1]) + 1.0]
     for index, (start, end) in enumerate(zip(trip.windows, ends)):
         if not any(start <= pull.start_time_s < end for pull in every):
