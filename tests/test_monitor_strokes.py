@@ -170,18 +170,20 @@ def test_weight_lost_while_pulling_is_judged_over_3_m_not_on_one_samples_dip(tmp
 def test_a_trip_in_is_judged_for_set_downs_and_not_for_overpulls(tmp_path):
     """F-7_tripin, lowering strokes fed two rows at a time: a lowering stroke is judged for weight
     lost (a set-down) as the offline flag judges it, not for an overpull (the reading rising as
-    the block stops at the floor raised one on stroke 5), and its verdict never speaks of one."""
+    the block stops at the floor raised one on stroke 5), and its verdict never speaks of one; the
+    empty block hoisted fast above the set-up's out-of-slips level is no stroke to judge."""
     trip = TRIPS / "F-7_tripin.toml"
     _, events = _follow(tmp_path, trip, *_rows(trip))
     assert not _alarms(events, "overpull")
     lowering = [e for e in events if e.kind == "pull" and e.message.startswith("lowering stroke")]
     assert len(lowering) >= 9 and not any("overpull" in e.details["verdict"] for e in lowering)
-    # the one up-stroke (the empty block hoisted fast, read 120 kN above it) raises weight lost
-    # once complete, and its pull event says so, not "no alarm"
-    lost = _alarms(events, "slack_off")
-    assert [e.details["pull"] for e in lost] == [9]
-    pull = next(e for e in events if e.kind == "pull" and e.details["pull"] == 9)
-    assert pull.details["verdict"].endswith("weight-lost alarm"), pull.details["verdict"]
+    # the one up-stroke is the empty block hoisted at 1.7 m/s, read 762 and 773 kN, above the 760.3 kN
+    # out-of-slips level of the set-up minutes: two samples, too few to judge; it used to be forecast as
+    # a pull of the string and raise weight lost (198 kN under the pick-up forecast)
+    assert not _alarms(events, "slack_off")
+    [note] = [e for e in events if e.kind == "note" and e.details.get("pull") == 9]
+    assert note.message == "pull 9 left out: 2 sample(s) on the hook while moving (judged from 3)"
+    assert not any(e.kind == "pull" and e.details["pull"] == 9 for e in events)
 
 
 def test_a_log_shorter_than_the_set_up_is_set_up_on_all_of_it_when_it_ends(tmp_path, capsys):

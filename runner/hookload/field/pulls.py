@@ -12,7 +12,12 @@ block position (an empty cell, the gap between two windows) ends either run.
 A pull is left out (and said why) when the trip's ``[pulls] skip`` names it, or when the pumps
 ran faster than ``max_flow_L_per_min`` (unless the trip models strokes while pumping, ``[pulls]
 pumping = true``: then the logged flow enters the model) or the string turned faster than
-``max_rpm`` while it moved: the steady load is that of a string sliding without rotation.
+``max_rpm`` while it moved: the steady load is that of a string sliding without rotation; or when
+fewer than MIN_STROKE_SAMPLES of its samples have the string on the hook and the block moving: a
+stroke seen on one or two samples is not judged (nor does it tell a string from the empty block
+hoisted in the slips, which reads up to 130 kN above rest as it starts, above a light string's
+out-of-slips level: F-7_tripin's set-up minutes give 760.3 kN, its empty block hoisted at
+1.7 m/s reads 762 and 773 kN).
 
 A trip that asks for lowering strokes too (``[pulls] lowering = true``: a trip into the hole, or
 a window that lowers and pulls) has each run on the hook split where the block turns (moving
@@ -36,6 +41,7 @@ if TYPE_CHECKING:
     from .trip import Trip
 
 UP, DOWN = 1, -1   # a stroke's direction: pulling out, lowering in
+MIN_STROKE_SAMPLES = 3   # samples with the string on the hook and the block moving that a stroke needs to be judged
 
 
 @dataclass(frozen=True)
@@ -145,6 +151,9 @@ def left_out(trip: Trip, pulls: list[Pull]) -> list[LeftOut]:
         elif rotation is not None and np.nanmax(rotation[moving], initial=0.0) > trip.max_rotation:
             entries.append(LeftOut(pull, f"rotating up to {np.nanmax(rotation[moving]) * 60.0:.0f} rpm while the "
                                          f"string moved (kept up to {trip.max_rotation * 60.0:g} rpm)"))
+        elif pull.end - pull.start + 1 < MIN_STROKE_SAMPLES:
+            entries.append(LeftOut(pull, f"{pull.end - pull.start + 1} sample(s) on the hook while moving "
+                                         f"(judged from {MIN_STROKE_SAMPLES})"))
     return entries
 
 
