@@ -8,8 +8,8 @@ set-down) stands above the offset the stroke's other samples give by half the ex
 stroke's highest stretch (:func:`flags.highest_stretch`) or more: the run that holds that
 stretch's peak always, any other of :data:`MIN_CATCH_SAMPLES` samples or more where its mean
 stands out on its own, above FLAG_SIGMA times the earlier strokes' scatter of the mean of as many
-samples (beside an injected 100 kN ledge F-9_tubing's strokes made runs of 25-33 kN catches of
-their own: above half the highest stretch's excess, within the samples' scatter).
+samples (beside an injected 100 kN ledge, runs of 25-33 kN in F-9_tubing's strokes were catches
+of their own: above half the highest stretch's excess, within the samples' scatter).
 
 **Where.**  A restriction fixed in the hole at measured depth D catches a diameter change of the
 string when it reaches D: while pulling, an upward-facing shoulder (a connection's top, the top
