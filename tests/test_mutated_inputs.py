@@ -276,7 +276,7 @@ def log_without_block_positions(folder: Path, rows: list[int]) -> Path:
 
 
 def test_an_empty_block_position_is_a_gap_in_the_log(tmp_path, capsys):
-    from hookload.field.pulls import find_pulls
+    from hookload.field.pulls import MIN_STROKE_SAMPLES, all_pulls, find_pulls, left_out
     from hookload.field.trip import load_trip
 
     pulls, _ = find_pulls(load_trip(F4))
@@ -284,10 +284,16 @@ def test_an_empty_block_position_is_a_gap_in_the_log(tmp_path, capsys):
     middle = (sixth.start + sixth.end) // 2
     # In the slips (rows 300, 301), and in the middle of the sixth pull, which it cuts.
     log = log_without_block_positions(tmp_path, [300, 301, middle])
-    gapped, _ = find_pulls(load_trip(F4, [f"log.file='{log}'"]))
-    assert len(gapped) == len(pulls)
-    assert gapped[5].start > middle and gapped[5].length_m < sixth.length_m
-    assert [pull.start for pull in gapped[6:]] == [pull.start for pull in pulls[6:]]
+    gapped_trip = load_trip(F4, [f"log.file='{log}'"])
+    every, _ = all_pulls(gapped_trip)
+    assert len(every) == len(pulls)
+    cut = every[5]
+    assert cut.start > middle and cut.length_m < sixth.length_m
+    # what is left of the sixth pull after the gap, two samples, is too few to judge
+    assert cut.end - cut.start + 1 < MIN_STROKE_SAMPLES
+    assert [entry.pull.number for entry in left_out(gapped_trip, every)] == [cut.number]
+    gapped, _ = find_pulls(gapped_trip)
+    assert [pull.start for pull in gapped[5:]] == [pull.start for pull in pulls[6:]]
     out = tmp_path / "results"
     status, lines = outcome(["calibrate", F4, "--log", log, "--out", out], capsys)
     assert status == 0 and not lines
