@@ -19,7 +19,7 @@ from hookload.cli import build_parser
 from hookload.linear.analysis import DEFAULT_PEAK_ERROR
 
 ROOT = Path(__file__).resolve().parents[1]
-HEAVY = ("matplotlib", "pandas", "fmpy", "numpy", "hookload_physics.kernel")
+HEAVY = ("matplotlib", "pandas", "fmpy", "numpy", "pythonfmu", "hookload_physics.kernel")
 SUBCOMMANDS = sorted(build_parser()._subparsers._group_actions[0].choices)
 KERNEL_COMMANDS = {
     "build": ["--out", "{tmp}/fmus"],

@@ -151,7 +151,7 @@ def test_cli_reports_build_errors(tmp_path, monkeypatch, capsys):
     def failing_build(out_dir, force):
         raise FmuBuildError("slave script missing")
 
-    monkeypatch.setattr(cli, "build_fmus", failing_build)
+    monkeypatch.setattr(build, "build_fmus", failing_build)   # the command imports it as it runs
     assert cli.main(["build", "--out", str(tmp_path)]) == 1
     assert "error: slave script missing" in capsys.readouterr().err
 

@@ -16,8 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from ..fmus.build import FmuBuildError, build_fmus
-from ..fmus.interface import markdown_tables
+from ..fmus.errors import FmuBuildError
 from ..fmus.platforms import HOST, PLATFORMS, parse_platforms
 from . import calibrate, container, diagnose, field, forecast, linear, monitor, release, replay, run, ssp, sweep
 
@@ -66,6 +65,7 @@ def _build(args: argparse.Namespace) -> int:
         paths = build_native_fmus(args.out / NATIVE_FOLDERS[args.fmi], force=args.force,
                                   platform_names=platform_names, fmi_version=args.fmi)
     else:
+        from ..fmus.build import build_fmus
         paths = build_fmus(args.out, force=args.force)
     for path in paths:
         print(path)
@@ -87,6 +87,7 @@ BUILD = Command(
 )
 
 def _variables(args: argparse.Namespace) -> int:
+    from ..fmus.interface import markdown_tables
     print(markdown_tables())
     return 0
 

@@ -19,7 +19,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..atomic import FolderBusy, folder_lock, remove_stale_folders
-from ..fmus.build import ensure_fmus
 
 if TYPE_CHECKING:
     from ..scenarios.scenario import ScenarioError
@@ -88,6 +87,7 @@ def _load_all(files: list[Path], overrides: list[str], fmu_dir: Path, native: bo
     """Parse and validate every file before anything runs; raises ScenarioError with every line.
     With ``native`` the scenarios use the native FMUs, with ``fmi`` 3 the native FMI 3.0 ones;
     they must have been built."""
+    from ..fmus.build import ensure_fmus
     from ..fmus.native_build import native_fmu_paths
     from ..scenarios.loading import parse
     from ..scenarios.resolving import resolve

@@ -37,6 +37,7 @@ from pythonfmu import __version__ as PYTHONFMU_VERSION
 import hookload_fmu_src
 
 from ..atomic import write_with
+from .errors import FmuBuildError
 from . import model_description
 
 log = logging.getLogger(__name__)
@@ -61,10 +62,6 @@ STAGE_FOLDER = "packages"
 PRELOAD = ("hookload_physics.kernel:library", "hookload_physics.drive:library")
 _BUILD_CODE = (Path(__file__), Path(model_description.__file__), SHIM_SOURCE,
                *(FMI2_HEADER_FOLDER / name for name in FMI2_HEADERS), ENTRY_TEMPLATE)
-
-
-class FmuBuildError(RuntimeError):
-    """An FMU could not be built."""
 
 
 @dataclass(frozen=True)

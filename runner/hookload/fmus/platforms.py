@@ -18,7 +18,7 @@ import sys
 from dataclasses import dataclass
 
 from .binary_formats import BinaryFormatError, read_libraries
-from .build import FmuBuildError
+from .errors import FmuBuildError
 
 # Every platform's binary is compiled with these besides the physics' own flags: the FMI layer's
 # symbols stay inside the binary; no compiler fuses a*b+c into one rounding (clang does by
