@@ -163,21 +163,18 @@ def check_pulls(trip: Trip, pulls) -> None:
     moved = "pulled or lowered" if trip.lowering else "pulled"
     lowered = sum(pull.length_m for pull in every if pull.lowering)
     pulled = sum(pull.length_m for pull in every if not pull.lowering)
+    bit = trip.log.channels["bit_depth"]
+    known = bit[np.isfinite(bit)]
     if trip.lowering and lowered < pulled:
-        bit = trip.log.channels["bit_depth"]
-        known = bit[np.isfinite(bit)]
         raise TripError([f"{display_path(trip.path)}: pulls.lowering: true, but the log pulls the string out: "
                          f"{lowered:.0f} m lowered against {pulled:.0f} m pulled, the bit depth from "
                          f"{known[0]:.1f} m to {known[-1]:.1f} m; accepted: lowering = true for a log that runs the "
                          "string in (lowers it more than it pulls it), or no lowering for a trip out"])
-    if not trip.lowering:
-        bit = trip.log.channels["bit_depth"]
-        known = bit[np.isfinite(bit)]
-        if known.size and known[-1] - known[0] > pulled:
-            raise TripError([f"{display_path(trip.path)}: pulls.lowering: false (a trip out), but the log runs the "
-                             f"string in: the bit depth from {known[0]:.1f} m to {known[-1]:.1f} m, {pulled:.0f} m "
-                             "pulled; accepted: lowering = true for a log that runs the string in, or a log that "
-                             "pulls it out"])
+    if not trip.lowering and known.size and known[-1] - known[0] > pulled:
+        raise TripError([f"{display_path(trip.path)}: pulls.lowering: false (a trip out), but the log runs the "
+                         f"string in: the bit depth from {known[0]:.1f} m to {known[-1]:.1f} m, {pulled:.0f} m "
+                         "pulled; accepted: lowering = true for a log that runs the string in, or a log that "
+                         "pulls it out"])
     ends = [*trip.windows[1:], float(trip.log.time_s[-1]) + 1.0]
     for index, (start, end) in enumerate(zip(trip.windows, ends)):
         if not any(start <= pull.start_time_s < end for pull in every):
