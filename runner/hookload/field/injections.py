@@ -11,7 +11,7 @@ import numpy as np
 
 from .flags import OVERPULL_LENGTH_M, overpull_statistic, window_samples
 from .forecast import FIRST_SCORED_PULL, ForecastError, PullForecast
-from .pulls import Pull
+from .pulls import Pull, bit_depths_along
 from .trip import Trip
 
 OVERPULL_SIZES_N = (50e3, 100e3, 150e3)   # the synthetic anomalies injected to measure the flags
@@ -118,8 +118,7 @@ def inject(trip: Trip, pulls: list[Pull], size_N: float, bit_depth_m: float) -> 
     steady part (taken from it, a set-down, on a lowering stroke); raises ForecastError if no pull's steady part passes that depth."""
     block = trip.log.channels["block_position"]
     for pull in pulls:
-        travel = block[pull.steady] - block[max(pull.start - 1, 0)]
-        depths = pull.bit_depth_start_m - travel
+        depths = bit_depths_along(trip, pull, pull.steady)
         if depths.size and depths.min() <= bit_depth_m <= depths.max():
             load = trip.log.channels["hook_load"].copy()
             start = pull.direction * (pull.bit_depth_start_m - bit_depth_m)
