@@ -29,7 +29,7 @@ import numpy as np
 from fmu_base import ParameterError
 from hookload_physics.linear import OperatingPointError
 
-from .drawworks import at_rest_in_slips
+from .drawworks import at_rest_in_slips, median_error
 from .model import hole_length, steady_model, steady_pulling_loads
 from .pulls import Pull, SlipsPeriod, block_velocity
 from .stroke_ends import NO_ENDS, StrokeEnds
@@ -113,18 +113,12 @@ class PullSamples:
     @property
     def uncertainty_N(self) -> float:
         """The uncertainty (N) the log's sampling leaves in the pull's figure, whatever the model:
-        the figure is the median of :attr:`samples` judged samples, whose scatter s about the
-        model's shape within the pull (1.4826 times the median absolute deviation of measured -
-        predicted, robust to a sample taken as the string leaves the slips) makes a median
-        uncertain by sqrt(pi / 2) s / sqrt(n) (the asymptotic standard error of a sample median
-        of normal data, Kendall & Stuart, The Advanced Theory of Statistics, vol. 1, 10.10).
-        NaN below three samples, whose scatter says nothing."""
+        the figure is the median of :attr:`samples` judged samples, whose scatter about the
+        model's shape within the pull (measured - predicted, taken robustly: a sample taken as the
+        string leaves the slips) makes it uncertain by :func:`drawworks.median_error`.  NaN below
+        three samples, whose scatter says nothing."""
         measured, predicted = self.judged
-        if measured.size < 3:
-            return math.nan
-        residual = measured - predicted
-        spread = 1.4826 * median(np.abs(residual - median(residual)))
-        return math.sqrt(math.pi / 2.0) * spread / math.sqrt(measured.size)
+        return median_error(measured - predicted) if measured.size >= 3 else math.nan
 
     @property
     def steady_error_N(self) -> float:
