@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_json
-from .flags import FLAG_SIGMA, STRETCH_WORDS
+from .flags import FLAG_SIGMA, OVERPULL_LENGTH_M, SHORTEST_AT_STOP, STRETCH_WORDS
 from .forecast import FIRST_SCORED_PULL, CrossTrip, PullForecast, TripData
 from .outputs import _figure, _finite_json, _save, _write_csv, finish, split_pulls, title_lines
 from .scoring import expected_pairs, expected_rms, score
@@ -204,7 +204,9 @@ def plot_forecast(forecasts: list[PullForecast], title: str, path: Path, left_ou
                           "bit depth where it starts (m MD); line and band: its forecast made before the pull, from "
                           "the pulls before it, and the forecast band; dashed red: the flag limit, where a "
                           f"{STRETCH_WORDS} standing beyond the band updated with the pull's other samples "
-                          "is flagged (right: each pull's highest stretch, triangles); right: measured minus "
+                          f"is flagged (in the stroke's last {OVERPULL_LENGTH_M:g} m, where the block stops, one of "
+                          f"{SHORTEST_AT_STOP} samples or more "
+                          "by its lowest sample; right: each pull's highest stretch, triangles); right: measured minus "
                           "forecast (kN). A band wider than the axis is named at its edge.", ncol=3)
     return _save(figure, path)
 
