@@ -29,6 +29,7 @@ from hookload.field.workers import run_parts
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIPS = ROOT / "scenarios" / "trips"
+INTERRUPTED_RUNS = 200   # of the 300 runs the Ctrl-C stress test interrupts: 284-295 measured, quiet or with both cores busy
 
 
 def _square(value: int) -> tuple[int, int]:
@@ -101,10 +102,12 @@ def test_the_workers_leave_when_a_part_fails_many_times_over():
 def test_ctrl_c_at_any_moment_of_many_runs_ends_every_worker():
     """Three hundred runs of twenty parts on two workers, each interrupted (SIGINT) at a random
     moment of its first 30 ms: as the workers start, while they wait for a part or compute one, or
-    as they leave (about 5 s).  Every run raises KeyboardInterrupt in the parent and leaves no
-    worker running.  With a multiprocessing pool ended by its terminate, as run_parts did, a worker
+    as they leave (about 5 s).  At least INTERRUPTED_RUNS of them raise KeyboardInterrupt in the
+    parent (the others end before their interruption), and none leaves a worker running.  With a multiprocessing pool ended by its terminate, as run_parts did, a worker
     waiting for the task queue's lock left the parent's join hanging within as many runs, and one
-    interrupted while the pool was being made left its first workers running."""
+    interrupted while the pool was being made left its first workers running.  The interruption is
+    raised only while run_parts runs (a busy machine can start the timer's thread after its delay,
+    which interrupted the script's own bookkeeping instead)."""
     script = textwrap.dedent("""
         import os, random, signal, threading, time
         from hookload.field.workers import run_parts
@@ -127,22 +130,34 @@ def test_ctrl_c_at_any_moment_of_many_runs_ends_every_worker():
                     states.append(fields[0])
             return states
 
+        armed = False
+
+        def interrupt(number, frame):   # Ctrl-C while run_parts runs, once; none around it (a busy
+            global armed                # machine may start the timer's thread late)
+            if armed:
+                armed = False
+                raise KeyboardInterrupt
+
+        signal.signal(signal.SIGINT, interrupt)
         random.seed(1)
+        interrupted = 0
         for _ in range(300):
             timer = threading.Timer(random.uniform(0.0, 0.03), os.kill, (os.getpid(), signal.SIGINT))
             timer.start()
             try:
+                armed = True
                 run_parts([(work, (value,)) for value in range(20)], 2)
+                armed = False
             except KeyboardInterrupt:
-                pass
-            try:
-                timer.join()
-            except KeyboardInterrupt:   # a run that ended before its interruption
-                timer.join()
-        print("done", len(running_children()))
+                interrupted += 1
+            timer.join()
+        print("done", interrupted, len(running_children()))
     """)
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0 and done.stdout.split()[-2:] == ["done", "0"], done.stderr[-2000:]
+    assert done.returncode == 0, done.stderr[-2000:]
+    word, interrupted, running = done.stdout.split()[-3:]
+    print(f"{interrupted} of 300 runs interrupted")
+    assert word == "done" and running == "0" and int(interrupted) >= INTERRUPTED_RUNS
 
 
 def test_the_shipped_physics_scores_one_pull_ahead_as_the_trips_own_forecasts():
