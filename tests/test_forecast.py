@@ -619,3 +619,40 @@ def test_the_cross_trip_target_judges_trips_whose_strings_share_a_tubular():
     assert not shared_tubular(trips["F-9"], trips["F-9_tubing"])
     thinner = replace(trips["F-7_tripin"], string=[replace(s, id_m=s.id_m + 1e-3) for s in trips["F-7_tripin"].string])
     assert not shared_tubular(trips["F-7"], thinner)
+
+
+def test_a_first_pulls_own_samples_raise_the_scatters_prior_leaving_the_suspect_out():
+    """Before five earlier strokes tell the logger's scatter, a long pull's own samples do: their
+    RMS outside the four samples of the highest mean (the longest
+    stretch the flag judges at two samples in 3 m) sets the prior where it exceeds PULL_SCATTER_N.
+    Samples of a 1-3 s log scattering at 22 kN with one spike of 2.8 times that are not flagged on
+    the trip's first pull (they were at the prior's 15 kN, as F-4_stands' first stand was); 100 kN
+    over three samples still is (the suspect is left out of the scale it is judged by, so it does
+    not raise it); a short pull, or one after five strokes, keeps PULL_SCATTER_N."""
+    from hookload.field.flags import overpull_statistic
+    from hookload.field.forecast import PULL_SCATTER_N, prior_scatter, start_stretch_scatter, stretch_scatter
+
+    rng = np.random.default_rng(3)
+    residual = rng.normal(0.0, 1.0, 32)
+    residual = 22e3 * (residual - residual.mean()) / residual.std()
+    residual[16] = 61e3
+    window, sigma = 2, 120e3
+
+    def judged(r, earlier=()):
+        prior = prior_scatter(r, window, len(earlier))
+        excess, limit = overpull_statistic(r, np.zeros(r.size), window, sigma, stretch_scatter(list(earlier), window,
+                                                                                            prior),
+                                           start=start_stretch_scatter(list(earlier), window, prior))
+        return prior, excess > limit
+
+    prior, flagged = judged(residual)
+    assert prior > 20e3 and not flagged
+    excess, limit = overpull_statistic(residual, np.zeros(32), window, sigma, stretch_scatter([], window),
+                                       start=start_stretch_scatter([], window))
+    assert excess > limit   # at the prior's 15 kN the spike is flagged
+    overpull = residual.copy()
+    overpull[8:11] += 100e3
+    prior_with, flagged = judged(overpull)
+    assert flagged and prior_with < 1.2 * prior
+    assert prior_scatter(residual[:15], window, 0) == PULL_SCATTER_N   # under 4 x (2 + 2) samples
+    assert prior_scatter(residual, window, 5) == PULL_SCATTER_N

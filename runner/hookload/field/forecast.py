@@ -64,6 +64,8 @@ from .stroke_ends import NO_ENDS, StrokeEnds, learned
 from .trip import Trip
 
 PULL_SCATTER_N = 15e3      # N, prior scale of a pull's residual: F-4's fits leave 10-11 kN (docs/field)
+OWN_SCATTER_SHARE = 4      # a pull's own samples set the scatter's prior scale where it has this many times the
+                           # longest stretch the flag judges (the scale then rests on three times the suspect's samples)
 PRIOR_SCALE_PULLS = 2.0    # nu0, pseudo-pulls of that scatter
 PRIOR_SD = {"cased_hole": 0.1, "open_hole": 0.1, "friction": 0.1,   # sd of a friction factor's prior
             FLUID_DENSITY: 150.0}   # kg/m3, sd of the hole fluid's density: seawater to a light mud
@@ -380,14 +382,34 @@ class PullForecast:
         return self.overpull_N > self.flag_limit_N
 
 
-def within_pull_scatter(compared: list[PullSamples], window: int = 1, clear: int = 0, start: bool = False) -> float:
+def prior_scatter(residual: np.ndarray, window: int, earlier: int) -> float:
+    """The prior scale (N) of the samples' scatter for a pull whose steady residuals (taken as the
+    flag takes them) are ``residual``, whose 3 m of travel hold ``window`` samples and which has
+    ``earlier`` strokes before it: PULL_SCATTER_N, or, before STOP_LOWS_STROKES earlier strokes and
+    on a pull with OWN_SCATTER_SHARE times the longest stretch the flag judges (L = window +
+    LONGER_STRETCHES samples), the RMS of its own samples outside the L consecutive ones of the
+    highest mean, where that is larger: the suspect left out of the scale it is judged by (the
+    externally studentised residual, Cook & Weisberg 1982, Residuals and Influence in Regression,
+    2.2.2), so that an anomaly over up to L samples does not raise the limit it is judged against.
+    A trip's first pulls have few earlier ones to tell the logger's scatter, which a 1-3 s log reads
+    larger than the prior (F-4_stands' first stand: 22 kN); a long pull tells it itself.  From
+    STOP_LOWS_STROKES on the earlier strokes tell it, as they tell the lows where the block stops."""
+    longest = window + LONGER_STRETCHES
+    if earlier >= STOP_LOWS_STROKES or residual.size < OWN_SCATTER_SHARE * longest:
+        return PULL_SCATTER_N
+    first = int(np.argmax(np.convolve(residual, np.ones(longest), mode="valid")))
+    return max(PULL_SCATTER_N, float(np.std(np.delete(residual, np.arange(first, first + longest)))))
+
+
+def within_pull_scatter(compared: list[PullSamples], window: int = 1, clear: int = 0, start: bool = False,
+                        prior: float = PULL_SCATTER_N) -> float:
     """RMS (N) of the means of ``window`` consecutive steady samples about their pull's mean
     residual, over the pulls ``compared`` (e for one sample, e_n for n; only those ``clear`` samples
     or more from either end of the pull's, as the flag judges a stretch shorter than its 3 m, or
     with ``start`` only those that reach into its first ``clear`` samples but not its last), with
-    PRIOR_SCALE_PULLS pseudo-values of PULL_SCATTER_N (for every window: the prior assumes no
-    independence between samples) so that few pulls do not give a zero scatter."""
-    squares, count = PRIOR_SCALE_PULLS * PULL_SCATTER_N ** 2, PRIOR_SCALE_PULLS
+    PRIOR_SCALE_PULLS pseudo-values of ``prior`` (:func:`prior_scatter`; for every window: the prior
+    assumes no independence between samples) so that few pulls do not give a zero scatter."""
+    squares, count = PRIOR_SCALE_PULLS * prior ** 2, PRIOR_SCALE_PULLS
     for c in compared:
         residual = c.measured_steady - c.predicted_steady
         if residual.size <= window:
@@ -400,23 +422,25 @@ def within_pull_scatter(compared: list[PullSamples], window: int = 1, clear: int
     return math.sqrt(squares / count)
 
 
-def stretch_scatter(earlier: list[PullSamples], window: int) -> tuple[float, ...]:
+def stretch_scatter(earlier: list[PullSamples], window: int, prior: float = PULL_SCATTER_N) -> tuple[float, ...]:
     """(e, e_1, e_2, ..., e_window+LONGER_STRETCHES): the scatter of one sample and of the means
     of the stretches the flag judges (:func:`flags.overpull_statistic`, from SHORTEST_STRETCH
     sample on; those shorter than the ``window`` clear of the stroke's break-over and stop, as it
-    judges them), from the ``earlier`` pulls."""
-    return (within_pull_scatter(earlier),
-            *(within_pull_scatter(earlier, length, window if length < window else 0)
+    judges them), from the ``earlier`` pulls and the ``prior`` scale."""
+    return (within_pull_scatter(earlier, prior=prior),
+            *(within_pull_scatter(earlier, length, window if length < window else 0, prior=prior)
               for length in range(SHORTEST_STRETCH, window + LONGER_STRETCHES + 1)))
 
 
-def start_stretch_scatter(earlier: list[PullSamples], window: int) -> tuple[float, ...]:
+def start_stretch_scatter(earlier: list[PullSamples], window: int, prior: float = PULL_SCATTER_N
+                          ) -> tuple[float, ...]:
     """(e_1, e_2, ..., e_window-1) of the stretches shorter than the ``window`` that reach into the
     stroke's first ``window`` samples (its break-over) but not its last, from the ``earlier``
     pulls' samples there: the flag judges those stretches against it (:func:`flags.highest_stretch`);
     those in the stroke's last ``window`` samples, where the block stops and the reading rings in
     spikes the samples' scatter does not bound, by their lowest sample (:func:`stop_stretch_lows`)."""
-    return tuple(within_pull_scatter(earlier, length, window, start=True) for length in range(SHORTEST_STRETCH, window))
+    return tuple(within_pull_scatter(earlier, length, window, start=True, prior=prior)
+                 for length in range(SHORTEST_STRETCH, window))
 
 
 def stop_stretch_lows(earlier: list[PullSamples], window: int) -> tuple[tuple[float, float], ...]:
@@ -457,7 +481,9 @@ def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPrediction
     g = model.sensitivity(data, index, fitted.as_dict(), fitted.names, True)
     sigma = math.sqrt(float(g @ fitted.covariance @ g) + fitted.scale_N ** 2)
     window = window_samples(trip, pull)
-    scatter, at_start = stretch_scatter(earlier, window), start_stretch_scatter(earlier, window)
+    prior = prior_scatter(pull.direction * (compared.measured_steady - compared.predicted_steady), window,
+                          len(earlier))
+    scatter, at_start = stretch_scatter(earlier, window, prior), start_stretch_scatter(earlier, window, prior)
     at_stop = stop_stretch_lows(earlier, window)
     # A lowering stroke is flagged for weight lost (a set-down): its residuals taken the other way.
     statistic, limit = overpull_statistic(pull.direction * compared.measured_steady,
