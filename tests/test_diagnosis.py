@@ -69,6 +69,20 @@ def test_sticking_and_tight_hole_are_told_from_a_ledge(f9_tubing):
     assert sticking.named == "sticking" and tight.named == "tight_hole"
 
 
+def test_a_key_seat_is_possible_only_in_a_dogleg_of_open_hole():
+    """A key seat is the groove the pipe wore into the formation at a dogleg: F-4's dogleg of 3.2
+    deg/30 m at 1474 m lies in its 9 5/8 in casing, where none can be; the same well with open hole
+    there could have one, and a straight stretch of open hole could not."""
+    from hookload.field.diagnosis import key_seat_possible
+    from hookload.field.wellbore import HoleSection
+
+    trip = load_trip(TRIPS / "F-4.toml")
+    assert not key_seat_possible(trip, 1474.0)
+    opened = replace(trip, hole=[trip.hole[0], trip.hole[1],
+                                             HoleSection("open hole", 593.0, 3510.0, 0.2159, None)])
+    assert key_seat_possible(opened, 1474.0) and not key_seat_possible(opened, 2400.0)
+
+
 def test_an_unknown_kind_is_refused_naming_the_kinds(f9_tubing):
     trip, forecasts = f9_tubing
     with pytest.raises(injections.InjectionError, match="accepted: ledge, key_seat"):
@@ -225,6 +239,7 @@ def test_diagnose_places_the_trip_after_the_earlier_trips_its_priors_name(tmp_pa
     (["--inject", "sticking:100@p99"], "--inject sticking:100@p99: stroke 99: the log's strokes are 1 to 11"),
     (["--inject", "ledge:100@p3"], "a ledge is injected at a hole depth in m MD"),
     (["--inject", "cuttings_bed:100@p3"], "a cuttings bed: the hole is nowhere inclined above"),
+    (["--inject", "key_seat:100@271"], "271 m: a key seat there, in casing (139-397 m MD) with a dogleg of"),
     (["--set", "pulls.min_length_m=500"], "log.file: the window has no stroke"),
 ])
 def test_bad_input_is_one_line_naming_the_file_and_item_with_exit_2_and_nothing_written(tmp_path, capsys,

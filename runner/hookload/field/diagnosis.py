@@ -38,8 +38,10 @@ Technology, SPE 2009, and Skalle, Drilling Fluid Engineering, 2010):
   breakouts fall with the rest;
 - *ledge*: fixed in the hole, caught by every diameter change that meets it, running in (a
   set-down) as well as pulling, its size steady (ledges form where soft and hard rock alternate);
-- *key seat*: fixed in the hole in a dogleg (a dogleg severity of at least :data:`DOGLEG_DEG_PER_30M`),
-  caught pulling out by the larger outer diameters only (the groove the pipe body wore passes the
+- *key seat*: fixed in the hole in a dogleg (a dogleg severity of at least :data:`DOGLEG_DEG_PER_30M`)
+  of open hole (the groove the pipe wears into the formation where it lies against the wall
+  while drilling, the thesis's 2.4 after Aadnoy et al. 2009: casing covers it, and a cased
+  section has none), caught pulling out by the larger outer diameters only (the groove the pipe body wore passes the
   body and the smaller ODs; tool joints and collars wider than it stick): smaller diameter changes
   met it uncaught more than half as often as it was caught.  Where the string's diameter changes
   are all alike and most candidate depths lie in a dogleg, a key seat and a ledge are not told
@@ -72,6 +74,7 @@ from .flags import FLAG_SIGMA, highest_stretch, overpull_statistic, window_sampl
 from .forecast import PullForecast
 from .pulls import DOWN, UP, bit_depths_along, in_slips, out_of_slips_level
 from .trip import DEFAULT_JOINT_LENGTH, Trip
+from .wellbore import section_at
 
 KINDS = ("ledge", "key_seat", "tight_hole", "cuttings_bed", "sticking")
 UNDECIDED = "undecided"
@@ -388,6 +391,12 @@ def dogleg_severity(trip: Trip, depth_m: float) -> float:
     return math.degrees(math.acos(max(-1.0, min(1.0, cosine)))) / max(t.md_m[j] - t.md_m[j - 1], 1e-9) * 30.0
 
 
+def key_seat_possible(trip: Trip, depth_m: float) -> bool:
+    """Whether a key seat can sit at ``depth_m`` (m MD): open hole in a dogleg of at least
+    DOGLEG_DEG_PER_30M (the module description)."""
+    return section_at(trip.hole, depth_m).open_hole and dogleg_severity(trip, depth_m) >= DOGLEG_DEG_PER_30M
+
+
 def deviated_below(trip: Trip, depth_m: float) -> bool:
     """Whether the hole from the rig floor to ``depth_m`` is inclined above DEVIATED_DEG anywhere."""
     t = trip.trajectory
@@ -518,7 +527,7 @@ def _decide(trip: Trip, forecasts: list[PullForecast], upto: int, group: Group, 
         return result("tight_hole", _confidence(n), f"fixed in the hole ({where}), caught {n} times in "
                       f"{passes.size} strokes, worse at each pass ({passes[0] / 1e3:.0f} to {passes[-1] / 1e3:.0f} "
                       "kN)", candidates=candidates)
-    in_dogleg = [(c, narrow) for c, narrow in kept if dogleg_severity(trip, c.depth_m) >= DOGLEG_DEG_PER_30M]
+    in_dogleg = [(c, narrow) for c, narrow in kept if key_seat_possible(trip, c.depth_m)]
     seats = [(c, narrow) for c, narrow in in_dogleg if _refuted(narrow, n)]
     if not lowered and seats:
         worst = max(dogleg_severity(trip, c.depth_m) for c, _ in seats)

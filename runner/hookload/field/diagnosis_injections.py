@@ -37,11 +37,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .diagnosis import DEVIATED_DEG, FIXED_KINDS, KINDS, UNDECIDED, Diagnosis, catches_of, deviated_below, \
-    diagnose, dogleg_severity, rest_before, string_elements, DOGLEG_DEG_PER_30M
+    diagnose, dogleg_severity, key_seat_possible, rest_before, string_elements, DOGLEG_DEG_PER_30M
 from .flags import overpull_statistic, window_samples
 from .forecast import FIRST_SCORED_PULL, PullForecast
 from .pulls import UP, bit_depths_along, block_velocity
 from .trip import Trip
+from .wellbore import section_at
 
 GEL_TIME_S = 600.0     # s, the gel strength's rise time (assumption of the order of API RP 13B-1's 10 min gel)
 DRAG_STROKES = 4       # strokes a cuttings bed or sticking lasts when injected
@@ -197,11 +198,10 @@ def fixed_depths(trip: Trip, forecasts: list[PullForecast], kind: str) -> tuple[
 def random_restrictions(trip: Trip, forecasts: list[PullForecast], kind: str, count: int, seed: int,
                         size_N: float = SIZES_N[0]) -> list[Restriction]:
     """``count`` restrictions of ``kind`` at random depths (fixed kinds: where the scored strokes'
-    catching elements pass; a key seat only where the dogleg reaches DOGLEG_DEG_PER_30M, on a trip
-    that pulls) or
-    strokes (from the FIRST_SCORED_PULL-th), spans from SPANS (numpy's PCG64 with ``seed``); none
-    where the trip cannot have the kind (a key seat without a dogleg, a cuttings bed without a
-    deviated zone)."""
+    catching elements pass; a key seat only in open hole where the dogleg reaches
+    DOGLEG_DEG_PER_30M, on a trip that pulls) or strokes (from the FIRST_SCORED_PULL-th), spans
+    from SPANS (numpy's PCG64 with ``seed``); none where the trip cannot have the kind (a key seat
+    without a dogleg of open hole, a cuttings bed without a deviated zone)."""
     generator = np.random.default_rng(seed)
     found = []
     first = min(FIRST_SCORED_PULL - 1, max(len(forecasts) - DRAG_STROKES, 0))
@@ -211,7 +211,7 @@ def random_restrictions(trip: Trip, forecasts: list[PullForecast], kind: str, co
             if not any(f.pull.direction == UP for f in forecasts):
                 return []
             md = trip.trajectory.md_m
-            steep = [d for d in md[(md >= low) & (md <= high)] if dogleg_severity(trip, d) >= DOGLEG_DEG_PER_30M]
+            steep = [d for d in md[(md >= low) & (md <= high)] if key_seat_possible(trip, d)]
             if not steep:
                 return []
         for _ in range(count):
@@ -366,8 +366,11 @@ def check_restriction(trip: Trip, forecasts: list[PullForecast], restriction: Re
         low, high = fixed_depths(trip, forecasts, restriction.kind)
         raise InjectionError(f"{restriction.depth_m:g} m: no element of the string able to catch meets that depth "
                              f"in a stroke; accepted: a depth the strokes pass, about {low:.0f}-{high:.0f} m MD")
-    if restriction.kind == "key_seat" and dogleg_severity(trip, restriction.depth_m) < DOGLEG_DEG_PER_30M:
-        raise InjectionError(f"{restriction.depth_m:g} m: a key seat there, in a dogleg of "
-                             f"{dogleg_severity(trip, restriction.depth_m):.2f} deg/30 m; accepted: a depth with a "
-                             f"dogleg of at least {DOGLEG_DEG_PER_30M:g} deg/30 m")
+    if restriction.kind == "key_seat" and not key_seat_possible(trip, restriction.depth_m):
+        section = section_at(trip.hole, restriction.depth_m)
+        raise InjectionError(f"{restriction.depth_m:g} m: a key seat there, in {section.kind} "
+                             f"({section.top_md_m:g}-{section.bottom_md_m:g} m MD) with a dogleg of "
+                             f"{dogleg_severity(trip, restriction.depth_m):.2f} deg/30 m; accepted: a depth in open "
+                             f"hole with a dogleg of at least {DOGLEG_DEG_PER_30M:g} deg/30 m (a key seat is worn "
+                             "into the formation)")
     return restriction

@@ -31,10 +31,6 @@ YOUNGS_MODULUS = 210e9     # Pa, steel
 GRAVITY = 9.81             # m/s2
 
 
-def _is_open_hole(kind: str) -> bool:
-    return "open" in kind.lower()
-
-
 def _table(rows) -> str:
     return "; ".join(", ".join(repr(float(value)) for value in row) for row in rows)
 
@@ -97,7 +93,7 @@ def _annulus_rows(trip: Trip, hole: float, friction: Friction) -> list[tuple[flo
     """The annulus sections (top, bottom, diameter, friction scale) of the trip's hole sections
     above ``hole`` (m MD)."""
     return [(h.top_md_m, min(h.bottom_md_m, hole), h.inner_diameter_m,
-             friction.open_hole if _is_open_hole(h.kind) else friction.cased_hole)
+             friction.open_hole if h.open_hole else friction.cased_hole)
             for h in trip.hole if h.top_md_m < hole]
 
 
@@ -224,7 +220,7 @@ class SteadyModel:
         self._scales: dict[Friction, np.ndarray] = {}
         self.below = trip.lower_sections_m
         self.joint = trip.top_joint_m
-        kinds = {(top, bottom): _is_open_hole(h.kind)
+        kinds = {(top, bottom): h.open_hole
                  for h, (top, bottom, _, _) in zip((h for h in trip.hole if h.top_md_m < hole),
                                                    _annulus_rows(trip, hole, trip.friction))}
         found = [kinds.get((float(top), float(bottom))) for top, bottom in zip(self.model.annulus_top,

@@ -43,6 +43,11 @@ class HoleSection:
     inner_diameter_m: float
     outer_diameter_m: float | None
 
+    @property
+    def open_hole(self) -> bool:
+        """Whether the string meets the formation here (an open-hole section), not steel."""
+        return "open" in self.kind.lower()
+
 
 @dataclass(frozen=True)
 class TubularComponent:
@@ -149,6 +154,13 @@ def _hole_section(kind: str | None, top: float, bottom: float, inner: float, out
                              f"0 < inner < outer (outer may be absent)")
     return HoleSection(kind=kind, top_md_m=top, bottom_md_m=bottom, inner_diameter_m=inner,
                        outer_diameter_m=outer)
+
+
+def section_at(hole: list[HoleSection], md_m: float) -> HoleSection:
+    """The hole section at measured depth ``md_m`` (m): the deepest that starts above it (the
+    sections cover the hole from 0 m, :func:`read_wellbore_geometry`); below the last, the last."""
+    tops = [section.top_md_m for section in hole]
+    return hole[max(0, int(np.searchsorted(tops, md_m, side="right")) - 1)]
 
 
 def read_wellbore_geometry(path) -> list[HoleSection]:
