@@ -561,6 +561,23 @@ def test_a_later_window_named_with_log_has_the_files_own_windows_as_its_prior(tm
     assert load_priors(own) == []
 
 
+def test_a_new_log_that_begins_in_a_files_window_before_its_first_stroke_continues_the_windows_before(tmp_path):
+    """A user's log cut from F-7's later window, beginning 59 samples into it (before its first
+    stroke): the file's own log before it holds that window's first samples and no stroke of it,
+    which is left out, not refused; the pulls of the file's first window are continued."""
+    later = ROOT / "data" / "volve" / "F-7" / "F-7_tripout_20160729T0503.csv"
+    lines = later.read_text().splitlines()
+    cut = tmp_path / "cut.csv"
+    cut.write_text("\n".join([lines[0], *lines[60:136]]) + "\n")
+    trip = load_trip(ROOT / "scenarios" / "trips" / "F-7.toml", log_file=cut)
+    earlier, = load_priors(trip)
+    own = load_trip(ROOT / "scenarios" / "trips" / "F-7.toml")
+    assert len(earlier.windows) == 1 and earlier.log.time_s[-1] < own.windows[1]
+    assert len(find_pulls(earlier)[0]) == 15
+    assert main(["forecast", str(ROOT / "scenarios" / "trips" / "F-7.toml"), "--log", str(cut),
+                 "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+
+
 def test_a_window_of_fewer_than_six_pulls_says_it_has_none_to_score_from_the_sixth(tmp_path, capsys):
     later = ROOT / "data" / "volve" / "F-4" / "F-4_tripout_20161005T0921.csv"
     assert main(["forecast", str(ROOT / "scenarios" / "trips" / "F-4_stands.toml"), "--log", str(later),

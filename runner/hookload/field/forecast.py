@@ -654,7 +654,9 @@ def earlier_windows(trip: Trip) -> list[Trip]:
     of it where it ends before; none where that part holds no pull), the same string in the same
     hole and the same drawworks (read over both logs, :func:`trip.load_trip`), whose pulls a fit
     continues (:func:`earlier_window`).  A new log that begins inside the file's own, such as one
-    of the file's later windows given alone, continues the pulls before it."""
+    of the file's later windows given alone, continues the pulls before it; a window of the file's
+    that the new log begins in before that window's first stroke is left out (it holds none to
+    continue)."""
     from .later_windows import split_trip
     from .pulls import find_pulls
     from .trip import load_trip
@@ -667,10 +669,12 @@ def earlier_windows(trip: Trip) -> list[Trip]:
         return []
     if begins <= float(own.log.time_s[-1]):
         own = split_trip(own, begins)[0]
-        found = len(find_pulls(own)[0])
-        if not found:
+        pulls = find_pulls(own)[0]
+        while len(own.windows) > 1 and not any(pull.start_time_s >= own.windows[-1] for pull in pulls):
+            own = split_trip(own, own.windows[-1])[0]   # a window cut before its first stroke: left out
+        if not pulls:
             return []
-        own = replace(own, skip={number: reason for number, reason in own.skip.items() if number <= found})
+        own = replace(own, skip={number: reason for number, reason in own.skip.items() if number <= len(pulls)})
     return [replace(own, travelling_weight=trip.travelling_weight, sheave_efficiency=trip.sheave_efficiency)]
 
 
