@@ -169,8 +169,12 @@ def finish(figure, legend_axes, caption: str, ncol: int = 3) -> None:
     width, height = figure.get_size_inches()
     lines = textwrap.wrap(caption, width=int(width * 15.5))
     handles, labels = legend_axes.get_legend_handles_labels()
+    # each label broken to its column's width (less the handle's), which a long one would overrun
+    labels = ["\n".join(textwrap.wrap(label, int(width * 15.5 / ncol) - 8)) or label for label in labels]
     rows = math.ceil(len(labels) / ncol) if labels else 0
-    caption_in, legend_in = 0.1 + 0.16 * len(lines), (0.12 + 0.2 * rows) if rows else 0.0
+    tallest = max((sum(label.count("\n") + 1 for label in labels[column * rows:(column + 1) * rows])
+                   for column in range(ncol)), default=0)   # the legend fills its columns one after another
+    caption_in, legend_in = 0.1 + 0.16 * len(lines), (0.12 + 0.2 * rows + 0.13 * (tallest - rows)) if rows else 0.0
     figure.text(0.5, 0.08 / height, "\n".join(lines), ha="center", va="bottom", fontsize=8, color="0.2")
     if labels:
         figure.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=8, frameon=False,
