@@ -256,6 +256,11 @@ def test_a_window_with_no_pull_is_refused_naming_it(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["forecast", str(path), "--out", str(out), "--no-progress"]) == 2 and not out.exists()
     assert "log.later_windows[0]: the window has no stroke" in capsys.readouterr().err
+    # the same window given with --log is named as the user gave it, not by a key of the file
+    assert main(["forecast", str(TRIPS / "F-7.toml"), "--log", str(empty), "--out", str(out), "--no-progress"]) == 2
+    error = capsys.readouterr().err
+    assert "F-7.toml: --log empty.csv: the window has no stroke" in error and "log.file" not in error, error
+    assert not out.exists()
 
 
 def test_a_log_whose_every_stroke_is_left_out_says_why(tmp_path, capsys):

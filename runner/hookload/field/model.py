@@ -174,7 +174,8 @@ def check_pulls(trip: Trip, pulls) -> None:
     ends = [*trip.windows[1:], float(trip.log.time_s[-1]) + 1.0]
     for index, (start, end) in enumerate(zip(trip.windows, ends)):
         if not any(start <= pull.start_time_s < end for pull in every):
-            item = "log.file" if index == 0 else f"log.later_windows[{index - 1}]"
+            item = (f"--log {trip.log.source}" if trip.log_replaced else "log.file") if index == 0 \
+                else f"log.later_windows[{index - 1}]"
             raise TripError([f"{display_path(trip.path)}: {item}: the window has no stroke; accepted: windows in "
                              f"which the string is {moved} at least {trip.min_pull_length:g} m on the hook"])
     beyond = sorted(number for number in trip.skip if number > found)
