@@ -643,38 +643,42 @@ def test_the_cross_trip_target_judges_trips_whose_strings_share_a_tubular():
     assert not shared_tubular(trips["F-7"], thinner)
 
 
-def test_a_first_pulls_own_samples_raise_the_scatters_prior_leaving_the_suspect_out():
-    """Before five earlier strokes tell the logger's scatter, a long pull's own samples do: their
-    RMS outside the four samples of the highest mean (the longest
-    stretch the flag judges at two samples in 3 m) sets the prior where it exceeds PULL_SCATTER_N.
-    Samples of a 1-3 s log scattering at 22 kN with one spike of 2.8 times that are not flagged on
-    the trip's first pull (they were at the prior's 15 kN, as F-4_stands' first stand was); 100 kN
-    over three samples still is (the suspect is left out of the scale it is judged by, so it does
-    not raise it); a short pull, or one after five strokes, keeps PULL_SCATTER_N."""
+def test_the_samples_scatter_before_a_trips_own_strokes_is_its_earlier_trips():
+    """Before the trip's own strokes tell the logger's scatter, the earlier trips its file names
+    as priors (the same rig and logger) give the prior's scale: F-4_stands' first stand, whose
+    samples scatter by 22 kN, is judged against F-4's and F-4_tripin's scatter, not the 15 kN of
+    PULL_SCATTER_N at which one of its samples 61 kN over the forecast was flagged; a trip with
+    no priors keeps PULL_SCATTER_N."""
+    from hookload.field.forecast import PULL_SCATTER_N, OnePullAhead, prepared, prepared_priors, within_pull_scatter
     from hookload.field.flags import overpull_statistic
-    from hookload.field.forecast import PULL_SCATTER_N, prior_scatter, start_stretch_scatter, stretch_scatter
 
-    rng = np.random.default_rng(3)
-    residual = rng.normal(0.0, 1.0, 32)
-    residual = 22e3 * (residual - residual.mean()) / residual.std()
-    residual[16] = 61e3
-    window, sigma = 2, 120e3
+    trip = load_trip(TRIPS / "F-4_stands.toml")
+    data, priors = prepared(trip), prepared_priors(trip)
+    forecaster = OnePullAhead(data, priors)
+    assert forecaster.scatter_prior == within_pull_scatter([c for p in priors for c in p.compared])
+    assert forecaster.scatter_prior > 1.3 * PULL_SCATTER_N
+    first = forecaster.forecast(data)
+    assert first.scatter_N[0] == pytest.approx(forecaster.scatter_prior) and not first.flagged
+    c = first.compared
+    window = window_samples(trip, first.pull)
+    scatter = (PULL_SCATTER_N,) * len(first.scatter_N)
+    excess, limit = overpull_statistic(c.measured_steady, c.predicted_steady, window, first.sigma_N, scatter,
+                                       start=scatter[:len(first.start_scatter_N)])
+    assert excess > limit   # at PULL_SCATTER_N the stand's highest sample is flagged
+    alone = load_trip(TRIPS / "F-4.toml")
+    assert OnePullAhead(prepared(alone), []).scatter_prior == PULL_SCATTER_N
 
-    def judged(r, earlier=()):
-        prior = prior_scatter(r, window, len(earlier))
-        excess, limit = overpull_statistic(r, np.zeros(r.size), window, sigma, stretch_scatter(list(earlier), window,
-                                                                                            prior),
-                                           start=start_stretch_scatter(list(earlier), window, prior))
-        return prior, excess > limit
 
-    prior, flagged = judged(residual)
-    assert prior > 20e3 and not flagged
-    excess, limit = overpull_statistic(residual, np.zeros(32), window, sigma, stretch_scatter([], window),
-                                       start=start_stretch_scatter([], window))
-    assert excess > limit   # at the prior's 15 kN the spike is flagged
-    overpull = residual.copy()
-    overpull[8:11] += 100e3
-    prior_with, flagged = judged(overpull)
-    assert flagged and prior_with < 1.2 * prior
-    assert prior_scatter(residual[:15], window, 0) == PULL_SCATTER_N   # under 4 x (2 + 2) samples
-    assert prior_scatter(residual, window, 5) == PULL_SCATTER_N
+def test_an_injected_anomaly_is_judged_as_the_log_is_with_the_scatter_from_before_the_pull():
+    """judged_on judges a pull's samples as forecast_pull judged the log's: on its own samples it
+    gives the forecast's statistic and limit to the last bit; an injection moves the statistic,
+    never the scatters, which come from what was seen before the pull."""
+    from hookload.field.forecast import judged_on, prepared, prepared_priors
+
+    trip = load_trip(TRIPS / "F-4_stands.toml")
+    forecasts = one_pull_ahead(prepared(trip), prepared_priors(trip))
+    for f in forecasts:
+        again = judged_on(trip, f, f.compared.measured_steady)
+        assert (again.overpull_N, again.flag_limit_N) == (f.overpull_N, f.flag_limit_N)
+    injected = with_overpull(forecasts[0], trip, Injection(0, 10, 3, 100e3))
+    assert injected.scatter_N == forecasts[0].scatter_N and injected.overpull_N > forecasts[0].overpull_N

@@ -38,8 +38,7 @@ import numpy as np
 
 from .diagnosis import DEVIATED_DEG, FIXED_KINDS, KINDS, UNDECIDED, Diagnosis, catches_of, deviated_below, \
     diagnose, dogleg_severity, key_seat_possible, rest_before, string_elements, DOGLEG_DEG_PER_30M
-from .flags import overpull_statistic, window_samples
-from .forecast import FIRST_SCORED_PULL, PullForecast
+from .forecast import FIRST_SCORED_PULL, PullForecast, judged_on
 from .pulls import UP, bit_depths_along, block_velocity
 from .trip import Trip
 from .wellbore import section_at
@@ -166,17 +165,14 @@ def gel_factors(trip: Trip, forecasts: list[PullForecast], indices) -> list[floa
 
 def with_load(trip: Trip, forecast: PullForecast, delta: np.ndarray) -> PullForecast:
     """The forecast of a stroke judged on its log with ``delta`` (N) added at its moving samples
-    (and so at its steady samples among them)."""
+    (and so at its steady samples among them; the flag's scatter as those samples give it,
+    :func:`forecast.judged_on`)."""
     c = forecast.compared
     moving = c.measured_moving + delta
     steady = c.measured_steady + delta[np.searchsorted(c.moving, c.steady)] if c.steady.size and \
         np.isin(c.steady, c.moving).all() else c.measured_steady
-    sign = forecast.pull.direction
-    statistic, limit = overpull_statistic(sign * steady, sign * c.predicted_steady,
-                                          window_samples(trip, forecast.pull), forecast.sigma_N, forecast.scatter_N,
-                                          start=forecast.start_scatter_N, stop=forecast.stop_lows_N)
-    return replace(forecast, compared=replace(c, measured_moving=moving, measured_steady=steady),
-                   overpull_N=statistic, flag_limit_N=limit)
+    judged = judged_on(trip, forecast, steady)
+    return replace(judged, compared=replace(judged.compared, measured_moving=moving))
 
 
 def injected(trip: Trip, forecasts: list[PullForecast], restriction: Restriction) -> list[PullForecast]:

@@ -64,8 +64,6 @@ from .stroke_ends import NO_ENDS, StrokeEnds, learned
 from .trip import Trip
 
 PULL_SCATTER_N = 15e3      # N, prior scale of a pull's residual: F-4's fits leave 10-11 kN (docs/field)
-OWN_SCATTER_SHARE = 4      # a pull's own samples set the scatter's prior scale where it has this many times the
-                           # longest stretch the flag judges (the scale then rests on three times the suspect's samples)
 PRIOR_SCALE_PULLS = 2.0    # nu0, pseudo-pulls of that scatter
 PRIOR_SD = {"cased_hole": 0.1, "open_hole": 0.1, "friction": 0.1,   # sd of a friction factor's prior
             FLUID_DENSITY: 150.0}   # kg/m3, sd of the hole fluid's density: seawater to a light mud
@@ -382,33 +380,15 @@ class PullForecast:
         return self.overpull_N > self.flag_limit_N
 
 
-def prior_scatter(residual: np.ndarray, window: int, earlier: int) -> float:
-    """The prior scale (N) of the samples' scatter for a pull whose steady residuals (taken as the
-    flag takes them) are ``residual``, whose 3 m of travel hold ``window`` samples and which has
-    ``earlier`` strokes before it: PULL_SCATTER_N, or, before STOP_LOWS_STROKES earlier strokes and
-    on a pull with OWN_SCATTER_SHARE times the longest stretch the flag judges (L = window +
-    LONGER_STRETCHES samples), the RMS of its own samples outside the L consecutive ones of the
-    highest mean, where that is larger: the suspect left out of the scale it is judged by (the
-    externally studentised residual, Cook & Weisberg 1982, Residuals and Influence in Regression,
-    2.2.2), so that an anomaly over up to L samples does not raise the limit it is judged against.
-    A trip's first pulls have few earlier ones to tell the logger's scatter, which a 1-3 s log reads
-    larger than the prior (F-4_stands' first stand: 22 kN); a long pull tells it itself.  From
-    STOP_LOWS_STROKES on the earlier strokes tell it, as they tell the lows where the block stops."""
-    longest = window + LONGER_STRETCHES
-    if earlier >= STOP_LOWS_STROKES or residual.size < OWN_SCATTER_SHARE * longest:
-        return PULL_SCATTER_N
-    first = int(np.argmax(np.convolve(residual, np.ones(longest), mode="valid")))
-    return max(PULL_SCATTER_N, float(np.std(np.delete(residual, np.arange(first, first + longest)))))
-
-
 def within_pull_scatter(compared: list[PullSamples], window: int = 1, clear: int = 0, start: bool = False,
                         prior: float = PULL_SCATTER_N) -> float:
     """RMS (N) of the means of ``window`` consecutive steady samples about their pull's mean
     residual, over the pulls ``compared`` (e for one sample, e_n for n; only those ``clear`` samples
     or more from either end of the pull's, as the flag judges a stretch shorter than its 3 m, or
     with ``start`` only those that reach into its first ``clear`` samples but not its last), with
-    PRIOR_SCALE_PULLS pseudo-values of ``prior`` (:func:`prior_scatter`; for every window: the prior
-    assumes no independence between samples) so that few pulls do not give a zero scatter."""
+    PRIOR_SCALE_PULLS pseudo-values of ``prior`` (PULL_SCATTER_N, or what the earlier trips the file
+    names as priors give, :attr:`OnePullAhead.scatter_prior`; for every window: the prior assumes no
+    independence between samples) so that few pulls do not give a zero scatter."""
     squares, count = PRIOR_SCALE_PULLS * prior ** 2, PRIOR_SCALE_PULLS
     for c in compared:
         residual = c.measured_steady - c.predicted_steady
@@ -472,25 +452,33 @@ def stop_stretch_lows(earlier: list[PullSamples], window: int) -> tuple[tuple[fl
 
 
 def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPredictions,
-                  earlier: list[PullSamples]) -> PullForecast:
+                  earlier: list[PullSamples], prior: float = PULL_SCATTER_N) -> PullForecast:
     """Pull ``index`` of ``data`` predicted with ``fitted`` (its samples compared at the fitted
-    values), the scatter taken from the ``earlier`` pulls' samples."""
+    values), the scatter taken from the ``earlier`` pulls' samples around the ``prior`` scale
+    (:func:`within_pull_scatter`)."""
     trip, pull = data.trip, data.pulls[index]
     shifted = applied(trip, fitted.as_dict())
     compared = compare_pull(shifted, pull, data.slips, data.reading, model.ends)
     g = model.sensitivity(data, index, fitted.as_dict(), fitted.names, True)
     sigma = math.sqrt(float(g @ fitted.covariance @ g) + fitted.scale_N ** 2)
     window = window_samples(trip, pull)
-    prior = prior_scatter(pull.direction * (compared.measured_steady - compared.predicted_steady), window,
-                          len(earlier))
-    scatter, at_start = stretch_scatter(earlier, window, prior), start_stretch_scatter(earlier, window, prior)
-    at_stop = stop_stretch_lows(earlier, window)
-    # A lowering stroke is flagged for weight lost (a set-down): its residuals taken the other way.
-    statistic, limit = overpull_statistic(pull.direction * compared.measured_steady,
-                                          pull.direction * compared.predicted_steady, window, sigma,
-                                          scatter, start=at_start, stop=at_stop)
-    return PullForecast(pull, fitted, compared, sigma, trip.band_sigma * sigma, statistic, limit, scatter, model.ends,
-                        at_start, at_stop)
+    unjudged = PullForecast(pull, fitted, compared, sigma, trip.band_sigma * sigma, math.nan, math.nan,
+                            stretch_scatter(earlier, window, prior), model.ends,
+                            start_stretch_scatter(earlier, window, prior), stop_stretch_lows(earlier, window))
+    return judged_on(trip, unjudged, compared.measured_steady)
+
+
+def judged_on(trip: Trip, forecast: PullForecast, measured_steady: np.ndarray) -> PullForecast:
+    """``forecast`` with its pull's steady samples read as ``measured_steady`` (N: the log's, or
+    with an anomaly injected into them) and judged by the flag on them (:func:`flags.overpull_statistic`):
+    its fit, band and scatters as they were, made from what came before the pull.  A lowering stroke
+    is flagged for weight lost (a set-down): its residuals taken the other way."""
+    pull, compared = forecast.pull, forecast.compared
+    statistic, limit = overpull_statistic(pull.direction * measured_steady, pull.direction * compared.predicted_steady,
+                                          window_samples(trip, pull), forecast.sigma_N, forecast.scatter_N,
+                                          start=forecast.start_scatter_N, stop=forecast.stop_lows_N)
+    return replace(forecast, compared=replace(compared, measured_steady=measured_steady), overpull_N=statistic,
+                   flag_limit_N=limit)
 
 
 def trip_prior(data: TripData, priors: list[TripData], names: tuple[str, ...],
@@ -535,6 +523,11 @@ class OnePullAhead:
                                 self.model)
         self.continued_samples = [c for window in self.continued for c in window.compared]
         self.seen_before = [c for prior in priors for c in prior.compared]
+        # the samples' scatter before the trip's own strokes tell it: the earlier trips' (the same rig and
+        # logger, as their strokes' ends are taken to be; F-4_stands' first stand, whose samples scatter by
+        # 22 kN, was flagged for one of 61 kN at the 15 kN of PULL_SCATTER_N), as the prior's scale
+        self.scatter_prior = within_pull_scatter([c for prior in priors if not earlier_window(prior, data)
+                                                  for c in prior.compared])
         self.forecasts: list[PullForecast] = []
         self.fitted: Fit | None = None
 
@@ -554,7 +547,7 @@ class OnePullAhead:
         samples' scatter from those and the earlier windows' pulls (the same logger and string)."""
         fitted = self.fit_next(data)
         earlier = self.continued_samples + [f.compared for f in self.forecasts]
-        forecast = forecast_pull(data, len(self.forecasts), fitted, self.model, earlier)
+        forecast = forecast_pull(data, len(self.forecasts), fitted, self.model, earlier, self.scatter_prior)
         self.forecasts.append(forecast)
         return forecast
 

@@ -9,8 +9,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .flags import OVERPULL_LENGTH_M, overpull_statistic, window_samples
-from .forecast import FIRST_SCORED_PULL, ForecastError, PullForecast
+from .flags import OVERPULL_LENGTH_M
+from .forecast import FIRST_SCORED_PULL, ForecastError, PullForecast, judged_on
 from .pulls import Pull, bit_depths_along
 from .trip import Trip
 
@@ -42,15 +42,11 @@ def injected_samples(trip: Trip, pull: Pull, travel_m: float) -> np.ndarray:
 
 def with_overpull(forecast: PullForecast, trip: Trip, injection: Injection) -> PullForecast:
     """The forecast of a pull judged on its log with ``injection`` added (the fit and the band
-    were made before the pull, so they are unchanged)."""
-    pull = forecast.pull
+    were made before the pull, so they are unchanged; the flag's scatter as the injected samples
+    give it, :func:`forecast.judged_on`)."""
     measured = forecast.compared.measured_steady.copy()
-    measured[injection.first:injection.first + injection.samples] += pull.direction * injection.size_N
-    statistic, limit = overpull_statistic(pull.direction * measured, pull.direction * forecast.compared.predicted_steady,
-                                          window_samples(trip, pull), forecast.sigma_N, forecast.scatter_N,
-                                          start=forecast.start_scatter_N, stop=forecast.stop_lows_N)
-    return replace(forecast, compared=replace(forecast.compared, measured_steady=measured), overpull_N=statistic,
-                   flag_limit_N=limit)
+    measured[injection.first:injection.first + injection.samples] += forecast.pull.direction * injection.size_N
+    return judged_on(trip, forecast, measured)
 
 
 def random_injections(forecasts: list[PullForecast], size_N: float, samples: int, count: int,

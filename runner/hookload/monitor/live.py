@@ -57,8 +57,7 @@ import numpy as np
 
 from ..field.calibration import applied
 from ..field.flags import OVERPULL_LENGTH_M, SHORTEST_STRETCH, STRETCH_WORDS, overpull_statistic, window_samples
-from ..field.forecast import (Fit, OnePullAhead, PullForecast, TripData, expected_pull, prepared_priors, prior_scatter,
-                              stretch_scatter)
+from ..field.forecast import Fit, OnePullAhead, PullForecast, TripData, expected_pull, prepared_priors, stretch_scatter
 from ..field.friction_trend import BASELINE_PULLS, CUSUM_H, FrictionTrend, friction_trend
 from ..field.model import check_model, steady_pulling_load
 from ..field.outputs import _finite_json
@@ -529,9 +528,8 @@ class Monitor:
         predicted, sigma = expected_pull(trip, fitted, pull.bit_depth_start_m, 0.5 * pull.length_m,
                                          pull.speed_m_per_s, stroke_missing(trip, pull))
         window = window_samples(trip, pull)
-        earlier = [f.compared for f in self.forecaster.forecasts]
-        scatter = stretch_scatter(earlier, window, prior_scatter(
-            pull.direction * (compared.measured_steady - compared.predicted_steady), window, len(earlier)))
+        earlier = self.forecaster.continued_samples + [f.compared for f in self.forecaster.forecasts]   # as forecast
+        scatter = stretch_scatter(earlier, window, self.forecaster.scatter_prior)
         self.live_pull = {"pull": pull.number, "indices": compared.steady.tolist(),
                           "predicted_kN": [v / 1e3 for v in compared.predicted_steady.tolist()],
                           "band_kN": trip.band_sigma * sigma / 1e3, "expected_kN": predicted / 1e3}
