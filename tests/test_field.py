@@ -280,6 +280,8 @@ def _write_trip(folder: Path, edit: tuple[str, str] | None = None, name: str = "
 @pytest.mark.parametrize("edit, message", [
     (("fluid_density_kg_per_m3 = 1025.0", "fluid_density_kg_per_m3 = 'sea'"),
      "well.fluid_density_kg_per_m3: 'sea' has the wrong type"),
+    (("fluid_density_kg_per_m3 = 1025.0", "fluid_density_kg_per_m3 = 1e9"),
+     "well.fluid_density_kg_per_m3: 1000000000.0 is above the maximum 2500.0; accepted: density of the fluid"),
     (("[pulls]", "[pulls]\nspeed = 3"), "pulls.speed: unknown key"),
     (("F-4_trajectory.csv", "missing.csv"), "well.trajectory: "),
     (("joint_length_m = 11.8", "joint_length_m = 11.8\nlength_m = 3000.0"), "the top section has no length"),

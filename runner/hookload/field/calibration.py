@@ -38,7 +38,7 @@ from ..atomic import write_with
 from ..paths import INPUT_FILE_TEXT, InputFileError, check_input_file
 from .pulls import Pull
 from .stroke_ends import NO_ENDS, StrokeEnds
-from .trip import FRICTION_FACTORS, Trip
+from .trip import FLUID_DENSITY_RANGE, FRICTION_FACTORS, Trip
 
 ITERATIONS = 8       # Gauss-Newton steps at most, for calibrate and forecast alike
 RESULT_VERSION = 1
@@ -47,7 +47,6 @@ FLUID_DENSITY = "fluid_density"
 SECTION_MASS = "section_linear_mass"
 ONE_FACTOR = "friction"   # one factor for cased and open hole alike
 PARAMETERS = (*FRICTION_FACTORS, ONE_FACTOR, BHA_MASS, FLUID_DENSITY, SECTION_MASS)
-FLUID_DENSITY_RANGE = (800.0, 2500.0)   # kg/m3, from an oil-based mud's base oil to a heavy mud (Bourgoyne et al., Applied Drilling Engineering, ch. 2)
 BOUNDS = {"cased_hole": (0.0, 1.0), "open_hole": (0.0, 1.0), ONE_FACTOR: (0.0, 1.0), BHA_MASS: (0.0, math.inf),
            FLUID_DENSITY: FLUID_DENSITY_RANGE, SECTION_MASS: (0.0, math.inf)}
 _STEPS = {"cased_hole": 0.01, "open_hole": 0.01, ONE_FACTOR: 0.01, BHA_MASS: None,   # None: 1 % of the value

@@ -28,6 +28,9 @@ from .stroke_medians import StrokeMedian, read_stroke_medians
 from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
 
 FRICTION_FACTORS = ("cased_hole", "open_hole")
+# kg/m3, from an oil-based mud's base oil to a heavy mud (Bourgoyne et al., Applied Drilling Engineering, ch. 2):
+# a hole fluid's density is fitted within it, and a trip file's is at most its top (0: a dry hole)
+FLUID_DENSITY_RANGE = (800.0, 2500.0)
 FROM_LOG = "from_log"   # the travelling equipment as the trip's own log reads it at rest in the slips
 FILE_KEYS = ("log.file", "log.also", "log.later_windows", "log.stroke_medians", "well.trajectory", "well.geometry",
              "expected_hook_load.file", "forecast.priors", "calibration.with", "rig.file")
@@ -141,7 +144,9 @@ SCHEMA: dict = {
             "description": "trajectory, geometry, fluid_density_kg_per_m3, fluid_viscosity_Pa_s",
             "properties": {
                 "trajectory": _FILE, "geometry": _FILE,
-                "fluid_density_kg_per_m3": number_schema("density of the fluid in the hole (kg/m3)", minimum=0.0),
+                "fluid_density_kg_per_m3": number_schema(
+                    f"density of the fluid in the hole, 0 (a dry hole) to {FLUID_DENSITY_RANGE[1]:g} kg/m3 (a heavy "
+                    "mud)", minimum=0.0, maximum=FLUID_DENSITY_RANGE[1]),
                 "fluid_viscosity_Pa_s": number_schema("dynamic viscosity of that fluid > 0 (Pa s)", exclusiveMinimum=0.0),
             },
         },
