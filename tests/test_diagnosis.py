@@ -423,3 +423,26 @@ def test_the_bit_depth_along_a_stroke_follows_the_block_not_the_register():
         assert np.all(np.diff(along) <= 1e-9)   # a pull: the bit comes up, never goes down
         jumps.append(np.nanmax(np.abs(bit[samples] - along)))
     assert max(jumps) > 10.0
+
+
+def test_the_points_a_catchs_candidates_hold_are_found_as_the_dense_comparison_finds_them():
+    """diagnosis._held_by (bisection where a catch's candidate intervals do not overlap, as they
+    mostly do not) gives for every point whether an interval holds it and the smallest OD of those
+    that do, exactly as comparing every point with every interval does: random intervals apart
+    and overlapping, points on their ends among them; and it finds a point beyond every interval
+    held by none."""
+    from hookload.field.diagnosis import _held_by
+
+    rng = np.random.default_rng(0)
+    for trial in range(500):
+        count = int(rng.integers(1, 12))
+        lows = rng.uniform(0.0, 100.0, count)
+        highs = lows + rng.uniform(0.0, 15.0 if trial % 3 else 3.0, count)
+        ods = rng.uniform(0.1, 0.3, count)
+        points = np.concatenate([rng.uniform(-5.0, 120.0, 50), lows, highs])
+        inside = (points[:, None] >= lows[None, :]) & (points[:, None] <= highs[None, :])
+        held, od = _held_by(points, lows, highs, ods)
+        assert np.array_equal(held, inside.any(axis=1))
+        assert np.array_equal(od, np.min(np.where(inside, ods[None, :], np.inf), axis=1))
+    held, od = _held_by(np.array([-1.0, 5.0, 50.0]), np.array([0.0, 10.0]), np.array([6.0, 20.0]), np.array([0.2, 0.1]))
+    assert held.tolist() == [False, True, False] and od.tolist() == [np.inf, 0.2, np.inf]

@@ -571,9 +571,9 @@ def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches:
         bounds = [(np.array([k.low_m for k in ks]), np.array([k.high_m for k in ks]), np.array([k.od_m for k in ks]))
                   for ks in intervals]
         for j, (lows, highs, ods) in enumerate(bounds):
-            inside = (points[:, None] >= lows[None, :]) & (points[:, None] <= highs[None, :])
-            support[:, j] = inside.any(axis=1)
-            narrowest = np.minimum(narrowest, np.min(np.where(inside, ods[None, :], np.inf), axis=1))
+            held, od = _held_by(points, lows, highs, ods)
+            support[:, j] = held
+            narrowest = np.minimum(narrowest, od)
         shared = np.flatnonzero(support.sum(axis=1) >= 2)   # a point one catch supports makes no group
         crossed = _crossed_uncaught(trip, forecasts, upto, points[shared], narrowest[shared], elements, direction)
         support[shared[_refuted(crossed[:, 0], support[shared].sum(axis=1))]] = False
@@ -604,6 +604,21 @@ def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches:
             free &= ~members
         groups += [Group("fixed in the hole", [left[j]], intervals[j]) for j in np.flatnonzero(free)]
     return groups
+
+
+def _held_by(points: np.ndarray, lows: np.ndarray, highs: np.ndarray, ods: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per point of ``points`` (m MD): whether one of the intervals [lows, highs] (m) holds it, and
+    the smallest OD (m) of those that do (inf: none).  Intervals that do not overlap (a catch's
+    candidates one element apart, as they mostly are) by bisection, each point in the one interval
+    that can hold it; overlapping ones point against interval."""
+    order = np.argsort(lows, kind="stable")
+    lows, highs, ods = lows[order], highs[order], ods[order]
+    if lows.size > 1 and not np.all(lows[1:] > highs[:-1]):
+        inside = (points[:, None] >= lows[None, :]) & (points[:, None] <= highs[None, :])
+        return inside.any(axis=1), np.min(np.where(inside, ods[None, :], np.inf), axis=1)
+    at = np.searchsorted(lows, points, side="right") - 1
+    held = (at >= 0) & (points <= highs[np.maximum(at, 0)])
+    return held, np.where(held, ods[np.maximum(at, 0)], np.inf)
 
 
 def _along_the_travel(groups: list[Group], bed_like: Callable[[Catch], bool]) -> list[Group]:
