@@ -583,6 +583,22 @@ def test_a_new_log_that_begins_in_a_files_window_before_its_first_stroke_continu
                  "--out", str(tmp_path / "out"), "--no-progress"]) == 0
 
 
+def test_a_new_log_with_no_pull_of_the_file_before_it_says_what_it_read_off_its_own_empty_block(tmp_path, capsys):
+    """A user's log cut from F-4_stands' first window 11 samples in (before its first stand): nothing of
+    the file's log to continue, so the travelling equipment and sheave efficiency come from this
+    log's empty block, and the command says so with their values."""
+    window = ROOT / "data" / "volve" / "F-4" / "F-4_tripout_20161005T0655.csv"
+    lines = window.read_text().splitlines()
+    cut = tmp_path / "cut.csv"
+    cut.write_text("\n".join([lines[0], *lines[12:157]]) + "\n")
+    trip = load_trip(TRIPS / "F-4_stands.toml", log_file=cut)
+    assert main(["forecast", str(TRIPS / "F-4_stands.toml"), "--log", str(cut), "--out", str(tmp_path / "out"),
+                 "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert (f"the sheave efficiency read off this log's empty block ({trip.travelling_weight / 1e3:.1f} kN, "
+            f"{trip.sheave_efficiency:.5f};") in out and "continues the trip file's own log" not in out, out
+
+
 def test_a_window_of_fewer_than_six_pulls_says_it_has_none_to_score_from_the_sixth(tmp_path, capsys):
     later = ROOT / "data" / "volve" / "F-4" / "F-4_tripout_20161005T0921.csv"
     assert main(["forecast", str(ROOT / "scenarios" / "trips" / "F-4_stands.toml"), "--log", str(later),

@@ -152,5 +152,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"{trip.name}: continues the trip file's own log ({pulls_before} pulls before this log begins, fitted "
               "with its pulls; the travelling equipment and sheave efficiency read off both logs' empty block: "
               f"{trip.travelling_weight / 1e3:.1f} kN, {trip.sheave_efficiency:.5f})")
+    elif trip.log_replaced and trip.efficiency_from_log:
+        print(f"{trip.name}: no pull of the trip file's own log before this log begins: the travelling equipment and "
+              f"the sheave efficiency read off this log's empty block ({trip.travelling_weight / 1e3:.1f} kN, "
+              f"{trip.sheave_efficiency:.5f}; a window with few empty-block moves reads them less surely, and the "
+              "first pulls' forecasts move with them until the fit takes over)")
     print(f"results in {files['csv'].parent}")
     return OK
