@@ -599,6 +599,30 @@ def test_a_new_log_with_no_pull_of_the_file_before_it_says_what_it_read_off_its_
             f"{trip.sheave_efficiency:.5f};") in out and "continues the trip file's own log" not in out, out
 
 
+def test_a_new_log_tells_the_string_on_the_hook_by_the_level_its_drawworks_are_read_with(tmp_path):
+    """F-4_tripin's log from 01:27:50 on, most of it the empty block: its own 10th and 90th
+    percentiles put the out-of-slips level at 825 kN, which took the pick-up before its first
+    lowering stroke into the stroke (a sample 56 kN over the forecast, which moved the band's
+    offset and raised a set-down alarm on the log as it is); read off the samples the drawworks
+    are read off (the file's log before it and this one), the level is the whole log's to a few
+    kN, the stroke has the whole log's steady samples, and no alarm is raised."""
+    from hookload.field.forecast import prepared, prepared_priors
+    from hookload.field.pulls import out_of_slips_level
+
+    lines = (ROOT / "data" / "volve" / "F-4" / "F-4_tripin_20161005T0100.csv").read_text().splitlines()
+    cut = tmp_path / "cut.csv"
+    cut.write_text("\n".join([lines[0], *lines[168:278]]) + "\n")
+    whole = load_trip(TRIPS / "F-4_tripin.toml")
+    trip = load_trip(TRIPS / "F-4_tripin.toml", log_file=cut)
+    alone = dataclasses.replace(trip, out_of_slips_above=None)
+    assert out_of_slips_level(alone) < 850e3 < 950e3 < trip.out_of_slips_above
+    assert abs(trip.out_of_slips_above - out_of_slips_level(whole)) < 10e3
+    first = find_pulls(trip)[0][0]
+    same = next(p for p in find_pulls(whole)[0] if abs(p.bit_depth_start_m - first.bit_depth_start_m) < 0.01)
+    assert first.steady.size == same.steady.size == find_pulls(alone)[0][0].steady.size - 1
+    assert not any(f.flagged for f in one_pull_ahead(prepared(trip), prepared_priors(trip)))
+
+
 def test_a_window_of_fewer_than_six_pulls_says_it_has_none_to_score_from_the_sixth(tmp_path, capsys):
     later = ROOT / "data" / "volve" / "F-4" / "F-4_tripout_20161005T0921.csv"
     assert main(["forecast", str(ROOT / "scenarios" / "trips" / "F-4_stands.toml"), "--log", str(later),

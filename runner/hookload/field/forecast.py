@@ -645,7 +645,7 @@ def earlier_windows(trip: Trip) -> list[Trip]:
     """The trip file's own log as a trip of its own, where ``trip`` is read from another log
     (``--log``: a later window of the same trip): the part of it before the other log begins (all
     of it where it ends before; none where that part holds no pull), the same string in the same
-    hole and the same drawworks (read over both logs, :func:`trip.load_trip`), whose pulls a fit
+    hole, the same drawworks and out-of-slips level (read over both logs, :func:`trip.load_trip`), whose pulls a fit
     continues (:func:`earlier_window`).  A new log that begins inside the file's own, such as one
     of the file's later windows given alone, continues the pulls before it; a window of the file's
     that the new log begins in before that window's first stroke is left out (it holds none to
@@ -668,7 +668,8 @@ def earlier_windows(trip: Trip) -> list[Trip]:
         if not pulls:
             return []
         own = replace(own, skip={number: reason for number, reason in own.skip.items() if number <= len(pulls)})
-    return [replace(own, travelling_weight=trip.travelling_weight, sheave_efficiency=trip.sheave_efficiency)]
+    return [replace(own, travelling_weight=trip.travelling_weight, sheave_efficiency=trip.sheave_efficiency,
+                    out_of_slips_above=trip.out_of_slips_above)]
 
 
 def load_priors(trip: Trip) -> list[Trip]:

@@ -23,19 +23,22 @@ from .forecast import FIRST_SCORED_PULL, PullForecast, TripData, one_pull_ahead,
 from .forecast_outputs import forecast_summary
 from .injections import flag_score
 from .logs import log_rows
-from .pulls import Pull, find_pulls
+from .pulls import Pull, find_pulls, out_of_slips_level
 from .trip import Trip
 
 MIN_LATER_PULLS = 15   # a single window is cut only where both parts keep this many pulls
-SAME_PULL_S = 60.0     # s: a pull of the later window is the whole log's pull that starts this near it (its
-                       # out-of-slips level, read off the window alone, may move a start by a 10 s sample or two)
+SAME_PULL_S = 60.0     # s: a pull of the later window is the whole log's pull that starts this near it (a start
+                       # read off the window's own first samples may move by a 10 s sample or two)
 
 
 def split_trip(trip: Trip, at_s: float) -> tuple[Trip, Trip]:
     """The trip's log cut at ``at_s`` (s from its start): the samples before as the earlier
     window and those from it on as the later one, each a trip of the same file with the
-    drawworks the whole log gives; the service company's records follow their times."""
+    drawworks and the out-of-slips level the whole log gives; the service company's records follow
+    their times."""
     rows = int(np.searchsorted(trip.log.time_s, at_s))
+    if trip.out_of_slips_above is None:   # both parts tell the string on the hook by the whole log's level, too
+        trip = replace(trip, out_of_slips_above=out_of_slips_level(trip))
     parts = []
     for keep in (slice(0, rows), slice(rows, None)):
         log = log_rows(trip.log, keep)
