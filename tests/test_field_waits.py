@@ -29,7 +29,8 @@ from hookload.field.workers import run_parts
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIPS = ROOT / "scenarios" / "trips"
-INTERRUPTED_RUNS = 200   # of the 300 runs the Ctrl-C stress test interrupts: 284-295 measured, quiet or with both cores busy
+INTERRUPTED_RUNS = 200   # of the 300 runs the Ctrl-C stress test interrupts: 284-295 measured, quiet or with
+                         # both cores busy
 
 
 def _square(value: int) -> tuple[int, int]:
@@ -103,8 +104,9 @@ def test_ctrl_c_at_any_moment_of_many_runs_ends_every_worker():
     """Three hundred runs of twenty parts on two workers, each interrupted (SIGINT) at a random
     moment of its first 30 ms: as the workers start, while they wait for a part or compute one, or
     as they leave (about 5 s).  At least INTERRUPTED_RUNS of them raise KeyboardInterrupt in the
-    parent (the others end before their interruption), and none leaves a worker running.  With a multiprocessing pool ended by its terminate, as run_parts did, a worker
-    waiting for the task queue's lock left the parent's join hanging within as many runs, and one
+    parent (the others end before their interruption), and none leaves a worker running.  With a
+    multiprocessing pool ended by its terminate, as run_parts did, a worker waiting for the task
+    queue's lock left the parent's join hanging within as many runs, and one
     interrupted while the pool was being made left its first workers running.  The interruption is
     raised only while run_parts runs (a busy machine can start the timer's thread after its delay,
     which interrupted the script's own bookkeeping instead)."""

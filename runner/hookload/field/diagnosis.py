@@ -610,7 +610,7 @@ def _held_by(points: np.ndarray, lows: np.ndarray, highs: np.ndarray, ods: np.nd
     """Per point of ``points`` (m MD): whether one of the intervals [lows, highs] (m) holds it, and
     the smallest OD (m) of those that do (inf: none).  Intervals that do not overlap (a catch's
     candidates one element apart, as they mostly are) by bisection, each point in the one interval
-    that can hold it; overlapping ones point against interval."""
+    that can hold it; overlapping ones by comparing every point with every interval."""
     order = np.argsort(lows, kind="stable")
     lows, highs, ods = lows[order], highs[order], ods[order]
     if lows.size > 1 and not np.all(lows[1:] > highs[:-1]):

@@ -165,8 +165,8 @@ def gel_factors(trip: Trip, forecasts: list[PullForecast], indices) -> list[floa
 
 def with_load(trip: Trip, forecast: PullForecast, delta: np.ndarray) -> PullForecast:
     """The forecast of a stroke judged on its log with ``delta`` (N) added at its moving samples
-    (and so at its steady samples among them; the flag's scatter as those samples give it,
-    :func:`forecast.judged_on`)."""
+    (and so at its steady samples among them), judged by the flag with the scatters from before the
+    stroke (:func:`forecast.judged_on`)."""
     c = forecast.compared
     moving = c.measured_moving + delta
     steady = c.measured_steady + delta[np.searchsorted(c.moving, c.steady)] if c.steady.size and \

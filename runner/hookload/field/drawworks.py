@@ -72,7 +72,6 @@ class EmptyBlock:
         drift = self.drift_N_per_m if math.isfinite(self.drift_N_per_m) else 0.0
         return reading / (self.at_rest_N + drift * (height - self.at_rest_height_m))
 
-
     def relative_error(self, direction: int) -> float:
         """The relative standard error of a ratio of the moving reading (``direction`` -1
         descending, +1 hoisted) to the reading at rest, from those of their medians (first order)."""

@@ -519,15 +519,14 @@ class OnePullAhead:
         self.model = model or PullPredictions()
         self.names = tuple(data.trip.calibrate)
         self.continued = [prior for prior in priors if earlier_window(prior, data)]
-        self.prior = trip_prior(data, [prior for prior in priors if not earlier_window(prior, data)], self.names,
-                                self.model)
+        others = [prior for prior in priors if not earlier_window(prior, data)]
+        self.prior = trip_prior(data, others, self.names, self.model)
         self.continued_samples = [c for window in self.continued for c in window.compared]
         self.seen_before = [c for prior in priors for c in prior.compared]
         # the samples' scatter before the trip's own strokes tell it: the earlier trips' (the same rig and
         # logger, as their strokes' ends are taken to be; F-4_stands' first stand, whose samples scatter by
         # 22 kN, was flagged for one of 61 kN at the 15 kN of PULL_SCATTER_N), as the prior's scale
-        self.scatter_prior = within_pull_scatter([c for prior in priors if not earlier_window(prior, data)
-                                                  for c in prior.compared])
+        self.scatter_prior = within_pull_scatter([c for prior in others for c in prior.compared])
         self.forecasts: list[PullForecast] = []
         self.fitted: Fit | None = None
 
@@ -645,8 +644,8 @@ def earlier_windows(trip: Trip) -> list[Trip]:
     """The trip file's own log as a trip of its own, where ``trip`` is read from another log
     (``--log``: a later window of the same trip): the part of it before the other log begins (all
     of it where it ends before; none where that part holds no pull), the same string in the same
-    hole, the same drawworks and out-of-slips level (read over both logs, :func:`trip.load_trip`), whose pulls a fit
-    continues (:func:`earlier_window`).  A new log that begins inside the file's own, such as one
+    hole with the same drawworks and out-of-slips level (read over both logs, :func:`trip.load_trip`),
+    whose pulls a fit continues (:func:`earlier_window`).  A new log that begins inside the file's own, such as one
     of the file's later windows given alone, continues the pulls before it; a window of the file's
     that the new log begins in before that window's first stroke is left out (it holds none to
     continue)."""

@@ -41,9 +41,8 @@ def injected_samples(trip: Trip, pull: Pull, travel_m: float) -> np.ndarray:
 
 
 def with_overpull(forecast: PullForecast, trip: Trip, injection: Injection) -> PullForecast:
-    """The forecast of a pull judged on its log with ``injection`` added (the fit and the band
-    were made before the pull, so they are unchanged; the flag's scatter as the injected samples
-    give it, :func:`forecast.judged_on`)."""
+    """The forecast of a pull judged on its log with ``injection`` added (the fit, the band and
+    the flag's scatters were made before the pull, so they are unchanged: :func:`forecast.judged_on`)."""
     measured = forecast.compared.measured_steady.copy()
     measured[injection.first:injection.first + injection.samples] += forecast.pull.direction * injection.size_N
     return judged_on(trip, forecast, measured)

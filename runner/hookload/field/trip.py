@@ -22,8 +22,8 @@ from ..scenarios.overrides import parse_assignment
 from ..scenarios.scenario import ScenarioError
 from ..scenarios.schema import describe_schema_error, number_schema, schema_errors
 from .drawworks import FROM_EMPTY_BLOCK, MOVING_M_PER_S, SENSORS, efficiency_from_empty_block, empty_block
-from .pulls import out_of_slips_level
 from .logs import REQUIRED, TimeLog, append_window, log_rows, merge_logs, read_time_log
+from .pulls import out_of_slips_level
 from .sources import FieldDataError
 from .stroke_medians import StrokeMedian, read_stroke_medians
 from .wellbore import HoleSection, Trajectory, read_trajectory, read_wellbore_geometry
@@ -789,18 +789,19 @@ def load_trip(path: str | Path, overrides: list[str] = (), log: TimeLog | None =
     if trip.fills == FROM_THE_TOP and log_file is not None:
         earlier = earlier or load_trip(path)
         trip = replace(trip, initial_empty_m3=empty_at_start(trip, earlier.log))
-    # the empty block's readings, once for both rules (neither's result changes them)
-    if (tared or efficiency == FROM_EMPTY_BLOCK) and log_file is not None and earlier is None:
+    # the samples the drawworks are read off: a new log's with the file's own (the empty block's readings,
+    # once for both rules: neither's result changes them)
+    levelled = log_file is not None and trip.out_of_slips_above is None
+    if (tared or efficiency == FROM_EMPTY_BLOCK or levelled) and log_file is not None and earlier is None:
         earlier = load_trip(path)
-    if log_file is not None and trip.out_of_slips_above is None:
-        # the hook load that tells the string on the hook from in the slips, read off the samples the
-        # drawworks are (a window alone, mostly the empty block, reads it lower: F-4_tripin's log from
-        # 01:27:50 on 825 kN against 975 with its part before, which took a pick-up into a lowering stroke)
-        earlier = earlier or load_trip(path)
-        trip = replace(trip, out_of_slips_above=out_of_slips_level(replace(trip, log=drawworks_log(trip.log,
-                                                                                                   earlier.log))))
-    block = (empty_block(trip if earlier is None else replace(trip, log=drawworks_log(trip.log, earlier.log)))
-             if tared or efficiency == FROM_EMPTY_BLOCK else None)
+    read_off = trip if earlier is None else replace(trip, log=drawworks_log(trip.log, earlier.log))
+    if levelled:
+        # the hook load that tells the string on the hook from in the slips, read off the same samples (a
+        # window alone, mostly the empty block, reads it lower: F-4_tripin's log from 01:27:50 on 825 kN
+        # against 975 with its part before, which took a pick-up into a lowering stroke)
+        level = out_of_slips_level(read_off)
+        trip, read_off = replace(trip, out_of_slips_above=level), replace(read_off, out_of_slips_above=level)
+    block = empty_block(read_off) if tared or efficiency == FROM_EMPTY_BLOCK else None
     if tared:
         tare = block.at_rest_N
         if not math.isfinite(tare):
