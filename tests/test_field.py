@@ -576,21 +576,30 @@ def test_the_travelling_equipment_is_read_off_the_log_being_read():
                                   "rest; accepted: a log that has, or a number in kN"]
 
 
-@pytest.mark.parametrize("name, factor_out, load_out", [("F-7", True, True), ("F-7_tripin", False, False),
-                                                          ("F-9_tubing", False, True)])
-def test_a_factor_outside_the_published_range_is_weighed_against_its_standard_errors(name, factor_out, load_out):
+@pytest.mark.parametrize("name, change, factor_out, load_out", [("F-7", -20.0, True, True), ("F-9_tubing", 0.0, False, True),
+                                                                  ("F-7", 0.0, None, None), ("F-7_tripin", 0.0, None, None)])
+def test_a_factor_outside_the_published_range_is_weighed_against_its_standard_errors(name, change, factor_out,
+                                                                                     load_out):
     """Where a trip's fitted cased-hole factor lies outside 0.1-0.4 the report says how many of
     its standard errors it lies out and what load the range's nearest end leaves, with that mean's
-    standard error: F-7 fits 0 (2.1 standard errors below 0.1, which leaves 3.3 +/- 0.4 kN), F-7's
-    trip in 0.075 (0.4 of them; 1.8 +/- 1.2 kN: inside the scatter), F-9's tubing, its factor fitted
-    in place of its lower end's mass, 1 +/- 19 (no factor is told apart, yet 0.4 leaves 17 +/- 1.7 kN)."""
+    standard error: F-7 read with its travelling equipment 20 kN lighter than its log gives fits
+    the bound 1 (4.1 standard errors above 0.4, which leaves 16.9 +/- 0.5 kN); F-9's tubing, its
+    factor fitted in place of its lower end's mass, 1 +/- 9 (no factor is told apart, yet 0.4
+    leaves 10 +/- 1.8 kN).  F-7 and its trip in as shipped fit 0.12 and 0.11, inside the range:
+    nothing to weigh."""
     from hookload.field.calibration import calibrate
     from hookload.field.report import SURELY_OUT, _missing_load
 
     trip = load_trip(TRIPS / f"{name}.toml")
+    if change:
+        lighter = f"rig.travelling_equipment_weight_kN={trip.travelling_weight / 1e3 + change}"
+        trip = load_trip(TRIPS / f"{name}.toml", [lighter])
     pulls, _ = find_pulls(trip)
     missing = _missing_load(calibrate(trip, pulls, ("cased_hole",)), pulls)
     print(f"{name}: {missing}")
+    if factor_out is None:
+        assert missing is None
+        return
     assert missing is not None
     assert (missing.standard_errors >= SURELY_OUT) == factor_out
     assert (abs(missing.load_N) >= SURELY_OUT * missing.load_error_N) == load_out
@@ -598,8 +607,8 @@ def test_a_factor_outside_the_published_range_is_weighed_against_its_standard_er
 
 def test_a_vertical_holes_pick_up_loads_weigh_the_string_not_its_friction():
     """F-9_tubing's hole is vertical: its lower end's mass (the load its trip file models there)
-    fitted one pull ahead scores 0.98 % from the sixth pull (measured), the tubing alone with its
-    friction factor fitted 2.45 %: the first at most half the second, which the factor fitted in
+    fitted one pull ahead scores 1.03 % from the sixth pull (measured), the tubing alone with its
+    friction factor fitted 2.58 %: the first at most half the second, which the factor fitted in
     place of the lower end fails."""
     from hookload.field.forecast import FIRST_SCORED_PULL, one_pull_ahead, prepared
     from hookload.field.scoring import score

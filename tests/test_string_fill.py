@@ -54,9 +54,11 @@ def test_the_bore_empties_as_pipe_runs_in_and_fills_as_it_is_pumped():
 def test_f4_trip_in_fills_the_bore_its_stands_were_run_in_empty():
     """The log bears the trip file out: the pumps put into the string in the slips at 2262.6 m
     about what the 208 m of drill pipe run in since the start hold (2.17 of 2.41 m3, 21.6 kN of
-    seawater), and the string is that much heavier on the hook after: fitted with the fluid it
-    lacks, the residual moves by 9.2 kN from the pull before the fill to the one after, without
-    it by 23.0 kN, and the residual RMS is 6.9 kN against 8.8."""
+    seawater), and the string is that much heavier on the hook after.  The step of the residuals at
+    the fill, fitted by least squares over all the trip's strokes beside a trend in bit depth (which
+    takes up what the friction factor leaves; Draper & Smith, Applied Regression Analysis, 3rd ed.,
+    14): fitted with the fluid the string lacks, 8.9 +/- 7.0 kN (within two standard errors of
+    none), without it 27.8 +/- 7.2 kN (3.9 of them); and the residual RMS is 8.1 kN against 9.2."""
     trip = load_trip(TRIPIN)
     assert trip.fills == FROM_THE_TOP
     volume, time = empty_volume(trip), trip.log.time_s
@@ -64,14 +66,21 @@ def test_f4_trip_in_fills_the_bore_its_stands_were_run_in_empty():
     assert before == pytest.approx(top_inner_area(trip) * 208.4, rel=0.02)
     assert before - after == pytest.approx(2.17, abs=0.05)
     pulls, _ = find_pulls(trip)
-    residuals = {}
+    depth = {pull.number: pull.bit_depth_start_m for pull in pulls}
+    filled = {pull.number: pull.start_time_s > FILL_END_S for pull in pulls}
+    steps, rms = {}, {}
     for fills in (FROM_THE_TOP, FROM_BELOW):
         changed = replace(trip, fills=fills)
         fit = calibrate(changed, pulls, changed.calibrate, together=fitted_with(changed))
-        residuals[fills] = dict(zip(fit.pulls, fit.residuals))
-    jump = {fills: r[7] - r[6] for fills, r in residuals.items()}
-    assert abs(jump[FROM_THE_TOP]) < 0.5 * abs(jump[FROM_BELOW])
-    rms = {fills: math.sqrt(np.mean(np.square(list(r.values())))) for fills, r in residuals.items()}
+        design = np.array([[1.0, depth[n], float(filled[n])] for n in fit.pulls])
+        residuals = np.asarray(fit.residuals)
+        coefficients, *_ = np.linalg.lstsq(design, residuals, rcond=None)
+        variance = np.sum((residuals - design @ coefficients) ** 2) / (residuals.size - design.shape[1])
+        steps[fills] = coefficients[2], math.sqrt(variance * np.linalg.inv(design.T @ design)[2, 2])
+        rms[fills] = math.sqrt(np.mean(np.square(residuals)))
+    print({fills: (round(step / 1e3, 1), round(error / 1e3, 1)) for fills, (step, error) in steps.items()})
+    assert abs(steps[FROM_THE_TOP][0]) < 2.0 * steps[FROM_THE_TOP][1]
+    assert steps[FROM_BELOW][0] > 3.0 * steps[FROM_BELOW][1]
     assert rms[FROM_THE_TOP] < 0.9 * rms[FROM_BELOW]
 
 

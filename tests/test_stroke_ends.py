@@ -12,7 +12,7 @@ from hookload.field.forecast import PullPredictions, cross_trip, prepared
 from hookload.field.calibration import fitted_with
 from hookload.field.pulls import DOWN, UP
 from hookload.field.scoring import PullSamples, score
-from hookload.field.stroke_ends import MIN_STROKES, NO_ENDS, StrokeEnds, learned
+from hookload.field.stroke_ends import MIN_STROKES, NO_ENDS, StrokeEnds, expected_median, inner_scatter, learned
 from hookload.field.trip import load_trip
 
 TRIPS = Path(__file__).resolve().parents[1] / "scenarios" / "trips"
@@ -37,6 +37,8 @@ def test_the_ends_are_the_median_end_residuals_about_each_strokes_inner_samples(
     assert ends.up == (pytest.approx(np.median([-30e3 + 20e3 * k - inner[k] for k in range(4)])),
                        pytest.approx(-40e3))
     assert (ends.down, ends.strokes) == ((0.0, 0.0), (4, 0))
+    assert ends.scatter[0] == pytest.approx(inner_scatter([np.array([0.0])] * 4))   # equal inner pairs: none
+    assert ends.scatter == (0.0, 0.0)
     few = learned([_samples(DOWN, [30e3, 0.0, 0.0, 20e3])] * (MIN_STROKES - 1))
     assert few == NO_ENDS
 
@@ -56,6 +58,41 @@ def test_the_ends_land_on_the_first_and_last_moving_samples_and_move_a_short_str
         mixed = StrokeEnds(up=(float(first), float(last)), strokes=(5, 0))
         for samples in range(3, 10):   # the median of the stroke's samples, the inner ones at zero
             assert mixed.median_shift(UP, samples) == float(np.median([first, *[0.0] * (samples - 2), last]))
+
+
+def test_the_expected_median_is_what_sampled_strokes_give():
+    """The expected median of a stroke's samples, its inner ones scattered: against 200 000 strokes
+    drawn (within 4 of their standard errors, about 0.05 kN); read as though the inner samples did
+    not scatter (the median of the values as they are) it lies 5-13 kN off on strokes of 3-10
+    samples, which the same check refuses."""
+    rng = np.random.default_rng(11)
+    draws = 200_000
+    for first, last, scatter in [(-9e3, -36e3, 20e3), (30e3, -150e3, 13e3), (40e3, 25e3, 6e3)]:
+        for samples in (3, 4, 5, 6, 8, 10):
+            values = np.hstack([np.full((draws, 1), first), np.full((draws, 1), last),
+                                rng.normal(0.0, scatter, (draws, samples - 2))])
+            medians = np.median(values, axis=1)
+            error = 4.0 * medians.std() / np.sqrt(draws)
+            assert expected_median(first, last, samples, scatter) == pytest.approx(medians.mean(), abs=error)
+            if first == -9e3:
+                assert abs(expected_median(first, last, samples, 0.0) - medians.mean()) > 10 * error
+    assert expected_median(-9e3, -36e3, 5, 0.0) == 0.0
+
+
+def test_the_inner_scatter_is_the_samples_and_not_their_spikes():
+    """The scatter of the inner samples from their pairwise differences within strokes: a normal
+    sample's scale within 5 %, strokes of two inner samples counting, and one spike of 500 kN in
+    every tenth stroke moving it by less than 10 %, where the RMS would be moved fivefold."""
+    rng = np.random.default_rng(3)
+    strokes = [rng.normal(0.0, 12e3, rng.integers(2, 9)) for _ in range(400)]
+    pairs = lambda values: (values[:, None] - values[None, :])[np.triu_indices(values.size, 1)]  # noqa: E731
+    assert inner_scatter([pairs(v) for v in strokes]) == pytest.approx(12e3, rel=0.05)
+    spiked = [np.append(v, 500e3) if k % 10 == 0 else v for k, v in enumerate(strokes)]
+    assert inner_scatter([pairs(v) for v in spiked]) == pytest.approx(12e3, rel=0.10)
+    assert np.std(np.concatenate(spiked)) > 5 * 12e3
+    learned_ends = learned([_samples(UP, [-20e3, *v, -30e3]) for v in strokes[:50]])
+    assert learned_ends.scatter[0] == pytest.approx(inner_scatter([pairs(v) for v in strokes[:50]]))
+    assert learned_ends.median_shift(UP, 5) < -3e3   # both ends below: the median of five drawn down
 
 
 def test_a_pulls_ends_read_below_the_steady_load_and_a_lowerings_above():
@@ -82,14 +119,36 @@ def test_a_pulls_ends_read_below_the_steady_load_and_a_lowerings_above():
 def test_a_fit_on_single_joints_predicts_stands_better_with_the_ends_read_as_logged():
     """F-4's tubing pulled in single joints (four or five moving samples a stroke: the ends move
     each stroke's median) fitted with its trip in, then F-4_stands' stands (eight samples, which
-    the ends do not move) predicted: closer with the ends read as the logger reads them (0.93 %
-    against 1.09 % of the hook load, docs/field)."""
+    the ends move less) predicted: closer with the ends read as the logger reads them (0.88 %
+    against 1.27 % of the hook load, docs/field)."""
     source = prepared(load_trip(TRIPS / "F-4.toml"))
     target = prepared(load_trip(TRIPS / "F-4_stands.toml"))
     together = fitted_with(source.trip)
     read = score(cross_trip(source, target, PullPredictions(), together).compared).steady_rms_percent
     steady = score(cross_trip(source, target, PullPredictions(learns_ends=False), together).compared)
     assert read < steady.steady_rms_percent - 0.1
+
+
+def test_the_inner_samples_scatter_moves_the_single_joints_figures_as_logged():
+    """The same transfer with the ends read as though the inner samples did not scatter (the
+    median of five or more samples left where the steady load puts it): F-4's single joints, whose
+    medians the ends pull down through the inner samples' scatter, fit a lower friction factor and
+    predict the stands worse (1.09 % against 0.88 %, docs/field and the previous measurement model)."""
+    from dataclasses import replace
+
+    class WithoutScatter(PullPredictions):
+        def learn_ends(self, compared):
+            self.ends = replace(super().learn_ends(compared), scatter=(0.0, 0.0))
+            return self.ends
+
+    source = prepared(load_trip(TRIPS / "F-4.toml"))
+    target = prepared(load_trip(TRIPS / "F-4_stands.toml"))
+    together = fitted_with(source.trip)
+    scattered = cross_trip(source, target, PullPredictions(), together)
+    plain = cross_trip(source, target, WithoutScatter(), together)
+    assert scattered.ends.scatter[0] > 5e3 and plain.ends.scatter == (0.0, 0.0)
+    assert score(scattered.compared).steady_rms_percent < score(plain.compared).steady_rms_percent - 0.1
+    assert scattered.fit.as_dict()["cased_hole"] > plain.fit.as_dict()["cased_hole"]
 
 
 def test_a_comparison_reads_the_ends_at_its_samples_and_moves_its_figure_by_a_constant():
