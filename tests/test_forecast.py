@@ -340,7 +340,7 @@ def test_an_anomaly_over_every_steady_sample_of_a_short_pull_is_flagged():
     index = next(i for i, f in enumerate(forecasts) if i >= 5 and 2 <= f.compared.measured_steady.size <= 3)
     size = forecasts[index].compared.measured_steady.size
     whole = with_overpull(forecasts[index], trip, Injection(index, 0, size, 150e3))
-    residual = whole.compared.measured_steady - whole.compared.predicted_steady
+    residual = whole.compared.measured_steady - whole.judged_predicted_N   # the band centred as the flag has it
     assert whole.flagged and whole.overpull_N == pytest.approx(float(np.mean(residual)))
     assert not forecasts[index].flagged
 
@@ -722,3 +722,35 @@ def test_an_injected_anomaly_is_judged_as_the_log_is_with_the_scatter_from_befor
         assert (again.overpull_N, again.flag_limit_N) == (f.overpull_N, f.flag_limit_N)
     injected = with_overpull(forecasts[0], trip, Injection(0, 10, 3, 100e3))
     assert injected.scatter_N == forecasts[0].scatter_N and injected.overpull_N > forecasts[0].overpull_N
+
+
+def test_the_band_is_centred_where_the_earlier_strokes_steady_samples_lie_beside_their_figures():
+    """The steady samples' offset: the median over the earlier strokes of a direction of their steady
+    samples' mean residual less their figure's (none before three strokes, none from the other
+    direction); on F-4's single joints, whose load falls along the short strokes, the samples lie
+    below the load their figures fit, and the flag judges them against the band moved there."""
+    from hookload.field.forecast import STEADY_OFFSET_STROKES, steady_offset
+    from hookload.field.pulls import DOWN, UP
+    from hookload.field.scoring import PullSamples
+
+    def stroke(direction, steady_residuals, figure_residual):
+        steady = np.arange(len(steady_residuals))
+        predicted = np.full(steady.size, 1.0e6)
+        measured = predicted + np.array(steady_residuals)
+        moving = np.full(3, 1.0e6 + figure_residual)   # the figure: the median of three moving samples
+        return PullSamples(SimpleNamespace(direction=direction), steady, np.arange(3), measured, predicted,
+                           moving, np.full(3, 1.0e6))
+
+    strokes = [stroke(UP, [-5e3, -7e3], 2e3), stroke(UP, [0.0, 2e3], 0.0), stroke(UP, [-9e3, -3e3], -1e3),
+               stroke(DOWN, [50e3, 50e3], 0.0)]
+    assert len(strokes) - 1 == STEADY_OFFSET_STROKES
+    assert steady_offset(strokes, UP) == pytest.approx(float(np.median([-8e3, 1e3, -5e3])))
+    assert steady_offset(strokes[:2], UP) == 0.0 and steady_offset(strokes, DOWN) == 0.0
+    trip = load_trip(TRIPS / "F-4.toml")
+    forecasts = one_pull_ahead(prepare(trip, *find_pulls(trip)), [])
+    offsets = np.array([f.steady_offset_N for f in forecasts[5:]])   # from the sixth stroke, as scored
+    print(f"F-4's steady offsets: median {np.median(offsets) / 1e3:.1f} kN, {offsets.min() / 1e3:.1f} to "
+          f"{offsets.max() / 1e3:.1f} kN")
+    assert np.median(offsets) < -1e3
+    last = forecasts[-1]
+    assert last.judged_predicted_N == pytest.approx(last.compared.predicted_steady + last.steady_offset_N)

@@ -362,6 +362,7 @@ class PullForecast:
     ends: StrokeEnds = NO_ENDS
     start_scatter_N: tuple[float, ...] = ()
     stop_lows_N: tuple[tuple[float, float], ...] = ()
+    steady_offset_N: float = 0.0
 
     @property
     def predicted_N(self) -> float:
@@ -378,6 +379,12 @@ class PullForecast:
     @property
     def flagged(self) -> bool:
         return self.overpull_N > self.flag_limit_N
+
+    @property
+    def judged_predicted_N(self) -> np.ndarray:
+        """The predictions (N) the flag judges the steady samples against: the model's, moved by the
+        steady samples' offset the earlier strokes give (:func:`steady_offset`)."""
+        return self.compared.predicted_steady + self.steady_offset_N
 
 
 def within_pull_scatter(compared: list[PullSamples], window: int = 1, clear: int = 0, start: bool = False,
@@ -451,6 +458,22 @@ def stop_stretch_lows(earlier: list[PullSamples], window: int) -> tuple[tuple[fl
     return tuple(found)
 
 
+STEADY_OFFSET_STROKES = 3   # earlier strokes of a direction the steady samples' offset is learned from
+
+
+def steady_offset(earlier: list[PullSamples], direction: int) -> float:
+    """How far (N) a stroke's steady samples lie from their predictions beyond what its figure's
+    error gives: the median over the ``earlier`` strokes of ``direction`` of the mean residual of
+    their steady samples less their figure's residual (measured - predicted), 0 before
+    STEADY_OFFSET_STROKES of them.  The figure is the expected median of the stroke's moving samples
+    (:mod:`stroke_ends`), which the fit matches; the samples about it follow the stroke's shape
+    within (F-4's single joints read 3.8 kN less per metre of rise, docs/field), which the
+    independent scatter of that reading leaves out, so the flag centres the band's offset there."""
+    offsets = [float(np.mean(c.measured_steady - c.predicted_steady)) - (c.measured_N - c.predicted_N)
+               for c in earlier if c.pull.direction == direction and c.steady.size]
+    return float(np.median(offsets)) if len(offsets) >= STEADY_OFFSET_STROKES else 0.0
+
+
 def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPredictions,
                   earlier: list[PullSamples], prior: float = PULL_SCATTER_N) -> PullForecast:
     """Pull ``index`` of ``data`` predicted with ``fitted`` (its samples compared at the fitted
@@ -464,7 +487,8 @@ def forecast_pull(data: TripData, index: int, fitted: Fit, model: PullPrediction
     window = window_samples(trip, pull)
     unjudged = PullForecast(pull, fitted, compared, sigma, trip.band_sigma * sigma, math.nan, math.nan,
                             stretch_scatter(earlier, window, prior), model.ends,
-                            start_stretch_scatter(earlier, window, prior), stop_stretch_lows(earlier, window))
+                            start_stretch_scatter(earlier, window, prior), stop_stretch_lows(earlier, window),
+                            steady_offset(earlier, pull.direction))
     return judged_on(trip, unjudged, compared.measured_steady)
 
 
@@ -474,7 +498,8 @@ def judged_on(trip: Trip, forecast: PullForecast, measured_steady: np.ndarray) -
     its fit, band and scatters as they were, made from what came before the pull.  A lowering stroke
     is flagged for weight lost (a set-down): its residuals taken the other way."""
     pull, compared = forecast.pull, forecast.compared
-    statistic, limit = overpull_statistic(pull.direction * measured_steady, pull.direction * compared.predicted_steady,
+    statistic, limit = overpull_statistic(pull.direction * measured_steady,
+                                          pull.direction * forecast.judged_predicted_N,
                                           window_samples(trip, pull), forecast.sigma_N, forecast.scatter_N,
                                           start=forecast.start_scatter_N, stop=forecast.stop_lows_N)
     return replace(forecast, compared=replace(compared, measured_steady=measured_steady), overpull_N=statistic,

@@ -57,7 +57,8 @@ import numpy as np
 
 from ..field.calibration import applied
 from ..field.flags import OVERPULL_LENGTH_M, SHORTEST_STRETCH, STRETCH_WORDS, overpull_statistic, window_samples
-from ..field.forecast import Fit, OnePullAhead, PullForecast, TripData, expected_pull, prepared_priors, stretch_scatter
+from ..field.forecast import (Fit, OnePullAhead, PullForecast, TripData, expected_pull, prepared_priors, steady_offset,
+                              stretch_scatter)
 from ..field.friction_trend import BASELINE_PULLS, CUSUM_H, FrictionTrend, friction_trend
 from ..field.model import check_model, steady_pulling_load
 from ..field.outputs import _finite_json
@@ -530,6 +531,7 @@ class Monitor:
         window = window_samples(trip, pull)
         earlier = self.forecaster.continued_samples + [f.compared for f in self.forecaster.forecasts]   # as forecast
         scatter = stretch_scatter(earlier, window, self.forecaster.scatter_prior)
+        judged_predicted = compared.predicted_steady + steady_offset(earlier, pull.direction)
         self.live_pull = {"pull": pull.number, "indices": compared.steady.tolist(),
                           "predicted_kN": [v / 1e3 for v in compared.predicted_steady.tolist()],
                           "band_kN": trip.band_sigma * sigma / 1e3, "expected_kN": predicted / 1e3}
@@ -541,7 +543,7 @@ class Monitor:
             key = f"{alarm}-{pull.number}"
             if key in self.raised:
                 continue
-            excess, limit = overpull_statistic(sign * compared.measured_steady, sign * compared.predicted_steady,
+            excess, limit = overpull_statistic(sign * compared.measured_steady, sign * judged_predicted,
                                                window, sigma, scatter, shortest)
             limit *= multiple
             if excess > limit:
@@ -693,7 +695,7 @@ def _weight_lost(trip: Trip, forecast: PullForecast) -> tuple[float, float]:
     """How far (N) a complete pull's lowest stretch of at least 3 m of travel stands under its
     forecast, and the weight-lost limit (N): SLACK_OFF_MULTIPLE flag limits."""
     window = window_samples(trip, forecast.pull)
-    under, limit = overpull_statistic(-forecast.compared.measured_steady, -forecast.compared.predicted_steady,
+    under, limit = overpull_statistic(-forecast.compared.measured_steady, -forecast.judged_predicted_N,
                                       window, forecast.sigma_N, forecast.scatter_N, window)
     return under, SLACK_OFF_MULTIPLE * limit
 
