@@ -19,8 +19,8 @@ The figure the model gives a stroke is the expected median of its logged samples
 their learned offsets and the inner samples scattered about the steady load as the strokes already
 seen scatter (a normal distribution of the scale their pairwise differences give, robust to the
 spikes of stick-slip: Rousseeuw & Croux, J. Am. Stat. Assoc. 88 (1993) 1273).  Two ends below the
-inner samples pull the median down on any number of samples, by about a third of the inner scatter
-on five and a fifth on eight; read as though the inner samples did not scatter, the ends move the
+inner samples pull the median down on any number of samples (F-4's ends, -10.6 and -35.7 kN beside
+an inner scatter of 20.2 kN: by 9.0 kN on five samples, 5.9 on eight); read as though the inner samples did not scatter, the ends move the
 median of five or more samples not at all (F-4's five-sample pulls read 10 kN below such figures).
 """
 from __future__ import annotations
