@@ -15,7 +15,7 @@ from .flags import FLAG_SIGMA, OVERPULL_LENGTH_M, SHORTEST_AT_STOP, STRETCH_WORD
 from .forecast import FIRST_SCORED_PULL, CrossTrip, PullForecast, TripData
 from .outputs import _figure, _finite_json, _save, _write_csv, finish, split_pulls, title_lines
 from .scoring import expected_pairs, expected_rms, score
-from .stroke_medians import matching, predicted_strokes, stroke_score
+from .stroke_medians import forecast_strokes, matching, stroke_score
 from .trip import Trip
 
 FORECAST_CSV, FORECAST_JSON, FORECAST_PLOT = "forecast.csv", "forecast.json", "forecast.png"
@@ -55,8 +55,8 @@ def forecast_columns(forecasts: list[PullForecast]) -> dict[str, list]:
 def stroke_median_scores(trip: Trip, forecasts: list[PullForecast]) -> dict:
     """The one-pull-ahead forecasts scored against the trip's stroke medians
     (:mod:`stroke_medians`), over every pull and from the FIRST_SCORED_PULL-th on."""
-    pairs = predicted_strokes(trip, [(f.pull, f.fit.as_dict(), f.ends) for f in forecasts])
-    later = predicted_strokes(trip, [(f.pull, f.fit.as_dict(), f.ends) for f in forecasts[FIRST_SCORED_PULL - 1:]])
+    pairs = forecast_strokes(trip, [(f.pull, f.predicted_N) for f in forecasts])
+    later = forecast_strokes(trip, [(f.pull, f.predicted_N) for f in forecasts[FIRST_SCORED_PULL - 1:]])
     return {"all_pulls": stroke_score(pairs, trip.travelling_weight).as_dict(),
             f"from_the_{FIRST_SCORED_PULL}th_pull": stroke_score(later, trip.travelling_weight).as_dict()}
 
@@ -216,7 +216,7 @@ def cross_trip_row(cross: CrossTrip, target: TripData) -> dict:
     s = score(cross.compared)
     pairing = expected_pairs(target.trip, target.pulls, {c.pull.number: c.measured_N for c in target.compared})
     theirs, ours, count = expected_rms(pairing, cross.compared)
-    strokes = stroke_score(predicted_strokes(cross.trip, [(c.pull, {}, cross.ends) for c in cross.compared]),
+    strokes = stroke_score(forecast_strokes(cross.trip, [(c.pull, c.predicted_N) for c in cross.compared]),
                            cross.trip.travelling_weight) if cross.trip.stroke_medians else None
     return _finite_json({"fitted_on": cross.source, "predicted": cross.target, "pulls": s.pulls,
                          **({"stroke_medians": strokes.as_dict()} if strokes else {}),

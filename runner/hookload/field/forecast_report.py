@@ -29,7 +29,7 @@ from .forecast_outputs import FORECAST_PLOT, write_forecast
 from .pulls import block_velocity
 from .report import _vertical
 from .scoring import Pairing, expected_pairs, expected_rms, sampling_floor_percent, score
-from .stroke_medians import predicted_strokes, stroke_score
+from .stroke_medians import forecast_strokes, stroke_score
 from .trip import FRICTION_FACTORS, Trip
 
 ONE_AHEAD_LIMIT_PERCENT = 1.0   # % of the hook load, against the data's stroke medians
@@ -170,7 +170,7 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         inside = 100.0 * float(np.mean([abs(f.error_N) <= f.band_N for f in later])) if later else math.nan
         theirs, ours, count = expected_rms(report.pairing, [f.compared for f in later])
         trip = report.data.trip
-        strokes = stroke_score(predicted_strokes(trip, [(f.pull, f.fit.as_dict(), f.ends) for f in later]),
+        strokes = stroke_score(forecast_strokes(trip, [(f.pull, f.predicted_N) for f in later]),
                                trip.travelling_weight)
         floor = sampling_floor_percent([f.compared for f in later])
         target = "-"
@@ -216,7 +216,7 @@ def section(reports: list[ForecastReport], crosses: list[CrossTrip]) -> list[str
         target_report = by_name[cross.target]
         theirs, ours, count = expected_rms(target_report.pairing, cross.compared)
         same = cross_same_well(cross, by_name)
-        strokes = stroke_score(predicted_strokes(cross.trip, [(c.pull, {}, cross.ends) for c in cross.compared]),
+        strokes = stroke_score(forecast_strokes(cross.trip, [(c.pull, c.predicted_N) for c in cross.compared]),
                                cross.trip.travelling_weight)
         verdict = "- (another string)" if same else "-"
         if same and shared_tubular(by_name[cross.source].data.trip, target_report.data.trip):

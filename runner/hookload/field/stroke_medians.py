@@ -6,12 +6,12 @@ as the data's own quality tables list it (the JSON beside each Volve window:
 taken as the block speeds up or stops; the stroke medians are defined elsewhere and by others,
 so a score against them cannot be flattered by the project's choice of samples.
 
-A trip file names the tables in ``[log] stroke_medians``; each stroke is predicted with the
-model's steady sliding load (thesis eqs. 29-32 at zero acceleration) from its start bit depth,
-half its travel along, at its mean speed (bit depth change over the moving time) and, on a trip
-that models strokes while pumping, the table's median flow.  Errors are
-given in % of the measured hook load and in % of the string's weight as the log reads it (hook
-load minus the travelling equipment), which on a light string is the fairer measure.
+A trip file names the tables in ``[log] stroke_medians``; each stroke is paired with the pull that
+starts within :data:`MATCH_DEPTH_M` of it and scored with what was forecast for that pull (its
+figure, the expected median of its moving samples, :mod:`stroke_ends`): the data measure the
+stroke by their own rule, the forecast is the one a user is given.  Errors are given in % of the
+measured hook load and in % of the string's weight as the log reads it (hook load minus the
+travelling equipment), which on a light string is the fairer measure.
 """
 from __future__ import annotations
 
@@ -42,15 +42,10 @@ class StrokeMedian:
     moving_s: float
     samples: int
     direction: int
-    flow_m3_per_s: float = 0.0
 
     @property
     def travel_m(self) -> float:
         return self.bit_depth_from_m - self.bit_depth_to_m
-
-    @property
-    def velocity_m_per_s(self) -> float:
-        return self.travel_m / self.moving_s
 
 
 def read_stroke_medians(path: Path) -> list[StrokeMedian]:
@@ -81,9 +76,7 @@ def read_stroke_medians(path: Path) -> list[StrokeMedian]:
                 raise FieldDataError(f"{where}: accepted: finite numbers and a moving time > 0 s")
             if samples < MIN_MOVING_SAMPLES:
                 continue
-            flow = entry.get("flow_moving_median_Lpm", 0.0)
-            flow = float(flow) / 60000.0 if isinstance(flow, (int, float)) and math.isfinite(flow) else 0.0
-            stroke = StrokeMedian(values[0], values[1], values[2] * 1e3, values[3], samples, direction, flow)
+            stroke = StrokeMedian(values[0], values[1], values[2] * 1e3, values[3], samples, direction)
             if direction * stroke.travel_m > 0.0:
                 strokes.append(stroke)
     return strokes
@@ -121,22 +114,12 @@ def stroke_score(pairs: list[tuple[StrokeMedian, float]], travelling_weight_N: f
                        100.0 * rms(errors / (measured - travelling_weight_N)))
 
 
-def predicted_strokes(trip, fits: list[tuple]) -> list[tuple[StrokeMedian, float]]:
-    """The trip's stroke medians (``trip.stroke_medians``) that match the pulls of ``fits`` (a
-    pull, the parameter values it is predicted with and the strokes' ends it is read with,
-    :class:`stroke_ends.StrokeEnds`), each with the model's prediction (N): the steady load half way
-    along the stroke, moved as the ends move the median of the stroke's number of samples, less
-    the fluid an unfilled string lacks over the pull's samples (:func:`string_fill.stroke_missing`)."""
-    from .calibration import applied
-    from .model import steady_pulling_load
-    from .string_fill import stroke_missing
-
+def forecast_strokes(trip, forecasts: list[tuple]) -> list[tuple[StrokeMedian, float]]:
+    """The trip's stroke medians (``trip.stroke_medians``) that match the pulls of ``forecasts`` (a
+    pull and what was forecast for it, N), each with that forecast."""
     pairs = []
-    for pull, values, ends in fits:
+    for pull, predicted_N in forecasts:
         stroke = matching(trip.stroke_medians, pull.bit_depth_start_m, pull.direction)
         if stroke is not None:
-            steady = steady_pulling_load(applied(trip, values), stroke.bit_depth_from_m, 0.5 * stroke.travel_m,
-                                         stroke.velocity_m_per_s, flow=stroke.flow_m3_per_s if trip.pumping else 0.0)
-            pairs.append((stroke, steady - stroke_missing(trip, pull) + ends.median_shift(stroke.direction,
-                                                                                         stroke.samples)))
+            pairs.append((stroke, predicted_N))
     return pairs
