@@ -89,6 +89,9 @@ def test_the_inner_scatter_is_the_samples_and_not_their_spikes():
     assert inner_scatter([pairs(v) for v in strokes]) == pytest.approx(12e3, rel=0.05)
     spiked = [np.append(v, 500e3) if k % 10 == 0 else v for k, v in enumerate(strokes)]
     assert inner_scatter([pairs(v) for v in spiked]) == pytest.approx(12e3, rel=0.10)
+    clean = [pairs(v) for v in strokes]
+    assert inner_scatter(clean + [np.array([np.nan])]) == inner_scatter(clean)   # a difference not known is left out
+    assert inner_scatter([]) == 0.0
     assert np.std(np.concatenate(spiked)) > 5 * 12e3
     learned_ends = learned([_samples(UP, [-20e3, *v, -30e3]) for v in strokes[:50]])
     assert learned_ends.scatter[0] == pytest.approx(inner_scatter([pairs(v) for v in strokes[:50]]))

@@ -143,6 +143,7 @@ def inner_scatter(differences: list[np.ndarray]) -> float:
     difference of two samples (Rousseeuw & Croux 1993: no centre is estimated, so strokes of two
     inner samples count in full, and stick-slip's spikes do not inflate it); 0 without any."""
     pooled = np.concatenate(differences) if differences else np.empty(0)
+    pooled = pooled[np.isfinite(pooled)]
     return float(np.median(np.abs(pooled))) / PAIR_MEDIAN_PER_SIGMA if pooled.size else 0.0
 
 
