@@ -752,5 +752,13 @@ def test_the_band_is_centred_where_the_earlier_strokes_steady_samples_lie_beside
     print(f"F-4's steady offsets: median {np.median(offsets) / 1e3:.1f} kN, {offsets.min() / 1e3:.1f} to "
           f"{offsets.max() / 1e3:.1f} kN")
     assert np.median(offsets) < -1e3
-    last = forecasts[-1]
-    assert last.judged_predicted_N == pytest.approx(last.compared.predicted_steady + last.steady_offset_N)
+    from hookload.field.flags import overpull_statistic
+
+    def statistic(forecast, predicted):
+        return overpull_statistic(forecast.compared.measured_steady, predicted, window_samples(trip, forecast.pull),
+                                  forecast.sigma_N, forecast.scatter_N, start=forecast.start_scatter_N,
+                                  stop=forecast.stop_lows_N)
+
+    moved = next(f for f in forecasts[5:] if abs(f.steady_offset_N) > 1e3)
+    assert (moved.overpull_N, moved.flag_limit_N) == pytest.approx(statistic(moved, moved.judged_predicted_N))
+    assert moved.overpull_N != pytest.approx(statistic(moved, moved.compared.predicted_steady)[0])

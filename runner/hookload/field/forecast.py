@@ -72,6 +72,7 @@ SECTION_PRIOR_FRACTION = 0.1   # sd of a marked section's mass prior, as a fract
                                # tubing fits 13 % below its plain body (docs/field), beyond API 5CT's -3.5 % mass tolerance
 FIRST_SCORED_PULL = 6      # the one-ahead target counts from this pull on
 STOP_LOWS_STROKES = FIRST_SCORED_PULL - 1   # earlier strokes before a stroke's last 3 m is judged by short stretches
+STEADY_OFFSET_STROKES = 3   # earlier strokes of a direction the steady samples' offset is learned from
 TOLERANCE = 0.01   # a step below 1 % of every parameter's standard deviation ends the fit
 HALVINGS = 10      # a step that raises the sum of squares is halved up to this many times (backtracking)
 
@@ -456,9 +457,6 @@ def stop_stretch_lows(earlier: list[PullSamples], window: int) -> tuple[tuple[fl
         squares = PRIOR_SCALE_PULLS * (PULL_SCATTER_N ** 2 + center ** 2) + float(((lows - center) ** 2).sum())
         found.append((center, math.sqrt(squares / (PRIOR_SCALE_PULLS + lows.size))))
     return tuple(found)
-
-
-STEADY_OFFSET_STROKES = 3   # earlier strokes of a direction the steady samples' offset is learned from
 
 
 def steady_offset(earlier: list[PullSamples], direction: int) -> float:
