@@ -446,3 +446,25 @@ def test_the_points_a_catchs_candidates_hold_are_found_as_the_dense_comparison_f
         assert np.array_equal(od, np.min(np.where(inside, ods[None, :], np.inf), axis=1))
     held, od = _held_by(np.array([-1.0, 5.0, 50.0]), np.array([0.0, 10.0]), np.array([6.0, 20.0]), np.array([0.2, 0.1]))
     assert held.tolist() == [False, True, False] and od.tolist() == [np.inf, 0.2, np.inf]
+
+
+def test_a_ledge_met_first_where_the_band_is_too_wide_to_flag_is_fixed_by_the_second_stroke(monkeypatch):
+    """F-4 (10 s log, single joints): every pull meets a ledge at 2387 m from the first on.  The
+    first stroke's band, its prior's, is too wide to flag it; the second flags it.  The first
+    stroke's meeting stands out above that stroke's clean level, so with it the ledge is fixed in
+    the hole by the second stroke, and without it (the flagged strokes' catches alone) only later.
+    Such a meeting alone, beside strokes as they are, makes no diagnosis."""
+    from hookload.field.diagnosis import catches_of, standing_out, stroke_flagged
+    from hookload.field.forecast import prepared, prepared_priors
+
+    trip = load_trip(TRIPS / "F-4.toml")
+    forecasts = one_pull_ahead(prepared(trip), prepared_priors(trip))
+    ledge = injections.Restriction("ledge", 100e3, 2, 2387.0)
+    judged = injections.injected(trip, forecasts, ledge)
+    assert not stroke_flagged(trip, judged[0]) and stroke_flagged(trip, judged[1])
+    [met] = standing_out(trip, judged, 0)
+    assert met.flagged is False and met.size_N > met.limit_N
+    assert injections.outcome(trip, forecasts, ledge).strokes_to_fixed == 2
+    assert not any(d.catches for d in diagnose(trip, [judged[0], *forecasts[1:]]))
+    monkeypatch.setattr(injections, "stroke_catches", catches_of)
+    assert injections.outcome(trip, forecasts, ledge).strokes_to_fixed > 2

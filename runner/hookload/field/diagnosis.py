@@ -9,7 +9,11 @@ stroke's highest stretch (:func:`flags.highest_stretch`) or more: the run that h
 stretch's peak always, any other of :data:`MIN_CATCH_SAMPLES` samples or more where its mean
 stands out on its own, above FLAG_SIGMA times the earlier strokes' scatter of the mean of as many
 samples (beside an injected 100 kN ledge, runs of 25-33 kN in F-9_tubing's strokes were catches
-of their own: above half the highest stretch's excess, within the samples' scatter).
+of their own: above half the highest stretch's excess, within the samples' scatter).  In the
+trip's first strokes, whose band rests on the forecast's prior and is often too wide to flag a
+restriction met there, a run of moving samples that stands out above the stroke's own clean level
+by the sample limit is kept as a meeting below the flag (:func:`standing_out`): it supports the
+hole depth of a flagged catch, never a diagnosis of its own.
 
 **Where.**  A restriction fixed in the hole at measured depth D catches a diameter change of the
 string when it reaches D: while pulling, an upward-facing shoulder (a connection's top, the top
@@ -71,7 +75,7 @@ from typing import Callable
 import numpy as np
 
 from .flags import FLAG_SIGMA, highest_stretch, overpull_statistic, window_samples
-from .forecast import PullForecast
+from .forecast import FIRST_SCORED_PULL, PullForecast
 from .pulls import DOWN, UP, bit_depths_along, in_slips, out_of_slips_level
 from .trip import DEFAULT_JOINT_LENGTH, Trip
 from .wellbore import section_at
@@ -137,7 +141,9 @@ class Catch:
     """A run of a stroke's moving samples caught above its forecast: the stroke (its forecast's
     position ``index`` and number), log sample indices, its size (N, the run's highest excess),
     the bit depth interval (m) in which the catching element met the restriction, the block
-    travel into the stroke (m), the rest before the stroke (s), and whether it is at break-over."""
+    travel into the stroke (m), the rest before the stroke (s), and whether it is at break-over;
+    ``flagged`` False for a meeting that stood out in a stroke the flag did not raise
+    (:func:`standing_out`)."""
 
     index: int
     stroke: int
@@ -152,6 +158,8 @@ class Catch:
     breakout: bool
     whole_stroke: bool
     rank_with_travel: float
+    flagged: bool = True
+
 
     @property
     def bit_depth_m(self) -> float:
@@ -305,6 +313,48 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
                            float(travel[low]), rest, bool(low < BREAKOUT_SAMPLES and high < residual.size - 1),
                            bool(whole), rank))
     return found
+
+
+def standing_out(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Catch]:
+    """The runs of moving samples of stroke ``index``, one of the trip's first strokes (before the
+    FIRST_SCORED_PULL-th, whose forecast rests on its prior more than on pulls of the trip's own)
+    that the flag did not raise (none otherwise), that stand above its clean level (the lower
+    quartile of its residual plus QUARTILE_GAP x e, as :func:`_crossed_uncaught` takes it) by the
+    sample limit FLAG_SIGMA x e or more, past its break-over: where a restriction fixed in the hole
+    was met in a stroke whose band was too wide to flag it, the reading still shows it at that
+    sample.  They never make a group of their own: they support the hole depth of a flagged
+    stroke's catch (:func:`_fixed_groups`), as the same meetings met quiet refute it.  From the
+    FIRST_SCORED_PULL-th stroke on the flag judges alone: a 3 s stroke's forty samples each
+    tested so would lend a chance spike to a catch's depth (F-9_tubing: tight holes named ledges,
+    candidates 13 m off)."""
+    forecast = forecasts[index]
+    c, pull = forecast.compared, forecast.pull
+    if index >= FIRST_SCORED_PULL - 1 or c.moving.size < 3 or stroke_flagged(trip, forecast):
+        return []
+    residual, _ = moving_residual(trip, forecast)
+    scatter = forecast.scatter_N[0]
+    excess = residual - (np.percentile(residual, 25.0) + QUARTILE_GAP * scatter)
+    above = excess >= FLAG_SIGMA * scatter
+    above[:BREAKOUT_SAMPLES] = False
+    edges = np.diff(np.concatenate([[0], above.astype(np.int8), [0]]))
+    block = trip.log.channels["block_position"]
+    travel = pull.direction * (block[c.moving] - block[max(pull.start - 1, 0)])
+    rest = rest_before(trip, forecasts, index)
+    found = []
+    for low, high in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1):
+        onset = int(c.moving[low])
+        previous = onset - 1 if onset > 0 and np.isfinite(block[onset - 1]) else onset
+        depths = tuple(float(d) for d in bit_depths_along(trip, pull, np.array([onset, previous])))
+        found.append(Catch(index, pull.number, pull.direction, tuple(int(i) for i in c.moving[low:high + 1]),
+                           float(np.max(excess[low:high + 1])), FLAG_SIGMA * scatter, min(depths), max(depths),
+                           float(travel[low]), rest, False, False, 0.0, False))
+    return found
+
+
+def stroke_catches(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Catch]:
+    """Stroke ``index``'s catches (:func:`catches_of`) if the flag raised it, else the meetings that
+    stood out in it (:func:`standing_out`)."""
+    return catches_of(trip, forecasts, index) or standing_out(trip, forecasts, index)
 
 
 @dataclass(frozen=True)
@@ -520,6 +570,10 @@ def _decide(trip: Trip, forecasts: list[PullForecast], upto: int, group: Group, 
                       "depth uncaught", KINDS)
     candidates = [c for c, _ in kept]
     where = f"{len(candidates)} candidate depth(s), the deepest {max(c.depth_m for c in candidates):.1f} m MD"
+    below_flag = [c.stroke for c in catches if not c.flagged]
+    if below_flag:
+        where += (f"; met in stroke(s) {', '.join(map(str, below_flag))} before the flag could judge, standing out "
+                  "there")
     lowered = any(c.direction == DOWN for c in catches)
     passes = np.array([np.median([c.size_N for c in catches if c.stroke == stroke]) for stroke in strokes])
     if passes[-1] >= GROWTH_RATIO * passes[0] and _spearman(np.arange(passes.size, dtype=float), passes) >= 0.8 \
@@ -553,9 +607,11 @@ def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches:
     """The catches grouped by the hole depth they share, by vote: every candidate depth of every
     catch is a point; a point is supported by the catches one of whose candidates holds it, and
     refuted where an element able to catch, as wide as the narrowest that caught there, crossed it
-    uncaught (:func:`_crossed_uncaught`).  The point supported by most catches (two at least)
-    makes a group of them, its candidates the points those same catches alone support; repeated
-    on the catches left.  A catch left alone is a group of its own."""
+    uncaught (:func:`_crossed_uncaught`).  The point supported by most catches (two at least, one
+    of them flagged: a meeting that only stood out, :func:`standing_out`, supports a flagged
+    catch's depth but makes none) makes a group of them, its candidates the points those same
+    catches alone support; repeated on the catches left.  A flagged catch left alone is a group
+    of its own."""
     groups = []
     for direction in (UP, DOWN):
         left = [c for c in catches if c.direction == direction]
@@ -574,13 +630,15 @@ def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches:
             held, od = _held_by(points, lows, highs, ods)
             support[:, j] = held
             narrowest = np.minimum(narrowest, od)
+        flagged = np.array([c.flagged for c in left])
+        support[~(support & flagged[None, :]).any(axis=1)] = False   # a depth no flagged catch holds
         shared = np.flatnonzero(support.sum(axis=1) >= 2)   # a point one catch supports makes no group
         crossed = _crossed_uncaught(trip, forecasts, upto, points[shared], narrowest[shared], elements, direction)
         support[shared[_refuted(crossed[:, 0], support[shared].sum(axis=1))]] = False
         support[support.sum(axis=1) < 2] = False
         free = np.ones(len(left), dtype=bool)
         while True:
-            counts = (support & free[None, :]).sum(axis=1)
+            counts = np.where((support & (free & flagged)[None, :]).any(axis=1), (support & free[None, :]).sum(axis=1), 0)
             best = int(np.argmax(counts))
             if counts[best] < 2:
                 break
@@ -602,7 +660,7 @@ def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches:
                                                 float(ods[i])))
             groups.append(Group("fixed in the hole", [left[j] for j in chosen], candidates))
             free &= ~members
-        groups += [Group("fixed in the hole", [left[j]], intervals[j]) for j in np.flatnonzero(free)]
+        groups += [Group("fixed in the hole", [left[j]], intervals[j]) for j in np.flatnonzero(free & flagged)]
     return groups
 
 
@@ -665,15 +723,15 @@ def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None,
     least :data:`DRAG_RANK`),
     or else the catches left are grouped by the hole depths they share (:func:`_fixed_groups`);
     last, drag on strokes in a row at no depth they share is joined (:func:`_along_the_travel`).
-    ``catches``: each stroke's :func:`catches_of`, where the caller has them already (a stroke's
-    catches depend on that stroke and the one before it alone)."""
+    ``catches``: each stroke's :func:`stroke_catches`, where the caller has them already (a
+    stroke's catches depend on that stroke and the one before it alone)."""
     upto = len(forecasts) if upto is None else upto
     elements = string_elements(trip)
     groups: list[Group] = []
     last_drag: tuple[int, Group] | None = None
     loose: list[Catch] = []
     for index in range(upto):
-        for catch in (catches[index] if catches is not None else catches_of(trip, forecasts, index)):
+        for catch in (catches[index] if catches is not None else stroke_catches(trip, forecasts, index)):
             if catch.breakout:
                 loose.append(catch)
                 continue

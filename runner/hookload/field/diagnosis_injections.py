@@ -36,8 +36,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .diagnosis import DEVIATED_DEG, FIXED_KINDS, KINDS, UNDECIDED, Diagnosis, catches_of, deviated_below, \
-    diagnose, dogleg_severity, key_seat_possible, rest_before, string_elements, DOGLEG_DEG_PER_30M
+from .diagnosis import DEVIATED_DEG, FIXED_KINDS, KINDS, UNDECIDED, Diagnosis, deviated_below, \
+    diagnose, dogleg_severity, key_seat_possible, rest_before, stroke_catches, string_elements, DOGLEG_DEG_PER_30M
 from .forecast import FIRST_SCORED_PULL, PullForecast, judged_on
 from .pulls import UP, bit_depths_along, block_velocity
 from .trip import Trip
@@ -250,7 +250,7 @@ def outcome(trip: Trip, forecasts: list[PullForecast], restriction: Restriction,
     added = (signature_of or signature)(trip, forecasts, restriction)
     judged = [with_load(trip, f, added[i]) if i in added else f for i, f in enumerate(forecasts)]
     met = sorted(added)
-    caught = [catches_of(trip, judged, index) for index in range(len(judged))]
+    caught = [stroke_catches(trip, judged, index) for index in range(len(judged))]
     final = _matching(diagnose(trip, judged, catches=caught), set(met))
     if final is None:
         return Outcome(restriction, UNDECIDED, math.nan, 0, None)

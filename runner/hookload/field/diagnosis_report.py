@@ -32,7 +32,8 @@ LISTED_CANDIDATES = 5   # candidate depths written per anomaly in the table (all
 
 def diagnosis_rows(diagnoses: list[Diagnosis]) -> list[dict]:
     """One row an anomaly: kind, confidence, pattern, strokes, candidate depths with their
-    half-widths (m MD), the catches (stroke, bit depth m, size kN, at break-over) and the evidence."""
+    half-widths (m MD), the catches (stroke, bit depth m, size kN, at break-over; flagged False:
+    a meeting that stood out in a stroke the flag did not raise) and the evidence."""
     return [{"anomaly": number, "kind": d.kind, "confidence": d.confidence, "pattern": d.pattern,
              "strokes": list(d.strokes), "open_kinds": list(d.open_kinds),
              "depth_m": d.depth_m if math.isfinite(d.depth_m) else None,
@@ -40,7 +41,8 @@ def diagnosis_rows(diagnoses: list[Diagnosis]) -> list[dict]:
                              "elements": list(dict.fromkeys(c.elements))} for c in d.candidates],
              "catches": [{"stroke": c.stroke, "bit_depth_m": round(c.bit_depth_m, 3),
                           "size_kN": round(c.size_N / 1e3, 1),
-                          "travel_m": round(c.travel_m, 2), "rest_s": round(c.rest_s, 1), "breakout": c.breakout}
+                          "travel_m": round(c.travel_m, 2), "rest_s": round(c.rest_s, 1), "breakout": c.breakout,
+                          "flagged": c.flagged}
                          for c in d.catches],
              "evidence": d.evidence}
             for number, d in enumerate(diagnoses, start=1)]
