@@ -575,12 +575,17 @@ def _decide(trip: Trip, forecasts: list[PullForecast], upto: int, group: Group, 
         where += (f"; met in stroke(s) {', '.join(map(str, below_flag))} before the flag could judge, standing out "
                   "there")
     lowered = any(c.direction == DOWN for c in catches)
-    passes = np.array([np.median([c.size_N for c in catches if c.stroke == stroke]) for stroke in strokes])
+    # the sizes the flag measured against the band: a meeting below it stood out against its stroke's
+    # clean level, another baseline, which tells where the restriction is but not how it grows
+    sized = [c for c in catches if c.flagged]
+    sizes = np.array([c.size_N for c in sized])
+    passes = np.array([np.median([c.size_N for c in sized if c.stroke == stroke])
+                       for stroke in sorted({c.stroke for c in sized})])
     if passes[-1] >= GROWTH_RATIO * passes[0] and _spearman(np.arange(passes.size, dtype=float), passes) >= 0.8 \
             if passes.size >= 3 else passes.size == 2 and passes[-1] >= GROWTH_RATIO * passes[0]:
-        return result("tight_hole", _confidence(n), f"fixed in the hole ({where}), caught {n} times in "
-                      f"{passes.size} strokes, worse at each pass ({passes[0] / 1e3:.0f} to {passes[-1] / 1e3:.0f} "
-                      "kN)", candidates=candidates)
+        return result("tight_hole", _confidence(n), f"fixed in the hole ({where}), caught {n} times, worse at "
+                      f"each of the {passes.size} strokes the flag raised ({passes[0] / 1e3:.0f} to "
+                      f"{passes[-1] / 1e3:.0f} kN)", candidates=candidates)
     in_dogleg = [(c, narrow) for c, narrow in kept if key_seat_possible(trip, c.depth_m)]
     seats = [(c, narrow) for c, narrow in in_dogleg if _refuted(narrow, n)]
     if not lowered and seats:
