@@ -114,14 +114,15 @@ def main() -> None:
                       "the joints repeat)")
             fixed = [o for o in scored.outcomes if o.restriction.kind in FIXED_KINDS]
             if fixed:
-                second = 100.0 * float(np.mean([o.strokes_to_fixed is not None and o.strokes_to_fixed <= 2
-                                                 for o in fixed]))
+                second, twice = scored.fixed_by_second()
+                every, _ = scored.fixed_by_second(met_twice=False)
                 reached = [o.strokes_to_fixed for o in fixed if o.strokes_to_fixed is not None]
                 kind = [o.strokes_to_right for o in fixed if o.strokes_to_right is not None]
-                print(f"  said fixed in the hole by the second stroke that meets it: {second:.0f} % of {len(fixed)} "
-                      f"({_verdict(second >= 90.0, f'{90.0 - second:.0f} points short')}; said so at all: "
-                      f"{len(reached)}, median stroke {np.median(reached) if reached else math.nan:.0f}; its kind "
-                      f"named right: {len(kind)}, median stroke {np.median(kind) if kind else math.nan:.0f})")
+                print(f"  said fixed in the hole by the second stroke that meets it: {second:.0f} % of the {twice} "
+                      f"that two strokes or more meet ({_verdict(second >= 90.0, f'{90.0 - second:.0f} points short')}"
+                      f"; {every:.0f} % of all {len(fixed)}; said so at all: {len(reached)}, median stroke "
+                      f"{np.median(reached) if reached else math.nan:.0f}; its kind named right: {len(kind)}, median "
+                      f"stroke {np.median(kind) if kind else math.nan:.0f})")
             totals["right"] += sum(o.named == o.restriction.kind for o in scored.outcomes)
             totals["all"] += len(scored.outcomes)
         print(f"  the log as it is: {scored.false_strokes} stroke(s) of {scored.strokes} under a named diagnosis, "

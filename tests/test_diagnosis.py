@@ -468,3 +468,14 @@ def test_a_ledge_met_first_where_the_band_is_too_wide_to_flag_is_fixed_by_the_se
     assert not any(d.catches for d in diagnose(trip, [judged[0], *forecasts[1:]]))
     monkeypatch.setattr(injections, "stroke_catches", catches_of)
     assert injections.outcome(trip, forecasts, ledge).strokes_to_fixed > 2
+
+
+def test_fixed_by_the_second_stroke_is_counted_over_the_restrictions_a_second_stroke_meets():
+    ledge = injections.Restriction("ledge", 100e3, 2, 2000.0)
+    outcomes = [injections.Outcome(ledge, UNDECIDED, 0.1, 3, None, None, 1),    # met once: no second stroke
+                injections.Outcome(ledge, "ledge", 0.1, 3, 2, 2, 2),
+                injections.Outcome(ledge, "ledge", 0.1, 3, 3, 3, 4),
+                injections.Outcome(injections.Restriction("sticking", 100e3, 2, first=6), "sticking", 0.0, 0, 1, None, 3)]
+    scored = injections.DiagnosisScore("trip", outcomes, 0, 10)
+    assert scored.fixed_by_second() == (50.0, 2)
+    assert scored.fixed_by_second(met_twice=False) == (pytest.approx(100.0 / 3.0), 3)

@@ -228,7 +228,8 @@ class Outcome:
     """One injected restriction diagnosed: the kind named at the end, the hole-depth error (m) of
     the candidate nearest the truth and how many candidates were left, the strokes that met it
     before its kind was first named right and, for the kinds fixed in the hole, before a
-    diagnosis of two catches or more first said "fixed in the hole" (None: never)."""
+    diagnosis of two catches or more first said "fixed in the hole" (None: never), and how many
+    strokes met it."""
 
     restriction: Restriction
     named: str
@@ -236,6 +237,7 @@ class Outcome:
     candidates: int
     strokes_to_right: int | None
     strokes_to_fixed: int | None = None
+    strokes_met: int = 0
 
 
 def _matching(diagnoses: list[Diagnosis], met: set[int]) -> Diagnosis | None:
@@ -253,7 +255,7 @@ def outcome(trip: Trip, forecasts: list[PullForecast], restriction: Restriction,
     caught = [stroke_catches(trip, judged, index) for index in range(len(judged))]
     final = _matching(diagnose(trip, judged, catches=caught), set(met))
     if final is None:
-        return Outcome(restriction, UNDECIDED, math.nan, 0, None)
+        return Outcome(restriction, UNDECIDED, math.nan, 0, None, strokes_met=len(met))
     error = min((abs(c.depth_m - restriction.depth_m) for c in final.candidates), default=math.nan)
     right = fixed = None
     wanted = final.kind == restriction.kind, restriction.kind in FIXED_KINDS
@@ -267,7 +269,7 @@ def outcome(trip: Trip, forecasts: list[PullForecast], restriction: Restriction,
             right = count
         if fixed is None and wanted[1] and early.pattern == "fixed in the hole" and len(early.catches) >= 2:
             fixed = count
-    return Outcome(restriction, final.kind, error, len(final.candidates), right, fixed)
+    return Outcome(restriction, final.kind, error, len(final.candidates), right, fixed, len(met))
 
 
 @dataclass(frozen=True)
@@ -297,6 +299,14 @@ class DiagnosisScore:
     @property
     def false_per_100(self) -> float:
         return 100.0 * self.false_strokes / self.strokes if self.strokes else math.nan
+
+    def fixed_by_second(self, met_twice: bool = True) -> tuple[float, int]:
+        """The share (%) of the restrictions fixed in the hole said so by the second stroke that
+        meets them, and how many it is of: with ``met_twice`` of those that two strokes or more
+        meet (one met by a single stroke has no second to be told by), else of all."""
+        fixed = [o for o in self.outcomes if o.restriction.kind in FIXED_KINDS and (o.strokes_met >= 2 or not met_twice)]
+        told = [o.strokes_to_fixed is not None and o.strokes_to_fixed <= 2 for o in fixed]
+        return (100.0 * float(np.mean(told)) if told else math.nan), len(fixed)
 
 
 def false_diagnoses(trip: Trip, forecasts: list[PullForecast]) -> int:

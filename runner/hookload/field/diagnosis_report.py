@@ -184,10 +184,8 @@ FIELD_INJECTIONS = 5   # injections a kind and trip in the field report (benchma
 def field_section(rows: list[tuple[Trip, object, FrictionTrend]]) -> list[str]:
     """The Markdown of the field report's diagnosis part: per trip (its :class:`DiagnosisScore`
     and friction trend) the kind named right on injected restrictions, the nearest candidate
-    depth within its target, the restrictions said fixed in the hole by the second stroke, the
-    false diagnoses and the trend alarm on the log as it is."""
-    from .diagnosis import FIXED_KINDS
-
+    depth within its target, the restrictions said fixed in the hole by the second stroke (of
+    those two strokes or more meet), the false diagnoses and the trend alarm on the log as it is."""
     lines = ["## Diagnosis: where restrictions sit and what they are", "",
              f"`hookload diagnose` on each trip: {FIELD_INJECTIONS} restrictions of each kind the trip can have, "
              "of 100 kN over 2-3 log samples, injected one at a time at random (fixed seed; "
@@ -196,18 +194,16 @@ def field_section(rows: list[tuple[Trip, object, FrictionTrend]]) -> list[str]:
              "candidate nearest the truth (joints of one length repeat the candidates a joint apart); then the log "
              "as it is. `benchmarks/diagnosis.py` measures the same with 20 a kind "
              "(`docs/benchmarks/diagnosis.txt`).", "",
-             "| trip | strokes | injected | kind right | depth within target | fixed in the hole by the 2nd stroke "
+             "| trip | strokes | injected | kind right | depth within target | fixed in the hole by the 2nd stroke (of those two meet) "
              "| false diagnoses per 100 strokes | friction trend alarm |", "|---|---|---|---|---|---|---|---|"]
     for trip, scored, trend in rows:
         target = depth_target_m(trip)
         errors = scored.depth_errors()
-        fixed = [o for o in scored.outcomes if o.restriction.kind in FIXED_KINDS]
-        second = 100.0 * float(np.mean([o.strokes_to_fixed is not None and o.strokes_to_fixed <= 2 for o in fixed])) \
-            if fixed else math.nan
+        second, twice = scored.fixed_by_second()
         within = 100.0 * float(np.mean(errors <= target)) if errors.size else math.nan
         alarm = "none" if trend.alarm is None else f"pull {trend.alarm}"
         lines.append(f"| {trip.name} | {scored.strokes} | {len(scored.outcomes)} | {scored.right_percent:.0f} % | "
-                     f"{within:.0f} % (of {errors.size}, {target:.1f} m) | {second:.0f} % | "
+                     f"{within:.0f} % (of {errors.size}, {target:.1f} m) | {second:.0f} % (of {twice}) | "
                      f"{scored.false_per_100:.1f} | {alarm} |")
     return [*lines, ""]
 
