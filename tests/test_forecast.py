@@ -278,6 +278,7 @@ def test_a_log_whose_every_stroke_is_left_out_says_why(tmp_path, capsys):
 
 def test_physics_candidates_change_what_they_name():
     from hookload.field.candidates import CANDIDATES
+    from hookload.field.drawworks import efficiency_from_empty_block, empty_block
     from hookload_physics.drawworks import DEADLINE
 
     trip = load_trip(TRIPS / "F-4_stands.toml")
@@ -288,6 +289,15 @@ def test_physics_candidates_change_what_they_name():
     assert deadline.hook_load_sensor == DEADLINE and deadline.sheave_efficiency == 1.0
     assert by_name["one sheave efficiency for the rig"].applied(trip, 0.99).sheave_efficiency == 0.99
     assert by_name["as shipped"].applied(trip, 0.99) == trip
+    sheaves = by_name["drill line for the rig, the sheaves read with it"]
+    assert sheaves.applied(trip, 0.99) == trip   # no rig line known: the trip's own efficiency
+    lined = sheaves.applied(trip, 0.99, rig_line=-673.0).sheave_efficiency
+    block = empty_block(trip)
+    at_height = dataclasses.replace(block, at_rest_N=block.at_rest_N
+                                    - 673.0 * (block.descending_height_m - block.at_rest_height_m))
+    assert lined == pytest.approx(efficiency_from_empty_block(at_height, trip.number_of_lines, trip.hook_load_sensor),
+                                  abs=1e-8)
+    assert abs(lined - trip.sheave_efficiency) > 1e-3   # F-4_stands descends 14 m above where it rests
     drift = by_name["drill-line drift"].reading(trip)
     assert drift.drift_N_per_m != 0.0 and not drift.tare and by_name["tare at each connection"].reading(trip).tare
     tripin = load_trip(TRIPS / "F-4_tripin.toml")

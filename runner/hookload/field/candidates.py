@@ -6,7 +6,7 @@ without it.  The in-sample fit does not decide.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
@@ -33,6 +33,7 @@ class Candidate:
     deadline: bool = False
     drift: bool = False
     rig_line: bool = False   # the rig's drill-line drift (:func:`rig_line_drift`) added at each sample
+    line_sheaves: bool = False   # ... and taken out of the empty block's ratios the sheave efficiency is read off
     window_tare: bool = False
     tare: bool = False
     rig_efficiency: bool = False
@@ -42,14 +43,22 @@ class Candidate:
     ends: bool = True   # the strokes' ends read as the logger reads them (:mod:`stroke_ends`)
     fills: bool = True   # the strings' bores filled as the trip files say ([string] fills, :mod:`string_fill`)
 
-    def applied(self, trip: Trip, rig_efficiency: float, by_direction: tuple[float, float] = (math.nan, math.nan)
-                ) -> Trip:
+    def applied(self, trip: Trip, rig_efficiency: float, by_direction: tuple[float, float] = (math.nan, math.nan),
+                rig_line: float = math.nan) -> Trip:
         """The trip with the candidate's physics; ``rig_efficiency``: the one sheave efficiency of
         the rig (the median of its trips' efficiencies read off their empty blocks);
         ``by_direction``: the rig's efficiencies read off its hoisted and its descending empty
-        blocks (:func:`rig_efficiencies`)."""
+        blocks (:func:`rig_efficiencies`); ``rig_line``: the rig's drill-line drift (N/m,
+        :func:`rig_line_drift`), with which the sheave efficiency is read off the trip's empty block
+        where the candidate says so (a trip whose empty block reads no efficiency so keeps its own)."""
         if self.rig_efficiency:
             trip = replace(trip, sheave_efficiency=rig_efficiency)
+        if self.line_sheaves and math.isfinite(rig_line):
+            try:
+                trip = replace(trip, sheave_efficiency=efficiency_from_empty_block(
+                    empty_block(trip), trip.number_of_lines, trip.hook_load_sensor, rig_line))
+            except ValueError:
+                pass
         if self.fit_density and FLUID_DENSITY not in trip.calibrate and "cased_hole" in trip.calibrate:
             trip = replace(trip, calibrate=(*trip.calibrate, FLUID_DENSITY))
         if self.by_direction:
@@ -113,6 +122,10 @@ CANDIDATES = (
               "(the drill line's weight), added at each sample", drift=True),
     Candidate("drill line, one for the rig", "the median over the rig's trips of the drift their empty blocks "
               "parked at the floor and at the top give, added at each sample of every trip", rig_line=True),
+    Candidate("drill line for the rig, the sheaves read with it", "the rig's drill-line drift as in the row "
+              "above, and each trip's sheave efficiency read off its empty block with it: the readings at rest "
+              "taken at the moving readings' block heights, a trip out's descending ones too", rig_line=True,
+              line_sheaves=True),
     Candidate("tare for each window", "the travelling equipment read at rest in the slips over each window of "
               "the log apart (windows hours apart: the load cell's drift in time), instead of over the whole log",
               window_tare=True),
@@ -158,6 +171,7 @@ class CandidateResult:
     fitted: dict[str, dict[str, tuple[float, float]]]
     rig_line_N_per_m: float = math.nan   # the rig's drill-line drift the candidate added (N/m)
     lines_strung: int = 0
+    sheaves: dict[str, float] = field(default_factory=dict)   # each trip's sheave efficiency with the candidate
 
 
 def one_ahead_scores(forecasts: dict[str, list]) -> dict[str, float]:
@@ -175,8 +189,10 @@ def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str
     rig = float(np.median([trip.sheave_efficiency for trip, _, _ in checked]))
     directions = rig_efficiencies([trip for trip, _, _ in checked])
     line = rig_line_drift([trip for trip, _, _ in checked]) if candidate.rig_line else math.nan
+    sheaves = {}
     for trip, pulls, slips in checked:
-        changed = candidate.applied(trip, rig, directions)
+        changed = candidate.applied(trip, rig, directions, line)
+        sheaves[trip.name] = changed.sheave_efficiency
         datas[trip.path.resolve()] = prepare(changed, pulls, slips, candidate.reading(changed, line))
     forecasts = {}
     for data in datas.values():
@@ -198,7 +214,7 @@ def evaluate(candidate: Candidate, checked: list[tuple], progress: Callable[[str
     if progress:
         progress(f"candidate {candidate.name!r} measured")
     return CandidateResult(candidate, one_ahead_scores(forecasts), cross, fitted, line,
-                           int(np.median([trip.number_of_lines for trip, _, _ in checked])))
+                           int(np.median([trip.number_of_lines for trip, _, _ in checked])), sheaves)
 
 
 def verdict(result: CandidateResult, shipped: CandidateResult) -> str:
@@ -252,7 +268,10 @@ def section(results: list[CandidateResult]) -> list[str]:
     lines += [f"- *{r.candidate.name}*: {r.candidate.description}" + (
         f" ({r.rig_line_N_per_m / 1e3:+.3f} kN per metre of block height: the weight of "
         f"{-r.rig_line_N_per_m / GRAVITY / r.lines_strung:.2f} kg/m of drill line in each of {r.lines_strung} lines)"
-        if math.isfinite(r.rig_line_N_per_m) else "") + "." for r in results]
+        if math.isfinite(r.rig_line_N_per_m) else "") + (
+        "; the sheave efficiencies then: " + ", ".join(f"{name} {value:.5f}" for name, value in sorted(r.sheaves.items()))
+        + ", as shipped: " + ", ".join(f"{name} {value:.5f}" for name, value in sorted(results[0].sheaves.items()))
+        if r.candidate.line_sheaves and r.sheaves else "") + "." for r in results]
     sources = sorted({name for r in results for name in r.fitted})
     lines += ["", "What each trip's fit (all its pulls) gives with each candidate: where a friction factor fitted "
               "on two trips of one well differs by more than its standard errors, the difference is a load the "

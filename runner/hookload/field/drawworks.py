@@ -11,7 +11,7 @@ is the measured ratio.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from hookload_physics import drawworks
@@ -144,24 +144,30 @@ def empty_block(trip) -> EmptyBlock:
                       median_error(load[still]), median_error(load[descending]), median_error(load[hoisting]))
 
 
-def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int) -> float:
+def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int,
+                                line_drift_N_per_m: float | None = None) -> float:
     """The sheave efficiency K in [0.5, 1] at which ``sensor`` reads the empty block moving as
     the log does: from the descending reading over the reading at rest alone where the log has no
     hoisted one (a trip out; bisection on :func:`hookload_physics.drawworks.reading_gain`,
     monotone in K), else the K that fits the ratios (:meth:`EmptyBlock.ratio`, the drill line's
     drift with height taken out) best in the least-squares sense on their logarithms
-    (:func:`golden_section`).  A ratio beyond what the sensor reads for any K by less than
+    (:func:`golden_section`).  With ``line_drift_N_per_m`` (N/m: a rig's drill-line drift) every
+    ratio, a trip out's descending one too, is taken against the reading at rest at the moving
+    reading's block height with that drift.  A ratio beyond what the sensor reads for any K by less than
     RATIO_ERRORS of its standard errors (:meth:`EmptyBlock.relative_error`) is taken at the nearest
     it reads: a fast-line sensor's hoisted empty block within its sampling of its reading at rest
     shows no sheave friction the log can resolve, not another sensor.  Raises ValueError if the
     sensor reads no ratio the log shows, beyond that, for any K."""
+    if line_drift_N_per_m is not None:
+        block = replace(block, drift_N_per_m=line_drift_N_per_m)
     directions = [d for d in (-1, 1) if math.isfinite(block.ratio(d))]
     if not directions:
         raise ValueError("has no in-slips samples at rest and moving")
     ratios = {}
     for direction in directions:
         gains = sorted(drawworks.reading_gain(lines, k, float(direction), sensor) for k in (LOWEST_EFFICIENCY, 1.0))
-        ratio = block.descending_N / block.at_rest_N if directions == [-1] else block.ratio(direction)
+        raw = directions == [-1] and line_drift_N_per_m is None
+        ratio = block.descending_N / block.at_rest_N if raw else block.ratio(direction)
         error = abs(ratio) * block.relative_error(direction)
         beyond = max(gains[0] - ratio, ratio - gains[1], 0.0)
         if beyond > RATIO_ERRORS * error:
