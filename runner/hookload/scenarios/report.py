@@ -7,15 +7,11 @@ import math
 from dataclasses import fields
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from .. import atomic  # noqa: E402
-from .checks import CheckResult, not_judged, worst  # noqa: E402
+from .. import atomic
+from .checks import CheckResult, not_judged, worst
 
 TRACE_FILE, SUMMARY_FILE, PLOT_FILE = "trace.csv", "summary.json", "plot.png"
 PAGE_FILE = "index.html"
@@ -48,6 +44,17 @@ def reference_label(name: str, kind: str) -> str:
     return described if name in (kind, kind.split("_")[0]) else f"{name} ({described})"
 
 
+def _pyplot():
+    """matplotlib's pyplot on the Agg backend, imported as a plot is drawn: a run that writes its
+    trace alone (the extra seeds of ``hookload validate``, a worker process each) does not import it."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
 def plot_figure(scenario, time: np.ndarray, signals: dict[str, np.ndarray], references: dict, status: str):
     """The figure of :func:`write_plot`, or None without a load signal; the simulated line is
     drawn over the references, so that both stay visible where they agree."""
@@ -55,7 +62,7 @@ def plot_figure(scenario, time: np.ndarray, signals: dict[str, np.ndarray], refe
     position = scenario.plot.get("position")
     if load is None or load not in signals or time.size == 0:
         return None
-    figure, load_axis = plt.subplots(figsize=(9, 4.5), dpi=100)
+    figure, load_axis = _pyplot().subplots(figsize=(9, 4.5), dpi=100)
     factor, unit = _scale(signals[load], scenario.unit(load))
     load_axis.plot(time, signals[load] * factor, color="tab:blue", linewidth=0.8, label="hook load (simulated)",
                    zorder=_SIMULATED_ON_TOP)
@@ -88,7 +95,7 @@ def write_plot(path: Path, scenario, time: np.ndarray, signals: dict[str, np.nda
     if figure is None:
         return None
     atomic.write_with(path, lambda temporary: figure.savefig(temporary, format="png"))
-    plt.close(figure)
+    _pyplot().close(figure)
     return path
 
 
