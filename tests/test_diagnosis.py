@@ -479,3 +479,22 @@ def test_fixed_by_the_second_stroke_is_counted_over_the_restrictions_a_second_st
     scored = injections.DiagnosisScore("trip", outcomes, 0, 10)
     assert scored.fixed_by_second() == (50.0, 2)
     assert scored.fixed_by_second(met_twice=False) == (pytest.approx(100.0 / 3.0), 3)
+
+
+def test_meetings_below_the_flag_support_a_flagged_catch_and_alone_make_no_group(f9_tubing):
+    """Two meetings below the flag a joint apart share their candidate depths as two catches would,
+    yet make no group; one flagged catch with them makes one group of all three."""
+    from hookload.field.diagnosis import Catch, _fixed_groups
+
+    trip, forecasts = f9_tubing
+    joint = trip.string[-1].joint_length_m
+
+    def catch(index: int, flagged: bool) -> Catch:
+        bit = 300.0 - joint * index
+        return Catch(index, index + 1, 1, (10 * index,), 80e3, 50e3, bit, bit + 0.2, 5.0, 60.0, False, False, 0.0,
+                     flagged)
+
+    elements = string_elements(trip)
+    assert _fixed_groups(trip, forecasts, 0, [catch(0, False), catch(1, False)], elements) == []
+    [group] = _fixed_groups(trip, forecasts, 0, [catch(0, False), catch(1, False), catch(2, True)], elements)
+    assert len(group.catches) == 3 and group.candidates

@@ -160,7 +160,6 @@ class Catch:
     rank_with_travel: float
     flagged: bool = True
 
-
     @property
     def bit_depth_m(self) -> float:
         return 0.5 * (self.bit_low_m + self.bit_high_m)
@@ -625,7 +624,7 @@ def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches:
         intervals = [candidates_of(c, elements) for c in left]
         points = np.array(sorted({round(k.depth_m, 3) for ks in intervals for k in ks}))
         if points.size == 0:
-            groups += [Group("fixed in the hole", [c], ks) for c, ks in zip(left, intervals)]
+            groups += [Group("fixed in the hole", [c], ks) for c, ks in zip(left, intervals) if c.flagged]
             continue
         support = np.zeros((points.size, len(left)), dtype=bool)
         narrowest = np.full(points.size, np.inf)
@@ -757,10 +756,10 @@ def diagnose(trip: Trip, forecasts: list[PullForecast], upto: int | None = None,
         moving = [c for c in group.catches if not c.breakout]
         if len(group.catches) >= 2 and moving:
             groups.append(group)
-        elif moving:
+        elif any(c.flagged for c in moving):
             groups.append(Group("fixed in the hole", moving, group.candidates))
         else:
-            breakout.catches += group.catches
+            breakout.catches += [c for c in group.catches if c.flagged]
     runs: list[Group] = []
     for catch in sorted(breakout.catches, key=lambda c: c.index):   # breakouts of strokes close together
         if runs and catch.index - runs[-1].catches[-1].index <= DRAG_GAP_STROKES:
