@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 import textwrap
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -151,3 +152,21 @@ def test_folders_left_by_a_killed_run_are_removed_by_the_next_one(built_fmus, tm
         assert sorted(path.name for path in out.iterdir()) == [".hookload.lock", ".index.html.k1ll.part", "case",
                                                                report.PAGE_FILE]
         (out / ".case.k2ll.part").mkdir()
+
+
+def test_the_trace_is_written_as_pandas_writes_it_to_nine_digits(tmp_path):
+    """The trace CSV, written without pandas (a worker that writes a trace alone does not import
+    it), is byte for byte what ``DataFrame.to_csv(float_format="%.9g")`` writes, unrecorded values
+    (NaN) left empty; a value changed in its ninth digit is written otherwise."""
+    import pandas as pd
+
+    scenario = SimpleNamespace(column=lambda signal: signal.replace(".", "_") + "_N")
+    time = np.array([0.0, 0.001, 1e-7, 123456.789012])
+    signals = {"hookload.hook_load": np.array([-0.0, np.nan, 1.23456789012e-5, 9.87654321e21]),
+               "block.force": np.array([1.0, 2.5, np.inf, -3.0])}
+    written = report.write_trace(tmp_path / "trace.csv", scenario, time, signals)
+    columns = {"time_s": time, **{scenario.column(name): values for name, values in signals.items()}}
+    pd.DataFrame(columns).to_csv(tmp_path / "pandas.csv", index=False, float_format="%.9g", lineterminator="\n")
+    assert written.read_bytes() == (tmp_path / "pandas.csv").read_bytes()
+    signals["block.force"][1] = 2.50000001
+    assert report.write_trace(tmp_path / "moved.csv", scenario, time, signals).read_bytes() != written.read_bytes()

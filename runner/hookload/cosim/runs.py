@@ -178,7 +178,9 @@ def _worker(connection, task_json: str) -> None:
     try:
         interrupts.taken()
         parsed = parse(task["path"], task["overrides"])
-        scenario = resolve(parsed, {name: Path(p) for name, p in task["fmu_paths"].items()})
+        # a trace alone compares with nothing: its command read the references as it resolved the scenario
+        scenario = resolve(parsed, {name: Path(p) for name, p in task["fmu_paths"].items()},
+                           read_references=task["action"] != "trace")
 
         def report_progress(now: float) -> None:
             send({"progress": now - scenario.start_time})

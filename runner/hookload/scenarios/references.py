@@ -22,13 +22,16 @@ import platform
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from .. import atomic
 from ..paths import display_path
 from .units import UnitError, conversion_factor, unit_from_header
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 HEADER_PREFIX = "#"
 REGRESSION_TITLE = "regression reference"
@@ -50,6 +53,8 @@ class ReferenceTrace:
 
 
 def _read_csv(path: Path) -> pd.DataFrame:
+    import pandas as pd   # imported where a reference is read: a worker that writes a trace alone does not
+
     try:
         return pd.read_csv(path, comment=HEADER_PREFIX)
     except FileNotFoundError:
@@ -108,6 +113,8 @@ def trace_problems(config: dict, unit_of) -> list[tuple[tuple, str]]:
 
 def _data_problems(path: Path, columns: list[str], time_column: str) -> list[tuple[tuple, str]]:
     """Problems of a reference CSV's rows: every value of ``columns`` a number, time increasing."""
+    import pandas as pd
+
     try:
         table = _read_csv(path)
     except ReferenceUnavailable as error:
@@ -276,6 +283,8 @@ def header_lines(scenario, reference_scenario, name: str, versions: dict) -> lis
 
 def write_regression(path: Path, header: list[str], columns: dict[str, np.ndarray]) -> Path:
     """Write a regression CSV atomically: comment header, then ``time_s`` and the signals."""
+    import pandas as pd
+
     table = pd.DataFrame(columns)
 
     def writer(temporary: Path) -> None:

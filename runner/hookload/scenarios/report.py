@@ -1,6 +1,7 @@
 """Outputs of a run: trace CSV, JSON summary, plot in the thesis's style, and the batch's table and page."""
 from __future__ import annotations
 
+import csv
 import html
 import json
 import math
@@ -8,7 +9,6 @@ from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from .. import atomic
 from .checks import CheckResult, not_judged, worst
@@ -25,11 +25,18 @@ _SIMULATED_ON_TOP = 3     # matplotlib zorder: lines default to 2
 
 
 def write_trace(path: Path, scenario, time: np.ndarray, signals: dict[str, np.ndarray]) -> Path:
-    """The recorded trace as CSV: ``time_s`` and one column per signal, unit in the name."""
+    """The recorded trace as CSV: ``time_s`` and one column per signal, unit in the name; each
+    value to nine significant digits (``%.9g``), an unrecorded one (NaN) left empty."""
     columns = {"time_s": time, **{scenario.column(signal): values for signal, values in signals.items()}}
-    table = pd.DataFrame(columns)
-    return atomic.write_with(path, lambda temporary: table.to_csv(temporary, index=False, float_format="%.9g",
-                                                                  lineterminator="\n"))
+    table = np.column_stack([np.asarray(values, dtype=float) for values in columns.values()])
+
+    def writer(temporary: Path) -> None:
+        with temporary.open("w", encoding="utf-8", newline="") as handle:
+            csv.writer(handle, lineterminator="\n").writerow(columns)
+            handle.writelines(",".join("" if value != value else "%.9g" % value for value in row) + "\n"
+                              for row in table.tolist())
+
+    return atomic.write_with(path, writer)
 
 
 def _scale(values: np.ndarray, unit: str) -> tuple[float, str]:

@@ -238,7 +238,8 @@ def _unit_of(components: dict, signal: str) -> str:
     return variable.unit if variable else ""
 
 
-def _check_references(checker: _Checker, data: dict, components: dict) -> None:
+def _check_references(checker: _Checker, data: dict, components: dict, read_files: bool = True) -> None:
+    """The references' tables checked; with ``read_files`` their files' rows too."""
     for name, reference in data.get("references", {}).items():
         path = ("references", name)
         kind = reference.get("kind")
@@ -248,7 +249,7 @@ def _check_references(checker: _Checker, data: dict, components: dict) -> None:
         needs_file = kind in ("regression", "trace")
         if needs_file and "file" not in reference:
             checker.problem(path, "has no file; accepted: file = 'path/to/trace.csv'")
-        if kind == "regression" and "file" in reference:
+        if kind == "regression" and "file" in reference and read_files:
             for key, message in regression_problems(reference):
                 checker.problem(path + key, message)
         if kind == "trace" and "file" in reference:
@@ -256,7 +257,7 @@ def _check_references(checker: _Checker, data: dict, components: dict) -> None:
                 what = "is not a file" if Path(reference["file"]).exists() else "does not exist"
                 checker.problem(path + ("file",), f"{display_path(Path(reference['file']))} {what}; "
                                 "accepted: a CSV file, its path relative to the file that names it")
-            elif all(signal.split(".", 1)[0] in components for signal in reference.get("columns", {})):
+            elif read_files and all(signal.split(".", 1)[0] in components for signal in reference.get("columns", {})):
                 for key, message in trace_problems(reference, functools.partial(_unit_of, components)):
                     checker.problem(path + key, message)
         for index, signal in enumerate(reference.get("signals", [])):
@@ -341,7 +342,8 @@ def _recorded(data: dict) -> list[str]:
     return signals
 
 
-def _build(document: Document, name: str, path: Path, fmu_paths: dict[str, Path]) -> Scenario:
+def _build(document: Document, name: str, path: Path, fmu_paths: dict[str, Path], read_references: bool = True
+           ) -> Scenario:
     data = document.data
     checker = _Checker(document)
     components = {}
@@ -365,7 +367,7 @@ def _build(document: Document, name: str, path: Path, fmu_paths: dict[str, Path]
         if key != "title":
             _signal_variable(checker, components, ("plot", key), signal, _ANY)
     start, stop, step, interval = _check_simulation(checker, data["simulation"])
-    _check_references(checker, data, components)
+    _check_references(checker, data, components, read_references)
     _check_checks(checker, data, components)
     if checker.lines:
         raise ScenarioError(checker.lines)
@@ -384,7 +386,9 @@ def _written_stop_time(document: Document, stop: float) -> float:
     return float(written) if isinstance(written, (int, float)) and not isinstance(written, bool) else stop
 
 
-def resolve(parsed: ParsedScenario, fmu_paths: dict[str, Path]) -> Scenario:
+def resolve(parsed: ParsedScenario, fmu_paths: dict[str, Path], read_references: bool = True) -> Scenario:
     """Check a parsed scenario against its FMUs' model descriptions and return it ready to run;
-    ``fmu_paths`` maps the project's model names to their built FMU files."""
-    return _build(parsed.document, parsed.name, parsed.path, fmu_paths)
+    ``fmu_paths`` maps the project's model names to their built FMU files.  Without
+    ``read_references`` the reference files' rows are not read (a run that writes its trace alone,
+    of a scenario its command resolved with them already)."""
+    return _build(parsed.document, parsed.name, parsed.path, fmu_paths, read_references)
