@@ -4,7 +4,8 @@ imports the modules of its task first; ``hookload validate`` starts about 200 of
 which write a trace alone (the extra seeds and damping variants of the 18 tests).
 
 Timed against an earlier revision in the same run (``--baseline``, by default the parent of the
-commit that imports matplotlib as a plot is drawn rather than with the run's outputs), its
+commit that imports matplotlib as a plot is drawn rather than with the run's outputs, before a
+trace-only worker stopped importing pandas too), its
 ``runner/`` and ``fmu_src/`` taken with ``git archive`` and run from there as
 ``benchmarks/waits.py`` does (``PYTHONPATH``; byte code written, an untimed first run each):
 
