@@ -21,6 +21,10 @@ ROOT = Path(__file__).resolve().parents[1]
 F4 = ROOT / "scenarios" / "trips" / "F-4.toml"
 ARTEFACTS = ROOT / "build" / "test-artefacts"
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+# Guards against a hang, not limits on speed: on a machine busy with other work Chromium took over
+# 30 s to draw the page's first plot, and the monitor's server over 5 s to answer.
+PAGE_WAIT_MS = 180_000
+REQUEST_TIMEOUT_S = 60
 
 
 def _hookload(*arguments: str, **options) -> subprocess.Popen:
@@ -56,9 +60,10 @@ def _browser_page(playwright, url: str, **options):
     """``url`` loaded in headless Chromium (Playwright's page; ``options`` for ``new_page``), the
     browser closed after."""
     with playwright.sync_playwright() as driver:
-        browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"], timeout=PAGE_WAIT_MS)
         try:
             page = browser.new_page(**options)
+            page.set_default_timeout(PAGE_WAIT_MS)
             page.goto(url)
             yield page
         finally:
@@ -79,12 +84,12 @@ def _replayed(monitor: subprocess.Popen) -> tuple[str, dict]:
 
 
 def _state(url: str) -> dict:
-    with urllib.request.urlopen(url + "state", timeout=5) as response:
+    with urllib.request.urlopen(url + "state", timeout=REQUEST_TIMEOUT_S) as response:
         return json.loads(response.read())
 
 
 def _page(url: str) -> str:
-    with urllib.request.urlopen(url, timeout=5) as response:
+    with urllib.request.urlopen(url, timeout=REQUEST_TIMEOUT_S) as response:
         return response.read().decode()
 
 
@@ -117,9 +122,9 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after
         assert [m["kind"] for m in state["moves"] if m["start_s"] <= highest <= m["end_s"]] == ["hanging, block still"]
         assert "in slips" in {move["kind"] for move in state["moves"]}
         with _browser_page(playwright, url, viewport={"width": 1400, "height": 1000}) as page:
-            page.wait_for_selector("#connection.over", timeout=30000)
-            page.wait_for_selector("#broomstick .main-svg", timeout=30000)
-            page.wait_for_selector("#alarms tbody tr.alarm", timeout=30000)
+            page.wait_for_selector("#connection.over", timeout=PAGE_WAIT_MS)
+            page.wait_for_selector("#broomstick .main-svg", timeout=PAGE_WAIT_MS)
+            page.wait_for_selector("#alarms tbody tr.alarm", timeout=PAGE_WAIT_MS)
             assert "overpull on pull 20" in page.inner_text("#alarms tbody")
             points = page.locator("#broomstick .scatterlayer .trace").nth(-2).locator(".point")
             assert points.count() == 41
@@ -128,7 +133,7 @@ def test_the_page_shows_the_broomstick_and_the_overpull_alarm_and_stays_up_after
             assert "out-of-slips level" in page.inner_text("#setup")
             assert page.locator("#trace .shapelayer path").count() > 0, "no move shaded on the hook-load trace"
             # the friction factor per pull, against depth and time, and no trend alarm on F-4 as it is
-            page.wait_for_selector("#friction .main-svg", timeout=30000)
+            page.wait_for_selector("#friction .main-svg", timeout=PAGE_WAIT_MS)
             assert _friction_points(page) == [41, 41]
             assert state["friction"]["alarm_pull"] is None and page.locator("#friction-alarm").is_hidden()
             fitted = state["factors"][0]
@@ -174,8 +179,8 @@ def test_the_page_marks_the_hole_depth_of_a_named_restriction_on_the_broomstick(
         [named] = [e for e in state["events"] if e.get("alarm") == "restriction"]
         assert named["kind"] == "ledge" and named["depth_m"] is not None
         with _browser_page(playwright, url, viewport={"width": 1400, "height": 1000}) as page:
-            page.wait_for_selector("#connection.over", timeout=30000)
-            page.wait_for_selector("#broomstick .main-svg", timeout=30000)
+            page.wait_for_selector("#connection.over", timeout=PAGE_WAIT_MS)
+            page.wait_for_selector("#broomstick .main-svg", timeout=PAGE_WAIT_MS)
             mark = page.locator("#broomstick .annotation-text")
             assert mark.count() == 1 and mark.text_content() == f"likely ledge, {named['depth_m']:.1f} m MD"
             assert page.locator("#broomstick .shapelayer path").count() == 1
@@ -213,15 +218,15 @@ def test_the_page_draws_the_friction_trend_as_pulls_arrive_and_its_alarm_when_th
         first = len(state["pulls"])
         assert 6 < first < 41 and len(state["friction"]["pulls"]) == first
         with _browser_page(playwright, url, viewport={"width": 1400, "height": 1000}) as page:
-            page.wait_for_selector("#friction .main-svg", timeout=30000)
+            page.wait_for_selector("#friction .main-svg", timeout=PAGE_WAIT_MS)
             assert _friction_points(page) == [first, first]
             with log.open("a") as handle:
                 handle.write("".join(lines[half:]))
             page.wait_for_function("() => document.querySelector('#friction .subplot.xy .scatterlayer .trace')"
-                                   ".querySelectorAll('.point').length === 41", timeout=180000)
+                                   ".querySelectorAll('.point').length === 41", timeout=PAGE_WAIT_MS)
             state = _state_when(url, lambda s: len(s["pulls"]) == 41)
             page.wait_for_function(f"() => Number(document.body.dataset.version) >= {state['version']}",
-                                   timeout=30000)
+                                   timeout=PAGE_WAIT_MS)
             trend = state["friction"]
             [raised] = [e for e in state["events"] if e.get("alarm") == "friction_trend"]
             assert 0 <= raised["pull"] - data.pulls[6].number <= 2, raised["message"]
@@ -284,12 +289,12 @@ def test_a_page_without_alarms_says_so_and_a_stopped_monitor_is_told_apart_from_
     serving.start()
     try:
         with _browser_page(playwright, f"http://127.0.0.1:{sock.getsockname()[1]}/") as page:
-            page.wait_for_selector("#connection.over", timeout=30000)
+            page.wait_for_selector("#connection.over", timeout=PAGE_WAIT_MS)
             assert page.inner_text("#alarms tbody").strip() == "no alarms"
             assert "none needed" in page.inner_text("#setup")
             page_server.should_exit = True
             serving.join(30)
-            page.wait_for_selector("#connection.stopped", timeout=30000)
+            page.wait_for_selector("#connection.stopped", timeout=PAGE_WAIT_MS)
             assert "final state" in page.inner_text("#connection")
     finally:
         page_server.should_exit = True
