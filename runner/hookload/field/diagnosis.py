@@ -76,7 +76,7 @@ import numpy as np
 
 from .flags import FLAG_SIGMA, highest_stretch, overpull_statistic, window_samples
 from .forecast import FIRST_SCORED_PULL, PullForecast
-from .pulls import DOWN, UP, bit_depths_along, in_slips, out_of_slips_level
+from .pulls import DOWN, UP, bit_depths_along, in_slips, out_of_slips_level, travel_along, true_runs
 from .trip import DEFAULT_JOINT_LENGTH, Trip
 from .wellbore import section_at
 
@@ -292,26 +292,34 @@ def catches_of(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Ca
     stretch = slice(first, first + max(length, 1))
     if not above[stretch].any():
         above[first + int(np.argmax(residual[stretch]))] = True
-    block = trip.log.channels["block_position"]
-    start_height = block[max(pull.start - 1, 0)]
-    travel = sign * (block[c.moving] - start_height)
+    travel = travel_along(trip, pull, c.moving)
     rank = _spearman(travel[1:], residual[1:]) if raised else _spearman(travel, residual)
-    edges = np.diff(np.concatenate([[0], above.astype(np.int8), [0]]))
-    runs = list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))
     peak = first + int(np.argmax(residual[stretch]))
-    runs = [(low, high) for low, high in runs if low <= peak <= high or high - low + 1 >= MIN_CATCH_SAMPLES
+    runs = [(low, high) for low, high in true_runs(above)
+            if low <= peak <= high or high - low + 1 >= MIN_CATCH_SAMPLES
             and _stands_out(residual[low:high + 1] - offset, forecast.scatter_N)]
     rest = rest_before(trip, forecasts, index)
-    found = []
-    for low, high in runs:
-        onset = int(c.moving[low])
-        previous = onset - 1 if onset > 0 and np.isfinite(block[onset - 1]) else onset
-        depths = tuple(float(d) for d in bit_depths_along(trip, pull, np.array([onset, previous])))
-        found.append(Catch(index, pull.number, sign, tuple(int(i) for i in c.moving[low:high + 1]),
-                           float(np.max(residual[low:high + 1]) - offset), limit, min(depths), max(depths),
-                           float(travel[low]), rest, bool(low < BREAKOUT_SAMPLES and high < residual.size - 1),
-                           bool(whole), rank))
-    return found
+    return [Catch(index, pull.number, sign, tuple(int(i) for i in c.moving[low:high + 1]),
+                  float(np.max(residual[low:high + 1]) - offset), limit,
+                  *_met_between(trip, pull, int(c.moving[low])), float(travel[low]), rest,
+                  bool(low < BREAKOUT_SAMPLES and high < residual.size - 1), bool(whole), rank)
+            for low, high in runs]
+
+
+def _met_between(trip: Trip, pull, onset: int) -> tuple[float, float]:
+    """The bit depths (m MD, the shallower first) between which an element that is caught at
+    log sample ``onset`` of ``pull`` met the restriction: that sample's and the one before it's
+    (the onset's alone where the sample before has no block position)."""
+    block = trip.log.channels["block_position"]
+    previous = onset - 1 if onset > 0 and np.isfinite(block[onset - 1]) else onset
+    depths = bit_depths_along(trip, pull, np.array([onset, previous]))
+    return float(depths.min()), float(depths.max())
+
+
+def _clean_level(residual: np.ndarray, scatter: float) -> float:
+    """A stroke's clean level (N): the lower quartile of its residual plus QUARTILE_GAP x
+    ``scatter``, where the median of a Gaussian scatter lies (:func:`_crossed_uncaught`)."""
+    return float(np.percentile(residual, 25.0)) + QUARTILE_GAP * scatter
 
 
 def standing_out(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Catch]:
@@ -332,22 +340,15 @@ def standing_out(trip: Trip, forecasts: list[PullForecast], index: int) -> list[
         return []
     residual, _ = moving_residual(trip, forecast)
     scatter = forecast.scatter_N[0]
-    excess = residual - (np.percentile(residual, 25.0) + QUARTILE_GAP * scatter)
+    excess = residual - _clean_level(residual, scatter)
     above = excess >= FLAG_SIGMA * scatter
     above[:BREAKOUT_SAMPLES] = False
-    edges = np.diff(np.concatenate([[0], above.astype(np.int8), [0]]))
-    block = trip.log.channels["block_position"]
-    travel = pull.direction * (block[c.moving] - block[max(pull.start - 1, 0)])
+    travel = travel_along(trip, pull, c.moving)
     rest = rest_before(trip, forecasts, index)
-    found = []
-    for low, high in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1):
-        onset = int(c.moving[low])
-        previous = onset - 1 if onset > 0 and np.isfinite(block[onset - 1]) else onset
-        depths = tuple(float(d) for d in bit_depths_along(trip, pull, np.array([onset, previous])))
-        found.append(Catch(index, pull.number, pull.direction, tuple(int(i) for i in c.moving[low:high + 1]),
-                           float(np.max(excess[low:high + 1])), FLAG_SIGMA * scatter, min(depths), max(depths),
-                           float(travel[low]), rest, False, False, 0.0, False))
-    return found
+    return [Catch(index, pull.number, pull.direction, tuple(int(i) for i in c.moving[low:high + 1]),
+                  float(np.max(excess[low:high + 1])), FLAG_SIGMA * scatter,
+                  *_met_between(trip, pull, int(c.moving[low])), float(travel[low]), rest, False, False, 0.0, False)
+            for low, high in true_runs(above)]
 
 
 def stroke_catches(trip: Trip, forecasts: list[PullForecast], index: int) -> list[Catch]:
@@ -478,7 +479,7 @@ def _crossed_uncaught(trip: Trip, forecasts: list[PullForecast], upto: int, dept
             continue
         depth = bit_depths_along(trip, forecast.pull, c.moving)
         residual = direction * (c.measured_moving - c.predicted_moving)
-        clean = np.percentile(residual, 25.0) + QUARTILE_GAP * forecast.scatter_N[0]
+        clean = _clean_level(residual, forecast.scatter_N[0])
         quiet = residual - clean < 0.5 * FLAG_SIGMA * forecast.scatter_N[0]
         quiet = quiet & np.append(quiet[1:], True)
         # the first moving sample at which each element has reached each candidate depth: met
@@ -642,7 +643,8 @@ def _fixed_groups(trip: Trip, forecasts: list[PullForecast], upto: int, catches:
         support[support.sum(axis=1) < 2] = False
         free = np.ones(len(left), dtype=bool)
         while True:
-            counts = np.where((support & (free & flagged)[None, :]).any(axis=1), (support & free[None, :]).sum(axis=1), 0)
+            with_flagged = (support & (free & flagged)[None, :]).any(axis=1)
+            counts = np.where(with_flagged, (support & free[None, :]).sum(axis=1), 0)
             best = int(np.argmax(counts))
             if counts[best] < 2:
                 break

@@ -39,7 +39,7 @@ import numpy as np
 from .diagnosis import DEVIATED_DEG, FIXED_KINDS, KINDS, UNDECIDED, Diagnosis, deviated_below, \
     diagnose, dogleg_severity, key_seat_possible, rest_before, stroke_catches, string_elements, DOGLEG_DEG_PER_30M
 from .forecast import FIRST_SCORED_PULL, PullForecast, judged_on
-from .pulls import UP, bit_depths_along, block_velocity
+from .pulls import UP, bit_depths_along, block_velocity, travel_along
 from .trip import Trip
 from .wellbore import section_at
 
@@ -113,7 +113,6 @@ def signature(trip: Trip, forecasts: list[PullForecast], restriction: Restrictio
     moving samples; positive: more load on the hook)."""
     if restriction.kind not in KINDS:
         raise InjectionError(f"kind {restriction.kind!r}: accepted: {', '.join(KINDS)}")
-    block = trip.log.channels["block_position"]
     added: dict[int, np.ndarray] = {}
     caught = 0
     if restriction.kind in FIXED_KINDS:
@@ -146,7 +145,7 @@ def signature(trip: Trip, forecasts: list[PullForecast], restriction: Restrictio
         moving, direction = forecast.compared.moving, forecast.pull.direction
         delta = np.zeros(moving.size)
         if restriction.kind == "cuttings_bed":
-            travel = direction * (block[moving] - block[max(forecast.pull.start - 1, 0)])
+            travel = travel_along(trip, forecast.pull, moving)
             delta = restriction.size_N * np.clip(travel / max(float(travel.max()), 1e-9), 0.0, 1.0)
         else:
             delta[:restriction.span] = restriction.size_N * gel

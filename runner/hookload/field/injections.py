@@ -11,7 +11,7 @@ import numpy as np
 
 from .flags import OVERPULL_LENGTH_M
 from .forecast import FIRST_SCORED_PULL, ForecastError, PullForecast, judged_on
-from .pulls import Pull, bit_depths_along
+from .pulls import Pull, bit_depths_along, travel_along
 from .trip import Trip
 
 OVERPULL_SIZES_N = (50e3, 100e3, 150e3)   # the synthetic anomalies injected to measure the flags
@@ -34,8 +34,7 @@ class Injection:
 def injected_samples(trip: Trip, pull: Pull, travel_m: float) -> np.ndarray:
     """Positions among the pull's steady samples whose block travel lies in [travel_m,
     travel_m + OVERPULL_LENGTH_M] (the one nearest travel_m if none does)."""
-    block = trip.log.channels["block_position"]
-    travel = pull.direction * (block[pull.steady] - block[max(pull.start - 1, 0)])
+    travel = travel_along(trip, pull, pull.steady)
     inside = np.flatnonzero((travel >= travel_m) & (travel <= travel_m + OVERPULL_LENGTH_M))
     return inside if inside.size else np.array([int(np.argmin(np.abs(travel - travel_m)))])
 

@@ -107,7 +107,7 @@ def in_slips(trip: Trip, index: int, level: float | None = None) -> bool:
     return bool(load[index] <= (out_of_slips_level(trip) if level is None else level))
 
 
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+def true_runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """[start, end] index pairs of the runs of True in ``mask``."""
     edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
     return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))
@@ -176,6 +176,13 @@ def _stretches(moving: np.ndarray, direction: np.ndarray, split: bool) -> list[n
     return np.split(moving, turns)
 
 
+def travel_along(trip: Trip, pull: Pull, samples: np.ndarray) -> np.ndarray:
+    """The block's travel (m) its way into ``pull`` at the log samples ``samples``: from its
+    position at the sample before the stroke's first, up for a pull and down for a lowering."""
+    block = trip.log.channels["block_position"]
+    return pull.direction * (block[samples] - block[max(pull.start - 1, 0)])
+
+
 def bit_depths_along(trip: Trip, pull: Pull, samples: np.ndarray) -> np.ndarray:
     """The bit's depth (m MD) at the log samples ``samples`` of ``pull``: where the stroke began
     (the log's bit depth at the sample before its first, ``bit_depth_start_m``) less the block's
@@ -197,7 +204,7 @@ def all_pulls(trip: Trip) -> tuple[list[Pull], list[SlipsPeriod]]:
     clean = np.nan_to_num(velocity)
     direction = np.where(clean > trip.min_speed, UP, np.where(clean < -trip.min_speed, DOWN, 0))
     pulls = []
-    for run_start, run_end in _runs(hanging):
+    for run_start, run_end in true_runs(hanging):
         moving = run_start + np.flatnonzero(direction[run_start:run_end + 1] != 0)
         for stretch in _stretches(moving, direction, trip.lowering):
             if stretch.size == 0:
@@ -215,5 +222,5 @@ def all_pulls(trip: Trip) -> tuple[list[Pull], list[SlipsPeriod]]:
                               float(bit[first]), float(travel), float(travel / (time[last] - time[first])),
                               float(np.nanmedian(load[steady])), float(np.nanmax(load[start:end + 1])), sense))
     slips = [SlipsPeriod(start, end, float(time[start]), float(time[end]), float(np.nanmedian(load[start:end + 1])))
-             for start, end in _runs(known & ~hanging)]
+             for start, end in true_runs(known & ~hanging)]
     return pulls, slips
