@@ -57,12 +57,13 @@ LIBRARIES = {"numpy alone": "", "matplotlib.figure": "import matplotlib.figure",
 MAIN = "import sys; from hookload.cli import main; sys.exit(main(sys.argv[1:]))"
 
 
-def baseline_revision(requested: str | None) -> str | None:
-    """``requested``, or the parent of the first commit that drew the field figures without pyplot
-    (:data:`FIRST` in :data:`FIGURES`); None if there is none."""
+def baseline_revision(requested: str | None, first: str = FIRST, where: str = FIGURES) -> str | None:
+    """``requested``, or the parent of the first commit that added the text ``first`` to the file
+    ``where`` (by default the one that drew the field figures without pyplot, :data:`FIRST` in
+    :data:`FIGURES`); None if there is none."""
     if requested:
         return requested if git("rev-parse", "--verify", "--quiet", f"{requested}^{{commit}}").returncode == 0 else None
-    added = git("log", "--reverse", "--format=%H", "-S", FIRST, "--", FIGURES).stdout.decode().split()
+    added = git("log", "--reverse", "--format=%H", "-S", first, "--", where).stdout.decode().split()
     return f"{added[0]}^" if added else None
 
 

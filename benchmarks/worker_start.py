@@ -32,19 +32,11 @@ import time
 from pathlib import Path
 
 from baseline import git
-from waits import ROOT, byte_code_written, extract, run
+from waits import ROOT, baseline_revision, byte_code_written, extract, run
 
 FIRST = "def _pyplot():"   # the commit timed: pyplot imported as a plot is drawn
 REPORT = "runner/hookload/scenarios/report.py"
 TASK_IMPORTS = "import hookload.cosim.runs"
-
-
-def baseline_revision(requested: str | None) -> str | None:
-    """``requested``, or the parent of the commit that added :data:`FIRST` to :data:`REPORT`."""
-    if requested:
-        return requested if git("rev-parse", "--verify", "--quiet", f"{requested}^{{commit}}").returncode == 0 else None
-    added = git("log", "--reverse", "--format=%H", "-S", FIRST, "--", REPORT).stdout.decode().split()
-    return f"{added[0]}^" if added else None
 
 
 def worker_imports(environment: dict, repeat: int) -> float:
@@ -62,7 +54,7 @@ def main() -> None:
     parser.add_argument("--baseline", help="the git revision to compare with")
     parser.add_argument("--repeat", type=int, default=5, help="timed imports a side (best taken)")
     args = parser.parse_args()
-    revision = baseline_revision(args.baseline)
+    revision = baseline_revision(args.baseline, FIRST, REPORT)
     if revision is None:
         sys.exit("no baseline revision: name one with --baseline")
     described = git("describe", "--always", revision).stdout.decode().strip()
