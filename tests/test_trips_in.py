@@ -86,6 +86,48 @@ def test_a_hoisted_empty_block_within_its_sampling_of_rest_reads_ideal_sheaves()
     assert trip.sheave_efficiency == pytest.approx(1.0, abs=1e-6)
 
 
+def test_each_direction_of_the_empty_block_weighs_by_its_sampling():
+    """A descent read to 0.1 % and a hoist read to 2 %, the two pointing at different sheave
+    efficiencies: the efficiency both give lies at the descent's, not halfway (each ratio's
+    logarithm weighed by the inverse square of its relative standard error); the errors swapped,
+    at the hoist's."""
+    from hookload.field.drawworks import EmptyBlock, efficiency_from_descent
+    from hookload_physics.drawworks import FAST_LINE, reading_gain
+
+    rest, lines = 660e3, 12
+    descent, hoist = efficiency_from_descent(0.96, lines, FAST_LINE), 0.998
+    hoisted = reading_gain(lines, hoist, 1.0, FAST_LINE) / reading_gain(lines, hoist, 0.0, FAST_LINE)
+    block = EmptyBlock(rest, 0.96 * rest, 0.0, hoisting_N=hoisted * rest, at_rest_height_m=20.0,
+                       descending_height_m=20.0, hoisting_height_m=20.0, at_rest_se_N=1e-5 * rest,
+                       descending_se_N=1e-3 * rest, hoisting_se_N=0.02 * rest)
+    both = efficiency_from_empty_block(block, lines, FAST_LINE)
+    swapped = efficiency_from_empty_block(dataclasses.replace(block, descending_se_N=0.02 * rest,
+                                                              hoisting_se_N=1e-3 * rest), lines, FAST_LINE)
+    print(f"descent alone K = {descent:.5f}, hoist alone {hoist:.5f}: both {both:.5f}, errors swapped {swapped:.5f}")
+    assert abs(both - descent) < 0.01 * (hoist - descent)
+    assert abs(swapped - hoist) < 0.01 * (hoist - descent)
+
+
+def test_a_hoist_of_two_samples_is_not_read_and_a_later_window_with_one_is_forecast(tmp_path, capsys):
+    """F-4's window of 2016-10-05 22:05 hoists its empty block once, on two samples, one as it
+    speeds up and one as it stops (0.99 times its reading at rest, which no fast-line sensor reads
+    hoisting): a median of two has no scatter to weigh it by, so the window alone reads no sheave
+    efficiency off it, and forecast as a later window of the trip F-4_stands.toml describes (the
+    same string that morning) its loads are read with the sheaves the descending empty block of
+    both logs gives, instead of being refused."""
+    wash = ROOT / "data" / "volve" / "F-4" / "F-4_wash_20161005T2205.csv"
+    alone = load_trip(ROOT / "scenarios" / "trips" / "F-4_wash.toml")
+    assert not np.isfinite(empty_block(alone).hoisting_N)
+    code = main(["forecast", str(ROOT / "scenarios" / "trips" / "F-4_stands.toml"), "--log", str(wash),
+                 "--set", "pulls.lowering=true", "--set", "pulls.pumping=true", "--out", str(tmp_path),
+                 "--no-progress"])
+    printed = capsys.readouterr().out
+    print(printed)
+    assert code == 0
+    assert re.search(r"sheave efficiency read off both logs' empty block: [\d.]+ kN, 0\.98\d+", printed)
+    assert (tmp_path / "forecast.csv").is_file()
+
+
 def test_the_efficiency_search_finds_the_minimum_inside_and_at_a_bound():
     """The golden-section search that fits the sheave efficiency to both directions: a parabola's
     minimum at 0.73 within its tolerance, and one beyond either end of the interval at that end."""

@@ -25,6 +25,8 @@ FROM_EMPTY_BLOCK = "from_empty_block"   # the trip file's sheave_efficiency meas
 LOWEST_EFFICIENCY = 0.5
 EFFICIENCY_TOLERANCE = 1e-9   # the sheave efficiency's search stops within this
 RATIO_ERRORS = 3.0   # standard errors by which a measured ratio may lie beyond what the sensor reads
+RATIO_ERROR_FLOOR = 1e-6   # relative error added to each ratio's in its weight: readings that repeat to the last digit weigh finitely
+MOVING_SAMPLES = 3   # samples a moving reading needs to be read: a median of fewer tells nothing of its scatter
 FLOOR_M, TOP_M = 5.0, 30.0   # block heights (m) below and above which the block is parked at the floor or the top
 
 
@@ -123,7 +125,10 @@ def _at_rest(trip, in_slips: np.ndarray, velocity: np.ndarray) -> np.ndarray:
 def empty_block(trip) -> EmptyBlock:
     """The trip's in-slips samples (hook load below the out-of-slips level) read at rest,
     descending and, for a trip that lowers the string on the hook (``lowering``), hoisted, the
-    moving ones mid-stroke with the bit standing still in the slips."""
+    moving ones mid-stroke with the bit standing still in the slips; a direction with fewer than
+    :data:`MOVING_SAMPLES` such samples is not read (NaN): the median of one or two has no
+    scatter to weigh it by (F-4's window of 2016-10-05 22:05 hoists its empty block once, on two
+    samples 1.2-1.9 m/s fast, one speeding up, one stopping, 0.99 times its reading at rest)."""
     load, block = trip.log.channels["hook_load"], trip.log.channels["block_position"]
     velocity = np.nan_to_num(block_velocity(trip))
     empty = _in_slips(trip)
@@ -139,6 +144,8 @@ def empty_block(trip) -> EmptyBlock:
         in_slips = empty & (np.abs(np.nan_to_num(np.gradient(bit, trip.log.time_s), nan=np.inf)) < STILL_M_PER_S)
         hoisting = in_slips & _mid_stroke(velocity, 1)
         descending = in_slips & _mid_stroke(velocity, -1)
+    descending, hoisting = (mask if mask.sum() >= MOVING_SAMPLES else np.zeros_like(mask)
+                            for mask in (descending, hoisting))
     return EmptyBlock(_median(load[still]), _median(load[descending]), drift, _median(load[hoisting]),
                       _median(block[still]), _median(block[descending]), _median(block[hoisting]), line,
                       median_error(load[still]), median_error(load[descending]), median_error(load[hoisting]))
@@ -153,7 +160,9 @@ def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int,
     drift with height taken out) best in the least-squares sense on their logarithms
     (:func:`golden_section`).  With ``line_drift_N_per_m`` (N/m: a rig's drill-line drift) every
     ratio, a trip out's descending one too, is taken against the reading at rest at the moving
-    reading's block height with that drift.  A ratio beyond what the sensor reads for any K by less than
+    reading's block height with that drift; each ratio's logarithm weighed by the inverse square of its
+    relative standard error, so that a hoist read on a few samples does not count as much as a descent
+    read on many.  A ratio beyond what the sensor reads for any K by less than
     RATIO_ERRORS of its standard errors (:meth:`EmptyBlock.relative_error`) is taken at the nearest
     it reads: a fast-line sensor's hoisted empty block within its sampling of its reading at rest
     shows no sheave friction the log can resolve, not another sensor.  Raises ValueError if the
@@ -162,8 +171,8 @@ def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int,
         block = replace(block, drift_N_per_m=line_drift_N_per_m)
     directions = [d for d in (-1, 1) if math.isfinite(block.ratio(d))]
     if not directions:
-        raise ValueError("has no in-slips samples at rest and moving")
-    ratios = {}
+        raise ValueError(f"has no in-slips samples at rest, or fewer than {MOVING_SAMPLES} moving")
+    ratios, weights = {}, {}
     for direction in directions:
         gains = sorted(drawworks.reading_gain(lines, k, float(direction), sensor) for k in (LOWEST_EFFICIENCY, 1.0))
         raw = directions == [-1] and line_drift_N_per_m is None
@@ -176,11 +185,12 @@ def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int,
                              f"sensor reads it {gains[0]:.4f} to {gains[1]:.4f} times for sheave efficiencies "
                              f"{LOWEST_EFFICIENCY:g} to 1")
         ratios[direction] = min(max(ratio, gains[0]), gains[1])
+        weights[direction] = 1.0 / (block.relative_error(direction) ** 2 + RATIO_ERROR_FLOOR ** 2)
     if directions == [-1]:
         return efficiency_from_descent(ratios[-1], lines, sensor)
 
     def misfit(efficiency: float) -> float:
-        return sum(math.log(drawworks.reading_gain(lines, efficiency, float(d), sensor) / ratios[d]) ** 2
+        return sum(weights[d] * math.log(drawworks.reading_gain(lines, efficiency, float(d), sensor) / ratios[d]) ** 2
                    for d in directions)
     return golden_section(misfit, LOWEST_EFFICIENCY, 1.0, EFFICIENCY_TOLERANCE)
 

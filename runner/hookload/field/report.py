@@ -28,7 +28,7 @@ from ..atomic import write_with
 from . import string_fill
 from .calibration import SECTION_MASS, Calibration, calibrate, fitted_section, write_result
 from .buckling import Buckling, slack_off_buckling
-from .drawworks import EmptyBlock, empty_block, sensor_name
+from .drawworks import MOVING_SAMPLES, EmptyBlock, empty_block, sensor_name
 from .model import GRAVITY, STEEL_DENSITY
 from .outputs import BROOMSTICK_PLOT, CALIBRATION_PLOT, REPLAY_PLOT, plot_calibration, summary, write_replay
 from .pulls import LeftOut, Pull, SlipsPeriod, all_pulls, left_out
@@ -304,6 +304,11 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
                   + (", at which it reads the hoisted empty block so; the trips out of the rig read their descending "
                      "empty block 2-5 % low, more than this efficiency gives (`drawworks.py`)." if trip.efficiency_from_log
                      else ", the trip file's number, not read off this log's empty block (the trip file says why).")]
+    elif not math.isfinite(block.descending_N):
+        lines += ["", f"The empty block (string in the slips) on the log: {block.at_rest_N / 1e3:.1f} kN at rest; it "
+                  f"moves on fewer than {MOVING_SAMPLES} samples mid-stroke, too few to read the sheaves off. The "
+                  f"drawworks model reads the {sensor} with a sheave efficiency of {trip.sheave_efficiency:.5f} over "
+                  f"{trip.number_of_lines} lines, the trip file's number."]
     else:
         lines += ["", f"The empty block (string in the slips) on the log: {block.at_rest_N / 1e3:.1f} kN at rest, "
                   f"{block.descending_N / 1e3:.1f} kN descending ({percent(block.descending_N):+.1f} %). The "
