@@ -114,7 +114,9 @@ def test_a_hoist_of_two_samples_is_not_read_and_a_later_window_with_one_is_forec
     hoisting): a median of two has no scatter to weigh it by, so the window alone reads no sheave
     efficiency off it, and forecast as a later window of the trip F-4_stands.toml describes (the
     same string that morning) its loads are read with the sheaves the descending empty block of
-    both logs gives, instead of being refused."""
+    both logs gives, instead of being refused: the morning's descents read as they read alone (every
+    descending sample, whether or not the trip lowers the string), not their mid-stroke samples
+    only (0.98773 against the morning's own 0.99182)."""
     wash = ROOT / "data" / "volve" / "F-4" / "F-4_wash_20161005T2205.csv"
     alone = load_trip(ROOT / "scenarios" / "trips" / "F-4_wash.toml")
     assert not np.isfinite(empty_block(alone).hoisting_N)
@@ -124,7 +126,9 @@ def test_a_hoist_of_two_samples_is_not_read_and_a_later_window_with_one_is_forec
     printed = capsys.readouterr().out
     print(printed)
     assert code == 0
-    assert re.search(r"sheave efficiency read off both logs' empty block: [\d.]+ kN, 0\.98\d+", printed)
+    both = re.search(r"sheave efficiency read off both logs' empty block: [\d.]+ kN, ([\d.]+)", printed)
+    morning = load_trip(ROOT / "scenarios" / "trips" / "F-4_stands.toml").sheave_efficiency
+    assert both and abs(float(both.group(1)) - morning) < 0.001
     assert (tmp_path / "forecast.csv").is_file()
 
 

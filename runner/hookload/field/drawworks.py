@@ -124,8 +124,11 @@ def _at_rest(trip, in_slips: np.ndarray, velocity: np.ndarray) -> np.ndarray:
 
 def empty_block(trip) -> EmptyBlock:
     """The trip's in-slips samples (hook load below the out-of-slips level) read at rest,
-    descending and, for a trip that lowers the string on the hook (``lowering``), hoisted, the
-    moving ones mid-stroke with the bit standing still in the slips; a direction with fewer than
+    descending and, for a trip that lowers the string on the hook (``lowering``), hoisted, with the
+    bit standing still in the slips there, the hoisted ones mid-stroke; the descending ones are every
+    such sample whatever the trip, as a trip out's, so that a window's descent reads the same read
+    alone or with a later window that lowers the string (mid-stroke descents alone give the trips out
+    worse forecasts: F-7 one pull ahead 0.24 -> 1.17 %); a direction with fewer than
     :data:`MOVING_SAMPLES` such samples is not read (NaN): the median of one or two has no
     scatter to weigh it by (F-4's window of 2016-10-05 22:05 hoists its empty block once, on two
     samples 1.2-1.9 m/s fast, one speeding up, one stopping, 0.99 times its reading at rest)."""
@@ -143,7 +146,7 @@ def empty_block(trip) -> EmptyBlock:
         bit = trip.log.channels["bit_depth"]
         in_slips = empty & (np.abs(np.nan_to_num(np.gradient(bit, trip.log.time_s), nan=np.inf)) < STILL_M_PER_S)
         hoisting = in_slips & _mid_stroke(velocity, 1)
-        descending = in_slips & _mid_stroke(velocity, -1)
+        descending = in_slips & (velocity < -MOVING_M_PER_S)
     descending, hoisting = (mask if mask.sum() >= MOVING_SAMPLES else np.zeros_like(mask)
                             for mask in (descending, hoisting))
     return EmptyBlock(_median(load[still]), _median(load[descending]), drift, _median(load[hoisting]),
