@@ -667,3 +667,32 @@ def test_the_missing_load_is_weighed_against_the_tubulars_mass_tolerance(load_kN
 
     text = MissingLoad(0.1, 2.1, load_kN * 1e3, 1e3, weight_kN * 1e3).describe(False)
     assert words in text
+
+
+def test_a_stroke_left_out_for_pumping_is_measured_against_the_model_with_the_flow():
+    """F-4_stands pulls its seventh stroke pumping 1462 L/min (left out of the fit and the
+    forecasts): predicted at the fit with the logged flow (the annulus flow forces), the model
+    reads it far below the log, several times the fit's residual RMS; the same stroke with the
+    log lowered by that much reads within it, and the report's sentence says which."""
+    from hookload.field.calibration import fitted_with
+    from hookload.field.pulls import all_pulls, left_out
+    from hookload.field.report import PUMPED_RMS, pumped_strokes, pumped_words
+
+    trip = load_trip(TRIPS / "F-4_stands.toml")
+    pulls, slips = find_pulls(trip)
+    calibration = calibrate(trip, pulls, trip.calibrate, together=fitted_with(trip))
+    left = left_out(trip, all_pulls(trip)[0])
+    pumped = pumped_strokes(calibration, left, slips)
+    print(pumped_words(pumped, calibration.rms_N))
+    assert [p.number for p in pumped] == [7] and pumped[0].flow_L_per_min > 1400.0
+    assert pumped[0].error_N < -PUMPED_RMS * calibration.rms_N
+    assert "the pumps bring a load the physics does not carry" in pumped_words(pumped, calibration.rms_N)
+    stroke = next(entry.pull for entry in left if entry.pull.number == 7)
+    load = trip.log.channels["hook_load"].copy()
+    load[stroke.start:stroke.end + 1] += pumped[0].error_N
+    lowered = dataclasses.replace(trip, log=dataclasses.replace(trip.log, channels={**trip.log.channels,
+                                                                                     "hook_load": load}))
+    again = pumped_strokes(dataclasses.replace(calibration, trip=dataclasses.replace(calibration.trip,
+                                                                                        log=lowered.log)), left, slips)
+    assert abs(again[0].error_N) < calibration.rms_N
+    assert "the model's flow forces carry them" in pumped_words(again, calibration.rms_N)

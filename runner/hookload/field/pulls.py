@@ -137,16 +137,29 @@ def find_pulls(trip: Trip) -> tuple[list[Pull], list[SlipsPeriod]]:
     return [pull for pull in pulls if pull.number not in out], slips
 
 
+def peak_flow(trip: Trip, pull: Pull) -> float:
+    """The pumps' highest logged flow (m3/s) while the string moves in ``pull`` (0 without a flow
+    channel)."""
+    flow = trip.log.channels.get("flow_in")
+    return 0.0 if flow is None else float(np.nanmax(flow[pull.start:pull.end + 1], initial=0.0))
+
+
+def left_for_pumping(trip: Trip, pull: Pull) -> bool:
+    """Whether ``pull`` is left out for pumping faster than the trip keeps (``[pulls]
+    max_flow_L_per_min``, unless the trip models strokes while pumping)."""
+    return not trip.pumping and peak_flow(trip, pull) > trip.max_flow
+
+
 def left_out(trip: Trip, pulls: list[Pull]) -> list[LeftOut]:
     """The pulls of ``pulls`` (from :func:`all_pulls`) that are left out, with the reason."""
-    flow, rotation = trip.log.channels.get("flow_in"), trip.log.channels.get("rpm")
+    rotation = trip.log.channels.get("rpm")
     entries = []
     for pull in pulls:
         moving = slice(pull.start, pull.end + 1)
         if pull.number in trip.skip:
             entries.append(LeftOut(pull, trip.skip[pull.number]))
-        elif not trip.pumping and flow is not None and np.nanmax(flow[moving], initial=0.0) > trip.max_flow:
-            entries.append(LeftOut(pull, f"pumping up to {np.nanmax(flow[moving]) * 60000.0:.0f} L/min while the "
+        elif left_for_pumping(trip, pull):
+            entries.append(LeftOut(pull, f"pumping up to {peak_flow(trip, pull) * 60000.0:.0f} L/min while the "
                                          f"string moved (kept up to {trip.max_flow * 60000.0:g} L/min)"))
         elif rotation is not None and np.nanmax(rotation[moving], initial=0.0) > trip.max_rotation:
             entries.append(LeftOut(pull, f"rotating up to {np.nanmax(rotation[moving]) * 60.0:.0f} rpm while the "

@@ -31,8 +31,9 @@ from .buckling import Buckling, slack_off_buckling
 from .drawworks import MOVING_SAMPLES, EmptyBlock, empty_block, sensor_name
 from .model import GRAVITY, STEEL_DENSITY
 from .outputs import BROOMSTICK_PLOT, CALIBRATION_PLOT, REPLAY_PLOT, plot_calibration, summary, write_replay
-from .pulls import LeftOut, Pull, SlipsPeriod, all_pulls, left_out
+from .pulls import LeftOut, Pull, SlipsPeriod, all_pulls, left_for_pumping, left_out, peak_flow
 from .replay import Replay, replay
+from .scoring import compare_pull
 from .trip import Trip
 
 RMS_LIMIT_PERCENT = 2.0
@@ -69,6 +70,54 @@ class TripReport:
     buckling: Buckling | None = None
     missing_load: MissingLoad | None = None   # a fitted cased-hole factor outside the plausible range
     fitted_weight: str = ""   # a fitted section mass against the trip file's (fitted_weight_words)
+    pumped: tuple = ()   # the strokes left out for pumping, against the model (pumped_strokes)
+
+
+PUMPED_RMS = 3.0   # residual RMS of a fit beyond which the strokes left out for pumping read a load it leaves out
+
+
+@dataclass(frozen=True)
+class PumpedStroke:
+    """A stroke left out for pumping, against the model with the logged flow at the trip's fit:
+    its number, the highest flow while it moves (L/min) and model - log (N, the medians over the
+    samples its figure is taken over)."""
+
+    number: int
+    flow_L_per_min: float
+    error_N: float
+
+
+def pumped_strokes(calibration: Calibration, strokes: list[LeftOut], slips: list[SlipsPeriod]) -> tuple:
+    """The strokes of ``strokes`` left out for pumping, each predicted at the values fitted on the
+    others with the logged flow entering the model (the flow forces of the annulus, thesis eqs.
+    18-28, as ``[pulls] pumping = true`` models them) and the strokes' ends the fit learned: what
+    the model misses while the pumps run, which the forecasts then never see."""
+    trip = calibration.trip
+    pumping = replace(trip, pumping=True)
+    found = []
+    for entry in strokes:
+        if not left_for_pumping(trip, entry.pull):
+            continue
+        compared = compare_pull(pumping, entry.pull, slips, ends=calibration.ends)
+        if compared.samples:
+            found.append(PumpedStroke(entry.pull.number, 60000.0 * peak_flow(trip, entry.pull),
+                                      compared.steady_error_N))
+    return tuple(found)
+
+
+def pumped_words(pumped: tuple, fit_rms_N: float) -> str:
+    """The report's sentence on the strokes left out for pumping (empty without any), beside the
+    residual RMS (N) of the fit on the strokes kept."""
+    if not pumped:
+        return ""
+    mean = float(np.mean([p.error_N for p in pumped]))
+    return (f"The {len(pumped)} stroke(s) left out for pumping, predicted at this fit with the logged flow entering "
+            "the model (the flow forces of the annulus, thesis eqs. 18-28): "
+            + "; ".join(f"pull {p.number} at up to {p.flow_L_per_min:.0f} L/min, model - log {p.error_N / 1e3:+.1f} kN"
+                        for p in pumped)
+            + f" (mean {mean / 1e3:+.1f} kN), against a residual RMS of {fit_rms_N / 1e3:.1f} kN on the strokes fitted: "
+            + ("the pumps bring a load the physics does not carry." if abs(mean) > PUMPED_RMS * fit_rms_N else
+               f"within {PUMPED_RMS:g} times that, the model's flow forces carry them."))
 
 
 def fitted_slope(depths: np.ndarray, loads: np.ndarray) -> tuple[float, float]:
@@ -147,11 +196,13 @@ def report_trip(trip: Trip, pulls: list[Pull], slips: list[SlipsPeriod], out: Pa
     ideal_together = [replace(other, trip=replace(other.trip, hook_load_sensor=drawworks.DEADLINE,
                                                   sheave_efficiency=1.0)) for other in together]
     ideal_deadline = calibrate(ideal, used, trip.calibrate, together=ideal_together) if ideal != trip else None
+    left = left_out(trip, all_pulls(trip)[0])
     return TripReport(calibration.trip, calibration, result, _targets(calibration, result, trip),
                       block, float(block.at_rest_N * drawworks.reading_gain(
                           trip.number_of_lines, trip.sheave_efficiency, 1.0, trip.hook_load_sensor)), ideal_deadline,
-                      left_out(trip, all_pulls(trip)[0]), _deepest_slack_off(calibration.trip, pulls),
-                      _missing_load(calibration, used), fitted_weight_words(trip, calibration))
+                      left, _deepest_slack_off(calibration.trip, pulls),
+                      _missing_load(calibration, used), fitted_weight_words(trip, calibration),
+                      pumped_strokes(calibration, left, slips))
 
 
 PLAUSIBLE_CASED_HOLE = (0.10, 0.40)   # steel in cased hole, water-based fluid (Johancsik et al. 1984, SPE-11380)
@@ -334,6 +385,8 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
         lines += ["", report.fitted_weight]
     if report.missing_load is not None:
         lines += ["", report.missing_load.describe(any(r.pull.lowering for r in result.pulls))]
+    if report.pumped:
+        lines += ["", pumped_words(report.pumped, report.calibration.rms_N)]
     if report.buckling is not None:
         b = report.buckling
         force = (f"in compression by {b.compression_N / 1e3:.1f} kN" if b.compression_N > 0.0
