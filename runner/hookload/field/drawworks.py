@@ -174,7 +174,7 @@ def efficiency_from_empty_block(block: EmptyBlock, lines: int, sensor: int,
         block = replace(block, drift_N_per_m=line_drift_N_per_m)
     directions = [d for d in (-1, 1) if math.isfinite(block.ratio(d))]
     if not directions:
-        raise ValueError(f"has no in-slips samples at rest, or fewer than {MOVING_SAMPLES} moving")
+        raise ValueError(f"with no in-slips sample at rest, or fewer than {MOVING_SAMPLES} moving")
     ratios, weights = {}, {}
     for direction in directions:
         gains = sorted(drawworks.reading_gain(lines, k, float(direction), sensor) for k in (LOWEST_EFFICIENCY, 1.0))
