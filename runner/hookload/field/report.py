@@ -80,12 +80,15 @@ PUMPED_RMS = 3.0   # residual RMS of a fit beyond which the strokes left out for
 class PumpedStroke:
     """A stroke left out for pumping, against the model with the logged flow at the trip's fit:
     its number, the highest flow while it moves (L/min) and model - log (N, the medians over the
-    samples its figure is taken over), with the flow and without it (the flow forces' share)."""
+    samples its figure is taken over), with the flow and without it (the flow forces' share), and
+    the logged standpipe pressure's median while it moves (bar; NaN without the channel), which
+    bounds the annulus's frictional pressure drop that those forces come from."""
 
     number: int
     flow_L_per_min: float
     error_N: float
     no_flow_error_N: float
+    standpipe_bar: float = math.nan
 
 
 def pumped_strokes(calibration: Calibration, strokes: list[LeftOut], slips: list[SlipsPeriod]) -> tuple:
@@ -102,8 +105,11 @@ def pumped_strokes(calibration: Calibration, strokes: list[LeftOut], slips: list
         compared = compare_pull(pumping, entry.pull, slips, ends=calibration.ends)
         if compared.samples:
             without = compare_pull(trip, entry.pull, slips, ends=calibration.ends)
+            pressure = trip.log.channels.get("standpipe_pressure")
+            moving = pressure[entry.pull.start:entry.pull.end + 1] if pressure is not None else np.array([])
             found.append(PumpedStroke(entry.pull.number, 60000.0 * peak_flow(trip, entry.pull),
-                                      compared.steady_error_N, without.steady_error_N))
+                                      compared.steady_error_N, without.steady_error_N,
+                                      float(np.nanmedian(moving)) / 1e5 if np.isfinite(moving).any() else math.nan))
     return tuple(found)
 
 
@@ -116,7 +122,9 @@ def pumped_words(pumped: tuple, fit_rms_N: float) -> str:
     return (f"The {len(pumped)} stroke(s) left out for pumping, predicted at this fit with the logged flow entering "
             "the model (the flow forces of the annulus, thesis eqs. 18-28): "
             + "; ".join(f"pull {p.number} at up to {p.flow_L_per_min:.0f} L/min, model - log {p.error_N / 1e3:+.1f} kN, "
-                        f"{p.no_flow_error_N / 1e3:+.1f} kN without the flow forces" for p in pumped)
+                        f"{p.no_flow_error_N / 1e3:+.1f} kN without the flow forces"
+                        + (f", the standpipe at {p.standpipe_bar:.1f} bar" if math.isfinite(p.standpipe_bar) else "")
+                        for p in pumped)
             + f"; the mean {mean / 1e3:+.1f} kN against a residual RMS of {fit_rms_N / 1e3:.1f} kN on the strokes fitted: "
             + ("the pumps bring a load the physics does not carry." if abs(mean) > PUMPED_RMS * fit_rms_N else
                f"within {PUMPED_RMS:g} times that, the model's flow forces carry them."))
