@@ -199,3 +199,38 @@ def test_a_log_shorter_than_the_set_up_is_set_up_on_all_of_it_when_it_ends(tmp_p
     pulls = (out / "pulls.csv").read_text().splitlines()
     assert len(pulls) == 2 and pulls[1].startswith("1,")
     assert "1 pulls forecast" in capsys.readouterr().out
+
+
+def test_a_stroke_that_turns_on_the_hook_has_ended_and_the_logs_end_ends_the_last(tmp_path):
+    """F-4's window of 2016-10-05 22:05 followed as a later window of the string F-4_stands.toml
+    pulls (lowering and pumping kept): its second judged stroke lowers the string and turns on the
+    hook into a pull, which hangs on the hook until the log ends.  Fed a few rows at a time, the
+    monitor forecasts the lowering stroke once the pull has begun, not only once the string is in
+    the slips again (it never is), and the pull when the log ends; its forecasts are then those of
+    'hookload forecast' on the same log.  Without the turn ending a stroke, only the first is."""
+    trip = TRIPS / "F-4_stands.toml"
+    wash = ROOT / "data" / "volve" / "F-4" / "F-4_wash_20161005T2205.csv"
+    lines = wash.read_text().splitlines(keepends=True)
+    log = tmp_path / "wash_live.csv"
+    log.write_text(lines[0])
+    kept = ["pulls.lowering=true", "pulls.pumping=true"]
+    monitor = Monitor(trip, log, overrides=kept)
+    turned_at = None
+    for first in range(1, len(lines), 3):
+        with log.open("a") as handle:
+            handle.write("".join(lines[first:first + 3]))
+        monitor.look()
+        if turned_at is None and len(monitor.pulls) == 2:
+            turned_at = first
+    assert [pull.number for pull in monitor.pulls] == [1, 4]
+    assert turned_at is not None and turned_at < len(lines) - 20   # long before the log's end
+    monitor.close()
+    assert [pull.number for pull in monitor.pulls] == [1, 4, 5]
+    out = tmp_path / "forecast"
+    assert main(["forecast", str(trip), "--log", str(wash), *(f"--set={item}" for item in kept), "--out", str(out),
+                 "--no-progress", *(f"--set={item}" for item in monitor.settings)]) == 0
+    rows = [line.split(",") for line in (out / "forecast.csv").read_text().splitlines()[1:]]
+    predicted = [float(row[4]) for row in rows]
+    live = [f.predicted_N / 1e3 for f in monitor.forecaster.forecasts]
+    print(f"forecast {predicted} kN, monitor {np.round(live, 2)} kN")
+    assert np.allclose(live, predicted, atol=0.01)

@@ -178,6 +178,7 @@ class Monitor:
         self._checked = 0
         self._missing = dict.fromkeys(("hook_load", "block_position", "bit_depth"), 0)
         self._frozen = dict.fromkeys(("hook_load", "bit_depth"), 1)
+        self.ended = False   # the log grows no more (close): every stroke found has ended
 
     def follow(self, log_path: Path, stall_s: float) -> None:
         """Follow ``log_path`` instead of the trip's log (a replay of it), calling it stalled after
@@ -214,10 +215,14 @@ class Monitor:
     def close(self) -> list[Event]:
         """The log has ended (a file read to its end, a replay over): a set-up still waiting for
         ``setup_s`` of log takes the log as it is (a window shorter than that is judged too,
-        and ``settings`` say what it found), and what that judges; no events otherwise."""
-        if self.settings is not None or self.trip is not None or not len(self.live):
+        and ``settings`` say what it found), and every stroke found has ended, the last one too
+        where the string still hangs on the hook (as ``hookload forecast`` judges the whole log);
+        the events that gives."""
+        if not len(self.live) or (self.trip is None and self.settings is not None):
             return []
-        self.setup_s = min(self.setup_s, float(self.live.time_log().time_s[-1]))
+        self.ended = True
+        if self.trip is None:
+            self.setup_s = min(self.setup_s, float(self.live.time_log().time_s[-1]))
         return self._judge()
 
     @property
@@ -319,8 +324,7 @@ class Monitor:
         out = {entry.pull.number: entry.reason for entry in left_out(trip, found)}
         self.found, self.left_out = found, out
         events += self._moves(trip)
-        hanging = hanging_samples(trip)[1]
-        complete = [pull for pull in found if not hanging[pull.end + 1:].all()]
+        complete = found if self.ended else ended_strokes(trip, found)
         done = {pull.number for pull in complete}
         kept = [pull for pull in complete if pull.number not in out]
         for pull in complete:
@@ -689,6 +693,17 @@ class Monitor:
 _JUDGED_FOR = {False: "overpull", True: "slack_off"}   # a complete stroke's flag: a pull's overpull, a lowering
                                                       # stroke's set-down (the offline flag, forecast.forecast_pull)
 LOST_WORDS = f"stretch of at least {OVERPULL_LENGTH_M:g} m of travel"   # what weight lost while pulling is judged over
+
+
+def ended_strokes(trip: Trip, found: list[Pull]) -> list[Pull]:
+    """The strokes of ``found`` (:func:`all_pulls` of a growing log) that have ended: the string
+    set in the slips after it, or the block turned on the hook into another stroke that begins
+    before the log's last two samples (whose block speed the next row may still change).  A
+    stroke whose string hangs still on the hook after it may yet go on."""
+    hanging = hanging_samples(trip)[1]
+    edge = trip.log.time_s.size - 2
+    return [pull for pull in found if not hanging[pull.end + 1:].all()
+            or any(pull.end < other.start < edge for other in found)]
 
 
 def _weight_lost(trip: Trip, forecast: PullForecast) -> tuple[float, float]:
