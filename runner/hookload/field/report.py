@@ -367,7 +367,8 @@ def _trip_section(report: TripReport, folder: str) -> list[str]:
                      else ", the trip file's number, not read off this log's empty block (the trip file says why).")]
     elif not math.isfinite(block.descending_N):
         lines += ["", f"The empty block (string in the slips) on the log: {block.at_rest_N / 1e3:.1f} kN at rest; it "
-                  f"moves on fewer than {MOVING_SAMPLES} samples mid-stroke, too few to read the sheaves off. The "
+                  f"moves in the slips on fewer than {MOVING_SAMPLES} samples either way (a hoist's counted mid-stroke), too "
+                  "few to read the sheaves off. The "
                   f"drawworks model reads the {sensor} with a sheave efficiency of {trip.sheave_efficiency:.5f} over "
                   f"{trip.number_of_lines} lines, the trip file's number."]
     else:
