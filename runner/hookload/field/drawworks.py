@@ -144,9 +144,9 @@ def empty_block(trip) -> EmptyBlock:
     hoisting = np.zeros_like(empty)
     if trip.lowering:
         bit = trip.log.channels["bit_depth"]
-        in_slips = empty & (np.abs(np.nan_to_num(np.gradient(bit, trip.log.time_s), nan=np.inf)) < STILL_M_PER_S)
-        hoisting = in_slips & _mid_stroke(velocity, 1)
-        descending = in_slips & (velocity < -MOVING_M_PER_S)
+        bit_still = np.abs(np.nan_to_num(np.gradient(bit, trip.log.time_s), nan=np.inf)) < STILL_M_PER_S
+        hoisting = empty & bit_still & _mid_stroke(velocity, 1)
+        descending &= bit_still
     descending, hoisting = (mask if mask.sum() >= MOVING_SAMPLES else np.zeros_like(mask)
                             for mask in (descending, hoisting))
     return EmptyBlock(_median(load[still]), _median(load[descending]), drift, _median(load[hoisting]),

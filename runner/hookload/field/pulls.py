@@ -124,10 +124,12 @@ def block_velocity(trip: Trip) -> np.ndarray:
 
 @dataclass(frozen=True)
 class LeftOut:
-    """A pull found in the log but left out, and why."""
+    """A pull found in the log but left out, and why; ``pumped``: for pumping faster than the trip
+    keeps."""
 
     pull: Pull
     reason: str
+    pumped: bool = False
 
 
 def find_pulls(trip: Trip) -> tuple[list[Pull], list[SlipsPeriod]]:
@@ -144,12 +146,6 @@ def peak_flow(trip: Trip, pull: Pull) -> float:
     return 0.0 if flow is None else float(np.nanmax(flow[pull.start:pull.end + 1], initial=0.0))
 
 
-def left_for_pumping(trip: Trip, pull: Pull) -> bool:
-    """Whether ``pull`` is left out for pumping faster than the trip keeps (``[pulls]
-    max_flow_L_per_min``, unless the trip models strokes while pumping)."""
-    return not trip.pumping and peak_flow(trip, pull) > trip.max_flow
-
-
 def left_out(trip: Trip, pulls: list[Pull]) -> list[LeftOut]:
     """The pulls of ``pulls`` (from :func:`all_pulls`) that are left out, with the reason."""
     rotation = trip.log.channels.get("rpm")
@@ -158,9 +154,9 @@ def left_out(trip: Trip, pulls: list[Pull]) -> list[LeftOut]:
         moving = slice(pull.start, pull.end + 1)
         if pull.number in trip.skip:
             entries.append(LeftOut(pull, trip.skip[pull.number]))
-        elif left_for_pumping(trip, pull):
+        elif not trip.pumping and peak_flow(trip, pull) > trip.max_flow:
             entries.append(LeftOut(pull, f"pumping up to {peak_flow(trip, pull) * 60000.0:.0f} L/min while the "
-                                         f"string moved (kept up to {trip.max_flow * 60000.0:g} L/min)"))
+                                         f"string moved (kept up to {trip.max_flow * 60000.0:g} L/min)", pumped=True))
         elif rotation is not None and np.nanmax(rotation[moving], initial=0.0) > trip.max_rotation:
             entries.append(LeftOut(pull, f"rotating up to {np.nanmax(rotation[moving]) * 60.0:.0f} rpm while the "
                                          f"string moved (kept up to {trip.max_rotation * 60.0:g} rpm)"))

@@ -31,7 +31,7 @@ from .buckling import Buckling, slack_off_buckling
 from .drawworks import MOVING_SAMPLES, EmptyBlock, empty_block, sensor_name
 from .model import GRAVITY, STEEL_DENSITY
 from .outputs import BROOMSTICK_PLOT, CALIBRATION_PLOT, REPLAY_PLOT, plot_calibration, summary, write_replay
-from .pulls import LeftOut, Pull, SlipsPeriod, all_pulls, left_for_pumping, left_out, peak_flow
+from .pulls import LeftOut, Pull, SlipsPeriod, all_pulls, left_out, peak_flow
 from .replay import Replay, replay
 from .scoring import compare_pull
 from .trip import Trip
@@ -98,14 +98,14 @@ def pumped_strokes(calibration: Calibration, strokes: list[LeftOut], slips: list
     the model misses while the pumps run, which the forecasts then never see."""
     trip = calibration.trip
     pumping = replace(trip, pumping=True)
+    pressure = trip.log.channels.get("standpipe_pressure")
     found = []
     for entry in strokes:
-        if not left_for_pumping(trip, entry.pull):
+        if not entry.pumped:
             continue
         compared = compare_pull(pumping, entry.pull, slips, ends=calibration.ends)
         if compared.samples:
             without = compare_pull(trip, entry.pull, slips, ends=calibration.ends)
-            pressure = trip.log.channels.get("standpipe_pressure")
             moving = pressure[entry.pull.start:entry.pull.end + 1] if pressure is not None else np.array([])
             found.append(PumpedStroke(entry.pull.number, 60000.0 * peak_flow(trip, entry.pull),
                                       compared.steady_error_N, without.steady_error_N,
