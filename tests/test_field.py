@@ -694,5 +694,6 @@ def test_a_stroke_left_out_for_pumping_is_measured_against_the_model_with_the_fl
                                                                                      "hook_load": load}))
     again = pumped_strokes(dataclasses.replace(calibration, trip=dataclasses.replace(calibration.trip,
                                                                                         log=lowered.log)), left, slips)
+    assert abs(again[0].error_N) < 1.0   # N: the stroke's figure moves by the load added to all its samples (0 measured)
     assert abs(again[0].error_N) < calibration.rms_N
     assert "the model's flow forces carry them" in pumped_words(again, calibration.rms_N)
